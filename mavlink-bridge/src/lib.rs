@@ -1,0 +1,1 @@
+//! MAVLink endpoint. (being written)

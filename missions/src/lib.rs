@@ -1,0 +1,1 @@
+//! Scenario and mission files. (being written)
