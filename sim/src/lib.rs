@@ -1,1 +1,41 @@
-//! The plant. (being written)
+//! The plant of morphsim: a telescopic-wing (variable-span) aircraft's
+//! longitudinal flight dynamics, after Ren, Wei and Wang, "Design of a
+//! Morphing Aircraft Based on Model Predictive Control", Appl. Sci. 2025,
+//! 15(8), 4380 (paper-facts.md restores its equations).
+//!
+//! The step is a fixed pipeline of pure functions:
+//! - [`atmosphere`]: ISA, 0..20 km.
+//! - [`aircraft`]: the aircraft file; coefficients of eq. (2), (3), (6) as polynomials in xi.
+//! - [`calibration`]: how the default aircraft reproduces the paper's trim curves, eq. (9)-(10).
+//! - [`dynamics`]: forces and x_dot = f(x, u, xi, w), eq. (5), plus downrange.
+//! - [`actuators`]: elevator rate and travel, throttle lag, morph actuator rate.
+//! - [`disturbance`]: periodic, step and seeded random gust forces.
+//! - [`integrator`]: fixed-step RK4, allocation-free.
+//! - [`plant`]: actuators, disturbance and dynamics stepped together.
+//! - [`trim`]: steady flight at any airspeed, altitude, xi and flight-path angle.
+//! - [`linearise`]: Jacobians A, B, E by central differences.
+//! - [`lpv`]: the LPV model A(xi) = A0 + A1 xi (eq. 7, 11, 12), fit residual, ZOH.
+//! - [`paper`]: the paper's published curves, as calibration targets.
+//!
+//! SI units and radians throughout; throttle is a fraction 0..1.
+//! This crate knows nothing of controllers, MAVLink or async.
+
+pub mod actuators;
+pub mod aircraft;
+pub mod atmosphere;
+pub mod calibration;
+pub mod disturbance;
+pub mod dynamics;
+pub mod integrator;
+pub mod linearise;
+pub mod lpv;
+pub mod paper;
+pub mod plant;
+pub mod poly;
+pub mod trim;
+
+pub use actuators::{ActuatorCommand, Actuators};
+pub use aircraft::Aircraft;
+pub use dynamics::{Controls, Disturbance, State};
+pub use plant::{Plant, PlantError, Validity};
+pub use trim::{trim, Trim, TrimError};

@@ -1,0 +1,98 @@
+//! International Standard Atmosphere (ISO 2533 / ICAO Doc 7488), 0 to 20 km:
+//! the troposphere (lapse rate -6.5 K/km up to 11 km) and the isothermal
+//! lower stratosphere (216.65 K from 11 km to 20 km).
+
+use thiserror::Error;
+
+/// Sea-level pressure, Pa.
+pub const P0: f64 = 101_325.0;
+/// Sea-level temperature, K.
+pub const T0: f64 = 288.15;
+/// Standard gravity, m/s^2.
+pub const G0: f64 = 9.806_65;
+/// Specific gas constant of dry air, J/(kg K).
+pub const R_AIR: f64 = 287.052_87;
+/// Ratio of specific heats of air.
+pub const GAMMA_AIR: f64 = 1.4;
+/// Tropospheric temperature lapse rate, K/m.
+pub const LAPSE_RATE: f64 = 0.0065;
+/// Tropopause altitude, m.
+pub const TROPOPAUSE_M: f64 = 11_000.0;
+/// Highest altitude this model covers, m.
+pub const CEILING_M: f64 = 20_000.0;
+
+/// Air properties at one geopotential altitude.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Air {
+    /// Density, kg/m^3.
+    pub density: f64,
+    /// Static pressure, Pa.
+    pub pressure: f64,
+    /// Static temperature, K.
+    pub temperature: f64,
+    /// Speed of sound, m/s.
+    pub speed_of_sound: f64,
+}
+
+#[derive(Debug, Error, Clone, Copy, PartialEq)]
+pub enum AtmosphereError {
+    #[error("altitude {altitude_m} m is outside the ISA model's range 0..20000 m")]
+    OutOfRange { altitude_m: f64 },
+}
+
+/// ISA air at `altitude_m` (geopotential, m).
+pub fn isa(altitude_m: f64) -> Result<Air, AtmosphereError> {
+    if !(0.0..=CEILING_M).contains(&altitude_m) {
+        return Err(AtmosphereError::OutOfRange { altitude_m });
+    }
+    let exponent = G0 / (R_AIR * LAPSE_RATE);
+    let (temperature, pressure) = if altitude_m <= TROPOPAUSE_M {
+        let t = T0 - LAPSE_RATE * altitude_m;
+        (t, P0 * (t / T0).powf(exponent))
+    } else {
+        let t11 = T0 - LAPSE_RATE * TROPOPAUSE_M;
+        let p11 = P0 * (t11 / T0).powf(exponent);
+        (t11, p11 * (-G0 * (altitude_m - TROPOPAUSE_M) / (R_AIR * t11)).exp())
+    };
+    Ok(Air {
+        density: pressure / (R_AIR * temperature),
+        pressure,
+        temperature,
+        speed_of_sound: (GAMMA_AIR * R_AIR * temperature).sqrt(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Values from the ISA table (ICAO Doc 7488), to the table's printed precision.
+    #[test]
+    fn matches_standard_table() {
+        // (altitude m, density kg/m^3, pressure Pa, temperature K, speed of sound m/s)
+        let table = [
+            (0.0, 1.2250, 101_325.0, 288.15, 340.29),
+            (1000.0, 1.1117, 89_875.0, 281.65, 336.43),
+            (5000.0, 0.7361, 54_020.0, 255.65, 320.53),
+            (11_000.0, 0.3639, 22_632.0, 216.65, 295.07),
+            (20_000.0, 0.0880, 5_474.9, 216.65, 295.07),
+        ];
+        for (h, rho, p, t, a) in table {
+            let air = isa(h).unwrap();
+            assert!((air.density - rho).abs() < 6e-4, "rho at {h}: {}", air.density);
+            assert!((air.pressure - p).abs() / p < 5e-4, "p at {h}: {}", air.pressure);
+            assert!((air.temperature - t).abs() < 0.01, "T at {h}");
+            assert!((air.speed_of_sound - a).abs() < 0.05, "a at {h}: {}", air.speed_of_sound);
+        }
+        let air = isa(5000.0).unwrap();
+        assert!((air.density - 0.7361).abs() < 1e-4);
+        assert!((air.speed_of_sound - 320.5).abs() < 0.05);
+    }
+
+    #[test]
+    fn rejects_outside_range() {
+        assert!(isa(-1.0).is_err());
+        assert!(isa(20_001.0).is_err());
+        assert!(isa(f64::NAN).is_err());
+    }
+}

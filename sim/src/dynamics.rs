@@ -1,0 +1,223 @@
+//! Longitudinal rigid-body dynamics, paper eq. (5), with the aerodynamics of
+//! eq. (2), (3), (6), as a pipeline of pure functions:
+//! atmosphere -> aerodynamic coefficients -> forces -> state derivative.
+//!
+//! ```text
+//! V'     = (T cos a - D) / m - g sin(theta - a)
+//! a'     = q - (T sin a + L) / (m V) + g cos(theta - a) / V
+//! theta' = q
+//! q'     = M / I_y
+//! h'     = V sin(theta - a)
+//! x'     = V cos(theta - a)          (downrange distance, for position telemetry)
+//! ```
+//! Flat earth, still air, constant g and mass, thrust along the body axis
+//! through the c.g. SI units and radians throughout.
+
+use nalgebra::SVector;
+
+use crate::aircraft::Aircraft;
+use crate::atmosphere::{self, G0};
+
+/// Number of states in the paper's model, x = [V, alpha, theta, q, h].
+pub const N_LON: usize = 5;
+/// The paper's state vector [V (m/s), alpha (rad), theta (rad), q (rad/s), h (m)].
+pub type LonVector = SVector<f64, N_LON>;
+/// The full integrated state: the paper's five plus downrange distance (m).
+pub type StateVector = SVector<f64, 6>;
+/// Input vector [elevator (rad), throttle (fraction 0..1)].
+pub type InputVector = SVector<f64, 2>;
+/// Disturbance vector [lift (N), drag (N), pitching moment (N m)].
+pub type DisturbanceVector = SVector<f64, 3>;
+
+/// Index of each state in [`LonVector`] and [`StateVector`].
+pub mod idx {
+    pub const AIRSPEED: usize = 0;
+    pub const ALPHA: usize = 1;
+    pub const THETA: usize = 2;
+    pub const PITCH_RATE: usize = 3;
+    pub const ALTITUDE: usize = 4;
+    pub const DOWNRANGE: usize = 5;
+    pub const ELEVATOR: usize = 0;
+    pub const THROTTLE: usize = 1;
+}
+
+/// Truth state of the aircraft.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct State {
+    /// True airspeed V, m/s.
+    pub airspeed: f64,
+    /// Angle of attack, rad.
+    pub alpha: f64,
+    /// Pitch angle, rad.
+    pub theta: f64,
+    /// Pitch rate q, rad/s.
+    pub pitch_rate: f64,
+    /// Altitude above mean sea level, m.
+    pub altitude: f64,
+    /// Distance flown over the ground along the track, m.
+    pub downrange: f64,
+}
+
+impl State {
+    pub fn to_vector(&self) -> StateVector {
+        StateVector::new(self.airspeed, self.alpha, self.theta, self.pitch_rate, self.altitude, self.downrange)
+    }
+
+    pub fn from_vector(x: &StateVector) -> Self {
+        Self { airspeed: x[0], alpha: x[1], theta: x[2], pitch_rate: x[3], altitude: x[4], downrange: x[5] }
+    }
+
+    /// The paper's five states.
+    pub fn lon(&self) -> LonVector {
+        LonVector::new(self.airspeed, self.alpha, self.theta, self.pitch_rate, self.altitude)
+    }
+
+    pub fn with_lon(&self, x: &LonVector) -> Self {
+        Self { airspeed: x[0], alpha: x[1], theta: x[2], pitch_rate: x[3], altitude: x[4], downrange: self.downrange }
+    }
+
+    /// Flight-path angle gamma = theta - alpha, rad.
+    pub fn flight_path_angle(&self) -> f64 {
+        self.theta - self.alpha
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.to_vector().iter().all(|v| v.is_finite())
+    }
+}
+
+/// Actuator positions the airframe feels.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Controls {
+    /// Elevator deflection de, rad (positive trailing edge down).
+    pub elevator: f64,
+    /// Throttle, fraction 0..1 (the paper's dt in percent divided by 100).
+    pub throttle: f64,
+}
+
+impl Controls {
+    pub fn to_vector(&self) -> InputVector {
+        InputVector::new(self.elevator, self.throttle)
+    }
+
+    pub fn from_vector(u: &InputVector) -> Self {
+        Self { elevator: u[0], throttle: u[1] }
+    }
+}
+
+/// External forces and moment added to the aerodynamic ones: the paper's
+/// disturbance channel w.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Disturbance {
+    /// Added to lift, N (positive up, normal to the airspeed).
+    pub lift: f64,
+    /// Added to drag, N (positive opposing the airspeed).
+    pub drag: f64,
+    /// Added to the pitching moment, N m (positive nose up).
+    pub pitch_moment: f64,
+}
+
+impl Disturbance {
+    pub fn to_vector(&self) -> DisturbanceVector {
+        DisturbanceVector::new(self.lift, self.drag, self.pitch_moment)
+    }
+
+    pub fn from_vector(w: &DisturbanceVector) -> Self {
+        Self { lift: w[0], drag: w[1], pitch_moment: w[2] }
+    }
+}
+
+/// Aerodynamic coefficients at one flight condition, paper eq. (2), (3), (6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coefficients {
+    pub lift: f64,
+    pub drag: f64,
+    pub pitch_moment: f64,
+}
+
+/// Forces and moment on the airframe, N and N m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Forces {
+    pub lift: f64,
+    pub drag: f64,
+    pub pitch_moment: f64,
+    pub thrust: f64,
+}
+
+/// C_L, C_D, C_m at (alpha, q, elevator) for shape xi.
+pub fn coefficients(aircraft: &Aircraft, xi: f64, airspeed: f64, alpha: f64, pitch_rate: f64, elevator: f64) -> Coefficients {
+    let c = aircraft.aero_at(xi);
+    let q_hat = aircraft.mean_chord_m * pitch_rate / (2.0 * airspeed);
+    Coefficients {
+        lift: c.cl0 + c.cl_alpha * alpha + c.cl_elevator * elevator + c.cl_pitch_rate * q_hat,
+        drag: c.cd0 + c.cd_alpha * alpha + c.cd_alpha2 * alpha * alpha,
+        pitch_moment: c.cm0 + c.cm_alpha * alpha + c.cm_elevator * elevator + c.cm_pitch_rate * q_hat,
+    }
+}
+
+/// Air density used by the dynamics: ISA, with the altitude clamped into the
+/// model's range so that `f` is total; the plant reports leaving the range.
+pub fn density(altitude: f64) -> f64 {
+    let h = altitude.clamp(0.0, atmosphere::CEILING_M);
+    atmosphere::isa(h).map(|air| air.density).unwrap_or(f64::NAN)
+}
+
+/// Aerodynamic forces plus disturbance, and thrust.
+pub fn forces(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w: &DisturbanceVector) -> Forces {
+    let (v, alpha, q) = (x[idx::AIRSPEED], x[idx::ALPHA], x[idx::PITCH_RATE]);
+    let qbar_s = 0.5 * density(x[idx::ALTITUDE]) * v * v * aircraft.wing_area(xi);
+    let c = coefficients(aircraft, xi, v, alpha, q, u[idx::ELEVATOR]);
+    Forces {
+        lift: qbar_s * c.lift + w[0],
+        drag: qbar_s * c.drag + w[1],
+        pitch_moment: qbar_s * aircraft.mean_chord_m * c.pitch_moment + w[2],
+        thrust: aircraft.max_thrust_n * u[idx::THROTTLE],
+    }
+}
+
+/// x_dot = f(x, u, xi, w), paper eq. (5) plus downrange.
+pub fn derivative(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w: &DisturbanceVector) -> StateVector {
+    let (v, alpha, theta, q) = (x[idx::AIRSPEED], x[idx::ALPHA], x[idx::THETA], x[idx::PITCH_RATE]);
+    let m = aircraft.mass_kg;
+    let f = forces(aircraft, xi, x, u, w);
+    let gamma = theta - alpha;
+    let (sa, ca) = alpha.sin_cos();
+    let (sg, cg) = gamma.sin_cos();
+    StateVector::new(
+        (f.thrust * ca - f.drag) / m - G0 * sg,
+        q - (f.thrust * sa + f.lift) / (m * v) + G0 * cg / v,
+        q,
+        f.pitch_moment / aircraft.pitch_inertia_kg_m2,
+        v * sg,
+        v * cg,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn level_flight_kinematics() {
+        let a = Aircraft::default_aircraft();
+        let x = StateVector::new(40.0, 0.1, 0.1, 0.0, 5000.0, 0.0);
+        let xd = derivative(&a, 0.0, &x, &InputVector::new(-0.25, 0.55), &DisturbanceVector::zeros());
+        assert!(xd[idx::ALTITUDE].abs() < 1e-12, "gamma = 0 gives no climb");
+        assert!((xd[idx::DOWNRANGE] - 40.0).abs() < 1e-12);
+        assert_eq!(xd[idx::THETA], 0.0);
+    }
+
+    #[test]
+    fn disturbance_enters_with_the_right_sign() {
+        let a = Aircraft::default_aircraft();
+        let x = StateVector::new(40.0, 0.1, 0.1, 0.0, 5000.0, 0.0);
+        let u = InputVector::new(-0.25, 0.55);
+        let base = derivative(&a, 0.0, &x, &u, &DisturbanceVector::zeros());
+        let up = derivative(&a, 0.0, &x, &u, &DisturbanceVector::new(100.0, 0.0, 0.0));
+        assert!(up[idx::ALPHA] < base[idx::ALPHA], "more lift curves the path up, so alpha falls");
+        let drag = derivative(&a, 0.0, &x, &u, &DisturbanceVector::new(0.0, 100.0, 0.0));
+        assert!((base[0] - drag[0] - 100.0 / a.mass_kg).abs() < 1e-12);
+        let nose_up = derivative(&a, 0.0, &x, &u, &DisturbanceVector::new(0.0, 0.0, 100.0));
+        assert!((nose_up[3] - base[3] - 100.0 / a.pitch_inertia_kg_m2).abs() < 1e-12);
+    }
+}

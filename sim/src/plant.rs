@@ -1,0 +1,186 @@
+//! The plant: actuators, disturbance and dynamics stepped together with RK4.
+//! Plain data in (actuator command, disturbance, step), truth state out.
+
+use thiserror::Error;
+
+use crate::actuators::{ActuatorCommand, Actuators};
+use crate::aircraft::Aircraft;
+use crate::atmosphere::CEILING_M;
+use crate::dynamics::{self, Controls, Disturbance, State};
+use crate::integrator::rk4_step;
+use crate::trim::Trim;
+
+/// Below this airspeed the model (and the a' equation's 1/V) is meaningless, m/s.
+pub const MIN_VALID_AIRSPEED_MPS: f64 = 5.0;
+
+/// A step that was taken but left the range the aerodynamic fits hold for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Validity {
+    Valid,
+    /// alpha outside the fitted range; the model extrapolates.
+    AlphaOutsideFit {
+        alpha: f64,
+    },
+}
+
+/// A step that could not be taken: the state is left as it was before the step.
+#[derive(Debug, Error, Clone, Copy, PartialEq)]
+pub enum PlantError {
+    #[error("state became non-finite at t = {time_s:.3} s")]
+    NonFinite { time_s: f64 },
+    #[error("airspeed {airspeed_mps:.2} m/s below the model's validity ({MIN_VALID_AIRSPEED_MPS} m/s) at t = {time_s:.3} s")]
+    AirspeedTooLow { airspeed_mps: f64, time_s: f64 },
+    #[error("altitude {altitude_m:.1} m outside the atmosphere model (0..{CEILING_M} m) at t = {time_s:.3} s")]
+    AltitudeOutOfRange { altitude_m: f64, time_s: f64 },
+    #[error("invalid step length {0} s")]
+    InvalidStep(f64),
+}
+
+#[derive(Clone, Debug)]
+pub struct Plant {
+    aircraft: Aircraft,
+    state: State,
+    actuators: Actuators,
+    /// Simulation time, s (the driver owns the tick; this is for messages).
+    time_s: f64,
+}
+
+impl Plant {
+    /// A plant at a trim point with its actuators at the trim positions.
+    pub fn at_trim(aircraft: Aircraft, trim: &Trim) -> Self {
+        Self { aircraft, state: trim.state, actuators: Actuators { controls: trim.controls, xi: trim.xi }, time_s: 0.0 }
+    }
+
+    pub fn new(aircraft: Aircraft, state: State, actuators: Actuators) -> Self {
+        Self { aircraft, state, actuators, time_s: 0.0 }
+    }
+
+    pub fn aircraft(&self) -> &Aircraft {
+        &self.aircraft
+    }
+
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    pub fn controls(&self) -> &Controls {
+        &self.actuators.controls
+    }
+
+    pub fn xi(&self) -> f64 {
+        self.actuators.xi
+    }
+
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Advances by `dt` s: actuators move first (their positions are held over
+    /// the step), then RK4 integrates eq. (5) with the disturbance held.
+    pub fn step(&mut self, cmd: &ActuatorCommand, disturbance: &Disturbance, dt: f64) -> Result<Validity, PlantError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(PlantError::InvalidStep(dt));
+        }
+        let mut actuators = self.actuators;
+        actuators.step(&self.aircraft, cmd, dt);
+        let (u, w, xi) = (actuators.controls.to_vector(), disturbance.to_vector(), actuators.xi);
+        let aircraft = &self.aircraft;
+        let next = State::from_vector(&rk4_step(|x| dynamics::derivative(aircraft, xi, x, &u, &w), &self.state.to_vector(), dt));
+        let time_s = self.time_s + dt;
+        if !next.is_finite() {
+            return Err(PlantError::NonFinite { time_s });
+        }
+        if next.airspeed < MIN_VALID_AIRSPEED_MPS {
+            return Err(PlantError::AirspeedTooLow { airspeed_mps: next.airspeed, time_s });
+        }
+        if !(0.0..=CEILING_M).contains(&next.altitude) {
+            return Err(PlantError::AltitudeOutOfRange { altitude_m: next.altitude, time_s });
+        }
+        self.state = next;
+        self.actuators = actuators;
+        self.time_s = time_s;
+        if next.alpha < aircraft.alpha_min() || next.alpha > aircraft.alpha_max() {
+            Ok(Validity::AlphaOutsideFit { alpha: next.alpha })
+        } else {
+            Ok(Validity::Valid)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::atmosphere::G0;
+    use crate::trim::trim;
+
+    #[test]
+    fn trim_is_an_equilibrium_of_the_plant() {
+        let a = Aircraft::default_aircraft();
+        let t = trim(&a, 40.0, 5000.0, 0.0, 0.0).unwrap();
+        let mut p = Plant::at_trim(a, &t);
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0 };
+        for _ in 0..6000 {
+            assert_eq!(p.step(&cmd, &Disturbance::default(), 0.01), Ok(Validity::Valid));
+        }
+        assert!((p.state().airspeed - 40.0).abs() < 1e-6 && (p.state().altitude - 5000.0).abs() < 1e-5);
+        assert!((p.state().downrange - 2400.0).abs() < 1e-3);
+    }
+
+    /// With thrust and drag removed (zero throttle, drag polynomials zeroed),
+    /// lift does no work and V^2/2 + g h is conserved up to RK4's truncation error.
+    #[test]
+    fn energy_is_conserved_without_thrust_and_drag() {
+        let mut a = Aircraft::default_aircraft();
+        a.aero.cd0 = crate::poly::Poly::constant(0.0);
+        a.aero.cd_alpha_per_rad = crate::poly::Poly::constant(0.0);
+        a.aero.cd_alpha2_per_rad2 = crate::poly::Poly::constant(0.0);
+        let t = trim(&Aircraft::default_aircraft(), 40.0, 5000.0, 0.5, 0.0).unwrap();
+        // Start 5 m/s fast so that the phugoid trades speed for height.
+        let start = State { airspeed: 45.0, ..t.state };
+        let mut p = Plant::new(a, start, Actuators { controls: Controls { throttle: 0.0, ..t.controls }, xi: 0.5 });
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: 0.0, xi: 0.5 };
+        let energy = |s: &State| 0.5 * s.airspeed * s.airspeed + G0 * s.altitude;
+        let e0 = energy(p.state());
+        let (mut worst, mut climb): (f64, f64) = (0.0, 0.0);
+        for _ in 0..6000 {
+            p.step(&cmd, &Disturbance::default(), 0.01).unwrap();
+            worst = worst.max((energy(p.state()) - e0).abs());
+            climb = climb.max(p.state().altitude - 5000.0);
+        }
+        // The specific energy is ~4.98e4 J/kg; the stated tolerance is 1e-6 J/kg.
+        assert!(worst < 1e-6, "energy drift {worst} J/kg over 60 s");
+        assert!(climb > 5.0, "the aircraft did manoeuvre (phugoid exchange)");
+    }
+
+    #[test]
+    fn leaving_validity_is_an_outcome_not_a_panic() {
+        let a = Aircraft::default_aircraft();
+        let t = trim(&a, 40.0, 5000.0, 0.0, 0.0).unwrap();
+        let mut p = Plant::at_trim(a, &t);
+        let before = *p.state();
+        assert!(matches!(
+            p.step(&ActuatorCommand::default(), &Disturbance::default(), f64::NAN),
+            Err(PlantError::InvalidStep(_))
+        ));
+        assert_eq!(*p.state(), before);
+        // A large nose-up moment pitches the aircraft out of the fitted range, then stalls it.
+        let shove = Disturbance { lift: 0.0, drag: 0.0, pitch_moment: 5000.0 };
+        let mut saw_outside_fit = false;
+        let mut error = None;
+        for _ in 0..100_000 {
+            let last_good = *p.state();
+            match p.step(&ActuatorCommand::default(), &shove, 0.01) {
+                Ok(Validity::AlphaOutsideFit { .. }) => saw_outside_fit = true,
+                Ok(Validity::Valid) => {}
+                Err(e) => {
+                    assert_eq!(*p.state(), last_good, "a failed step leaves the state as it was");
+                    error = Some(e);
+                    break;
+                }
+            }
+        }
+        assert!(saw_outside_fit);
+        assert!(error.is_some(), "the run ends with a typed error");
+        assert!(p.state().is_finite());
+    }
+}

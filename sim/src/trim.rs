@@ -1,0 +1,181 @@
+//! Trim: steady flight (V' = a' = q' = 0, q = 0) at a given airspeed,
+//! altitude, xi and flight-path angle, solved by Newton's method on
+//! (alpha, elevator, throttle).
+
+use nalgebra::{Matrix3, Vector3};
+use thiserror::Error;
+
+use crate::aircraft::Aircraft;
+use crate::atmosphere::{self, G0};
+use crate::dynamics::{self, idx, Controls, DisturbanceVector, InputVector, State, StateVector};
+
+/// A steady flight condition.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trim {
+    pub xi: f64,
+    /// Flight-path angle, rad.
+    pub flight_path_angle: f64,
+    pub state: State,
+    pub controls: Controls,
+    /// Total lift coefficient at trim.
+    pub lift_coefficient: f64,
+}
+
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum TrimError {
+    #[error("invalid trim request: {0}")]
+    InvalidRequest(String),
+    #[error("thrust insufficient: trim needs {required_pct:.1} % throttle (max 100 %)")]
+    ThrustInsufficient { required_pct: f64 },
+    #[error("descent too steep: trim needs {required_pct:.1} % throttle (min 0 %)")]
+    NegativeThrust { required_pct: f64 },
+    #[error("lift insufficient: trim needs C_L = {required_cl:.3} above C_Lmax = {cl_max:.3} (stall)")]
+    Stall { required_cl: f64, cl_max: f64 },
+    #[error("trim angle of attack {alpha_deg:.2} deg is outside the fitted range {min_deg}..{max_deg} deg")]
+    AlphaOutOfRange { alpha_deg: f64, min_deg: f64, max_deg: f64 },
+    #[error("trim elevator {elevator_deg:.2} deg is outside its travel {min_deg}..{max_deg} deg")]
+    ElevatorOutOfRange { elevator_deg: f64, min_deg: f64, max_deg: f64 },
+    #[error("trim did not converge (residual {residual:.3e})")]
+    NoConvergence { residual: f64 },
+}
+
+/// Residuals [V', a', q'] at unknowns z = [alpha, elevator, throttle].
+fn residual(aircraft: &Aircraft, xi: f64, airspeed: f64, altitude: f64, gamma: f64, z: &Vector3<f64>) -> Vector3<f64> {
+    let x = StateVector::new(airspeed, z[0], z[0] + gamma, 0.0, altitude, 0.0);
+    let u = InputVector::new(z[1], z[2]);
+    let xd = dynamics::derivative(aircraft, xi, &x, &u, &DisturbanceVector::zeros());
+    Vector3::new(xd[idx::AIRSPEED], xd[idx::ALPHA], xd[idx::PITCH_RATE])
+}
+
+/// Trim at airspeed (m/s), altitude (m), xi and flight-path angle gamma (rad).
+pub fn trim(aircraft: &Aircraft, airspeed: f64, altitude: f64, xi: f64, gamma: f64) -> Result<Trim, TrimError> {
+    if !(airspeed.is_finite() && airspeed > 1.0) {
+        return Err(TrimError::InvalidRequest(format!("airspeed {airspeed} m/s must be finite and > 1")));
+    }
+    let air = atmosphere::isa(altitude).map_err(|e| TrimError::InvalidRequest(e.to_string()))?;
+    if !(0.0..=1.0).contains(&xi) {
+        return Err(TrimError::InvalidRequest(format!("xi {xi} must be in [0, 1]")));
+    }
+    if !(gamma.is_finite() && gamma.abs() < 0.5) {
+        return Err(TrimError::InvalidRequest(format!("flight-path angle {gamma} rad must be finite and below 0.5 rad")));
+    }
+
+    // Initial guess from the linear lift and moment equations with T sin a neglected.
+    let c = aircraft.aero_at(xi);
+    let qbar_s = 0.5 * air.density * airspeed * airspeed * aircraft.wing_area(xi);
+    let cl_needed = aircraft.mass_kg * G0 * gamma.cos() / qbar_s;
+    let alpha0 = (cl_needed - c.cl0) / c.cl_alpha;
+    let elevator0 = -(c.cm0 + c.cm_alpha * alpha0) / c.cm_elevator;
+    let drag0 = qbar_s * (c.cd0 + c.cd_alpha * alpha0 + c.cd_alpha2 * alpha0 * alpha0);
+    let throttle0 = (drag0 + aircraft.mass_kg * G0 * gamma.sin()) / aircraft.max_thrust_n;
+    let mut z = Vector3::new(alpha0, elevator0, throttle0);
+
+    let scale = Vector3::new(1e-7, 1e-7, 1e-7);
+    let mut res = residual(aircraft, xi, airspeed, altitude, gamma, &z);
+    for _ in 0..50 {
+        if res.amax() < 1e-12 {
+            break;
+        }
+        let mut jac = Matrix3::zeros();
+        for j in 0..3 {
+            let mut zp = z;
+            let mut zm = z;
+            zp[j] += scale[j];
+            zm[j] -= scale[j];
+            let col = (residual(aircraft, xi, airspeed, altitude, gamma, &zp)
+                - residual(aircraft, xi, airspeed, altitude, gamma, &zm))
+                / (2.0 * scale[j]);
+            jac.set_column(j, &col);
+        }
+        let Some(step) = jac.lu().solve(&res) else {
+            return Err(TrimError::NoConvergence { residual: res.amax() });
+        };
+        z -= step;
+        if !z.iter().all(|v| v.is_finite()) {
+            return Err(TrimError::NoConvergence { residual: f64::INFINITY });
+        }
+        res = residual(aircraft, xi, airspeed, altitude, gamma, &z);
+    }
+    if !(res.amax() < 1e-9) {
+        return Err(TrimError::NoConvergence { residual: res.amax() });
+    }
+    let (alpha, elevator, throttle) = (z[0], z[1], z[2]);
+    let state = State { airspeed, alpha, theta: alpha + gamma, pitch_rate: 0.0, altitude, downrange: 0.0 };
+    let lift_coefficient = dynamics::coefficients(aircraft, xi, airspeed, alpha, 0.0, elevator).lift;
+
+    // Order matters for the message: stall explains an out-of-range alpha better.
+    if lift_coefficient > aircraft.aero.cl_max {
+        return Err(TrimError::Stall { required_cl: lift_coefficient, cl_max: aircraft.aero.cl_max });
+    }
+    if alpha < aircraft.alpha_min() || alpha > aircraft.alpha_max() {
+        return Err(TrimError::AlphaOutOfRange {
+            alpha_deg: alpha.to_degrees(),
+            min_deg: aircraft.aero.alpha_min_deg,
+            max_deg: aircraft.aero.alpha_max_deg,
+        });
+    }
+    if elevator < aircraft.elevator_min() || elevator > aircraft.elevator_max() {
+        return Err(TrimError::ElevatorOutOfRange {
+            elevator_deg: elevator.to_degrees(),
+            min_deg: aircraft.actuators.elevator_min_deg,
+            max_deg: aircraft.actuators.elevator_max_deg,
+        });
+    }
+    if throttle > 1.0 {
+        return Err(TrimError::ThrustInsufficient { required_pct: 100.0 * throttle });
+    }
+    if throttle < 0.0 {
+        return Err(TrimError::NegativeThrust { required_pct: 100.0 * throttle });
+    }
+    Ok(Trim { xi, flight_path_angle: gamma, state, controls: Controls { elevator, throttle }, lift_coefficient })
+}
+
+/// Level trim at the paper's 11 scheduling points.
+pub fn trim_table(aircraft: &Aircraft, airspeed: f64, altitude: f64) -> Result<Vec<Trim>, TrimError> {
+    crate::paper::xi_grid().iter().map(|&xi| trim(aircraft, airspeed, altitude, xi, 0.0)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper;
+    use proptest::prelude::*;
+
+    /// Issue tolerances: 0.05 deg alpha, 0.1 deg elevator, 0.2 % throttle.
+    #[test]
+    fn default_aircraft_reproduces_paper_trim_curves() {
+        let a = Aircraft::default_aircraft();
+        for t in trim_table(&a, paper::TRIM_AIRSPEED_MPS, paper::TRIM_ALTITUDE_M).unwrap() {
+            let da = (t.state.alpha - paper::alpha_e().eval(t.xi)).to_degrees().abs();
+            let de = (t.controls.elevator - paper::elevator_e().eval(t.xi)).to_degrees().abs();
+            let dt = (100.0 * t.controls.throttle - paper::throttle_e_pct().eval(t.xi)).abs();
+            assert!(da < 0.05 && de < 0.1 && dt < 0.2, "xi {}: {da} deg, {de} deg, {dt} %", t.xi);
+            assert!(t.lift_coefficient < a.aero.cl_max);
+        }
+    }
+
+    #[test]
+    fn reports_why_no_trim_exists() {
+        let a = Aircraft::default_aircraft();
+        assert!(matches!(trim(&a, 30.0, 5000.0, 0.0, 0.0), Err(TrimError::Stall { .. })));
+        assert!(matches!(trim(&a, 40.0, 5000.0, 0.5, 0.2), Err(TrimError::ThrustInsufficient { .. })));
+        assert!(matches!(trim(&a, 40.0, 5000.0, 1.0, -0.3), Err(TrimError::NegativeThrust { .. })));
+        assert!(matches!(trim(&a, f64::NAN, 5000.0, 0.0, 0.0), Err(TrimError::InvalidRequest(_))));
+        assert!(matches!(trim(&a, 40.0, 25_000.0, 0.0, 0.0), Err(TrimError::InvalidRequest(_))));
+    }
+
+    proptest! {
+        /// Anywhere a trim is found, the state derivative really is zero.
+        #[test]
+        fn trim_residuals_vanish(v in 28.0f64..60.0, h in 0.0f64..8000.0, xi in 0.0f64..=1.0, gamma_deg in -3.0f64..3.0) {
+            let a = Aircraft::default_aircraft();
+            if let Ok(t) = trim(&a, v, h, xi, gamma_deg.to_radians()) {
+                let xd = dynamics::derivative(&a, xi, &t.state.to_vector(), &t.controls.to_vector(), &DisturbanceVector::zeros());
+                prop_assert!(xd[idx::AIRSPEED].abs() < 1e-8);
+                prop_assert!(xd[idx::ALPHA].abs() < 1e-8);
+                prop_assert!(xd[idx::PITCH_RATE].abs() < 1e-8);
+                prop_assert!((xd[idx::ALTITUDE] - v * gamma_deg.to_radians().sin()).abs() < 1e-8);
+            }
+        }
+    }
+}
