@@ -1,1 +1,337 @@
-fn main() {}
+//! `morphsim`: the command line. Thin: parses arguments, loads files, calls
+//! the libraries and prints. Exit codes: 0 success, 1 a pass criterion
+//! failed, 2 bad input or an error.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use serde::Serialize;
+use serde_json::json;
+
+use morphsim::flight::FlightSetup;
+use morphsim::output::{timeseries_csv, write_atomic};
+use morphsim::summary::{self, STATE_KEYS};
+use sim::lpv::{modes, LpvModel};
+use sim::{paper, Aircraft};
+
+#[derive(Parser)]
+#[command(name = "morphsim", version, about = "Autopilot simulator for a morphing (variable-span) aircraft")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Level trim at xi = 0, 0.1, ..., 1 beside the paper's curves (eq. 9-10).
+    Trim {
+        /// Altitude, m.
+        #[arg(long, default_value_t = paper::TRIM_ALTITUDE_M)]
+        altitude: f64,
+        /// True airspeed, m/s.
+        #[arg(long, default_value_t = paper::TRIM_AIRSPEED_MPS)]
+        airspeed: f64,
+        #[command(flatten)]
+        aircraft: AircraftArg,
+        /// One JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The LPV model A(xi) = A0 + A1 xi, B(xi): matrices, fit residual, ZOH discretisation, modes.
+    Lpv {
+        /// Sample time of the discretisation, s.
+        #[arg(long, default_value_t = 1.0)]
+        sample_time: f64,
+        /// Polynomial degree of the fit in xi (1 is the paper's affine model).
+        #[arg(long, default_value_t = 1)]
+        degree: usize,
+        #[arg(long, default_value_t = paper::TRIM_ALTITUDE_M)]
+        altitude: f64,
+        #[arg(long, default_value_t = paper::TRIM_AIRSPEED_MPS)]
+        airspeed: f64,
+        #[command(flatten)]
+        aircraft: AircraftArg,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Fly a scenario headless; writes timeseries.csv and summary.json to --out.
+    Fly {
+        /// Scenario file (TOML).
+        scenario: PathBuf,
+        /// Controller to fly (open-loop, mpc, rmpc, tube, lqr, or all); default: the scenario's list.
+        #[arg(long)]
+        controller: Option<String>,
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Polynomial degree of the LPV fit in xi.
+        #[arg(long, default_value_t = 1)]
+        lpv_degree: usize,
+        #[command(flatten)]
+        aircraft: AircraftArg,
+        /// Print summary.json to stdout as well.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Regenerate the default aircraft from its calibration basis (prints TOML).
+    Calibrate {
+        /// Write to this file instead of stdout (e.g. sim/aircraft/default.toml).
+        #[arg(long)]
+        write: Option<PathBuf>,
+    },
+}
+
+#[derive(clap::Args)]
+struct AircraftArg {
+    /// Aircraft definition (TOML); default: the embedded calibrated aircraft.
+    #[arg(long = "aircraft", value_name = "FILE")]
+    path: Option<PathBuf>,
+}
+
+impl AircraftArg {
+    fn load(&self) -> Result<Aircraft> {
+        Ok(match &self.path {
+            Some(p) => Aircraft::from_file(p)?,
+            None => Aircraft::default_aircraft(),
+        })
+    }
+}
+
+fn main() -> ExitCode {
+    tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_writer(std::io::stderr)
+        .init();
+    match run(Cli::parse()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Trim { altitude, airspeed, aircraft, json } => trim_cmd(&aircraft.load()?, altitude, airspeed, json),
+        Command::Lpv { sample_time, degree, altitude, airspeed, aircraft, json } => {
+            lpv_cmd(&aircraft.load()?, sample_time, degree, altitude, airspeed, json)
+        }
+        Command::Fly { scenario, controller, out, lpv_degree, aircraft, json } => {
+            fly_cmd(&scenario, controller.as_deref(), &out, lpv_degree, &aircraft.load()?, json)
+        }
+        Command::Calibrate { write } => {
+            let text = sim::calibration::default_aircraft_toml();
+            match write {
+                Some(p) => write_atomic(&p, text.as_bytes()).with_context(|| format!("writing {}", p.display()))?,
+                None => print!("{text}"),
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct TrimPoint {
+    xi: f64,
+    alpha_deg: f64,
+    theta_deg: f64,
+    elevator_deg: f64,
+    throttle_pct: f64,
+    lift_coefficient: f64,
+    paper_alpha_deg: f64,
+    paper_elevator_deg: f64,
+    paper_throttle_pct: f64,
+}
+
+fn trim_cmd(aircraft: &Aircraft, altitude: f64, airspeed: f64, json: bool) -> Result<ExitCode> {
+    let mut points = Vec::new();
+    for xi in paper::xi_grid() {
+        let t = sim::trim(aircraft, airspeed, altitude, xi, 0.0).with_context(|| format!("trim at xi = {xi}"))?;
+        points.push(TrimPoint {
+            xi,
+            alpha_deg: t.state.alpha.to_degrees(),
+            theta_deg: t.state.theta.to_degrees(),
+            elevator_deg: t.controls.elevator.to_degrees(),
+            throttle_pct: 100.0 * t.controls.throttle,
+            lift_coefficient: t.lift_coefficient,
+            paper_alpha_deg: paper::alpha_e().eval(xi).to_degrees(),
+            paper_elevator_deg: paper::elevator_e().eval(xi).to_degrees(),
+            paper_throttle_pct: paper::throttle_e_pct().eval(xi),
+        });
+    }
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({"altitude_m": altitude, "airspeed_mps": airspeed, "points": points}))?
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    let paper_point = altitude == paper::TRIM_ALTITUDE_M && airspeed == paper::TRIM_AIRSPEED_MPS;
+    println!("Level trim at {altitude} m, {airspeed} m/s ({})", aircraft.name);
+    if !paper_point {
+        println!("(the paper's curves hold at 5000 m, 40 m/s only; shown for reference)");
+    }
+    println!(
+        "{:>4} {:>9} {:>9} {:>11} {:>11} {:>6} | {:>9} {:>11} {:>11} | {:>7} {:>7} {:>7}",
+        "xi",
+        "alpha_deg",
+        "theta_deg",
+        "elevator_deg",
+        "throttle_pct",
+        "C_L",
+        "paper_a",
+        "paper_de",
+        "paper_dt",
+        "err_a",
+        "err_de",
+        "err_dt"
+    );
+    for p in &points {
+        println!(
+            "{:>4.1} {:>9.3} {:>9.3} {:>12.3} {:>12.2} {:>6.3} | {:>9.3} {:>11.3} {:>11.2} | {:>7.3} {:>7.3} {:>7.3}",
+            p.xi,
+            p.alpha_deg,
+            p.theta_deg,
+            p.elevator_deg,
+            p.throttle_pct,
+            p.lift_coefficient,
+            p.paper_alpha_deg,
+            p.paper_elevator_deg,
+            p.paper_throttle_pct,
+            p.alpha_deg - p.paper_alpha_deg,
+            p.elevator_deg - p.paper_elevator_deg,
+            p.throttle_pct - p.paper_throttle_pct
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn rows<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> Vec<Vec<f64>> {
+    (0..R).map(|r| (0..C).map(|c| m[(r, c)]).collect()).collect()
+}
+
+fn print_matrix<const R: usize, const C: usize>(name: &str, m: &nalgebra::SMatrix<f64, R, C>) {
+    println!("{name} =");
+    for r in 0..R {
+        let row: Vec<String> = (0..C).map(|c| format!("{:>12.5e}", m[(r, c)])).collect();
+        println!("  [{}]", row.join(" "));
+    }
+}
+
+fn lpv_cmd(aircraft: &Aircraft, ts: f64, degree: usize, altitude: f64, airspeed: f64, json: bool) -> Result<ExitCode> {
+    anyhow::ensure!(ts.is_finite() && ts > 0.0 && ts <= 10.0, "--sample-time must be in (0, 10] s, got {ts}");
+    let fit = LpvModel::fit(aircraft, airspeed, altitude, degree)?;
+    let m = &fit.model;
+    let grid = paper::xi_grid();
+    if json {
+        let coeff = |k: usize| json!({"a": rows(&m.a[k]), "b": rows(&m.b[k]), "e": rows(&m.e[k])});
+        let discrete: Vec<_> = grid
+            .iter()
+            .map(|&xi| {
+                let d = m.discretise(xi, ts);
+                json!({"xi": xi, "ad": rows(&d.ad), "bd": rows(&d.bd), "ed": rows(&d.ed)})
+            })
+            .collect();
+        let mode_list: Vec<_> = fit
+            .jacobians
+            .iter()
+            .zip(grid)
+            .map(|(j, xi)| {
+                let ms: Vec<_> = modes(&j.a)
+                    .iter()
+                    .map(|md| {
+                        json!({"name": md.name, "re": md.eigenvalue.re, "im": md.eigenvalue.im,
+                        "natural_frequency_rad_s": md.natural_frequency, "damping_ratio": md.damping_ratio})
+                    })
+                    .collect();
+                json!({"xi": xi, "modes": ms})
+            })
+            .collect();
+        let out = json!({
+            "altitude_m": altitude, "airspeed_mps": airspeed, "degree": degree, "sample_time_s": ts,
+            "state": ["airspeed_mps", "alpha_rad", "theta_rad", "pitch_rate_rad_s", "altitude_m"],
+            "input": ["elevator_rad", "throttle_fraction"],
+            "disturbance": ["lift_n", "drag_n", "moment_nm"],
+            "continuous": (0..=degree).map(coeff).collect::<Vec<_>>(),
+            "discrete": discrete,
+            "residual": {"max_relative_a": fit.residual.max_relative_a, "max_relative_b": fit.residual.max_relative_b,
+                "points": fit.residual.points.iter().map(|p| json!({"xi": p.0, "relative_a": p.1, "relative_b": p.2})).collect::<Vec<_>>()},
+            "modes": mode_list,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!("LPV model at {altitude} m, {airspeed} m/s, degree {degree} in xi; x = [V m/s, alpha rad, theta rad, q rad/s, h m], u = [elevator rad, throttle 0..1]");
+    for k in 0..=degree {
+        print_matrix(&format!("A{k}"), &m.a[k]);
+        print_matrix(&format!("B{k}"), &m.b[k]);
+    }
+    println!(
+        "fit residual ||A_fit - A||_F / ||A||_F: max {:.3e}; for B: max {:.3e}",
+        fit.residual.max_relative_a, fit.residual.max_relative_b
+    );
+    for xi in [0.0, 1.0] {
+        let d = m.discretise(xi, ts);
+        print_matrix(&format!("Ad(xi = {xi}, Ts = {ts} s)"), &d.ad);
+        print_matrix(&format!("Bd(xi = {xi}, Ts = {ts} s)"), &d.bd);
+    }
+    println!("modes of the Jacobian at each trim point (rad/s):");
+    for (j, xi) in fit.jacobians.iter().zip(grid) {
+        let text: Vec<String> = modes(&j.a)
+            .iter()
+            .map(|md| {
+                if md.eigenvalue.im > 0.0 {
+                    format!(
+                        "{} {:.3}±{:.3}i (wn {:.3}, zeta {:.3})",
+                        md.name, md.eigenvalue.re, md.eigenvalue.im, md.natural_frequency, md.damping_ratio
+                    )
+                } else {
+                    format!("{} {:.3e}", md.name, md.eigenvalue.re)
+                }
+            })
+            .collect();
+        println!("  xi {xi:.1}: {}", text.join("; "));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn fly_cmd(
+    path: &Path,
+    controller: Option<&str>,
+    out: &Path,
+    lpv_degree: usize,
+    aircraft: &Aircraft,
+    json: bool,
+) -> Result<ExitCode> {
+    let scenario = missions::Scenario::from_file(path)?;
+    let names: Vec<String> = match controller {
+        Some("all") => missions::scenario::CONTROLLER_NAMES.iter().map(|s| s.to_string()).collect(),
+        Some(c) => vec![c.to_owned()],
+        None => scenario.controllers.clone(),
+    };
+    let setup = FlightSetup::new(&scenario, aircraft, lpv_degree)?;
+    let records = names.iter().map(|n| setup.fly(n)).collect::<Result<Vec<_>, _>>()?;
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let csv = timeseries_csv(&records, scenario.integration.step_s, scenario.integration.output_step_s);
+    write_atomic(&out.join("timeseries.csv"), csv.as_bytes())?;
+    let summary = summary::summary(&scenario, &records);
+    let text = serde_json::to_string_pretty(&summary)?;
+    write_atomic(&out.join("summary.json"), text.as_bytes())?;
+    if json {
+        println!("{text}");
+    } else {
+        println!("scenario {}: {}", scenario.name, if summary.passed { "PASSED" } else { "FAILED" });
+        for (name, c) in &summary.controllers {
+            let devs: Vec<String> = STATE_KEYS.iter().map(|(k, _)| format!("{k} {:.3}", c.max_abs_dev[k])).collect();
+            println!("  {name:<10} {} | max |dev|: {}", if c.passed { "pass" } else { "FAIL" }, devs.join(", "));
+            for cr in c.criteria.iter().filter(|cr| !cr.passed) {
+                println!("      failed {}: {}", cr.name, cr.detail);
+            }
+        }
+        println!("wrote {}/timeseries.csv and {}/summary.json", out.display(), out.display());
+    }
+    Ok(if summary.passed { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}

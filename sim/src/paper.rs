@@ -28,3 +28,20 @@ pub fn throttle_e_pct() -> Poly {
 pub fn xi_grid() -> [f64; 11] {
     std::array::from_fn(|i| i as f64 / 10.0)
 }
+
+/// The paper's state box (section 4.2), SI: V m/s, alpha rad, theta rad, q rad/s, h m.
+/// The paper states them in m/s, deg, deg, deg/s, m.
+pub fn state_limits() -> [(f64, f64); 5] {
+    [
+        (0.0, 60.0),
+        ((-4.0f64).to_radians(), 12.0f64.to_radians()),
+        ((-10.0f64).to_radians(), 15.0f64.to_radians()),
+        ((-10.0f64).to_radians(), 10.0f64.to_radians()),
+        (0.0, 5005.0),
+    ]
+}
+
+/// The paper's input box (section 4.2): elevator rad, throttle fraction (paper: deg, %).
+pub fn input_limits() -> [(f64, f64); 2] {
+    [((-40.0f64).to_radians(), 40.0f64.to_radians()), (0.0, 1.0)]
+}

@@ -1,0 +1,363 @@
+//! The scenario file: initial condition, morph schedule, open-loop input
+//! offsets, disturbances, controller choice and pass criteria. TOML, parsed
+//! with serde and validated; every error names the offending key.
+//!
+//! ```toml
+//! name = "model-check"
+//! duration_s = 70.0
+//! controllers = ["open-loop"]
+//! [initial]
+//! altitude_m = 5000.0
+//! airspeed_mps = 40.0
+//! xi = 0.0
+//! [[morph]]                # xi command ramps linearly to `xi` over [start_s, end_s]
+//! start_s = 10.0
+//! end_s = 40.0
+//! xi = 1.0
+//! [[input_offset]]         # added to the controller's (or trim) command
+//! start_s = 20.0
+//! end_s = 25.0
+//! elevator_deg = 1.0
+//! [[disturbance]]          # see sim::disturbance
+//! kind = "periodic"
+//! period_s = 6.283185307179586
+//! lift_n = 50.0
+//! [[pass]]                 # criteria; `controllers` limits which runs they judge
+//! max_abs_dev = { airspeed_mps = 0.5, altitude_m = 1.0 }
+//! ```
+
+use serde::{Deserialize, Serialize};
+use sim::disturbance::DisturbanceSpec;
+use std::path::Path;
+use thiserror::Error;
+
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    #[error("cannot read scenario {path}: {source}")]
+    Io { path: String, source: std::io::Error },
+    #[error("scenario {path}: {message}")]
+    Parse { path: String, message: String },
+    #[error("scenario {path}: `{key}` {reason}")]
+    Invalid { path: String, key: String, reason: String },
+}
+
+fn default_step() -> f64 {
+    0.01
+}
+fn default_output_step() -> f64 {
+    0.1
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// Flight length, s.
+    pub duration_s: f64,
+    /// Seed of every random process in the run (gusts).
+    #[serde(default)]
+    pub seed: u64,
+    /// Controllers flown when the command line names none ("mpc", "rmpc", "tube", "lqr", "open-loop").
+    #[serde(default = "default_controllers")]
+    pub controllers: Vec<String>,
+    pub initial: Initial,
+    #[serde(default)]
+    pub integration: Integration,
+    #[serde(default)]
+    pub morph: Vec<MorphRamp>,
+    #[serde(default)]
+    pub input_offset: Vec<InputOffset>,
+    #[serde(default)]
+    pub disturbance: Vec<DisturbanceSpec>,
+    /// Overrides of the controller settings (keys of autopilot's ControllerSettings).
+    #[serde(default)]
+    pub controller: toml::Table,
+    #[serde(default)]
+    pub pass: Vec<PassCriteria>,
+}
+
+fn default_controllers() -> Vec<String> {
+    vec!["open-loop".into()]
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Initial {
+    /// Altitude above mean sea level, m.
+    pub altitude_m: f64,
+    /// True airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Morphing ratio at t = 0.
+    #[serde(default)]
+    pub xi: f64,
+    /// Flight-path angle of the initial trim, deg.
+    #[serde(default)]
+    pub flight_path_deg: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Integration {
+    /// Plant integration step, s.
+    #[serde(default = "default_step")]
+    pub step_s: f64,
+    /// Spacing of the rows of timeseries.csv, s.
+    #[serde(default = "default_output_step")]
+    pub output_step_s: f64,
+}
+
+impl Default for Integration {
+    fn default() -> Self {
+        Self { step_s: default_step(), output_step_s: default_output_step() }
+    }
+}
+
+/// The xi command moves linearly from its value at `start_s` to `xi` at `end_s`
+/// (a step when they are equal); the morph actuator's rate limit still applies.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MorphRamp {
+    pub start_s: f64,
+    pub end_s: f64,
+    pub xi: f64,
+}
+
+/// Open-loop offsets added to the actuator commands for start_s <= t < end_s.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputOffset {
+    pub start_s: f64,
+    pub end_s: f64,
+    #[serde(default)]
+    pub elevator_deg: f64,
+    #[serde(default)]
+    pub throttle_pct: f64,
+}
+
+/// Bounds on each state's deviation, in user units; absent means unchecked.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateBounds {
+    pub airspeed_mps: Option<f64>,
+    pub alpha_deg: Option<f64>,
+    pub theta_deg: Option<f64>,
+    pub pitch_rate_dps: Option<f64>,
+    pub altitude_m: Option<f64>,
+}
+
+impl StateBounds {
+    /// (key, bound) pairs in state order.
+    pub fn entries(&self) -> [(&'static str, Option<f64>); 5] {
+        [
+            ("airspeed_mps", self.airspeed_mps),
+            ("alpha_deg", self.alpha_deg),
+            ("theta_deg", self.theta_deg),
+            ("pitch_rate_dps", self.pitch_rate_dps),
+            ("altitude_m", self.altitude_m),
+        ]
+    }
+}
+
+/// Agreement of the nonlinear plant and the LPV model flown open loop side by side.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LpvAgreement {
+    /// Judge the difference over t < until_s.
+    pub until_s: f64,
+    pub max_abs_diff: StateBounds,
+}
+
+/// One group of pass criteria.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PassCriteria {
+    /// Controllers these criteria judge; empty: all flown.
+    #[serde(default)]
+    pub controllers: Vec<String>,
+    /// Judge only t >= after_s (e.g. to skip an initial transient).
+    #[serde(default)]
+    pub after_s: f64,
+    /// Bounds on |x - x_ref| with x_ref the trim at the current xi.
+    pub max_abs_dev: Option<StateBounds>,
+    /// Every state inside the paper's state box at every output step.
+    #[serde(default)]
+    pub within_state_limits: bool,
+    /// Most controller fallbacks allowed.
+    pub max_fallbacks: Option<u64>,
+    /// The run must finish without leaving the model's validity.
+    #[serde(default = "yes")]
+    pub completes: bool,
+    pub lpv_agreement: Option<LpvAgreement>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Scenario {
+    pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: shown.clone(), source })?;
+        Self::from_toml_str(&text, &shown)
+    }
+
+    pub fn from_toml_str(text: &str, path: &str) -> Result<Self, ScenarioError> {
+        let s: Scenario =
+            toml::from_str(text).map_err(|e| ScenarioError::Parse { path: path.to_owned(), message: e.to_string() })?;
+        s.validate().map_err(|(key, reason)| ScenarioError::Invalid { path: path.to_owned(), key, reason })?;
+        Ok(s)
+    }
+
+    /// Checks values serde cannot; returns the offending key and why.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        let bad = |key: &str, reason: &str| Err((key.to_owned(), reason.to_owned()));
+        if !(self.duration_s.is_finite() && self.duration_s > 0.0 && self.duration_s <= 86_400.0) {
+            return bad("duration_s", "must be finite, > 0 and at most one day");
+        }
+        if !(0.0..=1.0).contains(&self.initial.xi) {
+            return bad("initial.xi", "must be in [0, 1]");
+        }
+        if !(self.initial.altitude_m.is_finite() && (0.0..=20_000.0).contains(&self.initial.altitude_m)) {
+            return bad("initial.altitude_m", "must be in 0..20000 m");
+        }
+        if !(self.initial.airspeed_mps.is_finite() && self.initial.airspeed_mps > 5.0) {
+            return bad("initial.airspeed_mps", "must be finite and > 5 m/s");
+        }
+        if !(self.initial.flight_path_deg.is_finite() && self.initial.flight_path_deg.abs() < 20.0) {
+            return bad("initial.flight_path_deg", "must be finite, |gamma| < 20 deg");
+        }
+        let i = &self.integration;
+        if !(i.step_s.is_finite() && i.step_s > 0.0 && i.step_s <= 0.1) {
+            return bad("integration.step_s", "must be in (0, 0.1] s");
+        }
+        if !(i.output_step_s.is_finite() && i.output_step_s >= i.step_s) {
+            return bad("integration.output_step_s", "must be finite and >= integration.step_s");
+        }
+        let mut last_end = 0.0;
+        for (n, m) in self.morph.iter().enumerate() {
+            if !(m.start_s.is_finite() && m.start_s >= last_end) {
+                return bad(&format!("morph[{n}].start_s"), "must be finite, >= 0 and not before the previous ramp's end");
+            }
+            if !(m.end_s.is_finite() && m.end_s >= m.start_s) {
+                return bad(&format!("morph[{n}].end_s"), "must be finite and >= start_s");
+            }
+            if !(0.0..=1.0).contains(&m.xi) {
+                return bad(&format!("morph[{n}].xi"), "must be in [0, 1]");
+            }
+            last_end = m.end_s;
+        }
+        for (n, o) in self.input_offset.iter().enumerate() {
+            if !(o.start_s.is_finite() && o.start_s >= 0.0 && o.end_s.is_finite() && o.end_s > o.start_s) {
+                return bad(&format!("input_offset[{n}].end_s"), "the window must be finite with end_s > start_s >= 0");
+            }
+            if !(o.elevator_deg.is_finite() && o.elevator_deg.abs() <= 80.0) {
+                return bad(&format!("input_offset[{n}].elevator_deg"), "must be finite, |offset| <= 80 deg");
+            }
+            if !(o.throttle_pct.is_finite() && o.throttle_pct.abs() <= 100.0) {
+                return bad(&format!("input_offset[{n}].throttle_pct"), "must be finite, |offset| <= 100 %");
+            }
+        }
+        for (n, d) in self.disturbance.iter().enumerate() {
+            d.validate(n).map_err(|e| (format!("disturbance[{n}].{}", e.field), e.reason))?;
+        }
+        for (n, name) in self.controllers.iter().enumerate() {
+            if !CONTROLLER_NAMES.contains(&name.as_str()) {
+                return bad(
+                    &format!("controllers[{n}]"),
+                    &format!("unknown controller {name:?}; expected one of {CONTROLLER_NAMES:?}"),
+                );
+            }
+        }
+        for (n, p) in self.pass.iter().enumerate() {
+            for (k, name) in p.controllers.iter().enumerate() {
+                if !CONTROLLER_NAMES.contains(&name.as_str()) {
+                    return bad(&format!("pass[{n}].controllers[{k}]"), &format!("unknown controller {name:?}"));
+                }
+            }
+            if !(p.after_s.is_finite() && p.after_s >= 0.0) {
+                return bad(&format!("pass[{n}].after_s"), "must be finite and >= 0");
+            }
+            let mut bounds: Vec<(String, StateBounds)> = Vec::new();
+            if let Some(b) = p.max_abs_dev {
+                bounds.push((format!("pass[{n}].max_abs_dev"), b));
+            }
+            if let Some(l) = p.lpv_agreement {
+                if !(l.until_s.is_finite() && l.until_s > 0.0) {
+                    return bad(&format!("pass[{n}].lpv_agreement.until_s"), "must be finite and > 0");
+                }
+                bounds.push((format!("pass[{n}].lpv_agreement.max_abs_diff"), l.max_abs_diff));
+            }
+            for (prefix, b) in bounds {
+                for (key, v) in b.entries() {
+                    if let Some(v) = v {
+                        if !(v.is_finite() && v >= 0.0) {
+                            return bad(&format!("{prefix}.{key}"), "must be finite and >= 0");
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The xi command at time t (s).
+    pub fn xi_command(&self, t: f64) -> f64 {
+        let mut xi = self.initial.xi;
+        for m in &self.morph {
+            if t < m.start_s {
+                break;
+            }
+            xi = if t >= m.end_s || m.end_s == m.start_s {
+                m.xi
+            } else {
+                xi + (m.xi - xi) * (t - m.start_s) / (m.end_s - m.start_s)
+            };
+        }
+        xi
+    }
+
+    /// The open-loop offsets at time t: (elevator rad, throttle fraction).
+    pub fn input_offset(&self, t: f64) -> (f64, f64) {
+        self.input_offset
+            .iter()
+            .filter(|o| t >= o.start_s && t < o.end_s)
+            .fold((0.0, 0.0), |(e, th), o| (e + o.elevator_deg.to_radians(), th + o.throttle_pct / 100.0))
+    }
+}
+
+/// The names a scenario may use for controllers.
+pub const CONTROLLER_NAMES: [&str; 5] = ["mpc", "rmpc", "tube", "lqr", "open-loop"];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MIN: &str = "name = \"t\"\nduration_s = 10.0\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\n";
+
+    #[test]
+    fn ramps_are_piecewise_linear() {
+        let s = Scenario::from_toml_str(&format!("{MIN}[[morph]]\nstart_s = 10.0\nend_s = 40.0\nxi = 1.0\n"), "t").unwrap();
+        assert_eq!(s.xi_command(5.0), 0.0);
+        assert!((s.xi_command(25.0) - 0.5).abs() < 1e-12);
+        assert_eq!(s.xi_command(50.0), 1.0);
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        let cases = [
+            (format!("{MIN}[[morph]]\nstart_s = 1.0\nend_s = 2.0\nxi = 1.5\n"), "morph[0].xi"),
+            (MIN.replace("duration_s = 10.0", "duration_s = -1.0"), "duration_s"),
+            (format!("{MIN}[[disturbance]]\nkind = \"periodic\"\nperiod_s = 0.0\n"), "disturbance[0].period_s"),
+            (MIN.replacen("name", "controllers = [\"pid\"]\nname", 1), "controllers[0]"),
+            (MIN.replace("airspeed_mps = 40.0", "airspeed = 40.0"), "airspeed"),
+            (format!("{MIN}[[disturbance]]\nkind = \"sine\"\n"), "sine"),
+            (format!("{MIN}[[pass]]\nmax_abs_dev = {{ altitude_m = nan }}\n"), "pass[0].max_abs_dev.altitude_m"),
+        ];
+        for (text, key) in cases {
+            let err = Scenario::from_toml_str(&text, "bad.toml").unwrap_err().to_string();
+            assert!(err.contains(key) && err.contains("bad.toml"), "expected {key} in: {err}");
+        }
+    }
+}

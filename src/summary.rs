@@ -1,0 +1,233 @@
+//! What a flight amounted to: deviations, LPV agreement, solver statistics and
+//! the verdict of the scenario's pass criteria, in user units (m/s, deg,
+//! deg/s, m), shaped for `summary.json`.
+
+use std::collections::BTreeMap;
+
+use missions::scenario::{PassCriteria, StateBounds};
+use missions::Scenario;
+use serde::Serialize;
+use sim::dynamics::LonVector;
+
+use crate::flight::{Ending, FlightRecord, Sample};
+
+/// The summary's key for each state, and the factor from SI to its unit.
+pub const STATE_KEYS: [(&str, f64); 5] = [
+    ("airspeed_mps", 1.0),
+    ("alpha_deg", 180.0 / std::f64::consts::PI),
+    ("theta_deg", 180.0 / std::f64::consts::PI),
+    ("pitch_rate_dps", 180.0 / std::f64::consts::PI),
+    ("altitude_m", 1.0),
+];
+
+/// Per-state numbers keyed like [`STATE_KEYS`].
+pub type PerState = BTreeMap<&'static str, f64>;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct SolverSummary {
+    pub solves: u64,
+    pub failures: u64,
+    pub fallbacks: u64,
+    pub median_us: f64,
+    pub p99_us: f64,
+    pub max_us: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Difference {
+    pub max_abs: PerState,
+    pub rms: PerState,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct LpvDifference {
+    pub whole_run: Difference,
+    /// Over t < `window_s`.
+    pub window_s: f64,
+    pub before_window: Difference,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct CriterionResult {
+    pub name: String,
+    pub passed: bool,
+    pub detail: String,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct ControllerSummary {
+    pub max_abs_dev: PerState,
+    pub rms_dev: PerState,
+    /// Integration steps with a state outside the paper's state box.
+    pub constraint_violations: u64,
+    pub steps_outside_alpha_fit: u64,
+    pub solver: SolverSummary,
+    pub wall_s: f64,
+    pub realtime_factor: f64,
+    pub ending: String,
+    pub simulated_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lpv_difference: Option<LpvDifference>,
+    pub criteria: Vec<CriterionResult>,
+    pub passed: bool,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub passed: bool,
+    pub controllers: BTreeMap<String, ControllerSummary>,
+}
+
+fn per_state(v: &LonVector) -> PerState {
+    STATE_KEYS.iter().enumerate().map(|(i, (k, f))| (*k, v[i] * f)).collect()
+}
+
+/// Max-abs and RMS of `diff(sample)` over the samples `keep` selects.
+fn difference(samples: &[Sample], keep: impl Fn(&Sample) -> bool, diff: impl Fn(&Sample) -> LonVector) -> Difference {
+    let mut max = LonVector::zeros();
+    let mut sq = LonVector::zeros();
+    let mut n = 0usize;
+    for s in samples.iter().filter(|s| keep(s)) {
+        let d = diff(s);
+        max = max.zip_map(&d, |m, x| m.max(x.abs()));
+        sq += d.component_mul(&d);
+        n += 1;
+    }
+    let rms = if n == 0 { sq } else { (sq / n as f64).map(f64::sqrt) };
+    Difference { max_abs: per_state(&max), rms: per_state(&rms) }
+}
+
+fn deviation(s: &Sample) -> LonVector {
+    s.state.lon() - s.reference
+}
+
+fn outside_state_limits(s: &Sample) -> bool {
+    let x = s.state.lon();
+    sim::paper::state_limits().iter().enumerate().any(|(i, (lo, hi))| x[i] < *lo || x[i] > *hi)
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let rank = ((p / 100.0) * (sorted.len() - 1) as f64).round() as usize;
+    sorted[rank.min(sorted.len() - 1)]
+}
+
+/// Checks each bound; returns (all within, detail text).
+fn check_bounds(bounds: &StateBounds, measured: &PerState) -> (bool, String) {
+    let mut ok = true;
+    let mut parts = Vec::new();
+    for (key, bound) in bounds.entries() {
+        if let Some(b) = bound {
+            let m = measured[key];
+            ok &= m <= b;
+            parts.push(format!("{key} {m:.4} {} {b}", if m <= b { "<=" } else { ">" }));
+        }
+    }
+    (ok, parts.join(", "))
+}
+
+fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
+    let mut out = Vec::new();
+    let after = |s: &Sample| s.time_s >= c.after_s;
+    let suffix = if c.after_s > 0.0 { format!(" (t >= {} s)", c.after_s) } else { String::new() };
+    if c.completes {
+        let passed = rec.ending == Ending::Completed;
+        let detail = match &rec.ending {
+            Ending::Completed => format!("flew all {} s", scenario.duration_s),
+            Ending::LeftValidity(e) => e.to_string(),
+        };
+        out.push(CriterionResult { name: format!("pass[{n}].completes"), passed, detail });
+    }
+    if let Some(b) = &c.max_abs_dev {
+        let d = difference(&rec.samples, after, deviation);
+        let (passed, detail) = check_bounds(b, &d.max_abs);
+        out.push(CriterionResult { name: format!("pass[{n}].max_abs_dev"), passed, detail: detail + &suffix });
+    }
+    if c.within_state_limits {
+        let v = rec.samples.iter().filter(|s| after(s) && outside_state_limits(s)).count();
+        out.push(CriterionResult {
+            name: format!("pass[{n}].within_state_limits"),
+            passed: v == 0,
+            detail: format!("{v} steps outside the paper's state box{suffix}"),
+        });
+    }
+    if let Some(max) = c.max_fallbacks {
+        out.push(CriterionResult {
+            name: format!("pass[{n}].max_fallbacks"),
+            passed: rec.fallbacks <= max,
+            detail: format!("{} fallbacks, at most {max} allowed", rec.fallbacks),
+        });
+    }
+    if let Some(l) = &c.lpv_agreement {
+        let (passed, detail) = if rec.samples.first().is_some_and(|s| s.lpv.is_some()) {
+            let d = difference(&rec.samples, |s| after(s) && s.time_s < l.until_s, |s| s.state.lon() - s.lpv.unwrap_or_default());
+            check_bounds(&l.max_abs_diff, &d.max_abs)
+        } else {
+            (false, "this run flew no LPV model alongside (open loop only)".into())
+        };
+        out.push(CriterionResult {
+            name: format!("pass[{n}].lpv_agreement"),
+            passed,
+            detail: format!("{detail} over t < {} s", l.until_s),
+        });
+    }
+    out
+}
+
+/// Summarises one flight against its scenario.
+pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
+    let all = |_: &Sample| true;
+    let dev = difference(&rec.samples, all, deviation);
+    let mut times = rec.solve_times_us.clone();
+    times.sort_by(f64::total_cmp);
+    let simulated_s = rec.samples.last().map_or(0.0, |s| s.time_s);
+    let lpv_difference = rec.samples.first().and_then(|s| s.lpv).map(|_| {
+        let window_s = scenario.pass.iter().find_map(|p| p.lpv_agreement.map(|l| l.until_s)).unwrap_or(30.0);
+        let diff = |s: &Sample| s.state.lon() - s.lpv.unwrap_or_default();
+        LpvDifference {
+            whole_run: difference(&rec.samples, all, diff),
+            window_s,
+            before_window: difference(&rec.samples, |s| s.time_s < window_s, diff),
+        }
+    });
+    let criteria: Vec<CriterionResult> = scenario
+        .pass
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.controllers.is_empty() || c.controllers.iter().any(|n| *n == rec.controller))
+        .flat_map(|(n, c)| judge(c, n, rec, scenario))
+        .collect();
+    ControllerSummary {
+        max_abs_dev: dev.max_abs,
+        rms_dev: dev.rms,
+        constraint_violations: rec.samples.iter().filter(|s| outside_state_limits(s)).count() as u64,
+        steps_outside_alpha_fit: rec.steps_outside_fit,
+        solver: SolverSummary {
+            solves: rec.solves,
+            failures: rec.solver_failures,
+            fallbacks: rec.fallbacks,
+            median_us: percentile(&times, 50.0),
+            p99_us: percentile(&times, 99.0),
+            max_us: times.last().copied().unwrap_or(0.0),
+        },
+        wall_s: rec.wall_s,
+        realtime_factor: if rec.wall_s > 0.0 { simulated_s / rec.wall_s } else { f64::INFINITY },
+        ending: match &rec.ending {
+            Ending::Completed => "completed".into(),
+            Ending::LeftValidity(e) => format!("left validity: {e}"),
+        },
+        simulated_s,
+        lpv_difference,
+        passed: criteria.iter().all(|c| c.passed),
+        criteria,
+    }
+}
+
+pub fn summary(scenario: &Scenario, records: &[FlightRecord]) -> Summary {
+    let controllers: BTreeMap<String, ControllerSummary> =
+        records.iter().map(|r| (r.controller.clone(), summarise(r, scenario))).collect();
+    Summary { scenario: scenario.name.clone(), passed: controllers.values().all(|c| c.passed), controllers }
+}
