@@ -8,4 +8,5 @@
 
 pub mod flight;
 pub mod output;
+pub mod plots;
 pub mod summary;

@@ -320,6 +320,7 @@ fn fly_cmd(
     let summary = summary::summary(&scenario, &records);
     let text = serde_json::to_string_pretty(&summary)?;
     write_atomic(&out.join("summary.json"), text.as_bytes())?;
+    let plots = morphsim::plots::write_plots(out, &scenario.name, &records).map_err(|e| anyhow::anyhow!("writing plots: {e}"))?;
     if json {
         println!("{text}");
     } else {
@@ -331,7 +332,8 @@ fn fly_cmd(
                 println!("      failed {}: {}", cr.name, cr.detail);
             }
         }
-        println!("wrote {}/timeseries.csv and {}/summary.json", out.display(), out.display());
+        let names: Vec<String> = plots.iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()).collect();
+        println!("wrote timeseries.csv, summary.json, {} in {}", names.join(", "), out.display());
     }
     Ok(if summary.passed { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
