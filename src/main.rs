@@ -75,6 +75,16 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// The level-flight envelope: airspeed range of steady flight against xi and altitude.
+    Envelope {
+        /// Altitudes to tabulate, m (comma-separated).
+        #[arg(long, value_delimiter = ',', default_values_t = [1000.0, 3000.0, 5000.0, 7000.0, 8000.0])]
+        altitudes: Vec<f64>,
+        #[command(flatten)]
+        aircraft: AircraftArg,
+        #[arg(long)]
+        json: bool,
+    },
     /// Regenerate the default aircraft from its calibration basis (prints TOML).
     Calibrate {
         /// Write to this file instead of stdout (e.g. sim/aircraft/default.toml).
@@ -122,6 +132,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Fly { scenario, controller, out, lpv_degree, aircraft, json } => {
             fly_cmd(&scenario, controller.as_deref(), &out, lpv_degree, &aircraft.load()?, json)
         }
+        Command::Envelope { altitudes, aircraft, json } => envelope_cmd(&aircraft.load()?, &altitudes, json),
         Command::Calibrate { write } => {
             let text = sim::calibration::default_aircraft_toml();
             match write {
@@ -205,6 +216,47 @@ fn trim_cmd(aircraft: &Aircraft, altitude: f64, airspeed: f64, json: bool) -> Re
             p.elevator_deg - p.paper_elevator_deg,
             p.throttle_pct - p.paper_throttle_pct
         );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn envelope_cmd(aircraft: &Aircraft, altitudes: &[f64], json: bool) -> Result<ExitCode> {
+    let xis = [0.0, 0.25, 0.5, 0.75, 1.0];
+    let mut table = Vec::new();
+    for &h in altitudes {
+        for &xi in &xis {
+            let r = sim::envelope::speed_range(aircraft, h, xi, 0.0);
+            table.push((h, xi, r));
+        }
+    }
+    if json {
+        let points: Vec<_> = table
+            .iter()
+            .map(|(h, xi, r)| match r {
+                Ok(r) => {
+                    json!({"altitude_m": h, "xi": xi, "min_airspeed_mps": r.min_airspeed, "max_airspeed_mps": r.max_airspeed})
+                }
+                Err(e) => json!({"altitude_m": h, "xi": xi, "error": e.to_string()}),
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&json!({"points": points}))?);
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!("Level-flight airspeed range, m/s (min from stall or alpha limit, max from thrust or alpha limit)");
+    print!("{:>10}", "altitude_m");
+    for xi in xis {
+        print!(" | {:>15}", format!("xi = {xi}"));
+    }
+    println!();
+    for row in table.chunks(xis.len()) {
+        print!("{:>10}", row[0].0);
+        for (_, _, r) in row {
+            match r {
+                Ok(r) => print!(" | {:>6.1} .. {:>5.1}", r.min_airspeed, r.max_airspeed),
+                Err(_) => print!(" | {:>15}", "no trim"),
+            }
+        }
+        println!();
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -12,6 +12,7 @@
 //! - [`disturbance`]: periodic, step and seeded random gust forces.
 //! - [`integrator`]: fixed-step RK4, allocation-free.
 //! - [`plant`]: actuators, disturbance and dynamics stepped together.
+//! - [`envelope`]: the airspeed range of steady flight against xi and altitude.
 //! - [`trim`]: steady flight at any airspeed, altitude, xi and flight-path angle.
 //! - [`linearise`]: Jacobians A, B, E by central differences.
 //! - [`lpv`]: the LPV model A(xi) = A0 + A1 xi (eq. 7, 11, 12), fit residual, ZOH.
@@ -26,6 +27,7 @@ pub mod atmosphere;
 pub mod calibration;
 pub mod disturbance;
 pub mod dynamics;
+pub mod envelope;
 pub mod integrator;
 pub mod linearise;
 pub mod lpv;

@@ -1,0 +1,81 @@
+//! The level-flight envelope as a function of xi and altitude: the airspeed
+//! range in which a trim exists (stall or alpha limit below, thrust or alpha
+//! limit above). Morphing is what opens the envelope: the short wing stalls
+//! near the paper's 40 m/s at 5000 m, the long wing flies down to ~28 m/s.
+
+use crate::aircraft::Aircraft;
+use crate::trim::{trim, TrimError};
+
+/// Airspeed bounds of level trim at one (altitude, xi), m/s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpeedRange {
+    pub min_airspeed: f64,
+    pub max_airspeed: f64,
+}
+
+const SEARCH_MIN_MPS: f64 = 5.0;
+const SEARCH_MAX_MPS: f64 = 200.0;
+
+fn trims(aircraft: &Aircraft, v: f64, altitude: f64, xi: f64, gamma: f64) -> bool {
+    trim(aircraft, v, altitude, xi, gamma).is_ok()
+}
+
+/// Bisects between a feasible and an infeasible airspeed to 1 mm/s.
+fn edge(aircraft: &Aircraft, mut feasible: f64, mut infeasible: f64, altitude: f64, xi: f64, gamma: f64) -> f64 {
+    while (feasible - infeasible).abs() > 1e-3 {
+        let mid = 0.5 * (feasible + infeasible);
+        if trims(aircraft, mid, altitude, xi, gamma) {
+            feasible = mid;
+        } else {
+            infeasible = mid;
+        }
+    }
+    feasible
+}
+
+/// The airspeed range of steady flight at flight-path angle `gamma` (rad),
+/// or the reason at the best point when there is none.
+pub fn speed_range(aircraft: &Aircraft, altitude: f64, xi: f64, gamma: f64) -> Result<SpeedRange, TrimError> {
+    // The feasible set is one interval; find a point inside on a coarse grid.
+    let mut last_err = None;
+    let mut inside = None;
+    let mut v = SEARCH_MIN_MPS;
+    while v <= SEARCH_MAX_MPS {
+        match trim(aircraft, v, altitude, xi, gamma) {
+            Ok(_) => {
+                inside = Some(v);
+                break;
+            }
+            Err(e) => last_err = Some(e),
+        }
+        v += 2.5;
+    }
+    let Some(v0) = inside else {
+        return Err(last_err.unwrap_or(TrimError::NoConvergence { residual: f64::NAN }));
+    };
+    let min_airspeed = edge(aircraft, v0, (v0 - 2.5).max(SEARCH_MIN_MPS - 1.0), altitude, xi, gamma);
+    let mut hi = v0;
+    while hi < SEARCH_MAX_MPS && trims(aircraft, hi + 2.5, altitude, xi, gamma) {
+        hi += 2.5;
+    }
+    let max_airspeed = if hi >= SEARCH_MAX_MPS { hi } else { edge(aircraft, hi, hi + 2.5, altitude, xi, gamma) };
+    Ok(SpeedRange { min_airspeed, max_airspeed })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn morphing_opens_the_envelope() {
+        let a = Aircraft::default_aircraft();
+        let short = speed_range(&a, 5000.0, 0.0, 0.0).unwrap();
+        let long = speed_range(&a, 5000.0, 1.0, 0.0).unwrap();
+        assert!(short.min_airspeed > 38.0 && short.min_airspeed < 40.0, "{short:?}");
+        assert!(long.min_airspeed < 29.0, "{long:?}");
+        // Edges are real: just inside trims, just outside does not.
+        assert!(trim(&a, short.min_airspeed, 5000.0, 0.0, 0.0).is_ok());
+        assert!(trim(&a, short.min_airspeed - 0.01, 5000.0, 0.0, 0.0).is_err());
+        assert!(trim(&a, long.max_airspeed + 0.01, 5000.0, 1.0, 0.0).is_err());
+    }
+}
