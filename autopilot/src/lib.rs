@@ -1,1 +1,9 @@
-//! The autopilot. (being written)
+//! The autopilot of morphsim: controllers scheduled on the morphing ratio xi,
+//! setpoint handling and flight modes. Synchronous and allocation-free in the
+//! control loop; it sees the vehicle only through observations and knows
+//! nothing of MAVLink.
+//!
+//! - [`setpoint`]: altitude and airspeed targets, checked against the
+//!   envelope, turned into a rate-limited reference and its trim.
+
+pub mod setpoint;

@@ -1,0 +1,314 @@
+//! Setpoints: what the pilot asks for (altitude, airspeed) turned into a
+//! reference the controllers can follow. The reference moves toward its
+//! target along a feasible path: vertical speed and airspeed change are rate
+//! limited, and both rates themselves change smoothly (bounded vertical and
+//! longitudinal acceleration), so the trim the controller regulates to, taken
+//! at the reference's airspeed, altitude, xi and flight-path angle, always exists.
+//!
+//! Targets are checked against the envelope before they are accepted: an
+//! airspeed below the stall margin at the most restrictive xi in play (the
+//! current one and the commanded one), above the airspeed limit, or an
+//! altitude outside the altitude limits is refused with the reason.
+
+use serde::{Deserialize, Serialize};
+use sim::envelope::speed_range;
+use sim::{Aircraft, Trim, TrimError};
+use thiserror::Error;
+
+/// Limits and rates of the reference. Units in the names.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SetpointSettings {
+    /// Lowest altitude target accepted, m AMSL.
+    pub altitude_min_m: f64,
+    /// Highest altitude target accepted, m AMSL.
+    pub altitude_max_m: f64,
+    /// Highest airspeed target accepted, m/s (the paper's state box: 60 m/s).
+    pub airspeed_max_mps: f64,
+    /// Airspeed targets must be at least this multiple of the stall speed.
+    pub stall_margin: f64,
+    /// Highest climb rate of the reference, m/s.
+    pub climb_rate_max_mps: f64,
+    /// Highest descent rate of the reference, m/s.
+    pub descent_rate_max_mps: f64,
+    /// Highest rate of change of the reference airspeed, m/s^2 (its own rate
+    /// of change is limited to half this per second).
+    pub acceleration_max_mps2: f64,
+    /// Highest rate of change of the reference's vertical speed, m/s^2.
+    pub vertical_acceleration_max_mps2: f64,
+    /// Time constant of the approach to a target, s (rate = error / time constant, then limited).
+    pub approach_time_constant_s: f64,
+}
+
+impl Default for SetpointSettings {
+    fn default() -> Self {
+        Self {
+            altitude_min_m: 500.0,
+            altitude_max_m: 8000.0,
+            airspeed_max_mps: 60.0,
+            // The paper's own operating point (40 m/s, 5000 m, xi = 0) is at
+            // 1.036 x stall: a larger default would refuse the paper's flight.
+            stall_margin: 1.02,
+            climb_rate_max_mps: 2.5,
+            descent_rate_max_mps: 2.5,
+            acceleration_max_mps2: 0.3,
+            vertical_acceleration_max_mps2: 0.3,
+            approach_time_constant_s: 8.0,
+        }
+    }
+}
+
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SetpointError {
+    #[error("{name} = {value} is not a finite number")]
+    NotFinite { name: &'static str, value: f64 },
+    #[error("altitude {altitude_m:.1} m outside the limits {min_m}..{max_m} m")]
+    AltitudeOutOfRange { altitude_m: f64, min_m: f64, max_m: f64 },
+    #[error("airspeed {airspeed_mps:.1} m/s below {min_mps:.1} m/s ({margin} x stall at xi = {xi:.2}, {altitude_m:.0} m)")]
+    BelowStallMargin { airspeed_mps: f64, min_mps: f64, margin: f64, xi: f64, altitude_m: f64 },
+    #[error("airspeed {airspeed_mps:.1} m/s above the limit {max_mps:.1} m/s")]
+    AboveAirspeedLimit { airspeed_mps: f64, max_mps: f64 },
+    #[error("no steady flight at {altitude_m:.0} m, {airspeed_mps:.1} m/s, xi = {xi:.2}: {source}")]
+    NoTrim { altitude_m: f64, airspeed_mps: f64, xi: f64, source: TrimError },
+    #[error("setpoint setting `{0}` is invalid")]
+    Settings(&'static str),
+}
+
+impl SetpointSettings {
+    pub fn validate(&self) -> Result<(), SetpointError> {
+        let positive = |name, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(SetpointError::Settings(name)) };
+        positive("climb_rate_max_mps", self.climb_rate_max_mps)?;
+        positive("descent_rate_max_mps", self.descent_rate_max_mps)?;
+        positive("acceleration_max_mps2", self.acceleration_max_mps2)?;
+        positive("vertical_acceleration_max_mps2", self.vertical_acceleration_max_mps2)?;
+        positive("approach_time_constant_s", self.approach_time_constant_s)?;
+        positive("airspeed_max_mps", self.airspeed_max_mps)?;
+        if !(self.stall_margin.is_finite() && self.stall_margin >= 1.0) {
+            return Err(SetpointError::Settings("stall_margin"));
+        }
+        if !(self.altitude_min_m.is_finite()
+            && self.altitude_max_m.is_finite()
+            && 0.0 <= self.altitude_min_m
+            && self.altitude_min_m < self.altitude_max_m
+            && self.altitude_max_m <= 20_000.0)
+        {
+            return Err(SetpointError::Settings("altitude_max_m"));
+        }
+        Ok(())
+    }
+}
+
+/// The moving reference: where the aircraft should be now.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReferencePoint {
+    /// m AMSL.
+    pub altitude: f64,
+    /// m/s.
+    pub airspeed: f64,
+    /// Vertical speed of the reference, m/s.
+    pub climb_rate: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Setpoints {
+    settings: SetpointSettings,
+    target_altitude: f64,
+    target_airspeed: f64,
+    now: ReferencePoint,
+    /// Rate of change of the reference airspeed, m/s^2.
+    acceleration: f64,
+}
+
+/// Moves `v` toward `target` by at most `max_step`.
+fn slew(v: f64, target: f64, max_step: f64) -> f64 {
+    v + (target - v).clamp(-max_step, max_step)
+}
+
+impl Setpoints {
+    /// Starts holding (altitude m, airspeed m/s).
+    pub fn new(settings: SetpointSettings, altitude: f64, airspeed: f64) -> Result<Self, SetpointError> {
+        settings.validate()?;
+        Ok(Self {
+            settings,
+            target_altitude: altitude,
+            target_airspeed: airspeed,
+            now: ReferencePoint { altitude, airspeed, climb_rate: 0.0 },
+            acceleration: 0.0,
+        })
+    }
+
+    pub fn settings(&self) -> &SetpointSettings {
+        &self.settings
+    }
+
+    /// Replaces the settings (a parameter write); targets are kept.
+    pub fn set_settings(&mut self, settings: SetpointSettings) -> Result<(), SetpointError> {
+        settings.validate()?;
+        self.settings = settings;
+        Ok(())
+    }
+
+    pub fn target_altitude(&self) -> f64 {
+        self.target_altitude
+    }
+
+    pub fn target_airspeed(&self) -> f64 {
+        self.target_airspeed
+    }
+
+    pub fn reference(&self) -> ReferencePoint {
+        self.now
+    }
+
+    /// Checks that steady flight at `airspeed` and `altitude` is inside the
+    /// envelope for every xi in [xi_lo, xi_hi] (the stall speed falls with xi,
+    /// so the smallest xi is the binding one).
+    pub fn check(&self, aircraft: &Aircraft, altitude: f64, airspeed: f64, xi_lo: f64, xi_hi: f64) -> Result<(), SetpointError> {
+        let s = &self.settings;
+        if !altitude.is_finite() {
+            return Err(SetpointError::NotFinite { name: "altitude", value: altitude });
+        }
+        if !airspeed.is_finite() {
+            return Err(SetpointError::NotFinite { name: "airspeed", value: airspeed });
+        }
+        if altitude < s.altitude_min_m || altitude > s.altitude_max_m {
+            return Err(SetpointError::AltitudeOutOfRange {
+                altitude_m: altitude,
+                min_m: s.altitude_min_m,
+                max_m: s.altitude_max_m,
+            });
+        }
+        if airspeed > s.airspeed_max_mps {
+            return Err(SetpointError::AboveAirspeedLimit { airspeed_mps: airspeed, max_mps: s.airspeed_max_mps });
+        }
+        for xi in [xi_lo.clamp(0.0, 1.0), xi_hi.clamp(0.0, 1.0)] {
+            let range = speed_range(aircraft, altitude, xi, 0.0).map_err(|source| SetpointError::NoTrim {
+                altitude_m: altitude,
+                airspeed_mps: airspeed,
+                xi,
+                source,
+            })?;
+            let min = s.stall_margin * range.min_airspeed;
+            if airspeed < min {
+                return Err(SetpointError::BelowStallMargin {
+                    airspeed_mps: airspeed,
+                    min_mps: min,
+                    margin: s.stall_margin,
+                    xi,
+                    altitude_m: altitude,
+                });
+            }
+            if airspeed > range.max_airspeed {
+                return Err(SetpointError::AboveAirspeedLimit { airspeed_mps: airspeed, max_mps: range.max_airspeed });
+            }
+        }
+        Ok(())
+    }
+
+    /// New altitude target (m AMSL), checked at the current airspeed target.
+    pub fn set_altitude(&mut self, aircraft: &Aircraft, altitude: f64, xi: f64, xi_command: f64) -> Result<(), SetpointError> {
+        self.check(aircraft, altitude, self.target_airspeed, xi.min(xi_command), xi.max(xi_command))?;
+        self.target_altitude = altitude;
+        Ok(())
+    }
+
+    /// New airspeed target (m/s), checked at the altitude target.
+    pub fn set_airspeed(&mut self, aircraft: &Aircraft, airspeed: f64, xi: f64, xi_command: f64) -> Result<(), SetpointError> {
+        self.check(aircraft, self.target_altitude, airspeed, xi.min(xi_command), xi.max(xi_command))?;
+        self.target_airspeed = airspeed;
+        Ok(())
+    }
+
+    /// Whether a morph to `xi_command` keeps the current targets flyable.
+    pub fn check_morph(&self, aircraft: &Aircraft, xi: f64, xi_command: f64) -> Result<(), SetpointError> {
+        self.check(aircraft, self.target_altitude, self.target_airspeed, xi.min(xi_command), xi.max(xi_command))
+    }
+
+    /// Advances the reference by `dt` s toward the targets.
+    pub fn step(&mut self, dt: f64) -> ReferencePoint {
+        let s = &self.settings;
+        let tau = s.approach_time_constant_s;
+        // Vertical: desired climb rate from the altitude error, limited, with
+        // limited vertical acceleration; the braking distance v^2 / (2 a)
+        // keeps the reference from overshooting its target.
+        let err_h = self.target_altitude - self.now.altitude;
+        let braking = (2.0 * s.vertical_acceleration_max_mps2 * err_h.abs()).sqrt() * err_h.signum();
+        let wanted = (err_h / tau).clamp(-s.descent_rate_max_mps, s.climb_rate_max_mps);
+        let wanted = if wanted.abs() > braking.abs() { braking } else { wanted };
+        self.now.climb_rate = slew(self.now.climb_rate, wanted, s.vertical_acceleration_max_mps2 * dt);
+        self.now.altitude += self.now.climb_rate * dt;
+        // Longitudinal likewise; the acceleration itself changes at most at
+        // `jerk`, and the same braking rule applies to it.
+        let jerk = s.acceleration_max_mps2 / 2.0;
+        let err_v = self.target_airspeed - self.now.airspeed;
+        let braking = (2.0 * jerk * err_v.abs()).sqrt() * err_v.signum();
+        let wanted = (err_v / tau).clamp(-s.acceleration_max_mps2, s.acceleration_max_mps2);
+        let wanted = if wanted.abs() > braking.abs() { braking } else { wanted };
+        self.acceleration = slew(self.acceleration, wanted, jerk * dt);
+        self.now.airspeed += self.acceleration * dt;
+        self.now
+    }
+
+    /// The trim the controller regulates to at shape xi: steady flight at the
+    /// reference airspeed and altitude on the reference's flight path.
+    pub fn trim(&self, aircraft: &Aircraft, xi: f64) -> Result<Trim, TrimError> {
+        let gamma = (self.now.climb_rate / self.now.airspeed).clamp(-0.3, 0.3).asin();
+        sim::trim(aircraft, self.now.airspeed, self.now.altitude, xi, gamma)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(sp: &mut Setpoints, seconds: f64) -> (f64, f64) {
+        let (mut max_climb, mut max_acc) = (0.0f64, 0.0f64);
+        let mut last = sp.reference();
+        for _ in 0..(seconds / 0.01) as usize {
+            let r = sp.step(0.01);
+            max_climb = max_climb.max(r.climb_rate.abs());
+            max_acc = max_acc.max(((r.airspeed - last.airspeed) / 0.01).abs());
+            last = r;
+        }
+        (max_climb, max_acc)
+    }
+
+    #[test]
+    fn reference_reaches_targets_within_rate_limits_without_overshoot() {
+        let a = Aircraft::default_aircraft();
+        let mut sp = Setpoints::new(SetpointSettings::default(), 5000.0, 40.0).unwrap();
+        sp.set_airspeed(&a, 45.0, 0.0, 0.0).unwrap();
+        sp.set_altitude(&a, 5200.0, 0.0, 0.0).unwrap();
+        let mut peak_h = 0.0f64;
+        let mut peak_v = 0.0f64;
+        let (mut max_climb, mut max_acc) = (0.0f64, 0.0f64);
+        for _ in 0..200 {
+            let (c, acc) = run(&mut sp, 1.0);
+            max_climb = max_climb.max(c);
+            max_acc = max_acc.max(acc);
+            peak_h = peak_h.max(sp.reference().altitude);
+            peak_v = peak_v.max(sp.reference().airspeed);
+        }
+        let r = sp.reference();
+        assert!((r.altitude - 5200.0).abs() < 0.05 && (r.airspeed - 45.0).abs() < 0.01, "{r:?}");
+        assert!(peak_h < 5200.0 + 0.5 && peak_v < 45.0 + 0.05, "no overshoot: {peak_h} {peak_v}");
+        assert!(max_climb <= 2.5 + 1e-9 && max_acc <= 0.3 + 1e-6, "{max_climb} {max_acc}");
+        assert!(sp.trim(&a, 0.0).is_ok());
+    }
+
+    #[test]
+    fn envelope_refusals_name_the_limit_and_keep_the_target() {
+        let a = Aircraft::default_aircraft();
+        let mut sp = Setpoints::new(SetpointSettings::default(), 5000.0, 45.0).unwrap();
+        let e = sp.set_airspeed(&a, 35.0, 0.0, 0.0).unwrap_err();
+        assert!(matches!(e, SetpointError::BelowStallMargin { .. }), "{e}");
+        assert_eq!(sp.target_airspeed(), 45.0);
+        // The long wing flies 35 m/s; the short one does not: a morph in play blocks it.
+        assert!(sp.set_airspeed(&a, 35.0, 1.0, 1.0).is_ok());
+        assert!(sp.check_morph(&a, 1.0, 0.0).is_err());
+        assert!(matches!(sp.set_altitude(&a, 9000.0, 1.0, 1.0), Err(SetpointError::AltitudeOutOfRange { .. })));
+        assert!(matches!(sp.set_altitude(&a, f64::NAN, 1.0, 1.0), Err(SetpointError::NotFinite { .. })));
+        assert!(matches!(sp.set_airspeed(&a, 70.0, 1.0, 1.0), Err(SetpointError::AboveAirspeedLimit { .. })));
+        assert_eq!(sp.target_altitude(), 5000.0);
+    }
+}
