@@ -197,7 +197,7 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
         .pass
         .iter()
         .enumerate()
-        .filter(|(_, c)| c.controllers.is_empty() || c.controllers.iter().any(|n| *n == rec.controller))
+        .filter(|(_, c)| c.controllers.is_empty() || c.controllers.contains(&rec.controller))
         .flat_map(|(n, c)| judge(c, n, rec, scenario))
         .collect();
     ControllerSummary {

@@ -96,7 +96,7 @@ pub fn trim(aircraft: &Aircraft, airspeed: f64, altitude: f64, xi: f64, gamma: f
         }
         res = residual(aircraft, xi, airspeed, altitude, gamma, &z);
     }
-    if !(res.amax() < 1e-9) {
+    if res.amax().is_nan() || res.amax() >= 1e-9 {
         return Err(TrimError::NoConvergence { residual: res.amax() });
     }
     let (alpha, elevator, throttle) = (z[0], z[1], z[2]);
