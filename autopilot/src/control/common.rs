@@ -1,0 +1,233 @@
+//! What the QP controllers share: the schedule, prediction and condensation
+//! buffers, the stored plan, the fallback chain and the counters, and the
+//! writers of constraint rows.
+
+use sim::dynamics::{DisturbanceVector, InputVector, LonVector, N_LON};
+use sim::linearise::MatrixA;
+use sim::lpv::LpvModel;
+
+use super::condense::Condensed;
+use super::qp::{DenseQp, QpOutcome};
+use super::schedule::{Prediction, Schedule};
+use super::settings::{LimitsSi, WeightsSi};
+use super::{
+    ControlContext, ControlError, ControlOutput, ControllerSettings, ControllerStats, FallbackLevel, Reference,
+    SolveStatus, TerminalWeight,
+};
+
+/// A finite input inside the limits: the trim if it is usable, else the middle of the box.
+pub fn safe_input(limits: &LimitsSi, trim: Option<&InputVector>) -> InputVector {
+    match trim {
+        Some(u) if u.iter().all(|v| v.is_finite()) => limits.clamp_input(u),
+        _ => {
+            // Elevator at zero if zero is allowed, throttle at mid-travel.
+            let mid = 0.5 * (limits.u_min + limits.u_max);
+            InputVector::new(0.0f64.clamp(limits.u_min[0], limits.u_max[0]), mid[1])
+        }
+    }
+}
+
+/// The last solved input sequence (absolute), and how many steps old it is.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub u: Vec<InputVector>,
+    pub len: usize,
+    pub age: usize,
+}
+
+#[derive(Clone, Debug)]
+pub struct Core {
+    pub settings: ControllerSettings,
+    pub weights: WeightsSi,
+    pub limits: LimitsSi,
+    pub w_max: DisturbanceVector,
+    pub sched: Schedule,
+    pub pred: Prediction,
+    pub cond: Condensed,
+    pub plan: Plan,
+    pub stats: ControllerStats,
+}
+
+impl Core {
+    pub fn new(settings: &ControllerSettings, model: &LpvModel) -> Result<Self, ControlError> {
+        settings.validate()?;
+        let n = settings.horizon;
+        let d = &settings.disturbance;
+        let w_max = DisturbanceVector::new(d.lift_n, d.drag_n, d.moment_nm);
+        let weights = settings.weights();
+        let sched = Schedule::new(model, settings.sample_time_s, &weights, &w_max, settings.schedule_points)?;
+        Ok(Self {
+            settings: settings.clone(),
+            weights,
+            limits: settings.limits.to_si(),
+            w_max,
+            pred: Prediction::new(n, &sched),
+            cond: Condensed::new(n),
+            sched,
+            plan: Plan { u: vec![InputVector::zeros(); n], len: 0, age: 0 },
+            stats: ControllerStats::default(),
+        })
+    }
+
+    /// Rebuilds the schedule on a new model (allocates).
+    pub fn set_model(&mut self, model: &LpvModel) -> Result<(), ControlError> {
+        let s = &self.settings;
+        self.sched = Schedule::new(model, s.sample_time_s, &self.weights, &self.w_max, s.schedule_points)?;
+        self.plan.len = 0;
+        Ok(())
+    }
+
+    /// A context at trim at `xi` with the morph at rest: the representative
+    /// data the solvers are built from.
+    pub fn nominal_context(&self, xi: f64) -> ControlContext {
+        let reference = Reference { state: self.sched.trim.state_at(xi), input: self.sched.trim.input_at(xi) };
+        ControlContext { time_s: 0.0, state: reference.state, xi, xi_command: xi, xi_rate_max_per_s: 0.0, reference }
+    }
+
+    pub fn predict(&mut self, ctx: &ControlContext, len: usize, feedback: bool) {
+        self.pred.fill(&self.sched, ctx, &self.limits, len, feedback);
+        self.cond.condense(&self.pred);
+    }
+
+    /// Terminal weight at the end of the current prediction.
+    pub fn terminal_matrix(&self) -> MatrixA {
+        match self.settings.terminal {
+            TerminalWeight::Dare => self.pred.point[self.pred.len].p,
+            TerminalWeight::Paper => MatrixA::from_diagonal(&self.weights.s),
+        }
+    }
+
+    /// Solves one QP and counts it.
+    pub fn solve(&mut self, qp: &mut DenseQp) -> QpOutcome {
+        self.stats.solves += 1;
+        let out = qp.solve();
+        if out == QpOutcome::Failed {
+            self.stats.failures += 1;
+        }
+        out
+    }
+
+    /// Stores the predicted inputs of solution v as the plan, and returns the
+    /// first input with its status.
+    pub fn accept(&mut self, v: &[f64], status: SolveStatus, iterations: u32) -> ControlOutput {
+        let len = self.pred.len;
+        for i in 0..len.min(self.plan.u.len()) {
+            self.plan.u[i] = self.pred.u_ref[i] + self.cond.input(i, v);
+        }
+        self.plan.len = len.min(self.plan.u.len());
+        self.plan.age = 0;
+        if matches!(status, SolveStatus::Fallback(_)) {
+            self.stats.fallbacks += 1;
+        }
+        self.output(self.plan.u[0], status, iterations)
+    }
+
+    /// Levels 2 and 3 of the fallback chain.
+    pub fn fall_back(&mut self, ctx: &ControlContext, iterations: u32) -> ControlOutput {
+        self.stats.fallbacks += 1;
+        self.plan.age += 1;
+        if self.plan.age < self.plan.len {
+            let u = self.plan.u[self.plan.age];
+            return self.output(u, SolveStatus::Fallback(FallbackLevel::ShiftedPlan), iterations);
+        }
+        self.plan.len = 0;
+        let trim = if ctx.reference.input.iter().all(|v| v.is_finite()) {
+            ctx.reference.input
+        } else {
+            let xi = if ctx.xi.is_finite() { ctx.xi.clamp(0.0, 1.0) } else { 0.0 };
+            self.sched.trim.input_at(xi)
+        };
+        let u = safe_input(&self.limits, Some(&trim));
+        self.output(u, SolveStatus::Fallback(FallbackLevel::Trim), iterations)
+    }
+
+    pub fn output(&self, u: InputVector, status: SolveStatus, iterations: u32) -> ControlOutput {
+        let u = if u.iter().all(|v| v.is_finite()) { self.limits.clamp_input(&u) } else { safe_input(&self.limits, None) };
+        ControlOutput { elevator: u[0], throttle: u[1], status, iterations }
+    }
+}
+
+/// Writes rows `sign * (M[row] v + m0[row]) - slack <= rhs` into the QP.
+pub struct Rows<'a> {
+    pub qp: &'a mut DenseQp,
+    pub row: usize,
+}
+
+impl Rows<'_> {
+    /// One row from a condensed matrix row: `sign * (src[src_row, :nv] v + off) - s_coef s_col <= rhs`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn affine(
+        &mut self,
+        src: &nalgebra::DMatrix<f64>,
+        src_row: usize,
+        nv: usize,
+        sign: f64,
+        off: f64,
+        rhs: f64,
+        slack: Option<(usize, f64)>,
+    ) {
+        for c in 0..nv {
+            self.qp.a[(self.row, c)] = sign * src[(src_row, c)];
+        }
+        if let Some((col, coef)) = slack {
+            self.qp.a[(self.row, col)] = -coef;
+        }
+        self.qp.b[self.row] = rhs - sign * off;
+        self.row += 1;
+    }
+
+    /// `sum coef_i z_{col_i} <= rhs`.
+    pub fn sparse(&mut self, entries: &[(usize, f64)], rhs: f64) {
+        for &(c, v) in entries {
+            self.qp.a[(self.row, c)] += v;
+        }
+        self.qp.b[self.row] = rhs;
+        self.row += 1;
+    }
+}
+
+/// Scale of one slack variable per state component: the slack is in the
+/// paper's units, so one penalty fits all.
+pub fn slack_coef(j: usize) -> f64 {
+    1.0 / super::settings::state_scale()[j]
+}
+
+/// Box tightening helpers.
+pub fn le_box(
+    rows: &mut Rows<'_>,
+    cond: &Condensed,
+    i: usize,
+    nv: usize,
+    lo: &LonVector,
+    hi: &LonVector,
+    slack_col0: Option<usize>,
+) {
+    for j in 0..N_LON {
+        let row = N_LON * i + j;
+        let off = cond.sx0[row];
+        let slack = slack_col0.map(|c| (c + j, slack_coef(j)));
+        rows.affine(&cond.sx, row, nv, 1.0, off, hi[j], slack);
+        rows.affine(&cond.sx, row, nv, -1.0, off, -lo[j], slack);
+    }
+}
+
+/// `lo <= du_i <= hi` for i in 0..len.
+pub fn input_rows(rows: &mut Rows<'_>, cond: &Condensed, nv: usize, lo: &[InputVector], hi: &[InputVector], tight: Option<&[InputVector]>) {
+    for i in 0..cond.len {
+        for r in 0..2 {
+            let row = 2 * i + r;
+            let t = tight.map(|t| t[i][r]).unwrap_or(0.0);
+            rows.affine(&cond.su, row, nv, 1.0, cond.su0[row], hi[i][r] - t, None);
+            rows.affine(&cond.su, row, nv, -1.0, cond.su0[row], -(lo[i][r] + t), None);
+        }
+    }
+}
+
+/// Slack variables s >= 0 with cost `w (sum s + 1/2 sum s^2)`.
+pub fn slack_rows_and_cost(rows: &mut Rows<'_>, col0: usize, weight: f64) {
+    for j in 0..N_LON {
+        rows.sparse(&[(col0 + j, -1.0)], 0.0);
+        rows.qp.q[col0 + j] += weight;
+        rows.qp.p[(col0 + j, col0 + j)] += weight;
+    }
+}

@@ -1,0 +1,354 @@
+//! Settings of every controller, in the paper's units at the boundary
+//! (m/s, deg, deg, deg/s, m for states; deg, % for inputs), converted once to
+//! SI by [`ControllerSettings::weights`] and [`Limits::to_si`].
+
+use serde::{Deserialize, Serialize};
+
+use sim::dynamics::{InputVector, LonVector};
+
+use super::ControlError;
+
+/// Scale from SI deviation to the paper's units: [m/s, deg, deg, deg/s, m].
+pub(crate) fn state_scale() -> LonVector {
+    let d = 180.0 / std::f64::consts::PI;
+    LonVector::new(1.0, d, d, d, 1.0)
+}
+
+/// Scale from SI input to the paper's units: [deg, %].
+pub(crate) fn input_scale() -> InputVector {
+    InputVector::new(180.0 / std::f64::consts::PI, 100.0)
+}
+
+/// The terminal weight of the finite-horizon cost.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum TerminalWeight {
+    /// P of the discrete algebraic Riccati equation at the predicted terminal xi:
+    /// the unconstrained MPC then equals the LQR, which makes the short horizon
+    /// (1 s at the default 0.1 s sample time) stabilising.
+    #[default]
+    Dare,
+    /// The paper's S = diag(`terminal_weight`) (section 4.2: S = 5 I).
+    Paper,
+}
+
+/// Absolute limits on inputs and states (paper section 4.2), `[min, max]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Limits {
+    pub elevator_deg: [f64; 2],
+    pub throttle_pct: [f64; 2],
+    pub airspeed_mps: [f64; 2],
+    pub alpha_deg: [f64; 2],
+    pub theta_deg: [f64; 2],
+    pub pitch_rate_dps: [f64; 2],
+    pub altitude_m: [f64; 2],
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            elevator_deg: [-40.0, 40.0],
+            throttle_pct: [0.0, 100.0],
+            airspeed_mps: [0.0, 60.0],
+            alpha_deg: [-4.0, 12.0],
+            theta_deg: [-10.0, 15.0],
+            pitch_rate_dps: [-10.0, 10.0],
+            altitude_m: [0.0, 5005.0],
+        }
+    }
+}
+
+/// Limits in SI: absolute boxes for x and u.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimitsSi {
+    pub x_min: LonVector,
+    pub x_max: LonVector,
+    pub u_min: InputVector,
+    pub u_max: InputVector,
+}
+
+impl LimitsSi {
+    /// Clamps an absolute input into the box.
+    pub fn clamp_input(&self, u: &InputVector) -> InputVector {
+        InputVector::from_fn(|i, _| u[i].clamp(self.u_min[i], self.u_max[i]))
+    }
+}
+
+impl Limits {
+    pub fn to_si(&self) -> LimitsSi {
+        let xs = state_scale();
+        let us = input_scale();
+        let x = [self.airspeed_mps, self.alpha_deg, self.theta_deg, self.pitch_rate_dps, self.altitude_m];
+        let u = [self.elevator_deg, self.throttle_pct];
+        LimitsSi {
+            x_min: LonVector::from_fn(|i, _| x[i][0] / xs[i]),
+            x_max: LonVector::from_fn(|i, _| x[i][1] / xs[i]),
+            u_min: InputVector::from_fn(|i, _| u[i][0] / us[i]),
+            u_max: InputVector::from_fn(|i, _| u[i][1] / us[i]),
+        }
+    }
+
+    fn pairs(&self) -> [(&'static str, [f64; 2]); 7] {
+        [
+            ("limits.elevator_deg", self.elevator_deg),
+            ("limits.throttle_pct", self.throttle_pct),
+            ("limits.airspeed_mps", self.airspeed_mps),
+            ("limits.alpha_deg", self.alpha_deg),
+            ("limits.theta_deg", self.theta_deg),
+            ("limits.pitch_rate_dps", self.pitch_rate_dps),
+            ("limits.altitude_m", self.altitude_m),
+        ]
+    }
+}
+
+/// Peak disturbance the robust controllers are designed for (paper section 4:
+/// 100 N on lift and drag, 100 N m on the pitching moment).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DisturbanceBound {
+    /// Peak added lift, N.
+    pub lift_n: f64,
+    /// Peak added drag, N.
+    pub drag_n: f64,
+    /// Peak added pitching moment, N m.
+    pub moment_nm: f64,
+}
+
+impl Default for DisturbanceBound {
+    fn default() -> Self {
+        Self { lift_n: 100.0, drag_n: 100.0, moment_nm: 100.0 }
+    }
+}
+
+/// Half-widths of the box, around trim, that the terminal set Omega must
+/// stay inside (paper units). Omega is the maximum-volume robust control
+/// invariant box inside this box and the state limits; without it the
+/// volume objective would stretch Omega over hundreds of metres of altitude.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TerminalBox {
+    pub airspeed_mps: f64,
+    pub alpha_deg: f64,
+    pub theta_deg: f64,
+    pub pitch_rate_dps: f64,
+    pub altitude_m: f64,
+}
+
+impl Default for TerminalBox {
+    fn default() -> Self {
+        Self { airspeed_mps: 2.0, alpha_deg: 2.0, theta_deg: 2.0, pitch_rate_dps: 5.0, altitude_m: 5.0 }
+    }
+}
+
+impl TerminalBox {
+    pub(crate) fn to_si(self) -> LonVector {
+        let s = state_scale();
+        let v = [self.airspeed_mps, self.alpha_deg, self.theta_deg, self.pitch_rate_dps, self.altitude_m];
+        LonVector::from_fn(|i, _| v[i] / s[i])
+    }
+}
+
+/// Clarabel settings that matter for a real-time QP.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SolverSettings {
+    /// Absolute and relative duality-gap tolerance. 1e-6 rather than Clarabel's
+    /// 1e-8: the inputs it changes are far below actuator resolution, and it
+    /// saves interior-point iterations.
+    pub tol_gap: f64,
+    /// Primal and dual feasibility tolerance.
+    pub tol_feas: f64,
+    /// Iteration cap. These QPs converge in 8..20 iterations; the cap bounds the
+    /// worst-case step time and a hit is treated as a failed solve.
+    pub max_iter: u32,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self { tol_gap: 1e-6, tol_feas: 1e-6, max_iter: 50 }
+    }
+}
+
+/// One settings struct for every controller kind; fields a kind does not use are ignored.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerSettings {
+    /// Control period, s. Default 0.1 s: ten samples per short-period
+    /// oscillation (about 2.6 rad/s, period 2.4 s) and about 60 per period of the
+    /// paper's 1 rad/s disturbance, so the loop can react to both; the paper's
+    /// 1 s ([`ControllerSettings::paper_preset`]) samples the disturbance
+    /// barely six times a period and the short period less than three times.
+    pub sample_time_s: f64,
+    /// Prediction horizon N (steps). The paper's RMPC uses N = 10.
+    pub horizon: usize,
+    /// Diagonal of Q on (V m/s, alpha deg, theta deg, q deg/s, h m). Paper: 10 I5.
+    pub state_weight: [f64; 5],
+    /// Diagonal of R on (elevator deg, throttle %). Paper: diag(1, 0.01).
+    pub input_weight: [f64; 2],
+    /// Which terminal weight to use.
+    pub terminal: TerminalWeight,
+    /// Diagonal of S (used with `terminal = "paper"`). Paper: 5 I5.
+    pub terminal_weight: [f64; 5],
+    /// Weight of the terminal inclusion degree in the paper's RMPC cost. Paper: 3.
+    pub delta: f64,
+    /// Weight of the nominal Q/R cost in the paper's RMPC, relative to the
+    /// inclusion degree: the paper's cost is zero anywhere inside Omega, so a
+    /// small regulating term picks one input out of the many optimal ones.
+    pub rmpc_regulation_weight: f64,
+    pub limits: Limits,
+    pub disturbance: DisturbanceBound,
+    pub terminal_box: TerminalBox,
+    /// Linear penalty on a state-limit slack (per unit of the paper's units) in
+    /// the first fallback level. Large enough to be exact: the slack is used
+    /// only when the hard problem has no solution.
+    pub slack_weight: f64,
+    /// Number of points of the xi grid over which models and gains are
+    /// precomputed (linearly interpolated between them).
+    pub schedule_points: usize,
+    pub solver: SolverSettings,
+}
+
+impl Default for ControllerSettings {
+    fn default() -> Self {
+        Self {
+            sample_time_s: 0.1,
+            horizon: 10,
+            state_weight: [10.0; 5],
+            input_weight: [1.0, 0.01],
+            terminal: TerminalWeight::Dare,
+            terminal_weight: [5.0; 5],
+            delta: 3.0,
+            rmpc_regulation_weight: 1e-3,
+            limits: Limits::default(),
+            disturbance: DisturbanceBound::default(),
+            terminal_box: TerminalBox::default(),
+            slack_weight: 1e4,
+            schedule_points: 101,
+            solver: SolverSettings::default(),
+        }
+    }
+}
+
+/// Weights converted to SI deviation variables (rad, rad/s, fraction).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WeightsSi {
+    pub q: LonVector,
+    pub r: InputVector,
+    pub s: LonVector,
+}
+
+impl ControllerSettings {
+    /// The paper's tuning (section 4.2): Ts = 1 s, N = 10, Q = 10 I, R = diag(1, 0.01), S = 5 I, delta = 3.
+    pub fn paper_preset() -> Self {
+        Self { sample_time_s: 1.0, horizon: 10, terminal: TerminalWeight::Paper, ..Self::default() }
+    }
+
+    /// Q, R, S in SI: a weight w on a deviation in degrees is w (180/pi)^2 on radians.
+    pub fn weights(&self) -> WeightsSi {
+        let xs = state_scale();
+        let us = input_scale();
+        WeightsSi {
+            q: LonVector::from_fn(|i, _| self.state_weight[i] * xs[i] * xs[i]),
+            r: InputVector::from_fn(|i, _| self.input_weight[i] * us[i] * us[i]),
+            s: LonVector::from_fn(|i, _| self.terminal_weight[i] * xs[i] * xs[i]),
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), ControlError> {
+        let bad = |field: &'static str, reason: &str| Err(ControlError::InvalidSettings { field, reason: reason.into() });
+        if !(self.sample_time_s.is_finite() && self.sample_time_s > 0.0 && self.sample_time_s <= 5.0) {
+            return bad("sample_time_s", "must be in (0, 5] s");
+        }
+        if !(1..=60).contains(&self.horizon) {
+            return bad("horizon", "must be in 1..=60");
+        }
+        if self.state_weight.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
+            return bad("state_weight", "entries must be finite and >= 0");
+        }
+        if self.input_weight.iter().any(|w| !(w.is_finite() && *w > 0.0)) {
+            return bad("input_weight", "entries must be finite and > 0");
+        }
+        if self.terminal_weight.iter().any(|w| !(w.is_finite() && *w >= 0.0)) {
+            return bad("terminal_weight", "entries must be finite and >= 0");
+        }
+        if !(self.delta.is_finite() && self.delta >= 0.0) {
+            return bad("delta", "must be finite and >= 0");
+        }
+        if !(self.rmpc_regulation_weight.is_finite() && self.rmpc_regulation_weight > 0.0) {
+            return bad("rmpc_regulation_weight", "must be finite and > 0");
+        }
+        for (field, [lo, hi]) in self.limits.pairs() {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return bad(field, "must be finite with min < max");
+            }
+        }
+        let d = &self.disturbance;
+        if [d.lift_n, d.drag_n, d.moment_nm].iter().any(|v| !(v.is_finite() && *v >= 0.0)) {
+            return bad("disturbance", "bounds must be finite and >= 0");
+        }
+        let t = &self.terminal_box;
+        if [t.airspeed_mps, t.alpha_deg, t.theta_deg, t.pitch_rate_dps, t.altitude_m].iter().any(|v| !(v.is_finite() && *v > 0.0))
+        {
+            return bad("terminal_box", "half-widths must be finite and > 0");
+        }
+        if !(self.slack_weight.is_finite() && self.slack_weight > 0.0) {
+            return bad("slack_weight", "must be finite and > 0");
+        }
+        if !(2..=1001).contains(&self.schedule_points) {
+            return bad("schedule_points", "must be in 2..=1001");
+        }
+        let s = &self.solver;
+        if !(s.tol_gap > 0.0 && s.tol_gap < 1e-2 && s.tol_feas > 0.0 && s.tol_feas < 1e-2) {
+            return bad("solver", "tolerances must be in (0, 1e-2)");
+        }
+        if s.max_iter == 0 {
+            return bad("solver.max_iter", "must be >= 1");
+        }
+        Ok(())
+    }
+
+    /// Clarabel settings: quiet, no presolve (so data updates keep the pattern),
+    /// the tolerances and iteration cap above.
+    pub(crate) fn clarabel(&self) -> clarabel::solver::DefaultSettings<f64> {
+        let s = &self.solver;
+        clarabel::solver::DefaultSettings {
+            verbose: false,
+            presolve_enable: false,
+            input_sparse_dropzeros: false,
+            max_iter: s.max_iter,
+            tol_gap_abs: s.tol_gap,
+            tol_gap_rel: s.tol_gap,
+            tol_feas: s.tol_feas,
+            ..Default::default()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_validate_and_convert() {
+        let s = ControllerSettings::default();
+        s.validate().unwrap();
+        ControllerSettings::paper_preset().validate().unwrap();
+        let w = s.weights();
+        let d = 180.0 / std::f64::consts::PI;
+        assert!((w.q[1] - 10.0 * d * d).abs() < 1e-9 && w.q[0] == 10.0);
+        assert!((w.r[1] - 0.01 * 1e4).abs() < 1e-9);
+        let l = s.limits.to_si();
+        assert!((l.x_max[1] - 12f64.to_radians()).abs() < 1e-15 && l.u_max[1] == 1.0);
+        let bad = ControllerSettings { horizon: 0, ..ControllerSettings::default() };
+        assert!(matches!(bad.validate(), Err(ControlError::InvalidSettings { field: "horizon", .. })));
+    }
+
+    #[test]
+    fn settings_parse_with_defaults() {
+        let s: ControllerSettings = serde_json::from_str(r#"{"horizon": 12, "terminal": "paper"}"#).unwrap();
+        assert_eq!(s.horizon, 12);
+        assert_eq!(s.terminal, TerminalWeight::Paper);
+        assert_eq!(s.sample_time_s, 0.1);
+    }
+}
