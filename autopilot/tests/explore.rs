@@ -70,3 +70,13 @@ fn explore_runs() {
         }
     }
 }
+
+#[test]
+#[ignore]
+fn explore_table() {
+    let (_ac, m) = model();
+    for s in [ControllerSettings::default(), ControllerSettings::paper_preset()] {
+        let t = TubeMpc::new(&s, &m).unwrap();
+        println!("ts {} fractions {:?}", s.sample_time_s, t.terminal_table().w_fraction);
+    }
+}

@@ -71,9 +71,8 @@ pub fn run(kind: ControllerKind, settings: &ControllerSettings, sc: &Scenario, s
 pub fn run_with(ctrl: &mut Controller, ac: &Aircraft, sc: &Scenario, settle_from: f64) -> RunResult {
     let limits = autopilot::control::Limits::default().to_si();
     let trim0 = sim::trim(ac, 40.0, 5000.0, 0.0, 0.0).unwrap();
-    let mut plant = Plant::at_trim(ac.clone(), &trim0);
     let start = trim0.state.lon() + sc.initial_offset;
-    plant = Plant::new(ac.clone(), trim0.state.with_lon(&start), sim::Actuators { controls: trim0.controls, xi: 0.0 });
+    let mut plant = Plant::new(ac.clone(), trim0.state.with_lon(&start), sim::Actuators { controls: trim0.controls, xi: 0.0 });
     let specs: Vec<DisturbanceSpec> = sc
         .disturbance
         .map(|(f, m, t0, t1)| {
