@@ -1,1 +1,43 @@
-fn main() {}
+//! One control step of each controller at its default settings (N = 10,
+//! Ts = 0.1 s), mid-morph with a small perturbation from trim.
+
+use autopilot::control::{ControlContext, Controller, ControllerKind, ControllerSettings, Reference, Rmpc};
+use criterion::{criterion_group, criterion_main, Criterion};
+use sim::dynamics::LonVector;
+use sim::lpv::LpvModel;
+use sim::Aircraft;
+
+fn context(m: &LpvModel) -> ControlContext {
+    let xi = 0.5;
+    let reference = Reference { state: m.trim.state_at(xi), input: m.trim.input_at(xi) };
+    ControlContext {
+        time_s: 20.0,
+        state: reference.state + LonVector::new(0.3, 0.2f64.to_radians(), 0.4f64.to_radians(), 0.5f64.to_radians(), -0.4),
+        xi,
+        xi_command: 1.0,
+        xi_rate_max_per_s: 1.0 / 30.0,
+        reference,
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let ac = Aircraft::default_aircraft();
+    let m = LpvModel::fit(&ac, 40.0, 5000.0, 1).unwrap().model;
+    let s = ControllerSettings::default();
+    let ctx = context(&m);
+    for kind in ControllerKind::ALL {
+        let mut ctrl = Controller::new(kind, &s, &m, &ac).unwrap();
+        c.bench_function(&format!("step/{kind}"), |b| b.iter(|| std::hint::black_box(ctrl.step(std::hint::black_box(&ctx)))));
+    }
+    // The paper's RMPC at its full horizon N = 10 (first step of the shrinking horizon).
+    let mut rmpc = Rmpc::new(&s, &m).unwrap();
+    c.bench_function("step/rmpc-full-horizon", |b| {
+        b.iter(|| {
+            rmpc.reset();
+            std::hint::black_box(rmpc.step(std::hint::black_box(&ctx)))
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -51,7 +51,7 @@ fn explore_rci() {
 #[test]
 #[ignore]
 fn explore_runs() {
-    let s = ControllerSettings::default();
+    let s = if std::env::var("PAPER").is_ok() { ControllerSettings::paper_preset() } else { ControllerSettings::default() };
     let (_ac, m) = model();
     let t = TubeMpc::new(&s, &m).unwrap();
     for (i, set) in t.terminal_table().sets.iter().enumerate() {
@@ -78,5 +78,23 @@ fn explore_table() {
     for s in [ControllerSettings::default(), ControllerSettings::paper_preset()] {
         let t = TubeMpc::new(&s, &m).unwrap();
         println!("ts {} fractions {:?}", s.sample_time_s, t.terminal_table().w_fraction);
+    }
+}
+
+#[test]
+#[ignore]
+fn explore_timing() {
+    let (ac, m) = model();
+    let s = ControllerSettings::default();
+    let xi = 0.5;
+    let reference = Reference { state: m.trim.state_at(xi), input: m.trim.input_at(xi) };
+    let ctx = ControlContext { time_s: 20.0, state: reference.state + LonVector::new(0.3, 0.2f64.to_radians(), 0.4f64.to_radians(), 0.5f64.to_radians(), -0.4), xi, xi_command: 1.0, xi_rate_max_per_s: 1.0/30.0, reference };
+    for kind in [ControllerKind::Mpc, ControllerKind::Rmpc] {
+        let mut c = Controller::new(kind, &s, &m, &ac).unwrap();
+        for _ in 0..12 {
+            let t0 = std::time::Instant::now();
+            let out = c.step(&ctx);
+            println!("{kind} {:?} {:?} {:?}", t0.elapsed(), out.status, out.iterations);
+        }
     }
 }

@@ -84,6 +84,15 @@ impl Core {
         ControlContext { time_s: 0.0, state: reference.state, xi, xi_command: xi, xi_rate_max_per_s: 0.0, reference }
     }
 
+    /// A second representative context: mid-morph, off trim.
+    pub fn morphing_context(&self) -> ControlContext {
+        let mut ctx = self.nominal_context(0.45);
+        ctx.xi_command = 1.0;
+        ctx.xi_rate_max_per_s = 1.0 / 30.0;
+        ctx.state += LonVector::new(0.5, 0.01, 0.02, 0.01, -0.5);
+        ctx
+    }
+
     pub fn predict(&mut self, ctx: &ControlContext, len: usize, feedback: bool) {
         self.pred.fill(&self.sched, ctx, &self.limits, len, feedback);
         self.cond.condense(&self.pred);

@@ -53,12 +53,15 @@ pub(crate) fn fill_regulator(core: &Core, qp: &mut DenseQp, soft: bool, robust: 
 /// Builds hard and soft regulator QPs from the nominal context at xi = 0.
 pub(crate) fn build_pair(core: &mut Core, robust: Option<&Robust>, feedback: bool) -> Result<(DenseQp, DenseQp), ControlError> {
     let n = core.settings.horizon;
-    let ctx = core.nominal_context(0.0);
-    core.predict(&ctx, n, feedback);
     let mut hard = DenseQp::new(2 * n, regulator_rows(n, robust.is_some(), false))?;
     let mut soft = DenseQp::new(2 * n + 5, regulator_rows(n, robust.is_some(), true))?;
-    fill_regulator(core, &mut hard, false, robust);
-    fill_regulator(core, &mut soft, true, robust);
+    for ctx in [core.morphing_context(), core.nominal_context(0.0)] {
+        core.predict(&ctx, n, feedback);
+        fill_regulator(core, &mut hard, false, robust);
+        fill_regulator(core, &mut soft, true, robust);
+        hard.mark_pattern();
+        soft.mark_pattern();
+    }
     hard.init(core.settings.clarabel())?;
     soft.init(core.settings.clarabel())?;
     Ok((hard, soft))
@@ -100,7 +103,7 @@ pub struct Mpc {
 impl Mpc {
     pub fn new(settings: &ControllerSettings, model: &LpvModel) -> Result<Self, ControlError> {
         let mut core = Core::new(settings, model)?;
-        let (hard, soft) = build_pair(&mut core, None, false)?;
+        let (hard, soft) = build_pair(&mut core, None, settings.prestabilised_prediction)?;
         Ok(Self { core, hard, soft })
     }
 
@@ -112,7 +115,7 @@ impl Mpc {
         if !ctx.is_finite() {
             return self.core.fall_back(ctx, 0);
         }
-        self.core.predict(ctx, self.core.settings.horizon, false);
+        self.core.predict(ctx, self.core.settings.horizon, self.core.settings.prestabilised_prediction);
         solve_chain(&mut self.core, &mut self.hard, &mut self.soft, ctx, None)
     }
 }

@@ -1,8 +1,13 @@
-//! A dense QP `min 1/2 z'Pz + q'z  s.t.  A z <= b` held in one Clarabel
-//! solver for the life of the controller. The sparsity patterns are dense
-//! (upper triangle of P, all of A) and fixed at construction, so every step
-//! only overwrites values through Clarabel's data-updating API
-//! (`update_P`, `update_q`, `update_A`, `update_b`); nothing is allocated.
+//! A QP `min 1/2 z'Pz + q'z  s.t.  A z <= b` held in one Clarabel solver for
+//! the life of the controller. The caller fills dense buffers; the sparsity
+//! pattern handed to Clarabel is dense for P and structural for A (the
+//! nonzeros of two representative fills at construction: causality makes the condensed
+//! matrices block lower triangular, and input bounds of the plain MPC are
+//! single entries), which keeps the KKT factorisation small. Every step only
+//! overwrites values through Clarabel's data-updating API (`update_P`,
+//! `update_q`, `update_A`, `update_b`); nothing is allocated. A value that
+//! appears outside the pattern makes the solve fail (and the fallback chain
+//! take over) rather than be dropped.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
@@ -28,25 +33,14 @@ pub struct DenseQp {
     pub b: Vec<f64>,
     p_nz: Vec<f64>,
     a_nz: Vec<f64>,
+    /// Structural entries (row, col), in CSC order.
+    p_idx: Vec<(usize, usize)>,
+    a_idx: Vec<(usize, usize)>,
+    /// Number of structural entries in each column, for the outside-pattern check.
+    p_mask: DMatrix<bool>,
+    a_mask: DMatrix<bool>,
     solver: DefaultSolver<f64>,
     pub iterations: u32,
-}
-
-fn dense_upper_pattern(n: usize) -> (Vec<usize>, Vec<usize>) {
-    let mut colptr = Vec::with_capacity(n + 1);
-    let mut rowval = Vec::with_capacity(n * (n + 1) / 2);
-    colptr.push(0);
-    for j in 0..n {
-        rowval.extend(0..=j);
-        colptr.push(rowval.len());
-    }
-    (colptr, rowval)
-}
-
-fn dense_pattern(m: usize, n: usize) -> (Vec<usize>, Vec<usize>) {
-    let colptr = (0..=n).map(|j| j * m).collect();
-    let rowval = (0..n).flat_map(|_| 0..m).collect();
-    (colptr, rowval)
 }
 
 impl std::fmt::Debug for DenseQp {
@@ -62,8 +56,12 @@ impl DenseQp {
         Ok(Self {
             n,
             m,
-            p_nz: vec![0.0; n * (n + 1) / 2],
-            a_nz: vec![0.0; m * n],
+            p_nz: Vec::new(),
+            a_nz: Vec::new(),
+            p_idx: Vec::new(),
+            a_idx: Vec::new(),
+            p_mask: DMatrix::from_element(n, n, false),
+            a_mask: DMatrix::from_element(m, n, false),
             p: DMatrix::zeros(n, n),
             q: vec![0.0; n],
             a: DMatrix::zeros(m, n),
@@ -73,13 +71,46 @@ impl DenseQp {
         })
     }
 
+    /// Adds the nonzeros of the current data to the pattern of A. Called on
+    /// two different representative fills, so that an entry that happens to
+    /// cancel to zero in one of them is still structural.
+    pub fn mark_pattern(&mut self) {
+        for j in 0..self.n {
+            for i in 0..self.m {
+                if self.a[(i, j)] != 0.0 {
+                    self.a_mask[(i, j)] = true;
+                }
+            }
+        }
+    }
+
     /// Builds the solver from the current (representative) data: Clarabel
     /// equilibrates on these values once and reapplies that scaling to every update.
     pub fn init(&mut self, settings: DefaultSettings<f64>) -> Result<(), ControlError> {
-        self.pack();
         let (n, m) = (self.n, self.m);
-        let (pc, pr) = dense_upper_pattern(n);
-        let (ac, ar) = dense_pattern(m, n);
+        let (mut pc, mut pr, mut ac, mut ar) = (vec![0], Vec::new(), vec![0], Vec::new());
+        self.p_idx.clear();
+        self.a_idx.clear();
+        for j in 0..n {
+            for i in 0..=j {
+                // P is dense (H = Gamma' Q Gamma + R has no structural zeros).
+                self.p_idx.push((i, j));
+                self.p_mask[(i, j)] = true;
+                pr.push(i);
+            }
+            pc.push(pr.len());
+            for i in 0..m {
+                if self.a_mask[(i, j)] || self.a[(i, j)] != 0.0 {
+                    self.a_idx.push((i, j));
+                    self.a_mask[(i, j)] = true;
+                    ar.push(i);
+                }
+            }
+            ac.push(ar.len());
+        }
+        self.p_nz = vec![0.0; self.p_idx.len()];
+        self.a_nz = vec![0.0; self.a_idx.len()];
+        self.pack();
         let p_csc = CscMatrix::new(n, n, pc, pr, self.p_nz.clone());
         let a_csc = CscMatrix::new(m, n, ac, ar, self.a_nz.clone());
         let cones = [SupportedConeT::NonnegativeConeT(m)];
@@ -88,19 +119,18 @@ impl DenseQp {
         Ok(())
     }
 
-    fn pack(&mut self) {
-        let mut k = 0;
-        for j in 0..self.n {
-            for i in 0..=j {
-                self.p_nz[k] = self.p[(i, j)];
-                k += 1;
-            }
+    /// Copies the structural entries into the CSC value buffers; false if a
+    /// nonzero lies outside the pattern.
+    fn pack(&mut self) -> bool {
+        for (v, &(i, j)) in self.p_nz.iter_mut().zip(&self.p_idx) {
+            *v = self.p[(i, j)];
         }
-        for j in 0..self.n {
-            for i in 0..self.m {
-                self.a_nz[j * self.m + i] = self.a[(i, j)];
-            }
+        for (v, &(i, j)) in self.a_nz.iter_mut().zip(&self.a_idx) {
+            *v = self.a[(i, j)];
         }
+        let p_out = (0..self.n).any(|j| (0..=j).any(|i| self.p[(i, j)] != 0.0 && !self.p_mask[(i, j)]));
+        let a_out = (0..self.n).any(|j| (0..self.m).any(|i| self.a[(i, j)] != 0.0 && !self.a_mask[(i, j)]));
+        !(p_out || a_out)
     }
 
     /// Zeroes P, q, A, b before a refill.
@@ -113,8 +143,8 @@ impl DenseQp {
 
     /// Pushes the current data into the solver and solves.
     pub fn solve(&mut self) -> QpOutcome {
-        self.pack();
-        let finite = self.p_nz.iter().chain(&self.a_nz).chain(&self.q).chain(&self.b).all(|v| v.is_finite());
+        let in_pattern = self.pack();
+        let finite = in_pattern && self.p_nz.iter().chain(&self.a_nz).chain(&self.q).chain(&self.b).all(|v| v.is_finite());
         if !finite {
             self.iterations = 0;
             return QpOutcome::Failed;

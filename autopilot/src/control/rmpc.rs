@@ -93,13 +93,16 @@ impl Rmpc {
         let mut core = Core::new(settings, model)?;
         let omega = TerminalTable::new(&core)?;
         let n_max = settings.horizon;
-        let ctx = core.nominal_context(0.0);
+        let ctxs = [core.morphing_context(), core.nominal_context(0.0)];
         let (mut hard, mut soft) = (Vec::with_capacity(n_max), Vec::with_capacity(n_max));
         for n in 1..=n_max {
-            core.predict(&ctx, n, false);
             for (list, is_soft) in [(&mut hard, false), (&mut soft, true)] {
                 let mut qp = DenseQp::new(vars(n, is_soft), rows(n, is_soft))?;
-                fill(&core, &omega, &mut qp, is_soft);
+                for ctx in &ctxs {
+                    core.predict(ctx, n, settings.prestabilised_prediction);
+                    fill(&core, &omega, &mut qp, is_soft);
+                    qp.mark_pattern();
+                }
                 qp.init(settings.clarabel())?;
                 list.push(qp);
             }
@@ -136,7 +139,9 @@ impl Rmpc {
         if !ctx.is_finite() {
             return self.core.fall_back(ctx, 0);
         }
-        self.core.predict(ctx, n, false);
+        // The centres may be condensed on the pre-stabilised prediction (a change
+        // of variables); the radii use the open-loop |Ad| as the paper defines.
+        self.core.predict(ctx, n, self.core.settings.prestabilised_prediction);
         let nv = 2 * n;
         let (hard, soft) = (&mut self.hard[n - 1], &mut self.soft[n - 1]);
         fill(&self.core, &self.omega, hard, false);
