@@ -205,8 +205,9 @@ pub struct ControllerSettings {
     pub slack_weight: f64,
     /// Plain MPC: condense on the pre-stabilised prediction u_i = K_i dx_i + v_i
     /// (Rossiter's closed-loop paradigm) instead of on u_i directly. The change of
-    /// variables is a bijection, so the optimum is the paper's; the QP is far
-    /// better conditioned (measured: about 20x fewer solver microseconds).
+    /// variables is a bijection, so the optimum is the paper's; the predictions
+    /// it condenses are those of a stable loop (no growth of Ad^k over the
+    /// horizon). Measured: no change in solve time (about 17 iterations either way).
     pub prestabilised_prediction: bool,
     /// Number of points of the xi grid over which models and gains are
     /// precomputed (linearly interpolated between them).
