@@ -3,7 +3,11 @@
 //! control loop; it sees the vehicle only through observations and knows
 //! nothing of MAVLink.
 //!
+//! - [`control`]: the longitudinal controllers (MPC, the paper's RMPC, tube
+//!   MPC, gain-scheduled LQR, open loop) behind one enum, see
+//!   `autopilot/CONTROLLERS.md`.
 //! - [`setpoint`]: altitude and airspeed targets, checked against the
 //!   envelope, turned into a rate-limited reference and its trim.
 
+pub mod control;
 pub mod setpoint;
