@@ -1,14 +1,19 @@
 //! The headless runner: flies a scenario on the nonlinear plant at its
-//! integration step, with the controller at its sample time, and records
-//! everything a summary, a CSV or a plot needs. Open-loop runs also carry the
-//! LPV model along with the same inputs and disturbances (paper section 4.1).
+//! integration step, with the controller at its sample time (its output held
+//! in between), and records everything a summary, a CSV or a plot needs.
+//! Open-loop runs also carry the LPV model along with the same inputs and
+//! disturbances (paper section 4.1).
 //!
 //! Time is an integer tick of `integration.step_s`; nothing here reads the
 //! wall clock except to time the controller and the whole run.
 
 use std::time::Instant;
 
+use autopilot::control::{
+    ControlContext, ControlError, Controller, ControllerKind, ControllerSettings, FallbackLevel, Reference, SolveStatus,
+};
 use missions::Scenario;
+use serde::Deserialize;
 use sim::dynamics::{DisturbanceVector, InputVector, LonVector};
 use sim::integrator::rk4_step;
 use sim::lpv::LpvModel;
@@ -26,7 +31,7 @@ pub struct Sample {
     pub elevator: f64,
     pub throttle: f64,
     pub disturbance: Disturbance,
-    /// Wall time of the controller step that produced the held command, us (0 for open loop).
+    /// Wall time of the controller step that produced the held command, us.
     pub solve_us: f64,
     pub solver_status: &'static str,
     /// The LPV model's state flown alongside (open loop only).
@@ -51,7 +56,11 @@ pub struct FlightRecord {
     pub solves: u64,
     pub solver_failures: u64,
     pub fallbacks: u64,
+    /// Wall time of every controller step, us.
     pub solve_times_us: Vec<f64>,
+    /// Building the controller (terminal sets, schedules), s.
+    pub setup_s: f64,
+    /// Flying the scenario, s.
     pub wall_s: f64,
 }
 
@@ -63,8 +72,50 @@ pub enum FlightError {
     Lpv(#[from] sim::lpv::LpvError),
     #[error("disturbance: {0}")]
     Disturbance(#[from] sim::disturbance::DisturbanceError),
-    #[error("controller {0:?} is not available yet")]
-    UnknownController(String),
+    #[error("scenario `controller.{0}`")]
+    Settings(String),
+    #[error("controller: {0}")]
+    Controller(#[from] ControlError),
+}
+
+/// Which settings the scenario's `[controller]` table starts from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Preset {
+    /// morphsim's defaults (Ts = 0.1 s, DARE terminal weight).
+    #[default]
+    Default,
+    /// The paper's tuning (Ts = 1 s, N = 10, S = 5 I).
+    Paper,
+}
+
+/// Settings from the preset, overridden by the scenario's `[controller]` table.
+pub fn controller_settings(scenario: &Scenario, preset: Preset) -> Result<ControllerSettings, FlightError> {
+    let base = match preset {
+        Preset::Default => ControllerSettings::default(),
+        Preset::Paper => ControllerSettings::paper_preset(),
+    };
+    let mut table = match toml::Value::try_from(&base) {
+        Ok(toml::Value::Table(t)) => t,
+        _ => return Err(FlightError::Settings("could not be prepared".into())),
+    };
+    for (k, v) in &scenario.controller {
+        table.insert(k.clone(), v.clone());
+    }
+    let settings =
+        ControllerSettings::deserialize(toml::Value::Table(table)).map_err(|e| FlightError::Settings(e.to_string()))?;
+    settings.validate()?;
+    Ok(settings)
+}
+
+fn status_name(s: SolveStatus) -> &'static str {
+    match s {
+        SolveStatus::Solved => "solved",
+        SolveStatus::AlmostSolved => "almost-solved",
+        SolveStatus::Fallback(FallbackLevel::SlackedStateLimits) => "fallback-slack",
+        SolveStatus::Fallback(FallbackLevel::ShiftedPlan) => "fallback-shifted",
+        SolveStatus::Fallback(FallbackLevel::Trim) => "fallback-trim",
+        SolveStatus::NotRun => "not-run",
+    }
 }
 
 /// Everything that stays the same across the controllers flown in one scenario.
@@ -73,15 +124,17 @@ pub struct FlightSetup<'a> {
     pub aircraft: &'a Aircraft,
     pub lpv: LpvModel,
     pub initial: Trim,
+    pub settings: ControllerSettings,
 }
 
 impl<'a> FlightSetup<'a> {
-    pub fn new(scenario: &'a Scenario, aircraft: &'a Aircraft, lpv_degree: usize) -> Result<Self, FlightError> {
+    pub fn new(scenario: &'a Scenario, aircraft: &'a Aircraft, lpv_degree: usize, preset: Preset) -> Result<Self, FlightError> {
         let i = &scenario.initial;
         let initial = sim::trim(aircraft, i.airspeed_mps, i.altitude_m, i.xi, i.flight_path_deg.to_radians())
             .map_err(FlightError::InitialTrim)?;
         let lpv = LpvModel::fit(aircraft, i.airspeed_mps, i.altitude_m, lpv_degree)?.model;
-        Ok(Self { scenario, aircraft, lpv, initial })
+        let settings = controller_settings(scenario, preset)?;
+        Ok(Self { scenario, aircraft, lpv, initial, settings })
     }
 
     /// The reference at shape xi: trim at the scenario's airspeed, altitude and
@@ -92,46 +145,70 @@ impl<'a> FlightSetup<'a> {
     }
 
     /// Flies one controller through the scenario.
-    pub fn fly(&self, controller: &str) -> Result<FlightRecord, FlightError> {
-        if controller != "open-loop" {
-            return Err(FlightError::UnknownController(controller.to_owned()));
-        }
+    pub fn fly(&self, kind: ControllerKind) -> Result<FlightRecord, FlightError> {
+        let setup_start = Instant::now();
+        let mut controller = Controller::new(kind, &self.settings, &self.lpv, self.aircraft)?;
+        let setup_s = setup_start.elapsed().as_secs_f64();
+        let open_loop = kind == ControllerKind::OpenLoop;
+
         let wall = Instant::now();
         let sc = self.scenario;
         let dt = sc.integration.step_s;
         let n_steps = (sc.duration_s / dt).round() as u64;
+        let ticks_per_sample = ((controller.sample_time_s() / dt).round() as u64).max(1);
         let mut field = sim::disturbance::DisturbanceField::new(&sc.disturbance, sc.seed)?;
         let mut plant = Plant::at_trim(self.aircraft.clone(), &self.initial);
         let mut samples = Vec::with_capacity(n_steps as usize + 1);
+        let mut solve_times_us = Vec::with_capacity((n_steps / ticks_per_sample) as usize + 1);
         let mut reference = self.initial;
         let mut lpv_dx = LonVector::zeros();
         let mut ending = Ending::Completed;
         let mut steps_outside_fit = 0;
+        let mut held = (self.initial.controls.elevator, self.initial.controls.throttle);
+        let mut solve_us = 0.0;
+        let mut status = if open_loop { "open-loop" } else { "not-run" };
+        let xi_rate_max = self.aircraft.actuators.morph_rate_max_per_s;
 
-        let record = |plant: &Plant, reference: &Trim, t: f64, w: Disturbance, lpv_dx: &LonVector| Sample {
-            time_s: t,
-            xi: plant.xi(),
-            xi_command: sc.xi_command(t),
-            state: *plant.state(),
-            reference: reference.state.lon(),
-            elevator: plant.controls().elevator,
-            throttle: plant.controls().throttle,
-            disturbance: w,
-            solve_us: 0.0,
-            solver_status: "open-loop",
-            lpv: Some(reference.state.lon() + lpv_dx),
-        };
-        samples.push(record(&plant, &reference, 0.0, Disturbance::default(), &lpv_dx));
+        let record =
+            |plant: &Plant, reference: &Trim, t: f64, w: Disturbance, lpv_dx: &LonVector, solve_us: f64, status| Sample {
+                time_s: t,
+                xi: plant.xi(),
+                xi_command: sc.xi_command(t),
+                state: *plant.state(),
+                reference: reference.state.lon(),
+                elevator: plant.controls().elevator,
+                throttle: plant.controls().throttle,
+                disturbance: w,
+                solve_us,
+                solver_status: status,
+                lpv: open_loop.then(|| reference.state.lon() + lpv_dx),
+            };
+        samples.push(record(&plant, &reference, 0.0, Disturbance::default(), &lpv_dx, 0.0, status));
 
         for k in 0..n_steps {
             let t = k as f64 * dt;
+            if k % ticks_per_sample == 0 {
+                let (xi_target, ramp_rate) = sc.morph_ahead(t);
+                let ctx = ControlContext {
+                    time_s: t,
+                    state: plant.state().lon(),
+                    xi: plant.xi(),
+                    xi_command: xi_target,
+                    xi_rate_max_per_s: ramp_rate.min(xi_rate_max),
+                    reference: Reference { state: reference.state.lon(), input: reference.controls.to_vector() },
+                };
+                let started = Instant::now();
+                let out = controller.step(&ctx);
+                solve_us = started.elapsed().as_secs_f64() * 1e6;
+                solve_times_us.push(solve_us);
+                held = (out.elevator, out.throttle);
+                if !open_loop {
+                    status = status_name(out.status);
+                }
+            }
             let w = field.sample(t, dt);
             let (de, dth) = sc.input_offset(t);
-            let cmd = ActuatorCommand {
-                elevator: reference.controls.elevator + de,
-                throttle: reference.controls.throttle + dth,
-                xi: sc.xi_command(t),
-            };
+            let cmd = ActuatorCommand { elevator: held.0 + de, throttle: held.1 + dth, xi: sc.xi_command(t) };
             match plant.step(&cmd, &w, dt) {
                 Ok(sim::Validity::Valid) => {}
                 Ok(sim::Validity::AlphaOutsideFit { .. }) => steps_outside_fit += 1,
@@ -140,25 +217,29 @@ impl<'a> FlightSetup<'a> {
                     break;
                 }
             }
-            // The LPV model flies the step with the actuator positions and the
-            // xi the airframe felt over it (both held over the step).
             let xi = plant.xi();
-            let u_ref = self.reference(xi, &reference).controls.to_vector();
-            let du: InputVector = plant.controls().to_vector() - u_ref;
-            let wv: DisturbanceVector = w.to_vector();
-            lpv_dx = rk4_step(|dx| self.lpv.derivative(xi, dx, &du, &wv), &lpv_dx, dt);
-            reference = self.reference(xi, &reference);
-            samples.push(record(&plant, &reference, t + dt, w, &lpv_dx));
+            let next_reference = self.reference(xi, &reference);
+            if open_loop {
+                // The LPV model flies the step with the actuator positions and
+                // the xi the airframe felt over it (both held over the step).
+                let du: InputVector = plant.controls().to_vector() - next_reference.controls.to_vector();
+                let wv: DisturbanceVector = w.to_vector();
+                lpv_dx = rk4_step(|dx| self.lpv.derivative(xi, dx, &du, &wv), &lpv_dx, dt);
+            }
+            reference = next_reference;
+            samples.push(record(&plant, &reference, t + dt, w, &lpv_dx, solve_us, status));
         }
+        let stats = controller.stats();
         Ok(FlightRecord {
-            controller: controller.to_owned(),
+            controller: kind.as_str().to_owned(),
             samples,
             ending,
             steps_outside_fit,
-            solves: 0,
-            solver_failures: 0,
-            fallbacks: 0,
-            solve_times_us: Vec::new(),
+            solves: stats.solves,
+            solver_failures: stats.failures,
+            fallbacks: stats.fallbacks,
+            solve_times_us,
+            setup_s,
             wall_s: wall.elapsed().as_secs_f64(),
         })
     }

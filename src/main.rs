@@ -10,11 +10,29 @@ use clap::{Parser, Subcommand};
 use serde::Serialize;
 use serde_json::json;
 
-use morphsim::flight::FlightSetup;
+use autopilot::control::ControllerKind;
+use morphsim::flight::{FlightSetup, Preset};
 use morphsim::output::{timeseries_csv, write_atomic};
 use morphsim::summary::{self, STATE_KEYS};
 use sim::lpv::{modes, LpvModel};
 use sim::{paper, Aircraft};
+
+/// Writes a line to stdout. A closed pipe (`morphsim ... | head`) is the
+/// reader's choice, not an error: the write is dropped instead of panicking.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// [`say!`] without the newline.
+macro_rules! say_inline {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($arg)*);
+    }};
+}
 
 #[derive(Parser)]
 #[command(name = "morphsim", version, about = "Autopilot simulator for a morphing (variable-span) aircraft")]
@@ -69,6 +87,9 @@ enum Command {
         /// Polynomial degree of the LPV fit in xi.
         #[arg(long, default_value_t = 1)]
         lpv_degree: usize,
+        /// Controller settings to start from (the scenario's [controller] table overrides them).
+        #[arg(long, value_enum, default_value_t = Preset::Default)]
+        preset: Preset,
         #[command(flatten)]
         aircraft: AircraftArg,
         /// Print summary.json to stdout as well.
@@ -129,15 +150,15 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Lpv { sample_time, degree, altitude, airspeed, aircraft, json } => {
             lpv_cmd(&aircraft.load()?, sample_time, degree, altitude, airspeed, json)
         }
-        Command::Fly { scenario, controller, out, lpv_degree, aircraft, json } => {
-            fly_cmd(&scenario, controller.as_deref(), &out, lpv_degree, &aircraft.load()?, json)
+        Command::Fly { scenario, controller, out, lpv_degree, preset, aircraft, json } => {
+            fly_cmd(&scenario, controller.as_deref(), &out, lpv_degree, preset, &aircraft.load()?, json)
         }
         Command::Envelope { altitudes, aircraft, json } => envelope_cmd(&aircraft.load()?, &altitudes, json),
         Command::Calibrate { write } => {
             let text = sim::calibration::default_aircraft_toml();
             match write {
                 Some(p) => write_atomic(&p, text.as_bytes()).with_context(|| format!("writing {}", p.display()))?,
-                None => print!("{text}"),
+                None => say_inline!("{text}"),
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -174,18 +195,15 @@ fn trim_cmd(aircraft: &Aircraft, altitude: f64, airspeed: f64, json: bool) -> Re
         });
     }
     if json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&json!({"altitude_m": altitude, "airspeed_mps": airspeed, "points": points}))?
-        );
+        say!("{}", serde_json::to_string_pretty(&json!({"altitude_m": altitude, "airspeed_mps": airspeed, "points": points}))?);
         return Ok(ExitCode::SUCCESS);
     }
     let paper_point = altitude == paper::TRIM_ALTITUDE_M && airspeed == paper::TRIM_AIRSPEED_MPS;
-    println!("Level trim at {altitude} m, {airspeed} m/s ({})", aircraft.name);
+    say!("Level trim at {altitude} m, {airspeed} m/s ({})", aircraft.name);
     if !paper_point {
-        println!("(the paper's curves hold at 5000 m, 40 m/s only; shown for reference)");
+        say!("(the paper's curves hold at 5000 m, 40 m/s only; shown for reference)");
     }
-    println!(
+    say!(
         "{:>4} {:>9} {:>9} {:>11} {:>11} {:>6} | {:>9} {:>11} {:>11} | {:>7} {:>7} {:>7}",
         "xi",
         "alpha_deg",
@@ -201,7 +219,7 @@ fn trim_cmd(aircraft: &Aircraft, altitude: f64, airspeed: f64, json: bool) -> Re
         "err_dt"
     );
     for p in &points {
-        println!(
+        say!(
             "{:>4.1} {:>9.3} {:>9.3} {:>12.3} {:>12.2} {:>6.3} | {:>9.3} {:>11.3} {:>11.2} | {:>7.3} {:>7.3} {:>7.3}",
             p.xi,
             p.alpha_deg,
@@ -239,24 +257,24 @@ fn envelope_cmd(aircraft: &Aircraft, altitudes: &[f64], json: bool) -> Result<Ex
                 Err(e) => json!({"altitude_m": h, "xi": xi, "error": e.to_string()}),
             })
             .collect();
-        println!("{}", serde_json::to_string_pretty(&json!({"points": points}))?);
+        say!("{}", serde_json::to_string_pretty(&json!({"points": points}))?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!("Level-flight airspeed range, m/s (min from stall or alpha limit, max from thrust or alpha limit)");
-    print!("{:>10}", "altitude_m");
+    say!("Level-flight airspeed range, m/s (min from stall or alpha limit, max from thrust or alpha limit)");
+    say_inline!("{:>10}", "altitude_m");
     for xi in xis {
-        print!(" | {:>15}", format!("xi = {xi}"));
+        say_inline!(" | {:>15}", format!("xi = {xi}"));
     }
-    println!();
+    say!("");
     for row in table.chunks(xis.len()) {
-        print!("{:>10}", row[0].0);
+        say_inline!("{:>10}", row[0].0);
         for (_, _, r) in row {
             match r {
-                Ok(r) => print!(" | {:>6.1} .. {:>5.1}", r.min_airspeed, r.max_airspeed),
-                Err(_) => print!(" | {:>15}", "no trim"),
+                Ok(r) => say_inline!(" | {:>6.1} .. {:>5.1}", r.min_airspeed, r.max_airspeed),
+                Err(_) => say_inline!(" | {:>15}", "no trim"),
             }
         }
-        println!();
+        say!("");
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -266,10 +284,10 @@ fn rows<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> Vec
 }
 
 fn print_matrix<const R: usize, const C: usize>(name: &str, m: &nalgebra::SMatrix<f64, R, C>) {
-    println!("{name} =");
+    say!("{name} =");
     for r in 0..R {
         let row: Vec<String> = (0..C).map(|c| format!("{:>12.5e}", m[(r, c)])).collect();
-        println!("  [{}]", row.join(" "));
+        say!("  [{}]", row.join(" "));
     }
 }
 
@@ -313,24 +331,25 @@ fn lpv_cmd(aircraft: &Aircraft, ts: f64, degree: usize, altitude: f64, airspeed:
                 "points": fit.residual.points.iter().map(|p| json!({"xi": p.0, "relative_a": p.1, "relative_b": p.2})).collect::<Vec<_>>()},
             "modes": mode_list,
         });
-        println!("{}", serde_json::to_string_pretty(&out)?);
+        say!("{}", serde_json::to_string_pretty(&out)?);
         return Ok(ExitCode::SUCCESS);
     }
-    println!("LPV model at {altitude} m, {airspeed} m/s, degree {degree} in xi; x = [V m/s, alpha rad, theta rad, q rad/s, h m], u = [elevator rad, throttle 0..1]");
+    say!("LPV model at {altitude} m, {airspeed} m/s, degree {degree} in xi; x = [V m/s, alpha rad, theta rad, q rad/s, h m], u = [elevator rad, throttle 0..1]");
     for k in 0..=degree {
         print_matrix(&format!("A{k}"), &m.a[k]);
         print_matrix(&format!("B{k}"), &m.b[k]);
     }
-    println!(
+    say!(
         "fit residual ||A_fit - A||_F / ||A||_F: max {:.3e}; for B: max {:.3e}",
-        fit.residual.max_relative_a, fit.residual.max_relative_b
+        fit.residual.max_relative_a,
+        fit.residual.max_relative_b
     );
     for xi in [0.0, 1.0] {
         let d = m.discretise(xi, ts);
         print_matrix(&format!("Ad(xi = {xi}, Ts = {ts} s)"), &d.ad);
         print_matrix(&format!("Bd(xi = {xi}, Ts = {ts} s)"), &d.bd);
     }
-    println!("modes of the Jacobian at each trim point (rad/s):");
+    say!("modes of the Jacobian at each trim point (rad/s):");
     for (j, xi) in fit.jacobians.iter().zip(grid) {
         let text: Vec<String> = modes(&j.a)
             .iter()
@@ -345,7 +364,7 @@ fn lpv_cmd(aircraft: &Aircraft, ts: f64, degree: usize, altitude: f64, airspeed:
                 }
             })
             .collect();
-        println!("  xi {xi:.1}: {}", text.join("; "));
+        say!("  xi {xi:.1}: {}", text.join("; "));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -355,17 +374,19 @@ fn fly_cmd(
     controller: Option<&str>,
     out: &Path,
     lpv_degree: usize,
+    preset: Preset,
     aircraft: &Aircraft,
     json: bool,
 ) -> Result<ExitCode> {
     let scenario = missions::Scenario::from_file(path)?;
-    let names: Vec<String> = match controller {
-        Some("all") => missions::scenario::CONTROLLER_NAMES.iter().map(|s| s.to_string()).collect(),
-        Some(c) => vec![c.to_owned()],
-        None => scenario.controllers.clone(),
+    let kinds: Vec<ControllerKind> = match controller {
+        Some("all") => ControllerKind::ALL.to_vec(),
+        Some(c) => vec![c.parse()?],
+        None => scenario.controllers.iter().map(|c| c.parse()).collect::<Result<_, _>>()?,
     };
-    let setup = FlightSetup::new(&scenario, aircraft, lpv_degree)?;
-    let records = names.iter().map(|n| setup.fly(n)).collect::<Result<Vec<_>, _>>()?;
+    let setup =
+        FlightSetup::new(&scenario, aircraft, lpv_degree, preset).with_context(|| format!("scenario {}", path.display()))?;
+    let records = kinds.iter().map(|k| setup.fly(*k)).collect::<Result<Vec<_>, _>>()?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let csv = timeseries_csv(&records, scenario.integration.step_s, scenario.integration.output_step_s);
     write_atomic(&out.join("timeseries.csv"), csv.as_bytes())?;
@@ -374,18 +395,18 @@ fn fly_cmd(
     write_atomic(&out.join("summary.json"), text.as_bytes())?;
     let plots = morphsim::plots::write_plots(out, &scenario.name, &records).map_err(|e| anyhow::anyhow!("writing plots: {e}"))?;
     if json {
-        println!("{text}");
+        say!("{text}");
     } else {
-        println!("scenario {}: {}", scenario.name, if summary.passed { "PASSED" } else { "FAILED" });
+        say!("scenario {}: {}", scenario.name, if summary.passed { "PASSED" } else { "FAILED" });
         for (name, c) in &summary.controllers {
             let devs: Vec<String> = STATE_KEYS.iter().map(|(k, _)| format!("{k} {:.3}", c.max_abs_dev[k])).collect();
-            println!("  {name:<10} {} | max |dev|: {}", if c.passed { "pass" } else { "FAIL" }, devs.join(", "));
+            say!("  {name:<10} {} | max |dev|: {}", if c.passed { "pass" } else { "FAIL" }, devs.join(", "));
             for cr in c.criteria.iter().filter(|cr| !cr.passed) {
-                println!("      failed {}: {}", cr.name, cr.detail);
+                say!("      failed {}: {}", cr.name, cr.detail);
             }
         }
         let names: Vec<String> = plots.iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()).collect();
-        println!("wrote timeseries.csv, summary.json, {} in {}", names.join(", "), out.display());
+        say!("wrote timeseries.csv, summary.json, {} in {}", names.join(", "), out.display());
     }
     Ok(if summary.passed { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

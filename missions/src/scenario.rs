@@ -318,6 +318,22 @@ impl Scenario {
         xi
     }
 
+    /// What a controller may know of the morph at time t: the target of the
+    /// ramp in progress (or the current command) and the ramp's rate, 1/s.
+    pub fn morph_ahead(&self, t: f64) -> (f64, f64) {
+        let mut from = self.initial.xi;
+        for m in &self.morph {
+            if t < m.start_s {
+                break;
+            }
+            if t < m.end_s {
+                return (m.xi, (m.xi - from).abs() / (m.end_s - m.start_s));
+            }
+            from = m.xi;
+        }
+        (self.xi_command(t), 0.0)
+    }
+
     /// The open-loop offsets at time t: (elevator rad, throttle fraction).
     pub fn input_offset(&self, t: f64) -> (f64, f64) {
         self.input_offset

@@ -11,8 +11,8 @@ use super::qp::{DenseQp, QpOutcome};
 use super::schedule::{Prediction, Schedule};
 use super::settings::{LimitsSi, WeightsSi};
 use super::{
-    ControlContext, ControlError, ControlOutput, ControllerSettings, ControllerStats, FallbackLevel, Reference,
-    SolveStatus, TerminalWeight,
+    ControlContext, ControlError, ControlOutput, ControllerSettings, ControllerStats, FallbackLevel, Reference, SolveStatus,
+    TerminalWeight,
 };
 
 /// A finite input inside the limits: the trim if it is usable, else the middle of the box.
@@ -221,7 +221,14 @@ pub fn le_box(
 }
 
 /// `lo <= du_i <= hi` for i in 0..len.
-pub fn input_rows(rows: &mut Rows<'_>, cond: &Condensed, nv: usize, lo: &[InputVector], hi: &[InputVector], tight: Option<&[InputVector]>) {
+pub fn input_rows(
+    rows: &mut Rows<'_>,
+    cond: &Condensed,
+    nv: usize,
+    lo: &[InputVector],
+    hi: &[InputVector],
+    tight: Option<&[InputVector]>,
+) {
     for i in 0..cond.len {
         for r in 0..2 {
             let row = 2 * i + r;

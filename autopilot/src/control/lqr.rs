@@ -50,7 +50,12 @@ impl Lqr {
             self.stats.fallbacks += 1;
             let trim = ctx.reference.input;
             let u = safe_input(&self.limits, Some(&trim));
-            return ControlOutput { elevator: u[0], throttle: u[1], status: SolveStatus::Fallback(FallbackLevel::Trim), iterations: 0 };
+            return ControlOutput {
+                elevator: u[0],
+                throttle: u[1],
+                status: SolveStatus::Fallback(FallbackLevel::Trim),
+                iterations: 0,
+            };
         }
         let k = self.sched.at(ctx.xi).k;
         let u = self.limits.clamp_input(&(ctx.reference.input + k * (ctx.state - ctx.reference.state)));

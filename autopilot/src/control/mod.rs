@@ -40,7 +40,7 @@ use thiserror::Error;
 use sim::dynamics::{InputVector, LonVector};
 use sim::lpv::LpvModel;
 
-pub use boxes::{invariance_violation, INVARIANT_AXES, max_volume_rci, vertex_signs, RciProblem, StateBox, TerminalSet};
+pub use boxes::{invariance_violation, max_volume_rci, vertex_signs, RciProblem, StateBox, TerminalSet, INVARIANT_AXES};
 pub use dare::{dare, spectral_radius, Gain};
 pub use lqr::Lqr;
 pub use mpc::Mpc;

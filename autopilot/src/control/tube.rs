@@ -18,7 +18,7 @@
 
 use sim::lpv::LpvModel;
 
-use super::boxes::{max_volume_rci, INVARIANT_AXES, RciProblem, StateBox, TerminalSet};
+use super::boxes::{max_volume_rci, RciProblem, StateBox, TerminalSet, INVARIANT_AXES};
 use super::common::Core;
 use super::mpc::{build_pair, solve_chain, Robust};
 use super::qp::DenseQp;

@@ -29,11 +29,21 @@ impl Scenario {
     }
     /// Paper experiment 2: morph 10..40 s, 100 N / 100 N m from 10 s to 70 s.
     pub fn controller_check() -> Self {
-        Self { duration_s: 70.0, morph: Some((10.0, 40.0)), disturbance: Some((100.0, 100.0, 10.0, 70.0)), initial_offset: LonVector::zeros() }
+        Self {
+            duration_s: 70.0,
+            morph: Some((10.0, 40.0)),
+            disturbance: Some((100.0, 100.0, 10.0, 70.0)),
+            initial_offset: LonVector::zeros(),
+        }
     }
     /// Paper experiment 3: morph 10..50 s, 120 N / 120 N m from 10 s to 70 s.
     pub fn robustness_check() -> Self {
-        Self { duration_s: 70.0, morph: Some((10.0, 50.0)), disturbance: Some((120.0, 120.0, 10.0, 70.0)), initial_offset: LonVector::zeros() }
+        Self {
+            duration_s: 70.0,
+            morph: Some((10.0, 50.0)),
+            disturbance: Some((120.0, 120.0, 10.0, 70.0)),
+            initial_offset: LonVector::zeros(),
+        }
     }
 }
 
@@ -160,7 +170,14 @@ pub fn inside_paper_limits(r: &RunResult) -> bool {
 
 pub fn describe(r: &RunResult) -> String {
     let d = |v: [f64; 5]| {
-        format!("V {:.3} m/s, a {:.3} deg, th {:.3} deg, q {:.3} deg/s, h {:.3} m", v[0], v[1].to_degrees(), v[2].to_degrees(), v[3].to_degrees(), v[4])
+        format!(
+            "V {:.3} m/s, a {:.3} deg, th {:.3} deg, q {:.3} deg/s, h {:.3} m",
+            v[0],
+            v[1].to_degrees(),
+            v[2].to_degrees(),
+            v[3].to_degrees(),
+            v[4]
+        )
     };
     format!(
         "completed {} err {:?}\n  max dev: {}\n  late dev: {}\n  min: {}\n  max: {}\n  steps {} fallback steps {} stats {:?} input viol {} settled after {:.2} s",
