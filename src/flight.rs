@@ -28,6 +28,8 @@ pub struct Sample {
     pub state: State,
     /// Trim at the current xi: the reference deviations are measured from.
     pub reference: LonVector,
+    /// Trim input at the current xi [elevator rad, throttle fraction].
+    pub reference_input: InputVector,
     pub elevator: f64,
     pub throttle: f64,
     pub disturbance: Disturbance,
@@ -176,6 +178,7 @@ impl<'a> FlightSetup<'a> {
                 xi_command: sc.xi_command(t),
                 state: *plant.state(),
                 reference: reference.state.lon(),
+                reference_input: reference.controls.to_vector(),
                 elevator: plant.controls().elevator,
                 throttle: plant.controls().throttle,
                 disturbance: w,

@@ -54,14 +54,39 @@ pub struct CriterionResult {
     pub detail: String,
 }
 
+/// How hard the controller worked: actuator positions against the trim input.
+#[derive(Clone, Debug, Serialize)]
+pub struct InputUse {
+    pub elevator_max_abs_dev_deg: f64,
+    pub elevator_rms_dev_deg: f64,
+    pub throttle_max_abs_dev_pct: f64,
+    pub throttle_rms_dev_pct: f64,
+}
+
+fn input_use(samples: &[Sample]) -> InputUse {
+    let n = samples.len().max(1) as f64;
+    let de = |s: &Sample| (s.elevator - s.reference_input[0]).to_degrees();
+    let dt = |s: &Sample| 100.0 * (s.throttle - s.reference_input[1]);
+    InputUse {
+        elevator_max_abs_dev_deg: samples.iter().map(|s| de(s).abs()).fold(0.0, f64::max),
+        elevator_rms_dev_deg: (samples.iter().map(|s| de(s).powi(2)).sum::<f64>() / n).sqrt(),
+        throttle_max_abs_dev_pct: samples.iter().map(|s| dt(s).abs()).fold(0.0, f64::max),
+        throttle_rms_dev_pct: (samples.iter().map(|s| dt(s).powi(2)).sum::<f64>() / n).sqrt(),
+    }
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct ControllerSummary {
     pub max_abs_dev: PerState,
     pub rms_dev: PerState,
+    pub input_use: InputUse,
     /// Integration steps with a state outside the paper's state box.
     pub constraint_violations: u64,
     pub steps_outside_alpha_fit: u64,
     pub solver: SolverSummary,
+    /// Building the controller (terminal sets, schedules), s.
+    pub setup_s: f64,
+    /// Flying the scenario, s (realtime_factor = simulated_s / wall_s).
     pub wall_s: f64,
     pub realtime_factor: f64,
     pub ending: String,
@@ -203,6 +228,7 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
     ControllerSummary {
         max_abs_dev: dev.max_abs,
         rms_dev: dev.rms,
+        input_use: input_use(&rec.samples),
         constraint_violations: rec.samples.iter().filter(|s| outside_state_limits(s)).count() as u64,
         steps_outside_alpha_fit: rec.steps_outside_fit,
         solver: SolverSummary {
@@ -213,6 +239,7 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
             p99_us: percentile(&times, 99.0),
             max_us: times.last().copied().unwrap_or(0.0),
         },
+        setup_s: rec.setup_s,
         wall_s: rec.wall_s,
         realtime_factor: if rec.wall_s > 0.0 { simulated_s / rec.wall_s } else { f64::INFINITY },
         ending: match &rec.ending {
