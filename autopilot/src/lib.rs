@@ -1,1 +1,2 @@
 //! The autopilot. (being written)
+pub mod vehicle;

@@ -1,0 +1,1127 @@
+//! The vehicle's boundary as plain data: what a ground link may ask of the vehicle
+//! ([`VehicleCommand`]), what it answers ([`CommandOutcome`]), what it reports each step
+//! ([`VehicleTelemetry`]) and its tunable parameters ([`ParamTable`]).
+//!
+//! No MAVLink, no sockets, no clocks here. The MAVLink bridge translates messages into
+//! these types; the fixed-step vehicle loop consumes [`VehicleCommand`]s between steps,
+//! answers each with one [`CommandOutcome`], and publishes a [`VehicleTelemetry`]
+//! snapshot after every step. SI units and radians throughout; degrees appear only in
+//! names ending `_deg` (geographic coordinates).
+//!
+//! Domain validation lives here: [`VehicleCommand::validate`] checks setpoints against
+//! [`SetpointLimits`], [`ParamTable::set`] checks parameter writes against their
+//! descriptors. Both return typed errors whose `Display` names the violated limit, so a
+//! ground station can be told why without the bridge knowing any ranges.
+
+use std::fmt;
+
+use thiserror::Error;
+
+/// Flight modes of the simulated autopilot. A closed set; the bridge maps each to the
+/// ArduPlane `custom_mode` number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FlightMode {
+    /// Hold the current altitude and airspeed (ArduPlane FBWB); the air-start mode.
+    Fbwb,
+    /// Hold altitude and airspeed like FBWB (ArduPlane CRUISE).
+    Cruise,
+    /// Track setpoints commanded over the link (altitude, airspeed, xi).
+    Guided,
+    /// Hold altitude around a point (longitudinal model: behaves like a hold).
+    Loiter,
+    /// Return to the home altitude and the default airspeed.
+    Rtl,
+    /// Fly the loaded mission (missions arrive in a later issue).
+    Auto,
+}
+
+impl FlightMode {
+    /// Every mode, in a stable order (for listings and tests).
+    pub const ALL: [FlightMode; 6] = [
+        FlightMode::Fbwb,
+        FlightMode::Cruise,
+        FlightMode::Guided,
+        FlightMode::Loiter,
+        FlightMode::Rtl,
+        FlightMode::Auto,
+    ];
+
+    /// Upper-case name as ArduPilot ground stations print it.
+    pub fn name(self) -> &'static str {
+        match self {
+            FlightMode::Fbwb => "FBWB",
+            FlightMode::Cruise => "CRUISE",
+            FlightMode::Guided => "GUIDED",
+            FlightMode::Loiter => "LOITER",
+            FlightMode::Rtl => "RTL",
+            FlightMode::Auto => "AUTO",
+        }
+    }
+
+    /// Modes that hold the state the vehicle had when it entered them.
+    pub fn is_hold(self) -> bool {
+        matches!(
+            self,
+            FlightMode::Fbwb | FlightMode::Cruise | FlightMode::Loiter
+        )
+    }
+
+    /// Whether setpoints commanded over the link (altitude, airspeed) are taken.
+    /// ArduPlane takes DO_CHANGE_ALTITUDE/SPEED in its automatic modes; we accept them
+    /// in GUIDED and in the hold modes (where they replace the held value).
+    pub fn accepts_setpoints(self) -> bool {
+        !matches!(self, FlightMode::Rtl | FlightMode::Auto)
+    }
+}
+
+impl fmt::Display for FlightMode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Controller that closes the longitudinal loop; selectable at run time (`CTRL_TYPE`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ControllerKind {
+    /// Nominal MPC on the LPV model (paper section 3.1).
+    Mpc,
+    /// Robust MPC with box reachable sets (paper section 3.2).
+    Rmpc,
+    /// Tube MPC.
+    Tube,
+    /// Infinite-horizon LQR on the LPV model, the baseline.
+    Lqr,
+}
+
+impl ControllerKind {
+    /// Every controller, indexed by its `CTRL_TYPE` parameter value.
+    pub const ALL: [ControllerKind; 4] = [
+        ControllerKind::Mpc,
+        ControllerKind::Rmpc,
+        ControllerKind::Tube,
+        ControllerKind::Lqr,
+    ];
+
+    /// The `CTRL_TYPE` parameter value of this controller.
+    pub fn index(self) -> u8 {
+        match self {
+            ControllerKind::Mpc => 0,
+            ControllerKind::Rmpc => 1,
+            ControllerKind::Tube => 2,
+            ControllerKind::Lqr => 3,
+        }
+    }
+
+    /// The controller for a `CTRL_TYPE` value; `None` unless it is an exact index.
+    pub fn from_param(value: f64) -> Option<ControllerKind> {
+        if value.fract() != 0.0 || !(0.0..4.0).contains(&value) {
+            return None;
+        }
+        Self::ALL.get(value as usize).copied()
+    }
+
+    /// Short name for status text.
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Mpc => "MPC",
+            ControllerKind::Rmpc => "RMPC",
+            ControllerKind::Tube => "TUBE",
+            ControllerKind::Lqr => "LQR",
+        }
+    }
+}
+
+/// A request from a ground link, already translated from MAVLink into domain units.
+///
+/// Setpoints are absolute and idempotent (sending the same one twice is the same as
+/// once), which is what makes MAVLink command retransmission harmless.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum VehicleCommand {
+    /// Switch flight mode.
+    SetMode(FlightMode),
+    /// Arm (`true`) or disarm (`false`). `force` is MAVLink's magic 21196.
+    Arm { arm: bool, force: bool },
+    /// Take off; the simulator starts in the air, so a vehicle denies it.
+    Takeoff,
+    /// Land; denied for the same reason (no ground model).
+    Land,
+    /// Altitude setpoint above mean sea level, metres.
+    SetAltitudeAmsl { altitude_m: f64 },
+    /// Airspeed setpoint, m/s.
+    SetAirspeed { airspeed_mps: f64 },
+    /// Morphing-ratio command xi in [0, 1].
+    SetXi { xi: f64 },
+    /// Write parameter `index` of the [`ParamTable`] (the bridge resolved the name).
+    SetParam { index: usize, value: f64 },
+}
+
+impl VehicleCommand {
+    /// Checks the command's values against `limits`: finite, and setpoints inside their
+    /// ranges. Mode and arming rules (what is allowed in which state) are the vehicle
+    /// loop's business, not this check's.
+    pub fn validate(&self, limits: &SetpointLimits) -> Result<(), CommandRejection> {
+        match *self {
+            VehicleCommand::SetAltitudeAmsl { altitude_m } => check_range(
+                "altitude",
+                altitude_m,
+                limits.altitude_min_m,
+                limits.altitude_max_m,
+                "m",
+            ),
+            VehicleCommand::SetAirspeed { airspeed_mps } => check_range(
+                "airspeed",
+                airspeed_mps,
+                limits.airspeed_min_mps,
+                limits.airspeed_max_mps,
+                "m/s",
+            ),
+            VehicleCommand::SetXi { xi } => check_range("xi", xi, 0.0, 1.0, ""),
+            VehicleCommand::SetParam { value, .. } if !value.is_finite() => {
+                Err(CommandRejection::NonFinite { what: "value" })
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+fn check_range(
+    what: &'static str,
+    value: f64,
+    min: f64,
+    max: f64,
+    unit: &'static str,
+) -> Result<(), CommandRejection> {
+    if !value.is_finite() {
+        return Err(CommandRejection::NonFinite { what });
+    }
+    if value < min || value > max {
+        return Err(CommandRejection::OutOfRange {
+            what,
+            value,
+            min,
+            max,
+            unit,
+        });
+    }
+    Ok(())
+}
+
+/// Why a command's values were refused. `Display` is short enough for a 50-character
+/// MAVLink STATUSTEXT in the common cases.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum CommandRejection {
+    /// NaN or infinite where a number is needed.
+    #[error("{what} is not a finite number")]
+    NonFinite { what: &'static str },
+    /// Outside the allowed range.
+    #[error("{what} {value} outside [{min}, {max}] {unit}")]
+    OutOfRange {
+        what: &'static str,
+        value: f64,
+        min: f64,
+        max: f64,
+        unit: &'static str,
+    },
+}
+
+/// Ranges for commanded setpoints. The vehicle builds them from its parameters (and may
+/// narrow them with the xi-dependent flight envelope before validating).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SetpointLimits {
+    /// Lowest altitude setpoint, m AMSL.
+    pub altitude_min_m: f64,
+    /// Highest altitude setpoint, m AMSL.
+    pub altitude_max_m: f64,
+    /// Lowest airspeed setpoint, m/s.
+    pub airspeed_min_mps: f64,
+    /// Highest airspeed setpoint, m/s.
+    pub airspeed_max_mps: f64,
+}
+
+impl Default for SetpointLimits {
+    /// The defaults of `ALT_MIN`, `ALT_MAX`, `ARSPD_MIN`, `ARSPD_MAX`. Not the paper's
+    /// state box (h up to 5005 m would forbid climbing above the trim point): a band
+    /// the aircraft can fly, to be narrowed by the xi-dependent envelope.
+    fn default() -> Self {
+        SetpointLimits {
+            altitude_min_m: 100.0,
+            altitude_max_m: 6000.0,
+            airspeed_min_mps: 25.0,
+            airspeed_max_mps: 60.0,
+        }
+    }
+}
+
+/// The vehicle's answer to one command. Outcomes are not errors: a denied setpoint is a
+/// normal answer that the bridge turns into a COMMAND_ACK and a STATUSTEXT.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CommandOutcome {
+    /// Done (or started, for slewed setpoints).
+    Accepted,
+    /// Refused in this state or with these values; state unchanged. The reason is
+    /// shown to the operator.
+    Denied { reason: String },
+    /// Valid, but could not be carried out (e.g. AUTO without a mission).
+    Failed { reason: String },
+    /// Busy; the same command may succeed later.
+    TemporarilyRejected { reason: String },
+    /// The vehicle does not implement this command.
+    Unsupported,
+}
+
+impl CommandOutcome {
+    /// A denial with its reason.
+    pub fn denied(reason: impl Into<String>) -> Self {
+        CommandOutcome::Denied {
+            reason: reason.into(),
+        }
+    }
+
+    /// A failure with its reason.
+    pub fn failed(reason: impl Into<String>) -> Self {
+        CommandOutcome::Failed {
+            reason: reason.into(),
+        }
+    }
+
+    /// The operator-facing reason, if the outcome has one.
+    pub fn reason(&self) -> Option<&str> {
+        match self {
+            CommandOutcome::Denied { reason }
+            | CommandOutcome::Failed { reason }
+            | CommandOutcome::TemporarilyRejected { reason } => Some(reason),
+            CommandOutcome::Accepted | CommandOutcome::Unsupported => None,
+        }
+    }
+}
+
+impl From<CommandRejection> for CommandOutcome {
+    fn from(rejection: CommandRejection) -> Self {
+        CommandOutcome::denied(rejection.to_string())
+    }
+}
+
+/// Where the flight starts, and the reference for position and relative altitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Home {
+    /// Geodetic latitude, degrees (WGS84).
+    pub lat_deg: f64,
+    /// Geodetic longitude, degrees.
+    pub lon_deg: f64,
+    /// Home altitude above mean sea level, m (the zero of "relative altitude").
+    pub altitude_amsl_m: f64,
+    /// Fixed track of the longitudinal flight, radians from true north, clockwise.
+    pub heading_rad: f64,
+}
+
+impl Default for Home {
+    fn default() -> Self {
+        // An arbitrary spot with nothing nearby; the paper gives none.
+        Home {
+            lat_deg: 47.397742,
+            lon_deg: 8.545594,
+            altitude_amsl_m: 488.0,
+            heading_rad: 0.0,
+        }
+    }
+}
+
+/// WGS84 equatorial radius, m.
+const EARTH_RADIUS_M: f64 = 6_378_137.0;
+
+impl Home {
+    /// Latitude and longitude (degrees) of the point `downrange_m` metres from home
+    /// along the fixed heading. Flat-earth offset (equirectangular), good to well under
+    /// a metre for the tens of kilometres a longitudinal flight covers.
+    pub fn position_at(&self, downrange_m: f64) -> (f64, f64) {
+        let north_m = downrange_m * self.heading_rad.cos();
+        let east_m = downrange_m * self.heading_rad.sin();
+        let lat_rad = self.lat_deg.to_radians();
+        let dlat_rad = north_m / EARTH_RADIUS_M;
+        // Guard the pole: cos(lat) -> 0 would blow up the east offset.
+        let dlon_rad = east_m / (EARTH_RADIUS_M * lat_rad.cos().max(1e-6));
+        (
+            self.lat_deg + dlat_rad.to_degrees(),
+            self.lon_deg + dlon_rad.to_degrees(),
+        )
+    }
+}
+
+/// The setpoints the vehicle is currently tracking (after mode logic, before slewing).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Setpoints {
+    /// m AMSL.
+    pub altitude_amsl_m: f64,
+    /// m/s.
+    pub airspeed_mps: f64,
+    /// Morphing-ratio command in [0, 1].
+    pub xi: f64,
+}
+
+/// One snapshot of the vehicle, published after every fixed step. `Copy` and
+/// allocation-free so publishing it each tick costs a memcpy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VehicleTelemetry {
+    /// Simulation step counter (the owner of time).
+    pub tick: u64,
+    /// Simulation time, s (tick times the step).
+    pub time_s: f64,
+    /// True airspeed V, m/s.
+    pub airspeed_mps: f64,
+    /// Ground speed, m/s (airspeed projected on the ground and corrected for wind).
+    pub groundspeed_mps: f64,
+    /// Angle of attack alpha, rad.
+    pub alpha_rad: f64,
+    /// Pitch angle theta, rad.
+    pub theta_rad: f64,
+    /// Pitch rate q, rad/s.
+    pub pitch_rate_radps: f64,
+    /// Altitude above mean sea level h, m.
+    pub altitude_amsl_m: f64,
+    /// Rate of climb h', m/s.
+    pub climb_rate_mps: f64,
+    /// Distance flown from home along the fixed heading, m.
+    pub downrange_m: f64,
+    /// Morphing ratio xi in [0, 1] (actual, after the morph actuator).
+    pub xi: f64,
+    /// Morphing-ratio command in [0, 1].
+    pub xi_cmd: f64,
+    /// Elevator deflection, rad.
+    pub elevator_rad: f64,
+    /// Throttle in [0, 1].
+    pub throttle: f64,
+    /// Current flight mode.
+    pub mode: FlightMode,
+    /// Motor armed.
+    pub armed: bool,
+    /// Airborne (always, for an air start without a ground model).
+    pub in_air: bool,
+    /// Setpoints being tracked.
+    pub setpoints: Setpoints,
+    /// Controller in the loop.
+    pub controller: ControllerKind,
+    /// Wall-clock time the last controller step took, s (a measurement, not sim time).
+    pub ctrl_solve_time_s: f64,
+    /// Controller steps that failed (infeasible, not converged) or used the fallback.
+    pub ctrl_fail_count: u64,
+    /// Home and track.
+    pub home: Home,
+    /// Current mission item (0 without a mission).
+    pub mission_seq: u16,
+}
+
+impl VehicleTelemetry {
+    /// Altitude above home, m.
+    pub fn relative_altitude_m(&self) -> f64 {
+        self.altitude_amsl_m - self.home.altitude_amsl_m
+    }
+
+    /// Flight-path angle gamma = theta - alpha, rad.
+    pub fn flight_path_rad(&self) -> f64 {
+        self.theta_rad - self.alpha_rad
+    }
+
+    /// Level flight at the paper's trim point (5000 m, 40 m/s, xi = 0), for tests and
+    /// as an initial value before the first step.
+    pub fn level_at(altitude_amsl_m: f64, airspeed_mps: f64, home: Home) -> Self {
+        // The paper's trim at xi = 0: alpha = theta = 0.1655 rad (eq. 9), elevator
+        // -0.2687 rad and throttle 55 % (eq. 10).
+        VehicleTelemetry {
+            tick: 0,
+            time_s: 0.0,
+            airspeed_mps,
+            groundspeed_mps: airspeed_mps,
+            alpha_rad: 0.1655,
+            theta_rad: 0.1655,
+            pitch_rate_radps: 0.0,
+            altitude_amsl_m,
+            climb_rate_mps: 0.0,
+            downrange_m: 0.0,
+            xi: 0.0,
+            xi_cmd: 0.0,
+            elevator_rad: -0.2687,
+            throttle: 0.55,
+            mode: FlightMode::Cruise,
+            armed: true,
+            in_air: true,
+            setpoints: Setpoints {
+                altitude_amsl_m,
+                airspeed_mps,
+                xi: 0.0,
+            },
+            controller: ControllerKind::Rmpc,
+            ctrl_solve_time_s: 0.0,
+            ctrl_fail_count: 0,
+            home,
+            mission_seq: 0,
+        }
+    }
+}
+
+/// Longest parameter name MAVLink carries (PARAM_VALUE.param_id is 16 bytes).
+pub const PARAM_NAME_MAX: usize = 16;
+
+/// Whether a parameter holds a real number or an integer (an enum index, a count, a
+/// channel). Integers travel as floats (ArduPilot's C-cast encoding) but must be whole.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamKind {
+    /// Any finite value in range.
+    Float,
+    /// A whole number in range.
+    Int,
+}
+
+/// One parameter: its name, range, default and documentation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamDescriptor {
+    /// ASCII upper-case name, at most [`PARAM_NAME_MAX`] characters.
+    pub name: &'static str,
+    /// Float or integer.
+    pub kind: ParamKind,
+    /// Value at start-up.
+    pub default: f64,
+    /// Smallest accepted value.
+    pub min: f64,
+    /// Largest accepted value.
+    pub max: f64,
+    /// Unit as shown to the user ("m", "m/s", "s", "" for none).
+    pub unit: &'static str,
+    /// One line of documentation.
+    pub description: &'static str,
+}
+
+impl ParamDescriptor {
+    /// Checks `value` against this descriptor.
+    pub fn check(&self, value: f64) -> Result<(), ParamError> {
+        if !value.is_finite() {
+            return Err(ParamError::NonFinite { name: self.name });
+        }
+        if value < self.min || value > self.max {
+            return Err(ParamError::OutOfRange {
+                name: self.name,
+                value,
+                min: self.min,
+                max: self.max,
+            });
+        }
+        if self.kind == ParamKind::Int && value.fract() != 0.0 {
+            return Err(ParamError::NotInteger {
+                name: self.name,
+                value,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Why a parameter table could not be built or written.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ParamError {
+    /// No parameter of that name.
+    #[error("no parameter {name}")]
+    Unknown { name: String },
+    /// No parameter at that index.
+    #[error("no parameter at index {index}")]
+    BadIndex { index: usize },
+    /// NaN or infinite.
+    #[error("{name}: value is not finite")]
+    NonFinite { name: &'static str },
+    /// Outside the descriptor's range.
+    #[error("{name} {value} outside [{min}, {max}]")]
+    OutOfRange {
+        name: &'static str,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
+    /// An integer parameter given a fraction.
+    #[error("{name} must be a whole number, got {value}")]
+    NotInteger { name: &'static str, value: f64 },
+    /// A descriptor whose name MAVLink cannot carry.
+    #[error("parameter name {name:?} is empty, longer than 16 or not upper-case ASCII")]
+    BadName { name: &'static str },
+    /// Two descriptors with one name.
+    #[error("parameter {name} defined twice")]
+    Duplicate { name: &'static str },
+    /// A descriptor whose default is outside its own range.
+    #[error("parameter {name}: default {default} outside [{min}, {max}]")]
+    BadDefault {
+        name: &'static str,
+        default: f64,
+        min: f64,
+        max: f64,
+    },
+}
+
+/// The vehicle's parameters: fixed descriptors (count and indices never change while
+/// the vehicle runs, as the MAVLink parameter protocol requires) and current values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamTable {
+    descriptors: Vec<ParamDescriptor>,
+    values: Vec<f64>,
+}
+
+impl ParamTable {
+    /// Builds a table at its defaults, checking every descriptor.
+    pub fn new(descriptors: Vec<ParamDescriptor>) -> Result<Self, ParamError> {
+        for (i, d) in descriptors.iter().enumerate() {
+            let name_ok = !d.name.is_empty()
+                && d.name.len() <= PARAM_NAME_MAX
+                && d.name
+                    .bytes()
+                    .all(|b| b.is_ascii_uppercase() || b.is_ascii_digit() || b == b'_');
+            if !name_ok {
+                return Err(ParamError::BadName { name: d.name });
+            }
+            if descriptors[..i].iter().any(|e| e.name == d.name) {
+                return Err(ParamError::Duplicate { name: d.name });
+            }
+            if d.check(d.default).is_err() {
+                return Err(ParamError::BadDefault {
+                    name: d.name,
+                    default: d.default,
+                    min: d.min,
+                    max: d.max,
+                });
+            }
+        }
+        let values = descriptors.iter().map(|d| d.default).collect();
+        Ok(ParamTable {
+            descriptors,
+            values,
+        })
+    }
+
+    /// The project's parameters ([`default_params`]) at their defaults.
+    pub fn with_defaults() -> Self {
+        // The built-in list is checked by a unit test, so this cannot fail at run time.
+        match Self::new(default_params()) {
+            Ok(table) => table,
+            Err(e) => unreachable!("built-in parameter list is invalid: {e}"),
+        }
+    }
+
+    /// Number of parameters.
+    pub fn len(&self) -> usize {
+        self.descriptors.len()
+    }
+
+    /// Whether the table is empty.
+    pub fn is_empty(&self) -> bool {
+        self.descriptors.is_empty()
+    }
+
+    /// Index of the parameter called `name` (exact, case-sensitive as MAVLink is).
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.descriptors.iter().position(|d| d.name == name)
+    }
+
+    /// Descriptor at `index`.
+    pub fn descriptor(&self, index: usize) -> Option<&ParamDescriptor> {
+        self.descriptors.get(index)
+    }
+
+    /// Current value at `index`.
+    pub fn value(&self, index: usize) -> Option<f64> {
+        self.values.get(index).copied()
+    }
+
+    /// Current value of `name`.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.index_of(name).and_then(|i| self.value(i))
+    }
+
+    /// Descriptors and values in index order.
+    pub fn iter(&self) -> impl Iterator<Item = (&ParamDescriptor, f64)> {
+        self.descriptors.iter().zip(self.values.iter().copied())
+    }
+
+    /// Writes `value` at `index` if the descriptor accepts it; on error the old value
+    /// stays. Returns the value now held.
+    pub fn set(&mut self, index: usize, value: f64) -> Result<f64, ParamError> {
+        let descriptor = self
+            .descriptors
+            .get(index)
+            .ok_or(ParamError::BadIndex { index })?;
+        descriptor.check(value)?;
+        self.values[index] = value;
+        Ok(value)
+    }
+
+    /// Writes `value` to the parameter called `name`.
+    pub fn set_by_name(&mut self, name: &str, value: f64) -> Result<f64, ParamError> {
+        let index = self.index_of(name).ok_or_else(|| ParamError::Unknown {
+            name: name.to_owned(),
+        })?;
+        self.set(index, value)
+    }
+
+    /// The setpoint limits the parameters define.
+    pub fn setpoint_limits(&self) -> SetpointLimits {
+        let d = SetpointLimits::default();
+        SetpointLimits {
+            altitude_min_m: self.get(names::ALT_MIN).unwrap_or(d.altitude_min_m),
+            altitude_max_m: self.get(names::ALT_MAX).unwrap_or(d.altitude_max_m),
+            airspeed_min_mps: self.get(names::ARSPD_MIN).unwrap_or(d.airspeed_min_mps),
+            airspeed_max_mps: self.get(names::ARSPD_MAX).unwrap_or(d.airspeed_max_mps),
+        }
+    }
+}
+
+/// Names of the parameters other code refers to, so a typo is a compile error.
+pub mod names {
+    /// Morphing-ratio command (writing it commands xi).
+    pub const MORPH_XI: &str = "MORPH_XI";
+    /// Morph actuator rate limit, 1/s.
+    pub const MORPH_RATE: &str = "MORPH_RATE";
+    /// Servo channel whose DO_SET_SERVO PWM commands xi.
+    pub const MORPH_SERVO_CH: &str = "MORPH_SERVO_CH";
+    /// Controller choice (0 MPC, 1 RMPC, 2 tube, 3 LQR).
+    pub const CTRL_TYPE: &str = "CTRL_TYPE";
+    /// Lowest altitude setpoint.
+    pub const ALT_MIN: &str = "ALT_MIN";
+    /// Highest altitude setpoint.
+    pub const ALT_MAX: &str = "ALT_MAX";
+    /// Lowest airspeed setpoint.
+    pub const ARSPD_MIN: &str = "ARSPD_MIN";
+    /// Highest airspeed setpoint.
+    pub const ARSPD_MAX: &str = "ARSPD_MAX";
+    /// Airspeed the vehicle flies in RTL and at start.
+    pub const ARSPD_CRUISE: &str = "ARSPD_CRUISE";
+}
+
+/// The project's parameter list. Names follow ArduPilot's style (SIM_ for injected
+/// disturbances, FS_ for failsafes). The vehicle loop reads them by name; adding one
+/// here is the only change needed to expose it over MAVLink.
+pub fn default_params() -> Vec<ParamDescriptor> {
+    use ParamKind::{Float, Int};
+    let p = |name, kind, default, min, max, unit, description| ParamDescriptor {
+        name,
+        kind,
+        default,
+        min,
+        max,
+        unit,
+        description,
+    };
+    vec![
+        // Controller choice and tuning.
+        p(
+            names::CTRL_TYPE,
+            Int,
+            1.0,
+            0.0,
+            3.0,
+            "",
+            "Controller: 0 MPC, 1 RMPC, 2 tube, 3 LQR",
+        ),
+        p(
+            "CTRL_TS",
+            Float,
+            1.0,
+            0.01,
+            2.0,
+            "s",
+            "Controller sample time",
+        ),
+        p(
+            "CTRL_HORIZON",
+            Int,
+            10.0,
+            1.0,
+            50.0,
+            "",
+            "Prediction horizon, steps",
+        ),
+        p(
+            "CTRL_Q_V",
+            Float,
+            10.0,
+            0.0,
+            1e6,
+            "",
+            "State weight on airspeed",
+        ),
+        p(
+            "CTRL_Q_ALPHA",
+            Float,
+            10.0,
+            0.0,
+            1e6,
+            "",
+            "State weight on angle of attack",
+        ),
+        p(
+            "CTRL_Q_THETA",
+            Float,
+            10.0,
+            0.0,
+            1e6,
+            "",
+            "State weight on pitch",
+        ),
+        p(
+            "CTRL_Q_Q",
+            Float,
+            10.0,
+            0.0,
+            1e6,
+            "",
+            "State weight on pitch rate",
+        ),
+        p(
+            "CTRL_Q_H",
+            Float,
+            10.0,
+            0.0,
+            1e6,
+            "",
+            "State weight on altitude",
+        ),
+        p(
+            "CTRL_R_ELEV",
+            Float,
+            1.0,
+            0.0,
+            1e6,
+            "",
+            "Input weight on elevator",
+        ),
+        p(
+            "CTRL_R_THR",
+            Float,
+            0.01,
+            0.0,
+            1e6,
+            "",
+            "Input weight on throttle",
+        ),
+        p("CTRL_S_TERM", Float, 5.0, 0.0, 1e6, "", "Terminal weight"),
+        p(
+            "RMPC_DELTA",
+            Float,
+            3.0,
+            0.0,
+            1e3,
+            "",
+            "RMPC terminal-cost factor delta",
+        ),
+        // Setpoint limits and rates.
+        p(
+            names::ALT_MIN,
+            Float,
+            100.0,
+            0.0,
+            10000.0,
+            "m",
+            "Lowest altitude setpoint AMSL",
+        ),
+        p(
+            names::ALT_MAX,
+            Float,
+            6000.0,
+            0.0,
+            10000.0,
+            "m",
+            "Highest altitude setpoint AMSL",
+        ),
+        p(
+            names::ARSPD_MIN,
+            Float,
+            25.0,
+            10.0,
+            80.0,
+            "m/s",
+            "Lowest airspeed setpoint",
+        ),
+        p(
+            names::ARSPD_MAX,
+            Float,
+            60.0,
+            10.0,
+            80.0,
+            "m/s",
+            "Highest airspeed setpoint",
+        ),
+        p(
+            names::ARSPD_CRUISE,
+            Float,
+            40.0,
+            10.0,
+            80.0,
+            "m/s",
+            "Cruise and RTL airspeed",
+        ),
+        p(
+            "CLMB_RATE_MAX",
+            Float,
+            2.0,
+            0.1,
+            20.0,
+            "m/s",
+            "Altitude setpoint slew rate",
+        ),
+        p(
+            "ARSPD_RATE_MAX",
+            Float,
+            1.0,
+            0.1,
+            10.0,
+            "m/s/s",
+            "Airspeed setpoint slew rate",
+        ),
+        // Morphing.
+        p(
+            names::MORPH_XI,
+            Float,
+            0.0,
+            0.0,
+            1.0,
+            "",
+            "Morphing-ratio command xi",
+        ),
+        p(
+            names::MORPH_RATE,
+            Float,
+            1.0 / 30.0,
+            0.001,
+            1.0,
+            "1/s",
+            "Morph actuator rate limit",
+        ),
+        p(
+            names::MORPH_SERVO_CH,
+            Int,
+            9.0,
+            1.0,
+            16.0,
+            "",
+            "DO_SET_SERVO channel of the morph actuator",
+        ),
+        // Disturbance and wind injection, ArduPilot SIM_ style.
+        p(
+            "SIM_DIST_ENABLE",
+            Int,
+            0.0,
+            0.0,
+            1.0,
+            "",
+            "Inject the periodic disturbance",
+        ),
+        p(
+            "SIM_DIST_FORCE",
+            Float,
+            100.0,
+            0.0,
+            1000.0,
+            "N",
+            "Peak disturbance force on lift and drag",
+        ),
+        p(
+            "SIM_DIST_MOMENT",
+            Float,
+            100.0,
+            0.0,
+            1000.0,
+            "N.m",
+            "Peak disturbance pitching moment",
+        ),
+        p(
+            "SIM_DIST_PERIOD",
+            Float,
+            6.283185,
+            0.1,
+            100.0,
+            "s",
+            "Disturbance period",
+        ),
+        p(
+            "SIM_WIND_SPD",
+            Float,
+            0.0,
+            0.0,
+            30.0,
+            "m/s",
+            "Head-wind speed along the track",
+        ),
+        p(
+            "SIM_WIND_TURB",
+            Float,
+            0.0,
+            0.0,
+            10.0,
+            "m/s",
+            "Turbulence intensity",
+        ),
+        p(
+            "SIM_SEED",
+            Int,
+            1.0,
+            0.0,
+            16_777_216.0,
+            "",
+            "Seed of the turbulence generator",
+        ),
+        // Failsafes.
+        p(
+            "FS_GCS_ENABLE",
+            Int,
+            0.0,
+            0.0,
+            1.0,
+            "",
+            "RTL when no ground station is heard",
+        ),
+        p(
+            "FS_GCS_TIMEOUT",
+            Float,
+            5.0,
+            1.0,
+            120.0,
+            "s",
+            "Ground-station silence before the failsafe",
+        ),
+        p(
+            "FS_CTRL_FAILS",
+            Int,
+            5.0,
+            1.0,
+            1000.0,
+            "",
+            "Consecutive controller failures before fallback",
+        ),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn built_in_params_are_valid() {
+        let table = ParamTable::new(default_params()).expect("valid");
+        assert!(table.len() > 20);
+        for name in [
+            names::MORPH_XI,
+            names::MORPH_RATE,
+            names::MORPH_SERVO_CH,
+            names::CTRL_TYPE,
+            names::ALT_MIN,
+            names::ALT_MAX,
+            names::ARSPD_MIN,
+            names::ARSPD_MAX,
+            names::ARSPD_CRUISE,
+        ] {
+            assert!(table.index_of(name).is_some(), "{name}");
+        }
+        assert_eq!(table.setpoint_limits(), SetpointLimits::default());
+    }
+
+    #[test]
+    fn rejected_write_keeps_old_value() {
+        let mut table = ParamTable::with_defaults();
+        let i = table.index_of(names::MORPH_XI).expect("exists");
+        assert_eq!(table.set(i, 0.5), Ok(0.5));
+        assert!(matches!(
+            table.set(i, 1.5),
+            Err(ParamError::OutOfRange { .. })
+        ));
+        assert!(matches!(
+            table.set(i, f64::NAN),
+            Err(ParamError::NonFinite { .. })
+        ));
+        assert_eq!(table.value(i), Some(0.5));
+        let c = table.index_of(names::CTRL_TYPE).expect("exists");
+        assert!(matches!(
+            table.set(c, 1.5),
+            Err(ParamError::NotInteger { .. })
+        ));
+        assert!(matches!(
+            table.set_by_name("NOPE", 1.0),
+            Err(ParamError::Unknown { .. })
+        ));
+        assert_eq!(
+            table.set(999, 1.0),
+            Err(ParamError::BadIndex { index: 999 })
+        );
+    }
+
+    #[test]
+    fn bad_descriptors_are_refused() {
+        let mut d = default_params();
+        d.push(d[0].clone());
+        assert!(matches!(
+            ParamTable::new(d),
+            Err(ParamError::Duplicate { .. })
+        ));
+        let mut d = default_params();
+        d[0].name = "A_NAME_LONGER_THAN_16";
+        assert!(matches!(
+            ParamTable::new(d),
+            Err(ParamError::BadName { .. })
+        ));
+        let mut d = default_params();
+        d[0].default = 99.0;
+        assert!(matches!(
+            ParamTable::new(d),
+            Err(ParamError::BadDefault { .. })
+        ));
+    }
+
+    #[test]
+    fn setpoints_are_checked_against_limits() {
+        let limits = SetpointLimits::default();
+        let ok = VehicleCommand::SetAltitudeAmsl { altitude_m: 5050.0 };
+        assert_eq!(ok.validate(&limits), Ok(()));
+        let high = VehicleCommand::SetAltitudeAmsl {
+            altitude_m: 50_000.0,
+        };
+        let err = high.validate(&limits).expect_err("too high");
+        assert_eq!(err.to_string(), "altitude 50000 outside [100, 6000] m");
+        let nan = VehicleCommand::SetAirspeed {
+            airspeed_mps: f64::NAN,
+        };
+        assert!(matches!(
+            nan.validate(&limits),
+            Err(CommandRejection::NonFinite { .. })
+        ));
+        assert!(VehicleCommand::SetXi { xi: 1.01 }
+            .validate(&limits)
+            .is_err());
+        assert!(VehicleCommand::SetXi { xi: 1.0 }.validate(&limits).is_ok());
+        assert!(VehicleCommand::SetMode(FlightMode::Auto)
+            .validate(&limits)
+            .is_ok());
+    }
+
+    #[test]
+    fn downrange_moves_along_heading() {
+        let home = Home {
+            heading_rad: 0.0,
+            ..Home::default()
+        };
+        let (lat, lon) = home.position_at(1000.0);
+        // 1 km north is 1000 / 6378137 rad of latitude.
+        assert!((lat - home.lat_deg - 0.0089832).abs() < 1e-6);
+        assert!((lon - home.lon_deg).abs() < 1e-12);
+        let east = Home {
+            heading_rad: std::f64::consts::FRAC_PI_2,
+            ..home
+        };
+        let (lat, lon) = east.position_at(1000.0);
+        assert!((lat - home.lat_deg).abs() < 1e-9);
+        assert!(lon > home.lon_deg);
+    }
+
+    #[test]
+    fn controller_from_param() {
+        assert_eq!(ControllerKind::from_param(1.0), Some(ControllerKind::Rmpc));
+        assert_eq!(ControllerKind::from_param(3.0), Some(ControllerKind::Lqr));
+        assert_eq!(ControllerKind::from_param(4.0), None);
+        assert_eq!(ControllerKind::from_param(0.5), None);
+        assert_eq!(ControllerKind::from_param(f64::NAN), None);
+        for c in ControllerKind::ALL {
+            assert_eq!(ControllerKind::from_param(f64::from(c.index())), Some(c));
+        }
+    }
+}
