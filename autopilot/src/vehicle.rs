@@ -458,6 +458,53 @@ impl VehicleTelemetry {
     }
 }
 
+/// How urgent an operator notice is (maps onto MAVLink's MAV_SEVERITY).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Severity {
+    /// The vehicle is in danger (failsafe engaged).
+    Critical,
+    /// Something failed.
+    Error,
+    /// Something may fail.
+    Warning,
+    /// Normal but significant (mode changes).
+    Notice,
+    /// Informational.
+    Info,
+}
+
+/// A message for the operator raised by the vehicle itself (failsafes, automatic mode
+/// changes, controller fallbacks).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Notice {
+    /// Urgency.
+    pub severity: Severity,
+    /// Text; the bridge truncates it to MAVLink's 50 characters.
+    pub text: String,
+}
+
+/// A vehicle that a fixed-step loop can drive: commands are applied between steps, one
+/// step advances simulation time by [`Vehicle::step_s`], and the loop publishes
+/// [`Vehicle::telemetry`] after each step. Synchronous and clock-free: pacing against
+/// the wall clock (speed-up) belongs to the driver, not to the vehicle.
+pub trait Vehicle {
+    /// Applies one command and answers it. Must leave the state unchanged unless the
+    /// outcome is [`CommandOutcome::Accepted`].
+    fn command(&mut self, command: VehicleCommand) -> CommandOutcome;
+    /// Advances the simulation by one fixed step.
+    fn step(&mut self);
+    /// Length of one step, s of simulation time.
+    fn step_s(&self) -> f64;
+    /// The state after the last step.
+    fn telemetry(&self) -> VehicleTelemetry;
+    /// Current parameters (descriptors fixed, values may change on [`VehicleCommand::SetParam`]).
+    fn params(&self) -> &ParamTable;
+    /// Takes the next pending operator notice, if any.
+    fn poll_notice(&mut self) -> Option<Notice> {
+        None
+    }
+}
+
 /// Longest parameter name MAVLink carries (PARAM_VALUE.param_id is 16 bytes).
 pub const PARAM_NAME_MAX: usize = 16;
 

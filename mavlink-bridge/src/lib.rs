@@ -1,1 +1,78 @@
-//! MAVLink endpoint. (being written)
+//! morphsim's MAVLink endpoint: makes the simulated morphing aircraft look like an
+//! ArduPilot Plane to pymavlink, MAVProxy, MAVSDK and QGroundControl.
+//!
+//! The bridge only translates: it has no physics or control. It talks to the vehicle
+//! thread over bounded channels ([`link`]) in the domain types of
+//! [`autopilot::vehicle`], and to ground stations over one UDP socket it owns.
+//!
+//! # Layout
+//! - [`link`]: the channels (commands with one-shot replies, latest-value telemetry and
+//!   parameters, notices) and [`link::run_paced`], the fixed-step vehicle driver.
+//! - [`server`]: [`Bridge`], the tokio UDP endpoint: peers, streams, commands, params,
+//!   FTP refusal, TIMESYNC/PING, tlog.
+//! - [`translate`]: COMMAND_LONG/COMMAND_INT/SET_MODE/SET_POSITION_TARGET_GLOBAL_INT to
+//!   [`autopilot::vehicle::VehicleCommand`] (pure).
+//! - [`telemetry`]: messages built from a [`autopilot::vehicle::VehicleTelemetry`], the
+//!   stream table and default rates.
+//! - [`identity`]: HEARTBEAT identity and ArduPlane `custom_mode` numbers.
+//! - [`wire`]: datagram to frames, frame encoding, hand-coded COMMAND_* layouts.
+//! - [`tlog`]: MAVProxy-format telemetry log.
+//! - [`fake`]: a stand-in first-order vehicle for tests (not the flight model).
+//!
+//! # Ports
+//! One socket, bound to `127.0.0.1:14555` by default (`--listen` to change it; other
+//! interfaces only when asked). Telemetry leaves from it to the permanent `--out`
+//! targets, by default `127.0.0.1:14550` (ground stations) and `127.0.0.1:14540` (APIs
+//! such as MAVSDK), and to every peer that sent a valid MAVLink frame (dropped after 30
+//! s of silence, at most 32). `--instance I` adds `10 I` to every default port and uses
+//! system id `1 + I`. Replies (ACK, PARAM_VALUE of a read, FTP, TIMESYNC, PING) go to
+//! the sender only; streams, STATUSTEXT and PARAM_VALUE after a write go to all peers.
+//! Each peer has its own sequence numbers. Stream rates are per vehicle, not per link.
+//!
+//! # Identity
+//! HEARTBEAT type FIXED_WING, autopilot ARDUPILOTMEGA (or GENERIC), system id 1,
+//! component id 1, `base_mode` with CUSTOM_MODE_ENABLED, SAFETY_ARMED when armed and
+//! GUIDED/AUTO flags by mode; `custom_mode` uses ArduPlane numbers (FBWB 6, CRUISE 7,
+//! AUTO 10, RTL 11, LOITER 12, GUIDED 15). Receives MAVLink 1 and 2, sends 2. The
+//! vehicle starts in the air, armed, in CRUISE.
+//!
+//! # Messages sent
+//! Streamed (default Hz): HEARTBEAT (1, at least 1 Hz on the wall clock whatever is
+//! asked), SYS_STATUS (1), SYSTEM_TIME (1), GPS_RAW_INT (2), ATTITUDE (10),
+//! GLOBAL_POSITION_INT (5), SERVO_OUTPUT_RAW (2), MISSION_CURRENT (1), VFR_HUD (5),
+//! ALTITUDE (2), HOME_POSITION (0.5), EXTENDED_SYS_STATE (1), NAMED_VALUE_FLOAT `XI`,
+//! `XI_CMD`, `CTRL_US`, `CTRL_FAIL` (2), ACTUATOR_OUTPUT_STATUS (2). Rates change with
+//! MAV_CMD_SET_MESSAGE_INTERVAL and REQUEST_DATA_STREAM (ArduPilot's groups); any of
+//! them and AUTOPILOT_VERSION once with MAV_CMD_REQUEST_MESSAGE. STATUSTEXT on mode
+//! changes, refusals and vehicle notices. Timestamps are simulation time.
+//!
+//! # Messages handled
+//! COMMAND_LONG and COMMAND_INT (one COMMAND_ACK each, to the sender, target fields
+//! set; addressed to our system or 0 and component 1 or 0; a command equal to the
+//! sender's previous one within 3 s is a retransmission, answered with the first result
+//! and not executed again; unknown commands UNSUPPORTED): DO_SET_MODE, COMPONENT_ARM_DISARM,
+//! NAV_TAKEOFF, NAV_LAND, NAV_RETURN_TO_LAUNCH, NAV_LOITER_UNLIM, MISSION_START,
+//! DO_CHANGE_ALTITUDE, GUIDED_CHANGE_ALTITUDE, DO_REPOSITION (altitude only),
+//! DO_CHANGE_SPEED and GUIDED_CHANGE_SPEED (airspeed or ground speed), DO_SET_ACTUATOR
+//! (actuator 1: [-1, 1] to xi [0, 1]), DO_SET_SERVO (channel `MORPH_SERVO_CH`, 1000-2000
+//! µs to xi), SET/GET_MESSAGE_INTERVAL, REQUEST_MESSAGE, REQUEST_AUTOPILOT_CAPABILITIES,
+//! GET_HOME_POSITION. SET_MODE (ACKed with command 11, as ArduPilot does),
+//! SET_POSITION_TARGET_GLOBAL_INT (altitude), PARAM_REQUEST_LIST, PARAM_REQUEST_READ (by
+//! name or index), PARAM_SET (always answered with PARAM_VALUE holding the current
+//! value; a refusal adds a STATUSTEXT), REQUEST_DATA_STREAM, FILE_TRANSFER_PROTOCOL
+//! (NAK FileNotFound, so clients fall back to the parameter list), TIMESYNC, PING.
+//! Garbage, bad-CRC and undecodable datagrams are counted (SYS_STATUS errors_comm) and
+//! dropped.
+
+pub mod fake;
+pub mod identity;
+pub mod link;
+pub mod server;
+pub mod telemetry;
+pub mod tlog;
+pub mod translate;
+pub mod wire;
+
+pub use identity::Identity;
+pub use link::{run_paced, vehicle_link, BridgeLink, VehicleEnd};
+pub use server::{Bridge, BridgeConfig, BridgeError, BridgeStats};

@@ -1,0 +1,216 @@
+//! The bounded channels between the async bridge and the synchronous vehicle thread,
+//! and [`run_paced`], the fixed-step driver that runs a [`Vehicle`] on its own thread.
+//!
+//! - commands: bounded `mpsc` of [`CommandRequest`], each with a `oneshot` reply, so
+//!   every command gets exactly one outcome (a dropped reply reads as "vehicle gone");
+//! - telemetry: a `watch` holding the latest [`VehicleTelemetry`] (latest value wins:
+//!   the bridge samples it at its stream rates, never queues stale snapshots);
+//! - parameters: a `watch` of the [`ParamTable`], republished after every command and
+//!   before its reply, so a PARAM_VALUE sent after the reply holds the new value;
+//! - notices: a bounded `mpsc` of operator [`Notice`]s (dropped, and counted, if full).
+//!
+//! The tokio channel types are used from the vehicle thread through their blocking-free
+//! methods (`try_recv`, `send_replace`, `try_send`), so the vehicle needs no runtime.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use autopilot::vehicle::{
+    CommandOutcome, Notice, ParamTable, Vehicle, VehicleCommand, VehicleTelemetry,
+};
+use tokio::sync::{mpsc, oneshot, watch};
+
+/// Commands that may wait for the vehicle at once. A ground station sends a handful a
+/// second; more than this in flight means the vehicle thread is stuck.
+pub const COMMAND_QUEUE: usize = 32;
+/// Notices that may wait for the bridge.
+pub const NOTICE_QUEUE: usize = 32;
+
+/// One command on its way to the vehicle, with the slot for its answer.
+#[derive(Debug)]
+pub struct CommandRequest {
+    /// What is asked.
+    pub command: VehicleCommand,
+    reply: oneshot::Sender<CommandOutcome>,
+}
+
+impl CommandRequest {
+    /// Answers the command. The bridge may have given up waiting; that is not an error
+    /// for the vehicle.
+    pub fn reply(self, outcome: CommandOutcome) {
+        let _ = self.reply.send(outcome);
+    }
+}
+
+/// The bridge's end of the link.
+#[derive(Debug)]
+pub struct BridgeLink {
+    pub(crate) commands: CommandSender,
+    pub(crate) telemetry: watch::Receiver<VehicleTelemetry>,
+    pub(crate) params: watch::Receiver<ParamTable>,
+    pub(crate) notices: mpsc::Receiver<Notice>,
+}
+
+/// Why a command could not be handed to the vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum SubmitError {
+    /// The queue is full: the vehicle is not keeping up.
+    #[error("vehicle busy")]
+    Busy,
+    /// The vehicle thread has stopped.
+    #[error("vehicle stopped")]
+    Gone,
+}
+
+/// Hands commands to the vehicle.
+#[derive(Debug, Clone)]
+pub struct CommandSender(mpsc::Sender<CommandRequest>);
+
+impl CommandSender {
+    /// Queues `command` without waiting; the receiver yields its outcome.
+    pub fn submit(
+        &self,
+        command: VehicleCommand,
+    ) -> Result<oneshot::Receiver<CommandOutcome>, SubmitError> {
+        let (reply, rx) = oneshot::channel();
+        match self.0.try_send(CommandRequest { command, reply }) {
+            Ok(()) => Ok(rx),
+            Err(mpsc::error::TrySendError::Full(_)) => Err(SubmitError::Busy),
+            Err(mpsc::error::TrySendError::Closed(_)) => Err(SubmitError::Gone),
+        }
+    }
+}
+
+impl BridgeLink {
+    /// Queues `command` without waiting; the receiver yields its outcome.
+    pub fn submit(
+        &self,
+        command: VehicleCommand,
+    ) -> Result<oneshot::Receiver<CommandOutcome>, SubmitError> {
+        self.commands.submit(command)
+    }
+
+    /// The latest telemetry snapshot.
+    pub fn telemetry(&self) -> VehicleTelemetry {
+        *self.telemetry.borrow()
+    }
+}
+
+/// The vehicle thread's end of the link.
+#[derive(Debug)]
+pub struct VehicleEnd {
+    commands: mpsc::Receiver<CommandRequest>,
+    telemetry: watch::Sender<VehicleTelemetry>,
+    params: watch::Sender<ParamTable>,
+    notices: mpsc::Sender<Notice>,
+    dropped_notices: AtomicU64,
+}
+
+impl VehicleEnd {
+    /// The next queued command, without blocking.
+    pub fn try_recv(&mut self) -> Option<CommandRequest> {
+        self.commands.try_recv().ok()
+    }
+
+    /// Replaces the published telemetry (no allocation: the snapshot is `Copy`).
+    pub fn publish(&self, telemetry: &VehicleTelemetry) {
+        self.telemetry.send_replace(*telemetry);
+    }
+
+    /// Replaces the published parameter table. Call before replying to a command that
+    /// may have changed a parameter.
+    pub fn publish_params(&self, params: &ParamTable) {
+        self.params.send_if_modified(|current| {
+            if current == params {
+                false
+            } else {
+                current.clone_from(params);
+                true
+            }
+        });
+    }
+
+    /// Passes an operator notice to the bridge; drops it if the bridge is behind.
+    pub fn notify(&self, notice: Notice) {
+        if self.notices.try_send(notice).is_err() {
+            self.dropped_notices.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    /// Whether the bridge has gone away (the vehicle thread should then stop).
+    pub fn bridge_gone(&self) -> bool {
+        self.commands.is_closed() && self.telemetry.is_closed()
+    }
+}
+
+/// Creates both ends of the link, starting from `initial` and `params`.
+pub fn vehicle_link(initial: VehicleTelemetry, params: ParamTable) -> (BridgeLink, VehicleEnd) {
+    let (cmd_tx, cmd_rx) = mpsc::channel(COMMAND_QUEUE);
+    let (tel_tx, tel_rx) = watch::channel(initial);
+    let (par_tx, par_rx) = watch::channel(params);
+    let (not_tx, not_rx) = mpsc::channel(NOTICE_QUEUE);
+    (
+        BridgeLink {
+            commands: CommandSender(cmd_tx),
+            telemetry: tel_rx,
+            params: par_rx,
+            notices: not_rx,
+        },
+        VehicleEnd {
+            commands: cmd_rx,
+            telemetry: tel_tx,
+            params: par_tx,
+            notices: not_tx,
+            dropped_notices: AtomicU64::new(0),
+        },
+    )
+}
+
+/// Lowest and highest accepted speed-up (the issue's `--speedup` range).
+pub const SPEEDUP_RANGE: (f64, f64) = (0.1, 100.0);
+
+/// If the loop falls this far behind the wall clock (a slow step, a suspended process)
+/// it re-anchors instead of racing to catch up.
+const MAX_LAG: Duration = Duration::from_millis(500);
+
+/// Runs `vehicle` at a fixed step until `stop` is set or the bridge goes away: drains
+/// commands (publishing parameters before each reply), steps, forwards notices,
+/// publishes telemetry, then sleeps so that simulation time advances `speedup` times
+/// faster than the wall clock. Meant to be the body of the vehicle thread.
+pub fn run_paced<V: Vehicle>(
+    vehicle: &mut V,
+    end: &mut VehicleEnd,
+    speedup: f64,
+    stop: &AtomicBool,
+) {
+    let speedup = speedup.clamp(SPEEDUP_RANGE.0, SPEEDUP_RANGE.1);
+    let step_wall = Duration::from_secs_f64((vehicle.step_s() / speedup).max(1e-6));
+    end.publish(&vehicle.telemetry());
+    end.publish_params(vehicle.params());
+    let mut next = Instant::now();
+    while !stop.load(Ordering::Relaxed) && !end.bridge_gone() {
+        while let Some(request) = end.try_recv() {
+            let outcome = vehicle.command(request.command);
+            end.publish_params(vehicle.params());
+            request.reply(outcome);
+        }
+        vehicle.step();
+        while let Some(notice) = vehicle.poll_notice() {
+            end.notify(notice);
+        }
+        end.publish(&vehicle.telemetry());
+        next += step_wall;
+        let now = Instant::now();
+        if next > now {
+            std::thread::sleep(next - now);
+        } else if now - next > MAX_LAG {
+            next = now;
+        }
+    }
+}
+
+/// A flag shared between the thread that asks for a stop and the vehicle thread.
+pub fn stop_flag() -> Arc<AtomicBool> {
+    Arc::new(AtomicBool::new(false))
+}

@@ -1,0 +1,1103 @@
+//! The UDP endpoint: one socket, one task, no locks. It owns the peer table, the stream
+//! schedule, command bookkeeping (one ACK per command, retransmissions recognised) and
+//! the tlog; the vehicle is reached only through [`crate::link::BridgeLink`].
+
+// Ground stations still use the legacy messages and commands the dialect marks
+// deprecated (SET_MODE, REQUEST_DATA_STREAM, PING, GET_MESSAGE_INTERVAL): serve them.
+#![allow(deprecated)]
+
+use std::collections::HashMap;
+use std::future::Future;
+use std::io;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use autopilot::vehicle::{
+    CommandOutcome, FlightMode, Notice, ParamKind, ParamTable, Severity, VehicleCommand,
+    VehicleTelemetry,
+};
+use mavlink::dialects::ardupilotmega::{
+    MavMessage, MavModeFlag, MavParamType, MavResult, MavSeverity, PositionTargetTypemask,
+    FILE_TRANSFER_PROTOCOL_DATA, MESSAGE_INTERVAL_DATA, PARAM_VALUE_DATA, PING_DATA,
+    STATUSTEXT_DATA, TIMESYNC_DATA,
+};
+use mavlink::{MAVLinkV2MessageRaw, MavHeader};
+use tokio::net::UdpSocket;
+use tokio::sync::{mpsc, oneshot, watch};
+use tracing::{debug, info, warn};
+
+use crate::identity::Identity;
+use crate::link::{BridgeLink, CommandSender, SubmitError};
+use crate::telemetry::{self, Context, StreamSpec, HEARTBEAT_ID, STREAMS};
+use crate::tlog::Tlog;
+use crate::translate::{self, Action};
+use crate::wire::{self, Frame, RawCommand};
+
+/// Default listening address: loopback only; other interfaces need an explicit
+/// `--listen`. Ground stations reply to this port (it is also the source port of all
+/// telemetry).
+pub const DEFAULT_LISTEN_PORT: u16 = 14555;
+/// Default ground-station port (QGroundControl, MAVProxy), as PX4 and ArduPilot SITL.
+pub const DEFAULT_GCS_PORT: u16 = 14550;
+/// Default API port (MAVSDK), as PX4 SITL.
+pub const DEFAULT_API_PORT: u16 = 14540;
+/// How far `--instance` shifts every port, per instance.
+pub const INSTANCE_PORT_STRIDE: u16 = 10;
+
+/// Peers learnt from traffic that stay silent this long are dropped (ground stations
+/// send a heartbeat every second).
+const PEER_TIMEOUT: Duration = Duration::from_secs(30);
+/// Most peers tracked at once; further talkers are served replies but get no stream.
+const MAX_PEERS: usize = 32;
+/// A command equal to the sender's previous one within this window is a retransmission:
+/// it is answered again with the first outcome, not executed again.
+const RETRANSMIT_WINDOW: Duration = Duration::from_secs(3);
+/// How long a command may wait for the vehicle before it is answered FAILED.
+const VEHICLE_TIMEOUT: Duration = Duration::from_secs(3);
+/// Stream scheduler resolution.
+const TICK: Duration = Duration::from_millis(10);
+/// SET_MODE (message 11) is acknowledged with this command number, as ArduPilot does.
+const SET_MODE_MSG_ID: u16 = 11;
+
+/// Everything the endpoint needs to start.
+#[derive(Debug, Clone)]
+pub struct BridgeConfig {
+    /// Address the socket binds (telemetry also leaves from it).
+    pub listen: SocketAddr,
+    /// Permanent telemetry targets (`--out`), served whether or not they talk.
+    pub outs: Vec<SocketAddr>,
+    /// HEARTBEAT identity.
+    pub identity: Identity,
+    /// Our system id.
+    pub system_id: u8,
+    /// Our component id (MAV_COMP_ID_AUTOPILOT1 = 1).
+    pub component_id: u8,
+    /// Where to record every packet sent and received.
+    pub tlog: Option<PathBuf>,
+}
+
+impl BridgeConfig {
+    /// Defaults of instance `instance`: every port shifted by 10 per instance, system
+    /// id 1 + instance.
+    pub fn for_instance(instance: u16) -> Self {
+        let shift = instance.saturating_mul(INSTANCE_PORT_STRIDE);
+        let lo = |port: u16| SocketAddr::from(([127, 0, 0, 1], port.saturating_add(shift)));
+        BridgeConfig {
+            listen: lo(DEFAULT_LISTEN_PORT),
+            outs: vec![lo(DEFAULT_GCS_PORT), lo(DEFAULT_API_PORT)],
+            identity: Identity::ArdupilotPlane,
+            system_id: u8::try_from(1 + instance).unwrap_or(u8::MAX),
+            component_id: 1,
+            tlog: None,
+        }
+    }
+}
+
+impl Default for BridgeConfig {
+    fn default() -> Self {
+        Self::for_instance(0)
+    }
+}
+
+/// Why the endpoint could not start or had to stop.
+#[derive(Debug, thiserror::Error)]
+pub enum BridgeError {
+    /// The socket could not be bound.
+    #[error("cannot bind UDP {addr}: {source}")]
+    Bind { addr: SocketAddr, source: io::Error },
+    /// The tlog could not be created.
+    #[error("cannot create tlog {path}: {source}")]
+    Tlog { path: PathBuf, source: io::Error },
+    /// The socket failed in a way that is not about one peer.
+    #[error("UDP socket failed: {0}")]
+    Socket(io::Error),
+}
+
+/// Counters, returned when the endpoint stops (and logged).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct BridgeStats {
+    /// Datagrams received.
+    pub rx_datagrams: u64,
+    /// Valid frames received.
+    pub rx_frames: u64,
+    /// Datagrams without one valid frame (garbage, bad CRC, unknown message).
+    pub rx_bad_datagrams: u64,
+    /// CRC-valid frames whose payload did not decode (e.g. an invalid enum value).
+    pub rx_parse_errors: u64,
+    /// Datagrams sent.
+    pub tx_packets: u64,
+    /// Sends that failed (logged).
+    pub tx_errors: u64,
+    /// Commands answered (ACKs sent, retransmissions included).
+    pub acks: u64,
+    /// Tlog writes that failed (logged).
+    pub tlog_errors: u64,
+}
+
+/// A bound endpoint, ready to [`Bridge::run`].
+#[derive(Debug)]
+pub struct Bridge {
+    socket: UdpSocket,
+    config: BridgeConfig,
+    link: BridgeLink,
+    tlog: Option<Tlog>,
+}
+
+impl Bridge {
+    /// Binds the socket and opens the tlog.
+    pub async fn bind(config: BridgeConfig, link: BridgeLink) -> Result<Self, BridgeError> {
+        let socket = UdpSocket::bind(config.listen)
+            .await
+            .map_err(|source| BridgeError::Bind {
+                addr: config.listen,
+                source,
+            })?;
+        let tlog = match &config.tlog {
+            Some(path) => Some(Tlog::create(path).map_err(|source| BridgeError::Tlog {
+                path: path.clone(),
+                source,
+            })?),
+            None => None,
+        };
+        Ok(Bridge {
+            socket,
+            config,
+            link,
+            tlog,
+        })
+    }
+
+    /// The address actually bound (the port, when `listen` asked for port 0).
+    pub fn local_addr(&self) -> io::Result<SocketAddr> {
+        self.socket.local_addr()
+    }
+
+    /// Serves until `shutdown` completes; flushes the tlog before returning.
+    pub async fn run(self, shutdown: impl Future<Output = ()>) -> Result<BridgeStats, BridgeError> {
+        let Bridge {
+            socket,
+            config,
+            link,
+            tlog,
+        } = self;
+        let BridgeLink {
+            commands,
+            telemetry,
+            params,
+            mut notices,
+        } = link;
+        let (done_tx, mut done_rx) = mpsc::channel(crate::link::COMMAND_QUEUE * 2);
+        let mut server = Server::new(
+            &socket,
+            config,
+            Vehicle {
+                commands,
+                telemetry,
+                params,
+            },
+            tlog,
+            done_tx,
+        );
+        let mut rx_buf = [0u8; 2048];
+        let mut tick = tokio::time::interval(TICK);
+        tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+        let mut housekeeping = tokio::time::interval(Duration::from_secs(1));
+        tokio::pin!(shutdown);
+        let result = loop {
+            tokio::select! {
+                biased;
+                () = &mut shutdown => break Ok(()),
+                received = socket.recv_from(&mut rx_buf) => match received {
+                    Ok((n, from)) => server.on_datagram(&rx_buf[..n], from),
+                    Err(e) if transient(&e) => debug!("recv: {e}"),
+                    Err(e) => break Err(BridgeError::Socket(e)),
+                },
+                Some(done) = done_rx.recv() => server.on_completion(done),
+                Some(notice) = notices.recv() => server.on_notice(&notice),
+                _ = tick.tick() => server.service_streams(),
+                _ = housekeeping.tick() => server.housekeeping(),
+            }
+        };
+        server.flush_tlog();
+        let stats = server.stats;
+        info!(?stats, "MAVLink bridge stopped");
+        result.map(|()| stats)
+    }
+}
+
+/// Errors about one datagram or one peer (ICMP port unreachable reported on some
+/// systems, an interrupted call): logged, not fatal.
+fn transient(e: &io::Error) -> bool {
+    matches!(
+        e.kind(),
+        io::ErrorKind::ConnectionRefused
+            | io::ErrorKind::ConnectionReset
+            | io::ErrorKind::Interrupted
+            | io::ErrorKind::WouldBlock
+    )
+}
+
+/// The vehicle side as the server sees it.
+struct Vehicle {
+    commands: CommandSender,
+    telemetry: watch::Receiver<VehicleTelemetry>,
+    params: watch::Receiver<ParamTable>,
+}
+
+#[derive(Debug)]
+struct Peer {
+    addr: SocketAddr,
+    /// `None` for `--out` targets that have not talked.
+    last_heard: Option<Instant>,
+    permanent: bool,
+    /// Per-peer MAVLink sequence, so each peer sees a gap-free stream.
+    seq: u8,
+}
+
+/// Who gets told when a vehicle request completes.
+#[derive(Debug, Clone, Copy)]
+enum Responder {
+    /// COMMAND_ACK to the sender.
+    Ack {
+        to: SocketAddr,
+        sysid: u8,
+        compid: u8,
+        command: u16,
+        key: SenderKey,
+        cmd_key: [u32; 10],
+    },
+    /// PARAM_VALUE of `index` to every peer.
+    ParamValue { index: usize },
+    /// Nobody (SET_POSITION_TARGET has no ACK); denials still raise a STATUSTEXT.
+    Silent,
+}
+
+type SenderKey = (SocketAddr, u8, u8);
+
+/// The sender's most recent command, for retransmission detection.
+#[derive(Debug)]
+struct Recent {
+    cmd_key: [u32; 10],
+    at: Instant,
+    /// `None` while the vehicle has not answered.
+    result: Option<MavResult>,
+    /// Retransmissions received while in flight, each owed its own ACK.
+    owed: u32,
+}
+
+#[derive(Debug)]
+pub(crate) struct Completion {
+    id: u64,
+    outcome: CommandOutcome,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct StreamState {
+    spec: StreamSpec,
+    interval: Option<Duration>,
+    next_due: Instant,
+}
+
+fn default_interval(spec: &StreamSpec) -> Option<Duration> {
+    (spec.default_hz > 0.0).then(|| Duration::from_secs_f64(1.0 / spec.default_hz))
+}
+
+struct Server<'a> {
+    socket: &'a UdpSocket,
+    config: BridgeConfig,
+    vehicle: Vehicle,
+    tlog: Option<Tlog>,
+    done_tx: mpsc::Sender<Completion>,
+    peers: Vec<Peer>,
+    streams: Vec<StreamState>,
+    recent: HashMap<SenderKey, Recent>,
+    pending: HashMap<u64, Responder>,
+    next_id: u64,
+    frames: Vec<Frame>,
+    outbox: Vec<MavMessage>,
+    tx_raw: MAVLinkV2MessageRaw,
+    stats: BridgeStats,
+    last_mode: FlightMode,
+    unix_epoch_us: u64,
+}
+
+impl<'a> Server<'a> {
+    fn new(
+        socket: &'a UdpSocket,
+        config: BridgeConfig,
+        vehicle: Vehicle,
+        tlog: Option<Tlog>,
+        done_tx: mpsc::Sender<Completion>,
+    ) -> Self {
+        let now = Instant::now();
+        let peers = config
+            .outs
+            .iter()
+            .map(|&addr| Peer {
+                addr,
+                last_heard: None,
+                permanent: true,
+                seq: 0,
+            })
+            .collect();
+        let streams = STREAMS
+            .iter()
+            .map(|spec| StreamState {
+                spec: *spec,
+                interval: default_interval(spec),
+                next_due: now,
+            })
+            .collect();
+        let t = *vehicle.telemetry.borrow();
+        let unix_now_us = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map(|d| d.as_micros() as u64)
+            .unwrap_or(0);
+        Server {
+            socket,
+            config,
+            vehicle,
+            tlog,
+            done_tx,
+            peers,
+            streams,
+            recent: HashMap::new(),
+            pending: HashMap::new(),
+            next_id: 0,
+            frames: Vec::with_capacity(8),
+            outbox: Vec::with_capacity(8),
+            tx_raw: MAVLinkV2MessageRaw::new(),
+            stats: BridgeStats::default(),
+            last_mode: t.mode,
+            unix_epoch_us: unix_now_us.saturating_sub((t.time_s.max(0.0) * 1e6) as u64),
+        }
+    }
+
+    fn header(&self, sequence: u8) -> MavHeader {
+        MavHeader {
+            system_id: u32::from(self.config.system_id),
+            component_id: self.config.component_id,
+            sequence,
+        }
+    }
+
+    fn context(&self) -> Context {
+        let rx = self.stats.rx_datagrams.max(1);
+        Context {
+            identity: self.config.identity,
+            unix_epoch_us: self.unix_epoch_us,
+            rx_errors: self.stats.rx_bad_datagrams + self.stats.rx_parse_errors,
+            rx_drop_rate_cpct: ((self.stats.rx_bad_datagrams * 10_000) / rx).min(10_000) as u16,
+        }
+    }
+
+    // ---- sending -------------------------------------------------------------------
+
+    /// Sends the first `len` bytes of the transmit buffer to `to`.
+    fn send_encoded(&mut self, len: usize, to: SocketAddr) {
+        match self.socket.try_send_to(&self.tx_raw.raw_bytes()[..len], to) {
+            Ok(_) => self.stats.tx_packets += 1,
+            Err(e) => {
+                self.stats.tx_errors += 1;
+                // Log the first error and then every power of two, so a dead peer
+                // cannot flood the log but the problem stays visible.
+                if self.stats.tx_errors.is_power_of_two() {
+                    warn!(%to, errors = self.stats.tx_errors, "send failed: {e}");
+                }
+            }
+        }
+    }
+
+    fn record(&mut self, bytes: &[u8]) {
+        if let Some(tlog) = &mut self.tlog {
+            if let Err(e) = tlog.record(bytes) {
+                self.stats.tlog_errors += 1;
+                if self.stats.tlog_errors.is_power_of_two() {
+                    warn!("tlog write failed: {e}");
+                }
+            }
+        }
+    }
+
+    fn peer_index(&mut self, addr: SocketAddr) -> Option<usize> {
+        self.peers.iter().position(|p| p.addr == addr)
+    }
+
+    /// Encodes `msg` for peer `index` (its own sequence) and sends it.
+    fn send_to_peer(&mut self, index: usize, msg: &MavMessage, log: bool) {
+        let Some(peer) = self.peers.get_mut(index) else {
+            return;
+        };
+        let seq = peer.seq;
+        peer.seq = peer.seq.wrapping_add(1);
+        let to = peer.addr;
+        let header = self.header(seq);
+        let len = wire::encode(&mut self.tx_raw, header, msg).len();
+        if log {
+            let bytes = self.tx_raw.raw_bytes()[..len].to_owned();
+            self.record(&bytes);
+        }
+        self.send_encoded(len, to);
+    }
+
+    /// Sends `msg` to `to` only (a reply). Replies to a peer not in the table (table
+    /// full) use sequence 0.
+    fn send_to(&mut self, to: SocketAddr, msg: &MavMessage) {
+        match self.peer_index(to) {
+            Some(i) => self.send_to_peer(i, msg, true),
+            None => {
+                let header = self.header(0);
+                let len = wire::encode(&mut self.tx_raw, header, msg).len();
+                let bytes = self.tx_raw.raw_bytes()[..len].to_owned();
+                self.record(&bytes);
+                self.send_encoded(len, to);
+            }
+        }
+    }
+
+    /// Sends `msg` to every peer; the tlog gets it once.
+    fn broadcast(&mut self, msg: &MavMessage) {
+        if self.peers.is_empty() {
+            if self.tlog.is_some() {
+                let header = self.header(0);
+                let len = wire::encode(&mut self.tx_raw, header, msg).len();
+                let bytes = self.tx_raw.raw_bytes()[..len].to_owned();
+                self.record(&bytes);
+            }
+            return;
+        }
+        for i in 0..self.peers.len() {
+            self.send_to_peer(i, msg, i == 0);
+        }
+    }
+
+    fn send_ack(&mut self, to: SocketAddr, sysid: u8, compid: u8, command: u16, result: MavResult) {
+        let seq = match self.peer_index(to) {
+            Some(i) => {
+                let s = self.peers[i].seq;
+                self.peers[i].seq = s.wrapping_add(1);
+                s
+            }
+            None => 0,
+        };
+        let mut buf = [0u8; 64];
+        let n = wire::encode_command_ack(
+            &mut buf,
+            self.header(seq),
+            command,
+            result as u8,
+            sysid,
+            compid,
+        );
+        self.record(&buf[..n]);
+        match self.socket.try_send_to(&buf[..n], to) {
+            Ok(_) => self.stats.tx_packets += 1,
+            Err(e) => {
+                self.stats.tx_errors += 1;
+                warn!(%to, "ACK send failed: {e}");
+            }
+        }
+        self.stats.acks += 1;
+    }
+
+    fn statustext(&mut self, severity: MavSeverity, text: &str) {
+        // MAVLink carries 50 bytes; our texts are ASCII, so a byte cut is a char cut.
+        let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+            severity,
+            text: text.into(),
+            id: 0,
+            chunk_seq: 0,
+        });
+        self.broadcast(&msg);
+    }
+
+    // ---- receiving -----------------------------------------------------------------
+
+    fn on_datagram(&mut self, data: &[u8], from: SocketAddr) {
+        self.stats.rx_datagrams += 1;
+        let mut frames = std::mem::take(&mut self.frames);
+        wire::frames(data, &mut frames);
+        if frames.is_empty() {
+            self.stats.rx_bad_datagrams += 1;
+            debug!(%from, len = data.len(), "datagram without a valid MAVLink frame");
+        } else {
+            self.touch_peer(from);
+            for frame in &frames {
+                self.stats.rx_frames += 1;
+                self.record(frame.bytes());
+                self.on_frame(frame, from);
+            }
+        }
+        self.frames = frames;
+    }
+
+    fn touch_peer(&mut self, from: SocketAddr) {
+        let now = Instant::now();
+        if let Some(p) = self.peers.iter_mut().find(|p| p.addr == from) {
+            p.last_heard = Some(now);
+        } else if self.peers.len() < MAX_PEERS {
+            info!(%from, "new MAVLink peer");
+            self.peers.push(Peer {
+                addr: from,
+                last_heard: Some(now),
+                permanent: false,
+                seq: 0,
+            });
+        }
+    }
+
+    fn for_us(&self, target_system: u8, target_component: u8) -> bool {
+        (target_system == self.config.system_id || target_system == 0)
+            && (target_component == self.config.component_id || target_component == 0)
+    }
+
+    fn on_frame(&mut self, frame: &Frame, from: SocketAddr) {
+        let sysid = u8::try_from(frame.header.system_id).unwrap_or(u8::MAX);
+        let compid = frame.header.component_id;
+        if sysid == self.config.system_id && compid == self.config.component_id {
+            // Our own packets echoed back by a router: not a client.
+            return;
+        }
+        match frame.message_id {
+            wire::COMMAND_LONG_ID => self.on_command(
+                wire::decode_command_long(frame.payload()),
+                from,
+                sysid,
+                compid,
+            ),
+            wire::COMMAND_INT_ID => self.on_command(
+                wire::decode_command_int(frame.payload()),
+                from,
+                sysid,
+                compid,
+            ),
+            _ => match frame.parse() {
+                Ok(msg) => self.on_message(msg, from, sysid, compid),
+                Err(e) => {
+                    self.stats.rx_parse_errors += 1;
+                    debug!(%from, id = frame.message_id, "undecodable payload: {e}");
+                }
+            },
+        }
+    }
+
+    fn on_message(&mut self, msg: MavMessage, from: SocketAddr, sysid: u8, compid: u8) {
+        match msg {
+            MavMessage::SET_MODE(m) => {
+                if m.target_system != self.config.system_id {
+                    return;
+                }
+                let action = if m
+                    .base_mode
+                    .contains(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED)
+                {
+                    translate::mode_action(m.custom_mode)
+                } else {
+                    Action::Reply(
+                        MavResult::MAV_RESULT_DENIED,
+                        Some("set mode: only custom modes are supported".into()),
+                    )
+                };
+                let key = (from, sysid, compid);
+                let cmd_key = [
+                    u32::from(SET_MODE_MSG_ID),
+                    m.custom_mode,
+                    0,
+                    0,
+                    0,
+                    0,
+                    0,
+                    0,
+                    0,
+                    0,
+                ];
+                self.dispatch(
+                    action,
+                    Responder::Ack {
+                        to: from,
+                        sysid,
+                        compid,
+                        command: SET_MODE_MSG_ID,
+                        key,
+                        cmd_key,
+                    },
+                    from,
+                );
+            }
+            MavMessage::SET_POSITION_TARGET_GLOBAL_INT(m) => {
+                if !self.for_us(m.target_system, m.target_component) {
+                    return;
+                }
+                if m.type_mask
+                    .contains(PositionTargetTypemask::POSITION_TARGET_TYPEMASK_Z_IGNORE)
+                {
+                    return;
+                }
+                let t = *self.vehicle.telemetry.borrow();
+                let action = translate::altitude(m.alt, m.coordinate_frame as u8, &t);
+                self.dispatch(action, Responder::Silent, from);
+            }
+            MavMessage::PARAM_REQUEST_LIST(m) => {
+                if self.for_us(m.target_system, m.target_component) {
+                    let count = self.vehicle.params.borrow().len();
+                    for i in 0..count {
+                        if let Some(v) = self.param_value(i) {
+                            self.send_to(from, &v);
+                        }
+                    }
+                }
+            }
+            MavMessage::PARAM_REQUEST_READ(m) => {
+                if !self.for_us(m.target_system, m.target_component) {
+                    return;
+                }
+                let index = if m.param_index >= 0 {
+                    Some(m.param_index as usize)
+                } else {
+                    m.param_id
+                        .to_str()
+                        .ok()
+                        .and_then(|name| self.vehicle.params.borrow().index_of(name))
+                };
+                match index.and_then(|i| self.param_value(i)) {
+                    Some(v) => self.send_to(from, &v),
+                    None => debug!(%from, "PARAM_REQUEST_READ for an unknown parameter"),
+                }
+            }
+            MavMessage::PARAM_SET(m) => {
+                if !self.for_us(m.target_system, m.target_component) {
+                    return;
+                }
+                let name = m.param_id.to_str().unwrap_or("");
+                let index = self.vehicle.params.borrow().index_of(name);
+                match index {
+                    Some(index) => {
+                        let command = VehicleCommand::SetParam {
+                            index,
+                            value: f64::from(m.param_value),
+                        };
+                        self.dispatch(
+                            Action::Vehicle(command),
+                            Responder::ParamValue { index },
+                            from,
+                        );
+                    }
+                    None => {
+                        let text = format!("PARAM_SET: no parameter {name}");
+                        self.statustext(MavSeverity::MAV_SEVERITY_WARNING, &text);
+                    }
+                }
+            }
+            MavMessage::REQUEST_DATA_STREAM(m) => {
+                if self.for_us(m.target_system, m.target_component) {
+                    self.request_data_stream(
+                        m.req_stream_id as u8,
+                        m.req_message_rate,
+                        m.start_stop,
+                    );
+                }
+            }
+            MavMessage::FILE_TRANSFER_PROTOCOL(m) => {
+                if m.target_system == self.config.system_id || m.target_system == 0 {
+                    self.ftp_reply(&m, from, sysid, compid);
+                }
+            }
+            MavMessage::TIMESYNC(m) => {
+                if m.tc1 == 0 {
+                    let now_ns = (self.vehicle.telemetry.borrow().time_s.max(0.0) * 1e9) as i64;
+                    let reply = MavMessage::TIMESYNC(TIMESYNC_DATA {
+                        tc1: now_ns.max(1),
+                        ts1: m.ts1,
+                        target_system: sysid,
+                        target_component: compid,
+                    });
+                    self.send_to(from, &reply);
+                }
+            }
+            MavMessage::PING(m) => {
+                if m.target_system == 0 && m.target_component == 0 {
+                    let reply = MavMessage::PING(PING_DATA {
+                        time_usec: m.time_usec,
+                        seq: m.seq,
+                        target_system: sysid,
+                        target_component: compid,
+                    });
+                    self.send_to(from, &reply);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn on_command(&mut self, cmd: RawCommand, from: SocketAddr, sysid: u8, compid: u8) {
+        if !self.for_us(cmd.target_system, cmd.target_component) {
+            return;
+        }
+        let key = (from, sysid, compid);
+        let cmd_key = cmd.key();
+        if let Some(r) = self.recent.get_mut(&key) {
+            if r.cmd_key == cmd_key && r.at.elapsed() < RETRANSMIT_WINDOW {
+                debug!(command = cmd.command, "retransmission");
+                match r.result {
+                    Some(result) => self.send_ack(from, sysid, compid, cmd.command, result),
+                    None => r.owed += 1,
+                }
+                return;
+            }
+        }
+        let action = {
+            let t = *self.vehicle.telemetry.borrow();
+            let params = self.vehicle.params.borrow();
+            translate::translate(&cmd, &t, &params)
+        };
+        self.dispatch(
+            action,
+            Responder::Ack {
+                to: from,
+                sysid,
+                compid,
+                command: cmd.command,
+                key,
+                cmd_key,
+            },
+            from,
+        );
+    }
+
+    /// Carries out `action`; `responder` hears the outcome exactly once.
+    fn dispatch(&mut self, action: Action, responder: Responder, from: SocketAddr) {
+        if let Responder::Ack { key, cmd_key, .. } = responder {
+            self.recent.insert(
+                key,
+                Recent {
+                    cmd_key,
+                    at: Instant::now(),
+                    result: None,
+                    owed: 0,
+                },
+            );
+        }
+        match action {
+            Action::Reply(result, reason) => self.finish(responder, result, reason.as_deref()),
+            Action::Vehicle(command) => match self.vehicle.commands.submit(command) {
+                Ok(rx) => self.await_vehicle(rx, responder),
+                Err(SubmitError::Busy) => self.finish(
+                    responder,
+                    MavResult::MAV_RESULT_TEMPORARILY_REJECTED,
+                    Some("vehicle busy, retry"),
+                ),
+                Err(SubmitError::Gone) => self.finish(
+                    responder,
+                    MavResult::MAV_RESULT_FAILED,
+                    Some("vehicle stopped"),
+                ),
+            },
+            Action::SetMessageInterval {
+                message_id,
+                interval_us,
+            } => {
+                let (result, reason) = self.set_message_interval(message_id, interval_us);
+                self.finish(responder, result, reason.as_deref());
+            }
+            Action::GetMessageInterval { message_id } => {
+                let interval_us = match telemetry::stream_slot(message_id) {
+                    Some(slot) => match self.streams[slot].interval {
+                        Some(d) => d.as_micros().min(i32::MAX as u128) as i32,
+                        None => -1,
+                    },
+                    None => 0,
+                };
+                self.finish(responder, MavResult::MAV_RESULT_ACCEPTED, None);
+                let msg = MavMessage::MESSAGE_INTERVAL(MESSAGE_INTERVAL_DATA {
+                    interval_us,
+                    message_id: message_id.min(u32::from(u16::MAX)) as u16,
+                });
+                self.send_to(from, &msg);
+            }
+            Action::RequestMessage { message_id } => {
+                if telemetry::stream_slot(message_id).is_some() {
+                    self.finish(responder, MavResult::MAV_RESULT_ACCEPTED, None);
+                    let t = *self.vehicle.telemetry.borrow();
+                    let ctx = self.context();
+                    let sysid = self.config.system_id;
+                    let mut outbox = std::mem::take(&mut self.outbox);
+                    telemetry::for_each(message_id, &t, &ctx, sysid, |m| outbox.push(m.clone()));
+                    for m in outbox.drain(..) {
+                        self.send_to(from, &m);
+                    }
+                    self.outbox = outbox;
+                } else {
+                    self.finish(responder, MavResult::MAV_RESULT_UNSUPPORTED, None);
+                }
+            }
+        }
+    }
+
+    fn await_vehicle(&mut self, rx: oneshot::Receiver<CommandOutcome>, responder: Responder) {
+        let id = self.next_id;
+        self.next_id = self.next_id.wrapping_add(1);
+        self.pending.insert(id, responder);
+        let done = self.done_tx.clone();
+        tokio::spawn(async move {
+            let outcome = match tokio::time::timeout(VEHICLE_TIMEOUT, rx).await {
+                Ok(Ok(outcome)) => outcome,
+                Ok(Err(_)) => CommandOutcome::failed("vehicle stopped"),
+                Err(_) => CommandOutcome::failed("vehicle did not answer"),
+            };
+            // The server may be shutting down; then nobody needs the answer.
+            let _ = done.send(Completion { id, outcome }).await;
+        });
+    }
+
+    fn on_completion(&mut self, done: Completion) {
+        let Some(responder) = self.pending.remove(&done.id) else {
+            return;
+        };
+        let (result, reason) = match &done.outcome {
+            CommandOutcome::Accepted => (MavResult::MAV_RESULT_ACCEPTED, None),
+            CommandOutcome::Denied { reason } => {
+                (MavResult::MAV_RESULT_DENIED, Some(reason.as_str()))
+            }
+            CommandOutcome::Failed { reason } => {
+                (MavResult::MAV_RESULT_FAILED, Some(reason.as_str()))
+            }
+            CommandOutcome::TemporarilyRejected { reason } => (
+                MavResult::MAV_RESULT_TEMPORARILY_REJECTED,
+                Some(reason.as_str()),
+            ),
+            CommandOutcome::Unsupported => (MavResult::MAV_RESULT_UNSUPPORTED, None),
+        };
+        self.finish(responder, result, reason);
+    }
+
+    /// Tells the operator (STATUSTEXT, before the ACK so a client that waits for the
+    /// ACK finds the reason already queued) and the responder.
+    fn finish(&mut self, responder: Responder, result: MavResult, reason: Option<&str>) {
+        if let Some(reason) = reason {
+            let severity = match result {
+                MavResult::MAV_RESULT_ACCEPTED => MavSeverity::MAV_SEVERITY_INFO,
+                _ => MavSeverity::MAV_SEVERITY_WARNING,
+            };
+            self.statustext(severity, reason);
+        }
+        match responder {
+            Responder::Ack {
+                to,
+                sysid,
+                compid,
+                command,
+                key,
+                cmd_key,
+            } => {
+                self.send_ack(to, sysid, compid, command, result);
+                let owed = match self.recent.get_mut(&key) {
+                    Some(r) if r.cmd_key == cmd_key => {
+                        r.result = Some(result);
+                        std::mem::take(&mut r.owed)
+                    }
+                    _ => 0,
+                };
+                for _ in 0..owed {
+                    self.send_ack(to, sysid, compid, command, result);
+                }
+            }
+            Responder::ParamValue { index } => {
+                // Always answer with the value now held (the new one, or the old one
+                // after a refusal): the vehicle republished parameters before replying.
+                if let Some(v) = self.param_value(index) {
+                    self.broadcast(&v);
+                }
+            }
+            Responder::Silent => {}
+        }
+    }
+
+    fn on_notice(&mut self, notice: &Notice) {
+        let severity = match notice.severity {
+            Severity::Critical => MavSeverity::MAV_SEVERITY_CRITICAL,
+            Severity::Error => MavSeverity::MAV_SEVERITY_ERROR,
+            Severity::Warning => MavSeverity::MAV_SEVERITY_WARNING,
+            Severity::Notice => MavSeverity::MAV_SEVERITY_NOTICE,
+            Severity::Info => MavSeverity::MAV_SEVERITY_INFO,
+        };
+        self.statustext(severity, &notice.text);
+    }
+
+    // ---- parameters ----------------------------------------------------------------
+
+    fn param_value(&self, index: usize) -> Option<MavMessage> {
+        let params = self.vehicle.params.borrow();
+        let d = params.descriptor(index)?;
+        let value = params.value(index)?;
+        Some(MavMessage::PARAM_VALUE(PARAM_VALUE_DATA {
+            param_value: value as f32,
+            param_count: params.len().min(usize::from(u16::MAX)) as u16,
+            param_index: index.min(usize::from(u16::MAX)) as u16,
+            param_id: d.name.into(),
+            param_type: match d.kind {
+                ParamKind::Float => MavParamType::MAV_PARAM_TYPE_REAL32,
+                ParamKind::Int => MavParamType::MAV_PARAM_TYPE_INT32,
+            },
+        }))
+    }
+
+    // ---- streams -------------------------------------------------------------------
+
+    fn set_message_interval(
+        &mut self,
+        message_id: u32,
+        interval_us: f32,
+    ) -> (MavResult, Option<String>) {
+        let Some(slot) = telemetry::stream_slot(message_id) else {
+            return (
+                MavResult::MAV_RESULT_DENIED,
+                Some(format!("message {message_id} is not streamed")),
+            );
+        };
+        let s = &mut self.streams[slot];
+        s.interval = if interval_us == -1.0 {
+            None
+        } else if interval_us == 0.0 {
+            default_interval(&s.spec)
+        } else if interval_us > 0.0 {
+            Some(Duration::from_secs_f64(f64::from(interval_us) / 1e6).max(telemetry::MIN_INTERVAL))
+        } else {
+            return (
+                MavResult::MAV_RESULT_DENIED,
+                Some("interval must be -1, 0 or > 0".into()),
+            );
+        };
+        if s.spec.id == HEARTBEAT_ID {
+            // Never slower than 1 Hz, never off.
+            s.interval = Some(
+                s.interval
+                    .unwrap_or(telemetry::HEARTBEAT_MAX_INTERVAL)
+                    .min(telemetry::HEARTBEAT_MAX_INTERVAL),
+            );
+        }
+        s.next_due = Instant::now();
+        (MavResult::MAV_RESULT_ACCEPTED, None)
+    }
+
+    fn request_data_stream(&mut self, group: u8, rate_hz: u16, start_stop: u8) {
+        const ALL: u8 = 0;
+        let now = Instant::now();
+        for s in &mut self.streams {
+            if s.spec.id == HEARTBEAT_ID || s.spec.default_hz == 0.0 {
+                continue;
+            }
+            if group != ALL && s.spec.group as u8 != group {
+                continue;
+            }
+            s.interval = if start_stop == 0 || rate_hz == 0 {
+                None
+            } else {
+                Some(Duration::from_secs_f64(1.0 / f64::from(rate_hz)).max(telemetry::MIN_INTERVAL))
+            };
+            s.next_due = now;
+        }
+    }
+
+    fn service_streams(&mut self) {
+        let t = *self.vehicle.telemetry.borrow();
+        let now = Instant::now();
+        if t.mode != self.last_mode {
+            self.last_mode = t.mode;
+            let text = format!("Mode {}", t.mode.name());
+            self.statustext(MavSeverity::MAV_SEVERITY_NOTICE, &text);
+            // Send the new mode at once rather than at the next heartbeat.
+            if let Some(s) = self.streams.iter_mut().find(|s| s.spec.id == HEARTBEAT_ID) {
+                s.next_due = now;
+            }
+        }
+        let ctx = self.context();
+        let sysid = self.config.system_id;
+        for slot in 0..self.streams.len() {
+            let s = self.streams[slot];
+            let Some(interval) = s.interval else {
+                continue;
+            };
+            if now < s.next_due {
+                continue;
+            }
+            // Catch up by whole intervals but never burst after a stall.
+            let mut next = s.next_due + interval;
+            if next <= now {
+                next = now + interval;
+            }
+            self.streams[slot].next_due = next;
+            // `broadcast` needs `&mut self`, which the builder's closure cannot hold:
+            // collect into the reused outbox, then send.
+            let mut outbox = std::mem::take(&mut self.outbox);
+            telemetry::for_each(s.spec.id, &t, &ctx, sysid, |m| outbox.push(m.clone()));
+            for m in outbox.drain(..) {
+                self.broadcast(&m);
+            }
+            self.outbox = outbox;
+        }
+    }
+
+    fn housekeeping(&mut self) {
+        let now = Instant::now();
+        self.peers.retain(|p| {
+            let alive = p.permanent || p.last_heard.is_some_and(|t| now - t < PEER_TIMEOUT);
+            if !alive {
+                info!(addr = %p.addr, "peer timed out");
+            }
+            alive
+        });
+        self.recent
+            .retain(|_, r| now - r.at < RETRANSMIT_WINDOW || r.result.is_none());
+        self.flush_tlog();
+    }
+
+    fn flush_tlog(&mut self) {
+        if let Some(tlog) = &mut self.tlog {
+            if let Err(e) = tlog.flush() {
+                self.stats.tlog_errors += 1;
+                warn!("tlog flush failed: {e}");
+            }
+        }
+    }
+
+    // ---- MAVLink FTP ---------------------------------------------------------------
+
+    /// Answers every FTP request so clients fall back to the parameter protocol at once:
+    /// session resets/terminations are ACKed, everything else is NAKed FileNotFound.
+    fn ftp_reply(
+        &mut self,
+        req: &FILE_TRANSFER_PROTOCOL_DATA,
+        to: SocketAddr,
+        sysid: u8,
+        compid: u8,
+    ) {
+        const OP_TERMINATE_SESSION: u8 = 1;
+        const OP_RESET_SESSIONS: u8 = 2;
+        const OP_ACK: u8 = 128;
+        const OP_NAK: u8 = 129;
+        const ERR_FILE_NOT_FOUND: u8 = 10;
+        let p = &req.payload;
+        let seq = u16::from_le_bytes([p[0], p[1]]).wrapping_add(1);
+        let req_opcode = p[3];
+        let mut payload = [0u8; 251];
+        payload[0..2].copy_from_slice(&seq.to_le_bytes());
+        payload[2] = p[2]; // session
+        payload[5] = req_opcode;
+        if matches!(req_opcode, OP_TERMINATE_SESSION | OP_RESET_SESSIONS) {
+            payload[3] = OP_ACK;
+            payload[4] = 0;
+        } else {
+            payload[3] = OP_NAK;
+            payload[4] = 1; // size of the data: one error code
+            payload[12] = ERR_FILE_NOT_FOUND;
+        }
+        let msg = MavMessage::FILE_TRANSFER_PROTOCOL(FILE_TRANSFER_PROTOCOL_DATA {
+            target_network: 0,
+            target_system: sysid,
+            target_component: compid,
+            payload,
+        });
+        self.send_to(to, &msg);
+    }
+}

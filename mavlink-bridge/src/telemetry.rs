@@ -1,0 +1,459 @@
+//! Telemetry messages built from a [`VehicleTelemetry`] snapshot, and the table of
+//! streamed messages with their rates.
+//!
+//! Every value sent is finite-checked and clamped to its field (Rust's float-to-int
+//! `as` saturates and maps NaN to 0, so no input can panic here). Times are simulation
+//! time: `time_boot_ms` is milliseconds since the simulation started.
+
+// Ground stations still use the legacy messages and commands the dialect marks
+// deprecated (SET_MODE, REQUEST_DATA_STREAM, PING, GET_MESSAGE_INTERVAL): serve them.
+#![allow(deprecated)]
+
+use std::time::Duration;
+
+use autopilot::vehicle::VehicleTelemetry;
+use mavlink::dialects::ardupilotmega::{
+    GpsFixType, MavDataStream, MavLandedState, MavMessage, MavProtocolCapability, MavState,
+    MavSysStatusSensor, MavType, MavVtolState, MissionState, ACTUATOR_OUTPUT_STATUS_DATA,
+    ALTITUDE_DATA, ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, EXTENDED_SYS_STATE_DATA,
+    GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA,
+    MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA,
+    SYS_STATUS_DATA, VFR_HUD_DATA,
+};
+
+use crate::identity::{base_mode, custom_mode, Identity};
+
+/// Message ids used by name elsewhere.
+pub const HEARTBEAT_ID: u32 = 0;
+/// SYS_STATUS.
+pub const SYS_STATUS_ID: u32 = 1;
+/// SYSTEM_TIME.
+pub const SYSTEM_TIME_ID: u32 = 2;
+/// GPS_RAW_INT.
+pub const GPS_RAW_INT_ID: u32 = 24;
+/// ATTITUDE.
+pub const ATTITUDE_ID: u32 = 30;
+/// GLOBAL_POSITION_INT.
+pub const GLOBAL_POSITION_INT_ID: u32 = 33;
+/// SERVO_OUTPUT_RAW.
+pub const SERVO_OUTPUT_RAW_ID: u32 = 36;
+/// MISSION_CURRENT.
+pub const MISSION_CURRENT_ID: u32 = 42;
+/// VFR_HUD.
+pub const VFR_HUD_ID: u32 = 74;
+/// AUTOPILOT_VERSION.
+pub const AUTOPILOT_VERSION_ID: u32 = 148;
+/// ALTITUDE.
+pub const ALTITUDE_ID: u32 = 141;
+/// HOME_POSITION.
+pub const HOME_POSITION_ID: u32 = 242;
+/// EXTENDED_SYS_STATE.
+pub const EXTENDED_SYS_STATE_ID: u32 = 245;
+/// NAMED_VALUE_FLOAT (XI, XI_CMD, CTRL_US, CTRL_FAIL are sent together).
+pub const NAMED_VALUE_FLOAT_ID: u32 = 251;
+/// ACTUATOR_OUTPUT_STATUS.
+pub const ACTUATOR_OUTPUT_STATUS_ID: u32 = 375;
+
+/// A streamed message: id, default rate, and the legacy REQUEST_DATA_STREAM group it
+/// belongs to (ArduPilot's grouping, so MAVProxy's "all streams at 4 Hz" covers it).
+#[derive(Debug, Clone, Copy)]
+pub struct StreamSpec {
+    /// Message id.
+    pub id: u32,
+    /// Default rate, Hz.
+    pub default_hz: f64,
+    /// REQUEST_DATA_STREAM group.
+    pub group: MavDataStream,
+}
+
+const fn spec(id: u32, default_hz: f64, group: MavDataStream) -> StreamSpec {
+    StreamSpec {
+        id,
+        default_hz,
+        group,
+    }
+}
+
+/// Every streamed message, in a fixed order (the index is the stream's slot).
+pub const STREAMS: [StreamSpec; 15] = [
+    spec(HEARTBEAT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_ALL),
+    spec(
+        SYS_STATUS_ID,
+        1.0,
+        MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS,
+    ),
+    spec(SYSTEM_TIME_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
+    spec(
+        GPS_RAW_INT_ID,
+        2.0,
+        MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS,
+    ),
+    spec(ATTITUDE_ID, 10.0, MavDataStream::MAV_DATA_STREAM_EXTRA1),
+    spec(
+        GLOBAL_POSITION_INT_ID,
+        5.0,
+        MavDataStream::MAV_DATA_STREAM_POSITION,
+    ),
+    spec(
+        SERVO_OUTPUT_RAW_ID,
+        2.0,
+        MavDataStream::MAV_DATA_STREAM_RC_CHANNELS,
+    ),
+    spec(
+        MISSION_CURRENT_ID,
+        1.0,
+        MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS,
+    ),
+    spec(VFR_HUD_ID, 5.0, MavDataStream::MAV_DATA_STREAM_EXTRA2),
+    spec(ALTITUDE_ID, 2.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
+    spec(HOME_POSITION_ID, 0.5, MavDataStream::MAV_DATA_STREAM_EXTRA3),
+    spec(
+        EXTENDED_SYS_STATE_ID,
+        1.0,
+        MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS,
+    ),
+    spec(
+        NAMED_VALUE_FLOAT_ID,
+        2.0,
+        MavDataStream::MAV_DATA_STREAM_EXTRA3,
+    ),
+    spec(
+        ACTUATOR_OUTPUT_STATUS_ID,
+        2.0,
+        MavDataStream::MAV_DATA_STREAM_RC_CHANNELS,
+    ),
+    // AUTOPILOT_VERSION is on request only: rate 0 means off by default.
+    spec(
+        AUTOPILOT_VERSION_ID,
+        0.0,
+        MavDataStream::MAV_DATA_STREAM_ALL,
+    ),
+];
+
+/// The heartbeat goes out at least this often whatever a client asks (ground stations
+/// drop a link after a few seconds without one).
+pub const HEARTBEAT_MAX_INTERVAL: Duration = Duration::from_secs(1);
+/// Fastest accepted stream rate: bounds the traffic a client can ask for.
+pub const MIN_INTERVAL: Duration = Duration::from_millis(10);
+
+/// The slot of message `id` in [`STREAMS`].
+pub fn stream_slot(id: u32) -> Option<usize> {
+    STREAMS.iter().position(|s| s.id == id)
+}
+
+/// Everything besides the snapshot that the messages need.
+#[derive(Debug, Clone, Copy)]
+pub struct Context {
+    /// HEARTBEAT identity.
+    pub identity: Identity,
+    /// Unix time at which simulation time 0 happened, µs.
+    pub unix_epoch_us: u64,
+    /// Datagrams received that held no valid frame (SYS_STATUS errors_comm).
+    pub rx_errors: u64,
+    /// Percentage of received datagrams that were garbage, in c% (SYS_STATUS).
+    pub rx_drop_rate_cpct: u16,
+}
+
+fn finite(x: f64) -> f64 {
+    if x.is_finite() {
+        x
+    } else {
+        0.0
+    }
+}
+
+fn f32_of(x: f64) -> f32 {
+    finite(x) as f32
+}
+
+fn time_boot_ms(t: &VehicleTelemetry) -> u32 {
+    (finite(t.time_s) * 1000.0) as u32
+}
+
+fn time_usec(t: &VehicleTelemetry) -> u64 {
+    (finite(t.time_s) * 1e6) as u64
+}
+
+fn deg_e7(deg: f64) -> i32 {
+    (finite(deg) * 1e7).round() as i32
+}
+
+fn mm(m: f64) -> i32 {
+    (finite(m) * 1000.0).round() as i32
+}
+
+/// Heading in centidegrees [0, 36000).
+fn heading_cdeg(t: &VehicleTelemetry) -> u16 {
+    (finite(t.home.heading_rad).to_degrees().rem_euclid(360.0) * 100.0) as u16 % 36000
+}
+
+/// PWM for a normalised value in [-1, 1] (1000..2000 µs).
+fn pwm_signed(x: f64) -> u16 {
+    (1500.0 + 500.0 * finite(x).clamp(-1.0, 1.0)).round() as u16
+}
+
+/// PWM for a value in [0, 1].
+fn pwm_unit(x: f64) -> u16 {
+    (1000.0 + 1000.0 * finite(x).clamp(0.0, 1.0)).round() as u16
+}
+
+/// Elevator travel that maps to full PWM deflection, rad (the paper's +-40 deg box).
+const ELEVATOR_FULL_RAD: f64 = 40.0 * std::f64::consts::PI / 180.0;
+
+/// Sensors reported present, enabled and healthy: a simulated vehicle has them all, and
+/// MAVSDK's health checks read exactly these bits (gyro, accel, mag, GPS, pre-arm).
+fn sensors() -> MavSysStatusSensor {
+    MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_GYRO
+        | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_ACCEL
+        | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_MAG
+        | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ABSOLUTE_PRESSURE
+        | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_DIFFERENTIAL_PRESSURE
+        | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_GPS
+        | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ANGULAR_RATE_CONTROL
+        | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_ATTITUDE_STABILIZATION
+        | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_Z_ALTITUDE_CONTROL
+        | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
+        | MavSysStatusSensor::MAV_SYS_STATUS_AHRS
+        | MavSysStatusSensor::MAV_SYS_STATUS_PREARM_CHECK
+}
+
+/// HEARTBEAT for the snapshot.
+pub fn heartbeat(t: &VehicleTelemetry, ctx: &Context) -> MavMessage {
+    MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        custom_mode: custom_mode(t.mode),
+        mavtype: MavType::MAV_TYPE_FIXED_WING,
+        autopilot: ctx.identity.autopilot(),
+        base_mode: base_mode(t.mode, t.armed),
+        system_status: if t.armed {
+            MavState::MAV_STATE_ACTIVE
+        } else {
+            MavState::MAV_STATE_STANDBY
+        },
+        mavlink_version: 3,
+    })
+}
+
+/// AUTOPILOT_VERSION with the capabilities the bridge implements.
+pub fn autopilot_version(system_id: u8) -> MavMessage {
+    let capabilities = MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MISSION_INT
+        | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+        | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
+        | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
+        | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MAVLINK2;
+    // PARAM_FLOAT (bit 1) is PARAM_ENCODE_C_CAST's old name in older dialects; the
+    // dialect marks the constant deprecated, so set the bit by value.
+    let capabilities = capabilities | MavProtocolCapability::from_bits_retain(2);
+    MavMessage::AUTOPILOT_VERSION(AUTOPILOT_VERSION_DATA {
+        capabilities,
+        // ArduPilot packs major.minor.patch.type; 4.5.0 official (type 255) tells
+        // clients which ArduPilot behaviour to expect.
+        flight_sw_version: (4 << 24) | (5 << 16) | 255,
+        uid: 0x4D4F_5250_4853_0000 | u64::from(system_id),
+        ..AUTOPILOT_VERSION_DATA::DEFAULT
+    })
+}
+
+/// Calls `send` with each message of stream `id` (several for NAMED_VALUE_FLOAT, none
+/// for ids that are not streamed).
+pub fn for_each(
+    id: u32,
+    t: &VehicleTelemetry,
+    ctx: &Context,
+    system_id: u8,
+    mut send: impl FnMut(&MavMessage),
+) {
+    let (lat, lon) = t.home.position_at(finite(t.downrange_m));
+    let heading = finite(t.home.heading_rad);
+    let gs = finite(t.groundspeed_mps);
+    match id {
+        HEARTBEAT_ID => send(&heartbeat(t, ctx)),
+        SYS_STATUS_ID => send(&MavMessage::SYS_STATUS(SYS_STATUS_DATA {
+            onboard_control_sensors_present: sensors(),
+            onboard_control_sensors_enabled: sensors(),
+            onboard_control_sensors_health: sensors(),
+            // Main-loop load in d%: the controller's share of its sample time.
+            load: 0,
+            voltage_battery: u16::MAX,
+            current_battery: -1,
+            battery_remaining: -1,
+            drop_rate_comm: ctx.rx_drop_rate_cpct,
+            errors_comm: ctx.rx_errors.min(u64::from(u16::MAX)) as u16,
+            ..SYS_STATUS_DATA::DEFAULT
+        })),
+        SYSTEM_TIME_ID => send(&MavMessage::SYSTEM_TIME(SYSTEM_TIME_DATA {
+            time_unix_usec: ctx.unix_epoch_us.saturating_add(time_usec(t)),
+            time_boot_ms: time_boot_ms(t),
+        })),
+        GPS_RAW_INT_ID => send(&MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
+            time_usec: time_usec(t),
+            lat: deg_e7(lat),
+            lon: deg_e7(lon),
+            alt: mm(t.altitude_amsl_m),
+            eph: 80,
+            epv: 120,
+            vel: (gs * 100.0).clamp(0.0, 65534.0) as u16,
+            cog: heading_cdeg(t),
+            fix_type: GpsFixType::GPS_FIX_TYPE_3D_FIX,
+            satellites_visible: 14,
+            ..GPS_RAW_INT_DATA::DEFAULT
+        })),
+        ATTITUDE_ID => send(&MavMessage::ATTITUDE(ATTITUDE_DATA {
+            time_boot_ms: time_boot_ms(t),
+            roll: 0.0,
+            pitch: f32_of(t.theta_rad),
+            yaw: f32_of(heading),
+            rollspeed: 0.0,
+            pitchspeed: f32_of(t.pitch_rate_radps),
+            yawspeed: 0.0,
+        })),
+        GLOBAL_POSITION_INT_ID => {
+            send(&MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
+                time_boot_ms: time_boot_ms(t),
+                lat: deg_e7(lat),
+                lon: deg_e7(lon),
+                alt: mm(t.altitude_amsl_m),
+                relative_alt: mm(t.relative_altitude_m()),
+                vx: (gs * heading.cos() * 100.0) as i16,
+                vy: (gs * heading.sin() * 100.0) as i16,
+                // NED: down is positive.
+                vz: (-finite(t.climb_rate_mps) * 100.0) as i16,
+                hdg: heading_cdeg(t),
+            }))
+        }
+        SERVO_OUTPUT_RAW_ID => {
+            // ArduPlane's default outputs: 2 elevator, 3 throttle; the morph actuator on
+            // MORPH_SERVO_CH (9 by default).
+            send(&MavMessage::SERVO_OUTPUT_RAW(SERVO_OUTPUT_RAW_DATA {
+                time_usec: time_usec(t) as u32,
+                servo1_raw: 1500,
+                servo2_raw: pwm_signed(t.elevator_rad / ELEVATOR_FULL_RAD),
+                servo3_raw: pwm_unit(t.throttle),
+                servo4_raw: 1500,
+                servo9_raw: pwm_unit(t.xi),
+                ..SERVO_OUTPUT_RAW_DATA::DEFAULT
+            }))
+        }
+        MISSION_CURRENT_ID => send(&MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA {
+            seq: t.mission_seq,
+            mission_state: MissionState::MISSION_STATE_NO_MISSION,
+            ..MISSION_CURRENT_DATA::DEFAULT
+        })),
+        VFR_HUD_ID => send(&MavMessage::VFR_HUD(VFR_HUD_DATA {
+            airspeed: f32_of(t.airspeed_mps),
+            groundspeed: f32_of(gs),
+            alt: f32_of(t.altitude_amsl_m),
+            climb: f32_of(t.climb_rate_mps),
+            heading: (heading_cdeg(t) / 100) as i16,
+            throttle: (finite(t.throttle).clamp(0.0, 1.0) * 100.0).round() as u16,
+        })),
+        ALTITUDE_ID => send(&MavMessage::ALTITUDE(ALTITUDE_DATA {
+            time_usec: time_usec(t),
+            altitude_monotonic: f32_of(t.altitude_amsl_m),
+            altitude_amsl: f32_of(t.altitude_amsl_m),
+            altitude_local: f32_of(t.relative_altitude_m()),
+            altitude_relative: f32_of(t.relative_altitude_m()),
+            // No terrain model: "unknown" per the message definition.
+            altitude_terrain: f32::NAN,
+            bottom_clearance: f32::NAN,
+        })),
+        HOME_POSITION_ID => send(&MavMessage::HOME_POSITION(HOME_POSITION_DATA {
+            latitude: deg_e7(t.home.lat_deg),
+            longitude: deg_e7(t.home.lon_deg),
+            altitude: mm(t.home.altitude_amsl_m),
+            q: [1.0, 0.0, 0.0, 0.0],
+            time_usec: time_usec(t),
+            ..HOME_POSITION_DATA::DEFAULT
+        })),
+        EXTENDED_SYS_STATE_ID => send(&MavMessage::EXTENDED_SYS_STATE(EXTENDED_SYS_STATE_DATA {
+            vtol_state: MavVtolState::MAV_VTOL_STATE_UNDEFINED,
+            landed_state: if t.in_air {
+                MavLandedState::MAV_LANDED_STATE_IN_AIR
+            } else {
+                MavLandedState::MAV_LANDED_STATE_ON_GROUND
+            },
+        })),
+        NAMED_VALUE_FLOAT_ID => {
+            let values = [
+                ("XI", t.xi),
+                ("XI_CMD", t.xi_cmd),
+                ("CTRL_US", t.ctrl_solve_time_s * 1e6),
+                ("CTRL_FAIL", t.ctrl_fail_count as f64),
+            ];
+            for (name, value) in values {
+                send(&MavMessage::NAMED_VALUE_FLOAT(NAMED_VALUE_FLOAT_DATA {
+                    time_boot_ms: time_boot_ms(t),
+                    value: f32_of(value),
+                    name: name.into(),
+                }));
+            }
+        }
+        ACTUATOR_OUTPUT_STATUS_ID => {
+            // Normalised outputs: [0] elevator in [-1, 1], [1] throttle in [0, 1],
+            // [2] morph actuator in [-1, 1] (the DO_SET_ACTUATOR scale).
+            let mut actuator = [0f32; 32];
+            actuator[0] = f32_of((t.elevator_rad / ELEVATOR_FULL_RAD).clamp(-1.0, 1.0));
+            actuator[1] = f32_of(t.throttle.clamp(0.0, 1.0));
+            actuator[2] = f32_of(2.0 * t.xi.clamp(0.0, 1.0) - 1.0);
+            send(&MavMessage::ACTUATOR_OUTPUT_STATUS(
+                ACTUATOR_OUTPUT_STATUS_DATA {
+                    time_usec: time_usec(t),
+                    active: 0b111,
+                    actuator,
+                },
+            ))
+        }
+        AUTOPILOT_VERSION_ID => send(&autopilot_version(system_id)),
+        _ => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use autopilot::vehicle::Home;
+
+    #[test]
+    fn every_stream_builds_even_from_nan() {
+        let mut t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
+        let ctx = Context {
+            identity: Identity::ArdupilotPlane,
+            unix_epoch_us: 1_700_000_000_000_000,
+            rx_errors: 3,
+            rx_drop_rate_cpct: 0,
+        };
+        for s in STREAMS {
+            let mut n = 0;
+            for_each(s.id, &t, &ctx, 1, |m| {
+                assert_eq!(mavlink::Message::message_id(m), s.id);
+                n += 1;
+            });
+            assert!(n >= 1, "{}", s.id);
+        }
+        t.altitude_amsl_m = f64::NAN;
+        t.airspeed_mps = f64::INFINITY;
+        t.downrange_m = f64::NEG_INFINITY;
+        t.time_s = f64::NAN;
+        for s in STREAMS {
+            for_each(s.id, &t, &ctx, 1, |_| {});
+        }
+    }
+
+    #[test]
+    fn heartbeat_is_ardupilot_plane() {
+        let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
+        let ctx = Context {
+            identity: Identity::ArdupilotPlane,
+            unix_epoch_us: 0,
+            rx_errors: 0,
+            rx_drop_rate_cpct: 0,
+        };
+        let MavMessage::HEARTBEAT(hb) = heartbeat(&t, &ctx) else {
+            unreachable!()
+        };
+        assert_eq!(hb.custom_mode, 7);
+        assert_eq!(hb.mavtype, MavType::MAV_TYPE_FIXED_WING);
+        assert!(hb
+            .base_mode
+            .contains(mavlink::dialects::ardupilotmega::MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED));
+    }
+}

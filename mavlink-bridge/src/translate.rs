@@ -1,0 +1,383 @@
+//! MAVLink commands to domain requests. Pure functions of the command and the current
+//! telemetry and parameters; the server carries the result out and sends the one ACK.
+//!
+//! Units are converted here (relative altitude to AMSL, actuator [-1, 1] and PWM to
+//! xi); domain ranges (altitude and airspeed limits, xi in [0, 1]) are checked by the
+//! vehicle with [`autopilot::vehicle::VehicleCommand::validate`]. NaN in a parameter a
+//! command does not use is ignored; NaN where a value is needed is a denial.
+
+// Ground stations still use the legacy messages and commands the dialect marks
+// deprecated (SET_MODE, REQUEST_DATA_STREAM, PING, GET_MESSAGE_INTERVAL): serve them.
+#![allow(deprecated)]
+
+use autopilot::vehicle::{names, FlightMode, ParamTable, VehicleCommand, VehicleTelemetry};
+use mavlink::dialects::ardupilotmega::{MavCmd, MavFrame, MavModeFlag, MavResult};
+
+use crate::identity::{mode_from_custom, ModeRequest};
+use crate::wire::RawCommand;
+
+/// What to do with a command.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Hand to the vehicle; its outcome becomes the ACK.
+    Vehicle(VehicleCommand),
+    /// Answer at once, with a reason for the operator when there is one.
+    Reply(MavResult, Option<String>),
+    /// MAV_CMD_SET_MESSAGE_INTERVAL: message id, interval in µs (-1 off, 0 default).
+    SetMessageInterval { message_id: u32, interval_us: f32 },
+    /// MAV_CMD_GET_MESSAGE_INTERVAL.
+    GetMessageInterval { message_id: u32 },
+    /// MAV_CMD_REQUEST_MESSAGE (and the older REQUEST_AUTOPILOT_CAPABILITIES and
+    /// GET_HOME_POSITION): send that message once to the requester.
+    RequestMessage { message_id: u32 },
+}
+
+fn deny(reason: impl Into<String>) -> Action {
+    Action::Reply(MavResult::MAV_RESULT_DENIED, Some(reason.into()))
+}
+
+// Command numbers, spelled once (the dialect's enum as the source of truth).
+const DO_SET_MODE: u16 = MavCmd::MAV_CMD_DO_SET_MODE as u16;
+const COMPONENT_ARM_DISARM: u16 = MavCmd::MAV_CMD_COMPONENT_ARM_DISARM as u16;
+const NAV_TAKEOFF: u16 = MavCmd::MAV_CMD_NAV_TAKEOFF as u16;
+const NAV_LAND: u16 = MavCmd::MAV_CMD_NAV_LAND as u16;
+const NAV_RTL: u16 = MavCmd::MAV_CMD_NAV_RETURN_TO_LAUNCH as u16;
+const NAV_LOITER_UNLIM: u16 = MavCmd::MAV_CMD_NAV_LOITER_UNLIM as u16;
+const MISSION_START: u16 = MavCmd::MAV_CMD_MISSION_START as u16;
+const DO_CHANGE_ALTITUDE: u16 = MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE as u16;
+const GUIDED_CHANGE_ALTITUDE: u16 = MavCmd::MAV_CMD_GUIDED_CHANGE_ALTITUDE as u16;
+const DO_REPOSITION: u16 = MavCmd::MAV_CMD_DO_REPOSITION as u16;
+const DO_CHANGE_SPEED: u16 = MavCmd::MAV_CMD_DO_CHANGE_SPEED as u16;
+const GUIDED_CHANGE_SPEED: u16 = MavCmd::MAV_CMD_GUIDED_CHANGE_SPEED as u16;
+const DO_SET_ACTUATOR: u16 = MavCmd::MAV_CMD_DO_SET_ACTUATOR as u16;
+const DO_SET_SERVO: u16 = MavCmd::MAV_CMD_DO_SET_SERVO as u16;
+const SET_MESSAGE_INTERVAL: u16 = MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL as u16;
+const GET_MESSAGE_INTERVAL: u16 = MavCmd::MAV_CMD_GET_MESSAGE_INTERVAL as u16;
+const REQUEST_MESSAGE: u16 = MavCmd::MAV_CMD_REQUEST_MESSAGE as u16;
+const REQUEST_AUTOPILOT_CAPABILITIES: u16 = MavCmd::MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES as u16;
+const GET_HOME_POSITION: u16 = MavCmd::MAV_CMD_GET_HOME_POSITION as u16;
+
+/// MAVLink's magic number for "force" in COMPONENT_ARM_DISARM.
+const FORCE_MAGIC: f32 = 21196.0;
+
+/// Translates one command.
+pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamTable) -> Action {
+    let p = cmd.params;
+    match cmd.command {
+        DO_SET_MODE => set_mode(p[0], p[1]),
+        COMPONENT_ARM_DISARM => {
+            if p[0] == 1.0 || p[0] == 0.0 {
+                Action::Vehicle(VehicleCommand::Arm {
+                    arm: p[0] == 1.0,
+                    force: p[1] == FORCE_MAGIC,
+                })
+            } else {
+                deny("arm: param1 must be 0 or 1")
+            }
+        }
+        NAV_TAKEOFF => Action::Vehicle(VehicleCommand::Takeoff),
+        NAV_LAND => Action::Vehicle(VehicleCommand::Land),
+        NAV_RTL => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Rtl)),
+        NAV_LOITER_UNLIM => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Loiter)),
+        MISSION_START => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Auto)),
+        DO_CHANGE_ALTITUDE => {
+            // param2 is the frame; NaN/0 is the default (AMSL, MAV_FRAME_GLOBAL).
+            let frame = if p[1].is_finite() { p[1] } else { 0.0 };
+            if frame.fract() != 0.0 || !(0.0..=255.0).contains(&frame) {
+                return deny("altitude frame invalid");
+            }
+            altitude(p[0], frame as u8, telemetry)
+        }
+        GUIDED_CHANGE_ALTITUDE => {
+            // COMMAND_INT carries the frame; COMMAND_LONG has none: take AMSL.
+            altitude(p[6], cmd.frame.unwrap_or(0), telemetry)
+        }
+        DO_REPOSITION => {
+            // Longitudinal model: only the altitude of the reposition is used; the
+            // position is accepted and ignored. NaN altitude means "keep".
+            if p[6].is_nan() {
+                Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None)
+            } else {
+                altitude(p[6], cmd.frame.unwrap_or(0), telemetry)
+            }
+        }
+        DO_CHANGE_SPEED | GUIDED_CHANGE_SPEED => speed(p[0], p[1], params),
+        DO_SET_ACTUATOR => {
+            // Actuator 1 of set 0 is the morph actuator; NaN means "no change" for
+            // every slot, so only p1 matters. p7 is the actuator-set index.
+            if p[6].is_finite() && p[6] != 0.0 {
+                return deny("DO_SET_ACTUATOR: only actuator set 0 exists");
+            }
+            let value = p[0];
+            if value.is_nan() {
+                return Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None);
+            }
+            if !(-1.0..=1.0).contains(&value) {
+                return deny(format!("actuator {value} outside [-1, 1]"));
+            }
+            Action::Vehicle(VehicleCommand::SetXi {
+                xi: (f64::from(value) + 1.0) / 2.0,
+            })
+        }
+        DO_SET_SERVO => {
+            let channel = params.get(names::MORPH_SERVO_CH).unwrap_or(9.0);
+            if f64::from(p[0]) != channel {
+                return deny(format!("servo {} is not the morph servo {channel}", p[0]));
+            }
+            let pwm = p[1];
+            if !(1000.0..=2000.0).contains(&pwm) {
+                return deny(format!("PWM {pwm} outside [1000, 2000] us"));
+            }
+            Action::Vehicle(VehicleCommand::SetXi {
+                xi: (f64::from(pwm) - 1000.0) / 1000.0,
+            })
+        }
+        SET_MESSAGE_INTERVAL => match message_id(p[0]) {
+            Some(message_id) if p[1].is_finite() => Action::SetMessageInterval {
+                message_id,
+                interval_us: p[1],
+            },
+            _ => deny("SET_MESSAGE_INTERVAL: bad message id or interval"),
+        },
+        GET_MESSAGE_INTERVAL => match message_id(p[0]) {
+            Some(message_id) => Action::GetMessageInterval { message_id },
+            None => deny("GET_MESSAGE_INTERVAL: bad message id"),
+        },
+        REQUEST_MESSAGE => match message_id(p[0]) {
+            Some(message_id) => Action::RequestMessage { message_id },
+            None => deny("REQUEST_MESSAGE: bad message id"),
+        },
+        REQUEST_AUTOPILOT_CAPABILITIES => Action::RequestMessage {
+            message_id: crate::telemetry::AUTOPILOT_VERSION_ID,
+        },
+        GET_HOME_POSITION => Action::RequestMessage {
+            message_id: crate::telemetry::HOME_POSITION_ID,
+        },
+        _ => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None),
+    }
+}
+
+fn message_id(p: f32) -> Option<u32> {
+    (p.is_finite() && p.fract() == 0.0 && (0.0..16_777_216.0).contains(&p)).then_some(p as u32)
+}
+
+/// DO_SET_MODE / SET_MODE: base mode with CUSTOM_MODE_ENABLED and an ArduPlane number.
+pub fn set_mode(base_mode: f32, custom: f32) -> Action {
+    let custom_flag = f32::from(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits());
+    let base = if base_mode.is_finite() && (0.0..256.0).contains(&base_mode) {
+        base_mode as u8
+    } else {
+        return deny("set mode: bad base mode");
+    };
+    if base & custom_flag as u8 == 0 {
+        return deny("set mode: only custom modes are supported");
+    }
+    if !custom.is_finite() || custom.fract() != 0.0 || custom < 0.0 {
+        return deny("set mode: bad custom mode");
+    }
+    mode_action(custom as u32)
+}
+
+/// The action for a custom mode number (also used by the SET_MODE message).
+pub fn mode_action(custom: u32) -> Action {
+    match mode_from_custom(custom) {
+        ModeRequest::Known(mode) => Action::Vehicle(VehicleCommand::SetMode(mode)),
+        ModeRequest::NotAvailable(name) => deny(format!("mode {name} not available in sim")),
+        ModeRequest::Invalid => deny(format!("no mode {custom}")),
+    }
+}
+
+/// Altitude in MAVLink `frame` to an AMSL setpoint.
+pub fn altitude(value: f32, frame: u8, telemetry: &VehicleTelemetry) -> Action {
+    const GLOBAL: u8 = MavFrame::MAV_FRAME_GLOBAL as u8;
+    const GLOBAL_INT: u8 = MavFrame::MAV_FRAME_GLOBAL_INT as u8;
+    const RELATIVE: u8 = MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT as u8;
+    const RELATIVE_INT: u8 = MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT as u8;
+    let value = f64::from(value);
+    let altitude_m = match frame {
+        GLOBAL | GLOBAL_INT => value,
+        RELATIVE | RELATIVE_INT => value + telemetry.home.altitude_amsl_m,
+        other => return deny(format!("altitude frame {other} unsupported")),
+    };
+    // Non-finite values pass through: the vehicle's validation names them.
+    Action::Vehicle(VehicleCommand::SetAltitudeAmsl { altitude_m })
+}
+
+/// DO_CHANGE_SPEED / GUIDED_CHANGE_SPEED: type 0 (airspeed) or 1 (ground speed, what
+/// MAVSDK's set_current_speed sends; flown as airspeed, the model has no wind by
+/// default). Speed -1 is "no change", -2 "back to cruise speed".
+fn speed(speed_type: f32, value: f32, params: &ParamTable) -> Action {
+    if speed_type != 0.0 && speed_type != 1.0 {
+        return deny(format!("speed type {speed_type} unsupported"));
+    }
+    if value == -1.0 {
+        return Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None);
+    }
+    let airspeed_mps = if value == -2.0 {
+        params.get(names::ARSPD_CRUISE).unwrap_or(40.0)
+    } else {
+        f64::from(value)
+    };
+    Action::Vehicle(VehicleCommand::SetAirspeed { airspeed_mps })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use autopilot::vehicle::Home;
+
+    fn cmd(command: MavCmd, params: [f32; 7]) -> RawCommand {
+        RawCommand {
+            command: command as u16,
+            params,
+            x: 0,
+            y: 0,
+            frame: None,
+            target_system: 1,
+            target_component: 1,
+            confirmation: 0,
+        }
+    }
+
+    fn run(c: RawCommand) -> Action {
+        let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
+        translate(&c, &t, &ParamTable::with_defaults())
+    }
+
+    const NAN: f32 = f32::NAN;
+
+    #[test]
+    fn altitude_frames() {
+        let home = Home::default().altitude_amsl_m;
+        let a = run(cmd(
+            MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
+            [5050.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ));
+        assert_eq!(
+            a,
+            Action::Vehicle(VehicleCommand::SetAltitudeAmsl { altitude_m: 5050.0 })
+        );
+        let r = run(cmd(
+            MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
+            [100.0, 3.0, NAN, NAN, NAN, NAN, NAN],
+        ));
+        assert_eq!(
+            r,
+            Action::Vehicle(VehicleCommand::SetAltitudeAmsl {
+                altitude_m: 100.0 + home
+            })
+        );
+        let bad = run(cmd(
+            MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
+            [100.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ));
+        assert!(matches!(
+            bad,
+            Action::Reply(MavResult::MAV_RESULT_DENIED, Some(_))
+        ));
+        let mut g = cmd(
+            MavCmd::MAV_CMD_GUIDED_CHANGE_ALTITUDE,
+            [0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 4900.0],
+        );
+        g.frame = Some(MavFrame::MAV_FRAME_GLOBAL as u8);
+        assert_eq!(
+            run(g),
+            Action::Vehicle(VehicleCommand::SetAltitudeAmsl { altitude_m: 4900.0 })
+        );
+    }
+
+    #[test]
+    fn speed_types_and_no_change() {
+        for t in [0.0, 1.0] {
+            let a = run(cmd(
+                MavCmd::MAV_CMD_DO_CHANGE_SPEED,
+                [t, 45.0, -1.0, NAN, NAN, NAN, NAN],
+            ));
+            assert_eq!(
+                a,
+                Action::Vehicle(VehicleCommand::SetAirspeed { airspeed_mps: 45.0 })
+            );
+        }
+        let keep = run(cmd(
+            MavCmd::MAV_CMD_DO_CHANGE_SPEED,
+            [0.0, -1.0, -1.0, 0.0, 0.0, 0.0, 0.0],
+        ));
+        assert_eq!(keep, Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None));
+        let climb = run(cmd(
+            MavCmd::MAV_CMD_DO_CHANGE_SPEED,
+            [2.0, 3.0, -1.0, 0.0, 0.0, 0.0, 0.0],
+        ));
+        assert!(matches!(
+            climb,
+            Action::Reply(MavResult::MAV_RESULT_DENIED, _)
+        ));
+    }
+
+    #[test]
+    fn morph_commands() {
+        let a = run(cmd(
+            MavCmd::MAV_CMD_DO_SET_ACTUATOR,
+            [1.0, NAN, NAN, NAN, NAN, NAN, 0.0],
+        ));
+        assert_eq!(a, Action::Vehicle(VehicleCommand::SetXi { xi: 1.0 }));
+        let a = run(cmd(
+            MavCmd::MAV_CMD_DO_SET_ACTUATOR,
+            [-1.0, NAN, NAN, NAN, NAN, NAN, NAN],
+        ));
+        assert_eq!(a, Action::Vehicle(VehicleCommand::SetXi { xi: 0.0 }));
+        let out = run(cmd(
+            MavCmd::MAV_CMD_DO_SET_ACTUATOR,
+            [1.5, NAN, NAN, NAN, NAN, NAN, 0.0],
+        ));
+        assert!(
+            matches!(out, Action::Reply(MavResult::MAV_RESULT_DENIED, Some(r)) if r.contains("[-1, 1]"))
+        );
+        let servo = run(cmd(
+            MavCmd::MAV_CMD_DO_SET_SERVO,
+            [9.0, 1500.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ));
+        assert_eq!(servo, Action::Vehicle(VehicleCommand::SetXi { xi: 0.5 }));
+        let other = run(cmd(
+            MavCmd::MAV_CMD_DO_SET_SERVO,
+            [3.0, 1500.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ));
+        assert!(matches!(
+            other,
+            Action::Reply(MavResult::MAV_RESULT_DENIED, _)
+        ));
+    }
+
+    #[test]
+    fn modes_and_unknown() {
+        let guided = run(cmd(
+            MavCmd::MAV_CMD_DO_SET_MODE,
+            [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ));
+        assert_eq!(
+            guided,
+            Action::Vehicle(VehicleCommand::SetMode(FlightMode::Guided))
+        );
+        let manual = run(cmd(
+            MavCmd::MAV_CMD_DO_SET_MODE,
+            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ));
+        assert!(matches!(
+            manual,
+            Action::Reply(MavResult::MAV_RESULT_DENIED, _)
+        ));
+        let mut unknown = cmd(MavCmd::MAV_CMD_DO_SET_MODE, [0.0; 7]);
+        unknown.command = 65000;
+        assert_eq!(
+            run(unknown),
+            Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None)
+        );
+        let nan = run(cmd(
+            MavCmd::MAV_CMD_DO_SET_MODE,
+            [NAN, NAN, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ));
+        assert!(matches!(
+            nan,
+            Action::Reply(MavResult::MAV_RESULT_DENIED, _)
+        ));
+    }
+}
