@@ -1,0 +1,593 @@
+//! The MAVLink bridge end to end on loopback: the mavlink crate as the client, the
+//! stand-in vehicle behind the bridge, ephemeral ports only.
+
+use std::net::SocketAddr;
+use std::sync::atomic::Ordering;
+use std::time::Duration;
+
+use autopilot::vehicle::names;
+use mavlink::dialects::ardupilotmega::{
+    MavCmd, MavMessage, MavModeFlag, MavParamType, COMMAND_LONG_DATA, FILE_TRANSFER_PROTOCOL_DATA,
+    HEARTBEAT_DATA, PARAM_REQUEST_LIST_DATA, PARAM_REQUEST_READ_DATA, PARAM_SET_DATA,
+};
+use mavlink::{MAVLinkV1MessageRaw, MAVLinkV2MessageRaw, MavHeader};
+use mavlink_bridge::fake::FakeVehicle;
+use mavlink_bridge::wire;
+use mavlink_bridge::{Bridge, BridgeConfig, BridgeStats};
+use tokio::net::UdpSocket;
+use tokio::sync::oneshot;
+use tokio::time::{timeout, Instant};
+
+const GCS: MavHeader = MavHeader {
+    system_id: 255,
+    component_id: 190,
+    sequence: 0,
+};
+
+/// A running bridge + stand-in vehicle, and a client socket that is its `--out`.
+struct Harness {
+    client: UdpSocket,
+    bridge_addr: SocketAddr,
+    stop_bridge: Option<oneshot::Sender<()>>,
+    bridge: tokio::task::JoinHandle<Result<BridgeStats, mavlink_bridge::BridgeError>>,
+    stop_vehicle: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    vehicle: Option<std::thread::JoinHandle<()>>,
+    seq: u8,
+}
+
+impl Harness {
+    async fn start(tlog: Option<std::path::PathBuf>) -> Harness {
+        let client = UdpSocket::bind("127.0.0.1:0").await.expect("bind client");
+        let vehicle = FakeVehicle::paper_start(0.02);
+        let (link, mut end) = mavlink_bridge::vehicle_link(
+            autopilot::vehicle::Vehicle::telemetry(&vehicle),
+            autopilot::vehicle::Vehicle::params(&vehicle).clone(),
+        );
+        let stop_vehicle = mavlink_bridge::link::stop_flag();
+        let stop = stop_vehicle.clone();
+        let vehicle_thread = std::thread::spawn(move || {
+            let mut vehicle = vehicle;
+            mavlink_bridge::run_paced(&mut vehicle, &mut end, 10.0, &stop);
+        });
+        let config = BridgeConfig {
+            listen: "127.0.0.1:0".parse().expect("addr"),
+            outs: vec![client.local_addr().expect("addr")],
+            tlog,
+            ..BridgeConfig::default()
+        };
+        let bridge = Bridge::bind(config, link).await.expect("bind bridge");
+        let bridge_addr = bridge.local_addr().expect("addr");
+        let (tx, rx) = oneshot::channel::<()>();
+        let task = tokio::spawn(bridge.run(async {
+            let _ = rx.await;
+        }));
+        Harness {
+            client,
+            bridge_addr,
+            stop_bridge: Some(tx),
+            bridge: task,
+            stop_vehicle,
+            vehicle: Some(vehicle_thread),
+            seq: 0,
+        }
+    }
+
+    async fn stop(mut self) -> BridgeStats {
+        if let Some(tx) = self.stop_bridge.take() {
+            let _ = tx.send(());
+        }
+        let stats = (&mut self.bridge).await.expect("join").expect("bridge ok");
+        self.stop_vehicle.store(true, Ordering::Relaxed);
+        if let Some(v) = self.vehicle.take() {
+            v.join().expect("vehicle thread");
+        }
+        stats
+    }
+
+    async fn send_v2(&mut self, msg: &MavMessage) {
+        let mut raw = MAVLinkV2MessageRaw::new();
+        raw.serialize_message(
+            MavHeader {
+                sequence: self.seq,
+                ..GCS
+            },
+            msg,
+        );
+        self.seq = self.seq.wrapping_add(1);
+        self.client
+            .send_to(raw.raw_bytes(), self.bridge_addr)
+            .await
+            .expect("send");
+    }
+
+    async fn send_v1(&mut self, msg: &MavMessage) {
+        let mut raw = MAVLinkV1MessageRaw::new();
+        raw.serialize_message(
+            MavHeader {
+                sequence: self.seq,
+                ..GCS
+            },
+            msg,
+        );
+        self.seq = self.seq.wrapping_add(1);
+        self.client
+            .send_to(raw.raw_bytes(), self.bridge_addr)
+            .await
+            .expect("send");
+    }
+
+    /// Frames received until `deadline`, each passed to `f` until it returns `Some`.
+    async fn wait_for<T>(
+        &self,
+        within: Duration,
+        mut f: impl FnMut(&wire::Frame) -> Option<T>,
+    ) -> Option<T> {
+        let deadline = Instant::now() + within;
+        let mut buf = [0u8; 2048];
+        let mut frames = Vec::new();
+        loop {
+            let left = deadline.checked_duration_since(Instant::now())?;
+            let Ok(Ok((n, _))) = timeout(left, self.client.recv_from(&mut buf)).await else {
+                return None;
+            };
+            wire::frames(&buf[..n], &mut frames);
+            for frame in &frames {
+                if let Some(t) = f(frame) {
+                    return Some(t);
+                }
+            }
+        }
+    }
+
+    async fn wait_msg<T>(
+        &self,
+        within: Duration,
+        mut f: impl FnMut(MavMessage) -> Option<T>,
+    ) -> Option<T> {
+        self.wait_for(within, |frame| frame.parse().ok().and_then(&mut f))
+            .await
+    }
+
+    /// Collects every COMMAND_ACK (command, result, target system, target component)
+    /// seen during `within`.
+    async fn acks_during(&self, within: Duration) -> Vec<(u16, u8, u8, u8)> {
+        let mut acks = Vec::new();
+        let _: Option<()> = self
+            .wait_for(within, |frame| {
+                if frame.message_id == wire::COMMAND_ACK_ID {
+                    let p = frame.payload();
+                    let mut b = [0u8; 10];
+                    b[..p.len().min(10)].copy_from_slice(&p[..p.len().min(10)]);
+                    acks.push((u16::from_le_bytes([b[0], b[1]]), b[2], b[8], b[9]));
+                }
+                None
+            })
+            .await;
+        acks
+    }
+
+    async fn heartbeat(&self) -> HEARTBEAT_DATA {
+        self.wait_msg(Duration::from_secs(3), |m| match m {
+            MavMessage::HEARTBEAT(hb) => Some(hb),
+            _ => None,
+        })
+        .await
+        .expect("heartbeat")
+    }
+}
+
+fn command(cmd: MavCmd, params: [f32; 7], confirmation: u8) -> MavMessage {
+    MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+        param1: params[0],
+        param2: params[1],
+        param3: params[2],
+        param4: params[3],
+        param5: params[4],
+        param6: params[5],
+        param7: params[6],
+        command: cmd,
+        target_system: 1,
+        target_component: 1,
+        confirmation,
+    })
+}
+
+const ACCEPTED: u8 = 0;
+const DENIED: u8 = 2;
+const UNSUPPORTED: u8 = 3;
+const FAILED: u8 = 4;
+
+#[tokio::test]
+async fn heartbeat_identity_and_air_start() {
+    let h = Harness::start(None).await;
+    let hb = h.heartbeat().await;
+    assert_eq!(hb.custom_mode, 7, "CRUISE");
+    assert_eq!(hb.mavtype as u8, 1, "FIXED_WING");
+    assert_eq!(hb.autopilot as u8, 3, "ARDUPILOTMEGA");
+    assert!(hb
+        .base_mode
+        .contains(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED));
+    assert!(hb
+        .base_mode
+        .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED));
+    // Heartbeats keep coming at >= 1 Hz.
+    let t0 = Instant::now();
+    h.heartbeat().await;
+    h.heartbeat().await;
+    assert!(t0.elapsed() < Duration::from_millis(2500));
+    h.stop().await;
+}
+
+#[tokio::test]
+async fn v1_command_gets_one_addressed_ack_and_mode_changes() {
+    let mut h = Harness::start(None).await;
+    h.heartbeat().await;
+    // pymavlink talks MAVLink 1 until it hears 2.
+    h.send_v1(&command(
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+    ))
+    .await;
+    let acks = h.acks_during(Duration::from_millis(600)).await;
+    assert_eq!(acks, vec![(176, ACCEPTED, 255, 190)]);
+    let hb = h
+        .wait_msg(Duration::from_secs(3), |m| match m {
+            MavMessage::HEARTBEAT(hb) if hb.custom_mode == 15 => Some(hb),
+            _ => None,
+        })
+        .await;
+    assert!(hb.is_some(), "GUIDED in heartbeat");
+    h.stop().await;
+}
+
+#[tokio::test]
+async fn retransmission_is_answered_not_reexecuted_and_unknown_is_unsupported() {
+    let mut h = Harness::start(None).await;
+    h.heartbeat().await;
+    let guided = command(
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+    );
+    h.send_v2(&guided).await;
+    let again = command(
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        1,
+    );
+    h.send_v2(&again).await;
+    let acks = h.acks_during(Duration::from_millis(600)).await;
+    assert_eq!(
+        acks,
+        vec![(176, ACCEPTED, 255, 190), (176, ACCEPTED, 255, 190)]
+    );
+
+    // A command id the dialect does not know: hand-built COMMAND_LONG frame.
+    let mut payload = [0u8; 33];
+    payload[28..30].copy_from_slice(&31999u16.to_le_bytes());
+    payload[30] = 1;
+    payload[31] = 1;
+    let frame = raw_v2_frame(wire::COMMAND_LONG_ID, &payload, 152);
+    h.client.send_to(&frame, h.bridge_addr).await.expect("send");
+    let acks = h.acks_during(Duration::from_millis(500)).await;
+    assert_eq!(acks, vec![(31999, UNSUPPORTED, 255, 190)]);
+
+    // Addressed to another component: not ours, no answer.
+    let mut other = command(
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        [1.0, 7.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+    );
+    if let MavMessage::COMMAND_LONG(c) = &mut other {
+        c.target_component = 100;
+    }
+    h.send_v2(&other).await;
+    assert!(h.acks_during(Duration::from_millis(400)).await.is_empty());
+    h.stop().await;
+}
+
+/// A MAVLink 2 frame with any message id (CRC extra given by hand).
+fn raw_v2_frame(msg_id: u32, payload: &[u8], extra_crc: u8) -> Vec<u8> {
+    let mut f = vec![0xFD, payload.len() as u8, 0, 0, 0, 255, 190];
+    f.extend_from_slice(&msg_id.to_le_bytes()[..3]);
+    f.extend_from_slice(payload);
+    let crc = mavlink::calculate_crc(&f[1..], extra_crc);
+    f.extend_from_slice(&crc.to_le_bytes());
+    f
+}
+
+#[tokio::test]
+async fn out_of_range_and_nan_are_denied_with_a_reason_and_no_change() {
+    let mut h = Harness::start(None).await;
+    h.heartbeat().await;
+    h.send_v2(&command(
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+    ))
+    .await;
+    h.acks_during(Duration::from_millis(300)).await;
+    h.send_v2(&command(
+        MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
+        [50_000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+    ))
+    .await;
+    let mut text = None;
+    let mut acks = Vec::new();
+    let _: Option<()> = h
+        .wait_for(Duration::from_millis(800), |frame| {
+            if frame.message_id == wire::COMMAND_ACK_ID {
+                acks.push(frame.payload()[2]);
+            } else if let Ok(MavMessage::STATUSTEXT(s)) = frame.parse() {
+                text = s.text.to_str().ok().map(str::to_owned);
+            }
+            None
+        })
+        .await;
+    assert_eq!(acks, vec![DENIED]);
+    let text = text.expect("statustext");
+    assert!(text.contains("altitude") && text.contains("6000"), "{text}");
+
+    // NaN where the value is used: denied. NaN in unused slots of DO_SET_ACTUATOR: fine.
+    let nan = f32::NAN;
+    h.send_v2(&command(
+        MavCmd::MAV_CMD_DO_CHANGE_SPEED,
+        [0.0, nan, -1.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+    ))
+    .await;
+    let acks = h.acks_during(Duration::from_millis(400)).await;
+    assert_eq!(acks.iter().map(|a| a.1).collect::<Vec<_>>(), vec![DENIED]);
+    h.send_v2(&command(
+        MavCmd::MAV_CMD_DO_SET_ACTUATOR,
+        [1.0, nan, nan, nan, nan, nan, 0.0],
+        0,
+    ))
+    .await;
+    let acks = h.acks_during(Duration::from_millis(400)).await;
+    assert_eq!(acks.iter().map(|a| a.1).collect::<Vec<_>>(), vec![ACCEPTED]);
+
+    // Takeoff and disarm are refused in the air; AUTO has no mission yet.
+    h.send_v2(&command(MavCmd::MAV_CMD_NAV_TAKEOFF, [0.0; 7], 0))
+        .await;
+    h.send_v2(&command(MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, [0.0; 7], 0))
+        .await;
+    h.send_v2(&command(
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        [1.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+    ))
+    .await;
+    let results: Vec<_> = h
+        .acks_during(Duration::from_millis(600))
+        .await
+        .iter()
+        .map(|a| (a.0, a.1))
+        .collect();
+    assert_eq!(results, vec![(22, DENIED), (400, DENIED), (176, FAILED)]);
+    h.stop().await;
+}
+
+#[tokio::test]
+async fn parameters_list_set_read_and_refuse() {
+    let mut h = Harness::start(None).await;
+    h.heartbeat().await;
+    h.send_v2(&MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
+        target_system: 1,
+        target_component: 1,
+    }))
+    .await;
+    let mut seen = std::collections::BTreeSet::new();
+    let mut count = 0;
+    let _: Option<()> = h
+        .wait_msg(Duration::from_secs(1), |m| {
+            if let MavMessage::PARAM_VALUE(p) = m {
+                count = p.param_count;
+                seen.insert(p.param_index);
+            }
+            None
+        })
+        .await;
+    assert!(count > 20);
+    assert_eq!(seen.len(), usize::from(count));
+
+    let set = |value: f32| {
+        MavMessage::PARAM_SET(PARAM_SET_DATA {
+            param_value: value,
+            target_system: 1,
+            target_component: 1,
+            param_id: names::MORPH_XI.into(),
+            param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+        })
+    };
+    let value_of = |m: MavMessage| match m {
+        MavMessage::PARAM_VALUE(p) if p.param_id.to_str().ok() == Some(names::MORPH_XI) => {
+            Some(p.param_value)
+        }
+        _ => None,
+    };
+    h.send_v2(&set(0.25)).await;
+    assert_eq!(
+        h.wait_msg(Duration::from_secs(1), value_of).await,
+        Some(0.25)
+    );
+    // Out of range: answered with the old value.
+    h.send_v2(&set(7.0)).await;
+    assert_eq!(
+        h.wait_msg(Duration::from_secs(1), value_of).await,
+        Some(0.25)
+    );
+    h.send_v2(&MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
+        param_index: -1,
+        target_system: 1,
+        target_component: 1,
+        param_id: names::MORPH_XI.into(),
+    }))
+    .await;
+    assert_eq!(
+        h.wait_msg(Duration::from_secs(1), value_of).await,
+        Some(0.25)
+    );
+    // The parameter commanded the morph.
+    let xi_cmd = h
+        .wait_msg(Duration::from_secs(2), |m| match m {
+            MavMessage::NAMED_VALUE_FLOAT(n) if n.name.to_str().ok() == Some("XI_CMD") => {
+                Some(n.value)
+            }
+            _ => None,
+        })
+        .await;
+    assert_eq!(xi_cmd, Some(0.25));
+    h.stop().await;
+}
+
+#[tokio::test]
+async fn garbage_is_counted_every_peer_gets_telemetry_ftp_is_refused() {
+    let mut h = Harness::start(None).await;
+    h.heartbeat().await;
+    for junk in [&b""[..], b"\xfd", b"\xfe\x09garbage garbage", &[0xFD; 300]] {
+        h.client.send_to(junk, h.bridge_addr).await.expect("send");
+    }
+    // A second client that only talks (not an --out) also gets the streams.
+    let other = UdpSocket::bind("127.0.0.1:0").await.expect("bind");
+    let mut raw = MAVLinkV2MessageRaw::new();
+    raw.serialize_message(
+        GCS,
+        &MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            ..HEARTBEAT_DATA::DEFAULT
+        }),
+    );
+    other
+        .send_to(raw.raw_bytes(), h.bridge_addr)
+        .await
+        .expect("send");
+    let mut buf = [0u8; 2048];
+    let (n, _) = timeout(Duration::from_secs(2), other.recv_from(&mut buf))
+        .await
+        .expect("telemetry to the second peer")
+        .expect("recv");
+    assert!(n > 10);
+
+    let errors = h
+        .wait_msg(Duration::from_secs(3), |m| match m {
+            MavMessage::SYS_STATUS(s) if s.errors_comm >= 4 => Some(s.errors_comm),
+            _ => None,
+        })
+        .await;
+    assert!(errors.is_some(), "errors_comm counts the garbage");
+
+    let mut payload = [0u8; 251];
+    payload[0] = 5; // seq
+    payload[3] = 4; // OpenFileRO
+    h.send_v2(&MavMessage::FILE_TRANSFER_PROTOCOL(
+        FILE_TRANSFER_PROTOCOL_DATA {
+            target_network: 0,
+            target_system: 1,
+            target_component: 1,
+            payload,
+        },
+    ))
+    .await;
+    let nak = h
+        .wait_msg(Duration::from_secs(1), |m| match m {
+            MavMessage::FILE_TRANSFER_PROTOCOL(f) => Some(f.payload),
+            _ => None,
+        })
+        .await
+        .expect("ftp reply");
+    assert_eq!(
+        (nak[0], nak[3], nak[5], nak[12]),
+        (6, 129, 4, 10),
+        "NAK FileNotFound"
+    );
+    let stats = h.stop().await;
+    assert_eq!(stats.rx_bad_datagrams, 4);
+}
+
+#[tokio::test]
+async fn request_message_and_interval() {
+    let mut h = Harness::start(None).await;
+    h.heartbeat().await;
+    h.send_v2(&command(
+        MavCmd::MAV_CMD_REQUEST_MESSAGE,
+        [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+    ))
+    .await;
+    let caps = h
+        .wait_msg(Duration::from_secs(1), |m| match m {
+            MavMessage::AUTOPILOT_VERSION(v) => Some(v.capabilities.bits()),
+            _ => None,
+        })
+        .await
+        .expect("AUTOPILOT_VERSION");
+    for bit in [4u64, 8, 2, 256, 8192] {
+        assert!(caps & bit != 0, "capability {bit}");
+    }
+    // ATTITUDE off, then back on at 20 Hz.
+    h.send_v2(&command(
+        MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+        [30.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+    ))
+    .await;
+    h.acks_during(Duration::from_millis(300)).await;
+    let attitude = h
+        .wait_msg(Duration::from_millis(700), |m| {
+            matches!(m, MavMessage::ATTITUDE(_)).then_some(())
+        })
+        .await;
+    assert!(attitude.is_none(), "ATTITUDE disabled");
+    h.send_v2(&command(
+        MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
+        [30.0, 50_000.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+    ))
+    .await;
+    let mut n = 0;
+    let _: Option<()> = h
+        .wait_msg(Duration::from_secs(1), |m| {
+            if matches!(m, MavMessage::ATTITUDE(_)) {
+                n += 1;
+            }
+            None
+        })
+        .await;
+    assert!((15..=25).contains(&n), "{n} ATTITUDE in 1 s at 20 Hz");
+    h.stop().await;
+}
+
+#[tokio::test]
+async fn tlog_records_both_directions() {
+    let path = std::env::temp_dir().join(format!("morphsim-loopback-{}.tlog", std::process::id()));
+    let mut h = Harness::start(Some(path.clone())).await;
+    h.heartbeat().await;
+    h.send_v2(&command(
+        MavCmd::MAV_CMD_DO_SET_MODE,
+        [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        0,
+    ))
+    .await;
+    h.acks_during(Duration::from_millis(300)).await;
+    h.stop().await;
+    let bytes = std::fs::read(&path).expect("tlog");
+    let _ = std::fs::remove_file(&path);
+    // Walk the records: 8-byte big-endian µs timestamp, then one frame.
+    let mut at = 0;
+    let mut ids = Vec::new();
+    while at + 8 < bytes.len() {
+        let stamp = u64::from_be_bytes(bytes[at..at + 8].try_into().expect("8 bytes"));
+        assert!(stamp > 1_600_000_000_000_000, "unix µs");
+        let f = &bytes[at + 8..];
+        assert_eq!(f[0], 0xFD);
+        let len = 12 + usize::from(f[1]);
+        ids.push(u32::from_le_bytes([f[7], f[8], f[9], 0]));
+        at += 8 + len;
+    }
+    assert_eq!(at, bytes.len());
+    assert!(ids.contains(&0), "heartbeat sent");
+    assert!(ids.contains(&76), "command received");
+    assert!(ids.contains(&77), "ack sent");
+}
