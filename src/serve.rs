@@ -53,28 +53,19 @@ pub struct ServeArgs {
 fn parse_speedup(s: &str) -> Result<f64, String> {
     let x: f64 = s.parse().map_err(|e| format!("{e}"))?;
     if !(SPEEDUP_RANGE.0..=SPEEDUP_RANGE.1).contains(&x) {
-        return Err(format!(
-            "speed-up must be in [{}, {}]",
-            SPEEDUP_RANGE.0, SPEEDUP_RANGE.1
-        ));
+        return Err(format!("speed-up must be in [{}, {}]", SPEEDUP_RANGE.0, SPEEDUP_RANGE.1));
     }
     Ok(x)
 }
 
 fn parse_addr(s: &str) -> Result<SocketAddr, String> {
-    s.to_socket_addrs()
-        .map_err(|e| format!("{s}: {e}"))?
-        .next()
-        .ok_or_else(|| format!("{s}: no address"))
+    s.to_socket_addrs().map_err(|e| format!("{s}: {e}"))?.next().ok_or_else(|| format!("{s}: no address"))
 }
 
 /// Runs the server until Ctrl-C or SIGTERM.
 pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     if let Some(path) = &args.scenario {
-        bail!(
-            "--scenario {}: scenario files are not supported yet",
-            path.display()
-        );
+        bail!("--scenario {}: scenario files are not supported yet", path.display());
     }
     let mut config = BridgeConfig::for_instance(args.instance);
     config.identity = args.identity;
@@ -102,10 +93,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         })
         .context("starting the vehicle thread")?;
 
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .context("starting the async runtime")?;
+    let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().context("starting the async runtime")?;
     let result = runtime.block_on(async {
         let bridge = Bridge::bind(config.clone(), link).await?;
         info!(

@@ -37,14 +37,8 @@ pub enum FlightMode {
 
 impl FlightMode {
     /// Every mode, in a stable order (for listings and tests).
-    pub const ALL: [FlightMode; 6] = [
-        FlightMode::Fbwb,
-        FlightMode::Cruise,
-        FlightMode::Guided,
-        FlightMode::Loiter,
-        FlightMode::Rtl,
-        FlightMode::Auto,
-    ];
+    pub const ALL: [FlightMode; 6] =
+        [FlightMode::Fbwb, FlightMode::Cruise, FlightMode::Guided, FlightMode::Loiter, FlightMode::Rtl, FlightMode::Auto];
 
     /// Upper-case name as ArduPilot ground stations print it.
     pub fn name(self) -> &'static str {
@@ -60,10 +54,7 @@ impl FlightMode {
 
     /// Modes that hold the state the vehicle had when it entered them.
     pub fn is_hold(self) -> bool {
-        matches!(
-            self,
-            FlightMode::Fbwb | FlightMode::Cruise | FlightMode::Loiter
-        )
+        matches!(self, FlightMode::Fbwb | FlightMode::Cruise | FlightMode::Loiter)
     }
 
     /// Whether setpoints commanded over the link (altitude, airspeed) are taken.
@@ -95,12 +86,7 @@ pub enum ControllerKind {
 
 impl ControllerKind {
     /// Every controller, indexed by its `CTRL_TYPE` parameter value.
-    pub const ALL: [ControllerKind; 4] = [
-        ControllerKind::Mpc,
-        ControllerKind::Rmpc,
-        ControllerKind::Tube,
-        ControllerKind::Lqr,
-    ];
+    pub const ALL: [ControllerKind; 4] = [ControllerKind::Mpc, ControllerKind::Rmpc, ControllerKind::Tube, ControllerKind::Lqr];
 
     /// The `CTRL_TYPE` parameter value of this controller.
     pub fn index(self) -> u8 {
@@ -161,47 +147,25 @@ impl VehicleCommand {
     /// loop's business, not this check's.
     pub fn validate(&self, limits: &SetpointLimits) -> Result<(), CommandRejection> {
         match *self {
-            VehicleCommand::SetAltitudeAmsl { altitude_m } => check_range(
-                "altitude",
-                altitude_m,
-                limits.altitude_min_m,
-                limits.altitude_max_m,
-                "m",
-            ),
-            VehicleCommand::SetAirspeed { airspeed_mps } => check_range(
-                "airspeed",
-                airspeed_mps,
-                limits.airspeed_min_mps,
-                limits.airspeed_max_mps,
-                "m/s",
-            ),
-            VehicleCommand::SetXi { xi } => check_range("xi", xi, 0.0, 1.0, ""),
-            VehicleCommand::SetParam { value, .. } if !value.is_finite() => {
-                Err(CommandRejection::NonFinite { what: "value" })
+            VehicleCommand::SetAltitudeAmsl { altitude_m } => {
+                check_range("altitude", altitude_m, limits.altitude_min_m, limits.altitude_max_m, "m")
             }
+            VehicleCommand::SetAirspeed { airspeed_mps } => {
+                check_range("airspeed", airspeed_mps, limits.airspeed_min_mps, limits.airspeed_max_mps, "m/s")
+            }
+            VehicleCommand::SetXi { xi } => check_range("xi", xi, 0.0, 1.0, ""),
+            VehicleCommand::SetParam { value, .. } if !value.is_finite() => Err(CommandRejection::NonFinite { what: "value" }),
             _ => Ok(()),
         }
     }
 }
 
-fn check_range(
-    what: &'static str,
-    value: f64,
-    min: f64,
-    max: f64,
-    unit: &'static str,
-) -> Result<(), CommandRejection> {
+fn check_range(what: &'static str, value: f64, min: f64, max: f64, unit: &'static str) -> Result<(), CommandRejection> {
     if !value.is_finite() {
         return Err(CommandRejection::NonFinite { what });
     }
     if value < min || value > max {
-        return Err(CommandRejection::OutOfRange {
-            what,
-            value,
-            min,
-            max,
-            unit,
-        });
+        return Err(CommandRejection::OutOfRange { what, value, min, max, unit });
     }
     Ok(())
 }
@@ -215,13 +179,7 @@ pub enum CommandRejection {
     NonFinite { what: &'static str },
     /// Outside the allowed range.
     #[error("{what} {value} outside [{min}, {max}] {unit}")]
-    OutOfRange {
-        what: &'static str,
-        value: f64,
-        min: f64,
-        max: f64,
-        unit: &'static str,
-    },
+    OutOfRange { what: &'static str, value: f64, min: f64, max: f64, unit: &'static str },
 }
 
 /// Ranges for commanded setpoints. The vehicle builds them from its parameters (and may
@@ -243,12 +201,7 @@ impl Default for SetpointLimits {
     /// state box (h up to 5005 m would forbid climbing above the trim point): a band
     /// the aircraft can fly, to be narrowed by the xi-dependent envelope.
     fn default() -> Self {
-        SetpointLimits {
-            altitude_min_m: 100.0,
-            altitude_max_m: 6000.0,
-            airspeed_min_mps: 25.0,
-            airspeed_max_mps: 60.0,
-        }
+        SetpointLimits { altitude_min_m: 100.0, altitude_max_m: 6000.0, airspeed_min_mps: 25.0, airspeed_max_mps: 60.0 }
     }
 }
 
@@ -272,16 +225,12 @@ pub enum CommandOutcome {
 impl CommandOutcome {
     /// A denial with its reason.
     pub fn denied(reason: impl Into<String>) -> Self {
-        CommandOutcome::Denied {
-            reason: reason.into(),
-        }
+        CommandOutcome::Denied { reason: reason.into() }
     }
 
     /// A failure with its reason.
     pub fn failed(reason: impl Into<String>) -> Self {
-        CommandOutcome::Failed {
-            reason: reason.into(),
-        }
+        CommandOutcome::Failed { reason: reason.into() }
     }
 
     /// The operator-facing reason, if the outcome has one.
@@ -317,12 +266,7 @@ pub struct Home {
 impl Default for Home {
     fn default() -> Self {
         // An arbitrary spot with nothing nearby; the paper gives none.
-        Home {
-            lat_deg: 47.397742,
-            lon_deg: 8.545594,
-            altitude_amsl_m: 488.0,
-            heading_rad: 0.0,
-        }
+        Home { lat_deg: 47.397742, lon_deg: 8.545594, altitude_amsl_m: 488.0, heading_rad: 0.0 }
     }
 }
 
@@ -340,10 +284,7 @@ impl Home {
         let dlat_rad = north_m / EARTH_RADIUS_M;
         // Guard the pole: cos(lat) -> 0 would blow up the east offset.
         let dlon_rad = east_m / (EARTH_RADIUS_M * lat_rad.cos().max(1e-6));
-        (
-            self.lat_deg + dlat_rad.to_degrees(),
-            self.lon_deg + dlon_rad.to_degrees(),
-        )
+        (self.lat_deg + dlat_rad.to_degrees(), self.lon_deg + dlon_rad.to_degrees())
     }
 }
 
@@ -444,11 +385,7 @@ impl VehicleTelemetry {
             mode: FlightMode::Cruise,
             armed: true,
             in_air: true,
-            setpoints: Setpoints {
-                altitude_amsl_m,
-                airspeed_mps,
-                xi: 0.0,
-            },
+            setpoints: Setpoints { altitude_amsl_m, airspeed_mps, xi: 0.0 },
             controller: ControllerKind::Rmpc,
             ctrl_solve_time_s: 0.0,
             ctrl_fail_count: 0,
@@ -544,18 +481,10 @@ impl ParamDescriptor {
             return Err(ParamError::NonFinite { name: self.name });
         }
         if value < self.min || value > self.max {
-            return Err(ParamError::OutOfRange {
-                name: self.name,
-                value,
-                min: self.min,
-                max: self.max,
-            });
+            return Err(ParamError::OutOfRange { name: self.name, value, min: self.min, max: self.max });
         }
         if self.kind == ParamKind::Int && value.fract() != 0.0 {
-            return Err(ParamError::NotInteger {
-                name: self.name,
-                value,
-            });
+            return Err(ParamError::NotInteger { name: self.name, value });
         }
         Ok(())
     }
@@ -575,12 +504,7 @@ pub enum ParamError {
     NonFinite { name: &'static str },
     /// Outside the descriptor's range.
     #[error("{name} {value} outside [{min}, {max}]")]
-    OutOfRange {
-        name: &'static str,
-        value: f64,
-        min: f64,
-        max: f64,
-    },
+    OutOfRange { name: &'static str, value: f64, min: f64, max: f64 },
     /// An integer parameter given a fraction.
     #[error("{name} must be a whole number, got {value}")]
     NotInteger { name: &'static str, value: f64 },
@@ -592,12 +516,7 @@ pub enum ParamError {
     Duplicate { name: &'static str },
     /// A descriptor whose default is outside its own range.
     #[error("parameter {name}: default {default} outside [{min}, {max}]")]
-    BadDefault {
-        name: &'static str,
-        default: f64,
-        min: f64,
-        max: f64,
-    },
+    BadDefault { name: &'static str, default: f64, min: f64, max: f64 },
 }
 
 /// The vehicle's parameters: fixed descriptors (count and indices never change while
@@ -614,9 +533,7 @@ impl ParamTable {
         for (i, d) in descriptors.iter().enumerate() {
             let name_ok = !d.name.is_empty()
                 && d.name.len() <= PARAM_NAME_MAX
-                && d.name
-                    .bytes()
-                    .all(|b| b.is_ascii_uppercase() || b.is_ascii_digit() || b == b'_');
+                && d.name.bytes().all(|b| b.is_ascii_uppercase() || b.is_ascii_digit() || b == b'_');
             if !name_ok {
                 return Err(ParamError::BadName { name: d.name });
             }
@@ -624,19 +541,11 @@ impl ParamTable {
                 return Err(ParamError::Duplicate { name: d.name });
             }
             if d.check(d.default).is_err() {
-                return Err(ParamError::BadDefault {
-                    name: d.name,
-                    default: d.default,
-                    min: d.min,
-                    max: d.max,
-                });
+                return Err(ParamError::BadDefault { name: d.name, default: d.default, min: d.min, max: d.max });
             }
         }
         let values = descriptors.iter().map(|d| d.default).collect();
-        Ok(ParamTable {
-            descriptors,
-            values,
-        })
+        Ok(ParamTable { descriptors, values })
     }
 
     /// The project's parameters ([`default_params`]) at their defaults.
@@ -686,10 +595,7 @@ impl ParamTable {
     /// Writes `value` at `index` if the descriptor accepts it; on error the old value
     /// stays. Returns the value now held.
     pub fn set(&mut self, index: usize, value: f64) -> Result<f64, ParamError> {
-        let descriptor = self
-            .descriptors
-            .get(index)
-            .ok_or(ParamError::BadIndex { index })?;
+        let descriptor = self.descriptors.get(index).ok_or(ParamError::BadIndex { index })?;
         descriptor.check(value)?;
         self.values[index] = value;
         Ok(value)
@@ -697,9 +603,7 @@ impl ParamTable {
 
     /// Writes `value` to the parameter called `name`.
     pub fn set_by_name(&mut self, name: &str, value: f64) -> Result<f64, ParamError> {
-        let index = self.index_of(name).ok_or_else(|| ParamError::Unknown {
-            name: name.to_owned(),
-        })?;
+        let index = self.index_of(name).ok_or_else(|| ParamError::Unknown { name: name.to_owned() })?;
         self.set(index, value)
     }
 
@@ -782,7 +686,7 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p("SIM_DIST_ENABLE", Int, 0.0, 0.0, 1.0, "", "Inject the periodic disturbance"),
         p("SIM_DIST_FORCE", Float, 100.0, 0.0, 1000.0, "N", "Peak disturbance force on lift and drag"),
         p("SIM_DIST_MOMENT", Float, 100.0, 0.0, 1000.0, "N.m", "Peak disturbance pitching moment"),
-        p("SIM_DIST_PERIOD", Float, 6.283185, 0.1, 100.0, "s", "Disturbance period"),
+        p("SIM_DIST_PERIOD", Float, std::f64::consts::TAU, 0.1, 100.0, "s", "Disturbance period"),
         p("SIM_WIND_SPD", Float, 0.0, 0.0, 30.0, "m/s", "Head-wind speed along the track"),
         p("SIM_WIND_TURB", Float, 0.0, 0.0, 10.0, "m/s", "Turbulence intensity"),
         p("SIM_SEED", Int, 1.0, 0.0, 16_777_216.0, "", "Seed of the turbulence generator"),
@@ -822,50 +726,26 @@ mod tests {
         let mut table = ParamTable::with_defaults();
         let i = table.index_of(names::MORPH_XI).expect("exists");
         assert_eq!(table.set(i, 0.5), Ok(0.5));
-        assert!(matches!(
-            table.set(i, 1.5),
-            Err(ParamError::OutOfRange { .. })
-        ));
-        assert!(matches!(
-            table.set(i, f64::NAN),
-            Err(ParamError::NonFinite { .. })
-        ));
+        assert!(matches!(table.set(i, 1.5), Err(ParamError::OutOfRange { .. })));
+        assert!(matches!(table.set(i, f64::NAN), Err(ParamError::NonFinite { .. })));
         assert_eq!(table.value(i), Some(0.5));
         let c = table.index_of(names::CTRL_TYPE).expect("exists");
-        assert!(matches!(
-            table.set(c, 1.5),
-            Err(ParamError::NotInteger { .. })
-        ));
-        assert!(matches!(
-            table.set_by_name("NOPE", 1.0),
-            Err(ParamError::Unknown { .. })
-        ));
-        assert_eq!(
-            table.set(999, 1.0),
-            Err(ParamError::BadIndex { index: 999 })
-        );
+        assert!(matches!(table.set(c, 1.5), Err(ParamError::NotInteger { .. })));
+        assert!(matches!(table.set_by_name("NOPE", 1.0), Err(ParamError::Unknown { .. })));
+        assert_eq!(table.set(999, 1.0), Err(ParamError::BadIndex { index: 999 }));
     }
 
     #[test]
     fn bad_descriptors_are_refused() {
         let mut d = default_params();
         d.push(d[0].clone());
-        assert!(matches!(
-            ParamTable::new(d),
-            Err(ParamError::Duplicate { .. })
-        ));
+        assert!(matches!(ParamTable::new(d), Err(ParamError::Duplicate { .. })));
         let mut d = default_params();
         d[0].name = "A_NAME_LONGER_THAN_16";
-        assert!(matches!(
-            ParamTable::new(d),
-            Err(ParamError::BadName { .. })
-        ));
+        assert!(matches!(ParamTable::new(d), Err(ParamError::BadName { .. })));
         let mut d = default_params();
         d[0].default = 99.0;
-        assert!(matches!(
-            ParamTable::new(d),
-            Err(ParamError::BadDefault { .. })
-        ));
+        assert!(matches!(ParamTable::new(d), Err(ParamError::BadDefault { .. })));
     }
 
     #[test]
@@ -873,41 +753,24 @@ mod tests {
         let limits = SetpointLimits::default();
         let ok = VehicleCommand::SetAltitudeAmsl { altitude_m: 5050.0 };
         assert_eq!(ok.validate(&limits), Ok(()));
-        let high = VehicleCommand::SetAltitudeAmsl {
-            altitude_m: 50_000.0,
-        };
+        let high = VehicleCommand::SetAltitudeAmsl { altitude_m: 50_000.0 };
         let err = high.validate(&limits).expect_err("too high");
         assert_eq!(err.to_string(), "altitude 50000 outside [100, 6000] m");
-        let nan = VehicleCommand::SetAirspeed {
-            airspeed_mps: f64::NAN,
-        };
-        assert!(matches!(
-            nan.validate(&limits),
-            Err(CommandRejection::NonFinite { .. })
-        ));
-        assert!(VehicleCommand::SetXi { xi: 1.01 }
-            .validate(&limits)
-            .is_err());
+        let nan = VehicleCommand::SetAirspeed { airspeed_mps: f64::NAN };
+        assert!(matches!(nan.validate(&limits), Err(CommandRejection::NonFinite { .. })));
+        assert!(VehicleCommand::SetXi { xi: 1.01 }.validate(&limits).is_err());
         assert!(VehicleCommand::SetXi { xi: 1.0 }.validate(&limits).is_ok());
-        assert!(VehicleCommand::SetMode(FlightMode::Auto)
-            .validate(&limits)
-            .is_ok());
+        assert!(VehicleCommand::SetMode(FlightMode::Auto).validate(&limits).is_ok());
     }
 
     #[test]
     fn downrange_moves_along_heading() {
-        let home = Home {
-            heading_rad: 0.0,
-            ..Home::default()
-        };
+        let home = Home { heading_rad: 0.0, ..Home::default() };
         let (lat, lon) = home.position_at(1000.0);
         // 1 km north is 1000 / 6378137 rad of latitude.
         assert!((lat - home.lat_deg - 0.0089832).abs() < 1e-6);
         assert!((lon - home.lon_deg).abs() < 1e-12);
-        let east = Home {
-            heading_rad: std::f64::consts::FRAC_PI_2,
-            ..home
-        };
+        let east = Home { heading_rad: std::f64::consts::FRAC_PI_2, ..home };
         let (lat, lon) = east.position_at(1000.0);
         assert!((lat - home.lat_deg).abs() < 1e-9);
         assert!(lon > home.lon_deg);

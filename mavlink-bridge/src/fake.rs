@@ -6,8 +6,7 @@
 //! the bridge can be tested end to end against it.
 
 use autopilot::vehicle::{
-    names, CommandOutcome, ControllerKind, FlightMode, Home, ParamTable, Vehicle, VehicleCommand,
-    VehicleTelemetry,
+    names, CommandOutcome, ControllerKind, FlightMode, Home, ParamTable, Vehicle, VehicleCommand, VehicleTelemetry,
 };
 
 /// Time constant of the altitude and airspeed lags, s.
@@ -27,10 +26,7 @@ impl FakeVehicle {
     pub fn new(altitude_amsl_m: f64, airspeed_mps: f64, home: Home, step_s: f64) -> Self {
         let params = ParamTable::with_defaults();
         let mut t = VehicleTelemetry::level_at(altitude_amsl_m, airspeed_mps, home);
-        t.controller = params
-            .get(names::CTRL_TYPE)
-            .and_then(ControllerKind::from_param)
-            .unwrap_or(ControllerKind::Rmpc);
+        t.controller = params.get(names::CTRL_TYPE).and_then(ControllerKind::from_param).unwrap_or(ControllerKind::Rmpc);
         let mut v = FakeVehicle { params, t, step_s };
         v.apply_trim();
         v
@@ -108,15 +104,9 @@ impl Vehicle for FakeVehicle {
         match command {
             VehicleCommand::SetMode(mode) => self.set_mode(mode),
             VehicleCommand::Arm { arm: true, .. } => CommandOutcome::Accepted,
-            VehicleCommand::Arm { arm: false, .. } => {
-                CommandOutcome::denied("Disarm refused: simulator starts in the air")
-            }
-            VehicleCommand::Takeoff => {
-                CommandOutcome::denied("Takeoff refused: simulator starts in the air")
-            }
-            VehicleCommand::Land => {
-                CommandOutcome::denied("Land refused: simulator starts in the air")
-            }
+            VehicleCommand::Arm { arm: false, .. } => CommandOutcome::denied("Disarm refused: simulator starts in the air"),
+            VehicleCommand::Takeoff => CommandOutcome::denied("Takeoff refused: simulator starts in the air"),
+            VehicleCommand::Land => CommandOutcome::denied("Land refused: simulator starts in the air"),
             VehicleCommand::SetAltitudeAmsl { altitude_m } => {
                 if !self.t.mode.accepts_setpoints() {
                     return CommandOutcome::denied(format!("{} ignores altitude", self.t.mode));
@@ -165,12 +155,7 @@ impl Vehicle for FakeVehicle {
         let h0 = self.t.altitude_amsl_m;
         self.t.altitude_amsl_m = lag(h0, self.t.setpoints.altitude_amsl_m, climb_max, dt);
         self.t.climb_rate_mps = (self.t.altitude_amsl_m - h0) / dt;
-        self.t.airspeed_mps = lag(
-            self.t.airspeed_mps,
-            self.t.setpoints.airspeed_mps,
-            accel_max,
-            dt,
-        );
+        self.t.airspeed_mps = lag(self.t.airspeed_mps, self.t.setpoints.airspeed_mps, accel_max, dt);
         let dxi = (self.t.xi_cmd - self.t.xi).clamp(-morph_rate * dt, morph_rate * dt);
         self.t.xi = (self.t.xi + dxi).clamp(0.0, 1.0);
         self.apply_trim();
@@ -199,21 +184,10 @@ mod tests {
     #[test]
     fn follows_altitude_in_guided_and_refuses_bad_values() {
         let mut v = FakeVehicle::paper_start(0.02);
-        assert_eq!(
-            v.command(VehicleCommand::SetMode(FlightMode::Guided)),
-            CommandOutcome::Accepted
-        );
-        assert_eq!(
-            v.command(VehicleCommand::SetAltitudeAmsl { altitude_m: 5050.0 }),
-            CommandOutcome::Accepted
-        );
+        assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Guided)), CommandOutcome::Accepted);
+        assert_eq!(v.command(VehicleCommand::SetAltitudeAmsl { altitude_m: 5050.0 }), CommandOutcome::Accepted);
         let before = v.telemetry().setpoints;
-        assert!(matches!(
-            v.command(VehicleCommand::SetAltitudeAmsl {
-                altitude_m: f64::NAN
-            }),
-            CommandOutcome::Denied { .. }
-        ));
+        assert!(matches!(v.command(VehicleCommand::SetAltitudeAmsl { altitude_m: f64::NAN }), CommandOutcome::Denied { .. }));
         assert_eq!(v.telemetry().setpoints, before);
         for _ in 0..(60.0 / 0.02) as usize {
             v.step();
@@ -224,10 +198,7 @@ mod tests {
     #[test]
     fn morphs_at_the_rate_limit_and_keeps_morph_xi_in_step() {
         let mut v = FakeVehicle::paper_start(0.1);
-        assert_eq!(
-            v.command(VehicleCommand::SetXi { xi: 1.0 }),
-            CommandOutcome::Accepted
-        );
+        assert_eq!(v.command(VehicleCommand::SetXi { xi: 1.0 }), CommandOutcome::Accepted);
         assert_eq!(v.params().get(names::MORPH_XI), Some(1.0));
         for _ in 0..100 {
             v.step();
@@ -245,30 +216,11 @@ mod tests {
         let mut v = FakeVehicle::paper_start(0.1);
         let t = v.telemetry();
         assert!(t.armed && t.in_air && t.mode.is_hold());
-        assert_eq!(
-            v.command(VehicleCommand::Arm {
-                arm: true,
-                force: false
-            }),
-            CommandOutcome::Accepted
-        );
-        for c in [
-            VehicleCommand::Arm {
-                arm: false,
-                force: false,
-            },
-            VehicleCommand::Takeoff,
-            VehicleCommand::Land,
-        ] {
+        assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+        for c in [VehicleCommand::Arm { arm: false, force: false }, VehicleCommand::Takeoff, VehicleCommand::Land] {
             let out = v.command(c);
-            assert!(
-                out.reason().is_some_and(|r| r.contains("in the air")),
-                "{out:?}"
-            );
+            assert!(out.reason().is_some_and(|r| r.contains("in the air")), "{out:?}");
         }
-        assert!(matches!(
-            v.command(VehicleCommand::SetMode(FlightMode::Auto)),
-            CommandOutcome::Failed { .. }
-        ));
+        assert!(matches!(v.command(VehicleCommand::SetMode(FlightMode::Auto)), CommandOutcome::Failed { .. }));
     }
 }

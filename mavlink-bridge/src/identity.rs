@@ -38,9 +38,7 @@ impl std::str::FromStr for Identity {
         match s {
             "ardupilot-plane" => Ok(Identity::ArdupilotPlane),
             "generic" => Ok(Identity::Generic),
-            other => Err(format!(
-                "unknown identity {other:?} (ardupilot-plane or generic)"
-            )),
+            other => Err(format!("unknown identity {other:?} (ardupilot-plane or generic)")),
         }
     }
 }
@@ -140,16 +138,14 @@ fn plane_mode_name(mode: PlaneMode) -> &'static str {
 /// HEARTBEAT.base_mode: custom mode in use, plus the armed, stabilised, guided and auto
 /// flags the mode implies (ArduPilot sets them the same way).
 pub fn base_mode(mode: FlightMode, armed: bool) -> MavModeFlag {
-    let mut flags = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
-        | MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED;
+    let mut flags = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED;
     if armed {
         flags |= MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED;
     }
     match mode {
         FlightMode::Guided => flags |= MavModeFlag::MAV_MODE_FLAG_GUIDED_ENABLED,
         FlightMode::Auto | FlightMode::Rtl | FlightMode::Loiter => {
-            flags |=
-                MavModeFlag::MAV_MODE_FLAG_GUIDED_ENABLED | MavModeFlag::MAV_MODE_FLAG_AUTO_ENABLED;
+            flags |= MavModeFlag::MAV_MODE_FLAG_GUIDED_ENABLED | MavModeFlag::MAV_MODE_FLAG_AUTO_ENABLED;
         }
         FlightMode::Fbwb | FlightMode::Cruise => {}
     }

@@ -16,9 +16,7 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use autopilot::vehicle::{
-    CommandOutcome, Notice, ParamTable, Vehicle, VehicleCommand, VehicleTelemetry,
-};
+use autopilot::vehicle::{CommandOutcome, Notice, ParamTable, Vehicle, VehicleCommand, VehicleTelemetry};
 use tokio::sync::{mpsc, oneshot, watch};
 
 /// Commands that may wait for the vehicle at once. A ground station sends a handful a
@@ -69,10 +67,7 @@ pub struct CommandSender(mpsc::Sender<CommandRequest>);
 
 impl CommandSender {
     /// Queues `command` without waiting; the receiver yields its outcome.
-    pub fn submit(
-        &self,
-        command: VehicleCommand,
-    ) -> Result<oneshot::Receiver<CommandOutcome>, SubmitError> {
+    pub fn submit(&self, command: VehicleCommand) -> Result<oneshot::Receiver<CommandOutcome>, SubmitError> {
         let (reply, rx) = oneshot::channel();
         match self.0.try_send(CommandRequest { command, reply }) {
             Ok(()) => Ok(rx),
@@ -84,10 +79,7 @@ impl CommandSender {
 
 impl BridgeLink {
     /// Queues `command` without waiting; the receiver yields its outcome.
-    pub fn submit(
-        &self,
-        command: VehicleCommand,
-    ) -> Result<oneshot::Receiver<CommandOutcome>, SubmitError> {
+    pub fn submit(&self, command: VehicleCommand) -> Result<oneshot::Receiver<CommandOutcome>, SubmitError> {
         self.commands.submit(command)
     }
 
@@ -151,19 +143,8 @@ pub fn vehicle_link(initial: VehicleTelemetry, params: ParamTable) -> (BridgeLin
     let (par_tx, par_rx) = watch::channel(params);
     let (not_tx, not_rx) = mpsc::channel(NOTICE_QUEUE);
     (
-        BridgeLink {
-            commands: CommandSender(cmd_tx),
-            telemetry: tel_rx,
-            params: par_rx,
-            notices: not_rx,
-        },
-        VehicleEnd {
-            commands: cmd_rx,
-            telemetry: tel_tx,
-            params: par_tx,
-            notices: not_tx,
-            dropped_notices: AtomicU64::new(0),
-        },
+        BridgeLink { commands: CommandSender(cmd_tx), telemetry: tel_rx, params: par_rx, notices: not_rx },
+        VehicleEnd { commands: cmd_rx, telemetry: tel_tx, params: par_tx, notices: not_tx, dropped_notices: AtomicU64::new(0) },
     )
 }
 
@@ -178,12 +159,7 @@ const MAX_LAG: Duration = Duration::from_millis(500);
 /// commands (publishing parameters before each reply), steps, forwards notices,
 /// publishes telemetry, then sleeps so that simulation time advances `speedup` times
 /// faster than the wall clock. Meant to be the body of the vehicle thread.
-pub fn run_paced<V: Vehicle>(
-    vehicle: &mut V,
-    end: &mut VehicleEnd,
-    speedup: f64,
-    stop: &AtomicBool,
-) {
+pub fn run_paced<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, speedup: f64, stop: &AtomicBool) {
     let speedup = speedup.clamp(SPEEDUP_RANGE.0, SPEEDUP_RANGE.1);
     let step_wall = Duration::from_secs_f64((vehicle.step_s() / speedup).max(1e-6));
     end.publish(&vehicle.telemetry());

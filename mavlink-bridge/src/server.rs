@@ -13,14 +13,10 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use autopilot::vehicle::{
-    CommandOutcome, FlightMode, Notice, ParamKind, ParamTable, Severity, VehicleCommand,
-    VehicleTelemetry,
-};
+use autopilot::vehicle::{CommandOutcome, FlightMode, Notice, ParamKind, ParamTable, Severity, VehicleCommand, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
-    MavMessage, MavModeFlag, MavParamType, MavResult, MavSeverity, PositionTargetTypemask,
-    FILE_TRANSFER_PROTOCOL_DATA, MESSAGE_INTERVAL_DATA, PARAM_VALUE_DATA, PING_DATA,
-    STATUSTEXT_DATA, TIMESYNC_DATA,
+    MavMessage, MavModeFlag, MavParamType, MavResult, MavSeverity, PositionTargetTypemask, FILE_TRANSFER_PROTOCOL_DATA,
+    MESSAGE_INTERVAL_DATA, PARAM_VALUE_DATA, PING_DATA, STATUSTEXT_DATA, TIMESYNC_DATA,
 };
 use mavlink::{MAVLinkV2MessageRaw, MavHeader};
 use tokio::net::UdpSocket;
@@ -147,25 +143,12 @@ pub struct Bridge {
 impl Bridge {
     /// Binds the socket and opens the tlog.
     pub async fn bind(config: BridgeConfig, link: BridgeLink) -> Result<Self, BridgeError> {
-        let socket = UdpSocket::bind(config.listen)
-            .await
-            .map_err(|source| BridgeError::Bind {
-                addr: config.listen,
-                source,
-            })?;
+        let socket = UdpSocket::bind(config.listen).await.map_err(|source| BridgeError::Bind { addr: config.listen, source })?;
         let tlog = match &config.tlog {
-            Some(path) => Some(Tlog::create(path).map_err(|source| BridgeError::Tlog {
-                path: path.clone(),
-                source,
-            })?),
+            Some(path) => Some(Tlog::create(path).map_err(|source| BridgeError::Tlog { path: path.clone(), source })?),
             None => None,
         };
-        Ok(Bridge {
-            socket,
-            config,
-            link,
-            tlog,
-        })
+        Ok(Bridge { socket, config, link, tlog })
     }
 
     /// The address actually bound (the port, when `listen` asked for port 0).
@@ -175,30 +158,10 @@ impl Bridge {
 
     /// Serves until `shutdown` completes; flushes the tlog before returning.
     pub async fn run(self, shutdown: impl Future<Output = ()>) -> Result<BridgeStats, BridgeError> {
-        let Bridge {
-            socket,
-            config,
-            link,
-            tlog,
-        } = self;
-        let BridgeLink {
-            commands,
-            telemetry,
-            params,
-            mut notices,
-        } = link;
+        let Bridge { socket, config, link, tlog } = self;
+        let BridgeLink { commands, telemetry, params, mut notices } = link;
         let (done_tx, mut done_rx) = mpsc::channel(crate::link::COMMAND_QUEUE * 2);
-        let mut server = Server::new(
-            &socket,
-            config,
-            Vehicle {
-                commands,
-                telemetry,
-                params,
-            },
-            tlog,
-            done_tx,
-        );
+        let mut server = Server::new(&socket, config, Vehicle { commands, telemetry, params }, tlog, done_tx);
         let mut rx_buf = [0u8; 2048];
         let mut tick = tokio::time::interval(TICK);
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
@@ -259,14 +222,7 @@ struct Peer {
 #[derive(Debug, Clone, Copy)]
 enum Responder {
     /// COMMAND_ACK to the sender.
-    Ack {
-        to: SocketAddr,
-        sysid: u8,
-        compid: u8,
-        command: u16,
-        key: SenderKey,
-        cmd_key: [u32; 10],
-    },
+    Ack { to: SocketAddr, sysid: u8, compid: u8, command: u16, key: SenderKey, cmd_key: [u32; 10] },
     /// PARAM_VALUE of `index` to every peer.
     ParamValue { index: usize },
     /// Nobody (SET_POSITION_TARGET has no ACK); denials still raise a STATUSTEXT.
@@ -331,29 +287,11 @@ impl<'a> Server<'a> {
         done_tx: mpsc::Sender<Completion>,
     ) -> Self {
         let now = Instant::now();
-        let peers = config
-            .outs
-            .iter()
-            .map(|&addr| Peer {
-                addr,
-                last_heard: None,
-                permanent: true,
-                seq: 0,
-            })
-            .collect();
-        let streams = STREAMS
-            .iter()
-            .map(|spec| StreamState {
-                spec: *spec,
-                interval: default_interval(spec),
-                next_due: now,
-            })
-            .collect();
+        let peers = config.outs.iter().map(|&addr| Peer { addr, last_heard: None, permanent: true, seq: 0 }).collect();
+        let streams =
+            STREAMS.iter().map(|spec| StreamState { spec: *spec, interval: default_interval(spec), next_due: now }).collect();
         let t = *vehicle.telemetry.borrow();
-        let unix_now_us = SystemTime::now()
-            .duration_since(UNIX_EPOCH)
-            .map(|d| d.as_micros() as u64)
-            .unwrap_or(0);
+        let unix_now_us = SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_micros() as u64).unwrap_or(0);
         Server {
             socket,
             config,
@@ -375,11 +313,7 @@ impl<'a> Server<'a> {
     }
 
     fn header(&self, sequence: u8) -> MavHeader {
-        MavHeader {
-            system_id: u32::from(self.config.system_id),
-            component_id: self.config.component_id,
-            sequence,
-        }
+        MavHeader { system_id: u32::from(self.config.system_id), component_id: self.config.component_id, sequence }
     }
 
     fn context(&self) -> Context {
@@ -482,14 +416,7 @@ impl<'a> Server<'a> {
             None => 0,
         };
         let mut buf = [0u8; 64];
-        let n = wire::encode_command_ack(
-            &mut buf,
-            self.header(seq),
-            command,
-            result as u8,
-            sysid,
-            compid,
-        );
+        let n = wire::encode_command_ack(&mut buf, self.header(seq), command, result as u8, sysid, compid);
         self.record(&buf[..n]);
         match self.socket.try_send_to(&buf[..n], to) {
             Ok(_) => self.stats.tx_packets += 1,
@@ -503,12 +430,7 @@ impl<'a> Server<'a> {
 
     fn statustext(&mut self, severity: MavSeverity, text: &str) {
         // MAVLink carries 50 bytes; our texts are ASCII, so a byte cut is a char cut.
-        let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA {
-            severity,
-            text: text.into(),
-            id: 0,
-            chunk_seq: 0,
-        });
+        let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA { severity, text: text.into(), id: 0, chunk_seq: 0 });
         self.broadcast(&msg);
     }
 
@@ -538,12 +460,7 @@ impl<'a> Server<'a> {
             p.last_heard = Some(now);
         } else if self.peers.len() < MAX_PEERS {
             info!(%from, "new MAVLink peer");
-            self.peers.push(Peer {
-                addr: from,
-                last_heard: Some(now),
-                permanent: false,
-                seq: 0,
-            });
+            self.peers.push(Peer { addr: from, last_heard: Some(now), permanent: false, seq: 0 });
         }
     }
 
@@ -560,18 +477,8 @@ impl<'a> Server<'a> {
             return;
         }
         match frame.message_id {
-            wire::COMMAND_LONG_ID => self.on_command(
-                wire::decode_command_long(frame.payload()),
-                from,
-                sysid,
-                compid,
-            ),
-            wire::COMMAND_INT_ID => self.on_command(
-                wire::decode_command_int(frame.payload()),
-                from,
-                sysid,
-                compid,
-            ),
+            wire::COMMAND_LONG_ID => self.on_command(wire::decode_command_long(frame.payload()), from, sysid, compid),
+            wire::COMMAND_INT_ID => self.on_command(wire::decode_command_int(frame.payload()), from, sysid, compid),
             _ => match frame.parse() {
                 Ok(msg) => self.on_message(msg, from, sysid, compid),
                 Err(e) => {
@@ -588,63 +495,31 @@ impl<'a> Server<'a> {
                 if m.target_system != self.config.system_id {
                     return;
                 }
-                let action = if m
-                    .base_mode
-                    .contains(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED)
-                {
+                let action = if m.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED) {
                     translate::mode_action(m.custom_mode)
                 } else {
-                    Action::Reply(
-                        MavResult::MAV_RESULT_DENIED,
-                        Some("set mode: only custom modes are supported".into()),
-                    )
+                    Action::Reply(MavResult::MAV_RESULT_DENIED, Some("set mode: only custom modes are supported".into()))
                 };
                 let key = (from, sysid, compid);
-                let cmd_key = [
-                    u32::from(SET_MODE_MSG_ID),
-                    m.custom_mode,
-                    0,
-                    0,
-                    0,
-                    0,
-                    0,
-                    0,
-                    0,
-                    0,
-                ];
-                self.dispatch(
-                    action,
-                    Responder::Ack {
-                        to: from,
-                        sysid,
-                        compid,
-                        command: SET_MODE_MSG_ID,
-                        key,
-                        cmd_key,
-                    },
-                    from,
-                );
+                let cmd_key = [u32::from(SET_MODE_MSG_ID), m.custom_mode, 0, 0, 0, 0, 0, 0, 0, 0];
+                self.dispatch(action, Responder::Ack { to: from, sysid, compid, command: SET_MODE_MSG_ID, key, cmd_key }, from);
             }
             MavMessage::SET_POSITION_TARGET_GLOBAL_INT(m) => {
                 if !self.for_us(m.target_system, m.target_component) {
                     return;
                 }
-                if m.type_mask
-                    .contains(PositionTargetTypemask::POSITION_TARGET_TYPEMASK_Z_IGNORE)
-                {
+                if m.type_mask.contains(PositionTargetTypemask::POSITION_TARGET_TYPEMASK_Z_IGNORE) {
                     return;
                 }
                 let t = *self.vehicle.telemetry.borrow();
                 let action = translate::altitude(m.alt, m.coordinate_frame as u8, &t);
                 self.dispatch(action, Responder::Silent, from);
             }
-            MavMessage::PARAM_REQUEST_LIST(m) => {
-                if self.for_us(m.target_system, m.target_component) {
-                    let count = self.vehicle.params.borrow().len();
-                    for i in 0..count {
-                        if let Some(v) = self.param_value(i) {
-                            self.send_to(from, &v);
-                        }
+            MavMessage::PARAM_REQUEST_LIST(m) if self.for_us(m.target_system, m.target_component) => {
+                let count = self.vehicle.params.borrow().len();
+                for i in 0..count {
+                    if let Some(v) = self.param_value(i) {
+                        self.send_to(from, &v);
                     }
                 }
             }
@@ -655,10 +530,7 @@ impl<'a> Server<'a> {
                 let index = if m.param_index >= 0 {
                     Some(m.param_index as usize)
                 } else {
-                    m.param_id
-                        .to_str()
-                        .ok()
-                        .and_then(|name| self.vehicle.params.borrow().index_of(name))
+                    m.param_id.to_str().ok().and_then(|name| self.vehicle.params.borrow().index_of(name))
                 };
                 match index.and_then(|i| self.param_value(i)) {
                     Some(v) => self.send_to(from, &v),
@@ -673,15 +545,8 @@ impl<'a> Server<'a> {
                 let index = self.vehicle.params.borrow().index_of(name);
                 match index {
                     Some(index) => {
-                        let command = VehicleCommand::SetParam {
-                            index,
-                            value: f64::from(m.param_value),
-                        };
-                        self.dispatch(
-                            Action::Vehicle(command),
-                            Responder::ParamValue { index },
-                            from,
-                        );
+                        let command = VehicleCommand::SetParam { index, value: f64::from(m.param_value) };
+                        self.dispatch(Action::Vehicle(command), Responder::ParamValue { index }, from);
                     }
                     None => {
                         let text = format!("PARAM_SET: no parameter {name}");
@@ -689,42 +554,30 @@ impl<'a> Server<'a> {
                     }
                 }
             }
-            MavMessage::REQUEST_DATA_STREAM(m) => {
-                if self.for_us(m.target_system, m.target_component) {
-                    self.request_data_stream(
-                        m.req_stream_id as u8,
-                        m.req_message_rate,
-                        m.start_stop,
-                    );
-                }
+            MavMessage::REQUEST_DATA_STREAM(m) if self.for_us(m.target_system, m.target_component) => {
+                self.request_data_stream(m.req_stream_id as u8, m.req_message_rate, m.start_stop);
             }
-            MavMessage::FILE_TRANSFER_PROTOCOL(m) => {
-                if m.target_system == self.config.system_id || m.target_system == 0 {
-                    self.ftp_reply(&m, from, sysid, compid);
-                }
+            MavMessage::FILE_TRANSFER_PROTOCOL(m) if (m.target_system == self.config.system_id || m.target_system == 0) => {
+                self.ftp_reply(&m, from, sysid, compid);
             }
-            MavMessage::TIMESYNC(m) => {
-                if m.tc1 == 0 {
-                    let now_ns = (self.vehicle.telemetry.borrow().time_s.max(0.0) * 1e9) as i64;
-                    let reply = MavMessage::TIMESYNC(TIMESYNC_DATA {
-                        tc1: now_ns.max(1),
-                        ts1: m.ts1,
-                        target_system: sysid,
-                        target_component: compid,
-                    });
-                    self.send_to(from, &reply);
-                }
+            MavMessage::TIMESYNC(m) if m.tc1 == 0 => {
+                let now_ns = (self.vehicle.telemetry.borrow().time_s.max(0.0) * 1e9) as i64;
+                let reply = MavMessage::TIMESYNC(TIMESYNC_DATA {
+                    tc1: now_ns.max(1),
+                    ts1: m.ts1,
+                    target_system: sysid,
+                    target_component: compid,
+                });
+                self.send_to(from, &reply);
             }
-            MavMessage::PING(m) => {
-                if m.target_system == 0 && m.target_component == 0 {
-                    let reply = MavMessage::PING(PING_DATA {
-                        time_usec: m.time_usec,
-                        seq: m.seq,
-                        target_system: sysid,
-                        target_component: compid,
-                    });
-                    self.send_to(from, &reply);
-                }
+            MavMessage::PING(m) if m.target_system == 0 && m.target_component == 0 => {
+                let reply = MavMessage::PING(PING_DATA {
+                    time_usec: m.time_usec,
+                    seq: m.seq,
+                    target_system: sysid,
+                    target_component: compid,
+                });
+                self.send_to(from, &reply);
             }
             _ => {}
         }
@@ -751,52 +604,24 @@ impl<'a> Server<'a> {
             let params = self.vehicle.params.borrow();
             translate::translate(&cmd, &t, &params)
         };
-        self.dispatch(
-            action,
-            Responder::Ack {
-                to: from,
-                sysid,
-                compid,
-                command: cmd.command,
-                key,
-                cmd_key,
-            },
-            from,
-        );
+        self.dispatch(action, Responder::Ack { to: from, sysid, compid, command: cmd.command, key, cmd_key }, from);
     }
 
     /// Carries out `action`; `responder` hears the outcome exactly once.
     fn dispatch(&mut self, action: Action, responder: Responder, from: SocketAddr) {
         if let Responder::Ack { key, cmd_key, .. } = responder {
-            self.recent.insert(
-                key,
-                Recent {
-                    cmd_key,
-                    at: Instant::now(),
-                    result: None,
-                    owed: 0,
-                },
-            );
+            self.recent.insert(key, Recent { cmd_key, at: Instant::now(), result: None, owed: 0 });
         }
         match action {
             Action::Reply(result, reason) => self.finish(responder, result, reason.as_deref()),
             Action::Vehicle(command) => match self.vehicle.commands.submit(command) {
                 Ok(rx) => self.await_vehicle(rx, responder),
-                Err(SubmitError::Busy) => self.finish(
-                    responder,
-                    MavResult::MAV_RESULT_TEMPORARILY_REJECTED,
-                    Some("vehicle busy, retry"),
-                ),
-                Err(SubmitError::Gone) => self.finish(
-                    responder,
-                    MavResult::MAV_RESULT_FAILED,
-                    Some("vehicle stopped"),
-                ),
+                Err(SubmitError::Busy) => {
+                    self.finish(responder, MavResult::MAV_RESULT_TEMPORARILY_REJECTED, Some("vehicle busy, retry"))
+                }
+                Err(SubmitError::Gone) => self.finish(responder, MavResult::MAV_RESULT_FAILED, Some("vehicle stopped")),
             },
-            Action::SetMessageInterval {
-                message_id,
-                interval_us,
-            } => {
+            Action::SetMessageInterval { message_id, interval_us } => {
                 let (result, reason) = self.set_message_interval(message_id, interval_us);
                 self.finish(responder, result, reason.as_deref());
             }
@@ -856,16 +681,9 @@ impl<'a> Server<'a> {
         };
         let (result, reason) = match &done.outcome {
             CommandOutcome::Accepted => (MavResult::MAV_RESULT_ACCEPTED, None),
-            CommandOutcome::Denied { reason } => {
-                (MavResult::MAV_RESULT_DENIED, Some(reason.as_str()))
-            }
-            CommandOutcome::Failed { reason } => {
-                (MavResult::MAV_RESULT_FAILED, Some(reason.as_str()))
-            }
-            CommandOutcome::TemporarilyRejected { reason } => (
-                MavResult::MAV_RESULT_TEMPORARILY_REJECTED,
-                Some(reason.as_str()),
-            ),
+            CommandOutcome::Denied { reason } => (MavResult::MAV_RESULT_DENIED, Some(reason.as_str())),
+            CommandOutcome::Failed { reason } => (MavResult::MAV_RESULT_FAILED, Some(reason.as_str())),
+            CommandOutcome::TemporarilyRejected { reason } => (MavResult::MAV_RESULT_TEMPORARILY_REJECTED, Some(reason.as_str())),
             CommandOutcome::Unsupported => (MavResult::MAV_RESULT_UNSUPPORTED, None),
         };
         self.finish(responder, result, reason);
@@ -882,14 +700,7 @@ impl<'a> Server<'a> {
             self.statustext(severity, reason);
         }
         match responder {
-            Responder::Ack {
-                to,
-                sysid,
-                compid,
-                command,
-                key,
-                cmd_key,
-            } => {
+            Responder::Ack { to, sysid, compid, command, key, cmd_key } => {
                 self.send_ack(to, sysid, compid, command, result);
                 let owed = match self.recent.get_mut(&key) {
                     Some(r) if r.cmd_key == cmd_key => {
@@ -944,16 +755,9 @@ impl<'a> Server<'a> {
 
     // ---- streams -------------------------------------------------------------------
 
-    fn set_message_interval(
-        &mut self,
-        message_id: u32,
-        interval_us: f32,
-    ) -> (MavResult, Option<String>) {
+    fn set_message_interval(&mut self, message_id: u32, interval_us: f32) -> (MavResult, Option<String>) {
         let Some(slot) = telemetry::stream_slot(message_id) else {
-            return (
-                MavResult::MAV_RESULT_DENIED,
-                Some(format!("message {message_id} is not streamed")),
-            );
+            return (MavResult::MAV_RESULT_DENIED, Some(format!("message {message_id} is not streamed")));
         };
         let s = &mut self.streams[slot];
         s.interval = if interval_us == -1.0 {
@@ -963,18 +767,11 @@ impl<'a> Server<'a> {
         } else if interval_us > 0.0 {
             Some(Duration::from_secs_f64(f64::from(interval_us) / 1e6).max(telemetry::MIN_INTERVAL))
         } else {
-            return (
-                MavResult::MAV_RESULT_DENIED,
-                Some("interval must be -1, 0 or > 0".into()),
-            );
+            return (MavResult::MAV_RESULT_DENIED, Some("interval must be -1, 0 or > 0".into()));
         };
         if s.spec.id == HEARTBEAT_ID {
             // Never slower than 1 Hz, never off.
-            s.interval = Some(
-                s.interval
-                    .unwrap_or(telemetry::HEARTBEAT_MAX_INTERVAL)
-                    .min(telemetry::HEARTBEAT_MAX_INTERVAL),
-            );
+            s.interval = Some(s.interval.unwrap_or(telemetry::HEARTBEAT_MAX_INTERVAL).min(telemetry::HEARTBEAT_MAX_INTERVAL));
         }
         s.next_due = Instant::now();
         (MavResult::MAV_RESULT_ACCEPTED, None)
@@ -1047,8 +844,7 @@ impl<'a> Server<'a> {
             }
             alive
         });
-        self.recent
-            .retain(|_, r| now - r.at < RETRANSMIT_WINDOW || r.result.is_none());
+        self.recent.retain(|_, r| now - r.at < RETRANSMIT_WINDOW || r.result.is_none());
         self.flush_tlog();
     }
 
@@ -1065,13 +861,7 @@ impl<'a> Server<'a> {
 
     /// Answers every FTP request so clients fall back to the parameter protocol at once:
     /// session resets/terminations are ACKed, everything else is NAKed FileNotFound.
-    fn ftp_reply(
-        &mut self,
-        req: &FILE_TRANSFER_PROTOCOL_DATA,
-        to: SocketAddr,
-        sysid: u8,
-        compid: u8,
-    ) {
+    fn ftp_reply(&mut self, req: &FILE_TRANSFER_PROTOCOL_DATA, to: SocketAddr, sysid: u8, compid: u8) {
         const OP_TERMINATE_SESSION: u8 = 1;
         const OP_RESET_SESSIONS: u8 = 2;
         const OP_ACK: u8 = 128;

@@ -13,12 +13,10 @@ use std::time::Duration;
 
 use autopilot::vehicle::VehicleTelemetry;
 use mavlink::dialects::ardupilotmega::{
-    GpsFixType, MavDataStream, MavLandedState, MavMessage, MavProtocolCapability, MavState,
-    MavSysStatusSensor, MavType, MavVtolState, MissionState, ACTUATOR_OUTPUT_STATUS_DATA,
-    ALTITUDE_DATA, ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, EXTENDED_SYS_STATE_DATA,
-    GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA,
-    MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA,
-    SYS_STATUS_DATA, VFR_HUD_DATA,
+    GpsFixType, MavDataStream, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor, MavType,
+    MavVtolState, MissionState, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA, AUTOPILOT_VERSION_DATA,
+    EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA,
+    MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA, VFR_HUD_DATA,
 };
 
 use crate::identity::{base_mode, custom_mode, Identity};
@@ -67,67 +65,27 @@ pub struct StreamSpec {
 }
 
 const fn spec(id: u32, default_hz: f64, group: MavDataStream) -> StreamSpec {
-    StreamSpec {
-        id,
-        default_hz,
-        group,
-    }
+    StreamSpec { id, default_hz, group }
 }
 
 /// Every streamed message, in a fixed order (the index is the stream's slot).
 pub const STREAMS: [StreamSpec; 15] = [
     spec(HEARTBEAT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_ALL),
-    spec(
-        SYS_STATUS_ID,
-        1.0,
-        MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS,
-    ),
+    spec(SYS_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(SYSTEM_TIME_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
-    spec(
-        GPS_RAW_INT_ID,
-        2.0,
-        MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS,
-    ),
+    spec(GPS_RAW_INT_ID, 2.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(ATTITUDE_ID, 10.0, MavDataStream::MAV_DATA_STREAM_EXTRA1),
-    spec(
-        GLOBAL_POSITION_INT_ID,
-        5.0,
-        MavDataStream::MAV_DATA_STREAM_POSITION,
-    ),
-    spec(
-        SERVO_OUTPUT_RAW_ID,
-        2.0,
-        MavDataStream::MAV_DATA_STREAM_RC_CHANNELS,
-    ),
-    spec(
-        MISSION_CURRENT_ID,
-        1.0,
-        MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS,
-    ),
+    spec(GLOBAL_POSITION_INT_ID, 5.0, MavDataStream::MAV_DATA_STREAM_POSITION),
+    spec(SERVO_OUTPUT_RAW_ID, 2.0, MavDataStream::MAV_DATA_STREAM_RC_CHANNELS),
+    spec(MISSION_CURRENT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(VFR_HUD_ID, 5.0, MavDataStream::MAV_DATA_STREAM_EXTRA2),
     spec(ALTITUDE_ID, 2.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
     spec(HOME_POSITION_ID, 0.5, MavDataStream::MAV_DATA_STREAM_EXTRA3),
-    spec(
-        EXTENDED_SYS_STATE_ID,
-        1.0,
-        MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS,
-    ),
-    spec(
-        NAMED_VALUE_FLOAT_ID,
-        2.0,
-        MavDataStream::MAV_DATA_STREAM_EXTRA3,
-    ),
-    spec(
-        ACTUATOR_OUTPUT_STATUS_ID,
-        2.0,
-        MavDataStream::MAV_DATA_STREAM_RC_CHANNELS,
-    ),
+    spec(EXTENDED_SYS_STATE_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
+    spec(NAMED_VALUE_FLOAT_ID, 2.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
+    spec(ACTUATOR_OUTPUT_STATUS_ID, 2.0, MavDataStream::MAV_DATA_STREAM_RC_CHANNELS),
     // AUTOPILOT_VERSION is on request only: rate 0 means off by default.
-    spec(
-        AUTOPILOT_VERSION_ID,
-        0.0,
-        MavDataStream::MAV_DATA_STREAM_ALL,
-    ),
+    spec(AUTOPILOT_VERSION_ID, 0.0, MavDataStream::MAV_DATA_STREAM_ALL),
 ];
 
 /// The heartbeat goes out at least this often whatever a client asks (ground stations
@@ -224,11 +182,7 @@ pub fn heartbeat(t: &VehicleTelemetry, ctx: &Context) -> MavMessage {
         mavtype: MavType::MAV_TYPE_FIXED_WING,
         autopilot: ctx.identity.autopilot(),
         base_mode: base_mode(t.mode, t.armed),
-        system_status: if t.armed {
-            MavState::MAV_STATE_ACTIVE
-        } else {
-            MavState::MAV_STATE_STANDBY
-        },
+        system_status: if t.armed { MavState::MAV_STATE_ACTIVE } else { MavState::MAV_STATE_STANDBY },
         mavlink_version: 3,
     })
 }
@@ -255,13 +209,7 @@ pub fn autopilot_version(system_id: u8) -> MavMessage {
 
 /// Calls `send` with each message of stream `id` (several for NAMED_VALUE_FLOAT, none
 /// for ids that are not streamed).
-pub fn for_each(
-    id: u32,
-    t: &VehicleTelemetry,
-    ctx: &Context,
-    system_id: u8,
-    mut send: impl FnMut(&MavMessage),
-) {
+pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut send: impl FnMut(&MavMessage)) {
     let (lat, lon) = t.home.position_at(finite(t.downrange_m));
     let heading = finite(t.home.heading_rad);
     let gs = finite(t.groundspeed_mps);
@@ -270,7 +218,9 @@ pub fn for_each(
         SYS_STATUS_ID => send(&MavMessage::SYS_STATUS(SYS_STATUS_DATA {
             onboard_control_sensors_present: sensors(),
             onboard_control_sensors_enabled: sensors(),
-            onboard_control_sensors_health: sensors(),
+            // No fence: like ArduPilot, report the fence healthy (not breached) without
+            // marking it present; MAVProxy reads a missing health bit as a breach.
+            onboard_control_sensors_health: sensors() | MavSysStatusSensor::MAV_SYS_STATUS_GEOFENCE,
             // Main-loop load in d%: the controller's share of its sample time.
             load: 0,
             voltage_battery: u16::MAX,
@@ -394,13 +344,11 @@ pub fn for_each(
             actuator[0] = f32_of((t.elevator_rad / ELEVATOR_FULL_RAD).clamp(-1.0, 1.0));
             actuator[1] = f32_of(t.throttle.clamp(0.0, 1.0));
             actuator[2] = f32_of(2.0 * t.xi.clamp(0.0, 1.0) - 1.0);
-            send(&MavMessage::ACTUATOR_OUTPUT_STATUS(
-                ACTUATOR_OUTPUT_STATUS_DATA {
-                    time_usec: time_usec(t),
-                    active: 0b111,
-                    actuator,
-                },
-            ))
+            send(&MavMessage::ACTUATOR_OUTPUT_STATUS(ACTUATOR_OUTPUT_STATUS_DATA {
+                time_usec: time_usec(t),
+                active: 0b111,
+                actuator,
+            }))
         }
         AUTOPILOT_VERSION_ID => send(&autopilot_version(system_id)),
         _ => {}
@@ -441,19 +389,10 @@ mod tests {
     #[test]
     fn heartbeat_is_ardupilot_plane() {
         let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
-        let ctx = Context {
-            identity: Identity::ArdupilotPlane,
-            unix_epoch_us: 0,
-            rx_errors: 0,
-            rx_drop_rate_cpct: 0,
-        };
-        let MavMessage::HEARTBEAT(hb) = heartbeat(&t, &ctx) else {
-            unreachable!()
-        };
+        let ctx = Context { identity: Identity::ArdupilotPlane, unix_epoch_us: 0, rx_errors: 0, rx_drop_rate_cpct: 0 };
+        let MavMessage::HEARTBEAT(hb) = heartbeat(&t, &ctx) else { unreachable!() };
         assert_eq!(hb.custom_mode, 7);
         assert_eq!(hb.mavtype, MavType::MAV_TYPE_FIXED_WING);
-        assert!(hb
-            .base_mode
-            .contains(mavlink::dialects::ardupilotmega::MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED));
+        assert!(hb.base_mode.contains(mavlink::dialects::ardupilotmega::MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED));
     }
 }

@@ -16,17 +16,12 @@ pub struct Tlog {
 impl Tlog {
     /// Creates (truncates) `path`.
     pub fn create(path: &Path) -> std::io::Result<Self> {
-        Ok(Tlog {
-            out: BufWriter::new(File::create(path)?),
-        })
+        Ok(Tlog { out: BufWriter::new(File::create(path)?) })
     }
 
     /// Appends one frame stamped with the current wall-clock time.
     pub fn record(&mut self, frame: &[u8]) -> std::io::Result<()> {
-        let now_us = SystemTime::now()
-            .duration_since(UNIX_EPOCH)
-            .map(|d| d.as_micros() as u64)
-            .unwrap_or(0);
+        let now_us = SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_micros() as u64).unwrap_or(0);
         self.out.write_all(&now_us.to_be_bytes())?;
         self.out.write_all(frame)
     }

@@ -67,10 +67,7 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
         DO_SET_MODE => set_mode(p[0], p[1]),
         COMPONENT_ARM_DISARM => {
             if p[0] == 1.0 || p[0] == 0.0 {
-                Action::Vehicle(VehicleCommand::Arm {
-                    arm: p[0] == 1.0,
-                    force: p[1] == FORCE_MAGIC,
-                })
+                Action::Vehicle(VehicleCommand::Arm { arm: p[0] == 1.0, force: p[1] == FORCE_MAGIC })
             } else {
                 deny("arm: param1 must be 0 or 1")
             }
@@ -115,9 +112,7 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
             if !(-1.0..=1.0).contains(&value) {
                 return deny(format!("actuator {value} outside [-1, 1]"));
             }
-            Action::Vehicle(VehicleCommand::SetXi {
-                xi: (f64::from(value) + 1.0) / 2.0,
-            })
+            Action::Vehicle(VehicleCommand::SetXi { xi: (f64::from(value) + 1.0) / 2.0 })
         }
         DO_SET_SERVO => {
             let channel = params.get(names::MORPH_SERVO_CH).unwrap_or(9.0);
@@ -128,15 +123,10 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
             if !(1000.0..=2000.0).contains(&pwm) {
                 return deny(format!("PWM {pwm} outside [1000, 2000] us"));
             }
-            Action::Vehicle(VehicleCommand::SetXi {
-                xi: (f64::from(pwm) - 1000.0) / 1000.0,
-            })
+            Action::Vehicle(VehicleCommand::SetXi { xi: (f64::from(pwm) - 1000.0) / 1000.0 })
         }
         SET_MESSAGE_INTERVAL => match message_id(p[0]) {
-            Some(message_id) if p[1].is_finite() => Action::SetMessageInterval {
-                message_id,
-                interval_us: p[1],
-            },
+            Some(message_id) if p[1].is_finite() => Action::SetMessageInterval { message_id, interval_us: p[1] },
             _ => deny("SET_MESSAGE_INTERVAL: bad message id or interval"),
         },
         GET_MESSAGE_INTERVAL => match message_id(p[0]) {
@@ -147,12 +137,8 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
             Some(message_id) => Action::RequestMessage { message_id },
             None => deny("REQUEST_MESSAGE: bad message id"),
         },
-        REQUEST_AUTOPILOT_CAPABILITIES => Action::RequestMessage {
-            message_id: crate::telemetry::AUTOPILOT_VERSION_ID,
-        },
-        GET_HOME_POSITION => Action::RequestMessage {
-            message_id: crate::telemetry::HOME_POSITION_ID,
-        },
+        REQUEST_AUTOPILOT_CAPABILITIES => Action::RequestMessage { message_id: crate::telemetry::AUTOPILOT_VERSION_ID },
+        GET_HOME_POSITION => Action::RequestMessage { message_id: crate::telemetry::HOME_POSITION_ID },
         _ => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None),
     }
 }
@@ -213,11 +199,7 @@ fn speed(speed_type: f32, value: f32, params: &ParamTable) -> Action {
     if value == -1.0 {
         return Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None);
     }
-    let airspeed_mps = if value == -2.0 {
-        params.get(names::ARSPD_CRUISE).unwrap_or(40.0)
-    } else {
-        f64::from(value)
-    };
+    let airspeed_mps = if value == -2.0 { params.get(names::ARSPD_CRUISE).unwrap_or(40.0) } else { f64::from(value) };
     Action::Vehicle(VehicleCommand::SetAirspeed { airspeed_mps })
 }
 
@@ -249,135 +231,53 @@ mod tests {
     #[test]
     fn altitude_frames() {
         let home = Home::default().altitude_amsl_m;
-        let a = run(cmd(
-            MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
-            [5050.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ));
-        assert_eq!(
-            a,
-            Action::Vehicle(VehicleCommand::SetAltitudeAmsl { altitude_m: 5050.0 })
-        );
-        let r = run(cmd(
-            MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
-            [100.0, 3.0, NAN, NAN, NAN, NAN, NAN],
-        ));
-        assert_eq!(
-            r,
-            Action::Vehicle(VehicleCommand::SetAltitudeAmsl {
-                altitude_m: 100.0 + home
-            })
-        );
-        let bad = run(cmd(
-            MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
-            [100.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ));
-        assert!(matches!(
-            bad,
-            Action::Reply(MavResult::MAV_RESULT_DENIED, Some(_))
-        ));
-        let mut g = cmd(
-            MavCmd::MAV_CMD_GUIDED_CHANGE_ALTITUDE,
-            [0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 4900.0],
-        );
+        let a = run(cmd(MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE, [5050.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        assert_eq!(a, Action::Vehicle(VehicleCommand::SetAltitudeAmsl { altitude_m: 5050.0 }));
+        let r = run(cmd(MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE, [100.0, 3.0, NAN, NAN, NAN, NAN, NAN]));
+        assert_eq!(r, Action::Vehicle(VehicleCommand::SetAltitudeAmsl { altitude_m: 100.0 + home }));
+        let bad = run(cmd(MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE, [100.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        assert!(matches!(bad, Action::Reply(MavResult::MAV_RESULT_DENIED, Some(_))));
+        let mut g = cmd(MavCmd::MAV_CMD_GUIDED_CHANGE_ALTITUDE, [0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 4900.0]);
         g.frame = Some(MavFrame::MAV_FRAME_GLOBAL as u8);
-        assert_eq!(
-            run(g),
-            Action::Vehicle(VehicleCommand::SetAltitudeAmsl { altitude_m: 4900.0 })
-        );
+        assert_eq!(run(g), Action::Vehicle(VehicleCommand::SetAltitudeAmsl { altitude_m: 4900.0 }));
     }
 
     #[test]
     fn speed_types_and_no_change() {
         for t in [0.0, 1.0] {
-            let a = run(cmd(
-                MavCmd::MAV_CMD_DO_CHANGE_SPEED,
-                [t, 45.0, -1.0, NAN, NAN, NAN, NAN],
-            ));
-            assert_eq!(
-                a,
-                Action::Vehicle(VehicleCommand::SetAirspeed { airspeed_mps: 45.0 })
-            );
+            let a = run(cmd(MavCmd::MAV_CMD_DO_CHANGE_SPEED, [t, 45.0, -1.0, NAN, NAN, NAN, NAN]));
+            assert_eq!(a, Action::Vehicle(VehicleCommand::SetAirspeed { airspeed_mps: 45.0 }));
         }
-        let keep = run(cmd(
-            MavCmd::MAV_CMD_DO_CHANGE_SPEED,
-            [0.0, -1.0, -1.0, 0.0, 0.0, 0.0, 0.0],
-        ));
+        let keep = run(cmd(MavCmd::MAV_CMD_DO_CHANGE_SPEED, [0.0, -1.0, -1.0, 0.0, 0.0, 0.0, 0.0]));
         assert_eq!(keep, Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None));
-        let climb = run(cmd(
-            MavCmd::MAV_CMD_DO_CHANGE_SPEED,
-            [2.0, 3.0, -1.0, 0.0, 0.0, 0.0, 0.0],
-        ));
-        assert!(matches!(
-            climb,
-            Action::Reply(MavResult::MAV_RESULT_DENIED, _)
-        ));
+        let climb = run(cmd(MavCmd::MAV_CMD_DO_CHANGE_SPEED, [2.0, 3.0, -1.0, 0.0, 0.0, 0.0, 0.0]));
+        assert!(matches!(climb, Action::Reply(MavResult::MAV_RESULT_DENIED, _)));
     }
 
     #[test]
     fn morph_commands() {
-        let a = run(cmd(
-            MavCmd::MAV_CMD_DO_SET_ACTUATOR,
-            [1.0, NAN, NAN, NAN, NAN, NAN, 0.0],
-        ));
+        let a = run(cmd(MavCmd::MAV_CMD_DO_SET_ACTUATOR, [1.0, NAN, NAN, NAN, NAN, NAN, 0.0]));
         assert_eq!(a, Action::Vehicle(VehicleCommand::SetXi { xi: 1.0 }));
-        let a = run(cmd(
-            MavCmd::MAV_CMD_DO_SET_ACTUATOR,
-            [-1.0, NAN, NAN, NAN, NAN, NAN, NAN],
-        ));
+        let a = run(cmd(MavCmd::MAV_CMD_DO_SET_ACTUATOR, [-1.0, NAN, NAN, NAN, NAN, NAN, NAN]));
         assert_eq!(a, Action::Vehicle(VehicleCommand::SetXi { xi: 0.0 }));
-        let out = run(cmd(
-            MavCmd::MAV_CMD_DO_SET_ACTUATOR,
-            [1.5, NAN, NAN, NAN, NAN, NAN, 0.0],
-        ));
-        assert!(
-            matches!(out, Action::Reply(MavResult::MAV_RESULT_DENIED, Some(r)) if r.contains("[-1, 1]"))
-        );
-        let servo = run(cmd(
-            MavCmd::MAV_CMD_DO_SET_SERVO,
-            [9.0, 1500.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ));
+        let out = run(cmd(MavCmd::MAV_CMD_DO_SET_ACTUATOR, [1.5, NAN, NAN, NAN, NAN, NAN, 0.0]));
+        assert!(matches!(out, Action::Reply(MavResult::MAV_RESULT_DENIED, Some(r)) if r.contains("[-1, 1]")));
+        let servo = run(cmd(MavCmd::MAV_CMD_DO_SET_SERVO, [9.0, 1500.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
         assert_eq!(servo, Action::Vehicle(VehicleCommand::SetXi { xi: 0.5 }));
-        let other = run(cmd(
-            MavCmd::MAV_CMD_DO_SET_SERVO,
-            [3.0, 1500.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ));
-        assert!(matches!(
-            other,
-            Action::Reply(MavResult::MAV_RESULT_DENIED, _)
-        ));
+        let other = run(cmd(MavCmd::MAV_CMD_DO_SET_SERVO, [3.0, 1500.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        assert!(matches!(other, Action::Reply(MavResult::MAV_RESULT_DENIED, _)));
     }
 
     #[test]
     fn modes_and_unknown() {
-        let guided = run(cmd(
-            MavCmd::MAV_CMD_DO_SET_MODE,
-            [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ));
-        assert_eq!(
-            guided,
-            Action::Vehicle(VehicleCommand::SetMode(FlightMode::Guided))
-        );
-        let manual = run(cmd(
-            MavCmd::MAV_CMD_DO_SET_MODE,
-            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ));
-        assert!(matches!(
-            manual,
-            Action::Reply(MavResult::MAV_RESULT_DENIED, _)
-        ));
+        let guided = run(cmd(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        assert_eq!(guided, Action::Vehicle(VehicleCommand::SetMode(FlightMode::Guided)));
+        let manual = run(cmd(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        assert!(matches!(manual, Action::Reply(MavResult::MAV_RESULT_DENIED, _)));
         let mut unknown = cmd(MavCmd::MAV_CMD_DO_SET_MODE, [0.0; 7]);
         unknown.command = 65000;
-        assert_eq!(
-            run(unknown),
-            Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None)
-        );
-        let nan = run(cmd(
-            MavCmd::MAV_CMD_DO_SET_MODE,
-            [NAN, NAN, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ));
-        assert!(matches!(
-            nan,
-            Action::Reply(MavResult::MAV_RESULT_DENIED, _)
-        ));
+        assert_eq!(run(unknown), Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None));
+        let nan = run(cmd(MavCmd::MAV_CMD_DO_SET_MODE, [NAN, NAN, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        assert!(matches!(nan, Action::Reply(MavResult::MAV_RESULT_DENIED, _)));
     }
 }

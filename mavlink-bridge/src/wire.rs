@@ -7,9 +7,7 @@
 //! these three are decoded and encoded from their wire layout here.
 
 use mavlink::dialects::ardupilotmega::MavMessage;
-use mavlink::{
-    MAVLinkMessageRaw, MAVLinkV2MessageRaw, MavHeader, MavlinkReader, MavlinkVersion, Message,
-};
+use mavlink::{MAVLinkMessageRaw, MAVLinkV2MessageRaw, MavHeader, MavlinkReader, MavlinkVersion, Message};
 
 /// MAVLink message ids handled by hand.
 pub const COMMAND_INT_ID: u32 = 75;
@@ -69,26 +67,13 @@ pub fn frames(datagram: &[u8], out: &mut Vec<Frame>) {
     // datagram is the whole stream, so the reader ends with UnexpectedEof.
     let mut reader = MavlinkReader::with_capacity(0, datagram);
     while let Ok(raw) = reader.read_any_raw_message::<MavMessage>() {
-        let header = MavHeader {
-            system_id: raw.system_id(),
-            component_id: raw.component_id(),
-            sequence: raw.sequence(),
-        };
-        out.push(Frame {
-            header,
-            version: raw.version(),
-            message_id: raw.message_id(),
-            raw,
-        });
+        let header = MavHeader { system_id: raw.system_id(), component_id: raw.component_id(), sequence: raw.sequence() };
+        out.push(Frame { header, version: raw.version(), message_id: raw.message_id(), raw });
     }
 }
 
 /// Serializes `msg` as a MAVLink 2 frame into `buf`; returns the frame's bytes.
-pub fn encode<'a>(
-    buf: &'a mut MAVLinkV2MessageRaw,
-    header: MavHeader,
-    msg: &MavMessage,
-) -> &'a [u8] {
+pub fn encode<'a>(buf: &'a mut MAVLinkV2MessageRaw, header: MavHeader, msg: &MavMessage) -> &'a [u8] {
     buf.serialize_message(header, msg);
     buf.raw_bytes()
 }
@@ -174,15 +159,7 @@ pub fn decode_command_int(payload: &[u8]) -> RawCommand {
     let y = i32_at(&b, 20);
     RawCommand {
         command: u16::from_le_bytes([b[28], b[29]]),
-        params: [
-            f32_at(&b, 0),
-            f32_at(&b, 4),
-            f32_at(&b, 8),
-            f32_at(&b, 12),
-            x as f32,
-            y as f32,
-            f32_at(&b, 24),
-        ],
+        params: [f32_at(&b, 0), f32_at(&b, 4), f32_at(&b, 8), f32_at(&b, 12), x as f32, y as f32, f32_at(&b, 24)],
         x,
         y,
         frame: Some(b[32]),
@@ -233,11 +210,7 @@ mod tests {
     use mavlink::dialects::ardupilotmega::{MavCmd, COMMAND_LONG_DATA};
 
     fn header() -> MavHeader {
-        MavHeader {
-            system_id: 255,
-            component_id: 190,
-            sequence: 7,
-        }
+        MavHeader { system_id: 255, component_id: 190, sequence: 7 }
     }
 
     #[test]
@@ -262,10 +235,7 @@ mod tests {
         assert_eq!(c.command, 186);
         assert_eq!(c.params[0], 5050.0);
         assert!(c.params[2].is_nan());
-        assert_eq!(
-            (c.target_system, c.target_component, c.confirmation),
-            (1, 1, 2)
-        );
+        assert_eq!((c.target_system, c.target_component, c.confirmation), (1, 1, 2));
     }
 
     #[test]
@@ -287,10 +257,7 @@ mod tests {
         let n = encode_command_ack(&mut buf, header(), 65000, 3, 1, 1);
         frames(&buf[..n], &mut out);
         assert_eq!(out.len(), 1);
-        assert_eq!(
-            u16::from_le_bytes([out[0].payload()[0], out[0].payload()[1]]),
-            65000
-        );
+        assert_eq!(u16::from_le_bytes([out[0].payload()[0], out[0].payload()[1]]), 65000);
     }
 
     #[test]

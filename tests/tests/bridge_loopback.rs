@@ -7,8 +7,8 @@ use std::time::Duration;
 
 use autopilot::vehicle::names;
 use mavlink::dialects::ardupilotmega::{
-    MavCmd, MavMessage, MavModeFlag, MavParamType, COMMAND_LONG_DATA, FILE_TRANSFER_PROTOCOL_DATA,
-    HEARTBEAT_DATA, PARAM_REQUEST_LIST_DATA, PARAM_REQUEST_READ_DATA, PARAM_SET_DATA,
+    MavCmd, MavMessage, MavModeFlag, MavParamType, COMMAND_LONG_DATA, FILE_TRANSFER_PROTOCOL_DATA, HEARTBEAT_DATA,
+    PARAM_REQUEST_LIST_DATA, PARAM_REQUEST_READ_DATA, PARAM_SET_DATA,
 };
 use mavlink::{MAVLinkV1MessageRaw, MAVLinkV2MessageRaw, MavHeader};
 use mavlink_bridge::fake::FakeVehicle;
@@ -18,11 +18,7 @@ use tokio::net::UdpSocket;
 use tokio::sync::oneshot;
 use tokio::time::{timeout, Instant};
 
-const GCS: MavHeader = MavHeader {
-    system_id: 255,
-    component_id: 190,
-    sequence: 0,
-};
+const GCS: MavHeader = MavHeader { system_id: 255, component_id: 190, sequence: 0 };
 
 /// A running bridge + stand-in vehicle, and a client socket that is its `--out`.
 struct Harness {
@@ -61,15 +57,7 @@ impl Harness {
         let task = tokio::spawn(bridge.run(async {
             let _ = rx.await;
         }));
-        Harness {
-            client,
-            bridge_addr,
-            stop_bridge: Some(tx),
-            bridge: task,
-            stop_vehicle,
-            vehicle: Some(vehicle_thread),
-            seq: 0,
-        }
+        Harness { client, bridge_addr, stop_bridge: Some(tx), bridge: task, stop_vehicle, vehicle: Some(vehicle_thread), seq: 0 }
     }
 
     async fn stop(mut self) -> BridgeStats {
@@ -86,42 +74,20 @@ impl Harness {
 
     async fn send_v2(&mut self, msg: &MavMessage) {
         let mut raw = MAVLinkV2MessageRaw::new();
-        raw.serialize_message(
-            MavHeader {
-                sequence: self.seq,
-                ..GCS
-            },
-            msg,
-        );
+        raw.serialize_message(MavHeader { sequence: self.seq, ..GCS }, msg);
         self.seq = self.seq.wrapping_add(1);
-        self.client
-            .send_to(raw.raw_bytes(), self.bridge_addr)
-            .await
-            .expect("send");
+        self.client.send_to(raw.raw_bytes(), self.bridge_addr).await.expect("send");
     }
 
     async fn send_v1(&mut self, msg: &MavMessage) {
         let mut raw = MAVLinkV1MessageRaw::new();
-        raw.serialize_message(
-            MavHeader {
-                sequence: self.seq,
-                ..GCS
-            },
-            msg,
-        );
+        raw.serialize_message(MavHeader { sequence: self.seq, ..GCS }, msg);
         self.seq = self.seq.wrapping_add(1);
-        self.client
-            .send_to(raw.raw_bytes(), self.bridge_addr)
-            .await
-            .expect("send");
+        self.client.send_to(raw.raw_bytes(), self.bridge_addr).await.expect("send");
     }
 
     /// Frames received until `deadline`, each passed to `f` until it returns `Some`.
-    async fn wait_for<T>(
-        &self,
-        within: Duration,
-        mut f: impl FnMut(&wire::Frame) -> Option<T>,
-    ) -> Option<T> {
+    async fn wait_for<T>(&self, within: Duration, mut f: impl FnMut(&wire::Frame) -> Option<T>) -> Option<T> {
         let deadline = Instant::now() + within;
         let mut buf = [0u8; 2048];
         let mut frames = Vec::new();
@@ -139,13 +105,8 @@ impl Harness {
         }
     }
 
-    async fn wait_msg<T>(
-        &self,
-        within: Duration,
-        mut f: impl FnMut(MavMessage) -> Option<T>,
-    ) -> Option<T> {
-        self.wait_for(within, |frame| frame.parse().ok().and_then(&mut f))
-            .await
+    async fn wait_msg<T>(&self, within: Duration, mut f: impl FnMut(MavMessage) -> Option<T>) -> Option<T> {
+        self.wait_for(within, |frame| frame.parse().ok().and_then(&mut f)).await
     }
 
     /// Collects every COMMAND_ACK (command, result, target system, target component)
@@ -204,12 +165,8 @@ async fn heartbeat_identity_and_air_start() {
     assert_eq!(hb.custom_mode, 7, "CRUISE");
     assert_eq!(hb.mavtype as u8, 1, "FIXED_WING");
     assert_eq!(hb.autopilot as u8, 3, "ARDUPILOTMEGA");
-    assert!(hb
-        .base_mode
-        .contains(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED));
-    assert!(hb
-        .base_mode
-        .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED));
+    assert!(hb.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED));
+    assert!(hb.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED));
     // Heartbeats keep coming at >= 1 Hz.
     let t0 = Instant::now();
     h.heartbeat().await;
@@ -223,12 +180,7 @@ async fn v1_command_gets_one_addressed_ack_and_mode_changes() {
     let mut h = Harness::start(None).await;
     h.heartbeat().await;
     // pymavlink talks MAVLink 1 until it hears 2.
-    h.send_v1(&command(
-        MavCmd::MAV_CMD_DO_SET_MODE,
-        [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        0,
-    ))
-    .await;
+    h.send_v1(&command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     let acks = h.acks_during(Duration::from_millis(600)).await;
     assert_eq!(acks, vec![(176, ACCEPTED, 255, 190)]);
     let hb = h
@@ -245,23 +197,12 @@ async fn v1_command_gets_one_addressed_ack_and_mode_changes() {
 async fn retransmission_is_answered_not_reexecuted_and_unknown_is_unsupported() {
     let mut h = Harness::start(None).await;
     h.heartbeat().await;
-    let guided = command(
-        MavCmd::MAV_CMD_DO_SET_MODE,
-        [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        0,
-    );
+    let guided = command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0);
     h.send_v2(&guided).await;
-    let again = command(
-        MavCmd::MAV_CMD_DO_SET_MODE,
-        [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        1,
-    );
+    let again = command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0], 1);
     h.send_v2(&again).await;
     let acks = h.acks_during(Duration::from_millis(600)).await;
-    assert_eq!(
-        acks,
-        vec![(176, ACCEPTED, 255, 190), (176, ACCEPTED, 255, 190)]
-    );
+    assert_eq!(acks, vec![(176, ACCEPTED, 255, 190), (176, ACCEPTED, 255, 190)]);
 
     // A command id the dialect does not know: hand-built COMMAND_LONG frame.
     let mut payload = [0u8; 33];
@@ -274,11 +215,7 @@ async fn retransmission_is_answered_not_reexecuted_and_unknown_is_unsupported() 
     assert_eq!(acks, vec![(31999, UNSUPPORTED, 255, 190)]);
 
     // Addressed to another component: not ours, no answer.
-    let mut other = command(
-        MavCmd::MAV_CMD_DO_SET_MODE,
-        [1.0, 7.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        0,
-    );
+    let mut other = command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 7.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0);
     if let MavMessage::COMMAND_LONG(c) = &mut other {
         c.target_component = 100;
     }
@@ -301,19 +238,9 @@ fn raw_v2_frame(msg_id: u32, payload: &[u8], extra_crc: u8) -> Vec<u8> {
 async fn out_of_range_and_nan_are_denied_with_a_reason_and_no_change() {
     let mut h = Harness::start(None).await;
     h.heartbeat().await;
-    h.send_v2(&command(
-        MavCmd::MAV_CMD_DO_SET_MODE,
-        [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        0,
-    ))
-    .await;
+    h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     h.acks_during(Duration::from_millis(300)).await;
-    h.send_v2(&command(
-        MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
-        [50_000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        0,
-    ))
-    .await;
+    h.send_v2(&command(MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE, [50_000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     let mut text = None;
     let mut acks = Vec::new();
     let _: Option<()> = h
@@ -332,40 +259,18 @@ async fn out_of_range_and_nan_are_denied_with_a_reason_and_no_change() {
 
     // NaN where the value is used: denied. NaN in unused slots of DO_SET_ACTUATOR: fine.
     let nan = f32::NAN;
-    h.send_v2(&command(
-        MavCmd::MAV_CMD_DO_CHANGE_SPEED,
-        [0.0, nan, -1.0, 0.0, 0.0, 0.0, 0.0],
-        0,
-    ))
-    .await;
+    h.send_v2(&command(MavCmd::MAV_CMD_DO_CHANGE_SPEED, [0.0, nan, -1.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     let acks = h.acks_during(Duration::from_millis(400)).await;
     assert_eq!(acks.iter().map(|a| a.1).collect::<Vec<_>>(), vec![DENIED]);
-    h.send_v2(&command(
-        MavCmd::MAV_CMD_DO_SET_ACTUATOR,
-        [1.0, nan, nan, nan, nan, nan, 0.0],
-        0,
-    ))
-    .await;
+    h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_ACTUATOR, [1.0, nan, nan, nan, nan, nan, 0.0], 0)).await;
     let acks = h.acks_during(Duration::from_millis(400)).await;
     assert_eq!(acks.iter().map(|a| a.1).collect::<Vec<_>>(), vec![ACCEPTED]);
 
     // Takeoff and disarm are refused in the air; AUTO has no mission yet.
-    h.send_v2(&command(MavCmd::MAV_CMD_NAV_TAKEOFF, [0.0; 7], 0))
-        .await;
-    h.send_v2(&command(MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, [0.0; 7], 0))
-        .await;
-    h.send_v2(&command(
-        MavCmd::MAV_CMD_DO_SET_MODE,
-        [1.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        0,
-    ))
-    .await;
-    let results: Vec<_> = h
-        .acks_during(Duration::from_millis(600))
-        .await
-        .iter()
-        .map(|a| (a.0, a.1))
-        .collect();
+    h.send_v2(&command(MavCmd::MAV_CMD_NAV_TAKEOFF, [0.0; 7], 0)).await;
+    h.send_v2(&command(MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, [0.0; 7], 0)).await;
+    h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
+    let results: Vec<_> = h.acks_during(Duration::from_millis(600)).await.iter().map(|a| (a.0, a.1)).collect();
     assert_eq!(results, vec![(22, DENIED), (400, DENIED), (176, FAILED)]);
     h.stop().await;
 }
@@ -374,11 +279,7 @@ async fn out_of_range_and_nan_are_denied_with_a_reason_and_no_change() {
 async fn parameters_list_set_read_and_refuse() {
     let mut h = Harness::start(None).await;
     h.heartbeat().await;
-    h.send_v2(&MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA {
-        target_system: 1,
-        target_component: 1,
-    }))
-    .await;
+    h.send_v2(&MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA { target_system: 1, target_component: 1 })).await;
     let mut seen = std::collections::BTreeSet::new();
     let mut count = 0;
     let _: Option<()> = h
@@ -403,22 +304,14 @@ async fn parameters_list_set_read_and_refuse() {
         })
     };
     let value_of = |m: MavMessage| match m {
-        MavMessage::PARAM_VALUE(p) if p.param_id.to_str().ok() == Some(names::MORPH_XI) => {
-            Some(p.param_value)
-        }
+        MavMessage::PARAM_VALUE(p) if p.param_id.to_str().ok() == Some(names::MORPH_XI) => Some(p.param_value),
         _ => None,
     };
     h.send_v2(&set(0.25)).await;
-    assert_eq!(
-        h.wait_msg(Duration::from_secs(1), value_of).await,
-        Some(0.25)
-    );
+    assert_eq!(h.wait_msg(Duration::from_secs(1), value_of).await, Some(0.25));
     // Out of range: answered with the old value.
     h.send_v2(&set(7.0)).await;
-    assert_eq!(
-        h.wait_msg(Duration::from_secs(1), value_of).await,
-        Some(0.25)
-    );
+    assert_eq!(h.wait_msg(Duration::from_secs(1), value_of).await, Some(0.25));
     h.send_v2(&MavMessage::PARAM_REQUEST_READ(PARAM_REQUEST_READ_DATA {
         param_index: -1,
         target_system: 1,
@@ -426,16 +319,11 @@ async fn parameters_list_set_read_and_refuse() {
         param_id: names::MORPH_XI.into(),
     }))
     .await;
-    assert_eq!(
-        h.wait_msg(Duration::from_secs(1), value_of).await,
-        Some(0.25)
-    );
+    assert_eq!(h.wait_msg(Duration::from_secs(1), value_of).await, Some(0.25));
     // The parameter commanded the morph.
     let xi_cmd = h
         .wait_msg(Duration::from_secs(2), |m| match m {
-            MavMessage::NAMED_VALUE_FLOAT(n) if n.name.to_str().ok() == Some("XI_CMD") => {
-                Some(n.value)
-            }
+            MavMessage::NAMED_VALUE_FLOAT(n) if n.name.to_str().ok() == Some("XI_CMD") => Some(n.value),
             _ => None,
         })
         .await;
@@ -453,21 +341,11 @@ async fn garbage_is_counted_every_peer_gets_telemetry_ftp_is_refused() {
     // A second client that only talks (not an --out) also gets the streams.
     let other = UdpSocket::bind("127.0.0.1:0").await.expect("bind");
     let mut raw = MAVLinkV2MessageRaw::new();
-    raw.serialize_message(
-        GCS,
-        &MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-            ..HEARTBEAT_DATA::DEFAULT
-        }),
-    );
-    other
-        .send_to(raw.raw_bytes(), h.bridge_addr)
-        .await
-        .expect("send");
+    raw.serialize_message(GCS, &MavMessage::HEARTBEAT(HEARTBEAT_DATA { ..HEARTBEAT_DATA::DEFAULT }));
+    other.send_to(raw.raw_bytes(), h.bridge_addr).await.expect("send");
     let mut buf = [0u8; 2048];
-    let (n, _) = timeout(Duration::from_secs(2), other.recv_from(&mut buf))
-        .await
-        .expect("telemetry to the second peer")
-        .expect("recv");
+    let (n, _) =
+        timeout(Duration::from_secs(2), other.recv_from(&mut buf)).await.expect("telemetry to the second peer").expect("recv");
     assert!(n > 10);
 
     let errors = h
@@ -481,14 +359,12 @@ async fn garbage_is_counted_every_peer_gets_telemetry_ftp_is_refused() {
     let mut payload = [0u8; 251];
     payload[0] = 5; // seq
     payload[3] = 4; // OpenFileRO
-    h.send_v2(&MavMessage::FILE_TRANSFER_PROTOCOL(
-        FILE_TRANSFER_PROTOCOL_DATA {
-            target_network: 0,
-            target_system: 1,
-            target_component: 1,
-            payload,
-        },
-    ))
+    h.send_v2(&MavMessage::FILE_TRANSFER_PROTOCOL(FILE_TRANSFER_PROTOCOL_DATA {
+        target_network: 0,
+        target_system: 1,
+        target_component: 1,
+        payload,
+    }))
     .await;
     let nak = h
         .wait_msg(Duration::from_secs(1), |m| match m {
@@ -497,11 +373,7 @@ async fn garbage_is_counted_every_peer_gets_telemetry_ftp_is_refused() {
         })
         .await
         .expect("ftp reply");
-    assert_eq!(
-        (nak[0], nak[3], nak[5], nak[12]),
-        (6, 129, 4, 10),
-        "NAK FileNotFound"
-    );
+    assert_eq!((nak[0], nak[3], nak[5], nak[12]), (6, 129, 4, 10), "NAK FileNotFound");
     let stats = h.stop().await;
     assert_eq!(stats.rx_bad_datagrams, 4);
 }
@@ -510,12 +382,7 @@ async fn garbage_is_counted_every_peer_gets_telemetry_ftp_is_refused() {
 async fn request_message_and_interval() {
     let mut h = Harness::start(None).await;
     h.heartbeat().await;
-    h.send_v2(&command(
-        MavCmd::MAV_CMD_REQUEST_MESSAGE,
-        [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        0,
-    ))
-    .await;
+    h.send_v2(&command(MavCmd::MAV_CMD_REQUEST_MESSAGE, [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     let caps = h
         .wait_msg(Duration::from_secs(1), |m| match m {
             MavMessage::AUTOPILOT_VERSION(v) => Some(v.capabilities.bits()),
@@ -527,25 +394,11 @@ async fn request_message_and_interval() {
         assert!(caps & bit != 0, "capability {bit}");
     }
     // ATTITUDE off, then back on at 20 Hz.
-    h.send_v2(&command(
-        MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
-        [30.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        0,
-    ))
-    .await;
+    h.send_v2(&command(MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL, [30.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     h.acks_during(Duration::from_millis(300)).await;
-    let attitude = h
-        .wait_msg(Duration::from_millis(700), |m| {
-            matches!(m, MavMessage::ATTITUDE(_)).then_some(())
-        })
-        .await;
+    let attitude = h.wait_msg(Duration::from_millis(700), |m| matches!(m, MavMessage::ATTITUDE(_)).then_some(())).await;
     assert!(attitude.is_none(), "ATTITUDE disabled");
-    h.send_v2(&command(
-        MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL,
-        [30.0, 50_000.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        0,
-    ))
-    .await;
+    h.send_v2(&command(MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL, [30.0, 50_000.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     let mut n = 0;
     let _: Option<()> = h
         .wait_msg(Duration::from_secs(1), |m| {
@@ -564,12 +417,7 @@ async fn tlog_records_both_directions() {
     let path = std::env::temp_dir().join(format!("morphsim-loopback-{}.tlog", std::process::id()));
     let mut h = Harness::start(Some(path.clone())).await;
     h.heartbeat().await;
-    h.send_v2(&command(
-        MavCmd::MAV_CMD_DO_SET_MODE,
-        [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        0,
-    ))
-    .await;
+    h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     h.acks_during(Duration::from_millis(300)).await;
     h.stop().await;
     let bytes = std::fs::read(&path).expect("tlog");
