@@ -290,7 +290,7 @@ impl Home {
 
 /// The setpoints the vehicle is currently tracking (after mode logic, before slewing).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Setpoints {
+pub struct TrackedSetpoints {
     /// m AMSL.
     pub altitude_amsl_m: f64,
     /// m/s.
@@ -338,7 +338,7 @@ pub struct VehicleTelemetry {
     /// Airborne (always, for an air start without a ground model).
     pub in_air: bool,
     /// Setpoints being tracked.
-    pub setpoints: Setpoints,
+    pub setpoints: TrackedSetpoints,
     /// Controller in the loop.
     pub controller: ControllerKind,
     /// Wall-clock time the last controller step took, s (a measurement, not sim time).
@@ -385,7 +385,7 @@ impl VehicleTelemetry {
             mode: FlightMode::Cruise,
             armed: true,
             in_air: true,
-            setpoints: Setpoints { altitude_amsl_m, airspeed_mps, xi: 0.0 },
+            setpoints: TrackedSetpoints { altitude_amsl_m, airspeed_mps, xi: 0.0 },
             controller: ControllerKind::Rmpc,
             ctrl_solve_time_s: 0.0,
             ctrl_fail_count: 0,

@@ -161,7 +161,8 @@ const MAX_LAG: Duration = Duration::from_millis(500);
 /// faster than the wall clock. Meant to be the body of the vehicle thread.
 pub fn run_paced<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, speedup: f64, stop: &AtomicBool) {
     let speedup = speedup.clamp(SPEEDUP_RANGE.0, SPEEDUP_RANGE.1);
-    let step_wall = Duration::from_secs_f64((vehicle.step_s() / speedup).max(1e-6));
+    // A non-finite or absurd step must not panic the thread: fall back to 1 ms.
+    let step_wall = Duration::try_from_secs_f64((vehicle.step_s() / speedup).max(1e-6)).unwrap_or(Duration::from_millis(1));
     end.publish(&vehicle.telemetry());
     end.publish_params(vehicle.params());
     let mut next = Instant::now();

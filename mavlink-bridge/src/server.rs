@@ -256,7 +256,7 @@ struct StreamState {
 }
 
 fn default_interval(spec: &StreamSpec) -> Option<Duration> {
-    (spec.default_hz > 0.0).then(|| Duration::from_secs_f64(1.0 / spec.default_hz))
+    (spec.default_hz > 0.0).then(|| telemetry::interval_from_secs(1.0 / spec.default_hz))
 }
 
 struct Server<'a> {
@@ -765,7 +765,7 @@ impl<'a> Server<'a> {
         } else if interval_us == 0.0 {
             default_interval(&s.spec)
         } else if interval_us > 0.0 {
-            Some(Duration::from_secs_f64(f64::from(interval_us) / 1e6).max(telemetry::MIN_INTERVAL))
+            Some(telemetry::interval_from_secs(f64::from(interval_us) / 1e6))
         } else {
             return (MavResult::MAV_RESULT_DENIED, Some("interval must be -1, 0 or > 0".into()));
         };
@@ -790,7 +790,7 @@ impl<'a> Server<'a> {
             s.interval = if start_stop == 0 || rate_hz == 0 {
                 None
             } else {
-                Some(Duration::from_secs_f64(1.0 / f64::from(rate_hz)).max(telemetry::MIN_INTERVAL))
+                Some(telemetry::interval_from_secs(1.0 / f64::from(rate_hz)))
             };
             s.next_due = now;
         }

@@ -93,6 +93,17 @@ pub const STREAMS: [StreamSpec; 15] = [
 pub const HEARTBEAT_MAX_INTERVAL: Duration = Duration::from_secs(1);
 /// Fastest accepted stream rate: bounds the traffic a client can ask for.
 pub const MIN_INTERVAL: Duration = Duration::from_millis(10);
+/// Slowest stream rate kept as asked; longer intervals are clamped to it, which also
+/// keeps `Instant + interval` far from overflow.
+pub const MAX_INTERVAL: Duration = Duration::from_secs(3600);
+
+/// The stream interval for `seconds`, clamped to [`MIN_INTERVAL`, `MAX_INTERVAL`];
+/// never panics (NaN and negative give the fastest rate, huge values the slowest).
+pub fn interval_from_secs(seconds: f64) -> Duration {
+    Duration::try_from_secs_f64(seconds)
+        .unwrap_or(if seconds > 0.0 { MAX_INTERVAL } else { MIN_INTERVAL })
+        .clamp(MIN_INTERVAL, MAX_INTERVAL)
+}
 
 /// The slot of message `id` in [`STREAMS`].
 pub fn stream_slot(id: u32) -> Option<usize> {
@@ -384,6 +395,16 @@ mod tests {
         for s in STREAMS {
             for_each(s.id, &t, &ctx, 1, |_| {});
         }
+    }
+
+    #[test]
+    fn intervals_are_clamped_never_panic() {
+        assert_eq!(interval_from_secs(0.05), Duration::from_millis(50));
+        assert_eq!(interval_from_secs(1e-9), MIN_INTERVAL);
+        assert_eq!(interval_from_secs(3.4e32), MAX_INTERVAL);
+        assert_eq!(interval_from_secs(f64::INFINITY), MAX_INTERVAL);
+        assert_eq!(interval_from_secs(f64::NAN), MIN_INTERVAL);
+        assert_eq!(interval_from_secs(-1.0), MIN_INTERVAL);
     }
 
     #[test]

@@ -439,3 +439,52 @@ async fn tlog_records_both_directions() {
     assert!(ids.contains(&76), "command received");
     assert!(ids.contains(&77), "ack sent");
 }
+
+/// CRC-valid frames with pseudo-random payloads for every message the bridge handles
+/// (and some it does not), in v1 and v2: the bridge must keep serving.
+#[tokio::test]
+async fn random_payloads_in_valid_frames_never_stop_the_bridge() {
+    use mavlink::Message;
+    let mut h = Harness::start(None).await;
+    h.heartbeat().await;
+    let ids: [u32; 16] = [0, 4, 11, 20, 21, 23, 66, 75, 76, 86, 110, 111, 180, 244, 512, 9999];
+    let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut next = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    for round in 0..400u32 {
+        let id = ids[round as usize % ids.len()];
+        let len = (next() % 256) as usize;
+        let mut payload: Vec<u8> = (0..len).map(|_| next() as u8).collect();
+        if id == 75 || id == 76 {
+            // Aim at us half the time, so commands reach the translator.
+            if payload.len() > 31 && round % 2 == 0 {
+                payload[30] = 1;
+                payload[31] = 1;
+            }
+        }
+        let crc_extra = MavMessage::extra_crc(id);
+        let frame = if round % 3 == 0 && id < 256 {
+            let mut f = vec![0xFE, payload.len() as u8, round as u8, 255, 190, id as u8];
+            f.extend_from_slice(&payload);
+            let crc = mavlink::calculate_crc(&f[1..], crc_extra);
+            f.extend_from_slice(&crc.to_le_bytes());
+            f
+        } else {
+            raw_v2_frame(id, &payload, crc_extra)
+        };
+        h.client.send_to(&frame, h.bridge_addr).await.expect("send");
+        if round % 50 == 0 {
+            tokio::task::yield_now().await;
+        }
+    }
+    // Still alive and still answering.
+    h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 6.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
+    let acks = h.acks_during(Duration::from_secs(2)).await;
+    assert!(acks.contains(&(176, ACCEPTED, 255, 190)), "{acks:?}");
+    h.heartbeat().await;
+    h.stop().await;
+}
