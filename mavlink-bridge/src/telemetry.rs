@@ -16,7 +16,8 @@ use mavlink::dialects::ardupilotmega::{
     GpsFixType, MavDataStream, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor, MavType,
     MavVtolState, MissionState, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA, AUTOPILOT_VERSION_DATA,
     EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA,
-    MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA, VFR_HUD_DATA,
+    MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, NAV_CONTROLLER_OUTPUT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA,
+    SYS_STATUS_DATA, VFR_HUD_DATA,
 };
 
 use crate::identity::{base_mode, custom_mode, Identity};
@@ -37,6 +38,8 @@ pub const GLOBAL_POSITION_INT_ID: u32 = 33;
 pub const SERVO_OUTPUT_RAW_ID: u32 = 36;
 /// MISSION_CURRENT.
 pub const MISSION_CURRENT_ID: u32 = 42;
+/// NAV_CONTROLLER_OUTPUT (setpoint errors: how a GCS sees the tracked setpoints).
+pub const NAV_CONTROLLER_OUTPUT_ID: u32 = 62;
 /// VFR_HUD.
 pub const VFR_HUD_ID: u32 = 74;
 /// AUTOPILOT_VERSION.
@@ -69,7 +72,7 @@ const fn spec(id: u32, default_hz: f64, group: MavDataStream) -> StreamSpec {
 }
 
 /// Every streamed message, in a fixed order (the index is the stream's slot).
-pub const STREAMS: [StreamSpec; 15] = [
+pub const STREAMS: [StreamSpec; 16] = [
     spec(HEARTBEAT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_ALL),
     spec(SYS_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(SYSTEM_TIME_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
@@ -79,6 +82,7 @@ pub const STREAMS: [StreamSpec; 15] = [
     spec(SERVO_OUTPUT_RAW_ID, 2.0, MavDataStream::MAV_DATA_STREAM_RC_CHANNELS),
     spec(MISSION_CURRENT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(VFR_HUD_ID, 5.0, MavDataStream::MAV_DATA_STREAM_EXTRA2),
+    spec(NAV_CONTROLLER_OUTPUT_ID, 2.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(ALTITUDE_ID, 2.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
     spec(HOME_POSITION_ID, 0.5, MavDataStream::MAV_DATA_STREAM_EXTRA3),
     spec(EXTENDED_SYS_STATE_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
@@ -298,6 +302,17 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             seq: t.mission_seq,
             mission_state: MissionState::MISSION_STATE_NO_MISSION,
             ..MISSION_CURRENT_DATA::DEFAULT
+        })),
+        NAV_CONTROLLER_OUTPUT_ID => send(&MavMessage::NAV_CONTROLLER_OUTPUT(NAV_CONTROLLER_OUTPUT_DATA {
+            nav_roll: 0.0,
+            nav_pitch: f32_of(t.theta_rad.to_degrees()),
+            // ArduPilot's sign: positive when the target is above / faster.
+            alt_error: f32_of(t.setpoints.altitude_amsl_m - t.altitude_amsl_m),
+            aspd_error: f32_of(t.setpoints.airspeed_mps - t.airspeed_mps),
+            xtrack_error: 0.0,
+            nav_bearing: (heading_cdeg(t) / 100) as i16,
+            target_bearing: (heading_cdeg(t) / 100) as i16,
+            wp_dist: 0,
         })),
         VFR_HUD_ID => send(&MavMessage::VFR_HUD(VFR_HUD_DATA {
             airspeed: f32_of(t.airspeed_mps),

@@ -182,6 +182,77 @@ def test_timesync_and_ping(server):
     assert p is not None and (p.time_usec, p.seq, p.target_system) == (42, 7, 255)
 
 
+def alt_error(m, timeout=3):
+    """NAV_CONTROLLER_OUTPUT.alt_error: target altitude minus altitude, m."""
+    return latest(m, "NAV_CONTROLLER_OUTPUT", timeout).alt_error
+
+
+def wait_alt_target(m, target_amsl, timeout=3):
+    """Waits until the tracked altitude target (altitude + alt_error) is target_amsl."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        n = m.recv_match(type="NAV_CONTROLLER_OUTPUT", blocking=True, timeout=0.5)
+        g = m.messages.get("GLOBAL_POSITION_INT")
+        if n is not None and g is not None and abs(g.alt / 1000.0 + n.alt_error - target_amsl) < 0.5:
+            return
+    raise AssertionError(f"altitude target never became {target_amsl}")
+
+
+def test_command_int_and_position_target_set_the_altitude(server):
+    m = connect(server)
+    set_mode(m, "GUIDED")
+    home = latest(m, "HOME_POSITION").altitude / 1000.0
+    # COMMAND_INT, relative frame (what MAVSDK and QGroundControl send).
+    m.mav.command_int_send(
+        1, 1, mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT, mav.MAV_CMD_GUIDED_CHANGE_ALTITUDE,
+        0, 0, 0, 2.0, 0, 0, 0, 0, 4530.0,
+    )
+    a = ack_for(m, mav.MAV_CMD_GUIDED_CHANGE_ALTITUDE)
+    assert a is not None and a.result == mav.MAV_RESULT_ACCEPTED
+    wait_alt_target(m, home + 4530.0)
+    # SET_POSITION_TARGET_GLOBAL_INT with only the altitude used (AMSL).
+    ignore_all_but_z = (
+        mav.POSITION_TARGET_TYPEMASK_X_IGNORE | mav.POSITION_TARGET_TYPEMASK_Y_IGNORE
+        | mav.POSITION_TARGET_TYPEMASK_VX_IGNORE | mav.POSITION_TARGET_TYPEMASK_VY_IGNORE
+        | mav.POSITION_TARGET_TYPEMASK_VZ_IGNORE | mav.POSITION_TARGET_TYPEMASK_AX_IGNORE
+        | mav.POSITION_TARGET_TYPEMASK_AY_IGNORE | mav.POSITION_TARGET_TYPEMASK_AZ_IGNORE
+        | mav.POSITION_TARGET_TYPEMASK_YAW_IGNORE | mav.POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE
+    )
+    m.mav.set_position_target_global_int_send(
+        0, 1, 1, mav.MAV_FRAME_GLOBAL_INT, ignore_all_but_z, 0, 0, 4990.0, 0, 0, 0, 0, 0, 0, 0, 0
+    )
+    wait_alt_target(m, 4990.0)
+    # DO_REPOSITION: altitude taken, position ignored (longitudinal model).
+    m.mav.command_int_send(
+        1, 1, mav.MAV_FRAME_GLOBAL_INT, mav.MAV_CMD_DO_REPOSITION,
+        0, 0, -1, 0, 0, math.nan, 0, 0, 5010.0,
+    )
+    a = ack_for(m, mav.MAV_CMD_DO_REPOSITION)
+    assert a is not None and a.result == mav.MAV_RESULT_ACCEPTED
+    wait_alt_target(m, 5010.0)
+
+
+def test_legacy_request_data_stream_sets_rates(server):
+    m = connect(server)
+    m.mav.request_data_stream_send(1, 1, mav.MAV_DATA_STREAM_EXTRA1, 1, 0)  # ATTITUDE off
+    time.sleep(0.5)
+    while m.recv_match(blocking=False) is not None:
+        pass
+    assert m.recv_match(type="ATTITUDE", blocking=True, timeout=1.0) is None
+    m.mav.request_data_stream_send(1, 1, mav.MAV_DATA_STREAM_ALL, 4, 1)
+    assert m.recv_match(type="ATTITUDE", blocking=True, timeout=1.0) is not None
+    # The heartbeat is not part of the streams and keeps its rate.
+    assert m.wait_heartbeat(timeout=2) is not None
+
+
+def test_generic_identity(start_server):
+    m = connect(start_server("--identity", "generic"))
+    hb = m.messages["HEARTBEAT"]
+    assert hb.autopilot == mav.MAV_AUTOPILOT_GENERIC
+    assert hb.type == mav.MAV_TYPE_FIXED_WING
+    assert hb.custom_mode == 7
+
+
 @pytest.mark.parametrize("speedup", ["0.1", "100"])
 def test_heartbeat_at_least_1hz_whatever_the_speedup(start_server, speedup):
     server = start_server("--speedup", speedup)
