@@ -51,7 +51,8 @@
 //! COMMAND_LONG and COMMAND_INT (one COMMAND_ACK each, to the sender, target fields
 //! set; addressed to our system or 0 and component 1 or 0; a command equal to the
 //! sender's previous one within 3 s is a retransmission, answered with the first result
-//! and not executed again; unknown commands UNSUPPORTED): DO_SET_MODE, COMPONENT_ARM_DISARM,
+//! and not executed again, except a COMMAND_LONG with confirmation 0, which is a new
+//! command by definition; unknown commands UNSUPPORTED): DO_SET_MODE, COMPONENT_ARM_DISARM,
 //! NAV_TAKEOFF, NAV_LAND, NAV_RETURN_TO_LAUNCH, NAV_LOITER_UNLIM, MISSION_START,
 //! DO_CHANGE_ALTITUDE, GUIDED_CHANGE_ALTITUDE, DO_REPOSITION (altitude only),
 //! DO_CHANGE_SPEED and GUIDED_CHANGE_SPEED (airspeed or ground speed), DO_SET_ACTUATOR

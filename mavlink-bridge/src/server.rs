@@ -47,7 +47,9 @@ const PEER_TIMEOUT: Duration = Duration::from_secs(30);
 /// Most peers tracked at once; further talkers are served replies but get no stream.
 const MAX_PEERS: usize = 32;
 /// A command equal to the sender's previous one within this window is a retransmission:
-/// it is answered again with the first outcome, not executed again.
+/// it is answered again with the first outcome, not executed again. A COMMAND_LONG with
+/// confirmation 0 is by definition a first transmission and always executes; COMMAND_INT
+/// and SET_MODE have no such counter, so equality within the window decides.
 const RETRANSMIT_WINDOW: Duration = Duration::from_secs(3);
 /// How long a command may wait for the vehicle before it is answered FAILED.
 const VEHICLE_TIMEOUT: Duration = Duration::from_secs(3);
@@ -590,7 +592,8 @@ impl<'a> Server<'a> {
         let key = (from, sysid, compid);
         let cmd_key = cmd.key();
         if let Some(r) = self.recent.get_mut(&key) {
-            if r.cmd_key == cmd_key && r.at.elapsed() < RETRANSMIT_WINDOW {
+            let fresh_long = cmd.frame.is_none() && cmd.confirmation == 0;
+            if !fresh_long && r.cmd_key == cmd_key && r.at.elapsed() < RETRANSMIT_WINDOW {
                 debug!(command = cmd.command, "retransmission");
                 match r.result {
                     Some(result) => self.send_ack(from, sysid, compid, cmd.command, result),
