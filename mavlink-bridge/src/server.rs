@@ -346,14 +346,13 @@ impl<'a> Server<'a> {
     }
 
     fn record(&mut self, bytes: &[u8]) {
-        if let Some(tlog) = &mut self.tlog {
-            if let Err(e) = tlog.record(bytes) {
-                self.stats.tlog_errors += 1;
-                if self.stats.tlog_errors.is_power_of_two() {
-                    warn!("tlog write failed: {e}");
-                }
-            }
-        }
+        record_into(&mut self.tlog, &mut self.stats, bytes);
+    }
+
+    /// Records the first `len` bytes of the transmit buffer (no copy: the tlog and the
+    /// buffer are disjoint fields).
+    fn record_encoded(&mut self, len: usize) {
+        record_into(&mut self.tlog, &mut self.stats, &self.tx_raw.raw_bytes()[..len]);
     }
 
     fn peer_index(&mut self, addr: SocketAddr) -> Option<usize> {
@@ -371,8 +370,7 @@ impl<'a> Server<'a> {
         let header = self.header(seq);
         let len = wire::encode(&mut self.tx_raw, header, msg).len();
         if log {
-            let bytes = self.tx_raw.raw_bytes()[..len].to_owned();
-            self.record(&bytes);
+            self.record_encoded(len);
         }
         self.send_encoded(len, to);
     }
@@ -385,8 +383,7 @@ impl<'a> Server<'a> {
             None => {
                 let header = self.header(0);
                 let len = wire::encode(&mut self.tx_raw, header, msg).len();
-                let bytes = self.tx_raw.raw_bytes()[..len].to_owned();
-                self.record(&bytes);
+                self.record_encoded(len);
                 self.send_encoded(len, to);
             }
         }
@@ -398,8 +395,7 @@ impl<'a> Server<'a> {
             if self.tlog.is_some() {
                 let header = self.header(0);
                 let len = wire::encode(&mut self.tx_raw, header, msg).len();
-                let bytes = self.tx_raw.raw_bytes()[..len].to_owned();
-                self.record(&bytes);
+                self.record_encoded(len);
             }
             return;
         }
@@ -892,5 +888,16 @@ impl<'a> Server<'a> {
             payload,
         });
         self.send_to(to, &msg);
+    }
+}
+
+fn record_into(tlog: &mut Option<Tlog>, stats: &mut BridgeStats, bytes: &[u8]) {
+    if let Some(tlog) = tlog {
+        if let Err(e) = tlog.record(bytes) {
+            stats.tlog_errors += 1;
+            if stats.tlog_errors.is_power_of_two() {
+                warn!("tlog write failed: {e}");
+            }
+        }
     }
 }
