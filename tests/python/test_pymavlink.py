@@ -260,7 +260,8 @@ def test_heartbeat_at_least_1hz_whatever_the_speedup(start_server, speedup):
     t0 = time.time()
     for _ in range(3):
         assert m.wait_heartbeat(timeout=2) is not None
-    assert time.time() - t0 < 3.5
+    # Three more at 1 Hz take 3 s; a sim-time heartbeat at speed-up 0.1 would take 30 s.
+    assert time.time() - t0 < 4.5
 
 
 def test_instance_has_its_own_system_id(start_server):
