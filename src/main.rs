@@ -2,6 +2,8 @@
 //! the libraries and prints. Exit codes: 0 success, 1 a pass criterion
 //! failed, 2 bad input or an error.
 
+mod serve;
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -43,6 +45,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Fly the vehicle and serve it over MAVLink (UDP) to ground stations and APIs.
+    Serve(serve::ServeArgs),
     /// Level trim at xi = 0, 0.1, ..., 1 beside the paper's curves (eq. 9-10).
     Trim {
         /// Altitude, m.
@@ -132,7 +136,9 @@ impl AircraftArg {
 
 fn main() -> ExitCode {
     tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
         .with_writer(std::io::stderr)
         .init();
     match run(Cli::parse()) {
@@ -146,6 +152,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
+        Command::Serve(args) => serve::run(args).map(|()| ExitCode::SUCCESS),
         Command::Trim { altitude, airspeed, aircraft, json } => trim_cmd(&aircraft.load()?, altitude, airspeed, json),
         Command::Lpv { sample_time, degree, altitude, airspeed, aircraft, json } => {
             lpv_cmd(&aircraft.load()?, sample_time, degree, altitude, airspeed, json)

@@ -8,6 +8,9 @@
 //!   `autopilot/CONTROLLERS.md`.
 //! - [`setpoint`]: altitude and airspeed targets, checked against the
 //!   envelope, turned into a rate-limited reference and its trim.
+//! - [`vehicle`]: the vehicle's boundary as plain data: commands, outcomes,
+//!   telemetry, parameters.
 
 pub mod control;
 pub mod setpoint;
+pub mod vehicle;
