@@ -5,8 +5,10 @@
 //! - [`flight`]: the headless runner (`morphsim fly`).
 //! - [`summary`]: deviations, LPV agreement, solver statistics and verdicts.
 //! - [`output`]: CSV and JSON files, written atomically.
+//! - [`vehicle`]: plant + disturbances + autopilot behind `morphsim serve`.
 
 pub mod flight;
 pub mod output;
 pub mod plots;
 pub mod summary;
+pub mod vehicle;

@@ -2,8 +2,7 @@
 //! bridge on a single-threaded tokio runtime; they talk over the bridge's bounded
 //! channels. Ctrl-C or SIGTERM stops both cleanly (tlog flushed, exit code 0).
 //!
-//! The vehicle is still the bridge's stand-in [`FakeVehicle`] (first-order lags, not
-//! the flight model) until the plant and controllers are wired here.
+//! The vehicle is [`SimVehicle`]: the nonlinear plant flown by the autopilot.
 
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::PathBuf;
@@ -11,13 +10,12 @@ use std::thread;
 
 use anyhow::{bail, Context as _};
 use autopilot::vehicle::Vehicle;
-use mavlink_bridge::fake::FakeVehicle;
 use mavlink_bridge::link::{stop_flag, SPEEDUP_RANGE};
 use mavlink_bridge::{run_paced, vehicle_link, Bridge, BridgeConfig, Identity};
+use missions::Scenario;
+use morphsim::vehicle::{SimVehicle, VehicleSetup};
+use sim::Aircraft;
 use tracing::info;
-
-/// Simulation step of the vehicle thread, s.
-const STEP_S: f64 = 0.02;
 
 /// Arguments of `morphsim serve`.
 #[derive(Debug, clap::Args)]
@@ -45,6 +43,9 @@ pub struct ServeArgs {
     /// Instance number: shifts every default port by 10 per instance.
     #[arg(long, value_name = "I", default_value_t = 0)]
     instance: u16,
+    /// Aircraft definition (TOML); default: the embedded calibrated aircraft.
+    #[arg(long, value_name = "FILE")]
+    aircraft: Option<PathBuf>,
     /// Record every packet sent and received, MAVProxy tlog format.
     #[arg(long, value_name = "FILE")]
     tlog: Option<PathBuf>,
@@ -64,9 +65,6 @@ fn parse_addr(s: &str) -> Result<SocketAddr, String> {
 
 /// Runs the server until Ctrl-C or SIGTERM.
 pub fn run(args: ServeArgs) -> anyhow::Result<()> {
-    if let Some(path) = &args.scenario {
-        bail!("--scenario {}: scenario files are not supported yet", path.display());
-    }
     let mut config = BridgeConfig::for_instance(args.instance);
     config.identity = args.identity;
     config.tlog = args.tlog.clone();
@@ -80,7 +78,15 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         config.system_id = sysid;
     }
 
-    let vehicle = FakeVehicle::paper_start(STEP_S);
+    let aircraft = match &args.aircraft {
+        Some(p) => Aircraft::from_file(p)?,
+        None => Aircraft::default_aircraft(),
+    };
+    let setup = match &args.scenario {
+        Some(path) => VehicleSetup::from_scenario(aircraft, &Scenario::from_file(path)?),
+        None => VehicleSetup::paper(aircraft),
+    };
+    let vehicle = SimVehicle::new(setup).context("building the vehicle")?;
     let (link, mut end) = vehicle_link(vehicle.telemetry(), vehicle.params().clone());
     let stop = stop_flag();
     let vehicle_stop = stop.clone();
@@ -102,7 +108,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
             sysid = config.system_id,
             identity = ?config.identity,
             speedup,
-            "morphsim serving MAVLink (stand-in vehicle)"
+            "morphsim serving MAVLink"
         );
         let stats = bridge.run(shutdown_signal()).await?;
         anyhow::Ok(stats)

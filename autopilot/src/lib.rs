@@ -6,11 +6,14 @@
 //! - [`control`]: the longitudinal controllers (MPC, the paper's RMPC, tube
 //!   MPC, gain-scheduled LQR, open loop) behind one enum, see
 //!   `autopilot/CONTROLLERS.md`.
+//! - [`pilot`]: the autopilot: flight modes, setpoints, morph command and
+//!   the controller in the loop, driven by commands and parameters.
 //! - [`setpoint`]: altitude and airspeed targets, checked against the
 //!   envelope, turned into a rate-limited reference and its trim.
 //! - [`vehicle`]: the vehicle's boundary as plain data: commands, outcomes,
 //!   telemetry, parameters.
 
 pub mod control;
+pub mod pilot;
 pub mod setpoint;
 pub mod vehicle;

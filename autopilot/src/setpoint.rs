@@ -23,6 +23,8 @@ pub struct SetpointSettings {
     pub altitude_min_m: f64,
     /// Highest altitude target accepted, m AMSL.
     pub altitude_max_m: f64,
+    /// Lowest airspeed target accepted, m/s, whatever the stall speed.
+    pub airspeed_min_mps: f64,
     /// Highest airspeed target accepted, m/s (the paper's state box: 60 m/s).
     pub airspeed_max_mps: f64,
     /// Airspeed targets must be at least this multiple of the stall speed.
@@ -45,6 +47,7 @@ impl Default for SetpointSettings {
         Self {
             altitude_min_m: 500.0,
             altitude_max_m: 8000.0,
+            airspeed_min_mps: 25.0,
             airspeed_max_mps: 60.0,
             // The paper's own operating point (40 m/s, 5000 m, xi = 0) is at
             // 1.036 x stall: a larger default would refuse the paper's flight.
@@ -66,6 +69,8 @@ pub enum SetpointError {
     AltitudeOutOfRange { altitude_m: f64, min_m: f64, max_m: f64 },
     #[error("airspeed {airspeed_mps:.1} m/s below {min_mps:.1} m/s ({margin} x stall at xi = {xi:.2}, {altitude_m:.0} m)")]
     BelowStallMargin { airspeed_mps: f64, min_mps: f64, margin: f64, xi: f64, altitude_m: f64 },
+    #[error("airspeed {airspeed_mps:.1} m/s below the limit {min_mps:.1} m/s")]
+    BelowAirspeedLimit { airspeed_mps: f64, min_mps: f64 },
     #[error("airspeed {airspeed_mps:.1} m/s above the limit {max_mps:.1} m/s")]
     AboveAirspeedLimit { airspeed_mps: f64, max_mps: f64 },
     #[error("no steady flight at {altitude_m:.0} m, {airspeed_mps:.1} m/s, xi = {xi:.2}: {source}")]
@@ -83,6 +88,9 @@ impl SetpointSettings {
         positive("vertical_acceleration_max_mps2", self.vertical_acceleration_max_mps2)?;
         positive("approach_time_constant_s", self.approach_time_constant_s)?;
         positive("airspeed_max_mps", self.airspeed_max_mps)?;
+        if !(self.airspeed_min_mps.is_finite() && self.airspeed_min_mps >= 0.0 && self.airspeed_min_mps < self.airspeed_max_mps) {
+            return Err(SetpointError::Settings("airspeed_min_mps"));
+        }
         if !(self.stall_margin.is_finite() && self.stall_margin >= 1.0) {
             return Err(SetpointError::Settings("stall_margin"));
         }
@@ -177,6 +185,9 @@ impl Setpoints {
                 min_m: s.altitude_min_m,
                 max_m: s.altitude_max_m,
             });
+        }
+        if airspeed < s.airspeed_min_mps {
+            return Err(SetpointError::BelowAirspeedLimit { airspeed_mps: airspeed, min_mps: s.airspeed_min_mps });
         }
         if airspeed > s.airspeed_max_mps {
             return Err(SetpointError::AboveAirspeedLimit { airspeed_mps: airspeed, max_mps: s.airspeed_max_mps });

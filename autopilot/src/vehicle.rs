@@ -17,6 +17,8 @@ use std::fmt;
 
 use thiserror::Error;
 
+pub use crate::control::ControllerKind;
+
 /// Flight modes of the simulated autopilot. A closed set; the bridge maps each to the
 /// ArduPlane `custom_mode` number.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -68,52 +70,6 @@ impl FlightMode {
 impl fmt::Display for FlightMode {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
-    }
-}
-
-/// Controller that closes the longitudinal loop; selectable at run time (`CTRL_TYPE`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum ControllerKind {
-    /// Nominal MPC on the LPV model (paper section 3.1).
-    Mpc,
-    /// Robust MPC with box reachable sets (paper section 3.2).
-    Rmpc,
-    /// Tube MPC.
-    Tube,
-    /// Infinite-horizon LQR on the LPV model, the baseline.
-    Lqr,
-}
-
-impl ControllerKind {
-    /// Every controller, indexed by its `CTRL_TYPE` parameter value.
-    pub const ALL: [ControllerKind; 4] = [ControllerKind::Mpc, ControllerKind::Rmpc, ControllerKind::Tube, ControllerKind::Lqr];
-
-    /// The `CTRL_TYPE` parameter value of this controller.
-    pub fn index(self) -> u8 {
-        match self {
-            ControllerKind::Mpc => 0,
-            ControllerKind::Rmpc => 1,
-            ControllerKind::Tube => 2,
-            ControllerKind::Lqr => 3,
-        }
-    }
-
-    /// The controller for a `CTRL_TYPE` value; `None` unless it is an exact index.
-    pub fn from_param(value: f64) -> Option<ControllerKind> {
-        if value.fract() != 0.0 || !(0.0..4.0).contains(&value) {
-            return None;
-        }
-        Self::ALL.get(value as usize).copied()
-    }
-
-    /// Short name for status text.
-    pub fn name(self) -> &'static str {
-        match self {
-            ControllerKind::Mpc => "MPC",
-            ControllerKind::Rmpc => "RMPC",
-            ControllerKind::Tube => "TUBE",
-            ControllerKind::Lqr => "LQR",
-        }
     }
 }
 
@@ -201,7 +157,7 @@ impl Default for SetpointLimits {
     /// state box (h up to 5005 m would forbid climbing above the trim point): a band
     /// the aircraft can fly, to be narrowed by the xi-dependent envelope.
     fn default() -> Self {
-        SetpointLimits { altitude_min_m: 100.0, altitude_max_m: 6000.0, airspeed_min_mps: 25.0, airspeed_max_mps: 60.0 }
+        SetpointLimits { altitude_min_m: 500.0, altitude_max_m: 8000.0, airspeed_min_mps: 25.0, airspeed_max_mps: 60.0 }
     }
 }
 
@@ -386,7 +342,7 @@ impl VehicleTelemetry {
             armed: true,
             in_air: true,
             setpoints: TrackedSetpoints { altitude_amsl_m, airspeed_mps, xi: 0.0 },
-            controller: ControllerKind::Rmpc,
+            controller: ControllerKind::Tube,
             ctrl_solve_time_s: 0.0,
             ctrl_fail_count: 0,
             home,
@@ -658,8 +614,8 @@ pub fn default_params() -> Vec<ParamDescriptor> {
     };
     vec![
         // Controller choice and tuning.
-        p(names::CTRL_TYPE, Int, 1.0, 0.0, 3.0, "", "Controller: 0 MPC, 1 RMPC, 2 tube, 3 LQR"),
-        p("CTRL_TS", Float, 1.0, 0.01, 2.0, "s", "Controller sample time"),
+        p(names::CTRL_TYPE, Int, 2.0, 0.0, 3.0, "", "Controller: 0 MPC, 1 RMPC, 2 tube, 3 LQR"),
+        p("CTRL_TS", Float, 0.1, 0.02, 2.0, "s", "Controller sample time"),
         p("CTRL_HORIZON", Int, 10.0, 1.0, 50.0, "", "Prediction horizon, steps"),
         p("CTRL_Q_V", Float, 10.0, 0.0, 1e6, "", "State weight on airspeed"),
         p("CTRL_Q_ALPHA", Float, 10.0, 0.0, 1e6, "", "State weight on angle of attack"),
@@ -668,16 +624,16 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p("CTRL_Q_H", Float, 10.0, 0.0, 1e6, "", "State weight on altitude"),
         p("CTRL_R_ELEV", Float, 1.0, 0.0, 1e6, "", "Input weight on elevator"),
         p("CTRL_R_THR", Float, 0.01, 0.0, 1e6, "", "Input weight on throttle"),
-        p("CTRL_S_TERM", Float, 5.0, 0.0, 1e6, "", "Terminal weight"),
         p("RMPC_DELTA", Float, 3.0, 0.0, 1e3, "", "RMPC terminal-cost factor delta"),
         // Setpoint limits and rates.
-        p(names::ALT_MIN, Float, 100.0, 0.0, 10000.0, "m", "Lowest altitude setpoint AMSL"),
-        p(names::ALT_MAX, Float, 6000.0, 0.0, 10000.0, "m", "Highest altitude setpoint AMSL"),
+        p(names::ALT_MIN, Float, 500.0, 0.0, 10000.0, "m", "Lowest altitude setpoint AMSL"),
+        p(names::ALT_MAX, Float, 8000.0, 0.0, 10000.0, "m", "Highest altitude setpoint AMSL"),
         p(names::ARSPD_MIN, Float, 25.0, 10.0, 80.0, "m/s", "Lowest airspeed setpoint"),
         p(names::ARSPD_MAX, Float, 60.0, 10.0, 80.0, "m/s", "Highest airspeed setpoint"),
         p(names::ARSPD_CRUISE, Float, 40.0, 10.0, 80.0, "m/s", "Cruise and RTL airspeed"),
-        p("CLMB_RATE_MAX", Float, 2.0, 0.1, 20.0, "m/s", "Altitude setpoint slew rate"),
-        p("ARSPD_RATE_MAX", Float, 1.0, 0.1, 10.0, "m/s/s", "Airspeed setpoint slew rate"),
+        p("STALL_MARGIN", Float, 1.02, 1.0, 2.0, "", "Airspeed targets at least this times stall"),
+        p("CLMB_RATE_MAX", Float, 2.5, 0.1, 10.0, "m/s", "Reference climb and descent rate limit"),
+        p("ARSPD_RATE_MAX", Float, 0.3, 0.05, 5.0, "m/s/s", "Reference airspeed rate limit"),
         // Morphing.
         p(names::MORPH_XI, Float, 0.0, 0.0, 1.0, "", "Morphing-ratio command xi"),
         p(names::MORPH_RATE, Float, 1.0 / 30.0, 0.001, 1.0, "1/s", "Morph actuator rate limit"),
@@ -690,10 +646,6 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p("SIM_WIND_SPD", Float, 0.0, 0.0, 30.0, "m/s", "Head-wind speed along the track"),
         p("SIM_WIND_TURB", Float, 0.0, 0.0, 10.0, "m/s", "Turbulence intensity"),
         p("SIM_SEED", Int, 1.0, 0.0, 16_777_216.0, "", "Seed of the turbulence generator"),
-        // Failsafes.
-        p("FS_GCS_ENABLE", Int, 0.0, 0.0, 1.0, "", "RTL when no ground station is heard"),
-        p("FS_GCS_TIMEOUT", Float, 5.0, 1.0, 120.0, "s", "Ground-station silence before the failsafe"),
-        p("FS_CTRL_FAILS", Int, 5.0, 1.0, 1000.0, "", "Consecutive controller failures before fallback"),
     ]
 }
 
@@ -755,7 +707,7 @@ mod tests {
         assert_eq!(ok.validate(&limits), Ok(()));
         let high = VehicleCommand::SetAltitudeAmsl { altitude_m: 50_000.0 };
         let err = high.validate(&limits).expect_err("too high");
-        assert_eq!(err.to_string(), "altitude 50000 outside [100, 6000] m");
+        assert_eq!(err.to_string(), "altitude 50000 outside [500, 8000] m");
         let nan = VehicleCommand::SetAirspeed { airspeed_mps: f64::NAN };
         assert!(matches!(nan.validate(&limits), Err(CommandRejection::NonFinite { .. })));
         assert!(VehicleCommand::SetXi { xi: 1.01 }.validate(&limits).is_err());
@@ -774,17 +726,5 @@ mod tests {
         let (lat, lon) = east.position_at(1000.0);
         assert!((lat - home.lat_deg).abs() < 1e-9);
         assert!(lon > home.lon_deg);
-    }
-
-    #[test]
-    fn controller_from_param() {
-        assert_eq!(ControllerKind::from_param(1.0), Some(ControllerKind::Rmpc));
-        assert_eq!(ControllerKind::from_param(3.0), Some(ControllerKind::Lqr));
-        assert_eq!(ControllerKind::from_param(4.0), None);
-        assert_eq!(ControllerKind::from_param(0.5), None);
-        assert_eq!(ControllerKind::from_param(f64::NAN), None);
-        for c in ControllerKind::ALL {
-            assert_eq!(ControllerKind::from_param(f64::from(c.index())), Some(c));
-        }
     }
 }

@@ -26,7 +26,8 @@ impl FakeVehicle {
     pub fn new(altitude_amsl_m: f64, airspeed_mps: f64, home: Home, step_s: f64) -> Self {
         let params = ParamTable::with_defaults();
         let mut t = VehicleTelemetry::level_at(altitude_amsl_m, airspeed_mps, home);
-        t.controller = params.get(names::CTRL_TYPE).and_then(ControllerKind::from_param).unwrap_or(ControllerKind::Rmpc);
+        t.controller =
+            params.get(names::CTRL_TYPE).and_then(autopilot::pilot::controller_for_param).unwrap_or(ControllerKind::Rmpc);
         let mut v = FakeVehicle { params, t, step_s };
         v.apply_trim();
         v
@@ -136,7 +137,7 @@ impl Vehicle for FakeVehicle {
                 if name == names::MORPH_XI {
                     self.set_xi_command(value);
                 } else if name == names::CTRL_TYPE {
-                    match ControllerKind::from_param(value) {
+                    match autopilot::pilot::controller_for_param(value) {
                         Some(c) => self.t.controller = c,
                         None => return CommandOutcome::denied("CTRL_TYPE: no such controller"),
                     }

@@ -59,6 +59,12 @@ impl Plant {
         &self.aircraft
     }
 
+    /// For simulation-side changes at run time (a parameter that sets an
+    /// actuator rate, an injected fault); the dynamics read it every step.
+    pub fn aircraft_mut(&mut self) -> &mut Aircraft {
+        &mut self.aircraft
+    }
+
     pub fn state(&self) -> &State {
         &self.state
     }

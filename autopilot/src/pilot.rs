@@ -1,0 +1,445 @@
+//! The autopilot proper: flight modes, setpoints, the morph command and the
+//! controller in the loop, driven by commands and parameters. It sees the
+//! aircraft only through an [`Observation`] and answers with an actuator
+//! command; the vehicle that owns the plant calls [`Autopilot::step`] every
+//! integration step and [`Autopilot::command`] between steps.
+//!
+//! Modes (longitudinal; turning arrives with missions):
+//! - CRUISE, FBWB, LOITER: hold the altitude at mode entry and the current
+//!   airspeed target; altitude and airspeed commands replace the held values.
+//! - GUIDED: fly the commanded altitude and airspeed.
+//! - RTL: hold the current altitude at the cruise airspeed `ARSPD_CRUISE`
+//!   (with no lateral model, "return" is the speed and height to come home at).
+//! - AUTO: refused until a mission can be loaded.
+//!
+//! The controller runs every `CTRL_TS` seconds on the LPV model fitted at the
+//! current reference; its output is held in between. Switching controllers
+//! (`CTRL_TYPE`) or retuning them (`CTRL_*`) rebuilds the controller on the
+//! spot; a build that fails keeps the previous controller and says why.
+
+use std::collections::VecDeque;
+
+use sim::dynamics::LonVector;
+use sim::lpv::LpvModel;
+use sim::{ActuatorCommand, Aircraft, State, Trim};
+use thiserror::Error;
+
+use crate::control::{
+    ControlContext, ControlError, Controller, ControllerKind, ControllerSettings, ControllerStats, Reference, SolveStatus,
+};
+use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
+use crate::vehicle::{names, CommandOutcome, FlightMode, Notice, ParamTable, Severity, TrackedSetpoints, VehicleCommand};
+
+/// What the autopilot knows of the aircraft at one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Observation {
+    pub time_s: f64,
+    pub state: State,
+    /// Current morphing ratio (the morph actuator's position).
+    pub xi: f64,
+}
+
+/// One step's result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PilotOutput {
+    pub command: ActuatorCommand,
+    /// The controller ran this step (the caller times such steps).
+    pub ran_controller: bool,
+    pub status: SolveStatus,
+}
+
+#[derive(Debug, Error)]
+pub enum AutopilotError {
+    #[error("no trim at the initial condition: {0}")]
+    Trim(#[from] sim::TrimError),
+    #[error("LPV model: {0}")]
+    Lpv(#[from] sim::lpv::LpvError),
+    #[error("controller: {0}")]
+    Control(#[from] ControlError),
+    #[error("setpoints: {0}")]
+    Setpoint(#[from] SetpointError),
+    #[error("parameter {0} is missing from the table")]
+    MissingParam(&'static str),
+}
+
+/// Re-fit the LPV model when the reference moves this far from the point it was fitted at.
+const REFIT_AIRSPEED_MPS: f64 = 3.0;
+const REFIT_ALTITUDE_M: f64 = 500.0;
+/// Margin of the controller's altitude state limits beyond the setpoint limits, m.
+const ALTITUDE_LIMIT_MARGIN_M: f64 = 200.0;
+
+/// `CTRL_TYPE` values, in order.
+const CONTROLLER_BY_PARAM: [ControllerKind; 4] =
+    [ControllerKind::Mpc, ControllerKind::Rmpc, ControllerKind::Tube, ControllerKind::Lqr];
+
+/// The controller a `CTRL_TYPE` value selects.
+pub fn controller_for_param(value: f64) -> Option<ControllerKind> {
+    if value.fract() != 0.0 || !(0.0..CONTROLLER_BY_PARAM.len() as f64).contains(&value) {
+        return None;
+    }
+    CONTROLLER_BY_PARAM.get(value as usize).copied()
+}
+
+/// The `CTRL_TYPE` value of a controller (open loop has none).
+pub fn param_for_controller(kind: ControllerKind) -> Option<f64> {
+    CONTROLLER_BY_PARAM.iter().position(|k| *k == kind).map(|i| i as f64)
+}
+
+pub struct Autopilot {
+    aircraft: Aircraft,
+    params: ParamTable,
+    mode: FlightMode,
+    setpoints: Setpoints,
+    xi_command: f64,
+    settings: ControllerSettings,
+    lpv: LpvModel,
+    controller: Controller,
+    /// Failures and fallbacks of controllers replaced since start.
+    retired_stats: ControllerStats,
+    tick: u64,
+    ticks_per_sample: u64,
+    held: ActuatorCommand,
+    status: SolveStatus,
+    reference: Trim,
+    notices: VecDeque<Notice>,
+}
+
+impl std::fmt::Debug for Autopilot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Autopilot").field("mode", &self.mode).field("controller", &self.controller.kind()).finish_non_exhaustive()
+    }
+}
+
+fn param(params: &ParamTable, name: &'static str) -> Result<f64, AutopilotError> {
+    params.get(name).ok_or(AutopilotError::MissingParam(name))
+}
+
+/// Controller settings from the `CTRL_*` parameters on top of the defaults, with the
+/// altitude state limits following the setpoint limits (the paper's 0..5005 m box is
+/// for its single trim point, not for a vehicle that climbs).
+fn controller_settings(params: &ParamTable) -> Result<ControllerSettings, AutopilotError> {
+    let mut s = ControllerSettings::default();
+    s.sample_time_s = param(params, "CTRL_TS")?;
+    s.horizon = param(params, "CTRL_HORIZON")? as usize;
+    s.state_weight = [
+        param(params, "CTRL_Q_V")?,
+        param(params, "CTRL_Q_ALPHA")?,
+        param(params, "CTRL_Q_THETA")?,
+        param(params, "CTRL_Q_Q")?,
+        param(params, "CTRL_Q_H")?,
+    ];
+    s.input_weight = [param(params, "CTRL_R_ELEV")?, param(params, "CTRL_R_THR")?];
+    s.delta = param(params, "RMPC_DELTA")?;
+    s.limits.altitude_m = [
+        (param(params, names::ALT_MIN)? - ALTITUDE_LIMIT_MARGIN_M).max(0.0),
+        param(params, names::ALT_MAX)? + ALTITUDE_LIMIT_MARGIN_M,
+    ];
+    s.limits.airspeed_mps[1] = s.limits.airspeed_mps[1].max(param(params, names::ARSPD_MAX)? + 5.0);
+    s.validate()?;
+    Ok(s)
+}
+
+fn setpoint_settings(params: &ParamTable) -> Result<SetpointSettings, AutopilotError> {
+    let climb = param(params, "CLMB_RATE_MAX")?;
+    let s = SetpointSettings {
+        altitude_min_m: param(params, names::ALT_MIN)?,
+        altitude_max_m: param(params, names::ALT_MAX)?,
+        airspeed_min_mps: param(params, names::ARSPD_MIN)?,
+        airspeed_max_mps: param(params, names::ARSPD_MAX)?,
+        stall_margin: param(params, "STALL_MARGIN")?,
+        climb_rate_max_mps: climb,
+        descent_rate_max_mps: climb,
+        acceleration_max_mps2: param(params, "ARSPD_RATE_MAX")?,
+        ..SetpointSettings::default()
+    };
+    s.validate()?;
+    Ok(s)
+}
+
+impl Autopilot {
+    /// An autopilot holding the trim `initial` in CRUISE, with the parameters `params`.
+    pub fn new(aircraft: Aircraft, params: ParamTable, initial: &Trim) -> Result<Self, AutopilotError> {
+        let settings = controller_settings(&params)?;
+        let setpoints = Setpoints::new(setpoint_settings(&params)?, initial.state.altitude, initial.state.airspeed)?;
+        let lpv = LpvModel::fit(&aircraft, initial.state.airspeed, initial.state.altitude, 1)?.model;
+        let kind = controller_for_param(param(&params, names::CTRL_TYPE)?).unwrap_or(ControllerKind::Tube);
+        let controller = Controller::new(kind, &settings, &lpv, &aircraft)?;
+        let ticks_per_sample = 1;
+        let mut pilot = Self {
+            aircraft,
+            params,
+            mode: FlightMode::Cruise,
+            setpoints,
+            xi_command: initial.xi,
+            settings,
+            lpv,
+            controller,
+            retired_stats: ControllerStats::default(),
+            tick: 0,
+            ticks_per_sample,
+            held: ActuatorCommand { elevator: initial.controls.elevator, throttle: initial.controls.throttle, xi: initial.xi },
+            status: SolveStatus::NotRun,
+            reference: *initial,
+            notices: VecDeque::new(),
+        };
+        pilot.sync_xi_param();
+        Ok(pilot)
+    }
+
+    pub fn mode(&self) -> FlightMode {
+        self.mode
+    }
+
+    pub fn params(&self) -> &ParamTable {
+        &self.params
+    }
+
+    pub fn controller_kind(&self) -> ControllerKind {
+        self.controller.kind()
+    }
+
+    pub fn xi_command(&self) -> f64 {
+        self.xi_command
+    }
+
+    /// Morph actuator rate the parameters ask for, 1/s (the vehicle applies it to the plant).
+    pub fn morph_rate(&self) -> f64 {
+        self.params.get(names::MORPH_RATE).unwrap_or(1.0 / 30.0)
+    }
+
+    /// The trim the controller currently regulates to.
+    pub fn reference(&self) -> &Trim {
+        &self.reference
+    }
+
+    pub fn tracked_setpoints(&self) -> TrackedSetpoints {
+        TrackedSetpoints {
+            altitude_amsl_m: self.setpoints.target_altitude(),
+            airspeed_mps: self.setpoints.target_airspeed(),
+            xi: self.xi_command,
+        }
+    }
+
+    /// Failures plus fallbacks of every controller flown so far.
+    pub fn controller_failures(&self) -> u64 {
+        let s = self.controller.stats();
+        self.retired_stats.failures + self.retired_stats.fallbacks + s.failures + s.fallbacks
+    }
+
+    pub fn poll_notice(&mut self) -> Option<Notice> {
+        self.notices.pop_front()
+    }
+
+    fn notify(&mut self, severity: Severity, text: String) {
+        // A bounded queue: a flood of notices must not grow memory while nobody drains it.
+        if self.notices.len() >= 64 {
+            self.notices.pop_front();
+        }
+        self.notices.push_back(Notice { severity, text });
+    }
+
+    fn sync_xi_param(&mut self) {
+        if let Some(i) = self.params.index_of(names::MORPH_XI) {
+            // In range: xi commands are checked against the same [0, 1].
+            let _ = self.params.set(i, self.xi_command);
+        }
+    }
+
+    /// Answers one command. The state changes only when the answer is Accepted.
+    pub fn command(&mut self, command: VehicleCommand, obs: &Observation) -> CommandOutcome {
+        match command {
+            VehicleCommand::SetMode(mode) => self.set_mode(mode, obs),
+            VehicleCommand::Arm { arm: true, .. } => CommandOutcome::Accepted,
+            VehicleCommand::Arm { arm: false, .. } => CommandOutcome::denied("Disarm refused: simulator starts in the air"),
+            VehicleCommand::Takeoff => CommandOutcome::denied("Takeoff refused: simulator starts in the air"),
+            VehicleCommand::Land => CommandOutcome::denied("Land refused: simulator starts in the air"),
+            VehicleCommand::SetAltitudeAmsl { altitude_m } => {
+                if !self.mode.accepts_setpoints() {
+                    return CommandOutcome::denied(format!("{} ignores altitude commands", self.mode));
+                }
+                match self.setpoints.set_altitude(&self.aircraft, altitude_m, obs.xi, self.xi_command) {
+                    Ok(()) => CommandOutcome::Accepted,
+                    Err(e) => CommandOutcome::denied(format!("Altitude refused: {e}")),
+                }
+            }
+            VehicleCommand::SetAirspeed { airspeed_mps } => {
+                if !self.mode.accepts_setpoints() {
+                    return CommandOutcome::denied(format!("{} ignores airspeed commands", self.mode));
+                }
+                match self.setpoints.set_airspeed(&self.aircraft, airspeed_mps, obs.xi, self.xi_command) {
+                    Ok(()) => CommandOutcome::Accepted,
+                    Err(e) => CommandOutcome::denied(format!("Airspeed refused: {e}")),
+                }
+            }
+            VehicleCommand::SetXi { xi } => self.set_xi(xi, obs),
+            VehicleCommand::SetParam { index, value } => self.set_param(index, value, obs),
+        }
+    }
+
+    fn set_xi(&mut self, xi: f64, obs: &Observation) -> CommandOutcome {
+        if !(xi.is_finite() && (0.0..=1.0).contains(&xi)) {
+            return CommandOutcome::denied(format!("Morph refused: xi {xi} outside [0, 1]"));
+        }
+        if let Err(e) = self.setpoints.check_morph(&self.aircraft, obs.xi, xi) {
+            return CommandOutcome::denied(format!("Morph refused: {e}"));
+        }
+        self.xi_command = xi;
+        self.sync_xi_param();
+        CommandOutcome::Accepted
+    }
+
+    fn set_mode(&mut self, mode: FlightMode, obs: &Observation) -> CommandOutcome {
+        match mode {
+            FlightMode::Auto => return CommandOutcome::failed("AUTO refused: no mission loaded"),
+            FlightMode::Rtl => {
+                let cruise = self.params.get(names::ARSPD_CRUISE).unwrap_or(40.0);
+                let altitude = self.setpoints.target_altitude();
+                if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
+                    return CommandOutcome::denied(format!("RTL refused: {e}"));
+                }
+                // Hold the height the vehicle is at: no lateral model to come home with.
+                let _ = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command);
+            }
+            m if m.is_hold() => {
+                // Hold the altitude flown now, if it is a legal target (else keep the target).
+                let _ = self.setpoints.set_altitude(&self.aircraft, obs.state.altitude, obs.xi, self.xi_command);
+            }
+            _ => {}
+        }
+        if self.mode != mode {
+            self.notify(Severity::Notice, format!("Mode {}", mode.name()));
+        }
+        self.mode = mode;
+        CommandOutcome::Accepted
+    }
+
+    fn set_param(&mut self, index: usize, value: f64, obs: &Observation) -> CommandOutcome {
+        let Some(name) = self.params.descriptor(index).map(|d| d.name) else {
+            return CommandOutcome::denied(format!("no parameter at index {index}"));
+        };
+        let mut trial = self.params.clone();
+        if let Err(e) = trial.set(index, value) {
+            return CommandOutcome::denied(e.to_string());
+        }
+        if name == names::MORPH_XI {
+            return self.set_xi(value, obs);
+        }
+        if name == names::CTRL_TYPE {
+            let Some(kind) = controller_for_param(value) else {
+                return CommandOutcome::denied("CTRL_TYPE: no such controller");
+            };
+            if kind != self.controller.kind() {
+                match Controller::new(kind, &self.settings, &self.lpv, &self.aircraft) {
+                    Ok(c) => self.replace_controller(c),
+                    Err(e) => return CommandOutcome::denied(format!("CTRL_TYPE refused: {e}")),
+                }
+                self.notify(Severity::Notice, format!("Controller {}", kind.as_str().to_uppercase()));
+            }
+        } else if name.starts_with("CTRL_")
+            || name == "RMPC_DELTA"
+            || name == names::ALT_MIN
+            || name == names::ALT_MAX
+            || name == names::ARSPD_MAX
+        {
+            let settings = match controller_settings(&trial) {
+                Ok(s) => s,
+                Err(e) => return CommandOutcome::denied(format!("{name} refused: {e}")),
+            };
+            if settings != self.settings {
+                match Controller::new(self.controller.kind(), &settings, &self.lpv, &self.aircraft) {
+                    Ok(c) => {
+                        self.settings = settings;
+                        self.replace_controller(c);
+                    }
+                    Err(e) => return CommandOutcome::denied(format!("{name} refused: {e}")),
+                }
+            }
+        }
+        match setpoint_settings(&trial) {
+            Ok(s) => {
+                if let Err(e) = self.setpoints.set_settings(s) {
+                    return CommandOutcome::denied(format!("{name} refused: {e}"));
+                }
+            }
+            Err(e) => return CommandOutcome::denied(format!("{name} refused: {e}")),
+        }
+        self.params = trial;
+        CommandOutcome::Accepted
+    }
+
+    fn replace_controller(&mut self, controller: Controller) {
+        let old = self.controller.stats();
+        self.retired_stats.failures += old.failures;
+        self.retired_stats.fallbacks += old.fallbacks;
+        self.retired_stats.solves += old.solves;
+        self.controller = controller;
+        // Run the new controller at the next step.
+        self.tick = 0;
+    }
+
+    /// Re-fits the LPV model at the reference when it has moved far from the fit point.
+    fn reschedule(&mut self) {
+        let r = self.setpoints.reference();
+        if (r.airspeed - self.lpv.airspeed).abs() < REFIT_AIRSPEED_MPS
+            && (r.altitude - self.lpv.altitude).abs() < REFIT_ALTITUDE_M
+        {
+            return;
+        }
+        match LpvModel::fit(&self.aircraft, r.airspeed, r.altitude, 1) {
+            Ok(fit) => match self.controller.try_set_model(&fit.model) {
+                Ok(()) => self.lpv = fit.model,
+                Err(e) => {
+                    self.notify(Severity::Warning, format!("Controller kept its model: {e}"));
+                    // Do not retry every step: move the fit point.
+                    self.lpv.airspeed = r.airspeed;
+                    self.lpv.altitude = r.altitude;
+                }
+            },
+            Err(e) => {
+                self.notify(Severity::Warning, format!("LPV refit failed: {e}"));
+                self.lpv.airspeed = r.airspeed;
+                self.lpv.altitude = r.altitude;
+            }
+        }
+    }
+
+    /// One integration step of `dt` s: moves the reference, runs the controller
+    /// when its sample is due, and returns the actuator command to hold.
+    pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
+        self.setpoints.step(dt);
+        self.ticks_per_sample = ((self.controller.sample_time_s() / dt).round() as u64).max(1);
+        let due = self.tick % self.ticks_per_sample == 0;
+        self.tick += 1;
+        if due {
+            self.reschedule();
+            // Where no trim exists at the reference (a limit reached mid-morph) the
+            // last one is kept: the controller regulates to something flyable.
+            if let Ok(t) = self.setpoints.trim(&self.aircraft, obs.xi) {
+                self.reference = t;
+            }
+            let morph_rate = self.morph_rate();
+            let ctx = ControlContext {
+                time_s: obs.time_s,
+                state: obs.state.lon(),
+                xi: obs.xi,
+                xi_command: self.xi_command,
+                xi_rate_max_per_s: morph_rate,
+                reference: Reference { state: self.reference.state.lon(), input: self.reference.controls.to_vector() },
+            };
+            let out = self.controller.step(&ctx);
+            self.held.elevator = out.elevator;
+            self.held.throttle = out.throttle;
+            if matches!(out.status, SolveStatus::Fallback(_)) && !matches!(self.status, SolveStatus::Fallback(_)) {
+                self.notify(Severity::Warning, format!("Controller fallback: {:?}", out.status));
+            }
+            self.status = out.status;
+        }
+        self.held.xi = self.xi_command;
+        PilotOutput { command: self.held, ran_controller: due, status: self.status }
+    }
+
+    /// Deviation of the observed state from the reference, for tests and displays.
+    pub fn deviation(&self, obs: &Observation) -> LonVector {
+        obs.state.lon() - self.reference.state.lon()
+    }
+}

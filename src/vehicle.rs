@@ -1,0 +1,268 @@
+//! The simulated vehicle behind `morphsim serve`: the nonlinear plant, its
+//! disturbances and the autopilot, stepped together at a fixed step. It
+//! implements the bridge's [`Vehicle`] contract; the bridge's paced loop
+//! drives it on its own thread.
+//!
+//! Simulation-side parameters (ArduPilot's SIM_ style) act here, on the
+//! plant: `MORPH_RATE` (the morph actuator's rate), `SIM_DIST_*` (the paper's
+//! periodic disturbance, started when enabled), `SIM_WIND_SPD` (a head wind
+//! along the track: it changes ground speed, not the air-relative dynamics)
+//! and `SIM_WIND_TURB` with `SIM_SEED` (turbulence: a vertical gust of that
+//! standard deviation, turned into lift and pitching-moment gusts through the
+//! lift and moment slopes, first-order with the Dryden length scale of 200 m).
+
+use std::time::Instant;
+
+use autopilot::pilot::{Autopilot, AutopilotError, Observation};
+use autopilot::vehicle::{CommandOutcome, Home, Notice, ParamTable, Severity, Vehicle, VehicleCommand, VehicleTelemetry};
+use missions::Scenario;
+use sim::disturbance::{DisturbanceField, DisturbanceSpec};
+use sim::{Aircraft, Plant, Trim};
+
+/// Integration step, s (the scenario files' default).
+pub const STEP_S: f64 = 0.01;
+/// Dryden length scale of the turbulence, m.
+const TURBULENCE_LENGTH_M: f64 = 200.0;
+
+/// Where and how the vehicle starts.
+#[derive(Clone, Debug)]
+pub struct VehicleSetup {
+    pub aircraft: Aircraft,
+    pub altitude_m: f64,
+    pub airspeed_mps: f64,
+    pub xi: f64,
+    pub disturbances: Vec<DisturbanceSpec>,
+    pub seed: u64,
+    pub home: Home,
+}
+
+impl VehicleSetup {
+    /// The paper's start: 5000 m, 40 m/s, xi = 0.
+    pub fn paper(aircraft: Aircraft) -> Self {
+        Self {
+            aircraft,
+            altitude_m: 5000.0,
+            airspeed_mps: 40.0,
+            xi: 0.0,
+            disturbances: Vec::new(),
+            seed: 0,
+            home: Home::default(),
+        }
+    }
+
+    /// The start of a scenario file (its morph schedule and input offsets are
+    /// for headless runs; a served vehicle morphs when commanded).
+    pub fn from_scenario(aircraft: Aircraft, scenario: &Scenario) -> Self {
+        Self {
+            aircraft,
+            altitude_m: scenario.initial.altitude_m,
+            airspeed_mps: scenario.initial.airspeed_mps,
+            xi: scenario.initial.xi,
+            disturbances: scenario.disturbance.clone(),
+            seed: scenario.seed,
+            home: Home::default(),
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum VehicleError {
+    #[error("no trim at the initial condition: {0}")]
+    Trim(#[from] sim::TrimError),
+    #[error(transparent)]
+    Autopilot(#[from] AutopilotError),
+    #[error(transparent)]
+    Disturbance(#[from] sim::disturbance::DisturbanceError),
+}
+
+pub struct SimVehicle {
+    plant: Plant,
+    autopilot: Autopilot,
+    setup: VehicleSetup,
+    field: DisturbanceField,
+    tick: u64,
+    /// Ground distance along the track, m (the plant's is air-relative).
+    ground_downrange_m: f64,
+    groundspeed_mps: f64,
+    solve_time_s: f64,
+    notices: std::collections::VecDeque<Notice>,
+    /// Times the plant left its validity and was put back at trim.
+    resets: u64,
+}
+
+impl SimVehicle {
+    pub fn new(setup: VehicleSetup) -> Result<Self, VehicleError> {
+        let trim = sim::trim(&setup.aircraft, setup.airspeed_mps, setup.altitude_m, setup.xi, 0.0)?;
+        let autopilot = Autopilot::new(setup.aircraft.clone(), ParamTable::with_defaults(), &trim)?;
+        let field = DisturbanceField::new(&setup.disturbances, setup.seed)?;
+        let mut plant = Plant::at_trim(setup.aircraft.clone(), &trim);
+        plant.aircraft_mut().actuators.morph_rate_max_per_s = autopilot.morph_rate();
+        Ok(Self {
+            plant,
+            autopilot,
+            field,
+            tick: 0,
+            ground_downrange_m: 0.0,
+            groundspeed_mps: setup.airspeed_mps,
+            solve_time_s: 0.0,
+            notices: std::collections::VecDeque::new(),
+            resets: 0,
+            setup,
+        })
+    }
+
+    pub fn time_s(&self) -> f64 {
+        self.tick as f64 * STEP_S
+    }
+
+    pub fn plant(&self) -> &Plant {
+        &self.plant
+    }
+
+    pub fn autopilot(&self) -> &Autopilot {
+        &self.autopilot
+    }
+
+    fn observation(&self) -> Observation {
+        Observation { time_s: self.time_s(), state: *self.plant.state(), xi: self.plant.xi() }
+    }
+
+    fn param(&self, name: &str) -> f64 {
+        self.autopilot.params().get(name).unwrap_or(0.0)
+    }
+
+    /// Rebuilds the disturbance field from the setup plus the SIM_ parameters.
+    fn apply_sim_params(&mut self) {
+        self.plant.aircraft_mut().actuators.morph_rate_max_per_s = self.autopilot.morph_rate();
+        let now = self.time_s();
+        let mut specs = self.setup.disturbances.clone();
+        if self.param("SIM_DIST_ENABLE") >= 1.0 {
+            let force = self.param("SIM_DIST_FORCE");
+            specs.push(DisturbanceSpec::Periodic {
+                period_s: self.param("SIM_DIST_PERIOD"),
+                lift_n: force,
+                drag_n: force,
+                moment_nm: self.param("SIM_DIST_MOMENT"),
+                start_s: now,
+                end_s: f64::INFINITY,
+            });
+        }
+        let sigma_w = self.param("SIM_WIND_TURB");
+        if sigma_w > 0.0 {
+            // A vertical gust w changes alpha by w / V: lift and moment follow the slopes.
+            let s = self.plant.state();
+            let ac = self.plant.aircraft();
+            let qbar_s = 0.5 * sim::dynamics::density(s.altitude) * s.airspeed * s.airspeed * ac.wing_area(self.plant.xi());
+            let c = ac.aero_at(self.plant.xi());
+            let d_alpha = sigma_w / s.airspeed;
+            specs.push(DisturbanceSpec::Gust {
+                lift_sigma_n: qbar_s * c.cl_alpha * d_alpha,
+                drag_sigma_n: qbar_s * c.cd_alpha.abs() * d_alpha,
+                moment_sigma_nm: qbar_s * ac.mean_chord_m * c.cm_alpha.abs() * d_alpha,
+                correlation_time_s: TURBULENCE_LENGTH_M / s.airspeed,
+                start_s: now,
+                end_s: f64::INFINITY,
+            });
+        }
+        let seed = self.setup.seed ^ (self.param("SIM_SEED") as u64);
+        match DisturbanceField::new(&specs, seed) {
+            Ok(f) => self.field = f,
+            Err(e) => self.notify(Severity::Error, format!("SIM disturbance refused: {e}")),
+        }
+    }
+
+    fn notify(&mut self, severity: Severity, text: String) {
+        if self.notices.len() >= 64 {
+            self.notices.pop_front();
+        }
+        self.notices.push_back(Notice { severity, text });
+    }
+
+    /// Puts the aircraft back at the trim of its reference after the plant left
+    /// its validity (a real vehicle would have crashed; a simulator flies on and says so).
+    fn reset_to_trim(&mut self, why: String) {
+        self.resets += 1;
+        let r: Trim = *self.autopilot.reference();
+        let mut plant = Plant::at_trim(self.plant.aircraft().clone(), &r);
+        plant.aircraft_mut().actuators.morph_rate_max_per_s = self.autopilot.morph_rate();
+        self.plant = plant;
+        self.notify(Severity::Critical, format!("Model limit: {why}; reset to trim"));
+    }
+}
+
+impl Vehicle for SimVehicle {
+    fn command(&mut self, command: VehicleCommand) -> CommandOutcome {
+        let obs = self.observation();
+        let sim_param = matches!(command, VehicleCommand::SetParam { index, .. }
+            if self.autopilot.params().descriptor(index).is_some_and(|d| d.name.starts_with("SIM_") || d.name == "MORPH_RATE"));
+        let outcome = self.autopilot.command(command, &obs);
+        if sim_param && outcome == CommandOutcome::Accepted {
+            self.apply_sim_params();
+        }
+        outcome
+    }
+
+    fn step(&mut self) {
+        let t = self.time_s();
+        let obs = self.observation();
+        let started = Instant::now();
+        let out = self.autopilot.step(&obs, STEP_S);
+        if out.ran_controller {
+            self.solve_time_s = started.elapsed().as_secs_f64();
+        }
+        let w = self.field.sample(t, STEP_S);
+        match self.plant.step(&out.command, &w, STEP_S) {
+            Ok(_) => {}
+            Err(e) => self.reset_to_trim(e.to_string()),
+        }
+        let s = self.plant.state();
+        self.groundspeed_mps = s.airspeed * s.flight_path_angle().cos() - self.param("SIM_WIND_SPD");
+        self.ground_downrange_m += self.groundspeed_mps * STEP_S;
+        self.tick += 1;
+        while let Some(n) = self.autopilot.poll_notice() {
+            self.notify(n.severity, n.text);
+        }
+    }
+
+    fn step_s(&self) -> f64 {
+        STEP_S
+    }
+
+    fn telemetry(&self) -> VehicleTelemetry {
+        let s = self.plant.state();
+        let c = self.plant.controls();
+        VehicleTelemetry {
+            tick: self.tick,
+            time_s: self.time_s(),
+            airspeed_mps: s.airspeed,
+            groundspeed_mps: self.groundspeed_mps,
+            alpha_rad: s.alpha,
+            theta_rad: s.theta,
+            pitch_rate_radps: s.pitch_rate,
+            altitude_amsl_m: s.altitude,
+            climb_rate_mps: s.airspeed * s.flight_path_angle().sin(),
+            downrange_m: self.ground_downrange_m,
+            xi: self.plant.xi(),
+            xi_cmd: self.autopilot.xi_command(),
+            elevator_rad: c.elevator,
+            throttle: c.throttle,
+            mode: self.autopilot.mode(),
+            armed: true,
+            in_air: true,
+            setpoints: self.autopilot.tracked_setpoints(),
+            controller: self.autopilot.controller_kind(),
+            ctrl_solve_time_s: self.solve_time_s,
+            ctrl_fail_count: self.autopilot.controller_failures(),
+            home: self.setup.home,
+            mission_seq: 0,
+        }
+    }
+
+    fn params(&self) -> &ParamTable {
+        self.autopilot.params()
+    }
+
+    fn poll_notice(&mut self) -> Option<Notice> {
+        self.notices.pop_front()
+    }
+}

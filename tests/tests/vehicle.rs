@@ -1,0 +1,102 @@
+//! The served vehicle without the network: plant + autopilot through the
+//! same `Vehicle` contract the MAVLink bridge drives.
+
+use autopilot::vehicle::{names, CommandOutcome, FlightMode, Vehicle, VehicleCommand};
+use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
+use sim::Aircraft;
+
+fn vehicle() -> SimVehicle {
+    SimVehicle::new(VehicleSetup::paper(Aircraft::default_aircraft())).unwrap()
+}
+
+/// Steps `seconds`, returning the largest |altitude - target| seen.
+fn fly(v: &mut SimVehicle, seconds: f64) -> f64 {
+    let mut worst: f64 = 0.0;
+    for _ in 0..(seconds / STEP_S).round() as usize {
+        v.step();
+        let t = v.telemetry();
+        worst = worst.max((t.altitude_amsl_m - t.setpoints.altitude_amsl_m).abs());
+    }
+    worst
+}
+
+fn param(v: &SimVehicle, name: &str) -> usize {
+    v.params().index_of(name).unwrap()
+}
+
+#[test]
+fn guided_climb_speed_change_and_morph() {
+    let mut v = vehicle();
+    assert_eq!(v.telemetry().mode, FlightMode::Cruise);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Guided)), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetAltitudeAmsl { altitude_m: 5050.0 }), CommandOutcome::Accepted);
+    fly(&mut v, 90.0);
+    let t = v.telemetry();
+    assert!((t.altitude_amsl_m - 5050.0).abs() < 1.0, "altitude {}", t.altitude_amsl_m);
+    assert!((t.airspeed_mps - 40.0).abs() < 0.5);
+
+    assert_eq!(v.command(VehicleCommand::SetAirspeed { airspeed_mps: 45.0 }), CommandOutcome::Accepted);
+    fly(&mut v, 60.0);
+    let t = v.telemetry();
+    assert!((t.airspeed_mps - 45.0).abs() < 0.5, "airspeed {}", t.airspeed_mps);
+    assert!((t.altitude_amsl_m - 5050.0).abs() < 1.0);
+
+    assert_eq!(v.command(VehicleCommand::SetXi { xi: 1.0 }), CommandOutcome::Accepted);
+    let worst = fly(&mut v, 40.0);
+    let t = v.telemetry();
+    assert!((t.xi - 1.0).abs() < 1e-9, "xi {}", t.xi);
+    assert!(worst < 2.0, "altitude stayed within {worst} m of its setpoint through the morph");
+    assert_eq!(t.ctrl_fail_count, 0);
+}
+
+#[test]
+fn refusals_name_the_limit_and_change_nothing() {
+    let mut v = vehicle();
+    let before = v.telemetry().setpoints;
+    for cmd in [
+        VehicleCommand::SetAltitudeAmsl { altitude_m: 50_000.0 },
+        VehicleCommand::SetAltitudeAmsl { altitude_m: f64::NAN },
+        VehicleCommand::SetAirspeed { airspeed_mps: 30.0 },
+        VehicleCommand::SetAirspeed { airspeed_mps: f64::INFINITY },
+        VehicleCommand::SetXi { xi: 1.5 },
+        VehicleCommand::SetMode(FlightMode::Auto),
+    ] {
+        let outcome = v.command(cmd);
+        assert!(outcome.reason().is_some_and(|r| !r.is_empty()), "{cmd:?} -> {outcome:?}");
+        assert_eq!(v.telemetry().setpoints, before, "{cmd:?} changed the setpoints");
+    }
+    // 30 m/s is below the short wing's stall at 5000 m; the reason says so.
+    let outcome = v.command(VehicleCommand::SetAirspeed { airspeed_mps: 30.0 });
+    assert!(outcome.reason().unwrap().contains("stall"), "{outcome:?}");
+    assert!(matches!(v.command(VehicleCommand::Arm { arm: false, force: false }), CommandOutcome::Denied { .. }));
+    assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+}
+
+#[test]
+fn controllers_switch_at_run_time_and_keep_flying() {
+    let mut v = vehicle();
+    let ctrl = param(&v, names::CTRL_TYPE);
+    for (value, name) in [(0.0, "mpc"), (3.0, "lqr"), (1.0, "rmpc"), (2.0, "tube")] {
+        assert_eq!(v.command(VehicleCommand::SetParam { index: ctrl, value }), CommandOutcome::Accepted);
+        assert_eq!(v.telemetry().controller.as_str(), name);
+        fly(&mut v, 5.0);
+        let t = v.telemetry();
+        assert!((t.altitude_amsl_m - 5000.0).abs() < 1.0 && (t.airspeed_mps - 40.0).abs() < 0.5, "{name}: {t:?}");
+    }
+    assert!(matches!(v.command(VehicleCommand::SetParam { index: ctrl, value: 7.0 }), CommandOutcome::Denied { .. }));
+    assert_eq!(v.params().value(ctrl), Some(2.0), "a refused write keeps the old value");
+}
+
+#[test]
+fn morph_param_and_injected_disturbance() {
+    let mut v = vehicle();
+    let xi = param(&v, names::MORPH_XI);
+    assert_eq!(v.command(VehicleCommand::SetParam { index: xi, value: 0.5 }), CommandOutcome::Accepted);
+    assert_eq!(v.telemetry().xi_cmd, 0.5);
+    let dist = param(&v, "SIM_DIST_ENABLE");
+    assert_eq!(v.command(VehicleCommand::SetParam { index: dist, value: 1.0 }), CommandOutcome::Accepted);
+    let worst = fly(&mut v, 30.0);
+    assert!(worst > 0.05, "the disturbance moves the aircraft ({worst} m)");
+    assert!(worst < 2.5, "and the controller holds it ({worst} m)");
+    assert!((v.telemetry().xi - 0.5).abs() < 1e-9);
+}
