@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The real-client MAVLink tests: creates/refreshes .venv (pymavlink, MAVSDK 4.x,
 # MAVProxy) and runs pytest on tests/python against `morphsim serve`.
-# Extra arguments go to pytest (e.g. `-m flight` for the flight-behaviour tests).
+# Extra arguments go to pytest (e.g. `-m flight` for the flight-behaviour tests only).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 cd "$root"

@@ -99,7 +99,7 @@ def test_full_param_list(server):
     names = {name for name, _ in params.values()}
     assert len(names) == count, "names unique"
     assert all(len(n) <= 16 for n in names)
-    for expected in ["MORPH_XI", "CTRL_TYPE", "CTRL_TS", "CTRL_HORIZON", "SIM_WIND_SPD", "FS_GCS_ENABLE"]:
+    for expected in ["MORPH_XI", "CTRL_TYPE", "CTRL_TS", "CTRL_HORIZON", "SIM_WIND_SPD", "STALL_MARGIN"]:
         assert expected in names
 
 
@@ -124,7 +124,7 @@ def test_set_param_and_read_back(server):
             texts.append(msg.text)
         elif msg is not None:
             p = msg
-    assert p is not None and p.param_id == "CTRL_TYPE" and p.param_value == 1
+    assert p is not None and p.param_id == "CTRL_TYPE" and p.param_value == 2
     assert any("CTRL_TYPE" in t for t in texts), texts
 
 
@@ -289,7 +289,7 @@ def test_tlog_is_readable_by_mavutil(start_server, tmp_path):
     assert seen.get("ATTITUDE", 0) >= 1
 
 
-# ---- flight behaviour: needs the real vehicle (deselected by default) ------------
+# ---- flight behaviour: the real aircraft through setpoint changes ------------------
 
 FLIGHT_SPEEDUP = float(os.environ.get("MORPHSIM_FLIGHT_SPEEDUP", "5"))
 
