@@ -255,7 +255,7 @@ async fn out_of_range_and_nan_are_denied_with_a_reason_and_no_change() {
         .await;
     assert_eq!(acks, vec![DENIED]);
     let text = text.expect("statustext");
-    assert!(text.contains("altitude") && text.contains("6000"), "{text}");
+    assert!(text.contains("altitude") && text.contains("8000"), "{text}");
 
     // NaN where the value is used: denied. NaN in unused slots of DO_SET_ACTUATOR: fine.
     let nan = f32::NAN;
