@@ -261,6 +261,9 @@ fn default_interval(spec: &StreamSpec) -> Option<Duration> {
     (spec.default_hz > 0.0).then(|| telemetry::interval_from_secs(1.0 / spec.default_hz))
 }
 
+/// Bytes of text one STATUSTEXT carries.
+const STATUSTEXT_LEN: usize = 50;
+
 struct Server<'a> {
     socket: &'a UdpSocket,
     config: BridgeConfig,
@@ -278,6 +281,8 @@ struct Server<'a> {
     stats: BridgeStats,
     last_mode: FlightMode,
     unix_epoch_us: u64,
+    /// Id of the last multi-chunk STATUSTEXT (0 is reserved for single ones).
+    statustext_id: u16,
 }
 
 impl<'a> Server<'a> {
@@ -305,6 +310,7 @@ impl<'a> Server<'a> {
             recent: HashMap::new(),
             pending: HashMap::new(),
             next_id: 0,
+            statustext_id: 0,
             frames: Vec::with_capacity(8),
             outbox: Vec::with_capacity(8),
             tx_raw: MAVLinkV2MessageRaw::new(),
@@ -427,9 +433,23 @@ impl<'a> Server<'a> {
     }
 
     fn statustext(&mut self, severity: MavSeverity, text: &str) {
-        // MAVLink carries 50 bytes; our texts are ASCII, so a byte cut is a char cut.
-        let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA { severity, text: text.into(), id: 0, chunk_seq: 0 });
-        self.broadcast(&msg);
+        // One STATUSTEXT carries 50 bytes. Longer texts go out in chunks sharing a
+        // non-zero id (MAVLink 2), ended by a chunk shorter than 50 bytes, so that
+        // MAVProxy and QGroundControl show the whole reason, not its first 50 bytes.
+        let text: String = text.chars().filter(char::is_ascii).collect();
+        if text.len() <= STATUSTEXT_LEN {
+            let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA { severity, text: text.as_str().into(), id: 0, chunk_seq: 0 });
+            self.broadcast(&msg);
+            return;
+        }
+        self.statustext_id = self.statustext_id.checked_add(1).unwrap_or(1);
+        let id = self.statustext_id;
+        let chunks: Vec<&str> = text.as_bytes().chunks(STATUSTEXT_LEN).filter_map(|c| std::str::from_utf8(c).ok()).collect();
+        let ends_short = text.len() % STATUSTEXT_LEN != 0;
+        for (seq, chunk) in chunks.iter().copied().chain((!ends_short).then_some("")).enumerate() {
+            let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA { severity, text: chunk.into(), id, chunk_seq: seq as u8 });
+            self.broadcast(&msg);
+        }
     }
 
     // ---- receiving -----------------------------------------------------------------

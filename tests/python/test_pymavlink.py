@@ -146,6 +146,28 @@ def test_out_of_range_command_denied_with_state_unchanged(server):
     assert named_value(m, "XI_CMD") == 0.0
 
 
+def test_below_stall_airspeed_denied_with_the_whole_reason(server):
+    """A reason longer than one STATUSTEXT (50 bytes) arrives in chunks with one id
+    (MAVLink 2 chunking), which a ground station joins into the full text."""
+    m = connect(server)
+    set_mode(m, "GUIDED")
+    command(m, mav.MAV_CMD_DO_CHANGE_SPEED, 0, 30.0, -1)
+    chunks, ack = {}, None
+    deadline = time.time() + 3
+    while time.time() < deadline:
+        msg = m.recv_match(type=["COMMAND_ACK", "STATUSTEXT"], blocking=True, timeout=0.2)
+        if msg is None:
+            continue
+        if msg.get_type() == "COMMAND_ACK" and msg.command == mav.MAV_CMD_DO_CHANGE_SPEED:
+            ack = msg
+        elif msg.get_type() == "STATUSTEXT" and msg.id != 0:
+            chunks.setdefault(msg.id, {})[msg.chunk_seq] = msg.text
+    assert ack is not None and ack.result == mav.MAV_RESULT_DENIED
+    texts = ["".join(parts[k] for k in sorted(parts)) for parts in chunks.values()]
+    assert any("stall" in t and "30.0 m/s" in t for t in texts), texts
+    assert abs(latest(m, "VFR_HUD").airspeed - 40.0) < 0.5
+
+
 def test_disarm_takeoff_land_denied_in_the_air(server):
     m = connect(server)
     for cmd in [mav.MAV_CMD_NAV_TAKEOFF, mav.MAV_CMD_NAV_LAND]:
