@@ -7,6 +7,8 @@ import time
 import pytest
 from pymavlink import mavutil
 
+from conftest import ROOT
+
 mav = mavutil.mavlink
 
 
@@ -284,6 +286,49 @@ def test_heartbeat_at_least_1hz_whatever_the_speedup(start_server, speedup):
         assert m.wait_heartbeat(timeout=2) is not None
     # Three more at 1 Hz take 3 s; a sim-time heartbeat at speed-up 0.1 would take 30 s.
     assert time.time() - t0 < 4.5
+
+
+def _altitude_track(server, sim_seconds):
+    """(sim time s, altitude m) samples of the first `sim_seconds` of flight, with
+    GLOBAL_POSITION_INT asked for at 50 Hz of wall time."""
+    m = connect(server)
+    command(m, mav.MAV_CMD_SET_MESSAGE_INTERVAL, mav.MAVLINK_MSG_ID_GLOBAL_POSITION_INT, 20_000)
+    track = []
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        g = m.recv_match(type="GLOBAL_POSITION_INT", blocking=True, timeout=2)
+        assert g is not None
+        track.append((g.time_boot_ms / 1000.0, g.alt / 1000.0))
+        if track[-1][0] > sim_seconds:
+            return track
+    raise AssertionError("simulation did not reach the end of the window")
+
+
+def _interpolate(track, t):
+    for (t0, a0), (t1, a1) in zip(track, track[1:]):
+        if t0 <= t <= t1 and t1 > t0:
+            return a0 + (a1 - a0) * (t - t0) / (t1 - t0)
+    return None
+
+
+def test_same_scenario_same_trajectory_at_every_speedup(start_server):
+    """The paper's controller check (100 N / 100 N m from 10 s) served at speed-up 1
+    and 10: the altitude histories agree at the same simulation times."""
+    scenario = str(ROOT / "missions" / "paper" / "controller-check.toml")
+    slow = _altitude_track(start_server("--scenario", scenario, "--speedup", "1"), 14.0)
+    fast = _altitude_track(start_server("--scenario", scenario, "--speedup", "10"), 14.0)
+    compared = 0
+    for t, alt in fast:
+        if 10.5 <= t <= 13.5:
+            other = _interpolate(slow, t)
+            if other is not None:
+                # Linear interpolation between 50 Hz samples errs by well under 1 cm here.
+                assert abs(alt - other) < 0.05, (t, alt, other)
+                compared += 1
+    assert compared >= 5, (len(slow), len(fast))
+    # The disturbance really moves the aircraft in that window, so agreement means something.
+    alts = [a for t, a in slow if 10.5 <= t <= 13.5]
+    assert max(alts) - min(alts) > 0.05, alts
 
 
 def test_instance_has_its_own_system_id(start_server):
