@@ -39,7 +39,8 @@ pub fn dare(a: &MatrixA, b: &MatrixB, q: &LonVector, r: &InputVector) -> Option<
     let k = -(rbpb.try_inverse()? * b.transpose() * p * a);
     // Residual check: P must satisfy the equation it claims to solve.
     let residual = a.transpose() * p * a + a.transpose() * p * b * k + MatrixA::from_diagonal(q) - p;
-    if !(residual.norm() <= 1e-6 * p.norm().max(1.0)) {
+    // Written so that a NaN residual is refused too.
+    if residual.norm().partial_cmp(&(1e-6 * p.norm().max(1.0))).is_none_or(|o| o.is_gt()) {
         return None;
     }
     Some((p, k))

@@ -12,6 +12,10 @@ use sim::{Aircraft, Plant};
 
 pub const DT: f64 = 0.01;
 
+/// Period of the paper's disturbance, s: 6.28 as the paper prints it, not 2 pi.
+#[allow(clippy::approx_constant)]
+pub const PAPER_PERIOD_S: f64 = 6.28;
+
 #[derive(Clone, Debug)]
 pub struct Scenario {
     pub duration_s: f64,
@@ -86,7 +90,7 @@ pub fn run_with(ctrl: &mut Controller, ac: &Aircraft, sc: &Scenario, settle_from
     let specs: Vec<DisturbanceSpec> = sc
         .disturbance
         .map(|(f, m, t0, t1)| {
-            vec![DisturbanceSpec::Periodic { period_s: 6.28, lift_n: f, drag_n: f, moment_nm: m, start_s: t0, end_s: t1 }]
+            vec![DisturbanceSpec::Periodic { period_s: PAPER_PERIOD_S, lift_n: f, drag_n: f, moment_nm: m, start_s: t0, end_s: t1 }]
         })
         .unwrap_or_default();
     let mut field = DisturbanceField::new(&specs, 0).unwrap();
