@@ -1,7 +1,7 @@
 //! One control step of each controller at its default settings (N = 10,
 //! Ts = 0.1 s), mid-morph with a small perturbation from trim.
 
-use autopilot::control::{ControlContext, Controller, ControllerKind, ControllerSettings, Reference, Rmpc};
+use autopilot::control::{ControlContext, Controller, ControllerKind, ControllerSettings, QpForm, Reference, Rmpc, SolverSettings};
 use criterion::{criterion_group, criterion_main, Criterion};
 use sim::dynamics::LonVector;
 use sim::lpv::LpvModel;
@@ -28,6 +28,20 @@ fn bench(c: &mut Criterion) {
     for kind in ControllerKind::ALL {
         let mut ctrl = Controller::new(kind, &s, &m, &ac).unwrap();
         c.bench_function(&format!("step/{kind}"), |b| b.iter(|| std::hint::black_box(ctrl.step(std::hint::black_box(&ctx)))));
+    }
+    // The MPC and tube MPC as they were before the sparse form (condensed, every
+    // row, tolerance 1e-6), to compare in one run on the same machine.
+    let reference = ControllerSettings {
+        qp_form: QpForm::Condensed,
+        screen_rows: false,
+        solver: SolverSettings { tol_gap: 1e-6, tol_feas: 1e-6, ..SolverSettings::default() },
+        ..ControllerSettings::default()
+    };
+    for kind in [ControllerKind::Mpc, ControllerKind::Tube] {
+        let mut ctrl = Controller::new(kind, &reference, &m, &ac).unwrap();
+        c.bench_function(&format!("step/{kind}-condensed-reference"), |b| {
+            b.iter(|| std::hint::black_box(ctrl.step(std::hint::black_box(&ctx))))
+        });
     }
     // The paper's RMPC at its full horizon N = 10 (first step of the shrinking horizon).
     let mut rmpc = Rmpc::new(&s, &m).unwrap();

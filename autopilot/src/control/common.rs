@@ -98,6 +98,16 @@ impl Core {
         self.cond.condense(&self.pred);
     }
 
+    /// The prediction without condensation (the sparse QP has the states as
+    /// variables); with `tubes`, the error tubes of the loop closed by the LQR gain.
+    pub fn predict_sparse(&mut self, ctx: &ControlContext, len: usize, tubes: bool) {
+        self.pred.fill(&self.sched, ctx, &self.limits, len, tubes);
+        self.cond.len = len;
+        if tubes {
+            self.cond.tubes(&self.pred);
+        }
+    }
+
     /// Terminal weight at the end of the current prediction.
     pub fn terminal_matrix(&self) -> MatrixA {
         match self.settings.terminal {
@@ -108,8 +118,12 @@ impl Core {
 
     /// Solves one QP and counts it.
     pub fn solve(&mut self, qp: &mut DenseQp) -> QpOutcome {
+        self.count(qp.solve())
+    }
+
+    /// Counts the outcome of one QP solve.
+    pub fn count(&mut self, out: QpOutcome) -> QpOutcome {
         self.stats.solves += 1;
-        let out = qp.solve();
         if out == QpOutcome::Failed {
             self.stats.failures += 1;
         }
@@ -119,11 +133,25 @@ impl Core {
     /// Stores the predicted inputs of solution v as the plan, and returns the
     /// first input with its status.
     pub fn accept(&mut self, v: &[f64], status: SolveStatus, iterations: u32) -> ControlOutput {
-        let len = self.pred.len;
-        for i in 0..len.min(self.plan.u.len()) {
+        let len = self.pred.len.min(self.plan.u.len());
+        for i in 0..len {
             self.plan.u[i] = self.pred.u_ref[i] + self.cond.input(i, v);
         }
-        self.plan.len = len.min(self.plan.u.len());
+        self.adopt_plan(len, status, iterations)
+    }
+
+    /// As [`Core::accept`] for a solution holding du_i itself at `z[stride i..stride i + 2]`.
+    pub fn accept_inputs(&mut self, z: &[f64], stride: usize, status: SolveStatus, iterations: u32) -> ControlOutput {
+        let len = self.pred.len.min(self.plan.u.len());
+        for i in 0..len {
+            self.plan.u[i] = self.pred.u_ref[i] + InputVector::new(z[stride * i], z[stride * i + 1]);
+        }
+        self.adopt_plan(len, status, iterations)
+    }
+
+    /// Makes the first `len` entries of `plan.u` the current plan and outputs its first input.
+    fn adopt_plan(&mut self, len: usize, status: SolveStatus, iterations: u32) -> ControlOutput {
+        self.plan.len = len;
         self.plan.age = 0;
         if matches!(status, SolveStatus::Fallback(_)) {
             self.stats.fallbacks += 1;
@@ -185,6 +213,13 @@ impl Rows<'_> {
         self.row += 1;
     }
 
+    /// The row `0 <= 1` in place of a redundant one: the pattern stays, the row
+    /// constrains nothing, and its slack sits at 1.
+    pub fn void(&mut self) {
+        self.qp.b[self.row] = self.qp.void_b[self.row];
+        self.row += 1;
+    }
+
     /// `sum coef_i z_{col_i} <= rhs`.
     pub fn sparse(&mut self, entries: &[(usize, f64)], rhs: f64) {
         for &(c, v) in entries {
@@ -201,7 +236,23 @@ pub fn slack_coef(j: usize) -> f64 {
     1.0 / super::settings::state_scale()[j]
 }
 
-/// Box tightening helpers.
+/// Which sides (upper, lower) of `lo <= dx_i[j] <= hi` the input box alone
+/// already keeps, by [`Condensed::reach`] with a 1e-9 relative margin for
+/// rounding; none without `screen` or a valid reach. Such a side is written as
+/// a void row: the feasible set and so the optimum are unchanged, and the
+/// interior-point method no longer carries far-away rows (h near 0 m, V near 0
+/// or 60 m/s) whose slacks of thousands cost it iterations (17 -> 10 measured).
+pub fn implied_sides(cond: &Condensed, i: usize, j: usize, lo: f64, hi: f64, screen: bool) -> (bool, bool) {
+    if !(screen && cond.reach_valid) {
+        return (false, false);
+    }
+    let margin = |b: f64| 1e-9 * (1.0 + b.abs());
+    (cond.reach_hi[i][j] <= hi - margin(hi), cond.reach_lo[i][j] >= lo + margin(lo))
+}
+
+/// `lo <= dx_i <= hi` (with the slack of component j if soft); sides that
+/// [`implied_sides`] finds redundant are void rows.
+#[allow(clippy::too_many_arguments)]
 pub fn le_box(
     rows: &mut Rows<'_>,
     cond: &Condensed,
@@ -210,13 +261,23 @@ pub fn le_box(
     lo: &LonVector,
     hi: &LonVector,
     slack_col0: Option<usize>,
+    screen: bool,
 ) {
     for j in 0..N_LON {
         let row = N_LON * i + j;
         let off = cond.sx0[row];
         let slack = slack_col0.map(|c| (c + j, slack_coef(j)));
-        rows.affine(&cond.sx, row, nv, 1.0, off, hi[j], slack);
-        rows.affine(&cond.sx, row, nv, -1.0, off, -lo[j], slack);
+        let (upper_implied, lower_implied) = implied_sides(cond, i, j, lo[j], hi[j], screen);
+        if upper_implied {
+            rows.void();
+        } else {
+            rows.affine(&cond.sx, row, nv, 1.0, off, hi[j], slack);
+        }
+        if lower_implied {
+            rows.void();
+        } else {
+            rows.affine(&cond.sx, row, nv, -1.0, off, -lo[j], slack);
+        }
     }
 }
 

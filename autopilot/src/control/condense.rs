@@ -8,7 +8,7 @@
 //! All buffers are sized for the longest horizon at construction.
 
 use nalgebra::{DMatrix, DVector};
-use sim::dynamics::{LonVector, N_LON};
+use sim::dynamics::{InputVector, LonVector, N_LON};
 use sim::linearise::MatrixA;
 
 use super::schedule::Prediction;
@@ -29,6 +29,12 @@ pub struct Condensed {
     pub tube_u: Vec<sim::dynamics::InputVector>,
     /// Open-loop box radii of the paper's RMPC, r_{i+1} = |Ad_i| r_i + r_w.
     pub open_x: Vec<LonVector>,
+    /// Box hull of the predicted dx_i over every input sequence in the
+    /// (possibly tightened) input box, from [`Condensed::reach`] (i = 0..=len);
+    /// Empty (`reach_valid` false) when the input box is.
+    pub reach_lo: Vec<LonVector>,
+    pub reach_hi: Vec<LonVector>,
+    pub reach_valid: bool,
     acl: Vec<MatrixA>,
 }
 
@@ -43,6 +49,9 @@ impl Condensed {
             tube_x: vec![LonVector::zeros(); n + 1],
             tube_u: vec![sim::dynamics::InputVector::zeros(); n + 1],
             open_x: vec![LonVector::zeros(); n + 1],
+            reach_lo: vec![LonVector::zeros(); n + 1],
+            reach_hi: vec![LonVector::zeros(); n + 1],
+            reach_valid: false,
             acl: vec![MatrixA::zeros(); n + 1],
         }
     }
@@ -61,7 +70,6 @@ impl Condensed {
             let pt = &p.point[i];
             let k = &p.k[i];
             let acl = pt.ad + pt.bd * k;
-            self.acl[i] = acl;
             // du_i = K_i dx_i + v_i
             for c in 0..nv {
                 for r in 0..2 {
@@ -100,7 +108,17 @@ impl Condensed {
                 self.sx0[N_LON * (i + 1) + r] = s;
             }
         }
-        // Error tubes: closed loop (tube MPC) and open loop (paper's RMPC).
+        self.tubes(p);
+    }
+
+    /// Error tubes of the first `p.len` steps, closed loop (tube MPC) and open
+    /// loop (paper's RMPC); all that the sparse formulation needs from here.
+    pub fn tubes(&mut self, p: &Prediction) {
+        let len = p.len;
+        self.len = len;
+        for i in 0..len {
+            self.acl[i] = p.point[i].ad + p.point[i].bd * p.k[i];
+        }
         for t in self.tube_x.iter_mut().take(len + 1) {
             *t = LonVector::zeros();
         }
@@ -122,6 +140,49 @@ impl Condensed {
         self.open_x[0] = LonVector::zeros();
         for i in 0..len {
             self.open_x[i + 1] = p.point[i].ad.abs() * self.open_x[i] + p.point[i].rw;
+        }
+    }
+
+    /// Fills `reach_lo/hi`: the exact box hull of the open-loop prediction
+    /// `dx_{i+1} = Ad_i dx_i + Bd_i du_i + d_i` over every du with
+    /// `lo_i + t_i <= du_i <= hi_i - t_i` (t = `tube_u` if `tighten`, else 0).
+    /// The same physical prediction whatever the feedback K of the
+    /// parametrisation, so a state row that these bounds already satisfy is
+    /// implied by the input rows and can be left out without moving the optimum.
+    pub fn reach(&mut self, p: &Prediction, tighten: bool) {
+        let len = self.len;
+        self.reach_valid = true;
+        let mut centre = p.dx0;
+        self.reach_lo[0] = centre;
+        self.reach_hi[0] = centre;
+        for t in self.reach_hi.iter_mut().take(len + 1).skip(1) {
+            *t = LonVector::zeros(); // radii until the end of this function
+        }
+        for k in 0..len {
+            let t = if tighten { self.tube_u[k] } else { InputVector::zeros() };
+            let (lo, hi) = (p.u_lo[k] + t, p.u_hi[k] - t);
+            // An empty (or NaN) box: nothing is implied, the solver reports infeasibility.
+            if (0..2).any(|r| lo[r].partial_cmp(&hi[r]).is_none_or(|o| o.is_gt())) {
+                self.reach_valid = false;
+                return;
+            }
+            let (uc, rho) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+            let pt = &p.point[k];
+            centre = pt.ad * centre + pt.bd * uc + p.drift[k];
+            self.reach_lo[k + 1] = centre;
+            // Input k reaches step i > k through Phi(i, k+1) Bd_k.
+            let mut m = pt.bd;
+            for i in (k + 1)..=len {
+                self.reach_hi[i] += m.abs() * rho;
+                if i < len {
+                    m = p.point[i].ad * m;
+                }
+            }
+        }
+        for i in 1..=len {
+            let (c, r) = (self.reach_lo[i], self.reach_hi[i]);
+            self.reach_lo[i] = c - r;
+            self.reach_hi[i] = c + r;
         }
     }
 

@@ -29,6 +29,7 @@ mod qp;
 mod rmpc;
 mod schedule;
 mod settings;
+mod sparse;
 mod tube;
 
 use std::fmt;
@@ -47,7 +48,7 @@ pub use mpc::Mpc;
 pub use rmpc::Rmpc;
 pub use schedule::{disturbance_radius, predicted_xi, Schedule, ScheduledPoint};
 pub use settings::{
-    ControllerSettings, DisturbanceBound, Limits, LimitsSi, SolverSettings, TerminalBox, TerminalWeight, WeightsSi,
+    ControllerSettings, DisturbanceBound, Limits, LimitsSi, QpForm, SolverSettings, TerminalBox, TerminalWeight, WeightsSi,
 };
 pub use tube::TubeMpc;
 

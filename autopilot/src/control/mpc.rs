@@ -1,13 +1,16 @@
-//! The paper's MPC (section 3.1): condensed QP over the horizon on the
-//! discretised LPV model scheduled on the predicted xi,
-//! `min 1/2 U'HU + U'F x0` subject to the input and state boxes (absolute
-//! limits, so in deviation variables they move with the reference).
-//! The terminal weight is the DARE solution by default, the paper's S = 5 I
-//! with the paper preset.
+//! The paper's MPC (section 3.1): QP over the horizon on the discretised LPV
+//! model scheduled on the predicted xi, subject to the input and state boxes
+//! (absolute limits, so in deviation variables they move with the reference).
+//! Condensed, `min 1/2 U'HU + U'F x0`, or sparse (`sparse.rs`, the default):
+//! the same optimum. The terminal weight is the DARE solution by default, the
+//! paper's S = 5 I with the paper preset.
 
 use super::common::{input_rows, le_box, slack_rows_and_cost, Core, Rows};
-use super::qp::{DenseQp, QpOutcome};
-use super::{ControlContext, ControlError, ControlOutput, ControllerSettings, FallbackLevel, SolveStatus, StateBox};
+use super::qp::{DenseQp, QpOutcome, SparseQp};
+use super::sparse;
+use super::{
+    ControlContext, ControlError, ControlOutput, ControllerSettings, FallbackLevel, QpForm, SolveStatus, StateBox,
+};
 use sim::dynamics::{InputVector, LonVector};
 use sim::lpv::LpvModel;
 
@@ -22,8 +25,8 @@ pub(crate) fn regulator_rows(n: usize, robust: bool, soft: bool) -> usize {
     14 * n + if robust { 10 } else { 0 } + if soft { 5 } else { 0 }
 }
 
-/// Fills the regulator QP for the current prediction.
-pub(crate) fn fill_regulator(core: &Core, qp: &mut DenseQp, soft: bool, robust: Option<&Robust>) {
+/// Fills the condensed regulator QP for the current prediction; `screen` voids the implied state rows.
+pub(crate) fn fill_regulator(core: &Core, qp: &mut DenseQp, soft: bool, robust: Option<&Robust>, screen: bool) {
     qp.clear();
     let cond = &core.cond;
     let pred = &core.pred;
@@ -37,12 +40,12 @@ pub(crate) fn fill_regulator(core: &Core, qp: &mut DenseQp, soft: bool, robust: 
     input_rows(&mut rows, cond, nv, &pred.u_lo, &pred.u_hi, tight_u);
     for i in 1..=len {
         let t = if robust.is_some() { cond.tube_x[i] } else { LonVector::zeros() };
-        le_box(&mut rows, cond, i, nv, &(pred.x_lo[i] + t), &(pred.x_hi[i] - t), slack_col);
+        le_box(&mut rows, cond, i, nv, &(pred.x_lo[i] + t), &(pred.x_hi[i] - t), slack_col, screen);
     }
     if let Some(r) = robust {
         // dx_N + tube_N inside Omega.
         let half = r.terminal.radius - cond.tube_x[len];
-        le_box(&mut rows, cond, len, nv, &(r.terminal.centre - half), &(r.terminal.centre + half), slack_col);
+        le_box(&mut rows, cond, len, nv, &(r.terminal.centre - half), &(r.terminal.centre + half), slack_col, screen);
     }
     if soft {
         slack_rows_and_cost(&mut rows, nv, core.settings.slack_weight);
@@ -50,15 +53,16 @@ pub(crate) fn fill_regulator(core: &Core, qp: &mut DenseQp, soft: bool, robust: 
     debug_assert!(rows.row <= rows.qp.m);
 }
 
-/// Builds hard and soft regulator QPs from the nominal context at xi = 0.
-pub(crate) fn build_pair(core: &mut Core, robust: Option<&Robust>, feedback: bool) -> Result<(DenseQp, DenseQp), ControlError> {
+/// Builds hard and soft condensed regulator QPs from the nominal context at xi = 0.
+fn build_condensed_pair(core: &mut Core, robust: Option<&Robust>, feedback: bool) -> Result<(DenseQp, DenseQp), ControlError> {
     let n = core.settings.horizon;
     let mut hard = DenseQp::new(2 * n, regulator_rows(n, robust.is_some(), false))?;
     let mut soft = DenseQp::new(2 * n + 5, regulator_rows(n, robust.is_some(), true))?;
     for ctx in [core.morphing_context(), core.nominal_context(0.0)] {
         core.predict(&ctx, n, feedback);
-        fill_regulator(core, &mut hard, false, robust);
-        fill_regulator(core, &mut soft, true, robust);
+        // Unscreened: the pattern must hold every row.
+        fill_regulator(core, &mut hard, false, robust, false);
+        fill_regulator(core, &mut soft, true, robust, false);
         hard.mark_pattern();
         soft.mark_pattern();
     }
@@ -67,44 +71,95 @@ pub(crate) fn build_pair(core: &mut Core, robust: Option<&Robust>, feedback: boo
     Ok((hard, soft))
 }
 
-/// Hard QP, then soft QP, then the shifted plan or trim.
-pub(crate) fn solve_chain(
-    core: &mut Core,
-    hard: &mut DenseQp,
-    soft: &mut DenseQp,
-    ctx: &ControlContext,
-    robust: Option<&Robust>,
-) -> ControlOutput {
-    let nv = 2 * core.cond.len;
-    fill_regulator(core, hard, false, robust);
-    let out = core.solve(hard);
-    let mut iterations = hard.iterations;
-    if out != QpOutcome::Failed {
-        let status = if out == QpOutcome::Solved { SolveStatus::Solved } else { SolveStatus::AlmostSolved };
-        return core.accept(&hard.x()[..nv], status, iterations);
+/// The hard and soft regulator QPs of the MPC or tube MPC, in one of the two forms.
+#[derive(Debug)]
+pub(crate) enum Regulator {
+    Condensed { hard: DenseQp, soft: DenseQp },
+    Sparse { hard: SparseQp, soft: SparseQp },
+}
+
+impl Regulator {
+    /// Builds the pair in `core.settings.qp_form`; `feedback` is the condensed
+    /// form's pre-stabilisation (the tube always has it).
+    pub(crate) fn new(core: &mut Core, robust: Option<&Robust>, feedback: bool) -> Result<Self, ControlError> {
+        Ok(match core.settings.qp_form {
+            QpForm::Condensed => {
+                let (hard, soft) = build_condensed_pair(core, robust, feedback)?;
+                Self::Condensed { hard, soft }
+            }
+            QpForm::Sparse => {
+                let (hard, soft) = sparse::build_pair(core, robust)?;
+                Self::Sparse { hard, soft }
+            }
+        })
     }
-    fill_regulator(core, soft, true, robust);
-    let out = core.solve(soft);
-    iterations += soft.iterations;
-    if out != QpOutcome::Failed {
-        return core.accept(&soft.x()[..nv], SolveStatus::Fallback(FallbackLevel::SlackedStateLimits), iterations);
+
+    /// The prediction this form needs (the tube's error tubes if `tubes`).
+    pub(crate) fn predict(&self, core: &mut Core, ctx: &ControlContext, feedback: bool, tubes: bool) {
+        let n = core.settings.horizon;
+        match self {
+            Self::Condensed { .. } => core.predict(ctx, n, feedback),
+            Self::Sparse { .. } => core.predict_sparse(ctx, n, tubes),
+        }
     }
-    core.fall_back(ctx, iterations)
+
+    /// Hard QP, then soft QP, then the shifted plan or trim.
+    pub(crate) fn solve_chain(&mut self, core: &mut Core, ctx: &ControlContext, robust: Option<&Robust>) -> ControlOutput {
+        let screen = core.settings.screen_rows;
+        if screen {
+            core.cond.reach(&core.pred, robust.is_some());
+        }
+        let mut iterations = 0;
+        let nv = 2 * core.cond.len;
+        let condensed = matches!(self, Self::Condensed { .. });
+        for soft_level in [false, true] {
+            let (out, x): (QpOutcome, &[f64]) = match self {
+                Self::Condensed { hard, soft } => {
+                    let qp = if soft_level { soft } else { hard };
+                    fill_regulator(core, qp, soft_level, robust, screen);
+                    let out = core.count(qp.solve());
+                    iterations += qp.iterations;
+                    (out, qp.x())
+                }
+                Self::Sparse { hard, soft } => {
+                    let qp = if soft_level { soft } else { hard };
+                    sparse::fill(core, qp, soft_level, robust, screen);
+                    let out = core.count(qp.solve());
+                    iterations += qp.iterations;
+                    (out, qp.x())
+                }
+            };
+            if out == QpOutcome::Failed {
+                continue;
+            }
+            let status = match (soft_level, out) {
+                (true, _) => SolveStatus::Fallback(FallbackLevel::SlackedStateLimits),
+                (false, QpOutcome::Solved) => SolveStatus::Solved,
+                (false, _) => SolveStatus::AlmostSolved,
+            };
+            // A condensed solution holds the v of `U = su0 + Su V`, a sparse one du itself.
+            return if condensed {
+                core.accept(&x[..nv], status, iterations)
+            } else {
+                core.accept_inputs(x, sparse::STRIDE, status, iterations)
+            };
+        }
+        core.fall_back(ctx, iterations)
+    }
 }
 
 /// The paper's MPC.
 #[derive(Debug)]
 pub struct Mpc {
     pub(crate) core: Core,
-    hard: DenseQp,
-    soft: DenseQp,
+    qps: Regulator,
 }
 
 impl Mpc {
     pub fn new(settings: &ControllerSettings, model: &LpvModel) -> Result<Self, ControlError> {
         let mut core = Core::new(settings, model)?;
-        let (hard, soft) = build_pair(&mut core, None, settings.prestabilised_prediction)?;
-        Ok(Self { core, hard, soft })
+        let qps = Regulator::new(&mut core, None, settings.prestabilised_prediction)?;
+        Ok(Self { core, qps })
     }
 
     pub fn set_model(&mut self, model: &LpvModel) -> Result<(), ControlError> {
@@ -115,7 +170,8 @@ impl Mpc {
         if !ctx.is_finite() {
             return self.core.fall_back(ctx, 0);
         }
-        self.core.predict(ctx, self.core.settings.horizon, self.core.settings.prestabilised_prediction);
-        solve_chain(&mut self.core, &mut self.hard, &mut self.soft, ctx, None)
+        let feedback = self.core.settings.prestabilised_prediction;
+        self.qps.predict(&mut self.core, ctx, feedback, false);
+        self.qps.solve_chain(&mut self.core, ctx, None)
     }
 }

@@ -40,6 +40,9 @@ pub struct DenseQp {
     p_mask: DMatrix<bool>,
     a_mask: DMatrix<bool>,
     solver: DefaultSolver<f64>,
+    /// Right-hand side of a void row `0 <= b` (see [`Rows::void`](super::common::Rows::void)):
+    /// 1 after Clarabel's row equilibration, so its slack is of the size of the others.
+    pub void_b: Vec<f64>,
     pub iterations: u32,
 }
 
@@ -67,6 +70,7 @@ impl DenseQp {
             a: DMatrix::zeros(m, n),
             b: vec![0.0; m],
             solver: placeholder_solver()?,
+            void_b: vec![1.0; m],
             iterations: 0,
         })
     }
@@ -116,6 +120,7 @@ impl DenseQp {
         let cones = [SupportedConeT::NonnegativeConeT(m)];
         self.solver = DefaultSolver::new(&p_csc, &self.q, &a_csc, &self.b, &cones, settings)
             .map_err(|e| ControlError::Solver(e.to_string()))?;
+        self.void_b.copy_from_slice(&self.solver.data.equilibration.einv);
         Ok(())
     }
 
@@ -149,30 +154,204 @@ impl DenseQp {
             self.iterations = 0;
             return QpOutcome::Failed;
         }
-        let updated = self
-            .solver
-            .update_P(&self.p_nz)
-            .and_then(|_| self.solver.update_A(&self.a_nz))
-            .and_then(|_| self.solver.update_q(&self.q))
-            .and_then(|_| self.solver.update_b(&self.b));
-        if updated.is_err() {
-            return QpOutcome::Failed;
-        }
-        self.solver.solve();
-        let sol = &self.solver.solution;
-        self.iterations = sol.iterations;
-        let usable = sol.x.iter().all(|v| v.is_finite());
-        match sol.status {
-            SolverStatus::Solved if usable => QpOutcome::Solved,
-            SolverStatus::AlmostSolved if usable => QpOutcome::AlmostSolved,
-            _ => QpOutcome::Failed,
-        }
+        let (out, iterations) = update_and_solve(&mut self.solver, &self.p_nz, &self.a_nz, &self.q, &self.b);
+        self.iterations = iterations;
+        out
     }
 
     /// The primal solution of the last solve.
     pub fn x(&self) -> &[f64] {
         &self.solver.solution.x
     }
+}
+
+/// Entries of one sparse matrix written in a fixed sequence. The first fill
+/// records (row, col) of every entry: that sequence is the structural pattern.
+/// Later fills write values in the same sequence; an entry at another place
+/// marks the fill as broken (the solve then fails) rather than be misplaced.
+#[derive(Debug, Default)]
+struct Triplets {
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+    /// CSC index of each entry (duplicates share one and are summed).
+    csc: Vec<usize>,
+    next: usize,
+    recording: bool,
+    broken: bool,
+}
+
+impl Triplets {
+    fn push(&mut self, row: usize, col: usize, v: f64) {
+        if self.recording {
+            self.rows.push(row);
+            self.cols.push(col);
+            self.vals.push(v);
+        } else if self.next < self.vals.len() && self.rows[self.next] == row && self.cols[self.next] == col {
+            self.vals[self.next] = v;
+        } else {
+            self.broken = true;
+        }
+        self.next += 1;
+    }
+
+    /// Builds the CSC pattern (`nrows` x `ncols`) from the recorded entries.
+    fn build_csc(&mut self, nrows: usize, ncols: usize) -> CscMatrix<f64> {
+        let mut order: Vec<usize> = (0..self.rows.len()).collect();
+        order.sort_by_key(|&k| (self.cols[k], self.rows[k]));
+        let (mut colptr, mut rowval) = (vec![0usize; ncols + 1], Vec::with_capacity(order.len()));
+        self.csc = vec![0; order.len()];
+        let mut last = None;
+        for &k in &order {
+            let key = (self.cols[k], self.rows[k]);
+            if last != Some(key) {
+                rowval.push(self.rows[k]);
+                colptr[self.cols[k] + 1] += 1;
+                last = Some(key);
+            }
+            self.csc[k] = rowval.len() - 1;
+        }
+        for c in 0..ncols {
+            colptr[c + 1] += colptr[c];
+        }
+        let mut nz = vec![0.0; rowval.len()];
+        self.scatter(&mut nz);
+        CscMatrix::new(nrows, ncols, colptr, rowval, nz)
+    }
+
+    /// Sums the values into CSC order.
+    fn scatter(&self, nz: &mut [f64]) {
+        nz.iter_mut().for_each(|v| *v = 0.0);
+        for (&k, &v) in self.csc.iter().zip(&self.vals) {
+            nz[k] += v;
+        }
+    }
+}
+
+/// A QP `min 1/2 z'Pz + q'z  s.t.  A z = b (first m_eq rows), A z <= b (the rest)`
+/// with a sparse pattern fixed by its first fill (see `Triplets`): the sparse
+/// (uncondensed) MPC, whose KKT system is banded. Built once; every step
+/// writes values in the recorded sequence and updates Clarabel's data in place.
+pub struct SparseQp {
+    pub n: usize,
+    pub m_eq: usize,
+    pub m: usize,
+    pub q: Vec<f64>,
+    pub b: Vec<f64>,
+    p: Triplets,
+    a: Triplets,
+    p_nz: Vec<f64>,
+    a_nz: Vec<f64>,
+    solver: DefaultSolver<f64>,
+    /// Right-hand side of a void row `0 <= b`: 1 after Clarabel's row equilibration.
+    pub void_b: Vec<f64>,
+    pub iterations: u32,
+}
+
+impl std::fmt::Debug for SparseQp {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SparseQp").field("n", &self.n).field("m_eq", &self.m_eq).field("m", &self.m).finish_non_exhaustive()
+    }
+}
+
+impl SparseQp {
+    /// Empty data of n variables, m rows of which the first m_eq are equalities;
+    /// the first fill after this records the pattern, [`SparseQp::init`] builds the solver.
+    pub fn new(n: usize, m_eq: usize, m: usize) -> Result<Self, ControlError> {
+        Ok(Self {
+            n,
+            m_eq,
+            m,
+            q: vec![0.0; n],
+            b: vec![0.0; m],
+            p: Triplets { recording: true, ..Default::default() },
+            a: Triplets { recording: true, ..Default::default() },
+            p_nz: Vec::new(),
+            a_nz: Vec::new(),
+            solver: placeholder_solver()?,
+            void_b: vec![1.0; m],
+            iterations: 0,
+        })
+    }
+
+    /// Starts a fill: q and b zeroed, entries written from the start of the sequence.
+    pub fn begin(&mut self) {
+        self.q.iter_mut().for_each(|v| *v = 0.0);
+        self.b.iter_mut().for_each(|v| *v = 0.0);
+        for t in [&mut self.p, &mut self.a] {
+            t.next = 0;
+            t.broken = false;
+        }
+    }
+
+    /// Adds v to P(i, j), i <= j (upper triangle).
+    pub fn p(&mut self, i: usize, j: usize, v: f64) {
+        debug_assert!(i <= j);
+        self.p.push(i, j, v);
+    }
+
+    /// Adds v to A(row, col).
+    pub fn a(&mut self, row: usize, col: usize, v: f64) {
+        self.a.push(row, col, v);
+    }
+
+    /// Builds the solver on the pattern and values of the first fill (Clarabel
+    /// equilibrates on these once).
+    pub fn init(&mut self, settings: DefaultSettings<f64>) -> Result<(), ControlError> {
+        let p_csc = self.p.build_csc(self.n, self.n);
+        let a_csc = self.a.build_csc(self.m, self.n);
+        self.p.recording = false;
+        self.a.recording = false;
+        self.p_nz = p_csc.nzval.clone();
+        self.a_nz = a_csc.nzval.clone();
+        let cones = [SupportedConeT::ZeroConeT(self.m_eq), SupportedConeT::NonnegativeConeT(self.m - self.m_eq)];
+        self.solver = DefaultSolver::new(&p_csc, &self.q, &a_csc, &self.b, &cones, settings)
+            .map_err(|e| ControlError::Solver(e.to_string()))?;
+        self.void_b.copy_from_slice(&self.solver.data.equilibration.einv);
+        Ok(())
+    }
+
+    /// Pushes the current fill into the solver and solves.
+    pub fn solve(&mut self) -> QpOutcome {
+        let complete = |t: &Triplets| !t.broken && t.next == t.vals.len();
+        if !(complete(&self.p) && complete(&self.a)) {
+            self.iterations = 0;
+            return QpOutcome::Failed;
+        }
+        self.p.scatter(&mut self.p_nz);
+        self.a.scatter(&mut self.a_nz);
+        if !self.p_nz.iter().chain(&self.a_nz).chain(&self.q).chain(&self.b).all(|v| v.is_finite()) {
+            self.iterations = 0;
+            return QpOutcome::Failed;
+        }
+        let (out, iterations) = update_and_solve(&mut self.solver, &self.p_nz, &self.a_nz, &self.q, &self.b);
+        self.iterations = iterations;
+        out
+    }
+
+    /// The primal solution of the last solve.
+    pub fn x(&self) -> &[f64] {
+        &self.solver.solution.x
+    }
+}
+
+/// Overwrites the solver's data (same pattern) and solves; the outcome and iterations.
+#[allow(clippy::ptr_arg)] // Clarabel's update_* take sized data (Vec, not slices)
+fn update_and_solve(solver: &mut DefaultSolver<f64>, p: &Vec<f64>, a: &Vec<f64>, q: &Vec<f64>, b: &Vec<f64>) -> (QpOutcome, u32) {
+    let updated =
+        solver.update_P(p).and_then(|_| solver.update_A(a)).and_then(|_| solver.update_q(q)).and_then(|_| solver.update_b(b));
+    if updated.is_err() {
+        return (QpOutcome::Failed, 0);
+    }
+    solver.solve();
+    let sol = &solver.solution;
+    let usable = sol.x.iter().all(|v| v.is_finite());
+    let out = match sol.status {
+        SolverStatus::Solved if usable => QpOutcome::Solved,
+        SolverStatus::AlmostSolved if usable => QpOutcome::AlmostSolved,
+        _ => QpOutcome::Failed,
+    };
+    (out, sol.iterations)
 }
 
 /// A 1x1 solver used only while the real one is being built.

@@ -57,7 +57,7 @@ fn fill(core: &Core, omega: &TerminalTable, qp: &mut DenseQp, soft: bool) {
     input_rows(&mut r, cond, nv, &pred.u_lo, &pred.u_hi, None);
     for i in 1..=n {
         let ri = cond.open_x[i];
-        le_box(&mut r, cond, i, nv, &(pred.x_lo[i] + ri), &(pred.x_hi[i] - ri), slack_col);
+        le_box(&mut r, cond, i, nv, &(pred.x_lo[i] + ri), &(pred.x_hi[i] - ri), slack_col, false);
         let om = omega.at(pred.xi[i]);
         for j in 0..N_LON {
             let row = N_LON * i + j;
@@ -71,7 +71,7 @@ fn fill(core: &Core, omega: &TerminalTable, qp: &mut DenseQp, soft: bool) {
     }
     let om = omega.at(pred.xi[n]);
     let half: LonVector = om.radius - cond.open_x[n];
-    le_box(&mut r, cond, n, nv, &(om.centre - half), &(om.centre + half), slack_col);
+    le_box(&mut r, cond, n, nv, &(om.centre - half), &(om.centre + half), slack_col, false);
     if let Some(c) = slack_col {
         slack_rows_and_cost(&mut r, c, core.settings.slack_weight);
     }

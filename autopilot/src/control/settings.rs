@@ -32,6 +32,20 @@ pub enum TerminalWeight {
     Paper,
 }
 
+/// How the MPC and tube MPC hand their QP to Clarabel. Both give the same
+/// optimum (tested); they differ only in speed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum QpForm {
+    /// Inputs and states are variables, the dynamics equalities: a banded KKT
+    /// system of small blocks, and every state limit is a single entry.
+    #[default]
+    Sparse,
+    /// States eliminated (`X = Phi dx0 + Gamma V + c`): 2N variables and dense
+    /// state rows. The reference formulation; the paper's RMPC always uses it.
+    Condensed,
+}
+
 /// Absolute limits on inputs and states (paper section 4.2), `[min, max]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -153,20 +167,21 @@ impl TerminalBox {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SolverSettings {
-    /// Absolute and relative duality-gap tolerance. 1e-6 rather than Clarabel's
-    /// 1e-8: the inputs it changes are far below actuator resolution, and it
-    /// saves interior-point iterations.
+    /// Absolute and relative duality-gap tolerance, Clarabel's default 1e-8.
+    /// The sparse MPC QP at 1e-6 leaves inputs up to 1e-3 deg / 0.1 % off the
+    /// exact optimum on hard random states (the condensed one 5e-4 deg / 7e-5 %);
+    /// at 1e-8 both are within 2e-5 deg / 1e-3 %, for about one more iteration.
     pub tol_gap: f64,
     /// Primal and dual feasibility tolerance.
     pub tol_feas: f64,
-    /// Iteration cap. These QPs converge in 8..20 iterations; the cap bounds the
+    /// Iteration cap. These QPs converge in 5..30 iterations; the cap bounds the
     /// worst-case step time and a hit is treated as a failed solve.
     pub max_iter: u32,
 }
 
 impl Default for SolverSettings {
     fn default() -> Self {
-        Self { tol_gap: 1e-6, tol_feas: 1e-6, max_iter: 50 }
+        Self { tol_gap: 1e-8, tol_feas: 1e-8, max_iter: 50 }
     }
 }
 
@@ -209,6 +224,13 @@ pub struct ControllerSettings {
     /// it condenses are those of a stable loop (no growth of Ad^k over the
     /// horizon). Measured: no change in solve time (about 17 iterations either way).
     pub prestabilised_prediction: bool,
+    /// QP formulation of the MPC and tube MPC.
+    pub qp_form: QpForm,
+    /// Leave out (as void rows) the state-limit rows that the input box alone
+    /// already satisfies over the horizon (exact box hull of the prediction):
+    /// the optimum is unchanged, and the solver no longer carries slacks of
+    /// thousands (h near 0 m, V near 0 m/s) that cost it iterations. MPC and tube MPC.
+    pub screen_rows: bool,
     /// Number of points of the xi grid over which models and gains are
     /// precomputed (linearly interpolated between them).
     pub schedule_points: usize,
@@ -231,6 +253,8 @@ impl Default for ControllerSettings {
             terminal_box: TerminalBox::default(),
             slack_weight: 1e4,
             prestabilised_prediction: true,
+            qp_form: QpForm::Sparse,
+            screen_rows: true,
             schedule_points: 101,
             solver: SolverSettings::default(),
         }

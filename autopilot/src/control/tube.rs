@@ -20,8 +20,7 @@ use sim::lpv::LpvModel;
 
 use super::boxes::{max_volume_rci, RciProblem, StateBox, TerminalSet, INVARIANT_AXES};
 use super::common::Core;
-use super::mpc::{build_pair, solve_chain, Robust};
-use super::qp::DenseQp;
+use super::mpc::{Regulator, Robust};
 use super::{ControlContext, ControlError, ControlOutput, ControllerSettings};
 
 /// Omega on a coarse xi grid (11 points, like the paper's LPV grid), interpolated.
@@ -107,8 +106,7 @@ impl TerminalTable {
 pub struct TubeMpc {
     pub(crate) core: Core,
     pub(crate) omega: TerminalTable,
-    hard: DenseQp,
-    soft: DenseQp,
+    qps: Regulator,
 }
 
 impl TubeMpc {
@@ -116,8 +114,8 @@ impl TubeMpc {
         let mut core = Core::new(settings, model)?;
         let omega = TerminalTable::new(&core)?;
         let robust = Robust { terminal: omega.at(0.0) };
-        let (hard, soft) = build_pair(&mut core, Some(&robust), true)?;
-        Ok(Self { core, omega, hard, soft })
+        let qps = Regulator::new(&mut core, Some(&robust), true)?;
+        Ok(Self { core, omega, qps })
     }
 
     pub fn set_model(&mut self, model: &LpvModel) -> Result<(), ControlError> {
@@ -139,8 +137,8 @@ impl TubeMpc {
             return self.core.fall_back(ctx, 0);
         }
         let n = self.core.settings.horizon;
-        self.core.predict(ctx, n, true);
+        self.qps.predict(&mut self.core, ctx, true, true);
         let robust = Robust { terminal: self.omega.at(self.core.pred.xi[n]) };
-        solve_chain(&mut self.core, &mut self.hard, &mut self.soft, ctx, Some(&robust))
+        self.qps.solve_chain(&mut self.core, ctx, Some(&robust))
     }
 }
