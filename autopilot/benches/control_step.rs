@@ -29,28 +29,31 @@ fn bench(c: &mut Criterion) {
         let mut ctrl = Controller::new(kind, &s, &m, &ac).unwrap();
         c.bench_function(&format!("step/{kind}"), |b| b.iter(|| std::hint::black_box(ctrl.step(std::hint::black_box(&ctx)))));
     }
-    // The MPC and tube MPC as they were before the sparse form (condensed, every
-    // row, tolerance 1e-6), to compare in one run on the same machine.
+    // The QP controllers as they were before the sparse form and the row
+    // screening (condensed, every row, tolerance 1e-6), to compare in one run
+    // on the same machine.
     let reference = ControllerSettings {
         qp_form: QpForm::Condensed,
         screen_rows: false,
         solver: SolverSettings { tol_gap: 1e-6, tol_feas: 1e-6, ..SolverSettings::default() },
         ..ControllerSettings::default()
     };
-    for kind in [ControllerKind::Mpc, ControllerKind::Tube] {
+    for kind in [ControllerKind::Mpc, ControllerKind::Tube, ControllerKind::Rmpc] {
         let mut ctrl = Controller::new(kind, &reference, &m, &ac).unwrap();
         c.bench_function(&format!("step/{kind}-condensed-reference"), |b| {
             b.iter(|| std::hint::black_box(ctrl.step(std::hint::black_box(&ctx))))
         });
     }
     // The paper's RMPC at its full horizon N = 10 (first step of the shrinking horizon).
-    let mut rmpc = Rmpc::new(&s, &m).unwrap();
-    c.bench_function("step/rmpc-full-horizon", |b| {
-        b.iter(|| {
-            rmpc.reset();
-            std::hint::black_box(rmpc.step(std::hint::black_box(&ctx)))
-        })
-    });
+    for (name, settings) in [("rmpc-full-horizon", &s), ("rmpc-full-horizon-condensed-reference", &reference)] {
+        let mut rmpc = Rmpc::new(settings, &m).unwrap();
+        c.bench_function(&format!("step/{name}"), |b| {
+            b.iter(|| {
+                rmpc.reset();
+                std::hint::black_box(rmpc.step(std::hint::black_box(&ctx)))
+            })
+        });
+    }
 }
 
 criterion_group!(benches, bench);

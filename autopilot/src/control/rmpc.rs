@@ -35,7 +35,9 @@ fn rows(n: usize, soft: bool) -> usize {
     4 * n + 10 * n + 10 * n + 5 * n + 10 + if soft { 5 } else { 0 }
 }
 
-fn fill(core: &Core, omega: &TerminalTable, qp: &mut DenseQp, soft: bool) {
+/// Fills the QP of the current horizon; `screen` voids the state-limit and
+/// terminal rows the input box alone already keeps (`common::implied_sides`).
+fn fill(core: &Core, omega: &TerminalTable, qp: &mut DenseQp, soft: bool, screen: bool) {
     qp.clear();
     let cond = &core.cond;
     let pred = &core.pred;
@@ -57,7 +59,7 @@ fn fill(core: &Core, omega: &TerminalTable, qp: &mut DenseQp, soft: bool) {
     input_rows(&mut r, cond, nv, &pred.u_lo, &pred.u_hi, None);
     for i in 1..=n {
         let ri = cond.open_x[i];
-        le_box(&mut r, cond, i, nv, &(pred.x_lo[i] + ri), &(pred.x_hi[i] - ri), slack_col, false);
+        le_box(&mut r, cond, i, nv, &(pred.x_lo[i] + ri), &(pred.x_hi[i] - ri), slack_col, screen);
         let om = omega.at(pred.xi[i]);
         for j in 0..N_LON {
             let row = N_LON * i + j;
@@ -71,7 +73,7 @@ fn fill(core: &Core, omega: &TerminalTable, qp: &mut DenseQp, soft: bool) {
     }
     let om = omega.at(pred.xi[n]);
     let half: LonVector = om.radius - cond.open_x[n];
-    le_box(&mut r, cond, n, nv, &(om.centre - half), &(om.centre + half), slack_col, false);
+    le_box(&mut r, cond, n, nv, &(om.centre - half), &(om.centre + half), slack_col, screen);
     if let Some(c) = slack_col {
         slack_rows_and_cost(&mut r, c, core.settings.slack_weight);
     }
@@ -100,7 +102,8 @@ impl Rmpc {
                 let mut qp = DenseQp::new(vars(n, is_soft), rows(n, is_soft))?;
                 for ctx in &ctxs {
                     core.predict(ctx, n, settings.prestabilised_prediction);
-                    fill(&core, &omega, &mut qp, is_soft);
+                    // Unscreened: the pattern must hold every row.
+                    fill(&core, &omega, &mut qp, is_soft, false);
                     qp.mark_pattern();
                 }
                 qp.init(settings.clarabel())?;
@@ -143,15 +146,20 @@ impl Rmpc {
         // of variables); the radii use the open-loop |Ad| as the paper defines.
         self.core.predict(ctx, n, self.core.settings.prestabilised_prediction);
         let nv = 2 * n;
+        let screen = self.core.settings.screen_rows;
+        if screen {
+            // The centres c_i are the nominal prediction over the untightened input box.
+            self.core.cond.reach(&self.core.pred, false);
+        }
         let (hard, soft) = (&mut self.hard[n - 1], &mut self.soft[n - 1]);
-        fill(&self.core, &self.omega, hard, false);
+        fill(&self.core, &self.omega, hard, false, screen);
         let out = self.core.solve(hard);
         let mut iterations = hard.iterations;
         if out != QpOutcome::Failed {
             let status = if out == QpOutcome::Solved { SolveStatus::Solved } else { SolveStatus::AlmostSolved };
             return self.core.accept(&hard.x()[..nv], status, iterations);
         }
-        fill(&self.core, &self.omega, soft, true);
+        fill(&self.core, &self.omega, soft, true, screen);
         let out = self.core.solve(soft);
         iterations += soft.iterations;
         if out != QpOutcome::Failed {
