@@ -168,9 +168,9 @@ impl TerminalBox {
 #[serde(default, deny_unknown_fields)]
 pub struct SolverSettings {
     /// Absolute and relative duality-gap tolerance, Clarabel's default 1e-8.
-    /// The sparse MPC QP at 1e-6 leaves inputs up to 1e-3 deg / 0.1 % off the
-    /// exact optimum on hard random states (the condensed one 5e-4 deg / 7e-5 %);
-    /// at 1e-8 both are within 2e-5 deg / 1e-3 %, for about one more iteration.
+    /// On hard random states the sparse QP at 1e-6 leaves inputs up to
+    /// 2e-3 deg / 0.14 % off the exact optimum (the condensed one 5e-4 deg /
+    /// 6e-3 %); at 1e-8 it is within 2e-5 deg / 1.3e-3 %, for about one more iteration.
     pub tol_gap: f64,
     /// Primal and dual feasibility tolerance.
     pub tol_feas: f64,
@@ -218,11 +218,12 @@ pub struct ControllerSettings {
     /// the first fallback level. Large enough to be exact: the slack is used
     /// only when the hard problem has no solution.
     pub slack_weight: f64,
-    /// Plain MPC: condense on the pre-stabilised prediction u_i = K_i dx_i + v_i
-    /// (Rossiter's closed-loop paradigm) instead of on u_i directly. The change of
-    /// variables is a bijection, so the optimum is the paper's; the predictions
-    /// it condenses are those of a stable loop (no growth of Ad^k over the
-    /// horizon). Measured: no change in solve time (about 17 iterations either way).
+    /// Condensed MPC and the paper's RMPC: condense on the pre-stabilised
+    /// prediction u_i = K_i dx_i + v_i (Rossiter's closed-loop paradigm) instead
+    /// of on u_i directly. The change of variables is a bijection, so the optimum
+    /// is the paper's; the predictions it condenses are those of a stable loop (no
+    /// growth of Ad^k over the horizon). Measured: no change in solve time (about
+    /// 17 iterations either way). The sparse form has no condensation to stabilise.
     pub prestabilised_prediction: bool,
     /// QP formulation of the MPC and tube MPC.
     pub qp_form: QpForm,

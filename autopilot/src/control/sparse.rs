@@ -4,12 +4,13 @@
 //! `dx_{i+1} - Ad_i dx_i - Bd_i du_i = d_i` (`Ad_0 dx0 + d_0` on the right for i = 0).
 //! The cost is block diagonal (`2R`, `2Q`, the terminal matrix) and every input
 //! and state limit is a single entry, so Clarabel's KKT system is banded with
-//! 7x7 blocks: measured ~30 us per interior-point iteration against ~57 us for
+//! 7x7 blocks: measured ~35 us per interior-point iteration against ~55 us for
 //! the condensed form's dense rows. The constraints and cost are those of
-//! `mpc::fill_regulator` term by term (same row order), so the optimum is the
-//! same; `tests::sparse_matches_condensed` checks it. The tube MPC's
-//! tightening is the condensed tubes' (`Condensed::tubes`), which the
-//! sparse form needs without the rest of the condensation.
+//! `mpc::fill_regulator` row by row (same order; for the tube the state box at
+//! N is merged into the terminal rows), so the optimum is the same;
+//! `tests/formulations.rs` checks it. The tube MPC's tightening is the
+//! condensed tubes' (`Condensed::tubes`), which the sparse form needs without
+//! the rest of the condensation.
 
 use sim::dynamics::{LonVector, N_LON};
 
