@@ -1,7 +1,9 @@
 //! One control step of each controller at its default settings (N = 10,
 //! Ts = 0.1 s), mid-morph with a small perturbation from trim.
 
-use autopilot::control::{ControlContext, Controller, ControllerKind, ControllerSettings, QpForm, Reference, Rmpc, SolverSettings};
+use autopilot::control::{
+    ControlContext, Controller, ControllerKind, ControllerSettings, QpForm, Reference, Rmpc, SolverSettings,
+};
 use criterion::{criterion_group, criterion_main, Criterion};
 use sim::dynamics::LonVector;
 use sim::lpv::LpvModel;

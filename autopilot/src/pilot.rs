@@ -273,7 +273,36 @@ impl Autopilot {
             }
             VehicleCommand::SetXi { xi } => self.set_xi(xi, obs),
             VehicleCommand::SetParam { index, value } => self.set_param(index, value, obs),
+            VehicleCommand::GroundLink { lost } => self.ground_link(lost, obs),
         }
+    }
+
+    /// The ground-link failsafe (`FS_GCS_ENABLE`): on loss, continue, RTL or
+    /// LOITER, and say so; on recovery, say so and stay in the failsafe mode
+    /// (as ArduPilot does: the operator takes the aircraft back explicitly).
+    fn ground_link(&mut self, lost: bool, obs: &Observation) -> CommandOutcome {
+        if !lost {
+            self.notify(Severity::Notice, "GCS link regained".into());
+            return CommandOutcome::Accepted;
+        }
+        let action = match self.params.get(names::FS_GCS_ENABLE).unwrap_or(0.0) as u8 {
+            1 => Some(FlightMode::Rtl),
+            2 => Some(FlightMode::Loiter),
+            _ => None,
+        };
+        match action {
+            Some(mode) if mode != self.mode => {
+                self.notify(Severity::Critical, format!("GCS link lost: failsafe {}", mode.name()));
+                // set_mode only refuses AUTO and an RTL that is outside the envelope;
+                // a refused failsafe leaves the vehicle flying what it flies.
+                if let CommandOutcome::Denied { reason } = self.set_mode(mode, obs) {
+                    self.notify(Severity::Critical, format!("Failsafe refused: {reason}"));
+                }
+            }
+            Some(_) => self.notify(Severity::Critical, "GCS link lost".into()),
+            None => self.notify(Severity::Warning, "GCS link lost: continuing (FS_GCS_ENABLE = 0)".into()),
+        }
+        CommandOutcome::Accepted
     }
 
     fn set_xi(&mut self, xi: f64, obs: &Observation) -> CommandOutcome {
@@ -306,9 +335,7 @@ impl Autopilot {
             }
             _ => {}
         }
-        if self.mode != mode {
-            self.notify(Severity::Notice, format!("Mode {}", mode.name()));
-        }
+        // The bridge announces mode changes (whatever caused them); no notice here.
         self.mode = mode;
         CommandOutcome::Accepted
     }

@@ -95,6 +95,9 @@ pub enum VehicleCommand {
     SetXi { xi: f64 },
     /// Write parameter `index` of the [`ParamTable`] (the bridge resolved the name).
     SetParam { index: usize, value: f64 },
+    /// The ground-station link was lost (no GCS heartbeat for `FS_GCS_TIMEOUT`
+    /// seconds of wall time) or has come back. The bridge measures; the vehicle acts.
+    GroundLink { lost: bool },
 }
 
 impl VehicleCommand {
@@ -595,6 +598,10 @@ pub mod names {
     pub const ARSPD_MAX: &str = "ARSPD_MAX";
     /// Airspeed the vehicle flies in RTL and at start.
     pub const ARSPD_CRUISE: &str = "ARSPD_CRUISE";
+    /// Ground-link failsafe action: 0 continue, 1 RTL, 2 LOITER.
+    pub const FS_GCS_ENABLE: &str = "FS_GCS_ENABLE";
+    /// Ground-station silence before the failsafe, s of wall time.
+    pub const FS_GCS_TIMEOUT: &str = "FS_GCS_TIMEOUT";
 }
 
 /// The project's parameter list. Names follow ArduPilot's style (SIM_ for injected
@@ -646,6 +653,9 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p("SIM_WIND_SPD", Float, 0.0, 0.0, 30.0, "m/s", "Head-wind speed along the track"),
         p("SIM_WIND_TURB", Float, 0.0, 0.0, 10.0, "m/s", "Turbulence intensity"),
         p("SIM_SEED", Int, 1.0, 0.0, 16_777_216.0, "", "Seed of the turbulence generator"),
+        // Failsafes.
+        p(names::FS_GCS_ENABLE, Int, 0.0, 0.0, 2.0, "", "On GCS link loss: 0 continue, 1 RTL, 2 LOITER"),
+        p(names::FS_GCS_TIMEOUT, Float, 5.0, 1.0, 120.0, "s", "GCS heartbeat silence before the failsafe"),
     ]
 }
 

@@ -126,6 +126,7 @@ impl Vehicle for FakeVehicle {
                 self.set_xi_command(xi);
                 CommandOutcome::Accepted
             }
+            VehicleCommand::GroundLink { .. } => CommandOutcome::Accepted,
             VehicleCommand::SetParam { index, value } => {
                 let Some(name) = self.params.descriptor(index).map(|d| d.name) else {
                     return CommandOutcome::denied(format!("no parameter at index {index}"));

@@ -15,7 +15,7 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use autopilot::vehicle::{CommandOutcome, FlightMode, Notice, ParamKind, ParamTable, Severity, VehicleCommand, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
-    MavMessage, MavModeFlag, MavParamType, MavResult, MavSeverity, PositionTargetTypemask, FILE_TRANSFER_PROTOCOL_DATA,
+    MavMessage, MavModeFlag, MavParamType, MavResult, MavSeverity, MavType, PositionTargetTypemask, FILE_TRANSFER_PROTOCOL_DATA,
     MESSAGE_INTERVAL_DATA, PARAM_VALUE_DATA, PING_DATA, STATUSTEXT_DATA, TIMESYNC_DATA,
 };
 use mavlink::{MAVLinkV2MessageRaw, MavHeader};
@@ -283,6 +283,10 @@ struct Server<'a> {
     unix_epoch_us: u64,
     /// Id of the last multi-chunk STATUSTEXT (0 is reserved for single ones).
     statustext_id: u16,
+    /// Wall time of the last HEARTBEAT from a ground station (MAV_TYPE_GCS).
+    gcs_last_heard: Option<Instant>,
+    /// The vehicle has been told the ground link is lost.
+    gcs_lost: bool,
 }
 
 impl<'a> Server<'a> {
@@ -311,6 +315,8 @@ impl<'a> Server<'a> {
             pending: HashMap::new(),
             next_id: 0,
             statustext_id: 0,
+            gcs_last_heard: None,
+            gcs_lost: false,
             frames: Vec::with_capacity(8),
             outbox: Vec::with_capacity(8),
             tx_raw: MAVLinkV2MessageRaw::new(),
@@ -588,6 +594,13 @@ impl<'a> Server<'a> {
                 });
                 self.send_to(from, &reply);
             }
+            MavMessage::HEARTBEAT(m) if m.mavtype == MavType::MAV_TYPE_GCS => {
+                self.gcs_last_heard = Some(Instant::now());
+                if self.gcs_lost {
+                    self.gcs_lost = false;
+                    self.tell_ground_link(false);
+                }
+            }
             MavMessage::PING(m) if m.target_system == 0 && m.target_component == 0 => {
                 let reply = MavMessage::PING(PING_DATA {
                     time_usec: m.time_usec,
@@ -854,8 +867,27 @@ impl<'a> Server<'a> {
         }
     }
 
+    /// The ground link's state is measured here, in wall time (a GCS heartbeats at
+    /// 1 Hz of wall time whatever the speed-up); what to do about it is the vehicle's.
+    fn tell_ground_link(&mut self, lost: bool) {
+        if let Err(e) = self.vehicle.commands.submit(VehicleCommand::GroundLink { lost }) {
+            warn!("ground-link state not delivered: {e:?}");
+        }
+    }
+
+    fn check_ground_link(&mut self, now: Instant) {
+        let timeout_s = self.vehicle.params.borrow().get(autopilot::vehicle::names::FS_GCS_TIMEOUT).unwrap_or(5.0);
+        if let Some(heard) = self.gcs_last_heard {
+            if !self.gcs_lost && (now - heard).as_secs_f64() > timeout_s {
+                self.gcs_lost = true;
+                self.tell_ground_link(true);
+            }
+        }
+    }
+
     fn housekeeping(&mut self) {
         let now = Instant::now();
+        self.check_ground_link(now);
         self.peers.retain(|p| {
             let alive = p.permanent || p.last_heard.is_some_and(|t| now - t < PEER_TIMEOUT);
             if !alive {

@@ -434,3 +434,34 @@ def test_morph_to_xi_1_holds_altitude_within_2m(start_server):
             xi = msg.value
         elif msg.get_type() == "GLOBAL_POSITION_INT":
             assert abs(msg.alt / 1000.0 - alt0) < 2.0, "altitude left the 2 m band while morphing"
+
+
+def test_ground_link_loss_triggers_the_failsafe_and_recovery_is_reported(server):
+    m = connect(server)
+    for name, value in [(b"FS_GCS_ENABLE", 1), (b"FS_GCS_TIMEOUT", 2)]:
+        m.mav.param_set_send(1, 1, name, value, mav.MAV_PARAM_TYPE_REAL32)
+        p = m.recv_match(type="PARAM_VALUE", blocking=True, timeout=3)
+        assert p is not None and p.param_value == value
+    set_mode(m, "GUIDED")
+
+    def gcs_heartbeats(seconds):
+        """Heartbeats as a ground station sends them; returns the STATUSTEXTs seen meanwhile."""
+        seen = []
+        end = time.time() + seconds
+        while time.time() < end:
+            m.mav.heartbeat_send(mav.MAV_TYPE_GCS, mav.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+            msg = m.recv_match(type="STATUSTEXT", blocking=True, timeout=0.3)
+            if msg is not None:
+                seen.append(msg.text)
+        return seen
+
+    gcs_heartbeats(3)
+    assert m.flightmode == "GUIDED", "heartbeats keep the link alive"
+    # Silence: within the 2 s timeout plus the bridge's 1 s check the failsafe fires.
+    texts = statustexts(m, 5)
+    assert any("GCS link lost" in t for t in texts), (texts, server.log())
+    m.wait_heartbeat(timeout=2)
+    m.wait_heartbeat(timeout=2)
+    assert m.flightmode == "RTL"
+    texts = gcs_heartbeats(2)
+    assert any("GCS link regained" in t for t in texts), texts

@@ -100,3 +100,26 @@ fn morph_param_and_injected_disturbance() {
     assert!(worst < 2.5, "and the controller holds it ({worst} m)");
     assert!((v.telemetry().xi - 0.5).abs() < 1e-9);
 }
+
+#[test]
+fn ground_link_failsafe_follows_fs_gcs_enable() {
+    for (action, expected) in [(0.0, FlightMode::Guided), (1.0, FlightMode::Rtl), (2.0, FlightMode::Loiter)] {
+        let mut v = vehicle();
+        let fs = param(&v, names::FS_GCS_ENABLE);
+        assert_eq!(v.command(VehicleCommand::SetParam { index: fs, value: action }), CommandOutcome::Accepted);
+        assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Guided)), CommandOutcome::Accepted);
+        assert_eq!(v.command(VehicleCommand::GroundLink { lost: true }), CommandOutcome::Accepted);
+        fly(&mut v, 0.1);
+        assert_eq!(v.telemetry().mode, expected, "FS_GCS_ENABLE = {action}");
+        let mut notices = Vec::new();
+        while let Some(n) = v.poll_notice() {
+            notices.push(n.text);
+        }
+        assert!(notices.iter().any(|t| t.contains("GCS link lost")), "{notices:?}");
+        assert_eq!(v.command(VehicleCommand::GroundLink { lost: false }), CommandOutcome::Accepted);
+        fly(&mut v, 5.0);
+        assert_eq!(v.telemetry().mode, expected, "recovery leaves the failsafe mode to the operator");
+        let t = v.telemetry();
+        assert!((t.altitude_amsl_m - 5000.0).abs() < 1.0 && (t.airspeed_mps - 40.0).abs() < 0.5);
+    }
+}

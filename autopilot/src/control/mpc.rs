@@ -8,9 +8,7 @@
 use super::common::{input_rows, le_box, slack_rows_and_cost, Core, Rows};
 use super::qp::{DenseQp, QpOutcome, SparseQp};
 use super::sparse;
-use super::{
-    ControlContext, ControlError, ControlOutput, ControllerSettings, FallbackLevel, QpForm, SolveStatus, StateBox,
-};
+use super::{ControlContext, ControlError, ControlOutput, ControllerSettings, FallbackLevel, QpForm, SolveStatus, StateBox};
 use sim::dynamics::{InputVector, LonVector};
 use sim::lpv::LpvModel;
 

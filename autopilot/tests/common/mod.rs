@@ -90,7 +90,14 @@ pub fn run_with(ctrl: &mut Controller, ac: &Aircraft, sc: &Scenario, settle_from
     let specs: Vec<DisturbanceSpec> = sc
         .disturbance
         .map(|(f, m, t0, t1)| {
-            vec![DisturbanceSpec::Periodic { period_s: PAPER_PERIOD_S, lift_n: f, drag_n: f, moment_nm: m, start_s: t0, end_s: t1 }]
+            vec![DisturbanceSpec::Periodic {
+                period_s: PAPER_PERIOD_S,
+                lift_n: f,
+                drag_n: f,
+                moment_nm: m,
+                start_s: t0,
+                end_s: t1,
+            }]
         })
         .unwrap_or_default();
     let mut field = DisturbanceField::new(&specs, 0).unwrap();
