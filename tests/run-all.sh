@@ -6,7 +6,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 cargo build --workspace --all-targets --locked
-cargo build --release --locked --bin morphsim
 cargo test --workspace --locked -- --test-threads 2
 
 # Real MAVLink clients from PyPI (pymavlink, MAVSDK, MAVProxy) against `morphsim serve`.
