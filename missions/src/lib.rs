@@ -5,10 +5,18 @@
 //!   open-loop inputs, disturbances, controllers and pass criteria.
 //! - [`mission`]: the items a vehicle flies in AUTO, validated once for
 //!   every source (MAVLink protocol, `.plan`, `QGC WPL 110`).
-//! - `missions/paper/`: the paper's experiments as scenario files.
+//! - [`item`]: MAVLink mission items by number (MAV_CMD, MAV_FRAME, seven
+//!   parameters) to and from [`MissionCommand`]: the one translation used by
+//!   the MAVLink bridge and by the mission files.
+//! - [`file`]: QGroundControl `.plan` and `QGC WPL 110` mission files.
+//! - `missions/paper/`: the paper's experiments as scenario files;
+//!   `missions/examples/`: example missions (a rectangle circuit).
 
+pub mod file;
+pub mod item;
 pub mod mission;
 pub mod scenario;
 
+pub use file::{MissionFile, MissionFileError, PlannedHome};
 pub use mission::{Mission, MissionCommand, MissionError, MissionLimits};
 pub use scenario::{Scenario, ScenarioError};

@@ -65,6 +65,19 @@ impl MissionError {
             Self::TooLong(_) => None,
         }
     }
+
+    /// The same error with item numbers (and a jump's target) counted from `first`
+    /// instead of 0, for sources whose item 0 is home (ArduPilot, WPL files).
+    pub fn numbered_from(self, first: usize) -> Self {
+        match self {
+            Self::NotFinite { item, field } => Self::NotFinite { item: item + first, field },
+            Self::OutOfRange { item, field, value, min, max } => Self::OutOfRange { item: item + first, field, value, min, max },
+            Self::BadJump { item, target, len } => {
+                Self::BadJump { item: item + first, target: target.saturating_add(first as u16), len }
+            }
+            Self::TooLong(n) => Self::TooLong(n),
+        }
+    }
 }
 
 /// Most items a mission may hold (a bound on memory, far above any real mission).

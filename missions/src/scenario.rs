@@ -25,11 +25,18 @@
 //! [[pass]]                 # criteria; `controllers` limits which runs they judge
 //! max_abs_dev = { airspeed_mps = 0.5, altitude_m = 1.0 }
 //! ```
+//!
+//! `mission_file = "circuit.plan"` (a top-level key, relative to the scenario's
+//! directory) loads a QGroundControl `.plan` or `QGC WPL 110` mission into
+//! [`Scenario::mission`]. [`Scenario::from_file`] also takes a mission file
+//! itself and wraps it in [`Scenario::from_mission`]'s default scenario.
 
 use serde::{Deserialize, Serialize};
 use sim::disturbance::DisturbanceSpec;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use thiserror::Error;
+
+use crate::file::{looks_like_mission, MissionFile, MissionFileError, DEFAULT_CRUISE_MPS};
 
 #[derive(Debug, Error)]
 pub enum ScenarioError {
@@ -39,7 +46,12 @@ pub enum ScenarioError {
     Parse { path: String, message: String },
     #[error("scenario {path}: `{key}` {reason}")]
     Invalid { path: String, key: String, reason: String },
+    #[error(transparent)]
+    Mission(#[from] MissionFileError),
 }
+
+/// Length of the default scenario around a bare mission file, s.
+pub const MISSION_DURATION_S: f64 = 1800.0;
 
 fn default_step() -> f64 {
     0.01
@@ -76,6 +88,12 @@ pub struct Scenario {
     pub controller: toml::Table,
     #[serde(default)]
     pub pass: Vec<PassCriteria>,
+    /// Mission file (`.plan` or `QGC WPL 110`), relative to the scenario's directory.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mission_file: Option<PathBuf>,
+    /// The mission read from `mission_file` (not a key of the file).
+    #[serde(skip)]
+    pub mission: Option<MissionFile>,
 }
 
 fn default_controllers() -> Vec<String> {
@@ -197,17 +215,59 @@ fn yes() -> bool {
 }
 
 impl Scenario {
+    /// Reads a scenario (TOML), or a mission file wrapped in [`Scenario::from_mission`].
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
         let shown = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: shown.clone(), source })?;
+        if looks_like_mission(path, &text) {
+            let file = MissionFile::from_str_auto(&text, &shown)?;
+            let s = Self::from_mission(file);
+            s.validate().map_err(|(key, reason)| ScenarioError::Invalid { path: shown, key, reason })?;
+            return Ok(s);
+        }
         Self::from_toml_str(&text, &shown)
     }
 
+    /// Parses a scenario; `path` names it in errors and is the base of `mission_file`.
     pub fn from_toml_str(text: &str, path: &str) -> Result<Self, ScenarioError> {
-        let s: Scenario =
+        let mut s: Scenario =
             toml::from_str(text).map_err(|e| ScenarioError::Parse { path: path.to_owned(), message: e.to_string() })?;
         s.validate().map_err(|(key, reason)| ScenarioError::Invalid { path: path.to_owned(), key, reason })?;
+        if let Some(file) = &s.mission_file {
+            let dir = Path::new(path).parent().unwrap_or(Path::new(""));
+            s.mission = Some(MissionFile::from_file(&dir.join(file))?);
+        }
         Ok(s)
+    }
+
+    /// The default scenario around a bare mission: named after the file, flown for
+    /// [`MISSION_DURATION_S`] by the tube MPC (the served vehicle's default), starting
+    /// level at the first item's altitude (else home's, else the paper's 5000 m), at
+    /// the cruise airspeed (40 m/s) with xi = 0. Where it starts horizontally is the
+    /// flight's business (the planned home, when the file has one).
+    pub fn from_mission(file: MissionFile) -> Self {
+        let name = Path::new(&file.path).file_stem().and_then(|s| s.to_str()).unwrap_or("mission").to_owned();
+        Scenario {
+            name,
+            description: format!("mission {}", file.path),
+            duration_s: MISSION_DURATION_S,
+            seed: 0,
+            controllers: vec!["tube".into()],
+            initial: Initial {
+                altitude_m: file.first_altitude_m().unwrap_or(5000.0),
+                airspeed_mps: DEFAULT_CRUISE_MPS,
+                xi: 0.0,
+                flight_path_deg: 0.0,
+            },
+            integration: Integration::default(),
+            morph: Vec::new(),
+            input_offset: Vec::new(),
+            disturbance: Vec::new(),
+            controller: toml::Table::new(),
+            pass: Vec::new(),
+            mission_file: Some(PathBuf::from(&file.path)),
+            mission: Some(file),
+        }
     }
 
     /// Checks values serde cannot; returns the offending key and why.
@@ -375,5 +435,22 @@ mod tests {
             let err = Scenario::from_toml_str(&text, "bad.toml").unwrap_err().to_string();
             assert!(err.contains(key) && err.contains("bad.toml"), "expected {key} in: {err}");
         }
+    }
+
+    #[test]
+    fn mission_files_load_from_a_scenario_or_alone() {
+        let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+        let scenario_path = examples.join("scenario.toml");
+        let text = format!("mission_file = \"rectangle.plan\"\n{MIN}");
+        let s = Scenario::from_toml_str(&text, &scenario_path.display().to_string()).expect("scenario");
+        let m = s.mission.expect("mission loaded");
+        assert_eq!(m.mission.items.len(), 8);
+        let alone = Scenario::from_file(&examples.join("rectangle.waypoints")).expect("wrapped");
+        assert_eq!(alone.name, "rectangle");
+        assert_eq!(alone.initial.altitude_m, 5000.0);
+        assert_eq!(alone.mission.map(|f| f.mission), Some(m.mission));
+        let missing = format!("mission_file = \"nope.plan\"\n{MIN}");
+        let err = Scenario::from_toml_str(&missing, &scenario_path.display().to_string()).unwrap_err().to_string();
+        assert!(err.contains("nope.plan"), "{err}");
     }
 }
