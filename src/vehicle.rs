@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use autopilot::pilot::{Autopilot, AutopilotError, Observation};
 use autopilot::vehicle::{CommandOutcome, Home, Notice, ParamTable, Severity, Vehicle, VehicleCommand, VehicleTelemetry};
-use missions::Scenario;
+use missions::{Mission, Scenario};
 use sim::disturbance::{DisturbanceField, DisturbanceSpec};
 use sim::{Aircraft, Plant, Trim};
 
@@ -254,7 +254,8 @@ impl Vehicle for SimVehicle {
             ctrl_solve_time_s: self.solve_time_s,
             ctrl_fail_count: self.autopilot.controller_failures(),
             home: self.setup.home,
-            mission_seq: 0,
+            mission_seq: self.autopilot.current_item(),
+            mission_count: u16::try_from(self.autopilot.mission().items.len()).unwrap_or(u16::MAX),
         }
     }
 
@@ -264,5 +265,13 @@ impl Vehicle for SimVehicle {
 
     fn poll_notice(&mut self) -> Option<Notice> {
         self.notices.pop_front()
+    }
+
+    fn mission(&self) -> &Mission {
+        self.autopilot.mission()
+    }
+
+    fn poll_reached(&mut self) -> Option<u16> {
+        self.autopilot.poll_reached()
     }
 }

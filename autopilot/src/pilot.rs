@@ -29,6 +29,7 @@ use crate::control::{
 };
 use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
 use crate::vehicle::{names, CommandOutcome, FlightMode, Notice, ParamTable, Severity, TrackedSetpoints, VehicleCommand};
+use missions::Mission;
 
 /// What the autopilot knows of the aircraft at one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,6 +103,10 @@ pub struct Autopilot {
     status: SolveStatus,
     reference: Trim,
     notices: VecDeque<Notice>,
+    /// The loaded mission (validated), the current item and items completed since polled.
+    mission: Mission,
+    mission_seq: u16,
+    reached: VecDeque<u16>,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -181,6 +186,9 @@ impl Autopilot {
             status: SolveStatus::NotRun,
             reference: *initial,
             notices: VecDeque::new(),
+            mission: Mission::default(),
+            mission_seq: 0,
+            reached: VecDeque::new(),
         };
         pilot.sync_xi_param();
         Ok(pilot)
@@ -273,7 +281,50 @@ impl Autopilot {
             }
             VehicleCommand::SetXi { xi } => self.set_xi(xi, obs),
             VehicleCommand::SetParam { index, value } => self.set_param(index, value, obs),
+            VehicleCommand::SetMission(mission) => self.set_mission(mission),
+            VehicleCommand::ClearMission => self.set_mission(Mission::default()),
+            VehicleCommand::SetCurrentItem(seq) => self.set_current_item(seq),
         }
+    }
+
+    // ---- Mission interface ---------------------------------------------------------
+    // Minimal bodies so the MAVLink mission protocol can be served; the mission
+    // executor (guidance, AUTO) replaces them behind the same signatures.
+
+    /// Loads `mission` after checking it against the setpoint limits of the
+    /// parameters; a refused mission leaves the loaded one in place.
+    pub fn set_mission(&mut self, mission: Mission) -> CommandOutcome {
+        let limits = self.params.setpoint_limits().mission_limits();
+        if let Err(e) = mission.validate(&limits) {
+            return CommandOutcome::denied(format!("Mission refused: {e}"));
+        }
+        self.mission = mission;
+        self.mission_seq = 0;
+        CommandOutcome::Accepted
+    }
+
+    /// Makes item `seq` (mission numbering) the current one.
+    pub fn set_current_item(&mut self, seq: u16) -> CommandOutcome {
+        let len = self.mission.items.len();
+        if usize::from(seq) >= len {
+            return CommandOutcome::denied(format!("Mission item {seq} does not exist ({len} items)"));
+        }
+        self.mission_seq = seq;
+        CommandOutcome::Accepted
+    }
+
+    pub fn mission(&self) -> &Mission {
+        &self.mission
+    }
+
+    /// The current mission item (mission numbering; 0 without a mission).
+    pub fn current_item(&self) -> u16 {
+        self.mission_seq
+    }
+
+    /// The next item completed since the last call, oldest first.
+    pub fn poll_reached(&mut self) -> Option<u16> {
+        self.reached.pop_front()
     }
 
     fn set_xi(&mut self, xi: f64, obs: &Observation) -> CommandOutcome {

@@ -15,6 +15,7 @@
 
 use std::fmt;
 
+use missions::{Mission, MissionLimits};
 use thiserror::Error;
 
 pub use crate::control::ControllerKind;
@@ -76,8 +77,9 @@ impl fmt::Display for FlightMode {
 /// A request from a ground link, already translated from MAVLink into domain units.
 ///
 /// Setpoints are absolute and idempotent (sending the same one twice is the same as
-/// once), which is what makes MAVLink command retransmission harmless.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// once), which is what makes MAVLink command retransmission harmless. Missions are
+/// replaced whole, so the same holds for them.
+#[derive(Debug, Clone, PartialEq)]
 pub enum VehicleCommand {
     /// Switch flight mode.
     SetMode(FlightMode),
@@ -95,6 +97,13 @@ pub enum VehicleCommand {
     SetXi { xi: f64 },
     /// Write parameter `index` of the [`ParamTable`] (the bridge resolved the name).
     SetParam { index: usize, value: f64 },
+    /// Replace the mission (after validating it; a refused mission leaves the old one
+    /// loaded and flyable). Item numbers are the mission's own: no home item.
+    SetMission(Mission),
+    /// Remove the mission.
+    ClearMission,
+    /// Continue the mission at item `seq` (mission numbering, no home item).
+    SetCurrentItem(u16),
 }
 
 impl VehicleCommand {
@@ -111,6 +120,8 @@ impl VehicleCommand {
             }
             VehicleCommand::SetXi { xi } => check_range("xi", xi, 0.0, 1.0, ""),
             VehicleCommand::SetParam { value, .. } if !value.is_finite() => Err(CommandRejection::NonFinite { what: "value" }),
+            // Missions have their own check naming the item: `Mission::validate` with
+            // `SetpointLimits::mission_limits`, run by the vehicle when it loads one.
             _ => Ok(()),
         }
     }
@@ -150,6 +161,18 @@ pub struct SetpointLimits {
     pub airspeed_min_mps: f64,
     /// Highest airspeed setpoint, m/s.
     pub airspeed_max_mps: f64,
+}
+
+impl SetpointLimits {
+    /// The same envelope for checking a mission's items.
+    pub fn mission_limits(&self) -> MissionLimits {
+        MissionLimits {
+            altitude_min_m: self.altitude_min_m,
+            altitude_max_m: self.altitude_max_m,
+            airspeed_min_mps: self.airspeed_min_mps,
+            airspeed_max_mps: self.airspeed_max_mps,
+        }
+    }
 }
 
 impl Default for SetpointLimits {
@@ -303,8 +326,10 @@ pub struct VehicleTelemetry {
     pub ctrl_fail_count: u64,
     /// Home and track.
     pub home: Home,
-    /// Current mission item (0 without a mission).
+    /// Current mission item, mission numbering (0 without a mission).
     pub mission_seq: u16,
+    /// Items in the loaded mission (0: none loaded).
+    pub mission_count: u16,
 }
 
 impl VehicleTelemetry {
@@ -347,6 +372,7 @@ impl VehicleTelemetry {
             ctrl_fail_count: 0,
             home,
             mission_seq: 0,
+            mission_count: 0,
         }
     }
 }
@@ -396,7 +422,18 @@ pub trait Vehicle {
     fn poll_notice(&mut self) -> Option<Notice> {
         None
     }
+    /// The loaded mission (empty without one); changes only on commands.
+    fn mission(&self) -> &Mission {
+        &NO_MISSION
+    }
+    /// Takes the next mission item completed since the last call (mission numbering).
+    fn poll_reached(&mut self) -> Option<u16> {
+        None
+    }
 }
+
+/// The mission of a vehicle that has none.
+static NO_MISSION: Mission = Mission { items: Vec::new() };
 
 /// Longest parameter name MAVLink carries (PARAM_VALUE.param_id is 16 bytes).
 pub const PARAM_NAME_MAX: usize = 16;

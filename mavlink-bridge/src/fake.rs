@@ -3,14 +3,21 @@
 //! their setpoints as rate-limited first-order lags; attitude and actuators are the
 //! paper's trim curves (eq. 9, 10) at the current xi. It implements the whole
 //! [`Vehicle`] contract (modes, arming rules, parameter side effects, validation), so
-//! the bridge can be tested end to end against it.
+//! the bridge can be tested end to end against it. Missions are validated and stored;
+//! in AUTO each item counts as reached after [`FAKE_ITEM_S`] of simulation time (no
+//! guidance), so the mission progress messages can be tested too.
+
+use std::collections::VecDeque;
 
 use autopilot::vehicle::{
     names, CommandOutcome, ControllerKind, FlightMode, Home, ParamTable, Vehicle, VehicleCommand, VehicleTelemetry,
 };
+use missions::Mission;
 
 /// Time constant of the altitude and airspeed lags, s.
 const TAU_S: f64 = 2.0;
+/// Simulation time an item of the mission takes in AUTO, s.
+pub const FAKE_ITEM_S: f64 = 2.0;
 
 /// The stand-in vehicle.
 #[derive(Debug, Clone)]
@@ -18,6 +25,10 @@ pub struct FakeVehicle {
     params: ParamTable,
     t: VehicleTelemetry,
     step_s: f64,
+    mission: Mission,
+    /// Simulation time at which the current item was started (AUTO).
+    item_started_s: f64,
+    reached: VecDeque<u16>,
 }
 
 impl FakeVehicle {
@@ -28,7 +39,7 @@ impl FakeVehicle {
         let mut t = VehicleTelemetry::level_at(altitude_amsl_m, airspeed_mps, home);
         t.controller =
             params.get(names::CTRL_TYPE).and_then(autopilot::pilot::controller_for_param).unwrap_or(ControllerKind::Rmpc);
-        let mut v = FakeVehicle { params, t, step_s };
+        let mut v = FakeVehicle { params, t, step_s, mission: Mission::default(), item_started_s: 0.0, reached: VecDeque::new() };
         v.apply_trim();
         v
     }
@@ -70,7 +81,12 @@ impl FakeVehicle {
 
     fn set_mode(&mut self, mode: FlightMode) -> CommandOutcome {
         match mode {
-            FlightMode::Auto => CommandOutcome::failed("AUTO: no mission loaded"),
+            FlightMode::Auto if self.mission.items.is_empty() => CommandOutcome::failed("AUTO: no mission loaded"),
+            FlightMode::Auto => {
+                self.t.mode = mode;
+                self.item_started_s = self.t.time_s;
+                CommandOutcome::Accepted
+            }
             FlightMode::Rtl => {
                 self.t.mode = mode;
                 self.t.setpoints.airspeed_mps = self.param(names::ARSPD_CRUISE, 40.0);
@@ -145,6 +161,16 @@ impl Vehicle for FakeVehicle {
                 self.params = trial;
                 CommandOutcome::Accepted
             }
+            VehicleCommand::SetMission(mission) => self.set_mission(mission),
+            VehicleCommand::ClearMission => self.set_mission(Mission::default()),
+            VehicleCommand::SetCurrentItem(seq) => {
+                if usize::from(seq) >= self.mission.items.len() {
+                    return CommandOutcome::denied(format!("Mission item {seq} does not exist"));
+                }
+                self.t.mission_seq = seq;
+                self.item_started_s = self.t.time_s;
+                CommandOutcome::Accepted
+            }
         }
     }
 
@@ -163,6 +189,16 @@ impl Vehicle for FakeVehicle {
         self.t.downrange_m += self.t.groundspeed_mps * dt;
         self.t.tick += 1;
         self.t.time_s = self.t.tick as f64 * dt;
+        let last = self.mission.items.len().saturating_sub(1);
+        if self.t.mode == FlightMode::Auto
+            && usize::from(self.t.mission_seq) < last
+            && self.t.time_s - self.item_started_s >= FAKE_ITEM_S
+        {
+            // Bounded: at most one item per step, and the queue is drained every step.
+            self.reached.push_back(self.t.mission_seq);
+            self.t.mission_seq += 1;
+            self.item_started_s = self.t.time_s;
+        }
     }
 
     fn step_s(&self) -> f64 {
@@ -175,6 +211,31 @@ impl Vehicle for FakeVehicle {
 
     fn params(&self) -> &ParamTable {
         &self.params
+    }
+
+    fn mission(&self) -> &Mission {
+        &self.mission
+    }
+
+    fn poll_reached(&mut self) -> Option<u16> {
+        self.reached.pop_front()
+    }
+}
+
+impl FakeVehicle {
+    fn set_mission(&mut self, mission: Mission) -> CommandOutcome {
+        if let Err(e) = mission.validate(&self.params.setpoint_limits().mission_limits()) {
+            return CommandOutcome::denied(format!("Mission refused: {e}"));
+        }
+        self.mission = mission;
+        self.t.mission_seq = 0;
+        self.t.mission_count = u16::try_from(self.mission.items.len()).unwrap_or(u16::MAX);
+        self.item_started_s = self.t.time_s;
+        if self.mission.items.is_empty() && self.t.mode == FlightMode::Auto {
+            // Nothing left to fly: hold what the vehicle is doing.
+            self.t.mode = FlightMode::Loiter;
+        }
+        CommandOutcome::Accepted
     }
 }
 

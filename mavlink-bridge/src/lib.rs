@@ -69,6 +69,7 @@
 pub mod fake;
 pub mod identity;
 pub mod link;
+pub mod mission;
 pub mod server;
 pub mod telemetry;
 pub mod tlog;

@@ -7,7 +7,12 @@
 //!   the bridge samples it at its stream rates, never queues stale snapshots);
 //! - parameters: a `watch` of the [`ParamTable`], republished after every command and
 //!   before its reply, so a PARAM_VALUE sent after the reply holds the new value;
-//! - notices: a bounded `mpsc` of operator [`Notice`]s (dropped, and counted, if full).
+//! - notices: a bounded `mpsc` of operator [`Notice`]s (dropped, and counted, if full);
+//! - mission: a `watch` of the loaded [`Mission`], republished after every command and
+//!   before its reply (missions change only on commands), so a download after a
+//!   successful upload serves the new mission;
+//! - reached: a bounded `mpsc` of completed mission items (mission numbering), for
+//!   MISSION_ITEM_REACHED (dropped, and counted, if full, like notices).
 //!
 //! The tokio channel types are used from the vehicle thread through their blocking-free
 //! methods (`try_recv`, `send_replace`, `try_send`), so the vehicle needs no runtime.
@@ -17,6 +22,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use autopilot::vehicle::{CommandOutcome, Notice, ParamTable, Vehicle, VehicleCommand, VehicleTelemetry};
+use missions::Mission;
 use tokio::sync::{mpsc, oneshot, watch};
 
 /// Commands that may wait for the vehicle at once. A ground station sends a handful a
@@ -48,6 +54,8 @@ pub struct BridgeLink {
     pub(crate) telemetry: watch::Receiver<VehicleTelemetry>,
     pub(crate) params: watch::Receiver<ParamTable>,
     pub(crate) notices: mpsc::Receiver<Notice>,
+    pub(crate) mission: watch::Receiver<Mission>,
+    pub(crate) reached: mpsc::Receiver<u16>,
 }
 
 /// Why a command could not be handed to the vehicle.
@@ -97,6 +105,8 @@ pub struct VehicleEnd {
     params: watch::Sender<ParamTable>,
     notices: mpsc::Sender<Notice>,
     dropped_notices: AtomicU64,
+    mission: watch::Sender<Mission>,
+    reached: mpsc::Sender<u16>,
 }
 
 impl VehicleEnd {
@@ -130,6 +140,26 @@ impl VehicleEnd {
         }
     }
 
+    /// Replaces the published mission if it changed. Call before replying to a
+    /// command that may have changed it.
+    pub fn publish_mission(&self, mission: &Mission) {
+        self.mission.send_if_modified(|current| {
+            if current == mission {
+                false
+            } else {
+                current.clone_from(mission);
+                true
+            }
+        });
+    }
+
+    /// Passes a completed mission item to the bridge; dropped if the bridge is behind.
+    pub fn item_reached(&self, seq: u16) {
+        if self.reached.try_send(seq).is_err() {
+            self.dropped_notices.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
     /// Whether the bridge has gone away (the vehicle thread should then stop).
     pub fn bridge_gone(&self) -> bool {
         self.commands.is_closed() && self.telemetry.is_closed()
@@ -142,9 +172,26 @@ pub fn vehicle_link(initial: VehicleTelemetry, params: ParamTable) -> (BridgeLin
     let (tel_tx, tel_rx) = watch::channel(initial);
     let (par_tx, par_rx) = watch::channel(params);
     let (not_tx, not_rx) = mpsc::channel(NOTICE_QUEUE);
+    let (mis_tx, mis_rx) = watch::channel(Mission::default());
+    let (rea_tx, rea_rx) = mpsc::channel(NOTICE_QUEUE);
     (
-        BridgeLink { commands: CommandSender(cmd_tx), telemetry: tel_rx, params: par_rx, notices: not_rx },
-        VehicleEnd { commands: cmd_rx, telemetry: tel_tx, params: par_tx, notices: not_tx, dropped_notices: AtomicU64::new(0) },
+        BridgeLink {
+            commands: CommandSender(cmd_tx),
+            telemetry: tel_rx,
+            params: par_rx,
+            notices: not_rx,
+            mission: mis_rx,
+            reached: rea_rx,
+        },
+        VehicleEnd {
+            commands: cmd_rx,
+            telemetry: tel_tx,
+            params: par_tx,
+            notices: not_tx,
+            dropped_notices: AtomicU64::new(0),
+            mission: mis_tx,
+            reached: rea_tx,
+        },
     )
 }
 
@@ -165,16 +212,31 @@ pub fn run_paced<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, speedup: f64
     let step_wall = Duration::try_from_secs_f64((vehicle.step_s() / speedup).max(1e-6)).unwrap_or(Duration::from_millis(1));
     end.publish(&vehicle.telemetry());
     end.publish_params(vehicle.params());
+    end.publish_mission(vehicle.mission());
     let mut next = Instant::now();
     while !stop.load(Ordering::Relaxed) && !end.bridge_gone() {
         while let Some(request) = end.try_recv() {
-            let outcome = vehicle.command(request.command);
+            let CommandRequest { command, reply } = request;
+            let mission_command = matches!(
+                command,
+                VehicleCommand::SetMission(_) | VehicleCommand::ClearMission | VehicleCommand::SetCurrentItem(_)
+            );
+            let outcome = vehicle.command(command);
             end.publish_params(vehicle.params());
-            request.reply(outcome);
+            if mission_command {
+                end.publish_mission(vehicle.mission());
+                // The current item and count travel in telemetry: publish them now so
+                // that a download or MISSION_CURRENT after the reply sees them.
+                end.publish(&vehicle.telemetry());
+            }
+            let _ = reply.send(outcome);
         }
         vehicle.step();
         while let Some(notice) = vehicle.poll_notice() {
             end.notify(notice);
+        }
+        while let Some(seq) = vehicle.poll_reached() {
+            end.item_reached(seq);
         }
         end.publish(&vehicle.telemetry());
         next += step_wall;

@@ -1,6 +1,7 @@
 //! The UDP endpoint: one socket, one task, no locks. It owns the peer table, the stream
-//! schedule, command bookkeeping (one ACK per command, retransmissions recognised) and
-//! the tlog; the vehicle is reached only through [`crate::link::BridgeLink`].
+//! schedule, command bookkeeping (one ACK per command, retransmissions recognised), the
+//! mission protocol's state ([`crate::mission`]) and the tlog; the vehicle is reached
+//! only through [`crate::link::BridgeLink`].
 
 // Ground stations still use the legacy messages and commands the dialect marks
 // deprecated (SET_MODE, REQUEST_DATA_STREAM, PING, GET_MESSAGE_INTERVAL): serve them.
@@ -25,10 +26,12 @@ use tracing::{debug, info, warn};
 
 use crate::identity::Identity;
 use crate::link::{BridgeLink, CommandSender, SubmitError};
+use crate::mission::{Effect, MissionOp, MissionService, PeerKey, VehicleView};
 use crate::telemetry::{self, Context, StreamSpec, HEARTBEAT_ID, STREAMS};
 use crate::tlog::Tlog;
 use crate::translate::{self, Action};
 use crate::wire::{self, Frame, RawCommand};
+use missions::Mission;
 
 /// Default listening address: loopback only; other interfaces need an explicit
 /// `--listen`. Ground stations reply to this port (it is also the source port of all
@@ -161,9 +164,9 @@ impl Bridge {
     /// Serves until `shutdown` completes; flushes the tlog before returning.
     pub async fn run(self, shutdown: impl Future<Output = ()>) -> Result<BridgeStats, BridgeError> {
         let Bridge { socket, config, link, tlog } = self;
-        let BridgeLink { commands, telemetry, params, mut notices } = link;
+        let BridgeLink { commands, telemetry, params, mut notices, mission, mut reached } = link;
         let (done_tx, mut done_rx) = mpsc::channel(crate::link::COMMAND_QUEUE * 2);
-        let mut server = Server::new(&socket, config, Vehicle { commands, telemetry, params }, tlog, done_tx);
+        let mut server = Server::new(&socket, config, Vehicle { commands, telemetry, params, mission }, tlog, done_tx);
         let mut rx_buf = [0u8; 2048];
         let mut tick = tokio::time::interval(TICK);
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
@@ -180,6 +183,7 @@ impl Bridge {
                 },
                 Some(done) = done_rx.recv() => server.on_completion(done),
                 Some(notice) = notices.recv() => server.on_notice(&notice),
+                Some(seq) = reached.recv() => server.on_reached(seq),
                 _ = tick.tick() => server.service_streams(),
                 _ = housekeeping.tick() => server.housekeeping(),
             }
@@ -208,6 +212,7 @@ struct Vehicle {
     commands: CommandSender,
     telemetry: watch::Receiver<VehicleTelemetry>,
     params: watch::Receiver<ParamTable>,
+    mission: watch::Receiver<Mission>,
 }
 
 #[derive(Debug)]
@@ -229,6 +234,8 @@ enum Responder {
     ParamValue { index: usize },
     /// Nobody (SET_POSITION_TARGET has no ACK); denials still raise a STATUSTEXT.
     Silent,
+    /// The mission protocol, which answers with a MISSION_ACK or MISSION_CURRENT.
+    Mission { key: PeerKey, op: MissionOp },
 }
 
 type SenderKey = (SocketAddr, u8, u8);
@@ -283,6 +290,11 @@ struct Server<'a> {
     unix_epoch_us: u64,
     /// Id of the last multi-chunk STATUSTEXT (0 is reserved for single ones).
     statustext_id: u16,
+    missions: MissionService,
+    /// Reused buffer of the mission service's effects.
+    effects: Vec<Effect>,
+    /// Current item and item count last seen, to send MISSION_CURRENT on change.
+    last_mission: (u16, u16),
 }
 
 impl<'a> Server<'a> {
@@ -299,7 +311,11 @@ impl<'a> Server<'a> {
             STREAMS.iter().map(|spec| StreamState { spec: *spec, interval: default_interval(spec), next_due: now }).collect();
         let t = *vehicle.telemetry.borrow();
         let unix_now_us = SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_micros() as u64).unwrap_or(0);
+        let missions = MissionService::new(config.identity);
         Server {
+            missions,
+            effects: Vec::with_capacity(8),
+            last_mission: (t.mission_seq, t.mission_count),
             socket,
             config,
             vehicle,
@@ -497,6 +513,13 @@ impl<'a> Server<'a> {
         match frame.message_id {
             wire::COMMAND_LONG_ID => self.on_command(wire::decode_command_long(frame.payload()), from, sysid, compid),
             wire::COMMAND_INT_ID => self.on_command(wire::decode_command_int(frame.payload()), from, sysid, compid),
+            wire::MISSION_ITEM_ID | wire::MISSION_ITEM_INT_ID => {
+                let item = wire::decode_mission_item(frame.payload(), frame.message_id == wire::MISSION_ITEM_INT_ID);
+                if self.for_us(item.target_system, item.target_component) {
+                    let now = Instant::now();
+                    self.with_missions(|m, view, out| m.on_item((from, sysid, compid), &item, view, now, out));
+                }
+            }
             _ => match frame.parse() {
                 Ok(msg) => self.on_message(msg, from, sysid, compid),
                 Err(e) => {
@@ -577,6 +600,28 @@ impl<'a> Server<'a> {
             }
             MavMessage::FILE_TRANSFER_PROTOCOL(m) if (m.target_system == self.config.system_id || m.target_system == 0) => {
                 self.ftp_reply(&m, from, sysid, compid);
+            }
+            MavMessage::MISSION_COUNT(m) if self.for_us(m.target_system, m.target_component) => {
+                let now = Instant::now();
+                self.with_missions(|s, _, out| s.on_count((from, sysid, compid), &m, now, out));
+            }
+            MavMessage::MISSION_REQUEST_LIST(m) if self.for_us(m.target_system, m.target_component) => {
+                self.with_missions(|s, view, out| s.on_request_list((from, sysid, compid), m.mission_type, view, out));
+            }
+            MavMessage::MISSION_REQUEST_INT(m) if self.for_us(m.target_system, m.target_component) => {
+                self.with_missions(|s, view, out| s.on_request((from, sysid, compid), m.seq, m.mission_type, true, view, out));
+            }
+            MavMessage::MISSION_REQUEST(m) if self.for_us(m.target_system, m.target_component) => {
+                self.with_missions(|s, view, out| s.on_request((from, sysid, compid), m.seq, m.mission_type, false, view, out));
+            }
+            MavMessage::MISSION_CLEAR_ALL(m) if self.for_us(m.target_system, m.target_component) => {
+                self.with_missions(|s, _, out| s.on_clear_all((from, sysid, compid), m.mission_type, out));
+            }
+            MavMessage::MISSION_SET_CURRENT(m) if self.for_us(m.target_system, m.target_component) => {
+                self.with_missions(|s, _, out| s.on_set_current((from, sysid, compid), m.seq, out));
+            }
+            MavMessage::MISSION_ACK(m) if self.for_us(m.target_system, m.target_component) => {
+                self.missions.on_ack((from, sysid, compid), &m);
             }
             MavMessage::TIMESYNC(m) if m.tc1 == 0 => {
                 let now_ns = (self.vehicle.telemetry.borrow().time_s.max(0.0) * 1e9) as i64;
@@ -659,6 +704,10 @@ impl<'a> Server<'a> {
                 });
                 self.send_to(from, &msg);
             }
+            Action::SetMissionCurrent { seq } => {
+                let command = VehicleCommand::SetCurrentItem(self.missions.mission_seq(seq));
+                self.dispatch(Action::Vehicle(command), responder, from);
+            }
             Action::RequestMessage { message_id } => {
                 if telemetry::stream_slot(message_id).is_some() {
                     self.finish(responder, MavResult::MAV_RESULT_ACCEPTED, None);
@@ -740,7 +789,47 @@ impl<'a> Server<'a> {
                 }
             }
             Responder::Silent => {}
+            Responder::Mission { key, op } => {
+                // Rare (one per upload, clear or set-current): a fresh buffer is fine.
+                let mut effects = Vec::new();
+                self.missions.on_outcome(key, op, result, Instant::now(), &mut effects);
+                self.run_effects(&mut effects);
+            }
         }
+    }
+
+    // ---- mission protocol ------------------------------------------------------------
+
+    /// Runs a mission-protocol handler against the vehicle's current state, then
+    /// carries out what it asked for. The watch borrows end before anything is sent.
+    fn with_missions(&mut self, f: impl FnOnce(&mut MissionService, &VehicleView, &mut Vec<Effect>)) {
+        let mut effects = std::mem::take(&mut self.effects);
+        {
+            let telemetry = *self.vehicle.telemetry.borrow();
+            let params = self.vehicle.params.borrow();
+            let mission = self.vehicle.mission.borrow();
+            let view = VehicleView { telemetry: &telemetry, params: &params, mission: &mission };
+            f(&mut self.missions, &view, &mut effects);
+        }
+        self.run_effects(&mut effects);
+        self.effects = effects;
+    }
+
+    fn run_effects(&mut self, effects: &mut Vec<Effect>) {
+        for effect in effects.drain(..) {
+            match effect {
+                Effect::Reply { to, msg } => self.send_to(to, &msg),
+                Effect::Text { severity, text } => self.statustext(severity, &text),
+                Effect::Submit { key, op, command } => {
+                    self.dispatch(Action::Vehicle(command), Responder::Mission { key, op }, key.0)
+                }
+            }
+        }
+    }
+
+    fn on_reached(&mut self, seq: u16) {
+        let msg = self.missions.reached(seq);
+        self.broadcast(&msg);
     }
 
     fn on_notice(&mut self, notice: &Notice) {
@@ -818,6 +907,17 @@ impl<'a> Server<'a> {
     fn service_streams(&mut self) {
         let t = *self.vehicle.telemetry.borrow();
         let now = Instant::now();
+        let mut effects = std::mem::take(&mut self.effects);
+        self.missions.poll(now, &mut effects);
+        self.run_effects(&mut effects);
+        self.effects = effects;
+        if (t.mission_seq, t.mission_count) != self.last_mission {
+            // The specification asks for MISSION_CURRENT whenever the current item changes.
+            self.last_mission = (t.mission_seq, t.mission_count);
+            if let Some(s) = self.streams.iter_mut().find(|s| s.spec.id == telemetry::MISSION_CURRENT_ID) {
+                s.next_due = now;
+            }
+        }
         if t.mode != self.last_mode {
             self.last_mode = t.mode;
             let text = format!("Mode {}", t.mode.name());

@@ -11,7 +11,7 @@
 
 use std::time::Duration;
 
-use autopilot::vehicle::VehicleTelemetry;
+use autopilot::vehicle::{FlightMode, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
     GpsFixType, MavDataStream, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor, MavType,
     MavVtolState, MissionState, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA, AUTOPILOT_VERSION_DATA,
@@ -202,6 +202,34 @@ pub fn heartbeat(t: &VehicleTelemetry, ctx: &Context) -> MavMessage {
     })
 }
 
+/// MISSION_CURRENT: the current item in link numbering (home is item 0 under
+/// ArduPilot), `total` without home (UINT16_MAX without a mission, as the message
+/// defines), and the state as far as the vehicle tells it (active in AUTO; paused
+/// when a started mission is left; not started otherwise).
+pub fn mission_current(t: &VehicleTelemetry, identity: Identity) -> MavMessage {
+    let first = crate::mission::first_seq(identity);
+    let (seq, total, state) = if t.mission_count == 0 {
+        (0, u16::MAX, MissionState::MISSION_STATE_NO_MISSION)
+    } else {
+        let state = if t.mode == FlightMode::Auto {
+            MissionState::MISSION_STATE_ACTIVE
+        } else if t.mission_seq > 0 {
+            MissionState::MISSION_STATE_PAUSED
+        } else {
+            MissionState::MISSION_STATE_NOT_STARTED
+        };
+        (t.mission_seq.saturating_add(first), t.mission_count, state)
+    };
+    MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA {
+        seq,
+        total,
+        mission_state: state,
+        // 1: in a mode that flies the mission, 2: suspended.
+        mission_mode: if t.mode == FlightMode::Auto { 1 } else { 2 },
+        ..MISSION_CURRENT_DATA::DEFAULT
+    })
+}
+
 /// AUTOPILOT_VERSION with the capabilities the bridge implements.
 pub fn autopilot_version(system_id: u8) -> MavMessage {
     let capabilities = MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MISSION_INT
@@ -298,11 +326,7 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 ..SERVO_OUTPUT_RAW_DATA::DEFAULT
             }))
         }
-        MISSION_CURRENT_ID => send(&MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA {
-            seq: t.mission_seq,
-            mission_state: MissionState::MISSION_STATE_NO_MISSION,
-            ..MISSION_CURRENT_DATA::DEFAULT
-        })),
+        MISSION_CURRENT_ID => send(&mission_current(t, ctx.identity)),
         NAV_CONTROLLER_OUTPUT_ID => send(&MavMessage::NAV_CONTROLLER_OUTPUT(NAV_CONTROLLER_OUTPUT_DATA {
             nav_roll: 0.0,
             nav_pitch: f32_of(t.theta_rad.to_degrees()),

@@ -30,6 +30,9 @@ pub enum Action {
     /// MAV_CMD_REQUEST_MESSAGE (and the older REQUEST_AUTOPILOT_CAPABILITIES and
     /// GET_HOME_POSITION): send that message once to the requester.
     RequestMessage { message_id: u32 },
+    /// MAV_CMD_DO_SET_MISSION_CURRENT: continue at this item, link numbering (the
+    /// server knows whether item 0 is home).
+    SetMissionCurrent { seq: u16 },
 }
 
 fn deny(reason: impl Into<String>) -> Action {
@@ -56,6 +59,7 @@ const GET_MESSAGE_INTERVAL: u16 = MavCmd::MAV_CMD_GET_MESSAGE_INTERVAL as u16;
 const REQUEST_MESSAGE: u16 = MavCmd::MAV_CMD_REQUEST_MESSAGE as u16;
 const REQUEST_AUTOPILOT_CAPABILITIES: u16 = MavCmd::MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES as u16;
 const GET_HOME_POSITION: u16 = MavCmd::MAV_CMD_GET_HOME_POSITION as u16;
+const DO_SET_MISSION_CURRENT: u16 = MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT as u16;
 
 /// MAVLink's magic number for "force" in COMPONENT_ARM_DISARM.
 const FORCE_MAGIC: f32 = 21196.0;
@@ -139,6 +143,17 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
         },
         REQUEST_AUTOPILOT_CAPABILITIES => Action::RequestMessage { message_id: crate::telemetry::AUTOPILOT_VERSION_ID },
         GET_HOME_POSITION => Action::RequestMessage { message_id: crate::telemetry::HOME_POSITION_ID },
+        DO_SET_MISSION_CURRENT => {
+            // p1 -1 keeps the current item (only p2's reset would apply: jump counters,
+            // which restart with the item anyway).
+            if p[0] == -1.0 {
+                Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None)
+            } else if p[0].is_finite() && p[0].fract() == 0.0 && (0.0..=f32::from(u16::MAX)).contains(&p[0]) {
+                Action::SetMissionCurrent { seq: p[0] as u16 }
+            } else {
+                deny(format!("mission item {} is not an item number", p[0]))
+            }
+        }
         _ => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None),
     }
 }

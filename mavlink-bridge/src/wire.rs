@@ -4,7 +4,9 @@
 //! COMMAND_LONG, COMMAND_INT and COMMAND_ACK carry the command as a `MavCmd` enum in
 //! rust-mavlink, so a command id the dialect does not know fails to parse and could not
 //! be acknowledged. Every command must get an ACK (UNSUPPORTED for unknown ones), so
-//! these three are decoded and encoded from their wire layout here.
+//! these three are decoded and encoded from their wire layout here. MISSION_ITEM and
+//! MISSION_ITEM_INT are decoded by hand for the same reason (an unknown command or
+//! frame must be answered with MAV_MISSION_UNSUPPORTED(_FRAME), not dropped).
 
 use mavlink::dialects::ardupilotmega::MavMessage;
 use mavlink::{MAVLinkMessageRaw, MAVLinkV2MessageRaw, MavHeader, MavlinkReader, MavlinkVersion, Message};
@@ -15,6 +17,11 @@ pub const COMMAND_INT_ID: u32 = 75;
 pub const COMMAND_LONG_ID: u32 = 76;
 /// COMMAND_ACK.
 pub const COMMAND_ACK_ID: u32 = 77;
+
+/// MISSION_ITEM (float positions).
+pub const MISSION_ITEM_ID: u32 = 39;
+/// MISSION_ITEM_INT (degE7 positions).
+pub const MISSION_ITEM_INT_ID: u32 = 73;
 
 /// One valid frame of a received datagram.
 pub struct Frame {
@@ -112,6 +119,59 @@ impl RawCommand {
         k[8] = self.x as u32;
         k[9] = self.y as u32;
         k
+    }
+}
+
+/// A mission item as it arrived, either as MISSION_ITEM or MISSION_ITEM_INT.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RawMissionItem {
+    /// Sequence number in the sender's numbering.
+    pub seq: u16,
+    /// MAV_CMD number (possibly unknown to the dialect).
+    pub command: u16,
+    /// MAV_FRAME number (possibly unknown).
+    pub frame: u8,
+    /// param1..param4.
+    pub params: [f32; 4],
+    /// x and y as sent: degrees (MISSION_ITEM) or the raw integer (MISSION_ITEM_INT).
+    pub x: f64,
+    pub y: f64,
+    /// param7 / z.
+    pub z: f32,
+    /// Whether it came as MISSION_ITEM_INT.
+    pub int: bool,
+    pub target_system: u8,
+    pub target_component: u8,
+    pub current: u8,
+    pub autocontinue: u8,
+    /// MAV_MISSION_TYPE number (0 when a MAVLink 1 sender leaves the extension out).
+    pub mission_type: u8,
+}
+
+/// Decodes MISSION_ITEM (`int` false) or MISSION_ITEM_INT (`int` true). Wire order of
+/// both: param1..4 f32, x, y (f32 or i32), z f32, seq u16, command u16, target_system,
+/// target_component, frame, current, autocontinue, mission_type (extension).
+pub fn decode_mission_item(payload: &[u8], int: bool) -> RawMissionItem {
+    let b: [u8; 38] = padded(payload);
+    let (x, y) = if int {
+        (f64::from(i32_at(&b, 16)), f64::from(i32_at(&b, 20)))
+    } else {
+        (f64::from(f32_at(&b, 16)), f64::from(f32_at(&b, 20)))
+    };
+    RawMissionItem {
+        seq: u16::from_le_bytes([b[28], b[29]]),
+        command: u16::from_le_bytes([b[30], b[31]]),
+        frame: b[34],
+        params: [f32_at(&b, 0), f32_at(&b, 4), f32_at(&b, 8), f32_at(&b, 12)],
+        x,
+        y,
+        z: f32_at(&b, 24),
+        int,
+        target_system: b[32],
+        target_component: b[33],
+        current: b[35],
+        autocontinue: b[36],
+        mission_type: b[37],
     }
 }
 
@@ -258,6 +318,51 @@ mod tests {
         frames(&buf[..n], &mut out);
         assert_eq!(out.len(), 1);
         assert_eq!(u16::from_le_bytes([out[0].payload()[0], out[0].payload()[1]]), 65000);
+    }
+
+    #[test]
+    // MISSION_ITEM and the _INT frames are deprecated but still sent by clients.
+    #[allow(deprecated)]
+    fn mission_items_decode_like_the_crate_encodes_them() {
+        use mavlink::dialects::ardupilotmega::{MavFrame, MavMissionType, MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA};
+        let int = MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
+            param2: 50.0,
+            param4: f32::NAN,
+            x: 473_977_420,
+            y: 85_455_940,
+            z: 5000.0,
+            seq: 3,
+            command: MavCmd::MAV_CMD_NAV_WAYPOINT,
+            target_system: 1,
+            target_component: 1,
+            frame: MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+            ..MISSION_ITEM_INT_DATA::DEFAULT
+        });
+        let mut raw = MAVLinkV2MessageRaw::new();
+        let bytes = encode(&mut raw, header(), &int).to_vec();
+        let mut out = Vec::new();
+        frames(&bytes, &mut out);
+        assert_eq!(out[0].message_id, MISSION_ITEM_INT_ID);
+        let it = decode_mission_item(out[0].payload(), true);
+        assert_eq!((it.seq, it.command, it.frame, it.mission_type), (3, 16, 6, 0));
+        assert_eq!((it.x, it.y, it.z, it.params[1]), (473_977_420.0, 85_455_940.0, 5000.0, 50.0));
+        assert!(it.params[3].is_nan());
+        let float = MavMessage::MISSION_ITEM(MISSION_ITEM_DATA {
+            x: 47.5,
+            y: f32::NAN,
+            seq: 1,
+            command: MavCmd::MAV_CMD_DO_JUMP,
+            frame: MavFrame::MAV_FRAME_MISSION,
+            mission_type: MavMissionType::MAV_MISSION_TYPE_FENCE,
+            ..MISSION_ITEM_DATA::DEFAULT
+        });
+        let bytes = encode(&mut raw, header(), &float).to_vec();
+        frames(&bytes, &mut out);
+        let it = decode_mission_item(out[0].payload(), false);
+        assert_eq!((it.seq, it.command, it.frame, it.mission_type, it.x), (1, 177, 2, 1, 47.5));
+        assert!(it.y.is_nan());
+        assert_eq!(decode_mission_item(&[], true).command, 0);
     }
 
     #[test]

@@ -61,7 +61,7 @@ fn refusals_name_the_limit_and_change_nothing() {
         VehicleCommand::SetXi { xi: 1.5 },
         VehicleCommand::SetMode(FlightMode::Auto),
     ] {
-        let outcome = v.command(cmd);
+        let outcome = v.command(cmd.clone());
         assert!(outcome.reason().is_some_and(|r| !r.is_empty()), "{cmd:?} -> {outcome:?}");
         assert_eq!(v.telemetry().setpoints, before, "{cmd:?} changed the setpoints");
     }

@@ -1,0 +1,766 @@
+//! The MAVLink mission protocol (mavlink.io, "Mission Protocol"), mission type MISSION:
+//! upload, download, clear, set current, progress. A state machine with no socket:
+//! each handler gets the sender and the vehicle's current state and pushes
+//! [`Effect`]s that the server carries out (replies, broadcasts, STATUSTEXT, vehicle
+//! commands whose outcome comes back through [`MissionService::on_outcome`]).
+//!
+//! - **Upload**: MISSION_COUNT, then the vehicle requests each item in turn and the
+//!   peer answers with MISSION_ITEM_INT or MISSION_ITEM (both accepted). Requests are
+//!   MISSION_REQUEST under the ArduPilot identity (as ArduPilot sends them), else
+//!   MISSION_REQUEST_INT, or MISSION_REQUEST once the peer has answered with the
+//!   float MISSION_ITEM. An unanswered request is resent after 1.5 s, at most 5 times
+//!   (the specification's default timeout and retries), then the upload is cancelled
+//!   (MISSION_ACK OPERATION_CANCELLED). Items are translated as they arrive
+//!   ([`missions::item`]); the whole mission is checked with [`Mission::validate`]
+//!   against the setpoint limits and then handed to the vehicle, whose outcome is the
+//!   final MISSION_ACK. Until then the old mission stays loaded (the upload is atomic,
+//!   as the specification asks). Every refusal is one MISSION_ACK with the matching
+//!   code (UNSUPPORTED for a command, UNSUPPORTED_FRAME, INVALID_PARAMn for a value,
+//!   INVALID_SEQUENCE for a skipped item, NO_SPACE for more than 1000 items, DENIED
+//!   when the vehicle refuses) and a STATUSTEXT naming the item. An item older than
+//!   the one requested (an answer to a resent request) is dropped; a retransmitted
+//!   last item within 3 s of the end gets the same MISSION_ACK again.
+//! - **Download**: MISSION_REQUEST_LIST is answered with MISSION_COUNT; each
+//!   MISSION_REQUEST_INT / MISSION_REQUEST with the item as MISSION_ITEM_INT /
+//!   MISSION_ITEM (stateless, as ArduPilot). Items come back in frame GLOBAL
+//!   (altitudes AMSL, whatever frame they were uploaded in) and the morph as
+//!   DO_SET_ACTUATOR.
+//! - **Item 0 is home** under the ArduPilot identity, as ArduPilot and QGroundControl
+//!   expect: downloads start with home (NAV_WAYPOINT, AMSL), uploads' item 0 is read
+//!   and ignored (home is not moved by a mission), and every sequence number on the
+//!   link (MISSION_CURRENT, MISSION_ITEM_REACHED, DO_JUMP targets, set current) is the
+//!   mission's own plus one. The generic identity numbers from 0 without home.
+//! - MISSION_CLEAR_ALL (types MISSION and ALL) clears; MISSION_SET_CURRENT sets the
+//!   current item (success shows in MISSION_CURRENT, failure in a STATUSTEXT).
+//! - Fence and rally types are answered MAV_MISSION_UNSUPPORTED.
+//!
+//! State is bounded: at most [`MAX_UPLOADS`] uploads at once (one per peer), each of at
+//! most [`MAX_ITEMS`] items and removed on completion or timeout.
+
+// MISSION_REQUEST and MISSION_ITEM are deprecated in the dialect, but ArduPilot, its
+// ground stations and pymavlink still use them, and the specification asks that they
+// be supported: serve them.
+#![allow(deprecated)]
+
+use std::collections::HashMap;
+use std::net::SocketAddr;
+use std::time::{Duration, Instant};
+
+use autopilot::vehicle::{names, ParamTable, VehicleCommand, VehicleTelemetry};
+use mavlink::dialects::ardupilotmega::{
+    MavCmd, MavFrame, MavMessage, MavMissionResult, MavMissionType, MavResult, MavSeverity, MISSION_ACK_DATA, MISSION_COUNT_DATA,
+    MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA, MISSION_ITEM_REACHED_DATA, MISSION_REQUEST_DATA, MISSION_REQUEST_INT_DATA,
+};
+use missions::item::{self, cmd, frame, ItemContext, ItemError, RawItem};
+use missions::mission::MAX_ITEMS;
+use missions::{Mission, MissionCommand, MissionError};
+
+use crate::identity::Identity;
+use crate::wire::RawMissionItem;
+
+/// A request not answered within this is resent (the specification's default).
+pub const ITEM_TIMEOUT: Duration = Duration::from_millis(1500);
+/// Resends before an upload is given up (the specification's maximum).
+pub const MAX_RETRIES: u8 = 5;
+/// Uploads in progress at once (each from its own peer).
+pub const MAX_UPLOADS: usize = 4;
+/// How long a finished upload's result is kept to answer a retransmitted last item.
+const DONE_MEMORY: Duration = Duration::from_secs(3);
+
+/// A peer: address, system id, component id.
+pub(crate) type PeerKey = (SocketAddr, u8, u8);
+
+/// The sequence number of mission item 0 on the link: 1 under the ArduPilot identity
+/// (item 0 is home), else 0.
+pub fn first_seq(identity: Identity) -> u16 {
+    match identity {
+        Identity::ArdupilotPlane => 1,
+        Identity::Generic => 0,
+    }
+}
+
+/// A vehicle request made on behalf of the mission protocol, answered through
+/// [`MissionService::on_outcome`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum MissionOp {
+    /// The end of upload `id` (a restarted upload gets a new id).
+    Upload { id: u32 },
+    /// MISSION_CLEAR_ALL of this type.
+    Clear { mission_type: MavMissionType },
+    /// MISSION_SET_CURRENT.
+    SetCurrent,
+}
+
+/// What the server is asked to do.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Effect {
+    /// Send to one peer.
+    Reply { to: SocketAddr, msg: MavMessage },
+    /// Tell every operator (before the MISSION_ACK that follows it).
+    Text { severity: MavSeverity, text: String },
+    /// Hand a command to the vehicle; its outcome comes back with `op`.
+    Submit { key: PeerKey, op: MissionOp, command: VehicleCommand },
+}
+
+/// What the handlers read of the vehicle.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct VehicleView<'a> {
+    pub telemetry: &'a VehicleTelemetry,
+    pub params: &'a ParamTable,
+    pub mission: &'a Mission,
+}
+
+#[derive(Debug)]
+struct Upload {
+    id: u32,
+    /// Items announced (link numbering, home included under ArduPilot).
+    count: u16,
+    /// The sequence number requested next.
+    next: u16,
+    items: Vec<MissionCommand>,
+    /// The MAV_CMD each item came from (to name the parameter of a validation error).
+    sources: Vec<u16>,
+    int_requests: bool,
+    last_request: Instant,
+    retries: u8,
+    /// All items are in; the vehicle has the mission and has not answered yet.
+    waiting_vehicle: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Done {
+    last_seq: u16,
+    result: MavMissionResult,
+    at: Instant,
+}
+
+/// The mission protocol of one vehicle.
+#[derive(Debug)]
+pub(crate) struct MissionService {
+    first_seq: u16,
+    ardupilot: bool,
+    uploads: HashMap<PeerKey, Upload>,
+    done: HashMap<PeerKey, Done>,
+    next_id: u32,
+}
+
+fn mission_type_of(n: u8) -> MavMissionType {
+    match n {
+        1 => MavMissionType::MAV_MISSION_TYPE_FENCE,
+        2 => MavMissionType::MAV_MISSION_TYPE_RALLY,
+        255 => MavMissionType::MAV_MISSION_TYPE_ALL,
+        _ => MavMissionType::MAV_MISSION_TYPE_MISSION,
+    }
+}
+
+fn invalid_param(param: u8) -> MavMissionResult {
+    use MavMissionResult as R;
+    match param {
+        1 => R::MAV_MISSION_INVALID_PARAM1,
+        2 => R::MAV_MISSION_INVALID_PARAM2,
+        3 => R::MAV_MISSION_INVALID_PARAM3,
+        4 => R::MAV_MISSION_INVALID_PARAM4,
+        5 => R::MAV_MISSION_INVALID_PARAM5_X,
+        6 => R::MAV_MISSION_INVALID_PARAM6_Y,
+        7 => R::MAV_MISSION_INVALID_PARAM7,
+        _ => R::MAV_MISSION_INVALID,
+    }
+}
+
+/// The MISSION_ACK code of an item that could not be translated.
+fn item_error_code(e: &ItemError) -> MavMissionResult {
+    match e {
+        ItemError::UnsupportedCommand(_) => MavMissionResult::MAV_MISSION_UNSUPPORTED,
+        ItemError::UnsupportedFrame { .. } => MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME,
+        ItemError::InvalidParam { param, .. } => invalid_param(*param),
+    }
+}
+
+/// The MISSION_ACK code of a mission that failed validation; `sources` are the
+/// items' MAV_CMD numbers.
+fn mission_error_code(e: &MissionError, sources: &[u16]) -> MavMissionResult {
+    match e {
+        MissionError::TooLong(_) => MavMissionResult::MAV_MISSION_NO_SPACE,
+        MissionError::BadJump { .. } => MavMissionResult::MAV_MISSION_INVALID_PARAM1,
+        MissionError::NotFinite { item, field } | MissionError::OutOfRange { item, field, .. } => {
+            match sources.get(*item).and_then(|&c| item::param_of(c, field)) {
+                Some(p) => invalid_param(p),
+                None => MavMissionResult::MAV_MISSION_INVALID,
+            }
+        }
+    }
+}
+
+/// The dialect's enum for the commands [`item::to_raw`] produces.
+fn mav_cmd(command: u16) -> MavCmd {
+    match command {
+        cmd::NAV_LOITER_UNLIM => MavCmd::MAV_CMD_NAV_LOITER_UNLIM,
+        cmd::NAV_LOITER_TURNS => MavCmd::MAV_CMD_NAV_LOITER_TURNS,
+        cmd::NAV_LOITER_TIME => MavCmd::MAV_CMD_NAV_LOITER_TIME,
+        cmd::NAV_RETURN_TO_LAUNCH => MavCmd::MAV_CMD_NAV_RETURN_TO_LAUNCH,
+        cmd::CONDITION_DELAY => MavCmd::MAV_CMD_CONDITION_DELAY,
+        cmd::DO_JUMP => MavCmd::MAV_CMD_DO_JUMP,
+        cmd::DO_CHANGE_SPEED => MavCmd::MAV_CMD_DO_CHANGE_SPEED,
+        cmd::DO_SET_SERVO => MavCmd::MAV_CMD_DO_SET_SERVO,
+        cmd::DO_CHANGE_ALTITUDE => MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
+        cmd::DO_SET_ACTUATOR => MavCmd::MAV_CMD_DO_SET_ACTUATOR,
+        _ => MavCmd::MAV_CMD_NAV_WAYPOINT,
+    }
+}
+
+/// An f64 as f32, finite or NaN (never infinite on the wire).
+fn f32_of(x: f64) -> f32 {
+    let y = x as f32;
+    if y.is_infinite() {
+        f32::NAN
+    } else {
+        y
+    }
+}
+
+/// A parameter in an integer field: degE7 for positions, else the rounded value (NaN
+/// and out-of-range values as 0, the integer fields have no NaN).
+fn int_field(v: f64, positional: bool) -> i32 {
+    let v = if positional { v * 1e7 } else { v };
+    if v.is_finite() && v.abs() <= f64::from(i32::MAX) {
+        v.round() as i32
+    } else {
+        0
+    }
+}
+
+impl MissionService {
+    pub(crate) fn new(identity: Identity) -> Self {
+        MissionService {
+            first_seq: first_seq(identity),
+            ardupilot: identity == Identity::ArdupilotPlane,
+            uploads: HashMap::new(),
+            done: HashMap::new(),
+            next_id: 0,
+        }
+    }
+
+    /// Mission numbering of a sequence number on the link (home, item 0 under
+    /// ArduPilot, is taken as the first item).
+    pub(crate) fn mission_seq(&self, link_seq: u16) -> u16 {
+        link_seq.saturating_sub(self.first_seq)
+    }
+
+    /// MISSION_ITEM_REACHED for mission item `seq`.
+    pub(crate) fn reached(&self, seq: u16) -> MavMessage {
+        MavMessage::MISSION_ITEM_REACHED(MISSION_ITEM_REACHED_DATA { seq: seq.saturating_add(self.first_seq) })
+    }
+
+    fn ack(key: PeerKey, result: MavMissionResult, mission_type: MavMissionType, out: &mut Vec<Effect>) {
+        let msg = MavMessage::MISSION_ACK(MISSION_ACK_DATA {
+            target_system: key.1,
+            target_component: key.2,
+            mavtype: result,
+            mission_type,
+            opaque_id: 0,
+        });
+        out.push(Effect::Reply { to: key.0, msg });
+    }
+
+    fn warn(text: String, out: &mut Vec<Effect>) {
+        out.push(Effect::Text { severity: MavSeverity::MAV_SEVERITY_WARNING, text });
+    }
+
+    fn unsupported_type(key: PeerKey, mission_type: MavMissionType, out: &mut Vec<Effect>) {
+        Self::ack(key, MavMissionResult::MAV_MISSION_UNSUPPORTED, mission_type, out);
+    }
+
+    fn request(key: PeerKey, up: &Upload, out: &mut Vec<Effect>) {
+        let mission_type = MavMissionType::MAV_MISSION_TYPE_MISSION;
+        let (target_system, target_component, seq) = (key.1, key.2, up.next);
+        let msg = if up.int_requests {
+            MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA { seq, target_system, target_component, mission_type })
+        } else {
+            MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA { seq, target_system, target_component, mission_type })
+        };
+        out.push(Effect::Reply { to: key.0, msg });
+    }
+
+    /// Ends the upload of `key` with `result`: the reason first, then the one MISSION_ACK.
+    fn finish_upload(
+        &mut self,
+        key: PeerKey,
+        result: MavMissionResult,
+        text: Option<String>,
+        now: Instant,
+        out: &mut Vec<Effect>,
+    ) {
+        if let Some(up) = self.uploads.remove(&key) {
+            self.remember(key, Done { last_seq: up.count.saturating_sub(1), result, at: now });
+        }
+        if let Some(text) = text {
+            let severity = if result == MavMissionResult::MAV_MISSION_ACCEPTED {
+                MavSeverity::MAV_SEVERITY_INFO
+            } else {
+                MavSeverity::MAV_SEVERITY_WARNING
+            };
+            out.push(Effect::Text { severity, text });
+        }
+        Self::ack(key, result, MavMissionType::MAV_MISSION_TYPE_MISSION, out);
+    }
+
+    fn remember(&mut self, key: PeerKey, done: Done) {
+        // Bounded: expired entries go first; a flood of peers only loses the memory.
+        if self.done.len() >= 4 * MAX_UPLOADS {
+            self.done.retain(|_, d| done.at.duration_since(d.at) < DONE_MEMORY);
+            if self.done.len() >= 4 * MAX_UPLOADS {
+                self.done.clear();
+            }
+        }
+        self.done.insert(key, done);
+    }
+
+    /// MISSION_COUNT: starts (or restarts) an upload.
+    pub(crate) fn on_count(&mut self, key: PeerKey, m: &MISSION_COUNT_DATA, now: Instant, out: &mut Vec<Effect>) {
+        if m.mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
+            return Self::unsupported_type(key, m.mission_type, out);
+        }
+        self.done.remove(&key);
+        let items = usize::from(m.count.saturating_sub(self.first_seq));
+        if items > MAX_ITEMS {
+            self.uploads.remove(&key);
+            Self::warn(format!("Mission refused: {items} items, at most {MAX_ITEMS}"), out);
+            return Self::ack(key, MavMissionResult::MAV_MISSION_NO_SPACE, m.mission_type, out);
+        }
+        if !self.uploads.contains_key(&key) && self.uploads.len() >= MAX_UPLOADS {
+            Self::warn("Mission refused: too many uploads at once".into(), out);
+            return Self::ack(key, MavMissionResult::MAV_MISSION_DENIED, m.mission_type, out);
+        }
+        let id = self.next_id;
+        self.next_id = self.next_id.wrapping_add(1);
+        let mut up = Upload {
+            id,
+            count: m.count,
+            next: 0,
+            items: Vec::with_capacity(items),
+            sources: Vec::with_capacity(items),
+            int_requests: !self.ardupilot,
+            last_request: now,
+            retries: 0,
+            waiting_vehicle: false,
+        };
+        if items == 0 {
+            // An empty mission (or home alone) is a clear, answered by the vehicle.
+            up.waiting_vehicle = true;
+            self.uploads.insert(key, up);
+            out.push(Effect::Submit { key, op: MissionOp::Upload { id }, command: VehicleCommand::ClearMission });
+            return;
+        }
+        Self::request(key, &up, out);
+        self.uploads.insert(key, up);
+    }
+
+    /// MISSION_ITEM / MISSION_ITEM_INT during an upload.
+    pub(crate) fn on_item(&mut self, key: PeerKey, it: &RawMissionItem, view: &VehicleView, now: Instant, out: &mut Vec<Effect>) {
+        if it.mission_type != 0 {
+            return Self::unsupported_type(key, mission_type_of(it.mission_type), out);
+        }
+        let Some(up) = self.uploads.get_mut(&key) else {
+            match self.done.get(&key) {
+                Some(d) if d.last_seq == it.seq && now.duration_since(d.at) < DONE_MEMORY => {
+                    let result = d.result;
+                    Self::ack(key, result, MavMissionType::MAV_MISSION_TYPE_MISSION, out);
+                }
+                _ => Self::ack(key, MavMissionResult::MAV_MISSION_ERROR, MavMissionType::MAV_MISSION_TYPE_MISSION, out),
+            }
+            return;
+        };
+        if up.waiting_vehicle || it.seq < up.next {
+            // A retransmission (the vehicle is deciding, or the answer to a resent
+            // request already arrived): the protocol drops it.
+            return;
+        }
+        if it.seq > up.next {
+            let text = format!("Mission rejected: item {} sent, item {} expected", it.seq, up.next);
+            return self.finish_upload(key, MavMissionResult::MAV_MISSION_INVALID_SEQUENCE, Some(text), now, out);
+        }
+        if !it.int && !self.ardupilot {
+            up.int_requests = false;
+        }
+        up.next += 1;
+        up.last_request = now;
+        up.retries = 0;
+        if it.seq >= self.first_seq {
+            let positional = item::is_positional(it.command);
+            let scale = if it.int && positional { 1e-7 } else { 1.0 };
+            let p = it.params.map(f64::from);
+            let raw = RawItem {
+                command: it.command,
+                frame: it.frame,
+                params: [p[0], p[1], p[2], p[3], it.x * scale, it.y * scale, f64::from(it.z)],
+            };
+            let ctx = ItemContext {
+                home_altitude_m: Some(view.telemetry.home.altitude_amsl_m),
+                morph_servo_channel: view.params.get(names::MORPH_SERVO_CH).unwrap_or(9.0),
+                cruise_airspeed_mps: view.params.get(names::ARSPD_CRUISE).unwrap_or(40.0),
+                first_seq: self.first_seq,
+            };
+            match item::from_raw(&raw, &ctx) {
+                Ok(c) => {
+                    up.items.push(c);
+                    up.sources.push(it.command);
+                }
+                Err(e) => {
+                    let text = format!("Mission rejected: item {}: {e}", it.seq);
+                    return self.finish_upload(key, item_error_code(&e), Some(text), now, out);
+                }
+            }
+        }
+        if up.next < up.count {
+            return Self::request(key, up, out);
+        }
+        let mission = Mission { items: std::mem::take(&mut up.items) };
+        let limits = view.params.setpoint_limits().mission_limits();
+        if let Err(e) = mission.validate(&limits) {
+            let code = mission_error_code(&e, &up.sources);
+            let text = format!("Mission rejected: {}", e.numbered_from(usize::from(self.first_seq)));
+            return self.finish_upload(key, code, Some(text), now, out);
+        }
+        up.waiting_vehicle = true;
+        let op = MissionOp::Upload { id: up.id };
+        out.push(Effect::Submit { key, op, command: VehicleCommand::SetMission(mission) });
+    }
+
+    /// The vehicle's answer to a request made by this service.
+    pub(crate) fn on_outcome(&mut self, key: PeerKey, op: MissionOp, result: MavResult, now: Instant, out: &mut Vec<Effect>) {
+        let code = match result {
+            MavResult::MAV_RESULT_ACCEPTED => MavMissionResult::MAV_MISSION_ACCEPTED,
+            MavResult::MAV_RESULT_DENIED | MavResult::MAV_RESULT_TEMPORARILY_REJECTED => MavMissionResult::MAV_MISSION_DENIED,
+            MavResult::MAV_RESULT_UNSUPPORTED => MavMissionResult::MAV_MISSION_UNSUPPORTED,
+            _ => MavMissionResult::MAV_MISSION_ERROR,
+        };
+        match op {
+            MissionOp::Upload { id } => {
+                let Some(up) = self.uploads.get(&key).filter(|u| u.id == id) else {
+                    // The peer restarted its upload meanwhile: this answer is for nobody.
+                    return;
+                };
+                let n = up.count.saturating_sub(self.first_seq);
+                let text = (code == MavMissionResult::MAV_MISSION_ACCEPTED).then(|| format!("Mission received: {n} items"));
+                self.finish_upload(key, code, text, now, out);
+            }
+            MissionOp::Clear { mission_type } => Self::ack(key, code, mission_type, out),
+            // Success shows in MISSION_CURRENT; a refusal's reason is already told.
+            MissionOp::SetCurrent => {}
+        }
+    }
+
+    /// MISSION_ACK from a peer: a refusal cancels its upload (no answer is owed); an
+    /// acceptance ends a download, which keeps no state.
+    pub(crate) fn on_ack(&mut self, key: PeerKey, m: &MISSION_ACK_DATA) {
+        if m.mavtype != MavMissionResult::MAV_MISSION_ACCEPTED && self.uploads.get(&key).is_some_and(|u| !u.waiting_vehicle) {
+            self.uploads.remove(&key);
+        }
+    }
+
+    /// MISSION_REQUEST_LIST: the count, home included under ArduPilot.
+    pub(crate) fn on_request_list(
+        &mut self,
+        key: PeerKey,
+        mission_type: MavMissionType,
+        view: &VehicleView,
+        out: &mut Vec<Effect>,
+    ) {
+        if mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
+            return Self::unsupported_type(key, mission_type, out);
+        }
+        let count = u16::try_from(view.mission.items.len()).unwrap_or(u16::MAX).saturating_add(self.first_seq);
+        let msg = MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+            count,
+            target_system: key.1,
+            target_component: key.2,
+            mission_type,
+            opaque_id: 0,
+        });
+        out.push(Effect::Reply { to: key.0, msg });
+    }
+
+    /// MISSION_REQUEST_INT (`int`) or MISSION_REQUEST: one item of the loaded mission.
+    pub(crate) fn on_request(
+        &mut self,
+        key: PeerKey,
+        seq: u16,
+        mission_type: MavMissionType,
+        int: bool,
+        view: &VehicleView,
+        out: &mut Vec<Effect>,
+    ) {
+        if mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
+            return Self::unsupported_type(key, mission_type, out);
+        }
+        let t = view.telemetry;
+        let raw = if seq < self.first_seq {
+            let h = t.home;
+            RawItem {
+                command: cmd::NAV_WAYPOINT,
+                frame: frame::GLOBAL,
+                params: [0.0, 0.0, 0.0, 0.0, h.lat_deg, h.lon_deg, h.altitude_amsl_m],
+            }
+        } else {
+            match view.mission.items.get(usize::from(seq - self.first_seq)) {
+                Some(c) => item::to_raw(c, self.first_seq),
+                None => {
+                    return Self::ack(key, MavMissionResult::MAV_MISSION_INVALID_SEQUENCE, mission_type, out);
+                }
+            }
+        };
+        let current = u8::from(!view.mission.items.is_empty() && seq == t.mission_seq.saturating_add(self.first_seq));
+        let positional = item::is_positional(raw.command) || seq < self.first_seq;
+        let p = raw.params;
+        let frame = if raw.frame == frame::GLOBAL { MavFrame::MAV_FRAME_GLOBAL } else { MavFrame::MAV_FRAME_MISSION };
+        let (target_system, target_component, command) = (key.1, key.2, mav_cmd(raw.command));
+        let msg = if int {
+            MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
+                param1: f32_of(p[0]),
+                param2: f32_of(p[1]),
+                param3: f32_of(p[2]),
+                param4: f32_of(p[3]),
+                x: int_field(p[4], positional),
+                y: int_field(p[5], positional),
+                z: f32_of(p[6]),
+                seq,
+                command,
+                target_system,
+                target_component,
+                frame,
+                current,
+                autocontinue: 1,
+                mission_type,
+            })
+        } else {
+            MavMessage::MISSION_ITEM(MISSION_ITEM_DATA {
+                param1: f32_of(p[0]),
+                param2: f32_of(p[1]),
+                param3: f32_of(p[2]),
+                param4: f32_of(p[3]),
+                x: f32_of(p[4]),
+                y: f32_of(p[5]),
+                z: f32_of(p[6]),
+                seq,
+                command,
+                target_system,
+                target_component,
+                frame,
+                current,
+                autocontinue: 1,
+                mission_type,
+            })
+        };
+        out.push(Effect::Reply { to: key.0, msg });
+    }
+
+    /// MISSION_CLEAR_ALL.
+    pub(crate) fn on_clear_all(&mut self, key: PeerKey, mission_type: MavMissionType, out: &mut Vec<Effect>) {
+        match mission_type {
+            MavMissionType::MAV_MISSION_TYPE_MISSION | MavMissionType::MAV_MISSION_TYPE_ALL => {
+                let op = MissionOp::Clear { mission_type };
+                out.push(Effect::Submit { key, op, command: VehicleCommand::ClearMission });
+            }
+            other => Self::unsupported_type(key, other, out),
+        }
+    }
+
+    /// MISSION_SET_CURRENT (link numbering).
+    pub(crate) fn on_set_current(&mut self, key: PeerKey, seq: u16, out: &mut Vec<Effect>) {
+        let command = VehicleCommand::SetCurrentItem(self.mission_seq(seq));
+        out.push(Effect::Submit { key, op: MissionOp::SetCurrent, command });
+    }
+
+    /// Resends unanswered requests and gives up on silent peers.
+    pub(crate) fn poll(&mut self, now: Instant, out: &mut Vec<Effect>) {
+        if self.uploads.is_empty() {
+            return;
+        }
+        let mut expired: Option<PeerKey> = None;
+        for (key, up) in &mut self.uploads {
+            if up.waiting_vehicle || now.duration_since(up.last_request) < ITEM_TIMEOUT {
+                continue;
+            }
+            if up.retries >= MAX_RETRIES {
+                // One per poll: the server polls every 10 ms.
+                expired = Some(*key);
+                continue;
+            }
+            up.retries += 1;
+            up.last_request = now;
+            Self::request(*key, up, out);
+        }
+        if let Some(key) = expired {
+            let next = self.uploads.get(&key).map_or(0, |u| u.next);
+            let text = format!("Mission upload timed out waiting for item {next}");
+            self.finish_upload(key, MavMissionResult::MAV_MISSION_OPERATION_CANCELLED, Some(text), now, out);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use autopilot::vehicle::Home;
+
+    const KEY: PeerKey = (SocketAddr::V4(std::net::SocketAddrV4::new(std::net::Ipv4Addr::LOCALHOST, 14550)), 255, 190);
+
+    fn item(seq: u16, command: u16, frame: u8, params: [f32; 4], x: f64, y: f64, z: f32) -> RawMissionItem {
+        RawMissionItem {
+            seq,
+            command,
+            frame,
+            params,
+            x,
+            y,
+            z,
+            int: false,
+            target_system: 1,
+            target_component: 1,
+            current: 0,
+            autocontinue: 1,
+            mission_type: 0,
+        }
+    }
+
+    fn wp(seq: u16, alt: f32) -> RawMissionItem {
+        item(seq, cmd::NAV_WAYPOINT, frame::GLOBAL, [0.0, 50.0, 0.0, f32::NAN], 47.4, 8.55, alt)
+    }
+
+    fn count(n: u16) -> MISSION_COUNT_DATA {
+        MISSION_COUNT_DATA { count: n, target_system: 1, target_component: 1, ..MISSION_COUNT_DATA::DEFAULT }
+    }
+
+    fn acks(out: &[Effect]) -> Vec<MavMissionResult> {
+        out.iter()
+            .filter_map(|e| match e {
+                Effect::Reply { msg: MavMessage::MISSION_ACK(a), .. } => Some(a.mavtype),
+                _ => None,
+            })
+            .collect()
+    }
+
+    struct Fixture {
+        t: VehicleTelemetry,
+        params: ParamTable,
+        mission: Mission,
+    }
+
+    impl Fixture {
+        fn new() -> Self {
+            Fixture {
+                t: VehicleTelemetry::level_at(5000.0, 40.0, Home::default()),
+                params: ParamTable::with_defaults(),
+                mission: Mission::default(),
+            }
+        }
+        fn view(&self) -> VehicleView<'_> {
+            VehicleView { telemetry: &self.t, params: &self.params, mission: &self.mission }
+        }
+    }
+
+    #[test]
+    fn ardupilot_upload_skips_home_and_submits_once() {
+        let f = Fixture::new();
+        let mut s = MissionService::new(Identity::ArdupilotPlane);
+        let mut out = Vec::new();
+        let now = Instant::now();
+        s.on_count(KEY, &count(3), now, &mut out);
+        assert!(matches!(&out[0], Effect::Reply { msg: MavMessage::MISSION_REQUEST(r), .. } if r.seq == 0));
+        for seq in 0..3 {
+            out.clear();
+            s.on_item(KEY, &wp(seq, 5000.0), &f.view(), now, &mut out);
+        }
+        let Some(Effect::Submit { op, command: VehicleCommand::SetMission(m), .. }) = out.pop() else {
+            panic!("no submit: {out:?}");
+        };
+        assert_eq!(m.items.len(), 2);
+        // A retransmitted last item while the vehicle decides is dropped.
+        s.on_item(KEY, &wp(2, 5000.0), &f.view(), now, &mut out);
+        assert!(out.is_empty());
+        s.on_outcome(KEY, op, MavResult::MAV_RESULT_ACCEPTED, now, &mut out);
+        assert_eq!(acks(&out), [MavMissionResult::MAV_MISSION_ACCEPTED]);
+        // After the end, the same last item gets the same answer.
+        out.clear();
+        s.on_item(KEY, &wp(2, 5000.0), &f.view(), now, &mut out);
+        assert_eq!(acks(&out), [MavMissionResult::MAV_MISSION_ACCEPTED]);
+    }
+
+    #[test]
+    fn refusals_carry_the_matching_code() {
+        let f = Fixture::new();
+        let now = Instant::now();
+        let cases: [(RawMissionItem, MavMissionResult); 5] = [
+            (wp(1, 9000.0), MavMissionResult::MAV_MISSION_INVALID_PARAM7),
+            (item(1, 21, 0, [0.0; 4], 47.4, 8.5, 0.0), MavMissionResult::MAV_MISSION_UNSUPPORTED),
+            (item(1, 16, 1, [0.0; 4], 47.4, 8.5, 0.0), MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME),
+            (item(1, 16, 0, [0.0; 4], f64::NAN, 8.5, 5000.0), MavMissionResult::MAV_MISSION_INVALID_PARAM5_X),
+            (wp(2, 5000.0), MavMissionResult::MAV_MISSION_INVALID_SEQUENCE),
+        ];
+        for (bad, code) in cases {
+            let mut s = MissionService::new(Identity::Generic);
+            let mut out = Vec::new();
+            s.on_count(KEY, &count(3), now, &mut out);
+            assert!(matches!(&out[0], Effect::Reply { msg: MavMessage::MISSION_REQUEST_INT(_), .. }));
+            s.on_item(KEY, &wp(0, 5000.0), &f.view(), now, &mut out);
+            out.clear();
+            s.on_item(KEY, &bad, &f.view(), now, &mut out);
+            if !acks(&out).is_empty() {
+                assert_eq!(acks(&out), [code], "{bad:?}");
+            } else {
+                // Errors found by validation come at the end of the upload.
+                out.clear();
+                s.on_item(KEY, &wp(2, 5000.0), &f.view(), now, &mut out);
+                assert_eq!(acks(&out), [code], "{bad:?}");
+            }
+            assert!(matches!(out[0], Effect::Text { .. }), "a STATUSTEXT names the item first");
+            assert!(s.uploads.is_empty());
+        }
+        let mut s = MissionService::new(Identity::Generic);
+        let mut out = Vec::new();
+        s.on_count(KEY, &count(1001), now, &mut out);
+        assert_eq!(acks(&out), [MavMissionResult::MAV_MISSION_NO_SPACE]);
+        let fence = MISSION_COUNT_DATA { mission_type: MavMissionType::MAV_MISSION_TYPE_FENCE, ..count(2) };
+        out.clear();
+        s.on_count(KEY, &fence, now, &mut out);
+        assert_eq!(acks(&out), [MavMissionResult::MAV_MISSION_UNSUPPORTED]);
+    }
+
+    #[test]
+    fn silent_peer_is_re_requested_then_cancelled() {
+        let mut s = MissionService::new(Identity::Generic);
+        let mut out = Vec::new();
+        let t0 = Instant::now();
+        s.on_count(KEY, &count(2), t0, &mut out);
+        out.clear();
+        for k in 1..=u32::from(MAX_RETRIES) {
+            s.poll(t0 + ITEM_TIMEOUT * k, &mut out);
+        }
+        assert_eq!(out.len(), usize::from(MAX_RETRIES));
+        out.clear();
+        s.poll(t0 + ITEM_TIMEOUT * (u32::from(MAX_RETRIES) + 1), &mut out);
+        assert_eq!(acks(&out), [MavMissionResult::MAV_MISSION_OPERATION_CANCELLED]);
+        assert!(s.uploads.is_empty());
+    }
+
+    #[test]
+    fn download_starts_with_home_under_ardupilot() {
+        let mut f = Fixture::new();
+        f.mission.items.push(MissionCommand::SetMorph { xi: 1.0 });
+        let mut s = MissionService::new(Identity::ArdupilotPlane);
+        let mut out = Vec::new();
+        s.on_request_list(KEY, MavMissionType::MAV_MISSION_TYPE_MISSION, &f.view(), &mut out);
+        assert!(matches!(&out[0], Effect::Reply { msg: MavMessage::MISSION_COUNT(c), .. } if c.count == 2));
+        out.clear();
+        s.on_request(KEY, 0, MavMissionType::MAV_MISSION_TYPE_MISSION, true, &f.view(), &mut out);
+        let Effect::Reply { msg: MavMessage::MISSION_ITEM_INT(home), .. } = &out[0] else { panic!("{out:?}") };
+        assert_eq!((home.x, home.z), (473_977_420, 488.0));
+        out.clear();
+        s.on_request(KEY, 1, MavMissionType::MAV_MISSION_TYPE_MISSION, false, &f.view(), &mut out);
+        let Effect::Reply { msg: MavMessage::MISSION_ITEM(m), .. } = &out[0] else { panic!("{out:?}") };
+        assert_eq!((m.command, m.param1, m.current), (MavCmd::MAV_CMD_DO_SET_ACTUATOR, 1.0, 1));
+        out.clear();
+        s.on_request(KEY, 2, MavMissionType::MAV_MISSION_TYPE_MISSION, false, &f.view(), &mut out);
+        assert_eq!(acks(&out), [MavMissionResult::MAV_MISSION_INVALID_SEQUENCE]);
+    }
+}
