@@ -488,3 +488,383 @@ async fn random_payloads_in_valid_frames_never_stop_the_bridge() {
     h.heartbeat().await;
     h.stop().await;
 }
+
+// ---- mission protocol ------------------------------------------------------------
+
+// MISSION_ITEM, MISSION_REQUEST and MISSION_SET_CURRENT are deprecated but still sent
+// by ArduPilot's ground stations and pymavlink: the bridge serves them.
+#[allow(deprecated)]
+use mavlink::dialects::ardupilotmega::{
+    MavFrame, MavMissionResult, MavMissionType, MISSION_CLEAR_ALL_DATA, MISSION_COUNT_DATA, MISSION_ITEM_DATA,
+    MISSION_ITEM_INT_DATA, MISSION_REQUEST_DATA, MISSION_REQUEST_INT_DATA, MISSION_REQUEST_LIST_DATA, MISSION_SET_CURRENT_DATA,
+};
+
+const HOME_LAT_E7: i32 = 473_977_420;
+const HOME_LON_E7: i32 = 85_455_940;
+const HOME_ALT_M: f32 = 488.0;
+
+/// A MISSION_ITEM_INT for the bridge (ArduPilot numbering: item 0 is home).
+fn item_int(seq: u16, command: MavCmd, frame: MavFrame, params: [f32; 4], x: i32, y: i32, z: f32) -> MavMessage {
+    MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
+        param1: params[0],
+        param2: params[1],
+        param3: params[2],
+        param4: params[3],
+        x,
+        y,
+        z,
+        seq,
+        command,
+        target_system: 1,
+        target_component: 1,
+        frame,
+        current: 0,
+        autocontinue: 1,
+        mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+    })
+}
+
+/// The same item as the float MISSION_ITEM (positions in degrees).
+#[allow(deprecated)]
+fn item_float(m: &MavMessage) -> MavMessage {
+    let MavMessage::MISSION_ITEM_INT(i) = m else { unreachable!("built by item_int") };
+    let positional = i.frame != MavFrame::MAV_FRAME_MISSION;
+    let scale = |v: i32| if positional { v as f32 / 1e7 } else { v as f32 };
+    MavMessage::MISSION_ITEM(MISSION_ITEM_DATA {
+        param1: i.param1,
+        param2: i.param2,
+        param3: i.param3,
+        param4: i.param4,
+        x: scale(i.x),
+        y: scale(i.y),
+        z: i.z,
+        seq: i.seq,
+        command: i.command,
+        target_system: 1,
+        target_component: 1,
+        frame: i.frame,
+        current: 0,
+        autocontinue: 1,
+        mission_type: i.mission_type,
+    })
+}
+
+/// Home, a waypoint 500 m north at 4512 m above home (5000 m AMSL), a speed change, the
+/// morph to xi = 1, a waypoint at 5100 m AMSL with yaw NaN, and a jump back to item 1.
+#[allow(deprecated)]
+fn circuit() -> Vec<MavMessage> {
+    let nan = f32::NAN;
+    vec![
+        item_int(0, MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, HOME_ALT_M),
+        item_int(
+            1,
+            MavCmd::MAV_CMD_NAV_WAYPOINT,
+            MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+            [0.0, 80.0, 0.0, 0.0],
+            HOME_LAT_E7 + 44_966,
+            HOME_LON_E7,
+            4512.0,
+        ),
+        item_int(2, MavCmd::MAV_CMD_DO_CHANGE_SPEED, MavFrame::MAV_FRAME_MISSION, [0.0, 45.0, -1.0, 0.0], 0, 0, 0.0),
+        item_int(3, MavCmd::MAV_CMD_DO_SET_ACTUATOR, MavFrame::MAV_FRAME_MISSION, [1.0, nan, nan, nan], 0, 0, 0.0),
+        item_int(
+            4,
+            MavCmd::MAV_CMD_NAV_WAYPOINT,
+            MavFrame::MAV_FRAME_GLOBAL_INT,
+            [0.0, 80.0, 0.0, nan],
+            HOME_LAT_E7,
+            HOME_LON_E7 + 66_000,
+            5100.0,
+        ),
+        item_int(5, MavCmd::MAV_CMD_DO_JUMP, MavFrame::MAV_FRAME_MISSION, [1.0, 2.0, 0.0, 0.0], 0, 0, 0.0),
+    ]
+}
+
+impl Harness {
+    /// Uploads `items` as the client of the mission protocol does: MISSION_COUNT, then
+    /// each requested item; returns the MISSION_ACK result, the requests seen and
+    /// whether they were MISSION_REQUEST_INT.
+    #[allow(deprecated)]
+    async fn upload(&mut self, items: &[MavMessage]) -> (Option<MavMissionResult>, Vec<(u16, bool)>) {
+        let count = MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+            count: items.len() as u16,
+            target_system: 1,
+            target_component: 1,
+            ..MISSION_COUNT_DATA::DEFAULT
+        });
+        self.send_v2(&count).await;
+        let mut requests = Vec::new();
+        loop {
+            let got = self
+                .wait_msg(Duration::from_secs(3), |m| match m {
+                    MavMessage::MISSION_REQUEST(r) => Some(Err((r.seq, false))),
+                    MavMessage::MISSION_REQUEST_INT(r) => Some(Err((r.seq, true))),
+                    MavMessage::MISSION_ACK(a) => Some(Ok(a.mavtype)),
+                    _ => None,
+                })
+                .await;
+            match got {
+                Some(Ok(result)) => return (Some(result), requests),
+                Some(Err((seq, int))) => {
+                    requests.push((seq, int));
+                    match items.get(usize::from(seq)) {
+                        Some(item) => self.send_v2(item).await,
+                        None => return (None, requests),
+                    }
+                }
+                None => return (None, requests),
+            }
+        }
+    }
+
+    /// Downloads the mission with MISSION_REQUEST_INT (`int`) or MISSION_REQUEST.
+    #[allow(deprecated)]
+    async fn download(&mut self, int: bool) -> Vec<MavMessage> {
+        let list = MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
+            target_system: 1,
+            target_component: 1,
+            ..MISSION_REQUEST_LIST_DATA::DEFAULT
+        });
+        self.send_v2(&list).await;
+        let count = self
+            .wait_msg(Duration::from_secs(3), |m| match m {
+                MavMessage::MISSION_COUNT(c) => Some(c.count),
+                _ => None,
+            })
+            .await
+            .expect("MISSION_COUNT");
+        let mut items = Vec::new();
+        for seq in 0..count {
+            let mission_type = MavMissionType::MAV_MISSION_TYPE_MISSION;
+            let req = if int {
+                MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
+                    seq,
+                    target_system: 1,
+                    target_component: 1,
+                    mission_type,
+                })
+            } else {
+                MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA { seq, target_system: 1, target_component: 1, mission_type })
+            };
+            self.send_v2(&req).await;
+            let item = self
+                .wait_msg(Duration::from_secs(3), |m| match &m {
+                    MavMessage::MISSION_ITEM_INT(i) if int && i.seq == seq => Some(m),
+                    MavMessage::MISSION_ITEM(i) if !int && i.seq == seq => Some(m),
+                    _ => None,
+                })
+                .await
+                .expect("item");
+            items.push(item);
+        }
+        items
+    }
+
+    async fn mission_current(&self, pred: impl Fn(u16, u16) -> bool) -> Option<(u16, u16)> {
+        self.wait_msg(Duration::from_secs(3), |m| match m {
+            MavMessage::MISSION_CURRENT(c) if pred(c.seq, c.total) => Some((c.seq, c.total)),
+            _ => None,
+        })
+        .await
+    }
+}
+
+#[tokio::test]
+#[allow(deprecated)]
+async fn mission_upload_and_download_round_trip_with_home_as_item_0() {
+    let mut h = Harness::start(None).await;
+    h.heartbeat().await;
+    let items = circuit();
+    let (result, requests) = h.upload(&items).await;
+    assert_eq!(result, Some(MavMissionResult::MAV_MISSION_ACCEPTED));
+    // Under the ArduPilot identity every item, home included, is asked for with
+    // MISSION_REQUEST, in order, once.
+    assert_eq!(requests, (0..6).map(|s| (s, false)).collect::<Vec<_>>());
+    assert_eq!(h.mission_current(|_, total| total == 5).await, Some((1, 5)), "first item current, 5 items");
+
+    let down = h.download(true).await;
+    assert_eq!(down.len(), 6);
+    let MavMessage::MISSION_ITEM_INT(home) = &down[0] else { panic!("{:?}", down[0]) };
+    assert_eq!((home.x, home.y, home.z), (HOME_LAT_E7, HOME_LON_E7, HOME_ALT_M));
+    let MavMessage::MISSION_ITEM_INT(wp) = &down[1] else { panic!() };
+    // Relative altitude comes back AMSL, in frame GLOBAL.
+    assert_eq!(
+        (wp.command, wp.frame, wp.x, wp.z, wp.param2),
+        (MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL, HOME_LAT_E7 + 44_966, 5000.0, 80.0)
+    );
+    assert_eq!(wp.current, 1);
+    let MavMessage::MISSION_ITEM_INT(speed) = &down[2] else { panic!() };
+    assert_eq!((speed.command, speed.param2), (MavCmd::MAV_CMD_DO_CHANGE_SPEED, 45.0));
+    let MavMessage::MISSION_ITEM_INT(morph) = &down[3] else { panic!() };
+    assert_eq!((morph.command, morph.param1), (MavCmd::MAV_CMD_DO_SET_ACTUATOR, 1.0));
+    let MavMessage::MISSION_ITEM_INT(jump) = &down[5] else { panic!() };
+    assert_eq!((jump.command, jump.param1, jump.param2), (MavCmd::MAV_CMD_DO_JUMP, 1.0, 2.0));
+
+    // The float path: uploaded as MISSION_ITEM, downloaded with MISSION_REQUEST.
+    let floats: Vec<MavMessage> = items.iter().map(item_float).collect();
+    assert_eq!(h.upload(&floats).await.0, Some(MavMissionResult::MAV_MISSION_ACCEPTED));
+    let down = h.download(false).await;
+    let MavMessage::MISSION_ITEM(wp) = &down[4] else { panic!("{:?}", down[4]) };
+    assert!((wp.y - 8.552194).abs() < 1e-5 && wp.z == 5100.0, "{wp:?}");
+    h.stop().await;
+}
+
+#[tokio::test]
+#[allow(deprecated)]
+async fn bad_missions_are_rejected_with_their_code_and_the_old_mission_stays() {
+    let mut h = Harness::start(None).await;
+    h.heartbeat().await;
+    let good = circuit();
+    assert_eq!(h.upload(&good).await.0, Some(MavMissionResult::MAV_MISSION_ACCEPTED));
+
+    let mut high = good.clone();
+    high[4] = item_int(4, MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 9000.0);
+    let mut land = good.clone();
+    land[4] = item_int(4, MavCmd::MAV_CMD_NAV_LAND, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 0.0);
+    let mut nan_lat: Vec<MavMessage> = good.iter().map(item_float).collect();
+    if let MavMessage::MISSION_ITEM(i) = &mut nan_lat[1] {
+        i.x = f32::NAN;
+    }
+    let mut local = good.clone();
+    local[1] = item_int(1, MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_LOCAL_NED, [0.0; 4], 0, 0, -10.0);
+    let mut gap = good.clone();
+    if let MavMessage::MISSION_ITEM_INT(i) = &mut gap[2] {
+        i.seq = 3; // sent when item 2 is asked for: item 2 is skipped
+    }
+    let cases = [
+        (high, MavMissionResult::MAV_MISSION_INVALID_PARAM7, "altitude 9000"),
+        (land, MavMissionResult::MAV_MISSION_UNSUPPORTED, "item 4: command 21"),
+        (nan_lat, MavMissionResult::MAV_MISSION_INVALID_PARAM5_X, "item 1: latitude"),
+        (local, MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME, "item 1"),
+        (gap, MavMissionResult::MAV_MISSION_INVALID_SEQUENCE, "item 3 sent, item 2 expected"),
+    ];
+    for (items, code, reason) in cases {
+        let (result, _) = h.upload(&items).await;
+        assert_eq!(result, Some(code), "{reason}");
+        // The previous mission is still there, unchanged.
+        let down = h.download(true).await;
+        assert_eq!(down.len(), 6, "{reason}");
+        let MavMessage::MISSION_ITEM_INT(wp) = &down[4] else { panic!() };
+        assert_eq!(wp.z, 5100.0, "{reason}");
+    }
+    // The STATUSTEXT names the item (sent before the ACK, in 50-byte chunks).
+    let mut high = good.clone();
+    high[1] = item_int(1, MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 9500.0);
+    h.send_v2(&MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+        count: 6,
+        target_system: 1,
+        target_component: 1,
+        ..MISSION_COUNT_DATA::DEFAULT
+    }))
+    .await;
+    let mut text = String::new();
+    for seq in 0..6u16 {
+        h.wait_msg(Duration::from_secs(3), |m| matches!(m, MavMessage::MISSION_REQUEST(r) if r.seq == seq).then_some(()))
+            .await
+            .expect("request");
+        h.send_v2(&high[usize::from(seq)]).await;
+    }
+    let _: Option<()> = h
+        .wait_msg(Duration::from_secs(2), |m| {
+            match &m {
+                MavMessage::STATUSTEXT(s) => text.push_str(s.text.to_str().unwrap_or("")),
+                MavMessage::MISSION_ACK(_) => return Some(()),
+                _ => {}
+            }
+            None
+        })
+        .await;
+    assert!(text.contains("item 1") && text.contains("9500"), "{text}");
+
+    // An unknown command number still gets its answer (the dialect cannot parse it).
+    let mut payload = [0u8; 38];
+    payload[28..30].copy_from_slice(&1u16.to_le_bytes()); // seq
+    payload[30..32].copy_from_slice(&65000u16.to_le_bytes()); // command
+    payload[32] = 1;
+    payload[33] = 1;
+    h.send_v2(&MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+        count: 2,
+        target_system: 1,
+        target_component: 1,
+        ..MISSION_COUNT_DATA::DEFAULT
+    }))
+    .await;
+    h.wait_msg(Duration::from_secs(3), |m| matches!(m, MavMessage::MISSION_REQUEST(r) if r.seq == 0).then_some(()))
+        .await
+        .expect("request 0");
+    h.send_v2(&good[0]).await;
+    h.wait_msg(Duration::from_secs(3), |m| matches!(m, MavMessage::MISSION_REQUEST(r) if r.seq == 1).then_some(()))
+        .await
+        .expect("request 1");
+    let frame =
+        raw_v2_frame(wire::MISSION_ITEM_INT_ID, &payload, <MavMessage as mavlink::Message>::extra_crc(wire::MISSION_ITEM_INT_ID));
+    h.client.send_to(&frame, h.bridge_addr).await.expect("send");
+    let ack = h
+        .wait_msg(Duration::from_secs(3), |m| match m {
+            MavMessage::MISSION_ACK(a) => Some(a.mavtype),
+            _ => None,
+        })
+        .await;
+    assert_eq!(ack, Some(MavMissionResult::MAV_MISSION_UNSUPPORTED));
+    assert_eq!(h.download(true).await.len(), 6);
+    h.stop().await;
+}
+
+#[tokio::test]
+#[allow(deprecated)]
+async fn mission_clear_set_current_progress_and_other_types() {
+    let mut h = Harness::start(None).await;
+    h.heartbeat().await;
+    assert_eq!(h.upload(&circuit()).await.0, Some(MavMissionResult::MAV_MISSION_ACCEPTED));
+
+    h.send_v2(&MavMessage::MISSION_SET_CURRENT(MISSION_SET_CURRENT_DATA { seq: 4, target_system: 1, target_component: 1 })).await;
+    assert_eq!(h.mission_current(|seq, _| seq == 4).await, Some((4, 5)));
+    h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT, [2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
+    assert_eq!(h.acks_during(Duration::from_millis(500)).await, vec![(224, ACCEPTED, 255, 190)]);
+    assert_eq!(h.mission_current(|seq, _| seq == 2).await, Some((2, 5)));
+    h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT, [9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
+    assert_eq!(h.acks_during(Duration::from_millis(500)).await, vec![(224, DENIED, 255, 190)]);
+
+    // AUTO flies the mission (the stand-in takes 2 s of sim time an item): progress.
+    h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
+    let reached = h
+        .wait_msg(Duration::from_secs(3), |m| match m {
+            MavMessage::MISSION_ITEM_REACHED(r) => Some(r.seq),
+            _ => None,
+        })
+        .await;
+    assert_eq!(reached, Some(2), "item 2 (link numbering) completed first");
+    assert!(h.mission_current(|seq, _| seq == 3).await.is_some(), "MISSION_CURRENT follows");
+
+    // Fence and rally are not supported.
+    h.send_v2(&MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
+        target_system: 1,
+        target_component: 1,
+        mission_type: MavMissionType::MAV_MISSION_TYPE_FENCE,
+    }))
+    .await;
+    let ack = h
+        .wait_msg(Duration::from_secs(3), |m| match m {
+            MavMessage::MISSION_ACK(a) => Some((a.mavtype, a.mission_type)),
+            _ => None,
+        })
+        .await;
+    assert_eq!(ack, Some((MavMissionResult::MAV_MISSION_UNSUPPORTED, MavMissionType::MAV_MISSION_TYPE_FENCE)));
+
+    h.send_v2(&MavMessage::MISSION_CLEAR_ALL(MISSION_CLEAR_ALL_DATA {
+        target_system: 1,
+        target_component: 1,
+        mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+    }))
+    .await;
+    let ack = h
+        .wait_msg(Duration::from_secs(3), |m| match m {
+            MavMessage::MISSION_ACK(a) => Some(a.mavtype),
+            _ => None,
+        })
+        .await;
+    assert_eq!(ack, Some(MavMissionResult::MAV_MISSION_ACCEPTED));
+    assert_eq!(h.download(true).await.len(), 1, "home only");
+    assert_eq!(h.mission_current(|_, total| total == u16::MAX).await, Some((0, u16::MAX)));
+    h.stop().await;
+}
