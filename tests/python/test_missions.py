@@ -1,0 +1,172 @@
+"""The MAVLink mission protocol against `morphsim serve`, with the clients users have:
+pymavlink (its `mavwp` loader with MISSION_ITEM, and hand-rolled MISSION_ITEM_INT)
+and MAVSDK's `mission_raw`. Under the ArduPilot identity item 0 is home."""
+
+import asyncio
+import math
+import time
+
+from pymavlink import mavutil, mavwp
+
+from conftest import ROOT
+from test_mavsdk import session
+from test_pymavlink import connect
+
+mav = mavutil.mavlink
+WAYPOINTS = ROOT / "missions" / "examples" / "rectangle.waypoints"
+HOME = (47.397742, 8.545594, 488.0)
+
+
+def upload(m, items, timeout=5):
+    """Uploads `items` (MISSION_ITEM or MISSION_ITEM_INT messages, item 0 = home) the
+    way a script does; returns the MISSION_ACK type, the request types seen and the
+    STATUSTEXT received meanwhile (a refusal's reason comes just before its ACK)."""
+    m.mav.mission_count_send(m.target_system, m.target_component, len(items))
+    seen, text = [], ""
+    types = ["MISSION_REQUEST", "MISSION_REQUEST_INT", "MISSION_ACK", "STATUSTEXT"]
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        msg = m.recv_match(type=types, blocking=True, timeout=1)
+        if msg is None:
+            continue
+        if msg.get_type() == "STATUSTEXT":
+            text += msg.text
+        elif msg.get_type() == "MISSION_ACK":
+            return msg.type, seen, text
+        else:
+            seen.append(msg.get_type())
+            m.mav.send(items[msg.seq])
+    return None, seen, text
+
+
+def download(m, use_int, timeout=5):
+    """MISSION_REQUEST_LIST, then every item with MISSION_REQUEST_INT or MISSION_REQUEST."""
+    m.mav.mission_request_list_send(m.target_system, m.target_component)
+    count = m.recv_match(type="MISSION_COUNT", blocking=True, timeout=timeout)
+    assert count is not None, "no MISSION_COUNT"
+    items = []
+    want = "MISSION_ITEM_INT" if use_int else "MISSION_ITEM"
+    for seq in range(count.count):
+        if use_int:
+            m.mav.mission_request_int_send(m.target_system, m.target_component, seq)
+        else:
+            m.mav.mission_request_send(m.target_system, m.target_component, seq)
+        item = None
+        deadline = time.time() + timeout
+        while item is None and time.time() < deadline:
+            msg = m.recv_match(type=want, blocking=True, timeout=1)
+            if msg is not None and msg.seq == seq:
+                item = msg
+        assert item is not None, f"no {want} {seq}"
+        items.append(item)
+    m.mav.mission_ack_send(m.target_system, m.target_component, mav.MAV_MISSION_ACCEPTED)
+    return items
+
+
+def item_int(m, seq, command, frame, p1=0.0, p2=0.0, p3=0.0, p4=0.0, lat=0.0, lon=0.0, alt=0.0):
+    positional = frame != mav.MAV_FRAME_MISSION
+    x = int(round(lat * 1e7)) if positional else int(lat)
+    y = int(round(lon * 1e7)) if positional else int(lon)
+    return m.mav.mission_item_int_encode(
+        m.target_system, m.target_component, seq, frame, command, 0, 1, p1, p2, p3, p4, x, y, alt
+    )
+
+
+def circuit_int(m):
+    nan = float("nan")
+    rel = mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+    return [
+        item_int(m, 0, mav.MAV_CMD_NAV_WAYPOINT, mav.MAV_FRAME_GLOBAL, lat=HOME[0], lon=HOME[1], alt=HOME[2]),
+        item_int(m, 1, mav.MAV_CMD_NAV_WAYPOINT, rel, p2=80.0, p4=nan, lat=47.4067, lon=8.5456, alt=4512.0),
+        item_int(m, 2, mav.MAV_CMD_DO_CHANGE_SPEED, mav.MAV_FRAME_MISSION, p1=0.0, p2=45.0, p3=-1.0),
+        item_int(m, 3, mav.MAV_CMD_DO_SET_ACTUATOR, mav.MAV_FRAME_MISSION, p1=1.0, p2=nan, p3=nan, p4=nan),
+        item_int(m, 4, mav.MAV_CMD_NAV_WAYPOINT, mav.MAV_FRAME_GLOBAL_INT, p2=80.0, lat=47.4067, lon=8.5721, alt=5100.0),
+        item_int(m, 5, mav.MAV_CMD_DO_JUMP, mav.MAV_FRAME_MISSION, p1=1.0, p2=2.0),
+    ]
+
+
+def test_pymavlink_mavwp_file_upload_and_float_download(server):
+    m = connect(server)
+    loader = mavwp.MAVWPLoader(target_system=m.target_system, target_component=m.target_component)
+    assert loader.load(str(WAYPOINTS)) == 9, "home and 8 items"
+    result, requests, _ = upload(m, [loader.wp(i) for i in range(loader.count())])
+    assert result == mav.MAV_MISSION_ACCEPTED
+    assert set(requests) == {"MISSION_REQUEST"}, "ArduPilot asks with MISSION_REQUEST"
+    down = download(m, use_int=False)
+    assert len(down) == 9
+    assert math.isclose(down[0].x, HOME[0], abs_tol=1e-5) and down[0].z == HOME[2]
+    for i in range(1, 9):
+        sent, got = loader.wp(i), down[i]
+        assert got.command == sent.command, i
+        if sent.command == mav.MAV_CMD_NAV_WAYPOINT:
+            # Relative altitudes come back AMSL.
+            alt = sent.z + HOME[2] if sent.frame == mav.MAV_FRAME_GLOBAL_RELATIVE_ALT else sent.z
+            assert got.frame == mav.MAV_FRAME_GLOBAL and got.z == alt, i
+            assert math.isclose(got.x, sent.x, abs_tol=1e-5) and math.isclose(got.y, sent.y, abs_tol=1e-5), i
+        elif sent.command in (mav.MAV_CMD_DO_CHANGE_SPEED, mav.MAV_CMD_DO_JUMP, mav.MAV_CMD_DO_SET_ACTUATOR):
+            assert (got.param1, got.param2) == (sent.param1, sent.param2) or sent.command == mav.MAV_CMD_DO_SET_ACTUATOR
+    assert down[4].param1 == 1.0, "the morph item: xi = 1"
+    cur = m.recv_match(type="MISSION_CURRENT", blocking=True, timeout=3)
+    assert cur is not None and cur.seq == 1 and cur.total == 8
+
+
+def test_pymavlink_mission_item_int_round_trip_and_bad_missions(server):
+    m = connect(server)
+    good = circuit_int(m)
+    result, _, _ = upload(m, good)
+    assert result == mav.MAV_MISSION_ACCEPTED, "NaN yaw is allowed"
+    down = download(m, use_int=True)
+    assert [d.command for d in down[1:]] == [g.command for g in good[1:]]
+    assert down[1].z == 5000.0 and down[1].x == good[1].x and down[4].y == good[4].y
+
+    high = list(good)
+    high[4] = item_int(m, 4, mav.MAV_CMD_NAV_WAYPOINT, mav.MAV_FRAME_GLOBAL, lat=47.4, lon=8.55, alt=9000.0)
+    land = list(good)
+    land[4] = item_int(m, 4, mav.MAV_CMD_NAV_LAND, mav.MAV_FRAME_GLOBAL, lat=47.4, lon=8.55, alt=0.0)
+    nan_lat = list(good)
+    nan_lat[1] = m.mav.mission_item_encode(
+        m.target_system, m.target_component, 1, mav.MAV_FRAME_GLOBAL, mav.MAV_CMD_NAV_WAYPOINT,
+        0, 1, 0, 80, 0, 0, float("nan"), 8.55, 5000.0,
+    )
+    for items, code, words in [
+        (high, mav.MAV_MISSION_INVALID_PARAM7, ["item 4", "altitude 9000"]),
+        (land, mav.MAV_MISSION_UNSUPPORTED, ["item 4", "command 21"]),
+        (nan_lat, mav.MAV_MISSION_INVALID_PARAM5_X, ["item 1", "latitude"]),
+    ]:
+        result, _, text = upload(m, items)
+        assert result == code, words
+        assert all(w in text for w in words), text
+        kept = download(m, use_int=True)
+        assert len(kept) == 6 and kept[4].z == 5100.0, "the previous mission stays"
+
+
+def test_mavsdk_mission_raw_upload_and_download(server):
+    from mavsdk.asyncio.plugins.mission_raw import MissionRawAsync
+    from mavsdk.plugins.mission_raw import MissionItem
+
+    def item(seq, command, frame, p=(0.0, 0.0, 0.0, 0.0), x=0, y=0, z=0.0):
+        return MissionItem(seq, frame, command, 1 if seq == 0 else 0, 1, *p, x, y, z, 0)
+
+    async def main():
+        mavsdk, system = await session(server)
+        try:
+            raw = MissionRawAsync(system)
+            items = [
+                item(0, 16, 0, x=473977420, y=85455940, z=488.0),
+                item(1, 16, 3, (0.0, 80.0, 0.0, 0.0), x=474067000, y=85456000, z=4512.0),
+                item(2, 178, 2, (0.0, 45.0, -1.0, 0.0)),
+                item(3, 183, 2, (9.0, 2000.0, 0.0, 0.0)),
+                item(4, 16, 0, (0.0, 80.0, 0.0, 0.0), x=474067000, y=85721000, z=5100.0),
+            ]
+            await raw.upload_mission(items)
+            down = await raw.download_mission()
+            assert len(down) == 5
+            assert (down[0].x, down[0].y) == (473977420, 85455940)
+            assert [d.command for d in down] == [16, 16, 178, 187, 16], "the servo morph comes back as DO_SET_ACTUATOR"
+            assert down[1].z == 5000.0 and down[1].frame == 0
+            assert down[3].param1 == 1.0, "PWM 2000 is xi = 1, actuator +1"
+            assert (down[4].x, down[4].y, down[4].z) == (474067000, 85721000, 5100.0)
+        finally:
+            mavsdk.destroy()
+
+    asyncio.run(main())
