@@ -34,6 +34,8 @@ pub struct VehicleSetup {
     pub disturbances: Vec<DisturbanceSpec>,
     pub seed: u64,
     pub home: Home,
+    /// Mission loaded at start (a scenario's `mission_file`), checked like an upload.
+    pub mission: Option<Mission>,
 }
 
 impl VehicleSetup {
@@ -47,6 +49,7 @@ impl VehicleSetup {
             disturbances: Vec::new(),
             seed: 0,
             home: Home::default(),
+            mission: None,
         }
     }
 
@@ -60,7 +63,12 @@ impl VehicleSetup {
             xi: scenario.initial.xi,
             disturbances: scenario.disturbance.clone(),
             seed: scenario.seed,
-            home: Home::default(),
+            // A mission file's planned home is where relative altitudes count from.
+            home: match scenario.mission.as_ref().and_then(|m| m.home) {
+                Some(h) => Home { lat_deg: h.lat_deg, lon_deg: h.lon_deg, altitude_amsl_m: h.altitude_m, ..Home::default() },
+                None => Home::default(),
+            },
+            mission: scenario.mission.as_ref().map(|m| m.mission.clone()),
         }
     }
 }
@@ -73,6 +81,8 @@ pub enum VehicleError {
     Autopilot(#[from] AutopilotError),
     #[error(transparent)]
     Disturbance(#[from] sim::disturbance::DisturbanceError),
+    #[error("{0}")]
+    Mission(String),
 }
 
 pub struct SimVehicle {
@@ -93,7 +103,12 @@ pub struct SimVehicle {
 impl SimVehicle {
     pub fn new(setup: VehicleSetup) -> Result<Self, VehicleError> {
         let trim = sim::trim(&setup.aircraft, setup.airspeed_mps, setup.altitude_m, setup.xi, 0.0)?;
-        let autopilot = Autopilot::new(setup.aircraft.clone(), ParamTable::with_defaults(), &trim)?;
+        let mut autopilot = Autopilot::new(setup.aircraft.clone(), ParamTable::with_defaults(), &trim)?;
+        if let Some(mission) = &setup.mission {
+            if let Some(reason) = autopilot.set_mission(mission.clone()).reason() {
+                return Err(VehicleError::Mission(reason.to_owned()));
+            }
+        }
         let field = DisturbanceField::new(&setup.disturbances, setup.seed)?;
         let mut plant = Plant::at_trim(setup.aircraft.clone(), &trim);
         plant.aircraft_mut().actuators.morph_rate_max_per_s = autopilot.morph_rate();

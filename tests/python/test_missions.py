@@ -170,3 +170,12 @@ def test_mavsdk_mission_raw_upload_and_download(server):
             mavsdk.destroy()
 
     asyncio.run(main())
+
+
+def test_serve_loads_the_mission_of_a_plan_file(start_server):
+    server = start_server("--scenario", str(ROOT / "missions" / "examples" / "rectangle.plan"))
+    m = connect(server)
+    down = download(m, use_int=True)
+    assert len(down) == 9, "home and the 8 items of the plan"
+    assert (down[0].x, down[0].y, down[0].z) == (473977420, 85455940, 488.0), "planned home is item 0"
+    assert down[1].z == 5000.0 and down[7].command == mav.MAV_CMD_DO_JUMP and down[7].param1 == 1.0
