@@ -80,7 +80,7 @@ enum Command {
     },
     /// Fly a scenario headless; writes timeseries.csv and summary.json to --out.
     Fly {
-        /// Scenario file (TOML).
+        /// Scenario file (TOML), or a mission file (`.plan`, `QGC WPL 110`) flown in a default scenario.
         scenario: PathBuf,
         /// Controller to fly (open-loop, mpc, rmpc, tube, lqr, or all); default: the scenario's list.
         #[arg(long)]

@@ -20,7 +20,7 @@ use tracing::info;
 /// Arguments of `morphsim serve`.
 #[derive(Debug, clap::Args)]
 pub struct ServeArgs {
-    /// Scenario file (initial state, home, disturbances).
+    /// Scenario file (initial state, home, disturbances, mission), or a mission file (`.plan`, `QGC WPL 110`).
     #[arg(long, value_name = "FILE")]
     scenario: Option<PathBuf>,
     /// Simulation speed relative to the wall clock, 0.1 to 100.

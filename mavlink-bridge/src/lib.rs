@@ -12,10 +12,15 @@
 //!   FTP refusal, TIMESYNC/PING, tlog.
 //! - [`translate`]: COMMAND_LONG/COMMAND_INT/SET_MODE/SET_POSITION_TARGET_GLOBAL_INT to
 //!   [`autopilot::vehicle::VehicleCommand`] (pure).
+//! - [`mission`]: the mission protocol (upload, download, clear, set current), a state
+//!   machine per peer that the server drives; items are translated by
+//!   [`missions::item`] (the same translation `.plan` and `QGC WPL` files use) and
+//!   checked by [`missions::Mission::validate`].
 //! - [`telemetry`]: messages built from a [`autopilot::vehicle::VehicleTelemetry`], the
 //!   stream table and default rates.
 //! - [`identity`]: HEARTBEAT identity and ArduPlane `custom_mode` numbers.
-//! - [`wire`]: datagram to frames, frame encoding, hand-coded COMMAND_* layouts.
+//! - [`wire`]: datagram to frames, frame encoding, hand-coded COMMAND_* and
+//!   MISSION_ITEM(_INT) layouts.
 //! - [`tlog`]: MAVProxy-format telemetry log.
 //! - [`fake`]: a stand-in first-order vehicle for tests (not the flight model).
 //!
@@ -45,7 +50,10 @@
 //! `XI_CMD`, `CTRL_US`, `CTRL_FAIL` (2), ACTUATOR_OUTPUT_STATUS (2). Rates change with
 //! MAV_CMD_SET_MESSAGE_INTERVAL and REQUEST_DATA_STREAM (ArduPilot's groups); any of
 //! them and AUTOPILOT_VERSION once with MAV_CMD_REQUEST_MESSAGE. STATUSTEXT on mode
-//! changes, refusals and vehicle notices. Timestamps are simulation time.
+//! changes, refusals and vehicle notices. MISSION_CURRENT also at once when the current
+//! item or the mission changes (`seq` in link numbering, `total` without home,
+//! UINT16_MAX without a mission); MISSION_ITEM_REACHED to all peers when an item
+//! completes. Timestamps are simulation time.
 //!
 //! # Messages handled
 //! COMMAND_LONG and COMMAND_INT (one COMMAND_ACK each, to the sender, target fields
@@ -63,6 +71,38 @@
 //! name or index), PARAM_SET (always answered with PARAM_VALUE holding the current
 //! value; a refusal adds a STATUSTEXT), REQUEST_DATA_STREAM, FILE_TRANSFER_PROTOCOL
 //! (NAK FileNotFound, so clients fall back to the parameter list), TIMESYNC, PING.
+//!
+//! # Missions
+//! The mission protocol (mavlink.io "Mission Protocol") for mission type MISSION; fence
+//! and rally are answered MAV_MISSION_UNSUPPORTED. Under the ArduPilot identity item 0
+//! is home, as ArduPilot and QGroundControl expect: a download starts with home, an
+//! upload's item 0 is read and ignored, and every sequence number on the link is the
+//! mission's plus one (the generic identity has no home item).
+//! - Upload: MISSION_COUNT (0, or home alone, clears; more than 1000 items: NO_SPACE),
+//!   then MISSION_REQUEST under ArduPilot (as ArduPilot asks), MISSION_REQUEST_INT
+//!   otherwise (MISSION_REQUEST once the peer answers with MISSION_ITEM); MISSION_ITEM
+//!   and MISSION_ITEM_INT both accepted, positions degE7 in the latter. A request not
+//!   answered in 1.5 s is resent, 5 times at most, then the upload ends with
+//!   OPERATION_CANCELLED. Older items (answers to resent requests) are dropped. One
+//!   MISSION_ACK ends each upload, after a STATUSTEXT naming the item when refused:
+//!   UNSUPPORTED (command), UNSUPPORTED_FRAME (not GLOBAL or GLOBAL_RELATIVE_ALT, or
+//!   their `_INT` variants, for a positional item), INVALID_SEQUENCE (an item
+//!   skipped), INVALID_PARAMn (a value outside the envelope of `ALT_MIN`/`ALT_MAX`/
+//!   `ARSPD_MIN`/`ARSPD_MAX`, or NaN where a number is needed; NaN where MAVLink
+//!   gives it a meaning, such as a waypoint's yaw, is accepted), DENIED (the vehicle
+//!   refused). A refused upload leaves the previous mission loaded and flyable. A
+//!   resent last item within 3 s gets the same MISSION_ACK again.
+//! - Items: NAV_WAYPOINT, NAV_LOITER_UNLIM, NAV_LOITER_TIME, NAV_LOITER_TURNS,
+//!   NAV_RETURN_TO_LAUNCH, DO_CHANGE_SPEED (-2: `ARSPD_CRUISE`), DO_CHANGE_ALTITUDE,
+//!   DO_SET_ACTUATOR (p1 [-1, 1] to xi) and DO_SET_SERVO (channel `MORPH_SERVO_CH`,
+//!   1000-2000 us to xi) for the morph, CONDITION_DELAY, DO_JUMP (-1 repeats: 65535);
+//!   parameters as in [`missions::item`].
+//! - Download: MISSION_REQUEST_LIST, then MISSION_REQUEST_INT (answered with
+//!   MISSION_ITEM_INT) or MISSION_REQUEST (MISSION_ITEM): altitudes AMSL in frame
+//!   GLOBAL, the morph as DO_SET_ACTUATOR; a sequence beyond the end: INVALID_SEQUENCE.
+//! - MISSION_CLEAR_ALL (MISSION or ALL): MISSION_ACK with the vehicle's answer.
+//!   MISSION_SET_CURRENT and MAV_CMD_DO_SET_MISSION_CURRENT (COMMAND_ACK; p1 -1 keeps
+//!   the item): success shows in MISSION_CURRENT, a refusal in a STATUSTEXT.
 //! Garbage, bad-CRC and undecodable datagrams are counted (SYS_STATUS errors_comm) and
 //! dropped.
 

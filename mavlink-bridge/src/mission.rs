@@ -1,8 +1,8 @@
 //! The MAVLink mission protocol (mavlink.io, "Mission Protocol"), mission type MISSION:
 //! upload, download, clear, set current, progress. A state machine with no socket:
-//! each handler gets the sender and the vehicle's current state and pushes
-//! [`Effect`]s that the server carries out (replies, broadcasts, STATUSTEXT, vehicle
-//! commands whose outcome comes back through [`MissionService::on_outcome`]).
+//! each handler gets the sender and the vehicle's current state and pushes effects
+//! that the server carries out (replies, STATUSTEXT, vehicle commands whose outcome
+//! comes back to the service).
 //!
 //! - **Upload**: MISSION_COUNT, then the vehicle requests each item in turn and the
 //!   peer answers with MISSION_ITEM_INT or MISSION_ITEM (both accepted). Requests are
@@ -565,10 +565,24 @@ impl MissionService {
         }
     }
 
-    /// MISSION_SET_CURRENT (link numbering).
-    pub(crate) fn on_set_current(&mut self, key: PeerKey, seq: u16, out: &mut Vec<Effect>) {
-        let command = VehicleCommand::SetCurrentItem(self.mission_seq(seq));
-        out.push(Effect::Submit { key, op: MissionOp::SetCurrent, command });
+    /// The command that makes link item `seq` current, or why there is none (named in
+    /// link numbering, which the vehicle does not know).
+    pub(crate) fn set_current_command(&self, seq: u16, view: &VehicleView) -> Result<VehicleCommand, String> {
+        let len = view.mission.items.len();
+        let n = self.mission_seq(seq);
+        if usize::from(n) >= len {
+            return Err(format!("Mission item {seq} does not exist ({len} items)"));
+        }
+        Ok(VehicleCommand::SetCurrentItem(n))
+    }
+
+    /// MISSION_SET_CURRENT (link numbering): success shows in MISSION_CURRENT, failure
+    /// in a STATUSTEXT, as the specification asks.
+    pub(crate) fn on_set_current(&mut self, key: PeerKey, seq: u16, view: &VehicleView, out: &mut Vec<Effect>) {
+        match self.set_current_command(seq, view) {
+            Ok(command) => out.push(Effect::Submit { key, op: MissionOp::SetCurrent, command }),
+            Err(reason) => Self::warn(reason, out),
+        }
     }
 
     /// Resends unanswered requests and gives up on silent peers.

@@ -618,7 +618,7 @@ impl<'a> Server<'a> {
                 self.with_missions(|s, _, out| s.on_clear_all((from, sysid, compid), m.mission_type, out));
             }
             MavMessage::MISSION_SET_CURRENT(m) if self.for_us(m.target_system, m.target_component) => {
-                self.with_missions(|s, _, out| s.on_set_current((from, sysid, compid), m.seq, out));
+                self.with_missions(|s, view, out| s.on_set_current((from, sysid, compid), m.seq, view, out));
             }
             MavMessage::MISSION_ACK(m) if self.for_us(m.target_system, m.target_component) => {
                 self.missions.on_ack((from, sysid, compid), &m);
@@ -705,8 +705,18 @@ impl<'a> Server<'a> {
                 self.send_to(from, &msg);
             }
             Action::SetMissionCurrent { seq } => {
-                let command = VehicleCommand::SetCurrentItem(self.missions.mission_seq(seq));
-                self.dispatch(Action::Vehicle(command), responder, from);
+                let checked = {
+                    let telemetry = *self.vehicle.telemetry.borrow();
+                    let params = self.vehicle.params.borrow();
+                    let mission = self.vehicle.mission.borrow();
+                    let view = VehicleView { telemetry: &telemetry, params: &params, mission: &mission };
+                    self.missions.set_current_command(seq, &view)
+                };
+                let action = match checked {
+                    Ok(command) => Action::Vehicle(command),
+                    Err(reason) => Action::Reply(MavResult::MAV_RESULT_DENIED, Some(reason)),
+                };
+                self.dispatch(action, responder, from);
             }
             Action::RequestMessage { message_id } => {
                 if telemetry::stream_slot(message_id).is_some() {

@@ -8,7 +8,7 @@
 //! - [`item`]: MAVLink mission items by number (MAV_CMD, MAV_FRAME, seven
 //!   parameters) to and from [`MissionCommand`]: the one translation used by
 //!   the MAVLink bridge and by the mission files.
-//! - [`file`]: QGroundControl `.plan` and `QGC WPL 110` mission files.
+//! - [`mod@file`]: QGroundControl `.plan` and `QGC WPL 110` mission files.
 //! - `missions/paper/`: the paper's experiments as scenario files;
 //!   `missions/examples/`: example missions (a rectangle circuit).
 
