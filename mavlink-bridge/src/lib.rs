@@ -71,6 +71,8 @@
 //! name or index), PARAM_SET (always answered with PARAM_VALUE holding the current
 //! value; a refusal adds a STATUSTEXT), REQUEST_DATA_STREAM, FILE_TRANSFER_PROTOCOL
 //! (NAK FileNotFound, so clients fall back to the parameter list), TIMESYNC, PING.
+//! Garbage, bad-CRC and undecodable datagrams are counted (SYS_STATUS errors_comm) and
+//! dropped.
 //!
 //! # Missions
 //! The mission protocol (mavlink.io "Mission Protocol") for mission type MISSION; fence
@@ -103,8 +105,6 @@
 //! - MISSION_CLEAR_ALL (MISSION or ALL): MISSION_ACK with the vehicle's answer.
 //!   MISSION_SET_CURRENT and MAV_CMD_DO_SET_MISSION_CURRENT (COMMAND_ACK; p1 -1 keeps
 //!   the item): success shows in MISSION_CURRENT, a refusal in a STATUSTEXT.
-//! Garbage, bad-CRC and undecodable datagrams are counted (SYS_STATUS errors_comm) and
-//! dropped.
 
 pub mod fake;
 pub mod identity;

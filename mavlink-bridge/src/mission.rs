@@ -92,6 +92,8 @@ pub(crate) enum MissionOp {
 }
 
 /// What the server is asked to do.
+// Most effects are replies: boxing the message would allocate for each of them.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Effect {
     /// Send to one peer.
