@@ -20,7 +20,7 @@
 //! | DO_CHANGE_SPEED 178 | speed type 0 air / 1 ground (flown as air) | speed m/s (-2 = cruise) | - | - | - | - |
 //! | DO_SET_SERVO 183 | channel (must be `MORPH_SERVO_CH`) | PWM 1000-2000 us -> xi 0-1 | - | - | - | - |
 //! | DO_CHANGE_ALTITUDE 186 | altitude m | frame (used when the item's frame is MISSION) | - | - | - | - |
-//! | DO_SET_ACTUATOR 187 | actuator 1 in [-1, 1] -> xi in [0, 1] | actuators 2-6 (ignored; NaN = no change) | | | | set (0 or NaN) |
+//! | DO_SET_ACTUATOR 187 | actuator 1 in [-1, 1] -> xi in [0, 1] | actuators 2-6 (ignored; NaN = no change; sent as NaN, NaN, NaN, 0, 0) | | | | set (0 or NaN) |
 //!
 //! Positional items (NAV_WAYPOINT, NAV_LOITER_*) need a global frame: GLOBAL or
 //! GLOBAL_INT (altitude AMSL), GLOBAL_RELATIVE_ALT or GLOBAL_RELATIVE_ALT_INT
@@ -236,7 +236,10 @@ pub fn to_raw(command: &MissionCommand, first_seq: u16) -> RawItem {
         MissionCommand::ChangeAltitude { altitude_m } => {
             other(cmd::DO_CHANGE_ALTITUDE, [altitude_m, f64::from(frame::GLOBAL), 0.0, 0.0, 0.0, 0.0, 0.0])
         }
-        MissionCommand::SetMorph { xi } => other(cmd::DO_SET_ACTUATOR, [2.0 * xi - 1.0, nan, nan, nan, nan, nan, 0.0]),
+        // Actuators 2-4 NaN ("no change"); 5 and 6 are 0 because MISSION_ITEM_INT carries
+        // them in integer fields that have no NaN (and clients such as MAVProxy fail to
+        // convert a NaN there). The vehicle ignores all five.
+        MissionCommand::SetMorph { xi } => other(cmd::DO_SET_ACTUATOR, [2.0 * xi - 1.0, nan, nan, nan, 0.0, 0.0, 0.0]),
         MissionCommand::Delay { delay_s } => other(cmd::CONDITION_DELAY, [delay_s, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
         MissionCommand::Jump { target, repeat } => {
             other(cmd::DO_JUMP, [f64::from(target) + f64::from(first_seq), f64::from(repeat), 0.0, 0.0, 0.0, 0.0, 0.0])

@@ -81,3 +81,22 @@ def test_mavproxy_connects_loads_params_changes_mode(server, tmp_path):
         assert console.wait_for(r"MORPH_RATE\s+0\.05", 1), console.output
     finally:
         console.close()
+
+
+def test_mavproxy_wp_load_and_list(server, tmp_path):
+    """MAVProxy's `wp` module: upload the example WPL file, then download it again."""
+    mavproxy = Path(sys.executable).parent / "mavproxy.py"
+    mission = Path(__file__).resolve().parents[2] / "missions" / "examples" / "rectangle.waypoints"
+    console = Console(
+        [sys.executable, str(mavproxy), f"--master=udpin:127.0.0.1:{server.out_port}", "--nowait"],
+        cwd=tmp_path,
+    )
+    try:
+        assert console.wait_for("online system 1", 20), console.output
+        console.send(f"wp load {mission}")
+        # The vehicle's STATUSTEXT after the accepted upload (home is not counted).
+        assert console.wait_for("Mission received: 8 items", 20), console.output
+        console.send("wp list")
+        assert console.wait_for(r"Saved 9 waypoints", 20), console.output
+    finally:
+        console.close()
