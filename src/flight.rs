@@ -211,7 +211,7 @@ impl<'a> FlightSetup<'a> {
             }
             let w = field.sample(t, dt);
             let (de, dth) = sc.input_offset(t);
-            let cmd = ActuatorCommand { elevator: held.0 + de, throttle: held.1 + dth, xi: sc.xi_command(t) };
+            let cmd = ActuatorCommand { elevator: held.0 + de, throttle: held.1 + dth, xi: sc.xi_command(t), bank: 0.0 };
             match plant.step(&cmd, &w, dt) {
                 Ok(sim::Validity::Valid) => {}
                 Ok(sim::Validity::AlphaOutsideFit { .. }) => steps_outside_fit += 1,

@@ -177,7 +177,12 @@ impl Autopilot {
             retired_stats: ControllerStats::default(),
             tick: 0,
             ticks_per_sample,
-            held: ActuatorCommand { elevator: initial.controls.elevator, throttle: initial.controls.throttle, xi: initial.xi },
+            held: ActuatorCommand {
+                elevator: initial.controls.elevator,
+                throttle: initial.controls.throttle,
+                xi: initial.xi,
+                bank: initial.state.bank,
+            },
             status: SolveStatus::NotRun,
             reference: *initial,
             notices: VecDeque::new(),

@@ -1,6 +1,8 @@
 //! Actuators: elevator with travel and slew-rate limits, throttle with a
-//! first-order lag and 0..100 % travel, and the morph actuator that slews xi
-//! toward its command at a bounded rate.
+//! first-order lag and 0..100 % travel, the morph actuator that slews xi
+//! toward its command at a bounded rate, and the bank command, saturated at
+//! the bank limit (the bank angle follows it through the roll loop, a state
+//! of the plant: [`crate::lateral::bank_rate`]).
 
 use crate::aircraft::Aircraft;
 use crate::dynamics::Controls;
@@ -14,6 +16,8 @@ pub struct ActuatorCommand {
     pub throttle: f64,
     /// Morphing-ratio command, 0..1.
     pub xi: f64,
+    /// Bank-angle command, rad (positive right wing down).
+    pub bank: f64,
 }
 
 /// Actuator positions.
@@ -22,6 +26,8 @@ pub struct Actuators {
     pub controls: Controls,
     /// Current morphing ratio.
     pub xi: f64,
+    /// Bank command the roll loop follows, rad, inside the bank limit.
+    pub bank_command: f64,
 }
 
 /// Moves `from` toward `to` by at most `max_step`.
@@ -47,6 +53,10 @@ impl Actuators {
         if cmd.xi.is_finite() {
             self.xi = slew(self.xi, cmd.xi.clamp(0.0, 1.0), lim.morph_rate_max_per_s * dt);
         }
+        if cmd.bank.is_finite() {
+            let max = aircraft.bank_max();
+            self.bank_command = cmd.bank.clamp(-max, max);
+        }
     }
 }
 
@@ -58,7 +68,7 @@ mod tests {
     fn limits_hold() {
         let a = Aircraft::default_aircraft();
         let mut act = Actuators::default();
-        let cmd = ActuatorCommand { elevator: 1.0, throttle: 2.0, xi: 5.0 };
+        let cmd = ActuatorCommand { elevator: 1.0, throttle: 2.0, xi: 5.0, bank: 2.0 };
         act.step(&a, &cmd, 0.01);
         assert!((act.controls.elevator - 0.6f64.to_radians()).abs() < 1e-12, "60 deg/s for 10 ms");
         assert!((act.xi - 0.01 / 30.0).abs() < 1e-12);
@@ -68,8 +78,9 @@ mod tests {
         assert!((act.controls.elevator - 40f64.to_radians()).abs() < 1e-12);
         assert!((act.controls.throttle - 1.0).abs() < 1e-9 && act.controls.throttle <= 1.0);
         assert_eq!(act.xi, 1.0);
+        assert_eq!(act.bank_command, a.bank_max(), "the bank command saturates at the limit");
         let before = act;
-        act.step(&a, &ActuatorCommand { elevator: f64::NAN, throttle: f64::INFINITY, xi: f64::NAN }, 0.01);
+        act.step(&a, &ActuatorCommand { elevator: f64::NAN, throttle: f64::INFINITY, xi: f64::NAN, bank: f64::NAN }, 0.01);
         assert_eq!(act, before);
     }
 

@@ -83,6 +83,27 @@ pub struct ActuatorLimits {
     pub throttle_time_constant_s: f64,
     /// Morph actuator slew rate, xi per second (1/30: full span change in 30 s, as in the paper).
     pub morph_rate_max_per_s: f64,
+    /// Structural bank limit: bank commands saturate here, deg (at most 75).
+    #[serde(default = "default_bank_max_deg")]
+    pub bank_max_deg: f64,
+    /// Time constant of the first-order roll loop (bank response to its command), s.
+    #[serde(default = "default_bank_time_constant_s")]
+    pub bank_time_constant_s: f64,
+}
+
+/// Default bank limit, deg: 60 deg is load factor 2, a common light-aircraft and UAV
+/// structural limit.
+pub const DEFAULT_BANK_MAX_DEG: f64 = 60.0;
+/// Default roll-loop time constant, s: a small aircraft's roll subsidence with its roll
+/// autopilot closed (the paper gives no lateral data; a documented default).
+pub const DEFAULT_BANK_TIME_CONSTANT_S: f64 = 1.0;
+
+fn default_bank_max_deg() -> f64 {
+    DEFAULT_BANK_MAX_DEG
+}
+
+fn default_bank_time_constant_s() -> f64 {
+    DEFAULT_BANK_TIME_CONSTANT_S
 }
 
 /// The aerodynamic coefficients evaluated at one xi (SI, rad).
@@ -196,6 +217,14 @@ impl Aircraft {
         positive("actuators.elevator_rate_max_dps", act.elevator_rate_max_dps)?;
         positive("actuators.throttle_time_constant_s", act.throttle_time_constant_s)?;
         positive("actuators.morph_rate_max_per_s", act.morph_rate_max_per_s)?;
+        positive("actuators.bank_time_constant_s", act.bank_time_constant_s)?;
+        let bank_abs_max_deg = crate::lateral::BANK_ABS_MAX_RAD.to_degrees();
+        if !(act.bank_max_deg.is_finite() && act.bank_max_deg > 0.0 && act.bank_max_deg <= bank_abs_max_deg + 1e-9) {
+            return Err((
+                "actuators.bank_max_deg",
+                format!("must be in (0, {bank_abs_max_deg:.0}] deg, got {}", act.bank_max_deg),
+            ));
+        }
         Ok(())
     }
 
@@ -228,6 +257,11 @@ impl Aircraft {
 
     pub fn elevator_max(&self) -> f64 {
         self.actuators.elevator_max_deg.to_radians()
+    }
+
+    /// Bank limit, rad.
+    pub fn bank_max(&self) -> f64 {
+        self.actuators.bank_max_deg.to_radians()
     }
 
     /// All coefficients at one xi; allocation-free.

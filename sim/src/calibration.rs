@@ -72,6 +72,8 @@ impl CalibrationBasis {
                 elevator_rate_max_dps: 60.0,
                 throttle_time_constant_s: 0.2,
                 morph_rate_max_per_s: 1.0 / 30.0,
+                bank_max_deg: crate::aircraft::DEFAULT_BANK_MAX_DEG,
+                bank_time_constant_s: crate::aircraft::DEFAULT_BANK_TIME_CONSTANT_S,
             },
             fit_degree: 6,
         }

@@ -1,15 +1,24 @@
 //! Longitudinal rigid-body dynamics, paper eq. (5), with the aerodynamics of
-//! eq. (2), (3), (6), as a pipeline of pure functions:
+//! eq. (2), (3), (6), carrying the coordinated-turn kinematics of
+//! [`crate::lateral`], as a pipeline of pure functions:
 //! atmosphere -> aerodynamic coefficients -> forces -> state derivative.
 //!
 //! ```text
 //! V'     = (T cos a - D) / m - g sin(theta - a)
-//! a'     = q - (T sin a + L) / (m V) + g cos(theta - a) / V
+//! a'     = q - (T sin a + L) cos(phi) / (m V) + g cos(theta - a) / V
 //! theta' = q
 //! q'     = M / I_y
 //! h'     = V sin(theta - a)
-//! x'     = V cos(theta - a)          (downrange distance, for position telemetry)
+//! s'     = V cos(theta - a)          (distance flown over the ground)
+//! north' = s' cos(psi),  east' = s' sin(psi)
+//! psi'   = g tan(phi) / V            (coordinated turn)
 //! ```
+//! With bank phi the lift (and the thrust's normal part) act in the banked
+//! symmetric plane: only their cos(phi) share curves the flight path in the
+//! vertical plane, the rest turns the aircraft. Wings level (phi = 0) this is
+//! exactly the paper's eq. (5). The bank angle itself follows its command
+//! through the roll loop the plant adds ([`crate::lateral::bank_rate`]); here
+//! phi' = 0, the airframe's response at a given bank.
 //! Flat earth, still air, constant g and mass, thrust along the body axis
 //! through the c.g. SI units and radians throughout.
 
@@ -17,13 +26,15 @@ use nalgebra::SVector;
 
 use crate::aircraft::Aircraft;
 use crate::atmosphere::{self, G0};
+use crate::lateral;
 
 /// Number of states in the paper's model, x = [V, alpha, theta, q, h].
 pub const N_LON: usize = 5;
 /// The paper's state vector [V (m/s), alpha (rad), theta (rad), q (rad/s), h (m)].
 pub type LonVector = SVector<f64, N_LON>;
-/// The full integrated state: the paper's five plus downrange distance (m).
-pub type StateVector = SVector<f64, 6>;
+/// The full integrated state: the paper's five, then distance flown (m), north (m),
+/// east (m), heading psi (rad) and bank phi (rad).
+pub type StateVector = SVector<f64, 10>;
 /// Input vector [elevator (rad), throttle (fraction 0..1)].
 pub type InputVector = SVector<f64, 2>;
 /// Disturbance vector [lift (N), drag (N), pitching moment (N m)].
@@ -37,6 +48,10 @@ pub mod idx {
     pub const PITCH_RATE: usize = 3;
     pub const ALTITUDE: usize = 4;
     pub const DOWNRANGE: usize = 5;
+    pub const NORTH: usize = 6;
+    pub const EAST: usize = 7;
+    pub const HEADING: usize = 8;
+    pub const BANK: usize = 9;
     pub const ELEVATOR: usize = 0;
     pub const THROTTLE: usize = 1;
 }
@@ -56,15 +71,45 @@ pub struct State {
     pub altitude: f64,
     /// Distance flown over the ground along the track, m.
     pub downrange: f64,
+    /// Position north of home on the local tangent plane, m.
+    pub north: f64,
+    /// Position east of home on the local tangent plane, m.
+    pub east: f64,
+    /// Heading psi (track: no wind, no sideslip), rad clockwise from north.
+    pub heading: f64,
+    /// Bank angle phi, rad, positive right wing down.
+    pub bank: f64,
 }
 
 impl State {
     pub fn to_vector(&self) -> StateVector {
-        StateVector::new(self.airspeed, self.alpha, self.theta, self.pitch_rate, self.altitude, self.downrange)
+        StateVector::from_column_slice(&[
+            self.airspeed,
+            self.alpha,
+            self.theta,
+            self.pitch_rate,
+            self.altitude,
+            self.downrange,
+            self.north,
+            self.east,
+            self.heading,
+            self.bank,
+        ])
     }
 
     pub fn from_vector(x: &StateVector) -> Self {
-        Self { airspeed: x[0], alpha: x[1], theta: x[2], pitch_rate: x[3], altitude: x[4], downrange: x[5] }
+        Self {
+            airspeed: x[0],
+            alpha: x[1],
+            theta: x[2],
+            pitch_rate: x[3],
+            altitude: x[4],
+            downrange: x[5],
+            north: x[6],
+            east: x[7],
+            heading: x[8],
+            bank: x[9],
+        }
     }
 
     /// The paper's five states.
@@ -72,8 +117,16 @@ impl State {
         LonVector::new(self.airspeed, self.alpha, self.theta, self.pitch_rate, self.altitude)
     }
 
+    /// This state with the paper's five replaced (position, heading and bank kept).
     pub fn with_lon(&self, x: &LonVector) -> Self {
-        Self { airspeed: x[0], alpha: x[1], theta: x[2], pitch_rate: x[3], altitude: x[4], downrange: self.downrange }
+        Self { airspeed: x[0], alpha: x[1], theta: x[2], pitch_rate: x[3], altitude: x[4], ..*self }
+    }
+
+    /// Ground velocity (north, east), m/s: still air, so the air-relative velocity.
+    pub fn velocity_ne(&self) -> (f64, f64) {
+        let horizontal = self.airspeed * self.flight_path_angle().cos();
+        let (s, c) = self.heading.sin_cos();
+        (horizontal * c, horizontal * s)
     }
 
     /// Flight-path angle gamma = theta - alpha, rad.
@@ -175,22 +228,30 @@ pub fn forces(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w:
     }
 }
 
-/// x_dot = f(x, u, xi, w), paper eq. (5) plus downrange.
+/// x_dot = f(x, u, xi, w), paper eq. (5) in a banked plane, plus the horizontal
+/// kinematics; the bank's own rate is zero here (the plant's roll loop adds it).
 pub fn derivative(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w: &DisturbanceVector) -> StateVector {
     let (v, alpha, theta, q) = (x[idx::AIRSPEED], x[idx::ALPHA], x[idx::THETA], x[idx::PITCH_RATE]);
+    let (heading, bank) = (x[idx::HEADING], x[idx::BANK]);
     let m = aircraft.mass_kg;
     let f = forces(aircraft, xi, x, u, w);
     let gamma = theta - alpha;
     let (sa, ca) = alpha.sin_cos();
     let (sg, cg) = gamma.sin_cos();
-    StateVector::new(
+    let (spsi, cpsi) = heading.sin_cos();
+    let ground = v * cg;
+    StateVector::from_column_slice(&[
         (f.thrust * ca - f.drag) / m - G0 * sg,
-        q - (f.thrust * sa + f.lift) / (m * v) + G0 * cg / v,
+        q - (f.thrust * sa + f.lift) * bank.cos() / (m * v) + G0 * cg / v,
         q,
         f.pitch_moment / aircraft.pitch_inertia_kg_m2,
         v * sg,
-        v * cg,
-    )
+        ground,
+        ground * cpsi,
+        ground * spsi,
+        lateral::turn_rate(v, bank),
+        0.0,
+    ])
 }
 
 #[cfg(test)]
@@ -200,17 +261,41 @@ mod tests {
     #[test]
     fn level_flight_kinematics() {
         let a = Aircraft::default_aircraft();
-        let x = StateVector::new(40.0, 0.1, 0.1, 0.0, 5000.0, 0.0);
+        let x = level(0.0);
         let xd = derivative(&a, 0.0, &x, &InputVector::new(-0.25, 0.55), &DisturbanceVector::zeros());
         assert!(xd[idx::ALTITUDE].abs() < 1e-12, "gamma = 0 gives no climb");
         assert!((xd[idx::DOWNRANGE] - 40.0).abs() < 1e-12);
+        assert!((xd[idx::NORTH] - 40.0).abs() < 1e-12 && xd[idx::EAST].abs() < 1e-12, "heading north");
         assert_eq!(xd[idx::THETA], 0.0);
+        assert_eq!(xd[idx::HEADING], 0.0, "wings level holds the heading");
+    }
+
+    fn level(bank: f64) -> StateVector {
+        State { airspeed: 40.0, alpha: 0.1, theta: 0.1, altitude: 5000.0, bank, ..State::default() }.to_vector()
+    }
+
+    /// Bank tilts lift out of the vertical plane: the path curves down (alpha rises
+    /// relative to wings level) by exactly L (1 - cos phi) / (m V), and the heading
+    /// turns at g tan(phi) / V.
+    #[test]
+    fn bank_takes_lift_out_of_the_vertical_plane() {
+        let a = Aircraft::default_aircraft();
+        let u = InputVector::new(-0.25, 0.55);
+        let w = DisturbanceVector::zeros();
+        let phi = 30f64.to_radians();
+        let flat = derivative(&a, 0.0, &level(0.0), &u, &w);
+        let banked = derivative(&a, 0.0, &level(phi), &u, &w);
+        let f = forces(&a, 0.0, &level(0.0), &u, &w);
+        let lost = (f.thrust * 0.1f64.sin() + f.lift) * (1.0 - phi.cos()) / (a.mass_kg * 40.0);
+        assert!((banked[idx::ALPHA] - flat[idx::ALPHA] - lost).abs() < 1e-12);
+        assert_eq!(banked[idx::AIRSPEED], flat[idx::AIRSPEED], "bank does no work");
+        assert!((banked[idx::HEADING] - G0 * phi.tan() / 40.0).abs() < 1e-12);
     }
 
     #[test]
     fn disturbance_enters_with_the_right_sign() {
         let a = Aircraft::default_aircraft();
-        let x = StateVector::new(40.0, 0.1, 0.1, 0.0, 5000.0, 0.0);
+        let x = level(0.0);
         let u = InputVector::new(-0.25, 0.55);
         let base = derivative(&a, 0.0, &x, &u, &DisturbanceVector::zeros());
         let up = derivative(&a, 0.0, &x, &u, &DisturbanceVector::new(100.0, 0.0, 0.0));

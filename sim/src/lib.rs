@@ -7,7 +7,8 @@
 //! - [`atmosphere`]: ISA, 0..20 km.
 //! - [`aircraft`]: the aircraft file; coefficients of eq. (2), (3), (6) as polynomials in xi.
 //! - [`calibration`]: how the default aircraft reproduces the paper's trim curves, eq. (9)-(10).
-//! - [`dynamics`]: forces and x_dot = f(x, u, xi, w), eq. (5), plus downrange.
+//! - [`dynamics`]: forces and x_dot = f(x, u, xi, w), eq. (5) in a banked plane, plus position and heading.
+//! - [`lateral`]: bank response, coordinated turns, local tangent plane and WGS-84 positions.
 //! - [`actuators`]: elevator rate and travel, throttle lag, morph actuator rate.
 //! - [`disturbance`]: periodic, step and seeded random gust forces.
 //! - [`integrator`]: fixed-step RK4, allocation-free.
@@ -29,6 +30,7 @@ pub mod disturbance;
 pub mod dynamics;
 pub mod envelope;
 pub mod integrator;
+pub mod lateral;
 pub mod linearise;
 pub mod lpv;
 pub mod paper;
@@ -40,4 +42,4 @@ pub use actuators::{ActuatorCommand, Actuators};
 pub use aircraft::Aircraft;
 pub use dynamics::{Controls, Disturbance, State};
 pub use plant::{Plant, PlantError, Validity};
-pub use trim::{trim, Trim, TrimError};
+pub use trim::{trim, trim_in_turn, Trim, TrimError};

@@ -1,11 +1,12 @@
 //! Jacobian linearisation of paper eq. (5) about a trim point by central
 //! differences: dx' = A dx + B du + E w over the paper's five states
-//! (downrange affects nothing, so it is left out).
+//! (position and heading affect nothing, so they are left out; the model is
+//! the wings-level one, bank zero).
 
 use nalgebra::{SMatrix, SVector};
 
 use crate::aircraft::Aircraft;
-use crate::dynamics::{self, DisturbanceVector, InputVector, LonVector, StateVector, N_LON};
+use crate::dynamics::{self, DisturbanceVector, InputVector, LonVector, State, N_LON};
 use crate::trim::Trim;
 
 pub type MatrixA = SMatrix<f64, N_LON, N_LON>;
@@ -22,7 +23,7 @@ pub struct Linearisation {
 }
 
 fn lon_derivative(aircraft: &Aircraft, xi: f64, x: &LonVector, u: &InputVector, w: &DisturbanceVector) -> LonVector {
-    let full = StateVector::new(x[0], x[1], x[2], x[3], x[4], 0.0);
+    let full = State::default().with_lon(x).to_vector();
     dynamics::derivative(aircraft, xi, &full, u, w).fixed_rows::<N_LON>(0).into_owned()
 }
 

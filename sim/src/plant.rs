@@ -1,13 +1,16 @@
 //! The plant: actuators, disturbance and dynamics stepped together with RK4.
 //! Plain data in (actuator command, disturbance, step), truth state out.
+//! The roll loop (bank following its command, [`crate::lateral::bank_rate`])
+//! is integrated with the airframe, so bank varies smoothly within a step.
 
 use thiserror::Error;
 
 use crate::actuators::{ActuatorCommand, Actuators};
 use crate::aircraft::Aircraft;
 use crate::atmosphere::CEILING_M;
-use crate::dynamics::{self, Controls, Disturbance, State};
+use crate::dynamics::{self, idx, Controls, Disturbance, State, StateVector};
 use crate::integrator::rk4_step;
+use crate::lateral;
 use crate::trim::Trim;
 
 /// Below this airspeed the model (and the a' equation's 1/V) is meaningless, m/s.
@@ -48,7 +51,8 @@ pub struct Plant {
 impl Plant {
     /// A plant at a trim point with its actuators at the trim positions.
     pub fn at_trim(aircraft: Aircraft, trim: &Trim) -> Self {
-        Self { aircraft, state: trim.state, actuators: Actuators { controls: trim.controls, xi: trim.xi }, time_s: 0.0 }
+        let actuators = Actuators { controls: trim.controls, xi: trim.xi, bank_command: trim.state.bank };
+        Self { aircraft, state: trim.state, actuators, time_s: 0.0 }
     }
 
     pub fn new(aircraft: Aircraft, state: State, actuators: Actuators) -> Self {
@@ -91,7 +95,14 @@ impl Plant {
         actuators.step(&self.aircraft, cmd, dt);
         let (u, w, xi) = (actuators.controls.to_vector(), disturbance.to_vector(), actuators.xi);
         let aircraft = &self.aircraft;
-        let next = State::from_vector(&rk4_step(|x| dynamics::derivative(aircraft, xi, x, &u, &w), &self.state.to_vector(), dt));
+        let (bank_command, tau) = (actuators.bank_command, aircraft.actuators.bank_time_constant_s);
+        let f = |x: &StateVector| {
+            let mut xd = dynamics::derivative(aircraft, xi, x, &u, &w);
+            xd[idx::BANK] = lateral::bank_rate(x[idx::BANK], bank_command, tau);
+            xd
+        };
+        let mut next = State::from_vector(&rk4_step(f, &self.state.to_vector(), dt));
+        next.heading = next.heading.rem_euclid(std::f64::consts::TAU);
         let time_s = self.time_s + dt;
         if !next.is_finite() {
             return Err(PlantError::NonFinite { time_s });
@@ -124,12 +135,82 @@ mod tests {
         let a = Aircraft::default_aircraft();
         let t = trim(&a, 40.0, 5000.0, 0.0, 0.0).unwrap();
         let mut p = Plant::at_trim(a, &t);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0 };
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, bank: 0.0 };
         for _ in 0..6000 {
             assert_eq!(p.step(&cmd, &Disturbance::default(), 0.01), Ok(Validity::Valid));
         }
         assert!((p.state().airspeed - 40.0).abs() < 1e-6 && (p.state().altitude - 5000.0).abs() < 1e-5);
         assert!((p.state().downrange - 2400.0).abs() < 1e-3);
+        assert!((p.state().north - 2400.0).abs() < 1e-3 && p.state().east.abs() < 1e-9, "north, wings level");
+    }
+
+    /// At the turn's trim the aircraft holds a steady coordinated turn: heading rate
+    /// g tan(phi) / V, a circle of radius V^2 / (g tan(phi)), altitude and airspeed held.
+    #[test]
+    fn steady_coordinated_turn() {
+        let a = Aircraft::default_aircraft();
+        let phi = 30f64.to_radians();
+        let t = crate::trim::trim_in_turn(&a, 40.0, 5000.0, 1.0, 0.0, phi).unwrap();
+        let mut p = Plant::at_trim(a, &t);
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: phi };
+        let radius = 40.0 * 40.0 / (G0 * phi.tan());
+        // A right turn from heading north: the centre is `radius` to the east.
+        let (mut worst_r, mut worst_rate): (f64, f64) = (0.0, 0.0);
+        for _ in 0..6000 {
+            let before = p.state().heading;
+            p.step(&cmd, &Disturbance::default(), 0.01).unwrap();
+            let s = p.state();
+            let rate = crate::lateral::wrap_pi(s.heading - before) / 0.01;
+            worst_rate = worst_rate.max((rate - G0 * phi.tan() / 40.0).abs());
+            worst_r = worst_r.max((s.north.hypot(s.east - radius) - radius).abs());
+        }
+        assert!((radius - 282.59).abs() < 0.01);
+        assert!(worst_r < 0.01, "stays on the {radius:.1} m circle within {worst_r} m");
+        assert!(worst_rate < 1e-9, "heading rate error {worst_rate} rad/s");
+        assert!((p.state().altitude - 5000.0).abs() < 1e-4 && (p.state().airspeed - 40.0).abs() < 1e-6);
+    }
+
+    /// Banking 30 deg with the wings-level trim's controls: the lift's vertical share
+    /// falls by 13 %, so the aircraft sinks (and the phugoid trades height for speed);
+    /// total energy cannot rise, so it loses height or airspeed for good.
+    #[test]
+    fn bank_at_fixed_controls_costs_altitude() {
+        let a = Aircraft::default_aircraft();
+        let t = trim(&a, 40.0, 5000.0, 1.0, 0.0).unwrap();
+        let mut p = Plant::at_trim(a, &t);
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: 0.5236 };
+        let mut lowest = f64::INFINITY;
+        for _ in 0..3000 {
+            p.step(&cmd, &Disturbance::default(), 0.01).unwrap();
+            lowest = lowest.min(p.state().altitude);
+        }
+        let s = p.state();
+        let energy = |v: f64, h: f64| 0.5 * v * v + G0 * h;
+        assert!(lowest < 5000.0 - 20.0, "sinks: lowest {lowest} m");
+        assert!(energy(s.airspeed, s.altitude) < energy(40.0, 5000.0) - 100.0, "loses energy: {s:?}");
+        assert!((s.bank - 0.5236).abs() < 1e-6, "the bank settled on its command");
+    }
+
+    /// The roll loop is first order: 63 % of a step after one time constant, and the
+    /// command saturates at the bank limit.
+    #[test]
+    fn bank_follows_its_command_first_order() {
+        let a = Aircraft::default_aircraft();
+        let tau = a.actuators.bank_time_constant_s;
+        let t = trim(&a, 40.0, 5000.0, 1.0, 0.0).unwrap();
+        let mut p = Plant::at_trim(a.clone(), &t);
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: 0.2 };
+        for _ in 0..(tau / 0.01).round() as usize {
+            p.step(&cmd, &Disturbance::default(), 0.01).unwrap();
+        }
+        assert!((p.state().bank - 0.2 * (1.0 - (-1.0f64).exp())).abs() < 1e-6, "{}", p.state().bank);
+        let hard = ActuatorCommand { bank: -3.0, ..cmd };
+        let mut deepest: f64 = 0.0;
+        for _ in 0..1000 {
+            p.step(&hard, &Disturbance::default(), 0.01).unwrap();
+            deepest = deepest.min(p.state().bank);
+        }
+        assert!(deepest >= -a.bank_max() - 1e-12 && deepest < -a.bank_max() + 1e-3, "{deepest}");
     }
 
     /// With thrust and drag removed (zero throttle, drag polynomials zeroed),
@@ -141,10 +222,12 @@ mod tests {
         a.aero.cd_alpha_per_rad = crate::poly::Poly::constant(0.0);
         a.aero.cd_alpha2_per_rad2 = crate::poly::Poly::constant(0.0);
         let t = trim(&Aircraft::default_aircraft(), 40.0, 5000.0, 0.5, 0.0).unwrap();
-        // Start 5 m/s fast so that the phugoid trades speed for height.
-        let start = State { airspeed: 45.0, ..t.state };
-        let mut p = Plant::new(a, start, Actuators { controls: Controls { throttle: 0.0, ..t.controls }, xi: 0.5 });
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: 0.0, xi: 0.5 };
+        // Start 5 m/s fast (the phugoid trades speed for height) and banked 30 deg:
+        // lift does no work in a turn either.
+        let start = State { airspeed: 45.0, bank: 0.5236, ..t.state };
+        let actuators = Actuators { controls: Controls { throttle: 0.0, ..t.controls }, xi: 0.5, bank_command: 0.5236 };
+        let mut p = Plant::new(a, start, actuators);
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: 0.0, xi: 0.5, bank: 0.5236 };
         let energy = |s: &State| 0.5 * s.airspeed * s.airspeed + G0 * s.altitude;
         let e0 = energy(p.state());
         let (mut worst, mut climb): (f64, f64) = (0.0, 0.0);

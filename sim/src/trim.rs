@@ -1,13 +1,15 @@
 //! Trim: steady flight (V' = a' = q' = 0, q = 0) at a given airspeed,
 //! altitude, xi and flight-path angle, solved by Newton's method on
-//! (alpha, elevator, throttle).
+//! (alpha, elevator, throttle); wings level ([`trim`]) or in a steady
+//! coordinated turn at bank phi ([`trim_in_turn`]), where the lift must carry
+//! the load factor n = 1 / cos(phi).
 
 use nalgebra::{Matrix3, Vector3};
 use thiserror::Error;
 
 use crate::aircraft::Aircraft;
 use crate::atmosphere::{self, G0};
-use crate::dynamics::{self, idx, Controls, DisturbanceVector, InputVector, State, StateVector};
+use crate::dynamics::{self, idx, Controls, DisturbanceVector, InputVector, State};
 
 /// A steady flight condition.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,16 +41,41 @@ pub enum TrimError {
     NoConvergence { residual: f64 },
 }
 
+/// The flight condition a trim is sought at.
+#[derive(Clone, Copy)]
+struct Condition {
+    xi: f64,
+    airspeed: f64,
+    altitude: f64,
+    gamma: f64,
+    bank: f64,
+}
+
 /// Residuals [V', a', q'] at unknowns z = [alpha, elevator, throttle].
-fn residual(aircraft: &Aircraft, xi: f64, airspeed: f64, altitude: f64, gamma: f64, z: &Vector3<f64>) -> Vector3<f64> {
-    let x = StateVector::new(airspeed, z[0], z[0] + gamma, 0.0, altitude, 0.0);
+fn residual(aircraft: &Aircraft, c: &Condition, z: &Vector3<f64>) -> Vector3<f64> {
+    let (xi, airspeed, altitude, gamma, bank) = (c.xi, c.airspeed, c.altitude, c.gamma, c.bank);
+    let x = State { airspeed, alpha: z[0], theta: z[0] + gamma, altitude, bank, ..State::default() }.to_vector();
     let u = InputVector::new(z[1], z[2]);
     let xd = dynamics::derivative(aircraft, xi, &x, &u, &DisturbanceVector::zeros());
     Vector3::new(xd[idx::AIRSPEED], xd[idx::ALPHA], xd[idx::PITCH_RATE])
 }
 
-/// Trim at airspeed (m/s), altitude (m), xi and flight-path angle gamma (rad).
+/// Wings-level trim at airspeed (m/s), altitude (m), xi and flight-path angle gamma (rad).
 pub fn trim(aircraft: &Aircraft, airspeed: f64, altitude: f64, xi: f64, gamma: f64) -> Result<Trim, TrimError> {
+    trim_in_turn(aircraft, airspeed, altitude, xi, gamma, 0.0)
+}
+
+/// Trim in a steady coordinated turn at bank phi (rad; 0 is wings level): the
+/// vertical share of lift, L cos(phi), balances weight, so C_L grows by 1 / cos(phi)
+/// and with it alpha, drag and throttle. The stall check is therefore the turn's.
+pub fn trim_in_turn(
+    aircraft: &Aircraft,
+    airspeed: f64,
+    altitude: f64,
+    xi: f64,
+    gamma: f64,
+    bank: f64,
+) -> Result<Trim, TrimError> {
     if !(airspeed.is_finite() && airspeed > 1.0) {
         return Err(TrimError::InvalidRequest(format!("airspeed {airspeed} m/s must be finite and > 1")));
     }
@@ -59,11 +86,15 @@ pub fn trim(aircraft: &Aircraft, airspeed: f64, altitude: f64, xi: f64, gamma: f
     if !(gamma.is_finite() && gamma.abs() < 0.5) {
         return Err(TrimError::InvalidRequest(format!("flight-path angle {gamma} rad must be finite and below 0.5 rad")));
     }
+    if !(bank.is_finite() && bank.abs() <= crate::lateral::BANK_ABS_MAX_RAD) {
+        return Err(TrimError::InvalidRequest(format!("bank {bank} rad must be finite and at most 75 deg")));
+    }
+    let cond = Condition { xi, airspeed, altitude, gamma, bank };
 
     // Initial guess from the linear lift and moment equations with T sin a neglected.
     let c = aircraft.aero_at(xi);
     let qbar_s = 0.5 * air.density * airspeed * airspeed * aircraft.wing_area(xi);
-    let cl_needed = aircraft.mass_kg * G0 * gamma.cos() / qbar_s;
+    let cl_needed = aircraft.mass_kg * G0 * gamma.cos() / (qbar_s * bank.cos());
     let alpha0 = (cl_needed - c.cl0) / c.cl_alpha;
     let elevator0 = -(c.cm0 + c.cm_alpha * alpha0) / c.cm_elevator;
     let drag0 = qbar_s * (c.cd0 + c.cd_alpha * alpha0 + c.cd_alpha2 * alpha0 * alpha0);
@@ -71,7 +102,7 @@ pub fn trim(aircraft: &Aircraft, airspeed: f64, altitude: f64, xi: f64, gamma: f
     let mut z = Vector3::new(alpha0, elevator0, throttle0);
 
     let scale = Vector3::new(1e-7, 1e-7, 1e-7);
-    let mut res = residual(aircraft, xi, airspeed, altitude, gamma, &z);
+    let mut res = residual(aircraft, &cond, &z);
     for _ in 0..50 {
         if res.amax() < 1e-12 {
             break;
@@ -82,9 +113,7 @@ pub fn trim(aircraft: &Aircraft, airspeed: f64, altitude: f64, xi: f64, gamma: f
             let mut zm = z;
             zp[j] += scale[j];
             zm[j] -= scale[j];
-            let col = (residual(aircraft, xi, airspeed, altitude, gamma, &zp)
-                - residual(aircraft, xi, airspeed, altitude, gamma, &zm))
-                / (2.0 * scale[j]);
+            let col = (residual(aircraft, &cond, &zp) - residual(aircraft, &cond, &zm)) / (2.0 * scale[j]);
             jac.set_column(j, &col);
         }
         let Some(step) = jac.lu().solve(&res) else {
@@ -94,13 +123,13 @@ pub fn trim(aircraft: &Aircraft, airspeed: f64, altitude: f64, xi: f64, gamma: f
         if !z.iter().all(|v| v.is_finite()) {
             return Err(TrimError::NoConvergence { residual: f64::INFINITY });
         }
-        res = residual(aircraft, xi, airspeed, altitude, gamma, &z);
+        res = residual(aircraft, &cond, &z);
     }
     if res.amax().is_nan() || res.amax() >= 1e-9 {
         return Err(TrimError::NoConvergence { residual: res.amax() });
     }
     let (alpha, elevator, throttle) = (z[0], z[1], z[2]);
-    let state = State { airspeed, alpha, theta: alpha + gamma, pitch_rate: 0.0, altitude, downrange: 0.0 };
+    let state = State { airspeed, alpha, theta: alpha + gamma, altitude, bank, ..State::default() };
     let lift_coefficient = dynamics::coefficients(aircraft, xi, airspeed, alpha, 0.0, elevator).lift;
 
     // Order matters for the message: stall explains an out-of-range alpha better.
@@ -162,6 +191,23 @@ mod tests {
         assert!(matches!(trim(&a, 40.0, 5000.0, 1.0, -0.3), Err(TrimError::NegativeThrust { .. })));
         assert!(matches!(trim(&a, f64::NAN, 5000.0, 0.0, 0.0), Err(TrimError::InvalidRequest(_))));
         assert!(matches!(trim(&a, 40.0, 25_000.0, 0.0, 0.0), Err(TrimError::InvalidRequest(_))));
+    }
+
+    /// A 30 deg turn needs n = 1.155 g: C_L (and alpha) up by that factor at the same
+    /// airspeed, more induced drag and so more throttle; 25 deg at the short wing's
+    /// 40 m/s (1.036 x stall wings level, C_L 1.358) needs C_L 1.50, beyond C_Lmax 1.45.
+    #[test]
+    fn turn_trim_carries_the_load_factor() {
+        let a = Aircraft::default_aircraft();
+        let phi = 30f64.to_radians();
+        let level = trim(&a, 40.0, 5000.0, 1.0, 0.0).unwrap();
+        let turn = trim_in_turn(&a, 40.0, 5000.0, 1.0, 0.0, phi).unwrap();
+        assert!((turn.lift_coefficient / level.lift_coefficient - 1.0 / phi.cos()).abs() < 0.01);
+        assert!(turn.state.alpha > level.state.alpha + 1f64.to_radians());
+        assert!(turn.controls.throttle > level.controls.throttle);
+        assert_eq!(turn.state.bank, phi);
+        assert!(matches!(trim_in_turn(&a, 40.0, 5000.0, 0.0, 0.0, 25f64.to_radians()), Err(TrimError::Stall { .. })));
+        assert!(matches!(trim_in_turn(&a, 40.0, 5000.0, 0.0, 0.0, 1.4), Err(TrimError::InvalidRequest(_))));
     }
 
     proptest! {

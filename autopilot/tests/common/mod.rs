@@ -93,7 +93,7 @@ pub fn run_with(ctrl: &mut Controller, ac: &Aircraft, sc: &Scenario, settle_from
     let ticks = (ctrl.sample_time_s() / DT).round() as usize;
     let n = (sc.duration_s / DT).round() as usize;
     let mut res = RunResult { min_state: [f64::INFINITY; 5], max_state: [f64::NEG_INFINITY; 5], ..Default::default() };
-    let mut cmd = ActuatorCommand { elevator: trim0.controls.elevator, throttle: trim0.controls.throttle, xi: 0.0 };
+    let mut cmd = ActuatorCommand { elevator: trim0.controls.elevator, throttle: trim0.controls.throttle, xi: 0.0, bank: 0.0 };
     let (rate, xi_target) = match sc.morph {
         Some((t0, t1)) => (1.0 / (t1 - t0), 1.0),
         None => (0.0, 0.0),
