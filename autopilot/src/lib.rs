@@ -6,6 +6,10 @@
 //! - [`control`]: the longitudinal controllers (MPC, the paper's RMPC, tube
 //!   MPC, gain-scheduled LQR, open loop) behind one enum, see
 //!   `autopilot/CONTROLLERS.md`.
+//! - [`guidance`]: lateral guidance (L1, Park, Deyst and How 2004) for legs
+//!   and loiter circles: a bank command.
+//! - [`mission_exec`]: the mission executor for AUTO: items to navigation
+//!   targets, actions and reached events.
 //! - [`pilot`]: the autopilot: flight modes, setpoints, morph command and
 //!   the controller in the loop, driven by commands and parameters.
 //! - [`setpoint`]: altitude and airspeed targets, checked against the
@@ -14,6 +18,8 @@
 //!   telemetry, parameters.
 
 pub mod control;
+pub mod guidance;
+pub mod mission_exec;
 pub mod pilot;
 pub mod setpoint;
 pub mod vehicle;
