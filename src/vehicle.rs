@@ -5,8 +5,9 @@
 //!
 //! Simulation-side parameters (ArduPilot's SIM_ style) act here, on the
 //! plant: `MORPH_RATE` (the morph actuator's rate), `SIM_DIST_*` (the paper's
-//! periodic disturbance, started when enabled), `SIM_WIND_SPD` (a head wind
-//! along the track: it changes ground speed, not the air-relative dynamics)
+//! periodic disturbance, started when enabled), `SIM_WIND_SPD` (a steady wind
+//! blowing against the start heading: it drifts the ground position and
+//! changes the ground velocity, not the air-relative dynamics)
 //! and `SIM_WIND_TURB` with `SIM_SEED` (turbulence: a vertical gust of that
 //! standard deviation, turned into lift and pitching-moment gusts through the
 //! lift and moment slopes, first-order with the Dryden length scale of 200 m).
@@ -15,9 +16,9 @@ use std::time::Instant;
 
 use autopilot::pilot::{Autopilot, AutopilotError, Observation};
 use autopilot::vehicle::{CommandOutcome, Home, Notice, ParamTable, Severity, Vehicle, VehicleCommand, VehicleTelemetry};
-use missions::Scenario;
+use missions::{Mission, Scenario};
 use sim::disturbance::{DisturbanceField, DisturbanceSpec};
-use sim::{Aircraft, Plant, Trim};
+use sim::{Actuators, Aircraft, Plant, State, Trim};
 
 /// Integration step, s (the scenario files' default).
 pub const STEP_S: f64 = 0.01;
@@ -81,9 +82,13 @@ pub struct SimVehicle {
     setup: VehicleSetup,
     field: DisturbanceField,
     tick: u64,
-    /// Ground distance along the track, m (the plant's is air-relative).
+    /// Ground distance flown, m (the plant's is air-relative).
     ground_downrange_m: f64,
     groundspeed_mps: f64,
+    /// Ground position minus the plant's air-relative one (wind drift), north and east, m.
+    drift_ne_m: (f64, f64),
+    /// Ground velocity, north and east, m/s.
+    ground_velocity_ne_mps: (f64, f64),
     solve_time_s: f64,
     notices: std::collections::VecDeque<Notice>,
     /// Times the plant left its validity and was put back at trim.
@@ -92,10 +97,13 @@ pub struct SimVehicle {
 
 impl SimVehicle {
     pub fn new(setup: VehicleSetup) -> Result<Self, VehicleError> {
-        let trim = sim::trim(&setup.aircraft, setup.airspeed_mps, setup.altitude_m, setup.xi, 0.0)?;
-        let autopilot = Autopilot::new(setup.aircraft.clone(), ParamTable::with_defaults(), &trim)?;
+        let mut trim = sim::trim(&setup.aircraft, setup.airspeed_mps, setup.altitude_m, setup.xi, 0.0)?;
+        trim.state.heading = setup.home.heading_rad.rem_euclid(std::f64::consts::TAU);
+        let mut autopilot = Autopilot::new(setup.aircraft.clone(), ParamTable::with_defaults(), &trim)?;
+        autopilot.set_home(setup.home);
         let field = DisturbanceField::new(&setup.disturbances, setup.seed)?;
         let mut plant = Plant::at_trim(setup.aircraft.clone(), &trim);
+        let ground_velocity_ne_mps = trim.state.velocity_ne();
         plant.aircraft_mut().actuators.morph_rate_max_per_s = autopilot.morph_rate();
         Ok(Self {
             plant,
@@ -104,6 +112,8 @@ impl SimVehicle {
             tick: 0,
             ground_downrange_m: 0.0,
             groundspeed_mps: setup.airspeed_mps,
+            drift_ne_m: (0.0, 0.0),
+            ground_velocity_ne_mps,
             solve_time_s: 0.0,
             notices: std::collections::VecDeque::new(),
             resets: 0,
@@ -123,8 +133,27 @@ impl SimVehicle {
         &self.autopilot
     }
 
+    /// The autopilot sees the ground position (a GPS would): the plant's plus the wind drift.
     fn observation(&self) -> Observation {
-        Observation { time_s: self.time_s(), state: *self.plant.state(), xi: self.plant.xi() }
+        let mut state = *self.plant.state();
+        state.north += self.drift_ne_m.0;
+        state.east += self.drift_ne_m.1;
+        Observation { time_s: self.time_s(), state, xi: self.plant.xi() }
+    }
+
+    /// Loads a mission (see [`Autopilot::set_mission`]).
+    pub fn set_mission(&mut self, mission: Mission) -> CommandOutcome {
+        self.autopilot.set_mission(mission)
+    }
+
+    /// Makes item `seq` current (see [`Autopilot::set_current_item`]).
+    pub fn set_current_item(&mut self, seq: u16) -> CommandOutcome {
+        self.autopilot.set_current_item(seq)
+    }
+
+    /// The next "mission item reached" event.
+    pub fn poll_reached(&mut self) -> Option<u16> {
+        self.autopilot.poll_reached()
     }
 
     fn param(&self, name: &str) -> f64 {
@@ -183,7 +212,11 @@ impl SimVehicle {
     fn reset_to_trim(&mut self, why: String) {
         self.resets += 1;
         let r: Trim = *self.autopilot.reference();
-        let mut plant = Plant::at_trim(self.plant.aircraft().clone(), &r);
+        // Where it was, heading as it was, wings level at the reference's trim.
+        let s = self.plant.state();
+        let state = State { downrange: s.downrange, north: s.north, east: s.east, heading: s.heading, bank: 0.0, ..r.state };
+        let actuators = Actuators { controls: r.controls, xi: self.plant.xi(), bank_command: 0.0 };
+        let mut plant = Plant::new(self.plant.aircraft().clone(), state, actuators);
         plant.aircraft_mut().actuators.morph_rate_max_per_s = self.autopilot.morph_rate();
         self.plant = plant;
         self.notify(Severity::Critical, format!("Model limit: {why}; reset to trim"));
@@ -215,8 +248,15 @@ impl Vehicle for SimVehicle {
             Ok(_) => {}
             Err(e) => self.reset_to_trim(e.to_string()),
         }
-        let s = self.plant.state();
-        self.groundspeed_mps = s.airspeed * s.flight_path_angle().cos() - self.param("SIM_WIND_SPD");
+        let s = *self.plant.state();
+        let wind = self.param("SIM_WIND_SPD");
+        let (air_n, air_e) = s.velocity_ne();
+        let heading0 = self.setup.home.heading_rad;
+        let (wind_n, wind_e) = (-wind * heading0.cos(), -wind * heading0.sin());
+        self.drift_ne_m.0 += wind_n * STEP_S;
+        self.drift_ne_m.1 += wind_e * STEP_S;
+        self.ground_velocity_ne_mps = (air_n + wind_n, air_e + wind_e);
+        self.groundspeed_mps = self.ground_velocity_ne_mps.0.hypot(self.ground_velocity_ne_mps.1);
         self.ground_downrange_m += self.groundspeed_mps * STEP_S;
         self.tick += 1;
         while let Some(n) = self.autopilot.poll_notice() {
@@ -231,6 +271,9 @@ impl Vehicle for SimVehicle {
     fn telemetry(&self) -> VehicleTelemetry {
         let s = self.plant.state();
         let c = self.plant.controls();
+        let (north, east) = (s.north + self.drift_ne_m.0, s.east + self.drift_ne_m.1);
+        let (lat_deg, lon_deg) = self.setup.home.position_ne(north, east);
+        let guidance = self.autopilot.guidance();
         VehicleTelemetry {
             tick: self.tick,
             time_s: self.time_s(),
@@ -242,6 +285,16 @@ impl Vehicle for SimVehicle {
             altitude_amsl_m: s.altitude,
             climb_rate_mps: s.airspeed * s.flight_path_angle().sin(),
             downrange_m: self.ground_downrange_m,
+            roll_rad: s.bank,
+            heading_rad: s.heading,
+            velocity_north_mps: self.ground_velocity_ne_mps.0,
+            velocity_east_mps: self.ground_velocity_ne_mps.1,
+            lat_deg,
+            lon_deg,
+            nav_roll_rad: guidance.map_or(0.0, |g| g.bank_command),
+            target_bearing_rad: guidance.map_or(s.heading, |g| g.target_bearing_rad),
+            wp_distance_m: guidance.map_or(0.0, |g| g.distance_m),
+            xtrack_error_m: guidance.map_or(0.0, |g| g.cross_track_m),
             xi: self.plant.xi(),
             xi_cmd: self.autopilot.xi_command(),
             elevator_rad: c.elevator,
@@ -254,7 +307,7 @@ impl Vehicle for SimVehicle {
             ctrl_solve_time_s: self.solve_time_s,
             ctrl_fail_count: self.autopilot.controller_failures(),
             home: self.setup.home,
-            mission_seq: 0,
+            mission_seq: self.autopilot.current_item(),
         }
     }
 

@@ -357,7 +357,7 @@ fn straight_on(nav: &NavState) -> NavTarget {
 
 /// Whether the waypoint `to` of the leg from `from` is reached at `p`: within
 /// `radius`, or past the line through `to` perpendicular to the leg.
-fn passed(from: Ne, to: Ne, p: Ne, radius: f64) -> bool {
+pub(crate) fn passed(from: Ne, to: Ne, p: Ne, radius: f64) -> bool {
     if p.distance(to) <= radius {
         return true;
     }

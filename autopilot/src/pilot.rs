@@ -4,13 +4,25 @@
 //! command; the vehicle that owns the plant calls [`Autopilot::step`] every
 //! integration step and [`Autopilot::command`] between steps.
 //!
-//! Modes (longitudinal; turning arrives with missions):
-//! - CRUISE, FBWB, LOITER: hold the altitude at mode entry and the current
-//!   airspeed target; altitude and airspeed commands replace the held values.
-//! - GUIDED: fly the commanded altitude and airspeed.
-//! - RTL: hold the current altitude at the cruise airspeed `ARSPD_CRUISE`
-//!   (with no lateral model, "return" is the speed and height to come home at).
-//! - AUTO: refused until a mission can be loaded.
+//! Modes:
+//! - CRUISE, FBWB: hold the altitude at mode entry and the current airspeed
+//!   target, wings level (so the heading too); altitude and airspeed commands
+//!   replace the held values.
+//! - LOITER: as CRUISE, circling the point of mode entry (`WP_LOITER_RAD`, clockwise).
+//! - GUIDED: fly the commanded altitude and airspeed, wings level.
+//! - RTL: fly the leg to home at the current altitude and the cruise airspeed
+//!   `ARSPD_CRUISE`, then circle home (`WP_LOITER_RAD`).
+//! - AUTO: fly the loaded mission ([`crate::mission_exec`]); refused without one.
+//!   At the mission's end the aircraft circles where it ended.
+//!
+//! Lateral guidance ([`crate::guidance`], L1) gives the bank command. Its limit is
+//! the smaller of `ROLL_LIMIT_DEG`, the airframe's bank limit and the bank whose
+//! load factor keeps the stall margin: a level turn at bank phi needs
+//! C_L = C_L,level / cos(phi), so with `STALL_MARGIN` m the bank is at most
+//! acos(m^2 C_L,level / C_Lmax) (the short wing at the paper's 40 m/s, 1.036 x stall,
+//! can bank only 14 deg). The controller regulates to the trim in the turn the
+//! aircraft is flying (its load factor included), so turns cost neither height
+//! nor airspeed beyond the transient.
 //!
 //! The controller runs every `CTRL_TS` seconds on the LPV model fitted at the
 //! current reference; its output is held in between. Switching controllers
@@ -19,16 +31,20 @@
 
 use std::collections::VecDeque;
 
+use missions::{Mission, MissionLimits};
 use sim::dynamics::LonVector;
 use sim::lpv::LpvModel;
 use sim::{ActuatorCommand, Aircraft, State, Trim};
 use thiserror::Error;
 
+use crate::guidance::{self, GuidanceOutput, GuidanceSettings, NavState, NavTarget, Ne};
+use crate::mission_exec::{DoAction, ExecSettings, MissionExecutor};
+
 use crate::control::{
     ControlContext, ControlError, Controller, ControllerKind, ControllerSettings, ControllerStats, Reference, SolveStatus,
 };
 use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
-use crate::vehicle::{names, CommandOutcome, FlightMode, Notice, ParamTable, Severity, TrackedSetpoints, VehicleCommand};
+use crate::vehicle::{names, CommandOutcome, FlightMode, Home, Notice, ParamTable, Severity, TrackedSetpoints, VehicleCommand};
 
 /// What the autopilot knows of the aircraft at one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,6 +118,16 @@ pub struct Autopilot {
     status: SolveStatus,
     reference: Trim,
     notices: VecDeque<Notice>,
+    home: Home,
+    mission: MissionExecutor,
+    /// Where LOITER circles, or RTL's leg starts; set on mode entry.
+    mode_anchor: Ne,
+    /// RTL has reached home and circles it.
+    rtl_home_reached: bool,
+    /// The last guidance step (None when flying wings level).
+    guidance: Option<GuidanceOutput>,
+    /// Position and velocity at the last step.
+    last_nav: NavState,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -186,6 +212,12 @@ impl Autopilot {
             status: SolveStatus::NotRun,
             reference: *initial,
             notices: VecDeque::new(),
+            home: Home::default(),
+            mission: MissionExecutor::new(Home::default().tangent_plane()),
+            mode_anchor: Ne::default(),
+            rtl_home_reached: false,
+            guidance: None,
+            last_nav: nav_state(&initial.state),
         };
         pilot.sync_xi_param();
         Ok(pilot)
@@ -233,6 +265,67 @@ impl Autopilot {
 
     pub fn poll_notice(&mut self) -> Option<Notice> {
         self.notices.pop_front()
+    }
+
+    /// Home: the origin of the north-east plane positions live on, and where RTL flies.
+    pub fn home(&self) -> &Home {
+        &self.home
+    }
+
+    /// Moves home (the plant's north/east must be relative to the same point).
+    pub fn set_home(&mut self, home: Home) {
+        self.home = home;
+        self.mission.set_home(home.tangent_plane());
+    }
+
+    /// Loads `mission` after checking it against the setpoint limits. In AUTO the new
+    /// mission starts at item 0 at the next step; otherwise it waits for AUTO.
+    pub fn set_mission(&mut self, mission: Mission) -> CommandOutcome {
+        let l = self.params.setpoint_limits();
+        let limits = MissionLimits {
+            altitude_min_m: l.altitude_min_m,
+            altitude_max_m: l.altitude_max_m,
+            airspeed_min_mps: l.airspeed_min_mps,
+            airspeed_max_mps: l.airspeed_max_mps,
+        };
+        if let Err(e) = mission.validate(&limits) {
+            return CommandOutcome::denied(format!("Mission refused: {e}"));
+        }
+        self.mission.set_mission(mission);
+        if self.mode == FlightMode::Auto {
+            // Restart from here; an empty mission loiters here.
+            let nav = self.last_nav;
+            self.mission.start(&nav);
+        }
+        CommandOutcome::Accepted
+    }
+
+    /// Makes item `seq` current (MISSION_SET_CURRENT); in AUTO it is flown at once.
+    pub fn set_current_item(&mut self, seq: u16) -> CommandOutcome {
+        if self.mission.set_current_item(seq) {
+            CommandOutcome::Accepted
+        } else {
+            CommandOutcome::denied(format!("no mission item {seq} ({} items)", self.mission.mission().items.len()))
+        }
+    }
+
+    pub fn mission(&self) -> &Mission {
+        self.mission.mission()
+    }
+
+    /// The current mission item (MISSION_CURRENT), 0 without a mission.
+    pub fn current_item(&self) -> u16 {
+        self.mission.current_item()
+    }
+
+    /// The next "mission item reached" event (MISSION_ITEM_REACHED), oldest first.
+    pub fn poll_reached(&mut self) -> Option<u16> {
+        self.mission.poll_reached()
+    }
+
+    /// The last guidance output (None when flying wings level).
+    pub fn guidance(&self) -> Option<&GuidanceOutput> {
+        self.guidance.as_ref()
     }
 
     fn notify(&mut self, severity: Severity, text: String) {
@@ -294,15 +387,22 @@ impl Autopilot {
     }
 
     fn set_mode(&mut self, mode: FlightMode, obs: &Observation) -> CommandOutcome {
+        self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
         match mode {
-            FlightMode::Auto => return CommandOutcome::failed("AUTO refused: no mission loaded"),
+            FlightMode::Auto => {
+                if self.mission.mission().items.is_empty() {
+                    return CommandOutcome::failed("AUTO refused: no mission loaded");
+                }
+                self.mission.start(&nav_state(&obs.state));
+            }
             FlightMode::Rtl => {
+                self.rtl_home_reached = false;
                 let cruise = self.params.get(names::ARSPD_CRUISE).unwrap_or(40.0);
                 let altitude = self.setpoints.target_altitude();
                 if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
                     return CommandOutcome::denied(format!("RTL refused: {e}"));
                 }
-                // Hold the height the vehicle is at: no lateral model to come home with.
+                // Come home at the height flown now.
                 let _ = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command);
             }
             m if m.is_hold() => {
@@ -408,10 +508,105 @@ impl Autopilot {
         }
     }
 
-    /// One integration step of `dt` s: moves the reference, runs the controller
-    /// when its sample is due, and returns the actuator command to hold.
+    /// Bank limit now, rad: `ROLL_LIMIT_DEG`, the airframe's limit and the stall
+    /// margin's load factor at the reference, for the shortest wing in play.
+    pub fn bank_limit(&self, obs: &Observation) -> f64 {
+        let roll_limit = self.params.get(names::ROLL_LIMIT_DEG).unwrap_or(45.0).to_radians();
+        let r = self.setpoints.reference();
+        let xi = obs.xi.min(self.xi_command).clamp(0.0, 1.0);
+        let airspeed = r.airspeed.min(obs.state.airspeed).max(1.0);
+        let qbar_s = 0.5 * sim::dynamics::density(r.altitude) * airspeed * airspeed * self.aircraft.wing_area(xi);
+        let cl_level = self.aircraft.mass_kg * sim::atmosphere::G0 / qbar_s;
+        let margin = self.setpoints.settings().stall_margin;
+        let ratio = margin * margin * cl_level / self.aircraft.aero.cl_max;
+        let stall_bank = if ratio < 1.0 { ratio.acos() } else { 0.0 };
+        roll_limit.min(self.aircraft.bank_max()).min(stall_bank)
+    }
+
+    fn guidance_settings(&self, obs: &Observation) -> GuidanceSettings {
+        let d = GuidanceSettings::default();
+        GuidanceSettings {
+            period_s: self.params.get(names::NAVL1_PERIOD).unwrap_or(d.period_s),
+            damping: self.params.get(names::NAVL1_DAMPING).unwrap_or(d.damping),
+            bank_limit_rad: self.bank_limit(obs),
+        }
+    }
+
+    /// Where the mode wants to fly (None: wings level), applying mission actions.
+    fn nav_target(&mut self, obs: &Observation, bank_limit: f64) -> Option<NavTarget> {
+        let loiter_radius = self.params.get(names::WP_LOITER_RAD).unwrap_or(400.0);
+        // The tightest circle the bank limit allows (5 deg floor: a circle is flown
+        // even where the stall margin leaves almost no bank), with 10 % to spare.
+        let min_radius = 1.1 * guidance::min_turn_radius(obs.state.airspeed, bank_limit.max(5f64.to_radians()));
+        let nav = nav_state(&obs.state);
+        match self.mode {
+            FlightMode::Loiter => {
+                Some(NavTarget::Loiter { center: self.mode_anchor, radius_m: loiter_radius.max(min_radius), clockwise: true })
+            }
+            FlightMode::Rtl => {
+                let home = Ne::default();
+                let radius = self.params.get(names::WP_RADIUS).unwrap_or(90.0);
+                if !self.rtl_home_reached && crate::mission_exec::passed(self.mode_anchor, home, nav.position, radius) {
+                    self.rtl_home_reached = true;
+                    self.notify(Severity::Info, "RTL: home reached, loitering".into());
+                }
+                Some(if self.rtl_home_reached {
+                    NavTarget::Loiter { center: home, radius_m: loiter_radius.max(min_radius), clockwise: true }
+                } else {
+                    NavTarget::Leg { from: self.mode_anchor, to: home }
+                })
+            }
+            FlightMode::Auto => {
+                let settings = ExecSettings {
+                    acceptance_radius_m: self.params.get(names::WP_RADIUS).unwrap_or(90.0),
+                    loiter_radius_m: loiter_radius,
+                    min_radius_m: min_radius,
+                    ..ExecSettings::default()
+                };
+                let was_complete = self.mission.is_complete();
+                let step = self.mission.step(&nav, obs.time_s, &settings);
+                if let Some(altitude) = step.altitude_m {
+                    if let Err(e) = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command) {
+                        self.notify(Severity::Warning, format!("Item {} altitude refused: {e}", self.mission.current_item()));
+                    }
+                }
+                if let Some(action) = step.action {
+                    self.apply_action(action, obs);
+                }
+                if self.mission.is_complete() && !was_complete {
+                    self.notify(Severity::Info, "Mission complete: loitering".into());
+                }
+                Some(step.target)
+            }
+            FlightMode::Fbwb | FlightMode::Cruise | FlightMode::Guided => None,
+        }
+    }
+
+    fn apply_action(&mut self, action: DoAction, obs: &Observation) {
+        let refused = match action {
+            DoAction::ChangeSpeed { airspeed_mps } => {
+                self.setpoints.set_airspeed(&self.aircraft, airspeed_mps, obs.xi, self.xi_command).err().map(|e| e.to_string())
+            }
+            DoAction::ChangeAltitude { altitude_m } => {
+                self.setpoints.set_altitude(&self.aircraft, altitude_m, obs.xi, self.xi_command).err().map(|e| e.to_string())
+            }
+            DoAction::SetMorph { xi } => self.set_xi(xi, obs).reason().map(str::to_owned),
+        };
+        if let Some(why) = refused {
+            self.notify(Severity::Warning, format!("Mission action refused: {why}"));
+        }
+    }
+
+    /// One integration step of `dt` s: moves the reference, runs the lateral
+    /// guidance and, when its sample is due, the controller, and returns the
+    /// actuator command to hold.
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
         self.setpoints.step(dt);
+        self.last_nav = nav_state(&obs.state);
+        let settings = self.guidance_settings(obs);
+        self.guidance =
+            self.nav_target(obs, settings.bank_limit_rad).map(|t| guidance::guide(&settings, &nav_state(&obs.state), &t));
+        self.held.bank = self.guidance.map_or(0.0, |g| g.bank_command);
         self.ticks_per_sample = ((self.controller.sample_time_s() / dt).round() as u64).max(1);
         let due = self.tick % self.ticks_per_sample == 0;
         self.tick += 1;
@@ -419,7 +614,7 @@ impl Autopilot {
             self.reschedule();
             // Where no trim exists at the reference (a limit reached mid-morph) the
             // last one is kept: the controller regulates to something flyable.
-            if let Ok(t) = self.setpoints.trim(&self.aircraft, obs.xi) {
+            if let Ok(t) = self.setpoints.trim(&self.aircraft, obs.xi, obs.state.bank) {
                 self.reference = t;
             }
             let morph_rate = self.morph_rate();
@@ -443,8 +638,15 @@ impl Autopilot {
         PilotOutput { command: self.held, ran_controller: due, status: self.status }
     }
 
-    /// Deviation of the observed state from the reference, for tests and displays.
+    /// Deviation of the observed state from the reference, for tests and displays
+    /// (the reference is the trim in the turn being flown).
     pub fn deviation(&self, obs: &Observation) -> LonVector {
         obs.state.lon() - self.reference.state.lon()
     }
+}
+
+/// Position and ground velocity for the guidance (still air: the air-relative velocity).
+fn nav_state(state: &State) -> NavState {
+    let (vn, ve) = state.velocity_ne();
+    NavState { position: Ne::new(state.north, state.east), velocity: Ne::new(vn, ve) }
 }

@@ -260,11 +260,13 @@ impl Setpoints {
         self.now
     }
 
-    /// The trim the controller regulates to at shape xi: steady flight at the
-    /// reference airspeed and altitude on the reference's flight path.
-    pub fn trim(&self, aircraft: &Aircraft, xi: f64) -> Result<Trim, TrimError> {
+    /// The trim the controller regulates to at shape xi and bank (rad): steady
+    /// flight at the reference airspeed and altitude on the reference's flight
+    /// path, in the coordinated turn the bank makes (wings level at 0), so the
+    /// controller is asked for the turn's load factor rather than left to sag.
+    pub fn trim(&self, aircraft: &Aircraft, xi: f64, bank: f64) -> Result<Trim, TrimError> {
         let gamma = (self.now.climb_rate / self.now.airspeed).clamp(-0.3, 0.3).asin();
-        sim::trim(aircraft, self.now.airspeed, self.now.altitude, xi, gamma)
+        sim::trim_in_turn(aircraft, self.now.airspeed, self.now.altitude, xi, gamma, bank)
     }
 }
 
@@ -304,7 +306,8 @@ mod tests {
         assert!((r.altitude - 5200.0).abs() < 0.05 && (r.airspeed - 45.0).abs() < 0.01, "{r:?}");
         assert!(peak_h < 5200.0 + 0.5 && peak_v < 45.0 + 0.05, "no overshoot: {peak_h} {peak_v}");
         assert!(max_climb <= 2.5 + 1e-9 && max_acc <= 0.3 + 1e-6, "{max_climb} {max_acc}");
-        assert!(sp.trim(&a, 0.0).is_ok());
+        assert!(sp.trim(&a, 0.0, 0.0).is_ok());
+        assert!(sp.trim(&a, 0.0, 0.5).is_err(), "30 deg at 40 m/s stalls the short wing");
     }
 
     #[test]

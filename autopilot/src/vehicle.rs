@@ -15,6 +15,7 @@
 
 use std::fmt;
 
+use sim::lateral::LocalTangentPlane;
 use thiserror::Error;
 
 pub use crate::control::ControllerKind;
@@ -29,11 +30,11 @@ pub enum FlightMode {
     Cruise,
     /// Track setpoints commanded over the link (altitude, airspeed, xi).
     Guided,
-    /// Hold altitude around a point (longitudinal model: behaves like a hold).
+    /// Circle the point where the mode was entered (`WP_LOITER_RAD`, clockwise) at the altitude of entry.
     Loiter,
-    /// Return to the home altitude and the default airspeed.
+    /// Fly home at the current altitude and `ARSPD_CRUISE`, then circle home.
     Rtl,
-    /// Fly the loaded mission (missions arrive in a later issue).
+    /// Fly the loaded mission; at its end, circle where it ended.
     Auto,
 }
 
@@ -215,7 +216,7 @@ pub struct Home {
     pub lon_deg: f64,
     /// Home altitude above mean sea level, m (the zero of "relative altitude").
     pub altitude_amsl_m: f64,
-    /// Fixed track of the longitudinal flight, radians from true north, clockwise.
+    /// Heading at the air start, radians from true north, clockwise.
     pub heading_rad: f64,
 }
 
@@ -226,21 +227,21 @@ impl Default for Home {
     }
 }
 
-/// WGS84 equatorial radius, m.
-const EARTH_RADIUS_M: f64 = 6_378_137.0;
-
 impl Home {
+    /// The local tangent plane (north, east) around home that positions live on.
+    pub fn tangent_plane(&self) -> LocalTangentPlane {
+        LocalTangentPlane::new(self.lat_deg, self.lon_deg)
+    }
+
+    /// Latitude and longitude (degrees, WGS-84) of the point `north_m`, `east_m` from home.
+    pub fn position_ne(&self, north_m: f64, east_m: f64) -> (f64, f64) {
+        self.tangent_plane().to_geodetic(north_m, east_m)
+    }
+
     /// Latitude and longitude (degrees) of the point `downrange_m` metres from home
-    /// along the fixed heading. Flat-earth offset (equirectangular), good to well under
-    /// a metre for the tens of kilometres a longitudinal flight covers.
+    /// along the start heading.
     pub fn position_at(&self, downrange_m: f64) -> (f64, f64) {
-        let north_m = downrange_m * self.heading_rad.cos();
-        let east_m = downrange_m * self.heading_rad.sin();
-        let lat_rad = self.lat_deg.to_radians();
-        let dlat_rad = north_m / EARTH_RADIUS_M;
-        // Guard the pole: cos(lat) -> 0 would blow up the east offset.
-        let dlon_rad = east_m / (EARTH_RADIUS_M * lat_rad.cos().max(1e-6));
-        (self.lat_deg + dlat_rad.to_degrees(), self.lon_deg + dlon_rad.to_degrees())
+        self.position_ne(downrange_m * self.heading_rad.cos(), downrange_m * self.heading_rad.sin())
     }
 }
 
@@ -277,8 +278,28 @@ pub struct VehicleTelemetry {
     pub altitude_amsl_m: f64,
     /// Rate of climb h', m/s.
     pub climb_rate_mps: f64,
-    /// Distance flown from home along the fixed heading, m.
+    /// Distance flown over the ground since the start, m.
     pub downrange_m: f64,
+    /// Bank (roll) angle, rad, positive right wing down.
+    pub roll_rad: f64,
+    /// Heading, rad clockwise from true north, in [0, 2 pi).
+    pub heading_rad: f64,
+    /// Ground velocity north, m/s.
+    pub velocity_north_mps: f64,
+    /// Ground velocity east, m/s.
+    pub velocity_east_mps: f64,
+    /// Latitude, degrees (WGS-84).
+    pub lat_deg: f64,
+    /// Longitude, degrees (WGS-84).
+    pub lon_deg: f64,
+    /// Bank the lateral guidance commands, rad (0 wings level in the hold modes).
+    pub nav_roll_rad: f64,
+    /// Bearing to the current navigation target (waypoint or loiter centre), rad.
+    pub target_bearing_rad: f64,
+    /// Distance to the current navigation target, m (0 without one).
+    pub wp_distance_m: f64,
+    /// Cross-track error, m (right of the leg / outside the circle positive).
+    pub xtrack_error_m: f64,
     /// Morphing ratio xi in [0, 1] (actual, after the morph actuator).
     pub xi: f64,
     /// Morphing-ratio command in [0, 1].
@@ -334,6 +355,16 @@ impl VehicleTelemetry {
             altitude_amsl_m,
             climb_rate_mps: 0.0,
             downrange_m: 0.0,
+            roll_rad: 0.0,
+            heading_rad: home.heading_rad,
+            velocity_north_mps: airspeed_mps * home.heading_rad.cos(),
+            velocity_east_mps: airspeed_mps * home.heading_rad.sin(),
+            lat_deg: home.lat_deg,
+            lon_deg: home.lon_deg,
+            nav_roll_rad: 0.0,
+            target_bearing_rad: home.heading_rad,
+            wp_distance_m: 0.0,
+            xtrack_error_m: 0.0,
             xi: 0.0,
             xi_cmd: 0.0,
             elevator_rad: -0.2687,
@@ -595,6 +626,16 @@ pub mod names {
     pub const ARSPD_MAX: &str = "ARSPD_MAX";
     /// Airspeed the vehicle flies in RTL and at start.
     pub const ARSPD_CRUISE: &str = "ARSPD_CRUISE";
+    /// Bank limit of the lateral guidance, deg.
+    pub const ROLL_LIMIT_DEG: &str = "ROLL_LIMIT_DEG";
+    /// L1 period, s.
+    pub const NAVL1_PERIOD: &str = "NAVL1_PERIOD";
+    /// L1 damping ratio.
+    pub const NAVL1_DAMPING: &str = "NAVL1_DAMPING";
+    /// Default waypoint acceptance radius, m.
+    pub const WP_RADIUS: &str = "WP_RADIUS";
+    /// Default loiter radius, m.
+    pub const WP_LOITER_RAD: &str = "WP_LOITER_RAD";
 }
 
 /// The project's parameter list. Names follow ArduPilot's style (SIM_ for injected
@@ -634,6 +675,12 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p("STALL_MARGIN", Float, 1.02, 1.0, 2.0, "", "Airspeed targets at least this times stall"),
         p("CLMB_RATE_MAX", Float, 2.5, 0.1, 10.0, "m/s", "Reference climb and descent rate limit"),
         p("ARSPD_RATE_MAX", Float, 0.3, 0.05, 5.0, "m/s/s", "Reference airspeed rate limit"),
+        // Lateral guidance and missions (ArduPlane names; ROLL_LIMIT_DEG is in degrees, as there).
+        p(names::ROLL_LIMIT_DEG, Float, 45.0, 5.0, 75.0, "deg", "Bank limit of lateral guidance (also capped by the stall margin)"),
+        p(names::NAVL1_PERIOD, Float, 20.0, 1.0, 60.0, "s", "L1 guidance period"),
+        p(names::NAVL1_DAMPING, Float, 0.75, 0.6, 1.0, "", "L1 guidance damping ratio"),
+        p(names::WP_RADIUS, Float, 90.0, 1.0, 10000.0, "m", "Waypoint acceptance radius when an item gives 0"),
+        p(names::WP_LOITER_RAD, Float, 400.0, 10.0, 10000.0, "m", "Loiter radius when an item gives 0, and in LOITER and RTL"),
         // Morphing.
         p(names::MORPH_XI, Float, 0.0, 0.0, 1.0, "", "Morphing-ratio command xi"),
         p(names::MORPH_RATE, Float, 1.0 / 30.0, 0.001, 1.0, "1/s", "Morph actuator rate limit"),
@@ -667,6 +714,11 @@ mod tests {
             names::ARSPD_MIN,
             names::ARSPD_MAX,
             names::ARSPD_CRUISE,
+            names::ROLL_LIMIT_DEG,
+            names::NAVL1_PERIOD,
+            names::NAVL1_DAMPING,
+            names::WP_RADIUS,
+            names::WP_LOITER_RAD,
         ] {
             assert!(table.index_of(name).is_some(), "{name}");
         }
@@ -719,8 +771,8 @@ mod tests {
     fn downrange_moves_along_heading() {
         let home = Home { heading_rad: 0.0, ..Home::default() };
         let (lat, lon) = home.position_at(1000.0);
-        // 1 km north is 1000 / 6378137 rad of latitude.
-        assert!((lat - home.lat_deg - 0.0089832).abs() < 1e-6);
+        // 1 km north at 47.4 deg is 1000 m over the WGS-84 meridian radius 6 370 064 m.
+        assert!((lat - home.lat_deg - 0.0089945).abs() < 1e-6);
         assert!((lon - home.lon_deg).abs() < 1e-12);
         let east = Home { heading_rad: std::f64::consts::FRAC_PI_2, ..home };
         let (lat, lon) = east.position_at(1000.0);

@@ -161,6 +161,7 @@ impl Vehicle for FakeVehicle {
         self.t.xi = (self.t.xi + dxi).clamp(0.0, 1.0);
         self.apply_trim();
         self.t.downrange_m += self.t.groundspeed_mps * dt;
+        (self.t.lat_deg, self.t.lon_deg) = self.t.home.position_at(self.t.downrange_m);
         self.t.tick += 1;
         self.t.time_s = self.t.tick as f64 * dt;
     }

@@ -157,7 +157,17 @@ fn mm(m: f64) -> i32 {
 
 /// Heading in centidegrees [0, 36000).
 fn heading_cdeg(t: &VehicleTelemetry) -> u16 {
-    (finite(t.home.heading_rad).to_degrees().rem_euclid(360.0) * 100.0) as u16 % 36000
+    cdeg(t.heading_rad)
+}
+
+/// An angle in centidegrees [0, 36000).
+fn cdeg(rad: f64) -> u16 {
+    (finite(rad).to_degrees().rem_euclid(360.0) * 100.0) as u16 % 36000
+}
+
+/// A velocity in cm/s, saturated into i16.
+fn cm_per_s(mps: f64) -> i16 {
+    (finite(mps) * 100.0).clamp(-32767.0, 32767.0) as i16
 }
 
 /// PWM for a normalised value in [-1, 1] (1000..2000 µs).
@@ -225,8 +235,8 @@ pub fn autopilot_version(system_id: u8) -> MavMessage {
 /// Calls `send` with each message of stream `id` (several for NAMED_VALUE_FLOAT, none
 /// for ids that are not streamed).
 pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut send: impl FnMut(&MavMessage)) {
-    let (lat, lon) = t.home.position_at(finite(t.downrange_m));
-    let heading = finite(t.home.heading_rad);
+    let (lat, lon) = (t.lat_deg, t.lon_deg);
+    let heading = finite(t.heading_rad);
     let gs = finite(t.groundspeed_mps);
     match id {
         HEARTBEAT_ID => send(&heartbeat(t, ctx)),
@@ -264,7 +274,7 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
         })),
         ATTITUDE_ID => send(&MavMessage::ATTITUDE(ATTITUDE_DATA {
             time_boot_ms: time_boot_ms(t),
-            roll: 0.0,
+            roll: f32_of(t.roll_rad),
             pitch: f32_of(t.theta_rad),
             yaw: f32_of(heading),
             rollspeed: 0.0,
@@ -278,8 +288,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 lon: deg_e7(lon),
                 alt: mm(t.altitude_amsl_m),
                 relative_alt: mm(t.relative_altitude_m()),
-                vx: (gs * heading.cos() * 100.0) as i16,
-                vy: (gs * heading.sin() * 100.0) as i16,
+                vx: cm_per_s(t.velocity_north_mps),
+                vy: cm_per_s(t.velocity_east_mps),
                 // NED: down is positive.
                 vz: (-finite(t.climb_rate_mps) * 100.0) as i16,
                 hdg: heading_cdeg(t),
@@ -304,15 +314,15 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             ..MISSION_CURRENT_DATA::DEFAULT
         })),
         NAV_CONTROLLER_OUTPUT_ID => send(&MavMessage::NAV_CONTROLLER_OUTPUT(NAV_CONTROLLER_OUTPUT_DATA {
-            nav_roll: 0.0,
+            nav_roll: f32_of(t.nav_roll_rad.to_degrees()),
             nav_pitch: f32_of(t.theta_rad.to_degrees()),
             // ArduPilot's sign: positive when the target is above / faster.
             alt_error: f32_of(t.setpoints.altitude_amsl_m - t.altitude_amsl_m),
             aspd_error: f32_of(t.setpoints.airspeed_mps - t.airspeed_mps),
-            xtrack_error: 0.0,
+            xtrack_error: f32_of(t.xtrack_error_m),
             nav_bearing: (heading_cdeg(t) / 100) as i16,
-            target_bearing: (heading_cdeg(t) / 100) as i16,
-            wp_dist: 0,
+            target_bearing: (cdeg(t.target_bearing_rad) / 100) as i16,
+            wp_dist: finite(t.wp_distance_m).clamp(0.0, 65535.0) as u16,
         })),
         VFR_HUD_ID => send(&MavMessage::VFR_HUD(VFR_HUD_DATA {
             airspeed: f32_of(t.airspeed_mps),
@@ -406,6 +416,9 @@ mod tests {
         t.altitude_amsl_m = f64::NAN;
         t.airspeed_mps = f64::INFINITY;
         t.downrange_m = f64::NEG_INFINITY;
+        t.lat_deg = f64::NAN;
+        t.heading_rad = f64::INFINITY;
+        t.velocity_north_mps = 1e9;
         t.time_s = f64::NAN;
         for s in STREAMS {
             for_each(s.id, &t, &ctx, 1, |_| {});

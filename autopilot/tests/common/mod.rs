@@ -82,7 +82,11 @@ pub fn run_with(ctrl: &mut Controller, ac: &Aircraft, sc: &Scenario, settle_from
     let limits = autopilot::control::Limits::default().to_si();
     let trim0 = sim::trim(ac, 40.0, 5000.0, 0.0, 0.0).unwrap();
     let start = trim0.state.lon() + sc.initial_offset;
-    let mut plant = Plant::new(ac.clone(), trim0.state.with_lon(&start), sim::Actuators { controls: trim0.controls, xi: 0.0 });
+    let mut plant = Plant::new(
+        ac.clone(),
+        trim0.state.with_lon(&start),
+        sim::Actuators { controls: trim0.controls, xi: 0.0, bank_command: 0.0 },
+    );
     let specs: Vec<DisturbanceSpec> = sc
         .disturbance
         .map(|(f, m, t0, t1)| {

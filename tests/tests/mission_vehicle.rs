@@ -1,0 +1,89 @@
+//! The served vehicle flies missions in AUTO: plant, lateral guidance, mission
+//! executor and the tube MPC (the default controller) through the `Vehicle` contract.
+
+use autopilot::vehicle::{CommandOutcome, FlightMode, Home, Vehicle, VehicleCommand};
+use missions::{Mission, MissionCommand};
+use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
+use sim::Aircraft;
+
+fn wp(home: &Home, north: f64, east: f64, altitude_m: f64) -> MissionCommand {
+    let (lat_deg, lon_deg) = home.position_ne(north, east);
+    MissionCommand::Waypoint { lat_deg, lon_deg, altitude_m, acceptance_radius_m: 100.0 }
+}
+
+#[test]
+fn auto_flies_a_circuit_with_speed_change_morph_and_jump() {
+    let home = Home::default();
+    let mut v = SimVehicle::new(VehicleSetup::paper(Aircraft::default_aircraft())).unwrap();
+    let mission = Mission {
+        items: vec![
+            MissionCommand::ChangeSpeed { airspeed_mps: 45.0 },
+            wp(&home, 3000.0, 0.0, 5000.0),
+            MissionCommand::SetMorph { xi: 1.0 },
+            wp(&home, 3000.0, 2000.0, 5000.0),
+            wp(&home, 0.0, 2000.0, 5000.0),
+            wp(&home, 0.0, 0.0, 5000.0),
+            MissionCommand::Jump { target: 1, repeat: 1 },
+        ],
+    };
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Auto)).reason().map(|r| r.contains("no mission")), Some(true));
+    assert_eq!(v.set_mission(mission), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Auto)), CommandOutcome::Accepted);
+    let mut reached = Vec::new();
+    let (mut worst_h, mut v_lo, mut v_hi, mut max_bank, mut max_xi) = (0.0f64, f64::INFINITY, 0.0f64, 0.0f64, 0.0f64);
+    for _ in 0..(600.0 / STEP_S) as usize {
+        v.step();
+        while let Some(seq) = v.poll_reached() {
+            reached.push(seq);
+        }
+        let t = v.telemetry();
+        if t.time_s > 40.0 {
+            // After the 40 -> 45 m/s speed change has settled.
+            worst_h = worst_h.max((t.altitude_amsl_m - 5000.0).abs());
+            v_lo = v_lo.min(t.airspeed_mps);
+            v_hi = v_hi.max(t.airspeed_mps);
+        }
+        max_bank = max_bank.max(t.roll_rad.abs());
+        max_xi = max_xi.max(t.xi);
+    }
+    let t = v.telemetry();
+    // Every item once, the circuit (items 1-5) twice: the jump repeats once.
+    assert_eq!(reached, vec![0, 1, 2, 3, 4, 5, 1, 2, 3, 4, 5, 6]);
+    assert!((max_xi - 1.0).abs() < 1e-9, "the morph ran: xi {max_xi}");
+    // Measured: 1.1 m and 44.2..45.7 m/s through eight 90 deg turns at up to 45 deg bank.
+    assert!(worst_h < 2.5, "altitude held within {worst_h} m through the turns");
+    assert!(v_lo > 43.5 && v_hi < 46.5, "airspeed {v_lo}..{v_hi} m/s");
+    assert!(max_bank <= 45f64.to_radians() + 1e-6, "bank limit: {} deg", max_bank.to_degrees());
+    // At the end: circling the last position on the 400 m default loiter.
+    assert_eq!(t.mission_seq, 6);
+    assert!((t.wp_distance_m - 400.0).abs() < 10.0 && t.roll_rad > 0.2, "loitering: {t:?}");
+    // Not asserted: ctrl_fail_count. The tube MPC falls back at every sample once
+    // xi = 1 at 45 m/s, turning or not (GUIDED wings level shows the same; found
+    // here, reported, not a lateral effect).
+}
+
+#[test]
+fn rtl_flies_home_and_circles_it() {
+    let mut v = SimVehicle::new(VehicleSetup::paper(Aircraft::default_aircraft())).unwrap();
+    assert_eq!(v.command(VehicleCommand::SetXi { xi: 1.0 }), CommandOutcome::Accepted);
+    // Fly north for two minutes, then come home.
+    for _ in 0..(120.0 / STEP_S) as usize {
+        v.step();
+    }
+    let out = v.telemetry();
+    assert!(out.lat_deg > Home::default().lat_deg + 0.04, "flew north: {}", out.lat_deg);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Rtl)), CommandOutcome::Accepted);
+    let home = Home::default().tangent_plane();
+    let mut closest = f64::INFINITY;
+    for _ in 0..(300.0 / STEP_S) as usize {
+        v.step();
+        let t = v.telemetry();
+        let (n, e) = home.to_local(t.lat_deg, t.lon_deg);
+        closest = closest.min(n.hypot(e));
+    }
+    let t = v.telemetry();
+    let (n, e) = home.to_local(t.lat_deg, t.lon_deg);
+    assert!(closest < 100.0, "passed over home: closest {closest} m");
+    assert!((n.hypot(e) - 400.0).abs() < 15.0, "circling home at 400 m: {} m", n.hypot(e));
+    assert!((t.altitude_amsl_m - 5000.0).abs() < 2.0, "at the altitude it left at: {}", t.altitude_amsl_m);
+}
