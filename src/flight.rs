@@ -2,7 +2,10 @@
 //! integration step, with the controller at its sample time (its output held
 //! in between), and records everything a summary, a CSV or a plot needs.
 //! Open-loop runs also carry the LPV model along with the same inputs and
-//! disturbances (paper section 4.1).
+//! disturbances (paper section 4.1). A scenario with a mission is flown in AUTO
+//! by the whole autopilot instead (guidance, mission executor, setpoints and
+//! the controller chosen by `CTRL_TYPE`, at the autopilot's default tuning;
+//! the scenario's `[controller]` table and morph schedule do not apply).
 //!
 //! Time is an integer tick of `integration.step_s`; nothing here reads the
 //! wall clock except to time the controller and the whole run.
@@ -12,7 +15,9 @@ use std::time::Instant;
 use autopilot::control::{
     ControlContext, ControlError, Controller, ControllerKind, ControllerSettings, FallbackLevel, Reference, SolveStatus,
 };
-use missions::Scenario;
+use autopilot::pilot::{param_for_controller, Autopilot, Observation};
+use autopilot::vehicle::{names, CommandOutcome, FlightMode, Home, ParamTable, VehicleCommand};
+use missions::{MissionCommand, Scenario};
 use serde::Deserialize;
 use sim::dynamics::{DisturbanceVector, InputVector, LonVector};
 use sim::integrator::rk4_step;
@@ -64,6 +69,17 @@ pub struct FlightRecord {
     pub setup_s: f64,
     /// Flying the scenario, s.
     pub wall_s: f64,
+    /// Mission runs: the items reached, in order.
+    pub reached: Vec<ReachedItem>,
+}
+
+/// One MISSION_ITEM_REACHED of a mission run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReachedItem {
+    pub seq: u16,
+    pub time_s: f64,
+    /// Horizontal distance to the item's point when reached, m (items with a point).
+    pub distance_m: Option<f64>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -78,6 +94,10 @@ pub enum FlightError {
     Settings(String),
     #[error("controller: {0}")]
     Controller(#[from] ControlError),
+    #[error("autopilot: {0}")]
+    Autopilot(#[from] autopilot::pilot::AutopilotError),
+    #[error("mission: {0}")]
+    Mission(String),
 }
 
 /// Which settings the scenario's `[controller]` table starts from.
@@ -148,6 +168,12 @@ impl<'a> FlightSetup<'a> {
 
     /// Flies one controller through the scenario.
     pub fn fly(&self, kind: ControllerKind) -> Result<FlightRecord, FlightError> {
+        if self.scenario.mission_file.is_some() {
+            return Err(FlightError::Mission("mission_file needs the mission-file parser; give [[mission_item]]s".into()));
+        }
+        if self.scenario.mission().is_some() {
+            return self.fly_mission(kind);
+        }
         let setup_start = Instant::now();
         let mut controller = Controller::new(kind, &self.settings, &self.lpv, self.aircraft)?;
         let setup_s = setup_start.elapsed().as_secs_f64();
@@ -244,6 +270,116 @@ impl<'a> FlightSetup<'a> {
             solve_times_us,
             setup_s,
             wall_s: wall.elapsed().as_secs_f64(),
+            reached: Vec::new(),
         })
+    }
+
+    /// Flies the scenario's mission in AUTO with the autopilot and controller `kind`.
+    fn fly_mission(&self, kind: ControllerKind) -> Result<FlightRecord, FlightError> {
+        let sc = self.scenario;
+        let mission = sc.mission().unwrap_or_default();
+        let setup_start = Instant::now();
+        let mut params = ParamTable::with_defaults();
+        let ctrl = param_for_controller(kind)
+            .ok_or_else(|| FlightError::Mission(format!("controller {kind} cannot fly a mission (no CTRL_TYPE)")))?;
+        params.set_by_name(names::CTRL_TYPE, ctrl).map_err(|e| FlightError::Mission(e.to_string()))?;
+        let home = Home::default();
+        let mut initial = self.initial;
+        initial.state.heading = home.heading_rad;
+        let mut pilot = Autopilot::new(self.aircraft.clone(), params, &initial)?;
+        pilot.set_home(home);
+        let ltp = home.tangent_plane();
+        let mut plant = Plant::at_trim(self.aircraft.clone(), &initial);
+        plant.aircraft_mut().actuators.morph_rate_max_per_s = pilot.morph_rate();
+        let observe = |plant: &Plant| Observation { time_s: plant.time_s(), state: *plant.state(), xi: plant.xi() };
+        let refused =
+            |what: &str, o: CommandOutcome| FlightError::Mission(format!("{what}: {}", o.reason().unwrap_or("refused")));
+        match pilot.set_mission(mission.clone()) {
+            CommandOutcome::Accepted => {}
+            o => return Err(refused("loading", o)),
+        }
+        match pilot.command(VehicleCommand::SetMode(FlightMode::Auto), &observe(&plant)) {
+            CommandOutcome::Accepted => {}
+            o => return Err(refused("AUTO", o)),
+        }
+        let setup_s = setup_start.elapsed().as_secs_f64();
+
+        let wall = Instant::now();
+        let dt = sc.integration.step_s;
+        let n_steps = (sc.duration_s / dt).round() as u64;
+        let mut field = sim::disturbance::DisturbanceField::new(&sc.disturbance, sc.seed)?;
+        let mut samples = Vec::with_capacity(n_steps as usize + 1);
+        let mut solve_times_us = Vec::new();
+        let mut reached = Vec::new();
+        let (mut ending, mut steps_outside_fit, mut solve_us) = (Ending::Completed, 0, 0.0);
+        let record = |plant: &Plant, pilot: &Autopilot, w: Disturbance, solve_us: f64, status: &'static str| Sample {
+            time_s: plant.time_s(),
+            xi: plant.xi(),
+            xi_command: pilot.xi_command(),
+            state: *plant.state(),
+            reference: pilot.reference().state.lon(),
+            reference_input: pilot.reference().controls.to_vector(),
+            elevator: plant.controls().elevator,
+            throttle: plant.controls().throttle,
+            disturbance: w,
+            solve_us,
+            solver_status: status,
+            lpv: None,
+        };
+        samples.push(record(&plant, &pilot, Disturbance::default(), 0.0, "not-run"));
+        for k in 0..n_steps {
+            let t = k as f64 * dt;
+            let started = Instant::now();
+            let out = pilot.step(&observe(&plant), dt);
+            if out.ran_controller {
+                solve_us = started.elapsed().as_secs_f64() * 1e6;
+                solve_times_us.push(solve_us);
+            }
+            let w = field.sample(t, dt);
+            match plant.step(&out.command, &w, dt) {
+                Ok(sim::Validity::Valid) => {}
+                Ok(sim::Validity::AlphaOutsideFit { .. }) => steps_outside_fit += 1,
+                Err(e) => {
+                    ending = Ending::LeftValidity(e);
+                    break;
+                }
+            }
+            while let Some(seq) = pilot.poll_reached() {
+                let s = plant.state();
+                let point = mission.items.get(usize::from(seq)).and_then(item_point);
+                let distance_m = point.map(|(lat, lon)| {
+                    let (n, e) = ltp.to_local(lat, lon);
+                    (s.north - n).hypot(s.east - e)
+                });
+                reached.push(ReachedItem { seq, time_s: plant.time_s(), distance_m });
+            }
+            samples.push(record(&plant, &pilot, w, solve_us, status_name(out.status)));
+        }
+        let stats = pilot.controller_stats();
+        Ok(FlightRecord {
+            controller: kind.as_str().to_owned(),
+            samples,
+            ending,
+            steps_outside_fit,
+            solves: stats.solves,
+            solver_failures: stats.failures,
+            fallbacks: stats.fallbacks,
+            solve_times_us,
+            setup_s,
+            wall_s: wall.elapsed().as_secs_f64(),
+            reached,
+        })
+    }
+}
+
+/// The point (lat, lon degrees) a navigation item flies to.
+fn item_point(item: &MissionCommand) -> Option<(f64, f64)> {
+    match *item {
+        MissionCommand::Waypoint { lat_deg, lon_deg, .. }
+        | MissionCommand::LoiterUnlimited { lat_deg, lon_deg, .. }
+        | MissionCommand::LoiterTime { lat_deg, lon_deg, .. }
+        | MissionCommand::LoiterTurns { lat_deg, lon_deg, .. } => Some((lat_deg, lon_deg)),
+        MissionCommand::ReturnToLaunch => Some(Home::default().position_ne(0.0, 0.0)),
+        _ => None,
     }
 }

@@ -4,12 +4,13 @@
 
 use std::collections::BTreeMap;
 
-use missions::scenario::{PassCriteria, StateBounds};
+use missions::scenario::{PassCriteria, StateBounds, WaypointsReached};
+use missions::MissionCommand;
 use missions::Scenario;
 use serde::Serialize;
 use sim::dynamics::LonVector;
 
-use crate::flight::{Ending, FlightRecord, Sample};
+use crate::flight::{Ending, FlightRecord, ReachedItem, Sample};
 
 /// The summary's key for each state, and the factor from SI to its unit.
 pub const STATE_KEYS: [(&str, f64); 5] = [
@@ -186,6 +187,27 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
             detail: format!("{} fallbacks, at most {max} allowed", rec.fallbacks),
         });
     }
+    if let Some(w) = &c.waypoints_reached {
+        out.push(judge_waypoints(w, n, rec, scenario));
+    }
+    for (key, band, value) in [
+        ("altitude_band_m", c.altitude_band_m, (|s: &Sample| s.state.altitude) as fn(&Sample) -> f64),
+        ("airspeed_band_mps", c.airspeed_band_mps, |s: &Sample| s.state.airspeed),
+    ] {
+        if let Some([lo, hi]) = band {
+            let (min, max) = rec
+                .samples
+                .iter()
+                .filter(|s| after(s))
+                .map(value)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+            out.push(CriterionResult {
+                name: format!("pass[{n}].{key}"),
+                passed: min >= lo && max <= hi,
+                detail: format!("{min:.3} .. {max:.3} within [{lo}, {hi}]{suffix}"),
+            });
+        }
+    }
     if let Some(l) = &c.lpv_agreement {
         let (passed, detail) = if rec.samples.first().is_some_and(|s| s.lpv.is_some()) {
             let d = difference(&rec.samples, |s| after(s) && s.time_s < l.until_s, |s| s.state.lon() - s.lpv.unwrap_or_default());
@@ -200,6 +222,33 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
         });
     }
     out
+}
+
+/// Every waypoint item of the mission must be reached each time the mission comes
+/// to it; here: at least once, every reach within `within_m`, the last by `by_s`.
+fn judge_waypoints(w: &WaypointsReached, n: usize, rec: &FlightRecord, scenario: &Scenario) -> CriterionResult {
+    let waypoints: Vec<u16> = scenario
+        .mission_item
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| matches!(m, MissionCommand::Waypoint { .. }))
+        .map(|(i, _)| i as u16)
+        .collect();
+    let reaches: Vec<&ReachedItem> = rec.reached.iter().filter(|r| waypoints.contains(&r.seq)).collect();
+    let missing: Vec<u16> = waypoints.iter().copied().filter(|seq| !reaches.iter().any(|r| r.seq == *seq)).collect();
+    let far = reaches.iter().map(|r| r.distance_m.unwrap_or(f64::INFINITY)).fold(0.0, f64::max);
+    let last = reaches.iter().map(|r| r.time_s).fold(0.0, f64::max);
+    CriterionResult {
+        name: format!("pass[{n}].waypoints_reached"),
+        passed: !waypoints.is_empty() && missing.is_empty() && far <= w.within_m && last <= w.by_s,
+        detail: format!(
+            "{} reaches of {} waypoints, missing {missing:?}; farthest {far:.1} m (<= {} m), last at {last:.1} s (<= {} s)",
+            reaches.len(),
+            waypoints.len(),
+            w.within_m,
+            w.by_s
+        ),
+    }
 }
 
 /// Summarises one flight against its scenario.

@@ -257,6 +257,16 @@ impl Autopilot {
         }
     }
 
+    /// Solves, failures and fallbacks of every controller flown so far.
+    pub fn controller_stats(&self) -> ControllerStats {
+        let s = self.controller.stats();
+        ControllerStats {
+            solves: self.retired_stats.solves + s.solves,
+            failures: self.retired_stats.failures + s.failures,
+            fallbacks: self.retired_stats.fallbacks + s.fallbacks,
+        }
+    }
+
     /// Failures plus fallbacks of every controller flown so far.
     pub fn controller_failures(&self) -> u64 {
         let s = self.controller.stats();

@@ -25,9 +25,30 @@
 //! [[pass]]                 # criteria; `controllers` limits which runs they judge
 //! max_abs_dev = { airspeed_mps = 0.5, altitude_m = 1.0 }
 //! ```
+//!
+//! A scenario with a mission is flown in AUTO by the autopilot (guidance,
+//! mission executor and the controller in the loop) from home (47.397742 N,
+//! 8.545594 E, heading north) instead of by the bare controller:
+//!
+//! ```toml
+//! [[mission_item]]         # a missions::MissionCommand; `kind` names the item
+//! kind = "waypoint"
+//! lat_deg = 47.4247
+//! lon_deg = 8.545594
+//! altitude_m = 5000.0
+//! acceptance_radius_m = 100.0
+//! [[pass]]
+//! waypoints_reached = { within_m = 150.0, by_s = 600.0 }
+//! altitude_band_m = [4995.0, 5005.0]
+//! airspeed_band_mps = [38.0, 47.0]
+//! ```
+//! `mission_file` names a mission file instead (read by the mission-file
+//! parsers; inline items and a file exclude each other).
 
 use serde::{Deserialize, Serialize};
 use sim::disturbance::DisturbanceSpec;
+
+use crate::mission::{Mission, MissionCommand, MissionLimits};
 use std::path::Path;
 use thiserror::Error;
 
@@ -76,7 +97,18 @@ pub struct Scenario {
     pub controller: toml::Table,
     #[serde(default)]
     pub pass: Vec<PassCriteria>,
+    /// An inline mission, flown in AUTO (see the module docs).
+    #[serde(default)]
+    pub mission_item: Vec<MissionCommand>,
+    /// A mission file, relative to the scenario file, flown in AUTO.
+    #[serde(default)]
+    pub mission_file: Option<String>,
 }
+
+/// The envelope inline missions are checked against: the vehicle's default setpoint
+/// limits (ALT_MIN, ALT_MAX, ARSPD_MIN, ARSPD_MAX).
+pub const SCENARIO_MISSION_LIMITS: MissionLimits =
+    MissionLimits { altitude_min_m: 500.0, altitude_max_m: 8000.0, airspeed_min_mps: 25.0, airspeed_max_mps: 60.0 };
 
 fn default_controllers() -> Vec<String> {
     vec!["open-loop".into()]
@@ -190,6 +222,21 @@ pub struct PassCriteria {
     #[serde(default = "yes")]
     pub completes: bool,
     pub lpv_agreement: Option<LpvAgreement>,
+    /// Mission runs: every waypoint item reached, each within a distance and by a time.
+    pub waypoints_reached: Option<WaypointsReached>,
+    /// Altitude stays in [low, high] m AMSL.
+    pub altitude_band_m: Option<[f64; 2]>,
+    /// Airspeed stays in [low, high] m/s.
+    pub airspeed_band_mps: Option<[f64; 2]>,
+}
+
+/// Every NAV_WAYPOINT of the mission reached (each time it comes up), at most
+/// `within_m` from its point when reached, all by `by_s`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WaypointsReached {
+    pub within_m: f64,
+    pub by_s: f64,
 }
 
 fn yes() -> bool {
@@ -289,6 +336,18 @@ impl Scenario {
                 }
                 bounds.push((format!("pass[{n}].lpv_agreement.max_abs_diff"), l.max_abs_diff));
             }
+            if let Some(w) = p.waypoints_reached {
+                if !(w.within_m.is_finite() && w.within_m > 0.0 && w.by_s.is_finite() && w.by_s > 0.0) {
+                    return bad(&format!("pass[{n}].waypoints_reached"), "within_m and by_s must be finite and > 0");
+                }
+            }
+            for (key, band) in [("altitude_band_m", p.altitude_band_m), ("airspeed_band_mps", p.airspeed_band_mps)] {
+                if let Some([lo, hi]) = band {
+                    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                        return bad(&format!("pass[{n}].{key}"), "must be [low, high], finite, low < high");
+                    }
+                }
+            }
             for (prefix, b) in bounds {
                 for (key, v) in b.entries() {
                     if let Some(v) = v {
@@ -299,7 +358,21 @@ impl Scenario {
                 }
             }
         }
+        if !self.mission_item.is_empty() && self.mission_file.is_some() {
+            return bad("mission_file", "give either mission_file or [[mission_item]], not both");
+        }
+        if let Some(m) = self.mission() {
+            m.validate(&SCENARIO_MISSION_LIMITS).map_err(|e| {
+                let key = e.item().map_or("mission_item".to_owned(), |i| format!("mission_item[{i}]"));
+                (key, e.to_string())
+            })?;
+        }
         Ok(())
+    }
+
+    /// The inline mission, if the scenario has one.
+    pub fn mission(&self) -> Option<Mission> {
+        (!self.mission_item.is_empty()).then(|| Mission { items: self.mission_item.clone() })
     }
 
     /// The xi command at time t (s).
@@ -361,6 +434,17 @@ mod tests {
     }
 
     #[test]
+    fn inline_missions_parse() {
+        let text = format!(
+            "{MIN}[[mission_item]]\nkind = \"set_morph\"\nxi = 1.0\n[[mission_item]]\nkind = \"jump\"\ntarget = 0\nrepeat = 2\n"
+        );
+        let s = Scenario::from_toml_str(&text, "t").unwrap();
+        let m = s.mission().unwrap();
+        assert_eq!(m.items, vec![MissionCommand::SetMorph { xi: 1.0 }, MissionCommand::Jump { target: 0, repeat: 2 }]);
+        assert!(Scenario::from_toml_str(MIN, "t").unwrap().mission().is_none());
+    }
+
+    #[test]
     fn errors_name_the_key() {
         let cases = [
             (format!("{MIN}[[morph]]\nstart_s = 1.0\nend_s = 2.0\nxi = 1.5\n"), "morph[0].xi"),
@@ -370,6 +454,9 @@ mod tests {
             (MIN.replace("airspeed_mps = 40.0", "airspeed = 40.0"), "airspeed"),
             (format!("{MIN}[[disturbance]]\nkind = \"sine\"\n"), "sine"),
             (format!("{MIN}[[pass]]\nmax_abs_dev = {{ altitude_m = nan }}\n"), "pass[0].max_abs_dev.altitude_m"),
+            (format!("{MIN}[[mission_item]]\nkind = \"change_speed\"\nairspeed_mps = 90.0\n"), "mission_item[0]"),
+            (format!("{MIN}[[mission_item]]\nkind = \"warp\"\n"), "warp"),
+            (format!("{MIN}[[pass]]\naltitude_band_m = [5.0, 1.0]\n"), "pass[0].altitude_band_m"),
         ];
         for (text, key) in cases {
             let err = Scenario::from_toml_str(&text, "bad.toml").unwrap_err().to_string();

@@ -1,0 +1,59 @@
+//! The example missions (`missions/examples/*.toml`) flown headless in AUTO by
+//! the autopilot with the tube MPC (the default controller) in the loop, judged
+//! by their own pass criteria and by what the flight record shows.
+
+use autopilot::control::ControllerKind;
+use missions::Scenario;
+use morphsim::flight::{FlightRecord, FlightSetup, Preset};
+use morphsim::summary::summary;
+use sim::Aircraft;
+
+fn fly(name: &str) -> (Scenario, FlightRecord) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/examples").join(format!("{name}.toml"));
+    let sc = Scenario::from_file(&path).unwrap();
+    let aircraft = Aircraft::default_aircraft();
+    let record = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap().fly(ControllerKind::Tube).unwrap();
+    let s = summary(&sc, std::slice::from_ref(&record));
+    for c in s.controllers.values() {
+        assert!(c.criteria.len() >= 4, "judged by the file's criteria");
+        for cr in &c.criteria {
+            assert!(cr.passed, "{name}: {} failed: {}", cr.name, cr.detail);
+        }
+    }
+    (sc, record)
+}
+
+#[test]
+fn rectangle_with_morph_speed_change_and_jump() {
+    let (_, rec) = fly("rectangle-morph");
+    let seqs: Vec<u16> = rec.reached.iter().map(|r| r.seq).collect();
+    // Items 1-5 twice (DO_JUMP repeats once), then the jump itself completes.
+    assert_eq!(seqs, vec![0, 1, 2, 3, 4, 5, 1, 2, 3, 4, 5, 6]);
+    let morph_at = rec.reached.iter().find(|r| r.seq == 3).unwrap().time_s;
+    let full_span = rec.samples.iter().find(|s| s.xi >= 1.0 - 1e-9).expect("the morph ran").time_s;
+    // The morph actuator takes 30 s from xi = 0 to 1.
+    assert!((full_span - morph_at - 30.0).abs() < 0.1, "morph from {morph_at} s to {full_span} s");
+    let last = rec.samples.last().unwrap();
+    assert!(last.state.bank > 0.2, "circling at the end (clockwise): bank {}", last.state.bank);
+    // Measured: altitude 4999.1..5001.1 m and airspeed 44.3..45.7 m/s through the
+    // turns (the file's bands are 3 m and 1.5 m/s around 5000 m and 45 m/s).
+    let worst_h = rec.samples.iter().filter(|s| s.time_s > 40.0).map(|s| (s.state.altitude - 5000.0).abs()).fold(0.0, f64::max);
+    assert!(worst_h < 2.0, "{worst_h}");
+}
+
+#[test]
+fn climb_loiter_turns_and_return_to_launch() {
+    let (_, rec) = fly("climb-and-loiter");
+    let seqs: Vec<u16> = rec.reached.iter().map(|r| r.seq).collect();
+    assert_eq!(seqs, vec![0, 1, 2, 3, 4], "every item completes, RTL last");
+    let at = |seq: u16| rec.reached.iter().find(|r| r.seq == seq).unwrap().time_s;
+    // Two turns of a 500 m circle at 40 m/s take 2 x 78.5 s once the circle is captured.
+    let loiter_s = at(3) - at(2);
+    assert!(loiter_s > 157.0 && loiter_s < 260.0, "loiter took {loiter_s} s");
+    let top = rec.samples.iter().map(|s| s.state.altitude).fold(0.0, f64::max);
+    assert!((top - 5100.0).abs() < 2.0, "climbed to the waypoint's 5100 m: {top}");
+    // RTL ends the mission circling home on the 400 m default loiter.
+    let last = rec.samples.last().unwrap();
+    let r = last.state.north.hypot(last.state.east);
+    assert!(at(4) < 500.0 && (r - 400.0).abs() < 20.0, "RTL at {} s, then {r} m from home", at(4));
+}
