@@ -307,7 +307,8 @@ mod tests {
         assert!(peak_h < 5200.0 + 0.5 && peak_v < 45.0 + 0.05, "no overshoot: {peak_h} {peak_v}");
         assert!(max_climb <= 2.5 + 1e-9 && max_acc <= 0.3 + 1e-6, "{max_climb} {max_acc}");
         assert!(sp.trim(&a, 0.0, 0.0).is_ok());
-        assert!(sp.trim(&a, 0.0, 0.5).is_err(), "30 deg at 40 m/s stalls the short wing");
+        // In a 30 deg turn the reference asks for the load factor: more alpha.
+        assert!(sp.trim(&a, 0.0, 0.5).unwrap().state.alpha > sp.trim(&a, 0.0, 0.0).unwrap().state.alpha + 0.01);
     }
 
     #[test]
