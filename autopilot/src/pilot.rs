@@ -188,7 +188,7 @@ impl Autopilot {
         let settings = controller_settings(&params)?;
         let setpoints = Setpoints::new(setpoint_settings(&params)?, initial.state.altitude, initial.state.airspeed)?;
         let lpv = LpvModel::fit(&aircraft, initial.state.airspeed, initial.state.altitude, 1)?.model;
-        let kind = controller_for_param(param(&params, names::CTRL_TYPE)?).unwrap_or(ControllerKind::Tube);
+        let kind = controller_for_param(param(&params, names::CTRL_TYPE)?).unwrap_or(ControllerKind::Mpc);
         let controller = Controller::new(kind, &settings, &lpv, &aircraft)?;
         let ticks_per_sample = 1;
         let mut pilot = Self {

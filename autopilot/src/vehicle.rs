@@ -401,7 +401,7 @@ impl VehicleTelemetry {
             armed: true,
             in_air: true,
             setpoints: TrackedSetpoints { altitude_amsl_m, airspeed_mps, xi: 0.0 },
-            controller: ControllerKind::Tube,
+            controller: ControllerKind::Mpc,
             ctrl_solve_time_s: 0.0,
             ctrl_fail_count: 0,
             home,
@@ -699,7 +699,7 @@ pub fn default_params() -> Vec<ParamDescriptor> {
     };
     vec![
         // Controller choice and tuning.
-        p(names::CTRL_TYPE, Int, 2.0, 0.0, 3.0, "", "Controller: 0 MPC, 1 RMPC, 2 tube, 3 LQR"),
+        p(names::CTRL_TYPE, Int, 0.0, 0.0, 3.0, "", "Controller: 0 MPC, 1 RMPC, 2 tube, 3 LQR"),
         p("CTRL_TS", Float, 0.1, 0.02, 2.0, "s", "Controller sample time"),
         p("CTRL_HORIZON", Int, 10.0, 1.0, 50.0, "", "Prediction horizon, steps"),
         p("CTRL_Q_V", Float, 10.0, 0.0, 1e6, "", "State weight on airspeed"),

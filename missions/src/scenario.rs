@@ -285,7 +285,7 @@ impl Scenario {
     }
 
     /// The default scenario around a bare mission: named after the file, flown for
-    /// [`MISSION_DURATION_S`] by the tube MPC (the served vehicle's default), starting
+    /// [`MISSION_DURATION_S`] by the MPC (the served vehicle's default), starting
     /// level at the first item's altitude (else home's, else the paper's 5000 m), at
     /// the cruise airspeed (40 m/s) with xi = 0. Where it starts horizontally is the
     /// flight's business (the planned home, when the file has one).
@@ -296,7 +296,7 @@ impl Scenario {
             description: format!("mission {}", file.path),
             duration_s: MISSION_DURATION_S,
             seed: 0,
-            controllers: vec!["tube".into()],
+            controllers: vec!["mpc".into()],
             initial: Initial {
                 altitude_m: file.first_altitude_m().unwrap_or(5000.0),
                 airspeed_mps: DEFAULT_CRUISE_MPS,

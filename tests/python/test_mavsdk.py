@@ -56,7 +56,7 @@ def test_mavsdk_connect_health_telemetry_arm_speed_params(server):
             assert math.isclose(rate, 1.0 / 30.0, rel_tol=1e-5)
             await param.set_param_float("MORPH_RATE", 0.05)
             assert math.isclose(await param.get_param_float("MORPH_RATE"), 0.05, rel_tol=1e-6)
-            assert await param.get_param_int("CTRL_TYPE") == 2
+            assert await param.get_param_int("CTRL_TYPE") == 0
 
             # Under the ArduPilot identity set_actuator is DO_SET_SERVO(index, value):
             # the morph servo (MORPH_SERVO_CH = 9) at 2000 us commands xi = 1.

@@ -126,7 +126,7 @@ def test_set_param_and_read_back(server):
             texts.append(msg.text)
         elif msg is not None:
             p = msg
-    assert p is not None and p.param_id == "CTRL_TYPE" and p.param_value == 2
+    assert p is not None and p.param_id == "CTRL_TYPE" and p.param_value == 0
     assert any("CTRL_TYPE" in t for t in texts), texts
 
 

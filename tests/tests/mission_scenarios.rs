@@ -12,7 +12,7 @@ fn fly(name: &str) -> (Scenario, FlightRecord) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/examples").join(format!("{name}.toml"));
     let sc = Scenario::from_file(&path).unwrap();
     let aircraft = Aircraft::default_aircraft();
-    let record = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap().fly(ControllerKind::Tube).unwrap();
+    let record = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap().fly(ControllerKind::Mpc).unwrap();
     let s = summary(&sc, std::slice::from_ref(&record));
     for c in s.controllers.values() {
         assert!(c.criteria.len() >= 4, "judged by the file's criteria");

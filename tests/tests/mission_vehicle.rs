@@ -1,5 +1,5 @@
 //! The served vehicle flies missions in AUTO: plant, lateral guidance, mission
-//! executor and the tube MPC (the default controller) through the `Vehicle` contract.
+//! executor and the MPC (the default controller) through the `Vehicle` contract.
 
 use autopilot::vehicle::{CommandOutcome, FlightMode, Home, Vehicle, VehicleCommand};
 use missions::{Mission, MissionCommand};
@@ -57,9 +57,10 @@ fn auto_flies_a_circuit_with_speed_change_morph_and_jump() {
     // At the end: circling the last position on the 400 m default loiter.
     assert_eq!(t.mission_seq, 6);
     assert!((t.wp_distance_m - 400.0).abs() < 10.0 && t.roll_rad > 0.2, "loitering: {t:?}");
-    // Not asserted: ctrl_fail_count. The tube MPC falls back at every sample once
-    // xi = 1 at 45 m/s, turning or not (GUIDED wings level shows the same; found
-    // here, reported, not a lateral effect).
+    // The default controller (MPC) flies the whole circuit without a fallback. (The
+    // tube MPC falls back at every sample once xi = 1 at 45 m/s: its terminal
+    // condition is infeasible there; a known defect, README.)
+    assert_eq!(t.ctrl_fail_count, 0, "controller fallbacks in the circuit");
 }
 
 #[test]
