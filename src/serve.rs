@@ -46,6 +46,10 @@ pub struct ServeArgs {
     /// Aircraft definition (TOML); default: the embedded calibrated aircraft.
     #[arg(long, value_name = "FILE")]
     aircraft: Option<PathBuf>,
+    /// Parameters to start with: MAVProxy/ArduPilot `.parm` (`NAME VALUE` lines) or
+    /// QGroundControl `.params`; each is written as a PARAM_SET would be.
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
     /// Record every packet sent and received, MAVProxy tlog format.
     #[arg(long, value_name = "FILE")]
     tlog: Option<PathBuf>,
@@ -86,7 +90,10 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         Some(path) => VehicleSetup::from_scenario(aircraft, &Scenario::from_file(path)?),
         None => VehicleSetup::paper(aircraft),
     };
-    let vehicle = SimVehicle::new(setup).context("building the vehicle")?;
+    let mut vehicle = SimVehicle::new(setup).context("building the vehicle")?;
+    if let Some(path) = &args.params {
+        load_params(&mut vehicle, path)?;
+    }
     let (link, mut end) = vehicle_link(vehicle.telemetry(), vehicle.params().clone());
     let stop = stop_flag();
     let vehicle_stop = stop.clone();
@@ -118,6 +125,22 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         bail!("the vehicle thread panicked");
     }
     result.map(|_| ())
+}
+
+/// Writes every parameter of the file at `path`, through the same checks as a
+/// PARAM_SET; the first bad one stops the start with its file, line and reason.
+fn load_params(vehicle: &mut SimVehicle, path: &std::path::Path) -> anyhow::Result<()> {
+    for entry in missions::params::read(path)? {
+        let at = format!("{}:{}", path.display(), entry.line);
+        let Some(index) = vehicle.params().index_of(&entry.name) else {
+            bail!("{at}: no parameter {}", entry.name);
+        };
+        let outcome = vehicle.command(autopilot::vehicle::VehicleCommand::SetParam { index, value: entry.value });
+        if let Some(reason) = outcome.reason() {
+            bail!("{at}: {} = {}: {reason}", entry.name, entry.value);
+        }
+    }
+    Ok(())
 }
 
 /// Completes on Ctrl-C, or SIGTERM on Unix (what test harnesses and service managers

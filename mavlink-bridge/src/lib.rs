@@ -71,8 +71,8 @@
 //! name or index), PARAM_SET (always answered with PARAM_VALUE holding the current
 //! value; a refusal adds a STATUSTEXT), REQUEST_DATA_STREAM, FILE_TRANSFER_PROTOCOL
 //! (NAK FileNotFound, so clients fall back to the parameter list), TIMESYNC, PING.
-//! Garbage, bad-CRC and undecodable datagrams are counted (SYS_STATUS errors_comm) and
-//! dropped.
+//! Garbage, bad-CRC, truncated, undecodable and oversized (more than 2048 bytes)
+//! datagrams are counted (SYS_STATUS errors_comm) and dropped.
 //!
 //! # Missions
 //! The mission protocol (mavlink.io "Mission Protocol") for mission type MISSION; fence

@@ -95,6 +95,17 @@ impl BridgeLink {
     pub fn telemetry(&self) -> VehicleTelemetry {
         *self.telemetry.borrow()
     }
+
+    /// A receiver of the telemetry snapshots the vehicle publishes, for observers
+    /// beside the bridge (a test, a run summary) that must not go through MAVLink.
+    pub fn watch_telemetry(&self) -> watch::Receiver<VehicleTelemetry> {
+        self.telemetry.clone()
+    }
+
+    /// A receiver of the parameter table the vehicle publishes.
+    pub fn watch_params(&self) -> watch::Receiver<ParamTable> {
+        self.params.clone()
+    }
 }
 
 /// The vehicle thread's end of the link.

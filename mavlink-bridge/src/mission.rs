@@ -193,6 +193,17 @@ fn mission_error_code(e: &MissionError, sources: &[u16]) -> MavMissionResult {
     }
 }
 
+/// The item as numbers: degE7 positions of MISSION_ITEM_INT unscaled to degrees.
+pub fn raw_item(it: &RawMissionItem) -> RawItem {
+    let scale = if it.int && item::is_positional(it.command) { 1e-7 } else { 1.0 };
+    let p = it.params.map(f64::from);
+    RawItem {
+        command: it.command,
+        frame: it.frame,
+        params: [p[0], p[1], p[2], p[3], it.x * scale, it.y * scale, f64::from(it.z)],
+    }
+}
+
 /// The dialect's enum for the commands [`item::to_raw`] produces.
 fn mav_cmd(command: u16) -> MavCmd {
     match command {
@@ -388,14 +399,7 @@ impl MissionService {
         up.last_request = now;
         up.retries = 0;
         if it.seq >= self.first_seq {
-            let positional = item::is_positional(it.command);
-            let scale = if it.int && positional { 1e-7 } else { 1.0 };
-            let p = it.params.map(f64::from);
-            let raw = RawItem {
-                command: it.command,
-                frame: it.frame,
-                params: [p[0], p[1], p[2], p[3], it.x * scale, it.y * scale, f64::from(it.z)],
-            };
+            let raw = raw_item(it);
             let ctx = ItemContext {
                 home_altitude_m: Some(view.telemetry.home.altitude_amsl_m),
                 morph_servo_channel: view.params.get(names::MORPH_SERVO_CH).unwrap_or(9.0),

@@ -167,7 +167,8 @@ impl Bridge {
         let BridgeLink { commands, telemetry, params, mut notices, mission, mut reached } = link;
         let (done_tx, mut done_rx) = mpsc::channel(crate::link::COMMAND_QUEUE * 2);
         let mut server = Server::new(&socket, config, Vehicle { commands, telemetry, params, mission }, tlog, done_tx);
-        let mut rx_buf = [0u8; 2048];
+        // One byte more than the largest datagram we take, so a longer one shows.
+        let mut rx_buf = [0u8; MAX_DATAGRAM + 1];
         let mut tick = tokio::time::interval(TICK);
         tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
         let mut housekeeping = tokio::time::interval(Duration::from_secs(1));
@@ -194,6 +195,10 @@ impl Bridge {
         result.map(|()| stats)
     }
 }
+
+/// The longest datagram taken: a few MAVLink frames (280 bytes at most each) packed
+/// by a router fit; anything longer is not MAVLink traffic and is dropped whole.
+pub const MAX_DATAGRAM: usize = 2048;
 
 /// Errors about one datagram or one peer (ICMP port unreachable reported on some
 /// systems, an interrupted call): logged, not fatal.
@@ -478,6 +483,12 @@ impl<'a> Server<'a> {
 
     fn on_datagram(&mut self, data: &[u8], from: SocketAddr) {
         self.stats.rx_datagrams += 1;
+        if data.len() > MAX_DATAGRAM {
+            // The kernel cut it to our buffer: whatever it held is incomplete.
+            self.stats.rx_bad_datagrams += 1;
+            debug!(%from, "datagram longer than {MAX_DATAGRAM} bytes dropped");
+            return;
+        }
         let mut frames = std::mem::take(&mut self.frames);
         wire::frames(data, &mut frames);
         if frames.is_empty() {

@@ -83,7 +83,7 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
         MISSION_START => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Auto)),
         DO_CHANGE_ALTITUDE => {
             // param2 is the frame; NaN/0 is the default (AMSL, MAV_FRAME_GLOBAL).
-            let frame = if p[1].is_finite() { p[1] } else { 0.0 };
+            let frame = if p[1].is_nan() { 0.0 } else { p[1] };
             if frame.fract() != 0.0 || !(0.0..=255.0).contains(&frame) {
                 return deny("altitude frame invalid");
             }
@@ -105,8 +105,9 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
         DO_CHANGE_SPEED | GUIDED_CHANGE_SPEED => speed(p[0], p[1], params),
         DO_SET_ACTUATOR => {
             // Actuator 1 of set 0 is the morph actuator; NaN means "no change" for
-            // every slot, so only p1 matters. p7 is the actuator-set index.
-            if p[6].is_finite() && p[6] != 0.0 {
+            // every slot, so only p1 matters. p7 is the actuator-set index (NaN: set
+            // 0, as in a mission item).
+            if !p[6].is_nan() && p[6] != 0.0 {
                 return deny("DO_SET_ACTUATOR: only actuator set 0 exists");
             }
             let value = p[0];

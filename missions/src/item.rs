@@ -176,7 +176,7 @@ pub fn from_raw(raw: &RawItem, ctx: &ItemContext) -> Result<MissionCommand, Item
         }
         cmd::DO_CHANGE_ALTITUDE => {
             // The altitude's frame is p2 when the item itself says "no frame".
-            let f = if raw.frame == frame::MISSION && p[1].is_finite() {
+            let f = if raw.frame == frame::MISSION && !p[1].is_nan() {
                 match whole(p[1], 0.0, 255.0) {
                     Some(f) => f as u8,
                     None => return Err(invalid(c, 2, format!("frame {} is not a frame number", p[1]))),
@@ -189,7 +189,7 @@ pub fn from_raw(raw: &RawItem, ctx: &ItemContext) -> Result<MissionCommand, Item
             MissionCommand::ChangeAltitude { altitude_m: altitude_amsl(c, f, p[0], ctx)? }
         }
         cmd::DO_SET_ACTUATOR => {
-            if p[6].is_finite() && p[6] != 0.0 {
+            if !p[6].is_nan() && p[6] != 0.0 {
                 return Err(invalid(c, 7, "only actuator set 0 exists"));
             }
             if p[0].is_nan() {

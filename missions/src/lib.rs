@@ -9,12 +9,14 @@
 //!   parameters) to and from [`MissionCommand`]: the one translation used by
 //!   the MAVLink bridge and by the mission files.
 //! - [`mod@file`]: QGroundControl `.plan` and `QGC WPL 110` mission files.
+//! - [`params`]: parameter files (MAVProxy `.parm`, QGroundControl `.params`).
 //! - `missions/paper/`: the paper's experiments as scenario files;
 //!   `missions/examples/`: example missions (a rectangle circuit).
 
 pub mod file;
 pub mod item;
 pub mod mission;
+pub mod params;
 pub mod scenario;
 
 pub use file::{MissionFile, MissionFileError, PlannedHome};

@@ -1,0 +1,103 @@
+//! Parameter files, as ground stations save them, so a vehicle can start with a
+//! user's settings (`morphsim serve --params FILE`):
+//!
+//! - MAVProxy / ArduPilot `.parm`: `NAME VALUE` (or `NAME,VALUE`) per line;
+//! - QGroundControl `.params`: `SYSID<TAB>COMPID<TAB>NAME<TAB>VALUE<TAB>TYPE`.
+//!
+//! `#` starts a comment; blank lines are skipped. This module only reads the format;
+//! whether a name exists and a value is in range is the vehicle's parameter table's
+//! check, which the caller runs naming the file and line.
+
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+/// One `NAME VALUE` of a parameter file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamEntry {
+    /// 1-based line number, for messages.
+    pub line: usize,
+    pub name: String,
+    pub value: f64,
+}
+
+/// Why a parameter file could not be read.
+#[derive(Debug, Error)]
+pub enum ParamFileError {
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}:{line}: {reason}")]
+    Line { path: PathBuf, line: usize, reason: String },
+}
+
+/// Reads `path`.
+pub fn read(path: &Path) -> Result<Vec<ParamEntry>, ParamFileError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ParamFileError::Io { path: path.to_owned(), source })?;
+    parse(&text).map_err(|(line, reason)| ParamFileError::Line { path: path.to_owned(), line, reason })
+}
+
+/// Parses a parameter file's text; an error is (line, reason).
+pub fn parse(text: &str) -> Result<Vec<ParamEntry>, (usize, String)> {
+    let mut entries: Vec<ParamEntry> = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = i + 1;
+        let content = raw.split('#').next().unwrap_or("").trim();
+        if content.is_empty() {
+            continue;
+        }
+        let fields: Vec<&str> = if content.contains('\t') {
+            content.split('\t').map(str::trim).collect()
+        } else {
+            content.split(|c: char| c == ',' || c.is_whitespace()).filter(|f| !f.is_empty()).collect()
+        };
+        let (name, value) = match fields.as_slice() {
+            [name, value] => (*name, *value),
+            // QGroundControl: vehicle id, component id, name, value, MAV_PARAM_TYPE.
+            [sysid, compid, name, value, _type] if sysid.parse::<u8>().is_ok() && compid.parse::<u8>().is_ok() => (*name, *value),
+            _ => return Err((line, format!("expected `NAME VALUE` or QGroundControl's 5 columns, got {content:?}"))),
+        };
+        let value: f64 = value.parse().map_err(|_| (line, format!("{name}: {value:?} is not a number")))?;
+        if !value.is_finite() {
+            return Err((line, format!("{name}: {value} is not a finite number")));
+        }
+        if let Some(first) = entries.iter().find(|e| e.name == name) {
+            return Err((line, format!("{name} is also set on line {}", first.line)));
+        }
+        entries.push(ParamEntry { line, name: name.to_owned(), value });
+    }
+    Ok(entries)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mavproxy_and_qgc_formats() {
+        let mavproxy = "# saved by MAVProxy\nARSPD_CRUISE     42.000000\nCTRL_TYPE,3\n\nFS_GCS_ENABLE 1 # RTL\n";
+        let e = parse(mavproxy).unwrap();
+        assert_eq!(e.len(), 3);
+        assert_eq!((e[0].line, e[0].name.as_str(), e[0].value), (2, "ARSPD_CRUISE", 42.0));
+        assert_eq!((e[1].name.as_str(), e[1].value), ("CTRL_TYPE", 3.0));
+        assert_eq!((e[2].line, e[2].value), (5, 1.0));
+        let qgc = "# Onboard parameters for Vehicle 1\n#\n# Vehicle-Id Component-Id Name Value Type\n1\t1\tARSPD_CRUISE\t42\t9\n";
+        let e = parse(qgc).unwrap();
+        assert_eq!((e[0].line, e[0].name.as_str(), e[0].value), (4, "ARSPD_CRUISE", 42.0));
+    }
+
+    #[test]
+    fn malformed_lines_name_the_line_and_reason() {
+        let (line, reason) = parse("A 1\nB\n").unwrap_err();
+        assert_eq!(line, 2);
+        assert!(reason.contains("NAME VALUE"), "{reason}");
+        let (line, reason) = parse("A 1\nB x\n").unwrap_err();
+        assert_eq!(line, 2);
+        assert!(reason.contains("B") && reason.contains("not a number"), "{reason}");
+        let (_, reason) = parse("A nan\n").unwrap_err();
+        assert!(reason.contains("finite"), "{reason}");
+        let (line, reason) = parse("A 1\nA 2\n").unwrap_err();
+        assert_eq!(line, 2);
+        assert!(reason.contains("line 1"), "{reason}");
+        assert!(parse("1\t1\tA\n").is_err());
+    }
+}

@@ -1,0 +1,704 @@
+//! Bad input end to end, against the real vehicle (`SimVehicle`: plant, autopilot and
+//! parameters) behind the MAVLink bridge on loopback:
+//!
+//! - every float field of every handled command and message set to NaN, +inf, -inf
+//!   and out-of-range values in turn (one table): a used field is DENIED with a
+//!   STATUSTEXT and the vehicle's state unchanged, except where MAVLink gives NaN a
+//!   meaning ("no change", "default"), which then holds; a field the command does not
+//!   use changes nothing about its answer;
+//! - every parameter written with NaN, infinities and values outside its range: the
+//!   PARAM_VALUE answer holds the old value, with a STATUSTEXT;
+//! - garbage, truncated, bad-CRC and oversized datagrams are counted (SYS_STATUS
+//!   errors_comm) and dropped, and the vehicle keeps flying and answering.
+//!
+//! Mission items' float fields are checked in `bad_mission_items.rs` (the same
+//! translation serves MISSION_ITEM, MISSION_ITEM_INT and the mission files).
+
+#![allow(deprecated)]
+
+use std::net::SocketAddr;
+use std::sync::atomic::Ordering;
+use std::time::Duration;
+
+use autopilot::vehicle::{FlightMode, ParamTable, TrackedSetpoints, VehicleTelemetry};
+use mavlink::dialects::ardupilotmega::{
+    MavCmd, MavFrame, MavMessage, MavParamType, PositionTargetTypemask, COMMAND_INT_DATA, COMMAND_LONG_DATA, PARAM_SET_DATA,
+    SET_POSITION_TARGET_GLOBAL_INT_DATA,
+};
+use mavlink::{MAVLinkV2MessageRaw, MavHeader};
+use mavlink_bridge::wire;
+use mavlink_bridge::{Bridge, BridgeConfig, BridgeStats};
+use morphsim::vehicle::{SimVehicle, VehicleSetup};
+use sim::Aircraft;
+use tokio::net::UdpSocket;
+use tokio::sync::{oneshot, watch};
+use tokio::time::{timeout, Instant};
+
+const GCS: MavHeader = MavHeader { system_id: 255, component_id: 190, sequence: 0 };
+const ACCEPTED: u8 = 0;
+const DENIED: u8 = 2;
+
+/// The real vehicle behind a bridge, a client socket that is the bridge's `--out`, and
+/// direct views of the vehicle's published telemetry and parameters (the state that a
+/// refused command must not change).
+struct Harness {
+    client: UdpSocket,
+    bridge_addr: SocketAddr,
+    telemetry: watch::Receiver<VehicleTelemetry>,
+    params: watch::Receiver<ParamTable>,
+    stop_bridge: Option<oneshot::Sender<()>>,
+    bridge: tokio::task::JoinHandle<Result<BridgeStats, mavlink_bridge::BridgeError>>,
+    stop_vehicle: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    vehicle: Option<std::thread::JoinHandle<()>>,
+    seq: u8,
+}
+
+/// What a refused command must leave as it was.
+#[derive(Debug, Clone, PartialEq)]
+struct State {
+    mode: FlightMode,
+    armed: bool,
+    targets: TrackedSetpoints,
+    mission_seq: u16,
+    mission_count: u16,
+    params: Vec<f64>,
+}
+
+impl Harness {
+    async fn start() -> Harness {
+        let client = UdpSocket::bind("127.0.0.1:0").await.expect("bind client");
+        let vehicle = SimVehicle::new(VehicleSetup::paper(Aircraft::default_aircraft())).expect("vehicle");
+        let (link, mut end) = mavlink_bridge::vehicle_link(
+            autopilot::vehicle::Vehicle::telemetry(&vehicle),
+            autopilot::vehicle::Vehicle::params(&vehicle).clone(),
+        );
+        let telemetry = link.watch_telemetry();
+        let params = link.watch_params();
+        let stop_vehicle = mavlink_bridge::link::stop_flag();
+        let stop = stop_vehicle.clone();
+        let vehicle_thread = std::thread::spawn(move || {
+            let mut vehicle = vehicle;
+            mavlink_bridge::run_paced(&mut vehicle, &mut end, 4.0, &stop);
+        });
+        let config = BridgeConfig {
+            listen: "127.0.0.1:0".parse().expect("addr"),
+            outs: vec![client.local_addr().expect("addr")],
+            ..BridgeConfig::default()
+        };
+        let bridge = Bridge::bind(config, link).await.expect("bind bridge");
+        let bridge_addr = bridge.local_addr().expect("addr");
+        let (tx, rx) = oneshot::channel::<()>();
+        let task = tokio::spawn(bridge.run(async {
+            let _ = rx.await;
+        }));
+        Harness {
+            client,
+            bridge_addr,
+            telemetry,
+            params,
+            stop_bridge: Some(tx),
+            bridge: task,
+            stop_vehicle,
+            vehicle: Some(vehicle_thread),
+            seq: 0,
+        }
+    }
+
+    async fn stop(mut self) -> BridgeStats {
+        if let Some(tx) = self.stop_bridge.take() {
+            let _ = tx.send(());
+        }
+        let stats = (&mut self.bridge).await.expect("join").expect("bridge ok");
+        self.stop_vehicle.store(true, Ordering::Relaxed);
+        if let Some(v) = self.vehicle.take() {
+            v.join().expect("vehicle thread");
+        }
+        stats
+    }
+
+    async fn send(&mut self, msg: &MavMessage) {
+        let mut raw = MAVLinkV2MessageRaw::new();
+        raw.serialize_message(MavHeader { sequence: self.seq, ..GCS }, msg);
+        self.seq = self.seq.wrapping_add(1);
+        self.client.send_to(raw.raw_bytes(), self.bridge_addr).await.expect("send");
+    }
+
+    async fn send_bytes(&self, bytes: &[u8]) {
+        self.client.send_to(bytes, self.bridge_addr).await.expect("send");
+    }
+
+    /// Drops whatever is queued on the client socket.
+    async fn drain(&self) {
+        let mut buf = [0u8; 2048];
+        while let Ok(Ok(_)) = timeout(Duration::from_millis(1), self.client.recv_from(&mut buf)).await {}
+    }
+
+    /// Reads frames for at most `within`, handing each to `f` until it returns `Some`.
+    async fn wait_for<T>(&self, within: Duration, mut f: impl FnMut(&wire::Frame) -> Option<T>) -> Option<T> {
+        let deadline = Instant::now() + within;
+        let mut buf = [0u8; 2048];
+        let mut frames = Vec::new();
+        loop {
+            let left = deadline.checked_duration_since(Instant::now())?;
+            let Ok(Ok((n, _))) = timeout(left, self.client.recv_from(&mut buf)).await else {
+                return None;
+            };
+            wire::frames(&buf[..n], &mut frames);
+            for frame in &frames {
+                if let Some(t) = f(frame) {
+                    return Some(t);
+                }
+            }
+        }
+    }
+
+    /// Sends `msg` and waits for the ACK of `command`: (result, STATUSTEXTs seen first).
+    async fn command(&mut self, msg: &MavMessage, command: u16) -> (Option<u8>, Vec<String>) {
+        self.drain().await;
+        self.send(msg).await;
+        let mut texts = Vec::new();
+        let result = self
+            .wait_for(Duration::from_secs(3), |frame| {
+                if frame.message_id == wire::COMMAND_ACK_ID {
+                    let p = frame.payload();
+                    let ack_command = u16::from_le_bytes([p[0], p.get(1).copied().unwrap_or(0)]);
+                    if ack_command == command {
+                        return Some(p.get(2).copied().unwrap_or(0));
+                    }
+                }
+                if let Ok(MavMessage::STATUSTEXT(t)) = frame.parse() {
+                    texts.push(t.text.to_str().unwrap_or("").to_owned());
+                }
+                None
+            })
+            .await;
+        (result, texts)
+    }
+
+    /// Waits until the vehicle has published two more steps, so the snapshot includes
+    /// everything a command just did.
+    async fn settle(&mut self) {
+        let tick = self.telemetry.borrow().tick;
+        let _ = timeout(Duration::from_secs(2), async {
+            while self.telemetry.borrow().tick < tick + 2 {
+                if self.telemetry.changed().await.is_err() {
+                    break;
+                }
+            }
+        })
+        .await;
+    }
+
+    async fn state(&mut self) -> State {
+        self.settle().await;
+        let t = *self.telemetry.borrow();
+        let params = self.params.borrow().iter().map(|(_, v)| v).collect();
+        State {
+            mode: t.mode,
+            armed: t.armed,
+            targets: t.setpoints,
+            mission_seq: t.mission_seq,
+            mission_count: t.mission_count,
+            params,
+        }
+    }
+
+    /// GUIDED at 5000 m, 40 m/s, xi 0: the state every case starts from. In GUIDED the
+    /// targets change only on command.
+    async fn reset(&mut self) {
+        let steps: [(MavCmd, [f32; 7]); 4] = [
+            (MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            (MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE, [5000.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            (MavCmd::MAV_CMD_DO_CHANGE_SPEED, [0.0, 40.0, -1.0, 0.0, 0.0, 0.0, 0.0]),
+            (MavCmd::MAV_CMD_DO_SET_ACTUATOR, [-1.0, f32::NAN, f32::NAN, f32::NAN, f32::NAN, f32::NAN, 0.0]),
+        ];
+        for (cmd, p) in steps {
+            let (result, texts) = self.command(&long(cmd, p), cmd as u16).await;
+            assert_eq!(result, Some(ACCEPTED), "reset step {cmd:?} {p:?}: {texts:?}");
+        }
+    }
+}
+
+fn long(cmd: MavCmd, p: [f32; 7]) -> MavMessage {
+    MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+        param1: p[0],
+        param2: p[1],
+        param3: p[2],
+        param4: p[3],
+        param5: p[4],
+        param6: p[5],
+        param7: p[6],
+        command: cmd,
+        target_system: 1,
+        target_component: 1,
+        confirmation: 0,
+    })
+}
+
+/// COMMAND_INT with `p[4]`, `p[5]` as x and y (degE7; non-finite become 0) and `p[6]` as z.
+fn int(cmd: MavCmd, p: [f32; 7]) -> MavMessage {
+    let degree_e7 = |v: f32| if v.is_finite() { v as i32 } else { 0 };
+    MavMessage::COMMAND_INT(COMMAND_INT_DATA {
+        param1: p[0],
+        param2: p[1],
+        param3: p[2],
+        param4: p[3],
+        x: degree_e7(p[4]),
+        y: degree_e7(p[5]),
+        z: p[6],
+        command: cmd,
+        target_system: 1,
+        target_component: 1,
+        frame: MavFrame::MAV_FRAME_GLOBAL,
+        current: 0,
+        autocontinue: 0,
+    })
+}
+
+/// What a field's bad values must lead to.
+#[derive(Debug, Clone, Copy)]
+enum Field {
+    /// Not read by the command: any value leaves the answer as it is with a clean
+    /// field (and the command does what it does).
+    Unused,
+    /// Read by the command: infinities and `out` are DENIED with a STATUSTEXT and
+    /// change nothing; NaN as `nan` says. `keep` are values MAVLink defines as "no
+    /// change": ACCEPTED, nothing changes.
+    Used { nan: Nan, out: &'static [f32], keep: &'static [f32] },
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Nan {
+    /// No meaning: DENIED like any bad value.
+    Denied,
+    /// "No change": ACCEPTED, nothing changes.
+    NoChange,
+    /// "Use the default": the same answer as the baseline.
+    Default,
+}
+
+use Field::{Unused, Used};
+
+const fn used(out: &'static [f32]) -> Field {
+    Used { nan: Nan::Denied, out, keep: &[] }
+}
+
+/// One command: a valid baseline and what each of its seven fields means.
+struct CommandCase {
+    command: MavCmd,
+    baseline: [f32; 7],
+    fields: [Field; 7],
+}
+
+const NAN: f32 = f32::NAN;
+
+/// Every command the bridge handles (translate.rs), with MAVLink's parameter meanings.
+fn command_table() -> Vec<CommandCase> {
+    use MavCmd::*;
+    const ALT_OUT: &[f32] = &[1e6, -1e6, 100.0, 9000.0];
+    const SPEED_TYPE_OUT: &[f32] = &[2.0, 3.0, -1.0, 0.5];
+    const SPEED_OUT: &[f32] = &[1000.0, 5.0, 0.0, -3.0, 61.0];
+    let u = Unused;
+    vec![
+        CommandCase {
+            command: MAV_CMD_DO_SET_MODE,
+            baseline: [1.0, 6.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            fields: [used(&[0.0, 256.0, -1.0]), used(&[2.5, -1.0, 1e9, 1.0]), u, u, u, u, u],
+        },
+        CommandCase {
+            command: MAV_CMD_COMPONENT_ARM_DISARM,
+            baseline: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            // param2 is "force" only when it is the magic 21196; anything else is no force.
+            fields: [used(&[0.5, 2.0, -1.0]), u, u, u, u, u, u],
+        },
+        CommandCase { command: MAV_CMD_NAV_TAKEOFF, baseline: [0.0; 7], fields: [u; 7] },
+        CommandCase { command: MAV_CMD_NAV_LAND, baseline: [0.0; 7], fields: [u; 7] },
+        CommandCase { command: MAV_CMD_NAV_RETURN_TO_LAUNCH, baseline: [0.0; 7], fields: [u; 7] },
+        // Loiter where the vehicle is: radius and position are not read (documented).
+        CommandCase { command: MAV_CMD_NAV_LOITER_UNLIM, baseline: [0.0; 7], fields: [u; 7] },
+        CommandCase { command: MAV_CMD_MISSION_START, baseline: [0.0; 7], fields: [u; 7] },
+        CommandCase {
+            command: MAV_CMD_DO_CHANGE_ALTITUDE,
+            baseline: [5100.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            fields: [used(ALT_OUT), Used { nan: Nan::Default, out: &[10.0, 1.5, -1.0, 300.0], keep: &[] }, u, u, u, u, u],
+        },
+        CommandCase {
+            command: MAV_CMD_GUIDED_CHANGE_ALTITUDE,
+            baseline: [0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 5100.0],
+            fields: [u, u, u, u, u, u, used(ALT_OUT)],
+        },
+        CommandCase {
+            command: MAV_CMD_DO_REPOSITION,
+            baseline: [-1.0, 1.0, 0.0, NAN, 0.0, 0.0, 5100.0],
+            // Only the altitude is flown (documented); NaN altitude is "keep".
+            fields: [u, u, u, u, u, u, Used { nan: Nan::NoChange, out: ALT_OUT, keep: &[] }],
+        },
+        CommandCase {
+            command: MAV_CMD_DO_CHANGE_SPEED,
+            baseline: [0.0, 45.0, -1.0, 0.0, 0.0, 0.0, 0.0],
+            fields: [used(SPEED_TYPE_OUT), Used { nan: Nan::Denied, out: SPEED_OUT, keep: &[-1.0] }, u, u, u, u, u],
+        },
+        CommandCase {
+            command: MAV_CMD_GUIDED_CHANGE_SPEED,
+            baseline: [0.0, 45.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            fields: [used(SPEED_TYPE_OUT), Used { nan: Nan::Denied, out: SPEED_OUT, keep: &[-1.0] }, u, u, u, u, u],
+        },
+        CommandCase {
+            command: MAV_CMD_DO_SET_ACTUATOR,
+            baseline: [0.5, NAN, NAN, NAN, NAN, NAN, 0.0],
+            fields: [
+                Used { nan: Nan::NoChange, out: &[1.5, -2.0, 1e9], keep: &[] },
+                u,
+                u,
+                u,
+                u,
+                u,
+                // The actuator set: NaN is set 0, as in a mission item.
+                Used { nan: Nan::Default, out: &[1.0, 2.0, -1.0, 0.5], keep: &[] },
+            ],
+        },
+        CommandCase {
+            command: MAV_CMD_DO_SET_SERVO,
+            baseline: [9.0, 1600.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            fields: [used(&[3.0, 9.5, -1.0]), used(&[999.0, 2001.0, -5.0, 1e9]), u, u, u, u, u],
+        },
+        CommandCase {
+            command: MAV_CMD_SET_MESSAGE_INTERVAL,
+            baseline: [30.0, 100_000.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            fields: [used(&[-1.0, 1e9, 0.5]), used(&[-5.0, -0.5]), u, u, u, u, u],
+        },
+        CommandCase {
+            command: MAV_CMD_GET_MESSAGE_INTERVAL,
+            baseline: [30.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            fields: [used(&[-1.0, 1e9, 0.5]), u, u, u, u, u, u],
+        },
+        CommandCase {
+            command: MAV_CMD_REQUEST_MESSAGE,
+            baseline: [30.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            fields: [used(&[-1.0, 1e9, 0.5]), u, u, u, u, u, u],
+        },
+        CommandCase {
+            command: MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES,
+            baseline: [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            fields: [u; 7],
+        },
+        CommandCase { command: MAV_CMD_GET_HOME_POSITION, baseline: [0.0; 7], fields: [u; 7] },
+        CommandCase {
+            command: MAV_CMD_DO_SET_MISSION_CURRENT,
+            baseline: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            fields: [Used { nan: Nan::Denied, out: &[1e9, 0.5, -2.0], keep: &[-1.0] }, u, u, u, u, u, u],
+        },
+    ]
+}
+
+/// The values a field is set to in turn: the non-finite three, then the case's own.
+fn bad_values(field: Field) -> Vec<(f32, Expect)> {
+    let mut v = Vec::new();
+    match field {
+        Unused => {
+            for x in [NAN, f32::INFINITY, f32::NEG_INFINITY, 1e30, -1e30] {
+                v.push((x, Expect::AsBaseline));
+            }
+        }
+        Used { nan, out, keep } => {
+            v.push((
+                NAN,
+                match nan {
+                    Nan::Denied => Expect::Denied,
+                    Nan::NoChange => Expect::NoChange,
+                    Nan::Default => Expect::AsBaseline,
+                },
+            ));
+            for x in [f32::INFINITY, f32::NEG_INFINITY].iter().chain(out) {
+                v.push((*x, Expect::Denied));
+            }
+            for x in keep {
+                v.push((*x, Expect::NoChange));
+            }
+        }
+    }
+    v
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Expect {
+    Denied,
+    NoChange,
+    AsBaseline,
+}
+
+/// Which fields a COMMAND_INT carries as floats: param1..4 and z (x, y are integers).
+const INT_FLOAT_FIELDS: [usize; 5] = [0, 1, 2, 3, 6];
+
+#[tokio::test]
+async fn every_float_field_of_every_command_nan_inf_and_out_of_range() {
+    let mut h = Harness::start().await;
+    let mut checked = 0;
+    let mut failures = Vec::new();
+    for case in command_table() {
+        for as_int in [false, true] {
+            let build = |p: [f32; 7]| if as_int { int(case.command, p) } else { long(case.command, p) };
+            let id = case.command as u16;
+            h.reset().await;
+            let (baseline, _) = h.command(&build(case.baseline), id).await;
+            let mut dirty = true;
+            let Some(baseline) = baseline else {
+                failures.push(format!("{:?} (int {as_int}): no ACK for the baseline", case.command));
+                continue;
+            };
+            for (k, field) in case.fields.iter().enumerate() {
+                if as_int && !INT_FLOAT_FIELDS.contains(&k) {
+                    continue;
+                }
+                for (value, expect) in bad_values(*field) {
+                    // A refused command leaves the state as it was: reset only after one
+                    // that may have done something.
+                    if dirty {
+                        h.reset().await;
+                    }
+                    dirty = expect == Expect::AsBaseline;
+                    let before = h.state().await;
+                    let mut p = case.baseline;
+                    p[k] = value;
+                    let (result, texts) = h.command(&build(p), id).await;
+                    let after = h.state().await;
+                    let what = format!("{:?} {} param{} = {value}", case.command, if as_int { "INT" } else { "LONG" }, k + 1);
+                    checked += 1;
+                    match expect {
+                        Expect::Denied => {
+                            if result != Some(DENIED) {
+                                failures.push(format!("{what}: expected DENIED, got {result:?}"));
+                            } else if texts.is_empty() {
+                                failures.push(format!("{what}: DENIED without a STATUSTEXT"));
+                            }
+                            if after != before {
+                                failures.push(format!("{what}: state changed {before:?} -> {after:?}"));
+                                dirty = true;
+                            }
+                        }
+                        Expect::NoChange => {
+                            if result != Some(ACCEPTED) {
+                                failures.push(format!("{what}: expected ACCEPTED (no change), got {result:?} {texts:?}"));
+                            }
+                            if after != before {
+                                failures.push(format!("{what}: 'no change' changed {before:?} -> {after:?}"));
+                                dirty = true;
+                            }
+                        }
+                        Expect::AsBaseline => {
+                            if result != Some(baseline) {
+                                failures.push(format!("{what}: expected the baseline's {baseline}, got {result:?} {texts:?}"));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // The vehicle still flies and answers after all of it.
+    h.reset().await;
+    let t = *h.telemetry.borrow();
+    assert!(t.airspeed_mps.is_finite() && t.altitude_amsl_m.is_finite(), "vehicle state {t:?}");
+    h.stop().await;
+    assert!(checked > 300, "only {checked} cases ran");
+    assert!(failures.is_empty(), "{} of {checked} cases failed:\n{}", failures.len(), failures.join("\n"));
+}
+
+#[tokio::test]
+async fn set_position_target_altitude_nan_inf_out_of_range_refused_other_fields_ignored() {
+    let mut h = Harness::start().await;
+    let base = SET_POSITION_TARGET_GLOBAL_INT_DATA {
+        time_boot_ms: 0,
+        lat_int: 0,
+        lon_int: 0,
+        alt: 5100.0,
+        vx: 0.0,
+        vy: 0.0,
+        vz: 0.0,
+        afx: 0.0,
+        afy: 0.0,
+        afz: 0.0,
+        yaw: 0.0,
+        yaw_rate: 0.0,
+        type_mask: PositionTargetTypemask::empty(),
+        target_system: 1,
+        target_component: 1,
+        coordinate_frame: MavFrame::MAV_FRAME_GLOBAL_INT,
+    };
+    type Setter = fn(&mut SET_POSITION_TARGET_GLOBAL_INT_DATA, f32);
+    let others: [(&str, Setter); 8] = [
+        ("vx", |m, v| m.vx = v),
+        ("vy", |m, v| m.vy = v),
+        ("vz", |m, v| m.vz = v),
+        ("afx", |m, v| m.afx = v),
+        ("afy", |m, v| m.afy = v),
+        ("afz", |m, v| m.afz = v),
+        ("yaw", |m, v| m.yaw = v),
+        ("yaw_rate", |m, v| m.yaw_rate = v),
+    ];
+    let mut failures = Vec::new();
+    // The altitude: refused with a STATUSTEXT (the message has no ACK), nothing changes.
+    for value in [NAN, f32::INFINITY, f32::NEG_INFINITY, 1e6, -1e6, 100.0, 9000.0] {
+        h.reset().await;
+        let before = h.state().await;
+        h.drain().await;
+        h.send(&MavMessage::SET_POSITION_TARGET_GLOBAL_INT(SET_POSITION_TARGET_GLOBAL_INT_DATA { alt: value, ..base.clone() }))
+            .await;
+        let text = h
+            .wait_for(Duration::from_secs(2), |f| match f.parse() {
+                Ok(MavMessage::STATUSTEXT(t)) => Some(t.text.to_str().unwrap_or("").to_owned()),
+                _ => None,
+            })
+            .await;
+        let after = h.state().await;
+        if text.is_none() {
+            failures.push(format!("alt = {value}: no STATUSTEXT"));
+        }
+        if after != before {
+            failures.push(format!("alt = {value}: state changed {before:?} -> {after:?}"));
+        }
+    }
+    // The fields a longitudinal altitude target does not read: the altitude is taken.
+    for (name, set) in others {
+        for value in [NAN, f32::INFINITY, f32::NEG_INFINITY, 1e30] {
+            h.reset().await;
+            let mut m = base.clone();
+            set(&mut m, value);
+            h.send(&MavMessage::SET_POSITION_TARGET_GLOBAL_INT(m)).await;
+            let target = {
+                let mut target = 0.0;
+                for _ in 0..50 {
+                    target = h.state().await.targets.altitude_amsl_m;
+                    if target == 5100.0 {
+                        break;
+                    }
+                }
+                target
+            };
+            if target != 5100.0 {
+                failures.push(format!("{name} = {value}: altitude target {target}, expected 5100"));
+            }
+        }
+    }
+    h.stop().await;
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[tokio::test]
+async fn every_parameter_refuses_nan_inf_and_out_of_range_and_keeps_its_value() {
+    let mut h = Harness::start().await;
+    let table = h.params.borrow().clone();
+    let mut failures = Vec::new();
+    let mut checked = 0;
+    for (index, (descriptor, value)) in table.iter().enumerate() {
+        let mut bad = vec![NAN, f32::INFINITY, f32::NEG_INFINITY];
+        // Just outside the range, where f32 can say it and a refusal is due.
+        for outside in [descriptor.max + descriptor.max.abs().max(1.0), descriptor.min - descriptor.min.abs().max(1.0)] {
+            if outside.is_finite() && outside.abs() < 1e30 && descriptor.check(f64::from(outside as f32)).is_err() {
+                bad.push(outside as f32);
+            }
+        }
+        for v in bad {
+            checked += 1;
+            h.drain().await;
+            let mut id = [0u8; 16];
+            id[..descriptor.name.len()].copy_from_slice(descriptor.name.as_bytes());
+            h.send(&MavMessage::PARAM_SET(PARAM_SET_DATA {
+                param_value: v,
+                target_system: 1,
+                target_component: 1,
+                param_id: id.into(),
+                param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+            }))
+            .await;
+            let mut texts = Vec::new();
+            let answer = h
+                .wait_for(Duration::from_secs(3), |f| match f.parse() {
+                    Ok(MavMessage::PARAM_VALUE(p)) if usize::from(p.param_index) == index => Some(p.param_value),
+                    Ok(MavMessage::STATUSTEXT(t)) => {
+                        texts.push(t.text.to_str().unwrap_or("").to_owned());
+                        None
+                    }
+                    _ => None,
+                })
+                .await;
+            let held = h.params.borrow().value(index);
+            let what = format!("{} = {v}", descriptor.name);
+            if answer != Some(value as f32) {
+                failures.push(format!("{what}: PARAM_VALUE {answer:?}, expected the old {value}"));
+            }
+            if texts.is_empty() {
+                failures.push(format!("{what}: no STATUSTEXT"));
+            }
+            if held != Some(value) {
+                failures.push(format!("{what}: value now {held:?}"));
+            }
+        }
+    }
+    h.stop().await;
+    assert!(checked >= 3 * table.len(), "only {checked} cases");
+    assert!(failures.is_empty(), "{} of {checked} cases failed:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// SYS_STATUS errors_comm as the vehicle reports it.
+async fn errors_comm(h: &Harness) -> u16 {
+    h.wait_for(Duration::from_secs(3), |f| match f.parse() {
+        Ok(MavMessage::SYS_STATUS(s)) => Some(s.errors_comm),
+        _ => None,
+    })
+    .await
+    .expect("SYS_STATUS")
+}
+
+#[tokio::test]
+async fn garbage_truncated_bad_crc_and_oversized_datagrams_are_counted_and_dropped() {
+    let mut h = Harness::start().await;
+    h.reset().await;
+    let before = h.state().await;
+    let errors_before = errors_comm(&h).await;
+
+    // A valid command that would change the mode (to RTL), to damage in every way.
+    let mut raw = MAVLinkV2MessageRaw::new();
+    raw.serialize_message(GCS, &long(MavCmd::MAV_CMD_NAV_RETURN_TO_LAUNCH, [0.0; 7]));
+    let good = raw.raw_bytes().to_vec();
+    let mut bad: Vec<Vec<u8>> = vec![
+        b"hello, this is not MAVLink".to_vec(),
+        vec![0xFD],
+        vec![0xFE, 0x09],
+        good[..good.len() - 1].to_vec(), // truncated by one byte
+        good[..good.len() / 2].to_vec(), // truncated by half
+    ];
+    let mut flipped = good.clone();
+    let last = flipped.len() - 1;
+    flipped[last] ^= 0x01; // bad CRC
+    bad.push(flipped);
+    let mut payload_flip = good.clone();
+    payload_flip[12] ^= 0x80; // a payload bit: CRC no longer matches
+    bad.push(payload_flip);
+    bad.push(vec![0u8; 4000]); // oversized zeros
+                               // Oversized, even when it starts with a valid frame: more than any MAVLink datagram.
+    let mut oversized = good.clone();
+    oversized.resize(9000, 0x55);
+    bad.push(oversized);
+    for d in &bad {
+        h.send_bytes(d).await;
+    }
+    // Counted: errors_comm grows by one per datagram.
+    let deadline = Instant::now() + Duration::from_secs(5);
+    let mut errors_after = errors_before;
+    while Instant::now() < deadline {
+        errors_after = errors_comm(&h).await;
+        if errors_after >= errors_before + bad.len() as u16 {
+            break;
+        }
+    }
+    assert_eq!(errors_after, errors_before + bad.len() as u16, "errors_comm before {errors_before}, after {errors_after}");
+    // Dropped: none of them changed the vehicle (the RTL never executed).
+    let after = h.state().await;
+    assert_eq!(after, before);
+    // The vehicle keeps flying and answering.
+    let (result, _) = h.command(&long(MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE, [5050.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]), 186).await;
+    assert_eq!(result, Some(ACCEPTED));
+    let stats = h.stop().await;
+    assert!(stats.rx_bad_datagrams >= bad.len() as u64, "{stats:?}");
+}
