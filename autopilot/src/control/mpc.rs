@@ -16,6 +16,9 @@ use sim::lpv::LpvModel;
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Robust {
     pub terminal: StateBox,
+    /// Fraction of the error tube at N that must fit inside `terminal` (the
+    /// fraction of W the terminal box is invariant against).
+    pub terminal_tube_scale: f64,
 }
 
 /// Rows of the regulator QP (horizon `n`): inputs 4n, states 10n, terminal 10 if robust, slack 5 if soft.
@@ -41,8 +44,8 @@ pub(crate) fn fill_regulator(core: &Core, qp: &mut DenseQp, soft: bool, robust: 
         le_box(&mut rows, cond, i, nv, &(pred.x_lo[i] + t), &(pred.x_hi[i] - t), slack_col, screen);
     }
     if let Some(r) = robust {
-        // dx_N + tube_N inside Omega.
-        let half = r.terminal.radius - cond.tube_x[len];
+        // dx_N + f tube_N inside Omega.
+        let half = r.terminal.radius - cond.tube_x[len] * r.terminal_tube_scale;
         le_box(&mut rows, cond, len, nv, &(r.terminal.centre - half), &(r.terminal.centre + half), slack_col, screen);
     }
     if soft {

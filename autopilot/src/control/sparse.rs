@@ -125,8 +125,8 @@ pub(crate) fn fill(core: &Core, qp: &mut SparseQp, soft: bool, robust: Option<&R
         state_box(qp, &mut row, i, &lo, &hi, !(i == n && robust.is_some()));
     }
     if let Some(r) = robust {
-        // dx_N + tube_N inside Omega (and the state box).
-        let half = r.terminal.radius - cond.tube_x[n];
+        // dx_N + f tube_N inside Omega (and the state box).
+        let half = r.terminal.radius - cond.tube_x[n] * r.terminal_tube_scale;
         let (lo, hi) = tight(n);
         state_box(qp, &mut row, n, &(r.terminal.centre - half).sup(&lo), &(r.terminal.centre + half).inf(&hi), true);
     }

@@ -95,13 +95,40 @@ impl TerminalTable {
     }
 
     pub fn at(&self, xi: f64) -> StateBox {
+        let (i, s) = self.bracket(xi);
+        self.sets[i].omega.lerp(&self.sets[i + 1].omega, s)
+    }
+
+    /// The fraction of W that Omega at `xi` is invariant against (interpolated).
+    pub fn w_fraction_at(&self, xi: f64) -> f64 {
+        let (i, s) = self.bracket(xi);
+        self.w_fraction[i] + s * (self.w_fraction[i + 1] - self.w_fraction[i])
+    }
+
+    /// The grid interval holding `xi` and the position in it.
+    fn bracket(&self, xi: f64) -> (usize, f64) {
         let n = self.sets.len();
         let x = xi.clamp(0.0, 1.0) * (n - 1) as f64;
         let i = (x.floor() as usize).min(n - 2);
-        self.sets[i].omega.lerp(&self.sets[i + 1].omega, x - i as f64)
+        (i, x - i as f64)
+    }
+
+    /// The terminal ingredient at `xi`: Omega, and the tube scale that matches the
+    /// disturbance Omega is invariant against (see [`TubeMpc`]).
+    pub(crate) fn robust_at(&self, xi: f64) -> Robust {
+        Robust { terminal: self.at(xi), terminal_tube_scale: self.w_fraction_at(xi) }
     }
 }
 
+/// The tube MPC. State and input constraints are tightened by the tube of the
+/// full disturbance box W, so they hold over the horizon against any disturbance
+/// in W. The terminal condition `dx_N + f t_N inside Omega` uses the tube of
+/// `f W`, where f is the fraction of W that Omega is invariant against: no box is
+/// invariant against the full W (CONTROLLERS.md), so recursive feasibility can be
+/// certified for disturbances in `f W` only, and asking for the full-W tube inside
+/// Omega asks for more than Omega delivers. It is also infeasible where Omega is
+/// thinner than the full tube (alpha at xi = 1, 45 m/s: Omega 0.740 deg against a
+/// tube of 0.762 deg), which made every step fall back to the slack.
 #[derive(Debug)]
 pub struct TubeMpc {
     pub(crate) core: Core,
@@ -113,7 +140,7 @@ impl TubeMpc {
     pub fn new(settings: &ControllerSettings, model: &LpvModel) -> Result<Self, ControlError> {
         let mut core = Core::new(settings, model)?;
         let omega = TerminalTable::new(&core)?;
-        let robust = Robust { terminal: omega.at(0.0) };
+        let robust = omega.robust_at(0.0);
         let qps = Regulator::new(&mut core, Some(&robust), true)?;
         Ok(Self { core, omega, qps })
     }
@@ -138,7 +165,7 @@ impl TubeMpc {
         }
         let n = self.core.settings.horizon;
         self.qps.predict(&mut self.core, ctx, true, true);
-        let robust = Robust { terminal: self.omega.at(self.core.pred.xi[n]) };
+        let robust = self.omega.robust_at(self.core.pred.xi[n]);
         self.qps.solve_chain(&mut self.core, ctx, Some(&robust))
     }
 }
