@@ -17,7 +17,7 @@ use autopilot::control::{
 };
 use autopilot::pilot::{param_for_controller, Autopilot, Observation};
 use autopilot::vehicle::{names, CommandOutcome, FlightMode, Home, ParamTable, VehicleCommand};
-use missions::{MissionCommand, Scenario};
+use missions::{Mission, MissionCommand, Scenario};
 use serde::Deserialize;
 use sim::dynamics::{DisturbanceVector, InputVector, LonVector};
 use sim::integrator::rk4_step;
@@ -71,6 +71,8 @@ pub struct FlightRecord {
     pub wall_s: f64,
     /// Mission runs: the items reached, in order.
     pub reached: Vec<ReachedItem>,
+    /// The origin of the local tangent plane the track (`north`, `east`) lives on.
+    pub home: Home,
 }
 
 /// One MISSION_ITEM_REACHED of a mission run.
@@ -268,6 +270,7 @@ impl<'a> FlightSetup<'a> {
             setup_s,
             wall_s: wall.elapsed().as_secs_f64(),
             reached: Vec::new(),
+            home: Home::default(),
         })
     }
 
@@ -343,7 +346,7 @@ impl<'a> FlightSetup<'a> {
             }
             while let Some(seq) = pilot.poll_reached() {
                 let s = plant.state();
-                let point = mission.items.get(usize::from(seq)).and_then(item_point);
+                let point = mission.items.get(usize::from(seq)).and_then(|item| item_point(item, &home));
                 let distance_m = point.map(|(lat, lon)| {
                     let (n, e) = ltp.to_local(lat, lon);
                     (s.north - n).hypot(s.east - e)
@@ -365,18 +368,53 @@ impl<'a> FlightSetup<'a> {
             setup_s,
             wall_s: wall.elapsed().as_secs_f64(),
             reached,
+            home,
         })
     }
 }
 
 /// The point (lat, lon degrees) a navigation item flies to.
-fn item_point(item: &MissionCommand) -> Option<(f64, f64)> {
+fn item_point(item: &MissionCommand, home: &Home) -> Option<(f64, f64)> {
     match *item {
         MissionCommand::Waypoint { lat_deg, lon_deg, .. }
         | MissionCommand::LoiterUnlimited { lat_deg, lon_deg, .. }
         | MissionCommand::LoiterTime { lat_deg, lon_deg, .. }
         | MissionCommand::LoiterTurns { lat_deg, lon_deg, .. } => Some((lat_deg, lon_deg)),
-        MissionCommand::ReturnToLaunch => Some(Home::default().position_ne(0.0, 0.0)),
+        MissionCommand::ReturnToLaunch => Some(home.position_ne(0.0, 0.0)),
         _ => None,
     }
+}
+
+/// A navigation item's point on the flight's tangent plane, for plots.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MissionPoint {
+    pub seq: u16,
+    pub north_m: f64,
+    pub east_m: f64,
+    /// The item's altitude target, m AMSL (None for return to launch, flown at the current altitude).
+    pub altitude_m: Option<f64>,
+    /// Loiters: the circle's radius, m (0: the autopilot's default).
+    pub radius_m: Option<f64>,
+}
+
+/// The navigation items of `mission` that have a point, on `home`'s tangent plane.
+pub fn mission_points(mission: &Mission, home: &Home) -> Vec<MissionPoint> {
+    let ltp = home.tangent_plane();
+    mission
+        .items
+        .iter()
+        .enumerate()
+        .filter_map(|(seq, item)| {
+            let (lat, lon) = item_point(item, home)?;
+            let (north_m, east_m) = ltp.to_local(lat, lon);
+            let (altitude_m, radius_m) = match *item {
+                MissionCommand::Waypoint { altitude_m, .. } => (Some(altitude_m), None),
+                MissionCommand::LoiterUnlimited { altitude_m, radius_m, .. }
+                | MissionCommand::LoiterTime { altitude_m, radius_m, .. }
+                | MissionCommand::LoiterTurns { altitude_m, radius_m, .. } => (Some(altitude_m), Some(radius_m.abs())),
+                _ => (None, None),
+            };
+            Some(MissionPoint { seq: seq as u16, north_m, east_m, altitude_m, radius_m })
+        })
+        .collect()
 }

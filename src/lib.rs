@@ -5,9 +5,13 @@
 //! - [`flight`]: the headless runner (`morphsim fly`).
 //! - [`summary`]: deviations, LPV agreement, solver statistics and verdicts.
 //! - [`output`]: CSV and JSON files, written atomically.
+//! - [`junit`]: the pass criteria as JUnit XML for CI.
+//! - [`plots`]: PNG plots of a flight.
+//! - [`sweep`]: grids and Monte Carlo of flights (`morphsim sweep`).
 //! - [`vehicle`]: plant + disturbances + autopilot behind `morphsim serve`.
 
 pub mod flight;
+pub mod junit;
 pub mod output;
 pub mod plots;
 pub mod summary;

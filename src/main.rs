@@ -14,8 +14,8 @@ use serde_json::json;
 
 use autopilot::control::ControllerKind;
 use morphsim::flight::{FlightSetup, Preset};
-use morphsim::output::{timeseries_csv, write_atomic};
-use morphsim::summary::{self, STATE_KEYS};
+use morphsim::output::{write_atomic, write_run, RunOutputs};
+use morphsim::summary::STATE_KEYS;
 use sim::lpv::{modes, LpvModel};
 use sim::{paper, Aircraft};
 
@@ -394,13 +394,7 @@ fn fly_cmd(
     let setup =
         FlightSetup::new(&scenario, aircraft, lpv_degree, preset).with_context(|| format!("scenario {}", path.display()))?;
     let records = kinds.iter().map(|k| setup.fly(*k)).collect::<Result<Vec<_>, _>>()?;
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let csv = timeseries_csv(&records, scenario.integration.step_s, scenario.integration.output_step_s);
-    write_atomic(&out.join("timeseries.csv"), csv.as_bytes())?;
-    let summary = summary::summary(&scenario, &records);
-    let text = serde_json::to_string_pretty(&summary)?;
-    write_atomic(&out.join("summary.json"), text.as_bytes())?;
-    let plots = morphsim::plots::write_plots(out, &scenario.name, &records).map_err(|e| anyhow::anyhow!("writing plots: {e}"))?;
+    let RunOutputs { summary, summary_json: text, files } = write_run(out, &scenario, &records)?;
     if json {
         say!("{text}");
     } else {
@@ -412,8 +406,8 @@ fn fly_cmd(
                 say!("      failed {}: {}", cr.name, cr.detail);
             }
         }
-        let names: Vec<String> = plots.iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()).collect();
-        say!("wrote timeseries.csv, summary.json, {} in {}", names.join(", "), out.display());
+        let names: Vec<String> = files.iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()).collect();
+        say!("wrote {} in {}", names.join(", "), out.display());
     }
     Ok(if summary.passed { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

@@ -3,9 +3,58 @@
 
 use std::fmt::Write as _;
 use std::io::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use missions::Scenario;
 
 use crate::flight::FlightRecord;
+use crate::summary::{self, Summary};
+
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error("writing {path}: {source}")]
+    Write { path: String, source: std::io::Error },
+    #[error("summary.json: {0}")]
+    Json(#[from] serde_json::Error),
+    #[error("writing plots in {dir}: {reason}")]
+    Plot { dir: String, reason: String },
+}
+
+/// What a run left behind.
+pub struct RunOutputs {
+    pub summary: Summary,
+    /// summary.json as written.
+    pub summary_json: String,
+    /// Every file written, in order.
+    pub files: Vec<PathBuf>,
+}
+
+/// Writes a run's files into `dir` (created if missing): timeseries.csv,
+/// summary.json, junit.xml and the plots.
+pub fn write_run(dir: &Path, scenario: &Scenario, records: &[FlightRecord]) -> Result<RunOutputs, OutputError> {
+    let io_err = |path: &Path| {
+        let path = path.display().to_string();
+        move |source| OutputError::Write { path, source }
+    };
+    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let summary = summary::summary(scenario, records);
+    let summary_json = serde_json::to_string_pretty(&summary)?;
+    let csv = timeseries_csv(records, scenario.integration.step_s, scenario.integration.output_step_s);
+    let mut files = Vec::new();
+    for (name, bytes) in [
+        ("timeseries.csv", csv.into_bytes()),
+        ("summary.json", summary_json.clone().into_bytes()),
+        ("junit.xml", crate::junit::junit_xml(&summary).into_bytes()),
+    ] {
+        let path = dir.join(name);
+        write_atomic(&path, &bytes).map_err(io_err(&path))?;
+        files.push(path);
+    }
+    let plots = crate::plots::write_plots(dir, scenario, records)
+        .map_err(|e| OutputError::Plot { dir: dir.display().to_string(), reason: e.to_string() })?;
+    files.extend(plots);
+    Ok(RunOutputs { summary, summary_json, files })
+}
 
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -22,6 +71,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 
 pub const CSV_HEADER: &str =
     "controller,time_s,xi,xi_cmd,airspeed_mps,alpha_deg,theta_deg,pitch_rate_dps,altitude_m,downrange_m,\
+north_m,east_m,lat_deg,lon_deg,heading_deg,bank_deg,\
 ref_airspeed_mps,ref_alpha_deg,ref_theta_deg,ref_pitch_rate_dps,ref_altitude_m,elevator_deg,throttle_pct,\
 dist_lift_n,dist_drag_n,dist_moment_nm,solve_us,solver_status,\
 lpv_airspeed_mps,lpv_alpha_deg,lpv_theta_deg,lpv_pitch_rate_dps,lpv_altitude_m";
@@ -30,18 +80,23 @@ lpv_airspeed_mps,lpv_alpha_deg,lpv_theta_deg,lpv_pitch_rate_dps,lpv_altitude_m";
 /// (a `controller` column), units in the column names.
 pub fn timeseries_csv(records: &[FlightRecord], step_s: f64, output_step_s: f64) -> String {
     let every = ((output_step_s / step_s).round() as usize).max(1);
-    let mut out = String::with_capacity(records.iter().map(|r| r.samples.len() / every * 260).sum());
+    let mut out = String::with_capacity(records.iter().map(|r| r.samples.len() / every * 320).sum());
     out.push_str(CSV_HEADER);
     out.push('\n');
     for r in records {
+        let ltp = r.home.tangent_plane();
         for (i, s) in r.samples.iter().enumerate() {
             if i % every != 0 && i + 1 != r.samples.len() {
                 continue;
             }
             let st = &s.state;
+            let (lat, lon) = ltp.to_geodetic(st.north, st.east);
+            // Heading as a compass reads it, 0..360 deg.
+            let heading_deg = st.heading.to_degrees().rem_euclid(360.0);
             let _ = write!(
                 out,
-                "{},{:.3},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.4},{:.2},{:.6},{:.6},{:.6},{:.6},{:.4},{:.5},{:.4},{:.3},{:.3},{:.3},{:.1},{}",
+                // 1e-7 deg of latitude is 1 cm, MAVLink's own resolution.
+                "{},{:.3},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.4},{:.2},{:.2},{:.2},{:.7},{:.7},{:.3},{:.3},{:.6},{:.6},{:.6},{:.6},{:.4},{:.5},{:.4},{:.3},{:.3},{:.3},{:.1},{}",
                 r.controller,
                 s.time_s,
                 s.xi,
@@ -52,6 +107,12 @@ pub fn timeseries_csv(records: &[FlightRecord], step_s: f64, output_step_s: f64)
                 st.pitch_rate.to_degrees(),
                 st.altitude,
                 st.downrange,
+                st.north,
+                st.east,
+                lat,
+                lon,
+                heading_deg,
+                st.bank.to_degrees(),
                 s.reference[0],
                 s.reference[1].to_degrees(),
                 s.reference[2].to_degrees(),

@@ -1,13 +1,17 @@
 //! PNG plots of a flight, after the paper's Figs. 3-11: the morphing ratio,
 //! the inputs, and the five states against their trim reference, every
-//! controller overlaid, axes in user units.
+//! controller overlaid, axes in user units; the ground track (east against
+//! north on equal scales, home and the mission's points marked) and the
+//! altitude profile against the altitude targets and the pass bands.
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use plotters::prelude::*;
 
-use crate::flight::{FlightRecord, Sample};
+use missions::Scenario;
+
+use crate::flight::{mission_points, FlightRecord, MissionPoint, Sample};
 
 const FONT: &str = "sans-serif";
 const PALETTE: [RGBColor; 6] = [
@@ -49,37 +53,85 @@ fn lpv_scale(panel: &Panel) -> f64 {
 
 type PlotResult<T> = Result<T, Box<dyn std::error::Error>>;
 
-fn draw(path: &Path, title: &str, panels: &[Panel], records: &[FlightRecord]) -> PlotResult<()> {
+/// Renders a `size` PNG with `paint` beside `path`, then renames it into place:
+/// a reader never sees half a PNG.
+pub(crate) fn render(path: &Path, size: (u32, u32), paint: impl FnOnce(&Area) -> PlotResult<()>) -> PlotResult<()> {
     register_font();
-    let height = 60 + 260 * panels.len() as u32;
-    // Render beside the target, then rename: a reader never sees half a PNG.
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp: PathBuf = path.with_file_name(format!(".tmp-{}-{name}", std::process::id()));
     {
-        let root = BitMapBackend::new(&tmp, (1100, height)).into_drawing_area();
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
         root.fill(&WHITE)?;
+        paint(&root)?;
+        root.present()?;
+    }
+    std::fs::rename(&tmp, path)?;
+    Ok(())
+}
+
+/// A whole picture or a part of it.
+pub(crate) type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// The legend box every plot uses.
+pub(crate) fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) -> PlotResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font((FONT, 13))
+        .position(position)
+        .draw()?;
+    Ok(())
+}
+
+/// (low, high) of `values` with a margin, (0, 1) when there is no finite value.
+pub(crate) fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.08).max(1e-3 * hi.abs().max(1.0));
+    (lo - pad, hi + pad)
+}
+
+/// About `max` of `samples`, evenly spaced, always with the last: a line of a
+/// few thousand points draws the same picture as the 0.01 s record.
+fn thinned(samples: &[Sample], max: usize) -> impl Iterator<Item = &Sample> {
+    let every = samples.len().div_ceil(max.max(1)).max(1);
+    let last = samples.len().saturating_sub(1);
+    samples.iter().enumerate().filter(move |(i, _)| i % every == 0 || *i == last).map(|(_, s)| s)
+}
+
+const LINE_POINTS: usize = 1500;
+
+fn draw(path: &Path, title: &str, panels: &[Panel], records: &[FlightRecord]) -> PlotResult<()> {
+    let height = 60 + 260 * panels.len() as u32;
+    render(path, (1100, height), |root| {
         let root = root.titled(title, (FONT, 26))?;
         let t_max = records.iter().filter_map(|r| r.samples.last()).map(|s| s.time_s).fold(1.0, f64::max);
         for (panel, area) in panels.iter().zip(root.split_evenly((panels.len(), 1))) {
-            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            for s in records.iter().flat_map(|r| &r.samples) {
-                for v in [Some((panel.value)(s)), panel.reference.map(|f| f(s))].into_iter().flatten() {
-                    if v.is_finite() {
-                        lo = lo.min(v);
-                        hi = hi.max(v);
-                    }
-                }
-            }
-            if !lo.is_finite() {
-                (lo, hi) = (0.0, 1.0);
-            }
-            let pad = ((hi - lo) * 0.08).max(1e-3 * hi.abs().max(1.0));
+            let (lo, hi) = padded_range(
+                records
+                    .iter()
+                    .flat_map(|r| &r.samples)
+                    .flat_map(|s| [Some((panel.value)(s)), panel.reference.map(|f| f(s))].into_iter().flatten()),
+            );
             let mut chart = ChartBuilder::on(&area)
                 .caption(panel.title, (FONT, 18))
                 .margin(8)
                 .x_label_area_size(36)
                 .y_label_area_size(80)
-                .build_cartesian_2d(0.0..t_max, (lo - pad)..(hi + pad))?;
+                .build_cartesian_2d(0.0..t_max, lo..hi)?;
             chart
                 .configure_mesh()
                 .x_desc("time (s)")
@@ -110,22 +162,173 @@ fn draw(path: &Path, title: &str, panels: &[Panel], records: &[FlightRecord]) ->
                         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], lpv_color.stroke_width(2)));
                 }
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .label_font((FONT, 13))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()?;
+            legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
-        root.present()?;
-    }
-    std::fs::rename(&tmp, path)?;
-    Ok(())
+        Ok(())
+    })
 }
 
-/// Writes morph.png, inputs.png and states.png into `dir`; returns their paths.
-pub fn write_plots(dir: &Path, scenario: &str, records: &[FlightRecord]) -> PlotResult<Vec<PathBuf>> {
+/// The ground track: east against north on equal scales (a circle looks round),
+/// home and every mission point marked and numbered by its item, loiter circles
+/// dashed at their radius.
+fn draw_track(path: &Path, title: &str, records: &[FlightRecord], points: &[MissionPoint]) -> PlotResult<()> {
+    render(path, (1000, 1000), |root| {
+        let root = root.titled(title, (FONT, 26))?;
+        let track = |r: &FlightRecord| -> Vec<(f64, f64)> {
+            thinned(&r.samples, LINE_POINTS).map(|s| (s.state.east, s.state.north)).collect()
+        };
+        let mut east: Vec<f64> = vec![0.0];
+        let mut north: Vec<f64> = vec![0.0];
+        for r in records {
+            for (e, n) in track(r) {
+                east.push(e);
+                north.push(n);
+            }
+        }
+        for p in points {
+            let r = p.radius_m.unwrap_or(0.0);
+            east.extend([p.east_m - r, p.east_m + r]);
+            north.extend([p.north_m - r, p.north_m + r]);
+        }
+        let (e_lo, e_hi) = padded_range(east.into_iter());
+        let (n_lo, n_hi) = padded_range(north.into_iter());
+        // Equal scales: widen the narrower range to the plotting area's aspect.
+        let build = |e: (f64, f64), n: (f64, f64)| {
+            ChartBuilder::on(&root).margin(12).x_label_area_size(40).y_label_area_size(80).build_cartesian_2d(e.0..e.1, n.0..n.1)
+        };
+        let (w_px, h_px) = build((e_lo, e_hi), (n_lo, n_hi))?.plotting_area().dim_in_pixel();
+        let m_per_px = ((e_hi - e_lo) / f64::from(w_px.max(1))).max((n_hi - n_lo) / f64::from(h_px.max(1)));
+        let (ec, nc) = (0.5 * (e_lo + e_hi), 0.5 * (n_lo + n_hi));
+        let (he, hn) = (0.5 * m_per_px * f64::from(w_px), 0.5 * m_per_px * f64::from(h_px));
+        let mut chart = build((ec - he, ec + he), (nc - hn, nc + hn))?;
+        chart
+            .configure_mesh()
+            .x_desc("east of home (m)")
+            .y_desc("north of home (m)")
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 14))
+            .draw()?;
+        for p in points {
+            if let Some(r) = p.radius_m.filter(|r| *r > 0.0) {
+                let circle: Vec<(f64, f64)> = (0..=96)
+                    .map(|k| {
+                        let a = f64::from(k) / 96.0 * std::f64::consts::TAU;
+                        (p.east_m + r * a.sin(), p.north_m + r * a.cos())
+                    })
+                    .collect();
+                chart.draw_series(DashedLineSeries::new(circle, 6, 4, BLACK.mix(0.5).stroke_width(1)))?;
+            }
+        }
+        for (i, r) in records.iter().enumerate() {
+            let color = PALETTE[i % PALETTE.len()];
+            // Segment by segment: plotters fills a thick polyline as one polygon,
+            // so where a track retraces itself (a second lap) the overlap would cancel out.
+            let pts = track(r);
+            chart
+                .draw_series(pts.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], color.stroke_width(2))))?
+                .label(r.controller.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+        }
+        let mark = RGBColor(120, 40, 140);
+        chart
+            .draw_series(points.iter().map(|p| {
+                EmptyElement::at((p.east_m, p.north_m))
+                    + Cross::new((0, 0), 7, mark.stroke_width(3))
+                    + Text::new(format!("{}", p.seq), (8, -18), (FONT, 16).into_font().color(&mark))
+            }))?
+            .label("mission item (number)")
+            .legend(move |(x, y)| Cross::new((x + 9, y), 5, mark.stroke_width(2)));
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at((0.0, 0.0))
+                    + TriangleMarker::new((0, 0), 9, BLACK.filled())
+                    + Text::new("home", (10, 4), (FONT, 16)),
+            ))?
+            .label("home")
+            .legend(|(x, y)| TriangleMarker::new((x + 9, y), 5, BLACK.filled()));
+        legend(&mut chart, SeriesLabelPosition::UpperLeft)
+    })
+}
+
+/// The altitude profile: altitude against time with the target the autopilot
+/// flew (dashed), the mission's altitude target at each item reached (marks)
+/// and the pass criteria's altitude bands (grey, from their `after_s`).
+fn draw_altitude(
+    path: &Path,
+    title: &str,
+    scenario: &Scenario,
+    records: &[FlightRecord],
+    points: &[MissionPoint],
+) -> PlotResult<()> {
+    render(path, (1100, 560), |root| {
+        let root = root.titled(title, (FONT, 26))?;
+        let t_max = records.iter().filter_map(|r| r.samples.last()).map(|s| s.time_s).fold(1.0, f64::max);
+        let bands: Vec<(f64, [f64; 2])> =
+            scenario.pass.iter().filter_map(|p| p.altitude_band_m.map(|b| (p.after_s, b))).collect();
+        let target_of = |seq: u16| points.iter().find(|p| p.seq == seq).and_then(|p| p.altitude_m);
+        let reached: Vec<(f64, f64)> =
+            records.iter().flat_map(|r| &r.reached).filter_map(|r| target_of(r.seq).map(|h| (r.time_s, h))).collect();
+        let (lo, hi) = padded_range(
+            records
+                .iter()
+                .flat_map(|r| thinned(&r.samples, LINE_POINTS))
+                .flat_map(|s| [s.state.altitude, s.reference[4]])
+                .chain(bands.iter().flat_map(|(_, b)| *b))
+                .chain(reached.iter().map(|(_, h)| *h)),
+        );
+        let mut chart = ChartBuilder::on(&root)
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(80)
+            .build_cartesian_2d(0.0..t_max, lo..hi)?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("altitude (m AMSL)")
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 14))
+            .draw()?;
+        let grey = RGBColor(150, 150, 150);
+        for (k, (after, band)) in bands.iter().enumerate() {
+            for h in band {
+                let series = chart.draw_series(LineSeries::new(vec![(*after, *h), (t_max, *h)], grey.stroke_width(2)))?;
+                if k == 0 && *h == band[0] {
+                    series
+                        .label("pass: altitude band")
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], grey.stroke_width(2)));
+                }
+            }
+        }
+        if let Some(first) = records.first() {
+            let pts: Vec<(f64, f64)> = thinned(&first.samples, LINE_POINTS).map(|s| (s.time_s, s.reference[4])).collect();
+            chart
+                .draw_series(DashedLineSeries::new(pts, 6, 4, BLACK.stroke_width(1)))?
+                .label("altitude target flown")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
+        }
+        for (i, r) in records.iter().enumerate() {
+            let color = PALETTE[i % PALETTE.len()];
+            let pts: Vec<(f64, f64)> = thinned(&r.samples, LINE_POINTS).map(|s| (s.time_s, s.state.altitude)).collect();
+            chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
+                .label(r.controller.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+        }
+        let mark = RGBColor(120, 40, 140);
+        if !reached.is_empty() {
+            chart
+                .draw_series(reached.iter().map(|p| Cross::new(*p, 6, mark.stroke_width(2))))?
+                .label("item reached: its altitude target")
+                .legend(move |(x, y)| Cross::new((x + 9, y), 5, mark.stroke_width(2)));
+        }
+        legend(&mut chart, SeriesLabelPosition::LowerRight)
+    })
+}
+
+/// Writes morph.png, inputs.png, states.png, track.png and altitude.png into
+/// `dir`; returns their paths.
+pub fn write_plots(dir: &Path, scenario: &Scenario, records: &[FlightRecord]) -> PlotResult<Vec<PathBuf>> {
+    let name = &scenario.name;
     let morph = [Panel {
         title: "morphing ratio xi (solid) and its command",
         y_label: "xi",
@@ -176,13 +379,21 @@ pub fn write_plots(dir: &Path, scenario: &str, records: &[FlightRecord]) -> Plot
     ];
     let mut written = Vec::new();
     for (file, title, panels) in [
-        ("morph.png", format!("{scenario}: morphing ratio"), &morph[..]),
-        ("inputs.png", format!("{scenario}: elevator and throttle"), &inputs[..]),
-        ("states.png", format!("{scenario}: states"), &states[..]),
+        ("morph.png", format!("{name}: morphing ratio"), &morph[..]),
+        ("inputs.png", format!("{name}: elevator and throttle"), &inputs[..]),
+        ("states.png", format!("{name}: states"), &states[..]),
     ] {
         let path = dir.join(file);
         draw(&path, &title, panels, records)?;
         written.push(path);
     }
+    let home = records.first().map(|r| r.home).unwrap_or_default();
+    let points = scenario.mission().map(|m| mission_points(&m, &home)).unwrap_or_default();
+    let path = dir.join("track.png");
+    draw_track(&path, &format!("{name}: ground track"), records, &points)?;
+    written.push(path);
+    let path = dir.join("altitude.png");
+    draw_altitude(&path, &format!("{name}: altitude profile"), scenario, records, &points)?;
+    written.push(path);
     Ok(written)
 }
