@@ -15,4 +15,5 @@ pub mod junit;
 pub mod output;
 pub mod plots;
 pub mod summary;
+pub mod sweep;
 pub mod vehicle;

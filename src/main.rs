@@ -100,6 +100,36 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Fly a grid (and Monte Carlo over the gust seed) of a scenario in parallel; writes sweep.csv and sweep.png.
+    Sweep {
+        /// Scenario file (TOML), or a mission file flown in a default scenario.
+        scenario: PathBuf,
+        /// KEY[,KEY...]=START..END:STEP or KEY=VALUE; KEY a dotted path into the scenario, e.g.
+        /// `disturbance[0].moment_nm` or `morph[0].end_s`. Repeat for a grid (cartesian product).
+        #[arg(long = "set", value_name = "KEY=START..END:STEP", required = true)]
+        sets: Vec<String>,
+        /// Seeds per grid point: the scenario's seed, +1, ... (gust disturbances draw on it).
+        #[arg(long, default_value_t = 1)]
+        seeds: u64,
+        /// Flights at once (default: the number of cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Controller to fly (mpc, rmpc, tube, lqr, open-loop, or all); default: the scenario's list.
+        #[arg(long)]
+        controller: Option<String>,
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Also write each flight's fly outputs (CSV, summary, junit, plots) to DIR/flights/NNNN/.
+        #[arg(long)]
+        per_flight: bool,
+        #[arg(long, default_value_t = 1)]
+        lpv_degree: usize,
+        #[arg(long, value_enum, default_value_t = Preset::Default)]
+        preset: Preset,
+        #[command(flatten)]
+        aircraft: AircraftArg,
+    },
     /// The level-flight envelope: airspeed range of steady flight against xi and altitude.
     Envelope {
         /// Altitudes to tabulate, m (comma-separated).
@@ -159,6 +189,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
         Command::Fly { scenario, controller, out, lpv_degree, preset, aircraft, json } => {
             fly_cmd(&scenario, controller.as_deref(), &out, lpv_degree, preset, &aircraft.load()?, json)
+        }
+        Command::Sweep { scenario, sets, seeds, jobs, controller, out, per_flight, lpv_degree, preset, aircraft } => {
+            let opts = SweepOpts { seeds, jobs, controller, out, per_flight, lpv_degree, preset };
+            sweep_cmd(&scenario, &sets, &opts, &aircraft.load()?)
         }
         Command::Envelope { altitudes, aircraft, json } => envelope_cmd(&aircraft.load()?, &altitudes, json),
         Command::Calibrate { write } => {
@@ -376,6 +410,82 @@ fn lpv_cmd(aircraft: &Aircraft, ts: f64, degree: usize, altitude: f64, airspeed:
     Ok(ExitCode::SUCCESS)
 }
 
+/// The controllers `--controller` names, else the scenario's list.
+fn controller_kinds(controller: Option<&str>, scenario: &missions::Scenario) -> Result<Vec<ControllerKind>> {
+    Ok(match controller {
+        Some("all") => ControllerKind::ALL.to_vec(),
+        Some(c) => vec![c.parse()?],
+        None => scenario.controllers.iter().map(|c| c.parse()).collect::<Result<_, _>>()?,
+    })
+}
+
+struct SweepOpts {
+    seeds: u64,
+    jobs: Option<usize>,
+    controller: Option<String>,
+    out: PathBuf,
+    per_flight: bool,
+    lpv_degree: usize,
+    preset: Preset,
+}
+
+fn sweep_cmd(path: &Path, sets: &[String], o: &SweepOpts, aircraft: &Aircraft) -> Result<ExitCode> {
+    use morphsim::sweep::{sweep_csv, write_plot, Axis, Sweep};
+    let base = missions::Scenario::from_file(path)?;
+    anyhow::ensure!(o.seeds >= 1, "--seeds must be at least 1");
+    let kinds = controller_kinds(o.controller.as_deref(), &base)?;
+    let axes = sets.iter().map(|s| Axis::parse(s)).collect::<Result<Vec<_>, _>>()?;
+    let sweep = Sweep::new(&base, axes, o.seeds, &kinds, aircraft, o.lpv_degree, o.preset)
+        .with_context(|| format!("scenario {}", path.display()))?;
+    let has_gust = base.disturbance.iter().any(|d| matches!(d, sim::disturbance::DisturbanceSpec::Gust { .. }));
+    if o.seeds > 1 && !has_gust {
+        eprintln!("note: {} has no gust disturbance, so its {} seeds fly alike", path.display(), o.seeds);
+    }
+    std::fs::create_dir_all(&o.out).with_context(|| format!("creating {}", o.out.display()))?;
+    let jobs = o.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
+    let bar = indicatif::ProgressBar::new(sweep.plans.len() as u64).with_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} flights, {elapsed} elapsed, eta {eta} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let failed_writes = std::sync::Mutex::new(Vec::<String>::new());
+    let started = std::time::Instant::now();
+    let rows = sweep.run(jobs, |i, row, flown| {
+        if let (true, Some((scenario, record))) = (o.per_flight, flown) {
+            let dir = o.out.join("flights").join(format!("{i:04}"));
+            if let Err(e) = write_run(&dir, scenario, std::slice::from_ref(record)) {
+                if let Ok(mut f) = failed_writes.lock() {
+                    f.push(e.to_string());
+                }
+            }
+        }
+        if !row.passed {
+            bar.set_message(format!("(last failure: flight {i})"));
+        }
+        bar.inc(1);
+    });
+    bar.finish_and_clear();
+    let wall_s = started.elapsed().as_secs_f64();
+    if let Some(e) = failed_writes.into_inner().unwrap_or_default().first() {
+        anyhow::bail!("per-flight files: {e}");
+    }
+    let csv_path = o.out.join("sweep.csv");
+    write_atomic(&csv_path, sweep_csv(&sweep.axes, &rows).as_bytes())
+        .with_context(|| format!("writing {}", csv_path.display()))?;
+    let png_path = o.out.join("sweep.png");
+    let title = format!("{}: worst case over {} seed(s)", base.name, o.seeds);
+    write_plot(&png_path, &title, &base, &sweep.axes, &rows)
+        .map_err(|e| anyhow::anyhow!("writing {}: {e}", png_path.display()))?;
+    let passed = rows.iter().filter(|r| r.passed).count();
+    say!(
+        "{} flights in {wall_s:.2} s ({:.2} flights/s, {jobs} jobs): {passed} passed, {} failed",
+        rows.len(),
+        rows.len() as f64 / wall_s.max(1e-9),
+        rows.len() - passed
+    );
+    say!("wrote {} and {}", csv_path.display(), png_path.display());
+    Ok(ExitCode::SUCCESS)
+}
+
 fn fly_cmd(
     path: &Path,
     controller: Option<&str>,
@@ -386,11 +496,7 @@ fn fly_cmd(
     json: bool,
 ) -> Result<ExitCode> {
     let scenario = missions::Scenario::from_file(path)?;
-    let kinds: Vec<ControllerKind> = match controller {
-        Some("all") => ControllerKind::ALL.to_vec(),
-        Some(c) => vec![c.parse()?],
-        None => scenario.controllers.iter().map(|c| c.parse()).collect::<Result<_, _>>()?,
-    };
+    let kinds = controller_kinds(controller, &scenario)?;
     let setup =
         FlightSetup::new(&scenario, aircraft, lpv_degree, preset).with_context(|| format!("scenario {}", path.display()))?;
     let records = kinds.iter().map(|k| setup.fly(*k)).collect::<Result<Vec<_>, _>>()?;

@@ -13,8 +13,8 @@ use missions::Scenario;
 
 use crate::flight::{mission_points, FlightRecord, MissionPoint, Sample};
 
-const FONT: &str = "sans-serif";
-const PALETTE: [RGBColor; 6] = [
+pub(crate) const FONT: &str = "sans-serif";
+pub(crate) const PALETTE: [RGBColor; 6] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),

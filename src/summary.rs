@@ -201,10 +201,12 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
                 .filter(|s| after(s))
                 .map(value)
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+            let passed = min >= lo && max <= hi;
+            let verdict = if passed { "within" } else { "outside" };
             out.push(CriterionResult {
                 name: format!("pass[{n}].{key}"),
-                passed: min >= lo && max <= hi,
-                detail: format!("{min:.3} .. {max:.3} within [{lo}, {hi}]{suffix}"),
+                passed,
+                detail: format!("{min:.3} .. {max:.3} {verdict} [{lo}, {hi}]{suffix}"),
             });
         }
     }

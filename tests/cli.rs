@@ -1,7 +1,7 @@
 //! The command line as a user meets it: machine-readable output, exit codes,
 //! and errors that name the file and the key.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn morphsim(args: &[&str]) -> Output {
@@ -16,6 +16,50 @@ fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("morphsim-cli-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir
+}
+
+/// One `<testcase>` of junit.xml.
+#[derive(Debug, PartialEq)]
+struct Case {
+    classname: String,
+    name: String,
+    /// The `<failure message>`, if it failed.
+    failure: Option<String>,
+}
+
+/// junit.xml read by a real XML parser (Python's xml.etree, which rejects any
+/// malformed document); checks the totals against the cases.
+fn junit_cases(path: &Path) -> Vec<Case> {
+    const SCRIPT: &str = r#"
+import json, sys, xml.etree.ElementTree as ET
+root = ET.parse(sys.argv[1]).getroot()
+assert root.tag == "testsuites", root.tag
+cases = []
+for suite in root.findall("testsuite"):
+    mine = suite.findall("testcase")
+    assert int(suite.get("tests")) == len(mine)
+    assert int(suite.get("failures")) == sum(c.find("failure") is not None for c in mine)
+    for c in mine:
+        f = c.find("failure")
+        cases.append({"classname": c.get("classname"), "name": c.get("name"), "failure": None if f is None else f.get("message")})
+assert int(root.get("tests")) == len(cases)
+print(json.dumps(cases))
+"#;
+    let out =
+        Command::new("python3").args(["-c", SCRIPT]).arg(path).output().expect("python3 runs (tests/run-all.sh needs it too)");
+    assert!(out.status.success(), "junit.xml does not parse: {}", String::from_utf8_lossy(&out.stderr));
+    let cases: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let text = |v: &serde_json::Value| v.as_str().unwrap().to_owned();
+    cases
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| Case {
+            classname: text(&c["classname"]),
+            name: text(&c["name"]),
+            failure: c["failure"].as_str().map(str::to_owned),
+        })
+        .collect()
 }
 
 #[test]
@@ -75,6 +119,36 @@ fn model_check_flight_writes_csv_and_summary_and_passes() {
     assert!(lpv["whole_run"]["max_abs"]["altitude_m"].as_f64().unwrap() > 0.0);
     assert_eq!(lpv["window_s"], 30.0);
     assert_eq!(summary["passed"], true);
+
+    let cases = junit_cases(&dir.join("junit.xml"));
+    let names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["pass[0].completes", "pass[0].lpv_agreement"]);
+    assert!(cases.iter().all(|c| c.classname == "model-check.open-loop" && c.failure.is_none()), "{cases:?}");
+    for col in ["north_m", "east_m", "lat_deg", "lon_deg", "heading_deg", "bank_deg"] {
+        assert!(header.split(',').any(|c| c == col), "missing column {col}");
+    }
+    for png in ["morph.png", "inputs.png", "states.png", "track.png", "altitude.png"] {
+        let bytes = std::fs::read(dir.join(png)).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{png} is a PNG");
+    }
+}
+
+#[test]
+fn the_scenario_built_to_fail_fails_on_exactly_its_criterion() {
+    let dir = scratch("must-fail");
+    let out = morphsim(&["fly", "missions/tests/must-fail.toml", "--out", dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let cases = junit_cases(&dir.join("junit.xml"));
+    let failed: Vec<&Case> = cases.iter().filter(|c| c.failure.is_some()).collect();
+    assert_eq!(failed.len(), 1, "{cases:?}");
+    assert_eq!((failed[0].classname.as_str(), failed[0].name.as_str()), ("must-fail.mpc", "pass[1].airspeed_band_mps"));
+    // The message gives the measured range against the band.
+    let message = failed[0].failure.as_deref().unwrap();
+    assert!(message.contains("outside [39.5, 40.5]"), "{message}");
+    let passed: Vec<&str> = cases.iter().filter(|c| c.failure.is_none()).map(|c| c.name.as_str()).collect();
+    for name in ["pass[0].completes", "pass[0].waypoints_reached", "pass[0].altitude_band_m", "pass[0].max_fallbacks"] {
+        assert!(passed.contains(&name), "{name} should pass: {cases:?}");
+    }
 }
 
 #[test]
@@ -112,4 +186,56 @@ fn a_failing_criterion_exits_1() {
     let out = morphsim(&["fly", scenario.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stdout));
     assert!(String::from_utf8_lossy(&out.stdout).contains("lpv_agreement"));
+}
+
+#[test]
+fn sweep_writes_a_row_per_flight_in_grid_order() {
+    let dir = scratch("sweep");
+    // Two open-loop flights of 70 s: the model check with 1 deg and 3 deg of elevator pulse.
+    let out = morphsim(&[
+        "sweep",
+        "missions/paper/model-check.toml",
+        "--set",
+        "input_offset[0].elevator_deg=1..3:2",
+        "--jobs",
+        "2",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "failures are data: {}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("sweep.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    let col = |name: &str| rows[0].iter().position(|c| *c == name).unwrap_or_else(|| panic!("no column {name}: {:?}", rows[0]));
+    assert_eq!(rows.len(), 1 + 2, "{csv}");
+    let (key, passed, failed, dh) =
+        (col("input_offset[0].elevator_deg"), col("passed"), col("failed_criteria"), col("max_abs_dev_altitude_m"));
+    assert_eq!((rows[1][key], rows[2][key]), ("1", "3"));
+    assert_eq!(rows[1][col("controller")], "open-loop");
+    assert_eq!(rows[1][col("seed")], "0");
+    // 1 deg is the scenario as written (it passes); 3 deg leaves the LPV bounds.
+    assert_eq!((rows[1][passed], rows[1][failed]), ("true", ""));
+    assert_eq!((rows[2][passed], rows[2][failed]), ("false", "pass[0].lpv_agreement"));
+    let h = |r: usize| rows[r][dh].parse::<f64>().unwrap();
+    assert!(h(2) > h(1) && h(1) > 0.0, "a larger pulse drifts further: {} vs {}", h(2), h(1));
+    let png = std::fs::read(dir.join("sweep.png")).unwrap();
+    assert_eq!(&png[..4], b"\x89PNG");
+    assert!(!dir.join("flights").exists(), "per-flight outputs are off by default");
+}
+
+#[test]
+fn sweep_refuses_bad_keys_with_exit_2_naming_them() {
+    let dir = scratch("sweep-bad");
+    for (set, named) in [
+        ("disturbance[4].lift_n=1..2:1", "disturbance[4].lift_n"),
+        ("initial.airspeed=30..40:5", "airspeed"),
+        ("name=1", "name"),
+        ("initial.xi=0..2:1", "initial.xi"),
+        ("initial.xi=1..0:0.5", "END must be >= START"),
+    ] {
+        let out = morphsim(&["sweep", "missions/paper/model-check.toml", "--set", set, "--out", dir.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{set}: {err}");
+        assert!(err.contains(named), "{set}: the error should name {named}: {err}");
+    }
+    assert!(!dir.join("sweep.csv").exists(), "nothing flies on bad input");
 }
