@@ -78,7 +78,7 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Fly a scenario headless; writes timeseries.csv and summary.json to --out.
+    /// Fly a scenario headless; writes timeseries.csv, summary.json, junit.xml and plots to --out.
     Fly {
         /// Scenario file (TOML), or a mission file (`.plan`, `QGC WPL 110`) flown in a default scenario.
         scenario: PathBuf,
@@ -444,9 +444,11 @@ fn sweep_cmd(path: &Path, sets: &[String], o: &SweepOpts, aircraft: &Aircraft) -
     std::fs::create_dir_all(&o.out).with_context(|| format!("creating {}", o.out.display()))?;
     let jobs = o.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
     let bar = indicatif::ProgressBar::new(sweep.plans.len() as u64).with_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} flights, {elapsed} elapsed, eta {eta} {msg}")
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} flights, {msg}, eta {eta}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
+    bar.set_message("0 failed");
+    let failures = std::sync::atomic::AtomicUsize::new(0);
     let failed_writes = std::sync::Mutex::new(Vec::<String>::new());
     let started = std::time::Instant::now();
     let rows = sweep.run(jobs, |i, row, flown| {
@@ -459,7 +461,8 @@ fn sweep_cmd(path: &Path, sets: &[String], o: &SweepOpts, aircraft: &Aircraft) -
             }
         }
         if !row.passed {
-            bar.set_message(format!("(last failure: flight {i})"));
+            let n = failures.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            bar.set_message(format!("{n} failed"));
         }
         bar.inc(1);
     });

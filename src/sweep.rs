@@ -423,9 +423,10 @@ pub fn worst_cases(rows: &[Row]) -> Vec<Worst> {
     out
 }
 
-/// Writes sweep.png: worst-case |dV| and |dh| against the first axis, a line per
+/// Writes sweep.png: the worst-case |dV|, |dh| and |d| of every other state the
+/// scenario's `max_abs_dev` bounds, against the first axis, a line per
 /// controller and per combination of the other axes' values; a failed point is
-/// a cross, a passed one a dot; the scenario's max_abs_dev bound, if any, dashed.
+/// a cross, a passed one a dot; the bound, where there is one, dashed.
 pub fn write_plot(
     path: &Path,
     title: &str,
@@ -471,12 +472,24 @@ pub fn write_plot(
             .filter_map(|p| p.max_abs_dev)
             .find_map(|b| b.entries().into_iter().find(|(k, _)| *k == key).and_then(|(_, v)| v))
     };
-    let panels = [(0usize, "worst-case |V - V_ref| (m/s)", "airspeed_mps"), (4, "worst-case |h - h_ref| (m)", "altitude_m")];
-    render(path, (1100, 900), |root| {
+    const LABELS: [&str; 5] = [
+        "worst-case |V - V_ref| (m/s)",
+        "worst-case |alpha - alpha_ref| (deg)",
+        "worst-case |theta - theta_ref| (deg)",
+        "worst-case |q - q_ref| (deg/s)",
+        "worst-case |h - h_ref| (m)",
+    ];
+    let panels: Vec<(usize, &str, &str)> = STATE_KEYS
+        .iter()
+        .enumerate()
+        .filter(|(i, (key, _))| *i == 0 || *i == 4 || bound(key).is_some())
+        .map(|(i, (key, _))| (i, LABELS[i], *key))
+        .collect();
+    render(path, (1100, 60 + 420 * panels.len() as u32), |root| {
         let root = root.titled(title, (FONT, 24))?;
         let x_of = |w: &Worst| w.values.first().copied().unwrap_or(0.0);
         let (x_lo, x_hi) = padded_range(worst.iter().map(x_of));
-        for ((state, y_label, key), area) in panels.iter().zip(root.split_evenly((2, 1))) {
+        for ((state, y_label, key), area) in panels.iter().zip(root.split_evenly((panels.len(), 1))) {
             let b = bound(key);
             let (_, y_hi) = padded_range(worst.iter().map(|w| w.max_abs_dev[*state]).chain(b).chain([0.0]));
             let mut chart = ChartBuilder::on(&area)
