@@ -223,6 +223,30 @@ fn sweep_writes_a_row_per_flight_in_grid_order() {
 }
 
 #[test]
+fn sweep_seeds_are_a_monte_carlo_over_the_gusts() {
+    let dir = scratch("sweep-seeds");
+    let scenario = dir.join("gusty.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"gusty\"\nduration_s = 10.0\nseed = 5\ncontrollers = [\"lqr\"]\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\n\
+         [[disturbance]]\nkind = \"gust\"\nlift_sigma_n = 80.0\nmoment_sigma_nm = 40.0\ncorrelation_time_s = 1.0\n",
+    )
+    .unwrap();
+    let sweep = |out: &Path| {
+        let args = ["sweep", scenario.to_str().unwrap(), "--set", "initial.xi=1", "--seeds", "2", "--out", out.to_str().unwrap()];
+        let run = morphsim(&args);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        std::fs::read_to_string(out.join("sweep.csv")).unwrap()
+    };
+    let csv = sweep(&dir);
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 2, "{csv}");
+    assert_eq!((rows[0][1], rows[1][1]), ("5", "6"), "seeds count up from the scenario's");
+    assert_ne!(rows[0][4..9], rows[1][4..9], "another seed, other gusts: {csv}");
+    assert_eq!(csv, sweep(&dir.join("again")), "each seed replays bit for bit");
+}
+
+#[test]
 fn sweep_refuses_bad_keys_with_exit_2_naming_them() {
     let dir = scratch("sweep-bad");
     for (set, named) in [
