@@ -88,14 +88,8 @@ enum Command {
         /// Output directory (created if missing).
         #[arg(long, default_value = "out")]
         out: PathBuf,
-        /// Polynomial degree of the LPV fit in xi.
-        #[arg(long, default_value_t = 1)]
-        lpv_degree: usize,
-        /// Controller settings to start from (the scenario's [controller] table overrides them).
-        #[arg(long, value_enum, default_value_t = Preset::Default)]
-        preset: Preset,
         #[command(flatten)]
-        aircraft: AircraftArg,
+        model: ModelArgs,
         /// Print summary.json to stdout as well.
         #[arg(long)]
         json: bool,
@@ -123,12 +117,8 @@ enum Command {
         /// Also write each flight's fly outputs (CSV, summary, junit, plots) to DIR/flights/NNNN/.
         #[arg(long)]
         per_flight: bool,
-        #[arg(long, default_value_t = 1)]
-        lpv_degree: usize,
-        #[arg(long, value_enum, default_value_t = Preset::Default)]
-        preset: Preset,
         #[command(flatten)]
-        aircraft: AircraftArg,
+        model: ModelArgs,
     },
     /// The level-flight envelope: airspeed range of steady flight against xi and altitude.
     Envelope {
@@ -146,6 +136,19 @@ enum Command {
         #[arg(long)]
         write: Option<PathBuf>,
     },
+}
+
+/// What a headless flight is built from, besides the scenario.
+#[derive(clap::Args)]
+struct ModelArgs {
+    /// Polynomial degree of the LPV fit in xi.
+    #[arg(long, default_value_t = 1)]
+    lpv_degree: usize,
+    /// Controller settings to start from (the scenario's [controller] table overrides them).
+    #[arg(long, value_enum, default_value_t = Preset::Default)]
+    preset: Preset,
+    #[command(flatten)]
+    aircraft: AircraftArg,
 }
 
 #[derive(clap::Args)]
@@ -187,12 +190,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Lpv { sample_time, degree, altitude, airspeed, aircraft, json } => {
             lpv_cmd(&aircraft.load()?, sample_time, degree, altitude, airspeed, json)
         }
-        Command::Fly { scenario, controller, out, lpv_degree, preset, aircraft, json } => {
-            fly_cmd(&scenario, controller.as_deref(), &out, lpv_degree, preset, &aircraft.load()?, json)
+        Command::Fly { scenario, controller, out, model, json } => {
+            fly_cmd(&scenario, controller.as_deref(), &out, model.lpv_degree, model.preset, &model.aircraft.load()?, json)
         }
-        Command::Sweep { scenario, sets, seeds, jobs, controller, out, per_flight, lpv_degree, preset, aircraft } => {
-            let opts = SweepOpts { seeds, jobs, controller, out, per_flight, lpv_degree, preset };
-            sweep_cmd(&scenario, &sets, &opts, &aircraft.load()?)
+        Command::Sweep { scenario, sets, seeds, jobs, controller, out, per_flight, model } => {
+            let opts = SweepOpts { seeds, jobs, controller, out, per_flight, lpv_degree: model.lpv_degree, preset: model.preset };
+            sweep_cmd(&scenario, &sets, &opts, &model.aircraft.load()?)
         }
         Command::Envelope { altitudes, aircraft, json } => envelope_cmd(&aircraft.load()?, &altitudes, json),
         Command::Calibrate { write } => {

@@ -90,6 +90,19 @@ where
     Ok(())
 }
 
+/// Draws the grid and labels every chart of morphsim uses.
+pub(crate) fn mesh<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    x_desc: &str,
+    y_desc: &str,
+) -> PlotResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    chart.configure_mesh().x_desc(x_desc).y_desc(y_desc).label_style((FONT, 13)).axis_desc_style((FONT, 14)).draw()?;
+    Ok(())
+}
+
 /// (low, high) of `values` with a margin, (0, 1) when there is no finite value.
 pub(crate) fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -100,7 +113,9 @@ pub(crate) fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     if !lo.is_finite() {
         (lo, hi) = (0.0, 1.0);
     }
-    let pad = ((hi - lo) * 0.08).max(1e-3 * hi.abs().max(1.0));
+    // 8 % of the span; a flat line (span ~ 0) gets a span of 0.2 % of its magnitude.
+    let scale = hi.abs().max(lo.abs()).max(1.0);
+    let pad = if hi - lo > 1e-6 * scale { (hi - lo) * 0.08 } else { 1e-3 * scale };
     (lo - pad, hi + pad)
 }
 
@@ -132,13 +147,7 @@ fn draw(path: &Path, title: &str, panels: &[Panel], records: &[FlightRecord]) ->
                 .x_label_area_size(36)
                 .y_label_area_size(80)
                 .build_cartesian_2d(0.0..t_max, lo..hi)?;
-            chart
-                .configure_mesh()
-                .x_desc("time (s)")
-                .y_desc(panel.y_label)
-                .label_style((FONT, 13))
-                .axis_desc_style((FONT, 14))
-                .draw()?;
+            mesh(&mut chart, "time (s)", panel.y_label)?;
             if let (Some(reference), Some(first)) = (panel.reference, records.first()) {
                 let pts: Vec<(f64, f64)> = first.samples.iter().map(|s| (s.time_s, reference(s))).collect();
                 chart
@@ -201,13 +210,7 @@ fn draw_track(path: &Path, title: &str, records: &[FlightRecord], points: &[Miss
         let (ec, nc) = (0.5 * (e_lo + e_hi), 0.5 * (n_lo + n_hi));
         let (he, hn) = (0.5 * m_per_px * f64::from(w_px), 0.5 * m_per_px * f64::from(h_px));
         let mut chart = build((ec - he, ec + he), (nc - hn, nc + hn))?;
-        chart
-            .configure_mesh()
-            .x_desc("east of home (m)")
-            .y_desc("north of home (m)")
-            .label_style((FONT, 13))
-            .axis_desc_style((FONT, 14))
-            .draw()?;
+        mesh(&mut chart, "east of home (m)", "north of home (m)")?;
         for p in points {
             if let Some(r) = p.radius_m.filter(|r| *r > 0.0) {
                 let circle: Vec<(f64, f64)> = (0..=96)
@@ -281,13 +284,7 @@ fn draw_altitude(
             .x_label_area_size(40)
             .y_label_area_size(80)
             .build_cartesian_2d(0.0..t_max, lo..hi)?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .y_desc("altitude (m AMSL)")
-            .label_style((FONT, 13))
-            .axis_desc_style((FONT, 14))
-            .draw()?;
+        mesh(&mut chart, "time (s)", "altitude (m AMSL)")?;
         let grey = RGBColor(150, 150, 150);
         for (k, (after, band)) in bands.iter().enumerate() {
             for h in band {

@@ -434,7 +434,7 @@ pub fn write_plot(
     axes: &[Axis],
     rows: &[Row],
 ) -> Result<(), Box<dyn std::error::Error>> {
-    use crate::plots::{legend, padded_range, render, FONT, PALETTE};
+    use crate::plots::{legend, mesh, padded_range, render, FONT, PALETTE};
     use plotters::prelude::*;
 
     let worst = worst_cases(rows);
@@ -497,13 +497,7 @@ pub fn write_plot(
                 .x_label_area_size(40)
                 .y_label_area_size(70)
                 .build_cartesian_2d(x_lo..x_hi, 0.0..y_hi)?;
-            chart
-                .configure_mesh()
-                .x_desc(x_name.as_str())
-                .y_desc(*y_label)
-                .label_style((FONT, 13))
-                .axis_desc_style((FONT, 14))
-                .draw()?;
+            mesh(&mut chart, &x_name, y_label)?;
             if let Some(b) = b {
                 chart
                     .draw_series(DashedLineSeries::new(vec![(x_lo, b), (x_hi, b)], 8, 5, BLACK.stroke_width(1)))?
