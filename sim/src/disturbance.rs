@@ -160,7 +160,7 @@ impl DisturbanceSpec {
 }
 
 /// Standard normal from two uniforms (Box-Muller); deterministic given the stream.
-fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+pub(crate) fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
     let u1: f64 = 1.0 - rng.gen::<f64>(); // (0, 1]: ln is finite
     let u2: f64 = rng.gen();
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()

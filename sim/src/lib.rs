@@ -12,7 +12,8 @@
 //! - [`actuators`]: elevator rate and travel, throttle lag, morph actuator rate.
 //! - [`disturbance`]: periodic, step and seeded random gust forces.
 //! - [`integrator`]: fixed-step RK4, allocation-free.
-//! - [`plant`]: actuators, disturbance and dynamics stepped together.
+//! - [`plant`]: actuators (with injected faults), disturbance and dynamics stepped together.
+//! - [`sensors`]: what is measured of the truth: seeded Gaussian noise per sensor.
 //! - [`envelope`]: the airspeed range of steady flight against xi and altitude.
 //! - [`trim`]: steady flight at any airspeed, altitude, xi and flight-path angle.
 //! - [`linearise`]: Jacobians A, B, E by central differences.
@@ -36,10 +37,12 @@ pub mod lpv;
 pub mod paper;
 pub mod plant;
 pub mod poly;
+pub mod sensors;
 pub mod trim;
 
-pub use actuators::{ActuatorCommand, Actuators};
+pub use actuators::{ActuatorCommand, ActuatorFaults, Actuators, ElevatorFault};
 pub use aircraft::Aircraft;
 pub use dynamics::{Controls, Disturbance, State};
 pub use plant::{Plant, PlantError, Validity};
+pub use sensors::{SensorNoise, Sensors};
 pub use trim::{trim, trim_in_turn, Trim, TrimError};

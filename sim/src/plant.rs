@@ -5,7 +5,7 @@
 
 use thiserror::Error;
 
-use crate::actuators::{ActuatorCommand, Actuators};
+use crate::actuators::{ActuatorCommand, ActuatorFaults, Actuators};
 use crate::aircraft::Aircraft;
 use crate::atmosphere::CEILING_M;
 use crate::dynamics::{self, idx, Controls, Disturbance, State, StateVector};
@@ -44,6 +44,8 @@ pub struct Plant {
     aircraft: Aircraft,
     state: State,
     actuators: Actuators,
+    /// Injected actuator faults (healthy by default).
+    faults: ActuatorFaults,
     /// Simulation time, s (the driver owns the tick; this is for messages).
     time_s: f64,
 }
@@ -52,11 +54,11 @@ impl Plant {
     /// A plant at a trim point with its actuators at the trim positions.
     pub fn at_trim(aircraft: Aircraft, trim: &Trim) -> Self {
         let actuators = Actuators { controls: trim.controls, xi: trim.xi, bank_command: trim.state.bank };
-        Self { aircraft, state: trim.state, actuators, time_s: 0.0 }
+        Self { aircraft, state: trim.state, actuators, faults: ActuatorFaults::default(), time_s: 0.0 }
     }
 
     pub fn new(aircraft: Aircraft, state: State, actuators: Actuators) -> Self {
-        Self { aircraft, state, actuators, time_s: 0.0 }
+        Self { aircraft, state, actuators, faults: ActuatorFaults::default(), time_s: 0.0 }
     }
 
     pub fn aircraft(&self) -> &Aircraft {
@@ -67,6 +69,15 @@ impl Plant {
     /// actuator rate, an injected fault); the dynamics read it every step.
     pub fn aircraft_mut(&mut self) -> &mut Aircraft {
         &mut self.aircraft
+    }
+
+    /// Injects (or clears) actuator faults from the next step on.
+    pub fn set_faults(&mut self, faults: ActuatorFaults) {
+        self.faults = faults;
+    }
+
+    pub fn faults(&self) -> &ActuatorFaults {
+        &self.faults
     }
 
     pub fn state(&self) -> &State {
@@ -92,7 +103,7 @@ impl Plant {
             return Err(PlantError::InvalidStep(dt));
         }
         let mut actuators = self.actuators;
-        actuators.step(&self.aircraft, cmd, dt);
+        actuators.step(&self.aircraft, cmd, &self.faults, dt);
         let (u, w, xi) = (actuators.controls.to_vector(), disturbance.to_vector(), actuators.xi);
         let aircraft = &self.aircraft;
         let (bank_command, tau) = (actuators.bank_command, aircraft.actuators.bank_time_constant_s);
