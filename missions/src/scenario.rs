@@ -26,6 +26,23 @@
 //! max_abs_dev = { airspeed_mps = 0.5, altitude_m = 1.0 }
 //! ```
 //!
+//! Faults are scheduled with `[[fault]]` (applied at `at_s` in headless
+//! flights, as the SIM_FLT_* parameters of a served vehicle would be set):
+//!
+//! ```toml
+//! [[fault]]
+//! at_s = 20.0
+//! kind = "elevator_limited"  # elevator_stuck, elevator_limited, throttle_loss,
+//! fraction = 0.25            # morph_jam, solver_failure, sensor_noise, clear
+//! [[fault]]
+//! at_s = 30.0
+//! kind = "sensor_noise"      # standard deviations, user units
+//! airspeed_mps = 0.5
+//! altitude_m = 2.0
+//! ```
+//! `fraction` is the travel left to a limited elevator, or the throttle a
+//! `throttle_loss` leaves (0, the default: no thrust at all); `clear` heals everything.
+//!
 //! `mission_file = "circuit.plan"` (a top-level key, relative to the scenario's
 //! directory) loads a QGroundControl `.plan` or `QGC WPL 110` mission into
 //! [`Scenario::mission`]. [`Scenario::from_file`] also takes a mission file
@@ -109,6 +126,9 @@ pub struct Scenario {
     pub controller: toml::Table,
     #[serde(default)]
     pub pass: Vec<PassCriteria>,
+    /// Faults injected during the flight, in time order (see the module docs).
+    #[serde(default)]
+    pub fault: Vec<FaultSpec>,
     /// An inline mission, flown in AUTO (see the module docs).
     #[serde(default)]
     pub mission_item: Vec<MissionCommand>,
@@ -124,6 +144,86 @@ pub struct Scenario {
 /// limits (ALT_MIN, ALT_MAX, ARSPD_MIN, ARSPD_MAX).
 pub const SCENARIO_MISSION_LIMITS: MissionLimits =
     MissionLimits { altitude_min_m: 500.0, altitude_max_m: 8000.0, airspeed_min_mps: 25.0, airspeed_max_mps: 60.0 };
+
+/// What fails.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaultKind {
+    /// The elevator holds the deflection it has.
+    ElevatorStuck,
+    /// The elevator reaches only `fraction` of its travel.
+    ElevatorLimited,
+    /// The engine delivers at most `fraction` throttle (default 0: no thrust).
+    ThrottleLoss,
+    /// The morph actuator holds xi where it is.
+    MorphJam,
+    /// Every QP solve reports failure.
+    SolverFailure,
+    /// Gaussian noise on the measured states.
+    SensorNoise,
+    /// Every fault healed, noise off.
+    Clear,
+}
+
+/// One scheduled fault.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FaultSpec {
+    /// When it begins, s.
+    pub at_s: f64,
+    pub kind: FaultKind,
+    /// `elevator_limited`: travel left (0..1); `throttle_loss`: the throttle left (0..1, default 0).
+    pub fraction: Option<f64>,
+    /// `sensor_noise`: standard deviations (0: exact).
+    #[serde(default)]
+    pub airspeed_mps: f64,
+    #[serde(default)]
+    pub alpha_deg: f64,
+    #[serde(default)]
+    pub theta_deg: f64,
+    #[serde(default)]
+    pub pitch_rate_dps: f64,
+    #[serde(default)]
+    pub altitude_m: f64,
+}
+
+impl FaultSpec {
+    /// The noise levels, in the order airspeed, alpha, theta, pitch rate, altitude.
+    pub fn noise(&self) -> [(&'static str, f64); 5] {
+        [
+            ("airspeed_mps", self.airspeed_mps),
+            ("alpha_deg", self.alpha_deg),
+            ("theta_deg", self.theta_deg),
+            ("pitch_rate_dps", self.pitch_rate_dps),
+            ("altitude_m", self.altitude_m),
+        ]
+    }
+
+    /// Checks the values; returns the offending key (after `fault[n].`) and why.
+    pub fn validate(&self, duration_s: f64) -> Result<(), (&'static str, String)> {
+        if !(self.at_s.is_finite() && (0.0..=duration_s).contains(&self.at_s)) {
+            return Err(("at_s", format!("must be finite and in [0, duration_s = {duration_s}] s")));
+        }
+        match (self.kind, self.fraction) {
+            (FaultKind::ElevatorLimited, None) => return Err(("fraction", "is required for elevator_limited".into())),
+            (FaultKind::ElevatorLimited | FaultKind::ThrottleLoss, Some(f)) if !(0.0..=1.0).contains(&f) => {
+                return Err(("fraction", "must be in [0, 1]".into()));
+            }
+            (FaultKind::ElevatorLimited | FaultKind::ThrottleLoss, _) => {}
+            (_, Some(_)) => return Err(("fraction", "only for elevator_limited and throttle_loss".into())),
+            (_, None) => {}
+        }
+        for (key, v) in self.noise() {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err((key, "must be finite and >= 0".into()));
+            }
+            if v != 0.0 && self.kind != FaultKind::SensorNoise {
+                return Err((key, "only for sensor_noise".into()));
+            }
+        }
+        Ok(())
+    }
+}
 
 fn default_controllers() -> Vec<String> {
     vec!["open-loop".into()]
@@ -309,6 +409,7 @@ impl Scenario {
             disturbance: Vec::new(),
             controller: toml::Table::new(),
             pass: Vec::new(),
+            fault: Vec::new(),
             mission_item: Vec::new(),
             mission_file: Some(PathBuf::from(&file.path)),
             mission: Some(file),
@@ -416,6 +517,14 @@ impl Scenario {
                 }
             }
         }
+        let mut last_at = 0.0;
+        for (n, f) in self.fault.iter().enumerate() {
+            f.validate(self.duration_s).map_err(|(key, reason)| (format!("fault[{n}].{key}"), reason))?;
+            if f.at_s < last_at {
+                return bad(&format!("fault[{n}].at_s"), "faults must be in time order");
+            }
+            last_at = f.at_s;
+        }
         if !self.mission_item.is_empty() && self.mission_file.is_some() {
             return bad("mission_file", "give either mission_file or [[mission_item]], not both");
         }
@@ -495,6 +604,17 @@ mod tests {
     }
 
     #[test]
+    fn faults_parse() {
+        let text = format!(
+            "{MIN}[[fault]]\nat_s = 2.0\nkind = \"throttle_loss\"\n[[fault]]\nat_s = 3.0\nkind = \"sensor_noise\"\nairspeed_mps = 0.5\n"
+        );
+        let s = Scenario::from_toml_str(&text, "t").unwrap();
+        assert_eq!(s.fault.len(), 2);
+        assert_eq!((s.fault[0].kind, s.fault[0].fraction), (FaultKind::ThrottleLoss, None));
+        assert_eq!((s.fault[1].kind, s.fault[1].airspeed_mps), (FaultKind::SensorNoise, 0.5));
+    }
+
+    #[test]
     fn inline_missions_parse() {
         let text = format!(
             "{MIN}[[mission_item]]\nkind = \"set_morph\"\nxi = 1.0\n[[mission_item]]\nkind = \"jump\"\ntarget = 0\nrepeat = 2\n"
@@ -518,6 +638,13 @@ mod tests {
             (format!("{MIN}[[mission_item]]\nkind = \"change_speed\"\nairspeed_mps = 90.0\n"), "mission_item[0]"),
             (format!("{MIN}[[mission_item]]\nkind = \"warp\"\n"), "warp"),
             (format!("{MIN}[[pass]]\naltitude_band_m = [5.0, 1.0]\n"), "pass[0].altitude_band_m"),
+            (format!("{MIN}[[fault]]\nat_s = 20.0\nkind = \"morph_jam\"\n"), "fault[0].at_s"),
+            (format!("{MIN}[[fault]]\nat_s = 1.0\nkind = \"elevator_limited\"\n"), "fault[0].fraction"),
+            (format!("{MIN}[[fault]]\nat_s = 1.0\nkind = \"throttle_loss\"\nfraction = 1.5\n"), "fault[0].fraction"),
+            (format!("{MIN}[[fault]]\nat_s = 1.0\nkind = \"morph_jam\"\naltitude_m = 1.0\n"), "fault[0].altitude_m"),
+            (format!("{MIN}[[fault]]\nat_s = 1.0\nkind = \"sensor_noise\"\naltitude_m = nan\n"), "fault[0].altitude_m"),
+            (format!("{MIN}[[fault]]\nat_s = 1.0\nkind = \"meteor\"\n"), "meteor"),
+            (format!("{MIN}[[fault]]\nat_s = 5.0\nkind = \"clear\"\n[[fault]]\nat_s = 1.0\nkind = \"clear\"\n"), "fault[1].at_s"),
         ];
         for (text, key) in cases {
             let err = Scenario::from_toml_str(&text, "bad.toml").unwrap_err().to_string();
