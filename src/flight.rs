@@ -7,6 +7,11 @@
 //! the controller chosen by `CTRL_TYPE`, at the autopilot's default tuning;
 //! the scenario's `[controller]` table and morph schedule do not apply).
 //!
+//! Scheduled faults (`[[fault]]`, [`crate::faults`]) act on the plant's
+//! actuators, on the sensor layer the controller measures through, and on the
+//! solver; the controller emergency (the switch to LQR) is the autopilot's, so
+//! it happens in mission flights, while a bare controller only falls back.
+//!
 //! Time is an integer tick of `integration.step_s`; nothing here reads the
 //! wall clock except to time the controller and the whole run.
 
@@ -22,7 +27,12 @@ use serde::Deserialize;
 use sim::dynamics::{DisturbanceVector, InputVector, LonVector};
 use sim::integrator::rk4_step;
 use sim::lpv::LpvModel;
-use sim::{ActuatorCommand, Aircraft, Disturbance, Plant, PlantError, State, Trim};
+use sim::{ActuatorCommand, Aircraft, Disturbance, Plant, PlantError, Sensors, State, Trim};
+
+use crate::faults::FaultSchedule;
+
+/// Mixed into the scenario's seed for the sensor noise (as the served vehicle does).
+const SENSOR_SEED: u64 = 0x5345_4e53;
 
 /// One integration step's record.
 #[derive(Clone, Copy, Debug)]
@@ -65,6 +75,10 @@ pub struct FlightRecord {
     pub fallbacks: u64,
     /// Wall time of every controller step, us.
     pub solve_times_us: Vec<f64>,
+    /// The controller's sample time, s: the wall-time budget of a step in real time.
+    pub sample_time_s: f64,
+    /// Mission runs: whether the autopilot declared the controller emergency.
+    pub emergency: bool,
     /// Building the controller (terminal sets, schedules), s.
     pub setup_s: f64,
     /// Flying the scenario, s.
@@ -98,6 +112,8 @@ pub enum FlightError {
     Autopilot(#[from] autopilot::pilot::AutopilotError),
     #[error("mission: {0}")]
     Mission(String),
+    #[error("scenario {0}")]
+    Fault(String),
 }
 
 /// Which settings the scenario's `[controller]` table starts from.
@@ -193,6 +209,8 @@ impl<'a> FlightSetup<'a> {
         let mut solve_us = 0.0;
         let mut status = if open_loop { "open-loop" } else { "not-run" };
         let xi_rate_max = self.aircraft.actuators.morph_rate_max_per_s;
+        let mut faults = FaultSchedule::new(&sc.fault);
+        let mut sensors = Sensors::exact();
 
         let record =
             |plant: &Plant, reference: &Trim, t: f64, w: Disturbance, lpv_dx: &LonVector, solve_us: f64, status| Sample {
@@ -213,11 +231,16 @@ impl<'a> FlightSetup<'a> {
 
         for k in 0..n_steps {
             let t = k as f64 * dt;
+            if let Some(f) = faults.due(t).map_err(FlightError::Fault)? {
+                plant.set_faults(f.actuators);
+                sensors = Sensors::new(f.noise, sc.seed ^ SENSOR_SEED).map_err(|e| FlightError::Fault(e.to_string()))?;
+                controller.set_solver_fault(f.solver);
+            }
             if k % ticks_per_sample == 0 {
                 let (xi_target, ramp_rate) = sc.morph_ahead(t);
                 let ctx = ControlContext {
                     time_s: t,
-                    state: plant.state().lon(),
+                    state: sensors.measure(plant.state()).lon(),
                     xi: plant.xi(),
                     xi_command: xi_target,
                     xi_rate_max_per_s: ramp_rate.min(xi_rate_max),
@@ -265,6 +288,8 @@ impl<'a> FlightSetup<'a> {
             solver_failures: stats.failures,
             fallbacks: stats.fallbacks,
             solve_times_us,
+            sample_time_s: controller.sample_time_s(),
+            emergency: false,
             setup_s,
             wall_s: wall.elapsed().as_secs_f64(),
             reached: Vec::new(),
@@ -288,6 +313,8 @@ impl<'a> FlightSetup<'a> {
         let ltp = home.tangent_plane();
         let mut plant = Plant::at_trim(self.aircraft.clone(), &initial);
         plant.aircraft_mut().actuators.morph_rate_max_per_s = pilot.morph_rate();
+        let mut sensors = Sensors::exact();
+        let mut faults = FaultSchedule::new(&sc.fault);
         let observe = |plant: &Plant| Observation { time_s: plant.time_s(), state: *plant.state(), xi: plant.xi() };
         let refused =
             |what: &str, o: CommandOutcome| FlightError::Mission(format!("{what}: {}", o.reason().unwrap_or("refused")));
@@ -326,8 +353,14 @@ impl<'a> FlightSetup<'a> {
         samples.push(record(&plant, &pilot, Disturbance::default(), 0.0, "not-run"));
         for k in 0..n_steps {
             let t = k as f64 * dt;
+            if let Some(f) = faults.due(t).map_err(FlightError::Fault)? {
+                plant.set_faults(f.actuators);
+                sensors = Sensors::new(f.noise, sc.seed ^ SENSOR_SEED).map_err(|e| FlightError::Fault(e.to_string()))?;
+                pilot.set_solver_fault(f.solver);
+            }
+            let obs = Observation { state: sensors.measure(plant.state()), ..observe(&plant) };
             let started = Instant::now();
-            let out = pilot.step(&observe(&plant), dt);
+            let out = pilot.step(&obs, dt);
             if out.ran_controller {
                 solve_us = started.elapsed().as_secs_f64() * 1e6;
                 solve_times_us.push(solve_us);
@@ -362,6 +395,8 @@ impl<'a> FlightSetup<'a> {
             solver_failures: stats.failures,
             fallbacks: stats.fallbacks,
             solve_times_us,
+            sample_time_s: pilot.sample_time_s(),
+            emergency: pilot.controller_emergency(),
             setup_s,
             wall_s: wall.elapsed().as_secs_f64(),
             reached,

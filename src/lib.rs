@@ -6,7 +6,11 @@
 //! - [`summary`]: deviations, LPV agreement, solver statistics and verdicts.
 //! - [`output`]: CSV and JSON files, written atomically.
 //! - [`vehicle`]: plant + disturbances + autopilot behind `morphsim serve`.
+//! - [`faults`]: the fault parameters (and scenario faults) to what each layer applies.
+//! - [`deadline`]: the deadline monitor: control-step wall time against its budget.
 
+pub mod deadline;
+pub mod faults;
 pub mod flight;
 pub mod output;
 pub mod plots;

@@ -32,6 +32,12 @@ pub struct SolverSummary {
     pub median_us: f64,
     pub p99_us: f64,
     pub max_us: f64,
+    /// Wall-time budget of a control step in real time: the sample time, us.
+    pub deadline_us: f64,
+    /// Control steps whose computation took longer than `deadline_us`.
+    pub deadline_misses: u64,
+    /// Mission runs: the autopilot declared the controller emergency (switched to LQR).
+    pub emergency: bool,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -287,6 +293,9 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
             median_us: percentile(&times, 50.0),
             p99_us: percentile(&times, 99.0),
             max_us: times.last().copied().unwrap_or(0.0),
+            deadline_us: rec.sample_time_s * 1e6,
+            deadline_misses: times.iter().filter(|t| **t > rec.sample_time_s * 1e6).count() as u64,
+            emergency: rec.emergency,
         },
         setup_s: rec.setup_s,
         wall_s: rec.wall_s,

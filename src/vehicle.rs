@@ -11,17 +11,32 @@
 //! and `SIM_WIND_TURB` with `SIM_SEED` (turbulence: a vertical gust of that
 //! standard deviation, turned into lift and pitching-moment gusts through the
 //! lift and moment slopes, first-order with the Dryden length scale of 200 m).
+//!
+//! Injected faults (`SIM_FLT_*`, `SIM_*_RND`, see [`crate::faults`]) act where
+//! they would on an aircraft: actuator faults in the plant's actuator model,
+//! sensor noise in the sensor layer between the plant's truth and the
+//! autopilot's observation (seeded from the scenario's seed), a solver fault in
+//! the autopilot's controller. The autopilot is not told; it notices what it can.
+//!
+//! The deadline monitor ([`crate::deadline`]) times every control step against
+//! the sample time divided by the pace the driver announced ([`Vehicle::set_pace`]);
+//! [`SimVehicle::deadline_stats`] reads it, telemetry carries the miss count and load.
 
 use std::time::Instant;
 
 use autopilot::pilot::{Autopilot, AutopilotError, Observation};
-use autopilot::vehicle::{CommandOutcome, Home, Notice, ParamTable, Severity, Vehicle, VehicleCommand, VehicleTelemetry};
+use autopilot::vehicle::{names, CommandOutcome, Home, Notice, ParamTable, Severity, Vehicle, VehicleCommand, VehicleTelemetry};
 use missions::{Mission, Scenario};
 use sim::disturbance::{DisturbanceField, DisturbanceSpec};
-use sim::{Actuators, Aircraft, Plant, State, Trim};
+use sim::{Actuators, Aircraft, Plant, Sensors, State, Trim};
+
+use crate::deadline::{DeadlineMonitor, DeadlineStats};
 
 /// Integration step, s (the scenario files' default).
 pub const STEP_S: f64 = 0.01;
+/// Mixed into the scenario's seed for the sensor noise, so that noise and gusts
+/// draw from different streams.
+const SENSOR_SEED: u64 = 0x5345_4e53;
 /// Dryden length scale of the turbulence, m.
 const TURBULENCE_LENGTH_M: f64 = 200.0;
 
@@ -103,6 +118,13 @@ pub struct SimVehicle {
     notices: std::collections::VecDeque<Notice>,
     /// Times the plant left its validity and was put back at trim.
     resets: u64,
+    /// The sensor layer: what the autopilot measures of the plant.
+    sensors: Sensors,
+    /// The measurement the next step will fly on (commands between steps see it too).
+    last_obs: Observation,
+    deadline: DeadlineMonitor,
+    /// Speed-up the driver paces the steps at (1 in real time).
+    pace: f64,
 }
 
 impl SimVehicle {
@@ -120,6 +142,7 @@ impl SimVehicle {
         let mut plant = Plant::at_trim(setup.aircraft.clone(), &trim);
         let ground_velocity_ne_mps = trim.state.velocity_ne();
         plant.aircraft_mut().actuators.morph_rate_max_per_s = autopilot.morph_rate();
+        let last_obs = Observation { time_s: 0.0, state: *plant.state(), xi: plant.xi() };
         Ok(Self {
             plant,
             autopilot,
@@ -132,6 +155,10 @@ impl SimVehicle {
             solve_time_s: 0.0,
             notices: std::collections::VecDeque::new(),
             resets: 0,
+            sensors: Sensors::new(sim::SensorNoise::default(), setup.seed ^ SENSOR_SEED).unwrap_or_else(|_| Sensors::exact()),
+            last_obs,
+            deadline: DeadlineMonitor::default(),
+            pace: 1.0,
             setup,
         })
     }
@@ -148,12 +175,36 @@ impl SimVehicle {
         &self.autopilot
     }
 
-    /// The autopilot sees the ground position (a GPS would): the plant's plus the wind drift.
-    fn observation(&self) -> Observation {
-        let mut state = *self.plant.state();
+    /// What the autopilot measures now: the sensors' reading of the plant's truth, at
+    /// the ground position (a GPS would see it): the plant's plus the wind drift.
+    fn observe(&mut self) -> Observation {
+        let mut state = self.sensors.measure(self.plant.state());
         state.north += self.drift_ne_m.0;
         state.east += self.drift_ne_m.1;
         Observation { time_s: self.time_s(), state, xi: self.plant.xi() }
+    }
+
+    /// Times the plant left its validity and was put back at trim (a real aircraft
+    /// would have been lost each time).
+    pub fn resets(&self) -> u64 {
+        self.resets
+    }
+
+    /// The deadline monitor's numbers so far (control steps timed, misses, percentiles).
+    pub fn deadline_stats(&self) -> DeadlineStats {
+        self.deadline.stats()
+    }
+
+    /// Applies the fault parameters to the plant, the sensors and the autopilot.
+    fn apply_faults(&mut self) {
+        let f = crate::faults::from_params(self.autopilot.params());
+        let text = f.describe();
+        self.notify(Severity::Warning, format!("SIM faults: {text}"));
+        self.plant.set_faults(f.actuators);
+        if let Err(e) = self.sensors.set_noise(f.noise) {
+            self.notify(Severity::Error, format!("Sensor noise refused: {e}"));
+        }
+        self.autopilot.set_solver_fault(f.solver);
     }
 
     /// Loads a mission (see [`Autopilot::set_mission`]).
@@ -233,6 +284,8 @@ impl SimVehicle {
         let actuators = Actuators { controls: r.controls, xi: self.plant.xi(), bank_command: 0.0 };
         let mut plant = Plant::new(self.plant.aircraft().clone(), state, actuators);
         plant.aircraft_mut().actuators.morph_rate_max_per_s = self.autopilot.morph_rate();
+        // A reset is not a repair: injected faults stay.
+        plant.set_faults(*self.plant.faults());
         self.plant = plant;
         self.notify(Severity::Critical, format!("Model limit: {why}; reset to trim"));
     }
@@ -240,23 +293,38 @@ impl SimVehicle {
 
 impl Vehicle for SimVehicle {
     fn command(&mut self, command: VehicleCommand) -> CommandOutcome {
-        let obs = self.observation();
-        let sim_param = matches!(command, VehicleCommand::SetParam { index, .. }
-            if self.autopilot.params().descriptor(index).is_some_and(|d| d.name.starts_with("SIM_") || d.name == "MORPH_RATE"));
+        let obs = self.last_obs;
+        let name = match command {
+            VehicleCommand::SetParam { index, .. } => self.autopilot.params().descriptor(index).map(|d| d.name),
+            _ => None,
+        };
         let outcome = self.autopilot.command(command, &obs);
-        if sim_param && outcome == CommandOutcome::Accepted {
-            self.apply_sim_params();
+        if outcome == CommandOutcome::Accepted {
+            match name {
+                // Faults do not restart the disturbances.
+                Some(n) if names::FAULTS.contains(&n) => self.apply_faults(),
+                Some(n) if n.starts_with("SIM_") || n == names::MORPH_RATE => self.apply_sim_params(),
+                _ => {}
+            }
         }
         outcome
     }
 
+    fn set_pace(&mut self, speedup: f64) {
+        if speedup.is_finite() && speedup > 0.0 {
+            self.pace = speedup;
+        }
+    }
+
     fn step(&mut self) {
         let t = self.time_s();
-        let obs = self.observation();
+        // Measured at the end of the last step (commands in between saw the same).
+        let obs = self.last_obs;
         let started = Instant::now();
         let out = self.autopilot.step(&obs, STEP_S);
         if out.ran_controller {
             self.solve_time_s = started.elapsed().as_secs_f64();
+            self.deadline.record(self.solve_time_s, self.autopilot.sample_time_s() / self.pace, t);
         }
         let w = self.field.sample(t, STEP_S);
         match self.plant.step(&out.command, &w, STEP_S) {
@@ -274,6 +342,7 @@ impl Vehicle for SimVehicle {
         self.groundspeed_mps = self.ground_velocity_ne_mps.0.hypot(self.ground_velocity_ne_mps.1);
         self.ground_downrange_m += self.groundspeed_mps * STEP_S;
         self.tick += 1;
+        self.last_obs = self.observe();
         while let Some(n) = self.autopilot.poll_notice() {
             self.notify(n.severity, n.text);
         }
@@ -320,6 +389,9 @@ impl Vehicle for SimVehicle {
             setpoints: self.autopilot.tracked_setpoints(),
             controller: self.autopilot.controller_kind(),
             ctrl_solve_time_s: self.solve_time_s,
+            ctrl_deadline_misses: self.deadline.misses(),
+            ctrl_load: self.deadline.load(),
+            health: self.autopilot.health(),
             ctrl_fail_count: self.autopilot.controller_failures(),
             home: self.setup.home,
             mission_seq: self.autopilot.current_item(),

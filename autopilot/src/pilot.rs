@@ -24,6 +24,34 @@
 //! aircraft is flying (its load factor included), so turns cost neither height
 //! nor airspeed beyond the transient.
 //!
+//! Failures the autopilot watches for:
+//! - **Controller emergency**: `CTRL_FB_MAX` samples in a row (default 20, 2 s
+//!   at 0.1 s) whose output came from the last fallback levels (shifted plan or
+//!   trim: no QP produced a solution at all) switch the controller to the LQR,
+//!   which solves no QP, with a CRITICAL notice; `CTRL_TYPE` then reads 3 and
+//!   the health is [`SystemHealth::Critical`] until the operator writes
+//!   `CTRL_TYPE` again. The slacked QP counts as a solution: it still respects the
+//!   inputs and the model, only the state limits are softened.
+//! - **Morph actuator not following**: when xi has stayed put for
+//!   [`MORPH_STALL_S`] while its command is more than [`MORPH_TOLERANCE`] away,
+//!   the actuator is declared jammed (CRITICAL notice, health Critical) and the
+//!   controller predicts xi staying where it is measured instead of moving toward
+//!   the command; when xi moves again the flag clears. Scheduling (the trim, the
+//!   LPV model's xi, the bank limit) always uses the measured xi.
+//!
+//! - **Underspeed** (stall protection, after ArduPilot TECS's underspeed
+//!   handling): when the measured airspeed is below `STALL_MARGIN` times the
+//!   1 g stall speed at the measured xi and altitude, sqrt(2 m g / (rho S(xi)
+//!   C_Lmax)), while the controller already commands at least
+//!   [`UNDERSPEED_THROTTLE`] throttle, the autopilot trades altitude for airspeed:
+//!   the altitude target is kept [`UNDERSPEED_STEP_M`] below the aircraft and the
+//!   reference may sink at [`UNDERSPEED_SINK_MPS`] (about the zero-thrust glide
+//!   of the short wing at 40 m/s, V / (L/D) = 40 / 7.7; CRITICAL notice, health
+//!   Critical). It ends when the airspeed is back within
+//!   [`UNDERSPEED_HYSTERESIS_MPS`] of its target with throttle to spare, and the
+//!   aircraft holds the altitude it has then. A lost engine is never detected as such (nothing
+//!   measures thrust); its effect, airspeed that full throttle cannot hold, is.
+//!
 //! The controller runs every `CTRL_TS` seconds on the LPV model fitted at the
 //! current reference; its output is held in between. Switching controllers
 //! (`CTRL_TYPE`) or retuning them (`CTRL_*`) rebuilds the controller on the
@@ -41,10 +69,13 @@ use crate::guidance::{self, GuidanceOutput, GuidanceSettings, NavState, NavTarge
 use crate::mission_exec::{DoAction, ExecSettings, MissionExecutor};
 
 use crate::control::{
-    ControlContext, ControlError, Controller, ControllerKind, ControllerSettings, ControllerStats, Reference, SolveStatus,
+    ControlContext, ControlError, Controller, ControllerKind, ControllerSettings, ControllerStats, FallbackLevel, Reference,
+    SolveStatus,
 };
 use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
-use crate::vehicle::{names, CommandOutcome, FlightMode, Home, Notice, ParamTable, Severity, TrackedSetpoints, VehicleCommand};
+use crate::vehicle::{
+    names, CommandOutcome, FlightMode, Home, Notice, ParamTable, Severity, SystemHealth, TrackedSetpoints, VehicleCommand,
+};
 
 /// What the autopilot knows of the aircraft at one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -83,6 +114,20 @@ const REFIT_AIRSPEED_MPS: f64 = 3.0;
 const REFIT_ALTITUDE_M: f64 = 500.0;
 /// Margin of the controller's altitude state limits beyond the setpoint limits, m.
 const ALTITUDE_LIMIT_MARGIN_M: f64 = 200.0;
+
+/// A morph command this far from the measured xi is one the actuator should be moving toward.
+pub const MORPH_TOLERANCE: f64 = 0.005;
+/// How long xi may stay put against its command before the actuator is declared jammed, s.
+pub const MORPH_STALL_S: f64 = 1.0;
+
+/// Throttle command at or above which the controller is taken to be out of thrust.
+pub const UNDERSPEED_THROTTLE: f64 = 0.95;
+/// How far below the aircraft the altitude target is held in underspeed, m.
+pub const UNDERSPEED_STEP_M: f64 = 100.0;
+/// Sink rate the reference may take in underspeed, m/s.
+pub const UNDERSPEED_SINK_MPS: f64 = 6.0;
+/// Airspeed below the target that still ends the underspeed, m/s.
+pub const UNDERSPEED_HYSTERESIS_MPS: f64 = 0.5;
 
 /// `CTRL_TYPE` values, in order.
 const CONTROLLER_BY_PARAM: [ControllerKind; 4] =
@@ -128,6 +173,18 @@ pub struct Autopilot {
     guidance: Option<GuidanceOutput>,
     /// Position and velocity at the last step.
     last_nav: NavState,
+    /// An injected solver fault, applied to every controller flown.
+    solver_fault: bool,
+    /// Controller samples in a row without any QP solution.
+    unsolved_run: u64,
+    /// The controller emergency (switch to LQR) was declared.
+    emergency: bool,
+    /// Measured xi at the last step, and how long it has stayed put against its command.
+    last_xi: f64,
+    morph_stalled_s: f64,
+    morph_jammed: bool,
+    /// Trading altitude for airspeed (stall protection).
+    underspeed: bool,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -218,6 +275,13 @@ impl Autopilot {
             rtl_home_reached: false,
             guidance: None,
             last_nav: nav_state(&initial.state),
+            solver_fault: false,
+            unsolved_run: 0,
+            emergency: false,
+            last_xi: initial.xi,
+            morph_stalled_s: 0.0,
+            morph_jammed: false,
+            underspeed: false,
         };
         pilot.sync_xi_param();
         Ok(pilot)
@@ -233,6 +297,11 @@ impl Autopilot {
 
     pub fn controller_kind(&self) -> ControllerKind {
         self.controller.kind()
+    }
+
+    /// Sample time of the controller in the loop, s.
+    pub fn sample_time_s(&self) -> f64 {
+        self.controller.sample_time_s()
     }
 
     pub fn xi_command(&self) -> f64 {
@@ -275,6 +344,37 @@ impl Autopilot {
 
     pub fn poll_notice(&mut self) -> Option<Notice> {
         self.notices.pop_front()
+    }
+
+    /// Injects (or clears) a solver fault in the controller flown now and in any
+    /// controller that replaces it.
+    pub fn set_solver_fault(&mut self, on: bool) {
+        self.solver_fault = on;
+        self.controller.set_solver_fault(on);
+    }
+
+    /// Whether the controller emergency has been declared (and not cleared by the operator).
+    pub fn controller_emergency(&self) -> bool {
+        self.emergency
+    }
+
+    /// Whether the stall protection is trading altitude for airspeed.
+    pub fn underspeed(&self) -> bool {
+        self.underspeed
+    }
+
+    /// Whether the morph actuator is seen not following its command.
+    pub fn morph_jammed(&self) -> bool {
+        self.morph_jammed
+    }
+
+    /// Health as the autopilot sees it.
+    pub fn health(&self) -> SystemHealth {
+        if self.emergency || self.morph_jammed || self.underspeed {
+            SystemHealth::Critical
+        } else {
+            SystemHealth::Nominal
+        }
     }
 
     /// Home: the origin of the north-east plane positions live on, and where RTL flies.
@@ -474,6 +574,11 @@ impl Autopilot {
                 }
                 self.notify(Severity::Notice, format!("Controller {}", kind.as_str().to_uppercase()));
             }
+            if self.emergency {
+                // The operator has chosen the controller: the emergency is theirs to judge now.
+                self.emergency = false;
+                self.notify(Severity::Notice, "Controller emergency cleared by CTRL_TYPE".into());
+            }
         } else if name.starts_with("CTRL_")
             || name == "RMPC_DELTA"
             || name == names::ALT_MIN
@@ -512,6 +617,8 @@ impl Autopilot {
         self.retired_stats.fallbacks += old.fallbacks;
         self.retired_stats.solves += old.solves;
         self.controller = controller;
+        self.controller.set_solver_fault(self.solver_fault);
+        self.unsolved_run = 0;
         // Run the new controller at the next step.
         self.tick = 0;
     }
@@ -645,18 +752,20 @@ impl Autopilot {
         let due = self.tick % self.ticks_per_sample == 0;
         self.tick += 1;
         if due {
+            self.watch_airspeed(obs);
             self.reschedule();
             // Where no trim exists at the reference (a limit reached mid-morph) the
             // last one is kept: the controller regulates to something flyable.
             if let Ok(t) = self.setpoints.trim(&self.aircraft, obs.xi, obs.state.bank) {
                 self.reference = t;
             }
-            let morph_rate = self.morph_rate();
+            // A jammed actuator will not move: predict xi staying where it is measured.
+            let (xi_command, morph_rate) = if self.morph_jammed { (obs.xi, 0.0) } else { (self.xi_command, self.morph_rate()) };
             let ctx = ControlContext {
                 time_s: obs.time_s,
                 state: obs.state.lon(),
                 xi: obs.xi,
-                xi_command: self.xi_command,
+                xi_command,
                 xi_rate_max_per_s: morph_rate,
                 reference: Reference { state: self.reference.state.lon(), input: self.reference.controls.to_vector() },
             };
@@ -667,9 +776,97 @@ impl Autopilot {
                 self.notify(Severity::Warning, format!("Controller fallback: {:?}", out.status));
             }
             self.status = out.status;
+            self.watch_controller(out.status);
         }
+        self.watch_morph(obs, dt);
         self.held.xi = self.xi_command;
         PilotOutput { command: self.held, ran_controller: due, status: self.status }
+    }
+
+    /// Counts samples without a QP solution and declares the controller emergency
+    /// after `CTRL_FB_MAX` of them in a row: the LQR takes over (it solves no QP).
+    fn watch_controller(&mut self, status: SolveStatus) {
+        let unsolved = matches!(status, SolveStatus::Fallback(FallbackLevel::ShiftedPlan | FallbackLevel::Trim));
+        self.unsolved_run = if unsolved { self.unsolved_run + 1 } else { 0 };
+        let limit = self.params.get(names::CTRL_FB_MAX).unwrap_or(0.0) as u64;
+        if limit == 0 || self.unsolved_run < limit || self.emergency {
+            return;
+        }
+        self.emergency = true;
+        let run = self.unsolved_run;
+        let from = self.controller.kind().as_str().to_uppercase();
+        if self.controller.kind() == ControllerKind::Lqr {
+            self.notify(Severity::Critical, format!("Controller emergency: {run} samples unsolved"));
+            return;
+        }
+        match Controller::new(ControllerKind::Lqr, &self.settings, &self.lpv, &self.aircraft) {
+            Ok(c) => {
+                self.replace_controller(c);
+                if let (Some(i), Some(v)) = (self.params.index_of(names::CTRL_TYPE), param_for_controller(ControllerKind::Lqr)) {
+                    let _ = self.params.set(i, v);
+                }
+                self.notify(Severity::Critical, format!("Controller emergency: {from} unsolved {run}x, LQR flies"));
+            }
+            Err(e) => self.notify(Severity::Critical, format!("Controller emergency: no LQR ({e})")),
+        }
+    }
+
+    /// The stall protection (see the module docs).
+    fn watch_airspeed(&mut self, obs: &Observation) {
+        let s = &obs.state;
+        let rho = sim::dynamics::density(s.altitude.clamp(0.0, sim::atmosphere::CEILING_M));
+        let area = self.aircraft.wing_area(obs.xi.clamp(0.0, 1.0));
+        let stall = (2.0 * self.aircraft.mass_kg * sim::atmosphere::G0 / (rho * area * self.aircraft.aero.cl_max)).sqrt();
+        let protect = self.setpoints.settings().stall_margin * stall;
+        let out_of_thrust = self.held.throttle >= UNDERSPEED_THROTTLE;
+        if !self.underspeed {
+            if !(s.airspeed < protect && out_of_thrust) {
+                return;
+            }
+            self.underspeed = true;
+            let mut settings = self.setpoints.settings().clone();
+            settings.descent_rate_max_mps = settings.descent_rate_max_mps.max(UNDERSPEED_SINK_MPS);
+            let _ = self.setpoints.set_settings(settings);
+            self.notify(Severity::Critical, format!("Underspeed {:.1} < {protect:.1} m/s: descending", s.airspeed));
+        } else if s.airspeed > self.setpoints.target_airspeed() - UNDERSPEED_HYSTERESIS_MPS && !out_of_thrust {
+            self.underspeed = false;
+            if let Ok(settings) = setpoint_settings(&self.params) {
+                let _ = self.setpoints.set_settings(settings);
+            }
+            let _ = self.setpoints.set_altitude(&self.aircraft, s.altitude, obs.xi, self.xi_command);
+            self.notify(Severity::Notice, format!("Airspeed recovered: holding {:.0} m", s.altitude));
+            return;
+        }
+        let floor = self.setpoints.settings().altitude_min_m;
+        let target = (s.altitude - UNDERSPEED_STEP_M).max(floor);
+        // Refused only at ALT_MIN's floor or outside the envelope: the target stays.
+        let _ = self.setpoints.set_altitude(&self.aircraft, target, obs.xi, self.xi_command);
+    }
+
+    /// Declares the morph actuator jammed when xi stays put against its command,
+    /// and clears the flag when it moves again.
+    fn watch_morph(&mut self, obs: &Observation, dt: f64) {
+        let moved = (obs.xi - self.last_xi).abs();
+        self.last_xi = obs.xi;
+        let expected = self.morph_rate() * dt;
+        let gap = (self.xi_command - obs.xi).abs();
+        if self.morph_jammed {
+            if moved >= 0.5 * expected {
+                self.morph_jammed = false;
+                self.morph_stalled_s = 0.0;
+                self.notify(Severity::Notice, format!("Morph actuator following again at xi {:.2}", obs.xi));
+            }
+            return;
+        }
+        if gap > MORPH_TOLERANCE && moved < 0.1 * expected {
+            self.morph_stalled_s += dt;
+        } else {
+            self.morph_stalled_s = 0.0;
+        }
+        if self.morph_stalled_s >= MORPH_STALL_S {
+            self.morph_jammed = true;
+            self.notify(Severity::Critical, format!("Morph actuator stuck: xi {:.2}, commanded {:.2}", obs.xi, self.xi_command));
+        }
     }
 
     /// Deviation of the observed state from the reference, for tests and displays

@@ -346,6 +346,14 @@ pub struct VehicleTelemetry {
     pub controller: ControllerKind,
     /// Wall-clock time the last controller step took, s (a measurement, not sim time).
     pub ctrl_solve_time_s: f64,
+    /// Controller steps whose computation took longer than their wall-time budget
+    /// (the sample time over the speed-up), counted by the vehicle's deadline monitor.
+    pub ctrl_deadline_misses: u64,
+    /// Peak over the last complete second of simulation time of controller step
+    /// time over its budget (1: the whole budget; SYS_STATUS `load` in per-mille).
+    pub ctrl_load: f64,
+    /// Overall health (HEARTBEAT system_status).
+    pub health: SystemHealth,
     /// Controller steps that failed (infeasible, not converged) or used the fallback.
     pub ctrl_fail_count: u64,
     /// Home and track.
@@ -403,12 +411,29 @@ impl VehicleTelemetry {
             setpoints: TrackedSetpoints { altitude_amsl_m, airspeed_mps, xi: 0.0 },
             controller: ControllerKind::Mpc,
             ctrl_solve_time_s: 0.0,
+            ctrl_deadline_misses: 0,
+            ctrl_load: 0.0,
+            health: SystemHealth::Nominal,
             ctrl_fail_count: 0,
             home,
             mission_seq: 0,
             mission_count: 0,
         }
     }
+}
+
+/// The vehicle's health as HEARTBEAT reports it (MAV_STATE).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SystemHealth {
+    /// Flying normally (MAV_STATE_ACTIVE).
+    #[default]
+    Nominal,
+    /// A failure is detected and handled; the aircraft still navigates
+    /// (MAV_STATE_CRITICAL: the controller emergency, a jammed morph actuator).
+    Critical,
+    /// Control is lost over part of the airframe (MAV_STATE_EMERGENCY); not
+    /// raised by the simulated autopilot today, kept for the mapping's completeness.
+    Emergency,
 }
 
 /// How urgent an operator notice is (maps onto MAVLink's MAV_SEVERITY).
@@ -452,6 +477,12 @@ pub trait Vehicle {
     fn telemetry(&self) -> VehicleTelemetry;
     /// Current parameters (descriptors fixed, values may change on [`VehicleCommand::SetParam`]).
     fn params(&self) -> &ParamTable;
+    /// Told once by the driver before the first step: how many times faster than the
+    /// wall clock it paces the steps (1 in real time). A deadline monitor divides the
+    /// sample time by it to get the wall-time budget of a control step.
+    fn set_pace(&mut self, speedup: f64) {
+        let _ = speedup;
+    }
     /// Takes the next pending operator notice, if any.
     fn poll_notice(&mut self) -> Option<Notice> {
         None
@@ -680,6 +711,43 @@ pub mod names {
     pub const WP_RADIUS: &str = "WP_RADIUS";
     /// Default loiter radius, m.
     pub const WP_LOITER_RAD: &str = "WP_LOITER_RAD";
+    /// Consecutive samples without any QP solution before the controller emergency.
+    pub const CTRL_FB_MAX: &str = "CTRL_FB_MAX";
+    /// Accept MAV_CMD_INJECT_FAILURE (PX4's SYS_FAILURE_EN).
+    pub const SIM_FAIL_EN: &str = "SIM_FAIL_EN";
+    /// Elevator fault: 0 healthy, 1 stuck, 2 limited.
+    pub const SIM_FLT_ELEV: &str = "SIM_FLT_ELEV";
+    /// Travel fraction of a limited elevator.
+    pub const SIM_FLT_ELEV_FR: &str = "SIM_FLT_ELEV_FR";
+    /// Largest throttle the engine delivers (0: thrust lost, 1: healthy).
+    pub const SIM_FLT_THR_MAX: &str = "SIM_FLT_THR_MAX";
+    /// Morph actuator jammed (1).
+    pub const SIM_FLT_MORPH: &str = "SIM_FLT_MORPH";
+    /// QP solver forced to fail (1).
+    pub const SIM_FLT_SOLVER: &str = "SIM_FLT_SOLVER";
+    /// Airspeed sensor noise, m/s (1 sigma).
+    pub const SIM_ARSPD_RND: &str = "SIM_ARSPD_RND";
+    /// Angle-of-attack sensor noise, deg.
+    pub const SIM_AOA_RND_DEG: &str = "SIM_AOA_RND_DEG";
+    /// Pitch-attitude noise, deg.
+    pub const SIM_ATT_RND_DEG: &str = "SIM_ATT_RND_DEG";
+    /// Gyro (pitch-rate) noise, deg/s.
+    pub const SIM_GYR_RND_DPS: &str = "SIM_GYR_RND_DPS";
+    /// Barometric altitude noise, m.
+    pub const SIM_BARO_RND: &str = "SIM_BARO_RND";
+    /// Every injected-fault parameter (SIM_FAIL_EN, the gate, is not a fault).
+    pub const FAULTS: [&str; 10] = [
+        SIM_FLT_ELEV,
+        SIM_FLT_ELEV_FR,
+        SIM_FLT_THR_MAX,
+        SIM_FLT_MORPH,
+        SIM_FLT_SOLVER,
+        SIM_ARSPD_RND,
+        SIM_AOA_RND_DEG,
+        SIM_ATT_RND_DEG,
+        SIM_GYR_RND_DPS,
+        SIM_BARO_RND,
+    ];
 }
 
 /// The project's parameter list. Names follow ArduPilot's style (SIM_ for injected
@@ -710,6 +778,7 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p("CTRL_R_ELEV", Float, 1.0, 0.0, 1e6, "", "Input weight on elevator"),
         p("CTRL_R_THR", Float, 0.01, 0.0, 1e6, "", "Input weight on throttle"),
         p("RMPC_DELTA", Float, 3.0, 0.0, 1e3, "", "RMPC terminal-cost factor delta"),
+        p(names::CTRL_FB_MAX, Int, 20.0, 0.0, 10000.0, "", "Samples in a row without a QP solution before the switch to LQR (0: never)"),
         // Setpoint limits and rates.
         p(names::ALT_MIN, Float, 500.0, 0.0, 10000.0, "m", "Lowest altitude setpoint AMSL"),
         p(names::ALT_MAX, Float, 8000.0, 0.0, 10000.0, "m", "Highest altitude setpoint AMSL"),
@@ -737,6 +806,18 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p("SIM_WIND_SPD", Float, 0.0, 0.0, 30.0, "m/s", "Head-wind speed along the track"),
         p("SIM_WIND_TURB", Float, 0.0, 0.0, 10.0, "m/s", "Turbulence intensity"),
         p("SIM_SEED", Int, 1.0, 0.0, 16_777_216.0, "", "Seed of the turbulence generator"),
+        // Fault injection (ArduPilot SIM_ style; MAV_CMD_INJECT_FAILURE writes these when SIM_FAIL_EN = 1).
+        p(names::SIM_FAIL_EN, Int, 0.0, 0.0, 1.0, "", "Accept MAV_CMD_INJECT_FAILURE"),
+        p(names::SIM_FLT_ELEV, Int, 0.0, 0.0, 2.0, "", "Elevator fault: 0 healthy, 1 stuck where it is, 2 travel limited"),
+        p(names::SIM_FLT_ELEV_FR, Float, 0.25, 0.0, 1.0, "", "Travel fraction of a limited elevator"),
+        p(names::SIM_FLT_THR_MAX, Float, 1.0, 0.0, 1.0, "", "Largest throttle the engine delivers (0 thrust lost)"),
+        p(names::SIM_FLT_MORPH, Int, 0.0, 0.0, 1.0, "", "Morph actuator jammed where it is"),
+        p(names::SIM_FLT_SOLVER, Int, 0.0, 0.0, 1.0, "", "Every QP solve reports failure"),
+        p(names::SIM_ARSPD_RND, Float, 0.0, 0.0, 20.0, "m/s", "Airspeed sensor noise, 1 sigma"),
+        p(names::SIM_AOA_RND_DEG, Float, 0.0, 0.0, 10.0, "deg", "Angle-of-attack sensor noise, 1 sigma"),
+        p(names::SIM_ATT_RND_DEG, Float, 0.0, 0.0, 10.0, "deg", "Pitch-attitude noise, 1 sigma"),
+        p(names::SIM_GYR_RND_DPS, Float, 0.0, 0.0, 50.0, "deg/s", "Pitch-rate (gyro) noise, 1 sigma"),
+        p(names::SIM_BARO_RND, Float, 0.0, 0.0, 100.0, "m", "Barometric altitude noise, 1 sigma"),
         // Failsafes.
         p(names::FS_GCS_ENABLE, Int, 0.0, 0.0, 2.0, "", "On GCS link loss: 0 continue, 1 RTL, 2 LOITER"),
         p(names::FS_GCS_TIMEOUT, Float, 5.0, 1.0, 120.0, "s", "GCS heartbeat silence before the failsafe"),

@@ -210,6 +210,7 @@ pub fn run_paced<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, speedup: f64
     let speedup = speedup.clamp(SPEEDUP_RANGE.0, SPEEDUP_RANGE.1);
     // A non-finite or absurd step must not panic the thread: fall back to 1 ms.
     let step_wall = Duration::try_from_secs_f64((vehicle.step_s() / speedup).max(1e-6)).unwrap_or(Duration::from_millis(1));
+    vehicle.set_pace(speedup);
     end.publish(&vehicle.telemetry());
     end.publish_params(vehicle.params());
     end.publish_mission(vehicle.mission());

@@ -11,7 +11,7 @@
 
 use std::time::Duration;
 
-use autopilot::vehicle::{FlightMode, VehicleTelemetry};
+use autopilot::vehicle::{FlightMode, SystemHealth, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
     GpsFixType, MavDataStream, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor, MavType,
     MavVtolState, MissionState, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA, AUTOPILOT_VERSION_DATA,
@@ -207,7 +207,12 @@ pub fn heartbeat(t: &VehicleTelemetry, ctx: &Context) -> MavMessage {
         mavtype: MavType::MAV_TYPE_FIXED_WING,
         autopilot: ctx.identity.autopilot(),
         base_mode: base_mode(t.mode, t.armed),
-        system_status: if t.armed { MavState::MAV_STATE_ACTIVE } else { MavState::MAV_STATE_STANDBY },
+        system_status: match (t.health, t.armed) {
+            (SystemHealth::Emergency, _) => MavState::MAV_STATE_EMERGENCY,
+            (SystemHealth::Critical, _) => MavState::MAV_STATE_CRITICAL,
+            (SystemHealth::Nominal, true) => MavState::MAV_STATE_ACTIVE,
+            (SystemHealth::Nominal, false) => MavState::MAV_STATE_STANDBY,
+        },
         mavlink_version: 3,
     })
 }
@@ -274,8 +279,9 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             // No fence: like ArduPilot, report the fence healthy (not breached) without
             // marking it present; MAVProxy reads a missing health bit as a breach.
             onboard_control_sensors_health: sensors() | MavSysStatusSensor::MAV_SYS_STATUS_GEOFENCE,
-            // Main-loop load in d%: the controller's share of its sample time.
-            load: 0,
+            // Main-loop load in d% (per-mille): the longest control step of the last
+            // second over its wall-time budget (1000: the whole sample time).
+            load: (finite(t.ctrl_load) * 1000.0).clamp(0.0, f64::from(u16::MAX)) as u16,
             voltage_battery: u16::MAX,
             current_battery: -1,
             battery_remaining: -1,
@@ -388,6 +394,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 ("XI_CMD", t.xi_cmd),
                 ("CTRL_US", t.ctrl_solve_time_s * 1e6),
                 ("CTRL_FAIL", t.ctrl_fail_count as f64),
+                // Control steps over their wall-time budget (a count; exact in f32 up to 2^24).
+                ("DL_MISS", t.ctrl_deadline_misses as f64),
             ];
             for (name, value) in values {
                 send(&MavMessage::NAMED_VALUE_FLOAT(NAMED_VALUE_FLOAT_DATA {
@@ -467,5 +475,28 @@ mod tests {
         assert_eq!(hb.custom_mode, 7);
         assert_eq!(hb.mavtype, MavType::MAV_TYPE_FIXED_WING);
         assert!(hb.base_mode.contains(mavlink::dialects::ardupilotmega::MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED));
+        assert_eq!(hb.system_status, MavState::MAV_STATE_ACTIVE);
+        let critical = VehicleTelemetry { health: SystemHealth::Critical, ..t };
+        let MavMessage::HEARTBEAT(hb) = heartbeat(&critical, &ctx) else { unreachable!() };
+        assert_eq!(hb.system_status, MavState::MAV_STATE_CRITICAL);
+    }
+
+    #[test]
+    fn deadline_misses_and_load_are_reported() {
+        let t = VehicleTelemetry {
+            ctrl_deadline_misses: 7,
+            ctrl_load: 1.25,
+            ..VehicleTelemetry::level_at(5000.0, 40.0, Home::default())
+        };
+        let ctx = Context { identity: Identity::ArdupilotPlane, unix_epoch_us: 0, rx_errors: 0, rx_drop_rate_cpct: 0 };
+        let (mut misses, mut load) = (None, None);
+        for id in [NAMED_VALUE_FLOAT_ID, SYS_STATUS_ID] {
+            for_each(id, &t, &ctx, 1, |m| match m {
+                MavMessage::NAMED_VALUE_FLOAT(v) if v.name.to_str().is_ok_and(|n| n == "DL_MISS") => misses = Some(v.value),
+                MavMessage::SYS_STATUS(s) => load = Some(s.load),
+                _ => {}
+            });
+        }
+        assert_eq!((misses, load), (Some(7.0), Some(1250)));
     }
 }

@@ -5,6 +5,23 @@
 //! xi); domain ranges (altitude and airspeed limits, xi in [0, 1]) are checked by the
 //! vehicle with [`autopilot::vehicle::VehicleCommand::validate`]. NaN in a parameter a
 //! command does not use is ignored; NaN where a value is needed is a denial.
+//!
+//! MAV_CMD_INJECT_FAILURE (when `SIM_FAIL_EN` is 1, as PX4 gates it with
+//! SYS_FAILURE_EN; otherwise DENIED) becomes the write of the fault parameter it
+//! stands for, so a parameter and the command are one way in:
+//!
+//! | unit (instance) | OK | other types |
+//! | --- | --- | --- |
+//! | SYSTEM_MOTOR | `SIM_FLT_THR_MAX` 1 | OFF: `SIM_FLT_THR_MAX` 0 (thrust lost) |
+//! | SYSTEM_SERVO 2 (elevator, ArduPlane's output) | `SIM_FLT_ELEV` 0 | STUCK: `SIM_FLT_ELEV` 1 |
+//! | SYSTEM_SERVO `MORPH_SERVO_CH` | `SIM_FLT_MORPH` 0 | STUCK: `SIM_FLT_MORPH` 1 |
+//! | SENSOR_AIRSPEED | `SIM_ARSPD_RND` 0 | GARBAGE: `SIM_ARSPD_RND` 2 m/s |
+//! | SENSOR_BARO | `SIM_BARO_RND` 0 | GARBAGE: `SIM_BARO_RND` 10 m |
+//! | SENSOR_GYRO | `SIM_GYR_RND_DPS` 0 | GARBAGE: `SIM_GYR_RND_DPS` 5 deg/s |
+//!
+//! Anything else (other units, types, servo instances, instance 0 "all" of the
+//! servos) is UNSUPPORTED with a STATUSTEXT naming it. Elevator travel limits and
+//! the solver fault have no MAVLink unit: their parameters set them.
 
 // Ground stations still use the legacy messages and commands the dialect marks
 // deprecated (SET_MODE, REQUEST_DATA_STREAM, PING, GET_MESSAGE_INTERVAL): serve them.
@@ -60,6 +77,24 @@ const REQUEST_MESSAGE: u16 = MavCmd::MAV_CMD_REQUEST_MESSAGE as u16;
 const REQUEST_AUTOPILOT_CAPABILITIES: u16 = MavCmd::MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES as u16;
 const GET_HOME_POSITION: u16 = MavCmd::MAV_CMD_GET_HOME_POSITION as u16;
 const DO_SET_MISSION_CURRENT: u16 = MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT as u16;
+const INJECT_FAILURE: u16 = MavCmd::MAV_CMD_INJECT_FAILURE as u16;
+
+// FAILURE_UNIT and FAILURE_TYPE (common.xml; work in progress there, so spelled here).
+const FAILURE_UNIT_SENSOR_GYRO: f32 = 0.0;
+const FAILURE_UNIT_SENSOR_BARO: f32 = 3.0;
+const FAILURE_UNIT_SENSOR_AIRSPEED: f32 = 8.0;
+const FAILURE_UNIT_SYSTEM_MOTOR: f32 = 101.0;
+const FAILURE_UNIT_SYSTEM_SERVO: f32 = 102.0;
+const FAILURE_TYPE_OK: f32 = 0.0;
+const FAILURE_TYPE_OFF: f32 = 1.0;
+const FAILURE_TYPE_STUCK: f32 = 2.0;
+const FAILURE_TYPE_GARBAGE: f32 = 3.0;
+/// The elevator's output under ArduPlane's default servo functions.
+const ELEVATOR_SERVO: f32 = 2.0;
+/// Noise of a GARBAGE sensor: airspeed m/s, altitude m, pitch rate deg/s (1 sigma).
+const GARBAGE_AIRSPEED_MPS: f64 = 2.0;
+const GARBAGE_BARO_M: f64 = 10.0;
+const GARBAGE_GYRO_DPS: f64 = 5.0;
 
 /// MAVLink's magic number for "force" in COMPONENT_ARM_DISARM.
 const FORCE_MAGIC: f32 = 21196.0;
@@ -154,7 +189,62 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
                 deny(format!("mission item {} is not an item number", p[0]))
             }
         }
+        INJECT_FAILURE => inject_failure(p[0], p[1], p[2], p[3], params),
         _ => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None),
+    }
+}
+
+/// MAV_CMD_INJECT_FAILURE: unit, type, instance (NaN: the single bit of the bitmask).
+fn inject_failure(unit: f32, kind: f32, instance: f32, bitmask: f32, params: &ParamTable) -> Action {
+    if params.get(names::SIM_FAIL_EN).unwrap_or(0.0) < 1.0 {
+        return deny("Failure injection disabled (SIM_FAIL_EN 0)");
+    }
+    let instance = if instance.is_nan() && bitmask.is_finite() && bitmask >= 1.0 && bitmask < 2f32.powi(24) {
+        let bits = bitmask as u32;
+        if bits.count_ones() == 1 {
+            (bits.trailing_zeros() + 1) as f32
+        } else {
+            -1.0
+        }
+    } else {
+        instance
+    };
+    let unsupported = || {
+        Action::Reply(
+            MavResult::MAV_RESULT_UNSUPPORTED,
+            Some(format!("Failure unit {unit} type {kind} instance {instance} unsupported")),
+        )
+    };
+    let morph_servo = params.get(names::MORPH_SERVO_CH).unwrap_or(9.0) as f32;
+    let write = |name: &str, value: f64| match params.index_of(name) {
+        Some(index) => Action::Vehicle(VehicleCommand::SetParam { index, value }),
+        None => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, Some(format!("no parameter {name}"))),
+    };
+    match (unit, kind) {
+        (FAILURE_UNIT_SYSTEM_MOTOR, FAILURE_TYPE_OK) => write(names::SIM_FLT_THR_MAX, 1.0),
+        (FAILURE_UNIT_SYSTEM_MOTOR, FAILURE_TYPE_OFF) => write(names::SIM_FLT_THR_MAX, 0.0),
+        (FAILURE_UNIT_SYSTEM_SERVO, FAILURE_TYPE_OK | FAILURE_TYPE_STUCK) => {
+            let stuck = if kind == FAILURE_TYPE_STUCK { 1.0 } else { 0.0 };
+            if instance == ELEVATOR_SERVO {
+                write(names::SIM_FLT_ELEV, stuck)
+            } else if instance == morph_servo {
+                write(names::SIM_FLT_MORPH, stuck)
+            } else {
+                unsupported()
+            }
+        }
+        (
+            FAILURE_UNIT_SENSOR_AIRSPEED | FAILURE_UNIT_SENSOR_BARO | FAILURE_UNIT_SENSOR_GYRO,
+            FAILURE_TYPE_OK | FAILURE_TYPE_GARBAGE,
+        ) => {
+            let (name, garbage) = match unit {
+                FAILURE_UNIT_SENSOR_AIRSPEED => (names::SIM_ARSPD_RND, GARBAGE_AIRSPEED_MPS),
+                FAILURE_UNIT_SENSOR_BARO => (names::SIM_BARO_RND, GARBAGE_BARO_M),
+                _ => (names::SIM_GYR_RND_DPS, GARBAGE_GYRO_DPS),
+            };
+            write(name, if kind == FAILURE_TYPE_GARBAGE { garbage } else { 0.0 })
+        }
+        _ => unsupported(),
     }
 }
 
@@ -281,6 +371,38 @@ mod tests {
         assert_eq!(servo, Action::Vehicle(VehicleCommand::SetXi { xi: 0.5 }));
         let other = run(cmd(MavCmd::MAV_CMD_DO_SET_SERVO, [3.0, 1500.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
         assert!(matches!(other, Action::Reply(MavResult::MAV_RESULT_DENIED, _)));
+    }
+
+    #[test]
+    fn inject_failure_is_gated_and_maps_onto_fault_parameters() {
+        let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
+        let mut params = ParamTable::with_defaults();
+        let inject = |params: &ParamTable, p: [f32; 7]| translate(&cmd(MavCmd::MAV_CMD_INJECT_FAILURE, p), &t, params);
+        let motor_off = [101.0, 1.0, 0.0, NAN, NAN, NAN, NAN];
+        assert!(
+            matches!(inject(&params, motor_off), Action::Reply(MavResult::MAV_RESULT_DENIED, Some(r)) if r.contains("SIM_FAIL_EN"))
+        );
+        params.set_by_name(names::SIM_FAIL_EN, 1.0).unwrap();
+        let set =
+            |name: &str, value: f64| Action::Vehicle(VehicleCommand::SetParam { index: params.index_of(name).unwrap(), value });
+        assert_eq!(inject(&params, motor_off), set(names::SIM_FLT_THR_MAX, 0.0));
+        assert_eq!(inject(&params, [101.0, 0.0, 0.0, NAN, NAN, NAN, NAN]), set(names::SIM_FLT_THR_MAX, 1.0));
+        assert_eq!(inject(&params, [102.0, 2.0, 2.0, NAN, NAN, NAN, NAN]), set(names::SIM_FLT_ELEV, 1.0));
+        assert_eq!(inject(&params, [102.0, 2.0, 9.0, NAN, NAN, NAN, NAN]), set(names::SIM_FLT_MORPH, 1.0));
+        // Instance NaN: the bitmask's single bit (bit 8 = instance 9).
+        assert_eq!(inject(&params, [102.0, 0.0, NAN, 256.0, NAN, NAN, NAN]), set(names::SIM_FLT_MORPH, 0.0));
+        assert_eq!(inject(&params, [8.0, 3.0, 0.0, NAN, NAN, NAN, NAN]), set(names::SIM_ARSPD_RND, 2.0));
+        assert_eq!(inject(&params, [3.0, 0.0, 0.0, NAN, NAN, NAN, NAN]), set(names::SIM_BARO_RND, 0.0));
+        for p in [
+            [105.0, 1.0, 0.0, NAN, NAN, NAN, NAN], // MAVLink signal: no mapping
+            [102.0, 2.0, 0.0, NAN, NAN, NAN, NAN], // all servos at once
+            [102.0, 2.0, 5.0, NAN, NAN, NAN, NAN], // no such servo
+            [101.0, 5.0, 0.0, NAN, NAN, NAN, NAN], // motor SLOW
+            [NAN, NAN, NAN, NAN, NAN, NAN, NAN],
+            [4.0, 1.0, 0.0, NAN, NAN, NAN, NAN], // GPS
+        ] {
+            assert!(matches!(inject(&params, p), Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, Some(_))), "{p:?}");
+        }
     }
 
     #[test]

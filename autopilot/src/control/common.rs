@@ -46,6 +46,9 @@ pub struct Core {
     pub cond: Condensed,
     pub plan: Plan,
     pub stats: ControllerStats,
+    /// An injected solver fault: every QP solve reports failure (it still runs, as
+    /// a failing solver would), so the fallback chain takes over.
+    pub forced_failure: bool,
 }
 
 impl Core {
@@ -66,6 +69,7 @@ impl Core {
             sched,
             plan: Plan { u: vec![InputVector::zeros(); n], len: 0, age: 0 },
             stats: ControllerStats::default(),
+            forced_failure: false,
         })
     }
 
@@ -123,6 +127,7 @@ impl Core {
 
     /// Counts the outcome of one QP solve.
     pub fn count(&mut self, out: QpOutcome) -> QpOutcome {
+        let out = if self.forced_failure { QpOutcome::Failed } else { out };
         self.stats.solves += 1;
         if out == QpOutcome::Failed {
             self.stats.failures += 1;

@@ -17,7 +17,8 @@
 //! Every `step` is allocation-free, never panics, and returns a finite input
 //! inside the input limits. When a QP fails the fallback chain is: the same
 //! problem with penalised slack on the state limits, then the previous plan
-//! shifted by one step, then trim ([`FallbackLevel`]).
+//! shifted by one step, then trim ([`FallbackLevel`]). A solver fault can be
+//! injected ([`Controller::set_solver_fault`]) to exercise that chain.
 
 mod boxes;
 mod common;
@@ -268,6 +269,22 @@ impl Controller {
         if let Err(e) = self.try_set_model(model) {
             tracing::warn!("controller {} keeps its previous model: {e}", self.kind());
         }
+    }
+
+    /// Injects (or clears) a solver fault: every QP solve of the MPC, RMPC or
+    /// tube MPC reports failure. LQR and open loop solve no QP and fly on.
+    pub fn set_solver_fault(&mut self, on: bool) {
+        match self {
+            Self::Mpc(c) => c.core.forced_failure = on,
+            Self::Rmpc(c) => c.core.forced_failure = on,
+            Self::Tube(c) => c.core.forced_failure = on,
+            Self::Lqr(_) | Self::OpenLoop(_) => {}
+        }
+    }
+
+    /// Whether the controller solves a QP (and so can suffer a solver fault).
+    pub fn solves_qp(&self) -> bool {
+        matches!(self, Self::Mpc(_) | Self::Rmpc(_) | Self::Tube(_))
     }
 
     pub fn kind(&self) -> ControllerKind {
