@@ -16,6 +16,9 @@ use sim::lpv::LpvModel;
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Robust {
     pub terminal: StateBox,
+    /// The fraction of W the terminal box is invariant against: the terminal
+    /// condition holds the error tube of that fraction (tubes scale with W).
+    pub terminal_w_fraction: f64,
 }
 
 /// Rows of the regulator QP (horizon `n`): inputs 4n, states 10n, terminal 10 if robust, slack 5 if soft.
@@ -42,7 +45,7 @@ pub(crate) fn fill_regulator(core: &Core, qp: &mut DenseQp, soft: bool, robust: 
     }
     if let Some(r) = robust {
         // dx_N + tube_N inside Omega.
-        let half = r.terminal.radius - cond.tube_x[len];
+        let half = r.terminal.radius - cond.tube_x[len] * r.terminal_w_fraction;
         le_box(&mut rows, cond, len, nv, &(r.terminal.centre - half), &(r.terminal.centre + half), slack_col, screen);
     }
     if soft {

@@ -126,7 +126,7 @@ pub(crate) fn fill(core: &Core, qp: &mut SparseQp, soft: bool, robust: Option<&R
     }
     if let Some(r) = robust {
         // dx_N + tube_N inside Omega (and the state box).
-        let half = r.terminal.radius - cond.tube_x[n];
+        let half = r.terminal.radius - cond.tube_x[n] * r.terminal_w_fraction;
         let (lo, hi) = tight(n);
         state_box(qp, &mut row, n, &(r.terminal.centre - half).sup(&lo), &(r.terminal.centre + half).inf(&hi), true);
     }

@@ -13,7 +13,12 @@
 //! `dx_i in X ⊖ t_i`, `du_i in U ⊖ |K_i Phi_cl| r_w`, and the terminal
 //! condition `dx_N + [-t_N, t_N] ⊆ Omega(xi_N)` with Omega the maximum-volume
 //! RCI box, so the true state at step N is inside a set from which it can be
-//! kept. The cost is the MPC cost on the nominal trajectory with the DARE
+//! kept. Where Omega is invariant only against a fraction f < 1 of W (see
+//! [`TerminalTable`]), the terminal condition holds the tube of f W, `f t_N`:
+//! the full tube can be wider than Omega itself (at xi = 1 fitted at 45 m/s its
+//! alpha radius is 0.0133 rad against Omega's 0.0129), which made the condition
+//! infeasible at every sample, and Omega promises nothing beyond f W anyway.
+//! The state and input tightening keep the full W. The cost is the MPC cost on the nominal trajectory with the DARE
 //! terminal weight.
 
 use sim::lpv::LpvModel;
@@ -94,6 +99,15 @@ impl TerminalTable {
         Ok(Self { problems, sets, w_fraction })
     }
 
+    /// The fraction of W Omega is invariant against at `xi`: the smaller of the
+    /// two grid points around it (the interpolated box is not checked between them).
+    pub fn w_fraction_at(&self, xi: f64) -> f64 {
+        let n = self.w_fraction.len();
+        let x = xi.clamp(0.0, 1.0) * (n - 1) as f64;
+        let i = (x.floor() as usize).min(n - 2);
+        self.w_fraction[i].min(self.w_fraction[i + 1])
+    }
+
     pub fn at(&self, xi: f64) -> StateBox {
         let n = self.sets.len();
         let x = xi.clamp(0.0, 1.0) * (n - 1) as f64;
@@ -113,7 +127,7 @@ impl TubeMpc {
     pub fn new(settings: &ControllerSettings, model: &LpvModel) -> Result<Self, ControlError> {
         let mut core = Core::new(settings, model)?;
         let omega = TerminalTable::new(&core)?;
-        let robust = Robust { terminal: omega.at(0.0) };
+        let robust = Robust { terminal: omega.at(0.0), terminal_w_fraction: omega.w_fraction_at(0.0) };
         let qps = Regulator::new(&mut core, Some(&robust), true)?;
         Ok(Self { core, omega, qps })
     }
@@ -138,7 +152,8 @@ impl TubeMpc {
         }
         let n = self.core.settings.horizon;
         self.qps.predict(&mut self.core, ctx, true, true);
-        let robust = Robust { terminal: self.omega.at(self.core.pred.xi[n]) };
+        let xi_n = self.core.pred.xi[n];
+        let robust = Robust { terminal: self.omega.at(xi_n), terminal_w_fraction: self.omega.w_fraction_at(xi_n) };
         self.qps.solve_chain(&mut self.core, ctx, Some(&robust))
     }
 }
