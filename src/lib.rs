@@ -9,7 +9,11 @@
 //! - [`plots`]: PNG plots of a flight.
 //! - [`sweep`]: grids and Monte Carlo of flights (`morphsim sweep`).
 //! - [`vehicle`]: plant + disturbances + autopilot behind `morphsim serve`.
+//! - [`faults`]: the fault parameters (and scenario faults) to what each layer applies.
+//! - [`deadline`]: the deadline monitor: control-step wall time against its budget.
 
+pub mod deadline;
+pub mod faults;
 pub mod flight;
 pub mod junit;
 pub mod output;
