@@ -1,19 +1,26 @@
 //! `morphsim serve`: runs the vehicle on its own fixed-step thread and the MAVLink
 //! bridge on a single-threaded tokio runtime; they talk over the bridge's bounded
-//! channels. Ctrl-C or SIGTERM stops both cleanly (tlog flushed, exit code 0).
+//! channels. Ctrl-C or SIGTERM stops both cleanly: the tlog is flushed and synced,
+//! the run summary ([`RunSummary`], `--summary`, or beside the tlog) written
+//! atomically, exit code 0. A killed run (SIGKILL) loses at most the last second of
+//! tlog (it is flushed every second) and may end in half a frame, which readers skip.
 //!
 //! The vehicle is [`SimVehicle`]: the nonlinear plant flown by the autopilot.
 
 use std::net::{SocketAddr, ToSocketAddrs};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::thread;
+use std::time::Instant;
 
 use anyhow::{bail, Context as _};
 use autopilot::vehicle::Vehicle;
 use mavlink_bridge::link::{stop_flag, SPEEDUP_RANGE};
-use mavlink_bridge::{run_paced, vehicle_link, Bridge, BridgeConfig, Identity};
+use mavlink_bridge::signing::SigningKey;
+use mavlink_bridge::{run_paced, vehicle_link, Bridge, BridgeConfig, BridgeStats, Identity};
 use missions::Scenario;
+use morphsim::output::write_atomic;
 use morphsim::vehicle::{SimVehicle, VehicleSetup};
+use serde::Serialize;
 use sim::Aircraft;
 use tracing::info;
 
@@ -49,6 +56,89 @@ pub struct ServeArgs {
     /// Record every packet sent and received, MAVProxy tlog format.
     #[arg(long, value_name = "FILE")]
     tlog: Option<PathBuf>,
+    /// MAVLink 2 signing: a file holding the 32-byte secret as 64 hexadecimal
+    /// characters, or a passphrase (hashed with SHA-256, as MAVProxy's `signing setup`).
+    /// Only frames signed with it are acted on; everything sent is signed.
+    #[arg(long, value_name = "FILE")]
+    signing_key: Option<PathBuf>,
+    /// Write the run summary (JSON) here when serve ends. Default: beside the tlog
+    /// (`X.tlog` -> `X.summary.json`) when there is one, else none.
+    #[arg(long, value_name = "FILE")]
+    summary: Option<PathBuf>,
+}
+
+/// What `serve` writes when it ends (`--summary`): counters of the whole run.
+#[derive(Debug, Serialize)]
+pub struct RunSummary {
+    /// Wall time served, s.
+    pub wall_s: f64,
+    /// Simulation time flown, s.
+    pub sim_s: f64,
+    /// The speed-up asked for.
+    pub speedup: f64,
+    /// Commands received (COMMAND_LONG, COMMAND_INT, SET_MODE; retransmissions included).
+    pub commands_received: u64,
+    /// COMMAND_ACKs sent, and how many of them were ACCEPTED and DENIED.
+    pub commands_acked: u64,
+    pub commands_accepted: u64,
+    pub commands_denied: u64,
+    /// Datagrams and CRC-valid frames received.
+    pub rx_datagrams: u64,
+    pub rx_frames: u64,
+    /// Datagrams without a valid frame, and valid frames whose payload did not decode.
+    pub frames_bad: u64,
+    pub payloads_undecodable: u64,
+    /// Whether a signing key was in force; frames it made the bridge ignore, by reason.
+    pub signing: bool,
+    pub signing_rejects: u64,
+    pub signing_unsigned: u64,
+    pub signing_bad_signature: u64,
+    pub signing_replayed: u64,
+    /// Datagrams sent and sends that failed.
+    pub tx_packets: u64,
+    pub tx_errors: u64,
+    /// Tlog writes that failed.
+    pub tlog_errors: u64,
+    /// Control steps that needed a fallback (the vehicle's CTRL_FAIL count at the end).
+    pub controller_fallbacks: u64,
+}
+
+impl RunSummary {
+    fn new(stats: &BridgeStats, wall_s: f64, sim_s: f64, speedup: f64, signing: bool, controller_fallbacks: u64) -> Self {
+        RunSummary {
+            wall_s,
+            sim_s,
+            speedup,
+            commands_received: stats.commands,
+            commands_acked: stats.acks,
+            commands_accepted: stats.acks_accepted,
+            commands_denied: stats.acks_denied,
+            rx_datagrams: stats.rx_datagrams,
+            rx_frames: stats.rx_frames,
+            frames_bad: stats.rx_bad_datagrams,
+            payloads_undecodable: stats.rx_parse_errors,
+            signing,
+            signing_rejects: stats.signing_rejects(),
+            signing_unsigned: stats.rx_unsigned,
+            signing_bad_signature: stats.rx_bad_signature,
+            signing_replayed: stats.rx_replayed,
+            tx_packets: stats.tx_packets,
+            tx_errors: stats.tx_errors,
+            tlog_errors: stats.tlog_errors,
+            controller_fallbacks,
+        }
+    }
+}
+
+/// Reads a `--signing-key` file; the error names the file and the reason.
+pub fn read_signing_key(path: &Path) -> anyhow::Result<SigningKey> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("signing key {}: cannot read", path.display()))?;
+    SigningKey::parse(&text).with_context(|| format!("signing key {}", path.display()))
+}
+
+/// Where the run summary goes: `--summary`, else beside the tlog.
+fn summary_path(args: &ServeArgs) -> Option<PathBuf> {
+    args.summary.clone().or_else(|| args.tlog.as_ref().map(|t| t.with_extension("summary.json")))
 }
 
 fn parse_speedup(s: &str) -> Result<f64, String> {
@@ -77,6 +167,10 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     if let Some(sysid) = args.sysid {
         config.system_id = sysid;
     }
+    if let Some(path) = &args.signing_key {
+        config.signing = Some(read_signing_key(path)?);
+    }
+    let summary_file = summary_path(&args);
 
     let aircraft = match &args.aircraft {
         Some(p) => Aircraft::from_file(p)?,
@@ -96,9 +190,11 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         .spawn(move || {
             let mut vehicle = vehicle;
             run_paced(&mut vehicle, &mut end, speedup, &vehicle_stop);
+            vehicle.telemetry()
         })
         .context("starting the vehicle thread")?;
 
+    let started = Instant::now();
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().context("starting the async runtime")?;
     let result = runtime.block_on(async {
         let bridge = Bridge::bind(config.clone(), link).await?;
@@ -108,16 +204,31 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
             sysid = config.system_id,
             identity = ?config.identity,
             speedup,
+            signing = config.signing.is_some(),
             "morphsim serving MAVLink"
         );
         let stats = bridge.run(shutdown_signal()).await?;
         anyhow::Ok(stats)
     });
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
-    if vehicle_thread.join().is_err() {
+    let Ok(last) = vehicle_thread.join() else {
         bail!("the vehicle thread panicked");
+    };
+    let stats = result?;
+    let summary = RunSummary::new(
+        &stats,
+        started.elapsed().as_secs_f64(),
+        last.time_s,
+        speedup,
+        config.signing.is_some(),
+        last.ctrl_fail_count,
+    );
+    info!(?summary, "run summary");
+    if let Some(path) = summary_file {
+        let json = serde_json::to_vec_pretty(&summary).context("encoding the run summary")?;
+        write_atomic(&path, &json).with_context(|| format!("writing the run summary {}", path.display()))?;
     }
-    result.map(|_| ())
+    Ok(())
 }
 
 /// Completes on Ctrl-C, or SIGTERM on Unix (what test harnesses and service managers

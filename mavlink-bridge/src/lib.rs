@@ -22,6 +22,8 @@
 //! - [`wire`]: datagram to frames, frame encoding, hand-coded COMMAND_* and
 //!   MISSION_ITEM(_INT) layouts.
 //! - [`tlog`]: MAVProxy-format telemetry log.
+//! - [`signing`]: MAVLink 2 message signing: key files, timestamps, signing sent
+//!   frames and checking received ones (unsigned, bad signature, replay).
 //! - [`fake`]: a stand-in first-order vehicle for tests (not the flight model).
 //!
 //! # Ports
@@ -74,6 +76,14 @@
 //! Garbage, bad-CRC and undecodable datagrams are counted (SYS_STATUS errors_comm) and
 //! dropped.
 //!
+//! # Signing
+//! With a key ([`BridgeConfig::signing`], `--signing-key`), every frame sent is signed
+//! (link id per peer, wall-clock timestamps) and only frames signed with the key and
+//! newer than the last one of their stream are acted on. Everything else, reads and
+//! heartbeats included, is ignored and counted by reason ([`BridgeStats`]; STATUSTEXT
+//! at most once a second while the count grows; NAMED_VALUE_FLOAT `SIG_REJ`); its
+//! sender does not become a peer. The `--out` targets still get (signed) telemetry.
+//!
 //! # Missions
 //! The mission protocol (mavlink.io "Mission Protocol") for mission type MISSION; fence
 //! and rally are answered MAV_MISSION_UNSUPPORTED. Under the ArduPilot identity item 0
@@ -111,6 +121,7 @@ pub mod identity;
 pub mod link;
 pub mod mission;
 pub mod server;
+pub mod signing;
 pub mod telemetry;
 pub mod tlog;
 pub mod translate;

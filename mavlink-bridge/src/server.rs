@@ -27,6 +27,7 @@ use tracing::{debug, info, warn};
 use crate::identity::Identity;
 use crate::link::{BridgeLink, CommandSender, SubmitError};
 use crate::mission::{Effect, MissionOp, MissionService, PeerKey, VehicleView};
+use crate::signing::{self, Signing, SigningKey, Verdict};
 use crate::telemetry::{self, Context, StreamSpec, HEARTBEAT_ID, STREAMS};
 use crate::tlog::Tlog;
 use crate::translate::{self, Action};
@@ -76,6 +77,10 @@ pub struct BridgeConfig {
     pub component_id: u8,
     /// Where to record every packet sent and received.
     pub tlog: Option<PathBuf>,
+    /// MAVLink 2 signing secret (`--signing-key`). With it, only frames signed with it
+    /// are acted on and everything sent is signed; without it, nothing is signed or
+    /// checked.
+    pub signing: Option<SigningKey>,
 }
 
 impl BridgeConfig {
@@ -91,6 +96,7 @@ impl BridgeConfig {
             system_id: u8::try_from(1 + instance).unwrap_or(u8::MAX),
             component_id: 1,
             tlog: None,
+            signing: None,
         }
     }
 }
@@ -134,6 +140,25 @@ pub struct BridgeStats {
     pub acks: u64,
     /// Tlog writes that failed (logged).
     pub tlog_errors: u64,
+    /// Commands received (COMMAND_LONG, COMMAND_INT, SET_MODE), retransmissions included.
+    pub commands: u64,
+    /// ACKs with MAV_RESULT_ACCEPTED.
+    pub acks_accepted: u64,
+    /// ACKs with MAV_RESULT_DENIED.
+    pub acks_denied: u64,
+    /// With a signing key: frames ignored because they were not signed.
+    pub rx_unsigned: u64,
+    /// With a signing key: frames ignored because their signature was wrong.
+    pub rx_bad_signature: u64,
+    /// With a signing key: correctly signed frames ignored as replays.
+    pub rx_replayed: u64,
+}
+
+impl BridgeStats {
+    /// Frames ignored by the signing checks.
+    pub fn signing_rejects(&self) -> u64 {
+        self.rx_unsigned + self.rx_bad_signature + self.rx_replayed
+    }
 }
 
 /// A bound endpoint, ready to [`Bridge::run`].
@@ -188,7 +213,7 @@ impl Bridge {
                 _ = housekeeping.tick() => server.housekeeping(),
             }
         };
-        server.flush_tlog();
+        server.close_tlog();
         let stats = server.stats;
         info!(?stats, "MAVLink bridge stopped");
         result.map(|()| stats)
@@ -223,7 +248,13 @@ struct Peer {
     permanent: bool,
     /// Per-peer MAVLink sequence, so each peer sees a gap-free stream.
     seq: u8,
+    /// Signing link id of the frames sent to this peer: each peer is its own link.
+    link_id: u8,
 }
+
+/// Link id of signed frames that go to no peer in the table (the tlog when nobody
+/// listens, replies when the table is full); peers are numbered from 1.
+const UNLISTED_LINK_ID: u8 = 0;
 
 /// Who gets told when a vehicle request completes.
 #[derive(Debug, Clone, Copy)]
@@ -299,6 +330,12 @@ struct Server<'a> {
     effects: Vec<Effect>,
     /// Current item and item count last seen, to send MISSION_CURRENT on change.
     last_mission: (u16, u16),
+    /// MAVLink 2 signing state, with a key.
+    signing: Option<Signing>,
+    /// Link id the next new peer gets.
+    next_link_id: u8,
+    /// Signing rejects already announced by STATUSTEXT.
+    rejects_reported: u64,
 }
 
 impl<'a> Server<'a> {
@@ -310,13 +347,21 @@ impl<'a> Server<'a> {
         done_tx: mpsc::Sender<Completion>,
     ) -> Self {
         let now = Instant::now();
-        let peers = config.outs.iter().map(|&addr| Peer { addr, last_heard: None, permanent: true, seq: 0 }).collect();
+        let peers: Vec<Peer> = (1u8..)
+            .zip(&config.outs)
+            .map(|(link_id, &addr)| Peer { addr, last_heard: None, permanent: true, seq: 0, link_id })
+            .collect();
+        let next_link_id = (peers.len() % 255) as u8 + 1;
+        let signing = config.signing.clone().map(Signing::new);
         let streams =
             STREAMS.iter().map(|spec| StreamState { spec: *spec, interval: default_interval(spec), next_due: now }).collect();
         let t = *vehicle.telemetry.borrow();
         let unix_now_us = SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_micros() as u64).unwrap_or(0);
         let missions = MissionService::new(config.identity);
         Server {
+            signing,
+            next_link_id,
+            rejects_reported: 0,
             missions,
             effects: Vec::with_capacity(8),
             last_mission: (t.mission_seq, t.mission_count),
@@ -353,6 +398,7 @@ impl<'a> Server<'a> {
             unix_epoch_us: self.unix_epoch_us,
             rx_errors: self.stats.rx_bad_datagrams + self.stats.rx_parse_errors,
             rx_drop_rate_cpct: ((self.stats.rx_bad_datagrams * 10_000) / rx).min(10_000) as u16,
+            signing_rejects: self.signing.is_some().then(|| self.stats.signing_rejects()),
         }
     }
 
@@ -387,6 +433,23 @@ impl<'a> Server<'a> {
         self.peers.iter().position(|p| p.addr == addr)
     }
 
+    /// Encodes `msg` into the transmit buffer, signed for link `link_id` when signing;
+    /// returns the frame's length.
+    fn encode(&mut self, seq: u8, msg: &MavMessage, link_id: u8) -> usize {
+        let header = self.header(seq);
+        wire::encode(&mut self.tx_raw, header, msg, self.signing.is_some());
+        self.seal(link_id)
+    }
+
+    /// Signs the frame in the transmit buffer (when signing) for link `link_id`; returns
+    /// its length.
+    fn seal(&mut self, link_id: u8) -> usize {
+        if let Some(signing) = &mut self.signing {
+            signing.sign(&mut self.tx_raw, link_id, signing::timestamp_now());
+        }
+        self.tx_raw.raw_bytes().len()
+    }
+
     /// Encodes `msg` for peer `index` (its own sequence) and sends it.
     fn send_to_peer(&mut self, index: usize, msg: &MavMessage, log: bool) {
         let Some(peer) = self.peers.get_mut(index) else {
@@ -394,9 +457,8 @@ impl<'a> Server<'a> {
         };
         let seq = peer.seq;
         peer.seq = peer.seq.wrapping_add(1);
-        let to = peer.addr;
-        let header = self.header(seq);
-        let len = wire::encode(&mut self.tx_raw, header, msg).len();
+        let (to, link_id) = (peer.addr, peer.link_id);
+        let len = self.encode(seq, msg, link_id);
         if log {
             self.record_encoded(len);
         }
@@ -409,8 +471,7 @@ impl<'a> Server<'a> {
         match self.peer_index(to) {
             Some(i) => self.send_to_peer(i, msg, true),
             None => {
-                let header = self.header(0);
-                let len = wire::encode(&mut self.tx_raw, header, msg).len();
+                let len = self.encode(0, msg, UNLISTED_LINK_ID);
                 self.record_encoded(len);
                 self.send_encoded(len, to);
             }
@@ -421,8 +482,7 @@ impl<'a> Server<'a> {
     fn broadcast(&mut self, msg: &MavMessage) {
         if self.peers.is_empty() {
             if self.tlog.is_some() {
-                let header = self.header(0);
-                let len = wire::encode(&mut self.tx_raw, header, msg).len();
+                let len = self.encode(0, msg, UNLISTED_LINK_ID);
                 self.record_encoded(len);
             }
             return;
@@ -433,25 +493,25 @@ impl<'a> Server<'a> {
     }
 
     fn send_ack(&mut self, to: SocketAddr, sysid: u8, compid: u8, command: u16, result: MavResult) {
-        let seq = match self.peer_index(to) {
+        let (seq, link_id) = match self.peer_index(to) {
             Some(i) => {
                 let s = self.peers[i].seq;
                 self.peers[i].seq = s.wrapping_add(1);
-                s
+                (s, self.peers[i].link_id)
             }
-            None => 0,
+            None => (0, UNLISTED_LINK_ID),
         };
-        let mut buf = [0u8; 64];
-        let n = wire::encode_command_ack(&mut buf, self.header(seq), command, result as u8, sysid, compid);
-        self.record(&buf[..n]);
-        match self.socket.try_send_to(&buf[..n], to) {
-            Ok(_) => self.stats.tx_packets += 1,
-            Err(e) => {
-                self.stats.tx_errors += 1;
-                warn!(%to, "ACK send failed: {e}");
-            }
-        }
+        let header = self.header(seq);
+        wire::encode_command_ack(&mut self.tx_raw, header, command, result as u8, sysid, compid, self.signing.is_some());
+        let len = self.seal(link_id);
+        self.record_encoded(len);
+        self.send_encoded(len, to);
         self.stats.acks += 1;
+        match result {
+            MavResult::MAV_RESULT_ACCEPTED => self.stats.acks_accepted += 1,
+            MavResult::MAV_RESULT_DENIED => self.stats.acks_denied += 1,
+            _ => {}
+        }
     }
 
     fn statustext(&mut self, severity: MavSeverity, text: &str) {
@@ -484,14 +544,43 @@ impl<'a> Server<'a> {
             self.stats.rx_bad_datagrams += 1;
             debug!(%from, len = data.len(), "datagram without a valid MAVLink frame");
         } else {
-            self.touch_peer(from);
+            let mut touched = false;
             for frame in &frames {
                 self.stats.rx_frames += 1;
                 self.record(frame.bytes());
+                if !self.authentic(frame) {
+                    continue;
+                }
+                // Only an authentic frame makes its sender a peer (and gets it streams).
+                if !touched {
+                    self.touch_peer(from);
+                    touched = true;
+                }
                 self.on_frame(frame, from);
             }
         }
         self.frames = frames;
+    }
+
+    /// Without a key every frame; with one, frames signed with it and new on their
+    /// stream. Nothing unsigned is acted on, not even a heartbeat or a read request:
+    /// ArduPilot accepts only RADIO_STATUS unsigned (radios do not sign), which the
+    /// bridge does not handle, and a read (a parameter list, a mission download) would
+    /// hand the vehicle's configuration to whoever asks and amplify one datagram into
+    /// hundreds. Rejects are counted by reason.
+    fn authentic(&mut self, frame: &Frame) -> bool {
+        let Some(signing) = &mut self.signing else {
+            return true;
+        };
+        let verdict = signing.check(&frame.raw, signing::timestamp_now());
+        match verdict {
+            Verdict::Accepted => return true,
+            Verdict::Unsigned => self.stats.rx_unsigned += 1,
+            Verdict::BadSignature => self.stats.rx_bad_signature += 1,
+            Verdict::Replay => self.stats.rx_replayed += 1,
+        }
+        debug!(id = frame.message_id, sysid = frame.header.system_id, ?verdict, "frame refused by signing");
+        false
     }
 
     fn touch_peer(&mut self, from: SocketAddr) {
@@ -500,7 +589,11 @@ impl<'a> Server<'a> {
             p.last_heard = Some(now);
         } else if self.peers.len() < MAX_PEERS {
             info!(%from, "new MAVLink peer");
-            self.peers.push(Peer { addr: from, last_heard: Some(now), permanent: false, seq: 0 });
+            let link_id = self.next_link_id;
+            // 1..=255, then round again: link ids only need to differ between the peers
+            // of the moment, and at most 32 are tracked.
+            self.next_link_id = self.next_link_id % 255 + 1;
+            self.peers.push(Peer { addr: from, last_heard: Some(now), permanent: false, seq: 0, link_id });
         }
     }
 
@@ -547,6 +640,7 @@ impl<'a> Server<'a> {
                 } else {
                     Action::Reply(MavResult::MAV_RESULT_DENIED, Some("set mode: only custom modes are supported".into()))
                 };
+                self.stats.commands += 1;
                 let key = (from, sysid, compid);
                 let cmd_key = [u32::from(SET_MODE_MSG_ID), m.custom_mode, 0, 0, 0, 0, 0, 0, 0, 0];
                 self.dispatch(action, Responder::Ack { to: from, sysid, compid, command: SET_MODE_MSG_ID, key, cmd_key }, from);
@@ -663,6 +757,7 @@ impl<'a> Server<'a> {
         if !self.for_us(cmd.target_system, cmd.target_component) {
             return;
         }
+        self.stats.commands += 1;
         let key = (from, sysid, compid);
         let cmd_key = cmd.key();
         if let Some(r) = self.recent.get_mut(&key) {
@@ -1006,7 +1101,35 @@ impl<'a> Server<'a> {
             alive
         });
         self.recent.retain(|_, r| now - r.at < RETRANSMIT_WINDOW || r.result.is_none());
+        self.report_signing_rejects();
         self.flush_tlog();
+    }
+
+    /// At most once a second, and only when the count grew: a STATUSTEXT with the
+    /// signing rejects so far, so an operator sees that someone talks without the key.
+    fn report_signing_rejects(&mut self) {
+        let total = self.stats.signing_rejects();
+        if self.signing.is_none() || total == self.rejects_reported {
+            return;
+        }
+        self.rejects_reported = total;
+        let s = self.stats;
+        let text = format!(
+            "Signing: {total} frames ignored (unsigned {}, bad signature {}, replay {})",
+            s.rx_unsigned, s.rx_bad_signature, s.rx_replayed
+        );
+        warn!("{text}");
+        self.statustext(MavSeverity::MAV_SEVERITY_WARNING, &text);
+    }
+
+    /// The clean end of the tlog: flushed, synced, closed.
+    fn close_tlog(&mut self) {
+        if let Some(tlog) = self.tlog.take() {
+            if let Err(e) = tlog.close() {
+                self.stats.tlog_errors += 1;
+                warn!("tlog close failed: {e}");
+            }
+        }
     }
 
     fn flush_tlog(&mut self) {

@@ -125,6 +125,9 @@ pub struct Context {
     pub rx_errors: u64,
     /// Percentage of received datagrams that were garbage, in c% (SYS_STATUS).
     pub rx_drop_rate_cpct: u16,
+    /// With a signing key, frames ignored by the signing checks so far
+    /// (NAMED_VALUE_FLOAT `SIG_REJ`); `None` without a key.
+    pub signing_rejects: Option<u64>,
 }
 
 fn finite(x: f64) -> f64 {
@@ -389,7 +392,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 ("CTRL_US", t.ctrl_solve_time_s * 1e6),
                 ("CTRL_FAIL", t.ctrl_fail_count as f64),
             ];
-            for (name, value) in values {
+            let signing = ctx.signing_rejects.map(|n| ("SIG_REJ", n as f64));
+            for (name, value) in values.into_iter().chain(signing) {
                 send(&MavMessage::NAMED_VALUE_FLOAT(NAMED_VALUE_FLOAT_DATA {
                     time_boot_ms: time_boot_ms(t),
                     value: f32_of(value),
@@ -428,6 +432,7 @@ mod tests {
             unix_epoch_us: 1_700_000_000_000_000,
             rx_errors: 3,
             rx_drop_rate_cpct: 0,
+            signing_rejects: Some(2),
         };
         for s in STREAMS {
             let mut n = 0;
@@ -462,7 +467,13 @@ mod tests {
     #[test]
     fn heartbeat_is_ardupilot_plane() {
         let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
-        let ctx = Context { identity: Identity::ArdupilotPlane, unix_epoch_us: 0, rx_errors: 0, rx_drop_rate_cpct: 0 };
+        let ctx = Context {
+            identity: Identity::ArdupilotPlane,
+            unix_epoch_us: 0,
+            rx_errors: 0,
+            rx_drop_rate_cpct: 0,
+            signing_rejects: None,
+        };
         let MavMessage::HEARTBEAT(hb) = heartbeat(&t, &ctx) else { unreachable!() };
         assert_eq!(hb.custom_mode, 7);
         assert_eq!(hb.mavtype, MavType::MAV_TYPE_FIXED_WING);

@@ -1,6 +1,10 @@
 //! Telemetry log in MAVProxy's `.tlog` format: each frame preceded by its wall-clock
 //! time as a big-endian u64 of microseconds since the Unix epoch. pymavlink's
 //! `mavutil.mavlink_connection("x.tlog")` reads it back.
+//!
+//! A process killed without warning leaves what was flushed (every second, by the
+//! server), which may end in the middle of a record: readers stop at the last whole
+//! frame. A clean stop [`Tlog::close`]s it: flushed and synced to disk.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -29,5 +33,11 @@ impl Tlog {
     /// Writes buffered frames to the file.
     pub fn flush(&mut self) -> std::io::Result<()> {
         self.out.flush()
+    }
+
+    /// Flushes and syncs the file to disk, then closes it.
+    pub fn close(mut self) -> std::io::Result<()> {
+        self.out.flush()?;
+        self.out.get_ref().sync_all()
     }
 }

@@ -79,9 +79,15 @@ pub fn frames(datagram: &[u8], out: &mut Vec<Frame>) {
     }
 }
 
-/// Serializes `msg` as a MAVLink 2 frame into `buf`; returns the frame's bytes.
-pub fn encode<'a>(buf: &'a mut MAVLinkV2MessageRaw, header: MavHeader, msg: &MavMessage) -> &'a [u8] {
-    buf.serialize_message(header, msg);
+/// Serializes `msg` as a MAVLink 2 frame into `buf`; returns the frame's bytes. With
+/// `signed` the signed flag is set (and covered by the CRC), and room is left for the
+/// signature, which [`crate::signing::Signing::sign`] must then fill in.
+pub fn encode<'a>(buf: &'a mut MAVLinkV2MessageRaw, header: MavHeader, msg: &MavMessage, signed: bool) -> &'a [u8] {
+    if signed {
+        buf.serialize_message_for_signing(header, msg);
+    } else {
+        buf.serialize_message(header, msg);
+    }
     buf.raw_bytes()
 }
 
@@ -229,16 +235,18 @@ pub fn decode_command_int(payload: &[u8]) -> RawCommand {
     }
 }
 
-/// Encodes a COMMAND_ACK as a MAVLink 2 frame into `out`; returns the frame length.
-/// Wire order: command u16, result u8, progress u8, result_param2 i32, target_system,
-/// target_component. Trailing zero bytes are truncated as MAVLink 2 requires.
+/// Encodes a COMMAND_ACK as a MAVLink 2 frame into `raw` (signed flag set when
+/// `signed`, as [`encode`]); returns the frame length. Wire order: command u16, result
+/// u8, progress u8, result_param2 i32, target_system, target_component. Trailing zero
+/// bytes are truncated as MAVLink 2 requires.
 pub fn encode_command_ack(
-    out: &mut [u8; 64],
+    raw: &mut MAVLinkV2MessageRaw,
     header: MavHeader,
     command: u16,
     result: u8,
     target_system: u8,
     target_component: u8,
+    signed: bool,
 ) -> usize {
     let mut payload = [0u8; 10];
     payload[0..2].copy_from_slice(&command.to_le_bytes());
@@ -250,9 +258,10 @@ pub fn encode_command_ack(
         len -= 1;
     }
     let sysid = u8::try_from(header.system_id).unwrap_or(u8::MAX);
+    let out = raw.as_mut_slice();
     out[0] = mavlink::MAV_STX_V2;
     out[1] = len as u8;
-    out[2] = 0; // incompatibility flags
+    out[2] = u8::from(signed); // incompatibility flags: 0x01 signed
     out[3] = 0; // compatibility flags
     out[4] = header.sequence;
     out[5] = sysid;
@@ -261,7 +270,7 @@ pub fn encode_command_ack(
     out[10..10 + len].copy_from_slice(&payload[..len]);
     let crc = mavlink::calculate_crc(&out[1..10 + len], MavMessage::extra_crc(COMMAND_ACK_ID));
     out[10 + len..12 + len].copy_from_slice(&crc.to_le_bytes());
-    12 + len
+    raw.raw_bytes().len()
 }
 
 #[cfg(test)]
@@ -286,7 +295,7 @@ mod tests {
             ..COMMAND_LONG_DATA::DEFAULT
         });
         let mut raw = MAVLinkV2MessageRaw::new();
-        let bytes = encode(&mut raw, header(), &msg).to_vec();
+        let bytes = encode(&mut raw, header(), &msg, false).to_vec();
         let mut out = Vec::new();
         frames(&bytes, &mut out);
         assert_eq!(out.len(), 1);
@@ -300,10 +309,10 @@ mod tests {
 
     #[test]
     fn hand_made_ack_parses_with_the_crate() {
-        let mut buf = [0u8; 64];
-        let n = encode_command_ack(&mut buf, header(), 178, 2, 255, 190);
+        let mut buf = MAVLinkV2MessageRaw::new();
+        let n = encode_command_ack(&mut buf, header(), 178, 2, 255, 190, false);
         let mut out = Vec::new();
-        frames(&buf[..n], &mut out);
+        frames(&buf.raw_bytes()[..n], &mut out);
         assert_eq!(out.len(), 1);
         match out[0].parse() {
             Ok(MavMessage::COMMAND_ACK(ack)) => {
@@ -314,8 +323,8 @@ mod tests {
             other => panic!("{other:?}"),
         }
         // An id unknown to the dialect still produces a CRC-valid frame.
-        let n = encode_command_ack(&mut buf, header(), 65000, 3, 1, 1);
-        frames(&buf[..n], &mut out);
+        let n = encode_command_ack(&mut buf, header(), 65000, 3, 1, 1, false);
+        frames(&buf.raw_bytes()[..n], &mut out);
         assert_eq!(out.len(), 1);
         assert_eq!(u16::from_le_bytes([out[0].payload()[0], out[0].payload()[1]]), 65000);
     }
@@ -340,7 +349,7 @@ mod tests {
             ..MISSION_ITEM_INT_DATA::DEFAULT
         });
         let mut raw = MAVLinkV2MessageRaw::new();
-        let bytes = encode(&mut raw, header(), &int).to_vec();
+        let bytes = encode(&mut raw, header(), &int, false).to_vec();
         let mut out = Vec::new();
         frames(&bytes, &mut out);
         assert_eq!(out[0].message_id, MISSION_ITEM_INT_ID);
@@ -357,7 +366,7 @@ mod tests {
             mission_type: MavMissionType::MAV_MISSION_TYPE_FENCE,
             ..MISSION_ITEM_DATA::DEFAULT
         });
-        let bytes = encode(&mut raw, header(), &float).to_vec();
+        let bytes = encode(&mut raw, header(), &float, false).to_vec();
         frames(&bytes, &mut out);
         let it = decode_mission_item(out[0].payload(), false);
         assert_eq!((it.seq, it.command, it.frame, it.mission_type, it.x), (1, 177, 2, 1, 47.5));
