@@ -6,7 +6,9 @@
 //! - [`summary`]: deviations, LPV agreement, solver statistics and verdicts.
 //! - [`output`]: CSV and JSON files, written atomically.
 //! - [`vehicle`]: plant + disturbances + autopilot behind `morphsim serve`.
+//! - [`bench`]: `morphsim bench-load`, N ground stations against `morphsim serve`.
 
+pub mod bench;
 pub mod flight;
 pub mod output;
 pub mod plots;

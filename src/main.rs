@@ -110,6 +110,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Load benchmark: N ground stations against `serve` (streams, commands); prints JSON.
+    BenchLoad(morphsim::bench::LoadArgs),
     /// Regenerate the default aircraft from its calibration basis (prints TOML).
     Calibrate {
         /// Write to this file instead of stdout (e.g. sim/aircraft/default.toml).
@@ -153,6 +155,11 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Serve(args) => serve::run(args).map(|()| ExitCode::SUCCESS),
+        Command::BenchLoad(args) => {
+            let report = morphsim::bench::run(&args)?;
+            say!("{}", serde_json::to_string_pretty(&report)?);
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Trim { altitude, airspeed, aircraft, json } => trim_cmd(&aircraft.load()?, altitude, airspeed, json),
         Command::Lpv { sample_time, degree, altitude, airspeed, aircraft, json } => {
             lpv_cmd(&aircraft.load()?, sample_time, degree, altitude, airspeed, json)
