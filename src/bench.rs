@@ -93,10 +93,16 @@ pub struct LoadReport {
     /// ACKs by MAV_RESULT (0 ACCEPTED, 1 TEMPORARILY_REJECTED: the vehicle's command
     /// queue was full, 2 DENIED, 4 FAILED...).
     pub acks_by_result: std::collections::BTreeMap<u8, u64>,
-    /// Command round trip, ms.
+    /// Command round trip, ms, all commands.
     pub rtt_p50_ms: f64,
     pub rtt_p99_ms: f64,
     pub rtt_max_ms: f64,
+    /// The same for the commands the vehicle thread answers (DO_CHANGE_SPEED: they wait
+    /// for its next step) and for those the bridge answers (GET_MESSAGE_INTERVAL).
+    pub rtt_vehicle_p50_ms: f64,
+    pub rtt_vehicle_p99_ms: f64,
+    pub rtt_bridge_p50_ms: f64,
+    pub rtt_bridge_p99_ms: f64,
     /// Simulation seconds per wall second over the window (1 = real time at speed-up 1).
     pub sim_wall_ratio: f64,
     /// Server resident memory, KiB: at the start and end of the window, and the largest
@@ -104,6 +110,9 @@ pub struct LoadReport {
     pub server_rss_start_kib: u64,
     pub server_rss_end_kib: u64,
     pub server_rss_max_kib: u64,
+    /// CPU time the server used over the window, percent of one core
+    /// (`/proc/<pid>/stat` utime + stime).
+    pub server_cpu_pct: f64,
     /// The server's own run summary (`serve --summary`), as it wrote it.
     pub server_summary: serde_json::Value,
 }
@@ -115,7 +124,8 @@ struct ClientResult {
     sent: u64,
     acked: u64,
     by_result: [u64; 256],
-    rtt_us: Vec<u32>,
+    /// Round trips, µs, by kind (0 vehicle, 1 bridge).
+    rtt_us: [Vec<u32>; 2],
     /// (wall instant, sim ms) of the first and last SYSTEM_TIME in the window.
     first_time: Option<(Instant, u32)>,
     last_time: Option<(Instant, u32)>,
@@ -131,6 +141,17 @@ pub fn rss_kib(pid: u32) -> Option<u64> {
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
     let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
     line.split_whitespace().nth(1)?.parse().ok()
+}
+
+/// utime + stime of process `pid`, s (clock ticks of USER_HZ = 100, as on every
+/// Linux architecture in use).
+pub fn cpu_s(pid: u32) -> Option<f64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // Fields after the command name, which is in parentheses and may hold spaces.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: u64 = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
+    Some(ticks as f64 / 100.0)
 }
 
 fn quantile_ms(sorted_us: &[u32], q: f64) -> f64 {
@@ -249,6 +270,7 @@ async fn run_async(args: &LoadArgs, exe: &Path) -> anyhow::Result<LoadReport> {
     // Memory, once a second, from the window's start to its end.
     let mut rss = Vec::new();
     sleep_until(window_start).await;
+    let cpu_start = cpu_s(pid);
     let mut tick = interval(Duration::from_secs(1));
     loop {
         tick.tick().await;
@@ -257,6 +279,7 @@ async fn run_async(args: &LoadArgs, exe: &Path) -> anyhow::Result<LoadReport> {
             break;
         }
     }
+    let cpu_end = cpu_s(pid);
     let mut results = Vec::new();
     while let Some(r) = tasks.join_next().await {
         results.push(r.context("client task")??);
@@ -265,8 +288,13 @@ async fn run_async(args: &LoadArgs, exe: &Path) -> anyhow::Result<LoadReport> {
 
     let wall_s = window.as_secs_f64();
     let rate_per_client: Vec<f64> = results.iter().map(|r| r.received_in_window as f64 / wall_s).collect();
-    let mut rtt: Vec<u32> = results.iter().flat_map(|r| r.rtt_us.iter().copied()).collect();
-    rtt.sort_unstable();
+    let sorted = |kinds: &[usize]| {
+        let mut v: Vec<u32> = results.iter().flat_map(|r| kinds.iter().flat_map(|&k| r.rtt_us[k].iter().copied())).collect();
+        v.sort_unstable();
+        v
+    };
+    let rtt = sorted(&[0, 1]);
+    let (rtt_vehicle, rtt_bridge) = (sorted(&[0]), sorted(&[1]));
     let sent: u64 = results.iter().map(|r| r.sent).sum();
     let acked: u64 = results.iter().map(|r| r.acked).sum();
     let mut by_result = std::collections::BTreeMap::new();
@@ -300,10 +328,18 @@ async fn run_async(args: &LoadArgs, exe: &Path) -> anyhow::Result<LoadReport> {
         rtt_p50_ms: quantile_ms(&rtt, 0.5),
         rtt_p99_ms: quantile_ms(&rtt, 0.99),
         rtt_max_ms: rtt.last().map_or(0.0, |&us| f64::from(us) / 1000.0),
+        rtt_vehicle_p50_ms: quantile_ms(&rtt_vehicle, 0.5),
+        rtt_vehicle_p99_ms: quantile_ms(&rtt_vehicle, 0.99),
+        rtt_bridge_p50_ms: quantile_ms(&rtt_bridge, 0.5),
+        rtt_bridge_p99_ms: quantile_ms(&rtt_bridge, 0.99),
         sim_wall_ratio,
         server_rss_start_kib: rss.first().copied().unwrap_or(0),
         server_rss_end_kib: rss.last().copied().unwrap_or(0),
         server_rss_max_kib: rss.iter().copied().max().unwrap_or(0),
+        server_cpu_pct: match (cpu_start, cpu_end) {
+            (Some(a), Some(b)) => 100.0 * (b - a) / wall_s,
+            _ => 0.0,
+        },
         server_summary,
     })
 }
@@ -408,7 +444,7 @@ async fn client(
         sent: 0,
         acked: 0,
         by_result: [0; 256],
-        rtt_us: Vec::new(),
+        rtt_us: [Vec::new(), Vec::new()],
         first_time: None,
         last_time: None,
     };
@@ -452,7 +488,7 @@ async fn client(
                             if let Some(sent_at) = pending[kind].pop_front() {
                                 result.acked += 1;
                                 result.by_result[usize::from(p.get(2).copied().unwrap_or(0))] += 1;
-                                result.rtt_us.push((now - sent_at).as_micros().min(u128::from(u32::MAX)) as u32);
+                                result.rtt_us[kind].push((now - sent_at).as_micros().min(u128::from(u32::MAX)) as u32);
                             }
                         }
                         SYSTEM_TIME_ID if in_window => {
