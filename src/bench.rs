@@ -221,8 +221,14 @@ impl Drop for ServerProcess {
 
 /// Runs the benchmark and returns its report.
 pub fn run(args: &LoadArgs) -> anyhow::Result<LoadReport> {
-    if args.clients == 0 || !(args.seconds > 0.0) || !(args.stream_hz > 0.0) || !(args.command_hz > 0.0) {
-        bail!("--clients, --seconds, --stream-hz and --command-hz must be positive");
+    let within = |x: f64, max: f64| x.is_finite() && x > 0.0 && x <= max;
+    if args.clients == 0 || !within(args.seconds, 86_400.0) || !within(args.stream_hz, 100.0) || !within(args.command_hz, 1000.0)
+    {
+        bail!("--clients must be at least 1, --seconds in (0, 86400], --stream-hz in (0, 100], --command-hz in (0, 1000]");
+    }
+    let (lo, hi) = mavlink_bridge::link::SPEEDUP_RANGE;
+    if !(lo..=hi).contains(&args.speedup) {
+        bail!("--speedup must be in [{lo}, {hi}]");
     }
     let exe = match &args.server {
         Some(p) => p.clone(),
