@@ -11,7 +11,9 @@
 //! - [`vehicle`]: plant + disturbances + autopilot behind `morphsim serve`.
 //! - [`faults`]: the fault parameters (and scenario faults) to what each layer applies.
 //! - [`deadline`]: the deadline monitor: control-step wall time against its budget.
+//! - [`bench`]: `morphsim bench-load`, N ground stations against `morphsim serve`.
 
+pub mod bench;
 pub mod deadline;
 pub mod faults;
 pub mod flight;

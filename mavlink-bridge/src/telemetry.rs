@@ -125,6 +125,9 @@ pub struct Context {
     pub rx_errors: u64,
     /// Percentage of received datagrams that were garbage, in c% (SYS_STATUS).
     pub rx_drop_rate_cpct: u16,
+    /// With a signing key, frames ignored by the signing checks so far
+    /// (NAMED_VALUE_FLOAT `SIG_REJ`); `None` without a key.
+    pub signing_rejects: Option<u64>,
 }
 
 fn finite(x: f64) -> f64 {
@@ -397,7 +400,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 // Control steps over their wall-time budget (a count; exact in f32 up to 2^24).
                 ("DL_MISS", t.ctrl_deadline_misses as f64),
             ];
-            for (name, value) in values {
+            let signing = ctx.signing_rejects.map(|n| ("SIG_REJ", n as f64));
+            for (name, value) in values.into_iter().chain(signing) {
                 send(&MavMessage::NAMED_VALUE_FLOAT(NAMED_VALUE_FLOAT_DATA {
                     time_boot_ms: time_boot_ms(t),
                     value: f32_of(value),
@@ -436,6 +440,7 @@ mod tests {
             unix_epoch_us: 1_700_000_000_000_000,
             rx_errors: 3,
             rx_drop_rate_cpct: 0,
+            signing_rejects: Some(2),
         };
         for s in STREAMS {
             let mut n = 0;
@@ -470,7 +475,13 @@ mod tests {
     #[test]
     fn heartbeat_is_ardupilot_plane() {
         let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
-        let ctx = Context { identity: Identity::ArdupilotPlane, unix_epoch_us: 0, rx_errors: 0, rx_drop_rate_cpct: 0 };
+        let ctx = Context {
+            identity: Identity::ArdupilotPlane,
+            unix_epoch_us: 0,
+            rx_errors: 0,
+            rx_drop_rate_cpct: 0,
+            signing_rejects: None,
+        };
         let MavMessage::HEARTBEAT(hb) = heartbeat(&t, &ctx) else { unreachable!() };
         assert_eq!(hb.custom_mode, 7);
         assert_eq!(hb.mavtype, MavType::MAV_TYPE_FIXED_WING);
@@ -488,7 +499,7 @@ mod tests {
             ctrl_load: 1.25,
             ..VehicleTelemetry::level_at(5000.0, 40.0, Home::default())
         };
-        let ctx = Context { identity: Identity::ArdupilotPlane, unix_epoch_us: 0, rx_errors: 0, rx_drop_rate_cpct: 0 };
+        let ctx = Context { identity: Identity::ArdupilotPlane, unix_epoch_us: 0, rx_errors: 0, rx_drop_rate_cpct: 0, signing_rejects: None };
         let (mut misses, mut load) = (None, None);
         for id in [NAMED_VALUE_FLOAT_ID, SYS_STATUS_ID] {
             for_each(id, &t, &ctx, 1, |m| match m {
