@@ -308,7 +308,7 @@ impl<'a> FlightSetup<'a> {
         let ctrl = param_for_controller(kind)
             .ok_or_else(|| FlightError::Mission(format!("controller {kind} cannot fly a mission (no CTRL_TYPE)")))?;
         params.set_by_name(names::CTRL_TYPE, ctrl).map_err(|e| FlightError::Mission(e.to_string()))?;
-        let home = Home::default();
+        let home = crate::vehicle::scenario_home(sc);
         let mut initial = self.initial;
         initial.state.heading = home.heading_rad;
         let mut pilot = Autopilot::new(self.aircraft.clone(), params, &initial)?;

@@ -79,13 +79,18 @@ impl VehicleSetup {
             xi: scenario.initial.xi,
             disturbances: scenario.disturbance.clone(),
             seed: scenario.seed,
-            // A mission file's planned home is where relative altitudes count from.
-            home: match scenario.mission.as_ref().and_then(|m| m.home) {
-                Some(h) => Home { lat_deg: h.lat_deg, lon_deg: h.lon_deg, altitude_amsl_m: h.altitude_m, ..Home::default() },
-                None => Home::default(),
-            },
+            home: scenario_home(scenario),
             mission: scenario.mission.as_ref().map(|m| m.mission.clone()),
         }
+    }
+}
+
+/// Home of a scenario: its mission file's planned home (where relative altitudes
+/// count from), else the default.
+pub fn scenario_home(scenario: &Scenario) -> Home {
+    match scenario.mission.as_ref().and_then(|m| m.home) {
+        Some(h) => Home { lat_deg: h.lat_deg, lon_deg: h.lon_deg, altitude_amsl_m: h.altitude_m, ..Home::default() },
+        None => Home::default(),
     }
 }
 

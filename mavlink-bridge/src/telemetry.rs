@@ -499,7 +499,13 @@ mod tests {
             ctrl_load: 1.25,
             ..VehicleTelemetry::level_at(5000.0, 40.0, Home::default())
         };
-        let ctx = Context { identity: Identity::ArdupilotPlane, unix_epoch_us: 0, rx_errors: 0, rx_drop_rate_cpct: 0, signing_rejects: None };
+        let ctx = Context {
+            identity: Identity::ArdupilotPlane,
+            unix_epoch_us: 0,
+            rx_errors: 0,
+            rx_drop_rate_cpct: 0,
+            signing_rejects: None,
+        };
         let (mut misses, mut load) = (None, None);
         for id in [NAMED_VALUE_FLOAT_ID, SYS_STATUS_ID] {
             for_each(id, &t, &ctx, 1, |m| match m {
