@@ -8,10 +8,11 @@
 //! snapshot after every step. SI units and radians throughout; degrees appear only in
 //! names ending `_deg` (geographic coordinates).
 //!
-//! Domain validation lives here: [`VehicleCommand::validate`] checks setpoints against
-//! [`SetpointLimits`], [`ParamTable::set`] checks parameter writes against their
-//! descriptors. Both return typed errors whose `Display` names the violated limit, so a
-//! ground station can be told why without the bridge knowing any ranges.
+//! Parameter writes are checked here ([`ParamTable::set`] against their descriptors),
+//! and the parameters define the [`SetpointLimits`]; setpoints are checked by the
+//! autopilot against those limits and the xi-dependent flight envelope
+//! ([`crate::setpoint`]). Both give reasons that name the violated limit, so a ground
+//! station can be told why without the bridge knowing any ranges.
 
 use std::fmt;
 
@@ -110,51 +111,8 @@ pub enum VehicleCommand {
     SetCurrentItem(u16),
 }
 
-impl VehicleCommand {
-    /// Checks the command's values against `limits`: finite, and setpoints inside their
-    /// ranges. Mode and arming rules (what is allowed in which state) are the vehicle
-    /// loop's business, not this check's.
-    pub fn validate(&self, limits: &SetpointLimits) -> Result<(), CommandRejection> {
-        match *self {
-            VehicleCommand::SetAltitudeAmsl { altitude_m } => {
-                check_range("altitude", altitude_m, limits.altitude_min_m, limits.altitude_max_m, "m")
-            }
-            VehicleCommand::SetAirspeed { airspeed_mps } => {
-                check_range("airspeed", airspeed_mps, limits.airspeed_min_mps, limits.airspeed_max_mps, "m/s")
-            }
-            VehicleCommand::SetXi { xi } => check_range("xi", xi, 0.0, 1.0, ""),
-            VehicleCommand::SetParam { value, .. } if !value.is_finite() => Err(CommandRejection::NonFinite { what: "value" }),
-            // Missions have their own check naming the item: `Mission::validate` with
-            // `SetpointLimits::mission_limits`, run by the vehicle when it loads one.
-            _ => Ok(()),
-        }
-    }
-}
-
-fn check_range(what: &'static str, value: f64, min: f64, max: f64, unit: &'static str) -> Result<(), CommandRejection> {
-    if !value.is_finite() {
-        return Err(CommandRejection::NonFinite { what });
-    }
-    if value < min || value > max {
-        return Err(CommandRejection::OutOfRange { what, value, min, max, unit });
-    }
-    Ok(())
-}
-
-/// Why a command's values were refused. `Display` is short enough for a 50-character
-/// MAVLink STATUSTEXT in the common cases.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum CommandRejection {
-    /// NaN or infinite where a number is needed.
-    #[error("{what} is not a finite number")]
-    NonFinite { what: &'static str },
-    /// Outside the allowed range.
-    #[error("{what} {value} outside [{min}, {max}] {unit}")]
-    OutOfRange { what: &'static str, value: f64, min: f64, max: f64, unit: &'static str },
-}
-
-/// Ranges for commanded setpoints. The vehicle builds them from its parameters (and may
-/// narrow them with the xi-dependent flight envelope before validating).
+/// Ranges for commanded setpoints, from the parameters (the autopilot narrows them
+/// with the xi-dependent flight envelope).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SetpointLimits {
     /// Lowest altitude setpoint, m AMSL.
@@ -224,12 +182,6 @@ impl CommandOutcome {
             | CommandOutcome::TemporarilyRejected { reason } => Some(reason),
             CommandOutcome::Accepted | CommandOutcome::Unsupported => None,
         }
-    }
-}
-
-impl From<CommandRejection> for CommandOutcome {
-    fn from(rejection: CommandRejection) -> Self {
-        CommandOutcome::denied(rejection.to_string())
     }
 }
 
@@ -878,21 +830,6 @@ mod tests {
         let mut d = default_params();
         d[0].default = 99.0;
         assert!(matches!(ParamTable::new(d), Err(ParamError::BadDefault { .. })));
-    }
-
-    #[test]
-    fn setpoints_are_checked_against_limits() {
-        let limits = SetpointLimits::default();
-        let ok = VehicleCommand::SetAltitudeAmsl { altitude_m: 5050.0 };
-        assert_eq!(ok.validate(&limits), Ok(()));
-        let high = VehicleCommand::SetAltitudeAmsl { altitude_m: 50_000.0 };
-        let err = high.validate(&limits).expect_err("too high");
-        assert_eq!(err.to_string(), "altitude 50000 outside [500, 8000] m");
-        let nan = VehicleCommand::SetAirspeed { airspeed_mps: f64::NAN };
-        assert!(matches!(nan.validate(&limits), Err(CommandRejection::NonFinite { .. })));
-        assert!(VehicleCommand::SetXi { xi: 1.01 }.validate(&limits).is_err());
-        assert!(VehicleCommand::SetXi { xi: 1.0 }.validate(&limits).is_ok());
-        assert!(VehicleCommand::SetMode(FlightMode::Auto).validate(&limits).is_ok());
     }
 
     #[test]

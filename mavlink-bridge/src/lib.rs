@@ -24,7 +24,6 @@
 //! - [`tlog`]: MAVProxy-format telemetry log.
 //! - [`signing`]: MAVLink 2 message signing: key files, timestamps, signing sent
 //!   frames and checking received ones (unsigned, bad signature, replay).
-//! - [`fake`]: a stand-in first-order vehicle for tests (not the flight model).
 //!
 //! # Ports
 //! One socket, bound to `127.0.0.1:14555` by default (`--listen` to change it; other
@@ -116,7 +115,6 @@
 //!   MISSION_SET_CURRENT and MAV_CMD_DO_SET_MISSION_CURRENT (COMMAND_ACK; p1 -1 keeps
 //!   the item): success shows in MISSION_CURRENT, a refusal in a STATUSTEXT.
 
-pub mod fake;
 pub mod identity;
 pub mod link;
 pub mod mission;

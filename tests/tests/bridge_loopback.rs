@@ -1,5 +1,5 @@
 //! The MAVLink bridge end to end on loopback: the mavlink crate as the client, the
-//! stand-in vehicle behind the bridge, ephemeral ports only.
+//! real vehicle (`SimVehicle`: plant and autopilot) behind the bridge, ephemeral ports only.
 
 use std::net::SocketAddr;
 use std::sync::atomic::Ordering;
@@ -11,16 +11,16 @@ use mavlink::dialects::ardupilotmega::{
     PARAM_REQUEST_LIST_DATA, PARAM_REQUEST_READ_DATA, PARAM_SET_DATA,
 };
 use mavlink::{MAVLinkV1MessageRaw, MAVLinkV2MessageRaw, MavHeader};
-use mavlink_bridge::fake::FakeVehicle;
 use mavlink_bridge::wire;
 use mavlink_bridge::{Bridge, BridgeConfig, BridgeStats};
+use morphsim::vehicle::{SimVehicle, VehicleSetup};
 use tokio::net::UdpSocket;
 use tokio::sync::oneshot;
 use tokio::time::{timeout, Instant};
 
 const GCS: MavHeader = MavHeader { system_id: 255, component_id: 190, sequence: 0 };
 
-/// A running bridge + stand-in vehicle, and a client socket that is its `--out`.
+/// A running bridge + the real vehicle, and a client socket that is its `--out`.
 struct Harness {
     client: UdpSocket,
     bridge_addr: SocketAddr,
@@ -34,7 +34,7 @@ struct Harness {
 impl Harness {
     async fn start(tlog: Option<std::path::PathBuf>) -> Harness {
         let client = UdpSocket::bind("127.0.0.1:0").await.expect("bind client");
-        let vehicle = FakeVehicle::paper_start(0.02);
+        let vehicle = SimVehicle::new(VehicleSetup::paper(sim::Aircraft::default_aircraft())).expect("vehicle");
         let (link, mut end) = mavlink_bridge::vehicle_link(
             autopilot::vehicle::Vehicle::telemetry(&vehicle),
             autopilot::vehicle::Vehicle::params(&vehicle).clone(),
@@ -248,7 +248,9 @@ async fn out_of_range_and_nan_are_denied_with_a_reason_and_no_change() {
             if frame.message_id == wire::COMMAND_ACK_ID {
                 acks.push(frame.payload()[2]);
             } else if let Ok(MavMessage::STATUSTEXT(s)) = frame.parse() {
-                text = s.text.to_str().ok().map(str::to_owned);
+                // Long reasons come in MAVLink 2 chunks: join them.
+                let t: &mut String = text.get_or_insert_with(String::new);
+                t.push_str(s.text.to_str().unwrap_or(""));
             }
             None
         })
@@ -825,7 +827,7 @@ async fn mission_clear_set_current_progress_and_other_types() {
     h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT, [9.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     assert_eq!(h.acks_during(Duration::from_millis(500)).await, vec![(224, DENIED, 255, 190)]);
 
-    // AUTO flies the mission (the stand-in takes 2 s of sim time an item): progress.
+    // AUTO flies the mission: progress.
     h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     let reached = h
         .wait_msg(Duration::from_secs(3), |m| match m {
@@ -834,7 +836,8 @@ async fn mission_clear_set_current_progress_and_other_types() {
         })
         .await;
     assert_eq!(reached, Some(2), "item 2 (link numbering) completed first");
-    assert!(h.mission_current(|seq, _| seq == 3).await.is_some(), "MISSION_CURRENT follows");
+    // Items 2 and 3 are DO items, done in one step: the current item moves past them.
+    assert!(h.mission_current(|seq, _| seq > 2).await.is_some(), "MISSION_CURRENT follows");
 
     // Fence and rally are not supported.
     h.send_v2(&MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {

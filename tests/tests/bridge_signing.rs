@@ -1,4 +1,4 @@
-//! MAVLink 2 signing end to end on loopback: the bridge with a key, the stand-in vehicle
+//! MAVLink 2 signing end to end on loopback: the bridge with a key, the real vehicle
 //! behind it, clients that sign with rust-mavlink's own `SigningData` (not the bridge's
 //! code), ephemeral ports only.
 
@@ -8,10 +8,10 @@ use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use mavlink::dialects::ardupilotmega::{MavCmd, MavMessage, MavParamType, COMMAND_LONG_DATA, PARAM_SET_DATA};
 use mavlink::{MAVLinkMessageRaw, MAVLinkV2MessageRaw, MavHeader, SigningConfig, SigningData};
-use mavlink_bridge::fake::FakeVehicle;
 use mavlink_bridge::signing::SigningKey;
 use mavlink_bridge::wire;
 use mavlink_bridge::{Bridge, BridgeConfig, BridgeStats};
+use morphsim::vehicle::{SimVehicle, VehicleSetup};
 use tokio::net::UdpSocket;
 use tokio::sync::oneshot;
 use tokio::time::{timeout, Instant};
@@ -19,7 +19,7 @@ use tokio::time::{timeout, Instant};
 const GCS: MavHeader = MavHeader { system_id: 255, component_id: 190, sequence: 0 };
 const PASSPHRASE: &str = "morphsim signing test";
 
-/// Bridge (with `key`) + stand-in vehicle at speed-up 10, and a client socket that is
+/// Bridge (with `key`) + the real vehicle at speed-up 10, and a client socket that is
 /// its `--out`.
 struct Harness {
     client: UdpSocket,
@@ -34,7 +34,7 @@ struct Harness {
 impl Harness {
     async fn start(key: Option<SigningKey>) -> Harness {
         let client = UdpSocket::bind("127.0.0.1:0").await.expect("bind client");
-        let vehicle = FakeVehicle::paper_start(0.02);
+        let vehicle = SimVehicle::new(VehicleSetup::paper(sim::Aircraft::default_aircraft())).expect("vehicle");
         let (link, mut end) = mavlink_bridge::vehicle_link(
             autopilot::vehicle::Vehicle::telemetry(&vehicle),
             autopilot::vehicle::Vehicle::params(&vehicle).clone(),
