@@ -16,41 +16,23 @@
 
 #![allow(deprecated)]
 
-use std::net::SocketAddr;
-use std::sync::atomic::Ordering;
 use std::time::Duration;
 
-use autopilot::vehicle::{FlightMode, ParamTable, TrackedSetpoints, VehicleTelemetry};
+use autopilot::vehicle::{FlightMode, TrackedSetpoints};
 use mavlink::dialects::ardupilotmega::{
     MavCmd, MavFrame, MavMessage, MavParamType, PositionTargetTypemask, COMMAND_INT_DATA, COMMAND_LONG_DATA, PARAM_SET_DATA,
     SET_POSITION_TARGET_GLOBAL_INT_DATA,
 };
-use mavlink::{MAVLinkV2MessageRaw, MavHeader};
+use mavlink::MAVLinkV2MessageRaw;
 use mavlink_bridge::wire;
-use mavlink_bridge::{Bridge, BridgeConfig, BridgeStats};
-use morphsim::vehicle::{SimVehicle, VehicleSetup};
-use sim::Aircraft;
-use tokio::net::UdpSocket;
-use tokio::sync::{oneshot, watch};
 use tokio::time::{timeout, Instant};
 
-const GCS: MavHeader = MavHeader { system_id: 255, component_id: 190, sequence: 0 };
-const ACCEPTED: u8 = 0;
-const DENIED: u8 = 2;
+mod common;
+use common::*;
 
-/// The real vehicle behind a bridge, a client socket that is the bridge's `--out`, and
-/// direct views of the vehicle's published telemetry and parameters (the state that a
-/// refused command must not change).
-struct Harness {
-    client: UdpSocket,
-    bridge_addr: SocketAddr,
-    telemetry: watch::Receiver<VehicleTelemetry>,
-    params: watch::Receiver<ParamTable>,
-    stop_bridge: Option<oneshot::Sender<()>>,
-    bridge: tokio::task::JoinHandle<Result<BridgeStats, mavlink_bridge::BridgeError>>,
-    stop_vehicle: std::sync::Arc<std::sync::atomic::AtomicBool>,
-    vehicle: Option<std::thread::JoinHandle<()>>,
-    seq: u8,
+/// The real vehicle at speed-up 4 behind a bridge.
+async fn start() -> Harness {
+    Harness::start(4.0, |_| {}).await
 }
 
 /// What a refused command must leave as it was.
@@ -65,97 +47,10 @@ struct State {
 }
 
 impl Harness {
-    async fn start() -> Harness {
-        let client = UdpSocket::bind("127.0.0.1:0").await.expect("bind client");
-        let vehicle = SimVehicle::new(VehicleSetup::paper(Aircraft::default_aircraft())).expect("vehicle");
-        let (link, mut end) = mavlink_bridge::vehicle_link(
-            autopilot::vehicle::Vehicle::telemetry(&vehicle),
-            autopilot::vehicle::Vehicle::params(&vehicle).clone(),
-        );
-        let telemetry = link.watch_telemetry();
-        let params = link.watch_params();
-        let stop_vehicle = mavlink_bridge::link::stop_flag();
-        let stop = stop_vehicle.clone();
-        let vehicle_thread = std::thread::spawn(move || {
-            let mut vehicle = vehicle;
-            mavlink_bridge::run_paced(&mut vehicle, &mut end, 4.0, &stop);
-        });
-        let config = BridgeConfig {
-            listen: "127.0.0.1:0".parse().expect("addr"),
-            outs: vec![client.local_addr().expect("addr")],
-            ..BridgeConfig::default()
-        };
-        let bridge = Bridge::bind(config, link).await.expect("bind bridge");
-        let bridge_addr = bridge.local_addr().expect("addr");
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(bridge.run(async {
-            let _ = rx.await;
-        }));
-        Harness {
-            client,
-            bridge_addr,
-            telemetry,
-            params,
-            stop_bridge: Some(tx),
-            bridge: task,
-            stop_vehicle,
-            vehicle: Some(vehicle_thread),
-            seq: 0,
-        }
-    }
-
-    async fn stop(mut self) -> BridgeStats {
-        if let Some(tx) = self.stop_bridge.take() {
-            let _ = tx.send(());
-        }
-        let stats = (&mut self.bridge).await.expect("join").expect("bridge ok");
-        self.stop_vehicle.store(true, Ordering::Relaxed);
-        if let Some(v) = self.vehicle.take() {
-            v.join().expect("vehicle thread");
-        }
-        stats
-    }
-
-    async fn send(&mut self, msg: &MavMessage) {
-        let mut raw = MAVLinkV2MessageRaw::new();
-        raw.serialize_message(MavHeader { sequence: self.seq, ..GCS }, msg);
-        self.seq = self.seq.wrapping_add(1);
-        self.client.send_to(raw.raw_bytes(), self.bridge_addr).await.expect("send");
-    }
-
-    async fn send_bytes(&self, bytes: &[u8]) {
-        self.client.send_to(bytes, self.bridge_addr).await.expect("send");
-    }
-
-    /// Drops whatever is queued on the client socket.
-    async fn drain(&self) {
-        let mut buf = [0u8; 2048];
-        while let Ok(Ok(_)) = timeout(Duration::from_millis(1), self.client.recv_from(&mut buf)).await {}
-    }
-
-    /// Reads frames for at most `within`, handing each to `f` until it returns `Some`.
-    async fn wait_for<T>(&self, within: Duration, mut f: impl FnMut(&wire::Frame) -> Option<T>) -> Option<T> {
-        let deadline = Instant::now() + within;
-        let mut buf = [0u8; 2048];
-        let mut frames = Vec::new();
-        loop {
-            let left = deadline.checked_duration_since(Instant::now())?;
-            let Ok(Ok((n, _))) = timeout(left, self.client.recv_from(&mut buf)).await else {
-                return None;
-            };
-            wire::frames(&buf[..n], &mut frames);
-            for frame in &frames {
-                if let Some(t) = f(frame) {
-                    return Some(t);
-                }
-            }
-        }
-    }
-
     /// Sends `msg` and waits for the ACK of `command`: (result, STATUSTEXTs seen first).
     async fn command(&mut self, msg: &MavMessage, command: u16) -> (Option<u8>, Vec<String>) {
         self.drain().await;
-        self.send(msg).await;
+        self.send_v2(msg).await;
         let mut texts = Vec::new();
         let result = self
             .wait_for(Duration::from_secs(3), |frame| {
@@ -432,7 +327,7 @@ const INT_FLOAT_FIELDS: [usize; 5] = [0, 1, 2, 3, 6];
 
 #[tokio::test]
 async fn every_float_field_of_every_command_nan_inf_and_out_of_range() {
-    let mut h = Harness::start().await;
+    let mut h = start().await;
     let mut checked = 0;
     let mut failures = Vec::new();
     for case in command_table() {
@@ -506,7 +401,7 @@ async fn every_float_field_of_every_command_nan_inf_and_out_of_range() {
 
 #[tokio::test]
 async fn set_position_target_altitude_nan_inf_out_of_range_refused_other_fields_ignored() {
-    let mut h = Harness::start().await;
+    let mut h = start().await;
     let base = SET_POSITION_TARGET_GLOBAL_INT_DATA {
         time_boot_ms: 0,
         lat_int: 0,
@@ -542,8 +437,11 @@ async fn set_position_target_altitude_nan_inf_out_of_range_refused_other_fields_
         h.reset().await;
         let before = h.state().await;
         h.drain().await;
-        h.send(&MavMessage::SET_POSITION_TARGET_GLOBAL_INT(SET_POSITION_TARGET_GLOBAL_INT_DATA { alt: value, ..base.clone() }))
-            .await;
+        h.send_v2(&MavMessage::SET_POSITION_TARGET_GLOBAL_INT(SET_POSITION_TARGET_GLOBAL_INT_DATA {
+            alt: value,
+            ..base.clone()
+        }))
+        .await;
         let text = h
             .wait_for(Duration::from_secs(2), |f| match f.parse() {
                 Ok(MavMessage::STATUSTEXT(t)) => Some(t.text.to_str().unwrap_or("").to_owned()),
@@ -564,7 +462,7 @@ async fn set_position_target_altitude_nan_inf_out_of_range_refused_other_fields_
             h.reset().await;
             let mut m = base.clone();
             set(&mut m, value);
-            h.send(&MavMessage::SET_POSITION_TARGET_GLOBAL_INT(m)).await;
+            h.send_v2(&MavMessage::SET_POSITION_TARGET_GLOBAL_INT(m)).await;
             let target = {
                 let mut target = 0.0;
                 for _ in 0..50 {
@@ -586,7 +484,7 @@ async fn set_position_target_altitude_nan_inf_out_of_range_refused_other_fields_
 
 #[tokio::test]
 async fn every_parameter_refuses_nan_inf_and_out_of_range_and_keeps_its_value() {
-    let mut h = Harness::start().await;
+    let mut h = start().await;
     let table = h.params.borrow().clone();
     let mut failures = Vec::new();
     let mut checked = 0;
@@ -603,7 +501,7 @@ async fn every_parameter_refuses_nan_inf_and_out_of_range_and_keeps_its_value() 
             h.drain().await;
             let mut id = [0u8; 16];
             id[..descriptor.name.len()].copy_from_slice(descriptor.name.as_bytes());
-            h.send(&MavMessage::PARAM_SET(PARAM_SET_DATA {
+            h.send_v2(&MavMessage::PARAM_SET(PARAM_SET_DATA {
                 param_value: v,
                 target_system: 1,
                 target_component: 1,
@@ -652,7 +550,7 @@ async fn errors_comm(h: &Harness) -> u16 {
 
 #[tokio::test]
 async fn garbage_truncated_bad_crc_and_oversized_datagrams_are_counted_and_dropped() {
-    let mut h = Harness::start().await;
+    let mut h = start().await;
     h.reset().await;
     let before = h.state().await;
     let errors_before = errors_comm(&h).await;

@@ -1,8 +1,6 @@
 //! The MAVLink bridge end to end on loopback: the mavlink crate as the client, the
 //! real vehicle (`SimVehicle`: plant and autopilot) behind the bridge, ephemeral ports only.
 
-use std::net::SocketAddr;
-use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 use autopilot::vehicle::names;
@@ -10,131 +8,16 @@ use mavlink::dialects::ardupilotmega::{
     MavCmd, MavMessage, MavModeFlag, MavParamType, COMMAND_LONG_DATA, FILE_TRANSFER_PROTOCOL_DATA, HEARTBEAT_DATA,
     PARAM_REQUEST_LIST_DATA, PARAM_REQUEST_READ_DATA, PARAM_SET_DATA,
 };
-use mavlink::{MAVLinkV1MessageRaw, MAVLinkV2MessageRaw, MavHeader};
+use mavlink::MAVLinkV2MessageRaw;
 use mavlink_bridge::wire;
-use mavlink_bridge::{Bridge, BridgeConfig, BridgeStats};
-use morphsim::vehicle::{SimVehicle, VehicleSetup};
 use tokio::net::UdpSocket;
-use tokio::sync::oneshot;
 use tokio::time::{timeout, Instant};
 
-const GCS: MavHeader = MavHeader { system_id: 255, component_id: 190, sequence: 0 };
+mod common;
+use common::*;
 
-/// A running bridge + the real vehicle, and a client socket that is its `--out`.
-struct Harness {
-    client: UdpSocket,
-    bridge_addr: SocketAddr,
-    stop_bridge: Option<oneshot::Sender<()>>,
-    bridge: tokio::task::JoinHandle<Result<BridgeStats, mavlink_bridge::BridgeError>>,
-    stop_vehicle: std::sync::Arc<std::sync::atomic::AtomicBool>,
-    vehicle: Option<std::thread::JoinHandle<()>>,
-    seq: u8,
-}
-
-impl Harness {
-    async fn start(tlog: Option<std::path::PathBuf>) -> Harness {
-        let client = UdpSocket::bind("127.0.0.1:0").await.expect("bind client");
-        let vehicle = SimVehicle::new(VehicleSetup::paper(sim::Aircraft::default_aircraft())).expect("vehicle");
-        let (link, mut end) = mavlink_bridge::vehicle_link(
-            autopilot::vehicle::Vehicle::telemetry(&vehicle),
-            autopilot::vehicle::Vehicle::params(&vehicle).clone(),
-        );
-        let stop_vehicle = mavlink_bridge::link::stop_flag();
-        let stop = stop_vehicle.clone();
-        let vehicle_thread = std::thread::spawn(move || {
-            let mut vehicle = vehicle;
-            mavlink_bridge::run_paced(&mut vehicle, &mut end, 10.0, &stop);
-        });
-        let config = BridgeConfig {
-            listen: "127.0.0.1:0".parse().expect("addr"),
-            outs: vec![client.local_addr().expect("addr")],
-            tlog,
-            ..BridgeConfig::default()
-        };
-        let bridge = Bridge::bind(config, link).await.expect("bind bridge");
-        let bridge_addr = bridge.local_addr().expect("addr");
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(bridge.run(async {
-            let _ = rx.await;
-        }));
-        Harness { client, bridge_addr, stop_bridge: Some(tx), bridge: task, stop_vehicle, vehicle: Some(vehicle_thread), seq: 0 }
-    }
-
-    async fn stop(mut self) -> BridgeStats {
-        if let Some(tx) = self.stop_bridge.take() {
-            let _ = tx.send(());
-        }
-        let stats = (&mut self.bridge).await.expect("join").expect("bridge ok");
-        self.stop_vehicle.store(true, Ordering::Relaxed);
-        if let Some(v) = self.vehicle.take() {
-            v.join().expect("vehicle thread");
-        }
-        stats
-    }
-
-    async fn send_v2(&mut self, msg: &MavMessage) {
-        let mut raw = MAVLinkV2MessageRaw::new();
-        raw.serialize_message(MavHeader { sequence: self.seq, ..GCS }, msg);
-        self.seq = self.seq.wrapping_add(1);
-        self.client.send_to(raw.raw_bytes(), self.bridge_addr).await.expect("send");
-    }
-
-    async fn send_v1(&mut self, msg: &MavMessage) {
-        let mut raw = MAVLinkV1MessageRaw::new();
-        raw.serialize_message(MavHeader { sequence: self.seq, ..GCS }, msg);
-        self.seq = self.seq.wrapping_add(1);
-        self.client.send_to(raw.raw_bytes(), self.bridge_addr).await.expect("send");
-    }
-
-    /// Frames received until `deadline`, each passed to `f` until it returns `Some`.
-    async fn wait_for<T>(&self, within: Duration, mut f: impl FnMut(&wire::Frame) -> Option<T>) -> Option<T> {
-        let deadline = Instant::now() + within;
-        let mut buf = [0u8; 2048];
-        let mut frames = Vec::new();
-        loop {
-            let left = deadline.checked_duration_since(Instant::now())?;
-            let Ok(Ok((n, _))) = timeout(left, self.client.recv_from(&mut buf)).await else {
-                return None;
-            };
-            wire::frames(&buf[..n], &mut frames);
-            for frame in &frames {
-                if let Some(t) = f(frame) {
-                    return Some(t);
-                }
-            }
-        }
-    }
-
-    async fn wait_msg<T>(&self, within: Duration, mut f: impl FnMut(MavMessage) -> Option<T>) -> Option<T> {
-        self.wait_for(within, |frame| frame.parse().ok().and_then(&mut f)).await
-    }
-
-    /// Collects every COMMAND_ACK (command, result, target system, target component)
-    /// seen during `within`.
-    async fn acks_during(&self, within: Duration) -> Vec<(u16, u8, u8, u8)> {
-        let mut acks = Vec::new();
-        let _: Option<()> = self
-            .wait_for(within, |frame| {
-                if frame.message_id == wire::COMMAND_ACK_ID {
-                    let p = frame.payload();
-                    let mut b = [0u8; 10];
-                    b[..p.len().min(10)].copy_from_slice(&p[..p.len().min(10)]);
-                    acks.push((u16::from_le_bytes([b[0], b[1]]), b[2], b[8], b[9]));
-                }
-                None
-            })
-            .await;
-        acks
-    }
-
-    async fn heartbeat(&self) -> HEARTBEAT_DATA {
-        self.wait_msg(Duration::from_secs(3), |m| match m {
-            MavMessage::HEARTBEAT(hb) => Some(hb),
-            _ => None,
-        })
-        .await
-        .expect("heartbeat")
-    }
+async fn start(tlog: Option<std::path::PathBuf>) -> Harness {
+    Harness::start(10.0, |c| c.tlog = tlog).await
 }
 
 fn command(cmd: MavCmd, params: [f32; 7], confirmation: u8) -> MavMessage {
@@ -153,14 +36,9 @@ fn command(cmd: MavCmd, params: [f32; 7], confirmation: u8) -> MavMessage {
     })
 }
 
-const ACCEPTED: u8 = 0;
-const DENIED: u8 = 2;
-const UNSUPPORTED: u8 = 3;
-const FAILED: u8 = 4;
-
 #[tokio::test]
 async fn heartbeat_identity_and_air_start() {
-    let h = Harness::start(None).await;
+    let h = start(None).await;
     let hb = h.heartbeat().await;
     assert_eq!(hb.custom_mode, 7, "CRUISE");
     assert_eq!(hb.mavtype as u8, 1, "FIXED_WING");
@@ -177,7 +55,7 @@ async fn heartbeat_identity_and_air_start() {
 
 #[tokio::test]
 async fn v1_command_gets_one_addressed_ack_and_mode_changes() {
-    let mut h = Harness::start(None).await;
+    let mut h = start(None).await;
     h.heartbeat().await;
     // pymavlink talks MAVLink 1 until it hears 2.
     h.send_v1(&command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
@@ -195,7 +73,7 @@ async fn v1_command_gets_one_addressed_ack_and_mode_changes() {
 
 #[tokio::test]
 async fn retransmission_is_answered_not_reexecuted_and_unknown_is_unsupported() {
-    let mut h = Harness::start(None).await;
+    let mut h = start(None).await;
     h.heartbeat().await;
     let guided = command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0);
     h.send_v2(&guided).await;
@@ -236,7 +114,7 @@ fn raw_v2_frame(msg_id: u32, payload: &[u8], extra_crc: u8) -> Vec<u8> {
 
 #[tokio::test]
 async fn out_of_range_and_nan_are_denied_with_a_reason_and_no_change() {
-    let mut h = Harness::start(None).await;
+    let mut h = start(None).await;
     h.heartbeat().await;
     h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     h.acks_during(Duration::from_millis(300)).await;
@@ -279,7 +157,7 @@ async fn out_of_range_and_nan_are_denied_with_a_reason_and_no_change() {
 
 #[tokio::test]
 async fn parameters_list_set_read_and_refuse() {
-    let mut h = Harness::start(None).await;
+    let mut h = start(None).await;
     h.heartbeat().await;
     h.send_v2(&MavMessage::PARAM_REQUEST_LIST(PARAM_REQUEST_LIST_DATA { target_system: 1, target_component: 1 })).await;
     let mut seen = std::collections::BTreeSet::new();
@@ -335,7 +213,7 @@ async fn parameters_list_set_read_and_refuse() {
 
 #[tokio::test]
 async fn garbage_is_counted_every_peer_gets_telemetry_ftp_is_refused() {
-    let mut h = Harness::start(None).await;
+    let mut h = start(None).await;
     h.heartbeat().await;
     for junk in [&b""[..], b"\xfd", b"\xfe\x09garbage garbage", &[0xFD; 300]] {
         h.client.send_to(junk, h.bridge_addr).await.expect("send");
@@ -382,7 +260,7 @@ async fn garbage_is_counted_every_peer_gets_telemetry_ftp_is_refused() {
 
 #[tokio::test]
 async fn request_message_and_interval() {
-    let mut h = Harness::start(None).await;
+    let mut h = start(None).await;
     h.heartbeat().await;
     h.send_v2(&command(MavCmd::MAV_CMD_REQUEST_MESSAGE, [148.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     let caps = h
@@ -417,7 +295,7 @@ async fn request_message_and_interval() {
 #[tokio::test]
 async fn tlog_records_both_directions() {
     let path = std::env::temp_dir().join(format!("morphsim-loopback-{}.tlog", std::process::id()));
-    let mut h = Harness::start(Some(path.clone())).await;
+    let mut h = start(Some(path.clone())).await;
     h.heartbeat().await;
     h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     h.acks_during(Duration::from_millis(300)).await;
@@ -447,7 +325,7 @@ async fn tlog_records_both_directions() {
 #[tokio::test]
 async fn random_payloads_in_valid_frames_never_stop_the_bridge() {
     use mavlink::Message;
-    let mut h = Harness::start(None).await;
+    let mut h = start(None).await;
     h.heartbeat().await;
     let ids: [u32; 16] = [0, 4, 11, 20, 21, 23, 66, 75, 76, 86, 110, 111, 180, 244, 512, 9999];
     let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
@@ -674,7 +552,7 @@ impl Harness {
 #[tokio::test]
 #[allow(deprecated)]
 async fn mission_upload_and_download_round_trip_with_home_as_item_0() {
-    let mut h = Harness::start(None).await;
+    let mut h = start(None).await;
     h.heartbeat().await;
     let items = circuit();
     let (result, requests) = h.upload(&items).await;
@@ -714,7 +592,7 @@ async fn mission_upload_and_download_round_trip_with_home_as_item_0() {
 #[tokio::test]
 #[allow(deprecated)]
 async fn bad_missions_are_rejected_with_their_code_and_the_old_mission_stays() {
-    let mut h = Harness::start(None).await;
+    let mut h = start(None).await;
     h.heartbeat().await;
     let good = circuit();
     assert_eq!(h.upload(&good).await.0, Some(MavMissionResult::MAV_MISSION_ACCEPTED));
@@ -815,7 +693,7 @@ async fn bad_missions_are_rejected_with_their_code_and_the_old_mission_stays() {
 #[tokio::test]
 #[allow(deprecated)]
 async fn mission_clear_set_current_progress_and_other_types() {
-    let mut h = Harness::start(None).await;
+    let mut h = start(None).await;
     h.heartbeat().await;
     assert_eq!(h.upload(&circuit()).await.0, Some(MavMissionResult::MAV_MISSION_ACCEPTED));
 

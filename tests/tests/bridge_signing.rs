@@ -2,81 +2,30 @@
 //! behind it, clients that sign with rust-mavlink's own `SigningData` (not the bridge's
 //! code), ephemeral ports only.
 
-use std::net::SocketAddr;
-use std::sync::atomic::Ordering;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use mavlink::dialects::ardupilotmega::{MavCmd, MavMessage, MavParamType, COMMAND_LONG_DATA, PARAM_SET_DATA};
-use mavlink::{MAVLinkMessageRaw, MAVLinkV2MessageRaw, MavHeader, SigningConfig, SigningData};
+use mavlink::{MAVLinkMessageRaw, MAVLinkV2MessageRaw, SigningConfig, SigningData};
 use mavlink_bridge::signing::SigningKey;
 use mavlink_bridge::wire;
-use mavlink_bridge::{Bridge, BridgeConfig, BridgeStats};
-use morphsim::vehicle::{SimVehicle, VehicleSetup};
 use tokio::net::UdpSocket;
-use tokio::sync::oneshot;
-use tokio::time::{timeout, Instant};
+use tokio::time::timeout;
 
-const GCS: MavHeader = MavHeader { system_id: 255, component_id: 190, sequence: 0 };
 const PASSPHRASE: &str = "morphsim signing test";
 
-/// Bridge (with `key`) + the real vehicle at speed-up 10, and a client socket that is
-/// its `--out`.
-struct Harness {
-    client: UdpSocket,
-    bridge_addr: SocketAddr,
-    stop_bridge: Option<oneshot::Sender<()>>,
-    bridge: tokio::task::JoinHandle<Result<BridgeStats, mavlink_bridge::BridgeError>>,
-    stop_vehicle: std::sync::Arc<std::sync::atomic::AtomicBool>,
-    vehicle: Option<std::thread::JoinHandle<()>>,
-    seq: u8,
+mod common;
+use common::*;
+
+/// Bridge (with `key`) + the real vehicle at speed-up 10.
+async fn start(key: Option<SigningKey>) -> Harness {
+    Harness::start(10.0, |c| c.signing = key).await
 }
 
 impl Harness {
-    async fn start(key: Option<SigningKey>) -> Harness {
-        let client = UdpSocket::bind("127.0.0.1:0").await.expect("bind client");
-        let vehicle = SimVehicle::new(VehicleSetup::paper(sim::Aircraft::default_aircraft())).expect("vehicle");
-        let (link, mut end) = mavlink_bridge::vehicle_link(
-            autopilot::vehicle::Vehicle::telemetry(&vehicle),
-            autopilot::vehicle::Vehicle::params(&vehicle).clone(),
-        );
-        let stop_vehicle = mavlink_bridge::link::stop_flag();
-        let stop = stop_vehicle.clone();
-        let vehicle_thread = std::thread::spawn(move || {
-            let mut vehicle = vehicle;
-            mavlink_bridge::run_paced(&mut vehicle, &mut end, 10.0, &stop);
-        });
-        let config = BridgeConfig {
-            listen: "127.0.0.1:0".parse().expect("addr"),
-            outs: vec![client.local_addr().expect("addr")],
-            signing: key,
-            ..BridgeConfig::default()
-        };
-        let bridge = Bridge::bind(config, link).await.expect("bind bridge");
-        let bridge_addr = bridge.local_addr().expect("addr");
-        let (tx, rx) = oneshot::channel::<()>();
-        let task = tokio::spawn(bridge.run(async {
-            let _ = rx.await;
-        }));
-        Harness { client, bridge_addr, stop_bridge: Some(tx), bridge: task, stop_vehicle, vehicle: Some(vehicle_thread), seq: 0 }
-    }
-
-    async fn stop(mut self) -> BridgeStats {
-        if let Some(tx) = self.stop_bridge.take() {
-            let _ = tx.send(());
-        }
-        let stats = (&mut self.bridge).await.expect("join").expect("bridge ok");
-        self.stop_vehicle.store(true, Ordering::Relaxed);
-        if let Some(v) = self.vehicle.take() {
-            v.join().expect("vehicle thread");
-        }
-        stats
-    }
-
     /// The frame's bytes: signed by `signer` (rust-mavlink's implementation), or unsigned.
     fn frame(&mut self, msg: &MavMessage, signer: Option<&SigningData>) -> Vec<u8> {
         let mut raw = MAVLinkV2MessageRaw::new();
-        let header = MavHeader { sequence: self.seq, ..GCS };
-        self.seq = self.seq.wrapping_add(1);
+        let header = self.next_header();
         match signer {
             Some(s) => {
                 raw.serialize_message_for_signing(header, msg);
@@ -87,51 +36,14 @@ impl Harness {
         raw.raw_bytes().to_vec()
     }
 
-    async fn send_bytes(&self, bytes: &[u8]) {
-        self.client.send_to(bytes, self.bridge_addr).await.expect("send");
-    }
-
     async fn send(&mut self, msg: &MavMessage, signer: Option<&SigningData>) {
         let bytes = self.frame(msg, signer);
         self.send_bytes(&bytes).await;
     }
 
-    /// Every frame received during `within`, each passed to `f` until it returns `Some`.
-    async fn wait_for<T>(&self, within: Duration, mut f: impl FnMut(&wire::Frame) -> Option<T>) -> Option<T> {
-        let deadline = Instant::now() + within;
-        let mut buf = [0u8; 2048];
-        let mut frames = Vec::new();
-        loop {
-            let left = deadline.checked_duration_since(Instant::now())?;
-            let Ok(Ok((n, _))) = timeout(left, self.client.recv_from(&mut buf)).await else {
-                return None;
-            };
-            wire::frames(&buf[..n], &mut frames);
-            for frame in &frames {
-                if let Some(t) = f(frame) {
-                    return Some(t);
-                }
-            }
-        }
-    }
-
-    async fn wait_msg<T>(&self, within: Duration, mut f: impl FnMut(MavMessage) -> Option<T>) -> Option<T> {
-        self.wait_for(within, |frame| frame.parse().ok().and_then(&mut f)).await
-    }
-
     /// COMMAND_ACKs (command, result) seen during `within`.
-    async fn acks_during(&self, within: Duration) -> Vec<(u16, u8)> {
-        let mut acks = Vec::new();
-        let _: Option<()> = self
-            .wait_for(within, |frame| {
-                if frame.message_id == wire::COMMAND_ACK_ID {
-                    let p = frame.payload();
-                    acks.push((u16::from_le_bytes([p[0], p.get(1).copied().unwrap_or(0)]), p.get(2).copied().unwrap_or(0)));
-                }
-                None
-            })
-            .await;
-        acks
+    async fn acks(&self, within: Duration) -> Vec<(u16, u8)> {
+        self.acks_during(within).await.into_iter().map(|(c, r, _, _)| (c, r)).collect()
     }
 
     async fn mode(&self) -> u32 {
@@ -184,11 +96,11 @@ const GUIDED: u32 = 15;
 
 #[tokio::test]
 async fn signed_commands_are_obeyed_and_answered_signed() {
-    let mut h = Harness::start(Some(SigningKey::from_passphrase(PASSPHRASE))).await;
+    let mut h = start(Some(SigningKey::from_passphrase(PASSPHRASE))).await;
     assert_eq!(h.mode().await, CRUISE);
     let s = signer(PASSPHRASE, 7);
     h.send(&guided(), Some(&s)).await;
-    assert_eq!(h.acks_during(Duration::from_millis(600)).await, vec![(SET_MODE, 0)]);
+    assert_eq!(h.acks(Duration::from_millis(600)).await, vec![(SET_MODE, 0)]);
     assert_eq!(h.mode().await, GUIDED);
     h.send(&set_xi(0.5), Some(&s)).await;
     assert_eq!(h.named("XI_CMD").await, Some(0.5));
@@ -199,7 +111,7 @@ async fn signed_commands_are_obeyed_and_answered_signed() {
 
 #[tokio::test]
 async fn unsigned_and_wrongly_signed_frames_change_nothing_and_are_counted() {
-    let mut h = Harness::start(Some(SigningKey::from_passphrase(PASSPHRASE))).await;
+    let mut h = start(Some(SigningKey::from_passphrase(PASSPHRASE))).await;
     assert_eq!(h.mode().await, CRUISE);
     let wrong = signer("not the passphrase", 7);
     for _ in 0..3 {
@@ -235,7 +147,7 @@ async fn unsigned_and_wrongly_signed_frames_change_nothing_and_are_counted() {
 
 #[tokio::test]
 async fn a_replayed_frame_is_refused() {
-    let mut h = Harness::start(Some(SigningKey::from_passphrase(PASSPHRASE))).await;
+    let mut h = start(Some(SigningKey::from_passphrase(PASSPHRASE))).await;
     h.mode().await;
     let s = signer(PASSPHRASE, 2);
     // COMMAND_LONG with confirmation 0 is a new command every time it arrives, so a
@@ -244,7 +156,7 @@ async fn a_replayed_frame_is_refused() {
     h.send_bytes(&bytes).await;
     h.send_bytes(&bytes).await;
     h.send_bytes(&bytes).await;
-    assert_eq!(h.acks_during(Duration::from_millis(800)).await, vec![(SET_MODE, 0)]);
+    assert_eq!(h.acks(Duration::from_millis(800)).await, vec![(SET_MODE, 0)]);
     // A frame signed a minute and a half ago on a stream never seen: refused too.
     let old = SigningData::from_config(SigningConfig::new(*SigningKey::from_passphrase(PASSPHRASE).secret(), 9, true, false));
     let mut raw = MAVLinkV2MessageRaw::new();
@@ -256,7 +168,7 @@ async fn a_replayed_frame_is_refused() {
     raw.calculate_signature(SigningKey::from_passphrase(PASSPHRASE).secret(), &mut sig);
     raw.signature_value_mut().copy_from_slice(&sig);
     h.send_bytes(raw.raw_bytes()).await;
-    assert_eq!(h.acks_during(Duration::from_millis(500)).await, vec![]);
+    assert_eq!(h.acks(Duration::from_millis(500)).await, vec![]);
     let stats = h.stop().await;
     assert_eq!((stats.rx_replayed, stats.commands), (3, 1));
 }
@@ -264,7 +176,7 @@ async fn a_replayed_frame_is_refused() {
 #[tokio::test]
 async fn telemetry_is_signed_with_wall_clock_timestamps_that_increase() {
     let key = SigningKey::from_passphrase(PASSPHRASE);
-    let h = Harness::start(Some(key.clone())).await;
+    let h = start(Some(key.clone())).await;
     // rust-mavlink's verifier: right key, and per stream strictly increasing timestamps.
     let verifier = SigningData::from_config(SigningConfig::new(*key.secret(), 0, false, false));
     let mut count = 0;
@@ -314,10 +226,10 @@ async fn telemetry_is_signed_with_wall_clock_timestamps_that_increase() {
 
 #[tokio::test]
 async fn without_a_key_nothing_is_signed_and_unsigned_commands_work() {
-    let mut h = Harness::start(None).await;
+    let mut h = start(None).await;
     h.mode().await;
     h.send(&guided(), None).await;
-    assert_eq!(h.acks_during(Duration::from_millis(600)).await, vec![(SET_MODE, 0)]);
+    assert_eq!(h.acks(Duration::from_millis(600)).await, vec![(SET_MODE, 0)]);
     let signed = h
         .wait_for(Duration::from_millis(500), |f| match &f.raw {
             MAVLinkMessageRaw::V2(raw) if raw.incompatibility_flags() & 1 != 0 => Some(()),
