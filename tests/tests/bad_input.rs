@@ -20,7 +20,7 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, TrackedSetpoints};
 use mavlink::dialects::ardupilotmega::{
-    MavCmd, MavFrame, MavMessage, MavParamType, PositionTargetTypemask, COMMAND_INT_DATA, COMMAND_LONG_DATA, PARAM_SET_DATA,
+    MavCmd, MavFrame, MavMessage, MavParamType, PositionTargetTypemask, COMMAND_INT_DATA, PARAM_SET_DATA,
     SET_POSITION_TARGET_GLOBAL_INT_DATA,
 };
 use mavlink::MAVLinkV2MessageRaw;
@@ -115,19 +115,7 @@ impl Harness {
 }
 
 fn long(cmd: MavCmd, p: [f32; 7]) -> MavMessage {
-    MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-        param1: p[0],
-        param2: p[1],
-        param3: p[2],
-        param4: p[3],
-        param5: p[4],
-        param6: p[5],
-        param7: p[6],
-        command: cmd,
-        target_system: 1,
-        target_component: 1,
-        confirmation: 0,
-    })
+    command(cmd, p, 0)
 }
 
 /// COMMAND_INT with `p[4]`, `p[5]` as x and y (degE7; non-finite become 0) and `p[6]` as z.

@@ -5,8 +5,8 @@ use std::time::Duration;
 
 use autopilot::vehicle::names;
 use mavlink::dialects::ardupilotmega::{
-    MavCmd, MavMessage, MavModeFlag, MavParamType, COMMAND_LONG_DATA, FILE_TRANSFER_PROTOCOL_DATA, HEARTBEAT_DATA,
-    PARAM_REQUEST_LIST_DATA, PARAM_REQUEST_READ_DATA, PARAM_SET_DATA,
+    MavCmd, MavMessage, MavModeFlag, MavParamType, FILE_TRANSFER_PROTOCOL_DATA, HEARTBEAT_DATA, PARAM_REQUEST_LIST_DATA,
+    PARAM_REQUEST_READ_DATA, PARAM_SET_DATA,
 };
 use mavlink::MAVLinkV2MessageRaw;
 use mavlink_bridge::wire;
@@ -18,22 +18,6 @@ use common::*;
 
 async fn start(tlog: Option<std::path::PathBuf>) -> Harness {
     Harness::start(10.0, |c| c.tlog = tlog).await
-}
-
-fn command(cmd: MavCmd, params: [f32; 7], confirmation: u8) -> MavMessage {
-    MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-        param1: params[0],
-        param2: params[1],
-        param3: params[2],
-        param4: params[3],
-        param5: params[4],
-        param6: params[5],
-        param7: params[6],
-        command: cmd,
-        target_system: 1,
-        target_component: 1,
-        confirmation,
-    })
 }
 
 #[tokio::test]

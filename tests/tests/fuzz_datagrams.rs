@@ -16,8 +16,8 @@ use std::cell::RefCell;
 
 use autopilot::vehicle::{Vehicle, VehicleCommand};
 use mavlink::dialects::ardupilotmega::{
-    MavCmd, MavFrame, MavMessage, MavMissionType, MavModeFlag, MavParamType, COMMAND_INT_DATA, COMMAND_LONG_DATA,
-    MISSION_ITEM_INT_DATA, PARAM_SET_DATA, SET_MODE_DATA, SET_POSITION_TARGET_GLOBAL_INT_DATA,
+    MavCmd, MavFrame, MavMessage, MavMissionType, MavModeFlag, MavParamType, COMMAND_INT_DATA, MISSION_ITEM_INT_DATA,
+    PARAM_SET_DATA, SET_MODE_DATA, SET_POSITION_TARGET_GLOBAL_INT_DATA,
 };
 use mavlink::{MAVLinkV1MessageRaw, MAVLinkV2MessageRaw, MavHeader, Message};
 use mavlink_bridge::translate::{self, Action};
@@ -26,6 +26,8 @@ use missions::item::ItemContext;
 use missions::Mission;
 use morphsim::vehicle::{SimVehicle, VehicleSetup};
 use proptest::prelude::*;
+
+mod common;
 use sim::Aircraft;
 
 const GCS: MavHeader = MavHeader { system_id: 255, component_id: 190, sequence: 7 };
@@ -112,21 +114,7 @@ fn feed(datagram: &[u8]) -> Result<usize, TestCaseError> {
 
 /// Valid frames of everything the bridge handles, in MAVLink 2 and 1.
 fn corpus() -> Vec<Vec<u8>> {
-    let long = |command, p: [f32; 7]| {
-        MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
-            param1: p[0],
-            param2: p[1],
-            param3: p[2],
-            param4: p[3],
-            param5: p[4],
-            param6: p[5],
-            param7: p[6],
-            command,
-            target_system: 1,
-            target_component: 1,
-            confirmation: 0,
-        })
-    };
+    let long = |cmd, p| common::command(cmd, p, 0);
     let mut id = [0u8; 16];
     id[..8].copy_from_slice(b"ARSPD_CR");
     id[8..12].copy_from_slice(b"UISE");

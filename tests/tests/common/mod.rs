@@ -13,7 +13,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use autopilot::vehicle::{ParamTable, VehicleTelemetry};
-use mavlink::dialects::ardupilotmega::{MavMessage, HEARTBEAT_DATA};
+use mavlink::dialects::ardupilotmega::{MavCmd, MavMessage, COMMAND_LONG_DATA, HEARTBEAT_DATA};
 use mavlink::{MAVLinkV1MessageRaw, MAVLinkV2MessageRaw, MavHeader};
 use mavlink_bridge::wire;
 use mavlink_bridge::{Bridge, BridgeConfig, BridgeError, BridgeStats};
@@ -182,4 +182,21 @@ pub fn ack_of(frame: &wire::Frame) -> (u16, u8, u8, u8) {
     let mut b = [0u8; 10];
     b[..p.len().min(10)].copy_from_slice(&p[..p.len().min(10)]);
     (u16::from_le_bytes([b[0], b[1]]), b[2], b[8], b[9])
+}
+
+/// COMMAND_LONG to system 1, component 1.
+pub fn command(cmd: MavCmd, p: [f32; 7], confirmation: u8) -> MavMessage {
+    MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+        param1: p[0],
+        param2: p[1],
+        param3: p[2],
+        param4: p[3],
+        param5: p[4],
+        param6: p[5],
+        param7: p[6],
+        command: cmd,
+        target_system: 1,
+        target_component: 1,
+        confirmation,
+    })
 }
