@@ -201,18 +201,20 @@ fn param(params: &ParamTable, name: &'static str) -> Result<f64, AutopilotError>
 /// altitude state limits following the setpoint limits (the paper's 0..5005 m box is
 /// for its single trim point, not for a vehicle that climbs).
 fn controller_settings(params: &ParamTable) -> Result<ControllerSettings, AutopilotError> {
-    let mut s = ControllerSettings::default();
-    s.sample_time_s = param(params, "CTRL_TS")?;
-    s.horizon = param(params, "CTRL_HORIZON")? as usize;
-    s.state_weight = [
-        param(params, "CTRL_Q_V")?,
-        param(params, "CTRL_Q_ALPHA")?,
-        param(params, "CTRL_Q_THETA")?,
-        param(params, "CTRL_Q_Q")?,
-        param(params, "CTRL_Q_H")?,
-    ];
-    s.input_weight = [param(params, "CTRL_R_ELEV")?, param(params, "CTRL_R_THR")?];
-    s.delta = param(params, "RMPC_DELTA")?;
+    let mut s = ControllerSettings {
+        sample_time_s: param(params, "CTRL_TS")?,
+        horizon: param(params, "CTRL_HORIZON")? as usize,
+        state_weight: [
+            param(params, "CTRL_Q_V")?,
+            param(params, "CTRL_Q_ALPHA")?,
+            param(params, "CTRL_Q_THETA")?,
+            param(params, "CTRL_Q_Q")?,
+            param(params, "CTRL_Q_H")?,
+        ],
+        input_weight: [param(params, "CTRL_R_ELEV")?, param(params, "CTRL_R_THR")?],
+        delta: param(params, "RMPC_DELTA")?,
+        ..ControllerSettings::default()
+    };
     s.limits.altitude_m = [
         (param(params, names::ALT_MIN)? - ALTITUDE_LIMIT_MARGIN_M).max(0.0),
         param(params, names::ALT_MAX)? + ALTITUDE_LIMIT_MARGIN_M,

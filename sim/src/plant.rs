@@ -140,6 +140,7 @@ mod tests {
     use super::*;
     use crate::atmosphere::G0;
     use crate::trim::trim;
+    use std::f64::consts::FRAC_PI_6;
 
     #[test]
     fn trim_is_an_equilibrium_of_the_plant() {
@@ -189,7 +190,7 @@ mod tests {
         let a = Aircraft::default_aircraft();
         let t = trim(&a, 40.0, 5000.0, 1.0, 0.0).unwrap();
         let mut p = Plant::at_trim(a, &t);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: 0.5236 };
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: FRAC_PI_6 };
         let mut lowest = f64::INFINITY;
         for _ in 0..3000 {
             p.step(&cmd, &Disturbance::default(), 0.01).unwrap();
@@ -199,7 +200,7 @@ mod tests {
         let energy = |v: f64, h: f64| 0.5 * v * v + G0 * h;
         assert!(lowest < 5000.0 - 20.0, "sinks: lowest {lowest} m");
         assert!(energy(s.airspeed, s.altitude) < energy(40.0, 5000.0) - 100.0, "loses energy: {s:?}");
-        assert!((s.bank - 0.5236).abs() < 1e-6, "the bank settled on its command");
+        assert!((s.bank - FRAC_PI_6).abs() < 1e-6, "the bank settled on its command");
     }
 
     /// The roll loop is first order: 63 % of a step after one time constant, and the
@@ -235,10 +236,10 @@ mod tests {
         let t = trim(&Aircraft::default_aircraft(), 40.0, 5000.0, 0.5, 0.0).unwrap();
         // Start 5 m/s fast (the phugoid trades speed for height) and banked 30 deg:
         // lift does no work in a turn either.
-        let start = State { airspeed: 45.0, bank: 0.5236, ..t.state };
-        let actuators = Actuators { controls: Controls { throttle: 0.0, ..t.controls }, xi: 0.5, bank_command: 0.5236 };
+        let start = State { airspeed: 45.0, bank: FRAC_PI_6, ..t.state };
+        let actuators = Actuators { controls: Controls { throttle: 0.0, ..t.controls }, xi: 0.5, bank_command: FRAC_PI_6 };
         let mut p = Plant::new(a, start, actuators);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: 0.0, xi: 0.5, bank: 0.5236 };
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: 0.0, xi: 0.5, bank: FRAC_PI_6 };
         let energy = |s: &State| 0.5 * s.airspeed * s.airspeed + G0 * s.altitude;
         let e0 = energy(p.state());
         let (mut worst, mut climb): (f64, f64) = (0.0, 0.0);
