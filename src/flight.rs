@@ -79,6 +79,8 @@ pub struct FlightRecord {
     pub sample_time_s: f64,
     /// Mission runs: whether the autopilot declared the controller emergency.
     pub emergency: bool,
+    /// Mission runs: when the stall protection first declared underspeed, s.
+    pub underspeed_at_s: Option<f64>,
     /// Building the controller (terminal sets, schedules), s.
     pub setup_s: f64,
     /// Flying the scenario, s.
@@ -292,6 +294,7 @@ impl<'a> FlightSetup<'a> {
             solve_times_us,
             sample_time_s: controller.sample_time_s(),
             emergency: false,
+            underspeed_at_s: None,
             setup_s,
             wall_s: wall.elapsed().as_secs_f64(),
             reached: Vec::new(),
@@ -338,6 +341,7 @@ impl<'a> FlightSetup<'a> {
         let mut samples = Vec::with_capacity(n_steps as usize + 1);
         let mut solve_times_us = Vec::new();
         let mut reached = Vec::new();
+        let mut underspeed_at_s = None;
         let (mut ending, mut steps_outside_fit, mut solve_us) = (Ending::Completed, 0, 0.0);
         let record = |plant: &Plant, pilot: &Autopilot, w: Disturbance, solve_us: f64, status: &'static str| Sample {
             time_s: plant.time_s(),
@@ -377,6 +381,9 @@ impl<'a> FlightSetup<'a> {
                     break;
                 }
             }
+            if underspeed_at_s.is_none() && pilot.underspeed() {
+                underspeed_at_s = Some(plant.time_s());
+            }
             while let Some(seq) = pilot.poll_reached() {
                 let s = plant.state();
                 let point = mission.items.get(usize::from(seq)).and_then(|item| item_point(item, &home));
@@ -400,6 +407,7 @@ impl<'a> FlightSetup<'a> {
             solve_times_us,
             sample_time_s: pilot.sample_time_s(),
             emergency: pilot.controller_emergency(),
+            underspeed_at_s,
             setup_s,
             wall_s: wall.elapsed().as_secs_f64(),
             reached,

@@ -196,6 +196,20 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
     if let Some(w) = &c.waypoints_reached {
         out.push(judge_waypoints(w, n, rec, scenario));
     }
+    if c.no_failsafe {
+        let mut seen = Vec::new();
+        if rec.emergency {
+            seen.push("controller emergency (LQR flies)".to_owned());
+        }
+        if let Some(t) = rec.underspeed_at_s {
+            seen.push(format!("underspeed from {t:.1} s"));
+        }
+        out.push(CriterionResult {
+            name: format!("pass[{n}].no_failsafe"),
+            passed: seen.is_empty(),
+            detail: if seen.is_empty() { "no failsafe".to_owned() } else { seen.join(", ") },
+        });
+    }
     for (key, band, value) in [
         ("altitude_band_m", c.altitude_band_m, (|s: &Sample| s.state.altitude) as fn(&Sample) -> f64),
         ("airspeed_band_mps", c.airspeed_band_mps, |s: &Sample| s.state.airspeed),

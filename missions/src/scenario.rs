@@ -62,6 +62,7 @@
 //! [[pass]]
 //! waypoints_reached = { within_m = 150.0, by_s = 600.0 }
 //! altitude_band_m = [4995.0, 5005.0]
+//! no_failsafe = true
 //! airspeed_band_mps = [38.0, 47.0]
 //! ```
 //! `mission_file` names a mission file instead (read by the mission-file
@@ -343,6 +344,11 @@ pub struct PassCriteria {
     pub altitude_band_m: Option<[f64; 2]>,
     /// Airspeed stays in [low, high] m/s.
     pub airspeed_band_mps: Option<[f64; 2]>,
+    /// Mission runs: no failsafe during the run, i.e. the autopilot declared
+    /// neither the controller emergency (the switch to LQR) nor underspeed (the
+    /// stall protection trading height for airspeed).
+    #[serde(default)]
+    pub no_failsafe: bool,
 }
 
 /// Every NAV_WAYPOINT of the mission reached (each time it comes up), at most

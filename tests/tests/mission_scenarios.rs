@@ -57,3 +57,20 @@ fn climb_loiter_turns_and_return_to_launch() {
     let r = last.state.north.hypot(last.state.east);
     assert!(at(4) < 500.0 && (r - 400.0).abs() < 20.0, "RTL at {} s, then {r} m from home", at(4));
 }
+
+/// `no_failsafe` fails, naming the failsafe, when the engine quits mid-mission:
+/// the stall protection declares underspeed and trades height for airspeed.
+#[test]
+fn no_failsafe_criterion_fails_on_an_engine_out_underspeed() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/examples/climb-and-loiter.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let text = format!("{text}\n[[fault]]\nat_s = 20.0\nkind = \"throttle_loss\"\n");
+    let sc = Scenario::from_toml_str(&text, "engine-out.toml").unwrap();
+    let record =
+        FlightSetup::new(&sc, &Aircraft::default_aircraft(), 1, Preset::Default).unwrap().fly(ControllerKind::Mpc).unwrap();
+    let s = summary(&sc, std::slice::from_ref(&record));
+    let c = &s.controllers["mpc"];
+    let failsafe = c.criteria.iter().find(|cr| cr.name.ends_with("no_failsafe")).expect("criterion judged");
+    assert!(!failsafe.passed && failsafe.detail.contains("underspeed"), "{failsafe:?}");
+    assert!(record.underspeed_at_s.unwrap() > 20.0);
+}
