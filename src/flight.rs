@@ -342,12 +342,27 @@ impl<'a> FlightSetup<'a> {
         let mut solve_times_us = Vec::new();
         let mut reached = Vec::new();
         let mut underspeed_at_s = None;
+        let mut wind = sim::lateral::WindDrift::default();
+        if let Some(w) = sc.wind {
+            wind.set_from(w.speed_mps, w.from_deg.to_radians());
+        }
+        // The ground position (what GPS, the guidance and the track plot see): the
+        // plant flies in the air mass, which the wind carries.
+        let on_ground = |wind: &sim::lateral::WindDrift, mut state: sim::dynamics::State| {
+            (state.north, state.east) = wind.ground_position(state.north, state.east);
+            state
+        };
         let (mut ending, mut steps_outside_fit, mut solve_us) = (Ending::Completed, 0, 0.0);
-        let record = |plant: &Plant, pilot: &Autopilot, w: Disturbance, solve_us: f64, status: &'static str| Sample {
+        let record = |plant: &Plant,
+                      pilot: &Autopilot,
+                      wind: &sim::lateral::WindDrift,
+                      w: Disturbance,
+                      solve_us: f64,
+                      status: &'static str| Sample {
             time_s: plant.time_s(),
             xi: plant.xi(),
             xi_command: pilot.xi_command(),
-            state: *plant.state(),
+            state: on_ground(wind, *plant.state()),
             reference: pilot.reference().state.lon(),
             reference_input: pilot.reference().controls.to_vector(),
             elevator: plant.controls().elevator,
@@ -357,7 +372,7 @@ impl<'a> FlightSetup<'a> {
             solver_status: status,
             lpv: None,
         };
-        samples.push(record(&plant, &pilot, Disturbance::default(), 0.0, "not-run"));
+        samples.push(record(&plant, &pilot, &wind, Disturbance::default(), 0.0, "not-run"));
         for k in 0..n_steps {
             let t = k as f64 * dt;
             if let Some(f) = faults.due(t).map_err(FlightError::Fault)? {
@@ -365,7 +380,7 @@ impl<'a> FlightSetup<'a> {
                 sensors = Sensors::new(f.noise, sc.seed ^ SENSOR_SEED).map_err(|e| FlightError::Fault(e.to_string()))?;
                 pilot.set_solver_fault(f.solver);
             }
-            let obs = Observation { state: sensors.measure(plant.state()), ..observe(&plant) };
+            let obs = Observation { state: on_ground(&wind, sensors.measure(plant.state())), ..observe(&plant) };
             let started = Instant::now();
             let out = pilot.step(&obs, dt);
             if out.ran_controller {
@@ -381,11 +396,12 @@ impl<'a> FlightSetup<'a> {
                     break;
                 }
             }
+            wind.step(dt);
             if underspeed_at_s.is_none() && pilot.underspeed() {
                 underspeed_at_s = Some(plant.time_s());
             }
             while let Some(seq) = pilot.poll_reached() {
-                let s = plant.state();
+                let s = on_ground(&wind, *plant.state());
                 let point = mission.items.get(usize::from(seq)).and_then(|item| item_point(item, &home));
                 let distance_m = point.map(|(lat, lon)| {
                     let (n, e) = ltp.to_local(lat, lon);
@@ -393,7 +409,7 @@ impl<'a> FlightSetup<'a> {
                 });
                 reached.push(ReachedItem { seq, time_s: plant.time_s(), distance_m });
             }
-            samples.push(record(&plant, &pilot, w, solve_us, status_name(out.status)));
+            samples.push(record(&plant, &pilot, &wind, w, solve_us, status_name(out.status)));
         }
         let stats = pilot.controller_stats();
         Ok(FlightRecord {

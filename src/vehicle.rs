@@ -115,8 +115,8 @@ pub struct SimVehicle {
     /// Ground distance flown, m (the plant's is air-relative).
     ground_downrange_m: f64,
     groundspeed_mps: f64,
-    /// Ground position minus the plant's air-relative one (wind drift), north and east, m.
-    drift_ne_m: (f64, f64),
+    /// The steady wind (`SIM_WIND_SPD`) and how far it has carried the air mass.
+    wind: sim::lateral::WindDrift,
     /// Ground velocity, north and east, m/s.
     ground_velocity_ne_mps: (f64, f64),
     solve_time_s: f64,
@@ -155,7 +155,7 @@ impl SimVehicle {
             tick: 0,
             ground_downrange_m: 0.0,
             groundspeed_mps: setup.airspeed_mps,
-            drift_ne_m: (0.0, 0.0),
+            wind: sim::lateral::WindDrift::default(),
             ground_velocity_ne_mps,
             solve_time_s: 0.0,
             notices: std::collections::VecDeque::new(),
@@ -184,8 +184,7 @@ impl SimVehicle {
     /// the ground position (a GPS would see it): the plant's plus the wind drift.
     fn observe(&mut self) -> Observation {
         let mut state = self.sensors.measure(self.plant.state());
-        state.north += self.drift_ne_m.0;
-        state.east += self.drift_ne_m.1;
+        (state.north, state.east) = self.wind.ground_position(state.north, state.east);
         Observation { time_s: self.time_s(), state, xi: self.plant.xi() }
     }
 
@@ -337,13 +336,10 @@ impl Vehicle for SimVehicle {
             Err(e) => self.reset_to_trim(e.to_string()),
         }
         let s = *self.plant.state();
-        let wind = self.param("SIM_WIND_SPD");
-        let (air_n, air_e) = s.velocity_ne();
-        let heading0 = self.setup.home.heading_rad;
-        let (wind_n, wind_e) = (-wind * heading0.cos(), -wind * heading0.sin());
-        self.drift_ne_m.0 += wind_n * STEP_S;
-        self.drift_ne_m.1 += wind_e * STEP_S;
-        self.ground_velocity_ne_mps = (air_n + wind_n, air_e + wind_e);
+        // A head wind at the start: blowing from the start heading.
+        self.wind.set_from(self.param("SIM_WIND_SPD"), self.setup.home.heading_rad);
+        self.wind.step(STEP_S);
+        self.ground_velocity_ne_mps = self.wind.ground_velocity(s.velocity_ne());
         self.groundspeed_mps = self.ground_velocity_ne_mps.0.hypot(self.ground_velocity_ne_mps.1);
         self.ground_downrange_m += self.groundspeed_mps * STEP_S;
         self.tick += 1;
@@ -360,7 +356,7 @@ impl Vehicle for SimVehicle {
     fn telemetry(&self) -> VehicleTelemetry {
         let s = self.plant.state();
         let c = self.plant.controls();
-        let (north, east) = (s.north + self.drift_ne_m.0, s.east + self.drift_ne_m.1);
+        let (north, east) = self.wind.ground_position(s.north, s.east);
         let (lat_deg, lon_deg) = self.setup.home.position_ne(north, east);
         let guidance = self.autopilot.guidance();
         VehicleTelemetry {

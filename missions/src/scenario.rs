@@ -130,6 +130,10 @@ pub struct Scenario {
     /// Faults injected during the flight, in time order (see the module docs).
     #[serde(default)]
     pub fault: Vec<FaultSpec>,
+    /// A steady wind for mission flights: the air mass drifts over the ground and
+    /// the guidance, which sees the ground position, has to correct for it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<Wind>,
     /// An inline mission, flown in AUTO (see the module docs).
     #[serde(default)]
     pub mission_item: Vec<MissionCommand>,
@@ -228,6 +232,16 @@ impl FaultSpec {
 
 fn default_controllers() -> Vec<String> {
     vec!["open-loop".into()]
+}
+
+/// A steady wind, as a weather report gives it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wind {
+    /// Wind speed, m/s.
+    pub speed_mps: f64,
+    /// Direction it blows from, deg clockwise from north.
+    pub from_deg: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -416,6 +430,7 @@ impl Scenario {
             controller: toml::Table::new(),
             pass: Vec::new(),
             fault: Vec::new(),
+            wind: None,
             mission_item: Vec::new(),
             mission_file: Some(PathBuf::from(&file.path)),
             mission: Some(file),
@@ -427,6 +442,17 @@ impl Scenario {
         let bad = |key: &str, reason: &str| Err((key.to_owned(), reason.to_owned()));
         if !(self.duration_s.is_finite() && self.duration_s > 0.0 && self.duration_s <= 86_400.0) {
             return bad("duration_s", "must be finite, > 0 and at most one day");
+        }
+        if let Some(w) = self.wind {
+            if self.mission_item.is_empty() && self.mission_file.is_none() {
+                return bad("wind", "only mission flights (mission_item or mission_file) have a ground track to drift");
+            }
+            if !(w.speed_mps.is_finite() && (0.0..=30.0).contains(&w.speed_mps)) {
+                return bad("wind.speed_mps", "must be finite and in [0, 30] m/s");
+            }
+            if !w.from_deg.is_finite() {
+                return bad("wind.from_deg", "must be a finite direction");
+            }
         }
         if !(0.0..=1.0).contains(&self.initial.xi) {
             return bad("initial.xi", "must be in [0, 1]");

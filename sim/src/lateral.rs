@@ -111,6 +111,42 @@ impl LocalTangentPlane {
     }
 }
 
+/// A steady wind over the local tangent plane. The plant flies in the air mass, so
+/// its north/east are air-relative; the ground position is that plus the drift the
+/// wind has carried the air mass since the start, and the ground velocity is the air
+/// velocity plus the wind's.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WindDrift {
+    /// Velocity of the air mass over the ground, north and east, m/s.
+    pub velocity_ne_mps: (f64, f64),
+    /// How far the air mass has moved since the start, north and east, m.
+    pub drift_ne_m: (f64, f64),
+}
+
+impl WindDrift {
+    /// Wind of `speed_mps` blowing from the direction `from_rad` (clockwise from north,
+    /// as weather reports give it), drift kept.
+    pub fn set_from(&mut self, speed_mps: f64, from_rad: f64) {
+        self.velocity_ne_mps = (-speed_mps * from_rad.cos(), -speed_mps * from_rad.sin());
+    }
+
+    /// Carries the air mass on by `dt` seconds.
+    pub fn step(&mut self, dt: f64) {
+        self.drift_ne_m.0 += self.velocity_ne_mps.0 * dt;
+        self.drift_ne_m.1 += self.velocity_ne_mps.1 * dt;
+    }
+
+    /// Ground position of an air-relative one, m.
+    pub fn ground_position(&self, north_m: f64, east_m: f64) -> (f64, f64) {
+        (north_m + self.drift_ne_m.0, east_m + self.drift_ne_m.1)
+    }
+
+    /// Ground velocity of an air-relative one, m/s.
+    pub fn ground_velocity(&self, air_ne_mps: (f64, f64)) -> (f64, f64) {
+        (air_ne_mps.0 + self.velocity_ne_mps.0, air_ne_mps.1 + self.velocity_ne_mps.1)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -146,5 +182,18 @@ mod tests {
         let date_line = LocalTangentPlane::new(0.0, 179.99);
         let (_, e) = date_line.to_local(0.0, -179.99);
         assert!((e - 2226.4).abs() < 1.0, "{e}");
+    }
+
+    #[test]
+    fn wind_from_the_north_drifts_south() {
+        let mut w = WindDrift::default();
+        w.set_from(10.0, 0.0);
+        for _ in 0..100 {
+            w.step(0.1);
+        }
+        let (n, e) = w.ground_position(0.0, 0.0);
+        assert!((n + 100.0).abs() < 1e-9 && e.abs() < 1e-9, "{n} {e}");
+        let (vn, ve) = w.ground_velocity((40.0, 0.0));
+        assert!((vn - 30.0).abs() < 1e-12 && ve.abs() < 1e-12, "a head wind from the north slows a northbound aircraft");
     }
 }

@@ -74,3 +74,30 @@ fn no_failsafe_criterion_fails_on_an_engine_out_underspeed() {
     assert!(!failsafe.passed && failsafe.detail.contains("underspeed"), "{failsafe:?}");
     assert!(record.underspeed_at_s.unwrap() > 20.0);
 }
+
+/// A 10 m/s wind across the circuit: the air mass drifts, the guidance (which sees
+/// the ground position) corrects, every waypoint is still reached within the file's
+/// distance, and the ground track is not the calm one.
+#[test]
+fn the_circuit_in_a_crosswind_still_reaches_every_waypoint() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/examples/rectangle-morph.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let windy = format!("{text}\n[wind]\nspeed_mps = 10.0\nfrom_deg = 270.0\n");
+    let fly = |text: &str| {
+        let sc = Scenario::from_toml_str(text, &path.display().to_string()).unwrap();
+        let rec =
+            FlightSetup::new(&sc, &Aircraft::default_aircraft(), 1, Preset::Default).unwrap().fly(ControllerKind::Mpc).unwrap();
+        (summary(&sc, std::slice::from_ref(&rec)), rec)
+    };
+    let (s, windy_rec) = fly(&windy);
+    let c = &s.controllers["mpc"];
+    let reached = c.criteria.iter().find(|cr| cr.name.ends_with("waypoints_reached")).unwrap();
+    assert!(reached.passed, "{reached:?}");
+    let (_, calm) = fly(&text);
+    let at_end = |r: &FlightRecord| {
+        let last = r.samples.last().unwrap();
+        (last.state.north, last.state.east)
+    };
+    let (a, b) = (at_end(&windy_rec), at_end(&calm));
+    assert!((a.0 - b.0).hypot(a.1 - b.1) > 50.0, "the wind moved the track: {a:?} vs {b:?}");
+}
