@@ -5,8 +5,9 @@
 //!
 //! Simulation-side parameters (ArduPilot's SIM_ style) act here, on the
 //! plant: `MORPH_RATE` (the morph actuator's rate), `SIM_DIST_*` (the paper's
-//! periodic disturbance, started when enabled), `SIM_WIND_SPD` (a steady wind
-//! blowing against the start heading: it drifts the ground position and
+//! periodic disturbance, started when enabled), `SIM_WIND_SPD` and
+//! `SIM_WIND_DIR` (a steady wind, from that direction as ArduPilot's SITL has it;
+//! a scenario's `[wind]` sets them at start: it drifts the ground position and
 //! changes the ground velocity, not the air-relative dynamics)
 //! and `SIM_WIND_TURB` with `SIM_SEED` (turbulence: a vertical gust of that
 //! standard deviation, turned into lift and pitching-moment gusts through the
@@ -52,6 +53,8 @@ pub struct VehicleSetup {
     pub home: Home,
     /// Mission loaded at start (a scenario's `mission_file`), checked like an upload.
     pub mission: Option<Mission>,
+    /// Steady wind at start (a scenario's `[wind]`): `SIM_WIND_SPD`, `SIM_WIND_DIR`.
+    pub wind: Option<missions::scenario::Wind>,
 }
 
 impl VehicleSetup {
@@ -66,6 +69,7 @@ impl VehicleSetup {
             seed: 0,
             home: Home::default(),
             mission: None,
+            wind: None,
         }
     }
 
@@ -81,6 +85,7 @@ impl VehicleSetup {
             seed: scenario.seed,
             home: scenario_home(scenario),
             mission: scenario.mission.as_ref().map(|m| m.mission.clone()),
+            wind: scenario.wind,
         }
     }
 }
@@ -104,6 +109,8 @@ pub enum VehicleError {
     Disturbance(#[from] sim::disturbance::DisturbanceError),
     #[error("{0}")]
     Mission(String),
+    #[error("{0}")]
+    Param(String),
 }
 
 pub struct SimVehicle {
@@ -148,7 +155,7 @@ impl SimVehicle {
         let ground_velocity_ne_mps = trim.state.velocity_ne();
         plant.aircraft_mut().actuators.morph_rate_max_per_s = autopilot.morph_rate();
         let last_obs = Observation { time_s: 0.0, state: *plant.state(), xi: plant.xi() };
-        Ok(Self {
+        let mut vehicle = Self {
             plant,
             autopilot,
             field,
@@ -165,7 +172,17 @@ impl SimVehicle {
             deadline: DeadlineMonitor::default(),
             pace: 1.0,
             setup,
-        })
+        };
+        if let Some(w) = vehicle.setup.wind {
+            // As parameters, so a ground station sees and changes them.
+            for (name, value) in [("SIM_WIND_SPD", w.speed_mps), ("SIM_WIND_DIR", w.from_deg.rem_euclid(360.0))] {
+                let index = vehicle.params().index_of(name).ok_or_else(|| VehicleError::Param(format!("no parameter {name}")))?;
+                if let Some(reason) = vehicle.command(VehicleCommand::SetParam { index, value }).reason() {
+                    return Err(VehicleError::Param(format!("{name} = {value}: {reason}")));
+                }
+            }
+        }
+        Ok(vehicle)
     }
 
     pub fn time_s(&self) -> f64 {
@@ -336,8 +353,7 @@ impl Vehicle for SimVehicle {
             Err(e) => self.reset_to_trim(e.to_string()),
         }
         let s = *self.plant.state();
-        // A head wind at the start: blowing from the start heading.
-        self.wind.set_from(self.param("SIM_WIND_SPD"), self.setup.home.heading_rad);
+        self.wind.set_from(self.param("SIM_WIND_SPD"), self.param("SIM_WIND_DIR").to_radians());
         self.wind.step(STEP_S);
         self.ground_velocity_ne_mps = self.wind.ground_velocity(s.velocity_ne());
         self.groundspeed_mps = self.ground_velocity_ne_mps.0.hypot(self.ground_velocity_ne_mps.1);

@@ -755,7 +755,8 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p("SIM_DIST_FORCE", Float, 100.0, 0.0, 1000.0, "N", "Peak disturbance force on lift and drag"),
         p("SIM_DIST_MOMENT", Float, 100.0, 0.0, 1000.0, "N.m", "Peak disturbance pitching moment"),
         p("SIM_DIST_PERIOD", Float, std::f64::consts::TAU, 0.1, 100.0, "s", "Disturbance period"),
-        p("SIM_WIND_SPD", Float, 0.0, 0.0, 30.0, "m/s", "Head-wind speed along the track"),
+        p("SIM_WIND_SPD", Float, 0.0, 0.0, 30.0, "m/s", "Steady wind speed"),
+        p("SIM_WIND_DIR", Float, 0.0, 0.0, 360.0, "deg", "Direction the steady wind blows from, clockwise from north"),
         p("SIM_WIND_TURB", Float, 0.0, 0.0, 10.0, "m/s", "Turbulence intensity"),
         p("SIM_SEED", Int, 1.0, 0.0, 16_777_216.0, "", "Seed of the turbulence generator"),
         // Fault injection (ArduPilot SIM_ style; MAV_CMD_INJECT_FAILURE writes these when SIM_FAIL_EN = 1).

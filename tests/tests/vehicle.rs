@@ -123,3 +123,31 @@ fn ground_link_failsafe_follows_fs_gcs_enable() {
         assert!((t.altitude_amsl_m - 5000.0).abs() < 1.0 && (t.airspeed_mps - 40.0).abs() < 0.5);
     }
 }
+
+/// A scenario's `[wind]` becomes SIM_WIND_SPD / SIM_WIND_DIR on the served vehicle
+/// (so a ground station sees it), and the ground position drifts with it: 10 m/s
+/// from the west carries the aircraft 100 m east in 10 s beyond its air track.
+#[test]
+fn scenario_wind_sets_the_wind_parameters_and_drifts_the_ground_track() {
+    let text = "name = \"windy\"\nduration_s = 60.0\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\n\
+                [[mission_item]]\nkind = \"loiter_unlimited\"\nlat_deg = 47.40\nlon_deg = 8.55\naltitude_m = 5000.0\nradius_m = 0.0\n\
+                [wind]\nspeed_mps = 10.0\nfrom_deg = 270.0\n";
+    let sc = missions::Scenario::from_toml_str(text, "windy.toml").unwrap();
+    let mut v = SimVehicle::new(VehicleSetup::from_scenario(Aircraft::default_aircraft(), &sc)).unwrap();
+    assert_eq!(v.params().get("SIM_WIND_SPD"), Some(10.0));
+    assert_eq!(v.params().get("SIM_WIND_DIR"), Some(270.0));
+    let t0 = v.telemetry();
+    fly(&mut v, 10.0);
+    let t1 = v.telemetry();
+    let s = v.plant().state();
+    // Telemetry reports the ground position; the plant flies in the air mass.
+    let home = t1.home;
+    let (ground_n, ground_e) = home.tangent_plane().to_local(t1.lat_deg, t1.lon_deg);
+    assert!(
+        (ground_e - s.east - 100.0).abs() < 1.0 && (ground_n - s.north).abs() < 1.0,
+        "drift {} {}",
+        ground_n - s.north,
+        ground_e - s.east
+    );
+    assert!((t1.velocity_east_mps - (s.velocity_ne().1 + 10.0)).abs() < 1e-6, "{t0:?}");
+}
