@@ -315,16 +315,7 @@ mod tests {
     use autopilot::vehicle::Home;
 
     fn cmd(command: MavCmd, params: [f32; 7]) -> RawCommand {
-        RawCommand {
-            command: command as u16,
-            params,
-            x: 0,
-            y: 0,
-            frame: None,
-            target_system: 1,
-            target_component: 1,
-            confirmation: 0,
-        }
+        RawCommand::long(command as u16, params)
     }
 
     fn run(c: RawCommand) -> Action {

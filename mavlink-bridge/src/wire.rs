@@ -114,6 +114,12 @@ pub struct RawCommand {
 }
 
 impl RawCommand {
+    /// A COMMAND_LONG to system 1, component 1, first transmission (for callers that
+    /// build commands in code rather than receive them).
+    pub fn long(command: u16, params: [f32; 7]) -> Self {
+        RawCommand { command, params, x: 0, y: 0, frame: None, target_system: 1, target_component: 1, confirmation: 0 }
+    }
+
     /// Bit pattern identifying a transmission for retransmission detection (everything
     /// except the confirmation counter).
     pub fn key(&self) -> [u32; 10] {

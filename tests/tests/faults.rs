@@ -214,16 +214,7 @@ fn sensor_noise_flies_on_and_replays() {
 }
 
 fn inject(v: &mut SimVehicle, unit: f32, kind: f32, instance: f32) -> Result<CommandOutcome, Action> {
-    let cmd = RawCommand {
-        command: 420,
-        params: [unit, kind, instance, f32::NAN, f32::NAN, f32::NAN, f32::NAN],
-        x: 0,
-        y: 0,
-        frame: None,
-        target_system: 1,
-        target_component: 1,
-        confirmation: 0,
-    };
+    let cmd = RawCommand::long(420, [unit, kind, instance, f32::NAN, f32::NAN, f32::NAN, f32::NAN]);
     match translate(&cmd, &v.telemetry(), v.params()) {
         Action::Vehicle(c) => Ok(v.command(c)),
         other => Err(other),
