@@ -296,7 +296,14 @@ impl<'a> FlightSetup<'a> {
                 solve_us = started.elapsed().as_secs_f64() * 1e6;
                 solve_times_us.push(solve_us);
                 let elevator = if alpha_limiter && engine.failed() {
-                    autopilot::energy::limit_elevator(self.aircraft, world.plant().xi(), &ctx.state, out.elevator, stall_margin)
+                    autopilot::energy::limit_elevator(
+                        self.aircraft,
+                        world.plant().xi(),
+                        &ctx.state,
+                        world.plant().controls().throttle,
+                        out.elevator,
+                        stall_margin,
+                    )
                 } else {
                     out.elevator
                 };

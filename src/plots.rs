@@ -1,8 +1,15 @@
 //! PNG plots of a flight, after the paper's Figs. 3-11: the morphing ratio,
 //! the inputs, and the five states against their trim reference, every
 //! controller overlaid, axes in user units; the ground track (east against
-//! north on equal scales, home and the mission's points marked) and the
-//! altitude profile against the altitude targets and the pass bands.
+//! north on equal scales, home, every mission item, the direction of flight and
+//! the morph marked) and the altitude profile against the altitude targets and
+//! the pass bands.
+//!
+//! Controllers often fly the same trajectory to the pixel. They are drawn as
+//! nested strokes: the first controller on top and thinnest, each later one
+//! under it and wider, so every controller's colour shows as a rim where they
+//! agree. References and targets go over them, dashed. The time plots carry one
+//! legend above the panels, outside the data.
 
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -129,10 +136,64 @@ fn thinned(samples: &[Sample], max: usize) -> impl Iterator<Item = &Sample> {
 
 const LINE_POINTS: usize = 1500;
 
+/// Stroke width of the `i`-th of `n` controllers: the first on top at 2 px, each
+/// later one 2 px wider, drawn before it (see the module docs).
+fn nested_width(i: usize, n: usize) -> u32 {
+    debug_assert!(i < n);
+    2 + 2 * i as u32
+}
+
+/// One entry of a figure-wide legend: a line sample (solid or dashed) and its label.
+struct LegendEntry {
+    label: String,
+    color: RGBAColor,
+    dashed: bool,
+}
+
+const LEGEND_ROW_PX: u32 = 30;
+
+/// Draws `entries` in one row (wrapping) across `area`, outside every chart.
+fn figure_legend(area: &Area, entries: &[LegendEntry]) -> PlotResult<()> {
+    let (width, _) = area.dim_in_pixel();
+    let font: TextStyle = (FONT, 14).into();
+    let (mut x, mut y) = (90i32, 8i32);
+    for e in entries {
+        let text_w = area.estimate_text_size(&e.label, &font)?.0 as i32;
+        if x + 40 + text_w > width as i32 - 10 {
+            (x, y) = (90, y + 22);
+        }
+        let style = e.color.stroke_width(3);
+        if e.dashed {
+            for k in 0..3 {
+                area.draw(&PathElement::new(vec![(x + 10 * k, y + 8), (x + 10 * k + 6, y + 8)], style))?;
+            }
+        } else {
+            area.draw(&PathElement::new(vec![(x, y + 8), (x + 26, y + 8)], style))?;
+        }
+        area.draw(&Text::new(e.label.clone(), (x + 32, y), font.clone()))?;
+        x += 32 + text_w + 24;
+    }
+    Ok(())
+}
+
 fn draw(path: &Path, title: &str, panels: &[Panel], records: &[FlightRecord]) -> PlotResult<()> {
-    let height = 60 + 260 * panels.len() as u32;
+    let height = 60 + LEGEND_ROW_PX + 260 * panels.len() as u32;
     render(path, (1100, height), |root| {
         let root = root.titled(title, (FONT, 26))?;
+        let (legend_area, root) = root.split_vertically(LEGEND_ROW_PX);
+        let mut entries = Vec::new();
+        if panels.iter().any(|p| p.reference.is_some()) {
+            entries.push(LegendEntry { label: "reference (trim)".into(), color: BLACK.to_rgba(), dashed: true });
+        }
+        let lpv = panels.iter().any(|p| p.lpv.is_some());
+        for (i, r) in records.iter().enumerate() {
+            let color = PALETTE[i % PALETTE.len()];
+            entries.push(LegendEntry { label: r.controller.as_str().into(), color: color.to_rgba(), dashed: false });
+            if lpv && r.samples.first().is_some_and(|s| s.lpv.is_some()) {
+                entries.push(LegendEntry { label: format!("{} (LPV model)", r.controller), color: color.mix(0.6), dashed: true });
+            }
+        }
+        figure_legend(&legend_area, &entries)?;
         let t_max = records.iter().filter_map(|r| r.samples.last()).map(|s| s.time_s).fold(1.0, f64::max);
         for (panel, area) in panels.iter().zip(root.split_evenly((panels.len(), 1))) {
             let (lo, hi) = padded_range(
@@ -148,39 +209,104 @@ fn draw(path: &Path, title: &str, panels: &[Panel], records: &[FlightRecord]) ->
                 .y_label_area_size(80)
                 .build_cartesian_2d(0.0..t_max, lo..hi)?;
             mesh(&mut chart, "time (s)", panel.y_label)?;
-            if let (Some(reference), Some(first)) = (panel.reference, records.first()) {
-                let pts: Vec<(f64, f64)> = first.samples.iter().map(|s| (s.time_s, reference(s))).collect();
-                chart
-                    .draw_series(DashedLineSeries::new(pts, 6, 4, BLACK.stroke_width(1)))?
-                    .label("reference (trim)")
-                    .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
-            }
-            for (i, r) in records.iter().enumerate() {
+            let n = records.len();
+            for (i, r) in records.iter().enumerate().rev() {
                 let color = PALETTE[i % PALETTE.len()];
                 let pts: Vec<(f64, f64)> = r.samples.iter().map(|s| (s.time_s, (panel.value)(s))).collect();
-                chart
-                    .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
-                    .label(r.controller.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
-                if let (Some(i), Some(scale)) = (panel.lpv, r.samples.first().and_then(|s| s.lpv).map(|_| lpv_scale(panel))) {
-                    let pts: Vec<(f64, f64)> = r.samples.iter().filter_map(|s| s.lpv.map(|l| (s.time_s, l[i] * scale))).collect();
-                    let lpv_color = color.mix(0.6);
-                    chart
-                        .draw_series(DashedLineSeries::new(pts, 4, 3, lpv_color.stroke_width(2)))?
-                        .label(format!("{} (LPV model)", r.controller))
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], lpv_color.stroke_width(2)));
+                chart.draw_series(LineSeries::new(pts, color.stroke_width(nested_width(i, n))))?;
+            }
+            for (i, r) in records.iter().enumerate() {
+                if let (Some(k), Some(scale)) = (panel.lpv, r.samples.first().and_then(|s| s.lpv).map(|_| lpv_scale(panel))) {
+                    let pts: Vec<(f64, f64)> = r.samples.iter().filter_map(|s| s.lpv.map(|l| (s.time_s, l[k] * scale))).collect();
+                    let lpv_color = PALETTE[i % PALETTE.len()].mix(0.6);
+                    chart.draw_series(DashedLineSeries::new(pts, 4, 3, lpv_color.stroke_width(2)))?;
                 }
             }
-            legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+            if let (Some(reference), Some(first)) = (panel.reference, records.first()) {
+                let pts: Vec<(f64, f64)> = first.samples.iter().map(|s| (s.time_s, reference(s))).collect();
+                chart.draw_series(DashedLineSeries::new(pts, 6, 4, BLACK.stroke_width(1)))?;
+            }
         }
         Ok(())
     })
 }
 
+/// Where the morph moved: (start, end) sample indices of each stretch in which xi changed.
+fn morph_stretches(samples: &[Sample]) -> Vec<(usize, usize)> {
+    const MOVING_PER_S: f64 = 1e-4;
+    let mut stretches = Vec::new();
+    let mut start = None;
+    for (k, w) in samples.windows(2).enumerate() {
+        let dt = w[1].time_s - w[0].time_s;
+        let moving = dt > 0.0 && ((w[1].xi - w[0].xi) / dt).abs() > MOVING_PER_S;
+        match (start, moving) {
+            (None, true) => start = Some(k),
+            (Some(s0), false) => {
+                stretches.push((s0, k));
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s0) = start {
+        stretches.push((s0, samples.len() - 1));
+    }
+    stretches
+}
+
+/// Arrowheads along a track every `spacing_m` of path, `size_m` long, pointing the way flown.
+fn arrowheads(track: &[(f64, f64)], spacing_m: f64, size_m: f64) -> Vec<[(f64, f64); 3]> {
+    let mut heads = Vec::new();
+    let mut run = 0.5 * spacing_m;
+    for w in track.windows(2) {
+        let (de, dn) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
+        let len = de.hypot(dn);
+        if !(len > 0.0) {
+            continue;
+        }
+        run += len;
+        if run >= spacing_m {
+            run = 0.0;
+            let (ue, un) = (de / len, dn / len);
+            let tip = w[1];
+            let back = (tip.0 - size_m * ue, tip.1 - size_m * un);
+            let half = 0.45 * size_m;
+            heads.push([tip, (back.0 - half * un, back.1 + half * ue), (back.0 + half * un, back.1 - half * ue)]);
+        }
+    }
+    heads
+}
+
+/// Labels of the mission's points: the item's number, and the numbers of the
+/// items without a position that follow it (run where it is reached) in brackets.
+fn point_labels(points: &[MissionPoint], item_count: usize) -> Vec<String> {
+    points
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let next = points.get(k + 1).map_or(item_count, |q| usize::from(q.seq));
+            let then: Vec<String> = (usize::from(p.seq) + 1..next).map(|i| i.to_string()).collect();
+            if then.is_empty() {
+                p.seq.to_string()
+            } else {
+                format!("{} ({})", p.seq, then.join(", "))
+            }
+        })
+        .collect()
+}
+
 /// The ground track: east against north on equal scales (a circle looks round),
-/// home and every mission point marked and numbered by its item, loiter circles
-/// dashed at their radius.
-fn draw_track(path: &Path, title: &str, records: &[FlightRecord], points: &[MissionPoint]) -> PlotResult<()> {
+/// home and every mission item marked and numbered, loiter circles dashed at
+/// their radius, arrowheads in the direction of flight, and where the morph
+/// started (circle) and ended (square).
+fn draw_track(
+    path: &Path,
+    title: &str,
+    records: &[FlightRecord],
+    points: &[MissionPoint],
+    labels: &[String],
+    before_first: &str,
+) -> PlotResult<()> {
     render(path, (1000, 1000), |root| {
         let root = root.titled(title, (FONT, 26))?;
         let track = |r: &FlightRecord| -> Vec<(f64, f64)> {
@@ -222,30 +348,63 @@ fn draw_track(path: &Path, title: &str, records: &[FlightRecord], points: &[Miss
                 chart.draw_series(DashedLineSeries::new(circle, 6, 4, BLACK.mix(0.5).stroke_width(1)))?;
             }
         }
-        for (i, r) in records.iter().enumerate() {
+        let n = records.len();
+        for (i, r) in records.iter().enumerate().rev() {
             let color = PALETTE[i % PALETTE.len()];
+            let width = nested_width(i, n);
             // Segment by segment: plotters fills a thick polyline as one polygon,
             // so where a track retraces itself (a second lap) the overlap would cancel out.
             let pts = track(r);
             chart
-                .draw_series(pts.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], color.stroke_width(2))))?
+                .draw_series(pts.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], color.stroke_width(width))))?
                 .label(r.controller.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
         }
+        if let Some(first) = records.first() {
+            let pts = track(first);
+            let length_m: f64 = pts.windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum();
+            let heads = arrowheads(&pts, (length_m / 14.0).max(1.0), 16.0 * m_per_px);
+            chart
+                .draw_series(heads.into_iter().map(|h| Polygon::new(h.to_vec(), BLACK.filled())))?
+                .label("direction of flight")
+                .legend(|(x, y)| Polygon::new(vec![(x + 16, y), (x + 4, y - 5), (x + 4, y + 5)], BLACK.filled()));
+        }
+        let mut morph_labelled = false;
+        for (i, r) in records.iter().enumerate() {
+            let color = PALETTE[i % PALETTE.len()];
+            for (start, end) in morph_stretches(&r.samples) {
+                let at = |k: usize| (r.samples[k].state.east, r.samples[k].state.north);
+                let start_mark = chart.draw_series(std::iter::once(Circle::new(at(start), 7, color.stroke_width(3))))?;
+                let (xs, xe) = (r.samples[start].xi, r.samples[end].xi);
+                if !morph_labelled {
+                    morph_labelled = true;
+                    start_mark
+                        .label(format!("morph starts (xi {xs:.2}) / ends (xi {xe:.2})"))
+                        .legend(move |(x, y)| Circle::new((x + 9, y), 5, BLACK.stroke_width(2)));
+                }
+                chart.draw_series(std::iter::once(
+                    EmptyElement::at(at(end)) + Rectangle::new([(-6, -6), (6, 6)], color.stroke_width(3)),
+                ))?;
+            }
+        }
         let mark = RGBColor(120, 40, 140);
         chart
-            .draw_series(points.iter().map(|p| {
+            .draw_series(points.iter().zip(labels).map(|(p, label)| {
+                // On a white patch: a track or an arrowhead under the number must not hide it.
+                let width_px = 9 * label.chars().count() as i32 + 4;
                 EmptyElement::at((p.east_m, p.north_m))
                     + Cross::new((0, 0), 7, mark.stroke_width(3))
-                    + Text::new(format!("{}", p.seq), (8, -18), (FONT, 16).into_font().color(&mark))
+                    + Rectangle::new([(8, -24), (8 + width_px, -4)], WHITE.mix(0.85).filled())
+                    + Text::new(label.clone(), (10, -22), (FONT, 16).into_font().color(&mark))
             }))?
-            .label("mission item (number)")
+            .label("mission item: number (items run there)")
             .legend(move |(x, y)| Cross::new((x + 9, y), 5, mark.stroke_width(2)));
+        let home_label = if before_first.is_empty() { "home".to_owned() } else { format!("home ({before_first})") };
         chart
             .draw_series(std::iter::once(
                 EmptyElement::at((0.0, 0.0))
                     + TriangleMarker::new((0, 0), 9, BLACK.filled())
-                    + Text::new("home", (10, 4), (FONT, 16)),
+                    + Text::new(home_label, (10, 4), (FONT, 16)),
             ))?
             .label("home")
             .legend(|(x, y)| TriangleMarker::new((x + 9, y), 5, BLACK.filled()));
@@ -296,20 +455,23 @@ fn draw_altitude(
                 }
             }
         }
-        if let Some(first) = records.first() {
-            let pts: Vec<(f64, f64)> = thinned(&first.samples, LINE_POINTS).map(|s| (s.time_s, s.reference[4])).collect();
-            chart
-                .draw_series(DashedLineSeries::new(pts, 6, 4, BLACK.stroke_width(1)))?
-                .label("altitude target flown")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
-        }
-        for (i, r) in records.iter().enumerate() {
+        let n = records.len();
+        for (i, r) in records.iter().enumerate().rev() {
             let color = PALETTE[i % PALETTE.len()];
             let pts: Vec<(f64, f64)> = thinned(&r.samples, LINE_POINTS).map(|s| (s.time_s, s.state.altitude)).collect();
             chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))?
+                .draw_series(LineSeries::new(pts, color.stroke_width(nested_width(i, n))))?
                 .label(r.controller.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+        }
+        // Over the aircraft's lines, white-edged, so the target shows where they fly on it.
+        if let Some(first) = records.first() {
+            let pts: Vec<(f64, f64)> = thinned(&first.samples, LINE_POINTS).map(|s| (s.time_s, s.reference[4])).collect();
+            chart.draw_series(LineSeries::new(pts.clone(), WHITE.mix(0.7).stroke_width(4)))?;
+            chart
+                .draw_series(DashedLineSeries::new(pts, 8, 5, BLACK.stroke_width(2)))?
+                .label("altitude target flown")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(2)));
         }
         let mark = RGBColor(120, 40, 140);
         if !reached.is_empty() {
@@ -385,9 +547,14 @@ pub fn write_plots(dir: &Path, scenario: &Scenario, records: &[FlightRecord]) ->
         written.push(path);
     }
     let home = records.first().map(|r| r.home).unwrap_or_default();
-    let points = scenario.mission().map(|m| mission_points(&m, &home)).unwrap_or_default();
+    let mission = scenario.mission();
+    let points = mission.as_ref().map(|m| mission_points(m, &home)).unwrap_or_default();
+    let item_count = mission.as_ref().map_or(0, |m| m.items.len());
+    let labels = point_labels(&points, item_count);
+    let first_point = points.first().map_or(item_count, |p| usize::from(p.seq));
+    let before_first: Vec<String> = (0..first_point).map(|i| i.to_string()).collect();
     let path = dir.join("track.png");
-    draw_track(&path, &format!("{name}: ground track"), records, &points)?;
+    draw_track(&path, &format!("{name}: ground track"), records, &points, &labels, &before_first.join(", "))?;
     written.push(path);
     let path = dir.join("altitude.png");
     draw_altitude(&path, &format!("{name}: altitude profile"), scenario, records, &points)?;

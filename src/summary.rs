@@ -282,33 +282,21 @@ fn judge_waypoints(w: &WaypointsReached, n: usize, rec: &FlightRecord, scenario:
 /// a flight a real aircraft could not have flown does not pass. A scenario's
 /// `[waive]` keeps one from failing the run, with its reason beside what was measured.
 fn always_on(rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
-    let first = |stall: bool| {
-        rec.events.iter().find(|e| match e {
-            FlightEvent::StallStarted { .. } => stall,
-            FlightEvent::DepartureStarted { .. } => !stall,
-            _ => false,
-        })
+    let kind = |e: &FlightEvent| match e {
+        FlightEvent::StallStarted { .. } => Some("stall"),
+        FlightEvent::DepartureStarted { .. } => Some("departure"),
+        FlightEvent::OverspeedStarted { .. } => Some("overspeed"),
+        _ => None,
     };
-    let at = |e: &FlightEvent| match e {
-        FlightEvent::StallStarted { time_s, .. } | FlightEvent::DepartureStarted { time_s, .. } => *time_s,
-        FlightEvent::StallEnded { time_s, .. } | FlightEvent::DepartureEnded { time_s, .. } => *time_s,
+    let failure = |name: &str| {
+        let mut started = rec.events.iter().filter(|e| kind(e) == Some(name));
+        let first = started.next()?;
+        Some(format!("{} {name}(s), the first at {:.2} s: {first}", 1 + started.count(), first.time_s()))
     };
-    let (stalls, departures) = rec.events.iter().fold((0, 0), |(s, d), e| match e {
-        FlightEvent::StallStarted { .. } => (s + 1, d),
-        FlightEvent::DepartureStarted { .. } => (s, d + 1),
-        _ => (s, d),
-    });
     let verdicts = [
-        (
-            "no_stall",
-            first(true).map(|e| format!("{stalls} stall(s), the first at {:.2} s: {e}", at(e))),
-            "never past the stall angle for longer than the dwell",
-        ),
-        (
-            "no_departure",
-            first(false).map(|e| format!("{departures} departure(s), the first at {:.2} s: {e}", at(e))),
-            "pitch attitude and rate inside their bounds",
-        ),
+        ("no_stall", failure("stall"), "never past the stall angle for longer than the dwell"),
+        ("no_departure", failure("departure"), "pitch attitude and rate inside their bounds"),
+        ("no_overspeed", failure("overspeed"), "equivalent airspeed below the never-exceed speed"),
         (
             "stays_valid",
             match &rec.ending {

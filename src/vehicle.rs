@@ -41,7 +41,6 @@ use autopilot::vehicle::{
 };
 use missions::{Mission, Scenario};
 use sim::disturbance::DisturbanceSpec;
-use sim::events::FlightEvent;
 use sim::{Actuators, Aircraft, PlantError, State, Trim, Validity, World};
 
 use crate::deadline::{DeadlineMonitor, DeadlineStats};
@@ -304,7 +303,7 @@ impl SimVehicle {
     /// its validity: the ground station must see what the verdict would say.
     pub fn health(&self) -> SystemHealth {
         let recent_limit = self.model_limit_at_s.is_some_and(|t| self.world.time_s() - t < MODEL_LIMIT_CRITICAL_S);
-        if self.world.stalled() || self.world.departed() || recent_limit || self.ended.is_some() {
+        if self.world.stalled() || self.world.departed() || self.world.overspeed() || recent_limit || self.ended.is_some() {
             SystemHealth::Critical
         } else {
             self.autopilot.health()
@@ -449,12 +448,9 @@ impl Vehicle for SimVehicle {
         match self.world.step(&out.command) {
             Ok(v) => {
                 self.last_step.validity = v;
-                for i in 0..2 {
+                for i in 0..sim::events::MAX_EVENTS_PER_STEP {
                     let Some(event) = self.world.events().nth(i) else { break };
-                    let severity = match event {
-                        FlightEvent::StallStarted { .. } | FlightEvent::DepartureStarted { .. } => Severity::Critical,
-                        FlightEvent::StallEnded { .. } | FlightEvent::DepartureEnded { .. } => Severity::Notice,
-                    };
+                    let severity = if event.is_start() { Severity::Critical } else { Severity::Notice };
                     self.notify(severity, event.to_string());
                 }
             }

@@ -44,7 +44,9 @@
 //! and steady the bound allows more nose-up than trim, so it acts only near the stall.
 //! Below the protected airspeed (`STALL_MARGIN` x the 1 g stall speed at the
 //! measured altitude and xi) alpha_lim drops by [`ALPHA_PER_UNDERSPEED`] per m/s
-//! of the shortfall: the nose goes down and height buys the airspeed back (the
+//! of the shortfall, the airspeed taken [`AIRSPEED_LEAD_S`] ahead at its rate
+//! V' from the drag equation (thrust from the applied throttle); the nose goes
+//! down and height buys the airspeed back (the
 //! steady glide at alpha_lim itself is faster than that: the short wing's at
 //! 5000 m flies at 1.03 x stall).
 
@@ -64,6 +66,11 @@ pub const ALPHA_MARGIN_RAD: f64 = 0.1 * std::f64::consts::PI / 180.0;
 pub const ALPHA_PER_UNDERSPEED: f64 = 2.0 * std::f64::consts::PI / 180.0;
 /// Bandwidth of the limiter's approach to the limit, rad/s.
 pub const ALPHA_LIMIT_BANDWIDTH_RAD_S: f64 = 2.0;
+/// How far ahead the limiter looks at the airspeed, s: it protects the airspeed
+/// that V + V' t will have, so a bleeding airspeed lowers the nose before the
+/// margin is crossed, not after (the phugoid of a controller that still wants
+/// its height would otherwise dip below the stall speed).
+pub const AIRSPEED_LEAD_S: f64 = 4.0;
 
 /// A change of the engine's state.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -167,9 +174,16 @@ pub fn alpha_limit(aircraft: &Aircraft, xi: f64) -> f64 {
 }
 
 /// The elevator (rad) after the angle-of-attack limiter at the measured
-/// longitudinal state, protecting `stall_margin` x the 1 g stall speed (see the
-/// module docs), inside the elevator's travel.
-pub fn limit_elevator(aircraft: &Aircraft, xi: f64, state: &LonVector, elevator: f64, stall_margin: f64) -> f64 {
+/// longitudinal state and applied throttle (fraction), protecting `stall_margin`
+/// x the 1 g stall speed (see the module docs), inside the elevator's travel.
+pub fn limit_elevator(
+    aircraft: &Aircraft,
+    xi: f64,
+    state: &LonVector,
+    throttle_applied: f64,
+    elevator: f64,
+    stall_margin: f64,
+) -> f64 {
     let xi = xi.clamp(0.0, 1.0);
     let (v, alpha, q, h) = (state[idx::AIRSPEED], state[idx::ALPHA], state[idx::PITCH_RATE], state[idx::ALTITUDE]);
     let gamma = state[idx::THETA] - alpha;
@@ -179,6 +193,7 @@ pub fn limit_elevator(aircraft: &Aircraft, xi: f64, state: &LonVector, elevator:
         && q.is_finite()
         && h.is_finite()
         && elevator.is_finite()
+        && throttle_applied.is_finite()
         && v > 1.0)
     {
         return elevator;
@@ -186,11 +201,15 @@ pub fn limit_elevator(aircraft: &Aircraft, xi: f64, state: &LonVector, elevator:
     let c = aircraft.aero_at(xi);
     let qbar_s = 0.5 * density(h) * v * v * aircraft.wing_area(xi);
     let scale = aircraft.pitch_inertia_kg_m2 / (qbar_s * aircraft.mean_chord_m);
-    let lift = qbar_s * sim::dynamics::coefficients(aircraft, xi, v, alpha, q, elevator).lift;
+    let coeffs = sim::dynamics::coefficients(aircraft, xi, v, alpha, q, elevator);
+    let lift = qbar_s * coeffs.lift;
     let weight = aircraft.mass_kg * sim::atmosphere::G0;
     let alpha_rate = q - (lift - weight * gamma.cos()) / (aircraft.mass_kg * v);
     let w = ALPHA_LIMIT_BANDWIDTH_RAD_S;
-    let shortfall = (stall_margin * sim::stall::stall_speed_1g(aircraft, h, xi) - v).max(0.0);
+    let thrust = sim::dynamics::thrust(aircraft, throttle_applied.clamp(0.0, 1.0));
+    let airspeed_rate = (thrust * alpha.cos() - qbar_s * coeffs.drag) / aircraft.mass_kg - sim::atmosphere::G0 * gamma.sin();
+    let v_ahead = v + AIRSPEED_LEAD_S * airspeed_rate.min(0.0);
+    let shortfall = (stall_margin * sim::stall::stall_speed_1g(aircraft, h, xi) - v_ahead).max(0.0);
     let limit = alpha_limit(aircraft, xi) - ALPHA_PER_UNDERSPEED * shortfall;
     let cm_wanted = w * w * scale * (limit - alpha) - 2.0 * w * scale * alpha_rate;
     let q_hat = aircraft.mean_chord_m * q / (2.0 * v);
@@ -280,13 +299,13 @@ mod tests {
         let a = Aircraft::default_aircraft();
         let t = sim::trim(&a, 45.0, 5000.0, 0.0, 0.0).unwrap();
         let x = t.state.lon();
-        assert_eq!(limit_elevator(&a, 0.0, &x, t.controls.elevator, 1.02), t.controls.elevator);
+        assert_eq!(limit_elevator(&a, 0.0, &x, t.controls.throttle, t.controls.elevator, 1.02), t.controls.elevator);
         let mut near = x;
         near[idx::ALPHA] = alpha_limit(&a, 0.0);
         // Pitching up faster than the path curves: alpha is rising.
         near[idx::PITCH_RATE] = 0.3;
         let full_up = a.elevator_min();
-        let limited = limit_elevator(&a, 0.0, &near, full_up, 1.02);
+        let limited = limit_elevator(&a, 0.0, &near, t.controls.throttle, full_up, 1.02);
         // Nose-up is negative elevator here (C_m,de < 0): the limiter's bound is
         // nose-down of the elevator that balances the moment at the limit.
         let c = a.aero_at(0.0);

@@ -1086,7 +1086,14 @@ impl Autopilot {
             let out = self.controller.step(&ctx);
             self.held.elevator = if protect && (self.engine.failed() || self.underspeed) {
                 let margin = self.setpoints.settings().stall_margin;
-                crate::energy::limit_elevator(&self.aircraft, obs.xi, &obs.state.lon(), out.elevator, margin)
+                crate::energy::limit_elevator(
+                    &self.aircraft,
+                    obs.xi,
+                    &obs.state.lon(),
+                    obs.throttle_applied,
+                    out.elevator,
+                    margin,
+                )
             } else {
                 out.elevator
             };

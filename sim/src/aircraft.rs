@@ -32,6 +32,11 @@ pub struct Aircraft {
     /// Thrust at full throttle, N, along the body x axis through the c.g.
     /// (the paper's T_dt per percent is this divided by 100).
     pub max_thrust_n: f64,
+    /// Never-exceed speed V_NE, equivalent airspeed m/s: beyond it the airframe is
+    /// outside its structural envelope. Absent: the CS-23 value from the aircraft's
+    /// own fastest level flight ([`crate::envelope::cs23_never_exceed_eas_mps`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub never_exceed_eas_mps: Option<f64>,
     pub aero: AeroCoefficients,
     pub actuators: ActuatorLimits,
 }
@@ -229,6 +234,9 @@ impl Aircraft {
         positive("mean_chord_m", self.mean_chord_m)?;
         positive("span_min_m", self.span_min_m)?;
         positive("max_thrust_n", self.max_thrust_n)?;
+        if let Some(vne) = self.never_exceed_eas_mps {
+            positive("never_exceed_eas_mps", vne)?;
+        }
         if !(self.span_max_m.is_finite() && self.span_max_m > self.span_min_m) {
             return Err(("span_max_m", format!("must exceed span_min_m ({}), got {}", self.span_min_m, self.span_max_m)));
         }
@@ -328,6 +336,12 @@ impl Aircraft {
             ));
         }
         Ok(())
+    }
+
+    /// Never-exceed speed, equivalent airspeed m/s: the file's value, else the CS-23
+    /// value from the envelope (infinite when the aircraft cannot fly level at sea level).
+    pub fn never_exceed_eas_mps(&self) -> f64 {
+        self.never_exceed_eas_mps.or_else(|| crate::envelope::cs23_never_exceed_eas_mps(self)).unwrap_or(f64::INFINITY)
     }
 
     /// Span b(xi), m. xi = (b - b_min) / (b_max - b_min).

@@ -62,6 +62,18 @@ pub fn isa(altitude_m: f64) -> Result<Air, AtmosphereError> {
     })
 }
 
+/// ISA sea-level density, kg/m^3.
+pub fn sea_level_density() -> f64 {
+    P0 / (R_AIR * T0)
+}
+
+/// Equivalent airspeed, m/s: the true airspeed scaled to the sea-level density
+/// with the same dynamic pressure, V_E = V sqrt(rho / rho_0). Structural speed
+/// limits are stated in it. NaN outside the atmosphere's range.
+pub fn equivalent_airspeed(true_airspeed_mps: f64, altitude_m: f64) -> f64 {
+    isa(altitude_m).map_or(f64::NAN, |air| true_airspeed_mps * (air.density / sea_level_density()).sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

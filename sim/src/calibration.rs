@@ -163,7 +163,7 @@ pub fn calibrate(basis: &CalibrationBasis) -> Aircraft {
         let samples: Vec<(f64, f64)> = grid.iter().zip(&points).map(|(&xi, p)| (xi, get(p))).collect();
         Poly::fit(&samples, basis.fit_degree)
     };
-    Aircraft {
+    let mut aircraft = Aircraft {
         name: basis.name.clone(),
         mass_kg: basis.mass_kg,
         pitch_inertia_kg_m2: basis.pitch_inertia_kg_m2,
@@ -171,6 +171,7 @@ pub fn calibrate(basis: &CalibrationBasis) -> Aircraft {
         span_min_m: basis.span_min_m,
         span_max_m: basis.span_max_m,
         max_thrust_n: basis.max_thrust_n,
+        never_exceed_eas_mps: None,
         aero: AeroCoefficients {
             cl0: fit(|p| p.cl0),
             cl_alpha_per_rad: fit(|p| p.cl_alpha),
@@ -193,7 +194,9 @@ pub fn calibrate(basis: &CalibrationBasis) -> Aircraft {
             alpha_max_deg: basis.alpha_max_deg,
         },
         actuators: basis.actuators.clone(),
-    }
+    };
+    aircraft.never_exceed_eas_mps = crate::envelope::cs23_never_exceed_eas_mps(&aircraft);
+    aircraft
 }
 
 /// The text of `sim/aircraft/default.toml`.

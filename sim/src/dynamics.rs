@@ -221,6 +221,12 @@ pub fn density(altitude: f64) -> f64 {
     atmosphere::isa(h).map(|air| air.density).unwrap_or(f64::NAN)
 }
 
+/// Thrust at a throttle fraction, N: proportional to the throttle, independent of
+/// airspeed and altitude (the paper's propulsion model).
+pub fn thrust(aircraft: &Aircraft, throttle: f64) -> f64 {
+    aircraft.max_thrust_n * throttle
+}
+
 /// Aerodynamic forces plus disturbance, and thrust.
 pub fn forces(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w: &DisturbanceVector) -> Forces {
     let (v, alpha, q) = (x[idx::AIRSPEED], x[idx::ALPHA], x[idx::PITCH_RATE]);
@@ -230,7 +236,7 @@ pub fn forces(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w:
         lift: qbar_s * c.lift + w[0],
         drag: qbar_s * c.drag + w[1],
         pitch_moment: qbar_s * aircraft.mean_chord_m * c.pitch_moment + w[2],
-        thrust: aircraft.max_thrust_n * u[idx::THROTTLE],
+        thrust: thrust(aircraft, u[idx::THROTTLE]),
     }
 }
 

@@ -63,6 +63,24 @@ pub fn speed_range(aircraft: &Aircraft, altitude: f64, xi: f64, gamma: f64) -> R
     Ok(SpeedRange { min_airspeed, max_airspeed })
 }
 
+/// Sea-level xi grid over which the never-exceed speed's V_H is searched.
+const NEVER_EXCEED_XI_STEPS: usize = 20;
+
+/// Never-exceed speed, equivalent airspeed m/s, from the aircraft's fastest level
+/// flight V_H (full thrust, sea level, the fastest xi) by the CS-23 chain: the design
+/// cruising speed V_C taken at its cap 0.9 V_H (CS 23.335(a)), the design dive speed
+/// V_D at its minimum 1.25 V_C (CS 23.335(b)), and V_NE = 0.9 V_D (CS 23.1505(a)):
+/// V_NE = 1.0125 V_H. The paper gives no structural data; this is the speed a
+/// certification-minded designer would placard for an airframe of this performance.
+/// `None` when the aircraft has no level flight at sea level.
+pub fn cs23_never_exceed_eas_mps(aircraft: &Aircraft) -> Option<f64> {
+    let v_h = (0..=NEVER_EXCEED_XI_STEPS)
+        .filter_map(|i| speed_range(aircraft, 0.0, i as f64 / NEVER_EXCEED_XI_STEPS as f64, 0.0).ok())
+        .map(|r| r.max_airspeed)
+        .fold(f64::NAN, f64::max);
+    v_h.is_finite().then_some(0.9 * 1.25 * 0.9 * v_h)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -78,5 +96,15 @@ mod tests {
         assert!(trim(&a, short.min_airspeed, 5000.0, 0.0, 0.0).is_ok());
         assert!(trim(&a, short.min_airspeed - 0.01, 5000.0, 0.0, 0.0).is_err());
         assert!(trim(&a, long.max_airspeed + 0.01, 5000.0, 1.0, 0.0).is_err());
+    }
+
+    /// V_NE sits just above the fastest level flight, and the shipped aircraft carries it.
+    #[test]
+    fn never_exceed_speed_follows_the_fastest_level_flight() {
+        let a = Aircraft::default_aircraft();
+        let vne = cs23_never_exceed_eas_mps(&a).unwrap();
+        let fastest = (0..=10).map(|i| speed_range(&a, 0.0, i as f64 / 10.0, 0.0).unwrap().max_airspeed).fold(0.0, f64::max);
+        assert!(vne > fastest && vne < 1.02 * fastest, "V_NE {vne} against V_H {fastest}");
+        assert_eq!(a.never_exceed_eas_mps(), vne);
     }
 }

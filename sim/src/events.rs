@@ -1,13 +1,13 @@
-//! Typed flight events from the truth state: stall and departure (loss of pitch
-//! control). A small pure monitor, allocation-free per observation.
+//! Typed flight events from the truth state: stall, departure (loss of pitch
+//! control) and overspeed. A small pure monitor, allocation-free per observation.
 //!
 //! ```text
 //! let mut monitor = FlightEventMonitor::new(&aircraft, EventSettings::default())?;
 //! // each tick, after the plant's step:
 //! for event in monitor.observe(plant.state(), plant.xi(), dt) { ... }
 //! ```
-//! [`FlightEventMonitor::observe`] returns at most one stall and one departure
-//! event per call, each once, when it starts or ends:
+//! [`FlightEventMonitor::observe`] returns at most one event of each kind per
+//! call ([`MAX_EVENTS_PER_STEP`] in all), each once, when it starts or ends:
 //! - Stall: alpha above the stall angle at the current xi
 //!   ([`crate::stall::stall_alpha`]) or below the negative stall angle, for
 //!   longer than [`EventSettings::stall_dwell_s`] (0.5 s: about one short-period
@@ -23,6 +23,9 @@
 //!   both the structure and the lift the wing has (about 1 g at 40 m/s for the
 //!   short wing), so a sustained 60 deg/s is rotation the path does not follow:
 //!   tumbling. It ends when both are back inside their bounds.
+//! - Overspeed: the equivalent airspeed above the aircraft's never-exceed speed
+//!   ([`Aircraft::never_exceed_eas_mps`]) at once (a structural limit has no
+//!   dwell); it ends when back below.
 //!
 //! Events carry the numbers (alpha, stall angle, theta, q) and the monitor's
 //! time, the sum of the `dt` it was given.
@@ -32,6 +35,9 @@ use thiserror::Error;
 use crate::aircraft::Aircraft;
 use crate::dynamics::State;
 use crate::stall::{stall_alpha, stall_alpha_negative};
+
+/// The most events one observation yields: one stall, one departure, one overspeed event.
+pub const MAX_EVENTS_PER_STEP: usize = 3;
 
 /// Thresholds of the monitor; see the module docs for why these numbers.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -118,6 +124,35 @@ pub enum FlightEvent {
         duration_s: f64,
         time_s: f64,
     },
+    /// The equivalent airspeed is past the never-exceed speed.
+    OverspeedStarted {
+        equivalent_airspeed_mps: f64,
+        never_exceed_eas_mps: f64,
+        time_s: f64,
+    },
+    OverspeedEnded {
+        duration_s: f64,
+        time_s: f64,
+    },
+}
+
+impl FlightEvent {
+    /// True for the start of an event (the aircraft left its envelope), false for its end.
+    pub fn is_start(&self) -> bool {
+        matches!(self, Self::StallStarted { .. } | Self::DepartureStarted { .. } | Self::OverspeedStarted { .. })
+    }
+
+    /// The monitor's time when the event was decided, s.
+    pub fn time_s(&self) -> f64 {
+        match self {
+            Self::StallStarted { time_s, .. }
+            | Self::StallEnded { time_s, .. }
+            | Self::DepartureStarted { time_s, .. }
+            | Self::DepartureEnded { time_s, .. }
+            | Self::OverspeedStarted { time_s, .. }
+            | Self::OverspeedEnded { time_s, .. } => *time_s,
+        }
+    }
 }
 
 /// Watches the truth state for stall and departure; see the module docs.
@@ -134,6 +169,9 @@ pub struct FlightEventMonitor {
     rate_s: f64,
     /// When the current departure began (None: not departed).
     departed_at: Option<f64>,
+    never_exceed_eas_mps: f64,
+    /// When the current overspeed began (None: below V_NE).
+    overspeed_at: Option<f64>,
 }
 
 impl FlightEventMonitor {
@@ -149,6 +187,8 @@ impl FlightEventMonitor {
             stalled: false,
             rate_s: 0.0,
             departed_at: None,
+            never_exceed_eas_mps: aircraft.never_exceed_eas_mps(),
+            overspeed_at: None,
         })
     }
 
@@ -166,12 +206,38 @@ impl FlightEventMonitor {
         self.departed_at.is_some()
     }
 
+    /// True while the equivalent airspeed is past the never-exceed speed.
+    pub fn overspeed(&self) -> bool {
+        self.overspeed_at.is_some()
+    }
+
     /// Observes the state after a step of `dt` s at shape xi; yields the events
-    /// that start or end now (at most one stall and one departure event).
+    /// that start or end now (at most one of each kind).
     pub fn observe(&mut self, state: &State, xi: f64, dt: f64) -> impl Iterator<Item = FlightEvent> {
         let dt = if dt.is_finite() { dt.max(0.0) } else { 0.0 };
         self.time_s += dt;
-        [self.observe_stall(state, xi, dt), self.observe_departure(state, dt)].into_iter().flatten()
+        let events: [Option<FlightEvent>; MAX_EVENTS_PER_STEP] =
+            [self.observe_stall(state, xi, dt), self.observe_departure(state, dt), self.observe_overspeed(state)];
+        events.into_iter().flatten()
+    }
+
+    fn observe_overspeed(&mut self, state: &State) -> Option<FlightEvent> {
+        let eas = crate::atmosphere::equivalent_airspeed(state.airspeed, state.altitude.max(0.0));
+        match (self.overspeed_at, eas > self.never_exceed_eas_mps) {
+            (None, true) => {
+                self.overspeed_at = Some(self.time_s);
+                Some(FlightEvent::OverspeedStarted {
+                    equivalent_airspeed_mps: eas,
+                    never_exceed_eas_mps: self.never_exceed_eas_mps,
+                    time_s: self.time_s,
+                })
+            }
+            (Some(since), false) => {
+                self.overspeed_at = None;
+                Some(FlightEvent::OverspeedEnded { duration_s: self.time_s - since, time_s: self.time_s })
+            }
+            _ => None,
+        }
     }
 
     fn observe_stall(&mut self, state: &State, xi: f64, dt: f64) -> Option<FlightEvent> {
@@ -270,6 +336,10 @@ impl std::fmt::Display for FlightEvent {
                 write!(f, "DEPARTURE: pitch rate {:.0} deg/s, control lost", pitch_rate_radps.to_degrees())
             }
             FlightEvent::DepartureEnded { duration_s, .. } => write!(f, "Pitch control regained after {duration_s:.1} s"),
+            FlightEvent::OverspeedStarted { equivalent_airspeed_mps, never_exceed_eas_mps, .. } => {
+                write!(f, "OVERSPEED: EAS {equivalent_airspeed_mps:.1} m/s past VNE {never_exceed_eas_mps:.1}")
+            }
+            FlightEvent::OverspeedEnded { duration_s, .. } => write!(f, "Below VNE again after {duration_s:.1} s"),
         }
     }
 }
@@ -285,6 +355,23 @@ mod tests {
 
     fn run(monitor: &mut FlightEventMonitor, states: impl Iterator<Item = State>, dt: f64) -> Vec<FlightEvent> {
         states.flat_map(|s| monitor.observe(&s, 0.0, dt).collect::<Vec<_>>()).collect()
+    }
+
+    /// Past V_NE (equivalent airspeed) is an overspeed at once, reported once, and
+    /// its end once; the same true airspeed high up is no overspeed.
+    #[test]
+    fn overspeed_is_judged_on_the_equivalent_airspeed() {
+        let a = Aircraft::default_aircraft();
+        let vne = a.never_exceed_eas_mps();
+        let mut m = FlightEventMonitor::new(&a, EventSettings::default()).unwrap();
+        let at = |v: f64, h: f64| State { airspeed: v, alpha: 0.02, theta: 0.02, altitude: h, ..State::default() };
+        let fast_low = (0..50).map(|_| at(vne + 1.0, 0.0)).chain((0..10).map(|_| at(vne - 1.0, 0.0)));
+        let events = run(&mut m, fast_low, 0.01);
+        assert_eq!(events.len(), 2, "{events:?}");
+        assert!(matches!(events[0], FlightEvent::OverspeedStarted { time_s, .. } if (time_s - 0.01).abs() < 1e-9));
+        assert!(matches!(events[1], FlightEvent::OverspeedEnded { duration_s, .. } if (duration_s - 0.5).abs() < 1e-9));
+        // At 5000 m, V_NE + 1 m/s true is about 0.78 x V_NE equivalent.
+        assert!(run(&mut m, (0..50).map(|_| at(vne + 1.0, 5000.0)), 0.01).is_empty());
     }
 
     /// 0.3 s past the stall angle is a gust, not a stall; 1 s is a stall, reported

@@ -20,7 +20,7 @@ use crate::actuators::{ActuatorCommand, ActuatorFaults, Actuators};
 use crate::aircraft::Aircraft;
 use crate::disturbance::{DisturbanceError, DisturbanceField, DisturbanceSpec};
 use crate::dynamics::{density, Disturbance, State};
-use crate::events::{EventSettings, EventSettingsError, FlightEvent, FlightEventMonitor};
+use crate::events::{EventSettings, EventSettingsError, FlightEvent, FlightEventMonitor, MAX_EVENTS_PER_STEP};
 use crate::lateral::WindDrift;
 use crate::plant::{Plant, PlantError, Validity};
 use crate::sensors::{SensorError, SensorNoise, Sensors};
@@ -59,8 +59,8 @@ pub struct World {
     ground_distance_m: f64,
     /// Stall and departure, judged on the truth after every step.
     monitor: FlightEventMonitor,
-    /// The events of the last step (at most one stall and one departure event).
-    events: [Option<FlightEvent>; 2],
+    /// The events of the last step (at most one of each kind).
+    events: [Option<FlightEvent>; MAX_EVENTS_PER_STEP],
 }
 
 impl World {
@@ -88,7 +88,7 @@ impl World {
             ground_velocity_ne_mps: trim.state.velocity_ne(),
             ground_distance_m: 0.0,
             monitor: FlightEventMonitor::new(&aircraft_for_monitor, EventSettings::default())?,
-            events: [None, None],
+            events: [None; MAX_EVENTS_PER_STEP],
         })
     }
 
@@ -104,7 +104,7 @@ impl World {
         let (vn, ve) = self.ground_velocity_ne_mps;
         self.ground_distance_m += vn.hypot(ve) * self.step_s;
         self.tick += 1;
-        self.events = [None, None];
+        self.events = [None; MAX_EVENTS_PER_STEP];
         let (state, xi) = (*self.plant.state(), self.plant.xi());
         for (slot, event) in self.events.iter_mut().zip(self.monitor.observe(&state, xi, self.step_s)) {
             *slot = Some(event);
@@ -112,7 +112,7 @@ impl World {
         Ok(validity)
     }
 
-    /// The stall and departure events that started or ended in the last step.
+    /// The stall, departure and overspeed events that started or ended in the last step.
     pub fn events(&self) -> impl Iterator<Item = FlightEvent> + '_ {
         self.events.iter().flatten().copied()
     }
@@ -125,6 +125,11 @@ impl World {
     /// Departed now (pitch control lost).
     pub fn departed(&self) -> bool {
         self.monitor.departed()
+    }
+
+    /// Past the never-exceed speed now.
+    pub fn overspeed(&self) -> bool {
+        self.monitor.overspeed()
     }
 
     /// What the sensors read now: the truth at its ground position, with noise.

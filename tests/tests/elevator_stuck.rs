@@ -1,7 +1,8 @@
 //! The elevator sticks during the morph (missions/faults/elevator-stuck-morph.toml):
 //! with only the throttle left no bare controller keeps control. None stalls or
-//! departs by the monitor's bounds, but every one dives out of the airframe's
-//! airspeed box and loses height, and the verdict says so by name.
+//! departs by the monitor's bounds, but every one dives past the never-exceed
+//! speed and out of the scenario's bands, and the verdict says so by name: the
+//! always-on `no_overspeed` fails the dive even without the scenario's bands.
 
 use autopilot::control::ControllerKind;
 use missions::Scenario;
@@ -25,7 +26,9 @@ fn elevator_stuck_during_the_morph_fails_by_name() {
         eprintln!("{kind}: failed {failed:?}, V max {v_max:.1} m/s, h min {h_min:.0} m");
         assert!(!c.passed, "{kind}");
         assert!(
-            failed.contains(&"pass[0].airspeed_band_mps") && failed.contains(&"pass[0].altitude_band_m"),
+            failed.contains(&"pass[0].airspeed_band_mps")
+                && failed.contains(&"pass[0].altitude_band_m")
+                && failed.contains(&"no_overspeed"),
             "{kind}: {failed:?}"
         );
         assert!(!failed.contains(&"no_stall") && !failed.contains(&"no_departure"), "{kind}: {failed:?}");

@@ -6,12 +6,10 @@
 //! - alpha never above `sim::stall::stall_alpha` at the current xi;
 //! - the lift coefficient flown never above C_Lmax, i.e. the airspeed never below
 //!   the stall speed at the load factor flown, V_s,1g sqrt(n);
-//! - the airspeed against the 1 g stall speed V_s,1g at the current xi and
-//!   altitude: in AUTO at least 0.97 x during the pushover (10..20 s: the glide
-//!   is entered from 1.036 x stall with the airspeed bleeding at 1.3 m/s^2, and
-//!   the load factor is below 1 while the path bends down), at least 1.0 x from
-//!   20 s; the bare controllers, whose reference stays the scenario's level
-//!   trim at 40 m/s, at least 0.95 x;
+//! - the airspeed never below the 1 g stall speed V_s,1g at the current xi and
+//!   altitude from the fault on, bare controllers (whose reference stays the
+//!   scenario's level trim at 40 m/s) and AUTO alike: the limiter protects the
+//!   airspeed it will have ([`autopilot::energy::AIRSPEED_LEAD_S`] ahead);
 //! - in AUTO, energy height h + V^2 / (2 g) lost over 20..90 s at the sink rate
 //!   of the zero-thrust glide at the mean airspeed flown, within 15 % (the
 //!   waypoint turn at about 50 s is in the window), and the reference altitude
@@ -110,7 +108,7 @@ fn auto_glides_at_best_glide_without_stalling() {
         eprintln!("auto {kind}: {m:?}");
         assert!(m.alpha_over_stall_deg < 0.0, "{kind}: {m:?}");
         assert!(m.cl_ratio < 1.0, "{kind}: {m:?}");
-        assert!(m.speed_ratio_pushover >= 0.97 && m.speed_ratio_glide >= 1.0, "{kind}: {m:?}");
+        assert!(m.speed_ratio_pushover.min(m.speed_ratio_glide) >= 1.0, "{kind}: {m:?}");
         assert!((m.sink_mps / m.glide_sink_mps - 1.0).abs() < 0.15, "{kind}: {m:?}");
         assert!(m.frozen_s <= 2.0, "{kind}: {m:?}");
     }
@@ -123,7 +121,7 @@ fn bare_controllers_keep_alpha_below_stall() {
         eprintln!("bare {kind}: {m:?}");
         assert!(m.alpha_over_stall_deg < 0.0, "{kind}: {m:?}");
         assert!(m.cl_ratio < 1.0, "{kind}: {m:?}");
-        assert!(m.speed_ratio_pushover.min(m.speed_ratio_glide) >= 0.95, "{kind}: {m:?}");
+        assert!(m.speed_ratio_pushover.min(m.speed_ratio_glide) >= 1.0, "{kind}: {m:?}");
     }
 }
 
