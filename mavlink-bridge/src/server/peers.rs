@@ -1,0 +1,164 @@
+//! Sending: the peer table (one MAVLink sequence and signing link per peer), replies,
+//! broadcasts, COMMAND_ACK and STATUSTEXT, and the tlog record of everything sent.
+
+use super::*;
+
+impl Server<'_> {
+    /// Sends the first `len` bytes of the transmit buffer to `to`.
+    pub(super) fn send_encoded(&mut self, len: usize, to: SocketAddr) {
+        match self.socket.try_send_to(&self.tx_raw.raw_bytes()[..len], to) {
+            Ok(_) => self.stats.tx_packets += 1,
+            Err(e) => {
+                self.stats.tx_errors += 1;
+                // Log the first error and then every power of two, so a dead peer
+                // cannot flood the log but the problem stays visible.
+                if self.stats.tx_errors.is_power_of_two() {
+                    warn!(%to, errors = self.stats.tx_errors, "send failed: {e}");
+                }
+            }
+        }
+    }
+
+    pub(super) fn record(&mut self, bytes: &[u8]) {
+        record_into(&mut self.tlog, &mut self.stats, bytes);
+    }
+
+    /// Records the first `len` bytes of the transmit buffer (no copy: the tlog and the
+    /// buffer are disjoint fields).
+    pub(super) fn record_encoded(&mut self, len: usize) {
+        record_into(&mut self.tlog, &mut self.stats, &self.tx_raw.raw_bytes()[..len]);
+    }
+
+    pub(super) fn peer_index(&mut self, addr: SocketAddr) -> Option<usize> {
+        self.peers.iter().position(|p| p.addr == addr)
+    }
+
+    /// Encodes `msg` into the transmit buffer, signed for link `link_id` when signing;
+    /// returns the frame's length.
+    pub(super) fn encode(&mut self, seq: u8, msg: &MavMessage, link_id: u8) -> usize {
+        let header = self.header(seq);
+        wire::encode(&mut self.tx_raw, header, msg, self.signing.is_some());
+        self.seal(link_id)
+    }
+
+    /// Signs the frame in the transmit buffer (when signing) for link `link_id`; returns
+    /// its length.
+    pub(super) fn seal(&mut self, link_id: u8) -> usize {
+        if let Some(signing) = &mut self.signing {
+            signing.sign(&mut self.tx_raw, link_id, signing::timestamp_now());
+        }
+        self.tx_raw.raw_bytes().len()
+    }
+
+    /// Encodes `msg` for peer `index` (its own sequence) and sends it.
+    pub(super) fn send_to_peer(&mut self, index: usize, msg: &MavMessage, log: bool) {
+        let Some(peer) = self.peers.get_mut(index) else {
+            return;
+        };
+        let seq = peer.seq;
+        peer.seq = peer.seq.wrapping_add(1);
+        let (to, link_id) = (peer.addr, peer.link_id);
+        let len = self.encode(seq, msg, link_id);
+        if log {
+            self.record_encoded(len);
+        }
+        self.send_encoded(len, to);
+    }
+
+    /// Sends `msg` to `to` only (a reply). Replies to a peer not in the table (table
+    /// full) use sequence 0.
+    pub(super) fn send_to(&mut self, to: SocketAddr, msg: &MavMessage) {
+        match self.peer_index(to) {
+            Some(i) => self.send_to_peer(i, msg, true),
+            None => {
+                let len = self.encode(0, msg, UNLISTED_LINK_ID);
+                self.record_encoded(len);
+                self.send_encoded(len, to);
+            }
+        }
+    }
+
+    /// Sends `msg` to every peer; the tlog gets it once.
+    pub(super) fn broadcast(&mut self, msg: &MavMessage) {
+        if self.peers.is_empty() {
+            if self.tlog.is_some() {
+                let len = self.encode(0, msg, UNLISTED_LINK_ID);
+                self.record_encoded(len);
+            }
+            return;
+        }
+        for i in 0..self.peers.len() {
+            self.send_to_peer(i, msg, i == 0);
+        }
+    }
+
+    pub(super) fn send_ack(&mut self, to: SocketAddr, sysid: u8, compid: u8, command: u16, result: MavResult) {
+        let (seq, link_id) = match self.peer_index(to) {
+            Some(i) => {
+                let s = self.peers[i].seq;
+                self.peers[i].seq = s.wrapping_add(1);
+                (s, self.peers[i].link_id)
+            }
+            None => (0, UNLISTED_LINK_ID),
+        };
+        let header = self.header(seq);
+        // MAVLink: progress of an IN_PROGRESS answer, UINT8_MAX when unknown (a build's is).
+        let progress = if result == MavResult::MAV_RESULT_IN_PROGRESS { u8::MAX } else { 0 };
+        let signed = self.signing.is_some();
+        wire::encode_command_ack(&mut self.tx_raw, header, command, (result as u8, progress), sysid, compid, signed);
+        let len = self.seal(link_id);
+        self.record_encoded(len);
+        self.send_encoded(len, to);
+        self.stats.acks += 1;
+        match result {
+            MavResult::MAV_RESULT_ACCEPTED => self.stats.acks_accepted += 1,
+            MavResult::MAV_RESULT_DENIED => self.stats.acks_denied += 1,
+            _ => {}
+        }
+    }
+
+    pub(super) fn statustext(&mut self, severity: MavSeverity, text: &str) {
+        // One STATUSTEXT carries 50 bytes. Longer texts go out in chunks sharing a
+        // non-zero id (MAVLink 2), ended by a chunk shorter than 50 bytes, so that
+        // MAVProxy and QGroundControl show the whole reason, not its first 50 bytes.
+        let text: String = text.chars().filter(char::is_ascii).collect();
+        if text.len() <= STATUSTEXT_LEN {
+            let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA { severity, text: text.as_str().into(), id: 0, chunk_seq: 0 });
+            self.broadcast(&msg);
+            return;
+        }
+        self.statustext_id = self.statustext_id.checked_add(1).unwrap_or(1);
+        let id = self.statustext_id;
+        let chunks: Vec<&str> = text.as_bytes().chunks(STATUSTEXT_LEN).filter_map(|c| std::str::from_utf8(c).ok()).collect();
+        let ends_short = text.len() % STATUSTEXT_LEN != 0;
+        for (seq, chunk) in chunks.iter().copied().chain((!ends_short).then_some("")).enumerate() {
+            let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA { severity, text: chunk.into(), id, chunk_seq: seq as u8 });
+            self.broadcast(&msg);
+        }
+    }
+
+    pub(super) fn touch_peer(&mut self, from: SocketAddr) {
+        let now = Instant::now();
+        if let Some(p) = self.peers.iter_mut().find(|p| p.addr == from) {
+            p.last_heard = Some(now);
+        } else if self.peers.len() < MAX_PEERS {
+            info!(%from, "new MAVLink peer");
+            let link_id = self.next_link_id;
+            // 1..=255, then round again: link ids only need to differ between the peers
+            // of the moment, and at most 32 are tracked.
+            self.next_link_id = self.next_link_id % 255 + 1;
+            self.peers.push(Peer { addr: from, last_heard: Some(now), permanent: false, seq: 0, link_id });
+        }
+    }
+}
+
+fn record_into(tlog: &mut Option<Tlog>, stats: &mut BridgeStats, bytes: &[u8]) {
+    if let Some(tlog) = tlog {
+        if let Err(e) = tlog.record(bytes) {
+            stats.tlog_errors += 1;
+            if stats.tlog_errors.is_power_of_two() {
+                warn!("tlog write failed: {e}");
+            }
+        }
+    }
+}
