@@ -14,6 +14,7 @@
 //! - [`pacing`]: the vehicle thread's driver behind the bridge (paced or lockstep).
 //! - [`faults`]: the fault parameters (and scenario faults) to what each layer applies.
 //! - [`deadline`]: the deadline monitor: control-step wall time against its budget.
+//! - [`logging`]: stderr logging that survives a closed stderr.
 //! - [`bench`]: `morphsim bench-load`, N ground stations against `morphsim serve`.
 
 pub mod bench;
@@ -21,6 +22,7 @@ pub mod deadline;
 pub mod faults;
 pub mod flight;
 pub mod junit;
+pub mod logging;
 pub mod output;
 pub mod pacing;
 pub mod plots;

@@ -176,16 +176,11 @@ impl AircraftArg {
 }
 
 fn main() -> ExitCode {
-    tracing_subscriber::fmt()
-        .with_env_filter(
-            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-        )
-        .with_writer(std::io::stderr)
-        .init();
+    morphsim::logging::init();
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            morphsim::logging::eprint_line(&format!("error: {e:#}"));
             ExitCode::from(2)
         }
     }
@@ -467,7 +462,11 @@ fn sweep_cmd(path: &Path, sets: &[String], o: &SweepOpts, aircraft: &Aircraft) -
         .with_context(|| format!("scenario {}", path.display()))?;
     let has_gust = base.disturbance.iter().any(|d| matches!(d, sim::disturbance::DisturbanceSpec::Gust { .. }));
     if o.seeds > 1 && !has_gust {
-        eprintln!("note: {} has no gust disturbance, so its {} seeds fly alike", path.display(), o.seeds);
+        morphsim::logging::eprint_line(&format!(
+            "note: {} has no gust disturbance, so its {} seeds fly alike",
+            path.display(),
+            o.seeds
+        ));
     }
     std::fs::create_dir_all(&o.out).with_context(|| format!("creating {}", o.out.display()))?;
     let jobs = o.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
@@ -547,7 +546,7 @@ fn fly_cmd(
     if json {
         say!("{text}");
         for line in &not_built {
-            eprintln!("{line}");
+            morphsim::logging::eprint_line(line);
         }
     } else {
         say!("scenario {}: {}", scenario.name, if passed { "PASSED" } else { "FAILED" });

@@ -1,6 +1,6 @@
 //! `morphsim serve`: runs the vehicle on its own fixed-step thread and the MAVLink
 //! bridge on a single-threaded tokio runtime; they talk over the bridge's bounded
-//! channels. Ctrl-C or SIGTERM stops both cleanly: the tlog is flushed and synced,
+//! channels. Ctrl-C, SIGTERM or SIGHUP stops both cleanly: the tlog is flushed and synced,
 //! the run summary ([`RunSummary`], `--summary`, or beside the tlog) written
 //! atomically, exit code 0. A killed run (SIGKILL) loses at most the last second of
 //! tlog (it is flushed every second) and may end in half a frame, which readers skip.
@@ -18,7 +18,7 @@ use mavlink_bridge::link::stop_flag;
 use mavlink_bridge::signing::SigningKey;
 use mavlink_bridge::{vehicle_link, Bridge, BridgeConfig, BridgeStats, Identity};
 use missions::Scenario;
-use morphsim::output::write_atomic;
+use morphsim::output::{check_writable, write_atomic};
 use morphsim::pacing::{self, Pacing, SPEEDUP_RANGE};
 use morphsim::vehicle::{Builds, SimVehicle, VehicleSetup};
 use serde::Serialize;
@@ -104,6 +104,8 @@ pub struct RunSummary {
     pub tx_errors: u64,
     /// Tlog writes that failed.
     pub tlog_errors: u64,
+    /// Log lines lost because stderr could not be written (closed pipe).
+    pub log_write_errors: u64,
     /// Control steps that needed a fallback (the vehicle's CTRL_FAIL count at the end).
     pub controller_fallbacks: u64,
     /// Control steps whose computation took longer than their share of wall time
@@ -133,6 +135,7 @@ impl RunSummary {
             tx_packets: stats.tx_packets,
             tx_errors: stats.tx_errors,
             tlog_errors: stats.tlog_errors,
+            log_write_errors: morphsim::logging::write_errors(),
             controller_fallbacks: last.ctrl_fail_count,
             deadline_misses: last.ctrl_deadline_misses,
         }
@@ -162,7 +165,7 @@ fn parse_addr(s: &str) -> Result<SocketAddr, String> {
     s.to_socket_addrs().map_err(|e| format!("{s}: {e}"))?.next().ok_or_else(|| format!("{s}: no address"))
 }
 
-/// Runs the server until Ctrl-C or SIGTERM.
+/// Runs the server until Ctrl-C, SIGTERM or SIGHUP.
 pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     let mut config = BridgeConfig::for_instance(args.instance);
     config.identity = args.identity;
@@ -180,6 +183,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         config.signing = Some(read_signing_key(path)?);
     }
     let summary_file = summary_path(&args);
+    if let Some(path) = &summary_file {
+        check_writable(path).with_context(|| format!("run summary {}: cannot be written", path.display()))?;
+    }
 
     let aircraft = match &args.aircraft {
         Some(p) => Aircraft::from_file(p)?,
@@ -255,20 +261,21 @@ fn load_params(vehicle: &mut SimVehicle, path: &std::path::Path) -> anyhow::Resu
     Ok(())
 }
 
-/// Completes on Ctrl-C, or SIGTERM on Unix (what test harnesses and service managers
-/// send).
+/// Completes on Ctrl-C, or SIGTERM or SIGHUP on Unix (what test harnesses and
+/// service managers send; a closed terminal or SSH session).
 async fn shutdown_signal() {
     #[cfg(unix)]
     {
         use tokio::signal::unix::{signal, SignalKind};
-        match signal(SignalKind::terminate()) {
-            Ok(mut term) => {
+        match (signal(SignalKind::terminate()), signal(SignalKind::hangup())) {
+            (Ok(mut term), Ok(mut hup)) => {
                 tokio::select! {
                     _ = tokio::signal::ctrl_c() => {}
                     _ = term.recv() => {}
+                    _ = hup.recv() => {}
                 }
             }
-            Err(_) => {
+            _ => {
                 let _ = tokio::signal::ctrl_c().await;
             }
         }

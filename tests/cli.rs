@@ -296,3 +296,89 @@ fn sweep_refuses_bad_keys_with_exit_2_naming_them() {
     }
     assert!(!dir.join("sweep.csv").exists(), "nothing flies on bad input");
 }
+
+/// `morphsim serve` on an ephemeral port with `extra` arguments, stderr piped; returns
+/// once it logged that it serves, with what it logged so far.
+fn serve_started(extra: &[&str]) -> (std::process::Child, std::io::BufReader<std::process::ChildStderr>, String) {
+    use std::io::BufRead as _;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_morphsim"))
+        .args(["serve", "--listen", "127.0.0.1:0", "--out", "127.0.0.1:9", "--speedup", "4"])
+        .args(extra)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("serve starts");
+    let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    let mut logged = String::new();
+    while !logged.contains("serving MAVLink") {
+        let mut line = String::new();
+        assert!(stderr.read_line(&mut line).unwrap() > 0, "serve ended before serving: {logged}");
+        logged.push_str(&line);
+    }
+    (child, stderr, logged)
+}
+
+fn signal(child: &std::process::Child, name: &str) {
+    let status = Command::new("kill").args([&format!("-{name}"), &child.id().to_string()]).status().expect("kill runs");
+    assert!(status.success());
+}
+
+/// Waits at most `within` for the child to end.
+fn wait_within(child: &mut std::process::Child, within: std::time::Duration) -> Option<std::process::ExitStatus> {
+    let deadline = std::time::Instant::now() + within;
+    while std::time::Instant::now() < deadline {
+        if let Some(status) = child.try_wait().unwrap() {
+            return Some(status);
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    None
+}
+
+#[test]
+fn a_closed_stderr_is_counted_and_the_run_ends_cleanly_with_its_summary() {
+    let dir = scratch("closed-stderr");
+    let summary = dir.join("run.summary.json");
+    let _ = std::fs::remove_file(&summary);
+    let (mut child, stderr, logged) = serve_started(&["--summary", summary.to_str().unwrap()]);
+    assert!(!logged.contains('\u{1b}'), "colour codes on a stderr that is not a terminal: {logged:?}");
+    // The log collector goes away: every further log line meets EPIPE.
+    drop(stderr);
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    signal(&child, "TERM");
+    let status = wait_within(&mut child, std::time::Duration::from_secs(20)).expect("serve stops");
+    assert!(status.success(), "{status:?}");
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&summary).expect("summary written")).unwrap();
+    assert!(v["log_write_errors"].as_u64().unwrap() > 0, "{v}");
+}
+
+#[test]
+fn sighup_stops_serve_like_sigterm() {
+    let dir = scratch("sighup");
+    let summary = dir.join("run.summary.json");
+    let _ = std::fs::remove_file(&summary);
+    let (mut child, _stderr, _) = serve_started(&["--summary", summary.to_str().unwrap()]);
+    signal(&child, "HUP");
+    let status = wait_within(&mut child, std::time::Duration::from_secs(20)).expect("serve stops");
+    assert!(status.success(), "{status:?}");
+    assert!(summary.exists(), "no run summary after SIGHUP");
+}
+
+#[test]
+fn an_unwritable_summary_path_is_refused_at_the_start() {
+    let dir = scratch("summary-path");
+    let bad = dir.join("no-such-dir").join("run.summary.json");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_morphsim"))
+        .args(["serve", "--listen", "127.0.0.1:0", "--out", "127.0.0.1:9", "--summary", bad.to_str().unwrap()])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let status = wait_within(&mut child, std::time::Duration::from_secs(10)).expect("refused at once, not after the run");
+    assert_eq!(status.code(), Some(2));
+    let mut err = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+    assert!(err.contains("run.summary.json"), "{err}");
+}

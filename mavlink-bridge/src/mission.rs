@@ -34,7 +34,7 @@
 //!   current item (success shows in MISSION_CURRENT, failure in a STATUSTEXT).
 //! - Fence and rally types are answered MAV_MISSION_UNSUPPORTED.
 //!
-//! State is bounded: at most [`MAX_UPLOADS`] uploads at once (one per peer), each of at
+//! State is bounded: at most [`MAX_UPLOADS`] uploads at once (one per source address), each of at
 //! most [`MAX_ITEMS`] items and removed on completion or timeout.
 
 // MISSION_REQUEST and MISSION_ITEM are deprecated in the dialect, but ArduPilot, its
@@ -62,7 +62,7 @@ use crate::wire::RawMissionItem;
 pub const ITEM_TIMEOUT: Duration = Duration::from_millis(1500);
 /// Resends before an upload is given up (the specification's maximum).
 pub const MAX_RETRIES: u8 = 5;
-/// Uploads in progress at once (each from its own peer).
+/// Uploads in progress at once (each from its own source address).
 pub const MAX_UPLOADS: usize = 4;
 /// How long a finished upload's result is kept to answer a retransmitted last item.
 const DONE_MEMORY: Duration = Duration::from_secs(3);
@@ -340,7 +340,15 @@ impl MissionService {
             Self::warn(format!("Mission refused: {items} items, at most {MAX_ITEMS}"), out);
             return Self::ack(key, MavMissionResult::MAV_MISSION_NO_SPACE, m.mission_type, out);
         }
-        if !self.uploads.contains_key(&key) && self.uploads.len() >= MAX_UPLOADS {
+        // One upload per source address: a new one from the same socket (any system
+        // or component id) replaces its stalled one, so one socket cannot hold every
+        // slot. One the vehicle is deciding is left to finish.
+        self.uploads.retain(|k, up| k.0 != key.0 || up.waiting_vehicle);
+        if self.uploads.keys().any(|k| k.0 == key.0) {
+            Self::warn("Mission refused: an upload from this address is being decided".into(), out);
+            return Self::ack(key, MavMissionResult::MAV_MISSION_DENIED, m.mission_type, out);
+        }
+        if self.uploads.len() >= MAX_UPLOADS {
             Self::warn("Mission refused: too many uploads at once".into(), out);
             return Self::ack(key, MavMissionResult::MAV_MISSION_DENIED, m.mission_type, out);
         }
@@ -782,5 +790,20 @@ mod tests {
         out.clear();
         s.on_request(KEY, 2, MavMissionType::MAV_MISSION_TYPE_MISSION, false, &f.view(), &mut out);
         assert_eq!(acks(&out), [MavMissionResult::MAV_MISSION_INVALID_SEQUENCE]);
+    }
+    #[test]
+    fn one_socket_under_many_system_ids_holds_one_upload_and_the_real_gcs_gets_in() {
+        let mut s = MissionService::new(Identity::ArdupilotPlane);
+        let mut out = Vec::new();
+        let now = Instant::now();
+        let attacker = SocketAddr::from(([127, 0, 0, 1], 40000));
+        for sysid in 1..=2 * MAX_UPLOADS as u8 {
+            s.on_count((attacker, sysid, 190), &count(3), now, &mut out);
+        }
+        assert_eq!(s.uploads.len(), 1, "each new one replaced the stalled one from the same address");
+        out.clear();
+        s.on_count(KEY, &count(3), now, &mut out);
+        assert!(acks(&out).is_empty(), "{out:?}");
+        assert!(matches!(&out[0], Effect::Reply { msg: MavMessage::MISSION_REQUEST(r), .. } if r.seq == 0));
     }
 }

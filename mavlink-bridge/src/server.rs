@@ -61,8 +61,22 @@ pub const INSTANCE_PORT_STRIDE: u16 = 10;
 /// Peers learnt from traffic that stay silent this long are dropped (ground stations
 /// send a heartbeat every second).
 const PEER_TIMEOUT: Duration = Duration::from_secs(30);
-/// Most peers tracked at once; further talkers are served replies but get no stream.
+/// Most peers tracked at once. A new talker when the table is full takes the place
+/// of the least recently heard peer that is neither an `--out` target nor a recent
+/// commander (see [`COMMANDER_GRACE`]).
 const MAX_PEERS: usize = 32;
+/// A peer that sent a command this recently is not evicted for a newcomer: a ground
+/// station in use keeps its telemetry.
+const COMMANDER_GRACE: Duration = Duration::from_secs(10);
+/// Reply bytes (everything sent to one peer only, except COMMAND_ACKs and the reasons
+/// of refusals, which answer the peer's own commands one for one) per peer per second,
+/// and the burst allowed: a parameter list is about 1.8 kB, a 100-item mission
+/// download about 5 kB, so clients never meet it, while one datagram can no longer
+/// make the server send thousands of packets.
+const REPLY_BYTES_PER_S: f64 = 16_384.0;
+/// PARAM_VALUEs of one peer's parameter list sent per scheduler tick (10 ms): the list
+/// is queued and paced, as ArduPilot's `queued_param_send` does, not sent at once.
+const PARAMS_PER_TICK: usize = 4;
 /// A command equal to the sender's previous one within this window is a retransmission:
 /// it is answered again with the first outcome, not executed again. A COMMAND_LONG with
 /// confirmation 0 is by definition a first transmission and always executes; COMMAND_INT
@@ -162,6 +176,12 @@ pub struct BridgeStats {
     pub acks_accepted: u64,
     /// ACKs with MAV_RESULT_DENIED.
     pub acks_denied: u64,
+    /// Replies not sent because their peer had used its reply budget.
+    pub replies_dropped: u64,
+    /// Peers dropped from a full table for a new talker.
+    pub peers_evicted: u64,
+    /// New talkers not taken into a table full of `--out` targets and recent commanders.
+    pub peers_refused: u64,
     /// With a signing key: frames ignored because they were not signed.
     pub rx_unsigned: u64,
     /// With a signing key: frames ignored because their signature was wrong.
@@ -215,20 +235,23 @@ impl Bridge {
         let mut housekeeping = tokio::time::interval(Duration::from_secs(1));
         tokio::pin!(shutdown);
         let result = loop {
+            // Biased toward the timers and the vehicle, receiving last: a socket that
+            // stays readable (a flood) must never starve the streams, the heartbeat
+            // or the answers to commands already taken.
             tokio::select! {
                 biased;
                 () = &mut shutdown => break Ok(()),
+                _ = tick.tick() => server.service_streams(),
+                _ = housekeeping.tick() => server.housekeeping(),
+                Some(done) = done_rx.recv() => server.on_completion(done),
+                Some((ticket, outcome)) = follow_ups.recv() => server.on_follow_up(ticket, outcome),
+                Some(notice) = notices.recv() => server.on_notice(&notice),
+                Some(seq) = reached.recv() => server.on_reached(seq),
                 received = socket.recv_from(&mut rx_buf) => match received {
                     Ok((n, from)) => server.on_datagram(&rx_buf[..n], from),
                     Err(e) if transient(&e) => debug!("recv: {e}"),
                     Err(e) => break Err(BridgeError::Socket(e)),
                 },
-                Some(done) = done_rx.recv() => server.on_completion(done),
-                Some((ticket, outcome)) = follow_ups.recv() => server.on_follow_up(ticket, outcome),
-                Some(notice) = notices.recv() => server.on_notice(&notice),
-                Some(seq) = reached.recv() => server.on_reached(seq),
-                _ = tick.tick() => server.service_streams(),
-                _ = housekeeping.tick() => server.housekeeping(),
             }
         };
         server.close_tlog();
@@ -272,6 +295,12 @@ struct Peer {
     seq: u8,
     /// Signing link id of the frames sent to this peer: each peer is its own link.
     link_id: u8,
+    /// When it last sent a command (COMMAND_LONG, COMMAND_INT, SET_MODE).
+    commanded: Option<Instant>,
+    /// Index of the next PARAM_VALUE of a parameter list in flight.
+    param_next: Option<usize>,
+    /// What it may still be sent as replies.
+    replies: peers::ReplyBudget,
 }
 
 /// Link id of signed frames that go to no peer in the table (the tlog when nobody
@@ -283,12 +312,24 @@ const UNLISTED_LINK_ID: u8 = 0;
 enum Responder {
     /// COMMAND_ACK to the sender.
     Ack { to: SocketAddr, sysid: u8, compid: u8, command: u16, key: SenderKey, cmd_key: [u32; 10] },
-    /// PARAM_VALUE of `index` to every peer.
-    ParamValue { index: usize },
-    /// Nobody (SET_POSITION_TARGET has no ACK); denials still raise a STATUSTEXT.
-    Silent,
+    /// PARAM_VALUE of `index` to every peer (a PARAM_SET from `to`).
+    ParamValue { index: usize, to: SocketAddr },
+    /// Nobody (SET_POSITION_TARGET has no ACK); denials still raise a STATUSTEXT to `to`.
+    Silent { to: SocketAddr },
     /// The mission protocol, which answers with a MISSION_ACK or MISSION_CURRENT.
     Mission { key: PeerKey, op: MissionOp },
+}
+
+impl Responder {
+    /// Who asked: the reason of a refusal goes to it alone, as ArduPilot sends a
+    /// command's replies on the channel it came from (one client's refused commands
+    /// must not flood every operator's console).
+    fn requester(&self) -> SocketAddr {
+        match *self {
+            Responder::Ack { to, .. } | Responder::ParamValue { to, .. } | Responder::Silent { to } => to,
+            Responder::Mission { key, .. } => key.0,
+        }
+    }
 }
 
 type SenderKey = (SocketAddr, u8, u8);
@@ -362,6 +403,8 @@ struct Server<'a> {
     next_link_id: u8,
     /// Signing rejects already announced by STATUSTEXT.
     rejects_reported: u64,
+    /// The reply budget all peers outside the table share.
+    unlisted_replies: peers::ReplyBudget,
 }
 
 impl<'a> Server<'a> {
@@ -373,10 +416,8 @@ impl<'a> Server<'a> {
         done_tx: mpsc::Sender<Completion>,
     ) -> Self {
         let now = Instant::now();
-        let peers: Vec<Peer> = (1u8..)
-            .zip(&config.outs)
-            .map(|(link_id, &addr)| Peer { addr, last_heard: None, permanent: true, seq: 0, link_id })
-            .collect();
+        let peers: Vec<Peer> =
+            (1u8..).zip(&config.outs).map(|(link_id, &addr)| Peer::new(addr, None, true, link_id, now)).collect();
         let next_link_id = (peers.len() % 255) as u8 + 1;
         let signing = config.signing.clone().map(Signing::new);
         let streams =
@@ -388,6 +429,7 @@ impl<'a> Server<'a> {
             signing,
             next_link_id,
             rejects_reported: 0,
+            unlisted_replies: peers::ReplyBudget::full(now),
             missions,
             effects: Vec::with_capacity(8),
             last_mission: (t.mission_seq, t.mission_count),

@@ -34,6 +34,7 @@ impl Server<'_> {
     pub(super) fn dispatch(&mut self, action: Action, responder: Responder, from: SocketAddr) {
         if let Responder::Ack { key, cmd_key, .. } = responder {
             self.recent.insert(key, Recent { cmd_key, at: Instant::now(), result: None, owed: 0 });
+            self.note_commander(from);
         }
         match action {
             Action::Reply(result, reason) => self.finish(responder, result, reason.as_deref()),
@@ -166,7 +167,7 @@ impl Server<'_> {
                 MavResult::MAV_RESULT_ACCEPTED => MavSeverity::MAV_SEVERITY_INFO,
                 _ => MavSeverity::MAV_SEVERITY_WARNING,
             };
-            self.statustext(severity, reason);
+            self.statustext_to(Some(responder.requester()), severity, reason);
         }
         match responder {
             Responder::Ack { to, sysid, compid, command, key, cmd_key } => {
@@ -182,14 +183,14 @@ impl Server<'_> {
                     self.send_ack(to, sysid, compid, command, result);
                 }
             }
-            Responder::ParamValue { index } => {
+            Responder::ParamValue { index, .. } => {
                 // Always answer with the value now held (the new one, or the old one
                 // after a refusal): the vehicle republished parameters before replying.
                 if let Some(v) = self.param_value(index) {
                     self.broadcast(&v);
                 }
             }
-            Responder::Silent => {}
+            Responder::Silent { .. } => {}
             Responder::Mission { key, op } => {
                 // Rare (one per upload, clear or set-current): a fresh buffer is fine.
                 let mut effects = Vec::new();

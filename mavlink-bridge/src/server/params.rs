@@ -1,4 +1,6 @@
-//! The parameter protocol's replies.
+//! The parameter protocol's replies. A PARAM_REQUEST_LIST queues the list for its
+//! peer, sent a few values per scheduler tick within the peer's reply budget; a repeat
+//! while it is in flight restarts nothing, so one datagram of requests costs one list.
 
 use super::*;
 
@@ -17,5 +19,44 @@ impl Server<'_> {
                 ParamKind::Int => MavParamType::MAV_PARAM_TYPE_INT32,
             },
         }))
+    }
+
+    /// PARAM_REQUEST_LIST from `from`: queues its list unless one is in flight.
+    pub(super) fn request_param_list(&mut self, from: SocketAddr) {
+        match self.peer_index(from) {
+            Some(i) => {
+                let peer = &mut self.peers[i];
+                if peer.param_next.is_none() {
+                    peer.param_next = Some(0);
+                }
+            }
+            None => debug!(%from, "PARAM_REQUEST_LIST from a peer outside the table: not served"),
+        }
+    }
+
+    /// Sends the next values of every queued parameter list.
+    pub(super) fn service_param_lists(&mut self, now: Instant) {
+        // The longest PARAM_VALUE frame: MAVLink 2 header and CRC, payload, signature.
+        const PARAM_VALUE_FRAME_MAX: usize = 12 + 25 + 13;
+        let count = self.vehicle.params.borrow().len();
+        for i in 0..self.peers.len() {
+            for _ in 0..PARAMS_PER_TICK {
+                let Some(next) = self.peers[i].param_next else {
+                    break;
+                };
+                // Over budget the list waits (nothing is dropped) until it refills.
+                if !self.peers[i].replies.allows(PARAM_VALUE_FRAME_MAX, now) {
+                    break;
+                }
+                let to = self.peers[i].addr;
+                match self.param_value(next) {
+                    Some(v) => {
+                        self.reply(Some(i), to, &v);
+                        self.peers[i].param_next = (next + 1 < count).then_some(next + 1);
+                    }
+                    None => self.peers[i].param_next = None,
+                }
+            }
+        }
     }
 }

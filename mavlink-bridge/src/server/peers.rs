@@ -65,9 +65,41 @@ impl Server<'_> {
         self.send_encoded(len, to);
     }
 
-    /// Sends `msg` to `to` only (a reply). Replies to a peer not in the table (table
-    /// full) use sequence 0.
+    /// Sends `msg` to `to` only (a reply), within the peer's reply budget; over it,
+    /// the reply is dropped and counted. Replies to a peer not in the table use
+    /// sequence 0 and share one budget.
     pub(super) fn send_to(&mut self, to: SocketAddr, msg: &MavMessage) {
+        let index = self.peer_index(to);
+        self.reply(index, to, msg);
+    }
+
+    /// [`Server::send_to`] for peer `index` (or none); whether it was sent.
+    pub(super) fn reply(&mut self, index: Option<usize>, to: SocketAddr, msg: &MavMessage) -> bool {
+        let now = Instant::now();
+        let (seq, link_id) = index.map_or((0, UNLISTED_LINK_ID), |i| (self.peers[i].seq, self.peers[i].link_id));
+        let len = self.encode(seq, msg, link_id);
+        let budget = match index {
+            Some(i) => &mut self.peers[i].replies,
+            None => &mut self.unlisted_replies,
+        };
+        if !budget.take(len, now) {
+            self.stats.replies_dropped += 1;
+            if self.stats.replies_dropped.is_power_of_two() {
+                warn!(%to, dropped = self.stats.replies_dropped, "reply budget used up: replies dropped");
+            }
+            return false;
+        }
+        if let Some(i) = index {
+            self.peers[i].seq = seq.wrapping_add(1);
+        }
+        self.record_encoded(len);
+        self.send_encoded(len, to);
+        true
+    }
+
+    /// Sends `msg` to `to` outside the reply budget: what answers one of the peer's own
+    /// commands one for one (the reason of a refusal, before its ACK).
+    pub(super) fn answer(&mut self, to: SocketAddr, msg: &MavMessage) {
         match self.peer_index(to) {
             Some(i) => self.send_to_peer(i, msg, true),
             None => {
@@ -117,14 +149,22 @@ impl Server<'_> {
         }
     }
 
+    /// A STATUSTEXT to every peer: vehicle events, CRITICAL ones included, reach every
+    /// operator at once.
     pub(super) fn statustext(&mut self, severity: MavSeverity, text: &str) {
+        self.statustext_to(None, severity, text);
+    }
+
+    /// A STATUSTEXT to `to` alone (outside its reply budget: it answers one of its
+    /// requests), or to every peer.
+    pub(super) fn statustext_to(&mut self, to: Option<SocketAddr>, severity: MavSeverity, text: &str) {
         // One STATUSTEXT carries 50 bytes. Longer texts go out in chunks sharing a
         // non-zero id (MAVLink 2), ended by a chunk shorter than 50 bytes, so that
         // MAVProxy and QGroundControl show the whole reason, not its first 50 bytes.
         let text: String = text.chars().filter(char::is_ascii).collect();
         if text.len() <= STATUSTEXT_LEN {
             let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA { severity, text: text.as_str().into(), id: 0, chunk_seq: 0 });
-            self.broadcast(&msg);
+            self.send_text(to, &msg);
             return;
         }
         self.statustext_id = self.statustext_id.checked_add(1).unwrap_or(1);
@@ -133,7 +173,14 @@ impl Server<'_> {
         let ends_short = text.len() % STATUSTEXT_LEN != 0;
         for (seq, chunk) in chunks.iter().copied().chain((!ends_short).then_some("")).enumerate() {
             let msg = MavMessage::STATUSTEXT(STATUSTEXT_DATA { severity, text: chunk.into(), id, chunk_seq: seq as u8 });
-            self.broadcast(&msg);
+            self.send_text(to, &msg);
+        }
+    }
+
+    fn send_text(&mut self, to: Option<SocketAddr>, msg: &MavMessage) {
+        match to {
+            Some(to) => self.answer(to, msg),
+            None => self.broadcast(msg),
         }
     }
 
@@ -141,14 +188,88 @@ impl Server<'_> {
         let now = Instant::now();
         if let Some(p) = self.peers.iter_mut().find(|p| p.addr == from) {
             p.last_heard = Some(now);
-        } else if self.peers.len() < MAX_PEERS {
-            info!(%from, "new MAVLink peer");
-            let link_id = self.next_link_id;
-            // 1..=255, then round again: link ids only need to differ between the peers
-            // of the moment, and at most 32 are tracked.
-            self.next_link_id = self.next_link_id % 255 + 1;
-            self.peers.push(Peer { addr: from, last_heard: Some(now), permanent: false, seq: 0, link_id });
+            return;
         }
+        if self.peers.len() >= MAX_PEERS {
+            let Some(evict) = self.evictable(now) else {
+                self.stats.peers_refused += 1;
+                if self.stats.peers_refused.is_power_of_two() {
+                    warn!(%from, refused = self.stats.peers_refused, "peer table full of --out targets and recent commanders: new peer not served streams");
+                }
+                return;
+            };
+            let old = self.peers.remove(evict);
+            self.stats.peers_evicted += 1;
+            // Every eviction is worth knowing, but a squatter flood must not flood the log.
+            if self.stats.peers_evicted.is_power_of_two() {
+                warn!(new = %from, dropped = %old.addr, evicted = self.stats.peers_evicted, "peer table full ({MAX_PEERS}): least recently heard peer dropped");
+            }
+        }
+        info!(%from, "new MAVLink peer");
+        let link_id = self.next_link_id;
+        // 1..=255, then round again: link ids only need to differ between the peers
+        // of the moment, and at most 32 are tracked.
+        self.next_link_id = self.next_link_id % 255 + 1;
+        self.peers.push(Peer::new(from, Some(now), false, link_id, now));
+    }
+
+    /// The peer a newcomer replaces in a full table: the least recently heard that is
+    /// not an `--out` target and has not commanded within [`COMMANDER_GRACE`].
+    fn evictable(&self, now: Instant) -> Option<usize> {
+        self.peers
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| !p.permanent && !p.commanded.is_some_and(|t| now - t < COMMANDER_GRACE))
+            .min_by_key(|(_, p)| p.last_heard)
+            .map(|(i, _)| i)
+    }
+
+    /// Notes that peer `from` sent a command (it is then not evicted for a while).
+    pub(super) fn note_commander(&mut self, from: SocketAddr) {
+        if let Some(i) = self.peer_index(from) {
+            self.peers[i].commanded = Some(Instant::now());
+        }
+    }
+}
+
+impl Peer {
+    pub(super) fn new(addr: SocketAddr, last_heard: Option<Instant>, permanent: bool, link_id: u8, now: Instant) -> Self {
+        Peer { addr, last_heard, permanent, seq: 0, link_id, commanded: None, param_next: None, replies: ReplyBudget::full(now) }
+    }
+}
+
+/// A token bucket of reply bytes: [`REPLY_BYTES_PER_S`] refilled each second, at most
+/// that many saved.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ReplyBudget {
+    bytes: f64,
+    at: Instant,
+}
+
+impl ReplyBudget {
+    pub(super) fn full(now: Instant) -> Self {
+        ReplyBudget { bytes: REPLY_BYTES_PER_S, at: now }
+    }
+
+    fn refill(&mut self, now: Instant) {
+        let dt_s = now.saturating_duration_since(self.at).as_secs_f64();
+        self.bytes = (self.bytes + dt_s * REPLY_BYTES_PER_S).min(REPLY_BYTES_PER_S);
+        self.at = now;
+    }
+
+    /// Whether `len` bytes may be sent now.
+    pub(super) fn allows(&mut self, len: usize, now: Instant) -> bool {
+        self.refill(now);
+        self.bytes >= len as f64
+    }
+
+    /// Takes `len` bytes if they may be sent now.
+    pub(super) fn take(&mut self, len: usize, now: Instant) -> bool {
+        let ok = self.allows(len, now);
+        if ok {
+            self.bytes -= len as f64;
+        }
+        ok
     }
 }
 

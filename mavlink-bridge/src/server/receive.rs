@@ -113,15 +113,10 @@ impl Server<'_> {
                 }
                 let t = *self.vehicle.telemetry.borrow();
                 let action = translate::altitude(m.alt, m.coordinate_frame as u8, &t);
-                self.dispatch(action, Responder::Silent, from);
+                self.dispatch(action, Responder::Silent { to: from }, from);
             }
             MavMessage::PARAM_REQUEST_LIST(m) if self.for_us(m.target_system, m.target_component) => {
-                let count = self.vehicle.params.borrow().len();
-                for i in 0..count {
-                    if let Some(v) = self.param_value(i) {
-                        self.send_to(from, &v);
-                    }
-                }
+                self.request_param_list(from);
             }
             MavMessage::PARAM_REQUEST_READ(m) => {
                 if !self.for_us(m.target_system, m.target_component) {
@@ -146,11 +141,11 @@ impl Server<'_> {
                 match index {
                     Some(index) => {
                         let command = VehicleCommand::SetParam { index, value: f64::from(m.param_value) };
-                        self.dispatch(Action::Vehicle(command), Responder::ParamValue { index }, from);
+                        self.dispatch(Action::Vehicle(command), Responder::ParamValue { index, to: from }, from);
                     }
                     None => {
                         let text = format!("PARAM_SET: no parameter {name}");
-                        self.statustext(MavSeverity::MAV_SEVERITY_WARNING, &text);
+                        self.statustext_to(Some(from), MavSeverity::MAV_SEVERITY_WARNING, &text);
                     }
                 }
             }

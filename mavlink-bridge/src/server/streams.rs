@@ -48,6 +48,7 @@ impl Server<'_> {
     pub(super) fn service_streams(&mut self) {
         let t = *self.vehicle.telemetry.borrow();
         let now = Instant::now();
+        self.service_param_lists(now);
         let mut effects = std::mem::take(&mut self.effects);
         self.missions.poll(now, &mut effects);
         self.run_effects(&mut effects);
