@@ -106,6 +106,11 @@ pub struct RunSummary {
     pub tlog_errors: u64,
     /// Log lines lost because stderr could not be written (closed pipe).
     pub log_write_errors: u64,
+    /// Replies dropped over a peer's reply budget.
+    pub replies_dropped: u64,
+    /// Peers dropped from a full table for a new talker, and talkers not taken in.
+    pub peers_evicted: u64,
+    pub peers_refused: u64,
     /// Control steps that needed a fallback (the vehicle's CTRL_FAIL count at the end).
     pub controller_fallbacks: u64,
     /// Control steps whose computation took longer than their share of wall time
@@ -136,6 +141,9 @@ impl RunSummary {
             tx_errors: stats.tx_errors,
             tlog_errors: stats.tlog_errors,
             log_write_errors: morphsim::logging::write_errors(),
+            replies_dropped: stats.replies_dropped,
+            peers_evicted: stats.peers_evicted,
+            peers_refused: stats.peers_refused,
             controller_fallbacks: last.ctrl_fail_count,
             deadline_misses: last.ctrl_deadline_misses,
         }
@@ -241,6 +249,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     if let Some(path) = summary_file {
         let json = serde_json::to_vec_pretty(&summary).context("encoding the run summary")?;
         write_atomic(&path, &json).with_context(|| format!("writing the run summary {}", path.display()))?;
+    }
+    if let (Some(path), true) = (&args.tlog, stats.tlog_errors > 0) {
+        bail!("tlog {} is incomplete: {} writes failed", path.display(), stats.tlog_errors);
     }
     Ok(())
 }

@@ -27,6 +27,12 @@ fn cases() -> Vec<(&'static str, String, &'static [&'static str], &'static [&'st
         ("nan.toml", GOOD_SCENARIO.replace("5000.0", "nan"), FLY, &["initial.altitude_m"]),
         ("range.toml", GOOD_SCENARIO.replace("xi = 0.0", "xi = 3.0"), FLY, &["initial.xi"]),
         ("negative.toml", GOOD_SCENARIO.replace("10.0", "-1.0"), FLY, &["duration_s"]),
+        (
+            "steps.toml",
+            format!("{}\n[integration]\nstep_s = 1e-9\noutput_step_s = 0.1\n", GOOD_SCENARIO.replace("10.0", "86400.0")),
+            FLY,
+            &["duration_s", "integration.step_s", "at most"],
+        ),
         ("served.toml", GOOD_SCENARIO.replace("40.0", "inf"), SERVE_SCENARIO, &["initial.airspeed_mps"]),
         ("empty.toml", String::new(), FLY, &["missing field"]),
         ("plane.toml", aircraft.replace("span_max_m = 12.0", "span_max_m = 5.0"), TRIM, &["span_max_m"]),

@@ -382,3 +382,22 @@ fn an_unwritable_summary_path_is_refused_at_the_start() {
     std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
     assert!(err.contains("run.summary.json"), "{err}");
 }
+
+#[test]
+fn a_lost_tlog_is_reported_and_serve_exits_non_zero() {
+    let dir = scratch("tlog-full");
+    let summary = dir.join("run.summary.json");
+    let _ = std::fs::remove_file(&summary);
+    let (mut child, mut stderr, _) = serve_started(&["--tlog", "/dev/full", "--summary", summary.to_str().unwrap()]);
+    // The tlog is flushed every second: let it fail.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    signal(&child, "TERM");
+    let mut logged = String::new();
+    std::io::Read::read_to_string(&mut stderr, &mut logged).unwrap();
+    let status = wait_within(&mut child, std::time::Duration::from_secs(20)).expect("serve stops");
+    assert!(!status.success(), "a lost tlog must not exit 0");
+    assert!(logged.contains("ERROR") && logged.contains("tlog"), "{logged}");
+    assert!(logged.contains("/dev/full is incomplete"), "{logged}");
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&summary).expect("summary written")).unwrap();
+    assert!(v["tlog_errors"].as_u64().unwrap() > 0, "{v}");
+}

@@ -29,7 +29,7 @@ use mavlink::dialects::ardupilotmega::{
 use mavlink::{MAVLinkV2MessageRaw, MavHeader};
 use tokio::net::UdpSocket;
 use tokio::sync::{mpsc, oneshot, watch};
-use tracing::{debug, info, warn};
+use tracing::{debug, error, info, warn};
 
 use crate::identity::Identity;
 use crate::link::{BridgeLink, CommandSender, SubmitError};
@@ -405,6 +405,8 @@ struct Server<'a> {
     rejects_reported: u64,
     /// The reply budget all peers outside the table share.
     unlisted_replies: peers::ReplyBudget,
+    /// Tlog errors already announced by STATUSTEXT.
+    tlog_errors_reported: u64,
 }
 
 impl<'a> Server<'a> {
@@ -430,6 +432,7 @@ impl<'a> Server<'a> {
             next_link_id,
             rejects_reported: 0,
             unlisted_replies: peers::ReplyBudget::full(now),
+            tlog_errors_reported: 0,
             missions,
             effects: Vec::with_capacity(8),
             last_mission: (t.mission_seq, t.mission_count),
@@ -538,6 +541,7 @@ impl<'a> Server<'a> {
         self.early.clear();
         self.report_signing_rejects();
         self.flush_tlog();
+        self.report_tlog_loss();
     }
 
     /// At most once a second, and only when the count grew: a STATUSTEXT with the
@@ -557,12 +561,24 @@ impl<'a> Server<'a> {
         self.statustext(MavSeverity::MAV_SEVERITY_WARNING, &text);
     }
 
+    /// At most once a second, when the count grew: a STATUSTEXT that the tlog is
+    /// losing records (a full disk), so the operator knows the log is incomplete.
+    fn report_tlog_loss(&mut self) {
+        let errors = self.stats.tlog_errors;
+        if errors == self.tlog_errors_reported {
+            return;
+        }
+        self.tlog_errors_reported = errors;
+        let text = format!("Tlog incomplete: {errors} writes failed");
+        self.statustext(MavSeverity::MAV_SEVERITY_ERROR, &text);
+    }
+
     /// The clean end of the tlog: flushed, synced, closed.
     fn close_tlog(&mut self) {
         if let Some(tlog) = self.tlog.take() {
             if let Err(e) = tlog.close() {
                 self.stats.tlog_errors += 1;
-                warn!("tlog close failed: {e}");
+                error!("tlog close failed, the log is incomplete: {e}");
             }
         }
     }
@@ -571,7 +587,9 @@ impl<'a> Server<'a> {
         if let Some(tlog) = &mut self.tlog {
             if let Err(e) = tlog.flush() {
                 self.stats.tlog_errors += 1;
-                warn!("tlog flush failed: {e}");
+                if self.stats.tlog_errors.is_power_of_two() {
+                    error!(errors = self.stats.tlog_errors, "tlog flush failed, the log is incomplete: {e}");
+                }
             }
         }
     }

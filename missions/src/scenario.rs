@@ -101,6 +101,10 @@ pub enum ScenarioError {
 /// Length of the default scenario around a bare mission file, s.
 pub const MISSION_DURATION_S: f64 = 1800.0;
 
+/// Most integration steps a flight may take (duration_s / integration.step_s): one
+/// day at the default step. A flight records every step, so this bounds its memory.
+pub const MAX_INTEGRATION_STEPS: f64 = 8_640_000.0;
+
 fn default_step() -> f64 {
     0.01
 }
@@ -511,6 +515,15 @@ impl Scenario {
         }
         if !(i.output_step_s.is_finite() && i.output_step_s >= i.step_s) {
             return bad("integration.output_step_s", "must be finite and >= integration.step_s");
+        }
+        if self.duration_s / i.step_s > MAX_INTEGRATION_STEPS {
+            return Err((
+                "duration_s, integration.step_s".to_owned(),
+                format!(
+                    "duration_s / integration.step_s = {:.3e} integration steps, at most {MAX_INTEGRATION_STEPS:.3e} (one day at the default 0.01 s step)",
+                    self.duration_s / i.step_s
+                ),
+            ));
         }
         let mut last_end = 0.0;
         for (n, m) in self.morph.iter().enumerate() {

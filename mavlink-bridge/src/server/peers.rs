@@ -278,7 +278,7 @@ fn record_into(tlog: &mut Option<Tlog>, stats: &mut BridgeStats, bytes: &[u8]) {
         if let Err(e) = tlog.record(bytes) {
             stats.tlog_errors += 1;
             if stats.tlog_errors.is_power_of_two() {
-                warn!("tlog write failed: {e}");
+                error!(errors = stats.tlog_errors, "tlog write failed, the log is incomplete: {e}");
             }
         }
     }
