@@ -180,10 +180,24 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(e) => {
-            morphsim::logging::eprint_line(&format!("error: {e:#}"));
+            morphsim::logging::eprint_line(&format!("error: {}", error_chain(&e)));
             ExitCode::from(2)
         }
     }
+}
+
+/// The error and its causes, each said once: library errors already name their
+/// source in their message, so a cause that the text so far contains is skipped.
+fn error_chain(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let cause = cause.to_string();
+        if !text.contains(&cause) {
+            text.push_str(": ");
+            text.push_str(&cause);
+        }
+    }
+    text
 }
 
 fn run(cli: Cli) -> Result<ExitCode> {

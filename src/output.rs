@@ -163,3 +163,20 @@ pub fn timeseries_csv(records: &[FlightRecord], step_s: f64, output_step_s: f64)
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A write that fails after its temporary file exists leaves no temporary file.
+    #[test]
+    fn a_failed_atomic_write_leaves_no_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("morphsim-output-{}", std::process::id()));
+        let target = dir.join("summary.json");
+        std::fs::create_dir_all(target.join("occupied")).unwrap();
+        assert!(write_atomic(&target, b"{}").is_err());
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).map(|e| e.file_name()).collect();
+        assert_eq!(left, [std::ffi::OsString::from("summary.json")], "temporary files left: {left:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}

@@ -59,14 +59,21 @@ pub(crate) fn render(path: &Path, size: (u32, u32), paint: impl FnOnce(&Area) ->
     register_font();
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp: PathBuf = path.with_file_name(format!(".tmp-{}-{name}", std::process::id()));
-    {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        root.fill(&WHITE)?;
-        paint(&root)?;
-        root.present()?;
+    let rendered = (|| -> PlotResult<()> {
+        {
+            let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+            root.fill(&WHITE)?;
+            paint(&root)?;
+            root.present()?;
+        }
+        std::fs::rename(&tmp, path)?;
+        Ok(())
+    })();
+    if rendered.is_err() {
+        // A full disk must not leave the temporary file behind.
+        let _ = std::fs::remove_file(&tmp);
     }
-    std::fs::rename(&tmp, path)?;
-    Ok(())
+    rendered
 }
 
 /// A whole picture or a part of it.
@@ -393,4 +400,22 @@ pub fn write_plots(dir: &Path, scenario: &Scenario, records: &[FlightRecord]) ->
     draw_altitude(&path, &format!("{name}: altitude profile"), scenario, records, &points)?;
     written.push(path);
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A render that fails after its temporary file exists (here the rename, onto a
+    /// directory; on a full disk, the PNG's write) leaves no temporary file behind.
+    #[test]
+    fn a_failed_render_leaves_no_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("morphsim-plots-{}", std::process::id()));
+        let target = dir.join("blocked.png");
+        std::fs::create_dir_all(target.join("occupied")).unwrap();
+        assert!(render(&target, (32, 32), |_| Ok(())).is_err());
+        let left: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).map(|e| e.file_name()).collect();
+        assert_eq!(left, [std::ffi::OsString::from("blocked.png")], "temporary files left: {left:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

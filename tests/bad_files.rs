@@ -40,6 +40,13 @@ fn cases() -> Vec<(&'static str, String, &'static [&'static str], &'static [&'st
         ("plane-syntax.toml", aircraft.replacen('=', "", 1), TRIM, &["line"]),
         ("not-json.plan", "not json".into(), FLY, &["not JSON"]),
         (
+            "pole.plan",
+            r#"{"fileType": "Plan", "mission": {"plannedHomePosition": [95, 8.5, 488], "items": []}}"#.into(),
+            FLY,
+            &["plannedHomePosition", "latitude 95"],
+        ),
+        ("lon.waypoints", "QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47.4\t500\t488\t1\n".into(), FLY, &["line 2", "longitude 500"]),
+        (
             "bad-item.plan",
             r#"{"fileType": "Plan", "mission": {"items": [{"type":"SimpleItem","command":16,"frame":3,"params":[0,0,0,null,47.4,8.5,"x"]}]}}"#
                 .into(),

@@ -401,3 +401,14 @@ fn a_lost_tlog_is_reported_and_serve_exits_non_zero() {
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&summary).expect("summary written")).unwrap();
     assert!(v["tlog_errors"].as_u64().unwrap() > 0, "{v}");
 }
+
+#[test]
+fn an_os_error_is_said_once() {
+    let taken = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    let addr = taken.local_addr().unwrap().to_string();
+    let out = morphsim(&["serve", "--listen", &addr, "--out", "127.0.0.1:9"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains(&addr), "{err}");
+    assert_eq!(err.matches("os error").count(), 1, "{err}");
+}

@@ -47,6 +47,23 @@ pub struct PlannedHome {
     pub altitude_m: f64,
 }
 
+impl PlannedHome {
+    /// A home on the Earth: latitude within +-90 deg, longitude within +-180 deg, a
+    /// finite altitude; the reason otherwise.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.lat_deg.is_finite() && self.lat_deg.abs() <= 90.0) {
+            return Err(format!("home latitude {} deg is outside [-90, 90]", self.lat_deg));
+        }
+        if !(self.lon_deg.is_finite() && self.lon_deg.abs() <= 180.0) {
+            return Err(format!("home longitude {} deg is outside [-180, 180]", self.lon_deg));
+        }
+        if !self.altitude_m.is_finite() {
+            return Err(format!("home altitude {} m is not finite", self.altitude_m));
+        }
+        Ok(())
+    }
+}
+
 /// A mission read from a file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MissionFile {
@@ -121,7 +138,9 @@ impl MissionFile {
             Some(Value::Array(a)) if a.len() == 3 => {
                 let n =
                     |i: usize| a[i].as_f64().ok_or_else(|| format_err(path, "`mission.plannedHomePosition` must hold 3 numbers"));
-                Some(PlannedHome { lat_deg: n(0)?, lon_deg: n(1)?, altitude_m: n(2)? })
+                let home = PlannedHome { lat_deg: n(0)?, lon_deg: n(1)?, altitude_m: n(2)? };
+                home.validate().map_err(|reason| format_err(path, format!("`mission.plannedHomePosition`: {reason}")))?;
+                Some(home)
             }
             Some(_) => return Err(format_err(path, "`mission.plannedHomePosition` must be [lat, lon, alt]")),
         };
@@ -210,7 +229,9 @@ impl MissionFile {
             let command = whole_u(v[3], 65535.0).ok_or_else(|| item_err(path, at, "command is not a MAV_CMD number"))? as u16;
             let frame_no = whole_u(v[2], 255.0).ok_or_else(|| item_err(path, at, "frame is not a MAV_FRAME number"))? as u8;
             if i == 0 && command == cmd::NAV_WAYPOINT {
-                home = Some(PlannedHome { lat_deg: v[8], lon_deg: v[9], altitude_m: v[10] });
+                let planned = PlannedHome { lat_deg: v[8], lon_deg: v[9], altitude_m: v[10] };
+                planned.validate().map_err(|reason| item_err(path, at, reason))?;
+                home = Some(planned);
                 continue;
             }
             let raw = RawItem { command, frame: frame_no, params: [v[4], v[5], v[6], v[7], v[8], v[9], v[10]] };
