@@ -6,6 +6,9 @@
 //! [`VehicleCommand`], and the real vehicle ([`SimVehicle`]) that validates and carries
 //! it out, stepping between datagrams.
 //!
+//! Last, the same kinds of datagrams go to the real server's entry point over loopback
+//! (the mission service, parameter lists and peer table included).
+//!
 //! Properties: nothing panics or hangs; a frame that fails its checksum yields no frame
 //! (so it cannot reach the vehicle); whatever arrives, the vehicle's state stays finite,
 //! xi and its command stay in [0, 1] and every parameter stays inside its range.
@@ -328,4 +331,76 @@ proptest! {
         f.extend_from_slice(&crc.to_le_bytes());
         feed(&f)?;
     }
+}
+
+/// The real server's entry point: datagrams sent over loopback to the bridge in front
+/// of the real vehicle, so that the peer table, the command bookkeeping, the
+/// parameter and mission services (upload, download, clear, set current, ACK) and the
+/// stream scheduler all see them. Mutated corpus frames and CRC-valid frames with
+/// random payloads of every message the server reads, addressed to the vehicle half
+/// the time. Afterwards the bridge still answers a command, streams still flow, the
+/// vehicle's state is sane, and the bridge stops cleanly (a panic would fail its join).
+#[tokio::test]
+async fn the_real_server_survives_fuzzed_datagrams_mission_service_included() {
+    // Every message id the server's receive path handles, the mission protocol's included.
+    const IDS: &[u32] = &[0, 4, 11, 20, 21, 23, 39, 40, 41, 43, 44, 45, 47, 51, 66, 73, 75, 76, 86, 110, 111];
+    let mut h = common::Harness::start(4.0, |_| {}).await;
+    let corpus = corpus();
+    // A seeded xorshift: the run replays.
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = move |n: usize| {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % n.max(1) as u64) as usize
+    };
+    let datagrams = std::env::var("FUZZ_DATAGRAMS").ok().and_then(|v| v.parse().ok()).unwrap_or(3000usize);
+    for k in 0..datagrams {
+        let datagram = if k % 2 == 0 {
+            let mut frame = corpus[next(corpus.len())].clone();
+            for _ in 0..next(4) {
+                let at = next(frame.len());
+                match next(3) {
+                    0 if !frame.is_empty() => frame[at] ^= 1 << next(8),
+                    1 => frame.truncate(at),
+                    _ => frame.push(next(256) as u8),
+                }
+            }
+            frame
+        } else {
+            let id = IDS[next(IDS.len())];
+            let len = next(64);
+            let mut payload: Vec<u8> = (0..len).map(|_| next(256) as u8).collect();
+            if next(2) == 0 {
+                // Target system and component 1 wherever a message keeps them.
+                for t in [0usize, 1, 2, 3, 4, 5, 30, 31, 32, 33, 50, 51] {
+                    if t < payload.len() && next(2) == 0 {
+                        payload[t] = 1;
+                    }
+                }
+            }
+            let mut f = vec![0xFD, payload.len() as u8, 0, 0, 0, 255, 190];
+            f.extend_from_slice(&id.to_le_bytes()[..3]);
+            f.extend_from_slice(&payload);
+            let crc = mavlink::calculate_crc(&f[1..], MavMessage::extra_crc(id));
+            f.extend_from_slice(&crc.to_le_bytes());
+            f
+        };
+        h.send_bytes(&datagram).await;
+        if k % 50 == 0 {
+            // Let the bridge and the vehicle breathe, and empty the client's buffer.
+            h.drain().await;
+        }
+    }
+    h.drain().await;
+    // Still answering: a fresh command is ACKed and the heartbeat flows.
+    let ask = common::command(MavCmd::MAV_CMD_REQUEST_MESSAGE, [0.0; 7], 0);
+    h.send_v2(&ask).await;
+    let acked = h.acks_during(std::time::Duration::from_secs(2)).await;
+    assert!(acked.iter().any(|a| a.0 == MavCmd::MAV_CMD_REQUEST_MESSAGE as u16), "no ACK after the fuzz: {acked:?}");
+    let _ = h.heartbeat().await;
+    let t = *h.telemetry.borrow();
+    assert!(t.airspeed_mps.is_finite() && t.altitude_amsl_m.is_finite() && (0.0..=1.0).contains(&t.xi));
+    let stats = h.stop().await;
+    assert!(stats.rx_datagrams >= datagrams as u64, "{stats:?}");
 }
