@@ -219,7 +219,7 @@ impl Server<'_> {
         self.peers
             .iter()
             .enumerate()
-            .filter(|(_, p)| !p.permanent && !p.commanded.is_some_and(|t| now - t < COMMANDER_GRACE))
+            .filter(|(_, p)| !p.permanent && p.commanded.is_none_or(|t| now - t >= COMMANDER_GRACE))
             .min_by_key(|(_, p)| p.last_heard)
             .map(|(i, _)| i)
     }
