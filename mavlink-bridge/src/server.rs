@@ -301,6 +301,9 @@ struct Peer {
     param_next: Option<usize>,
     /// What it may still be sent as replies.
     replies: peers::ReplyBudget,
+    /// Its own stream schedule: message intervals are per peer, as ArduPilot's are
+    /// per channel, so one client's SET_MESSAGE_INTERVAL changes nothing for another.
+    streams: Vec<StreamState>,
 }
 
 /// Link id of signed frames that go to no peer in the table (the tlog when nobody
@@ -362,6 +365,11 @@ fn default_interval(spec: &StreamSpec) -> Option<Duration> {
     (spec.default_hz > 0.0).then(|| telemetry::interval_from_secs(1.0 / spec.default_hz))
 }
 
+/// Every stream at its default rate, first due at `now`.
+fn default_streams(now: Instant) -> Vec<StreamState> {
+    STREAMS.iter().map(|spec| StreamState { spec: *spec, interval: default_interval(spec), next_due: now }).collect()
+}
+
 /// Bytes of text one STATUSTEXT carries.
 const STATUSTEXT_LEN: usize = 50;
 
@@ -372,6 +380,7 @@ struct Server<'a> {
     tlog: Option<Tlog>,
     done_tx: mpsc::Sender<Completion>,
     peers: Vec<Peer>,
+    /// The default schedule, for the tlog while no peer is listening.
     streams: Vec<StreamState>,
     recent: HashMap<SenderKey, Recent>,
     pending: HashMap<u64, Responder>,
@@ -422,8 +431,7 @@ impl<'a> Server<'a> {
             (1u8..).zip(&config.outs).map(|(link_id, &addr)| Peer::new(addr, None, true, link_id, now)).collect();
         let next_link_id = (peers.len() % 255) as u8 + 1;
         let signing = config.signing.clone().map(Signing::new);
-        let streams =
-            STREAMS.iter().map(|spec| StreamState { spec: *spec, interval: default_interval(spec), next_due: now }).collect();
+        let streams = default_streams(now);
         let t = *vehicle.telemetry.borrow();
         let unix_now_us = SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_micros() as u64).unwrap_or(0);
         let missions = MissionService::new(config.identity);

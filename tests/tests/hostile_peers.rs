@@ -6,7 +6,11 @@
 //! - a full peer table of squatters, each sending a heartbeat every 20 s: a late
 //!   ground station (heartbeat at about 1 Hz) gets telemetry within 2 s;
 //! - a client's refused commands: their reasons go to that client, not to every
-//!   operator's console.
+//!   operator's console;
+//! - a client that turns every stream off or up to 100 Hz: the others' rates stay.
+
+// Ground stations still send the legacy REQUEST_DATA_STREAM: so does the test.
+#![allow(deprecated)]
 
 use std::net::{SocketAddr, UdpSocket as StdSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -15,6 +19,7 @@ use std::time::Duration;
 
 use mavlink::dialects::ardupilotmega::{
     MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavState, MavType, HEARTBEAT_DATA, PARAM_REQUEST_LIST_DATA,
+    REQUEST_DATA_STREAM_DATA,
 };
 use mavlink::{MAVLinkV2MessageRaw, MavHeader};
 use mavlink_bridge::wire;
@@ -189,5 +194,60 @@ async fn refused_commands_tell_their_sender_not_every_console() {
     }
     assert_eq!(denied, usize::from(n));
     assert!(reasons >= usize::from(n), "{reasons} reasons for {n} refusals");
+    h.stop().await;
+}
+
+#[tokio::test]
+async fn one_clients_message_intervals_are_its_own() {
+    let h = Harness::start(4.0, |_| {}).await;
+    let other = tokio::net::UdpSocket::bind("127.0.0.1:0").await.unwrap();
+    let to = h.bridge_addr;
+    // Every stream off (legacy), then ATTITUDE (30) at 100 Hz and VFR_HUD (74) off.
+    let stop_all = MavMessage::REQUEST_DATA_STREAM(REQUEST_DATA_STREAM_DATA {
+        req_message_rate: 0,
+        target_system: 1,
+        target_component: 1,
+        req_stream_id: mavlink::dialects::ardupilotmega::MavDataStream::MAV_DATA_STREAM_ALL,
+        start_stop: 0,
+    });
+    other.send_to(&frame(201, 0, &stop_all), to).await.unwrap();
+    let fast = command(MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL, [30.0, 10_000.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0);
+    other.send_to(&frame(201, 1, &fast), to).await.unwrap();
+    let off = command(MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL, [74.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0);
+    other.send_to(&frame(201, 2, &off), to).await.unwrap();
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    h.drain().await;
+    // The bystander keeps the defaults: ATTITUDE 10 Hz, VFR_HUD 5 Hz.
+    let window = Duration::from_secs(2);
+    let (mut attitude, mut vfr_hud) = (0, 0);
+    let _: Option<()> = h
+        .wait_for(window, |f| {
+            match f.message_id {
+                30 => attitude += 1,
+                74 => vfr_hud += 1,
+                _ => {}
+            }
+            None
+        })
+        .await;
+    assert!((16..=24).contains(&attitude), "bystander ATTITUDE {attitude} in 2 s, default 10 Hz");
+    assert!((8..=12).contains(&vfr_hud), "bystander VFR_HUD {vfr_hud} in 2 s, default 5 Hz");
+    // The asker got what it asked for.
+    let mut buf = [0u8; 2048];
+    let mut frames = Vec::new();
+    let (mut its_attitude, mut its_vfr_hud) = (0, 0);
+    let until = tokio::time::Instant::now() + Duration::from_secs(1);
+    while let Ok(Ok((len, _))) = tokio::time::timeout_at(until, other.recv_from(&mut buf)).await {
+        wire::frames(&buf[..len], &mut frames);
+        for f in &frames {
+            match f.message_id {
+                30 => its_attitude += 1,
+                74 => its_vfr_hud += 1,
+                _ => {}
+            }
+        }
+    }
+    assert!(its_attitude > 50, "the asker's ATTITUDE at 100 Hz: {its_attitude} in 1 s");
+    assert_eq!(its_vfr_hud, 0);
     h.stop().await;
 }

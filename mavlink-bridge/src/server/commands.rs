@@ -46,12 +46,12 @@ impl Server<'_> {
                 Err(SubmitError::Gone) => self.finish(responder, MavResult::MAV_RESULT_FAILED, Some("vehicle stopped")),
             },
             Action::SetMessageInterval { message_id, interval_us } => {
-                let (result, reason) = self.set_message_interval(message_id, interval_us);
+                let (result, reason) = self.set_message_interval(from, message_id, interval_us);
                 self.finish(responder, result, reason.as_deref());
             }
             Action::GetMessageInterval { message_id } => {
                 let interval_us = match telemetry::stream_slot(message_id) {
-                    Some(slot) => match self.streams[slot].interval {
+                    Some(slot) => match self.peer_streams(from)[slot].interval {
                         Some(d) => d.as_micros().min(i32::MAX as u128) as i32,
                         None => -1,
                     },

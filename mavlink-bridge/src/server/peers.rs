@@ -234,7 +234,17 @@ impl Server<'_> {
 
 impl Peer {
     pub(super) fn new(addr: SocketAddr, last_heard: Option<Instant>, permanent: bool, link_id: u8, now: Instant) -> Self {
-        Peer { addr, last_heard, permanent, seq: 0, link_id, commanded: None, param_next: None, replies: ReplyBudget::full(now) }
+        Peer {
+            addr,
+            last_heard,
+            permanent,
+            seq: 0,
+            link_id,
+            commanded: None,
+            param_next: None,
+            replies: ReplyBudget::full(now),
+            streams: default_streams(now),
+        }
     }
 }
 

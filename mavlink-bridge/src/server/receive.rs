@@ -150,7 +150,7 @@ impl Server<'_> {
                 }
             }
             MavMessage::REQUEST_DATA_STREAM(m) if self.for_us(m.target_system, m.target_component) => {
-                self.request_data_stream(m.req_stream_id as u8, m.req_message_rate, m.start_stop);
+                self.request_data_stream(from, m.req_stream_id as u8, m.req_message_rate, m.start_stop);
             }
             MavMessage::FILE_TRANSFER_PROTOCOL(m) if (m.target_system == self.config.system_id || m.target_system == 0) => {
                 self.ftp_reply(&m, from, sysid, compid);

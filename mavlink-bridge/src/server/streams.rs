@@ -4,11 +4,26 @@
 use super::*;
 
 impl Server<'_> {
-    pub(super) fn set_message_interval(&mut self, message_id: u32, interval_us: f32) -> (MavResult, Option<String>) {
+    /// The schedule of the peer at `addr`: its own, or the default one for a sender
+    /// outside the table.
+    pub(super) fn peer_streams(&self, addr: SocketAddr) -> &[StreamState] {
+        self.peers.iter().find(|p| p.addr == addr).map_or(&self.streams, |p| &p.streams)
+    }
+
+    /// SET_MESSAGE_INTERVAL from `from`: its own schedule only.
+    pub(super) fn set_message_interval(
+        &mut self,
+        from: SocketAddr,
+        message_id: u32,
+        interval_us: f32,
+    ) -> (MavResult, Option<String>) {
         let Some(slot) = telemetry::stream_slot(message_id) else {
             return (MavResult::MAV_RESULT_DENIED, Some(format!("message {message_id} is not streamed")));
         };
-        let s = &mut self.streams[slot];
+        let Some(i) = self.peer_index(from) else {
+            return (MavResult::MAV_RESULT_TEMPORARILY_REJECTED, Some("peer table full: no streams for this sender".into()));
+        };
+        let s = &mut self.peers[i].streams[slot];
         s.interval = if interval_us == -1.0 {
             None
         } else if interval_us == 0.0 {
@@ -26,10 +41,14 @@ impl Server<'_> {
         (MavResult::MAV_RESULT_ACCEPTED, None)
     }
 
-    pub(super) fn request_data_stream(&mut self, group: u8, rate_hz: u16, start_stop: u8) {
+    /// REQUEST_DATA_STREAM from `from`: its own schedule only.
+    pub(super) fn request_data_stream(&mut self, from: SocketAddr, group: u8, rate_hz: u16, start_stop: u8) {
         const ALL: u8 = 0;
         let now = Instant::now();
-        for s in &mut self.streams {
+        let Some(i) = self.peer_index(from) else {
+            return;
+        };
+        for s in &mut self.peers[i].streams {
             if s.spec.id == HEARTBEAT_ID || s.spec.default_hz == 0.0 {
                 continue;
             }
@@ -45,6 +64,16 @@ impl Server<'_> {
         }
     }
 
+    /// Makes stream `id` due now in every schedule (a change worth sending at once).
+    fn due_now(&mut self, id: u32, now: Instant) {
+        let schedules = std::iter::once(&mut self.streams).chain(self.peers.iter_mut().map(|p| &mut p.streams));
+        for streams in schedules {
+            if let Some(s) = streams.iter_mut().find(|s| s.spec.id == id) {
+                s.next_due = now;
+            }
+        }
+    }
+
     pub(super) fn service_streams(&mut self) {
         let t = *self.vehicle.telemetry.borrow();
         let now = Instant::now();
@@ -56,44 +85,51 @@ impl Server<'_> {
         if (t.mission_seq, t.mission_count) != self.last_mission {
             // The specification asks for MISSION_CURRENT whenever the current item changes.
             self.last_mission = (t.mission_seq, t.mission_count);
-            if let Some(s) = self.streams.iter_mut().find(|s| s.spec.id == telemetry::MISSION_CURRENT_ID) {
-                s.next_due = now;
-            }
+            self.due_now(telemetry::MISSION_CURRENT_ID, now);
         }
         if t.mode != self.last_mode {
             self.last_mode = t.mode;
             let text = format!("Mode {}", t.mode.name());
             self.statustext(MavSeverity::MAV_SEVERITY_NOTICE, &text);
             // Send the new mode at once rather than at the next heartbeat.
-            if let Some(s) = self.streams.iter_mut().find(|s| s.spec.id == HEARTBEAT_ID) {
-                s.next_due = now;
-            }
+            self.due_now(HEARTBEAT_ID, now);
         }
         let ctx = self.context();
-        let sysid = self.config.system_id;
-        for slot in 0..self.streams.len() {
-            let s = self.streams[slot];
-            let Some(interval) = s.interval else {
-                continue;
-            };
-            if now < s.next_due {
-                continue;
+        if self.peers.is_empty() {
+            // Nobody listens: the default schedule, for the tlog alone.
+            if self.tlog.is_some() {
+                for slot in 0..self.streams.len() {
+                    if take_due(&mut self.streams[slot], now) {
+                        self.emit(None, slot, &t, &ctx);
+                    }
+                }
             }
-            // Catch up by whole intervals but never burst after a stall.
-            let mut next = s.next_due + interval;
-            if next <= now {
-                next = now + interval;
-            }
-            self.streams[slot].next_due = next;
-            // `broadcast` needs `&mut self`, which the builder's closure cannot hold:
-            // collect into the reused outbox, then send.
-            let mut outbox = std::mem::take(&mut self.outbox);
-            telemetry::for_each(s.spec.id, &t, &ctx, sysid, |m| outbox.push(m.clone()));
-            for m in outbox.drain(..) {
-                self.broadcast(&m);
-            }
-            self.outbox = outbox;
+            return;
         }
+        for i in 0..self.peers.len() {
+            for slot in 0..self.peers[i].streams.len() {
+                if take_due(&mut self.peers[i].streams[slot], now) {
+                    self.emit(Some(i), slot, &t, &ctx);
+                }
+            }
+        }
+    }
+
+    /// Sends stream `slot`'s messages to peer `index` (the tlog records what the first
+    /// peer is sent), or records them alone.
+    fn emit(&mut self, index: Option<usize>, slot: usize, t: &VehicleTelemetry, ctx: &Context) {
+        let id = STREAMS[slot].id;
+        // Sending needs `&mut self`, which the builder's closure cannot hold: collect
+        // into the reused outbox, then send.
+        let mut outbox = std::mem::take(&mut self.outbox);
+        telemetry::for_each(id, t, ctx, self.config.system_id, |m| outbox.push(m.clone()));
+        for m in outbox.drain(..) {
+            match index {
+                Some(i) => self.send_to_peer(i, &m, i == 0),
+                None => self.broadcast(&m),
+            }
+        }
+        self.outbox = outbox;
     }
 
     /// The ground link's state is measured here, in wall time (a GCS heartbeats at
@@ -113,4 +149,21 @@ impl Server<'_> {
             }
         }
     }
+}
+
+/// Whether stream `s` is due at `now`; if so, schedules its next time, catching up by
+/// whole intervals but never bursting after a stall.
+fn take_due(s: &mut StreamState, now: Instant) -> bool {
+    let Some(interval) = s.interval else {
+        return false;
+    };
+    if now < s.next_due {
+        return false;
+    }
+    let mut next = s.next_due + interval;
+    if next <= now {
+        next = now + interval;
+    }
+    s.next_due = next;
+    true
 }
