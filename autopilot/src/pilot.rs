@@ -481,6 +481,7 @@ impl Autopilot {
             solves: self.retired_stats.solves + s.solves,
             failures: self.retired_stats.failures + s.failures,
             fallbacks: self.retired_stats.fallbacks + s.fallbacks,
+            fast_path: self.retired_stats.fast_path + s.fast_path,
         }
     }
 

@@ -7,6 +7,7 @@ use sim::linearise::MatrixA;
 use sim::lpv::LpvModel;
 
 use super::condense::Condensed;
+use super::fast::Unconstrained;
 use super::qp::{DenseQp, QpOutcome};
 use super::schedule::{Prediction, Schedule};
 use super::settings::{LimitsSi, WeightsSi};
@@ -49,6 +50,8 @@ pub struct Core {
     /// An injected solver fault: every QP solve reports failure (it still runs, as
     /// a failing solver would), so the fallback chain takes over.
     pub forced_failure: bool,
+    /// The optimum without inequality rows ([`Core::try_unconstrained`]).
+    pub(crate) fast: Unconstrained,
 }
 
 impl Core {
@@ -71,6 +74,7 @@ impl Core {
             plan: Plan { u: vec![InputVector::zeros(); n], len: 0, age: 0 },
             stats: ControllerStats::default(),
             forced_failure: false,
+            fast: Unconstrained::new(n, super::sparse::STRIDE * n + N_LON),
         })
     }
 
@@ -119,6 +123,29 @@ impl Core {
             TerminalWeight::Dare => self.pred.point[self.pred.len].p,
             TerminalWeight::Paper => MatrixA::from_diagonal(&self.weights.s),
         }
+    }
+
+    /// The optimum of the current prediction without inequality rows, into
+    /// `self.fast`, if the fast path is on and no solver fault is injected (a
+    /// faulty solver fails every solve); false if it is not to be used.
+    pub fn try_unconstrained(&mut self) -> bool {
+        if !self.settings.unconstrained_fast_path || self.forced_failure {
+            return false;
+        }
+        let term = self.terminal_matrix();
+        self.fast.solve(&self.pred, &self.weights.q, &self.weights.r, &term)
+    }
+
+    /// Adopts the unconstrained optimum in `self.fast`, which satisfied every
+    /// row of the hard QP, as that QP's solution.
+    pub fn accept_unconstrained(&mut self) -> ControlOutput {
+        self.stats.solves += 1;
+        self.stats.fast_path += 1;
+        let len = self.pred.len.min(self.plan.u.len());
+        for i in 0..len {
+            self.plan.u[i] = self.pred.u_ref[i] + self.fast.du[i];
+        }
+        self.adopt_plan(len, SolveStatus::Solved, 0)
     }
 
     /// Solves one QP and counts it.

@@ -24,6 +24,7 @@ mod boxes;
 mod common;
 mod condense;
 mod dare;
+mod fast;
 mod lqr;
 mod mpc;
 mod qp;
@@ -185,6 +186,9 @@ pub struct ControllerStats {
     pub failures: u64,
     /// Steps whose output came from a fallback level.
     pub fallbacks: u64,
+    /// QP solves (counted in `solves`) answered by the unconstrained optimum,
+    /// which satisfied every row, without the interior-point solver.
+    pub fast_path: u64,
 }
 
 /// The open-loop controller: holds the reference input.

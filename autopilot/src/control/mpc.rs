@@ -105,6 +105,15 @@ impl Regulator {
         }
     }
 
+    /// The multipliers of the hard QP's inequality rows in its last interior-point solve.
+    #[cfg(test)]
+    pub(crate) fn hard_multipliers(&self) -> &[f64] {
+        match self {
+            Self::Condensed { hard, .. } => hard.multipliers(),
+            Self::Sparse { hard, .. } => &hard.multipliers()[hard.m_eq..],
+        }
+    }
+
     /// Hard QP, then soft QP, then the shifted plan or trim.
     pub(crate) fn solve_chain(&mut self, core: &mut Core, ctx: &ControlContext, robust: Option<&Robust>) -> ControlOutput {
         let screen = core.settings.screen_rows;
@@ -114,11 +123,16 @@ impl Regulator {
         let mut iterations = 0;
         let nv = 2 * core.cond.len;
         let condensed = matches!(self, Self::Condensed { .. });
+        // The hard QP's optimum without inequality rows, tried before its solve.
+        let mut fast = core.try_unconstrained();
         for soft_level in [false, true] {
             let (out, x): (QpOutcome, &[f64]) = match self {
                 Self::Condensed { hard, soft } => {
                     let qp = if soft_level { soft } else { hard };
                     fill_regulator(core, qp, soft_level, robust, screen);
+                    if std::mem::take(&mut fast) && qp.holds(core.fast.fill_condensed(&core.pred)) {
+                        return core.accept_unconstrained();
+                    }
                     let out = core.count(qp.solve());
                     iterations += qp.iterations;
                     (out, qp.x())
@@ -126,6 +140,9 @@ impl Regulator {
                 Self::Sparse { hard, soft } => {
                     let qp = if soft_level { soft } else { hard };
                     sparse::fill(core, qp, soft_level, robust, screen);
+                    if std::mem::take(&mut fast) && qp.holds_inequalities(core.fast.fill_sparse(core.pred.len, sparse::STRIDE)) {
+                        return core.accept_unconstrained();
+                    }
                     let out = core.count(qp.solve());
                     iterations += qp.iterations;
                     (out, qp.x())
@@ -154,7 +171,7 @@ impl Regulator {
 #[derive(Debug)]
 pub struct Mpc {
     pub(crate) core: Core,
-    qps: Regulator,
+    pub(crate) qps: Regulator,
 }
 
 impl Mpc {

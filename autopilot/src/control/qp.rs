@@ -44,6 +44,8 @@ pub struct DenseQp {
     /// 1 after Clarabel's row equilibration, so its slack is of the size of the others.
     pub void_b: Vec<f64>,
     pub iterations: u32,
+    /// Row values `A z` of [`DenseQp::holds`].
+    row_acc: Vec<f64>,
 }
 
 impl std::fmt::Debug for DenseQp {
@@ -72,6 +74,7 @@ impl DenseQp {
             solver: placeholder_solver()?,
             void_b: vec![1.0; m],
             iterations: 0,
+            row_acc: vec![0.0; m],
         })
     }
 
@@ -163,6 +166,26 @@ impl DenseQp {
     pub fn x(&self) -> &[f64] {
         &self.solver.solution.x
     }
+
+    /// The row multipliers of the last solve (Clarabel's dual z, SI row units).
+    #[cfg(test)]
+    pub fn multipliers(&self) -> &[f64] {
+        &self.solver.solution.z
+    }
+
+    /// Whether `z` (the first `z.len()` variables, the rest zero) satisfies
+    /// every row `A z <= b` of the current fill. Void rows `0 <= 1` always hold.
+    pub fn holds(&mut self, z: &[f64]) -> bool {
+        self.row_acc.iter_mut().for_each(|v| *v = 0.0);
+        for (j, &zj) in z.iter().enumerate().take(self.n) {
+            if zj != 0.0 {
+                for (acc, &a) in self.row_acc.iter_mut().zip(self.a.column(j).iter()) {
+                    *acc += a * zj;
+                }
+            }
+        }
+        self.row_acc.iter().zip(&self.b).all(|(az, b)| az <= b)
+    }
 }
 
 /// Entries of one sparse matrix written in a fixed sequence. The first fill
@@ -246,6 +269,8 @@ pub struct SparseQp {
     /// Right-hand side of a void row `0 <= b`: 1 after Clarabel's row equilibration.
     pub void_b: Vec<f64>,
     pub iterations: u32,
+    /// Row values `A z` of [`SparseQp::holds_inequalities`].
+    row_acc: Vec<f64>,
 }
 
 impl std::fmt::Debug for SparseQp {
@@ -271,6 +296,7 @@ impl SparseQp {
             solver: placeholder_solver()?,
             void_b: vec![1.0; m],
             iterations: 0,
+            row_acc: vec![0.0; m],
         })
     }
 
@@ -311,10 +337,31 @@ impl SparseQp {
         Ok(())
     }
 
+    /// Whether the current fill wrote every entry of the pattern, in sequence.
+    fn complete(&self) -> bool {
+        let complete = |t: &Triplets| !t.recording && !t.broken && t.next == t.vals.len();
+        complete(&self.p) && complete(&self.a)
+    }
+
+    /// Whether `z` (the first `z.len()` variables, the rest zero) satisfies
+    /// every inequality row `A z <= b` of the current fill (rows m_eq..m; the
+    /// equalities are the caller's to satisfy). Void rows `0 <= 1` always hold.
+    pub fn holds_inequalities(&mut self, z: &[f64]) -> bool {
+        if !self.complete() {
+            return false;
+        }
+        self.row_acc.iter_mut().for_each(|v| *v = 0.0);
+        for ((&row, &col), &v) in self.a.rows.iter().zip(&self.a.cols).zip(&self.a.vals) {
+            if let Some(&zc) = z.get(col) {
+                self.row_acc[row] += v * zc;
+            }
+        }
+        self.row_acc.iter().zip(&self.b).skip(self.m_eq).all(|(az, b)| az <= b)
+    }
+
     /// Pushes the current fill into the solver and solves.
     pub fn solve(&mut self) -> QpOutcome {
-        let complete = |t: &Triplets| !t.broken && t.next == t.vals.len();
-        if !(complete(&self.p) && complete(&self.a)) {
+        if !self.complete() {
             self.iterations = 0;
             return QpOutcome::Failed;
         }
@@ -332,6 +379,12 @@ impl SparseQp {
     /// The primal solution of the last solve.
     pub fn x(&self) -> &[f64] {
         &self.solver.solution.x
+    }
+
+    /// The row multipliers of the last solve (Clarabel's dual z, SI row units).
+    #[cfg(test)]
+    pub fn multipliers(&self) -> &[f64] {
+        &self.solver.solution.z
     }
 }
 

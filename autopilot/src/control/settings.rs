@@ -293,6 +293,11 @@ pub struct ControllerSettings {
     /// the optimum is unchanged, and the solver no longer carries slacks of
     /// thousands (h near 0 m, V near 0 m/s) that cost it iterations. MPC and tube MPC.
     pub screen_rows: bool,
+    /// MPC and tube MPC: first take the optimum without the inequality rows
+    /// (one Riccati sweep over the horizon) and use it when it satisfies every
+    /// row; only otherwise run the interior-point solver. Exact: such a point is
+    /// the QP's optimum (zero multipliers). Off only to measure the solver alone.
+    pub unconstrained_fast_path: bool,
     /// Number of points of the xi grid over which models and gains are
     /// precomputed (linearly interpolated between them).
     pub schedule_points: usize,
@@ -319,6 +324,7 @@ impl Default for ControllerSettings {
             prestabilised_prediction: true,
             qp_form: QpForm::Sparse,
             screen_rows: true,
+            unconstrained_fast_path: true,
             schedule_points: 101,
             solver: SolverSettings::default(),
         }

@@ -168,7 +168,7 @@ fn check_input_tightening(core: &mut Core) -> Result<(), ControlError> {
 pub struct TubeMpc {
     pub(crate) core: Core,
     pub(crate) omega: TerminalTable,
-    qps: Regulator,
+    pub(crate) qps: Regulator,
 }
 
 impl TubeMpc {
