@@ -85,6 +85,8 @@ pub struct FlightRecord {
     pub solves: u64,
     pub solver_failures: u64,
     pub fallbacks: u64,
+    /// Share of the QP controllers' steps that took the exact fast path.
+    pub fast_path_share: f64,
     /// Wall time of every controller step, us.
     pub solve_times_us: Vec<f64>,
     /// The controller's sample time, s: the wall-time budget of a step in real time.
@@ -338,6 +340,7 @@ impl<'a> FlightSetup<'a> {
             solves: stats.solves,
             solver_failures: stats.failures,
             fallbacks: stats.fallbacks,
+            fast_path_share: stats.fast_path_share(),
             solve_times_us,
             sample_time_s: controller.sample_time_s(),
             emergency: false,
@@ -455,6 +458,7 @@ impl<'a> FlightSetup<'a> {
             solves: stats.solves,
             solver_failures: stats.failures,
             fallbacks: stats.fallbacks,
+            fast_path_share: stats.fast_path_share(),
             solve_times_us,
             sample_time_s: pilot.sample_time_s(),
             emergency: pilot.controller_emergency(),

@@ -31,6 +31,8 @@ pub struct SolverSummary {
     pub solves: u64,
     pub failures: u64,
     pub fallbacks: u64,
+    /// Share of the QP controller's steps answered by the exact fast path.
+    pub fast_path_share: f64,
     pub median_us: f64,
     pub p99_us: f64,
     pub max_us: f64,
@@ -366,6 +368,7 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
             solves: rec.solves,
             failures: rec.solver_failures,
             fallbacks: rec.fallbacks,
+            fast_path_share: rec.fast_path_share,
             median_us: percentile(&times, 50.0),
             p99_us: percentile(&times, 99.0),
             max_us: times.last().copied().unwrap_or(0.0),

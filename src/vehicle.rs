@@ -519,6 +519,7 @@ impl Vehicle for SimVehicle {
             ctrl_load: self.deadline.load(),
             health: self.health(),
             ctrl_fail_count: self.autopilot.controller_failures(),
+            ctrl_fast_path_share: self.autopilot.controller_stats().fast_path_share(),
             home: self.setup.home,
             mission_seq: self.autopilot.current_item(),
             mission_count: u16::try_from(self.autopilot.mission().items.len()).unwrap_or(u16::MAX),

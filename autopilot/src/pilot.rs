@@ -482,6 +482,7 @@ impl Autopilot {
             failures: self.retired_stats.failures + s.failures,
             fallbacks: self.retired_stats.fallbacks + s.fallbacks,
             fast_path: self.retired_stats.fast_path + s.fast_path,
+            steps: self.retired_stats.steps + s.steps,
         }
     }
 

@@ -318,6 +318,9 @@ pub struct VehicleTelemetry {
     pub health: SystemHealth,
     /// Controller steps that failed (infeasible, not converged) or used the fallback.
     pub ctrl_fail_count: u64,
+    /// Share of the QP controllers' steps since start that took the exact fast
+    /// path (the unconstrained optimum held every row: no interior-point solve).
+    pub ctrl_fast_path_share: f64,
     /// Home and track.
     pub home: Home,
     /// Current mission item, mission numbering (0 without a mission).
@@ -377,6 +380,7 @@ impl VehicleTelemetry {
             ctrl_load: 0.0,
             health: SystemHealth::Nominal,
             ctrl_fail_count: 0,
+            ctrl_fast_path_share: 0.0,
             home,
             mission_seq: 0,
             mission_count: 0,

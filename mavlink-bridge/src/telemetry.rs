@@ -50,7 +50,7 @@ pub const ALTITUDE_ID: u32 = 141;
 pub const HOME_POSITION_ID: u32 = 242;
 /// EXTENDED_SYS_STATE.
 pub const EXTENDED_SYS_STATE_ID: u32 = 245;
-/// NAMED_VALUE_FLOAT (XI, XI_CMD, CTRL_US, CTRL_FAIL are sent together).
+/// NAMED_VALUE_FLOAT (XI, XI_CMD, CTRL_US, CTRL_FAIL, CTRL_FAST are sent together).
 pub const NAMED_VALUE_FLOAT_ID: u32 = 251;
 /// ACTUATOR_OUTPUT_STATUS.
 pub const ACTUATOR_OUTPUT_STATUS_ID: u32 = 375;
@@ -397,6 +397,7 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 ("XI_CMD", t.xi_cmd),
                 ("CTRL_US", t.ctrl_solve_time_s * 1e6),
                 ("CTRL_FAIL", t.ctrl_fail_count as f64),
+                ("CTRL_FAST", t.ctrl_fast_path_share),
                 // Control steps over their wall-time budget (a count; exact in f32 up to 2^24).
                 ("DL_MISS", t.ctrl_deadline_misses as f64),
             ];

@@ -189,6 +189,19 @@ pub struct ControllerStats {
     /// QP solves (counted in `solves`) answered by the unconstrained optimum,
     /// which satisfied every row, without the interior-point solver.
     pub fast_path: u64,
+    /// Control steps of the QP controllers (MPC, tube MPC, RMPC).
+    pub steps: u64,
+}
+
+impl ControllerStats {
+    /// Share of the QP controllers' steps that took the fast path (0 without any).
+    pub fn fast_path_share(&self) -> f64 {
+        if self.steps == 0 {
+            0.0
+        } else {
+            self.fast_path as f64 / self.steps as f64
+        }
+    }
 }
 
 /// The open-loop controller: holds the reference input.

@@ -140,6 +140,7 @@ impl Rmpc {
     pub fn step(&mut self, ctx: &ControlContext) -> ControlOutput {
         let n = self.current_horizon();
         self.steps = self.steps.saturating_add(1);
+        self.core.stats.steps += 1;
         if !ctx.is_finite() {
             return self.core.fall_back(ctx, 0);
         }
@@ -167,5 +168,40 @@ impl Rmpc {
             return self.core.accept(&soft.x()[..nv], SolveStatus::Fallback(FallbackLevel::SlackedStateLimits), iterations);
         }
         self.core.fall_back(ctx, iterations)
+    }
+}
+
+#[cfg(test)]
+mod probe {
+    use super::*;
+    use crate::control::Reference;
+    #[test]
+    #[ignore]
+    fn probe() {
+        let ac = Aircraft::default_aircraft();
+        let m = LpvModel::fit(&ac, 40.0, 5000.0, 1).unwrap().model;
+        let s = ControllerSettings::paper_box();
+        let xi = 0.5;
+        let reference = Reference { state: m.trim.state_at(xi), input: m.trim.input_at(xi) };
+        let ctx = ControlContext {
+            time_s: 20.0,
+            state: reference.state + LonVector::new(0.3, 0.2f64.to_radians(), 0.4f64.to_radians(), 0.5f64.to_radians(), -0.4),
+            xi, xi_command: 1.0, xi_rate_max_per_s: 1.0 / 30.0, reference };
+        let mut r = Rmpc::new(&s, &m, &ac).unwrap();
+        let mut best = f64::INFINITY;
+        for _ in 0..30 {
+            r.reset();
+            let t = std::time::Instant::now();
+            let o = r.step(&ctx);
+            best = best.min(t.elapsed().as_secs_f64());
+            std::hint::black_box(o);
+        }
+        println!("full horizon best {:.3} ms", best * 1e3);
+        r.reset();
+        for k in 0..12 {
+            let t = std::time::Instant::now();
+            let o = r.step(&ctx);
+            println!("step {k} n {} {:?} iters {} {:?} stats {:?}", r.current_horizon(), o.status, o.iterations, t.elapsed(), r.core.stats);
+        }
     }
 }

@@ -197,6 +197,7 @@ impl TubeMpc {
     }
 
     pub fn step(&mut self, ctx: &ControlContext) -> ControlOutput {
+        self.core.stats.steps += 1;
         if !ctx.is_finite() {
             return self.core.fall_back(ctx, 0);
         }
