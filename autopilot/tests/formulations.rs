@@ -1,7 +1,9 @@
-//! The default MPC and tube MPC QP (sparse form, implied state rows voided)
-//! has the optimum of the reference formulation (condensed, every row): the
-//! first input agrees on random states, near trim and far enough off trim that
-//! limits are active or the hard problem is infeasible.
+//! The default MPC, tube MPC and paper RMPC QPs (sparse form, implied state
+//! rows voided, the exact fast path, the RMPC's hard QP skipped when a box is
+//! empty) have the optimum of the reference formulation (condensed, every row,
+//! the solver alone): the first input agrees on random states, near trim and far
+//! enough off trim that limits are active or the hard problem is infeasible. The
+//! RMPC steps through its shrinking horizon (10 down to 1) over the states.
 
 mod common;
 
@@ -65,7 +67,7 @@ fn compare(kind: ControllerKind, fast: &ControllerSettings, reference: &Controll
 }
 
 fn reference_form(s: &ControllerSettings) -> ControllerSettings {
-    ControllerSettings { qp_form: QpForm::Condensed, screen_rows: false, ..s.clone() }
+    ControllerSettings { qp_form: QpForm::Condensed, screen_rows: false, unconstrained_fast_path: false, ..s.clone() }
 }
 
 /// Solved tightly (1e-10), the two formulations give the same optimum.
@@ -75,9 +77,13 @@ fn sparse_screened_qp_has_the_condensed_optimum() {
         solver: SolverSettings { tol_gap: 1e-10, tol_feas: 1e-10, max_iter: 200 },
         ..ControllerSettings::paper_box()
     };
-    for kind in [ControllerKind::Mpc, ControllerKind::Tube] {
+    for kind in [ControllerKind::Mpc, ControllerKind::Tube, ControllerKind::Rmpc] {
         let (de, dt, slacked) = compare(kind, &tight, &reference_form(&tight));
-        assert!(de < 1e-5 && dt < 1e-4, "{kind}: elevator {de:.2e} deg, throttle {dt:.2e} %");
+        eprintln!("{kind}: elevator {de:.2e} deg, throttle {dt:.2e} %, {slacked} slacked");
+        // The RMPC's slacked QPs (most of its steps) weigh the slack 1e4 times the
+        // protrusion cost, so either form's input is accurate to about 1e-5 deg / 1e-3 %.
+        let (de_max, dt_max) = if kind == ControllerKind::Rmpc { (1e-4, 1e-3) } else { (1e-5, 1e-4) };
+        assert!(de < de_max && dt < dt_max, "{kind}: elevator {de:.2e} deg, throttle {dt:.2e} %");
         assert!(slacked > 0 && slacked < 30, "{kind}: the set must hold feasible and infeasible hard QPs ({slacked} slacked)");
     }
 }
@@ -86,8 +92,34 @@ fn sparse_screened_qp_has_the_condensed_optimum() {
 #[test]
 fn sparse_screened_qp_agrees_at_the_default_tolerance() {
     let s = ControllerSettings::paper_box();
-    for kind in [ControllerKind::Mpc, ControllerKind::Tube] {
+    for kind in [ControllerKind::Mpc, ControllerKind::Tube, ControllerKind::Rmpc] {
         let (de, dt, _) = compare(kind, &s, &reference_form(&s));
-        assert!(de < 1e-3 && dt < 1e-2, "{kind}: elevator {de:.2e} deg, throttle {dt:.2e} %");
+        eprintln!("{kind}: elevator {de:.2e} deg, throttle {dt:.2e} %");
+        let dt_max = if kind == ControllerKind::Rmpc { 5e-2 } else { 1e-2 };
+        assert!(de < 1e-3 && dt < dt_max, "{kind}: elevator {de:.2e} deg, throttle {dt:.2e} %");
+    }
+}
+
+/// The paper RMPC's hard QP with an empty box (from N = 4 on the open-loop
+/// radii outgrow Omega) is skipped: on the same form every output and counter
+/// is bit for bit that of the solver alone, with fewer solver iterations.
+#[test]
+fn rmpc_skipping_the_empty_hard_qp_changes_nothing() {
+    let (ac, m) = model();
+    for form in [QpForm::Condensed, QpForm::Sparse] {
+        let s = ControllerSettings { qp_form: form, ..ControllerSettings::paper_box() };
+        let mut skipping = Rmpc::new(&s, &m, &ac).unwrap();
+        let mut solving = Rmpc::new(&ControllerSettings { unconstrained_fast_path: false, ..s.clone() }, &m, &ac).unwrap();
+        let (mut fewer, mut steps) = (0, 0);
+        for ctx in contexts(&m, 30) {
+            for _ in 0..2 {
+                let (a, b) = (skipping.step(&ctx), solving.step(&ctx));
+                assert_eq!((a.elevator, a.throttle, a.status), (b.elevator, b.throttle, b.status), "{form:?} at {:?}", ctx.state);
+                fewer += usize::from(a.iterations < b.iterations);
+                steps += 1;
+            }
+            assert_eq!(skipping.stats(), solving.stats());
+        }
+        assert!(fewer >= 6, "{form:?}: the hard QP skipped on {fewer} of {steps} steps");
     }
 }

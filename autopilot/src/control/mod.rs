@@ -330,7 +330,7 @@ impl Controller {
     pub fn stats(&self) -> ControllerStats {
         match self {
             Self::Mpc(c) => c.core.stats,
-            Self::Rmpc(c) => c.core.stats,
+            Self::Rmpc(c) => c.stats(),
             Self::Tube(c) => c.core.stats,
             Self::Lqr(c) => c.stats(),
             Self::OpenLoop(c) => ControllerStats { fallbacks: c.fallbacks, ..Default::default() },

@@ -24,9 +24,10 @@ use sim::lpv::LpvModel;
 use sim::Aircraft;
 
 use super::common::{input_rows, le_box, slack_rows_and_cost, Core, Rows};
-use super::qp::{DenseQp, QpOutcome};
+use super::qp::{DenseQp, QpOutcome, SparseQp};
+use super::sparse::{self, dx, STRIDE};
 use super::tube::TerminalTable;
-use super::{ControlContext, ControlError, ControlOutput, ControllerSettings, FallbackLevel, SolveStatus};
+use super::{ControlContext, ControlError, ControlOutput, ControllerSettings, FallbackLevel, QpForm, SolveStatus};
 
 fn vars(n: usize, soft: bool) -> usize {
     2 * n + N_LON * n + if soft { N_LON } else { 0 }
@@ -81,13 +82,89 @@ fn fill(core: &Core, omega: &TerminalTable, qp: &mut DenseQp, soft: bool, screen
     debug_assert!(r.row <= r.qp.m);
 }
 
+/// Sparse form (the default, `qp_form = "sparse"`): `z = [du_0, dx_1, ...,
+/// du_{n-1}, dx_n, p, s]`, the prediction as equalities and every state,
+/// protrusion and terminal row a single entry (plus its p or slack), so the KKT
+/// system is banded where the condensed one is dense: the same optimum.
+fn sparse_vars(n: usize, soft: bool) -> usize {
+    STRIDE * n + N_LON * n + if soft { N_LON } else { 0 }
+}
+
+/// Fills the sparse QP of the current horizon, row for row the condensed [`fill`].
+fn fill_sparse(core: &Core, omega: &TerminalTable, qp: &mut SparseQp, soft: bool, screen: bool) {
+    qp.begin();
+    let cond = &core.cond;
+    let pred = &core.pred;
+    let n = pred.len;
+    let p0 = STRIDE * n; // protrusion p_{i,j} at p0 + 5 (i - 1) + j
+    let slack_at = soft.then_some(p0 + N_LON * n);
+    sparse::regulation_cost(core, qp, n, core.settings.rmpc_regulation_weight);
+    for i in 1..=n {
+        let om = omega.at(pred.xi[i]);
+        let w = if i < n { 1.0 } else { core.settings.delta };
+        for j in 0..N_LON {
+            let col = p0 + N_LON * (i - 1) + j;
+            qp.p(col, col, 2.0 * w / (om.radius[j] * om.radius[j]));
+        }
+    }
+    sparse::dynamics(core, qp);
+    let mut row = N_LON * n;
+    sparse::input_box(core, qp, &mut row, false);
+    for i in 1..=n {
+        let ri = cond.open_x[i];
+        sparse::state_box(qp, cond, &mut row, i, &(pred.x_lo[i] + ri), &(pred.x_hi[i] - ri), true, slack_at, screen);
+        let om = omega.at(pred.xi[i]);
+        for j in 0..N_LON {
+            let col = p0 + N_LON * (i - 1) + j;
+            // c - p <= o + rho - r ;  -c - p <= -o + rho - r ;  -p <= 0
+            for (sign, rhs) in [(1.0, om.centre[j]), (-1.0, -om.centre[j])] {
+                qp.a(row, dx(i) + j, sign);
+                qp.a(row, col, -1.0);
+                qp.b[row] = rhs + om.radius[j] - ri[j];
+                row += 1;
+            }
+            qp.a(row, col, -1.0);
+            qp.b[row] = 0.0;
+            row += 1;
+        }
+    }
+    let om = omega.at(pred.xi[n]);
+    let half: LonVector = om.radius - cond.open_x[n];
+    sparse::state_box(qp, cond, &mut row, n, &(om.centre - half), &(om.centre + half), true, slack_at, screen);
+    if let Some(c) = slack_at {
+        sparse::slack_rows_and_cost(core, qp, &mut row, c);
+    }
+    debug_assert_eq!(row, qp.m);
+}
+
+/// Whether the hard QP of the current horizon certainly has no solution: a
+/// tightened state box or the terminal box shrunk by the open-loop radii is
+/// empty, by a margin (1e-4 relative) far beyond the solver's feasibility
+/// tolerance, so the interior-point solve would only prove what this shows.
+/// From N = 4 on the radii outgrow Omega, so the first steps of the shrinking
+/// horizon always go to the slacked QP.
+fn hard_qp_empty(core: &Core, omega: &TerminalTable) -> bool {
+    let (pred, cond) = (&core.pred, &core.cond);
+    let n = pred.len;
+    let empty = |lo: &LonVector, hi: &LonVector| (0..N_LON).any(|j| lo[j] - hi[j] > 1e-4 * (1.0 + lo[j].abs() + hi[j].abs()));
+    let om = omega.at(pred.xi[n]);
+    let half: LonVector = om.radius - cond.open_x[n];
+    empty(&(om.centre - half), &(om.centre + half))
+        || (1..=n).any(|i| empty(&(pred.x_lo[i] + cond.open_x[i]), &(pred.x_hi[i] - cond.open_x[i])))
+}
+
+/// The hard and soft QPs of every horizon 1..=N (index n - 1: horizon n).
+#[derive(Debug)]
+enum Problems {
+    Condensed { hard: Vec<DenseQp>, soft: Vec<DenseQp> },
+    Sparse { hard: Vec<SparseQp>, soft: Vec<SparseQp> },
+}
+
 #[derive(Debug)]
 pub struct Rmpc {
     pub(crate) core: Core,
     pub(crate) omega: TerminalTable,
-    /// Index n - 1 holds the problem of horizon n.
-    hard: Vec<DenseQp>,
-    soft: Vec<DenseQp>,
+    qps: Problems,
     steps: usize,
 }
 
@@ -96,22 +173,42 @@ impl Rmpc {
         let mut core = Core::new(settings, model, settings.limits_si(aircraft))?;
         let omega = TerminalTable::new(&core)?;
         let n_max = settings.horizon;
-        let ctxs = [core.morphing_context(), core.nominal_context(0.0)];
         let (mut hard, mut soft) = (Vec::with_capacity(n_max), Vec::with_capacity(n_max));
-        for n in 1..=n_max {
-            for (list, is_soft) in [(&mut hard, false), (&mut soft, true)] {
-                let mut qp = DenseQp::new(vars(n, is_soft), rows(n, is_soft))?;
-                for ctx in &ctxs {
-                    core.predict(ctx, n, settings.prestabilised_prediction);
-                    // Unscreened: the pattern must hold every row.
-                    fill(&core, &omega, &mut qp, is_soft, false);
-                    qp.mark_pattern();
+        let qps = match settings.qp_form {
+            QpForm::Condensed => {
+                let ctxs = [core.morphing_context(), core.nominal_context(0.0)];
+                for n in 1..=n_max {
+                    for (list, is_soft) in [(&mut hard, false), (&mut soft, true)] {
+                        let mut qp = DenseQp::new(vars(n, is_soft), rows(n, is_soft))?;
+                        for ctx in &ctxs {
+                            core.predict(ctx, n, settings.prestabilised_prediction);
+                            // Unscreened: the pattern must hold every row.
+                            fill(&core, &omega, &mut qp, is_soft, false);
+                            qp.mark_pattern();
+                        }
+                        qp.init(settings.clarabel())?;
+                        list.push(qp);
+                    }
                 }
-                qp.init(settings.clarabel())?;
-                list.push(qp);
+                Problems::Condensed { hard, soft }
             }
-        }
-        Ok(Self { core, omega, hard, soft, steps: 0 })
+            QpForm::Sparse => {
+                let (mut hard, mut soft) = (Vec::with_capacity(n_max), Vec::with_capacity(n_max));
+                let ctx = core.nominal_context(0.0);
+                for n in 1..=n_max {
+                    core.predict_sparse(&ctx, n, true);
+                    for (list, is_soft) in [(&mut hard, false), (&mut soft, true)] {
+                        let mut qp = SparseQp::new(sparse_vars(n, is_soft), N_LON * n, N_LON * n + rows(n, is_soft))?;
+                        // Unscreened: Clarabel's equilibration sees every row.
+                        fill_sparse(&core, &omega, &mut qp, is_soft, false);
+                        qp.init(settings.clarabel())?;
+                        list.push(qp);
+                    }
+                }
+                Problems::Sparse { hard, soft }
+            }
+        };
+        Ok(Self { core, omega, qps, steps: 0 })
     }
 
     pub fn set_model(&mut self, model: &LpvModel) -> Result<(), ControlError> {
@@ -121,6 +218,10 @@ impl Rmpc {
         self.core = core;
         self.omega = omega;
         Ok(())
+    }
+
+    pub fn stats(&self) -> super::ControllerStats {
+        self.core.stats
     }
 
     /// Restarts the shrinking horizon.
@@ -144,64 +245,59 @@ impl Rmpc {
         if !ctx.is_finite() {
             return self.core.fall_back(ctx, 0);
         }
-        // The centres may be condensed on the pre-stabilised prediction (a change
-        // of variables); the radii use the open-loop |Ad| as the paper defines.
-        self.core.predict(ctx, n, self.core.settings.prestabilised_prediction);
-        let nv = 2 * n;
         let screen = self.core.settings.screen_rows;
+        let core = &mut self.core;
+        match &mut self.qps {
+            Problems::Condensed { .. } => {
+                // The centres may be condensed on the pre-stabilised prediction (a change
+                // of variables); the radii use the open-loop |Ad| as the paper defines.
+                core.predict(ctx, n, core.settings.prestabilised_prediction);
+            }
+            // The open-loop radii come with the tubes.
+            Problems::Sparse { .. } => core.predict_sparse(ctx, n, true),
+        }
         if screen {
             // The centres c_i are the nominal prediction over the untightened input box.
-            self.core.cond.reach(&self.core.pred, false);
+            core.cond.reach(&core.pred, false);
         }
-        let (hard, soft) = (&mut self.hard[n - 1], &mut self.soft[n - 1]);
-        fill(&self.core, &self.omega, hard, false, screen);
-        let out = self.core.solve(hard);
-        let mut iterations = hard.iterations;
-        if out != QpOutcome::Failed {
-            let status = if out == QpOutcome::Solved { SolveStatus::Solved } else { SolveStatus::AlmostSolved };
-            return self.core.accept(&hard.x()[..nv], status, iterations);
+        // The solver alone (`unconstrained_fast_path` off) also runs the hard QP that has no solution.
+        let skip_hard = core.settings.unconstrained_fast_path && hard_qp_empty(core, &self.omega);
+        let nv = 2 * n;
+        let condensed = matches!(self.qps, Problems::Condensed { .. });
+        let mut iterations = 0;
+        for soft_level in [false, true] {
+            let (out, x): (QpOutcome, &[f64]) = match &mut self.qps {
+                _ if !soft_level && skip_hard => (core.count(QpOutcome::Failed), &[]),
+                Problems::Condensed { hard, soft } => {
+                    let qp = if soft_level { &mut soft[n - 1] } else { &mut hard[n - 1] };
+                    fill(core, &self.omega, qp, soft_level, screen);
+                    let out = core.solve(qp);
+                    iterations += qp.iterations;
+                    (out, qp.x())
+                }
+                Problems::Sparse { hard, soft } => {
+                    let qp = if soft_level { &mut soft[n - 1] } else { &mut hard[n - 1] };
+                    fill_sparse(core, &self.omega, qp, soft_level, screen);
+                    let out = core.count(qp.solve());
+                    iterations += qp.iterations;
+                    (out, qp.x())
+                }
+            };
+            if out == QpOutcome::Failed {
+                continue;
+            }
+            let status = match (soft_level, out) {
+                (true, _) => SolveStatus::Fallback(FallbackLevel::SlackedStateLimits),
+                (false, QpOutcome::Solved) => SolveStatus::Solved,
+                (false, _) => SolveStatus::AlmostSolved,
+            };
+            // A condensed solution holds the v of `U = su0 + Su V`, a sparse one du itself.
+            return if condensed {
+                core.accept(&x[..nv], status, iterations)
+            } else {
+                core.accept_inputs(x, STRIDE, status, iterations)
+            };
         }
-        fill(&self.core, &self.omega, soft, true, screen);
-        let out = self.core.solve(soft);
-        iterations += soft.iterations;
-        if out != QpOutcome::Failed {
-            return self.core.accept(&soft.x()[..nv], SolveStatus::Fallback(FallbackLevel::SlackedStateLimits), iterations);
-        }
-        self.core.fall_back(ctx, iterations)
-    }
-}
-
-#[cfg(test)]
-mod probe {
-    use super::*;
-    use crate::control::Reference;
-    #[test]
-    #[ignore]
-    fn probe() {
-        let ac = Aircraft::default_aircraft();
-        let m = LpvModel::fit(&ac, 40.0, 5000.0, 1).unwrap().model;
-        let s = ControllerSettings::paper_box();
-        let xi = 0.5;
-        let reference = Reference { state: m.trim.state_at(xi), input: m.trim.input_at(xi) };
-        let ctx = ControlContext {
-            time_s: 20.0,
-            state: reference.state + LonVector::new(0.3, 0.2f64.to_radians(), 0.4f64.to_radians(), 0.5f64.to_radians(), -0.4),
-            xi, xi_command: 1.0, xi_rate_max_per_s: 1.0 / 30.0, reference };
-        let mut r = Rmpc::new(&s, &m, &ac).unwrap();
-        let mut best = f64::INFINITY;
-        for _ in 0..30 {
-            r.reset();
-            let t = std::time::Instant::now();
-            let o = r.step(&ctx);
-            best = best.min(t.elapsed().as_secs_f64());
-            std::hint::black_box(o);
-        }
-        println!("full horizon best {:.3} ms", best * 1e3);
-        r.reset();
-        for k in 0..12 {
-            let t = std::time::Instant::now();
-            let o = r.step(&ctx);
-            println!("step {k} n {} {:?} iters {} {:?} stats {:?}", r.current_horizon(), o.status, o.iterations, t.elapsed(), r.core.stats);
-        }
+        core.fall_back(ctx, iterations)
     }
 }

@@ -15,6 +15,7 @@
 use sim::dynamics::{LonVector, N_LON};
 
 use super::common::{implied_sides, slack_coef, Core};
+use super::condense::Condensed;
 use super::mpc::{regulator_rows, Robust};
 use super::qp::SparseQp;
 use super::ControlError;
@@ -22,12 +23,12 @@ use super::ControlError;
 /// Variables per step: du_i (2) then dx_{i+1} (5).
 pub(crate) const STRIDE: usize = 2 + N_LON;
 
-fn du(i: usize) -> usize {
+pub(crate) fn du(i: usize) -> usize {
     STRIDE * i
 }
 
 /// dx_i for i >= 1 (dx_0 is the measurement).
-fn dx(i: usize) -> usize {
+pub(crate) fn dx(i: usize) -> usize {
     STRIDE * (i - 1) + 2
 }
 
@@ -44,27 +45,75 @@ pub(crate) fn fill(core: &Core, qp: &mut SparseQp, soft: bool, robust: Option<&R
     let pred = &core.pred;
     let cond = &core.cond;
     let n = pred.len;
+    let slack_at = soft.then_some(STRIDE * n);
+    regulation_cost(core, qp, n, 1.0);
+    dynamics(core, qp);
+    let mut row = N_LON * n;
+    input_box(core, qp, &mut row, robust.is_some());
+    let tight = |i: usize| {
+        let t = if robust.is_some() { cond.tube_x[i] } else { LonVector::zeros() };
+        (pred.x_lo[i] + t, pred.x_hi[i] - t)
+    };
+    for i in 1..=n {
+        let (lo, hi) = tight(i);
+        // The tube bounds dx_N twice, by the state box and by Omega, with the
+        // same coefficients (and slack): only the tighter side of each pair
+        // constrains, so the terminal rows carry both and the state rows at N
+        // are void. Two parallel rows would make the KKT system nearly singular
+        // when both are active, and cost iterative-refinement steps.
+        state_box(qp, cond, &mut row, i, &lo, &hi, !(i == n && robust.is_some()), slack_at, screen);
+    }
+    if let Some(r) = robust {
+        // dx_N + f tube_N inside Omega (and the state box).
+        let half = r.terminal.radius - cond.tube_x[n] * r.terminal_tube_scale;
+        let (lo, hi) = tight(n);
+        let (lo, hi) = ((r.terminal.centre - half).sup(&lo), (r.terminal.centre + half).inf(&hi));
+        state_box(qp, cond, &mut row, n, &lo, &hi, true, slack_at, screen);
+    }
+    if let Some(c) = slack_at {
+        slack_rows_and_cost(core, qp, &mut row, c);
+    }
+    debug_assert_eq!(row, qp.m);
+}
+
+/// Slack variables s >= 0 at columns `col0..col0 + 5`, cost `w (sum s + 1/2 sum s^2)`.
+pub(crate) fn slack_rows_and_cost(core: &Core, qp: &mut SparseQp, row: &mut usize, col0: usize) {
+    let weight = core.settings.slack_weight;
+    for j in 0..N_LON {
+        qp.a(*row, col0 + j, -1.0);
+        qp.b[*row] = 0.0;
+        *row += 1;
+        qp.q[col0 + j] += weight;
+        qp.p(col0 + j, col0 + j, weight);
+    }
+}
+
+/// Adds `scale` times the Hessian of `sum du'R du + sum_{0<i<N} dx'Q dx + dx_N' T dx_N`
+/// over the first `STRIDE n` variables.
+pub(crate) fn regulation_cost(core: &Core, qp: &mut SparseQp, n: usize, scale: f64) {
     let w = &core.weights;
-    let slack = |j: usize| STRIDE * n + j;
-    // Cost 1/2 z'Pz: the Hessian of sum dx'Q dx + du'R du + dx_N' T dx_N.
     for i in 0..n {
         for r in 0..2 {
-            qp.p(du(i) + r, du(i) + r, 2.0 * w.r[r]);
+            qp.p(du(i) + r, du(i) + r, scale * 2.0 * w.r[r]);
         }
     }
     for i in 1..n {
         for r in 0..N_LON {
-            qp.p(dx(i) + r, dx(i) + r, 2.0 * w.q[r]);
+            qp.p(dx(i) + r, dx(i) + r, scale * 2.0 * w.q[r]);
         }
     }
     let term = core.terminal_matrix();
     for c in 0..N_LON {
         for r in 0..=c {
-            qp.p(dx(n) + r, dx(n) + c, term[(r, c)] + term[(c, r)]);
+            qp.p(dx(n) + r, dx(n) + c, scale * (term[(r, c)] + term[(c, r)]));
         }
     }
-    // Dynamics.
-    for i in 0..n {
+}
+
+/// The prediction as the equality rows 0..5N.
+pub(crate) fn dynamics(core: &Core, qp: &mut SparseQp) {
+    let pred = &core.pred;
+    for i in 0..pred.len {
         let pt = &pred.point[i];
         let rhs = pred.drift[i] + if i == 0 { pt.ad * pred.dx0 } else { LonVector::zeros() };
         for r in 0..N_LON {
@@ -81,66 +130,52 @@ pub(crate) fn fill(core: &Core, qp: &mut SparseQp, soft: bool, robust: Option<&R
             qp.b[row] = rhs[r];
         }
     }
-    let mut row = N_LON * n;
-    // Input box, tightened by the input tube for the tube MPC.
-    for i in 0..n {
+}
+
+/// The input box from `*row` on, tightened by the input tube if `tight`.
+pub(crate) fn input_box(core: &Core, qp: &mut SparseQp, row: &mut usize, tight: bool) {
+    let (pred, cond) = (&core.pred, &core.cond);
+    for i in 0..pred.len {
         for r in 0..2 {
-            let t = if robust.is_some() { cond.tube_u[i][r] } else { 0.0 };
-            qp.a(row, du(i) + r, 1.0);
-            qp.b[row] = pred.u_hi[i][r] - t;
-            qp.a(row + 1, du(i) + r, -1.0);
-            qp.b[row + 1] = -(pred.u_lo[i][r] + t);
-            row += 2;
+            let t = if tight { cond.tube_u[i][r] } else { 0.0 };
+            qp.a(*row, du(i) + r, 1.0);
+            qp.b[*row] = pred.u_hi[i][r] - t;
+            qp.a(*row + 1, du(i) + r, -1.0);
+            qp.b[*row + 1] = -(pred.u_lo[i][r] + t);
+            *row += 2;
         }
     }
-    // State box at steps 1..=N (tightened for the tube), then the tube's terminal box.
-    // `keep` false voids every row of a box (see below).
-    let state_box = |qp: &mut SparseQp, row: &mut usize, i: usize, lo: &LonVector, hi: &LonVector, keep: bool| {
-        for j in 0..N_LON {
-            let (upper_implied, lower_implied) = implied_sides(cond, i, j, lo[j], hi[j], screen);
-            for (sign, bound, implied) in [(1.0, hi[j], upper_implied), (-1.0, -lo[j], lower_implied)] {
-                // A void row keeps its entries (the pattern) at zero: 0 <= 1 after scaling.
-                let void = implied || !keep;
-                let on = if void { 0.0 } else { 1.0 };
-                qp.a(*row, dx(i) + j, on * sign);
-                if soft {
-                    qp.a(*row, slack(j), -on * slack_coef(j));
-                }
-                qp.b[*row] = if void { qp.void_b[*row] } else { bound };
-                *row += 1;
+}
+
+/// `lo <= dx_i <= hi` as single-entry rows from `*row` on, with the slack of
+/// component j at column `slack_col0 + j` if given; sides [`implied_sides`]
+/// finds redundant, or every side if not `keep`, are void rows (their entries
+/// stay in the pattern at zero: `0 <= 1` after scaling).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn state_box(
+    qp: &mut SparseQp,
+    cond: &Condensed,
+    row: &mut usize,
+    i: usize,
+    lo: &LonVector,
+    hi: &LonVector,
+    keep: bool,
+    slack_col0: Option<usize>,
+    screen: bool,
+) {
+    for j in 0..N_LON {
+        let (upper_implied, lower_implied) = implied_sides(cond, i, j, lo[j], hi[j], screen);
+        for (sign, bound, implied) in [(1.0, hi[j], upper_implied), (-1.0, -lo[j], lower_implied)] {
+            let void = implied || !keep;
+            let on = if void { 0.0 } else { 1.0 };
+            qp.a(*row, dx(i) + j, on * sign);
+            if let Some(c) = slack_col0 {
+                qp.a(*row, c + j, -on * slack_coef(j));
             }
-        }
-    };
-    let tight = |i: usize| {
-        let t = if robust.is_some() { cond.tube_x[i] } else { LonVector::zeros() };
-        (pred.x_lo[i] + t, pred.x_hi[i] - t)
-    };
-    for i in 1..=n {
-        let (lo, hi) = tight(i);
-        // The tube bounds dx_N twice, by the state box and by Omega, with the
-        // same coefficients (and slack): only the tighter side of each pair
-        // constrains, so the terminal rows carry both and the state rows at N
-        // are void. Two parallel rows would make the KKT system nearly singular
-        // when both are active, and cost iterative-refinement steps.
-        state_box(qp, &mut row, i, &lo, &hi, !(i == n && robust.is_some()));
-    }
-    if let Some(r) = robust {
-        // dx_N + f tube_N inside Omega (and the state box).
-        let half = r.terminal.radius - cond.tube_x[n] * r.terminal_tube_scale;
-        let (lo, hi) = tight(n);
-        state_box(qp, &mut row, n, &(r.terminal.centre - half).sup(&lo), &(r.terminal.centre + half).inf(&hi), true);
-    }
-    if soft {
-        let weight = core.settings.slack_weight;
-        for j in 0..N_LON {
-            qp.a(row, slack(j), -1.0);
-            qp.b[row] = 0.0;
-            row += 1;
-            qp.q[slack(j)] += weight;
-            qp.p(slack(j), slack(j), weight);
+            qp.b[*row] = if void { qp.void_b[*row] } else { bound };
+            *row += 1;
         }
     }
-    debug_assert_eq!(row, qp.m);
 }
 
 /// Builds hard and soft sparse regulator QPs on the nominal context at xi = 0
