@@ -95,6 +95,7 @@ enum Command {
         json: bool,
     },
     /// Fly a grid (and Monte Carlo over the gust seed) of a scenario in parallel; writes sweep.csv and sweep.png.
+    /// `morphsim sweep merge DIR... [--out DIR]` merges the shard directories of `--shard K/N` runs.
     Sweep {
         /// Scenario file (TOML), or a mission file flown in a default scenario.
         scenario: PathBuf,
@@ -117,6 +118,10 @@ enum Command {
         /// Also write each flight's fly outputs (CSV, summary, junit, plots) to DIR/flights/NNNN/.
         #[arg(long)]
         per_flight: bool,
+        /// Fly only the K-th (0-based) of N interleaved slices of the flights and write
+        /// DIR/shard.json; `morphsim sweep merge DIR...` writes sweep.csv and sweep.png of all N.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
         #[command(flatten)]
         model: ModelArgs,
     },
@@ -182,7 +187,13 @@ fn main() -> ExitCode {
         )
         .with_writer(std::io::stderr)
         .init();
-    match run(Cli::parse()) {
+    let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    let result = if args.get(1).is_some_and(|a| a == "sweep") && args.get(2).is_some_and(|a| a == "merge") {
+        merge_cmd(&MergeCli::parse_from(args.iter().skip(2)))
+    } else {
+        run(Cli::parse_from(args))
+    };
+    match result {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -206,8 +217,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Fly { scenario, controller, out, model, json } => {
             fly_cmd(&scenario, controller.as_deref(), &out, model.lpv_degree, model.preset, &model.aircraft.load()?, json)
         }
-        Command::Sweep { scenario, sets, seeds, jobs, controller, out, per_flight, model } => {
-            let opts = SweepOpts { seeds, jobs, controller, out, per_flight, lpv_degree: model.lpv_degree, preset: model.preset };
+        Command::Sweep { scenario, sets, seeds, jobs, controller, out, per_flight, shard, model } => {
+            let shard = shard.map(|s| morphsim::sweep::shard::ShardSpec::parse(&s)).transpose()?;
+            let opts =
+                SweepOpts { seeds, jobs, controller, out, per_flight, shard, lpv_degree: model.lpv_degree, preset: model.preset };
             sweep_cmd(&scenario, &sets, &opts, &model.aircraft.load()?)
         }
         Command::Envelope { altitudes, aircraft, json } => envelope_cmd(&aircraft.load()?, &altitudes, json),
@@ -447,7 +460,50 @@ fn controller_kinds(controller: Option<&str>, scenario: &missions::Scenario) -> 
     })
 }
 
+/// `morphsim sweep merge`: the shard directories of one sharded sweep.
+#[derive(Parser)]
+#[command(name = "morphsim sweep merge", about = "Merge the shard directories of `morphsim sweep --shard K/N` runs")]
+struct MergeCli {
+    /// The N shard directories (each holding shard.json), in any order.
+    #[arg(required = true, value_name = "DIR")]
+    dirs: Vec<PathBuf>,
+    /// Output directory for sweep.csv and sweep.png (created if missing).
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+}
+
+fn merge_cmd(m: &MergeCli) -> Result<ExitCode> {
+    use morphsim::sweep::shard::{merge, ShardFile};
+    let shards = m.dirs.iter().map(|d| Ok((d.clone(), ShardFile::read(d)?))).collect::<Result<Vec<_>>>()?;
+    let merged = merge(shards)?;
+    let base: missions::Scenario = toml::from_str(&merged.scenario_toml).context("the scenario recorded in the shards")?;
+    let passed = merged.rows.iter().filter(|r| r.passed).count();
+    let (csv_path, png_path) = write_sweep_outputs(&m.out, &base, merged.seeds, &merged.axes, &merged.rows)?;
+    say!("merged {} shards: {} flights, {passed} passed, {} failed", m.dirs.len(), merged.rows.len(), merged.rows.len() - passed);
+    say!("wrote {} and {}", csv_path.display(), png_path.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Writes sweep.csv and sweep.png into `out`; their paths.
+fn write_sweep_outputs(
+    out: &Path,
+    base: &missions::Scenario,
+    seeds: u64,
+    axes: &[morphsim::sweep::Axis],
+    rows: &[morphsim::sweep::Row],
+) -> Result<(PathBuf, PathBuf)> {
+    use morphsim::sweep::{sweep_csv, write_plot};
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let csv_path = out.join("sweep.csv");
+    write_atomic(&csv_path, sweep_csv(axes, rows).as_bytes()).with_context(|| format!("writing {}", csv_path.display()))?;
+    let png_path = out.join("sweep.png");
+    let title = format!("{}: worst case over {seeds} seed(s)", base.name);
+    write_plot(&png_path, &title, base, axes, rows).map_err(|e| anyhow::anyhow!("writing {}: {e}", png_path.display()))?;
+    Ok((csv_path, png_path))
+}
+
 struct SweepOpts {
+    shard: Option<morphsim::sweep::shard::ShardSpec>,
     seeds: u64,
     jobs: Option<usize>,
     controller: Option<String>,
@@ -458,18 +514,25 @@ struct SweepOpts {
 }
 
 fn sweep_cmd(path: &Path, sets: &[String], o: &SweepOpts, aircraft: &Aircraft) -> Result<ExitCode> {
-    use morphsim::sweep::{sweep_csv, write_plot, Axis, Sweep};
+    use morphsim::sweep::{Axis, Sweep};
     let base = missions::Scenario::from_file(path)?;
     anyhow::ensure!(o.seeds >= 1, "--seeds must be at least 1");
     let kinds = controller_kinds(o.controller.as_deref(), &base)?;
     let axes = sets.iter().map(|s| Axis::parse(s)).collect::<Result<Vec<_>, _>>()?;
-    let sweep = Sweep::new(&base, axes, o.seeds, &kinds, aircraft, o.lpv_degree, o.preset)
+    let mut sweep = Sweep::new(&base, axes, o.seeds, &kinds, aircraft, o.lpv_degree, o.preset)
         .with_context(|| format!("scenario {}", path.display()))?;
     let has_gust = base.disturbance.iter().any(|d| matches!(d, sim::disturbance::DisturbanceSpec::Gust { .. }));
     if o.seeds > 1 && !has_gust {
         eprintln!("note: {} has no gust disturbance, so its {} seeds fly alike", path.display(), o.seeds);
     }
     std::fs::create_dir_all(&o.out).with_context(|| format!("creating {}", o.out.display()))?;
+    let total = sweep.plans.len();
+    // The plan numbers this run flies (all, or one shard's slice).
+    let numbers: Vec<usize> = (0..total).filter(|&i| o.shard.is_none_or(|s| s.holds(i))).collect();
+    if let Some(s) = o.shard {
+        let plans = std::mem::take(&mut sweep.plans);
+        sweep.plans = plans.into_iter().enumerate().filter(|(i, _)| s.holds(*i)).map(|(_, p)| p).collect();
+    }
     let jobs = o.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
     let bar = indicatif::ProgressBar::new(sweep.plans.len() as u64).with_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} flights, {msg}, eta {eta}")
@@ -481,7 +544,7 @@ fn sweep_cmd(path: &Path, sets: &[String], o: &SweepOpts, aircraft: &Aircraft) -
     let started = std::time::Instant::now();
     let rows = sweep.run(jobs, |i, row, flown| {
         if let (true, Some((scenario, record))) = (o.per_flight, flown) {
-            let dir = o.out.join("flights").join(format!("{i:04}"));
+            let dir = o.out.join("flights").join(format!("{:04}", numbers[i]));
             if let Err(e) = write_run(&dir, scenario, std::slice::from_ref(record)) {
                 if let Ok(mut f) = failed_writes.lock() {
                     f.push(e.to_string());
@@ -499,21 +562,54 @@ fn sweep_cmd(path: &Path, sets: &[String], o: &SweepOpts, aircraft: &Aircraft) -
     if let Some(e) = failed_writes.into_inner().unwrap_or_default().first() {
         anyhow::bail!("per-flight files: {e}");
     }
-    let csv_path = o.out.join("sweep.csv");
-    write_atomic(&csv_path, sweep_csv(&sweep.axes, &rows).as_bytes())
-        .with_context(|| format!("writing {}", csv_path.display()))?;
-    let png_path = o.out.join("sweep.png");
-    let title = format!("{}: worst case over {} seed(s)", base.name, o.seeds);
-    write_plot(&png_path, &title, &base, &sweep.axes, &rows)
-        .map_err(|e| anyhow::anyhow!("writing {}: {e}", png_path.display()))?;
     let passed = rows.iter().filter(|r| r.passed).count();
+    let flights_per_s = rows.len() as f64 / wall_s.max(1e-9);
     say!(
-        "{} flights in {wall_s:.2} s ({:.2} flights/s, {jobs} jobs): {passed} passed, {} failed",
+        "{} flights in {wall_s:.2} s ({flights_per_s:.2} flights/s, {jobs} jobs): {passed} passed, {} failed",
         rows.len(),
-        rows.len() as f64 / wall_s.max(1e-9),
         rows.len() - passed
     );
-    say!("wrote {} and {}", csv_path.display(), png_path.display());
+    let timing = serde_json::json!({
+        "flights": rows.len(), "wall_s": wall_s, "flights_per_s": flights_per_s, "jobs": jobs,
+        "shard": o.shard.map(|s| format!("{}/{}", s.index, s.count)),
+    });
+    let timing_path = o.out.join("sweep-timing.json");
+    write_atomic(&timing_path, (timing.to_string() + "\n").as_bytes())
+        .with_context(|| format!("writing {}", timing_path.display()))?;
+    match o.shard {
+        None => {
+            let (csv_path, png_path) = write_sweep_outputs(&o.out, &base, o.seeds, &sweep.axes, &rows)?;
+            say!("wrote {} and {}", csv_path.display(), png_path.display());
+        }
+        Some(shard) => {
+            use morphsim::sweep::shard::{sweep_id, Identity, RowRecord, ShardFile};
+            let scenario_toml = toml::to_string(&base).context("the scenario as TOML")?;
+            let aircraft_toml = toml::to_string(aircraft).context("the aircraft as TOML")?;
+            let axes: Vec<(Vec<String>, Vec<f64>)> = sweep.axes.iter().map(|a| (a.keys.clone(), a.values.clone())).collect();
+            let controllers: Vec<String> = kinds.iter().map(|k| k.as_str().to_owned()).collect();
+            let scenario_and_aircraft = format!("{scenario_toml}\n# aircraft\n{aircraft_toml}");
+            let id = sweep_id(&Identity {
+                version: env!("CARGO_PKG_VERSION"),
+                scenario_toml: &scenario_and_aircraft,
+                axes: &axes,
+                seeds: o.seeds,
+                controllers: &controllers,
+                lpv_degree: o.lpv_degree,
+                preset: &format!("{:?}", o.preset),
+            });
+            let file = ShardFile {
+                sweep_id: id,
+                shard,
+                plans: total,
+                scenario_toml,
+                seeds: o.seeds,
+                axes,
+                rows: rows.iter().map(RowRecord::from).collect(),
+            };
+            let written = file.write(&o.out)?;
+            say!("wrote {} (shard {}/{} of {total} flights)", written.display(), shard.index, shard.count);
+        }
+    }
     Ok(ExitCode::SUCCESS)
 }
 

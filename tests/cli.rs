@@ -296,3 +296,72 @@ fn sweep_refuses_bad_keys_with_exit_2_naming_them() {
     }
     assert!(!dir.join("sweep.csv").exists(), "nothing flies on bad input");
 }
+
+/// Three shards flown as separate processes merge into the unsharded run's
+/// sweep.csv byte for byte (and a sweep.png); the merge refuses a set that
+/// misses or repeats a shard, or mixes in a shard of another sweep, naming them.
+#[test]
+fn sweep_shards_merge_into_the_unsharded_csv() {
+    let dir = scratch("sweep-shards");
+    let sweep = |set: &str, out: &Path, shard: Option<&str>| {
+        let mut args =
+            vec!["sweep", "missions/paper/model-check.toml", "--set", set, "--jobs", "1", "--out", out.to_str().unwrap()];
+        if let Some(s) = shard {
+            args.extend(["--shard", s]);
+        }
+        let run = morphsim(&args);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        String::from_utf8_lossy(&run.stdout).into_owned()
+    };
+    // Four open-loop flights: shard 0 of 3 gets plans 0 and 3.
+    let set = "input_offset[0].elevator_deg=1..2.5:0.5";
+    let said = sweep(set, &dir.join("all"), None);
+    assert!(said.contains("flights/s"), "{said}");
+    let timing: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("all/sweep-timing.json")).unwrap()).unwrap();
+    assert_eq!(timing["flights"], 4);
+    assert!(timing["flights_per_s"].as_f64().unwrap() > 0.0);
+    let shard_dirs: Vec<PathBuf> = (0..3).map(|k| dir.join(format!("shard{k}"))).collect();
+    let children: Vec<_> = shard_dirs
+        .iter()
+        .enumerate()
+        .map(|(k, d)| {
+            let shard = format!("{k}/3");
+            let args = ["sweep", "missions/paper/model-check.toml", "--set", set, "--jobs", "1", "--shard", &shard, "--out"];
+            Command::new(env!("CARGO_BIN_EXE_morphsim"))
+                .args(args)
+                .arg(d)
+                .current_dir(env!("CARGO_MANIFEST_DIR"))
+                .output()
+                .expect("morphsim runs")
+        })
+        .collect();
+    for c in &children {
+        assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
+    }
+    assert!(!shard_dirs[0].join("sweep.csv").exists(), "a shard writes shard.json only");
+    let merge = |dirs: &[&Path], out: &Path| {
+        let mut args = vec!["sweep".to_owned(), "merge".to_owned()];
+        args.extend(dirs.iter().map(|d| d.to_str().unwrap().to_owned()));
+        args.extend(["--out".to_owned(), out.to_str().unwrap().to_owned()]);
+        morphsim(&args.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let [s0, s1, s2] = [&shard_dirs[0], &shard_dirs[1], &shard_dirs[2]].map(|p| p.as_path());
+    let merged = merge(&[s2, s0, s1], &dir.join("merged"));
+    assert!(merged.status.success(), "{}", String::from_utf8_lossy(&merged.stderr));
+    let csv = |d: &str| std::fs::read(dir.join(d).join("sweep.csv")).unwrap();
+    assert_eq!(csv("merged"), csv("all"), "the merge writes the unsharded CSV byte for byte");
+    assert_eq!(&std::fs::read(dir.join("merged/sweep.png")).unwrap()[..4], b"\x89PNG");
+    let refused = |dirs: &[&Path], says: &str| {
+        let out = merge(dirs, &dir.join("refused"));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(says), "expected `{says}` in: {err}");
+    };
+    refused(&[s0, s2], "missing shard(s) 1/3");
+    refused(&[s0, s1, s1, s2], "duplicated: shard 1/3");
+    // Another grid is another sweep, even for the same shard count.
+    sweep("input_offset[0].elevator_deg=1..2:0.5", &dir.join("other"), Some("1/3"));
+    refused(&[s0, &dir.join("other"), s2], "not the same scenario");
+    assert!(!dir.join("refused/sweep.csv").exists());
+}

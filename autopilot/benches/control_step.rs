@@ -31,12 +31,22 @@ fn bench(c: &mut Criterion) {
         let mut ctrl = Controller::new(kind, &s, &m, &ac).unwrap();
         c.bench_function(&format!("step/{kind}"), |b| b.iter(|| std::hint::black_box(ctrl.step(std::hint::black_box(&ctx)))));
     }
-    // The QP controllers as they were before the sparse form and the row
-    // screening (condensed, every row, tolerance 1e-6), to compare in one run
-    // on the same machine.
+    // The same QPs without the exact fast path (and, for the RMPC, without
+    // skipping a hard QP whose box is empty): Clarabel alone, same form.
+    let solver_alone = ControllerSettings { unconstrained_fast_path: false, ..ControllerSettings::paper_box() };
+    for kind in [ControllerKind::Mpc, ControllerKind::Tube, ControllerKind::Rmpc] {
+        let mut ctrl = Controller::new(kind, &solver_alone, &m, &ac).unwrap();
+        c.bench_function(&format!("step/{kind}-solver-alone"), |b| {
+            b.iter(|| std::hint::black_box(ctrl.step(std::hint::black_box(&ctx))))
+        });
+    }
+    // The QP controllers as they were before the sparse form, the row
+    // screening and the fast path (condensed, every row, tolerance 1e-6), to
+    // compare in one run on the same machine.
     let reference = ControllerSettings {
         qp_form: QpForm::Condensed,
         screen_rows: false,
+        unconstrained_fast_path: false,
         solver: SolverSettings { tol_gap: 1e-6, tol_feas: 1e-6, ..SolverSettings::default() },
         ..ControllerSettings::paper_box()
     };
@@ -47,7 +57,14 @@ fn bench(c: &mut Criterion) {
         });
     }
     // The paper's RMPC at its full horizon N = 10 (first step of the shrinking horizon).
-    for (name, settings) in [("rmpc-full-horizon", &s), ("rmpc-full-horizon-condensed-reference", &reference)] {
+    // Before this change the RMPC was condensed, screened, at tolerance 1e-8.
+    let rmpc_before = ControllerSettings { qp_form: QpForm::Condensed, ..solver_alone.clone() };
+    for (name, settings) in [
+        ("rmpc-full-horizon", &s),
+        ("rmpc-full-horizon-solver-alone", &solver_alone),
+        ("rmpc-full-horizon-condensed", &rmpc_before),
+        ("rmpc-full-horizon-condensed-reference", &reference),
+    ] {
         let mut rmpc = Rmpc::new(settings, &m, &Aircraft::default_aircraft()).unwrap();
         c.bench_function(&format!("step/{name}"), |b| {
             b.iter(|| {
