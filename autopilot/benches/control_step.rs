@@ -31,14 +31,18 @@ fn bench(c: &mut Criterion) {
         let mut ctrl = Controller::new(kind, &s, &m, &ac).unwrap();
         c.bench_function(&format!("step/{kind}"), |b| b.iter(|| std::hint::black_box(ctrl.step(std::hint::black_box(&ctx)))));
     }
-    // The same QPs without the exact fast path (and, for the RMPC, without
-    // skipping a hard QP whose box is empty): Clarabel alone, same form.
+    // The MPC and tube QPs without the exact fast path: Clarabel alone, same
+    // form. The RMPC as it was before its sparse form and the skip of an empty
+    // hard QP: condensed, screened, tolerance 1e-8.
     let solver_alone = ControllerSettings { unconstrained_fast_path: false, ..ControllerSettings::paper_box() };
-    for kind in [ControllerKind::Mpc, ControllerKind::Tube, ControllerKind::Rmpc] {
-        let mut ctrl = Controller::new(kind, &solver_alone, &m, &ac).unwrap();
-        c.bench_function(&format!("step/{kind}-solver-alone"), |b| {
-            b.iter(|| std::hint::black_box(ctrl.step(std::hint::black_box(&ctx))))
-        });
+    let rmpc_before = ControllerSettings { qp_form: QpForm::Condensed, ..solver_alone.clone() };
+    for (kind, name, settings) in [
+        (ControllerKind::Mpc, "mpc-solver-alone", &solver_alone),
+        (ControllerKind::Tube, "tube-solver-alone", &solver_alone),
+        (ControllerKind::Rmpc, "rmpc-condensed", &rmpc_before),
+    ] {
+        let mut ctrl = Controller::new(kind, settings, &m, &ac).unwrap();
+        c.bench_function(&format!("step/{name}"), |b| b.iter(|| std::hint::black_box(ctrl.step(std::hint::black_box(&ctx)))));
     }
     // The QP controllers as they were before the sparse form, the row
     // screening and the fast path (condensed, every row, tolerance 1e-6), to
@@ -57,8 +61,6 @@ fn bench(c: &mut Criterion) {
         });
     }
     // The paper's RMPC at its full horizon N = 10 (first step of the shrinking horizon).
-    // Before this change the RMPC was condensed, screened, at tolerance 1e-8.
-    let rmpc_before = ControllerSettings { qp_form: QpForm::Condensed, ..solver_alone.clone() };
     for (name, settings) in [
         ("rmpc-full-horizon", &s),
         ("rmpc-full-horizon-solver-alone", &solver_alone),
