@@ -146,6 +146,8 @@ def test_out_of_range_command_denied_with_state_unchanged(server):
     alt1 = latest(m, "GLOBAL_POSITION_INT").alt / 1000.0
     assert abs(alt1 - alt0) < 1.0
     assert named_value(m, "XI_CMD") == 0.0
+    # Level flight at trim: no constraint is near, every MPC step takes the exact fast path.
+    assert named_value(m, "CTRL_FAST") > 0.9
 
 
 def test_below_stall_airspeed_denied_with_the_whole_reason(server):
