@@ -47,7 +47,6 @@ fn guided_climb_speed_change_and_morph() {
     assert!((t.xi - 1.0).abs() < 1e-9, "xi {}", t.xi);
     assert!(worst < 2.0, "altitude stayed within {worst} m of its setpoint through the morph");
     assert_eq!(t.ctrl_fail_count, 0);
-    eprintln!("fast path share {}", t.ctrl_fast_path_share);
     assert!(t.ctrl_fast_path_share > 0.5, "share of steps on the fast path {}", t.ctrl_fast_path_share);
 }
 
