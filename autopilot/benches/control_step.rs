@@ -31,12 +31,26 @@ fn bench(c: &mut Criterion) {
         let mut ctrl = Controller::new(kind, &s, &m, &ac).unwrap();
         c.bench_function(&format!("step/{kind}"), |b| b.iter(|| std::hint::black_box(ctrl.step(std::hint::black_box(&ctx)))));
     }
-    // The QP controllers as they were before the sparse form and the row
-    // screening (condensed, every row, tolerance 1e-6), to compare in one run
-    // on the same machine.
+    // The MPC and tube QPs without the exact fast path: Clarabel alone, same
+    // form. The RMPC as it was before its sparse form and the skip of an empty
+    // hard QP: condensed, screened, tolerance 1e-8.
+    let solver_alone = ControllerSettings { unconstrained_fast_path: false, ..ControllerSettings::paper_box() };
+    let rmpc_before = ControllerSettings { qp_form: QpForm::Condensed, ..solver_alone.clone() };
+    for (kind, name, settings) in [
+        (ControllerKind::Mpc, "mpc-solver-alone", &solver_alone),
+        (ControllerKind::Tube, "tube-solver-alone", &solver_alone),
+        (ControllerKind::Rmpc, "rmpc-condensed", &rmpc_before),
+    ] {
+        let mut ctrl = Controller::new(kind, settings, &m, &ac).unwrap();
+        c.bench_function(&format!("step/{name}"), |b| b.iter(|| std::hint::black_box(ctrl.step(std::hint::black_box(&ctx)))));
+    }
+    // The QP controllers as they were before the sparse form, the row
+    // screening and the fast path (condensed, every row, tolerance 1e-6), to
+    // compare in one run on the same machine.
     let reference = ControllerSettings {
         qp_form: QpForm::Condensed,
         screen_rows: false,
+        unconstrained_fast_path: false,
         solver: SolverSettings { tol_gap: 1e-6, tol_feas: 1e-6, ..SolverSettings::default() },
         ..ControllerSettings::paper_box()
     };
@@ -47,7 +61,12 @@ fn bench(c: &mut Criterion) {
         });
     }
     // The paper's RMPC at its full horizon N = 10 (first step of the shrinking horizon).
-    for (name, settings) in [("rmpc-full-horizon", &s), ("rmpc-full-horizon-condensed-reference", &reference)] {
+    for (name, settings) in [
+        ("rmpc-full-horizon", &s),
+        ("rmpc-full-horizon-solver-alone", &solver_alone),
+        ("rmpc-full-horizon-condensed", &rmpc_before),
+        ("rmpc-full-horizon-condensed-reference", &reference),
+    ] {
         let mut rmpc = Rmpc::new(settings, &m, &Aircraft::default_aircraft()).unwrap();
         c.bench_function(&format!("step/{name}"), |b| {
             b.iter(|| {

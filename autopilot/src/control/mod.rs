@@ -24,6 +24,7 @@ mod boxes;
 mod common;
 mod condense;
 mod dare;
+mod fast;
 mod lqr;
 mod mpc;
 mod qp;
@@ -185,6 +186,22 @@ pub struct ControllerStats {
     pub failures: u64,
     /// Steps whose output came from a fallback level.
     pub fallbacks: u64,
+    /// QP solves (counted in `solves`) answered by the unconstrained optimum,
+    /// which satisfied every row, without the interior-point solver.
+    pub fast_path: u64,
+    /// Control steps of the QP controllers (MPC, tube MPC, RMPC).
+    pub steps: u64,
+}
+
+impl ControllerStats {
+    /// Share of the QP controllers' steps that took the fast path (0 without any).
+    pub fn fast_path_share(&self) -> f64 {
+        if self.steps == 0 {
+            0.0
+        } else {
+            self.fast_path as f64 / self.steps as f64
+        }
+    }
 }
 
 /// The open-loop controller: holds the reference input.
@@ -313,7 +330,7 @@ impl Controller {
     pub fn stats(&self) -> ControllerStats {
         match self {
             Self::Mpc(c) => c.core.stats,
-            Self::Rmpc(c) => c.core.stats,
+            Self::Rmpc(c) => c.stats(),
             Self::Tube(c) => c.core.stats,
             Self::Lqr(c) => c.stats(),
             Self::OpenLoop(c) => ControllerStats { fallbacks: c.fallbacks, ..Default::default() },

@@ -168,7 +168,7 @@ fn check_input_tightening(core: &mut Core) -> Result<(), ControlError> {
 pub struct TubeMpc {
     pub(crate) core: Core,
     pub(crate) omega: TerminalTable,
-    qps: Regulator,
+    pub(crate) qps: Regulator,
 }
 
 impl TubeMpc {
@@ -197,6 +197,7 @@ impl TubeMpc {
     }
 
     pub fn step(&mut self, ctx: &ControlContext) -> ControlOutput {
+        self.core.stats.steps += 1;
         if !ctx.is_finite() {
             return self.core.fall_back(ctx, 0);
         }
