@@ -1,0 +1,191 @@
+//! Commands and parameter writes: each answered, the state changed only when Accepted.
+
+use super::*;
+
+impl Autopilot {
+    /// Answers one command. The state changes only when the answer is Accepted.
+    pub fn command(&mut self, command: VehicleCommand, obs: &Observation) -> CommandOutcome {
+        match command {
+            VehicleCommand::SetMode(mode) => self.set_mode(mode, obs),
+            VehicleCommand::Arm { arm: true, .. } => CommandOutcome::Accepted,
+            VehicleCommand::Arm { arm: false, .. } => CommandOutcome::denied("Disarm refused: simulator starts in the air"),
+            VehicleCommand::Takeoff => CommandOutcome::denied("Takeoff refused: simulator starts in the air"),
+            VehicleCommand::Land => CommandOutcome::denied("Land refused: simulator starts in the air"),
+            VehicleCommand::SetAltitudeAmsl { altitude_m } => {
+                if !self.mode.accepts_setpoints() {
+                    return CommandOutcome::denied(format!("{} ignores altitude commands", self.mode));
+                }
+                match self.setpoints.set_altitude(&self.aircraft, altitude_m, obs.xi, self.xi_command) {
+                    Ok(()) => CommandOutcome::Accepted,
+                    Err(e) => CommandOutcome::denied(format!("Altitude refused: {e}")),
+                }
+            }
+            VehicleCommand::SetAirspeed { airspeed_mps } => {
+                if !self.mode.accepts_setpoints() {
+                    return CommandOutcome::denied(format!("{} ignores airspeed commands", self.mode));
+                }
+                match self.setpoints.set_airspeed(&self.aircraft, airspeed_mps, obs.xi, self.xi_command) {
+                    Ok(()) => CommandOutcome::Accepted,
+                    Err(e) => CommandOutcome::denied(format!("Airspeed refused: {e}")),
+                }
+            }
+            VehicleCommand::SetXi { xi } => self.set_xi(xi, obs),
+            VehicleCommand::SetParam { index, value } => self.set_param(index, value, obs),
+            VehicleCommand::GroundLink { lost } => self.ground_link(lost, obs),
+            VehicleCommand::SetMission(mission) => self.set_mission(mission),
+            VehicleCommand::ClearMission => self.set_mission(Mission::default()),
+            VehicleCommand::SetCurrentItem(seq) => self.set_current_item(seq),
+        }
+    }
+
+    /// The ground-link failsafe (`FS_GCS_ENABLE`): on loss, continue, RTL or
+    /// LOITER, and say so; on recovery, say so and stay in the failsafe mode
+    /// (as ArduPilot does: the operator takes the aircraft back explicitly).
+    pub(super) fn ground_link(&mut self, lost: bool, obs: &Observation) -> CommandOutcome {
+        if !lost {
+            self.notify(Severity::Notice, "GCS link regained".into());
+            return CommandOutcome::Accepted;
+        }
+        let action = match self.params.get(names::FS_GCS_ENABLE).unwrap_or(0.0) as u8 {
+            1 => Some(FlightMode::Rtl),
+            2 => Some(FlightMode::Loiter),
+            _ => None,
+        };
+        match action {
+            Some(mode) if mode != self.mode => {
+                self.notify(Severity::Critical, format!("GCS link lost: failsafe {}", mode.name()));
+                // set_mode only refuses AUTO and an RTL that is outside the envelope;
+                // a refused failsafe leaves the vehicle flying what it flies.
+                if let CommandOutcome::Denied { reason } = self.set_mode(mode, obs) {
+                    self.notify(Severity::Critical, format!("Failsafe refused: {reason}"));
+                }
+            }
+            Some(_) => self.notify(Severity::Critical, "GCS link lost".into()),
+            None => self.notify(Severity::Warning, "GCS link lost: continuing (FS_GCS_ENABLE = 0)".into()),
+        }
+        CommandOutcome::Accepted
+    }
+
+    pub(super) fn set_xi(&mut self, xi: f64, obs: &Observation) -> CommandOutcome {
+        if !(xi.is_finite() && (0.0..=1.0).contains(&xi)) {
+            return CommandOutcome::denied(format!("Morph refused: xi {xi} outside [0, 1]"));
+        }
+        if let Err(e) = self.setpoints.check_morph(&self.aircraft, obs.xi, xi) {
+            return CommandOutcome::denied(format!("Morph refused: {e}"));
+        }
+        // The controller's model covers the shapes that trim at the operating point.
+        if !self.lpv.covers(xi) {
+            let [lo, hi] = self.lpv.xi_range;
+            let at = format!("{:.0} m, {:.1} m/s", self.lpv.altitude, self.lpv.airspeed);
+            return CommandOutcome::denied(format!(
+                "Morph refused: xi {xi} outside {lo:.1}..{hi:.1}, the shapes that trim at {at}"
+            ));
+        }
+        self.xi_command = xi;
+        self.sync_xi_param();
+        CommandOutcome::Accepted
+    }
+
+    pub(super) fn set_mode(&mut self, mode: FlightMode, obs: &Observation) -> CommandOutcome {
+        self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
+        match mode {
+            FlightMode::Auto => {
+                if self.mission.mission().items.is_empty() {
+                    return CommandOutcome::failed("AUTO refused: no mission loaded");
+                }
+                self.mission.start(&nav_state(&obs.state));
+            }
+            FlightMode::Rtl => {
+                self.rtl_home_reached = false;
+                let cruise = self.params.get(names::ARSPD_CRUISE).unwrap_or(40.0);
+                let altitude = self.setpoints.target_altitude();
+                if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
+                    return CommandOutcome::denied(format!("RTL refused: {e}"));
+                }
+                // Come home at the height flown now.
+                let _ = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command);
+            }
+            m if m.is_hold() => {
+                // Hold the altitude flown now, if it is a legal target (else keep the target).
+                let _ = self.setpoints.set_altitude(&self.aircraft, obs.state.altitude, obs.xi, self.xi_command);
+            }
+            _ => {}
+        }
+        // The bridge announces mode changes (whatever caused them); no notice here.
+        self.mode = mode;
+        CommandOutcome::Accepted
+    }
+
+    pub(super) fn set_param(&mut self, index: usize, value: f64, obs: &Observation) -> CommandOutcome {
+        let Some(name) = self.params.descriptor(index).map(|d| d.name) else {
+            return CommandOutcome::denied(format!("no parameter at index {index}"));
+        };
+        // Checked on top of the writes still waiting for a build, which it joins.
+        let mut trial = self.wanted_params();
+        if let Err(e) = trial.set(index, value) {
+            return CommandOutcome::denied(e.to_string());
+        }
+        if name == names::MORPH_XI {
+            return self.set_xi(value, obs);
+        }
+        let (wanted_kind, wanted_settings) = match &self.pending {
+            Some(p) => (p.kind, &p.settings),
+            None => (self.controller.kind(), &self.settings),
+        };
+        let mut change = Change::default();
+        if name == names::CTRL_TYPE {
+            let Some(kind) = controller_for_param(value) else {
+                return CommandOutcome::denied("CTRL_TYPE: no such controller");
+            };
+            if kind != wanted_kind {
+                change.kind = Some(kind);
+                change.clears_emergency = true;
+            } else if self.emergency {
+                // The operator has chosen the controller: the emergency is theirs to judge now.
+                self.emergency = false;
+                self.notify(Severity::Notice, "Controller emergency cleared by CTRL_TYPE".into());
+            }
+        } else if name.starts_with("CTRL_")
+            || name == "RMPC_DELTA"
+            || name == names::ALT_MIN
+            || name == names::ALT_MAX
+            || name == names::ARSPD_MAX
+        {
+            let settings = match controller_settings(&trial) {
+                Ok(s) => s,
+                Err(e) => return CommandOutcome::denied(format!("{name} refused: {e}")),
+            };
+            if settings != *wanted_settings {
+                change.settings = Some(settings);
+            }
+        }
+        if let Err(e) = setpoint_settings(&trial) {
+            return CommandOutcome::denied(format!("{name} refused: {e}"));
+        }
+        if change.kind.is_some() || change.settings.is_some() {
+            change.param = Some((index, value, name));
+            return self.request_build(change);
+        }
+        // No build: the write takes effect now, beside any still waiting for one.
+        let mut committed = self.params.clone();
+        if let Err(e) = committed.set(index, value) {
+            return CommandOutcome::denied(e.to_string());
+        }
+        match setpoint_settings(&committed).map(|s| self.setpoints.set_settings(s)) {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) => return CommandOutcome::denied(format!("{name} refused: {e}")),
+            Err(e) => return CommandOutcome::denied(format!("{name} refused: {e}")),
+        }
+        self.params = committed;
+        CommandOutcome::Accepted
+    }
+
+    /// The parameters as they will be once the build under way is swapped in.
+    pub(super) fn wanted_params(&self) -> ParamTable {
+        let mut params = self.params.clone();
+        for &(i, v) in self.pending.iter().flat_map(|p| &p.changes) {
+            let _ = params.set(i, v);
+        }
+        params
+    }
+}

@@ -1,0 +1,155 @@
+//! Lateral navigation: home, the mission, and where each mode flies (the L1
+//! guidance target and the bank limit).
+
+use super::*;
+
+impl Autopilot {
+    /// Home: the origin of the north-east plane positions live on, and where RTL flies.
+    pub fn home(&self) -> &Home {
+        &self.home
+    }
+
+    /// Moves home (the plant's north/east must be relative to the same point).
+    pub fn set_home(&mut self, home: Home) {
+        self.home = home;
+        self.mission.set_home(home.tangent_plane());
+    }
+
+    /// Loads `mission` after checking it against the setpoint limits. In AUTO the new
+    /// mission starts at item 0 at the next step; otherwise it waits for AUTO.
+    pub fn set_mission(&mut self, mission: Mission) -> CommandOutcome {
+        let limits = self.params.setpoint_limits().mission_limits();
+        if let Err(e) = mission.validate(&limits) {
+            return CommandOutcome::denied(format!("Mission refused: {e}"));
+        }
+        self.mission.set_mission(mission);
+        if self.mode == FlightMode::Auto {
+            // Restart from here; an empty mission loiters here.
+            let nav = self.last_nav;
+            self.mission.start(&nav);
+        }
+        CommandOutcome::Accepted
+    }
+
+    /// Makes item `seq` current (MISSION_SET_CURRENT); in AUTO it is flown at once.
+    pub fn set_current_item(&mut self, seq: u16) -> CommandOutcome {
+        if self.mission.set_current_item(seq) {
+            CommandOutcome::Accepted
+        } else {
+            CommandOutcome::denied(format!("no mission item {seq} ({} items)", self.mission.mission().items.len()))
+        }
+    }
+
+    pub fn mission(&self) -> &Mission {
+        self.mission.mission()
+    }
+
+    /// The current mission item (MISSION_CURRENT), 0 without a mission.
+    pub fn current_item(&self) -> u16 {
+        self.mission.current_item()
+    }
+
+    /// The next "mission item reached" event (MISSION_ITEM_REACHED), oldest first.
+    pub fn poll_reached(&mut self) -> Option<u16> {
+        self.mission.poll_reached()
+    }
+
+    /// The last guidance output (None when flying wings level).
+    pub fn guidance(&self) -> Option<&GuidanceOutput> {
+        self.guidance.as_ref()
+    }
+
+    /// Bank limit now, rad: `ROLL_LIMIT_DEG`, the airframe's limit and the stall
+    /// margin's load factor at the reference, for the shortest wing in play.
+    pub fn bank_limit(&self, obs: &Observation) -> f64 {
+        let roll_limit = self.params.get(names::ROLL_LIMIT_DEG).unwrap_or(45.0).to_radians();
+        let r = self.setpoints.reference();
+        let xi = obs.xi.min(self.xi_command).clamp(0.0, 1.0);
+        let airspeed = r.airspeed.min(obs.state.airspeed).max(1.0);
+        let cl_level = sim::stall::level_lift_coefficient(&self.aircraft, airspeed, r.altitude, xi);
+        let margin = self.setpoints.settings().stall_margin;
+        let ratio = margin * margin * cl_level / self.aircraft.aero.cl_max;
+        let stall_bank = if ratio < 1.0 { ratio.acos() } else { 0.0 };
+        roll_limit.min(self.aircraft.bank_max()).min(stall_bank)
+    }
+
+    pub(super) fn guidance_settings(&self, obs: &Observation) -> GuidanceSettings {
+        let d = GuidanceSettings::default();
+        GuidanceSettings {
+            period_s: self.params.get(names::NAVL1_PERIOD).unwrap_or(d.period_s),
+            damping: self.params.get(names::NAVL1_DAMPING).unwrap_or(d.damping),
+            bank_limit_rad: self.bank_limit(obs),
+        }
+    }
+
+    /// Where the mode wants to fly (None: wings level), applying mission actions.
+    pub(super) fn nav_target(&mut self, obs: &Observation, bank_limit: f64) -> Option<NavTarget> {
+        let loiter_radius = self.params.get(names::WP_LOITER_RAD).unwrap_or(400.0);
+        // The tightest circle the bank limit allows (5 deg floor: a circle is flown
+        // even where the stall margin leaves almost no bank), with 10 % to spare.
+        let min_radius = 1.1 * guidance::min_turn_radius(obs.state.airspeed, bank_limit.max(5f64.to_radians()));
+        let nav = nav_state(&obs.state);
+        match self.mode {
+            FlightMode::Loiter => {
+                Some(NavTarget::Loiter { center: self.mode_anchor, radius_m: loiter_radius.max(min_radius), clockwise: true })
+            }
+            FlightMode::Rtl => {
+                let home = Ne::default();
+                let radius = self.params.get(names::WP_RADIUS).unwrap_or(90.0);
+                if !self.rtl_home_reached && crate::mission_exec::passed(self.mode_anchor, home, nav.position, radius) {
+                    self.rtl_home_reached = true;
+                    self.notify(Severity::Info, "RTL: home reached, loitering".into());
+                }
+                Some(if self.rtl_home_reached {
+                    NavTarget::Loiter { center: home, radius_m: loiter_radius.max(min_radius), clockwise: true }
+                } else {
+                    NavTarget::Leg { from: self.mode_anchor, to: home }
+                })
+            }
+            FlightMode::Auto => {
+                let settings = ExecSettings {
+                    acceptance_radius_m: self.params.get(names::WP_RADIUS).unwrap_or(90.0),
+                    loiter_radius_m: loiter_radius,
+                    min_radius_m: min_radius,
+                    ..ExecSettings::default()
+                };
+                let was_complete = self.mission.is_complete();
+                let step = self.mission.step(&nav, obs.time_s, &settings);
+                if let Some(altitude) = step.altitude_m {
+                    if let Err(e) = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command) {
+                        self.notify(Severity::Warning, format!("Item {} altitude refused: {e}", self.mission.current_item()));
+                    }
+                }
+                if let Some(action) = step.action {
+                    self.apply_action(action, obs);
+                }
+                if self.mission.is_complete() && !was_complete {
+                    self.notify(Severity::Info, "Mission complete: loitering".into());
+                }
+                Some(step.target)
+            }
+            FlightMode::Fbwb | FlightMode::Cruise | FlightMode::Guided => None,
+        }
+    }
+
+    pub(super) fn apply_action(&mut self, action: DoAction, obs: &Observation) {
+        let refused = match action {
+            DoAction::ChangeSpeed { airspeed_mps } => {
+                self.setpoints.set_airspeed(&self.aircraft, airspeed_mps, obs.xi, self.xi_command).err().map(|e| e.to_string())
+            }
+            DoAction::ChangeAltitude { altitude_m } => {
+                self.setpoints.set_altitude(&self.aircraft, altitude_m, obs.xi, self.xi_command).err().map(|e| e.to_string())
+            }
+            DoAction::SetMorph { xi } => self.set_xi(xi, obs).reason().map(str::to_owned),
+        };
+        if let Some(why) = refused {
+            self.notify(Severity::Warning, format!("Mission action refused: {why}"));
+        }
+    }
+}
+
+/// Position and ground velocity for the guidance (still air: the air-relative velocity).
+pub(super) fn nav_state(state: &State) -> NavState {
+    let (vn, ve) = state.velocity_ne();
+    NavState { position: Ne::new(state.north, state.east), velocity: Ne::new(vn, ve) }
+}

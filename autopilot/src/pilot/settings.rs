@@ -1,0 +1,61 @@
+//! Controller and setpoint settings from the parameter table.
+
+use super::*;
+
+pub(super) fn param(params: &ParamTable, name: &'static str) -> Result<f64, AutopilotError> {
+    params.get(name).ok_or(AutopilotError::MissingParam(name))
+}
+
+/// Controller settings from the `CTRL_*` parameters on top of the defaults, with the
+/// altitude state limits following the setpoint limits (the paper's 0..5005 m box is
+/// for its single trim point, not for a vehicle that climbs) and the alpha limit
+/// `CTRL_STALL_MRG` below the stall angle (`CTRL_LIMITS` = 1: the paper's box;
+/// `STALL_PREVENTION` = 0: no stall-derived bound, the fits' 12 deg).
+pub(super) fn controller_settings(params: &ParamTable) -> Result<ControllerSettings, AutopilotError> {
+    let mut s = ControllerSettings {
+        sample_time_s: param(params, "CTRL_TS")?,
+        horizon: param(params, "CTRL_HORIZON")? as usize,
+        state_weight: [
+            param(params, "CTRL_Q_V")?,
+            param(params, "CTRL_Q_ALPHA")?,
+            param(params, "CTRL_Q_THETA")?,
+            param(params, "CTRL_Q_Q")?,
+            param(params, "CTRL_Q_H")?,
+        ],
+        input_weight: [param(params, "CTRL_R_ELEV")?, param(params, "CTRL_R_THR")?],
+        delta: param(params, "RMPC_DELTA")?,
+        state_limits: if param(params, names::CTRL_LIMITS)? == 1.0 {
+            StateLimits::Paper
+        } else if param(params, names::STALL_PREVENTION)? == 0.0 {
+            StateLimits::Unprotected
+        } else {
+            StateLimits::Aircraft
+        },
+        stall_margin_deg: param(params, names::CTRL_STALL_MRG)?,
+        ..ControllerSettings::default()
+    };
+    s.limits.altitude_m = [
+        (param(params, names::ALT_MIN)? - ALTITUDE_LIMIT_MARGIN_M).max(0.0),
+        param(params, names::ALT_MAX)? + ALTITUDE_LIMIT_MARGIN_M,
+    ];
+    s.limits.airspeed_mps[1] = s.limits.airspeed_mps[1].max(param(params, names::ARSPD_MAX)? + 5.0);
+    s.validate()?;
+    Ok(s)
+}
+
+pub(super) fn setpoint_settings(params: &ParamTable) -> Result<SetpointSettings, AutopilotError> {
+    let climb = param(params, "CLMB_RATE_MAX")?;
+    let s = SetpointSettings {
+        altitude_min_m: param(params, names::ALT_MIN)?,
+        altitude_max_m: param(params, names::ALT_MAX)?,
+        airspeed_min_mps: param(params, names::ARSPD_MIN)?,
+        airspeed_max_mps: param(params, names::ARSPD_MAX)?,
+        stall_margin: param(params, "STALL_MARGIN")?,
+        climb_rate_max_mps: climb,
+        descent_rate_max_mps: climb,
+        acceleration_max_mps2: param(params, "ARSPD_RATE_MAX")?,
+        ..SetpointSettings::default()
+    };
+    s.validate()?;
+    Ok(s)
+}
