@@ -522,6 +522,7 @@ impl Vehicle for SimVehicle {
             home: self.setup.home,
             mission_seq: self.autopilot.current_item(),
             mission_count: u16::try_from(self.autopilot.mission().items.len()).unwrap_or(u16::MAX),
+            guided_target: self.autopilot.guided_target(),
         }
     }
 

@@ -97,6 +97,14 @@ pub enum NavTarget {
     Loiter { center: Ne, radius_m: f64, clockwise: bool },
 }
 
+impl NavTarget {
+    /// The circle round `center` of radius `|radius_m|`, clockwise unless `radius_m` is
+    /// negative (ArduPilot's convention), never tighter than `min_radius_m`.
+    pub fn circle(center: Ne, radius_m: f64, min_radius_m: f64) -> Self {
+        NavTarget::Loiter { center, radius_m: radius_m.abs().max(min_radius_m), clockwise: radius_m >= 0.0 }
+    }
+}
+
 /// What the guidance knows: position and ground velocity.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NavState {

@@ -11,7 +11,7 @@
 //!   leg, so a waypoint missed by a wide turn does not send the aircraft back.
 //!   Its altitude becomes the altitude target when the item starts.
 //! - NAV_LOITER_UNLIM / _TIME / _TURNS: circle the point (radius sign: positive
-//!   clockwise, negative counter-clockwise; 0: `WP_LOITER_RAD`; never tighter
+//!   clockwise, negative counter-clockwise; 0: `WP_LOITER_RAD` and its sign; never tighter
 //!   than the tightest turn the bank limit allows). Time and turns count from
 //!   the moment the aircraft is on the circle (within [`ExecSettings::capture_margin_m`]).
 //! - NAV_RETURN_TO_LAUNCH: fly to home, then loiter there; this ends the mission.
@@ -206,13 +206,12 @@ impl MissionExecutor {
     fn finish(&mut self, nav: &NavState, settings: &ExecSettings) {
         self.complete = true;
         self.current = self.mission.items.len().saturating_sub(1);
-        let radius = settings.loiter_radius_m.max(settings.min_radius_m);
-        self.hold = NavTarget::Loiter { center: nav.position, radius_m: radius, clockwise: true };
+        self.hold = NavTarget::circle(nav.position, settings.loiter_radius_m, settings.min_radius_m);
     }
 
     fn loiter_target(&self, lat: f64, lon: f64, radius_m: f64, settings: &ExecSettings) -> NavTarget {
-        let r = if radius_m == 0.0 { settings.loiter_radius_m } else { radius_m.abs() };
-        NavTarget::Loiter { center: self.local(lat, lon), radius_m: r.max(settings.min_radius_m), clockwise: radius_m >= 0.0 }
+        let r = if radius_m == 0.0 { settings.loiter_radius_m } else { radius_m };
+        NavTarget::circle(self.local(lat, lon), r, settings.min_radius_m)
     }
 
     /// One step at simulation time `time_s` (s).

@@ -16,6 +16,7 @@
 
 use std::fmt;
 
+use missions::mission::RADIUS_MAX_M;
 use missions::{Mission, MissionLimits};
 use sim::lateral::LocalTangentPlane;
 use thiserror::Error;
@@ -30,7 +31,9 @@ pub enum FlightMode {
     Fbwb,
     /// Hold altitude and airspeed like FBWB (ArduPlane CRUISE).
     Cruise,
-    /// Track setpoints commanded over the link (altitude, airspeed, xi).
+    /// Fly to the commanded point ([`VehicleCommand::FlyTo`]) and circle it; entered
+    /// without one, circle the point of entry at the altitude of entry (as ArduPlane).
+    /// Altitude, airspeed and xi commands are taken.
     Guided,
     /// Circle the point where the mode was entered (`WP_LOITER_RAD`, clockwise) at the altitude of entry.
     Loiter,
@@ -109,6 +112,36 @@ pub enum VehicleCommand {
     ClearMission,
     /// Continue the mission at item `seq` (mission numbering, no home item).
     SetCurrentItem(u16),
+    /// Fly to a point in GUIDED and circle it (DO_REPOSITION, SET_POSITION_TARGET_GLOBAL_INT,
+    /// the guided MISSION_ITEM). Refused outside GUIDED unless `enter_guided`.
+    FlyTo(GuidedTarget),
+}
+
+/// A point to fly to in GUIDED; the bridge has converted its altitude frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuidedTarget {
+    /// The point, WGS-84 degrees.
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    /// New altitude target, m AMSL (None: keep the one flown).
+    pub altitude_amsl_m: Option<f64>,
+    /// Radius to circle the point at, m, negative counter-clockwise (None: `WP_LOITER_RAD`).
+    pub loiter_radius_m: Option<f64>,
+    /// Switch to GUIDED first (DO_REPOSITION's change-mode flag).
+    pub enter_guided: bool,
+}
+
+/// Farthest from home a GUIDED point may be, m: where the local tangent plane the
+/// navigation flies on is still accurate to about a metre.
+pub const GUIDED_DISTANCE_MAX_M: f64 = 100_000.0;
+
+/// The point GUIDED circles, as telemetry reports it (POSITION_TARGET_GLOBAL_INT).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuidedPoint {
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    /// m AMSL: the altitude target.
+    pub altitude_amsl_m: f64,
 }
 
 /// Ranges for commanded setpoints, from the parameters (the autopilot narrows them
@@ -324,6 +357,8 @@ pub struct VehicleTelemetry {
     pub mission_seq: u16,
     /// Items in the loaded mission (0: none loaded).
     pub mission_count: u16,
+    /// The point GUIDED flies to and circles (None outside GUIDED).
+    pub guided_target: Option<GuidedPoint>,
 }
 
 impl VehicleTelemetry {
@@ -380,6 +415,7 @@ impl VehicleTelemetry {
             home,
             mission_seq: 0,
             mission_count: 0,
+            guided_target: None,
         }
     }
 }
@@ -780,7 +816,7 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::NAVL1_PERIOD, Float, 20.0, 1.0, 60.0, "s", "L1 guidance period"),
         p(names::NAVL1_DAMPING, Float, 0.75, 0.6, 1.0, "", "L1 guidance damping ratio"),
         p(names::WP_RADIUS, Float, 90.0, 1.0, 10000.0, "m", "Waypoint acceptance radius when an item gives 0"),
-        p(names::WP_LOITER_RAD, Float, 400.0, 10.0, 10000.0, "m", "Loiter radius when an item gives 0, and in LOITER and RTL"),
+        p(names::WP_LOITER_RAD, Float, 400.0, -RADIUS_MAX_M, RADIUS_MAX_M, "m", "Loiter radius when an item gives 0, and in LOITER, GUIDED and RTL; negative counter-clockwise"),
         // Morphing.
         p(names::MORPH_XI, Float, 0.0, 0.0, 1.0, "", "Morphing-ratio command xi"),
         p(names::MORPH_RATE, Float, 1.0 / 30.0, 0.001, 1.0, "1/s", "Morph actuator rate limit"),

@@ -89,7 +89,13 @@ pub(crate) enum MissionOp {
     Clear { mission_type: MavMissionType },
     /// MISSION_SET_CURRENT.
     SetCurrent,
+    /// A guided "fly to" item (MISSION_ITEM with `current` 2).
+    Guided,
 }
+
+/// MISSION_ITEM's `current` value that makes it a GUIDED fly-to rather than an upload
+/// (ArduPilot's convention, MAVProxy's `guided` and dronekit's `simple_goto`).
+pub const GUIDED_CURRENT: u8 = 2;
 
 /// What the server is asked to do.
 // Most effects are replies: boxing the message would allocate for each of them.
@@ -275,6 +281,34 @@ impl MissionService {
         out.push(Effect::Reply { to: key.0, msg });
     }
 
+    /// A guided fly-to item: NAV_WAYPOINT to the point, in GUIDED only (as ArduPlane,
+    /// which answers MISSION_ERROR in other modes); not stored in the mission.
+    fn guided(key: PeerKey, it: &RawMissionItem, view: &VehicleView, out: &mut Vec<Effect>) {
+        let refuse = |code, text: String, out: &mut Vec<Effect>| {
+            Self::warn(text, out);
+            Self::ack(key, code, MavMissionType::MAV_MISSION_TYPE_MISSION, out);
+        };
+        if it.command != cmd::NAV_WAYPOINT {
+            let text = format!("Guided item refused: command {} is not NAV_WAYPOINT", it.command);
+            return refuse(MavMissionResult::MAV_MISSION_UNSUPPORTED, text, out);
+        }
+        let e7 = |v: f64| {
+            let raw = if it.int { v } else { (v * 1e7).round() };
+            (raw.is_finite() && raw.abs() <= f64::from(i32::MAX)).then_some(raw as i32)
+        };
+        let (Some(lat), Some(lon)) = (e7(it.x), e7(it.y)) else {
+            return refuse(MavMissionResult::MAV_MISSION_INVALID_PARAM5_X, "Guided item refused: no such point".into(), out);
+        };
+        match crate::translate::fly_to(lat, lon, it.z, it.frame, None, false, view.telemetry) {
+            crate::translate::Action::Vehicle(command) => out.push(Effect::Submit { key, op: MissionOp::Guided, command }),
+            crate::translate::Action::Reply(_, reason) => {
+                let text = format!("Guided item refused: {}", reason.unwrap_or_default());
+                refuse(MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME, text, out)
+            }
+            _ => refuse(MavMissionResult::MAV_MISSION_ERROR, "Guided item refused".into(), out),
+        }
+    }
+
     fn warn(text: String, out: &mut Vec<Effect>) {
         out.push(Effect::Text { severity: MavSeverity::MAV_SEVERITY_WARNING, text });
     }
@@ -370,6 +404,9 @@ impl MissionService {
 
     /// MISSION_ITEM / MISSION_ITEM_INT during an upload.
     pub(crate) fn on_item(&mut self, key: PeerKey, it: &RawMissionItem, view: &VehicleView, now: Instant, out: &mut Vec<Effect>) {
+        if it.current == GUIDED_CURRENT {
+            return Self::guided(key, it, view, out);
+        }
         if it.mission_type != 0 {
             return Self::unsupported_type(key, mission_type_of(it.mission_type), out);
         }
@@ -453,6 +490,7 @@ impl MissionService {
             MissionOp::Clear { mission_type } => Self::ack(key, code, mission_type, out),
             // Success shows in MISSION_CURRENT; a refusal's reason is already told.
             MissionOp::SetCurrent => {}
+            MissionOp::Guided => Self::ack(key, code, MavMissionType::MAV_MISSION_TYPE_MISSION, out),
         }
     }
 

@@ -23,7 +23,7 @@ use autopilot::vehicle::{
     CommandOutcome, FlightMode, Notice, ParamKind, ParamTable, Severity, Ticket, VehicleCommand, VehicleTelemetry,
 };
 use mavlink::dialects::ardupilotmega::{
-    MavMessage, MavModeFlag, MavParamType, MavResult, MavSeverity, MavType, PositionTargetTypemask, FILE_TRANSFER_PROTOCOL_DATA,
+    MavMessage, MavModeFlag, MavParamType, MavResult, MavSeverity, MavType, FILE_TRANSFER_PROTOCOL_DATA,
     MESSAGE_INTERVAL_DATA, PARAM_VALUE_DATA, PING_DATA, STATUSTEXT_DATA, TIMESYNC_DATA,
 };
 use mavlink::{MAVLinkV2MessageRaw, MavHeader};
@@ -680,11 +680,8 @@ impl<'a> Server<'a> {
                 if !self.for_us(m.target_system, m.target_component) {
                     return;
                 }
-                if m.type_mask.contains(PositionTargetTypemask::POSITION_TARGET_TYPEMASK_Z_IGNORE) {
-                    return;
-                }
                 let t = *self.vehicle.telemetry.borrow();
-                let action = translate::altitude(m.alt, m.coordinate_frame as u8, &t);
+                let action = translate::position_target(&m, &t);
                 self.dispatch(action, Responder::Silent, from);
             }
             MavMessage::PARAM_REQUEST_LIST(m) if self.for_us(m.target_system, m.target_component) => {

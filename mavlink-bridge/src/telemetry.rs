@@ -13,11 +13,11 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, SystemHealth, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
-    GpsFixType, MavDataStream, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor, MavType,
+    GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor, MavType,
     MavVtolState, MissionState, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA, AUTOPILOT_VERSION_DATA,
     EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA,
     MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, NAV_CONTROLLER_OUTPUT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA,
-    SYS_STATUS_DATA, VFR_HUD_DATA,
+    PositionTargetTypemask, POSITION_TARGET_GLOBAL_INT_DATA, SYS_STATUS_DATA, VFR_HUD_DATA,
 };
 
 use crate::identity::{base_mode, custom_mode, Identity};
@@ -54,6 +54,8 @@ pub const EXTENDED_SYS_STATE_ID: u32 = 245;
 pub const NAMED_VALUE_FLOAT_ID: u32 = 251;
 /// ACTUATOR_OUTPUT_STATUS.
 pub const ACTUATOR_OUTPUT_STATUS_ID: u32 = 375;
+/// POSITION_TARGET_GLOBAL_INT.
+pub const POSITION_TARGET_GLOBAL_INT_ID: u32 = 87;
 
 /// A streamed message: id, default rate, and the legacy REQUEST_DATA_STREAM group it
 /// belongs to (ArduPilot's grouping, so MAVProxy's "all streams at 4 Hz" covers it).
@@ -72,7 +74,7 @@ const fn spec(id: u32, default_hz: f64, group: MavDataStream) -> StreamSpec {
 }
 
 /// Every streamed message, in a fixed order (the index is the stream's slot).
-pub const STREAMS: [StreamSpec; 16] = [
+pub const STREAMS: [StreamSpec; 17] = [
     spec(HEARTBEAT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_ALL),
     spec(SYS_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(SYSTEM_TIME_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
@@ -88,6 +90,8 @@ pub const STREAMS: [StreamSpec; 16] = [
     spec(EXTENDED_SYS_STATE_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(NAMED_VALUE_FLOAT_ID, 2.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
     spec(ACTUATOR_OUTPUT_STATUS_ID, 2.0, MavDataStream::MAV_DATA_STREAM_RC_CHANNELS),
+    // Sent in GUIDED only (the point flown to), in ArduPlane's group.
+    spec(POSITION_TARGET_GLOBAL_INT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     // AUTOPILOT_VERSION is on request only: rate 0 means off by default.
     spec(AUTOPILOT_VERSION_ID, 0.0, MavDataStream::MAV_DATA_STREAM_ALL),
 ];
@@ -407,6 +411,29 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                     value: f32_of(value),
                     name: name.into(),
                 }));
+            }
+        }
+        POSITION_TARGET_GLOBAL_INT_ID => {
+            if let Some(g) = t.guided_target {
+                // A position target: velocities, accelerations and yaw are not set.
+                use PositionTargetTypemask as M;
+                let position_only = M::POSITION_TARGET_TYPEMASK_VX_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_VY_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_VZ_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_AX_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_AY_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_AZ_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_YAW_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE;
+                send(&MavMessage::POSITION_TARGET_GLOBAL_INT(POSITION_TARGET_GLOBAL_INT_DATA {
+                    time_boot_ms: time_boot_ms(t),
+                    lat_int: deg_e7(g.lat_deg),
+                    lon_int: deg_e7(g.lon_deg),
+                    alt: f32_of(g.altitude_amsl_m),
+                    coordinate_frame: MavFrame::MAV_FRAME_GLOBAL_INT,
+                    type_mask: position_only,
+                    ..Default::default()
+                }))
             }
         }
         ACTUATOR_OUTPUT_STATUS_ID => {

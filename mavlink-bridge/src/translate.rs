@@ -27,8 +27,10 @@
 // deprecated (SET_MODE, REQUEST_DATA_STREAM, PING, GET_MESSAGE_INTERVAL): serve them.
 #![allow(deprecated)]
 
-use autopilot::vehicle::{names, FlightMode, ParamTable, VehicleCommand, VehicleTelemetry};
-use mavlink::dialects::ardupilotmega::{MavCmd, MavFrame, MavModeFlag, MavResult};
+use autopilot::vehicle::{names, FlightMode, GuidedTarget, ParamTable, VehicleCommand, VehicleTelemetry};
+use mavlink::dialects::ardupilotmega::{
+    MavCmd, MavFrame, MavModeFlag, MavResult, PositionTargetTypemask, SET_POSITION_TARGET_GLOBAL_INT_DATA,
+};
 
 use crate::identity::{mode_from_custom, ModeRequest};
 use crate::wire::RawCommand;
@@ -128,15 +130,11 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
             // COMMAND_INT carries the frame; COMMAND_LONG has none: take AMSL.
             altitude(p[6], cmd.frame.unwrap_or(0), telemetry)
         }
-        DO_REPOSITION => {
-            // Longitudinal model: only the altitude of the reposition is used; the
-            // position is accepted and ignored. NaN altitude means "keep".
-            if p[6].is_nan() {
-                Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None)
-            } else {
-                altitude(p[6], cmd.frame.unwrap_or(0), telemetry)
-            }
-        }
+        DO_REPOSITION => match cmd.frame {
+            Some(frame) => reposition(cmd, frame, telemetry),
+            // As ArduPlane: the position needs COMMAND_INT's integer latitude and longitude.
+            None => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, Some("DO_REPOSITION: send it as COMMAND_INT".into())),
+        },
         DO_CHANGE_SPEED | GUIDED_CHANGE_SPEED => speed(p[0], p[1], params),
         DO_SET_ACTUATOR => {
             // Actuator 1 of set 0 is the morph actuator; NaN means "no change" for
@@ -279,20 +277,96 @@ pub fn mode_action(custom: u32) -> Action {
     }
 }
 
-/// Altitude in MAVLink `frame` to an AMSL setpoint.
-pub fn altitude(value: f32, frame: u8, telemetry: &VehicleTelemetry) -> Action {
+/// MAV_DO_REPOSITION_FLAGS_CHANGE_MODE: switch to GUIDED first.
+const REPOSITION_CHANGE_MODE: u32 = 1;
+
+/// DO_REPOSITION as COMMAND_INT: p2 flags, p3 loiter radius (0 or NaN: `WP_LOITER_RAD`;
+/// negative counter-clockwise), p4 1 counter-clockwise (MAVLink's plane meaning), x/y
+/// the point (both 0: altitude only, as before a position is known), z the altitude
+/// in `frame` (NaN: keep).
+fn reposition(cmd: &RawCommand, frame: u8, telemetry: &VehicleTelemetry) -> Action {
+    let p = cmd.params;
+    let flags = if p[1].is_finite() && p[1] >= 0.0 { p[1] as u32 } else { 0 };
+    if cmd.x == 0 && cmd.y == 0 {
+        return if p[6].is_nan() { Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None) } else { altitude(p[6], frame, telemetry) };
+    }
+    let loiter_radius_m = (p[2].is_finite() && p[2] != 0.0).then(|| {
+        let r = f64::from(p[2]);
+        if p[3] == 1.0 {
+            -r.abs()
+        } else {
+            r
+        }
+    });
+    fly_to(cmd.x, cmd.y, p[6], frame, loiter_radius_m, flags & REPOSITION_CHANGE_MODE != 0, telemetry)
+}
+
+/// A GUIDED fly-to: latitude and longitude in degE7, altitude in `frame` (NaN: keep).
+pub fn fly_to(
+    lat_e7: i32,
+    lon_e7: i32,
+    alt: f32,
+    frame: u8,
+    loiter_radius_m: Option<f64>,
+    enter_guided: bool,
+    telemetry: &VehicleTelemetry,
+) -> Action {
+    let altitude_amsl_m = if alt.is_nan() {
+        None
+    } else {
+        match altitude_amsl(alt, frame, telemetry) {
+            Ok(a) => Some(a),
+            Err(reason) => return deny(reason),
+        }
+    };
+    Action::Vehicle(VehicleCommand::FlyTo(GuidedTarget {
+        lat_deg: f64::from(lat_e7) * 1e-7,
+        lon_deg: f64::from(lon_e7) * 1e-7,
+        altitude_amsl_m,
+        loiter_radius_m,
+        enter_guided,
+    }))
+}
+
+/// SET_POSITION_TARGET_GLOBAL_INT: the position and altitude its type mask does not
+/// ignore (velocities, accelerations and yaw are not flown; a target of those alone
+/// changes nothing). Only in GUIDED, as ArduPlane.
+pub fn position_target(m: &SET_POSITION_TARGET_GLOBAL_INT_DATA, telemetry: &VehicleTelemetry) -> Action {
+    let mask = m.type_mask;
+    let frame = m.coordinate_frame as u8;
+    let use_position = !mask.intersects(PositionTargetTypemask::POSITION_TARGET_TYPEMASK_X_IGNORE)
+        && !mask.intersects(PositionTargetTypemask::POSITION_TARGET_TYPEMASK_Y_IGNORE);
+    let use_altitude = !mask.contains(PositionTargetTypemask::POSITION_TARGET_TYPEMASK_Z_IGNORE);
+    match (use_position, use_altitude) {
+        (true, _) => {
+            fly_to(m.lat_int, m.lon_int, if use_altitude { m.alt } else { f32::NAN }, frame, None, false, telemetry)
+        }
+        (false, true) => altitude(m.alt, frame, telemetry),
+        (false, false) => Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None),
+    }
+}
+
+/// Altitude in MAVLink `frame`, m AMSL; non-finite values pass through (the vehicle's
+/// validation names them).
+pub fn altitude_amsl(value: f32, frame: u8, telemetry: &VehicleTelemetry) -> Result<f64, String> {
     const GLOBAL: u8 = MavFrame::MAV_FRAME_GLOBAL as u8;
     const GLOBAL_INT: u8 = MavFrame::MAV_FRAME_GLOBAL_INT as u8;
     const RELATIVE: u8 = MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT as u8;
     const RELATIVE_INT: u8 = MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT as u8;
     let value = f64::from(value);
-    let altitude_m = match frame {
-        GLOBAL | GLOBAL_INT => value,
-        RELATIVE | RELATIVE_INT => value + telemetry.home.altitude_amsl_m,
-        other => return deny(format!("altitude frame {other} unsupported")),
-    };
-    // Non-finite values pass through: the vehicle's validation names them.
-    Action::Vehicle(VehicleCommand::SetAltitudeAmsl { altitude_m })
+    match frame {
+        GLOBAL | GLOBAL_INT => Ok(value),
+        RELATIVE | RELATIVE_INT => Ok(value + telemetry.home.altitude_amsl_m),
+        other => Err(format!("altitude frame {other} unsupported")),
+    }
+}
+
+/// Altitude in MAVLink `frame` to an AMSL setpoint.
+pub fn altitude(value: f32, frame: u8, telemetry: &VehicleTelemetry) -> Action {
+    match altitude_amsl(value, frame, telemetry) {
+        Ok(altitude_m) => Action::Vehicle(VehicleCommand::SetAltitudeAmsl { altitude_m }),
+        Err(reason) => deny(reason),
+    }
 }
 
 /// DO_CHANGE_SPEED / GUIDED_CHANGE_SPEED: type 0 (airspeed) or 1 (ground speed, what

@@ -80,6 +80,9 @@ impl MissionError {
     }
 }
 
+/// Largest acceptance or loiter radius, m (ten kilometres: far beyond any turn).
+pub const RADIUS_MAX_M: f64 = 10_000.0;
+
 /// Most items a mission may hold (a bound on memory, far above any real mission).
 pub const MAX_ITEMS: usize = 1000;
 
@@ -112,20 +115,20 @@ impl Mission {
             match *cmd {
                 MissionCommand::Waypoint { lat_deg, lon_deg, altitude_m, acceptance_radius_m } => {
                     position(lat_deg, lon_deg, altitude_m)?;
-                    range("acceptance radius", acceptance_radius_m, 0.0, 10_000.0)?;
+                    range("acceptance radius", acceptance_radius_m, 0.0, RADIUS_MAX_M)?;
                 }
                 MissionCommand::LoiterUnlimited { lat_deg, lon_deg, altitude_m, radius_m } => {
                     position(lat_deg, lon_deg, altitude_m)?;
-                    range("loiter radius", radius_m.abs(), 0.0, 10_000.0)?;
+                    range("loiter radius", radius_m.abs(), 0.0, RADIUS_MAX_M)?;
                 }
                 MissionCommand::LoiterTime { lat_deg, lon_deg, altitude_m, radius_m, time_s } => {
                     position(lat_deg, lon_deg, altitude_m)?;
-                    range("loiter radius", radius_m.abs(), 0.0, 10_000.0)?;
+                    range("loiter radius", radius_m.abs(), 0.0, RADIUS_MAX_M)?;
                     range("loiter time", time_s, 0.0, 86_400.0)?;
                 }
                 MissionCommand::LoiterTurns { lat_deg, lon_deg, altitude_m, radius_m, turns } => {
                     position(lat_deg, lon_deg, altitude_m)?;
-                    range("loiter radius", radius_m.abs(), 0.0, 10_000.0)?;
+                    range("loiter radius", radius_m.abs(), 0.0, RADIUS_MAX_M)?;
                     range("turns", turns, 0.0, 1000.0)?;
                 }
                 MissionCommand::ReturnToLaunch => {}

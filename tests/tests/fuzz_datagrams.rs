@@ -53,7 +53,7 @@ fn command_of(frame: &Frame, vehicle: &SimVehicle) -> Option<VehicleCommand> {
         }
         _ => match frame.parse().ok()? {
             MavMessage::SET_MODE(m) => translate::mode_action(m.custom_mode),
-            MavMessage::SET_POSITION_TARGET_GLOBAL_INT(m) => translate::altitude(m.alt, m.coordinate_frame as u8, &t),
+            MavMessage::SET_POSITION_TARGET_GLOBAL_INT(m) => translate::position_target(&m, &t),
             MavMessage::PARAM_SET(m) => {
                 let index = params.index_of(m.param_id.to_str().ok()?)?;
                 Action::Vehicle(VehicleCommand::SetParam { index, value: f64::from(m.param_value) })

@@ -35,6 +35,7 @@ impl Autopilot {
             VehicleCommand::SetMission(mission) => self.set_mission(mission),
             VehicleCommand::ClearMission => self.set_mission(Mission::default()),
             VehicleCommand::SetCurrentItem(seq) => self.set_current_item(seq),
+            VehicleCommand::FlyTo(target) => self.fly_to(&target, obs),
         }
     }
 
@@ -104,6 +105,10 @@ impl Autopilot {
                 }
                 // Come home at the height flown now.
                 let _ = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command);
+            }
+            FlightMode::Guided if self.mode != FlightMode::Guided => {
+                self.guided = GuidedCircle::at_entry(self.mode_anchor, &self.home);
+                let _ = self.setpoints.set_altitude(&self.aircraft, obs.state.altitude, obs.xi, self.xi_command);
             }
             m if m.is_hold() => {
                 // Hold the altitude flown now, if it is a legal target (else keep the target).

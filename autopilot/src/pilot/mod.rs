@@ -8,8 +8,14 @@
 //! - CRUISE, FBWB: hold the altitude at mode entry and the current airspeed
 //!   target, wings level (so the heading too); altitude and airspeed commands
 //!   replace the held values.
-//! - LOITER: as CRUISE, circling the point of mode entry (`WP_LOITER_RAD`, clockwise).
-//! - GUIDED: fly the commanded altitude and airspeed, wings level.
+//! - LOITER: as CRUISE, circling the point of mode entry (`WP_LOITER_RAD`; negative
+//!   counter-clockwise, as ArduPlane).
+//! - GUIDED: fly to the commanded point ([`VehicleCommand::FlyTo`]) with the L1
+//!   guidance and circle it (the command's radius, else `WP_LOITER_RAD`; negative
+//!   counter-clockwise), at the commanded altitude and airspeed. Entered without a
+//!   point it circles the point of entry at the altitude of entry, as ArduPlane.
+//!   A point farther than [`crate::vehicle::GUIDED_DISTANCE_MAX_M`] from home, not
+//!   finite, or at an altitude the envelope refuses is denied and nothing changes.
 //! - RTL: fly the leg to home at the current altitude and the cruise airspeed
 //!   `ARSPD_CRUISE`, then circle home (`WP_LOITER_RAD`).
 //! - AUTO: fly the loaded mission ([`crate::mission_exec`]); refused without one.
@@ -117,7 +123,7 @@ mod protection;
 mod settings;
 
 use builds::{Change, PendingBuild};
-use navigation::nav_state;
+use navigation::{nav_state, GuidedCircle};
 use settings::{controller_settings, param, setpoint_settings};
 
 use crate::vehicle::{
@@ -229,6 +235,8 @@ pub struct Autopilot {
     mode_anchor: Ne,
     /// RTL has reached home and circles it.
     rtl_home_reached: bool,
+    /// The point GUIDED flies to and circles.
+    guided: GuidedCircle,
     /// The last guidance step (None when flying wings level).
     guidance: Option<GuidanceOutput>,
     /// Position and velocity at the last step.
@@ -307,6 +315,7 @@ impl Autopilot {
             mission: MissionExecutor::new(Home::default().tangent_plane()),
             mode_anchor: Ne::default(),
             rtl_home_reached: false,
+            guided: GuidedCircle::default(),
             guidance: None,
             last_nav: nav_state(&initial.state),
             solver_fault: false,

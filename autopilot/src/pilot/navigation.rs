@@ -1,9 +1,90 @@
 //! Lateral navigation: home, the mission, and where each mode flies (the L1
 //! guidance target and the bank limit).
 
+use missions::mission::RADIUS_MAX_M;
+
 use super::*;
+use crate::vehicle::{GuidedPoint, GuidedTarget, GUIDED_DISTANCE_MAX_M};
+
+/// The point GUIDED circles and how.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct GuidedCircle {
+    pub(super) center: Ne,
+    pub(super) lat_deg: f64,
+    pub(super) lon_deg: f64,
+    /// Signed radius (negative counter-clockwise); None: `WP_LOITER_RAD`.
+    pub(super) loiter_radius_m: Option<f64>,
+}
+
+impl GuidedCircle {
+    /// Circling the point where GUIDED was entered, at `WP_LOITER_RAD`.
+    pub(super) fn at_entry(center: Ne, home: &Home) -> Self {
+        let (lat_deg, lon_deg) = home.position_ne(center.north, center.east);
+        Self { center, lat_deg, lon_deg, loiter_radius_m: None }
+    }
+}
 
 impl Autopilot {
+    /// Flies to `target` in GUIDED (see the module docs): checked whole first, so a
+    /// refusal changes nothing.
+    pub(super) fn fly_to(&mut self, target: &GuidedTarget, obs: &Observation) -> CommandOutcome {
+        if self.mode != FlightMode::Guided && !target.enter_guided {
+            return CommandOutcome::failed(format!("Fly-to refused: {} is not GUIDED", self.mode));
+        }
+        let (lat, lon) = (target.lat_deg, target.lon_deg);
+        if !(lat.is_finite() && lon.is_finite() && (-90.0..=90.0).contains(&lat) && (-180.0..=180.0).contains(&lon)) {
+            return CommandOutcome::denied(format!("Fly-to refused: no such point {lat}, {lon}"));
+        }
+        let (north, east) = self.home.tangent_plane().to_local(lat, lon);
+        let center = Ne::new(north, east);
+        let from_home = center.distance(Ne::default());
+        if from_home > GUIDED_DISTANCE_MAX_M {
+            return CommandOutcome::denied(format!(
+                "Fly-to refused: {:.0} km from home, at most {:.0}",
+                from_home / 1000.0,
+                GUIDED_DISTANCE_MAX_M / 1000.0
+            ));
+        }
+        if let Some(r) = target.loiter_radius_m {
+            if !(r.is_finite() && r.abs() <= RADIUS_MAX_M) {
+                return CommandOutcome::denied(format!("Fly-to refused: loiter radius {r} m, at most {RADIUS_MAX_M}"));
+            }
+        }
+        if let Some(altitude) = target.altitude_amsl_m {
+            let limits = self.setpoints.settings();
+            if !altitude.is_finite() {
+                return CommandOutcome::denied("Fly-to refused: altitude is not a number");
+            }
+            let airspeed = self.setpoints.target_airspeed();
+            let (lo, hi) = (obs.xi.min(self.xi_command), obs.xi.max(self.xi_command));
+            if let Err(e) = self.setpoints.check(&self.aircraft, altitude, airspeed, lo, hi) {
+                return CommandOutcome::denied(format!(
+                    "Fly-to refused: altitude {altitude:.0} m ({:.0}..{:.0}): {e}",
+                    limits.altitude_min_m, limits.altitude_max_m
+                ));
+            }
+        }
+        if self.mode != FlightMode::Guided {
+            // Cannot be refused: GUIDED has no precondition.
+            let _ = self.set_mode(FlightMode::Guided, obs);
+        }
+        if let Some(altitude) = target.altitude_amsl_m {
+            // Checked above at the same airspeed and shapes.
+            let _ = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command);
+        }
+        self.guided = GuidedCircle { center, lat_deg: lat, lon_deg: lon, loiter_radius_m: target.loiter_radius_m };
+        CommandOutcome::Accepted
+    }
+
+    /// The point GUIDED flies to (None in the other modes).
+    pub fn guided_target(&self) -> Option<GuidedPoint> {
+        (self.mode == FlightMode::Guided).then(|| GuidedPoint {
+            lat_deg: self.guided.lat_deg,
+            lon_deg: self.guided.lon_deg,
+            altitude_amsl_m: self.setpoints.target_altitude(),
+        })
+    }
+
     /// Home: the origin of the north-east plane positions live on, and where RTL flies.
     pub fn home(&self) -> &Home {
         &self.home
@@ -90,8 +171,10 @@ impl Autopilot {
         let min_radius = 1.1 * guidance::min_turn_radius(obs.state.airspeed, bank_limit.max(5f64.to_radians()));
         let nav = nav_state(&obs.state);
         match self.mode {
-            FlightMode::Loiter => {
-                Some(NavTarget::Loiter { center: self.mode_anchor, radius_m: loiter_radius.max(min_radius), clockwise: true })
+            FlightMode::Loiter => Some(NavTarget::circle(self.mode_anchor, loiter_radius, min_radius)),
+            FlightMode::Guided => {
+                let radius = self.guided.loiter_radius_m.unwrap_or(loiter_radius);
+                Some(NavTarget::circle(self.guided.center, radius, min_radius))
             }
             FlightMode::Rtl => {
                 let home = Ne::default();
@@ -101,7 +184,7 @@ impl Autopilot {
                     self.notify(Severity::Info, "RTL: home reached, loitering".into());
                 }
                 Some(if self.rtl_home_reached {
-                    NavTarget::Loiter { center: home, radius_m: loiter_radius.max(min_radius), clockwise: true }
+                    NavTarget::circle(home, loiter_radius, min_radius)
                 } else {
                     NavTarget::Leg { from: self.mode_anchor, to: home }
                 })
@@ -128,7 +211,7 @@ impl Autopilot {
                 }
                 Some(step.target)
             }
-            FlightMode::Fbwb | FlightMode::Cruise | FlightMode::Guided => None,
+            FlightMode::Fbwb | FlightMode::Cruise => None,
         }
     }
 
