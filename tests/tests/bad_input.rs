@@ -213,7 +213,7 @@ fn command_table() -> Vec<CommandCase> {
         CommandCase {
             command: MAV_CMD_DO_REPOSITION,
             baseline: [-1.0, 1.0, 0.0, NAN, 0.0, 0.0, 5100.0],
-            // Only the altitude is flown (documented); NaN altitude is "keep".
+            // x = y = 0: no position, only the altitude (documented); NaN altitude is "keep".
             fields: [u, u, u, u, u, u, Used { nan: Nan::NoChange, out: ALT_OUT, keep: &[] }],
         },
         CommandCase {
@@ -310,6 +310,9 @@ enum Expect {
     AsBaseline,
 }
 
+/// Commands only taken as COMMAND_INT (UNSUPPORTED as COMMAND_LONG, as on ArduPlane).
+const INT_ONLY: [MavCmd; 1] = [MavCmd::MAV_CMD_DO_REPOSITION];
+
 /// Which fields a COMMAND_INT carries as floats: param1..4 and z (x, y are integers).
 const INT_FLOAT_FIELDS: [usize; 5] = [0, 1, 2, 3, 6];
 
@@ -324,6 +327,13 @@ async fn every_float_field_of_every_command_nan_inf_and_out_of_range() {
             let id = case.command as u16;
             h.reset().await;
             let (baseline, _) = h.command(&build(case.baseline), id).await;
+            if !as_int && INT_ONLY.contains(&case.command) {
+                // As ArduPlane: the position needs COMMAND_INT.
+                if baseline != Some(UNSUPPORTED) {
+                    failures.push(format!("{:?} LONG: expected UNSUPPORTED, got {baseline:?}", case.command));
+                }
+                continue;
+            }
             let mut dirty = true;
             let Some(baseline) = baseline else {
                 failures.push(format!("{:?} (int {as_int}): no ACK for the baseline", case.command));
@@ -403,7 +413,9 @@ async fn set_position_target_altitude_nan_inf_out_of_range_refused_other_fields_
         afz: 0.0,
         yaw: 0.0,
         yaw_rate: 0.0,
-        type_mask: PositionTargetTypemask::empty(),
+        // The altitude alone: the position fields are ignored.
+        type_mask: PositionTargetTypemask::POSITION_TARGET_TYPEMASK_X_IGNORE
+            | PositionTargetTypemask::POSITION_TARGET_TYPEMASK_Y_IGNORE,
         target_system: 1,
         target_component: 1,
         coordinate_frame: MavFrame::MAV_FRAME_GLOBAL_INT,

@@ -1,7 +1,7 @@
 //! The served vehicle without the network: plant + autopilot through the
 //! same `Vehicle` contract the MAVLink bridge drives.
 
-use autopilot::vehicle::{names, CommandOutcome, FlightMode, Vehicle, VehicleCommand};
+use autopilot::vehicle::{names, CommandOutcome, FlightMode, GuidedTarget, Vehicle, VehicleCommand};
 use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
 use sim::Aircraft;
 
@@ -49,6 +49,14 @@ fn guided_climb_speed_change_and_morph() {
     assert_eq!(t.ctrl_fail_count, 0);
 }
 
+fn guided(lat_deg: f64, lon_deg: f64) -> GuidedTarget {
+    GuidedTarget { lat_deg, lon_deg, altitude_amsl_m: None, loiter_radius_m: None, enter_guided: true }
+}
+
+fn fly_to(lat_deg: f64, lon_deg: f64, altitude_amsl_m: Option<f64>, enter_guided: bool) -> VehicleCommand {
+    VehicleCommand::FlyTo(GuidedTarget { altitude_amsl_m, enter_guided, ..guided(lat_deg, lon_deg) })
+}
+
 #[test]
 fn refusals_name_the_limit_and_change_nothing() {
     let mut v = vehicle();
@@ -60,10 +68,21 @@ fn refusals_name_the_limit_and_change_nothing() {
         VehicleCommand::SetAirspeed { airspeed_mps: f64::INFINITY },
         VehicleCommand::SetXi { xi: 1.5 },
         VehicleCommand::SetMode(FlightMode::Auto),
+        fly_to(47.4, 8.58, Some(50_000.0), true),
+        fly_to(47.4, 8.58, Some(f64::NAN), true),
+        fly_to(f64::NAN, 8.58, None, true),
+        fly_to(91.0, 8.58, None, true),
+        fly_to(47.4, 181.0, None, true),
+        // 150 km east of home: beyond GUIDED_DISTANCE_MAX_M.
+        fly_to(47.4, 10.55, None, true),
+        fly_to(47.4, 8.58, None, false),
+        VehicleCommand::FlyTo(GuidedTarget { loiter_radius_m: Some(1e6), ..guided(47.4, 8.58) }),
+        VehicleCommand::FlyTo(GuidedTarget { loiter_radius_m: Some(f64::NAN), ..guided(47.4, 8.58) }),
     ] {
         let outcome = v.command(cmd.clone());
         assert!(outcome.reason().is_some_and(|r| !r.is_empty()), "{cmd:?} -> {outcome:?}");
         assert_eq!(v.telemetry().setpoints, before, "{cmd:?} changed the setpoints");
+        assert_eq!(v.telemetry().mode, FlightMode::Cruise, "{cmd:?} changed the mode");
     }
     // 30 m/s is below the short wing's stall at 5000 m; the reason says so.
     let outcome = v.command(VehicleCommand::SetAirspeed { airspeed_mps: 30.0 });
@@ -204,4 +223,41 @@ fn long_wing_flies_slow_without_a_refit_failure() {
     assert!((t.airspeed_mps - 30.0).abs() < 0.5, "{} m/s; {notices:?}", t.airspeed_mps);
     assert!((t.altitude_amsl_m - 5000.0).abs() < 5.0, "{} m", t.altitude_amsl_m);
     assert!(!notices.iter().any(|n| n.contains("refit failed") || n.contains("STALL")), "{notices:?}");
+}
+
+/// GUIDED to a point 3 km away (at 45 m/s, where the stall margin leaves the bank for
+/// WP_LOITER_RAD's 400 m circle): there within 4 min, then circling it within 60 m of
+/// the radius; POSITION_TARGET's telemetry names the point.
+#[test]
+fn guided_flies_to_a_point_and_circles_it() {
+    let mut v = vehicle();
+    assert_eq!(v.command(VehicleCommand::SetAirspeed { airspeed_mps: 45.0 }), CommandOutcome::Accepted);
+    let home = v.telemetry().home;
+    let (lat_deg, lon_deg) = home.position_ne(1000.0, 2800.0);
+    let target = VehicleCommand::FlyTo(GuidedTarget { altitude_amsl_m: Some(5020.0), ..guided(lat_deg, lon_deg) });
+    assert_eq!(v.command(target), CommandOutcome::Accepted);
+    let t = v.telemetry();
+    assert_eq!(t.mode, FlightMode::Guided);
+    let g = t.guided_target.unwrap();
+    assert!((g.lat_deg - lat_deg).abs() < 1e-9 && (g.altitude_amsl_m - 5020.0).abs() < 1e-9);
+    let radius = v.params().get(names::WP_LOITER_RAD).unwrap();
+    let plane = home.tangent_plane();
+    let (mut arrived, mut range_after) = (None, (f64::MAX, 0.0f64));
+    for k in 0..(240.0 / STEP_S) as usize {
+        v.step();
+        let t = v.telemetry();
+        let (n, e) = plane.to_local(t.lat_deg, t.lon_deg);
+        let d = (n - 1000.0).hypot(e - 2800.0);
+        if arrived.is_none() && d <= radius + 60.0 {
+            arrived = Some(k as f64 * STEP_S);
+        }
+        // One lap (about 60 s) after the capture, judge the circle.
+        if arrived.is_some_and(|a| k as f64 * STEP_S > a + 60.0) {
+            range_after = (range_after.0.min(d), range_after.1.max(d));
+        }
+    }
+    let arrived = arrived.expect("never reached the circle");
+    assert!(arrived < 120.0, "arrived after {arrived} s");
+    assert!(range_after.0 > radius - 60.0 && range_after.1 < radius + 60.0, "circled {range_after:?} m from the point");
+    assert!((v.telemetry().altitude_amsl_m - 5020.0).abs() < 2.0);
 }
