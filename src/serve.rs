@@ -13,7 +13,7 @@ use std::thread;
 use std::time::Instant;
 
 use anyhow::{bail, Context as _};
-use autopilot::vehicle::{Vehicle, VehicleTelemetry};
+use autopilot::vehicle::{MissionEnd, Vehicle, VehicleTelemetry};
 use mavlink_bridge::link::stop_flag;
 use mavlink_bridge::signing::SigningKey;
 use mavlink_bridge::{vehicle_link, Bridge, BridgeConfig, BridgeStats, Identity};
@@ -196,6 +196,10 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     // Start-up writes are decided before the first step; from here on builds run
     // off the paced control step.
     vehicle.set_builds(Builds::Threaded);
+    if config.identity == Identity::ArdupilotPlane {
+        // Scripts and ground stations wait for ArduPlane's RTL at the mission's end.
+        vehicle.set_mission_end(MissionEnd::Rtl);
+    }
     let (link, mut end) = vehicle_link(vehicle.telemetry(), vehicle.params().clone());
     let stop = stop_flag();
     let vehicle_stop = stop.clone();

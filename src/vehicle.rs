@@ -37,7 +37,8 @@ use autopilot::control::SolveStatus;
 use autopilot::pilot::{Autopilot, AutopilotError, Observation};
 pub use autopilot::rebuild::Builds;
 use autopilot::vehicle::{
-    names, CommandOutcome, Home, Notice, ParamTable, Severity, SystemHealth, Ticket, Vehicle, VehicleCommand, VehicleTelemetry,
+    names, CommandOutcome, Home, MissionEnd, Notice, ParamTable, Severity, SystemHealth, Ticket, Vehicle, VehicleCommand,
+    VehicleTelemetry,
 };
 use missions::{Mission, Scenario};
 use sim::disturbance::DisturbanceSpec;
@@ -340,6 +341,11 @@ impl SimVehicle {
         self.notify(Severity::Warning, format!("SIM faults: {}", f.describe()));
     }
 
+    /// What AUTO does after the mission's last item (see [`Autopilot::set_mission_end`]).
+    pub fn set_mission_end(&mut self, end: MissionEnd) {
+        self.autopilot.set_mission_end(end);
+    }
+
     /// Where controller builds run from now on (see [`Autopilot::set_builds`]): a
     /// driver that writes start-up parameters inline, then flies threaded.
     pub fn set_builds(&mut self, builds: Builds) {
@@ -523,6 +529,7 @@ impl Vehicle for SimVehicle {
             mission_seq: self.autopilot.current_item(),
             mission_count: u16::try_from(self.autopilot.mission().items.len()).unwrap_or(u16::MAX),
             guided_target: self.autopilot.guided_target(),
+            mission_complete: self.autopilot.mission_complete(),
         }
     }
 

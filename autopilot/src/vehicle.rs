@@ -39,7 +39,8 @@ pub enum FlightMode {
     Loiter,
     /// Fly home at the current altitude and `ARSPD_CRUISE`, then circle home.
     Rtl,
-    /// Fly the loaded mission; at its end, circle where it ended.
+    /// Fly the loaded mission; at its end circle where it ended, or RTL
+    /// ([`MissionEnd`]).
     Auto,
 }
 
@@ -115,6 +116,16 @@ pub enum VehicleCommand {
     /// Fly to a point in GUIDED and circle it (DO_REPOSITION, SET_POSITION_TARGET_GLOBAL_INT,
     /// the guided MISSION_ITEM). Refused outside GUIDED unless `enter_guided`.
     FlyTo(GuidedTarget),
+}
+
+/// What AUTO does after the mission's last item.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum MissionEnd {
+    /// Circle where the mission ended, staying in AUTO.
+    #[default]
+    Loiter,
+    /// Switch to RTL (ArduPlane: "Mission complete, changing mode to RTL").
+    Rtl,
 }
 
 /// A point to fly to in GUIDED; the bridge has converted its altitude frame.
@@ -359,6 +370,8 @@ pub struct VehicleTelemetry {
     pub mission_count: u16,
     /// The point GUIDED flies to and circles (None outside GUIDED).
     pub guided_target: Option<GuidedPoint>,
+    /// The mission has been flown to its end (until AUTO or a new mission restarts it).
+    pub mission_complete: bool,
 }
 
 impl VehicleTelemetry {
@@ -416,6 +429,7 @@ impl VehicleTelemetry {
             mission_seq: 0,
             mission_count: 0,
             guided_target: None,
+            mission_complete: false,
         }
     }
 }

@@ -133,6 +133,8 @@ struct Upload {
     retries: u8,
     /// All items are in; the vehicle has the mission and has not answered yet.
     waiting_vehicle: bool,
+    /// Item 0 was a waypoint away from home, lost to home's place (told once accepted).
+    lost_item: Option<String>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -141,6 +143,27 @@ struct Done {
     result: MavMissionResult,
     at: Instant,
 }
+
+/// Farther than this from home, an item 0 is a waypoint of the client's, not its idea of
+/// home, m (a ground station's planned home may sit a little off the vehicle's).
+pub const HOME_ITEM_TOLERANCE_M: f64 = 100.0;
+
+/// The warning for an item 0 that ArduPilot's rule replaces with home, when it is a
+/// positional item away from home (what MAVSDK's `mission` plugin uploads).
+fn lost_home_item(it: &RawMissionItem, telemetry: &VehicleTelemetry) -> Option<String> {
+    if !item::is_positional(it.command) {
+        return None;
+    }
+    let (lat, lon) = if it.int { (it.x * 1e-7, it.y * 1e-7) } else { (it.x, it.y) };
+    let (north, east) = telemetry.home.tangent_plane().to_local(lat, lon);
+    let away_m = north.hypot(east);
+    // Each text fits one STATUSTEXT (clients that do not join chunks see it whole).
+    (away_m.is_finite() && away_m > HOME_ITEM_TOLERANCE_M)
+        .then(|| format!("Item 0 replaced by home: cmd {} {:.0} m away", it.command, away_m))
+}
+
+/// What to do instead, told after [`lost_home_item`]'s warning.
+const HOME_ITEM_ADVICE: &str = "Upload home as item 0 (MAVSDK: use mission_raw)";
 
 /// The mission protocol of one vehicle.
 #[derive(Debug)]
@@ -390,6 +413,7 @@ impl MissionService {
             last_request: now,
             retries: 0,
             waiting_vehicle: false,
+            lost_item: None,
         };
         if items == 0 {
             // An empty mission (or home alone) is a clear, answered by the vehicle.
@@ -435,6 +459,9 @@ impl MissionService {
         up.next += 1;
         up.last_request = now;
         up.retries = 0;
+        if it.seq == 0 && self.first_seq == 1 {
+            up.lost_item = lost_home_item(it, view.telemetry);
+        }
         if it.seq >= self.first_seq {
             let raw = raw_item(it);
             let ctx = ItemContext {
@@ -484,7 +511,12 @@ impl MissionService {
                     return;
                 };
                 let n = up.count.saturating_sub(self.first_seq);
-                let text = (code == MavMissionResult::MAV_MISSION_ACCEPTED).then(|| format!("Mission received: {n} items"));
+                let accepted = code == MavMissionResult::MAV_MISSION_ACCEPTED;
+                if let Some(lost) = up.lost_item.clone().filter(|_| accepted) {
+                    Self::warn(lost, out);
+                    out.push(Effect::Text { severity: MavSeverity::MAV_SEVERITY_INFO, text: HOME_ITEM_ADVICE.into() });
+                }
+                let text = accepted.then(|| format!("Mission received: {n} items"));
                 self.finish_upload(key, code, text, now, out);
             }
             MissionOp::Clear { mission_type } => Self::ack(key, code, mission_type, out),

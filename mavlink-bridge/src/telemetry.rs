@@ -13,11 +13,11 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, SystemHealth, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
-    GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor, MavType,
-    MavVtolState, MissionState, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA, AUTOPILOT_VERSION_DATA,
-    EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA,
-    MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, NAV_CONTROLLER_OUTPUT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA,
-    PositionTargetTypemask, POSITION_TARGET_GLOBAL_INT_DATA, SYS_STATUS_DATA, VFR_HUD_DATA,
+    GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor,
+    MavType, MavVtolState, MissionState, PositionTargetTypemask, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA,
+    AUTOPILOT_VERSION_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA,
+    HOME_POSITION_DATA, MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, NAV_CONTROLLER_OUTPUT_DATA,
+    POSITION_TARGET_GLOBAL_INT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA, VFR_HUD_DATA,
 };
 
 use crate::identity::{base_mode, custom_mode, Identity};
@@ -233,7 +233,9 @@ pub fn mission_current(t: &VehicleTelemetry, identity: Identity) -> MavMessage {
     let (seq, total, state) = if t.mission_count == 0 {
         (0, u16::MAX, MissionState::MISSION_STATE_NO_MISSION)
     } else {
-        let state = if t.mode == FlightMode::Auto {
+        let state = if t.mission_complete {
+            MissionState::MISSION_STATE_COMPLETE
+        } else if t.mode == FlightMode::Auto {
             MissionState::MISSION_STATE_ACTIVE
         } else if t.mission_seq > 0 {
             MissionState::MISSION_STATE_PAUSED
@@ -246,8 +248,13 @@ pub fn mission_current(t: &VehicleTelemetry, identity: Identity) -> MavMessage {
         seq,
         total,
         mission_state: state,
-        // 1: in a mode that flies the mission, 2: suspended.
-        mission_mode: if t.mode == FlightMode::Auto { 1 } else { 2 },
+        // 1: in a mode that flies the mission, 2: suspended, 0 (unknown) after its end
+        // outside AUTO, as ArduPlane reports it in the RTL that follows.
+        mission_mode: match (t.mode == FlightMode::Auto, t.mission_complete) {
+            (true, _) => 1,
+            (false, true) => 0,
+            (false, false) => 2,
+        },
         ..MISSION_CURRENT_DATA::DEFAULT
     })
 }

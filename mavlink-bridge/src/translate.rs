@@ -288,7 +288,11 @@ fn reposition(cmd: &RawCommand, frame: u8, telemetry: &VehicleTelemetry) -> Acti
     let p = cmd.params;
     let flags = if p[1].is_finite() && p[1] >= 0.0 { p[1] as u32 } else { 0 };
     if cmd.x == 0 && cmd.y == 0 {
-        return if p[6].is_nan() { Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None) } else { altitude(p[6], frame, telemetry) };
+        return if p[6].is_nan() {
+            Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None)
+        } else {
+            altitude(p[6], frame, telemetry)
+        };
     }
     let loiter_radius_m = (p[2].is_finite() && p[2] != 0.0).then(|| {
         let r = f64::from(p[2]);
@@ -338,9 +342,7 @@ pub fn position_target(m: &SET_POSITION_TARGET_GLOBAL_INT_DATA, telemetry: &Vehi
         && !mask.intersects(PositionTargetTypemask::POSITION_TARGET_TYPEMASK_Y_IGNORE);
     let use_altitude = !mask.contains(PositionTargetTypemask::POSITION_TARGET_TYPEMASK_Z_IGNORE);
     match (use_position, use_altitude) {
-        (true, _) => {
-            fly_to(m.lat_int, m.lon_int, if use_altitude { m.alt } else { f32::NAN }, frame, None, false, telemetry)
-        }
+        (true, _) => fly_to(m.lat_int, m.lon_int, if use_altitude { m.alt } else { f32::NAN }, frame, None, false, telemetry),
         (false, true) => altitude(m.alt, frame, telemetry),
         (false, false) => Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None),
     }

@@ -179,3 +179,131 @@ def test_serve_loads_the_mission_of_a_plan_file(start_server):
     assert len(down) == 9, "home and the 8 items of the plan"
     assert (down[0].x, down[0].y, down[0].z) == (473977420, 85455940, 488.0), "planned home is item 0"
     assert down[1].z == 5000.0 and down[7].command == mav.MAV_CMD_DO_JUMP and down[7].param1 == 1.0
+
+
+def test_mavsdk_mission_raw_flies_4_of_4_then_rtl_as_arduplane(start_server):
+    """A `mission_raw` plan with home at seq 0 (the workaround for the `mission`
+    plugin's lost first item): all four waypoints are flown, MISSION_CURRENT says COMPLETE and
+    the mode becomes RTL with ArduPlane's text. MAVSDK counts home in its progress."""
+    import threading
+
+    from mavsdk.asyncio.plugins.mission_raw import MissionRawAsync
+    from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
+    from mavsdk.plugins.mission_raw import MissionItem
+    from mavsdk.plugins.telemetry import FlightMode
+
+    from conftest import free_udp_port
+
+    watch_port = free_udp_port()
+    server = start_server("--speedup", "10", "--out", f"127.0.0.1:{watch_port}")
+    watcher = mavutil.mavlink_connection(f"udpin:127.0.0.1:{watch_port}", source_system=254)
+    texts, stop = [], threading.Event()
+
+    def collect():
+        while not stop.is_set():
+            msg = watcher.recv_match(type="STATUSTEXT", blocking=True, timeout=0.5)
+            if msg is not None:
+                texts.append(msg.text)
+
+    reader = threading.Thread(target=collect, daemon=True)
+    reader.start()
+
+    def wp(seq, north_m, east_m):
+        lat = HOME[0] + north_m / 111_320.0
+        lon = HOME[1] + east_m / (111_320.0 * math.cos(math.radians(HOME[0])))
+        return MissionItem(seq, 3, 16, 0, 1, 0.0, 0.0, 0.0, float("nan"),
+                           int(round(lat * 1e7)), int(round(lon * 1e7)), 4512.0, 0)
+
+    async def main():
+        mavsdk, system = await session(server)
+        try:
+            raw = MissionRawAsync(system)
+            items = [MissionItem(0, 0, 16, 1, 1, 0.0, 0.0, 0.0, 0.0, 473977420, 85455940, 488.0, 0)]
+            items += [wp(1, 900, 0), wp(2, 1800, 0), wp(3, 1800, 900), wp(4, 900, 900)]
+            await raw.upload_mission(items)
+            progress = []
+
+            async def until_done():
+                async for p in raw.subscribe_mission_progress():
+                    progress.append((p.current, p.total))
+                    if p.total > 0 and p.current == p.total:
+                        return
+
+            await raw.start_mission()
+            await asyncio.wait_for(until_done(), 120)
+            telemetry = TelemetryAsync(system)
+            mode = None
+            for _ in range(40):
+                mode = await asyncio.wait_for(telemetry.subscribe_flight_mode().__anext__(), 5)
+                if mode == FlightMode.RETURN_TO_LAUNCH:
+                    break
+            return progress, mode
+        finally:
+            mavsdk.destroy()
+
+    progress, mode = asyncio.run(main())
+    # MAVSDK counts home among the items: the four waypoints done is 5 of 5, its "finished".
+    assert progress[-1] == (5, 5), progress
+    assert mode == FlightMode.RETURN_TO_LAUNCH, (mode, progress)
+    stop.set()
+    reader.join()
+    assert "Mission complete, changing mode to RTL" in texts, texts
+    cur = watcher.recv_match(type="MISSION_CURRENT", blocking=True, timeout=3)
+    assert cur is not None and cur.mission_state == mav.MISSION_STATE_COMPLETE and cur.seq == 4, cur
+
+
+def test_mavsdk_mission_plugin_loses_item_0_with_a_warning_naming_it(start_server):
+    """MAVSDK's `mission` plugin puts its first item at seq 0, which ArduPilot's rule
+    gives to home: stored as ArduPlane stores it (home, then items 2-4), with a
+    WARNING naming the lost item; the rest is flown and MAVSDK sees it finished."""
+    import threading
+
+    from mavsdk.asyncio.plugins.mission import MissionAsync
+    from mavsdk.plugins.mission import MissionItem, MissionPlan
+
+    from conftest import free_udp_port
+
+    watch_port = free_udp_port()
+    server = start_server("--speedup", "10", "--out", f"127.0.0.1:{watch_port}")
+    watcher = mavutil.mavlink_connection(f"udpin:127.0.0.1:{watch_port}", source_system=254)
+    texts, stop = [], threading.Event()
+
+    def collect():
+        while not stop.is_set():
+            msg = watcher.recv_match(type="STATUSTEXT", blocking=True, timeout=0.5)
+            if msg is not None:
+                texts.append((msg.severity, msg.text))
+
+    reader = threading.Thread(target=collect, daemon=True)
+    reader.start()
+    nan = float("nan")
+
+    def item(north_m, east_m):
+        lat = HOME[0] + north_m / 111_320.0
+        lon = HOME[1] + east_m / (111_320.0 * math.cos(math.radians(HOME[0])))
+        return MissionItem(lat, lon, 4512.0, nan, True, nan, nan, MissionItem.CameraAction.NONE,
+                           nan, nan, nan, nan, nan, MissionItem.VehicleAction.NONE)
+
+    async def main():
+        mavsdk, system = await session(server)
+        try:
+            mission = MissionAsync(system)
+            await mission.upload_mission(MissionPlan([item(900, 0), item(1800, 0), item(1800, 900), item(900, 900)]))
+            await mission.start_mission()
+            deadline = time.time() + 60
+            while not await mission.is_mission_finished():
+                assert time.time() < deadline, "MAVSDK never saw the mission finished"
+                await asyncio.sleep(0.5)
+        finally:
+            mavsdk.destroy()
+
+    asyncio.run(main())
+    stop.set()
+    reader.join()
+    lost = [t for sev, t in texts if sev == mav.MAV_SEVERITY_WARNING and "Item 0" in t]
+    assert lost and "cmd 16" in lost[0] and "899 m" in lost[0], texts
+    assert any("mission_raw" in t for _, t in texts), texts
+    m = connect(server)
+    down = download(m, use_int=True)
+    assert len(down) == 4, "home and the plan's items 2-4"
+    assert (down[0].x, down[0].y) == (473977420, 85455940)

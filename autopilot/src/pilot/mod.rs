@@ -19,7 +19,9 @@
 //! - RTL: fly the leg to home at the current altitude and the cruise airspeed
 //!   `ARSPD_CRUISE`, then circle home (`WP_LOITER_RAD`).
 //! - AUTO: fly the loaded mission ([`crate::mission_exec`]); refused without one.
-//!   At the mission's end the aircraft circles where it ended.
+//!   At the mission's end the aircraft circles where it ended ([`MissionEnd::Loiter`])
+//!   or, as ArduPlane, switches to RTL ([`MissionEnd::Rtl`], "Mission complete,
+//!   changing mode to RTL").
 //!
 //! Lateral guidance ([`crate::guidance`], L1) gives the bank command. Its limit is
 //! the smaller of `ROLL_LIMIT_DEG`, the airframe's bank limit and the bank whose
@@ -127,7 +129,8 @@ use navigation::{nav_state, GuidedCircle};
 use settings::{controller_settings, param, setpoint_settings};
 
 use crate::vehicle::{
-    names, CommandOutcome, FlightMode, Home, Notice, ParamTable, Severity, SystemHealth, Ticket, TrackedSetpoints, VehicleCommand,
+    names, CommandOutcome, FlightMode, Home, MissionEnd, Notice, ParamTable, Severity, SystemHealth, Ticket, TrackedSetpoints,
+    VehicleCommand,
 };
 
 /// What the autopilot knows of the aircraft at one step.
@@ -237,6 +240,8 @@ pub struct Autopilot {
     rtl_home_reached: bool,
     /// The point GUIDED flies to and circles.
     guided: GuidedCircle,
+    /// What AUTO does after the last item.
+    mission_end: MissionEnd,
     /// The last guidance step (None when flying wings level).
     guidance: Option<GuidanceOutput>,
     /// Position and velocity at the last step.
@@ -316,6 +321,7 @@ impl Autopilot {
             mode_anchor: Ne::default(),
             rtl_home_reached: false,
             guided: GuidedCircle::default(),
+            mission_end: MissionEnd::default(),
             guidance: None,
             last_nav: nav_state(&initial.state),
             solver_fault: false,

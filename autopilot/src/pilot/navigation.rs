@@ -76,6 +76,16 @@ impl Autopilot {
         CommandOutcome::Accepted
     }
 
+    /// What AUTO does after the last item from now on.
+    pub fn set_mission_end(&mut self, end: MissionEnd) {
+        self.mission_end = end;
+    }
+
+    /// The mission has been flown to its end (until AUTO or a new mission restarts it).
+    pub fn mission_complete(&self) -> bool {
+        self.mission.is_complete()
+    }
+
     /// The point GUIDED flies to (None in the other modes).
     pub fn guided_target(&self) -> Option<GuidedPoint> {
         (self.mode == FlightMode::Guided).then(|| GuidedPoint {
@@ -207,7 +217,16 @@ impl Autopilot {
                     self.apply_action(action, obs);
                 }
                 if self.mission.is_complete() && !was_complete {
-                    self.notify(Severity::Info, "Mission complete: loitering".into());
+                    match self.mission_end {
+                        MissionEnd::Loiter => self.notify(Severity::Info, "Mission complete: loitering".into()),
+                        MissionEnd::Rtl => {
+                            self.notify(Severity::Info, "Mission complete, changing mode to RTL".into());
+                            // Refused only outside the envelope at cruise speed: circle here instead.
+                            if let Some(reason) = self.set_mode(FlightMode::Rtl, obs).reason().map(str::to_owned) {
+                                self.notify(Severity::Warning, reason);
+                            }
+                        }
+                    }
                 }
                 Some(step.target)
             }
