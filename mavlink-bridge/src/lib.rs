@@ -63,12 +63,12 @@
 //! and not executed again, except a COMMAND_LONG with confirmation 0, which is a new
 //! command by definition; unknown commands UNSUPPORTED): DO_SET_MODE, COMPONENT_ARM_DISARM,
 //! NAV_TAKEOFF, NAV_LAND, NAV_RETURN_TO_LAUNCH, NAV_LOITER_UNLIM, MISSION_START,
-//! DO_CHANGE_ALTITUDE, GUIDED_CHANGE_ALTITUDE, DO_REPOSITION (altitude only),
+//! DO_CHANGE_ALTITUDE, GUIDED_CHANGE_ALTITUDE, DO_REPOSITION (COMMAND_INT only: fly to the point in GUIDED),
 //! DO_CHANGE_SPEED and GUIDED_CHANGE_SPEED (airspeed or ground speed), DO_SET_ACTUATOR
 //! (actuator 1: [-1, 1] to xi [0, 1]), DO_SET_SERVO (channel `MORPH_SERVO_CH`, 1000-2000
 //! µs to xi), SET/GET_MESSAGE_INTERVAL, REQUEST_MESSAGE, REQUEST_AUTOPILOT_CAPABILITIES,
 //! GET_HOME_POSITION. SET_MODE (ACKed with command 11, as ArduPilot does),
-//! SET_POSITION_TARGET_GLOBAL_INT (altitude), PARAM_REQUEST_LIST, PARAM_REQUEST_READ (by
+//! SET_POSITION_TARGET_GLOBAL_INT (position and altitude in GUIDED), MISSION_ITEM with `current` 2 (fly to it in GUIDED), PARAM_REQUEST_LIST, PARAM_REQUEST_READ (by
 //! name or index), PARAM_SET (always answered with PARAM_VALUE holding the current
 //! value; a refusal adds a STATUSTEXT), REQUEST_DATA_STREAM, FILE_TRANSFER_PROTOCOL
 //! (NAK FileNotFound, so clients fall back to the parameter list), TIMESYNC, PING.

@@ -27,11 +27,15 @@
 //!   DO_SET_ACTUATOR.
 //! - **Item 0 is home** under the ArduPilot identity, as ArduPilot and QGroundControl
 //!   expect: downloads start with home (NAV_WAYPOINT, AMSL), uploads' item 0 is read
-//!   and ignored (home is not moved by a mission), and every sequence number on the
+//!   and ignored (home is not moved by a mission; a positional item 0 more than
+//!   [`HOME_ITEM_TOLERANCE_M`] from home is a lost waypoint, named in a WARNING once
+//!   the upload is accepted), and every sequence number on the
 //!   link (MISSION_CURRENT, MISSION_ITEM_REACHED, DO_JUMP targets, set current) is the
 //!   mission's own plus one. The generic identity numbers from 0 without home.
 //! - MISSION_CLEAR_ALL (types MISSION and ALL) clears; MISSION_SET_CURRENT sets the
 //!   current item (success shows in MISSION_CURRENT, failure in a STATUSTEXT).
+//! - MISSION_ITEM(_INT) with `current` 2 is no upload but a GUIDED fly-to
+//!   ([`GUIDED_CURRENT`]), answered with MISSION_ACK.
 //! - Fence and rally types are answered MAV_MISSION_UNSUPPORTED.
 //!
 //! State is bounded: at most [`MAX_UPLOADS`] uploads at once (one per peer), each of at
