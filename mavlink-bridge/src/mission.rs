@@ -22,8 +22,10 @@
 //!   last item within 3 s of the end gets the same MISSION_ACK again.
 //! - **Download**: MISSION_REQUEST_LIST is answered with MISSION_COUNT; each
 //!   MISSION_REQUEST_INT / MISSION_REQUEST with the item as MISSION_ITEM_INT /
-//!   MISSION_ITEM (stateless, as ArduPilot). Items come back in frame GLOBAL
-//!   (altitudes AMSL, whatever frame they were uploaded in) and the morph as
+//!   MISSION_ITEM (stateless, as ArduPilot). Items of the mission last uploaded come
+//!   back as uploaded: command, frame (an `_INT` frame as its twin, 6 as 3, as
+//!   ArduPlane), altitude and every parameter. A mission from elsewhere (a scenario
+//!   or plan file) comes back in frame GLOBAL (altitudes AMSL) with the morph as
 //!   DO_SET_ACTUATOR.
 //! - **Item 0 is home** under the ArduPilot identity, as ArduPilot and QGroundControl
 //!   expect: downloads start with home (NAV_WAYPOINT, AMSL), uploads' item 0 is read
@@ -139,6 +141,10 @@ struct Upload {
     waiting_vehicle: bool,
     /// Item 0 was a waypoint away from home, lost to home's place (told once accepted).
     lost_item: Option<String>,
+    /// The items as they came (frame, altitude and parameters), for downloads.
+    raws: Vec<RawItem>,
+    /// The mission handed to the vehicle, while it decides.
+    sent: Option<Mission>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -177,6 +183,9 @@ pub(crate) struct MissionService {
     uploads: HashMap<PeerKey, Upload>,
     done: HashMap<PeerKey, Done>,
     next_id: u32,
+    /// The last mission accepted by upload and its items as uploaded: downloads
+    /// return these while the vehicle flies that mission.
+    as_uploaded: Option<(Mission, Vec<RawItem>)>,
 }
 
 fn mission_type_of(n: u8) -> MavMissionType {
@@ -254,6 +263,17 @@ fn mav_cmd(command: u16) -> MavCmd {
     }
 }
 
+/// The frame a download names for an uploaded one: GLOBAL_INT as GLOBAL and
+/// GLOBAL_RELATIVE_ALT_INT as GLOBAL_RELATIVE_ALT, as ArduPlane returns them (the
+/// `_INT` only said how x and y were sent).
+fn non_int_twin(f: u8) -> u8 {
+    match f {
+        frame::GLOBAL_INT => frame::GLOBAL,
+        frame::GLOBAL_RELATIVE_ALT_INT => frame::GLOBAL_RELATIVE_ALT,
+        other => other,
+    }
+}
+
 /// An f64 as f32, finite or NaN (never infinite on the wire).
 fn f32_of(x: f64) -> f32 {
     let y = x as f32;
@@ -283,6 +303,7 @@ impl MissionService {
             uploads: HashMap::new(),
             done: HashMap::new(),
             next_id: 0,
+            as_uploaded: None,
         }
     }
 
@@ -418,6 +439,8 @@ impl MissionService {
             retries: 0,
             waiting_vehicle: false,
             lost_item: None,
+            raws: Vec::with_capacity(items),
+            sent: None,
         };
         if items == 0 {
             // An empty mission (or home alone) is a clear, answered by the vehicle.
@@ -478,6 +501,7 @@ impl MissionService {
                 Ok(c) => {
                     up.items.push(c);
                     up.sources.push(it.command);
+                    up.raws.push(raw);
                 }
                 Err(e) => {
                     let text = format!("Mission rejected: item {}: {e}", it.seq);
@@ -496,6 +520,7 @@ impl MissionService {
             return self.finish_upload(key, code, Some(text), now, out);
         }
         up.waiting_vehicle = true;
+        up.sent = Some(mission.clone());
         let op = MissionOp::Upload { id: up.id };
         out.push(Effect::Submit { key, op, command: VehicleCommand::SetMission(mission) });
     }
@@ -510,13 +535,16 @@ impl MissionService {
         };
         match op {
             MissionOp::Upload { id } => {
-                let Some(up) = self.uploads.get(&key).filter(|u| u.id == id) else {
+                let Some(up) = self.uploads.get_mut(&key).filter(|u| u.id == id) else {
                     // The peer restarted its upload meanwhile: this answer is for nobody.
                     return;
                 };
                 let n = up.count.saturating_sub(self.first_seq);
                 let accepted = code == MavMissionResult::MAV_MISSION_ACCEPTED;
-                if let Some(lost) = up.lost_item.clone().filter(|_| accepted) {
+                if let Some(mission) = up.sent.take().filter(|_| accepted) {
+                    self.as_uploaded = Some((mission, std::mem::take(&mut up.raws)));
+                }
+                if let Some(lost) = up.lost_item.take().filter(|_| accepted) {
                     Self::warn(lost, out);
                     out.push(Effect::Text { severity: MavSeverity::MAV_SEVERITY_INFO, text: HOME_ITEM_ADVICE.into() });
                 }
@@ -582,9 +610,13 @@ impl MissionService {
                 params: [0.0, 0.0, 0.0, 0.0, h.lat_deg, h.lon_deg, h.altitude_amsl_m],
             }
         } else {
-            match view.mission.items.get(usize::from(seq - self.first_seq)) {
-                Some(c) => item::to_raw(c, self.first_seq),
-                None => {
+            let i = usize::from(seq - self.first_seq);
+            let uploaded = self.as_uploaded.as_ref().filter(|(m, _)| m == view.mission).and_then(|(_, raws)| raws.get(i));
+            match (uploaded, view.mission.items.get(i)) {
+                // As uploaded, the _INT frames as their twins (as ArduPlane returns them).
+                (Some(raw), Some(_)) => RawItem { frame: non_int_twin(raw.frame), ..*raw },
+                (None, Some(c)) => item::to_raw(c, self.first_seq),
+                (_, None) => {
                     return Self::ack(key, MavMissionResult::MAV_MISSION_INVALID_SEQUENCE, mission_type, out);
                 }
             }
@@ -592,7 +624,11 @@ impl MissionService {
         let current = u8::from(!view.mission.items.is_empty() && seq == t.mission_seq.saturating_add(self.first_seq));
         let positional = item::is_positional(raw.command) || seq < self.first_seq;
         let p = raw.params;
-        let frame = if raw.frame == frame::GLOBAL { MavFrame::MAV_FRAME_GLOBAL } else { MavFrame::MAV_FRAME_MISSION };
+        let frame = match raw.frame {
+            frame::GLOBAL => MavFrame::MAV_FRAME_GLOBAL,
+            frame::GLOBAL_RELATIVE_ALT => MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT,
+            _ => MavFrame::MAV_FRAME_MISSION,
+        };
         let (target_system, target_component, command) = (key.1, key.2, mav_cmd(raw.command));
         let msg = if int {
             MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {

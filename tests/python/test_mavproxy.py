@@ -4,6 +4,7 @@ MAVProxy's exit status is always 1 here (its console ends on EOF), so the test j
 by what it prints.
 """
 
+import math
 import re
 import subprocess
 import sys
@@ -98,5 +99,19 @@ def test_mavproxy_wp_load_and_list(server, tmp_path):
         assert console.wait_for("Mission received: 8 items", 20), console.output
         console.send("wp list")
         assert console.wait_for(r"Saved 9 waypoints", 20), console.output
+        # `wp save` writes what it downloaded: the file's items as loaded (home aside,
+        # which is the vehicle's), relative altitudes relative.
+        saved = tmp_path / "saved.waypoints"
+        console.send(f"wp save {saved}")
+        assert console.wait_for(f"Saved 9 waypoints to {saved}", 20), console.output
+        def rows(path):
+            lines = path.read_text().splitlines()[2:]
+            return [[float(v) for v in line.split("\t")[2:11]] for line in lines]
+        def same(a, b):
+            return all((math.isnan(x) and math.isnan(y)) or math.isclose(x, y, abs_tol=1e-6) for x, y in zip(a, b))
+        sent, got = rows(mission), rows(saved)
+        assert len(sent) == len(got) == 8
+        for i, (a, b) in enumerate(zip(sent, got)):
+            assert same(a, b), (i + 1, a, b)
     finally:
         console.close()

@@ -63,6 +63,19 @@ def download(m, use_int, timeout=5):
     return items
 
 
+def same_item(sent, got):
+    """Command, frame (an _INT frame as its non-INT twin), p1-p4 (NaN as NaN), x, y, z."""
+    twin = {mav.MAV_FRAME_GLOBAL_INT: mav.MAV_FRAME_GLOBAL, mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT: mav.MAV_FRAME_GLOBAL_RELATIVE_ALT}
+    def same(a, b):
+        return (math.isnan(a) and math.isnan(b)) or math.isclose(a, b, rel_tol=1e-6, abs_tol=1e-6)
+    return (
+        got.command == sent.command
+        and got.frame == twin.get(sent.frame, sent.frame)
+        and all(same(getattr(sent, f), getattr(got, f)) for f in ("param1", "param2", "param3", "param4", "z"))
+        and same(float(sent.x), float(got.x)) and same(float(sent.y), float(got.y))
+    )
+
+
 def item_int(m, seq, command, frame, p1=0.0, p2=0.0, p3=0.0, p4=0.0, lat=0.0, lon=0.0, alt=0.0):
     positional = frame != mav.MAV_FRAME_MISSION
     x = int(round(lat * 1e7)) if positional else int(lat)
@@ -96,15 +109,8 @@ def test_pymavlink_mavwp_file_upload_and_float_download(server):
     assert len(down) == 9
     assert math.isclose(down[0].x, HOME[0], abs_tol=1e-5) and down[0].z == HOME[2]
     for i in range(1, 9):
-        sent, got = loader.wp(i), down[i]
-        assert got.command == sent.command, i
-        if sent.command == mav.MAV_CMD_NAV_WAYPOINT:
-            # Relative altitudes come back AMSL.
-            alt = sent.z + HOME[2] if sent.frame == mav.MAV_FRAME_GLOBAL_RELATIVE_ALT else sent.z
-            assert got.frame == mav.MAV_FRAME_GLOBAL and got.z == alt, i
-            assert math.isclose(got.x, sent.x, abs_tol=1e-5) and math.isclose(got.y, sent.y, abs_tol=1e-5), i
-        elif sent.command in (mav.MAV_CMD_DO_CHANGE_SPEED, mav.MAV_CMD_DO_JUMP, mav.MAV_CMD_DO_SET_ACTUATOR):
-            assert (got.param1, got.param2) == (sent.param1, sent.param2) or sent.command == mav.MAV_CMD_DO_SET_ACTUATOR
+        # Every item as uploaded: command, frame (relative stays relative), altitude, params.
+        assert same_item(loader.wp(i), down[i]), (i, loader.wp(i), down[i])
     assert down[4].param1 == 1.0, "the morph item: xi = 1"
     cur = m.recv_match(type="MISSION_CURRENT", blocking=True, timeout=3)
     assert cur is not None and cur.seq == 1 and cur.total == 8
@@ -116,8 +122,9 @@ def test_pymavlink_mission_item_int_round_trip_and_bad_missions(server):
     result, _, _ = upload(m, good)
     assert result == mav.MAV_MISSION_ACCEPTED, "NaN yaw is allowed"
     down = download(m, use_int=True)
-    assert [d.command for d in down[1:]] == [g.command for g in good[1:]]
-    assert down[1].z == 5000.0 and down[1].x == good[1].x and down[4].y == good[4].y
+    for i in range(1, len(good)):
+        assert same_item(good[i], down[i]), (i, good[i], down[i])
+    assert down[1].frame == mav.MAV_FRAME_GLOBAL_RELATIVE_ALT and down[1].z == 4512.0, "6 comes back as 3"
 
     high = list(good)
     high[4] = item_int(m, 4, mav.MAV_CMD_NAV_WAYPOINT, mav.MAV_FRAME_GLOBAL, lat=47.4, lon=8.55, alt=9000.0)
@@ -162,9 +169,9 @@ def test_mavsdk_mission_raw_upload_and_download(server):
             down = await raw.download_mission()
             assert len(down) == 5
             assert (down[0].x, down[0].y) == (473977420, 85455940)
-            assert [d.command for d in down] == [16, 16, 178, 187, 16], "the servo morph comes back as DO_SET_ACTUATOR"
-            assert down[1].z == 5000.0 and down[1].frame == 0
-            assert down[3].param1 == 1.0, "PWM 2000 is xi = 1, actuator +1"
+            assert [d.command for d in down] == [16, 16, 178, 183, 16], "every item as uploaded"
+            assert down[1].z == 4512.0 and down[1].frame == 3, "relative stays relative"
+            assert (down[3].param1, down[3].param2) == (9.0, 2000.0), "the servo morph as sent"
             assert (down[4].x, down[4].y, down[4].z) == (474067000, 85721000, 5100.0)
         finally:
             mavsdk.destroy()
