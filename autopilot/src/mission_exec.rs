@@ -63,6 +63,8 @@ pub enum DoAction {
     ChangeAltitude { altitude_m: f64 },
     /// New morphing-ratio command.
     SetMorph { xi: f64 },
+    /// A payload item (camera, gimbal, ROI) reached and skipped: MAV_CMD number.
+    SkipPayload { command: u16 },
 }
 
 /// What the executor asks for this step.
@@ -319,6 +321,13 @@ impl MissionExecutor {
                         return out;
                     }
                     out.action = Some(DoAction::SetMorph { xi });
+                    self.advance();
+                }
+                MissionCommand::Payload { command, .. } => {
+                    if out.action.is_some() {
+                        return out;
+                    }
+                    out.action = Some(DoAction::SkipPayload { command });
                     self.advance();
                 }
                 MissionCommand::Delay { delay_s } => {

@@ -259,9 +259,30 @@ fn mav_cmd(command: u16) -> MavCmd {
         cmd::DO_SET_SERVO => MavCmd::MAV_CMD_DO_SET_SERVO,
         cmd::DO_CHANGE_ALTITUDE => MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
         cmd::DO_SET_ACTUATOR => MavCmd::MAV_CMD_DO_SET_ACTUATOR,
-        _ => MavCmd::MAV_CMD_NAV_WAYPOINT,
+        other => PAYLOAD_CMDS.into_iter().find(|c| *c as u16 == other).unwrap_or(MavCmd::MAV_CMD_NAV_WAYPOINT),
     }
 }
+
+/// The dialect's enums for [`item::PAYLOAD_COMMANDS`], in the same order.
+const PAYLOAD_CMDS: [MavCmd; item::PAYLOAD_COMMANDS.len()] = [
+    MavCmd::MAV_CMD_DO_SET_ROI_LOCATION,
+    MavCmd::MAV_CMD_DO_SET_ROI_WPNEXT_OFFSET,
+    MavCmd::MAV_CMD_DO_SET_ROI_NONE,
+    MavCmd::MAV_CMD_DO_SET_ROI,
+    MavCmd::MAV_CMD_DO_DIGICAM_CONFIGURE,
+    MavCmd::MAV_CMD_DO_DIGICAM_CONTROL,
+    MavCmd::MAV_CMD_DO_MOUNT_CONFIGURE,
+    MavCmd::MAV_CMD_DO_MOUNT_CONTROL,
+    MavCmd::MAV_CMD_DO_SET_CAM_TRIGG_DIST,
+    MavCmd::MAV_CMD_DO_SET_CAM_TRIGG_INTERVAL,
+    MavCmd::MAV_CMD_SET_CAMERA_MODE,
+    MavCmd::MAV_CMD_SET_CAMERA_ZOOM,
+    MavCmd::MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW,
+    MavCmd::MAV_CMD_IMAGE_START_CAPTURE,
+    MavCmd::MAV_CMD_IMAGE_STOP_CAPTURE,
+    MavCmd::MAV_CMD_VIDEO_START_CAPTURE,
+    MavCmd::MAV_CMD_VIDEO_STOP_CAPTURE,
+];
 
 /// The frame a download names for an uploaded one: GLOBAL_INT as GLOBAL and
 /// GLOBAL_RELATIVE_ALT_INT as GLOBAL_RELATIVE_ALT, as ArduPlane returns them (the
@@ -759,6 +780,14 @@ mod tests {
 
     fn count(n: u16) -> MISSION_COUNT_DATA {
         MISSION_COUNT_DATA { count: n, target_system: 1, target_component: 1, ..MISSION_COUNT_DATA::DEFAULT }
+    }
+
+    #[test]
+    fn payload_enums_match_the_payload_numbers() {
+        for (c, (number, name)) in PAYLOAD_CMDS.iter().zip(item::PAYLOAD_COMMANDS) {
+            assert_eq!(*c as u16, number, "{name}");
+            assert_eq!(mav_cmd(number), *c);
+        }
     }
 
     fn acks(out: &[Effect]) -> Vec<MavMissionResult> {

@@ -476,6 +476,8 @@ mod tests {
             rx_drop_rate_cpct: 0,
             signing_rejects: Some(2),
         };
+        // In GUIDED, so that POSITION_TARGET_GLOBAL_INT has a point to report.
+        t.guided_target = Some(autopilot::vehicle::GuidedPoint { lat_deg: 47.4, lon_deg: 8.5, altitude_amsl_m: 5000.0 });
         for s in STREAMS {
             let mut n = 0;
             for_each(s.id, &t, &ctx, 1, |m| {

@@ -8,9 +8,7 @@
 //! `mission.items` are `SimpleItem`s with `command`, `frame`, `params` (seven
 //! numbers, `null` for NaN) and, for the terrain frame, `AMSLAltAboveTerrain`
 //! (the AMSL altitude QGroundControl computed; used in its place). A DO_JUMP's
-//! p1 is a `doJumpId`, resolved to the item that carries it. `ComplexItem`s
-//! (surveys, corridor scans) are refused: QGroundControl can flatten them to
-//! waypoints.
+
 //!
 //! `QGC WPL 110` (mavlink.io, "Mission Plain-Text File Format"): a header line,
 //! then one item a line, tab (or space) separated: index, current, frame,
@@ -125,35 +123,51 @@ impl MissionFile {
             }
             Some(_) => return Err(format_err(path, "`mission.plannedHomePosition` must be [lat, lon, alt]")),
         };
-        let items = mission.get("items").and_then(Value::as_array).ok_or_else(|| format_err(path, "no `mission.items` list"))?;
+        let top = mission.get("items").and_then(Value::as_array).ok_or_else(|| format_err(path, "no `mission.items` list"))?;
+        // Survey and corridor scans (ComplexItem) carry the items QGroundControl
+        // generated for them (TransectStyleComplexItem.Items): flown as those.
+        let mut items: Vec<(&Value, String)> = Vec::with_capacity(top.len());
+        for (i, it) in top.iter().enumerate() {
+            let at = format!("mission.items[{i}]");
+            if it.get("type").and_then(Value::as_str) != Some("ComplexItem") {
+                items.push((it, at));
+                continue;
+            }
+            let generated = it.get("TransectStyleComplexItem").and_then(|t| t.get("Items")).and_then(Value::as_array);
+            let Some(generated) = generated else {
+                let what = it.get("complexItemType").and_then(Value::as_str).unwrap_or("complex item");
+                return Err(item_err(
+                    path,
+                    &at,
+                    format!("{what} (ComplexItem) has no generated items; only surveys and corridor scans do"),
+                ));
+            };
+            items.extend(generated.iter().enumerate().map(|(j, g)| (g, format!("{at}.TransectStyleComplexItem.Items[{j}]"))));
+        }
         if items.len() > MAX_ITEMS {
             return Err(format_err(path, format!("{} items, at most {MAX_ITEMS} are accepted", items.len())));
         }
         // DO_JUMP names its target by doJumpId; items without one count from 1.
-        let jump_ids: Vec<Option<f64>> = items.iter().map(|it| it.get("doJumpId").and_then(Value::as_f64)).collect();
+        let jump_ids: Vec<Option<f64>> = items.iter().map(|(it, _)| it.get("doJumpId").and_then(Value::as_f64)).collect();
         let ctx = context(home);
         let mut out = MissionFile { path: path.to_owned(), mission: Mission::default(), home, sources: Vec::new() };
-        for (i, it) in items.iter().enumerate() {
-            let at = format!("mission.items[{i}]");
+        for (it, at) in items {
+            let at = at.as_str();
             let kind = it.get("type").and_then(Value::as_str).unwrap_or("");
-            if kind == "ComplexItem" {
-                let what = it.get("complexItemType").and_then(Value::as_str).unwrap_or("complex item");
-                return Err(item_err(path, &at, format!("{what} (ComplexItem) is not supported; only SimpleItem")));
-            }
             if kind != "SimpleItem" {
-                return Err(item_err(path, &at, format!("`type` {kind:?} is not SimpleItem")));
+                return Err(item_err(path, at, format!("`type` {kind:?} is not SimpleItem")));
             }
             let command = it.get("command").and_then(Value::as_u64).and_then(|c| u16::try_from(c).ok());
-            let command = command.ok_or_else(|| item_err(path, &at, "`command` must be a MAV_CMD number"))?;
+            let command = command.ok_or_else(|| item_err(path, at, "`command` must be a MAV_CMD number"))?;
             let frame_no = it.get("frame").and_then(Value::as_u64).and_then(|f| u8::try_from(f).ok());
-            let mut frame_no = frame_no.ok_or_else(|| item_err(path, &at, "`frame` must be a MAV_FRAME number"))?;
+            let mut frame_no = frame_no.ok_or_else(|| item_err(path, at, "`frame` must be a MAV_FRAME number"))?;
             let params = it.get("params").and_then(Value::as_array).filter(|p| p.len() == 7);
-            let params = params.ok_or_else(|| item_err(path, &at, "`params` must be a list of 7"))?;
+            let params = params.ok_or_else(|| item_err(path, at, "`params` must be a list of 7"))?;
             let mut p = [f64::NAN; 7];
             for (k, v) in params.iter().enumerate() {
                 p[k] = match v {
                     Value::Null => f64::NAN,
-                    v => v.as_f64().ok_or_else(|| item_err(path, &at, format!("params[{k}] is not a number")))?,
+                    v => v.as_f64().ok_or_else(|| item_err(path, at, format!("params[{k}] is not a number")))?,
                 };
             }
             if frame_no == FRAME_TERRAIN_ALT {
@@ -165,13 +179,13 @@ impl MissionFile {
             if command == cmd::DO_JUMP {
                 let target = jump_ids.iter().enumerate().position(|(k, id)| id.unwrap_or((k + 1) as f64) == p[0]);
                 let target =
-                    target.ok_or_else(|| item_err(path, &at, format!("DO_JUMP to doJumpId {} which no item has", p[0])))?;
+                    target.ok_or_else(|| item_err(path, at, format!("DO_JUMP to doJumpId {} which no item has", p[0])))?;
                 p[0] = (target + 1) as f64;
             }
             let raw = RawItem { command, frame: frame_no, params: p };
-            let c = item::from_raw(&raw, &ctx).map_err(|e| item_err(path, &at, e))?;
+            let c = item::from_raw(&raw, &ctx).map_err(|e| item_err(path, at, e))?;
             out.mission.items.push(c);
-            out.sources.push(at);
+            out.sources.push(at.to_owned());
         }
         Ok(out)
     }

@@ -33,6 +33,34 @@ use thiserror::Error;
 
 use crate::mission::MissionCommand;
 
+/// Camera, gimbal and region-of-interest commands ArduPlane accepts in a mission:
+/// stored and returned as sent, skipped when reached (the vehicle carries no payload).
+/// MAV_CMD number and name.
+pub const PAYLOAD_COMMANDS: [(u16, &str); 17] = [
+    (195, "DO_SET_ROI_LOCATION"),
+    (196, "DO_SET_ROI_WPNEXT_OFFSET"),
+    (197, "DO_SET_ROI_NONE"),
+    (201, "DO_SET_ROI"),
+    (202, "DO_DIGICAM_CONFIGURE"),
+    (203, "DO_DIGICAM_CONTROL"),
+    (204, "DO_MOUNT_CONFIGURE"),
+    (205, "DO_MOUNT_CONTROL"),
+    (206, "DO_SET_CAM_TRIGG_DIST"),
+    (214, "DO_SET_CAM_TRIGG_INTERVAL"),
+    (530, "SET_CAMERA_MODE"),
+    (531, "SET_CAMERA_ZOOM"),
+    (1000, "DO_GIMBAL_MANAGER_PITCHYAW"),
+    (2000, "IMAGE_START_CAPTURE"),
+    (2001, "IMAGE_STOP_CAPTURE"),
+    (2500, "VIDEO_START_CAPTURE"),
+    (2501, "VIDEO_STOP_CAPTURE"),
+];
+
+/// The name of a payload command ([`PAYLOAD_COMMANDS`]).
+pub fn payload_name(command: u16) -> Option<&'static str> {
+    PAYLOAD_COMMANDS.iter().find(|(c, _)| *c == command).map(|(_, name)| *name)
+}
+
 /// MAV_CMD numbers of the items a mission may hold.
 pub mod cmd {
     pub const NAV_WAYPOINT: u16 = 16;
@@ -205,6 +233,7 @@ pub fn from_raw(raw: &RawItem, ctx: &ItemContext) -> Result<MissionCommand, Item
             }
             MissionCommand::SetMorph { xi: (p[1] - 1000.0) / 1000.0 }
         }
+        other if payload_name(other).is_some() => MissionCommand::Payload { command: other, frame: raw.frame, params: p },
         other => return Err(ItemError::UnsupportedCommand(other)),
     })
 }
@@ -244,6 +273,7 @@ pub fn to_raw(command: &MissionCommand, first_seq: u16) -> RawItem {
         MissionCommand::Jump { target, repeat } => {
             other(cmd::DO_JUMP, [f64::from(target) + f64::from(first_seq), f64::from(repeat), 0.0, 0.0, 0.0, 0.0, 0.0])
         }
+        MissionCommand::Payload { command, frame, params } => RawItem { command, frame, params },
     }
 }
 

@@ -33,6 +33,10 @@ pub enum MissionCommand {
     Delay { delay_s: f64 },
     /// MAV_CMD_DO_JUMP: go back to item `target` (mission numbering), `repeat` more times.
     Jump { target: u16, repeat: u16 },
+    /// A camera, gimbal or region-of-interest item ([`crate::item::PAYLOAD_COMMANDS`])
+    /// for hardware the vehicle does not have: kept as sent (returned on download),
+    /// skipped when reached.
+    Payload { command: u16, frame: u8, params: [f64; 7] },
 }
 
 /// The envelope a mission is checked against (the vehicle's setpoint limits).
@@ -131,7 +135,7 @@ impl Mission {
                     range("loiter radius", radius_m.abs(), 0.0, RADIUS_MAX_M)?;
                     range("turns", turns, 0.0, 1000.0)?;
                 }
-                MissionCommand::ReturnToLaunch => {}
+                MissionCommand::ReturnToLaunch | MissionCommand::Payload { .. } => {}
                 MissionCommand::ChangeSpeed { airspeed_mps } => {
                     range("airspeed", airspeed_mps, limits.airspeed_min_mps, limits.airspeed_max_mps)?;
                 }

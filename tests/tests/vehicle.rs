@@ -261,3 +261,36 @@ fn guided_flies_to_a_point_and_circles_it() {
     assert!(range_after.0 > radius - 60.0 && range_after.1 < radius + 60.0, "circled {range_after:?} m from the point");
     assert!((v.telemetry().altitude_amsl_m - 5020.0).abs() < 2.0);
 }
+
+/// QGroundControl's survey plan with camera and gimbal items (`missions/examples/survey.plan`:
+/// the survey's generated transects with DO_SET_CAM_TRIGG_DIST, mount, gimbal, ROI and
+/// capture items) loads whole and is flown to its end: every item reached once, each
+/// payload item skipped with one INFO notice naming it.
+#[test]
+fn a_qgc_survey_with_camera_items_flies_to_the_end() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/examples/survey.plan");
+    let file = missions::file::MissionFile::from_file(&path).unwrap();
+    let items = file.mission.items.len();
+    let payload = file.mission.items.iter().filter(|c| matches!(c, missions::MissionCommand::Payload { .. })).count();
+    assert_eq!((items, payload), (18, 11));
+    let mut v = vehicle();
+    assert_eq!(v.command(VehicleCommand::SetMission(file.mission)), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Auto)), CommandOutcome::Accepted);
+    let (mut reached, mut skipped) = (Vec::new(), Vec::new());
+    for _ in 0..(400.0 / STEP_S) as usize {
+        v.step();
+        while let Some(seq) = v.poll_reached() {
+            reached.push(seq);
+        }
+        while let Some(n) = v.poll_notice() {
+            if n.text.contains("skipped") {
+                assert_eq!(n.severity, autopilot::vehicle::Severity::Info);
+                skipped.push(n.text);
+            }
+        }
+    }
+    assert_eq!(reached, (0..18).collect::<Vec<u16>>(), "every item once, in order");
+    assert_eq!(skipped.len(), payload, "{skipped:?}");
+    assert!(skipped.iter().any(|t| t.starts_with("DO_SET_CAM_TRIGG_DIST")), "{skipped:?}");
+    assert!(v.telemetry().mission_complete);
+}

@@ -243,6 +243,11 @@ impl Autopilot {
                 self.setpoints.set_altitude(&self.aircraft, altitude_m, obs.xi, self.xi_command).err().map(|e| e.to_string())
             }
             DoAction::SetMorph { xi } => self.set_xi(xi, obs).reason().map(str::to_owned),
+            DoAction::SkipPayload { command } => {
+                let name = missions::item::payload_name(command).unwrap_or("payload item");
+                self.notify(Severity::Info, format!("{name} skipped: no payload"));
+                None
+            }
         };
         if let Some(why) = refused {
             self.notify(Severity::Warning, format!("Mission action refused: {why}"));
