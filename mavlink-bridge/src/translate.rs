@@ -272,7 +272,9 @@ pub fn set_mode(base_mode: f32, custom: f32) -> Action {
 pub fn mode_action(custom: u32) -> Action {
     match mode_from_custom(custom) {
         ModeRequest::Known(mode) => Action::Vehicle(VehicleCommand::SetMode(mode)),
-        ModeRequest::NotAvailable(name) => deny(format!("mode {name} not available in sim")),
+        ModeRequest::NotAvailable(name) => {
+            deny(format!("Mode {name} not available: morphsim flies {}", FlightMode::ALL.map(FlightMode::name).join(", ")))
+        }
         ModeRequest::Invalid => deny(format!("no mode {custom}")),
     }
 }
@@ -400,6 +402,12 @@ mod tests {
     }
 
     const NAN: f32 = f32::NAN;
+
+    #[test]
+    fn a_mode_not_flown_names_itself_and_the_modes_there_are() {
+        let Action::Reply(MavResult::MAV_RESULT_DENIED, Some(why)) = mode_action(19) else { panic!() };
+        assert_eq!(why, "Mode QLOITER not available: morphsim flies FBWB, CRUISE, GUIDED, LOITER, RTL, AUTO");
+    }
 
     #[test]
     fn altitude_frames() {

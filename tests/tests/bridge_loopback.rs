@@ -551,11 +551,13 @@ async fn mission_upload_and_download_round_trip_with_home_as_item_0() {
     let MavMessage::MISSION_ITEM_INT(home) = &down[0] else { panic!("{:?}", down[0]) };
     assert_eq!((home.x, home.y, home.z), (HOME_LAT_E7, HOME_LON_E7, HOME_ALT_M));
     let MavMessage::MISSION_ITEM_INT(wp) = &down[1] else { panic!() };
-    // Relative altitude comes back AMSL, in frame GLOBAL.
+    // As uploaded: relative stays relative, GLOBAL_RELATIVE_ALT_INT as its twin (as ArduPlane).
     assert_eq!(
         (wp.command, wp.frame, wp.x, wp.z, wp.param2),
-        (MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL, HOME_LAT_E7 + 44_966, 5000.0, 80.0)
+        (MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT, HOME_LAT_E7 + 44_966, 4512.0, 80.0)
     );
+    let MavMessage::MISSION_ITEM_INT(wp4) = &down[4] else { panic!() };
+    assert_eq!((wp4.frame, wp4.z), (MavFrame::MAV_FRAME_GLOBAL, 5100.0), "GLOBAL_INT comes back as GLOBAL");
     assert_eq!(wp.current, 1);
     let MavMessage::MISSION_ITEM_INT(speed) = &down[2] else { panic!() };
     assert_eq!((speed.command, speed.param2), (MavCmd::MAV_CMD_DO_CHANGE_SPEED, 45.0));

@@ -84,6 +84,10 @@ fn refusals_name_the_limit_and_change_nothing() {
         assert_eq!(v.telemetry().setpoints, before, "{cmd:?} changed the setpoints");
         assert_eq!(v.telemetry().mode, FlightMode::Cruise, "{cmd:?} changed the mode");
     }
+    // 8000 m needs more than the 40 m/s flown: said of the altitude.
+    let outcome = v.command(VehicleCommand::SetAltitudeAmsl { altitude_m: 8000.0 });
+    let why = outcome.reason().unwrap();
+    assert!(why.starts_with("Altitude refused: 8000 m needs") && why.contains("the airspeed target is 40.0 m/s"), "{why}");
     // 30 m/s is below the short wing's stall at 5000 m; the reason says so.
     let outcome = v.command(VehicleCommand::SetAirspeed { airspeed_mps: 30.0 });
     assert!(outcome.reason().unwrap().contains("stall"), "{outcome:?}");

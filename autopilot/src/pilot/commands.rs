@@ -17,7 +17,7 @@ impl Autopilot {
                 }
                 match self.setpoints.set_altitude(&self.aircraft, altitude_m, obs.xi, self.xi_command) {
                     Ok(()) => CommandOutcome::Accepted,
-                    Err(e) => CommandOutcome::denied(format!("Altitude refused: {e}")),
+                    Err(e) => CommandOutcome::denied(format!("Altitude refused: {}", altitude_refusal(altitude_m, &e))),
                 }
             }
             VehicleCommand::SetAirspeed { airspeed_mps } => {
@@ -192,5 +192,17 @@ impl Autopilot {
             let _ = params.set(i, v);
         }
         params
+    }
+}
+
+/// Why an altitude target is refused, said of the altitude: where the stall speed
+/// grows with height, the altitude needs more airspeed than the target (the setpoint
+/// error itself speaks of the airspeed it checked).
+pub(super) fn altitude_refusal(altitude_m: f64, e: &SetpointError) -> String {
+    match e {
+        SetpointError::BelowStallMargin { airspeed_mps, min_mps, margin, xi, .. } => format!(
+            "{altitude_m:.0} m needs {min_mps:.1} m/s ({margin} x stall at xi = {xi:.2}), the airspeed target is {airspeed_mps:.1} m/s"
+        ),
+        other => other.to_string(),
     }
 }

@@ -59,8 +59,10 @@ impl Autopilot {
             let (lo, hi) = (obs.xi.min(self.xi_command), obs.xi.max(self.xi_command));
             if let Err(e) = self.setpoints.check(&self.aircraft, altitude, airspeed, lo, hi) {
                 return CommandOutcome::denied(format!(
-                    "Fly-to refused: altitude {altitude:.0} m ({:.0}..{:.0}): {e}",
-                    limits.altitude_min_m, limits.altitude_max_m
+                    "Fly-to refused: altitude {altitude:.0} m ({:.0}..{:.0}): {}",
+                    limits.altitude_min_m,
+                    limits.altitude_max_m,
+                    super::commands::altitude_refusal(altitude, &e)
                 ));
             }
         }
