@@ -131,7 +131,19 @@ fn plane_mode_name(mode: PlaneMode) -> &'static str {
         P::PLANE_MODE_AUTOTUNE => "AUTOTUNE",
         P::PLANE_MODE_TAKEOFF => "TAKEOFF",
         P::PLANE_MODE_THERMAL => "THERMAL",
-        _ => "this mode",
+        P::PLANE_MODE_AVOID_ADSB => "AVOID_ADSB",
+        P::PLANE_MODE_INITIALIZING => "INITIALISING",
+        P::PLANE_MODE_QSTABILIZE => "QSTABILIZE",
+        P::PLANE_MODE_QHOVER => "QHOVER",
+        P::PLANE_MODE_QLOITER => "QLOITER",
+        P::PLANE_MODE_QLAND => "QLAND",
+        P::PLANE_MODE_QRTL => "QRTL",
+        P::PLANE_MODE_QAUTOTUNE => "QAUTOTUNE",
+        P::PLANE_MODE_QACRO => "QACRO",
+        P::PLANE_MODE_LOITER_ALT_QLAND => "LOITER_ALT_QLAND",
+        P::PLANE_MODE_AUTOLAND => "AUTOLAND",
+        // The modes flown have their own names (FlightMode::name).
+        _ => "a flown mode",
     }
 }
 

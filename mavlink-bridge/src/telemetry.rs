@@ -13,11 +13,12 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, SystemHealth, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
-    GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor,
-    MavType, MavVtolState, MissionState, PositionTargetTypemask, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA,
-    AUTOPILOT_VERSION_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA,
-    HOME_POSITION_DATA, MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, NAV_CONTROLLER_OUTPUT_DATA,
-    POSITION_TARGET_GLOBAL_INT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA, VFR_HUD_DATA,
+    EkfStatusFlags, GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState,
+    MavSysStatusSensor, MavType, MavVtolState, MissionState, PositionTargetTypemask, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA,
+    ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, EKF_STATUS_REPORT_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA,
+    GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA, MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA,
+    NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA,
+    VFR_HUD_DATA,
 };
 
 use crate::identity::{base_mode, custom_mode, Identity};
@@ -56,6 +57,8 @@ pub const NAMED_VALUE_FLOAT_ID: u32 = 251;
 pub const ACTUATOR_OUTPUT_STATUS_ID: u32 = 375;
 /// POSITION_TARGET_GLOBAL_INT.
 pub const POSITION_TARGET_GLOBAL_INT_ID: u32 = 87;
+/// EKF_STATUS_REPORT (ArduPilot's; dronekit's `is_armable` waits for it).
+pub const EKF_STATUS_REPORT_ID: u32 = 193;
 
 /// A streamed message: id, default rate, and the legacy REQUEST_DATA_STREAM group it
 /// belongs to (ArduPilot's grouping, so MAVProxy's "all streams at 4 Hz" covers it).
@@ -74,7 +77,7 @@ const fn spec(id: u32, default_hz: f64, group: MavDataStream) -> StreamSpec {
 }
 
 /// Every streamed message, in a fixed order (the index is the stream's slot).
-pub const STREAMS: [StreamSpec; 17] = [
+pub const STREAMS: [StreamSpec; 18] = [
     spec(HEARTBEAT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_ALL),
     spec(SYS_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(SYSTEM_TIME_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
@@ -92,6 +95,7 @@ pub const STREAMS: [StreamSpec; 17] = [
     spec(ACTUATOR_OUTPUT_STATUS_ID, 2.0, MavDataStream::MAV_DATA_STREAM_RC_CHANNELS),
     // Sent in GUIDED only (the point flown to), in ArduPlane's group.
     spec(POSITION_TARGET_GLOBAL_INT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
+    spec(EKF_STATUS_REPORT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
     // AUTOPILOT_VERSION is on request only: rate 0 means off by default.
     spec(AUTOPILOT_VERSION_ID, 0.0, MavDataStream::MAV_DATA_STREAM_ALL),
 ];
@@ -419,6 +423,20 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                     name: name.into(),
                 }));
             }
+        }
+        EKF_STATUS_REPORT_ID => {
+            // No estimator: navigation uses the truth, so every solution is good and
+            // its variances are zero (ArduPilot's healthy report, no constant-position mode).
+            use EkfStatusFlags as E;
+            let flags = E::EKF_ATTITUDE
+                | E::EKF_VELOCITY_HORIZ
+                | E::EKF_VELOCITY_VERT
+                | E::EKF_POS_HORIZ_REL
+                | E::EKF_POS_HORIZ_ABS
+                | E::EKF_POS_VERT_ABS
+                | E::EKF_PRED_POS_HORIZ_REL
+                | E::EKF_PRED_POS_HORIZ_ABS;
+            send(&MavMessage::EKF_STATUS_REPORT(EKF_STATUS_REPORT_DATA { flags, ..Default::default() }))
         }
         POSITION_TARGET_GLOBAL_INT_ID => {
             if let Some(g) = t.guided_target {
