@@ -23,8 +23,8 @@ use autopilot::vehicle::{
     CommandOutcome, FlightMode, Notice, ParamKind, ParamTable, Severity, Ticket, VehicleCommand, VehicleTelemetry,
 };
 use mavlink::dialects::ardupilotmega::{
-    MavMessage, MavModeFlag, MavParamType, MavResult, MavSeverity, MavType, FILE_TRANSFER_PROTOCOL_DATA, MESSAGE_INTERVAL_DATA,
-    PARAM_VALUE_DATA, PING_DATA, STATUSTEXT_DATA, TIMESYNC_DATA,
+    MavMessage, MavModeFlag, MavParamError, MavParamType, MavResult, MavSeverity, MavType, FILE_TRANSFER_PROTOCOL_DATA,
+    MESSAGE_INTERVAL_DATA, PARAM_ERROR_DATA, PARAM_VALUE_DATA, PING_DATA, STATUSTEXT_DATA, TIMESYNC_DATA,
 };
 use mavlink::{MAVLinkV2MessageRaw, MavHeader};
 use tokio::net::UdpSocket;
@@ -278,7 +278,7 @@ enum Responder {
     /// COMMAND_ACK to the sender.
     Ack { to: SocketAddr, sysid: u8, compid: u8, command: u16, key: SenderKey, cmd_key: [u32; 10] },
     /// PARAM_VALUE of `index` to every peer.
-    ParamValue { index: usize },
+    ParamValue { index: usize, to: SocketAddr, sysid: u8, compid: u8 },
     /// Nobody (SET_POSITION_TARGET has no ACK); denials still raise a STATUSTEXT.
     Silent,
     /// The mission protocol, which answers with a MISSION_ACK or MISSION_CURRENT.
@@ -715,7 +715,8 @@ impl<'a> Server<'a> {
                 match index {
                     Some(index) => {
                         let command = VehicleCommand::SetParam { index, value: f64::from(m.param_value) };
-                        self.dispatch(Action::Vehicle(command), Responder::ParamValue { index }, from);
+                        let responder = Responder::ParamValue { index, to: from, sysid, compid };
+                        self.dispatch(Action::Vehicle(command), responder, from);
                     }
                     None => {
                         let text = format!("PARAM_SET: no parameter {name}");
@@ -959,11 +960,23 @@ impl<'a> Server<'a> {
                     self.send_ack(to, sysid, compid, command, result);
                 }
             }
-            Responder::ParamValue { index } => {
+            Responder::ParamValue { index, to, sysid, compid } => {
                 // Always answer with the value now held (the new one, or the old one
                 // after a refusal): the vehicle republished parameters before replying.
                 if let Some(v) = self.param_value(index) {
                     self.broadcast(&v);
+                }
+                if result != MavResult::MAV_RESULT_ACCEPTED {
+                    // The parameter protocol's own refusal, for the clients that read it.
+                    let name = self.vehicle.params.borrow().descriptor(index).map_or("", |d| d.name);
+                    let msg = MavMessage::PARAM_ERROR(PARAM_ERROR_DATA {
+                        param_index: i16::try_from(index).unwrap_or(-1),
+                        target_system: sysid,
+                        target_component: compid,
+                        param_id: name.into(),
+                        error: MavParamError::MAV_PARAM_ERROR_VALUE_OUT_OF_RANGE,
+                    });
+                    self.send_to(to, &msg);
                 }
             }
             Responder::Silent => {}
