@@ -22,16 +22,22 @@
 //!   last item within 3 s of the end gets the same MISSION_ACK again.
 //! - **Download**: MISSION_REQUEST_LIST is answered with MISSION_COUNT; each
 //!   MISSION_REQUEST_INT / MISSION_REQUEST with the item as MISSION_ITEM_INT /
-//!   MISSION_ITEM (stateless, as ArduPilot). Items come back in frame GLOBAL
-//!   (altitudes AMSL, whatever frame they were uploaded in) and the morph as
+//!   MISSION_ITEM (stateless, as ArduPilot). Items of the mission last uploaded come
+//!   back as uploaded: command, frame (an `_INT` frame as its twin, 6 as 3, as
+//!   ArduPlane), altitude and every parameter. A mission from elsewhere (a scenario
+//!   or plan file) comes back in frame GLOBAL (altitudes AMSL) with the morph as
 //!   DO_SET_ACTUATOR.
 //! - **Item 0 is home** under the ArduPilot identity, as ArduPilot and QGroundControl
 //!   expect: downloads start with home (NAV_WAYPOINT, AMSL), uploads' item 0 is read
-//!   and ignored (home is not moved by a mission), and every sequence number on the
+//!   and ignored (home is not moved by a mission; a positional item 0 more than
+//!   [`HOME_ITEM_TOLERANCE_M`] from home is a lost waypoint, named in a WARNING once
+//!   the upload is accepted), and every sequence number on the
 //!   link (MISSION_CURRENT, MISSION_ITEM_REACHED, DO_JUMP targets, set current) is the
 //!   mission's own plus one. The generic identity numbers from 0 without home.
 //! - MISSION_CLEAR_ALL (types MISSION and ALL) clears; MISSION_SET_CURRENT sets the
 //!   current item (success shows in MISSION_CURRENT, failure in a STATUSTEXT).
+//! - MISSION_ITEM(_INT) with `current` 2 is no upload but a GUIDED fly-to
+//!   ([`GUIDED_CURRENT`]), answered with MISSION_ACK.
 //! - Fence and rally types are answered MAV_MISSION_UNSUPPORTED.
 //!
 //! State is bounded: at most [`MAX_UPLOADS`] uploads at once (one per source address), each of at
@@ -89,7 +95,13 @@ pub(crate) enum MissionOp {
     Clear { mission_type: MavMissionType },
     /// MISSION_SET_CURRENT.
     SetCurrent,
+    /// A guided "fly to" item (MISSION_ITEM with `current` 2).
+    Guided,
 }
+
+/// MISSION_ITEM's `current` value that makes it a GUIDED fly-to rather than an upload
+/// (ArduPilot's convention, MAVProxy's `guided` and dronekit's `simple_goto`).
+pub const GUIDED_CURRENT: u8 = 2;
 
 /// What the server is asked to do.
 // Most effects are replies: boxing the message would allocate for each of them.
@@ -127,6 +139,12 @@ struct Upload {
     retries: u8,
     /// All items are in; the vehicle has the mission and has not answered yet.
     waiting_vehicle: bool,
+    /// Item 0 was a waypoint away from home, lost to home's place (told once accepted).
+    lost_item: Option<String>,
+    /// The items as they came (frame, altitude and parameters), for downloads.
+    raws: Vec<RawItem>,
+    /// The mission handed to the vehicle, while it decides.
+    sent: Option<Mission>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -136,6 +154,27 @@ struct Done {
     at: Instant,
 }
 
+/// Farther than this from home, an item 0 is a waypoint of the client's, not its idea of
+/// home, m (a ground station's planned home may sit a little off the vehicle's).
+pub const HOME_ITEM_TOLERANCE_M: f64 = 100.0;
+
+/// The warning for an item 0 that ArduPilot's rule replaces with home, when it is a
+/// positional item away from home (what MAVSDK's `mission` plugin uploads).
+fn lost_home_item(it: &RawMissionItem, telemetry: &VehicleTelemetry) -> Option<String> {
+    if !item::is_positional(it.command) {
+        return None;
+    }
+    let (lat, lon) = if it.int { (it.x * 1e-7, it.y * 1e-7) } else { (it.x, it.y) };
+    let (north, east) = telemetry.home.tangent_plane().to_local(lat, lon);
+    let away_m = north.hypot(east);
+    // Each text fits one STATUSTEXT (clients that do not join chunks see it whole).
+    (away_m.is_finite() && away_m > HOME_ITEM_TOLERANCE_M)
+        .then(|| format!("Item 0 replaced by home: cmd {} {:.0} m away", it.command, away_m))
+}
+
+/// What to do instead, told after [`lost_home_item`]'s warning.
+const HOME_ITEM_ADVICE: &str = "Upload home as item 0 (MAVSDK: use mission_raw)";
+
 /// The mission protocol of one vehicle.
 #[derive(Debug)]
 pub(crate) struct MissionService {
@@ -144,6 +183,9 @@ pub(crate) struct MissionService {
     uploads: HashMap<PeerKey, Upload>,
     done: HashMap<PeerKey, Done>,
     next_id: u32,
+    /// The last mission accepted by upload and its items as uploaded: downloads
+    /// return these while the vehicle flies that mission.
+    as_uploaded: Option<(Mission, Vec<RawItem>)>,
 }
 
 fn mission_type_of(n: u8) -> MavMissionType {
@@ -217,7 +259,39 @@ fn mav_cmd(command: u16) -> MavCmd {
         cmd::DO_SET_SERVO => MavCmd::MAV_CMD_DO_SET_SERVO,
         cmd::DO_CHANGE_ALTITUDE => MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
         cmd::DO_SET_ACTUATOR => MavCmd::MAV_CMD_DO_SET_ACTUATOR,
-        _ => MavCmd::MAV_CMD_NAV_WAYPOINT,
+        other => PAYLOAD_CMDS.into_iter().find(|c| *c as u16 == other).unwrap_or(MavCmd::MAV_CMD_NAV_WAYPOINT),
+    }
+}
+
+/// The dialect's enums for [`item::PAYLOAD_COMMANDS`], in the same order.
+const PAYLOAD_CMDS: [MavCmd; item::PAYLOAD_COMMANDS.len()] = [
+    MavCmd::MAV_CMD_DO_SET_ROI_LOCATION,
+    MavCmd::MAV_CMD_DO_SET_ROI_WPNEXT_OFFSET,
+    MavCmd::MAV_CMD_DO_SET_ROI_NONE,
+    MavCmd::MAV_CMD_DO_SET_ROI,
+    MavCmd::MAV_CMD_DO_DIGICAM_CONFIGURE,
+    MavCmd::MAV_CMD_DO_DIGICAM_CONTROL,
+    MavCmd::MAV_CMD_DO_MOUNT_CONFIGURE,
+    MavCmd::MAV_CMD_DO_MOUNT_CONTROL,
+    MavCmd::MAV_CMD_DO_SET_CAM_TRIGG_DIST,
+    MavCmd::MAV_CMD_DO_SET_CAM_TRIGG_INTERVAL,
+    MavCmd::MAV_CMD_SET_CAMERA_MODE,
+    MavCmd::MAV_CMD_SET_CAMERA_ZOOM,
+    MavCmd::MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW,
+    MavCmd::MAV_CMD_IMAGE_START_CAPTURE,
+    MavCmd::MAV_CMD_IMAGE_STOP_CAPTURE,
+    MavCmd::MAV_CMD_VIDEO_START_CAPTURE,
+    MavCmd::MAV_CMD_VIDEO_STOP_CAPTURE,
+];
+
+/// The frame a download names for an uploaded one: GLOBAL_INT as GLOBAL and
+/// GLOBAL_RELATIVE_ALT_INT as GLOBAL_RELATIVE_ALT, as ArduPlane returns them (the
+/// `_INT` only said how x and y were sent).
+fn non_int_twin(f: u8) -> u8 {
+    match f {
+        frame::GLOBAL_INT => frame::GLOBAL,
+        frame::GLOBAL_RELATIVE_ALT_INT => frame::GLOBAL_RELATIVE_ALT,
+        other => other,
     }
 }
 
@@ -250,6 +324,7 @@ impl MissionService {
             uploads: HashMap::new(),
             done: HashMap::new(),
             next_id: 0,
+            as_uploaded: None,
         }
     }
 
@@ -273,6 +348,34 @@ impl MissionService {
             opaque_id: 0,
         });
         out.push(Effect::Reply { to: key.0, msg });
+    }
+
+    /// A guided fly-to item: NAV_WAYPOINT to the point, in GUIDED only (as ArduPlane,
+    /// which answers MISSION_ERROR in other modes); not stored in the mission.
+    fn guided(key: PeerKey, it: &RawMissionItem, view: &VehicleView, out: &mut Vec<Effect>) {
+        let refuse = |code, text: String, out: &mut Vec<Effect>| {
+            Self::warn(text, out);
+            Self::ack(key, code, MavMissionType::MAV_MISSION_TYPE_MISSION, out);
+        };
+        if it.command != cmd::NAV_WAYPOINT {
+            let text = format!("Guided item refused: command {} is not NAV_WAYPOINT", it.command);
+            return refuse(MavMissionResult::MAV_MISSION_UNSUPPORTED, text, out);
+        }
+        let e7 = |v: f64| {
+            let raw = if it.int { v } else { (v * 1e7).round() };
+            (raw.is_finite() && raw.abs() <= f64::from(i32::MAX)).then_some(raw as i32)
+        };
+        let (Some(lat), Some(lon)) = (e7(it.x), e7(it.y)) else {
+            return refuse(MavMissionResult::MAV_MISSION_INVALID_PARAM5_X, "Guided item refused: no such point".into(), out);
+        };
+        match crate::translate::fly_to(lat, lon, it.z, it.frame, None, false, view.telemetry) {
+            crate::translate::Action::Vehicle(command) => out.push(Effect::Submit { key, op: MissionOp::Guided, command }),
+            crate::translate::Action::Reply(_, reason) => {
+                let text = format!("Guided item refused: {}", reason.unwrap_or_default());
+                refuse(MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME, text, out)
+            }
+            _ => refuse(MavMissionResult::MAV_MISSION_ERROR, "Guided item refused".into(), out),
+        }
     }
 
     fn warn(text: String, out: &mut Vec<Effect>) {
@@ -364,6 +467,9 @@ impl MissionService {
             last_request: now,
             retries: 0,
             waiting_vehicle: false,
+            lost_item: None,
+            raws: Vec::with_capacity(items),
+            sent: None,
         };
         if items == 0 {
             // An empty mission (or home alone) is a clear, answered by the vehicle.
@@ -378,6 +484,9 @@ impl MissionService {
 
     /// MISSION_ITEM / MISSION_ITEM_INT during an upload.
     pub(crate) fn on_item(&mut self, key: PeerKey, it: &RawMissionItem, view: &VehicleView, now: Instant, out: &mut Vec<Effect>) {
+        if it.current == GUIDED_CURRENT {
+            return Self::guided(key, it, view, out);
+        }
         if it.mission_type != 0 {
             return Self::unsupported_type(key, mission_type_of(it.mission_type), out);
         }
@@ -406,6 +515,9 @@ impl MissionService {
         up.next += 1;
         up.last_request = now;
         up.retries = 0;
+        if it.seq == 0 && self.first_seq == 1 {
+            up.lost_item = lost_home_item(it, view.telemetry);
+        }
         if it.seq >= self.first_seq {
             let raw = raw_item(it);
             let ctx = ItemContext {
@@ -418,6 +530,7 @@ impl MissionService {
                 Ok(c) => {
                     up.items.push(c);
                     up.sources.push(it.command);
+                    up.raws.push(raw);
                 }
                 Err(e) => {
                     let text = format!("Mission rejected: item {}: {e}", it.seq);
@@ -436,6 +549,7 @@ impl MissionService {
             return self.finish_upload(key, code, Some(text), now, out);
         }
         up.waiting_vehicle = true;
+        up.sent = Some(mission.clone());
         let op = MissionOp::Upload { id: up.id };
         out.push(Effect::Submit { key, op, command: VehicleCommand::SetMission(mission) });
     }
@@ -450,17 +564,26 @@ impl MissionService {
         };
         match op {
             MissionOp::Upload { id } => {
-                let Some(up) = self.uploads.get(&key).filter(|u| u.id == id) else {
+                let Some(up) = self.uploads.get_mut(&key).filter(|u| u.id == id) else {
                     // The peer restarted its upload meanwhile: this answer is for nobody.
                     return;
                 };
                 let n = up.count.saturating_sub(self.first_seq);
-                let text = (code == MavMissionResult::MAV_MISSION_ACCEPTED).then(|| format!("Mission received: {n} items"));
+                let accepted = code == MavMissionResult::MAV_MISSION_ACCEPTED;
+                if let Some(mission) = up.sent.take().filter(|_| accepted) {
+                    self.as_uploaded = Some((mission, std::mem::take(&mut up.raws)));
+                }
+                if let Some(lost) = up.lost_item.take().filter(|_| accepted) {
+                    Self::warn(lost, out);
+                    out.push(Effect::Text { severity: MavSeverity::MAV_SEVERITY_INFO, text: HOME_ITEM_ADVICE.into() });
+                }
+                let text = accepted.then(|| format!("Mission received: {n} items"));
                 self.finish_upload(key, code, text, now, out);
             }
             MissionOp::Clear { mission_type } => Self::ack(key, code, mission_type, out),
             // Success shows in MISSION_CURRENT; a refusal's reason is already told.
             MissionOp::SetCurrent => {}
+            MissionOp::Guided => Self::ack(key, code, MavMissionType::MAV_MISSION_TYPE_MISSION, out),
         }
     }
 
@@ -516,9 +639,13 @@ impl MissionService {
                 params: [0.0, 0.0, 0.0, 0.0, h.lat_deg, h.lon_deg, h.altitude_amsl_m],
             }
         } else {
-            match view.mission.items.get(usize::from(seq - self.first_seq)) {
-                Some(c) => item::to_raw(c, self.first_seq),
-                None => {
+            let i = usize::from(seq - self.first_seq);
+            let uploaded = self.as_uploaded.as_ref().filter(|(m, _)| m == view.mission).and_then(|(_, raws)| raws.get(i));
+            match (uploaded, view.mission.items.get(i)) {
+                // As uploaded, the _INT frames as their twins (as ArduPlane returns them).
+                (Some(raw), Some(_)) => RawItem { frame: non_int_twin(raw.frame), ..*raw },
+                (None, Some(c)) => item::to_raw(c, self.first_seq),
+                (_, None) => {
                     return Self::ack(key, MavMissionResult::MAV_MISSION_INVALID_SEQUENCE, mission_type, out);
                 }
             }
@@ -526,7 +653,11 @@ impl MissionService {
         let current = u8::from(!view.mission.items.is_empty() && seq == t.mission_seq.saturating_add(self.first_seq));
         let positional = item::is_positional(raw.command) || seq < self.first_seq;
         let p = raw.params;
-        let frame = if raw.frame == frame::GLOBAL { MavFrame::MAV_FRAME_GLOBAL } else { MavFrame::MAV_FRAME_MISSION };
+        let frame = match raw.frame {
+            frame::GLOBAL => MavFrame::MAV_FRAME_GLOBAL,
+            frame::GLOBAL_RELATIVE_ALT => MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT,
+            _ => MavFrame::MAV_FRAME_MISSION,
+        };
         let (target_system, target_component, command) = (key.1, key.2, mav_cmd(raw.command));
         let msg = if int {
             MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
@@ -657,6 +788,14 @@ mod tests {
 
     fn count(n: u16) -> MISSION_COUNT_DATA {
         MISSION_COUNT_DATA { count: n, target_system: 1, target_component: 1, ..MISSION_COUNT_DATA::DEFAULT }
+    }
+
+    #[test]
+    fn payload_enums_match_the_payload_numbers() {
+        for (c, (number, name)) in PAYLOAD_CMDS.iter().zip(item::PAYLOAD_COMMANDS) {
+            assert_eq!(*c as u16, number, "{name}");
+            assert_eq!(mav_cmd(number), *c);
+        }
     }
 
     fn acks(out: &[Effect]) -> Vec<MavMissionResult> {

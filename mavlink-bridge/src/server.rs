@@ -23,8 +23,8 @@ use autopilot::vehicle::{
     CommandOutcome, FlightMode, Notice, ParamKind, ParamTable, Severity, Ticket, VehicleCommand, VehicleTelemetry,
 };
 use mavlink::dialects::ardupilotmega::{
-    MavMessage, MavModeFlag, MavParamType, MavResult, MavSeverity, MavType, PositionTargetTypemask, FILE_TRANSFER_PROTOCOL_DATA,
-    MESSAGE_INTERVAL_DATA, PARAM_VALUE_DATA, PING_DATA, STATUSTEXT_DATA, TIMESYNC_DATA,
+    MavMessage, MavModeFlag, MavParamError, MavParamType, MavResult, MavSeverity, MavType, FILE_TRANSFER_PROTOCOL_DATA,
+    MESSAGE_INTERVAL_DATA, PARAM_ERROR_DATA, PARAM_VALUE_DATA, PING_DATA, STATUSTEXT_DATA, TIMESYNC_DATA,
 };
 use mavlink::{MAVLinkV2MessageRaw, MavHeader};
 use tokio::net::UdpSocket;
@@ -315,8 +315,8 @@ const UNLISTED_LINK_ID: u8 = 0;
 enum Responder {
     /// COMMAND_ACK to the sender.
     Ack { to: SocketAddr, sysid: u8, compid: u8, command: u16, key: SenderKey, cmd_key: [u32; 10] },
-    /// PARAM_VALUE of `index` to every peer (a PARAM_SET from `to`).
-    ParamValue { index: usize, to: SocketAddr },
+    /// PARAM_VALUE of `index` to every peer (a PARAM_SET from `to`), PARAM_ERROR to `to` on a refusal.
+    ParamValue { index: usize, to: SocketAddr, sysid: u8, compid: u8 },
     /// Nobody (SET_POSITION_TARGET has no ACK); denials still raise a STATUSTEXT to `to`.
     Silent { to: SocketAddr },
     /// The mission protocol, which answers with a MISSION_ACK or MISSION_CURRENT.

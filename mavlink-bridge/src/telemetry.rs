@@ -13,11 +13,12 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, SystemHealth, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
-    GpsFixType, MavDataStream, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor, MavType,
-    MavVtolState, MissionState, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA, AUTOPILOT_VERSION_DATA,
-    EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA,
-    MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, NAV_CONTROLLER_OUTPUT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA,
-    SYS_STATUS_DATA, VFR_HUD_DATA,
+    EkfStatusFlags, GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState,
+    MavSysStatusSensor, MavType, MavVtolState, MissionState, PositionTargetTypemask, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA,
+    ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, EKF_STATUS_REPORT_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA,
+    GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA, MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA,
+    NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA,
+    VFR_HUD_DATA,
 };
 
 use crate::identity::{base_mode, custom_mode, Identity};
@@ -54,6 +55,10 @@ pub const EXTENDED_SYS_STATE_ID: u32 = 245;
 pub const NAMED_VALUE_FLOAT_ID: u32 = 251;
 /// ACTUATOR_OUTPUT_STATUS.
 pub const ACTUATOR_OUTPUT_STATUS_ID: u32 = 375;
+/// POSITION_TARGET_GLOBAL_INT.
+pub const POSITION_TARGET_GLOBAL_INT_ID: u32 = 87;
+/// EKF_STATUS_REPORT (ArduPilot's; dronekit's `is_armable` waits for it).
+pub const EKF_STATUS_REPORT_ID: u32 = 193;
 
 /// A streamed message: id, default rate, and the legacy REQUEST_DATA_STREAM group it
 /// belongs to (ArduPilot's grouping, so MAVProxy's "all streams at 4 Hz" covers it).
@@ -72,7 +77,7 @@ const fn spec(id: u32, default_hz: f64, group: MavDataStream) -> StreamSpec {
 }
 
 /// Every streamed message, in a fixed order (the index is the stream's slot).
-pub const STREAMS: [StreamSpec; 16] = [
+pub const STREAMS: [StreamSpec; 18] = [
     spec(HEARTBEAT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_ALL),
     spec(SYS_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(SYSTEM_TIME_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
@@ -88,6 +93,9 @@ pub const STREAMS: [StreamSpec; 16] = [
     spec(EXTENDED_SYS_STATE_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(NAMED_VALUE_FLOAT_ID, 2.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
     spec(ACTUATOR_OUTPUT_STATUS_ID, 2.0, MavDataStream::MAV_DATA_STREAM_RC_CHANNELS),
+    // Sent in GUIDED only (the point flown to), in ArduPlane's group.
+    spec(POSITION_TARGET_GLOBAL_INT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
+    spec(EKF_STATUS_REPORT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
     // AUTOPILOT_VERSION is on request only: rate 0 means off by default.
     spec(AUTOPILOT_VERSION_ID, 0.0, MavDataStream::MAV_DATA_STREAM_ALL),
 ];
@@ -229,7 +237,9 @@ pub fn mission_current(t: &VehicleTelemetry, identity: Identity) -> MavMessage {
     let (seq, total, state) = if t.mission_count == 0 {
         (0, u16::MAX, MissionState::MISSION_STATE_NO_MISSION)
     } else {
-        let state = if t.mode == FlightMode::Auto {
+        let state = if t.mission_complete {
+            MissionState::MISSION_STATE_COMPLETE
+        } else if t.mode == FlightMode::Auto {
             MissionState::MISSION_STATE_ACTIVE
         } else if t.mission_seq > 0 {
             MissionState::MISSION_STATE_PAUSED
@@ -242,8 +252,13 @@ pub fn mission_current(t: &VehicleTelemetry, identity: Identity) -> MavMessage {
         seq,
         total,
         mission_state: state,
-        // 1: in a mode that flies the mission, 2: suspended.
-        mission_mode: if t.mode == FlightMode::Auto { 1 } else { 2 },
+        // 1: in a mode that flies the mission, 2: suspended, 0 (unknown) after its end
+        // outside AUTO, as ArduPlane reports it in the RTL that follows.
+        mission_mode: match (t.mode == FlightMode::Auto, t.mission_complete) {
+            (true, _) => 1,
+            (false, true) => 0,
+            (false, false) => 2,
+        },
         ..MISSION_CURRENT_DATA::DEFAULT
     })
 }
@@ -410,6 +425,43 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 }));
             }
         }
+        EKF_STATUS_REPORT_ID => {
+            // No estimator: navigation uses the truth, so every solution is good and
+            // its variances are zero (ArduPilot's healthy report, no constant-position mode).
+            use EkfStatusFlags as E;
+            let flags = E::EKF_ATTITUDE
+                | E::EKF_VELOCITY_HORIZ
+                | E::EKF_VELOCITY_VERT
+                | E::EKF_POS_HORIZ_REL
+                | E::EKF_POS_HORIZ_ABS
+                | E::EKF_POS_VERT_ABS
+                | E::EKF_PRED_POS_HORIZ_REL
+                | E::EKF_PRED_POS_HORIZ_ABS;
+            send(&MavMessage::EKF_STATUS_REPORT(EKF_STATUS_REPORT_DATA { flags, ..Default::default() }))
+        }
+        POSITION_TARGET_GLOBAL_INT_ID => {
+            if let Some(g) = t.guided_target {
+                // A position target: velocities, accelerations and yaw are not set.
+                use PositionTargetTypemask as M;
+                let position_only = M::POSITION_TARGET_TYPEMASK_VX_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_VY_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_VZ_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_AX_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_AY_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_AZ_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_YAW_IGNORE
+                    | M::POSITION_TARGET_TYPEMASK_YAW_RATE_IGNORE;
+                send(&MavMessage::POSITION_TARGET_GLOBAL_INT(POSITION_TARGET_GLOBAL_INT_DATA {
+                    time_boot_ms: time_boot_ms(t),
+                    lat_int: deg_e7(g.lat_deg),
+                    lon_int: deg_e7(g.lon_deg),
+                    alt: f32_of(g.altitude_amsl_m),
+                    coordinate_frame: MavFrame::MAV_FRAME_GLOBAL_INT,
+                    type_mask: position_only,
+                    ..Default::default()
+                }))
+            }
+        }
         ACTUATOR_OUTPUT_STATUS_ID => {
             // Normalised outputs: [0] elevator in [-1, 1], [1] throttle in [0, 1],
             // [2] morph actuator in [-1, 1] (the DO_SET_ACTUATOR scale).
@@ -443,6 +495,8 @@ mod tests {
             rx_drop_rate_cpct: 0,
             signing_rejects: Some(2),
         };
+        // In GUIDED, so that POSITION_TARGET_GLOBAL_INT has a point to report.
+        t.guided_target = Some(autopilot::vehicle::GuidedPoint { lat_deg: 47.4, lon_deg: 8.5, altitude_amsl_m: 5000.0 });
         for s in STREAMS {
             let mut n = 0;
             for_each(s.id, &t, &ctx, 1, |m| {

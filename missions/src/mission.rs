@@ -33,6 +33,10 @@ pub enum MissionCommand {
     Delay { delay_s: f64 },
     /// MAV_CMD_DO_JUMP: go back to item `target` (mission numbering), `repeat` more times.
     Jump { target: u16, repeat: u16 },
+    /// A camera, gimbal or region-of-interest item ([`crate::item::PAYLOAD_COMMANDS`])
+    /// for hardware the vehicle does not have: kept as sent (returned on download),
+    /// skipped when reached.
+    Payload { command: u16, frame: u8, params: [f64; 7] },
 }
 
 /// The envelope a mission is checked against (the vehicle's setpoint limits).
@@ -80,6 +84,9 @@ impl MissionError {
     }
 }
 
+/// Largest acceptance or loiter radius, m (ten kilometres: far beyond any turn).
+pub const RADIUS_MAX_M: f64 = 10_000.0;
+
 /// Most items a mission may hold (a bound on memory, far above any real mission).
 pub const MAX_ITEMS: usize = 1000;
 
@@ -112,23 +119,23 @@ impl Mission {
             match *cmd {
                 MissionCommand::Waypoint { lat_deg, lon_deg, altitude_m, acceptance_radius_m } => {
                     position(lat_deg, lon_deg, altitude_m)?;
-                    range("acceptance radius", acceptance_radius_m, 0.0, 10_000.0)?;
+                    range("acceptance radius", acceptance_radius_m, 0.0, RADIUS_MAX_M)?;
                 }
                 MissionCommand::LoiterUnlimited { lat_deg, lon_deg, altitude_m, radius_m } => {
                     position(lat_deg, lon_deg, altitude_m)?;
-                    range("loiter radius", radius_m.abs(), 0.0, 10_000.0)?;
+                    range("loiter radius", radius_m.abs(), 0.0, RADIUS_MAX_M)?;
                 }
                 MissionCommand::LoiterTime { lat_deg, lon_deg, altitude_m, radius_m, time_s } => {
                     position(lat_deg, lon_deg, altitude_m)?;
-                    range("loiter radius", radius_m.abs(), 0.0, 10_000.0)?;
+                    range("loiter radius", radius_m.abs(), 0.0, RADIUS_MAX_M)?;
                     range("loiter time", time_s, 0.0, 86_400.0)?;
                 }
                 MissionCommand::LoiterTurns { lat_deg, lon_deg, altitude_m, radius_m, turns } => {
                     position(lat_deg, lon_deg, altitude_m)?;
-                    range("loiter radius", radius_m.abs(), 0.0, 10_000.0)?;
+                    range("loiter radius", radius_m.abs(), 0.0, RADIUS_MAX_M)?;
                     range("turns", turns, 0.0, 1000.0)?;
                 }
-                MissionCommand::ReturnToLaunch => {}
+                MissionCommand::ReturnToLaunch | MissionCommand::Payload { .. } => {}
                 MissionCommand::ChangeSpeed { airspeed_mps } => {
                     range("airspeed", airspeed_mps, limits.airspeed_min_mps, limits.airspeed_max_mps)?;
                 }

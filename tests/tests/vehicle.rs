@@ -1,7 +1,7 @@
 //! The served vehicle without the network: plant + autopilot through the
 //! same `Vehicle` contract the MAVLink bridge drives.
 
-use autopilot::vehicle::{names, CommandOutcome, FlightMode, Vehicle, VehicleCommand};
+use autopilot::vehicle::{names, CommandOutcome, FlightMode, GuidedTarget, Vehicle, VehicleCommand};
 use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
 use sim::Aircraft;
 
@@ -50,6 +50,14 @@ fn guided_climb_speed_change_and_morph() {
     assert!(t.ctrl_fast_path_share > 0.5, "share of steps on the fast path {}", t.ctrl_fast_path_share);
 }
 
+fn guided(lat_deg: f64, lon_deg: f64) -> GuidedTarget {
+    GuidedTarget { lat_deg, lon_deg, altitude_amsl_m: None, loiter_radius_m: None, enter_guided: true }
+}
+
+fn fly_to(lat_deg: f64, lon_deg: f64, altitude_amsl_m: Option<f64>, enter_guided: bool) -> VehicleCommand {
+    VehicleCommand::FlyTo(GuidedTarget { altitude_amsl_m, enter_guided, ..guided(lat_deg, lon_deg) })
+}
+
 #[test]
 fn refusals_name_the_limit_and_change_nothing() {
     let mut v = vehicle();
@@ -61,11 +69,26 @@ fn refusals_name_the_limit_and_change_nothing() {
         VehicleCommand::SetAirspeed { airspeed_mps: f64::INFINITY },
         VehicleCommand::SetXi { xi: 1.5 },
         VehicleCommand::SetMode(FlightMode::Auto),
+        fly_to(47.4, 8.58, Some(50_000.0), true),
+        fly_to(47.4, 8.58, Some(f64::NAN), true),
+        fly_to(f64::NAN, 8.58, None, true),
+        fly_to(91.0, 8.58, None, true),
+        fly_to(47.4, 181.0, None, true),
+        // 150 km east of home: beyond GUIDED_DISTANCE_MAX_M.
+        fly_to(47.4, 10.55, None, true),
+        fly_to(47.4, 8.58, None, false),
+        VehicleCommand::FlyTo(GuidedTarget { loiter_radius_m: Some(1e6), ..guided(47.4, 8.58) }),
+        VehicleCommand::FlyTo(GuidedTarget { loiter_radius_m: Some(f64::NAN), ..guided(47.4, 8.58) }),
     ] {
         let outcome = v.command(cmd.clone());
         assert!(outcome.reason().is_some_and(|r| !r.is_empty()), "{cmd:?} -> {outcome:?}");
         assert_eq!(v.telemetry().setpoints, before, "{cmd:?} changed the setpoints");
+        assert_eq!(v.telemetry().mode, FlightMode::Cruise, "{cmd:?} changed the mode");
     }
+    // 8000 m needs more than the 40 m/s flown: said of the altitude.
+    let outcome = v.command(VehicleCommand::SetAltitudeAmsl { altitude_m: 8000.0 });
+    let why = outcome.reason().unwrap();
+    assert!(why.starts_with("Altitude refused: 8000 m needs") && why.contains("the airspeed target is 40.0 m/s"), "{why}");
     // 30 m/s is below the short wing's stall at 5000 m; the reason says so.
     let outcome = v.command(VehicleCommand::SetAirspeed { airspeed_mps: 30.0 });
     assert!(outcome.reason().unwrap().contains("stall"), "{outcome:?}");
@@ -205,4 +228,74 @@ fn long_wing_flies_slow_without_a_refit_failure() {
     assert!((t.airspeed_mps - 30.0).abs() < 0.5, "{} m/s; {notices:?}", t.airspeed_mps);
     assert!((t.altitude_amsl_m - 5000.0).abs() < 5.0, "{} m", t.altitude_amsl_m);
     assert!(!notices.iter().any(|n| n.contains("refit failed") || n.contains("STALL")), "{notices:?}");
+}
+
+/// GUIDED to a point 3 km away (at 45 m/s, where the stall margin leaves the bank for
+/// WP_LOITER_RAD's 400 m circle): there within 4 min, then circling it within 60 m of
+/// the radius; POSITION_TARGET's telemetry names the point.
+#[test]
+fn guided_flies_to_a_point_and_circles_it() {
+    let mut v = vehicle();
+    assert_eq!(v.command(VehicleCommand::SetAirspeed { airspeed_mps: 45.0 }), CommandOutcome::Accepted);
+    let home = v.telemetry().home;
+    let (lat_deg, lon_deg) = home.position_ne(1000.0, 2800.0);
+    let target = VehicleCommand::FlyTo(GuidedTarget { altitude_amsl_m: Some(5020.0), ..guided(lat_deg, lon_deg) });
+    assert_eq!(v.command(target), CommandOutcome::Accepted);
+    let t = v.telemetry();
+    assert_eq!(t.mode, FlightMode::Guided);
+    let g = t.guided_target.unwrap();
+    assert!((g.lat_deg - lat_deg).abs() < 1e-9 && (g.altitude_amsl_m - 5020.0).abs() < 1e-9);
+    let radius = v.params().get(names::WP_LOITER_RAD).unwrap();
+    let plane = home.tangent_plane();
+    let (mut arrived, mut range_after) = (None, (f64::MAX, 0.0f64));
+    for k in 0..(240.0 / STEP_S) as usize {
+        v.step();
+        let t = v.telemetry();
+        let (n, e) = plane.to_local(t.lat_deg, t.lon_deg);
+        let d = (n - 1000.0).hypot(e - 2800.0);
+        if arrived.is_none() && d <= radius + 60.0 {
+            arrived = Some(k as f64 * STEP_S);
+        }
+        // One lap (about 60 s) after the capture, judge the circle.
+        if arrived.is_some_and(|a| k as f64 * STEP_S > a + 60.0) {
+            range_after = (range_after.0.min(d), range_after.1.max(d));
+        }
+    }
+    let arrived = arrived.expect("never reached the circle");
+    assert!(arrived < 120.0, "arrived after {arrived} s");
+    assert!(range_after.0 > radius - 60.0 && range_after.1 < radius + 60.0, "circled {range_after:?} m from the point");
+    assert!((v.telemetry().altitude_amsl_m - 5020.0).abs() < 2.0);
+}
+
+/// QGroundControl's survey plan with camera and gimbal items (`missions/examples/survey.plan`:
+/// the survey's generated transects with DO_SET_CAM_TRIGG_DIST, mount, gimbal, ROI and
+/// capture items) loads whole and is flown to its end: every item reached once, each
+/// payload item skipped with one INFO notice naming it.
+#[test]
+fn a_qgc_survey_with_camera_items_flies_to_the_end() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/examples/survey.plan");
+    let file = missions::file::MissionFile::from_file(&path).unwrap();
+    let items = file.mission.items.len();
+    let payload = file.mission.items.iter().filter(|c| matches!(c, missions::MissionCommand::Payload { .. })).count();
+    assert_eq!((items, payload), (18, 11));
+    let mut v = vehicle();
+    assert_eq!(v.command(VehicleCommand::SetMission(file.mission)), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Auto)), CommandOutcome::Accepted);
+    let (mut reached, mut skipped) = (Vec::new(), Vec::new());
+    for _ in 0..(400.0 / STEP_S) as usize {
+        v.step();
+        while let Some(seq) = v.poll_reached() {
+            reached.push(seq);
+        }
+        while let Some(n) = v.poll_notice() {
+            if n.text.contains("skipped") {
+                assert_eq!(n.severity, autopilot::vehicle::Severity::Info);
+                skipped.push(n.text);
+            }
+        }
+    }
+    assert_eq!(reached, (0..18).collect::<Vec<u16>>(), "every item once, in order");
+    assert_eq!(skipped.len(), payload, "{skipped:?}");
+    assert!(skipped.iter().any(|t| t.starts_with("DO_SET_CAM_TRIGG_DIST")), "{skipped:?}");
+    assert!(v.telemetry().mission_complete);
 }

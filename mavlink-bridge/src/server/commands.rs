@@ -183,11 +183,23 @@ impl Server<'_> {
                     self.send_ack(to, sysid, compid, command, result);
                 }
             }
-            Responder::ParamValue { index, .. } => {
+            Responder::ParamValue { index, to, sysid, compid } => {
                 // Always answer with the value now held (the new one, or the old one
                 // after a refusal): the vehicle republished parameters before replying.
                 if let Some(v) = self.param_value(index) {
                     self.broadcast(&v);
+                }
+                if result != MavResult::MAV_RESULT_ACCEPTED {
+                    // The parameter protocol's own refusal, for the clients that read it.
+                    let name = self.vehicle.params.borrow().descriptor(index).map_or("", |d| d.name);
+                    let msg = MavMessage::PARAM_ERROR(PARAM_ERROR_DATA {
+                        param_index: i16::try_from(index).unwrap_or(-1),
+                        target_system: sysid,
+                        target_component: compid,
+                        param_id: name.into(),
+                        error: MavParamError::MAV_PARAM_ERROR_VALUE_OUT_OF_RANGE,
+                    });
+                    self.send_to(to, &msg);
                 }
             }
             Responder::Silent { .. } => {}

@@ -108,11 +108,8 @@ impl Server<'_> {
                 if !self.for_us(m.target_system, m.target_component) {
                     return;
                 }
-                if m.type_mask.contains(PositionTargetTypemask::POSITION_TARGET_TYPEMASK_Z_IGNORE) {
-                    return;
-                }
                 let t = *self.vehicle.telemetry.borrow();
-                let action = translate::altitude(m.alt, m.coordinate_frame as u8, &t);
+                let action = translate::position_target(&m, &t);
                 self.dispatch(action, Responder::Silent { to: from }, from);
             }
             MavMessage::PARAM_REQUEST_LIST(m) if self.for_us(m.target_system, m.target_component) => {
@@ -141,7 +138,8 @@ impl Server<'_> {
                 match index {
                     Some(index) => {
                         let command = VehicleCommand::SetParam { index, value: f64::from(m.param_value) };
-                        self.dispatch(Action::Vehicle(command), Responder::ParamValue { index, to: from }, from);
+                        let responder = Responder::ParamValue { index, to: from, sysid, compid };
+                        self.dispatch(Action::Vehicle(command), responder, from);
                     }
                     None => {
                         let text = format!("PARAM_SET: no parameter {name}");
