@@ -36,7 +36,7 @@ GROUPS = [
     ("Example missions", "missions/examples"),
 ]
 ALL = {"paper/controller-check", "paper/robustness-check"}
-ALWAYS_ON = ("no_stall", "no_departure", "stays_valid")
+ALWAYS_ON = ("no_stall", "no_departure", "no_hard_landing", "stays_valid")
 NAMES = {"mpc": "MPC", "rmpc": "paper RMPC", "tube": "tube MPC", "lqr": "LQR", "open-loop": "open loop"}
 ORDER = ["mpc", "rmpc", "tube", "lqr", "open-loop"]
 STATES = [
@@ -256,7 +256,7 @@ def header():
         "RMS / max deviation from the trim input; \"outside state box\" counts steps outside the",
         "state limits; \"fallbacks\" counts control steps that used a fallback. The criteria table",
         "lists each scenario's own criteria and any always-on criterion (`no_stall`,",
-        "`no_departure`, `stays_valid`) that failed.",
+        "`no_departure`, `no_hard_landing`, `stays_valid`) that failed.",
         "",
     ])
 

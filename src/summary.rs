@@ -289,15 +289,13 @@ fn always_on(rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
             _ => false,
         })
     };
-    let at = |e: &FlightEvent| match e {
-        FlightEvent::StallStarted { time_s, .. } | FlightEvent::DepartureStarted { time_s, .. } => *time_s,
-        FlightEvent::StallEnded { time_s, .. } | FlightEvent::DepartureEnded { time_s, .. } => *time_s,
-    };
+    let at = FlightEvent::time_s;
     let (stalls, departures) = rec.events.iter().fold((0, 0), |(s, d), e| match e {
         FlightEvent::StallStarted { .. } => (s + 1, d),
         FlightEvent::DepartureStarted { .. } => (s, d + 1),
         _ => (s, d),
     });
+    let hard: Vec<&FlightEvent> = rec.events.iter().filter(|e| matches!(e, FlightEvent::HardTouchdown { .. })).collect();
     let verdicts = [
         (
             "no_stall",
@@ -308,6 +306,11 @@ fn always_on(rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
             "no_departure",
             first(false).map(|e| format!("{departures} departure(s), the first at {:.2} s: {e}", at(e))),
             "pitch attitude and rate inside their bounds",
+        ),
+        (
+            "no_hard_landing",
+            hard.first().map(|e| format!("{} hard touchdown(s), the first at {:.2} s: {e}", hard.len(), at(e))),
+            "every touchdown within the gear's limit sink rate",
         ),
         (
             "stays_valid",

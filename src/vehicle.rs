@@ -41,7 +41,6 @@ use autopilot::vehicle::{
 };
 use missions::{Mission, Scenario};
 use sim::disturbance::DisturbanceSpec;
-use sim::events::FlightEvent;
 use sim::{Actuators, Aircraft, PlantError, State, Trim, Validity, World};
 
 use crate::deadline::{DeadlineMonitor, DeadlineStats};
@@ -449,12 +448,9 @@ impl Vehicle for SimVehicle {
         match self.world.step(&out.command) {
             Ok(v) => {
                 self.last_step.validity = v;
-                for i in 0..2 {
+                for i in 0..sim::world::EVENTS_PER_STEP {
                     let Some(event) = self.world.events().nth(i) else { break };
-                    let severity = match event {
-                        FlightEvent::StallStarted { .. } | FlightEvent::DepartureStarted { .. } => Severity::Critical,
-                        FlightEvent::StallEnded { .. } | FlightEvent::DepartureEnded { .. } => Severity::Notice,
-                    };
+                    let severity = if event.is_critical() { Severity::Critical } else { Severity::Notice };
                     self.notify(severity, event.to_string());
                 }
             }

@@ -122,7 +122,10 @@ fn model_check_flight_writes_csv_and_summary_and_passes() {
 
     let cases = junit_cases(&dir.join("junit.xml"));
     let names: Vec<&str> = cases.iter().map(|c| c.name.as_str()).collect();
-    assert_eq!(names, ["pass[0].completes", "pass[0].lpv_agreement", "no_stall", "no_departure", "stays_valid"]);
+    assert_eq!(
+        names,
+        ["pass[0].completes", "pass[0].lpv_agreement", "no_stall", "no_departure", "no_hard_landing", "stays_valid"]
+    );
     assert!(cases.iter().all(|c| c.classname == "model-check.open-loop" && c.failure.is_none()), "{cases:?}");
     for col in ["north_m", "east_m", "lat_deg", "lon_deg", "heading_deg", "bank_deg"] {
         assert!(header.split(',').any(|c| c == col), "missing column {col}");

@@ -164,7 +164,7 @@ pub struct Scenario {
 /// The criteria every flight is judged by, whatever its `[[pass]]` tables ask:
 /// the aircraft never stalled, never departed (lost pitch control), and the plant
 /// never left the model's validity. A scenario may waive one only with a reason.
-pub const ALWAYS_ON_CRITERIA: [&str; 3] = ["no_stall", "no_departure", "stays_valid"];
+pub const ALWAYS_ON_CRITERIA: [&str; 4] = ["no_stall", "no_departure", "no_hard_landing", "stays_valid"];
 
 /// The envelope inline missions are checked against: the vehicle's default setpoint
 /// limits (ALT_MIN, ALT_MAX, ARSPD_MIN, ARSPD_MAX).

@@ -24,6 +24,9 @@
 //!   short wing), so a sustained 60 deg/s is rotation the path does not follow:
 //!   tumbling. It ends when both are back inside their bounds.
 //!
+//! Ground contact (liftoff, touchdown, a hard touchdown) is found by the plant
+//! ([`crate::ground`]) and reported as events of the same type by the world.
+//!
 //! Events carry the numbers (alpha, stall angle, theta, q) and the monitor's
 //! time, the sum of the `dt` it was given.
 
@@ -118,6 +121,51 @@ pub enum FlightEvent {
         duration_s: f64,
         time_s: f64,
     },
+    /// The wheels left the runway at `airspeed_mps` after a ground roll of
+    /// `ground_roll_m` from rest ([`crate::ground`]).
+    Liftoff {
+        airspeed_mps: f64,
+        ground_roll_m: f64,
+        xi: f64,
+        time_s: f64,
+    },
+    /// The wheels met the runway, sinking at `sink_rate_mps`.
+    Touchdown {
+        sink_rate_mps: f64,
+        airspeed_mps: f64,
+        pitch_rad: f64,
+        time_s: f64,
+    },
+    /// A touchdown sinking faster than the gear's limit descent velocity
+    /// ([`crate::ground::GroundSettings::hard_touchdown_sink_mps`]).
+    HardTouchdown {
+        sink_rate_mps: f64,
+        limit_mps: f64,
+        time_s: f64,
+    },
+}
+
+impl FlightEvent {
+    /// When the event was decided, s.
+    pub fn time_s(&self) -> f64 {
+        match self {
+            FlightEvent::StallStarted { time_s, .. }
+            | FlightEvent::StallEnded { time_s, .. }
+            | FlightEvent::DepartureStarted { time_s, .. }
+            | FlightEvent::DepartureEnded { time_s, .. }
+            | FlightEvent::Liftoff { time_s, .. }
+            | FlightEvent::Touchdown { time_s, .. }
+            | FlightEvent::HardTouchdown { time_s, .. } => *time_s,
+        }
+    }
+
+    /// The event puts the aircraft in danger (an operator must see it at once).
+    pub fn is_critical(&self) -> bool {
+        matches!(
+            self,
+            FlightEvent::StallStarted { .. } | FlightEvent::DepartureStarted { .. } | FlightEvent::HardTouchdown { .. }
+        )
+    }
 }
 
 /// Watches the truth state for stall and departure; see the module docs.
@@ -270,6 +318,15 @@ impl std::fmt::Display for FlightEvent {
                 write!(f, "DEPARTURE: pitch rate {:.0} deg/s, control lost", pitch_rate_radps.to_degrees())
             }
             FlightEvent::DepartureEnded { duration_s, .. } => write!(f, "Pitch control regained after {duration_s:.1} s"),
+            FlightEvent::Liftoff { airspeed_mps, ground_roll_m, .. } => {
+                write!(f, "Liftoff at {airspeed_mps:.1} m/s after {ground_roll_m:.0} m roll")
+            }
+            FlightEvent::Touchdown { sink_rate_mps, airspeed_mps, .. } => {
+                write!(f, "Touchdown: sink {sink_rate_mps:.2} m/s at {airspeed_mps:.1} m/s")
+            }
+            FlightEvent::HardTouchdown { sink_rate_mps, limit_mps, .. } => {
+                write!(f, "HARD LANDING: sink {sink_rate_mps:.2} m/s, limit {limit_mps:.2}")
+            }
         }
     }
 }

@@ -19,6 +19,7 @@
 //! - [`stall`]: stall angle, 1 g stall speed, level-flight lift coefficient.
 //! - [`events`]: typed flight events (stall, departure) from the truth state, with dwell.
 //! - [`envelope`]: the airspeed range of steady flight against xi and altitude.
+//! - [`ground`]: wheels on a level runway: normal force, rolling and braking friction, tail strike, touchdown.
 //! - [`glide`]: steady flight at a fixed throttle (a dead engine: 0), best-glide airspeed.
 //! - [`trim`]: steady flight at any airspeed, altitude, xi and flight-path angle.
 //! - [`linearise`]: Jacobians A, B, E by central differences.
@@ -37,6 +38,7 @@ pub mod dynamics;
 pub mod envelope;
 pub mod events;
 pub mod glide;
+pub mod ground;
 pub mod integrator;
 pub mod lateral;
 pub mod linearise;
@@ -56,4 +58,4 @@ pub use dynamics::{Controls, Disturbance, State};
 pub use plant::{Plant, PlantError, Validity};
 pub use sensors::{SensorNoise, Sensors};
 pub use trim::{trim, trim_in_turn, Trim, TrimError};
-pub use world::{World, WorldError};
+pub use world::{Runway, World, WorldError};

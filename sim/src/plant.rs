@@ -9,6 +9,7 @@ use crate::actuators::{ActuatorCommand, ActuatorFaults, Actuators};
 use crate::aircraft::Aircraft;
 use crate::atmosphere::CEILING_M;
 use crate::dynamics::{self, idx, Controls, Disturbance, State, StateVector};
+use crate::ground::{ContactEvent, Ground, GroundError, GroundSettings};
 use crate::integrator::rk4_step;
 use crate::lateral;
 use crate::poststall::ALPHA_LIMIT_RAD;
@@ -57,23 +58,84 @@ pub struct Plant {
     faults: ActuatorFaults,
     /// Simulation time, s (the driver owns the tick; this is for messages).
     time_s: f64,
+    /// The runway below: no flight below it, wheels on it.
+    ground: Ground,
+    /// Liftoff or touchdown in the last step.
+    contact: Option<ContactEvent>,
 }
 
 impl Plant {
     /// A plant at a trim point with its actuators at the trim positions.
     pub fn at_trim(aircraft: Aircraft, trim: &Trim) -> Self {
         let actuators = Actuators { controls: trim.controls, xi: trim.xi, bank_command: trim.state.bank };
-        Self { aircraft, state: trim.state, actuators, faults: ActuatorFaults::default(), time_s: 0.0 }
+        Self::new(aircraft, trim.state, actuators)
     }
 
+    /// A plant in flight at `state`, over a runway at sea level until [`Plant::set_ground`].
     pub fn new(aircraft: Aircraft, state: State, actuators: Actuators) -> Self {
-        Self { aircraft, state, actuators, faults: ActuatorFaults::default(), time_s: 0.0 }
+        let ground = Ground::new(GroundSettings::default(), 0.0).expect("the default runway is valid");
+        Self { aircraft, state, actuators, faults: ActuatorFaults::default(), time_s: 0.0, ground, contact: None }
     }
 
-    /// The same plant, its clock at `time_s` (a reset that keeps the flight's time).
-    pub(crate) fn resumed_at(mut self, time_s: f64) -> Self {
-        self.time_s = time_s;
-        self
+    /// A plant at rest on a runway at `elevation_m`, pointing along `heading_rad`,
+    /// shape `xi`, engine idle, elevator neutral, pitch at its rest attitude.
+    pub fn on_runway(
+        aircraft: Aircraft,
+        settings: GroundSettings,
+        elevation_m: f64,
+        heading_rad: f64,
+        xi: f64,
+    ) -> Result<Self, GroundError> {
+        let mut ground = Ground::new(settings, elevation_m)?;
+        ground.set_on_ground(0.0);
+        let pitch = ground.settings().rest_pitch();
+        let state = State {
+            alpha: pitch,
+            theta: pitch,
+            altitude: elevation_m,
+            heading: heading_rad.rem_euclid(std::f64::consts::TAU),
+            ..State::default()
+        };
+        let actuators = Actuators { controls: Controls::default(), xi: xi.clamp(0.0, 1.0), bank_command: 0.0 };
+        Ok(Self { ground, ..Self::new(aircraft, state, actuators) })
+    }
+
+    /// Replaces the runway (its elevation, gear and friction) under an aircraft in
+    /// flight above it; contact is found from the next step.
+    pub fn set_ground(&mut self, settings: GroundSettings, elevation_m: f64) -> Result<(), GroundError> {
+        if self.state.altitude < elevation_m {
+            return Err(GroundError::Invalid {
+                field: "elevation_m",
+                reason: format!("{elevation_m} m is above the aircraft at {:.1} m", self.state.altitude),
+            });
+        }
+        let brakes = self.ground.brakes();
+        self.ground = Ground::new(settings, elevation_m)?;
+        self.ground.set_brakes(brakes);
+        Ok(())
+    }
+
+    pub fn ground(&self) -> &Ground {
+        &self.ground
+    }
+
+    /// Wheel brakes on or off (they act only on the ground).
+    pub fn set_brakes(&mut self, on: bool) {
+        self.ground.set_brakes(on);
+    }
+
+    /// The liftoff or touchdown of the last step.
+    pub fn contact(&self) -> Option<ContactEvent> {
+        self.contact
+    }
+
+    /// The airframe put at `state` (in the air) with its actuators at `actuators`;
+    /// runway, faults and time stay.
+    pub(crate) fn put_at(&mut self, state: State, actuators: Actuators) {
+        self.state = state;
+        self.actuators = actuators;
+        self.ground.set_airborne();
+        self.contact = None;
     }
 
     pub fn aircraft(&self) -> &Aircraft {
@@ -112,7 +174,8 @@ impl Plant {
     }
 
     /// Advances by `dt` s: actuators move first (their positions are held over
-    /// the step), then RK4 integrates eq. (5) with the disturbance held.
+    /// the step), then RK4 integrates eq. (5) with the disturbance held, or the
+    /// ground roll ([`crate::ground`]) while the wheels are on the runway.
     pub fn step(&mut self, cmd: &ActuatorCommand, disturbance: &Disturbance, dt: f64) -> Result<Validity, PlantError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(PlantError::InvalidStep(dt));
@@ -121,19 +184,29 @@ impl Plant {
         actuators.step(&self.aircraft, cmd, &self.faults, dt);
         let (u, w, xi) = (actuators.controls.to_vector(), disturbance.to_vector(), actuators.xi);
         let aircraft = &self.aircraft;
+        let mut ground = self.ground;
+        let on_ground = ground.on_ground();
         let (bank_command, tau) = (actuators.bank_command, aircraft.actuators.bank_time_constant_s);
-        let f = |x: &StateVector| {
-            let mut xd = dynamics::derivative(aircraft, xi, x, &u, &w);
-            xd[idx::BANK] = lateral::bank_rate(x[idx::BANK], bank_command, tau);
-            xd
+        let mut x = if on_ground {
+            let mut x = rk4_step(|x: &StateVector| ground.derivative(aircraft, xi, x, &u, &w), &self.state.to_vector(), dt);
+            ground.constrain(&mut x);
+            x
+        } else {
+            let f = |x: &StateVector| {
+                let mut xd = dynamics::derivative(aircraft, xi, x, &u, &w);
+                xd[idx::BANK] = lateral::bank_rate(x[idx::BANK], bank_command, tau);
+                xd
+            };
+            rk4_step(f, &self.state.to_vector(), dt)
         };
-        let mut next = State::from_vector(&rk4_step(f, &self.state.to_vector(), dt));
-        next.heading = next.heading.rem_euclid(std::f64::consts::TAU);
         let time_s = self.time_s + dt;
-        if !next.is_finite() {
+        if !x.iter().all(|v| v.is_finite()) {
             return Err(PlantError::NonFinite { time_s });
         }
-        if next.airspeed < MIN_VALID_AIRSPEED_MPS {
+        let contact = if on_ground { ground.check_liftoff(aircraft, xi, &x, &u, &w) } else { ground.check_touchdown(&mut x, dt) };
+        let mut next = State::from_vector(&x);
+        next.heading = next.heading.rem_euclid(std::f64::consts::TAU);
+        if !ground.on_ground() && next.airspeed < MIN_VALID_AIRSPEED_MPS {
             return Err(PlantError::AirspeedTooLow { airspeed_mps: next.airspeed, time_s });
         }
         if !(0.0..=CEILING_M).contains(&next.altitude) {
@@ -145,6 +218,8 @@ impl Plant {
         self.state = next;
         self.actuators = actuators;
         self.time_s = time_s;
+        self.ground = ground;
+        self.contact = contact;
         if next.alpha < aircraft.alpha_min() || next.alpha > aircraft.alpha_max() {
             Ok(Validity::AlphaOutsideFit { alpha: next.alpha })
         } else {

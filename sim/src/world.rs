@@ -6,7 +6,13 @@
 //! 2. the plant (actuators with their injected faults, then the airframe, RK4),
 //! 3. the steady wind carrying the air mass on ([`WindDrift`]),
 //! 4. the ground track (ground velocity, distance flown over the ground),
-//! 5. stall and departure judged on the truth ([`FlightEventMonitor`]).
+//! 5. stall and departure judged on the truth ([`FlightEventMonitor`]) in the
+//!    air; liftoff, touchdown and a hard touchdown from the plant's ground contact
+//!    ([`crate::ground`]).
+//!
+//! On the runway the wheels hold the aircraft to the ground: the air mass does
+//! not carry it, and its ground speed is its airspeed (the ground roll is modelled
+//! in still air; the steady wind acts from liftoff).
 //!
 //! [`World::measure`] is the sensor layer on top: the truth at its ground
 //! position with the sensors' seeded noise. The plant flies in the air mass;
@@ -21,6 +27,7 @@ use crate::aircraft::Aircraft;
 use crate::disturbance::{DisturbanceError, DisturbanceField, DisturbanceSpec};
 use crate::dynamics::{density, Disturbance, State};
 use crate::events::{EventSettings, EventSettingsError, FlightEvent, FlightEventMonitor};
+use crate::ground::{ContactEvent, GroundError, GroundSettings};
 use crate::lateral::WindDrift;
 use crate::plant::{Plant, PlantError, Validity};
 use crate::sensors::{SensorError, SensorNoise, Sensors};
@@ -42,7 +49,13 @@ pub enum WorldError {
     Sensors(#[from] SensorError),
     #[error(transparent)]
     Events(#[from] EventSettingsError),
+    #[error(transparent)]
+    Ground(#[from] GroundError),
 }
+
+/// Most events one step can bring: a stall's and a departure's start or end, a
+/// liftoff or touchdown, a hard touchdown.
+pub const EVENTS_PER_STEP: usize = 4;
 
 /// The world around the autopilot: plant, disturbances, wind and sensors.
 #[derive(Clone, Debug)]
@@ -59,8 +72,8 @@ pub struct World {
     ground_distance_m: f64,
     /// Stall and departure, judged on the truth after every step.
     monitor: FlightEventMonitor,
-    /// The events of the last step (at most one stall and one departure event).
-    events: [Option<FlightEvent>; 2],
+    /// The events of the last step.
+    events: [Option<FlightEvent>; EVENTS_PER_STEP],
 }
 
 impl World {
@@ -73,23 +86,57 @@ impl World {
         disturbances: &[DisturbanceSpec],
         seed: u64,
     ) -> Result<Self, WorldError> {
+        Self::around(Plant::at_trim(aircraft, trim), step_s, disturbances, seed)
+    }
+
+    /// The world with the aircraft at rest on `runway`, pointing along its heading,
+    /// disarmed-still: engine idle, brakes on.
+    pub fn on_runway(
+        aircraft: Aircraft,
+        runway: &Runway,
+        xi: f64,
+        step_s: f64,
+        disturbances: &[DisturbanceSpec],
+        seed: u64,
+    ) -> Result<Self, WorldError> {
+        let mut plant = Plant::on_runway(aircraft, runway.ground, runway.elevation_m, runway.heading_rad, xi)?;
+        plant.set_brakes(true);
+        Self::around(plant, step_s, disturbances, seed)
+    }
+
+    fn around(plant: Plant, step_s: f64, disturbances: &[DisturbanceSpec], seed: u64) -> Result<Self, WorldError> {
         if !(step_s.is_finite() && step_s > 0.0) {
             return Err(WorldError::Step(step_s));
         }
-        let aircraft_for_monitor = aircraft.clone();
+        let monitor = FlightEventMonitor::new(plant.aircraft(), EventSettings::default())?;
         Ok(Self {
-            plant: Plant::at_trim(aircraft, trim),
+            ground_velocity_ne_mps: plant.state().velocity_ne(),
+            plant,
             field: DisturbanceField::new(disturbances, seed)?,
             wind: WindDrift::default(),
             sensors: Sensors::new(SensorNoise::default(), seed ^ SENSOR_SEED)?,
             step_s,
             tick: 0,
             disturbance: Disturbance::default(),
-            ground_velocity_ne_mps: trim.state.velocity_ne(),
             ground_distance_m: 0.0,
-            monitor: FlightEventMonitor::new(&aircraft_for_monitor, EventSettings::default())?,
-            events: [None, None],
+            monitor,
+            events: [None; EVENTS_PER_STEP],
         })
+    }
+
+    /// The runway under a world in flight (its elevation, gear and friction).
+    pub fn set_runway(&mut self, settings: GroundSettings, elevation_m: f64) -> Result<(), GroundError> {
+        self.plant.set_ground(settings, elevation_m)
+    }
+
+    /// Wheel brakes on or off (they act only on the ground).
+    pub fn set_brakes(&mut self, on: bool) {
+        self.plant.set_brakes(on);
+    }
+
+    /// The wheels are on the runway.
+    pub fn on_ground(&self) -> bool {
+        self.plant.ground().on_ground()
     }
 
     /// Advances one step under `cmd`. A step the plant cannot take leaves the
@@ -99,20 +146,29 @@ impl World {
         let w = self.field.sample(self.time_s(), self.step_s);
         let validity = self.plant.step(cmd, &w, self.step_s)?;
         self.disturbance = w;
-        self.wind.step(self.step_s);
-        self.ground_velocity_ne_mps = self.wind.ground_velocity(self.plant.state().velocity_ne());
+        let on_ground = self.on_ground();
+        let air_ne = self.plant.state().velocity_ne();
+        if on_ground {
+            self.ground_velocity_ne_mps = air_ne;
+        } else {
+            self.wind.step(self.step_s);
+            self.ground_velocity_ne_mps = self.wind.ground_velocity(air_ne);
+        }
         let (vn, ve) = self.ground_velocity_ne_mps;
         self.ground_distance_m += vn.hypot(ve) * self.step_s;
         self.tick += 1;
-        self.events = [None, None];
+        self.events = [None; EVENTS_PER_STEP];
+        let time_s = self.time_s();
         let (state, xi) = (*self.plant.state(), self.plant.xi());
-        for (slot, event) in self.events.iter_mut().zip(self.monitor.observe(&state, xi, self.step_s)) {
+        let flight = (!on_ground).then(|| self.monitor.observe(&state, xi, self.step_s)).into_iter().flatten();
+        let contact = self.plant.contact().into_iter().flat_map(|c| contact_events(c, &self.plant, time_s)).flatten();
+        for (slot, event) in self.events.iter_mut().zip(flight.chain(contact)) {
             *slot = Some(event);
         }
         Ok(validity)
     }
 
-    /// The stall and departure events that started or ended in the last step.
+    /// The flight events (stall, departure, liftoff, touchdown) of the last step.
     pub fn events(&self) -> impl Iterator<Item = FlightEvent> + '_ {
         self.events.iter().flatten().copied()
     }
@@ -206,13 +262,11 @@ impl World {
         self.plant.aircraft_mut().actuators.morph_rate_max_per_s = rate_per_s;
     }
 
-    /// Puts the airframe at `state` with its actuators at `actuators` (a reset after
-    /// leaving the model's validity); faults, wind, time and the track stay.
+    /// Puts the airframe at `state`, in the air, with its actuators at `actuators`
+    /// (a reset after leaving the model's validity); faults, runway, wind, time and
+    /// the track stay.
     pub fn put_at(&mut self, state: State, actuators: Actuators) {
-        let faults = *self.plant.faults();
-        let mut plant = Plant::new(self.plant.aircraft().clone(), state, actuators).resumed_at(self.plant.time_s());
-        plant.set_faults(faults);
-        self.plant = plant;
+        self.plant.put_at(state, actuators);
     }
 
     /// Turbulence of vertical-gust intensity `sigma_w_mps` at the current flight
@@ -233,6 +287,30 @@ impl World {
             correlation_time_s: TURBULENCE_LENGTH_M / s.airspeed,
             start_s,
             end_s: f64::INFINITY,
+        }
+    }
+}
+
+/// Where a ground start puts the aircraft.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Runway {
+    /// Elevation above mean sea level, m.
+    pub elevation_m: f64,
+    /// Direction the aircraft points along, rad clockwise from north.
+    pub heading_rad: f64,
+    pub ground: GroundSettings,
+}
+
+/// A contact change as flight events: liftoff, touchdown, and a hard touchdown too.
+fn contact_events(contact: ContactEvent, plant: &Plant, time_s: f64) -> [Option<FlightEvent>; 2] {
+    match contact {
+        ContactEvent::Liftoff { airspeed_mps, ground_roll_m } => {
+            [Some(FlightEvent::Liftoff { airspeed_mps, ground_roll_m, xi: plant.xi(), time_s }), None]
+        }
+        ContactEvent::Touchdown { sink_rate_mps, airspeed_mps, pitch_rad, hard } => {
+            let touchdown = FlightEvent::Touchdown { sink_rate_mps, airspeed_mps, pitch_rad, time_s };
+            let limit_mps = plant.ground().settings().hard_touchdown_sink_mps;
+            [Some(touchdown), hard.then_some(FlightEvent::HardTouchdown { sink_rate_mps, limit_mps, time_s })]
         }
     }
 }
@@ -284,6 +362,77 @@ mod tests {
         assert_eq!(w.tick(), before.tick());
         assert_eq!(w.truth(), before.truth());
         assert_eq!(w.ground_distance_m(), 0.0);
+    }
+
+    fn runway_world(xi: f64) -> World {
+        let runway = Runway { elevation_m: 400.0, heading_rad: 1.0, ground: GroundSettings::default() };
+        World::on_runway(Aircraft::default_aircraft(), &runway, xi, 0.01, &[], 7).unwrap()
+    }
+
+    /// Full throttle with the elevator up, from rest: the aircraft rolls along its
+    /// heading, rotates to the tail stop and lifts off once the wing carries it,
+    /// reported once with its roll; the long span (xi = 1) lifts off slower and sooner.
+    #[test]
+    fn a_takeoff_roll_ends_in_a_liftoff() {
+        let roll = |xi: f64| {
+            let mut w = runway_world(xi);
+            w.set_wind(10.0, 0.0);
+            let idle = ActuatorCommand { xi, ..ActuatorCommand::default() };
+            for _ in 0..300 {
+                w.step(&idle).unwrap();
+            }
+            assert_eq!(w.truth().north, 0.0, "braked and idle, it stays put in the wind");
+            w.set_brakes(false);
+            let go = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi, bank: 0.3 };
+            for _ in 0..10_000 {
+                w.step(&go).unwrap();
+                let s = w.truth();
+                if let Some(FlightEvent::Liftoff { airspeed_mps, ground_roll_m, .. }) = w.events().next() {
+                    assert!(!w.on_ground() && s.bank == 0.0);
+                    let along = s.north * 1f64.cos() + s.east * 1f64.sin();
+                    assert!((along - ground_roll_m).abs() < 0.5, "rolled along the heading: {along} vs {ground_roll_m}");
+                    return (airspeed_mps, ground_roll_m);
+                }
+                assert!(w.on_ground() && s.altitude == 400.0 && s.theta <= 10f64.to_radians() + 1e-12, "{s:?}");
+            }
+            panic!("no liftoff at xi = {xi}");
+        };
+        let (v0, roll0) = roll(0.0);
+        let (v1, roll1) = roll(1.0);
+        assert!(v1 < v0 - 3.0 && roll1 < roll0 * 0.8, "xi 0: {v0:.1} m/s {roll0:.0} m; xi 1: {v1:.1} m/s {roll1:.0} m");
+        // The 1 g stall speed at sea level bounds the liftoff from below (a little
+        // thrust lift and the thinner air at 400 m aside).
+        let stall = |xi: f64| crate::stall::stall_speed_1g(&Aircraft::default_aircraft(), 400.0, xi);
+        assert!(v0 > 0.9 * stall(0.0) && v1 > 0.9 * stall(1.0), "{v0} {v1}");
+    }
+
+    /// A glide onto the runway: a touchdown with its sink rate; a steep dive: a
+    /// hard touchdown as well. Neither flies below the runway.
+    #[test]
+    fn touchdowns_report_their_sink_rate() {
+        let a = Aircraft::default_aircraft();
+        let t = trim(&a, 40.0, 430.0, 1.0, -3f64.to_radians()).unwrap();
+        let steep = State { altitude: 410.0, theta: t.state.alpha - 12f64.to_radians(), ..t.state };
+        for (start, hard) in [(t.state, false), (steep, true)] {
+            let mut w = World::at_trim(a.clone(), &t, 0.01, &[], 7).unwrap();
+            w.put_at(start, Actuators { controls: t.controls, xi: 1.0, bank_command: 0.0 });
+            w.set_runway(GroundSettings::default(), 400.0).unwrap();
+            let mut events = Vec::new();
+            let mut sink = 0.0;
+            for _ in 0..10_000 {
+                let s = w.truth();
+                sink = -s.airspeed * s.flight_path_angle().sin();
+                w.step(&hold(&t)).unwrap();
+                events.extend(w.events());
+                assert!(w.truth().altitude >= 400.0);
+                if w.on_ground() {
+                    break;
+                }
+            }
+            let Some(FlightEvent::Touchdown { sink_rate_mps, .. }) = events.first() else { panic!("{events:?}") };
+            assert!((sink_rate_mps - sink).abs() < 0.05 * sink, "{sink_rate_mps} vs {sink} a step before");
+            assert_eq!(events.iter().any(|e| matches!(e, FlightEvent::HardTouchdown { .. })), hard, "{events:?}");
+        }
     }
 
     #[test]
