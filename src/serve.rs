@@ -17,7 +17,7 @@ use autopilot::vehicle::{Vehicle, VehicleTelemetry};
 use mavlink_bridge::link::stop_flag;
 use mavlink_bridge::signing::SigningKey;
 use mavlink_bridge::{vehicle_link, Bridge, BridgeConfig, BridgeStats, Identity};
-use missions::Scenario;
+use missions::{HomeLocation, Scenario, Start};
 use morphsim::output::write_atomic;
 use morphsim::pacing::{self, Pacing, SPEEDUP_RANGE};
 use morphsim::vehicle::{Builds, SimVehicle, VehicleSetup};
@@ -66,6 +66,13 @@ pub struct ServeArgs {
     /// Only frames signed with it are acted on; everything sent is signed.
     #[arg(long, value_name = "FILE")]
     signing_key: Option<PathBuf>,
+    /// Home, as ArduPilot SITL takes it: LAT,LON,ALT_M,HEADING_DEG (over the scenario's).
+    #[arg(long, value_name = "LAT,LON,ALT_M,HEADING_DEG")]
+    home: Option<HomeLocation>,
+    /// air: the scenario's initial condition, armed; ground: on the runway at home,
+    /// pointing along its heading, disarmed (default: the scenario's, else air).
+    #[arg(long, value_name = "air|ground")]
+    start: Option<Start>,
     /// Write the run summary (JSON) here when serve ends. Default: beside the tlog
     /// (`X.tlog` -> `X.summary.json`) when there is one, else none.
     #[arg(long, value_name = "FILE")]
@@ -185,10 +192,16 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         Some(p) => Aircraft::from_file(p)?,
         None => Aircraft::default_aircraft(),
     };
-    let setup = match &args.scenario {
+    let mut setup = match &args.scenario {
         Some(path) => VehicleSetup::from_scenario(aircraft, &Scenario::from_file(path)?),
         None => VehicleSetup::paper(aircraft),
     };
+    if let Some(home) = &args.home {
+        setup.home = morphsim::vehicle::home_at(home);
+    }
+    if let Some(start) = args.start {
+        setup.start = start;
+    }
     let mut vehicle = SimVehicle::new(setup).context("building the vehicle")?;
     if let Some(path) = &args.params {
         load_params(&mut vehicle, path)?;

@@ -39,9 +39,10 @@ pub use autopilot::rebuild::Builds;
 use autopilot::vehicle::{
     names, CommandOutcome, Home, Notice, ParamTable, Severity, SystemHealth, Ticket, Vehicle, VehicleCommand, VehicleTelemetry,
 };
-use missions::{Mission, Scenario};
+use missions::{HomeLocation, Mission, Scenario, Start};
 use sim::disturbance::DisturbanceSpec;
-use sim::{Actuators, Aircraft, PlantError, State, Trim, Validity, World};
+use sim::ground::GroundSettings;
+use sim::{Actuators, Aircraft, PlantError, Runway, State, Trim, Validity, World};
 
 use crate::deadline::{DeadlineMonitor, DeadlineStats};
 use crate::sim_params;
@@ -76,6 +77,8 @@ pub struct VehicleSetup {
     pub disturbances: Vec<DisturbanceSpec>,
     pub seed: u64,
     pub home: Home,
+    /// In the air at the initial condition, armed; or on the runway at home, disarmed.
+    pub start: Start,
     /// Mission loaded at start (a scenario's `mission_file`), checked like an upload.
     pub mission: Option<Mission>,
     /// Steady wind at start (a scenario's `[wind]`): `SIM_WIND_SPD`, `SIM_WIND_DIR`.
@@ -104,6 +107,7 @@ impl VehicleSetup {
             disturbances: Vec::new(),
             seed: 0,
             home: Home::default(),
+            start: Start::Air,
             mission: None,
             wind: None,
             params: Vec::new(),
@@ -126,6 +130,7 @@ impl VehicleSetup {
             disturbances: scenario.disturbance.clone(),
             seed: scenario.seed,
             home: scenario_home(scenario),
+            start: scenario.start,
             mission: scenario.mission(),
             wind: scenario.wind,
             params: scenario.params.iter().map(|(k, v)| (k.clone(), *v)).collect(),
@@ -136,14 +141,31 @@ impl VehicleSetup {
     }
 }
 
-/// Home of a scenario: its mission file's planned home (where relative altitudes
-/// count from), else the default.
+/// Home of a scenario: its `home` key, else its mission file's planned home (where
+/// relative altitudes count from), else the default.
 pub fn scenario_home(scenario: &Scenario) -> Home {
+    if let Some(h) = scenario.home {
+        return home_at(&h);
+    }
     match scenario.mission.as_ref().and_then(|m| m.home) {
         Some(h) => Home { lat_deg: h.lat_deg, lon_deg: h.lon_deg, altitude_amsl_m: h.altitude_m, ..Home::default() },
         None => Home::default(),
     }
 }
+
+/// Home from ArduPilot SITL's `LAT,LON,ALT_M,HEADING_DEG`.
+pub fn home_at(h: &HomeLocation) -> Home {
+    Home {
+        lat_deg: h.lat_deg,
+        lon_deg: h.lon_deg,
+        altitude_amsl_m: h.altitude_m,
+        heading_rad: h.heading_deg.to_radians().rem_euclid(std::f64::consts::TAU),
+    }
+}
+
+/// Above home, the autopilot's first controller is built for the takeoff's end:
+/// the operating point it takes over at, m.
+const GROUND_START_TRIM_ABOVE_HOME_M: f64 = 100.0;
 
 #[derive(Debug, thiserror::Error)]
 pub enum VehicleError {
@@ -197,7 +219,14 @@ pub struct SimVehicle {
 
 impl SimVehicle {
     pub fn new(setup: VehicleSetup) -> Result<Self, VehicleError> {
-        let mut trim = sim::trim(&setup.aircraft, setup.airspeed_mps, setup.altitude_m, setup.xi, setup.flight_path_rad)?;
+        let ground_start = setup.start == Start::Ground;
+        // A ground start builds its controller for level flight a little above home.
+        let (trim_altitude_m, trim_path_rad) = if ground_start {
+            (setup.home.altitude_amsl_m + GROUND_START_TRIM_ABOVE_HOME_M, 0.0)
+        } else {
+            (setup.altitude_m, setup.flight_path_rad)
+        };
+        let mut trim = sim::trim(&setup.aircraft, setup.airspeed_mps, trim_altitude_m, setup.xi, trim_path_rad)?;
         trim.state.heading = setup.home.heading_rad.rem_euclid(std::f64::consts::TAU);
         let mut autopilot_params = ParamTable::with_defaults();
         let mut params = sim_params::vehicle_table(&autopilot_params);
@@ -213,12 +242,22 @@ impl SimVehicle {
                 return Err(VehicleError::Mission(reason.to_owned()));
             }
         }
-        let world = World::at_trim(setup.aircraft.clone(), &trim, setup.step_s, &setup.disturbances, setup.seed)?;
+        let ground = GroundSettings::default();
+        let world = if ground_start {
+            autopilot.start_on_ground();
+            let runway = Runway { elevation_m: setup.home.altitude_amsl_m, heading_rad: setup.home.heading_rad, ground };
+            World::on_runway(setup.aircraft.clone(), &runway, setup.xi, setup.step_s, &setup.disturbances, setup.seed)?
+        } else {
+            let mut world = World::at_trim(setup.aircraft.clone(), &trim, setup.step_s, &setup.disturbances, setup.seed)?;
+            world.set_runway(ground, setup.home.altitude_amsl_m).map_err(sim::WorldError::from)?;
+            world
+        };
         let last_obs = Observation {
             time_s: 0.0,
             state: world.truth(),
             xi: world.plant().xi(),
             throttle_applied: world.plant().controls().throttle,
+            on_ground: world.on_ground(),
         };
         let mut vehicle = Self {
             world,
@@ -295,6 +334,7 @@ impl SimVehicle {
             state: self.world.measure(),
             xi: self.world.plant().xi(),
             throttle_applied: self.world.plant().controls().throttle,
+            on_ground: self.world.on_ground(),
         }
     }
 
@@ -445,6 +485,8 @@ impl Vehicle for SimVehicle {
         }
         self.last_step.ran_controller = out.ran_controller;
         self.last_step.status = out.status;
+        // The parking brake holds a disarmed aircraft.
+        self.world.set_brakes(!self.autopilot.armed());
         match self.world.step(&out.command) {
             Ok(v) => {
                 self.last_step.validity = v;
@@ -506,8 +548,8 @@ impl Vehicle for SimVehicle {
             elevator_rad: c.elevator,
             throttle: c.throttle,
             mode: self.autopilot.mode(),
-            armed: true,
-            in_air: true,
+            armed: self.autopilot.armed(),
+            in_air: !self.world.on_ground(),
             setpoints: self.autopilot.tracked_setpoints(),
             controller: self.autopilot.controller_kind(),
             ctrl_solve_time_s: self.last_step.solve_time_s,

@@ -28,4 +28,5 @@ pub mod mission_exec;
 pub mod pilot;
 pub mod rebuild;
 pub mod setpoint;
+pub mod takeoff;
 pub mod vehicle;

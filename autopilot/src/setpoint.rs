@@ -278,6 +278,16 @@ impl Setpoints {
         self.path = None;
     }
 
+    /// Starts the reference from a state the controller did not fly (the end of a
+    /// takeoff's climb-out): there, holding it, until new targets are set.
+    pub fn restart_at(&mut self, altitude: f64, airspeed: f64, climb_rate: f64) {
+        self.now = ReferencePoint { altitude, airspeed, climb_rate };
+        self.target_altitude = altitude;
+        self.target_airspeed = airspeed;
+        self.acceleration = 0.0;
+        self.path = None;
+    }
+
     /// Whether the reference follows an imposed path.
     pub fn on_path(&self) -> bool {
         self.path.is_some()

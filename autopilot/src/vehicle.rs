@@ -38,12 +38,26 @@ pub enum FlightMode {
     Rtl,
     /// Fly the loaded mission; at its end, circle where it ended.
     Auto,
+    /// No autopilot: the surfaces follow the sticks (neutral elevator, idle throttle
+    /// without RC input); the ground-start mode, as ArduPlane boots. Only on the ground.
+    Manual,
+    /// Take off (ArduPlane TAKEOFF): ground roll at `TKOFF_THR_MAX`, rotation at
+    /// `TKOFF_ROTATE_SPD`, climb-out at `TKOFF_LVL_PITCH` to `TKOFF_ALT`, then circle there.
+    Takeoff,
 }
 
 impl FlightMode {
     /// Every mode, in a stable order (for listings and tests).
-    pub const ALL: [FlightMode; 6] =
-        [FlightMode::Fbwb, FlightMode::Cruise, FlightMode::Guided, FlightMode::Loiter, FlightMode::Rtl, FlightMode::Auto];
+    pub const ALL: [FlightMode; 8] = [
+        FlightMode::Fbwb,
+        FlightMode::Cruise,
+        FlightMode::Guided,
+        FlightMode::Loiter,
+        FlightMode::Rtl,
+        FlightMode::Auto,
+        FlightMode::Manual,
+        FlightMode::Takeoff,
+    ];
 
     /// Upper-case name as ArduPilot ground stations print it.
     pub fn name(self) -> &'static str {
@@ -54,6 +68,8 @@ impl FlightMode {
             FlightMode::Loiter => "LOITER",
             FlightMode::Rtl => "RTL",
             FlightMode::Auto => "AUTO",
+            FlightMode::Manual => "MANUAL",
+            FlightMode::Takeoff => "TAKEOFF",
         }
     }
 
@@ -66,7 +82,13 @@ impl FlightMode {
     /// ArduPlane takes DO_CHANGE_ALTITUDE/SPEED in its automatic modes; we accept them
     /// in GUIDED and in the hold modes (where they replace the held value).
     pub fn accepts_setpoints(self) -> bool {
-        !matches!(self, FlightMode::Rtl | FlightMode::Auto)
+        !matches!(self, FlightMode::Rtl | FlightMode::Auto | FlightMode::Manual | FlightMode::Takeoff)
+    }
+
+    /// Modes that may be entered with the wheels on the runway (the others fly a
+    /// controller that needs the aircraft in the air).
+    pub fn allowed_on_ground(self) -> bool {
+        matches!(self, FlightMode::Manual | FlightMode::Takeoff)
     }
 }
 
@@ -87,9 +109,10 @@ pub enum VehicleCommand {
     SetMode(FlightMode),
     /// Arm (`true`) or disarm (`false`). `force` is MAVLink's magic 21196.
     Arm { arm: bool, force: bool },
-    /// Take off; the simulator starts in the air, so a vehicle denies it.
-    Takeoff,
-    /// Land; denied for the same reason (no ground model).
+    /// Take off to `altitude_amsl_m` (None: `TKOFF_ALT` above home), as TAKEOFF mode
+    /// does (MAV_CMD_NAV_TAKEOFF under the generic identity).
+    Takeoff { altitude_amsl_m: Option<f64> },
+    /// Land (MAV_CMD_NAV_LAND under the generic identity).
     Land,
     /// Altitude setpoint above mean sea level, metres.
     SetAltitudeAmsl { altitude_m: f64 },
@@ -300,7 +323,7 @@ pub struct VehicleTelemetry {
     pub mode: FlightMode,
     /// Motor armed.
     pub armed: bool,
-    /// Airborne (always, for an air start without a ground model).
+    /// Airborne: the wheels are off the runway.
     pub in_air: bool,
     /// Setpoints being tracked.
     pub setpoints: TrackedSetpoints,
@@ -675,6 +698,14 @@ pub mod names {
     pub const FS_GCS_TIMEOUT: &str = "FS_GCS_TIMEOUT";
     /// Bank limit of the lateral guidance, deg.
     pub const ROLL_LIMIT_DEG: &str = "ROLL_LIMIT_DEG";
+    /// TAKEOFF mode's target altitude above home, m.
+    pub const TKOFF_ALT: &str = "TKOFF_ALT";
+    /// Throttle of the takeoff roll and climb-out, %.
+    pub const TKOFF_THR_MAX: &str = "TKOFF_THR_MAX";
+    /// Airspeed at which the takeoff rotates, m/s (0: 1.1 times the 1 g stall speed at the current xi).
+    pub const TKOFF_ROTATE_SPD: &str = "TKOFF_ROTATE_SPD";
+    /// Pitch of the climb-out, deg.
+    pub const TKOFF_LVL_PITCH: &str = "TKOFF_LVL_PITCH";
     /// L1 period, s.
     pub const NAVL1_PERIOD: &str = "NAVL1_PERIOD";
     /// L1 damping ratio.
@@ -781,6 +812,11 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::NAVL1_DAMPING, Float, 0.75, 0.6, 1.0, "", "L1 guidance damping ratio"),
         p(names::WP_RADIUS, Float, 90.0, 1.0, 10000.0, "m", "Waypoint acceptance radius when an item gives 0"),
         p(names::WP_LOITER_RAD, Float, 400.0, 10.0, 10000.0, "m", "Loiter radius when an item gives 0, and in LOITER and RTL"),
+        // Takeoff (ArduPlane names; TKOFF_LVL_PITCH is the climb-out pitch here).
+        p(names::TKOFF_ALT, Float, 50.0, 5.0, 3000.0, "m", "TAKEOFF mode's altitude above home"),
+        p(names::TKOFF_THR_MAX, Float, 100.0, 10.0, 100.0, "%", "Throttle of the takeoff roll and climb-out"),
+        p(names::TKOFF_ROTATE_SPD, Float, 0.0, 0.0, 80.0, "m/s", "Rotation airspeed (0: 1.1 x the 1 g stall speed at the current xi)"),
+        p(names::TKOFF_LVL_PITCH, Float, 12.0, 3.0, 20.0, "deg", "Climb-out pitch of the takeoff"),
         // Morphing.
         p(names::MORPH_XI, Float, 0.0, 0.0, 1.0, "", "Morphing-ratio command xi"),
         p(names::MORPH_RATE, Float, 1.0 / 30.0, 0.001, 1.0, "1/s", "Morph actuator rate limit"),

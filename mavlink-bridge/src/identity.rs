@@ -4,7 +4,8 @@
 //! The mode numbers are ArduPlane's (`Mode::Number` in ArduPlane/mode.h, mirrored by
 //! the `PlaneMode` enum of the ardupilotmega dialect): MANUAL 0, CIRCLE 1, STABILIZE 2,
 //! TRAINING 3, ACRO 4, FBWA 5, FBWB 6, CRUISE 7, AUTOTUNE 8, AUTO 10, RTL 11, LOITER 12,
-//! TAKEOFF 13, GUIDED 15. They are used under both identities, so a client that
+//! TAKEOFF 13, GUIDED 15. The vehicle flies MANUAL (on the ground), FBWB, CRUISE,
+//! AUTO, RTL, LOITER, TAKEOFF and GUIDED. They are used under both identities, so a client that
 //! switches modes by number sees one scheme.
 
 use autopilot::vehicle::FlightMode;
@@ -52,6 +53,8 @@ pub fn custom_mode(mode: FlightMode) -> u32 {
         FlightMode::Loiter => PlaneMode::PLANE_MODE_LOITER,
         FlightMode::Rtl => PlaneMode::PLANE_MODE_RTL,
         FlightMode::Auto => PlaneMode::PLANE_MODE_AUTO,
+        FlightMode::Manual => PlaneMode::PLANE_MODE_MANUAL,
+        FlightMode::Takeoff => PlaneMode::PLANE_MODE_TAKEOFF,
     };
     m as u32
 }
@@ -80,6 +83,8 @@ pub fn mode_from_custom(custom: u32) -> ModeRequest {
         P::PLANE_MODE_LOITER => FlightMode::Loiter,
         P::PLANE_MODE_RTL => FlightMode::Rtl,
         P::PLANE_MODE_AUTO => FlightMode::Auto,
+        P::PLANE_MODE_MANUAL => FlightMode::Manual,
+        P::PLANE_MODE_TAKEOFF => FlightMode::Takeoff,
         other => return ModeRequest::NotAvailable(plane_mode_name(other)),
     };
     ModeRequest::Known(known)
@@ -144,9 +149,11 @@ pub fn base_mode(mode: FlightMode, armed: bool) -> MavModeFlag {
     }
     match mode {
         FlightMode::Guided => flags |= MavModeFlag::MAV_MODE_FLAG_GUIDED_ENABLED,
-        FlightMode::Auto | FlightMode::Rtl | FlightMode::Loiter => {
+        FlightMode::Auto | FlightMode::Rtl | FlightMode::Loiter | FlightMode::Takeoff => {
             flags |= MavModeFlag::MAV_MODE_FLAG_GUIDED_ENABLED | MavModeFlag::MAV_MODE_FLAG_AUTO_ENABLED;
         }
+        // ArduPlane's MANUAL: base_mode 81 = custom, stabilise and manual input.
+        FlightMode::Manual => flags |= MavModeFlag::MAV_MODE_FLAG_MANUAL_INPUT_ENABLED,
         FlightMode::Fbwb | FlightMode::Cruise => {}
     }
     flags
@@ -170,7 +177,9 @@ mod tests {
             assert_eq!(custom_mode(mode), n);
             assert_eq!(mode_from_custom(n), ModeRequest::Known(mode));
         }
-        assert_eq!(mode_from_custom(0), ModeRequest::NotAvailable("MANUAL"));
+        assert_eq!(mode_from_custom(0), ModeRequest::Known(FlightMode::Manual));
+        assert_eq!(mode_from_custom(13), ModeRequest::Known(FlightMode::Takeoff));
+        assert_eq!(base_mode(FlightMode::Manual, false).bits(), 81, "ArduPlane's MANUAL after boot");
         assert_eq!(mode_from_custom(5), ModeRequest::NotAvailable("FBWA"));
         assert_eq!(mode_from_custom(9), ModeRequest::Invalid);
         assert_eq!(mode_from_custom(u32::MAX), ModeRequest::Invalid);

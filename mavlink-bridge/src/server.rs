@@ -805,7 +805,7 @@ impl<'a> Server<'a> {
         let action = {
             let t = *self.vehicle.telemetry.borrow();
             let params = self.vehicle.params.borrow();
-            translate::translate(&cmd, &t, &params)
+            translate::translate(&cmd, &t, &params, self.config.identity)
         };
         self.dispatch(action, Responder::Ack { to: from, sysid, compid, command: cmd.command, key, cmd_key }, from);
     }

@@ -30,7 +30,7 @@
 use autopilot::vehicle::{names, FlightMode, ParamTable, VehicleCommand, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{MavCmd, MavFrame, MavModeFlag, MavResult};
 
-use crate::identity::{mode_from_custom, ModeRequest};
+use crate::identity::{mode_from_custom, Identity, ModeRequest};
 use crate::wire::RawCommand;
 
 /// What to do with a command.
@@ -99,8 +99,8 @@ const GARBAGE_GYRO_DPS: f64 = 5.0;
 /// MAVLink's magic number for "force" in COMPONENT_ARM_DISARM.
 const FORCE_MAGIC: f32 = 21196.0;
 
-/// Translates one command.
-pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamTable) -> Action {
+/// Translates one command, answering as the `identity` does where they differ.
+pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamTable, identity: Identity) -> Action {
     let p = cmd.params;
     match cmd.command {
         DO_SET_MODE => set_mode(p[0], p[1]),
@@ -111,7 +111,9 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
                 deny("arm: param1 must be 0 or 1")
             }
         }
-        NAV_TAKEOFF => Action::Vehicle(VehicleCommand::Takeoff),
+        NAV_TAKEOFF => takeoff(cmd, telemetry, identity),
+        // ArduPlane answers UNSUPPORTED (it lands from a mission's NAV_LAND).
+        NAV_LAND if identity == Identity::ArdupilotPlane => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None),
         NAV_LAND => Action::Vehicle(VehicleCommand::Land),
         NAV_RTL => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Rtl)),
         NAV_LOITER_UNLIM => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Loiter)),
@@ -254,6 +256,27 @@ fn message_id(p: f32) -> Option<u32> {
 }
 
 /// DO_SET_MODE / SET_MODE: base mode with CUSTOM_MODE_ENABLED and an ArduPlane number.
+/// MAV_CMD_NAV_TAKEOFF: a command on PX4-like autopilots (param7 the altitude,
+/// AMSL, or above home in a relative COMMAND_INT frame; NaN: `TKOFF_ALT`).
+/// ArduPlane takes off by mode only: FAILED as COMMAND_LONG, DENIED as
+/// COMMAND_INT, as it answers; the text says how instead.
+fn takeoff(cmd: &RawCommand, telemetry: &VehicleTelemetry, identity: Identity) -> Action {
+    if identity == Identity::ArdupilotPlane {
+        let result = if cmd.frame.is_some() { MavResult::MAV_RESULT_DENIED } else { MavResult::MAV_RESULT_FAILED };
+        return Action::Reply(result, Some("Takeoff: use TAKEOFF mode (13) or a mission".into()));
+    }
+    let z = f64::from(cmd.params[6]);
+    if z.is_nan() {
+        return Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: None });
+    }
+    let relative = matches!(cmd.frame, Some(3 | 6));
+    let altitude_amsl_m = if relative { telemetry.home.altitude_amsl_m + z } else { z };
+    if !altitude_amsl_m.is_finite() {
+        return deny("takeoff: altitude not finite");
+    }
+    Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(altitude_amsl_m) })
+}
+
 pub fn set_mode(base_mode: f32, custom: f32) -> Action {
     let custom_flag = f32::from(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits());
     let base = if base_mode.is_finite() && (0.0..256.0).contains(&base_mode) {
@@ -320,7 +343,7 @@ mod tests {
 
     fn run(c: RawCommand) -> Action {
         let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
-        translate(&c, &t, &ParamTable::with_defaults())
+        translate(&c, &t, &ParamTable::with_defaults(), Identity::ArdupilotPlane)
     }
 
     const NAN: f32 = f32::NAN;
@@ -390,7 +413,9 @@ mod tests {
             });
         }
         let mut params = ParamTable::new(descriptors).unwrap();
-        let inject = |params: &ParamTable, p: [f32; 7]| translate(&cmd(MavCmd::MAV_CMD_INJECT_FAILURE, p), &t, params);
+        let inject = |params: &ParamTable, p: [f32; 7]| {
+            translate(&cmd(MavCmd::MAV_CMD_INJECT_FAILURE, p), &t, params, Identity::ArdupilotPlane)
+        };
         let motor_off = [101.0, 1.0, 0.0, NAN, NAN, NAN, NAN];
         assert!(
             matches!(inject(&params, motor_off), Action::Reply(MavResult::MAV_RESULT_DENIED, Some(r)) if r.contains("SIM_FAIL_EN"))

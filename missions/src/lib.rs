@@ -21,4 +21,4 @@ pub mod scenario;
 
 pub use file::{MissionFile, MissionFileError, PlannedHome};
 pub use mission::{Mission, MissionCommand, MissionError, MissionLimits};
-pub use scenario::{FaultKind, FaultSpec, Scenario, ScenarioError};
+pub use scenario::{FaultKind, FaultSpec, HomeLocation, Scenario, ScenarioError, Start};

@@ -223,7 +223,7 @@ fn sensor_noise_flies_on_and_replays() {
 
 fn inject(v: &mut SimVehicle, unit: f32, kind: f32, instance: f32) -> Result<CommandOutcome, Action> {
     let cmd = RawCommand::long(420, [unit, kind, instance, f32::NAN, f32::NAN, f32::NAN, f32::NAN]);
-    match translate(&cmd, &v.telemetry(), v.params()) {
+    match translate(&cmd, &v.telemetry(), v.params(), mavlink_bridge::Identity::ArdupilotPlane) {
         Action::Vehicle(c) => Ok(v.command(c)),
         other => Err(other),
     }

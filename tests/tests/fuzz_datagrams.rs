@@ -37,8 +37,15 @@ fn command_of(frame: &Frame, vehicle: &SimVehicle) -> Option<VehicleCommand> {
     let t = vehicle.telemetry();
     let params = vehicle.params();
     let action = match frame.message_id {
-        wire::COMMAND_LONG_ID => translate::translate(&wire::decode_command_long(frame.payload()), &t, params),
-        wire::COMMAND_INT_ID => translate::translate(&wire::decode_command_int(frame.payload()), &t, params),
+        wire::COMMAND_LONG_ID => translate::translate(
+            &wire::decode_command_long(frame.payload()),
+            &t,
+            params,
+            mavlink_bridge::Identity::ArdupilotPlane,
+        ),
+        wire::COMMAND_INT_ID => {
+            translate::translate(&wire::decode_command_int(frame.payload()), &t, params, mavlink_bridge::Identity::ArdupilotPlane)
+        }
         wire::MISSION_ITEM_ID | wire::MISSION_ITEM_INT_ID => {
             let it = wire::decode_mission_item(frame.payload(), frame.message_id == wire::MISSION_ITEM_INT_ID);
             let ctx = ItemContext {

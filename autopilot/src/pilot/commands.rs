@@ -7,10 +7,9 @@ impl Autopilot {
     pub fn command(&mut self, command: VehicleCommand, obs: &Observation) -> CommandOutcome {
         match command {
             VehicleCommand::SetMode(mode) => self.set_mode(mode, obs),
-            VehicleCommand::Arm { arm: true, .. } => CommandOutcome::Accepted,
-            VehicleCommand::Arm { arm: false, .. } => CommandOutcome::denied("Disarm refused: simulator starts in the air"),
-            VehicleCommand::Takeoff => CommandOutcome::denied("Takeoff refused: simulator starts in the air"),
-            VehicleCommand::Land => CommandOutcome::denied("Land refused: simulator starts in the air"),
+            VehicleCommand::Arm { arm, force } => self.arm(arm, force, obs),
+            VehicleCommand::Takeoff { altitude_amsl_m } => self.enter_takeoff(altitude_amsl_m, obs),
+            VehicleCommand::Land => CommandOutcome::Unsupported,
             VehicleCommand::SetAltitudeAmsl { altitude_m } => {
                 if !self.mode.accepts_setpoints() {
                     return CommandOutcome::denied(format!("{} ignores altitude commands", self.mode));
@@ -87,6 +86,16 @@ impl Autopilot {
     }
 
     pub(super) fn set_mode(&mut self, mode: FlightMode, obs: &Observation) -> CommandOutcome {
+        if obs.on_ground && !mode.allowed_on_ground() {
+            return CommandOutcome::denied(format!("{mode} refused: on the ground; take off in TAKEOFF mode"));
+        }
+        if mode == FlightMode::Manual && !obs.on_ground {
+            return CommandOutcome::denied("MANUAL refused in flight: no RC input");
+        }
+        if mode == FlightMode::Takeoff {
+            return self.enter_takeoff(None, obs);
+        }
+        self.takeoff = None;
         self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
         match mode {
             FlightMode::Auto => {

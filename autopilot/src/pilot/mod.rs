@@ -112,6 +112,7 @@ use crate::control::{
 use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
 mod builds;
 mod commands;
+mod ground;
 mod navigation;
 mod protection;
 mod settings;
@@ -134,6 +135,8 @@ pub struct Observation {
     /// Throttle the engine applies now, fraction 0..1 (ESC telemetry: the
     /// throttle actuator's position, which a failed engine does not follow).
     pub throttle_applied: f64,
+    /// Weight on the wheels: the aircraft stands or rolls on the runway.
+    pub on_ground: bool,
 }
 
 /// One step's result.
@@ -255,6 +258,10 @@ pub struct Autopilot {
     next_ticket: u64,
     /// Final outcomes of commands answered InProgress, oldest first.
     outcomes: VecDeque<(Ticket, CommandOutcome)>,
+    /// The motor is armed (an air start is armed; a ground start is not).
+    armed: bool,
+    /// TAKEOFF mode's climb-out, until the controller takes over.
+    takeoff: Option<ground::TakeoffRun>,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -322,6 +329,8 @@ impl Autopilot {
             generation: 0,
             next_ticket: 0,
             outcomes: VecDeque::new(),
+            armed: true,
+            takeoff: None,
         };
         pilot.sync_xi_param();
         if let Some(why) = fell_back {
@@ -477,6 +486,10 @@ impl Autopilot {
     /// guidance and, when its sample is due, the controller, and returns the
     /// actuator command to hold.
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
+        if let Some(out) = self.ground_step(obs) {
+            self.tick += 1;
+            return out;
+        }
         self.watch_engine(obs, dt);
         self.setpoints.step(dt);
         self.last_nav = nav_state(&obs.state);

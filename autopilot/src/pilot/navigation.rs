@@ -90,7 +90,10 @@ impl Autopilot {
         let min_radius = 1.1 * guidance::min_turn_radius(obs.state.airspeed, bank_limit.max(5f64.to_radians()));
         let nav = nav_state(&obs.state);
         match self.mode {
-            FlightMode::Loiter => {
+            FlightMode::Manual => None,
+            // Wings level during the climb-out; then circle where it ended.
+            FlightMode::Takeoff if self.takeoff.is_some() => None,
+            FlightMode::Takeoff | FlightMode::Loiter => {
                 Some(NavTarget::Loiter { center: self.mode_anchor, radius_m: loiter_radius.max(min_radius), clockwise: true })
             }
             FlightMode::Rtl => {

@@ -1,0 +1,121 @@
+//! On the ground and leaving it: arming as ArduPlane does it, MANUAL (idle
+//! without RC input), and TAKEOFF mode flying the takeoff law
+//! ([`crate::takeoff`]) until the takeoff altitude, where the longitudinal
+//! controller takes over from the state the climb reached and circles.
+
+use super::*;
+use crate::takeoff::{TakeoffPhase, TakeoffPlan};
+
+/// A takeoff under way.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct TakeoffRun {
+    pub plan: TakeoffPlan,
+    pub phase: TakeoffPhase,
+}
+
+impl Autopilot {
+    /// The vehicle starts on the runway: disarmed, in MANUAL, as ArduPlane boots.
+    pub fn start_on_ground(&mut self) {
+        self.armed = false;
+        self.mode = FlightMode::Manual;
+        self.takeoff = None;
+    }
+
+    /// The motor is armed.
+    pub fn armed(&self) -> bool {
+        self.armed
+    }
+
+    /// The takeoff's phase, while TAKEOFF mode is climbing out (None otherwise).
+    pub fn takeoff_phase(&self) -> Option<TakeoffPhase> {
+        self.takeoff.map(|t| t.phase)
+    }
+
+    /// Arms, or disarms on the ground (in the air only when forced, MAVLink's 21196).
+    pub(super) fn arm(&mut self, arm: bool, force: bool, obs: &Observation) -> CommandOutcome {
+        if arm == self.armed {
+            return CommandOutcome::Accepted;
+        }
+        if arm {
+            self.armed = true;
+            self.notify(Severity::Info, "Throttle armed".into());
+            return CommandOutcome::Accepted;
+        }
+        if !obs.on_ground && !force {
+            return CommandOutcome::failed("Disarm refused: flying (force with 21196)");
+        }
+        self.armed = false;
+        self.notify(Severity::Info, "Throttle disarmed".into());
+        CommandOutcome::Accepted
+    }
+
+    /// Enters TAKEOFF to `altitude_amsl_m` (None: `TKOFF_ALT` above home).
+    pub(super) fn enter_takeoff(&mut self, altitude_amsl_m: Option<f64>, obs: &Observation) -> CommandOutcome {
+        let above_home = self.params.get(names::TKOFF_ALT).unwrap_or(50.0);
+        let target = altitude_amsl_m.unwrap_or(self.home.altitude_amsl_m + above_home);
+        let limits = self.params.setpoint_limits();
+        if !(target.is_finite() && (limits.altitude_min_m..=limits.altitude_max_m).contains(&target)) {
+            return CommandOutcome::denied(format!(
+                "Takeoff refused: {target:.0} m outside ALT_MIN..ALT_MAX ({:.0}..{:.0} m)",
+                limits.altitude_min_m, limits.altitude_max_m
+            ));
+        }
+        let plan = TakeoffPlan {
+            throttle: self.params.get(names::TKOFF_THR_MAX).unwrap_or(100.0) / 100.0,
+            rotate_speed_mps: self.params.get(names::TKOFF_ROTATE_SPD).unwrap_or(0.0),
+            climb_pitch_rad: self.params.get(names::TKOFF_LVL_PITCH).unwrap_or(12.0).to_radians(),
+            target_altitude_amsl_m: target,
+            rest_pitch_rad: 0.0,
+        };
+        let phase = if obs.on_ground { TakeoffPhase::Roll } else { TakeoffPhase::Climb };
+        self.takeoff = Some(TakeoffRun { plan, phase });
+        self.mode = FlightMode::Takeoff;
+        self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
+        let heading_deg = obs.state.heading.to_degrees().rem_euclid(360.0);
+        self.notify(
+            Severity::Info,
+            format!("Takeoff to {:.0}m heading {heading_deg:.1} deg", target - self.home.altitude_amsl_m),
+        );
+        CommandOutcome::Accepted
+    }
+
+    /// The step's command while the autopilot is not flying its controller: idle
+    /// when disarmed or in MANUAL, the takeoff law while TAKEOFF climbs out. None
+    /// when the controller flies.
+    pub(super) fn ground_step(&mut self, obs: &Observation) -> Option<PilotOutput> {
+        let idle = ActuatorCommand { elevator: 0.0, throttle: 0.0, xi: self.xi_command, bank: 0.0 };
+        if !self.armed || self.mode == FlightMode::Manual {
+            self.held = idle;
+            self.guidance = None;
+            return Some(PilotOutput { command: idle, ran_controller: false, status: self.status });
+        }
+        let mut run = self.takeoff?;
+        run.phase = run.plan.advance(&self.aircraft, obs.xi, &obs.state, run.phase);
+        if run.phase == TakeoffPhase::Complete {
+            self.takeoff = None;
+            self.hand_over_after_takeoff(obs, run.plan.target_altitude_amsl_m);
+            return None;
+        }
+        self.takeoff = Some(run);
+        let out = run.plan.command(&self.aircraft, obs.xi, &obs.state, run.phase);
+        self.held = ActuatorCommand { elevator: out.elevator, throttle: out.throttle, ..idle };
+        self.guidance = None;
+        Some(PilotOutput { command: self.held, ran_controller: false, status: self.status })
+    }
+
+    /// The controller takes the aircraft from where the climb-out left it, levels at
+    /// the takeoff altitude, and the mode circles there.
+    fn hand_over_after_takeoff(&mut self, obs: &Observation, target_m: f64) {
+        let climb_rate = obs.state.airspeed * obs.state.flight_path_angle().sin();
+        self.setpoints.restart_at(obs.state.altitude, obs.state.airspeed, climb_rate);
+        if let Err(e) = self.setpoints.set_altitude(&self.aircraft, target_m, obs.xi, self.xi_command) {
+            self.notify(Severity::Warning, format!("Takeoff altitude refused: {e}"));
+        }
+        let cruise = self.params.get(names::ARSPD_CRUISE).unwrap_or(40.0);
+        if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
+            self.notify(Severity::Warning, format!("Takeoff: cruise airspeed refused: {e}"));
+        }
+        self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
+        self.notify(Severity::Info, format!("Takeoff complete at {:.0}m", obs.state.altitude - self.home.altitude_amsl_m));
+    }
+}

@@ -1,0 +1,87 @@
+//! A ground start flown through the `Vehicle` contract, as the bridge drives it:
+//! on the runway at home, disarmed, MANUAL; arming and disarming as ArduPlane
+//! does; TAKEOFF mode rolling, rotating, climbing out to TKOFF_ALT and circling.
+
+use autopilot::takeoff::TakeoffPhase;
+use autopilot::vehicle::{CommandOutcome, FlightMode, Home, Notice, Vehicle, VehicleCommand};
+use missions::Start;
+use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
+use sim::Aircraft;
+
+/// The home ArduPlane's reference measurements were made at (CMAC, 584 m, 353 deg).
+fn cmac() -> Home {
+    Home { lat_deg: -35.363261, lon_deg: 149.16523, altitude_amsl_m: 584.0, heading_rad: 353f64.to_radians() }
+}
+
+fn on_ground(xi: f64) -> SimVehicle {
+    let setup = VehicleSetup { home: cmac(), start: Start::Ground, xi, ..VehicleSetup::paper(Aircraft::default_aircraft()) };
+    SimVehicle::new(setup).unwrap()
+}
+
+fn fly(v: &mut SimVehicle, seconds: f64, notices: &mut Vec<Notice>) {
+    for _ in 0..(seconds / STEP_S).round() as usize {
+        v.step();
+        while let Some(n) = v.poll_notice() {
+            notices.push(n);
+        }
+    }
+}
+
+#[test]
+fn a_ground_start_waits_disarmed_in_manual_and_stays_put() {
+    let mut v = on_ground(0.0);
+    let mut notices = Vec::new();
+    fly(&mut v, 5.0, &mut notices);
+    let t = v.telemetry();
+    assert_eq!((t.mode, t.armed, t.in_air), (FlightMode::Manual, false, false));
+    assert_eq!((t.altitude_amsl_m, t.airspeed_mps, t.downrange_m), (584.0, 0.0, 0.0));
+    assert!((t.heading_rad - 353f64.to_radians()).abs() < 1e-9);
+    assert!((t.lat_deg - cmac().lat_deg).abs() < 1e-12 && (t.lon_deg - cmac().lon_deg).abs() < 1e-12);
+    // Flying modes need the aircraft in the air; MANUAL and TAKEOFF do not.
+    assert!(matches!(v.command(VehicleCommand::SetMode(FlightMode::Cruise)), CommandOutcome::Denied { .. }));
+    // Arming in MANUAL leaves the engine at idle (no RC input): still at rest.
+    assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+    fly(&mut v, 3.0, &mut notices);
+    assert!(v.telemetry().armed && v.telemetry().airspeed_mps == 0.0);
+    assert!(notices.iter().any(|n| n.text == "Throttle armed"), "{notices:?}");
+    assert_eq!(v.command(VehicleCommand::Arm { arm: false, force: false }), CommandOutcome::Accepted, "disarm on the ground");
+    assert!(!v.telemetry().armed);
+}
+
+/// Arm, TAKEOFF: the roll, the liftoff, the climb-out to TKOFF_ALT (50 m above home) and
+/// the circle there; disarming in the air is refused unless forced.
+#[test]
+fn takeoff_mode_climbs_to_tkoff_alt_and_circles() {
+    let mut v = on_ground(0.0);
+    let mut notices = Vec::new();
+    assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Takeoff)), CommandOutcome::Accepted);
+    assert_eq!(v.autopilot().takeoff_phase(), Some(TakeoffPhase::Roll));
+    fly(&mut v, 10.0, &mut notices);
+    assert!(v.telemetry().in_air == false && v.telemetry().airspeed_mps > 10.0, "rolling: {:?}", v.telemetry().airspeed_mps);
+    let mut lowest_airborne = f64::INFINITY;
+    for _ in 0..60 {
+        fly(&mut v, 1.0, &mut notices);
+        let t = v.telemetry();
+        if t.in_air {
+            lowest_airborne = lowest_airborne.min(t.airspeed_mps);
+        }
+        if v.autopilot().takeoff_phase().is_none() {
+            break;
+        }
+    }
+    assert!(v.autopilot().takeoff_phase().is_none(), "climb-out done: {:?}", v.telemetry());
+    assert!(notices.iter().any(|n| n.text.starts_with("Takeoff to 50m heading 353.0 deg")), "{notices:?}");
+    assert!(notices.iter().any(|n| n.text.starts_with("Liftoff at")), "{notices:?}");
+    fly(&mut v, 60.0, &mut notices);
+    let t = v.telemetry();
+    assert_eq!(t.mode, FlightMode::Takeoff);
+    assert!((t.relative_altitude_m() - 50.0).abs() < 5.0, "holds TKOFF_ALT: {:.1} m", t.relative_altitude_m());
+    assert!(t.roll_rad.abs() > 5f64.to_radians(), "circling: bank {:.1} deg", t.roll_rad.to_degrees());
+    assert!(lowest_airborne > 30.0, "never slow in the air: {lowest_airborne:.1} m/s");
+    assert!(!notices.iter().any(|n| n.text.contains("STALL") || n.text.contains("Model limit")), "{notices:?}");
+    assert!(matches!(v.command(VehicleCommand::Arm { arm: false, force: false }), CommandOutcome::Failed { .. }));
+    assert!(v.telemetry().armed);
+    assert_eq!(v.command(VehicleCommand::Arm { arm: false, force: true }), CommandOutcome::Accepted, "forced");
+    assert!(!v.telemetry().armed);
+}
