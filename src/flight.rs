@@ -364,12 +364,20 @@ impl<'a> FlightSetup<'a> {
         setup.params.push((names::CTRL_TYPE.to_owned(), ctrl));
         setup.mission = None;
         let home = setup.home;
+        let ground_start = setup.start == missions::Start::Ground;
         let mut vehicle = SimVehicle::new(setup).map_err(|e| FlightError::Mission(e.to_string()))?;
         let refused =
             |what: &str, o: CommandOutcome| FlightError::Mission(format!("{what}: {}", o.reason().unwrap_or("refused")));
         match vehicle.command(VehicleCommand::SetMission(mission.clone())) {
             CommandOutcome::Accepted => {}
             o => return Err(refused("loading", o)),
+        }
+        // From the runway the operator arms first; AUTO then takes off (NAV_TAKEOFF).
+        if ground_start {
+            match vehicle.command(VehicleCommand::Arm { arm: true, force: false }) {
+                CommandOutcome::Accepted => {}
+                o => return Err(refused("arming", o)),
+            }
         }
         match vehicle.command(VehicleCommand::SetMode(FlightMode::Auto)) {
             CommandOutcome::Accepted => {}

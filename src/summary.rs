@@ -102,8 +102,36 @@ pub struct ControllerSummary {
     pub simulated_s: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lpv_difference: Option<LpvDifference>,
+    /// Liftoffs and touchdowns, in time order (none for a flight that stays in the air).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub ground_contacts: Vec<GroundContact>,
     pub criteria: Vec<CriterionResult>,
     pub passed: bool,
+}
+
+/// A liftoff or touchdown of the flight, from the world's events.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum GroundContact {
+    Liftoff { time_s: f64, airspeed_mps: f64, ground_roll_m: f64, xi: f64 },
+    Touchdown { time_s: f64, sink_rate_mps: f64, airspeed_mps: f64, hard: bool },
+}
+
+/// The flight's liftoffs and touchdowns.
+pub fn ground_contacts(events: &[FlightEvent]) -> Vec<GroundContact> {
+    let hard_at = |t: f64| events.iter().any(|e| matches!(e, FlightEvent::HardTouchdown { time_s, .. } if *time_s == t));
+    events
+        .iter()
+        .filter_map(|e| match *e {
+            FlightEvent::Liftoff { airspeed_mps, ground_roll_m, xi, time_s } => {
+                Some(GroundContact::Liftoff { time_s, airspeed_mps, ground_roll_m, xi })
+            }
+            FlightEvent::Touchdown { sink_rate_mps, airspeed_mps, time_s, .. } => {
+                Some(GroundContact::Touchdown { time_s, sink_rate_mps, airspeed_mps, hard: hard_at(time_s) })
+            }
+            _ => None,
+        })
+        .collect()
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -385,6 +413,7 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
         },
         simulated_s,
         lpv_difference,
+        ground_contacts: ground_contacts(&rec.events),
         passed: criteria.iter().all(|c| c.passed),
         criteria,
     }

@@ -63,6 +63,9 @@ pub enum DoAction {
     ChangeAltitude { altitude_m: f64 },
     /// New morphing-ratio command.
     SetMorph { xi: f64 },
+    /// Take off (or, in the air, climb) to `altitude_m` AMSL at `pitch_deg` (0: the
+    /// default); the item completes when the pilot calls [`MissionExecutor::takeoff_complete`].
+    Takeoff { pitch_deg: f64, altitude_m: f64 },
 }
 
 /// What the executor asks for this step.
@@ -196,6 +199,14 @@ impl MissionExecutor {
         Ne::new(n, e)
     }
 
+    /// The takeoff the current NAV_TAKEOFF asked for is done: on to the next item.
+    pub fn takeoff_complete(&mut self, nav: &NavState) {
+        if matches!(self.mission.items.get(self.current), Some(MissionCommand::Takeoff { .. })) {
+            self.leg_from = nav.position;
+            self.advance();
+        }
+    }
+
     /// Completes the current item and moves to the next.
     fn advance(&mut self) {
         self.emit_reached(self.current);
@@ -299,6 +310,19 @@ impl MissionExecutor {
                         self.hold = NavTarget::Loiter { center: home, radius_m: radius, clockwise: true };
                         out.target = self.hold;
                     }
+                    return out;
+                }
+                MissionCommand::Takeoff { pitch_deg, altitude_m } => {
+                    // Straight on while the pilot flies the takeoff; it says when done.
+                    if starting {
+                        if out.action.is_some() {
+                            self.item = None;
+                            return out;
+                        }
+                        out.action = Some(DoAction::Takeoff { pitch_deg, altitude_m });
+                        self.hold = straight_on(nav);
+                    }
+                    out.target = self.hold;
                     return out;
                 }
                 MissionCommand::ChangeSpeed { airspeed_mps } => {

@@ -15,6 +15,7 @@
 //! | NAV_LOITER_TURNS 18 | turns | heading required (ignored) | radius m | xtrack (ignored) | lat, lon | alt |
 //! | NAV_LOITER_TIME 19 | time s | heading required (ignored) | radius m | xtrack (ignored) | lat, lon | alt |
 //! | NAV_RETURN_TO_LAUNCH 20 | - | - | - | - | - | - |
+//! | NAV_TAKEOFF 22 | climb-out pitch deg (0: `TKOFF_LVL_PITCH`) | - | - | yaw (ignored) | lat, lon (ignored) | alt (in the item's frame) |
 //! | CONDITION_DELAY 112 | delay s | - | - | - | - | - |
 //! | DO_JUMP 177 | target seq | repeat (-1 = for ever, kept as 65535) | - | - | - | - |
 //! | DO_CHANGE_SPEED 178 | speed type 0 air / 1 ground (flown as air) | speed m/s (-2 = cruise) | - | - | - | - |
@@ -40,6 +41,7 @@ pub mod cmd {
     pub const NAV_LOITER_TURNS: u16 = 18;
     pub const NAV_LOITER_TIME: u16 = 19;
     pub const NAV_RETURN_TO_LAUNCH: u16 = 20;
+    pub const NAV_TAKEOFF: u16 = 22;
     pub const CONDITION_DELAY: u16 = 112;
     pub const DO_JUMP: u16 = 177;
     pub const DO_CHANGE_SPEED: u16 = 178;
@@ -142,6 +144,7 @@ pub fn from_raw(raw: &RawItem, ctx: &ItemContext) -> Result<MissionCommand, Item
             MissionCommand::LoiterTime { lat_deg, lon_deg, altitude_m, radius_m: p[2], time_s: p[0] }
         }
         cmd::NAV_RETURN_TO_LAUNCH => MissionCommand::ReturnToLaunch,
+        cmd::NAV_TAKEOFF => MissionCommand::Takeoff { pitch_deg: p[0], altitude_m: altitude_amsl(c, raw.frame, p[6], ctx)? },
         cmd::CONDITION_DELAY => MissionCommand::Delay { delay_s: p[0] },
         cmd::DO_JUMP => {
             let first = f64::from(ctx.first_seq);
@@ -230,6 +233,9 @@ pub fn to_raw(command: &MissionCommand, first_seq: u16) -> RawItem {
             positional(cmd::NAV_LOITER_TURNS, turns, 0.0, radius_m, lat_deg, lon_deg, altitude_m)
         }
         MissionCommand::ReturnToLaunch => other(cmd::NAV_RETURN_TO_LAUNCH, [0.0; 7]),
+        MissionCommand::Takeoff { pitch_deg, altitude_m } => {
+            RawItem { command: cmd::NAV_TAKEOFF, frame: frame::GLOBAL, params: [pitch_deg, 0.0, 0.0, nan, 0.0, 0.0, altitude_m] }
+        }
         MissionCommand::ChangeSpeed { airspeed_mps } => {
             other(cmd::DO_CHANGE_SPEED, [0.0, airspeed_mps, -1.0, 0.0, 0.0, 0.0, 0.0])
         }
@@ -263,7 +269,7 @@ pub fn param_of(command: u16, field: &str) -> Option<u8> {
         (_, "altitude") => 7,
         (_, "acceptance radius") => 2,
         (_, "loiter radius") => 3,
-        (_, "loiter time" | "turns" | "delay") => 1,
+        (_, "loiter time" | "turns" | "delay" | "pitch") => 1,
         (_, "airspeed") => 2,
         (cmd::DO_SET_SERVO, "xi") => 2,
         (_, "xi") => 1,

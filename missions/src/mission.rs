@@ -23,6 +23,9 @@ pub enum MissionCommand {
     LoiterTurns { lat_deg: f64, lon_deg: f64, altitude_m: f64, radius_m: f64, turns: f64 },
     /// MAV_CMD_NAV_RETURN_TO_LAUNCH.
     ReturnToLaunch,
+    /// MAV_CMD_NAV_TAKEOFF: roll, rotate and climb out at `pitch_deg` (0: the
+    /// vehicle's default) to `altitude_m` AMSL; in the air, climb to it.
+    Takeoff { pitch_deg: f64, altitude_m: f64 },
     /// MAV_CMD_DO_CHANGE_SPEED (airspeed).
     ChangeSpeed { airspeed_mps: f64 },
     /// MAV_CMD_DO_CHANGE_ALTITUDE.
@@ -34,6 +37,9 @@ pub enum MissionCommand {
     /// MAV_CMD_DO_JUMP: go back to item `target` (mission numbering), `repeat` more times.
     Jump { target: u16, repeat: u16 },
 }
+
+/// Steepest climb-out pitch a NAV_TAKEOFF may ask, deg (the vehicle's TKOFF_LVL_PITCH range).
+pub const TAKEOFF_PITCH_MAX_DEG: f64 = 20.0;
 
 /// The envelope a mission is checked against (the vehicle's setpoint limits).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -129,6 +135,10 @@ impl Mission {
                     range("turns", turns, 0.0, 1000.0)?;
                 }
                 MissionCommand::ReturnToLaunch => {}
+                MissionCommand::Takeoff { pitch_deg, altitude_m } => {
+                    range("pitch", pitch_deg, 0.0, TAKEOFF_PITCH_MAX_DEG)?;
+                    range("altitude", altitude_m, limits.altitude_min_m, limits.altitude_max_m)?;
+                }
                 MissionCommand::ChangeSpeed { airspeed_mps } => {
                     range("airspeed", airspeed_mps, limits.airspeed_min_mps, limits.airspeed_max_mps)?;
                 }

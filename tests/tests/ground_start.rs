@@ -85,3 +85,32 @@ fn takeoff_mode_climbs_to_tkoff_alt_and_circles() {
     assert_eq!(v.command(VehicleCommand::Arm { arm: false, force: true }), CommandOutcome::Accepted, "forced");
     assert!(!v.telemetry().armed);
 }
+
+/// `missions/examples/takeoff.toml` headless: from the runway, NAV_TAKEOFF in AUTO,
+/// then the waypoint; it passes, lifts off once, and never touches down. Flown at
+/// xi = 1 (the file's) and xi = 0: the long span lifts off slower after a shorter roll.
+#[test]
+fn the_takeoff_scenario_passes_and_the_long_span_rolls_shorter() {
+    use autopilot::control::ControllerKind;
+    use morphsim::flight::{FlightSetup, Preset};
+    use morphsim::summary::{summary, GroundContact};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/examples/takeoff.toml");
+    let mut rolls = Vec::new();
+    for xi in [1.0, 0.0] {
+        let mut sc = missions::Scenario::from_file(&path).unwrap();
+        sc.initial.xi = xi;
+        sc.duration_s = 110.0; // the waypoint is reached at 90 s
+        let rec =
+            FlightSetup::new(&sc, &Aircraft::default_aircraft(), 1, Preset::Default).unwrap().fly(ControllerKind::Mpc).unwrap();
+        let s = summary(&sc, std::slice::from_ref(&rec));
+        let c = &s.controllers["mpc"];
+        assert!(s.passed, "xi {xi}: {:?}", c.criteria);
+        let [GroundContact::Liftoff { airspeed_mps, ground_roll_m, .. }] = c.ground_contacts[..] else {
+            panic!("xi {xi}: one liftoff, no touchdown: {:?}", c.ground_contacts)
+        };
+        println!("xi {xi}: liftoff at {airspeed_mps:.1} m/s after a {ground_roll_m:.0} m roll");
+        rolls.push((airspeed_mps, ground_roll_m));
+    }
+    let [(v1, roll1), (v0, roll0)] = rolls[..] else { unreachable!() };
+    assert!(v1 < v0 - 5.0 && roll1 < 0.7 * roll0, "xi 1: {v1:.1} m/s {roll1:.0} m; xi 0: {v0:.1} m/s {roll0:.0} m");
+}

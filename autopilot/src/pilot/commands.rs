@@ -86,6 +86,17 @@ impl Autopilot {
     }
 
     pub(super) fn set_mode(&mut self, mode: FlightMode, obs: &Observation) -> CommandOutcome {
+        if obs.on_ground && mode == FlightMode::Auto {
+            if self.mission.mission().items.is_empty() {
+                return CommandOutcome::failed("AUTO refused: no mission loaded");
+            }
+            self.mission.start(&nav_state(&obs.state));
+            let outcome = self.auto_on_ground(obs);
+            if outcome == CommandOutcome::Accepted {
+                self.mode = FlightMode::Auto;
+            }
+            return outcome;
+        }
         if obs.on_ground && !mode.allowed_on_ground() {
             return CommandOutcome::denied(format!("{mode} refused: on the ground; take off in TAKEOFF mode"));
         }

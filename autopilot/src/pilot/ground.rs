@@ -4,6 +4,8 @@
 //! controller takes over from the state the climb reached and circles.
 
 use super::*;
+use missions::MissionCommand;
+
 use crate::takeoff::{TakeoffPhase, TakeoffPlan};
 
 /// A takeoff under way.
@@ -51,6 +53,22 @@ impl Autopilot {
 
     /// Enters TAKEOFF to `altitude_amsl_m` (None: `TKOFF_ALT` above home).
     pub(super) fn enter_takeoff(&mut self, altitude_amsl_m: Option<f64>, obs: &Observation) -> CommandOutcome {
+        let outcome = self.start_takeoff(altitude_amsl_m, None, obs);
+        if outcome == CommandOutcome::Accepted {
+            self.mode = FlightMode::Takeoff;
+        }
+        outcome
+    }
+
+    /// Starts the takeoff law (TAKEOFF mode, or AUTO's NAV_TAKEOFF) to
+    /// `altitude_amsl_m` (None: `TKOFF_ALT` above home) at `pitch_deg` (None:
+    /// `TKOFF_LVL_PITCH`): the roll on the ground, the climb-out in the air.
+    pub(super) fn start_takeoff(
+        &mut self,
+        altitude_amsl_m: Option<f64>,
+        pitch_deg: Option<f64>,
+        obs: &Observation,
+    ) -> CommandOutcome {
         let above_home = self.params.get(names::TKOFF_ALT).unwrap_or(50.0);
         let target = altitude_amsl_m.unwrap_or(self.home.altitude_amsl_m + above_home);
         let limits = self.params.setpoint_limits();
@@ -60,16 +78,16 @@ impl Autopilot {
                 limits.altitude_min_m, limits.altitude_max_m
             ));
         }
+        let pitch_deg = pitch_deg.unwrap_or_else(|| self.params.get(names::TKOFF_LVL_PITCH).unwrap_or(12.0));
         let plan = TakeoffPlan {
             throttle: self.params.get(names::TKOFF_THR_MAX).unwrap_or(100.0) / 100.0,
             rotate_speed_mps: self.params.get(names::TKOFF_ROTATE_SPD).unwrap_or(0.0),
-            climb_pitch_rad: self.params.get(names::TKOFF_LVL_PITCH).unwrap_or(12.0).to_radians(),
+            climb_pitch_rad: pitch_deg.to_radians(),
             target_altitude_amsl_m: target,
             rest_pitch_rad: 0.0,
         };
         let phase = if obs.on_ground { TakeoffPhase::Roll } else { TakeoffPhase::Climb };
         self.takeoff = Some(TakeoffRun { plan, phase });
-        self.mode = FlightMode::Takeoff;
         self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
         let heading_deg = obs.state.heading.to_degrees().rem_euclid(360.0);
         self.notify(
@@ -77,6 +95,18 @@ impl Autopilot {
             format!("Takeoff to {:.0}m heading {heading_deg:.1} deg", target - self.home.altitude_amsl_m),
         );
         CommandOutcome::Accepted
+    }
+
+    /// AUTO on the runway: only a mission whose current item is NAV_TAKEOFF, which
+    /// starts at once.
+    pub(super) fn auto_on_ground(&mut self, obs: &Observation) -> CommandOutcome {
+        let current = usize::from(self.mission.current_item());
+        match self.mission.mission().items.get(current) {
+            Some(&MissionCommand::Takeoff { pitch_deg, altitude_m }) => {
+                self.start_takeoff(Some(altitude_m), (pitch_deg > 0.0).then_some(pitch_deg), obs)
+            }
+            _ => CommandOutcome::denied("AUTO refused on the ground: the current item is not NAV_TAKEOFF"),
+        }
     }
 
     /// The step's command while the autopilot is not flying its controller: idle
@@ -116,6 +146,9 @@ impl Autopilot {
             self.notify(Severity::Warning, format!("Takeoff: cruise airspeed refused: {e}"));
         }
         self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
+        if self.mode == FlightMode::Auto {
+            self.mission.takeoff_complete(&nav_state(&obs.state));
+        }
         self.notify(Severity::Info, format!("Takeoff complete at {:.0}m", obs.state.altitude - self.home.altitude_amsl_m));
     }
 }

@@ -144,6 +144,9 @@ impl Autopilot {
                 self.setpoints.set_altitude(&self.aircraft, altitude_m, obs.xi, self.xi_command).err().map(|e| e.to_string())
             }
             DoAction::SetMorph { xi } => self.set_xi(xi, obs).reason().map(str::to_owned),
+            DoAction::Takeoff { pitch_deg, altitude_m } => {
+                self.start_takeoff(Some(altitude_m), (pitch_deg > 0.0).then_some(pitch_deg), obs).reason().map(str::to_owned)
+            }
         };
         if let Some(why) = refused {
             self.notify(Severity::Warning, format!("Mission action refused: {why}"));
