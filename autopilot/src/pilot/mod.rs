@@ -8,12 +8,20 @@
 //! - CRUISE, FBWB: hold the altitude at mode entry and the current airspeed
 //!   target, wings level (so the heading too); altitude and airspeed commands
 //!   replace the held values.
-//! - LOITER: as CRUISE, circling the point of mode entry (`WP_LOITER_RAD`, clockwise).
-//! - GUIDED: fly the commanded altitude and airspeed, wings level.
+//! - LOITER: as CRUISE, circling the point of mode entry (`WP_LOITER_RAD`; negative
+//!   counter-clockwise, as ArduPlane).
+//! - GUIDED: fly to the commanded point ([`VehicleCommand::FlyTo`]) with the L1
+//!   guidance and circle it (the command's radius, else `WP_LOITER_RAD`; negative
+//!   counter-clockwise), at the commanded altitude and airspeed. Entered without a
+//!   point it circles the point of entry at the altitude of entry, as ArduPlane.
+//!   A point farther than [`crate::vehicle::GUIDED_DISTANCE_MAX_M`] from home, not
+//!   finite, or at an altitude the envelope refuses is denied and nothing changes.
 //! - RTL: fly the leg to home at the current altitude and the cruise airspeed
 //!   `ARSPD_CRUISE`, then circle home (`WP_LOITER_RAD`).
 //! - AUTO: fly the loaded mission ([`crate::mission_exec`]); refused without one.
-//!   At the mission's end the aircraft circles where it ended.
+//!   At the mission's end the aircraft circles where it ended ([`MissionEnd::Loiter`])
+//!   or, as ArduPlane, switches to RTL ([`MissionEnd::Rtl`], "Mission complete,
+//!   changing mode to RTL").
 //!
 //! Lateral guidance ([`crate::guidance`], L1) gives the bank command. Its limit is
 //! the smaller of `ROLL_LIMIT_DEG`, the airframe's bank limit and the bank whose
@@ -118,11 +126,12 @@ mod protection;
 mod settings;
 
 use builds::{Change, PendingBuild};
-use navigation::nav_state;
+use navigation::{nav_state, GuidedCircle};
 use settings::{controller_settings, param, setpoint_settings};
 
 use crate::vehicle::{
-    names, CommandOutcome, FlightMode, Home, Notice, ParamTable, Severity, SystemHealth, Ticket, TrackedSetpoints, VehicleCommand,
+    names, CommandOutcome, FlightMode, Home, MissionEnd, Notice, ParamTable, Severity, SystemHealth, Ticket, TrackedSetpoints,
+    VehicleCommand,
 };
 
 /// What the autopilot knows of the aircraft at one step.
@@ -232,6 +241,10 @@ pub struct Autopilot {
     mode_anchor: Ne,
     /// RTL has reached home and circles it.
     rtl_home_reached: bool,
+    /// The point GUIDED flies to and circles.
+    guided: GuidedCircle,
+    /// What AUTO does after the last item.
+    mission_end: MissionEnd,
     /// The last guidance step (None when flying wings level).
     guidance: Option<GuidanceOutput>,
     /// Position and velocity at the last step.
@@ -314,6 +327,8 @@ impl Autopilot {
             mission: MissionExecutor::new(Home::default().tangent_plane()),
             mode_anchor: Ne::default(),
             rtl_home_reached: false,
+            guided: GuidedCircle::default(),
+            mission_end: MissionEnd::default(),
             guidance: None,
             last_nav: nav_state(&initial.state),
             solver_fault: false,
