@@ -40,7 +40,7 @@
 //! component id 1, `base_mode` with CUSTOM_MODE_ENABLED, SAFETY_ARMED when armed and
 //! GUIDED/AUTO flags by mode; `custom_mode` uses ArduPlane numbers (FBWB 6, CRUISE 7,
 //! AUTO 10, RTL 11, LOITER 12, GUIDED 15). Receives MAVLink 1 and 2, sends 2. The
-//! vehicle starts in the air, armed, in CRUISE.
+//! vehicle starts in the air, armed, in CRUISE (or, started on the ground, disarmed in MANUAL).
 //!
 //! # Messages sent
 //! Streamed (default Hz): HEARTBEAT (1, at least 1 Hz on the wall clock whatever is

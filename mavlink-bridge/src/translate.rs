@@ -424,6 +424,28 @@ mod tests {
 
     const NAN: f32 = f32::NAN;
 
+    /// NAV_TAKEOFF and NAV_LAND as ArduPlane answers them, and as commands under the
+    /// generic identity (relative COMMAND_INT frames count from home).
+    #[test]
+    fn takeoff_and_land_by_identity() {
+        let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
+        let params = ParamTable::with_defaults();
+        let takeoff = cmd(MavCmd::MAV_CMD_NAV_TAKEOFF, [0.0, 0.0, 0.0, NAN, NAN, NAN, 50.0]);
+        let as_int = RawCommand { frame: Some(6), ..takeoff };
+        let plane = |c: &RawCommand| translate(c, &t, &params, Identity::ArdupilotPlane);
+        let generic = |c: &RawCommand| translate(c, &t, &params, Identity::Generic);
+        assert!(matches!(plane(&takeoff), Action::Reply(MavResult::MAV_RESULT_FAILED, Some(r)) if r.contains("TAKEOFF mode")));
+        assert!(matches!(plane(&as_int), Action::Reply(MavResult::MAV_RESULT_DENIED, Some(_))));
+        assert_eq!(generic(&takeoff), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(50.0) }));
+        let above_home = Home::default().altitude_amsl_m + 50.0;
+        assert_eq!(generic(&as_int), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(above_home) }));
+        let default_alt = cmd(MavCmd::MAV_CMD_NAV_TAKEOFF, [NAN; 7]);
+        assert_eq!(generic(&default_alt), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: None }));
+        let land = cmd(MavCmd::MAV_CMD_NAV_LAND, [NAN; 7]);
+        assert_eq!(plane(&land), Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None));
+        assert_eq!(generic(&land), Action::Vehicle(VehicleCommand::Land));
+    }
+
     #[test]
     fn altitude_frames() {
         let home = Home::default().altitude_amsl_m;

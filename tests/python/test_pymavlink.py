@@ -170,15 +170,17 @@ def test_below_stall_airspeed_denied_with_the_whole_reason(server):
     assert abs(latest(m, "VFR_HUD").airspeed - 40.0) < 0.5
 
 
-def test_disarm_takeoff_land_denied_in_the_air(server):
+def test_disarm_takeoff_land_in_the_air_as_arduplane(server):
     m = connect(server)
-    for cmd in [mav.MAV_CMD_NAV_TAKEOFF, mav.MAV_CMD_NAV_LAND]:
+    # ArduPlane: NAV_TAKEOFF as COMMAND_LONG FAILED (TAKEOFF is a mode), NAV_LAND UNSUPPORTED.
+    for cmd, result in [(mav.MAV_CMD_NAV_TAKEOFF, mav.MAV_RESULT_FAILED), (mav.MAV_CMD_NAV_LAND, mav.MAV_RESULT_UNSUPPORTED)]:
         command(m, cmd)
         a = ack_for(m, cmd)
-        assert a is not None and a.result == mav.MAV_RESULT_DENIED
+        assert a is not None and a.result == result, (cmd, a)
     command(m, mav.MAV_CMD_COMPONENT_ARM_DISARM, 0)
     a = ack_for(m, mav.MAV_CMD_COMPONENT_ARM_DISARM)
-    assert a is not None and a.result == mav.MAV_RESULT_DENIED
+    assert a is not None and a.result == mav.MAV_RESULT_FAILED, "no disarm in the air unless forced"
+    assert latest(m, "HEARTBEAT").base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED
     command(m, mav.MAV_CMD_COMPONENT_ARM_DISARM, 1)
     a = ack_for(m, mav.MAV_CMD_COMPONENT_ARM_DISARM)
     assert a is not None and a.result == mav.MAV_RESULT_ACCEPTED

@@ -130,12 +130,13 @@ async fn out_of_range_and_nan_are_denied_with_a_reason_and_no_change() {
     let acks = h.acks_during(Duration::from_millis(400)).await;
     assert_eq!(acks.iter().map(|a| a.1).collect::<Vec<_>>(), vec![ACCEPTED]);
 
-    // Takeoff and disarm are refused in the air; AUTO has no mission yet.
+    // As ArduPlane: NAV_TAKEOFF as COMMAND_LONG fails (TAKEOFF is a mode there),
+    // disarming in the air fails unless forced; AUTO has no mission yet.
     h.send_v2(&command(MavCmd::MAV_CMD_NAV_TAKEOFF, [0.0; 7], 0)).await;
     h.send_v2(&command(MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, [0.0; 7], 0)).await;
     h.send_v2(&command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 10.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
     let results: Vec<_> = h.acks_during(Duration::from_millis(600)).await.iter().map(|a| (a.0, a.1)).collect();
-    assert_eq!(results, vec![(22, DENIED), (400, DENIED), (176, FAILED)]);
+    assert_eq!(results, vec![(22, FAILED), (400, FAILED), (176, FAILED)]);
     h.stop().await;
 }
 
