@@ -87,7 +87,10 @@ fn refusals_name_the_limit_and_change_nothing() {
     // 30 m/s is below the short wing's stall at 5000 m; the reason says so.
     let outcome = v.command(VehicleCommand::SetAirspeed { airspeed_mps: 30.0 });
     assert!(outcome.reason().unwrap().contains("stall"), "{outcome:?}");
-    assert!(matches!(v.command(VehicleCommand::Arm { arm: false, force: false }), CommandOutcome::Denied { .. }));
+    assert!(
+        matches!(v.command(VehicleCommand::Arm { arm: false, force: false }), CommandOutcome::Failed { .. }),
+        "no disarm in the air"
+    );
     assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
 }
 
