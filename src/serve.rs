@@ -67,7 +67,7 @@ pub struct ServeArgs {
     #[arg(long, value_name = "FILE")]
     signing_key: Option<PathBuf>,
     /// Home, as ArduPilot SITL takes it: LAT,LON,ALT_M,HEADING_DEG (over the scenario's).
-    #[arg(long, value_name = "LAT,LON,ALT_M,HEADING_DEG")]
+    #[arg(long, value_name = "LAT,LON,ALT_M,HEADING_DEG", allow_hyphen_values = true)]
     home: Option<HomeLocation>,
     /// air: the scenario's initial condition, armed; ground: on the runway at home,
     /// pointing along its heading, disarmed (default: the scenario's, else air).
