@@ -58,7 +58,7 @@ fn takeoff_mode_climbs_to_tkoff_alt_and_circles() {
     assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Takeoff)), CommandOutcome::Accepted);
     assert_eq!(v.autopilot().takeoff_phase(), Some(TakeoffPhase::Roll));
     fly(&mut v, 10.0, &mut notices);
-    assert!(v.telemetry().in_air == false && v.telemetry().airspeed_mps > 10.0, "rolling: {:?}", v.telemetry().airspeed_mps);
+    assert!(!v.telemetry().in_air && v.telemetry().airspeed_mps > 10.0, "rolling: {:?}", v.telemetry().airspeed_mps);
     let mut lowest_airborne = f64::INFINITY;
     for _ in 0..60 {
         fly(&mut v, 1.0, &mut notices);
