@@ -32,7 +32,7 @@ use mavlink::dialects::ardupilotmega::{
     MavCmd, MavFrame, MavModeFlag, MavResult, PositionTargetTypemask, SET_POSITION_TARGET_GLOBAL_INT_DATA,
 };
 
-use crate::identity::{mode_from_custom, ModeRequest};
+use crate::identity::{mode_from_custom, Identity, ModeRequest};
 use crate::wire::RawCommand;
 
 /// What to do with a command.
@@ -101,8 +101,8 @@ const GARBAGE_GYRO_DPS: f64 = 5.0;
 /// MAVLink's magic number for "force" in COMPONENT_ARM_DISARM.
 const FORCE_MAGIC: f32 = 21196.0;
 
-/// Translates one command.
-pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamTable) -> Action {
+/// Translates one command, answering as the `identity` does where they differ.
+pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamTable, identity: Identity) -> Action {
     let p = cmd.params;
     match cmd.command {
         DO_SET_MODE => set_mode(p[0], p[1]),
@@ -113,7 +113,9 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
                 deny("arm: param1 must be 0 or 1")
             }
         }
-        NAV_TAKEOFF => Action::Vehicle(VehicleCommand::Takeoff),
+        NAV_TAKEOFF => takeoff(cmd, telemetry, identity),
+        // ArduPlane answers UNSUPPORTED (it lands from a mission's NAV_LAND).
+        NAV_LAND if identity == Identity::ArdupilotPlane => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None),
         NAV_LAND => Action::Vehicle(VehicleCommand::Land),
         NAV_RTL => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Rtl)),
         NAV_LOITER_UNLIM => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Loiter)),
@@ -252,6 +254,27 @@ fn message_id(p: f32) -> Option<u32> {
 }
 
 /// DO_SET_MODE / SET_MODE: base mode with CUSTOM_MODE_ENABLED and an ArduPlane number.
+/// MAV_CMD_NAV_TAKEOFF: a command on PX4-like autopilots (param7 the altitude,
+/// AMSL, or above home in a relative COMMAND_INT frame; NaN: `TKOFF_ALT`).
+/// ArduPlane takes off by mode only: FAILED as COMMAND_LONG, DENIED as
+/// COMMAND_INT, as it answers; the text says how instead.
+fn takeoff(cmd: &RawCommand, telemetry: &VehicleTelemetry, identity: Identity) -> Action {
+    if identity == Identity::ArdupilotPlane {
+        let result = if cmd.frame.is_some() { MavResult::MAV_RESULT_DENIED } else { MavResult::MAV_RESULT_FAILED };
+        return Action::Reply(result, Some("Takeoff: use TAKEOFF mode (13) or a mission".into()));
+    }
+    let z = f64::from(cmd.params[6]);
+    if z.is_nan() {
+        return Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: None });
+    }
+    let relative = matches!(cmd.frame, Some(3 | 6));
+    let altitude_amsl_m = if relative { telemetry.home.altitude_amsl_m + z } else { z };
+    if !altitude_amsl_m.is_finite() {
+        return deny("takeoff: altitude not finite");
+    }
+    Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(altitude_amsl_m) })
+}
+
 pub fn set_mode(base_mode: f32, custom: f32) -> Action {
     let custom_flag = f32::from(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED.bits());
     let base = if base_mode.is_finite() && (0.0..256.0).contains(&base_mode) {
@@ -398,15 +421,37 @@ mod tests {
 
     fn run(c: RawCommand) -> Action {
         let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
-        translate(&c, &t, &ParamTable::with_defaults())
+        translate(&c, &t, &ParamTable::with_defaults(), Identity::ArdupilotPlane)
     }
 
     const NAN: f32 = f32::NAN;
 
+    /// NAV_TAKEOFF and NAV_LAND as ArduPlane answers them, and as commands under the
+    /// generic identity (relative COMMAND_INT frames count from home).
+    #[test]
+    fn takeoff_and_land_by_identity() {
+        let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
+        let params = ParamTable::with_defaults();
+        let takeoff = cmd(MavCmd::MAV_CMD_NAV_TAKEOFF, [0.0, 0.0, 0.0, NAN, NAN, NAN, 50.0]);
+        let as_int = RawCommand { frame: Some(6), ..takeoff };
+        let plane = |c: &RawCommand| translate(c, &t, &params, Identity::ArdupilotPlane);
+        let generic = |c: &RawCommand| translate(c, &t, &params, Identity::Generic);
+        assert!(matches!(plane(&takeoff), Action::Reply(MavResult::MAV_RESULT_FAILED, Some(r)) if r.contains("TAKEOFF mode")));
+        assert!(matches!(plane(&as_int), Action::Reply(MavResult::MAV_RESULT_DENIED, Some(_))));
+        assert_eq!(generic(&takeoff), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(50.0) }));
+        let above_home = Home::default().altitude_amsl_m + 50.0;
+        assert_eq!(generic(&as_int), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(above_home) }));
+        let default_alt = cmd(MavCmd::MAV_CMD_NAV_TAKEOFF, [NAN; 7]);
+        assert_eq!(generic(&default_alt), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: None }));
+        let land = cmd(MavCmd::MAV_CMD_NAV_LAND, [NAN; 7]);
+        assert_eq!(plane(&land), Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None));
+        assert_eq!(generic(&land), Action::Vehicle(VehicleCommand::Land));
+    }
+
     #[test]
     fn a_mode_not_flown_names_itself_and_the_modes_there_are() {
         let Action::Reply(MavResult::MAV_RESULT_DENIED, Some(why)) = mode_action(19) else { panic!() };
-        assert_eq!(why, "Mode QLOITER not available: morphsim flies FBWB, CRUISE, GUIDED, LOITER, RTL, AUTO");
+        assert_eq!(why, "Mode QLOITER not available: morphsim flies FBWB, CRUISE, GUIDED, LOITER, RTL, AUTO, MANUAL, TAKEOFF");
     }
 
     #[test]
@@ -474,7 +519,9 @@ mod tests {
             });
         }
         let mut params = ParamTable::new(descriptors).unwrap();
-        let inject = |params: &ParamTable, p: [f32; 7]| translate(&cmd(MavCmd::MAV_CMD_INJECT_FAILURE, p), &t, params);
+        let inject = |params: &ParamTable, p: [f32; 7]| {
+            translate(&cmd(MavCmd::MAV_CMD_INJECT_FAILURE, p), &t, params, Identity::ArdupilotPlane)
+        };
         let motor_off = [101.0, 1.0, 0.0, NAN, NAN, NAN, NAN];
         assert!(
             matches!(inject(&params, motor_off), Action::Reply(MavResult::MAV_RESULT_DENIED, Some(r)) if r.contains("SIM_FAIL_EN"))
@@ -506,8 +553,11 @@ mod tests {
     fn modes_and_unknown() {
         let guided = run(cmd(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
         assert_eq!(guided, Action::Vehicle(VehicleCommand::SetMode(FlightMode::Guided)));
+        // MANUAL is the vehicle's to refuse in flight; FBWA is not flown at all.
         let manual = run(cmd(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
-        assert!(matches!(manual, Action::Reply(MavResult::MAV_RESULT_DENIED, _)));
+        assert_eq!(manual, Action::Vehicle(VehicleCommand::SetMode(FlightMode::Manual)));
+        let fbwa = run(cmd(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        assert!(matches!(fbwa, Action::Reply(MavResult::MAV_RESULT_DENIED, _)));
         let mut unknown = cmd(MavCmd::MAV_CMD_DO_SET_MODE, [0.0; 7]);
         unknown.command = 65000;
         assert_eq!(run(unknown), Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None));

@@ -27,6 +27,9 @@
 //!   ([`Aircraft::never_exceed_eas_mps`]) at once (a structural limit has no
 //!   dwell); it ends when back below.
 //!
+//! Ground contact (liftoff, touchdown, a hard touchdown) is found by the plant
+//! ([`crate::ground`]) and reported as events of the same type by the world.
+//!
 //! Events carry the numbers (alpha, stall angle, theta, q) and the monitor's
 //! time, the sum of the `dt` it was given.
 
@@ -134,24 +137,55 @@ pub enum FlightEvent {
         duration_s: f64,
         time_s: f64,
     },
+    /// The wheels left the runway at `airspeed_mps` after a ground roll of
+    /// `ground_roll_m` from rest ([`crate::ground`]).
+    Liftoff {
+        airspeed_mps: f64,
+        ground_roll_m: f64,
+        xi: f64,
+        time_s: f64,
+    },
+    /// The wheels met the runway, sinking at `sink_rate_mps`.
+    Touchdown {
+        sink_rate_mps: f64,
+        airspeed_mps: f64,
+        pitch_rad: f64,
+        time_s: f64,
+    },
+    /// A touchdown sinking faster than the gear's limit descent velocity
+    /// ([`crate::ground::GroundSettings::hard_touchdown_sink_mps`]).
+    HardTouchdown {
+        sink_rate_mps: f64,
+        limit_mps: f64,
+        time_s: f64,
+    },
 }
 
 impl FlightEvent {
-    /// True for the start of an event (the aircraft left its envelope), false for its end.
-    pub fn is_start(&self) -> bool {
-        matches!(self, Self::StallStarted { .. } | Self::DepartureStarted { .. } | Self::OverspeedStarted { .. })
-    }
-
-    /// The monitor's time when the event was decided, s.
+    /// When the event was decided, s.
     pub fn time_s(&self) -> f64 {
         match self {
-            Self::StallStarted { time_s, .. }
-            | Self::StallEnded { time_s, .. }
-            | Self::DepartureStarted { time_s, .. }
-            | Self::DepartureEnded { time_s, .. }
-            | Self::OverspeedStarted { time_s, .. }
-            | Self::OverspeedEnded { time_s, .. } => *time_s,
+            FlightEvent::StallStarted { time_s, .. }
+            | FlightEvent::StallEnded { time_s, .. }
+            | FlightEvent::DepartureStarted { time_s, .. }
+            | FlightEvent::DepartureEnded { time_s, .. }
+            | FlightEvent::OverspeedStarted { time_s, .. }
+            | FlightEvent::OverspeedEnded { time_s, .. }
+            | FlightEvent::Liftoff { time_s, .. }
+            | FlightEvent::Touchdown { time_s, .. }
+            | FlightEvent::HardTouchdown { time_s, .. } => *time_s,
         }
+    }
+
+    /// The event puts the aircraft in danger (an operator must see it at once).
+    pub fn is_critical(&self) -> bool {
+        matches!(
+            self,
+            FlightEvent::StallStarted { .. }
+                | FlightEvent::DepartureStarted { .. }
+                | FlightEvent::OverspeedStarted { .. }
+                | FlightEvent::HardTouchdown { .. }
+        )
     }
 }
 
@@ -340,6 +374,15 @@ impl std::fmt::Display for FlightEvent {
                 write!(f, "OVERSPEED: EAS {equivalent_airspeed_mps:.1} m/s past VNE {never_exceed_eas_mps:.1}")
             }
             FlightEvent::OverspeedEnded { duration_s, .. } => write!(f, "Below VNE again after {duration_s:.1} s"),
+            FlightEvent::Liftoff { airspeed_mps, ground_roll_m, .. } => {
+                write!(f, "Liftoff at {airspeed_mps:.1} m/s after {ground_roll_m:.0} m roll")
+            }
+            FlightEvent::Touchdown { sink_rate_mps, airspeed_mps, .. } => {
+                write!(f, "Touchdown: sink {sink_rate_mps:.2} m/s at {airspeed_mps:.1} m/s")
+            }
+            FlightEvent::HardTouchdown { sink_rate_mps, limit_mps, .. } => {
+                write!(f, "HARD LANDING: sink {sink_rate_mps:.2} m/s, limit {limit_mps:.2}")
+            }
         }
     }
 }

@@ -120,6 +120,7 @@ use crate::control::{
 use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
 mod builds;
 mod commands;
+mod ground;
 mod navigation;
 mod protection;
 mod settings;
@@ -143,6 +144,8 @@ pub struct Observation {
     /// Throttle the engine applies now, fraction 0..1 (ESC telemetry: the
     /// throttle actuator's position, which a failed engine does not follow).
     pub throttle_applied: f64,
+    /// Weight on the wheels: the aircraft stands or rolls on the runway.
+    pub on_ground: bool,
 }
 
 /// One step's result.
@@ -268,6 +271,10 @@ pub struct Autopilot {
     next_ticket: u64,
     /// Final outcomes of commands answered InProgress, oldest first.
     outcomes: VecDeque<(Ticket, CommandOutcome)>,
+    /// The motor is armed (an air start is armed; a ground start is not).
+    armed: bool,
+    /// TAKEOFF mode's climb-out, until the controller takes over.
+    takeoff: Option<ground::TakeoffRun>,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -337,6 +344,8 @@ impl Autopilot {
             generation: 0,
             next_ticket: 0,
             outcomes: VecDeque::new(),
+            armed: true,
+            takeoff: None,
         };
         pilot.sync_xi_param();
         if let Some(why) = fell_back {
@@ -494,6 +503,10 @@ impl Autopilot {
     /// guidance and, when its sample is due, the controller, and returns the
     /// actuator command to hold.
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
+        if let Some(out) = self.ground_step(obs) {
+            self.tick += 1;
+            return out;
+        }
         self.watch_engine(obs, dt);
         self.setpoints.step(dt);
         self.last_nav = nav_state(&obs.state);
@@ -539,7 +552,14 @@ impl Autopilot {
             let out = self.controller.step(&ctx);
             self.held.elevator = if protect && (self.engine.failed() || self.underspeed) {
                 let margin = self.setpoints.settings().stall_margin;
-                crate::energy::limit_elevator(&self.aircraft, obs.xi, &obs.state.lon(), obs.throttle_applied, out.elevator, margin)
+                crate::energy::limit_elevator(
+                    &self.aircraft,
+                    obs.xi,
+                    &obs.state.lon(),
+                    obs.throttle_applied,
+                    out.elevator,
+                    margin,
+                )
             } else {
                 out.elevator
             };

@@ -183,7 +183,10 @@ impl Autopilot {
         let min_radius = 1.1 * guidance::min_turn_radius(obs.state.airspeed, bank_limit.max(5f64.to_radians()));
         let nav = nav_state(&obs.state);
         match self.mode {
-            FlightMode::Loiter => Some(NavTarget::circle(self.mode_anchor, loiter_radius, min_radius)),
+            FlightMode::Manual => None,
+            // Wings level during the climb-out; then circle where it ended.
+            FlightMode::Takeoff if self.takeoff.is_some() => None,
+            FlightMode::Takeoff | FlightMode::Loiter => Some(NavTarget::circle(self.mode_anchor, loiter_radius, min_radius)),
             FlightMode::Guided => {
                 let radius = self.guided.loiter_radius_m.unwrap_or(loiter_radius);
                 Some(NavTarget::circle(self.guided.center, radius, min_radius))
@@ -245,6 +248,9 @@ impl Autopilot {
                 self.setpoints.set_altitude(&self.aircraft, altitude_m, obs.xi, self.xi_command).err().map(|e| e.to_string())
             }
             DoAction::SetMorph { xi } => self.set_xi(xi, obs).reason().map(str::to_owned),
+            DoAction::Takeoff { pitch_deg, altitude_m } => {
+                self.start_takeoff(Some(altitude_m), (pitch_deg > 0.0).then_some(pitch_deg), obs).reason().map(str::to_owned)
+            }
             DoAction::SkipPayload { command } => {
                 let name = missions::item::payload_name(command).unwrap_or("payload item");
                 self.notify(Severity::Info, format!("{name} skipped: no payload"));

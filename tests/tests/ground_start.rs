@@ -1,0 +1,121 @@
+//! A ground start flown through the `Vehicle` contract, as the bridge drives it:
+//! on the runway at home, disarmed, MANUAL; arming and disarming as ArduPlane
+//! does; TAKEOFF mode rolling, rotating, climbing out to TKOFF_ALT and circling.
+
+use autopilot::takeoff::TakeoffPhase;
+use autopilot::vehicle::{CommandOutcome, FlightMode, Home, Notice, Vehicle, VehicleCommand};
+use missions::Start;
+use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
+use sim::Aircraft;
+
+/// The home ArduPlane's reference measurements were made at (CMAC, 584 m, 353 deg).
+fn cmac() -> Home {
+    Home { lat_deg: -35.363261, lon_deg: 149.16523, altitude_amsl_m: 584.0, heading_rad: 353f64.to_radians() }
+}
+
+fn on_ground(xi: f64) -> SimVehicle {
+    let setup = VehicleSetup { home: cmac(), start: Start::Ground, xi, ..VehicleSetup::paper(Aircraft::default_aircraft()) };
+    SimVehicle::new(setup).unwrap()
+}
+
+fn fly(v: &mut SimVehicle, seconds: f64, notices: &mut Vec<Notice>) {
+    for _ in 0..(seconds / STEP_S).round() as usize {
+        v.step();
+        while let Some(n) = v.poll_notice() {
+            notices.push(n);
+        }
+    }
+}
+
+#[test]
+fn a_ground_start_waits_disarmed_in_manual_and_stays_put() {
+    let mut v = on_ground(0.0);
+    let mut notices = Vec::new();
+    fly(&mut v, 5.0, &mut notices);
+    let t = v.telemetry();
+    assert_eq!((t.mode, t.armed, t.in_air), (FlightMode::Manual, false, false));
+    assert_eq!((t.altitude_amsl_m, t.airspeed_mps, t.downrange_m), (584.0, 0.0, 0.0));
+    assert!((t.heading_rad - 353f64.to_radians()).abs() < 1e-9);
+    assert!((t.lat_deg - cmac().lat_deg).abs() < 1e-12 && (t.lon_deg - cmac().lon_deg).abs() < 1e-12);
+    // Flying modes need the aircraft in the air; MANUAL and TAKEOFF do not.
+    assert!(matches!(v.command(VehicleCommand::SetMode(FlightMode::Cruise)), CommandOutcome::Denied { .. }));
+    // Arming in MANUAL leaves the engine at idle (no RC input): still at rest.
+    assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+    fly(&mut v, 3.0, &mut notices);
+    assert!(v.telemetry().armed && v.telemetry().airspeed_mps == 0.0);
+    assert!(notices.iter().any(|n| n.text == "Throttle armed"), "{notices:?}");
+    assert_eq!(v.command(VehicleCommand::Arm { arm: false, force: false }), CommandOutcome::Accepted, "disarm on the ground");
+    assert!(!v.telemetry().armed);
+}
+
+/// Arm, TAKEOFF: the roll, the liftoff, the climb-out to TKOFF_ALT (50 m above home) and
+/// the circle there; disarming in the air is refused unless forced.
+#[test]
+fn takeoff_mode_climbs_to_tkoff_alt_and_circles() {
+    let mut v = on_ground(0.0);
+    let mut notices = Vec::new();
+    assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Takeoff)), CommandOutcome::Accepted);
+    assert_eq!(v.autopilot().takeoff_phase(), Some(TakeoffPhase::Roll));
+    fly(&mut v, 10.0, &mut notices);
+    assert!(!v.telemetry().in_air && v.telemetry().airspeed_mps > 10.0, "rolling: {:?}", v.telemetry().airspeed_mps);
+    let mut lowest_airborne = f64::INFINITY;
+    for _ in 0..60 {
+        fly(&mut v, 1.0, &mut notices);
+        let t = v.telemetry();
+        if t.in_air {
+            lowest_airborne = lowest_airborne.min(t.airspeed_mps);
+        }
+        if v.autopilot().takeoff_phase().is_none() {
+            break;
+        }
+    }
+    assert!(v.autopilot().takeoff_phase().is_none(), "climb-out done: {:?}", v.telemetry());
+    assert!(notices.iter().any(|n| n.text.starts_with("Takeoff to 50m heading 353.0 deg")), "{notices:?}");
+    assert!(notices.iter().any(|n| n.text.starts_with("Liftoff at")), "{notices:?}");
+    fly(&mut v, 60.0, &mut notices);
+    let t = v.telemetry();
+    assert_eq!(t.mode, FlightMode::Takeoff);
+    assert!((t.relative_altitude_m() - 50.0).abs() < 5.0, "holds TKOFF_ALT: {:.1} m", t.relative_altitude_m());
+    assert!(t.roll_rad.abs() > 5f64.to_radians(), "circling: bank {:.1} deg", t.roll_rad.to_degrees());
+    assert!(lowest_airborne > 30.0, "never slow in the air: {lowest_airborne:.1} m/s");
+    assert!(!notices.iter().any(|n| n.text.contains("STALL") || n.text.contains("Model limit")), "{notices:?}");
+    assert!(matches!(v.command(VehicleCommand::Arm { arm: false, force: false }), CommandOutcome::Failed { .. }));
+    assert!(v.telemetry().armed);
+    assert_eq!(v.command(VehicleCommand::Arm { arm: false, force: true }), CommandOutcome::Accepted, "forced");
+    assert!(!v.telemetry().armed);
+}
+
+/// `missions/examples/takeoff.toml` headless: from the runway, NAV_TAKEOFF in AUTO,
+/// then the waypoint; it passes, lifts off once, and never touches down. Flown at
+/// xi = 1 (the file's) and xi = 0: the long span lifts off slower after a shorter roll.
+#[test]
+fn the_takeoff_scenario_passes_and_the_long_span_rolls_shorter() {
+    use autopilot::control::ControllerKind;
+    use morphsim::flight::{FlightSetup, Preset};
+    use morphsim::summary::{summary, GroundContact};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/examples/takeoff.toml");
+    let mut rolls = Vec::new();
+    for xi in [1.0, 0.0] {
+        let mut sc = missions::Scenario::from_file(&path).unwrap();
+        sc.initial.xi = xi;
+        // The file's flight reaches its waypoint at 90 s; the short span's is flown
+        // only to its liftoff and climb-out, judged by the always-on criteria.
+        sc.duration_s = if xi == 1.0 { 110.0 } else { 50.0 };
+        if xi == 0.0 {
+            sc.pass.clear();
+        }
+        let rec =
+            FlightSetup::new(&sc, &Aircraft::default_aircraft(), 1, Preset::Default).unwrap().fly(ControllerKind::Mpc).unwrap();
+        let s = summary(&sc, std::slice::from_ref(&rec));
+        let c = &s.controllers["mpc"];
+        assert!(s.passed, "xi {xi}: {:?}", c.criteria);
+        let [GroundContact::Liftoff { airspeed_mps, ground_roll_m, .. }] = c.ground_contacts[..] else {
+            panic!("xi {xi}: one liftoff, no touchdown: {:?}", c.ground_contacts)
+        };
+        println!("xi {xi}: liftoff at {airspeed_mps:.1} m/s after a {ground_roll_m:.0} m roll");
+        rolls.push((airspeed_mps, ground_roll_m));
+    }
+    let [(v1, roll1), (v0, roll0)] = rolls[..] else { unreachable!() };
+    assert!(v1 < v0 - 5.0 && roll1 < 0.7 * roll0, "xi 1: {v1:.1} m/s {roll1:.0} m; xi 0: {v0:.1} m/s {roll0:.0} m");
+}
