@@ -155,6 +155,17 @@ def scenario_section(key, summary):
     if always:
         lines += ["", "Always-on criteria passed by every controller: " + ", ".join(f"`{n}`" for n in always) + "."]
     for name, c in controllers(summary):
+        contacts = c.get("ground_contacts") or []
+        if not contacts:
+            continue
+        lines += ["", f"Ground contacts ({NAMES.get(name, name)}):", ""]
+        lines.append("| event | t (s) | airspeed (m/s) | ground roll (m) | sink rate (m/s) | xi |")
+        lines.append("| --- | --- | --- | --- | --- | --- |")
+        for g in contacts:
+            cell = lambda k: f2(g[k]) if g.get(k) is not None else "-"
+            lines.append(f"| {g['kind']} | {cell('time_s')} | {cell('airspeed_mps')} | {cell('ground_roll_m')}"
+                         f" | {cell('sink_rate_mps')} | {cell('xi')} |")
+    for name, c in controllers(summary):
         lpv = c.get("lpv_difference")
         if not lpv:
             continue
