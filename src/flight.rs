@@ -97,6 +97,8 @@ pub struct FlightRecord {
     pub underspeed_at_s: Option<f64>,
     /// Mission runs: when the autopilot first declared the engine failed, s.
     pub engine_failed_at_s: Option<f64>,
+    /// Mission runs: when the autopilot first declared the elevator failed, s.
+    pub elevator_failed_at_s: Option<f64>,
     /// Building the controller (terminal sets, schedules), s.
     pub setup_s: f64,
     /// Flying the scenario, s.
@@ -353,6 +355,7 @@ impl<'a> FlightSetup<'a> {
             emergency: false,
             underspeed_at_s: None,
             engine_failed_at_s: None,
+            elevator_failed_at_s: None,
             setup_s,
             wall_s: wall.elapsed().as_secs_f64(),
             reached: Vec::new(),
@@ -403,7 +406,7 @@ impl<'a> FlightSetup<'a> {
         let mut samples = Vec::with_capacity(n_steps as usize + 1);
         let mut solve_times_us = Vec::new();
         let mut reached = Vec::new();
-        let (mut underspeed_at_s, mut engine_failed_at_s) = (None, None);
+        let (mut underspeed_at_s, mut engine_failed_at_s, mut elevator_failed_at_s) = (None, None, None);
         let mut events = Vec::new();
         let (mut ending, mut steps_outside_fit, mut solve_us) = (Ending::Completed, 0, 0.0);
         let record = |v: &SimVehicle, solve_us: f64, status: &'static str| Sample {
@@ -451,6 +454,9 @@ impl<'a> FlightSetup<'a> {
             if engine_failed_at_s.is_none() && vehicle.autopilot().engine_failed() {
                 engine_failed_at_s = Some(vehicle.time_s());
             }
+            if elevator_failed_at_s.is_none() && vehicle.autopilot().elevator_failed() {
+                elevator_failed_at_s = Some(vehicle.time_s());
+            }
             while let Some(seq) = vehicle.poll_reached() {
                 let s = vehicle.world().truth();
                 let point = mission.items.get(usize::from(seq)).and_then(|item| item_point(item, &home));
@@ -479,6 +485,7 @@ impl<'a> FlightSetup<'a> {
             emergency: pilot.controller_emergency(),
             underspeed_at_s,
             engine_failed_at_s,
+            elevator_failed_at_s,
             setup_s,
             wall_s: wall.elapsed().as_secs_f64(),
             reached,

@@ -239,6 +239,9 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
         if let Some(t) = rec.engine_failed_at_s {
             seen.push(format!("engine failure from {t:.1} s"));
         }
+        if let Some(t) = rec.elevator_failed_at_s {
+            seen.push(format!("elevator failure from {t:.1} s"));
+        }
         out.push(CriterionResult {
             name: format!("pass[{n}].no_failsafe"),
             passed: seen.is_empty(),

@@ -258,6 +258,7 @@ impl SimVehicle {
             state: world.truth(),
             xi: world.plant().xi(),
             throttle_applied: world.plant().controls().throttle,
+            elevator_applied: world.plant().controls().elevator,
             on_ground: world.on_ground(),
         };
         let mut vehicle = Self {
@@ -335,6 +336,7 @@ impl SimVehicle {
             state: self.world.measure(),
             xi: self.world.plant().xi(),
             throttle_applied: self.world.plant().controls().throttle,
+            elevator_applied: self.world.plant().controls().elevator,
             on_ground: self.world.on_ground(),
         }
     }

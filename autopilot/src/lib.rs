@@ -27,6 +27,7 @@ pub mod guidance;
 pub mod mission_exec;
 pub mod pilot;
 pub mod rebuild;
+pub mod servo;
 pub mod setpoint;
 pub mod takeoff;
 pub mod vehicle;

@@ -32,6 +32,7 @@ impl Run {
                 state: *self.plant.state(),
                 xi: self.plant.xi(),
                 throttle_applied: self.plant.controls().throttle,
+                elevator_applied: self.plant.controls().elevator,
                 on_ground: false,
             };
             let out = self.pilot.step(&obs, DT);

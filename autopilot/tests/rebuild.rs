@@ -17,7 +17,14 @@ fn pilot_at(airspeed: f64, altitude: f64, builds: Builds) -> (Autopilot, Observa
     let trim = sim::trim(&aircraft, airspeed, altitude, 0.0, 0.0).expect("trim");
     let mut pilot = Autopilot::new(aircraft, ParamTable::with_defaults(), &trim).expect("autopilot");
     pilot.set_builds(builds);
-    let obs = Observation { time_s: 0.0, state: trim.state, xi: 0.0, throttle_applied: trim.controls.throttle, on_ground: false };
+    let obs = Observation {
+        time_s: 0.0,
+        state: trim.state,
+        xi: 0.0,
+        throttle_applied: trim.controls.throttle,
+        elevator_applied: trim.controls.elevator,
+        on_ground: false,
+    };
     (pilot, obs)
 }
 

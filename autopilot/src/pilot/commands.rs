@@ -70,6 +70,9 @@ impl Autopilot {
         if !(xi.is_finite() && (0.0..=1.0).contains(&xi)) {
             return CommandOutcome::denied(format!("Morph refused: xi {xi} outside [0, 1]"));
         }
+        if self.elevator_watch.failed() && xi != self.xi_command {
+            return CommandOutcome::denied("Morph refused: the morph trims the stuck elevator");
+        }
         if let Err(e) = self.setpoints.check_morph(&self.aircraft, obs.xi, xi) {
             return CommandOutcome::denied(format!("Morph refused: {e}"));
         }

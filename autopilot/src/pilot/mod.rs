@@ -112,6 +112,7 @@ use crate::energy::{EngineEvent, EngineMonitor};
 use crate::guidance::{self, GuidanceOutput, GuidanceSettings, NavState, NavTarget, Ne};
 use crate::mission_exec::{DoAction, ExecSettings, MissionExecutor};
 use crate::rebuild::{BuildError, BuildRequest, BuildResult, Builder, Builds, Built, ModelSource};
+use crate::servo::ElevatorEvent;
 
 use crate::control::{
     ControlContext, ControlError, Controller, ControllerKind, ControllerSettings, ControllerStats, FallbackLevel, Reference,
@@ -144,6 +145,9 @@ pub struct Observation {
     /// Throttle the engine applies now, fraction 0..1 (ESC telemetry: the
     /// throttle actuator's position, which a failed engine does not follow).
     pub throttle_applied: f64,
+    /// The elevator's measured position now, rad (servo position feedback, which a
+    /// stuck elevator does not follow).
+    pub elevator_applied: f64,
     /// Weight on the wheels: the aircraft stands or rolls on the runway.
     pub on_ground: bool,
 }
@@ -263,6 +267,7 @@ pub struct Autopilot {
     underspeed: bool,
     /// The applied throttle against the commands.
     engine: EngineMonitor,
+    elevator_watch: crate::servo::ElevatorMonitor,
     builder: Builder,
     /// The controller build under way, if any.
     pending: Option<PendingBuild>,
@@ -339,6 +344,7 @@ impl Autopilot {
             morph_jammed: false,
             underspeed: false,
             engine: EngineMonitor::new(&aircraft_for_engine, initial.controls.throttle),
+            elevator_watch: crate::servo::ElevatorMonitor::new(&aircraft_for_engine, initial.controls.elevator),
             builder: Builder::new(aircraft_for_builder, Builds::Inline),
             pending: None,
             generation: 0,
@@ -470,6 +476,11 @@ impl Autopilot {
         self.params.get(names::STALL_PREVENTION).unwrap_or(1.0) != 0.0
     }
 
+    /// Whether the elevator is seen not following its commands.
+    pub fn elevator_failed(&self) -> bool {
+        self.elevator_watch.failed()
+    }
+
     /// Whether the morph actuator is seen not following its command.
     pub fn morph_jammed(&self) -> bool {
         self.morph_jammed
@@ -477,7 +488,7 @@ impl Autopilot {
 
     /// Health as the autopilot sees it.
     pub fn health(&self) -> SystemHealth {
-        if self.emergency || self.morph_jammed || self.underspeed || self.engine.failed() {
+        if self.emergency || self.morph_jammed || self.underspeed || self.engine.failed() || self.elevator_watch.failed() {
             SystemHealth::Critical
         } else {
             SystemHealth::Nominal
@@ -504,10 +515,13 @@ impl Autopilot {
     /// actuator command to hold.
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
         if let Some(out) = self.ground_step(obs) {
+            // Watched from the liftoff on, from where the elevator is then.
+            self.elevator_watch = crate::servo::ElevatorMonitor::new(&self.aircraft, obs.elevator_applied);
             self.tick += 1;
             return out;
         }
         self.watch_engine(obs, dt);
+        self.watch_elevator(obs, dt);
         self.setpoints.step(dt);
         self.last_nav = nav_state(&obs.state);
         let settings = self.guidance_settings(obs);

@@ -61,6 +61,33 @@ impl Autopilot {
         }
     }
 
+    /// Compares the measured elevator with the commands held (see [`crate::servo`]);
+    /// on a failure, morphs to the shape whose trim needs the elevator where it is.
+    pub(super) fn watch_elevator(&mut self, obs: &Observation, dt: f64) {
+        match self.elevator_watch.step(self.held.elevator, obs.elevator_applied, dt) {
+            Some(ElevatorEvent::Failed { applied_rad, .. }) => {
+                self.notify(
+                    Severity::Critical,
+                    format!("Elevator failure: stuck at {:.1} deg, no pitch control", applied_rad.to_degrees()),
+                );
+                let airspeed = self.setpoints.reference().airspeed;
+                match crate::servo::morph_that_trims(&self.aircraft, airspeed, obs.state.altitude, applied_rad, obs.xi) {
+                    Some(xi) if self.lpv.covers(xi) => {
+                        self.xi_command = xi;
+                        self.sync_xi_param();
+                        self.notify(Severity::Warning, format!("Morphing to xi {xi:.2}: trims the stuck elevator"));
+                    }
+                    Some(xi) => self.notify(Severity::Warning, format!("xi {xi:.2} trims the elevator, outside the model")),
+                    None => self.notify(Severity::Warning, "No shape trims the stuck elevator: throttle only".into()),
+                }
+            }
+            Some(ElevatorEvent::Restored { applied_rad }) => {
+                self.notify(Severity::Notice, format!("Elevator following again at {:.1} deg", applied_rad.to_degrees()))
+            }
+            None => {}
+        }
+    }
+
     /// The glide on the thrust available (see [`crate::energy`]): the reference
     /// trim and the path the setpoints follow.
     pub(super) fn plan_glide(&mut self, obs: &Observation) {
