@@ -244,6 +244,8 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().context("starting the async runtime")?;
     let result = runtime.block_on(async {
         let bridge = Bridge::bind(config.clone(), link).await?;
+        // Handlers in place before the start is announced: a signal sent on that line must stop us cleanly.
+        let shutdown = shutdown_signal();
         info!(
             listen = %bridge.local_addr()?,
             outs = ?config.outs,
@@ -253,7 +255,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
             signing = config.signing.is_some(),
             "morphsim serving MAVLink"
         );
-        let stats = bridge.run(shutdown_signal()).await?;
+        let stats = bridge.run(shutdown).await?;
         anyhow::Ok(stats)
     });
     stop.store(true, std::sync::atomic::Ordering::Relaxed);
@@ -289,13 +291,18 @@ fn load_params(vehicle: &mut SimVehicle, path: &std::path::Path) -> anyhow::Resu
     Ok(())
 }
 
-/// Completes on Ctrl-C, or SIGTERM or SIGHUP on Unix (what test harnesses and
-/// service managers send; a closed terminal or SSH session).
-async fn shutdown_signal() {
+/// Registers for Ctrl-C, and SIGTERM and SIGHUP on Unix (what test harnesses and
+/// service managers send; a closed terminal or SSH session), now; the future
+/// completes on the first of them. Call inside the runtime.
+fn shutdown_signal() -> impl std::future::Future<Output = ()> {
     #[cfg(unix)]
-    {
+    let unix = {
         use tokio::signal::unix::{signal, SignalKind};
-        match (signal(SignalKind::terminate()), signal(SignalKind::hangup())) {
+        (signal(SignalKind::terminate()), signal(SignalKind::hangup()))
+    };
+    async move {
+        #[cfg(unix)]
+        match unix {
             (Ok(mut term), Ok(mut hup)) => {
                 tokio::select! {
                     _ = tokio::signal::ctrl_c() => {}
@@ -307,10 +314,10 @@ async fn shutdown_signal() {
                 let _ = tokio::signal::ctrl_c().await;
             }
         }
+        #[cfg(not(unix))]
+        {
+            let _ = tokio::signal::ctrl_c().await;
+        }
+        info!("shutting down");
     }
-    #[cfg(not(unix))]
-    {
-        let _ = tokio::signal::ctrl_c().await;
-    }
-    info!("shutting down");
 }
