@@ -181,12 +181,18 @@ impl AircraftArg {
 }
 
 fn main() -> ExitCode {
-    morphsim::logging::init();
     let args: Vec<std::ffi::OsString> = std::env::args_os().collect();
     let result = if args.get(1).is_some_and(|a| a == "sweep") && args.get(2).is_some_and(|a| a == "merge") {
-        merge_cmd(&MergeCli::parse_from(args.iter().skip(2)))
+        let merge = MergeCli::parse_from(args.iter().skip(2));
+        morphsim::logging::init(morphsim::logging::LogOptions::default());
+        merge_cmd(&merge)
     } else {
-        run(Cli::parse_from(args))
+        let cli = Cli::parse_from(args);
+        morphsim::logging::init(match &cli.command {
+            Command::Serve(serve) => serve.log_options(),
+            _ => morphsim::logging::LogOptions::default(),
+        });
+        run(cli)
     };
     match result {
         Ok(code) => code,

@@ -9,8 +9,10 @@
 
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::thread;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::{bail, Context as _};
 use autopilot::vehicle::{MissionEnd, Vehicle, VehicleTelemetry};
@@ -18,6 +20,8 @@ use mavlink_bridge::link::stop_flag;
 use mavlink_bridge::signing::SigningKey;
 use mavlink_bridge::{vehicle_link, Bridge, BridgeConfig, BridgeStats, Identity};
 use missions::{HomeLocation, Scenario, Start};
+use morphsim::console::{status_line, StatusInputs};
+use morphsim::logging::{self, LogFormat, LogOptions};
 use morphsim::output::{check_writable, write_atomic};
 use morphsim::pacing::{self, Pacing, SPEEDUP_RANGE};
 use morphsim::vehicle::{Builds, SimVehicle, VehicleSetup};
@@ -77,6 +81,20 @@ pub struct ServeArgs {
     /// (`X.tlog` -> `X.summary.json`) when there is one, else none.
     #[arg(long, value_name = "FILE")]
     summary: Option<PathBuf>,
+    /// Log only warnings and errors: no status line, no summary table.
+    #[arg(long)]
+    quiet: bool,
+    /// text: plain lines (colour and a live status line on a terminal); json: one
+    /// JSON object per line.
+    #[arg(long, value_enum, value_name = "text|json", default_value_t = LogFormat::Text)]
+    log_format: LogFormat,
+}
+
+impl ServeArgs {
+    /// What the flags ask of the log (installed before `run`).
+    pub fn log_options(&self) -> LogOptions {
+        LogOptions { quiet: self.quiet, format: self.log_format }
+    }
 }
 
 /// What `serve` writes when it ends (`--summary`): counters of the whole run.
@@ -157,6 +175,55 @@ impl RunSummary {
     }
 }
 
+impl RunSummary {
+    /// The key numbers, one aligned row each, for the shutdown log (the file has all).
+    fn table(&self) -> String {
+        let flown = if self.wall_s > 0.0 { self.sim_s / self.wall_s } else { 0.0 };
+        let signing = if self.signing {
+            format!(
+                "on, {} frames ignored ({} unsigned, {} bad signature, {} replayed)",
+                self.signing_rejects, self.signing_unsigned, self.signing_bad_signature, self.signing_replayed
+            )
+        } else {
+            "off".to_owned()
+        };
+        let rows = [
+            ("flown", format!("{:.1} s in {:.1} s of wall time (x{flown:.2}, x{} asked)", self.sim_s, self.wall_s, self.speedup)),
+            (
+                "commands",
+                format!(
+                    "{} received, {} answered: {} accepted, {} denied",
+                    self.commands_received, self.commands_acked, self.commands_accepted, self.commands_denied
+                ),
+            ),
+            (
+                "received",
+                format!(
+                    "{} frames in {} datagrams, {} bad, {} undecodable",
+                    self.rx_frames, self.rx_datagrams, self.frames_bad, self.payloads_undecodable
+                ),
+            ),
+            ("sent", format!("{} datagrams, {} failed", self.tx_packets, self.tx_errors)),
+            ("signing", signing),
+            (
+                "peers",
+                format!(
+                    "{} evicted, {} refused, {} replies over budget",
+                    self.peers_evicted, self.peers_refused, self.replies_dropped
+                ),
+            ),
+            ("controller", format!("{} fallbacks, {} deadline misses", self.controller_fallbacks, self.deadline_misses)),
+            ("lost", format!("{} tlog writes, {} log lines", self.tlog_errors, self.log_write_errors)),
+        ];
+        let width = rows.iter().map(|(name, _)| name.len()).max().unwrap_or(0);
+        let mut table = String::from("run summary\n");
+        for (name, value) in rows {
+            table.push_str(&format!("  {name:<width$}  {value}\n"));
+        }
+        table
+    }
+}
+
 /// Reads a `--signing-key` file; the error names the file and the reason.
 pub fn read_signing_key(path: &Path) -> anyhow::Result<SigningKey> {
     let text = std::fs::read_to_string(path).with_context(|| format!("signing key {}: cannot read", path.display()))?;
@@ -228,6 +295,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         vehicle.set_mission_end(MissionEnd::Rtl);
     }
     let (link, mut end) = vehicle_link(vehicle.telemetry(), vehicle.params().clone());
+    let telemetry = link.watch_telemetry();
     let stop = stop_flag();
     let vehicle_stop = stop.clone();
     let speedup = args.speedup;
@@ -244,25 +312,52 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().context("starting the async runtime")?;
     let result = runtime.block_on(async {
         let bridge = Bridge::bind(config.clone(), link).await?;
+        let outs: Vec<String> = config.outs.iter().map(ToString::to_string).collect();
         info!(
             listen = %bridge.local_addr()?,
-            outs = ?config.outs,
+            outs = %outs.join(","),
             sysid = config.system_id,
-            identity = ?config.identity,
+            identity = %config.identity,
             speedup,
             signing = config.signing.is_some(),
             "morphsim serving MAVLink"
         );
+        let console = if logging::status_line_allowed() {
+            Some(spawn_console(telemetry, bridge.peers_heard(), stop.clone())?)
+        } else {
+            None
+        };
         let stats = bridge.run(shutdown_signal()).await?;
-        anyhow::Ok(stats)
+        anyhow::Ok((stats, console))
     });
-    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    stop.store(true, Ordering::Relaxed);
     let Ok(last) = vehicle_thread.join() else {
         bail!("the vehicle thread panicked");
     };
-    let stats = result?;
+    let (stats, console) = result?;
+    if let Some(console) = console {
+        let _ = console.join();
+    }
+    logging::clear_status();
     let summary = RunSummary::new(&stats, started.elapsed().as_secs_f64(), speedup, config.signing.is_some(), &last);
-    info!(?summary, "run summary");
+    match args.log_format {
+        LogFormat::Json => info!(
+            wall_s = summary.wall_s,
+            sim_s = summary.sim_s,
+            commands_received = summary.commands_received,
+            rx_frames = summary.rx_frames,
+            tx_packets = summary.tx_packets,
+            controller_fallbacks = summary.controller_fallbacks,
+            deadline_misses = summary.deadline_misses,
+            "run summary"
+        ),
+        LogFormat::Text if !args.quiet => {
+            for line in summary.table().lines() {
+                logging::eprint_line(line);
+            }
+        }
+        LogFormat::Text => {}
+    }
     if let Some(path) = summary_file {
         let json = serde_json::to_vec_pretty(&summary).context("encoding the run summary")?;
         write_atomic(&path, &json).with_context(|| format!("writing the run summary {}", path.display()))?;
@@ -271,6 +366,40 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         bail!("tlog {} is incomplete: {} writes failed", path.display(), stats.tlog_errors);
     }
     Ok(())
+}
+
+/// How often the status line is redrawn, and over how many redraws the speed-up is
+/// measured (a second).
+const CONSOLE_PERIOD: Duration = Duration::from_millis(250);
+const SPEEDUP_WINDOW: usize = 4;
+
+/// Redraws the terminal status line from the published telemetry until `stop`.
+fn spawn_console(
+    telemetry: tokio::sync::watch::Receiver<VehicleTelemetry>,
+    peers: Arc<AtomicUsize>,
+    stop: Arc<AtomicBool>,
+) -> anyhow::Result<thread::JoinHandle<()>> {
+    let terminal = console::Term::stderr();
+    thread::Builder::new()
+        .name("console".into())
+        .spawn(move || {
+            // (wall, sim time) of the last redraws, oldest first, for the speed-up.
+            let mut window = [(Instant::now(), telemetry.borrow().time_s); SPEEDUP_WINDOW];
+            while !stop.load(Ordering::Relaxed) {
+                thread::sleep(CONSOLE_PERIOD);
+                let t = *telemetry.borrow();
+                let now = Instant::now();
+                let (then, sim_then) = window[0];
+                window.rotate_left(1);
+                window[SPEEDUP_WINDOW - 1] = (now, t.time_s);
+                let wall_s = (now - then).as_secs_f64();
+                let speedup = if wall_s > 0.0 { (t.time_s - sim_then) / wall_s } else { 0.0 };
+                let (_, columns) = terminal.size();
+                let inputs = StatusInputs::new(&t, peers.load(Ordering::Relaxed), speedup);
+                logging::show_status(&status_line(&inputs, usize::from(columns).saturating_sub(1)));
+            }
+        })
+        .context("starting the console thread")
 }
 
 /// Writes every parameter of the file at `path`, through the same checks as a

@@ -32,15 +32,30 @@ impl Identity {
     }
 }
 
+impl Identity {
+    /// The name `--identity` takes.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Identity::ArdupilotPlane => "ardupilot-plane",
+            Identity::Generic => "generic",
+        }
+    }
+}
+
+impl std::fmt::Display for Identity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
 impl std::str::FromStr for Identity {
     type Err = String;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s {
-            "ardupilot-plane" => Ok(Identity::ArdupilotPlane),
-            "generic" => Ok(Identity::Generic),
-            other => Err(format!("unknown identity {other:?} (ardupilot-plane or generic)")),
-        }
+        [Identity::ArdupilotPlane, Identity::Generic]
+            .into_iter()
+            .find(|i| i.as_str() == s)
+            .ok_or_else(|| format!("unknown identity {s:?} (ardupilot-plane or generic)"))
     }
 }
 

@@ -17,6 +17,8 @@ use std::future::Future;
 use std::io;
 use std::net::SocketAddr;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use autopilot::vehicle::{
@@ -204,6 +206,7 @@ pub struct Bridge {
     config: BridgeConfig,
     link: BridgeLink,
     tlog: Option<Tlog>,
+    peers_heard: Arc<AtomicUsize>,
 }
 
 impl Bridge {
@@ -214,7 +217,7 @@ impl Bridge {
             Some(path) => Some(Tlog::create(path).map_err(|source| BridgeError::Tlog { path: path.clone(), source })?),
             None => None,
         };
-        Ok(Bridge { socket, config, link, tlog })
+        Ok(Bridge { socket, config, link, tlog, peers_heard: Arc::default() })
     }
 
     /// The address actually bound (the port, when `listen` asked for port 0).
@@ -222,12 +225,19 @@ impl Bridge {
         self.socket.local_addr()
     }
 
+    /// Peers heard within the peer timeout, updated once a second while it runs (for
+    /// a console).
+    pub fn peers_heard(&self) -> Arc<AtomicUsize> {
+        self.peers_heard.clone()
+    }
+
     /// Serves until `shutdown` completes; flushes the tlog before returning.
     pub async fn run(self, shutdown: impl Future<Output = ()>) -> Result<BridgeStats, BridgeError> {
-        let Bridge { socket, config, link, tlog } = self;
+        let Bridge { socket, config, link, tlog, peers_heard } = self;
         let BridgeLink { commands, telemetry, params, mut notices, mission, mut reached, mut follow_ups } = link;
         let (done_tx, mut done_rx) = mpsc::channel(crate::link::COMMAND_QUEUE * 2);
         let mut server = Server::new(&socket, config, Vehicle { commands, telemetry, params, mission }, tlog, done_tx);
+        server.peers_heard = peers_heard;
         // One byte more than the largest datagram we take, so a longer one shows.
         let mut rx_buf = [0u8; MAX_DATAGRAM + 1];
         let mut tick = tokio::time::interval(TICK);
@@ -256,7 +266,7 @@ impl Bridge {
         };
         server.close_tlog();
         let stats = server.stats;
-        info!(?stats, "MAVLink bridge stopped");
+        info!(rx_frames = stats.rx_frames, tx_packets = stats.tx_packets, commands = stats.commands, "MAVLink bridge stopped");
         result.map(|()| stats)
     }
 }
@@ -416,6 +426,8 @@ struct Server<'a> {
     unlisted_replies: peers::ReplyBudget,
     /// Tlog errors already announced by STATUSTEXT.
     tlog_errors_reported: u64,
+    /// Peers heard within the peer timeout, for [`Bridge::peers_heard`].
+    peers_heard: Arc<AtomicUsize>,
 }
 
 impl<'a> Server<'a> {
@@ -441,6 +453,7 @@ impl<'a> Server<'a> {
             rejects_reported: 0,
             unlisted_replies: peers::ReplyBudget::full(now),
             tlog_errors_reported: 0,
+            peers_heard: Arc::default(),
             missions,
             effects: Vec::with_capacity(8),
             last_mission: (t.mission_seq, t.mission_count),
@@ -538,6 +551,8 @@ impl<'a> Server<'a> {
             }
             alive
         });
+        let heard = self.peers.iter().filter(|p| p.last_heard.is_some_and(|t| now - t < PEER_TIMEOUT)).count();
+        self.peers_heard.store(heard, Ordering::Relaxed);
         self.recent.retain(|_, r| now - r.at < RETRANSMIT_WINDOW || r.result.is_none());
         let overdue: Vec<Ticket> =
             self.in_progress.iter().filter(|(_, (_, at))| now - *at > IN_PROGRESS_TIMEOUT).map(|(t, _)| *t).collect();

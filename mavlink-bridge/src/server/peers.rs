@@ -158,6 +158,7 @@ impl Server<'_> {
     /// A STATUSTEXT to `to` alone (outside its reply budget: it answers one of its
     /// requests), or to every peer.
     pub(super) fn statustext_to(&mut self, to: Option<SocketAddr>, severity: MavSeverity, text: &str) {
+        log_statustext(severity, text);
         // One STATUSTEXT carries 50 bytes. Longer texts go out in chunks sharing a
         // non-zero id (MAVLink 2), ended by a chunk shorter than 50 bytes, so that
         // MAVProxy and QGroundControl show the whole reason, not its first 50 bytes.
@@ -291,5 +292,19 @@ fn record_into(tlog: &mut Option<Tlog>, stats: &mut BridgeStats, bytes: &[u8]) {
                 error!(errors = stats.tlog_errors, "tlog write failed, the log is incomplete: {e}");
             }
         }
+    }
+}
+
+/// Every STATUSTEXT sent is also logged (target `statustext`), at its severity, so the
+/// console shows what the ground stations are told.
+fn log_statustext(severity: MavSeverity, text: &str) {
+    use MavSeverity::*;
+    match severity {
+        MAV_SEVERITY_EMERGENCY | MAV_SEVERITY_ALERT | MAV_SEVERITY_CRITICAL | MAV_SEVERITY_ERROR => {
+            error!(target: "statustext", "{text}")
+        }
+        MAV_SEVERITY_WARNING => warn!(target: "statustext", "{text}"),
+        MAV_SEVERITY_NOTICE | MAV_SEVERITY_INFO => info!(target: "statustext", "{text}"),
+        MAV_SEVERITY_DEBUG => debug!(target: "statustext", "{text}"),
     }
 }
