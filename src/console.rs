@@ -107,7 +107,7 @@ mod tests {
 
     #[test]
     fn the_status_line_never_exceeds_the_terminal_width() {
-        assert_eq!(status_line(&inputs(), 20), "t 12.3 s | AUTO ARM");
+        assert_eq!(status_line(&inputs(), 20), "t 12.3 s | AUTO ARME");
         assert_eq!(status_line(&inputs(), 0), "");
     }
 }

@@ -443,3 +443,61 @@ async fn shutdown_signal() {
     }
     info!("shutting down");
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary() -> RunSummary {
+        RunSummary {
+            wall_s: 10.0,
+            sim_s: 39.8,
+            speedup: 4.0,
+            commands_received: 12,
+            commands_acked: 12,
+            commands_accepted: 10,
+            commands_denied: 2,
+            rx_datagrams: 300,
+            rx_frames: 310,
+            frames_bad: 1,
+            payloads_undecodable: 0,
+            signing: false,
+            signing_rejects: 0,
+            signing_unsigned: 0,
+            signing_bad_signature: 0,
+            signing_replayed: 0,
+            tx_packets: 5000,
+            tx_errors: 3,
+            tlog_errors: 0,
+            log_write_errors: 0,
+            replies_dropped: 4,
+            peers_evicted: 0,
+            peers_refused: 0,
+            controller_fallbacks: 7,
+            deadline_misses: 1,
+        }
+    }
+
+    #[test]
+    fn the_shutdown_table_is_aligned_and_says_the_key_numbers() {
+        let table = summary().table();
+        let lines: Vec<&str> = table.lines().collect();
+        assert_eq!(lines[0], "run summary");
+        assert_eq!(lines[1], "  flown       39.8 s in 10.0 s of wall time (x3.98, x4 asked)");
+        assert!(lines.contains(&"  commands    12 received, 12 answered: 10 accepted, 2 denied"), "{table}");
+        assert!(lines.contains(&"  sent        5000 datagrams, 3 failed"), "{table}");
+        assert!(lines.contains(&"  signing     off"), "{table}");
+        assert!(lines.contains(&"  controller  7 fallbacks, 1 deadline misses"), "{table}");
+        // Every value starts in the same column, after the longest name ("controller").
+        for line in &lines[1..] {
+            assert!(line.len() > 14 && line[..14].ends_with("  ") && !line[14..].starts_with(' '), "{line:?}");
+        }
+        assert!(!table.contains('{') && !table.contains("RunSummary"), "no debug structs: {table}");
+    }
+
+    #[test]
+    fn the_shutdown_table_breaks_down_signing_rejects_when_signing() {
+        let s = RunSummary { signing: true, signing_rejects: 5, signing_unsigned: 3, signing_bad_signature: 2, ..summary() };
+        assert!(s.table().contains("  signing     on, 5 frames ignored (3 unsigned, 2 bad signature, 0 replayed)"), "{}", s.table());
+    }
+}

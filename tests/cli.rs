@@ -492,3 +492,51 @@ fn sweep_shards_merge_into_the_unsharded_csv() {
     refused(&[s0, &dir.join("other"), s2], "not the same scenario");
     assert!(!dir.join("refused/sweep.csv").exists());
 }
+
+#[test]
+fn log_format_json_writes_one_json_object_a_line_and_the_summary_as_fields() {
+    let (mut child, mut stderr, mut logged) = serve_started(&["--log-format", "json"]);
+    signal(&child, "TERM");
+    std::io::Read::read_to_string(&mut stderr, &mut logged).unwrap();
+    let status = wait_within(&mut child, std::time::Duration::from_secs(20)).expect("serve stops");
+    assert!(status.success(), "{status:?}: {logged}");
+    let lines: Vec<serde_json::Value> = logged
+        .lines()
+        .map(|line| serde_json::from_str(line).unwrap_or_else(|e| panic!("not JSON ({e}): {line:?}")))
+        .collect();
+    for v in &lines {
+        assert!(v["level"].is_string() && v["fields"]["message"].is_string(), "{v}");
+    }
+    let summary = lines.iter().find(|v| v["fields"]["message"] == "run summary").expect("a run summary line");
+    assert!(summary["fields"]["sim_s"].as_f64().unwrap() > 0.0, "{summary}");
+}
+
+#[test]
+fn quiet_serve_logs_no_info_lines_and_no_summary_table() {
+    let dir = scratch("quiet");
+    let tlog = dir.join("run.tlog");
+    let summary = dir.join("run.summary.json");
+    let _ = std::fs::remove_file(&tlog);
+    let _ = std::fs::remove_file(&summary);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_morphsim"))
+        .args(["serve", "--listen", "127.0.0.1:0", "--out", "127.0.0.1:9", "--speedup", "4", "--quiet"])
+        .args(["--tlog", tlog.to_str().unwrap(), "--summary", summary.to_str().unwrap()])
+        .env("RUST_LOG", "info")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("serve starts");
+    // Nothing is logged to say it serves: the tlog, flushed every second, says it.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while std::fs::metadata(&tlog).map_or(0, |m| m.len()) == 0 {
+        assert!(std::time::Instant::now() < deadline, "serve never wrote its tlog");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    signal(&child, "TERM");
+    let mut logged = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut logged).unwrap();
+    let status = wait_within(&mut child, std::time::Duration::from_secs(20)).expect("serve stops");
+    assert!(status.success(), "{status:?}: {logged}");
+    assert!(!logged.contains("INFO") && !logged.contains("run summary"), "{logged}");
+    assert!(summary.exists(), "the summary file is written when quiet too");
+}
