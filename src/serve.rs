@@ -192,8 +192,12 @@ impl RunSummary {
             (
                 "commands",
                 format!(
-                    "{} received, {} answered: {} accepted, {} denied",
-                    self.commands_received, self.commands_acked, self.commands_accepted, self.commands_denied
+                    "{} received, {} answered: {} accepted, {} denied, {} other refusals",
+                    self.commands_received,
+                    self.commands_acked,
+                    self.commands_accepted,
+                    self.commands_denied,
+                    self.commands_acked.saturating_sub(self.commands_accepted + self.commands_denied)
                 ),
             ),
             (
@@ -484,7 +488,7 @@ mod tests {
         let lines: Vec<&str> = table.lines().collect();
         assert_eq!(lines[0], "run summary");
         assert_eq!(lines[1], "  flown       39.8 s in 10.0 s of wall time (x3.98, x4 asked)");
-        assert!(lines.contains(&"  commands    12 received, 12 answered: 10 accepted, 2 denied"), "{table}");
+        assert!(lines.contains(&"  commands    12 received, 12 answered: 10 accepted, 2 denied, 0 other refusals"), "{table}");
         assert!(lines.contains(&"  sent        5000 datagrams, 3 failed"), "{table}");
         assert!(lines.contains(&"  signing     off"), "{table}");
         assert!(lines.contains(&"  controller  7 fallbacks, 1 deadline misses"), "{table}");
@@ -498,6 +502,10 @@ mod tests {
     #[test]
     fn the_shutdown_table_breaks_down_signing_rejects_when_signing() {
         let s = RunSummary { signing: true, signing_rejects: 5, signing_unsigned: 3, signing_bad_signature: 2, ..summary() };
-        assert!(s.table().contains("  signing     on, 5 frames ignored (3 unsigned, 2 bad signature, 0 replayed)"), "{}", s.table());
+        assert!(
+            s.table().contains("  signing     on, 5 frames ignored (3 unsigned, 2 bad signature, 0 replayed)"),
+            "{}",
+            s.table()
+        );
     }
 }

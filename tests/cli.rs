@@ -500,10 +500,8 @@ fn log_format_json_writes_one_json_object_a_line_and_the_summary_as_fields() {
     std::io::Read::read_to_string(&mut stderr, &mut logged).unwrap();
     let status = wait_within(&mut child, std::time::Duration::from_secs(20)).expect("serve stops");
     assert!(status.success(), "{status:?}: {logged}");
-    let lines: Vec<serde_json::Value> = logged
-        .lines()
-        .map(|line| serde_json::from_str(line).unwrap_or_else(|e| panic!("not JSON ({e}): {line:?}")))
-        .collect();
+    let lines: Vec<serde_json::Value> =
+        logged.lines().map(|line| serde_json::from_str(line).unwrap_or_else(|e| panic!("not JSON ({e}): {line:?}"))).collect();
     for v in &lines {
         assert!(v["level"].is_string() && v["fields"]["message"].is_string(), "{v}");
     }
