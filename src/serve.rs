@@ -6,6 +6,9 @@
 //! tlog (it is flushed every second) and may end in half a frame, which readers skip.
 //!
 //! The vehicle is [`SimVehicle`]: the nonlinear plant flown by the autopilot.
+//!
+//! On a terminal a console thread redraws a status line ([`morphsim::console`]) from
+//! the published telemetry; at the end the key numbers are printed as a table.
 
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::{Path, PathBuf};
@@ -314,6 +317,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
 
     let started = Instant::now();
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().context("starting the async runtime")?;
+    let mut console = None;
     let result = runtime.block_on(async {
         let bridge = Bridge::bind(config.clone(), link).await?;
         let outs: Vec<String> = config.outs.iter().map(ToString::to_string).collect();
@@ -326,23 +330,22 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
             signing = config.signing.is_some(),
             "morphsim serving MAVLink"
         );
-        let console = if logging::status_line_allowed() {
-            Some(spawn_console(telemetry, bridge.peers_heard(), stop.clone())?)
-        } else {
-            None
-        };
+        if logging::status_line_allowed() {
+            console = Some(spawn_console(telemetry, bridge.peers_heard(), stop.clone())?);
+        }
         let stats = bridge.run(shutdown_signal()).await?;
-        anyhow::Ok((stats, console))
+        anyhow::Ok(stats)
     });
     stop.store(true, Ordering::Relaxed);
-    let Ok(last) = vehicle_thread.join() else {
-        bail!("the vehicle thread panicked");
-    };
-    let (stats, console) = result?;
+    // Joined before any error is said, so no redraw follows it.
     if let Some(console) = console {
         let _ = console.join();
     }
     logging::clear_status();
+    let Ok(last) = vehicle_thread.join() else {
+        bail!("the vehicle thread panicked");
+    };
+    let stats = result?;
     let summary = RunSummary::new(&stats, started.elapsed().as_secs_f64(), speedup, config.signing.is_some(), &last);
     match args.log_format {
         LogFormat::Json => info!(
