@@ -41,6 +41,7 @@ use crate::translate::{self, Action};
 use crate::wire::{self, Frame, RawCommand};
 use missions::Mission;
 
+mod clock;
 mod commands;
 mod params;
 mod peers;
@@ -87,7 +88,8 @@ const VEHICLE_TIMEOUT: Duration = Duration::from_secs(3);
 /// How long a command the vehicle answered in progress may wait for its final
 /// outcome (a controller build: seconds in a debug build) before it is answered FAILED.
 const IN_PROGRESS_TIMEOUT: Duration = Duration::from_secs(60);
-/// Stream scheduler resolution.
+/// Stream scheduler resolution in simulated time (in wall time at speed-ups above 1,
+/// down to [`clock::MIN_TICK`]).
 const TICK: Duration = Duration::from_millis(10);
 /// SET_MODE (message 11) is acknowledged with this command number, as ArduPilot does.
 const SET_MODE_MSG_ID: u16 = 11;
@@ -230,8 +232,8 @@ impl Bridge {
         let mut server = Server::new(&socket, config, Vehicle { commands, telemetry, params, mission }, tlog, done_tx);
         // One byte more than the largest datagram we take, so a longer one shows.
         let mut rx_buf = [0u8; MAX_DATAGRAM + 1];
-        let mut tick = tokio::time::interval(TICK);
-        tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+        let tick = tokio::time::sleep(TICK);
+        tokio::pin!(tick);
         let mut housekeeping = tokio::time::interval(Duration::from_secs(1));
         tokio::pin!(shutdown);
         let result = loop {
@@ -241,7 +243,10 @@ impl Bridge {
             tokio::select! {
                 biased;
                 () = &mut shutdown => break Ok(()),
-                _ = tick.tick() => server.service_streams(),
+                () = &mut tick => {
+                    server.service_streams();
+                    tick.as_mut().reset(tokio::time::Instant::now() + server.clock.wall_tick(TICK));
+                }
                 _ = housekeeping.tick() => server.housekeeping(),
                 Some(done) = done_rx.recv() => server.on_completion(done),
                 Some((ticket, outcome)) = follow_ups.recv() => server.on_follow_up(ticket, outcome),
@@ -357,17 +362,24 @@ pub(crate) struct Completion {
 #[derive(Debug, Clone, Copy)]
 struct StreamState {
     spec: StreamSpec,
+    /// Simulated time between messages.
     interval: Option<Duration>,
-    next_due: Instant,
+    /// When it is next due, on the stream clock, s.
+    next_due_s: f64,
+    /// Wall time it was last sent (the heartbeat's wall-time floor).
+    last_sent: Option<Instant>,
 }
 
 fn default_interval(spec: &StreamSpec) -> Option<Duration> {
     (spec.default_hz > 0.0).then(|| telemetry::interval_from_secs(1.0 / spec.default_hz))
 }
 
-/// Every stream at its default rate, first due at `now`.
-fn default_streams(now: Instant) -> Vec<StreamState> {
-    STREAMS.iter().map(|spec| StreamState { spec: *spec, interval: default_interval(spec), next_due: now }).collect()
+/// Every stream at its default rate, due at once.
+fn default_streams() -> Vec<StreamState> {
+    STREAMS
+        .iter()
+        .map(|spec| StreamState { spec: *spec, interval: default_interval(spec), next_due_s: f64::NEG_INFINITY, last_sent: None })
+        .collect()
 }
 
 /// Bytes of text one STATUSTEXT carries.
@@ -382,6 +394,8 @@ struct Server<'a> {
     peers: Vec<Peer>,
     /// The default schedule, for the tlog while no peer is listening.
     streams: Vec<StreamState>,
+    /// Simulated time, as the streams count it.
+    clock: clock::StreamClock,
     recent: HashMap<SenderKey, Recent>,
     pending: HashMap<u64, Responder>,
     /// Commands the vehicle answered in progress, by ticket, and when.
@@ -431,7 +445,7 @@ impl<'a> Server<'a> {
             (1u8..).zip(&config.outs).map(|(link_id, &addr)| Peer::new(addr, None, true, link_id, now)).collect();
         let next_link_id = (peers.len() % 255) as u8 + 1;
         let signing = config.signing.clone().map(Signing::new);
-        let streams = default_streams(now);
+        let streams = default_streams();
         let t = *vehicle.telemetry.borrow();
         let unix_now_us = SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_micros() as u64).unwrap_or(0);
         let missions = MissionService::new(config.identity);
@@ -451,6 +465,7 @@ impl<'a> Server<'a> {
             done_tx,
             peers,
             streams,
+            clock: clock::StreamClock::new(t.time_s, now),
             recent: HashMap::new(),
             pending: HashMap::new(),
             in_progress: HashMap::new(),

@@ -243,7 +243,7 @@ impl Peer {
             commanded: None,
             param_next: None,
             replies: ReplyBudget::full(now),
-            streams: default_streams(now),
+            streams: default_streams(),
         }
     }
 }

@@ -37,14 +37,13 @@ impl Server<'_> {
             // Never slower than 1 Hz, never off.
             s.interval = Some(s.interval.unwrap_or(telemetry::HEARTBEAT_MAX_INTERVAL).min(telemetry::HEARTBEAT_MAX_INTERVAL));
         }
-        s.next_due = Instant::now();
+        s.next_due_s = f64::NEG_INFINITY;
         (MavResult::MAV_RESULT_ACCEPTED, None)
     }
 
     /// REQUEST_DATA_STREAM from `from`: its own schedule only.
     pub(super) fn request_data_stream(&mut self, from: SocketAddr, group: u8, rate_hz: u16, start_stop: u8) {
         const ALL: u8 = 0;
-        let now = Instant::now();
         let Some(i) = self.peer_index(from) else {
             return;
         };
@@ -60,16 +59,16 @@ impl Server<'_> {
             } else {
                 Some(telemetry::interval_from_secs(1.0 / f64::from(rate_hz)))
             };
-            s.next_due = now;
+            s.next_due_s = f64::NEG_INFINITY;
         }
     }
 
     /// Makes stream `id` due now in every schedule (a change worth sending at once).
-    fn due_now(&mut self, id: u32, now: Instant) {
+    fn due_now(&mut self, id: u32) {
         let schedules = std::iter::once(&mut self.streams).chain(self.peers.iter_mut().map(|p| &mut p.streams));
         for streams in schedules {
             if let Some(s) = streams.iter_mut().find(|s| s.spec.id == id) {
-                s.next_due = now;
+                s.next_due_s = f64::NEG_INFINITY;
             }
         }
     }
@@ -85,21 +84,22 @@ impl Server<'_> {
         if (t.mission_seq, t.mission_count) != self.last_mission {
             // The specification asks for MISSION_CURRENT whenever the current item changes.
             self.last_mission = (t.mission_seq, t.mission_count);
-            self.due_now(telemetry::MISSION_CURRENT_ID, now);
+            self.due_now(telemetry::MISSION_CURRENT_ID);
         }
         if t.mode != self.last_mode {
             self.last_mode = t.mode;
             let text = format!("Mode {}", t.mode.name());
             self.statustext(MavSeverity::MAV_SEVERITY_NOTICE, &text);
             // Send the new mode at once rather than at the next heartbeat.
-            self.due_now(HEARTBEAT_ID, now);
+            self.due_now(HEARTBEAT_ID);
         }
         let ctx = self.context();
+        let clock_s = self.clock.observe(t.time_s, now);
         if self.peers.is_empty() {
             // Nobody listens: the default schedule, for the tlog alone.
             if self.tlog.is_some() {
                 for slot in 0..self.streams.len() {
-                    if take_due(&mut self.streams[slot], now) {
+                    if take_due(&mut self.streams[slot], clock_s, now) {
                         self.emit(None, slot, &t, &ctx);
                     }
                 }
@@ -108,7 +108,7 @@ impl Server<'_> {
         }
         for i in 0..self.peers.len() {
             for slot in 0..self.peers[i].streams.len() {
-                if take_due(&mut self.peers[i].streams[slot], now) {
+                if take_due(&mut self.peers[i].streams[slot], clock_s, now) {
                     self.emit(Some(i), slot, &t, &ctx);
                 }
             }
@@ -151,19 +151,25 @@ impl Server<'_> {
     }
 }
 
-/// Whether stream `s` is due at `now`; if so, schedules its next time, catching up by
-/// whole intervals but never bursting after a stall.
-fn take_due(s: &mut StreamState, now: Instant) -> bool {
+/// Whether stream `s` is due at `clock_s` (simulated) or, for the heartbeat, at
+/// `wall` (at least 1 Hz of wall time, whatever the pace); if so, schedules its next
+/// time, keeping the phase (the average rate is exact whatever the tick) but never
+/// bursting after a stall.
+fn take_due(s: &mut StreamState, clock_s: f64, wall: Instant) -> bool {
     let Some(interval) = s.interval else {
         return false;
     };
-    if now < s.next_due {
+    let interval_s = interval.as_secs_f64();
+    let wall_due = s.spec.id == HEARTBEAT_ID
+        && s.last_sent.is_none_or(|sent| wall.saturating_duration_since(sent) >= telemetry::HEARTBEAT_MAX_INTERVAL);
+    if clock_s < s.next_due_s && !wall_due {
         return false;
     }
-    let mut next = s.next_due + interval;
-    if next <= now {
-        next = now + interval;
+    let mut next = s.next_due_s + interval_s;
+    if next <= clock_s || wall_due {
+        next = clock_s + interval_s;
     }
-    s.next_due = next;
+    s.next_due_s = next;
+    s.last_sent = Some(wall);
     true
 }
