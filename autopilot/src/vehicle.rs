@@ -750,6 +750,9 @@ pub mod names {
     pub const FS_GCS_ENABLE: &str = "FS_GCS_ENABLE";
     /// Ground-station silence before the failsafe, s of wall time.
     pub const FS_GCS_TIMEOUT: &str = "FS_GCS_TIMEOUT";
+    /// System id of the ground station whose heartbeats keep the ground-link failsafe
+    /// quiet (0: any ground station).
+    pub const SYSID_MYGCS: &str = "SYSID_MYGCS";
     /// Bank limit of the lateral guidance, deg.
     pub const ROLL_LIMIT_DEG: &str = "ROLL_LIMIT_DEG";
     /// TAKEOFF mode's target altitude above home, m.
@@ -878,6 +881,7 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         // Failsafes.
         p(names::FS_GCS_ENABLE, Int, 0.0, 0.0, 2.0, "", "On GCS link loss: 0 continue, 1 RTL, 2 LOITER"),
         p(names::FS_GCS_TIMEOUT, Float, 5.0, 1.0, 120.0, "s", "GCS heartbeat silence before the failsafe"),
+        p(names::SYSID_MYGCS, Int, 0.0, 0.0, 255.0, "", "GCS whose heartbeats count for the failsafe (0: any; ArduPilot's default is 255)"),
     ]
 }
 

@@ -185,7 +185,7 @@ impl Server<'_> {
                 });
                 self.send_to(from, &reply);
             }
-            MavMessage::HEARTBEAT(m) if m.mavtype == MavType::MAV_TYPE_GCS => {
+            MavMessage::HEARTBEAT(m) if m.mavtype == MavType::MAV_TYPE_GCS && self.is_my_gcs(sysid) => {
                 self.gcs_last_heard = Some(Instant::now());
                 if self.gcs_lost {
                     self.gcs_lost = false;

@@ -140,6 +140,13 @@ impl Server<'_> {
         }
     }
 
+    /// Whether ground station `sysid` is the one `SYSID_MYGCS` names (0: any), as
+    /// ArduPilot counts only its GCS's heartbeats for the failsafe.
+    pub(super) fn is_my_gcs(&self, sysid: u8) -> bool {
+        let my_gcs = self.vehicle.params.borrow().get(autopilot::vehicle::names::SYSID_MYGCS).unwrap_or(0.0);
+        my_gcs == 0.0 || my_gcs == f64::from(sysid)
+    }
+
     pub(super) fn check_ground_link(&mut self, now: Instant) {
         let timeout_s = self.vehicle.params.borrow().get(autopilot::vehicle::names::FS_GCS_TIMEOUT).unwrap_or(5.0);
         if let Some(heard) = self.gcs_last_heard {
