@@ -264,16 +264,21 @@ async fn request_message_and_interval() {
     let attitude = h.wait_msg(Duration::from_millis(700), |m| matches!(m, MavMessage::ATTITUDE(_)).then_some(())).await;
     assert!(attitude.is_none(), "ATTITUDE disabled");
     h.send_v2(&command(MavCmd::MAV_CMD_SET_MESSAGE_INTERVAL, [30.0, 50_000.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0)).await;
-    let mut n = 0;
+    // Rates are per simulated second (the harness runs at speed-up 10): count them on
+    // the messages' own clock.
+    let mut boot_ms = Vec::new();
     let _: Option<()> = h
         .wait_msg(Duration::from_secs(1), |m| {
-            if matches!(m, MavMessage::ATTITUDE(_)) {
-                n += 1;
+            if let MavMessage::ATTITUDE(a) = m {
+                boot_ms.push(a.time_boot_ms);
             }
             None
         })
         .await;
-    assert!((15..=25).contains(&n), "{n} ATTITUDE in 1 s at 20 Hz");
+    let (first, last) = (boot_ms.first().copied().unwrap_or(0), boot_ms.last().copied().unwrap_or(0));
+    let span_s = f64::from(last.saturating_sub(first)) / 1000.0;
+    let hz = (boot_ms.len().saturating_sub(1)) as f64 / span_s.max(1e-3);
+    assert!((16.0..=24.0).contains(&hz) && span_s > 2.0, "{hz:.1} Hz over {span_s:.1} simulated s at 20 Hz");
     h.stop().await;
 }
 

@@ -156,7 +156,9 @@ async fn a_late_ground_station_gets_telemetry_from_a_table_full_of_squatters() {
 
 #[tokio::test]
 async fn refused_commands_tell_their_sender_not_every_console() {
-    let h = Harness::start(4.0, |_| {}).await;
+    // Real time: rates are per simulated second, and at a speed-up the streams to the
+    // sender, unread for a second, would overflow its socket buffer and drop ACKs.
+    let h = Harness::start(1.0, |_| {}).await;
     let other = tokio::net::UdpSocket::bind("127.0.0.1:0").await.unwrap();
     h.drain().await;
     // 50 DO_CHANGE_SPEED to 1000 m/s, each DENIED with a reason.
@@ -200,7 +202,8 @@ async fn refused_commands_tell_their_sender_not_every_console() {
 
 #[tokio::test]
 async fn one_clients_message_intervals_are_its_own() {
-    let h = Harness::start(4.0, |_| {}).await;
+    // Real time, so the counts per wall second below are the rates per simulated second.
+    let h = Harness::start(1.0, |_| {}).await;
     let other = tokio::net::UdpSocket::bind("127.0.0.1:0").await.unwrap();
     let to = h.bridge_addr;
     // Every stream off (legacy), then ATTITUDE (30) at 100 Hz and VFR_HUD (74) off.
