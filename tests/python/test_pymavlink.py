@@ -294,7 +294,7 @@ def test_heartbeat_at_least_1hz_whatever_the_speedup(start_server, speedup):
 
 def _altitude_track(server, sim_seconds):
     """(sim time s, altitude m) samples of the first `sim_seconds` of flight, with
-    GLOBAL_POSITION_INT asked for at 50 Hz of wall time."""
+    GLOBAL_POSITION_INT asked for at 50 Hz (per simulated second)."""
     m = connect(server)
     command(m, mav.MAV_CMD_SET_MESSAGE_INTERVAL, mav.MAVLINK_MSG_ID_GLOBAL_POSITION_INT, 20_000)
     track = []
