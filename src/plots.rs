@@ -268,7 +268,8 @@ fn arrowheads(track: &[(f64, f64)], spacing_m: f64, size_m: f64) -> Vec<[(f64, f
     for w in track.windows(2) {
         let (de, dn) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
         let len = de.hypot(dn);
-        if !(len > 0.0) {
+        // Repeated points (and NaN) give no direction.
+        if len.is_nan() || len <= 0.0 {
             continue;
         }
         run += len;
