@@ -15,21 +15,35 @@ use morphsim::flight::{FlightSetup, Preset};
 use morphsim::summary::summary;
 use sim::Aircraft;
 
-#[test]
-fn elevator_stuck_during_the_morph_fails_by_name() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/faults/elevator-stuck-morph.toml");
+const KINDS: [ControllerKind; 4] = [ControllerKind::Mpc, ControllerKind::Rmpc, ControllerKind::Tube, ControllerKind::Lqr];
+
+/// Flies `missions/faults/{name}.toml` with every controller: each flight, the
+/// names of the criteria it failed, and its verdict.
+fn fly_each(name: &str) -> Vec<(ControllerKind, morphsim::flight::FlightRecord, Vec<String>, bool)> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../missions/faults/{name}.toml"));
     let sc = Scenario::from_file(&path).unwrap();
     let aircraft = Aircraft::default_aircraft();
     let setup = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap();
-    for kind in [ControllerKind::Mpc, ControllerKind::Rmpc, ControllerKind::Tube, ControllerKind::Lqr] {
-        let rec = setup.fly(kind).unwrap();
-        let s = summary(&sc, std::slice::from_ref(&rec));
-        let c = &s.controllers[kind.as_str()];
-        let failed: Vec<&str> = c.criteria.iter().filter(|c| !c.passed).map(|c| c.name.as_str()).collect();
+    KINDS
+        .into_iter()
+        .map(|kind| {
+            let rec = setup.fly(kind).unwrap();
+            let s = summary(&sc, std::slice::from_ref(&rec));
+            let c = &s.controllers[kind.as_str()];
+            let failed = c.criteria.iter().filter(|c| !c.passed).map(|c| c.name.clone()).collect();
+            (kind, rec, failed, c.passed)
+        })
+        .collect()
+}
+
+#[test]
+fn elevator_stuck_during_the_morph_fails_by_name() {
+    for (kind, rec, failed, passed) in fly_each("elevator-stuck-morph") {
+        let failed: Vec<&str> = failed.iter().map(String::as_str).collect();
         let v_max = rec.samples.iter().map(|s| s.state.airspeed).fold(0.0, f64::max);
         let h_min = rec.samples.iter().map(|s| s.state.altitude).fold(f64::INFINITY, f64::min);
         eprintln!("{kind}: failed {failed:?}, V max {v_max:.1} m/s, h min {h_min:.0} m");
-        assert!(!c.passed, "{kind}");
+        assert!(!passed, "{kind}");
         assert!(
             failed.contains(&"pass[0].airspeed_band_mps")
                 && failed.contains(&"pass[0].altitude_band_m")
@@ -43,15 +57,8 @@ fn elevator_stuck_during_the_morph_fails_by_name() {
 
 #[test]
 fn in_auto_the_morph_takes_over_the_pitch_trim_and_the_flight_passes() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/faults/elevator-stuck-morph-auto.toml");
-    let sc = Scenario::from_file(&path).unwrap();
     let aircraft = Aircraft::default_aircraft();
-    let setup = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap();
-    for kind in [ControllerKind::Mpc, ControllerKind::Rmpc, ControllerKind::Tube, ControllerKind::Lqr] {
-        let rec = setup.fly(kind).unwrap();
-        let s = summary(&sc, std::slice::from_ref(&rec));
-        let c = &s.controllers[kind.as_str()];
-        let failed: Vec<&str> = c.criteria.iter().filter(|c| !c.passed).map(|c| c.name.as_str()).collect();
+    for (kind, rec, failed, passed) in fly_each("elevator-stuck-morph-auto") {
         let declared = rec.elevator_failed_at_s.expect("the elevator failure is declared");
         let last = rec.samples.last().unwrap();
         let stuck = rec.samples.iter().find(|s| s.time_s >= 15.0).unwrap().elevator;
@@ -63,7 +70,7 @@ fn in_auto_the_morph_takes_over_the_pitch_trim_and_the_flight_passes() {
             trimmed.to_degrees(),
             stuck.to_degrees()
         );
-        assert!(c.passed, "{kind}: {failed:?}");
+        assert!(passed, "{kind}: {failed:?}");
         // Declared once the commands moved more than the 1 deg gap from the stuck
         // position (the controller asks for more elevator as the morph goes on), within 3 s.
         assert!((15.0..18.0).contains(&declared), "{kind}: {declared}");
