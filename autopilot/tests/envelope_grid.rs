@@ -27,33 +27,66 @@ fn airspeeds(aircraft: &Aircraft, altitude: f64) -> Vec<f64> {
     v
 }
 
-#[test]
-fn every_controller_builds_across_the_envelope_or_names_why() {
-    let aircraft = Aircraft::default_aircraft();
-    let settings = ControllerSettings::default();
-    let (mut built, mut no_terminal_set, mut outside) = (0, Vec::new(), 0);
-    for h in ALTITUDES_M {
-        for v in airspeeds(&aircraft, h) {
-            let model = LpvModel::fit(&aircraft, v, h, 1).unwrap_or_else(|e| panic!("{h} m, {v} m/s: {e}")).model;
-            for xi in XIS {
-                if !model.covers(xi) {
-                    // Outside the envelope at this airspeed: no trim for this shape.
-                    assert!(sim::trim(&aircraft, v, h, xi, 0.0).is_err(), "{h} m {v} m/s xi {xi} trims but is not covered");
-                    outside += 1;
-                    continue;
-                }
-                for kind in KINDS {
-                    match Controller::new(kind, &settings, &model, &aircraft) {
-                        Ok(_) => built += 1,
-                        Err(ControlError::TerminalSet(why)) if matches!(kind, ControllerKind::Tube | ControllerKind::Rmpc) => {
-                            no_terminal_set.push(format!("{kind} at {h} m, {v} m/s, xi {xi}: {why}"));
-                        }
-                        Err(e) => panic!("{kind} at {h} m, {v} m/s, xi {xi}: {e}"),
+/// What one altitude of the grid gave: builds, points outside the envelope, and
+/// the robust builds without a terminal set.
+#[derive(Default)]
+struct GridRow {
+    built: usize,
+    outside: usize,
+    no_terminal_set: Vec<String>,
+}
+
+fn build_at_altitude(aircraft: &Aircraft, settings: &ControllerSettings, h: f64) -> GridRow {
+    let mut row = GridRow::default();
+    for v in airspeeds(aircraft, h) {
+        let model = LpvModel::fit(aircraft, v, h, 1).unwrap_or_else(|e| panic!("{h} m, {v} m/s: {e}")).model;
+        for xi in XIS {
+            if !model.covers(xi) {
+                // Outside the envelope at this airspeed: no trim for this shape.
+                assert!(sim::trim(aircraft, v, h, xi, 0.0).is_err(), "{h} m {v} m/s xi {xi} trims but is not covered");
+                row.outside += 1;
+                continue;
+            }
+            for kind in KINDS {
+                match Controller::new(kind, settings, &model, aircraft) {
+                    Ok(_) => row.built += 1,
+                    Err(ControlError::TerminalSet(why)) if matches!(kind, ControllerKind::Tube | ControllerKind::Rmpc) => {
+                        row.no_terminal_set.push(format!("{kind} at {h} m, {v} m/s, xi {xi}: {why}"));
                     }
+                    Err(e) => panic!("{kind} at {h} m, {v} m/s, xi {xi}: {e}"),
                 }
             }
         }
     }
+    row
+}
+
+#[test]
+fn every_controller_builds_across_the_envelope_or_names_why() {
+    let aircraft = Aircraft::default_aircraft();
+    let settings = ControllerSettings::default();
+    // The altitudes are independent: build them on every core (the grid is the
+    // slowest test of a debug run).
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(ALTITUDES_M.len());
+    let rows: Vec<GridRow> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|w| {
+                let (aircraft, settings) = (&aircraft, &settings);
+                scope.spawn(move || {
+                    ALTITUDES_M
+                        .iter()
+                        .skip(w)
+                        .step_by(workers)
+                        .map(|&h| build_at_altitude(aircraft, settings, h))
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles.into_iter().flat_map(|h| h.join().expect("a grid worker panicked")).collect()
+    });
+    let built: usize = rows.iter().map(|r| r.built).sum();
+    let outside: usize = rows.iter().map(|r| r.outside).sum();
+    let no_terminal_set: Vec<String> = rows.into_iter().flat_map(|r| r.no_terminal_set).collect();
     eprintln!("built {built}, outside the envelope {outside}, without terminal set {}:", no_terminal_set.len());
     for line in &no_terminal_set {
         eprintln!("  {line}");
