@@ -10,7 +10,14 @@ bash tests/python/setup-venv.sh
 # reported as such and not as a test failure.
 cargo build --quiet --bin morphsim
 set +e
-.venv/bin/python -m pytest tests/python "$@"
+# The clients mostly wait on simulated time, so two workers halve the wall time on
+# CI's two cores; MORPHSIM_PYTEST_WORKERS=0 runs them in one process.
+workers="${MORPHSIM_PYTEST_WORKERS:-2}"
+if [[ "$workers" == 0 ]]; then
+  .venv/bin/python -m pytest tests/python "$@"
+else
+  .venv/bin/python -m pytest tests/python -n "$workers" "$@"
+fi
 code=$?
 set -e
 # pytest's 5 means "no test collected" (e.g. `-m flight -k nothing`): not a failure.

@@ -23,6 +23,7 @@ pins=(
   "defusedxml"
   "pytest"
   "pytest-timeout"
+  "pytest-xdist"
   "dronekit2==3.0.0"
 )
 mavproxy_pin="MAVProxy==1.8.75"
