@@ -97,8 +97,8 @@ pub struct LoadReport {
     pub rtt_p50_ms: f64,
     pub rtt_p99_ms: f64,
     pub rtt_max_ms: f64,
-    /// The same for the commands the vehicle thread answers (DO_CHANGE_SPEED: they wait
-    /// for its next step) and for those the bridge answers (GET_MESSAGE_INTERVAL).
+    /// The same for the commands the vehicle thread answers (DO_CHANGE_SPEED: between
+    /// its steps, as they arrive) and for those the bridge answers (GET_MESSAGE_INTERVAL).
     pub rtt_vehicle_p50_ms: f64,
     pub rtt_vehicle_p99_ms: f64,
     pub rtt_bridge_p50_ms: f64,

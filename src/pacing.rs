@@ -1,14 +1,23 @@
 //! The driver that runs a vehicle on its own thread behind the MAVLink bridge:
-//! drains the bridge's commands between steps (publishing parameters before
-//! each reply), steps, forwards notices, reached items and the final outcomes of
-//! commands answered in progress (parameters published first), publishes telemetry,
-//! and paces simulation time against the wall clock. The vehicle itself is
+//! steps, forwards notices, reached items and the final outcomes of commands
+//! answered in progress (parameters published first), publishes telemetry, and
+//! paces simulation time against the wall clock. The vehicle itself is
 //! clock-free; pacing is this loop's alone.
+//!
+//! Commands are answered between steps (parameters published before each reply),
+//! and in real time as soon as they arrive: while the loop waits for the next
+//! step's wall time it wakes for each command, so an answer does not wait up to a
+//! step. Simulation time stands still between steps, so a command changes the
+//! flight from the next step on, whenever in the wait it came: the same commands
+//! at the same simulation times fly the same flight, paced or in lockstep. The
+//! vehicle decides and carries out a command in one call ([`Vehicle::command`]),
+//! so its answer says what it does.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use autopilot::vehicle::{Vehicle, VehicleCommand};
+use mavlink_bridge::link::CommandRequest;
 use mavlink_bridge::VehicleEnd;
 
 /// Lowest and highest accepted speed-up.
@@ -45,19 +54,7 @@ pub fn run<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, pacing: Pacing, st
     let mut steps = 0u64;
     while !stop.load(Ordering::Relaxed) && !end.bridge_gone() && budget.is_none_or(|b| steps < b) {
         while let Some(request) = end.try_recv() {
-            let mission_command = matches!(
-                request.command,
-                VehicleCommand::SetMission(_) | VehicleCommand::ClearMission | VehicleCommand::SetCurrentItem(_)
-            );
-            let outcome = vehicle.command(request.command.clone());
-            end.publish_params(vehicle.params());
-            if mission_command {
-                end.publish_mission(vehicle.mission());
-                // The current item and count travel in telemetry: publish them now so
-                // that a download or MISSION_CURRENT after the reply sees them.
-                end.publish(&vehicle.telemetry());
-            }
-            request.reply(outcome);
+            answer(vehicle, end, request);
         }
         vehicle.step();
         steps += 1;
@@ -82,11 +79,30 @@ pub fn run<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, pacing: Pacing, st
             continue;
         }
         next += step_wall;
+        while let Some(request) = end.recv_until(next) {
+            answer(vehicle, end, request);
+        }
         let now = Instant::now();
-        if next > now {
-            std::thread::sleep(next - now);
-        } else if now - next > MAX_LAG {
+        if now.saturating_duration_since(next) > MAX_LAG {
             next = now;
         }
     }
+}
+
+/// Carries out one command between steps and replies with its outcome, after
+/// publishing what it changed.
+fn answer<V: Vehicle>(vehicle: &mut V, end: &VehicleEnd, request: CommandRequest) {
+    let mission_command = matches!(
+        request.command,
+        VehicleCommand::SetMission(_) | VehicleCommand::ClearMission | VehicleCommand::SetCurrentItem(_)
+    );
+    let outcome = vehicle.command(request.command.clone());
+    end.publish_params(vehicle.params());
+    if mission_command {
+        end.publish_mission(vehicle.mission());
+        // The current item and count travel in telemetry: publish them now so
+        // that a download or MISSION_CURRENT after the reply sees them.
+        end.publish(&vehicle.telemetry());
+    }
+    request.reply(outcome);
 }

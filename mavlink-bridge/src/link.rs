@@ -3,7 +3,9 @@
 //! (`morphsim::pacing`) is the binary's, not the bridge's.
 //!
 //! - commands: bounded `mpsc` of [`CommandRequest`], each with a `oneshot` reply, so
-//!   every command gets exactly one outcome (a dropped reply reads as "vehicle gone");
+//!   every command gets exactly one outcome (a dropped reply reads as "vehicle gone").
+//!   Submitting also wakes the vehicle thread if it waits for its next step
+//!   ([`VehicleEnd::recv_until`]), so a command is answered when it arrives;
 //! - telemetry: a `watch` holding the latest [`VehicleTelemetry`] (latest value wins:
 //!   the bridge samples it at its stream rates, never queues stale snapshots);
 //! - parameters: a `watch` of the [`ParamTable`], republished after every command and
@@ -22,7 +24,9 @@
 //! methods (`try_recv`, `send_replace`, `try_send`), so the vehicle needs no runtime.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
+use std::thread::Thread;
+use std::time::Instant;
 
 use autopilot::vehicle::{CommandOutcome, Notice, ParamTable, Ticket, VehicleCommand, VehicleTelemetry};
 use missions::Mission;
@@ -73,16 +77,29 @@ pub enum SubmitError {
     Gone,
 }
 
+/// The thread that waits for commands between steps, set by its first wait: a
+/// submitted command unparks it.
+type Doorbell = Arc<OnceLock<Thread>>;
+
 /// Hands commands to the vehicle.
 #[derive(Debug, Clone)]
-pub struct CommandSender(mpsc::Sender<CommandRequest>);
+pub struct CommandSender {
+    queue: mpsc::Sender<CommandRequest>,
+    doorbell: Doorbell,
+}
 
 impl CommandSender {
-    /// Queues `command` without waiting; the receiver yields its outcome.
+    /// Queues `command` without waiting and wakes the vehicle thread; the receiver
+    /// yields its outcome.
     pub fn submit(&self, command: VehicleCommand) -> Result<oneshot::Receiver<CommandOutcome>, SubmitError> {
         let (reply, rx) = oneshot::channel();
-        match self.0.try_send(CommandRequest { command, reply }) {
-            Ok(()) => Ok(rx),
+        match self.queue.try_send(CommandRequest { command, reply }) {
+            Ok(()) => {
+                if let Some(vehicle_thread) = self.doorbell.get() {
+                    vehicle_thread.unpark();
+                }
+                Ok(rx)
+            }
             Err(mpsc::error::TrySendError::Full(_)) => Err(SubmitError::Busy),
             Err(mpsc::error::TrySendError::Closed(_)) => Err(SubmitError::Gone),
         }
@@ -116,6 +133,7 @@ impl BridgeLink {
 #[derive(Debug)]
 pub struct VehicleEnd {
     commands: mpsc::Receiver<CommandRequest>,
+    doorbell: Doorbell,
     telemetry: watch::Sender<VehicleTelemetry>,
     params: watch::Sender<ParamTable>,
     notices: mpsc::Sender<Notice>,
@@ -129,6 +147,25 @@ impl VehicleEnd {
     /// The next queued command, without blocking.
     pub fn try_recv(&mut self) -> Option<CommandRequest> {
         self.commands.try_recv().ok()
+    }
+
+    /// The next queued command, waiting for one until `deadline` (the next step's
+    /// wall time); `None` once the deadline has passed. Call from the vehicle thread
+    /// only: the first thread that waits is the one a submitted command wakes.
+    pub fn recv_until(&mut self, deadline: Instant) -> Option<CommandRequest> {
+        self.doorbell.get_or_init(std::thread::current);
+        loop {
+            // A command submitted after this check unparks the thread, so the park
+            // below returns at once: none is left waiting for the deadline.
+            if let Ok(request) = self.commands.try_recv() {
+                return Some(request);
+            }
+            let now = Instant::now();
+            if now >= deadline {
+                return None;
+            }
+            std::thread::park_timeout(deadline - now);
+        }
     }
 
     /// Replaces the published telemetry (no allocation: the snapshot is `Copy`).
@@ -198,9 +235,10 @@ pub fn vehicle_link(initial: VehicleTelemetry, params: ParamTable) -> (BridgeLin
     let (mis_tx, mis_rx) = watch::channel(Mission::default());
     let (rea_tx, rea_rx) = mpsc::channel(NOTICE_QUEUE);
     let (fol_tx, fol_rx) = mpsc::channel(COMMAND_QUEUE);
+    let doorbell = Doorbell::default();
     (
         BridgeLink {
-            commands: CommandSender(cmd_tx),
+            commands: CommandSender { queue: cmd_tx, doorbell: doorbell.clone() },
             telemetry: tel_rx,
             params: par_rx,
             notices: not_rx,
@@ -210,6 +248,7 @@ pub fn vehicle_link(initial: VehicleTelemetry, params: ParamTable) -> (BridgeLin
         },
         VehicleEnd {
             commands: cmd_rx,
+            doorbell,
             telemetry: tel_tx,
             params: par_tx,
             notices: not_tx,
