@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# Regenerates docs/bench.md: the criterion control-step bench and the sweep rate,
-# each beside its reference measured in the same run (see scripts/bench.py).
+# Regenerates docs/bench.md: the criterion control-step bench, the control steps of the
+# paper's scenarios (median, p99), the sweep rate and the served load (bench-load), each
+# beside its reference measured in the same run (see scripts/bench.py). Arguments go to
+# bench.py: --reference-bin OLD (a reference server for bench-load), --quick --out FILE
+# (a 5 s bench-load: checks the script without making the file's numbers).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --locked --quiet --bin morphsim

@@ -17,7 +17,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use autopilot::vehicle::{Vehicle, VehicleCommand};
-use mavlink_bridge::link::CommandRequest;
+use mavlink_bridge::link::{CommandRequest, COMMAND_QUEUE};
 use mavlink_bridge::VehicleEnd;
 
 /// Lowest and highest accepted speed-up.
@@ -53,7 +53,9 @@ pub fn run<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, pacing: Pacing, st
     let mut next = Instant::now();
     let mut steps = 0u64;
     while !stop.load(Ordering::Relaxed) && !end.bridge_gone() && budget.is_none_or(|b| steps < b) {
-        while let Some(request) = end.try_recv() {
+        // At most a queue's worth: commands that keep coming wait for the next step.
+        for _ in 0..COMMAND_QUEUE {
+            let Some(request) = end.try_recv() else { break };
             answer(vehicle, end, request);
         }
         vehicle.step();

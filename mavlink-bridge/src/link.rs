@@ -150,19 +150,21 @@ impl VehicleEnd {
     }
 
     /// The next queued command, waiting for one until `deadline` (the next step's
-    /// wall time); `None` once the deadline has passed. Call from the vehicle thread
-    /// only: the first thread that waits is the one a submitted command wakes.
+    /// wall time); `None` once the deadline has passed, even with commands queued, so
+    /// that a flood of commands cannot hold the step back (they wait for
+    /// [`VehicleEnd::try_recv`] before it). Call from the vehicle thread only: the
+    /// first thread that waits is the one a submitted command wakes.
     pub fn recv_until(&mut self, deadline: Instant) -> Option<CommandRequest> {
         self.doorbell.get_or_init(std::thread::current);
         loop {
+            let now = Instant::now();
+            if now >= deadline {
+                return None;
+            }
             // A command submitted after this check unparks the thread, so the park
             // below returns at once: none is left waiting for the deadline.
             if let Ok(request) = self.commands.try_recv() {
                 return Some(request);
-            }
-            let now = Instant::now();
-            if now >= deadline {
-                return None;
             }
             std::thread::park_timeout(deadline - now);
         }
