@@ -92,7 +92,9 @@ pub fn run<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, pacing: Pacing, st
 }
 
 /// Carries out one command between steps and replies with its outcome, after
-/// publishing what it changed.
+/// publishing what it changed: parameters, the mission, and telemetry (the mode,
+/// the setpoints, the current item), so that whatever the bridge sends after the
+/// reply already shows the command, though the next step is still to come.
 fn answer<V: Vehicle>(vehicle: &mut V, end: &VehicleEnd, request: CommandRequest) {
     let mission_command = matches!(
         request.command,
@@ -102,9 +104,7 @@ fn answer<V: Vehicle>(vehicle: &mut V, end: &VehicleEnd, request: CommandRequest
     end.publish_params(vehicle.params());
     if mission_command {
         end.publish_mission(vehicle.mission());
-        // The current item and count travel in telemetry: publish them now so
-        // that a download or MISSION_CURRENT after the reply sees them.
-        end.publish(&vehicle.telemetry());
     }
+    end.publish(&vehicle.telemetry());
     request.reply(outcome);
 }
