@@ -302,6 +302,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         vehicle.set_mission_end(MissionEnd::Rtl);
     }
     let (link, mut end) = vehicle_link(vehicle.telemetry(), vehicle.params().clone());
+    // Before the bridge binds: a download must not find the empty mission of a vehicle
+    // thread not yet scheduled.
+    end.publish_mission(vehicle.mission());
     let telemetry = link.watch_telemetry();
     let stop = stop_flag();
     let vehicle_stop = stop.clone();
