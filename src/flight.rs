@@ -34,6 +34,7 @@ use autopilot::control::{
     StateLimits,
 };
 use autopilot::pilot::param_for_controller;
+use autopilot::takeoff::TakeoffPhase;
 use autopilot::vehicle::{names, CommandOutcome, FlightMode, Home, ParamTable, Vehicle, VehicleCommand};
 use missions::{Mission, MissionCommand, Scenario};
 use serde::Deserialize;
@@ -109,6 +110,12 @@ pub struct FlightRecord {
     pub home: Home,
     /// Stall and departure, as the world's monitor saw them, in order.
     pub events: Vec<FlightEvent>,
+    /// The propulsion battery at the end.
+    pub battery: sim::propulsion::BatteryReading,
+    /// Distance flown over the ground, m.
+    pub ground_distance_m: f64,
+    /// Mission runs from the runway: where the takeoff rotated.
+    pub rotation: Option<crate::summary::Rotation>,
 }
 
 /// One MISSION_ITEM_REACHED of a mission run.
@@ -361,6 +368,9 @@ impl<'a> FlightSetup<'a> {
             reached: Vec::new(),
             home: Home::default(),
             events,
+            battery: world.battery(),
+            ground_distance_m: world.ground_distance_m(),
+            rotation: None,
         })
     }
 
@@ -408,6 +418,7 @@ impl<'a> FlightSetup<'a> {
         let mut reached = Vec::new();
         let (mut underspeed_at_s, mut engine_failed_at_s, mut elevator_failed_at_s) = (None, None, None);
         let mut events = Vec::new();
+        let mut rotation = None;
         let (mut ending, mut steps_outside_fit, mut solve_us) = (Ending::Completed, 0, 0.0);
         let record = |v: &SimVehicle, solve_us: f64, status: &'static str| Sample {
             time_s: v.time_s(),
@@ -434,7 +445,18 @@ impl<'a> FlightSetup<'a> {
                         .map_err(|e| FlightError::Fault(format!("fault[{i}] ({:?}): {e}", spec.kind)))?;
                 }
             }
+            let rolling = vehicle.autopilot().takeoff_phase() == Some(TakeoffPhase::Roll);
             vehicle.step();
+            if rolling && rotation.is_none() && vehicle.autopilot().takeoff_phase() != Some(TakeoffPhase::Roll) {
+                // From a standing start the ground track so far is the roll.
+                let w = vehicle.world();
+                rotation = Some(crate::summary::Rotation {
+                    time_s: vehicle.time_s(),
+                    airspeed_mps: w.truth().airspeed,
+                    ground_roll_m: w.ground_distance_m(),
+                    xi: w.plant().xi(),
+                });
+            }
             if let Some(e) = vehicle.ended() {
                 ending = Ending::LeftValidity(e);
                 break;
@@ -491,6 +513,9 @@ impl<'a> FlightSetup<'a> {
             reached,
             home,
             events,
+            battery: vehicle.world().battery(),
+            ground_distance_m: vehicle.world().ground_distance_m(),
+            rotation,
         })
     }
 }

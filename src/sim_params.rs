@@ -1,6 +1,8 @@
 //! The simulation's own parameters, in ArduPilot SITL's SIM_ style: the
 //! paper's periodic disturbance, steady wind, turbulence, the seed, and the
-//! injected faults ([`crate::faults`]). The vehicle owns them and applies them
+//! injected faults ([`crate::faults`]); and the battery's BATT_CAPACITY, which
+//! ArduPilot's battery monitor owns and which here sizes the simulated pack itself
+//! (the monitor reads the pack exactly). The vehicle owns them and applies them
 //! to the world; the autopilot never sees them. Their names live with the rest
 //! of the vehicle's vocabulary in [`autopilot::vehicle::names`], because the
 //! bridge writes the fault parameters for MAV_CMD_INJECT_FAILURE.
@@ -35,6 +37,8 @@ pub fn descriptors() -> Vec<ParamDescriptor> {
         p(names::SIM_ATT_RND_DEG, Float, 0.0, 0.0, 10.0, "deg", "Pitch-attitude noise, 1 sigma"),
         p(names::SIM_GYR_RND_DPS, Float, 0.0, 0.0, 50.0, "deg/s", "Pitch-rate (gyro) noise, 1 sigma"),
         p(names::SIM_BARO_RND, Float, 0.0, 0.0, 100.0, "m", "Barometric altitude noise, 1 sigma"),
+        p(names::BATT_CAPACITY, Int, sim::propulsion::ElectricPropulsion::default().capacity_mah, 1.0, 10_000_000.0, "mAh",
+          "Capacity of the propulsion battery (the aircraft file's at start)"),
     ]
 }
 
@@ -96,9 +100,15 @@ pub fn markdown_table() -> String {
     out
 }
 
-/// Whether `name` is one of the simulation's own parameters.
+/// Whether `name` is one of the simulation's own parameters (the SIM_ ones and the
+/// battery's BATT_).
 pub fn is_sim_param(name: &str) -> bool {
-    name.starts_with("SIM_")
+    name.starts_with("SIM_") || name.starts_with("BATT_")
+}
+
+/// The battery capacity the parameters ask for, mAh.
+pub fn battery_capacity_mah(params: &ParamTable) -> Option<f64> {
+    params.get(names::BATT_CAPACITY)
 }
 
 /// The disturbances the world flies from `now_s` on: the scenario's, plus the

@@ -107,8 +107,51 @@ pub struct ControllerSummary {
     /// Liftoffs and touchdowns, in time order (none for a flight that stays in the air).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub ground_contacts: Vec<GroundContact>,
+    /// Takeoffs from the runway: the rotation (the liftoff is in `ground_contacts`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotation: Option<Rotation>,
+    pub energy: EnergySummary,
     pub criteria: Vec<CriterionResult>,
     pub passed: bool,
+}
+
+/// Where a takeoff rotated: the end of the roll with the nose down.
+#[derive(Clone, Copy, Debug, Serialize, PartialEq)]
+pub struct Rotation {
+    pub time_s: f64,
+    /// True airspeed at rotation, m/s.
+    pub airspeed_mps: f64,
+    /// Ground roll from rest to rotation, m.
+    pub ground_roll_m: f64,
+    pub xi: f64,
+}
+
+/// What the flight cost the propulsion battery ([`sim::propulsion`]).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct EnergySummary {
+    /// Electrical energy drawn from the battery, Wh.
+    pub used_wh: f64,
+    /// Charge drawn, mAh.
+    pub used_mah: f64,
+    /// Distance flown over the ground, km.
+    pub ground_distance_km: f64,
+    /// Energy per km over the ground, Wh/km (null for a flight that went nowhere).
+    pub per_km_wh: Option<f64>,
+    /// Charge left at the end, % of the capacity.
+    pub remaining_pct: f64,
+}
+
+impl EnergySummary {
+    pub fn of(battery: &sim::propulsion::BatteryReading, ground_distance_m: f64) -> Self {
+        let km = ground_distance_m / 1000.0;
+        Self {
+            used_wh: battery.consumed_wh,
+            used_mah: battery.consumed_mah,
+            ground_distance_km: km,
+            per_km_wh: (ground_distance_m >= 1.0).then(|| battery.consumed_wh / km),
+            remaining_pct: 100.0 * battery.remaining,
+        }
+    }
 }
 
 /// A liftoff or touchdown of the flight, from the world's events.
@@ -407,6 +450,8 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
         simulated_s,
         lpv_difference,
         ground_contacts: ground_contacts(&rec.events),
+        rotation: rec.rotation,
+        energy: EnergySummary::of(&rec.battery, rec.ground_distance_m),
         passed: criteria.iter().all(|c| c.passed),
         criteria,
     }

@@ -12,6 +12,7 @@
 //! that direction as ArduPilot's SITL has it; a scenario's `[wind]` sets them at
 //! start), `SIM_WIND_TURB` with `SIM_SEED` (turbulence). `MORPH_RATE` is the
 //! autopilot's parameter; the vehicle gives it to the morph actuator.
+//! `BATT_CAPACITY` sizes the propulsion battery ([`sim::propulsion`]).
 //!
 //! Injected faults (`SIM_FLT_*`, `SIM_*_RND`, see [`crate::faults`]) reach the
 //! vehicle one way, as parameter writes (a ground station's PARAM_SET, the
@@ -231,6 +232,9 @@ impl SimVehicle {
         trim.state.heading = setup.home.heading_rad.rem_euclid(std::f64::consts::TAU);
         let mut autopilot_params = ParamTable::with_defaults();
         let mut params = sim_params::vehicle_table(&autopilot_params);
+        params
+            .set_by_name(names::BATT_CAPACITY, setup.aircraft.propulsion.capacity_mah.round())
+            .map_err(|e| VehicleError::Param(format!("{}: aircraft file's capacity: {e}", names::BATT_CAPACITY)))?;
         for (name, value) in &setup.params {
             let table = if sim_params::is_sim_param(name) { &mut params } else { &mut autopilot_params };
             table.set_by_name(name, *value).map_err(|e| VehicleError::Param(format!("{name} = {value}: {e}")))?;
@@ -406,6 +410,9 @@ impl SimVehicle {
     /// Rebuilds the disturbances and the wind from the setup plus the SIM_ parameters.
     fn apply_sim_params(&mut self) -> Result<(), sim::disturbance::DisturbanceError> {
         self.world.set_morph_rate(self.autopilot.morph_rate());
+        if let Some(capacity_mah) = sim_params::battery_capacity_mah(&self.params) {
+            self.world.set_battery_capacity_mah(capacity_mah);
+        }
         let (speed, from) = sim_params::wind(&self.params);
         self.world.set_wind(speed, from);
         let specs = sim_params::disturbances(&self.params, &self.setup.disturbances, &self.world, self.world.time_s());
@@ -424,6 +431,8 @@ impl SimVehicle {
         if names::FAULTS.contains(&name) {
             // Faults do not restart the disturbances.
             self.apply_faults();
+        } else if name == names::BATT_CAPACITY {
+            self.world.set_battery_capacity_mah(value);
         } else if let Err(e) = self.apply_sim_params() {
             let _ = self.params.set(index, old);
             return CommandOutcome::denied(format!("{name}: {e}"));
@@ -571,6 +580,8 @@ impl Vehicle for SimVehicle {
             mission_count: u16::try_from(self.autopilot.mission().items.len()).unwrap_or(u16::MAX),
             guided_target: self.autopilot.guided_target(),
             mission_complete: self.autopilot.mission_complete(),
+            battery: self.world.battery(),
+            wind_ne_mps: self.world.wind_ne_mps(),
         }
     }
 

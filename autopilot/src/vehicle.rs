@@ -398,6 +398,10 @@ pub struct VehicleTelemetry {
     pub guided_target: Option<GuidedPoint>,
     /// The mission has been flown to its end (until AUTO or a new mission restarts it).
     pub mission_complete: bool,
+    /// The propulsion battery's monitor readings.
+    pub battery: sim::propulsion::BatteryReading,
+    /// The steady wind: the air's velocity over the ground, north and east, m/s.
+    pub wind_ne_mps: (f64, f64),
 }
 
 impl VehicleTelemetry {
@@ -457,6 +461,8 @@ impl VehicleTelemetry {
             mission_count: 0,
             guided_target: None,
             mission_complete: false,
+            battery: sim::propulsion::Battery::full(&sim::propulsion::ElectricPropulsion::default()).reading(),
+            wind_ne_mps: (0.0, 0.0),
         }
     }
 }
@@ -806,6 +812,8 @@ pub mod names {
     pub const SIM_GYR_RND_DPS: &str = "SIM_GYR_RND_DPS";
     /// Barometric altitude noise, m.
     pub const SIM_BARO_RND: &str = "SIM_BARO_RND";
+    /// Capacity of the propulsion battery, mAh (ArduPilot's battery-monitor name).
+    pub const BATT_CAPACITY: &str = "BATT_CAPACITY";
     /// Every injected-fault parameter (SIM_FAIL_EN, the gate, is not a fault).
     pub const FAULTS: [&str; 10] = [
         SIM_FLT_ELEV,

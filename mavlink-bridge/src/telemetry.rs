@@ -13,12 +13,12 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, SystemHealth, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
-    EkfStatusFlags, GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState,
+    EkfStatusFlags, GpsFixType, MavBatteryChargeState, MavBatteryFunction, MavBatteryType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState,
     MavSysStatusSensor, MavType, MavVtolState, MissionState, PositionTargetTypemask, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA,
-    ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, EKF_STATUS_REPORT_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA,
+    ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, BATTERY_STATUS_DATA, EKF_STATUS_REPORT_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA,
     GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA, MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA,
     NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA,
-    VFR_HUD_DATA,
+    VFR_HUD_DATA, WIND_DATA,
 };
 
 use crate::identity::{base_mode, custom_mode, Identity};
@@ -59,6 +59,10 @@ pub const ACTUATOR_OUTPUT_STATUS_ID: u32 = 375;
 pub const POSITION_TARGET_GLOBAL_INT_ID: u32 = 87;
 /// EKF_STATUS_REPORT (ArduPilot's; dronekit's `is_armable` waits for it).
 pub const EKF_STATUS_REPORT_ID: u32 = 193;
+/// BATTERY_STATUS.
+pub const BATTERY_STATUS_ID: u32 = 147;
+/// WIND (ArduPilot's).
+pub const WIND_ID: u32 = 168;
 
 /// A streamed message: id, default rate, and the legacy REQUEST_DATA_STREAM group it
 /// belongs to (ArduPilot's grouping, so MAVProxy's "all streams at 4 Hz" covers it).
@@ -77,7 +81,7 @@ const fn spec(id: u32, default_hz: f64, group: MavDataStream) -> StreamSpec {
 }
 
 /// Every streamed message, in a fixed order (the index is the stream's slot).
-pub const STREAMS: [StreamSpec; 18] = [
+pub const STREAMS: [StreamSpec; 20] = [
     spec(HEARTBEAT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_ALL),
     spec(SYS_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(SYSTEM_TIME_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
@@ -96,6 +100,8 @@ pub const STREAMS: [StreamSpec; 18] = [
     // Sent in GUIDED only (the point flown to), in ArduPlane's group.
     spec(POSITION_TARGET_GLOBAL_INT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(EKF_STATUS_REPORT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
+    spec(BATTERY_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
+    spec(WIND_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
     // AUTOPILOT_VERSION is on request only: rate 0 means off by default.
     spec(AUTOPILOT_VERSION_ID, 0.0, MavDataStream::MAV_DATA_STREAM_ALL),
 ];
@@ -209,6 +215,77 @@ fn sensors() -> MavSysStatusSensor {
         | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_MOTOR_OUTPUTS
         | MavSysStatusSensor::MAV_SYS_STATUS_AHRS
         | MavSysStatusSensor::MAV_SYS_STATUS_PREARM_CHECK
+        | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_BATTERY
+}
+
+/// SYS_STATUS's pack voltage in mV, clamped into the field as ArduPilot does: a pack
+/// above 65.534 V reads UINT16_MAX, the field's "not sent" (BATTERY_STATUS carries it).
+fn sys_status_voltage_mv(volts: f64) -> u16 {
+    (finite(volts) * 1000.0).clamp(0.0, f64::from(u16::MAX)) as u16
+}
+
+/// A current in cA, saturated into i16.
+fn current_ca(amps: f64) -> i16 {
+    (finite(amps) * 100.0).clamp(-f64::from(i16::MAX), f64::from(i16::MAX)) as i16
+}
+
+/// Charge left in percent, 0..100.
+fn remaining_pct(fraction: f64) -> i8 {
+    (finite(fraction).clamp(0.0, 1.0) * 100.0).round() as i8
+}
+
+/// BATTERY_STATUS's cell voltages for a pack that reports no cells, as ArduPilot
+/// sends them: the pack voltage in mV across the fields, at most 65534 in each, the
+/// rest UINT16_MAX; a ground station sums the fields that are not UINT16_MAX.
+fn pack_voltage_fields_mv(volts: f64) -> [u16; 10] {
+    let mut left_mv = finite(volts).max(0.0) * 1000.0;
+    let mut fields = [u16::MAX; 10];
+    for f in &mut fields {
+        if left_mv < 1.0 {
+            break;
+        }
+        *f = left_mv.min(65534.0).round() as u16;
+        left_mv -= 65534.0;
+    }
+    fields
+}
+
+/// WIND as ArduPilot sends it: the direction the wind comes from, deg in
+/// (-180, 180] clockwise from north (atan2 of the negated air velocity), its speed,
+/// and the vertical wind, m/s positive down (NED; a steady horizontal wind: 0).
+pub fn wind(t: &VehicleTelemetry) -> MavMessage {
+    let (north, east) = (finite(t.wind_ne_mps.0), finite(t.wind_ne_mps.1));
+    MavMessage::WIND(WIND_DATA {
+        direction: f32_of((-east).atan2(-north).to_degrees()),
+        speed: f32_of(north.hypot(east)),
+        speed_z: 0.0,
+    })
+}
+
+/// BATTERY_STATUS of the propulsion pack.
+pub fn battery_status(t: &VehicleTelemetry) -> MavMessage {
+    let b = &t.battery;
+    // Time to empty at the present current (0: not available, as the field defines).
+    let time_remaining = b.time_to_empty_s().map_or(0, |s| finite(s).clamp(0.0, f64::from(i32::MAX)).round() as i32);
+    MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
+        current_consumed: finite(b.consumed_mah).clamp(0.0, f64::from(i32::MAX)).round() as i32,
+        // hJ: 36 per Wh.
+        energy_consumed: (finite(b.consumed_wh) * 36.0).clamp(0.0, f64::from(i32::MAX)).round() as i32,
+        temperature: i16::MAX,
+        voltages: pack_voltage_fields_mv(b.voltage_v),
+        current_battery: current_ca(b.current_a),
+        id: 0,
+        battery_function: MavBatteryFunction::MAV_BATTERY_FUNCTION_PROPULSION,
+        mavtype: MavBatteryType::MAV_BATTERY_TYPE_LION,
+        battery_remaining: remaining_pct(b.remaining),
+        time_remaining,
+        charge_state: if b.remaining > 0.0 {
+            MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_OK
+        } else {
+            MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_EMERGENCY
+        },
+        ..BATTERY_STATUS_DATA::DEFAULT
+    })
 }
 
 /// HEARTBEAT for the snapshot.
@@ -300,9 +377,9 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             // Main-loop load in d% (per-mille): the longest control step of the last
             // second over its wall-time budget (1000: the whole sample time).
             load: (finite(t.ctrl_load) * 1000.0).clamp(0.0, f64::from(u16::MAX)) as u16,
-            voltage_battery: u16::MAX,
-            current_battery: -1,
-            battery_remaining: -1,
+            voltage_battery: sys_status_voltage_mv(t.battery.voltage_v),
+            current_battery: current_ca(t.battery.current_a),
+            battery_remaining: remaining_pct(t.battery.remaining),
             drop_rate_comm: ctx.rx_drop_rate_cpct,
             errors_comm: ctx.rx_errors.min(u64::from(u16::MAX)) as u16,
             ..SYS_STATUS_DATA::DEFAULT
@@ -476,6 +553,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             }))
         }
         AUTOPILOT_VERSION_ID => send(&autopilot_version(system_id)),
+        BATTERY_STATUS_ID => send(&battery_status(t)),
+        WIND_ID => send(&wind(t)),
         _ => {}
     }
 }

@@ -10,6 +10,7 @@ use std::path::Path;
 use thiserror::Error;
 
 use crate::poly::Poly;
+use crate::propulsion::ElectricPropulsion;
 
 /// The shipped default aircraft (regenerate with `morphsim calibrate`).
 pub const DEFAULT_AIRCRAFT_TOML: &str = include_str!("../aircraft/default.toml");
@@ -39,6 +40,9 @@ pub struct Aircraft {
     pub never_exceed_eas_mps: Option<f64>,
     pub aero: AeroCoefficients,
     pub actuators: ActuatorLimits,
+    /// Electric propulsion and battery: what the thrust costs ([`crate::propulsion`]).
+    #[serde(default)]
+    pub propulsion: ElectricPropulsion,
 }
 
 /// Aerodynamic coefficients referred to the current wing area S_w(xi) = c_A b(xi)
@@ -328,6 +332,7 @@ impl Aircraft {
         positive("actuators.throttle_time_constant_s", act.throttle_time_constant_s)?;
         positive("actuators.morph_rate_max_per_s", act.morph_rate_max_per_s)?;
         positive("actuators.bank_time_constant_s", act.bank_time_constant_s)?;
+        self.propulsion.validate()?;
         let bank_abs_max_deg = crate::lateral::BANK_ABS_MAX_RAD.to_degrees();
         if !(act.bank_max_deg.is_finite() && act.bank_max_deg > 0.0 && act.bank_max_deg <= bank_abs_max_deg + 1e-9) {
             return Err((

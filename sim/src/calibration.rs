@@ -194,6 +194,7 @@ pub fn calibrate(basis: &CalibrationBasis) -> Aircraft {
             alpha_max_deg: basis.alpha_max_deg,
         },
         actuators: basis.actuators.clone(),
+        propulsion: crate::propulsion::ElectricPropulsion::default(),
     };
     aircraft.never_exceed_eas_mps = crate::envelope::cs23_never_exceed_eas_mps(&aircraft);
     aircraft

@@ -13,6 +13,7 @@
 //! - [`actuators`]: elevator rate and travel, throttle lag, morph actuator rate.
 //! - [`disturbance`]: periodic, step and seeded random gust forces.
 //! - [`integrator`]: fixed-step RK4, allocation-free.
+//! - [`propulsion`]: electric propulsion: shaft and electrical power of the thrust (momentum theory), the battery.
 //! - [`plant`]: actuators (with injected faults), disturbance and dynamics stepped together.
 //! - [`world`]: the world step: disturbances, plant, wind, ground track, and the sensors on top.
 //! - [`sensors`]: what is measured of the truth: seeded Gaussian noise per sensor.
@@ -47,6 +48,7 @@ pub mod paper;
 pub mod plant;
 pub mod poly;
 pub mod poststall;
+pub mod propulsion;
 pub mod sensors;
 pub mod stall;
 pub mod trim;

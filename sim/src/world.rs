@@ -8,7 +8,9 @@
 //! 4. the ground track (ground velocity, distance flown over the ground),
 //! 5. stall and departure judged on the truth ([`FlightEventMonitor`]) in the
 //!    air; liftoff, touchdown and a hard touchdown from the plant's ground contact
-//!    ([`crate::ground`]).
+//!    ([`crate::ground`]),
+//! 6. the battery, drawn by the propulsion's electrical power at the applied
+//!    throttle and the airspeed ([`crate::propulsion`]).
 //!
 //! On the runway the wheels hold the aircraft to the ground: the air mass does
 //! not carry it, and its ground speed is its airspeed (the ground roll is modelled
@@ -30,6 +32,7 @@ use crate::events::{EventSettings, EventSettingsError, FlightEvent, FlightEventM
 use crate::ground::{ContactEvent, GroundError, GroundSettings};
 use crate::lateral::WindDrift;
 use crate::plant::{Plant, PlantError, Validity};
+use crate::propulsion::{self, Battery, BatteryReading};
 use crate::sensors::{SensorError, SensorNoise, Sensors};
 use crate::trim::Trim;
 
@@ -74,6 +77,8 @@ pub struct World {
     monitor: FlightEventMonitor,
     /// The events of the last step.
     events: [Option<FlightEvent>; EVENTS_PER_STEP],
+    /// The propulsion's battery, drawn every step.
+    battery: Battery,
 }
 
 impl World {
@@ -109,7 +114,11 @@ impl World {
             return Err(WorldError::Step(step_s));
         }
         let monitor = FlightEventMonitor::new(plant.aircraft(), EventSettings::default())?;
+        let mut battery = Battery::full(&plant.aircraft().propulsion);
+        // The draw at the start (a trim's cruise power), so the first step's trapezoid is right.
+        battery.draw(&plant.aircraft().propulsion, propulsion::electrical_power_w(plant.aircraft(), plant.state(), plant.controls()), 0.0);
         Ok(Self {
+            battery,
             ground_velocity_ne_mps: plant.state().velocity_ne(),
             plant,
             field: DisturbanceField::new(disturbances, seed)?,
@@ -156,6 +165,9 @@ impl World {
         }
         let (vn, ve) = self.ground_velocity_ne_mps;
         self.ground_distance_m += vn.hypot(ve) * self.step_s;
+        let aircraft = self.plant.aircraft();
+        let power_w = propulsion::electrical_power_w(aircraft, self.plant.state(), self.plant.controls());
+        self.battery.draw(&aircraft.propulsion, power_w, self.step_s);
         self.tick += 1;
         self.events = [None; EVENTS_PER_STEP];
         let time_s = self.time_s();
@@ -244,6 +256,21 @@ impl World {
     /// A steady wind of `speed_mps` blowing from `from_rad` (clockwise from north).
     pub fn set_wind(&mut self, speed_mps: f64, from_rad: f64) {
         self.wind.set_from(speed_mps, from_rad);
+    }
+
+    /// The steady wind: the air's velocity over the ground (north, east), m/s.
+    pub fn wind_ne_mps(&self) -> (f64, f64) {
+        self.wind.velocity_ne_mps
+    }
+
+    /// What the battery monitor reads now.
+    pub fn battery(&self) -> BatteryReading {
+        self.battery.reading()
+    }
+
+    /// The battery's capacity from now on, mAh (BATT_CAPACITY); the charge used stays.
+    pub fn set_battery_capacity_mah(&mut self, capacity_mah: f64) {
+        self.battery.set_capacity_mah(&self.plant.aircraft().propulsion, capacity_mah);
     }
 
     /// Replaces the disturbances from now on (gusts restart from `seed`'s streams).
