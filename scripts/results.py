@@ -179,6 +179,62 @@ def scenario_section(key, summary):
     return "\n".join(lines)
 
 
+# What the morph buys, measured on one mission flown at several spans: the takeoff
+# example (from the runway: NAV_TAKEOFF, a 3 km leg, a loiter), at xi = 0 (its
+# short-span twin), 0.5 and 1 (the example itself).
+MORPH_MISSION = "examples/takeoff"
+MORPH_XI = (0.0, 0.5, 1.0)
+
+
+def fly_at_xi(binary, key, xi, tmp):
+    """`key` flown with its initial xi replaced (the span the whole mission keeps)."""
+    text = (ROOT / "missions" / f"{key}.toml").read_text()
+    at_xi, n = re.subn(r"(?m)^xi = [0-9.]+", f"xi = {xi}", text, count=1)
+    if n != 1:
+        sys.exit(f"{key}: no `xi = ` line in [initial] to set")
+    name = f"{key.replace('/', '-')}-xi{xi:g}"
+    path = Path(tmp) / f"{name}.toml"
+    path.write_text(at_xi)
+    out = Path(tmp) / name
+    p = subprocess.run([str(binary), "fly", str(path), "--out", str(out)], cwd=ROOT,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if p.returncode not in (0, 1):
+        sys.exit(f"morphsim fly {key} at xi = {xi} exited {p.returncode}:\n{p.stderr}")
+    return json.loads((out / "summary.json").read_text())["controllers"]["mpc"]
+
+
+def morph_sections(binary, tmp):
+    """The takeoff roll and the energy per km against xi, on the same mission."""
+    runs = [(xi, fly_at_xi(binary, MORPH_MISSION, xi, tmp)) for xi in MORPH_XI]
+    lines = ["<!-- begin morph/takeoff -->", "### The morph as a takeoff aid", "",
+             f"`missions/{MORPH_MISSION}.toml` flown with the span held at each xi (NAV_TAKEOFF at",
+             "TKOFF_THR_MAX from rest, rotation at 1.1 x the 1 g stall speed, runway at 488 m). The",
+             "ground roll counts from rest.", "",
+             "| xi | rotation airspeed (m/s) | ground roll to rotation (m) | liftoff airspeed (m/s) | ground roll to liftoff (m) | passed |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for xi, c in runs:
+        r = c.get("rotation") or {}
+        lift = next((g for g in c.get("ground_contacts") or [] if g["kind"] == "liftoff"), {})
+        cell = lambda d, k: f"{d[k]:.1f}" if d.get(k) is not None else "-"
+        lines.append(f"| {xi:g} | {cell(r, 'airspeed_mps')} | {cell(r, 'ground_roll_m')} | {cell(lift, 'airspeed_mps')}"
+                     f" | {cell(lift, 'ground_roll_m')} | {'yes' if c['passed'] else '**no**'} |")
+    lines += ["<!-- end morph/takeoff -->", ""]
+    out = ["\n".join(lines)]
+    lines = ["<!-- begin morph/energy -->", "### Energy per km against xi", "",
+             f"The same flights of `missions/{MORPH_MISSION}.toml` (takeoff, climb, the leg and the loiter",
+             "to the end of its duration): electrical energy drawn from the battery (docs/model.md,",
+             "\"Electric propulsion\") over the distance flown over the ground.", "",
+             "| xi | energy used (Wh) | ground distance (km) | energy per km (Wh/km) | battery left (%) |",
+             "| --- | --- | --- | --- | --- |"]
+    for xi, c in runs:
+        e = c["energy"]
+        per_km = f"{e['per_km_wh']:.1f}" if e.get("per_km_wh") is not None else "-"
+        lines.append(f"| {xi:g} | {e['used_wh']:.0f} | {e['ground_distance_km']:.2f} | {per_km} | {e['remaining_pct']:.1f} |")
+    lines += ["<!-- end morph/energy -->", ""]
+    out.append("\n".join(lines))
+    return out
+
+
 SWEEP_AMPLITUDE = "disturbance[0].lift_n,disturbance[0].drag_n,disturbance[0].moment_nm"
 SWEEP_ARGS = ["--set", SWEEP_AMPLITUDE + "=120..360:30", "--set", "morph[0].end_s=40..70:30"]
 
@@ -299,18 +355,19 @@ def main():
     with tempfile.TemporaryDirectory(prefix="morphsim-results-") as tmp:
         results = dict(render(args.bin, keys, tmp))
         plant = plant_sections(args.bin)
+        morph = morph_sections(args.bin, tmp)
         sweep_rows = None if (args.check or args.only) else sweep(args.bin, Path(tmp) / "sweep")
     if args.check:
         documented = sections(DOC.read_text()) if DOC.exists() else {}
         stale = False
-        fresh_plant = sections("\n".join(plant))
+        fresh_plant = sections("\n".join(plant + morph))
         for key, text in fresh_plant.items():
             if documented.get(key) != text:
                 stale = True
                 sys.stdout.writelines(difflib.unified_diff(
                     (documented.get(key, "") + "\n").splitlines(True), (text + "\n").splitlines(True),
                     f"docs/results.md ({key})", f"fresh run ({key})"))
-        if sorted(k for k in documented if k.split("/")[0] not in ("sweep", "plant")) != sorted(all_keys):
+        if sorted(k for k in documented if k.split("/")[0] not in ("sweep", "plant", "morph")) != sorted(all_keys):
             stale = True
             print(f"documented scenarios {sorted(documented)} are not the scenario files {sorted(all_keys)}")
         for key in keys:
@@ -334,6 +391,9 @@ def main():
             body += [scenario_section(k, results[k]) for k in group]
             if sweep_rows and group[0].startswith("paper/"):
                 body.append(sweep_section(sweep_rows))
+            if group[0].startswith("examples/"):
+                body += morph
+
     body.append(timing_section([(k, results[k]) for k in keys]))
     DOC.write_text("\n".join(body))
     print(f"wrote {DOC.relative_to(ROOT)} ({len(keys)} scenarios)")

@@ -1,6 +1,6 @@
 """Stream rates are per simulated second, as in ArduPilot SITL: a tlog recorded at a
-speed-up holds the rates asked for in simulated time, and the heartbeat still goes
-out at least once a wall second."""
+speed-up holds the default rates and the rates a ground station asked for in
+simulated time, and the heartbeat still goes out at least once a wall second."""
 
 import time
 
@@ -20,8 +20,8 @@ def read_tlog(path):
         out.append(msg)
 
 
-def rate_per_sim_s(msgs, kind):
-    boot_ms = [m.time_boot_ms for m in msgs if m.get_type() == kind]
+def rate_per_sim_s(msgs, kind, after_ms=-1):
+    boot_ms = [m.time_boot_ms for m in msgs if m.get_type() == kind and m.time_boot_ms > after_ms]
     assert len(boot_ms) >= 10, f"{kind}: {len(boot_ms)} messages"
     span_s = (boot_ms[-1] - boot_ms[0]) / 1000.0
     assert span_s > 0, kind
@@ -31,12 +31,21 @@ def rate_per_sim_s(msgs, kind):
 def test_tlog_at_a_speedup_holds_the_rates_per_simulated_second(start_server, tmp_path):
     tlog = tmp_path / "fast.tlog"
     server = start_server("--speedup", str(SPEEDUP), "--tlog", str(tlog))
+    # A ground station asks for GLOBAL_POSITION_INT at 2 Hz (ArduPlane's default: 5).
+    gcs = mavutil.mavlink_connection(server.out_url_pymavlink, source_system=255, source_component=190)
+    assert gcs.wait_heartbeat(timeout=10) is not None, server.log()
+    gcs.mav.command_long_send(1, 1, mavutil.mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, 0, 33, 500_000, 0, 0, 0, 0, 0)
+    ack = gcs.recv_match(type="COMMAND_ACK", blocking=True, timeout=3)
+    assert ack is not None and ack.result == mavutil.mavlink.MAV_RESULT_ACCEPTED, ack
+    asked_ms = gcs.recv_match(type="ATTITUDE", blocking=True, timeout=3).time_boot_ms
     time.sleep(WALL_S)
+    gcs.close()
     assert server.stop() == 0
     msgs = [m for m in read_tlog(tlog) if m.get_srcSystem() == 1]
-    # ArduPlane's defaults here: ATTITUDE 10 Hz, GLOBAL_POSITION_INT 5 Hz.
-    for kind, hz in (("ATTITUDE", 10.0), ("GLOBAL_POSITION_INT", 5.0)):
-        rate, span_s = rate_per_sim_s(msgs, kind)
+    # ATTITUDE at ArduPlane's default 10 Hz throughout; GLOBAL_POSITION_INT at the 2 Hz
+    # asked for, from a simulated second after the request.
+    for kind, hz, after_ms in (("ATTITUDE", 10.0, -1), ("GLOBAL_POSITION_INT", 2.0, asked_ms + 1000)):
+        rate, span_s = rate_per_sim_s(msgs, kind, after_ms)
         assert abs(rate - hz) <= 0.2 * hz, f"{kind}: {rate:.2f} Hz over {span_s:.1f} simulated s, want {hz}"
     # The heartbeat: never more than a wall second apart (tlog stamps are wall time).
     beats = [m._timestamp for m in msgs if m.get_type() == "HEARTBEAT"]

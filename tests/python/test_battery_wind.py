@@ -1,0 +1,93 @@
+"""BATTERY_STATUS, SYS_STATUS's battery fields and WIND, read by pymavlink the way a
+ground station reads them, agree with each other and with the flight."""
+
+import time
+
+from pymavlink import mavutil
+
+mav = mavutil.mavlink
+UNKNOWN_MV = 65535
+
+
+def connect(server, timeout=10):
+    m = mavutil.mavlink_connection(server.out_url_pymavlink, source_system=255, source_component=190)
+    assert m.wait_heartbeat(timeout=timeout) is not None, "no heartbeat:\n" + server.log()
+    return m
+
+
+def set_param(m, name, value):
+    m.mav.param_set_send(m.target_system, m.target_component, name.encode(), value, mav.MAV_PARAM_TYPE_REAL32)
+    deadline = time.time() + 3
+    while time.time() < deadline:
+        p = m.recv_match(type="PARAM_VALUE", blocking=True, timeout=0.3)
+        if p is not None and p.param_id == name:
+            return p.param_value
+    raise AssertionError(f"no PARAM_VALUE for {name}")
+
+
+def pack_voltage(b):
+    """ArduPilot's convention without cell voltages: the pack's mV spread over the fields."""
+    return sum(v for v in b.voltages if v != UNKNOWN_MV) / 1000.0
+
+
+def test_battery_and_wind_messages_agree(start_server):
+    server = start_server("--speedup", "20")
+    m = connect(server)
+    set_param(m, "SIM_WIND_SPD", 8.0)
+    set_param(m, "SIM_WIND_DIR", 270.0)  # from the west
+    assert set_param(m, "BATT_CAPACITY", 60000.0) == 60000.0
+    seen = {}
+    batteries = []
+    deadline = time.time() + 5
+    while time.time() < deadline and not (len(batteries) >= 3 and {"SYS_STATUS", "WIND"} <= seen.keys()):
+        msg = m.recv_match(type=["BATTERY_STATUS", "SYS_STATUS", "WIND"], blocking=True, timeout=0.5)
+        if msg is None:
+            continue
+        seen[msg.get_type()] = msg
+        if msg.get_type() == "BATTERY_STATUS":
+            batteries.append(msg)
+            # SYS_STATUS of the same moment (both are sent once a simulated second).
+            seen["SYS_AT_BATTERY"] = seen.get("SYS_STATUS")
+    assert len(batteries) >= 3 and "WIND" in seen, f"{seen.keys()} {len(batteries)}:\n{server.log()}"
+
+    wind = seen["WIND"]
+    # ArduPilot's WIND: where it blows from, in (-180, 180]; horizontal speed; NED vertical.
+    assert abs(wind.direction - (-90.0)) < 0.1 and abs(wind.speed - 8.0) < 1e-3 and wind.speed_z == 0.0, wind
+
+    b = batteries[-1]
+    volts, amps = pack_voltage(b), b.current_battery / 100.0
+    # A 96-cell lithium-ion pack between its empty and full voltage, in cruise at the
+    # paper's point: tens of kW.
+    assert 96 * 3.3 < volts <= 96 * 4.2 + 1e-3, b
+    assert 10e3 < volts * amps < 60e3, f"{volts:.1f} V x {amps:.1f} A"
+    assert b.battery_function == mav.MAV_BATTERY_FUNCTION_PROPULSION and b.type == mav.MAV_BATTERY_TYPE_LION
+    assert 0 < b.battery_remaining <= 100 and b.time_remaining > 0
+    first = batteries[0]
+    assert b.current_consumed >= first.current_consumed > 0 and b.energy_consumed > first.energy_consumed > 0
+    # Energy and charge agree: hJ / (mAh x 3.6 / 1000 h) is the mean voltage, V.
+    mean_v = b.energy_consumed * 100.0 / (b.current_consumed * 3.6)
+    assert 96 * 3.3 < mean_v <= 96 * 4.2, mean_v
+    # The time left at this current is the charge left over it.
+    left_mah = 60000 - b.current_consumed
+    assert abs(b.time_remaining - left_mah * 3.6 / amps) < 0.02 * b.time_remaining + 2, b
+
+    s = seen["SYS_AT_BATTERY"] or seen["SYS_STATUS"]
+    # SYS_STATUS's voltage field stops at 65.535 V: ArduPilot clamps it to UINT16_MAX,
+    # the field's "not sent"; current and remaining are the same as BATTERY_STATUS's.
+    assert s.voltage_battery == UNKNOWN_MV, s
+    assert abs(s.current_battery - b.current_battery) <= 0.02 * b.current_battery + 5, (s, b)
+    assert abs(s.battery_remaining - b.battery_remaining) <= 1, (s, b)
+    assert s.onboard_control_sensors_health & mav.MAV_SYS_STATUS_SENSOR_BATTERY
+
+    # A smaller pack: the same charge used is a larger share of it.
+    set_param(m, "BATT_CAPACITY", 6000.0)
+    deadline = time.time() + 3
+    while time.time() < deadline:
+        b2 = m.recv_match(type="BATTERY_STATUS", blocking=True, timeout=0.5)
+        if b2 is not None and b2.current_consumed > b.current_consumed:
+            expected = 100.0 * (1 - b2.current_consumed / 6000.0)
+            assert abs(b2.battery_remaining - max(0.0, expected)) <= 1, (b2, expected)
+            break
+    else:
+        raise AssertionError("no BATTERY_STATUS after BATT_CAPACITY changed")
+    m.close()
