@@ -7,7 +7,9 @@
 `scripts/results.sh` builds the release binary and runs the first form. With
 `--check` nothing is written: the scenarios' tables (everything but the header
 and the timing section, which depend on the machine) are rendered from a fresh
-run and compared with docs/results.md; exit 1 and a diff when they differ.
+run and compared with docs/results.md; exit 1 and a diff when they differ. The
+plant's tables and the morph's (takeoff roll, energy per km against xi) are always
+rendered and compared, whatever `--only` flies.
 Standard library only.
 """
 

@@ -3,7 +3,8 @@
 //! tables of `docs/results.md` against a fresh run of `scripts/results.py --check`, and
 //! the links between README.md and docs/ against the files and headings they name.
 //!
-//! A representative subset of the scenarios is flown (one per kind: the paper's
+//! The plant's tables and the morph's (the takeoff roll and the energy per km against
+//! xi, three short flights) are always checked. A representative subset of the scenarios is flown (one per kind: the paper's
 //! controllers and open loop, the LPV check, gusts that fail, a fault, a mission),
 //! so the check stays within a few seconds of a release build; `MORPHSIM_RESULTS_ALL=1`
 //! flies every documented scenario. Timing is never compared.

@@ -13,12 +13,12 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, SystemHealth, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
-    EkfStatusFlags, GpsFixType, MavBatteryChargeState, MavBatteryFunction, MavBatteryType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState,
-    MavSysStatusSensor, MavType, MavVtolState, MissionState, PositionTargetTypemask, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA,
-    ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, BATTERY_STATUS_DATA, EKF_STATUS_REPORT_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA,
-    GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA, MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA,
-    NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA,
-    VFR_HUD_DATA, WIND_DATA,
+    EkfStatusFlags, GpsFixType, MavBatteryChargeState, MavBatteryFunction, MavBatteryType, MavDataStream, MavFrame,
+    MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor, MavType, MavVtolState, MissionState,
+    PositionTargetTypemask, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA, AUTOPILOT_VERSION_DATA,
+    BATTERY_STATUS_DATA, EKF_STATUS_REPORT_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA,
+    HEARTBEAT_DATA, HOME_POSITION_DATA, MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, NAV_CONTROLLER_OUTPUT_DATA,
+    POSITION_TARGET_GLOBAL_INT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA, VFR_HUD_DATA, WIND_DATA,
 };
 
 use crate::identity::{base_mode, custom_mode, Identity};
@@ -594,6 +594,28 @@ mod tests {
         for s in STREAMS {
             for_each(s.id, &t, &ctx, 1, |_| {});
         }
+    }
+
+    /// ArduPilot's conventions: a pack above one field's 65.534 V spreads over the cell
+    /// fields (SYS_STATUS reads "not sent"); WIND gives where the wind comes from.
+    #[test]
+    fn battery_and_wind_follow_ardupilot() {
+        let mut t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
+        t.battery.voltage_v = 380.123;
+        t.battery.current_a = 80.0;
+        t.wind_ne_mps = (0.0, -8.0); // blowing west: from the east
+        let MavMessage::BATTERY_STATUS(b) = battery_status(&t) else { unreachable!() };
+        let fields: Vec<u16> = b.voltages.iter().copied().filter(|v| *v != u16::MAX).collect();
+        assert_eq!(fields.iter().map(|v| u32::from(*v)).sum::<u32>(), 380_123, "{fields:?}");
+        assert!(fields.iter().all(|v| *v <= 65534) && fields.len() == 6);
+        assert_eq!(b.current_battery, 8000);
+        assert_eq!(sys_status_voltage_mv(380.123), u16::MAX);
+        assert_eq!(sys_status_voltage_mv(50.4), 50_400);
+        let MavMessage::WIND(w) = wind(&t) else { unreachable!() };
+        assert!((w.direction - 90.0).abs() < 1e-4 && (w.speed - 8.0).abs() < 1e-6 && w.speed_z == 0.0, "{w:?}");
+        t.wind_ne_mps = (8.0, 0.0); // blowing north: from the south, 180 (not -180)
+        let MavMessage::WIND(w) = wind(&t) else { unreachable!() };
+        assert!((w.direction - 180.0).abs() < 1e-4, "{w:?}");
     }
 
     #[test]

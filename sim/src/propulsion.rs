@@ -102,7 +102,10 @@ impl ElectricPropulsion {
         positive("propulsion.cells_series", f64::from(self.cells_series))?;
         positive("propulsion.cell_empty_v", self.cell_empty_v)?;
         if !(self.cell_full_v.is_finite() && self.cell_full_v > self.cell_empty_v) {
-            return Err(("propulsion.cell_full_v", format!("must exceed cell_empty_v ({}), got {}", self.cell_empty_v, self.cell_full_v)));
+            return Err((
+                "propulsion.cell_full_v",
+                format!("must exceed cell_empty_v ({}), got {}", self.cell_empty_v, self.cell_full_v),
+            ));
         }
         if !(self.pack_resistance_ohm.is_finite() && self.pack_resistance_ohm >= 0.0) {
             return Err(("propulsion.pack_resistance_ohm", format!("must be finite and >= 0, got {}", self.pack_resistance_ohm)));

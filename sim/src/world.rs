@@ -116,7 +116,11 @@ impl World {
         let monitor = FlightEventMonitor::new(plant.aircraft(), EventSettings::default())?;
         let mut battery = Battery::full(&plant.aircraft().propulsion);
         // The draw at the start (a trim's cruise power), so the first step's trapezoid is right.
-        battery.draw(&plant.aircraft().propulsion, propulsion::electrical_power_w(plant.aircraft(), plant.state(), plant.controls()), 0.0);
+        battery.draw(
+            &plant.aircraft().propulsion,
+            propulsion::electrical_power_w(plant.aircraft(), plant.state(), plant.controls()),
+            0.0,
+        );
         Ok(Self {
             battery,
             ground_velocity_ne_mps: plant.state().velocity_ne(),
