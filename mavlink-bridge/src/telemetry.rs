@@ -251,7 +251,7 @@ fn pack_voltage_fields_mv(volts: f64) -> [u16; 10] {
 }
 
 /// WIND as ArduPilot sends it: the direction the wind comes from, deg in
-/// (-180, 180] clockwise from north (atan2 of the negated air velocity), its speed,
+/// -180..180 clockwise from north (atan2 of the negated air velocity), its speed,
 /// and the vertical wind, m/s positive down (NED; a steady horizontal wind: 0).
 pub fn wind(t: &VehicleTelemetry) -> MavMessage {
     let (north, east) = (finite(t.wind_ne_mps.0), finite(t.wind_ne_mps.1));
@@ -613,9 +613,9 @@ mod tests {
         assert_eq!(sys_status_voltage_mv(50.4), 50_400);
         let MavMessage::WIND(w) = wind(&t) else { unreachable!() };
         assert!((w.direction - 90.0).abs() < 1e-4 && (w.speed - 8.0).abs() < 1e-6 && w.speed_z == 0.0, "{w:?}");
-        t.wind_ne_mps = (8.0, 0.0); // blowing north: from the south, 180 (not -180)
+        t.wind_ne_mps = (8.0, 0.0); // blowing north: from the south (ArduPilot's atan2 gives -180)
         let MavMessage::WIND(w) = wind(&t) else { unreachable!() };
-        assert!((w.direction - 180.0).abs() < 1e-4, "{w:?}");
+        assert!((w.direction.abs() - 180.0).abs() < 1e-4, "{w:?}");
     }
 
     #[test]

@@ -51,7 +51,7 @@ def test_battery_and_wind_messages_agree(start_server):
     assert len(batteries) >= 3 and "WIND" in seen, f"{seen.keys()} {len(batteries)}:\n{server.log()}"
 
     wind = seen["WIND"]
-    # ArduPilot's WIND: where it blows from, in (-180, 180]; horizontal speed; NED vertical.
+    # ArduPilot's WIND: where it blows from, in -180..180; horizontal speed; NED vertical.
     assert abs(wind.direction - (-90.0)) < 0.1 and abs(wind.speed - 8.0) < 1e-3 and wind.speed_z == 0.0, wind
 
     b = batteries[-1]
