@@ -76,6 +76,14 @@ pub mod cmd {
     pub const DO_SET_SERVO: u16 = 183;
     pub const DO_CHANGE_ALTITUDE: u16 = 186;
     pub const DO_SET_ACTUATOR: u16 = 187;
+    /// Geofence items (mission type FENCE), see [`crate::fence`].
+    pub const NAV_FENCE_RETURN_POINT: u16 = 5000;
+    pub const NAV_FENCE_POLYGON_VERTEX_INCLUSION: u16 = 5001;
+    pub const NAV_FENCE_POLYGON_VERTEX_EXCLUSION: u16 = 5002;
+    pub const NAV_FENCE_CIRCLE_INCLUSION: u16 = 5003;
+    pub const NAV_FENCE_CIRCLE_EXCLUSION: u16 = 5004;
+    /// A rally point (mission type RALLY).
+    pub const NAV_RALLY_POINT: u16 = 5100;
 }
 
 /// MAV_FRAME numbers a mission item may use.
@@ -90,6 +98,9 @@ pub mod frame {
     pub const GLOBAL_INT: u8 = 5;
     /// As GLOBAL_RELATIVE_ALT.
     pub const GLOBAL_RELATIVE_ALT_INT: u8 = 6;
+    /// Altitude above terrain (fence items only, whose altitude is ignored).
+    pub const GLOBAL_TERRAIN_ALT: u8 = 10;
+    pub const GLOBAL_TERRAIN_ALT_INT: u8 = 11;
 }
 
 /// One item as numbers. For positional items p5/p6 are latitude/longitude in
@@ -285,7 +296,19 @@ pub fn to_raw(command: &MissionCommand, first_seq: u16) -> RawItem {
 
 /// Whether the item's p5..p7 are a position (and its frame matters).
 pub fn is_positional(command: u16) -> bool {
-    matches!(command, cmd::NAV_WAYPOINT | cmd::NAV_LOITER_UNLIM | cmd::NAV_LOITER_TURNS | cmd::NAV_LOITER_TIME)
+    matches!(
+        command,
+        cmd::NAV_WAYPOINT
+            | cmd::NAV_LOITER_UNLIM
+            | cmd::NAV_LOITER_TURNS
+            | cmd::NAV_LOITER_TIME
+            | cmd::NAV_FENCE_RETURN_POINT
+            | cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION
+            | cmd::NAV_FENCE_POLYGON_VERTEX_EXCLUSION
+            | cmd::NAV_FENCE_CIRCLE_INCLUSION
+            | cmd::NAV_FENCE_CIRCLE_EXCLUSION
+            | cmd::NAV_RALLY_POINT
+    )
 }
 
 /// The parameter (1..=7) of an item of command `command` that a

@@ -8,17 +8,21 @@
 //! - [`item`]: MAVLink mission items by number (MAV_CMD, MAV_FRAME, seven
 //!   parameters) to and from [`MissionCommand`]: the one translation used by
 //!   the MAVLink bridge and by the mission files.
+//! - [`fence`]: geofence zones and rally points (mission types FENCE and
+//!   RALLY) from their items, validated.
 //! - [`mod@file`]: QGroundControl `.plan` and `QGC WPL 110` mission files.
 //! - [`params`]: parameter files (MAVProxy `.parm`, QGroundControl `.params`).
 //! - `missions/paper/`: the paper's experiments as scenario files;
 //!   `missions/examples/`: example missions (a rectangle circuit).
 
+pub mod fence;
 pub mod file;
 pub mod item;
 pub mod mission;
 pub mod params;
 pub mod scenario;
 
+pub use fence::{Fence, FenceZone, GeoPoint, GeofenceError, RallyPoint};
 pub use file::{MissionFile, MissionFileError, PlannedHome};
 pub use mission::{Mission, MissionCommand, MissionError, MissionLimits};
 pub use scenario::{FaultKind, FaultSpec, HomeLocation, Scenario, ScenarioError, Start};
