@@ -571,6 +571,7 @@ impl Vehicle for SimVehicle {
             mission_count: u16::try_from(self.autopilot.mission().items.len()).unwrap_or(u16::MAX),
             guided_target: self.autopilot.guided_target(),
             mission_complete: self.autopilot.mission_complete(),
+            fence: self.autopilot.fence_status(),
         }
     }
 

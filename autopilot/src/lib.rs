@@ -8,6 +8,8 @@
 //!   `docs/controllers.md`.
 //! - [`energy`]: flying on the thrust there is: engine-failure detection,
 //!   the glide reference, the angle-of-attack limiter.
+//! - [`geofence`]: the geofence check (ArduPilot's `AC_Fence`): which fences
+//!   are breached, and when a breach is new.
 //! - [`guidance`]: lateral guidance (L1, Park, Deyst and How 2004) for legs
 //!   and loiter circles: a bank command.
 //! - [`mission_exec`]: the mission executor for AUTO: items to navigation
@@ -23,6 +25,7 @@
 
 pub mod control;
 pub mod energy;
+pub mod geofence;
 pub mod guidance;
 pub mod mission_exec;
 pub mod pilot;

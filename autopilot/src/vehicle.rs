@@ -17,7 +17,7 @@
 use std::fmt;
 
 use missions::mission::RADIUS_MAX_M;
-use missions::{Mission, MissionLimits};
+use missions::{Fence, Mission, MissionLimits, RallyPoint};
 use sim::lateral::LocalTangentPlane;
 use thiserror::Error;
 
@@ -139,6 +139,40 @@ pub enum VehicleCommand {
     /// Fly to a point in GUIDED and circle it (DO_REPOSITION, SET_POSITION_TARGET_GLOBAL_INT,
     /// the guided MISSION_ITEM). Refused outside GUIDED unless `enter_guided`.
     FlyTo(GuidedTarget),
+    /// Replace the geofence's zones (mission type FENCE); an empty fence removes them.
+    SetFence(Fence),
+    /// Replace the rally points (mission type RALLY); none removes them.
+    SetRally(Vec<RallyPoint>),
+    /// MAV_CMD_DO_FENCE_ENABLE (the parameter `FENCE_ENABLE` is not written, as on ArduPilot).
+    FenceEnable(FenceEnable),
+}
+
+/// What MAV_CMD_DO_FENCE_ENABLE asks (its param1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FenceEnable {
+    /// 0: every fence off.
+    Disable,
+    /// 1: every configured fence on (the floor arms itself once above it).
+    Enable,
+    /// 2: the minimum-altitude fence off.
+    DisableFloor,
+}
+
+/// The geofence as telemetry reports it (SYS_STATUS geofence bits, FENCE_STATUS).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FenceStatus {
+    /// Some configured fence type can be checked (SYS_STATUS present).
+    pub present: bool,
+    /// Some fence type is enabled (FENCE_STATUS is sent).
+    pub enabled: bool,
+    /// Present, enabled and with an action other than report-only (SYS_STATUS enabled).
+    pub acting: bool,
+    /// `FENCE_TYPE` bits breached now.
+    pub breaches: u8,
+    /// Breaches since start.
+    pub breach_count: u16,
+    /// Simulation time of the last breach, s.
+    pub breach_time_s: f64,
 }
 
 /// What AUTO does after the mission's last item.
@@ -398,6 +432,8 @@ pub struct VehicleTelemetry {
     pub guided_target: Option<GuidedPoint>,
     /// The mission has been flown to its end (until AUTO or a new mission restarts it).
     pub mission_complete: bool,
+    /// The geofence.
+    pub fence: FenceStatus,
 }
 
 impl VehicleTelemetry {
@@ -457,6 +493,7 @@ impl VehicleTelemetry {
             mission_count: 0,
             guided_target: None,
             mission_complete: false,
+            fence: FenceStatus::default(),
         }
     }
 }
@@ -753,6 +790,24 @@ pub mod names {
     /// System id of the ground station whose heartbeats keep the ground-link failsafe
     /// quiet (0: any ground station).
     pub const SYSID_MYGCS: &str = "SYSID_MYGCS";
+    /// Geofence on (1) or off (0) (ArduPlane's names, units and defaults from here on).
+    pub const FENCE_ENABLE: &str = "FENCE_ENABLE";
+    /// Fence types, bits ([`crate::geofence::fence_type`]).
+    pub const FENCE_TYPE: &str = "FENCE_TYPE";
+    /// What a breach does ([`crate::geofence::fence_action`]).
+    pub const FENCE_ACTION: &str = "FENCE_ACTION";
+    /// Maximum-altitude fence above home, m.
+    pub const FENCE_ALT_MAX: &str = "FENCE_ALT_MAX";
+    /// Minimum-altitude fence above home, m.
+    pub const FENCE_ALT_MIN: &str = "FENCE_ALT_MIN";
+    /// Radius of the circle fence around home, m.
+    pub const FENCE_RADIUS: &str = "FENCE_RADIUS";
+    /// Height above the floor at which it arms itself, m.
+    pub const FENCE_MARGIN: &str = "FENCE_MARGIN";
+    /// Farthest rally point RTL uses, km (0: any).
+    pub const RALLY_LIMIT_KM: &str = "RALLY_LIMIT_KM";
+    /// Home counts as a rally point (1).
+    pub const RALLY_INCL_HOME: &str = "RALLY_INCL_HOME";
     /// Bank limit of the lateral guidance, deg.
     pub const ROLL_LIMIT_DEG: &str = "ROLL_LIMIT_DEG";
     /// TAKEOFF mode's target altitude above home, m.
@@ -882,6 +937,16 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::FS_GCS_ENABLE, Int, 0.0, 0.0, 2.0, "", "On GCS link loss: 0 continue, 1 RTL, 2 LOITER"),
         p(names::FS_GCS_TIMEOUT, Float, 5.0, 1.0, 120.0, "s", "GCS heartbeat silence before the failsafe"),
         p(names::SYSID_MYGCS, Int, 0.0, 0.0, 255.0, "", "GCS whose heartbeats count for the failsafe (0: any; ArduPilot's default is 255)"),
+        // Geofence and rally points (ArduPlane's names, units, defaults and meanings).
+        p(names::FENCE_ENABLE, Int, 0.0, 0.0, 1.0, "", "Geofence on (1) or off (0); DO_FENCE_ENABLE switches it without writing this"),
+        p(names::FENCE_TYPE, Int, 4.0, 0.0, 15.0, "", "Fence types, bits: 1 max altitude, 2 circle round home, 4 uploaded polygons and circles, 8 min altitude"),
+        p(names::FENCE_ACTION, Int, 1.0, 0.0, 6.0, "", "On a breach: 0 report only, 1 RTL, 6 GUIDED to the fence return point"),
+        p(names::FENCE_ALT_MAX, Float, 100.0, 10.0, 10000.0, "m", "Maximum-altitude fence, above home"),
+        p(names::FENCE_ALT_MIN, Float, -10.0, -100.0, 10000.0, "m", "Minimum-altitude fence, above home (arms itself FENCE_MARGIN above it)"),
+        p(names::FENCE_RADIUS, Float, 300.0, 30.0, 10000.0, "m", "Radius of the circle fence around home"),
+        p(names::FENCE_MARGIN, Float, 2.0, 1.0, 10.0, "m", "Height above FENCE_ALT_MIN at which the floor arms itself"),
+        p(names::RALLY_LIMIT_KM, Float, 5.0, 0.0, 1000.0, "km", "RTL goes home when every rally point is farther than this (0: no limit)"),
+        p(names::RALLY_INCL_HOME, Int, 0.0, 0.0, 1.0, "", "Home counts as a rally point for RTL (1)"),
     ]
 }
 

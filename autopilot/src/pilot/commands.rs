@@ -35,6 +35,9 @@ impl Autopilot {
             VehicleCommand::ClearMission => self.set_mission(Mission::default()),
             VehicleCommand::SetCurrentItem(seq) => self.set_current_item(seq),
             VehicleCommand::FlyTo(target) => self.fly_to(&target, obs),
+            VehicleCommand::SetFence(fence) => self.set_fence(fence),
+            VehicleCommand::SetRally(points) => self.set_rally(points),
+            VehicleCommand::FenceEnable(what) => self.fence_enable(what),
         }
     }
 
@@ -126,8 +129,17 @@ impl Autopilot {
                 if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
                     return CommandOutcome::denied(format!("RTL refused: {e}"));
                 }
-                // Come home at the height flown now.
+                // Come home at the height flown now; to a rally point at its altitude.
                 let _ = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command);
+                self.rtl = self.rtl_target(self.mode_anchor);
+                if let Some(i) = self.rtl.rally {
+                    let rally_alt = self.rally_altitude(i).unwrap_or(altitude);
+                    let text = match self.setpoints.set_altitude(&self.aircraft, rally_alt, obs.xi, self.xi_command) {
+                        Ok(()) => format!("RTL to rally point {i} at {rally_alt:.0} m"),
+                        Err(e) => format!("RTL to rally point {i}, its altitude refused: {}", altitude_refusal(rally_alt, &e)),
+                    };
+                    self.notify(Severity::Info, text);
+                }
             }
             FlightMode::Guided if self.mode != FlightMode::Guided => {
                 self.guided = GuidedCircle::at_entry(self.mode_anchor, &self.home);
@@ -140,6 +152,8 @@ impl Autopilot {
             _ => {}
         }
         // The bridge announces mode changes (whatever caused them); no notice here.
+        // A mode change ends a fence recovery (the fence's action sets it again after).
+        self.geofence.recovery = false;
         self.mode = mode;
         CommandOutcome::Accepted
     }
@@ -155,6 +169,11 @@ impl Autopilot {
         }
         if name == names::MORPH_XI {
             return self.set_xi(value, obs);
+        }
+        if name == names::FENCE_ACTION && !crate::geofence::fence_action::VALUES.contains(&(value as u8)) {
+            return CommandOutcome::denied(format!(
+                "FENCE_ACTION {value} refused: 0 report only, 1 RTL, 6 GUIDED (7 needs RC throttle)"
+            ));
         }
         let (wanted_kind, wanted_settings) = match &self.pending {
             Some(p) => (p.kind, &p.settings),

@@ -17,7 +17,8 @@
 //!   A point farther than [`crate::vehicle::GUIDED_DISTANCE_MAX_M`] from home, not
 //!   finite, or at an altitude the envelope refuses is denied and nothing changes.
 //! - RTL: fly the leg to home at the current altitude and the cruise airspeed
-//!   `ARSPD_CRUISE`, then circle home (`WP_LOITER_RAD`).
+//!   `ARSPD_CRUISE`, then circle home (`WP_LOITER_RAD`); or to the nearest rally
+//!   point at its altitude ([`fence`] module docs).
 //! - AUTO: fly the loaded mission ([`crate::mission_exec`]); refused without one.
 //!   At the mission's end the aircraft circles where it ended ([`MissionEnd::Loiter`])
 //!   or, as ArduPlane, switches to RTL ([`MissionEnd::Rtl`], "Mission complete,
@@ -31,6 +32,9 @@
 //! can bank only 14 deg). The controller regulates to the trim in the turn the
 //! aircraft is flying (its load factor included), so turns cost neither height
 //! nor airspeed beyond the transient.
+//!
+//! The geofence is checked every step; a breach is handled by `FENCE_ACTION`
+//! (RTL by default), as ArduPlane does ([`fence`] module docs).
 //!
 //! Failures the autopilot watches for:
 //! - **Controller emergency**: `CTRL_FB_MAX` samples in a row (default 20, 2 s
@@ -121,6 +125,7 @@ use crate::control::{
 use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
 mod builds;
 mod commands;
+mod fence;
 mod ground;
 mod navigation;
 mod protection;
@@ -280,6 +285,10 @@ pub struct Autopilot {
     armed: bool,
     /// TAKEOFF mode's climb-out, until the controller takes over.
     takeoff: Option<ground::TakeoffRun>,
+    /// The geofence and rally points.
+    geofence: fence::GeofenceState,
+    /// Where RTL flies (home or a rally point); set on mode entry.
+    rtl: fence::RtlTarget,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -352,6 +361,8 @@ impl Autopilot {
             outcomes: VecDeque::new(),
             armed: true,
             takeoff: None,
+            geofence: fence::GeofenceState::default(),
+            rtl: fence::RtlTarget::default(),
         };
         pilot.sync_xi_param();
         if let Some(why) = fell_back {
@@ -524,6 +535,7 @@ impl Autopilot {
         self.watch_elevator(obs, dt);
         self.setpoints.step(dt);
         self.last_nav = nav_state(&obs.state);
+        self.watch_fence(obs);
         let settings = self.guidance_settings(obs);
         self.guidance =
             self.nav_target(obs, settings.bank_limit_rad).map(|t| guidance::guide(&settings, &nav_state(&obs.state), &t));

@@ -106,6 +106,7 @@ impl Autopilot {
     pub fn set_home(&mut self, home: Home) {
         self.home = home;
         self.mission.set_home(home.tangent_plane());
+        self.relocate_geofence();
     }
 
     /// Loads `mission` after checking it against the setpoint limits. In AUTO the new
@@ -192,11 +193,15 @@ impl Autopilot {
                 Some(NavTarget::circle(self.guided.center, radius, min_radius))
             }
             FlightMode::Rtl => {
-                let home = Ne::default();
+                let home = self.rtl.point;
                 let radius = self.params.get(names::WP_RADIUS).unwrap_or(90.0);
                 if !self.rtl_home_reached && crate::mission_exec::passed(self.mode_anchor, home, nav.position, radius) {
                     self.rtl_home_reached = true;
-                    self.notify(Severity::Info, "RTL: home reached, loitering".into());
+                    let text = match self.rtl.rally {
+                        Some(i) => format!("RTL: rally point {i} reached, loitering"),
+                        None => "RTL: home reached, loitering".into(),
+                    };
+                    self.notify(Severity::Info, text);
                 }
                 Some(if self.rtl_home_reached {
                     NavTarget::circle(home, loiter_radius, min_radius)
