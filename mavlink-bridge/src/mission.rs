@@ -38,7 +38,15 @@
 //!   current item (success shows in MISSION_CURRENT, failure in a STATUSTEXT).
 //! - MISSION_ITEM(_INT) with `current` 2 is no upload but a GUIDED fly-to
 //!   ([`GUIDED_CURRENT`]), answered with MISSION_ACK.
-//! - Fence and rally types are answered MAV_MISSION_UNSUPPORTED.
+//! - **Fence and rally** (types FENCE and RALLY, [`geofence`]): uploaded, downloaded
+//!   and cleared the same way, numbered from 0 (no home item) under both identities.
+//!   The items are checked whole at the end ([`missions::fence`]: a polygon of fewer
+//!   than 3 vertices, inconsistent vertex counts, NaN, a position off the Earth, a
+//!   non-positive radius, a second return point, a rally point not in a relative
+//!   frame), refused with one MISSION_ACK and a STATUSTEXT naming the item, or handed
+//!   to the vehicle, which enforces the fence and flies to the rally points. Downloads
+//!   return the items as uploaded (an `_INT` frame as its twin). An empty list is
+//!   accepted and removes them. MISSION_CLEAR_ALL with type ALL clears all three.
 //!
 //! State is bounded: at most [`MAX_UPLOADS`] uploads at once (one per source address), each of at
 //! most [`MAX_ITEMS`] items and removed on completion or timeout.
@@ -63,6 +71,9 @@ use missions::{Mission, MissionCommand, MissionError};
 
 use crate::identity::Identity;
 use crate::wire::RawMissionItem;
+
+mod geofence;
+use geofence::Stored;
 
 /// A request not answered within this is resent (the specification's default).
 pub const ITEM_TIMEOUT: Duration = Duration::from_millis(1500);
@@ -93,6 +104,8 @@ pub(crate) enum MissionOp {
     Upload { id: u32 },
     /// MISSION_CLEAR_ALL of this type.
     Clear { mission_type: MavMissionType },
+    /// The fence or rally part of a MISSION_CLEAR_ALL of type ALL (answered by the mission part).
+    ClearPart { mission_type: MavMissionType },
     /// MISSION_SET_CURRENT.
     SetCurrent,
     /// A guided "fly to" item (MISSION_ITEM with `current` 2).
@@ -127,6 +140,8 @@ pub(crate) struct VehicleView<'a> {
 #[derive(Debug)]
 struct Upload {
     id: u32,
+    /// MISSION, FENCE or RALLY.
+    mission_type: MavMissionType,
     /// Items announced (link numbering, home included under ArduPilot).
     count: u16,
     /// The sequence number requested next.
@@ -149,6 +164,7 @@ struct Upload {
 
 #[derive(Debug, Clone, Copy)]
 struct Done {
+    mission_type: MavMissionType,
     last_seq: u16,
     result: MavMissionResult,
     at: Instant,
@@ -186,6 +202,8 @@ pub(crate) struct MissionService {
     /// The last mission accepted by upload and its items as uploaded: downloads
     /// return these while the vehicle flies that mission.
     as_uploaded: Option<(Mission, Vec<RawItem>)>,
+    /// The fence and rally items the vehicle accepted, as uploaded.
+    stored: Stored,
 }
 
 fn mission_type_of(n: u8) -> MavMissionType {
@@ -259,6 +277,12 @@ fn mav_cmd(command: u16) -> MavCmd {
         cmd::DO_SET_SERVO => MavCmd::MAV_CMD_DO_SET_SERVO,
         cmd::DO_CHANGE_ALTITUDE => MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
         cmd::DO_SET_ACTUATOR => MavCmd::MAV_CMD_DO_SET_ACTUATOR,
+        cmd::NAV_FENCE_RETURN_POINT => MavCmd::MAV_CMD_NAV_FENCE_RETURN_POINT,
+        cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION => MavCmd::MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION,
+        cmd::NAV_FENCE_POLYGON_VERTEX_EXCLUSION => MavCmd::MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION,
+        cmd::NAV_FENCE_CIRCLE_INCLUSION => MavCmd::MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION,
+        cmd::NAV_FENCE_CIRCLE_EXCLUSION => MavCmd::MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION,
+        cmd::NAV_RALLY_POINT => MavCmd::MAV_CMD_NAV_RALLY_POINT,
         other => PAYLOAD_CMDS.into_iter().find(|c| *c as u16 == other).unwrap_or(MavCmd::MAV_CMD_NAV_WAYPOINT),
     }
 }
@@ -325,6 +349,7 @@ impl MissionService {
             done: HashMap::new(),
             next_id: 0,
             as_uploaded: None,
+            stored: Stored::default(),
         }
     }
 
@@ -387,7 +412,7 @@ impl MissionService {
     }
 
     fn request(key: PeerKey, up: &Upload, out: &mut Vec<Effect>) {
-        let mission_type = MavMissionType::MAV_MISSION_TYPE_MISSION;
+        let mission_type = up.mission_type;
         let (target_system, target_component, seq) = (key.1, key.2, up.next);
         let msg = if up.int_requests {
             MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA { seq, target_system, target_component, mission_type })
@@ -406,8 +431,10 @@ impl MissionService {
         now: Instant,
         out: &mut Vec<Effect>,
     ) {
+        let mut mission_type = MavMissionType::MAV_MISSION_TYPE_MISSION;
         if let Some(up) = self.uploads.remove(&key) {
-            self.remember(key, Done { last_seq: up.count.saturating_sub(1), result, at: now });
+            mission_type = up.mission_type;
+            self.remember(key, Done { mission_type, last_seq: up.count.saturating_sub(1), result, at: now });
         }
         if let Some(text) = text {
             let severity = if result == MavMissionResult::MAV_MISSION_ACCEPTED {
@@ -417,7 +444,7 @@ impl MissionService {
             };
             out.push(Effect::Text { severity, text });
         }
-        Self::ack(key, result, MavMissionType::MAV_MISSION_TYPE_MISSION, out);
+        Self::ack(key, result, mission_type, out);
     }
 
     fn remember(&mut self, key: PeerKey, done: Done) {
@@ -433,11 +460,14 @@ impl MissionService {
 
     /// MISSION_COUNT: starts (or restarts) an upload.
     pub(crate) fn on_count(&mut self, key: PeerKey, m: &MISSION_COUNT_DATA, now: Instant, out: &mut Vec<Effect>) {
-        if m.mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
+        let mission = m.mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION;
+        if !mission && !geofence::is_geofence_type(m.mission_type) {
             return Self::unsupported_type(key, m.mission_type, out);
         }
         self.done.remove(&key);
-        let items = usize::from(m.count.saturating_sub(self.first_seq));
+        // Fence and rally items have no home item.
+        let first_seq = if mission { self.first_seq } else { 0 };
+        let items = usize::from(m.count.saturating_sub(first_seq));
         if items > MAX_ITEMS {
             self.uploads.remove(&key);
             Self::warn(format!("Mission refused: {items} items, at most {MAX_ITEMS}"), out);
@@ -459,6 +489,7 @@ impl MissionService {
         self.next_id = self.next_id.wrapping_add(1);
         let mut up = Upload {
             id,
+            mission_type: m.mission_type,
             count: m.count,
             next: 0,
             items: Vec::with_capacity(items),
@@ -472,10 +503,11 @@ impl MissionService {
             sent: None,
         };
         if items == 0 {
-            // An empty mission (or home alone) is a clear, answered by the vehicle.
+            // An empty list (or home alone) is a clear, answered by the vehicle.
             up.waiting_vehicle = true;
+            let command = geofence::clear_command(m.mission_type).unwrap_or(VehicleCommand::ClearMission);
             self.uploads.insert(key, up);
-            out.push(Effect::Submit { key, op: MissionOp::Upload { id }, command: VehicleCommand::ClearMission });
+            out.push(Effect::Submit { key, op: MissionOp::Upload { id }, command });
             return;
         }
         Self::request(key, &up, out);
@@ -487,16 +519,17 @@ impl MissionService {
         if it.current == GUIDED_CURRENT {
             return Self::guided(key, it, view, out);
         }
-        if it.mission_type != 0 {
-            return Self::unsupported_type(key, mission_type_of(it.mission_type), out);
+        let item_type = mission_type_of(it.mission_type);
+        if item_type != MavMissionType::MAV_MISSION_TYPE_MISSION && !geofence::is_geofence_type(item_type) {
+            return Self::unsupported_type(key, item_type, out);
         }
-        let Some(up) = self.uploads.get_mut(&key) else {
+        let Some(up) = self.uploads.get_mut(&key).filter(|u| u.mission_type == item_type) else {
             match self.done.get(&key) {
-                Some(d) if d.last_seq == it.seq && now.duration_since(d.at) < DONE_MEMORY => {
+                Some(d) if d.last_seq == it.seq && d.mission_type == item_type && now.duration_since(d.at) < DONE_MEMORY => {
                     let result = d.result;
-                    Self::ack(key, result, MavMissionType::MAV_MISSION_TYPE_MISSION, out);
+                    Self::ack(key, result, item_type, out);
                 }
-                _ => Self::ack(key, MavMissionResult::MAV_MISSION_ERROR, MavMissionType::MAV_MISSION_TYPE_MISSION, out),
+                _ => Self::ack(key, MavMissionResult::MAV_MISSION_ERROR, item_type, out),
             }
             return;
         };
@@ -515,6 +548,20 @@ impl MissionService {
         up.next += 1;
         up.last_request = now;
         up.retries = 0;
+        if item_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
+            // Fence and rally items are checked whole once all are in.
+            up.raws.push(raw_item(it));
+            if up.next < up.count {
+                return Self::request(key, up, out);
+            }
+            return match geofence::command_of(item_type, &up.raws) {
+                Ok(command) => {
+                    up.waiting_vehicle = true;
+                    out.push(Effect::Submit { key, op: MissionOp::Upload { id: up.id }, command });
+                }
+                Err((code, text)) => self.finish_upload(key, code, Some(text), now, out),
+            };
+        }
         if it.seq == 0 && self.first_seq == 1 {
             up.lost_item = lost_home_item(it, view.telemetry);
         }
@@ -568,6 +615,11 @@ impl MissionService {
                     // The peer restarted its upload meanwhile: this answer is for nobody.
                     return;
                 };
+                if geofence::is_geofence_type(up.mission_type) {
+                    let accepted = code == MavMissionResult::MAV_MISSION_ACCEPTED;
+                    let text = if accepted { self.stored.keep(up.mission_type, std::mem::take(&mut up.raws)) } else { None };
+                    return self.finish_upload(key, code, text, now, out);
+                }
                 let n = up.count.saturating_sub(self.first_seq);
                 let accepted = code == MavMissionResult::MAV_MISSION_ACCEPTED;
                 if let Some(mission) = up.sent.take().filter(|_| accepted) {
@@ -580,7 +632,17 @@ impl MissionService {
                 let text = accepted.then(|| format!("Mission received: {n} items"));
                 self.finish_upload(key, code, text, now, out);
             }
-            MissionOp::Clear { mission_type } => Self::ack(key, code, mission_type, out),
+            MissionOp::Clear { mission_type } => {
+                if code == MavMissionResult::MAV_MISSION_ACCEPTED {
+                    self.stored.clear(mission_type);
+                }
+                Self::ack(key, code, mission_type, out)
+            }
+            MissionOp::ClearPart { mission_type } => {
+                if code == MavMissionResult::MAV_MISSION_ACCEPTED {
+                    self.stored.clear(mission_type);
+                }
+            }
             // Success shows in MISSION_CURRENT; a refusal's reason is already told.
             MissionOp::SetCurrent => {}
             MissionOp::Guided => Self::ack(key, code, MavMissionType::MAV_MISSION_TYPE_MISSION, out),
@@ -603,10 +665,13 @@ impl MissionService {
         view: &VehicleView,
         out: &mut Vec<Effect>,
     ) {
-        if mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
+        let count = if geofence::is_geofence_type(mission_type) {
+            u16::try_from(self.stored.items(mission_type).len()).unwrap_or(u16::MAX)
+        } else if mission_type == MavMissionType::MAV_MISSION_TYPE_MISSION {
+            u16::try_from(view.mission.items.len()).unwrap_or(u16::MAX).saturating_add(self.first_seq)
+        } else {
             return Self::unsupported_type(key, mission_type, out);
-        }
-        let count = u16::try_from(view.mission.items.len()).unwrap_or(u16::MAX).saturating_add(self.first_seq);
+        };
         let msg = MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
             count,
             target_system: key.1,
@@ -627,11 +692,17 @@ impl MissionService {
         view: &VehicleView,
         out: &mut Vec<Effect>,
     ) {
-        if mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
+        let geofence = geofence::is_geofence_type(mission_type);
+        if !geofence && mission_type != MavMissionType::MAV_MISSION_TYPE_MISSION {
             return Self::unsupported_type(key, mission_type, out);
         }
         let t = view.telemetry;
-        let raw = if seq < self.first_seq {
+        let raw = if geofence {
+            match self.stored.items(mission_type).get(usize::from(seq)) {
+                Some(raw) => RawItem { frame: non_int_twin(raw.frame), ..*raw },
+                None => return Self::ack(key, MavMissionResult::MAV_MISSION_INVALID_SEQUENCE, mission_type, out),
+            }
+        } else if seq < self.first_seq {
             let h = t.home;
             RawItem {
                 command: cmd::NAV_WAYPOINT,
@@ -650,12 +721,14 @@ impl MissionService {
                 }
             }
         };
-        let current = u8::from(!view.mission.items.is_empty() && seq == t.mission_seq.saturating_add(self.first_seq));
-        let positional = item::is_positional(raw.command) || seq < self.first_seq;
+        let current =
+            u8::from(!geofence && !view.mission.items.is_empty() && seq == t.mission_seq.saturating_add(self.first_seq));
+        let positional = item::is_positional(raw.command) || (!geofence && seq < self.first_seq);
         let p = raw.params;
         let frame = match raw.frame {
             frame::GLOBAL => MavFrame::MAV_FRAME_GLOBAL,
             frame::GLOBAL_RELATIVE_ALT => MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT,
+            frame::GLOBAL_TERRAIN_ALT | frame::GLOBAL_TERRAIN_ALT_INT => MavFrame::MAV_FRAME_GLOBAL_TERRAIN_ALT,
             _ => MavFrame::MAV_FRAME_MISSION,
         };
         let (target_system, target_component, command) = (key.1, key.2, mav_cmd(raw.command));
@@ -702,11 +775,23 @@ impl MissionService {
     /// MISSION_CLEAR_ALL.
     pub(crate) fn on_clear_all(&mut self, key: PeerKey, mission_type: MavMissionType, out: &mut Vec<Effect>) {
         match mission_type {
-            MavMissionType::MAV_MISSION_TYPE_MISSION | MavMissionType::MAV_MISSION_TYPE_ALL => {
+            MavMissionType::MAV_MISSION_TYPE_MISSION => {
                 let op = MissionOp::Clear { mission_type };
                 out.push(Effect::Submit { key, op, command: VehicleCommand::ClearMission });
             }
-            other => Self::unsupported_type(key, other, out),
+            MavMissionType::MAV_MISSION_TYPE_ALL => {
+                for part in geofence::TYPES {
+                    if let Some(command) = geofence::clear_command(part) {
+                        out.push(Effect::Submit { key, op: MissionOp::ClearPart { mission_type: part }, command });
+                    }
+                }
+                let op = MissionOp::Clear { mission_type };
+                out.push(Effect::Submit { key, op, command: VehicleCommand::ClearMission });
+            }
+            other => match geofence::clear_command(other) {
+                Some(command) => out.push(Effect::Submit { key, op: MissionOp::Clear { mission_type }, command }),
+                None => Self::unsupported_type(key, other, out),
+            },
         }
     }
 
@@ -887,9 +972,9 @@ mod tests {
         let mut out = Vec::new();
         s.on_count(KEY, &count(1001), now, &mut out);
         assert_eq!(acks(&out), [MavMissionResult::MAV_MISSION_NO_SPACE]);
-        let fence = MISSION_COUNT_DATA { mission_type: MavMissionType::MAV_MISSION_TYPE_FENCE, ..count(2) };
+        let other = MISSION_COUNT_DATA { mission_type: MavMissionType::MAV_MISSION_TYPE_ALL, ..count(2) };
         out.clear();
-        s.on_count(KEY, &fence, now, &mut out);
+        s.on_count(KEY, &other, now, &mut out);
         assert_eq!(acks(&out), [MavMissionResult::MAV_MISSION_UNSUPPORTED]);
     }
 

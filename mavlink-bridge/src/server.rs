@@ -430,6 +430,8 @@ struct Server<'a> {
     effects: Vec<Effect>,
     /// Current item and item count last seen, to send MISSION_CURRENT on change.
     last_mission: (u16, u16),
+    /// FENCE_STATUS's breach count when last seen.
+    last_breach_count: u16,
     /// MAVLink 2 signing state, with a key.
     signing: Option<Signing>,
     /// Link id the next new peer gets.
@@ -471,6 +473,7 @@ impl<'a> Server<'a> {
             missions,
             effects: Vec::with_capacity(8),
             last_mission: (t.mission_seq, t.mission_count),
+            last_breach_count: t.fence.breach_count,
             socket,
             config,
             vehicle,

@@ -13,9 +13,10 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, SystemHealth, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
-    EkfStatusFlags, GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState,
+    EkfStatusFlags, FenceBreach, FenceMitigate, GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState,
     MavSysStatusSensor, MavType, MavVtolState, MissionState, PositionTargetTypemask, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA,
-    ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, EKF_STATUS_REPORT_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA,
+    ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, EKF_STATUS_REPORT_DATA, EXTENDED_SYS_STATE_DATA, FENCE_STATUS_DATA,
+    GLOBAL_POSITION_INT_DATA,
     GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA, MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA,
     NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA,
     VFR_HUD_DATA,
@@ -59,6 +60,8 @@ pub const ACTUATOR_OUTPUT_STATUS_ID: u32 = 375;
 pub const POSITION_TARGET_GLOBAL_INT_ID: u32 = 87;
 /// EKF_STATUS_REPORT (ArduPilot's; dronekit's `is_armable` waits for it).
 pub const EKF_STATUS_REPORT_ID: u32 = 193;
+/// FENCE_STATUS (sent while the fence is enabled, at once on a breach).
+pub const FENCE_STATUS_ID: u32 = 162;
 
 /// A streamed message: id, default rate, and the legacy REQUEST_DATA_STREAM group it
 /// belongs to (ArduPilot's grouping, so MAVProxy's "all streams at 4 Hz" covers it).
@@ -77,7 +80,7 @@ const fn spec(id: u32, default_hz: f64, group: MavDataStream) -> StreamSpec {
 }
 
 /// Every streamed message, in a fixed order (the index is the stream's slot).
-pub const STREAMS: [StreamSpec; 18] = [
+pub const STREAMS: [StreamSpec; 19] = [
     spec(HEARTBEAT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_ALL),
     spec(SYS_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(SYSTEM_TIME_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
@@ -96,6 +99,8 @@ pub const STREAMS: [StreamSpec; 18] = [
     // Sent in GUIDED only (the point flown to), in ArduPlane's group.
     spec(POSITION_TARGET_GLOBAL_INT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(EKF_STATUS_REPORT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
+    // Sent while the fence is enabled, in ArduPlane's group.
+    spec(FENCE_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     // AUTOPILOT_VERSION is on request only: rate 0 means off by default.
     spec(AUTOPILOT_VERSION_ID, 0.0, MavDataStream::MAV_DATA_STREAM_ALL),
 ];
@@ -196,6 +201,38 @@ const ELEVATOR_FULL_RAD: f64 = 40.0 * std::f64::consts::PI / 180.0;
 
 /// Sensors reported present, enabled and healthy: a simulated vehicle has them all, and
 /// MAVSDK's health checks read exactly these bits (gyro, accel, mag, GPS, pre-arm).
+/// SYS_STATUS's geofence bit when `on`.
+fn geofence_bit(on: bool) -> MavSysStatusSensor {
+    if on {
+        MavSysStatusSensor::MAV_SYS_STATUS_GEOFENCE
+    } else {
+        MavSysStatusSensor::empty()
+    }
+}
+
+/// FENCE_STATUS as ArduPilot fills it (`send_fence_status`): the boundary outranks
+/// the altitudes; no mitigation is reported by planes.
+fn fence_status(t: &VehicleTelemetry) -> MavMessage {
+    use autopilot::geofence::fence_type;
+    let b = t.fence.breaches;
+    let breach_type = if b & (fence_type::CIRCLE | fence_type::POLYGON) != 0 {
+        FenceBreach::FENCE_BREACH_BOUNDARY
+    } else if b & fence_type::ALT_MAX != 0 {
+        FenceBreach::FENCE_BREACH_MAXALT
+    } else if b & fence_type::ALT_MIN != 0 {
+        FenceBreach::FENCE_BREACH_MINALT
+    } else {
+        FenceBreach::FENCE_BREACH_NONE
+    };
+    MavMessage::FENCE_STATUS(FENCE_STATUS_DATA {
+        breach_time: (finite(t.fence.breach_time_s) * 1000.0).clamp(0.0, f64::from(u32::MAX)) as u32,
+        breach_count: t.fence.breach_count,
+        breach_status: u8::from(b != 0),
+        breach_type,
+        breach_mitigation: FenceMitigate::FENCE_MITIGATE_UNKNOWN,
+    })
+}
+
 fn sensors() -> MavSysStatusSensor {
     MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_GYRO
         | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_3D_ACCEL
@@ -292,11 +329,11 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
     match id {
         HEARTBEAT_ID => send(&heartbeat(t, ctx)),
         SYS_STATUS_ID => send(&MavMessage::SYS_STATUS(SYS_STATUS_DATA {
-            onboard_control_sensors_present: sensors(),
-            onboard_control_sensors_enabled: sensors(),
-            // No fence: like ArduPilot, report the fence healthy (not breached) without
-            // marking it present; MAVProxy reads a missing health bit as a breach.
-            onboard_control_sensors_health: sensors() | MavSysStatusSensor::MAV_SYS_STATUS_GEOFENCE,
+            onboard_control_sensors_present: sensors() | geofence_bit(t.fence.present),
+            onboard_control_sensors_enabled: sensors() | geofence_bit(t.fence.acting),
+            // As ArduPilot: healthy unless breached, present or not (MAVProxy reads a
+            // missing health bit as a breach).
+            onboard_control_sensors_health: sensors() | geofence_bit(t.fence.breaches == 0),
             // Main-loop load in d% (per-mille): the longest control step of the last
             // second over its wall-time budget (1000: the whole sample time).
             load: (finite(t.ctrl_load) * 1000.0).clamp(0.0, f64::from(u16::MAX)) as u16,
@@ -438,6 +475,11 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 | E::EKF_PRED_POS_HORIZ_REL
                 | E::EKF_PRED_POS_HORIZ_ABS;
             send(&MavMessage::EKF_STATUS_REPORT(EKF_STATUS_REPORT_DATA { flags, ..Default::default() }))
+        }
+        FENCE_STATUS_ID => {
+            if t.fence.enabled {
+                send(&fence_status(t))
+            }
         }
         POSITION_TARGET_GLOBAL_INT_ID => {
             if let Some(g) = t.guided_target {

@@ -27,7 +27,7 @@
 // deprecated (SET_MODE, REQUEST_DATA_STREAM, PING, GET_MESSAGE_INTERVAL): serve them.
 #![allow(deprecated)]
 
-use autopilot::vehicle::{names, FlightMode, GuidedTarget, ParamTable, VehicleCommand, VehicleTelemetry};
+use autopilot::vehicle::{names, FenceEnable, FlightMode, GuidedTarget, ParamTable, VehicleCommand, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
     MavCmd, MavFrame, MavModeFlag, MavResult, PositionTargetTypemask, SET_POSITION_TARGET_GLOBAL_INT_DATA,
 };
@@ -80,6 +80,7 @@ const REQUEST_AUTOPILOT_CAPABILITIES: u16 = MavCmd::MAV_CMD_REQUEST_AUTOPILOT_CA
 const GET_HOME_POSITION: u16 = MavCmd::MAV_CMD_GET_HOME_POSITION as u16;
 const DO_SET_MISSION_CURRENT: u16 = MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT as u16;
 const INJECT_FAILURE: u16 = MavCmd::MAV_CMD_INJECT_FAILURE as u16;
+const DO_FENCE_ENABLE: u16 = MavCmd::MAV_CMD_DO_FENCE_ENABLE as u16;
 
 // FAILURE_UNIT and FAILURE_TYPE (common.xml; work in progress there, so spelled here).
 const FAILURE_UNIT_SENSOR_GYRO: f32 = 0.0;
@@ -191,6 +192,15 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
             }
         }
         INJECT_FAILURE => inject_failure(p[0], p[1], p[2], p[3], params),
+        // As ArduPilot: 0 off, 1 on, 2 the floor off; anything else FAILED.
+        DO_FENCE_ENABLE => match p[0] {
+            0.0 => Action::Vehicle(VehicleCommand::FenceEnable(FenceEnable::Disable)),
+            1.0 => Action::Vehicle(VehicleCommand::FenceEnable(FenceEnable::Enable)),
+            2.0 => Action::Vehicle(VehicleCommand::FenceEnable(FenceEnable::DisableFloor)),
+            other => {
+                Action::Reply(MavResult::MAV_RESULT_FAILED, Some(format!("DO_FENCE_ENABLE {other}: 0 off, 1 on, 2 floor off")))
+            }
+        },
         _ => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None),
     }
 }

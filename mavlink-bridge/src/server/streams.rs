@@ -86,6 +86,11 @@ impl Server<'_> {
             self.last_mission = (t.mission_seq, t.mission_count);
             self.due_now(telemetry::MISSION_CURRENT_ID);
         }
+        if t.fence.breach_count != self.last_breach_count {
+            // ArduPilot sends FENCE_STATUS at once on a breach.
+            self.last_breach_count = t.fence.breach_count;
+            self.due_now(telemetry::FENCE_STATUS_ID);
+        }
         if t.mode != self.last_mode {
             self.last_mode = t.mode;
             let text = format!("Mode {}", t.mode.name());
