@@ -67,7 +67,7 @@
 //! DO_CHANGE_SPEED and GUIDED_CHANGE_SPEED (airspeed or ground speed), DO_SET_ACTUATOR
 //! (actuator 1: [-1, 1] to xi [0, 1]), DO_SET_SERVO (channel `MORPH_SERVO_CH`, 1000-2000
 //! µs to xi), SET/GET_MESSAGE_INTERVAL, REQUEST_MESSAGE, REQUEST_AUTOPILOT_CAPABILITIES,
-//! GET_HOME_POSITION. SET_MODE (ACKed with command 11, as ArduPilot does),
+//! GET_HOME_POSITION, DO_FENCE_ENABLE (p1 0 off, 1 on, 2 the floor off; else FAILED). SET_MODE (ACKed with command 11, as ArduPilot does),
 //! SET_POSITION_TARGET_GLOBAL_INT (position and altitude in GUIDED), MISSION_ITEM with `current` 2 (fly to it in GUIDED), PARAM_REQUEST_LIST, PARAM_REQUEST_READ (by
 //! name or index), PARAM_SET (always answered with PARAM_VALUE holding the current
 //! value; a refusal adds a STATUSTEXT), REQUEST_DATA_STREAM, FILE_TRANSFER_PROTOCOL
@@ -84,8 +84,9 @@
 //! sender does not become a peer. The `--out` targets still get (signed) telemetry.
 //!
 //! # Missions
-//! The mission protocol (mavlink.io "Mission Protocol") for mission type MISSION; fence
-//! and rally are answered MAV_MISSION_UNSUPPORTED. Under the ArduPilot identity item 0
+//! The mission protocol (mavlink.io "Mission Protocol") for mission types MISSION, FENCE
+//! and RALLY (the geofence's zones and rally points, numbered from 0; checked whole by
+//! [`missions::fence`] and enforced by the autopilot). Under the ArduPilot identity item 0
 //! is home, as ArduPilot and QGroundControl expect: a download starts with home, an
 //! upload's item 0 is read and ignored, and every sequence number on the link is the
 //! mission's plus one (the generic identity has no home item).
@@ -111,7 +112,7 @@
 //! - Download: MISSION_REQUEST_LIST, then MISSION_REQUEST_INT (answered with
 //!   MISSION_ITEM_INT) or MISSION_REQUEST (MISSION_ITEM): altitudes AMSL in frame
 //!   GLOBAL, the morph as DO_SET_ACTUATOR; a sequence beyond the end: INVALID_SEQUENCE.
-//! - MISSION_CLEAR_ALL (MISSION or ALL): MISSION_ACK with the vehicle's answer.
+//! - MISSION_CLEAR_ALL (MISSION, FENCE, RALLY or ALL): MISSION_ACK with the vehicle's answer.
 //!   MISSION_SET_CURRENT and MAV_CMD_DO_SET_MISSION_CURRENT (COMMAND_ACK; p1 -1 keeps
 //!   the item): success shows in MISSION_CURRENT, a refusal in a STATUSTEXT.
 

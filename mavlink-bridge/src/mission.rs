@@ -979,6 +979,38 @@ mod tests {
     }
 
     #[test]
+    fn fence_upload_has_no_home_item_and_comes_back_as_sent() {
+        let f = Fixture::new();
+        let mut s = MissionService::new(Identity::ArdupilotPlane);
+        let mut out = Vec::new();
+        let now = Instant::now();
+        let fence = MavMissionType::MAV_MISSION_TYPE_FENCE;
+        s.on_count(KEY, &MISSION_COUNT_DATA { mission_type: fence, ..count(3) }, now, &mut out);
+        assert!(matches!(&out[0], Effect::Reply { msg: MavMessage::MISSION_REQUEST(r), .. } if r.seq == 0 && r.mission_type == fence));
+        let corners = [(47.40, 8.54), (47.40, 8.56), (47.39, 8.55)];
+        for (seq, (lat, lon)) in corners.into_iter().enumerate() {
+            out.clear();
+            let mut it = item(seq as u16, cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION, frame::GLOBAL_INT, [3.0, 0.0, 0.0, 0.0], lat * 1e7, lon * 1e7, 0.0);
+            it.int = true;
+            it.mission_type = 1;
+            s.on_item(KEY, &it, &f.view(), now, &mut out);
+        }
+        let Some(Effect::Submit { op, command: VehicleCommand::SetFence(zones), .. }) = out.pop() else { panic!("{out:?}") };
+        assert_eq!(zones.zones.len(), 1);
+        s.on_outcome(KEY, op, MavResult::MAV_RESULT_ACCEPTED, now, &mut out);
+        assert!(matches!(out.last(), Some(Effect::Reply { msg: MavMessage::MISSION_ACK(a), .. })
+            if a.mavtype == MavMissionResult::MAV_MISSION_ACCEPTED && a.mission_type == fence));
+        out.clear();
+        s.on_request(KEY, 2, fence, true, &f.view(), &mut out);
+        let Effect::Reply { msg: MavMessage::MISSION_ITEM_INT(back), .. } = &out[0] else { panic!("{out:?}") };
+        assert_eq!((back.x, back.y, back.frame, back.param1), (473_900_000, 85_500_000, MavFrame::MAV_FRAME_GLOBAL, 3.0));
+        assert_eq!((back.command, back.mission_type), (MavCmd::MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION, fence));
+        out.clear();
+        s.on_request(KEY, 0, MavMissionType::MAV_MISSION_TYPE_RALLY, true, &f.view(), &mut out);
+        assert_eq!(acks(&out), [MavMissionResult::MAV_MISSION_INVALID_SEQUENCE], "no rally points");
+    }
+
+    #[test]
     fn silent_peer_is_re_requested_then_cancelled() {
         let mut s = MissionService::new(Identity::Generic);
         let mut out = Vec::new();

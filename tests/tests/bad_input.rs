@@ -11,6 +11,9 @@
 //! - garbage, truncated, bad-CRC and oversized datagrams are counted (SYS_STATUS
 //!   errors_comm) and dropped, and the vehicle keeps flying and answering.
 //!
+//! - every refusal of a fence or rally upload (one table): the MISSION_ACK code and a
+//!   STATUSTEXT naming the item, the stored fence unchanged.
+//!
 //! Mission items' float fields are checked in `bad_mission_items.rs` (the same
 //! translation serves MISSION_ITEM, MISSION_ITEM_INT and the mission files).
 
@@ -20,8 +23,8 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, TrackedSetpoints};
 use mavlink::dialects::ardupilotmega::{
-    MavCmd, MavFrame, MavMessage, MavParamType, PositionTargetTypemask, COMMAND_INT_DATA, PARAM_SET_DATA,
-    SET_POSITION_TARGET_GLOBAL_INT_DATA,
+    MavCmd, MavFrame, MavMessage, MavMissionResult, MavMissionType, MavParamType, PositionTargetTypemask, COMMAND_INT_DATA,
+    MISSION_COUNT_DATA, MISSION_ITEM_INT_DATA, MISSION_REQUEST_LIST_DATA, PARAM_SET_DATA, SET_POSITION_TARGET_GLOBAL_INT_DATA,
 };
 use mavlink::MAVLinkV2MessageRaw;
 use mavlink_bridge::wire;
@@ -599,4 +602,91 @@ async fn garbage_truncated_bad_crc_and_oversized_datagrams_are_counted_and_dropp
     assert_eq!(result, Some(ACCEPTED));
     let stats = h.stop().await;
     assert!(stats.rx_bad_datagrams >= bad.len() as u64, "{stats:?}");
+}
+
+/// Uploads `items` (command, p1, lat degE7, lon degE7, frame) as mission type `t`:
+/// the MISSION_ACK result and the STATUSTEXTs before it.
+async fn upload_typed(h: &mut Harness, t: MavMissionType, items: &[(MavCmd, f32, i32, i32, MavFrame)]) -> (Option<MavMissionResult>, String) {
+    let count = MISSION_COUNT_DATA { count: items.len() as u16, target_system: 1, target_component: 1, mission_type: t, opaque_id: 0 };
+    h.send_v2(&MavMessage::MISSION_COUNT(count)).await;
+    let mut texts = String::new();
+    loop {
+        let got = h
+            .wait_msg(Duration::from_secs(3), |m| match m {
+                MavMessage::MISSION_REQUEST(r) => Some(Err(r.seq)),
+                MavMessage::MISSION_REQUEST_INT(r) => Some(Err(r.seq)),
+                MavMessage::MISSION_ACK(a) => Some(Ok(a.mavtype)),
+                MavMessage::STATUSTEXT(s) => {
+                    // Chunks of one long text follow each other: joined, they read whole.
+                    texts.push_str(s.text.to_str().unwrap_or(""));
+                    None
+                }
+                _ => None,
+            })
+            .await;
+        match got {
+            Some(Ok(result)) => return (Some(result), texts),
+            Some(Err(seq)) => {
+                let Some(&(command, param1, x, y, frame)) = items.get(usize::from(seq)) else { return (None, texts) };
+                let item = MISSION_ITEM_INT_DATA {
+                    param1,
+                    x,
+                    y,
+                    seq,
+                    command,
+                    target_system: 1,
+                    target_component: 1,
+                    frame,
+                    autocontinue: 1,
+                    mission_type: t,
+                    ..MISSION_ITEM_INT_DATA::DEFAULT
+                };
+                h.send_v2(&MavMessage::MISSION_ITEM_INT(item)).await;
+            }
+            None => return (None, texts),
+        }
+    }
+}
+
+#[tokio::test]
+async fn fence_and_rally_refusals_name_the_item() {
+    use MavCmd::{MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION as CIRCLE, MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION as VERTEX};
+    use MavCmd::{MAV_CMD_NAV_FENCE_RETURN_POINT as RETURN_POINT, MAV_CMD_NAV_RALLY_POINT as RALLY_POINT};
+    use MavFrame::{MAV_FRAME_GLOBAL_INT as G, MAV_FRAME_GLOBAL_RELATIVE_ALT_INT as REL, MAV_FRAME_MISSION as NOT_GLOBAL};
+    use MavMissionResult as R;
+    use MavMissionType::{MAV_MISSION_TYPE_FENCE as FENCE, MAV_MISSION_TYPE_RALLY as RALLY};
+    let (lat, lon) = (473_977_420, 85_455_940);
+    // Corner k of a square about 1 km across, counter-clockwise from home.
+    let corners = [(0, 0), (0, 1), (1, 1), (1, 0)];
+    let v = |n: f32, k: usize| (VERTEX, n, lat + 100_000 * corners[k].0, lon + 150_000 * corners[k].1, G);
+    let square = [v(4.0, 0), v(4.0, 1), v(4.0, 2), v(4.0, 3)];
+    let mut h = start().await;
+    h.heartbeat().await;
+    assert_eq!(upload_typed(&mut h, FENCE, &square).await.0, Some(R::MAV_MISSION_ACCEPTED));
+    type Case = (MavMissionType, Vec<(MavCmd, f32, i32, i32, MavFrame)>, MavMissionResult, &'static str);
+    let cases: Vec<Case> = vec![
+        (FENCE, vec![v(2.0, 0), v(2.0, 1)], R::MAV_MISSION_INVALID_PARAM1, "item 0: polygon vertex count 2"),
+        (FENCE, vec![v(4.0, 0), v(4.0, 1), v(5.0, 2), v(4.0, 3)], R::MAV_MISSION_INVALID_PARAM1, "item 2: vertex count 5"),
+        (FENCE, vec![v(4.0, 0), v(4.0, 1), v(4.0, 2)], R::MAV_MISSION_INVALID, "item 3: the polygon that started at item 0 has 3 of its 4"),
+        (FENCE, vec![v(f32::NAN, 0), v(3.0, 1), v(3.0, 2)], R::MAV_MISSION_INVALID_PARAM1, "item 0: param1 is not a finite number"),
+        (FENCE, vec![(CIRCLE, 0.0, lat, lon, G)], R::MAV_MISSION_INVALID_PARAM1, "item 0: circle radius 0"),
+        (FENCE, vec![(CIRCLE, 100.0, 0, 0, G)], R::MAV_MISSION_INVALID_PARAM6_Y, "item 0: latitude 0"),
+        (FENCE, vec![(CIRCLE, 100.0, lat, lon, NOT_GLOBAL)], R::MAV_MISSION_UNSUPPORTED_FRAME, "item 0: frame 2"),
+        (FENCE, vec![(RETURN_POINT, 0.0, lat, lon, G), (RETURN_POINT, 0.0, lat, lon, G)], R::MAV_MISSION_INVALID, "item 1: a second return point"),
+        (FENCE, vec![(MavCmd::MAV_CMD_NAV_WAYPOINT, 0.0, lat, lon, G)], R::MAV_MISSION_UNSUPPORTED, "item 0: command 16 is not a fence item"),
+        (RALLY, vec![(RALLY_POINT, 0.0, lat, lon, G)], R::MAV_MISSION_UNSUPPORTED_FRAME, "item 0: frame 5"),
+        (RALLY, vec![(RALLY_POINT, 0.0, 950_000_000, lon, REL)], R::MAV_MISSION_INVALID_PARAM5_X, "item 0: latitude 95"),
+        (RALLY, vec![(VERTEX, 3.0, lat, lon, REL)], R::MAV_MISSION_UNSUPPORTED, "item 0: command 5001 is not a rally item"),
+    ];
+    for (t, items, code, text) in cases {
+        let (result, texts) = upload_typed(&mut h, t, &items).await;
+        assert_eq!(result, Some(code), "{items:?}: {texts}");
+        assert!(texts.contains(text), "{text:?} not in {texts:?}");
+    }
+    // The refused uploads left the fence as it was.
+    let list = MISSION_REQUEST_LIST_DATA { target_system: 1, target_component: 1, mission_type: FENCE };
+    h.send_v2(&MavMessage::MISSION_REQUEST_LIST(list)).await;
+    let count = h.wait_msg(Duration::from_secs(3), |m| if let MavMessage::MISSION_COUNT(c) = m { Some(c.count) } else { None }).await;
+    assert_eq!(count, Some(4));
+    h.stop().await;
 }

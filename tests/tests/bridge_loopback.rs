@@ -709,20 +709,20 @@ async fn mission_clear_set_current_progress_and_other_types() {
     // Items 2 and 3 are DO items, done in one step: the current item moves past them.
     assert!(h.mission_current(|seq, _| seq > 2).await.is_some(), "MISSION_CURRENT follows");
 
-    // Fence and rally are not supported.
+    // No fence yet: an empty list of that type (no home item).
     h.send_v2(&MavMessage::MISSION_REQUEST_LIST(MISSION_REQUEST_LIST_DATA {
         target_system: 1,
         target_component: 1,
         mission_type: MavMissionType::MAV_MISSION_TYPE_FENCE,
     }))
     .await;
-    let ack = h
+    let count = h
         .wait_msg(Duration::from_secs(3), |m| match m {
-            MavMessage::MISSION_ACK(a) => Some((a.mavtype, a.mission_type)),
+            MavMessage::MISSION_COUNT(c) => Some((c.count, c.mission_type)),
             _ => None,
         })
         .await;
-    assert_eq!(ack, Some((MavMissionResult::MAV_MISSION_UNSUPPORTED, MavMissionType::MAV_MISSION_TYPE_FENCE)));
+    assert_eq!(count, Some((0, MavMissionType::MAV_MISSION_TYPE_FENCE)));
 
     h.send_v2(&MavMessage::MISSION_CLEAR_ALL(MISSION_CLEAR_ALL_DATA {
         target_system: 1,
