@@ -290,7 +290,14 @@ mod tests {
         assert!(!inside_polygon(Ne::new(101.0, 0.0), &sq));
         assert!(!inside_polygon(Ne::new(0.0, -100.5), &sq));
         // A concave "L": the notch is outside.
-        let l = [Ne::new(0.0, 0.0), Ne::new(0.0, 200.0), Ne::new(100.0, 200.0), Ne::new(100.0, 100.0), Ne::new(200.0, 100.0), Ne::new(200.0, 0.0)];
+        let l = [
+            Ne::new(0.0, 0.0),
+            Ne::new(0.0, 200.0),
+            Ne::new(100.0, 200.0),
+            Ne::new(100.0, 100.0),
+            Ne::new(200.0, 100.0),
+            Ne::new(200.0, 0.0),
+        ];
         assert!(inside_polygon(Ne::new(50.0, 150.0), &l));
         assert!(inside_polygon(Ne::new(150.0, 50.0), &l));
         assert!(!inside_polygon(Ne::new(150.0, 150.0), &l));
@@ -327,7 +334,8 @@ mod tests {
     #[test]
     fn breach_is_new_once_and_clears_inside() {
         let s = settings();
-        let fence = LocalFence { zones: vec![LocalZone::Polygon { inclusion: true, vertices: square(100.0) }], return_point: None };
+        let fence =
+            LocalFence { zones: vec![LocalZone::Polygon { inclusion: true, vertices: square(100.0) }], return_point: None };
         let mut m = FenceMonitor::default();
         let out = Ne::new(150.0, 0.0);
         assert_eq!(m.check(&s, &fence, out, 50.0, 1.0).new_breaches, 0, "disabled: nothing");

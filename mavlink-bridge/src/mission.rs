@@ -986,11 +986,21 @@ mod tests {
         let now = Instant::now();
         let fence = MavMissionType::MAV_MISSION_TYPE_FENCE;
         s.on_count(KEY, &MISSION_COUNT_DATA { mission_type: fence, ..count(3) }, now, &mut out);
-        assert!(matches!(&out[0], Effect::Reply { msg: MavMessage::MISSION_REQUEST(r), .. } if r.seq == 0 && r.mission_type == fence));
+        assert!(
+            matches!(&out[0], Effect::Reply { msg: MavMessage::MISSION_REQUEST(r), .. } if r.seq == 0 && r.mission_type == fence)
+        );
         let corners = [(47.40, 8.54), (47.40, 8.56), (47.39, 8.55)];
         for (seq, (lat, lon)) in corners.into_iter().enumerate() {
             out.clear();
-            let mut it = item(seq as u16, cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION, frame::GLOBAL_INT, [3.0, 0.0, 0.0, 0.0], lat * 1e7, lon * 1e7, 0.0);
+            let mut it = item(
+                seq as u16,
+                cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION,
+                frame::GLOBAL_INT,
+                [3.0, 0.0, 0.0, 0.0],
+                lat * 1e7,
+                lon * 1e7,
+                0.0,
+            );
             it.int = true;
             it.mission_type = 1;
             s.on_item(KEY, &it, &f.view(), now, &mut out);

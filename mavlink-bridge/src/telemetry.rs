@@ -13,13 +13,12 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, SystemHealth, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
-    EkfStatusFlags, FenceBreach, FenceMitigate, GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState,
-    MavSysStatusSensor, MavType, MavVtolState, MissionState, PositionTargetTypemask, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA,
-    ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, EKF_STATUS_REPORT_DATA, EXTENDED_SYS_STATE_DATA, FENCE_STATUS_DATA,
-    GLOBAL_POSITION_INT_DATA,
-    GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA, MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA,
-    NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA,
-    VFR_HUD_DATA,
+    EkfStatusFlags, FenceBreach, FenceMitigate, GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage,
+    MavProtocolCapability, MavState, MavSysStatusSensor, MavType, MavVtolState, MissionState, PositionTargetTypemask,
+    ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, EKF_STATUS_REPORT_DATA,
+    EXTENDED_SYS_STATE_DATA, FENCE_STATUS_DATA, GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA,
+    MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA,
+    SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA, VFR_HUD_DATA,
 };
 
 use crate::identity::{base_mode, custom_mode, Identity};
@@ -539,6 +538,8 @@ mod tests {
         };
         // In GUIDED, so that POSITION_TARGET_GLOBAL_INT has a point to report.
         t.guided_target = Some(autopilot::vehicle::GuidedPoint { lat_deg: 47.4, lon_deg: 8.5, altitude_amsl_m: 5000.0 });
+        // With the fence enabled, so that FENCE_STATUS is sent.
+        t.fence = autopilot::vehicle::FenceStatus { present: true, enabled: true, breaches: 4, ..Default::default() };
         for s in STREAMS {
             let mut n = 0;
             for_each(s.id, &t, &ctx, 1, |m| {
@@ -554,6 +555,7 @@ mod tests {
         t.heading_rad = f64::INFINITY;
         t.velocity_north_mps = 1e9;
         t.time_s = f64::NAN;
+        t.fence.breach_time_s = f64::INFINITY;
         for s in STREAMS {
             for_each(s.id, &t, &ctx, 1, |_| {});
         }

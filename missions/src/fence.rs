@@ -139,9 +139,7 @@ impl Fence {
             let vertex = match it.command {
                 cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION => Some(true),
                 cmd::NAV_FENCE_POLYGON_VERTEX_EXCLUSION => Some(false),
-                cmd::NAV_FENCE_CIRCLE_INCLUSION
-                | cmd::NAV_FENCE_CIRCLE_EXCLUSION
-                | cmd::NAV_FENCE_RETURN_POINT => None,
+                cmd::NAV_FENCE_CIRCLE_INCLUSION | cmd::NAV_FENCE_CIRCLE_EXCLUSION | cmd::NAV_FENCE_RETURN_POINT => None,
                 command => return Err(GeofenceError::UnsupportedCommand { item, command, kind: "fence" }),
             };
             let p1 = it.params[0];
@@ -158,12 +156,7 @@ impl Fence {
                     let mut p = match open.take() {
                         Some(p) if p.vertices.len() < p.want => {
                             if p1 != p.want as f64 {
-                                return Err(GeofenceError::VertexCountMismatch {
-                                    item,
-                                    start: p.start,
-                                    want: p.want,
-                                    got: p1,
-                                });
+                                return Err(GeofenceError::VertexCountMismatch { item, start: p.start, want: p.want, got: p1 });
                             }
                             p
                         }

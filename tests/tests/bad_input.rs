@@ -606,8 +606,13 @@ async fn garbage_truncated_bad_crc_and_oversized_datagrams_are_counted_and_dropp
 
 /// Uploads `items` (command, p1, lat degE7, lon degE7, frame) as mission type `t`:
 /// the MISSION_ACK result and the STATUSTEXTs before it.
-async fn upload_typed(h: &mut Harness, t: MavMissionType, items: &[(MavCmd, f32, i32, i32, MavFrame)]) -> (Option<MavMissionResult>, String) {
-    let count = MISSION_COUNT_DATA { count: items.len() as u16, target_system: 1, target_component: 1, mission_type: t, opaque_id: 0 };
+async fn upload_typed(
+    h: &mut Harness,
+    t: MavMissionType,
+    items: &[(MavCmd, f32, i32, i32, MavFrame)],
+) -> (Option<MavMissionResult>, String) {
+    let count =
+        MISSION_COUNT_DATA { count: items.len() as u16, target_system: 1, target_component: 1, mission_type: t, opaque_id: 0 };
     h.send_v2(&MavMessage::MISSION_COUNT(count)).await;
     let mut texts = String::new();
     loop {
@@ -667,13 +672,33 @@ async fn fence_and_rally_refusals_name_the_item() {
     let cases: Vec<Case> = vec![
         (FENCE, vec![v(2.0, 0), v(2.0, 1)], R::MAV_MISSION_INVALID_PARAM1, "item 0: polygon vertex count 2"),
         (FENCE, vec![v(4.0, 0), v(4.0, 1), v(5.0, 2), v(4.0, 3)], R::MAV_MISSION_INVALID_PARAM1, "item 2: vertex count 5"),
-        (FENCE, vec![v(4.0, 0), v(4.0, 1), v(4.0, 2)], R::MAV_MISSION_INVALID, "item 3: the polygon that started at item 0 has 3 of its 4"),
-        (FENCE, vec![v(f32::NAN, 0), v(3.0, 1), v(3.0, 2)], R::MAV_MISSION_INVALID_PARAM1, "item 0: param1 is not a finite number"),
+        (
+            FENCE,
+            vec![v(4.0, 0), v(4.0, 1), v(4.0, 2)],
+            R::MAV_MISSION_INVALID,
+            "item 3: the polygon that started at item 0 has 3 of its 4",
+        ),
+        (
+            FENCE,
+            vec![v(f32::NAN, 0), v(3.0, 1), v(3.0, 2)],
+            R::MAV_MISSION_INVALID_PARAM1,
+            "item 0: param1 is not a finite number",
+        ),
         (FENCE, vec![(CIRCLE, 0.0, lat, lon, G)], R::MAV_MISSION_INVALID_PARAM1, "item 0: circle radius 0"),
         (FENCE, vec![(CIRCLE, 100.0, 0, 0, G)], R::MAV_MISSION_INVALID_PARAM6_Y, "item 0: latitude 0"),
         (FENCE, vec![(CIRCLE, 100.0, lat, lon, NOT_GLOBAL)], R::MAV_MISSION_UNSUPPORTED_FRAME, "item 0: frame 2"),
-        (FENCE, vec![(RETURN_POINT, 0.0, lat, lon, G), (RETURN_POINT, 0.0, lat, lon, G)], R::MAV_MISSION_INVALID, "item 1: a second return point"),
-        (FENCE, vec![(MavCmd::MAV_CMD_NAV_WAYPOINT, 0.0, lat, lon, G)], R::MAV_MISSION_UNSUPPORTED, "item 0: command 16 is not a fence item"),
+        (
+            FENCE,
+            vec![(RETURN_POINT, 0.0, lat, lon, G), (RETURN_POINT, 0.0, lat, lon, G)],
+            R::MAV_MISSION_INVALID,
+            "item 1: a second return point",
+        ),
+        (
+            FENCE,
+            vec![(MavCmd::MAV_CMD_NAV_WAYPOINT, 0.0, lat, lon, G)],
+            R::MAV_MISSION_UNSUPPORTED,
+            "item 0: command 16 is not a fence item",
+        ),
         (RALLY, vec![(RALLY_POINT, 0.0, lat, lon, G)], R::MAV_MISSION_UNSUPPORTED_FRAME, "item 0: frame 5"),
         (RALLY, vec![(RALLY_POINT, 0.0, 950_000_000, lon, REL)], R::MAV_MISSION_INVALID_PARAM5_X, "item 0: latitude 95"),
         (RALLY, vec![(VERTEX, 3.0, lat, lon, REL)], R::MAV_MISSION_UNSUPPORTED, "item 0: command 5001 is not a rally item"),
@@ -686,7 +711,8 @@ async fn fence_and_rally_refusals_name_the_item() {
     // The refused uploads left the fence as it was.
     let list = MISSION_REQUEST_LIST_DATA { target_system: 1, target_component: 1, mission_type: FENCE };
     h.send_v2(&MavMessage::MISSION_REQUEST_LIST(list)).await;
-    let count = h.wait_msg(Duration::from_secs(3), |m| if let MavMessage::MISSION_COUNT(c) = m { Some(c.count) } else { None }).await;
+    let count =
+        h.wait_msg(Duration::from_secs(3), |m| if let MavMessage::MISSION_COUNT(c) = m { Some(c.count) } else { None }).await;
     assert_eq!(count, Some(4));
     h.stop().await;
 }
