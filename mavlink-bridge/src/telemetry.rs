@@ -475,11 +475,7 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 | E::EKF_PRED_POS_HORIZ_ABS;
             send(&MavMessage::EKF_STATUS_REPORT(EKF_STATUS_REPORT_DATA { flags, ..Default::default() }))
         }
-        FENCE_STATUS_ID => {
-            if t.fence.enabled {
-                send(&fence_status(t))
-            }
-        }
+        FENCE_STATUS_ID if t.fence.enabled => send(&fence_status(t)),
         POSITION_TARGET_GLOBAL_INT_ID => {
             if let Some(g) = t.guided_target {
                 // A position target: velocities, accelerations and yaw are not set.
