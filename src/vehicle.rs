@@ -582,6 +582,7 @@ impl Vehicle for SimVehicle {
             mission_complete: self.autopilot.mission_complete(),
             battery: self.world.battery(),
             wind_ne_mps: self.world.wind_ne_mps(),
+            fence: self.autopilot.fence_status(),
         }
     }
 
