@@ -110,8 +110,9 @@ pub const GUIDED_CURRENT: u8 = 2;
 pub(crate) enum Effect {
     /// Send to one peer.
     Reply { to: SocketAddr, msg: MavMessage },
-    /// Tell every operator (before the MISSION_ACK that follows it).
-    Text { severity: MavSeverity, text: String },
+    /// A STATUSTEXT (before the MISSION_ACK that follows it): a refusal's reason to
+    /// the requester alone (`to`), news of the vehicle's mission to every operator.
+    Text { to: Option<SocketAddr>, severity: MavSeverity, text: String },
     /// Hand a command to the vehicle; its outcome comes back with `op`.
     Submit { key: PeerKey, op: MissionOp, command: VehicleCommand },
 }
@@ -354,7 +355,7 @@ impl MissionService {
     /// which answers MISSION_ERROR in other modes); not stored in the mission.
     fn guided(key: PeerKey, it: &RawMissionItem, view: &VehicleView, out: &mut Vec<Effect>) {
         let refuse = |code, text: String, out: &mut Vec<Effect>| {
-            Self::warn(text, out);
+            Self::warn(key, text, out);
             Self::ack(key, code, MavMissionType::MAV_MISSION_TYPE_MISSION, out);
         };
         if it.command != cmd::NAV_WAYPOINT {
@@ -378,8 +379,9 @@ impl MissionService {
         }
     }
 
-    fn warn(text: String, out: &mut Vec<Effect>) {
-        out.push(Effect::Text { severity: MavSeverity::MAV_SEVERITY_WARNING, text });
+    /// A warning about `key`'s request, to it alone.
+    fn warn(key: PeerKey, text: String, out: &mut Vec<Effect>) {
+        out.push(Effect::Text { to: Some(key.0), severity: MavSeverity::MAV_SEVERITY_WARNING, text });
     }
 
     fn unsupported_type(key: PeerKey, mission_type: MavMissionType, out: &mut Vec<Effect>) {
@@ -410,12 +412,13 @@ impl MissionService {
             self.remember(key, Done { last_seq: up.count.saturating_sub(1), result, at: now });
         }
         if let Some(text) = text {
-            let severity = if result == MavMissionResult::MAV_MISSION_ACCEPTED {
-                MavSeverity::MAV_SEVERITY_INFO
+            // A new mission is news for every operator; a refusal is the requester's.
+            let (to, severity) = if result == MavMissionResult::MAV_MISSION_ACCEPTED {
+                (None, MavSeverity::MAV_SEVERITY_INFO)
             } else {
-                MavSeverity::MAV_SEVERITY_WARNING
+                (Some(key.0), MavSeverity::MAV_SEVERITY_WARNING)
             };
-            out.push(Effect::Text { severity, text });
+            out.push(Effect::Text { to, severity, text });
         }
         Self::ack(key, result, MavMissionType::MAV_MISSION_TYPE_MISSION, out);
     }
@@ -440,7 +443,7 @@ impl MissionService {
         let items = usize::from(m.count.saturating_sub(self.first_seq));
         if items > MAX_ITEMS {
             self.uploads.remove(&key);
-            Self::warn(format!("Mission refused: {items} items, at most {MAX_ITEMS}"), out);
+            Self::warn(key, format!("Mission refused: {items} items, at most {MAX_ITEMS}"), out);
             return Self::ack(key, MavMissionResult::MAV_MISSION_NO_SPACE, m.mission_type, out);
         }
         // One upload per source address: a new one from the same socket (any system
@@ -448,11 +451,11 @@ impl MissionService {
         // slot. One the vehicle is deciding is left to finish.
         self.uploads.retain(|k, up| k.0 != key.0 || up.waiting_vehicle);
         if self.uploads.keys().any(|k| k.0 == key.0) {
-            Self::warn("Mission refused: an upload from this address is being decided".into(), out);
+            Self::warn(key, "Mission refused: an upload from this address is being decided".into(), out);
             return Self::ack(key, MavMissionResult::MAV_MISSION_DENIED, m.mission_type, out);
         }
         if self.uploads.len() >= MAX_UPLOADS {
-            Self::warn("Mission refused: too many uploads at once".into(), out);
+            Self::warn(key, "Mission refused: too many uploads at once".into(), out);
             return Self::ack(key, MavMissionResult::MAV_MISSION_DENIED, m.mission_type, out);
         }
         let id = self.next_id;
@@ -574,8 +577,9 @@ impl MissionService {
                     self.as_uploaded = Some((mission, std::mem::take(&mut up.raws)));
                 }
                 if let Some(lost) = up.lost_item.take().filter(|_| accepted) {
-                    Self::warn(lost, out);
-                    out.push(Effect::Text { severity: MavSeverity::MAV_SEVERITY_INFO, text: HOME_ITEM_ADVICE.into() });
+                    Self::warn(key, lost, out);
+                    let advice = HOME_ITEM_ADVICE.into();
+                    out.push(Effect::Text { to: Some(key.0), severity: MavSeverity::MAV_SEVERITY_INFO, text: advice });
                 }
                 let text = accepted.then(|| format!("Mission received: {n} items"));
                 self.finish_upload(key, code, text, now, out);
@@ -726,7 +730,7 @@ impl MissionService {
     pub(crate) fn on_set_current(&mut self, key: PeerKey, seq: u16, view: &VehicleView, out: &mut Vec<Effect>) {
         match self.set_current_command(seq, view) {
             Ok(command) => out.push(Effect::Submit { key, op: MissionOp::SetCurrent, command }),
-            Err(reason) => Self::warn(reason, out),
+            Err(reason) => Self::warn(key, reason, out),
         }
     }
 
@@ -880,7 +884,10 @@ mod tests {
                 s.on_item(KEY, &wp(2, 5000.0), &f.view(), now, &mut out);
                 assert_eq!(acks(&out), [code], "{bad:?}");
             }
-            assert!(matches!(out[0], Effect::Text { .. }), "a STATUSTEXT names the item first");
+            assert!(
+                matches!(out[0], Effect::Text { to: Some(to), .. } if to == KEY.0),
+                "a STATUSTEXT to the requester names the item first"
+            );
             assert!(s.uploads.is_empty());
         }
         let mut s = MissionService::new(Identity::Generic);

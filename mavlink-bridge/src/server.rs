@@ -532,7 +532,7 @@ impl<'a> Server<'a> {
         for effect in effects.drain(..) {
             match effect {
                 Effect::Reply { to, msg } => self.send_to(to, &msg),
-                Effect::Text { severity, text } => self.statustext(severity, &text),
+                Effect::Text { to, severity, text } => self.statustext_to(to, severity, &text),
                 Effect::Submit { key, op, command } => {
                     self.dispatch(Action::Vehicle(command), Responder::Mission { key, op }, key.0)
                 }

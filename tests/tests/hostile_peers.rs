@@ -5,8 +5,8 @@
 //!   least 80 % of its stream rate and every command it sends is ACKed;
 //! - a full peer table of squatters, each sending a heartbeat every 20 s: a late
 //!   ground station (heartbeat at about 1 Hz) gets telemetry within 2 s;
-//! - a client's refused commands: their reasons go to that client, not to every
-//!   operator's console;
+//! - a client's refused commands and mission requests: their reasons go to that
+//!   client, not to every operator's console;
 //! - a client that turns every stream off or up to 100 Hz: the others' rates stay.
 
 // Ground stations still send the legacy REQUEST_DATA_STREAM: so does the test.
@@ -18,8 +18,8 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use mavlink::dialects::ardupilotmega::{
-    MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavState, MavType, HEARTBEAT_DATA, PARAM_REQUEST_LIST_DATA,
-    REQUEST_DATA_STREAM_DATA,
+    MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavState, MavType, HEARTBEAT_DATA, MISSION_COUNT_DATA,
+    MISSION_SET_CURRENT_DATA, PARAM_REQUEST_LIST_DATA, REQUEST_DATA_STREAM_DATA,
 };
 use mavlink::{MAVLinkV2MessageRaw, MavHeader};
 use mavlink_bridge::wire;
@@ -168,6 +168,22 @@ async fn refused_commands_tell_their_sender_not_every_console() {
         other.send_to(&frame(200, seq, &refused), h.bridge_addr).await.unwrap();
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
+    // The mission service's refusals: a mission too long to store (NO_SPACE) and a
+    // current item that does not exist, 10 of each, each with a reason.
+    let too_long = MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
+        count: 5000,
+        target_system: 1,
+        target_component: 1,
+        ..MISSION_COUNT_DATA::DEFAULT
+    });
+    #[allow(deprecated)]
+    let no_such_item = MavMessage::MISSION_SET_CURRENT(MISSION_SET_CURRENT_DATA { seq: 999, target_system: 1, target_component: 1 });
+    let mission_refusals = 20u8;
+    for seq in 0..mission_refusals {
+        let msg = if seq % 2 == 0 { &too_long } else { &no_such_item };
+        other.send_to(&frame(200, n + seq, msg), h.bridge_addr).await.unwrap();
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
     let mut texts_seen = 0;
     let _: Option<()> = h
         .wait_msg(Duration::from_millis(500), |m| {
@@ -182,7 +198,7 @@ async fn refused_commands_tell_their_sender_not_every_console() {
     // The sender got its reasons and its ACKs.
     let mut buf = [0u8; 2048];
     let mut frames = Vec::new();
-    let (mut reasons, mut denied) = (0, 0);
+    let (mut reasons, mut denied, mut mission_reasons) = (0, 0, 0);
     // It is a peer now and gets streams too: read for a while, not until silence.
     let until = tokio::time::Instant::now() + Duration::from_millis(500);
     while let Ok(Ok((len, _))) = tokio::time::timeout_at(until, other.recv_from(&mut buf)).await {
@@ -190,13 +206,16 @@ async fn refused_commands_tell_their_sender_not_every_console() {
         for f in &frames {
             if f.message_id == wire::COMMAND_ACK_ID && ack_of(f).1 == DENIED {
                 denied += 1;
-            } else if matches!(f.parse(), Ok(MavMessage::STATUSTEXT(_))) {
+            } else if let Ok(MavMessage::STATUSTEXT(t)) = f.parse() {
                 reasons += 1;
+                let text = t.text.to_str().unwrap_or_default();
+                mission_reasons += usize::from(text.starts_with("Mission"));
             }
         }
     }
     assert_eq!(denied, usize::from(n));
-    assert!(reasons >= usize::from(n), "{reasons} reasons for {n} refusals");
+    assert!(reasons >= usize::from(n + mission_refusals), "{reasons} reasons for {n} + {mission_refusals} refusals");
+    assert!(mission_reasons >= usize::from(mission_refusals), "{mission_reasons} mission reasons for {mission_refusals}");
     h.stop().await;
 }
 
