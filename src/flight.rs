@@ -44,9 +44,10 @@ use sim::lpv::LpvModel;
 use sim::{ActuatorCommand, Aircraft, Disturbance, PlantError, State, Trim, World};
 
 use crate::faults::FaultSchedule;
+use crate::record::{FlightStats, Recorder, SampleSink};
 use crate::vehicle::{OnLeavingValidity, SimVehicle, VehicleSetup};
 
-/// One integration step's record.
+/// One integration step's record (the record keeps those at the output step).
 #[derive(Clone, Copy, Debug)]
 pub struct Sample {
     pub time_s: f64,
@@ -78,7 +79,11 @@ pub enum Ending {
 #[derive(Clone, Debug)]
 pub struct FlightRecord {
     pub controller: String,
+    /// The samples at the scenario's output step, at most [`TRACE_MAX`](crate::record::TRACE_MAX) (evenly
+    /// thinned beyond), ending with the last.
     pub samples: Vec<Sample>,
+    /// The summary's numbers, from every integration step.
+    pub stats: FlightStats,
     pub ending: Ending,
     /// Integration steps with alpha outside the fitted range.
     pub steps_outside_fit: u64,
@@ -223,8 +228,14 @@ impl<'a> FlightSetup<'a> {
 
     /// Flies one controller through the scenario.
     pub fn fly(&self, kind: ControllerKind) -> Result<FlightRecord, FlightError> {
+        self.fly_into(kind, &mut ())
+    }
+
+    /// Flies one controller through the scenario, handing each output-step sample
+    /// to `sink` as it comes: memory does not grow with the number of steps.
+    pub fn fly_into(&self, kind: ControllerKind, sink: &mut dyn SampleSink) -> Result<FlightRecord, FlightError> {
         if self.scenario.mission().is_some() {
-            return self.fly_mission(kind);
+            return self.fly_mission(kind, sink);
         }
         let setup_start = Instant::now();
         let mut controller = Controller::new(kind, &self.settings, &self.lpv, self.aircraft)?;
@@ -237,7 +248,9 @@ impl<'a> FlightSetup<'a> {
         let n_steps = (sc.duration_s / dt).round() as u64;
         let ticks_per_sample = ((controller.sample_time_s() / dt).round() as u64).max(1);
         let mut world = World::at_trim(self.aircraft.clone(), &self.initial, dt, &sc.disturbance, sc.seed)?;
-        let mut samples = Vec::with_capacity(n_steps as usize + 1);
+        // The plane's origin: the scenario's home (its position in the CSV).
+        let home = crate::vehicle::scenario_home(sc);
+        let mut recorder = Recorder::new(sc, kind.as_str(), &home, sink);
         let mut solve_times_us = Vec::with_capacity((n_steps / ticks_per_sample) as usize + 1);
         let mut reference = self.initial;
         let mut lpv_dx = LonVector::zeros();
@@ -270,7 +283,7 @@ impl<'a> FlightSetup<'a> {
             solver_status: status,
             lpv: open_loop.then(|| reference.state.lon() + lpv_dx),
         };
-        samples.push(record(&world, &reference, &lpv_dx, 0.0, status));
+        recorder.add(record(&world, &reference, &lpv_dx, 0.0, status));
 
         for k in 0..n_steps {
             let t = world.time_s();
@@ -338,12 +351,14 @@ impl<'a> FlightSetup<'a> {
                 lpv_dx = rk4_step(|dx| self.lpv.derivative(xi, dx, &du, &wv), &lpv_dx, dt);
             }
             reference = next_reference;
-            samples.push(record(&world, &reference, &lpv_dx, solve_us, status));
+            recorder.add(record(&world, &reference, &lpv_dx, solve_us, status));
         }
         let stats = controller.stats();
+        let (samples, flight_stats) = recorder.finish();
         Ok(FlightRecord {
             controller: kind.as_str().to_owned(),
             samples,
+            stats: flight_stats,
             ending,
             steps_outside_fit,
             solves: stats.solves,
@@ -359,14 +374,14 @@ impl<'a> FlightSetup<'a> {
             setup_s,
             wall_s: wall.elapsed().as_secs_f64(),
             reached: Vec::new(),
-            home: Home::default(),
+            home,
             events,
         })
     }
 
     /// Flies the scenario's mission in AUTO: the vehicle `morphsim serve` flies,
     /// with controller `kind`, ending where the plant leaves its validity.
-    fn fly_mission(&self, kind: ControllerKind) -> Result<FlightRecord, FlightError> {
+    fn fly_mission(&self, kind: ControllerKind, sink: &mut dyn SampleSink) -> Result<FlightRecord, FlightError> {
         let sc = self.scenario;
         let mission = sc.mission().unwrap_or_default();
         let setup_start = Instant::now();
@@ -403,7 +418,7 @@ impl<'a> FlightSetup<'a> {
         let n_steps = (sc.duration_s / dt).round() as u64;
         let ltp = home.tangent_plane();
         let mut faults = FaultSchedule::new(&sc.fault);
-        let mut samples = Vec::with_capacity(n_steps as usize + 1);
+        let mut recorder = Recorder::new(sc, kind.as_str(), &home, sink);
         let mut solve_times_us = Vec::new();
         let mut reached = Vec::new();
         let (mut underspeed_at_s, mut engine_failed_at_s, mut elevator_failed_at_s) = (None, None, None);
@@ -423,7 +438,7 @@ impl<'a> FlightSetup<'a> {
             solver_status: status,
             lpv: None,
         };
-        samples.push(record(&vehicle, 0.0, "not-run"));
+        recorder.add(record(&vehicle, 0.0, "not-run"));
         for _ in 0..n_steps {
             let t = vehicle.time_s();
             for i in faults.take_due(t) {
@@ -467,13 +482,15 @@ impl<'a> FlightSetup<'a> {
                 reached.push(ReachedItem { seq, time_s: vehicle.time_s(), distance_m });
             }
             while vehicle.poll_notice().is_some() {}
-            samples.push(record(&vehicle, solve_us, status_name(step.status)));
+            recorder.add(record(&vehicle, solve_us, status_name(step.status)));
         }
         let pilot = vehicle.autopilot();
         let stats = pilot.controller_stats();
+        let (samples, flight_stats) = recorder.finish();
         Ok(FlightRecord {
             controller: kind.as_str().to_owned(),
             samples,
+            stats: flight_stats,
             ending,
             steps_outside_fit,
             solves: stats.solves,

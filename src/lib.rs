@@ -3,6 +3,7 @@
 //! the plant is `sim`, the controllers `autopilot`, the files `missions`.
 //!
 //! - [`flight`]: the headless runner (`morphsim fly`).
+//! - [`record`]: what a flight keeps of its steps (statistics, output samples, trace).
 //! - [`summary`]: deviations, LPV agreement, solver statistics and verdicts.
 //! - [`output`]: CSV and JSON files, written atomically.
 //! - [`junit`]: the pass criteria as JUnit XML for CI.
@@ -28,6 +29,7 @@ pub mod logging;
 pub mod output;
 pub mod pacing;
 pub mod plots;
+pub mod record;
 pub mod sim_params;
 pub mod summary;
 pub mod sweep;

@@ -14,7 +14,7 @@ use serde_json::json;
 
 use autopilot::control::ControllerKind;
 use morphsim::flight::{FlightSetup, Preset};
-use morphsim::output::{write_atomic, write_run, RunOutputs};
+use morphsim::output::{write_atomic, write_run, CsvStream, RunOutputs};
 use morphsim::summary::STATE_KEYS;
 use sim::lpv::{modes, LpvModel};
 use sim::{paper, Aircraft};
@@ -561,14 +561,23 @@ fn sweep_cmd(path: &Path, sets: &[String], o: &SweepOpts, aircraft: &Aircraft) -
     let failures = std::sync::atomic::AtomicUsize::new(0);
     let failed_writes = std::sync::Mutex::new(Vec::<String>::new());
     let started = std::time::Instant::now();
-    let rows = sweep.run(jobs, |i, row, flown| {
-        if let (true, Some((scenario, record))) = (o.per_flight, flown) {
-            let dir = o.out.join("flights").join(format!("{:04}", numbers[i]));
-            if let Err(e) = write_run(&dir, scenario, std::slice::from_ref(record)) {
-                if let Ok(mut f) = failed_writes.lock() {
-                    f.push(e.to_string());
+    let flight_dir = |i: usize| o.out.join("flights").join(format!("{:04}", numbers[i]));
+    let csv = |i: usize| o.per_flight.then(|| CsvStream::create(&flight_dir(i)));
+    let rows = sweep.run(jobs, csv, |i, row, flown, csv| {
+        match (csv, flown) {
+            (Some(csv), Some((scenario, record))) => {
+                if let Err(e) = write_run(&flight_dir(i), scenario, std::slice::from_ref(record), csv) {
+                    if let Ok(mut f) = failed_writes.lock() {
+                        f.push(e.to_string());
+                    }
                 }
             }
+            (Some(csv), None) => {
+                // Not flown: its row says why, and it leaves no directory.
+                drop(csv);
+                let _ = std::fs::remove_dir(flight_dir(i));
+            }
+            (None, _) => {}
         }
         if !row.passed {
             let n = failures.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
@@ -649,15 +658,16 @@ fn fly_cmd(
     // reason) is not flown; the others are, and the run fails.
     let mut records = Vec::with_capacity(kinds.len());
     let mut not_built = Vec::new();
+    let mut csv = CsvStream::create(out);
     for k in &kinds {
-        match setup.fly(*k) {
+        match setup.fly_into(*k, &mut csv) {
             Ok(r) => records.push(r),
             Err(morphsim::flight::FlightError::Controller(e)) => not_built.push(format!("{k}: not flown, cannot be built: {e}")),
             Err(e) => return Err(e.into()),
         }
     }
     anyhow::ensure!(!records.is_empty(), "no controller could be built: {}", not_built.join("; "));
-    let RunOutputs { summary, summary_json: text, files } = write_run(out, &scenario, &records)?;
+    let RunOutputs { summary, summary_json: text, files } = write_run(out, &scenario, &records, csv)?;
     let passed = summary.passed && not_built.is_empty();
     if json {
         say!("{text}");

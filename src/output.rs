@@ -1,13 +1,12 @@
 //! Files a run leaves behind, each written atomically (temporary file in the
 //! same directory, then rename), so a reader never sees half a result.
 
-use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use missions::Scenario;
 
-use crate::flight::FlightRecord;
+use crate::flight::{FlightRecord, Sample};
 use crate::summary::{self, Summary};
 
 #[derive(Debug, thiserror::Error)]
@@ -29,23 +28,19 @@ pub struct RunOutputs {
     pub files: Vec<PathBuf>,
 }
 
-/// Writes a run's files into `dir` (created if missing): timeseries.csv,
-/// summary.json, junit.xml and the plots.
-pub fn write_run(dir: &Path, scenario: &Scenario, records: &[FlightRecord]) -> Result<RunOutputs, OutputError> {
+/// Writes a run's files into `dir`: `csv` (streamed during the flights) is
+/// completed, then summary.json, junit.xml and the plots are written.
+pub fn write_run(dir: &Path, scenario: &Scenario, records: &[FlightRecord], csv: CsvStream) -> Result<RunOutputs, OutputError> {
     let io_err = |path: &Path| {
         let path = path.display().to_string();
         move |source| OutputError::Write { path, source }
     };
-    std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    let mut files = vec![csv.finish()?];
     let summary = summary::summary(scenario, records);
     let summary_json = serde_json::to_string_pretty(&summary)?;
-    let csv = timeseries_csv(records, scenario.integration.step_s, scenario.integration.output_step_s);
-    let mut files = Vec::new();
-    for (name, bytes) in [
-        ("timeseries.csv", csv.into_bytes()),
-        ("summary.json", summary_json.clone().into_bytes()),
-        ("junit.xml", crate::junit::junit_xml(&summary).into_bytes()),
-    ] {
+    for (name, bytes) in
+        [("summary.json", summary_json.clone().into_bytes()), ("junit.xml", crate::junit::junit_xml(&summary).into_bytes())]
+    {
         let path = dir.join(name);
         write_atomic(&path, &bytes).map_err(io_err(&path))?;
         files.push(path);
@@ -56,11 +51,94 @@ pub fn write_run(dir: &Path, scenario: &Scenario, records: &[FlightRecord]) -> R
     Ok(RunOutputs { summary, summary_json, files })
 }
 
-/// Writes `bytes` to `path` atomically.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+/// The temporary file beside `path` that [`write_atomic`] and [`CsvStream`] rename.
+fn temporary(path: &Path) -> PathBuf {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    dir.join(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+/// `timeseries.csv` written while the flights run, one row per output step, into a
+/// temporary file that [`CsvStream::finish`] renames: a reader never sees half of
+/// it, and a flight of any length holds none of it in memory. The first write
+/// error stops the writing and is reported at the finish.
+pub struct CsvStream {
+    path: PathBuf,
+    tmp: PathBuf,
+    out: Option<std::io::BufWriter<std::fs::File>>,
+    error: Option<std::io::Error>,
+    controller: String,
+    ltp: sim::lateral::LocalTangentPlane,
+    renamed: bool,
+}
+
+impl CsvStream {
+    /// Starts `dir`/timeseries.csv (`dir` created if missing) with its header.
+    pub fn create(dir: &Path) -> Self {
+        let path = dir.join("timeseries.csv");
+        let tmp = temporary(&path);
+        let opened = std::fs::create_dir_all(dir).and_then(|()| {
+            let mut out = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+            writeln!(out, "{CSV_HEADER}")?;
+            Ok(out)
+        });
+        let (out, error) = match opened {
+            Ok(out) => (Some(out), None),
+            Err(e) => (None, Some(e)),
+        };
+        let ltp = autopilot::vehicle::Home::default().tangent_plane();
+        Self { path, tmp, out, error, controller: String::new(), ltp, renamed: false }
+    }
+
+    /// Flushes, syncs and renames the file into place; on any error the temporary
+    /// file is removed (a full disk leaves nothing behind).
+    pub fn finish(mut self) -> Result<PathBuf, OutputError> {
+        let finished = match (self.error.take(), self.out.take()) {
+            (Some(e), _) => Err(e),
+            (None, Some(out)) => out
+                .into_inner()
+                .map_err(|e| e.into_error())
+                .and_then(|f| f.sync_all())
+                .and_then(|()| std::fs::rename(&self.tmp, &self.path)),
+            (None, None) => Err(std::io::Error::other("not opened")),
+        };
+        match finished {
+            Ok(()) => {
+                self.renamed = true;
+                Ok(std::mem::take(&mut self.path))
+            }
+            Err(source) => Err(OutputError::Write { path: self.path.display().to_string(), source }),
+        }
+    }
+}
+
+/// A run that fails before its outputs are written leaves no temporary file.
+impl Drop for CsvStream {
+    fn drop(&mut self) {
+        if !self.renamed {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+impl crate::record::SampleSink for CsvStream {
+    fn begin(&mut self, controller: &str, home: &autopilot::vehicle::Home) {
+        controller.clone_into(&mut self.controller);
+        self.ltp = home.tangent_plane();
+    }
+
+    fn sample(&mut self, s: &Sample) {
+        let Some(out) = &mut self.out else { return };
+        if let Err(e) = write_row(out, &self.controller, &self.ltp, s) {
+            self.error = Some(e);
+            self.out = None;
+        }
+    }
+}
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = temporary(path);
     let written = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
@@ -95,73 +173,57 @@ ref_airspeed_mps,ref_alpha_deg,ref_theta_deg,ref_pitch_rate_dps,ref_altitude_m,e
 dist_lift_n,dist_drag_n,dist_moment_nm,solve_us,solver_status,\
 lpv_airspeed_mps,lpv_alpha_deg,lpv_theta_deg,lpv_pitch_rate_dps,lpv_altitude_m";
 
-/// The time series of every record, one row per output step, long format
-/// (a `controller` column), units in the column names.
-pub fn timeseries_csv(records: &[FlightRecord], step_s: f64, output_step_s: f64) -> String {
-    let every = ((output_step_s / step_s).round() as usize).max(1);
-    let mut out = String::with_capacity(records.iter().map(|r| r.samples.len() / every * 320).sum());
-    out.push_str(CSV_HEADER);
-    out.push('\n');
-    for r in records {
-        let ltp = r.home.tangent_plane();
-        for (i, s) in r.samples.iter().enumerate() {
-            if i % every != 0 && i + 1 != r.samples.len() {
-                continue;
-            }
-            let st = &s.state;
-            let (lat, lon) = ltp.to_geodetic(st.north, st.east);
-            // Heading as a compass reads it, 0..360 deg.
-            let heading_deg = st.heading.to_degrees().rem_euclid(360.0);
-            let _ = write!(
-                out,
-                // 1e-7 deg of latitude is 1 cm, MAVLink's own resolution.
-                "{},{:.3},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.4},{:.2},{:.2},{:.2},{:.7},{:.7},{:.3},{:.3},{:.6},{:.6},{:.6},{:.6},{:.4},{:.5},{:.4},{:.3},{:.3},{:.3},{:.1},{}",
-                r.controller,
-                s.time_s,
-                s.xi,
-                s.xi_command,
-                st.airspeed,
-                st.alpha.to_degrees(),
-                st.theta.to_degrees(),
-                st.pitch_rate.to_degrees(),
-                st.altitude,
-                st.downrange,
-                st.north,
-                st.east,
-                lat,
-                lon,
-                heading_deg,
-                st.bank.to_degrees(),
-                s.reference[0],
-                s.reference[1].to_degrees(),
-                s.reference[2].to_degrees(),
-                s.reference[3].to_degrees(),
-                s.reference[4],
-                s.elevator.to_degrees(),
-                100.0 * s.throttle,
-                s.disturbance.lift,
-                s.disturbance.drag,
-                s.disturbance.pitch_moment,
-                s.solve_us,
-                s.solver_status,
-            );
-            match s.lpv {
-                Some(l) => {
-                    let _ = writeln!(
-                        out,
-                        ",{:.6},{:.6},{:.6},{:.6},{:.4}",
-                        l[0],
-                        l[1].to_degrees(),
-                        l[2].to_degrees(),
-                        l[3].to_degrees(),
-                        l[4]
-                    );
-                }
-                None => out.push_str(",,,,,\n"),
-            }
+/// One row of timeseries.csv (long format: a `controller` column; units in the
+/// column names).
+fn write_row(
+    out: &mut impl std::io::Write,
+    controller: &str,
+    ltp: &sim::lateral::LocalTangentPlane,
+    s: &Sample,
+) -> std::io::Result<()> {
+    let st = &s.state;
+    let (lat, lon) = ltp.to_geodetic(st.north, st.east);
+    // Heading as a compass reads it, 0..360 deg.
+    let heading_deg = st.heading.to_degrees().rem_euclid(360.0);
+    write!(
+        out,
+        // 1e-7 deg of latitude is 1 cm, MAVLink's own resolution.
+        "{},{:.3},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.4},{:.2},{:.2},{:.2},{:.7},{:.7},{:.3},{:.3},{:.6},{:.6},{:.6},{:.6},{:.4},{:.5},{:.4},{:.3},{:.3},{:.3},{:.1},{}",
+        controller,
+        s.time_s,
+        s.xi,
+        s.xi_command,
+        st.airspeed,
+        st.alpha.to_degrees(),
+        st.theta.to_degrees(),
+        st.pitch_rate.to_degrees(),
+        st.altitude,
+        st.downrange,
+        st.north,
+        st.east,
+        lat,
+        lon,
+        heading_deg,
+        st.bank.to_degrees(),
+        s.reference[0],
+        s.reference[1].to_degrees(),
+        s.reference[2].to_degrees(),
+        s.reference[3].to_degrees(),
+        s.reference[4],
+        s.elevator.to_degrees(),
+        100.0 * s.throttle,
+        s.disturbance.lift,
+        s.disturbance.drag,
+        s.disturbance.pitch_moment,
+        s.solve_us,
+        s.solver_status,
+    )?;
+    match s.lpv {
+        Some(l) => {
+            writeln!(out, ",{:.6},{:.6},{:.6},{:.6},{:.4}", l[0], l[1].to_degrees(), l[2].to_degrees(), l[3].to_degrees(), l[4])
         }
+        None => writeln!(out, ",,,,,"),
     }
-    out
 }
 
 #[cfg(test)]

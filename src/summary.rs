@@ -12,7 +12,8 @@ use sim::dynamics::LonVector;
 
 use sim::events::FlightEvent;
 
-use crate::flight::{Ending, FlightRecord, ReachedItem, Sample};
+use crate::flight::{Ending, FlightRecord, ReachedItem};
+use crate::record::Range;
 
 /// The summary's key for each state, and the factor from SI to its unit.
 pub const STATE_KEYS: [(&str, f64); 5] = [
@@ -72,18 +73,6 @@ pub struct InputUse {
     pub elevator_rms_dev_deg: f64,
     pub throttle_max_abs_dev_pct: f64,
     pub throttle_rms_dev_pct: f64,
-}
-
-fn input_use(samples: &[Sample]) -> InputUse {
-    let n = samples.len().max(1) as f64;
-    let de = |s: &Sample| (s.elevator - s.reference_input[0]).to_degrees();
-    let dt = |s: &Sample| 100.0 * (s.throttle - s.reference_input[1]);
-    InputUse {
-        elevator_max_abs_dev_deg: samples.iter().map(|s| de(s).abs()).fold(0.0, f64::max),
-        elevator_rms_dev_deg: (samples.iter().map(|s| de(s).powi(2)).sum::<f64>() / n).sqrt(),
-        throttle_max_abs_dev_pct: samples.iter().map(|s| dt(s).abs()).fold(0.0, f64::max),
-        throttle_rms_dev_pct: (samples.iter().map(|s| dt(s).powi(2)).sum::<f64>() / n).sqrt(),
-    }
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -147,28 +136,10 @@ fn per_state(v: &LonVector) -> PerState {
     STATE_KEYS.iter().enumerate().map(|(i, (k, f))| (*k, v[i] * f)).collect()
 }
 
-/// Max-abs and RMS of `diff(sample)` over the samples `keep` selects.
-fn difference(samples: &[Sample], keep: impl Fn(&Sample) -> bool, diff: impl Fn(&Sample) -> LonVector) -> Difference {
-    let mut max = LonVector::zeros();
-    let mut sq = LonVector::zeros();
-    let mut n = 0usize;
-    for s in samples.iter().filter(|s| keep(s)) {
-        let d = diff(s);
-        max = max.zip_map(&d, |m, x| m.max(x.abs()));
-        sq += d.component_mul(&d);
-        n += 1;
+impl Difference {
+    pub fn from_vectors(max_abs: &LonVector, rms: &LonVector) -> Self {
+        Self { max_abs: per_state(max_abs), rms: per_state(rms) }
     }
-    let rms = if n == 0 { sq } else { (sq / n as f64).map(f64::sqrt) };
-    Difference { max_abs: per_state(&max), rms: per_state(&rms) }
-}
-
-fn deviation(s: &Sample) -> LonVector {
-    s.state.lon() - s.reference
-}
-
-fn outside_state_limits(s: &Sample) -> bool {
-    let x = s.state.lon();
-    sim::paper::state_limits().iter().enumerate().any(|(i, (lo, hi))| x[i] < *lo || x[i] > *hi)
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -195,7 +166,7 @@ fn check_bounds(bounds: &StateBounds, measured: &PerState) -> (bool, String) {
 
 fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
     let mut out = Vec::new();
-    let after = |s: &Sample| s.time_s >= c.after_s;
+    let Some(stats) = rec.stats.criteria.get(n) else { return out };
     let suffix = if c.after_s > 0.0 { format!(" (t >= {} s)", c.after_s) } else { String::new() };
     if c.completes {
         let passed = rec.ending == Ending::Completed;
@@ -206,12 +177,11 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
         out.push(CriterionResult { name: format!("pass[{n}].completes"), passed, detail });
     }
     if let Some(b) = &c.max_abs_dev {
-        let d = difference(&rec.samples, after, deviation);
-        let (passed, detail) = check_bounds(b, &d.max_abs);
+        let (passed, detail) = check_bounds(b, &stats.deviation.difference().max_abs);
         out.push(CriterionResult { name: format!("pass[{n}].max_abs_dev"), passed, detail: detail + &suffix });
     }
     if c.within_state_limits {
-        let v = rec.samples.iter().filter(|s| after(s) && outside_state_limits(s)).count();
+        let v = stats.outside_state_limits;
         out.push(CriterionResult {
             name: format!("pass[{n}].within_state_limits"),
             passed: v == 0,
@@ -248,17 +218,11 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
             detail: if seen.is_empty() { "no failsafe".to_owned() } else { seen.join(", ") },
         });
     }
-    for (key, band, value) in [
-        ("altitude_band_m", c.altitude_band_m, (|s: &Sample| s.state.altitude) as fn(&Sample) -> f64),
-        ("airspeed_band_mps", c.airspeed_band_mps, |s: &Sample| s.state.airspeed),
-    ] {
+    for (key, band, range) in
+        [("altitude_band_m", c.altitude_band_m, stats.altitude_m), ("airspeed_band_mps", c.airspeed_band_mps, stats.airspeed_mps)]
+    {
         if let Some([lo, hi]) = band {
-            let (min, max) = rec
-                .samples
-                .iter()
-                .filter(|s| after(s))
-                .map(value)
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+            let Range { min, max } = range;
             let passed = min >= lo && max <= hi;
             let verdict = if passed { "within" } else { "outside" };
             out.push(CriterionResult {
@@ -269,9 +233,8 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
         }
     }
     if let Some(l) = &c.lpv_agreement {
-        let (passed, detail) = if rec.samples.first().is_some_and(|s| s.lpv.is_some()) {
-            let d = difference(&rec.samples, |s| after(s) && s.time_s < l.until_s, |s| s.state.lon() - s.lpv.unwrap_or_default());
-            check_bounds(&l.max_abs_diff, &d.max_abs)
+        let (passed, detail) = if rec.stats.lpv_whole_run.is_some() {
+            check_bounds(&l.max_abs_diff, &stats.lpv.difference().max_abs)
         } else {
             (false, "this run flew no LPV model alongside (open loop only)".into())
         };
@@ -357,19 +320,15 @@ fn always_on(rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
 
 /// Summarises one flight against its scenario.
 pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
-    let all = |_: &Sample| true;
-    let dev = difference(&rec.samples, all, deviation);
+    let st = &rec.stats;
+    let dev = st.deviation.difference();
     let mut times = rec.solve_times_us.clone();
     times.sort_by(f64::total_cmp);
-    let simulated_s = rec.samples.last().map_or(0.0, |s| s.time_s);
-    let lpv_difference = rec.samples.first().and_then(|s| s.lpv).map(|_| {
-        let window_s = scenario.pass.iter().find_map(|p| p.lpv_agreement.map(|l| l.until_s)).unwrap_or(30.0);
-        let diff = |s: &Sample| s.state.lon() - s.lpv.unwrap_or_default();
-        LpvDifference {
-            whole_run: difference(&rec.samples, all, diff),
-            window_s,
-            before_window: difference(&rec.samples, |s| s.time_s < window_s, diff),
-        }
+    let simulated_s = st.simulated_s;
+    let lpv_difference = st.lpv_whole_run.map(|whole| LpvDifference {
+        whole_run: whole.difference(),
+        window_s: st.lpv_window_s,
+        before_window: st.lpv_before_window.difference(),
     });
     let criteria: Vec<CriterionResult> = scenario
         .pass
@@ -382,8 +341,8 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
     ControllerSummary {
         max_abs_dev: dev.max_abs,
         rms_dev: dev.rms,
-        input_use: input_use(&rec.samples),
-        constraint_violations: rec.samples.iter().filter(|s| outside_state_limits(s)).count() as u64,
+        input_use: st.input_use(),
+        constraint_violations: st.constraint_violations,
         steps_outside_alpha_fit: rec.steps_outside_fit,
         solver: SolverSummary {
             solves: rec.solves,

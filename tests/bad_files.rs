@@ -34,6 +34,13 @@ fn cases() -> Vec<(&'static str, String, &'static [&'static str], &'static [&'st
             &["duration_s", "integration.step_s", "at most"],
         ),
         ("served.toml", GOOD_SCENARIO.replace("40.0", "inf"), SERVE_SCENARIO, &["initial.airspeed_mps"]),
+        ("home-lat.toml", GOOD_SCENARIO.replace("name = \"x\"\n", "name = \"x\"\nhome = \"95,8.5,488,0\"\n"), FLY, &["home", "latitude 95"]),
+        (
+            "home-lon.toml",
+            GOOD_SCENARIO.replace("name = \"x\"\n", "name = \"x\"\nhome = \"47.4,500,488,0\"\n"),
+            SERVE_SCENARIO,
+            &["home", "longitude 500"],
+        ),
         ("empty.toml", String::new(), FLY, &["missing field"]),
         ("plane.toml", aircraft.replace("span_max_m = 12.0", "span_max_m = 5.0"), TRIM, &["span_max_m"]),
         ("plane-nan.toml", aircraft.replace("span_max_m = 12.0", "span_max_m = nan"), TRIM, &["span_max_m"]),

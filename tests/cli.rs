@@ -217,6 +217,64 @@ fn bad_files_get_a_named_error_and_exit_code_2() {
     let out = morphsim(&["fly", "does-not-exist.toml"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("does-not-exist.toml"));
+
+    // A home off the globe, on the command line.
+    for (home, named) in [("95,8.5,488,0", "latitude 95"), ("47.4,500,488,0", "longitude 500")] {
+        let out = morphsim(&["serve", "--listen", "127.0.0.1:0", "--home", home]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains("--home") && err.contains(named), "{err}");
+    }
+}
+
+/// Peak resident memory, KiB, of `morphsim args` (getrusage of the child, through
+/// Python's resource module: the workspace forbids the unsafe a wait4 would need).
+fn peak_rss_kib(args: &[&str]) -> u64 {
+    const SCRIPT: &str = r#"
+import resource, subprocess, sys
+r = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+if r.returncode != 0:
+    sys.exit(r.stderr.decode())
+print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
+"#;
+    let out = Command::new("python3")
+        .args(["-c", SCRIPT, env!("CARGO_BIN_EXE_morphsim")])
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("python3 runs");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout).trim().parse().unwrap()
+}
+
+/// A flight's memory does not grow with its length: the same flight over 10 min and
+/// over 70 min (6 000 and 42 000 integration steps) peaks within 3 MiB of each other
+/// (what grows is 8 bytes of solve time per controller step: 0.3 MB here). A record
+/// of every step, as before, added 10 MB (measured: 1 h 25.6 MB, 6 h 82.8 MB; now
+/// 14.5 MB and 16.8 MB).
+#[test]
+fn a_longer_flight_takes_no_more_memory() {
+    let dir = scratch("memory");
+    let peak_kib = |minutes: u32| {
+        let scenario = dir.join(format!("long-{minutes}.toml"));
+        std::fs::write(
+            &scenario,
+            format!(
+                "name = \"long\"\nduration_s = {}.0\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\n\
+                 [integration]\nstep_s = 0.1\noutput_step_s = 60.0\n",
+                minutes * 60
+            ),
+        )
+        .unwrap();
+        let out = dir.join(format!("out-{minutes}"));
+        let kib = peak_rss_kib(&["fly", scenario.to_str().unwrap(), "--controller", "lqr", "--out", out.to_str().unwrap()]);
+        let rows = std::fs::read_to_string(out.join("timeseries.csv")).unwrap().lines().count();
+        assert_eq!(rows, 1 + minutes as usize + 1, "a row a minute, t = 0 included");
+        kib
+    };
+    let (short, long) = (peak_kib(10), peak_kib(70));
+    eprintln!("peak RSS: 10 min {short} KiB, 70 min {long} KiB");
+    assert!(long < short + 3072, "10 min: {short} KiB, 70 min: {long} KiB");
 }
 
 #[test]

@@ -78,6 +78,7 @@ const GET_MESSAGE_INTERVAL: u16 = MavCmd::MAV_CMD_GET_MESSAGE_INTERVAL as u16;
 const REQUEST_MESSAGE: u16 = MavCmd::MAV_CMD_REQUEST_MESSAGE as u16;
 const REQUEST_AUTOPILOT_CAPABILITIES: u16 = MavCmd::MAV_CMD_REQUEST_AUTOPILOT_CAPABILITIES as u16;
 const GET_HOME_POSITION: u16 = MavCmd::MAV_CMD_GET_HOME_POSITION as u16;
+const DO_SET_HOME: u16 = MavCmd::MAV_CMD_DO_SET_HOME as u16;
 const DO_SET_MISSION_CURRENT: u16 = MavCmd::MAV_CMD_DO_SET_MISSION_CURRENT as u16;
 const INJECT_FAILURE: u16 = MavCmd::MAV_CMD_INJECT_FAILURE as u16;
 
@@ -179,6 +180,14 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
         },
         REQUEST_AUTOPILOT_CAPABILITIES => Action::RequestMessage { message_id: crate::telemetry::AUTOPILOT_VERSION_ID },
         GET_HOME_POSITION => Action::RequestMessage { message_id: crate::telemetry::HOME_POSITION_ID },
+        DO_SET_HOME => {
+            // param1 1: at the current position; else the point (COMMAND_INT: x, y degE7).
+            let point = match cmd.frame {
+                Some(_) => (f64::from(cmd.x) * 1e-7, f64::from(cmd.y) * 1e-7),
+                None => (f64::from(p[4]), f64::from(p[5])),
+            };
+            set_home("DO_SET_HOME", (p[0] != 1.0).then_some(point))
+        }
         DO_SET_MISSION_CURRENT => {
             // p1 -1 keeps the current item (only p2's reset would apply: jump counters,
             // which restart with the item anyway).
@@ -193,6 +202,21 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
         INJECT_FAILURE => inject_failure(p[0], p[1], p[2], p[3], params),
         _ => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None),
     }
+}
+
+/// Home is where the flight's plane is anchored, fixed at the start (`--home`, the
+/// scenario's `home`): a new one is UNSUPPORTED, after a point off the globe is
+/// DENIED with its reason (`what` names the request).
+pub fn set_home(what: &str, point: Option<(f64, f64)>) -> Action {
+    if let Some((lat, lon)) = point {
+        if !(lat.is_finite() && (-90.0..=90.0).contains(&lat)) {
+            return deny(format!("{what}: latitude {lat} outside -90..90"));
+        }
+        if !(lon.is_finite() && (-180.0..=180.0).contains(&lon)) {
+            return deny(format!("{what}: longitude {lon} outside -180..180"));
+        }
+    }
+    Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, Some(format!("{what}: home is fixed at the start (--home or the scenario)")))
 }
 
 /// MAV_CMD_INJECT_FAILURE: unit, type, instance (NaN: the single bit of the bitmask).

@@ -102,7 +102,8 @@ pub enum ScenarioError {
 pub const MISSION_DURATION_S: f64 = 1800.0;
 
 /// Most integration steps a flight may take (duration_s / integration.step_s): one
-/// day at the default step. A flight records every step, so this bounds its memory.
+/// day at the default step. A flight's memory does not grow with its steps; this
+/// bounds its run time.
 pub const MAX_INTEGRATION_STEPS: f64 = 8_640_000.0;
 
 fn default_step() -> f64 {

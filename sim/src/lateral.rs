@@ -1,6 +1,6 @@
 //! Lateral-directional model the longitudinal plant carries: bank angle with a
 //! first-order response to a bank command, coordinated turns, and position on
-//! a local tangent plane around home reported as WGS-84 latitude and longitude.
+//! the flight's plane around home reported as WGS-84 latitude and longitude.
 //!
 //! ```text
 //! phi'   = (sat(phi_cmd, phi_max) - phi) / tau_phi   first-order roll loop
@@ -66,11 +66,19 @@ pub const WGS84_A_M: f64 = 6_378_137.0;
 /// WGS-84 flattening.
 pub const WGS84_F: f64 = 1.0 / 298.257_223_563;
 
-/// A local tangent plane (north, east) with its origin at a geodetic point.
+/// The flight's plane (north, east from home) and WGS-84 latitude and longitude.
 ///
-/// Offsets use the WGS-84 radii of curvature at the origin (meridian M and prime
-/// vertical N), the linearisation of the geodetic-to-ENU map: the error grows with
-/// the square of the distance, about 1 m at 100 km, far beyond a mission's extent.
+/// The plane is mapped by the azimuthal equidistant projection about home: a point
+/// `d` m from home at bearing `a` in the plane is the point at that distance and
+/// initial bearing along the great circle from home. Distances are measured with
+/// the WGS-84 radii of curvature at home (meridian M north, prime vertical N east),
+/// so that near home this is the tangent plane's linearisation of the
+/// geodetic-to-ENU map (the two agree to centimetres over a mission's few km);
+/// unlike it, the map stays valid everywhere: across the antimeridian (longitude
+/// wraps), over a pole (latitude never passes 90 deg and the track is continuous
+/// through it) and from a home at a pole. Far from home the sphere the great
+/// circles run on differs from the ellipsoid by up to N / M - 1, 0.7 % of the
+/// distance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LocalTangentPlane {
     /// Origin latitude, degrees.
@@ -79,35 +87,70 @@ pub struct LocalTangentPlane {
     pub lon0_deg: f64,
     /// Meridian radius of curvature at the origin, m.
     meridian_m: f64,
-    /// Radius of the origin's parallel, N cos(lat), m (kept away from zero at the poles).
-    parallel_m: f64,
+    /// Prime-vertical radius of curvature at the origin, m.
+    prime_vertical_m: f64,
+    /// At the origin, on the unit sphere: the point itself and its north and east
+    /// directions (at a pole, north points along the meridian 180 deg from `lon0_deg`).
+    up: [f64; 3],
+    north: [f64; 3],
+    east: [f64; 3],
+}
+
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Longitude wrapped into [-180, 180), degrees.
+fn wrap_lon_deg(lon: f64) -> f64 {
+    (lon + 180.0).rem_euclid(360.0) - 180.0
 }
 
 impl LocalTangentPlane {
     /// The plane tangent at (`lat0_deg`, `lon0_deg`).
     pub fn new(lat0_deg: f64, lon0_deg: f64) -> Self {
         let e2 = WGS84_F * (2.0 - WGS84_F);
-        let (s, c) = lat0_deg.to_radians().sin_cos();
-        let w = (1.0 - e2 * s * s).sqrt();
+        let (sp, cp) = lat0_deg.to_radians().sin_cos();
+        let (sl, cl) = lon0_deg.to_radians().sin_cos();
+        let w = (1.0 - e2 * sp * sp).sqrt();
         let prime_vertical_m = WGS84_A_M / w;
         let meridian_m = WGS84_A_M * (1.0 - e2) / (w * w * w);
-        // Guard the pole: a parallel of zero radius would make east offsets infinite.
-        let parallel_m = (prime_vertical_m * c).max(1.0);
-        Self { lat0_deg, lon0_deg, meridian_m, parallel_m }
+        Self {
+            lat0_deg,
+            lon0_deg,
+            meridian_m,
+            prime_vertical_m,
+            up: [cp * cl, cp * sl, sp],
+            north: [-sp * cl, -sp * sl, cp],
+            east: [-sl, cl, 0.0],
+        }
     }
 
     /// Latitude and longitude, degrees, of the point `north_m`, `east_m` from the origin.
     pub fn to_geodetic(&self, north_m: f64, east_m: f64) -> (f64, f64) {
-        let lat = self.lat0_deg + (north_m / self.meridian_m).to_degrees();
-        let lon = self.lon0_deg + (east_m / self.parallel_m).to_degrees();
-        // Longitude wraps at the antimeridian.
-        (lat, (lon + 180.0).rem_euclid(360.0) - 180.0)
+        // Great-circle arc, rad, split along the origin's north and east.
+        let (x, y) = (north_m / self.meridian_m, east_m / self.prime_vertical_m);
+        let arc = x.hypot(y);
+        if arc == 0.0 {
+            return (self.lat0_deg, wrap_lon_deg(self.lon0_deg));
+        }
+        let (sa, ca) = arc.sin_cos();
+        let (cn, ce) = (x / arc * sa, y / arc * sa);
+        let p: [f64; 3] = std::array::from_fn(|i| self.up[i] * ca + self.north[i] * cn + self.east[i] * ce);
+        let lat = p[2].atan2(p[0].hypot(p[1])).to_degrees();
+        (lat, wrap_lon_deg(p[1].atan2(p[0]).to_degrees()))
     }
 
-    /// North and east offsets, m, of (`lat_deg`, `lon_deg`) from the origin.
+    /// North and east offsets, m, of (`lat_deg`, `lon_deg`) from the origin (the
+    /// inverse of [`Self::to_geodetic`]; the origin's antipode is put due north).
     pub fn to_local(&self, lat_deg: f64, lon_deg: f64) -> (f64, f64) {
-        let dlon = (lon_deg - self.lon0_deg + 180.0).rem_euclid(360.0) - 180.0;
-        ((lat_deg - self.lat0_deg).to_radians() * self.meridian_m, dlon.to_radians() * self.parallel_m)
+        let (sp, cp) = lat_deg.to_radians().sin_cos();
+        let (sl, cl) = lon_deg.to_radians().sin_cos();
+        let p = [cp * cl, cp * sl, sp];
+        let (c, n, e) = (dot(&self.up, &p), dot(&self.north, &p), dot(&self.east, &p));
+        let s = n.hypot(e);
+        let arc = s.atan2(c);
+        let (x, y) = if s > 0.0 { (arc * n / s, arc * e / s) } else { (arc, 0.0) };
+        (x * self.meridian_m, y * self.prime_vertical_m)
     }
 }
 
@@ -182,6 +225,47 @@ mod tests {
         let date_line = LocalTangentPlane::new(0.0, 179.99);
         let (_, e) = date_line.to_local(0.0, -179.99);
         assert!((e - 2226.4).abs() < 1.0, "{e}");
+        let (_, lon) = date_line.to_geodetic(0.0, 2226.4);
+        assert!((lon + 179.99).abs() < 1e-4, "east across the antimeridian: {lon}");
+    }
+
+    /// Great-circle angle between two points, rad.
+    fn angle(a: (f64, f64), b: (f64, f64)) -> f64 {
+        let v = |(lat, lon): (f64, f64)| {
+            let (sp, cp) = f64::to_radians(lat).sin_cos();
+            let (sl, cl) = f64::to_radians(lon).sin_cos();
+            [cp * cl, cp * sl, sp]
+        };
+        let (p, q) = (v(a), v(b));
+        let cross = [p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0]];
+        (cross[0].hypot(cross[1]).hypot(cross[2])).atan2(dot(&p, &q))
+    }
+
+    /// A straight line over the pole from 89.99 deg: latitude never passes 90, the
+    /// track has no jump (each 10 m step is 10 m on the globe) and comes down the
+    /// far side's meridian; the map inverts along it; a home at a pole works too.
+    #[test]
+    fn over_the_pole_the_track_stays_on_the_globe_and_continuous() {
+        for (lat0, heading_deg) in [(89.99, 0.0), (89.99, 30.0), (-89.99, 180.0), (90.0, 45.0), (-90.0, 0.0)] {
+            let ltp = LocalTangentPlane::new(lat0, 20.0);
+            let (sh, ch) = f64::to_radians(heading_deg).sin_cos();
+            let mut last = ltp.to_geodetic(0.0, 0.0);
+            for k in 1..=500 {
+                let d = 10.0 * f64::from(k);
+                let (n, e) = (d * ch, d * sh);
+                let p = ltp.to_geodetic(n, e);
+                assert!(p.0.abs() <= 90.0 && (-180.0..180.0).contains(&p.1), "{lat0} {heading_deg}: {p:?}");
+                let step_m = angle(last, p) * ltp.meridian_m;
+                assert!((step_m - 10.0).abs() < 0.1, "{lat0} {heading_deg}: a {step_m} m step at {d} m, {p:?}");
+                let (n2, e2) = ltp.to_local(p.0, p.1);
+                assert!((n2 - n).hypot(e2 - e) < 1e-3, "{lat0} {heading_deg}: {n2} {e2} for {n} {e}");
+                last = p;
+            }
+        }
+        // Due north from 89.99 deg for 5 km: over the pole (1.1 km on) and down
+        // the meridian on the far side.
+        let (lat, lon) = LocalTangentPlane::new(89.99, 20.0).to_geodetic(5000.0, 0.0);
+        assert!((lat - 89.9652).abs() < 1e-3 && (lon + 160.0).abs() < 1e-6, "{lat} {lon}");
     }
 
     #[test]

@@ -130,8 +130,12 @@ impl<'a> Sweep<'a> {
         Ok(Self { axes, scenarios, points, plans, aircraft, lpv_degree, preset })
     }
 
-    /// Flies one plan.
-    pub fn fly(&self, plan: &Plan) -> (Row, Option<(Scenario, crate::flight::FlightRecord)>) {
+    /// Flies one plan, its output samples to `sink`.
+    pub fn fly(
+        &self,
+        plan: &Plan,
+        sink: &mut dyn crate::record::SampleSink,
+    ) -> (Row, Option<(Scenario, crate::flight::FlightRecord)>) {
         let started = std::time::Instant::now();
         let mut scenario = self.scenarios[plan.point].clone();
         scenario.seed = plan.seed;
@@ -147,7 +151,8 @@ impl<'a> Sweep<'a> {
             failed_criteria: failed,
             wall_s: started.elapsed().as_secs_f64(),
         };
-        let flown = FlightSetup::new(&scenario, self.aircraft, self.lpv_degree, self.preset).and_then(|s| s.fly(plan.controller));
+        let flown = FlightSetup::new(&scenario, self.aircraft, self.lpv_degree, self.preset)
+            .and_then(|s| s.fly_into(plan.controller, sink));
         match flown {
             Err(e) => (row(false, [f64::NAN; 5], 0, 0, format!("not flown: {e}"), vec!["flight".into()]), None),
             Ok(rec) => {
@@ -160,13 +165,15 @@ impl<'a> Sweep<'a> {
         }
     }
 
-    /// Flies every plan on `jobs` threads; `done` is called after each flight
-    /// with its row and record (for progress and per-flight files). Rows come
-    /// back in plan order.
-    pub fn run(
+    /// Flies every plan on `jobs` threads; `sink(i)` takes plan i's output samples
+    /// while it flies and `done` is called after each flight with its row, record
+    /// and sink (for progress and per-flight files). Memory is `jobs` flights', as
+    /// a flight's does not grow with its steps. Rows come back in plan order.
+    pub fn run<S: crate::record::SampleSink>(
         &self,
         jobs: usize,
-        done: impl Fn(usize, &Row, Option<&(Scenario, crate::flight::FlightRecord)>) + Sync,
+        sink: impl Fn(usize) -> S + Sync,
+        done: impl Fn(usize, &Row, Option<&(Scenario, crate::flight::FlightRecord)>, S) + Sync,
     ) -> Vec<Row> {
         let next = AtomicUsize::new(0);
         let rows: Mutex<Vec<Option<Row>>> = Mutex::new(vec![None; self.plans.len()]);
@@ -175,8 +182,9 @@ impl<'a> Sweep<'a> {
                 scope.spawn(|| loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(plan) = self.plans.get(i) else { break };
-                    let (row, flown) = self.fly(plan);
-                    done(i, &row, flown.as_ref());
+                    let mut s = sink(i);
+                    let (row, flown) = self.fly(plan, &mut s);
+                    done(i, &row, flown.as_ref(), s);
                     // A poisoned lock means another worker panicked; its panic surfaces at the scope's end.
                     if let Ok(mut rows) = rows.lock() {
                         rows[i] = Some(row);

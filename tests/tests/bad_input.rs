@@ -20,7 +20,7 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, TrackedSetpoints};
 use mavlink::dialects::ardupilotmega::{
-    MavCmd, MavFrame, MavMessage, MavParamType, PositionTargetTypemask, COMMAND_INT_DATA, PARAM_SET_DATA,
+    MavCmd, MavFrame, MavMessage, MavParamType, PositionTargetTypemask, COMMAND_INT_DATA, PARAM_SET_DATA, SET_HOME_POSITION_DATA,
     SET_POSITION_TARGET_GLOBAL_INT_DATA,
 };
 use mavlink::MAVLinkV2MessageRaw;
@@ -266,6 +266,12 @@ fn command_table() -> Vec<CommandCase> {
             fields: [u; 7],
         },
         CommandCase { command: MAV_CMD_GET_HOME_POSITION, baseline: [0.0; 7], fields: [u; 7] },
+        // Home is fixed at the start (UNSUPPORTED); a point off the globe is DENIED first.
+        CommandCase {
+            command: MAV_CMD_DO_SET_HOME,
+            baseline: [0.0, 0.0, 0.0, 0.0, 47.4, 8.5, 488.0],
+            fields: [u, u, u, u, used(&[95.0, -90.5, 1e9]), used(&[500.0, -180.5]), u],
+        },
         CommandCase {
             command: MAV_CMD_DO_SET_MISSION_CURRENT,
             baseline: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -599,4 +605,43 @@ async fn garbage_truncated_bad_crc_and_oversized_datagrams_are_counted_and_dropp
     assert_eq!(result, Some(ACCEPTED));
     let stats = h.stop().await;
     assert!(stats.rx_bad_datagrams >= bad.len() as u64, "{stats:?}");
+}
+
+/// A home off the globe, as COMMAND_INT DO_SET_HOME and as SET_HOME_POSITION: DENIED
+/// (the message has no ACK) with a STATUSTEXT naming the coordinate; home stays.
+#[tokio::test]
+async fn a_home_off_the_globe_is_denied_with_its_reason() {
+    let mut h = start().await;
+    let home = h.telemetry.borrow().home;
+    let msg = MavMessage::COMMAND_INT(COMMAND_INT_DATA {
+        x: 950_000_000,
+        y: 85_000_000,
+        z: 488.0,
+        command: MavCmd::MAV_CMD_DO_SET_HOME,
+        target_system: 1,
+        target_component: 1,
+        frame: MavFrame::MAV_FRAME_GLOBAL,
+        ..COMMAND_INT_DATA::DEFAULT
+    });
+    let (result, texts) = h.command(&msg, MavCmd::MAV_CMD_DO_SET_HOME as u16).await;
+    assert_eq!(result, Some(DENIED), "{texts:?}");
+    assert!(texts.iter().any(|t| t.contains("latitude 95")), "{texts:?}");
+    h.drain().await;
+    h.send_v2(&MavMessage::SET_HOME_POSITION(SET_HOME_POSITION_DATA {
+        latitude: 474_000_000,
+        longitude: 2_000_000_000,
+        target_system: 1,
+        ..SET_HOME_POSITION_DATA::DEFAULT
+    }))
+    .await;
+    let text = h
+        .wait_msg(Duration::from_secs(2), |m| match m {
+            MavMessage::STATUSTEXT(t) => Some(t.text.to_str().unwrap_or("").to_owned()),
+            _ => None,
+        })
+        .await;
+    assert!(text.as_deref().is_some_and(|t| t.contains("SET_HOME_POSITION: longitude 200")), "{text:?}");
+    h.settle().await;
+    assert_eq!(h.telemetry.borrow().home, home);
+    h.stop().await;
 }

@@ -21,7 +21,9 @@ const KINDS: [ControllerKind; 4] = [ControllerKind::Mpc, ControllerKind::Rmpc, C
 /// names of the criteria it failed, and its verdict.
 fn fly_each(name: &str) -> Vec<(ControllerKind, morphsim::flight::FlightRecord, Vec<String>, bool)> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../missions/faults/{name}.toml"));
-    let sc = Scenario::from_file(&path).unwrap();
+    let mut sc = Scenario::from_file(&path).unwrap();
+    // Every integration step in the record: the measures are maxima.
+    sc.integration.output_step_s = sc.integration.step_s;
     let aircraft = Aircraft::default_aircraft();
     let setup = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap();
     KINDS

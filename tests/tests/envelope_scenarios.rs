@@ -18,7 +18,9 @@ fn every_controller_flies_the_quiet_morph_across_the_envelope_inside_its_limits(
     let mut failures = Vec::new();
     for name in FILES {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/envelope").join(format!("{name}.toml"));
-        let sc = Scenario::from_file(&path).unwrap();
+        let mut sc = Scenario::from_file(&path).unwrap();
+        // Every integration step in the record: the measures are maxima.
+        sc.integration.output_step_s = sc.integration.step_s;
         let setup = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap();
         let limits = setup.settings.limits_si(&aircraft);
         for kind in KINDS {

@@ -177,7 +177,8 @@ async fn refused_commands_tell_their_sender_not_every_console() {
         ..MISSION_COUNT_DATA::DEFAULT
     });
     #[allow(deprecated)]
-    let no_such_item = MavMessage::MISSION_SET_CURRENT(MISSION_SET_CURRENT_DATA { seq: 999, target_system: 1, target_component: 1 });
+    let no_such_item =
+        MavMessage::MISSION_SET_CURRENT(MISSION_SET_CURRENT_DATA { seq: 999, target_system: 1, target_component: 1 });
     let mission_refusals = 20u8;
     for seq in 0..mission_refusals {
         let msg = if seq % 2 == 0 { &too_long } else { &no_such_item };

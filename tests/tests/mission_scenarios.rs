@@ -10,7 +10,9 @@ use sim::Aircraft;
 
 fn fly(name: &str) -> (Scenario, FlightRecord) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/examples").join(format!("{name}.toml"));
-    let sc = Scenario::from_file(&path).unwrap();
+    let mut sc = Scenario::from_file(&path).unwrap();
+    // Every integration step in the record (the morph's end to 0.01 s).
+    sc.integration.output_step_s = sc.integration.step_s;
     let aircraft = Aircraft::default_aircraft();
     let record = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap().fly(ControllerKind::Mpc).unwrap();
     let s = summary(&sc, std::slice::from_ref(&record));

@@ -20,7 +20,10 @@ const KINDS: [ControllerKind; 4] = [ControllerKind::Mpc, ControllerKind::Rmpc, C
 
 fn scenario(name: &str) -> Scenario {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/robust").join(format!("{name}.toml"));
-    Scenario::from_file(&path).unwrap()
+    let mut sc = Scenario::from_file(&path).unwrap();
+    // Every integration step in the record: the measures are maxima.
+    sc.integration.output_step_s = sc.integration.step_s;
+    sc
 }
 
 /// What one flight measured.

@@ -18,6 +18,8 @@ fn served_in_lockstep_and_headless_fly_the_same_trajectory() {
     let mut sc = Scenario::from_file(&path).unwrap();
     // Through the speed change, the first waypoint and into the first turn.
     sc.duration_s = 90.0;
+    // A sample at every integration step, to compare step for step.
+    sc.integration.output_step_s = sc.integration.step_s;
     let aircraft = Aircraft::default_aircraft();
     let headless = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap().fly(ControllerKind::Mpc).unwrap();
     assert_eq!(headless.ending, Ending::Completed);

@@ -28,7 +28,9 @@ const FAULT_S: f64 = 10.0;
 
 fn fly(name: &str, kind: ControllerKind) -> FlightRecord {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/faults").join(format!("{name}.toml"));
-    let sc = Scenario::from_file(&path).unwrap();
+    let mut sc = Scenario::from_file(&path).unwrap();
+    // Every integration step in the record: the measures below are maxima and runs.
+    sc.integration.output_step_s = sc.integration.step_s;
     let aircraft = Aircraft::default_aircraft();
     let rec = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap().fly(kind).unwrap();
     assert!(matches!(rec.ending, Ending::Completed), "{name} {kind}: {:?}", rec.ending);

@@ -302,3 +302,39 @@ fn a_qgc_survey_with_camera_items_flies_to_the_end() {
     assert!(skipped.iter().any(|t| t.starts_with("DO_SET_CAM_TRIGG_DIST")), "{skipped:?}");
     assert!(v.telemetry().mission_complete);
 }
+
+/// Great-circle distance between two points, m (spherical, mean radius).
+fn great_circle_m(a: (f64, f64), b: (f64, f64)) -> f64 {
+    let (p1, p2) = (a.0.to_radians(), b.0.to_radians());
+    let dlon = (b.1 - a.1).to_radians();
+    let h = ((p2 - p1) / 2.0).sin().powi(2) + p1.cos() * p2.cos() * (dlon / 2.0).sin().powi(2);
+    2.0 * 6_371_000.0 * h.sqrt().asin()
+}
+
+/// North from 89.995 deg over the pole (556 m away) and down the far side: the
+/// position telemetry sends (GLOBAL_POSITION_INT) is the one timeseries.csv writes
+/// (the plane's point through home's map), its latitude never passes 90 deg, and
+/// the track has no jump.
+#[test]
+fn over_the_pole_the_position_stays_on_the_globe_and_agrees_with_the_csv() {
+    let text =
+        "name = \"pole\"\nduration_s = 60.0\nhome = \"89.995,20,0,0\"\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\n";
+    let sc = missions::Scenario::from_toml_str(text, "pole.toml").unwrap();
+    let mut v = SimVehicle::new(VehicleSetup::from_scenario(Aircraft::default_aircraft(), &sc)).unwrap();
+    let ltp = v.telemetry().home.tangent_plane();
+    let mut last = (v.telemetry().lat_deg, v.telemetry().lon_deg);
+    let mut top: f64 = 0.0;
+    for _ in 0..600 {
+        fly(&mut v, 0.1);
+        let t = v.telemetry();
+        let s = v.world().truth();
+        assert_eq!((t.lat_deg, t.lon_deg), ltp.to_geodetic(s.north, s.east), "telemetry and the CSV agree");
+        assert!(t.lat_deg <= 90.0 && (-180.0..=180.0).contains(&t.lon_deg), "{t:?}");
+        let step_m = great_circle_m(last, (t.lat_deg, t.lon_deg));
+        assert!((step_m - 4.0).abs() < 0.5, "a {step_m} m step in 0.1 s at {:?}", (t.lat_deg, t.lon_deg));
+        top = top.max(t.lat_deg);
+        last = (t.lat_deg, t.lon_deg);
+    }
+    assert!(top > 89.9999, "passed close to the pole: {top}");
+    assert!((last.1 + 160.0).abs() < 0.5 && last.0 < 89.985, "down the far side's meridian: {last:?}");
+}

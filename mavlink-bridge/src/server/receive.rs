@@ -112,6 +112,10 @@ impl Server<'_> {
                 let action = translate::position_target(&m, &t);
                 self.dispatch(action, Responder::Silent { to: from }, from);
             }
+            MavMessage::SET_HOME_POSITION(m) if self.for_us(m.target_system, 0) => {
+                let point = (f64::from(m.latitude) * 1e-7, f64::from(m.longitude) * 1e-7);
+                self.dispatch(translate::set_home("SET_HOME_POSITION", Some(point)), Responder::Silent { to: from }, from);
+            }
             MavMessage::PARAM_REQUEST_LIST(m) if self.for_us(m.target_system, m.target_component) => {
                 self.request_param_list(from);
             }
