@@ -577,9 +577,10 @@ impl MissionService {
                     self.as_uploaded = Some((mission, std::mem::take(&mut up.raws)));
                 }
                 if let Some(lost) = up.lost_item.take().filter(|_| accepted) {
-                    Self::warn(key, lost, out);
+                    // News of the mission as stored, like its arrival: for every operator.
+                    out.push(Effect::Text { to: None, severity: MavSeverity::MAV_SEVERITY_WARNING, text: lost });
                     let advice = HOME_ITEM_ADVICE.into();
-                    out.push(Effect::Text { to: Some(key.0), severity: MavSeverity::MAV_SEVERITY_INFO, text: advice });
+                    out.push(Effect::Text { to: None, severity: MavSeverity::MAV_SEVERITY_INFO, text: advice });
                 }
                 let text = accepted.then(|| format!("Mission received: {n} items"));
                 self.finish_upload(key, code, text, now, out);

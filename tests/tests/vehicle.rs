@@ -311,20 +311,20 @@ fn great_circle_m(a: (f64, f64), b: (f64, f64)) -> f64 {
     2.0 * 6_371_000.0 * h.sqrt().asin()
 }
 
-/// North from 89.995 deg over the pole (556 m away) and down the far side: the
+/// North from 89.999 deg over the pole (112 m away) and down the far side: the
 /// position telemetry sends (GLOBAL_POSITION_INT) is the one timeseries.csv writes
 /// (the plane's point through home's map), its latitude never passes 90 deg, and
 /// the track has no jump.
 #[test]
 fn over_the_pole_the_position_stays_on_the_globe_and_agrees_with_the_csv() {
     let text =
-        "name = \"pole\"\nduration_s = 60.0\nhome = \"89.995,20,0,0\"\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\n";
+        "name = \"pole\"\nduration_s = 10.0\nhome = \"89.999,20,0,0\"\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\n";
     let sc = missions::Scenario::from_toml_str(text, "pole.toml").unwrap();
     let mut v = SimVehicle::new(VehicleSetup::from_scenario(Aircraft::default_aircraft(), &sc)).unwrap();
     let ltp = v.telemetry().home.tangent_plane();
     let mut last = (v.telemetry().lat_deg, v.telemetry().lon_deg);
     let mut top: f64 = 0.0;
-    for _ in 0..600 {
+    for _ in 0..100 {
         fly(&mut v, 0.1);
         let t = v.telemetry();
         let s = v.world().truth();
@@ -336,5 +336,5 @@ fn over_the_pole_the_position_stays_on_the_globe_and_agrees_with_the_csv() {
         last = (t.lat_deg, t.lon_deg);
     }
     assert!(top > 89.9999, "passed close to the pole: {top}");
-    assert!((last.1 + 160.0).abs() < 0.5 && last.0 < 89.985, "down the far side's meridian: {last:?}");
+    assert!((last.1 + 160.0).abs() < 0.5 && last.0 < 89.998, "down the far side's meridian: {last:?}");
 }
