@@ -950,7 +950,9 @@ mod tests {
         assert!((lon - home.lon_deg).abs() < 1e-12);
         let east = Home { heading_rad: std::f64::consts::FRAC_PI_2, ..home };
         let (lat, lon) = east.position_at(1000.0);
-        assert!((lat - home.lat_deg).abs() < 1e-9);
+        // Due east is a great circle, which leaves the parallel toward the equator:
+        // by d^2 tan(lat) / 2N = 8 cm (7.6e-7 deg) after 1 km at 47.4 deg.
+        assert!(lat < home.lat_deg && (lat - home.lat_deg).abs() < 1e-6, "{lat}");
         assert!(lon > home.lon_deg);
     }
 }
