@@ -62,9 +62,14 @@ pub struct ServeArgs {
     #[arg(long, value_name = "FILE")]
     aircraft: Option<PathBuf>,
     /// Parameters to start with: MAVProxy/ArduPilot `.parm` (`NAME VALUE` lines) or
-    /// QGroundControl `.params`; each is written as a PARAM_SET would be.
+    /// QGroundControl `.params`; each is written as a PARAM_SET would be. Names
+    /// morphsim does not model (most of a saved ArduPlane file) are reported and
+    /// skipped.
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
+    /// With --params: a name morphsim does not model is an error, not skipped.
+    #[arg(long, requires = "params")]
+    params_strict: bool,
     /// Record every packet sent and received, MAVProxy tlog format.
     #[arg(long, value_name = "FILE")]
     tlog: Option<PathBuf>,
@@ -292,7 +297,7 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     }
     let mut vehicle = SimVehicle::new(setup).context("building the vehicle")?;
     if let Some(path) = &args.params {
-        load_params(&mut vehicle, path)?;
+        load_params(&mut vehicle, path, args.params_strict)?;
     }
     // Start-up writes are decided before the first step; from here on builds run
     // off the paced control step.
@@ -412,17 +417,39 @@ fn spawn_console(
 }
 
 /// Writes every parameter of the file at `path`, through the same checks as a
-/// PARAM_SET; the first bad one stops the start with its file, line and reason.
-fn load_params(vehicle: &mut SimVehicle, path: &std::path::Path) -> anyhow::Result<()> {
+/// PARAM_SET; the first refused value, or a name morphsim renamed, stops the start with
+/// its file, line and reason. Names morphsim does not model (a saved ArduPlane file
+/// holds some 1400) are skipped and listed in one warning, or, `strict`, stop the start.
+fn load_params(vehicle: &mut SimVehicle, path: &std::path::Path, strict: bool) -> anyhow::Result<()> {
+    let mut skipped: Vec<String> = Vec::new();
+    let mut loaded = 0usize;
     for entry in missions::params::read(path)? {
         let at = format!("{}:{}", path.display(), entry.line);
-        let Some(index) = vehicle.params().index_of(&entry.name) else {
-            bail!("{at}: no parameter {}", entry.name);
+        let index = match vehicle.params().lookup(&entry.name) {
+            Ok(index) => index,
+            Err(e @ autopilot::vehicle::ParamError::Renamed { .. }) => bail!("{at}: {e}"),
+            Err(e) if strict => bail!("{at}: {e}, not modelled by morphsim (--params-strict)"),
+            Err(_) => {
+                skipped.push(entry.name);
+                continue;
+            }
         };
         let outcome = vehicle.command(autopilot::vehicle::VehicleCommand::SetParam { index, value: entry.value });
         if let Some(reason) = outcome.reason() {
             bail!("{at}: {} = {}: {reason}", entry.name, entry.value);
         }
+        loaded += 1;
+    }
+    info!("{}: {loaded} parameters loaded", path.display());
+    if !skipped.is_empty() {
+        const SHOWN: usize = 8;
+        let more = if skipped.len() > SHOWN { format!(" and {} more", skipped.len() - SHOWN) } else { String::new() };
+        tracing::warn!(
+            "{}: {} parameters morphsim does not model, skipped: {}{more} (--params-strict refuses them)",
+            path.display(),
+            skipped.len(),
+            skipped[..skipped.len().min(SHOWN)].join(", "),
+        );
     }
     Ok(())
 }

@@ -5,36 +5,37 @@
 //! of the vehicle's vocabulary in [`autopilot::vehicle::names`], because the
 //! bridge writes the fault parameters for MAV_CMD_INJECT_FAILURE.
 
-use autopilot::vehicle::{names, ParamDescriptor, ParamKind, ParamTable};
+use autopilot::vehicle::{names, Counterpart, ParamDescriptor, ParamKind, ParamTable};
 use sim::disturbance::DisturbanceSpec;
 use sim::World;
 
 /// The SIM_ parameters' descriptors.
 #[rustfmt::skip]
 pub fn descriptors() -> Vec<ParamDescriptor> {
+    use Counterpart::{MorphsimOnly, Sitl, SitlDiffers};
     use ParamKind::{Float, Int};
-    let p = |name, kind, default, min, max, unit, description| ParamDescriptor { name, kind, default, min, max, unit, description };
+    let p = |name, kind, default, min, max, unit, description, counterpart| ParamDescriptor { name, kind, default, min, max, unit, description, counterpart };
     vec![
-        p(names::SIM_DIST_ENABLE, Int, 0.0, 0.0, 1.0, "", "Inject the periodic disturbance"),
-        p(names::SIM_DIST_FORCE, Float, 100.0, 0.0, 1000.0, "N", "Peak disturbance force on lift and drag"),
-        p(names::SIM_DIST_MOMENT, Float, 100.0, 0.0, 1000.0, "N.m", "Peak disturbance pitching moment"),
-        p(names::SIM_DIST_PERIOD, Float, std::f64::consts::TAU, 0.1, 100.0, "s", "Disturbance period"),
-        p(names::SIM_WIND_SPD, Float, 0.0, 0.0, 30.0, "m/s", "Steady wind speed"),
-        p(names::SIM_WIND_DIR, Float, 0.0, 0.0, 360.0, "deg", "Direction the steady wind blows from, clockwise from north"),
-        p(names::SIM_WIND_TURB, Float, 0.0, 0.0, 10.0, "m/s", "Turbulence intensity"),
-        p(names::SIM_SEED, Int, 1.0, 0.0, 16_777_216.0, "", "Seed of the turbulence generator"),
+        p(names::SIM_DIST_ENABLE, Int, 0.0, 0.0, 1.0, "", "Inject the periodic disturbance", MorphsimOnly),
+        p(names::SIM_DIST_FORCE, Float, 100.0, 0.0, 1000.0, "N", "Peak disturbance force on lift and drag", MorphsimOnly),
+        p(names::SIM_DIST_MOMENT, Float, 100.0, 0.0, 1000.0, "N.m", "Peak disturbance pitching moment", MorphsimOnly),
+        p(names::SIM_DIST_PERIOD, Float, std::f64::consts::TAU, 0.1, 100.0, "s", "Disturbance period", MorphsimOnly),
+        p(names::SIM_WIND_SPD, Float, 0.0, 0.0, 30.0, "m/s", "Steady wind speed", Sitl),
+        p(names::SIM_WIND_DIR, Float, 0.0, 0.0, 360.0, "deg", "Direction the steady wind blows from, clockwise from north", Sitl),
+        p(names::SIM_WIND_TURB, Float, 0.0, 0.0, 10.0, "m/s", "Turbulence intensity", Sitl),
+        p(names::SIM_SEED, Int, 1.0, 0.0, 16_777_216.0, "", "Seed of the turbulence generator", MorphsimOnly),
         // MAV_CMD_INJECT_FAILURE writes these when SIM_FAIL_EN = 1.
-        p(names::SIM_FAIL_EN, Int, 0.0, 0.0, 1.0, "", "Accept MAV_CMD_INJECT_FAILURE"),
-        p(names::SIM_FLT_ELEV, Int, 0.0, 0.0, 2.0, "", "Elevator fault: 0 healthy, 1 stuck where it is, 2 travel limited"),
-        p(names::SIM_FLT_ELEV_FR, Float, 0.25, 0.0, 1.0, "", "Travel fraction of a limited elevator"),
-        p(names::SIM_FLT_THR_MAX, Float, 1.0, 0.0, 1.0, "", "Largest throttle the engine delivers (0 thrust lost)"),
-        p(names::SIM_FLT_MORPH, Int, 0.0, 0.0, 1.0, "", "Morph actuator jammed where it is"),
-        p(names::SIM_FLT_SOLVER, Int, 0.0, 0.0, 1.0, "", "Every QP solve reports failure"),
-        p(names::SIM_ARSPD_RND, Float, 0.0, 0.0, 20.0, "m/s", "Airspeed sensor noise, 1 sigma"),
-        p(names::SIM_AOA_RND_DEG, Float, 0.0, 0.0, 10.0, "deg", "Angle-of-attack sensor noise, 1 sigma"),
-        p(names::SIM_ATT_RND_DEG, Float, 0.0, 0.0, 10.0, "deg", "Pitch-attitude noise, 1 sigma"),
-        p(names::SIM_GYR_RND_DPS, Float, 0.0, 0.0, 50.0, "deg/s", "Pitch-rate (gyro) noise, 1 sigma"),
-        p(names::SIM_BARO_RND, Float, 0.0, 0.0, 100.0, "m", "Barometric altitude noise, 1 sigma"),
+        p(names::SIM_FAIL_EN, Int, 0.0, 0.0, 1.0, "", "Accept MAV_CMD_INJECT_FAILURE", MorphsimOnly),
+        p(names::SIM_FLT_ELEV, Int, 0.0, 0.0, 2.0, "", "Elevator fault: 0 healthy, 1 stuck where it is, 2 travel limited", MorphsimOnly),
+        p(names::SIM_FLT_ELEV_FR, Float, 0.25, 0.0, 1.0, "", "Travel fraction of a limited elevator", MorphsimOnly),
+        p(names::SIM_FLT_THR_MAX, Float, 1.0, 0.0, 1.0, "", "Largest throttle the engine delivers (0 thrust lost)", MorphsimOnly),
+        p(names::SIM_FLT_MORPH, Int, 0.0, 0.0, 1.0, "", "Morph actuator jammed where it is", MorphsimOnly),
+        p(names::SIM_FLT_SOLVER, Int, 0.0, 0.0, 1.0, "", "Every QP solve reports failure", MorphsimOnly),
+        p(names::SIM_ARSPD_RND, Float, 0.0, 0.0, 20.0, "m/s", "Airspeed sensor noise, 1 sigma (SITL's is on the differential pressure, Pa)", SitlDiffers),
+        p(names::SIM_AOA_RND_DEG, Float, 0.0, 0.0, 10.0, "deg", "Angle-of-attack sensor noise, 1 sigma", MorphsimOnly),
+        p(names::SIM_ATT_RND_DEG, Float, 0.0, 0.0, 10.0, "deg", "Pitch-attitude noise, 1 sigma", MorphsimOnly),
+        p(names::SIM_GYR_RND_DPS, Float, 0.0, 0.0, 50.0, "deg/s", "Pitch-rate (gyro) noise, 1 sigma", MorphsimOnly),
+        p(names::SIM_BARO_RND, Float, 0.0, 0.0, 100.0, "m", "Barometric altitude noise, 1 sigma", Sitl),
     ]
 }
 
@@ -64,7 +65,7 @@ pub fn vehicle_table(autopilot: &ParamTable) -> ParamTable {
 
 /// The vehicle's parameter table as Markdown (`morphsim params --markdown`):
 /// the autopilot's parameters, then the SIM_ ones, each with its type, default,
-/// range, unit and description. `docs/commands-and-parameters.md` embeds it,
+/// range, unit, description and ArduPilot counterpart. `docs/commands-and-parameters.md` embeds it,
 /// and `tests/docs.rs` checks the two agree.
 pub fn markdown_table() -> String {
     fn num(x: f64) -> String {
@@ -76,21 +77,23 @@ pub fn markdown_table() -> String {
             s.to_string()
         }
     }
-    let mut out =
-        String::from("| name | type | default | min | max | unit | meaning |\n| --- | --- | --- | --- | --- | --- | --- |\n");
+    let mut out = String::from(
+        "| name | type | default | min | max | unit | meaning | ArduPilot |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
+    );
     for d in autopilot::vehicle::default_params().into_iter().chain(descriptors()) {
         let kind = match d.kind {
             ParamKind::Float => "float",
             ParamKind::Int => "int",
         };
         out.push_str(&format!(
-            "| `{}` | {kind} | {} | {} | {} | {} | {} |\n",
+            "| `{}` | {kind} | {} | {} | {} | {} | {} | {} |\n",
             d.name,
             num(d.default),
             num(d.min),
             num(d.max),
             d.unit,
-            d.description.replace('|', "\\|")
+            d.description.replace('|', "\\|"),
+            d.counterpart.label()
         ));
     }
     out

@@ -20,6 +20,8 @@ fn cases() -> Vec<(&'static str, String, &'static [&'static str], &'static [&'st
     const TRIM: &[&str] = &["trim", "--aircraft", "{}"];
     const SERVE_SCENARIO: &[&str] = &["serve", "--listen", "127.0.0.1:0", "--out", "127.0.0.1:9", "--scenario", "{}"];
     const SERVE_PARAMS: &[&str] = &["serve", "--listen", "127.0.0.1:0", "--out", "127.0.0.1:9", "--params", "{}"];
+    const SERVE_STRICT: &[&str] =
+        &["serve", "--listen", "127.0.0.1:0", "--out", "127.0.0.1:9", "--params-strict", "--params", "{}"];
     vec![
         ("syntax.toml", "name = \"x\"\nduration_s = \n".into(), FLY, &["line 2"]),
         ("type.toml", GOOD_SCENARIO.replace("10.0", "\"ten\""), FLY, &["duration_s", "invalid type"]),
@@ -62,10 +64,14 @@ fn cases() -> Vec<(&'static str, String, &'static [&'static str], &'static [&'st
         ),
         ("bad.waypoints", "QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47.4\t8.5\t488\t1\n1\t0\t3\t16\t0\t0\t0\t0\t47.4\tabc\t100\t1\n".into(), FLY, &["line 3", "abc"]),
         ("short.waypoints", "QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47.4\t8.5\t488\t1\n1\t0\t3\t16\t0\t0\n".into(), FLY, &["line 3", "fields"]),
-        ("unknown.parm", "ARSPD_CRUISE 42\nNO_SUCH 1\n".into(), SERVE_PARAMS, &[":2", "NO_SUCH"]),
-        ("range.parm", "ARSPD_CRUISE 420\n".into(), SERVE_PARAMS, &[":1", "ARSPD_CRUISE", "outside"]),
-        ("shape.parm", "ARSPD_CRUISE\n".into(), SERVE_PARAMS, &[":1", "NAME VALUE"]),
-        ("nan.parm", "ARSPD_CRUISE nan\n".into(), SERVE_PARAMS, &[":1", "finite"]),
+        ("unknown.parm", "AIRSPEED_CRUISE 42\nNO_SUCH 1\n".into(), SERVE_STRICT, &[":2", "NO_SUCH", "--params-strict"]),
+        // morphsim's names before it took ArduPlane 4.5's are refused, naming the new one.
+        ("renamed.parm", "ARSPD_CRUISE 42\n".into(), SERVE_PARAMS, &[":1", "ARSPD_CRUISE is now AIRSPEED_CRUISE"]),
+        ("renamed.toml", format!("{GOOD_SCENARIO}[params]\nFS_GCS_ENABLE = 1\n"), FLY, &["FS_GCS_ENABLE is now FS_GCS_ENABL", "FS_LONG_ACTN"]),
+        ("renamed-served.toml", format!("{GOOD_SCENARIO}[params]\nCLMB_RATE_MAX = 2\n"), SERVE_SCENARIO, &["CLMB_RATE_MAX is now TECS_CLMB_MAX"]),
+        ("range.parm", "AIRSPEED_CRUISE 420\n".into(), SERVE_PARAMS, &[":1", "AIRSPEED_CRUISE", "outside"]),
+        ("shape.parm", "AIRSPEED_CRUISE\n".into(), SERVE_PARAMS, &[":1", "NAME VALUE"]),
+        ("nan.parm", "AIRSPEED_CRUISE nan\n".into(), SERVE_PARAMS, &[":1", "finite"]),
     ]
 }
 

@@ -37,7 +37,7 @@ pub enum FlightMode {
     Guided,
     /// Circle the point where the mode was entered (`WP_LOITER_RAD`, clockwise) at the altitude of entry.
     Loiter,
-    /// Fly home at the current altitude and `ARSPD_CRUISE`, then circle home.
+    /// Fly home at the current altitude and `AIRSPEED_CRUISE`, then circle home.
     Rtl,
     /// Fly the loaded mission; at its end circle where it ended, or RTL
     /// ([`MissionEnd`]).
@@ -126,7 +126,7 @@ pub enum VehicleCommand {
     SetXi { xi: f64 },
     /// Write parameter `index` of the [`ParamTable`] (the bridge resolved the name).
     SetParam { index: usize, value: f64 },
-    /// The ground-station link was lost (no GCS heartbeat for `FS_GCS_TIMEOUT`
+    /// The ground-station link was lost (no GCS heartbeat for `FS_LONG_TIMEOUT`
     /// seconds of wall time) or has come back. The bridge measures; the vehicle acts.
     GroundLink { lost: bool },
     /// Replace the mission (after validating it; a refused mission leaves the old one
@@ -205,7 +205,7 @@ impl SetpointLimits {
 }
 
 impl Default for SetpointLimits {
-    /// The defaults of `ALT_MIN`, `ALT_MAX`, `ARSPD_MIN`, `ARSPD_MAX`. Not the paper's
+    /// The defaults of `ALT_MIN`, `ALT_MAX`, `AIRSPEED_MIN`, `AIRSPEED_MAX`. Not the paper's
     /// state box (h up to 5005 m would forbid climbing above the trim point): a band
     /// the aircraft can fly, to be narrowed by the xi-dependent envelope.
     fn default() -> Self {
@@ -572,8 +572,41 @@ pub struct ParamDescriptor {
     pub max: f64,
     /// Unit as shown to the user ("m", "m/s", "s", "" for none).
     pub unit: &'static str,
-    /// One line of documentation.
+    /// One line of documentation; says how the meaning differs from ArduPlane's or
+    /// SITL's where [`Counterpart`] says it does.
     pub description: &'static str,
+    /// The ArduPilot parameter of the same name, if any.
+    pub counterpart: Counterpart,
+}
+
+/// How a parameter relates to the ArduPilot parameter of the same name, so a saved
+/// ArduPlane file and a script written for ArduPlane mean the same here.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Counterpart {
+    /// No ArduPilot parameter: morphsim's own name and meaning.
+    MorphsimOnly,
+    /// ArduPlane 4.5's name, unit and meaning (the range and default may differ: they
+    /// are this aircraft's).
+    ArduPlane,
+    /// ArduPlane 4.5's name and unit; the meaning differs as the description says.
+    ArduPlaneDiffers,
+    /// ArduPilot SITL's simulation parameter: name, unit and meaning.
+    Sitl,
+    /// ArduPilot SITL's name; the meaning differs as the description says.
+    SitlDiffers,
+}
+
+impl Counterpart {
+    /// The parameter table's "ArduPilot" column.
+    pub fn label(self) -> &'static str {
+        match self {
+            Counterpart::MorphsimOnly => "morphsim only",
+            Counterpart::ArduPlane => "ArduPlane 4.5",
+            Counterpart::ArduPlaneDiffers => "ArduPlane 4.5, meaning differs",
+            Counterpart::Sitl => "ArduPilot SITL",
+            Counterpart::SitlDiffers => "ArduPilot SITL, meaning differs",
+        }
+    }
 }
 
 impl ParamDescriptor {
@@ -598,6 +631,9 @@ pub enum ParamError {
     /// No parameter of that name.
     #[error("no parameter {name}")]
     Unknown { name: String },
+    /// A name morphsim used before it took ArduPlane 4.5's.
+    #[error("{name} is now {now}, as on ArduPlane 4.5")]
+    Renamed { name: String, now: &'static str },
     /// No parameter at that index.
     #[error("no parameter at index {index}")]
     BadIndex { index: usize },
@@ -703,9 +739,17 @@ impl ParamTable {
         Ok(value)
     }
 
+    /// The index of `name`, or why there is none (an old name says its new one).
+    pub fn lookup(&self, name: &str) -> Result<usize, ParamError> {
+        self.index_of(name).ok_or_else(|| match names::renamed(name) {
+            Some(now) => ParamError::Renamed { name: name.to_owned(), now },
+            None => ParamError::Unknown { name: name.to_owned() },
+        })
+    }
+
     /// Writes `value` to the parameter called `name`.
     pub fn set_by_name(&mut self, name: &str, value: f64) -> Result<f64, ParamError> {
-        let index = self.index_of(name).ok_or_else(|| ParamError::Unknown { name: name.to_owned() })?;
+        let index = self.lookup(name)?;
         self.set(index, value)
     }
 
@@ -715,8 +759,8 @@ impl ParamTable {
         SetpointLimits {
             altitude_min_m: self.get(names::ALT_MIN).unwrap_or(d.altitude_min_m),
             altitude_max_m: self.get(names::ALT_MAX).unwrap_or(d.altitude_max_m),
-            airspeed_min_mps: self.get(names::ARSPD_MIN).unwrap_or(d.airspeed_min_mps),
-            airspeed_max_mps: self.get(names::ARSPD_MAX).unwrap_or(d.airspeed_max_mps),
+            airspeed_min_mps: self.get(names::AIRSPEED_MIN).unwrap_or(d.airspeed_min_mps),
+            airspeed_max_mps: self.get(names::AIRSPEED_MAX).unwrap_or(d.airspeed_max_mps),
         }
     }
 }
@@ -741,18 +785,24 @@ pub mod names {
     /// Highest altitude setpoint.
     pub const ALT_MAX: &str = "ALT_MAX";
     /// Lowest airspeed setpoint.
-    pub const ARSPD_MIN: &str = "ARSPD_MIN";
+    pub const AIRSPEED_MIN: &str = "AIRSPEED_MIN";
     /// Highest airspeed setpoint.
-    pub const ARSPD_MAX: &str = "ARSPD_MAX";
+    pub const AIRSPEED_MAX: &str = "AIRSPEED_MAX";
     /// Airspeed the vehicle flies in RTL and at start.
-    pub const ARSPD_CRUISE: &str = "ARSPD_CRUISE";
-    /// Ground-link failsafe action: 0 continue, 1 RTL, 2 LOITER.
-    pub const FS_GCS_ENABLE: &str = "FS_GCS_ENABLE";
+    pub const AIRSPEED_CRUISE: &str = "AIRSPEED_CRUISE";
+    /// GCS failsafe on (1) or off (0).
+    pub const FS_GCS_ENABL: &str = "FS_GCS_ENABL";
+    /// Long failsafe action: 0 continue, 1 RTL.
+    pub const FS_LONG_ACTN: &str = "FS_LONG_ACTN";
     /// Ground-station silence before the failsafe, s of wall time.
-    pub const FS_GCS_TIMEOUT: &str = "FS_GCS_TIMEOUT";
+    pub const FS_LONG_TIMEOUT: &str = "FS_LONG_TIMEOUT";
     /// System id of the ground station whose heartbeats keep the ground-link failsafe
     /// quiet (0: any ground station).
     pub const SYSID_MYGCS: &str = "SYSID_MYGCS";
+    /// Highest climb rate demanded, m/s.
+    pub const TECS_CLMB_MAX: &str = "TECS_CLMB_MAX";
+    /// Highest descent rate demanded, m/s.
+    pub const TECS_SINK_MAX: &str = "TECS_SINK_MAX";
     /// Bank limit of the lateral guidance, deg.
     pub const ROLL_LIMIT_DEG: &str = "ROLL_LIMIT_DEG";
     /// TAKEOFF mode's target altitude above home, m.
@@ -806,6 +856,22 @@ pub mod names {
     pub const SIM_GYR_RND_DPS: &str = "SIM_GYR_RND_DPS";
     /// Barometric altitude noise, m.
     pub const SIM_BARO_RND: &str = "SIM_BARO_RND";
+    /// Names morphsim used before it took ArduPlane 4.5's, with what replaced them.
+    /// There are no aliases: an old name is refused, naming the new one.
+    pub const RENAMED: [(&str, &str); 6] = [
+        ("ARSPD_CRUISE", AIRSPEED_CRUISE),
+        ("ARSPD_MIN", AIRSPEED_MIN),
+        ("ARSPD_MAX", AIRSPEED_MAX),
+        ("FS_GCS_ENABLE", "FS_GCS_ENABL (on or off) with FS_LONG_ACTN (the action)"),
+        ("FS_GCS_TIMEOUT", FS_LONG_TIMEOUT),
+        ("CLMB_RATE_MAX", "TECS_CLMB_MAX (climb) and TECS_SINK_MAX (descent)"),
+    ];
+
+    /// What replaced the old name `name`, if it is one.
+    pub fn renamed(name: &str) -> Option<&'static str> {
+        RENAMED.iter().find(|(old, _)| *old == name).map(|(_, now)| *now)
+    }
+
     /// Every injected-fault parameter (SIM_FAIL_EN, the gate, is not a fault).
     pub const FAULTS: [&str; 10] = [
         SIM_FLT_ELEV,
@@ -821,14 +887,16 @@ pub mod names {
     ];
 }
 
-/// The autopilot's parameter list. Names follow ArduPilot's style (FS_ for
-/// failsafes). The simulation's own SIM_ parameters are the vehicle's, not the
-/// autopilot's: the vehicle appends them to this list.
+/// The autopilot's parameter list. A parameter with an ArduPlane counterpart has
+/// ArduPlane 4.5's name, unit and meaning ([`Counterpart`]); morphsim's own (CTRL_,
+/// RMPC_, MORPH_, ...) have names ArduPlane does not use. The simulation's own SIM_
+/// parameters are the vehicle's, not the autopilot's: the vehicle appends them.
 #[rustfmt::skip]
 pub fn default_params() -> Vec<ParamDescriptor> {
     use crate::setpoint::ALTITUDE_ENVELOPE_M;
+    use Counterpart::{ArduPlane, ArduPlaneDiffers, MorphsimOnly};
     use ParamKind::{Float, Int};
-    let p = |name, kind, default, min, max, unit, description| ParamDescriptor {
+    let p = |name, kind, default, min, max, unit, description, counterpart| ParamDescriptor {
         name,
         kind,
         default,
@@ -836,52 +904,55 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         max,
         unit,
         description,
+        counterpart,
     };
     vec![
         // Controller choice and tuning.
-        p(names::CTRL_TYPE, Int, 0.0, 0.0, 3.0, "", "Controller: 0 MPC, 1 RMPC, 2 tube, 3 LQR"),
-        p("CTRL_TS", Float, 0.1, 0.02, 2.0, "s", "Controller sample time"),
-        p("CTRL_HORIZON", Int, 10.0, 1.0, 50.0, "", "Prediction horizon, steps"),
-        p("CTRL_Q_V", Float, 10.0, 0.0, 1e6, "", "State weight on airspeed"),
-        p("CTRL_Q_ALPHA", Float, 10.0, 0.0, 1e6, "", "State weight on angle of attack"),
-        p("CTRL_Q_THETA", Float, 10.0, 0.0, 1e6, "", "State weight on pitch"),
-        p("CTRL_Q_Q", Float, 10.0, 0.0, 1e6, "", "State weight on pitch rate"),
-        p("CTRL_Q_H", Float, 10.0, 0.0, 1e6, "", "State weight on altitude"),
-        p("CTRL_R_ELEV", Float, 1.0, 0.0, 1e6, "", "Input weight on elevator"),
-        p("CTRL_R_THR", Float, 0.01, 0.0, 1e6, "", "Input weight on throttle"),
-        p("RMPC_DELTA", Float, 3.0, 0.0, 1e3, "", "RMPC terminal-cost factor delta"),
-        p(names::CTRL_LIMITS, Int, 0.0, 0.0, 1.0, "", "State limits: 0 from the aircraft (stall angle, envelope), 1 the paper's box"),
-        p(names::CTRL_STALL_MRG, Float, crate::control::DEFAULT_STALL_MARGIN_DEG, 0.0, 10.0, "deg", "Alpha limit below the stall angle (CTRL_LIMITS = 0)"),
-        p(names::CTRL_FB_MAX, Int, 20.0, 0.0, 10000.0, "", "Samples in a row without a QP solution before the switch to LQR (0: never)"),
+        p(names::CTRL_TYPE, Int, 0.0, 0.0, 3.0, "", "Controller: 0 MPC, 1 RMPC, 2 tube, 3 LQR", MorphsimOnly),
+        p("CTRL_TS", Float, 0.1, 0.02, 2.0, "s", "Controller sample time", MorphsimOnly),
+        p("CTRL_HORIZON", Int, 10.0, 1.0, 50.0, "", "Prediction horizon, steps", MorphsimOnly),
+        p("CTRL_Q_V", Float, 10.0, 0.0, 1e6, "", "State weight on airspeed", MorphsimOnly),
+        p("CTRL_Q_ALPHA", Float, 10.0, 0.0, 1e6, "", "State weight on angle of attack", MorphsimOnly),
+        p("CTRL_Q_THETA", Float, 10.0, 0.0, 1e6, "", "State weight on pitch", MorphsimOnly),
+        p("CTRL_Q_Q", Float, 10.0, 0.0, 1e6, "", "State weight on pitch rate", MorphsimOnly),
+        p("CTRL_Q_H", Float, 10.0, 0.0, 1e6, "", "State weight on altitude", MorphsimOnly),
+        p("CTRL_R_ELEV", Float, 1.0, 0.0, 1e6, "", "Input weight on elevator", MorphsimOnly),
+        p("CTRL_R_THR", Float, 0.01, 0.0, 1e6, "", "Input weight on throttle", MorphsimOnly),
+        p("RMPC_DELTA", Float, 3.0, 0.0, 1e3, "", "RMPC terminal-cost factor delta", MorphsimOnly),
+        p(names::CTRL_LIMITS, Int, 0.0, 0.0, 1.0, "", "State limits: 0 from the aircraft (stall angle, envelope), 1 the paper's box", MorphsimOnly),
+        p(names::CTRL_STALL_MRG, Float, crate::control::DEFAULT_STALL_MARGIN_DEG, 0.0, 10.0, "deg", "Alpha limit below the stall angle (CTRL_LIMITS = 0)", MorphsimOnly),
+        p(names::CTRL_FB_MAX, Int, 20.0, 0.0, 10000.0, "", "Samples in a row without a QP solution before the switch to LQR (0: never)", MorphsimOnly),
         // Setpoint limits and rates.
-        p(names::ALT_MIN, Float, ALTITUDE_ENVELOPE_M[0], 0.0, 10000.0, "m", "Lowest altitude setpoint AMSL"),
-        p(names::ALT_MAX, Float, ALTITUDE_ENVELOPE_M[1], 0.0, 10000.0, "m", "Highest altitude setpoint AMSL"),
-        p(names::ARSPD_MIN, Float, 25.0, 10.0, 80.0, "m/s", "Lowest airspeed setpoint"),
-        p(names::ARSPD_MAX, Float, 60.0, 10.0, 80.0, "m/s", "Highest airspeed setpoint"),
-        p(names::ARSPD_CRUISE, Float, 40.0, 10.0, 80.0, "m/s", "Cruise and RTL airspeed"),
-        p("STALL_MARGIN", Float, 1.02, 1.0, 2.0, "", "Airspeed targets at least this times stall"),
-        p(names::STALL_PREVENTION, Int, 1.0, 0.0, 1.0, "", "Stall protections: underspeed descent, engine-out glide, alpha limiter (0: off)"),
-        p("CLMB_RATE_MAX", Float, 2.5, 0.1, 10.0, "m/s", "Reference climb and descent rate limit"),
-        p("ARSPD_RATE_MAX", Float, 0.3, 0.05, 5.0, "m/s/s", "Reference airspeed rate limit"),
-        // Lateral guidance and missions (ArduPlane names; ROLL_LIMIT_DEG is in degrees, as there).
-        p(names::ROLL_LIMIT_DEG, Float, 45.0, 5.0, 75.0, "deg", "Bank limit of lateral guidance (also capped by the stall margin)"),
-        p(names::NAVL1_PERIOD, Float, 20.0, 1.0, 60.0, "s", "L1 guidance period"),
-        p(names::NAVL1_DAMPING, Float, 0.75, 0.6, 1.0, "", "L1 guidance damping ratio"),
-        p(names::WP_RADIUS, Float, 90.0, 1.0, 10000.0, "m", "Waypoint acceptance radius when an item gives 0"),
-        p(names::WP_LOITER_RAD, Float, 400.0, -RADIUS_MAX_M, RADIUS_MAX_M, "m", "Loiter radius when an item gives 0, and in LOITER, GUIDED and RTL; negative counter-clockwise"),
-        // Takeoff (ArduPlane names; TKOFF_LVL_PITCH is the climb-out pitch here).
-        p(names::TKOFF_ALT, Float, 50.0, 5.0, 3000.0, "m", "TAKEOFF mode's altitude above home"),
-        p(names::TKOFF_THR_MAX, Float, 100.0, 10.0, 100.0, "%", "Throttle of the takeoff roll and climb-out"),
-        p(names::TKOFF_ROTATE_SPD, Float, 0.0, 0.0, 80.0, "m/s", "Rotation airspeed (0: 1.1 x the 1 g stall speed at the current xi)"),
-        p(names::TKOFF_LVL_PITCH, Float, 12.0, 3.0, 20.0, "deg", "Climb-out pitch of the takeoff"),
+        p(names::ALT_MIN, Float, ALTITUDE_ENVELOPE_M[0], 0.0, 10000.0, "m", "Lowest altitude setpoint AMSL", MorphsimOnly),
+        p(names::ALT_MAX, Float, ALTITUDE_ENVELOPE_M[1], 0.0, 10000.0, "m", "Highest altitude setpoint AMSL", MorphsimOnly),
+        p(names::AIRSPEED_MIN, Float, 25.0, 10.0, 80.0, "m/s", "Lowest airspeed demanded in the automatic modes", ArduPlane),
+        p(names::AIRSPEED_MAX, Float, 60.0, 10.0, 80.0, "m/s", "Highest airspeed demanded in the automatic modes", ArduPlane),
+        p(names::AIRSPEED_CRUISE, Float, 40.0, 10.0, 80.0, "m/s", "Cruise airspeed: RTL's, the end of a takeoff's, a DO_CHANGE_SPEED of -2's; the other modes keep the target they have (ArduPlane's automatic modes all fly it)", ArduPlaneDiffers),
+        p("STALL_MARGIN", Float, 1.02, 1.0, 2.0, "", "Airspeed targets at least this times stall", MorphsimOnly),
+        p(names::STALL_PREVENTION, Int, 1.0, 0.0, 1.0, "", "Stall protections: underspeed descent, engine-out glide, alpha limiter (0: off); ArduPlane's limits the bank at low airspeed", ArduPlaneDiffers),
+        p(names::TECS_CLMB_MAX, Float, 2.5, 0.1, 20.0, "m/s", "Highest climb rate demanded (the altitude reference's rate limit)", ArduPlane),
+        p(names::TECS_SINK_MAX, Float, 2.5, 0.1, 20.0, "m/s", "Highest descent rate demanded (the altitude reference's rate limit)", ArduPlane),
+        p("ARSPD_RATE_MAX", Float, 0.3, 0.05, 5.0, "m/s/s", "Reference airspeed rate limit", MorphsimOnly),
+        // Lateral guidance and missions.
+        p(names::ROLL_LIMIT_DEG, Float, 45.0, 5.0, 75.0, "deg", "Bank limit of the lateral guidance (also capped by the stall margin)", ArduPlane),
+        p(names::NAVL1_PERIOD, Float, 20.0, 1.0, 60.0, "s", "L1 guidance period", ArduPlane),
+        p(names::NAVL1_DAMPING, Float, 0.75, 0.6, 1.0, "", "L1 guidance damping ratio", ArduPlane),
+        p(names::WP_RADIUS, Float, 90.0, 1.0, 10000.0, "m", "Waypoint acceptance radius when an item gives 0", ArduPlane),
+        p(names::WP_LOITER_RAD, Float, 400.0, -RADIUS_MAX_M, RADIUS_MAX_M, "m", "Loiter radius when an item gives 0, and in LOITER, GUIDED and RTL; negative counter-clockwise", ArduPlane),
+        // Takeoff.
+        p(names::TKOFF_ALT, Float, 50.0, 5.0, 3000.0, "m", "TAKEOFF mode's altitude above home", ArduPlane),
+        p(names::TKOFF_THR_MAX, Float, 100.0, 0.0, 100.0, "%", "Throttle of the takeoff roll and climb-out (0: full throttle, as ArduPlane's 0 is THR_MAX)", ArduPlane),
+        p(names::TKOFF_ROTATE_SPD, Float, 0.0, 0.0, 80.0, "m/s", "Rotation airspeed (0: 1.1 x the 1 g stall speed at the current xi; ArduPlane's 0 rotates at once)", ArduPlaneDiffers),
+        p(names::TKOFF_LVL_PITCH, Float, 12.0, 3.0, 20.0, "deg", "Climb-out pitch up to TKOFF_ALT (ArduPlane's is up to TKOFF_LVL_ALT)", ArduPlaneDiffers),
         // Morphing.
-        p(names::MORPH_XI, Float, 0.0, 0.0, 1.0, "", "Morphing-ratio command xi"),
-        p(names::MORPH_RATE, Float, 1.0 / 30.0, 0.001, 1.0, "1/s", "Morph actuator rate limit"),
-        p(names::MORPH_SERVO_CH, Int, 9.0, 1.0, 16.0, "", "DO_SET_SERVO channel of the morph actuator"),
-        // Failsafes.
-        p(names::FS_GCS_ENABLE, Int, 0.0, 0.0, 2.0, "", "On GCS link loss: 0 continue, 1 RTL, 2 LOITER"),
-        p(names::FS_GCS_TIMEOUT, Float, 5.0, 1.0, 120.0, "s", "GCS heartbeat silence before the failsafe"),
-        p(names::SYSID_MYGCS, Int, 0.0, 0.0, 255.0, "", "GCS whose heartbeats count for the failsafe (0: any; ArduPilot's default is 255)"),
+        p(names::MORPH_XI, Float, 0.0, 0.0, 1.0, "", "Morphing-ratio command xi", MorphsimOnly),
+        p(names::MORPH_RATE, Float, 1.0 / 30.0, 0.001, 1.0, "1/s", "Morph actuator rate limit", MorphsimOnly),
+        p(names::MORPH_SERVO_CH, Int, 9.0, 1.0, 16.0, "", "DO_SET_SERVO channel of the morph actuator", MorphsimOnly),
+        // Failsafes (ArduPlane's GCS failsafe is a long failsafe: FS_LONG_TIMEOUT, FS_LONG_ACTN).
+        p(names::FS_GCS_ENABL, Int, 0.0, 0.0, 1.0, "", "GCS failsafe: 0 off, 1 on when the GCS heartbeat stops (ArduPlane's 2 RSSI and 3 AUTO-only are not modelled)", ArduPlane),
+        p(names::FS_LONG_ACTN, Int, 0.0, 0.0, 1.0, "", "Long failsafe action: 0 continue (every morphsim mode is an automatic one), 1 RTL (ArduPlane's 2 glide and 3 parachute are not modelled)", ArduPlane),
+        p(names::FS_LONG_TIMEOUT, Float, 5.0, 1.0, 300.0, "s", "GCS heartbeat silence before the long failsafe", ArduPlane),
+        p(names::SYSID_MYGCS, Int, 0.0, 0.0, 255.0, "", "GCS whose heartbeats count for the failsafe (0: any; ArduPlane's default is 255 and has no 0)", ArduPlaneDiffers),
     ]
 }
 
@@ -900,9 +971,9 @@ mod tests {
             names::CTRL_TYPE,
             names::ALT_MIN,
             names::ALT_MAX,
-            names::ARSPD_MIN,
-            names::ARSPD_MAX,
-            names::ARSPD_CRUISE,
+            names::AIRSPEED_MIN,
+            names::AIRSPEED_MAX,
+            names::AIRSPEED_CRUISE,
             names::ROLL_LIMIT_DEG,
             names::NAVL1_PERIOD,
             names::NAVL1_DAMPING,
@@ -925,6 +996,11 @@ mod tests {
         let c = table.index_of(names::CTRL_TYPE).expect("exists");
         assert!(matches!(table.set(c, 1.5), Err(ParamError::NotInteger { .. })));
         assert!(matches!(table.set_by_name("NOPE", 1.0), Err(ParamError::Unknown { .. })));
+        let old = table.set_by_name("ARSPD_CRUISE", 40.0).unwrap_err().to_string();
+        assert_eq!(old, "ARSPD_CRUISE is now AIRSPEED_CRUISE, as on ArduPlane 4.5");
+        for (old, _) in names::RENAMED {
+            assert!(matches!(table.lookup(old), Err(ParamError::Renamed { .. })), "{old}");
+        }
         assert_eq!(table.set(999, 1.0), Err(ParamError::BadIndex { index: 999 }));
     }
 

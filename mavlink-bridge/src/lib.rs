@@ -99,12 +99,12 @@
 //!   UNSUPPORTED (command), UNSUPPORTED_FRAME (not GLOBAL or GLOBAL_RELATIVE_ALT, or
 //!   their `_INT` variants, for a positional item), INVALID_SEQUENCE (an item
 //!   skipped), INVALID_PARAMn (a value outside the envelope of `ALT_MIN`/`ALT_MAX`/
-//!   `ARSPD_MIN`/`ARSPD_MAX`, or NaN where a number is needed; NaN where MAVLink
+//!   `AIRSPEED_MIN`/`AIRSPEED_MAX`, or NaN where a number is needed; NaN where MAVLink
 //!   gives it a meaning, such as a waypoint's yaw, is accepted), DENIED (the vehicle
 //!   refused). A refused upload leaves the previous mission loaded and flyable. A
 //!   resent last item within 3 s gets the same MISSION_ACK again.
 //! - Items: NAV_WAYPOINT, NAV_LOITER_UNLIM, NAV_LOITER_TIME, NAV_LOITER_TURNS,
-//!   NAV_RETURN_TO_LAUNCH, DO_CHANGE_SPEED (-2: `ARSPD_CRUISE`), DO_CHANGE_ALTITUDE,
+//!   NAV_RETURN_TO_LAUNCH, DO_CHANGE_SPEED (-2: `AIRSPEED_CRUISE`), DO_CHANGE_ALTITUDE,
 //!   DO_SET_ACTUATOR (p1 [-1, 1] to xi) and DO_SET_SERVO (channel `MORPH_SERVO_CH`,
 //!   1000-2000 us to xi) for the morph, CONDITION_DELAY, DO_JUMP (-1 repeats: 65535);
 //!   parameters as in [`missions::item`].

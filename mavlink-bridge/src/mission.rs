@@ -523,7 +523,7 @@ impl MissionService {
             let ctx = ItemContext {
                 home_altitude_m: Some(view.telemetry.home.altitude_amsl_m),
                 morph_servo_channel: view.params.get(names::MORPH_SERVO_CH).unwrap_or(9.0),
-                cruise_airspeed_mps: view.params.get(names::ARSPD_CRUISE).unwrap_or(40.0),
+                cruise_airspeed_mps: view.params.get(names::AIRSPEED_CRUISE).unwrap_or(40.0),
                 first_seq: self.first_seq,
             };
             match item::from_raw(&raw, &ctx) {

@@ -406,7 +406,7 @@ fn speed(speed_type: f32, value: f32, params: &ParamTable) -> Action {
     if value == -1.0 {
         return Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None);
     }
-    let airspeed_mps = if value == -2.0 { params.get(names::ARSPD_CRUISE).unwrap_or(40.0) } else { f64::from(value) };
+    let airspeed_mps = if value == -2.0 { params.get(names::AIRSPEED_CRUISE).unwrap_or(40.0) } else { f64::from(value) };
     Action::Vehicle(VehicleCommand::SetAirspeed { airspeed_mps })
 }
 
@@ -516,6 +516,7 @@ mod tests {
                 max,
                 unit: "",
                 description: "",
+                counterpart: autopilot::vehicle::Counterpart::MorphsimOnly,
             });
         }
         let mut params = ParamTable::new(descriptors).unwrap();

@@ -18,7 +18,7 @@
 //!
 //! Files carry no vehicle parameters, so DO_SET_SERVO is read on channel
 //! [`DEFAULT_MORPH_SERVO_CH`] and DO_CHANGE_SPEED -2 is [`DEFAULT_CRUISE_MPS`]
-//! (the defaults of `MORPH_SERVO_CH` and `ARSPD_CRUISE`). Ranges are checked
+//! (the defaults of `MORPH_SERVO_CH` and `AIRSPEED_CRUISE`). Ranges are checked
 //! against the vehicle's limits with [`MissionFile::check`].
 
 use std::path::Path;
@@ -31,7 +31,7 @@ use crate::mission::{Mission, MissionLimits, MAX_ITEMS};
 
 /// DO_SET_SERVO channel of the morph in files (the default of `MORPH_SERVO_CH`).
 pub const DEFAULT_MORPH_SERVO_CH: f64 = 9.0;
-/// Airspeed of DO_CHANGE_SPEED -2 in files (the default of `ARSPD_CRUISE`), m/s.
+/// Airspeed of DO_CHANGE_SPEED -2 in files (the default of `AIRSPEED_CRUISE`), m/s.
 pub const DEFAULT_CRUISE_MPS: f64 = 40.0;
 /// MAV_FRAME_GLOBAL_TERRAIN_ALT, whose AMSL altitude `.plan` files also store.
 const FRAME_TERRAIN_ALT: u8 = 10;

@@ -108,7 +108,7 @@ pub struct ItemContext {
     pub home_altitude_m: Option<f64>,
     /// DO_SET_SERVO channel of the morph actuator (parameter `MORPH_SERVO_CH`).
     pub morph_servo_channel: f64,
-    /// Airspeed DO_CHANGE_SPEED -2 ("default speed") means (parameter `ARSPD_CRUISE`), m/s.
+    /// Airspeed DO_CHANGE_SPEED -2 ("default speed") means (parameter `AIRSPEED_CRUISE`), m/s.
     pub cruise_airspeed_mps: f64,
     /// Sequence number of the first mission item in the source's numbering: 1 where
     /// item 0 is home (ArduPilot, WPL files), else 0. DO_JUMP targets are shifted by it.

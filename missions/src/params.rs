@@ -74,15 +74,16 @@ mod tests {
 
     #[test]
     fn mavproxy_and_qgc_formats() {
-        let mavproxy = "# saved by MAVProxy\nARSPD_CRUISE     42.000000\nCTRL_TYPE,3\n\nFS_GCS_ENABLE 1 # RTL\n";
+        let mavproxy = "# saved by MAVProxy\nAIRSPEED_CRUISE     42.000000\nCTRL_TYPE,3\n\nFS_LONG_ACTN 1 # RTL\n";
         let e = parse(mavproxy).unwrap();
         assert_eq!(e.len(), 3);
-        assert_eq!((e[0].line, e[0].name.as_str(), e[0].value), (2, "ARSPD_CRUISE", 42.0));
+        assert_eq!((e[0].line, e[0].name.as_str(), e[0].value), (2, "AIRSPEED_CRUISE", 42.0));
         assert_eq!((e[1].name.as_str(), e[1].value), ("CTRL_TYPE", 3.0));
         assert_eq!((e[2].line, e[2].value), (5, 1.0));
-        let qgc = "# Onboard parameters for Vehicle 1\n#\n# Vehicle-Id Component-Id Name Value Type\n1\t1\tARSPD_CRUISE\t42\t9\n";
+        let qgc =
+            "# Onboard parameters for Vehicle 1\n#\n# Vehicle-Id Component-Id Name Value Type\n1\t1\tAIRSPEED_CRUISE\t42\t9\n";
         let e = parse(qgc).unwrap();
-        assert_eq!((e[0].line, e[0].name.as_str(), e[0].value), (4, "ARSPD_CRUISE", 42.0));
+        assert_eq!((e[0].line, e[0].name.as_str(), e[0].value), (4, "AIRSPEED_CRUISE", 42.0));
     }
 
     #[test]

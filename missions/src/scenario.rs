@@ -266,7 +266,7 @@ impl From<HomeLocation> for String {
 pub const ALWAYS_ON_CRITERIA: [&str; 5] = ["no_stall", "no_departure", "no_overspeed", "no_hard_landing", "stays_valid"];
 
 /// The envelope inline missions are checked against: the vehicle's default setpoint
-/// limits (ALT_MIN, ALT_MAX, ARSPD_MIN, ARSPD_MAX).
+/// limits (ALT_MIN, ALT_MAX, AIRSPEED_MIN, AIRSPEED_MAX).
 pub const SCENARIO_MISSION_LIMITS: MissionLimits =
     MissionLimits { altitude_min_m: 500.0, altitude_max_m: 8000.0, airspeed_min_mps: 25.0, airspeed_max_mps: 60.0 };
 

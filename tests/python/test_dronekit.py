@@ -31,21 +31,32 @@ def test_dronekit_wait_ready_is_armable_version_and_simple_goto(start_server):
             assert time.time() < deadline, vehicle.mode
             time.sleep(0.2)
         vehicle.airspeed = CIRCLE_AIRSPEED_MPS
-        start = vehicle.location.global_frame
-        lat, lon = offset(start.lat, start.lon, 2000.0, 2000.0)
+        # Positions with their simulation time: the judgement is on simulation time.
+        track = []
+        vehicle.add_message_listener(
+            "GLOBAL_POSITION_INT", lambda _v, _n, msg: track.append((msg.time_boot_ms / 1000.0, msg.lat * 1e-7, msg.lon * 1e-7))
+        )
+        while not track:
+            time.sleep(0.1)
+        start_s, start_lat, start_lon = track[-1]
+        lat, lon = offset(start_lat, start_lon, 2000.0, 2000.0)
         vehicle.simple_goto(LocationGlobalRelative(lat, lon, 5000.0 - vehicle.home_location.alt
                                                    if vehicle.home_location else 4512.0))
         radius = abs(vehicle.parameters["WP_LOITER_RAD"])
-        # Within 4 min of simulation time it is circling the point.
+        # Within 4 min of simulation time it is within WP_LOITER_RAD + 60 m of the point.
         wall_deadline = time.time() + 240.0 / float(GUIDED_SPEEDUP) * 4 + 30
+        arrived_s = None
         closest = math.inf
-        while time.time() < wall_deadline:
-            here = vehicle.location.global_frame
-            n, e = ne_from(lat, lon, here.lat, here.lon)
-            closest = min(closest, math.hypot(n, e))
-            if closest <= radius + MARGIN_M:
-                break
+        while time.time() < wall_deadline and arrived_s is None:
             time.sleep(0.2)
-        assert closest <= radius + MARGIN_M, f"closest {closest:.0f} m"
+            for t, here_lat, here_lon in list(track):
+                n, e = ne_from(lat, lon, here_lat, here_lon)
+                closest = min(closest, math.hypot(n, e))
+                if closest <= radius + MARGIN_M:
+                    arrived_s = t - start_s
+                    break
+            if track[-1][0] - start_s > 240.0:
+                break
+        assert arrived_s is not None and arrived_s <= 240.0, f"closest {closest:.0f} m, arrived {arrived_s}"
     finally:
         vehicle.close()

@@ -5,6 +5,7 @@ simulation time (judged on GLOBAL_POSITION_INT and its time_boot_ms)."""
 import asyncio
 import math
 import os
+import socket
 import sys
 import time
 from pathlib import Path
@@ -241,6 +242,40 @@ def test_mavsdk_goto_location_circles_the_point(start_server):
             mavsdk.destroy()
 
     lat, lon = asyncio.run(goto())
+    m = connect(server)
+    m.wait_heartbeat(timeout=2)
+    assert m.flightmode == "GUIDED"
+    assert_circled(fly_out(m, lat, lon))
+
+
+@pytest.mark.flight
+def test_mavsdk_grpc_goto_location_circles_the_point(start_server):
+    # The gRPC MAVSDK (`mavsdk<4`, most existing scripts; PyPI's mavsdk-grpc here),
+    # its mavsdk_server on a free port.
+    from mavsdk_grpc import System
+
+    server = start_server("--speedup", GUIDED_SPEEDUP)
+
+    async def goto():
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            grpc_port = s.getsockname()[1]
+        drone = System(port=grpc_port)
+        await drone.connect(system_address=f"udpin://127.0.0.1:{server.out_port}")
+        try:
+            async for state in drone.core.connection_state():
+                if state.is_connected:
+                    break
+            async for pos in drone.telemetry.position():
+                break
+            lat, lon = offset(pos.latitude_deg, pos.longitude_deg, 2400.0, 1800.0)
+            await drone.action.set_current_speed(CIRCLE_AIRSPEED_MPS)
+            await drone.action.goto_location(lat, lon, 5000.0, float("nan"))
+            return lat, lon
+        finally:
+            drone._stop_mavsdk_server()
+
+    lat, lon = asyncio.run(asyncio.wait_for(goto(), 60))
     m = connect(server)
     m.wait_heartbeat(timeout=2)
     assert m.flightmode == "GUIDED"

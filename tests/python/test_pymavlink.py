@@ -442,7 +442,7 @@ def test_morph_to_xi_1_holds_altitude_within_2m(start_server):
 
 def test_ground_link_loss_triggers_the_failsafe_and_recovery_is_reported(server):
     m = connect(server)
-    for name, value in [(b"FS_GCS_ENABLE", 1), (b"FS_GCS_TIMEOUT", 2)]:
+    for name, value in [(b"FS_GCS_ENABL", 1), (b"FS_LONG_ACTN", 1), (b"FS_LONG_TIMEOUT", 2)]:
         m.mav.param_set_send(1, 1, name, value, mav.MAV_PARAM_TYPE_REAL32)
         p = m.recv_match(type="PARAM_VALUE", blocking=True, timeout=3)
         assert p is not None and p.param_value == value
@@ -476,15 +476,15 @@ def test_refused_param_set_answers_old_value_range_text_and_param_error(server):
     protocol allows: PARAM_VALUE with the old value, a STATUSTEXT naming the range and
     PARAM_ERROR (VALUE_OUT_OF_RANGE) to the requester."""
     m = connect(server)
-    m.mav.param_set_send(1, 1, b"ARSPD_CRUISE", 500.0, mav.MAV_PARAM_TYPE_REAL32)
+    m.mav.param_set_send(1, 1, b"AIRSPEED_CRUISE", 500.0, mav.MAV_PARAM_TYPE_REAL32)
     got = {}
     deadline = time.time() + 3
     while time.time() < deadline and len(got) < 3:
         msg = m.recv_match(type=["PARAM_VALUE", "STATUSTEXT", "PARAM_ERROR"], blocking=True, timeout=0.5)
         if msg is not None and msg.get_type() not in got:
-            if msg.get_type() != "PARAM_VALUE" or msg.param_id == "ARSPD_CRUISE":
+            if msg.get_type() != "PARAM_VALUE" or msg.param_id == "AIRSPEED_CRUISE":
                 got[msg.get_type()] = msg
     assert got["PARAM_VALUE"].param_value == 40.0, "the old value"
     assert "outside [10, 80]" in got["STATUSTEXT"].text, got["STATUSTEXT"].text
     assert got["PARAM_ERROR"].error == mav.MAV_PARAM_ERROR_VALUE_OUT_OF_RANGE
-    assert got["PARAM_ERROR"].param_id == "ARSPD_CRUISE"
+    assert got["PARAM_ERROR"].param_id == "AIRSPEED_CRUISE"

@@ -47,7 +47,7 @@ def other_gcs(server):
 
 def test_only_the_named_gcs_keeps_the_failsafe_quiet(server):
     m = connect(server)
-    set_param(m, "FS_GCS_TIMEOUT", 1)
+    set_param(m, "FS_LONG_TIMEOUT", 1)
     set_param(m, "SYSID_MYGCS", 255)
     gcs_heartbeat(m)
     other = other_gcs(server)
@@ -60,7 +60,7 @@ def test_only_the_named_gcs_keeps_the_failsafe_quiet(server):
 
 def test_by_default_any_gcs_keeps_the_failsafe_quiet(server):
     m = connect(server)
-    set_param(m, "FS_GCS_TIMEOUT", 1)
+    set_param(m, "FS_LONG_TIMEOUT", 1)
     gcs_heartbeat(m)
     texts = heartbeats_from(other_gcs(server), m, 4)
     assert not any("GCS link lost" in t for t in texts), texts

@@ -538,6 +538,42 @@ async fn every_parameter_refuses_nan_inf_and_out_of_range_and_keeps_its_value() 
     assert!(failures.is_empty(), "{} of {checked} cases failed:\n{}", failures.len(), failures.join("\n"));
 }
 
+#[tokio::test]
+async fn old_and_unknown_parameter_names_are_named_in_a_statustext() {
+    let mut h = start().await;
+    // (name, what the first STATUSTEXT chunk says): morphsim's old names say the new one.
+    let mut cases: Vec<(String, String)> = autopilot::vehicle::names::RENAMED
+        .iter()
+        .map(|(old, _)| (old.to_string(), format!("PARAM_SET: {old} is now ")))
+        .collect();
+    cases.push(("NO_SUCH_PARAM".into(), "PARAM_SET: no parameter NO_SUCH_PARAM".into()));
+    let mut failures = Vec::new();
+    for (name, expected) in &cases {
+        h.drain().await;
+        let mut id = [0u8; 16];
+        id[..name.len()].copy_from_slice(name.as_bytes());
+        h.send_v2(&MavMessage::PARAM_SET(PARAM_SET_DATA {
+            param_value: 1.0,
+            target_system: 1,
+            target_component: 1,
+            param_id: id.into(),
+            param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+        }))
+        .await;
+        let text = h
+            .wait_for(Duration::from_secs(3), |f| match f.parse() {
+                Ok(MavMessage::STATUSTEXT(t)) => Some(t.text.to_str().unwrap_or("").to_owned()),
+                _ => None,
+            })
+            .await;
+        if !text.as_deref().is_some_and(|t| t.starts_with(expected.as_str())) {
+            failures.push(format!("{name}: STATUSTEXT {text:?}, expected {expected:?}"));
+        }
+    }
+    h.stop().await;
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 /// SYS_STATUS errors_comm as the vehicle reports it.
 async fn errors_comm(h: &Harness) -> u16 {
     h.wait_for(Duration::from_secs(3), |f| match f.parse() {

@@ -129,15 +129,20 @@ fn morph_param_and_injected_disturbance() {
 }
 
 #[test]
-fn ground_link_failsafe_follows_fs_gcs_enable() {
-    for (action, expected) in [(0.0, FlightMode::Guided), (1.0, FlightMode::Rtl), (2.0, FlightMode::Loiter)] {
+fn ground_link_failsafe_follows_fs_gcs_enabl_and_fs_long_actn() {
+    // (FS_GCS_ENABL, FS_LONG_ACTN) -> the mode after the loss, from GUIDED.
+    for ((enabled, action), expected) in
+        [((0.0, 1.0), FlightMode::Guided), ((1.0, 0.0), FlightMode::Guided), ((1.0, 1.0), FlightMode::Rtl)]
+    {
         let mut v = vehicle();
-        let fs = param(&v, names::FS_GCS_ENABLE);
-        assert_eq!(v.command(VehicleCommand::SetParam { index: fs, value: action }), CommandOutcome::Accepted);
+        let fs = param(&v, names::FS_GCS_ENABL);
+        assert_eq!(v.command(VehicleCommand::SetParam { index: fs, value: enabled }), CommandOutcome::Accepted);
+        let act = param(&v, names::FS_LONG_ACTN);
+        assert_eq!(v.command(VehicleCommand::SetParam { index: act, value: action }), CommandOutcome::Accepted);
         assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Guided)), CommandOutcome::Accepted);
         assert_eq!(v.command(VehicleCommand::GroundLink { lost: true }), CommandOutcome::Accepted);
         fly(&mut v, 0.1);
-        assert_eq!(v.telemetry().mode, expected, "FS_GCS_ENABLE = {action}");
+        assert_eq!(v.telemetry().mode, expected, "FS_GCS_ENABL {enabled}, FS_LONG_ACTN {action}");
         let mut notices = Vec::new();
         while let Some(n) = v.poll_notice() {
             notices.push(n.text);

@@ -38,17 +38,21 @@ impl Autopilot {
         }
     }
 
-    /// The ground-link failsafe (`FS_GCS_ENABLE`): on loss, continue, RTL or
-    /// LOITER, and say so; on recovery, say so and stay in the failsafe mode
-    /// (as ArduPilot does: the operator takes the aircraft back explicitly).
+    /// The GCS failsafe, as ArduPlane's long failsafe: with `FS_GCS_ENABL` on, a lost
+    /// link continues (`FS_LONG_ACTN` 0: every morphsim mode is an automatic one, which
+    /// ArduPlane continues) or returns (1), and says so; on recovery, say so and stay in
+    /// the failsafe mode (as ArduPilot does: the operator takes the aircraft back).
     pub(super) fn ground_link(&mut self, lost: bool, obs: &Observation) -> CommandOutcome {
         if !lost {
             self.notify(Severity::Notice, "GCS link regained".into());
             return CommandOutcome::Accepted;
         }
-        let action = match self.params.get(names::FS_GCS_ENABLE).unwrap_or(0.0) as u8 {
+        if self.params.get(names::FS_GCS_ENABL).unwrap_or(0.0) == 0.0 {
+            self.notify(Severity::Warning, "GCS link lost: no failsafe (FS_GCS_ENABL 0)".into());
+            return CommandOutcome::Accepted;
+        }
+        let action = match self.params.get(names::FS_LONG_ACTN).unwrap_or(0.0) as u8 {
             1 => Some(FlightMode::Rtl),
-            2 => Some(FlightMode::Loiter),
             _ => None,
         };
         match action {
@@ -61,7 +65,10 @@ impl Autopilot {
                 }
             }
             Some(_) => self.notify(Severity::Critical, "GCS link lost".into()),
-            None => self.notify(Severity::Warning, "GCS link lost: continuing (FS_GCS_ENABLE = 0)".into()),
+            None => self.notify(
+                Severity::Critical,
+                format!("GCS link lost: failsafe, continuing in {} (FS_LONG_ACTN 0)", self.mode.name()),
+            ),
         }
         CommandOutcome::Accepted
     }
@@ -121,7 +128,7 @@ impl Autopilot {
             }
             FlightMode::Rtl => {
                 self.rtl_home_reached = false;
-                let cruise = self.params.get(names::ARSPD_CRUISE).unwrap_or(40.0);
+                let cruise = self.params.get(names::AIRSPEED_CRUISE).unwrap_or(40.0);
                 let altitude = self.setpoints.target_altitude();
                 if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
                     return CommandOutcome::denied(format!("RTL refused: {e}"));
@@ -177,7 +184,7 @@ impl Autopilot {
             || name == "RMPC_DELTA"
             || name == names::ALT_MIN
             || name == names::ALT_MAX
-            || name == names::ARSPD_MAX
+            || name == names::AIRSPEED_MAX
         {
             let settings = match controller_settings(&trial) {
                 Ok(s) => s,

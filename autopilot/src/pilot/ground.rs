@@ -80,7 +80,10 @@ impl Autopilot {
         }
         let pitch_deg = pitch_deg.unwrap_or_else(|| self.params.get(names::TKOFF_LVL_PITCH).unwrap_or(12.0));
         let plan = TakeoffPlan {
-            throttle: self.params.get(names::TKOFF_THR_MAX).unwrap_or(100.0) / 100.0,
+            // 0: THR_MAX on ArduPlane, full throttle here (morphsim has no THR_MAX).
+            throttle: Some(self.params.get(names::TKOFF_THR_MAX).unwrap_or(0.0))
+                .filter(|pct| *pct > 0.0)
+                .map_or(1.0, |pct| pct / 100.0),
             rotate_speed_mps: self.params.get(names::TKOFF_ROTATE_SPD).unwrap_or(0.0),
             climb_pitch_rad: pitch_deg.to_radians(),
             target_altitude_amsl_m: target,
@@ -141,7 +144,7 @@ impl Autopilot {
         if let Err(e) = self.setpoints.set_altitude(&self.aircraft, target_m, obs.xi, self.xi_command) {
             self.notify(Severity::Warning, format!("Takeoff altitude refused: {e}"));
         }
-        let cruise = self.params.get(names::ARSPD_CRUISE).unwrap_or(40.0);
+        let cruise = self.params.get(names::AIRSPEED_CRUISE).unwrap_or(40.0);
         if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
             self.notify(Severity::Warning, format!("Takeoff: cruise airspeed refused: {e}"));
         }

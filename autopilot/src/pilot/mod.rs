@@ -17,7 +17,7 @@
 //!   A point farther than [`crate::vehicle::GUIDED_DISTANCE_MAX_M`] from home, not
 //!   finite, or at an altitude the envelope refuses is denied and nothing changes.
 //! - RTL: fly the leg to home at the current altitude and the cruise airspeed
-//!   `ARSPD_CRUISE`, then circle home (`WP_LOITER_RAD`).
+//!   `AIRSPEED_CRUISE`, then circle home (`WP_LOITER_RAD`).
 //! - AUTO: fly the loaded mission ([`crate::mission_exec`]); refused without one.
 //!   At the mission's end the aircraft circles where it ended ([`MissionEnd::Loiter`])
 //!   or, as ArduPlane, switches to RTL ([`MissionEnd::Rtl`], "Mission complete,
@@ -84,7 +84,7 @@
 //! The controller runs every `CTRL_TS` seconds on the LPV model fitted at the
 //! current reference; its output is held in between. Switching controllers
 //! (`CTRL_TYPE`), retuning them (`CTRL_*`, `RMPC_DELTA`, the limits `ALT_MIN`,
-//! `ALT_MAX`, `ARSPD_MAX`) and refitting the LPV model when the reference has
+//! `ALT_MAX`, `AIRSPEED_MAX`) and refitting the LPV model when the reference has
 //! moved ([`REFIT_AIRSPEED_MPS`], [`REFIT_ALTITUDE_M`]) build a new controller
 //! through [`crate::rebuild`]: inline at the request ([`Builds::Inline`], the
 //! default: replayable), or on the builder's thread while the current controller

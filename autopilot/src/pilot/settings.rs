@@ -38,21 +38,20 @@ pub(super) fn controller_settings(params: &ParamTable) -> Result<ControllerSetti
         (param(params, names::ALT_MIN)? - ALTITUDE_LIMIT_MARGIN_M).max(0.0),
         param(params, names::ALT_MAX)? + ALTITUDE_LIMIT_MARGIN_M,
     ];
-    s.limits.airspeed_mps[1] = s.limits.airspeed_mps[1].max(param(params, names::ARSPD_MAX)? + 5.0);
+    s.limits.airspeed_mps[1] = s.limits.airspeed_mps[1].max(param(params, names::AIRSPEED_MAX)? + 5.0);
     s.validate()?;
     Ok(s)
 }
 
 pub(super) fn setpoint_settings(params: &ParamTable) -> Result<SetpointSettings, AutopilotError> {
-    let climb = param(params, "CLMB_RATE_MAX")?;
     let s = SetpointSettings {
         altitude_min_m: param(params, names::ALT_MIN)?,
         altitude_max_m: param(params, names::ALT_MAX)?,
-        airspeed_min_mps: param(params, names::ARSPD_MIN)?,
-        airspeed_max_mps: param(params, names::ARSPD_MAX)?,
+        airspeed_min_mps: param(params, names::AIRSPEED_MIN)?,
+        airspeed_max_mps: param(params, names::AIRSPEED_MAX)?,
         stall_margin: param(params, "STALL_MARGIN")?,
-        climb_rate_max_mps: climb,
-        descent_rate_max_mps: climb,
+        climb_rate_max_mps: param(params, names::TECS_CLMB_MAX)?,
+        descent_rate_max_mps: param(params, names::TECS_SINK_MAX)?,
         acceleration_max_mps2: param(params, "ARSPD_RATE_MAX")?,
         ..SetpointSettings::default()
     };

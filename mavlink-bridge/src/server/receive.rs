@@ -134,15 +134,16 @@ impl Server<'_> {
                     return;
                 }
                 let name = m.param_id.to_str().unwrap_or("");
-                let index = self.vehicle.params.borrow().index_of(name);
+                let index = self.vehicle.params.borrow().lookup(name);
                 match index {
-                    Some(index) => {
+                    Ok(index) => {
                         let command = VehicleCommand::SetParam { index, value: f64::from(m.param_value) };
                         let responder = Responder::ParamValue { index, to: from, sysid, compid };
                         self.dispatch(Action::Vehicle(command), responder, from);
                     }
-                    None => {
-                        let text = format!("PARAM_SET: no parameter {name}");
+                    // An old name says the new one.
+                    Err(e) => {
+                        let text = format!("PARAM_SET: {e}");
                         self.statustext_to(Some(from), MavSeverity::MAV_SEVERITY_WARNING, &text);
                     }
                 }

@@ -148,7 +148,7 @@ impl Server<'_> {
     }
 
     pub(super) fn check_ground_link(&mut self, now: Instant) {
-        let timeout_s = self.vehicle.params.borrow().get(autopilot::vehicle::names::FS_GCS_TIMEOUT).unwrap_or(5.0);
+        let timeout_s = self.vehicle.params.borrow().get(autopilot::vehicle::names::FS_LONG_TIMEOUT).unwrap_or(5.0);
         if let Some(heard) = self.gcs_last_heard {
             if !self.gcs_lost && (now - heard).as_secs_f64() > timeout_s {
                 self.gcs_lost = true;
