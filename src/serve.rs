@@ -295,7 +295,11 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     if let Some(start) = args.start {
         setup.start = start;
     }
-    let mut vehicle = SimVehicle::new(setup).context("building the vehicle")?;
+    let mut vehicle = SimVehicle::new(setup).with_context(|| match &args.scenario {
+        // A scenario's [params] are checked here: name the file.
+        Some(path) => format!("{}: building the vehicle", path.display()),
+        None => "building the vehicle".to_owned(),
+    })?;
     if let Some(path) = &args.params {
         load_params(&mut vehicle, path, args.params_strict)?;
     }
