@@ -9,6 +9,7 @@ from mavsdk.asyncio.plugins.action import ActionAsync
 from mavsdk.asyncio.plugins.param import ParamAsync
 from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
 from mavsdk.plugins.action import ActionError
+from mavsdk.plugins.param import ParamError, ParamResult
 
 
 async def first_value(gen, timeout, pred=lambda x: True):
@@ -57,6 +58,14 @@ def test_mavsdk_connect_health_telemetry_arm_speed_params(server):
             await param.set_param_float("MORPH_RATE", 0.05)
             assert math.isclose(await param.get_param_float("MORPH_RATE"), 0.05, rel_tol=1e-6)
             assert await param.get_param_int("CTRL_TYPE") == 0
+            # Refusals come back at once as the parameter protocol's errors, not timeouts.
+            with pytest.raises(ParamError) as refused:
+                await param.set_param_float("AIRSPEED_CRUISE", 500.0)
+            assert refused.value.result == ParamResult.VALUE_OUT_OF_RANGE
+            with pytest.raises(ParamError) as refused:
+                await param.set_param_float("ARSPD_CRUISE", 42.0)
+            assert refused.value.result == ParamResult.DOES_NOT_EXIST
+            assert math.isclose(await param.get_param_float("AIRSPEED_CRUISE"), 40.0, rel_tol=1e-6)
 
             # Under the ArduPilot identity set_actuator is DO_SET_SERVO(index, value):
             # the morph servo (MORPH_SERVO_CH = 9) at 2000 us commands xi = 1.

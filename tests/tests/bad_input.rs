@@ -20,7 +20,7 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, TrackedSetpoints};
 use mavlink::dialects::ardupilotmega::{
-    MavCmd, MavFrame, MavMessage, MavParamType, PositionTargetTypemask, COMMAND_INT_DATA, PARAM_SET_DATA,
+    MavCmd, MavFrame, MavMessage, MavParamError, MavParamType, PositionTargetTypemask, COMMAND_INT_DATA, PARAM_SET_DATA,
     SET_POSITION_TARGET_GLOBAL_INT_DATA,
 };
 use mavlink::MAVLinkV2MessageRaw;
@@ -541,7 +541,8 @@ async fn every_parameter_refuses_nan_inf_and_out_of_range_and_keeps_its_value() 
 #[tokio::test]
 async fn old_and_unknown_parameter_names_are_named_in_a_statustext() {
     let mut h = start().await;
-    // (name, what the first STATUSTEXT chunk says): morphsim's old names say the new one.
+    // (name, what the first STATUSTEXT chunk says), and PARAM_ERROR DOES_NOT_EXIST: morphsim's
+    // old names say the new one.
     let mut cases: Vec<(String, String)> = autopilot::vehicle::names::RENAMED
         .iter()
         .map(|(old, _)| (old.to_string(), format!("PARAM_SET: {old} is now ")))
@@ -560,14 +561,22 @@ async fn old_and_unknown_parameter_names_are_named_in_a_statustext() {
             param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
         }))
         .await;
-        let text = h
+        let mut text = None;
+        let error = h
             .wait_for(Duration::from_secs(3), |f| match f.parse() {
-                Ok(MavMessage::STATUSTEXT(t)) => Some(t.text.to_str().unwrap_or("").to_owned()),
+                Ok(MavMessage::STATUSTEXT(t)) => {
+                    text.get_or_insert(t.text.to_str().unwrap_or("").to_owned());
+                    None
+                }
+                Ok(MavMessage::PARAM_ERROR(e)) => Some(e.error),
                 _ => None,
             })
             .await;
         if !text.as_deref().is_some_and(|t| t.starts_with(expected.as_str())) {
             failures.push(format!("{name}: STATUSTEXT {text:?}, expected {expected:?}"));
+        }
+        if error != Some(MavParamError::MAV_PARAM_ERROR_DOES_NOT_EXIST) {
+            failures.push(format!("{name}: PARAM_ERROR {error:?}, expected DOES_NOT_EXIST"));
         }
     }
     h.stop().await;

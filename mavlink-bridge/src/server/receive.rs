@@ -141,10 +141,19 @@ impl Server<'_> {
                         let responder = Responder::ParamValue { index, to: from, sysid, compid };
                         self.dispatch(Action::Vehicle(command), responder, from);
                     }
-                    // An old name says the new one.
+                    // An old name says the new one; PARAM_ERROR for the clients that read it
+                    // (ArduPlane answers an unknown name with nothing, which clients time out on).
                     Err(e) => {
                         let text = format!("PARAM_SET: {e}");
                         self.statustext_to(Some(from), MavSeverity::MAV_SEVERITY_WARNING, &text);
+                        let msg = MavMessage::PARAM_ERROR(PARAM_ERROR_DATA {
+                            param_index: -1,
+                            target_system: sysid,
+                            target_component: compid,
+                            param_id: m.param_id,
+                            error: MavParamError::MAV_PARAM_ERROR_DOES_NOT_EXIST,
+                        });
+                        self.send_to(from, &msg);
                     }
                 }
             }
