@@ -126,8 +126,7 @@ fn feed(datagram: &[u8]) -> Result<usize, TestCaseError> {
 fn corpus() -> Vec<Vec<u8>> {
     let long = |cmd, p| common::command(cmd, p, 0);
     let mut id = [0u8; 16];
-    id[..8].copy_from_slice(b"ARSPD_CR");
-    id[8..12].copy_from_slice(b"UISE");
+    id[..15].copy_from_slice(b"AIRSPEED_CRUISE");
     let messages = vec![
         long(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
         long(MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE, [5100.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
