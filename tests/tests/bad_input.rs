@@ -23,8 +23,9 @@ use std::time::Duration;
 
 use autopilot::vehicle::{FlightMode, TrackedSetpoints};
 use mavlink::dialects::ardupilotmega::{
-    MavCmd, MavFrame, MavMessage, MavMissionResult, MavMissionType, MavParamType, PositionTargetTypemask, COMMAND_INT_DATA,
-    MISSION_COUNT_DATA, MISSION_ITEM_INT_DATA, MISSION_REQUEST_LIST_DATA, PARAM_SET_DATA, SET_HOME_POSITION_DATA,
+    MavCmd, MavFrame, MavMessage, MavMissionResult, MavMissionType, MavParamError, MavParamType, PositionTargetTypemask,
+    COMMAND_INT_DATA, MISSION_COUNT_DATA, MISSION_ITEM_INT_DATA, MISSION_REQUEST_LIST_DATA, PARAM_SET_DATA,
+    SET_HOME_POSITION_DATA,
     SET_POSITION_TARGET_GLOBAL_INT_DATA,
 };
 use mavlink::MAVLinkV2MessageRaw;
@@ -548,6 +549,51 @@ async fn every_parameter_refuses_nan_inf_and_out_of_range_and_keeps_its_value() 
     assert!(failures.is_empty(), "{} of {checked} cases failed:\n{}", failures.len(), failures.join("\n"));
 }
 
+#[tokio::test]
+async fn old_and_unknown_parameter_names_are_named_in_a_statustext() {
+    let mut h = start().await;
+    // (name, what the first STATUSTEXT chunk says), and PARAM_ERROR DOES_NOT_EXIST: morphsim's
+    // old names say the new one.
+    let mut cases: Vec<(String, String)> = autopilot::vehicle::names::RENAMED
+        .iter()
+        .map(|(old, _)| (old.to_string(), format!("PARAM_SET: {old} is now ")))
+        .collect();
+    cases.push(("NO_SUCH_PARAM".into(), "PARAM_SET: no parameter NO_SUCH_PARAM".into()));
+    let mut failures = Vec::new();
+    for (name, expected) in &cases {
+        h.drain().await;
+        let mut id = [0u8; 16];
+        id[..name.len()].copy_from_slice(name.as_bytes());
+        h.send_v2(&MavMessage::PARAM_SET(PARAM_SET_DATA {
+            param_value: 1.0,
+            target_system: 1,
+            target_component: 1,
+            param_id: id.into(),
+            param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+        }))
+        .await;
+        let mut text = None;
+        let error = h
+            .wait_for(Duration::from_secs(3), |f| match f.parse() {
+                Ok(MavMessage::STATUSTEXT(t)) => {
+                    text.get_or_insert(t.text.to_str().unwrap_or("").to_owned());
+                    None
+                }
+                Ok(MavMessage::PARAM_ERROR(e)) => Some(e.error),
+                _ => None,
+            })
+            .await;
+        if !text.as_deref().is_some_and(|t| t.starts_with(expected.as_str())) {
+            failures.push(format!("{name}: STATUSTEXT {text:?}, expected {expected:?}"));
+        }
+        if error != Some(MavParamError::MAV_PARAM_ERROR_DOES_NOT_EXIST) {
+            failures.push(format!("{name}: PARAM_ERROR {error:?}, expected DOES_NOT_EXIST"));
+        }
+    }
+    h.stop().await;
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
 /// SYS_STATUS errors_comm as the vehicle reports it.
 async fn errors_comm(h: &Harness) -> u16 {
     h.wait_for(Duration::from_secs(3), |f| match f.parse() {
@@ -721,6 +767,9 @@ async fn fence_and_rally_refusals_name_the_item() {
     let count =
         h.wait_msg(Duration::from_secs(3), |m| if let MavMessage::MISSION_COUNT(c) = m { Some(c.count) } else { None }).await;
     assert_eq!(count, Some(4));
+    h.stop().await;
+}
+
 /// A home off the globe, as COMMAND_INT DO_SET_HOME and as SET_HOME_POSITION: DENIED
 /// (the message has no ACK) with a STATUSTEXT naming the coordinate; home stays.
 #[tokio::test]

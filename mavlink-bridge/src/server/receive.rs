@@ -138,16 +138,26 @@ impl Server<'_> {
                     return;
                 }
                 let name = m.param_id.to_str().unwrap_or("");
-                let index = self.vehicle.params.borrow().index_of(name);
+                let index = self.vehicle.params.borrow().lookup(name);
                 match index {
-                    Some(index) => {
+                    Ok(index) => {
                         let command = VehicleCommand::SetParam { index, value: f64::from(m.param_value) };
                         let responder = Responder::ParamValue { index, to: from, sysid, compid };
                         self.dispatch(Action::Vehicle(command), responder, from);
                     }
-                    None => {
-                        let text = format!("PARAM_SET: no parameter {name}");
+                    // An old name says the new one; PARAM_ERROR for the clients that read it
+                    // (ArduPlane answers an unknown name with nothing, which clients time out on).
+                    Err(e) => {
+                        let text = format!("PARAM_SET: {e}");
                         self.statustext_to(Some(from), MavSeverity::MAV_SEVERITY_WARNING, &text);
+                        let msg = MavMessage::PARAM_ERROR(PARAM_ERROR_DATA {
+                            param_index: -1,
+                            target_system: sysid,
+                            target_component: compid,
+                            param_id: m.param_id,
+                            error: MavParamError::MAV_PARAM_ERROR_DOES_NOT_EXIST,
+                        });
+                        self.send_to(from, &msg);
                     }
                 }
             }
