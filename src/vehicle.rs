@@ -555,6 +555,8 @@ impl Vehicle for SimVehicle {
             xi_cmd: self.autopilot.xi_command(),
             elevator_rad: c.elevator,
             throttle: c.throttle,
+            bank_command_rad: self.world.plant().bank_command(),
+            rc_pulse_us: self.autopilot.rc_pulses(self.world.time_s()),
             mode: self.autopilot.mode(),
             armed: self.autopilot.armed(),
             in_air: !self.world.on_ground(),

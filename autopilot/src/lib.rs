@@ -14,6 +14,8 @@
 //!   targets, actions and reached events.
 //! - [`pilot`]: the autopilot: flight modes, setpoints, morph command and
 //!   the controller in the loop, driven by commands and parameters.
+//! - [`rc`]: RC input from a ground station: override pulses, their
+//!   lifetime, the sticks on ArduPlane's channel map.
 //! - [`rebuild`]: controller builds (kind, settings, LPV refit) inline or on a
 //!   worker thread, swapped into the loop when done.
 //! - [`setpoint`]: altitude and airspeed targets, checked against the
@@ -26,6 +28,7 @@ pub mod energy;
 pub mod guidance;
 pub mod mission_exec;
 pub mod pilot;
+pub mod rc;
 pub mod rebuild;
 pub mod servo;
 pub mod setpoint;

@@ -42,9 +42,19 @@ pub enum FlightMode {
     /// Fly the loaded mission; at its end circle where it ended, or RTL
     /// ([`MissionEnd`]).
     Auto,
-    /// No autopilot: the surfaces follow the sticks (neutral elevator, idle throttle
-    /// without RC input); the ground-start mode, as ArduPlane boots. Only on the ground.
+    /// No autopilot: the surfaces follow the sticks (RC input, [`crate::rc`]): the
+    /// roll stick commands a roll rate, the pitch stick the elevator, the throttle
+    /// stick the throttle. The ground-start mode, as ArduPlane boots; in the air only
+    /// with live RC input.
     Manual,
+    /// ArduPlane STABILIZE: wings and pitch levelled with the sticks centred, the
+    /// sticks added to the surfaces; throttle from the stick. In the air only with
+    /// live RC input.
+    Stabilize,
+    /// ArduPlane FBWA: the roll and pitch sticks command bank and pitch angles
+    /// within `ROLL_LIMIT_DEG` and `PTCH_LIM_MIN_DEG`..`PTCH_LIM_MAX_DEG`; throttle
+    /// from the stick. In the air only with live RC input.
+    Fbwa,
     /// Take off (ArduPlane TAKEOFF): ground roll at `TKOFF_THR_MAX`, rotation at
     /// `TKOFF_ROTATE_SPD`, climb-out at `TKOFF_LVL_PITCH` to `TKOFF_ALT`, then circle there.
     Takeoff,
@@ -52,7 +62,7 @@ pub enum FlightMode {
 
 impl FlightMode {
     /// Every mode, in a stable order (for listings and tests).
-    pub const ALL: [FlightMode; 8] = [
+    pub const ALL: [FlightMode; 10] = [
         FlightMode::Fbwb,
         FlightMode::Cruise,
         FlightMode::Guided,
@@ -60,6 +70,8 @@ impl FlightMode {
         FlightMode::Rtl,
         FlightMode::Auto,
         FlightMode::Manual,
+        FlightMode::Stabilize,
+        FlightMode::Fbwa,
         FlightMode::Takeoff,
     ];
 
@@ -73,6 +85,8 @@ impl FlightMode {
             FlightMode::Rtl => "RTL",
             FlightMode::Auto => "AUTO",
             FlightMode::Manual => "MANUAL",
+            FlightMode::Stabilize => "STABILIZE",
+            FlightMode::Fbwa => "FBWA",
             FlightMode::Takeoff => "TAKEOFF",
         }
     }
@@ -86,13 +100,18 @@ impl FlightMode {
     /// ArduPlane takes DO_CHANGE_ALTITUDE/SPEED in its automatic modes; we accept them
     /// in GUIDED and in the hold modes (where they replace the held value).
     pub fn accepts_setpoints(self) -> bool {
-        !matches!(self, FlightMode::Rtl | FlightMode::Auto | FlightMode::Manual | FlightMode::Takeoff)
+        !matches!(self, FlightMode::Rtl | FlightMode::Auto | FlightMode::Takeoff) && !self.is_manual()
+    }
+
+    /// Modes flown by the pilot's sticks (RC input): MANUAL, STABILIZE, FBWA.
+    pub fn is_manual(self) -> bool {
+        matches!(self, FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa)
     }
 
     /// Modes that may be entered with the wheels on the runway (the others fly a
     /// controller that needs the aircraft in the air).
     pub fn allowed_on_ground(self) -> bool {
-        matches!(self, FlightMode::Manual | FlightMode::Takeoff)
+        self.is_manual() || self == FlightMode::Takeoff
     }
 }
 
@@ -139,6 +158,8 @@ pub enum VehicleCommand {
     /// Fly to a point in GUIDED and circle it (DO_REPOSITION, SET_POSITION_TARGET_GLOBAL_INT,
     /// the guided MISSION_ITEM). Refused outside GUIDED unless `enter_guided`.
     FlyTo(GuidedTarget),
+    /// RC input from a ground station (RC_CHANNELS_OVERRIDE, MANUAL_CONTROL).
+    RcOverride(crate::rc::RcOverride),
 }
 
 /// What AUTO does after the mission's last item.
@@ -363,6 +384,10 @@ pub struct VehicleTelemetry {
     pub elevator_rad: f64,
     /// Throttle in [0, 1].
     pub throttle: f64,
+    /// Bank command the roll loop follows, rad (the aileron channel's output).
+    pub bank_command_rad: f64,
+    /// Live RC override per channel 1..8, us (0: none).
+    pub rc_pulse_us: [u16; crate::rc::RC_CHANNELS],
     /// Current flight mode.
     pub mode: FlightMode,
     /// Motor armed.
@@ -441,6 +466,8 @@ impl VehicleTelemetry {
             xi_cmd: 0.0,
             elevator_rad: -0.2687,
             throttle: 0.55,
+            bank_command_rad: 0.0,
+            rc_pulse_us: [0; crate::rc::RC_CHANNELS],
             mode: FlightMode::Cruise,
             armed: true,
             in_air: true,
@@ -753,8 +780,14 @@ pub mod names {
     /// System id of the ground station whose heartbeats keep the ground-link failsafe
     /// quiet (0: any ground station).
     pub const SYSID_MYGCS: &str = "SYSID_MYGCS";
-    /// Bank limit of the lateral guidance, deg.
+    /// Bank limit of the lateral guidance and of FBWA, deg.
     pub const ROLL_LIMIT_DEG: &str = "ROLL_LIMIT_DEG";
+    /// FBWA's pitch limits, deg (ArduPlane's names).
+    pub const PTCH_LIM_MAX_DEG: &str = "PTCH_LIM_MAX_DEG";
+    pub const PTCH_LIM_MIN_DEG: &str = "PTCH_LIM_MIN_DEG";
+    /// How long an RC override stays in force after it was last sent, s of
+    /// simulated time (0: overrides off, -1: no timeout), as ArduPilot.
+    pub const RC_OVERRIDE_TIME: &str = "RC_OVERRIDE_TIME";
     /// TAKEOFF mode's target altitude above home, m.
     pub const TKOFF_ALT: &str = "TKOFF_ALT";
     /// Throttle of the takeoff roll and climb-out, %.
@@ -864,7 +897,11 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p("CLMB_RATE_MAX", Float, 2.5, 0.1, 10.0, "m/s", "Reference climb and descent rate limit"),
         p("ARSPD_RATE_MAX", Float, 0.3, 0.05, 5.0, "m/s/s", "Reference airspeed rate limit"),
         // Lateral guidance and missions (ArduPlane names; ROLL_LIMIT_DEG is in degrees, as there).
-        p(names::ROLL_LIMIT_DEG, Float, 45.0, 5.0, 75.0, "deg", "Bank limit of lateral guidance (also capped by the stall margin)"),
+        p(names::ROLL_LIMIT_DEG, Float, 45.0, 5.0, 75.0, "deg", "Bank limit of lateral guidance and FBWA (also capped by the stall margin)"),
+        // Manual flying (ArduPlane names, units and defaults).
+        p(names::PTCH_LIM_MAX_DEG, Float, 20.0, 0.0, 90.0, "deg", "FBWA's pitch at full back stick"),
+        p(names::PTCH_LIM_MIN_DEG, Float, -25.0, -90.0, 0.0, "deg", "FBWA's pitch at full forward stick"),
+        p(names::RC_OVERRIDE_TIME, Float, 3.0, -1.0, 120.0, "s", "RC override lifetime after the last one (0: overrides off, -1: no timeout)"),
         p(names::NAVL1_PERIOD, Float, 20.0, 1.0, 60.0, "s", "L1 guidance period"),
         p(names::NAVL1_DAMPING, Float, 0.75, 0.6, 1.0, "", "L1 guidance damping ratio"),
         p(names::WP_RADIUS, Float, 90.0, 1.0, 10000.0, "m", "Waypoint acceptance radius when an item gives 0"),

@@ -69,6 +69,8 @@ pub fn custom_mode(mode: FlightMode) -> u32 {
         FlightMode::Rtl => PlaneMode::PLANE_MODE_RTL,
         FlightMode::Auto => PlaneMode::PLANE_MODE_AUTO,
         FlightMode::Manual => PlaneMode::PLANE_MODE_MANUAL,
+        FlightMode::Stabilize => PlaneMode::PLANE_MODE_STABILIZE,
+        FlightMode::Fbwa => PlaneMode::PLANE_MODE_FLY_BY_WIRE_A,
         FlightMode::Takeoff => PlaneMode::PLANE_MODE_TAKEOFF,
     };
     m as u32
@@ -79,7 +81,7 @@ pub fn custom_mode(mode: FlightMode) -> u32 {
 pub enum ModeRequest {
     /// A mode the vehicle has.
     Known(FlightMode),
-    /// An ArduPlane mode the simulator does not fly (MANUAL, FBWA, ...), by name.
+    /// An ArduPlane mode the simulator does not fly (ACRO, CIRCLE, ...), by name.
     NotAvailable(&'static str),
     /// Not an ArduPlane mode number at all.
     Invalid,
@@ -99,6 +101,8 @@ pub fn mode_from_custom(custom: u32) -> ModeRequest {
         P::PLANE_MODE_RTL => FlightMode::Rtl,
         P::PLANE_MODE_AUTO => FlightMode::Auto,
         P::PLANE_MODE_MANUAL => FlightMode::Manual,
+        P::PLANE_MODE_STABILIZE => FlightMode::Stabilize,
+        P::PLANE_MODE_FLY_BY_WIRE_A => FlightMode::Fbwa,
         P::PLANE_MODE_TAKEOFF => FlightMode::Takeoff,
         other => return ModeRequest::NotAvailable(plane_mode_name(other)),
     };
@@ -179,8 +183,11 @@ pub fn base_mode(mode: FlightMode, armed: bool) -> MavModeFlag {
         FlightMode::Auto | FlightMode::Rtl | FlightMode::Loiter | FlightMode::Takeoff => {
             flags |= MavModeFlag::MAV_MODE_FLAG_GUIDED_ENABLED | MavModeFlag::MAV_MODE_FLAG_AUTO_ENABLED;
         }
-        // ArduPlane's MANUAL: base_mode 81 = custom, stabilise and manual input.
-        FlightMode::Manual => flags |= MavModeFlag::MAV_MODE_FLAG_MANUAL_INPUT_ENABLED,
+        // ArduPlane's MANUAL: base_mode 81 = custom, stabilise and manual input; the
+        // sticks fly STABILIZE and FBWA too.
+        FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => {
+            flags |= MavModeFlag::MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
+        }
         FlightMode::Fbwb | FlightMode::Cruise => {}
     }
     flags
@@ -207,7 +214,12 @@ mod tests {
         assert_eq!(mode_from_custom(0), ModeRequest::Known(FlightMode::Manual));
         assert_eq!(mode_from_custom(13), ModeRequest::Known(FlightMode::Takeoff));
         assert_eq!(base_mode(FlightMode::Manual, false).bits(), 81, "ArduPlane's MANUAL after boot");
-        assert_eq!(mode_from_custom(5), ModeRequest::NotAvailable("FBWA"));
+        assert_eq!(mode_from_custom(2), ModeRequest::Known(FlightMode::Stabilize));
+        assert_eq!(mode_from_custom(5), ModeRequest::Known(FlightMode::Fbwa));
+        assert_eq!(custom_mode(FlightMode::Fbwa), 5);
+        assert_eq!(custom_mode(FlightMode::Stabilize), 2);
+        assert_eq!(base_mode(FlightMode::Fbwa, false).bits(), 81);
+        assert_eq!(mode_from_custom(4), ModeRequest::NotAvailable("ACRO"));
         assert_eq!(mode_from_custom(9), ModeRequest::Invalid);
         assert_eq!(mode_from_custom(u32::MAX), ModeRequest::Invalid);
     }

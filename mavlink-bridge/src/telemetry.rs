@@ -17,7 +17,7 @@ use mavlink::dialects::ardupilotmega::{
     MavSysStatusSensor, MavType, MavVtolState, MissionState, PositionTargetTypemask, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA,
     ATTITUDE_DATA, AUTOPILOT_VERSION_DATA, EKF_STATUS_REPORT_DATA, EXTENDED_SYS_STATE_DATA, GLOBAL_POSITION_INT_DATA,
     GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA, MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA,
-    NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA,
+    NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, RC_CHANNELS_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA,
     VFR_HUD_DATA,
 };
 
@@ -37,6 +37,8 @@ pub const ATTITUDE_ID: u32 = 30;
 pub const GLOBAL_POSITION_INT_ID: u32 = 33;
 /// SERVO_OUTPUT_RAW.
 pub const SERVO_OUTPUT_RAW_ID: u32 = 36;
+/// RC_CHANNELS.
+pub const RC_CHANNELS_ID: u32 = 65;
 /// MISSION_CURRENT.
 pub const MISSION_CURRENT_ID: u32 = 42;
 /// NAV_CONTROLLER_OUTPUT (setpoint errors: how a GCS sees the tracked setpoints).
@@ -77,7 +79,7 @@ const fn spec(id: u32, default_hz: f64, group: MavDataStream) -> StreamSpec {
 }
 
 /// Every streamed message, in a fixed order (the index is the stream's slot).
-pub const STREAMS: [StreamSpec; 18] = [
+pub const STREAMS: [StreamSpec; 19] = [
     spec(HEARTBEAT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_ALL),
     spec(SYS_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(SYSTEM_TIME_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
@@ -85,6 +87,7 @@ pub const STREAMS: [StreamSpec; 18] = [
     spec(ATTITUDE_ID, 10.0, MavDataStream::MAV_DATA_STREAM_EXTRA1),
     spec(GLOBAL_POSITION_INT_ID, 5.0, MavDataStream::MAV_DATA_STREAM_POSITION),
     spec(SERVO_OUTPUT_RAW_ID, 2.0, MavDataStream::MAV_DATA_STREAM_RC_CHANNELS),
+    spec(RC_CHANNELS_ID, 2.0, MavDataStream::MAV_DATA_STREAM_RC_CHANNELS),
     spec(MISSION_CURRENT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(VFR_HUD_ID, 5.0, MavDataStream::MAV_DATA_STREAM_EXTRA2),
     spec(NAV_CONTROLLER_OUTPUT_ID, 2.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
@@ -190,6 +193,9 @@ fn pwm_signed(x: f64) -> u16 {
 fn pwm_unit(x: f64) -> u16 {
     (1000.0 + 1000.0 * finite(x).clamp(0.0, 1.0)).round() as u16
 }
+
+/// Bank command that maps to full aileron PWM deflection, rad (the airframe's largest).
+const BANK_FULL_RAD: f64 = 75.0 * std::f64::consts::PI / 180.0;
 
 /// Elevator travel that maps to full PWM deflection, rad (the paper's +-40 deg box).
 const ELEVATOR_FULL_RAD: f64 = 40.0 * std::f64::consts::PI / 180.0;
@@ -352,12 +358,32 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             // MORPH_SERVO_CH (9 by default).
             send(&MavMessage::SERVO_OUTPUT_RAW(SERVO_OUTPUT_RAW_DATA {
                 time_usec: time_usec(t) as u32,
-                servo1_raw: 1500,
+                // The aileron channel carries the bank command (the plant's roll loop).
+                servo1_raw: pwm_signed(t.bank_command_rad / BANK_FULL_RAD),
                 servo2_raw: pwm_signed(t.elevator_rad / ELEVATOR_FULL_RAD),
                 servo3_raw: pwm_unit(t.throttle),
                 servo4_raw: 1500,
                 servo9_raw: pwm_unit(t.xi),
                 ..SERVO_OUTPUT_RAW_DATA::DEFAULT
+            }))
+        }
+        RC_CHANNELS_ID => {
+            // The overrides in force (0: none), as ArduPilot reports its RC input.
+            let c = t.rc_pulse_us;
+            send(&MavMessage::RC_CHANNELS(RC_CHANNELS_DATA {
+                time_boot_ms: time_boot_ms(t),
+                chan1_raw: c[0],
+                chan2_raw: c[1],
+                chan3_raw: c[2],
+                chan4_raw: c[3],
+                chan5_raw: c[4],
+                chan6_raw: c[5],
+                chan7_raw: c[6],
+                chan8_raw: c[7],
+                chancount: if c.iter().any(|&v| v != 0) { c.len() as u8 } else { 0 },
+                // MAVLink: 255 invalid or unknown.
+                rssi: u8::MAX,
+                ..RC_CHANNELS_DATA::DEFAULT
             }))
         }
         MISSION_CURRENT_ID => send(&mission_current(t, ctx.identity)),

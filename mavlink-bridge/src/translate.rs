@@ -553,11 +553,14 @@ mod tests {
     fn modes_and_unknown() {
         let guided = run(cmd(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 15.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
         assert_eq!(guided, Action::Vehicle(VehicleCommand::SetMode(FlightMode::Guided)));
-        // MANUAL is the vehicle's to refuse in flight; FBWA is not flown at all.
+        // The manual modes are the vehicle's to refuse in flight (without RC input);
+        // ACRO is not flown at all.
         let manual = run(cmd(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
         assert_eq!(manual, Action::Vehicle(VehicleCommand::SetMode(FlightMode::Manual)));
         let fbwa = run(cmd(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
-        assert!(matches!(fbwa, Action::Reply(MavResult::MAV_RESULT_DENIED, _)));
+        assert_eq!(fbwa, Action::Vehicle(VehicleCommand::SetMode(FlightMode::Fbwa)));
+        let acro = run(cmd(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 4.0, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        assert!(matches!(acro, Action::Reply(MavResult::MAV_RESULT_DENIED, _)));
         let mut unknown = cmd(MavCmd::MAV_CMD_DO_SET_MODE, [0.0; 7]);
         unknown.command = 65000;
         assert_eq!(run(unknown), Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None));

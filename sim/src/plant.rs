@@ -169,6 +169,11 @@ impl Plant {
         self.actuators.xi
     }
 
+    /// The bank command the roll loop follows, rad.
+    pub fn bank_command(&self) -> f64 {
+        self.actuators.bank_command
+    }
+
     pub fn time_s(&self) -> f64 {
         self.time_s
     }

@@ -35,6 +35,7 @@ impl Autopilot {
             VehicleCommand::ClearMission => self.set_mission(Mission::default()),
             VehicleCommand::SetCurrentItem(seq) => self.set_current_item(seq),
             VehicleCommand::FlyTo(target) => self.fly_to(&target, obs),
+            VehicleCommand::RcOverride(o) => self.rc_override(&o, obs),
         }
     }
 
@@ -104,11 +105,14 @@ impl Autopilot {
         if obs.on_ground && !mode.allowed_on_ground() {
             return CommandOutcome::denied(format!("{mode} refused: on the ground; take off in TAKEOFF mode"));
         }
-        if mode == FlightMode::Manual && !obs.on_ground {
-            return CommandOutcome::denied("MANUAL refused in flight: no RC input");
+        if let Err(refused) = self.manual_entry(mode, obs) {
+            return refused;
         }
         if mode == FlightMode::Takeoff {
             return self.enter_takeoff(None, obs);
+        }
+        if !mode.is_manual() {
+            self.leave_manual(obs);
         }
         self.takeoff = None;
         self.mode_anchor = Ne::new(obs.state.north, obs.state.east);

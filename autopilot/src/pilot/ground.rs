@@ -1,5 +1,4 @@
-//! On the ground and leaving it: arming as ArduPlane does it, MANUAL (idle
-//! without RC input), and TAKEOFF mode flying the takeoff law
+//! On the ground and leaving it: arming as ArduPlane does it, and TAKEOFF mode flying the takeoff law
 //! ([`crate::takeoff`]) until the takeoff altitude, where the longitudinal
 //! controller takes over from the state the climb reached and circles.
 
@@ -110,11 +109,10 @@ impl Autopilot {
     }
 
     /// The step's command while the autopilot is not flying its controller: idle
-    /// when disarmed or in MANUAL, the takeoff law while TAKEOFF climbs out. None
-    /// when the controller flies.
+    /// when disarmed, the takeoff law while TAKEOFF climbs out. None otherwise.
     pub(super) fn ground_step(&mut self, obs: &Observation) -> Option<PilotOutput> {
         let idle = ActuatorCommand { elevator: 0.0, throttle: 0.0, xi: self.xi_command, bank: 0.0 };
-        if !self.armed || self.mode == FlightMode::Manual {
+        if !self.armed {
             self.held = idle;
             self.guidance = None;
             return Some(PilotOutput { command: idle, ran_controller: false, status: self.status });

@@ -18,6 +18,7 @@
 //!   finite, or at an altitude the envelope refuses is denied and nothing changes.
 //! - RTL: fly the leg to home at the current altitude and the cruise airspeed
 //!   `ARSPD_CRUISE`, then circle home (`WP_LOITER_RAD`).
+//! - MANUAL, STABILIZE, FBWA: flown from the RC sticks ([`manual`]).
 //! - AUTO: fly the loaded mission ([`crate::mission_exec`]); refused without one.
 //!   At the mission's end the aircraft circles where it ended ([`MissionEnd::Loiter`])
 //!   or, as ArduPlane, switches to RTL ([`MissionEnd::Rtl`], "Mission complete,
@@ -122,11 +123,13 @@ use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
 mod builds;
 mod commands;
 mod ground;
+mod manual;
 mod navigation;
 mod protection;
 mod settings;
 
 use builds::{Change, PendingBuild};
+pub use manual::{fbwa_pitch_rad, MANUAL_ROLL_RATE_RAD_S, RC_FAILSAFE_S, STABILIZE_LEVEL_TIME_S};
 use navigation::{nav_state, GuidedCircle};
 use settings::{controller_settings, param, setpoint_settings};
 
@@ -280,6 +283,14 @@ pub struct Autopilot {
     armed: bool,
     /// TAKEOFF mode's climb-out, until the controller takes over.
     takeoff: Option<ground::TakeoffRun>,
+    /// RC overrides from the ground stations.
+    rc: crate::rc::RcInput,
+    /// An out-of-range override has been announced.
+    rc_range_reported: bool,
+    /// Time in a manual mode in the air without RC input, s.
+    rc_lost_s: f64,
+    /// The elevator at centred stick in MANUAL, rad: the start trim's.
+    elevator_trim_rad: f64,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -352,6 +363,10 @@ impl Autopilot {
             outcomes: VecDeque::new(),
             armed: true,
             takeoff: None,
+            rc: crate::rc::RcInput::default(),
+            rc_range_reported: false,
+            rc_lost_s: 0.0,
+            elevator_trim_rad: initial.controls.elevator,
         };
         pilot.sync_xi_param();
         if let Some(why) = fell_back {
@@ -519,6 +534,9 @@ impl Autopilot {
             self.elevator_watch = crate::servo::ElevatorMonitor::new(&self.aircraft, obs.elevator_applied);
             self.tick += 1;
             return out;
+        }
+        if self.mode.is_manual() {
+            return self.manual_step(obs, dt);
         }
         self.watch_engine(obs, dt);
         self.watch_elevator(obs, dt);

@@ -183,7 +183,7 @@ impl Autopilot {
         let min_radius = 1.1 * guidance::min_turn_radius(obs.state.airspeed, bank_limit.max(5f64.to_radians()));
         let nav = nav_state(&obs.state);
         match self.mode {
-            FlightMode::Manual => None,
+            FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => None,
             // Wings level during the climb-out; then circle where it ended.
             FlightMode::Takeoff if self.takeoff.is_some() => None,
             FlightMode::Takeoff | FlightMode::Loiter => Some(NavTarget::circle(self.mode_anchor, loiter_radius, min_radius)),

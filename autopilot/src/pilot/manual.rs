@@ -1,0 +1,207 @@
+//! Manual flying from the RC sticks ([`crate::rc`]), as ArduPlane's MANUAL,
+//! STABILIZE and FBWA. The plant's roll axis is a bank loop
+//! ([`sim::lateral::bank_rate`]), so the aileron channel is a bank command:
+//!
+//! ```text
+//! MANUAL     phi_cmd' = s_roll w_roll                 (centred: the bank stays)
+//!            de = de_trim + s_pitch (de_up or de_down - de_trim)
+//! STABILIZE  phi_cmd' = s_roll w_roll - phi_cmd / tau_level
+//!            de = pitch_hold(theta_cmd = 0) + the MANUAL stick term
+//! FBWA       phi_cmd = s_roll phi_lim,  theta_cmd = s_pitch PTCH_LIM_MAX_DEG (back)
+//!                                                 or -s_pitch PTCH_LIM_MIN_DEG (forward)
+//!            de = pitch_hold(theta_cmd)
+//! all        throttle = s_throttle
+//! ```
+//! `w_roll` is [`MANUAL_ROLL_RATE_RAD_S`], `tau_level` [`STABILIZE_LEVEL_TIME_S`],
+//! `de_trim` the elevator of the start trim (where a rigger sets `SERVO2_TRIM`),
+//! `pitch_hold` the takeoff law's pitch hold ([`crate::takeoff::pitch_hold_elevator`])
+//! and `phi_lim` the guidance's bank limit: `ROLL_LIMIT_DEG`, the airframe's limit
+//! and, with `STALL_PREVENTION`, the stall margin's load factor. With
+//! `STALL_PREVENTION` STABILIZE and FBWA also keep the angle-of-attack limiter
+//! ([`crate::energy::limit_elevator`]); MANUAL has no protection, as ArduPlane's.
+//!
+//! Without RC input the sticks read as ArduPlane's RC failsafe sets them
+//! (centred, throttle idle). In the air a manual mode is entered only with live
+//! RC input, and when it is lost for [`RC_FAILSAFE_S`] (ArduPlane's short
+//! failsafe, `FS_SHORT_TIMEOUT`) the aircraft circles in LOITER, as ArduPlane's
+//! short-failsafe action CIRCLE.
+
+use super::*;
+use crate::rc::{RcOverride, Sticks};
+
+/// Roll rate at full aileron stick in MANUAL and STABILIZE, rad/s (90 deg/s: an
+/// assumption, a brisk light aircraft).
+pub const MANUAL_ROLL_RATE_RAD_S: f64 = std::f64::consts::FRAC_PI_2;
+/// STABILIZE's levelling time constant, s: full roll stick holds
+/// `MANUAL_ROLL_RATE_RAD_S` x this much bank (45 deg).
+pub const STABILIZE_LEVEL_TIME_S: f64 = 0.5;
+/// RC silence in a manual mode in the air before the RC failsafe, s (ArduPlane's
+/// `FS_SHORT_TIMEOUT` default).
+pub const RC_FAILSAFE_S: f64 = 1.5;
+
+impl Autopilot {
+    /// `RC_OVERRIDE_TIME`, s.
+    fn rc_timeout_s(&self) -> f64 {
+        self.params.get(names::RC_OVERRIDE_TIME).unwrap_or(3.0)
+    }
+
+    /// The sticks now.
+    pub fn sticks(&self, now_s: f64) -> Sticks {
+        self.rc.sticks(now_s, self.rc_timeout_s())
+    }
+
+    /// The live RC overrides per channel, us (0: none).
+    pub fn rc_pulses(&self, now_s: f64) -> [u16; crate::rc::RC_CHANNELS] {
+        self.rc.pulses(now_s, self.rc_timeout_s())
+    }
+
+    /// Whether a flight channel has a live override.
+    pub fn rc_live(&self, now_s: f64) -> bool {
+        self.rc.live(now_s, self.rc_timeout_s())
+    }
+
+    /// Takes an RC override; an out-of-range field is not taken, and said once.
+    pub(super) fn rc_override(&mut self, o: &RcOverride, obs: &Observation) -> CommandOutcome {
+        if let Some((channel, pulse)) = o.out_of_range() {
+            if !self.rc_range_reported {
+                self.rc_range_reported = true;
+                let [lo, hi] = [crate::rc::PULSE_VALID_US.start(), crate::rc::PULSE_VALID_US.end()];
+                self.notify(Severity::Warning, format!("RC override ignored: ch{channel} {pulse} outside {lo}-{hi} us"));
+            }
+        }
+        self.rc.apply(o, obs.time_s);
+        CommandOutcome::Accepted
+    }
+
+    /// Whether `mode` may be entered now (a manual mode in the air needs RC input).
+    pub(super) fn manual_entry(&mut self, mode: FlightMode, obs: &Observation) -> Result<(), CommandOutcome> {
+        if !mode.is_manual() {
+            return Ok(());
+        }
+        if !obs.on_ground && !self.rc_live(obs.time_s) {
+            return Err(CommandOutcome::denied(format!("{mode} refused in flight: no RC input (RC_CHANNELS_OVERRIDE)")));
+        }
+        if !self.mode.is_manual() {
+            // The sticks take the aircraft from the bank it flies.
+            self.held.bank = obs.state.bank;
+        }
+        self.rc_lost_s = 0.0;
+        Ok(())
+    }
+
+    /// Leaving a manual mode in the air: the reference restarts from the state
+    /// the pilot left, and heads back to the cruise airspeed.
+    pub(super) fn leave_manual(&mut self, obs: &Observation) {
+        if !self.mode.is_manual() || obs.on_ground {
+            return;
+        }
+        let s = &obs.state;
+        self.setpoints.restart_at(s.altitude, s.airspeed, s.airspeed * s.flight_path_angle().sin());
+        let cruise = self.params.get(names::ARSPD_CRUISE).unwrap_or(40.0);
+        if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
+            self.notify(Severity::Warning, format!("Cruise airspeed refused: {e}"));
+        }
+    }
+
+    /// One step of a manual mode, armed.
+    pub(super) fn manual_step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
+        self.watch_engine(obs, dt);
+        self.watch_elevator(obs, dt);
+        self.guidance = None;
+        self.tick += 1;
+        let sticks = self.sticks(obs.time_s);
+        let s = &obs.state;
+        let trim = self.elevator_trim_rad;
+        let (up, down) = (self.aircraft.elevator_min(), self.aircraft.elevator_max());
+        let stick_elevator = if sticks.pitch >= 0.0 { sticks.pitch * (up - trim) } else { -sticks.pitch * (down - trim) };
+        let bank_max = self.aircraft.bank_max();
+        let protect = self.stall_prevention();
+        let elevator = match self.mode {
+            FlightMode::Fbwa => {
+                let limit = self.fbwa_bank_limit(obs);
+                self.held.bank = sticks.roll * limit;
+                let pitch = fbwa_pitch_rad(
+                    sticks.pitch,
+                    self.params.get(names::PTCH_LIM_MAX_DEG).unwrap_or(20.0).to_radians(),
+                    self.params.get(names::PTCH_LIM_MIN_DEG).unwrap_or(-25.0).to_radians(),
+                );
+                crate::takeoff::pitch_hold_elevator(&self.aircraft, obs.xi, s, pitch)
+            }
+            FlightMode::Stabilize => {
+                let rate = sticks.roll * MANUAL_ROLL_RATE_RAD_S - self.held.bank / STABILIZE_LEVEL_TIME_S;
+                self.held.bank = (self.held.bank + rate * dt).clamp(-bank_max, bank_max);
+                crate::takeoff::pitch_hold_elevator(&self.aircraft, obs.xi, s, 0.0) + stick_elevator
+            }
+            _ => {
+                self.held.bank = (self.held.bank + sticks.roll * MANUAL_ROLL_RATE_RAD_S * dt).clamp(-bank_max, bank_max);
+                trim + stick_elevator
+            }
+        };
+        let elevator = elevator.clamp(up, down);
+        self.held.elevator = if protect && self.mode != FlightMode::Manual {
+            let margin = self.setpoints.settings().stall_margin;
+            crate::energy::limit_elevator(&self.aircraft, obs.xi, &s.lon(), obs.throttle_applied, elevator, margin)
+        } else {
+            elevator
+        };
+        self.held.throttle = sticks.throttle;
+        self.held.xi = self.xi_command;
+        self.watch_morph(obs, dt);
+        self.watch_rc(obs, dt);
+        PilotOutput { command: self.held, ran_controller: false, status: self.status }
+    }
+
+    /// FBWA's bank at full stick, rad.
+    fn fbwa_bank_limit(&self, obs: &Observation) -> f64 {
+        if self.stall_prevention() {
+            self.bank_limit(obs)
+        } else {
+            let roll_limit = self.params.get(names::ROLL_LIMIT_DEG).unwrap_or(45.0).to_radians();
+            roll_limit.min(self.aircraft.bank_max())
+        }
+    }
+
+    /// The RC failsafe (see the module docs).
+    fn watch_rc(&mut self, obs: &Observation, dt: f64) {
+        if obs.on_ground || self.rc_live(obs.time_s) {
+            self.rc_lost_s = 0.0;
+            return;
+        }
+        self.rc_lost_s += dt;
+        if self.rc_lost_s < RC_FAILSAFE_S {
+            return;
+        }
+        self.notify(Severity::Critical, format!("RC failsafe: no RC input for {RC_FAILSAFE_S} s, LOITER"));
+        if let CommandOutcome::Denied { reason } | CommandOutcome::Failed { reason } = self.set_mode(FlightMode::Loiter, obs) {
+            self.notify(Severity::Critical, format!("Failsafe refused: {reason}"));
+        }
+    }
+}
+
+/// FBWA's pitch target, rad, for the pitch stick in [-1, 1] (back positive) and
+/// the limits `PTCH_LIM_MAX_DEG` (positive) and `PTCH_LIM_MIN_DEG` (negative), as
+/// ArduPlane's `nav_pitch_cd`.
+pub fn fbwa_pitch_rad(stick: f64, max_rad: f64, min_rad: f64) -> f64 {
+    let stick = stick.clamp(-1.0, 1.0);
+    if stick > 0.0 {
+        stick * max_rad
+    } else {
+        -stick * min_rad
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fbwa_pitch_maps_the_stick_onto_ardupilots_limits() {
+        let (max, min) = (20f64.to_radians(), -25f64.to_radians());
+        assert_eq!(fbwa_pitch_rad(0.0, max, min), 0.0);
+        assert!((fbwa_pitch_rad(1.0, max, min) - max).abs() < 1e-12);
+        assert!((fbwa_pitch_rad(-1.0, max, min) - min).abs() < 1e-12);
+        assert!((fbwa_pitch_rad(0.5, max, min) - 10f64.to_radians()).abs() < 1e-12);
+        assert!((fbwa_pitch_rad(-0.5, max, min) + 12.5f64.to_radians()).abs() < 1e-12);
+        assert!((fbwa_pitch_rad(3.0, max, min) - max).abs() < 1e-12, "clamped");
+    }
+}
