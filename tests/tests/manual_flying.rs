@@ -1,0 +1,94 @@
+//! Manual flying through the `Vehicle` contract, as the bridge drives it: FBWA
+//! from RC overrides banks and pitches to the angles the sticks ask for, with the
+//! aircraft's own longitudinal dynamics; without RC input the manual modes are
+//! refused in the air, and losing it there ends in the RC failsafe's LOITER.
+
+use autopilot::rc::{stick_from_pulse, RcOverride, PULSE_MAX_US, PULSE_TRIM_US, DEAD_ZONE_US};
+use autopilot::vehicle::{CommandOutcome, FlightMode, Notice, Vehicle, VehicleCommand};
+use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
+use sim::events::FlightEvent;
+use sim::Aircraft;
+
+/// The pulse, us, that puts a centred stick at `stick` (0..1 above trim).
+fn pulse_for(stick: f64) -> u16 {
+    let high = PULSE_TRIM_US + DEAD_ZONE_US;
+    (high + stick * (PULSE_MAX_US - high)).round() as u16
+}
+
+fn in_air(xi: f64) -> SimVehicle {
+    SimVehicle::new(VehicleSetup { xi, ..VehicleSetup::paper(Aircraft::default_aircraft()) }).unwrap()
+}
+
+/// Flies `seconds`, sending `rc` once a second (inside RC_OVERRIDE_TIME's 3 s);
+/// returns the bank and pitch at the end, rad, and panics on a stall.
+fn fly(v: &mut SimVehicle, rc: Option<[u16; 8]>, seconds: f64, notices: &mut Vec<Notice>) -> (f64, f64) {
+    let steps = (seconds / STEP_S).round() as usize;
+    let per_second = (1.0 / STEP_S).round() as usize;
+    for i in 0..steps {
+        if let (Some(raw), 0) = (rc, i % per_second) {
+            assert_eq!(v.command(VehicleCommand::RcOverride(RcOverride::from_raw(raw))), CommandOutcome::Accepted);
+        }
+        v.step();
+        while let Some(n) = v.poll_notice() {
+            notices.push(n);
+        }
+        for e in v.world().events() {
+            assert!(!matches!(e, FlightEvent::StallStarted { .. } | FlightEvent::DepartureStarted { .. }), "{e}");
+        }
+    }
+    let t = v.telemetry();
+    (t.roll_rad, t.theta_rad)
+}
+
+#[test]
+fn fbwa_banks_and_pitches_to_the_stick_angles() {
+    let mut v = in_air(1.0);
+    let mut notices = Vec::new();
+    let refused = v.command(VehicleCommand::SetMode(FlightMode::Fbwa));
+    assert!(matches!(refused, CommandOutcome::Denied { ref reason } if reason.contains("no RC input")), "{refused:?}");
+    // Roll stick at 0.5 of ROLL_LIMIT_DEG's 45 deg: 22.5 deg right; pitch stick for
+    // 5 deg (PTCH_LIM_MAX_DEG 20); throttle at 80 %.
+    let roll = pulse_for(0.5);
+    let pitch = pulse_for(0.25);
+    let throttle = 1900 - (0.2f64 * (1900.0 - 1130.0)).round() as u16;
+    let rc = [roll, pitch, throttle, 1500, 0, 0, 0, 0];
+    assert_eq!(v.command(VehicleCommand::RcOverride(RcOverride::from_raw(rc))), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Fbwa)), CommandOutcome::Accepted);
+    let (bank, theta) = fly(&mut v, Some(rc), 15.0, &mut notices);
+    let want_bank = stick_from_pulse(f64::from(roll)) * 45f64.to_radians();
+    let want_theta = stick_from_pulse(f64::from(pitch)) * 20f64.to_radians();
+    println!(
+        "bank {:.2} deg (asked {:.2}), pitch {:.2} deg (asked {:.2})",
+        bank.to_degrees(),
+        want_bank.to_degrees(),
+        theta.to_degrees(),
+        want_theta.to_degrees()
+    );
+    assert!((bank - want_bank).abs() < 0.5f64.to_radians(), "bank {} deg", bank.to_degrees());
+    assert!((theta - want_theta).abs() < 1f64.to_radians(), "pitch {} deg", theta.to_degrees());
+    // Sticks centred: wings level.
+    let centred = [1500, pitch, throttle, 1500, 0, 0, 0, 0];
+    let (bank, _) = fly(&mut v, Some(centred), 8.0, &mut notices);
+    assert!(bank.abs() < 0.5f64.to_radians(), "bank {} deg", bank.to_degrees());
+    assert_eq!(v.telemetry().rc_pulse_us[..4], centred[..4]);
+    // The RC stops: after RC_OVERRIDE_TIME (3 s) and the 1.5 s failsafe, LOITER.
+    fly(&mut v, None, 6.0, &mut notices);
+    assert_eq!(v.telemetry().mode, FlightMode::Loiter);
+    assert!(notices.iter().any(|n| n.text.starts_with("RC failsafe")), "{notices:?}");
+    assert_eq!(v.telemetry().rc_pulse_us, [0; 8]);
+}
+
+#[test]
+fn an_out_of_range_override_is_not_taken_and_said_once() {
+    let mut v = in_air(1.0);
+    let mut notices = Vec::new();
+    let bad = [1500, 3000, 1500, 1500, 0, 0, 0, 0];
+    for _ in 0..3 {
+        assert_eq!(v.command(VehicleCommand::RcOverride(RcOverride::from_raw(bad))), CommandOutcome::Accepted);
+    }
+    fly(&mut v, None, 0.1, &mut notices);
+    let said: Vec<_> = notices.iter().filter(|n| n.text.starts_with("RC override ignored")).collect();
+    assert_eq!(said.len(), 1, "{notices:?}");
+    assert!(said[0].text.contains("ch2 3000"), "{}", said[0].text);
+    assert_eq!(v.telemetry().rc_pulse_us[..3], [1500, 0, 1500], "channel 2 not taken");
+}
