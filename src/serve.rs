@@ -49,6 +49,10 @@ pub struct ServeArgs {
     /// shifted by --instance; other interfaces only when given here.
     #[arg(long, value_name = "HOST:PORT", value_parser = parse_addr)]
     listen: Option<SocketAddr>,
+    /// TCP address to listen on for MAVLink clients (each its own peer), or `none`.
+    /// Default 127.0.0.1:5760 (ArduPilot SITL's) shifted by --instance.
+    #[arg(long, value_name = "HOST:PORT|none", value_parser = parse_tcp)]
+    tcp: Option<TcpListen>,
     /// ardupilot-plane or generic.
     #[arg(long, default_value = "ardupilot-plane")]
     identity: Identity,
@@ -250,6 +254,20 @@ fn parse_speedup(s: &str) -> Result<f64, String> {
     Ok(x)
 }
 
+/// `--tcp`: an address, or no TCP at all.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TcpListen {
+    Off,
+    At(SocketAddr),
+}
+
+fn parse_tcp(s: &str) -> Result<TcpListen, String> {
+    if s.eq_ignore_ascii_case("none") {
+        return Ok(TcpListen::Off);
+    }
+    parse_addr(s).map(TcpListen::At)
+}
+
 fn parse_addr(s: &str) -> Result<SocketAddr, String> {
     s.to_socket_addrs().map_err(|e| format!("{s}: {e}"))?.next().ok_or_else(|| format!("{s}: no address"))
 }
@@ -264,6 +282,11 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     }
     if !args.outs.is_empty() {
         config.outs = args.outs.clone();
+    }
+    match args.tcp {
+        Some(TcpListen::Off) => config.tcp = None,
+        Some(TcpListen::At(addr)) => config.tcp = Some(addr),
+        None => {}
     }
     if let Some(sysid) = args.sysid {
         config.system_id = sysid;
@@ -323,8 +346,13 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         // Handlers in place before the start is announced: a signal sent on that line must stop us cleanly.
         let shutdown = shutdown_signal();
         let outs: Vec<String> = config.outs.iter().map(ToString::to_string).collect();
+        let tcp = match bridge.tcp_local_addr() {
+            Some(addr) => addr?.to_string(),
+            None => "none".into(),
+        };
         info!(
             listen = %bridge.local_addr()?,
+            tcp = %tcp,
             outs = %outs.join(","),
             sysid = config.system_id,
             identity = %config.identity,

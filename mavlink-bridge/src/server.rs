@@ -50,6 +50,9 @@ mod params;
 mod peers;
 mod receive;
 mod streams;
+mod tcp;
+
+pub use tcp::{frame_len, split_stream};
 
 /// Default listening address: loopback only; other interfaces need an explicit
 /// `--listen`. Ground stations reply to this port (it is also the source port of all
@@ -59,6 +62,9 @@ pub const DEFAULT_LISTEN_PORT: u16 = 14555;
 pub const DEFAULT_GCS_PORT: u16 = 14550;
 /// Default API port (MAVSDK), as PX4 SITL.
 pub const DEFAULT_API_PORT: u16 = 14540;
+/// Default TCP port, as ArduPilot SITL's first serial port (MAVProxy's and
+/// dronekit's `tcp:127.0.0.1:5760`).
+pub const DEFAULT_TCP_PORT: u16 = 5760;
 /// How far `--instance` shifts every port, per instance.
 pub const INSTANCE_PORT_STRIDE: u16 = 10;
 
@@ -104,6 +110,8 @@ pub struct BridgeConfig {
     pub listen: SocketAddr,
     /// Permanent telemetry targets (`--out`), served whether or not they talk.
     pub outs: Vec<SocketAddr>,
+    /// Address the TCP listener binds (`--tcp`); None: no TCP.
+    pub tcp: Option<SocketAddr>,
     /// HEARTBEAT identity.
     pub identity: Identity,
     /// Our system id.
@@ -127,6 +135,7 @@ impl BridgeConfig {
         BridgeConfig {
             listen: lo(DEFAULT_LISTEN_PORT),
             outs: vec![lo(DEFAULT_GCS_PORT), lo(DEFAULT_API_PORT)],
+            tcp: Some(lo(DEFAULT_TCP_PORT)),
             identity: Identity::ArdupilotPlane,
             system_id: u8::try_from(1 + instance).unwrap_or(u8::MAX),
             component_id: 1,
@@ -148,6 +157,9 @@ pub enum BridgeError {
     /// The socket could not be bound.
     #[error("cannot bind UDP {addr}: {source}")]
     Bind { addr: SocketAddr, source: io::Error },
+    /// The TCP listener could not be bound.
+    #[error("cannot listen on TCP {addr}: {source}")]
+    BindTcp { addr: SocketAddr, source: io::Error },
     /// The tlog could not be created.
     #[error("cannot create tlog {path}: {source}")]
     Tlog { path: PathBuf, source: io::Error },
@@ -206,6 +218,7 @@ impl BridgeStats {
 #[derive(Debug)]
 pub struct Bridge {
     socket: UdpSocket,
+    listener: Option<tokio::net::TcpListener>,
     config: BridgeConfig,
     link: BridgeLink,
     tlog: Option<Tlog>,
@@ -216,16 +229,27 @@ impl Bridge {
     /// Binds the socket and opens the tlog.
     pub async fn bind(config: BridgeConfig, link: BridgeLink) -> Result<Self, BridgeError> {
         let socket = UdpSocket::bind(config.listen).await.map_err(|source| BridgeError::Bind { addr: config.listen, source })?;
+        let listener = match config.tcp {
+            Some(addr) => {
+                Some(tokio::net::TcpListener::bind(addr).await.map_err(|source| BridgeError::BindTcp { addr, source })?)
+            }
+            None => None,
+        };
         let tlog = match &config.tlog {
             Some(path) => Some(Tlog::create(path).map_err(|source| BridgeError::Tlog { path: path.clone(), source })?),
             None => None,
         };
-        Ok(Bridge { socket, config, link, tlog, peers_heard: Arc::default() })
+        Ok(Bridge { socket, listener, config, link, tlog, peers_heard: Arc::default() })
     }
 
     /// The address actually bound (the port, when `listen` asked for port 0).
     pub fn local_addr(&self) -> io::Result<SocketAddr> {
         self.socket.local_addr()
+    }
+
+    /// The TCP address actually bound, if TCP is on.
+    pub fn tcp_local_addr(&self) -> Option<io::Result<SocketAddr>> {
+        self.listener.as_ref().map(tokio::net::TcpListener::local_addr)
     }
 
     /// Peers heard within the peer timeout, updated once a second while it runs (for
@@ -236,10 +260,11 @@ impl Bridge {
 
     /// Serves until `shutdown` completes; flushes the tlog before returning.
     pub async fn run(self, shutdown: impl Future<Output = ()>) -> Result<BridgeStats, BridgeError> {
-        let Bridge { socket, config, link, tlog, peers_heard } = self;
+        let Bridge { socket, listener, config, link, tlog, peers_heard } = self;
         let BridgeLink { commands, telemetry, params, mut notices, mission, mut reached, mut follow_ups } = link;
         let (done_tx, mut done_rx) = mpsc::channel(crate::link::COMMAND_QUEUE * 2);
-        let mut server = Server::new(&socket, config, Vehicle { commands, telemetry, params, mission }, tlog, done_tx);
+        let (tcp_tx, mut tcp_rx) = mpsc::channel(crate::link::COMMAND_QUEUE * 8);
+        let mut server = Server::new(&socket, config, Vehicle { commands, telemetry, params, mission }, tlog, done_tx, tcp_tx);
         server.peers_heard = peers_heard;
         // One byte more than the largest datagram we take, so a longer one shows.
         let mut rx_buf = [0u8; MAX_DATAGRAM + 1];
@@ -263,6 +288,11 @@ impl Bridge {
                 Some((ticket, outcome)) = follow_ups.recv() => server.on_follow_up(ticket, outcome),
                 Some(notice) = notices.recv() => server.on_notice(&notice),
                 Some(seq) = reached.recv() => server.on_reached(seq),
+                Some(event) = tcp_rx.recv() => server.on_tcp_event(event),
+                accepted = tcp::accept(listener.as_ref()) => match accepted {
+                    Ok((stream, from)) => server.on_tcp_connect(stream, from),
+                    Err(e) => warn!("TCP accept: {e}"),
+                },
                 received = socket.recv_from(&mut rx_buf) => match received {
                     Ok((n, from)) => server.on_datagram(&rx_buf[..n], from),
                     Err(e) if transient(&e) => debug!("recv: {e}"),
@@ -320,6 +350,8 @@ struct Peer {
     /// Its own stream schedule: message intervals are per peer, as ArduPilot's are
     /// per channel, so one client's SET_MESSAGE_INTERVAL changes nothing for another.
     streams: Vec<StreamState>,
+    /// A TCP client's frame queue (None: a UDP peer).
+    tcp: Option<mpsc::Sender<Vec<u8>>>,
 }
 
 /// Link id of signed frames that go to no peer in the table (the tlog when nobody
@@ -443,6 +475,8 @@ struct Server<'a> {
     tlog_errors_reported: u64,
     /// Peers heard within the peer timeout, for [`Bridge::peers_heard`].
     peers_heard: Arc<AtomicUsize>,
+    /// Handed to each TCP client's reader.
+    tcp_events: mpsc::Sender<tcp::TcpEvent>,
 }
 
 impl<'a> Server<'a> {
@@ -452,6 +486,7 @@ impl<'a> Server<'a> {
         vehicle: Vehicle,
         tlog: Option<Tlog>,
         done_tx: mpsc::Sender<Completion>,
+        tcp_events: mpsc::Sender<tcp::TcpEvent>,
     ) -> Self {
         let now = Instant::now();
         let peers: Vec<Peer> =
@@ -469,6 +504,7 @@ impl<'a> Server<'a> {
             unlisted_replies: peers::ReplyBudget::full(now),
             tlog_errors_reported: 0,
             peers_heard: Arc::default(),
+            tcp_events,
             missions,
             effects: Vec::with_capacity(8),
             last_mission: (t.mission_seq, t.mission_count),

@@ -6,6 +6,19 @@ use super::*;
 impl Server<'_> {
     /// Sends the first `len` bytes of the transmit buffer to `to`.
     pub(super) fn send_encoded(&mut self, len: usize, to: SocketAddr) {
+        if let Some(queue) = self.peers.iter().find(|p| p.addr == to).and_then(|p| p.tcp.as_ref()) {
+            match queue.try_send(self.tx_raw.raw_bytes()[..len].to_vec()) {
+                Ok(()) => self.stats.tx_packets += 1,
+                // A client that does not read, or one that just left: the frame is lost.
+                Err(_) => {
+                    self.stats.tx_errors += 1;
+                    if self.stats.tx_errors.is_power_of_two() {
+                        warn!(%to, errors = self.stats.tx_errors, "TCP client not reading: frames dropped");
+                    }
+                }
+            }
+            return;
+        }
         match self.socket.try_send_to(&self.tx_raw.raw_bytes()[..len], to) {
             Ok(_) => self.stats.tx_packets += 1,
             Err(e) => {
@@ -191,13 +204,22 @@ impl Server<'_> {
             p.last_heard = Some(now);
             return;
         }
+        if self.admit(Peer::new(from, Some(now), false, 0, now)) {
+            info!(%from, "new MAVLink peer");
+        }
+    }
+
+    /// Takes `peer` into the table with the next link id, evicting for it when the
+    /// table is full; false when nobody may be evicted.
+    pub(super) fn admit(&mut self, mut peer: Peer) -> bool {
+        let (now, from) = (Instant::now(), peer.addr);
         if self.peers.len() >= MAX_PEERS {
             let Some(evict) = self.evictable(now) else {
                 self.stats.peers_refused += 1;
                 if self.stats.peers_refused.is_power_of_two() {
-                    warn!(%from, refused = self.stats.peers_refused, "peer table full of --out targets and recent commanders: new peer not served streams");
+                    warn!(%from, refused = self.stats.peers_refused, "peer table full of --out targets, TCP clients and recent commanders: new peer not served streams");
                 }
-                return;
+                return false;
             };
             let old = self.peers.remove(evict);
             self.stats.peers_evicted += 1;
@@ -206,12 +228,12 @@ impl Server<'_> {
                 warn!(new = %from, dropped = %old.addr, evicted = self.stats.peers_evicted, "peer table full ({MAX_PEERS}): least recently heard peer dropped");
             }
         }
-        info!(%from, "new MAVLink peer");
-        let link_id = self.next_link_id;
+        peer.link_id = self.next_link_id;
         // 1..=255, then round again: link ids only need to differ between the peers
         // of the moment, and at most 32 are tracked.
         self.next_link_id = self.next_link_id % 255 + 1;
-        self.peers.push(Peer::new(from, Some(now), false, link_id, now));
+        self.peers.push(peer);
+        true
     }
 
     /// The peer a newcomer replaces in a full table: the least recently heard that is
@@ -245,6 +267,7 @@ impl Peer {
             param_next: None,
             replies: ReplyBudget::full(now),
             streams: default_streams(),
+            tcp: None,
         }
     }
 }

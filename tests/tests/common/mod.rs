@@ -73,6 +73,7 @@ impl Harness {
         let mut config = BridgeConfig {
             listen: "127.0.0.1:0".parse().expect("addr"),
             outs: vec![client.local_addr().expect("addr")],
+            tcp: None,
             ..BridgeConfig::default()
         };
         configure(&mut config);
