@@ -313,7 +313,7 @@ fn sweep_refuses_bad_keys_with_exit_2_naming_them() {
 fn serve_started(extra: &[&str]) -> (std::process::Child, std::io::BufReader<std::process::ChildStderr>, String) {
     use std::io::BufRead as _;
     let mut child = Command::new(env!("CARGO_BIN_EXE_morphsim"))
-        .args(["serve", "--listen", "127.0.0.1:0", "--out", "127.0.0.1:9", "--speedup", "4"])
+        .args(["serve", "--listen", "127.0.0.1:0", "--tcp", "127.0.0.1:0", "--out", "127.0.0.1:9", "--speedup", "4"])
         .args(extra)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
@@ -382,7 +382,7 @@ fn an_unwritable_summary_path_is_refused_at_the_start() {
     let dir = scratch("summary-path");
     let bad = dir.join("no-such-dir").join("run.summary.json");
     let mut child = Command::new(env!("CARGO_BIN_EXE_morphsim"))
-        .args(["serve", "--listen", "127.0.0.1:0", "--out", "127.0.0.1:9", "--summary", bad.to_str().unwrap()])
+        .args(["serve", "--listen", "127.0.0.1:0", "--tcp", "127.0.0.1:0", "--out", "127.0.0.1:9", "--summary", bad.to_str().unwrap()])
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -517,7 +517,7 @@ fn quiet_serve_logs_no_info_lines_and_no_summary_table() {
     let _ = std::fs::remove_file(&tlog);
     let _ = std::fs::remove_file(&summary);
     let mut child = Command::new(env!("CARGO_BIN_EXE_morphsim"))
-        .args(["serve", "--listen", "127.0.0.1:0", "--out", "127.0.0.1:9", "--speedup", "4", "--quiet"])
+        .args(["serve", "--listen", "127.0.0.1:0", "--tcp", "127.0.0.1:0", "--out", "127.0.0.1:9", "--speedup", "4", "--quiet"])
         .args(["--tlog", tlog.to_str().unwrap(), "--summary", summary.to_str().unwrap()])
         .env("RUST_LOG", "info")
         .stdout(std::process::Stdio::null())

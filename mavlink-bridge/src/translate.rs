@@ -451,7 +451,7 @@ mod tests {
     #[test]
     fn a_mode_not_flown_names_itself_and_the_modes_there_are() {
         let Action::Reply(MavResult::MAV_RESULT_DENIED, Some(why)) = mode_action(19) else { panic!() };
-        assert_eq!(why, "Mode QLOITER not available: morphsim flies FBWB, CRUISE, GUIDED, LOITER, RTL, AUTO, MANUAL, TAKEOFF");
+        assert_eq!(why, "Mode QLOITER not available: morphsim flies FBWB, CRUISE, GUIDED, LOITER, RTL, AUTO, MANUAL, STABILIZE, FBWA, TAKEOFF");
     }
 
     #[test]

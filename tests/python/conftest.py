@@ -6,6 +6,7 @@ the default ports. The server is stopped with SIGINT and must exit with status 0
 """
 
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -60,6 +61,8 @@ class Server:
             f"127.0.0.1:{self.listen_port}",
             "--out",
             f"127.0.0.1:{self.out_port}",
+            # TCP on an ephemeral port unless the test asks otherwise (never 5760).
+            *([] if "--tcp" in extra_args else ["--tcp", "127.0.0.1:0"]),
             *extra_args,
         ]
         self.proc = subprocess.Popen(
@@ -69,6 +72,16 @@ class Server:
     @property
     def out_url_pymavlink(self) -> str:
         return f"udpin:127.0.0.1:{self.out_port}"
+
+    def tcp_port(self, timeout=10.0) -> int:
+        """The TCP port the server bound, read from its serving log line."""
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            m = re.search(r"tcp=127\.0\.0\.1:(\d+)", self.log())
+            if m:
+                return int(m.group(1))
+            time.sleep(0.05)
+        raise AssertionError(f"no TCP port in the log:\n{self.log()}")
 
     def log(self) -> str:
         self._log.flush()

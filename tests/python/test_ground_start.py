@@ -50,5 +50,5 @@ def test_ground_start_arm_takeoff_mode_climbs(start_server):
 
 def test_home_out_of_range_exits_2(morphsim_bin):
     for home in ["91,0,0,0", "0,181,0,0", "1,2,3"]:
-        run = subprocess.run([str(morphsim_bin), "serve", "--home", home], capture_output=True, timeout=20)
+        run = subprocess.run([str(morphsim_bin), "serve", "--tcp", "127.0.0.1:0", "--home", home], capture_output=True, timeout=20)
         assert run.returncode == 2, (home, run.stderr)

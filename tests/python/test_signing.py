@@ -139,7 +139,7 @@ def test_hex_key_and_unusable_key_files(start_server, morphsim_bin, tmp_path):
     empty.write_text(" \n")
     for path in (empty, tmp_path / "missing.key"):
         out = subprocess.run(
-            [str(morphsim_bin), "serve", "--listen", "127.0.0.1:0", "--out", "127.0.0.1:9", "--signing-key", str(path)],
+            [str(morphsim_bin), "serve", "--listen", "127.0.0.1:0", "--tcp", "127.0.0.1:0", "--out", "127.0.0.1:9", "--signing-key", str(path)],
             capture_output=True,
             text=True,
             timeout=20,

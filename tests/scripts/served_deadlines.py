@@ -68,7 +68,7 @@ def main():
     listen.close()
     serve = subprocess.Popen(
         ["target/release/morphsim", "serve", "--scenario", scenario, "--speedup", speedup, "--params", params,
-         "--summary", summary, "--listen", f"127.0.0.1:{port}", "--out", f"127.0.0.1:{client.getsockname()[1]}"],
+         "--summary", summary, "--listen", f"127.0.0.1:{port}", "--tcp", "127.0.0.1:0", "--out", f"127.0.0.1:{client.getsockname()[1]}"],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     texts, stop = [], threading.Event()
     reader = threading.Thread(target=collect_statustext, args=(client, texts, stop))

@@ -63,7 +63,8 @@ pub fn split_stream(buf: &mut Vec<u8>, scratch: &mut Vec<Frame>, mut each: impl 
         }
         if len > 0 {
             wire::frames(&buf[at..at + len], scratch);
-            if !scratch.is_empty() {
+            // The candidate itself, not a frame the reader found inside it.
+            if scratch.len() == 1 && scratch[0].bytes().len() == len {
                 if let Some(g) = garbage_from.take() {
                     each(&buf[g..at], false);
                 }
