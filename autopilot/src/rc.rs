@@ -85,18 +85,18 @@ impl RcOverride {
     pub fn from_manual_control(x: i16, y: i16, z: i16, r: i16) -> Self {
         let mut channels = [ChannelValue::Keep; RC_CHANNELS];
         let span = PULSE_MAX_US - PULSE_MIN_US;
-        let axis = |value: i16, offset: f64, scale: f64| -> ChannelValue {
+        let axis = |value: i16, sign: f64, offset: f64, scale: f64| -> ChannelValue {
             if value == i16::MAX {
                 return ChannelValue::Keep;
             }
-            let pulse = PULSE_MIN_US + span * ((f64::from(value) + offset) / scale).clamp(0.0, 1.0);
+            let pulse = PULSE_MIN_US + span * ((sign * f64::from(value) + offset) / scale).clamp(0.0, 1.0);
             ChannelValue::Pulse(pulse.round() as u16)
         };
-        channels[RCMAP_ROLL - 1] = axis(y, 1000.0, 2000.0);
+        channels[RCMAP_ROLL - 1] = axis(y, 1.0, 1000.0, 2000.0);
         // Reversed: forward stick is nose down, a low pulse on the pitch channel.
-        channels[RCMAP_PITCH - 1] = axis(if x == i16::MAX { x } else { x.saturating_neg() }, 1000.0, 2000.0);
-        channels[RCMAP_THROTTLE - 1] = axis(z, 0.0, 1000.0);
-        channels[RCMAP_YAW - 1] = axis(r, 1000.0, 2000.0);
+        channels[RCMAP_PITCH - 1] = axis(x, -1.0, 1000.0, 2000.0);
+        channels[RCMAP_THROTTLE - 1] = axis(z, 1.0, 0.0, 1000.0);
+        channels[RCMAP_YAW - 1] = axis(r, 1.0, 1000.0, 2000.0);
         RcOverride { channels }
     }
 }

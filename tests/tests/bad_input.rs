@@ -600,3 +600,61 @@ async fn garbage_truncated_bad_crc_and_oversized_datagrams_are_counted_and_dropp
     let stats = h.stop().await;
     assert!(stats.rx_bad_datagrams >= bad.len() as u64, "{stats:?}");
 }
+
+/// RC input the vehicle cannot take: a manual mode in the air without RC input is
+/// DENIED with its reason; override pulses outside 800-2200 us are not taken (one
+/// STATUSTEXT for them all) and change nothing; MANUAL_CONTROL's extreme axes clamp
+/// to the RC range.
+#[tokio::test]
+async fn manual_modes_without_rc_and_out_of_range_overrides_are_refused() {
+    use mavlink::dialects::ardupilotmega::{MANUAL_CONTROL_DATA, RC_CHANNELS_OVERRIDE_DATA};
+    let mut h = start().await;
+    h.reset().await;
+    let before = h.state().await;
+    for mode in [0.0, 2.0, 5.0] {
+        let (result, texts) = h.command(&long(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, mode, 0.0, 0.0, 0.0, 0.0, 0.0]), 176).await;
+        assert_eq!(result, Some(DENIED), "mode {mode}: {texts:?}");
+        assert!(texts.iter().any(|t| t.contains("no RC input")), "mode {mode}: {texts:?}");
+    }
+    let bad = |chan1_raw, chan2_raw, chan3_raw| {
+        MavMessage::RC_CHANNELS_OVERRIDE(RC_CHANNELS_OVERRIDE_DATA {
+            target_system: 1,
+            target_component: 1,
+            chan1_raw,
+            chan2_raw,
+            chan3_raw,
+            chan4_raw: u16::MAX,
+            ..RC_CHANNELS_OVERRIDE_DATA::DEFAULT
+        })
+    };
+    h.drain().await;
+    for (a, b, c) in [(3000, 799, 2201), (1, 65534, 2300), (799, u16::MAX, 0)] {
+        h.send_v2(&bad(a, b, c)).await;
+    }
+    let mut said = 0;
+    let _ = h
+        .wait_msg(Duration::from_secs(2), |m| {
+            if let MavMessage::STATUSTEXT(t) = m {
+                said += usize::from(t.text.to_str().unwrap_or("").starts_with("RC override ignored"));
+            }
+            None::<()>
+        })
+        .await;
+    assert_eq!(said, 1, "said once");
+    assert_eq!(h.telemetry.borrow().rc_pulse_us, [0; 8], "nothing taken");
+    assert_eq!(h.state().await, before);
+    let extreme = MavMessage::MANUAL_CONTROL(MANUAL_CONTROL_DATA {
+        target: 1,
+        x: i16::MIN,
+        y: i16::MIN + 1,
+        z: i16::MIN,
+        r: i16::MAX - 1,
+        ..MANUAL_CONTROL_DATA::DEFAULT
+    });
+    h.send_v2(&extreme).await;
+    h.settle().await;
+    h.settle().await;
+    let pulses = h.telemetry.borrow().rc_pulse_us;
+    assert_eq!(pulses[..4], [1100, 1900, 1100, 1900], "clamped to RCn_MIN..RCn_MAX");
+    assert_eq!(h.state().await, before, "RC input alone changes no mode or target");
+}
