@@ -183,7 +183,17 @@ impl ServerProcess {
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
         let summary = dir.join("summary.json");
         let child = Command::new(exe)
-            .args(["serve", "--listen", &listen.to_string(), "--tcp", "none", "--out", &out.to_string(), "--speedup", &speedup.to_string()])
+            .args([
+                "serve",
+                "--listen",
+                &listen.to_string(),
+                "--tcp",
+                "none",
+                "--out",
+                &out.to_string(),
+                "--speedup",
+                &speedup.to_string(),
+            ])
             .arg("--summary")
             .arg(&summary)
             .env("RUST_LOG", "warn")

@@ -18,8 +18,10 @@ fn cases() -> Vec<(&'static str, String, &'static [&'static str], &'static [&'st
     let aircraft = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/sim/aircraft/default.toml")).unwrap();
     const FLY: &[&str] = &["fly", "{}"];
     const TRIM: &[&str] = &["trim", "--aircraft", "{}"];
-    const SERVE_SCENARIO: &[&str] = &["serve", "--listen", "127.0.0.1:0", "--tcp", "127.0.0.1:0", "--out", "127.0.0.1:9", "--scenario", "{}"];
-    const SERVE_PARAMS: &[&str] = &["serve", "--listen", "127.0.0.1:0", "--tcp", "127.0.0.1:0", "--out", "127.0.0.1:9", "--params", "{}"];
+    const SERVE_SCENARIO: &[&str] =
+        &["serve", "--listen", "127.0.0.1:0", "--tcp", "127.0.0.1:0", "--out", "127.0.0.1:9", "--scenario", "{}"];
+    const SERVE_PARAMS: &[&str] =
+        &["serve", "--listen", "127.0.0.1:0", "--tcp", "127.0.0.1:0", "--out", "127.0.0.1:9", "--params", "{}"];
     vec![
         ("syntax.toml", "name = \"x\"\nduration_s = \n".into(), FLY, &["line 2"]),
         ("type.toml", GOOD_SCENARIO.replace("10.0", "\"ten\""), FLY, &["duration_s", "invalid type"]),

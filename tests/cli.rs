@@ -382,7 +382,17 @@ fn an_unwritable_summary_path_is_refused_at_the_start() {
     let dir = scratch("summary-path");
     let bad = dir.join("no-such-dir").join("run.summary.json");
     let mut child = Command::new(env!("CARGO_BIN_EXE_morphsim"))
-        .args(["serve", "--listen", "127.0.0.1:0", "--tcp", "127.0.0.1:0", "--out", "127.0.0.1:9", "--summary", bad.to_str().unwrap()])
+        .args([
+            "serve",
+            "--listen",
+            "127.0.0.1:0",
+            "--tcp",
+            "127.0.0.1:0",
+            "--out",
+            "127.0.0.1:9",
+            "--summary",
+            bad.to_str().unwrap(),
+        ])
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()

@@ -185,9 +185,7 @@ pub fn base_mode(mode: FlightMode, armed: bool) -> MavModeFlag {
         }
         // ArduPlane's MANUAL: base_mode 81 = custom, stabilise and manual input; the
         // sticks fly STABILIZE and FBWA too.
-        FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => {
-            flags |= MavModeFlag::MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
-        }
+        FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => flags |= MavModeFlag::MAV_MODE_FLAG_MANUAL_INPUT_ENABLED,
         FlightMode::Fbwb | FlightMode::Cruise => {}
     }
     flags

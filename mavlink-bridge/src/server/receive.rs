@@ -113,7 +113,8 @@ impl Server<'_> {
                 self.dispatch(action, Responder::Silent { to: from }, from);
             }
             MavMessage::RC_CHANNELS_OVERRIDE(m) if self.for_us(m.target_system, m.target_component) => {
-                let raw = [m.chan1_raw, m.chan2_raw, m.chan3_raw, m.chan4_raw, m.chan5_raw, m.chan6_raw, m.chan7_raw, m.chan8_raw];
+                let raw =
+                    [m.chan1_raw, m.chan2_raw, m.chan3_raw, m.chan4_raw, m.chan5_raw, m.chan6_raw, m.chan7_raw, m.chan8_raw];
                 let command = VehicleCommand::RcOverride(RcOverride::from_raw(raw));
                 self.dispatch(Action::Vehicle(command), Responder::Silent { to: from }, from);
             }
