@@ -16,6 +16,7 @@ from pymavlink import mavutil
 
 from test_mavproxy import Console
 from test_pymavlink import ack_for, command, connect, set_mode, statustexts
+from test_sysid_mygcs import set_param
 
 mav = mavutil.mavlink
 
@@ -39,17 +40,6 @@ def pitch_pulse(theta_deg, limit_deg=20.0):
 def throttle_pulse(fraction):
     low = PULSE_MIN + DEAD_ZONE
     return round(low + fraction * (PULSE_MAX - low))
-
-
-def set_param(m, name, value):
-    m.mav.param_set_send(1, 1, name.encode(), value, mav.MAV_PARAM_TYPE_REAL32)
-    deadline = time.time() + 5
-    while time.time() < deadline:
-        p = m.recv_match(type="PARAM_VALUE", blocking=True, timeout=0.5)
-        if p is not None and p.param_id == name:
-            assert abs(p.param_value - value) < 1e-6, p
-            return
-    raise AssertionError(f"no PARAM_VALUE for {name}")
 
 
 def trim(m):
