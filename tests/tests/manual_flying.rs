@@ -92,3 +92,30 @@ fn an_out_of_range_override_is_not_taken_and_said_once() {
     assert!(said[0].text.contains("ch2 3000"), "{}", said[0].text);
     assert_eq!(v.telemetry().rc_pulse_us[..3], [1500, 0, 1500], "channel 2 not taken");
 }
+
+/// MANUAL: the roll stick rolls at its rate and the bank stays when it is centred;
+/// STABILIZE: centred sticks level the wings.
+#[test]
+fn manual_holds_the_bank_and_stabilize_levels_it() {
+    let mut v = in_air(1.0);
+    let mut notices = Vec::new();
+    let throttle = 1900 - (0.2f64 * (1900.0 - 1130.0)).round() as u16;
+    let trim_pitch = 1500;
+    let right = [pulse_for(0.2), trim_pitch, throttle, 1500, 0, 0, 0, 0];
+    assert_eq!(v.command(VehicleCommand::RcOverride(RcOverride::from_raw(right))), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Manual)), CommandOutcome::Accepted);
+    // 0.2 of full stick at 90 deg/s for 1 s: 18 deg of bank commanded, then held.
+    fly(&mut v, Some(right), 1.0, &mut notices);
+    let centred = [1500, trim_pitch, throttle, 1500, 0, 0, 0, 0];
+    let (held, _) = fly(&mut v, Some(centred), 1.0, &mut notices);
+    let (later, _) = fly(&mut v, Some(centred), 1.0, &mut notices);
+    assert!(held.to_degrees() > 10.0, "banked {} deg", held.to_degrees());
+    assert!((later - held).abs() < 3f64.to_radians(), "{} then {} deg", held.to_degrees(), later.to_degrees());
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Stabilize)), CommandOutcome::Accepted);
+    let (level, _) = fly(&mut v, Some(centred), 4.0, &mut notices);
+    assert!(level.abs() < 1f64.to_radians(), "bank {} deg", level.to_degrees());
+    // An automatic mode takes over from where the pilot left.
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Cruise)), CommandOutcome::Accepted);
+    fly(&mut v, None, 10.0, &mut notices);
+    assert_eq!(v.telemetry().mode, FlightMode::Cruise);
+}
