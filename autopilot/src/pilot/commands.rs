@@ -38,6 +38,7 @@ impl Autopilot {
             VehicleCommand::SetFence(fence) => self.set_fence(fence),
             VehicleCommand::SetRally(points) => self.set_rally(points),
             VehicleCommand::FenceEnable(what) => self.fence_enable(what),
+            VehicleCommand::RcOverride(o) => self.rc_override(&o, obs),
         }
     }
 
@@ -114,11 +115,14 @@ impl Autopilot {
         if obs.on_ground && !mode.allowed_on_ground() {
             return CommandOutcome::denied(format!("{mode} refused: on the ground; take off in TAKEOFF mode"));
         }
-        if mode == FlightMode::Manual && !obs.on_ground {
-            return CommandOutcome::denied("MANUAL refused in flight: no RC input");
+        if let Err(refused) = self.manual_entry(mode, obs) {
+            return refused;
         }
         if mode == FlightMode::Takeoff {
             return self.enter_takeoff(None, obs);
+        }
+        if !mode.is_manual() {
+            self.leave_manual(obs);
         }
         self.takeoff = None;
         self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
