@@ -109,6 +109,10 @@ pub struct FlightRecord {
     pub home: Home,
     /// Stall and departure, as the world's monitor saw them, in order.
     pub events: Vec<FlightEvent>,
+    /// Mission runs: the touchdowns of the autopilot's landings.
+    pub landings: Vec<crate::vehicle::LandingReport>,
+    /// Mission runs: the flight ended disarmed, at rest on the runway.
+    pub ended_parked: bool,
 }
 
 /// One MISSION_ITEM_REACHED of a mission run.
@@ -361,6 +365,8 @@ impl<'a> FlightSetup<'a> {
             reached: Vec::new(),
             home: Home::default(),
             events,
+            landings: Vec::new(),
+            ended_parked: false,
         })
     }
 
@@ -469,6 +475,8 @@ impl<'a> FlightSetup<'a> {
             while vehicle.poll_notice().is_some() {}
             samples.push(record(&vehicle, solve_us, status_name(step.status)));
         }
+        let landings = vehicle.landings().to_vec();
+        let ended_parked = !vehicle.autopilot().armed() && vehicle.world().on_ground() && vehicle.world().truth().airspeed == 0.0;
         let pilot = vehicle.autopilot();
         let stats = pilot.controller_stats();
         Ok(FlightRecord {
@@ -491,6 +499,8 @@ impl<'a> FlightSetup<'a> {
             reached,
             home,
             events,
+            landings,
+            ended_parked,
         })
     }
 }
@@ -501,7 +511,8 @@ fn item_point(item: &MissionCommand, home: &Home) -> Option<(f64, f64)> {
         MissionCommand::Waypoint { lat_deg, lon_deg, .. }
         | MissionCommand::LoiterUnlimited { lat_deg, lon_deg, .. }
         | MissionCommand::LoiterTime { lat_deg, lon_deg, .. }
-        | MissionCommand::LoiterTurns { lat_deg, lon_deg, .. } => Some((lat_deg, lon_deg)),
+        | MissionCommand::LoiterTurns { lat_deg, lon_deg, .. }
+        | MissionCommand::Land { lat_deg, lon_deg, .. } => Some((lat_deg, lon_deg)),
         MissionCommand::ReturnToLaunch => Some(home.position_ne(0.0, 0.0)),
         _ => None,
     }
@@ -530,7 +541,9 @@ pub fn mission_points(mission: &Mission, home: &Home) -> Vec<MissionPoint> {
             let (lat, lon) = item_point(item, home)?;
             let (north_m, east_m) = ltp.to_local(lat, lon);
             let (altitude_m, radius_m) = match *item {
-                MissionCommand::Waypoint { altitude_m, .. } => (Some(altitude_m), None),
+                MissionCommand::Waypoint { altitude_m, .. } | MissionCommand::Land { altitude_m, .. } => {
+                    (Some(altitude_m), None)
+                }
                 MissionCommand::LoiterUnlimited { altitude_m, radius_m, .. }
                 | MissionCommand::LoiterTime { altitude_m, radius_m, .. }
                 | MissionCommand::LoiterTurns { altitude_m, radius_m, .. } => (Some(altitude_m), Some(radius_m.abs())),

@@ -107,6 +107,9 @@ pub struct ControllerSummary {
     /// Liftoffs and touchdowns, in time order (none for a flight that stays in the air).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub ground_contacts: Vec<GroundContact>,
+    /// The autopilot's landings: each touchdown's sink rate and distance from the aim point.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub landings: Vec<crate::vehicle::LandingReport>,
     pub criteria: Vec<CriterionResult>,
     pub passed: bool,
 }
@@ -268,6 +271,21 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
             });
         }
     }
+    if let Some(l) = &c.landed {
+        let nearest = rec.landings.iter().map(|r| r.distance_from_aim_m).fold(f64::INFINITY, f64::min);
+        let passed = nearest <= l.within_m && rec.ended_parked;
+        let detail = match rec.landings.last() {
+            None => "no landing".to_owned(),
+            Some(r) => format!(
+                "{} landing(s), nearest {nearest:.1} m from the aim point (<= {} m), last sink {:.2} m/s; {}",
+                rec.landings.len(),
+                l.within_m,
+                r.sink_rate_mps,
+                if rec.ended_parked { "ended at rest, disarmed" } else { "did not end at rest and disarmed" }
+            ),
+        };
+        out.push(CriterionResult { name: format!("pass[{n}].landed"), passed, detail });
+    }
     if let Some(l) = &c.lpv_agreement {
         let (passed, detail) = if rec.samples.first().is_some_and(|s| s.lpv.is_some()) {
             let d = difference(&rec.samples, |s| after(s) && s.time_s < l.until_s, |s| s.state.lon() - s.lpv.unwrap_or_default());
@@ -407,6 +425,7 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
         simulated_s,
         lpv_difference,
         ground_contacts: ground_contacts(&rec.events),
+        landings: rec.landings.clone(),
         passed: criteria.iter().all(|c| c.passed),
         criteria,
     }

@@ -51,6 +51,9 @@ use crate::sim_params;
 /// Integration step of a served vehicle, s (the scenario files' default).
 pub const STEP_S: f64 = 0.01;
 
+/// Landing reports kept (a bound on memory for a vehicle served for days).
+const LANDINGS_MAX: usize = 1000;
+
 /// How long the vehicle reports MAV_STATE_CRITICAL after the plant left its validity, s.
 pub const MODEL_LIMIT_CRITICAL_S: f64 = 10.0;
 
@@ -216,6 +219,35 @@ pub struct SimVehicle {
     deadline: DeadlineMonitor,
     /// Speed-up the driver paces the steps at (1 in real time).
     pace: f64,
+    /// Touchdowns of the autopilot's landings, in order.
+    landings: Vec<LandingReport>,
+}
+
+/// Where and how a landing's wheels met the runway: the plant's touchdown (its
+/// sink rate is the ground model's) against the point the autopilot aimed at.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct LandingReport {
+    pub time_s: f64,
+    /// Sink rate at the touchdown, m/s.
+    pub sink_rate_mps: f64,
+    pub airspeed_mps: f64,
+    /// Horizontal distance of the touchdown from the aim point, m.
+    pub distance_from_aim_m: f64,
+    /// Its share along the heading (positive: long) and across it (positive: right), m.
+    pub long_m: f64,
+    pub right_m: f64,
+    /// Harder than the gear's limit sink rate.
+    pub hard: bool,
+}
+
+impl std::fmt::Display for LandingReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "Landed {:.1} m from the aim point ({:.1} long, {:.1} right), sink {:.2} m/s",
+            self.distance_from_aim_m, self.long_m, self.right_m, self.sink_rate_mps
+        )
+    }
 }
 
 impl SimVehicle {
@@ -278,6 +310,7 @@ impl SimVehicle {
             },
             deadline: DeadlineMonitor::default(),
             pace: 1.0,
+            landings: Vec::new(),
             setup,
         };
         vehicle.sync_autopilot_params();
@@ -350,6 +383,33 @@ impl SimVehicle {
             SystemHealth::Critical
         } else {
             self.autopilot.health()
+        }
+    }
+
+    /// The touchdowns of the autopilot's landings so far.
+    pub fn landings(&self) -> &[LandingReport] {
+        &self.landings
+    }
+
+    /// Reports a touchdown of the world against the autopilot's aim point, if it was landing.
+    fn report_landing(&mut self, event: &sim::events::FlightEvent) {
+        let sim::events::FlightEvent::Touchdown { sink_rate_mps, airspeed_mps, time_s, .. } = *event else { return };
+        let Some((aim, _)) = self.autopilot.landing_aim() else { return };
+        let s = self.world.truth();
+        let (dn, de) = (s.north - aim.north, s.east - aim.east);
+        let (sh, ch) = s.heading.sin_cos();
+        let report = LandingReport {
+            time_s,
+            sink_rate_mps,
+            airspeed_mps,
+            distance_from_aim_m: dn.hypot(de),
+            long_m: dn * ch + de * sh,
+            right_m: -dn * sh + de * ch,
+            hard: sink_rate_mps > self.world.plant().ground().settings().hard_touchdown_sink_mps,
+        };
+        self.notify(if report.hard { Severity::Critical } else { Severity::Info }, report.to_string());
+        if self.landings.len() < LANDINGS_MAX {
+            self.landings.push(report);
         }
     }
 
@@ -493,8 +553,8 @@ impl Vehicle for SimVehicle {
         }
         self.last_step.ran_controller = out.ran_controller;
         self.last_step.status = out.status;
-        // The parking brake holds a disarmed aircraft.
-        self.world.set_brakes(!self.autopilot.armed());
+        // The parking brake holds a disarmed aircraft; the landing brakes on its rollout.
+        self.world.set_brakes(self.autopilot.braking());
         match self.world.step(&out.command) {
             Ok(v) => {
                 self.last_step.validity = v;
@@ -502,6 +562,7 @@ impl Vehicle for SimVehicle {
                     let Some(event) = self.world.events().nth(i) else { break };
                     let severity = if event.is_critical() { Severity::Critical } else { Severity::Notice };
                     self.notify(severity, event.to_string());
+                    self.report_landing(&event);
                 }
             }
             Err(e) => match self.setup.on_leaving_validity {
@@ -558,6 +619,7 @@ impl Vehicle for SimVehicle {
             mode: self.autopilot.mode(),
             armed: self.autopilot.armed(),
             in_air: !self.world.on_ground(),
+            landed_state: self.autopilot.landed_state(self.world.on_ground()),
             setpoints: self.autopilot.tracked_setpoints(),
             controller: self.autopilot.controller_kind(),
             ctrl_solve_time_s: self.last_step.solve_time_s,

@@ -10,6 +10,7 @@
 //!   the glide reference, the angle-of-attack limiter.
 //! - [`guidance`]: lateral guidance (L1, Park, Deyst and How 2004) for legs
 //!   and loiter circles: a bank command.
+//! - [`landing`]: the landing law: glide-path approach, flare, rollout.
 //! - [`mission_exec`]: the mission executor for AUTO: items to navigation
 //!   targets, actions and reached events.
 //! - [`pilot`]: the autopilot: flight modes, setpoints, morph command and
@@ -24,6 +25,7 @@
 pub mod control;
 pub mod energy;
 pub mod guidance;
+pub mod landing;
 pub mod mission_exec;
 pub mod pilot;
 pub mod rebuild;

@@ -19,6 +19,11 @@
 //!   one action per step, done at once; the aircraft keeps its course meanwhile.
 //! - CONDITION_DELAY: hold the next item back for the delay, keeping the course
 //!   (the last leg, extended past its waypoint, or the loiter being flown).
+//! - NAV_LAND: the pilot lands on the glide path from where the item starts (the
+//!   previous waypoint, as ArduPlane) to the item's point ([`DoAction::Land`]); the
+//!   leg is kept through the rollout and the item never completes, as in ArduPlane.
+//! - DO_LAND_START: a marker of the landing sequence
+//!   ([`MissionExecutor::landing_sequence`]); flown, it completes at once.
 //! - DO_JUMP: go to the target item, `repeat` times in all; then carry on. The
 //!   counts restart when the mission is loaded or restarted.
 //! - End of the mission: loiter at the position where it ended (`WP_LOITER_RAD`,
@@ -66,6 +71,9 @@ pub enum DoAction {
     /// Take off (or, in the air, climb) to `altitude_m` AMSL at `pitch_deg` (0: the
     /// default); the item completes when the pilot calls [`MissionExecutor::takeoff_complete`].
     Takeoff { pitch_deg: f64, altitude_m: f64 },
+    /// Land on the glide path from `from` to the touchdown point `to`, whose
+    /// elevation is `altitude_m` AMSL; the item never completes.
+    Land { from: Ne, to: Ne, altitude_m: f64 },
     /// A payload item (camera, gimbal, ROI) reached and skipped: MAV_CMD number.
     SkipPayload { command: u16 },
 }
@@ -209,6 +217,11 @@ impl MissionExecutor {
         }
     }
 
+    /// The first DO_LAND_START item, where the landing sequence begins.
+    pub fn landing_sequence(&self) -> Option<u16> {
+        self.mission.items.iter().position(|c| matches!(c, MissionCommand::LandStart)).map(|i| i as u16)
+    }
+
     /// Completes the current item and moves to the next.
     fn advance(&mut self) {
         self.emit_reached(self.current);
@@ -326,6 +339,22 @@ impl MissionExecutor {
                     out.target = self.hold;
                     return out;
                 }
+                MissionCommand::Land { lat_deg, lon_deg, altitude_m } => {
+                    let to = self.local(lat_deg, lon_deg);
+                    if starting {
+                        if out.action.is_some() {
+                            self.item = None;
+                            return out;
+                        }
+                        out.action = Some(DoAction::Land { from: self.leg_from, to, altitude_m });
+                    }
+                    // The whole line through the touchdown point: kept past it in the rollout.
+                    let leg = NavTarget::Leg { from: self.leg_from, to };
+                    self.hold = leg;
+                    out.target = leg;
+                    return out;
+                }
+                MissionCommand::LandStart => self.advance(),
                 MissionCommand::ChangeSpeed { airspeed_mps } => {
                     if out.action.is_some() {
                         return out;

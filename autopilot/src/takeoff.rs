@@ -94,11 +94,18 @@ impl TakeoffPlan {
                 (self.climb_pitch_rad - K_AIRSPEED_RAD_S_PER_M * slow).max(self.rest_pitch_rad)
             }
         };
-        let trim = moment_trim_elevator(aircraft, xi, state.alpha);
-        let elevator = (trim + K_THETA * (state.theta - pitch_command_rad) + K_Q * state.pitch_rate)
-            .clamp(aircraft.elevator_min(), aircraft.elevator_max());
+        let elevator = pitch_hold_elevator(aircraft, xi, state, pitch_command_rad);
         TakeoffOutput { elevator, throttle: self.throttle.clamp(0.0, 1.0), pitch_command_rad }
     }
+}
+
+/// The elevator that holds `pitch_command_rad`: the moment trim at the measured
+/// alpha plus the proportional-derivative pitch terms (the takeoff's and the
+/// landing's pitch loop).
+pub fn pitch_hold_elevator(aircraft: &Aircraft, xi: f64, state: &State, pitch_command_rad: f64) -> f64 {
+    let trim = moment_trim_elevator(aircraft, xi, state.alpha);
+    (trim + K_THETA * (state.theta - pitch_command_rad) + K_Q * state.pitch_rate)
+        .clamp(aircraft.elevator_min(), aircraft.elevator_max())
 }
 
 #[cfg(test)]

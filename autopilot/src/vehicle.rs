@@ -48,11 +48,15 @@ pub enum FlightMode {
     /// Take off (ArduPlane TAKEOFF): ground roll at `TKOFF_THR_MAX`, rotation at
     /// `TKOFF_ROTATE_SPD`, climb-out at `TKOFF_LVL_PITCH` to `TKOFF_ALT`, then circle there.
     Takeoff,
+    /// Land at home (ArduPlane AUTOLAND; MAV_CMD_NAV_LAND under the generic
+    /// identity): the glide path from where the mode is entered to home, flare,
+    /// rollout, disarm after `LAND_DISARMDELAY`.
+    Land,
 }
 
 impl FlightMode {
     /// Every mode, in a stable order (for listings and tests).
-    pub const ALL: [FlightMode; 8] = [
+    pub const ALL: [FlightMode; 9] = [
         FlightMode::Fbwb,
         FlightMode::Cruise,
         FlightMode::Guided,
@@ -61,6 +65,7 @@ impl FlightMode {
         FlightMode::Auto,
         FlightMode::Manual,
         FlightMode::Takeoff,
+        FlightMode::Land,
     ];
 
     /// Upper-case name as ArduPilot ground stations print it.
@@ -74,6 +79,7 @@ impl FlightMode {
             FlightMode::Auto => "AUTO",
             FlightMode::Manual => "MANUAL",
             FlightMode::Takeoff => "TAKEOFF",
+            FlightMode::Land => "AUTOLAND",
         }
     }
 
@@ -86,7 +92,7 @@ impl FlightMode {
     /// ArduPlane takes DO_CHANGE_ALTITUDE/SPEED in its automatic modes; we accept them
     /// in GUIDED and in the hold modes (where they replace the held value).
     pub fn accepts_setpoints(self) -> bool {
-        !matches!(self, FlightMode::Rtl | FlightMode::Auto | FlightMode::Manual | FlightMode::Takeoff)
+        !matches!(self, FlightMode::Rtl | FlightMode::Auto | FlightMode::Manual | FlightMode::Takeoff | FlightMode::Land)
     }
 
     /// Modes that may be entered with the wheels on the runway (the others fly a
@@ -100,6 +106,19 @@ impl fmt::Display for FlightMode {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
     }
+}
+
+/// Where the flight is between the runway and the air (MAVLink's MAV_LANDED_STATE).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LandedState {
+    /// On the wheels, not taking off (standing, or rolling out after a landing).
+    OnGround,
+    /// A takeoff under way: the roll and the climb-out to the takeoff altitude.
+    Takeoff,
+    /// Flying.
+    InAir,
+    /// A landing under way in the air: the approach and the flare.
+    Landing,
 }
 
 /// A request from a ground link, already translated from MAVLink into domain units.
@@ -116,8 +135,11 @@ pub enum VehicleCommand {
     /// Take off to `altitude_amsl_m` (None: `TKOFF_ALT` above home), as TAKEOFF mode
     /// does (MAV_CMD_NAV_TAKEOFF under the generic identity).
     Takeoff { altitude_amsl_m: Option<f64> },
-    /// Land (MAV_CMD_NAV_LAND under the generic identity).
+    /// Land at home in [`FlightMode::Land`] (MAV_CMD_NAV_LAND under the generic identity).
     Land,
+    /// Continue the mission at its landing sequence, the first DO_LAND_START item,
+    /// in AUTO (MAV_CMD_DO_LAND_START).
+    LandStart,
     /// Altitude setpoint above mean sea level, metres.
     SetAltitudeAmsl { altitude_m: f64 },
     /// Airspeed setpoint, m/s.
@@ -369,6 +391,8 @@ pub struct VehicleTelemetry {
     pub armed: bool,
     /// Airborne: the wheels are off the runway.
     pub in_air: bool,
+    /// Where the flight is between the runway and the air (EXTENDED_SYS_STATE).
+    pub landed_state: LandedState,
     /// Setpoints being tracked.
     pub setpoints: TrackedSetpoints,
     /// Controller in the loop.
@@ -444,6 +468,7 @@ impl VehicleTelemetry {
             mode: FlightMode::Cruise,
             armed: true,
             in_air: true,
+            landed_state: LandedState::InAir,
             setpoints: TrackedSetpoints { altitude_amsl_m, airspeed_mps, xi: 0.0 },
             controller: ControllerKind::Mpc,
             ctrl_solve_time_s: 0.0,
@@ -763,6 +788,16 @@ pub mod names {
     pub const TKOFF_ROTATE_SPD: &str = "TKOFF_ROTATE_SPD";
     /// Pitch of the climb-out, deg.
     pub const TKOFF_LVL_PITCH: &str = "TKOFF_LVL_PITCH";
+    /// Height above the touchdown point at which the flare starts, m.
+    pub const LAND_FLARE_ALT: &str = "LAND_FLARE_ALT";
+    /// Time to touchdown at the sink rate at which the flare starts, s.
+    pub const LAND_FLARE_SEC: &str = "LAND_FLARE_SEC";
+    /// Lowest pitch in the flare, deg.
+    pub const LAND_PITCH_DEG: &str = "LAND_PITCH_DEG";
+    /// Time from touchdown to the automatic disarm, s (0: no disarm).
+    pub const LAND_DISARMDELAY: &str = "LAND_DISARMDELAY";
+    /// Sink rate the flare ends on, m/s.
+    pub const TECS_LAND_SINK: &str = "TECS_LAND_SINK";
     /// L1 period, s.
     pub const NAVL1_PERIOD: &str = "NAVL1_PERIOD";
     /// L1 damping ratio.
@@ -874,6 +909,12 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::TKOFF_THR_MAX, Float, 100.0, 10.0, 100.0, "%", "Throttle of the takeoff roll and climb-out"),
         p(names::TKOFF_ROTATE_SPD, Float, 0.0, 0.0, 80.0, "m/s", "Rotation airspeed (0: 1.1 x the 1 g stall speed at the current xi)"),
         p(names::TKOFF_LVL_PITCH, Float, 12.0, 3.0, 20.0, "deg", "Climb-out pitch of the takeoff"),
+        // Landing (ArduPlane names, units and defaults).
+        p(names::LAND_FLARE_ALT, Float, 3.0, 0.0, 30.0, "m", "Flare at this height above the touchdown point"),
+        p(names::LAND_FLARE_SEC, Float, 2.0, 0.0, 10.0, "s", "Flare this long before touchdown at the sink rate (0: on LAND_FLARE_ALT only)"),
+        p(names::LAND_PITCH_DEG, Float, 0.0, -20.0, 20.0, "deg", "Lowest pitch in the flare"),
+        p(names::LAND_DISARMDELAY, Int, 20.0, 0.0, 127.0, "s", "Disarm this long after touchdown (0: stay armed)"),
+        p(names::TECS_LAND_SINK, Float, 0.25, 0.0, 2.0, "m/s", "Sink rate the flare ends on"),
         // Morphing.
         p(names::MORPH_XI, Float, 0.0, 0.0, 1.0, "", "Morphing-ratio command xi"),
         p(names::MORPH_RATE, Float, 1.0 / 30.0, 0.001, 1.0, "1/s", "Morph actuator rate limit"),

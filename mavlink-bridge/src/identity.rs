@@ -4,8 +4,8 @@
 //! The mode numbers are ArduPlane's (`Mode::Number` in ArduPlane/mode.h, mirrored by
 //! the `PlaneMode` enum of the ardupilotmega dialect): MANUAL 0, CIRCLE 1, STABILIZE 2,
 //! TRAINING 3, ACRO 4, FBWA 5, FBWB 6, CRUISE 7, AUTOTUNE 8, AUTO 10, RTL 11, LOITER 12,
-//! TAKEOFF 13, GUIDED 15. The vehicle flies MANUAL (on the ground), FBWB, CRUISE,
-//! AUTO, RTL, LOITER, TAKEOFF and GUIDED. They are used under both identities, so a client that
+//! TAKEOFF 13, GUIDED 15, AUTOLAND 26. The vehicle flies MANUAL (on the ground), FBWB, CRUISE,
+//! AUTO, RTL, LOITER, TAKEOFF, GUIDED and AUTOLAND. They are used under both identities, so a client that
 //! switches modes by number sees one scheme.
 
 use autopilot::vehicle::FlightMode;
@@ -70,6 +70,7 @@ pub fn custom_mode(mode: FlightMode) -> u32 {
         FlightMode::Auto => PlaneMode::PLANE_MODE_AUTO,
         FlightMode::Manual => PlaneMode::PLANE_MODE_MANUAL,
         FlightMode::Takeoff => PlaneMode::PLANE_MODE_TAKEOFF,
+        FlightMode::Land => PlaneMode::PLANE_MODE_AUTOLAND,
     };
     m as u32
 }
@@ -100,6 +101,7 @@ pub fn mode_from_custom(custom: u32) -> ModeRequest {
         P::PLANE_MODE_AUTO => FlightMode::Auto,
         P::PLANE_MODE_MANUAL => FlightMode::Manual,
         P::PLANE_MODE_TAKEOFF => FlightMode::Takeoff,
+        P::PLANE_MODE_AUTOLAND => FlightMode::Land,
         other => return ModeRequest::NotAvailable(plane_mode_name(other)),
     };
     ModeRequest::Known(known)
@@ -176,7 +178,7 @@ pub fn base_mode(mode: FlightMode, armed: bool) -> MavModeFlag {
     }
     match mode {
         FlightMode::Guided => flags |= MavModeFlag::MAV_MODE_FLAG_GUIDED_ENABLED,
-        FlightMode::Auto | FlightMode::Rtl | FlightMode::Loiter | FlightMode::Takeoff => {
+        FlightMode::Auto | FlightMode::Rtl | FlightMode::Loiter | FlightMode::Takeoff | FlightMode::Land => {
             flags |= MavModeFlag::MAV_MODE_FLAG_GUIDED_ENABLED | MavModeFlag::MAV_MODE_FLAG_AUTO_ENABLED;
         }
         // ArduPlane's MANUAL: base_mode 81 = custom, stabilise and manual input.
@@ -206,6 +208,7 @@ mod tests {
         }
         assert_eq!(mode_from_custom(0), ModeRequest::Known(FlightMode::Manual));
         assert_eq!(mode_from_custom(13), ModeRequest::Known(FlightMode::Takeoff));
+        assert_eq!(mode_from_custom(26), ModeRequest::Known(FlightMode::Land));
         assert_eq!(base_mode(FlightMode::Manual, false).bits(), 81, "ArduPlane's MANUAL after boot");
         assert_eq!(mode_from_custom(5), ModeRequest::NotAvailable("FBWA"));
         assert_eq!(mode_from_custom(9), ModeRequest::Invalid);

@@ -11,7 +11,7 @@
 
 use std::time::Duration;
 
-use autopilot::vehicle::{FlightMode, SystemHealth, VehicleTelemetry};
+use autopilot::vehicle::{FlightMode, LandedState, SystemHealth, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
     EkfStatusFlags, GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState,
     MavSysStatusSensor, MavType, MavVtolState, MissionState, PositionTargetTypemask, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA,
@@ -400,10 +400,11 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
         })),
         EXTENDED_SYS_STATE_ID => send(&MavMessage::EXTENDED_SYS_STATE(EXTENDED_SYS_STATE_DATA {
             vtol_state: MavVtolState::MAV_VTOL_STATE_UNDEFINED,
-            landed_state: if t.in_air {
-                MavLandedState::MAV_LANDED_STATE_IN_AIR
-            } else {
-                MavLandedState::MAV_LANDED_STATE_ON_GROUND
+            landed_state: match t.landed_state {
+                LandedState::OnGround => MavLandedState::MAV_LANDED_STATE_ON_GROUND,
+                LandedState::Takeoff => MavLandedState::MAV_LANDED_STATE_TAKEOFF,
+                LandedState::InAir => MavLandedState::MAV_LANDED_STATE_IN_AIR,
+                LandedState::Landing => MavLandedState::MAV_LANDED_STATE_LANDING,
             },
         })),
         NAMED_VALUE_FLOAT_ID => {

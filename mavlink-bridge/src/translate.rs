@@ -63,6 +63,7 @@ const DO_SET_MODE: u16 = MavCmd::MAV_CMD_DO_SET_MODE as u16;
 const COMPONENT_ARM_DISARM: u16 = MavCmd::MAV_CMD_COMPONENT_ARM_DISARM as u16;
 const NAV_TAKEOFF: u16 = MavCmd::MAV_CMD_NAV_TAKEOFF as u16;
 const NAV_LAND: u16 = MavCmd::MAV_CMD_NAV_LAND as u16;
+const DO_LAND_START: u16 = MavCmd::MAV_CMD_DO_LAND_START as u16;
 const NAV_RTL: u16 = MavCmd::MAV_CMD_NAV_RETURN_TO_LAUNCH as u16;
 const NAV_LOITER_UNLIM: u16 = MavCmd::MAV_CMD_NAV_LOITER_UNLIM as u16;
 const MISSION_START: u16 = MavCmd::MAV_CMD_MISSION_START as u16;
@@ -117,6 +118,7 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
         // ArduPlane answers UNSUPPORTED (it lands from a mission's NAV_LAND).
         NAV_LAND if identity == Identity::ArdupilotPlane => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None),
         NAV_LAND => Action::Vehicle(VehicleCommand::Land),
+        DO_LAND_START => Action::Vehicle(VehicleCommand::LandStart),
         NAV_RTL => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Rtl)),
         NAV_LOITER_UNLIM => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Loiter)),
         MISSION_START => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Auto)),

@@ -15,15 +15,17 @@
 //! | NAV_LOITER_TURNS 18 | turns | heading required (ignored) | radius m | xtrack (ignored) | lat, lon | alt |
 //! | NAV_LOITER_TIME 19 | time s | heading required (ignored) | radius m | xtrack (ignored) | lat, lon | alt |
 //! | NAV_RETURN_TO_LAUNCH 20 | - | - | - | - | - | - |
+//! | NAV_LAND 21 | abort altitude (ignored) | precision land (ignored) | - | yaw (ignored) | lat, lon | touchdown elevation |
 //! | NAV_TAKEOFF 22 | climb-out pitch deg (0: `TKOFF_LVL_PITCH`) | - | - | yaw (ignored) | lat, lon (ignored) | alt (in the item's frame) |
 //! | CONDITION_DELAY 112 | delay s | - | - | - | - | - |
 //! | DO_JUMP 177 | target seq | repeat (-1 = for ever, kept as 65535) | - | - | - | - |
 //! | DO_CHANGE_SPEED 178 | speed type 0 air / 1 ground (flown as air) | speed m/s (-2 = cruise) | - | - | - | - |
 //! | DO_SET_SERVO 183 | channel (must be `MORPH_SERVO_CH`) | PWM 1000-2000 us -> xi 0-1 | - | - | - | - |
 //! | DO_CHANGE_ALTITUDE 186 | altitude m | frame (used when the item's frame is MISSION) | - | - | - | - |
+//! | DO_LAND_START 189 | - | - | - | - | lat, lon (ignored) | - |
 //! | DO_SET_ACTUATOR 187 | actuator 1 in [-1, 1] -> xi in [0, 1] | actuators 2-6 (ignored; NaN = no change; sent as NaN, NaN, NaN, 0, 0) | | | | set (0 or NaN) |
 //!
-//! Positional items (NAV_WAYPOINT, NAV_LOITER_*) need a global frame: GLOBAL or
+//! Positional items (NAV_WAYPOINT, NAV_LOITER_*, NAV_LAND) need a global frame: GLOBAL or
 //! GLOBAL_INT (altitude AMSL), GLOBAL_RELATIVE_ALT or GLOBAL_RELATIVE_ALT_INT
 //! (altitude above home). Other items ignore the frame, as ArduPilot does.
 //! A zero acceptance or loiter radius means "the vehicle's default", as in
@@ -69,6 +71,7 @@ pub mod cmd {
     pub const NAV_LOITER_TURNS: u16 = 18;
     pub const NAV_LOITER_TIME: u16 = 19;
     pub const NAV_RETURN_TO_LAUNCH: u16 = 20;
+    pub const NAV_LAND: u16 = 21;
     pub const NAV_TAKEOFF: u16 = 22;
     pub const CONDITION_DELAY: u16 = 112;
     pub const DO_JUMP: u16 = 177;
@@ -76,6 +79,7 @@ pub mod cmd {
     pub const DO_SET_SERVO: u16 = 183;
     pub const DO_CHANGE_ALTITUDE: u16 = 186;
     pub const DO_SET_ACTUATOR: u16 = 187;
+    pub const DO_LAND_START: u16 = 189;
 }
 
 /// MAV_FRAME numbers a mission item may use.
@@ -172,6 +176,11 @@ pub fn from_raw(raw: &RawItem, ctx: &ItemContext) -> Result<MissionCommand, Item
             MissionCommand::LoiterTime { lat_deg, lon_deg, altitude_m, radius_m: p[2], time_s: p[0] }
         }
         cmd::NAV_RETURN_TO_LAUNCH => MissionCommand::ReturnToLaunch,
+        cmd::NAV_LAND => {
+            let (lat_deg, lon_deg, altitude_m) = position()?;
+            MissionCommand::Land { lat_deg, lon_deg, altitude_m }
+        }
+        cmd::DO_LAND_START => MissionCommand::LandStart,
         cmd::NAV_TAKEOFF => MissionCommand::Takeoff { pitch_deg: p[0], altitude_m: altitude_amsl(c, raw.frame, p[6], ctx)? },
         cmd::CONDITION_DELAY => MissionCommand::Delay { delay_s: p[0] },
         cmd::DO_JUMP => {
@@ -265,6 +274,10 @@ pub fn to_raw(command: &MissionCommand, first_seq: u16) -> RawItem {
         MissionCommand::Takeoff { pitch_deg, altitude_m } => {
             RawItem { command: cmd::NAV_TAKEOFF, frame: frame::GLOBAL, params: [pitch_deg, 0.0, 0.0, nan, 0.0, 0.0, altitude_m] }
         }
+        MissionCommand::Land { lat_deg, lon_deg, altitude_m } => {
+            positional(cmd::NAV_LAND, 0.0, 0.0, 0.0, lat_deg, lon_deg, altitude_m)
+        }
+        MissionCommand::LandStart => other(cmd::DO_LAND_START, [0.0; 7]),
         MissionCommand::ChangeSpeed { airspeed_mps } => {
             other(cmd::DO_CHANGE_SPEED, [0.0, airspeed_mps, -1.0, 0.0, 0.0, 0.0, 0.0])
         }
@@ -285,7 +298,10 @@ pub fn to_raw(command: &MissionCommand, first_seq: u16) -> RawItem {
 
 /// Whether the item's p5..p7 are a position (and its frame matters).
 pub fn is_positional(command: u16) -> bool {
-    matches!(command, cmd::NAV_WAYPOINT | cmd::NAV_LOITER_UNLIM | cmd::NAV_LOITER_TURNS | cmd::NAV_LOITER_TIME)
+    matches!(
+        command,
+        cmd::NAV_WAYPOINT | cmd::NAV_LOITER_UNLIM | cmd::NAV_LOITER_TURNS | cmd::NAV_LOITER_TIME | cmd::NAV_LAND
+    )
 }
 
 /// The parameter (1..=7) of an item of command `command` that a
@@ -328,7 +344,9 @@ mod tests {
         );
         let local = from_raw(&raw(16, 1, [0.0; 7]), &CTX);
         assert_eq!(local, Err(ItemError::UnsupportedFrame { command: 16, frame: 1 }));
-        assert_eq!(from_raw(&raw(21, 0, [0.0; 7]), &CTX), Err(ItemError::UnsupportedCommand(21)));
+        assert_eq!(from_raw(&raw(31, 0, [0.0; 7]), &CTX), Err(ItemError::UnsupportedCommand(31)));
+        let land = from_raw(&raw(21, frame::GLOBAL_RELATIVE_ALT, [0.0, 0.0, 0.0, nan, 47.4, 8.5, 0.0]), &CTX);
+        assert_eq!(land, Ok(MissionCommand::Land { lat_deg: 47.4, lon_deg: 8.5, altitude_m: 488.0 }));
         // The RTL item's frame does not matter.
         assert_eq!(from_raw(&raw(20, 1, [0.0; 7]), &CTX), Ok(MissionCommand::ReturnToLaunch));
         let no_home = ItemContext { home_altitude_m: None, ..CTX };
@@ -369,6 +387,8 @@ mod tests {
             MissionCommand::SetMorph { xi: 0.25 },
             MissionCommand::Delay { delay_s: 5.0 },
             MissionCommand::Jump { target: 2, repeat: 3 },
+            MissionCommand::Land { lat_deg: 47.4, lon_deg: 8.5, altitude_m: 488.0 },
+            MissionCommand::LandStart,
         ];
         for item in items {
             assert_eq!(from_raw(&to_raw(&item, 1), &CTX), Ok(item), "{item:?}");

@@ -26,6 +26,13 @@ pub enum MissionCommand {
     /// MAV_CMD_NAV_TAKEOFF: roll, rotate and climb out at `pitch_deg` (0: the
     /// vehicle's default) to `altitude_m` AMSL; in the air, climb to it.
     Takeoff { pitch_deg: f64, altitude_m: f64 },
+    /// MAV_CMD_NAV_LAND: approach on the glide path from where the item starts to
+    /// the touchdown point (`altitude_m` AMSL is its elevation), flare, touch down,
+    /// roll out and disarm. The item never completes, as in ArduPlane.
+    Land { lat_deg: f64, lon_deg: f64, altitude_m: f64 },
+    /// MAV_CMD_DO_LAND_START: marks where the landing sequence begins
+    /// (MAV_CMD_DO_LAND_START as a command jumps there); flown, it does nothing.
+    LandStart,
     /// MAV_CMD_DO_CHANGE_SPEED (airspeed).
     ChangeSpeed { airspeed_mps: f64 },
     /// MAV_CMD_DO_CHANGE_ALTITUDE.
@@ -141,7 +148,13 @@ impl Mission {
                     range("loiter radius", radius_m.abs(), 0.0, RADIUS_MAX_M)?;
                     range("turns", turns, 0.0, 1000.0)?;
                 }
-                MissionCommand::ReturnToLaunch | MissionCommand::Payload { .. } => {}
+                MissionCommand::ReturnToLaunch | MissionCommand::LandStart | MissionCommand::Payload { .. } => {}
+                MissionCommand::Land { lat_deg, lon_deg, altitude_m } => {
+                    // The runway's elevation, which may lie below the lowest altitude target.
+                    range("latitude", lat_deg, -90.0, 90.0)?;
+                    range("longitude", lon_deg, -180.0, 180.0)?;
+                    range("altitude", altitude_m, 0.0, limits.altitude_max_m)?;
+                }
                 MissionCommand::Takeoff { pitch_deg, altitude_m } => {
                     range("pitch", pitch_deg, 0.0, TAKEOFF_PITCH_MAX_DEG)?;
                     range("altitude", altitude_m, limits.altitude_min_m, limits.altitude_max_m)?;

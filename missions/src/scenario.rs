@@ -70,6 +70,7 @@
 //! acceptance_radius_m = 100.0
 //! [[pass]]
 //! waypoints_reached = { within_m = 150.0, by_s = 600.0 }
+//! landed = { within_m = 300.0 }      # touchdown near the aim point, then stopped and disarmed
 //! altitude_band_m = [4995.0, 5005.0]
 //! no_failsafe = true
 //! airspeed_band_mps = [38.0, 47.0]
@@ -483,6 +484,17 @@ pub struct PassCriteria {
     /// stall protection trading height for airspeed) nor an engine failure.
     #[serde(default)]
     pub no_failsafe: bool,
+    /// Mission runs: the flight lands, its touchdown at most `within_m` from the
+    /// point aimed at, and ends stopped on the runway, disarmed.
+    pub landed: Option<Landed>,
+}
+
+/// A landing's touchdown within `within_m` of its aim point, and the flight
+/// ending at rest on the runway with the motor disarmed.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Landed {
+    pub within_m: f64,
 }
 
 /// Every NAV_WAYPOINT of the mission reached (each time it comes up), at most
@@ -679,6 +691,11 @@ impl Scenario {
             if let Some(w) = p.waypoints_reached {
                 if !(w.within_m.is_finite() && w.within_m > 0.0 && w.by_s.is_finite() && w.by_s > 0.0) {
                     return bad(&format!("pass[{n}].waypoints_reached"), "within_m and by_s must be finite and > 0");
+                }
+            }
+            if let Some(l) = p.landed {
+                if !(l.within_m.is_finite() && l.within_m > 0.0) {
+                    return bad(&format!("pass[{n}].landed"), "within_m must be finite and > 0");
                 }
             }
             for (key, band) in [("altitude_band_m", p.altitude_band_m), ("airspeed_band_mps", p.airspeed_band_mps)] {

@@ -9,7 +9,8 @@ impl Autopilot {
             VehicleCommand::SetMode(mode) => self.set_mode(mode, obs),
             VehicleCommand::Arm { arm, force } => self.arm(arm, force, obs),
             VehicleCommand::Takeoff { altitude_amsl_m } => self.enter_takeoff(altitude_amsl_m, obs),
-            VehicleCommand::Land => CommandOutcome::Unsupported,
+            VehicleCommand::Land => self.set_mode(FlightMode::Land, obs),
+            VehicleCommand::LandStart => self.go_to_landing_sequence(obs),
             VehicleCommand::SetAltitudeAmsl { altitude_m } => {
                 if !self.mode.accepts_setpoints() {
                     return CommandOutcome::denied(format!("{} ignores altitude commands", self.mode));
@@ -111,6 +112,10 @@ impl Autopilot {
             return self.enter_takeoff(None, obs);
         }
         self.takeoff = None;
+        self.abandon_landing(obs);
+        if mode == FlightMode::Land {
+            return self.enter_land(obs);
+        }
         self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
         match mode {
             FlightMode::Auto => {

@@ -87,6 +87,7 @@ impl Autopilot {
             rest_pitch_rad: 0.0,
         };
         let phase = if obs.on_ground { TakeoffPhase::Roll } else { TakeoffPhase::Climb };
+        self.landing = None;
         self.takeoff = Some(TakeoffRun { plan, phase });
         self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
         let heading_deg = obs.state.heading.to_degrees().rem_euclid(360.0);

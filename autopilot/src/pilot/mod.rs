@@ -18,6 +18,9 @@
 //!   finite, or at an altitude the envelope refuses is denied and nothing changes.
 //! - RTL: fly the leg to home at the current altitude and the cruise airspeed
 //!   `ARSPD_CRUISE`, then circle home (`WP_LOITER_RAD`).
+//! - AUTOLAND ([`FlightMode::Land`]): land at home on the glide path from where the
+//!   mode is entered ([`crate::landing`]); NAV_LAND in AUTO lands the same way on
+//!   the line from the previous waypoint to its point.
 //! - AUTO: fly the loaded mission ([`crate::mission_exec`]); refused without one.
 //!   At the mission's end the aircraft circles where it ended ([`MissionEnd::Loiter`])
 //!   or, as ArduPlane, switches to RTL ([`MissionEnd::Rtl`], "Mission complete,
@@ -122,6 +125,7 @@ use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
 mod builds;
 mod commands;
 mod ground;
+mod landing;
 mod navigation;
 mod protection;
 mod settings;
@@ -280,6 +284,8 @@ pub struct Autopilot {
     armed: bool,
     /// TAKEOFF mode's climb-out, until the controller takes over.
     takeoff: Option<ground::TakeoffRun>,
+    /// A landing under way, from the approach to the rollout.
+    landing: Option<landing::LandingRun>,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -352,6 +358,7 @@ impl Autopilot {
             outcomes: VecDeque::new(),
             armed: true,
             takeoff: None,
+            landing: None,
         };
         pilot.sync_xi_param();
         if let Some(why) = fell_back {
@@ -528,6 +535,9 @@ impl Autopilot {
         self.guidance =
             self.nav_target(obs, settings.bank_limit_rad).map(|t| guidance::guide(&settings, &nav_state(&obs.state), &t));
         self.held.bank = self.guidance.map_or(0.0, |g| g.bank_command);
+        if let Some(out) = self.landing_step(obs) {
+            return out;
+        }
         self.ticks_per_sample = ((self.controller.sample_time_s() / dt).round() as u64).max(1);
         let due = self.tick % self.ticks_per_sample == 0;
         self.tick += 1;

@@ -235,6 +235,10 @@ impl Autopilot {
                 }
                 Some(step.target)
             }
+            FlightMode::Land => Some(match self.landing {
+                Some(l) => NavTarget::Leg { from: l.from, to: l.aim },
+                None => NavTarget::circle(Ne::default(), loiter_radius, min_radius),
+            }),
             FlightMode::Fbwb | FlightMode::Cruise => None,
         }
     }
@@ -251,6 +255,7 @@ impl Autopilot {
             DoAction::Takeoff { pitch_deg, altitude_m } => {
                 self.start_takeoff(Some(altitude_m), (pitch_deg > 0.0).then_some(pitch_deg), obs).reason().map(str::to_owned)
             }
+            DoAction::Land { from, to, altitude_m } => self.start_landing(from, to, altitude_m, obs).reason().map(str::to_owned),
             DoAction::SkipPayload { command } => {
                 let name = missions::item::payload_name(command).unwrap_or("payload item");
                 self.notify(Severity::Info, format!("{name} skipped: no payload"));
