@@ -195,6 +195,23 @@ fn a_stall_fails_no_stall_unless_waived_with_a_reason() {
     }
 }
 
+/// A landing the gear cannot take does not pass: the 12 deg glide path flown
+/// without a flare fails `no_hard_landing`, and only it, with the sink rate named.
+#[test]
+fn a_too_steep_landing_fails_no_hard_landing() {
+    let dir = scratch("steep-landing");
+    let out = morphsim(&["fly", "missions/tests/steep-landing.toml", "--out", dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stdout));
+    let cases = junit_cases(&dir.join("junit.xml"));
+    let failed: Vec<&str> = cases.iter().filter(|c| c.failure.is_some()).map(|c| c.name.as_str()).collect();
+    assert_eq!(failed, ["no_hard_landing"], "{cases:?}");
+    let message = cases.iter().find(|c| c.name == "no_hard_landing").and_then(|c| c.failure.as_deref()).unwrap();
+    assert!(message.contains("HARD LANDING: sink"), "{message}");
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let landing = &summary["controllers"]["mpc"]["landings"][0];
+    assert!(landing["hard"] == true && landing["sink_rate_mps"].as_f64().unwrap() > 3.05, "{landing}");
+}
+
 #[test]
 fn bad_files_get_a_named_error_and_exit_code_2() {
     let dir = scratch("bad");

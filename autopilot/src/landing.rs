@@ -30,6 +30,8 @@ use crate::takeoff::pitch_hold_elevator;
 /// Approach airspeed over the 1 g stall speed (1.3 V_s: the reference landing
 /// approach speed of 14 CFR 23.73).
 pub const APPROACH_STALL_FACTOR: f64 = 1.3;
+/// AUTOLAND's glide path, rad: 3 deg, the standard ILS glide path (ICAO Annex 10).
+pub const AUTOLAND_SLOPE_RAD: f64 = 3.0 * std::f64::consts::PI / 180.0;
 /// Time constant of the return to the glide path, s.
 const GLIDE_PATH_TIME_S: f64 = 4.0;
 /// Largest flight-path correction toward the glide path, rad (3 deg).
@@ -71,7 +73,7 @@ pub enum LandingPhase {
     Approach,
     /// Motor stopped, rounding the sink rate off.
     Flare,
-    /// On the wheels, braking.
+    /// On the wheels, braking (a bounce back into the air is flared again).
     Rollout,
 }
 
@@ -109,6 +111,10 @@ impl LandingPlan {
     pub fn advance(&self, state: &State, on_ground: bool, phase: LandingPhase) -> LandingPhase {
         if on_ground {
             return LandingPhase::Rollout;
+        }
+        if phase == LandingPhase::Rollout {
+            // A bounce: back in the air, flared again.
+            return LandingPhase::Flare;
         }
         let h = self.height_m(state);
         let by_time = self.flare_time_s > 0.0 && h <= Self::sink_rate(state) * self.flare_time_s;

@@ -1,5 +1,6 @@
 //! Landing, as ArduPlane does it: AUTO's NAV_LAND (the glide path from the
-//! previous waypoint to the item's point), AUTOLAND (to home), and DO_LAND_START
+//! previous waypoint to the item's point), AUTOLAND (to a final approach fix on
+//! the runway heading behind home, then the glide path to home), and DO_LAND_START
 //! (on to the mission's landing sequence). The landing law ([`crate::landing`])
 //! flies the approach, the flare and the rollout; the lateral guidance keeps the
 //! approach's line until the flare, which is flown wings level. After touchdown
@@ -116,14 +117,40 @@ impl Autopilot {
         CommandOutcome::Accepted
     }
 
-    /// AUTOLAND: to home, on the line from here.
+    /// AUTOLAND: to the final approach fix behind home on the runway heading, at the
+    /// altitude flown now; from there the glide path to home (see [`Autopilot::autoland_target`]).
     pub(super) fn enter_land(&mut self, obs: &Observation) -> CommandOutcome {
-        let here = Ne::new(obs.state.north, obs.state.east);
-        let outcome = self.start_landing(here, Ne::default(), self.home.altitude_amsl_m, obs);
-        if outcome == CommandOutcome::Accepted {
-            self.mode = FlightMode::Land;
+        if obs.on_ground {
+            return CommandOutcome::denied("AUTOLAND refused: on the ground");
         }
-        outcome
+        let height = (obs.state.altitude - self.home.altitude_amsl_m).max(0.0);
+        let distance = height / crate::landing::AUTOLAND_SLOPE_RAD.tan();
+        let (sh, ch) = self.home.heading_rad.sin_cos();
+        self.autoland_fix = Some(Ne::new(-distance * ch, -distance * sh));
+        // Hold the altitude flown now on the way to the fix, where it is a legal target.
+        let _ = self.setpoints.set_altitude(&self.aircraft, obs.state.altitude, obs.xi, self.xi_command);
+        self.mode = FlightMode::Land;
+        self.notify(Severity::Info, format!("AUTOLAND: final approach from {:.0}m before home", distance));
+        CommandOutcome::Accepted
+    }
+
+    /// AUTOLAND's course: the leg to the final approach fix, then (the fix passed)
+    /// the landing on the line from the fix to home.
+    pub(super) fn autoland_target(&mut self, obs: &Observation) -> NavTarget {
+        if let Some(l) = self.landing {
+            return NavTarget::Leg { from: l.from, to: l.aim };
+        }
+        let fix = self.autoland_fix.unwrap_or_default();
+        let radius = self.params.get(names::WP_RADIUS).unwrap_or(90.0);
+        let here = Ne::new(obs.state.north, obs.state.east);
+        if crate::mission_exec::passed(self.mode_anchor, fix, here, radius) {
+            let outcome = self.start_landing(fix, Ne::default(), self.home.altitude_amsl_m, obs);
+            if let Some(why) = outcome.reason() {
+                self.notify(Severity::Warning, why.to_owned());
+            }
+            return NavTarget::Leg { from: fix, to: Ne::default() };
+        }
+        NavTarget::Leg { from: self.mode_anchor, to: fix }
     }
 
     /// DO_LAND_START: AUTO from the mission's first DO_LAND_START item.
@@ -171,8 +198,11 @@ impl Autopilot {
                 ),
             );
         }
-        if run.phase == LandingPhase::Rollout && run.touchdown_s.is_none() {
-            run.touchdown_s = Some(obs.time_s);
+        match run.phase {
+            LandingPhase::Rollout if run.touchdown_s.is_none() => run.touchdown_s = Some(obs.time_s),
+            LandingPhase::Rollout => {}
+            // The disarm delay counts from the last touchdown.
+            _ => run.touchdown_s = None,
         }
         let delay = self.params.get(names::LAND_DISARMDELAY).unwrap_or(20.0);
         if let Some(t) = run.touchdown_s {

@@ -18,9 +18,10 @@
 //!   finite, or at an altitude the envelope refuses is denied and nothing changes.
 //! - RTL: fly the leg to home at the current altitude and the cruise airspeed
 //!   `ARSPD_CRUISE`, then circle home (`WP_LOITER_RAD`).
-//! - AUTOLAND ([`FlightMode::Land`]): land at home on the glide path from where the
-//!   mode is entered ([`crate::landing`]); NAV_LAND in AUTO lands the same way on
-//!   the line from the previous waypoint to its point.
+//! - AUTOLAND ([`FlightMode::Land`]): fly at the altitude of entry to the final
+//!   approach fix, on the runway heading behind home where a 3 deg glide path from
+//!   that altitude starts, and land at home on it ([`crate::landing`]); NAV_LAND in
+//!   AUTO lands the same way on the line from the previous waypoint to its point.
 //! - AUTO: fly the loaded mission ([`crate::mission_exec`]); refused without one.
 //!   At the mission's end the aircraft circles where it ended ([`MissionEnd::Loiter`])
 //!   or, as ArduPlane, switches to RTL ([`MissionEnd::Rtl`], "Mission complete,
@@ -286,6 +287,8 @@ pub struct Autopilot {
     takeoff: Option<ground::TakeoffRun>,
     /// A landing under way, from the approach to the rollout.
     landing: Option<landing::LandingRun>,
+    /// AUTOLAND's final approach fix (north, east of home, m).
+    autoland_fix: Option<Ne>,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -359,6 +362,7 @@ impl Autopilot {
             armed: true,
             takeoff: None,
             landing: None,
+            autoland_fix: None,
         };
         pilot.sync_xi_param();
         if let Some(why) = fell_back {

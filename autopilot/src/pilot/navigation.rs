@@ -235,10 +235,7 @@ impl Autopilot {
                 }
                 Some(step.target)
             }
-            FlightMode::Land => Some(match self.landing {
-                Some(l) => NavTarget::Leg { from: l.from, to: l.aim },
-                None => NavTarget::circle(Ne::default(), loiter_radius, min_radius),
-            }),
+            FlightMode::Land => Some(self.autoland_target(obs)),
             FlightMode::Fbwb | FlightMode::Cruise => None,
         }
     }
