@@ -541,9 +541,7 @@ pub fn mission_points(mission: &Mission, home: &Home) -> Vec<MissionPoint> {
             let (lat, lon) = item_point(item, home)?;
             let (north_m, east_m) = ltp.to_local(lat, lon);
             let (altitude_m, radius_m) = match *item {
-                MissionCommand::Waypoint { altitude_m, .. } | MissionCommand::Land { altitude_m, .. } => {
-                    (Some(altitude_m), None)
-                }
+                MissionCommand::Waypoint { altitude_m, .. } | MissionCommand::Land { altitude_m, .. } => (Some(altitude_m), None),
                 MissionCommand::LoiterUnlimited { altitude_m, radius_m, .. }
                 | MissionCommand::LoiterTime { altitude_m, radius_m, .. }
                 | MissionCommand::LoiterTurns { altitude_m, radius_m, .. } => (Some(altitude_m), Some(radius_m.abs())),

@@ -269,7 +269,9 @@ fn takeoff(cmd: &RawCommand, telemetry: &VehicleTelemetry, identity: Identity) -
     if z.is_nan() {
         return Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: None });
     }
-    let relative = matches!(cmd.frame, Some(3 | 6));
+    // COMMAND_LONG has no frame: its altitude is above home, as ArduPilot reads it
+    // and as MAVSDK's takeoff() sends it (its takeoff altitude); COMMAND_INT per frame.
+    let relative = matches!(cmd.frame, None | Some(3 | 6));
     let altitude_amsl_m = if relative { telemetry.home.altitude_amsl_m + z } else { z };
     if !altitude_amsl_m.is_finite() {
         return deny("takeoff: altitude not finite");
@@ -429,7 +431,7 @@ mod tests {
     const NAN: f32 = f32::NAN;
 
     /// NAV_TAKEOFF and NAV_LAND as ArduPlane answers them, and as commands under the
-    /// generic identity (relative COMMAND_INT frames count from home).
+    /// generic identity (COMMAND_LONG and relative COMMAND_INT frames count from home).
     #[test]
     fn takeoff_and_land_by_identity() {
         let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
@@ -440,8 +442,10 @@ mod tests {
         let generic = |c: &RawCommand| translate(c, &t, &params, Identity::Generic);
         assert!(matches!(plane(&takeoff), Action::Reply(MavResult::MAV_RESULT_FAILED, Some(r)) if r.contains("TAKEOFF mode")));
         assert!(matches!(plane(&as_int), Action::Reply(MavResult::MAV_RESULT_DENIED, Some(_))));
-        assert_eq!(generic(&takeoff), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(50.0) }));
         let above_home = Home::default().altitude_amsl_m + 50.0;
+        assert_eq!(generic(&takeoff), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(above_home) }));
+        let amsl = RawCommand { frame: Some(5), ..takeoff };
+        assert_eq!(generic(&amsl), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(50.0) }));
         assert_eq!(generic(&as_int), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(above_home) }));
         let default_alt = cmd(MavCmd::MAV_CMD_NAV_TAKEOFF, [NAN; 7]);
         assert_eq!(generic(&default_alt), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: None }));
@@ -453,7 +457,10 @@ mod tests {
     #[test]
     fn a_mode_not_flown_names_itself_and_the_modes_there_are() {
         let Action::Reply(MavResult::MAV_RESULT_DENIED, Some(why)) = mode_action(19) else { panic!() };
-        assert_eq!(why, "Mode QLOITER not available: morphsim flies FBWB, CRUISE, GUIDED, LOITER, RTL, AUTO, MANUAL, TAKEOFF");
+        assert_eq!(
+            why,
+            "Mode QLOITER not available: morphsim flies FBWB, CRUISE, GUIDED, LOITER, RTL, AUTO, MANUAL, TAKEOFF, AUTOLAND"
+        );
     }
 
     #[test]

@@ -298,10 +298,7 @@ pub fn to_raw(command: &MissionCommand, first_seq: u16) -> RawItem {
 
 /// Whether the item's p5..p7 are a position (and its frame matters).
 pub fn is_positional(command: u16) -> bool {
-    matches!(
-        command,
-        cmd::NAV_WAYPOINT | cmd::NAV_LOITER_UNLIM | cmd::NAV_LOITER_TURNS | cmd::NAV_LOITER_TIME | cmd::NAV_LAND
-    )
+    matches!(command, cmd::NAV_WAYPOINT | cmd::NAV_LOITER_UNLIM | cmd::NAV_LOITER_TURNS | cmd::NAV_LOITER_TIME | cmd::NAV_LAND)
 }
 
 /// The parameter (1..=7) of an item of command `command` that a

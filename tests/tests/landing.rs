@@ -56,7 +56,10 @@ fn the_circuit_scenario_lands_near_its_aim_point_and_passes() {
     let c = &s.controllers["mpc"];
     assert!(s.passed, "{:?}", c.criteria);
     let [l] = c.landings[..] else { panic!("one landing: {:?}", c.landings) };
-    println!("touchdown {:.1} m from the aim point, sink {:.2} m/s at {:.1} m/s", l.distance_from_aim_m, l.sink_rate_mps, l.airspeed_mps);
+    println!(
+        "touchdown {:.1} m from the aim point, sink {:.2} m/s at {:.1} m/s",
+        l.distance_from_aim_m, l.sink_rate_mps, l.airspeed_mps
+    );
     assert!(!l.hard && l.sink_rate_mps < 1.0 && l.distance_from_aim_m < 100.0 && l.right_m.abs() < 5.0, "{l:?}");
     let json = serde_json::to_value(&s).unwrap();
     assert!(json["controllers"]["mpc"]["landings"][0]["distance_from_aim_m"].is_f64(), "{json}");
@@ -103,7 +106,9 @@ fn do_land_start_lands_from_takeoff_mode_through_every_landed_state() {
         states,
         [LandedState::OnGround, LandedState::Takeoff, LandedState::InAir, LandedState::Landing, LandedState::OnGround]
     );
-    for text in ["Landing approach start at", "Landing glide slope", "Flare ", "Landed ", "Auto disarmed", "Distance from LAND point="] {
+    for text in
+        ["Landing approach start at", "Landing glide slope", "Flare ", "Landed ", "Auto disarmed", "Distance from LAND point="]
+    {
         assert!(said(&notices, text), "{text}: {notices:?}");
     }
     fly_until(&mut v, 5.0, &mut notices, &mut states, |_| false);
