@@ -242,10 +242,11 @@ pub struct LandingReport {
 
 impl std::fmt::Display for LandingReport {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        // One STATUSTEXT (50 characters).
         write!(
             f,
-            "Landed {:.1} m from the aim point ({:.1} long, {:.1} right), sink {:.2} m/s",
-            self.distance_from_aim_m, self.long_m, self.right_m, self.sink_rate_mps
+            "Landed {:.1}m from aim, {:.1} right, sink {:.2}m/s",
+            self.distance_from_aim_m, self.right_m, self.sink_rate_mps
         )
     }
 }

@@ -121,7 +121,7 @@ def test_pymavlink_arm_takeoff_mode_then_auto_to_nav_land(start_server):
         mav.MAV_LANDED_STATE_ON_GROUND,
     ], w.landed
     landed = [t for t in w.texts if t.startswith("Landed ")]
-    assert len(landed) == 1 and "from the aim point" in landed[0], w.texts
+    assert len(landed) == 1 and "m from aim" in landed[0], w.texts
     assert w.said("Auto disarmed") and w.said("Distance from LAND point="), w.texts
     assert not any("HARD LANDING" in t or "STALL" in t for t in w.texts), w.texts
     # On the runway, at rest.
