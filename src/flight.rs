@@ -121,6 +121,10 @@ pub struct FlightRecord {
     pub ground_distance_m: f64,
     /// Mission runs from the runway: where the takeoff rotated.
     pub rotation: Option<crate::summary::Rotation>,
+    /// Mission runs: the touchdowns of the autopilot's landings.
+    pub landings: Vec<crate::vehicle::LandingReport>,
+    /// Mission runs: the flight ended disarmed, at rest on the runway.
+    pub ended_parked: bool,
 }
 
 /// One MISSION_ITEM_REACHED of a mission run.
@@ -386,6 +390,8 @@ impl<'a> FlightSetup<'a> {
             battery: world.battery(),
             ground_distance_m: world.ground_distance_m(),
             rotation: None,
+            landings: Vec::new(),
+            ended_parked: false,
         })
     }
 
@@ -506,6 +512,8 @@ impl<'a> FlightSetup<'a> {
             while vehicle.poll_notice().is_some() {}
             recorder.add(record(&vehicle, solve_us, status_name(step.status)));
         }
+        let landings = vehicle.landings().to_vec();
+        let ended_parked = !vehicle.autopilot().armed() && vehicle.world().on_ground() && vehicle.world().truth().airspeed == 0.0;
         let pilot = vehicle.autopilot();
         let stats = pilot.controller_stats();
         let (samples, flight_stats) = recorder.finish();
@@ -533,6 +541,8 @@ impl<'a> FlightSetup<'a> {
             battery: vehicle.world().battery(),
             ground_distance_m: vehicle.world().ground_distance_m(),
             rotation,
+            landings,
+            ended_parked,
         })
     }
 }
@@ -543,7 +553,8 @@ fn item_point(item: &MissionCommand, home: &Home) -> Option<(f64, f64)> {
         MissionCommand::Waypoint { lat_deg, lon_deg, .. }
         | MissionCommand::LoiterUnlimited { lat_deg, lon_deg, .. }
         | MissionCommand::LoiterTime { lat_deg, lon_deg, .. }
-        | MissionCommand::LoiterTurns { lat_deg, lon_deg, .. } => Some((lat_deg, lon_deg)),
+        | MissionCommand::LoiterTurns { lat_deg, lon_deg, .. }
+        | MissionCommand::Land { lat_deg, lon_deg, .. } => Some((lat_deg, lon_deg)),
         MissionCommand::ReturnToLaunch => Some(home.position_ne(0.0, 0.0)),
         _ => None,
     }
@@ -572,7 +583,7 @@ pub fn mission_points(mission: &Mission, home: &Home) -> Vec<MissionPoint> {
             let (lat, lon) = item_point(item, home)?;
             let (north_m, east_m) = ltp.to_local(lat, lon);
             let (altitude_m, radius_m) = match *item {
-                MissionCommand::Waypoint { altitude_m, .. } => (Some(altitude_m), None),
+                MissionCommand::Waypoint { altitude_m, .. } | MissionCommand::Land { altitude_m, .. } => (Some(altitude_m), None),
                 MissionCommand::LoiterUnlimited { altitude_m, radius_m, .. }
                 | MissionCommand::LoiterTime { altitude_m, radius_m, .. }
                 | MissionCommand::LoiterTurns { altitude_m, radius_m, .. } => (Some(altitude_m), Some(radius_m.abs())),

@@ -100,6 +100,9 @@ pub struct ControllerSummary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rotation: Option<Rotation>,
     pub energy: EnergySummary,
+    /// The autopilot's landings: each touchdown's sink rate and distance from the aim point.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub landings: Vec<crate::vehicle::LandingReport>,
     pub criteria: Vec<CriterionResult>,
     pub passed: bool,
 }
@@ -275,6 +278,21 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
             });
         }
     }
+    if let Some(l) = &c.landed {
+        let nearest = rec.landings.iter().map(|r| r.distance_from_aim_m).fold(f64::INFINITY, f64::min);
+        let passed = nearest <= l.within_m && rec.ended_parked;
+        let detail = match rec.landings.last() {
+            None => "no landing".to_owned(),
+            Some(r) => format!(
+                "{} landing(s), nearest {nearest:.1} m from the aim point (<= {} m), last sink {:.2} m/s; {}",
+                rec.landings.len(),
+                l.within_m,
+                r.sink_rate_mps,
+                if rec.ended_parked { "ended at rest, disarmed" } else { "did not end at rest and disarmed" }
+            ),
+        };
+        out.push(CriterionResult { name: format!("pass[{n}].landed"), passed, detail });
+    }
     if let Some(l) = &c.lpv_agreement {
         let (passed, detail) = if rec.stats.lpv_whole_run.is_some() {
             check_bounds(&l.max_abs_diff, &stats.lpv.difference().max_abs)
@@ -411,6 +429,7 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
         ground_contacts: ground_contacts(&rec.events),
         rotation: rec.rotation,
         energy: EnergySummary::of(&rec.battery, rec.ground_distance_m),
+        landings: rec.landings.clone(),
         passed: criteria.iter().all(|c| c.passed),
         criteria,
     }

@@ -99,8 +99,9 @@ impl TakeoffPlan {
     }
 }
 
-/// The pitch hold, rad of elevator: `de_trim(alpha) + k_theta (theta - theta_cmd)
-/// + k_q q` inside the elevator's travel (the takeoff's and FBWA's).
+/// The elevator that holds `pitch_command_rad`: the moment trim at the measured
+/// alpha plus the proportional-derivative pitch terms, inside the elevator's travel
+/// (the takeoff's, the landing's and FBWA's pitch loop).
 pub fn pitch_hold_elevator(aircraft: &Aircraft, xi: f64, state: &State, pitch_command_rad: f64) -> f64 {
     let trim = moment_trim_elevator(aircraft, xi, state.alpha);
     (trim + K_THETA * (state.theta - pitch_command_rad) + K_Q * state.pitch_rate)

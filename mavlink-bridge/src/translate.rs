@@ -63,6 +63,7 @@ const DO_SET_MODE: u16 = MavCmd::MAV_CMD_DO_SET_MODE as u16;
 const COMPONENT_ARM_DISARM: u16 = MavCmd::MAV_CMD_COMPONENT_ARM_DISARM as u16;
 const NAV_TAKEOFF: u16 = MavCmd::MAV_CMD_NAV_TAKEOFF as u16;
 const NAV_LAND: u16 = MavCmd::MAV_CMD_NAV_LAND as u16;
+const DO_LAND_START: u16 = MavCmd::MAV_CMD_DO_LAND_START as u16;
 const NAV_RTL: u16 = MavCmd::MAV_CMD_NAV_RETURN_TO_LAUNCH as u16;
 const NAV_LOITER_UNLIM: u16 = MavCmd::MAV_CMD_NAV_LOITER_UNLIM as u16;
 const MISSION_START: u16 = MavCmd::MAV_CMD_MISSION_START as u16;
@@ -119,6 +120,7 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
         // ArduPlane answers UNSUPPORTED (it lands from a mission's NAV_LAND).
         NAV_LAND if identity == Identity::ArdupilotPlane => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, None),
         NAV_LAND => Action::Vehicle(VehicleCommand::Land),
+        DO_LAND_START => Action::Vehicle(VehicleCommand::LandStart),
         NAV_RTL => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Rtl)),
         NAV_LOITER_UNLIM => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Loiter)),
         MISSION_START => Action::Vehicle(VehicleCommand::SetMode(FlightMode::Auto)),
@@ -301,7 +303,9 @@ fn takeoff(cmd: &RawCommand, telemetry: &VehicleTelemetry, identity: Identity) -
     if z.is_nan() {
         return Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: None });
     }
-    let relative = matches!(cmd.frame, Some(3 | 6));
+    // COMMAND_LONG has no frame: its altitude is above home, as ArduPilot reads it
+    // and as MAVSDK's takeoff() sends it (its takeoff altitude); COMMAND_INT per frame.
+    let relative = matches!(cmd.frame, None | Some(3 | 6));
     let altitude_amsl_m = if relative { telemetry.home.altitude_amsl_m + z } else { z };
     if !altitude_amsl_m.is_finite() {
         return deny("takeoff: altitude not finite");
@@ -461,7 +465,7 @@ mod tests {
     const NAN: f32 = f32::NAN;
 
     /// NAV_TAKEOFF and NAV_LAND as ArduPlane answers them, and as commands under the
-    /// generic identity (relative COMMAND_INT frames count from home).
+    /// generic identity (COMMAND_LONG and relative COMMAND_INT frames count from home).
     #[test]
     fn takeoff_and_land_by_identity() {
         let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
@@ -472,8 +476,10 @@ mod tests {
         let generic = |c: &RawCommand| translate(c, &t, &params, Identity::Generic);
         assert!(matches!(plane(&takeoff), Action::Reply(MavResult::MAV_RESULT_FAILED, Some(r)) if r.contains("TAKEOFF mode")));
         assert!(matches!(plane(&as_int), Action::Reply(MavResult::MAV_RESULT_DENIED, Some(_))));
-        assert_eq!(generic(&takeoff), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(50.0) }));
         let above_home = Home::default().altitude_amsl_m + 50.0;
+        assert_eq!(generic(&takeoff), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(above_home) }));
+        let amsl = RawCommand { frame: Some(5), ..takeoff };
+        assert_eq!(generic(&amsl), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(50.0) }));
         assert_eq!(generic(&as_int), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: Some(above_home) }));
         let default_alt = cmd(MavCmd::MAV_CMD_NAV_TAKEOFF, [NAN; 7]);
         assert_eq!(generic(&default_alt), Action::Vehicle(VehicleCommand::Takeoff { altitude_amsl_m: None }));
@@ -485,7 +491,10 @@ mod tests {
     #[test]
     fn a_mode_not_flown_names_itself_and_the_modes_there_are() {
         let Action::Reply(MavResult::MAV_RESULT_DENIED, Some(why)) = mode_action(19) else { panic!() };
-        assert_eq!(why, "Mode QLOITER not available: morphsim flies FBWB, CRUISE, GUIDED, LOITER, RTL, AUTO, MANUAL, STABILIZE, FBWA, TAKEOFF");
+        assert_eq!(
+            why,
+            "Mode QLOITER not available: morphsim flies FBWB, CRUISE, GUIDED, LOITER, RTL, AUTO, MANUAL, STABILIZE, FBWA, TAKEOFF, AUTOLAND"
+        );
     }
 
     #[test]

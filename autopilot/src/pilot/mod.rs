@@ -20,6 +20,10 @@
 //!   `AIRSPEED_CRUISE`, then circle home (`WP_LOITER_RAD`); or to the nearest rally
 //!   point at its altitude ([`fence`] module docs).
 //! - MANUAL, STABILIZE, FBWA: flown from the RC sticks ([`manual`]).
+//! - AUTOLAND ([`FlightMode::Land`]): fly at the altitude of entry to the final
+//!   approach fix, on the runway heading behind home where a 3 deg glide path from
+//!   that altitude starts, and land at home on it ([`crate::landing`]); NAV_LAND in
+//!   AUTO lands the same way on the line from the previous waypoint to its point.
 //! - AUTO: fly the loaded mission ([`crate::mission_exec`]); refused without one.
 //!   At the mission's end the aircraft circles where it ended ([`MissionEnd::Loiter`])
 //!   or, as ArduPlane, switches to RTL ([`MissionEnd::Rtl`], "Mission complete,
@@ -128,6 +132,7 @@ mod builds;
 mod commands;
 mod fence;
 mod ground;
+mod landing;
 mod manual;
 mod navigation;
 mod protection;
@@ -300,6 +305,10 @@ pub struct Autopilot {
     rc_lost_s: f64,
     /// The elevator at centred stick in MANUAL, rad: the start trim's.
     elevator_trim_rad: f64,
+    /// A landing under way, from the approach to the rollout.
+    landing: Option<landing::LandingRun>,
+    /// AUTOLAND's final approach fix (north, east of home, m).
+    autoland_fix: Option<Ne>,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -378,6 +387,8 @@ impl Autopilot {
             rc_range_reported: false,
             rc_lost_s: 0.0,
             elevator_trim_rad: initial.controls.elevator,
+            landing: None,
+            autoland_fix: None,
         };
         pilot.sync_xi_param();
         if let Some(why) = fell_back {
@@ -558,6 +569,9 @@ impl Autopilot {
         self.guidance =
             self.nav_target(obs, settings.bank_limit_rad).map(|t| guidance::guide(&settings, &nav_state(&obs.state), &t));
         self.held.bank = self.guidance.map_or(0.0, |g| g.bank_command);
+        if let Some(out) = self.landing_step(obs) {
+            return out;
+        }
         self.ticks_per_sample = ((self.controller.sample_time_s() / dt).round() as u64).max(1);
         let due = self.tick % self.ticks_per_sample == 0;
         self.tick += 1;
