@@ -9,6 +9,7 @@ the runway, stopped, disarmed:
 """
 import asyncio
 import math
+import socket
 import threading
 import time
 
@@ -145,7 +146,10 @@ def test_mavsdk_grpc_arm_takeoff_goto_land_under_the_generic_identity(start_serv
     w = Watch(watcher)
 
     async def main():
-        drone = System()
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            grpc_port = s.getsockname()[1]
+        drone = System(port=grpc_port)  # mavsdk_server on a free port: the tests run in parallel
         await drone.connect(system_address=f"udp://:{server.out_port}")
         async for state in drone.core.connection_state():
             if state.is_connected:

@@ -1,12 +1,14 @@
 """The README's client snippets, run as a user would paste them, against `morphsim serve`.
 
 Each snippet is the fenced block after a `<!-- snippet: NAME -->` line in README.md.
-The only change made to it is the port: the fixture's server sends to its own free
-port instead of 14550/14540. The gRPC MAVSDK runs as PyPI's `mavsdk-grpc`, which
+The only change made to it is the ports: the fixture's server sends to its own free
+port instead of 14550/14540, and the gRPC MAVSDK's mavsdk_server listens on a free port
+instead of its default 50051 (the tests run in parallel). The gRPC MAVSDK runs as PyPI's `mavsdk-grpc`, which
 imports beside MAVSDK 4 in the one venv setup-venv.sh makes.
 """
 
 import re
+import socket
 import subprocess
 import sys
 
@@ -20,8 +22,15 @@ def snippet(name):
     return m.group(1)
 
 
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
 def run(python, code, server, timeout=60):
     code = code.replace("14550", str(server.out_port)).replace("14540", str(server.out_port))
+    code = code.replace("System()", f"System(port={free_port()})")
     p = subprocess.run([str(python), "-c", code], capture_output=True, text=True, timeout=timeout, cwd=ROOT)
     assert p.returncode == 0, f"snippet failed:\n{p.stdout}\n{p.stderr}\n{server.log()}"
     return p.stdout
