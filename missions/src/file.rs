@@ -318,9 +318,10 @@ mod tests {
         let wpl = "QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47.39\t8.54\t488\t1\n1\t0\t3\t16\t0\t50\t0\t0\t47.40\t8.55\t4512\t1\n3\t0\t3\t16\t0\t50\t0\t0\t47.40\t8.55\t4512\t1\n";
         let e = MissionFile::from_wpl_str(wpl, "bad.waypoints").unwrap_err().to_string();
         assert!(e.contains("bad.waypoints") && e.contains("line 4") && e.contains("index 3"), "{e}");
-        let land = "QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47.39\t8.54\t488\t1\n1\t0\t3\t21\t0\t0\t0\t0\t47.40\t8.55\t0\t1\n";
-        let e = MissionFile::from_wpl_str(land, "land.txt").unwrap_err().to_string();
-        assert!(e.contains("line 3") && e.contains("command 21 is not supported"), "{e}");
+        // NAV_VTOL_LAND: this aircraft has no VTOL.
+        let vtol = "QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47.39\t8.54\t488\t1\n1\t0\t3\t85\t0\t0\t0\t0\t47.40\t8.55\t0\t1\n";
+        let e = MissionFile::from_wpl_str(vtol, "vtol.txt").unwrap_err().to_string();
+        assert!(e.contains("line 3") && e.contains("command 85 is not supported"), "{e}");
         let high = "QGC WPL 110\n0\t1\t0\t16\t0\t0\t0\t0\t47.39\t8.54\t488\t1\n1\t0\t0\t16\t0\t50\t0\t0\t47.40\t8.55\t9000\t1\n";
         let f = MissionFile::from_wpl_str(high, "high.txt").expect("parses");
         let e = f.check(&LIMITS).unwrap_err().to_string();

@@ -591,8 +591,9 @@ async fn bad_missions_are_rejected_with_their_code_and_the_old_mission_stays() {
 
     let mut high = good.clone();
     high[4] = item_int(4, MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 9000.0);
-    let mut land = good.clone();
-    land[4] = item_int(4, MavCmd::MAV_CMD_NAV_LAND, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 0.0);
+    // NAV_VTOL_LAND: this aircraft has no VTOL.
+    let mut vtol = good.clone();
+    vtol[4] = item_int(4, MavCmd::MAV_CMD_NAV_VTOL_LAND, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 0.0);
     let mut nan_lat: Vec<MavMessage> = good.iter().map(item_float).collect();
     if let MavMessage::MISSION_ITEM(i) = &mut nan_lat[1] {
         i.x = f32::NAN;
@@ -605,7 +606,7 @@ async fn bad_missions_are_rejected_with_their_code_and_the_old_mission_stays() {
     }
     let cases = [
         (high, MavMissionResult::MAV_MISSION_INVALID_PARAM7, "altitude 9000"),
-        (land, MavMissionResult::MAV_MISSION_UNSUPPORTED, "item 4: command 21"),
+        (vtol, MavMissionResult::MAV_MISSION_UNSUPPORTED, "item 4: command 85"),
         (nan_lat, MavMissionResult::MAV_MISSION_INVALID_PARAM5_X, "item 1: latitude"),
         (local, MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME, "item 1"),
         (gap, MavMissionResult::MAV_MISSION_INVALID_SEQUENCE, "item 3 sent, item 2 expected"),
