@@ -129,7 +129,7 @@ def test_pymavlink_mission_item_int_round_trip_and_bad_missions(server):
     high = list(good)
     high[4] = item_int(m, 4, mav.MAV_CMD_NAV_WAYPOINT, mav.MAV_FRAME_GLOBAL, lat=47.4, lon=8.55, alt=9000.0)
     land = list(good)
-    land[4] = item_int(m, 4, mav.MAV_CMD_NAV_LAND, mav.MAV_FRAME_GLOBAL, lat=47.4, lon=8.55, alt=0.0)
+    land[4] = item_int(m, 4, mav.MAV_CMD_NAV_VTOL_LAND, mav.MAV_FRAME_GLOBAL, lat=47.4, lon=8.55, alt=0.0)  # no VTOL here
     nan_lat = list(good)
     nan_lat[1] = m.mav.mission_item_encode(
         m.target_system, m.target_component, 1, mav.MAV_FRAME_GLOBAL, mav.MAV_CMD_NAV_WAYPOINT,
@@ -137,7 +137,7 @@ def test_pymavlink_mission_item_int_round_trip_and_bad_missions(server):
     )
     for items, code, words in [
         (high, mav.MAV_MISSION_INVALID_PARAM7, ["item 4", "altitude 9000"]),
-        (land, mav.MAV_MISSION_UNSUPPORTED, ["item 4", "command 21"]),
+        (land, mav.MAV_MISSION_UNSUPPORTED, ["item 4", "command 85"]),
         (nan_lat, mav.MAV_MISSION_INVALID_PARAM5_X, ["item 1", "latitude"]),
     ]:
         result, _, text = upload(m, items)

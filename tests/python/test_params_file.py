@@ -77,12 +77,16 @@ def test_an_arduplane_4_5_parm_file_loads(start_server, tmp_path):
             "SYSID_MYGCS": 255,
             "TKOFF_THR_MAX": 0,
             "TKOFF_LVL_PITCH": 15.0,
+            "LAND_FLARE_SEC": 3.0,
+            "LAND_PITCH_DEG": 1.0,
+            "PTCH_LIM_MAX_DEG": 25.0,
+            "PTCH_LIM_MIN_DEG": -20.0,
         }
         for name, value in expected.items():
             assert abs(read_param(m, name) - value) < 1e-4, name
         log = server.log()
-        assert f"{path}: 19 parameters loaded" in log, log
-        assert f"{path}: 62 parameters morphsim does not model, skipped: ACRO_LOCKING, ARSPD_USE," in log, log
+        assert f"{path}: 23 parameters loaded" in log, log
+        assert f"{path}: 58 parameters morphsim does not model, skipped: ACRO_LOCKING, ARSPD_USE," in log, log
         if path == ARDUPLANE_PARM:
             # A script still using morphsim's old name is told the new one.
             m.mav.param_set_send(1, 1, b"ARSPD_CRUISE", 45.0, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
