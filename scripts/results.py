@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Flies the documented scenarios with `morphsim fly` and writes docs/results.md.
+"""Flies the documented scenarios with `morphsim fly` and writes docs/results.md
+(and the README's short table of what the morph buys, between its markers).
 
     python3 scripts/results.py --bin target/release/morphsim            # regenerate docs/results.md
     python3 scripts/results.py --bin BIN --check [--only paper/model-check ...]
@@ -8,8 +9,8 @@
 `--check` nothing is written: the scenarios' tables (everything but the header
 and the timing section, which depend on the machine) are rendered from a fresh
 run and compared with docs/results.md; exit 1 and a diff when they differ. The
-plant's tables and the morph's (takeoff roll, energy per km against xi) are always
-rendered and compared, whatever `--only` flies.
+plant's tables and the morph's (takeoff roll, energy per km against xi, also in the
+README) are always rendered and compared, whatever `--only` flies.
 Standard library only.
 """
 
@@ -205,9 +206,36 @@ def fly_at_xi(binary, key, xi, tmp):
     return json.loads((out / "summary.json").read_text())["controllers"]["mpc"]
 
 
-def morph_sections(binary, tmp):
+def morph_runs(binary, tmp):
+    """`MORPH_MISSION` flown with the span held at each of `MORPH_XI`: (xi, summary)."""
+    return [(xi, fly_at_xi(binary, MORPH_MISSION, xi, tmp)) for xi in MORPH_XI]
+
+
+README = ROOT / "README.md"
+README_BEGIN, README_END = "<!-- begin results/morph -->\n", "<!-- end results/morph -->"
+
+
+def readme_morph(runs):
+    """The README's short table of what the morph buys, from the same flights."""
+    lines = ["| xi | ground roll to liftoff (m) | liftoff airspeed (m/s) | energy per km (Wh/km) |",
+             "| --- | --- | --- | --- |"]
+    for xi, c in runs:
+        lift = next((g for g in c.get("ground_contacts") or [] if g["kind"] == "liftoff"), {})
+        cell = lambda d, k, f: f.format(d[k]) if d.get(k) is not None else "-"
+        lines.append(f"| {xi:g} | {cell(lift, 'ground_roll_m', '{:.0f}')} | {cell(lift, 'airspeed_mps', '{:.1f}')}"
+                     f" | {cell(c['energy'], 'per_km_wh', '{:.0f}')} |")
+    return "\n".join(lines) + "\n"
+
+
+def readme_block(text):
+    """The generated block of README.md, and the text around it."""
+    head, rest = text.split(README_BEGIN, 1)
+    block, tail = rest.split(README_END, 1)
+    return head, block, tail
+
+
+def morph_sections(runs):
     """The takeoff roll and the energy per km against xi, on the same mission."""
-    runs = [(xi, fly_at_xi(binary, MORPH_MISSION, xi, tmp)) for xi in MORPH_XI]
     lines = ["<!-- begin morph/takeoff -->", "### The morph as a takeoff aid", "",
              f"`missions/{MORPH_MISSION}.toml` flown with the span held at each xi (NAV_TAKEOFF at",
              "TKOFF_THR_MAX from rest, rotation at 1.1 x the 1 g stall speed, runway at 488 m). The",
@@ -357,7 +385,9 @@ def main():
     with tempfile.TemporaryDirectory(prefix="morphsim-results-") as tmp:
         results = dict(render(args.bin, keys, tmp))
         plant = plant_sections(args.bin)
-        morph = morph_sections(args.bin, tmp)
+        runs = morph_runs(args.bin, tmp)
+        morph = morph_sections(runs)
+        readme = readme_morph(runs)
         sweep_rows = None if (args.check or args.only) else sweep(args.bin, Path(tmp) / "sweep")
     if args.check:
         documented = sections(DOC.read_text()) if DOC.exists() else {}
@@ -380,8 +410,13 @@ def main():
                 sys.stdout.writelines(difflib.unified_diff(
                     (old + "\n").splitlines(True), (fresh + "\n").splitlines(True),
                     f"docs/results.md ({key})", f"fresh run ({key})"))
+        documented_readme = readme_block(README.read_text())[1]
+        if documented_readme != readme:
+            stale = True
+            sys.stdout.writelines(difflib.unified_diff(
+                documented_readme.splitlines(True), readme.splitlines(True), "README.md (results/morph)", "fresh run"))
         if stale:
-            print("\ndocs/results.md is stale: run `bash scripts/results.sh` and commit it.")
+            print("\ndocs/results.md or README.md is stale: run `bash scripts/results.sh` and commit them.")
             sys.exit(1)
         print(f"docs/results.md matches a fresh run of {len(keys)} scenarios")
         return
@@ -398,6 +433,8 @@ def main():
 
     body.append(timing_section([(k, results[k]) for k in keys]))
     DOC.write_text("\n".join(body))
+    head, _, tail = readme_block(README.read_text())
+    README.write_text(head + README_BEGIN + readme + README_END + tail)
     print(f"wrote {DOC.relative_to(ROOT)} ({len(keys)} scenarios)")
 
 
