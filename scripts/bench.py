@@ -150,7 +150,9 @@ def main():
         n_fast, fast, csv_fast = sweep_rate(binary, str(SWEEP_SCENARIO), f"{tmp}/fast", args.jobs)
         n_slow, slow_rate, csv_slow = sweep_rate(binary, slow, f"{tmp}/slow", args.jobs)
     load = bench_load(binary, load_seconds, binary)
-    load_ref = bench_load(reference, load_seconds, binary) if reference else None
+    # The reference is driven by its own bench-load client: an older build lacks the
+    # serve options a newer client passes (e.g. --tcp).
+    load_ref = bench_load(reference, load_seconds, reference) if reference else None
     load_after = os.getloadavg()
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
     dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT, capture_output=True,
