@@ -85,6 +85,7 @@ def test_mavsdk_geofence_turns_a_flight_toward_its_edge_into_rtl_at_the_breach(s
             await asyncio.sleep(0.3)
             text_task.cancel()
             assert at_rtl is not None, f"never RTL: {track[::25]}"
+            print(f"RTL at {at_rtl[0]:.0f} m north (edge {NORTH_EDGE_M:.0f} m); back inside after {len(track) / 5:.0f} s of positions")
             # RTL at the breach: within two seconds of flight (5 Hz positions at 40 m/s)
             # past the edge, never before it.
             assert NORTH_EDGE_M - 10.0 <= at_rtl[0] <= NORTH_EDGE_M + 80.0, (at_rtl, track[-40:])
@@ -155,7 +156,8 @@ def square(cmd=INCL, n=4, frame=G_INT):
 def test_pymavlink_fence_and_rally_round_trip_clear_enable_and_refusals(start_server):
     m = connect(start_server("--speedup", "4"))
     fence = square() + [
-        (mav.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION, mav.MAV_FRAME_GLOBAL, 150.0, *offset(*HOME, 500.0, 0.0), 0.0),
+        # Off the path flown here (north from home, then the turn to the rally point).
+        (mav.MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION, mav.MAV_FRAME_GLOBAL, 150.0, *offset(*HOME, -1000.0, 3000.0), 0.0),
         (mav.MAV_CMD_NAV_FENCE_RETURN_POINT, mav.MAV_FRAME_GLOBAL_RELATIVE_ALT, 0.0, *HOME, 0.0),
     ]
     assert upload(m, FENCE, fence)[0] == mav.MAV_MISSION_ACCEPTED
