@@ -85,7 +85,7 @@ def test_mavsdk_geofence_turns_a_flight_toward_its_edge_into_rtl_at_the_breach(s
             await asyncio.sleep(0.3)
             text_task.cancel()
             assert at_rtl is not None, f"never RTL: {track[::25]}"
-            print(f"RTL at {at_rtl[0]:.0f} m north (edge {NORTH_EDGE_M:.0f} m); back inside after {len(track) / 5:.0f} s of positions")
+            print(f"RTL at {at_rtl[0]:.0f} m north (edge {NORTH_EDGE_M:.0f} m)")
             # RTL at the breach: within two seconds of flight (5 Hz positions at 40 m/s)
             # past the edge, never before it.
             assert NORTH_EDGE_M - 10.0 <= at_rtl[0] <= NORTH_EDGE_M + 80.0, (at_rtl, track[-40:])
