@@ -240,14 +240,20 @@ def morph_sections(runs):
              f"`missions/{MORPH_MISSION}.toml` flown with the span held at each xi (NAV_TAKEOFF at",
              "TKOFF_THR_MAX from rest, rotation at 1.1 x the 1 g stall speed, runway at 488 m). The",
              "ground roll counts from rest.", "",
-             "| xi | rotation airspeed (m/s) | ground roll to rotation (m) | liftoff airspeed (m/s) | ground roll to liftoff (m) | passed |",
-             "| --- | --- | --- | --- | --- | --- |"]
+             "From the liftoff the MPC climbs out on the steady climb at TKOFF_THR_MAX and TKOFF_LVL_PITCH",
+             "(12 deg), never slower than 1.2 x stall: the climb-out columns are means from the liftoff to",
+             "the level-off.", "",
+             "| xi | rotation airspeed (m/s) | ground roll to rotation (m) | liftoff airspeed (m/s) | ground roll to liftoff (m)"
+             " | climb-out airspeed (m/s) | climb-out pitch (deg) | climb rate (m/s) | passed |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for xi, c in runs:
         r = c.get("rotation") or {}
         lift = next((g for g in c.get("ground_contacts") or [] if g["kind"] == "liftoff"), {})
+        climb = c.get("climb_out") or {}
         cell = lambda d, k: f"{d[k]:.1f}" if d.get(k) is not None else "-"
         lines.append(f"| {xi:g} | {cell(r, 'airspeed_mps')} | {cell(r, 'ground_roll_m')} | {cell(lift, 'airspeed_mps')}"
-                     f" | {cell(lift, 'ground_roll_m')} | {'yes' if c['passed'] else '**no**'} |")
+                     f" | {cell(lift, 'ground_roll_m')} | {cell(climb, 'airspeed_mps')} | {cell(climb, 'pitch_deg')}"
+                     f" | {cell(climb, 'climb_rate_mps')} | {'yes' if c['passed'] else '**no**'} |")
     lines += ["<!-- end morph/takeoff -->", ""]
     out = ["\n".join(lines)]
     lines = ["<!-- begin morph/energy -->", "### Energy per km against xi", "",

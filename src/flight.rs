@@ -121,6 +121,8 @@ pub struct FlightRecord {
     pub ground_distance_m: f64,
     /// Mission runs from the runway: where the takeoff rotated.
     pub rotation: Option<crate::summary::Rotation>,
+    /// Mission runs from the runway: the controller's climb-out.
+    pub climb_out: Option<crate::summary::ClimbOut>,
     /// Mission runs: the touchdowns of the autopilot's landings.
     pub landings: Vec<crate::vehicle::LandingReport>,
     /// Mission runs: the flight ended disarmed, at rest on the runway.
@@ -390,6 +392,7 @@ impl<'a> FlightSetup<'a> {
             battery: world.battery(),
             ground_distance_m: world.ground_distance_m(),
             rotation: None,
+            climb_out: None,
             landings: Vec::new(),
             ended_parked: false,
         })
@@ -440,6 +443,7 @@ impl<'a> FlightSetup<'a> {
         let (mut underspeed_at_s, mut engine_failed_at_s, mut elevator_failed_at_s) = (None, None, None);
         let mut events = Vec::new();
         let mut rotation = None;
+        let mut climb_out: Option<crate::summary::ClimbOut> = None;
         let (mut ending, mut steps_outside_fit, mut solve_us) = (Ending::Completed, 0, 0.0);
         let record = |v: &SimVehicle, solve_us: f64, status: &'static str| Sample {
             time_s: v.time_s(),
@@ -467,7 +471,12 @@ impl<'a> FlightSetup<'a> {
                 }
             }
             let rolling = vehicle.autopilot().takeoff_phase() == Some(TakeoffPhase::Roll);
+            let altitude_before_m = vehicle.world().truth().altitude;
             vehicle.step();
+            if vehicle.autopilot().takeoff_phase() == Some(TakeoffPhase::Climb) {
+                let s = vehicle.world().truth();
+                climb_out.get_or_insert_default().add(&s, dt, s.altitude - altitude_before_m);
+            }
             if rolling && rotation.is_none() && vehicle.autopilot().takeoff_phase() != Some(TakeoffPhase::Roll) {
                 // From a standing start the ground track so far is the roll.
                 let w = vehicle.world();
@@ -541,6 +550,7 @@ impl<'a> FlightSetup<'a> {
             battery: vehicle.world().battery(),
             ground_distance_m: vehicle.world().ground_distance_m(),
             rotation,
+            climb_out,
             landings,
             ended_parked,
         })

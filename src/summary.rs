@@ -99,6 +99,9 @@ pub struct ControllerSummary {
     /// Takeoffs from the runway: the rotation (the liftoff is in `ground_contacts`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rotation: Option<Rotation>,
+    /// Takeoffs: the controller's climb-out, from the liftoff to the level-off.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub climb_out: Option<ClimbOut>,
     pub energy: EnergySummary,
     /// The autopilot's landings: each touchdown's sink rate and distance from the aim point.
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -116,6 +119,36 @@ pub struct Rotation {
     /// Ground roll from rest to rotation, m.
     pub ground_roll_m: f64,
     pub xi: f64,
+}
+
+/// The climb-out a takeoff flew from the liftoff to the level-off, averaged over
+/// its steps (the transient after the liftoff included).
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq)]
+pub struct ClimbOut {
+    pub duration_s: f64,
+    /// Mean true airspeed, m/s.
+    pub airspeed_mps: f64,
+    /// Mean pitch, deg.
+    pub pitch_deg: f64,
+    /// Mean vertical speed, m/s.
+    pub climb_rate_mps: f64,
+    /// Height gained, m.
+    pub height_m: f64,
+    #[serde(skip)]
+    steps: u64,
+}
+
+impl ClimbOut {
+    /// Adds one step of `dt_s` ending at `state`, `climbed_m` since the last.
+    pub fn add(&mut self, state: &sim::State, dt_s: f64, climbed_m: f64) {
+        let n = self.steps as f64;
+        self.airspeed_mps = (self.airspeed_mps * n + state.airspeed) / (n + 1.0);
+        self.pitch_deg = (self.pitch_deg * n + state.theta.to_degrees()) / (n + 1.0);
+        self.steps += 1;
+        self.duration_s += dt_s;
+        self.height_m += climbed_m;
+        self.climb_rate_mps = self.height_m / self.duration_s;
+    }
 }
 
 /// What the flight cost the propulsion battery ([`sim::propulsion`]).
@@ -428,6 +461,7 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
         lpv_difference,
         ground_contacts: ground_contacts(&rec.events),
         rotation: rec.rotation,
+        climb_out: rec.climb_out,
         energy: EnergySummary::of(&rec.battery, rec.ground_distance_m),
         landings: rec.landings.clone(),
         passed: criteria.iter().all(|c| c.passed),

@@ -1,8 +1,8 @@
 //! A ground start flown through the `Vehicle` contract, as the bridge drives it:
 //! on the runway at home, disarmed, MANUAL; arming and disarming as ArduPlane
-//! does; TAKEOFF mode rolling, rotating, climbing out to TKOFF_ALT and circling.
+//! does; TAKEOFF mode rolling, rotating, the controller climbing out to TKOFF_ALT, circling.
 
-use autopilot::takeoff::TakeoffPhase;
+use autopilot::takeoff::{TakeoffPhase, TakeoffPlan, CLIMB_STALL_FACTOR};
 use autopilot::vehicle::{CommandOutcome, FlightMode, Home, Notice, Vehicle, VehicleCommand};
 use missions::Start;
 use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
@@ -118,4 +118,94 @@ fn the_takeoff_scenario_passes_and_the_long_span_rolls_shorter() {
     }
     let [(v1, roll1), (v0, roll0)] = rolls[..] else { unreachable!() };
     assert!(v1 < v0 - 5.0 && roll1 < 0.7 * roll0, "xi 1: {v1:.1} m/s {roll1:.0} m; xi 0: {v0:.1} m/s {roll0:.0} m");
+}
+
+/// After the liftoff the longitudinal controller flies the climb-out, regulating to
+/// the steady climb at the takeoff throttle and `TKOFF_LVL_PITCH` re-solved every
+/// sample at the reference's altitude, then levels off at TKOFF_ALT. The long wing
+/// has the thrust for 12 deg; the short one climbs at its minimum climb speed
+/// (1.2 V_s) at a lower pitch. The takeoff law flies only on the wheels.
+#[test]
+fn the_controller_climbs_out_on_the_re_trimmed_climb() {
+    let a = Aircraft::default_aircraft();
+    for xi in [1.0, 0.0] {
+        let mut v = on_ground(xi);
+        let mut notices = Vec::new();
+        assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+        assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Takeoff)), CommandOutcome::Accepted);
+        let target = cmac().altitude_amsl_m + 50.0;
+        let plan = TakeoffPlan {
+            throttle: 1.0,
+            rotate_speed_mps: 0.0,
+            climb_pitch_rad: 12f64.to_radians(),
+            target_altitude_amsl_m: target,
+            rest_pitch_rad: 0.0,
+            airspeed_max_mps: 60.0,
+        };
+        let v_min = CLIMB_STALL_FACTOR * sim::stall::stall_speed_1g(&a, cmac().altitude_amsl_m, xi);
+        let (mut phases, mut liftoff_s, mut climb_samples) = (vec![TakeoffPhase::Roll], None, 0);
+        let (mut reference_altitudes, mut reference_airspeeds) = (Vec::new(), Vec::new());
+        let mut highest_after = f64::NEG_INFINITY;
+        for step in 0..(120.0 / STEP_S) as usize {
+            let t_s = step as f64 * STEP_S;
+            v.step();
+            while let Some(n) = v.poll_notice() {
+                notices.push(n);
+            }
+            let phase = v.autopilot().takeoff_phase();
+            let ran = v.last_step().ran_controller;
+            match phase {
+                Some(p) if phases.last() != Some(&p) => phases.push(p),
+                None if phases.last() != Some(&TakeoffPhase::Complete) => phases.push(TakeoffPhase::Complete),
+                _ => {}
+            }
+            let s = v.world().truth();
+            match phase {
+                Some(TakeoffPhase::Roll | TakeoffPhase::Rotate) => assert!(!ran, "xi {xi}: the law flies on the wheels"),
+                Some(TakeoffPhase::Climb) => {
+                    let liftoff = *liftoff_s.get_or_insert(t_s);
+                    if ran {
+                        climb_samples += 1;
+                        // The trim flown is the plan's at the reference altitude, re-solved now.
+                        let r = *v.autopilot().reference();
+                        let expected = plan.climb_trim(&a, r.state.altitude, xi, r.state.airspeed).unwrap();
+                        assert!((r.state.airspeed - expected.state.airspeed).abs() < 0.01, "xi {xi}: {r:?} {expected:?}");
+                        assert!((r.state.theta - expected.state.theta).abs() < 1e-3, "xi {xi}: {r:?} {expected:?}");
+                        assert!((r.state.altitude - s.altitude).abs() < 1.0, "xi {xi}: the reference stays at the aircraft");
+                        reference_altitudes.push(r.state.altitude);
+                        reference_airspeeds.push(r.state.airspeed);
+                    }
+                    if t_s > liftoff + 3.0 {
+                        // Established: the climb pitch (or, short of thrust, V_min) on the takeoff throttle.
+                        let throttle = v.world().plant().controls().throttle;
+                        assert!(throttle > 0.99, "xi {xi} at {t_s:.1} s: throttle {throttle}");
+                        assert!(s.airspeed > 0.97 * v_min, "xi {xi} at {t_s:.1} s: {s:?}");
+                        if xi == 1.0 {
+                            assert!((s.theta.to_degrees() - 12.0).abs() < 1.0, "xi {xi} at {t_s:.1} s: {s:?}");
+                        } else {
+                            assert!((s.airspeed - v_min).abs() < 1.0, "xi {xi} at {t_s:.1} s: {s:?}");
+                        }
+                    }
+                }
+                Some(TakeoffPhase::Complete) => unreachable!("Complete hands over in the same step"),
+                None => highest_after = highest_after.max(s.altitude),
+            }
+        }
+        assert_eq!(phases, [TakeoffPhase::Roll, TakeoffPhase::Rotate, TakeoffPhase::Climb, TakeoffPhase::Complete], "xi {xi}");
+        let climb_s = reference_altitudes.len() as f64 * 0.1;
+        assert!(climb_samples > 50 && climb_s > 5.0, "xi {xi}: {climb_samples} samples");
+        let climbed = reference_altitudes.last().unwrap() - reference_altitudes.first().unwrap();
+        assert!(climbed > 30.0, "xi {xi}: the reference climbed {climbed:.1} m");
+        // Thinner air higher up: a faster climb airspeed for the same pitch (or a faster V_min).
+        assert!(reference_airspeeds.last().unwrap() > reference_airspeeds.first().unwrap(), "xi {xi}");
+        assert!(highest_after < target + 2.0, "xi {xi}: level-off overshoot to {:.1} m", highest_after - target);
+        assert_eq!(v.autopilot().controller_stats().fallbacks, 0, "xi {xi}");
+        assert!(!notices.iter().any(|n| n.text.contains("STALL") || n.text.contains("trim kept")), "{notices:?}");
+        println!(
+            "xi {xi}: climb-out {climb_samples} controller samples, reference {:.2} -> {:.2} m/s over {climbed:.0} m, level-off peak {:+.1} m",
+            reference_airspeeds.first().unwrap(),
+            reference_airspeeds.last().unwrap(),
+            highest_after - target
+        );
+    }
 }

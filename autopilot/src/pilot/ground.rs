@@ -1,17 +1,31 @@
-//! On the ground and leaving it: arming as ArduPlane does it, and TAKEOFF mode flying the takeoff law
-//! ([`crate::takeoff`]) until the takeoff altitude, where the longitudinal
-//! controller takes over from the state the climb reached and circles.
+//! On the ground and leaving it: arming as ArduPlane does it, and the takeoff
+//! ([`crate::takeoff`]): the takeoff law on the wheels, then the longitudinal
+//! controller climbing out on the steady climb re-trimmed every sample at the
+//! reference's altitude, then the level-off at the takeoff altitude, where TAKEOFF
+//! mode circles and AUTO goes on.
 
 use super::*;
 use missions::MissionCommand;
 
 use crate::takeoff::{TakeoffPhase, TakeoffPlan};
 
+/// The climb pitch stays this far inside the controller's pitch limit, deg.
+pub const CLIMB_PITCH_MARGIN_DEG: f64 = 1.0;
+
+/// How far the climb-out's reference altitude may be from the aircraft, m: the
+/// climb is flown for its airspeed and pitch, as TECS flies a takeoff for its
+/// airspeed; the height follows.
+pub const CLIMB_ALTITUDE_BAND_M: f64 = 0.0;
+
 /// A takeoff under way.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct TakeoffRun {
     pub plan: TakeoffPlan,
     pub phase: TakeoffPhase,
+    /// The last climb-out trim's airspeed, m/s (the next search's guess; NaN before the first).
+    pub climb_airspeed_mps: f64,
+    /// The climb-out trim could not be found at the last sample (said once).
+    pub trim_failed: bool,
 }
 
 impl Autopilot {
@@ -78,6 +92,12 @@ impl Autopilot {
             ));
         }
         let pitch_deg = pitch_deg.unwrap_or_else(|| self.params.get(names::TKOFF_LVL_PITCH).unwrap_or(12.0));
+        // The climb-out trim must lie inside the controller's pitch box, with room to regulate.
+        let pitch_max_deg = self.settings.limits.theta_deg[1] - CLIMB_PITCH_MARGIN_DEG;
+        if pitch_deg > pitch_max_deg {
+            self.notify(Severity::Info, format!("Takeoff pitch {pitch_deg:.0} deg limited to {pitch_max_deg:.0} deg"));
+        }
+        let pitch_deg = pitch_deg.min(pitch_max_deg);
         let plan = TakeoffPlan {
             // 0: THR_MAX on ArduPlane, full throttle here (morphsim has no THR_MAX).
             throttle: Some(self.params.get(names::TKOFF_THR_MAX).unwrap_or(0.0))
@@ -87,10 +107,23 @@ impl Autopilot {
             climb_pitch_rad: pitch_deg.to_radians(),
             target_altitude_amsl_m: target,
             rest_pitch_rad: 0.0,
+            airspeed_max_mps: self.setpoints.settings().airspeed_max_mps,
         };
-        let phase = if obs.on_ground { TakeoffPhase::Roll } else { TakeoffPhase::Climb };
+        let climb = match plan.climb_trim(&self.aircraft, obs.state.altitude, obs.xi, f64::NAN) {
+            Ok(t) => t,
+            Err(e) => return CommandOutcome::denied(format!("Takeoff refused: no climb-out at {pitch_deg:.0} deg: {e}")),
+        };
         self.landing = None;
-        self.takeoff = Some(TakeoffRun { plan, phase });
+        let phase = if obs.on_ground { TakeoffPhase::Roll } else { TakeoffPhase::Climb };
+        self.takeoff = Some(TakeoffRun { plan, phase, climb_airspeed_mps: climb.state.airspeed, trim_failed: false });
+        if phase == TakeoffPhase::Climb {
+            self.begin_climb_out(obs);
+        }
+        // The controller for the climb, built while the aircraft rolls (threaded) or now.
+        let (v, h) = (climb.state.airspeed, obs.state.altitude);
+        if (v - self.lpv.airspeed).abs() >= REFIT_AIRSPEED_MPS || (h - self.lpv.altitude).abs() >= REFIT_ALTITUDE_M {
+            self.request_build(Change { refit: Some((v, h)), ..Change::default() });
+        }
         self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
         let heading_deg = obs.state.heading.to_degrees().rem_euclid(360.0);
         self.notify(
@@ -113,7 +146,8 @@ impl Autopilot {
     }
 
     /// The step's command while the autopilot is not flying its controller: idle
-    /// when disarmed, the takeoff law while TAKEOFF climbs out. None otherwise.
+    /// when disarmed, the takeoff law while the takeoff is on the wheels. None
+    /// otherwise (the controller flies, the climb-out too).
     pub(super) fn ground_step(&mut self, obs: &Observation) -> Option<PilotOutput> {
         let idle = ActuatorCommand { elevator: 0.0, throttle: 0.0, xi: self.xi_command, bank: 0.0 };
         if !self.armed {
@@ -122,24 +156,77 @@ impl Autopilot {
             return Some(PilotOutput { command: idle, ran_controller: false, status: self.status });
         }
         let mut run = self.takeoff?;
-        run.phase = run.plan.advance(&self.aircraft, obs.xi, &obs.state, run.phase);
-        if run.phase == TakeoffPhase::Complete {
-            self.takeoff = None;
-            self.hand_over_after_takeoff(obs, run.plan.target_altitude_amsl_m);
-            return None;
-        }
+        let climb_rate = obs.state.airspeed * obs.state.flight_path_angle().sin();
+        let level_off = run.plan.level_off_altitude(climb_rate);
+        let was = run.phase;
+        run.phase = run.plan.advance(&self.aircraft, obs.xi, &obs.state, obs.on_ground, level_off, run.phase);
         self.takeoff = Some(run);
-        let out = run.plan.command(&self.aircraft, obs.xi, &obs.state, run.phase);
-        self.held = ActuatorCommand { elevator: out.elevator, throttle: out.throttle, ..idle };
-        self.guidance = None;
-        Some(PilotOutput { command: self.held, ran_controller: false, status: self.status })
+        match run.phase {
+            TakeoffPhase::Complete => {
+                self.takeoff = None;
+                self.hand_over_after_takeoff(obs, run.plan.target_altitude_amsl_m);
+                None
+            }
+            TakeoffPhase::Climb => {
+                if was != TakeoffPhase::Climb {
+                    self.begin_climb_out(obs);
+                }
+                None
+            }
+            TakeoffPhase::Roll | TakeoffPhase::Rotate => {
+                let out = run.plan.command(&self.aircraft, obs.xi, &obs.state, run.phase);
+                self.held = ActuatorCommand { elevator: out.elevator, throttle: out.throttle, ..idle };
+                self.guidance = None;
+                Some(PilotOutput { command: self.held, ran_controller: false, status: self.status })
+            }
+        }
     }
 
-    /// The controller takes the aircraft from where the climb-out left it, levels at
-    /// the takeoff altitude, and the mode circles there.
-    fn hand_over_after_takeoff(&mut self, obs: &Observation, target_m: f64) {
+    /// The controller's climb-out starts: the reference restarts at the aircraft
+    /// on the climb's airspeed and path, and the next sample flies it.
+    fn begin_climb_out(&mut self, obs: &Observation) {
+        let Some(run) = self.takeoff else { return };
+        let v = if run.climb_airspeed_mps.is_finite() { run.climb_airspeed_mps } else { obs.state.airspeed };
         let climb_rate = obs.state.airspeed * obs.state.flight_path_angle().sin();
-        self.setpoints.restart_at(obs.state.altitude, obs.state.airspeed, climb_rate);
+        self.setpoints.restart_at(obs.state.altitude, v, climb_rate);
+        // Sampled from here on: the controller's first output comes at once.
+        self.tick = 0;
+    }
+
+    /// Whether the controller is flying the climb-out.
+    pub(super) fn climbing_out(&self) -> bool {
+        self.takeoff.is_some_and(|t| t.phase == TakeoffPhase::Climb)
+    }
+
+    /// One controller sample of the climb-out: the plan's steady climb re-trimmed at
+    /// the reference's altitude and the measured xi, its path followed by the
+    /// setpoints near the aircraft. Where no trim is found the last one is kept.
+    pub(super) fn plan_climb_out(&mut self, obs: &Observation) {
+        let Some(mut run) = self.takeoff else { return };
+        let altitude = self.setpoints.reference().altitude;
+        match run.plan.climb_trim(&self.aircraft, altitude, obs.xi, run.climb_airspeed_mps) {
+            Ok(t) => {
+                let v = t.state.airspeed;
+                self.setpoints.fly_path(v, v * t.flight_path_angle.sin(), obs.state.altitude, CLIMB_ALTITUDE_BAND_M);
+                self.reference = t;
+                run.climb_airspeed_mps = v;
+                run.trim_failed = false;
+            }
+            Err(e) => {
+                if !run.trim_failed {
+                    self.notify(Severity::Warning, format!("Climb-out trim kept: {e}"));
+                }
+                run.trim_failed = true;
+            }
+        }
+        self.takeoff = Some(run);
+    }
+
+    /// The level-off: the reference restarts level at the takeoff altitude (or the
+    /// aircraft's, above it), the controller pushes over to it, and the mode circles
+    /// there or the mission goes on.
+    fn hand_over_after_takeoff(&mut self, obs: &Observation, target_m: f64) {
+        self.setpoints.restart_at(target_m.max(obs.state.altitude), obs.state.airspeed, 0.0);
         if let Err(e) = self.setpoints.set_altitude(&self.aircraft, target_m, obs.xi, self.xi_command) {
             self.notify(Severity::Warning, format!("Takeoff altitude refused: {e}"));
         }

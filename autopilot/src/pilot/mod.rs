@@ -578,18 +578,22 @@ impl Autopilot {
         if due {
             let protect = self.stall_prevention();
             let gliding = protect && self.engine.failed();
+            // The climb-out is flown for its airspeed: it is its own stall protection.
+            let climbing = !gliding && self.climbing_out();
             if gliding {
                 self.plan_glide(obs);
+            } else if climbing {
+                self.plan_climb_out(obs);
             } else if self.setpoints.on_path() {
                 self.setpoints.end_path();
             }
-            if !self.engine.failed() {
+            if !self.engine.failed() && !climbing {
                 self.watch_airspeed(obs);
             }
             self.collect_builds();
             self.reschedule();
             match self.setpoints.trim(&self.aircraft, obs.xi, obs.state.bank) {
-                _ if gliding => {}
+                _ if gliding || climbing => {}
                 Ok(t) => self.reference = t,
                 // Where the thrust cannot fly the reference's path, fly the path it
                 // can, and move the reference along it.

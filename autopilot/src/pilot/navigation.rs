@@ -254,6 +254,8 @@ impl Autopilot {
                 self.setpoints.set_altitude(&self.aircraft, altitude_m, obs.xi, self.xi_command).err().map(|e| e.to_string())
             }
             DoAction::SetMorph { xi } => self.set_xi(xi, obs).reason().map(str::to_owned),
+            // The item's takeoff started on the runway ([`Self::auto_on_ground`]) is under way.
+            DoAction::Takeoff { .. } if self.takeoff.is_some() => None,
             DoAction::Takeoff { pitch_deg, altitude_m } => {
                 self.start_takeoff(Some(altitude_m), (pitch_deg > 0.0).then_some(pitch_deg), obs).reason().map(str::to_owned)
             }
