@@ -258,18 +258,15 @@ impl Setpoints {
     }
 
     /// The reference flies `airspeed` (m/s) at `climb_rate` (m/s) from now on,
-    /// its altitude kept within `band_m` of `aircraft_altitude`, until
+    /// its altitude kept (from now) within `band_m` of `aircraft_altitude`, until
     /// [`Setpoints::end_path`]; the targets are kept.
     pub fn fly_path(&mut self, airspeed: f64, climb_rate: f64, aircraft_altitude: f64, band_m: f64) {
         if !(airspeed.is_finite() && climb_rate.is_finite() && aircraft_altitude.is_finite()) {
             return;
         }
-        self.path = Some(ImposedPath {
-            airspeed,
-            climb_rate,
-            altitude_lo: aircraft_altitude - band_m,
-            altitude_hi: aircraft_altitude + band_m,
-        });
+        let (altitude_lo, altitude_hi) = (aircraft_altitude - band_m, aircraft_altitude + band_m);
+        self.path = Some(ImposedPath { airspeed, climb_rate, altitude_lo, altitude_hi });
+        self.now.altitude = self.now.altitude.clamp(altitude_lo, altitude_hi);
     }
 
     /// Back to the targets, from where the reference is now (its vertical speed

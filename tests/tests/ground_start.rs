@@ -209,3 +209,55 @@ fn the_controller_climbs_out_on_the_re_trimmed_climb() {
         );
     }
 }
+
+/// In the air, NAV_TAKEOFF climbs to its altitude and completes, as ArduPlane: the
+/// controller climbs out on the takeoff throttle from where the item starts (1000 m,
+/// 35 m/s, the long wing), levels off at 1100 m and the mission goes on.
+#[test]
+fn nav_takeoff_in_the_air_climbs_to_its_altitude_and_completes() {
+    use missions::{Mission, MissionCommand};
+    let home = Home { lat_deg: 47.397742, lon_deg: 8.545594, altitude_amsl_m: 488.0, heading_rad: 0.0 };
+    let setup = VehicleSetup {
+        home,
+        altitude_m: 1000.0,
+        airspeed_mps: 35.0,
+        xi: 1.0,
+        ..VehicleSetup::paper(Aircraft::default_aircraft())
+    };
+    let mut v = SimVehicle::new(setup).unwrap();
+    let (lat, lon) = home.tangent_plane().to_geodetic(8000.0, 0.0);
+    let mission = Mission {
+        items: vec![
+            MissionCommand::Takeoff { pitch_deg: 0.0, altitude_m: 1100.0 },
+            MissionCommand::Waypoint { lat_deg: lat, lon_deg: lon, altitude_m: 1100.0, acceptance_radius_m: 100.0 },
+        ],
+    };
+    assert_eq!(v.command(VehicleCommand::SetMission(mission)), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Auto)), CommandOutcome::Accepted);
+    let mut notices = Vec::new();
+    let (mut climbed_out, mut throttle_min, mut pitch_error_deg) = (false, 1.0f64, 0.0f64);
+    for _ in 0..(60.0 / STEP_S) as usize {
+        v.step();
+        if v.autopilot().takeoff_phase() == Some(TakeoffPhase::Climb) {
+            climbed_out = true;
+            // Established after the slow-down from 35 m/s to the climb's airspeed.
+            if v.telemetry().altitude_amsl_m > 1030.0 {
+                throttle_min = throttle_min.min(v.world().plant().controls().throttle);
+                pitch_error_deg = pitch_error_deg.max((v.world().truth().theta.to_degrees() - 12.0).abs());
+            }
+        }
+        while let Some(n) = v.poll_notice() {
+            notices.push(n);
+        }
+    }
+    fly(&mut v, 60.0, &mut notices);
+    let t = v.telemetry();
+    assert!(climbed_out && throttle_min > 0.99, "the climb-out on the takeoff throttle: {throttle_min}");
+    assert!(pitch_error_deg < 0.5, "at TKOFF_LVL_PITCH: {pitch_error_deg:.2} deg off");
+    assert!(v.autopilot().takeoff_phase().is_none(), "{notices:?}");
+    assert!(notices.iter().filter(|n| n.text.starts_with("Takeoff to 612m")).count() == 1, "{notices:?}");
+    assert!(notices.iter().any(|n| n.text.starts_with("Takeoff complete at")), "{notices:?}");
+    assert_eq!((t.mode, t.mission_seq), (FlightMode::Auto, 1), "on to the waypoint");
+    assert!((t.altitude_amsl_m - 1100.0).abs() < 3.0, "{:.1} m", t.altitude_amsl_m);
+    assert_eq!(v.autopilot().controller_stats().fallbacks, 0);
+}

@@ -203,7 +203,9 @@ impl Autopilot {
     /// setpoints near the aircraft. Where no trim is found the last one is kept.
     pub(super) fn plan_climb_out(&mut self, obs: &Observation) {
         let Some(mut run) = self.takeoff else { return };
-        let altitude = self.setpoints.reference().altitude;
+        // Where the reference will be once its path is set (band 0: at the aircraft).
+        let h = obs.state.altitude;
+        let altitude = self.setpoints.reference().altitude.clamp(h - CLIMB_ALTITUDE_BAND_M, h + CLIMB_ALTITUDE_BAND_M);
         match run.plan.climb_trim(&self.aircraft, altitude, obs.xi, run.climb_airspeed_mps) {
             Ok(t) => {
                 let v = t.state.airspeed;
