@@ -108,7 +108,7 @@ def test_pymavlink_arm_takeoff_mode_then_auto_to_nav_land(start_server):
         command(m, mav.MAV_CMD_COMPONENT_ARM_DISARM, 1)
         assert w.until(lambda: w.said("Throttle armed"), 5), w.texts
         command(m, mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 13)  # TAKEOFF
-        assert w.until(lambda: w.said("Takeoff complete"), 20), (w.texts, server.log())
+        assert w.until(lambda: w.said("Takeoff level-off starting at"), 20), (w.texts, server.log())
         command(m, mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 10)  # AUTO
         assert w.until(lambda: w.said("Flare "), 20), (w.texts, server.log())
         assert w.until(lambda: parked(w), 10), (w.texts, w.landed, w.heartbeat)

@@ -73,6 +73,8 @@ fn takeoff_mode_climbs_to_tkoff_alt_and_circles() {
     assert!(v.autopilot().takeoff_phase().is_none(), "climb-out done: {:?}", v.telemetry());
     assert!(notices.iter().any(|n| n.text.starts_with("Takeoff to 50m heading 353.0 deg")), "{notices:?}");
     assert!(notices.iter().any(|n| n.text.starts_with("Liftoff at")), "{notices:?}");
+    assert!(notices.iter().any(|n| n.text.starts_with("Takeoff level-off starting at ")), "{notices:?}");
+    assert!(!notices.iter().any(|n| n.text.starts_with("Takeoff complete")), "AUTO's text only: {notices:?}");
     fly(&mut v, 60.0, &mut notices);
     let t = v.telemetry();
     assert_eq!(t.mode, FlightMode::Takeoff);
