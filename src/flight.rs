@@ -261,6 +261,10 @@ impl<'a> FlightSetup<'a> {
         let n_steps = (sc.duration_s / dt).round() as u64;
         let ticks_per_sample = ((controller.sample_time_s() / dt).round() as u64).max(1);
         let mut world = World::at_trim(self.aircraft.clone(), &self.initial, dt, &sc.disturbance, sc.seed)?;
+        // The pack is the aircraft file's unless the scenario sizes it.
+        if let Some(capacity_mah) = sc.params.get(names::BATT_CAPACITY) {
+            world.set_battery_capacity_mah(*capacity_mah);
+        }
         // The plane's origin: the scenario's home (its position in the CSV).
         let home = crate::vehicle::scenario_home(sc);
         let mut recorder = Recorder::new(sc, kind.as_str(), &home, sink);

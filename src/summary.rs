@@ -164,10 +164,12 @@ pub struct EnergySummary {
     pub per_km_wh: Option<f64>,
     /// Charge left at the end, % of the capacity.
     pub remaining_pct: f64,
+    /// When the battery was used up and the motor stopped, s (null: it lasted).
+    pub exhausted_at_s: Option<f64>,
 }
 
 impl EnergySummary {
-    pub fn of(battery: &sim::propulsion::BatteryReading, ground_distance_m: f64) -> Self {
+    pub fn of(battery: &sim::propulsion::BatteryReading, ground_distance_m: f64, events: &[FlightEvent]) -> Self {
         let km = ground_distance_m / 1000.0;
         Self {
             used_wh: battery.consumed_wh,
@@ -175,6 +177,7 @@ impl EnergySummary {
             ground_distance_km: km,
             per_km_wh: (ground_distance_m >= 1.0).then(|| battery.consumed_wh / km),
             remaining_pct: 100.0 * battery.remaining,
+            exhausted_at_s: events.iter().find(|e| matches!(e, FlightEvent::BatteryExhausted { .. })).map(FlightEvent::time_s),
         }
     }
 }
@@ -462,7 +465,7 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
         ground_contacts: ground_contacts(&rec.events),
         rotation: rec.rotation,
         climb_out: rec.climb_out,
-        energy: EnergySummary::of(&rec.battery, rec.ground_distance_m),
+        energy: EnergySummary::of(&rec.battery, rec.ground_distance_m, &rec.events),
         landings: rec.landings.clone(),
         passed: criteria.iter().all(|c| c.passed),
         criteria,

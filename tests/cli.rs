@@ -272,13 +272,14 @@ print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
 #[test]
 fn a_longer_flight_takes_no_more_memory() {
     let dir = scratch("memory");
+    // 70 minutes of cruise at 32 kW needs more than the default 21.6 kWh pack.
     let peak_kib = |minutes: u32| {
         let scenario = dir.join(format!("long-{minutes}.toml"));
         std::fs::write(
             &scenario,
             format!(
                 "name = \"long\"\nduration_s = {}.0\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\n\
-                 [integration]\nstep_s = 0.1\noutput_step_s = 60.0\n",
+                 [integration]\nstep_s = 0.1\noutput_step_s = 60.0\n[params]\nBATT_CAPACITY = 150000.0\n",
                 minutes * 60
             ),
         )

@@ -159,6 +159,12 @@ pub enum FlightEvent {
         limit_mps: f64,
         time_s: f64,
     },
+    /// The propulsion battery is used up: the motor gives no more thrust
+    /// ([`crate::propulsion`]).
+    BatteryExhausted {
+        consumed_mah: f64,
+        time_s: f64,
+    },
 }
 
 impl FlightEvent {
@@ -173,7 +179,8 @@ impl FlightEvent {
             | FlightEvent::OverspeedEnded { time_s, .. }
             | FlightEvent::Liftoff { time_s, .. }
             | FlightEvent::Touchdown { time_s, .. }
-            | FlightEvent::HardTouchdown { time_s, .. } => *time_s,
+            | FlightEvent::HardTouchdown { time_s, .. }
+            | FlightEvent::BatteryExhausted { time_s, .. } => *time_s,
         }
     }
 
@@ -185,6 +192,7 @@ impl FlightEvent {
                 | FlightEvent::DepartureStarted { .. }
                 | FlightEvent::OverspeedStarted { .. }
                 | FlightEvent::HardTouchdown { .. }
+                | FlightEvent::BatteryExhausted { .. }
         )
     }
 }
@@ -382,6 +390,9 @@ impl std::fmt::Display for FlightEvent {
             }
             FlightEvent::HardTouchdown { sink_rate_mps, limit_mps, .. } => {
                 write!(f, "HARD LANDING: sink {sink_rate_mps:.2} m/s, limit {limit_mps:.2}")
+            }
+            FlightEvent::BatteryExhausted { consumed_mah, .. } => {
+                write!(f, "BATTERY EMPTY: {consumed_mah:.0} mAh used, motor stopped")
             }
         }
     }

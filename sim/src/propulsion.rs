@@ -23,9 +23,8 @@
 //! as ArduPilot's battery monitor does), both with the trapezoidal rule over the step.
 //! Remaining is `1 - used / capacity` (ArduPilot's `capacity_remaining_pct`).
 //!
-//! The battery does not limit the thrust: past 0 % the pack reports empty and the
-//! energy goes on counting (a flight that needs more than the capacity says so
-//! in its energy, not by losing its engine).
+//! At 0 % the pack is used up: the world stops the motor for the rest of the run
+//! ([`crate::world::World::battery_exhausted`]), as an ESC's low-voltage cut-off does.
 
 use serde::{Deserialize, Serialize};
 

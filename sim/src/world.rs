@@ -57,8 +57,9 @@ pub enum WorldError {
 }
 
 /// Most events one step can bring: the flight monitor's (a stall's, a departure's and
-/// an overspeed's start or end), a liftoff or touchdown, a hard touchdown.
-pub const EVENTS_PER_STEP: usize = MAX_EVENTS_PER_STEP + 2;
+/// an overspeed's start or end), a liftoff or touchdown, a hard touchdown, the
+/// battery's exhaustion.
+pub const EVENTS_PER_STEP: usize = MAX_EVENTS_PER_STEP + 3;
 
 /// The world around the autopilot: plant, disturbances, wind and sensors.
 #[derive(Clone, Debug)]
@@ -79,6 +80,8 @@ pub struct World {
     events: [Option<FlightEvent>; EVENTS_PER_STEP],
     /// The propulsion's battery, drawn every step.
     battery: Battery,
+    /// The battery is used up: the motor is stopped for the rest of the run.
+    battery_exhausted: bool,
 }
 
 impl World {
@@ -123,6 +126,7 @@ impl World {
         );
         Ok(Self {
             battery,
+            battery_exhausted: false,
             ground_velocity_ne_mps: plant.state().velocity_ne(),
             plant,
             field: DisturbanceField::new(disturbances, seed)?,
@@ -175,10 +179,15 @@ impl World {
         self.tick += 1;
         self.events = [None; EVENTS_PER_STEP];
         let time_s = self.time_s();
+        let exhausted = (!self.battery_exhausted && self.battery.reading().remaining <= 0.0).then(|| {
+            self.battery_exhausted = true;
+            self.plant.set_faults(with_battery(*self.plant.faults(), true));
+            FlightEvent::BatteryExhausted { consumed_mah: self.battery.reading().consumed_mah, time_s }
+        });
         let (state, xi) = (*self.plant.state(), self.plant.xi());
         let flight = (!on_ground).then(|| self.monitor.observe(&state, xi, self.step_s)).into_iter().flatten();
         let contact = self.plant.contact().into_iter().flat_map(|c| contact_events(c, &self.plant, time_s)).flatten();
-        for (slot, event) in self.events.iter_mut().zip(flight.chain(contact)) {
+        for (slot, event) in self.events.iter_mut().zip(flight.chain(contact).chain(exhausted)) {
             *slot = Some(event);
         }
         Ok(validity)
@@ -283,9 +292,15 @@ impl World {
         Ok(())
     }
 
-    /// Injects (or clears) actuator faults from the next step on.
+    /// Injects (or clears) actuator faults from the next step on (a used-up
+    /// battery keeps the motor stopped whatever they say).
     pub fn set_actuator_faults(&mut self, faults: ActuatorFaults) {
-        self.plant.set_faults(faults);
+        self.plant.set_faults(with_battery(faults, self.battery_exhausted));
+    }
+
+    /// The battery is used up and the motor stopped.
+    pub fn battery_exhausted(&self) -> bool {
+        self.battery_exhausted
     }
 
     /// Changes the sensors' noise; the random stream goes on, so a run replays.
@@ -351,6 +366,16 @@ fn contact_events(contact: ContactEvent, plant: &Plant, time_s: f64) -> [Option<
     }
 }
 
+/// `faults` with the motor stopped when the battery is used up (its ESC cuts off:
+/// the throttle actuator moves to idle, which the autopilot sees as an engine failure).
+fn with_battery(faults: ActuatorFaults, exhausted: bool) -> ActuatorFaults {
+    if exhausted {
+        ActuatorFaults { throttle_max: 0.0, ..faults }
+    } else {
+        faults
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -368,6 +393,32 @@ mod tests {
 
     fn hold(t: &Trim) -> ActuatorCommand {
         ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: t.xi, bank: 0.0 }
+    }
+
+    /// A used-up pack stops the motor: one critical event, the throttle actuator
+    /// goes to idle whatever is commanded (and whatever faults are set later),
+    /// and the aircraft decelerates or sinks on no thrust.
+    #[test]
+    fn an_exhausted_battery_stops_the_motor() {
+        let (mut w, t) = world(&[]);
+        // The trim's cruise draw (tens of amperes) uses 200 mAh within seconds.
+        w.set_battery_capacity_mah(200.0);
+        let mut exhausted_at = Vec::new();
+        for _ in 0..6000 {
+            w.step(&hold(&t)).unwrap();
+            exhausted_at.extend(w.events().filter(|e| matches!(e, FlightEvent::BatteryExhausted { .. })).map(|e| e.time_s()));
+        }
+        let [at_s] = exhausted_at[..] else { panic!("one exhaustion: {exhausted_at:?}") };
+        assert!(at_s > 2.0 && at_s < 30.0, "{at_s}");
+        assert!(w.battery_exhausted() && w.battery().remaining == 0.0);
+        assert!(w.plant().controls().throttle < 1e-6, "motor stopped: {:?}", w.plant().controls());
+        w.set_actuator_faults(ActuatorFaults::default());
+        for _ in 0..100 {
+            w.step(&ActuatorCommand { throttle: 1.0, ..hold(&t) }).unwrap();
+        }
+        assert!(w.plant().controls().throttle < 1e-6, "clearing faults does not refill the pack");
+        assert!(w.truth().airspeed < 40.0 - 1.0 || w.truth().altitude < 5000.0 - 20.0, "{:?}", w.truth());
+        assert!(FlightEvent::BatteryExhausted { consumed_mah: 200.0, time_s: at_s }.is_critical());
     }
 
     #[test]

@@ -154,3 +154,34 @@ fn scenario_params_are_checked_against_the_table() {
     let e = Scenario::from_toml_str(text, "p.toml").expect_err("refused").to_string();
     assert!(e.contains("params.STALL_PREVENTION"), "{e}");
 }
+
+/// A used-up battery stops the motor: the plant says so (CRITICAL), the autopilot
+/// sees the throttle not delivered, declares the engine failed and glides on the
+/// short wing at the paper's point without a stall.
+#[test]
+fn an_exhausted_battery_is_an_engine_failure_and_the_autopilot_glides() {
+    use autopilot::vehicle::{Severity, Vehicle};
+    use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
+    let setup =
+        VehicleSetup { params: vec![("BATT_CAPACITY".into(), 300.0)], ..VehicleSetup::paper(Aircraft::default_aircraft()) };
+    let mut v = SimVehicle::new(setup).unwrap();
+    let mut notices = Vec::new();
+    let mut lowest_speed_ratio = f64::INFINITY;
+    for _ in 0..(60.0 / STEP_S) as usize {
+        v.step();
+        while let Some(n) = v.poll_notice() {
+            notices.push(n);
+        }
+        let s = v.world().truth();
+        let stall = sim::stall::stall_speed_1g(v.world().plant().aircraft(), s.altitude, v.world().plant().xi());
+        lowest_speed_ratio = lowest_speed_ratio.min(s.airspeed / stall);
+    }
+    let empty = notices.iter().find(|n| n.text.starts_with("BATTERY EMPTY")).expect("the plant says so");
+    assert_eq!(empty.severity, Severity::Critical);
+    assert!(notices.iter().any(|n| n.text.starts_with("Engine failure")), "{notices:?}");
+    assert!(v.autopilot().engine_failed() && v.world().battery_exhausted());
+    assert!(v.world().plant().controls().throttle < 1e-6);
+    assert!(v.telemetry().altitude_amsl_m < 5000.0 - 50.0, "gliding down: {:.0} m", v.telemetry().altitude_amsl_m);
+    assert!(lowest_speed_ratio > 1.0, "never below the 1 g stall speed: {lowest_speed_ratio:.3}");
+    assert!(!notices.iter().any(|n| n.text.contains("STALL")), "{notices:?}");
+}

@@ -241,7 +241,10 @@ impl Autopilot {
             self.mission.takeoff_complete(&nav_state(&obs.state));
         }
         // ArduPlane's texts: the height still to climb, and in AUTO the item's completion.
-        self.notify(Severity::Info, format!("Takeoff level-off starting at {}m", (target_m - obs.state.altitude).max(0.0) as i64));
+        self.notify(
+            Severity::Info,
+            format!("Takeoff level-off starting at {}m", (target_m - obs.state.altitude).max(0.0) as i64),
+        );
         if self.mode == FlightMode::Auto {
             self.notify(Severity::Info, format!("Takeoff complete at {:.2}m", obs.state.altitude - self.home.altitude_amsl_m));
         }
