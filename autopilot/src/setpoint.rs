@@ -16,7 +16,7 @@
 //! altitude outside the altitude limits is refused with the reason.
 
 use serde::{Deserialize, Serialize};
-use sim::envelope::speed_range;
+use sim::envelope;
 use sim::{Aircraft, Trim, TrimError};
 use thiserror::Error;
 
@@ -214,13 +214,16 @@ impl Setpoints {
         if airspeed > s.airspeed_max_mps {
             return Err(SetpointError::AboveAirspeedLimit { airspeed_mps: airspeed, max_mps: s.airspeed_max_mps });
         }
-        for xi in [xi_lo.clamp(0.0, 1.0), xi_hi.clamp(0.0, 1.0)] {
-            let range = speed_range(aircraft, altitude, xi, 0.0).map_err(|source| SetpointError::NoTrim {
-                altitude_m: altitude,
-                airspeed_mps: airspeed,
-                xi,
-                source,
-            })?;
+        let xis = [xi_lo.clamp(0.0, 1.0), xi_hi.clamp(0.0, 1.0)];
+        let distinct = if xis[0] == xis[1] { 1 } else { 2 };
+        for &xi in &xis[..distinct] {
+            // Two trims decide (the airspeed, and the airspeed over the margin); the
+            // range's search runs only to say why a target is refused.
+            let Err(at_target) = envelope::spans(aircraft, altitude, xi, 0.0, airspeed / s.stall_margin, airspeed) else {
+                continue;
+            };
+            let no_trim = |source| SetpointError::NoTrim { altitude_m: altitude, airspeed_mps: airspeed, xi, source };
+            let range = envelope::speed_range(aircraft, altitude, xi, 0.0).map_err(no_trim)?;
             let min = s.stall_margin * range.min_airspeed;
             if airspeed < min {
                 return Err(SetpointError::BelowStallMargin {
@@ -234,6 +237,8 @@ impl Setpoints {
             if airspeed > range.max_airspeed {
                 return Err(SetpointError::AboveAirspeedLimit { airspeed_mps: airspeed, max_mps: range.max_airspeed });
             }
+            // Within the search's 1 mm/s of an edge: the trim that failed says why.
+            return Err(no_trim(at_target));
         }
         Ok(())
     }
@@ -390,5 +395,32 @@ mod tests {
         assert!(matches!(sp.set_altitude(&a, f64::NAN, 1.0, 1.0), Err(SetpointError::NotFinite { .. })));
         assert!(matches!(sp.set_airspeed(&a, 70.0, 1.0, 1.0), Err(SetpointError::AboveAirspeedLimit { .. })));
         assert_eq!(sp.target_altitude(), 5000.0);
+    }
+
+    /// The two trims accept what the speed range accepts (away from its 1 mm/s
+    /// tolerance), and a refusal still names the range's limit.
+    #[test]
+    fn checks_agree_with_the_speed_range() {
+        let a = Aircraft::default_aircraft();
+        let sp = Setpoints::new(SetpointSettings::default(), 5000.0, 45.0).unwrap();
+        let margin = sp.settings().stall_margin;
+        for (altitude, xi_lo, xi_hi) in [(5000.0, 0.0, 0.0), (5000.0, 0.3, 1.0), (7500.0, 1.0, 1.0)] {
+            let ranges = [xi_lo, xi_hi].map(|xi| envelope::speed_range(&a, altitude, xi, 0.0).unwrap());
+            let mut v = 25.0;
+            while v <= 60.0 {
+                let near_edge =
+                    ranges.iter().any(|r| (v - margin * r.min_airspeed).abs() < 0.01 || (v - r.max_airspeed).abs() < 0.01);
+                let inside = ranges.iter().all(|r| v >= margin * r.min_airspeed && v <= r.max_airspeed);
+                let checked = sp.check(&a, altitude, v, xi_lo, xi_hi);
+                if !near_edge {
+                    assert_eq!(checked.is_ok(), inside, "{v} m/s at {altitude} m, xi {xi_lo}..{xi_hi}: {checked:?}");
+                }
+                if let Err(SetpointError::BelowStallMargin { min_mps, xi, .. }) = checked {
+                    let r = if xi == xi_lo { ranges[0] } else { ranges[1] };
+                    assert_eq!(min_mps, margin * r.min_airspeed);
+                }
+                v += 0.25;
+            }
+        }
     }
 }

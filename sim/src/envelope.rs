@@ -3,6 +3,8 @@
 //! limit above). Morphing is what opens the envelope: the short wing stalls
 //! near the paper's 40 m/s at 5000 m, the long wing flies down to ~29 m/s.
 //! The lower edge is [`crate::stall::stall_speed_1g`] unless thrust runs out first.
+//! [`spans`] answers whether given airspeeds are inside with two trims, for checks
+//! that must be quick (a command's target); [`speed_range`] finds the edges.
 
 use crate::aircraft::Aircraft;
 use crate::trim::{trim, TrimError};
@@ -63,6 +65,19 @@ pub fn speed_range(aircraft: &Aircraft, altitude: f64, xi: f64, gamma: f64) -> R
     Ok(SpeedRange { min_airspeed, max_airspeed })
 }
 
+/// Whether steady flight at flight-path angle `gamma` (rad) exists at every
+/// airspeed from `low_mps` to `high_mps`, or the trim error at the first end without
+/// one. The feasible airspeeds are one interval, so its two ends decide: two trims,
+/// where [`speed_range`] searches for both edges with some fifty (a command's target
+/// is checked with this as it arrives; the range is for saying why one is refused).
+pub fn spans(aircraft: &Aircraft, altitude: f64, xi: f64, gamma: f64, low_mps: f64, high_mps: f64) -> Result<(), TrimError> {
+    trim(aircraft, low_mps, altitude, xi, gamma)?;
+    if high_mps != low_mps {
+        trim(aircraft, high_mps, altitude, xi, gamma)?;
+    }
+    Ok(())
+}
+
 /// Sea-level xi grid over which the never-exceed speed's V_H is searched.
 const NEVER_EXCEED_XI_STEPS: usize = 20;
 
@@ -96,6 +111,32 @@ mod tests {
         assert!(trim(&a, short.min_airspeed, 5000.0, 0.0, 0.0).is_ok());
         assert!(trim(&a, short.min_airspeed - 0.01, 5000.0, 0.0, 0.0).is_err());
         assert!(trim(&a, long.max_airspeed + 0.01, 5000.0, 1.0, 0.0).is_err());
+    }
+
+    /// Two trims agree with the range's search everywhere but within its 1 mm/s
+    /// bisection tolerance of an edge.
+    #[test]
+    fn spans_agrees_with_the_speed_range() {
+        let a = Aircraft::default_aircraft();
+        for (altitude, xi) in [(5000.0, 0.0), (5000.0, 0.5), (5000.0, 1.0), (1000.0, 0.3), (8000.0, 0.8)] {
+            let r = speed_range(&a, altitude, xi, 0.0).unwrap();
+            let mut v = 20.0;
+            while v < 90.0 {
+                for low in [v, 0.98 * v] {
+                    let inside = low >= r.min_airspeed && v <= r.max_airspeed;
+                    let near_edge =
+                        [low, v].iter().any(|s| (s - r.min_airspeed).abs() < 2e-3 || (s - r.max_airspeed).abs() < 2e-3);
+                    if !near_edge {
+                        assert_eq!(
+                            spans(&a, altitude, xi, 0.0, low, v).is_ok(),
+                            inside,
+                            "{low}..{v} m/s at {altitude} m, xi {xi}: {r:?}"
+                        );
+                    }
+                }
+                v += 0.25;
+            }
+        }
     }
 
     /// V_NE sits just above the fastest level flight, and the shipped aircraft carries it.
