@@ -33,6 +33,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "bench.md"
+README = ROOT / "README.md"
+README_BEGIN, README_END = "<!-- begin bench/headline -->\n", "<!-- end bench/headline -->"
 CRITERION = ROOT / "target" / "criterion"
 
 # (row, bench id, reference bench id, what the reference is)
@@ -135,7 +137,12 @@ def main():
     ap.add_argument("--reference-label", help="what the reference build is, for the file (default: its file name)")
     ap.add_argument("--quick", action="store_true", help=f"bench-load for {LOAD_SECONDS_QUICK:g} s: checks the script")
     ap.add_argument("--out", default=str(DOC), help="where to write the markdown (default docs/bench.md)")
+    ap.add_argument("--readme-only", action="store_true",
+                    help="measure nothing: rewrite the README's headline block from docs/bench.md")
     args = ap.parse_args()
+    if args.readme_only:
+        write_readme_headline(DOC.read_text())
+        return
     binary = str(Path(args.bin).resolve())
     reference = str(Path(args.reference_bin).resolve()) if args.reference_bin else None
     load_seconds = LOAD_SECONDS_QUICK if args.quick else LOAD_SECONDS
@@ -205,6 +212,43 @@ def main():
     out = Path(args.out)
     out.write_text("\n".join(lines))
     print(f"wrote {out}", file=sys.stderr)
+    if out.resolve() == DOC.resolve():
+        write_readme_headline(out.read_text())
+
+
+def table_rows(doc, heading):
+    """The rows (lists of cells) of the first table under `## heading` in `doc`."""
+    section = doc.split(f"## {heading}\n", 1)[1].split("\n## ", 1)[0]
+    rows = [line.strip().strip("|").split("|") for line in section.splitlines() if line.startswith("|")]
+    return [[c.strip() for c in r] for r in rows[2:]]
+
+
+def readme_headline(doc):
+    """The README's headline numbers, read from docs/bench.md (one run's)."""
+    step = {r[0]: r for r in table_rows(doc, "One control step")}
+    sweep = {r[0]: r[1] for r in table_rows(doc, "Sweep rate")}
+    load = {r[0]: r for r in table_rows(doc, "Served load")}
+    lines = ["| measured in one run ([docs/bench.md](docs/bench.md)) | this build | reference | reference / this |",
+             "| --- | --- | --- | --- |"]
+    for row, label in [("MPC", "MPC control step, median"), ("tube MPC", "tube MPC control step, median"),
+                       ("paper RMPC, full horizon N = 10", "paper RMPC full-horizon step, median")]:
+        _, median, ref, ref_median, ratio = step[row]
+        lines.append(f"| {label} | {median} | {ref}: {ref_median} | {ratio} |")
+    lines.append(f"| sweep of 70 s MPC flights | {sweep['exact fast path']} flights/s | Clarabel alone: "
+                 f"{sweep['Clarabel alone']} flights/s | {sweep['ratio']} |")
+    ack = load.get("vehicle-answered ACK p50 (DO_CHANGE_SPEED)")
+    if ack and len(ack) == 4:
+        name = doc.split("The reference server is `", 1)[1].split("`", 1)[0]
+        lines.append(f"| vehicle-answered ACK p50 under `bench-load` | {ack[1]} | {name}: {ack[2]} | {ack[3]} |")
+    return "\n".join(lines) + "\n"
+
+
+def write_readme_headline(doc):
+    text = README.read_text()
+    head, rest = text.split(README_BEGIN, 1)
+    _, tail = rest.split(README_END, 1)
+    README.write_text(head + README_BEGIN + readme_headline(doc) + README_END + tail)
+    print(f"wrote {README}", file=sys.stderr)
 
 
 def step_table(steps, repeats):
@@ -291,7 +335,8 @@ def load_table(load, ref, seconds, reference_name):
         "answers itself, in the same run." if p50_bridge > 0 else "",
     ]
     if ref is not None:
-        lines.append(f"The reference server is `{reference_name}`, served to the same clients right after this build's run.")
+        lines.append(f"The reference server is `{reference_name}`, driven by its own `bench-load` client with the same load "
+                     "right after this build's run.")
     lines.append("")
     return lines
 

@@ -1,7 +1,8 @@
 //! The documentation's generated parts against the code: the parameter table in
 //! `docs/commands-and-parameters.md` against `morphsim params --markdown`, and the
 //! tables of `docs/results.md` against a fresh run of `scripts/results.py --check`, and
-//! the links between README.md and docs/ against the files and headings they name.
+//! the links between README.md and docs/ against the files and headings they name,
+//! and the README's speed table against docs/bench.md.
 //!
 //! The plant's tables and the morph's (the takeoff roll and the energy per km against
 //! xi, three short flights) are always checked. A representative subset of the scenarios is flown (one per kind: the paper's
@@ -53,6 +54,23 @@ fn results_tables_match_a_fresh_run() {
     }
     let out = cmd.output().expect("python3 runs (tests/run-all.sh needs it too)");
     assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+}
+
+/// The README's speed table is docs/bench.md's numbers: every value and ratio in it
+/// appears in bench.md (`scripts/bench.py` writes both from one run).
+#[test]
+fn readme_speed_table_is_bench_md_s() {
+    let readme = std::fs::read_to_string(Path::new(ROOT).join("README.md")).expect("the README exists");
+    let bench = std::fs::read_to_string(Path::new(ROOT).join("docs/bench.md")).expect("docs/bench.md exists");
+    let block = between(&readme, "bench/headline");
+    let rows: Vec<&str> = block.lines().skip(2).collect();
+    assert!(rows.len() >= 4, "{block}");
+    for row in rows {
+        for cell in row.split('|').map(str::trim).skip(2).filter(|c| !c.is_empty()) {
+            let value = cell.rsplit(": ").next().unwrap_or(cell).trim_end_matches(" flights/s");
+            assert!(bench.contains(value), "README's `{value}` ({row}) is not in docs/bench.md: rerun `bash scripts/bench.sh`");
+        }
+    }
 }
 
 /// GitHub's anchor of a heading: lower case, spaces to dashes, punctuation dropped.
