@@ -950,6 +950,10 @@ pub mod names {
     pub const WP_RADIUS: &str = "WP_RADIUS";
     /// Default loiter radius, m.
     pub const WP_LOITER_RAD: &str = "WP_LOITER_RAD";
+    /// RTL's altitude above home, m (-1: the altitude flown).
+    pub const RTL_ALTITUDE: &str = "RTL_ALTITUDE";
+    /// RTL's loiter radius around home, m (0: `WP_LOITER_RAD`).
+    pub const RTL_RADIUS: &str = "RTL_RADIUS";
     /// Stall protections on (1) or off (0): underspeed descent, engine-out glide,
     /// angle-of-attack limiter (ArduPlane's name).
     pub const STALL_PREVENTION: &str = "STALL_PREVENTION";
@@ -1073,6 +1077,8 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::NAVL1_DAMPING, Float, 0.75, 0.6, 1.0, "", "L1 guidance damping ratio", ArduPlane),
         p(names::WP_RADIUS, Float, 90.0, 1.0, 10000.0, "m", "Waypoint acceptance radius when an item gives 0", ArduPlane),
         p(names::WP_LOITER_RAD, Float, 400.0, -RADIUS_MAX_M, RADIUS_MAX_M, "m", "Loiter radius when an item gives 0, and in LOITER, GUIDED and RTL; negative counter-clockwise", ArduPlane),
+        p(names::RTL_ALTITUDE, Float, 100.0, -1.0, 10000.0, "m", "RTL's altitude above home, climbed or descended to (-1: the altitude flown)", ArduPlane),
+        p(names::RTL_RADIUS, Float, 0.0, -RADIUS_MAX_M, RADIUS_MAX_M, "m", "RTL's loiter radius around home (0: WP_LOITER_RAD); negative counter-clockwise", ArduPlane),
         // Takeoff.
         p(names::TKOFF_ALT, Float, 50.0, 5.0, 3000.0, "m", "TAKEOFF mode's altitude above home", ArduPlane),
         p(names::TKOFF_THR_MAX, Float, 100.0, 0.0, 100.0, "%", "Throttle of the takeoff roll and climb-out (0: full throttle, as ArduPlane's 0 is THR_MAX)", ArduPlane),

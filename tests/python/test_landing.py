@@ -52,6 +52,11 @@ class Watch:
             elif msg.get_srcSystem() == self.m.target_system:
                 self.heartbeat = msg
 
+    def standing(self, timeout=5):
+        """Waits until the first landed state has come in: ON_GROUND before the takeoff
+        is commanded (the vehicle answers at once, sooner than the next stream message)."""
+        return self.until(lambda: self.landed[:1] == [mav.MAV_LANDED_STATE_ON_GROUND], timeout)
+
     def said(self, start):
         return any(t.startswith(start) for t in self.texts)
 
@@ -105,6 +110,7 @@ def test_pymavlink_arm_takeoff_mode_then_auto_to_nav_land(start_server):
     assert result == mav.MAV_MISSION_ACCEPTED, text
     w = Watch(m)
     try:
+        assert w.standing(), w.landed
         command(m, mav.MAV_CMD_COMPONENT_ARM_DISARM, 1)
         assert w.until(lambda: w.said("Throttle armed"), 5), w.texts
         command(m, mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 13)  # TAKEOFF
@@ -144,6 +150,7 @@ def test_mavsdk_grpc_arm_takeoff_goto_land_under_the_generic_identity(start_serv
     watcher.wait_heartbeat(timeout=10)
     watcher.mav.param_set_send(watcher.target_system, 1, b"LAND_DISARMDELAY", 3.0, mav.MAV_PARAM_TYPE_INT8)
     w = Watch(watcher)
+    assert w.standing(), w.landed
 
     async def main():
         with socket.socket() as s:
@@ -204,6 +211,7 @@ def test_qgc_plane_plan_flies_from_the_ground_to_a_stop_on_the_runway(start_serv
     m.mav.param_set_send(m.target_system, m.target_component, b"LAND_DISARMDELAY", 3.0, mav.MAV_PARAM_TYPE_INT8)
     w = Watch(m)
     try:
+        assert w.standing(), w.landed
         command(m, mav.MAV_CMD_COMPONENT_ARM_DISARM, 1)
         assert w.until(lambda: w.said("Throttle armed"), 5), w.texts
         command(m, mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 10)  # AUTO

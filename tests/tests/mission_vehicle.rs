@@ -63,7 +63,9 @@ fn auto_flies_a_circuit_with_speed_change_morph_and_jump() {
 
 #[test]
 fn rtl_flies_home_and_circles_it() {
-    let mut v = SimVehicle::new(VehicleSetup::paper(Aircraft::default_aircraft())).unwrap();
+    // RTL_ALTITUDE -1: home at the altitude flown.
+    let setup = VehicleSetup { params: vec![("RTL_ALTITUDE".into(), -1.0)], ..VehicleSetup::paper(Aircraft::default_aircraft()) };
+    let mut v = SimVehicle::new(setup).unwrap();
     assert_eq!(v.command(VehicleCommand::SetXi { xi: 1.0 }), CommandOutcome::Accepted);
     // Fly north for two minutes, then come home.
     for _ in 0..(120.0 / STEP_S) as usize {
@@ -85,4 +87,52 @@ fn rtl_flies_home_and_circles_it() {
     assert!(closest < 100.0, "passed over home: closest {closest} m");
     assert!((n.hypot(e) - 400.0).abs() < 15.0, "circling home at 400 m: {} m", n.hypot(e));
     assert!((t.altitude_amsl_m - 5000.0).abs() < 2.0, "at the altitude it left at: {}", t.altitude_amsl_m);
+}
+
+/// As ArduPlane: RTL climbs or descends to RTL_ALTITUDE above home (100 m by default)
+/// and circles home at RTL_RADIUS (0: WP_LOITER_RAD); below ALT_MIN it is refused
+/// with a warning and RTL keeps the altitude flown.
+#[test]
+fn rtl_goes_to_rtl_altitude_and_circles_at_rtl_radius() {
+    let home = Home::default();
+    let setup = VehicleSetup {
+        altitude_m: 900.0,
+        airspeed_mps: 35.0,
+        xi: 1.0,
+        params: vec![("RTL_RADIUS".into(), -300.0)],
+        ..VehicleSetup::paper(Aircraft::default_aircraft())
+    };
+    let mut v = SimVehicle::new(setup).unwrap();
+    for _ in 0..(60.0 / STEP_S) as usize {
+        v.step();
+    }
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Rtl)), CommandOutcome::Accepted);
+    assert!((v.autopilot().tracked_setpoints().altitude_amsl_m - (home.altitude_amsl_m + 100.0)).abs() < 1e-9);
+    for _ in 0..(400.0 / STEP_S) as usize {
+        v.step();
+    }
+    let t = v.telemetry();
+    let (n, e) = home.tangent_plane().to_local(t.lat_deg, t.lon_deg);
+    assert!((t.altitude_amsl_m - (home.altitude_amsl_m + 100.0)).abs() < 3.0, "at RTL_ALTITUDE: {:.1} m", t.altitude_amsl_m);
+    assert!((n.hypot(e) - 300.0).abs() < 20.0 && t.roll_rad < -0.05, "counter-clockwise at 300 m: {:.0} m", n.hypot(e));
+
+    // A home whose RTL_ALTITUDE is below ALT_MIN (500 m): the altitude flown, said why.
+    let low_home = Home { altitude_amsl_m: 0.0, ..home };
+    let setup = VehicleSetup {
+        home: low_home,
+        altitude_m: 900.0,
+        airspeed_mps: 35.0,
+        xi: 1.0,
+        ..VehicleSetup::paper(Aircraft::default_aircraft())
+    };
+    let mut v = SimVehicle::new(setup).unwrap();
+    v.step();
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Rtl)), CommandOutcome::Accepted);
+    assert!((v.autopilot().tracked_setpoints().altitude_amsl_m - 900.0).abs() < 1e-9);
+    v.step();
+    let mut said = false;
+    while let Some(n) = v.poll_notice() {
+        said |= n.text.starts_with("RTL_ALTITUDE refused");
+    }
+    assert!(said, "the refusal is said");
 }

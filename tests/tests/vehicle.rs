@@ -152,7 +152,14 @@ fn ground_link_failsafe_follows_fs_gcs_enabl_and_fs_long_actn() {
         fly(&mut v, 5.0);
         assert_eq!(v.telemetry().mode, expected, "recovery leaves the failsafe mode to the operator");
         let t = v.telemetry();
-        assert!((t.altitude_amsl_m - 5000.0).abs() < 1.0 && (t.airspeed_mps - 40.0).abs() < 0.5);
+        if expected == FlightMode::Rtl {
+            // Home at RTL_ALTITUDE (100 m) above it, as ArduPlane: on the way down.
+            let home = v.autopilot().home().altitude_amsl_m;
+            assert_eq!(v.autopilot().tracked_setpoints().altitude_amsl_m, home + 100.0);
+            assert!(t.altitude_amsl_m < 5000.0 && (t.airspeed_mps - 40.0).abs() < 1.0, "{t:?}");
+        } else {
+            assert!((t.altitude_amsl_m - 5000.0).abs() < 1.0 && (t.airspeed_mps - 40.0).abs() < 0.5);
+        }
     }
 }
 

@@ -141,15 +141,23 @@ impl Autopilot {
             FlightMode::Rtl => {
                 self.rtl_home_reached = false;
                 let cruise = self.params.get(names::AIRSPEED_CRUISE).unwrap_or(40.0);
-                let altitude = self.setpoints.target_altitude();
+                let flown = self.setpoints.target_altitude();
                 if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
                     return CommandOutcome::denied(format!("RTL refused: {e}"));
                 }
-                // Come home at the height flown now; to a rally point at its altitude.
-                let _ = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command);
+                // Home at RTL_ALTITUDE above it (-1: the height flown); a rally point at its altitude.
+                let above_home = self.params.get(names::RTL_ALTITUDE).unwrap_or(-1.0);
+                let altitude = if above_home >= 0.0 { self.home.altitude_amsl_m + above_home } else { flown };
+                if let Err(e) = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command) {
+                    let _ = self.setpoints.set_altitude(&self.aircraft, flown, obs.xi, self.xi_command);
+                    self.notify(
+                        Severity::Warning,
+                        format!("RTL_ALTITUDE refused: {}; at {flown:.0} m", altitude_refusal(altitude, &e)),
+                    );
+                }
                 self.rtl = self.rtl_target(self.mode_anchor);
                 if let Some(i) = self.rtl.rally {
-                    let rally_alt = self.rally_altitude(i).unwrap_or(altitude);
+                    let rally_alt = self.rally_altitude(i).unwrap_or(self.setpoints.target_altitude());
                     let text = match self.setpoints.set_altitude(&self.aircraft, rally_alt, obs.xi, self.xi_command) {
                         Ok(()) => format!("RTL to rally point {i} at {rally_alt:.0} m"),
                         Err(e) => format!("RTL to rally point {i}, its altitude refused: {}", altitude_refusal(rally_alt, &e)),

@@ -16,9 +16,10 @@
 //!   point it circles the point of entry at the altitude of entry, as ArduPlane.
 //!   A point farther than [`crate::vehicle::GUIDED_DISTANCE_MAX_M`] from home, not
 //!   finite, or at an altitude the envelope refuses is denied and nothing changes.
-//! - RTL: fly the leg to home at the current altitude and the cruise airspeed
-//!   `AIRSPEED_CRUISE`, then circle home (`WP_LOITER_RAD`); or to the nearest rally
-//!   point at its altitude ([`fence`] module docs).
+//! - RTL: fly the leg to home at `RTL_ALTITUDE` above home (-1: the altitude
+//!   flown; one the envelope refuses keeps the altitude flown, with a warning) and
+//!   the cruise airspeed `AIRSPEED_CRUISE`, then circle home (`RTL_RADIUS`, 0:
+//!   `WP_LOITER_RAD`); or to the nearest rally point at its altitude ([`fence`] module docs).
 //! - MANUAL, STABILIZE, FBWA: flown from the RC sticks ([`manual`]).
 //! - AUTOLAND ([`FlightMode::Land`]): fly at the altitude of entry to the final
 //!   approach fix, on the runway heading behind home where a 3 deg glide path from

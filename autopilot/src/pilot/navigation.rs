@@ -203,8 +203,9 @@ impl Autopilot {
                     };
                     self.notify(Severity::Info, text);
                 }
+                let rtl_radius = self.params.get(names::RTL_RADIUS).filter(|r| *r != 0.0).unwrap_or(loiter_radius);
                 Some(if self.rtl_home_reached {
-                    NavTarget::circle(home, loiter_radius, min_radius)
+                    NavTarget::circle(home, rtl_radius, min_radius)
                 } else {
                     NavTarget::Leg { from: self.mode_anchor, to: home }
                 })
