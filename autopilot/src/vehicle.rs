@@ -926,6 +926,8 @@ pub mod names {
     pub const RC_OVERRIDE_TIME: &str = "RC_OVERRIDE_TIME";
     /// TAKEOFF mode's target altitude above home, m.
     pub const TKOFF_ALT: &str = "TKOFF_ALT";
+    /// TAKEOFF mode's loiter point, this far ahead of the takeoff point, m.
+    pub const TKOFF_DIST: &str = "TKOFF_DIST";
     /// Throttle of the takeoff roll and climb-out, %.
     pub const TKOFF_THR_MAX: &str = "TKOFF_THR_MAX";
     /// Airspeed at which the takeoff rotates, m/s (0: 1.1 times the 1 g stall speed at the current xi).
@@ -1081,6 +1083,7 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::RTL_RADIUS, Float, 0.0, -RADIUS_MAX_M, RADIUS_MAX_M, "m", "RTL's loiter radius around home (0: WP_LOITER_RAD); negative counter-clockwise", ArduPlane),
         // Takeoff.
         p(names::TKOFF_ALT, Float, 50.0, 5.0, 3000.0, "m", "TAKEOFF mode's altitude above home", ArduPlane),
+        p(names::TKOFF_DIST, Float, 200.0, 0.0, 30000.0, "m", "TAKEOFF mode circles this far ahead of the takeoff point on its heading", ArduPlane),
         p(names::TKOFF_THR_MAX, Float, 100.0, 0.0, 100.0, "%", "Throttle of the takeoff roll and climb-out (0: full throttle, as ArduPlane's 0 is THR_MAX)", ArduPlane),
         p(names::TKOFF_ROTATE_SPD, Float, 0.0, 0.0, 80.0, "m/s", "Rotation airspeed (0: 1.1 x the 1 g stall speed at the current xi; ArduPlane's 0 rotates at once)", ArduPlaneDiffers),
         p(names::TKOFF_LVL_PITCH, Float, 12.0, 3.0, 20.0, "deg", "Climb-out pitch up to TKOFF_ALT (ArduPlane's is up to TKOFF_LVL_ALT)", ArduPlaneDiffers),

@@ -71,7 +71,8 @@ fn takeoff_mode_climbs_to_tkoff_alt_and_circles() {
         }
     }
     assert!(v.autopilot().takeoff_phase().is_none(), "climb-out done: {:?}", v.telemetry());
-    assert!(notices.iter().any(|n| n.text.starts_with("Takeoff to 50m heading 353.0 deg")), "{notices:?}");
+    // ArduPlane's text, as measured on its SITL at this home.
+    assert!(notices.iter().any(|n| n.text == "Takeoff to 50m for 200.0m heading 353.0 deg"), "{notices:?}");
     assert!(notices.iter().any(|n| n.text.starts_with("Liftoff at")), "{notices:?}");
     assert!(notices.iter().any(|n| n.text.starts_with("Takeoff level-off starting at ")), "{notices:?}");
     assert!(!notices.iter().any(|n| n.text.starts_with("Takeoff complete")), "AUTO's text only: {notices:?}");
@@ -80,6 +81,11 @@ fn takeoff_mode_climbs_to_tkoff_alt_and_circles() {
     assert_eq!(t.mode, FlightMode::Takeoff);
     assert!((t.relative_altitude_m() - 50.0).abs() < 5.0, "holds TKOFF_ALT: {:.1} m", t.relative_altitude_m());
     assert!(t.roll_rad.abs() > 5f64.to_radians(), "circling: bank {:.1} deg", t.roll_rad.to_degrees());
+    // Around the point TKOFF_DIST (200 m) ahead of the start on the runway heading, at WP_LOITER_RAD.
+    let (n, e) = cmac().tangent_plane().to_local(t.lat_deg, t.lon_deg);
+    let heading = 353f64.to_radians();
+    let from_center = (n - 200.0 * heading.cos()).hypot(e - 200.0 * heading.sin());
+    assert!((from_center - 400.0).abs() < 30.0, "{from_center:.0} m from the TKOFF_DIST point");
     assert!(lowest_airborne > 30.0, "never slow in the air: {lowest_airborne:.1} m/s");
     assert!(!notices.iter().any(|n| n.text.contains("STALL") || n.text.contains("Model limit")), "{notices:?}");
     assert!(matches!(v.command(VehicleCommand::Arm { arm: false, force: false }), CommandOutcome::Failed { .. }));

@@ -22,6 +22,8 @@ pub const CLIMB_ALTITUDE_BAND_M: f64 = 0.0;
 pub(super) struct TakeoffRun {
     pub plan: TakeoffPlan,
     pub phase: TakeoffPhase,
+    /// Where the mode circles after the level-off (None: where the level-off began).
+    pub loiter_center: Option<Ne>,
     /// The last climb-out trim's airspeed, m/s (the next search's guess; NaN before the first).
     pub climb_airspeed_mps: f64,
     /// The climb-out trim could not be found at the last sample (said once).
@@ -66,7 +68,9 @@ impl Autopilot {
 
     /// Enters TAKEOFF to `altitude_amsl_m` (None: `TKOFF_ALT` above home).
     pub(super) fn enter_takeoff(&mut self, altitude_amsl_m: Option<f64>, obs: &Observation) -> CommandOutcome {
-        let outcome = self.start_takeoff(altitude_amsl_m, None, obs);
+        // As ArduPlane: TAKEOFF mode circles TKOFF_DIST ahead of where it started.
+        let loiter_distance_m = self.params.get(names::TKOFF_DIST).unwrap_or(0.0);
+        let outcome = self.start_takeoff(altitude_amsl_m, None, Some(loiter_distance_m), obs);
         if outcome == CommandOutcome::Accepted {
             self.mode = FlightMode::Takeoff;
         }
@@ -75,11 +79,14 @@ impl Autopilot {
 
     /// Starts the takeoff law (TAKEOFF mode, or AUTO's NAV_TAKEOFF) to
     /// `altitude_amsl_m` (None: `TKOFF_ALT` above home) at `pitch_deg` (None:
-    /// `TKOFF_LVL_PITCH`): the roll on the ground, the climb-out in the air.
+    /// `TKOFF_LVL_PITCH`): the roll on the ground, the climb-out in the air. With
+    /// `loiter_distance_m` (TAKEOFF mode) the level-off circles that far ahead of
+    /// the start on its heading; without, where the level-off began.
     pub(super) fn start_takeoff(
         &mut self,
         altitude_amsl_m: Option<f64>,
         pitch_deg: Option<f64>,
+        loiter_distance_m: Option<f64>,
         obs: &Observation,
     ) -> CommandOutcome {
         let above_home = self.params.get(names::TKOFF_ALT).unwrap_or(50.0);
@@ -115,7 +122,11 @@ impl Autopilot {
         };
         self.landing = None;
         let phase = if obs.on_ground { TakeoffPhase::Roll } else { TakeoffPhase::Climb };
-        self.takeoff = Some(TakeoffRun { plan, phase, climb_airspeed_mps: climb.state.airspeed, trim_failed: false });
+        let heading = obs.state.heading;
+        let loiter_center =
+            loiter_distance_m.map(|d| Ne::new(obs.state.north + d * heading.cos(), obs.state.east + d * heading.sin()));
+        self.takeoff =
+            Some(TakeoffRun { plan, phase, climb_airspeed_mps: climb.state.airspeed, trim_failed: false, loiter_center });
         if phase == TakeoffPhase::Climb {
             self.begin_climb_out(obs);
         }
@@ -125,11 +136,13 @@ impl Autopilot {
             self.request_build(Change { refit: Some((v, h)), ..Change::default() });
         }
         self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
-        let heading_deg = obs.state.heading.to_degrees().rem_euclid(360.0);
-        self.notify(
-            Severity::Info,
-            format!("Takeoff to {:.0}m heading {heading_deg:.1} deg", target - self.home.altitude_amsl_m),
-        );
+        let heading_deg = heading.to_degrees().rem_euclid(360.0);
+        let above_home_m = target - self.home.altitude_amsl_m;
+        let text = match loiter_distance_m {
+            Some(d) => format!("Takeoff to {above_home_m:.0}m for {d:.1}m heading {heading_deg:.1} deg"),
+            None => format!("Takeoff to {above_home_m:.0}m heading {heading_deg:.1} deg"),
+        };
+        self.notify(Severity::Info, text);
         CommandOutcome::Accepted
     }
 
@@ -139,7 +152,7 @@ impl Autopilot {
         let current = usize::from(self.mission.current_item());
         match self.mission.mission().items.get(current) {
             Some(&MissionCommand::Takeoff { pitch_deg, altitude_m }) => {
-                self.start_takeoff(Some(altitude_m), (pitch_deg > 0.0).then_some(pitch_deg), obs)
+                self.start_takeoff(Some(altitude_m), (pitch_deg > 0.0).then_some(pitch_deg), None, obs)
             }
             _ => CommandOutcome::denied("AUTO refused on the ground: the current item is not NAV_TAKEOFF"),
         }
@@ -164,7 +177,7 @@ impl Autopilot {
         match run.phase {
             TakeoffPhase::Complete => {
                 self.takeoff = None;
-                self.hand_over_after_takeoff(obs, run.plan.target_altitude_amsl_m);
+                self.hand_over_after_takeoff(obs, &run);
                 None
             }
             TakeoffPhase::Climb => {
@@ -227,7 +240,8 @@ impl Autopilot {
     /// The level-off: the reference restarts level at the takeoff altitude (or the
     /// aircraft's, above it), the controller pushes over to it, and the mode circles
     /// there or the mission goes on.
-    fn hand_over_after_takeoff(&mut self, obs: &Observation, target_m: f64) {
+    fn hand_over_after_takeoff(&mut self, obs: &Observation, run: &TakeoffRun) {
+        let target_m = run.plan.target_altitude_amsl_m;
         self.setpoints.restart_at(target_m.max(obs.state.altitude), obs.state.airspeed, 0.0);
         if let Err(e) = self.setpoints.set_altitude(&self.aircraft, target_m, obs.xi, self.xi_command) {
             self.notify(Severity::Warning, format!("Takeoff altitude refused: {e}"));
@@ -236,7 +250,7 @@ impl Autopilot {
         if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
             self.notify(Severity::Warning, format!("Takeoff: cruise airspeed refused: {e}"));
         }
-        self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
+        self.mode_anchor = run.loiter_center.unwrap_or(Ne::new(obs.state.north, obs.state.east));
         if self.mode == FlightMode::Auto {
             self.mission.takeoff_complete(&nav_state(&obs.state));
         }

@@ -257,9 +257,10 @@ impl Autopilot {
             DoAction::SetMorph { xi } => self.set_xi(xi, obs).reason().map(str::to_owned),
             // The item's takeoff started on the runway ([`Self::auto_on_ground`]) is under way.
             DoAction::Takeoff { .. } if self.takeoff.is_some() => None,
-            DoAction::Takeoff { pitch_deg, altitude_m } => {
-                self.start_takeoff(Some(altitude_m), (pitch_deg > 0.0).then_some(pitch_deg), obs).reason().map(str::to_owned)
-            }
+            DoAction::Takeoff { pitch_deg, altitude_m } => self
+                .start_takeoff(Some(altitude_m), (pitch_deg > 0.0).then_some(pitch_deg), None, obs)
+                .reason()
+                .map(str::to_owned),
             DoAction::Land { from, to, altitude_m } => self.start_landing(from, to, altitude_m, obs).reason().map(str::to_owned),
             DoAction::SkipPayload { command } => {
                 let name = missions::item::payload_name(command).unwrap_or("payload item");
