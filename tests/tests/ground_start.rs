@@ -2,7 +2,7 @@
 //! on the runway at home, disarmed, MANUAL; arming and disarming as ArduPlane
 //! does; TAKEOFF mode rolling, rotating, the controller climbing out to TKOFF_ALT, circling.
 
-use autopilot::takeoff::{TakeoffPhase, TakeoffPlan, CLIMB_STALL_FACTOR};
+use autopilot::takeoff::{TakeoffPhase, CLIMB_STALL_FACTOR};
 use autopilot::vehicle::{CommandOutcome, FlightMode, Home, Notice, Vehicle, VehicleCommand};
 use missions::Start;
 use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
@@ -142,14 +142,9 @@ fn the_controller_climbs_out_on_the_re_trimmed_climb() {
         assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
         assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Takeoff)), CommandOutcome::Accepted);
         let target = cmac().altitude_amsl_m + 50.0;
-        let plan = TakeoffPlan {
-            throttle: 1.0,
-            rotate_speed_mps: 0.0,
-            climb_pitch_rad: 12f64.to_radians(),
-            target_altitude_amsl_m: target,
-            rest_pitch_rad: 0.0,
-            airspeed_max_mps: 60.0,
-        };
+        // The plan the autopilot built from the parameters' defaults.
+        let plan = v.autopilot().takeoff_plan().expect("a takeoff under way");
+        assert_eq!((plan.throttle, plan.climb_pitch_rad, plan.target_altitude_amsl_m), (1.0, 12f64.to_radians(), target));
         let v_min = CLIMB_STALL_FACTOR * sim::stall::stall_speed_1g(&a, cmac().altitude_amsl_m, xi);
         let (mut phases, mut liftoff_s, mut climb_samples) = (vec![TakeoffPhase::Roll], None, 0);
         let (mut reference_altitudes, mut reference_airspeeds) = (Vec::new(), Vec::new());

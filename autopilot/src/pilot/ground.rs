@@ -43,6 +43,11 @@ impl Autopilot {
         self.armed
     }
 
+    /// The plan of the takeoff under way (None when there is none).
+    pub fn takeoff_plan(&self) -> Option<TakeoffPlan> {
+        self.takeoff.map(|t| t.plan)
+    }
+
     /// The takeoff's phase, while TAKEOFF mode is climbing out (None otherwise).
     pub fn takeoff_phase(&self) -> Option<TakeoffPhase> {
         self.takeoff.map(|t| t.phase)
