@@ -610,7 +610,7 @@ impl Vehicle for SimVehicle {
             theta_rad: s.theta,
             pitch_rate_radps: s.pitch_rate,
             altitude_amsl_m: s.altitude,
-            climb_rate_mps: s.airspeed * s.flight_path_angle().sin(),
+            climb_rate_mps: s.climb_rate_mps(),
             downrange_m: self.world.ground_distance_m(),
             roll_rad: s.bank,
             heading_rad: s.heading,

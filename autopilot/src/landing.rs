@@ -104,7 +104,7 @@ impl LandingPlan {
 
     /// Sink rate now, m/s (positive descending).
     pub fn sink_rate(state: &State) -> f64 {
-        -state.airspeed * state.flight_path_angle().sin()
+        -state.climb_rate_mps()
     }
 
     /// The next phase after observing `state` (on the wheels or not) in `phase`.

@@ -136,6 +136,11 @@ impl State {
         self.theta - self.alpha
     }
 
+    /// Vertical speed V sin(gamma), m/s (positive up; still air).
+    pub fn climb_rate_mps(&self) -> f64 {
+        self.airspeed * self.flight_path_angle().sin()
+    }
+
     pub fn is_finite(&self) -> bool {
         self.to_vector().iter().all(|v| v.is_finite())
     }

@@ -508,7 +508,7 @@ mod tests {
             let mut sink = 0.0;
             for _ in 0..10_000 {
                 let s = w.truth();
-                sink = -s.airspeed * s.flight_path_angle().sin();
+                sink = -s.climb_rate_mps();
                 w.step(&hold(&t)).unwrap();
                 events.extend(w.events());
                 assert!(w.truth().altitude >= 400.0);

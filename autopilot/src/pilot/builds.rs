@@ -184,10 +184,16 @@ impl Autopilot {
     /// point (or from the point a refit under way is for).
     pub(super) fn reschedule(&mut self) {
         let r = self.setpoints.reference();
+        self.refit_if_far(r.airspeed, r.altitude);
+    }
+
+    /// Re-fits the LPV model at (m/s, m) when that is [`REFIT_AIRSPEED_MPS`] or
+    /// [`REFIT_ALTITUDE_M`] from the fit point (or from a refit under way).
+    pub(super) fn refit_if_far(&mut self, airspeed_mps: f64, altitude_m: f64) {
         let (airspeed, altitude) = self.pending.as_ref().and_then(|p| p.refit).unwrap_or((self.lpv.airspeed, self.lpv.altitude));
-        if (r.airspeed - airspeed).abs() < REFIT_AIRSPEED_MPS && (r.altitude - altitude).abs() < REFIT_ALTITUDE_M {
+        if (airspeed_mps - airspeed).abs() < REFIT_AIRSPEED_MPS && (altitude_m - altitude).abs() < REFIT_ALTITUDE_M {
             return;
         }
-        self.request_build(Change { refit: Some((r.airspeed, r.altitude)), ..Change::default() });
+        self.request_build(Change { refit: Some((airspeed_mps, altitude_m)), ..Change::default() });
     }
 }

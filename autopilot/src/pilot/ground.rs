@@ -136,10 +136,7 @@ impl Autopilot {
             self.begin_climb_out(obs);
         }
         // The controller for the climb, built while the aircraft rolls (threaded) or now.
-        let (v, h) = (climb.state.airspeed, obs.state.altitude);
-        if (v - self.lpv.airspeed).abs() >= REFIT_AIRSPEED_MPS || (h - self.lpv.altitude).abs() >= REFIT_ALTITUDE_M {
-            self.request_build(Change { refit: Some((v, h)), ..Change::default() });
-        }
+        self.refit_if_far(climb.state.airspeed, obs.state.altitude);
         self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
         let heading_deg = heading.to_degrees().rem_euclid(360.0);
         let above_home_m = target - self.home.altitude_amsl_m;
@@ -174,7 +171,7 @@ impl Autopilot {
             return Some(PilotOutput { command: idle, ran_controller: false, status: self.status });
         }
         let mut run = self.takeoff?;
-        let climb_rate = obs.state.airspeed * obs.state.flight_path_angle().sin();
+        let climb_rate = obs.state.climb_rate_mps();
         let level_off = run.plan.level_off_altitude(climb_rate);
         let was = run.phase;
         run.phase = run.plan.advance(&self.aircraft, obs.xi, &obs.state, obs.on_ground, level_off, run.phase);
@@ -205,7 +202,7 @@ impl Autopilot {
     fn begin_climb_out(&mut self, obs: &Observation) {
         let Some(run) = self.takeoff else { return };
         let v = if run.climb_airspeed_mps.is_finite() { run.climb_airspeed_mps } else { obs.state.airspeed };
-        let climb_rate = obs.state.airspeed * obs.state.flight_path_angle().sin();
+        let climb_rate = obs.state.climb_rate_mps();
         self.setpoints.restart_at(obs.state.altitude, v, climb_rate);
         // Sampled from here on: the controller's first output comes at once.
         self.tick = 0;

@@ -174,7 +174,7 @@ impl Autopilot {
     /// aircraft from where it is and holds that.
     pub(super) fn abandon_landing(&mut self, obs: &Observation) {
         if self.landing.take().is_some() && !obs.on_ground {
-            let climb_rate = obs.state.airspeed * obs.state.flight_path_angle().sin();
+            let climb_rate = obs.state.climb_rate_mps();
             self.setpoints.restart_at(obs.state.altitude, obs.state.airspeed, climb_rate);
         }
     }

@@ -96,7 +96,7 @@ impl Autopilot {
             return;
         }
         let s = &obs.state;
-        self.setpoints.restart_at(s.altitude, s.airspeed, s.airspeed * s.flight_path_angle().sin());
+        self.setpoints.restart_at(s.altitude, s.airspeed, s.climb_rate_mps());
         let cruise = self.params.get(names::AIRSPEED_CRUISE).unwrap_or(40.0);
         if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
             self.notify(Severity::Warning, format!("Cruise airspeed refused: {e}"));
