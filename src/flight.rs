@@ -1,52 +1,37 @@
-//! The headless runner: flies a scenario on the nonlinear plant at its
-//! integration step, with the controller at its sample time (its output held
-//! in between), and records everything a summary, a CSV or a plot needs.
-//! Open-loop runs also carry the LPV model along with the same inputs and
-//! disturbances (paper section 4.1). A scenario with a mission is flown in AUTO
-//! by the whole autopilot instead (guidance, mission executor, setpoints and
-//! the controller chosen by `CTRL_TYPE`, at the autopilot's default tuning;
-//! the scenario's `[controller]` table and morph schedule do not apply).
+//! The headless runner: flies a scenario on the one vehicle ([`SimVehicle`], as
+//! `morphsim serve` does), stepped as fast as it goes and configured to end where
+//! the plant leaves its validity, and records everything a summary, a CSV or a
+//! plot needs. A scenario with a mission is flown in AUTO by the autopilot (guidance,
+//! mission executor, setpoints, protections, the controller `CTRL_TYPE` selects at
+//! the autopilot's tuning); one without is flown by the controller bare
+//! ([`vehicle::pilot`]) with the scenario's `[controller]` settings at its initial
+//! operating point. Open-loop runs also carry the LPV model along with the same
+//! inputs and disturbances (paper section 4.1).
 //!
-//! Both fly the one world step ([`sim::World`]); a mission flight flies the one
-//! vehicle ([`crate::vehicle::SimVehicle`], as `morphsim serve` does) configured
-//! to end the flight where the plant leaves its validity.
-//!
-//! Scheduled faults (`[[fault]]`, [`crate::faults`]) are parameter writes at
-//! their time: to the vehicle's parameters in a mission flight, to the SIM_
-//! parameters of the bare run otherwise; either way they act on the world's
-//! actuators, its sensor layer and the solver. The controller emergency (the
-//! switch to LQR) is the autopilot's, so it happens in mission flights, while a
-//! bare controller only falls back.
-//! The scenario's `[params]` are the vehicle's parameters at the start (written as
-//! PARAM_SETs would be); of them a bare controller reads only `STALL_PREVENTION`,
-//! which puts its elevator through the autopilot's angle-of-attack limiter
-//! ([`autopilot::energy::limit_elevator`]) once the autopilot's engine monitor sees
-//! the engine failed ([`autopilot::energy::EngineMonitor`]; the throttle command is
-//! the controller's).
+//! The vehicle plays the scenario's timetable (faults as parameter writes, input
+//! offsets, the bare pilot's morph ramps); the scenario's `[params]` are its
+//! parameters at the start. Every STATUSTEXT the vehicle sends is kept with its
+//! time, and every mission item it refuses.
 //!
 //! Time is an integer tick of `integration.step_s`; nothing here reads the
 //! wall clock except to time the controller and the whole run.
 
 use std::time::Instant;
 
-use autopilot::control::{
-    ControlContext, ControlError, Controller, ControllerKind, ControllerSettings, FallbackLevel, Reference, SolveStatus,
-    StateLimits,
-};
+use autopilot::control::{ControlError, ControllerKind, ControllerSettings, FallbackLevel, SolveStatus, StateLimits};
 use autopilot::pilot::param_for_controller;
 use autopilot::takeoff::TakeoffPhase;
-use autopilot::vehicle::{names, CommandOutcome, FlightMode, Home, ParamTable, Vehicle, VehicleCommand};
+use autopilot::vehicle::{names, CommandOutcome, FlightMode, Home, Notice, ParamTable, Severity, Vehicle, VehicleCommand};
 use missions::{Mission, MissionCommand, Scenario};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use sim::dynamics::{DisturbanceVector, InputVector, LonVector};
 use sim::events::FlightEvent;
 use sim::integrator::rk4_step;
 use sim::lpv::LpvModel;
-use sim::{ActuatorCommand, Aircraft, Disturbance, PlantError, State, Trim, World};
+use sim::{Aircraft, Disturbance, PlantError, State, Trim};
 
-use crate::faults::FaultSchedule;
 use crate::record::{FlightStats, Recorder, SampleSink};
-use crate::vehicle::{OnLeavingValidity, SimVehicle, VehicleSetup};
+use crate::vehicle::{OnLeavingValidity, PilotSetup, SimVehicle, VehicleError, VehicleSetup};
 
 /// One integration step's record (the record keeps those at the output step).
 #[derive(Clone, Copy, Debug)]
@@ -111,6 +96,10 @@ pub struct FlightRecord {
     pub wall_s: f64,
     /// Mission runs: the items reached, in order.
     pub reached: Vec<ReachedItem>,
+    /// Mission runs: the items the vehicle refused, in order.
+    pub refused_items: Vec<RefusedItem>,
+    /// Every STATUSTEXT the vehicle sent, with its time.
+    pub notices: NoticeLog,
     /// The origin of the local tangent plane the track (`north`, `east`) lives on.
     pub home: Home,
     /// Stall and departure, as the world's monitor saw them, in order.
@@ -136,6 +125,8 @@ pub struct ReachedItem {
     pub time_s: f64,
     /// Horizontal distance to the item's point when reached, m (items with a point).
     pub distance_m: Option<f64>,
+    /// Altitude above the item's target when reached, m (items with an altitude).
+    pub altitude_error_m: Option<f64>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -154,6 +145,8 @@ pub enum FlightError {
     Controller(#[from] ControlError),
     #[error("autopilot: {0}")]
     Autopilot(#[from] autopilot::pilot::AutopilotError),
+    #[error("{0}")]
+    Vehicle(VehicleError),
     #[error("mission: {0}")]
     Mission(String),
     #[error("scenario {0}")]
@@ -161,6 +154,9 @@ pub enum FlightError {
     #[error("scenario {0}")]
     Params(String),
 }
+
+/// Polynomial degree in xi of the LPV fit a flight's controller is built on, unless asked.
+pub const DEFAULT_LPV_DEGREE: usize = 1;
 
 /// Which settings the scenario's `[controller]` table starts from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -221,7 +217,7 @@ impl<'a> FlightSetup<'a> {
         let lpv = LpvModel::fit(aircraft, i.airspeed_mps, i.altitude_m, lpv_degree)?.model;
         let mut settings = controller_settings(scenario, preset)?;
         // Checked against the vehicle's whole table (the autopilot's and the SIM_ ones).
-        let mut params = crate::sim_params::vehicle_table(&ParamTable::with_defaults());
+        let mut params = vehicle::sim_params::vehicle_table(&ParamTable::with_defaults());
         for (name, value) in &scenario.params {
             params.set_by_name(name, *value).map_err(|e| FlightError::Params(format!("params.{name}: {e}")))?;
         }
@@ -232,11 +228,20 @@ impl<'a> FlightSetup<'a> {
         Ok(Self { scenario, aircraft, lpv, initial, settings, params })
     }
 
-    /// The reference at shape xi: trim at the scenario's airspeed, altitude and
-    /// flight-path angle; `last` is kept where no trim exists.
-    fn reference(&self, xi: f64, last: &Trim) -> Trim {
-        let i = &self.scenario.initial;
-        sim::trim(self.aircraft, i.airspeed_mps, i.altitude_m, xi, i.flight_path_deg.to_radians()).unwrap_or(*last)
+    /// The vehicle that flies the scenario with controller `kind`: the autopilot in
+    /// AUTO when the scenario has a mission (`CTRL_TYPE` selects `kind`), else `kind`
+    /// bare at the scenario's operating point with the scenario's settings.
+    pub fn vehicle_setup(&self, kind: ControllerKind) -> Result<VehicleSetup, FlightError> {
+        let mut setup = VehicleSetup::from_scenario(self.aircraft.clone(), self.scenario);
+        if self.scenario.mission().is_some() {
+            let ctrl = param_for_controller(kind)
+                .ok_or_else(|| FlightError::Mission(format!("controller {kind} cannot fly a mission (no CTRL_TYPE)")))?;
+            setup.params.push((names::CTRL_TYPE.to_owned(), ctrl));
+        } else {
+            setup.pilot =
+                PilotSetup::Bare { kind, settings: Box::new(self.settings.clone()), lpv: Box::new(self.lpv.clone()) };
+        }
+        Ok(setup)
     }
 
     /// Flies one controller through the scenario.
@@ -244,244 +249,86 @@ impl<'a> FlightSetup<'a> {
         self.fly_into(kind, &mut ())
     }
 
-    /// Flies one controller through the scenario, handing each output-step sample
-    /// to `sink` as it comes: memory does not grow with the number of steps.
+    /// Flies one controller through the scenario on the one vehicle ([`SimVehicle`]),
+    /// ending where the plant leaves its validity, handing each output-step sample to
+    /// `sink` as it comes: memory does not grow with the number of steps.
     pub fn fly_into(&self, kind: ControllerKind, sink: &mut dyn SampleSink) -> Result<FlightRecord, FlightError> {
-        if self.scenario.mission().is_some() {
-            return self.fly_mission(kind, sink);
-        }
-        let setup_start = Instant::now();
-        let mut controller = Controller::new(kind, &self.settings, &self.lpv, self.aircraft)?;
-        let setup_s = setup_start.elapsed().as_secs_f64();
-        let open_loop = kind == ControllerKind::OpenLoop;
-
-        let wall = Instant::now();
         let sc = self.scenario;
-        let dt = sc.integration.step_s;
-        let n_steps = (sc.duration_s / dt).round() as u64;
-        let ticks_per_sample = ((controller.sample_time_s() / dt).round() as u64).max(1);
-        let mut world = World::at_trim(self.aircraft.clone(), &self.initial, dt, &sc.disturbance, sc.seed)?;
-        // The pack is the aircraft file's unless the scenario sizes it.
-        if let Some(capacity_mah) = sc.params.get(names::BATT_CAPACITY) {
-            world.set_battery_capacity_mah(*capacity_mah);
-        }
-        // The plane's origin: the scenario's home (its position in the CSV).
-        let home = crate::vehicle::scenario_home(sc);
-        let mut recorder = Recorder::new(sc, kind.as_str(), &home, sink);
-        let mut solve_times_us = Vec::with_capacity((n_steps / ticks_per_sample) as usize + 1);
-        let mut reference = self.initial;
-        let mut lpv_dx = LonVector::zeros();
-        let mut ending = Ending::Completed;
-        let mut steps_outside_fit = 0;
-        let mut held = (self.initial.controls.elevator, self.initial.controls.throttle);
-        let mut solve_us = 0.0;
-        let mut status = if open_loop { "open-loop" } else { "not-run" };
-        let xi_rate_max = self.aircraft.actuators.morph_rate_max_per_s;
-        let mut faults = FaultSchedule::new(&sc.fault);
-        // A bare controller has no autopilot: its faults are the SIM_ parameters alone.
-        let mut sim_params = crate::sim_params::table();
-        let mut events = Vec::new();
-        // The autopilot's angle-of-attack limiter guards the bare controllers too.
-        let alpha_limiter = !open_loop && self.params.get(names::STALL_PREVENTION) != Some(0.0);
-        let stall_margin = self.params.get("STALL_MARGIN").unwrap_or(1.0);
-        let mut engine = autopilot::energy::EngineMonitor::new(self.aircraft, self.initial.controls.throttle);
-
-        let record = |world: &World, reference: &Trim, lpv_dx: &LonVector, solve_us: f64, status| Sample {
-            time_s: world.time_s(),
-            xi: world.plant().xi(),
-            xi_command: sc.xi_command(world.time_s()),
-            state: world.truth(),
-            reference: reference.state.lon(),
-            reference_input: reference.controls.to_vector(),
-            elevator: world.plant().controls().elevator,
-            throttle: world.plant().controls().throttle,
-            disturbance: world.disturbance(),
-            solve_us,
-            solver_status: status,
-            lpv: open_loop.then(|| reference.state.lon() + lpv_dx),
-        };
-        recorder.add(record(&world, &reference, &lpv_dx, 0.0, status));
-
-        for k in 0..n_steps {
-            let t = world.time_s();
-            let due = faults.take_due(t);
-            if !due.is_empty() {
-                for i in due {
-                    let spec = faults.spec(i).ok_or_else(|| FlightError::Fault(format!("fault[{i}] missing")))?;
-                    crate::faults::apply(spec, &mut sim_params)
-                        .map_err(|e| FlightError::Fault(format!("fault[{i}] ({:?}): {e}", spec.kind)))?;
-                }
-                let f = crate::faults::from_params(&sim_params);
-                f.apply_to(&mut world).map_err(|e| FlightError::Fault(e.to_string()))?;
-                controller.set_solver_fault(f.solver);
-            }
-            if k % ticks_per_sample == 0 {
-                let (xi_target, ramp_rate) = sc.morph_ahead(t);
-                let ctx = ControlContext {
-                    time_s: t,
-                    state: world.measure().lon(),
-                    xi: world.plant().xi(),
-                    xi_command: xi_target,
-                    xi_rate_max_per_s: ramp_rate.min(xi_rate_max),
-                    reference: Reference { state: reference.state.lon(), input: reference.controls.to_vector() },
-                };
-                let started = Instant::now();
-                let out = controller.step(&ctx);
-                solve_us = started.elapsed().as_secs_f64() * 1e6;
-                solve_times_us.push(solve_us);
-                let elevator = if alpha_limiter && engine.failed() {
-                    autopilot::energy::limit_elevator(
-                        self.aircraft,
-                        world.plant().xi(),
-                        &ctx.state,
-                        world.plant().controls().throttle,
-                        out.elevator,
-                        stall_margin,
-                    )
-                } else {
-                    out.elevator
-                };
-                held = (elevator, out.throttle);
-                if !open_loop {
-                    status = status_name(out.status);
-                }
-            }
-            let (de, dth) = sc.input_offset(t);
-            let cmd = ActuatorCommand { elevator: held.0 + de, throttle: held.1 + dth, xi: sc.xi_command(t), bank: 0.0 };
-            match world.step(&cmd) {
-                Ok(sim::Validity::Valid) => {}
-                Ok(sim::Validity::AlphaOutsideFit { .. }) => steps_outside_fit += 1,
-                Err(e) => {
-                    ending = Ending::LeftValidity(e);
-                    break;
-                }
-            }
-            events.extend(world.events());
-            engine.step(cmd.throttle, world.plant().controls().throttle, dt);
-            let xi = world.plant().xi();
-            let next_reference = self.reference(xi, &reference);
-            if open_loop {
-                // The LPV model flies the step with the actuator positions and
-                // the xi the airframe felt over it (both held over the step).
-                let du: InputVector = world.plant().controls().to_vector() - next_reference.controls.to_vector();
-                let wv: DisturbanceVector = world.disturbance().to_vector();
-                lpv_dx = rk4_step(|dx| self.lpv.derivative(xi, dx, &du, &wv), &lpv_dx, dt);
-            }
-            reference = next_reference;
-            recorder.add(record(&world, &reference, &lpv_dx, solve_us, status));
-        }
-        let stats = controller.stats();
-        let (samples, flight_stats) = recorder.finish();
-        Ok(FlightRecord {
-            controller: kind.as_str().to_owned(),
-            samples,
-            stats: flight_stats,
-            ending,
-            steps_outside_fit,
-            solves: stats.solves,
-            solver_failures: stats.failures,
-            fallbacks: stats.fallbacks,
-            fast_path_share: stats.fast_path_share(),
-            solve_times_us,
-            sample_time_s: controller.sample_time_s(),
-            emergency: false,
-            underspeed_at_s: None,
-            engine_failed_at_s: None,
-            elevator_failed_at_s: None,
-            setup_s,
-            wall_s: wall.elapsed().as_secs_f64(),
-            reached: Vec::new(),
-            home,
-            events,
-            battery: world.battery(),
-            ground_distance_m: world.ground_distance_m(),
-            rotation: None,
-            climb_out: None,
-            landings: Vec::new(),
-            ended_parked: false,
-        })
-    }
-
-    /// Flies the scenario's mission in AUTO: the vehicle `morphsim serve` flies,
-    /// with controller `kind`, ending where the plant leaves its validity.
-    fn fly_mission(&self, kind: ControllerKind, sink: &mut dyn SampleSink) -> Result<FlightRecord, FlightError> {
-        let sc = self.scenario;
-        let mission = sc.mission().unwrap_or_default();
+        let mission = sc.mission();
         let setup_start = Instant::now();
-        let ctrl = param_for_controller(kind)
-            .ok_or_else(|| FlightError::Mission(format!("controller {kind} cannot fly a mission (no CTRL_TYPE)")))?;
-        let mut setup = VehicleSetup::from_scenario(self.aircraft.clone(), sc);
+        let mut setup = self.vehicle_setup(kind)?;
         setup.on_leaving_validity = OnLeavingValidity::End;
-        setup.params.push((names::CTRL_TYPE.to_owned(), ctrl));
+        // Loaded below as an upload, so a refusal names the mission.
         setup.mission = None;
         let home = setup.home;
         let ground_start = setup.start == missions::Start::Ground;
-        let mut vehicle = SimVehicle::new(setup).map_err(|e| FlightError::Mission(e.to_string()))?;
-        let refused =
-            |what: &str, o: CommandOutcome| FlightError::Mission(format!("{what}: {}", o.reason().unwrap_or("refused")));
-        match vehicle.command(VehicleCommand::SetMission(mission.clone())) {
-            CommandOutcome::Accepted => {}
-            o => return Err(refused("loading", o)),
-        }
-        // From the runway the operator arms first; AUTO then takes off (NAV_TAKEOFF).
-        if ground_start {
-            match vehicle.command(VehicleCommand::Arm { arm: true, force: false }) {
+        let mut vehicle = SimVehicle::new(setup).map_err(|e| match e {
+            VehicleError::Controller(c) => FlightError::Controller(c),
+            e => FlightError::Vehicle(e),
+        })?;
+        if let Some(mission) = &mission {
+            let refused =
+                |what: &str, o: CommandOutcome| FlightError::Mission(format!("{what}: {}", o.reason().unwrap_or("refused")));
+            match vehicle.command(VehicleCommand::SetMission(mission.clone())) {
                 CommandOutcome::Accepted => {}
-                o => return Err(refused("arming", o)),
+                o => return Err(refused("loading", o)),
             }
-        }
-        match vehicle.command(VehicleCommand::SetMode(FlightMode::Auto)) {
-            CommandOutcome::Accepted => {}
-            o => return Err(refused("AUTO", o)),
+            // From the runway the operator arms first; AUTO then takes off (NAV_TAKEOFF).
+            if ground_start {
+                match vehicle.command(VehicleCommand::Arm { arm: true, force: false }) {
+                    CommandOutcome::Accepted => {}
+                    o => return Err(refused("arming", o)),
+                }
+            }
+            match vehicle.command(VehicleCommand::SetMode(FlightMode::Auto)) {
+                CommandOutcome::Accepted => {}
+                o => return Err(refused("AUTO", o)),
+            }
         }
         let setup_s = setup_start.elapsed().as_secs_f64();
 
         let wall = Instant::now();
         let dt = vehicle.step_s();
         let n_steps = (sc.duration_s / dt).round() as u64;
+        let open_loop = kind == ControllerKind::OpenLoop;
         let ltp = home.tangent_plane();
-        let mut faults = FaultSchedule::new(&sc.fault);
         let mut recorder = Recorder::new(sc, kind.as_str(), &home, sink);
-        let mut solve_times_us = Vec::new();
+        let mut solve_times_us = Vec::with_capacity((n_steps as f64 * dt / vehicle.sample_time_s()) as usize + 1);
         let mut reached = Vec::new();
+        let mut notices = NoticeLog::default();
+        let mut refused_items = Vec::new();
         let (mut underspeed_at_s, mut engine_failed_at_s, mut elevator_failed_at_s) = (None, None, None);
         let mut events = Vec::new();
         let mut rotation = None;
         let mut climb_out: Option<crate::summary::ClimbOut> = None;
         let (mut ending, mut steps_outside_fit, mut solve_us) = (Ending::Completed, 0, 0.0);
-        let record = |v: &SimVehicle, solve_us: f64, status: &'static str| Sample {
+        let mut lpv_dx = LonVector::zeros();
+        let status_of = |s: SolveStatus| if open_loop { "open-loop" } else { status_name(s) };
+        let record = |v: &SimVehicle, lpv_dx: &LonVector, solve_us: f64, status: &'static str| Sample {
             time_s: v.time_s(),
             xi: v.world().plant().xi(),
-            xi_command: v.autopilot().xi_command(),
+            xi_command: v.xi_command(),
             state: v.world().truth(),
-            reference: v.autopilot().reference().state.lon(),
-            reference_input: v.autopilot().reference().controls.to_vector(),
+            reference: v.reference().state.lon(),
+            reference_input: v.reference().controls.to_vector(),
             elevator: v.world().plant().controls().elevator,
             throttle: v.world().plant().controls().throttle,
             disturbance: v.world().disturbance(),
             solve_us,
             solver_status: status,
-            lpv: None,
+            lpv: open_loop.then(|| v.reference().state.lon() + lpv_dx),
         };
-        recorder.add(record(&vehicle, 0.0, "not-run"));
+        recorder.add(record(&vehicle, &lpv_dx, 0.0, status_of(SolveStatus::NotRun)));
         for _ in 0..n_steps {
-            let t = vehicle.time_s();
-            for i in faults.take_due(t) {
-                let spec = faults.spec(i).ok_or_else(|| FlightError::Fault(format!("fault[{i}] missing")))?;
-                for (name, value) in crate::faults::param_writes(spec, vehicle.params()) {
-                    vehicle
-                        .set_param_by_name(name, value)
-                        .map_err(|e| FlightError::Fault(format!("fault[{i}] ({:?}): {e}", spec.kind)))?;
-                }
-            }
-            let rolling = vehicle.autopilot().takeoff_phase() == Some(TakeoffPhase::Roll);
+            let takeoff_phase = |v: &SimVehicle| v.autopilot().and_then(|a| a.takeoff_phase());
+            let rolling = takeoff_phase(&vehicle) == Some(TakeoffPhase::Roll);
             let altitude_before_m = vehicle.world().truth().altitude;
             vehicle.step();
-            if vehicle.autopilot().takeoff_phase() == Some(TakeoffPhase::Climb) {
+            if takeoff_phase(&vehicle) == Some(TakeoffPhase::Climb) {
                 let s = vehicle.world().truth();
                 climb_out.get_or_insert_default().add(&s, dt, s.altitude - altitude_before_m);
             }
-            if rolling && rotation.is_none() && vehicle.autopilot().takeoff_phase() != Some(TakeoffPhase::Roll) {
+            if rolling && rotation.is_none() && takeoff_phase(&vehicle) != Some(TakeoffPhase::Roll) {
                 // From a standing start the ground track so far is the roll.
                 let w = vehicle.world();
                 rotation = Some(crate::summary::Rotation {
@@ -490,6 +337,9 @@ impl<'a> FlightSetup<'a> {
                     ground_roll_m: w.ground_distance_m(),
                     xi: w.plant().xi(),
                 });
+            }
+            while let Some(n) = vehicle.poll_notice() {
+                notices.push(vehicle.time_s(), n);
             }
             if let Some(e) = vehicle.ended() {
                 ending = Ending::LeftValidity(e);
@@ -504,31 +354,50 @@ impl<'a> FlightSetup<'a> {
                 steps_outside_fit += 1;
             }
             events.extend(vehicle.world().events());
-            if underspeed_at_s.is_none() && vehicle.autopilot().underspeed() {
-                underspeed_at_s = Some(vehicle.time_s());
-            }
-            if engine_failed_at_s.is_none() && vehicle.autopilot().engine_failed() {
-                engine_failed_at_s = Some(vehicle.time_s());
-            }
-            if elevator_failed_at_s.is_none() && vehicle.autopilot().elevator_failed() {
-                elevator_failed_at_s = Some(vehicle.time_s());
+            if let Some(a) = vehicle.autopilot() {
+                let t = vehicle.time_s();
+                if a.underspeed() {
+                    underspeed_at_s.get_or_insert(t);
+                }
+                if a.engine_failed() {
+                    engine_failed_at_s.get_or_insert(t);
+                }
+                if a.elevator_failed() {
+                    elevator_failed_at_s.get_or_insert(t);
+                }
             }
             while let Some(seq) = vehicle.poll_reached() {
                 let s = vehicle.world().truth();
-                let point = mission.items.get(usize::from(seq)).and_then(|item| item_point(item, &home));
+                let item = mission.as_ref().and_then(|m| m.items.get(usize::from(seq)));
+                let point = item.and_then(|item| item_point(item, &home));
                 let distance_m = point.map(|(lat, lon)| {
                     let (n, e) = ltp.to_local(lat, lon);
                     (s.north - n).hypot(s.east - e)
                 });
-                reached.push(ReachedItem { seq, time_s: vehicle.time_s(), distance_m });
+                let altitude_error_m = item.and_then(item_altitude_m).map(|h| s.altitude - h);
+                reached.push(ReachedItem { seq, time_s: vehicle.time_s(), distance_m, altitude_error_m });
             }
-            while vehicle.poll_notice().is_some() {}
-            recorder.add(record(&vehicle, solve_us, status_name(step.status)));
+            while let Some(r) = vehicle.poll_refused_item() {
+                if refused_items.len() < REFUSED_ITEMS_MAX {
+                    refused_items.push(RefusedItem { seq: r.seq, time_s: vehicle.time_s(), reason: r.reason });
+                }
+            }
+            if open_loop {
+                // The LPV model flies the step with the actuator positions and the xi
+                // the airframe felt over it (both held over the step).
+                let xi = vehicle.world().plant().xi();
+                let du: InputVector = vehicle.world().plant().controls().to_vector() - vehicle.reference().controls.to_vector();
+                let wv: DisturbanceVector = vehicle.world().disturbance().to_vector();
+                lpv_dx = rk4_step(|dx| self.lpv.derivative(xi, dx, &du, &wv), &lpv_dx, dt);
+            }
+            recorder.add(record(&vehicle, &lpv_dx, solve_us, status_of(step.status)));
         }
         let landings = vehicle.landings().to_vec();
-        let ended_parked = !vehicle.autopilot().armed() && vehicle.world().on_ground() && vehicle.world().truth().airspeed == 0.0;
-        let pilot = vehicle.autopilot();
-        let stats = pilot.controller_stats();
+        let autopilot = vehicle.autopilot();
+        let ended_parked = autopilot.is_some_and(|a| !a.armed())
+            && vehicle.world().on_ground()
+            && vehicle.world().truth().airspeed == 0.0;
+        let stats = vehicle.controller_stats();
         let (samples, flight_stats) = recorder.finish();
         Ok(FlightRecord {
             controller: kind.as_str().to_owned(),
@@ -541,14 +410,16 @@ impl<'a> FlightSetup<'a> {
             fallbacks: stats.fallbacks,
             fast_path_share: stats.fast_path_share(),
             solve_times_us,
-            sample_time_s: pilot.sample_time_s(),
-            emergency: pilot.controller_emergency(),
+            sample_time_s: vehicle.sample_time_s(),
+            emergency: autopilot.is_some_and(|a| a.controller_emergency()),
             underspeed_at_s,
             engine_failed_at_s,
             elevator_failed_at_s,
             setup_s,
             wall_s: wall.elapsed().as_secs_f64(),
             reached,
+            refused_items,
+            notices,
             home,
             events,
             battery: vehicle.world().battery(),
@@ -558,6 +429,87 @@ impl<'a> FlightSetup<'a> {
             landings,
             ended_parked,
         })
+    }
+}
+
+/// The vehicle `morphsim serve --scenario` flies: the autopilot flying the scenario's
+/// mission, or its controller bare (`kind`, else the first it lists), built exactly
+/// as [`FlightSetup::fly_into`] builds it.
+pub fn served_setup(aircraft: &Aircraft, scenario: &Scenario, kind: Option<ControllerKind>) -> Result<VehicleSetup, FlightError> {
+    if scenario.mission().is_some() {
+        if kind.is_some() {
+            return Err(FlightError::Mission("a controller is chosen for a scenario without a mission; CTRL_TYPE selects the autopilot's".into()));
+        }
+        return Ok(VehicleSetup::from_scenario(aircraft.clone(), scenario));
+    }
+    let kind = match kind {
+        Some(k) => k,
+        None => {
+            let first = scenario.controllers.first().ok_or_else(|| FlightError::Settings("controllers lists none".into()))?;
+            first.parse().map_err(|e: ControlError| FlightError::Settings(e.to_string()))?
+        }
+    };
+    FlightSetup::new(scenario, aircraft, DEFAULT_LPV_DEGREE, Preset::Default)?.vehicle_setup(kind)
+}
+
+/// Refused mission items a flight keeps (a bound for a mission that loops).
+const REFUSED_ITEMS_MAX: usize = 1000;
+
+/// Notices a flight keeps in full; later ones are counted.
+pub const NOTICES_MAX: usize = 10_000;
+
+/// A STATUSTEXT the vehicle sent, with its simulated time.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TimedNotice {
+    pub time_s: f64,
+    pub severity: &'static str,
+    pub text: String,
+}
+
+/// What the vehicle said during a flight: the first [`NOTICES_MAX`], and how many more.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct NoticeLog {
+    pub notices: Vec<TimedNotice>,
+    pub dropped: u64,
+}
+
+impl NoticeLog {
+    fn push(&mut self, time_s: f64, n: Notice) {
+        if self.notices.len() >= NOTICES_MAX {
+            self.dropped += 1;
+            return;
+        }
+        self.notices.push(TimedNotice { time_s, severity: severity_name(n.severity), text: n.text });
+    }
+}
+
+/// MAVLink's name of a severity, without its MAV_SEVERITY_ prefix.
+pub fn severity_name(s: Severity) -> &'static str {
+    match s {
+        Severity::Critical => "CRITICAL",
+        Severity::Error => "ERROR",
+        Severity::Warning => "WARNING",
+        Severity::Notice => "NOTICE",
+        Severity::Info => "INFO",
+    }
+}
+
+/// A mission item the vehicle refused while flying it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RefusedItem {
+    pub seq: u16,
+    pub time_s: f64,
+    pub reason: String,
+}
+
+/// The altitude target of a navigation item, m AMSL.
+fn item_altitude_m(item: &MissionCommand) -> Option<f64> {
+    match *item {
+        MissionCommand::Waypoint { altitude_m, .. }
+        | MissionCommand::LoiterUnlimited { altitude_m, .. }
+        | MissionCommand::LoiterTime { altitude_m, .. }
+        | MissionCommand::LoiterTurns { altitude_m, .. } => Some(altitude_m),
+        _ => None,
     }
 }
 

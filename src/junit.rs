@@ -5,7 +5,8 @@
 //! with one `<testcase>` per criterion (`classname` the suite's name, `name`
 //! the criterion's, e.g. `pass[1].altitude_band_m`). A failed criterion has a
 //! `<failure>` whose message is the measured value against the bound; a passed
-//! one carries the same text as `<system-out>`. This is the common subset of
+//! one carries the same text as `<system-out>`. The suite's own `<system-out>` holds
+//! every STATUSTEXT the vehicle sent, with its simulated time and severity. This is the common subset of
 //! the format that Jenkins, GitLab and the GitHub Actions reporters read.
 //! Written by hand: the document is a dozen element kinds deep and the only
 //! subtlety is escaping.
@@ -57,6 +58,17 @@ pub fn junit_xml(summary: &Summary) -> String {
             c.criteria.len(),
             c.setup_s + c.wall_s
         );
+        if !c.statustext.notices.is_empty() {
+            // What the vehicle said, as a ground station would have shown it.
+            out.push_str("    <system-out>");
+            for n in &c.statustext.notices {
+                out.push_str(&escape(&format!("[{:9.2} s] {} {}\n", n.time_s, n.severity, n.text)));
+            }
+            if c.statustext.dropped > 0 {
+                out.push_str(&escape(&format!("... and {} more\n", c.statustext.dropped)));
+            }
+            out.push_str("</system-out>\n");
+        }
         for cr in &c.criteria {
             let _ = writeln!(out, "    <testcase classname=\"{suite}\" name=\"{}\">", escape(&cr.name));
             let detail = escape(&cr.detail);

@@ -1,6 +1,7 @@
 //! The `morphsim` binary's library half: the wiring and pacing that the
 //! command line and the cross-crate tests share. No algorithms live here:
-//! the plant is `sim`, the controllers `autopilot`, the files `missions`.
+//! the plant is `sim`, the controllers `autopilot`, the files `missions`, the
+//! vehicle (world and pilot stepped together) `vehicle`, re-exported here.
 //!
 //! - [`flight`]: the headless runner (`morphsim fly`).
 //! - [`record`]: what a flight keeps of its steps (statistics, output samples, trace).
@@ -9,20 +10,13 @@
 //! - [`junit`]: the pass criteria as JUnit XML for CI.
 //! - [`plots`]: PNG plots of a flight.
 //! - [`sweep`]: grids and Monte Carlo of flights (`morphsim sweep`).
-//! - [`vehicle`]: the vehicle, world (plant, actuators, sensors, disturbances, wind)
-//!   and autopilot stepped together: what `serve`, `fly` and the tests all fly.
-//! - [`sim_params`]: the simulation's SIM_ parameters, which the vehicle owns.
 //! - [`pacing`]: the vehicle thread's driver behind the bridge (paced or lockstep).
-//! - [`faults`]: the fault parameters (and scenario faults) to what each layer applies.
-//! - [`deadline`]: the deadline monitor: control-step wall time against its budget.
 //! - [`logging`]: stderr logging that survives a closed stderr.
 //! - [`console`]: the status line `serve` shows on a terminal.
 //! - [`bench`]: `morphsim bench-load`, N ground stations against `morphsim serve`.
 
 pub mod bench;
 pub mod console;
-pub mod deadline;
-pub mod faults;
 pub mod flight;
 pub mod junit;
 pub mod logging;
@@ -30,7 +24,12 @@ pub mod output;
 pub mod pacing;
 pub mod plots;
 pub mod record;
-pub mod sim_params;
 pub mod summary;
 pub mod sweep;
-pub mod vehicle;
+
+/// The vehicle crate's modules under their old paths.
+pub use ::vehicle::{deadline, faults, sim_params};
+pub mod vehicle {
+    //! The vehicle ([`::vehicle`]), under the binary's path.
+    pub use ::vehicle::*;
+}

@@ -155,7 +155,7 @@ enum Command {
 #[derive(clap::Args)]
 struct ModelArgs {
     /// Polynomial degree of the LPV fit in xi.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = morphsim::flight::DEFAULT_LPV_DEGREE)]
     lpv_degree: usize,
     /// Controller settings to start from (the scenario's [controller] table overrides them).
     #[arg(long, value_enum, default_value_t = Preset::Default)]

@@ -35,9 +35,15 @@ use tracing::info;
 /// Arguments of `morphsim serve`.
 #[derive(Debug, clap::Args)]
 pub struct ServeArgs {
-    /// Scenario file (initial state, home, disturbances, mission), or a mission file (`.plan`, `QGC WPL 110`).
+    /// Scenario file (initial state, home, disturbances, faults, mission), or a mission
+    /// file (`.plan`, `QGC WPL 110`). One without a mission is flown by its controller
+    /// bare, exactly as `fly` flies it.
     #[arg(long, value_name = "FILE")]
     scenario: Option<PathBuf>,
+    /// The controller that flies a scenario without a mission (default: the first of
+    /// its `controllers`): mpc, rmpc, tube, lqr or open-loop.
+    #[arg(long, value_name = "KIND", requires = "scenario")]
+    controller: Option<autopilot::control::ControllerKind>,
     /// Simulation speed relative to the wall clock, 0.1 to 100.
     #[arg(long, default_value_t = 1.0, value_parser = parse_speedup)]
     speedup: f64,
@@ -309,7 +315,8 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         None => Aircraft::default_aircraft(),
     };
     let mut setup = match &args.scenario {
-        Some(path) => VehicleSetup::from_scenario(aircraft, &Scenario::from_file(path)?),
+        Some(path) => morphsim::flight::served_setup(&aircraft, &Scenario::from_file(path)?, args.controller)
+            .with_context(|| format!("{}: building the vehicle", path.display()))?,
         None => VehicleSetup::paper(aircraft),
     };
     if let Some(home) = &args.home {

@@ -12,7 +12,7 @@ use sim::dynamics::LonVector;
 
 use sim::events::FlightEvent;
 
-use crate::flight::{Ending, FlightRecord, ReachedItem};
+use crate::flight::{Ending, FlightRecord, NoticeLog, ReachedItem, RefusedItem};
 use crate::record::Range;
 
 /// The summary's key for each state, and the factor from SI to its unit.
@@ -106,6 +106,11 @@ pub struct ControllerSummary {
     /// The autopilot's landings: each touchdown's sink rate and distance from the aim point.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub landings: Vec<crate::vehicle::LandingReport>,
+    /// Mission items the vehicle refused while flying them.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub refused_items: Vec<RefusedItem>,
+    /// Every STATUSTEXT the vehicle sent, with its simulated time and severity.
+    pub statustext: NoticeLog,
     pub criteria: Vec<CriterionResult>,
     pub passed: bool,
 }
@@ -345,29 +350,44 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
 }
 
 /// Every waypoint item of the mission must be reached each time the mission comes
-/// to it; here: at least once, every reach within `within_m`, the last by `by_s`.
+/// to it; here: at least once, every reach within `within_m` horizontally and
+/// `altitude_within_m` vertically (a reach outside either is no reach), the last by
+/// `by_s`, and none of them refused by the vehicle.
 fn judge_waypoints(w: &WaypointsReached, n: usize, rec: &FlightRecord, scenario: &Scenario) -> CriterionResult {
-    let waypoints: Vec<u16> = scenario
-        .mission_item
+    let items = scenario.mission().map(|m| m.items).unwrap_or_default();
+    let waypoints: Vec<u16> = items
         .iter()
         .enumerate()
         .filter(|(_, m)| matches!(m, MissionCommand::Waypoint { .. }))
         .map(|(i, _)| i as u16)
         .collect();
     let reaches: Vec<&ReachedItem> = rec.reached.iter().filter(|r| waypoints.contains(&r.seq)).collect();
-    let missing: Vec<u16> = waypoints.iter().copied().filter(|seq| !reaches.iter().any(|r| r.seq == *seq)).collect();
+    let in_3d = |r: &&ReachedItem| r.altitude_error_m.is_none_or(|e| e.abs() <= w.altitude_within_m);
+    let missing: Vec<u16> = waypoints.iter().copied().filter(|seq| !reaches.iter().any(|r| r.seq == *seq && in_3d(r))).collect();
     let far = reaches.iter().map(|r| r.distance_m.unwrap_or(f64::INFINITY)).fold(0.0, f64::max);
+    let high = reaches.iter().filter_map(|r| r.altitude_error_m).fold(0.0, |m: f64, e| m.max(e.abs()));
     let last = reaches.iter().map(|r| r.time_s).fold(0.0, f64::max);
+    let refused: Vec<&RefusedItem> = rec.refused_items.iter().filter(|r| waypoints.contains(&r.seq)).collect();
+    let mut detail = format!(
+        "{} reaches of {} waypoints, missing {missing:?}; farthest {far:.1} m (<= {} m), {high:.1} m off altitude (<= {} m), last at {last:.1} s (<= {} s)",
+        reaches.len(),
+        waypoints.len(),
+        w.within_m,
+        w.altitude_within_m,
+        w.by_s
+    );
+    for r in &refused {
+        detail.push_str(&format!("; item {} refused at {:.1} s: {}", r.seq, r.time_s, r.reason));
+    }
     CriterionResult {
         name: format!("pass[{n}].waypoints_reached"),
-        passed: !waypoints.is_empty() && missing.is_empty() && far <= w.within_m && last <= w.by_s,
-        detail: format!(
-            "{} reaches of {} waypoints, missing {missing:?}; farthest {far:.1} m (<= {} m), last at {last:.1} s (<= {} s)",
-            reaches.len(),
-            waypoints.len(),
-            w.within_m,
-            w.by_s
-        ),
+        passed: !waypoints.is_empty()
+            && missing.is_empty()
+            && refused.is_empty()
+            && far <= w.within_m
+            && high <= w.altitude_within_m
+            && last <= w.by_s,
+        detail,
     }
 }
 
@@ -399,6 +419,13 @@ fn always_on(rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
                 Ending::LeftValidity(e) => Some(format!("left the model's validity: {e}")),
             },
             "inside the model's validity throughout",
+        ),
+        (
+            "no_refused_item",
+            rec.refused_items.first().map(|r| {
+                format!("{} item(s) refused, the first #{} at {:.1} s: {}", rec.refused_items.len(), r.seq, r.time_s, r.reason)
+            }),
+            "every mission item flown as written",
         ),
     ];
     verdicts
@@ -467,6 +494,8 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
         climb_out: rec.climb_out,
         energy: EnergySummary::of(&rec.battery, rec.ground_distance_m, &rec.events),
         landings: rec.landings.clone(),
+        refused_items: rec.refused_items.clone(),
+        statustext: rec.notices.clone(),
         passed: criteria.iter().all(|c| c.passed),
         criteria,
     }

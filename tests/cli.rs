@@ -131,7 +131,8 @@ fn model_check_flight_writes_csv_and_summary_and_passes() {
             "no_departure",
             "no_overspeed",
             "no_hard_landing",
-            "stays_valid"
+            "stays_valid",
+            "no_refused_item"
         ]
     );
     assert!(cases.iter().all(|c| c.classname == "model-check.open-loop" && c.failure.is_none()), "{cases:?}");

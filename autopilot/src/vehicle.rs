@@ -959,6 +959,8 @@ pub mod names {
     /// Stall protections on (1) or off (0): underspeed descent, engine-out glide,
     /// angle-of-attack limiter (ArduPlane's name).
     pub const STALL_PREVENTION: &str = "STALL_PREVENTION";
+    /// Airspeed targets and the alpha limiter's margin, times the 1 g stall speed.
+    pub const STALL_MARGIN: &str = "STALL_MARGIN";
     /// Consecutive samples without any QP solution before the controller emergency.
     pub const CTRL_FB_MAX: &str = "CTRL_FB_MAX";
     /// Accept MAV_CMD_INJECT_FAILURE (PX4's SYS_FAILURE_EN).
@@ -1064,7 +1066,7 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::AIRSPEED_MIN, Float, 25.0, 10.0, 80.0, "m/s", "Lowest airspeed demanded in the automatic modes", ArduPlane),
         p(names::AIRSPEED_MAX, Float, 60.0, 10.0, 80.0, "m/s", "Highest airspeed demanded in the automatic modes", ArduPlane),
         p(names::AIRSPEED_CRUISE, Float, 40.0, 10.0, 80.0, "m/s", "Cruise airspeed: RTL's, the end of a takeoff's, a DO_CHANGE_SPEED of -2's; the other modes keep the target they have (ArduPlane's automatic modes all fly it)", ArduPlaneDiffers),
-        p("STALL_MARGIN", Float, 1.02, 1.0, 2.0, "", "Airspeed targets at least this times stall", MorphsimOnly),
+        p(names::STALL_MARGIN, Float, 1.02, 1.0, 2.0, "", "Airspeed targets at least this times stall", MorphsimOnly),
         p(names::STALL_PREVENTION, Int, 1.0, 0.0, 1.0, "", "Stall protections: underspeed descent, engine-out glide, alpha limiter (0: off); ArduPlane's limits the bank at low airspeed", ArduPlaneDiffers),
         p(names::TECS_CLMB_MAX, Float, 2.5, 0.1, 20.0, "m/s", "Highest climb rate demanded (the altitude reference's rate limit)", ArduPlane),
         p(names::TECS_SINK_MAX, Float, 2.5, 0.1, 20.0, "m/s", "Highest descent rate demanded (the altitude reference's rate limit)", ArduPlane),

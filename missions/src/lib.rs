@@ -3,6 +3,8 @@
 //!
 //! - [`scenario`]: a headless flight: initial condition, morph schedule,
 //!   open-loop inputs, disturbances, controllers and pass criteria.
+//! - [`timetable`]: a scenario's timed tables (morph ramps, input offsets,
+//!   faults) against simulation time.
 //! - [`mission`]: the items a vehicle flies in AUTO, validated once for
 //!   every source (MAVLink protocol, `.plan`, `QGC WPL 110`).
 //! - [`item`]: MAVLink mission items by number (MAV_CMD, MAV_FRAME, seven
@@ -21,8 +23,10 @@ pub mod item;
 pub mod mission;
 pub mod params;
 pub mod scenario;
+pub mod timetable;
 
 pub use fence::{Fence, FenceZone, GeoPoint, GeofenceError, RallyPoint};
 pub use file::{MissionFile, MissionFileError, PlannedHome};
 pub use mission::{Mission, MissionCommand, MissionError, MissionLimits};
 pub use scenario::{FaultKind, FaultSpec, HomeLocation, Scenario, ScenarioError, Start};
+pub use timetable::Timetable;

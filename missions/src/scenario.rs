@@ -265,7 +265,8 @@ impl From<HomeLocation> for String {
 /// the aircraft never stalled, never departed (lost pitch control), never flew
 /// past its never-exceed speed, never touched down hard, and the plant never left
 /// the model's validity. A scenario may waive one only with a reason.
-pub const ALWAYS_ON_CRITERIA: [&str; 5] = ["no_stall", "no_departure", "no_overspeed", "no_hard_landing", "stays_valid"];
+pub const ALWAYS_ON_CRITERIA: [&str; 6] =
+    ["no_stall", "no_departure", "no_overspeed", "no_hard_landing", "stays_valid", "no_refused_item"];
 
 /// The envelope inline missions are checked against: the vehicle's default setpoint
 /// limits (ALT_MIN, ALT_MAX, AIRSPEED_MIN, AIRSPEED_MAX).
@@ -499,12 +500,23 @@ pub struct Landed {
 }
 
 /// Every NAV_WAYPOINT of the mission reached (each time it comes up), at most
-/// `within_m` from its point when reached, all by `by_s`.
+/// `within_m` from its point and `altitude_within_m` from its altitude when
+/// reached, all by `by_s`; none refused.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WaypointsReached {
     pub within_m: f64,
     pub by_s: f64,
+    #[serde(default = "default_altitude_within_m")]
+    pub altitude_within_m: f64,
+}
+
+/// A waypoint is reached in three dimensions: within this of its altitude, m
+/// (ArduPlane's waypoint acceptance is horizontal, and a leg may still be climbing).
+pub const WAYPOINT_ALTITUDE_WITHIN_M: f64 = 50.0;
+
+fn default_altitude_within_m() -> f64 {
+    WAYPOINT_ALTITUDE_WITHIN_M
 }
 
 fn yes() -> bool {
@@ -690,8 +702,11 @@ impl Scenario {
                 bounds.push((format!("pass[{n}].lpv_agreement.max_abs_diff"), l.max_abs_diff));
             }
             if let Some(w) = p.waypoints_reached {
-                if !(w.within_m.is_finite() && w.within_m > 0.0 && w.by_s.is_finite() && w.by_s > 0.0) {
-                    return bad(&format!("pass[{n}].waypoints_reached"), "within_m and by_s must be finite and > 0");
+                if ![w.within_m, w.by_s, w.altitude_within_m].iter().all(|x| x.is_finite() && *x > 0.0) {
+                    return bad(
+                        &format!("pass[{n}].waypoints_reached"),
+                        "within_m, altitude_within_m and by_s must be finite and > 0",
+                    );
                 }
             }
             if let Some(l) = p.landed {
@@ -743,46 +758,6 @@ impl Scenario {
         }
         self.mission.as_ref().map(|f| f.mission.clone())
     }
-
-    /// The xi command at time t (s).
-    pub fn xi_command(&self, t: f64) -> f64 {
-        let mut xi = self.initial.xi;
-        for m in &self.morph {
-            if t < m.start_s {
-                break;
-            }
-            xi = if t >= m.end_s || m.end_s == m.start_s {
-                m.xi
-            } else {
-                xi + (m.xi - xi) * (t - m.start_s) / (m.end_s - m.start_s)
-            };
-        }
-        xi
-    }
-
-    /// What a controller may know of the morph at time t: the target of the
-    /// ramp in progress (or the current command) and the ramp's rate, 1/s.
-    pub fn morph_ahead(&self, t: f64) -> (f64, f64) {
-        let mut from = self.initial.xi;
-        for m in &self.morph {
-            if t < m.start_s {
-                break;
-            }
-            if t < m.end_s {
-                return (m.xi, (m.xi - from).abs() / (m.end_s - m.start_s));
-            }
-            from = m.xi;
-        }
-        (self.xi_command(t), 0.0)
-    }
-
-    /// The open-loop offsets at time t: (elevator rad, throttle fraction).
-    pub fn input_offset(&self, t: f64) -> (f64, f64) {
-        self.input_offset
-            .iter()
-            .filter(|o| t >= o.start_s && t < o.end_s)
-            .fold((0.0, 0.0), |(e, th), o| (e + o.elevator_deg.to_radians(), th + o.throttle_pct / 100.0))
-    }
 }
 
 /// The names a scenario may use for controllers.
@@ -810,11 +785,10 @@ mod tests {
     const MIN: &str = "name = \"t\"\nduration_s = 10.0\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\n";
 
     #[test]
-    fn ramps_are_piecewise_linear() {
+    fn ramps_parse_into_the_timetable() {
         let s = Scenario::from_toml_str(&format!("{MIN}[[morph]]\nstart_s = 10.0\nend_s = 40.0\nxi = 1.0\n"), "t").unwrap();
-        assert_eq!(s.xi_command(5.0), 0.0);
-        assert!((s.xi_command(25.0) - 0.5).abs() < 1e-12);
-        assert_eq!(s.xi_command(50.0), 1.0);
+        let t = crate::Timetable::of(&s);
+        assert!((t.xi_command(25.0) - 0.5).abs() < 1e-12);
     }
 
     #[test]

@@ -114,7 +114,7 @@ fn throttle_loss_glides_and_recovers() {
     assert!(t.says(Severity::Critical, "Engine failure"), "{:?}", t.notices);
     assert!(t.says(Severity::Warning, "Altitude not held"), "{:?}", t.notices);
     assert_eq!(v.telemetry().health, SystemHealth::Critical);
-    assert!(v.autopilot().engine_failed() && !v.autopilot().underspeed());
+    assert!(v.autopilot().expect("the autopilot flies").engine_failed() && !v.autopilot().expect("the autopilot flies").underspeed());
     assert_eq!(v.resets(), 0);
     assert!(t.altitude.0 < 4400.0, "it sinks: {t:?}");
     assert!(t.airspeed.0 > 38.0, "{t:?}");
@@ -144,7 +144,7 @@ fn morph_jam_is_noticed_and_flown_through() {
     let t = fly(&mut v, 30.0);
     assert_eq!(v.plant().xi(), jammed_at);
     assert!(t.says(Severity::Critical, "Morph actuator stuck"), "{:?}", t.notices);
-    assert!(v.autopilot().morph_jammed());
+    assert!(v.autopilot().expect("the autopilot flies").morph_jammed());
     assert_eq!(v.telemetry().health, SystemHealth::Critical);
     assert_eq!(v.telemetry().xi_cmd, 1.0, "the command stands");
     assert!(t.altitude.0 > 4998.0 && t.altitude.1 < 5002.0, "{t:?}");
@@ -173,7 +173,7 @@ fn solver_failure_falls_back_then_declares_the_emergency() {
     let t = fly(&mut v, 60.0);
     let tel = v.telemetry();
     assert_eq!(tel.controller, ControllerKind::Lqr);
-    assert!(v.autopilot().controller_emergency());
+    assert!(v.autopilot().expect("the autopilot flies").controller_emergency());
     assert_eq!(v.params().get(names::CTRL_TYPE), Some(3.0));
     assert_eq!(tel.health, SystemHealth::Critical);
     assert!(t.says(Severity::Critical, "Controller emergency"), "{:?}", t.notices);

@@ -56,7 +56,7 @@ fn takeoff_mode_climbs_to_tkoff_alt_and_circles() {
     let mut notices = Vec::new();
     assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
     assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Takeoff)), CommandOutcome::Accepted);
-    assert_eq!(v.autopilot().takeoff_phase(), Some(TakeoffPhase::Roll));
+    assert_eq!(v.autopilot().expect("the autopilot flies").takeoff_phase(), Some(TakeoffPhase::Roll));
     fly(&mut v, 10.0, &mut notices);
     assert!(!v.telemetry().in_air && v.telemetry().airspeed_mps > 10.0, "rolling: {:?}", v.telemetry().airspeed_mps);
     let mut lowest_airborne = f64::INFINITY;
@@ -66,11 +66,11 @@ fn takeoff_mode_climbs_to_tkoff_alt_and_circles() {
         if t.in_air {
             lowest_airborne = lowest_airborne.min(t.airspeed_mps);
         }
-        if v.autopilot().takeoff_phase().is_none() {
+        if v.autopilot().expect("the autopilot flies").takeoff_phase().is_none() {
             break;
         }
     }
-    assert!(v.autopilot().takeoff_phase().is_none(), "climb-out done: {:?}", v.telemetry());
+    assert!(v.autopilot().expect("the autopilot flies").takeoff_phase().is_none(), "climb-out done: {:?}", v.telemetry());
     // ArduPlane's text, as measured on its SITL at this home.
     assert!(notices.iter().any(|n| n.text == "Takeoff to 50m for 200.0m heading 353.0 deg"), "{notices:?}");
     assert!(notices.iter().any(|n| n.text.starts_with("Liftoff at")), "{notices:?}");
@@ -143,7 +143,7 @@ fn the_controller_climbs_out_on_the_re_trimmed_climb() {
         assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Takeoff)), CommandOutcome::Accepted);
         let target = cmac().altitude_amsl_m + 50.0;
         // The plan the autopilot built from the parameters' defaults.
-        let plan = v.autopilot().takeoff_plan().expect("a takeoff under way");
+        let plan = v.autopilot().expect("the autopilot flies").takeoff_plan().expect("a takeoff under way");
         assert_eq!((plan.throttle, plan.climb_pitch_rad, plan.target_altitude_amsl_m), (1.0, 12f64.to_radians(), target));
         let v_min = CLIMB_STALL_FACTOR * sim::stall::stall_speed_1g(&a, cmac().altitude_amsl_m, xi);
         let (mut phases, mut liftoff_s, mut climb_samples) = (vec![TakeoffPhase::Roll], None, 0);
@@ -155,7 +155,7 @@ fn the_controller_climbs_out_on_the_re_trimmed_climb() {
             while let Some(n) = v.poll_notice() {
                 notices.push(n);
             }
-            let phase = v.autopilot().takeoff_phase();
+            let phase = v.autopilot().expect("the autopilot flies").takeoff_phase();
             let ran = v.last_step().ran_controller;
             match phase {
                 Some(p) if phases.last() != Some(&p) => phases.push(p),
@@ -170,7 +170,7 @@ fn the_controller_climbs_out_on_the_re_trimmed_climb() {
                     if ran {
                         climb_samples += 1;
                         // The trim flown is the plan's at the reference altitude, re-solved now.
-                        let r = *v.autopilot().reference();
+                        let r = *v.autopilot().expect("the autopilot flies").reference();
                         let expected = plan.climb_trim(&a, r.state.altitude, xi, r.state.airspeed).unwrap();
                         assert!((r.state.airspeed - expected.state.airspeed).abs() < 0.01, "xi {xi}: {r:?} {expected:?}");
                         assert!((r.state.theta - expected.state.theta).abs() < 1e-3, "xi {xi}: {r:?} {expected:?}");
@@ -202,7 +202,7 @@ fn the_controller_climbs_out_on_the_re_trimmed_climb() {
         // Thinner air higher up: a faster climb airspeed for the same pitch (or a faster V_min).
         assert!(reference_airspeeds.last().unwrap() > reference_airspeeds.first().unwrap(), "xi {xi}");
         assert!(highest_after < target + 2.0, "xi {xi}: level-off overshoot to {:.1} m", highest_after - target);
-        assert_eq!(v.autopilot().controller_stats().fallbacks, 0, "xi {xi}");
+        assert_eq!(v.autopilot().expect("the autopilot flies").controller_stats().fallbacks, 0, "xi {xi}");
         assert!(!notices.iter().any(|n| n.text.contains("STALL") || n.text.contains("trim kept")), "{notices:?}");
         println!(
             "xi {xi}: climb-out {climb_samples} controller samples, reference {:.2} -> {:.2} m/s over {climbed:.0} m, level-off peak {:+.1} m",
@@ -241,7 +241,7 @@ fn nav_takeoff_in_the_air_climbs_to_its_altitude_and_completes() {
     let (mut climbed_out, mut throttle_min, mut pitch_error_deg) = (false, 1.0f64, 0.0f64);
     for _ in 0..(60.0 / STEP_S) as usize {
         v.step();
-        if v.autopilot().takeoff_phase() == Some(TakeoffPhase::Climb) {
+        if v.autopilot().expect("the autopilot flies").takeoff_phase() == Some(TakeoffPhase::Climb) {
             climbed_out = true;
             // Established after the slow-down from 35 m/s to the climb's airspeed.
             if v.telemetry().altitude_amsl_m > 1030.0 {
@@ -257,10 +257,10 @@ fn nav_takeoff_in_the_air_climbs_to_its_altitude_and_completes() {
     let t = v.telemetry();
     assert!(climbed_out && throttle_min > 0.99, "the climb-out on the takeoff throttle: {throttle_min}");
     assert!(pitch_error_deg < 0.5, "at TKOFF_LVL_PITCH: {pitch_error_deg:.2} deg off");
-    assert!(v.autopilot().takeoff_phase().is_none(), "{notices:?}");
+    assert!(v.autopilot().expect("the autopilot flies").takeoff_phase().is_none(), "{notices:?}");
     assert!(notices.iter().filter(|n| n.text.starts_with("Takeoff to 612m")).count() == 1, "{notices:?}");
     assert!(notices.iter().any(|n| n.text.starts_with("Takeoff complete at")), "{notices:?}");
     assert_eq!((t.mode, t.mission_seq), (FlightMode::Auto, 1), "on to the waypoint");
     assert!((t.altitude_amsl_m - 1100.0).abs() < 3.0, "{:.1} m", t.altitude_amsl_m);
-    assert_eq!(v.autopilot().controller_stats().fallbacks, 0);
+    assert_eq!(v.autopilot().expect("the autopilot flies").controller_stats().fallbacks, 0);
 }

@@ -96,7 +96,7 @@ fn do_land_start_lands_from_takeoff_mode_through_every_landed_state() {
     assert!(matches!(v.command(VehicleCommand::LandStart), CommandOutcome::Denied { .. }), "not on the ground");
     assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
     assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Takeoff)), CommandOutcome::Accepted);
-    fly_until(&mut v, 90.0, &mut notices, &mut states, |v| v.autopilot().takeoff_phase().is_none());
+    fly_until(&mut v, 90.0, &mut notices, &mut states, |v| v.autopilot().expect("the autopilot flies").takeoff_phase().is_none());
     assert_eq!(v.command(VehicleCommand::LandStart), CommandOutcome::Accepted);
     assert_eq!((v.telemetry().mode, v.telemetry().mission_seq), (FlightMode::Auto, 1));
     fly_until(&mut v, 400.0, &mut notices, &mut states, |v| !v.telemetry().armed);
@@ -138,7 +138,7 @@ fn autoland_flies_to_the_final_approach_fix_and_lands_at_home() {
     assert!(!v.telemetry().armed && !v.telemetry().in_air, "{notices:?}");
     assert!(said(&notices, "AUTOLAND: final approach from 1145m"), "{notices:?}");
     assert_eq!(states, [LandedState::InAir, LandedState::Landing, LandedState::OnGround]);
-    assert_eq!(v.autopilot().landing_phase(), Some(LandingPhase::Rollout));
+    assert_eq!(v.autopilot().expect("the autopilot flies").landing_phase(), Some(LandingPhase::Rollout));
     let [l] = v.landings() else { panic!("{:?}", v.landings()) };
     println!("AUTOLAND: {l}");
     assert!(!l.hard && l.distance_from_aim_m < 150.0 && l.right_m.abs() < 10.0, "{l:?}");

@@ -107,7 +107,7 @@ fn rtl_goes_to_rtl_altitude_and_circles_at_rtl_radius() {
         v.step();
     }
     assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Rtl)), CommandOutcome::Accepted);
-    assert!((v.autopilot().tracked_setpoints().altitude_amsl_m - (home.altitude_amsl_m + 100.0)).abs() < 1e-9);
+    assert!((v.autopilot().expect("the autopilot flies").tracked_setpoints().altitude_amsl_m - (home.altitude_amsl_m + 100.0)).abs() < 1e-9);
     for _ in 0..(400.0 / STEP_S) as usize {
         v.step();
     }
@@ -128,7 +128,7 @@ fn rtl_goes_to_rtl_altitude_and_circles_at_rtl_radius() {
     let mut v = SimVehicle::new(setup).unwrap();
     v.step();
     assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Rtl)), CommandOutcome::Accepted);
-    assert!((v.autopilot().tracked_setpoints().altitude_amsl_m - 900.0).abs() < 1e-9);
+    assert!((v.autopilot().expect("the autopilot flies").tracked_setpoints().altitude_amsl_m - 900.0).abs() < 1e-9);
     v.step();
     let mut said = false;
     while let Some(n) = v.poll_notice() {

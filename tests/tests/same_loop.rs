@@ -1,7 +1,8 @@
-//! One vehicle loop: a mission flown by `morphsim serve`'s driver (in lockstep,
-//! commands through the bridge's channels) and by `morphsim fly` is the same
-//! trajectory, bit for bit; paced, a command is answered when it arrives and flies
-//! from the next step, as in lockstep.
+//! One vehicle loop: a mission, and a bare controller's scenario with its morph ramp,
+//! input offset and fault, flown by `morphsim serve`'s driver (in lockstep, commands
+//! through the bridge's channels), by `morphsim fly` and by `morphsim sweep` are the
+//! same trajectory, bit for bit; paced, a command is answered when it arrives and
+//! flies from the next step, as in lockstep.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
@@ -10,7 +11,8 @@ use std::time::{Duration, Instant};
 use autopilot::control::ControllerKind;
 use autopilot::vehicle::{CommandOutcome, FlightMode, Vehicle, VehicleCommand};
 use missions::Scenario;
-use morphsim::flight::{Ending, FlightSetup, Preset};
+use morphsim::flight::{served_setup, Ending, FlightSetup, Preset};
+use morphsim::sweep::Sweep;
 use morphsim::pacing::{self, Pacing};
 use morphsim::vehicle::{SimVehicle, VehicleSetup};
 use sim::Aircraft;
@@ -49,6 +51,58 @@ fn served_in_lockstep_and_headless_fly_the_same_trajectory() {
     assert_eq!(compared, 9);
     let last = headless.samples.last().unwrap();
     assert!(last.state.north > 2000.0 && last.state.airspeed > 44.0, "it flew the mission: {:?}", last.state);
+}
+
+#[test]
+fn a_bare_controller_flies_the_same_flight_from_fly_sweep_and_serve() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/paper/robustness-check.toml");
+    let mut text = std::fs::read_to_string(path).unwrap();
+    // Every table the vehicle plays: the morph ramp and disturbance are the file's.
+    text.push_str(
+        "\n[[input_offset]]\nstart_s = 12.0\nend_s = 14.0\nelevator_deg = -1.0\nthrottle_pct = 5.0\n\
+         [[fault]]\nat_s = 20.0\nkind = \"throttle_loss\"\nfraction = 0.6\n",
+    );
+    let mut sc = Scenario::from_toml_str(&text, "robustness-check+").unwrap();
+    sc.duration_s = 30.0;
+    sc.integration.output_step_s = sc.integration.step_s;
+    let aircraft = Aircraft::default_aircraft();
+    let kind = ControllerKind::Tube;
+    let headless = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap().fly(kind).unwrap();
+    assert_eq!(headless.ending, Ending::Completed);
+
+    let sweep = Sweep::new(&sc, Vec::new(), 1, &[kind], &aircraft, 1, Preset::Default).unwrap();
+    let (_, swept) = sweep.fly(&sweep.plans[0], &mut ());
+    let (_, swept) = swept.expect("the sweep flew it");
+    assert_eq!(swept.samples.len(), headless.samples.len());
+    for (a, b) in swept.samples.iter().zip(&headless.samples) {
+        assert_eq!((a.time_s, a.state, a.elevator, a.throttle, a.xi), (b.time_s, b.state, b.elevator, b.throttle, b.xi));
+    }
+
+    let mut served = SimVehicle::new(served_setup(&aircraft, &sc, Some(kind)).unwrap()).unwrap();
+    let (link, mut end) = mavlink_bridge::vehicle_link(served.telemetry(), served.params().clone());
+    // A bare controller takes no mode: it says so instead of flying something else.
+    let mut mode = link.submit(VehicleCommand::SetMode(FlightMode::Guided)).unwrap();
+    let stop = AtomicBool::new(false);
+    let chunk = 250u64;
+    let mut compared = 0;
+    for k in (chunk..headless.samples.len() as u64).step_by(chunk as usize) {
+        pacing::run(&mut served, &mut end, Pacing::Lockstep { steps: chunk }, &stop);
+        if k == chunk {
+            assert!(matches!(mode.try_recv(), Ok(CommandOutcome::Denied { .. })));
+        }
+        let expected = &headless.samples[k as usize];
+        assert_eq!(served.time_s(), expected.time_s);
+        assert_eq!(served.world().truth(), expected.state, "at {} s", expected.time_s);
+        assert_eq!((served.plant().controls().elevator, served.plant().controls().throttle), (expected.elevator, expected.throttle));
+        assert_eq!(served.plant().xi(), expected.xi);
+        compared += 1;
+    }
+    assert_eq!(compared, 12);
+    // The ramp, the offset and the fault all acted: xi moved, the engine was capped.
+    let last = headless.samples.last().unwrap();
+    assert!(last.xi > 0.4, "xi {}", last.xi);
+    assert!(headless.samples.iter().filter(|s| s.time_s > 21.0).all(|s| s.throttle <= 0.6 + 1e-12));
+    assert!(headless.notices.notices.iter().any(|n| n.text.contains("thr max 60%")), "{:?}", headless.notices);
 }
 
 /// The served vehicle with a long step (half a second of wall time at speed-up 1), so

@@ -179,7 +179,7 @@ fn an_exhausted_battery_is_an_engine_failure_and_the_autopilot_glides() {
     let empty = notices.iter().find(|n| n.text.starts_with("BATTERY EMPTY")).expect("the plant says so");
     assert_eq!(empty.severity, Severity::Critical);
     assert!(notices.iter().any(|n| n.text.starts_with("Engine failure")), "{notices:?}");
-    assert!(v.autopilot().engine_failed() && v.world().battery_exhausted());
+    assert!(v.autopilot().expect("the autopilot flies").engine_failed() && v.world().battery_exhausted());
     assert!(v.world().plant().controls().throttle < 1e-6);
     assert!(v.telemetry().altitude_amsl_m < 5000.0 - 50.0, "gliding down: {:.0} m", v.telemetry().altitude_amsl_m);
     assert!(lowest_speed_ratio > 1.0, "never below the 1 g stall speed: {lowest_speed_ratio:.3}");

@@ -154,8 +154,8 @@ fn ground_link_failsafe_follows_fs_gcs_enabl_and_fs_long_actn() {
         let t = v.telemetry();
         if expected == FlightMode::Rtl {
             // Home at RTL_ALTITUDE (100 m) above it, as ArduPlane: on the way down.
-            let home = v.autopilot().home().altitude_amsl_m;
-            assert_eq!(v.autopilot().tracked_setpoints().altitude_amsl_m, home + 100.0);
+            let home = v.autopilot().expect("the autopilot flies").home().altitude_amsl_m;
+            assert_eq!(v.autopilot().expect("the autopilot flies").tracked_setpoints().altitude_amsl_m, home + 100.0);
             assert!(t.altitude_amsl_m < 5000.0 && (t.airspeed_mps - 40.0).abs() < 1.0, "{t:?}");
         } else {
             assert!((t.altitude_amsl_m - 5000.0).abs() < 1.0 && (t.airspeed_mps - 40.0).abs() < 0.5);

@@ -166,6 +166,17 @@ pub struct Observation {
     pub on_ground: bool,
 }
 
+/// A mission item the autopilot could not carry out as written (an altitude the
+/// envelope refuses, an action it cannot take); the mission goes on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefusedItem {
+    pub seq: u16,
+    pub reason: String,
+}
+
+/// Refused items kept until polled.
+const REFUSED_ITEMS_MAX: usize = 64;
+
 /// One step's result.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PilotOutput {
@@ -253,6 +264,8 @@ pub struct Autopilot {
     status: SolveStatus,
     reference: Trim,
     notices: VecDeque<Notice>,
+    /// Mission items refused while flown, for the driver (bounded like the notices).
+    refused_items: VecDeque<RefusedItem>,
     home: Home,
     mission: MissionExecutor,
     /// Where LOITER circles, or RTL's leg starts; set on mode entry.
@@ -358,6 +371,7 @@ impl Autopilot {
             status: SolveStatus::NotRun,
             reference: *initial,
             notices: VecDeque::new(),
+            refused_items: VecDeque::new(),
             home: Home::default(),
             mission: MissionExecutor::new(Home::default().tangent_plane()),
             mode_anchor: Ne::default(),

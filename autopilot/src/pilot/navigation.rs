@@ -143,6 +143,20 @@ impl Autopilot {
         self.mission.current_item()
     }
 
+    /// The next mission item refused while flown, oldest first.
+    pub fn poll_refused_item(&mut self) -> Option<RefusedItem> {
+        self.refused_items.pop_front()
+    }
+
+    /// Says why the current item is not flown as written, to the operator and the driver.
+    fn refuse_item(&mut self, text: String) {
+        if self.refused_items.len() >= REFUSED_ITEMS_MAX {
+            self.refused_items.pop_front();
+        }
+        self.refused_items.push_back(RefusedItem { seq: self.mission.current_item(), reason: text.clone() });
+        self.notify(Severity::Warning, text);
+    }
+
     /// The next "mission item reached" event (MISSION_ITEM_REACHED), oldest first.
     pub fn poll_reached(&mut self) -> Option<u16> {
         self.mission.poll_reached()
@@ -221,7 +235,7 @@ impl Autopilot {
                 let step = self.mission.step(&nav, obs.time_s, &settings);
                 if let Some(altitude) = step.altitude_m {
                     if let Err(e) = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command) {
-                        self.notify(Severity::Warning, format!("Item {} altitude refused: {e}", self.mission.current_item()));
+                        self.refuse_item(format!("Item {} altitude refused: {e}", self.mission.current_item()));
                     }
                 }
                 if let Some(action) = step.action {
@@ -269,7 +283,7 @@ impl Autopilot {
             }
         };
         if let Some(why) = refused {
-            self.notify(Severity::Warning, format!("Mission action refused: {why}"));
+            self.refuse_item(format!("Mission action refused: {why}"));
         }
     }
 }

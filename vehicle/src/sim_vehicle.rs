@@ -1,10 +1,15 @@
 //! The vehicle: the world ([`sim::World`]: plant, actuators and their faults,
-//! sensors, disturbances, wind) flown by the autopilot, stepped together at a
-//! fixed step. One type for every driver: `morphsim serve` paces it against the
-//! wall clock ([`crate::pacing`]), `morphsim fly` steps it as fast as it goes,
-//! the tests step it by hand. What differs between them is configuration
-//! ([`VehicleSetup`]: the step, what happens on leaving the model's validity),
-//! not code.
+//! sensors, disturbances, wind) flown by its [`Pilot`], stepped together at a
+//! fixed step by [`SimVehicle::step`]. One type for every driver: `morphsim serve`
+//! paces it against the wall clock, `morphsim fly` and `sweep` step it as fast as
+//! they go, the tests step it by hand. What differs between them is configuration
+//! ([`VehicleSetup`]: the pilot, the step, what happens on leaving the model's
+//! validity), not code.
+//!
+//! Each step: the scenario's faults that fall due are written as parameters; the
+//! pilot answers the observation (the sensors at the end of the last step) with a
+//! command, to which the schedule's input offsets are added; the world steps; its
+//! events become notices; the sensors are read for the next step.
 //!
 //! The vehicle owns the simulation's SIM_ parameters ([`crate::sim_params`]) and
 //! applies them to the world: `SIM_DIST_*` (the paper's periodic disturbance,
@@ -31,26 +36,35 @@
 //! it; `serve` builds on the autopilot's builder thread ([`Builds::Threaded`]) so
 //! that the step stays within its budget, `fly` and the lockstep tests inline so
 //! that a run replays bit for bit.
+//!
+//! A bare pilot ([`PilotSetup::Bare`]) takes parameter writes of what it reads and
+//! refuses every other command with the reason.
 
 use std::time::Instant;
 
-use autopilot::control::SolveStatus;
+use autopilot::control::{ControllerKind, ControllerSettings, ControllerStats, SolveStatus};
 use autopilot::pilot::{Autopilot, AutopilotError, Observation};
 pub use autopilot::rebuild::Builds;
 use autopilot::vehicle::{
-    names, CommandOutcome, Home, MissionEnd, Notice, ParamTable, Severity, SystemHealth, Ticket, Vehicle, VehicleCommand,
-    VehicleTelemetry,
+    names, CommandOutcome, FenceStatus, FlightMode, Home, LandedState, MissionEnd, Notice, ParamTable, Severity,
+    SystemHealth, Ticket, TrackedSetpoints, Vehicle, VehicleCommand, VehicleTelemetry,
 };
-use missions::{HomeLocation, Mission, Scenario, Start};
+use missions::{HomeLocation, Mission, Scenario, Start, Timetable};
 use sim::disturbance::DisturbanceSpec;
 use sim::ground::GroundSettings;
+use sim::lpv::LpvModel;
 use sim::{Actuators, Aircraft, PlantError, Runway, State, Trim, Validity, World};
 
 use crate::deadline::{DeadlineMonitor, DeadlineStats};
+use crate::pilot::{BarePilot, OperatingPoint, Pilot, BARE_PARAMS};
+use crate::schedule::Schedule;
 use crate::sim_params;
 
 /// Integration step of a served vehicle, s (the scenario files' default).
 pub const STEP_S: f64 = 0.01;
+
+/// Notices waiting for the driver (a bound for one that never polls).
+const NOTICES_MAX: usize = 64;
 
 /// Landing reports kept (a bound on memory for a vehicle served for days).
 const LANDINGS_MAX: usize = 1000;
@@ -70,9 +84,23 @@ pub enum OnLeavingValidity {
     End,
 }
 
+/// Who flies the vehicle.
+#[derive(Clone, Debug, Default)]
+pub enum PilotSetup {
+    /// The autopilot, with the controller `CTRL_TYPE` selects.
+    #[default]
+    Autopilot,
+    /// One controller at the initial condition's operating point, with these
+    /// settings, on this model ([`crate::pilot`]).
+    Bare { kind: ControllerKind, settings: Box<ControllerSettings>, lpv: Box<LpvModel> },
+}
+
 /// Where and how the vehicle starts.
 #[derive(Clone, Debug)]
 pub struct VehicleSetup {
+    pub pilot: PilotSetup,
+    /// The scenario's morph ramps, input offsets and faults, played at their ticks.
+    pub timetable: Timetable,
     pub aircraft: Aircraft,
     pub altitude_m: f64,
     pub airspeed_mps: f64,
@@ -104,6 +132,8 @@ impl VehicleSetup {
     /// The paper's start: 5000 m, 40 m/s, xi = 0.
     pub fn paper(aircraft: Aircraft) -> Self {
         Self {
+            pilot: PilotSetup::Autopilot,
+            timetable: Timetable::default(),
             aircraft,
             altitude_m: 5000.0,
             airspeed_mps: 40.0,
@@ -122,11 +152,12 @@ impl VehicleSetup {
         }
     }
 
-    /// The start of a scenario file (its morph schedule and input offsets are
-    /// for bare-controller runs; a vehicle morphs when commanded). Its faults are
-    /// the driver's to write at their time.
+    /// The start of a scenario file, flown by the autopilot ([`Self::pilot`] makes
+    /// it a bare controller's), its timetable played by the vehicle.
     pub fn from_scenario(aircraft: Aircraft, scenario: &Scenario) -> Self {
         Self {
+            pilot: PilotSetup::Autopilot,
+            timetable: Timetable::of(scenario),
             aircraft,
             altitude_m: scenario.initial.altitude_m,
             airspeed_mps: scenario.initial.airspeed_mps,
@@ -186,6 +217,10 @@ pub enum VehicleError {
     Mission(String),
     #[error("parameter {0}")]
     Param(String),
+    #[error("{0}")]
+    Setup(String),
+    #[error("controller: {0}")]
+    Controller(#[from] autopilot::control::ControlError),
 }
 
 /// What the last step did, for a driver that records it.
@@ -203,9 +238,12 @@ pub struct StepInfo {
 
 pub struct SimVehicle {
     world: World,
-    autopilot: Autopilot,
+    pilot: Pilot,
     /// The autopilot's parameters (same indices, mirrored) followed by the SIM_ ones.
     params: ParamTable,
+    /// How many of [`Self::params`] are the autopilot's (the rest are SIM_).
+    autopilot_params: usize,
+    schedule: Schedule,
     setup: VehicleSetup,
     notices: std::collections::VecDeque<Notice>,
     /// Times the plant left its validity and was put back at trim.
@@ -255,6 +293,15 @@ impl std::fmt::Display for LandingReport {
 impl SimVehicle {
     pub fn new(setup: VehicleSetup) -> Result<Self, VehicleError> {
         let ground_start = setup.start == Start::Ground;
+        let bare = matches!(setup.pilot, PilotSetup::Bare { .. });
+        if bare && ground_start {
+            return Err(VehicleError::Setup("a bare controller flies from the air: a ground start needs the autopilot".into()));
+        }
+        if !bare && setup.timetable.commands_morph() {
+            return Err(VehicleError::Setup(
+                "[[morph]] schedules a bare controller's morph; the autopilot morphs on commands (DO_SET_ACTUATOR items)".into(),
+            ));
+        }
         // A ground start builds its controller for level flight a little above home.
         let (trim_altitude_m, trim_path_rad) = if ground_start {
             (setup.home.altitude_amsl_m + GROUND_START_TRIM_ABOVE_HOME_M, 0.0)
@@ -264,25 +311,55 @@ impl SimVehicle {
         let mut trim = sim::trim(&setup.aircraft, setup.airspeed_mps, trim_altitude_m, setup.xi, trim_path_rad)?;
         trim.state.heading = setup.home.heading_rad.rem_euclid(std::f64::consts::TAU);
         let mut autopilot_params = ParamTable::with_defaults();
+        let autopilot_param_count = autopilot_params.len();
         let mut params = sim_params::vehicle_table(&autopilot_params);
         params
             .set_by_name(names::BATT_CAPACITY, setup.aircraft.propulsion.capacity_mah.round())
             .map_err(|e| VehicleError::Param(format!("{}: aircraft file's capacity: {e}", names::BATT_CAPACITY)))?;
         for (name, value) in &setup.params {
-            let table = if sim_params::is_sim_param(name) { &mut params } else { &mut autopilot_params };
+            let sim_param = sim_params::is_sim_param(name);
+            if bare && !sim_param && !BARE_PARAMS.contains(&name.as_str()) {
+                return Err(VehicleError::Param(format!(
+                    "{name}: a bare controller reads only {} and the SIM_ parameters ([controller] sets the controller)",
+                    BARE_PARAMS.join(", ")
+                )));
+            }
+            let table = if sim_param { &mut params } else { &mut autopilot_params };
             table.set_by_name(name, *value).map_err(|e| VehicleError::Param(format!("{name} = {value}: {e}")))?;
         }
-        let mut autopilot = Autopilot::new(setup.aircraft.clone(), autopilot_params, &trim)?;
-        autopilot.set_builds(setup.builds);
-        autopilot.set_home(setup.home);
-        if let Some(mission) = &setup.mission {
-            if let Some(reason) = autopilot.set_mission(mission.clone()).reason() {
-                return Err(VehicleError::Mission(reason.to_owned()));
+        let pilot = match &setup.pilot {
+            PilotSetup::Autopilot => {
+                let mut autopilot = Autopilot::new(setup.aircraft.clone(), autopilot_params, &trim)?;
+                autopilot.set_builds(setup.builds);
+                autopilot.set_home(setup.home);
+                if let Some(mission) = &setup.mission {
+                    if let Some(reason) = autopilot.set_mission(mission.clone()).reason() {
+                        return Err(VehicleError::Mission(reason.to_owned()));
+                    }
+                }
+                if ground_start {
+                    autopilot.start_on_ground();
+                }
+                Pilot::Autopilot(Box::new(autopilot))
             }
-        }
+            PilotSetup::Bare { kind, settings, lpv } => {
+                if setup.mission.is_some() {
+                    return Err(VehicleError::Setup("a bare controller flies no mission".into()));
+                }
+                for (i, (_, value)) in autopilot_params.iter().enumerate() {
+                    let _ = params.set(i, value);
+                }
+                let point = OperatingPoint {
+                    airspeed_mps: setup.airspeed_mps,
+                    altitude_m: setup.altitude_m,
+                    flight_path_rad: setup.flight_path_rad,
+                };
+                let bare = BarePilot::new(*kind, settings, lpv, &setup.aircraft, point, &trim, &params)?;
+                Pilot::Bare(Box::new(bare))
+            }
+        };
         let ground = GroundSettings::default();
         let world = if ground_start {
-            autopilot.start_on_ground();
             let runway = Runway { elevation_m: setup.home.altitude_amsl_m, heading_rad: setup.home.heading_rad, ground };
             World::on_runway(setup.aircraft.clone(), &runway, setup.xi, setup.step_s, &setup.disturbances, setup.seed)?
         } else {
@@ -300,8 +377,10 @@ impl SimVehicle {
         };
         let mut vehicle = Self {
             world,
-            autopilot,
+            pilot,
             params,
+            autopilot_params: autopilot_param_count,
+            schedule: Schedule::new(setup.timetable.clone()),
             notices: std::collections::VecDeque::new(),
             resets: 0,
             ended: None,
@@ -352,8 +431,50 @@ impl SimVehicle {
         self.world.plant()
     }
 
-    pub fn autopilot(&self) -> &Autopilot {
-        &self.autopilot
+    /// The autopilot, when it flies the vehicle (not a bare controller).
+    pub fn autopilot(&self) -> Option<&Autopilot> {
+        self.pilot.autopilot()
+    }
+
+    fn autopilot_mut(&mut self) -> Option<&mut Autopilot> {
+        match &mut self.pilot {
+            Pilot::Autopilot(a) => Some(a),
+            Pilot::Bare(_) => None,
+        }
+    }
+
+    pub fn pilot(&self) -> &Pilot {
+        &self.pilot
+    }
+
+    /// The trim the pilot's controller regulates to now.
+    pub fn reference(&self) -> &Trim {
+        self.pilot.reference()
+    }
+
+    /// The next mission item the autopilot refused while flying it, oldest first.
+    pub fn poll_refused_item(&mut self) -> Option<autopilot::pilot::RefusedItem> {
+        self.autopilot_mut()?.poll_refused_item()
+    }
+
+    /// The morph command now: the autopilot's, or the bare pilot's schedule at this time.
+    pub fn xi_command(&self) -> f64 {
+        match &self.pilot {
+            Pilot::Autopilot(a) => a.xi_command(),
+            Pilot::Bare(_) => self.schedule.at(self.world.time_s()).xi_command,
+        }
+    }
+
+    pub fn sample_time_s(&self) -> f64 {
+        self.pilot.sample_time_s()
+    }
+
+    pub fn controller_kind(&self) -> ControllerKind {
+        self.pilot.controller_kind()
+    }
+
+    pub fn controller_stats(&self) -> ControllerStats {
+        self.pilot.controller_stats()
     }
 
     /// What the last step did.
@@ -387,7 +508,7 @@ impl SimVehicle {
         if self.world.stalled() || self.world.departed() || self.world.overspeed() || recent_limit || self.ended.is_some() {
             SystemHealth::Critical
         } else {
-            self.autopilot.health()
+            self.pilot.health()
         }
     }
 
@@ -399,7 +520,7 @@ impl SimVehicle {
     /// Reports a touchdown of the world against the autopilot's aim point, if it was landing.
     fn report_landing(&mut self, event: &sim::events::FlightEvent) {
         let sim::events::FlightEvent::Touchdown { sink_rate_mps, airspeed_mps, time_s, .. } = *event else { return };
-        let Some((aim, _)) = self.autopilot.landing_aim() else { return };
+        let Some((aim, _)) = self.autopilot().and_then(Autopilot::landing_aim) else { return };
         let s = self.world.truth();
         let (dn, de) = (s.north - aim.north, s.east - aim.east);
         let (sh, ch) = s.heading.sin_cos();
@@ -432,7 +553,8 @@ impl SimVehicle {
     /// Copies the autopilot's parameter values (it changes some itself: MORPH_XI
     /// as xi is commanded, CTRL_TYPE in a controller emergency) into the vehicle's table.
     fn sync_autopilot_params(&mut self) {
-        for (i, (_, value)) in self.autopilot.params().iter().enumerate() {
+        let Pilot::Autopilot(autopilot) = &self.pilot else { return };
+        for (i, (_, value)) in autopilot.params().iter().enumerate() {
             let _ = self.params.set(i, value);
         }
     }
@@ -443,34 +565,46 @@ impl SimVehicle {
         if let Err(e) = f.apply_to(&mut self.world) {
             self.notify(Severity::Error, format!("Sensor noise refused: {e}"));
         }
-        self.autopilot.set_solver_fault(f.solver);
+        self.pilot.set_solver_fault(f.solver);
         self.notify(Severity::Warning, format!("SIM faults: {}", f.describe()));
     }
 
     /// What AUTO does after the mission's last item (see [`Autopilot::set_mission_end`]).
     pub fn set_mission_end(&mut self, end: MissionEnd) {
-        self.autopilot.set_mission_end(end);
+        if let Some(a) = self.autopilot_mut() {
+            a.set_mission_end(end);
+        }
     }
 
     /// Where controller builds run from now on (see [`Autopilot::set_builds`]): a
     /// driver that writes start-up parameters inline, then flies threaded.
     pub fn set_builds(&mut self, builds: Builds) {
-        self.autopilot.set_builds(builds);
+        if let Some(a) = self.autopilot_mut() {
+            a.set_builds(builds);
+        }
     }
 
     /// Loads a mission (see [`Autopilot::set_mission`]).
     pub fn set_mission(&mut self, mission: Mission) -> CommandOutcome {
-        self.autopilot.set_mission(mission)
+        match self.autopilot_mut() {
+            Some(a) => a.set_mission(mission),
+            None => CommandOutcome::denied("a bare controller flies no mission"),
+        }
     }
 
     /// Makes item `seq` current (see [`Autopilot::set_current_item`]).
     pub fn set_current_item(&mut self, seq: u16) -> CommandOutcome {
-        self.autopilot.set_current_item(seq)
+        match self.autopilot_mut() {
+            Some(a) => a.set_current_item(seq),
+            None => CommandOutcome::denied("a bare controller flies no mission"),
+        }
     }
 
     /// Rebuilds the disturbances and the wind from the setup plus the SIM_ parameters.
     fn apply_sim_params(&mut self) -> Result<(), sim::disturbance::DisturbanceError> {
-        self.world.set_morph_rate(self.autopilot.morph_rate());
+        if let Some(a) = self.autopilot() {
+            self.world.set_morph_rate(a.morph_rate());
+        }
         if let Some(capacity_mah) = sim_params::battery_capacity_mah(&self.params) {
             self.world.set_battery_capacity_mah(capacity_mah);
         }
@@ -501,8 +635,20 @@ impl SimVehicle {
         CommandOutcome::Accepted
     }
 
+    /// Writes the scenario's faults that fall due at `time_s`, as parameter writes.
+    fn write_due_faults(&mut self, time_s: f64) {
+        while let Some((i, spec)) = self.schedule.take_due_fault(time_s) {
+            let spec = *spec;
+            for (name, value) in crate::faults::param_writes(&spec, &self.params) {
+                if let Err(e) = self.set_param_by_name(name, value) {
+                    self.notify(Severity::Error, format!("Scenario fault {i} ({:?}) refused: {e}", spec.kind));
+                }
+            }
+        }
+    }
+
     fn notify(&mut self, severity: Severity, text: String) {
-        if self.notices.len() >= 64 {
+        if self.notices.len() >= NOTICES_MAX {
             self.notices.pop_front();
         }
         self.notices.push_back(Notice { severity, text });
@@ -513,7 +659,7 @@ impl SimVehicle {
     fn reset_to_trim(&mut self, why: &PlantError) {
         self.resets += 1;
         self.model_limit_at_s = Some(self.world.time_s());
-        let r: Trim = *self.autopilot.reference();
+        let r: Trim = *self.pilot.reference();
         // Where it was, heading as it was, wings level at the reference's trim.
         let s = self.world.plant().state();
         let state = State { downrange: s.downrange, north: s.north, east: s.east, heading: s.heading, bank: 0.0, ..r.state };
@@ -526,19 +672,41 @@ impl SimVehicle {
 impl Vehicle for SimVehicle {
     fn command(&mut self, command: VehicleCommand) -> CommandOutcome {
         if let VehicleCommand::SetParam { index, value } = command {
-            if index >= self.autopilot.params().len() {
+            if index >= self.autopilot_params {
                 return self.set_sim_param(index, value);
             }
         }
-        let morph_rate = matches!(command, VehicleCommand::SetParam { index, .. }
-            if self.params.descriptor(index).is_some_and(|d| d.name == names::MORPH_RATE));
         let obs = self.last_obs;
-        let outcome = self.autopilot.command(command, &obs);
-        self.sync_autopilot_params();
-        if morph_rate && outcome == CommandOutcome::Accepted {
-            self.world.set_morph_rate(self.autopilot.morph_rate());
+        match &mut self.pilot {
+            Pilot::Autopilot(autopilot) => {
+                let morph_rate = matches!(command, VehicleCommand::SetParam { index, .. }
+                    if self.params.descriptor(index).is_some_and(|d| d.name == names::MORPH_RATE));
+                let outcome = autopilot.command(command, &obs);
+                if morph_rate && outcome == CommandOutcome::Accepted {
+                    self.world.set_morph_rate(autopilot.morph_rate());
+                }
+                self.sync_autopilot_params();
+                outcome
+            }
+            Pilot::Bare(_) => {
+                // The bare pilot reads the vehicle's table: write first, undo if refused.
+                let mut undo = None;
+                if let VehicleCommand::SetParam { index, value } = command {
+                    let takes = self.params.descriptor(index).is_some_and(|d| BARE_PARAMS.contains(&d.name));
+                    if takes {
+                        match self.params.set(index, value) {
+                            Ok(old) => undo = Some((index, old)),
+                            Err(e) => return CommandOutcome::denied(e.to_string()),
+                        }
+                    }
+                }
+                let outcome = self.pilot.command(command, &obs, &self.params);
+                if let (Some((index, old)), false) = (undo, outcome == CommandOutcome::Accepted) {
+                    let _ = self.params.set(index, old);
+                }
+                outcome
+            }
         }
-        outcome
     }
 
     fn set_pace(&mut self, speedup: f64) {
@@ -553,19 +721,24 @@ impl Vehicle for SimVehicle {
         }
         let t = self.world.time_s();
         let dt = self.world.step_s();
+        self.write_due_faults(t);
         // Measured at the end of the last step (commands in between saw the same).
         let obs = self.last_obs;
+        let now = self.schedule.at(t);
         let started = Instant::now();
-        let out = self.autopilot.step(&obs, dt);
+        let out = self.pilot.step(&obs, dt, &now);
         if out.ran_controller {
             self.last_step.solve_time_s = started.elapsed().as_secs_f64();
-            self.deadline.record(self.last_step.solve_time_s, self.autopilot.sample_time_s() / self.pace, t);
+            self.deadline.record(self.last_step.solve_time_s, self.pilot.sample_time_s() / self.pace, t);
         }
         self.last_step.ran_controller = out.ran_controller;
         self.last_step.status = out.status;
+        let mut command = out.command;
+        command.elevator += now.elevator_offset_rad;
+        command.throttle += now.throttle_offset;
         // The parking brake holds a disarmed aircraft; the landing brakes on its rollout.
-        self.world.set_brakes(self.autopilot.braking());
-        match self.world.step(&out.command) {
+        self.world.set_brakes(self.pilot.braking());
+        match self.world.step(&command) {
             Ok(v) => {
                 self.last_step.validity = v;
                 for i in 0..sim::world::EVENTS_PER_STEP {
@@ -586,7 +759,8 @@ impl Vehicle for SimVehicle {
         }
         self.sync_autopilot_params();
         self.last_obs = self.observe();
-        while let Some(n) = self.autopilot.poll_notice() {
+        self.pilot.after_step(&self.last_obs, &command, dt);
+        while let Some(n) = self.autopilot_mut().and_then(Autopilot::poll_notice) {
             self.notify(n.severity, n.text);
         }
     }
@@ -600,7 +774,10 @@ impl Vehicle for SimVehicle {
         let c = self.world.plant().controls();
         let (lat_deg, lon_deg) = self.setup.home.position_ne(s.north, s.east);
         let (velocity_north_mps, velocity_east_mps) = self.world.ground_velocity_ne_mps();
-        let guidance = self.autopilot.guidance();
+        let ap = self.autopilot();
+        let guidance = ap.and_then(Autopilot::guidance);
+        let stats = self.pilot.controller_stats();
+        let reference = self.pilot.reference();
         VehicleTelemetry {
             tick: self.world.tick(),
             time_s: self.world.time_s(),
@@ -623,31 +800,35 @@ impl Vehicle for SimVehicle {
             wp_distance_m: guidance.map_or(0.0, |g| g.distance_m),
             xtrack_error_m: guidance.map_or(0.0, |g| g.cross_track_m),
             xi: self.world.plant().xi(),
-            xi_cmd: self.autopilot.xi_command(),
+            xi_cmd: self.xi_command(),
             elevator_rad: c.elevator,
             throttle: c.throttle,
             bank_command_rad: self.world.plant().bank_command(),
-            rc_pulse_us: self.autopilot.rc_pulses(self.world.time_s()),
-            mode: self.autopilot.mode(),
-            armed: self.autopilot.armed(),
+            rc_pulse_us: ap.map_or([0; autopilot::rc::RC_CHANNELS], |a| a.rc_pulses(self.world.time_s())),
+            // A bare controller holds wings level at its operating point, as CRUISE does.
+            mode: ap.map_or(FlightMode::Cruise, Autopilot::mode),
+            armed: ap.is_none_or(Autopilot::armed),
             in_air: !self.world.on_ground(),
-            landed_state: self.autopilot.landed_state(self.world.on_ground()),
-            setpoints: self.autopilot.tracked_setpoints(),
-            controller: self.autopilot.controller_kind(),
+            landed_state: ap.map_or(LandedState::InAir, |a| a.landed_state(self.world.on_ground())),
+            setpoints: ap.map_or(
+                TrackedSetpoints { altitude_amsl_m: reference.state.altitude, airspeed_mps: reference.state.airspeed, xi: self.xi_command() },
+                Autopilot::tracked_setpoints,
+            ),
+            controller: self.pilot.controller_kind(),
             ctrl_solve_time_s: self.last_step.solve_time_s,
             ctrl_deadline_misses: self.deadline.misses(),
             ctrl_load: self.deadline.load(),
             health: self.health(),
-            ctrl_fail_count: self.autopilot.controller_failures(),
-            ctrl_fast_path_share: self.autopilot.controller_stats().fast_path_share(),
+            ctrl_fail_count: ap.map_or(stats.failures + stats.fallbacks, Autopilot::controller_failures),
+            ctrl_fast_path_share: stats.fast_path_share(),
             home: self.setup.home,
-            mission_seq: self.autopilot.current_item(),
-            mission_count: u16::try_from(self.autopilot.mission().items.len()).unwrap_or(u16::MAX),
-            guided_target: self.autopilot.guided_target(),
-            mission_complete: self.autopilot.mission_complete(),
+            mission_seq: ap.map_or(0, Autopilot::current_item),
+            mission_count: u16::try_from(self.mission().items.len()).unwrap_or(u16::MAX),
+            guided_target: ap.and_then(Autopilot::guided_target),
+            mission_complete: ap.is_some_and(Autopilot::mission_complete),
             battery: self.world.battery(),
             wind_ne_mps: self.world.wind_ne_mps(),
-            fence: self.autopilot.fence_status(),
+            fence: ap.map_or_else(FenceStatus::default, Autopilot::fence_status),
         }
     }
 
@@ -660,14 +841,17 @@ impl Vehicle for SimVehicle {
     }
 
     fn mission(&self) -> &Mission {
-        self.autopilot.mission()
+        self.autopilot().map_or(&NO_MISSION, Autopilot::mission)
     }
 
     fn poll_reached(&mut self) -> Option<u16> {
-        self.autopilot.poll_reached()
+        self.autopilot_mut()?.poll_reached()
     }
 
     fn poll_outcome(&mut self) -> Option<(Ticket, CommandOutcome)> {
-        self.autopilot.poll_outcome()
+        self.autopilot_mut()?.poll_outcome()
     }
 }
+
+/// The mission of a bare controller's vehicle.
+static NO_MISSION: Mission = Mission { items: Vec::new() };

@@ -120,34 +120,6 @@ pub fn apply(spec: &FaultSpec, params: &mut ParamTable) -> Result<(), ParamError
     Ok(())
 }
 
-/// A scenario's `[[fault]]` list played against simulation time.
-#[derive(Clone, Debug)]
-pub struct FaultSchedule {
-    specs: Vec<FaultSpec>,
-    next: usize,
-}
-
-impl FaultSchedule {
-    /// The schedule of `specs` (in time order, as a validated scenario holds them).
-    pub fn new(specs: &[FaultSpec]) -> Self {
-        Self { specs: specs.to_vec(), next: 0 }
-    }
-
-    /// The faults that fall due at `time_s` (each once, in order), with their
-    /// index in the scenario's list for messages.
-    pub fn take_due(&mut self, time_s: f64) -> std::ops::Range<usize> {
-        let start = self.next;
-        while self.specs.get(self.next).is_some_and(|s| s.at_s <= time_s) {
-            self.next += 1;
-        }
-        start..self.next
-    }
-
-    pub fn spec(&self, index: usize) -> Option<&FaultSpec> {
-        self.specs.get(index)
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

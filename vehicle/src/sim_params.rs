@@ -25,7 +25,7 @@ pub fn descriptors() -> Vec<ParamDescriptor> {
         p(names::SIM_WIND_SPD, Float, 0.0, 0.0, 30.0, "m/s", "Steady wind speed", Sitl),
         p(names::SIM_WIND_DIR, Float, 0.0, 0.0, 360.0, "deg", "Direction the steady wind blows from, clockwise from north", Sitl),
         p(names::SIM_WIND_TURB, Float, 0.0, 0.0, 10.0, "m/s", "Turbulence intensity", Sitl),
-        p(names::SIM_SEED, Int, 1.0, 0.0, 16_777_216.0, "", "Seed of the turbulence generator", MorphsimOnly),
+        p(names::SIM_SEED, Int, 0.0, 0.0, 16_777_216.0, "", "Mixed into the scenario's gust seed (0: the scenario's alone)", MorphsimOnly),
         // MAV_CMD_INJECT_FAILURE writes these when SIM_FAIL_EN = 1.
         p(names::SIM_FAIL_EN, Int, 0.0, 0.0, 1.0, "", "Accept MAV_CMD_INJECT_FAILURE", MorphsimOnly),
         p(names::SIM_FLT_ELEV, Int, 0.0, 0.0, 2.0, "", "Elevator fault: 0 healthy, 1 stuck where it is, 2 travel limited", MorphsimOnly),
