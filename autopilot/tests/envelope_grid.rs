@@ -108,10 +108,8 @@ fn the_autopilot_flies_the_mpc_where_the_tube_cannot_be_built() {
         let model = LpvModel::fit(&aircraft, v, h, 1).unwrap().model;
         matches!(Controller::new(ControllerKind::Tube, &settings, &model, &aircraft), Err(ControlError::TerminalSet(_)))
     });
-    let Some((h, v)) = point else {
-        eprintln!("the tube builds everywhere on the grid");
-        return;
-    };
+    // Measured: some points have none (see above); a grid where all have one tests nothing here.
+    let (h, v) = point.expect("an operating point of the grid without a tube terminal set");
     let mut params = ParamTable::with_defaults();
     params.set_by_name(names::CTRL_TYPE, 2.0).unwrap();
     let xi = if sim::trim(&aircraft, v, h, 0.0, 0.0).is_ok() { 0.0 } else { 1.0 };

@@ -739,6 +739,16 @@ impl Scenario {
             }
             last_at = f.at_s;
         }
+        if !self.mission_item.is_empty() || self.mission_file.is_some() {
+            // The autopilot flies a mission: its morph and its controller are commanded and tuned
+            // as a ground station would (DO_SET_ACTUATOR items, CTRL_* in [params]).
+            if !self.morph.is_empty() {
+                return bad("morph", "schedules a bare controller's morph; in a mission use a set_morph item");
+            }
+            if !self.controller.is_empty() {
+                return bad("controller", "tunes a bare controller; the autopilot's is tuned by the CTRL_* parameters in [params]");
+            }
+        }
         if !self.mission_item.is_empty() && self.mission_file.is_some() {
             return bad("mission_file", "give either mission_file or [[mission_item]], not both");
         }

@@ -53,7 +53,7 @@ use missions::{HomeLocation, Mission, Scenario, Start, Timetable};
 use sim::disturbance::DisturbanceSpec;
 use sim::ground::GroundSettings;
 use sim::lpv::LpvModel;
-use sim::{Actuators, Aircraft, PlantError, Runway, State, Trim, Validity, World};
+use sim::{ActuatorCommand, Actuators, Aircraft, PlantError, Runway, State, Trim, Validity, World};
 
 use crate::deadline::{DeadlineMonitor, DeadlineStats};
 use crate::pilot::{BarePilot, OperatingPoint, Pilot, BARE_PARAMS};
@@ -234,6 +234,8 @@ pub struct StepInfo {
     pub status: SolveStatus,
     /// The plant's word on the step.
     pub validity: Validity,
+    /// What was sent to the actuators: the pilot's command plus the schedule's offsets.
+    pub command: ActuatorCommand,
 }
 
 pub struct SimVehicle {
@@ -391,6 +393,12 @@ impl SimVehicle {
                 solve_time_s: 0.0,
                 status: SolveStatus::NotRun,
                 validity: Validity::Valid,
+                command: ActuatorCommand {
+                    elevator: trim.controls.elevator,
+                    throttle: trim.controls.throttle,
+                    xi: setup.xi,
+                    bank: 0.0,
+                },
             },
             deadline: DeadlineMonitor::default(),
             pace: 1.0,
@@ -537,6 +545,18 @@ impl SimVehicle {
         if self.landings.len() < LANDINGS_MAX {
             self.landings.push(report);
         }
+    }
+
+    /// Puts the aircraft at `state` with the actuators where they are, as a gust or
+    /// an upset would leave it: the next step flies from there.
+    pub fn put_at(&mut self, state: State) {
+        let actuators = Actuators {
+            controls: *self.world.plant().controls(),
+            xi: self.world.plant().xi(),
+            bank_command: self.world.plant().bank_command(),
+        };
+        self.world.put_at(state, actuators);
+        self.last_obs = self.observe();
     }
 
     /// Times the plant left its validity and was put back at trim (a real aircraft
@@ -736,6 +756,7 @@ impl Vehicle for SimVehicle {
         let mut command = out.command;
         command.elevator += now.elevator_offset_rad;
         command.throttle += now.throttle_offset;
+        self.last_step.command = command;
         // The parking brake holds a disarmed aircraft; the landing brakes on its rollout.
         self.world.set_brakes(self.pilot.braking());
         match self.world.step(&command) {

@@ -1,14 +1,15 @@
-//! A closed loop on the real nonlinear plant, written out as the runner will:
-//! the plant integrates at 0.01 s, the controller runs every sample time and
-//! its output is held (ZOH); the reference is the exact trim at the current xi.
+//! Closed loops on the real nonlinear plant: the one vehicle every driver flies,
+//! with a bare controller at the paper's point (the plant integrates at 0.01 s, the
+//! controller runs every sample time and its output is held; the reference is the
+//! exact trim at the current xi).
 #![allow(dead_code)]
 
-use autopilot::control::{ControlContext, Controller, ControllerKind, ControllerSettings, Reference, SolveStatus};
-use sim::actuators::ActuatorCommand;
+use autopilot::control::{ControllerKind, ControllerSettings, SolveStatus};
+use missions::scenario::MorphRamp;
 use sim::disturbance::DisturbanceSpec;
 use sim::dynamics::LonVector;
 use sim::lpv::LpvModel;
-use sim::{Aircraft, World};
+use sim::Aircraft;
 
 pub const DT: f64 = 0.01;
 
@@ -76,17 +77,14 @@ pub fn model() -> (Aircraft, LpvModel) {
     (ac, m)
 }
 
+/// Flies `kind` bare on the one vehicle ([`vehicle::SimVehicle`], as `morphsim fly`
+/// does) at the paper's point: the reference is the trim at the current xi, the
+/// morph ramp is the scenario's, started off trim by its offset.
 pub fn run(kind: ControllerKind, settings: &ControllerSettings, sc: &Scenario, settle_from: f64) -> RunResult {
+    use autopilot::vehicle::Vehicle;
     let (ac, model) = model();
-    let mut ctrl = Controller::new(kind, settings, &model, &ac).expect("controller");
-    run_with(&mut ctrl, &ac, sc, settle_from)
-}
-
-pub fn run_with(ctrl: &mut Controller, ac: &Aircraft, sc: &Scenario, settle_from: f64) -> RunResult {
     let limits = autopilot::control::Limits::default().to_si();
-    let trim0 = sim::trim(ac, 40.0, 5000.0, 0.0, 0.0).unwrap();
-    let start = trim0.state.lon() + sc.initial_offset;
-    let specs: Vec<DisturbanceSpec> = sc
+    let disturbances: Vec<DisturbanceSpec> = sc
         .disturbance
         .map(|(f, m, t0, t1)| {
             vec![DisturbanceSpec::Periodic {
@@ -99,56 +97,21 @@ pub fn run_with(ctrl: &mut Controller, ac: &Aircraft, sc: &Scenario, settle_from
             }]
         })
         .unwrap_or_default();
-    // The world step every driver flies, started off trim by the scenario's offset.
-    let mut world = World::at_trim(ac.clone(), &trim0, DT, &specs, 0).unwrap();
-    world.put_at(trim0.state.with_lon(&start), sim::Actuators { controls: trim0.controls, xi: 0.0, bank_command: 0.0 });
-    let ticks = (ctrl.sample_time_s() / DT).round() as usize;
+    let mut setup = vehicle::VehicleSetup::paper(ac.clone());
+    setup.step_s = DT;
+    setup.disturbances = disturbances;
+    setup.timetable.morph = sc.morph.map(|(t0, t1)| vec![MorphRamp { start_s: t0, end_s: t1, xi: 1.0 }]).unwrap_or_default();
+    setup.pilot = vehicle::PilotSetup::Bare { kind, settings: Box::new(settings.clone()), lpv: Box::new(model) };
+    setup.on_leaving_validity = vehicle::OnLeavingValidity::End;
+    let mut v = vehicle::SimVehicle::new(setup).expect("the vehicle builds");
+    let trim0 = *v.reference();
+    v.put_at(trim0.state.with_lon(&(trim0.state.lon() + sc.initial_offset)));
     let n = (sc.duration_s / DT).round() as usize;
     let mut res = RunResult { min_state: [f64::INFINITY; 5], max_state: [f64::NEG_INFINITY; 5], ..Default::default() };
-    let mut cmd = ActuatorCommand { elevator: trim0.controls.elevator, throttle: trim0.controls.throttle, xi: 0.0, bank: 0.0 };
-    let (rate, xi_target) = match sc.morph {
-        Some((t0, t1)) => (1.0 / (t1 - t0), 1.0),
-        None => (0.0, 0.0),
-    };
     for k in 0..n {
         let t = k as f64 * DT;
-        let xi_cmd_now = match sc.morph {
-            Some((t0, t1)) => ((t - t0) / (t1 - t0)).clamp(0.0, 1.0),
-            None => 0.0,
-        };
-        let xi = world.plant().xi();
-        let tr = sim::trim(ac, 40.0, 5000.0, xi, 0.0).unwrap();
-        let x_ref = tr.state.lon();
-        let x = world.plant().state().lon();
-        if k % ticks == 0 {
-            let morphing = sc.morph.map(|(t0, _)| t >= t0).unwrap_or(false);
-            let ctx = ControlContext {
-                time_s: t,
-                state: x,
-                xi,
-                xi_command: if morphing { xi_target } else { xi },
-                xi_rate_max_per_s: if morphing { rate } else { 0.0 },
-                reference: Reference { state: x_ref, input: tr.controls.to_vector() },
-            };
-            let out = ctrl.step(&ctx);
-            res.steps += 1;
-            if !(out.elevator.is_finite() && out.throttle.is_finite()) {
-                res.non_finite_outputs += 1;
-            }
-            if out.elevator < limits.u_min[0] - 1e-12
-                || out.elevator > limits.u_max[0] + 1e-12
-                || out.throttle < limits.u_min[1] - 1e-12
-                || out.throttle > limits.u_max[1] + 1e-12
-            {
-                res.input_violations += 1;
-            }
-            if matches!(out.status, SolveStatus::Fallback(_)) {
-                res.fallback_steps += 1;
-            }
-            cmd.elevator = out.elevator;
-            cmd.throttle = out.throttle;
-        }
-        cmd.xi = xi_cmd_now;
+        let x = v.world().truth().lon();
+        let x_ref = v.reference().state.lon();
         for j in 0..5 {
             let d = (x[j] - x_ref[j]).abs();
             res.max_dev[j] = res.max_dev[j].max(d);
@@ -162,14 +125,33 @@ pub fn run_with(ctrl: &mut Controller, ac: &Aircraft, sc: &Scenario, settle_from
         if dx[0].abs() > 0.1 || dx[4].abs() > 0.2 || dx[1].abs() > 0.1f64.to_radians() {
             res.last_unsettled_s = t;
         }
-        if let Err(e) = world.step(&cmd) {
+        v.step();
+        if let Some(e) = v.ended() {
             res.error = Some(e.to_string());
-            res.stats = ctrl.stats();
+            res.stats = v.controller_stats();
             return res;
+        }
+        let step = v.last_step();
+        if step.ran_controller {
+            let out = step.command;
+            res.steps += 1;
+            if !(out.elevator.is_finite() && out.throttle.is_finite()) {
+                res.non_finite_outputs += 1;
+            }
+            if out.elevator < limits.u_min[0] - 1e-12
+                || out.elevator > limits.u_max[0] + 1e-12
+                || out.throttle < limits.u_min[1] - 1e-12
+                || out.throttle > limits.u_max[1] + 1e-12
+            {
+                res.input_violations += 1;
+            }
+            if matches!(step.status, SolveStatus::Fallback(_)) {
+                res.fallback_steps += 1;
+            }
         }
     }
     res.completed = true;
-    res.stats = ctrl.stats();
+    res.stats = v.controller_stats();
     res
 }
 
