@@ -12,6 +12,7 @@
 //! - [`vehicle`]: the vehicle, world (plant, actuators, sensors, disturbances, wind)
 //!   and autopilot stepped together: what `serve`, `fly` and the tests all fly.
 //! - [`sim_params`]: the simulation's SIM_ parameters, which the vehicle owns.
+//! - [`stored_params`]: ArduPlane's hardware parameters, stored with no effect.
 //! - [`pacing`]: the vehicle thread's driver behind the bridge (paced or lockstep).
 //! - [`faults`]: the fault parameters (and scenario faults) to what each layer applies.
 //! - [`deadline`]: the deadline monitor: control-step wall time against its budget.
@@ -31,6 +32,7 @@ pub mod pacing;
 pub mod plots;
 pub mod record;
 pub mod sim_params;
+pub mod stored_params;
 pub mod summary;
 pub mod sweep;
 pub mod vehicle;

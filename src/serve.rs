@@ -323,8 +323,17 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         Some(path) => format!("{}: building the vehicle", path.display()),
         None => "building the vehicle".to_owned(),
     })?;
+    // SYSID_THISMAV reads the id served; a --params file's applies, as ArduPlane's at
+    // boot, unless --sysid says otherwise.
+    let sysid_param = autopilot::vehicle::names::SYSID_THISMAV;
+    vehicle.set_param_by_name(sysid_param, f64::from(config.system_id))?;
     if let Some(path) = &args.params {
         load_params(&mut vehicle, path, args.params_strict)?;
+        match (args.sysid, vehicle.params().get(sysid_param)) {
+            (None, Some(from_file)) => config.system_id = from_file as u8,
+            (Some(sysid), _) => vehicle.set_param_by_name(sysid_param, f64::from(sysid))?,
+            (None, None) => {}
+        }
     }
     // Start-up writes are decided before the first step; from here on builds run
     // off the paced control step.

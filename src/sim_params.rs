@@ -53,13 +53,15 @@ pub fn table() -> ParamTable {
 }
 
 /// The vehicle's whole table: the autopilot's parameters (same indices as in the
-/// autopilot's own table) followed by the SIM_ ones.
+/// autopilot's own table) followed by the SIM_ ones and ArduPlane's stored ones
+/// ([`crate::stored_params`]), which come last so the lookups of the loop stay short.
 pub fn vehicle_table(autopilot: &ParamTable) -> ParamTable {
     let mut d: Vec<ParamDescriptor> = autopilot.iter().map(|(d, _)| d.clone()).collect();
     d.extend(descriptors());
+    d.extend(crate::stored_params::descriptors());
     let mut table = match ParamTable::new(d) {
         Ok(t) => t,
-        Err(e) => unreachable!("autopilot and SIM_ parameter lists overlap: {e}"),
+        Err(e) => unreachable!("autopilot, SIM_ and stored parameter lists overlap: {e}"),
     };
     for (i, (_, v)) in autopilot.iter().enumerate() {
         let _ = table.set(i, v);
@@ -68,11 +70,16 @@ pub fn vehicle_table(autopilot: &ParamTable) -> ParamTable {
 }
 
 /// The vehicle's parameter table as Markdown (`morphsim params --markdown`):
-/// the autopilot's parameters, then the SIM_ ones, each with its type, default,
-/// range, unit, description and ArduPilot counterpart. `docs/commands-and-parameters.md` embeds it,
+/// the autopilot's parameters, then the SIM_ ones, then ArduPlane's stored ones, each
+/// with its type, default, range, unit, description and ArduPilot counterpart (which
+/// says whether writing it changes anything). `docs/commands-and-parameters.md` embeds it,
 /// and `tests/docs.rs` checks the two agree.
 pub fn markdown_table() -> String {
     fn num(x: f64) -> String {
+        // A stored REAL32's range is the type's.
+        if x.abs() >= 1e12 {
+            return format!("{x:e}");
+        }
         let s = format!("{x:.6}");
         let s = s.trim_end_matches('0').trim_end_matches('.');
         if s == "-0" {
@@ -84,11 +91,8 @@ pub fn markdown_table() -> String {
     let mut out = String::from(
         "| name | type | default | min | max | unit | meaning | ArduPilot |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n",
     );
-    for d in autopilot::vehicle::default_params().into_iter().chain(descriptors()) {
-        let kind = match d.kind {
-            ParamKind::Float => "float",
-            ParamKind::Int => "int",
-        };
+    for d in autopilot::vehicle::default_params().into_iter().chain(descriptors()).chain(crate::stored_params::descriptors()) {
+        let kind = d.kind.label();
         out.push_str(&format!(
             "| `{}` | {kind} | {} | {} | {} | {} | {} | {} |\n",
             d.name,
@@ -158,7 +162,7 @@ mod tests {
         let ap = ParamTable::with_defaults();
         assert!(ap.iter().all(|(d, _)| !is_sim_param(d.name)), "the autopilot owns no SIM_ parameter");
         let v = vehicle_table(&ap);
-        assert_eq!(v.len(), ap.len() + sim.len());
+        assert_eq!(v.len(), ap.len() + sim.len() + crate::stored_params::descriptors().len());
         for (i, (d, value)) in ap.iter().enumerate() {
             assert_eq!((v.descriptor(i).map(|e| e.name), v.value(i)), (Some(d.name), Some(value)));
         }

@@ -269,7 +269,7 @@ impl SimVehicle {
             .set_by_name(names::BATT_CAPACITY, setup.aircraft.propulsion.capacity_mah.round())
             .map_err(|e| VehicleError::Param(format!("{}: aircraft file's capacity: {e}", names::BATT_CAPACITY)))?;
         for (name, value) in &setup.params {
-            let table = if sim_params::is_sim_param(name) { &mut params } else { &mut autopilot_params };
+            let table = if autopilot_params.index_of(name).is_some() { &mut autopilot_params } else { &mut params };
             table.set_by_name(name, *value).map_err(|e| VehicleError::Param(format!("{name} = {value}: {e}")))?;
         }
         let mut autopilot = Autopilot::new(setup.aircraft.clone(), autopilot_params, &trim)?;
@@ -494,6 +494,8 @@ impl SimVehicle {
             self.apply_faults();
         } else if name == names::BATT_CAPACITY {
             self.world.set_battery_capacity_mah(value);
+        } else if crate::stored_params::is_stored(name) {
+            // Stored only (SYSID_THISMAV applies at the next start).
         } else if let Err(e) = self.apply_sim_params() {
             let _ = self.params.set(index, old);
             return CommandOutcome::denied(format!("{name}: {e}"));

@@ -643,13 +643,46 @@ static NO_MISSION: Mission = Mission { items: Vec::new() };
 pub const PARAM_NAME_MAX: usize = 16;
 
 /// Whether a parameter holds a real number or an integer (an enum index, a count, a
-/// channel). Integers travel as floats (ArduPilot's C-cast encoding) but must be whole.
+/// channel), and of which width: ArduPilot's type, which PARAM_VALUE carries.
+/// Integers travel as floats (ArduPilot's C-cast encoding) but must be whole.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ParamKind {
-    /// Any finite value in range.
+    /// Any finite value in range (REAL32).
     Float,
-    /// A whole number in range.
+    /// A whole number in range (INT32).
     Int,
+    /// A whole number in range (INT8).
+    Int8,
+    /// A whole number in range (INT16).
+    Int16,
+}
+
+impl ParamKind {
+    /// Whether values must be whole.
+    pub fn is_integer(self) -> bool {
+        self != ParamKind::Float
+    }
+
+    /// The parameter table's "type" column.
+    pub fn label(self) -> &'static str {
+        match self {
+            ParamKind::Float => "float",
+            ParamKind::Int => "int32",
+            ParamKind::Int8 => "int8",
+            ParamKind::Int16 => "int16",
+        }
+    }
+
+    /// The range the type itself holds (what ArduPilot accepts for a parameter
+    /// it only stores).
+    pub fn type_range(self) -> (f64, f64) {
+        match self {
+            ParamKind::Float => (-f64::from(f32::MAX), f64::from(f32::MAX)),
+            ParamKind::Int => (f64::from(i32::MIN), f64::from(i32::MAX)),
+            ParamKind::Int8 => (f64::from(i8::MIN), f64::from(i8::MAX)),
+            ParamKind::Int16 => (f64::from(i16::MIN), f64::from(i16::MAX)),
+        }
+    }
 }
 
 /// One parameter: its name, range, default and documentation.
@@ -685,6 +718,10 @@ pub enum Counterpart {
     ArduPlane,
     /// ArduPlane 4.5's name and unit; the meaning differs as the description says.
     ArduPlaneDiffers,
+    /// ArduPlane's name, type and SITL default for hardware morphsim does not have
+    /// (serial ports, sensors' calibration, the board): stored and read back, with
+    /// no effect, as ArduPlane stores whatever a PARAM_SET of its type holds.
+    ArduPlaneStored,
     /// ArduPilot SITL's simulation parameter: name, unit and meaning.
     Sitl,
     /// ArduPilot SITL's name; the meaning differs as the description says.
@@ -698,6 +735,7 @@ impl Counterpart {
             Counterpart::MorphsimOnly => "morphsim only",
             Counterpart::ArduPlane => "ArduPlane 4.5",
             Counterpart::ArduPlaneDiffers => "ArduPlane 4.5, meaning differs",
+            Counterpart::ArduPlaneStored => "ArduPlane 4.5, stored, no effect",
             Counterpart::Sitl => "ArduPilot SITL",
             Counterpart::SitlDiffers => "ArduPilot SITL, meaning differs",
         }
@@ -713,7 +751,7 @@ impl ParamDescriptor {
         if value < self.min || value > self.max {
             return Err(ParamError::OutOfRange { name: self.name, value, min: self.min, max: self.max });
         }
-        if self.kind == ParamKind::Int && value.fract() != 0.0 {
+        if self.kind.is_integer() && value.fract() != 0.0 {
             return Err(ParamError::NotInteger { name: self.name, value });
         }
         Ok(())
@@ -921,6 +959,11 @@ pub mod names {
     /// FBWA's pitch limits, deg (ArduPlane's names).
     pub const PTCH_LIM_MAX_DEG: &str = "PTCH_LIM_MAX_DEG";
     pub const PTCH_LIM_MIN_DEG: &str = "PTCH_LIM_MIN_DEG";
+    /// Throttle limits of every mode but MANUAL, % (ArduPlane's).
+    pub const THR_MIN: &str = "THR_MIN";
+    pub const THR_MAX: &str = "THR_MAX";
+    /// The vehicle's MAVLink system id (ArduPlane 4.5's name; it applies at the next start).
+    pub const SYSID_THISMAV: &str = "SYSID_THISMAV";
     /// How long an RC override stays in force after it was last sent, s of
     /// simulated time (0: overrides off, -1: no timeout), as ArduPilot.
     pub const RC_OVERRIDE_TIME: &str = "RC_OVERRIDE_TIME";
@@ -1031,7 +1074,7 @@ pub mod names {
 pub fn default_params() -> Vec<ParamDescriptor> {
     use crate::setpoint::ALTITUDE_ENVELOPE_M;
     use Counterpart::{ArduPlane, ArduPlaneDiffers, MorphsimOnly};
-    use ParamKind::{Float, Int};
+    use ParamKind::{Float, Int, Int16, Int8};
     let p = |name, kind, default, min, max, unit, description, counterpart| ParamDescriptor {
         name,
         kind,
@@ -1061,14 +1104,17 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         // Setpoint limits and rates.
         p(names::ALT_MIN, Float, ALTITUDE_ENVELOPE_M[0], 0.0, 10000.0, "m", "Lowest altitude setpoint AMSL", MorphsimOnly),
         p(names::ALT_MAX, Float, ALTITUDE_ENVELOPE_M[1], 0.0, 10000.0, "m", "Highest altitude setpoint AMSL", MorphsimOnly),
-        p(names::AIRSPEED_MIN, Float, 25.0, 10.0, 80.0, "m/s", "Lowest airspeed demanded in the automatic modes", ArduPlane),
-        p(names::AIRSPEED_MAX, Float, 60.0, 10.0, 80.0, "m/s", "Highest airspeed demanded in the automatic modes", ArduPlane),
+        p(names::AIRSPEED_MIN, Int16, 25.0, 10.0, 80.0, "m/s", "Lowest airspeed demanded in the automatic modes", ArduPlane),
+        p(names::AIRSPEED_MAX, Int16, 60.0, 10.0, 80.0, "m/s", "Highest airspeed demanded in the automatic modes", ArduPlane),
         p(names::AIRSPEED_CRUISE, Float, 40.0, 10.0, 80.0, "m/s", "Cruise airspeed: RTL's, the end of a takeoff's, a DO_CHANGE_SPEED of -2's; the other modes keep the target they have (ArduPlane's automatic modes all fly it)", ArduPlaneDiffers),
         p("STALL_MARGIN", Float, 1.02, 1.0, 2.0, "", "Airspeed targets at least this times stall", MorphsimOnly),
-        p(names::STALL_PREVENTION, Int, 1.0, 0.0, 1.0, "", "Stall protections: underspeed descent, engine-out glide, alpha limiter (0: off); ArduPlane's limits the bank at low airspeed", ArduPlaneDiffers),
+        p(names::STALL_PREVENTION, Int8, 1.0, 0.0, 1.0, "", "Stall protections: underspeed descent, engine-out glide, alpha limiter (0: off); ArduPlane's limits the bank at low airspeed", ArduPlaneDiffers),
         p(names::TECS_CLMB_MAX, Float, 2.5, 0.1, 20.0, "m/s", "Highest climb rate demanded (the altitude reference's rate limit)", ArduPlane),
         p(names::TECS_SINK_MAX, Float, 2.5, 0.1, 20.0, "m/s", "Highest descent rate demanded (the altitude reference's rate limit)", ArduPlane),
         p("ARSPD_RATE_MAX", Float, 0.3, 0.05, 5.0, "m/s/s", "Reference airspeed rate limit", MorphsimOnly),
+        // Throttle: the controllers' input box, the takeoff's and FBWA's (MANUAL passes the stick through, as ArduPlane's).
+        p(names::THR_MIN, Int8, 0.0, 0.0, 100.0, "%", "Lowest throttle in every mode but MANUAL (ArduPlane's negative values, reverse thrust, are not modelled)", ArduPlane),
+        p(names::THR_MAX, Int8, 100.0, 0.0, 100.0, "%", "Highest throttle in every mode but MANUAL (also caps TKOFF_THR_MAX; its 0 is THR_MAX)", ArduPlane),
         // Lateral guidance and missions.
         p(names::ROLL_LIMIT_DEG, Float, 45.0, 5.0, 75.0, "deg", "Bank limit of the lateral guidance and FBWA (also capped by the stall margin)", ArduPlane),
         // Manual flying.
@@ -1077,41 +1123,41 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::RC_OVERRIDE_TIME, Float, 3.0, -1.0, 120.0, "s", "RC override lifetime after the last one (0: overrides off, -1: no timeout)", ArduPlane),
         p(names::NAVL1_PERIOD, Float, 20.0, 1.0, 60.0, "s", "L1 guidance period", ArduPlane),
         p(names::NAVL1_DAMPING, Float, 0.75, 0.6, 1.0, "", "L1 guidance damping ratio", ArduPlane),
-        p(names::WP_RADIUS, Float, 90.0, 1.0, 10000.0, "m", "Waypoint acceptance radius when an item gives 0", ArduPlane),
-        p(names::WP_LOITER_RAD, Float, 400.0, -RADIUS_MAX_M, RADIUS_MAX_M, "m", "Loiter radius when an item gives 0, and in LOITER, GUIDED and RTL; negative counter-clockwise", ArduPlane),
+        p(names::WP_RADIUS, Int16, 90.0, 1.0, 10000.0, "m", "Waypoint acceptance radius when an item gives 0", ArduPlane),
+        p(names::WP_LOITER_RAD, Int16, 400.0, -RADIUS_MAX_M, RADIUS_MAX_M, "m", "Loiter radius when an item gives 0, and in LOITER, GUIDED and RTL; negative counter-clockwise", ArduPlane),
         p(names::RTL_ALTITUDE, Float, 100.0, -1.0, 10000.0, "m", "RTL's altitude above home, climbed or descended to (-1: the altitude flown)", ArduPlane),
-        p(names::RTL_RADIUS, Float, 0.0, -RADIUS_MAX_M, RADIUS_MAX_M, "m", "RTL's loiter radius around home (0: WP_LOITER_RAD); negative counter-clockwise", ArduPlane),
+        p(names::RTL_RADIUS, Int16, 0.0, -RADIUS_MAX_M, RADIUS_MAX_M, "m", "RTL's loiter radius around home (0: WP_LOITER_RAD); negative counter-clockwise", ArduPlane),
         // Takeoff.
-        p(names::TKOFF_ALT, Float, 50.0, 5.0, 3000.0, "m", "TAKEOFF mode's altitude above home", ArduPlane),
-        p(names::TKOFF_DIST, Float, 200.0, 0.0, 30000.0, "m", "TAKEOFF mode circles this far ahead of the takeoff point on its heading", ArduPlane),
-        p(names::TKOFF_THR_MAX, Float, 100.0, 0.0, 100.0, "%", "Throttle of the takeoff roll and climb-out (0: full throttle, as ArduPlane's 0 is THR_MAX)", ArduPlane),
+        p(names::TKOFF_ALT, Int16, 50.0, 5.0, 3000.0, "m", "TAKEOFF mode's altitude above home", ArduPlane),
+        p(names::TKOFF_DIST, Int16, 200.0, 0.0, 30000.0, "m", "TAKEOFF mode circles this far ahead of the takeoff point on its heading", ArduPlane),
+        p(names::TKOFF_THR_MAX, Int8, 100.0, 0.0, 100.0, "%", "Throttle of the takeoff roll and climb-out (0: THR_MAX)", ArduPlane),
         p(names::TKOFF_ROTATE_SPD, Float, 0.0, 0.0, 80.0, "m/s", "Rotation airspeed (0: 1.1 x the 1 g stall speed at the current xi; ArduPlane's 0 rotates at once)", ArduPlaneDiffers),
-        p(names::TKOFF_LVL_PITCH, Float, 12.0, 3.0, 20.0, "deg", "Climb-out pitch up to TKOFF_ALT (ArduPlane's is up to TKOFF_LVL_ALT)", ArduPlaneDiffers),
+        p(names::TKOFF_LVL_PITCH, Int8, 12.0, 3.0, 20.0, "deg", "Climb-out pitch up to TKOFF_ALT (ArduPlane's is up to TKOFF_LVL_ALT)", ArduPlaneDiffers),
         // Landing.
         p(names::LAND_FLARE_ALT, Float, 3.0, 0.0, 30.0, "m", "Flare at this height above the touchdown point", ArduPlane),
         p(names::LAND_FLARE_SEC, Float, 2.0, 0.0, 10.0, "s", "Flare this long before touchdown at the sink rate (0: on LAND_FLARE_ALT only)", ArduPlane),
         p(names::LAND_PITCH_DEG, Float, 0.0, -20.0, 20.0, "deg", "Lowest pitch in the flare", ArduPlane),
-        p(names::LAND_DISARMDELAY, Int, 20.0, 0.0, 127.0, "s", "Disarm this long after touchdown (0: stay armed)", ArduPlane),
+        p(names::LAND_DISARMDELAY, Int8, 20.0, 0.0, 127.0, "s", "Disarm this long after touchdown (0: stay armed)", ArduPlane),
         p(names::TECS_LAND_SINK, Float, 0.25, 0.0, 2.0, "m/s", "Sink rate the flare ends on", ArduPlane),
         // Morphing.
         p(names::MORPH_XI, Float, 0.0, 0.0, 1.0, "", "Morphing-ratio command xi", MorphsimOnly),
         p(names::MORPH_RATE, Float, 1.0 / 30.0, 0.001, 1.0, "1/s", "Morph actuator rate limit", MorphsimOnly),
         p(names::MORPH_SERVO_CH, Int, 9.0, 1.0, 16.0, "", "DO_SET_SERVO channel of the morph actuator", MorphsimOnly),
         // Failsafes (ArduPlane's GCS failsafe is a long failsafe: FS_LONG_TIMEOUT, FS_LONG_ACTN).
-        p(names::FS_GCS_ENABL, Int, 0.0, 0.0, 1.0, "", "GCS failsafe: 0 off, 1 on when the GCS heartbeat stops (ArduPlane's 2 RSSI and 3 AUTO-only are not modelled)", ArduPlane),
-        p(names::FS_LONG_ACTN, Int, 0.0, 0.0, 1.0, "", "Long failsafe action: 0 continue (every morphsim mode is an automatic one), 1 RTL (ArduPlane's 2 glide and 3 parachute are not modelled)", ArduPlane),
+        p(names::FS_GCS_ENABL, Int8, 0.0, 0.0, 1.0, "", "GCS failsafe: 0 off, 1 on when the GCS heartbeat stops (ArduPlane's 2 RSSI and 3 AUTO-only are not modelled)", ArduPlane),
+        p(names::FS_LONG_ACTN, Int8, 0.0, 0.0, 1.0, "", "Long failsafe action: 0 continue (every morphsim mode is an automatic one), 1 RTL (ArduPlane's 2 glide and 3 parachute are not modelled)", ArduPlane),
         p(names::FS_LONG_TIMEOUT, Float, 5.0, 1.0, 300.0, "s", "GCS heartbeat silence before the long failsafe", ArduPlane),
-        p(names::SYSID_MYGCS, Int, 0.0, 0.0, 255.0, "", "GCS whose heartbeats count for the failsafe (0: any; ArduPlane's default is 255 and has no 0)", ArduPlaneDiffers),
+        p(names::SYSID_MYGCS, Int16, 0.0, 0.0, 255.0, "", "GCS whose heartbeats count for the failsafe (0: any; ArduPlane's default is 255 and has no 0)", ArduPlaneDiffers),
         // Geofence and rally points.
-        p(names::FENCE_ENABLE, Int, 0.0, 0.0, 1.0, "", "Geofence on (1) or off (0); DO_FENCE_ENABLE switches it without writing this", ArduPlane),
-        p(names::FENCE_TYPE, Int, 4.0, 0.0, 15.0, "", "Fence types, bits: 1 max altitude, 2 circle round home, 4 uploaded polygons and circles, 8 min altitude", ArduPlane),
-        p(names::FENCE_ACTION, Int, 1.0, 0.0, 6.0, "", "On a breach: 0 report only, 1 RTL, 6 GUIDED to the fence return point (ArduPlane's other actions are refused)", ArduPlane),
+        p(names::FENCE_ENABLE, Int8, 0.0, 0.0, 1.0, "", "Geofence on (1) or off (0); DO_FENCE_ENABLE switches it without writing this", ArduPlane),
+        p(names::FENCE_TYPE, Int8, 4.0, 0.0, 15.0, "", "Fence types, bits: 1 max altitude, 2 circle round home, 4 uploaded polygons and circles, 8 min altitude", ArduPlane),
+        p(names::FENCE_ACTION, Int8, 1.0, 0.0, 6.0, "", "On a breach: 0 report only, 1 RTL, 6 GUIDED to the fence return point (ArduPlane's other actions are refused)", ArduPlane),
         p(names::FENCE_ALT_MAX, Float, 100.0, 10.0, 10000.0, "m", "Maximum-altitude fence, above home", ArduPlane),
         p(names::FENCE_ALT_MIN, Float, -10.0, -100.0, 10000.0, "m", "Minimum-altitude fence, above home (arms itself FENCE_MARGIN above it)", ArduPlane),
         p(names::FENCE_RADIUS, Float, 300.0, 30.0, 10000.0, "m", "Radius of the circle fence around home", ArduPlane),
         p(names::FENCE_MARGIN, Float, 2.0, 1.0, 10.0, "m", "Height above FENCE_ALT_MIN at which the floor arms itself", ArduPlane),
         p(names::RALLY_LIMIT_KM, Float, 5.0, 0.0, 1000.0, "km", "RTL goes home when every rally point is farther than this (0: no limit)", ArduPlane),
-        p(names::RALLY_INCL_HOME, Int, 0.0, 0.0, 1.0, "", "Home counts as a rally point for RTL (1)", ArduPlane),
+        p(names::RALLY_INCL_HOME, Int8, 0.0, 0.0, 1.0, "", "Home counts as a rally point for RTL (1)", ArduPlane),
     ]
 }
 

@@ -60,3 +60,50 @@ def test_dronekit_wait_ready_is_armable_version_and_simple_goto(start_server):
         assert arrived_s is not None and arrived_s <= 240.0, f"closest {closest:.0f} m, arrived {arrived_s}"
     finally:
         vehicle.close()
+
+
+def test_dronekit_vehicle_state_example(start_server):
+    """What dronekit's own `examples/vehicle_state/vehicle_state.py` does, step by step:
+    the attributes, home, GUIDED, is_armable, observers, and ArduPlane's parameters it
+    reads and writes (THR_MIN; THR_MID is Copter's, which ArduPlane lacks too)."""
+    from dronekit import VehicleMode, connect
+
+    server = start_server("--speedup", "5")
+    vehicle = connect(f"udpin:127.0.0.1:{server.out_port}", wait_ready=True, timeout=60, heartbeat_timeout=30)
+    try:
+        vehicle.wait_ready("autopilot_version", timeout=20)
+        assert vehicle.version.major == 4
+        for attribute in ("attitude", "velocity", "gps_0", "battery", "ekf_ok", "heading", "system_status", "groundspeed"):
+            assert getattr(vehicle, attribute) is not None, attribute
+        deadline = time.time() + 20
+        while not vehicle.home_location:
+            assert time.time() < deadline, "no home location"
+            cmds = vehicle.commands
+            cmds.download()
+            cmds.wait_ready()
+        vehicle.mode = VehicleMode("GUIDED")
+        deadline = time.time() + 10
+        while vehicle.mode.name != "GUIDED":
+            assert time.time() < deadline, vehicle.mode
+            time.sleep(0.2)
+        while not vehicle.is_armable:
+            assert time.time() < deadline, "never armable"
+            time.sleep(0.2)
+        # The parameters the example reads, writes and observes.
+        assert vehicle.parameters["THR_MIN"] == 0
+        vehicle.parameters["THR_MIN"] = 10
+        assert vehicle.parameters["THR_MIN"] == 10
+        listing = dict(vehicle.parameters.items())
+        for name in ("THR_MAX", "SYSID_THISMAV", "PTCH_LIM_MAX_DEG", "SERIAL0_BAUD", "LOG_BITMASK"):
+            assert name in listing, name
+        assert listing["SYSID_THISMAV"] == 1
+        seen = []
+        vehicle.parameters.add_attribute_listener("THR_MIN", lambda _p, name, value: seen.append((name, value)))
+        vehicle.parameters["THR_MIN"] = 20
+        deadline = time.time() + 5
+        while ("THR_MIN", 20) not in seen:
+            assert time.time() < deadline, seen
+            time.sleep(0.1)
+        assert "THR_MID" not in listing
+    finally:
+        vehicle.close()

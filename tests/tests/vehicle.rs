@@ -350,3 +350,46 @@ fn over_the_pole_the_position_stays_on_the_globe_and_agrees_with_the_csv() {
     assert!(top > 89.9999, "passed close to the pole: {top}");
     assert!((last.1 + 160.0).abs() < 0.5 && last.0 < 89.998, "down the far side's meridian: {last:?}");
 }
+
+#[test]
+fn thr_min_and_thr_max_bound_the_throttle_as_on_arduplane() {
+    let mut v = vehicle();
+    fly(&mut v, 5.0);
+    let cruise = v.telemetry().throttle;
+    // A climb wants more than the cruise throttle; THR_MAX 5 % above cruise caps it.
+    let max_pct = (cruise * 100.0).round() + 5.0;
+    assert_eq!(
+        v.command(VehicleCommand::SetParam { index: param(&v, names::THR_MAX), value: max_pct }),
+        CommandOutcome::Accepted
+    );
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Guided)), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetAltitudeAmsl { altitude_m: 5100.0 }), CommandOutcome::Accepted);
+    let mut highest: f64 = 0.0;
+    for _ in 0..(30.0 / STEP_S) as usize {
+        v.step();
+        highest = highest.max(v.telemetry().throttle);
+    }
+    assert!(
+        highest <= max_pct / 100.0 + 1e-9 && highest > max_pct / 100.0 - 0.01,
+        "throttle peaked at {highest}, THR_MAX {max_pct} %"
+    );
+    // A descent wants less; THR_MIN 5 % below cruise holds it up.
+    let min_pct = (cruise * 100.0).round() - 5.0;
+    assert_eq!(v.command(VehicleCommand::SetParam { index: param(&v, names::THR_MAX), value: 100.0 }), CommandOutcome::Accepted);
+    assert_eq!(
+        v.command(VehicleCommand::SetParam { index: param(&v, names::THR_MIN), value: min_pct }),
+        CommandOutcome::Accepted
+    );
+    assert_eq!(v.command(VehicleCommand::SetAltitudeAmsl { altitude_m: 4900.0 }), CommandOutcome::Accepted);
+    let mut lowest: f64 = 1.0;
+    for _ in 0..(40.0 / STEP_S) as usize {
+        v.step();
+        lowest = lowest.min(v.telemetry().throttle);
+    }
+    assert!(
+        lowest >= min_pct / 100.0 - 1e-9 && lowest < min_pct / 100.0 + 0.01,
+        "throttle fell to {lowest}, THR_MIN {min_pct} %"
+    );
+    let crossed = v.command(VehicleCommand::SetParam { index: param(&v, names::THR_MAX), value: min_pct });
+    assert_eq!(crossed.reason(), Some(format!("THR_MAX refused: THR_MIN {min_pct}% must be below THR_MAX {min_pct}%").as_str()));
+}

@@ -221,6 +221,8 @@ impl Autopilot {
             || name == names::ALT_MIN
             || name == names::ALT_MAX
             || name == names::AIRSPEED_MAX
+            || name == names::THR_MIN
+            || name == names::THR_MAX
         {
             let settings = match controller_settings(&trial) {
                 Ok(s) => s,

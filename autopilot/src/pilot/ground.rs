@@ -71,6 +71,24 @@ impl Autopilot {
         CommandOutcome::Accepted
     }
 
+    /// `THR_MIN` and `THR_MAX`, fractions: the throttle box of every mode but MANUAL.
+    pub(super) fn throttle_limits(&self) -> (f64, f64) {
+        let pct = |name, default| self.params.get(name).unwrap_or(default) / 100.0;
+        (pct(names::THR_MIN, 0.0), pct(names::THR_MAX, 100.0))
+    }
+
+    /// The takeoff's throttle, a fraction: `TKOFF_THR_MAX` (0: `THR_MAX`), at most
+    /// `THR_MAX`, as ArduPlane's.
+    fn takeoff_throttle(&self) -> f64 {
+        let (_, max) = self.throttle_limits();
+        let takeoff = self.params.get(names::TKOFF_THR_MAX).unwrap_or(0.0) / 100.0;
+        if takeoff > 0.0 {
+            takeoff.min(max)
+        } else {
+            max
+        }
+    }
+
     /// Enters TAKEOFF to `altitude_amsl_m` (None: `TKOFF_ALT` above home).
     pub(super) fn enter_takeoff(&mut self, altitude_amsl_m: Option<f64>, obs: &Observation) -> CommandOutcome {
         // As ArduPlane: TAKEOFF mode circles TKOFF_DIST ahead of where it started.
@@ -111,10 +129,7 @@ impl Autopilot {
         }
         let pitch_deg = pitch_deg.min(pitch_max_deg);
         let plan = TakeoffPlan {
-            // 0: THR_MAX on ArduPlane, full throttle here (morphsim has no THR_MAX).
-            throttle: Some(self.params.get(names::TKOFF_THR_MAX).unwrap_or(0.0))
-                .filter(|pct| *pct > 0.0)
-                .map_or(1.0, |pct| pct / 100.0),
+            throttle: self.takeoff_throttle(),
             rotate_speed_mps: self.params.get(names::TKOFF_ROTATE_SPD).unwrap_or(0.0),
             climb_pitch_rad: pitch_deg.to_radians(),
             target_altitude_amsl_m: target,

@@ -10,7 +10,8 @@
 //! FBWA       phi_cmd = s_roll phi_lim,  theta_cmd = s_pitch PTCH_LIM_MAX_DEG (back)
 //!                                                 or -s_pitch PTCH_LIM_MIN_DEG (forward)
 //!            de = pitch_hold(theta_cmd)
-//! all        throttle = s_throttle
+//! MANUAL     throttle = s_throttle
+//! the others throttle = s_throttle within THR_MIN..THR_MAX
 //! ```
 //! `w_roll` is [`MANUAL_ROLL_RATE_RAD_S`], `tau_level` [`STABILIZE_LEVEL_TIME_S`],
 //! `de_trim` the elevator of the start trim (where a rigger sets `SERVO2_TRIM`),
@@ -144,7 +145,12 @@ impl Autopilot {
         } else {
             elevator
         };
-        self.held.throttle = sticks.throttle;
+        self.held.throttle = if self.mode == FlightMode::Manual {
+            sticks.throttle
+        } else {
+            let (min, max) = self.throttle_limits();
+            sticks.throttle.clamp(min, max)
+        };
         self.held.xi = self.xi_command;
         self.watch_morph(obs, dt);
         self.watch_rc(obs, dt);

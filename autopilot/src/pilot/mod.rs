@@ -187,6 +187,8 @@ pub enum AutopilotError {
     Setpoint(#[from] SetpointError),
     #[error("parameter {0} is missing from the table")]
     MissingParam(&'static str),
+    #[error("THR_MIN {min_pct}% must be below THR_MAX {max_pct}%")]
+    ThrottleLimits { min_pct: f64, max_pct: f64 },
     #[error("controller builder stopped")]
     BuilderStopped,
 }

@@ -39,6 +39,12 @@ pub(super) fn controller_settings(params: &ParamTable) -> Result<ControllerSetti
         param(params, names::ALT_MAX)? + ALTITUDE_LIMIT_MARGIN_M,
     ];
     s.limits.airspeed_mps[1] = s.limits.airspeed_mps[1].max(param(params, names::AIRSPEED_MAX)? + 5.0);
+    // ArduPlane's THR_MIN/THR_MAX bound the throttle of every automatic mode.
+    let (thr_min_pct, thr_max_pct) = (param(params, names::THR_MIN)?, param(params, names::THR_MAX)?);
+    if thr_min_pct >= thr_max_pct {
+        return Err(AutopilotError::ThrottleLimits { min_pct: thr_min_pct, max_pct: thr_max_pct });
+    }
+    s.limits.throttle_pct = [thr_min_pct, thr_max_pct];
     s.validate()?;
     Ok(s)
 }

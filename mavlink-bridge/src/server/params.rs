@@ -17,6 +17,8 @@ impl Server<'_> {
             param_type: match d.kind {
                 ParamKind::Float => MavParamType::MAV_PARAM_TYPE_REAL32,
                 ParamKind::Int => MavParamType::MAV_PARAM_TYPE_INT32,
+                ParamKind::Int8 => MavParamType::MAV_PARAM_TYPE_INT8,
+                ParamKind::Int16 => MavParamType::MAV_PARAM_TYPE_INT16,
             },
         }))
     }
