@@ -17,11 +17,13 @@
 //! - [`faults`]: the fault parameters (and scenario faults) to what each layer applies.
 //! - [`deadline`]: the deadline monitor: control-step wall time against its budget.
 //! - [`logging`]: stderr logging that survives a closed stderr.
+//! - [`dataflash`]: the flight's ArduPilot DataFlash log (`.BIN`), written off the loop.
 //! - [`console`]: the status line `serve` shows on a terminal.
 //! - [`bench`]: `morphsim bench-load`, N ground stations against `morphsim serve`.
 
 pub mod bench;
 pub mod console;
+pub mod dataflash;
 pub mod deadline;
 pub mod faults;
 pub mod flight;

@@ -658,16 +658,20 @@ fn fly_cmd(
     // reason) is not flown; the others are, and the run fails.
     let mut records = Vec::with_capacity(kinds.len());
     let mut not_built = Vec::new();
-    let mut csv = CsvStream::create(out);
+    // The CSV and a DataFlash log per controller (`flight-<controller>.BIN`).
+    let mut sinks = (CsvStream::create(out), morphsim::dataflash::FlightLogSink::new(out));
     for k in &kinds {
-        match setup.fly_into(*k, &mut csv) {
+        match setup.fly_into(*k, &mut sinks) {
             Ok(r) => records.push(r),
             Err(morphsim::flight::FlightError::Controller(e)) => not_built.push(format!("{k}: not flown, cannot be built: {e}")),
             Err(e) => return Err(e.into()),
         }
     }
     anyhow::ensure!(!records.is_empty(), "no controller could be built: {}", not_built.join("; "));
-    let RunOutputs { summary, summary_json: text, files } = write_run(out, &scenario, &records, csv)?;
+    let (csv, logs) = sinks;
+    let logs = logs.finish()?;
+    let RunOutputs { summary, summary_json: text, mut files } = write_run(out, &scenario, &records, csv)?;
+    files.extend(logs.into_iter().map(|l| l.path));
     let passed = summary.passed && not_built.is_empty();
     if json {
         say!("{text}");

@@ -20,6 +20,8 @@ use autopilot::vehicle::{Vehicle, VehicleCommand};
 use mavlink_bridge::link::{CommandRequest, COMMAND_QUEUE};
 use mavlink_bridge::VehicleEnd;
 
+use crate::dataflash::FlightLog;
+
 /// Lowest and highest accepted speed-up.
 pub const SPEEDUP_RANGE: (f64, f64) = (0.1, 100.0);
 
@@ -40,6 +42,18 @@ pub enum Pacing {
 /// Runs `vehicle` until `stop` is set, the bridge goes away, or a lockstep budget is
 /// spent. Meant to be the body of the vehicle thread.
 pub fn run<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, pacing: Pacing, stop: &AtomicBool) {
+    run_logged(vehicle, end, pacing, stop, None);
+}
+
+/// [`run`], writing the flight to a DataFlash log: parameters and mission at the
+/// start and when a command changes them, every text, and the flight after each step.
+pub fn run_logged<V: Vehicle>(
+    vehicle: &mut V,
+    end: &mut VehicleEnd,
+    pacing: Pacing,
+    stop: &AtomicBool,
+    mut log: Option<&mut FlightLog>,
+) {
     let (speedup, budget) = match pacing {
         Pacing::Paced { speedup } => (speedup.clamp(SPEEDUP_RANGE.0, SPEEDUP_RANGE.1), None),
         Pacing::Lockstep { steps } => (SPEEDUP_RANGE.1, Some(steps)),
@@ -50,18 +64,31 @@ pub fn run<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, pacing: Pacing, st
     end.publish(&vehicle.telemetry());
     end.publish_params(vehicle.params());
     end.publish_mission(vehicle.mission());
+    if let Some(log) = log.as_deref_mut() {
+        let t = vehicle.telemetry().time_s;
+        log.params(t, vehicle.params());
+        log.mission(t, vehicle.mission());
+    }
     let mut next = Instant::now();
     let mut steps = 0u64;
     while !stop.load(Ordering::Relaxed) && !end.bridge_gone() && budget.is_none_or(|b| steps < b) {
         // At most a queue's worth: commands that keep coming wait for the next step.
         for _ in 0..COMMAND_QUEUE {
             let Some(request) = end.try_recv() else { break };
-            answer(vehicle, end, request);
+            answer(vehicle, end, request, log.as_deref_mut());
         }
         vehicle.step();
         steps += 1;
+        // The log's snapshot: computed only when there is a log.
+        let logged = log.is_some().then(|| vehicle.telemetry());
         while let Some(notice) = vehicle.poll_notice() {
+            if let (Some(log), Some(t)) = (log.as_deref_mut(), &logged) {
+                log.text(t.time_s, &notice.text);
+            }
             end.notify(notice);
+        }
+        if let (Some(log), Some(t)) = (log.as_deref_mut(), &logged) {
+            log.step(t, mavlink_bridge::identity::custom_mode(t.mode) as u8);
         }
         while let Some(seq) = vehicle.poll_reached() {
             end.item_reached(seq);
@@ -82,7 +109,7 @@ pub fn run<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, pacing: Pacing, st
         }
         next += step_wall;
         while let Some(request) = end.recv_until(next) {
-            answer(vehicle, end, request);
+            answer(vehicle, end, request, log.as_deref_mut());
         }
         let now = Instant::now();
         if now.saturating_duration_since(next) > MAX_LAG {
@@ -95,15 +122,29 @@ pub fn run<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, pacing: Pacing, st
 /// publishing what it changed: parameters, the mission, and telemetry (the mode,
 /// the setpoints, the current item), so that whatever the bridge sends after the
 /// reply already shows the command, though the next step is still to come.
-fn answer<V: Vehicle>(vehicle: &mut V, end: &VehicleEnd, request: CommandRequest) {
+fn answer<V: Vehicle>(vehicle: &mut V, end: &VehicleEnd, request: CommandRequest, log: Option<&mut FlightLog>) {
     let mission_command = matches!(
         request.command,
         VehicleCommand::SetMission(_) | VehicleCommand::ClearMission | VehicleCommand::SetCurrentItem(_)
     );
+    let param = match request.command {
+        VehicleCommand::SetParam { index, .. } => Some(index),
+        _ => None,
+    };
     let outcome = vehicle.command(request.command.clone());
     end.publish_params(vehicle.params());
     if mission_command {
         end.publish_mission(vehicle.mission());
+    }
+    if let Some(log) = log {
+        let t = vehicle.telemetry().time_s;
+        let params = vehicle.params();
+        if let Some((d, value)) = param.and_then(|i| Some((params.descriptor(i)?, params.value(i)?))) {
+            log.param(t, d.name, value);
+        }
+        if mission_command && matches!(request.command, VehicleCommand::SetMission(_) | VehicleCommand::ClearMission) {
+            log.mission(t, vehicle.mission());
+        }
     }
     end.publish(&vehicle.telemetry());
     request.reply(outcome);

@@ -30,6 +30,18 @@ impl SampleSink for () {
     fn sample(&mut self, _: &Sample) {}
 }
 
+/// Both, in turn (the CSV and the DataFlash log).
+impl<A: SampleSink, B: SampleSink> SampleSink for (A, B) {
+    fn begin(&mut self, controller: &str, home: &Home) {
+        self.0.begin(controller, home);
+        self.1.begin(controller, home);
+    }
+    fn sample(&mut self, s: &Sample) {
+        self.0.sample(s);
+        self.1.sample(s);
+    }
+}
+
 impl<T: SampleSink> SampleSink for Option<T> {
     fn begin(&mut self, controller: &str, home: &Home) {
         if let Some(s) = self {

@@ -24,6 +24,7 @@ use mavlink_bridge::signing::SigningKey;
 use mavlink_bridge::{vehicle_link, Bridge, BridgeConfig, BridgeStats, Identity};
 use missions::{HomeLocation, Scenario, Start};
 use morphsim::console::{status_line, StatusInputs};
+use morphsim::dataflash::FlightLog;
 use morphsim::logging::{self, LogFormat, LogOptions};
 use morphsim::output::{check_writable, write_atomic};
 use morphsim::pacing::{self, Pacing, SPEEDUP_RANGE};
@@ -74,6 +75,10 @@ pub struct ServeArgs {
     /// With --params: a name morphsim does not model is an error, not skipped.
     #[arg(long, requires = "params")]
     params_strict: bool,
+    /// Directory of the DataFlash logs (ArduPilot SITL's `logs/`): each run writes the
+    /// next numbered `.BIN`, and LOG_REQUEST_LIST/DATA serve them all; `none`: no log.
+    #[arg(long, value_name = "DIR|none", default_value = "logs")]
+    logs: PathBuf,
     /// Record every packet sent and received, MAVProxy tlog format.
     #[arg(long, value_name = "FILE")]
     tlog: Option<PathBuf>,
@@ -342,6 +347,12 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         // Scripts and ground stations wait for ArduPlane's RTL at the mission's end.
         vehicle.set_mission_end(MissionEnd::Rtl);
     }
+    let log_dir = (args.logs.as_os_str() != "none").then(|| args.logs.clone());
+    // As ArduPilot, a log that cannot be written does not keep the vehicle on the ground.
+    let flight_log = log_dir
+        .as_deref()
+        .and_then(|dir| FlightLog::create_in(dir).map_err(|e| tracing::warn!("{e}: serving without a DataFlash log")).ok());
+    config.log_dir = log_dir;
     let (link, mut end) = vehicle_link(vehicle.telemetry(), vehicle.params().clone());
     // Before the bridge binds: a download must not find the empty mission of a vehicle
     // thread not yet scheduled.
@@ -354,8 +365,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         .name("vehicle".into())
         .spawn(move || {
             let mut vehicle = vehicle;
-            pacing::run(&mut vehicle, &mut end, Pacing::Paced { speedup }, &vehicle_stop);
-            vehicle.telemetry()
+            let mut flight_log = flight_log;
+            pacing::run_logged(&mut vehicle, &mut end, Pacing::Paced { speedup }, &vehicle_stop, flight_log.as_mut());
+            (vehicle.telemetry(), flight_log.map(FlightLog::finish))
         })
         .context("starting the vehicle thread")?;
 
@@ -393,9 +405,20 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         let _ = console.join();
     }
     logging::clear_status();
-    let Ok(last) = vehicle_thread.join() else {
+    let Ok((last, log)) = vehicle_thread.join() else {
         bail!("the vehicle thread panicked");
     };
+    match log {
+        Some(Ok(log)) if log.dropped > 0 => tracing::warn!(
+            "DataFlash log {}: {} records, {} dropped (the writer fell behind)",
+            log.path.display(),
+            log.written,
+            log.dropped
+        ),
+        Some(Ok(log)) => info!("DataFlash log {}: {} records", log.path.display(), log.written),
+        Some(Err(e)) => tracing::error!("{e}"),
+        None => {}
+    }
     let stats = result?;
     let summary = RunSummary::new(&stats, started.elapsed().as_secs_f64(), speedup, config.signing.is_some(), &last);
     match args.log_format {

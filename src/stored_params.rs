@@ -38,7 +38,7 @@ pub fn is_stored(name: &str) -> bool {
 }
 
 const FORMAT: &str = "Parameter storage format version";
-const LOGGING: &str = "DataFlash logging configuration";
+const LOGGING: &str = "DataFlash logging configuration (morphsim logs every run whatever these say)";
 const BARO: &str = "Barometer calibration and identity (SIM_BARO_RND sets the simulated noise)";
 const CAMERA: &str = "Camera and mount";
 const RELAY: &str = "Relay outputs";

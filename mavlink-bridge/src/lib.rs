@@ -72,7 +72,9 @@
 //! SET_POSITION_TARGET_GLOBAL_INT (position and altitude in GUIDED), MISSION_ITEM with `current` 2 (fly to it in GUIDED), PARAM_REQUEST_LIST, PARAM_REQUEST_READ (by
 //! name or index), PARAM_SET (always answered with PARAM_VALUE holding the current
 //! value; a refusal adds a STATUSTEXT), REQUEST_DATA_STREAM, FILE_TRANSFER_PROTOCOL
-//! (NAK FileNotFound, so clients fall back to the parameter list), TIMESYNC, PING.
+//! (NAK FileNotFound, so clients fall back to the parameter list), TIMESYNC, PING,
+//! LOG_REQUEST_LIST / LOG_REQUEST_DATA / LOG_REQUEST_END / LOG_ERASE (the DataFlash
+//! logs in [`BridgeConfig::log_dir`], as ArduPilot serves them).
 //! Garbage, bad-CRC, truncated, undecodable and oversized (more than 2048 bytes)
 //! datagrams are counted (SYS_STATUS errors_comm) and dropped.
 //!
@@ -119,6 +121,7 @@
 
 pub mod identity;
 pub mod link;
+pub mod logs;
 pub mod mission;
 pub mod server;
 pub mod signing;

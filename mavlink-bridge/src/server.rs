@@ -46,6 +46,7 @@ use missions::Mission;
 
 mod clock;
 mod commands;
+mod logs;
 mod params;
 mod peers;
 mod receive;
@@ -124,6 +125,9 @@ pub struct BridgeConfig {
     /// are acted on and everything sent is signed; without it, nothing is signed or
     /// checked.
     pub signing: Option<SigningKey>,
+    /// The directory of DataFlash logs the log protocol serves (None: no logs, an
+    /// empty list).
+    pub log_dir: Option<PathBuf>,
 }
 
 impl BridgeConfig {
@@ -141,6 +145,7 @@ impl BridgeConfig {
             component_id: 1,
             tlog: None,
             signing: None,
+            log_dir: None,
         }
     }
 }
@@ -345,6 +350,8 @@ struct Peer {
     commanded: Option<Instant>,
     /// Index of the next PARAM_VALUE of a parameter list in flight.
     param_next: Option<usize>,
+    /// The LOG_DATA still to send of its last LOG_REQUEST_DATA.
+    log_send: Option<logs::LogSend>,
     /// What it may still be sent as replies.
     replies: peers::ReplyBudget,
     /// Its own stream schedule: message intervals are per peer, as ArduPilot's are

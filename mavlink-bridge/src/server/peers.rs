@@ -265,6 +265,7 @@ impl Peer {
             link_id,
             commanded: None,
             param_next: None,
+            log_send: None,
             replies: ReplyBudget::full(now),
             streams: default_streams(),
             tcp: None,

@@ -143,6 +143,18 @@ impl Server<'_> {
                     None => debug!(%from, "PARAM_REQUEST_READ for an unknown parameter"),
                 }
             }
+            MavMessage::LOG_REQUEST_LIST(m) if self.for_us(m.target_system, m.target_component) => {
+                self.log_list(from, m.start, m.end);
+            }
+            MavMessage::LOG_REQUEST_DATA(m) if self.for_us(m.target_system, m.target_component) => {
+                self.log_data(from, m.id, m.ofs, m.count);
+            }
+            MavMessage::LOG_REQUEST_END(m) if self.for_us(m.target_system, m.target_component) => {
+                if let Some(i) = self.peer_index(from) {
+                    self.peers[i].log_send = None;
+                }
+            }
+            MavMessage::LOG_ERASE(m) if self.for_us(m.target_system, m.target_component) => self.log_erase(),
             MavMessage::PARAM_SET(m) => {
                 if !self.for_us(m.target_system, m.target_component) {
                     return;

@@ -77,6 +77,7 @@ impl Server<'_> {
         let t = *self.vehicle.telemetry.borrow();
         let now = Instant::now();
         self.service_param_lists(now);
+        self.service_log_data();
         let mut effects = std::mem::take(&mut self.effects);
         self.missions.poll(now, &mut effects);
         self.run_effects(&mut effects);
