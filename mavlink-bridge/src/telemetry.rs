@@ -383,9 +383,13 @@ pub fn mission_current(t: &VehicleTelemetry, identity: Identity) -> MavMessage {
     })
 }
 
-/// AUTOPILOT_VERSION with the capabilities the bridge implements.
+/// AUTOPILOT_VERSION with the capabilities the bridge implements: missions as
+/// MISSION_ITEM and MISSION_ITEM_INT, and the fence and rally mission types (which
+/// ground stations check before they offer fence and rally editing).
 pub fn autopilot_version(system_id: u8) -> MavMessage {
     let capabilities = MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MISSION_INT
+        | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
+        | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_MISSION_RALLY
         | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_COMMAND_INT
         | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_C_CAST
         | MavProtocolCapability::MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
@@ -393,6 +397,8 @@ pub fn autopilot_version(system_id: u8) -> MavMessage {
     // PARAM_FLOAT (bit 1) is PARAM_ENCODE_C_CAST's old name in older dialects; the
     // dialect marks the constant deprecated, so set the bit by value.
     let capabilities = capabilities | MavProtocolCapability::from_bits_retain(2);
+    // MISSION_FLOAT (bit 0), MISSION_ITEM's, likewise deprecated in the dialect.
+    let capabilities = capabilities | MavProtocolCapability::from_bits_retain(1);
     MavMessage::AUTOPILOT_VERSION(AUTOPILOT_VERSION_DATA {
         capabilities,
         // ArduPilot packs major.minor.patch.type; 4.5.0 official (type 255) tells

@@ -255,7 +255,9 @@ async fn request_message_and_interval() {
         })
         .await
         .expect("AUTOPILOT_VERSION");
-    for bit in [4u64, 8, 2, 256, 8192] {
+    // MISSION_FLOAT, PARAM_FLOAT, MISSION_INT, COMMAND_INT, SET_POSITION_TARGET_GLOBAL_INT,
+    // MAVLINK2, MISSION_FENCE, MISSION_RALLY: ArduPlane's that morphsim supports.
+    for bit in [1u64, 2, 4, 8, 256, 8192, 16384, 32768] {
         assert!(caps & bit != 0, "capability {bit}");
     }
     // ATTITUDE off, then back on at 20 Hz.
