@@ -43,7 +43,7 @@ pub struct ServeArgs {
     #[arg(long, default_value_t = 1.0, value_parser = parse_speedup)]
     speedup: f64,
     /// Send telemetry to HOST:PORT (repeatable). Default 127.0.0.1:14550 (ground
-    /// stations) and 127.0.0.1:14540 (APIs), shifted by --instance.
+    /// stations, every instance) and 127.0.0.1:14540 + instance (APIs).
     #[arg(long = "out", value_name = "HOST:PORT", value_parser = parse_addr)]
     outs: Vec<SocketAddr>,
     /// UDP address to listen on (also the source of telemetry). Default 127.0.0.1:14555
@@ -57,10 +57,12 @@ pub struct ServeArgs {
     /// ardupilot-plane or generic.
     #[arg(long, default_value = "ardupilot-plane")]
     identity: Identity,
-    /// MAVLink system id (default 1 + instance).
-    #[arg(long, value_name = "N")]
+    /// MAVLink system id, 1 to 254 (default 1 + instance).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u8).range(1..=254))]
     sysid: Option<u8>,
-    /// Instance number: shifts every default port by 10 per instance.
+    /// Instance number, 0 to 253, of a fleet: system id 1 + instance, telemetry to the
+    /// ground stations' 14550 (all instances) and the API port 14540 + instance
+    /// (instances 0-9), listen and TCP ports shifted by 10 per instance.
     #[arg(long, value_name = "I", default_value_t = 0)]
     instance: u16,
     /// Aircraft definition (TOML); default: the embedded calibrated aircraft.
@@ -284,7 +286,7 @@ fn parse_addr(s: &str) -> Result<SocketAddr, String> {
 
 /// Runs the server until Ctrl-C, SIGTERM or SIGHUP.
 pub fn run(args: ServeArgs) -> anyhow::Result<()> {
-    let mut config = BridgeConfig::for_instance(args.instance);
+    let mut config = BridgeConfig::for_instance(args.instance)?;
     config.identity = args.identity;
     config.tlog = args.tlog.clone();
     if let Some(listen) = args.listen {

@@ -132,4 +132,4 @@ pub mod wire;
 
 pub use identity::Identity;
 pub use link::{vehicle_link, BridgeLink, VehicleEnd};
-pub use server::{Bridge, BridgeConfig, BridgeError, BridgeStats};
+pub use server::{Bridge, BridgeConfig, BridgeError, BridgeStats, FleetError};

@@ -66,8 +66,21 @@ pub const DEFAULT_API_PORT: u16 = 14540;
 /// Default TCP port, as ArduPilot SITL's first serial port (MAVProxy's and
 /// dronekit's `tcp:127.0.0.1:5760`).
 pub const DEFAULT_TCP_PORT: u16 = 5760;
-/// How far `--instance` shifts every port, per instance.
+/// How far `--instance` shifts the ports an instance binds (listen, TCP), per instance.
 pub const INSTANCE_PORT_STRIDE: u16 = 10;
+/// The last instance: its system id 1 + instance is 254, the last below 255, which
+/// ground stations use.
+pub const LAST_INSTANCE: u16 = 253;
+/// Instances below this one send to an API port of their own, `DEFAULT_API_PORT` +
+/// instance (PX4's convention), which stays below the ground stations' port.
+pub const API_PORT_INSTANCES: u16 = DEFAULT_GCS_PORT - DEFAULT_API_PORT;
+
+/// Why an instance cannot be served.
+#[derive(Debug, thiserror::Error, PartialEq, Eq)]
+pub enum FleetError {
+    #[error("--instance {instance} would be system id {sysid}; ids above 254 are not free (255 is the ground station's): the last instance is {LAST_INSTANCE}", sysid = u32::from(*instance) + 1)]
+    InstanceTooHigh { instance: u16 },
+}
 
 /// Peers learnt from traffic that stay silent this long are dropped (ground stations
 /// send a heartbeat every second).
@@ -131,28 +144,42 @@ pub struct BridgeConfig {
 }
 
 impl BridgeConfig {
-    /// Defaults of instance `instance`: every port shifted by 10 per instance, system
-    /// id 1 + instance.
-    pub fn for_instance(instance: u16) -> Self {
-        let shift = instance.saturating_mul(INSTANCE_PORT_STRIDE);
-        let lo = |port: u16| SocketAddr::from(([127, 0, 0, 1], port.saturating_add(shift)));
-        BridgeConfig {
-            listen: lo(DEFAULT_LISTEN_PORT),
-            outs: vec![lo(DEFAULT_GCS_PORT), lo(DEFAULT_API_PORT)],
-            tcp: Some(lo(DEFAULT_TCP_PORT)),
+    /// Defaults of instance `instance` (0 to [`LAST_INSTANCE`]), as PX4 runs a fleet:
+    /// system id 1 + instance; every instance sends to the ground stations' port 14550,
+    /// so one ground station sees the whole fleet by system id, and instances below
+    /// [`API_PORT_INSTANCES`] to an API port of their own, 14540 + instance, so each
+    /// MAVSDK sees its vehicle alone; the ports it binds (listen, TCP) shift by 10 per
+    /// instance. No two instances bind the same port.
+    pub fn for_instance(instance: u16) -> Result<Self, FleetError> {
+        if instance > LAST_INSTANCE {
+            return Err(FleetError::InstanceTooHigh { instance });
+        }
+        let lo = |port: u16| SocketAddr::from(([127, 0, 0, 1], port));
+        let shifted = |port: u16| lo(port + instance * INSTANCE_PORT_STRIDE);
+        let mut outs = vec![lo(DEFAULT_GCS_PORT)];
+        if instance < API_PORT_INSTANCES {
+            outs.push(lo(DEFAULT_API_PORT + instance));
+        }
+        Ok(BridgeConfig {
+            listen: shifted(DEFAULT_LISTEN_PORT),
+            outs,
+            tcp: Some(shifted(DEFAULT_TCP_PORT)),
             identity: Identity::ArdupilotPlane,
-            system_id: u8::try_from(1 + instance).unwrap_or(u8::MAX),
+            system_id: (instance + 1) as u8,
             component_id: 1,
             tlog: None,
             signing: None,
             log_dir: None,
-        }
+        })
     }
 }
 
 impl Default for BridgeConfig {
     fn default() -> Self {
-        Self::for_instance(0)
+        match Self::for_instance(0) {
+            Ok(config) => config,
+            Err(e) => unreachable!("instance 0 is always served: {e}"),
+        }
     }
 }
 

@@ -9,7 +9,7 @@ use mavlink::dialects::ardupilotmega::{
     PARAM_REQUEST_READ_DATA, PARAM_SET_DATA,
 };
 use mavlink::MAVLinkV2MessageRaw;
-use mavlink_bridge::wire;
+use mavlink_bridge::{server, wire, BridgeConfig};
 use tokio::net::UdpSocket;
 use tokio::time::{timeout, Instant};
 
@@ -743,4 +743,31 @@ async fn mission_clear_set_current_progress_and_other_types() {
     assert_eq!(h.download(true).await.len(), 1, "home only");
     assert_eq!(h.mission_current(|_, total| total == u16::MAX).await, Some((0, u16::MAX)));
     h.stop().await;
+}
+
+#[test]
+fn a_fleet_binds_no_port_twice_and_never_one_another_instance_sends_to() {
+    let fleet: Vec<BridgeConfig> = (0..=server::LAST_INSTANCE).map(|i| BridgeConfig::for_instance(i).unwrap()).collect();
+    let mut sysids: Vec<u8> = fleet.iter().map(|c| c.system_id).collect();
+    sysids.dedup();
+    assert_eq!(sysids, (1..=254).collect::<Vec<u8>>());
+    let bound: Vec<u16> = fleet.iter().flat_map(|c| [c.listen.port(), c.tcp.map_or(0, |t| t.port())]).collect();
+    let mut distinct = bound.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert_eq!(distinct.len(), bound.len(), "a port bound twice");
+    for c in &fleet {
+        for out in &c.outs {
+            assert!(!bound.contains(&out.port()), "{} sends to a port an instance binds", c.system_id);
+        }
+    }
+    // One ground-station port for all; an API port each for the first ten.
+    assert!(fleet.iter().all(|c| c.outs[0].port() == server::DEFAULT_GCS_PORT));
+    let api: Vec<u16> = fleet.iter().filter_map(|c| c.outs.get(1).map(std::net::SocketAddr::port)).collect();
+    assert_eq!(api, (server::DEFAULT_API_PORT..server::DEFAULT_GCS_PORT).collect::<Vec<u16>>());
+    let refused = BridgeConfig::for_instance(server::LAST_INSTANCE + 1).unwrap_err().to_string();
+    assert_eq!(
+        refused,
+        "--instance 254 would be system id 255; ids above 254 are not free (255 is the ground station's): the last instance is 253"
+    );
 }
