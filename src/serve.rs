@@ -96,6 +96,12 @@ pub struct ServeArgs {
     /// pointing along its heading, disarmed (default: the scenario's, else air).
     #[arg(long, value_name = "air|ground")]
     start: Option<Start>,
+    /// ArduPlane's start-up on the runway (`--start ground`, ArduPlane identity): for
+    /// this many seconds of simulation time the EKF reports no solution and an arm is
+    /// refused ("Arm: AHRS: EKF3 still initialising"), as ArduPlane SITL's first
+    /// seconds; 0 skips the wait (CI flights, the tests).
+    #[arg(long, value_name = "S", default_value_t = PREARM_WAIT_S, value_parser = parse_prearm_wait)]
+    prearm_wait: f64,
     /// Write the run summary (JSON) here when serve ends. Default: beside the tlog
     /// (`X.tlog` -> `X.summary.json`) when there is one, else none.
     #[arg(long, value_name = "FILE")]
@@ -258,6 +264,18 @@ fn summary_path(args: &ServeArgs) -> Option<PathBuf> {
     args.summary.clone().or_else(|| args.tlog.as_ref().map(|t| t.with_extension("summary.json")))
 }
 
+/// The default start-up wait, s of simulation time: when ArduPlane SITL's EKF reports
+/// its full solution (flags 831 at 20.5 s after boot).
+const PREARM_WAIT_S: f64 = 20.0;
+
+fn parse_prearm_wait(s: &str) -> Result<f64, String> {
+    let x: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if !(x.is_finite() && (0.0..=600.0).contains(&x)) {
+        return Err("the start-up wait must be 0 to 600 s".into());
+    }
+    Ok(x)
+}
+
 fn parse_speedup(s: &str) -> Result<f64, String> {
     let x: f64 = s.parse().map_err(|e| format!("{e}"))?;
     if !(SPEEDUP_RANGE.0..=SPEEDUP_RANGE.1).contains(&x) {
@@ -324,6 +342,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     }
     if let Some(start) = args.start {
         setup.start = start;
+    }
+    if setup.start == Start::Ground && config.identity == Identity::ArdupilotPlane {
+        config.prearm_wait_s = args.prearm_wait;
     }
     let mut vehicle = SimVehicle::new(setup).with_context(|| match &args.scenario {
         // A scenario's [params] are checked here: name the file.

@@ -141,6 +141,10 @@ pub struct BridgeConfig {
     /// The directory of DataFlash logs the log protocol serves (None: no logs, an
     /// empty list).
     pub log_dir: Option<PathBuf>,
+    /// ArduPlane's start-up on the runway: for this long (s of simulation time, while
+    /// disarmed on the ground) the EKF reports no solution, the pre-arm check fails
+    /// and an arm is refused with ArduPlane's text. 0: ready at once.
+    pub prearm_wait_s: f64,
 }
 
 impl BridgeConfig {
@@ -170,6 +174,7 @@ impl BridgeConfig {
             tlog: None,
             signing: None,
             log_dir: None,
+            prearm_wait_s: 0.0,
         })
     }
 }
@@ -582,7 +587,15 @@ impl<'a> Server<'a> {
             rx_errors: self.stats.rx_bad_datagrams + self.stats.rx_parse_errors,
             rx_drop_rate_cpct: ((self.stats.rx_bad_datagrams * 10_000) / rx).min(10_000) as u16,
             signing_rejects: self.signing.is_some().then(|| self.stats.signing_rejects()),
+            estimator_ready: self.estimator_ready(),
         }
+    }
+
+    /// Past the start-up wait ([`BridgeConfig::prearm_wait_s`]); an aircraft armed or
+    /// in the air is always past it.
+    fn estimator_ready(&self) -> bool {
+        let t = self.vehicle.telemetry.borrow();
+        t.time_s >= self.config.prearm_wait_s || t.armed || t.in_air
     }
 
     // ---- mission protocol ------------------------------------------------------------

@@ -150,6 +150,9 @@ pub struct Context {
     /// With a signing key, frames ignored by the signing checks so far
     /// (NAMED_VALUE_FLOAT `SIG_REJ`); `None` without a key.
     pub signing_rejects: Option<u64>,
+    /// Past ArduPlane's start-up wait ([`crate::BridgeConfig::prearm_wait_s`]): the
+    /// EKF reports a solution and the pre-arm checks pass.
+    pub estimator_ready: bool,
 }
 
 fn finite(x: f64) -> f64 {
@@ -243,6 +246,15 @@ fn fence_status(t: &VehicleTelemetry) -> MavMessage {
         breach_type,
         breach_mitigation: FenceMitigate::FENCE_MITIGATE_UNKNOWN,
     })
+}
+
+/// The PREARM_CHECK bit when `set`.
+fn prearm_bit(set: bool) -> MavSysStatusSensor {
+    if set {
+        MavSysStatusSensor::MAV_SYS_STATUS_PREARM_CHECK
+    } else {
+        MavSysStatusSensor::empty()
+    }
 }
 
 fn sensors() -> MavSysStatusSensor {
@@ -422,7 +434,7 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             onboard_control_sensors_enabled: sensors() | geofence_bit(t.fence.acting),
             // As ArduPilot: healthy unless breached, present or not (MAVProxy reads a
             // missing health bit as a breach).
-            onboard_control_sensors_health: sensors() | geofence_bit(t.fence.breaches == 0),
+            onboard_control_sensors_health: (sensors() | geofence_bit(t.fence.breaches == 0)) & !prearm_bit(!ctx.estimator_ready),
             // Main-loop load in d% (per-mille): the longest control step of the last
             // second over its wall-time budget (1000: the whole sample time).
             load: (finite(t.ctrl_load) * 1000.0).clamp(0.0, f64::from(u16::MAX)) as u16,
@@ -584,6 +596,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 | E::EKF_POS_VERT_ABS
                 | E::EKF_PRED_POS_HORIZ_REL
                 | E::EKF_PRED_POS_HORIZ_ABS;
+            // During ArduPlane's start-up wait: not initialised yet, as its EKF reports.
+            let flags = if ctx.estimator_ready { flags } else { E::EKF_UNINITIALIZED };
             send(&MavMessage::EKF_STATUS_REPORT(EKF_STATUS_REPORT_DATA { flags, ..Default::default() }))
         }
         FENCE_STATUS_ID if t.fence.enabled => send(&fence_status(t)),
@@ -644,6 +658,7 @@ mod tests {
             rx_errors: 3,
             rx_drop_rate_cpct: 0,
             signing_rejects: Some(2),
+            estimator_ready: true,
         };
         // In GUIDED, so that POSITION_TARGET_GLOBAL_INT has a point to report.
         t.guided_target = Some(autopilot::vehicle::GuidedPoint { lat_deg: 47.4, lon_deg: 8.5, altitude_amsl_m: 5000.0 });
@@ -711,6 +726,7 @@ mod tests {
             rx_errors: 0,
             rx_drop_rate_cpct: 0,
             signing_rejects: None,
+            estimator_ready: true,
         };
         let MavMessage::HEARTBEAT(hb) = heartbeat(&t, &ctx) else { unreachable!() };
         assert_eq!(hb.custom_mode, 7);
@@ -735,6 +751,7 @@ mod tests {
             rx_errors: 0,
             rx_drop_rate_cpct: 0,
             signing_rejects: None,
+            estimator_ready: true,
         };
         let (mut misses, mut load) = (None, None);
         for id in [NAMED_VALUE_FLOAT_ID, SYS_STATUS_ID] {

@@ -63,6 +63,8 @@ class Server:
             f"127.0.0.1:{self.out_port}",
             # TCP on an ephemeral port unless the test asks otherwise (never 5760).
             *([] if "--tcp" in extra_args else ["--tcp", "127.0.0.1:0"]),
+            # No ArduPlane start-up wait unless the test asks for it.
+            *([] if "--prearm-wait" in extra_args else ["--prearm-wait", "0"]),
             *extra_args,
         ]
         self.proc = subprocess.Popen(
