@@ -12,11 +12,13 @@
 //! - [`sweep`]: grids and Monte Carlo of flights (`morphsim sweep`).
 //! - [`pacing`]: the vehicle thread's driver behind the bridge (paced or lockstep).
 //! - [`logging`]: stderr logging that survives a closed stderr.
+//! - [`dataflash`]: the flight's ArduPilot DataFlash log (`.BIN`), written off the loop.
 //! - [`console`]: the status line `serve` shows on a terminal.
 //! - [`bench`]: `morphsim bench-load`, N ground stations against `morphsim serve`.
 
 pub mod bench;
 pub mod console;
+pub mod dataflash;
 pub mod flight;
 pub mod junit;
 pub mod logging;
@@ -28,7 +30,7 @@ pub mod summary;
 pub mod sweep;
 
 /// The vehicle crate's modules under their old paths.
-pub use ::vehicle::{deadline, faults, sim_params};
+pub use ::vehicle::{deadline, faults, sim_params, stored_params};
 pub mod vehicle {
     //! The vehicle ([`::vehicle`]), under the binary's path.
     pub use ::vehicle::*;

@@ -24,6 +24,7 @@ use mavlink_bridge::signing::SigningKey;
 use mavlink_bridge::{vehicle_link, Bridge, BridgeConfig, BridgeStats, Identity};
 use missions::{HomeLocation, Scenario, Start};
 use morphsim::console::{status_line, StatusInputs};
+use morphsim::dataflash::FlightLog;
 use morphsim::logging::{self, LogFormat, LogOptions};
 use morphsim::output::{check_writable, write_atomic};
 use morphsim::pacing::{self, Pacing, SPEEDUP_RANGE};
@@ -48,7 +49,7 @@ pub struct ServeArgs {
     #[arg(long, default_value_t = 1.0, value_parser = parse_speedup)]
     speedup: f64,
     /// Send telemetry to HOST:PORT (repeatable). Default 127.0.0.1:14550 (ground
-    /// stations) and 127.0.0.1:14540 (APIs), shifted by --instance.
+    /// stations, every instance) and 127.0.0.1:14540 + instance (APIs).
     #[arg(long = "out", value_name = "HOST:PORT", value_parser = parse_addr)]
     outs: Vec<SocketAddr>,
     /// UDP address to listen on (also the source of telemetry). Default 127.0.0.1:14555
@@ -62,10 +63,12 @@ pub struct ServeArgs {
     /// ardupilot-plane or generic.
     #[arg(long, default_value = "ardupilot-plane")]
     identity: Identity,
-    /// MAVLink system id (default 1 + instance).
-    #[arg(long, value_name = "N")]
+    /// MAVLink system id, 1 to 254 (default 1 + instance).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u8).range(1..=254))]
     sysid: Option<u8>,
-    /// Instance number: shifts every default port by 10 per instance.
+    /// Instance number, 0 to 253, of a fleet: system id 1 + instance, telemetry to the
+    /// ground stations' 14550 (all instances) and the API port 14540 + instance
+    /// (instances 0-9), listen and TCP ports shifted by 10 per instance.
     #[arg(long, value_name = "I", default_value_t = 0)]
     instance: u16,
     /// Aircraft definition (TOML); default: the embedded calibrated aircraft.
@@ -80,6 +83,10 @@ pub struct ServeArgs {
     /// With --params: a name morphsim does not model is an error, not skipped.
     #[arg(long, requires = "params")]
     params_strict: bool,
+    /// Directory of the DataFlash logs (ArduPilot SITL's `logs/`): each run writes the
+    /// next numbered `.BIN`, and LOG_REQUEST_LIST/DATA serve them all; `none`: no log.
+    #[arg(long, value_name = "DIR|none", default_value = "logs")]
+    logs: PathBuf,
     /// Record every packet sent and received, MAVProxy tlog format.
     #[arg(long, value_name = "FILE")]
     tlog: Option<PathBuf>,
@@ -95,6 +102,12 @@ pub struct ServeArgs {
     /// pointing along its heading, disarmed (default: the scenario's, else air).
     #[arg(long, value_name = "air|ground")]
     start: Option<Start>,
+    /// ArduPlane's start-up on the runway (`--start ground`, ArduPlane identity): for
+    /// this many seconds of simulation time the EKF reports no solution and an arm is
+    /// refused ("Arm: AHRS: EKF3 still initialising"), as ArduPlane SITL's first
+    /// seconds; 0 skips the wait (CI flights, the tests).
+    #[arg(long, value_name = "S", default_value_t = PREARM_WAIT_S, value_parser = parse_prearm_wait)]
+    prearm_wait: f64,
     /// Write the run summary (JSON) here when serve ends. Default: beside the tlog
     /// (`X.tlog` -> `X.summary.json`) when there is one, else none.
     #[arg(long, value_name = "FILE")]
@@ -257,6 +270,18 @@ fn summary_path(args: &ServeArgs) -> Option<PathBuf> {
     args.summary.clone().or_else(|| args.tlog.as_ref().map(|t| t.with_extension("summary.json")))
 }
 
+/// The default start-up wait, s of simulation time: when ArduPlane SITL's EKF reports
+/// its full solution (flags 831 at 20.5 s after boot).
+const PREARM_WAIT_S: f64 = 20.0;
+
+fn parse_prearm_wait(s: &str) -> Result<f64, String> {
+    let x: f64 = s.parse().map_err(|e| format!("{e}"))?;
+    if !(x.is_finite() && (0.0..=600.0).contains(&x)) {
+        return Err("the start-up wait must be 0 to 600 s".into());
+    }
+    Ok(x)
+}
+
 fn parse_speedup(s: &str) -> Result<f64, String> {
     let x: f64 = s.parse().map_err(|e| format!("{e}"))?;
     if !(SPEEDUP_RANGE.0..=SPEEDUP_RANGE.1).contains(&x) {
@@ -285,7 +310,7 @@ fn parse_addr(s: &str) -> Result<SocketAddr, String> {
 
 /// Runs the server until Ctrl-C, SIGTERM or SIGHUP.
 pub fn run(args: ServeArgs) -> anyhow::Result<()> {
-    let mut config = BridgeConfig::for_instance(args.instance);
+    let mut config = BridgeConfig::for_instance(args.instance)?;
     config.identity = args.identity;
     config.tlog = args.tlog.clone();
     if let Some(listen) = args.listen {
@@ -325,13 +350,25 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     if let Some(start) = args.start {
         setup.start = start;
     }
+    if setup.start == Start::Ground && config.identity == Identity::ArdupilotPlane {
+        config.prearm_wait_s = args.prearm_wait;
+    }
     let mut vehicle = SimVehicle::new(setup).with_context(|| match &args.scenario {
         // A scenario's [params] are checked here: name the file.
         Some(path) => format!("{}: building the vehicle", path.display()),
         None => "building the vehicle".to_owned(),
     })?;
+    // SYSID_THISMAV reads the id served; a --params file's applies, as ArduPlane's at
+    // boot, unless --sysid says otherwise.
+    let sysid_param = autopilot::vehicle::names::SYSID_THISMAV;
+    vehicle.set_param_by_name(sysid_param, f64::from(config.system_id))?;
     if let Some(path) = &args.params {
         load_params(&mut vehicle, path, args.params_strict)?;
+        match (args.sysid, vehicle.params().get(sysid_param)) {
+            (None, Some(from_file)) => config.system_id = from_file as u8,
+            (Some(sysid), _) => vehicle.set_param_by_name(sysid_param, f64::from(sysid))?,
+            (None, None) => {}
+        }
     }
     // Start-up writes are decided before the first step; from here on builds run
     // off the paced control step.
@@ -340,6 +377,12 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         // Scripts and ground stations wait for ArduPlane's RTL at the mission's end.
         vehicle.set_mission_end(MissionEnd::Rtl);
     }
+    let log_dir = (args.logs.as_os_str() != "none").then(|| args.logs.clone());
+    // As ArduPilot, a log that cannot be written does not keep the vehicle on the ground.
+    let flight_log = log_dir
+        .as_deref()
+        .and_then(|dir| FlightLog::create_in(dir).map_err(|e| tracing::warn!("{e}: serving without a DataFlash log")).ok());
+    config.log_dir = log_dir;
     let (link, mut end) = vehicle_link(vehicle.telemetry(), vehicle.params().clone());
     // Before the bridge binds: a download must not find the empty mission of a vehicle
     // thread not yet scheduled.
@@ -352,8 +395,9 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         .name("vehicle".into())
         .spawn(move || {
             let mut vehicle = vehicle;
-            pacing::run(&mut vehicle, &mut end, Pacing::Paced { speedup }, &vehicle_stop);
-            vehicle.telemetry()
+            let mut flight_log = flight_log;
+            pacing::run_logged(&mut vehicle, &mut end, Pacing::Paced { speedup }, &vehicle_stop, flight_log.as_mut());
+            (vehicle.telemetry(), flight_log.map(FlightLog::finish))
         })
         .context("starting the vehicle thread")?;
 
@@ -391,9 +435,20 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
         let _ = console.join();
     }
     logging::clear_status();
-    let Ok(last) = vehicle_thread.join() else {
+    let Ok((last, log)) = vehicle_thread.join() else {
         bail!("the vehicle thread panicked");
     };
+    match log {
+        Some(Ok(log)) if log.dropped > 0 => tracing::warn!(
+            "DataFlash log {}: {} records, {} dropped (the writer fell behind)",
+            log.path.display(),
+            log.written,
+            log.dropped
+        ),
+        Some(Ok(log)) => info!("DataFlash log {}: {} records", log.path.display(), log.written),
+        Some(Err(e)) => tracing::error!("{e}"),
+        None => {}
+    }
     let stats = result?;
     let summary = RunSummary::new(&stats, started.elapsed().as_secs_f64(), speedup, config.signing.is_some(), &last);
     match args.log_format {

@@ -11,6 +11,7 @@
 //! - [`schedule`]: a scenario's timed tables (morph ramps, input offsets, faults),
 //!   applied by the vehicle at their ticks, served or headless alike.
 //! - [`sim_params`]: the simulation's SIM_ parameters, which the vehicle applies to the world.
+//! - [`stored_params`]: ArduPlane's hardware parameters, stored with no effect.
 //! - [`faults`]: the fault parameters (and scenario faults) to what each layer applies.
 //! - [`deadline`]: the deadline monitor: control-step wall time against its budget.
 
@@ -20,6 +21,7 @@ pub mod pilot;
 pub mod schedule;
 pub mod sim_params;
 pub mod sim_vehicle;
+pub mod stored_params;
 
 pub use pilot::{BarePilot, Pilot};
 pub use sim_vehicle::*;

@@ -319,14 +319,14 @@ impl SimVehicle {
             .set_by_name(names::BATT_CAPACITY, setup.aircraft.propulsion.capacity_mah.round())
             .map_err(|e| VehicleError::Param(format!("{}: aircraft file's capacity: {e}", names::BATT_CAPACITY)))?;
         for (name, value) in &setup.params {
-            let sim_param = sim_params::is_sim_param(name);
-            if bare && !sim_param && !BARE_PARAMS.contains(&name.as_str()) {
+            let autopilot_param = autopilot_params.index_of(name).is_some();
+            if bare && autopilot_param && !BARE_PARAMS.contains(&name.as_str()) {
                 return Err(VehicleError::Param(format!(
-                    "{name}: a bare controller reads only {} and the SIM_ parameters ([controller] sets the controller)",
+                    "{name}: a bare controller reads only {} of the autopilot's parameters ([controller] sets the controller)",
                     BARE_PARAMS.join(", ")
                 )));
             }
-            let table = if sim_param { &mut params } else { &mut autopilot_params };
+            let table = if autopilot_param { &mut autopilot_params } else { &mut params };
             table.set_by_name(name, *value).map_err(|e| VehicleError::Param(format!("{name} = {value}: {e}")))?;
         }
         let pilot = match &setup.pilot {
@@ -648,6 +648,8 @@ impl SimVehicle {
             self.apply_faults();
         } else if name == names::BATT_CAPACITY {
             self.world.set_battery_capacity_mah(value);
+        } else if crate::stored_params::is_stored(name) {
+            // Stored only (SYSID_THISMAV applies at the next start).
         } else if let Err(e) = self.apply_sim_params() {
             let _ = self.params.set(index, old);
             return CommandOutcome::denied(format!("{name}: {e}"));
