@@ -1,6 +1,7 @@
-//! International Standard Atmosphere (ISO 2533 / ICAO Doc 7488), 0 to 20 km:
-//! the troposphere (lapse rate -6.5 K/km up to 11 km) and the isothermal
-//! lower stratosphere (216.65 K from 11 km to 20 km).
+//! International Standard Atmosphere (ISO 2533 / ICAO Doc 7488), from 500 m
+//! below sea level to 20 km: the troposphere (lapse rate -6.5 K/km up to 11 km,
+//! the same law below sea level, as ISO 2533 tabulates it down to -2 km) and the
+//! isothermal lower stratosphere (216.65 K from 11 km to 20 km).
 
 use thiserror::Error;
 
@@ -20,6 +21,10 @@ pub const LAPSE_RATE: f64 = 0.0065;
 pub const TROPOPAUSE_M: f64 = 11_000.0;
 /// Highest altitude this model covers, m.
 pub const CEILING_M: f64 = 20_000.0;
+/// Lowest altitude this model covers, m: below the lowest land on earth (the Dead
+/// Sea shore, about -430 m), so that every airfield lies inside. The plant, the trim,
+/// the LPV model and the controllers are valid from here up.
+pub const FLOOR_M: f64 = -500.0;
 
 /// Air properties at one geopotential altitude.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,13 +41,13 @@ pub struct Air {
 
 #[derive(Debug, Error, Clone, Copy, PartialEq)]
 pub enum AtmosphereError {
-    #[error("altitude {altitude_m} m is outside the ISA model's range 0..20000 m")]
+    #[error("altitude {altitude_m} m is outside the ISA model's range {FLOOR_M}..{CEILING_M} m")]
     OutOfRange { altitude_m: f64 },
 }
 
 /// ISA air at `altitude_m` (geopotential, m).
 pub fn isa(altitude_m: f64) -> Result<Air, AtmosphereError> {
-    if !(0.0..=CEILING_M).contains(&altitude_m) {
+    if !(FLOOR_M..=CEILING_M).contains(&altitude_m) {
         return Err(AtmosphereError::OutOfRange { altitude_m });
     }
     let exponent = G0 / (R_AIR * LAPSE_RATE);
@@ -83,6 +88,7 @@ mod tests {
     fn matches_standard_table() {
         // (altitude m, density kg/m^3, pressure Pa, temperature K, speed of sound m/s)
         let table = [
+            (-500.0, 1.2849, 107_478.0, 291.40, 342.21),
             (0.0, 1.2250, 101_325.0, 288.15, 340.29),
             (1000.0, 1.1117, 89_875.0, 281.65, 336.43),
             (5000.0, 0.7361, 54_020.0, 255.65, 320.53),
@@ -103,7 +109,8 @@ mod tests {
 
     #[test]
     fn rejects_outside_range() {
-        assert!(isa(-1.0).is_err());
+        assert!(isa(FLOOR_M).is_ok());
+        assert!(isa(FLOOR_M - 1.0).is_err());
         assert!(isa(20_001.0).is_err());
         assert!(isa(f64::NAN).is_err());
     }

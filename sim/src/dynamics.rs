@@ -222,7 +222,7 @@ pub fn coefficients(aircraft: &Aircraft, xi: f64, airspeed: f64, alpha: f64, pit
 /// Air density used by the dynamics: ISA, with the altitude clamped into the
 /// model's range so that `f` is total; the plant reports leaving the range.
 pub fn density(altitude: f64) -> f64 {
-    let h = altitude.clamp(0.0, atmosphere::CEILING_M);
+    let h = altitude.clamp(atmosphere::FLOOR_M, atmosphere::CEILING_M);
     atmosphere::isa(h).map(|air| air.density).unwrap_or(f64::NAN)
 }
 

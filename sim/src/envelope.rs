@@ -5,8 +5,12 @@
 //! The lower edge is [`crate::stall::stall_speed_1g`] unless thrust runs out first.
 //! [`spans`] answers whether given airspeeds are inside with two trims, for checks
 //! that must be quick (a command's target); [`speed_range`] finds the edges.
+//! [`absolute_ceiling_m`] is the highest altitude with any level trim at one xi, and
+//! [`AltitudeEnvelope`] the band from the atmosphere model's floor to the highest
+//! ceiling of any xi: the one altitude envelope the autopilot checks targets against.
 
 use crate::aircraft::Aircraft;
+use crate::atmosphere::{CEILING_M, FLOOR_M};
 use crate::trim::{trim, TrimError};
 
 /// Airspeed bounds of level trim at one (altitude, xi), m/s.
@@ -78,6 +82,64 @@ pub fn spans(aircraft: &Aircraft, altitude: f64, xi: f64, gamma: f64, low_mps: f
     Ok(())
 }
 
+/// Altitude to which the absolute ceiling is bisected, m.
+const CEILING_TOLERANCE_M: f64 = 5.0;
+
+/// Absolute ceiling at shape xi, m AMSL: the highest altitude at which level trim
+/// exists at some airspeed (where the band of [`speed_range`] closes), bisected to
+/// 5 m; the atmosphere model's top when the aircraft still flies there. `None`
+/// when it has no level flight even at the model's floor.
+pub fn absolute_ceiling_m(aircraft: &Aircraft, xi: f64) -> Option<f64> {
+    let flies = |altitude: f64| speed_range(aircraft, altitude, xi, 0.0).is_ok();
+    if !flies(FLOOR_M) {
+        return None;
+    }
+    if flies(CEILING_M) {
+        return Some(CEILING_M);
+    }
+    let (mut low, mut high) = (FLOOR_M, CEILING_M);
+    while high - low > CEILING_TOLERANCE_M {
+        let mid = 0.5 * (low + high);
+        if flies(mid) {
+            low = mid;
+        } else {
+            high = mid;
+        }
+    }
+    Some(low)
+}
+
+/// Shapes at which the envelope's ceiling is searched (the span's ends and between).
+const CEILING_XI_STEPS: usize = 4;
+
+/// The altitudes the aircraft can hold, m AMSL: from the atmosphere model's floor
+/// (below every airfield) to the highest absolute ceiling of any xi. A target in the
+/// band may still lack a trim at the xi flown; the trim check says so.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AltitudeEnvelope {
+    pub floor_m: f64,
+    pub ceiling_m: f64,
+}
+
+impl AltitudeEnvelope {
+    /// The aircraft's envelope (empty, ceiling at the floor, when it cannot fly level).
+    pub fn of(aircraft: &Aircraft) -> Self {
+        let ceiling_m = (0..=CEILING_XI_STEPS)
+            .filter_map(|i| absolute_ceiling_m(aircraft, i as f64 / CEILING_XI_STEPS as f64))
+            .fold(FLOOR_M, f64::max);
+        Self { floor_m: FLOOR_M, ceiling_m }
+    }
+
+    /// The widest envelope the models cover: the atmosphere model's range.
+    pub const fn atmosphere() -> Self {
+        Self { floor_m: FLOOR_M, ceiling_m: CEILING_M }
+    }
+
+    pub fn contains(&self, altitude_m: f64) -> bool {
+        (self.floor_m..=self.ceiling_m).contains(&altitude_m)
+    }
+}
+
 /// Sea-level xi grid over which the never-exceed speed's V_H is searched.
 const NEVER_EXCEED_XI_STEPS: usize = 20;
 
@@ -137,6 +199,27 @@ mod tests {
                 v += 0.25;
             }
         }
+    }
+
+    /// Level flight exists from the model's floor (500 m below sea level) up to the
+    /// ceiling and not above it; the envelope's ceiling is the highest of any xi.
+    #[test]
+    fn flies_from_below_sea_level_to_the_ceiling() {
+        let a = Aircraft::default_aircraft();
+        for xi in [0.0, 0.5, 1.0] {
+            let floor = speed_range(&a, FLOOR_M, xi, 0.0).unwrap();
+            assert!(floor.min_airspeed < speed_range(&a, 0.0, xi, 0.0).unwrap().min_airspeed, "{floor:?}");
+            let ceiling = absolute_ceiling_m(&a, xi).unwrap();
+            assert!(speed_range(&a, ceiling, xi, 0.0).is_ok());
+            if ceiling < CEILING_M {
+                assert!(speed_range(&a, ceiling + CEILING_TOLERANCE_M, xi, 0.0).is_err(), "xi {xi}: {ceiling} m");
+            }
+        }
+        let env = AltitudeEnvelope::of(&a);
+        assert_eq!(env.floor_m, FLOOR_M);
+        let highest = [0.0, 0.25, 0.5, 0.75, 1.0].map(|xi| absolute_ceiling_m(&a, xi).unwrap()).into_iter().fold(0.0, f64::max);
+        assert_eq!(env.ceiling_m, highest);
+        assert!(env.contains(-400.0) && env.contains(env.ceiling_m) && !env.contains(env.ceiling_m + 1.0));
     }
 
     /// V_NE sits just above the fastest level flight, and the shipped aircraft carries it.

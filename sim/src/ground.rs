@@ -35,7 +35,7 @@
 use thiserror::Error;
 
 use crate::aircraft::Aircraft;
-use crate::atmosphere::{CEILING_M, G0};
+use crate::atmosphere::{CEILING_M, FLOOR_M, G0};
 use crate::dynamics::{self, idx, DisturbanceVector, InputVector, StateVector};
 
 /// Below this airspeed the aerodynamic rate terms (which divide by V) are
@@ -134,10 +134,10 @@ impl Ground {
     /// A runway at `elevation_m` (inside the atmosphere model), the aircraft in the air.
     pub fn new(settings: GroundSettings, elevation_m: f64) -> Result<Self, GroundError> {
         settings.validate()?;
-        if !(elevation_m.is_finite() && (0.0..CEILING_M).contains(&elevation_m)) {
+        if !(elevation_m.is_finite() && (FLOOR_M..CEILING_M).contains(&elevation_m)) {
             return Err(GroundError::Invalid {
                 field: "elevation_m",
-                reason: format!("must be in [0, {CEILING_M}), got {elevation_m}"),
+                reason: format!("must be in [{FLOOR_M}, {CEILING_M}), got {elevation_m}"),
             });
         }
         Ok(Self { settings, elevation_m, on_ground: false, brakes: false, roll_start_m: 0.0, airborne_s: 0.0 })
@@ -401,6 +401,7 @@ mod tests {
     fn bad_settings_are_named() {
         let s = GroundSettings { tail_strike_pitch_deg: -5.0, ..GroundSettings::default() };
         assert!(Ground::new(s, 0.0).unwrap_err().to_string().contains("tail_strike_pitch_deg"));
-        assert!(Ground::new(GroundSettings::default(), -1.0).unwrap_err().to_string().contains("elevation_m"));
+        assert!(Ground::new(GroundSettings::default(), FLOOR_M - 1.0).unwrap_err().to_string().contains("elevation_m"));
+        assert!(Ground::new(GroundSettings::default(), -400.0).is_ok(), "a runway below sea level");
     }
 }

@@ -7,7 +7,7 @@ use thiserror::Error;
 
 use crate::actuators::{ActuatorCommand, ActuatorFaults, Actuators};
 use crate::aircraft::Aircraft;
-use crate::atmosphere::CEILING_M;
+use crate::atmosphere::{CEILING_M, FLOOR_M};
 use crate::dynamics::{self, idx, Controls, Disturbance, State, StateVector};
 use crate::ground::{ContactEvent, Ground, GroundError, GroundSettings};
 use crate::integrator::rk4_step;
@@ -41,7 +41,7 @@ pub enum PlantError {
     NonFinite { time_s: f64 },
     #[error("airspeed {airspeed_mps:.2} m/s below the model's validity ({MIN_VALID_AIRSPEED_MPS} m/s) at t = {time_s:.3} s")]
     AirspeedTooLow { airspeed_mps: f64, time_s: f64 },
-    #[error("altitude {altitude_m:.1} m outside the atmosphere model (0..{CEILING_M} m) at t = {time_s:.3} s")]
+    #[error("altitude {altitude_m:.1} m outside the atmosphere model ({FLOOR_M}..{CEILING_M} m) at t = {time_s:.3} s")]
     AltitudeOutOfRange { altitude_m: f64, time_s: f64 },
     #[error("angle of attack {alpha_deg:.1} deg beyond the model's +-90 deg at t = {time_s:.3} s")]
     AlphaBeyondModel { alpha_deg: f64, time_s: f64 },
@@ -214,7 +214,7 @@ impl Plant {
         if !ground.on_ground() && next.airspeed < MIN_VALID_AIRSPEED_MPS {
             return Err(PlantError::AirspeedTooLow { airspeed_mps: next.airspeed, time_s });
         }
-        if !(0.0..=CEILING_M).contains(&next.altitude) {
+        if !(FLOOR_M..=CEILING_M).contains(&next.altitude) {
             return Err(PlantError::AltitudeOutOfRange { altitude_m: next.altitude, time_s });
         }
         if next.alpha.abs() > ALPHA_LIMIT_RAD {
