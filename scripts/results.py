@@ -217,7 +217,7 @@ README_BEGIN, README_END = "<!-- begin results/morph -->\n", "<!-- end results/m
 
 def readme_morph(runs):
     """The README's short table of what the morph buys, from the same flights."""
-    lines = ["| xi | ground roll to liftoff (m) | liftoff airspeed (m/s) | energy per km (Wh/km) |",
+    lines = ["| xi | ground roll to liftoff (m) | liftoff airspeed (m/s) | energy per km, whole mission (Wh/km) |",
              "| --- | --- | --- | --- |"]
     for xi, c in runs:
         lift = next((g for g in c.get("ground_contacts") or [] if g["kind"] == "liftoff"), {})

@@ -641,6 +641,7 @@ impl Vehicle for SimVehicle {
             ctrl_fail_count: self.autopilot.controller_failures(),
             ctrl_fast_path_share: self.autopilot.controller_stats().fast_path_share(),
             home: self.setup.home,
+            altitude_range_m: self.autopilot.altitude_range_m(),
             mission_seq: self.autopilot.current_item(),
             mission_count: u16::try_from(self.autopilot.mission().items.len()).unwrap_or(u16::MAX),
             guided_target: self.autopilot.guided_target(),

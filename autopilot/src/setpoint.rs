@@ -13,24 +13,24 @@
 //! Targets are checked against the envelope before they are accepted: an
 //! airspeed below the stall margin at the most restrictive xi in play (the
 //! current one and the commanded one), above the airspeed limit, or an
-//! altitude outside the altitude limits is refused with the reason.
+//! altitude below the ground (the home field) or above the aircraft's absolute
+//! ceiling is refused with the reason.
 
 use serde::{Deserialize, Serialize};
+use sim::atmosphere::{CEILING_M, FLOOR_M};
 use sim::envelope;
 use sim::{Aircraft, Trim, TrimError};
 use thiserror::Error;
-
-/// The altitude envelope of the setpoints, m AMSL: the defaults of `ALT_MIN` and
-/// `ALT_MAX`, and (widened by a margin) of the controllers' altitude limits.
-pub const ALTITUDE_ENVELOPE_M: [f64; 2] = [500.0, 8000.0];
 
 /// Limits and rates of the reference. Units in the names.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SetpointSettings {
-    /// Lowest altitude target accepted, m AMSL.
+    /// Lowest altitude target accepted, m AMSL: the ground (the home field; the
+    /// atmosphere model's floor by default).
     pub altitude_min_m: f64,
-    /// Highest altitude target accepted, m AMSL.
+    /// Highest altitude target accepted, m AMSL: the aircraft's absolute ceiling
+    /// (the atmosphere model's top by default).
     pub altitude_max_m: f64,
     /// Lowest airspeed target accepted, m/s, whatever the stall speed.
     pub airspeed_min_mps: f64,
@@ -54,8 +54,8 @@ pub struct SetpointSettings {
 impl Default for SetpointSettings {
     fn default() -> Self {
         Self {
-            altitude_min_m: ALTITUDE_ENVELOPE_M[0],
-            altitude_max_m: ALTITUDE_ENVELOPE_M[1],
+            altitude_min_m: FLOOR_M,
+            altitude_max_m: CEILING_M,
             airspeed_min_mps: 25.0,
             airspeed_max_mps: 60.0,
             // The paper's own operating point (40 m/s, 5000 m, xi = 0) is at
@@ -74,8 +74,10 @@ impl Default for SetpointSettings {
 pub enum SetpointError {
     #[error("{name} = {value} is not a finite number")]
     NotFinite { name: &'static str, value: f64 },
-    #[error("altitude {altitude_m:.1} m outside the limits {min_m}..{max_m} m")]
-    AltitudeOutOfRange { altitude_m: f64, min_m: f64, max_m: f64 },
+    #[error("altitude {altitude_m:.0} m is below the ground (the home field, {floor_m:.0} m)")]
+    BelowGround { altitude_m: f64, floor_m: f64 },
+    #[error("altitude {altitude_m:.0} m is above the aircraft's absolute ceiling ({ceiling_m:.0} m)")]
+    AboveCeiling { altitude_m: f64, ceiling_m: f64 },
     #[error("airspeed {airspeed_mps:.1} m/s below {min_mps:.1} m/s ({margin} x stall at xi = {xi:.2}, {altitude_m:.0} m)")]
     BelowStallMargin { airspeed_mps: f64, min_mps: f64, margin: f64, xi: f64, altitude_m: f64 },
     #[error("airspeed {airspeed_mps:.1} m/s below the limit {min_mps:.1} m/s")]
@@ -105,11 +107,25 @@ impl SetpointSettings {
         }
         if !(self.altitude_min_m.is_finite()
             && self.altitude_max_m.is_finite()
-            && 0.0 <= self.altitude_min_m
+            && FLOOR_M <= self.altitude_min_m
             && self.altitude_min_m < self.altitude_max_m
-            && self.altitude_max_m <= 20_000.0)
+            && self.altitude_max_m <= CEILING_M)
         {
             return Err(SetpointError::Settings("altitude_max_m"));
+        }
+        Ok(())
+    }
+
+    /// Whether an altitude target lies between the ground and the ceiling.
+    pub fn check_altitude(&self, altitude_m: f64) -> Result<(), SetpointError> {
+        if !altitude_m.is_finite() {
+            return Err(SetpointError::NotFinite { name: "altitude", value: altitude_m });
+        }
+        if altitude_m < self.altitude_min_m {
+            return Err(SetpointError::BelowGround { altitude_m, floor_m: self.altitude_min_m });
+        }
+        if altitude_m > self.altitude_max_m {
+            return Err(SetpointError::AboveCeiling { altitude_m, ceiling_m: self.altitude_max_m });
         }
         Ok(())
     }
@@ -195,18 +211,9 @@ impl Setpoints {
     /// so the smallest xi is the binding one).
     pub fn check(&self, aircraft: &Aircraft, altitude: f64, airspeed: f64, xi_lo: f64, xi_hi: f64) -> Result<(), SetpointError> {
         let s = &self.settings;
-        if !altitude.is_finite() {
-            return Err(SetpointError::NotFinite { name: "altitude", value: altitude });
-        }
+        s.check_altitude(altitude)?;
         if !airspeed.is_finite() {
             return Err(SetpointError::NotFinite { name: "airspeed", value: airspeed });
-        }
-        if altitude < s.altitude_min_m || altitude > s.altitude_max_m {
-            return Err(SetpointError::AltitudeOutOfRange {
-                altitude_m: altitude,
-                min_m: s.altitude_min_m,
-                max_m: s.altitude_max_m,
-            });
         }
         if airspeed < s.airspeed_min_mps {
             return Err(SetpointError::BelowAirspeedLimit { airspeed_mps: airspeed, min_mps: s.airspeed_min_mps });
@@ -388,7 +395,13 @@ mod tests {
         // The long wing flies 35 m/s; the short one does not: a morph in play blocks it.
         assert!(sp.set_airspeed(&a, 35.0, 1.0, 1.0).is_ok());
         assert!(sp.check_morph(&a, 1.0, 0.0).is_err());
-        assert!(matches!(sp.set_altitude(&a, 9000.0, 1.0, 1.0), Err(SetpointError::AltitudeOutOfRange { .. })));
+        assert!(matches!(sp.set_altitude(&a, CEILING_M + 1.0, 1.0, 1.0), Err(SetpointError::AboveCeiling { .. })));
+        // A runway 3 m above sea level is the ground: targets just above it are the
+        // aircraft's (no invented floor), below it are not.
+        let field = SetpointSettings { altitude_min_m: 3.0, ..SetpointSettings::default() };
+        let mut low = Setpoints::new(field, 50.0, 45.0).unwrap();
+        assert!(low.set_altitude(&a, 53.0, 1.0, 1.0).is_ok());
+        assert!(matches!(low.set_altitude(&a, 2.0, 1.0, 1.0), Err(SetpointError::BelowGround { .. })));
         assert!(matches!(sp.set_altitude(&a, f64::NAN, 1.0, 1.0), Err(SetpointError::NotFinite { .. })));
         assert!(matches!(sp.set_airspeed(&a, 70.0, 1.0, 1.0), Err(SetpointError::AboveAirspeedLimit { .. })));
         assert_eq!(sp.target_altitude(), 5000.0);

@@ -255,8 +255,9 @@ pub struct GuidedPoint {
     pub altitude_amsl_m: f64,
 }
 
-/// Ranges for commanded setpoints, from the parameters (the autopilot narrows them
-/// with the xi-dependent flight envelope).
+/// Ranges for commanded setpoints: airspeeds from the parameters, altitudes from the
+/// home field to the aircraft's absolute ceiling (the autopilot narrows them with the
+/// xi-dependent flight envelope).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SetpointLimits {
     /// Lowest altitude setpoint, m AMSL.
@@ -278,16 +279,6 @@ impl SetpointLimits {
             airspeed_min_mps: self.airspeed_min_mps,
             airspeed_max_mps: self.airspeed_max_mps,
         }
-    }
-}
-
-impl Default for SetpointLimits {
-    /// The defaults of `ALT_MIN`, `ALT_MAX`, `AIRSPEED_MIN`, `AIRSPEED_MAX`. Not the paper's
-    /// state box (h up to 5005 m would forbid climbing above the trim point): a band
-    /// the aircraft can fly, to be narrowed by the xi-dependent envelope.
-    fn default() -> Self {
-        let [altitude_min_m, altitude_max_m] = crate::setpoint::ALTITUDE_ENVELOPE_M;
-        SetpointLimits { altitude_min_m, altitude_max_m, airspeed_min_mps: 25.0, airspeed_max_mps: 60.0 }
     }
 }
 
@@ -473,6 +464,9 @@ pub struct VehicleTelemetry {
     pub ctrl_fast_path_share: f64,
     /// Home and track.
     pub home: Home,
+    /// The altitudes targets may have, m AMSL: from the home field to the aircraft's
+    /// absolute ceiling (what a mission's items are checked against).
+    pub altitude_range_m: [f64; 2],
     /// Current mission item, mission numbering (0 without a mission).
     pub mission_seq: u16,
     /// Items in the loaded mission (0: none loaded).
@@ -545,6 +539,7 @@ impl VehicleTelemetry {
             ctrl_fail_count: 0,
             ctrl_fast_path_share: 0.0,
             home,
+            altitude_range_m: [home.altitude_amsl_m.max(sim::atmosphere::FLOOR_M), sim::atmosphere::CEILING_M],
             mission_seq: 0,
             mission_count: 0,
             guided_target: None,
@@ -848,14 +843,15 @@ impl ParamTable {
         self.set(index, value)
     }
 
-    /// The setpoint limits the parameters define.
-    pub fn setpoint_limits(&self) -> SetpointLimits {
-        let d = SetpointLimits::default();
+    /// The setpoint limits: the airspeeds the parameters define, altitudes in
+    /// `altitude_range_m` (m AMSL: [`VehicleTelemetry::altitude_range_m`]).
+    pub fn setpoint_limits(&self, altitude_range_m: [f64; 2]) -> SetpointLimits {
+        let [altitude_min_m, altitude_max_m] = altitude_range_m;
         SetpointLimits {
-            altitude_min_m: self.get(names::ALT_MIN).unwrap_or(d.altitude_min_m),
-            altitude_max_m: self.get(names::ALT_MAX).unwrap_or(d.altitude_max_m),
-            airspeed_min_mps: self.get(names::AIRSPEED_MIN).unwrap_or(d.airspeed_min_mps),
-            airspeed_max_mps: self.get(names::AIRSPEED_MAX).unwrap_or(d.airspeed_max_mps),
+            altitude_min_m,
+            altitude_max_m,
+            airspeed_min_mps: self.get(names::AIRSPEED_MIN).unwrap_or(f64::NAN),
+            airspeed_max_mps: self.get(names::AIRSPEED_MAX).unwrap_or(f64::NAN),
         }
     }
 }
@@ -875,10 +871,6 @@ pub mod names {
     pub const CTRL_LIMITS: &str = "CTRL_LIMITS";
     /// Alpha limit below the stall angle, deg.
     pub const CTRL_STALL_MRG: &str = "CTRL_STALL_MRG";
-    /// Lowest altitude setpoint.
-    pub const ALT_MIN: &str = "ALT_MIN";
-    /// Highest altitude setpoint.
-    pub const ALT_MAX: &str = "ALT_MAX";
     /// Lowest airspeed setpoint.
     pub const AIRSPEED_MIN: &str = "AIRSPEED_MIN";
     /// Highest airspeed setpoint.
@@ -993,15 +985,18 @@ pub mod names {
     pub const SIM_BARO_RND: &str = "SIM_BARO_RND";
     /// Capacity of the propulsion battery, mAh (ArduPilot's battery-monitor name).
     pub const BATT_CAPACITY: &str = "BATT_CAPACITY";
-    /// Names morphsim used before it took ArduPlane 4.5's, with what replaced them.
+    /// Names morphsim used before it took ArduPlane 4.5's (or before its altitude
+    /// envelope became the aircraft's), with what replaced them.
     /// There are no aliases: an old name is refused, naming the new one.
-    pub const RENAMED: [(&str, &str); 6] = [
+    pub const RENAMED: [(&str, &str); 8] = [
         ("ARSPD_CRUISE", AIRSPEED_CRUISE),
         ("ARSPD_MIN", AIRSPEED_MIN),
         ("ARSPD_MAX", AIRSPEED_MAX),
         ("FS_GCS_ENABLE", "FS_GCS_ENABL (on or off) with FS_LONG_ACTN (the action)"),
         ("FS_GCS_TIMEOUT", FS_LONG_TIMEOUT),
         ("CLMB_RATE_MAX", "TECS_CLMB_MAX (climb) and TECS_SINK_MAX (descent)"),
+        ("ALT_MIN", "FENCE_ALT_MIN (the operational floor; the altitude envelope is the aircraft's, from the field up)"),
+        ("ALT_MAX", "FENCE_ALT_MAX (the operational ceiling; the aircraft's absolute ceiling bounds the targets)"),
     ];
 
     /// What replaced the old name `name`, if it is one.
@@ -1029,7 +1024,6 @@ pub mod names {
 /// parameters are the vehicle's, not the autopilot's: the vehicle appends them.
 #[rustfmt::skip]
 pub fn default_params() -> Vec<ParamDescriptor> {
-    use crate::setpoint::ALTITUDE_ENVELOPE_M;
     use Counterpart::{ArduPlane, ArduPlaneDiffers, MorphsimOnly};
     use ParamKind::{Float, Int};
     let p = |name, kind, default, min, max, unit, description, counterpart| ParamDescriptor {
@@ -1059,8 +1053,6 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::CTRL_STALL_MRG, Float, crate::control::DEFAULT_STALL_MARGIN_DEG, 0.0, 10.0, "deg", "Alpha limit below the stall angle (CTRL_LIMITS = 0)", MorphsimOnly),
         p(names::CTRL_FB_MAX, Int, 20.0, 0.0, 10000.0, "", "Samples in a row without a QP solution before the switch to LQR (0: never)", MorphsimOnly),
         // Setpoint limits and rates.
-        p(names::ALT_MIN, Float, ALTITUDE_ENVELOPE_M[0], 0.0, 10000.0, "m", "Lowest altitude setpoint AMSL", MorphsimOnly),
-        p(names::ALT_MAX, Float, ALTITUDE_ENVELOPE_M[1], 0.0, 10000.0, "m", "Highest altitude setpoint AMSL", MorphsimOnly),
         p(names::AIRSPEED_MIN, Float, 25.0, 10.0, 80.0, "m/s", "Lowest airspeed demanded in the automatic modes", ArduPlane),
         p(names::AIRSPEED_MAX, Float, 60.0, 10.0, 80.0, "m/s", "Highest airspeed demanded in the automatic modes", ArduPlane),
         p(names::AIRSPEED_CRUISE, Float, 40.0, 10.0, 80.0, "m/s", "Cruise airspeed: RTL's, the end of a takeoff's, a DO_CHANGE_SPEED of -2's; the other modes keep the target they have (ArduPlane's automatic modes all fly it)", ArduPlaneDiffers),
@@ -1128,8 +1120,6 @@ mod tests {
             names::MORPH_RATE,
             names::MORPH_SERVO_CH,
             names::CTRL_TYPE,
-            names::ALT_MIN,
-            names::ALT_MAX,
             names::AIRSPEED_MIN,
             names::AIRSPEED_MAX,
             names::AIRSPEED_CRUISE,
@@ -1141,7 +1131,11 @@ mod tests {
         ] {
             assert!(table.index_of(name).is_some(), "{name}");
         }
-        assert_eq!(table.setpoint_limits(), SetpointLimits::default());
+        let limits = table.setpoint_limits([-400.0, 9000.0]);
+        assert_eq!(
+            limits,
+            SetpointLimits { altitude_min_m: -400.0, altitude_max_m: 9000.0, airspeed_min_mps: 25.0, airspeed_max_mps: 60.0 }
+        );
     }
 
     #[test]

@@ -100,8 +100,9 @@
 //!   MISSION_ACK ends each upload, after a STATUSTEXT naming the item when refused:
 //!   UNSUPPORTED (command), UNSUPPORTED_FRAME (not GLOBAL or GLOBAL_RELATIVE_ALT, or
 //!   their `_INT` variants, for a positional item), INVALID_SEQUENCE (an item
-//!   skipped), INVALID_PARAMn (a value outside the envelope of `ALT_MIN`/`ALT_MAX`/
-//!   `AIRSPEED_MIN`/`AIRSPEED_MAX`, or NaN where a number is needed; NaN where MAVLink
+//!   skipped), INVALID_PARAMn (a value outside the envelope: an altitude below the home
+//!   field or above the aircraft's absolute ceiling, an airspeed outside `AIRSPEED_MIN`/
+//!   `AIRSPEED_MAX`, or NaN where a number is needed; NaN where MAVLink
 //!   gives it a meaning, such as a waypoint's yaw, is accepted), DENIED (the vehicle
 //!   refused). A refused upload leaves the previous mission loaded and flyable. A
 //!   resent last item within 3 s gets the same MISSION_ACK again.

@@ -592,7 +592,7 @@ impl MissionService {
             return Self::request(key, up, out);
         }
         let mission = Mission { items: std::mem::take(&mut up.items) };
-        let limits = view.params.setpoint_limits().mission_limits();
+        let limits = view.params.setpoint_limits(view.telemetry.altitude_range_m).mission_limits();
         if let Err(e) = mission.validate(&limits) {
             let code = mission_error_code(&e, &up.sources);
             let text = format!("Mission rejected: {}", e.numbered_from(usize::from(self.first_seq)));

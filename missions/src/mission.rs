@@ -7,6 +7,7 @@
 //! ArduPilot identity the bridge adds and strips ArduPilot's item 0 (home).
 
 use serde::{Deserialize, Serialize};
+use sim::atmosphere::FLOOR_M;
 use thiserror::Error;
 
 /// What one item asks for. Positions are WGS-84 degrees, altitudes m AMSL.
@@ -153,7 +154,7 @@ impl Mission {
                     // The runway's elevation, which may lie below the lowest altitude target.
                     range("latitude", lat_deg, -90.0, 90.0)?;
                     range("longitude", lon_deg, -180.0, 180.0)?;
-                    range("altitude", altitude_m, 0.0, limits.altitude_max_m)?;
+                    range("altitude", altitude_m, FLOOR_M, limits.altitude_max_m)?;
                 }
                 MissionCommand::Takeoff { pitch_deg, altitude_m } => {
                     range("pitch", pitch_deg, 0.0, TAKEOFF_PITCH_MAX_DEG)?;

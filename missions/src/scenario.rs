@@ -79,6 +79,7 @@
 //! parsers; inline items and a file exclude each other).
 
 use serde::{Deserialize, Serialize};
+use sim::atmosphere::{CEILING_M, FLOOR_M};
 use sim::disturbance::DisturbanceSpec;
 use std::path::{Path, PathBuf};
 
@@ -237,8 +238,8 @@ impl std::str::FromStr for HomeLocation {
         if !(-180.0..=180.0).contains(&home.lon_deg) {
             return Err(format!("home {s:?}: longitude {} outside -180..180", home.lon_deg));
         }
-        if !(0.0..=crate::scenario::HOME_ALTITUDE_MAX_M).contains(&home.altitude_m) {
-            return Err(format!("home {s:?}: altitude {} m outside 0..{HOME_ALTITUDE_MAX_M}", home.altitude_m));
+        if !(FLOOR_M..=HOME_ALTITUDE_MAX_M).contains(&home.altitude_m) {
+            return Err(format!("home {s:?}: altitude {} m outside {FLOOR_M}..{HOME_ALTITUDE_MAX_M}", home.altitude_m));
         }
         Ok(home)
     }
@@ -267,10 +268,11 @@ impl From<HomeLocation> for String {
 /// the model's validity. A scenario may waive one only with a reason.
 pub const ALWAYS_ON_CRITERIA: [&str; 5] = ["no_stall", "no_departure", "no_overspeed", "no_hard_landing", "stays_valid"];
 
-/// The envelope inline missions are checked against: the vehicle's default setpoint
-/// limits (ALT_MIN, ALT_MAX, AIRSPEED_MIN, AIRSPEED_MAX).
+/// The envelope inline missions are checked against as they are read: the
+/// atmosphere model's altitudes and the default AIRSPEED_MIN, AIRSPEED_MAX. The vehicle
+/// checks them again against its home field and the aircraft's ceiling as it loads them.
 pub const SCENARIO_MISSION_LIMITS: MissionLimits =
-    MissionLimits { altitude_min_m: 500.0, altitude_max_m: 8000.0, airspeed_min_mps: 25.0, airspeed_max_mps: 60.0 };
+    MissionLimits { altitude_min_m: FLOOR_M, altitude_max_m: CEILING_M, airspeed_min_mps: 25.0, airspeed_max_mps: 60.0 };
 
 /// What fails.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

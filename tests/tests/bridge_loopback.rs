@@ -119,7 +119,7 @@ async fn out_of_range_and_nan_are_denied_with_a_reason_and_no_change() {
         .await;
     assert_eq!(acks, vec![DENIED]);
     let text = text.expect("statustext");
-    assert!(text.contains("altitude") && text.contains("8000"), "{text}");
+    assert!(text.contains("altitude") && text.contains("absolute ceiling"), "{text}");
 
     // NaN where the value is used: denied. NaN in unused slots of DO_SET_ACTUATOR: fine.
     let nan = f32::NAN;
@@ -590,7 +590,7 @@ async fn bad_missions_are_rejected_with_their_code_and_the_old_mission_stays() {
     assert_eq!(h.upload(&good).await.0, Some(MavMissionResult::MAV_MISSION_ACCEPTED));
 
     let mut high = good.clone();
-    high[4] = item_int(4, MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 9000.0);
+    high[4] = item_int(4, MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 25_000.0);
     // NAV_VTOL_LAND: this aircraft has no VTOL.
     let mut vtol = good.clone();
     vtol[4] = item_int(4, MavCmd::MAV_CMD_NAV_VTOL_LAND, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 0.0);
@@ -605,7 +605,7 @@ async fn bad_missions_are_rejected_with_their_code_and_the_old_mission_stays() {
         i.seq = 3; // sent when item 2 is asked for: item 2 is skipped
     }
     let cases = [
-        (high, MavMissionResult::MAV_MISSION_INVALID_PARAM7, "altitude 9000"),
+        (high, MavMissionResult::MAV_MISSION_INVALID_PARAM7, "altitude 25000"),
         (vtol, MavMissionResult::MAV_MISSION_UNSUPPORTED, "item 4: command 85"),
         (nan_lat, MavMissionResult::MAV_MISSION_INVALID_PARAM5_X, "item 1: latitude"),
         (local, MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME, "item 1"),
@@ -622,7 +622,7 @@ async fn bad_missions_are_rejected_with_their_code_and_the_old_mission_stays() {
     }
     // The STATUSTEXT names the item (sent before the ACK, in 50-byte chunks).
     let mut high = good.clone();
-    high[1] = item_int(1, MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 9500.0);
+    high[1] = item_int(1, MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 30_000.0);
     h.send_v2(&MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
         count: 6,
         target_system: 1,
@@ -647,7 +647,7 @@ async fn bad_missions_are_rejected_with_their_code_and_the_old_mission_stays() {
             None
         })
         .await;
-    assert!(text.contains("item 1") && text.contains("9500"), "{text}");
+    assert!(text.contains("item 1") && text.contains("30000"), "{text}");
 
     // An unknown command number still gets its answer (the dialect cannot parse it).
     let mut payload = [0u8; 38];

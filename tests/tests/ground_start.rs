@@ -3,7 +3,7 @@
 //! does; TAKEOFF mode rolling, rotating, the controller climbing out to TKOFF_ALT, circling.
 
 use autopilot::takeoff::{TakeoffPhase, CLIMB_STALL_FACTOR};
-use autopilot::vehicle::{CommandOutcome, FlightMode, Home, Notice, Vehicle, VehicleCommand};
+use autopilot::vehicle::{CommandOutcome, FlightMode, Home, Notice, Severity, Vehicle, VehicleCommand};
 use missions::Start;
 use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
 use sim::Aircraft;
@@ -263,4 +263,40 @@ fn nav_takeoff_in_the_air_climbs_to_its_altitude_and_completes() {
     assert_eq!((t.mode, t.mission_seq), (FlightMode::Auto, 1), "on to the waypoint");
     assert!((t.altitude_amsl_m - 1100.0).abs() < 3.0, "{:.1} m", t.altitude_amsl_m);
     assert_eq!(v.autopilot().controller_stats().fallbacks, 0);
+}
+
+/// NAV_TAKEOFF as a command (the generic identity's) from a runway 3 m above sea
+/// level, 2.5 m above home as MAVSDK asks: raised to TKOFF_ALT with PX4's warning,
+/// and flown there. No altitude floor of the model's own refuses it.
+#[test]
+fn a_takeoff_command_below_tkoff_alt_is_raised_to_it_near_sea_level() {
+    let home = Home { altitude_amsl_m: 3.0, ..cmac() };
+    let setup = VehicleSetup { home, start: Start::Ground, ..VehicleSetup::paper(Aircraft::default_aircraft()) };
+    let mut v = SimVehicle::new(setup).unwrap();
+    let mut notices = Vec::new();
+    assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::Takeoff { altitude_amsl_m: Some(5.5) }), CommandOutcome::Accepted);
+    assert_eq!(v.autopilot().takeoff_plan().map(|p| p.target_altitude_amsl_m), Some(53.0));
+    fly(&mut v, 0.1, &mut notices);
+    let warning = notices.iter().find(|n| n.text == "Using minimum takeoff altitude: 50.00 m");
+    assert!(warning.is_some_and(|n| n.severity == Severity::Warning), "{notices:?}");
+    for _ in 0..90 {
+        fly(&mut v, 1.0, &mut notices);
+        if v.autopilot().takeoff_phase().is_none() {
+            break;
+        }
+    }
+    fly(&mut v, 30.0, &mut notices);
+    let t = v.telemetry();
+    assert!((t.relative_altitude_m() - 50.0).abs() < 5.0, "holds TKOFF_ALT: {:.1} m", t.relative_altitude_m());
+    assert!(!notices.iter().any(|n| n.text.contains("refused") || n.text.contains("STALL")), "{notices:?}");
+    // A target at or above TKOFF_ALT is flown as asked, without the warning.
+    let mut v = SimVehicle::new(VehicleSetup { home, start: Start::Ground, ..VehicleSetup::paper(Aircraft::default_aircraft()) })
+        .unwrap();
+    assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::Takeoff { altitude_amsl_m: Some(83.0) }), CommandOutcome::Accepted);
+    assert_eq!(v.autopilot().takeoff_plan().map(|p| p.target_altitude_amsl_m), Some(83.0));
+    let mut later = Vec::new();
+    fly(&mut v, 0.1, &mut later);
+    assert!(!later.iter().any(|n| n.text.starts_with("Using minimum")), "{later:?}");
 }

@@ -90,8 +90,9 @@ fn rtl_flies_home_and_circles_it() {
 }
 
 /// As ArduPlane: RTL climbs or descends to RTL_ALTITUDE above home (100 m by default)
-/// and circles home at RTL_RADIUS (0: WP_LOITER_RAD); below ALT_MIN it is refused
-/// with a warning and RTL keeps the altitude flown.
+/// and circles home at RTL_RADIUS (0: WP_LOITER_RAD), from a sea-level home too; an
+/// altitude the aircraft cannot fly at its airspeed is refused with a warning and RTL
+/// keeps the altitude flown.
 #[test]
 fn rtl_goes_to_rtl_altitude_and_circles_at_rtl_radius() {
     let home = Home::default();
@@ -116,15 +117,23 @@ fn rtl_goes_to_rtl_altitude_and_circles_at_rtl_radius() {
     assert!((t.altitude_amsl_m - (home.altitude_amsl_m + 100.0)).abs() < 3.0, "at RTL_ALTITUDE: {:.1} m", t.altitude_amsl_m);
     assert!((n.hypot(e) - 300.0).abs() < 20.0 && t.roll_rad < -0.05, "counter-clockwise at 300 m: {:.0} m", n.hypot(e));
 
-    // A home whose RTL_ALTITUDE is below ALT_MIN (500 m): the altitude flown, said why.
-    let low_home = Home { altitude_amsl_m: 0.0, ..home };
+    // A sea-level home: RTL_ALTITUDE above it, no floor of the envelope's own.
+    let sea_level = Home { altitude_amsl_m: 0.0, ..home };
     let setup = VehicleSetup {
-        home: low_home,
+        home: sea_level,
         altitude_m: 900.0,
         airspeed_mps: 35.0,
         xi: 1.0,
         ..VehicleSetup::paper(Aircraft::default_aircraft())
     };
+    let mut v = SimVehicle::new(setup.clone()).unwrap();
+    v.step();
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Rtl)), CommandOutcome::Accepted);
+    assert!((v.autopilot().tracked_setpoints().altitude_amsl_m - 100.0).abs() < 1e-9);
+
+    // 9000 m above home needs more than the 35 m/s flown on the short wing: the
+    // altitude flown, said why.
+    let setup = VehicleSetup { xi: 0.0, params: vec![("RTL_ALTITUDE".into(), 9000.0)], ..setup };
     let mut v = SimVehicle::new(setup).unwrap();
     v.step();
     assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Rtl)), CommandOutcome::Accepted);

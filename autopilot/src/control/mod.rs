@@ -50,8 +50,8 @@ pub use mpc::Mpc;
 pub use rmpc::Rmpc;
 pub use schedule::{disturbance_radius, predicted_xi, Schedule, ScheduledPoint};
 pub use settings::{
-    ControllerSettings, DisturbanceBound, Limits, LimitsSi, QpForm, SolverSettings, StateLimits, TerminalBox, TerminalWeight,
-    WeightsSi, ALPHA_TABLE_POINTS, ALTITUDE_LIMIT_MARGIN_M, DEFAULT_STALL_MARGIN_DEG,
+    altitude_limits_m, ControllerSettings, DisturbanceBound, Limits, LimitsSi, QpForm, SolverSettings, StateLimits, TerminalBox,
+    TerminalWeight, WeightsSi, ALPHA_TABLE_POINTS, ALTITUDE_LIMIT_MARGIN_M, DEFAULT_STALL_MARGIN_DEG,
 };
 pub use tube::TubeMpc;
 

@@ -5,14 +5,20 @@
 use serde::{Deserialize, Serialize};
 
 use sim::dynamics::{InputVector, LonVector};
+use sim::envelope::AltitudeEnvelope;
 use sim::Aircraft;
 
 use super::ControlError;
-use crate::setpoint::ALTITUDE_ENVELOPE_M;
 
 /// Margin of the controllers' altitude state limits beyond the setpoint envelope, m:
 /// room for the transient of a reference that sits at an envelope edge.
 pub const ALTITUDE_LIMIT_MARGIN_M: f64 = 200.0;
+
+/// The controllers' altitude state limits for an altitude envelope, m AMSL: the
+/// envelope widened by [`ALTITUDE_LIMIT_MARGIN_M`].
+pub fn altitude_limits_m(envelope: &AltitudeEnvelope) -> [f64; 2] {
+    [envelope.floor_m - ALTITUDE_LIMIT_MARGIN_M, envelope.ceiling_m + ALTITUDE_LIMIT_MARGIN_M]
+}
 /// Points of the xi grid on which the stall angle is tabulated for the alpha limit.
 pub const ALPHA_TABLE_POINTS: usize = 21;
 
@@ -67,8 +73,9 @@ pub enum QpForm {
 pub enum StateLimits {
     /// From the aircraft: alpha at most `sim::stall::stall_alpha` at the predicted
     /// xi minus `stall_margin_deg` (and at most `limits.alpha_deg[1]`, the fit's
-    /// validity), altitude in `limits.altitude_m` (default: the setpoint envelope
-    /// widened by [`ALTITUDE_LIMIT_MARGIN_M`]).
+    /// validity), altitude in `limits.altitude_m` (default: the atmosphere model's
+    /// range widened by [`ALTITUDE_LIMIT_MARGIN_M`]; the autopilot narrows it to the
+    /// aircraft's envelope).
     #[default]
     Aircraft,
     /// The paper's box (section 4.2, `sim::paper::state_limits`): alpha <= 12 deg
@@ -103,7 +110,7 @@ impl Default for Limits {
             alpha_deg: [-4.0, 12.0],
             theta_deg: [-10.0, 15.0],
             pitch_rate_dps: [-10.0, 10.0],
-            altitude_m: [ALTITUDE_ENVELOPE_M[0] - ALTITUDE_LIMIT_MARGIN_M, ALTITUDE_ENVELOPE_M[1] + ALTITUDE_LIMIT_MARGIN_M],
+            altitude_m: altitude_limits_m(&AltitudeEnvelope::atmosphere()),
         }
     }
 }

@@ -140,7 +140,7 @@ impl Autopilot {
         for &(i, v) in &p.changes {
             let _ = self.params.set(i, v);
         }
-        if let Ok(s) = setpoint_settings(&self.params) {
+        if let Ok(s) = setpoint_settings(&self.params, self.altitude_range_m()) {
             // Checked when the writes were made.
             let _ = self.setpoints.set_settings(s);
         }

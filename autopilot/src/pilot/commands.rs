@@ -8,7 +8,7 @@ impl Autopilot {
         match command {
             VehicleCommand::SetMode(mode) => self.set_mode(mode, obs),
             VehicleCommand::Arm { arm, force } => self.arm(arm, force, obs),
-            VehicleCommand::Takeoff { altitude_amsl_m } => self.enter_takeoff(altitude_amsl_m, obs),
+            VehicleCommand::Takeoff { altitude_amsl_m } => self.command_takeoff(altitude_amsl_m, obs),
             VehicleCommand::Land => self.set_mode(FlightMode::Land, obs),
             VehicleCommand::LandStart => self.go_to_landing_sequence(obs),
             VehicleCommand::SetAltitudeAmsl { altitude_m } => {
@@ -216,13 +216,8 @@ impl Autopilot {
                 self.emergency = false;
                 self.notify(Severity::Notice, "Controller emergency cleared by CTRL_TYPE".into());
             }
-        } else if name.starts_with("CTRL_")
-            || name == "RMPC_DELTA"
-            || name == names::ALT_MIN
-            || name == names::ALT_MAX
-            || name == names::AIRSPEED_MAX
-        {
-            let settings = match controller_settings(&trial) {
+        } else if name.starts_with("CTRL_") || name == "RMPC_DELTA" || name == names::AIRSPEED_MAX {
+            let settings = match controller_settings(&trial, &self.envelope) {
                 Ok(s) => s,
                 Err(e) => return CommandOutcome::denied(format!("{name} refused: {e}")),
             };
@@ -230,7 +225,7 @@ impl Autopilot {
                 change.settings = Some(settings);
             }
         }
-        if let Err(e) = setpoint_settings(&trial) {
+        if let Err(e) = setpoint_settings(&trial, self.altitude_range_m()) {
             return CommandOutcome::denied(format!("{name} refused: {e}"));
         }
         if change.kind.is_some() || change.settings.is_some() {
@@ -242,7 +237,7 @@ impl Autopilot {
         if let Err(e) = committed.set(index, value) {
             return CommandOutcome::denied(e.to_string());
         }
-        match setpoint_settings(&committed).map(|s| self.setpoints.set_settings(s)) {
+        match setpoint_settings(&committed, self.altitude_range_m()).map(|s| self.setpoints.set_settings(s)) {
             Ok(Ok(())) => {}
             Ok(Err(e)) => return CommandOutcome::denied(format!("{name} refused: {e}")),
             Err(e) => return CommandOutcome::denied(format!("{name} refused: {e}")),

@@ -71,6 +71,26 @@ impl Autopilot {
         CommandOutcome::Accepted
     }
 
+    /// MAV_CMD_NAV_TAKEOFF as a command (the generic identity's, as PX4 flies it): a
+    /// target below `TKOFF_ALT` above home is raised to it, with PX4's warning
+    /// "Using minimum takeoff altitude", and flown.
+    pub(super) fn command_takeoff(&mut self, altitude_amsl_m: Option<f64>, obs: &Observation) -> CommandOutcome {
+        let minimum_m = self.home.altitude_amsl_m + self.takeoff_height_m();
+        // PX4 does not complain within 10 cm.
+        let raised = altitude_amsl_m.is_some_and(|a| a < minimum_m - 0.1);
+        let outcome = self.enter_takeoff(if raised { Some(minimum_m) } else { altitude_amsl_m }, obs);
+        if raised && outcome == CommandOutcome::Accepted {
+            let text = format!("Using minimum takeoff altitude: {:.2} m", self.takeoff_height_m());
+            self.notify(Severity::Warning, text);
+        }
+        outcome
+    }
+
+    /// `TKOFF_ALT`: the height above home a takeoff climbs to, m.
+    fn takeoff_height_m(&self) -> f64 {
+        self.params.get(names::TKOFF_ALT).unwrap_or(50.0)
+    }
+
     /// Enters TAKEOFF to `altitude_amsl_m` (None: `TKOFF_ALT` above home).
     pub(super) fn enter_takeoff(&mut self, altitude_amsl_m: Option<f64>, obs: &Observation) -> CommandOutcome {
         // As ArduPlane: TAKEOFF mode circles TKOFF_DIST ahead of where it started.
@@ -94,14 +114,9 @@ impl Autopilot {
         loiter_distance_m: Option<f64>,
         obs: &Observation,
     ) -> CommandOutcome {
-        let above_home = self.params.get(names::TKOFF_ALT).unwrap_or(50.0);
-        let target = altitude_amsl_m.unwrap_or(self.home.altitude_amsl_m + above_home);
-        let limits = self.params.setpoint_limits();
-        if !(target.is_finite() && (limits.altitude_min_m..=limits.altitude_max_m).contains(&target)) {
-            return CommandOutcome::denied(format!(
-                "Takeoff refused: {target:.0} m outside ALT_MIN..ALT_MAX ({:.0}..{:.0} m)",
-                limits.altitude_min_m, limits.altitude_max_m
-            ));
+        let target = altitude_amsl_m.unwrap_or(self.home.altitude_amsl_m + self.takeoff_height_m());
+        if let Err(e) = self.setpoints.settings().check_altitude(target) {
+            return CommandOutcome::denied(format!("Takeoff refused: {e}"));
         }
         let pitch_deg = pitch_deg.unwrap_or_else(|| self.params.get(names::TKOFF_LVL_PITCH).unwrap_or(12.0));
         // The climb-out trim must lie inside the controller's pitch box, with room to regulate.

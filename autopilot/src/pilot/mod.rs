@@ -93,8 +93,8 @@
 //!
 //! The controller runs every `CTRL_TS` seconds on the LPV model fitted at the
 //! current reference; its output is held in between. Switching controllers
-//! (`CTRL_TYPE`), retuning them (`CTRL_*`, `RMPC_DELTA`, the limits `ALT_MIN`,
-//! `ALT_MAX`, `AIRSPEED_MAX`) and refitting the LPV model when the reference has
+//! (`CTRL_TYPE`), retuning them (`CTRL_*`, `RMPC_DELTA`, the limit
+//! `AIRSPEED_MAX`) and refitting the LPV model when the reference has
 //! moved ([`REFIT_AIRSPEED_MPS`], [`REFIT_ALTITUDE_M`]) build a new controller
 //! through [`crate::rebuild`]: inline at the request ([`Builds::Inline`], the
 //! default: replayable), or on the builder's thread while the current controller
@@ -114,6 +114,7 @@ use std::collections::VecDeque;
 
 use missions::Mission;
 use sim::dynamics::LonVector;
+use sim::envelope::AltitudeEnvelope;
 use sim::lpv::LpvModel;
 use sim::{ActuatorCommand, Aircraft, State, Trim};
 use thiserror::Error;
@@ -126,7 +127,7 @@ use crate::servo::ElevatorEvent;
 
 use crate::control::{
     ControlContext, ControlError, Controller, ControllerKind, ControllerSettings, ControllerStats, FallbackLevel, Reference,
-    SolveStatus, StateLimits, ALTITUDE_LIMIT_MARGIN_M,
+    SolveStatus, StateLimits,
 };
 use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
 mod builds;
@@ -142,7 +143,7 @@ mod settings;
 use builds::{Change, PendingBuild};
 pub use manual::{fbwa_pitch_rad, MANUAL_ROLL_RATE_RAD_S, RC_FAILSAFE_S, STABILIZE_LEVEL_TIME_S};
 use navigation::{nav_state, GuidedCircle};
-use settings::{controller_settings, param, setpoint_settings};
+use settings::{altitude_range_m, controller_settings, param, setpoint_settings};
 
 use crate::vehicle::{
     names, CommandOutcome, FlightMode, Home, MissionEnd, Notice, ParamTable, Severity, SystemHealth, Ticket, TrackedSetpoints,
@@ -238,6 +239,8 @@ pub fn param_for_controller(kind: ControllerKind) -> Option<f64> {
 
 pub struct Autopilot {
     aircraft: Aircraft,
+    /// The aircraft's altitude envelope (floor to absolute ceiling), computed once.
+    envelope: AltitudeEnvelope,
     params: ParamTable,
     mode: FlightMode,
     setpoints: Setpoints,
@@ -321,8 +324,10 @@ impl std::fmt::Debug for Autopilot {
 impl Autopilot {
     /// An autopilot holding the trim `initial` in CRUISE, with the parameters `params`.
     pub fn new(aircraft: Aircraft, params: ParamTable, initial: &Trim) -> Result<Self, AutopilotError> {
-        let settings = controller_settings(&params)?;
-        let setpoints = Setpoints::new(setpoint_settings(&params)?, initial.state.altitude, initial.state.airspeed)?;
+        let envelope = AltitudeEnvelope::of(&aircraft);
+        let settings = controller_settings(&params, &envelope)?;
+        let range = altitude_range_m(&envelope, &Home::default());
+        let setpoints = Setpoints::new(setpoint_settings(&params, range)?, initial.state.altitude, initial.state.airspeed)?;
         let lpv = LpvModel::fit(&aircraft, initial.state.airspeed, initial.state.altitude, 1)?.model;
         let kind = controller_for_param(param(&params, names::CTRL_TYPE)?).unwrap_or(ControllerKind::Mpc);
         // Where a robust controller cannot be built at this operating point, the MPC flies.
@@ -339,6 +344,7 @@ impl Autopilot {
         let aircraft_for_builder = aircraft.clone();
         let mut pilot = Self {
             aircraft,
+            envelope,
             params,
             mode: FlightMode::Cruise,
             setpoints,

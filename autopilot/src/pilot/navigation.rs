@@ -105,6 +105,10 @@ impl Autopilot {
     /// Moves home (the plant's north/east must be relative to the same point).
     pub fn set_home(&mut self, home: Home) {
         self.home = home;
+        // The home field is the lowest altitude target.
+        if let Ok(s) = setpoint_settings(&self.params, self.altitude_range_m()) {
+            let _ = self.setpoints.set_settings(s);
+        }
         self.mission.set_home(home.tangent_plane());
         self.relocate_geofence();
     }
@@ -112,7 +116,7 @@ impl Autopilot {
     /// Loads `mission` after checking it against the setpoint limits. In AUTO the new
     /// mission starts at item 0 at the next step; otherwise it waits for AUTO.
     pub fn set_mission(&mut self, mission: Mission) -> CommandOutcome {
-        let limits = self.params.setpoint_limits().mission_limits();
+        let limits = self.setpoint_limits().mission_limits();
         if let Err(e) = mission.validate(&limits) {
             return CommandOutcome::denied(format!("Mission refused: {e}"));
         }

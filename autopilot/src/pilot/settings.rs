@@ -1,17 +1,23 @@
 //! Controller and setpoint settings from the parameter table.
 
 use super::*;
+use crate::control::altitude_limits_m;
+use crate::vehicle::SetpointLimits;
 
 pub(super) fn param(params: &ParamTable, name: &'static str) -> Result<f64, AutopilotError> {
     params.get(name).ok_or(AutopilotError::MissingParam(name))
 }
 
 /// Controller settings from the `CTRL_*` parameters on top of the defaults, with the
-/// altitude state limits following the setpoint limits (the paper's 0..5005 m box is
-/// for its single trim point, not for a vehicle that climbs) and the alpha limit
+/// altitude state limits following the aircraft's altitude envelope (the paper's
+/// 0..5005 m box is for its single trim point, not for a vehicle that climbs from its
+/// airfield) and the alpha limit
 /// `CTRL_STALL_MRG` below the stall angle (`CTRL_LIMITS` = 1: the paper's box;
 /// `STALL_PREVENTION` = 0: no stall-derived bound, the fits' 12 deg).
-pub(super) fn controller_settings(params: &ParamTable) -> Result<ControllerSettings, AutopilotError> {
+pub(super) fn controller_settings(
+    params: &ParamTable,
+    envelope: &AltitudeEnvelope,
+) -> Result<ControllerSettings, AutopilotError> {
     let mut s = ControllerSettings {
         sample_time_s: param(params, "CTRL_TS")?,
         horizon: param(params, "CTRL_HORIZON")? as usize,
@@ -34,19 +40,24 @@ pub(super) fn controller_settings(params: &ParamTable) -> Result<ControllerSetti
         stall_margin_deg: param(params, names::CTRL_STALL_MRG)?,
         ..ControllerSettings::default()
     };
-    s.limits.altitude_m = [
-        (param(params, names::ALT_MIN)? - ALTITUDE_LIMIT_MARGIN_M).max(0.0),
-        param(params, names::ALT_MAX)? + ALTITUDE_LIMIT_MARGIN_M,
-    ];
+    s.limits.altitude_m = altitude_limits_m(envelope);
     s.limits.airspeed_mps[1] = s.limits.airspeed_mps[1].max(param(params, names::AIRSPEED_MAX)? + 5.0);
     s.validate()?;
     Ok(s)
 }
 
-pub(super) fn setpoint_settings(params: &ParamTable) -> Result<SetpointSettings, AutopilotError> {
+/// The altitudes targets may have, m AMSL: from the home field (the terrain, level
+/// here; never below the atmosphere model's floor) to the aircraft's absolute ceiling.
+pub(super) fn altitude_range_m(envelope: &AltitudeEnvelope, home: &Home) -> [f64; 2] {
+    [envelope.floor_m.max(home.altitude_amsl_m), envelope.ceiling_m]
+}
+
+/// Setpoint settings from the parameters, altitude targets within `altitude_range_m`
+/// (m AMSL: [`altitude_range_m`]).
+pub(super) fn setpoint_settings(params: &ParamTable, altitude_range_m: [f64; 2]) -> Result<SetpointSettings, AutopilotError> {
     let s = SetpointSettings {
-        altitude_min_m: param(params, names::ALT_MIN)?,
-        altitude_max_m: param(params, names::ALT_MAX)?,
+        altitude_min_m: altitude_range_m[0],
+        altitude_max_m: altitude_range_m[1],
         airspeed_min_mps: param(params, names::AIRSPEED_MIN)?,
         airspeed_max_mps: param(params, names::AIRSPEED_MAX)?,
         stall_margin: param(params, "STALL_MARGIN")?,
@@ -57,4 +68,21 @@ pub(super) fn setpoint_settings(params: &ParamTable) -> Result<SetpointSettings,
     };
     s.validate()?;
     Ok(s)
+}
+
+impl Autopilot {
+    /// The aircraft's altitude envelope: the atmosphere model's floor to the absolute ceiling.
+    pub fn altitude_envelope(&self) -> AltitudeEnvelope {
+        self.envelope
+    }
+
+    /// The altitudes targets may have at the present home, m AMSL ([`altitude_range_m`]).
+    pub fn altitude_range_m(&self) -> [f64; 2] {
+        altitude_range_m(&self.envelope, &self.home)
+    }
+
+    /// The setpoint limits: the parameters' airspeeds, [`Autopilot::altitude_range_m`].
+    pub(super) fn setpoint_limits(&self) -> SetpointLimits {
+        self.params.setpoint_limits(self.altitude_range_m())
+    }
 }
