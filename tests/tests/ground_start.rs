@@ -300,3 +300,18 @@ fn a_takeoff_command_below_tkoff_alt_is_raised_to_it_near_sea_level() {
     fly(&mut v, 0.1, &mut later);
     assert!(!later.iter().any(|n| n.text.starts_with("Using minimum")), "{later:?}");
 }
+
+/// Armed on a high field's runway (2500 m) and left in MANUAL at idle, either span:
+/// the motor delivers what it is asked, so no engine failure is declared.
+#[test]
+fn arming_on_a_high_field_declares_no_engine_failure() {
+    for xi in [0.0, 1.0] {
+        let home = Home { altitude_amsl_m: 2500.0, ..cmac() };
+        let setup = VehicleSetup { home, start: Start::Ground, xi, ..VehicleSetup::paper(Aircraft::default_aircraft()) };
+        let mut v = SimVehicle::new(setup).unwrap();
+        let mut notices = Vec::new();
+        assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+        fly(&mut v, 5.0, &mut notices);
+        assert!(!notices.iter().any(|n| n.text.starts_with("Engine failure")), "xi {xi}: {notices:?}");
+    }
+}

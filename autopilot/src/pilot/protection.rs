@@ -36,6 +36,12 @@ impl Autopilot {
 
     /// Compares the applied throttle with the commands held (see the module docs).
     pub(super) fn watch_engine(&mut self, obs: &Observation, dt: f64) {
+        if obs.on_ground {
+            // A glide needs the air: on the runway the watch only follows the motor, so
+            // the liftoff starts from what it delivers, not from an air start's trim.
+            self.engine = EngineMonitor::new(&self.aircraft, obs.throttle_applied);
+            return;
+        }
         match self.engine.step(self.held.throttle, obs.throttle_applied, dt) {
             Some(EngineEvent::Failed { expected, applied }) => {
                 // Each notice fits MAVLink's 50 characters.
@@ -145,7 +151,7 @@ impl Autopilot {
             self.notify(Severity::Critical, format!("Underspeed {:.1} < {protect:.1} m/s: descending", s.airspeed));
         } else if s.airspeed > self.setpoints.target_airspeed() - UNDERSPEED_HYSTERESIS_MPS && !out_of_thrust {
             self.underspeed = false;
-            if let Ok(settings) = setpoint_settings(&self.params) {
+            if let Ok(settings) = setpoint_settings(&self.params, self.altitude_range_m()) {
                 let _ = self.setpoints.set_settings(settings);
             }
             let _ = self.setpoints.set_altitude(&self.aircraft, s.altitude, obs.xi, self.xi_command);
@@ -154,7 +160,7 @@ impl Autopilot {
         }
         let floor = self.setpoints.settings().altitude_min_m;
         let target = (s.altitude - UNDERSPEED_STEP_M).max(floor);
-        // Refused only at ALT_MIN's floor or outside the envelope: the target stays.
+        // Refused only at the ground or outside the envelope: the target stays.
         let _ = self.setpoints.set_altitude(&self.aircraft, target, obs.xi, self.xi_command);
     }
 
