@@ -9,7 +9,8 @@
 `--check` nothing is written: the scenarios' tables (everything but the header
 and the timing section, which depend on the machine) are rendered from a fresh
 run and compared with docs/results.md; exit 1 and a diff when they differ. The
-plant's tables and the morph's (takeoff roll, energy per km against xi, also in the
+plant's tables and the morph's (takeoff roll, energy per km against xi, the takeoff from
+airfields at sea level, 1500 m and 2500 m; also in the
 README) are always rendered and compared, whatever `--only` flies.
 Standard library only.
 """
@@ -189,13 +190,27 @@ MORPH_MISSION = "examples/takeoff"
 MORPH_XI = (0.0, 0.5, 1.0)
 
 
-def fly_at_xi(binary, key, xi, tmp):
-    """`key` flown with its initial xi replaced (the span the whole mission keeps)."""
+# The same mission from airfields from sea level up (ISA), its runway moved there.
+AIRFIELD_ELEVATIONS_M = (0.0, 1500.0, 2500.0)
+
+
+def fly_at_xi(binary, key, xi, tmp, elevation_m=None):
+    """`key` flown with its initial xi replaced (the span the whole mission keeps) and,
+    given `elevation_m`, its home (the runway) moved to that elevation."""
     text = (ROOT / "missions" / f"{key}.toml").read_text()
     at_xi, n = re.subn(r"(?m)^xi = [0-9.]+", f"xi = {xi}", text, count=1)
     if n != 1:
         sys.exit(f"{key}: no `xi = ` line in [initial] to set")
     name = f"{key.replace('/', '-')}-xi{xi:g}"
+    if elevation_m is not None:
+        # The runway moves, and every altitude (AMSL) with it: the same heights above home.
+        home = re.search(r'(?m)^home = "([^,"]+),([^,"]+),([^,"]+),([^,"]+)"', at_xi)
+        if home is None:
+            sys.exit(f"{key}: no `home = ` line to move")
+        shift = elevation_m - float(home[3])
+        at_xi = re.sub(r"(?m)^altitude_m = ([0-9.]+)", lambda m: f"altitude_m = {float(m[1]) + shift:g}", at_xi)
+        at_xi = at_xi.replace(home[0], f'home = "{home[1]},{home[2]},{elevation_m:g},{home[4]}"', 1)
+        name += f"-field{elevation_m:g}"
     path = Path(tmp) / f"{name}.toml"
     path.write_text(at_xi)
     out = Path(tmp) / name
@@ -209,6 +224,29 @@ def fly_at_xi(binary, key, xi, tmp):
 def morph_runs(binary, tmp):
     """`MORPH_MISSION` flown with the span held at each of `MORPH_XI`: (xi, summary)."""
     return [(xi, fly_at_xi(binary, MORPH_MISSION, xi, tmp)) for xi in MORPH_XI]
+
+
+def airfield_runs(binary, tmp):
+    """`MORPH_MISSION` from each of `AIRFIELD_ELEVATIONS_M` at each of `MORPH_XI`:
+    (elevation, xi, summary)."""
+    return [(h, xi, fly_at_xi(binary, MORPH_MISSION, xi, tmp, h)) for h in AIRFIELD_ELEVATIONS_M for xi in MORPH_XI]
+
+
+def airfield_section(runs):
+    """The takeoff roll and liftoff airspeed against the field's elevation and xi."""
+    lines = ["<!-- begin morph/airfields -->", "### Takeoff from the airfield", "",
+             f"`missions/{MORPH_MISSION}.toml` with its runway, and its items' altitudes with it, moved to",
+             "each elevation (ISA air), the span held at each xi as above. The liftoff airspeed is true",
+             "airspeed: the thinner air of a high field needs more of it, and the roll grows with it.", "",
+             "| field elevation (m) | xi | ground roll to liftoff (m) | liftoff airspeed (m/s) | passed |",
+             "| --- | --- | --- | --- | --- |"]
+    for h, xi, c in runs:
+        lift = next((g for g in c.get("ground_contacts") or [] if g["kind"] == "liftoff"), {})
+        cell = lambda d, k: f"{d[k]:.1f}" if d.get(k) is not None else "-"
+        lines.append(f"| {h:g} | {xi:g} | {cell(lift, 'ground_roll_m')} | {cell(lift, 'airspeed_mps')}"
+                     f" | {'yes' if c['passed'] else '**no**'} |")
+    lines += ["<!-- end morph/airfields -->", ""]
+    return "\n".join(lines)
 
 
 README = ROOT / "README.md"
@@ -392,7 +430,7 @@ def main():
         results = dict(render(args.bin, keys, tmp))
         plant = plant_sections(args.bin)
         runs = morph_runs(args.bin, tmp)
-        morph = morph_sections(runs)
+        morph = morph_sections(runs) + [airfield_section(airfield_runs(args.bin, tmp))]
         readme = readme_morph(runs)
         sweep_rows = None if (args.check or args.only) else sweep(args.bin, Path(tmp) / "sweep")
     if args.check:
