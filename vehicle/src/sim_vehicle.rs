@@ -845,6 +845,8 @@ impl Vehicle for SimVehicle {
             ctrl_fail_count: ap.map_or(stats.failures + stats.fallbacks, Autopilot::controller_failures),
             ctrl_fast_path_share: stats.fast_path_share(),
             home: self.setup.home,
+            // A bare controller flies no mission: the atmosphere's range.
+            altitude_range_m: ap.map_or([sim::atmosphere::FLOOR_M, sim::atmosphere::CEILING_M], Autopilot::altitude_range_m),
             mission_seq: ap.map_or(0, Autopilot::current_item),
             mission_count: u16::try_from(self.mission().items.len()).unwrap_or(u16::MAX),
             guided_target: ap.and_then(Autopilot::guided_target),
