@@ -1,6 +1,6 @@
 //! The default MPC, tube MPC and paper RMPC QPs (sparse form, implied state
-//! rows voided, the exact fast path, the RMPC's hard QP skipped when a box is
-//! empty) have the optimum of the reference formulation (condensed, every row,
+//! rows voided, the exact fast path, the active-set method, the RMPC's hard QP
+//! skipped when a box is empty) have the optimum of the reference formulation (condensed, every row,
 //! the solver alone): the first input agrees on random states, near trim and far
 //! enough off trim that limits are active or the hard problem is infeasible. The
 //! RMPC steps through its shrinking horizon (10 down to 1) over the states.
@@ -107,7 +107,8 @@ fn sparse_screened_qp_agrees_at_the_default_tolerance() {
 fn rmpc_skipping_the_empty_hard_qp_changes_nothing() {
     let (ac, m) = model();
     for form in [QpForm::Condensed, QpForm::Sparse] {
-        let s = ControllerSettings { qp_form: form, ..ControllerSettings::paper_box() };
+        // Clarabel's chain: without the active-set method, which answers first.
+        let s = ControllerSettings { qp_form: form, active_set: false, ..ControllerSettings::paper_box() };
         let mut skipping = Rmpc::new(&s, &m, &ac).unwrap();
         let mut solving = Rmpc::new(&ControllerSettings { unconstrained_fast_path: false, ..s.clone() }, &m, &ac).unwrap();
         let (mut fewer, mut steps) = (0, 0);

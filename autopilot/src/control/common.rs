@@ -2,10 +2,14 @@
 //! buffers, the stored plan, the fallback chain and the counters, and the
 //! writers of constraint rows.
 
+use std::sync::Arc;
+
 use sim::dynamics::{DisturbanceVector, InputVector, LonVector, N_LON};
 use sim::linearise::MatrixA;
 use sim::lpv::LpvModel;
 
+use super::active_set::{ActiveSetOutcome, DualActiveSet, FEAS_TOL};
+use super::cache;
 use super::condense::Condensed;
 use super::fast::Unconstrained;
 use super::qp::{DenseQp, QpOutcome};
@@ -42,7 +46,10 @@ pub struct Core {
     pub weights: WeightsSi,
     pub limits: LimitsSi,
     pub w_max: DisturbanceVector,
-    pub sched: Schedule,
+    /// Shared with every controller built on the same model and settings ([`super::cache`]).
+    pub sched: Arc<Schedule>,
+    /// The schedule's cache key, part of the terminal table's.
+    pub sched_key: String,
     pub pred: Prediction,
     pub cond: Condensed,
     pub plan: Plan,
@@ -62,7 +69,8 @@ impl Core {
         let d = &settings.disturbance;
         let w_max = DisturbanceVector::new(d.lift_n, d.drag_n, d.moment_nm);
         let weights = settings.weights();
-        let sched = Schedule::new(model, settings.sample_time_s, &weights, &w_max, settings.schedule_points)?;
+        let sched = cache::schedule(model, settings.sample_time_s, &weights, &w_max, settings.schedule_points)?;
+        let sched_key = cache::schedule_key(model, settings.sample_time_s, &weights, &w_max, settings.schedule_points);
         Ok(Self {
             settings: settings.clone(),
             weights,
@@ -71,6 +79,7 @@ impl Core {
             pred: Prediction::new(n, &sched),
             cond: Condensed::new(n),
             sched,
+            sched_key,
             plan: Plan { u: vec![InputVector::zeros(); n], len: 0, age: 0 },
             stats: ControllerStats::default(),
             forced_failure: false,
@@ -81,7 +90,8 @@ impl Core {
     /// Rebuilds the schedule on a new model (allocates).
     pub fn set_model(&mut self, model: &LpvModel) -> Result<(), ControlError> {
         let s = &self.settings;
-        self.sched = Schedule::new(model, s.sample_time_s, &self.weights, &self.w_max, s.schedule_points)?;
+        self.sched = cache::schedule(model, s.sample_time_s, &self.weights, &self.w_max, s.schedule_points)?;
+        self.sched_key = cache::schedule_key(model, s.sample_time_s, &self.weights, &self.w_max, s.schedule_points);
         self.plan.len = 0;
         Ok(())
     }
@@ -134,6 +144,11 @@ impl Core {
         }
         let term = self.terminal_matrix();
         self.fast.solve(&self.pred, &self.weights.q, &self.weights.r, &term)
+    }
+
+    /// Whether the slacked QP goes to the active-set method before Clarabel.
+    pub fn active_set_on(&self) -> bool {
+        self.settings.unconstrained_fast_path && self.settings.active_set && !self.forced_failure
     }
 
     /// Adopts the unconstrained optimum in `self.fast`, which satisfied every
@@ -214,6 +229,76 @@ impl Core {
     pub fn output(&self, u: InputVector, status: SolveStatus, iterations: u32) -> ControlOutput {
         let u = if u.iter().all(|v| v.is_finite()) { self.limits.clamp_input(&u) } else { safe_input(&self.limits, None) };
         ControlOutput { elevator: u[0], throttle: u[1], status, iterations }
+    }
+}
+
+/// The slacked and hard condensed QPs of a controller, solved by the dense dual
+/// active-set method ([`ControllerSettings::active_set`]). The `DenseQp`s hold
+/// only the data (their Clarabel solvers are never built): the caller's fill
+/// writes them as for Clarabel.
+#[derive(Debug)]
+pub(crate) struct ActiveSetQp {
+    soft: DenseQp,
+    hard: DenseQp,
+    soft_solver: DualActiveSet,
+    hard_solver: DualActiveSet,
+}
+
+impl ActiveSetQp {
+    /// `vars` and `rows` of the slacked QP; the hard one has `hard_vars`, `hard_rows`.
+    pub fn new(vars: usize, rows: usize, hard_vars: usize, hard_rows: usize) -> Result<Self, ControlError> {
+        Ok(Self {
+            soft: DenseQp::new(vars, rows)?,
+            hard: DenseQp::new(hard_vars, hard_rows)?,
+            soft_solver: DualActiveSet::new(vars, rows),
+            hard_solver: DualActiveSet::new(hard_vars, hard_rows),
+        })
+    }
+
+    /// Solves the slacked QP that `fill(core, qp, true)` writes, whose first `nv`
+    /// variables are the condensed v and `slack_col..slack_col + 5` the state
+    /// slacks. With every slack zero the point is the hard QP's optimum (the slack
+    /// rows' multipliers take up the penalty; the other KKT conditions are the hard
+    /// QP's): one solve, status `Solved`. A slack above zero says the hard QP has
+    /// no solution or multipliers beyond the slack weight (far outside the state
+    /// box the penalty is not exact), so the hard QP (`fill(core, qp, false)`)
+    /// decides, as in Clarabel's chain: its optimum if it has one, else the
+    /// slacked optimum with the slacked fallback's status. None if an answer
+    /// is not checked (the caller then runs Clarabel).
+    pub fn solve(
+        &mut self,
+        core: &mut Core,
+        nv: usize,
+        slack_col: usize,
+        fill: impl Fn(&Core, &mut DenseQp, bool),
+    ) -> Option<ControlOutput> {
+        fill(core, &mut self.soft, true);
+        let qp = &self.soft;
+        if self.soft_solver.solve(&qp.p, &qp.q, &qp.a, &qp.b) != ActiveSetOutcome::Solved {
+            return None;
+        }
+        let mut iterations = self.soft_solver.iterations;
+        let slacked = self.soft_solver.x()[slack_col..slack_col + N_LON].iter().any(|&s| s > FEAS_TOL);
+        let (x, status, solves) = if slacked {
+            fill(core, &mut self.hard, false);
+            let qp = &self.hard;
+            let out = self.hard_solver.solve(&qp.p, &qp.q, &qp.a, &qp.b);
+            iterations += self.hard_solver.iterations;
+            match out {
+                ActiveSetOutcome::Solved => (self.hard_solver.x(), SolveStatus::Solved, 2),
+                ActiveSetOutcome::Infeasible => {
+                    // The hard QP's solve is a failed one, as Clarabel's would be.
+                    core.stats.failures += 1;
+                    (self.soft_solver.x(), SolveStatus::Fallback(FallbackLevel::SlackedStateLimits), 2)
+                }
+                ActiveSetOutcome::Failed => return None,
+            }
+        } else {
+            (self.soft_solver.x(), SolveStatus::Solved, 1)
+        };
+        core.stats.solves += solves;
+        core.stats.active_set += solves;
+        Some(core.accept(&x[..nv], status, iterations))
     }
 }
 

@@ -161,7 +161,7 @@ mod tests {
     const ACTIVE_MULTIPLIER: f64 = 1e-3;
 
     /// On 1000 random states per controller, inside and outside the state box:
-    /// the fast path is taken exactly when Clarabel's solution of the hard QP has
+    /// the fast path (here without the active-set method after it) is taken exactly when Clarabel's solution of the hard QP has
     /// no active row (or no solution at all: then the soft QP runs, as before), and
     /// the first input then agrees with Clarabel's to 1e-6 deg / 1e-6 %. Clarabel's
     /// reference is the condensed form at the default tolerance 1e-8, accurate to
@@ -178,6 +178,7 @@ mod tests {
         for kind in [ControllerKind::Mpc, ControllerKind::Tube] {
             let base = ControllerSettings::paper_box();
             let solver_only = |form| ControllerSettings { qp_form: form, unconstrained_fast_path: false, ..base.clone() };
+            let base = ControllerSettings { active_set: false, ..base.clone() };
             let mut reference = Controller::new(kind, &solver_only(QpForm::Condensed), &m, &ac).unwrap();
             let mut pairs: Vec<_> = [QpForm::Sparse, QpForm::Condensed]
                 .into_iter()
@@ -214,6 +215,75 @@ mod tests {
                 taken > 200 && 1000 - taken - infeasible > 100 && infeasible > 100,
                 "{kind}: {taken} taken, {infeasible} infeasible"
             );
+        }
+    }
+
+    /// On 1000 random states per controller and form, inside and outside the
+    /// state box: whenever the fast path is not taken the active-set method
+    /// answers (Clarabel's chain is not needed), with the status of Clarabel's
+    /// chain (solved when the hard QP has a solution, the slacked fallback when it
+    /// has none), and its first input is closer to Clarabel's at a tight tolerance
+    /// (1e-10, the tightest at which Clarabel still solves every one of these) than
+    /// Clarabel's own at the default 1e-8 is. Measured: within 6.4e-8 deg /
+    /// 1.3e-6 % of it when solved (Clarabel at 1e-8: 5e-5 deg / 8.5e-5 %), 3.2e-5
+    /// deg / 3.9e-3 % when slacked (Clarabel at 1e-8: 6e-3 deg / 0.23 %: the slack
+    /// penalty makes those objectives large, and the tolerance is relative).
+    #[test]
+    fn active_set_is_clarabels_optimum_where_rows_bind() {
+        let ac = Aircraft::default_aircraft();
+        let m = LpvModel::fit(&ac, 40.0, 5000.0, 1).unwrap().model;
+        let us = input_scale();
+        let base = ControllerSettings::paper_box();
+        let tight = super::super::SolverSettings { tol_gap: 1e-10, tol_feas: 1e-10, ..Default::default() };
+        for kind in [ControllerKind::Mpc, ControllerKind::Tube] {
+            let clarabel = ControllerSettings { qp_form: QpForm::Condensed, unconstrained_fast_path: false, ..base.clone() };
+            let mut reference =
+                Controller::new(kind, &ControllerSettings { solver: tight, ..clarabel.clone() }, &m, &ac).unwrap();
+            let mut flown = Controller::new(kind, &clarabel, &m, &ac).unwrap();
+            for form in [QpForm::Sparse, QpForm::Condensed] {
+                let mut c = Controller::new(kind, &ControllerSettings { qp_form: form, ..base.clone() }, &m, &ac).unwrap();
+                let mut g = Uniform(0x9e37_79b9_7f4a_7c15);
+                // Worst (deg, %) off the reference, [solved, slacked], of the active set and of Clarabel at 1e-8.
+                let (mut ours, mut theirs) = ([(0.0f64, 0.0f64); 2], [(0.0f64, 0.0f64); 2]);
+                let mut count = [0; 2];
+                for _ in 0..1000 {
+                    let ctx = random_context(&m, &mut g);
+                    let before = c.stats();
+                    let a = c.step(&ctx);
+                    let after = c.stats();
+                    if after.fast_path > before.fast_path {
+                        continue;
+                    }
+                    let r = reference.step(&ctx);
+                    assert!(after.active_set > before.active_set, "{kind} {form:?}: active set not used at {ctx:?}");
+                    // Only a hard QP without a solution counts as a failed solve.
+                    let failed = usize::from(!matches!(r.status, SolveStatus::Solved | SolveStatus::AlmostSolved));
+                    assert_eq!(after.failures, before.failures + failed as u64, "{kind} {form:?}");
+                    let expected = match r.status {
+                        SolveStatus::Solved | SolveStatus::AlmostSolved => SolveStatus::Solved,
+                        other => other,
+                    };
+                    assert_eq!(a.status, expected, "{kind} {form:?} at {ctx:?}");
+                    let k = usize::from(a.status != SolveStatus::Solved);
+                    count[k] += 1;
+                    let off = |o: &super::super::ControlOutput| {
+                        (((o.elevator - r.elevator) * us[0]).abs(), ((o.throttle - r.throttle) * us[1]).abs())
+                    };
+                    let (de, dt) = off(&a);
+                    let (le, lt) = off(&flown.step(&ctx));
+                    ours[k] = (ours[k].0.max(de), ours[k].1.max(dt));
+                    theirs[k] = (theirs[k].0.max(le), theirs[k].1.max(lt));
+                }
+                for (k, (name, bound)) in [("solved", (1e-6, 1e-5)), ("slacked", (1e-4, 1e-2))].into_iter().enumerate() {
+                    let ((de, dt), (le, lt)) = (ours[k], theirs[k]);
+                    assert!(
+                        de <= bound.0 && dt <= bound.1 && de <= le && dt <= lt,
+                        "{kind} {form:?} {name}: {de:e} deg, {dt:e} % off (Clarabel at 1e-8: {le:e} deg, {lt:e} %)"
+                    );
+                }
+                // Both binding classes well represented: active rows, and hard QPs without a solution.
+                assert!(count[0] > 100 && count[1] > 100, "{kind} {form:?}: {count:?} solved, slacked");
+            }
         }
     }
 }

@@ -20,7 +20,9 @@
 //! shifted by one step, then trim ([`FallbackLevel`]). A solver fault can be
 //! injected ([`Controller::set_solver_fault`]) to exercise that chain.
 
+mod active_set;
 mod boxes;
+mod cache;
 mod common;
 mod condense;
 mod dare;
@@ -173,7 +175,8 @@ pub struct ControlOutput {
     pub elevator: f64,
     pub throttle: f64,
     pub status: SolveStatus,
-    /// Interior-point iterations summed over the QPs solved this step.
+    /// Solver iterations summed over the QPs solved this step: interior-point
+    /// iterations, or rows added and dropped by the active-set method.
     pub iterations: u32,
 }
 
@@ -189,6 +192,11 @@ pub struct ControllerStats {
     /// QP solves (counted in `solves`) answered by the unconstrained optimum,
     /// which satisfied every row, without the interior-point solver.
     pub fast_path: u64,
+    /// QP solves (counted in `solves`, a failed one in `failures` too) by the
+    /// dense active-set method (`ControllerSettings::active_set`), without the
+    /// interior-point solver.
+    #[serde(default)]
+    pub active_set: u64,
     /// Control steps of the QP controllers (MPC, tube MPC, RMPC).
     pub steps: u64,
 }

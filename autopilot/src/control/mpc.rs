@@ -5,7 +5,7 @@
 //! the same optimum. The terminal weight is the DARE solution by default, the
 //! paper's S = 5 I with the paper preset.
 
-use super::common::{input_rows, le_box, slack_rows_and_cost, Core, Rows};
+use super::common::{input_rows, le_box, slack_rows_and_cost, ActiveSetQp, Core, Rows};
 use super::qp::{DenseQp, QpOutcome, SparseQp};
 use super::sparse;
 use super::{ControlContext, ControlError, ControlOutput, ControllerSettings, FallbackLevel, QpForm, SolveStatus, StateBox};
@@ -114,8 +114,15 @@ impl Regulator {
         }
     }
 
-    /// Hard QP, then soft QP, then the shifted plan or trim.
-    pub(crate) fn solve_chain(&mut self, core: &mut Core, ctx: &ControlContext, robust: Option<&Robust>) -> ControlOutput {
+    /// The unconstrained optimum if it holds, else the slacked QP by the active-set
+    /// method (`active`), else Clarabel's hard QP, then its soft QP, then the shifted plan or trim.
+    pub(crate) fn solve_chain(
+        &mut self,
+        core: &mut Core,
+        active: &mut ActiveSetQp,
+        ctx: &ControlContext,
+        robust: Option<&Robust>,
+    ) -> ControlOutput {
         let screen = core.settings.screen_rows;
         if screen {
             core.cond.reach(&core.pred, robust.is_some());
@@ -123,16 +130,35 @@ impl Regulator {
         let mut iterations = 0;
         let nv = 2 * core.cond.len;
         let condensed = matches!(self, Self::Condensed { .. });
-        // The hard QP's optimum without inequality rows, tried before its solve.
-        let mut fast = core.try_unconstrained();
+        // The hard QP's optimum without inequality rows, tried before any solve.
+        if core.try_unconstrained() {
+            let holds = match self {
+                Self::Condensed { hard, .. } => {
+                    fill_regulator(core, hard, false, robust, screen);
+                    hard.holds(core.fast.fill_condensed(&core.pred))
+                }
+                Self::Sparse { hard, .. } => {
+                    sparse::fill(core, hard, false, robust, screen);
+                    hard.holds_inequalities(core.fast.fill_sparse(core.pred.len, sparse::STRIDE))
+                }
+            };
+            if holds {
+                return core.accept_unconstrained();
+            }
+        }
+        if core.active_set_on() {
+            if !condensed {
+                core.cond.condense(&core.pred);
+            }
+            if let Some(out) = active.solve(core, nv, nv, |core, qp, soft| fill_regulator(core, qp, soft, robust, screen)) {
+                return out;
+            }
+        }
         for soft_level in [false, true] {
             let (out, x): (QpOutcome, &[f64]) = match self {
                 Self::Condensed { hard, soft } => {
                     let qp = if soft_level { soft } else { hard };
                     fill_regulator(core, qp, soft_level, robust, screen);
-                    if std::mem::take(&mut fast) && qp.holds(core.fast.fill_condensed(&core.pred)) {
-                        return core.accept_unconstrained();
-                    }
                     let out = core.count(qp.solve());
                     iterations += qp.iterations;
                     (out, qp.x())
@@ -140,9 +166,6 @@ impl Regulator {
                 Self::Sparse { hard, soft } => {
                     let qp = if soft_level { soft } else { hard };
                     sparse::fill(core, qp, soft_level, robust, screen);
-                    if std::mem::take(&mut fast) && qp.holds_inequalities(core.fast.fill_sparse(core.pred.len, sparse::STRIDE)) {
-                        return core.accept_unconstrained();
-                    }
                     let out = core.count(qp.solve());
                     iterations += qp.iterations;
                     (out, qp.x())
@@ -172,13 +195,20 @@ impl Regulator {
 pub struct Mpc {
     pub(crate) core: Core,
     pub(crate) qps: Regulator,
+    pub(crate) active: ActiveSetQp,
+}
+
+/// The slacked condensed regulator QP for the active-set method.
+pub(crate) fn active_set_qp(n: usize, robust: bool) -> Result<ActiveSetQp, ControlError> {
+    ActiveSetQp::new(2 * n + 5, regulator_rows(n, robust, true), 2 * n, regulator_rows(n, robust, false))
 }
 
 impl Mpc {
     pub fn new(settings: &ControllerSettings, model: &LpvModel, aircraft: &Aircraft) -> Result<Self, ControlError> {
         let mut core = Core::new(settings, model, settings.limits_si(aircraft))?;
         let qps = Regulator::new(&mut core, None, settings.prestabilised_prediction)?;
-        Ok(Self { core, qps })
+        let active = active_set_qp(settings.horizon, false)?;
+        Ok(Self { core, qps, active })
     }
 
     pub fn set_model(&mut self, model: &LpvModel) -> Result<(), ControlError> {
@@ -192,6 +222,6 @@ impl Mpc {
         }
         let feedback = self.core.settings.prestabilised_prediction;
         self.qps.predict(&mut self.core, ctx, feedback, false);
-        self.qps.solve_chain(&mut self.core, ctx, None)
+        self.qps.solve_chain(&mut self.core, &mut self.active, ctx, None)
     }
 }

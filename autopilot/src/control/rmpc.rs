@@ -19,11 +19,13 @@
 //! one-step phase asks. Shrinking horizon: at step k the horizon is N - k,
 //! and from k = N on it is 1 (keep the one-step set in Omega).
 
+use std::sync::Arc;
+
 use sim::dynamics::{LonVector, N_LON};
 use sim::lpv::LpvModel;
 use sim::Aircraft;
 
-use super::common::{input_rows, le_box, slack_rows_and_cost, Core, Rows};
+use super::common::{input_rows, le_box, slack_rows_and_cost, ActiveSetQp, Core, Rows};
 use super::qp::{DenseQp, QpOutcome, SparseQp};
 use super::sparse::{self, dx, STRIDE};
 use super::tube::TerminalTable;
@@ -163,15 +165,17 @@ enum Problems {
 #[derive(Debug)]
 pub struct Rmpc {
     pub(crate) core: Core,
-    pub(crate) omega: TerminalTable,
+    pub(crate) omega: Arc<TerminalTable>,
     qps: Problems,
+    /// The slacked condensed QP of every horizon for the active-set method.
+    active: Vec<ActiveSetQp>,
     steps: usize,
 }
 
 impl Rmpc {
     pub fn new(settings: &ControllerSettings, model: &LpvModel, aircraft: &Aircraft) -> Result<Self, ControlError> {
         let mut core = Core::new(settings, model, settings.limits_si(aircraft))?;
-        let omega = TerminalTable::new(&core)?;
+        let omega = super::cache::terminal_table(&core)?;
         let n_max = settings.horizon;
         let (mut hard, mut soft) = (Vec::with_capacity(n_max), Vec::with_capacity(n_max));
         let qps = match settings.qp_form {
@@ -208,13 +212,16 @@ impl Rmpc {
                 Problems::Sparse { hard, soft }
             }
         };
-        Ok(Self { core, omega, qps, steps: 0 })
+        let active = (1..=n_max)
+            .map(|n| ActiveSetQp::new(vars(n, true), rows(n, true), vars(n, false), rows(n, false)))
+            .collect::<Result<_, _>>()?;
+        Ok(Self { core, omega, qps, active, steps: 0 })
     }
 
     pub fn set_model(&mut self, model: &LpvModel) -> Result<(), ControlError> {
         let mut core = self.core.clone();
         core.set_model(model)?;
-        let omega = TerminalTable::new(&core)?;
+        let omega = super::cache::terminal_table(&core)?;
         self.core = core;
         self.omega = omega;
         Ok(())
@@ -260,10 +267,20 @@ impl Rmpc {
             // The centres c_i are the nominal prediction over the untightened input box.
             core.cond.reach(&core.pred, false);
         }
-        // The solver alone (`unconstrained_fast_path` off) also runs the hard QP that has no solution.
-        let skip_hard = core.settings.unconstrained_fast_path && hard_qp_empty(core, &self.omega);
         let nv = 2 * n;
         let condensed = matches!(self.qps, Problems::Condensed { .. });
+        if core.active_set_on() {
+            if !condensed {
+                core.cond.condense(&core.pred);
+            }
+            let active = &mut self.active[n - 1];
+            let omega = &self.omega;
+            if let Some(out) = active.solve(core, nv, nv + N_LON * n, |core, qp, soft| fill(core, omega, qp, soft, screen)) {
+                return out;
+            }
+        }
+        // The solver alone (`unconstrained_fast_path` off) also runs the hard QP that has no solution.
+        let skip_hard = core.settings.unconstrained_fast_path && hard_qp_empty(core, &self.omega);
         let mut iterations = 0;
         for soft_level in [false, true] {
             let (out, x): (QpOutcome, &[f64]) = match &mut self.qps {

@@ -298,6 +298,13 @@ pub struct ControllerSettings {
     /// row; only otherwise run the interior-point solver. Exact: such a point is
     /// the QP's optimum (zero multipliers). Off only to measure the solver alone.
     pub unconstrained_fast_path: bool,
+    /// With the fast path on, when its optimum violates a row: solve the
+    /// slacked condensed QP (exact penalty: its optimum is the hard QP's whenever
+    /// that has one) by the dense dual active-set method (`active_set.rs`), which
+    /// starts from that optimum and adds the rows it violates, and run Clarabel's
+    /// hard-then-slacked chain only when the active-set answer fails its check.
+    /// MPC, tube MPC and the paper's RMPC. Off to measure the fast path with Clarabel.
+    pub active_set: bool,
     /// Number of points of the xi grid over which models and gains are
     /// precomputed (linearly interpolated between them).
     pub schedule_points: usize,
@@ -325,6 +332,7 @@ impl Default for ControllerSettings {
             qp_form: QpForm::Sparse,
             screen_rows: true,
             unconstrained_fast_path: true,
+            active_set: true,
             schedule_points: 101,
             solver: SolverSettings::default(),
         }

@@ -16,12 +16,15 @@
 //! kept. The cost is the MPC cost on the nominal trajectory with the DARE
 //! terminal weight.
 
+use std::sync::Arc;
+
 use sim::lpv::LpvModel;
 use sim::Aircraft;
 
 use super::boxes::{max_volume_rci, RciProblem, StateBox, TerminalSet, INVARIANT_AXES};
+use super::common::ActiveSetQp;
 use super::common::Core;
-use super::mpc::{Regulator, Robust};
+use super::mpc::{active_set_qp, Regulator, Robust};
 use super::{ControlContext, ControlError, ControlOutput, ControllerSettings};
 
 /// Omega on a coarse xi grid (11 points, like the paper's LPV grid), interpolated.
@@ -167,25 +170,27 @@ fn check_input_tightening(core: &mut Core) -> Result<(), ControlError> {
 #[derive(Debug)]
 pub struct TubeMpc {
     pub(crate) core: Core,
-    pub(crate) omega: TerminalTable,
+    pub(crate) omega: Arc<TerminalTable>,
     pub(crate) qps: Regulator,
+    pub(crate) active: ActiveSetQp,
 }
 
 impl TubeMpc {
     pub fn new(settings: &ControllerSettings, model: &LpvModel, aircraft: &Aircraft) -> Result<Self, ControlError> {
         let mut core = Core::new(settings, model, settings.limits_si(aircraft))?;
         check_input_tightening(&mut core)?;
-        let omega = TerminalTable::new(&core)?;
+        let omega = super::cache::terminal_table(&core)?;
         let robust = omega.robust_at(0.0);
         let qps = Regulator::new(&mut core, Some(&robust), true)?;
-        Ok(Self { core, omega, qps })
+        let active = active_set_qp(settings.horizon, true)?;
+        Ok(Self { core, omega, qps, active })
     }
 
     pub fn set_model(&mut self, model: &LpvModel) -> Result<(), ControlError> {
         let mut core = self.core.clone();
         core.set_model(model)?;
         check_input_tightening(&mut core)?;
-        let omega = TerminalTable::new(&core)?;
+        let omega = super::cache::terminal_table(&core)?;
         self.core = core;
         self.omega = omega;
         Ok(())
@@ -204,7 +209,7 @@ impl TubeMpc {
         let n = self.core.settings.horizon;
         self.qps.predict(&mut self.core, ctx, true, true);
         let robust = self.omega.robust_at(self.core.pred.xi[n]);
-        self.qps.solve_chain(&mut self.core, ctx, Some(&robust))
+        self.qps.solve_chain(&mut self.core, &mut self.active, ctx, Some(&robust))
     }
 }
 

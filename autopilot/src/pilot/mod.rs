@@ -473,6 +473,7 @@ impl Autopilot {
             failures: self.retired_stats.failures + s.failures,
             fallbacks: self.retired_stats.fallbacks + s.fallbacks,
             fast_path: self.retired_stats.fast_path + s.fast_path,
+            active_set: self.retired_stats.active_set + s.active_set,
             steps: self.retired_stats.steps + s.steps,
         }
     }

@@ -1,0 +1,421 @@
+//! A dense dual active-set QP solver (Goldfarb, Idnani 1983, "A numerically
+//! stable dual method for solving strictly convex quadratic programs", the
+//! method of quadprog) for `min 1/2 z'Pz + q'z  s.t.  A z <= b` with P
+//! positive definite.
+//!
+//! It starts at the unconstrained optimum `-P^{-1} q` (for the regulator QPs
+//! the fast path's optimum) and adds, one at a time, the row that point
+//! violates most (by distance, `(a_i z - b_i) / |a_i|`), dropping a row whose
+//! multiplier would turn negative. Every iterate is the optimum over the rows
+//! in its active set, so the rows it visits are those the fast path's optimum
+//! violates and the few they lead to: about as many iterations as rows bind.
+//! The factorisation is kept as `J = L^{-T} Q` and the upper triangle `R`
+//! with `J' N = [R; 0]` (N the normals of the active rows), updated by Givens
+//! rotations. Buffers are sized at construction; nothing is allocated per solve.
+//!
+//! A solution is checked before it is reported: every row within
+//! [`FEAS_TOL`], every multiplier non-negative, and the stationarity residual
+//! `P z + q + A' u` small against the gradient's scale. Anything else
+//! (P not positive definite, a non-finite number, the iteration cap) is
+//! `Failed`, and the caller hands the QP to Clarabel.
+
+use nalgebra::DMatrix;
+
+/// A row holds when `a_i z <= b_i + FEAS_TOL (1 + |b_i|)` (row units, SI).
+pub(crate) const FEAS_TOL: f64 = 1e-9;
+/// Relative stationarity residual a checked solution stays under.
+const KKT_TOL: f64 = 1e-7;
+/// The new row's normal lies in the span of the active ones when the part of
+/// it outside that span is below this fraction of its length.
+const DEPENDENT_TOL: f64 = 1e-12;
+
+/// Outcome of one solve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum ActiveSetOutcome {
+    /// The checked optimum is in [`DualActiveSet::x`].
+    Solved,
+    /// A violated row that no step can satisfy: the rows have no common point.
+    Infeasible,
+    /// No usable answer (not positive definite, not finite, iteration cap, check failed).
+    Failed,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct DualActiveSet {
+    n: usize,
+    m: usize,
+    /// Cholesky factor of P (lower), then scratch.
+    l: DMatrix<f64>,
+    j: DMatrix<f64>,
+    r: DMatrix<f64>,
+    x: Vec<f64>,
+    d: Vec<f64>,
+    z: Vec<f64>,
+    rv: Vec<f64>,
+    /// Multipliers of the active rows, in the order of `active`.
+    u: Vec<f64>,
+    active: Vec<usize>,
+    q: usize,
+    is_active: Vec<bool>,
+    /// b - A x per row, and each row's length.
+    s: Vec<f64>,
+    norm: Vec<f64>,
+    /// Rows that are not void (a nonzero coefficient).
+    live: Vec<usize>,
+    grad: Vec<f64>,
+    max_iter: u32,
+    /// Rows added and dropped in the last solve.
+    pub iterations: u32,
+}
+
+impl DualActiveSet {
+    /// Buffers for n variables and m rows.
+    pub fn new(n: usize, m: usize) -> Self {
+        Self {
+            n,
+            m,
+            l: DMatrix::zeros(n, n),
+            j: DMatrix::zeros(n, n),
+            r: DMatrix::zeros(n, n),
+            x: vec![0.0; n],
+            d: vec![0.0; n],
+            z: vec![0.0; n],
+            rv: vec![0.0; n],
+            u: vec![0.0; n],
+            active: vec![0; n],
+            q: 0,
+            is_active: vec![false; m],
+            s: vec![0.0; m],
+            norm: vec![0.0; m],
+            live: Vec::with_capacity(m),
+            grad: vec![0.0; n],
+            // Each row enters at most a few times on these problems; the cap bounds a cycling solve.
+            max_iter: (3 * (n + m)) as u32,
+            iterations: 0,
+        }
+    }
+
+    /// The solution of the last `Solved` solve.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The multiplier of every row in the last solve (zero for inactive rows), into `out`.
+    #[cfg(test)]
+    pub fn multipliers(&self, out: &mut [f64]) {
+        out.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..self.q {
+            out[self.active[k]] = self.u[k];
+        }
+    }
+
+    /// Solves the QP whose P is read from its upper triangle (`p` is n x n or
+    /// larger: the leading block is used), `a` m x n (or more columns, ignored).
+    pub fn solve(&mut self, p: &DMatrix<f64>, q: &[f64], a: &DMatrix<f64>, b: &[f64]) -> ActiveSetOutcome {
+        self.iterations = 0;
+        self.q = 0;
+        self.is_active.iter_mut().for_each(|v| *v = false);
+        if !self.factor(p) {
+            return ActiveSetOutcome::Failed;
+        }
+        let (n, m) = (self.n, self.m);
+        if q[..n].iter().chain(&b[..m]).any(|v| !v.is_finite()) {
+            return ActiveSetOutcome::Failed;
+        }
+        self.live.clear();
+        for i in 0..m {
+            let norm = (0..n).map(|c| a[(i, c)] * a[(i, c)]).sum::<f64>().sqrt();
+            if !norm.is_finite() {
+                return ActiveSetOutcome::Failed;
+            }
+            self.norm[i] = norm;
+            if norm > 0.0 {
+                self.live.push(i);
+            } else if b[i] < -FEAS_TOL {
+                return ActiveSetOutcome::Infeasible;
+            }
+        }
+        // x = -P^{-1} q = -J J' q.
+        for k in 0..n {
+            self.d[k] = (0..n).map(|i| self.j[(i, k)] * q[i]).sum();
+        }
+        for i in 0..n {
+            self.x[i] = -(0..n).map(|k| self.j[(i, k)] * self.d[k]).sum::<f64>();
+        }
+        loop {
+            self.slacks(a, b);
+            let Some(p_row) = self.most_violated(b) else {
+                return self.check(p, q, a, b);
+            };
+            match self.add_row(a, b, p_row) {
+                Ok(()) => {}
+                Err(out) => return out,
+            }
+        }
+    }
+
+    /// L L' = P and J = L^{-T}; false if P is not positive definite or not finite.
+    fn factor(&mut self, p: &DMatrix<f64>) -> bool {
+        let n = self.n;
+        let l = &mut self.l;
+        l.fill(0.0);
+        for c in 0..n {
+            for r in c..n {
+                // P(r, c) from the upper triangle.
+                let mut s = p[(c, r)];
+                for k in 0..c {
+                    s -= l[(r, k)] * l[(c, k)];
+                }
+                if r == c {
+                    if !(s > 0.0 && s.is_finite()) {
+                        return false;
+                    }
+                    l[(c, c)] = s.sqrt();
+                } else {
+                    l[(r, c)] = s / l[(c, c)];
+                }
+            }
+        }
+        // J = L^{-T}: upper triangular, column k solves L' J_k = e_k.
+        self.j.fill(0.0);
+        for k in 0..n {
+            for i in (0..=k).rev() {
+                let mut s = if i == k { 1.0 } else { 0.0 };
+                for t in (i + 1)..=k {
+                    s -= l[(t, i)] * self.j[(t, k)];
+                }
+                self.j[(i, k)] = s / l[(i, i)];
+            }
+        }
+        true
+    }
+
+    /// s = b - A x over the live rows.
+    fn slacks(&mut self, a: &DMatrix<f64>, b: &[f64]) {
+        for &i in &self.live {
+            self.s[i] = b[i];
+        }
+        for c in 0..self.n {
+            let xc = self.x[c];
+            if xc != 0.0 {
+                for &i in &self.live {
+                    self.s[i] -= a[(i, c)] * xc;
+                }
+            }
+        }
+    }
+
+    /// The inactive live row violated by the largest distance, if any is violated.
+    fn most_violated(&self, b: &[f64]) -> Option<usize> {
+        let mut best = None;
+        let mut worst = 0.0;
+        for &i in &self.live {
+            if self.is_active[i] || self.s[i] >= -FEAS_TOL * (1.0 + b[i].abs()) {
+                continue;
+            }
+            let dist = self.s[i] / self.norm[i];
+            if dist < worst {
+                worst = dist;
+                best = Some(i);
+            }
+        }
+        best
+    }
+
+    /// Steps 2 of Goldfarb-Idnani for the violated row `p`: partial steps drop
+    /// rows until the full step makes `p` active.
+    fn add_row(&mut self, a: &DMatrix<f64>, b: &[f64], p: usize) -> Result<(), ActiveSetOutcome> {
+        let n = self.n;
+        let mut u_plus = 0.0;
+        loop {
+            self.iterations += 1;
+            if self.iterations > self.max_iter {
+                return Err(ActiveSetOutcome::Failed);
+            }
+            let q = self.q;
+            // Normal of the row in >= form: -a_p. d = J' n.
+            for k in 0..n {
+                self.d[k] = -(0..n).map(|i| self.j[(i, k)] * a[(p, i)]).sum::<f64>();
+            }
+            for i in 0..n {
+                self.z[i] = (q..n).map(|k| self.j[(i, k)] * self.d[k]).sum();
+            }
+            for k in (0..q).rev() {
+                let s: f64 = ((k + 1)..q).map(|t| self.r[(k, t)] * self.rv[t]).sum();
+                self.rv[k] = (self.d[k] - s) / self.r[(k, k)];
+            }
+            let (mut t1, mut drop) = (f64::INFINITY, 0);
+            for k in 0..q {
+                if self.rv[k] > 0.0 {
+                    let t = self.u[k] / self.rv[k];
+                    if t < t1 {
+                        t1 = t;
+                        drop = k;
+                    }
+                }
+            }
+            let outside: f64 = (q..n).map(|k| self.d[k] * self.d[k]).sum();
+            let whole: f64 = self.d.iter().map(|v| v * v).sum();
+            let zn = -(0..n).map(|i| self.z[i] * a[(p, i)]).sum::<f64>();
+            let dependent = !(outside > DEPENDENT_TOL * whole && zn > 0.0);
+            // The row's value in >= form, n'x - c = b_p - a_p x.
+            let sp = b[p] - (0..n).map(|i| a[(p, i)] * self.x[i]).sum::<f64>();
+            let t2 = if dependent { f64::INFINITY } else { (-sp / zn).max(0.0) };
+            if !(t1.is_finite() || t2.is_finite()) {
+                return Err(ActiveSetOutcome::Infeasible);
+            }
+            let t = t1.min(t2);
+            if t2.is_finite() {
+                for i in 0..n {
+                    self.x[i] += t * self.z[i];
+                }
+            }
+            for k in 0..q {
+                self.u[k] -= t * self.rv[k];
+            }
+            u_plus += t;
+            if t2 <= t1 {
+                self.push(p, u_plus);
+                return Ok(());
+            }
+            self.drop_at(drop);
+        }
+    }
+
+    /// Adds row p (its d = J' n computed for the current J) with multiplier u.
+    fn push(&mut self, p: usize, u: f64) {
+        let (n, q) = (self.n, self.q);
+        for i in ((q + 1)..n).rev() {
+            let (c, s, h) = givens(self.d[i - 1], self.d[i]);
+            if s == 0.0 {
+                continue;
+            }
+            self.d[i - 1] = h;
+            self.d[i] = 0.0;
+            rotate_columns(&mut self.j, i - 1, i, c, s);
+        }
+        for k in 0..=q {
+            self.r[(k, q)] = self.d[k];
+        }
+        self.active[q] = p;
+        self.u[q] = u;
+        self.is_active[p] = true;
+        self.q += 1;
+    }
+
+    /// Removes the active row at position k and restores R to triangular.
+    fn drop_at(&mut self, k: usize) {
+        let q = self.q;
+        self.is_active[self.active[k]] = false;
+        for t in k..q - 1 {
+            self.active[t] = self.active[t + 1];
+            self.u[t] = self.u[t + 1];
+            for row in 0..q {
+                self.r[(row, t)] = self.r[(row, t + 1)];
+            }
+        }
+        for row in 0..q {
+            self.r[(row, q - 1)] = 0.0;
+        }
+        for t in k..q - 1 {
+            let (c, s, h) = givens(self.r[(t, t)], self.r[(t + 1, t)]);
+            self.r[(t, t)] = h;
+            self.r[(t + 1, t)] = 0.0;
+            if s != 0.0 {
+                for col in (t + 1)..(q - 1) {
+                    let (x, y) = (self.r[(t, col)], self.r[(t + 1, col)]);
+                    self.r[(t, col)] = c * x + s * y;
+                    self.r[(t + 1, col)] = -s * x + c * y;
+                }
+                rotate_columns(&mut self.j, t, t + 1, c, s);
+            }
+        }
+        self.q -= 1;
+    }
+
+    /// The checks of a solution (module doc).
+    fn check(&mut self, p: &DMatrix<f64>, q: &[f64], a: &DMatrix<f64>, b: &[f64]) -> ActiveSetOutcome {
+        let n = self.n;
+        if self.x.iter().any(|v| !v.is_finite()) || self.u[..self.q].iter().any(|&u| !(u >= 0.0 && u.is_finite())) {
+            return ActiveSetOutcome::Failed;
+        }
+        if self.live.iter().any(|&i| self.s[i] < -FEAS_TOL * (1.0 + b[i].abs())) {
+            return ActiveSetOutcome::Failed;
+        }
+        // P x + q + A_act' u, against |P x| + |q| as the scale.
+        let mut scale: f64 = 0.0;
+        for r in 0..n {
+            let px: f64 = (0..n).map(|c| if r <= c { p[(r, c)] } else { p[(c, r)] } * self.x[c]).sum();
+            self.grad[r] = px + q[r];
+            scale = scale.max(px.abs()).max(q[r].abs());
+        }
+        for k in 0..self.q {
+            let (row, u) = (self.active[k], self.u[k]);
+            for c in 0..n {
+                self.grad[c] += a[(row, c)] * u;
+            }
+        }
+        let residual = self.grad.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if residual <= KKT_TOL * (1.0 + scale) {
+            ActiveSetOutcome::Solved
+        } else {
+            ActiveSetOutcome::Failed
+        }
+    }
+}
+
+/// (c, s, h) with `[c s; -s c] [x; y] = [h; 0]`.
+fn givens(x: f64, y: f64) -> (f64, f64, f64) {
+    if y == 0.0 {
+        return (1.0, 0.0, x);
+    }
+    let h = x.hypot(y);
+    (x / h, y / h, h)
+}
+
+/// Columns (i, k) of `m` become (c m_i + s m_k, -s m_i + c m_k).
+fn rotate_columns(m: &mut DMatrix<f64>, i: usize, k: usize, c: f64, s: f64) {
+    for row in 0..m.nrows() {
+        let (x, y) = (m[(row, i)], m[(row, k)]);
+        m[(row, i)] = c * x + s * y;
+        m[(row, k)] = -s * x + c * y;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Small QPs with known optima: one active row, two, a degenerate pair, none, infeasible.
+    #[test]
+    fn known_optima() {
+        // min 1/2 |z|^2 - z1 - z2  s.t. z1 + z2 <= 1  ->  (0.5, 0.5), multiplier 0.5
+        let p = DMatrix::identity(2, 2);
+        let mut qp = DualActiveSet::new(2, 3);
+        let a = DMatrix::from_row_slice(3, 2, &[1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+        let out = qp.solve(&p, &[-1.0, -1.0], &a, &[1.0, 5.0, 1.0]);
+        assert_eq!(out, ActiveSetOutcome::Solved);
+        assert!((qp.x()[0] - 0.5).abs() < 1e-12 && (qp.x()[1] - 0.5).abs() < 1e-12);
+        let mut u = [0.0; 3];
+        qp.multipliers(&mut u);
+        assert!((u[0] - 0.5).abs() < 1e-12 && u[1] == 0.0);
+        // Adding z1 <= 0.2: (0.2, 0.8), both rows active.
+        let out = qp.solve(&p, &[-1.0, -1.0], &a, &[1.0, 0.2, 1.0]);
+        assert_eq!(out, ActiveSetOutcome::Solved);
+        assert!((qp.x()[0] - 0.2).abs() < 1e-12 && (qp.x()[1] - 0.8).abs() < 1e-12);
+        // The same row twice (linearly dependent): the same optimum.
+        let a2 = DMatrix::from_row_slice(3, 2, &[1.0, 1.0, 2.0, 2.0, 0.0, 0.0]);
+        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a2, &[1.0, 2.0, 1.0]), ActiveSetOutcome::Solved);
+        assert!((qp.x()[0] - 0.5).abs() < 1e-12);
+        // Loose rows: the unconstrained optimum (1, 1).
+        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a, &[5.0, 5.0, 1.0]), ActiveSetOutcome::Solved);
+        assert!((qp.x()[0] - 1.0).abs() < 1e-12 && qp.iterations == 0);
+        // z1 + z2 <= -1 and -z1 - z2 <= -1: no common point.
+        let a3 = DMatrix::from_row_slice(3, 2, &[1.0, 1.0, -1.0, -1.0, 0.0, 0.0]);
+        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a3, &[-1.0, -1.0, 1.0]), ActiveSetOutcome::Infeasible);
+        // A void row 0 <= -1.
+        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a, &[5.0, 5.0, -1.0]), ActiveSetOutcome::Infeasible);
+        // Not positive definite.
+        assert_eq!(qp.solve(&DMatrix::zeros(2, 2), &[-1.0, -1.0], &a, &[1.0, 5.0, 1.0]), ActiveSetOutcome::Failed);
+    }
+}
