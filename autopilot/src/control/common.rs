@@ -263,13 +263,15 @@ impl ActiveSetQp {
     /// no solution or multipliers beyond the slack weight (far outside the state
     /// box the penalty is not exact), so the hard QP (`fill(core, qp, false)`)
     /// decides, as in Clarabel's chain: its optimum if it has one, else the
-    /// slacked optimum with the slacked fallback's status. None if an answer
-    /// is not checked (the caller then runs Clarabel).
+    /// slacked optimum with the slacked fallback's status; `hard_empty` says it
+    /// has none without a solve (an empty box, see the RMPC's `hard_qp_empty`).
+    /// None if an answer is not checked (the caller then runs Clarabel).
     pub fn solve(
         &mut self,
         core: &mut Core,
         nv: usize,
         slack_col: usize,
+        hard_empty: bool,
         fill: impl Fn(&Core, &mut DenseQp, bool),
     ) -> Option<ControlOutput> {
         fill(core, &mut self.soft, true);
@@ -280,10 +282,15 @@ impl ActiveSetQp {
         let mut iterations = self.soft_solver.iterations;
         let slacked = self.soft_solver.x()[slack_col..slack_col + N_LON].iter().any(|&s| s > FEAS_TOL);
         let (x, status, solves) = if slacked {
-            fill(core, &mut self.hard, false);
-            let qp = &self.hard;
-            let out = self.hard_solver.solve(&qp.p, &qp.q, &qp.a, &qp.b);
-            iterations += self.hard_solver.iterations;
+            let out = if hard_empty {
+                ActiveSetOutcome::Infeasible
+            } else {
+                fill(core, &mut self.hard, false);
+                let qp = &self.hard;
+                let out = self.hard_solver.solve(&qp.p, &qp.q, &qp.a, &qp.b);
+                iterations += self.hard_solver.iterations;
+                out
+            };
             match out {
                 ActiveSetOutcome::Solved => (self.hard_solver.x(), SolveStatus::Solved, 2),
                 ActiveSetOutcome::Infeasible => {

@@ -150,7 +150,8 @@ impl Regulator {
             if !condensed {
                 core.cond.condense(&core.pred);
             }
-            if let Some(out) = active.solve(core, nv, nv, |core, qp, soft| fill_regulator(core, qp, soft, robust, screen)) {
+            if let Some(out) = active.solve(core, nv, nv, false, |core, qp, soft| fill_regulator(core, qp, soft, robust, screen))
+            {
                 return out;
             }
         }

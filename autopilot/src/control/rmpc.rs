@@ -269,18 +269,19 @@ impl Rmpc {
         }
         let nv = 2 * n;
         let condensed = matches!(self.qps, Problems::Condensed { .. });
+        // The solver alone (`unconstrained_fast_path` off) also runs the hard QP that has no solution.
+        let skip_hard = core.settings.unconstrained_fast_path && hard_qp_empty(core, &self.omega);
         if core.active_set_on() {
             if !condensed {
                 core.cond.condense(&core.pred);
             }
             let active = &mut self.active[n - 1];
             let omega = &self.omega;
-            if let Some(out) = active.solve(core, nv, nv + N_LON * n, |core, qp, soft| fill(core, omega, qp, soft, screen)) {
+            let fill = |core: &Core, qp: &mut DenseQp, soft| fill(core, omega, qp, soft, screen);
+            if let Some(out) = active.solve(core, nv, nv + N_LON * n, skip_hard, fill) {
                 return out;
             }
         }
-        // The solver alone (`unconstrained_fast_path` off) also runs the hard QP that has no solution.
-        let skip_hard = core.settings.unconstrained_fast_path && hard_qp_empty(core, &self.omega);
         let mut iterations = 0;
         for soft_level in [false, true] {
             let (out, x): (QpOutcome, &[f64]) = match &mut self.qps {
