@@ -547,10 +547,10 @@ fn sweep_cmd(path: &Path, sets: &[String], o: &SweepOpts, aircraft: &Aircraft) -
     std::fs::create_dir_all(&o.out).with_context(|| format!("creating {}", o.out.display()))?;
     let total = sweep.plans.len();
     // The plan numbers this run flies (all, or one shard's slice).
-    let numbers: Vec<usize> = (0..total).filter(|&i| o.shard.is_none_or(|s| s.holds(i))).collect();
+    let numbers: Vec<usize> = (0..total).filter(|&i| o.shard.is_none_or(|s| s.holds(i, total, kinds.len()))).collect();
     if let Some(s) = o.shard {
         let plans = std::mem::take(&mut sweep.plans);
-        sweep.plans = plans.into_iter().enumerate().filter(|(i, _)| s.holds(*i)).map(|(_, p)| p).collect();
+        sweep.plans = plans.into_iter().enumerate().filter(|(i, _)| s.holds(*i, total, kinds.len())).map(|(_, p)| p).collect();
     }
     let jobs = o.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())).max(1);
     let bar = indicatif::ProgressBar::new(sweep.plans.len() as u64).with_style(
@@ -629,6 +629,7 @@ fn sweep_cmd(path: &Path, sets: &[String], o: &SweepOpts, aircraft: &Aircraft) -
                 sweep_id: id,
                 shard,
                 plans: total,
+                controllers: kinds.len(),
                 scenario_toml,
                 seeds: o.seeds,
                 axes,

@@ -1,8 +1,13 @@
-//! Sharded sweeps: `--shard K/N` flies the plans i with `i % N == K` (the K-th
-//! of N interleaved slices, so every shard gets a similar mix of the grid) and
-//! writes `shard.json`; `sweep merge DIR...` puts N such files back in plan
+//! Sharded sweeps: `--shard K/N` flies the plans [`shard_of`] deals to shard K
+//! and writes `shard.json`; `sweep merge DIR...` puts N such files back in plan
 //! order and writes the sweep.csv and sweep.png of the unsharded run (the CSV
 //! byte for byte: rows are deterministic and their numbers survive JSON exactly).
+//!
+//! The plans are dealt controller by controller: a controller's flights cost
+//! alike and controllers do not (an RMPC or tube flight several times an LQR
+//! one), so each shard gets an equal share (to one flight) of every
+//! controller's flights, and the shards' loads differ by at most one flight per
+//! controller whatever the grid, the seeds and N.
 //!
 //! Each shard records the sweep it belongs to: a SHA-256 over the morphsim
 //! version, the scenario (as TOML), the axes, the seeds, the controllers, the
@@ -53,10 +58,25 @@ impl ShardSpec {
         Ok(Self { index, count })
     }
 
-    /// Whether plan `i` belongs to this shard.
-    pub fn holds(&self, i: usize) -> bool {
-        i % self.count == self.index
+    /// Whether plan `i` of `plans`, of `controllers` per grid point and seed, belongs to this shard.
+    pub fn holds(&self, i: usize, plans: usize, controllers: usize) -> bool {
+        shard_of(i, plans, controllers, self.count) == self.index
     }
+}
+
+/// The shard (of `count`) that flies plan `i` of `plans`, where the plans run
+/// over the grid points and seeds with the `controllers` varying fastest: in
+/// controller-major order (every flight of the first controller, then of the
+/// second...), the flights are dealt to the shards in turn, so each shard gets
+/// every controller's share to one flight, and the extra flights of one
+/// controller continue the turn where the previous controller's stopped.
+pub fn shard_of(i: usize, plans: usize, controllers: usize, count: usize) -> usize {
+    let c = controllers.max(1);
+    if plans % c != 0 {
+        return i % count;
+    }
+    let groups = plans / c;
+    ((i % c) * groups + i / c) % count
 }
 
 /// What identifies a sweep, hashed into [`sweep_id`].
@@ -133,6 +153,8 @@ pub struct ShardFile {
     pub shard: ShardSpec,
     /// Flights in the whole sweep.
     pub plans: usize,
+    /// Controllers per grid point and seed (how [`shard_of`] deals the plans).
+    pub controllers: usize,
     /// The scenario as TOML (sweep.png takes its bounds and name from it).
     pub scenario_toml: String,
     pub seeds: u64,
@@ -171,7 +193,7 @@ pub fn merge(shards: Vec<(PathBuf, ShardFile)>) -> Result<Merged, ShardError> {
     let Some((first_dir, first)) = shards.first() else {
         return Err(ShardError::Mismatch("no shard directories given".into()));
     };
-    let (id, count, plans) = (first.sweep_id.clone(), first.shard.count, first.plans);
+    let (id, count, plans, controllers) = (first.sweep_id.clone(), first.shard.count, first.plans, first.controllers);
     for (dir, s) in &shards {
         if s.sweep_id != id {
             return Err(ShardError::Mismatch(format!(
@@ -182,7 +204,7 @@ pub fn merge(shards: Vec<(PathBuf, ShardFile)>) -> Result<Merged, ShardError> {
                 &s.sweep_id[..s.sweep_id.len().min(12)]
             )));
         }
-        if s.shard.count != count || s.plans != plans {
+        if s.shard.count != count || s.plans != plans || s.controllers != controllers {
             return Err(ShardError::Mismatch(format!(
                 "{} is a shard of {} ({} flights), {} of {} ({} flights)",
                 first_dir.display(),
@@ -218,16 +240,19 @@ pub fn merge(shards: Vec<(PathBuf, ShardFile)>) -> Result<Merged, ShardError> {
         return Err(ShardError::Mismatch(why.join("; ")));
     }
     let mut rows = Vec::with_capacity(plans);
+    let mut taken = vec![0usize; count];
     for i in 0..plans {
-        let (dir, s) = slots[i % count].ok_or_else(|| ShardError::Mismatch(format!("shard {} missing", i % count)))?;
-        let row = s.rows.get(i / count).ok_or_else(|| ShardError::File {
+        let k = shard_of(i, plans, controllers, count);
+        let (dir, s) = slots[k].ok_or_else(|| ShardError::Mismatch(format!("shard {k} missing")))?;
+        let row = s.rows.get(taken[k]).ok_or_else(|| ShardError::File {
             path: dir.join(SHARD_FILE),
-            reason: format!("{} rows, fewer than shard {}/{count} of {plans} flights has", s.rows.len(), s.shard.index),
+            reason: format!("{} rows, fewer than shard {k}/{count} of {plans} flights has", s.rows.len()),
         })?;
+        taken[k] += 1;
         rows.push(Row::from(row.clone()));
     }
     for (dir, s) in slots.iter().flatten() {
-        let expected = (plans + count - 1 - s.shard.index) / count;
+        let expected = taken[s.shard.index];
         if s.rows.len() != expected {
             return Err(ShardError::File {
                 path: dir.join(SHARD_FILE),
@@ -247,9 +272,26 @@ mod tests {
     fn shard_specs_parse_and_slice_the_plans() {
         let s = ShardSpec::parse("1/3").unwrap();
         assert_eq!((s.index, s.count), (1, 3));
-        assert_eq!((0..7).filter(|&i| s.holds(i)).collect::<Vec<_>>(), [1, 4]);
+        assert_eq!((0..7).filter(|&i| s.holds(i, 7, 1)).collect::<Vec<_>>(), [1, 4]);
         for bad in ["3/3", "1", "a/3", "0/0", "-1/2"] {
             assert!(ShardSpec::parse(bad).is_err(), "{bad}");
         }
+    }
+
+    /// The documented sweep (105 grid points, 4 controllers) over 8 shards: every
+    /// shard flies 13 or 14 flights of every controller, and every plan exactly once.
+    #[test]
+    fn every_shard_gets_its_share_of_every_controller() {
+        let (plans, controllers, count) = (105 * 4, 4, 8);
+        let mut seen = vec![0; plans];
+        for k in 0..count {
+            let spec = ShardSpec { index: k, count };
+            for c in 0..controllers {
+                let n = (0..plans).filter(|&i| i % controllers == c && spec.holds(i, plans, controllers)).count();
+                assert!((13..=14).contains(&n), "shard {k}: {n} flights of controller {c}");
+            }
+            (0..plans).filter(|&i| spec.holds(i, plans, controllers)).for_each(|i| seen[i] += 1);
+        }
+        assert!(seen.iter().all(|&n| n == 1));
     }
 }
