@@ -57,6 +57,25 @@ LOAD_SECONDS_QUICK = 5.0
 # Flights of each scenario whose least disturbed p99 is reported (1 with --quick).
 STEP_REPEATS = 3
 SWEEP_SET = "disturbance[0].moment_nm=50..140:10"
+# Scenarios where the constraints bind: (row, scenario file, what is changed in it).
+CEILING_M, PULL_UP_DEG, PULL_UP_S = 5004.6, -8.0, (20.0, 22.0)
+BINDING_SCENARIOS = [
+    (f"{5005 - CEILING_M:.1f} m under the 5005 m ceiling", "missions/paper/controller-check.toml",
+     lambda t: t.replace("altitude_m = 5000.0", f"altitude_m = {CEILING_M}", 1)),
+    (f"{PULL_UP_DEG:g} deg elevator offset, {PULL_UP_S[0]:g}..{PULL_UP_S[1]:g} s", "missions/paper/controller-check.toml",
+     lambda t: t + f"\n[[input_offset]]\nstart_s = {PULL_UP_S[0]}\nend_s = {PULL_UP_S[1]}\nelevator_deg = {PULL_UP_DEG}\n"),
+    ("moderate gust at the paper's point", "missions/robust/paper-point-gust-moderate.toml", lambda t: t),
+]
+BINDING_CONTROLLERS = [("MPC", "mpc"), ("tube MPC", "tube")]
+# (label, [controller] lines): the default, the fast path with Clarabel after it, Clarabel alone.
+BINDING_CONFIGS = [("active set", ""), ("fast path + Clarabel", "active_set = false\n"),
+                   ("Clarabel alone", "unconstrained_fast_path = false\n")]
+# The p99 target of a step where constraints bind, us.
+BINDING_P99_TARGET_US = 60.0
+# Sweep rates per controller (same grid as the MPC's), and the shard balance.
+SWEEP_CONTROLLERS = [("MPC", "mpc"), ("tube MPC", "tube"), ("paper RMPC", "rmpc")]
+SHARD_SET = "disturbance[0].moment_nm=0..200:10"
+SHARDS = 8
 
 
 def run(cmd, **kw):
@@ -82,33 +101,61 @@ def fmt_time(ns):
     return f"{ns:.0f} ns"
 
 
-def without_fast_path(scenario, out_path):
-    """A copy of `scenario` with `[controller] unconstrained_fast_path = false`."""
-    text = Path(scenario).read_text()
+def with_controller_lines(text, lines):
+    """`text` (a scenario) with `lines` at the top of its [controller] table (made if absent)."""
     marker = "[controller]\n"
     if marker not in text:
-        sys.exit(f"{scenario} has no [controller] table")
-    Path(out_path).write_text(text.replace(marker, marker + "unconstrained_fast_path = false\n", 1))
+        return text + "\n" + marker + lines
+    return text.replace(marker, marker + lines, 1)
+
+
+def without_fast_path(scenario, out_path):
+    """A copy of `scenario` with `[controller] unconstrained_fast_path = false`."""
+    text = with_controller_lines(Path(scenario).read_text(), "unconstrained_fast_path = false\n")
+    Path(out_path).write_text(text)
     return str(out_path)
+
+
+def fly_best(binary, path, out_prefix, repeats, check=True):
+    """{controller: solver summary} of the flight with the smallest p99 of `repeats`
+    (the run least disturbed by the rest of the machine; the flights are deterministic,
+    so they differ in timing only)."""
+    best = {}
+    for k in range(repeats):
+        out_dir = Path(f"{out_prefix}-{k}")
+        subprocess.run([binary, "fly", str(path), "--out", str(out_dir)], cwd=ROOT, check=check,
+                       stdout=subprocess.DEVNULL)
+        summary = json.loads((out_dir / "summary.json").read_text())
+        for key, c in summary["controllers"].items():
+            if key not in best or c["solver"]["p99_us"] < best[key]["p99_us"]:
+                best[key] = c["solver"]
+    return best
+
+
+def binding_percentiles(binary, tmp, repeats):
+    """{(scenario row, config label): {controller: solver summary}} on the binding scenarios.
+    Their pass criteria may fail (a ceiling 0.4 m above is left): only the timings count."""
+    out = {}
+    keys = ", ".join(f'"{k}"' for _, k in BINDING_CONTROLLERS)
+    for n, (row, base, edit) in enumerate(BINDING_SCENARIOS):
+        text = edit((ROOT / base).read_text())
+        text = "\n".join(f"controllers = [{keys}]" if line.startswith("controllers =") else line
+                         for line in text.splitlines()) + "\n"
+        for c, (label, lines) in enumerate(BINDING_CONFIGS):
+            path = Path(tmp) / f"binding-{n}-{c}.toml"
+            path.write_text(with_controller_lines(text, lines))
+            out[(row, label)] = fly_best(binary, path, Path(tmp) / f"fly-binding-{n}-{c}", repeats, check=False)
+    return out
 
 
 def step_percentiles(binary, tmp, repeats):
     """{(scenario, fast path on?): {controller: solver summary}} from `morphsim fly`: of
-    `repeats` flights, the one with the smallest p99 (the run least disturbed by the
-    rest of the machine; the flights are deterministic, so they differ in timing only)."""
+    `repeats` flights, the one with the smallest p99 ([`fly_best`])."""
     out = {}
     for name in PAPER_SCENARIOS:
         scenario = ROOT / "missions" / "paper" / f"{name}.toml"
         for fast, path in [(True, str(scenario)), (False, without_fast_path(scenario, Path(tmp) / f"{name}-solver-alone.toml"))]:
-            best = {}
-            for k in range(repeats):
-                out_dir = Path(tmp) / f"fly-{name}-{'fast' if fast else 'solver'}-{k}"
-                run([binary, "fly", path, "--out", str(out_dir)], stdout=subprocess.DEVNULL)
-                summary = json.loads((out_dir / "summary.json").read_text())
-                for key, c in summary["controllers"].items():
-                    if key not in best or c["solver"]["p99_us"] < best[key]["p99_us"]:
-                        best[key] = c["solver"]
-            out[(name, fast)] = best
+            out[(name, fast)] = fly_best(binary, path, Path(tmp) / f"fly-{name}-{'fast' if fast else 'solver'}", repeats)
     return out
 
 
@@ -122,11 +169,41 @@ def bench_load(server, seconds, client):
     return json.loads(proc.stdout)
 
 
-def sweep_rate(binary, scenario, out_dir, jobs):
-    run([binary, "sweep", scenario, "--controller", "mpc", "--set", SWEEP_SET, "--jobs", str(jobs), "--out", out_dir],
-        stdout=subprocess.DEVNULL)
+def sweep_rate(binary, scenario, out_dir, jobs, controller="mpc"):
+    run([binary, "sweep", scenario, "--controller", controller, "--set", SWEEP_SET, "--jobs", str(jobs), "--out",
+         out_dir], stdout=subprocess.DEVNULL)
     timing = json.loads((Path(out_dir) / "sweep-timing.json").read_text())
     return timing["flights"], timing["flights_per_s"], (Path(out_dir) / "sweep.csv").read_bytes()
+
+
+def shard_balance(binary, tmp):
+    """The controller check's four controllers over SHARD_SET in SHARDS shards, one after
+    the other on one job each: every shard's wall time, and from the flights' own wall
+    times (in shard.json) the load each shard had and the load the interleaved slice
+    `i % N` would have given it."""
+    walls, flights = [], {}
+    for k in range(SHARDS):
+        out_dir = Path(tmp) / f"shard-{k}"
+        run([binary, "sweep", str(SWEEP_SCENARIO), "--set", SHARD_SET, "--jobs", "1", "--shard", f"{k}/{SHARDS}",
+             "--out", str(out_dir)], stdout=subprocess.DEVNULL)
+        walls.append(json.loads((out_dir / "sweep-timing.json").read_text())["wall_s"])
+        shard = json.loads((out_dir / "shard.json").read_text())
+        flights[k] = shard
+    plans = flights[0]["plans"]
+    # Each shard's rows are in plan order: recover the plan numbers from the dealing rule's
+    # count per shard, by walking the plans as the merge does.
+    controllers = flights[0]["controllers"]
+    groups = plans // controllers
+    taken = [0] * SHARDS
+    wall_of_plan = [0.0] * plans
+    for i in range(plans):
+        k = ((i % controllers) * groups + i // controllers) % SHARDS
+        wall_of_plan[i] = flights[k]["rows"][taken[k]]["wall_s"]
+        taken[k] += 1
+    dealt = [sum(wall_of_plan[i] for i in range(plans) if ((i % controllers) * groups + i // controllers) % SHARDS == k)
+             for k in range(SHARDS)]
+    interleaved = [sum(wall_of_plan[i] for i in range(plans) if i % SHARDS == k) for k in range(SHARDS)]
+    return plans, walls, dealt, interleaved
 
 
 def main():
@@ -137,6 +214,7 @@ def main():
     ap.add_argument("--reference-label", help="what the reference build is, for the file (default: its file name)")
     ap.add_argument("--quick", action="store_true", help=f"bench-load for {LOAD_SECONDS_QUICK:g} s: checks the script")
     ap.add_argument("--out", default=str(DOC), help="where to write the markdown (default docs/bench.md)")
+    ap.add_argument("--note", help="what else ran on the machine meanwhile, for the file's header")
     ap.add_argument("--readme-only", action="store_true",
                     help="measure nothing: rewrite the README's headline block from docs/bench.md")
     args = ap.parse_args()
@@ -153,9 +231,13 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         repeats = 1 if args.quick else STEP_REPEATS
         steps = step_percentiles(binary, tmp, repeats)
+        binding = binding_percentiles(binary, tmp, repeats)
         slow = without_fast_path(SWEEP_SCENARIO, Path(tmp) / "controller-check-solver-alone.toml")
         n_fast, fast, csv_fast = sweep_rate(binary, str(SWEEP_SCENARIO), f"{tmp}/fast", args.jobs)
         n_slow, slow_rate, csv_slow = sweep_rate(binary, slow, f"{tmp}/slow", args.jobs)
+        rates = {key: sweep_rate(binary, str(SWEEP_SCENARIO), f"{tmp}/rate-{key}", args.jobs, key)[1]
+                 for _, key in SWEEP_CONTROLLERS}
+        balance = shard_balance(binary, tmp)
     load = bench_load(binary, load_seconds, binary)
     # The reference is driven by its own bench-load client: an older build lacks the
     # serve options a newer client passes (e.g. --tcp).
@@ -170,7 +252,8 @@ def main():
         f"Generated {datetime.date.today().isoformat()} at commit `{commit}`{' (with uncommitted changes)' if dirty else ''}"
         f" on {os.cpu_count()} cores, {platform.machine()}, by `bash scripts/bench.sh`. Load average "
         f"{load_before[0]:.1f} before, {load_after[0]:.1f} after: absolute times depend on the machine and on what "
-        "else runs; the ratios are measured in the same run and are what to compare.",
+        "else runs; the ratios are measured in the same run and are what to compare." +
+        (f" Meanwhile: {args.note}" if args.note else ""),
         "",
         "## One control step",
         "",
@@ -189,7 +272,11 @@ def main():
         if ref not in med:
             sys.exit(f"criterion has no estimate for {ref}")
         lines.append(f"| {row} | {fmt_time(med[bench])} | {what} | {fmt_time(med[ref])} | {med[ref] / med[bench]:.1f} |")
+    full, mpc_alone = med["step/rmpc-full-horizon"], med["step/mpc-solver-alone"]
+    lines += ["", f"The paper RMPC's full-horizon step takes {full / mpc_alone:.2f} times the MPC's step with Clarabel "
+              "alone, in the same run."]
     lines += step_table(steps, repeats)
+    lines += binding_table(binding, repeats)
     same = "the same" if csv_fast == csv_slow else "a different"
     lines += [
         "",
@@ -206,7 +293,14 @@ def main():
         "",
         f"Both sweeps wrote {same} `sweep.csv` ({n_slow} flights without the fast path).",
         "",
+        f"The same grid with each QP controller alone (`--controller KEY`, {args.jobs} jobs), at its defaults:",
+        "",
+        "| controller | flights/s | / MPC's |",
+        "|---|---|---|",
     ]
+    for label, key in SWEEP_CONTROLLERS:
+        lines.append(f"| {label} | {rates[key]:.2f} | {rates[key] / rates['mpc']:.2f} |")
+    lines += shard_table(*balance)
     label = args.reference_label or (Path(args.reference_bin).name if args.reference_bin else None)
     lines += load_table(load, load_ref, load_seconds, label)
     out = Path(args.out)
@@ -286,6 +380,60 @@ def step_table(steps, repeats):
     lines += ["", "Every controller's p99 is within the target." if not over else
               "Over the p99 target: " + ", ".join(over) + "."]
     return lines
+
+
+def binding_table(binding, repeats):
+    """The control steps where constraints bind: the active-set method against the fast path
+    with Clarabel after it and Clarabel alone, same scenarios, same run."""
+    labels = [label for label, _ in BINDING_CONFIGS]
+    lines = [
+        "",
+        "## Control steps where constraints bind",
+        "",
+        "`morphsim fly` on scenarios that drive the MPC and tube MPC into their limits: the controller check started "
+        f"{5005 - CEILING_M:.1f} m under the paper box's 5005 m ceiling; the controller check with an elevator offset of "
+        f"{PULL_UP_DEG:g} deg over {PULL_UP_S[0]:g}..{PULL_UP_S[1]:g} s on top of the controller's command; "
+        "`missions/robust/paper-point-gust-moderate.toml` (seeded moderate turbulence). Each with the defaults (the "
+        "active-set method where the fast path's optimum violates a row), with `active_set = false` (Clarabel's "
+        "hard-then-slacked chain there) and with `unconstrained_fast_path = false` (Clarabel alone); of "
+        f"{repeats} flight(s) the one with the smallest p99. Target: p99 <= {BINDING_P99_TARGET_US:.0f} us.",
+        "",
+        f"| controller | scenario | fast path | median | p99 | {labels[1]} p99 | {labels[2]} p99 | "
+        f"{labels[2]} p99 / p99 |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    over = []
+    for label, key in BINDING_CONTROLLERS:
+        for row, _, _ in BINDING_SCENARIOS:
+            s, mid, alone = (binding[(row, c)].get(key) for c in labels)
+            if s is None or mid is None or alone is None:
+                sys.exit(f"{row}: no summary for {key}")
+            if s["p99_us"] > BINDING_P99_TARGET_US:
+                over.append(f"{label} ({row})")
+            lines.append(f"| {label} | {row} | {100 * s['fast_path_share']:.0f} % | {fmt_us(s['median_us'])} | "
+                         f"{fmt_us(s['p99_us'])} | {fmt_us(mid['p99_us'])} | {fmt_us(alone['p99_us'])} | "
+                         f"{alone['p99_us'] / s['p99_us']:.1f} |")
+    lines += ["", "Every p99 is within the target." if not over else "Over the p99 target: " + ", ".join(over) + "."]
+    return lines
+
+
+def shard_table(plans, walls, dealt, interleaved):
+    ratio = lambda xs: max(xs) / min(xs) if min(xs) > 0 else float("inf")
+    return [
+        "",
+        "### Shard balance",
+        "",
+        f"`morphsim sweep missions/paper/controller-check.toml --set '{SHARD_SET}' --shard K/{SHARDS} --jobs 1` for "
+        f"K = 0..{SHARDS - 1}, one after the other ({plans} flights: every grid point with each of the scenario's "
+        "four controllers). Slowest over fastest shard:",
+        "",
+        "| | slowest / fastest |",
+        "|---|---|",
+        f"| shard wall time (setup included) | {ratio(walls):.2f} |",
+        f"| flights' wall time per shard, as dealt | {ratio(dealt):.2f} |",
+        f"| the same flights dealt as the interleaved slice `i % {SHARDS}` | {ratio(interleaved):.2f} |",
+        "",
+    ]
 
 
 LOAD_ROWS = [

@@ -32,7 +32,7 @@ jobs:
       - run: chmod +x bin/morphsim
       - run: >
           bin/morphsim sweep missions/paper/controller-check.toml
-          --set 'disturbance[0].moment_nm=0..200:10' --set 'disturbance[0].lift_n,disturbance[0].drag_n=50..150:25'
+          --set 'disturbance[0].moment_nm=0..200:20' --set 'disturbance[0].lift_n,disturbance[0].drag_n=50..150:50'
           --jobs 2 --shard ${{ matrix.k }}/8 --out shard-${{ matrix.k }}
       - uses: actions/upload-artifact@v4
         with:
