@@ -57,9 +57,12 @@ pub(crate) struct DualActiveSet {
     active: Vec<usize>,
     q: usize,
     is_active: Vec<bool>,
-    /// b - A x per row, and each row's length.
+    /// b - A x per row, each row's length, and the columns of its first and
+    /// last nonzero (causality makes the condensed rows short: a row of step i
+    /// holds the inputs before i only).
     s: Vec<f64>,
     norm: Vec<f64>,
+    span: Vec<(usize, usize)>,
     /// Rows that are not void (a nonzero coefficient).
     live: Vec<usize>,
     grad: Vec<f64>,
@@ -87,6 +90,7 @@ impl DualActiveSet {
             is_active: vec![false; m],
             s: vec![0.0; m],
             norm: vec![0.0; m],
+            span: vec![(0, 0); m],
             live: Vec::with_capacity(m),
             grad: vec![0.0; n],
             // Each row enters at most a few times on these problems; the cap bounds a cycling solve.
@@ -129,6 +133,9 @@ impl DualActiveSet {
                 return ActiveSetOutcome::Failed;
             }
             self.norm[i] = norm;
+            let first = (0..n).find(|&c| a[(i, c)] != 0.0).unwrap_or(0);
+            let last = (0..n).rev().find(|&c| a[(i, c)] != 0.0).unwrap_or(0);
+            self.span[i] = (first, last);
             if norm > 0.0 {
                 self.live.push(i);
             } else if b[i] < -FEAS_TOL {
@@ -193,15 +200,8 @@ impl DualActiveSet {
     /// s = b - A x over the live rows.
     fn slacks(&mut self, a: &DMatrix<f64>, b: &[f64]) {
         for &i in &self.live {
-            self.s[i] = b[i];
-        }
-        for c in 0..self.n {
-            let xc = self.x[c];
-            if xc != 0.0 {
-                for &i in &self.live {
-                    self.s[i] -= a[(i, c)] * xc;
-                }
-            }
+            let (first, last) = self.span[i];
+            self.s[i] = b[i] - (first..=last).map(|c| a[(i, c)] * self.x[c]).sum::<f64>();
         }
     }
 
@@ -233,9 +233,10 @@ impl DualActiveSet {
                 return Err(ActiveSetOutcome::Failed);
             }
             let q = self.q;
+            let (first, last) = self.span[p];
             // Normal of the row in >= form: -a_p. d = J' n.
             for k in 0..n {
-                self.d[k] = -(0..n).map(|i| self.j[(i, k)] * a[(p, i)]).sum::<f64>();
+                self.d[k] = -(first..=last).map(|i| self.j[(i, k)] * a[(p, i)]).sum::<f64>();
             }
             for i in 0..n {
                 self.z[i] = (q..n).map(|k| self.j[(i, k)] * self.d[k]).sum();
@@ -256,10 +257,10 @@ impl DualActiveSet {
             }
             let outside: f64 = (q..n).map(|k| self.d[k] * self.d[k]).sum();
             let whole: f64 = self.d.iter().map(|v| v * v).sum();
-            let zn = -(0..n).map(|i| self.z[i] * a[(p, i)]).sum::<f64>();
+            let zn = -(first..=last).map(|i| self.z[i] * a[(p, i)]).sum::<f64>();
             let dependent = !(outside > DEPENDENT_TOL * whole && zn > 0.0);
             // The row's value in >= form, n'x - c = b_p - a_p x.
-            let sp = b[p] - (0..n).map(|i| a[(p, i)] * self.x[i]).sum::<f64>();
+            let sp = b[p] - (first..=last).map(|i| a[(p, i)] * self.x[i]).sum::<f64>();
             let t2 = if dependent { f64::INFINITY } else { (-sp / zn).max(0.0) };
             if !(t1.is_finite() || t2.is_finite()) {
                 return Err(ActiveSetOutcome::Infeasible);
