@@ -75,6 +75,10 @@ pub enum Ending {
     Completed,
     /// The plant left the model's validity; the record stops there.
     LeftValidity(PlantError),
+    /// Stopped by a signal ([`crate::interrupt`]) at this simulated time, s.
+    Interrupted {
+        at_s: f64,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -304,6 +308,10 @@ impl<'a> FlightSetup<'a> {
 
         for k in 0..n_steps {
             let t = world.time_s();
+            if crate::interrupt::requested() {
+                ending = Ending::Interrupted { at_s: t };
+                break;
+            }
             let due = faults.take_due(t);
             if !due.is_empty() {
                 for i in due {
@@ -473,6 +481,10 @@ impl<'a> FlightSetup<'a> {
                         .set_param_by_name(name, value)
                         .map_err(|e| FlightError::Fault(format!("fault[{i}] ({:?}): {e}", spec.kind)))?;
                 }
+            }
+            if crate::interrupt::requested() {
+                ending = Ending::Interrupted { at_s: vehicle.time_s() };
+                break;
             }
             let rolling = vehicle.autopilot().takeoff_phase() == Some(TakeoffPhase::Roll);
             let altitude_before_m = vehicle.world().truth().altitude;

@@ -15,7 +15,8 @@
 //! - [`pacing`]: the vehicle thread's driver behind the bridge (paced or lockstep).
 //! - [`faults`]: the fault parameters (and scenario faults) to what each layer applies.
 //! - [`deadline`]: the deadline monitor: control-step wall time against its budget.
-//! - [`logging`]: stderr logging that survives a closed stderr.
+//! - [`logging`]: stderr logging that survives a closed stderr and never blocks.
+//! - [`interrupt`]: SIGINT, SIGTERM and SIGHUP end a headless flight cleanly.
 //! - [`console`]: the status line `serve` shows on a terminal.
 //! - [`bench`]: `morphsim bench-load`, N ground stations against `morphsim serve`.
 
@@ -24,6 +25,7 @@ pub mod console;
 pub mod deadline;
 pub mod faults;
 pub mod flight;
+pub mod interrupt;
 pub mod junit;
 pub mod logging;
 pub mod output;

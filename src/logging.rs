@@ -1,22 +1,36 @@
-//! Logging to stderr that never takes the flight down: a closed or broken stderr
-//! (`morphsim serve 2>&1 | head`, a restarted log collector) makes log lines go
-//! nowhere, counted, instead of panicking in the subscriber; colour codes only when
-//! stderr is a terminal.
+//! Logging to stderr that never takes the flight down and never blocks it: log lines
+//! go into a bounded queue that one writer thread drains to stderr, so a stderr pipe
+//! nobody reads (`morphsim serve 2>&1 | sleep 3600`) stalls only that thread; a full
+//! queue drops lines, counted ([`lines_dropped`]), as the tlog counts its losses. A
+//! closed or broken stderr (`morphsim serve 2>&1 | head`) makes lines go nowhere,
+//! counted ([`write_errors`]); colour codes only when stderr is a terminal.
 //!
 //! On a terminal, `serve` keeps a status line at the bottom ([`show_status`]): every
-//! log line is written above it, and the line redrawn after it, under one lock so the
+//! log line is queued above it, and the line redrawn after it, under one lock so the
 //! two never interleave.
 
 use std::io::{self, IsTerminal as _, Write};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::Mutex;
+use std::sync::mpsc::{self, SyncSender, TrySendError};
+use std::sync::{Mutex, OnceLock};
+use std::time::{Duration, Instant};
 
 /// Log lines that could not be written.
 static WRITE_ERRORS: AtomicU64 = AtomicU64::new(0);
+/// Log lines dropped because the queue was full (stderr not read fast enough).
+static DROPPED: AtomicU64 = AtomicU64::new(0);
+/// Writes queued, and writes the writer thread has finished (written or failed).
+static QUEUED: AtomicU64 = AtomicU64::new(0);
+static DONE: AtomicU64 = AtomicU64::new(0);
+/// The writer thread's queue, once [`init`] has started it.
+static QUEUE: OnceLock<SyncSender<Vec<u8>>> = OnceLock::new();
 /// The status line shown below the log (empty: none).
 static STATUS: Mutex<String> = Mutex::new(String::new());
 /// Whether a status line may be shown: stderr is a terminal, the log is text, not quiet.
 static STATUS_ALLOWED: AtomicBool = AtomicBool::new(false);
+
+/// Writes waiting for stderr at most (about 100 KB of log): beyond it lines are dropped.
+pub const QUEUE_WRITES: usize = 1024;
 
 /// Erases the terminal line the cursor is on and returns to its start.
 const ERASE_LINE: &str = "\r\x1b[2K";
@@ -44,9 +58,43 @@ pub fn write_errors() -> u64 {
     WRITE_ERRORS.load(Ordering::Relaxed)
 }
 
+/// Log lines dropped since the start because stderr was not read fast enough.
+pub fn lines_dropped() -> u64 {
+    DROPPED.load(Ordering::Relaxed)
+}
+
+/// Waits until everything queued has been written, or `timeout` has passed (stderr
+/// not read): what is still queued then is lost with the process. Call before exit.
+pub fn drain(timeout: Duration) {
+    let deadline = Instant::now() + timeout;
+    while DONE.load(Ordering::Acquire) < QUEUED.load(Ordering::Acquire) && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+/// Starts the writer thread, once; without it (it could not start) writes are direct.
+fn start_writer() {
+    QUEUE.get_or_init(|| {
+        let (tx, rx) = mpsc::sync_channel::<Vec<u8>>(QUEUE_WRITES);
+        let spawned = std::thread::Builder::new().name("log".into()).spawn(move || {
+            for buf in rx {
+                let mut stderr = io::stderr().lock();
+                if stderr.write_all(&buf).and_then(|()| stderr.flush()).is_err() {
+                    WRITE_ERRORS.fetch_add(1, Ordering::Relaxed);
+                }
+                DONE.fetch_add(1, Ordering::Release);
+            }
+        });
+        // Without the thread its receiver is dropped: every send is then written direct.
+        drop(spawned);
+        tx
+    });
+}
+
 /// Installs the global subscriber, once: `RUST_LOG` filter (default `info`; `warn`
 /// when quiet), stderr through [`Stderr`].
 pub fn init(options: LogOptions) {
+    start_writer();
     let filter = if options.quiet {
         tracing_subscriber::EnvFilter::new("warn")
     } else {
@@ -74,8 +122,7 @@ pub fn show_status(line: &str) {
     let mut status = STATUS.lock().unwrap_or_else(|e| e.into_inner());
     status.clear();
     status.push_str(line);
-    write_counted(format!("{ERASE_LINE}{line}").as_bytes());
-    flush_counted();
+    enqueue(format!("{ERASE_LINE}{line}").into_bytes());
 }
 
 /// Erases the status line (before the shutdown summary).
@@ -83,8 +130,7 @@ pub fn clear_status() {
     let mut status = STATUS.lock().unwrap_or_else(|e| e.into_inner());
     if !status.is_empty() {
         status.clear();
-        write_counted(ERASE_LINE.as_bytes());
-        flush_counted();
+        enqueue(ERASE_LINE.as_bytes().to_vec());
     }
 }
 
@@ -93,20 +139,34 @@ pub fn eprint_line(line: &str) {
     let _ = Stderr.write_all(format!("{line}\n").as_bytes());
 }
 
-fn write_counted(buf: &[u8]) {
-    if io::stderr().write_all(buf).is_err() {
-        WRITE_ERRORS.fetch_add(1, Ordering::Relaxed);
+/// Hands `buf` to the writer thread; a full queue drops it, counted. Before the
+/// writer runs (an error before [`init`]) it is written here.
+fn enqueue(buf: Vec<u8>) {
+    let Some(queue) = QUEUE.get() else {
+        if io::stderr().write_all(&buf).is_err() {
+            WRITE_ERRORS.fetch_add(1, Ordering::Relaxed);
+        }
+        return;
+    };
+    QUEUED.fetch_add(1, Ordering::AcqRel);
+    match queue.try_send(buf) {
+        Ok(()) => {}
+        Err(TrySendError::Full(_)) => {
+            DROPPED.fetch_add(1, Ordering::Relaxed);
+            DONE.fetch_add(1, Ordering::Release);
+        }
+        Err(TrySendError::Disconnected(buf)) => {
+            DONE.fetch_add(1, Ordering::Release);
+            if io::stderr().write_all(&buf).is_err() {
+                WRITE_ERRORS.fetch_add(1, Ordering::Relaxed);
+            }
+        }
     }
 }
 
-fn flush_counted() {
-    if io::stderr().flush().is_err() {
-        WRITE_ERRORS.fetch_add(1, Ordering::Relaxed);
-    }
-}
-
-/// stderr whose failures are counted and reported as success, so that the
-/// subscriber neither panics nor retries; log lines go above the status line.
+/// stderr through the writer thread's queue: failures are counted and reported as
+/// success, so that the subscriber neither panics, retries nor waits; log lines go
+/// above the status line.
 #[derive(Debug, Clone, Copy)]
 pub struct Stderr;
 
@@ -114,19 +174,21 @@ impl Write for Stderr {
     fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
         let status = STATUS.lock().unwrap_or_else(|e| e.into_inner());
         if status.is_empty() {
-            write_counted(buf);
+            enqueue(buf.to_vec());
         } else {
-            write_counted(ERASE_LINE.as_bytes());
-            write_counted(buf);
+            // One write: the erase, the line and the redrawn status line stay together.
+            let mut all = Vec::with_capacity(ERASE_LINE.len() + buf.len() + status.len());
+            all.extend_from_slice(ERASE_LINE.as_bytes());
+            all.extend_from_slice(buf);
             if buf.ends_with(b"\n") {
-                write_counted(status.as_bytes());
+                all.extend_from_slice(status.as_bytes());
             }
+            enqueue(all);
         }
         Ok(buf.len())
     }
 
     fn flush(&mut self) -> io::Result<()> {
-        flush_counted();
         Ok(())
     }
 }

@@ -194,14 +194,20 @@ fn main() -> ExitCode {
         });
         run(cli)
     };
-    match result {
+    let code = match result {
         Ok(code) => code,
         Err(e) => {
             morphsim::logging::eprint_line(&format!("error: {}", error_chain(&e)));
             ExitCode::from(2)
         }
-    }
+    };
+    // The last lines reach a stderr that is read; one nobody reads does not hold the exit.
+    morphsim::logging::drain(LOG_DRAIN);
+    code
 }
+
+/// How long the exit waits for queued log lines to be written.
+const LOG_DRAIN: std::time::Duration = std::time::Duration::from_secs(1);
 
 /// The error and its causes, each said once: library errors already name their
 /// source in their message, so a cause that the text so far contains is skipped.
@@ -659,7 +665,12 @@ fn fly_cmd(
     let mut records = Vec::with_capacity(kinds.len());
     let mut not_built = Vec::new();
     let mut csv = CsvStream::create(out);
+    // From here a signal ends the flight and the files below are still written.
+    morphsim::interrupt::install().context("listening for SIGINT, SIGTERM and SIGHUP")?;
     for k in &kinds {
+        if morphsim::interrupt::requested() {
+            break;
+        }
         match setup.fly_into(*k, &mut csv) {
             Ok(r) => records.push(r),
             Err(morphsim::flight::FlightError::Controller(e)) => not_built.push(format!("{k}: not flown, cannot be built: {e}")),
@@ -688,6 +699,10 @@ fn fly_cmd(
         }
         let names: Vec<String> = files.iter().filter_map(|p| p.file_name()).map(|n| n.to_string_lossy().into_owned()).collect();
         say!("wrote {} in {}", names.join(", "), out.display());
+    }
+    if summary.interrupted {
+        morphsim::logging::eprint_line("interrupted: the flight so far is written, marked interrupted");
+        return Ok(ExitCode::from(morphsim::interrupt::EXIT_INTERRUPTED));
     }
     Ok(if passed { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }

@@ -68,7 +68,10 @@ pub fn run<V: Vehicle>(vehicle: &mut V, end: &mut VehicleEnd, pacing: Pacing, st
         }
         end.publish(&vehicle.telemetry());
         let mut republished = false;
-        while let Some((ticket, outcome)) = vehicle.poll_outcome() {
+        while end.follow_up_room() {
+            let Some((ticket, outcome)) = vehicle.poll_outcome() else {
+                break;
+            };
             if !republished {
                 // After telemetry and parameters, so that whoever hears the outcome of a
                 // write that waited for a build sees its effect.

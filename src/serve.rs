@@ -143,6 +143,11 @@ pub struct RunSummary {
     pub tlog_errors: u64,
     /// Log lines lost because stderr could not be written (closed pipe).
     pub log_write_errors: u64,
+    /// Log lines dropped because stderr was not read fast enough (a full queue).
+    pub log_lines_dropped: u64,
+    /// Log lines about one peer's requests (refusal reasons) not logged: over its
+    /// budget of a few a second.
+    pub log_lines_suppressed: u64,
     /// Replies dropped over a peer's reply budget.
     pub replies_dropped: u64,
     /// Peers dropped from a full table for a new talker, and talkers not taken in.
@@ -178,6 +183,8 @@ impl RunSummary {
             tx_errors: stats.tx_errors,
             tlog_errors: stats.tlog_errors,
             log_write_errors: morphsim::logging::write_errors(),
+            log_lines_dropped: morphsim::logging::lines_dropped(),
+            log_lines_suppressed: stats.log_lines_suppressed,
             replies_dropped: stats.replies_dropped,
             peers_evicted: stats.peers_evicted,
             peers_refused: stats.peers_refused,
@@ -229,7 +236,13 @@ impl RunSummary {
                 ),
             ),
             ("controller", format!("{} fallbacks, {} deadline misses", self.controller_fallbacks, self.deadline_misses)),
-            ("lost", format!("{} tlog writes, {} log lines", self.tlog_errors, self.log_write_errors)),
+            (
+                "lost",
+                format!(
+                    "{} tlog writes, {} log lines failed, {} dropped unread",
+                    self.tlog_errors, self.log_write_errors, self.log_lines_dropped
+                ),
+            ),
         ];
         let width = rows.iter().map(|(name, _)| name.len()).max().unwrap_or(0);
         let mut table = String::from("run summary\n");
@@ -546,6 +559,8 @@ mod tests {
             tx_errors: 3,
             tlog_errors: 0,
             log_write_errors: 0,
+            log_lines_dropped: 0,
+            log_lines_suppressed: 0,
             replies_dropped: 4,
             peers_evicted: 0,
             peers_refused: 0,

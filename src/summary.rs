@@ -211,6 +211,8 @@ pub fn ground_contacts(events: &[FlightEvent]) -> Vec<GroundContact> {
 pub struct Summary {
     pub scenario: String,
     pub passed: bool,
+    /// A signal stopped the run: the flights end where they were, and it did not pass.
+    pub interrupted: bool,
     pub controllers: BTreeMap<String, ControllerSummary>,
 }
 
@@ -255,6 +257,7 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
         let detail = match &rec.ending {
             Ending::Completed => format!("flew all {} s", scenario.duration_s),
             Ending::LeftValidity(e) => e.to_string(),
+            Ending::Interrupted { at_s } => format!("interrupted at {at_s:.1} s"),
         };
         out.push(CriterionResult { name: format!("pass[{n}].completes"), passed, detail });
     }
@@ -395,7 +398,7 @@ fn always_on(rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
         (
             "stays_valid",
             match &rec.ending {
-                Ending::Completed => None,
+                Ending::Completed | Ending::Interrupted { .. } => None,
                 Ending::LeftValidity(e) => Some(format!("left the model's validity: {e}")),
             },
             "inside the model's validity throughout",
@@ -459,6 +462,7 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
         ending: match &rec.ending {
             Ending::Completed => "completed".into(),
             Ending::LeftValidity(e) => format!("left validity: {e}"),
+            Ending::Interrupted { at_s } => format!("interrupted at {at_s:.1} s"),
         },
         simulated_s,
         lpv_difference,
@@ -467,7 +471,7 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
         climb_out: rec.climb_out,
         energy: EnergySummary::of(&rec.battery, rec.ground_distance_m, &rec.events),
         landings: rec.landings.clone(),
-        passed: criteria.iter().all(|c| c.passed),
+        passed: criteria.iter().all(|c| c.passed) && !matches!(rec.ending, Ending::Interrupted { .. }),
         criteria,
     }
 }
@@ -475,5 +479,7 @@ pub fn summarise(rec: &FlightRecord, scenario: &Scenario) -> ControllerSummary {
 pub fn summary(scenario: &Scenario, records: &[FlightRecord]) -> Summary {
     let controllers: BTreeMap<String, ControllerSummary> =
         records.iter().map(|r| (r.controller.clone(), summarise(r, scenario))).collect();
-    Summary { scenario: scenario.name.clone(), passed: controllers.values().all(|c| c.passed), controllers }
+    let interrupted = records.iter().any(|r| matches!(r.ending, Ending::Interrupted { .. }));
+    let passed = !interrupted && controllers.values().all(|c| c.passed);
+    Summary { scenario: scenario.name.clone(), passed, interrupted, controllers }
 }

@@ -640,7 +640,7 @@ pub trait Vehicle {
 static NO_MISSION: Mission = Mission { items: Vec::new() };
 
 /// Longest parameter name MAVLink carries (PARAM_VALUE.param_id is 16 bytes).
-pub const PARAM_NAME_MAX: usize = 16;
+pub const PARAM_NAME_MAX: usize = missions::params::NAME_MAX_CHARS;
 
 /// Whether a parameter holds a real number or an integer (an enum index, a count, a
 /// channel). Integers travel as floats (ArduPilot's C-cast encoding) but must be whole.
@@ -891,9 +891,11 @@ pub mod names {
     pub const FS_LONG_ACTN: &str = "FS_LONG_ACTN";
     /// Ground-station silence before the failsafe, s of wall time.
     pub const FS_LONG_TIMEOUT: &str = "FS_LONG_TIMEOUT";
-    /// System id of the ground station whose heartbeats keep the ground-link failsafe
-    /// quiet (0: any ground station).
+    /// System id of the ground station: only its RC input flies the aircraft and only
+    /// its heartbeats keep the ground-link failsafe quiet (ArduPlane 4.5's, default 255).
     pub const SYSID_MYGCS: &str = "SYSID_MYGCS";
+    /// 1: only messages from `SYSID_MYGCS` are heard at all (ArduPilot's SYSID_ENFORCE).
+    pub const SYSID_ENFORCE: &str = "SYSID_ENFORCE";
     /// Geofence on (1) or off (0) (ArduPlane's names, units and defaults from here on).
     pub const FENCE_ENABLE: &str = "FENCE_ENABLE";
     /// Fence types, bits ([`crate::geofence::fence_type`]).
@@ -1101,7 +1103,8 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::FS_GCS_ENABL, Int, 0.0, 0.0, 1.0, "", "GCS failsafe: 0 off, 1 on when the GCS heartbeat stops (ArduPlane's 2 RSSI and 3 AUTO-only are not modelled)", ArduPlane),
         p(names::FS_LONG_ACTN, Int, 0.0, 0.0, 1.0, "", "Long failsafe action: 0 continue (every morphsim mode is an automatic one), 1 RTL (ArduPlane's 2 glide and 3 parachute are not modelled)", ArduPlane),
         p(names::FS_LONG_TIMEOUT, Float, 5.0, 1.0, 300.0, "s", "GCS heartbeat silence before the long failsafe", ArduPlane),
-        p(names::SYSID_MYGCS, Int, 0.0, 0.0, 255.0, "", "GCS whose heartbeats count for the failsafe (0: any; ArduPlane's default is 255 and has no 0)", ArduPlaneDiffers),
+        p(names::SYSID_MYGCS, Int, 255.0, 1.0, 255.0, "", "Ground station's system id: only its RC_CHANNELS_OVERRIDE and MANUAL_CONTROL are flown, only its heartbeats count for the failsafe", ArduPlane),
+        p(names::SYSID_ENFORCE, Int, 0.0, 0.0, 1.0, "", "1: messages from any other system id than SYSID_MYGCS are ignored (commands, parameters, missions, heartbeats)", ArduPlane),
         // Geofence and rally points.
         p(names::FENCE_ENABLE, Int, 0.0, 0.0, 1.0, "", "Geofence on (1) or off (0); DO_FENCE_ENABLE switches it without writing this", ArduPlane),
         p(names::FENCE_TYPE, Int, 4.0, 0.0, 15.0, "", "Fence types, bits: 1 max altitude, 2 circle round home, 4 uploaded polygons and circles, 8 min altitude", ArduPlane),

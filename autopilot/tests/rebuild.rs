@@ -84,16 +84,26 @@ fn a_controller_switch_is_built_off_the_loop_and_swapped_in() {
 }
 
 #[test]
-fn a_newer_write_supersedes_and_both_are_answered() {
+fn a_write_during_a_build_lets_it_land_and_joins_the_next() {
     let (mut pilot, mut obs) = pilot_at(40.0, 5000.0, Builds::Threaded);
     let CommandOutcome::InProgress { ticket: first } = set(&mut pilot, &obs, names::CTRL_TYPE, 2.0) else { panic!() };
     let CommandOutcome::InProgress { ticket: second } = set(&mut pilot, &obs, "CTRL_Q_H", 20.0) else { panic!() };
+    let CommandOutcome::InProgress { ticket: third } = set(&mut pilot, &obs, "CTRL_Q_H", 30.0) else { panic!() };
+    // The build under way is not thrown away: the tube lands first...
     let (outcome, _) = fly_until_decided(&mut pilot, &mut obs, first, ControllerKind::Mpc);
     assert_eq!(outcome, CommandOutcome::Accepted);
-    assert_eq!(pilot.poll_outcome(), Some((second, CommandOutcome::Accepted)), "one build decided both");
     assert_eq!(pilot.controller_kind(), ControllerKind::Tube);
-    assert_eq!(pilot.params().get("CTRL_Q_H"), Some(20.0));
-    assert!(!pilot.building());
+    let q_h = pilot.params().index_of("CTRL_Q_H").expect("CTRL_Q_H");
+    assert_eq!(pilot.params().value(q_h), pilot.params().descriptor(q_h).map(|d| d.default), "not yet built");
+    assert!(pilot.building(), "the writes made meanwhile are built next");
+    // ...then one more build decides both later writes.
+    let (outcome, _) = fly_until_decided(&mut pilot, &mut obs, second, ControllerKind::Tube);
+    assert_eq!(outcome, CommandOutcome::Accepted);
+    assert_eq!(pilot.poll_outcome(), Some((third, CommandOutcome::Accepted)), "one build decided both");
+    assert_eq!(pilot.controller_kind(), ControllerKind::Tube);
+    assert_eq!(pilot.params().get("CTRL_Q_H"), Some(30.0));
+    // (No check that nothing builds now: over two builds the held trim observation
+    // trips the engine monitor, whose glide asks for a refit.)
 }
 
 /// At 3000 m, 38 m/s the tube's terminal set cannot be built (`docs/controllers.md`).

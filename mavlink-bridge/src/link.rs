@@ -215,6 +215,13 @@ impl VehicleEnd {
         }
     }
 
+    /// Whether the bridge has room for a follow-up now: the vehicle keeps the rest
+    /// queued for the next step rather than lose them (a burst of writes decided by
+    /// one build answers them all at once).
+    pub fn follow_up_room(&self) -> bool {
+        self.follow_ups.capacity() > 0
+    }
+
     /// Passes the final outcome of a command answered in progress to the bridge.
     pub fn follow_up(&self, ticket: Ticket, outcome: CommandOutcome) {
         if self.follow_ups.try_send((ticket, outcome)).is_err() {

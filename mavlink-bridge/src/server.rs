@@ -42,6 +42,7 @@ use crate::telemetry::{self, Context, StreamSpec, HEARTBEAT_ID, STREAMS};
 use crate::tlog::Tlog;
 use crate::translate::{self, Action};
 use crate::wire::{self, Frame, RawCommand};
+use missions::mission::MAX_ITEMS;
 use missions::Mission;
 
 mod clock;
@@ -84,6 +85,18 @@ const COMMANDER_GRACE: Duration = Duration::from_secs(10);
 /// download about 5 kB, so clients never meet it, while one datagram can no longer
 /// make the server send thousands of packets.
 const REPLY_BYTES_PER_S: f64 = 16_384.0;
+/// Reply bytes a peer may save up: the requests of an upload and a download of the
+/// largest mission accepted (its home and [`MAX_ITEMS`] items), back to back, so that
+/// both complete at the clients' usual retry without a dropped item.
+const REPLY_BURST_BYTES: f64 = ((MAX_ITEMS + 2) * (MISSION_ITEM_FRAME_MAX + MISSION_REQUEST_FRAME_MAX)) as f64;
+/// The longest MISSION_ITEM_INT and MISSION_REQUEST_INT frames: MAVLink 2 header and
+/// CRC, payload, signature.
+const MISSION_ITEM_FRAME_MAX: usize = 12 + 38 + 13;
+const MISSION_REQUEST_FRAME_MAX: usize = 12 + 5 + 13;
+/// Log lines the replies to one peer may cause per second (the reasons of its refused
+/// commands), and the burst; beyond them the lines are counted, not logged.
+const LOG_LINES_PER_S: f64 = 2.0;
+const LOG_LINES_BURST: f64 = 10.0;
 /// PARAM_VALUEs of one peer's parameter list sent per scheduler tick (10 ms): the list
 /// is queued and paced, as ArduPilot's `queued_param_send` does, not sent at once.
 const PARAMS_PER_TICK: usize = 4;
@@ -205,6 +218,8 @@ pub struct BridgeStats {
     pub rx_bad_signature: u64,
     /// With a signing key: correctly signed frames ignored as replays.
     pub rx_replayed: u64,
+    /// Log lines about one peer's requests not logged, over its log budget.
+    pub log_lines_suppressed: u64,
 }
 
 impl BridgeStats {
@@ -347,11 +362,16 @@ struct Peer {
     param_next: Option<usize>,
     /// What it may still be sent as replies.
     replies: peers::ReplyBudget,
+    /// Log lines its requests may still cause.
+    log_lines: peers::ReplyBudget,
     /// Its own stream schedule: message intervals are per peer, as ArduPilot's are
     /// per channel, so one client's SET_MESSAGE_INTERVAL changes nothing for another.
     streams: Vec<StreamState>,
     /// A TCP client's frame queue (None: a UDP peer).
     tcp: Option<mpsc::Sender<Vec<u8>>>,
+    /// A TCP client's reader task, ended when the peer is dropped (timed out,
+    /// evicted), which closes the connection.
+    tcp_reader: Option<tokio::task::AbortHandle>,
 }
 
 /// Link id of signed frames that go to no peer in the table (the tlog when nobody
@@ -363,8 +383,10 @@ const UNLISTED_LINK_ID: u8 = 0;
 enum Responder {
     /// COMMAND_ACK to the sender.
     Ack { to: SocketAddr, sysid: u8, compid: u8, command: u16, key: SenderKey, cmd_key: [u32; 10] },
-    /// PARAM_VALUE of `index` to every peer (a PARAM_SET from `to`), PARAM_ERROR to `to` on a refusal.
-    ParamValue { index: usize, to: SocketAddr, sysid: u8, compid: u8 },
+    /// PARAM_VALUE of `index` (a PARAM_SET from `to`, when the value was `old`): to
+    /// `to`, and to every other peer within its reply budget when the value changed;
+    /// PARAM_ERROR to `to` on a refusal.
+    ParamValue { index: usize, old: Option<f64>, to: SocketAddr, sysid: u8, compid: u8 },
     /// Nobody (SET_POSITION_TARGET has no ACK); denials still raise a STATUSTEXT to `to`.
     Silent { to: SocketAddr },
     /// The mission protocol, which answers with a MISSION_ACK or MISSION_CURRENT.
@@ -471,8 +493,9 @@ struct Server<'a> {
     next_link_id: u8,
     /// Signing rejects already announced by STATUSTEXT.
     rejects_reported: u64,
-    /// The reply budget all peers outside the table share.
+    /// The reply budget and log budget all peers outside the table share.
     unlisted_replies: peers::ReplyBudget,
+    unlisted_log_lines: peers::ReplyBudget,
     /// Tlog errors already announced by STATUSTEXT.
     tlog_errors_reported: u64,
     /// Peers heard within the peer timeout, for [`Bridge::peers_heard`].
@@ -504,6 +527,7 @@ impl<'a> Server<'a> {
             next_link_id,
             rejects_reported: 0,
             unlisted_replies: peers::ReplyBudget::full(now),
+            unlisted_log_lines: peers::ReplyBudget::log_lines(now),
             tlog_errors_reported: 0,
             peers_heard: Arc::default(),
             tcp_events,
@@ -599,13 +623,19 @@ impl<'a> Server<'a> {
     fn housekeeping(&mut self) {
         let now = Instant::now();
         self.check_ground_link(now);
-        self.peers.retain(|p| {
-            let alive = p.permanent || p.last_heard.is_some_and(|t| now - t < PEER_TIMEOUT);
-            if !alive {
-                info!(addr = %p.addr, "peer timed out");
+        // TCP clients too: a connection that sends no whole frame for the timeout is
+        // closed, or eight silent ones would lock every real client out.
+        let mut i = 0;
+        while i < self.peers.len() {
+            let p = &self.peers[i];
+            if p.permanent || p.last_heard.is_some_and(|t| now - t < PEER_TIMEOUT) {
+                i += 1;
+                continue;
             }
-            alive
-        });
+            let p = self.peers.remove(i);
+            info!(addr = %p.addr, tcp = p.tcp.is_some(), "peer timed out");
+            p.close();
+        }
         let heard = self.peers.iter().filter(|p| p.last_heard.is_some_and(|t| now - t < PEER_TIMEOUT)).count();
         self.peers_heard.store(heard, Ordering::Relaxed);
         self.recent.retain(|_, r| now - r.at < RETRANSMIT_WINDOW || r.result.is_none());

@@ -111,7 +111,7 @@ impl MissionFile {
     /// Reads a `.plan` or `QGC WPL` file (told apart by content).
     pub fn from_file(path: &Path) -> Result<Self, MissionFileError> {
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| MissionFileError::Io { path: shown.clone(), source })?;
+        let text = crate::scenario::read_bounded(path).map_err(|source| MissionFileError::Io { path: shown.clone(), source })?;
         Self::from_str_auto(&text, &shown)
     }
 

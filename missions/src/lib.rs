@@ -26,3 +26,15 @@ pub use fence::{Fence, FenceZone, GeoPoint, GeofenceError, RallyPoint};
 pub use file::{MissionFile, MissionFileError, PlannedHome};
 pub use mission::{Mission, MissionCommand, MissionError, MissionLimits};
 pub use scenario::{FaultKind, FaultSpec, HomeLocation, Scenario, ScenarioError, Start};
+
+/// Most characters of the file an error quotes: a line of megabytes is named by its
+/// number and shown by its start.
+pub const EXCERPT_CHARS: usize = 60;
+
+/// The start of `text`, at most [`EXCERPT_CHARS`] characters, with `...` when cut.
+pub fn excerpt(text: &str) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(EXCERPT_CHARS) {
+        Some((cut, _)) => format!("{}...", &text[..cut]).into(),
+        None => text.into(),
+    }
+}

@@ -8,7 +8,10 @@
 //! whether a name exists and a value is in range is the vehicle's parameter table's
 //! check, which the caller runs naming the file and line.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+
+use crate::excerpt;
 
 use thiserror::Error;
 
@@ -30,6 +33,9 @@ pub enum ParamFileError {
     Line { path: PathBuf, line: usize, reason: String },
 }
 
+/// Longest parameter name: MAVLink's 16-character param_id.
+pub const NAME_MAX_CHARS: usize = 16;
+
 /// Reads `path`.
 pub fn read(path: &Path) -> Result<Vec<ParamEntry>, ParamFileError> {
     let text = std::fs::read_to_string(path).map_err(|source| ParamFileError::Io { path: path.to_owned(), source })?;
@@ -39,6 +45,8 @@ pub fn read(path: &Path) -> Result<Vec<ParamEntry>, ParamFileError> {
 /// Parses a parameter file's text; an error is (line, reason).
 pub fn parse(text: &str) -> Result<Vec<ParamEntry>, (usize, String)> {
     let mut entries: Vec<ParamEntry> = Vec::new();
+    // Name to its entry: the duplicate check stays linear in the file's length.
+    let mut seen: HashMap<&str, usize> = HashMap::new();
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
         let content = raw.split('#').next().unwrap_or("").trim();
@@ -54,15 +62,19 @@ pub fn parse(text: &str) -> Result<Vec<ParamEntry>, (usize, String)> {
             [name, value] => (*name, *value),
             // QGroundControl: vehicle id, component id, name, value, MAV_PARAM_TYPE.
             [sysid, compid, name, value, _type] if sysid.parse::<u8>().is_ok() && compid.parse::<u8>().is_ok() => (*name, *value),
-            _ => return Err((line, format!("expected `NAME VALUE` or QGroundControl's 5 columns, got {content:?}"))),
+            _ => return Err((line, format!("expected `NAME VALUE` or QGroundControl's 5 columns, got {:?}", excerpt(content)))),
         };
-        let value: f64 = value.parse().map_err(|_| (line, format!("{name}: {value:?} is not a number")))?;
+        if name.len() > NAME_MAX_CHARS {
+            return Err((line, format!("{:?}: a parameter name has at most {NAME_MAX_CHARS} characters", excerpt(name))));
+        }
+        let value: f64 = value.parse().map_err(|_| (line, format!("{}: {:?} is not a number", excerpt(name), excerpt(value))))?;
         if !value.is_finite() {
-            return Err((line, format!("{name}: {value} is not a finite number")));
+            return Err((line, format!("{}: {value} is not a finite number", excerpt(name))));
         }
-        if let Some(first) = entries.iter().find(|e| e.name == name) {
-            return Err((line, format!("{name} is also set on line {}", first.line)));
+        if let Some(&first) = seen.get(name) {
+            return Err((line, format!("{} is also set on line {}", excerpt(name), entries[first].line)));
         }
+        seen.insert(name, entries.len());
         entries.push(ParamEntry { line, name: name.to_owned(), value });
     }
     Ok(entries)
@@ -100,5 +112,29 @@ mod tests {
         assert_eq!(line, 2);
         assert!(reason.contains("line 1"), "{reason}");
         assert!(parse("1\t1\tA\n").is_err());
+    }
+
+    #[test]
+    fn a_huge_line_is_quoted_by_its_start() {
+        let huge = format!("A 1\n{}\n", "X".repeat(5_000_000));
+        let (line, reason) = parse(&huge).unwrap_err();
+        assert_eq!(line, 2);
+        assert!(reason.len() < 200 && reason.contains("XXX..."), "{} bytes", reason.len());
+        let (_, reason) = parse(&format!("{} x\n", "N".repeat(100_000))).unwrap_err();
+        assert!(reason.len() < 200, "{} bytes", reason.len());
+        let (line, reason) = parse(&format!("A 1\n{} 1\n", "N".repeat(5_000_000))).unwrap_err();
+        assert!(line == 2 && reason.len() < 200 && reason.contains("at most 16"), "{line}: {reason}");
+    }
+
+    #[test]
+    fn duplicates_are_found_in_linear_time() {
+        // 200k distinct names: the old pairwise check took minutes, this takes milliseconds.
+        let text: String = (0..200_000).map(|i| format!("NAME_{i} 1\n")).collect();
+        let started = std::time::Instant::now();
+        assert_eq!(parse(&text).unwrap().len(), 200_000);
+        assert!(started.elapsed() < std::time::Duration::from_secs(5), "{:?}", started.elapsed());
+        let (line, reason) = parse(&format!("{text}NAME_7 2\n")).unwrap_err();
+        assert_eq!(line, 200_001);
+        assert!(reason.contains("line 8"), "{reason}");
     }
 }

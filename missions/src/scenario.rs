@@ -515,7 +515,7 @@ impl Scenario {
     /// Reads a scenario (TOML), or a mission file wrapped in [`Scenario::from_mission`].
     pub fn from_file(path: &Path) -> Result<Self, ScenarioError> {
         let shown = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io { path: shown.clone(), source })?;
+        let text = read_bounded(path).map_err(|source| ScenarioError::Io { path: shown.clone(), source })?;
         if looks_like_mission(path, &text) {
             let file = MissionFile::from_str_auto(&text, &shown)?;
             let s = Self::from_mission(file);
@@ -527,8 +527,11 @@ impl Scenario {
 
     /// Parses a scenario; `path` names it in errors and is the base of `mission_file`.
     pub fn from_toml_str(text: &str, path: &str) -> Result<Self, ScenarioError> {
-        let mut s: Scenario =
-            toml::from_str(text).map_err(|e| ScenarioError::Parse { path: path.to_owned(), message: e.to_string() })?;
+        if text.len() > MAX_FILE_BYTES {
+            return Err(ScenarioError::Parse { path: path.to_owned(), message: too_long(text.len() as u64) });
+        }
+        let mut s: Scenario = toml::from_str(text)
+            .map_err(|e| ScenarioError::Parse { path: path.to_owned(), message: short_lines(&e.to_string()) })?;
         s.validate().map_err(|(key, reason)| ScenarioError::Invalid { path: path.to_owned(), key, reason })?;
         if let Some(file) = &s.mission_file {
             let dir = Path::new(path).parent().unwrap_or(Path::new(""));
@@ -592,8 +595,10 @@ impl Scenario {
             if !v.is_finite() {
                 return bad(&format!("params.{name}"), "must be a finite number");
             }
-            if !(1..=16).contains(&name.len()) {
-                return bad(&format!("params.{name}"), "a parameter name has 1 to 16 characters (MAVLink's param_id)");
+            if !(1..=crate::params::NAME_MAX_CHARS).contains(&name.len()) {
+                let reason =
+                    format!("a parameter name has 1 to {} characters (MAVLink's param_id)", crate::params::NAME_MAX_CHARS);
+                return Err((format!("params.{}", crate::excerpt(name)), reason));
             }
         }
         if let Some(w) = self.wind {
@@ -662,18 +667,27 @@ impl Scenario {
         for (n, d) in self.disturbance.iter().enumerate() {
             d.validate(n).map_err(|e| (format!("disturbance[{n}].{}", e.field), e.reason))?;
         }
+        if self.name.chars().count() > MAX_NAME_CHARS {
+            return bad("name", &format!("{:?} is longer than {MAX_NAME_CHARS} characters", crate::excerpt(&self.name)));
+        }
         for (n, name) in self.controllers.iter().enumerate() {
             if !CONTROLLER_NAMES.contains(&name.as_str()) {
                 return bad(
                     &format!("controllers[{n}]"),
-                    &format!("unknown controller {name:?}; expected one of {CONTROLLER_NAMES:?}"),
+                    &format!("unknown controller {:?}; expected one of {CONTROLLER_NAMES:?}", crate::excerpt(name)),
                 );
+            }
+            if let Some(first) = self.controllers[..n].iter().position(|c| c == name) {
+                return bad(&format!("controllers[{n}]"), &format!("{name:?} is also controllers[{first}]"));
             }
         }
         for (n, p) in self.pass.iter().enumerate() {
             for (k, name) in p.controllers.iter().enumerate() {
                 if !CONTROLLER_NAMES.contains(&name.as_str()) {
-                    return bad(&format!("pass[{n}].controllers[{k}]"), &format!("unknown controller {name:?}"));
+                    return bad(
+                        &format!("pass[{n}].controllers[{k}]"),
+                        &format!("unknown controller {:?}", crate::excerpt(name)),
+                    );
                 }
             }
             if !(p.after_s.is_finite() && p.after_s >= 0.0) {
@@ -785,6 +799,37 @@ impl Scenario {
     }
 }
 
+/// Largest scenario or mission file read, bytes: a thousand-item mission takes a
+/// few hundred kB; parsing is not what a file of megabytes may cost.
+pub const MAX_FILE_BYTES: usize = 1 << 20;
+
+/// Longest scenario `name`, characters (it names files and junit cases).
+pub const MAX_NAME_CHARS: usize = 128;
+
+/// Reads `path` when it is at most [`MAX_FILE_BYTES`] long, checked before reading.
+pub fn read_bounded(path: &Path) -> std::io::Result<String> {
+    use std::io::Read as _;
+    let file = std::fs::File::open(path)?;
+    let limit = MAX_FILE_BYTES as u64;
+    let mut text = String::new();
+    // One byte past the limit shows a longer file (or one that grew) without reading it all.
+    file.take(limit + 1).read_to_string(&mut text)?;
+    if text.len() as u64 > limit {
+        return Err(std::io::Error::new(std::io::ErrorKind::InvalidData, too_long(text.len() as u64)));
+    }
+    Ok(text)
+}
+
+fn too_long(len: u64) -> String {
+    format!("longer than {MAX_FILE_BYTES} bytes ({len} read)")
+}
+
+/// A parser's message with every line cut to a short excerpt: TOML quotes the line
+/// it failed on, which may be megabytes long.
+fn short_lines(message: &str) -> String {
+    message.lines().map(|l| crate::excerpt(l).into_owned()).collect::<Vec<_>>().join("\n")
+}
+
 /// The names a scenario may use for controllers.
 pub const CONTROLLER_NAMES: [&str; 5] = ["mpc", "rmpc", "tube", "lqr", "open-loop"];
 
@@ -808,6 +853,22 @@ mod tests {
     use super::*;
 
     const MIN: &str = "name = \"t\"\nduration_s = 10.0\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\n";
+
+    #[test]
+    fn tables_and_names_are_bounded_before_they_are_built() {
+        let controllers = format!("controllers = [{}]\n", vec!["\"mpc\""; 1_000_000].join(","));
+        let started = std::time::Instant::now();
+        let e = Scenario::from_toml_str(&format!("{controllers}{MIN}"), "t").unwrap_err().to_string();
+        assert!(e.contains("longer than") && e.len() < 300, "{e}");
+        assert!(started.elapsed() < std::time::Duration::from_secs(1), "{:?}", started.elapsed());
+        let e = Scenario::from_toml_str(&MIN.replace("\"t\"", &format!("\"{}\"", "n".repeat(10_000))), "t").unwrap_err();
+        assert!(e.to_string().contains("`name`") && e.to_string().len() < 300, "{e}");
+        let e = Scenario::from_toml_str(&format!("controllers = [\"mpc\", \"lqr\", \"mpc\"]\n{MIN}"), "t").unwrap_err();
+        assert!(e.to_string().contains("controllers[2]") && e.to_string().contains("controllers[0]"), "{e}");
+        // A parse error on a long line quotes its start only.
+        let e = Scenario::from_toml_str(&format!("{MIN}junk = {}\n", "x".repeat(500_000)), "t").unwrap_err().to_string();
+        assert!(e.len() < 1000, "{} bytes", e.len());
+    }
 
     #[test]
     fn ramps_are_piecewise_linear() {

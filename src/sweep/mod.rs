@@ -103,11 +103,17 @@ impl<'a> Sweep<'a> {
         lpv_degree: usize,
         preset: Preset,
     ) -> Result<Self, SweepError> {
-        let points = grid(&axes);
-        let total = points.len().saturating_mul(seeds as usize).saturating_mul(controllers.len());
+        // Counted before the grid is built: the product of three 1000-value axes is
+        // a billion points.
+        let total = axes
+            .iter()
+            .fold(1usize, |n, a| n.saturating_mul(a.values.len()))
+            .saturating_mul(usize::try_from(seeds).unwrap_or(usize::MAX))
+            .saturating_mul(controllers.len());
         if total > MAX_FLIGHTS {
             return Err(SweepError::Spec { spec: "(all)".into(), reason: format!("{total} flights; at most {MAX_FLIGHTS}") });
         }
+        let points = grid(&axes);
         let scenarios = points
             .iter()
             .map(|p| {

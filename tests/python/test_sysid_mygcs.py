@@ -1,5 +1,5 @@
 """SYSID_MYGCS: only the named ground station's heartbeats keep the ground-link
-failsafe quiet (ArduPilot's rule); 0, the default here, accepts any ground station."""
+failsafe quiet (ArduPilot's rule), 255 by default as ArduPlane 4.5's."""
 
 import time
 
@@ -58,9 +58,9 @@ def test_only_the_named_gcs_keeps_the_failsafe_quiet(server):
     assert any("GCS link regained" in t for t in texts), texts
 
 
-def test_by_default_any_gcs_keeps_the_failsafe_quiet(server):
+def test_by_default_only_255_keeps_the_failsafe_quiet(server):
     m = connect(server)
     set_param(m, "FS_LONG_TIMEOUT", 1)
     gcs_heartbeat(m)
     texts = heartbeats_from(other_gcs(server), m, 4)
-    assert not any("GCS link lost" in t for t in texts), texts
+    assert any("GCS link lost" in t for t in texts), (texts, server.log())

@@ -18,8 +18,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use mavlink::dialects::ardupilotmega::{
-    MavAutopilot, MavCmd, MavMessage, MavModeFlag, MavState, MavType, HEARTBEAT_DATA, MISSION_COUNT_DATA,
-    MISSION_SET_CURRENT_DATA, PARAM_REQUEST_LIST_DATA, REQUEST_DATA_STREAM_DATA,
+    MavCmd, MavMessage, MISSION_COUNT_DATA, MISSION_SET_CURRENT_DATA, PARAM_REQUEST_LIST_DATA, REQUEST_DATA_STREAM_DATA,
 };
 use mavlink::{MAVLinkV2MessageRaw, MavHeader};
 use mavlink_bridge::wire;
@@ -32,17 +31,6 @@ fn frame(sysid: u8, seq: u8, msg: &MavMessage) -> Vec<u8> {
     let mut raw = MAVLinkV2MessageRaw::new();
     raw.serialize_message(MavHeader { system_id: u32::from(sysid), component_id: 190, sequence: seq }, msg);
     raw.raw_bytes().to_vec()
-}
-
-fn gcs_heartbeat() -> MavMessage {
-    MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-        custom_mode: 0,
-        mavtype: MavType::MAV_TYPE_GCS,
-        autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
-        base_mode: MavModeFlag::empty(),
-        system_status: MavState::MAV_STATE_ACTIVE,
-        mavlink_version: 3,
-    })
 }
 
 /// Frames (all but COMMAND_ACKs) and ACKs the harness client receives during `within`.

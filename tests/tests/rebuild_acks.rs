@@ -141,3 +141,88 @@ async fn a_long_command_is_acked_in_progress_then_finally() {
     assert_eq!(acks, vec![(IN_PROGRESS, u8::MAX), (FAILED, 0)], "IN_PROGRESS (progress unknown), then the final result");
     h.stop().await;
 }
+
+fn ctrl_q_v(value: f32) -> MavMessage {
+    MavMessage::PARAM_SET(PARAM_SET_DATA {
+        param_value: value,
+        target_system: 1,
+        target_component: 1,
+        param_id: "CTRL_Q_V".into(),
+        param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
+    })
+}
+
+fn frame_from(sysid: u8, seq: u8, msg: &MavMessage) -> Vec<u8> {
+    let mut raw = mavlink::MAVLinkV2MessageRaw::new();
+    raw.serialize_message(mavlink::MavHeader { system_id: u32::from(sysid), component_id: 190, sequence: seq }, msg);
+    raw.raw_bytes().to_vec()
+}
+
+/// CTRL_Q_V answers (PARAM_VALUE) `socket` receives within `within`.
+async fn q_v_answers(socket: &tokio::net::UdpSocket, within: Duration) -> usize {
+    let mut buf = [0u8; 2048];
+    let mut frames = Vec::new();
+    let mut n = 0;
+    let until = tokio::time::Instant::now() + within;
+    while let Ok(Ok((len, _))) = tokio::time::timeout_at(until, socket.recv_from(&mut buf)).await {
+        wire::frames(&buf[..len], &mut frames);
+        n += frames
+            .iter()
+            .filter(|f| matches!(f.parse(), Ok(MavMessage::PARAM_VALUE(p)) if p.param_id.to_str().ok() == Some("CTRL_Q_V")))
+            .count();
+    }
+    n
+}
+
+#[tokio::test]
+async fn a_stream_of_writes_cannot_starve_a_controller_switch() {
+    let mut h = Harness::start_vehicle(served(5000.0, 40.0), 1.0, |_| {}).await;
+    h.heartbeat().await;
+    let flooder = std::sync::Arc::new(tokio::net::UdpSocket::bind("127.0.0.1:0").await.unwrap());
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    // 30 writes a second of CTRL_Q_V from another peer, each needing an MPC build.
+    let flood = {
+        let (flooder, stop, to) = (flooder.clone(), stop.clone(), h.bridge_addr);
+        tokio::spawn(async move {
+            let mut sent = 0usize;
+            while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                let value = if sent % 2 == 0 { 11.0 } else { 12.0 };
+                flooder.send_to(&frame_from(77, sent as u8, &ctrl_q_v(value)), to).await.unwrap();
+                sent += 1;
+                tokio::time::sleep(Duration::from_millis(33)).await;
+            }
+            sent
+        })
+    };
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    h.send_v2(&ctrl_type(3.0)).await;
+    let started = tokio::time::Instant::now();
+    let (value, texts) = ctrl_type_echo(&h, Duration::from_secs(20)).await;
+    let took = started.elapsed();
+    assert_eq!(value, Some(3.0), "the switch to the LQR never landed during the flood ({took:?}): {texts:?}");
+    assert_eq!(h.telemetry.borrow().controller, autopilot::vehicle::ControllerKind::Lqr);
+    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    let sent = flood.await.unwrap();
+    // Every write answered once, when its build landed.
+    let answered = q_v_answers(&flooder, Duration::from_secs(10)).await;
+    assert_eq!(answered, sent, "{answered} answers to {sent} writes");
+    h.stop().await;
+}
+
+#[tokio::test]
+async fn a_burst_of_writes_is_answered_once_each() {
+    let h = Harness::start_vehicle(served(5000.0, 40.0), 1.0, |_| {}).await;
+    h.heartbeat().await;
+    let writer = tokio::net::UdpSocket::bind("127.0.0.1:0").await.unwrap();
+    let burst = 100usize;
+    for i in 0..burst {
+        let value = 11.0 + (i % 7) as f32;
+        writer.send_to(&frame_from(77, i as u8, &ctrl_q_v(value)), h.bridge_addr).await.unwrap();
+        if i % 20 == 19 {
+            tokio::time::sleep(Duration::from_millis(5)).await;
+        }
+    }
+    let answered = q_v_answers(&writer, Duration::from_secs(15)).await;
+    assert_eq!(answered, burst, "{answered} of a burst of {burst} writes answered");
+    h.stop().await;
+}

@@ -1,5 +1,8 @@
-//! Controller builds: requests merged while one is under way, finished builds
-//! swapped into the loop, and the commands that waited on them answered.
+//! Controller builds: a build under way always finishes and lands; requests made
+//! meanwhile are merged into one next build, started when it lands; finished builds
+//! are swapped into the loop, and the commands that waited on them answered. So a
+//! stream of writes cannot starve a build, and each write waits for at most the build
+//! under way and its own.
 
 use super::*;
 
@@ -19,6 +22,49 @@ pub(super) struct PendingBuild {
     pub(super) label: &'static str,
     /// The operator chose the controller (`CTRL_TYPE`): a controller emergency ends with the swap.
     pub(super) clears_emergency: bool,
+    /// A write asked for `kind` / new `settings` (a queued build recomputes the rest
+    /// from the parameters when it starts, on whatever the build before it left).
+    pub(super) kind_asked: bool,
+    pub(super) settings_asked: bool,
+}
+
+impl PendingBuild {
+    fn on(kind: ControllerKind, settings: ControllerSettings) -> Self {
+        PendingBuild {
+            generation: 0,
+            kind,
+            settings,
+            refit: None,
+            changes: Vec::new(),
+            waiters: Vec::new(),
+            label: "",
+            clears_emergency: false,
+            kind_asked: false,
+            settings_asked: false,
+        }
+    }
+
+    /// Merges `change` in; the ticket its write is answered by, threaded.
+    fn merge(&mut self, change: Change, ticket: impl FnOnce() -> Option<Ticket>) -> Option<Ticket> {
+        if let Some(kind) = change.kind {
+            self.kind = kind;
+            self.kind_asked = true;
+        }
+        if let Some(settings) = change.settings {
+            self.settings = settings;
+            self.settings_asked = true;
+        }
+        if change.refit.is_some() {
+            self.refit = change.refit;
+        }
+        self.clears_emergency |= change.clears_emergency;
+        let (index, value, name) = change.param?;
+        self.changes.push((index, value));
+        self.label = name;
+        let t = ticket();
+        self.waiters.extend(t);
+        t
+    }
 }
 
 /// What one request changes in the controller to build.
@@ -33,42 +79,52 @@ pub(super) struct Change {
 }
 
 impl Autopilot {
-    /// Asks for a controller with `change` applied to the one flying (or to the
-    /// build under way, which this request supersedes). Inline, the build is done
-    /// and decided here; threaded, a parameter write is answered InProgress.
+    /// Asks for a controller with `change` applied to the one flying (or, inline, to
+    /// the one asked for last). Inline, the build is done and decided here; threaded,
+    /// a parameter write is answered InProgress, and while a build is under way the
+    /// change joins the next one.
     pub(super) fn request_build(&mut self, change: Change) -> CommandOutcome {
-        let mut p = self.pending.take().unwrap_or_else(|| PendingBuild {
-            generation: 0,
-            kind: self.controller.kind(),
-            settings: self.settings.clone(),
-            refit: None,
-            changes: Vec::new(),
-            waiters: Vec::new(),
-            label: "",
-            clears_emergency: false,
-        });
-        if let Some(kind) = change.kind {
-            p.kind = kind;
-        }
-        if let Some(settings) = change.settings {
-            p.settings = settings;
-        }
-        if change.refit.is_some() {
-            p.refit = change.refit;
-        }
-        p.clears_emergency |= change.clears_emergency;
         let threaded = self.builder.builds() == Builds::Threaded;
-        let mut ticket = None;
-        if let Some((index, value, name)) = change.param {
-            p.changes.push((index, value));
-            p.label = name;
-            if threaded {
-                let t = Ticket(self.next_ticket);
-                self.next_ticket += 1;
-                p.waiters.push(t);
-                ticket = Some(t);
-            }
+        let mut next_ticket = self.next_ticket;
+        let ticket_of = || {
+            threaded.then(|| {
+                let t = Ticket(next_ticket);
+                next_ticket += 1;
+                t
+            })
+        };
+        if threaded && self.pending.is_some() {
+            let mut q = match self.queued.take() {
+                Some(q) => q,
+                None => {
+                    let p = self.pending.as_ref().map(|p| (p.kind, p.settings.clone()));
+                    let (kind, settings) = p.unwrap_or_else(|| (self.controller.kind(), self.settings.clone()));
+                    PendingBuild::on(kind, settings)
+                }
+            };
+            let ticket = q.merge(change, ticket_of);
+            self.next_ticket = next_ticket;
+            self.queued = Some(q);
+            return match ticket {
+                Some(ticket) => CommandOutcome::InProgress { ticket },
+                None => CommandOutcome::Accepted,
+            };
         }
+        let mut p = self.pending.take().unwrap_or_else(|| PendingBuild::on(self.controller.kind(), self.settings.clone()));
+        let ticket = p.merge(change, ticket_of);
+        self.next_ticket = next_ticket;
+        match (self.submit_build(p), ticket) {
+            (Some(result), _) => match self.finish_build(result) {
+                Some(Err(reason)) => CommandOutcome::denied(reason),
+                _ => CommandOutcome::Accepted,
+            },
+            (None, Some(ticket)) => CommandOutcome::InProgress { ticket },
+            (None, None) => CommandOutcome::Accepted,
+        }
+    }
+
+    /// Makes `p` the build under way and hands it to the builder; inline, its result.
+    fn submit_build(&mut self, mut p: PendingBuild) -> Option<BuildResult> {
         self.generation += 1;
         p.generation = self.generation;
         let model = match p.refit {
@@ -79,13 +135,38 @@ impl Autopilot {
         let mpc_fallback = p.changes.is_empty();
         let request = BuildRequest { generation: p.generation, kind: p.kind, settings: p.settings.clone(), model, mpc_fallback };
         self.pending = Some(p);
-        match (self.builder.submit(request), ticket) {
-            (Some(result), _) => match self.finish_build(result) {
-                Some(Err(reason)) => CommandOutcome::denied(reason),
-                _ => CommandOutcome::Accepted,
-            },
-            (None, Some(ticket)) => CommandOutcome::InProgress { ticket },
-            (None, None) => CommandOutcome::Accepted,
+        self.builder.submit(request)
+    }
+
+    /// Starts the build the writes made while the last one was under way asked for,
+    /// on what that one left: its kind and settings are taken again from the
+    /// parameters with these writes applied.
+    fn start_queued(&mut self) {
+        let Some(mut q) = self.queued.take() else {
+            return;
+        };
+        if !q.kind_asked {
+            q.kind = self.controller.kind();
+        }
+        if q.settings_asked {
+            let mut params = self.params.clone();
+            for &(i, v) in &q.changes {
+                let _ = params.set(i, v);
+            }
+            match controller_settings(&params) {
+                Ok(settings) => q.settings = settings,
+                Err(e) => {
+                    for &t in &q.waiters {
+                        self.outcomes.push_back((t, CommandOutcome::failed(format!("{} refused: {e}", q.label))));
+                    }
+                    return;
+                }
+            }
+        } else {
+            q.settings = self.settings.clone();
+        }
+        if let Some(result) = self.submit_build(q) {
+            self.finish_build(result);
         }
     }
 
@@ -131,6 +212,7 @@ impl Autopilot {
             };
             self.outcomes.push_back((t, outcome));
         }
+        self.start_queued();
         Some(decided)
     }
 
@@ -161,7 +243,7 @@ impl Autopilot {
 
     /// Drops the build under way; the commands waiting on it fail with `reason`.
     pub(super) fn drop_pending(&mut self, reason: &str) {
-        if let Some(p) = self.pending.take() {
+        for p in [self.pending.take(), self.queued.take()].into_iter().flatten() {
             for &t in &p.waiters {
                 self.outcomes.push_back((t, CommandOutcome::failed(format!("{} refused: {reason}", p.label))));
             }
@@ -190,7 +272,10 @@ impl Autopilot {
     /// Re-fits the LPV model at (m/s, m) when that is [`REFIT_AIRSPEED_MPS`] or
     /// [`REFIT_ALTITUDE_M`] from the fit point (or from a refit under way).
     pub(super) fn refit_if_far(&mut self, airspeed_mps: f64, altitude_m: f64) {
-        let (airspeed, altitude) = self.pending.as_ref().and_then(|p| p.refit).unwrap_or((self.lpv.airspeed, self.lpv.altitude));
+        let (airspeed, altitude) = [&self.queued, &self.pending]
+            .into_iter()
+            .find_map(|p| p.as_ref().and_then(|p| p.refit))
+            .unwrap_or((self.lpv.airspeed, self.lpv.altitude));
         if (airspeed_mps - airspeed).abs() < REFIT_AIRSPEED_MPS && (altitude_m - altitude).abs() < REFIT_ALTITUDE_M {
             return;
         }

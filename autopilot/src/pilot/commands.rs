@@ -199,7 +199,7 @@ impl Autopilot {
                 "FENCE_ACTION {value} refused: 0 report only, 1 RTL, 6 GUIDED (7 needs RC throttle)"
             ));
         }
-        let (wanted_kind, wanted_settings) = match &self.pending {
+        let (wanted_kind, wanted_settings) = match self.queued.as_ref().or(self.pending.as_ref()) {
             Some(p) => (p.kind, &p.settings),
             None => (self.controller.kind(), &self.settings),
         };
@@ -251,10 +251,10 @@ impl Autopilot {
         CommandOutcome::Accepted
     }
 
-    /// The parameters as they will be once the build under way is swapped in.
+    /// The parameters as they will be once the builds under way and queued are swapped in.
     pub(super) fn wanted_params(&self) -> ParamTable {
         let mut params = self.params.clone();
-        for &(i, v) in self.pending.iter().flat_map(|p| &p.changes) {
+        for &(i, v) in self.pending.iter().chain(&self.queued).flat_map(|p| &p.changes) {
             let _ = params.set(i, v);
         }
         params

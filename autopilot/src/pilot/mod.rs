@@ -285,6 +285,8 @@ pub struct Autopilot {
     builder: Builder,
     /// The controller build under way, if any.
     pending: Option<PendingBuild>,
+    /// The writes made while it is under way, merged into the build that follows it.
+    queued: Option<PendingBuild>,
     /// Generation of the newest build request.
     generation: u64,
     next_ticket: u64,
@@ -377,6 +379,7 @@ impl Autopilot {
             elevator_watch: crate::servo::ElevatorMonitor::new(&aircraft_for_engine, initial.controls.elevator),
             builder: Builder::new(aircraft_for_builder, Builds::Inline),
             pending: None,
+            queued: None,
             generation: 0,
             next_ticket: 0,
             outcomes: VecDeque::new(),

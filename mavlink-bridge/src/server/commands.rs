@@ -183,11 +183,23 @@ impl Server<'_> {
                     self.send_ack(to, sysid, compid, command, result);
                 }
             }
-            Responder::ParamValue { index, to, sysid, compid } => {
+            Responder::ParamValue { index, old, to, sysid, compid } => {
                 // Always answer with the value now held (the new one, or the old one
                 // after a refusal): the vehicle republished parameters before replying.
+                // The writer is answered one for one, as an ACK; the others hear of a
+                // change within their reply budgets, so a flood of writes costs a
+                // bystander at most its budget, and of refused ones nothing.
                 if let Some(v) = self.param_value(index) {
-                    self.broadcast(&v);
+                    self.answer(to, &v);
+                    let now = self.vehicle.params.borrow().value(index);
+                    if now != old {
+                        for i in 0..self.peers.len() {
+                            let addr = self.peers[i].addr;
+                            if addr != to {
+                                self.reply(Some(i), addr, &v);
+                            }
+                        }
+                    }
                 }
                 if result != MavResult::MAV_RESULT_ACCEPTED {
                     // The parameter protocol's own refusal, for the clients that read it.

@@ -171,7 +171,23 @@ impl Server<'_> {
     /// A STATUSTEXT to `to` alone (outside its reply budget: it answers one of its
     /// requests), or to every peer.
     pub(super) fn statustext_to(&mut self, to: Option<SocketAddr>, severity: MavSeverity, text: &str) {
-        log_statustext(severity, text);
+        // What answers one peer is logged within that peer's log budget: a flood of
+        // refused commands must not become a flood of log lines.
+        let logged = match to {
+            None => true,
+            Some(to) => {
+                let now = Instant::now();
+                match self.peer_index(to) {
+                    Some(i) => self.peers[i].log_lines.take(1, now),
+                    None => self.unlisted_log_lines.take(1, now),
+                }
+            }
+        };
+        if logged {
+            log_statustext(severity, text);
+        } else {
+            self.stats.log_lines_suppressed += 1;
+        }
         // One STATUSTEXT carries 50 bytes. Longer texts go out in chunks sharing a
         // non-zero id (MAVLink 2), ended by a chunk shorter than 50 bytes, so that
         // MAVProxy and QGroundControl show the whole reason, not its first 50 bytes.
@@ -214,7 +230,9 @@ impl Server<'_> {
     pub(super) fn admit(&mut self, mut peer: Peer) -> bool {
         let (now, from) = (Instant::now(), peer.addr);
         if self.peers.len() >= MAX_PEERS {
-            let Some(evict) = self.evictable(now) else {
+            // A UDP peer makes room, for a TCP client too: TCP clients are replaced
+            // only by one another (`on_tcp_connect`), within their own limit.
+            let Some(evict) = self.evictable(now, false) else {
                 self.stats.peers_refused += 1;
                 if self.stats.peers_refused.is_power_of_two() {
                     warn!(%from, refused = self.stats.peers_refused, "peer table full of --out targets, TCP clients and recent commanders: new peer not served streams");
@@ -222,10 +240,12 @@ impl Server<'_> {
                 return false;
             };
             let old = self.peers.remove(evict);
+            let old_addr = old.addr;
+            old.close();
             self.stats.peers_evicted += 1;
             // Every eviction is worth knowing, but a squatter flood must not flood the log.
             if self.stats.peers_evicted.is_power_of_two() {
-                warn!(new = %from, dropped = %old.addr, evicted = self.stats.peers_evicted, "peer table full ({MAX_PEERS}): least recently heard peer dropped");
+                warn!(new = %from, dropped = %old_addr, evicted = self.stats.peers_evicted, "peer table full ({MAX_PEERS}): least recently heard peer dropped");
             }
         }
         peer.link_id = self.next_link_id;
@@ -237,12 +257,14 @@ impl Server<'_> {
     }
 
     /// The peer a newcomer replaces in a full table: the least recently heard that is
-    /// not an `--out` target and has not commanded within [`COMMANDER_GRACE`].
-    fn evictable(&self, now: Instant) -> Option<usize> {
+    /// not an `--out` target and has not commanded within [`COMMANDER_GRACE`], among
+    /// the TCP clients for a TCP newcomer and the UDP peers for a UDP one (each kind
+    /// has its own limit).
+    pub(super) fn evictable(&self, now: Instant, tcp: bool) -> Option<usize> {
         self.peers
             .iter()
             .enumerate()
-            .filter(|(_, p)| !p.permanent && p.commanded.is_none_or(|t| now - t >= COMMANDER_GRACE))
+            .filter(|(_, p)| !p.permanent && p.tcp.is_some() == tcp && p.commanded.is_none_or(|t| now - t >= COMMANDER_GRACE))
             .min_by_key(|(_, p)| p.last_heard)
             .map(|(i, _)| i)
     }
@@ -266,42 +288,60 @@ impl Peer {
             commanded: None,
             param_next: None,
             replies: ReplyBudget::full(now),
+            log_lines: ReplyBudget::log_lines(now),
             streams: default_streams(),
             tcp: None,
+            tcp_reader: None,
+        }
+    }
+
+    /// Ends what serves a dropped peer: a TCP client's reader, and with the queue
+    /// (dropped with the peer) its writer, which closes the connection.
+    pub(super) fn close(self) {
+        if let Some(reader) = &self.tcp_reader {
+            reader.abort();
         }
     }
 }
 
-/// A token bucket of reply bytes: [`REPLY_BYTES_PER_S`] refilled each second, at most
-/// that many saved.
+/// A token bucket: `rate_per_s` refilled each second, at most `cap` saved. Reply
+/// bytes ([`ReplyBudget::full`]) and log lines ([`ReplyBudget::log_lines`]).
 #[derive(Debug, Clone, Copy)]
 pub(super) struct ReplyBudget {
-    bytes: f64,
+    tokens: f64,
     at: Instant,
+    rate_per_s: f64,
+    cap: f64,
 }
 
 impl ReplyBudget {
+    /// Reply bytes: [`REPLY_BYTES_PER_S`], at most [`REPLY_BURST_BYTES`] saved.
     pub(super) fn full(now: Instant) -> Self {
-        ReplyBudget { bytes: REPLY_BYTES_PER_S, at: now }
+        ReplyBudget { tokens: REPLY_BURST_BYTES, at: now, rate_per_s: REPLY_BYTES_PER_S, cap: REPLY_BURST_BYTES }
+    }
+
+    /// Log lines about one peer's requests: [`LOG_LINES_PER_S`], burst [`LOG_LINES_BURST`].
+    pub(super) fn log_lines(now: Instant) -> Self {
+        ReplyBudget { tokens: LOG_LINES_BURST, at: now, rate_per_s: LOG_LINES_PER_S, cap: LOG_LINES_BURST }
     }
 
     fn refill(&mut self, now: Instant) {
         let dt_s = now.saturating_duration_since(self.at).as_secs_f64();
-        self.bytes = (self.bytes + dt_s * REPLY_BYTES_PER_S).min(REPLY_BYTES_PER_S);
+        self.tokens = (self.tokens + dt_s * self.rate_per_s).min(self.cap);
         self.at = now;
     }
 
-    /// Whether `len` bytes may be sent now.
+    /// Whether `len` may be taken now.
     pub(super) fn allows(&mut self, len: usize, now: Instant) -> bool {
         self.refill(now);
-        self.bytes >= len as f64
+        self.tokens >= len as f64
     }
 
-    /// Takes `len` bytes if they may be sent now.
+    /// Takes `len` if it may be taken now.
     pub(super) fn take(&mut self, len: usize, now: Instant) -> bool {
         let ok = self.allows(len, now);
         if ok {
-            self.bytes -= len as f64;
+            self.tokens -= len as f64;
         }
         ok
     }

@@ -21,7 +21,7 @@ impl Server<'_> {
             for frame in &frames {
                 self.stats.rx_frames += 1;
                 self.record(frame.bytes());
-                if !self.authentic(frame) {
+                if !self.authentic(frame) || !self.accepted_sender(frame) {
                     continue;
                 }
                 // Only an authentic frame makes its sender a peer (and gets it streams).
@@ -56,6 +56,19 @@ impl Server<'_> {
         false
     }
 
+    /// Whether a frame's sender is served at all. Our own system and component id is an
+    /// echo (a router or a bouncer sending our frames back, signed or not): never a
+    /// peer. With `SYSID_ENFORCE` 1 only the ground station `SYSID_MYGCS` names is
+    /// heard, as ArduPilot's `accept_packet`.
+    fn accepted_sender(&self, frame: &Frame) -> bool {
+        let sysid = u8::try_from(frame.header.system_id).unwrap_or(u8::MAX);
+        if sysid == self.config.system_id && frame.header.component_id == self.config.component_id {
+            return false;
+        }
+        let enforce = self.vehicle.params.borrow().get(autopilot::vehicle::names::SYSID_ENFORCE).unwrap_or(0.0);
+        enforce == 0.0 || self.is_my_gcs(sysid)
+    }
+
     pub(super) fn for_us(&self, target_system: u8, target_component: u8) -> bool {
         (target_system == self.config.system_id || target_system == 0)
             && (target_component == self.config.component_id || target_component == 0)
@@ -64,10 +77,6 @@ impl Server<'_> {
     pub(super) fn on_frame(&mut self, frame: &Frame, from: SocketAddr) {
         let sysid = u8::try_from(frame.header.system_id).unwrap_or(u8::MAX);
         let compid = frame.header.component_id;
-        if sysid == self.config.system_id && compid == self.config.component_id {
-            // Our own packets echoed back by a router: not a client.
-            return;
-        }
         match frame.message_id {
             wire::COMMAND_LONG_ID => self.on_command(wire::decode_command_long(frame.payload()), from, sysid, compid),
             wire::COMMAND_INT_ID => self.on_command(wire::decode_command_int(frame.payload()), from, sysid, compid),
@@ -91,7 +100,8 @@ impl Server<'_> {
     pub(super) fn on_message(&mut self, msg: MavMessage, from: SocketAddr, sysid: u8, compid: u8) {
         match msg {
             MavMessage::SET_MODE(m) => {
-                if m.target_system != self.config.system_id {
+                // Target 0 is a broadcast, which ArduPilot's routing hands to itself too.
+                if !self.for_us(m.target_system, 0) {
                     return;
                 }
                 let action = if m.base_mode.contains(MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED) {
@@ -116,13 +126,15 @@ impl Server<'_> {
                 let point = (f64::from(m.latitude) * 1e-7, f64::from(m.longitude) * 1e-7);
                 self.dispatch(translate::set_home("SET_HOME_POSITION", Some(point)), Responder::Silent { to: from }, from);
             }
-            MavMessage::RC_CHANNELS_OVERRIDE(m) if self.for_us(m.target_system, m.target_component) => {
+            // Sticks only from the ground station, as ArduPilot's `if (msg.sysid !=
+            // sysid_my_gcs()) return;`: anyone else's would fly the aircraft.
+            MavMessage::RC_CHANNELS_OVERRIDE(m) if self.for_us(m.target_system, m.target_component) && self.is_my_gcs(sysid) => {
                 let raw =
                     [m.chan1_raw, m.chan2_raw, m.chan3_raw, m.chan4_raw, m.chan5_raw, m.chan6_raw, m.chan7_raw, m.chan8_raw];
                 let command = VehicleCommand::RcOverride(RcOverride::from_raw(raw));
                 self.dispatch(Action::Vehicle(command), Responder::Silent { to: from }, from);
             }
-            MavMessage::MANUAL_CONTROL(m) if m.target == self.config.system_id => {
+            MavMessage::MANUAL_CONTROL(m) if m.target == self.config.system_id && self.is_my_gcs(sysid) => {
                 let command = VehicleCommand::RcOverride(RcOverride::from_manual_control(m.x, m.y, m.z, m.r));
                 self.dispatch(Action::Vehicle(command), Responder::Silent { to: from }, from);
             }
@@ -152,7 +164,8 @@ impl Server<'_> {
                 match index {
                     Ok(index) => {
                         let command = VehicleCommand::SetParam { index, value: f64::from(m.param_value) };
-                        let responder = Responder::ParamValue { index, to: from, sysid, compid };
+                        let old = self.vehicle.params.borrow().value(index);
+                        let responder = Responder::ParamValue { index, old, to: from, sysid, compid };
                         self.dispatch(Action::Vehicle(command), responder, from);
                     }
                     // An old name says the new one; PARAM_ERROR for the clients that read it

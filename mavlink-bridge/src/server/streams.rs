@@ -145,11 +145,10 @@ impl Server<'_> {
         }
     }
 
-    /// Whether ground station `sysid` is the one `SYSID_MYGCS` names (0: any), as
-    /// ArduPilot counts only its GCS's heartbeats for the failsafe.
+    /// Whether `sysid` is the ground station `SYSID_MYGCS` names: ArduPilot counts only
+    /// its heartbeats for the failsafe and flies only its RC input.
     pub(super) fn is_my_gcs(&self, sysid: u8) -> bool {
-        let my_gcs = self.vehicle.params.borrow().get(autopilot::vehicle::names::SYSID_MYGCS).unwrap_or(0.0);
-        my_gcs == 0.0 || my_gcs == f64::from(sysid)
+        self.vehicle.params.borrow().get(autopilot::vehicle::names::SYSID_MYGCS) == Some(f64::from(sysid))
     }
 
     pub(super) fn check_ground_link(&mut self, now: Instant) {

@@ -124,24 +124,43 @@ async fn write_client(mut stream: tokio::net::tcp::OwnedWriteHalf, from: SocketA
 impl Server<'_> {
     /// A new client: its peer and its reader and writer tasks, or a refusal when
     /// [`MAX_TCP_CLIENTS`] are connected or the peer table has no room.
+    /// A new client: its peer and its reader and writer tasks. With [`MAX_TCP_CLIENTS`]
+    /// connected, the idlest of them that has not commanded lately is closed for it,
+    /// as the UDP table evicts; when none may be, or the peer table has no room, the
+    /// newcomer is refused.
     pub(super) fn on_tcp_connect(&mut self, stream: TcpStream, from: SocketAddr) {
+        let now = Instant::now();
         let connected = self.peers.iter().filter(|p| p.tcp.is_some()).count();
-        if connected >= MAX_TCP_CLIENTS || self.peer_index(from).is_some() {
+        if self.peer_index(from).is_some() {
             self.stats.peers_refused += 1;
-            warn!(%from, connected, "TCP client refused: {MAX_TCP_CLIENTS} connected already");
+            warn!(%from, "TCP client refused: already a peer");
             return;
         }
+        if connected >= MAX_TCP_CLIENTS {
+            let Some(evict) = self.evictable(now, true) else {
+                self.stats.peers_refused += 1;
+                warn!(%from, connected, "TCP client refused: {MAX_TCP_CLIENTS} connected, all commanding");
+                return;
+            };
+            let old = self.peers.remove(evict);
+            self.stats.peers_evicted += 1;
+            warn!(new = %from, dropped = %old.addr, "TCP clients full ({MAX_TCP_CLIENTS}): the idlest closed");
+            old.close();
+        }
         let (tx, rx) = mpsc::channel(TCP_QUEUE);
-        let now = Instant::now();
-        if !self.admit(Peer { tcp: Some(tx), ..Peer::new(from, Some(now), true, 0, now) }) {
+        let _ = stream.set_nodelay(true);
+        let reader = {
+            let (read, write) = stream.into_split();
+            tokio::spawn(write_client(write, from, rx));
+            tokio::spawn(read_client(read, from, self.tcp_events.clone())).abort_handle()
+        };
+        let peer = Peer { tcp: Some(tx), tcp_reader: Some(reader.clone()), ..Peer::new(from, Some(now), false, 0, now) };
+        if !self.admit(peer) {
+            reader.abort();
             warn!(%from, "TCP client refused: peer table full");
             return;
         }
-        let _ = stream.set_nodelay(true);
-        let (read, write) = stream.into_split();
         info!(%from, "TCP client connected");
-        tokio::spawn(read_client(read, from, self.tcp_events.clone()));
-        tokio::spawn(write_client(write, from, rx));
     }
 
     pub(super) fn on_tcp_event(&mut self, event: TcpEvent) {
@@ -149,7 +168,7 @@ impl Server<'_> {
             TcpEvent::Bytes(from, bytes) => self.on_datagram(&bytes, from),
             TcpEvent::Closed(from) => {
                 if let Some(i) = self.peers.iter().position(|p| p.addr == from && p.tcp.is_some()) {
-                    self.peers.remove(i);
+                    self.peers.remove(i).close();
                     info!(%from, "TCP client disconnected");
                 }
             }

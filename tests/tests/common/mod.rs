@@ -33,6 +33,8 @@ pub const FAILED: u8 = 4;
 pub struct Harness {
     pub client: UdpSocket,
     pub bridge_addr: SocketAddr,
+    /// The TCP listener's address, when the configuration turned TCP on.
+    pub tcp_addr: Option<SocketAddr>,
     pub telemetry: watch::Receiver<VehicleTelemetry>,
     pub params: watch::Receiver<ParamTable>,
     stop_bridge: Option<oneshot::Sender<()>>,
@@ -79,6 +81,7 @@ impl Harness {
         configure(&mut config);
         let bridge = Bridge::bind(config, link).await.expect("bind bridge");
         let bridge_addr = bridge.local_addr().expect("addr");
+        let tcp_addr = bridge.tcp_local_addr().map(|a| a.expect("tcp addr"));
         let (tx, rx) = oneshot::channel::<()>();
         let task = tokio::spawn(bridge.run(async {
             let _ = rx.await;
@@ -86,6 +89,7 @@ impl Harness {
         Harness {
             client,
             bridge_addr,
+            tcp_addr,
             telemetry,
             params,
             stop_bridge: Some(tx),
@@ -192,6 +196,19 @@ pub fn ack_of(frame: &wire::Frame) -> (u16, u8, u8, u8) {
     let mut b = [0u8; 10];
     b[..p.len().min(10)].copy_from_slice(&p[..p.len().min(10)]);
     (u16::from_le_bytes([b[0], b[1]]), b[2], b[8], b[9])
+}
+
+/// A ground station's HEARTBEAT.
+pub fn gcs_heartbeat() -> MavMessage {
+    use mavlink::dialects::ardupilotmega::{MavAutopilot, MavModeFlag, MavState, MavType};
+    MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        custom_mode: 0,
+        mavtype: MavType::MAV_TYPE_GCS,
+        autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
+        base_mode: MavModeFlag::empty(),
+        system_status: MavState::MAV_STATE_ACTIVE,
+        mavlink_version: 3,
+    })
 }
 
 /// COMMAND_LONG to system 1, component 1.
