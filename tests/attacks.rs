@@ -13,6 +13,11 @@ use std::time::{Duration, Instant};
 use mavlink::dialects::ardupilotmega::{MavCmd, MavMessage, COMMAND_LONG_DATA};
 use mavlink::{MAVLinkV2MessageRaw, MavHeader};
 
+/// A measured figure for docs/hardening.md (`scripts/attacks.py` collects them).
+fn figure(row: u8, text: &str) {
+    eprintln!("attack-figure {row}: {text}");
+}
+
 fn morphsim() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_morphsim"));
     c.current_dir(env!("CARGO_MANIFEST_DIR"));
@@ -114,11 +119,14 @@ fn a_stderr_nobody_reads_stops_neither_the_flight_nor_sigterm() {
     let status = wait_within(&mut child, Duration::from_secs(10)).expect("SIGTERM ended serve");
     assert!(status.success(), "{status:?}");
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&summary).expect("summary written")).unwrap();
-    eprintln!(
-        "stopped {:?} after SIGTERM; {} log lines dropped unread, {} suppressed",
-        asked.elapsed(),
-        v["log_lines_dropped"],
-        v["log_lines_suppressed"]
+    figure(
+        1,
+        &format!(
+            "bystander {during:.0} frames/s under the flood ({before}/s before); SIGTERM to exit {:.2} s; {} log lines suppressed, {} dropped unread",
+            asked.elapsed().as_secs_f64(),
+            v["log_lines_suppressed"],
+            v["log_lines_dropped"]
+        ),
     );
     assert!(v["commands_received"].as_u64().unwrap() >= 64 * 16, "{v}");
     drop(stderr);
@@ -138,6 +146,7 @@ fn a_sweep_of_a_billion_flights_is_refused_before_it_is_built() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("flights; at most"), "{err}");
     assert!(started.elapsed() < Duration::from_secs(5), "took {:?}", started.elapsed());
+    figure(6, &format!("exit 2 in {:.2} s: {}", started.elapsed().as_secs_f64(), err.trim().rsplit(": ").next().unwrap_or("")));
 }
 
 /// A one-hour flight (far longer than the test waits), stopped by `sig` after a second.
@@ -158,6 +167,7 @@ fn fly_stopped_by(sig: &str) {
         .unwrap();
     std::thread::sleep(Duration::from_secs(1));
     signal(&child, sig);
+    let asked = Instant::now();
     let status = wait_within(&mut child, Duration::from_secs(30)).unwrap_or_else(|| panic!("fly ignored SIG{sig}"));
     assert_eq!(status.code(), Some(130), "SIG{sig}: {status:?}");
     let left: Vec<String> = std::fs::read_dir(&out)
@@ -173,6 +183,14 @@ fn fly_stopped_by(sig: &str) {
     assert!(ending.starts_with("interrupted at"), "{ending}");
     let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     assert!(csv.lines().count() > 2, "the flight so far is in timeseries.csv");
+    figure(
+        7,
+        &format!(
+            "SIG{sig}: exit 130 in {:.2} s, summary.json interrupted ({ending}), {} CSV rows, no temporary file",
+            asked.elapsed().as_secs_f64(),
+            csv.lines().count() - 1
+        ),
+    );
 }
 
 #[test]
@@ -224,6 +242,7 @@ fn a_params_file_of_100k_unknown_names_serves_in_seconds() {
     std::fs::write(&file, text).unwrap();
     let took = serve_with_params(&file, Duration::from_secs(15)).expect("serves");
     assert!(took < Duration::from_secs(15), "{took:?}");
+    figure(8, &format!("serving after {:.2} s", took.as_secs_f64()));
 }
 
 #[test]
@@ -238,6 +257,7 @@ fn a_params_file_with_a_5_mb_line_is_refused_with_a_short_error() {
     std::fs::write(&file, format!("AIRSPEED_CRUISE 40\nSHORT_UNKNOWN 1\n{}\n", "Y".repeat(5_000_000))).unwrap();
     let err = serve_with_params(&file, Duration::from_secs(15)).expect_err("refused");
     assert!(err.len() < 1000 && err.contains(":3:"), "{} bytes: {}", err.len(), &err[..err.len().min(300)]);
+    figure(9, &format!("exit 2, an error of {} bytes naming the line", err.len()));
 }
 
 #[test]
@@ -255,6 +275,7 @@ fn scenarios_with_a_million_controllers_or_a_10_mb_name_are_refused_quickly() {
         assert_eq!(out.status.code(), Some(2), "{file}: {}", &err[..err.len().min(300)]);
         assert!(err.len() < 1000, "{file}: the error is {} bytes", err.len());
         assert!(started.elapsed() < Duration::from_secs(5), "{file}: {:?}", started.elapsed());
+        figure(13, &format!("{file}: exit 2 in {:.2} s, an error of {} bytes", started.elapsed().as_secs_f64(), err.len()));
     }
     // Three of the same controller are an error, not one flight.
     let path = dir.join("dup.toml");

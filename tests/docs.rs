@@ -56,6 +56,13 @@ fn results_tables_match_a_fresh_run() {
     assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
 }
 
+/// docs/hardening.md lists every attack with the figure `scripts/attacks.py` measured.
+#[test]
+fn hardening_lists_every_attack_with_its_figure() {
+    let out = Command::new("python3").current_dir(ROOT).args(["scripts/attacks.py", "--check"]).output().expect("python3 runs");
+    assert!(out.status.success(), "{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+}
+
 /// The README's speed table is docs/bench.md's numbers: every value and ratio in it
 /// appears in bench.md (`scripts/bench.py` writes both from one run).
 #[test]

@@ -29,6 +29,11 @@ use tokio::time::{timeout, Instant};
 mod common;
 use common::*;
 
+/// A measured figure for docs/hardening.md (`scripts/attacks.py` collects them).
+fn figure(row: u8, text: &str) {
+    eprintln!("attack-figure {row}: {text}");
+}
+
 fn frame(sysid: u8, compid: u8, seq: u8, msg: &MavMessage) -> Vec<u8> {
     let mut raw = MAVLinkV2MessageRaw::new();
     raw.serialize_message(MavHeader { system_id: u32::from(sysid), component_id: compid, sequence: seq }, msg);
@@ -80,6 +85,7 @@ async fn sticks_from_another_system_id_fly_nothing() {
     h.send_v2(&rc_roll(1900)).await;
     tokio::time::sleep(Duration::from_millis(200)).await;
     assert_eq!(h.telemetry.borrow().rc_pulse_us[0], 1900, "the ground station's RC override was not taken");
+    figure(2, "sysid 77's RC_CHANNELS_OVERRIDE and MANUAL_CONTROL not taken, FBWA DENIED (no RC input); sysid 255's taken");
     h.stop().await;
 }
 
@@ -127,6 +133,7 @@ async fn echoes_of_the_vehicles_own_frames_make_no_peer() {
     let own = vehicle_datagrams(&h, Duration::from_millis(300)).await;
     assert!(own.len() > 5, "the vehicle streams signed: {}", own.len());
     assert_eq!(bounce(&h, &own).await, 0, "bouncers of signed echoes were served streams");
+    figure(4, "20 bouncers of the vehicle's frames, unsigned and signed: 0 frames sent to them");
     h.stop().await;
 }
 
@@ -165,6 +172,10 @@ async fn a_flood_of_refused_param_sets_reaches_no_bystander() {
     // The flooder was answered, one PARAM_VALUE per write.
     let answered = answers.iter().filter(|f| matches!(f.parse(), Ok(MavMessage::PARAM_VALUE(_)))).count();
     assert!(answered >= usize::from(writes) * 9 / 10, "{answered} of {writes} writes answered");
+    figure(
+        5,
+        &format!("{writes} refused writes: 0 PARAM_VALUE to the bystander, its telemetry {:.0} % of before; {answered} answers to the writer", rate * 100.0),
+    );
     h.stop().await;
 }
 
@@ -200,6 +211,13 @@ async fn half_frames_on_every_tcp_slot_lock_no_client_out() {
         });
     }
     assert!(heard, "a real TCP client got no heartbeat with eight half-frame connections open");
+    figure(
+        10,
+        &format!(
+            "a real client heard a heartbeat {:.2} s after connecting (the idlest half-frame connection closed)",
+            started.elapsed().as_secs_f64()
+        ),
+    );
     drop(silent);
     let stats = h.stop().await;
     assert!(stats.peers_evicted >= 1, "{stats:?}");
@@ -217,6 +235,7 @@ async fn set_mode_to_the_broadcast_system_changes_the_mode() {
     let acks = h.acks_during(Duration::from_millis(800)).await;
     assert!(acks.iter().any(|a| a.0 == 11 && a.1 == ACCEPTED), "SET_MODE to system 0 not ACCEPTED: {acks:?}");
     assert_eq!(h.telemetry.borrow().mode, FlightMode::Loiter);
+    figure(11, "ACCEPTED, mode LOITER");
     h.stop().await;
 }
 
@@ -320,4 +339,8 @@ async fn the_largest_mission_downloads_at_a_quarter_second_retry_without_a_retry
     assert_eq!(retries, 0, "{retries} retries at 0.25 s over a download of {n} items ({took:?})");
     let stats = h.stop().await;
     assert_eq!(stats.replies_dropped, 0, "{stats:?}");
+    figure(
+        12,
+        &format!("{n} items in {:.2} s, {retries} retries, {} replies dropped", took.as_secs_f64(), stats.replies_dropped),
+    );
 }

@@ -206,6 +206,7 @@ async fn a_stream_of_writes_cannot_starve_a_controller_switch() {
     // Every write answered once, when its build landed.
     let answered = q_v_answers(&flooder, Duration::from_secs(10)).await;
     assert_eq!(answered, sent, "{answered} answers to {sent} writes");
+    eprintln!("attack-figure 3: CTRL_TYPE landed {:.2} s after it was written under 30 writes/s; {answered} of {sent} writes answered once", took.as_secs_f64());
     h.stop().await;
 }
 
@@ -224,5 +225,6 @@ async fn a_burst_of_writes_is_answered_once_each() {
     }
     let answered = q_v_answers(&writer, Duration::from_secs(15)).await;
     assert_eq!(answered, burst, "{answered} of a burst of {burst} writes answered");
+    eprintln!("attack-figure 3: a burst of {burst} writes: {answered} answered once each");
     h.stop().await;
 }
