@@ -60,6 +60,10 @@ pub enum Ending {
     Completed,
     /// The plant left the model's validity; the record stops there.
     LeftValidity(PlantError),
+    /// Stopped by a signal ([`crate::interrupt`]) at this simulated time, s.
+    Interrupted {
+        at_s: f64,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -320,6 +324,10 @@ impl<'a> FlightSetup<'a> {
         };
         recorder.add(record(&vehicle, &lpv_dx, 0.0, status_of(SolveStatus::NotRun)));
         for _ in 0..n_steps {
+            if crate::interrupt::requested() {
+                ending = Ending::Interrupted { at_s: vehicle.time_s() };
+                break;
+            }
             let takeoff_phase = |v: &SimVehicle| v.autopilot().and_then(|a| a.takeoff_phase());
             let rolling = takeoff_phase(&vehicle) == Some(TakeoffPhase::Roll);
             let altitude_before_m = vehicle.world().truth().altitude;

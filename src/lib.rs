@@ -11,7 +11,8 @@
 //! - [`plots`]: PNG plots of a flight.
 //! - [`sweep`]: grids and Monte Carlo of flights (`morphsim sweep`).
 //! - [`pacing`]: the vehicle thread's driver behind the bridge (paced or lockstep).
-//! - [`logging`]: stderr logging that survives a closed stderr.
+//! - [`logging`]: stderr logging that survives a closed stderr and never blocks.
+//! - [`interrupt`]: SIGINT, SIGTERM and SIGHUP end a headless flight cleanly.
 //! - [`dataflash`]: the flight's ArduPilot DataFlash log (`.BIN`), written off the loop.
 //! - [`console`]: the status line `serve` shows on a terminal.
 //! - [`bench`]: `morphsim bench-load`, N ground stations against `morphsim serve`.
@@ -20,6 +21,7 @@ pub mod bench;
 pub mod console;
 pub mod dataflash;
 pub mod flight;
+pub mod interrupt;
 pub mod junit;
 pub mod logging;
 pub mod output;

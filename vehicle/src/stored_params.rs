@@ -323,6 +323,8 @@ mod tests {
         match name {
             "SYSID_THISMAV" => "MAV_SYSID",
             "SYSID_MYGCS" => "MAV_GCS_SYSID",
+            // 4.7's MAV_OPTIONS bit 0.
+            "SYSID_ENFORCE" => "MAV_OPTIONS",
             other => other,
         }
     }
