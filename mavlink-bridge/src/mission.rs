@@ -68,6 +68,7 @@ use mavlink::dialects::ardupilotmega::{
 use missions::item::{self, cmd, frame, ItemContext, ItemError, RawItem};
 use missions::mission::MAX_ITEMS;
 use missions::{Mission, MissionCommand, MissionError};
+use num_traits::FromPrimitive;
 
 use crate::identity::Identity;
 use crate::wire::RawMissionItem;
@@ -256,7 +257,7 @@ fn mission_error_code(e: &MissionError, sources: &[u16]) -> MavMissionResult {
 
 /// The item as numbers: degE7 positions of MISSION_ITEM_INT unscaled to degrees.
 pub fn raw_item(it: &RawMissionItem) -> RawItem {
-    let scale = if it.int && item::is_positional(it.command) { 1e-7 } else { 1.0 };
+    let scale = if it.int && item::carries_location(it.command) { 1e-7 } else { 1.0 };
     let p = it.params.map(f64::from);
     RawItem {
         command: it.command,
@@ -265,49 +266,11 @@ pub fn raw_item(it: &RawMissionItem) -> RawItem {
     }
 }
 
-/// The dialect's enum for the commands [`item::to_raw`] produces.
+/// The dialect's enum for a stored command. Every command an upload accepts, and every
+/// one [`item::to_raw`] produces, is in the dialect (the round-trip test checks them all).
 fn mav_cmd(command: u16) -> MavCmd {
-    match command {
-        cmd::NAV_LOITER_UNLIM => MavCmd::MAV_CMD_NAV_LOITER_UNLIM,
-        cmd::NAV_LOITER_TURNS => MavCmd::MAV_CMD_NAV_LOITER_TURNS,
-        cmd::NAV_LOITER_TIME => MavCmd::MAV_CMD_NAV_LOITER_TIME,
-        cmd::NAV_RETURN_TO_LAUNCH => MavCmd::MAV_CMD_NAV_RETURN_TO_LAUNCH,
-        cmd::CONDITION_DELAY => MavCmd::MAV_CMD_CONDITION_DELAY,
-        cmd::DO_JUMP => MavCmd::MAV_CMD_DO_JUMP,
-        cmd::DO_CHANGE_SPEED => MavCmd::MAV_CMD_DO_CHANGE_SPEED,
-        cmd::DO_SET_SERVO => MavCmd::MAV_CMD_DO_SET_SERVO,
-        cmd::DO_CHANGE_ALTITUDE => MavCmd::MAV_CMD_DO_CHANGE_ALTITUDE,
-        cmd::DO_SET_ACTUATOR => MavCmd::MAV_CMD_DO_SET_ACTUATOR,
-        cmd::NAV_FENCE_RETURN_POINT => MavCmd::MAV_CMD_NAV_FENCE_RETURN_POINT,
-        cmd::NAV_FENCE_POLYGON_VERTEX_INCLUSION => MavCmd::MAV_CMD_NAV_FENCE_POLYGON_VERTEX_INCLUSION,
-        cmd::NAV_FENCE_POLYGON_VERTEX_EXCLUSION => MavCmd::MAV_CMD_NAV_FENCE_POLYGON_VERTEX_EXCLUSION,
-        cmd::NAV_FENCE_CIRCLE_INCLUSION => MavCmd::MAV_CMD_NAV_FENCE_CIRCLE_INCLUSION,
-        cmd::NAV_FENCE_CIRCLE_EXCLUSION => MavCmd::MAV_CMD_NAV_FENCE_CIRCLE_EXCLUSION,
-        cmd::NAV_RALLY_POINT => MavCmd::MAV_CMD_NAV_RALLY_POINT,
-        other => PAYLOAD_CMDS.into_iter().find(|c| *c as u16 == other).unwrap_or(MavCmd::MAV_CMD_NAV_WAYPOINT),
-    }
+    MavCmd::from_u16(command).unwrap_or(MavCmd::MAV_CMD_NAV_WAYPOINT)
 }
-
-/// The dialect's enums for [`item::PAYLOAD_COMMANDS`], in the same order.
-const PAYLOAD_CMDS: [MavCmd; item::PAYLOAD_COMMANDS.len()] = [
-    MavCmd::MAV_CMD_DO_SET_ROI_LOCATION,
-    MavCmd::MAV_CMD_DO_SET_ROI_WPNEXT_OFFSET,
-    MavCmd::MAV_CMD_DO_SET_ROI_NONE,
-    MavCmd::MAV_CMD_DO_SET_ROI,
-    MavCmd::MAV_CMD_DO_DIGICAM_CONFIGURE,
-    MavCmd::MAV_CMD_DO_DIGICAM_CONTROL,
-    MavCmd::MAV_CMD_DO_MOUNT_CONFIGURE,
-    MavCmd::MAV_CMD_DO_MOUNT_CONTROL,
-    MavCmd::MAV_CMD_DO_SET_CAM_TRIGG_DIST,
-    MavCmd::MAV_CMD_DO_SET_CAM_TRIGG_INTERVAL,
-    MavCmd::MAV_CMD_SET_CAMERA_MODE,
-    MavCmd::MAV_CMD_SET_CAMERA_ZOOM,
-    MavCmd::MAV_CMD_DO_GIMBAL_MANAGER_PITCHYAW,
-    MavCmd::MAV_CMD_IMAGE_START_CAPTURE,
-    MavCmd::MAV_CMD_IMAGE_STOP_CAPTURE,
-    MavCmd::MAV_CMD_VIDEO_START_CAPTURE,
-    MavCmd::MAV_CMD_VIDEO_STOP_CAPTURE,
-];
 
 /// The frame a download names for an uploaded one: GLOBAL_INT as GLOBAL and
 /// GLOBAL_RELATIVE_ALT_INT as GLOBAL_RELATIVE_ALT, as ArduPlane returns them (the
@@ -316,6 +279,7 @@ fn non_int_twin(f: u8) -> u8 {
     match f {
         frame::GLOBAL_INT => frame::GLOBAL,
         frame::GLOBAL_RELATIVE_ALT_INT => frame::GLOBAL_RELATIVE_ALT,
+        frame::GLOBAL_TERRAIN_ALT_INT => frame::GLOBAL_TERRAIN_ALT,
         other => other,
     }
 }
@@ -623,7 +587,6 @@ impl MissionService {
                     let text = if accepted { self.stored.keep(up.mission_type, std::mem::take(&mut up.raws)) } else { None };
                     return self.finish_upload(key, code, text, now, out);
                 }
-                let n = up.count.saturating_sub(self.first_seq);
                 let accepted = code == MavMissionResult::MAV_MISSION_ACCEPTED;
                 if let Some(mission) = up.sent.take().filter(|_| accepted) {
                     self.as_uploaded = Some((mission, std::mem::take(&mut up.raws)));
@@ -634,7 +597,7 @@ impl MissionService {
                     let advice = HOME_ITEM_ADVICE.into();
                     out.push(Effect::Text { to: None, severity: MavSeverity::MAV_SEVERITY_INFO, text: advice });
                 }
-                let text = accepted.then(|| format!("Mission received: {n} items"));
+                let text = accepted.then(|| "Flight plan received".to_owned());
                 self.finish_upload(key, code, text, now, out);
             }
             MissionOp::Clear { mission_type } => {
@@ -728,14 +691,10 @@ impl MissionService {
         };
         let current =
             u8::from(!geofence && !view.mission.items.is_empty() && seq == t.mission_seq.saturating_add(self.first_seq));
-        let positional = item::is_positional(raw.command) || (!geofence && seq < self.first_seq);
+        let positional = item::carries_location(raw.command) || (!geofence && seq < self.first_seq);
         let p = raw.params;
-        let frame = match raw.frame {
-            frame::GLOBAL => MavFrame::MAV_FRAME_GLOBAL,
-            frame::GLOBAL_RELATIVE_ALT => MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT,
-            frame::GLOBAL_TERRAIN_ALT | frame::GLOBAL_TERRAIN_ALT_INT => MavFrame::MAV_FRAME_GLOBAL_TERRAIN_ALT,
-            _ => MavFrame::MAV_FRAME_MISSION,
-        };
+        // A frame number outside the dialect (accepted on an item that ignores its frame) as MISSION.
+        let frame = MavFrame::from_u8(raw.frame).unwrap_or(MavFrame::MAV_FRAME_MISSION);
         let (target_system, target_component, command) = (key.1, key.2, mav_cmd(raw.command));
         let msg = if int {
             MavMessage::MISSION_ITEM_INT(MISSION_ITEM_INT_DATA {
@@ -880,11 +839,92 @@ mod tests {
         MISSION_COUNT_DATA { count: n, target_system: 1, target_component: 1, ..MISSION_COUNT_DATA::DEFAULT }
     }
 
+    /// Uploads home, a waypoint and `it` (as MISSION_ITEM_INT when `it.int`), then
+    /// downloads `it` with MISSION_REQUEST_INT and MISSION_REQUEST.
+    fn round_trip(it: RawMissionItem) -> (MISSION_ITEM_INT_DATA, MISSION_ITEM_DATA) {
+        let mut f = Fixture::new();
+        let mut s = MissionService::new(Identity::ArdupilotPlane);
+        let (mut out, now) = (Vec::new(), Instant::now());
+        s.on_count(KEY, &count(3), now, &mut out);
+        for i in [wp(0, 5000.0), wp(1, 5000.0), it] {
+            out.clear();
+            s.on_item(KEY, &i, &f.view(), now, &mut out);
+        }
+        let Some(Effect::Submit { op, command: VehicleCommand::SetMission(m), .. }) = out.pop() else {
+            panic!("{it:?} refused: {out:?}");
+        };
+        s.on_outcome(KEY, op, MavResult::MAV_RESULT_ACCEPTED, now, &mut out);
+        f.mission = m;
+        out.clear();
+        s.on_request(KEY, 2, MavMissionType::MAV_MISSION_TYPE_MISSION, true, &f.view(), &mut out);
+        s.on_request(KEY, 2, MavMissionType::MAV_MISSION_TYPE_MISSION, false, &f.view(), &mut out);
+        match &out[..] {
+            [Effect::Reply { msg: MavMessage::MISSION_ITEM_INT(a), .. }, Effect::Reply { msg: MavMessage::MISSION_ITEM(b), .. }] => {
+                (a.clone(), b.clone())
+            }
+            other => panic!("{it:?}: {other:?}"),
+        }
+    }
+
     #[test]
-    fn payload_enums_match_the_payload_numbers() {
-        for (c, (number, name)) in PAYLOAD_CMDS.iter().zip(item::PAYLOAD_COMMANDS) {
-            assert_eq!(*c as u16, number, "{name}");
-            assert_eq!(mav_cmd(number), *c);
+    fn every_stored_command_and_frame_comes_back_on_both_requests() {
+        let (lat, lon) = (47.401_234_5, 8.551_234_5);
+        let nan = f32::NAN;
+        let home_m = Home::default().altitude_amsl_m as f32;
+        // (command, params 1-4, altitude in a GLOBAL frame): a valid item of each command.
+        let mut cases: Vec<(u16, [f32; 4], f32)> = vec![
+            (cmd::NAV_WAYPOINT, [0.0, 50.0, 0.0, nan], 5000.0),
+            (cmd::NAV_LOITER_UNLIM, [0.0, 0.0, 300.0, 0.0], 5000.0),
+            (cmd::NAV_LOITER_TURNS, [2.0, 0.0, 300.0, 0.0], 5000.0),
+            (cmd::NAV_LOITER_TIME, [30.0, 0.0, -300.0, 0.0], 5000.0),
+            (cmd::NAV_RETURN_TO_LAUNCH, [nan; 4], 0.0),
+            (cmd::NAV_LAND, [0.0, 0.0, 0.0, nan], 500.0),
+            (cmd::NAV_TAKEOFF, [12.0, 0.0, 0.0, nan], 5000.0),
+            (cmd::CONDITION_DELAY, [5.0, 0.0, 0.0, 0.0], 0.0),
+            (cmd::DO_JUMP, [1.0, 3.0, 0.0, 0.0], 0.0),
+            (cmd::DO_CHANGE_SPEED, [0.0, 45.0, -1.0, 0.0], 0.0),
+            (cmd::DO_SET_SERVO, [9.0, 1500.0, 0.0, 0.0], 0.0),
+            (cmd::DO_CHANGE_ALTITUDE, [5100.0, 0.0, 0.0, 0.0], 0.0),
+            (cmd::DO_SET_ACTUATOR, [0.5, nan, nan, nan], 0.0),
+            (cmd::DO_LAND_START, [0.0; 4], 0.0),
+        ];
+        cases.extend(item::PAYLOAD_COMMANDS.map(|(c, _)| (c, [1.0, 2.0, 3.0, 4.0], 100.0)));
+        for (command, params, z_global) in cases {
+            let has_altitude = item::is_positional(command) || command == cmd::NAV_TAKEOFF;
+            let frames = if has_altitude {
+                [frame::GLOBAL, frame::GLOBAL_INT, frame::GLOBAL_RELATIVE_ALT, frame::GLOBAL_RELATIVE_ALT_INT]
+            } else {
+                [frame::MISSION, frame::GLOBAL, frame::GLOBAL_RELATIVE_ALT, frame::GLOBAL_RELATIVE_ALT_INT]
+            };
+            let located = item::carries_location(command);
+            let (x, y): (f64, f64) = if located { (lat, lon) } else { (0.0, 0.0) };
+            for fr in frames {
+                let relative = matches!(fr, frame::GLOBAL_RELATIVE_ALT | frame::GLOBAL_RELATIVE_ALT_INT);
+                let z = if relative && has_altitude { z_global - home_m } else { z_global };
+                for int in [false, true] {
+                    let scale = if int && located { 1e7 } else { 1.0 };
+                    let mut it = item(2, command, fr, params, (x * scale).round(), (y * scale).round(), z);
+                    if !int {
+                        (it.x, it.y) = (x, y);
+                    }
+                    it.int = int;
+                    let (a, b) = round_trip(it);
+                    let name = format!("cmd {command} frame {fr} int {int}");
+                    assert_eq!((a.command as u16, b.command as u16), (command, command), "{name}");
+                    let twin = non_int_twin(fr);
+                    assert_eq!((a.frame as u8, b.frame as u8), (twin, twin), "{name}");
+                    let sent = params.into_iter().chain([z]);
+                    for (got, want) in [a.param1, a.param2, a.param3, a.param4, a.z].into_iter().zip(sent) {
+                        assert!(got == want || got.is_nan() && want.is_nan(), "{name}: {got} != {want}");
+                    }
+                    let float_params = [b.param1, b.param2, b.param3, b.param4, b.z].map(f32::to_bits);
+                    assert_eq!(float_params, [a.param1, a.param2, a.param3, a.param4, a.z].map(f32::to_bits), "{name}");
+                    let int_xy = ((x * 1e7).round() as i32, (y * 1e7).round() as i32);
+                    assert_eq!((a.x, a.y), if located { int_xy } else { (0, 0) }, "{name}");
+                    let close = (f64::from(b.x) - x).abs() < 1e-5 && (f64::from(b.y) - y).abs() < 1e-5;
+                    assert!(close, "{name}: {} {}", b.x, b.y);
+                }
+            }
         }
     }
 

@@ -40,10 +40,10 @@ use crate::mission::MissionCommand;
 /// stored and returned as sent, skipped when reached (the vehicle carries no payload).
 /// MAV_CMD number and name.
 pub const PAYLOAD_COMMANDS: [(u16, &str); 17] = [
-    (195, "DO_SET_ROI_LOCATION"),
+    (cmd::DO_SET_ROI_LOCATION, "DO_SET_ROI_LOCATION"),
     (196, "DO_SET_ROI_WPNEXT_OFFSET"),
     (197, "DO_SET_ROI_NONE"),
-    (201, "DO_SET_ROI"),
+    (cmd::DO_SET_ROI, "DO_SET_ROI"),
     (202, "DO_DIGICAM_CONFIGURE"),
     (203, "DO_DIGICAM_CONTROL"),
     (204, "DO_MOUNT_CONFIGURE"),
@@ -80,6 +80,8 @@ pub mod cmd {
     pub const DO_CHANGE_ALTITUDE: u16 = 186;
     pub const DO_SET_ACTUATOR: u16 = 187;
     pub const DO_LAND_START: u16 = 189;
+    pub const DO_SET_ROI_LOCATION: u16 = 195;
+    pub const DO_SET_ROI: u16 = 201;
     /// Geofence items (mission type FENCE), see [`crate::fence`].
     pub const NAV_FENCE_RETURN_POINT: u16 = 5000;
     pub const NAV_FENCE_POLYGON_VERTEX_INCLUSION: u16 = 5001;
@@ -323,6 +325,15 @@ pub fn is_positional(command: u16) -> bool {
             | cmd::NAV_FENCE_CIRCLE_EXCLUSION
             | cmd::NAV_RALLY_POINT
     )
+}
+
+/// Commands whose p5, p6 are a latitude and longitude, so that MISSION_ITEM_INT carries
+/// them in degE7: the positional ones and those ArduPilot also stores with a location
+/// (`AP_Mission::stored_in_location`: NAV_TAKEOFF, DO_LAND_START, DO_SET_ROI), with
+/// DO_SET_ROI_LOCATION, whose p5, p6 are a location in the common dialect.
+pub fn carries_location(command: u16) -> bool {
+    is_positional(command)
+        || matches!(command, cmd::NAV_TAKEOFF | cmd::DO_LAND_START | cmd::DO_SET_ROI_LOCATION | cmd::DO_SET_ROI)
 }
 
 /// The parameter (1..=7) of an item of command `command` that a

@@ -95,8 +95,8 @@ def test_mavproxy_wp_load_and_list(server, tmp_path):
     try:
         assert console.wait_for("online system 1", 20), console.output
         console.send(f"wp load {mission}")
-        # The vehicle's STATUSTEXT after the accepted upload (home is not counted).
-        assert console.wait_for("Mission received: 8 items", 20), console.output
+        # The vehicle's STATUSTEXT after the accepted upload, as ArduPlane's.
+        assert console.wait_for("Flight plan received", 20), console.output
         console.send("wp list")
         assert console.wait_for(r"Saved 9 waypoints", 20), console.output
         # `wp save` writes what it downloaded: the file's items as loaded (home aside,
