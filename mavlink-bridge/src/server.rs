@@ -352,6 +352,8 @@ struct Peer {
     streams: Vec<StreamState>,
     /// A TCP client's frame queue (None: a UDP peer).
     tcp: Option<mpsc::Sender<Vec<u8>>>,
+    /// The ignored message kinds it has been told of ([`receive::Ignored`] bits).
+    told_ignored: u8,
 }
 
 /// Link id of signed frames that go to no peer in the table (the tlog when nobody

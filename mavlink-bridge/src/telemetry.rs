@@ -17,9 +17,9 @@ use mavlink::dialects::ardupilotmega::{
     MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor, MavType,
     MavVtolState, MissionState, PositionTargetTypemask, ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA,
     AUTOPILOT_VERSION_DATA, BATTERY_STATUS_DATA, EKF_STATUS_REPORT_DATA, EXTENDED_SYS_STATE_DATA, FENCE_STATUS_DATA,
-    GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA, MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA,
-    NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, RC_CHANNELS_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA,
-    SYS_STATUS_DATA, VFR_HUD_DATA, WIND_DATA,
+    GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HEARTBEAT_DATA, HOME_POSITION_DATA, LOCAL_POSITION_NED_DATA,
+    MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, RC_CHANNELS_DATA,
+    SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA, VFR_HUD_DATA, WIND_DATA,
 };
 
 use crate::identity::{base_mode, custom_mode, Identity};
@@ -36,6 +36,10 @@ pub const GPS_RAW_INT_ID: u32 = 24;
 pub const ATTITUDE_ID: u32 = 30;
 /// GLOBAL_POSITION_INT.
 pub const GLOBAL_POSITION_INT_ID: u32 = 33;
+/// LOCAL_POSITION_NED.
+pub const LOCAL_POSITION_NED_ID: u32 = 32;
+/// Default rate of the position group (GLOBAL_POSITION_INT, LOCAL_POSITION_NED), Hz.
+const POSITION_HZ: f64 = 5.0;
 /// SERVO_OUTPUT_RAW.
 pub const SERVO_OUTPUT_RAW_ID: u32 = 36;
 /// RC_CHANNELS.
@@ -86,13 +90,15 @@ const fn spec(id: u32, default_hz: f64, group: MavDataStream) -> StreamSpec {
 }
 
 /// Every streamed message, in a fixed order (the index is the stream's slot).
-pub const STREAMS: [StreamSpec; 22] = [
+pub const STREAMS: [StreamSpec; 23] = [
     spec(HEARTBEAT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_ALL),
     spec(SYS_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(SYSTEM_TIME_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
     spec(GPS_RAW_INT_ID, 2.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(ATTITUDE_ID, 10.0, MavDataStream::MAV_DATA_STREAM_EXTRA1),
-    spec(GLOBAL_POSITION_INT_ID, 5.0, MavDataStream::MAV_DATA_STREAM_POSITION),
+    spec(GLOBAL_POSITION_INT_ID, POSITION_HZ, MavDataStream::MAV_DATA_STREAM_POSITION),
+    // North, east, down of home (ArduPlane's EKF origin), in ArduPlane's group.
+    spec(LOCAL_POSITION_NED_ID, POSITION_HZ, MavDataStream::MAV_DATA_STREAM_POSITION),
     spec(SERVO_OUTPUT_RAW_ID, 2.0, MavDataStream::MAV_DATA_STREAM_RC_CHANNELS),
     spec(RC_CHANNELS_ID, 2.0, MavDataStream::MAV_DATA_STREAM_RC_CHANNELS),
     spec(MISSION_CURRENT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
@@ -465,6 +471,18 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 // NED: down is positive.
                 vz: (-finite(t.climb_rate_mps) * 100.0) as i16,
                 hdg: heading_cdeg(t),
+            }))
+        }
+        LOCAL_POSITION_NED_ID => {
+            let (north, east) = t.home.tangent_plane().to_local(lat, lon);
+            send(&MavMessage::LOCAL_POSITION_NED(LOCAL_POSITION_NED_DATA {
+                time_boot_ms: time_boot_ms(t),
+                x: f32_of(north),
+                y: f32_of(east),
+                z: f32_of(-t.relative_altitude_m()),
+                vx: f32_of(t.velocity_north_mps),
+                vy: f32_of(t.velocity_east_mps),
+                vz: f32_of(-t.climb_rate_mps),
             }))
         }
         SERVO_OUTPUT_RAW_ID => {

@@ -742,3 +742,44 @@ async fn mission_clear_set_current_progress_and_other_types() {
     assert_eq!(h.mission_current(|_, total| total == u16::MAX).await, Some((0, u16::MAX)));
     h.stop().await;
 }
+
+#[tokio::test]
+async fn an_ignored_setpoint_is_told_once_and_local_position_ned_is_streamed() {
+    use mavlink::dialects::ardupilotmega::{PositionTargetTypemask, SET_POSITION_TARGET_LOCAL_NED_DATA};
+    let mut h = start(None).await;
+    let hb = h.heartbeat().await;
+    assert_eq!(hb.custom_mode, 7);
+    // MAVSDK's offboard sends a stream of them.
+    let setpoint = MavMessage::SET_POSITION_TARGET_LOCAL_NED(SET_POSITION_TARGET_LOCAL_NED_DATA {
+        target_system: 1,
+        target_component: 1,
+        x: 100.0,
+        type_mask: PositionTargetTypemask::empty(),
+        ..SET_POSITION_TARGET_LOCAL_NED_DATA::DEFAULT
+    });
+    for _ in 0..20 {
+        h.send_v2(&setpoint).await;
+    }
+    let mut told = 0;
+    let mut local = None;
+    let _: Option<()> = h
+        .wait_msg(Duration::from_secs(2), |m| {
+            match m {
+                MavMessage::STATUSTEXT(t)
+                    if t.text.to_str().unwrap_or("").starts_with("SET_POSITION_TARGET_LOCAL_NED ignored") =>
+                {
+                    told += 1
+                }
+                MavMessage::LOCAL_POSITION_NED(p) => local = Some(p),
+                _ => {}
+            }
+            None
+        })
+        .await;
+    assert_eq!(told, 1, "one text per peer and message type");
+    let p = local.expect("LOCAL_POSITION_NED streamed");
+    // The air start: 5000 m AMSL over a home at 488 m, flying at 40 m/s.
+    assert!((p.z + 4512.0).abs() < 20.0 && (p.vx.hypot(p.vy) - 40.0).abs() < 2.0, "{p:?}");
+    assert_eq!(h.heartbeat().await.custom_mode, 7, "the mode is unchanged");
+    h.stop().await;
+}

@@ -268,6 +268,7 @@ impl Peer {
             replies: ReplyBudget::full(now),
             streams: default_streams(),
             tcp: None,
+            told_ignored: 0,
         }
     }
 }

@@ -2,7 +2,42 @@
 
 use super::*;
 
+/// Setpoint messages the vehicle does not act on, each told once per peer with what
+/// to send instead (the bit is the peer's record of having been told).
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Ignored {
+    LocalNed,
+    AttitudeTarget,
+    ActuatorControlTarget,
+}
+
+impl Ignored {
+    fn bit(self) -> u8 {
+        1 << self as u8
+    }
+
+    fn text(self) -> &'static str {
+        match self {
+            Ignored::LocalNed => {
+                "SET_POSITION_TARGET_LOCAL_NED ignored: fly GUIDED with DO_REPOSITION or SET_POSITION_TARGET_GLOBAL_INT"
+            }
+            Ignored::AttitudeTarget => "SET_ATTITUDE_TARGET ignored: fly FBWA with RC_CHANNELS_OVERRIDE",
+            Ignored::ActuatorControlTarget => "SET_ACTUATOR_CONTROL_TARGET ignored: morph with DO_SET_ACTUATOR",
+        }
+    }
+}
+
 impl Server<'_> {
+    /// Tells peer `from`, once, that the vehicle ignores messages of kind `what`.
+    fn tell_ignored(&mut self, from: SocketAddr, what: Ignored) {
+        let Some(i) = self.peer_index(from) else { return };
+        if self.peers[i].told_ignored & what.bit() != 0 {
+            return;
+        }
+        self.peers[i].told_ignored |= what.bit();
+        self.statustext_to(Some(from), MavSeverity::MAV_SEVERITY_WARNING, what.text());
+    }
+
     pub(super) fn on_datagram(&mut self, data: &[u8], from: SocketAddr) {
         self.stats.rx_datagrams += 1;
         if data.len() > MAX_DATAGRAM {
@@ -111,6 +146,15 @@ impl Server<'_> {
                 let t = *self.vehicle.telemetry.borrow();
                 let action = translate::position_target(&m, &t);
                 self.dispatch(action, Responder::Silent { to: from }, from);
+            }
+            MavMessage::SET_POSITION_TARGET_LOCAL_NED(m) if self.for_us(m.target_system, m.target_component) => {
+                self.tell_ignored(from, Ignored::LocalNed);
+            }
+            MavMessage::SET_ATTITUDE_TARGET(m) if self.for_us(m.target_system, m.target_component) => {
+                self.tell_ignored(from, Ignored::AttitudeTarget);
+            }
+            MavMessage::SET_ACTUATOR_CONTROL_TARGET(m) if self.for_us(m.target_system, m.target_component) => {
+                self.tell_ignored(from, Ignored::ActuatorControlTarget);
             }
             MavMessage::SET_HOME_POSITION(m) if self.for_us(m.target_system, 0) => {
                 let point = (f64::from(m.latitude) * 1e-7, f64::from(m.longitude) * 1e-7);

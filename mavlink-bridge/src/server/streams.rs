@@ -93,8 +93,11 @@ impl Server<'_> {
         }
         if t.mode != self.last_mode {
             self.last_mode = t.mode;
-            let text = format!("Mode {}", t.mode.name());
-            self.statustext(MavSeverity::MAV_SEVERITY_NOTICE, &text);
+            if self.config.identity == Identity::Generic {
+                // ArduPlane announces a mode change in HEARTBEAT alone.
+                let text = format!("Mode {}", t.mode.name());
+                self.statustext(MavSeverity::MAV_SEVERITY_NOTICE, &text);
+            }
             // Send the new mode at once rather than at the next heartbeat.
             self.due_now(HEARTBEAT_ID);
         }
@@ -104,7 +107,7 @@ impl Server<'_> {
             // Nobody listens: the default schedule, for the tlog alone.
             if self.tlog.is_some() {
                 for slot in 0..self.streams.len() {
-                    if take_due(&mut self.streams[slot], clock_s, now) {
+                    for _ in 0..take_due(&mut self.streams[slot], clock_s, now) {
                         self.emit(None, slot, &t, &ctx);
                     }
                 }
@@ -113,7 +116,7 @@ impl Server<'_> {
         }
         for i in 0..self.peers.len() {
             for slot in 0..self.peers[i].streams.len() {
-                if take_due(&mut self.peers[i].streams[slot], clock_s, now) {
+                for _ in 0..take_due(&mut self.peers[i].streams[slot], clock_s, now) {
                     self.emit(Some(i), slot, &t, &ctx);
                 }
             }
@@ -163,25 +166,35 @@ impl Server<'_> {
     }
 }
 
-/// Whether stream `s` is due at `clock_s` (simulated) or, for the heartbeat, at
-/// `wall` (at least 1 Hz of wall time, whatever the pace); if so, schedules its next
-/// time, keeping the phase (the average rate is exact whatever the tick) but never
-/// bursting after a stall.
-fn take_due(s: &mut StreamState, clock_s: f64, wall: Instant) -> bool {
+/// How late a wake-up may be, in simulated seconds, and still send every message it
+/// owes: the count per simulated second stays exact though a busy machine wakes the
+/// bridge late (at a speed-up a 50 Hz stream is due about every wake-up); a longer
+/// delay (a stall) is skipped, not burst.
+const CATCH_UP_S: f64 = 0.5;
+
+/// How many of stream `s`'s messages are due at `clock_s` (simulated) or, for the
+/// heartbeat, at `wall` (at least 1 Hz of wall time, whatever the pace): one per
+/// interval passed since it was due, within [`CATCH_UP_S`]; schedules the next,
+/// keeping the phase (the average rate is exact whatever the tick) unless it re-phases
+/// after a stall or a wall-time heartbeat.
+fn take_due(s: &mut StreamState, clock_s: f64, wall: Instant) -> u64 {
     let Some(interval) = s.interval else {
-        return false;
+        return 0;
     };
     let interval_s = interval.as_secs_f64();
     let wall_due = s.spec.id == HEARTBEAT_ID
         && s.last_sent.is_none_or(|sent| wall.saturating_duration_since(sent) >= telemetry::HEARTBEAT_MAX_INTERVAL);
     if clock_s < s.next_due_s && !wall_due {
-        return false;
+        return 0;
     }
-    let mut next = s.next_due_s + interval_s;
-    if next <= clock_s || wall_due {
-        next = clock_s + interval_s;
-    }
-    s.next_due_s = next;
+    let late = clock_s - s.next_due_s;
+    let owed = if late.is_finite() && interval_s > 0.0 { (late / interval_s).floor().max(0.0) as u64 + 1 } else { 1 };
+    let stalled = !(late.is_finite() && late <= CATCH_UP_S);
+    s.next_due_s = if wall_due || stalled { clock_s + interval_s } else { s.next_due_s + owed as f64 * interval_s };
     s.last_sent = Some(wall);
-    true
+    if wall_due || stalled {
+        1
+    } else {
+        owed
+    }
 }
