@@ -51,7 +51,7 @@ impl StatusInputs {
 /// redraw would then leave its head behind).
 pub fn status_line(s: &StatusInputs, width: usize) -> String {
     let line = format!(
-        "t {:.1} s | {} {} | alt {:.1} m | V {:.1} m/s | xi {:.2} | {} {:.2} ms, {} fallback{} | {} peer{} | x{:.1}",
+        "t {:.1} s | {} {} | {:.1} m above home | V {:.1} m/s | xi {:.2} | {} {:.2} ms, {} fallback{} | {} peer{} | x{:.1}",
         s.time_s,
         s.mode,
         if s.armed { "ARMED" } else { "disarmed" },
@@ -93,7 +93,7 @@ mod tests {
     fn the_status_line_names_every_field_with_its_unit() {
         assert_eq!(
             status_line(&inputs(), 200),
-            "t 12.3 s | AUTO ARMED | alt 100.0 m | V 30.0 m/s | xi 0.50 | tube 0.12 ms, 1 fallback | 2 peers | x4.0"
+            "t 12.3 s | AUTO ARMED | 100.0 m above home | V 30.0 m/s | xi 0.50 | tube 0.12 ms, 1 fallback | 2 peers | x4.0"
         );
     }
 

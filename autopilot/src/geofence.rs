@@ -220,6 +220,21 @@ impl FenceMonitor {
         self.breach_time_s
     }
 
+    /// The enabled and present types a point at `position` and `alt_rel_m` above home
+    /// (None: its altitude not judged) is outside of; ArduPilot's
+    /// `check_destination_within_fence` for a fly-to point.
+    pub fn outside(&self, settings: &FenceSettings, fence: &LocalFence, position: Ne, alt_rel_m: Option<f64>) -> u8 {
+        let active = self.enabled & settings.types & Self::present(settings, fence.has_zones());
+        let from_home = position.north.hypot(position.east);
+        let breached = [
+            (fence_type::ALT_MAX, alt_rel_m.is_some_and(|a| a >= settings.alt_max_m)),
+            (fence_type::CIRCLE, from_home >= settings.radius_m),
+            (fence_type::POLYGON, fence.breached(position)),
+            (fence_type::ALT_MIN, alt_rel_m.is_some_and(|a| a <= settings.alt_min_m)),
+        ];
+        breached.into_iter().filter(|(bit, out_of_bounds)| active & bit != 0 && *out_of_bounds).fold(0, |all, (bit, _)| all | bit)
+    }
+
     /// Checks the aircraft at `position` and `alt_rel_m` above home at `time_s`.
     pub fn check(
         &mut self,
@@ -247,20 +262,7 @@ impl FenceMonitor {
             self.enabled |= floor;
             out.floor_enabled = true;
         }
-        let active = self.enabled & Self::present(settings, fence.has_zones());
-        let from_home = position.north.hypot(position.east);
-        let breached = [
-            (fence_type::ALT_MAX, alt_rel_m >= settings.alt_max_m),
-            (fence_type::CIRCLE, from_home >= settings.radius_m),
-            (fence_type::POLYGON, fence.breached(position)),
-            (fence_type::ALT_MIN, alt_rel_m <= settings.alt_min_m),
-        ];
-        let mut now = 0;
-        for (bit, out_of_bounds) in breached {
-            if active & bit != 0 && out_of_bounds {
-                now |= bit;
-            }
-        }
+        let now = self.outside(settings, fence, position, Some(alt_rel_m));
         out.new_breaches = now & !self.breaches;
         if out.new_breaches != 0 {
             if self.breaches == 0 {

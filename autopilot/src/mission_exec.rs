@@ -31,7 +31,9 @@
 //!   restarts the mission from item 0.
 //!
 //! Every item that completes is reported once (MISSION_ITEM_REACHED), a jump
-//! taken is not (its item completes when its count is spent).
+//! taken is not (its item completes when its count is spent). Each item started
+//! (a jump aside, as ArduPilot's) and each waypoint reached is news for the
+//! operator's texts ([`ExecNews`]).
 
 use std::collections::VecDeque;
 
@@ -87,6 +89,37 @@ pub struct ExecStep {
     pub action: Option<DoAction>,
 }
 
+/// Progress for the operator's texts (ArduPlane's "Mission: N WP" and "Reached
+/// waypoint #N dist Nm"); `seq` is the mission's own index.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ExecNews {
+    /// Item `seq` started; `name` is ArduPilot's name of its command.
+    Started { seq: u16, name: &'static str },
+    /// Waypoint `seq` reached `distance_m` from its point.
+    WaypointReached { seq: u16, distance_m: f64 },
+}
+
+/// ArduPilot's name of an item's command (`AP_Mission::Mission_Command::type`); None
+/// for a jump, which ArduPilot takes without starting it.
+fn ardupilot_name(cmd: &MissionCommand) -> Option<&'static str> {
+    Some(match cmd {
+        MissionCommand::Waypoint { .. } => "WP",
+        MissionCommand::LoiterUnlimited { .. } => "LoitUnlim",
+        MissionCommand::LoiterTime { .. } => "LoitTime",
+        MissionCommand::LoiterTurns { .. } => "LoitTurns",
+        MissionCommand::ReturnToLaunch => "RTL",
+        MissionCommand::Takeoff { .. } => "Takeoff",
+        MissionCommand::Land { .. } => "Land",
+        MissionCommand::LandStart => "LandStart",
+        MissionCommand::ChangeSpeed { .. } => "ChangeSpeed",
+        MissionCommand::ChangeAltitude { .. } => "ChangeAlt",
+        MissionCommand::SetMorph { .. } => "SetServo",
+        MissionCommand::Delay { .. } => "CondDelay",
+        MissionCommand::Payload { command, .. } => missions::item::payload_name(*command).unwrap_or("Payload"),
+        MissionCommand::Jump { .. } => return None,
+    })
+}
+
 /// Most items handled in one step (a jump loop without navigation items is
 /// walked a few items per step instead of hanging the loop).
 const ITEMS_PER_STEP: usize = 8;
@@ -117,6 +150,9 @@ pub struct MissionExecutor {
     jumps_done: Vec<u16>,
     complete: bool,
     reached: VecDeque<u16>,
+    news: VecDeque<ExecNews>,
+    /// The item whose start was told (not told again when it restarts its step).
+    announced: Option<usize>,
     last_position: Ne,
 }
 
@@ -133,6 +169,8 @@ impl MissionExecutor {
             jumps_done: Vec::new(),
             complete: false,
             reached: VecDeque::with_capacity(REACHED_QUEUE),
+            news: VecDeque::with_capacity(REACHED_QUEUE),
+            announced: None,
             last_position: Ne::default(),
         }
     }
@@ -145,6 +183,8 @@ impl MissionExecutor {
         self.item = None;
         self.complete = false;
         self.reached.clear();
+        self.news.clear();
+        self.announced = None;
     }
 
     /// Moves the home the mission's positions are relative to.
@@ -173,6 +213,7 @@ impl MissionExecutor {
         self.current = usize::from(seq);
         self.item = None;
         self.complete = false;
+        self.announced = None;
         self.leg_from = self.last_position;
         true
     }
@@ -187,9 +228,22 @@ impl MissionExecutor {
             self.jumps_done.iter_mut().for_each(|n| *n = 0);
         }
         self.item = None;
+        self.announced = None;
         self.leg_from = nav.position;
         self.last_position = nav.position;
         self.hold = straight_on(nav);
+    }
+
+    /// Takes the oldest news of the mission's progress.
+    pub fn poll_news(&mut self) -> Option<ExecNews> {
+        self.news.pop_front()
+    }
+
+    fn tell(&mut self, news: ExecNews) {
+        if self.news.len() >= REACHED_QUEUE {
+            self.news.pop_front();
+        }
+        self.news.push_back(news);
     }
 
     /// Takes the oldest "item reached" event.
@@ -255,6 +309,12 @@ impl MissionExecutor {
             };
             let heading = nav.velocity.east.atan2(nav.velocity.north);
             let starting = self.item.is_none();
+            if starting && self.announced != Some(self.current) {
+                self.announced = Some(self.current);
+                if let Some(name) = ardupilot_name(&cmd) {
+                    self.tell(ExecNews::Started { seq: self.current as u16, name });
+                }
+            }
             let item = *self.item.get_or_insert(ItemState {
                 started_s: time_s,
                 on_circle_s: None,
@@ -272,6 +332,8 @@ impl MissionExecutor {
                     out.target = leg;
                     let radius = if acceptance_radius_m > 0.0 { acceptance_radius_m } else { settings.acceptance_radius_m };
                     if passed(self.leg_from, to, nav.position, radius) {
+                        let distance_m = nav.position.distance(to);
+                        self.tell(ExecNews::WaypointReached { seq: self.current as u16, distance_m });
                         self.leg_from = to;
                         self.advance();
                         continue;
@@ -471,6 +533,17 @@ mod tests {
         assert_eq!(x.step(&at(1002.0, 200.0, 40.0, 0.0), 1.01, &s).action, Some(DoAction::SetMorph { xi: 1.0 }));
         assert_eq!(x.current_item(), 3);
         assert_eq!(drain(&mut x), vec![0, 1, 2]);
+        let news: Vec<ExecNews> = std::iter::from_fn(|| x.poll_news()).collect();
+        assert_eq!(news[0], ExecNews::Started { seq: 0, name: "WP" });
+        assert!(matches!(news[1], ExecNews::WaypointReached { seq: 0, distance_m } if (distance_m - 200.0).abs() < 1.0));
+        assert_eq!(
+            news[2..],
+            [
+                ExecNews::Started { seq: 1, name: "ChangeSpeed" },
+                ExecNews::Started { seq: 2, name: "SetServo" },
+                ExecNews::Started { seq: 3, name: "WP" }
+            ]
+        );
         // The second waypoint, then the jump back to 0 (once), then the circuit again.
         x.step(&at(1000.0, 990.0, 0.0, 40.0), 2.0, &s);
         assert_eq!(x.current_item(), 0, "jumped");

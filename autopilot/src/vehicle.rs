@@ -115,9 +115,10 @@ impl FlightMode {
     }
 
     /// Modes that may be entered with the wheels on the runway (the others fly a
-    /// controller that needs the aircraft in the air).
+    /// controller that needs the aircraft in the air). GUIDED waits there, idle with
+    /// the brakes on, as ArduPlane's GUIDED with its throttle suppressed on the ground.
     pub fn allowed_on_ground(self) -> bool {
-        self.is_manual() || self == FlightMode::Takeoff
+        self.is_manual() || matches!(self, FlightMode::Takeoff | FlightMode::Guided)
     }
 }
 
@@ -270,13 +271,15 @@ pub struct SetpointLimits {
 }
 
 impl SetpointLimits {
-    /// The same envelope for checking a mission's items.
+    /// The envelope for checking a mission's items: the altitudes, and any finite
+    /// DO_CHANGE_SPEED, as ArduPlane stores any; the vehicle ignores one outside the
+    /// airspeed limits when the item runs, and says so.
     pub fn mission_limits(&self) -> MissionLimits {
         MissionLimits {
             altitude_min_m: self.altitude_min_m,
             altitude_max_m: self.altitude_max_m,
-            airspeed_min_mps: self.airspeed_min_mps,
-            airspeed_max_mps: self.airspeed_max_mps,
+            airspeed_min_mps: f64::MIN,
+            airspeed_max_mps: f64::MAX,
         }
     }
 }

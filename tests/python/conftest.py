@@ -17,6 +17,15 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 
+# Rust's debug formatting leaking into an operator's text: an enum variant with its
+# payload (`Fallback(SlackedStateLimits)`), an Option or Result, a struct's fields.
+DEBUG_FORMAT = re.compile(r"\b[A-Z][A-Za-z0-9]*\([A-Z][A-Za-z0-9]*\)|\b(?:Some|Ok|Err)\(|\w+ \{ \w+: ")
+
+
+def statustexts_in_log(log: str):
+    """Every STATUSTEXT the server sent, as its log records them."""
+    return [line.split("statustext:", 1)[1].strip() for line in log.splitlines() if "statustext:" in line]
+
 
 def _binary() -> Path:
     explicit = os.environ.get("MORPHSIM_BIN")
@@ -118,6 +127,9 @@ def start_server(morphsim_bin, tmp_path):
     for server in servers:
         code = server.stop()
         assert code == 0, f"morphsim serve exited {code}:\n{server.log()}"
+        # Every text every test flight sent reads as words, not as Rust's debug output.
+        leaked = [t for t in statustexts_in_log(server.log_path.read_text()) if DEBUG_FORMAT.search(t)]
+        assert not leaked, leaked
 
 
 @pytest.fixture

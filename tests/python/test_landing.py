@@ -29,11 +29,12 @@ def north_of_home(north_m):
 
 
 class Watch:
-    """Collects STATUSTEXT, the EXTENDED_SYS_STATE landed states (each change once)
-    and the last HEARTBEAT of the vehicle on a pymavlink link, in a thread."""
+    """Collects STATUSTEXT (`texts`, and with their severities `severe`), the
+    EXTENDED_SYS_STATE landed states (each change once) and the last HEARTBEAT of
+    the vehicle on a pymavlink link, in a thread."""
 
     def __init__(self, m):
-        self.m, self.texts, self.landed, self.heartbeat = m, [], [], None
+        self.m, self.texts, self.severe, self.landed, self.heartbeat = m, [], [], [], None
         self.stop = threading.Event()
         self.thread = threading.Thread(target=self.run, daemon=True)
         self.thread.start()
@@ -46,6 +47,7 @@ class Watch:
             t = msg.get_type()
             if t == "STATUSTEXT":
                 self.texts.append(msg.text)
+                self.severe.append((msg.severity, msg.text))
             elif t == "EXTENDED_SYS_STATE":
                 if not self.landed or self.landed[-1] != msg.landed_state:
                     self.landed.append(msg.landed_state)

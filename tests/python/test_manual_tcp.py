@@ -73,10 +73,10 @@ def fly_fbwa(server, send_sticks):
     m = connect(server)
     set_param(m, "ROLL_LIMIT_DEG", ROLL_LIMIT_DEG)
     pitch_deg, throttle = trim(m)
-    # Without RC input FBWA is refused in flight.
+    # Without RC input FBWA is accepted in flight, as ArduPlane accepts it.
     command(m, mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 5)
     a = ack_for(m, mav.MAV_CMD_DO_SET_MODE)
-    assert a is not None and a.result == mav.MAV_RESULT_DENIED, a
+    assert a is not None and a.result == mav.MAV_RESULT_ACCEPTED, a
     send = lambda: send_sticks(m, pitch_deg, throttle)
     send()
     time.sleep(0.1)

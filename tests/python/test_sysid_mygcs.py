@@ -47,6 +47,7 @@ def other_gcs(server):
 
 def test_only_the_named_gcs_keeps_the_failsafe_quiet(server):
     m = connect(server)
+    set_param(m, "FS_GCS_ENABL", 1)
     set_param(m, "FS_LONG_TIMEOUT", 1)
     set_param(m, "SYSID_MYGCS", 255)
     gcs_heartbeat(m)
@@ -60,6 +61,7 @@ def test_only_the_named_gcs_keeps_the_failsafe_quiet(server):
 
 def test_by_default_any_gcs_keeps_the_failsafe_quiet(server):
     m = connect(server)
+    set_param(m, "FS_GCS_ENABL", 1)
     set_param(m, "FS_LONG_TIMEOUT", 1)
     gcs_heartbeat(m)
     texts = heartbeats_from(other_gcs(server), m, 4)

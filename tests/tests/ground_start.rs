@@ -259,7 +259,10 @@ fn nav_takeoff_in_the_air_climbs_to_its_altitude_and_completes() {
     assert!(pitch_error_deg < 0.5, "at TKOFF_LVL_PITCH: {pitch_error_deg:.2} deg off");
     assert!(v.autopilot().takeoff_phase().is_none(), "{notices:?}");
     assert!(notices.iter().filter(|n| n.text.starts_with("Takeoff to 612m")).count() == 1, "{notices:?}");
-    assert!(notices.iter().any(|n| n.text.starts_with("Takeoff complete at")), "{notices:?}");
+    // At the item's altitude, as ArduPlane's "Takeoff complete at 80.37m" for 80 m.
+    let complete = notices.iter().find_map(|n| n.text.strip_prefix("Takeoff complete at ")).expect("completed");
+    let at_m: f64 = complete.trim_end_matches('m').parse().unwrap();
+    assert!((at_m - 612.0).abs() <= autopilot::pilot::TAKEOFF_COMPLETE_BAND_M, "{complete}");
     assert_eq!((t.mode, t.mission_seq), (FlightMode::Auto, 1), "on to the waypoint");
     assert!((t.altitude_amsl_m - 1100.0).abs() < 3.0, "{:.1} m", t.altitude_amsl_m);
     assert_eq!(v.autopilot().controller_stats().fallbacks, 0);

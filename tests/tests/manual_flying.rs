@@ -44,8 +44,12 @@ fn fly(v: &mut SimVehicle, rc: Option<[u16; 8]>, seconds: f64, notices: &mut Vec
 fn fbwa_banks_and_pitches_to_the_stick_angles() {
     let mut v = in_air(1.0);
     let mut notices = Vec::new();
-    let refused = v.command(VehicleCommand::SetMode(FlightMode::Fbwa));
-    assert!(matches!(refused, CommandOutcome::Denied { ref reason } if reason.contains("no RC input")), "{refused:?}");
+    // Without RC input FBWA is accepted, as ArduPlane: centred sticks and idle throttle,
+    // wings level, and no RC failsafe (no overrides were lost).
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Fbwa)), CommandOutcome::Accepted);
+    let (bank, _) = fly(&mut v, None, 6.0, &mut notices);
+    assert_eq!(v.telemetry().mode, FlightMode::Fbwa, "{notices:?}");
+    assert!(bank.abs() < 1f64.to_radians(), "bank {} deg", bank.to_degrees());
     // Roll stick at 0.5 of ROLL_LIMIT_DEG's 45 deg: 22.5 deg right; pitch stick for
     // 5 deg (PTCH_LIM_MAX_DEG 20); throttle at 80 %.
     let roll = pulse_for(0.5);

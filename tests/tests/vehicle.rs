@@ -147,7 +147,8 @@ fn ground_link_failsafe_follows_fs_gcs_enabl_and_fs_long_actn() {
         while let Some(n) = v.poll_notice() {
             notices.push(n.text);
         }
-        assert!(notices.iter().any(|t| t.contains("GCS link lost")), "{notices:?}");
+        // ArduPlane says nothing with the failsafe off.
+        assert_eq!(notices.iter().any(|t| t.contains("GCS link lost")), enabled == 1.0, "{notices:?}");
         assert_eq!(v.command(VehicleCommand::GroundLink { lost: false }), CommandOutcome::Accepted);
         fly(&mut v, 5.0);
         assert_eq!(v.telemetry().mode, expected, "recovery leaves the failsafe mode to the operator");
@@ -349,4 +350,40 @@ fn over_the_pole_the_position_stays_on_the_globe_and_agrees_with_the_csv() {
     }
     assert!(top > 89.9999, "passed close to the pole: {top}");
     assert!((last.1 + 160.0).abs() < 0.5 && last.0 < 89.998, "down the far side's meridian: {last:?}");
+}
+
+/// RTL from 300 m above home, 4 km out, descends as ArduPlane's glide slope: on a
+/// straight line from where it began to RTL_ALTITUDE (100 m) over home, not at the
+/// sink limit from the start.
+#[test]
+fn rtl_descends_on_a_slope_to_rtl_altitude_over_home() {
+    let home = autopilot::vehicle::Home { lat_deg: 47.397742, lon_deg: 8.545594, altitude_amsl_m: 700.0, heading_rad: 0.0 };
+    let mut v =
+        SimVehicle::new(VehicleSetup { home, altitude_m: 1000.0, ..VehicleSetup::paper(Aircraft::default_aircraft()) }).unwrap();
+    fly(&mut v, 100.0);
+    let out_m = v.world().truth().north.hypot(v.world().truth().east);
+    assert!(out_m > 3500.0, "{out_m:.0} m out");
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Rtl)), CommandOutcome::Accepted);
+    let (mut halfway_m, mut over_home_m) = (None, None);
+    for _ in 0..(200.0 / STEP_S) as usize {
+        v.step();
+        let s = v.world().truth();
+        let to_go = s.north.hypot(s.east);
+        let above_home = s.altitude - 700.0;
+        if halfway_m.is_none() && to_go < out_m / 2.0 {
+            halfway_m = Some(above_home);
+        }
+        if over_home_m.is_none() && to_go < 100.0 {
+            over_home_m = Some(above_home);
+        }
+    }
+    // Halfway down the slope: 200 m; at the sink limit from the start it would be at 100 m.
+    let halfway_m = halfway_m.expect("halfway");
+    assert!((halfway_m - 200.0).abs() < 25.0, "{halfway_m:.1} m above home halfway");
+    // Over home a little above it (the reference lags the slope; ArduPlane: 109 m), then
+    // on the circle at it.
+    let over_home_m = over_home_m.expect("over home");
+    assert!((100.0..130.0).contains(&over_home_m), "{over_home_m:.1} m above home over it");
+    let circling_m = v.world().truth().altitude - 700.0;
+    assert!((circling_m - 100.0).abs() < 3.0, "{circling_m:.1} m above home circling");
 }

@@ -155,6 +155,17 @@ pub enum FallbackLevel {
     Trim,
 }
 
+impl fmt::Display for FallbackLevel {
+    /// In words, for operators' texts.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            FallbackLevel::SlackedStateLimits => "state limits relaxed",
+            FallbackLevel::ShiftedPlan => "previous plan reused",
+            FallbackLevel::Trim => "trim input held",
+        })
+    }
+}
+
 /// How the output was obtained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

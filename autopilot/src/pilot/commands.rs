@@ -46,14 +46,15 @@ impl Autopilot {
     /// The GCS failsafe, as ArduPlane's long failsafe: with `FS_GCS_ENABL` on, a lost
     /// link continues (`FS_LONG_ACTN` 0: every morphsim mode is an automatic one, which
     /// ArduPlane continues) or returns (1), and says so; on recovery, say so and stay in
-    /// the failsafe mode (as ArduPilot does: the operator takes the aircraft back).
+    /// the failsafe mode (as ArduPilot does: the operator takes the aircraft back). With
+    /// it off, nothing is done or said.
     pub(super) fn ground_link(&mut self, lost: bool, obs: &Observation) -> CommandOutcome {
-        if !lost {
-            self.notify(Severity::Notice, "GCS link regained".into());
+        if self.params.get(names::FS_GCS_ENABL).unwrap_or(0.0) == 0.0 {
+            // With the failsafe off ArduPlane says nothing, so a script's exit is no alarm.
             return CommandOutcome::Accepted;
         }
-        if self.params.get(names::FS_GCS_ENABL).unwrap_or(0.0) == 0.0 {
-            self.notify(Severity::Warning, "GCS link lost: no failsafe (FS_GCS_ENABL 0)".into());
+        if !lost {
+            self.notify(Severity::Notice, "GCS link regained".into());
             return CommandOutcome::Accepted;
         }
         let action = match self.params.get(names::FS_LONG_ACTN).unwrap_or(0.0) as u8 {
@@ -113,6 +114,9 @@ impl Autopilot {
             }
             return outcome;
         }
+        if obs.on_ground && mode == FlightMode::Land && self.takeoff.is_some() {
+            return self.abort_takeoff_roll(obs);
+        }
         if obs.on_ground && !mode.allowed_on_ground() {
             return CommandOutcome::denied(format!("{mode} refused: on the ground; take off in TAKEOFF mode"));
         }
@@ -126,6 +130,7 @@ impl Autopilot {
             self.leave_manual(obs);
         }
         self.takeoff = None;
+        self.takeoff_item_altitude_m = None;
         self.abandon_landing(obs);
         if mode == FlightMode::Land {
             return self.enter_land(obs);
@@ -163,6 +168,16 @@ impl Autopilot {
                         Err(e) => format!("RTL to rally point {i}, its altitude refused: {}", altitude_refusal(rally_alt, &e)),
                     };
                     self.notify(Severity::Info, text);
+                }
+                // A descent is flown on a slope to the point, arriving at its altitude (a
+                // climb at once), as ArduPlane's glide slope; from over the point, at once.
+                let to_m = self.setpoints.target_altitude();
+                let distance_m = self.mode_anchor.distance(self.rtl.point);
+                let radius = self.params.get(names::WP_RADIUS).unwrap_or(90.0);
+                if obs.state.altitude > to_m && distance_m > radius {
+                    let from_m = obs.state.altitude;
+                    self.rtl.glide = Some(fence::RtlGlide { from_m, to_m, distance_m });
+                    let _ = self.setpoints.set_altitude(&self.aircraft, from_m, obs.xi, self.xi_command);
                 }
             }
             FlightMode::Guided if self.mode != FlightMode::Guided => {

@@ -42,6 +42,25 @@ pub(super) struct RtlTarget {
     pub(super) point: Ne,
     /// The rally point's number, None for home.
     pub(super) rally: Option<usize>,
+    /// A descent flown on a slope to the point, as ArduPlane's glide slope.
+    pub(super) glide: Option<RtlGlide>,
+}
+
+/// RTL's descent on a straight slope from where it began to its altitude over the point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct RtlGlide {
+    /// Altitude at the start and over the point, m AMSL.
+    pub(super) from_m: f64,
+    pub(super) to_m: f64,
+    /// Distance from the start to the point, m.
+    pub(super) distance_m: f64,
+}
+
+impl RtlGlide {
+    /// The slope's altitude `to_go_m` from the point, m AMSL.
+    pub(super) fn altitude_at(&self, to_go_m: f64) -> f64 {
+        self.to_m + (self.from_m - self.to_m) * (to_go_m / self.distance_m).clamp(0.0, 1.0)
+    }
 }
 
 impl Autopilot {
@@ -131,14 +150,19 @@ impl Autopilot {
         }
     }
 
-    /// Checks the fence and carries out the breach action (module docs).
-    pub(super) fn watch_fence(&mut self, obs: &Observation) {
-        let settings = self.fence_settings();
+    /// Switches the fence when `FENCE_ENABLE` has been written since it was last seen.
+    fn follow_fence_enable(&mut self, settings: &FenceSettings) {
         let enable_param = self.params.get(names::FENCE_ENABLE).unwrap_or(0.0);
         if self.geofence.enable_param != Some(enable_param) {
             self.geofence.enable_param = Some(enable_param);
-            self.geofence.monitor.enable(enable_param != 0.0, &settings);
+            self.geofence.monitor.enable(enable_param != 0.0, settings);
         }
+    }
+
+    /// Checks the fence and carries out the breach action (module docs).
+    pub(super) fn watch_fence(&mut self, obs: &Observation) {
+        let settings = self.fence_settings();
+        self.follow_fence_enable(&settings);
         let had = self.geofence.monitor.breaches();
         let position = Ne::new(obs.state.north, obs.state.east);
         let alt_rel_m = obs.state.altitude - self.home.altitude_amsl_m;
@@ -166,6 +190,16 @@ impl Autopilot {
         } else if had != 0 && self.geofence.monitor.breaches() == 0 {
             self.notify(Severity::Notice, "Fence breach cleared".into());
         }
+    }
+
+    /// The enabled fences a fly-to point at `point`, `altitude_amsl_m` (None: the
+    /// altitude flown is kept), lies outside of, named (None: inside them all).
+    pub(super) fn fly_to_outside_fence(&mut self, point: Ne, altitude_amsl_m: Option<f64>) -> Option<String> {
+        let settings = self.fence_settings();
+        self.follow_fence_enable(&settings);
+        let alt_rel_m = altitude_amsl_m.map(|a| a - self.home.altitude_amsl_m);
+        let outside = self.geofence.monitor.outside(&settings, &self.geofence.local, point, alt_rel_m);
+        (outside != 0).then(|| fence_names(outside))
     }
 
     /// FENCE_ACTION 6: GUIDED to the fence's return point (home without one), at the
@@ -198,7 +232,7 @@ impl Autopilot {
         if include_home && position.distance(Ne::default()) <= distance_m {
             return home;
         }
-        RtlTarget { point: self.geofence.rally_local[i].0, rally: Some(i) }
+        RtlTarget { point: self.geofence.rally_local[i].0, rally: Some(i), glide: None }
     }
 
     /// The altitude AMSL of rally point `i`.

@@ -17,6 +17,10 @@ pub const CLIMB_PITCH_MARGIN_DEG: f64 = 1.0;
 /// airspeed; the height follows.
 pub const CLIMB_ALTITUDE_BAND_M: f64 = 0.0;
 
+/// How close to a NAV_TAKEOFF's altitude the item completes, m: the level-off
+/// approaches its altitude from below, where ArduPlane's overshoots it.
+pub const TAKEOFF_COMPLETE_BAND_M: f64 = 0.5;
+
 /// A takeoff under way.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct TakeoffRun {
@@ -170,6 +174,12 @@ impl Autopilot {
             self.guidance = None;
             return Some(PilotOutput { command: idle, ran_controller: false, status: self.status });
         }
+        if self.waiting_on_ground(obs.on_ground) {
+            self.held = idle;
+            self.guidance = None;
+            self.tick += 1;
+            return Some(PilotOutput { command: idle, ran_controller: false, status: self.status });
+        }
         let mut run = self.takeoff?;
         let climb_rate = obs.state.climb_rate_mps();
         let level_off = run.plan.level_off_altitude(climb_rate);
@@ -195,6 +205,23 @@ impl Autopilot {
                 Some(PilotOutput { command: self.held, ran_controller: false, status: self.status })
             }
         }
+    }
+
+    /// GUIDED armed on the runway with no takeoff under way: it waits, idle with the brakes on.
+    pub(super) fn waiting_on_ground(&self, on_ground: bool) -> bool {
+        on_ground && self.mode == FlightMode::Guided && self.takeoff.is_none() && self.landing.is_none()
+    }
+
+    /// A land command during the takeoff roll: the takeoff is given up on the runway,
+    /// throttle idle and brakes on (a rollout where it stands), and the motor disarms
+    /// `LAND_DISARMDELAY` s after, as after a landing.
+    pub(super) fn abort_takeoff_roll(&mut self, obs: &Observation) -> CommandOutcome {
+        let here = Ne::new(obs.state.north, obs.state.east);
+        self.takeoff = None;
+        self.begin_rollout(here, obs.state.altitude);
+        self.mode = FlightMode::Land;
+        self.notify(Severity::Info, "Takeoff aborted: throttle idle, brakes on".into());
+        CommandOutcome::Accepted
     }
 
     /// The controller's climb-out starts: the reference restarts at the aircraft
@@ -254,15 +281,25 @@ impl Autopilot {
         }
         self.mode_anchor = run.loiter_center.unwrap_or(Ne::new(obs.state.north, obs.state.east));
         if self.mode == FlightMode::Auto {
-            self.mission.takeoff_complete(&nav_state(&obs.state));
+            // As ArduPlane's verify_takeoff: the item completes at its altitude.
+            self.takeoff_item_altitude_m = Some(target_m);
         }
-        // ArduPlane's texts: the height still to climb, and in AUTO the item's completion.
+        // ArduPlane's text: the height still to climb.
         self.notify(
             Severity::Info,
             format!("Takeoff level-off starting at {}m", (target_m - obs.state.altitude).max(0.0) as i64),
         );
-        if self.mode == FlightMode::Auto {
-            self.notify(Severity::Info, format!("Takeoff complete at {:.2}m", obs.state.altitude - self.home.altitude_amsl_m));
+    }
+
+    /// AUTO after a NAV_TAKEOFF's level-off: the item completes once the aircraft is
+    /// within [`TAKEOFF_COMPLETE_BAND_M`] of its altitude ("Takeoff complete at 80.37m").
+    pub(super) fn watch_takeoff_item(&mut self, obs: &Observation) {
+        let Some(target_m) = self.takeoff_item_altitude_m else { return };
+        if obs.state.altitude < target_m - TAKEOFF_COMPLETE_BAND_M {
+            return;
         }
+        self.takeoff_item_altitude_m = None;
+        self.mission.takeoff_complete(&nav_state(&obs.state));
+        self.notify(Severity::Info, format!("Takeoff complete at {:.2}m", obs.state.altitude - self.home.altitude_amsl_m));
     }
 }

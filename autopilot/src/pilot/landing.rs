@@ -55,9 +55,10 @@ impl Autopilot {
         self.landing.map(|l| (l.aim, l.plan.touchdown_altitude_m))
     }
 
-    /// The brakes are on: disarmed, or rolling out after a landing.
+    /// The brakes are on: disarmed, waiting in GUIDED on the runway, or rolling out after a landing.
     pub fn braking(&self) -> bool {
-        !self.armed || self.landing.is_some_and(|l| l.phase == LandingPhase::Rollout)
+        // Brakes act on the ground alone: GUIDED's hold only where it waits on the runway.
+        !self.armed || self.waiting_on_ground(true) || self.landing.is_some_and(|l| l.phase == LandingPhase::Rollout)
     }
 
     /// Where the flight is between the runway and the air, the wheels on it or not.
@@ -82,23 +83,8 @@ impl Autopilot {
         if !altitude_m.is_finite() {
             return CommandOutcome::denied("Landing refused: touchdown elevation is not a number");
         }
-        let mut run = LandingRun {
-            plan: LandingPlan {
-                touchdown_altitude_m: altitude_m,
-                slope_rad: 0.0,
-                approach_airspeed_mps: 0.0,
-                approach_throttle: 0.0,
-                flare_altitude_m: self.params.get(names::LAND_FLARE_ALT).unwrap_or(3.0),
-                flare_time_s: self.params.get(names::LAND_FLARE_SEC).unwrap_or(2.0),
-                flare_sink_mps: self.params.get(names::TECS_LAND_SINK).unwrap_or(0.25),
-                flare_pitch_min_rad: self.params.get(names::LAND_PITCH_DEG).unwrap_or(0.0).to_radians(),
-                rest_pitch_rad: 0.0,
-            },
-            phase: LandingPhase::Approach,
-            from,
-            aim,
-            touchdown_s: None,
-        };
+        let mut run =
+            LandingRun { plan: self.landing_plan(altitude_m), phase: LandingPhase::Approach, from, aim, touchdown_s: None };
         let height = obs.state.altitude - altitude_m;
         let to_go = run.distance_to_go(&obs.state).max(1.0);
         // Down from where the aircraft is: the glide path starts under it, as
@@ -115,6 +101,29 @@ impl Autopilot {
         self.notify(Severity::Info, format!("Landing approach start at {:.1}m", obs.state.altitude - self.home.altitude_amsl_m));
         self.notify(Severity::Info, format!("Landing glide slope {:.1} degrees", run.plan.slope_rad.to_degrees()));
         CommandOutcome::Accepted
+    }
+
+    /// The landing law's settings from the parameters, to a touchdown at `altitude_m`
+    /// AMSL (the approach's slope, airspeed and throttle are set by the caller).
+    fn landing_plan(&self, altitude_m: f64) -> LandingPlan {
+        LandingPlan {
+            touchdown_altitude_m: altitude_m,
+            slope_rad: 0.0,
+            approach_airspeed_mps: 0.0,
+            approach_throttle: 0.0,
+            flare_altitude_m: self.params.get(names::LAND_FLARE_ALT).unwrap_or(3.0),
+            flare_time_s: self.params.get(names::LAND_FLARE_SEC).unwrap_or(2.0),
+            flare_sink_mps: self.params.get(names::TECS_LAND_SINK).unwrap_or(0.25),
+            flare_pitch_min_rad: self.params.get(names::LAND_PITCH_DEG).unwrap_or(0.0).to_radians(),
+            rest_pitch_rad: 0.0,
+        }
+    }
+
+    /// The rollout on the runway at `here` (elevation `altitude_m`): throttle idle,
+    /// brakes on, and the disarm delay counting from the next step.
+    pub(super) fn begin_rollout(&mut self, here: Ne, altitude_m: f64) {
+        let plan = self.landing_plan(altitude_m);
+        self.landing = Some(LandingRun { plan, phase: LandingPhase::Rollout, from: here, aim: here, touchdown_s: None });
     }
 
     /// AUTOLAND: to the final approach fix behind home on the runway heading, at the

@@ -20,10 +20,10 @@
 //! `STALL_PREVENTION` STABILIZE and FBWA also keep the angle-of-attack limiter
 //! ([`crate::energy::limit_elevator`]); MANUAL has no protection, as ArduPlane's.
 //!
-//! Without RC input the sticks read as ArduPlane's RC failsafe sets them
-//! (centred, throttle idle). In the air a manual mode is entered only with live
-//! RC input, and when it is lost for [`RC_FAILSAFE_S`] (ArduPlane's short
-//! failsafe, `FS_SHORT_TIMEOUT`) the aircraft circles in LOITER, as ArduPlane's
+//! Without RC input the sticks read as ArduPlane SITL's receiver sets them
+//! (centred, throttle idle), and a manual mode is entered without it, as ArduPlane's.
+//! Overrides that stop for [`RC_FAILSAFE_S`] (ArduPlane's short failsafe,
+//! `FS_SHORT_TIMEOUT`) in the air make the aircraft circle in LOITER, as ArduPlane's
 //! short-failsafe action CIRCLE.
 
 use super::*;
@@ -73,19 +73,18 @@ impl Autopilot {
         CommandOutcome::Accepted
     }
 
-    /// Whether `mode` may be entered now (a manual mode in the air needs RC input).
+    /// Enters a manual mode's stick state. Accepted without RC input, as ArduPlane
+    /// (whose SITL receiver then reads centred sticks and idle throttle, as here).
     pub(super) fn manual_entry(&mut self, mode: FlightMode, obs: &Observation) -> Result<(), CommandOutcome> {
         if !mode.is_manual() {
             return Ok(());
-        }
-        if !obs.on_ground && !self.rc_live(obs.time_s) {
-            return Err(CommandOutcome::denied(format!("{mode} refused in flight: no RC input (RC_CHANNELS_OVERRIDE)")));
         }
         if !self.mode.is_manual() {
             // The sticks take the aircraft from the bank it flies.
             self.held.bank = obs.state.bank;
         }
-        self.rc_lost_s = 0.0;
+        // The RC failsafe counts from a loss of overrides, not from their absence.
+        self.rc_lost_s = if self.rc_live(obs.time_s) { 0.0 } else { f64::NEG_INFINITY };
         Ok(())
     }
 

@@ -120,7 +120,7 @@ use thiserror::Error;
 
 use crate::energy::{EngineEvent, EngineMonitor};
 use crate::guidance::{self, GuidanceOutput, GuidanceSettings, NavState, NavTarget, Ne};
-use crate::mission_exec::{DoAction, ExecSettings, MissionExecutor};
+use crate::mission_exec::{DoAction, ExecNews, ExecSettings, MissionExecutor};
 use crate::rebuild::{BuildError, BuildRequest, BuildResult, Builder, Builds, Built, ModelSource};
 use crate::servo::ElevatorEvent;
 
@@ -140,6 +140,7 @@ mod protection;
 mod settings;
 
 use builds::{Change, PendingBuild};
+pub use ground::TAKEOFF_COMPLETE_BAND_M;
 pub use manual::{fbwa_pitch_rad, MANUAL_ROLL_RATE_RAD_S, RC_FAILSAFE_S, STABILIZE_LEVEL_TIME_S};
 use navigation::{nav_state, GuidedCircle};
 use settings::{controller_settings, param, setpoint_settings};
@@ -294,6 +295,8 @@ pub struct Autopilot {
     armed: bool,
     /// TAKEOFF mode's climb-out, until the controller takes over.
     takeoff: Option<ground::TakeoffRun>,
+    /// AUTO's NAV_TAKEOFF levelled off: the item completes at this altitude, m AMSL.
+    takeoff_item_altitude_m: Option<f64>,
     /// The geofence and rally points.
     geofence: fence::GeofenceState,
     /// Where RTL flies (home or a rally point); set on mode entry.
@@ -382,6 +385,7 @@ impl Autopilot {
             outcomes: VecDeque::new(),
             armed: true,
             takeoff: None,
+            takeoff_item_altitude_m: None,
             geofence: fence::GeofenceState::default(),
             rtl: fence::RtlTarget::default(),
             rc: crate::rc::RcInput::default(),
@@ -628,8 +632,8 @@ impl Autopilot {
             };
             // A failed engine gets full throttle: what it still delivers, and a restart shows.
             self.held.throttle = if self.engine.failed() { 1.0 } else { out.throttle };
-            if matches!(out.status, SolveStatus::Fallback(_)) && !matches!(self.status, SolveStatus::Fallback(_)) {
-                self.notify(Severity::Warning, format!("Controller fallback: {:?}", out.status));
+            if let (SolveStatus::Fallback(level), false) = (out.status, matches!(self.status, SolveStatus::Fallback(_))) {
+                self.notify(Severity::Warning, format!("Controller fallback: {level}"));
             }
             self.status = out.status;
             self.watch_controller(out.status);

@@ -66,6 +66,10 @@ impl Autopilot {
                 ));
             }
         }
+        if let Some(fences) = self.fly_to_outside_fence(center, target.altitude_amsl_m) {
+            // ArduPlane DENIES a destination outside an enabled fence.
+            return CommandOutcome::denied(format!("Fly-to refused: outside the {fences}"));
+        }
         if self.mode != FlightMode::Guided {
             // Cannot be refused: GUIDED has no precondition.
             let _ = self.set_mode(FlightMode::Guided, obs);
@@ -195,8 +199,16 @@ impl Autopilot {
             FlightMode::Rtl => {
                 let home = self.rtl.point;
                 let radius = self.params.get(names::WP_RADIUS).unwrap_or(90.0);
+                if let (Some(glide), false) = (self.rtl.glide, self.rtl_home_reached) {
+                    // Checked at entry: every altitude of the slope lies between two legal ones.
+                    let altitude = glide.altitude_at(nav.position.distance(home));
+                    let _ = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command);
+                }
                 if !self.rtl_home_reached && crate::mission_exec::passed(self.mode_anchor, home, nav.position, radius) {
                     self.rtl_home_reached = true;
+                    if let Some(glide) = self.rtl.glide.take() {
+                        let _ = self.setpoints.set_altitude(&self.aircraft, glide.to_m, obs.xi, self.xi_command);
+                    }
                     let text = match self.rtl.rally {
                         Some(i) => format!("RTL: rally point {i} reached, loitering"),
                         None => "RTL: home reached, loitering".into(),
@@ -218,7 +230,18 @@ impl Autopilot {
                     ..ExecSettings::default()
                 };
                 let was_complete = self.mission.is_complete();
+                self.watch_takeoff_item(obs);
                 let step = self.mission.step(&nav, obs.time_s, &settings);
+                // ArduPlane's texts, numbered as ArduPlane numbers items (home is 0).
+                while let Some(news) = self.mission.poll_news() {
+                    let text = match news {
+                        ExecNews::Started { seq, name } => format!("Mission: {} {name}", seq + 1),
+                        ExecNews::WaypointReached { seq, distance_m } => {
+                            format!("Reached waypoint #{} dist {distance_m:.0}m", seq + 1)
+                        }
+                    };
+                    self.notify(Severity::Info, text);
+                }
                 if let Some(altitude) = step.altitude_m {
                     if let Err(e) = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command) {
                         self.notify(Severity::Warning, format!("Item {} altitude refused: {e}", self.mission.current_item()));
@@ -249,7 +272,12 @@ impl Autopilot {
     pub(super) fn apply_action(&mut self, action: DoAction, obs: &Observation) {
         let refused = match action {
             DoAction::ChangeSpeed { airspeed_mps } => {
-                self.setpoints.set_airspeed(&self.aircraft, airspeed_mps, obs.xi, self.xi_command).err().map(|e| e.to_string())
+                match self.setpoints.set_airspeed(&self.aircraft, airspeed_mps, obs.xi, self.xi_command) {
+                    Ok(()) => self.notify(Severity::Info, format!("Set airspeed {airspeed_mps:.0} m/s")),
+                    // As ArduPlane's do_change_speed: the item is done, the speed unchanged.
+                    Err(e) => self.notify(Severity::Warning, format!("Change speed ignored: {e}")),
+                }
+                None
             }
             DoAction::ChangeAltitude { altitude_m } => {
                 self.setpoints.set_altitude(&self.aircraft, altitude_m, obs.xi, self.xi_command).err().map(|e| e.to_string())

@@ -36,6 +36,14 @@ impl Autopilot {
 
     /// Compares the applied throttle with the commands held (see the module docs).
     pub(super) fn watch_engine(&mut self, obs: &Observation, dt: f64) {
+        if obs.on_ground {
+            // On the runway the throttle follows the pilot and the brakes, and no altitude
+            // is to be held: watched in flight only, from the throttle at liftoff.
+            if !self.engine.failed() {
+                self.engine = EngineMonitor::new(&self.aircraft, obs.throttle_applied);
+            }
+            return;
+        }
         match self.engine.step(self.held.throttle, obs.throttle_applied, dt) {
             Some(EngineEvent::Failed { expected, applied }) => {
                 // Each notice fits MAVLink's 50 characters.
