@@ -267,3 +267,57 @@ fn nav_takeoff_in_the_air_climbs_to_its_altitude_and_completes() {
     assert!((t.altitude_amsl_m - 1100.0).abs() < 3.0, "{:.1} m", t.altitude_amsl_m);
     assert_eq!(v.autopilot().controller_stats().fallbacks, 0);
 }
+
+/// ArduPlane's leniency on the runway: GUIDED is accepted and waits there, idle with the
+/// brakes on; a land command during the takeoff roll aborts the takeoff (idle, brakes)
+/// and is accepted, and the motor disarms after LAND_DISARMDELAY as after a landing.
+#[test]
+fn guided_waits_on_the_runway_and_a_land_command_aborts_the_takeoff_roll() {
+    let mut v = on_ground(0.0);
+    let mut notices = Vec::new();
+    assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Guided)), CommandOutcome::Accepted);
+    fly(&mut v, 5.0, &mut notices);
+    let t = v.telemetry();
+    assert_eq!((t.mode, t.armed, t.in_air, t.airspeed_mps), (FlightMode::Guided, true, false, 0.0));
+    assert!(t.throttle < 1e-6, "idle: {}", t.throttle);
+    assert!(v.autopilot().braking());
+    // The roll, then a land command 8 s into it.
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Takeoff)), CommandOutcome::Accepted);
+    fly(&mut v, 8.0, &mut notices);
+    let rolling_mps = v.telemetry().airspeed_mps;
+    assert!(!v.telemetry().in_air && rolling_mps > 5.0, "rolling at {rolling_mps:.1} m/s");
+    assert_eq!(v.command(VehicleCommand::Land), CommandOutcome::Accepted);
+    assert!(v.autopilot().takeoff_phase().is_none() && v.autopilot().braking());
+    use autopilot::vehicle::Severity;
+    let alarms = |n: &&Notice| matches!(n.severity, Severity::Critical | Severity::Error | Severity::Warning);
+    assert!(!notices.iter().any(|n| alarms(&n)), "no alarm on the runway: {notices:?}");
+    fly(&mut v, 25.0, &mut notices);
+    let t = v.telemetry();
+    assert!(!t.in_air && t.airspeed_mps == 0.0 && t.throttle < 1e-6, "stopped on the runway: {t:?}");
+    assert!(!t.armed, "disarmed after LAND_DISARMDELAY: {notices:?}");
+    assert!(notices.iter().any(|n| n.text.starts_with("Takeoff aborted")), "{notices:?}");
+}
+
+/// A mission's DO_CHANGE_SPEED outside the airspeed limits is stored, as ArduPlane's,
+/// and ignored with a text when it runs; the mission goes on.
+#[test]
+fn an_out_of_range_change_speed_is_stored_and_ignored_when_run() {
+    use missions::{Mission, MissionCommand};
+    let mut v = SimVehicle::new(VehicleSetup { home: cmac(), ..VehicleSetup::paper(Aircraft::default_aircraft()) }).unwrap();
+    let (lat, lon) = cmac().tangent_plane().to_geodetic(3000.0, 0.0);
+    let mission = Mission {
+        items: vec![
+            MissionCommand::ChangeSpeed { airspeed_mps: 10.0 },
+            MissionCommand::Waypoint { lat_deg: lat, lon_deg: lon, altitude_m: 5000.0, acceptance_radius_m: 0.0 },
+        ],
+    };
+    assert_eq!(v.command(VehicleCommand::SetMission(mission)), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Auto)), CommandOutcome::Accepted);
+    let mut notices = Vec::new();
+    fly(&mut v, 2.0, &mut notices);
+    let t = v.telemetry();
+    assert_eq!((t.mode, t.mission_seq), (FlightMode::Auto, 1), "on to the waypoint");
+    assert!((t.setpoints.airspeed_mps - 40.0).abs() < 1e-9, "the speed kept: {:?}", t.setpoints);
+    assert!(notices.iter().any(|n| n.text.starts_with("Change speed ignored: airspeed 10.0 m/s")), "{notices:?}");
+}

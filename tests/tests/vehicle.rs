@@ -387,3 +387,23 @@ fn rtl_descends_on_a_slope_to_rtl_altitude_over_home() {
     let circling_m = v.world().truth().altitude - 700.0;
     assert!((circling_m - 100.0).abs() < 3.0, "{circling_m:.1} m above home circling");
 }
+
+/// A fly-to point outside an enabled fence is DENIED, as ArduPlane's; inside it, or with
+/// the fence off, it is flown.
+#[test]
+fn a_fly_to_point_outside_an_enabled_fence_is_denied() {
+    use missions::{Fence, FenceZone, GeoPoint};
+    let mut v = vehicle();
+    let home = *v.autopilot().home();
+    let center = GeoPoint { lat_deg: home.lat_deg, lon_deg: home.lon_deg };
+    let fence = Fence { zones: vec![FenceZone::Circle { inclusion: true, center, radius_m: 2000.0 }], return_point: None };
+    assert_eq!(v.command(VehicleCommand::SetFence(fence)), CommandOutcome::Accepted);
+    let (far_lat, far_lon) = home.tangent_plane().to_geodetic(3000.0, 0.0);
+    let (near_lat, near_lon) = home.tangent_plane().to_geodetic(1000.0, 0.0);
+    assert_eq!(v.command(fly_to(far_lat, far_lon, None, true)), CommandOutcome::Accepted, "the fence is off");
+    let enable = param(&v, names::FENCE_ENABLE);
+    assert_eq!(v.command(VehicleCommand::SetParam { index: enable, value: 1.0 }), CommandOutcome::Accepted);
+    let refused = v.command(fly_to(far_lat, far_lon, None, true));
+    assert!(matches!(refused, CommandOutcome::Denied { ref reason } if reason.contains("Polygon fence")), "{refused:?}");
+    assert_eq!(v.command(fly_to(near_lat, near_lon, None, true)), CommandOutcome::Accepted);
+}
