@@ -808,21 +808,15 @@ async fn a_home_off_the_globe_is_denied_with_its_reason() {
     h.stop().await;
 }
 
-/// RC input the vehicle cannot take: a manual mode in the air without RC input is
-/// DENIED with its reason; override pulses outside 800-2200 us are not taken (one
-/// STATUSTEXT for them all) and change nothing; MANUAL_CONTROL's extreme axes clamp
-/// to the RC range.
+/// RC input the vehicle cannot take: override pulses outside 800-2200 us are not
+/// taken (one STATUSTEXT for them all) and change nothing; MANUAL_CONTROL's extreme
+/// axes clamp to the RC range. A manual mode without RC input is accepted, as ArduPlane's.
 #[tokio::test]
-async fn manual_modes_without_rc_and_out_of_range_overrides_are_refused() {
+async fn out_of_range_overrides_are_refused_and_a_manual_mode_needs_no_rc() {
     use mavlink::dialects::ardupilotmega::{MANUAL_CONTROL_DATA, RC_CHANNELS_OVERRIDE_DATA};
     let mut h = start().await;
     h.reset().await;
     let before = h.state().await;
-    for mode in [0.0, 2.0, 5.0] {
-        let (result, texts) = h.command(&long(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, mode, 0.0, 0.0, 0.0, 0.0, 0.0]), 176).await;
-        assert_eq!(result, Some(DENIED), "mode {mode}: {texts:?}");
-        assert!(texts.iter().any(|t| t.contains("no RC input")), "mode {mode}: {texts:?}");
-    }
     let bad = |chan1_raw, chan2_raw, chan3_raw| {
         MavMessage::RC_CHANNELS_OVERRIDE(RC_CHANNELS_OVERRIDE_DATA {
             target_system: 1,
@@ -864,4 +858,6 @@ async fn manual_modes_without_rc_and_out_of_range_overrides_are_refused() {
     let pulses = h.telemetry.borrow().rc_pulse_us;
     assert_eq!(pulses[..4], [1100, 1900, 1100, 1900], "clamped to RCn_MIN..RCn_MAX");
     assert_eq!(h.state().await, before, "RC input alone changes no mode or target");
+    let (result, texts) = h.command(&long(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0]), 176).await;
+    assert_eq!(result, Some(ACCEPTED), "FBWA without RC input: {texts:?}");
 }

@@ -107,7 +107,9 @@ fn rtl_goes_to_rtl_altitude_and_circles_at_rtl_radius() {
         v.step();
     }
     assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Rtl)), CommandOutcome::Accepted);
-    assert!((v.autopilot().tracked_setpoints().altitude_amsl_m - (home.altitude_amsl_m + 100.0)).abs() < 1e-9);
+    // 2 km out and above it: the descent follows the slope from where RTL began.
+    let target_m = v.autopilot().tracked_setpoints().altitude_amsl_m;
+    assert!((target_m - v.telemetry().altitude_amsl_m).abs() < 0.5, "{target_m} m");
     for _ in 0..(400.0 / STEP_S) as usize {
         v.step();
     }
