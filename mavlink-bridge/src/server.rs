@@ -411,6 +411,8 @@ struct Peer {
     /// A TCP client's reader task, ended when the peer is dropped (timed out,
     /// evicted), which closes the connection.
     tcp_reader: Option<tokio::task::AbortHandle>,
+    /// The ignored message kinds it has been told of ([`receive::Ignored`] bits).
+    told_ignored: u8,
 }
 
 /// Link id of signed frames that go to no peer in the table (the tlog when nobody

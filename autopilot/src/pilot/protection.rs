@@ -37,9 +37,11 @@ impl Autopilot {
     /// Compares the applied throttle with the commands held (see the module docs).
     pub(super) fn watch_engine(&mut self, obs: &Observation, dt: f64) {
         if obs.on_ground {
-            // A glide needs the air: on the runway the watch only follows the motor, so
-            // the liftoff starts from what it delivers, not from an air start's trim.
-            self.engine = EngineMonitor::new(&self.aircraft, obs.throttle_applied);
+            // On the runway the throttle follows the pilot and the brakes, and no altitude
+            // is to be held: watched in flight only, from the throttle at liftoff.
+            if !self.engine.failed() {
+                self.engine = EngineMonitor::new(&self.aircraft, obs.throttle_applied);
+            }
             return;
         }
         match self.engine.step(self.held.throttle, obs.throttle_applied, dt) {

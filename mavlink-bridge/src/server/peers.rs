@@ -293,6 +293,7 @@ impl Peer {
             streams: default_streams(),
             tcp: None,
             tcp_reader: None,
+            told_ignored: 0,
         }
     }
 
