@@ -149,13 +149,14 @@ fn a_sweep_of_a_billion_flights_is_refused_before_it_is_built() {
     figure(6, &format!("exit 2 in {:.2} s: {}", started.elapsed().as_secs_f64(), err.trim().rsplit(": ").next().unwrap_or("")));
 }
 
-/// A one-hour flight (far longer than the test waits), stopped by `sig` after a second.
+/// A day-long flight (the longest a scenario may ask; far longer than the test waits),
+/// stopped by `sig` after a second.
 fn fly_stopped_by(sig: &str) {
     let dir = scratch(&format!("fly-{sig}"));
     let scenario = dir.join("long.toml");
     std::fs::write(
         &scenario,
-        "name = \"long\"\nduration_s = 3600.0\ncontrollers = [\"lqr\"]\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\nxi = 0.0\n",
+        "name = \"long\"\nduration_s = 86400.0\ncontrollers = [\"lqr\"]\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\nxi = 0.0\n",
     )
     .unwrap();
     let out = dir.join("out");

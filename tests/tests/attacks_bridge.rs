@@ -76,16 +76,22 @@ async fn sticks_from_another_system_id_fly_nothing() {
     }
     tokio::time::sleep(Duration::from_millis(200)).await;
     assert_ne!(h.telemetry.borrow().rc_pulse_us[0], 1900, "sysid 77's RC override was taken");
-    // FBWA needs RC input: with only sysid 77's it is refused.
+    // In FBWA (accepted without RC, as ArduPlane) sysid 77's full-right stick banks nothing.
     let fbwa = command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0);
     h.send_v2(&fbwa).await;
-    let acks = h.acks_during(Duration::from_millis(500)).await;
-    assert!(acks.iter().any(|a| a.0 == MavCmd::MAV_CMD_DO_SET_MODE as u16 && a.1 == DENIED), "{acks:?}");
+    let acks = h.acks_during(Duration::from_millis(300)).await;
+    assert!(acks.iter().any(|a| a.0 == MavCmd::MAV_CMD_DO_SET_MODE as u16 && a.1 == 0), "{acks:?}");
+    for seq in 20..45u8 {
+        intruder.send_to(&frame(77, 190, seq, &rc_roll(1900)), h.bridge_addr).unwrap();
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    let roll_deg = h.telemetry.borrow().roll_rad.to_degrees();
+    assert!(roll_deg.abs() < 3.0, "sysid 77's stick banked the aircraft {roll_deg:.1} deg");
     // The ground station's own (255, SYSID_MYGCS's default) are flown.
     h.send_v2(&rc_roll(1900)).await;
     tokio::time::sleep(Duration::from_millis(200)).await;
     assert_eq!(h.telemetry.borrow().rc_pulse_us[0], 1900, "the ground station's RC override was not taken");
-    figure(2, "sysid 77's RC_CHANNELS_OVERRIDE and MANUAL_CONTROL not taken, FBWA DENIED (no RC input); sysid 255's taken");
+    figure(2, "sysid 77's RC_CHANNELS_OVERRIDE and MANUAL_CONTROL not taken (FBWA holds the wings level); sysid 255's taken");
     h.stop().await;
 }
 
