@@ -23,6 +23,8 @@ def log_list(m, timeout=5):
     while time.time() < deadline:
         e = m.recv_match(type="LOG_ENTRY", blocking=True, timeout=1)
         if e is None:
+            # As MAVProxy's `log list`, ask again after a second of silence (UDP).
+            m.mav.log_request_list_send(m.target_system, m.target_component, 0, 0xFFFF)
             continue
         if e.num_logs == 0:
             return {}
