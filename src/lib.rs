@@ -31,7 +31,7 @@ pub mod record;
 pub mod summary;
 pub mod sweep;
 
-/// The vehicle crate's modules under their old paths.
+/// The vehicle crate's modules, under the paths the binary and the tests name them by.
 pub use ::vehicle::{deadline, faults, sim_params, stored_params};
 pub mod vehicle {
     //! The vehicle ([`::vehicle`]), under the binary's path.
