@@ -242,8 +242,7 @@ impl<'a> FlightSetup<'a> {
                 .ok_or_else(|| FlightError::Mission(format!("controller {kind} cannot fly a mission (no CTRL_TYPE)")))?;
             setup.params.push((names::CTRL_TYPE.to_owned(), ctrl));
         } else {
-            setup.pilot =
-                PilotSetup::Bare { kind, settings: Box::new(self.settings.clone()), lpv: Box::new(self.lpv.clone()) };
+            setup.pilot = PilotSetup::Bare { kind, settings: Box::new(self.settings.clone()), lpv: Box::new(self.lpv.clone()) };
         }
         Ok(setup)
     }
@@ -402,9 +401,8 @@ impl<'a> FlightSetup<'a> {
         }
         let landings = vehicle.landings().to_vec();
         let autopilot = vehicle.autopilot();
-        let ended_parked = autopilot.is_some_and(|a| !a.armed())
-            && vehicle.world().on_ground()
-            && vehicle.world().truth().airspeed == 0.0;
+        let ended_parked =
+            autopilot.is_some_and(|a| !a.armed()) && vehicle.world().on_ground() && vehicle.world().truth().airspeed == 0.0;
         let stats = vehicle.controller_stats();
         let (samples, flight_stats) = recorder.finish();
         Ok(FlightRecord {
@@ -446,7 +444,9 @@ impl<'a> FlightSetup<'a> {
 pub fn served_setup(aircraft: &Aircraft, scenario: &Scenario, kind: Option<ControllerKind>) -> Result<VehicleSetup, FlightError> {
     if scenario.mission().is_some() {
         if kind.is_some() {
-            return Err(FlightError::Mission("a controller is chosen for a scenario without a mission; CTRL_TYPE selects the autopilot's".into()));
+            return Err(FlightError::Mission(
+                "a controller is chosen for a scenario without a mission; CTRL_TYPE selects the autopilot's".into(),
+            ));
         }
         return Ok(VehicleSetup::from_scenario(aircraft.clone(), scenario));
     }

@@ -358,12 +358,8 @@ fn judge(c: &PassCriteria, n: usize, rec: &FlightRecord, scenario: &Scenario) ->
 /// `by_s`, and none of them refused by the vehicle.
 fn judge_waypoints(w: &WaypointsReached, n: usize, rec: &FlightRecord, scenario: &Scenario) -> CriterionResult {
     let items = scenario.mission().map(|m| m.items).unwrap_or_default();
-    let waypoints: Vec<u16> = items
-        .iter()
-        .enumerate()
-        .filter(|(_, m)| matches!(m, MissionCommand::Waypoint { .. }))
-        .map(|(i, _)| i as u16)
-        .collect();
+    let waypoints: Vec<u16> =
+        items.iter().enumerate().filter(|(_, m)| matches!(m, MissionCommand::Waypoint { .. })).map(|(i, _)| i as u16).collect();
     let reaches: Vec<&ReachedItem> = rec.reached.iter().filter(|r| waypoints.contains(&r.seq)).collect();
     let in_3d = |r: &&ReachedItem| r.altitude_error_m.is_none_or(|e| e.abs() <= w.altitude_within_m);
     let missing: Vec<u16> = waypoints.iter().copied().filter(|seq| !reaches.iter().any(|r| r.seq == *seq && in_3d(r))).collect();

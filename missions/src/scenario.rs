@@ -762,7 +762,10 @@ impl Scenario {
                 return bad("morph", "schedules a bare controller's morph; in a mission use a set_morph item");
             }
             if !self.controller.is_empty() {
-                return bad("controller", "tunes a bare controller; the autopilot's is tuned by the CTRL_* parameters in [params]");
+                return bad(
+                    "controller",
+                    "tunes a bare controller; the autopilot's is tuned by the CTRL_* parameters in [params]",
+                );
             }
         }
         if !self.mission_item.is_empty() && self.mission_file.is_some() {

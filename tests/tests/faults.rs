@@ -114,7 +114,9 @@ fn throttle_loss_glides_and_recovers() {
     assert!(t.says(Severity::Critical, "Engine failure"), "{:?}", t.notices);
     assert!(t.says(Severity::Warning, "Altitude not held"), "{:?}", t.notices);
     assert_eq!(v.telemetry().health, SystemHealth::Critical);
-    assert!(v.autopilot().expect("the autopilot flies").engine_failed() && !v.autopilot().expect("the autopilot flies").underspeed());
+    assert!(
+        v.autopilot().expect("the autopilot flies").engine_failed() && !v.autopilot().expect("the autopilot flies").underspeed()
+    );
     assert_eq!(v.resets(), 0);
     assert!(t.altitude.0 < 4400.0, "it sinks: {t:?}");
     assert!(t.airspeed.0 > 38.0, "{t:?}");

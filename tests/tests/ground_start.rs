@@ -339,7 +339,10 @@ fn guided_waits_on_the_runway_and_a_land_command_aborts_the_takeoff_roll() {
     let rolling_mps = v.telemetry().airspeed_mps;
     assert!(!v.telemetry().in_air && rolling_mps > 5.0, "rolling at {rolling_mps:.1} m/s");
     assert_eq!(v.command(VehicleCommand::Land), CommandOutcome::Accepted);
-    assert!(v.autopilot().expect("the autopilot flies").takeoff_phase().is_none() && v.autopilot().expect("the autopilot flies").braking());
+    assert!(
+        v.autopilot().expect("the autopilot flies").takeoff_phase().is_none()
+            && v.autopilot().expect("the autopilot flies").braking()
+    );
     use autopilot::vehicle::Severity;
     let alarms = |n: &&Notice| matches!(n.severity, Severity::Critical | Severity::Error | Severity::Warning);
     assert!(!notices.iter().any(|n| alarms(&n)), "no alarm on the runway: {notices:?}");

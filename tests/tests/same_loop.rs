@@ -12,8 +12,8 @@ use autopilot::control::ControllerKind;
 use autopilot::vehicle::{CommandOutcome, FlightMode, Vehicle, VehicleCommand};
 use missions::Scenario;
 use morphsim::flight::{served_setup, Ending, FlightSetup, Preset};
-use morphsim::sweep::Sweep;
 use morphsim::pacing::{self, Pacing};
+use morphsim::sweep::Sweep;
 use morphsim::vehicle::{SimVehicle, VehicleSetup};
 use sim::Aircraft;
 
@@ -93,7 +93,10 @@ fn a_bare_controller_flies_the_same_flight_from_fly_sweep_and_serve() {
         let expected = &headless.samples[k as usize];
         assert_eq!(served.time_s(), expected.time_s);
         assert_eq!(served.world().truth(), expected.state, "at {} s", expected.time_s);
-        assert_eq!((served.plant().controls().elevator, served.plant().controls().throttle), (expected.elevator, expected.throttle));
+        assert_eq!(
+            (served.plant().controls().elevator, served.plant().controls().throttle),
+            (expected.elevator, expected.throttle)
+        );
         assert_eq!(served.plant().xi(), expected.xi);
         compared += 1;
     }

@@ -15,7 +15,9 @@
 //! the LQR, no modes and no guidance: those belong to the autopilot, and a bare
 //! flight that loses its solver shows what the controller's own fallbacks do.
 
-use autopilot::control::{ControlContext, Controller, ControllerKind, ControllerSettings, ControllerStats, Reference, SolveStatus};
+use autopilot::control::{
+    ControlContext, Controller, ControllerKind, ControllerSettings, ControllerStats, Reference, SolveStatus,
+};
 use autopilot::energy::EngineMonitor;
 use autopilot::pilot::{Autopilot, Observation, PilotOutput};
 use autopilot::vehicle::{names, CommandOutcome, ParamTable, SystemHealth, VehicleCommand};
@@ -72,7 +74,12 @@ impl BarePilot {
             reference: *initial,
             reference_xi: initial.xi,
             tick: 0,
-            held: ActuatorCommand { elevator: initial.controls.elevator, throttle: initial.controls.throttle, xi: initial.xi, bank: 0.0 },
+            held: ActuatorCommand {
+                elevator: initial.controls.elevator,
+                throttle: initial.controls.throttle,
+                xi: initial.xi,
+                bank: 0.0,
+            },
             status: SolveStatus::NotRun,
             engine: EngineMonitor::new(aircraft, initial.controls.throttle),
             alpha_limiter: false,

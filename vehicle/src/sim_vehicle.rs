@@ -46,8 +46,8 @@ use autopilot::control::{ControllerKind, ControllerSettings, ControllerStats, So
 use autopilot::pilot::{Autopilot, AutopilotError, Observation};
 pub use autopilot::rebuild::Builds;
 use autopilot::vehicle::{
-    names, CommandOutcome, FenceStatus, FlightMode, Home, LandedState, MissionEnd, Notice, ParamTable, Severity,
-    SystemHealth, Ticket, TrackedSetpoints, Vehicle, VehicleCommand, VehicleTelemetry,
+    names, CommandOutcome, FenceStatus, FlightMode, Home, LandedState, MissionEnd, Notice, ParamTable, Severity, SystemHealth,
+    Ticket, TrackedSetpoints, Vehicle, VehicleCommand, VehicleTelemetry,
 };
 use missions::{HomeLocation, Mission, Scenario, Start, Timetable};
 use sim::disturbance::DisturbanceSpec;
@@ -834,7 +834,11 @@ impl Vehicle for SimVehicle {
             in_air: !self.world.on_ground(),
             landed_state: ap.map_or(LandedState::InAir, |a| a.landed_state(self.world.on_ground())),
             setpoints: ap.map_or(
-                TrackedSetpoints { altitude_amsl_m: reference.state.altitude, airspeed_mps: reference.state.airspeed, xi: self.xi_command() },
+                TrackedSetpoints {
+                    altitude_amsl_m: reference.state.altitude,
+                    airspeed_mps: reference.state.airspeed,
+                    xi: self.xi_command(),
+                },
                 Autopilot::tracked_setpoints,
             ),
             controller: self.pilot.controller_kind(),
