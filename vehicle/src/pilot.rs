@@ -164,13 +164,6 @@ impl Pilot {
         }
     }
 
-    pub fn bare(&self) -> Option<&BarePilot> {
-        match self {
-            Pilot::Autopilot(_) => None,
-            Pilot::Bare(b) => Some(b),
-        }
-    }
-
     /// One integration step's command from the observation and the schedule's
     /// values now. The autopilot commands the morph itself; the bare pilot flies
     /// the schedule's.
@@ -256,14 +249,6 @@ impl Pilot {
             Pilot::Autopilot(a) => a.health(),
             Pilot::Bare(b) if b.engine.failed() => SystemHealth::Critical,
             Pilot::Bare(_) => SystemHealth::Nominal,
-        }
-    }
-
-    /// Whether the pilot's engine monitor has declared the engine failed.
-    pub fn engine_failed(&self) -> bool {
-        match self {
-            Pilot::Autopilot(a) => a.engine_failed(),
-            Pilot::Bare(b) => b.engine.failed(),
         }
     }
 

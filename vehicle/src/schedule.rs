@@ -33,10 +33,6 @@ impl Schedule {
         Self { table, next_fault: 0 }
     }
 
-    pub fn table(&self) -> &Timetable {
-        &self.table
-    }
-
     /// The schedule's values at `time_s`.
     pub fn at(&self, time_s: f64) -> ScheduleNow {
         let (xi_target, xi_rate_per_s) = self.table.morph_ahead(time_s);
