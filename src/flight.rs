@@ -454,7 +454,7 @@ pub fn served_setup(aircraft: &Aircraft, scenario: &Scenario, kind: Option<Contr
         Some(k) => k,
         None => {
             let first = scenario.controllers.first().ok_or_else(|| FlightError::Settings("controllers lists none".into()))?;
-            first.parse().map_err(|e: ControlError| FlightError::Settings(e.to_string()))?
+            first.parse().map_err(|e: autopilot::control::UnknownControllerKind| FlightError::Settings(e.to_string()))?
         }
     };
     FlightSetup::new(scenario, aircraft, DEFAULT_LPV_DEGREE, Preset::Default)?.vehicle_setup(kind)

@@ -38,4 +38,4 @@ pub mod rebuild;
 pub mod servo;
 pub mod setpoint;
 pub mod takeoff;
-pub mod vehicle;
+pub use interface as vehicle;

@@ -8,7 +8,7 @@
 //! AUTO, RTL, LOITER, TAKEOFF, GUIDED and AUTOLAND. They are used under both identities, so a client that
 //! switches modes by number sees one scheme.
 
-use autopilot::vehicle::FlightMode;
+use interface::FlightMode;
 use mavlink::dialects::ardupilotmega::{MavAutopilot, MavModeFlag, PlaneMode};
 
 /// The identity presented in HEARTBEAT and AUTOPILOT_VERSION.

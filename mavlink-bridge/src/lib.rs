@@ -3,7 +3,7 @@
 //!
 //! The bridge only translates: it has no physics or control. It talks to the vehicle
 //! thread over bounded channels ([`link`]) in the domain types of
-//! [`autopilot::vehicle`], and to ground stations over one UDP socket it owns.
+//! [`interface`], and to ground stations over one UDP socket it owns.
 //!
 //! # Layout
 //! - [`link`]: the channels (commands with one-shot replies, latest-value telemetry and
@@ -11,12 +11,12 @@
 //! - [`server`]: [`Bridge`], the tokio UDP endpoint: peers, streams, commands, params,
 //!   FTP refusal, TIMESYNC/PING, tlog.
 //! - [`translate`]: COMMAND_LONG/COMMAND_INT/SET_MODE/SET_POSITION_TARGET_GLOBAL_INT to
-//!   [`autopilot::vehicle::VehicleCommand`] (pure).
+//!   [`interface::VehicleCommand`] (pure).
 //! - [`mission`]: the mission protocol (upload, download, clear, set current), a state
 //!   machine per peer that the server drives; items are translated by
 //!   [`missions::item`] (the same translation `.plan` and `QGC WPL` files use) and
 //!   checked by [`missions::Mission::validate`].
-//! - [`telemetry`]: messages built from a [`autopilot::vehicle::VehicleTelemetry`], the
+//! - [`telemetry`]: messages built from a [`interface::VehicleTelemetry`], the
 //!   stream table and default rates.
 //! - [`identity`]: HEARTBEAT identity and ArduPlane `custom_mode` numbers.
 //! - [`wire`]: datagram to frames, frame encoding, hand-coded COMMAND_* and

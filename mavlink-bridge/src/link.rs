@@ -28,7 +28,7 @@ use std::sync::{Arc, OnceLock};
 use std::thread::Thread;
 use std::time::Instant;
 
-use autopilot::vehicle::{CommandOutcome, Notice, ParamTable, Ticket, VehicleCommand, VehicleTelemetry};
+use interface::{CommandOutcome, Notice, ParamTable, Ticket, VehicleCommand, VehicleTelemetry};
 use missions::Mission;
 use tokio::sync::{mpsc, oneshot, watch};
 

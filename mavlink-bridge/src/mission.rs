@@ -60,7 +60,7 @@ use std::collections::HashMap;
 use std::net::SocketAddr;
 use std::time::{Duration, Instant};
 
-use autopilot::vehicle::{names, ParamTable, VehicleCommand, VehicleTelemetry};
+use interface::{names, ParamTable, VehicleCommand, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
     MavCmd, MavFrame, MavMessage, MavMissionResult, MavMissionType, MavResult, MavSeverity, MISSION_ACK_DATA, MISSION_COUNT_DATA,
     MISSION_ITEM_DATA, MISSION_ITEM_INT_DATA, MISSION_ITEM_REACHED_DATA, MISSION_REQUEST_DATA, MISSION_REQUEST_INT_DATA,
@@ -809,7 +809,7 @@ impl MissionService {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use autopilot::vehicle::Home;
+    use interface::Home;
 
     const KEY: PeerKey = (SocketAddr::V4(std::net::SocketAddrV4::new(std::net::Ipv4Addr::LOCALHOST, 14550)), 255, 190);
 

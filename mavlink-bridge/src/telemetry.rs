@@ -11,7 +11,7 @@
 
 use std::time::Duration;
 
-use autopilot::vehicle::{FlightMode, LandedState, SystemHealth, VehicleTelemetry};
+use interface::{FlightMode, LandedState, SystemHealth, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
     EkfStatusFlags, FenceBreach, FenceMitigate, GpsFixType, MavBatteryChargeState, MavBatteryFunction, MavBatteryType,
     MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor, MavType,
@@ -234,7 +234,7 @@ fn geofence_bit(on: bool) -> MavSysStatusSensor {
 /// FENCE_STATUS as ArduPilot fills it (`send_fence_status`): the boundary outranks
 /// the altitudes; no mitigation is reported by planes.
 fn fence_status(t: &VehicleTelemetry) -> MavMessage {
-    use autopilot::geofence::fence_type;
+    use interface::fence::fence_type;
     let b = t.fence.breaches;
     let breach_type = if b & (fence_type::CIRCLE | fence_type::POLYGON) != 0 {
         FenceBreach::FENCE_BREACH_BOUNDARY
@@ -665,7 +665,7 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
 #[cfg(test)]
 mod tests {
     use super::*;
-    use autopilot::vehicle::Home;
+    use interface::Home;
 
     #[test]
     fn every_stream_builds_even_from_nan() {
@@ -679,9 +679,9 @@ mod tests {
             estimator_ready: true,
         };
         // In GUIDED, so that POSITION_TARGET_GLOBAL_INT has a point to report.
-        t.guided_target = Some(autopilot::vehicle::GuidedPoint { lat_deg: 47.4, lon_deg: 8.5, altitude_amsl_m: 5000.0 });
+        t.guided_target = Some(interface::GuidedPoint { lat_deg: 47.4, lon_deg: 8.5, altitude_amsl_m: 5000.0 });
         // With the fence enabled, so that FENCE_STATUS is sent.
-        t.fence = autopilot::vehicle::FenceStatus { present: true, enabled: true, breaches: 4, ..Default::default() };
+        t.fence = interface::FenceStatus { present: true, enabled: true, breaches: 4, ..Default::default() };
         for s in STREAMS {
             let mut n = 0;
             for_each(s.id, &t, &ctx, 1, |m| {

@@ -3,7 +3,7 @@
 //!
 //! Units are converted here (relative altitude to AMSL, actuator [-1, 1] and PWM to
 //! xi); domain ranges (altitude and airspeed limits, xi in [0, 1]) are checked by the
-//! vehicle with [`autopilot::vehicle::VehicleCommand::validate`]. NaN in a parameter a
+//! vehicle with [`interface::VehicleCommand::validate`]. NaN in a parameter a
 //! command does not use is ignored; NaN where a value is needed is a denial.
 //!
 //! MAV_CMD_INJECT_FAILURE (when `SIM_FAIL_EN` is 1, as PX4 gates it with
@@ -27,7 +27,7 @@
 // deprecated (SET_MODE, REQUEST_DATA_STREAM, PING, GET_MESSAGE_INTERVAL): serve them.
 #![allow(deprecated)]
 
-use autopilot::vehicle::{names, FenceEnable, FlightMode, GuidedTarget, ParamTable, VehicleCommand, VehicleTelemetry};
+use interface::{names, FenceEnable, FlightMode, GuidedTarget, ParamTable, VehicleCommand, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
     MavCmd, MavFrame, MavModeFlag, MavResult, PositionTargetTypemask, SET_POSITION_TARGET_GLOBAL_INT_DATA,
 };
@@ -451,7 +451,7 @@ fn speed(speed_type: f32, value: f32, params: &ParamTable) -> Action {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use autopilot::vehicle::Home;
+    use interface::Home;
 
     fn cmd(command: MavCmd, params: [f32; 7]) -> RawCommand {
         RawCommand::long(command as u16, params)
@@ -542,7 +542,7 @@ mod tests {
         let t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
         // The vehicle appends its SIM_ parameters to the autopilot's; the bridge
         // needs only their names.
-        let mut descriptors = autopilot::vehicle::default_params();
+        let mut descriptors = interface::default_params();
         for (name, max) in [
             (names::SIM_FAIL_EN, 1.0),
             (names::SIM_FLT_THR_MAX, 1.0),
@@ -551,15 +551,15 @@ mod tests {
             (names::SIM_ARSPD_RND, 20.0),
             (names::SIM_BARO_RND, 100.0),
         ] {
-            descriptors.push(autopilot::vehicle::ParamDescriptor {
+            descriptors.push(interface::ParamDescriptor {
                 name,
-                kind: autopilot::vehicle::ParamKind::Float,
+                kind: interface::ParamKind::Float,
                 default: 0.0,
                 min: 0.0,
                 max,
                 unit: "",
                 description: "",
-                counterpart: autopilot::vehicle::Counterpart::MorphsimOnly,
+                counterpart: interface::Counterpart::MorphsimOnly,
             });
         }
         let mut params = ParamTable::new(descriptors).unwrap();

@@ -34,12 +34,7 @@ pub(crate) fn input_scale() -> InputVector {
 }
 
 /// The terminal weight of the finite-horizon cost.
-/// Default alpha margin below the stall angle, deg. It must stay below the gap
-/// the airspeed targets leave: `STALL_MARGIN` 1.02 x the stall speed trims about
-/// 0.69 deg below the stall angle, and the paper's point (1.036 x) 1.3 deg below,
-/// so every airspeed the setpoints accept has a trim inside the bound; the rest
-/// is room for disturbances, which the controllers' constraint handling must use.
-pub const DEFAULT_STALL_MARGIN_DEG: f64 = 0.5;
+pub use interface::defaults::DEFAULT_STALL_MARGIN_DEG;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]

@@ -2,7 +2,7 @@
 //! vehicle command, or the refusal's MISSION_ACK code and text) and the items kept
 //! for downloads. The check itself is [`missions::fence`]'s; this only converts.
 
-use autopilot::vehicle::VehicleCommand;
+use interface::VehicleCommand;
 use mavlink::dialects::ardupilotmega::{MavMissionResult, MavMissionType};
 use missions::item::RawItem;
 use missions::{Fence, GeofenceError, RallyPoint};

@@ -152,11 +152,11 @@ impl Server<'_> {
     /// Whether `sysid` is the ground station `SYSID_MYGCS` names: ArduPilot counts only
     /// its heartbeats for the failsafe and flies only its RC input.
     pub(super) fn is_my_gcs(&self, sysid: u8) -> bool {
-        self.vehicle.params.borrow().get(autopilot::vehicle::names::SYSID_MYGCS) == Some(f64::from(sysid))
+        self.vehicle.params.borrow().get(interface::names::SYSID_MYGCS) == Some(f64::from(sysid))
     }
 
     pub(super) fn check_ground_link(&mut self, now: Instant) {
-        let timeout_s = self.vehicle.params.borrow().get(autopilot::vehicle::names::FS_LONG_TIMEOUT).unwrap_or(5.0);
+        let timeout_s = self.vehicle.params.borrow().get(interface::names::FS_LONG_TIMEOUT).unwrap_or(5.0);
         if let Some(heard) = self.gcs_last_heard {
             if !self.gcs_lost && (now - heard).as_secs_f64() > timeout_s {
                 self.gcs_lost = true;

@@ -1,0 +1,169 @@
+//! Names of the parameters other code refers to, so a typo is a compile error: the
+//! autopilot's and the simulation's (SIM_), the vocabulary of the vehicle's boundary.
+
+/// Morphing-ratio command (writing it commands xi).
+pub const MORPH_XI: &str = "MORPH_XI";
+/// Morph actuator rate limit, 1/s.
+pub const MORPH_RATE: &str = "MORPH_RATE";
+/// Servo channel whose DO_SET_SERVO PWM commands xi.
+pub const MORPH_SERVO_CH: &str = "MORPH_SERVO_CH";
+/// Controller choice (0 MPC, 1 RMPC, 2 tube, 3 LQR).
+pub const CTRL_TYPE: &str = "CTRL_TYPE";
+/// Where the controllers' state limits come from: 0 the aircraft, 1 the paper's box.
+pub const CTRL_LIMITS: &str = "CTRL_LIMITS";
+/// Alpha limit below the stall angle, deg.
+pub const CTRL_STALL_MRG: &str = "CTRL_STALL_MRG";
+/// Lowest airspeed setpoint.
+pub const AIRSPEED_MIN: &str = "AIRSPEED_MIN";
+/// Highest airspeed setpoint.
+pub const AIRSPEED_MAX: &str = "AIRSPEED_MAX";
+/// Airspeed the vehicle flies in RTL and at start.
+pub const AIRSPEED_CRUISE: &str = "AIRSPEED_CRUISE";
+/// GCS failsafe on (1) or off (0).
+pub const FS_GCS_ENABL: &str = "FS_GCS_ENABL";
+/// Long failsafe action: 0 continue, 1 RTL.
+pub const FS_LONG_ACTN: &str = "FS_LONG_ACTN";
+/// Ground-station silence before the failsafe, s of wall time.
+pub const FS_LONG_TIMEOUT: &str = "FS_LONG_TIMEOUT";
+/// System id of the ground station: only its RC input flies the aircraft and only
+/// its heartbeats keep the ground-link failsafe quiet (ArduPlane 4.5's, default 255).
+pub const SYSID_MYGCS: &str = "SYSID_MYGCS";
+/// 1: only messages from `SYSID_MYGCS` are heard at all (ArduPilot's SYSID_ENFORCE).
+pub const SYSID_ENFORCE: &str = "SYSID_ENFORCE";
+/// Geofence on (1) or off (0) (ArduPlane's names, units and defaults from here on).
+pub const FENCE_ENABLE: &str = "FENCE_ENABLE";
+/// Fence types, bits ([`crate::fence::fence_type`]).
+pub const FENCE_TYPE: &str = "FENCE_TYPE";
+/// What a breach does ([`crate::fence::fence_action`]).
+pub const FENCE_ACTION: &str = "FENCE_ACTION";
+/// Maximum-altitude fence above home, m.
+pub const FENCE_ALT_MAX: &str = "FENCE_ALT_MAX";
+/// Minimum-altitude fence above home, m.
+pub const FENCE_ALT_MIN: &str = "FENCE_ALT_MIN";
+/// Radius of the circle fence around home, m.
+pub const FENCE_RADIUS: &str = "FENCE_RADIUS";
+/// Height above the floor at which it arms itself, m.
+pub const FENCE_MARGIN: &str = "FENCE_MARGIN";
+/// Farthest rally point RTL uses, km (0: any).
+pub const RALLY_LIMIT_KM: &str = "RALLY_LIMIT_KM";
+/// Home counts as a rally point (1).
+pub const RALLY_INCL_HOME: &str = "RALLY_INCL_HOME";
+/// Highest climb rate demanded, m/s.
+pub const TECS_CLMB_MAX: &str = "TECS_CLMB_MAX";
+/// Highest descent rate demanded, m/s.
+pub const TECS_SINK_MAX: &str = "TECS_SINK_MAX";
+/// Bank limit of the lateral guidance and of FBWA, deg.
+pub const ROLL_LIMIT_DEG: &str = "ROLL_LIMIT_DEG";
+/// FBWA's pitch limits, deg (ArduPlane's names).
+pub const PTCH_LIM_MAX_DEG: &str = "PTCH_LIM_MAX_DEG";
+pub const PTCH_LIM_MIN_DEG: &str = "PTCH_LIM_MIN_DEG";
+/// Throttle limits of every mode but MANUAL, % (ArduPlane's).
+pub const THR_MIN: &str = "THR_MIN";
+pub const THR_MAX: &str = "THR_MAX";
+/// The vehicle's MAVLink system id (ArduPlane 4.5's name; it applies at the next start).
+pub const SYSID_THISMAV: &str = "SYSID_THISMAV";
+/// How long an RC override stays in force after it was last sent, s of
+/// simulated time (0: overrides off, -1: no timeout), as ArduPilot.
+pub const RC_OVERRIDE_TIME: &str = "RC_OVERRIDE_TIME";
+/// TAKEOFF mode's target altitude above home, m.
+pub const TKOFF_ALT: &str = "TKOFF_ALT";
+/// TAKEOFF mode's loiter point, this far ahead of the takeoff point, m.
+pub const TKOFF_DIST: &str = "TKOFF_DIST";
+/// Throttle of the takeoff roll and climb-out, %.
+pub const TKOFF_THR_MAX: &str = "TKOFF_THR_MAX";
+/// Airspeed at which the takeoff rotates, m/s (0: 1.1 times the 1 g stall speed at the current xi).
+pub const TKOFF_ROTATE_SPD: &str = "TKOFF_ROTATE_SPD";
+/// Pitch of the climb-out, deg.
+pub const TKOFF_LVL_PITCH: &str = "TKOFF_LVL_PITCH";
+/// Height above the touchdown point at which the flare starts, m.
+pub const LAND_FLARE_ALT: &str = "LAND_FLARE_ALT";
+/// Time to touchdown at the sink rate at which the flare starts, s.
+pub const LAND_FLARE_SEC: &str = "LAND_FLARE_SEC";
+/// Lowest pitch in the flare, deg.
+pub const LAND_PITCH_DEG: &str = "LAND_PITCH_DEG";
+/// Time from touchdown to the automatic disarm, s (0: no disarm).
+pub const LAND_DISARMDELAY: &str = "LAND_DISARMDELAY";
+/// Sink rate the flare ends on, m/s.
+pub const TECS_LAND_SINK: &str = "TECS_LAND_SINK";
+/// L1 period, s.
+pub const NAVL1_PERIOD: &str = "NAVL1_PERIOD";
+/// L1 damping ratio.
+pub const NAVL1_DAMPING: &str = "NAVL1_DAMPING";
+/// Default waypoint acceptance radius, m.
+pub const WP_RADIUS: &str = "WP_RADIUS";
+/// Default loiter radius, m.
+pub const WP_LOITER_RAD: &str = "WP_LOITER_RAD";
+/// RTL's altitude above home, m (-1: the altitude flown).
+pub const RTL_ALTITUDE: &str = "RTL_ALTITUDE";
+/// RTL's loiter radius around home, m (0: `WP_LOITER_RAD`).
+pub const RTL_RADIUS: &str = "RTL_RADIUS";
+/// Stall protections on (1) or off (0): underspeed descent, engine-out glide,
+/// angle-of-attack limiter (ArduPlane's name).
+pub const STALL_PREVENTION: &str = "STALL_PREVENTION";
+/// Airspeed targets and the alpha limiter's margin, times the 1 g stall speed.
+pub const STALL_MARGIN: &str = "STALL_MARGIN";
+/// Consecutive samples without any QP solution before the controller emergency.
+pub const CTRL_FB_MAX: &str = "CTRL_FB_MAX";
+/// Accept MAV_CMD_INJECT_FAILURE (PX4's SYS_FAILURE_EN).
+pub const SIM_DIST_ENABLE: &str = "SIM_DIST_ENABLE";
+pub const SIM_DIST_FORCE: &str = "SIM_DIST_FORCE";
+pub const SIM_DIST_MOMENT: &str = "SIM_DIST_MOMENT";
+pub const SIM_DIST_PERIOD: &str = "SIM_DIST_PERIOD";
+pub const SIM_WIND_SPD: &str = "SIM_WIND_SPD";
+pub const SIM_WIND_DIR: &str = "SIM_WIND_DIR";
+pub const SIM_WIND_TURB: &str = "SIM_WIND_TURB";
+pub const SIM_SEED: &str = "SIM_SEED";
+pub const SIM_FAIL_EN: &str = "SIM_FAIL_EN";
+/// Elevator fault: 0 healthy, 1 stuck, 2 limited.
+pub const SIM_FLT_ELEV: &str = "SIM_FLT_ELEV";
+/// Travel fraction of a limited elevator.
+pub const SIM_FLT_ELEV_FR: &str = "SIM_FLT_ELEV_FR";
+/// Largest throttle the engine delivers (0: thrust lost, 1: healthy).
+pub const SIM_FLT_THR_MAX: &str = "SIM_FLT_THR_MAX";
+/// Morph actuator jammed (1).
+pub const SIM_FLT_MORPH: &str = "SIM_FLT_MORPH";
+/// QP solver forced to fail (1).
+pub const SIM_FLT_SOLVER: &str = "SIM_FLT_SOLVER";
+/// Airspeed sensor noise, m/s (1 sigma).
+pub const SIM_ARSPD_RND: &str = "SIM_ARSPD_RND";
+/// Angle-of-attack sensor noise, deg.
+pub const SIM_AOA_RND_DEG: &str = "SIM_AOA_RND_DEG";
+/// Pitch-attitude noise, deg.
+pub const SIM_ATT_RND_DEG: &str = "SIM_ATT_RND_DEG";
+/// Gyro (pitch-rate) noise, deg/s.
+pub const SIM_GYR_RND_DPS: &str = "SIM_GYR_RND_DPS";
+/// Barometric altitude noise, m.
+pub const SIM_BARO_RND: &str = "SIM_BARO_RND";
+/// Capacity of the propulsion battery, mAh (ArduPilot's battery-monitor name).
+pub const BATT_CAPACITY: &str = "BATT_CAPACITY";
+/// Names morphsim used before it took ArduPlane 4.5's (or before its altitude
+/// envelope became the aircraft's), with what replaced them.
+/// There are no aliases: an old name is refused, naming the new one.
+pub const RENAMED: [(&str, &str); 8] = [
+    ("ARSPD_CRUISE", AIRSPEED_CRUISE),
+    ("ARSPD_MIN", AIRSPEED_MIN),
+    ("ARSPD_MAX", AIRSPEED_MAX),
+    ("FS_GCS_ENABLE", "FS_GCS_ENABL (on or off) with FS_LONG_ACTN (the action)"),
+    ("FS_GCS_TIMEOUT", FS_LONG_TIMEOUT),
+    ("CLMB_RATE_MAX", "TECS_CLMB_MAX (climb) and TECS_SINK_MAX (descent)"),
+    ("ALT_MIN", "FENCE_ALT_MIN (the operational floor; the altitude envelope is the aircraft's, from the field up)"),
+    ("ALT_MAX", "FENCE_ALT_MAX (the operational ceiling; the aircraft's absolute ceiling bounds the targets)"),
+];
+
+/// What replaced the old name `name`, if it is one.
+pub fn renamed(name: &str) -> Option<&'static str> {
+    RENAMED.iter().find(|(old, _)| *old == name).map(|(_, now)| *now)
+}
+/// Every injected-fault parameter (SIM_FAIL_EN, the gate, is not a fault).
+pub const FAULTS: [&str; 10] = [
+    SIM_FLT_ELEV,
+    SIM_FLT_ELEV_FR,
+    SIM_FLT_THR_MAX,
+    SIM_FLT_MORPH,
+    SIM_FLT_SOLVER,
+    SIM_ARSPD_RND,
+    SIM_AOA_RND_DEG,
+    SIM_ATT_RND_DEG,
+    SIM_GYR_RND_DPS,
+    SIM_BARO_RND,
+];
