@@ -45,6 +45,7 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p("RMPC_DELTA", Float, 3.0, 0.0, 1e3, "", "RMPC terminal-cost factor delta", MorphsimOnly),
         p(names::CTRL_LIMITS, Int, 0.0, 0.0, 1.0, "", "State limits: 0 from the aircraft (stall angle, envelope), 1 the paper's box", MorphsimOnly),
         p(names::CTRL_STALL_MRG, Float, DEFAULT_STALL_MARGIN_DEG, 0.0, 10.0, "deg", "Alpha limit below the stall angle (CTRL_LIMITS = 0)", MorphsimOnly),
+        p(names::CTRL_OFFSET_FREE, Int8, 0.0, 0.0, 1.0, "", "MPC and tube MPC offset-free: 1 estimates the disturbance and regulates to the steady state that cancels it, 0 the paper's controllers", MorphsimOnly),
         p(names::CTRL_FB_MAX, Int, 20.0, 0.0, 10000.0, "", "Samples in a row without a QP solution before the switch to LQR (0: never)", MorphsimOnly),
         // Setpoint limits and rates.
         p(names::AIRSPEED_MIN, Int16, 25.0, 10.0, 80.0, "m/s", "Lowest airspeed demanded in the automatic modes", ArduPlane),

@@ -13,6 +13,8 @@ pub const CTRL_TYPE: &str = "CTRL_TYPE";
 pub const CTRL_LIMITS: &str = "CTRL_LIMITS";
 /// Alpha limit below the stall angle, deg.
 pub const CTRL_STALL_MRG: &str = "CTRL_STALL_MRG";
+/// Offset-free MPC and tube MPC (1: disturbance estimate and target; 0: the paper's).
+pub const CTRL_OFFSET_FREE: &str = "CTRL_OFFSETFREE";
 /// Lowest airspeed setpoint.
 pub const AIRSPEED_MIN: &str = "AIRSPEED_MIN";
 /// Highest airspeed setpoint.

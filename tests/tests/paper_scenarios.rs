@@ -87,3 +87,32 @@ fn flights_are_deterministic() {
         assert_eq!(x.disturbance.lift.to_bits(), y.disturbance.lift.to_bits());
     }
 }
+
+/// Offset-free control (`offset_free`, `autopilot/src/control/disturbance.rs`): with
+/// the disturbance estimate at tau = 0.05 s and Q_V = Q_h = 30, the MPC and the tube
+/// MPC hold the paper's controller check and robustness check within 0.3 m/s and
+/// 0.5 m, which no controller does with the paper's tuning alone (docs/results.md).
+#[test]
+fn offset_free_mpc_and_tube_hold_the_papers_checks_to_a_third_of_a_metre_per_second() {
+    for name in ["controller-check", "robustness-check"] {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/paper").join(format!("{name}.toml"));
+        let text = std::fs::read_to_string(&path).unwrap().replacen(
+            "[controller]\n",
+            "[controller]\noffset_free = { enabled = true, time_constant_s = 0.05 }\nstate_weight = [30.0, 10.0, 10.0, 10.0, 30.0]\n",
+            1,
+        );
+        let sc = Scenario::from_toml_str(&text, name).unwrap();
+        assert!(sc.controller.contains_key("offset_free"), "{name} has a [controller] table");
+        let aircraft = Aircraft::default_aircraft();
+        let setup = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap();
+        let records: Vec<_> = [ControllerKind::Mpc, ControllerKind::Tube].iter().map(|k| setup.fly(*k).unwrap()).collect();
+        let s = summary(&sc, &records);
+        assert_passed(&s);
+        for (kind, c) in &s.controllers {
+            let (dv, dh) = (c.max_abs_dev["airspeed_mps"], c.max_abs_dev["altitude_m"]);
+            println!("{name} {kind}: |dV| {dv:.3} m/s, |dh| {dh:.3} m, fallbacks {}", c.solver.fallbacks);
+            assert!(dv <= 0.3 && dh <= 0.5, "{name} {kind}: |dV| {dv:.3} m/s, |dh| {dh:.3} m");
+            assert_eq!(c.solver.fallbacks, 0, "{name} {kind}");
+        }
+    }
+}

@@ -14,6 +14,9 @@
 //! - [`Lqr`]: LQR gain-scheduled on xi (DARE on a fine xi grid).
 //! - open loop: the trim input.
 //!
+//! The MPC and tube MPC can be made offset-free (`disturbance.rs`): a
+//! disturbance estimate moves the reference to the steady state that cancels it.
+//!
 //! Every `step` is allocation-free, never panics, and returns a finite input
 //! inside the input limits. When a QP fails the fallback chain is: the same
 //! problem with penalised slack on the state limits, then the previous plan
@@ -26,6 +29,7 @@ mod cache;
 mod common;
 mod condense;
 mod dare;
+mod disturbance;
 mod fast;
 mod lqr;
 mod mpc;
@@ -46,6 +50,7 @@ use sim::lpv::LpvModel;
 
 pub use boxes::{invariance_violation, max_volume_rci, vertex_signs, RciProblem, StateBox, TerminalSet, INVARIANT_AXES};
 pub use dare::{dare, spectral_radius, Gain};
+pub use disturbance::OffsetFreeSettings;
 pub use lqr::Lqr;
 pub use mpc::Mpc;
 pub use rmpc::Rmpc;

@@ -6,6 +6,7 @@
 //! paper's S = 5 I with the paper preset.
 
 use super::common::{input_rows, le_box, slack_rows_and_cost, ActiveSetQp, Core, Rows};
+use super::disturbance::DisturbanceObserver;
 use super::qp::{DenseQp, QpOutcome, SparseQp};
 use super::sparse;
 use super::{ControlContext, ControlError, ControlOutput, ControllerSettings, FallbackLevel, QpForm, SolveStatus, StateBox};
@@ -197,6 +198,7 @@ pub struct Mpc {
     pub(crate) core: Core,
     pub(crate) qps: Regulator,
     pub(crate) active: ActiveSetQp,
+    pub(crate) observer: DisturbanceObserver,
 }
 
 /// The slacked condensed regulator QP for the active-set method.
@@ -209,11 +211,13 @@ impl Mpc {
         let mut core = Core::new(settings, model, settings.limits_si(aircraft))?;
         let qps = Regulator::new(&mut core, None, settings.prestabilised_prediction)?;
         let active = active_set_qp(settings.horizon, false)?;
-        Ok(Self { core, qps, active })
+        Ok(Self { core, qps, active, observer: DisturbanceObserver::default() })
     }
 
     pub fn set_model(&mut self, model: &LpvModel) -> Result<(), ControlError> {
-        self.core.set_model(model)
+        self.core.set_model(model)?;
+        self.observer.reset();
+        Ok(())
     }
 
     pub fn step(&mut self, ctx: &ControlContext) -> ControlOutput {
@@ -222,7 +226,10 @@ impl Mpc {
             return self.core.fall_back(ctx, 0);
         }
         let feedback = self.core.settings.prestabilised_prediction;
-        self.qps.predict(&mut self.core, ctx, feedback, false);
-        self.qps.solve_chain(&mut self.core, &mut self.active, ctx, None)
+        let shifted = self.observer.shift(&self.core, ctx);
+        self.qps.predict(&mut self.core, &shifted, feedback, false);
+        let out = self.qps.solve_chain(&mut self.core, &mut self.active, &shifted, None);
+        self.observer.record(&self.core, ctx, &out);
+        out
     }
 }

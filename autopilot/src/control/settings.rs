@@ -8,6 +8,7 @@ use sim::dynamics::{InputVector, LonVector};
 use sim::envelope::AltitudeEnvelope;
 use sim::Aircraft;
 
+use super::disturbance::OffsetFreeSettings;
 use super::ControlError;
 
 /// Margin of the controllers' altitude state limits beyond the setpoint envelope, m:
@@ -311,6 +312,9 @@ pub struct ControllerSettings {
     /// precomputed (linearly interpolated between them).
     pub schedule_points: usize,
     pub solver: SolverSettings,
+    /// MPC and tube MPC: estimate the disturbance and regulate to the steady
+    /// state that cancels it (`disturbance.rs`); off, the paper's controllers.
+    pub offset_free: OffsetFreeSettings,
 }
 
 impl Default for ControllerSettings {
@@ -337,6 +341,7 @@ impl Default for ControllerSettings {
             active_set: true,
             schedule_points: 101,
             solver: SolverSettings::default(),
+            offset_free: OffsetFreeSettings::default(),
         }
     }
 }
@@ -460,7 +465,7 @@ impl ControllerSettings {
         if s.max_iter == 0 {
             return bad("solver.max_iter", "must be >= 1");
         }
-        Ok(())
+        self.offset_free.validate()
     }
 
     /// Clarabel settings: quiet, no presolve (so data updates keep the pattern),

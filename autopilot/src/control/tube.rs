@@ -24,6 +24,7 @@ use sim::Aircraft;
 use super::boxes::{max_volume_rci, RciProblem, StateBox, TerminalSet, INVARIANT_AXES};
 use super::common::ActiveSetQp;
 use super::common::Core;
+use super::disturbance::DisturbanceObserver;
 use super::mpc::{active_set_qp, Regulator, Robust};
 use super::{ControlContext, ControlError, ControlOutput, ControllerSettings};
 
@@ -173,6 +174,7 @@ pub struct TubeMpc {
     pub(crate) omega: Arc<TerminalTable>,
     pub(crate) qps: Regulator,
     pub(crate) active: ActiveSetQp,
+    pub(crate) observer: DisturbanceObserver,
 }
 
 impl TubeMpc {
@@ -183,7 +185,7 @@ impl TubeMpc {
         let robust = omega.robust_at(0.0);
         let qps = Regulator::new(&mut core, Some(&robust), true)?;
         let active = active_set_qp(settings.horizon, true)?;
-        Ok(Self { core, omega, qps, active })
+        Ok(Self { core, omega, qps, active, observer: DisturbanceObserver::default() })
     }
 
     pub fn set_model(&mut self, model: &LpvModel) -> Result<(), ControlError> {
@@ -193,6 +195,7 @@ impl TubeMpc {
         let omega = super::cache::terminal_table(&core)?;
         self.core = core;
         self.omega = omega;
+        self.observer.reset();
         Ok(())
     }
 
@@ -207,9 +210,12 @@ impl TubeMpc {
             return self.core.fall_back(ctx, 0);
         }
         let n = self.core.settings.horizon;
-        self.qps.predict(&mut self.core, ctx, true, true);
+        let shifted = self.observer.shift(&self.core, ctx);
+        self.qps.predict(&mut self.core, &shifted, true, true);
         let robust = self.omega.robust_at(self.core.pred.xi[n]);
-        self.qps.solve_chain(&mut self.core, &mut self.active, ctx, Some(&robust))
+        let out = self.qps.solve_chain(&mut self.core, &mut self.active, &shifted, Some(&robust));
+        self.observer.record(&self.core, ctx, &out);
+        out
     }
 }
 

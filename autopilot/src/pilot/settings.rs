@@ -1,7 +1,7 @@
 //! Controller and setpoint settings from the parameter table.
 
 use super::*;
-use crate::control::altitude_limits_m;
+use crate::control::{altitude_limits_m, OffsetFreeSettings};
 use crate::vehicle::SetpointLimits;
 
 pub(super) fn param(params: &ParamTable, name: &'static str) -> Result<f64, AutopilotError> {
@@ -38,6 +38,10 @@ pub(super) fn controller_settings(
             StateLimits::Aircraft
         },
         stall_margin_deg: param(params, names::CTRL_STALL_MRG)?,
+        offset_free: OffsetFreeSettings {
+            enabled: param(params, names::CTRL_OFFSET_FREE)? == 1.0,
+            ..OffsetFreeSettings::default()
+        },
         ..ControllerSettings::default()
     };
     s.limits.altitude_m = altitude_limits_m(envelope);
