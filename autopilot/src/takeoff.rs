@@ -43,6 +43,10 @@ pub const LEVEL_OFF_MARGIN_M: f64 = 5.0;
 /// Vertical deceleration the level-off is planned for, m/s^2 (0.1 g: a gentle
 /// push-over; ArduPilot's TECS allows `TECS_VERT_ACC`, 7 m/s^2).
 pub const LEVEL_OFF_ACCELERATION_MPS2: f64 = 1.0;
+/// Time in which the climb-out reference asks to make up an airspeed shortfall, s.
+pub const CLIMB_ACCELERATION_TIME_S: f64 = 2.0;
+/// Largest acceleration the climb-out reference asks for, m/s^2 (0.15 g).
+pub const CLIMB_ACCELERATION_MAX_MPS2: f64 = 1.5;
 /// The climb airspeed is solved to this pitch, rad (about 1 mm/s of airspeed).
 const CLIMB_PITCH_TOLERANCE_RAD: f64 = 1e-5;
 /// First step of the climb-airspeed search from its guess, m/s.
@@ -170,6 +174,27 @@ impl TakeoffPlan {
             v = secant.unwrap_or(0.5 * (lo + hi));
         }
         Err(TrimError::NoConvergence { residual: (hi - lo).abs() })
+    }
+
+    /// The climb-out reference while the airspeed is short of the climb trim's:
+    /// the trim's path lowered by the flight-path angle that the acceleration
+    /// `shortfall / CLIMB_ACCELERATION_TIME_S` (at most [`CLIMB_ACCELERATION_MAX_MPS2`])
+    /// costs on the same thrust, `a / g` (the along-path equation `V' = (T - D)/m -
+    /// g sin(gamma)`), pitch lowered with it, alpha kept. On the trim's own path
+    /// the controller weighs the pitch it would give up against the airspeed it
+    /// lacks and makes the airspeed up at a fraction of this; TECS likewise
+    /// trades height rate for speed rate. At or above the trim airspeed, the trim.
+    pub fn accelerating_climb(trim: &Trim, airspeed_mps: f64) -> Trim {
+        let shortfall = trim.state.airspeed - airspeed_mps;
+        if shortfall.is_nan() || shortfall <= 0.0 {
+            return *trim;
+        }
+        let a = (shortfall / CLIMB_ACCELERATION_TIME_S).min(CLIMB_ACCELERATION_MAX_MPS2);
+        let dgamma = (a / sim::atmosphere::G0).min(trim.flight_path_angle.max(0.0));
+        let mut t = *trim;
+        t.flight_path_angle -= dgamma;
+        t.state.theta -= dgamma;
+        t
     }
 
     /// Elevator and throttle on the wheels, for `phase` at `state`, shape xi.

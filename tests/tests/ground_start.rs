@@ -2,7 +2,7 @@
 //! on the runway at home, disarmed, MANUAL; arming and disarming as ArduPlane
 //! does; TAKEOFF mode rolling, rotating, the controller climbing out to TKOFF_ALT, circling.
 
-use autopilot::takeoff::{TakeoffPhase, CLIMB_STALL_FACTOR};
+use autopilot::takeoff::{TakeoffPhase, CLIMB_ACCELERATION_MAX_MPS2, CLIMB_STALL_FACTOR};
 use autopilot::vehicle::{CommandOutcome, FlightMode, Home, Notice, Severity, Vehicle, VehicleCommand};
 use missions::Start;
 use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
@@ -173,12 +173,18 @@ fn the_controller_climbs_out_on_the_re_trimmed_climb() {
                         let r = *v.autopilot().expect("the autopilot flies").reference();
                         let expected = plan.climb_trim(&a, r.state.altitude, xi, r.state.airspeed).unwrap();
                         assert!((r.state.airspeed - expected.state.airspeed).abs() < 0.01, "xi {xi}: {r:?} {expected:?}");
-                        assert!((r.state.theta - expected.state.theta).abs() < 1e-3, "xi {xi}: {r:?} {expected:?}");
+                        // Short of the climb airspeed the pitch is lowered to make it up (never raised).
+                        let lowered = expected.state.theta - r.state.theta;
+                        let most = CLIMB_ACCELERATION_MAX_MPS2 / sim::atmosphere::G0 + 1e-3;
+                        assert!((-1e-3..=most).contains(&lowered), "xi {xi}: {r:?} {expected:?}");
+                        if s.airspeed >= expected.state.airspeed + 0.5 {
+                            assert!(lowered.abs() < 1e-3, "xi {xi}: at the climb airspeed, the trim's pitch: {r:?}");
+                        }
                         assert!((r.state.altitude - s.altitude).abs() < 1.0, "xi {xi}: the reference stays at the aircraft");
                         reference_altitudes.push(r.state.altitude);
                         reference_airspeeds.push(r.state.airspeed);
                     }
-                    if t_s > liftoff + 3.0 {
+                    if t_s > liftoff + 10.0 {
                         // Established: the climb pitch (or, short of thrust, V_min) on the takeoff throttle.
                         let throttle = v.world().plant().controls().throttle;
                         assert!(throttle > 0.99, "xi {xi} at {t_s:.1} s: throttle {throttle}");
@@ -374,4 +380,38 @@ fn an_out_of_range_change_speed_is_stored_and_ignored_when_run() {
     assert_eq!((t.mode, t.mission_seq), (FlightMode::Auto, 1), "on to the waypoint");
     assert!((t.setpoints.airspeed_mps - 40.0).abs() < 1e-9, "the speed kept: {:?}", t.setpoints);
     assert!(notices.iter().any(|n| n.text.starts_with("Change speed ignored: airspeed 10.0 m/s")), "{notices:?}");
+}
+
+/// A climb-out that reaches its speed: 10 s after the liftoff the airspeed is within
+/// 1 m/s of the climb trim the controller regulates to (TKOFF_ALT 150 m, so the
+/// climb-out is still under way then), on both wings.
+#[test]
+fn ten_seconds_after_liftoff_the_climb_out_flies_its_trim_airspeed() {
+    for xi in [1.0, 0.0] {
+        let mut v = on_ground(xi);
+        let index = v.params().index_of("TKOFF_ALT").unwrap();
+        assert_eq!(v.command(VehicleCommand::SetParam { index, value: 150.0 }), CommandOutcome::Accepted);
+        assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+        assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Takeoff)), CommandOutcome::Accepted);
+        let mut liftoff_s = None;
+        for step in 0..(120.0 / STEP_S) as usize {
+            let t_s = step as f64 * STEP_S;
+            v.step();
+            while v.poll_notice().is_some() {}
+            let phase = v.autopilot().expect("the autopilot flies").takeoff_phase();
+            if phase == Some(TakeoffPhase::Climb) && liftoff_s.is_none() {
+                liftoff_s = Some(t_s);
+            }
+            let Some(liftoff) = liftoff_s else { continue };
+            if t_s >= liftoff + 10.0 {
+                assert_eq!(phase, Some(TakeoffPhase::Climb), "xi {xi}: still climbing out");
+                let trim = v.autopilot().expect("the autopilot flies").reference().state.airspeed;
+                let airspeed = v.world().truth().airspeed;
+                println!("xi {xi}: {airspeed:.2} m/s 10 s after the liftoff, climb trim {trim:.2} m/s");
+                assert!((airspeed - trim).abs() < 1.0, "xi {xi}: {airspeed:.2} m/s against the trim's {trim:.2} m/s");
+                break;
+            }
+        }
+        assert!(liftoff_s.is_some(), "xi {xi}: no liftoff");
+    }
 }

@@ -279,8 +279,9 @@ impl Autopilot {
         let h = obs.state.altitude;
         let altitude = self.setpoints.reference().altitude.clamp(h - CLIMB_ALTITUDE_BAND_M, h + CLIMB_ALTITUDE_BAND_M);
         match run.plan.climb_trim(&self.aircraft, altitude, obs.xi, run.climb_airspeed_mps) {
-            Ok(t) => {
-                let v = t.state.airspeed;
+            Ok(trim) => {
+                let v = trim.state.airspeed;
+                let t = TakeoffPlan::accelerating_climb(&trim, obs.state.airspeed);
                 self.setpoints.fly_path(v, v * t.flight_path_angle.sin(), obs.state.altitude, CLIMB_ALTITUDE_BAND_M);
                 self.reference = t;
                 run.climb_airspeed_mps = v;
