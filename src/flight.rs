@@ -20,7 +20,7 @@ use std::time::Instant;
 
 use autopilot::control::{ControlError, ControllerKind, ControllerSettings, FallbackLevel, SolveStatus, StateLimits};
 use autopilot::pilot::param_for_controller;
-use autopilot::takeoff::TakeoffPhase;
+use autopilot::pilot::takeoff::law::TakeoffPhase;
 use autopilot::vehicle::{names, CommandOutcome, FlightMode, Home, Notice, ParamTable, Severity, Vehicle, VehicleCommand};
 use missions::{Mission, MissionCommand, Scenario};
 use serde::{Deserialize, Serialize};

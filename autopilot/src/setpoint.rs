@@ -6,7 +6,7 @@
 //! at the reference's airspeed, altitude, xi and flight-path angle, always exists.
 //!
 //! When the thrust asked for is not there, the reference follows a given
-//! flight path instead ([`Setpoints::fly_path`], [`crate::energy`]): it moves at
+//! flight path instead ([`Setpoints::fly_path`], [`crate::pilot::protection::energy`]): it moves at
 //! that path's vertical speed and airspeed, its altitude kept near the
 //! aircraft's; the targets are kept for when the thrust is back ([`Setpoints::end_path`]).
 //!

@@ -74,7 +74,7 @@ fn engine_failure_glides_and_recovers() {
         r.fly(1.0);
         let h_ref = r.pilot().reference().state.altitude;
         assert!(h_ref < last_ref - 1.0, "reference moving: {h_ref} after {last_ref}");
-        assert!((h_ref - r.state().altitude).abs() <= autopilot::energy::GLIDE_ALTITUDE_BAND_M + 1e-6);
+        assert!((h_ref - r.state().altitude).abs() <= autopilot::pilot::protection::energy::GLIDE_ALTITUDE_BAND_M + 1e-6);
         assert!(r.state().alpha < sim::stall::stall_alpha(&a, 0.0));
         last_ref = h_ref;
     }

@@ -5,8 +5,8 @@
 use std::time::{Duration, Instant};
 
 use autopilot::control::ControllerKind;
+use autopilot::pilot::builds::worker::Builds;
 use autopilot::pilot::{Autopilot, Observation};
-use autopilot::rebuild::Builds;
 use autopilot::vehicle::{names, CommandOutcome, ParamTable, Ticket, VehicleCommand};
 use sim::Aircraft;
 
@@ -137,7 +137,7 @@ fn inline_builds_decide_at_the_request() {
 #[ignore]
 fn build_times() {
     use autopilot::control::ControllerSettings;
-    use autopilot::rebuild::{build, BuildRequest, ModelSource};
+    use autopilot::pilot::builds::worker::{build, BuildRequest, ModelSource};
     let aircraft = Aircraft::default_aircraft();
     for kind in [ControllerKind::Mpc, ControllerKind::Tube, ControllerKind::Rmpc, ControllerKind::Lqr] {
         for (airspeed_mps, altitude_m) in [(40.0, 5000.0), (45.0, 5000.0), (40.0, 5100.0)] {

@@ -114,4 +114,20 @@ mod tests {
         assert!(lat < home.lat_deg && (lat - home.lat_deg).abs() < 1e-6, "{lat}");
         assert!(lon > home.lon_deg);
     }
+
+    #[test]
+    fn every_autopilot_name_has_a_descriptor() {
+        let table = ParamTable::with_defaults();
+        let names: Vec<&str> = include_str!("names.rs")
+            .lines()
+            .filter_map(|l| l.trim().strip_prefix("pub const ")?.split('"').nth(1))
+            // The simulation's and the stored ArduPlane parameters have their
+            // descriptors in the vehicle crate, which checks them.
+            .filter(|n| !n.starts_with("SIM_") && !matches!(*n, "SYSID_THISMAV" | "BATT_CAPACITY"))
+            .collect();
+        assert!(names.len() > 40, "parsed only {} names", names.len());
+        let missing: Vec<&str> = names.iter().copied().filter(|n| table.get(n).is_none()).collect();
+        assert!(missing.is_empty(), "names without a built-in descriptor: {missing:?}");
+        assert!(table.read(names::AIRSPEED_CRUISE).is_finite());
+    }
 }

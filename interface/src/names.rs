@@ -167,3 +167,25 @@ pub const FAULTS: [&str; 10] = [
     SIM_GYR_RND_DPS,
     SIM_BARO_RND,
 ];
+/// Controller sample time.
+pub const CTRL_TS: &str = "CTRL_TS";
+/// Prediction horizon, steps.
+pub const CTRL_HORIZON: &str = "CTRL_HORIZON";
+/// State weight on airspeed.
+pub const CTRL_Q_V: &str = "CTRL_Q_V";
+/// State weight on angle of attack.
+pub const CTRL_Q_ALPHA: &str = "CTRL_Q_ALPHA";
+/// State weight on pitch.
+pub const CTRL_Q_THETA: &str = "CTRL_Q_THETA";
+/// State weight on pitch rate.
+pub const CTRL_Q_Q: &str = "CTRL_Q_Q";
+/// State weight on altitude.
+pub const CTRL_Q_H: &str = "CTRL_Q_H";
+/// Input weight on elevator.
+pub const CTRL_R_ELEV: &str = "CTRL_R_ELEV";
+/// Input weight on throttle.
+pub const CTRL_R_THR: &str = "CTRL_R_THR";
+/// RMPC terminal-cost factor delta.
+pub const RMPC_DELTA: &str = "RMPC_DELTA";
+/// Reference airspeed rate limit.
+pub const ARSPD_RATE_MAX: &str = "ARSPD_RATE_MAX";

@@ -1,5 +1,7 @@
 //! Tunable parameters: descriptors, the table, checked writes.
 
+use std::sync::OnceLock;
+
 use missions::Mission;
 use thiserror::Error;
 
@@ -227,6 +229,13 @@ impl ParamTable {
         self.index_of(name).and_then(|i| self.value(i))
     }
 
+    /// The value of `name`, or its built-in default ([`default_params`]) when this
+    /// table does not hold it: the descriptor is the only place a default is written.
+    /// NaN for a name that has no descriptor anywhere (a test checks every name has one).
+    pub fn read(&self, name: &str) -> f64 {
+        self.get(name).or_else(|| builtin().get(name)).unwrap_or(f64::NAN)
+    }
+
     /// Descriptors and values in index order.
     pub fn iter(&self) -> impl Iterator<Item = (&ParamDescriptor, f64)> {
         self.descriptors.iter().zip(self.values.iter().copied())
@@ -262,8 +271,14 @@ impl ParamTable {
         SetpointLimits {
             altitude_min_m,
             altitude_max_m,
-            airspeed_min_mps: self.get(names::AIRSPEED_MIN).unwrap_or(f64::NAN),
-            airspeed_max_mps: self.get(names::AIRSPEED_MAX).unwrap_or(f64::NAN),
+            airspeed_min_mps: self.read(names::AIRSPEED_MIN),
+            airspeed_max_mps: self.read(names::AIRSPEED_MAX),
         }
     }
+}
+
+/// The built-in table, built once.
+fn builtin() -> &'static ParamTable {
+    static BUILTIN: OnceLock<ParamTable> = OnceLock::new();
+    BUILTIN.get_or_init(ParamTable::with_defaults)
 }

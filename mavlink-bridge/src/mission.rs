@@ -536,8 +536,8 @@ impl MissionService {
             let raw = raw_item(it);
             let ctx = ItemContext {
                 home_altitude_m: Some(view.telemetry.home.altitude_amsl_m),
-                morph_servo_channel: view.params.get(names::MORPH_SERVO_CH).unwrap_or(9.0),
-                cruise_airspeed_mps: view.params.get(names::AIRSPEED_CRUISE).unwrap_or(40.0),
+                morph_servo_channel: view.params.read(names::MORPH_SERVO_CH),
+                cruise_airspeed_mps: view.params.read(names::AIRSPEED_CRUISE),
                 first_seq: self.first_seq,
             };
             match item::from_raw(&raw, &ctx) {

@@ -159,7 +159,7 @@ pub fn translate(cmd: &RawCommand, telemetry: &VehicleTelemetry, params: &ParamT
             Action::Vehicle(VehicleCommand::SetXi { xi: (f64::from(value) + 1.0) / 2.0 })
         }
         DO_SET_SERVO => {
-            let channel = params.get(names::MORPH_SERVO_CH).unwrap_or(9.0);
+            let channel = params.read(names::MORPH_SERVO_CH);
             if f64::from(p[0]) != channel {
                 return deny(format!("servo {} is not the morph servo {channel}", p[0]));
             }
@@ -233,7 +233,7 @@ pub fn set_home(what: &str, point: Option<(f64, f64)>) -> Action {
 
 /// MAV_CMD_INJECT_FAILURE: unit, type, instance (NaN: the single bit of the bitmask).
 fn inject_failure(unit: f32, kind: f32, instance: f32, bitmask: f32, params: &ParamTable) -> Action {
-    if params.get(names::SIM_FAIL_EN).unwrap_or(0.0) < 1.0 {
+    if params.read(names::SIM_FAIL_EN) < 1.0 {
         return deny("Failure injection disabled (SIM_FAIL_EN 0)");
     }
     let instance = if instance.is_nan() && bitmask.is_finite() && bitmask >= 1.0 && bitmask < 2f32.powi(24) {
@@ -252,7 +252,7 @@ fn inject_failure(unit: f32, kind: f32, instance: f32, bitmask: f32, params: &Pa
             Some(format!("Failure unit {unit} type {kind} instance {instance} unsupported")),
         )
     };
-    let morph_servo = params.get(names::MORPH_SERVO_CH).unwrap_or(9.0) as f32;
+    let morph_servo = params.read(names::MORPH_SERVO_CH) as f32;
     let write = |name: &str, value: f64| match params.index_of(name) {
         Some(index) => Action::Vehicle(VehicleCommand::SetParam { index, value }),
         None => Action::Reply(MavResult::MAV_RESULT_UNSUPPORTED, Some(format!("no parameter {name}"))),
@@ -444,7 +444,7 @@ fn speed(speed_type: f32, value: f32, params: &ParamTable) -> Action {
     if value == -1.0 {
         return Action::Reply(MavResult::MAV_RESULT_ACCEPTED, None);
     }
-    let airspeed_mps = if value == -2.0 { params.get(names::AIRSPEED_CRUISE).unwrap_or(40.0) } else { f64::from(value) };
+    let airspeed_mps = if value == -2.0 { params.read(names::AIRSPEED_CRUISE) } else { f64::from(value) };
     Action::Vehicle(VehicleCommand::SetAirspeed { airspeed_mps })
 }
 

@@ -63,6 +63,19 @@ pub fn level_lift_coefficient(aircraft: &Aircraft, airspeed_mps: f64, altitude_m
     aircraft.mass_kg * G0 / qbar_s
 }
 
+/// The steepest bank of a level turn that keeps `stall_margin` x the stall speed,
+/// rad: the turn needs C_L = C_L,level / cos(phi), so phi <= acos(m^2 C_L,level /
+/// C_Lmax); zero where even level flight is inside the margin.
+pub fn stall_limited_bank_rad(aircraft: &Aircraft, airspeed_mps: f64, altitude_m: f64, xi: f64, stall_margin: f64) -> f64 {
+    let cl_level = level_lift_coefficient(aircraft, airspeed_mps, altitude_m, xi);
+    let ratio = stall_margin * stall_margin * cl_level / aircraft.aero.cl_max;
+    if ratio < 1.0 {
+        ratio.acos()
+    } else {
+        0.0
+    }
+}
+
 /// The steady zero-thrust glide of best lift-to-drag ratio.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BestGlide {

@@ -2,7 +2,7 @@
 //! on the runway at home, disarmed, MANUAL; arming and disarming as ArduPlane
 //! does; TAKEOFF mode rolling, rotating, the controller climbing out to TKOFF_ALT, circling.
 
-use autopilot::takeoff::{TakeoffPhase, CLIMB_STALL_FACTOR};
+use autopilot::pilot::takeoff::law::{TakeoffPhase, CLIMB_STALL_FACTOR};
 use autopilot::vehicle::{CommandOutcome, FlightMode, Home, Notice, Severity, Vehicle, VehicleCommand};
 use missions::Start;
 use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};

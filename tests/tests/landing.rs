@@ -3,7 +3,7 @@
 //! identity's MAV_CMD_NAV_LAND). Each ends stopped on the runway and disarmed; the
 //! plant's ground model measures the touchdown.
 
-use autopilot::landing::LandingPhase;
+use autopilot::pilot::landing::law::LandingPhase;
 use autopilot::vehicle::{CommandOutcome, FlightMode, Home, LandedState, Notice, Vehicle, VehicleCommand};
 use missions::{Mission, MissionCommand, Start};
 use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};

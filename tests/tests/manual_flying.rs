@@ -3,7 +3,7 @@
 //! aircraft's own longitudinal dynamics; without RC input the manual modes are
 //! refused in the air, and losing it there ends in the RC failsafe's LOITER.
 
-use autopilot::rc::{stick_from_pulse, RcOverride, DEAD_ZONE_US, PULSE_MAX_US, PULSE_TRIM_US};
+use autopilot::pilot::manual::rc::{stick_from_pulse, RcOverride, DEAD_ZONE_US, PULSE_MAX_US, PULSE_TRIM_US};
 use autopilot::vehicle::{CommandOutcome, FlightMode, Notice, Vehicle, VehicleCommand};
 use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
 use sim::events::FlightEvent;

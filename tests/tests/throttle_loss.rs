@@ -9,7 +9,7 @@
 //! - the airspeed never below the 1 g stall speed V_s,1g at the current xi and
 //!   altitude from the fault on, bare controllers (whose reference stays the
 //!   scenario's level trim at 40 m/s) and AUTO alike: the limiter protects the
-//!   airspeed it will have ([`autopilot::energy::AIRSPEED_LEAD_S`] ahead);
+//!   airspeed it will have ([`autopilot::pilot::protection::energy::AIRSPEED_LEAD_S`] ahead);
 //! - in AUTO, energy height h + V^2 / (2 g) lost over 20..90 s at the sink rate
 //!   of the zero-thrust glide at the mean airspeed flown, within 15 % (the
 //!   waypoint turn at about 50 s is in the window), and the reference altitude

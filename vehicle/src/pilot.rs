@@ -10,7 +10,7 @@
 //! flight-path angle at the xi the airframe has (re-trimmed only when xi moves: the
 //! trim is a pure function of them), previews the scenario's morph ramp to its
 //! controller, and keeps the autopilot's angle-of-attack limiter
-//! ([`autopilot::energy::limit_elevator`]) for when its engine monitor sees the
+//! ([`autopilot::pilot::protection::energy::limit_elevator`]) for when its engine monitor sees the
 //! engine failed (`STALL_PREVENTION`, `STALL_MARGIN`). It has no emergency switch to
 //! the LQR, no modes and no guidance: those belong to the autopilot, and a bare
 //! flight that loses its solver shows what the controller's own fallbacks do.
@@ -18,7 +18,7 @@
 use autopilot::control::{
     ControlContext, Controller, ControllerKind, ControllerSettings, ControllerStats, Reference, SolveStatus,
 };
-use autopilot::energy::EngineMonitor;
+use autopilot::pilot::protection::energy::EngineMonitor;
 use autopilot::pilot::{Autopilot, Observation, PilotOutput};
 use autopilot::vehicle::{names, CommandOutcome, ParamTable, SystemHealth, VehicleCommand};
 use sim::lpv::LpvModel;
@@ -117,7 +117,7 @@ impl BarePilot {
             };
             let out = self.controller.step(&ctx);
             self.held.elevator = if self.alpha_limiter && self.engine.failed() {
-                autopilot::energy::limit_elevator(
+                autopilot::pilot::protection::energy::limit_elevator(
                     &self.aircraft,
                     obs.xi,
                     &ctx.state,

@@ -156,6 +156,16 @@ mod tests {
     use super::*;
 
     #[test]
+    fn every_name_has_a_descriptor_in_the_vehicle_table() {
+        let table = vehicle_table(&ParamTable::with_defaults());
+        let source = include_str!("../../interface/src/names.rs");
+        let names: Vec<&str> = source.lines().filter_map(|l| l.trim().strip_prefix("pub const ")?.split('"').nth(1)).collect();
+        assert!(names.len() > 50, "parsed only {} names", names.len());
+        let missing: Vec<&str> = names.iter().copied().filter(|n| table.get(n).is_none()).collect();
+        assert!(missing.is_empty(), "names without a descriptor: {missing:?}");
+    }
+
+    #[test]
     fn the_lists_are_valid_and_disjoint() {
         let sim = table();
         assert!(sim.iter().all(|(d, _)| is_sim_param(d.name)));

@@ -43,8 +43,8 @@
 use std::time::Instant;
 
 use autopilot::control::{ControllerKind, ControllerSettings, ControllerStats, SolveStatus};
+pub use autopilot::pilot::builds::worker::Builds;
 use autopilot::pilot::{Autopilot, AutopilotError, Observation};
-pub use autopilot::rebuild::Builds;
 use autopilot::vehicle::{
     names, CommandOutcome, FenceStatus, FlightMode, Home, LandedState, MissionEnd, Notice, ParamTable, Severity, SystemHealth,
     Ticket, TrackedSetpoints, Vehicle, VehicleCommand, VehicleTelemetry,
@@ -827,7 +827,7 @@ impl Vehicle for SimVehicle {
             elevator_rad: c.elevator,
             throttle: c.throttle,
             bank_command_rad: self.world.plant().bank_command(),
-            rc_pulse_us: ap.map_or([0; autopilot::rc::RC_CHANNELS], |a| a.rc_pulses(self.world.time_s())),
+            rc_pulse_us: ap.map_or([0; autopilot::pilot::manual::rc::RC_CHANNELS], |a| a.rc_pulses(self.world.time_s())),
             // A bare controller holds wings level at its operating point, as CRUISE does.
             mode: ap.map_or(FlightMode::Cruise, Autopilot::mode),
             armed: ap.is_none_or(Autopilot::armed),

@@ -49,7 +49,7 @@ impl Autopilot {
     /// the failsafe mode (as ArduPilot does: the operator takes the aircraft back). With
     /// it off, nothing is done or said.
     pub(super) fn ground_link(&mut self, lost: bool, obs: &Observation) -> CommandOutcome {
-        if self.params.get(names::FS_GCS_ENABL).unwrap_or(0.0) == 0.0 {
+        if self.params.read(names::FS_GCS_ENABL) == 0.0 {
             // With the failsafe off ArduPlane says nothing, so a script's exit is no alarm.
             return CommandOutcome::Accepted;
         }
@@ -57,7 +57,7 @@ impl Autopilot {
             self.notify(Severity::Notice, "GCS link regained".into());
             return CommandOutcome::Accepted;
         }
-        let action = match self.params.get(names::FS_LONG_ACTN).unwrap_or(0.0) as u8 {
+        let action = match self.params.read(names::FS_LONG_ACTN) as u8 {
             1 => Some(FlightMode::Rtl),
             _ => None,
         };
@@ -83,7 +83,7 @@ impl Autopilot {
         if !(xi.is_finite() && (0.0..=1.0).contains(&xi)) {
             return CommandOutcome::denied(format!("Morph refused: xi {xi} outside [0, 1]"));
         }
-        if self.elevator_watch.failed() && xi != self.xi_command {
+        if self.protection.elevator_watch.failed() && xi != self.xi_command {
             return CommandOutcome::denied("Morph refused: the morph trims the stuck elevator");
         }
         if let Err(e) = self.setpoints.check_morph(&self.aircraft, obs.xi, xi) {
@@ -104,10 +104,10 @@ impl Autopilot {
 
     pub(super) fn set_mode(&mut self, mode: FlightMode, obs: &Observation) -> CommandOutcome {
         if obs.on_ground && mode == FlightMode::Auto {
-            if self.mission.mission().items.is_empty() {
+            if self.nav.mission.mission().items.is_empty() {
                 return CommandOutcome::failed("AUTO refused: no mission loaded");
             }
-            self.mission.start(&nav_state(&obs.state));
+            self.nav.mission.start(&nav_state(&obs.state));
             let outcome = self.auto_on_ground(obs);
             if outcome == CommandOutcome::Accepted {
                 self.mode = FlightMode::Auto;
@@ -130,28 +130,28 @@ impl Autopilot {
             self.leave_manual(obs);
         }
         self.takeoff = None;
-        self.takeoff_item_altitude_m = None;
+        self.nav.takeoff_item_altitude_m = None;
         self.abandon_landing(obs);
         if mode == FlightMode::Land {
             return self.enter_land(obs);
         }
-        self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
+        self.nav.mode_anchor = Ne::new(obs.state.north, obs.state.east);
         match mode {
             FlightMode::Auto => {
-                if self.mission.mission().items.is_empty() {
+                if self.nav.mission.mission().items.is_empty() {
                     return CommandOutcome::failed("AUTO refused: no mission loaded");
                 }
-                self.mission.start(&nav_state(&obs.state));
+                self.nav.mission.start(&nav_state(&obs.state));
             }
             FlightMode::Rtl => {
-                self.rtl_home_reached = false;
-                let cruise = self.params.get(names::AIRSPEED_CRUISE).unwrap_or(40.0);
+                self.nav.rtl_home_reached = false;
+                let cruise = self.params.read(names::AIRSPEED_CRUISE);
                 let flown = self.setpoints.target_altitude();
                 if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
                     return CommandOutcome::denied(format!("RTL refused: {e}"));
                 }
                 // Home at RTL_ALTITUDE above it (-1: the height flown); a rally point at its altitude.
-                let above_home = self.params.get(names::RTL_ALTITUDE).unwrap_or(-1.0);
+                let above_home = self.params.read(names::RTL_ALTITUDE);
                 let altitude = if above_home >= 0.0 { self.home.altitude_amsl_m + above_home } else { flown };
                 if let Err(e) = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command) {
                     let _ = self.setpoints.set_altitude(&self.aircraft, flown, obs.xi, self.xi_command);
@@ -160,8 +160,8 @@ impl Autopilot {
                         format!("RTL_ALTITUDE refused: {}; at {flown:.0} m", altitude_refusal(altitude, &e)),
                     );
                 }
-                self.rtl = self.rtl_target(self.mode_anchor);
-                if let Some(i) = self.rtl.rally {
+                self.fence.rtl = self.rtl_target(self.nav.mode_anchor);
+                if let Some(i) = self.fence.rtl.rally {
                     let rally_alt = self.rally_altitude(i).unwrap_or(self.setpoints.target_altitude());
                     let text = match self.setpoints.set_altitude(&self.aircraft, rally_alt, obs.xi, self.xi_command) {
                         Ok(()) => format!("RTL to rally point {i} at {rally_alt:.0} m"),
@@ -172,16 +172,16 @@ impl Autopilot {
                 // A descent is flown on a slope to the point, arriving at its altitude (a
                 // climb at once), as ArduPlane's glide slope; from over the point, at once.
                 let to_m = self.setpoints.target_altitude();
-                let distance_m = self.mode_anchor.distance(self.rtl.point);
-                let radius = self.params.get(names::WP_RADIUS).unwrap_or(90.0);
+                let distance_m = self.nav.mode_anchor.distance(self.fence.rtl.point);
+                let radius = self.params.read(names::WP_RADIUS);
                 if obs.state.altitude > to_m && distance_m > radius {
                     let from_m = obs.state.altitude;
-                    self.rtl.glide = Some(fence::RtlGlide { from_m, to_m, distance_m });
+                    self.fence.rtl.glide = Some(fence::RtlGlide { from_m, to_m, distance_m });
                     let _ = self.setpoints.set_altitude(&self.aircraft, from_m, obs.xi, self.xi_command);
                 }
             }
             FlightMode::Guided if self.mode != FlightMode::Guided => {
-                self.guided = GuidedCircle::at_entry(self.mode_anchor, &self.home);
+                self.nav.guided = GuidedCircle::at_entry(self.nav.mode_anchor, &self.home);
                 let _ = self.setpoints.set_altitude(&self.aircraft, obs.state.altitude, obs.xi, self.xi_command);
             }
             m if m.is_hold() => {
@@ -192,7 +192,7 @@ impl Autopilot {
         }
         // The bridge announces mode changes (whatever caused them); no notice here.
         // A mode change ends a fence recovery (the fence's action sets it again after).
-        self.geofence.recovery = false;
+        self.fence.geofence.recovery = false;
         self.mode = mode;
         CommandOutcome::Accepted
     }
@@ -209,12 +209,12 @@ impl Autopilot {
         if name == names::MORPH_XI {
             return self.set_xi(value, obs);
         }
-        if name == names::FENCE_ACTION && !crate::geofence::fence_action::VALUES.contains(&(value as u8)) {
+        if name == names::FENCE_ACTION && !crate::pilot::fence::check::fence_action::VALUES.contains(&(value as u8)) {
             return CommandOutcome::denied(format!(
                 "FENCE_ACTION {value} refused: 0 report only, 1 RTL, 6 GUIDED (7 needs RC throttle)"
             ));
         }
-        let (wanted_kind, wanted_settings) = match self.queued.as_ref().or(self.pending.as_ref()) {
+        let (wanted_kind, wanted_settings) = match self.build_queue.queued.as_ref().or(self.build_queue.pending.as_ref()) {
             Some(p) => (p.kind, &p.settings),
             None => (self.controller.kind(), &self.settings),
         };
@@ -226,13 +226,13 @@ impl Autopilot {
             if kind != wanted_kind {
                 change.kind = Some(kind);
                 change.clears_emergency = true;
-            } else if self.emergency {
+            } else if self.protection.emergency {
                 // The operator has chosen the controller: the emergency is theirs to judge now.
-                self.emergency = false;
+                self.protection.emergency = false;
                 self.notify(Severity::Notice, "Controller emergency cleared by CTRL_TYPE".into());
             }
         } else if name.starts_with("CTRL_")
-            || name == "RMPC_DELTA"
+            || name == names::RMPC_DELTA
             || name == names::AIRSPEED_MAX
             || name == names::THR_MIN
             || name == names::THR_MAX
@@ -269,7 +269,7 @@ impl Autopilot {
     /// The parameters as they will be once the builds under way and queued are swapped in.
     pub(super) fn wanted_params(&self) -> ParamTable {
         let mut params = self.params.clone();
-        for &(i, v) in self.pending.iter().chain(&self.queued).flat_map(|p| &p.changes) {
+        for &(i, v) in self.build_queue.pending.iter().chain(&self.build_queue.queued).flat_map(|p| &p.changes) {
             let _ = params.set(i, v);
         }
         params

@@ -23,14 +23,14 @@
 //! - MANUAL, STABILIZE, FBWA: flown from the RC sticks ([`manual`]).
 //! - AUTOLAND ([`FlightMode::Land`]): fly at the altitude of entry to the final
 //!   approach fix, on the runway heading behind home where a 3 deg glide path from
-//!   that altitude starts, and land at home on it ([`crate::landing`]); NAV_LAND in
+//!   that altitude starts, and land at home on it ([`crate::pilot::landing::law`]); NAV_LAND in
 //!   AUTO lands the same way on the line from the previous waypoint to its point.
-//! - AUTO: fly the loaded mission ([`crate::mission_exec`]); refused without one.
+//! - AUTO: fly the loaded mission ([`crate::pilot::navigation::mission`]); refused without one.
 //!   At the mission's end the aircraft circles where it ended ([`MissionEnd::Loiter`])
 //!   or, as ArduPlane, switches to RTL ([`MissionEnd::Rtl`], "Mission complete,
 //!   changing mode to RTL").
 //!
-//! Lateral guidance ([`crate::guidance`], L1) gives the bank command. Its limit is
+//! Lateral guidance ([`crate::pilot::navigation::l1`], L1) gives the bank command. Its limit is
 //! the smaller of `ROLL_LIMIT_DEG`, the airframe's bank limit and the bank whose
 //! load factor keeps the stall margin: a level turn at bank phi needs
 //! C_L = C_L,level / cos(phi), so with `STALL_MARGIN` m the bank is at most
@@ -42,73 +42,10 @@
 //! The geofence is checked every step; a breach is handled by `FENCE_ACTION`
 //! (RTL by default), as ArduPlane does ([`fence`] module docs).
 //!
-//! Failures the autopilot watches for:
-//! - **Controller emergency**: `CTRL_FB_MAX` samples in a row (default 20, 2 s
-//!   at 0.1 s) whose output came from the last fallback levels (shifted plan or
-//!   trim: no QP produced a solution at all) switch the controller to the LQR,
-//!   which solves no QP, with a CRITICAL notice; `CTRL_TYPE` then reads 3 and
-//!   the health is [`SystemHealth::Critical`] until the operator writes
-//!   `CTRL_TYPE` again. The slacked QP counts as a solution: it still respects the
-//!   inputs and the model, only the state limits are softened.
-//! - **Morph actuator not following**: when xi has stayed put for
-//!   [`MORPH_STALL_S`] while its command is more than [`MORPH_TOLERANCE`] away,
-//!   the actuator is declared jammed (CRITICAL notice, health Critical) and the
-//!   controller predicts xi staying where it is measured instead of moving toward
-//!   the command; when xi moves again the flag clears. Scheduling (the trim, the
-//!   LPV model's xi, the bank limit) always uses the measured xi.
-//!
-//! - **Underspeed** (stall protection, after ArduPilot TECS's underspeed
-//!   handling): when the measured airspeed is below `STALL_MARGIN` times the
-//!   1 g stall speed at the measured xi and altitude, sqrt(2 m g / (rho S(xi)
-//!   C_Lmax)), while the controller already commands at least
-//!   [`UNDERSPEED_THROTTLE`] throttle, the autopilot trades altitude for airspeed:
-//!   the altitude target is kept [`UNDERSPEED_STEP_M`] below the aircraft and the
-//!   reference may sink at [`UNDERSPEED_SINK_MPS`] (about the zero-thrust glide
-//!   of the short wing at 40 m/s, V / (L/D) = 40 / 7.7; CRITICAL notice, health
-//!   Critical). It ends when the airspeed is back within
-//!   [`UNDERSPEED_HYSTERESIS_MPS`] of its target with throttle to spare, and the
-//!   aircraft holds the altitude it has then. It is the protection for thrust
-//!   that is there but not enough; a lost engine is the next item's.
-//! - **Engine failure** ([`crate::energy`]): the applied throttle
-//!   ([`Observation::throttle_applied`], ESC telemetry) stays more than
-//!   [`crate::energy::ENGINE_GAP`] below what the commands should have produced
-//!   for [`crate::energy::ENGINE_DWELL_S`]. CRITICAL notice "Engine failure:
-//!   ...", health Critical; the reference becomes the steady flight on the thrust
-//!   still delivered (zero: a glide) at the best-glide airspeed (at least
-//!   `STALL_MARGIN` x stall), sinking at that path's rate, and the altitude target
-//!   is not held (WARNING "Altitude not held: ..."); lateral navigation carries on. The
-//!   throttle is commanded full, so a restart shows; when the engine delivers
-//!   again for the same dwell the reference returns to the targets (NOTICE).
-//!   The underspeed protection stands aside while the engine is failed.
-//! - **Angle-of-attack limiter** ([`crate::energy::limit_elevator`]): out of
-//!   thrust (the engine failed, or underspeed) every
-//!   controller output, fallbacks included, has its elevator kept on the
-//!   nose-down side of the law that holds alpha at the stall angle less
-//!   [`crate::energy::ALPHA_MARGIN_RAD`].
-//!
-//! `STALL_PREVENTION` (ArduPlane's name, default 1) set to 0 turns off the
-//! underspeed descent, the glide reference and the angle-of-attack limiter; the
-//! engine failure is still detected and announced, and the reference then keeps
-//! to the targets, holding the last trim where none exists.
+//! Failures the autopilot watches for, and what it does about them: [`protection`].
 //!
 //! The controller runs every `CTRL_TS` seconds on the LPV model fitted at the
-//! current reference; its output is held in between. Switching controllers
-//! (`CTRL_TYPE`), retuning them (`CTRL_*`, `RMPC_DELTA`, the limit
-//! `AIRSPEED_MAX`) and refitting the LPV model when the reference has
-//! moved ([`REFIT_AIRSPEED_MPS`], [`REFIT_ALTITUDE_M`]) build a new controller
-//! through [`crate::rebuild`]: inline at the request ([`Builds::Inline`], the
-//! default: replayable), or on the builder's thread while the current controller
-//! keeps flying ([`Builds::Threaded`], [`Autopilot::set_builds`]), swapped in at
-//! the first sample after it is done. A parameter write that needs a build is
-//! answered [`CommandOutcome::InProgress`] when threaded; its final outcome
-//! ([`Autopilot::poll_outcome`]) is Accepted once the new controller flies, with
-//! the parameter changed at that moment, or Failed with the reason, the previous
-//! controller and parameter kept. Builds asked for while one is under way are
-//! merged into one request (the newest controller kind, settings and operating
-//! point, every write still waiting), which supersedes the older one; its outcome
-//! answers every command it merged. A refit that cannot build the selected robust
-//! controller builds the MPC instead and says why; one that cannot build at all
-//! keeps the controller and its model.
+//! current reference, its output held in between; rebuilding it is [`builds`]'s.
 
 use std::collections::VecDeque;
 
@@ -119,32 +56,36 @@ use sim::lpv::LpvModel;
 use sim::{ActuatorCommand, Aircraft, State, Trim};
 use thiserror::Error;
 
-use crate::energy::{EngineEvent, EngineMonitor};
-use crate::guidance::{self, GuidanceOutput, GuidanceSettings, NavState, NavTarget, Ne};
-use crate::mission_exec::{DoAction, ExecNews, ExecSettings, MissionExecutor};
-use crate::rebuild::{BuildError, BuildRequest, BuildResult, Builder, Builds, Built, ModelSource};
-use crate::servo::ElevatorEvent;
+use crate::pilot::builds::worker::{BuildError, BuildRequest, BuildResult, Builder, Builds, Built, ModelSource};
+use crate::pilot::navigation::l1::{self, GuidanceOutput, GuidanceSettings, NavState, NavTarget, Ne};
+use crate::pilot::navigation::mission::{DoAction, ExecNews, ExecSettings, MissionExecutor};
+use crate::pilot::protection::energy::{EngineEvent, EngineMonitor};
+use crate::pilot::protection::servo::ElevatorEvent;
 
 use crate::control::{
     ControlContext, ControlError, Controller, ControllerKind, ControllerSettings, ControllerStats, FallbackLevel, Reference,
     SolveStatus, StateLimits,
 };
 use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
-mod builds;
+pub mod builds;
 mod commands;
-mod fence;
-mod ground;
-mod landing;
-mod manual;
-mod navigation;
-mod protection;
+pub mod fence;
+pub mod landing;
+pub mod manual;
+pub mod navigation;
+pub mod protection;
 mod settings;
+pub mod takeoff;
 
-use builds::{Change, PendingBuild};
-pub use ground::TAKEOFF_COMPLETE_BAND_M;
+use builds::{BuildQueue, Change};
+use fence::FenceRoom;
+use manual::ManualRoom;
 pub use manual::{fbwa_pitch_rad, MANUAL_ROLL_RATE_RAD_S, RC_FAILSAFE_S, STABILIZE_LEVEL_TIME_S};
+use navigation::Navigation;
 use navigation::{nav_state, GuidedCircle};
+use protection::Protection;
 use settings::{altitude_range_m, controller_settings, param, setpoint_settings};
+pub use takeoff::TAKEOFF_COMPLETE_BAND_M;
 
 use crate::vehicle::{
     names, CommandOutcome, FlightMode, Home, MissionEnd, Notice, ParamTable, Severity, SystemHealth, Ticket, TrackedSetpoints,
@@ -270,69 +211,27 @@ pub struct Autopilot {
     status: SolveStatus,
     reference: Trim,
     notices: VecDeque<Notice>,
-    /// Mission items refused while flown, for the driver (bounded like the notices).
-    refused_items: VecDeque<RefusedItem>,
     home: Home,
-    mission: MissionExecutor,
-    /// Where LOITER circles, or RTL's leg starts; set on mode entry.
-    mode_anchor: Ne,
-    /// RTL has reached home and circles it.
-    rtl_home_reached: bool,
-    /// The point GUIDED flies to and circles.
-    guided: GuidedCircle,
-    /// What AUTO does after the last item.
-    mission_end: MissionEnd,
-    /// The last guidance step (None when flying wings level).
-    guidance: Option<GuidanceOutput>,
-    /// Position and velocity at the last step.
-    last_nav: NavState,
     /// An injected solver fault, applied to every controller flown.
     solver_fault: bool,
-    /// Controller samples in a row without any QP solution.
-    unsolved_run: u64,
-    /// The controller emergency (switch to LQR) was declared.
-    emergency: bool,
-    /// Measured xi at the last step, and how long it has stayed put against its command.
-    last_xi: f64,
-    morph_stalled_s: f64,
-    morph_jammed: bool,
-    /// Trading altitude for airspeed (stall protection).
-    underspeed: bool,
-    /// The applied throttle against the commands.
-    engine: EngineMonitor,
-    elevator_watch: crate::servo::ElevatorMonitor,
-    builder: Builder,
-    /// The controller build under way, if any.
-    pending: Option<PendingBuild>,
-    /// The writes made while it is under way, merged into the build that follows it.
-    queued: Option<PendingBuild>,
-    /// Generation of the newest build request.
-    generation: u64,
-    next_ticket: u64,
-    /// Final outcomes of commands answered InProgress, oldest first.
-    outcomes: VecDeque<(Ticket, CommandOutcome)>,
     /// The motor is armed (an air start is armed; a ground start is not).
     armed: bool,
     /// TAKEOFF mode's climb-out, until the controller takes over.
-    takeoff: Option<ground::TakeoffRun>,
-    /// AUTO's NAV_TAKEOFF levelled off: the item completes at this altitude, m AMSL.
-    takeoff_item_altitude_m: Option<f64>,
-    /// The geofence and rally points.
-    geofence: fence::GeofenceState,
-    /// Where RTL flies (home or a rally point); set on mode entry.
-    rtl: fence::RtlTarget,
-    /// RC overrides from the ground stations.
-    rc: crate::rc::RcInput,
-    /// An out-of-range override has been announced.
-    rc_range_reported: bool,
-    /// Time in a manual mode in the air without RC input, s.
-    rc_lost_s: f64,
-    /// The elevator at centred stick in MANUAL, rad: the start trim's.
-    elevator_trim_rad: f64,
+    takeoff: Option<takeoff::TakeoffRun>,
     /// A landing under way, from the approach to the rollout.
     landing: Option<landing::LandingRun>,
     /// AUTOLAND's final approach fix (north, east of home, m).
     autoland_fix: Option<Ne>,
+    /// Where the modes that fly somewhere are going: the mission, the mode anchors, GUIDED's point, the last guidance step.
+    nav: Navigation,
+    /// The watches on the controller, the engine, the elevator, the morph actuator and the airspeed.
+    protection: Protection,
+    /// Controller builds: the builder, the build under way and the one queued behind it, and the outcomes of the commands they answer.
+    build_queue: BuildQueue,
+    /// The geofence, the rally points and where RTL flies.
+    fence: FenceRoom,
+    /// The RC overrides and what the manual modes keep between steps.
+    manual: ManualRoom,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -358,7 +257,7 @@ impl Autopilot {
             model: ModelSource::Fitted(Box::new(lpv)),
             mpc_fallback: true,
         };
-        let Built { controller, lpv, fell_back } = crate::rebuild::build(&request, &aircraft)?;
+        let Built { controller, lpv, fell_back } = crate::pilot::builds::worker::build(&request, &aircraft)?;
         let ticks_per_sample = 1;
         let aircraft_for_engine = aircraft.clone();
         let aircraft_for_builder = aircraft.clone();
@@ -384,41 +283,51 @@ impl Autopilot {
             status: SolveStatus::NotRun,
             reference: *initial,
             notices: VecDeque::new(),
-            refused_items: VecDeque::new(),
             home: Home::default(),
-            mission: MissionExecutor::new(Home::default().tangent_plane()),
-            mode_anchor: Ne::default(),
-            rtl_home_reached: false,
-            guided: GuidedCircle::default(),
-            mission_end: MissionEnd::default(),
-            guidance: None,
-            last_nav: nav_state(&initial.state),
             solver_fault: false,
-            unsolved_run: 0,
-            emergency: false,
-            last_xi: initial.xi,
-            morph_stalled_s: 0.0,
-            morph_jammed: false,
-            underspeed: false,
-            engine: EngineMonitor::new(&aircraft_for_engine, initial.controls.throttle),
-            elevator_watch: crate::servo::ElevatorMonitor::new(&aircraft_for_engine, initial.controls.elevator),
-            builder: Builder::new(aircraft_for_builder, Builds::Inline),
-            pending: None,
-            queued: None,
-            generation: 0,
-            next_ticket: 0,
-            outcomes: VecDeque::new(),
             armed: true,
             takeoff: None,
-            takeoff_item_altitude_m: None,
-            geofence: fence::GeofenceState::default(),
-            rtl: fence::RtlTarget::default(),
-            rc: crate::rc::RcInput::default(),
-            rc_range_reported: false,
-            rc_lost_s: 0.0,
-            elevator_trim_rad: initial.controls.elevator,
             landing: None,
             autoland_fix: None,
+            nav: Navigation {
+                mission: MissionExecutor::new(Home::default().tangent_plane()),
+                mode_anchor: Ne::default(),
+                rtl_home_reached: false,
+                guided: GuidedCircle::default(),
+                mission_end: MissionEnd::default(),
+                guidance: None,
+                last_nav: nav_state(&initial.state),
+                takeoff_item_altitude_m: None,
+                refused_items: VecDeque::new(),
+            },
+            protection: Protection {
+                unsolved_run: 0,
+                emergency: false,
+                last_xi: initial.xi,
+                morph_stalled_s: 0.0,
+                morph_jammed: false,
+                underspeed: false,
+                engine: EngineMonitor::new(&aircraft_for_engine, initial.controls.throttle),
+                elevator_watch: crate::pilot::protection::servo::ElevatorMonitor::new(
+                    &aircraft_for_engine,
+                    initial.controls.elevator,
+                ),
+            },
+            build_queue: BuildQueue {
+                builder: Builder::new(aircraft_for_builder, Builds::Inline),
+                pending: None,
+                queued: None,
+                generation: 0,
+                next_ticket: 0,
+                outcomes: VecDeque::new(),
+            },
+            fence: FenceRoom { geofence: fence::GeofenceState::default(), rtl: fence::RtlTarget::default() },
+            manual: ManualRoom {
+                rc: crate::pilot::manual::rc::RcInput::default(),
+                rc_range_reported: false,
+                rc_lost_s: 0.0,
+                elevator_trim_rad: initial.controls.elevator,
+            },
         };
         pilot.sync_xi_param();
         if let Some(why) = fell_back {
@@ -429,29 +338,6 @@ impl Autopilot {
 
     pub fn mode(&self) -> FlightMode {
         self.mode
-    }
-
-    /// Where controller builds run from now on. A build under way is dropped
-    /// (its commands are answered Failed): call this before flying.
-    pub fn set_builds(&mut self, builds: Builds) {
-        if builds != self.builder.builds() {
-            self.drop_pending("controller builder replaced");
-            self.builder = Builder::new(self.aircraft.clone(), builds);
-        }
-    }
-
-    pub fn builds(&self) -> Builds {
-        self.builder.builds()
-    }
-
-    /// Whether a controller build is under way.
-    pub fn building(&self) -> bool {
-        self.pending.is_some()
-    }
-
-    /// The next final outcome of a command answered [`CommandOutcome::InProgress`].
-    pub fn poll_outcome(&mut self) -> Option<(Ticket, CommandOutcome)> {
-        self.outcomes.pop_front()
     }
 
     pub fn params(&self) -> &ParamTable {
@@ -478,7 +364,7 @@ impl Autopilot {
 
     /// Morph actuator rate the parameters ask for, 1/s (the vehicle applies it to the plant).
     pub fn morph_rate(&self) -> f64 {
-        self.params.get(names::MORPH_RATE).unwrap_or(1.0 / 30.0)
+        self.params.read(names::MORPH_RATE)
     }
 
     /// The trim the controller currently regulates to.
@@ -524,45 +410,6 @@ impl Autopilot {
         self.controller.set_solver_fault(on);
     }
 
-    /// Whether the controller emergency has been declared (and not cleared by the operator).
-    pub fn controller_emergency(&self) -> bool {
-        self.emergency
-    }
-
-    /// Whether the stall protection is trading altitude for airspeed.
-    pub fn underspeed(&self) -> bool {
-        self.underspeed
-    }
-
-    /// Whether the engine is seen not delivering the thrust commanded.
-    pub fn engine_failed(&self) -> bool {
-        self.engine.failed()
-    }
-
-    /// Whether the stall protections are on (`STALL_PREVENTION`).
-    pub fn stall_prevention(&self) -> bool {
-        self.params.get(names::STALL_PREVENTION).unwrap_or(1.0) != 0.0
-    }
-
-    /// Whether the elevator is seen not following its commands.
-    pub fn elevator_failed(&self) -> bool {
-        self.elevator_watch.failed()
-    }
-
-    /// Whether the morph actuator is seen not following its command.
-    pub fn morph_jammed(&self) -> bool {
-        self.morph_jammed
-    }
-
-    /// Health as the autopilot sees it.
-    pub fn health(&self) -> SystemHealth {
-        if self.emergency || self.morph_jammed || self.underspeed || self.engine.failed() || self.elevator_watch.failed() {
-            SystemHealth::Critical
-        } else {
-            SystemHealth::Nominal
-        }
-    }
-
     fn notify(&mut self, severity: Severity, text: String) {
         // A bounded queue: a flood of notices must not grow memory while nobody drains it.
         if self.notices.len() >= 64 {
@@ -584,7 +431,8 @@ impl Autopilot {
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
         if let Some(out) = self.ground_step(obs) {
             // Watched from the liftoff on, from where the elevator is then.
-            self.elevator_watch = crate::servo::ElevatorMonitor::new(&self.aircraft, obs.elevator_applied);
+            self.protection.elevator_watch =
+                crate::pilot::protection::servo::ElevatorMonitor::new(&self.aircraft, obs.elevator_applied);
             self.tick += 1;
             return out;
         }
@@ -594,12 +442,12 @@ impl Autopilot {
         self.watch_engine(obs, dt);
         self.watch_elevator(obs, dt);
         self.setpoints.step(dt);
-        self.last_nav = nav_state(&obs.state);
+        self.nav.last_nav = nav_state(&obs.state);
         self.watch_fence(obs);
         let settings = self.guidance_settings(obs);
-        self.guidance =
-            self.nav_target(obs, settings.bank_limit_rad).map(|t| guidance::guide(&settings, &nav_state(&obs.state), &t));
-        self.held.bank = self.guidance.map_or(0.0, |g| g.bank_command);
+        self.nav.guidance =
+            self.nav_target(obs, settings.bank_limit_rad).map(|t| l1::guide(&settings, &nav_state(&obs.state), &t));
+        self.held.bank = self.nav.guidance.map_or(0.0, |g| g.bank_command);
         if let Some(out) = self.landing_step(obs) {
             return out;
         }
@@ -608,7 +456,7 @@ impl Autopilot {
         self.tick += 1;
         if due {
             let protect = self.stall_prevention();
-            let gliding = protect && self.engine.failed();
+            let gliding = protect && self.protection.engine.failed();
             // The climb-out is flown for its airspeed: it is its own stall protection.
             let climbing = !gliding && self.climbing_out();
             if gliding {
@@ -618,7 +466,7 @@ impl Autopilot {
             } else if self.setpoints.on_path() {
                 self.setpoints.end_path();
             }
-            if !self.engine.failed() && !climbing {
+            if !self.protection.engine.failed() && !climbing {
                 self.watch_airspeed(obs);
             }
             self.collect_builds();
@@ -633,7 +481,8 @@ impl Autopilot {
                 Err(_) => {}
             }
             // A jammed actuator will not move: predict xi staying where it is measured.
-            let (xi_command, morph_rate) = if self.morph_jammed { (obs.xi, 0.0) } else { (self.xi_command, self.morph_rate()) };
+            let (xi_command, morph_rate) =
+                if self.protection.morph_jammed { (obs.xi, 0.0) } else { (self.xi_command, self.morph_rate()) };
             let ctx = ControlContext {
                 time_s: obs.time_s,
                 state: obs.state.lon(),
@@ -643,9 +492,9 @@ impl Autopilot {
                 reference: Reference { state: self.reference.state.lon(), input: self.reference.controls.to_vector() },
             };
             let out = self.controller.step(&ctx);
-            self.held.elevator = if protect && (self.engine.failed() || self.underspeed) {
+            self.held.elevator = if protect && (self.protection.engine.failed() || self.protection.underspeed) {
                 let margin = self.setpoints.settings().stall_margin;
-                crate::energy::limit_elevator(
+                crate::pilot::protection::energy::limit_elevator(
                     &self.aircraft,
                     obs.xi,
                     &obs.state.lon(),
@@ -657,7 +506,7 @@ impl Autopilot {
                 out.elevator
             };
             // A failed engine gets full throttle: what it still delivers, and a restart shows.
-            self.held.throttle = if self.engine.failed() { 1.0 } else { out.throttle };
+            self.held.throttle = if self.protection.engine.failed() { 1.0 } else { out.throttle };
             if let (SolveStatus::Fallback(level), false) = (out.status, matches!(self.status, SolveStatus::Fallback(_))) {
                 self.notify(Severity::Warning, format!("Controller fallback: {level}"));
             }

@@ -19,17 +19,17 @@ pub(super) fn controller_settings(
     envelope: &AltitudeEnvelope,
 ) -> Result<ControllerSettings, AutopilotError> {
     let mut s = ControllerSettings {
-        sample_time_s: param(params, "CTRL_TS")?,
-        horizon: param(params, "CTRL_HORIZON")? as usize,
+        sample_time_s: param(params, names::CTRL_TS)?,
+        horizon: param(params, names::CTRL_HORIZON)? as usize,
         state_weight: [
-            param(params, "CTRL_Q_V")?,
-            param(params, "CTRL_Q_ALPHA")?,
-            param(params, "CTRL_Q_THETA")?,
-            param(params, "CTRL_Q_Q")?,
-            param(params, "CTRL_Q_H")?,
+            param(params, names::CTRL_Q_V)?,
+            param(params, names::CTRL_Q_ALPHA)?,
+            param(params, names::CTRL_Q_THETA)?,
+            param(params, names::CTRL_Q_Q)?,
+            param(params, names::CTRL_Q_H)?,
         ],
-        input_weight: [param(params, "CTRL_R_ELEV")?, param(params, "CTRL_R_THR")?],
-        delta: param(params, "RMPC_DELTA")?,
+        input_weight: [param(params, names::CTRL_R_ELEV)?, param(params, names::CTRL_R_THR)?],
+        delta: param(params, names::RMPC_DELTA)?,
         state_limits: if param(params, names::CTRL_LIMITS)? == 1.0 {
             StateLimits::Paper
         } else if param(params, names::STALL_PREVENTION)? == 0.0 {
@@ -69,7 +69,7 @@ pub(super) fn setpoint_settings(params: &ParamTable, altitude_range_m: [f64; 2])
         stall_margin: param(params, names::STALL_MARGIN)?,
         climb_rate_max_mps: param(params, names::TECS_CLMB_MAX)?,
         descent_rate_max_mps: param(params, names::TECS_SINK_MAX)?,
-        acceleration_max_mps2: param(params, "ARSPD_RATE_MAX")?,
+        acceleration_max_mps2: param(params, names::ARSPD_RATE_MAX)?,
         ..SetpointSettings::default()
     };
     s.validate()?;

@@ -100,7 +100,7 @@ impl Server<'_> {
         if sysid == self.config.system_id && frame.header.component_id == self.config.component_id {
             return false;
         }
-        let enforce = self.vehicle.params.borrow().get(interface::names::SYSID_ENFORCE).unwrap_or(0.0);
+        let enforce = self.vehicle.params.borrow().read(interface::names::SYSID_ENFORCE);
         enforce == 0.0 || self.is_my_gcs(sysid)
     }
 

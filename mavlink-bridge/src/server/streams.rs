@@ -156,7 +156,7 @@ impl Server<'_> {
     }
 
     pub(super) fn check_ground_link(&mut self, now: Instant) {
-        let timeout_s = self.vehicle.params.borrow().get(interface::names::FS_LONG_TIMEOUT).unwrap_or(5.0);
+        let timeout_s = self.vehicle.params.borrow().read(interface::names::FS_LONG_TIMEOUT);
         if let Some(heard) = self.gcs_last_heard {
             if !self.gcs_lost && (now - heard).as_secs_f64() > timeout_s {
                 self.gcs_lost = true;

@@ -1,14 +1,16 @@
 //! Landing, as ArduPlane does it: AUTO's NAV_LAND (the glide path from the
 //! previous waypoint to the item's point), AUTOLAND (to a final approach fix on
 //! the runway heading behind home, then the glide path to home), and DO_LAND_START
-//! (on to the mission's landing sequence). The landing law ([`crate::landing`])
+//! (on to the mission's landing sequence). The landing law ([`crate::pilot::landing::law`])
 //! flies the approach, the flare and the rollout; the lateral guidance keeps the
 //! approach's line until the flare, which is flown wings level. After touchdown
 //! the brakes are on, and `LAND_DISARMDELAY` s later the motor is disarmed.
 
+pub mod law;
+
 use super::*;
 
-use crate::landing::{LandingPhase, LandingPlan};
+use crate::pilot::landing::law::{LandingPhase, LandingPlan};
 use crate::vehicle::LandedState;
 
 /// A landing under way.
@@ -111,10 +113,10 @@ impl Autopilot {
             slope_rad: 0.0,
             approach_airspeed_mps: 0.0,
             approach_throttle: 0.0,
-            flare_altitude_m: self.params.get(names::LAND_FLARE_ALT).unwrap_or(3.0),
-            flare_time_s: self.params.get(names::LAND_FLARE_SEC).unwrap_or(2.0),
-            flare_sink_mps: self.params.get(names::TECS_LAND_SINK).unwrap_or(0.25),
-            flare_pitch_min_rad: self.params.get(names::LAND_PITCH_DEG).unwrap_or(0.0).to_radians(),
+            flare_altitude_m: self.params.read(names::LAND_FLARE_ALT),
+            flare_time_s: self.params.read(names::LAND_FLARE_SEC),
+            flare_sink_mps: self.params.read(names::TECS_LAND_SINK),
+            flare_pitch_min_rad: self.params.read(names::LAND_PITCH_DEG).to_radians(),
             rest_pitch_rad: 0.0,
         }
     }
@@ -133,7 +135,7 @@ impl Autopilot {
             return CommandOutcome::denied("AUTOLAND refused: on the ground");
         }
         let height = (obs.state.altitude - self.home.altitude_amsl_m).max(0.0);
-        let distance = height / crate::landing::AUTOLAND_SLOPE_RAD.tan();
+        let distance = height / crate::pilot::landing::law::AUTOLAND_SLOPE_RAD.tan();
         let (sh, ch) = self.home.heading_rad.sin_cos();
         self.autoland_fix = Some(Ne::new(-distance * ch, -distance * sh));
         // Hold the altitude flown now on the way to the fix, where it is a legal target.
@@ -150,32 +152,32 @@ impl Autopilot {
             return NavTarget::Leg { from: l.from, to: l.aim };
         }
         let fix = self.autoland_fix.unwrap_or_default();
-        let radius = self.params.get(names::WP_RADIUS).unwrap_or(90.0);
+        let radius = self.params.read(names::WP_RADIUS);
         let here = Ne::new(obs.state.north, obs.state.east);
-        if crate::mission_exec::passed(self.mode_anchor, fix, here, radius) {
+        if crate::pilot::navigation::mission::passed(self.nav.mode_anchor, fix, here, radius) {
             let outcome = self.start_landing(fix, Ne::default(), self.home.altitude_amsl_m, obs);
             if let Some(why) = outcome.reason() {
                 self.notify(Severity::Warning, why.to_owned());
             }
             return NavTarget::Leg { from: fix, to: Ne::default() };
         }
-        NavTarget::Leg { from: self.mode_anchor, to: fix }
+        NavTarget::Leg { from: self.nav.mode_anchor, to: fix }
     }
 
     /// DO_LAND_START: AUTO from the mission's first DO_LAND_START item.
     pub(super) fn go_to_landing_sequence(&mut self, obs: &Observation) -> CommandOutcome {
-        let Some(seq) = self.mission.landing_sequence() else {
+        let Some(seq) = self.nav.mission.landing_sequence() else {
             return CommandOutcome::failed("No landing sequence: the mission has no DO_LAND_START");
         };
         if obs.on_ground {
             return CommandOutcome::denied("Landing sequence refused: on the ground");
         }
         // The item exists, and AUTO has a mission: neither is refused.
-        let _ = self.mission.set_current_item(seq);
+        let _ = self.nav.mission.set_current_item(seq);
         if self.mode != FlightMode::Auto {
             return self.set_mode(FlightMode::Auto, obs);
         }
-        self.mission.start(&nav_state(&obs.state));
+        self.nav.mission.start(&nav_state(&obs.state));
         CommandOutcome::Accepted
     }
 
@@ -213,7 +215,7 @@ impl Autopilot {
             // The disarm delay counts from the last touchdown.
             _ => run.touchdown_s = None,
         }
-        let delay = self.params.get(names::LAND_DISARMDELAY).unwrap_or(20.0);
+        let delay = self.params.read(names::LAND_DISARMDELAY);
         if let Some(t) = run.touchdown_s {
             if self.armed && delay > 0.0 && obs.time_s - t >= delay {
                 self.armed = false;

@@ -15,7 +15,7 @@
 use missions::{Fence, FenceZone};
 use sim::lateral::LocalTangentPlane;
 
-use crate::guidance::Ne;
+use crate::pilot::navigation::l1::Ne;
 
 pub use interface::fence::{fence_action, fence_type};
 

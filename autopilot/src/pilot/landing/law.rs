@@ -13,7 +13,7 @@
 //! both:     theta_cmd = theta + K_GAMMA (gamma_cmd - gamma), at least LAND_PITCH_DEG
 //!           (flare), and no more than gamma + alpha_stall - ALPHA_MARGIN
 //! rollout:  theta_cmd = rest pitch, throttle 0, brakes on
-//! elevator = the takeoff's pitch hold ([`crate::takeoff::pitch_hold_elevator`])
+//! elevator = the takeoff's pitch hold ([`crate::pilot::takeoff::law::pitch_hold_elevator`])
 //! ```
 //! The approach airspeed V_app is [`APPROACH_STALL_FACTOR`] times the 1 g stall
 //! speed at the current shape. The exponential flare (sink proportional to the
@@ -25,7 +25,7 @@
 use sim::stall::{stall_alpha, stall_speed_1g};
 use sim::{Aircraft, State};
 
-use crate::takeoff::pitch_hold_elevator;
+use crate::pilot::takeoff::law::pitch_hold_elevator;
 
 /// Approach airspeed over the 1 g stall speed (1.3 V_s: the reference landing
 /// approach speed of 14 CFR 23.73).

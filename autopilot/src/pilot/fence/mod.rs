@@ -1,7 +1,7 @@
 //! The geofence and rally points in flight, as ArduPlane handles them (its
 //! `Plane::fence_check` and `AP_Rally`):
 //!
-//! - Every step the fence ([`crate::geofence`]) is checked. A new breach while armed
+//! - Every step the fence ([`crate::pilot::fence::check`]) is checked. A new breach while armed
 //!   and in the air is told ("Polygon fence breached", NOTICE) and handled by
 //!   `FENCE_ACTION`: 0 report only, 1 RTL, 6 GUIDED to the fence's return point. The
 //!   aircraft is then in fence recovery: further breaches are not acted on until a
@@ -14,11 +14,21 @@
 //!   home. At a rally point it takes the point's altitude (above home) when the
 //!   envelope allows it, else keeps the altitude flown.
 
+pub mod check;
+
 use missions::{Fence, RallyPoint};
 
 use super::*;
-use crate::geofence::{fence_action, fence_names, FenceMonitor, FenceSettings, LocalFence};
+use crate::pilot::fence::check::{fence_action, fence_names, FenceMonitor, FenceSettings, LocalFence};
 use crate::vehicle::{FenceEnable, FenceStatus};
+
+/// The geofence, the rally points and where RTL flies.
+pub(in crate::pilot) struct FenceRoom {
+    /// The geofence and rally points.
+    pub(in crate::pilot) geofence: fence::GeofenceState,
+    /// Where RTL flies (home or a rally point); set on mode entry.
+    pub(in crate::pilot) rtl: fence::RtlTarget,
+}
 
 /// The fence and rally points loaded, in both coordinates, and the fence's state.
 #[derive(Clone, Debug, Default)]
@@ -65,48 +75,49 @@ impl RtlGlide {
 
 impl Autopilot {
     fn fence_settings(&self) -> FenceSettings {
-        let get = |name, default| self.params.get(name).unwrap_or(default);
+        let get = |name| self.params.read(name);
         FenceSettings {
-            types: get(names::FENCE_TYPE, 4.0) as u8,
-            alt_max_m: get(names::FENCE_ALT_MAX, 100.0),
-            alt_min_m: get(names::FENCE_ALT_MIN, -10.0),
-            radius_m: get(names::FENCE_RADIUS, 300.0),
-            margin_m: get(names::FENCE_MARGIN, 2.0),
+            types: get(names::FENCE_TYPE) as u8,
+            alt_max_m: get(names::FENCE_ALT_MAX),
+            alt_min_m: get(names::FENCE_ALT_MIN),
+            radius_m: get(names::FENCE_RADIUS),
+            margin_m: get(names::FENCE_MARGIN),
         }
     }
 
     fn fence_action(&self) -> u8 {
-        self.params.get(names::FENCE_ACTION).unwrap_or(1.0) as u8
+        self.params.read(names::FENCE_ACTION) as u8
     }
 
     /// Loads the fence's zones (an empty fence removes them).
     pub(super) fn set_fence(&mut self, fence: Fence) -> CommandOutcome {
-        self.geofence.local = LocalFence::new(&fence, &self.home.tangent_plane());
-        self.geofence.fence = fence;
+        self.fence.geofence.local = LocalFence::new(&fence, &self.home.tangent_plane());
+        self.fence.geofence.fence = fence;
         CommandOutcome::Accepted
     }
 
     /// Loads the rally points (none removes them).
     pub(super) fn set_rally(&mut self, points: Vec<RallyPoint>) -> CommandOutcome {
-        self.geofence.rally = points;
+        self.fence.geofence.rally = points;
         self.relocate_geofence();
         CommandOutcome::Accepted
     }
 
     pub fn fence(&self) -> &Fence {
-        &self.geofence.fence
+        &self.fence.geofence.fence
     }
 
     pub fn rally_points(&self) -> &[RallyPoint] {
-        &self.geofence.rally
+        &self.fence.geofence.rally
     }
 
     /// Recomputes the local coordinates after home moved.
     pub(super) fn relocate_geofence(&mut self) {
         let plane = self.home.tangent_plane();
-        self.geofence.local = LocalFence::new(&self.geofence.fence, &plane);
+        self.fence.geofence.local = LocalFence::new(&self.fence.geofence.fence, &plane);
         let home_alt = self.home.altitude_amsl_m;
-        self.geofence.rally_local = self
+        self.fence.geofence.rally_local = self
+            .fence
             .geofence
             .rally
             .iter()
@@ -121,25 +132,25 @@ impl Autopilot {
     pub(super) fn fence_enable(&mut self, what: FenceEnable) -> CommandOutcome {
         let settings = self.fence_settings();
         match what {
-            FenceEnable::Disable => self.geofence.monitor.enable(false, &settings),
+            FenceEnable::Disable => self.fence.geofence.monitor.enable(false, &settings),
             FenceEnable::Enable => {
-                if FenceMonitor::present(&settings, self.geofence.local.has_zones()) == 0 {
+                if FenceMonitor::present(&settings, self.fence.geofence.local.has_zones()) == 0 {
                     return CommandOutcome::failed("Fence enable refused: no fence present (FENCE_TYPE, uploaded zones)");
                 }
-                self.geofence.monitor.enable(true, &settings);
+                self.fence.geofence.monitor.enable(true, &settings);
             }
-            FenceEnable::DisableFloor => self.geofence.monitor.disable_floor(),
+            FenceEnable::DisableFloor => self.fence.geofence.monitor.disable_floor(),
         }
         if what != FenceEnable::Enable {
-            self.geofence.recovery = false;
+            self.fence.geofence.recovery = false;
         }
         CommandOutcome::Accepted
     }
 
     /// The geofence for telemetry.
     pub fn fence_status(&self) -> FenceStatus {
-        let m = &self.geofence.monitor;
-        let present = FenceMonitor::present(&self.fence_settings(), self.geofence.local.has_zones()) != 0;
+        let m = &self.fence.geofence.monitor;
+        let present = FenceMonitor::present(&self.fence_settings(), self.fence.geofence.local.has_zones()) != 0;
         FenceStatus {
             present,
             enabled: m.enabled(),
@@ -152,10 +163,10 @@ impl Autopilot {
 
     /// Switches the fence when `FENCE_ENABLE` has been written since it was last seen.
     fn follow_fence_enable(&mut self, settings: &FenceSettings) {
-        let enable_param = self.params.get(names::FENCE_ENABLE).unwrap_or(0.0);
-        if self.geofence.enable_param != Some(enable_param) {
-            self.geofence.enable_param = Some(enable_param);
-            self.geofence.monitor.enable(enable_param != 0.0, settings);
+        let enable_param = self.params.read(names::FENCE_ENABLE);
+        if self.fence.geofence.enable_param != Some(enable_param) {
+            self.fence.geofence.enable_param = Some(enable_param);
+            self.fence.geofence.monitor.enable(enable_param != 0.0, settings);
         }
     }
 
@@ -163,14 +174,14 @@ impl Autopilot {
     pub(super) fn watch_fence(&mut self, obs: &Observation) {
         let settings = self.fence_settings();
         self.follow_fence_enable(&settings);
-        let had = self.geofence.monitor.breaches();
+        let had = self.fence.geofence.monitor.breaches();
         let position = Ne::new(obs.state.north, obs.state.east);
         let alt_rel_m = obs.state.altitude - self.home.altitude_amsl_m;
-        let check = self.geofence.monitor.check(&settings, &self.geofence.local, position, alt_rel_m, obs.time_s);
+        let check = self.fence.geofence.monitor.check(&settings, &self.fence.geofence.local, position, alt_rel_m, obs.time_s);
         if check.floor_enabled {
             self.notify(Severity::Notice, "Min Alt fence enabled (auto enable)".into());
         }
-        if !self.armed || obs.on_ground || self.geofence.recovery {
+        if !self.armed || obs.on_ground || self.fence.geofence.recovery {
             return;
         }
         if check.new_breaches != 0 {
@@ -181,13 +192,13 @@ impl Autopilot {
                 _ => return,
             };
             match outcome.reason() {
-                None => self.geofence.recovery = true,
+                None => self.fence.geofence.recovery = true,
                 Some(why) => {
                     let text = format!("Fence action refused: {why}");
                     self.notify(Severity::Critical, text);
                 }
             }
-        } else if had != 0 && self.geofence.monitor.breaches() == 0 {
+        } else if had != 0 && self.fence.geofence.monitor.breaches() == 0 {
             self.notify(Severity::Notice, "Fence breach cleared".into());
         }
     }
@@ -198,17 +209,17 @@ impl Autopilot {
         let settings = self.fence_settings();
         self.follow_fence_enable(&settings);
         let alt_rel_m = altitude_amsl_m.map(|a| a - self.home.altitude_amsl_m);
-        let outside = self.geofence.monitor.outside(&settings, &self.geofence.local, point, alt_rel_m);
+        let outside = self.fence.geofence.monitor.outside(&settings, &self.fence.geofence.local, point, alt_rel_m);
         (outside != 0).then(|| fence_names(outside))
     }
 
     /// FENCE_ACTION 6: GUIDED to the fence's return point (home without one), at the
     /// altitude flown.
     fn fence_guided(&mut self, obs: &Observation) -> CommandOutcome {
-        let center = self.geofence.local.return_point().unwrap_or_default();
+        let center = self.fence.geofence.local.return_point().unwrap_or_default();
         let outcome = self.set_mode(FlightMode::Guided, obs);
         if outcome == CommandOutcome::Accepted {
-            self.guided = GuidedCircle::at_entry(center, &self.home);
+            self.nav.guided = GuidedCircle::at_entry(center, &self.home);
         }
         outcome
     }
@@ -217,6 +228,7 @@ impl Autopilot {
     pub(super) fn rtl_target(&self, position: Ne) -> RtlTarget {
         let home = RtlTarget::default();
         let nearest = self
+            .fence
             .geofence
             .rally_local
             .iter()
@@ -224,19 +236,19 @@ impl Autopilot {
             .map(|(i, (p, _))| (i, p.distance(position)))
             .min_by(|a, b| a.1.total_cmp(&b.1));
         let Some((i, distance_m)) = nearest else { return home };
-        let limit_m = self.params.get(names::RALLY_LIMIT_KM).unwrap_or(5.0) * 1000.0;
+        let limit_m = self.params.read(names::RALLY_LIMIT_KM) * 1000.0;
         if limit_m > 0.0 && distance_m > limit_m {
             return home;
         }
-        let include_home = self.params.get(names::RALLY_INCL_HOME).unwrap_or(0.0) != 0.0;
+        let include_home = self.params.read(names::RALLY_INCL_HOME) != 0.0;
         if include_home && position.distance(Ne::default()) <= distance_m {
             return home;
         }
-        RtlTarget { point: self.geofence.rally_local[i].0, rally: Some(i), glide: None }
+        RtlTarget { point: self.fence.geofence.rally_local[i].0, rally: Some(i), glide: None }
     }
 
     /// The altitude AMSL of rally point `i`.
     pub(super) fn rally_altitude(&self, i: usize) -> Option<f64> {
-        self.geofence.rally_local.get(i).map(|(_, alt)| *alt)
+        self.fence.geofence.rally_local.get(i).map(|(_, alt)| *alt)
     }
 }

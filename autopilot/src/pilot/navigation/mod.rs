@@ -1,10 +1,34 @@
 //! Lateral navigation: home, the mission, and where each mode flies (the L1
 //! guidance target and the bank limit).
 
+pub mod l1;
+pub mod mission;
+
 use missions::mission::RADIUS_MAX_M;
 
 use super::*;
 use crate::vehicle::{GuidedPoint, GuidedTarget, GUIDED_DISTANCE_MAX_M};
+
+/// Where the modes that fly somewhere are going: the mission, the mode anchors, GUIDED's point, the last guidance step.
+pub(in crate::pilot) struct Navigation {
+    pub(in crate::pilot) mission: MissionExecutor,
+    /// Where LOITER circles, or RTL's leg starts; set on mode entry.
+    pub(in crate::pilot) mode_anchor: Ne,
+    /// RTL has reached home and circles it.
+    pub(in crate::pilot) rtl_home_reached: bool,
+    /// The point GUIDED flies to and circles.
+    pub(in crate::pilot) guided: GuidedCircle,
+    /// What AUTO does after the last item.
+    pub(in crate::pilot) mission_end: MissionEnd,
+    /// The last guidance step (None when flying wings level).
+    pub(in crate::pilot) guidance: Option<GuidanceOutput>,
+    /// Position and velocity at the last step.
+    pub(in crate::pilot) last_nav: NavState,
+    /// AUTO's NAV_TAKEOFF levelled off: the item completes at this altitude, m AMSL.
+    pub(in crate::pilot) takeoff_item_altitude_m: Option<f64>,
+    /// Mission items refused while flown, for the driver (bounded like the notices).
+    pub(in crate::pilot) refused_items: VecDeque<RefusedItem>,
+}
 
 /// The point GUIDED circles and how.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -78,25 +102,25 @@ impl Autopilot {
             // Checked above at the same airspeed and shapes.
             let _ = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command);
         }
-        self.guided = GuidedCircle { center, lat_deg: lat, lon_deg: lon, loiter_radius_m: target.loiter_radius_m };
+        self.nav.guided = GuidedCircle { center, lat_deg: lat, lon_deg: lon, loiter_radius_m: target.loiter_radius_m };
         CommandOutcome::Accepted
     }
 
     /// What AUTO does after the last item from now on.
     pub fn set_mission_end(&mut self, end: MissionEnd) {
-        self.mission_end = end;
+        self.nav.mission_end = end;
     }
 
     /// The mission has been flown to its end (until AUTO or a new mission restarts it).
     pub fn mission_complete(&self) -> bool {
-        self.mission.is_complete()
+        self.nav.mission.is_complete()
     }
 
     /// The point GUIDED flies to (None in the other modes).
     pub fn guided_target(&self) -> Option<GuidedPoint> {
         (self.mode == FlightMode::Guided).then(|| GuidedPoint {
-            lat_deg: self.guided.lat_deg,
-            lon_deg: self.guided.lon_deg,
+            lat_deg: self.nav.guided.lat_deg,
+            lon_deg: self.nav.guided.lon_deg,
             altitude_amsl_m: self.setpoints.target_altitude(),
         })
     }
@@ -113,7 +137,7 @@ impl Autopilot {
         if let Ok(s) = setpoint_settings(&self.params, self.altitude_range_m()) {
             let _ = self.setpoints.set_settings(s);
         }
-        self.mission.set_home(home.tangent_plane());
+        self.nav.mission.set_home(home.tangent_plane());
         self.relocate_geofence();
     }
 
@@ -124,134 +148,133 @@ impl Autopilot {
         if let Err(e) = mission.validate(&limits) {
             return CommandOutcome::denied(format!("Mission refused: {e}"));
         }
-        self.mission.set_mission(mission);
+        self.nav.mission.set_mission(mission);
         if self.mode == FlightMode::Auto {
             // Restart from here; an empty mission loiters here.
-            let nav = self.last_nav;
-            self.mission.start(&nav);
+            let nav = self.nav.last_nav;
+            self.nav.mission.start(&nav);
         }
         CommandOutcome::Accepted
     }
 
     /// Makes item `seq` current (MISSION_SET_CURRENT); in AUTO it is flown at once.
     pub fn set_current_item(&mut self, seq: u16) -> CommandOutcome {
-        if self.mission.set_current_item(seq) {
+        if self.nav.mission.set_current_item(seq) {
             CommandOutcome::Accepted
         } else {
-            CommandOutcome::denied(format!("no mission item {seq} ({} items)", self.mission.mission().items.len()))
+            CommandOutcome::denied(format!("no mission item {seq} ({} items)", self.nav.mission.mission().items.len()))
         }
     }
 
     pub fn mission(&self) -> &Mission {
-        self.mission.mission()
+        self.nav.mission.mission()
     }
 
     /// The current mission item (MISSION_CURRENT), 0 without a mission.
     pub fn current_item(&self) -> u16 {
-        self.mission.current_item()
+        self.nav.mission.current_item()
     }
 
     /// The next mission item refused while flown, oldest first.
     pub fn poll_refused_item(&mut self) -> Option<RefusedItem> {
-        self.refused_items.pop_front()
+        self.nav.refused_items.pop_front()
     }
 
     /// Says why the current item is not flown as written, to the operator and the driver.
     fn refuse_item(&mut self, text: String) {
-        if self.refused_items.len() >= REFUSED_ITEMS_MAX {
-            self.refused_items.pop_front();
+        if self.nav.refused_items.len() >= REFUSED_ITEMS_MAX {
+            self.nav.refused_items.pop_front();
         }
-        self.refused_items.push_back(RefusedItem { seq: self.mission.current_item(), reason: text.clone() });
+        self.nav.refused_items.push_back(RefusedItem { seq: self.nav.mission.current_item(), reason: text.clone() });
         self.notify(Severity::Warning, text);
     }
 
     /// The next "mission item reached" event (MISSION_ITEM_REACHED), oldest first.
     pub fn poll_reached(&mut self) -> Option<u16> {
-        self.mission.poll_reached()
+        self.nav.mission.poll_reached()
     }
 
     /// The last guidance output (None when flying wings level).
     pub fn guidance(&self) -> Option<&GuidanceOutput> {
-        self.guidance.as_ref()
+        self.nav.guidance.as_ref()
     }
 
     /// Bank limit now, rad: `ROLL_LIMIT_DEG`, the airframe's limit and the stall
     /// margin's load factor at the reference, for the shortest wing in play.
     pub fn bank_limit(&self, obs: &Observation) -> f64 {
-        let roll_limit = self.params.get(names::ROLL_LIMIT_DEG).unwrap_or(45.0).to_radians();
+        let roll_limit = self.params.read(names::ROLL_LIMIT_DEG).to_radians();
         let r = self.setpoints.reference();
         let xi = obs.xi.min(self.xi_command).clamp(0.0, 1.0);
         let airspeed = r.airspeed.min(obs.state.airspeed).max(1.0);
-        let cl_level = sim::stall::level_lift_coefficient(&self.aircraft, airspeed, r.altitude, xi);
         let margin = self.setpoints.settings().stall_margin;
-        let ratio = margin * margin * cl_level / self.aircraft.aero.cl_max;
-        let stall_bank = if ratio < 1.0 { ratio.acos() } else { 0.0 };
+        let stall_bank = sim::stall::stall_limited_bank_rad(&self.aircraft, airspeed, r.altitude, xi, margin);
         roll_limit.min(self.aircraft.bank_max()).min(stall_bank)
     }
 
     pub(super) fn guidance_settings(&self, obs: &Observation) -> GuidanceSettings {
-        let d = GuidanceSettings::default();
         GuidanceSettings {
-            period_s: self.params.get(names::NAVL1_PERIOD).unwrap_or(d.period_s),
-            damping: self.params.get(names::NAVL1_DAMPING).unwrap_or(d.damping),
+            period_s: self.params.read(names::NAVL1_PERIOD),
+            damping: self.params.read(names::NAVL1_DAMPING),
             bank_limit_rad: self.bank_limit(obs),
         }
     }
 
     /// Where the mode wants to fly (None: wings level), applying mission actions.
     pub(super) fn nav_target(&mut self, obs: &Observation, bank_limit: f64) -> Option<NavTarget> {
-        let loiter_radius = self.params.get(names::WP_LOITER_RAD).unwrap_or(400.0);
+        let loiter_radius = self.params.read(names::WP_LOITER_RAD);
         // The tightest circle the bank limit allows (5 deg floor: a circle is flown
         // even where the stall margin leaves almost no bank), with 10 % to spare.
-        let min_radius = 1.1 * guidance::min_turn_radius(obs.state.airspeed, bank_limit.max(5f64.to_radians()));
+        let min_radius = 1.1 * l1::min_turn_radius(obs.state.airspeed, bank_limit.max(5f64.to_radians()));
         let nav = nav_state(&obs.state);
         match self.mode {
             FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => None,
             // Wings level during the climb-out; then circle where it ended.
             FlightMode::Takeoff if self.takeoff.is_some() => None,
-            FlightMode::Takeoff | FlightMode::Loiter => Some(NavTarget::circle(self.mode_anchor, loiter_radius, min_radius)),
+            FlightMode::Takeoff | FlightMode::Loiter => Some(NavTarget::circle(self.nav.mode_anchor, loiter_radius, min_radius)),
             FlightMode::Guided => {
-                let radius = self.guided.loiter_radius_m.unwrap_or(loiter_radius);
-                Some(NavTarget::circle(self.guided.center, radius, min_radius))
+                let radius = self.nav.guided.loiter_radius_m.unwrap_or(loiter_radius);
+                Some(NavTarget::circle(self.nav.guided.center, radius, min_radius))
             }
             FlightMode::Rtl => {
-                let home = self.rtl.point;
-                let radius = self.params.get(names::WP_RADIUS).unwrap_or(90.0);
-                if let (Some(glide), false) = (self.rtl.glide, self.rtl_home_reached) {
+                let home = self.fence.rtl.point;
+                let radius = self.params.read(names::WP_RADIUS);
+                if let (Some(glide), false) = (self.fence.rtl.glide, self.nav.rtl_home_reached) {
                     // Checked at entry: every altitude of the slope lies between two legal ones.
                     let altitude = glide.altitude_at(nav.position.distance(home));
                     let _ = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command);
                 }
-                if !self.rtl_home_reached && crate::mission_exec::passed(self.mode_anchor, home, nav.position, radius) {
-                    self.rtl_home_reached = true;
-                    if let Some(glide) = self.rtl.glide.take() {
+                if !self.nav.rtl_home_reached
+                    && crate::pilot::navigation::mission::passed(self.nav.mode_anchor, home, nav.position, radius)
+                {
+                    self.nav.rtl_home_reached = true;
+                    if let Some(glide) = self.fence.rtl.glide.take() {
                         let _ = self.setpoints.set_altitude(&self.aircraft, glide.to_m, obs.xi, self.xi_command);
                     }
-                    let text = match self.rtl.rally {
+                    let text = match self.fence.rtl.rally {
                         Some(i) => format!("RTL: rally point {i} reached, loitering"),
                         None => "RTL: home reached, loitering".into(),
                     };
                     self.notify(Severity::Info, text);
                 }
                 let rtl_radius = self.params.get(names::RTL_RADIUS).filter(|r| *r != 0.0).unwrap_or(loiter_radius);
-                Some(if self.rtl_home_reached {
+                Some(if self.nav.rtl_home_reached {
                     NavTarget::circle(home, rtl_radius, min_radius)
                 } else {
-                    NavTarget::Leg { from: self.mode_anchor, to: home }
+                    NavTarget::Leg { from: self.nav.mode_anchor, to: home }
                 })
             }
             FlightMode::Auto => {
                 let settings = ExecSettings {
-                    acceptance_radius_m: self.params.get(names::WP_RADIUS).unwrap_or(90.0),
+                    acceptance_radius_m: self.params.read(names::WP_RADIUS),
                     loiter_radius_m: loiter_radius,
                     min_radius_m: min_radius,
                     ..ExecSettings::default()
                 };
-                let was_complete = self.mission.is_complete();
+                let was_complete = self.nav.mission.is_complete();
                 self.watch_takeoff_item(obs);
-                let step = self.mission.step(&nav, obs.time_s, &settings);
+                let step = self.nav.mission.step(&nav, obs.time_s, &settings);
                 // ArduPlane's texts, numbered as ArduPlane numbers items (home is 0).
-                while let Some(news) = self.mission.poll_news() {
+                while let Some(news) = self.nav.mission.poll_news() {
                     let text = match news {
                         ExecNews::Started { seq, name } => format!("Mission: {} {name}", seq + 1),
                         ExecNews::WaypointReached { seq, distance_m } => {
@@ -262,14 +285,14 @@ impl Autopilot {
                 }
                 if let Some(altitude) = step.altitude_m {
                     if let Err(e) = self.setpoints.set_altitude(&self.aircraft, altitude, obs.xi, self.xi_command) {
-                        self.refuse_item(format!("Item {} altitude refused: {e}", self.mission.current_item()));
+                        self.refuse_item(format!("Item {} altitude refused: {e}", self.nav.mission.current_item()));
                     }
                 }
                 if let Some(action) = step.action {
                     self.apply_action(action, obs);
                 }
-                if self.mission.is_complete() && !was_complete {
-                    match self.mission_end {
+                if self.nav.mission.is_complete() && !was_complete {
+                    match self.nav.mission_end {
                         MissionEnd::Loiter => self.notify(Severity::Info, "Mission complete: loitering".into()),
                         MissionEnd::Rtl => {
                             self.notify(Severity::Info, "Mission complete, changing mode to RTL".into());

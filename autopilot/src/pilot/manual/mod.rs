@@ -1,4 +1,4 @@
-//! Manual flying from the RC sticks ([`crate::rc`]), as ArduPlane's MANUAL,
+//! Manual flying from the RC sticks ([`crate::pilot::manual::rc`]), as ArduPlane's MANUAL,
 //! STABILIZE and FBWA. The plant's roll axis is a bank loop
 //! ([`sim::lateral::bank_rate`]), so the aileron channel is a bank command:
 //!
@@ -15,11 +15,11 @@
 //! ```
 //! `w_roll` is [`MANUAL_ROLL_RATE_RAD_S`], `tau_level` [`STABILIZE_LEVEL_TIME_S`],
 //! `de_trim` the elevator of the start trim (where a rigger sets `SERVO2_TRIM`),
-//! `pitch_hold` the takeoff law's pitch hold ([`crate::takeoff::pitch_hold_elevator`])
+//! `pitch_hold` the takeoff law's pitch hold ([`crate::pilot::takeoff::law::pitch_hold_elevator`])
 //! and `phi_lim` the guidance's bank limit: `ROLL_LIMIT_DEG`, the airframe's limit
 //! and, with `STALL_PREVENTION`, the stall margin's load factor. With
 //! `STALL_PREVENTION` STABILIZE and FBWA also keep the angle-of-attack limiter
-//! ([`crate::energy::limit_elevator`]); MANUAL has no protection, as ArduPlane's.
+//! ([`crate::pilot::protection::energy::limit_elevator`]); MANUAL has no protection, as ArduPlane's.
 //!
 //! Without RC input the sticks read as ArduPlane SITL's receiver sets them
 //! (centred, throttle idle), and a manual mode is entered without it, as ArduPlane's.
@@ -27,8 +27,22 @@
 //! `FS_SHORT_TIMEOUT`) in the air make the aircraft circle in LOITER, as ArduPlane's
 //! short-failsafe action CIRCLE.
 
+pub mod rc;
+
 use super::*;
-use crate::rc::{RcOverride, Sticks};
+use crate::pilot::manual::rc::{RcOverride, Sticks};
+
+/// The RC overrides and what the manual modes keep between steps.
+pub(in crate::pilot) struct ManualRoom {
+    /// RC overrides from the ground stations.
+    pub(in crate::pilot) rc: crate::pilot::manual::rc::RcInput,
+    /// An out-of-range override has been announced.
+    pub(in crate::pilot) rc_range_reported: bool,
+    /// Time in a manual mode in the air without RC input, s.
+    pub(in crate::pilot) rc_lost_s: f64,
+    /// The elevator at centred stick in MANUAL, rad: the start trim's.
+    pub(in crate::pilot) elevator_trim_rad: f64,
+}
 
 /// Roll rate at full aileron stick in MANUAL and STABILIZE, rad/s (90 deg/s: an
 /// assumption, a brisk light aircraft).
@@ -43,34 +57,34 @@ pub const RC_FAILSAFE_S: f64 = 1.5;
 impl Autopilot {
     /// `RC_OVERRIDE_TIME`, s.
     fn rc_timeout_s(&self) -> f64 {
-        self.params.get(names::RC_OVERRIDE_TIME).unwrap_or(3.0)
+        self.params.read(names::RC_OVERRIDE_TIME)
     }
 
     /// The sticks now.
     pub fn sticks(&self, now_s: f64) -> Sticks {
-        self.rc.sticks(now_s, self.rc_timeout_s())
+        self.manual.rc.sticks(now_s, self.rc_timeout_s())
     }
 
     /// The live RC overrides per channel, us (0: none).
-    pub fn rc_pulses(&self, now_s: f64) -> [u16; crate::rc::RC_CHANNELS] {
-        self.rc.pulses(now_s, self.rc_timeout_s())
+    pub fn rc_pulses(&self, now_s: f64) -> [u16; crate::pilot::manual::rc::RC_CHANNELS] {
+        self.manual.rc.pulses(now_s, self.rc_timeout_s())
     }
 
     /// Whether a flight channel has a live override.
     pub fn rc_live(&self, now_s: f64) -> bool {
-        self.rc.live(now_s, self.rc_timeout_s())
+        self.manual.rc.live(now_s, self.rc_timeout_s())
     }
 
     /// Takes an RC override; an out-of-range field is not taken, and said once.
     pub(super) fn rc_override(&mut self, o: &RcOverride, obs: &Observation) -> CommandOutcome {
         if let Some((channel, pulse)) = o.out_of_range() {
-            if !self.rc_range_reported {
-                self.rc_range_reported = true;
-                let [lo, hi] = [crate::rc::PULSE_VALID_US.start(), crate::rc::PULSE_VALID_US.end()];
+            if !self.manual.rc_range_reported {
+                self.manual.rc_range_reported = true;
+                let [lo, hi] = [crate::pilot::manual::rc::PULSE_VALID_US.start(), crate::pilot::manual::rc::PULSE_VALID_US.end()];
                 self.notify(Severity::Warning, format!("RC override ignored: ch{channel} {pulse} outside {lo}-{hi} us"));
             }
         }
-        self.rc.apply(o, obs.time_s);
+        self.manual.rc.apply(o, obs.time_s);
         CommandOutcome::Accepted
     }
 
@@ -85,7 +99,7 @@ impl Autopilot {
             self.held.bank = obs.state.bank;
         }
         // The RC failsafe counts from a loss of overrides, not from their absence.
-        self.rc_lost_s = if self.rc_live(obs.time_s) { 0.0 } else { f64::NEG_INFINITY };
+        self.manual.rc_lost_s = if self.rc_live(obs.time_s) { 0.0 } else { f64::NEG_INFINITY };
         Ok(())
     }
 
@@ -97,7 +111,7 @@ impl Autopilot {
         }
         let s = &obs.state;
         self.setpoints.restart_at(s.altitude, s.airspeed, s.climb_rate_mps());
-        let cruise = self.params.get(names::AIRSPEED_CRUISE).unwrap_or(40.0);
+        let cruise = self.params.read(names::AIRSPEED_CRUISE);
         if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
             self.notify(Severity::Warning, format!("Cruise airspeed refused: {e}"));
         }
@@ -107,11 +121,11 @@ impl Autopilot {
     pub(super) fn manual_step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
         self.watch_engine(obs, dt);
         self.watch_elevator(obs, dt);
-        self.guidance = None;
+        self.nav.guidance = None;
         self.tick += 1;
         let sticks = self.sticks(obs.time_s);
         let s = &obs.state;
-        let trim = self.elevator_trim_rad;
+        let trim = self.manual.elevator_trim_rad;
         let (up, down) = (self.aircraft.elevator_min(), self.aircraft.elevator_max());
         let stick_elevator = if sticks.pitch >= 0.0 { sticks.pitch * (up - trim) } else { -sticks.pitch * (down - trim) };
         let bank_max = self.aircraft.bank_max();
@@ -122,15 +136,15 @@ impl Autopilot {
                 self.held.bank = sticks.roll * limit;
                 let pitch = fbwa_pitch_rad(
                     sticks.pitch,
-                    self.params.get(names::PTCH_LIM_MAX_DEG).unwrap_or(20.0).to_radians(),
-                    self.params.get(names::PTCH_LIM_MIN_DEG).unwrap_or(-25.0).to_radians(),
+                    self.params.read(names::PTCH_LIM_MAX_DEG).to_radians(),
+                    self.params.read(names::PTCH_LIM_MIN_DEG).to_radians(),
                 );
-                crate::takeoff::pitch_hold_elevator(&self.aircraft, obs.xi, s, pitch)
+                crate::pilot::takeoff::law::pitch_hold_elevator(&self.aircraft, obs.xi, s, pitch)
             }
             FlightMode::Stabilize => {
                 let rate = sticks.roll * MANUAL_ROLL_RATE_RAD_S - self.held.bank / STABILIZE_LEVEL_TIME_S;
                 self.held.bank = (self.held.bank + rate * dt).clamp(-bank_max, bank_max);
-                crate::takeoff::pitch_hold_elevator(&self.aircraft, obs.xi, s, 0.0) + stick_elevator
+                crate::pilot::takeoff::law::pitch_hold_elevator(&self.aircraft, obs.xi, s, 0.0) + stick_elevator
             }
             _ => {
                 self.held.bank = (self.held.bank + sticks.roll * MANUAL_ROLL_RATE_RAD_S * dt).clamp(-bank_max, bank_max);
@@ -140,7 +154,14 @@ impl Autopilot {
         let elevator = elevator.clamp(up, down);
         self.held.elevator = if protect && self.mode != FlightMode::Manual {
             let margin = self.setpoints.settings().stall_margin;
-            crate::energy::limit_elevator(&self.aircraft, obs.xi, &s.lon(), obs.throttle_applied, elevator, margin)
+            crate::pilot::protection::energy::limit_elevator(
+                &self.aircraft,
+                obs.xi,
+                &s.lon(),
+                obs.throttle_applied,
+                elevator,
+                margin,
+            )
         } else {
             elevator
         };
@@ -161,7 +182,7 @@ impl Autopilot {
         if self.stall_prevention() {
             self.bank_limit(obs)
         } else {
-            let roll_limit = self.params.get(names::ROLL_LIMIT_DEG).unwrap_or(45.0).to_radians();
+            let roll_limit = self.params.read(names::ROLL_LIMIT_DEG).to_radians();
             roll_limit.min(self.aircraft.bank_max())
         }
     }
@@ -169,11 +190,11 @@ impl Autopilot {
     /// The RC failsafe (see the module docs).
     fn watch_rc(&mut self, obs: &Observation, dt: f64) {
         if obs.on_ground || self.rc_live(obs.time_s) {
-            self.rc_lost_s = 0.0;
+            self.manual.rc_lost_s = 0.0;
             return;
         }
-        self.rc_lost_s += dt;
-        if self.rc_lost_s < RC_FAILSAFE_S {
+        self.manual.rc_lost_s += dt;
+        if self.manual.rc_lost_s < RC_FAILSAFE_S {
             return;
         }
         self.notify(Severity::Critical, format!("RC failsafe: no RC input for {RC_FAILSAFE_S} s, LOITER"));

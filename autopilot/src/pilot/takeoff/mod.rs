@@ -1,13 +1,15 @@
 //! On the ground and leaving it: arming as ArduPlane does it, and the takeoff
-//! ([`crate::takeoff`]): the takeoff law on the wheels, then the longitudinal
+//! ([`crate::pilot::takeoff::law`]): the takeoff law on the wheels, then the longitudinal
 //! controller climbing out on the steady climb re-trimmed every sample at the
 //! reference's altitude, then the level-off at the takeoff altitude, where TAKEOFF
 //! mode circles and AUTO goes on.
 
+pub mod law;
+
 use super::*;
 use missions::MissionCommand;
 
-use crate::takeoff::{TakeoffPhase, TakeoffPlan};
+use crate::pilot::takeoff::law::{TakeoffPhase, TakeoffPlan};
 
 /// The climb pitch stays this far inside the controller's pitch limit, deg.
 pub const CLIMB_PITCH_MARGIN_DEG: f64 = 1.0;
@@ -77,15 +79,15 @@ impl Autopilot {
 
     /// `THR_MIN` and `THR_MAX`, fractions: the throttle box of every mode but MANUAL.
     pub(super) fn throttle_limits(&self) -> (f64, f64) {
-        let pct = |name, default| self.params.get(name).unwrap_or(default) / 100.0;
-        (pct(names::THR_MIN, 0.0), pct(names::THR_MAX, 100.0))
+        let pct = |name| self.params.read(name) / 100.0;
+        (pct(names::THR_MIN), pct(names::THR_MAX))
     }
 
     /// The takeoff's throttle, a fraction: `TKOFF_THR_MAX` (0: `THR_MAX`), at most
     /// `THR_MAX`, as ArduPlane's.
     fn takeoff_throttle(&self) -> f64 {
         let (_, max) = self.throttle_limits();
-        let takeoff = self.params.get(names::TKOFF_THR_MAX).unwrap_or(0.0) / 100.0;
+        let takeoff = self.params.read(names::TKOFF_THR_MAX) / 100.0;
         if takeoff > 0.0 {
             takeoff.min(max)
         } else {
@@ -110,13 +112,13 @@ impl Autopilot {
 
     /// `TKOFF_ALT`: the height above home a takeoff climbs to, m.
     fn takeoff_height_m(&self) -> f64 {
-        self.params.get(names::TKOFF_ALT).unwrap_or(50.0)
+        self.params.read(names::TKOFF_ALT)
     }
 
     /// Enters TAKEOFF to `altitude_amsl_m` (None: `TKOFF_ALT` above home).
     pub(super) fn enter_takeoff(&mut self, altitude_amsl_m: Option<f64>, obs: &Observation) -> CommandOutcome {
         // As ArduPlane: TAKEOFF mode circles TKOFF_DIST ahead of where it started.
-        let loiter_distance_m = self.params.get(names::TKOFF_DIST).unwrap_or(0.0);
+        let loiter_distance_m = self.params.read(names::TKOFF_DIST);
         let outcome = self.start_takeoff(altitude_amsl_m, None, Some(loiter_distance_m), obs);
         if outcome == CommandOutcome::Accepted {
             self.mode = FlightMode::Takeoff;
@@ -140,7 +142,7 @@ impl Autopilot {
         if let Err(e) = self.setpoints.settings().check_altitude(target) {
             return CommandOutcome::denied(format!("Takeoff refused: {e}"));
         }
-        let pitch_deg = pitch_deg.unwrap_or_else(|| self.params.get(names::TKOFF_LVL_PITCH).unwrap_or(12.0));
+        let pitch_deg = pitch_deg.unwrap_or_else(|| self.params.read(names::TKOFF_LVL_PITCH));
         // The climb-out trim must lie inside the controller's pitch box, with room to regulate.
         let pitch_max_deg = self.settings.limits.theta_deg[1] - CLIMB_PITCH_MARGIN_DEG;
         if pitch_deg > pitch_max_deg {
@@ -149,7 +151,7 @@ impl Autopilot {
         let pitch_deg = pitch_deg.min(pitch_max_deg);
         let plan = TakeoffPlan {
             throttle: self.takeoff_throttle(),
-            rotate_speed_mps: self.params.get(names::TKOFF_ROTATE_SPD).unwrap_or(0.0),
+            rotate_speed_mps: self.params.read(names::TKOFF_ROTATE_SPD),
             climb_pitch_rad: pitch_deg.to_radians(),
             target_altitude_amsl_m: target,
             rest_pitch_rad: 0.0,
@@ -171,7 +173,7 @@ impl Autopilot {
         }
         // The controller for the climb, built while the aircraft rolls (threaded) or now.
         self.refit_if_far(climb.state.airspeed, obs.state.altitude);
-        self.mode_anchor = Ne::new(obs.state.north, obs.state.east);
+        self.nav.mode_anchor = Ne::new(obs.state.north, obs.state.east);
         let heading_deg = heading.to_degrees().rem_euclid(360.0);
         let above_home_m = target - self.home.altitude_amsl_m;
         let text = match loiter_distance_m {
@@ -185,8 +187,8 @@ impl Autopilot {
     /// AUTO on the runway: only a mission whose current item is NAV_TAKEOFF, which
     /// starts at once.
     pub(super) fn auto_on_ground(&mut self, obs: &Observation) -> CommandOutcome {
-        let current = usize::from(self.mission.current_item());
-        match self.mission.mission().items.get(current) {
+        let current = usize::from(self.nav.mission.current_item());
+        match self.nav.mission.mission().items.get(current) {
             Some(&MissionCommand::Takeoff { pitch_deg, altitude_m }) => {
                 self.start_takeoff(Some(altitude_m), (pitch_deg > 0.0).then_some(pitch_deg), None, obs)
             }
@@ -201,12 +203,12 @@ impl Autopilot {
         let idle = ActuatorCommand { elevator: 0.0, throttle: 0.0, xi: self.xi_command, bank: 0.0 };
         if !self.armed {
             self.held = idle;
-            self.guidance = None;
+            self.nav.guidance = None;
             return Some(PilotOutput { command: idle, ran_controller: false, status: self.status });
         }
         if self.waiting_on_ground(obs.on_ground) {
             self.held = idle;
-            self.guidance = None;
+            self.nav.guidance = None;
             self.tick += 1;
             return Some(PilotOutput { command: idle, ran_controller: false, status: self.status });
         }
@@ -231,7 +233,7 @@ impl Autopilot {
             TakeoffPhase::Roll | TakeoffPhase::Rotate => {
                 let out = run.plan.command(&self.aircraft, obs.xi, &obs.state, run.phase);
                 self.held = ActuatorCommand { elevator: out.elevator, throttle: out.throttle, ..idle };
-                self.guidance = None;
+                self.nav.guidance = None;
                 Some(PilotOutput { command: self.held, ran_controller: false, status: self.status })
             }
         }
@@ -305,14 +307,14 @@ impl Autopilot {
         if let Err(e) = self.setpoints.set_altitude(&self.aircraft, target_m, obs.xi, self.xi_command) {
             self.notify(Severity::Warning, format!("Takeoff altitude refused: {e}"));
         }
-        let cruise = self.params.get(names::AIRSPEED_CRUISE).unwrap_or(40.0);
+        let cruise = self.params.read(names::AIRSPEED_CRUISE);
         if let Err(e) = self.setpoints.set_airspeed(&self.aircraft, cruise, obs.xi, self.xi_command) {
             self.notify(Severity::Warning, format!("Takeoff: cruise airspeed refused: {e}"));
         }
-        self.mode_anchor = run.loiter_center.unwrap_or(Ne::new(obs.state.north, obs.state.east));
+        self.nav.mode_anchor = run.loiter_center.unwrap_or(Ne::new(obs.state.north, obs.state.east));
         if self.mode == FlightMode::Auto {
             // As ArduPlane's verify_takeoff: the item completes at its altitude.
-            self.takeoff_item_altitude_m = Some(target_m);
+            self.nav.takeoff_item_altitude_m = Some(target_m);
         }
         // ArduPlane's text: the height still to climb.
         self.notify(
@@ -324,12 +326,12 @@ impl Autopilot {
     /// AUTO after a NAV_TAKEOFF's level-off: the item completes once the aircraft is
     /// within [`TAKEOFF_COMPLETE_BAND_M`] of its altitude ("Takeoff complete at 80.37m").
     pub(super) fn watch_takeoff_item(&mut self, obs: &Observation) {
-        let Some(target_m) = self.takeoff_item_altitude_m else { return };
+        let Some(target_m) = self.nav.takeoff_item_altitude_m else { return };
         if obs.state.altitude < target_m - TAKEOFF_COMPLETE_BAND_M {
             return;
         }
-        self.takeoff_item_altitude_m = None;
-        self.mission.takeoff_complete(&nav_state(&obs.state));
+        self.nav.takeoff_item_altitude_m = None;
+        self.nav.mission.takeoff_complete(&nav_state(&obs.state));
         self.notify(Severity::Info, format!("Takeoff complete at {:.2}m", obs.state.altitude - self.home.altitude_amsl_m));
     }
 }

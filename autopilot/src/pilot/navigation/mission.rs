@@ -1,5 +1,5 @@
 //! The mission executor: walks a validated [`Mission`] in AUTO and says, each
-//! step, where to fly ([`NavTarget`] for [`crate::guidance`]), which altitude a
+//! step, where to fly ([`NavTarget`] for [`crate::pilot::navigation::l1`]), which altitude a
 //! navigation item asks for, and which one-shot action (speed, altitude, morph)
 //! to apply now. It owns no setpoints: the pilot applies actions through the
 //! same envelope checks as commands from the link.
@@ -40,7 +40,7 @@ use std::collections::VecDeque;
 use missions::{Mission, MissionCommand};
 use sim::lateral::{self, LocalTangentPlane};
 
-use crate::guidance::{NavState, NavTarget, Ne};
+use crate::pilot::navigation::l1::{NavState, NavTarget, Ne};
 
 /// Defaults for items that leave a value to the vehicle. Units in the names.
 #[derive(Clone, Copy, Debug, PartialEq)]
