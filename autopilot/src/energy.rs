@@ -206,7 +206,7 @@ pub fn limit_elevator(
     let weight = aircraft.mass_kg * sim::atmosphere::G0;
     let alpha_rate = q - (lift - weight * gamma.cos()) / (aircraft.mass_kg * v);
     let w = ALPHA_LIMIT_BANDWIDTH_RAD_S;
-    let thrust = sim::dynamics::thrust(aircraft, throttle_applied.clamp(0.0, 1.0));
+    let thrust = sim::dynamics::thrust(aircraft, throttle_applied.clamp(0.0, 1.0), v, h);
     let airspeed_rate = (thrust * alpha.cos() - qbar_s * coeffs.drag) / aircraft.mass_kg - sim::atmosphere::G0 * gamma.sin();
     let v_ahead = v + AIRSPEED_LEAD_S * airspeed_rate.min(0.0);
     let shortfall = (stall_margin * sim::stall::stall_speed_1g(aircraft, h, xi) - v_ahead).max(0.0);

@@ -988,7 +988,7 @@ mod tests {
         let f = Fixture::new();
         let now = Instant::now();
         let cases: [(RawMissionItem, MavMissionResult); 5] = [
-            (wp(1, 25_000.0), MavMissionResult::MAV_MISSION_INVALID_PARAM7),
+            (wp(1, 35_000.0), MavMissionResult::MAV_MISSION_INVALID_PARAM7),
             (item(1, 31, 0, [0.0; 4], 47.4, 8.5, 0.0), MavMissionResult::MAV_MISSION_UNSUPPORTED),
             (item(1, 16, 1, [0.0; 4], 47.4, 8.5, 0.0), MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME),
             (item(1, 16, 0, [0.0; 4], f64::NAN, 8.5, 5000.0), MavMissionResult::MAV_MISSION_INVALID_PARAM5_X),

@@ -30,8 +30,10 @@ pub struct Aircraft {
     pub span_min_m: f64,
     /// Span at xi = 1, m.
     pub span_max_m: f64,
-    /// Thrust at full throttle, N, along the body x axis through the c.g.
-    /// (the paper's T_dt per percent is this divided by 100).
+    /// Thrust at full throttle at the paper's trim point (40 m/s, 5000 m ISA), N,
+    /// along the body x axis through the c.g. (the paper's T_dt per percent is this
+    /// divided by 100). It sets the motor's power limit; elsewhere full throttle
+    /// gives what that power gives ([`crate::propulsion`]).
     pub max_thrust_n: f64,
     /// Never-exceed speed V_NE, equivalent airspeed m/s: beyond it the airframe is
     /// outside its structural envelope. Absent: the CS-23 value from the aircraft's
@@ -355,6 +357,20 @@ impl Aircraft {
     }
 
     /// Wing area S_w(xi) = c_A b(xi), m^2.
+    /// The motor's shaft power limit, W: what `max_thrust_n` costs at the paper's
+    /// trim point ([`crate::propulsion`]).
+    pub fn motor_shaft_power_max_w(&self) -> f64 {
+        let rho = crate::dynamics::density(crate::paper::TRIM_ALTITUDE_M);
+        self.propulsion.shaft_power_w(self.max_thrust_n, crate::paper::TRIM_AIRSPEED_MPS, rho)
+    }
+
+    /// Thrust at full throttle at `airspeed` (m/s, true) and `altitude` (m), N:
+    /// the motor's full power through the propeller.
+    pub fn available_thrust_n(&self, airspeed: f64, altitude: f64) -> f64 {
+        let rho = crate::dynamics::density(altitude);
+        self.propulsion.thrust_at_shaft_power_n(self.motor_shaft_power_max_w(), airspeed, rho)
+    }
+
     pub fn wing_area(&self, xi: f64) -> f64 {
         self.mean_chord_m * self.span(xi)
     }

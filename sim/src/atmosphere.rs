@@ -1,7 +1,9 @@
 //! International Standard Atmosphere (ISO 2533 / ICAO Doc 7488), from 500 m
-//! below sea level to 20 km: the troposphere (lapse rate -6.5 K/km up to 11 km,
-//! the same law below sea level, as ISO 2533 tabulates it down to -2 km) and the
-//! isothermal lower stratosphere (216.65 K from 11 km to 20 km).
+//! below sea level to 32 km: the troposphere (lapse rate -6.5 K/km up to 11 km,
+//! the same law below sea level, as ISO 2533 tabulates it down to -2 km), the
+//! isothermal lower stratosphere (216.65 K from 11 km to 20 km) and the layer above
+//! it warming at +1 K/km to 32 km (the electric motor does not lapse, so the long
+//! wing's ceiling lies above 20 km).
 
 use thiserror::Error;
 
@@ -19,8 +21,12 @@ pub const GAMMA_AIR: f64 = 1.4;
 pub const LAPSE_RATE: f64 = 0.0065;
 /// Tropopause altitude, m.
 pub const TROPOPAUSE_M: f64 = 11_000.0;
+/// Top of the isothermal layer, m.
+pub const STRATOPAUSE_LOW_M: f64 = 20_000.0;
+/// Temperature rise above the isothermal layer, K/m (ISO 2533, 20-32 km).
+pub const UPPER_LAPSE_RATE: f64 = -0.001;
 /// Highest altitude this model covers, m.
-pub const CEILING_M: f64 = 20_000.0;
+pub const CEILING_M: f64 = 32_000.0;
 /// Lowest altitude this model covers, m: below the lowest land on earth (the Dead
 /// Sea shore, about -430 m), so that every airfield lies inside. The plant, the trim,
 /// the LPV model and the controllers are valid from here up.
@@ -51,13 +57,17 @@ pub fn isa(altitude_m: f64) -> Result<Air, AtmosphereError> {
         return Err(AtmosphereError::OutOfRange { altitude_m });
     }
     let exponent = G0 / (R_AIR * LAPSE_RATE);
+    let t11 = T0 - LAPSE_RATE * TROPOPAUSE_M;
+    let p11 = P0 * (t11 / T0).powf(exponent);
+    let isothermal = |h: f64| p11 * (-G0 * (h - TROPOPAUSE_M) / (R_AIR * t11)).exp();
     let (temperature, pressure) = if altitude_m <= TROPOPAUSE_M {
         let t = T0 - LAPSE_RATE * altitude_m;
         (t, P0 * (t / T0).powf(exponent))
+    } else if altitude_m <= STRATOPAUSE_LOW_M {
+        (t11, isothermal(altitude_m))
     } else {
-        let t11 = T0 - LAPSE_RATE * TROPOPAUSE_M;
-        let p11 = P0 * (t11 / T0).powf(exponent);
-        (t11, p11 * (-G0 * (altitude_m - TROPOPAUSE_M) / (R_AIR * t11)).exp())
+        let t = t11 - UPPER_LAPSE_RATE * (altitude_m - STRATOPAUSE_LOW_M);
+        (t, isothermal(STRATOPAUSE_LOW_M) * (t / t11).powf(G0 / (R_AIR * UPPER_LAPSE_RATE)))
     };
     Ok(Air {
         density: pressure / (R_AIR * temperature),
@@ -94,6 +104,8 @@ mod tests {
             (5000.0, 0.7361, 54_020.0, 255.65, 320.53),
             (11_000.0, 0.3639, 22_632.0, 216.65, 295.07),
             (20_000.0, 0.0880, 5_474.9, 216.65, 295.07),
+            (25_000.0, 0.039_47, 2_511.0, 221.65, 298.46),
+            (32_000.0, 0.013_22, 868.02, 228.65, 303.13),
         ];
         for (h, rho, p, t, a) in table {
             let air = isa(h).unwrap();
@@ -111,7 +123,7 @@ mod tests {
     fn rejects_outside_range() {
         assert!(isa(FLOOR_M).is_ok());
         assert!(isa(FLOOR_M - 1.0).is_err());
-        assert!(isa(20_001.0).is_err());
+        assert!(isa(CEILING_M + 1.0).is_err());
         assert!(isa(f64::NAN).is_err());
     }
 }

@@ -226,10 +226,11 @@ pub fn density(altitude: f64) -> f64 {
     atmosphere::isa(h).map(|air| air.density).unwrap_or(f64::NAN)
 }
 
-/// Thrust at a throttle fraction, N: proportional to the throttle, independent of
-/// airspeed and altitude (the paper's propulsion model).
-pub fn thrust(aircraft: &Aircraft, throttle: f64) -> f64 {
-    aircraft.max_thrust_n * throttle
+/// Thrust at a throttle fraction, N: the fraction of the thrust available at full
+/// power at this airspeed and altitude ([`crate::propulsion`]; the paper's
+/// `max_thrust_n` x throttle at its trim point).
+pub fn thrust(aircraft: &Aircraft, throttle: f64, airspeed: f64, altitude: f64) -> f64 {
+    aircraft.available_thrust_n(airspeed, altitude) * throttle
 }
 
 /// Aerodynamic forces plus disturbance, and thrust.
@@ -241,7 +242,7 @@ pub fn forces(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w:
         lift: qbar_s * c.lift + w[0],
         drag: qbar_s * c.drag + w[1],
         pitch_moment: qbar_s * aircraft.mean_chord_m * c.pitch_moment + w[2],
-        thrust: thrust(aircraft, u[idx::THROTTLE]),
+        thrust: thrust(aircraft, u[idx::THROTTLE], v, x[idx::ALTITUDE]),
     }
 }
 

@@ -202,7 +202,8 @@ mod tests {
     }
 
     /// Level flight exists from the model's floor (500 m below sea level) up to the
-    /// ceiling and not above it; the envelope's ceiling is the highest of any xi.
+    /// ceiling and not above it, where the motor's power runs out (inside the
+    /// atmosphere model at every xi); the envelope's ceiling is the highest of any xi.
     #[test]
     fn flies_from_below_sea_level_to_the_ceiling() {
         let a = Aircraft::default_aircraft();
@@ -211,9 +212,12 @@ mod tests {
             assert!(floor.min_airspeed < speed_range(&a, 0.0, xi, 0.0).unwrap().min_airspeed, "{floor:?}");
             let ceiling = absolute_ceiling_m(&a, xi).unwrap();
             assert!(speed_range(&a, ceiling, xi, 0.0).is_ok());
-            if ceiling < CEILING_M {
-                assert!(speed_range(&a, ceiling + CEILING_TOLERANCE_M, xi, 0.0).is_err(), "xi {xi}: {ceiling} m");
-            }
+            assert!(ceiling < CEILING_M, "xi {xi}: {ceiling} m");
+            // The band closes on full throttle: the power has run out.
+            let band = speed_range(&a, ceiling, xi, 0.0).unwrap();
+            let v = 0.5 * (band.min_airspeed + band.max_airspeed);
+            let throttle = crate::trim::trim(&a, v, ceiling, xi, 0.0).unwrap().controls.throttle;
+            assert!(throttle > 0.97, "xi {xi}: {throttle} at {v} m/s, {ceiling} m");
         }
         let env = AltitudeEnvelope::of(&a);
         assert_eq!(env.floor_m, FLOOR_M);

@@ -308,15 +308,16 @@ mod tests {
         State { airspeed: v, alpha: theta, theta, altitude: 400.0, ..State::default() }.to_vector()
     }
 
-    /// At rest, idle, brakes on: nothing moves; full throttle against the brakes
-    /// (T = 1040 N < 0.4 m g = 1766 N) does not move it either.
+    /// At rest, idle, brakes on: nothing moves; a run-up against the brakes to just
+    /// below what they hold (T < mu_brake m g) does not move it either.
     #[test]
     fn brakes_hold_the_aircraft() {
         let a = Aircraft::default_aircraft();
         let mut g = runway();
         g.set_brakes(true);
         let w = DisturbanceVector::zeros();
-        for throttle in [0.0, 1.0] {
+        let held = 0.99 * GroundSettings::default().braking_friction * a.mass_kg * G0 / a.available_thrust_n(0.0, 400.0);
+        for throttle in [0.0, held.min(1.0)] {
             let xd = g.derivative(&a, 0.0, &at(0.0, 0.0), &InputVector::new(0.0, throttle), &w);
             assert_eq!(xd, StateVector::zeros(), "throttle {throttle}: {xd:?}");
         }
@@ -328,7 +329,7 @@ mod tests {
         let a = Aircraft::default_aircraft();
         let g = runway();
         let xd = g.derivative(&a, 0.0, &at(0.0, 0.0), &InputVector::new(0.0, 1.0), &DisturbanceVector::zeros());
-        let expected = (a.max_thrust_n - 0.04 * a.mass_kg * G0) / a.mass_kg;
+        let expected = (a.available_thrust_n(AERO_MIN_AIRSPEED_MPS, 400.0) - 0.04 * a.mass_kg * G0) / a.mass_kg;
         assert!((xd[idx::AIRSPEED] - expected).abs() < 1e-6, "{} vs {expected}", xd[idx::AIRSPEED]);
         assert_eq!(xd[idx::ALTITUDE], 0.0);
     }

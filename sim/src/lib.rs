@@ -4,7 +4,7 @@
 //! 15(8), 4380 (paper-facts.md restores its equations).
 //!
 //! The step is a fixed pipeline of pure functions:
-//! - [`atmosphere`]: ISA, 0..20 km.
+//! - [`atmosphere`]: ISA, -0.5..32 km.
 //! - [`aircraft`]: the aircraft file; coefficients of eq. (2), (3), (6) as polynomials in xi.
 //! - [`calibration`]: how the default aircraft reproduces the paper's trim curves, eq. (9)-(10).
 //! - [`poststall`]: the wing's C_L, C_D, C_m over |alpha| <= 90 deg: linear fits, stall, flat plate.
@@ -13,7 +13,7 @@
 //! - [`actuators`]: elevator rate and travel, throttle lag, morph actuator rate.
 //! - [`disturbance`]: periodic, step and seeded random gust forces.
 //! - [`integrator`]: fixed-step RK4, allocation-free.
-//! - [`propulsion`]: electric propulsion: shaft and electrical power of the thrust (momentum theory), the battery.
+//! - [`propulsion`]: electric propulsion: thrust at the motor's power limit and its cost (momentum theory), the battery.
 //! - [`plant`]: actuators (with injected faults), disturbance and dynamics stepped together.
 //! - [`world`]: the world step: disturbances, plant, wind, ground track, and the sensors on top.
 //! - [`sensors`]: what is measured of the truth: seeded Gaussian noise per sensor.

@@ -1,9 +1,9 @@
-//! Electric propulsion: the power the thrust costs, and the battery that pays it.
+//! Electric propulsion: the thrust the motor and propeller give, the power it
+//! costs, and the battery that pays it.
 //!
-//! The thrust itself is the paper's ([`crate::dynamics::thrust`]: proportional to
-//! the throttle). What it costs follows actuator-disc (Rankine-Froude) momentum
-//! theory, e.g. McCormick, "Aerodynamics, Aeronautics and Flight Mechanics", 2nd ed.
-//! (1995), on propellers:
+//! The propeller is an actuator disc (Rankine-Froude momentum theory, e.g. McCormick,
+//! "Aerodynamics, Aeronautics and Flight Mechanics", 2nd ed. (1995), on propellers;
+//! Anderson, "Aircraft Performance and Design" (1999), sec. 3.3, power available):
 //! ```text
 //! P_shaft = T V / eta_p                       propulsive efficiency eta_p = T V / P_shaft
 //! eta_p   = eta_profile * eta_froude
@@ -14,6 +14,19 @@
 //! thrust on the runway costs power too), and eta_p -> eta_profile at high speed.
 //! The motor and its controller turn electrical into shaft power at eta_motor:
 //! `P_elec = P_shaft / eta_motor`.
+//!
+//! Thrust available. An electric motor's shaft power limit P_max does not lapse
+//! with altitude (no air intake, unlike a piston engine); the propeller absorbs it
+//! at every airspeed, as a constant-speed propeller does. Full throttle is the
+//! thrust whose shaft power is P_max, the root of `T (V + w(T)) / eta_profile = P_max`
+//! ([`ElectricPropulsion::thrust_at_shaft_power_n`]); throttle is the fraction of
+//! it ([`crate::dynamics::thrust`]). It falls with airspeed (towards
+//! `eta_profile P_max / V`) and with density (static thrust
+//! `(2 rho A)^(1/3) (eta_profile P_max)^(2/3)`), so the level-flight envelope closes
+//! where the power required reaches P_max: the absolute ceiling. P_max is the
+//! aircraft's calibration ([`crate::aircraft::Aircraft::motor_shaft_power_max_w`]):
+//! full throttle gives `max_thrust_n` at the paper's trim point (40 m/s, 5000 m), so
+//! the paper's trim throttles are unchanged.
 //!
 //! The battery is a series string of cells with an open-circuit voltage linear in
 //! the charge left (from full to empty cell voltage) and an internal resistance R.
@@ -30,6 +43,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::aircraft::Aircraft;
 use crate::dynamics::{density, thrust, Controls, State};
+
+/// Newton iterations bounding [`ElectricPropulsion::thrust_at_shaft_power_n`]
+/// (quadratic convergence needs some six from its start).
+const NEWTON_ITERATIONS_MAX: usize = 40;
 
 /// Joules in a watt-hour.
 pub const J_PER_WH: f64 = 3600.0;
@@ -128,6 +145,33 @@ impl ElectricPropulsion {
     pub fn shaft_power_w(&self, thrust_n: f64, v_mps: f64, rho: f64) -> f64 {
         let t = thrust_n.max(0.0);
         t * (v_mps.max(0.0) + self.induced_velocity_mps(t, v_mps, rho)) / self.profile_efficiency
+    }
+
+    /// Thrust whose shaft power is `shaft_power_w` at airspeed `v_mps` in air of
+    /// density `rho`, N: the inverse of [`Self::shaft_power_w`]. With the induced
+    /// velocity's root s = sqrt(V^2/4 + T k), k = 1 / (2 rho A), the balance
+    /// `T (V/2 + s) = eta_profile P` is the cubic `(s - V/2) (s + V/2)^2 = k eta_profile P`,
+    /// convex for s >= V/2; Newton's method from a point right of the root converges
+    /// monotonically to it.
+    pub fn thrust_at_shaft_power_n(&self, shaft_power_w: f64, v_mps: f64, rho: f64) -> f64 {
+        let e = shaft_power_w.max(0.0) * self.profile_efficiency;
+        if !(e > 0.0 && rho > 0.0) {
+            return 0.0;
+        }
+        let half_v = 0.5 * v_mps.max(0.0);
+        let k = 1.0 / (2.0 * rho * self.disc_area_m2());
+        let target = k * e;
+        // f(s0) >= target at s0 = V/2 + target^(1/3): right of the root.
+        let mut s = half_v + target.cbrt();
+        for _ in 0..NEWTON_ITERATIONS_MAX {
+            let f = (s - half_v) * (s + half_v) * (s + half_v) - target;
+            let step = f / ((s + half_v) * (3.0 * s - half_v));
+            s -= step;
+            if step.abs() <= 1e-12 * s {
+                break;
+            }
+        }
+        ((s * s - half_v * half_v) / k).max(0.0)
     }
 
     /// Electrical power into the motor controller, W.
@@ -251,7 +295,7 @@ impl Battery {
 /// Electrical power the propulsion draws in `state` with `controls` applied, W:
 /// the thrust at the applied throttle, at the airspeed and density of the state.
 pub fn electrical_power_w(aircraft: &Aircraft, state: &State, controls: &Controls) -> f64 {
-    let t = thrust(aircraft, controls.throttle);
+    let t = thrust(aircraft, controls.throttle, state.airspeed, state.altitude);
     aircraft.propulsion.electrical_power_w(t, state.airspeed, density(state.altitude))
 }
 
@@ -290,6 +334,40 @@ mod tests {
         let t1 = trim(&a, 40.0, 5000.0, 1.0, 0.0).unwrap();
         let p1 = electrical_power_w(&a, &t1.state, &t1.controls);
         assert!(p1 < 0.6 * model_w, "xi 1: {p1} W, xi 0: {model_w} W");
+    }
+
+    /// Full throttle is the motor's power through the disc: the paper's thrust at
+    /// its point, the shaft power limit at every airspeed and altitude, static thrust
+    /// by momentum theory's closed form, and less thrust faster and higher.
+    #[test]
+    fn full_throttle_thrust_lapses_with_airspeed_and_density_at_the_power_limit() {
+        let a = Aircraft::default_aircraft();
+        let p = &a.propulsion;
+        let p_max = a.motor_shaft_power_max_w();
+        let at_paper = a.available_thrust_n(40.0, 5000.0);
+        assert!((at_paper - a.max_thrust_n).abs() < 1e-6, "{at_paper} N at the paper's point");
+        // Static: T = (2 rho A)^(1/3) (eta_profile P)^(2/3), by hand at ISA sea level.
+        let hand = (2.0 * 1.2250 * std::f64::consts::PI * 0.64).cbrt() * (0.85 * p_max).powf(2.0 / 3.0);
+        let static_sl = a.available_thrust_n(0.0, 0.0);
+        assert!((static_sl - hand).abs() < 2e-3 * hand, "{static_sl} vs {hand}");
+        let mut last = f64::INFINITY;
+        for h in [-500.0, 0.0, 1500.0, 2500.0, 5000.0, 8000.0] {
+            let mut slower = f64::INFINITY;
+            for v in [0.0, 10.0, 20.0, 40.0, 60.0, 80.0] {
+                let t = a.available_thrust_n(v, h);
+                let rho = crate::dynamics::density(h);
+                let shaft = p.shaft_power_w(t, v, rho);
+                assert!((shaft - p_max).abs() < 1e-9 * p_max, "{shaft} W at {v} m/s, {h} m");
+                assert!(t < slower, "{t} N at {v} m/s, {h} m");
+                slower = t;
+            }
+            let static_t = a.available_thrust_n(0.0, h);
+            assert!(static_t < last, "static {static_t} N at {h} m");
+            last = static_t;
+            // Fast, thrust tends to eta_profile P / V.
+            let fast = a.available_thrust_n(150.0, h);
+            assert!(fast < 0.85 * p_max / 150.0 && fast > 0.8 * 0.85 * p_max / 150.0, "{fast} N");
+        }
     }
 
     #[test]

@@ -146,7 +146,7 @@ pub fn trim_in_turn(
     let alpha0 = (cl_needed - c.cl0) / c.cl_alpha;
     let elevator0 = -(c.cm0 + c.cm_alpha * alpha0) / c.cm_elevator;
     let drag0 = qbar_s * (c.cd0 + c.cd_alpha * alpha0 + c.cd_alpha2 * alpha0 * alpha0);
-    let throttle0 = (drag0 + aircraft.mass_kg * G0 * gamma.sin()) / aircraft.max_thrust_n;
+    let throttle0 = (drag0 + aircraft.mass_kg * G0 * gamma.sin()) / aircraft.available_thrust_n(airspeed, altitude);
     let z = Vector3::new(alpha0, elevator0, throttle0);
 
     let converged = newton(aircraft, &cond, z);
@@ -222,7 +222,7 @@ mod tests {
         assert!(matches!(trim(&a, 40.0, 5000.0, 0.5, 0.2), Err(TrimError::ThrustInsufficient { .. })));
         assert!(matches!(trim(&a, 40.0, 5000.0, 1.0, -0.3), Err(TrimError::NegativeThrust { .. })));
         assert!(matches!(trim(&a, f64::NAN, 5000.0, 0.0, 0.0), Err(TrimError::InvalidRequest(_))));
-        assert!(matches!(trim(&a, 40.0, 25_000.0, 0.0, 0.0), Err(TrimError::InvalidRequest(_))));
+        assert!(matches!(trim(&a, 40.0, 40_000.0, 0.0, 0.0), Err(TrimError::InvalidRequest(_))));
     }
 
     /// A 30 deg turn needs n = 1.155 g: C_L (and alpha) up by that factor at the same

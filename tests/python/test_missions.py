@@ -127,7 +127,7 @@ def test_pymavlink_mission_item_int_round_trip_and_bad_missions(server):
     assert down[1].frame == mav.MAV_FRAME_GLOBAL_RELATIVE_ALT and down[1].z == 4512.0, "6 comes back as 3"
 
     high = list(good)
-    high[4] = item_int(m, 4, mav.MAV_CMD_NAV_WAYPOINT, mav.MAV_FRAME_GLOBAL, lat=47.4, lon=8.55, alt=25000.0)
+    high[4] = item_int(m, 4, mav.MAV_CMD_NAV_WAYPOINT, mav.MAV_FRAME_GLOBAL, lat=47.4, lon=8.55, alt=35000.0)
     land = list(good)
     land[4] = item_int(m, 4, mav.MAV_CMD_NAV_VTOL_LAND, mav.MAV_FRAME_GLOBAL, lat=47.4, lon=8.55, alt=0.0)  # no VTOL here
     nan_lat = list(good)
@@ -136,7 +136,7 @@ def test_pymavlink_mission_item_int_round_trip_and_bad_missions(server):
         0, 1, 0, 80, 0, 0, float("nan"), 8.55, 5000.0,
     )
     for items, code, words in [
-        (high, mav.MAV_MISSION_INVALID_PARAM7, ["item 4", "altitude 25000"]),
+        (high, mav.MAV_MISSION_INVALID_PARAM7, ["item 4", "altitude 35000"]),
         (land, mav.MAV_MISSION_UNSUPPORTED, ["item 4", "command 85"]),
         (nan_lat, mav.MAV_MISSION_INVALID_PARAM5_X, ["item 1", "latitude"]),
     ]:

@@ -592,7 +592,7 @@ async fn bad_missions_are_rejected_with_their_code_and_the_old_mission_stays() {
     assert_eq!(h.upload(&good).await.0, Some(MavMissionResult::MAV_MISSION_ACCEPTED));
 
     let mut high = good.clone();
-    high[4] = item_int(4, MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 25_000.0);
+    high[4] = item_int(4, MavCmd::MAV_CMD_NAV_WAYPOINT, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 35_000.0);
     // NAV_VTOL_LAND: this aircraft has no VTOL.
     let mut vtol = good.clone();
     vtol[4] = item_int(4, MavCmd::MAV_CMD_NAV_VTOL_LAND, MavFrame::MAV_FRAME_GLOBAL, [0.0; 4], HOME_LAT_E7, HOME_LON_E7, 0.0);
@@ -607,7 +607,7 @@ async fn bad_missions_are_rejected_with_their_code_and_the_old_mission_stays() {
         i.seq = 3; // sent when item 2 is asked for: item 2 is skipped
     }
     let cases = [
-        (high, MavMissionResult::MAV_MISSION_INVALID_PARAM7, "altitude 25000"),
+        (high, MavMissionResult::MAV_MISSION_INVALID_PARAM7, "altitude 35000"),
         (vtol, MavMissionResult::MAV_MISSION_UNSUPPORTED, "item 4: command 85"),
         (nan_lat, MavMissionResult::MAV_MISSION_INVALID_PARAM5_X, "item 1: latitude"),
         (local, MavMissionResult::MAV_MISSION_UNSUPPORTED_FRAME, "item 1"),

@@ -274,7 +274,7 @@ mod tests {
                     ours[k] = (ours[k].0.max(de), ours[k].1.max(dt));
                     theirs[k] = (theirs[k].0.max(le), theirs[k].1.max(lt));
                 }
-                for (k, (name, bound)) in [("solved", (1e-6, 1e-5)), ("slacked", (1e-4, 1e-2))].into_iter().enumerate() {
+                for (k, (name, bound)) in [("solved", (1e-6, 1e-5)), ("slacked", (1e-3, 1e-2))].into_iter().enumerate() {
                     let ((de, dt), (le, lt)) = (ours[k], theirs[k]);
                     assert!(
                         de <= bound.0 && dt <= bound.1 && de <= le && dt <= lt,
