@@ -190,13 +190,16 @@ MORPH_MISSION = "examples/takeoff"
 MORPH_XI = (0.0, 0.5, 1.0)
 
 
-# The same mission from airfields from sea level up (ISA), its runway moved there.
+# The same mission from airfields from sea level up, its runway moved there, on a
+# standard day and a hot one (ISA plus this, deg C).
 AIRFIELD_ELEVATIONS_M = (0.0, 1500.0, 2500.0)
+HOT_DAY_ISA_OFFSET_C = 20.0
 
 
-def fly_at_xi(binary, key, xi, tmp, elevation_m=None):
+def fly_at_xi(binary, key, xi, tmp, elevation_m=None, isa_offset_c=None):
     """`key` flown with its initial xi replaced (the span the whole mission keeps) and,
-    given `elevation_m`, its home (the runway) moved to that elevation."""
+    given `elevation_m`, its home (the runway) moved to that elevation; given
+    `isa_offset_c`, on a day that much warmer than ISA."""
     text = (ROOT / "missions" / f"{key}.toml").read_text()
     at_xi, n = re.subn(r"(?m)^xi = [0-9.]+", f"xi = {xi}", text, count=1)
     if n != 1:
@@ -211,6 +214,11 @@ def fly_at_xi(binary, key, xi, tmp, elevation_m=None):
         at_xi = re.sub(r"(?m)^altitude_m = ([0-9.]+)", lambda m: f"altitude_m = {float(m[1]) + shift:g}", at_xi)
         at_xi = at_xi.replace(home[0], f'home = "{home[1]},{home[2]},{elevation_m:g},{home[4]}"', 1)
         name += f"-field{elevation_m:g}"
+    if isa_offset_c is not None:
+        if re.search(r"(?m)^\[atmosphere\]", at_xi):
+            sys.exit(f"{key}: has its own [atmosphere]")
+        at_xi += f"\n[atmosphere]\nisa_offset_c = {isa_offset_c:g}\n"
+        name += f"-isa{isa_offset_c:+g}"
     path = Path(tmp) / f"{name}.toml"
     path.write_text(at_xi)
     out = Path(tmp) / name
@@ -227,24 +235,30 @@ def morph_runs(binary, tmp):
 
 
 def airfield_runs(binary, tmp):
-    """`MORPH_MISSION` from each of `AIRFIELD_ELEVATIONS_M` at each of `MORPH_XI`:
-    (elevation, xi, summary)."""
-    return [(h, xi, fly_at_xi(binary, MORPH_MISSION, xi, tmp, h)) for h in AIRFIELD_ELEVATIONS_M for xi in MORPH_XI]
+    """`MORPH_MISSION` from each of `AIRFIELD_ELEVATIONS_M` at each of `MORPH_XI`, at ISA
+    and on the hot day: (elevation, xi, summary at ISA, summary on the hot day)."""
+    return [(h, xi, fly_at_xi(binary, MORPH_MISSION, xi, tmp, h), fly_at_xi(binary, MORPH_MISSION, xi, tmp, h, HOT_DAY_ISA_OFFSET_C))
+            for h in AIRFIELD_ELEVATIONS_M for xi in MORPH_XI]
 
 
 def airfield_section(runs):
     """The takeoff roll and liftoff airspeed against the field's elevation and xi."""
     lines = ["<!-- begin morph/airfields -->", "### Takeoff from the airfield", "",
              f"`missions/{MORPH_MISSION}.toml` with its runway, and its items' altitudes with it, moved to",
-             "each elevation (ISA air), the span held at each xi as above. The liftoff airspeed is true",
-             "airspeed: the thinner air of a high field needs more of it, and the roll grows with it.", "",
-             "| field elevation (m) | xi | ground roll to liftoff (m) | liftoff airspeed (m/s) | passed |",
-             "| --- | --- | --- | --- | --- |"]
-    for h, xi, c in runs:
-        lift = next((g for g in c.get("ground_contacts") or [] if g["kind"] == "liftoff"), {})
-        cell = lambda d, k: f"{d[k]:.1f}" if d.get(k) is not None else "-"
-        lines.append(f"| {h:g} | {xi:g} | {cell(lift, 'ground_roll_m')} | {cell(lift, 'airspeed_mps')}"
-                     f" | {'yes' if c['passed'] else '**no**'} |")
+             f"each elevation, the span held at each xi as above, on a standard day (ISA) and a hot one",
+             f"(`[atmosphere] isa_offset_c = {HOT_DAY_ISA_OFFSET_C:g}`: ISA+{HOT_DAY_ISA_OFFSET_C:g}). The liftoff airspeed is true",
+             "airspeed: the thinner air of a high field or a hot day needs more of it, and the roll grows with it.", "",
+             "| field elevation (m) | xi | roll, ISA (m) | liftoff, ISA (m/s) | passed, ISA"
+             f" | roll, ISA+{HOT_DAY_ISA_OFFSET_C:g} (m) | liftoff, ISA+{HOT_DAY_ISA_OFFSET_C:g} (m/s) | passed, ISA+{HOT_DAY_ISA_OFFSET_C:g} |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    cell = lambda d, k: f"{d[k]:.1f}" if d.get(k) is not None else "-"
+    liftoff = lambda c: next((g for g in c.get("ground_contacts") or [] if g["kind"] == "liftoff"), {})
+    for h, xi, std, hot in runs:
+        row = [f"{h:g}", f"{xi:g}"]
+        for c in (std, hot):
+            lift = liftoff(c)
+            row += [cell(lift, "ground_roll_m"), cell(lift, "airspeed_mps"), "yes" if c["passed"] else "**no**"]
+        lines.append("| " + " | ".join(row) + " |")
     lines += ["<!-- end morph/airfields -->", ""]
     return "\n".join(lines)
 

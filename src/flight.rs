@@ -216,9 +216,11 @@ pub struct FlightSetup<'a> {
 impl<'a> FlightSetup<'a> {
     pub fn new(scenario: &'a Scenario, aircraft: &'a Aircraft, lpv_degree: usize, preset: Preset) -> Result<Self, FlightError> {
         let i = &scenario.initial;
-        let initial = sim::trim(aircraft, i.airspeed_mps, i.altitude_m, i.xi, i.flight_path_deg.to_radians())
+        let on_the_day = scenario.atmosphere.aircraft_on_the_day(aircraft);
+        let aircraft_today = &on_the_day;
+        let initial = sim::trim(aircraft_today, i.airspeed_mps, i.altitude_m, i.xi, i.flight_path_deg.to_radians())
             .map_err(FlightError::InitialTrim)?;
-        let lpv = LpvModel::fit(aircraft, i.airspeed_mps, i.altitude_m, lpv_degree)?.model;
+        let lpv = LpvModel::fit(aircraft_today, i.airspeed_mps, i.altitude_m, lpv_degree)?.model;
         let mut settings = controller_settings(scenario, preset)?;
         // Checked against the vehicle's whole table (the autopilot's and the SIM_ ones).
         let mut params = vehicle::sim_params::vehicle_table(&ParamTable::with_defaults());

@@ -199,7 +199,7 @@ pub fn limit_elevator(
         return elevator;
     }
     let c = aircraft.aero_at(xi);
-    let qbar_s = 0.5 * density(h) * v * v * aircraft.wing_area(xi);
+    let qbar_s = 0.5 * density(aircraft, h) * v * v * aircraft.wing_area(xi);
     let scale = aircraft.pitch_inertia_kg_m2 / (qbar_s * aircraft.mean_chord_m);
     let coeffs = sim::dynamics::coefficients(aircraft, xi, v, alpha, q, elevator);
     let lift = qbar_s * coeffs.lift;

@@ -153,6 +153,9 @@ pub struct Scenario {
     /// the guidance, which sees the ground position, has to correct for it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind: Option<Wind>,
+    /// The day's air (`[atmosphere]`): ISA unless given.
+    #[serde(default)]
+    pub atmosphere: Atmosphere,
     /// An inline mission, flown in AUTO (see the module docs).
     #[serde(default)]
     pub mission_item: Vec<MissionCommand>,
@@ -357,6 +360,23 @@ impl FaultSpec {
 
 fn default_controllers() -> Vec<String> {
     vec!["open-loop".into()]
+}
+
+/// The day's air: `[atmosphere] isa_offset_c`, the temperature offset from ISA, deg C
+/// (a difference, so kelvin alike). Density, the speed of sound, the trims, the
+/// envelope and the takeoff roll follow it; the pressure at each altitude stays ISA's.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Atmosphere {
+    /// ISA temperature offset, deg C (ISA+20: 20).
+    pub isa_offset_c: f64,
+}
+
+impl Atmosphere {
+    /// The aircraft flying on this day.
+    pub fn aircraft_on_the_day(&self, aircraft: &sim::Aircraft) -> sim::Aircraft {
+        sim::Aircraft { isa_offset_k: self.isa_offset_c, ..aircraft.clone() }
+    }
 }
 
 /// A steady wind, as a weather report gives it.
@@ -582,6 +602,7 @@ impl Scenario {
             fault: Vec::new(),
             params: Default::default(),
             wind: None,
+            atmosphere: Atmosphere::default(),
             mission_item: Vec::new(),
             mission_file: Some(PathBuf::from(&file.path)),
             mission: Some(file),
@@ -625,6 +646,11 @@ impl Scenario {
             if !w.from_deg.is_finite() {
                 return bad("wind.from_deg", "must be a finite direction");
             }
+        }
+        let offset = self.atmosphere.isa_offset_c;
+        if !(offset.is_finite() && offset.abs() <= sim::atmosphere::ISA_OFFSET_ABS_MAX_K) {
+            let reason = format!("must be finite, within {} deg C of ISA", sim::atmosphere::ISA_OFFSET_ABS_MAX_K);
+            return bad("atmosphere.isa_offset_c", &reason);
         }
         if !(0.0..=1.0).contains(&self.initial.xi) {
             return bad("initial.xi", "must be in [0, 1]");

@@ -45,6 +45,11 @@ pub struct Aircraft {
     /// Electric propulsion and battery: what the thrust costs ([`crate::propulsion`]).
     #[serde(default)]
     pub propulsion: ElectricPropulsion,
+    /// The day it flies on: ISA temperature offset, K (the scenario's `[atmosphere]
+    /// isa_offset_c`; not a key of the aircraft file). Every density it meets is the
+    /// day's ([`crate::atmosphere::isa_offset`]).
+    #[serde(skip)]
+    pub isa_offset_k: f64,
 }
 
 /// Aerodynamic coefficients referred to the current wing area S_w(xi) = c_A b(xi)
@@ -360,14 +365,15 @@ impl Aircraft {
     /// The motor's shaft power limit, W: what `max_thrust_n` costs at the paper's
     /// trim point ([`crate::propulsion`]).
     pub fn motor_shaft_power_max_w(&self) -> f64 {
-        let rho = crate::dynamics::density(crate::paper::TRIM_ALTITUDE_M);
+        // The paper's point is a standard day, whatever day is flown.
+        let rho = crate::atmosphere::isa(crate::paper::TRIM_ALTITUDE_M).map_or(f64::NAN, |air| air.density);
         self.propulsion.shaft_power_w(self.max_thrust_n, crate::paper::TRIM_AIRSPEED_MPS, rho)
     }
 
     /// Thrust at full throttle at `airspeed` (m/s, true) and `altitude` (m), N:
     /// the motor's full power through the propeller.
     pub fn available_thrust_n(&self, airspeed: f64, altitude: f64) -> f64 {
-        let rho = crate::dynamics::density(altitude);
+        let rho = crate::dynamics::density(self, altitude);
         self.propulsion.thrust_at_shaft_power_n(self.motor_shaft_power_max_w(), airspeed, rho)
     }
 

@@ -49,12 +49,29 @@ pub struct Air {
 pub enum AtmosphereError {
     #[error("altitude {altitude_m} m is outside the ISA model's range {FLOOR_M}..{CEILING_M} m")]
     OutOfRange { altitude_m: f64 },
+    #[error("ISA offset {isa_offset_k} K is outside -{ISA_OFFSET_ABS_MAX_K}..{ISA_OFFSET_ABS_MAX_K} K")]
+    OffsetOutOfRange { isa_offset_k: f64 },
 }
+
+/// Largest ISA temperature offset the model takes, K (hottest and coldest days on record
+/// lie within +-50 K of ISA at the ground).
+pub const ISA_OFFSET_ABS_MAX_K: f64 = 60.0;
 
 /// ISA air at `altitude_m` (geopotential, m).
 pub fn isa(altitude_m: f64) -> Result<Air, AtmosphereError> {
+    isa_offset(altitude_m, 0.0)
+}
+
+/// Air at `altitude_m` on a day `isa_offset_k` warmer than ISA (colder if negative): the
+/// pressure is ISA's at that altitude (the altitude is the pressure altitude, as
+/// aircraft performance charts take it), the temperature ISA's plus the offset, and
+/// density p / (R T) and the speed of sound sqrt(gamma R T) follow.
+pub fn isa_offset(altitude_m: f64, isa_offset_k: f64) -> Result<Air, AtmosphereError> {
     if !(FLOOR_M..=CEILING_M).contains(&altitude_m) {
         return Err(AtmosphereError::OutOfRange { altitude_m });
+    }
+    if !(isa_offset_k.abs() <= ISA_OFFSET_ABS_MAX_K) {
+        return Err(AtmosphereError::OffsetOutOfRange { isa_offset_k });
     }
     let exponent = G0 / (R_AIR * LAPSE_RATE);
     let t11 = T0 - LAPSE_RATE * TROPOPAUSE_M;
@@ -69,6 +86,7 @@ pub fn isa(altitude_m: f64) -> Result<Air, AtmosphereError> {
         let t = t11 - UPPER_LAPSE_RATE * (altitude_m - STRATOPAUSE_LOW_M);
         (t, isothermal(STRATOPAUSE_LOW_M) * (t / t11).powf(G0 / (R_AIR * UPPER_LAPSE_RATE)))
     };
+    let temperature = temperature + isa_offset_k;
     Ok(Air {
         density: pressure / (R_AIR * temperature),
         pressure,
@@ -117,6 +135,19 @@ mod tests {
         let air = isa(5000.0).unwrap();
         assert!((air.density - 0.7361).abs() < 1e-4);
         assert!((air.speed_of_sound - 320.5).abs() < 0.05);
+    }
+
+    /// ISA+20 at 1500 m: the pressure is ISA's, the temperature 20 K higher, so the
+    /// density falls by T_isa / (T_isa + 20) and the speed of sound rises by its root.
+    #[test]
+    fn a_hot_day_thins_the_air_at_the_same_pressure() {
+        let std = isa(1500.0).unwrap();
+        let hot = isa_offset(1500.0, 20.0).unwrap();
+        assert_eq!(hot.pressure, std.pressure);
+        assert!((hot.temperature - (278.4 + 20.0)).abs() < 0.01, "{}", hot.temperature);
+        assert!((hot.density / std.density - 278.4 / 298.4).abs() < 1e-4, "{}", hot.density);
+        assert!((hot.speed_of_sound / std.speed_of_sound - (298.4f64 / 278.4).sqrt()).abs() < 1e-4);
+        assert!(isa_offset(0.0, 61.0).is_err() && isa_offset(0.0, f64::NAN).is_err());
     }
 
     #[test]

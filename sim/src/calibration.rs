@@ -164,6 +164,7 @@ pub fn calibrate(basis: &CalibrationBasis) -> Aircraft {
         Poly::fit(&samples, basis.fit_degree)
     };
     let mut aircraft = Aircraft {
+        isa_offset_k: 0.0,
         name: basis.name.clone(),
         mass_kg: basis.mass_kg,
         pitch_inertia_kg_m2: basis.pitch_inertia_kg_m2,

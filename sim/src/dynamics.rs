@@ -219,11 +219,12 @@ pub fn coefficients(aircraft: &Aircraft, xi: f64, airspeed: f64, alpha: f64, pit
     }
 }
 
-/// Air density used by the dynamics: ISA, with the altitude clamped into the
-/// model's range so that `f` is total; the plant reports leaving the range.
-pub fn density(altitude: f64) -> f64 {
+/// Air density the aircraft meets: ISA on its day ([`Aircraft::isa_offset_k`]), with
+/// the altitude clamped into the model's range so that `f` is total; the plant
+/// reports leaving the range.
+pub fn density(aircraft: &Aircraft, altitude: f64) -> f64 {
     let h = altitude.clamp(atmosphere::FLOOR_M, atmosphere::CEILING_M);
-    atmosphere::isa(h).map(|air| air.density).unwrap_or(f64::NAN)
+    atmosphere::isa_offset(h, aircraft.isa_offset_k).map(|air| air.density).unwrap_or(f64::NAN)
 }
 
 /// Thrust at a throttle fraction, N: the fraction of the thrust available at full
@@ -236,7 +237,7 @@ pub fn thrust(aircraft: &Aircraft, throttle: f64, airspeed: f64, altitude: f64) 
 /// Aerodynamic forces plus disturbance, and thrust.
 pub fn forces(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w: &DisturbanceVector) -> Forces {
     let (v, alpha, q) = (x[idx::AIRSPEED], x[idx::ALPHA], x[idx::PITCH_RATE]);
-    let qbar_s = 0.5 * density(x[idx::ALTITUDE]) * v * v * aircraft.wing_area(xi);
+    let qbar_s = 0.5 * density(aircraft, x[idx::ALTITUDE]) * v * v * aircraft.wing_area(xi);
     let c = coefficients(aircraft, xi, v, alpha, q, u[idx::ELEVATOR]);
     Forces {
         lift: qbar_s * c.lift + w[0],

@@ -296,7 +296,7 @@ impl Battery {
 /// the thrust at the applied throttle, at the airspeed and density of the state.
 pub fn electrical_power_w(aircraft: &Aircraft, state: &State, controls: &Controls) -> f64 {
     let t = thrust(aircraft, controls.throttle, state.airspeed, state.altitude);
-    aircraft.propulsion.electrical_power_w(t, state.airspeed, density(state.altitude))
+    aircraft.propulsion.electrical_power_w(t, state.airspeed, density(aircraft, state.altitude))
 }
 
 #[cfg(test)]
@@ -355,7 +355,7 @@ mod tests {
             let mut slower = f64::INFINITY;
             for v in [0.0, 10.0, 20.0, 40.0, 60.0, 80.0] {
                 let t = a.available_thrust_n(v, h);
-                let rho = crate::dynamics::density(h);
+                let rho = crate::dynamics::density(&a, h);
                 let shaft = p.shaft_power_w(t, v, rho);
                 assert!((shaft - p_max).abs() < 1e-9 * p_max, "{shaft} W at {v} m/s, {h} m");
                 assert!(t < slower, "{t} N at {v} m/s, {h} m");

@@ -49,7 +49,7 @@ pub fn max_trimmed_lift_coefficient(aircraft: &Aircraft, xi: f64) -> f64 {
 /// Whether the engine can supply that thrust is the envelope's question.
 pub fn stall_speed_1g(aircraft: &Aircraft, altitude_m: f64, xi: f64) -> f64 {
     let xi = xi.clamp(0.0, 1.0);
-    let rho = density(altitude_m.clamp(FLOOR_M, CEILING_M));
+    let rho = density(aircraft, altitude_m.clamp(FLOOR_M, CEILING_M));
     let alpha = stall_alpha(aircraft, xi);
     let c = trimmed_coefficients(aircraft, xi, alpha);
     let area = aircraft.wing_area(xi);
@@ -58,7 +58,7 @@ pub fn stall_speed_1g(aircraft: &Aircraft, altitude_m: f64, xi: f64) -> f64 {
 
 /// The lift coefficient of level flight at this airspeed, altitude and shape.
 pub fn level_lift_coefficient(aircraft: &Aircraft, airspeed_mps: f64, altitude_m: f64, xi: f64) -> f64 {
-    let rho = density(altitude_m.clamp(FLOOR_M, CEILING_M));
+    let rho = density(aircraft, altitude_m.clamp(FLOOR_M, CEILING_M));
     let qbar_s = 0.5 * rho * airspeed_mps * airspeed_mps * aircraft.wing_area(xi.clamp(0.0, 1.0));
     aircraft.mass_kg * G0 / qbar_s
 }
@@ -105,7 +105,7 @@ pub fn best_glide(aircraft: &Aircraft, altitude_m: f64, xi: f64) -> BestGlide {
     let alpha = 0.5 * (lo + hi);
     let c = trimmed_coefficients(aircraft, xi, alpha);
     let gamma = -(c.drag / c.lift).atan();
-    let rho = density(altitude_m.clamp(FLOOR_M, CEILING_M));
+    let rho = density(aircraft, altitude_m.clamp(FLOOR_M, CEILING_M));
     let airspeed = (2.0 * aircraft.mass_kg * G0 * gamma.cos() / (rho * aircraft.wing_area(xi) * c.lift)).sqrt();
     BestGlide {
         airspeed_mps: airspeed,

@@ -100,7 +100,7 @@ fn newton(aircraft: &Aircraft, cond: &Condition, mut z: Vector3<f64>) -> Result<
 /// True if at the stall angle, with the moment trimmed and the thrust that holds the
 /// airspeed, lift plus the thrust's normal share falls short of the weight's share.
 fn lacks_lift_at_peak(aircraft: &Aircraft, c: &Condition, stall_alpha: f64) -> bool {
-    let rho = dynamics::density(c.altitude);
+    let rho = dynamics::density(aircraft, c.altitude);
     let qbar_s = 0.5 * rho * c.airspeed * c.airspeed * aircraft.wing_area(c.xi);
     let coeff = stall::trimmed_coefficients(aircraft, c.xi, stall_alpha);
     let weight = aircraft.mass_kg * G0;
@@ -127,7 +127,7 @@ pub fn trim_in_turn(
     if !(airspeed.is_finite() && airspeed > 1.0) {
         return Err(TrimError::InvalidRequest(format!("airspeed {airspeed} m/s must be finite and > 1")));
     }
-    let air = atmosphere::isa(altitude).map_err(|e| TrimError::InvalidRequest(e.to_string()))?;
+    let air = atmosphere::isa_offset(altitude, aircraft.isa_offset_k).map_err(|e| TrimError::InvalidRequest(e.to_string()))?;
     if !(0.0..=1.0).contains(&xi) {
         return Err(TrimError::InvalidRequest(format!("xi {xi} must be in [0, 1]")));
     }

@@ -328,7 +328,7 @@ impl World {
         let s = self.plant.state();
         let ac = self.plant.aircraft();
         let xi = self.plant.xi();
-        let qbar_s = 0.5 * density(s.altitude) * s.airspeed * s.airspeed * ac.wing_area(xi);
+        let qbar_s = 0.5 * density(ac, s.altitude) * s.airspeed * s.airspeed * ac.wing_area(xi);
         let c = ac.aero_at(xi);
         let d_alpha = sigma_w_mps / s.airspeed;
         DisturbanceSpec::Gust {

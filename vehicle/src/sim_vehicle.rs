@@ -158,7 +158,7 @@ impl VehicleSetup {
         Self {
             pilot: PilotSetup::Autopilot,
             timetable: Timetable::of(scenario),
-            aircraft,
+            aircraft: scenario.atmosphere.aircraft_on_the_day(&aircraft),
             altitude_m: scenario.initial.altitude_m,
             airspeed_mps: scenario.initial.airspeed_mps,
             xi: scenario.initial.xi,
