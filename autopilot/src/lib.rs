@@ -13,6 +13,8 @@
 //! - [`guidance`]: lateral guidance (L1, Park, Deyst and How 2004) for legs
 //!   and loiter circles: a bank command.
 //! - [`landing`]: the landing law: glide-path approach, flare, rollout.
+//! - [`loiter`]: the loiter radius at altitude and the bank limit, as
+//!   ArduPlane's `AP_L1_Control::loiter_radius`.
 //! - [`mission_exec`]: the mission executor for AUTO: items to navigation
 //!   targets, actions and reached events.
 //! - [`pilot`]: the autopilot: flight modes, setpoints, morph command and
@@ -31,6 +33,7 @@ pub mod energy;
 pub mod geofence;
 pub mod guidance;
 pub mod landing;
+pub mod loiter;
 pub mod mission_exec;
 pub mod pilot;
 pub mod rc;

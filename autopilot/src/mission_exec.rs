@@ -41,6 +41,7 @@ use missions::{Mission, MissionCommand};
 use sim::lateral::{self, LocalTangentPlane};
 
 use crate::guidance::{NavState, NavTarget, Ne};
+use crate::loiter::{signed_loiter_radius, LoiterScaling};
 
 /// Defaults for items that leave a value to the vehicle. Units in the names.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,13 +52,22 @@ pub struct ExecSettings {
     pub loiter_radius_m: f64,
     /// Tightest radius the aircraft can fly now, m (from the bank limit).
     pub min_radius_m: f64,
+    /// How the items' loiter radii widen at altitude ([`crate::loiter`]); the
+    /// `loiter_radius_m` above is already widened.
+    pub loiter: LoiterScaling,
     /// A loiter counts time and turns once the aircraft is this close to its circle, m.
     pub capture_margin_m: f64,
 }
 
 impl Default for ExecSettings {
     fn default() -> Self {
-        Self { acceptance_radius_m: 90.0, loiter_radius_m: 400.0, min_radius_m: 0.0, capture_margin_m: 30.0 }
+        Self {
+            acceptance_radius_m: 90.0,
+            loiter_radius_m: 400.0,
+            min_radius_m: 0.0,
+            capture_margin_m: 30.0,
+            loiter: LoiterScaling::default(),
+        }
     }
 }
 
@@ -290,7 +300,7 @@ impl MissionExecutor {
     }
 
     fn loiter_target(&self, lat: f64, lon: f64, radius_m: f64, settings: &ExecSettings) -> NavTarget {
-        let r = if radius_m == 0.0 { settings.loiter_radius_m } else { radius_m };
+        let r = if radius_m == 0.0 { settings.loiter_radius_m } else { signed_loiter_radius(radius_m, &settings.loiter) };
         NavTarget::circle(self.local(lat, lon), r, settings.min_radius_m)
     }
 

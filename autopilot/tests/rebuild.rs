@@ -24,6 +24,7 @@ fn pilot_at(airspeed: f64, altitude: f64, builds: Builds) -> (Autopilot, Observa
         throttle_applied: trim.controls.throttle,
         elevator_applied: trim.controls.elevator,
         on_ground: false,
+        ground_velocity_ne_mps: trim.state.velocity_ne(),
     };
     (pilot, obs)
 }

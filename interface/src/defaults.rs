@@ -63,9 +63,11 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         // Manual flying.
         p(names::PTCH_LIM_MAX_DEG, Float, 20.0, 0.0, 90.0, "deg", "FBWA's pitch at full back stick", ArduPlane),
         p(names::PTCH_LIM_MIN_DEG, Float, -25.0, -90.0, 0.0, "deg", "FBWA's pitch at full forward stick", ArduPlane),
+        p(names::PTCH_TRIM_DEG, Float, 0.0, -45.0, 45.0, "deg", "Pitch of level flight: added to FBWA's and STABILIZE's pitch target, so centred sticks fly level (the airframe's level pitch at cruise is its trim angle of attack)", ArduPlane),
         p(names::RC_OVERRIDE_TIME, Float, 3.0, -1.0, 120.0, "s", "RC override lifetime after the last one (0: overrides off, -1: no timeout)", ArduPlane),
         p(names::NAVL1_PERIOD, Float, 20.0, 1.0, 60.0, "s", "L1 guidance period", ArduPlane),
         p(names::NAVL1_DAMPING, Float, 0.75, 0.6, 1.0, "", "L1 guidance damping ratio", ArduPlane),
+        p(names::NAVL1_LIM_BANK, Float, 0.0, 0.0, 89.0, "deg", "Bank limit of a loiter circle at the target airspeed (0: none of its own; the stall margin's bank limits it always); circles also widen by EAS2TAS^2 at altitude", ArduPlane),
         p(names::WP_RADIUS, Int16, 90.0, 1.0, 10000.0, "m", "Waypoint acceptance radius when an item gives 0", ArduPlane),
         p(names::WP_LOITER_RAD, Int16, 400.0, -RADIUS_MAX_M, RADIUS_MAX_M, "m", "Loiter radius when an item gives 0, and in LOITER, GUIDED and RTL; negative counter-clockwise", ArduPlane),
         p(names::RTL_ALTITUDE, Float, 100.0, -1.0, 10000.0, "m", "RTL's altitude above home, climbed or descended to (-1: the altitude flown)", ArduPlane),

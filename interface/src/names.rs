@@ -57,6 +57,8 @@ pub const ROLL_LIMIT_DEG: &str = "ROLL_LIMIT_DEG";
 /// FBWA's pitch limits, deg (ArduPlane's names).
 pub const PTCH_LIM_MAX_DEG: &str = "PTCH_LIM_MAX_DEG";
 pub const PTCH_LIM_MIN_DEG: &str = "PTCH_LIM_MIN_DEG";
+/// Pitch of level flight, deg: added to the pitch target of FBWA and STABILIZE.
+pub const PTCH_TRIM_DEG: &str = "PTCH_TRIM_DEG";
 /// Throttle limits of every mode but MANUAL, % (ArduPlane's).
 pub const THR_MIN: &str = "THR_MIN";
 pub const THR_MAX: &str = "THR_MAX";
@@ -89,6 +91,8 @@ pub const TECS_LAND_SINK: &str = "TECS_LAND_SINK";
 pub const NAVL1_PERIOD: &str = "NAVL1_PERIOD";
 /// L1 damping ratio.
 pub const NAVL1_DAMPING: &str = "NAVL1_DAMPING";
+/// Bank limit of a loiter circle, deg (0: the stall margin's bank alone).
+pub const NAVL1_LIM_BANK: &str = "NAVL1_LIM_BANK";
 /// Default waypoint acceptance radius, m.
 pub const WP_RADIUS: &str = "WP_RADIUS";
 /// Default loiter radius, m.

@@ -3,7 +3,7 @@
 //! aircraft's own longitudinal dynamics; without RC input the manual modes are
 //! refused in the air, and losing it there ends in the RC failsafe's LOITER.
 
-use autopilot::rc::{stick_from_pulse, RcOverride, DEAD_ZONE_US, PULSE_MAX_US, PULSE_TRIM_US};
+use autopilot::rc::{stick_from_pulse, RcOverride, DEAD_ZONE_US, PULSE_MAX_US, PULSE_MIN_US, PULSE_TRIM_US};
 use autopilot::vehicle::{CommandOutcome, FlightMode, Notice, Vehicle, VehicleCommand};
 use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
 use sim::events::FlightEvent;
@@ -122,4 +122,33 @@ fn manual_holds_the_bank_and_stabilize_levels_it() {
     assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Cruise)), CommandOutcome::Accepted);
     fly(&mut v, None, 10.0, &mut notices);
     assert_eq!(v.telemetry().mode, FlightMode::Cruise);
+}
+
+/// FBWA with the sticks centred and the throttle at the trim's: with PTCH_TRIM_DEG at
+/// the pitch of level flight (the trim's, 40 m/s at 5000 m) the aircraft flies level;
+/// with ArduPlane's default 0 it holds zero pitch, a descent at the trim angle of attack.
+#[test]
+fn fbwa_centred_sticks_fly_level_at_the_pitch_trim() {
+    let aircraft = Aircraft::default_aircraft();
+    let trim = sim::trim(&aircraft, 40.0, 5000.0, 0.0, 0.0).unwrap();
+    let low = PULSE_MIN_US + DEAD_ZONE_US;
+    let throttle = (low + trim.controls.throttle * (PULSE_MAX_US - low)).round() as u16;
+    let rc = [1500, 1500, throttle, 1500, 0, 0, 0, 0];
+    let mut climbs = Vec::new();
+    for pitch_trim_deg in [trim.state.theta.to_degrees(), 0.0] {
+        let mut v = in_air(0.0);
+        let index = v.params().index_of("PTCH_TRIM_DEG").expect("PTCH_TRIM_DEG");
+        assert_eq!(v.command(VehicleCommand::SetParam { index, value: pitch_trim_deg }), CommandOutcome::Accepted);
+        assert_eq!(v.command(VehicleCommand::RcOverride(RcOverride::from_raw(rc))), CommandOutcome::Accepted);
+        assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Fbwa)), CommandOutcome::Accepted);
+        let start_m = v.telemetry().altitude_amsl_m;
+        let mut notices = Vec::new();
+        let (_, theta) = fly(&mut v, Some(rc), 40.0, &mut notices);
+        let climb_m = v.telemetry().altitude_amsl_m - start_m;
+        println!("PTCH_TRIM_DEG {pitch_trim_deg:.2}: pitch {:.2} deg, {climb_m:.1} m in 40 s", theta.to_degrees());
+        assert!((theta.to_degrees() - pitch_trim_deg).abs() < 1.0, "pitch {} deg", theta.to_degrees());
+        climbs.push(climb_m);
+    }
+    assert!(climbs[0].abs() < 20.0, "trimmed: {:.1} m in 40 s", climbs[0]);
+    assert!(climbs[1] < -50.0, "untrimmed: {:.1} m in 40 s", climbs[1]);
 }

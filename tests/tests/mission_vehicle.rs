@@ -147,3 +147,37 @@ fn rtl_goes_to_rtl_altitude_and_circles_at_rtl_radius() {
     }
     assert!(said, "the refusal is said");
 }
+
+/// A leg north in an 8 m/s wind from the west: the L1 guidance is fed the ground
+/// velocity, so the aircraft crabs and tracks the leg over the ground (fed the air
+/// velocity, it settled L1 sin(crab) off the line: 38 m here).
+#[test]
+fn auto_tracks_a_leg_over_the_ground_in_a_crosswind() {
+    let home = Home::default();
+    let mut v = SimVehicle::new(VehicleSetup::paper(Aircraft::default_aircraft())).unwrap();
+    let index = v.params().index_of("SIM_WIND_SPD").unwrap();
+    assert_eq!(v.command(VehicleCommand::SetParam { index, value: 8.0 }), CommandOutcome::Accepted);
+    let index = v.params().index_of("SIM_WIND_DIR").unwrap();
+    assert_eq!(v.command(VehicleCommand::SetParam { index, value: 270.0 }), CommandOutcome::Accepted);
+    let mission = Mission { items: vec![wp(&home, 9000.0, 0.0, 5000.0)] };
+    assert_eq!(v.set_mission(mission), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Auto)), CommandOutcome::Accepted);
+    let plane = home.tangent_plane();
+    let (mut worst, mut heading_sum, mut n) = (0.0f64, 0.0, 0usize);
+    for _ in 0..(180.0 / STEP_S) as usize {
+        v.step();
+        let t = v.telemetry();
+        let (north, east) = plane.to_local(t.lat_deg, t.lon_deg);
+        // Settled on the leg.
+        if t.time_s > 100.0 && north < 8500.0 {
+            worst = worst.max(east.abs());
+            heading_sum += sim::lateral::wrap_pi(v.plant().state().heading);
+            n += 1;
+        }
+    }
+    let crab_deg = (heading_sum / n as f64).to_degrees();
+    println!("cross-track at most {worst:.1} m; mean heading {crab_deg:.1} deg");
+    assert!(n > 0 && worst < 5.0, "cross-track {worst:.1} m in the crosswind");
+    // Into the wind: the air heading points left of north by asin(8 / 40) = 11.5 deg.
+    assert!((crab_deg + 11.5).abs() < 1.5, "crab {crab_deg:.1} deg");
+}

@@ -450,3 +450,71 @@ fn a_fly_to_point_outside_an_enabled_fence_is_denied() {
     assert!(matches!(refused, CommandOutcome::Denied { ref reason } if reason.contains("Polygon fence")), "{refused:?}");
     assert_eq!(v.command(fly_to(near_lat, near_lon, None, true)), CommandOutcome::Accepted);
 }
+
+/// GUIDED at 5000 m and the paper's 40 m/s (xi 0): the circle is ArduPlane's L1
+/// `loiter_radius` rule with the bank the stall margin leaves as its bank limit
+/// (acos(m^2 C_L,level / C_Lmax), the circle 10 % wider than that turn): the sea-level
+/// radius R_sl = V_EAS^2 / (g tan bank); R = WP_LOITER_RAD x EAS2TAS^2 if R_sl is wider
+/// than WP_LOITER_RAD, else max(R_sl EAS2TAS^2, WP_LOITER_RAD); and never tighter than
+/// that turn. Recomputed here from the ISA and the airframe. Once settled (two minutes
+/// after the capture) the orbit stays centred on the point at that radius: its
+/// distance spread below 100 m.
+#[test]
+fn guided_orbit_at_altitude_is_centred_at_the_rule_radius() {
+    for wind_mps in [0.0, 4.0] {
+        guided_orbit_at_5000_m(wind_mps);
+    }
+}
+
+fn guided_orbit_at_5000_m(wind_mps: f64) {
+    let mut v = vehicle();
+    assert_eq!(
+        v.command(VehicleCommand::SetParam { index: param(&v, names::SIM_WIND_SPD), value: wind_mps }),
+        CommandOutcome::Accepted
+    );
+    let home = v.telemetry().home;
+    let (north, east) = (1500.0, 1500.0);
+    let (lat_deg, lon_deg) = home.position_ne(north, east);
+    assert_eq!(v.command(VehicleCommand::FlyTo(guided(lat_deg, lon_deg))), CommandOutcome::Accepted);
+    let (airspeed, altitude) = (40.0, 5000.0);
+    let aircraft = Aircraft::default_aircraft();
+    let asked = v.params().get(names::WP_LOITER_RAD).unwrap();
+    let margin = v.params().get(names::STALL_MARGIN).unwrap();
+    let roll_limit = v.params().get(names::ROLL_LIMIT_DEG).unwrap().to_radians();
+    let cl_level = sim::stall::level_lift_coefficient(&aircraft, airspeed, altitude, 0.0);
+    let bank = (margin * margin * cl_level / aircraft.aero.cl_max).acos().min(roll_limit).min(aircraft.bank_max());
+    let g = sim::atmosphere::G0;
+    let tightest = 1.1 * airspeed * airspeed / (g * bank.tan());
+    let eas2tas_sq = sim::atmosphere::sea_level_density() / sim::atmosphere::isa(altitude).unwrap().density;
+    let sea_level_radius = tightest / eas2tas_sq;
+    let rule = if sea_level_radius > asked { asked * eas2tas_sq } else { (sea_level_radius * eas2tas_sq).max(asked) };
+    let expected = rule.max(tightest);
+    let plane = home.tangent_plane();
+    let (mut captured, mut range, mut sum, mut n) = (None, (f64::MAX, 0.0f64), 0.0, 0usize);
+    for k in 0..(480.0 / STEP_S) as usize {
+        v.step();
+        let t = v.telemetry();
+        let (pn, pe) = plane.to_local(t.lat_deg, t.lon_deg);
+        let d = (pn - north).hypot(pe - east);
+        let time_s = k as f64 * STEP_S;
+        if captured.is_none() && (d - expected).abs() < 50.0 {
+            captured = Some(time_s);
+        }
+        if captured.is_some_and(|c| time_s > c + 120.0) {
+            range = (range.0.min(d), range.1.max(d));
+            sum += d;
+            n += 1;
+        }
+    }
+    let captured = captured.expect("never reached the circle");
+    let mean = sum / n as f64;
+    println!(
+        "wind {wind_mps} m/s: bank limit {:.1} deg; rule {rule:.0} m, tightest {tightest:.0} m; captured at {captured:.0} s; {:.1}..{:.1} m (mean {mean:.1})",
+        bank.to_degrees(),
+        range.0,
+        range.1
+    );
+    assert!(n > 0 && range.1 - range.0 < 100.0, "wind {wind_mps} m/s: orbit spread {range:?} m");
+    assert!((mean - expected).abs() < 30.0, "wind {wind_mps} m/s: orbit radius {mean:.0} m, the rule's {expected:.0} m");
+    assert!((v.telemetry().altitude_amsl_m - altitude).abs() < 5.0);
+}

@@ -376,6 +376,7 @@ impl SimVehicle {
             throttle_applied: world.plant().controls().throttle,
             elevator_applied: world.plant().controls().elevator,
             on_ground: world.on_ground(),
+            ground_velocity_ne_mps: world.ground_velocity_ne_mps(),
         };
         let mut vehicle = Self {
             world,
@@ -505,6 +506,7 @@ impl SimVehicle {
             throttle_applied: self.world.plant().controls().throttle,
             elevator_applied: self.world.plant().controls().elevator,
             on_ground: self.world.on_ground(),
+            ground_velocity_ne_mps: self.world.ground_velocity_ne_mps(),
         }
     }
 

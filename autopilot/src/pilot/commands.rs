@@ -107,7 +107,7 @@ impl Autopilot {
             if self.mission.mission().items.is_empty() {
                 return CommandOutcome::failed("AUTO refused: no mission loaded");
             }
-            self.mission.start(&nav_state(&obs.state));
+            self.mission.start(&nav_state(obs));
             let outcome = self.auto_on_ground(obs);
             if outcome == CommandOutcome::Accepted {
                 self.mode = FlightMode::Auto;
@@ -141,7 +141,7 @@ impl Autopilot {
                 if self.mission.mission().items.is_empty() {
                     return CommandOutcome::failed("AUTO refused: no mission loaded");
                 }
-                self.mission.start(&nav_state(&obs.state));
+                self.mission.start(&nav_state(obs));
             }
             FlightMode::Rtl => {
                 self.rtl_home_reached = false;

@@ -329,7 +329,7 @@ impl Autopilot {
             return;
         }
         self.takeoff_item_altitude_m = None;
-        self.mission.takeoff_complete(&nav_state(&obs.state));
+        self.mission.takeoff_complete(&nav_state(obs));
         self.notify(Severity::Info, format!("Takeoff complete at {:.2}m", obs.state.altitude - self.home.altitude_amsl_m));
     }
 }

@@ -175,7 +175,7 @@ impl Autopilot {
         if self.mode != FlightMode::Auto {
             return self.set_mode(FlightMode::Auto, obs);
         }
-        self.mission.start(&nav_state(&obs.state));
+        self.mission.start(&nav_state(obs));
         CommandOutcome::Accepted
     }
 

@@ -6,8 +6,8 @@
 //! MANUAL     phi_cmd' = s_roll w_roll                 (centred: the bank stays)
 //!            de = de_trim + s_pitch (de_up or de_down - de_trim)
 //! STABILIZE  phi_cmd' = s_roll w_roll - phi_cmd / tau_level
-//!            de = pitch_hold(theta_cmd = 0) + the MANUAL stick term
-//! FBWA       phi_cmd = s_roll phi_lim,  theta_cmd = s_pitch PTCH_LIM_MAX_DEG (back)
+//!            de = pitch_hold(theta_cmd = PTCH_TRIM_DEG) + the MANUAL stick term
+//! FBWA       phi_cmd = s_roll phi_lim,  theta_cmd = PTCH_TRIM_DEG + s_pitch PTCH_LIM_MAX_DEG (back)
 //!                                                 or -s_pitch PTCH_LIM_MIN_DEG (forward)
 //!            de = pitch_hold(theta_cmd)
 //! MANUAL     throttle = s_throttle
@@ -116,6 +116,7 @@ impl Autopilot {
         let stick_elevator = if sticks.pitch >= 0.0 { sticks.pitch * (up - trim) } else { -sticks.pitch * (down - trim) };
         let bank_max = self.aircraft.bank_max();
         let protect = self.stall_prevention();
+        let pitch_trim = self.params.get(names::PTCH_TRIM_DEG).unwrap_or(0.0).to_radians();
         let elevator = match self.mode {
             FlightMode::Fbwa => {
                 let limit = self.fbwa_bank_limit(obs);
@@ -125,12 +126,12 @@ impl Autopilot {
                     self.params.get(names::PTCH_LIM_MAX_DEG).unwrap_or(20.0).to_radians(),
                     self.params.get(names::PTCH_LIM_MIN_DEG).unwrap_or(-25.0).to_radians(),
                 );
-                crate::takeoff::pitch_hold_elevator(&self.aircraft, obs.xi, s, pitch)
+                crate::takeoff::pitch_hold_elevator(&self.aircraft, obs.xi, s, pitch + pitch_trim)
             }
             FlightMode::Stabilize => {
                 let rate = sticks.roll * MANUAL_ROLL_RATE_RAD_S - self.held.bank / STABILIZE_LEVEL_TIME_S;
                 self.held.bank = (self.held.bank + rate * dt).clamp(-bank_max, bank_max);
-                crate::takeoff::pitch_hold_elevator(&self.aircraft, obs.xi, s, 0.0) + stick_elevator
+                crate::takeoff::pitch_hold_elevator(&self.aircraft, obs.xi, s, pitch_trim) + stick_elevator
             }
             _ => {
                 self.held.bank = (self.held.bank + sticks.roll * MANUAL_ROLL_RATE_RAD_S * dt).clamp(-bank_max, bank_max);

@@ -137,13 +137,15 @@ mod ground;
 mod landing;
 mod manual;
 mod navigation;
+mod over_ground;
 mod protection;
 mod settings;
 
 use builds::{Change, PendingBuild};
 pub use ground::TAKEOFF_COMPLETE_BAND_M;
 pub use manual::{fbwa_pitch_rad, MANUAL_ROLL_RATE_RAD_S, RC_FAILSAFE_S, STABILIZE_LEVEL_TIME_S};
-use navigation::{nav_state, GuidedCircle};
+use navigation::GuidedCircle;
+use over_ground::{nav_state, still_air_nav_state};
 use settings::{altitude_range_m, controller_settings, param, setpoint_settings};
 
 use crate::vehicle::{
@@ -166,6 +168,8 @@ pub struct Observation {
     pub elevator_applied: f64,
     /// Weight on the wheels: the aircraft stands or rolls on the runway.
     pub on_ground: bool,
+    /// Ground velocity (GPS), north and east, m/s: the air velocity plus the wind's.
+    pub ground_velocity_ne_mps: (f64, f64),
 }
 
 /// A mission item the autopilot could not carry out as written (an altitude the
@@ -392,7 +396,7 @@ impl Autopilot {
             guided: GuidedCircle::default(),
             mission_end: MissionEnd::default(),
             guidance: None,
-            last_nav: nav_state(&initial.state),
+            last_nav: still_air_nav_state(&initial.state),
             solver_fault: false,
             unsolved_run: 0,
             emergency: false,
@@ -594,11 +598,10 @@ impl Autopilot {
         self.watch_engine(obs, dt);
         self.watch_elevator(obs, dt);
         self.setpoints.step(dt);
-        self.last_nav = nav_state(&obs.state);
+        self.last_nav = nav_state(obs);
         self.watch_fence(obs);
         let settings = self.guidance_settings(obs);
-        self.guidance =
-            self.nav_target(obs, settings.bank_limit_rad).map(|t| guidance::guide(&settings, &nav_state(&obs.state), &t));
+        self.guidance = self.nav_target(obs).map(|t| guidance::guide(&settings, &nav_state(obs), &t));
         self.held.bank = self.guidance.map_or(0.0, |g| g.bank_command);
         if let Some(out) = self.landing_step(obs) {
             return out;

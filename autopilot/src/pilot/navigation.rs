@@ -178,10 +178,15 @@ impl Autopilot {
     /// Bank limit now, rad: `ROLL_LIMIT_DEG`, the airframe's limit and the stall
     /// margin's load factor at the reference, for the shortest wing in play.
     pub fn bank_limit(&self, obs: &Observation) -> f64 {
+        self.bank_limit_at(obs, self.setpoints.reference().airspeed.min(obs.state.airspeed))
+    }
+
+    /// [`Self::bank_limit`] at `airspeed`, m/s.
+    pub(super) fn bank_limit_at(&self, obs: &Observation, airspeed: f64) -> f64 {
         let roll_limit = self.params.get(names::ROLL_LIMIT_DEG).unwrap_or(45.0).to_radians();
         let r = self.setpoints.reference();
         let xi = obs.xi.min(self.xi_command).clamp(0.0, 1.0);
-        let airspeed = r.airspeed.min(obs.state.airspeed).max(1.0);
+        let airspeed = airspeed.max(1.0);
         let cl_level = sim::stall::level_lift_coefficient(&self.aircraft, airspeed, r.altitude, xi);
         let margin = self.setpoints.settings().stall_margin;
         let ratio = margin * margin * cl_level / self.aircraft.aero.cl_max;
@@ -199,19 +204,18 @@ impl Autopilot {
     }
 
     /// Where the mode wants to fly (None: wings level), applying mission actions.
-    pub(super) fn nav_target(&mut self, obs: &Observation, bank_limit: f64) -> Option<NavTarget> {
-        let loiter_radius = self.params.get(names::WP_LOITER_RAD).unwrap_or(400.0);
-        // The tightest circle the bank limit allows (5 deg floor: a circle is flown
-        // even where the stall margin leaves almost no bank), with 10 % to spare.
-        let min_radius = 1.1 * guidance::min_turn_radius(obs.state.airspeed, bank_limit.max(5f64.to_radians()));
-        let nav = nav_state(&obs.state);
+    pub(super) fn nav_target(&mut self, obs: &Observation) -> Option<NavTarget> {
+        let (scaling, min_radius) = self.loiter_plan(obs);
+        let widen = |r: f64| crate::loiter::signed_loiter_radius(r, &scaling);
+        let loiter_radius = widen(self.params.get(names::WP_LOITER_RAD).unwrap_or(400.0));
+        let nav = nav_state(obs);
         match self.mode {
             FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => None,
             // Wings level during the climb-out; then circle where it ended.
             FlightMode::Takeoff if self.takeoff.is_some() => None,
             FlightMode::Takeoff | FlightMode::Loiter => Some(NavTarget::circle(self.mode_anchor, loiter_radius, min_radius)),
             FlightMode::Guided => {
-                let radius = self.guided.loiter_radius_m.unwrap_or(loiter_radius);
+                let radius = self.guided.loiter_radius_m.map_or(loiter_radius, widen);
                 Some(NavTarget::circle(self.guided.center, radius, min_radius))
             }
             FlightMode::Rtl => {
@@ -233,7 +237,7 @@ impl Autopilot {
                     };
                     self.notify(Severity::Info, text);
                 }
-                let rtl_radius = self.params.get(names::RTL_RADIUS).filter(|r| *r != 0.0).unwrap_or(loiter_radius);
+                let rtl_radius = self.params.get(names::RTL_RADIUS).filter(|r| *r != 0.0).map_or(loiter_radius, widen);
                 Some(if self.rtl_home_reached {
                     NavTarget::circle(home, rtl_radius, min_radius)
                 } else {
@@ -245,6 +249,7 @@ impl Autopilot {
                     acceptance_radius_m: self.params.get(names::WP_RADIUS).unwrap_or(90.0),
                     loiter_radius_m: loiter_radius,
                     min_radius_m: min_radius,
+                    loiter: scaling,
                     ..ExecSettings::default()
                 };
                 let was_complete = self.mission.is_complete();
@@ -318,10 +323,4 @@ impl Autopilot {
             self.refuse_item(format!("Mission action refused: {why}"));
         }
     }
-}
-
-/// Position and ground velocity for the guidance (still air: the air-relative velocity).
-pub(super) fn nav_state(state: &State) -> NavState {
-    let (vn, ve) = state.velocity_ne();
-    NavState { position: Ne::new(state.north, state.east), velocity: Ne::new(vn, ve) }
 }

@@ -1,0 +1,46 @@
+//! Navigation over the ground, as ArduPlane's L1: the guidance is fed the GPS
+//! position and ground velocity (air velocity plus wind), so legs and circles
+//! are tracked over the ground in wind; and loiter circles are widened at
+//! altitude and bounded by the bank as [`crate::loiter`] (ArduPlane's
+//! `AP_L1_Control::loiter_radius`), with the bank the stall margin leaves at
+//! the reference airspeed as the loiter bank limit (or `NAVL1_LIM_BANK` when
+//! smaller). Everything a circle's radius depends on is the reference's or a
+//! parameter, not a measurement, so a circle keeps its size in gusts and its
+//! centre stays put.
+
+use super::*;
+use crate::loiter::{self, LoiterScaling};
+
+/// A circle is never tighter than this many times the turn at the bank limit:
+/// the bank command keeps room to correct.
+const TURN_RADIUS_MARGIN: f64 = 1.1;
+/// Least bank a circle is planned with, rad: a circle is flown even where the
+/// stall margin leaves almost no bank.
+const LOITER_BANK_MIN_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
+
+impl Autopilot {
+    /// How loiter radii widen now, and the tightest circle, m.
+    pub(super) fn loiter_plan(&self, obs: &Observation) -> (LoiterScaling, f64) {
+        let airspeed = self.setpoints.reference().airspeed;
+        let bank = self.bank_limit_at(obs, airspeed).max(LOITER_BANK_MIN_RAD);
+        let min_radius_m = TURN_RADIUS_MARGIN * guidance::min_turn_radius(airspeed, bank);
+        // The bank whose turn is the margin's wider one.
+        let stall_bank = (bank.tan() / TURN_RADIUS_MARGIN).atan();
+        let lim_bank = self.params.get(names::NAVL1_LIM_BANK).unwrap_or(0.0).to_radians();
+        let bank_limit_rad = if lim_bank > 0.0 { lim_bank.min(stall_bank) } else { stall_bank };
+        let eas2tas = loiter::eas2tas(obs.state.altitude);
+        (LoiterScaling { eas2tas, target_airspeed_eas_mps: airspeed / eas2tas, bank_limit_rad }, min_radius_m)
+    }
+}
+
+/// Position and ground velocity for the guidance.
+pub(super) fn nav_state(obs: &Observation) -> NavState {
+    let (vn, ve) = obs.ground_velocity_ne_mps;
+    NavState { position: Ne::new(obs.state.north, obs.state.east), velocity: Ne::new(vn, ve) }
+}
+
+/// Position and velocity of a state in still air (a trim, before any measurement).
+pub(super) fn still_air_nav_state(state: &State) -> NavState {
+    let (vn, ve) = state.velocity_ne();
+    NavState { position: Ne::new(state.north, state.east), velocity: Ne::new(vn, ve) }
+}
