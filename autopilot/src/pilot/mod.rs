@@ -290,6 +290,8 @@ pub struct Autopilot {
     guidance: Option<GuidanceOutput>,
     /// Position and velocity at the last step.
     last_nav: NavState,
+    /// The measured airspeed low-passed ([`over_ground`]), m/s: what the bank limit is judged on.
+    airspeed_filtered_mps: f64,
     /// An injected solver fault, applied to every controller flown.
     solver_fault: bool,
     /// Controller samples in a row without any QP solution.
@@ -397,6 +399,7 @@ impl Autopilot {
             mission_end: MissionEnd::default(),
             guidance: None,
             last_nav: still_air_nav_state(&initial.state),
+            airspeed_filtered_mps: initial.state.airspeed,
             solver_fault: false,
             unsolved_run: 0,
             emergency: false,
@@ -586,6 +589,7 @@ impl Autopilot {
     /// guidance and, when its sample is due, the controller, and returns the
     /// actuator command to hold.
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
+        self.filter_airspeed(obs, dt);
         if let Some(out) = self.ground_step(obs) {
             // Watched from the liftoff on, from where the elevator is then.
             self.elevator_watch = crate::servo::ElevatorMonitor::new(&self.aircraft, obs.elevator_applied);

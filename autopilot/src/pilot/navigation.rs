@@ -176,9 +176,10 @@ impl Autopilot {
     }
 
     /// Bank limit now, rad: `ROLL_LIMIT_DEG`, the airframe's limit and the stall
-    /// margin's load factor at the reference, for the shortest wing in play.
+    /// margin's load factor at the reference (or the filtered airspeed when slower),
+    /// for the shortest wing in play.
     pub fn bank_limit(&self, obs: &Observation) -> f64 {
-        self.bank_limit_at(obs, self.setpoints.reference().airspeed.min(obs.state.airspeed))
+        self.bank_limit_at(obs, self.setpoints.reference().airspeed.min(self.airspeed_filtered_mps))
     }
 
     /// [`Self::bank_limit`] at `airspeed`, m/s.

@@ -6,7 +6,7 @@
 //! the reference airspeed as the loiter bank limit (or `NAVL1_LIM_BANK` when
 //! smaller). Everything a circle's radius depends on is the reference's or a
 //! parameter, not a measurement, so a circle keeps its size in gusts and its
-//! centre stays put.
+//! centre stays put; the bank limit is judged on the low-passed airspeed.
 
 use super::*;
 use crate::loiter::{self, LoiterScaling};
@@ -18,7 +18,22 @@ const TURN_RADIUS_MARGIN: f64 = 1.1;
 /// stall margin leaves almost no bank.
 const LOITER_BANK_MIN_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
+/// Time constant of the airspeed the bank limit is judged on, s: the stall
+/// margin's bank is steep in airspeed near the stall, so an unfiltered, noisy
+/// airspeed would cut the bank in and out and a circle would wander.
+const AIRSPEED_FILTER_S: f64 = 1.0;
+
 impl Autopilot {
+    /// Low-passes the measured airspeed (first order, [`AIRSPEED_FILTER_S`]).
+    pub(super) fn filter_airspeed(&mut self, obs: &Observation, dt: f64) {
+        let v = obs.state.airspeed;
+        if !v.is_finite() {
+            return;
+        }
+        let k = (dt / AIRSPEED_FILTER_S).clamp(0.0, 1.0);
+        self.airspeed_filtered_mps += k * (v - self.airspeed_filtered_mps);
+    }
+
     /// How loiter radii widen now, and the tightest circle, m.
     pub(super) fn loiter_plan(&self, obs: &Observation) -> (LoiterScaling, f64) {
         let airspeed = self.setpoints.reference().airspeed;
