@@ -1,5 +1,5 @@
 //! The mission executor: walks a validated [`Mission`] in AUTO and says, each
-//! step, where to fly ([`NavTarget`] for [`crate::guidance`]), which altitude a
+//! step, where to fly ([`NavTarget`] for [`crate::pilot::navigation::l1`]), which altitude a
 //! navigation item asks for, and which one-shot action (speed, altitude, morph)
 //! to apply now. It owns no setpoints: the pilot applies actions through the
 //! same envelope checks as commands from the link.
@@ -40,8 +40,8 @@ use std::collections::VecDeque;
 use missions::{Mission, MissionCommand};
 use sim::lateral::{self, LocalTangentPlane};
 
-use crate::guidance::{NavState, NavTarget, Ne};
-use crate::loiter::{signed_loiter_radius, LoiterScaling};
+use crate::pilot::navigation::l1::{NavState, NavTarget, Ne};
+use crate::pilot::navigation::loiter::{signed_loiter_radius, LoiterScaling};
 
 /// Defaults for items that leave a value to the vehicle. Units in the names.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,8 +52,8 @@ pub struct ExecSettings {
     pub loiter_radius_m: f64,
     /// Tightest radius the aircraft can fly now, m (from the bank limit).
     pub min_radius_m: f64,
-    /// How the items' loiter radii widen at altitude ([`crate::loiter`]); the
-    /// `loiter_radius_m` above is already widened.
+    /// How the items' loiter radii widen at altitude ([`crate::pilot::navigation::loiter`]);
+    /// the `loiter_radius_m` above is already widened.
     pub loiter: LoiterScaling,
     /// A loiter counts time and turns once the aircraft is this close to its circle, m.
     pub capture_margin_m: f64,
