@@ -219,29 +219,31 @@ pub fn coefficients(aircraft: &Aircraft, xi: f64, airspeed: f64, alpha: f64, pit
     }
 }
 
-/// Air density used by the dynamics: ISA, with the altitude clamped into the
-/// model's range so that `f` is total; the plant reports leaving the range.
-pub fn density(altitude: f64) -> f64 {
+/// Air density the aircraft meets: ISA on its day ([`Aircraft::isa_offset_k`]), with
+/// the altitude clamped into the model's range so that `f` is total; the plant
+/// reports leaving the range.
+pub fn density(aircraft: &Aircraft, altitude: f64) -> f64 {
     let h = altitude.clamp(atmosphere::FLOOR_M, atmosphere::CEILING_M);
-    atmosphere::isa(h).map(|air| air.density).unwrap_or(f64::NAN)
+    atmosphere::isa_offset(h, aircraft.isa_offset_k).map(|air| air.density).unwrap_or(f64::NAN)
 }
 
-/// Thrust at a throttle fraction, N: proportional to the throttle, independent of
-/// airspeed and altitude (the paper's propulsion model).
-pub fn thrust(aircraft: &Aircraft, throttle: f64) -> f64 {
-    aircraft.max_thrust_n * throttle
+/// Thrust at a throttle fraction, N: the fraction of the thrust available at full
+/// power at this airspeed and altitude ([`crate::propulsion`]; the paper's
+/// `max_thrust_n` x throttle at its trim point).
+pub fn thrust(aircraft: &Aircraft, throttle: f64, airspeed: f64, altitude: f64) -> f64 {
+    aircraft.available_thrust_n(airspeed, altitude) * throttle
 }
 
 /// Aerodynamic forces plus disturbance, and thrust.
 pub fn forces(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w: &DisturbanceVector) -> Forces {
     let (v, alpha, q) = (x[idx::AIRSPEED], x[idx::ALPHA], x[idx::PITCH_RATE]);
-    let qbar_s = 0.5 * density(x[idx::ALTITUDE]) * v * v * aircraft.wing_area(xi);
+    let qbar_s = 0.5 * density(aircraft, x[idx::ALTITUDE]) * v * v * aircraft.wing_area(xi);
     let c = coefficients(aircraft, xi, v, alpha, q, u[idx::ELEVATOR]);
     Forces {
         lift: qbar_s * c.lift + w[0],
         drag: qbar_s * c.drag + w[1],
         pitch_moment: qbar_s * aircraft.mean_chord_m * c.pitch_moment + w[2],
-        thrust: thrust(aircraft, u[idx::THROTTLE]),
+        thrust: thrust(aircraft, u[idx::THROTTLE], v, x[idx::ALTITUDE]),
     }
 }
 

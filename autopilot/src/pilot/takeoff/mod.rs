@@ -332,7 +332,7 @@ impl Autopilot {
             return;
         }
         self.nav.takeoff_item_altitude_m = None;
-        self.nav.mission.takeoff_complete(&nav_state(&obs.state));
+        self.nav.mission.takeoff_complete(&nav_state(obs));
         self.notify(Severity::Info, format!("Takeoff complete at {:.2}m", obs.state.altitude - self.home.altitude_amsl_m));
     }
 }
