@@ -13,6 +13,13 @@
 //! with `J' N = [R; 0]` (N the normals of the active rows), updated by Givens
 //! rotations. Buffers are sized at construction; nothing is allocated per solve.
 //!
+//! Rows can be added to a solved problem ([`DualActiveSet::resume`]): the
+//! optimum is dual feasible for the larger row set, so the method continues
+//! from it with its factorisation instead of starting again. The hard QP of a
+//! controller is its slacked QP with every slack held at zero, solved so.
+//! The factor of P is kept while P is unchanged (xi at rest: the same
+//! prediction matrices from step to step).
+//!
 //! A solution is checked before it is reported: every row within
 //! [`FEAS_TOL`], every multiplier non-negative, and the stationarity residual
 //! `P z + q + A' u` small against the gradient's scale. Anything else
@@ -57,14 +64,22 @@ pub(crate) struct DualActiveSet {
     active: Vec<usize>,
     q: usize,
     is_active: Vec<bool>,
+    /// The rows taken in, row-major (a row's products run over contiguous memory).
+    ar: Vec<f64>,
     /// b - A x per row, each row's length, and the columns of its first and
     /// last nonzero (causality makes the condensed rows short: a row of step i
     /// holds the inputs before i only).
     s: Vec<f64>,
     norm: Vec<f64>,
     span: Vec<(usize, usize)>,
-    /// Rows that are not void (a nonzero coefficient).
+    /// Rows that are not void (a nonzero coefficient), among the first `rows`.
     live: Vec<usize>,
+    rows: usize,
+    /// The upper triangle of the P whose `J = L^{-T}` is `j0`, if it is
+    /// (`j` is rotated during a solve).
+    p_factored: DMatrix<f64>,
+    j0: DMatrix<f64>,
+    factored: bool,
     grad: Vec<f64>,
     max_iter: u32,
     /// Rows added and dropped in the last solve.
@@ -88,10 +103,15 @@ impl DualActiveSet {
             active: vec![0; n],
             q: 0,
             is_active: vec![false; m],
+            ar: vec![0.0; m * n],
             s: vec![0.0; m],
             norm: vec![0.0; m],
             span: vec![(0, 0); m],
             live: Vec::with_capacity(m),
+            rows: 0,
+            p_factored: DMatrix::zeros(n, n),
+            j0: DMatrix::zeros(n, n),
+            factored: false,
             grad: vec![0.0; n],
             // Each row enters at most a few times on these problems; the cap bounds a cycling solve.
             max_iter: (3 * (n + m)) as u32,
@@ -114,27 +134,56 @@ impl DualActiveSet {
     }
 
     /// Solves the QP whose P is read from its upper triangle (`p` is n x n or
-    /// larger: the leading block is used), `a` m x n (or more columns, ignored).
-    pub fn solve(&mut self, p: &DMatrix<f64>, q: &[f64], a: &DMatrix<f64>, b: &[f64]) -> ActiveSetOutcome {
+    /// larger: the leading block is used) over the first `rows` rows of `a`
+    /// (m x n or more columns, ignored) and `b`.
+    pub fn solve(&mut self, p: &DMatrix<f64>, q: &[f64], a: &DMatrix<f64>, b: &[f64], rows: usize) -> ActiveSetOutcome {
         self.iterations = 0;
         self.q = 0;
-        self.is_active.iter_mut().for_each(|v| *v = false);
-        if !self.factor(p) {
-            return ActiveSetOutcome::Failed;
-        }
-        let (n, m) = (self.n, self.m);
-        if q[..n].iter().chain(&b[..m]).any(|v| !v.is_finite()) {
-            return ActiveSetOutcome::Failed;
-        }
+        self.rows = 0;
         self.live.clear();
-        for i in 0..m {
-            let norm = (0..n).map(|c| a[(i, c)] * a[(i, c)]).sum::<f64>().sqrt();
-            if !norm.is_finite() {
+        self.is_active.iter_mut().for_each(|v| *v = false);
+        if !self.factor_unless_known(p) {
+            return ActiveSetOutcome::Failed;
+        }
+        let n = self.n;
+        if q[..n].iter().any(|v| !v.is_finite()) {
+            return ActiveSetOutcome::Failed;
+        }
+        // x = -P^{-1} q = -J J' q.
+        for k in 0..n {
+            self.d[k] = (0..n).map(|i| self.j[(i, k)] * q[i]).sum();
+        }
+        self.x.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..n {
+            let (col, dk) = (&self.j.as_slice()[k * n..(k + 1) * n], self.d[k]);
+            self.x.iter_mut().zip(col).for_each(|(x, j)| *x -= j * dk);
+        }
+        self.extend(p, q, a, b, rows)
+    }
+
+    /// After a `Solved` solve of the same P, q and first rows, adds rows up to
+    /// `rows` (written in `a` and `b` since) and solves the larger problem from
+    /// the last optimum.
+    pub fn resume(&mut self, p: &DMatrix<f64>, q: &[f64], a: &DMatrix<f64>, b: &[f64], rows: usize) -> ActiveSetOutcome {
+        self.extend(p, q, a, b, rows)
+    }
+
+    /// Takes rows `self.rows..rows` in and iterates to the optimum over all of them.
+    fn extend(&mut self, p: &DMatrix<f64>, q: &[f64], a: &DMatrix<f64>, b: &[f64], rows: usize) -> ActiveSetOutcome {
+        let n = self.n;
+        debug_assert!(self.rows <= rows && rows <= self.m);
+        for i in self.rows..rows {
+            let row = &mut self.ar[i * n..(i + 1) * n];
+            for (c, v) in row.iter_mut().enumerate() {
+                *v = a[(i, c)];
+            }
+            let norm = row.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if !(norm.is_finite() && b[i].is_finite()) {
                 return ActiveSetOutcome::Failed;
             }
             self.norm[i] = norm;
-            let first = (0..n).find(|&c| a[(i, c)] != 0.0).unwrap_or(0);
-            let last = (0..n).rev().find(|&c| a[(i, c)] != 0.0).unwrap_or(0);
+            let first = row.iter().position(|&v| v != 0.0).unwrap_or(0);
+            let last = row.iter().rposition(|&v| v != 0.0).unwrap_or(0);
             self.span[i] = (first, last);
             if norm > 0.0 {
                 self.live.push(i);
@@ -142,23 +191,38 @@ impl DualActiveSet {
                 return ActiveSetOutcome::Infeasible;
             }
         }
-        // x = -P^{-1} q = -J J' q.
-        for k in 0..n {
-            self.d[k] = (0..n).map(|i| self.j[(i, k)] * q[i]).sum();
-        }
-        for i in 0..n {
-            self.x[i] = -(0..n).map(|k| self.j[(i, k)] * self.d[k]).sum::<f64>();
-        }
+        self.rows = rows;
         loop {
-            self.slacks(a, b);
+            self.slacks(b);
             let Some(p_row) = self.most_violated(b) else {
                 return self.check(p, q, a, b);
             };
-            match self.add_row(a, b, p_row) {
+            match self.add_row(b, p_row) {
                 Ok(()) => {}
                 Err(out) => return out,
             }
         }
+    }
+
+    /// [`Self::factor`] unless the last factored P had the same upper triangle
+    /// (its J is then the same, bit for bit).
+    fn factor_unless_known(&mut self, p: &DMatrix<f64>) -> bool {
+        let n = self.n;
+        let same = self.factored && (0..n).all(|c| (0..=c).all(|r| p[(r, c)].to_bits() == self.p_factored[(r, c)].to_bits()));
+        if same {
+            self.j.copy_from(&self.j0);
+            return true;
+        }
+        self.factored = self.factor(p);
+        if self.factored {
+            self.j0.copy_from(&self.j);
+            for c in 0..n {
+                for r in 0..=c {
+                    self.p_factored[(r, c)] = p[(r, c)];
+                }
+            }
+        }
+        self.factored
     }
 
     /// L L' = P and J = L^{-T}; false if P is not positive definite or not finite.
@@ -198,10 +262,11 @@ impl DualActiveSet {
     }
 
     /// s = b - A x over the live rows.
-    fn slacks(&mut self, a: &DMatrix<f64>, b: &[f64]) {
+    fn slacks(&mut self, b: &[f64]) {
+        let n = self.n;
         for &i in &self.live {
             let (first, last) = self.span[i];
-            self.s[i] = b[i] - (first..=last).map(|c| a[(i, c)] * self.x[c]).sum::<f64>();
+            self.s[i] = b[i] - dot(&self.ar[i * n + first..=i * n + last], &self.x[first..=last]);
         }
     }
 
@@ -224,7 +289,7 @@ impl DualActiveSet {
 
     /// Steps 2 of Goldfarb-Idnani for the violated row `p`: partial steps drop
     /// rows until the full step makes `p` active.
-    fn add_row(&mut self, a: &DMatrix<f64>, b: &[f64], p: usize) -> Result<(), ActiveSetOutcome> {
+    fn add_row(&mut self, b: &[f64], p: usize) -> Result<(), ActiveSetOutcome> {
         let n = self.n;
         let mut u_plus = 0.0;
         loop {
@@ -234,12 +299,16 @@ impl DualActiveSet {
             }
             let q = self.q;
             let (first, last) = self.span[p];
-            // Normal of the row in >= form: -a_p. d = J' n.
+            let a_p = &self.ar[p * n + first..=p * n + last];
+            let j = self.j.as_slice();
+            // Normal of the row in >= form: -a_p. d = J' n, z = J_2 d_2 (J column-major).
             for k in 0..n {
-                self.d[k] = -(first..=last).map(|i| self.j[(i, k)] * a[(p, i)]).sum::<f64>();
+                self.d[k] = -dot(&j[k * n + first..=k * n + last], a_p);
             }
-            for i in 0..n {
-                self.z[i] = (q..n).map(|k| self.j[(i, k)] * self.d[k]).sum();
+            self.z.iter_mut().for_each(|v| *v = 0.0);
+            for k in q..n {
+                let dk = self.d[k];
+                self.z.iter_mut().zip(&j[k * n..(k + 1) * n]).for_each(|(z, j)| *z += j * dk);
             }
             for k in (0..q).rev() {
                 let s: f64 = ((k + 1)..q).map(|t| self.r[(k, t)] * self.rv[t]).sum();
@@ -257,10 +326,10 @@ impl DualActiveSet {
             }
             let outside: f64 = (q..n).map(|k| self.d[k] * self.d[k]).sum();
             let whole: f64 = self.d.iter().map(|v| v * v).sum();
-            let zn = -(first..=last).map(|i| self.z[i] * a[(p, i)]).sum::<f64>();
+            let zn = -dot(&self.z[first..=last], a_p);
             let dependent = !(outside > DEPENDENT_TOL * whole && zn > 0.0);
             // The row's value in >= form, n'x - c = b_p - a_p x.
-            let sp = b[p] - (first..=last).map(|i| a[(p, i)] * self.x[i]).sum::<f64>();
+            let sp = b[p] - dot(a_p, &self.x[first..=last]);
             let t2 = if dependent { f64::INFINITY } else { (-sp / zn).max(0.0) };
             if !(t1.is_finite() || t2.is_finite()) {
                 return Err(ActiveSetOutcome::Infeasible);
@@ -365,6 +434,22 @@ impl DualActiveSet {
     }
 }
 
+/// x . y over the shorter length, in four interleaved partial sums (one
+/// running sum waits on its own additions; four keep the multiplier busy).
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    let len = x.len().min(y.len());
+    let (x, y) = (&x[..len], &y[..len]);
+    let mut acc = [0.0; 4];
+    for (xs, ys) in x.chunks_exact(4).zip(y.chunks_exact(4)) {
+        for ((a, x), y) in acc.iter_mut().zip(xs).zip(ys) {
+            *a += x * y;
+        }
+    }
+    let tail = len - len % 4;
+    let rest: f64 = x[tail..].iter().zip(&y[tail..]).map(|(a, b)| a * b).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + rest
+}
+
 /// (c, s, h) with `[c s; -s c] [x; y] = [h; 0]`.
 fn givens(x: f64, y: f64) -> (f64, f64, f64) {
     if y == 0.0 {
@@ -374,12 +459,13 @@ fn givens(x: f64, y: f64) -> (f64, f64, f64) {
     (x / h, y / h, h)
 }
 
-/// Columns (i, k) of `m` become (c m_i + s m_k, -s m_i + c m_k).
+/// Columns (i, i + 1) of `m` become (c m_i + s m_k, -s m_i + c m_k), k = i + 1.
 fn rotate_columns(m: &mut DMatrix<f64>, i: usize, k: usize, c: f64, s: f64) {
-    for row in 0..m.nrows() {
-        let (x, y) = (m[(row, i)], m[(row, k)]);
-        m[(row, i)] = c * x + s * y;
-        m[(row, k)] = -s * x + c * y;
+    debug_assert_eq!(k, i + 1);
+    let rows = m.nrows();
+    let (left, right) = m.as_mut_slice()[i * rows..(k + 1) * rows].split_at_mut(rows);
+    for (x, y) in left.iter_mut().zip(right.iter_mut()) {
+        (*x, *y) = (c * *x + s * *y, -s * *x + c * *y);
     }
 }
 
@@ -394,29 +480,97 @@ mod tests {
         let p = DMatrix::identity(2, 2);
         let mut qp = DualActiveSet::new(2, 3);
         let a = DMatrix::from_row_slice(3, 2, &[1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
-        let out = qp.solve(&p, &[-1.0, -1.0], &a, &[1.0, 5.0, 1.0]);
+        let out = qp.solve(&p, &[-1.0, -1.0], &a, &[1.0, 5.0, 1.0], 3);
         assert_eq!(out, ActiveSetOutcome::Solved);
         assert!((qp.x()[0] - 0.5).abs() < 1e-12 && (qp.x()[1] - 0.5).abs() < 1e-12);
         let mut u = [0.0; 3];
         qp.multipliers(&mut u);
         assert!((u[0] - 0.5).abs() < 1e-12 && u[1] == 0.0);
         // Adding z1 <= 0.2: (0.2, 0.8), both rows active.
-        let out = qp.solve(&p, &[-1.0, -1.0], &a, &[1.0, 0.2, 1.0]);
+        let out = qp.solve(&p, &[-1.0, -1.0], &a, &[1.0, 0.2, 1.0], 3);
         assert_eq!(out, ActiveSetOutcome::Solved);
         assert!((qp.x()[0] - 0.2).abs() < 1e-12 && (qp.x()[1] - 0.8).abs() < 1e-12);
         // The same row twice (linearly dependent): the same optimum.
         let a2 = DMatrix::from_row_slice(3, 2, &[1.0, 1.0, 2.0, 2.0, 0.0, 0.0]);
-        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a2, &[1.0, 2.0, 1.0]), ActiveSetOutcome::Solved);
+        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a2, &[1.0, 2.0, 1.0], 3), ActiveSetOutcome::Solved);
         assert!((qp.x()[0] - 0.5).abs() < 1e-12);
         // Loose rows: the unconstrained optimum (1, 1).
-        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a, &[5.0, 5.0, 1.0]), ActiveSetOutcome::Solved);
+        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a, &[5.0, 5.0, 1.0], 3), ActiveSetOutcome::Solved);
         assert!((qp.x()[0] - 1.0).abs() < 1e-12 && qp.iterations == 0);
         // z1 + z2 <= -1 and -z1 - z2 <= -1: no common point.
         let a3 = DMatrix::from_row_slice(3, 2, &[1.0, 1.0, -1.0, -1.0, 0.0, 0.0]);
-        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a3, &[-1.0, -1.0, 1.0]), ActiveSetOutcome::Infeasible);
+        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a3, &[-1.0, -1.0, 1.0], 3), ActiveSetOutcome::Infeasible);
         // A void row 0 <= -1.
-        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a, &[5.0, 5.0, -1.0]), ActiveSetOutcome::Infeasible);
+        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a, &[5.0, 5.0, -1.0], 3), ActiveSetOutcome::Infeasible);
         // Not positive definite.
-        assert_eq!(qp.solve(&DMatrix::zeros(2, 2), &[-1.0, -1.0], &a, &[1.0, 5.0, 1.0]), ActiveSetOutcome::Failed);
+        assert_eq!(qp.solve(&DMatrix::zeros(2, 2), &[-1.0, -1.0], &a, &[1.0, 5.0, 1.0], 3), ActiveSetOutcome::Failed);
+    }
+
+    /// Rows added to a solved problem: the optimum of the larger one, and its
+    /// infeasibility; a slacked QP resumed with its slack held at zero is the
+    /// hard QP.
+    #[test]
+    fn resumed_with_more_rows() {
+        let p = DMatrix::identity(2, 2);
+        let mut qp = DualActiveSet::new(2, 3);
+        let mut a = DMatrix::from_row_slice(3, 2, &[1.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+        let mut b = [1.0, 0.0, 0.0];
+        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a, &b, 1), ActiveSetOutcome::Solved);
+        assert!((qp.x()[0] - 0.5).abs() < 1e-12);
+        // z1 <= 0.2 added: (0.2, 0.8).
+        (a[(1, 0)], b[1]) = (1.0, 0.2);
+        assert_eq!(qp.resume(&p, &[-1.0, -1.0], &a, &b, 2), ActiveSetOutcome::Solved);
+        assert!((qp.x()[0] - 0.2).abs() < 1e-12 && (qp.x()[1] - 0.8).abs() < 1e-12);
+        // z2 >= 0.9 added: (0.1, 0.9), z1 <= 0.2 dropped on the way.
+        (a[(2, 1)], b[2]) = (-1.0, -0.9);
+        assert_eq!(qp.resume(&p, &[-1.0, -1.0], &a, &b, 3), ActiveSetOutcome::Solved);
+        assert!((qp.x()[0] - 0.1).abs() < 1e-12 && (qp.x()[1] - 0.9).abs() < 1e-12);
+        // z1 >= 0 and z2 >= 1.5 against z1 + z2 <= 1: no common point.
+        (a[(1, 0)], b[1], b[2]) = (-1.0, 0.0, -1.5);
+        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a, &b, 1), ActiveSetOutcome::Solved);
+        assert_eq!(qp.resume(&p, &[-1.0, -1.0], &a, &b, 3), ActiveSetOutcome::Infeasible);
+
+        // z = (v, s): min 1/2 v^2 - 3 v + s + 1/2 s^2  s.t.  v - s <= 1, -s <= 0, then s <= 0.
+        // The slacked optimum is (1.5, 0.5) (v <= 1's multiplier 2 exceeds the slack's
+        // weight 1); held at s = 0 it is the hard QP's v = 1.
+        let q = [-3.0, 1.0];
+        let a = DMatrix::from_row_slice(3, 2, &[1.0, -1.0, 0.0, -1.0, 0.0, 1.0]);
+        let b = [1.0, 0.0, 0.0];
+        let mut soft = DualActiveSet::new(2, 3);
+        assert_eq!(soft.solve(&p, &q, &a, &b, 2), ActiveSetOutcome::Solved);
+        assert!((soft.x()[0] - 1.5).abs() < 1e-12 && (soft.x()[1] - 0.5).abs() < 1e-12, "{:?}", soft.x());
+        assert_eq!(soft.resume(&p, &q, &a, &b, 3), ActiveSetOutcome::Solved);
+        assert!((soft.x()[0] - 1.0).abs() < 1e-12 && soft.x()[1].abs() < 1e-12, "{:?}", soft.x());
+        // With v >= 2 - s too, the hard rows v <= 1 and v >= 2 have no common point.
+        let a = DMatrix::from_row_slice(4, 2, &[1.0, -1.0, -1.0, -1.0, 0.0, -1.0, 0.0, 1.0]);
+        let b = [1.0, -2.0, 0.0, 0.0];
+        let mut soft = DualActiveSet::new(2, 4);
+        assert_eq!(soft.solve(&p, &q, &a, &b, 3), ActiveSetOutcome::Solved);
+        assert!(soft.x()[1] > 0.1, "{:?}", soft.x());
+        assert_eq!(soft.resume(&p, &q, &a, &b, 4), ActiveSetOutcome::Infeasible);
+    }
+
+    /// The interleaved dot product is the plain one for every length and split.
+    #[test]
+    fn dot_of_every_length() {
+        let x: Vec<f64> = (0..11).map(|k| 1.0 + k as f64).collect();
+        let y: Vec<f64> = (0..11).map(|k| 0.5 - k as f64).collect();
+        for len in 0..=11 {
+            let plain: f64 = x[..len].iter().zip(&y[..len]).map(|(a, b)| a * b).sum();
+            assert_eq!(dot(&x[..len], &y[..len]), plain, "{len}");
+        }
+        assert_eq!(dot(&x[..3], &y), dot(&x[..3], &y[..3]));
+    }
+
+    /// A new P after a solve is factored anew (a kept factor would give the old optimum).
+    #[test]
+    fn a_changed_p_is_factored() {
+        let a = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+        let mut qp = DualActiveSet::new(2, 1);
+        assert_eq!(qp.solve(&DMatrix::identity(2, 2), &[-1.0, -1.0], &a, &[5.0], 1), ActiveSetOutcome::Solved);
+        assert!((qp.x()[0] - 1.0).abs() < 1e-12);
+        let p2 = DMatrix::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 4.0]);
+        assert_eq!(qp.solve(&p2, &[-1.0, -1.0], &a, &[5.0], 1), ActiveSetOutcome::Solved);
+        assert!((qp.x()[0] - 0.5).abs() < 1e-12 && (qp.x()[1] - 0.25).abs() < 1e-12, "{:?}", qp.x());
     }
 }

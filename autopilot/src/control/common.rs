@@ -232,77 +232,82 @@ impl Core {
     }
 }
 
-/// The slacked and hard condensed QPs of a controller, solved by the dense dual
-/// active-set method ([`ControllerSettings::active_set`]). The `DenseQp`s hold
-/// only the data (their Clarabel solvers are never built): the caller's fill
-/// writes them as for Clarabel.
+/// The slacked condensed QP of a controller, solved by the dense dual
+/// active-set method ([`ControllerSettings::active_set`]), and its hard QP as
+/// the same QP with the slacks held at zero (N_LON rows `s_j <= 0` after the
+/// slacked QP's, taken in by [`DualActiveSet::resume`]). The `DenseQp` holds
+/// only the data (its Clarabel solver is never built): the caller's fill
+/// writes it as for Clarabel.
 #[derive(Debug)]
 pub(crate) struct ActiveSetQp {
     soft: DenseQp,
-    hard: DenseQp,
-    soft_solver: DualActiveSet,
-    hard_solver: DualActiveSet,
+    solver: DualActiveSet,
+    /// Rows of the slacked QP, the rows holding the slacks at zero after them.
+    rows: usize,
+    /// The slacked optimum, kept while the hard QP is solved from it.
+    slacked_x: Vec<f64>,
 }
 
 impl ActiveSetQp {
-    /// `vars` and `rows` of the slacked QP; the hard one has `hard_vars`, `hard_rows`.
-    pub fn new(vars: usize, rows: usize, hard_vars: usize, hard_rows: usize) -> Result<Self, ControlError> {
+    /// `vars` and `rows` of the slacked QP.
+    pub fn new(vars: usize, rows: usize) -> Result<Self, ControlError> {
         Ok(Self {
-            soft: DenseQp::new(vars, rows)?,
-            hard: DenseQp::new(hard_vars, hard_rows)?,
-            soft_solver: DualActiveSet::new(vars, rows),
-            hard_solver: DualActiveSet::new(hard_vars, hard_rows),
+            soft: DenseQp::new(vars, rows + N_LON)?,
+            solver: DualActiveSet::new(vars, rows + N_LON),
+            rows,
+            slacked_x: vec![0.0; vars],
         })
     }
 
-    /// Solves the slacked QP that `fill(core, qp, true)` writes, whose first `nv`
+    /// Solves the slacked QP that `fill(core, qp)` writes, whose first `nv`
     /// variables are the condensed v and `slack_col..slack_col + 5` the state
     /// slacks. With every slack zero the point is the hard QP's optimum (the slack
     /// rows' multipliers take up the penalty; the other KKT conditions are the hard
     /// QP's): one solve, status `Solved`. A slack above zero says the hard QP has
     /// no solution or multipliers beyond the slack weight (far outside the state
-    /// box the penalty is not exact), so the hard QP (`fill(core, qp, false)`)
-    /// decides, as in Clarabel's chain: its optimum if it has one, else the
-    /// slacked optimum with the slacked fallback's status; `hard_empty` says it
-    /// has none without a solve (an empty box, see the RMPC's `hard_qp_empty`).
-    /// None if an answer is not checked (the caller then runs Clarabel).
+    /// box the penalty is not exact), so the hard QP decides, as in Clarabel's
+    /// chain: its optimum if it has one, else the slacked optimum with the slacked
+    /// fallback's status; `hard_empty` says it has none without a solve (an empty
+    /// box, see the RMPC's `hard_qp_empty`). None if an answer is not checked (the
+    /// caller then runs Clarabel).
     pub fn solve(
         &mut self,
         core: &mut Core,
         nv: usize,
         slack_col: usize,
         hard_empty: bool,
-        fill: impl Fn(&Core, &mut DenseQp, bool),
+        fill: impl Fn(&Core, &mut DenseQp),
     ) -> Option<ControlOutput> {
-        fill(core, &mut self.soft, true);
-        let qp = &self.soft;
-        if self.soft_solver.solve(&qp.p, &qp.q, &qp.a, &qp.b) != ActiveSetOutcome::Solved {
+        let rows = self.rows;
+        let qp = &mut self.soft;
+        fill(core, qp);
+        if self.solver.solve(&qp.p, &qp.q, &qp.a, &qp.b, rows) != ActiveSetOutcome::Solved {
             return None;
         }
-        let mut iterations = self.soft_solver.iterations;
-        let slacked = self.soft_solver.x()[slack_col..slack_col + N_LON].iter().any(|&s| s > FEAS_TOL);
-        let (x, status, solves) = if slacked {
-            let out = if hard_empty {
-                ActiveSetOutcome::Infeasible
-            } else {
-                fill(core, &mut self.hard, false);
-                let qp = &self.hard;
-                let out = self.hard_solver.solve(&qp.p, &qp.q, &qp.a, &qp.b);
-                iterations += self.hard_solver.iterations;
-                out
-            };
-            match out {
-                ActiveSetOutcome::Solved => (self.hard_solver.x(), SolveStatus::Solved, 2),
+        let slacked = self.solver.x()[slack_col..slack_col + N_LON].iter().any(|&s| s > FEAS_TOL);
+        let fallback = SolveStatus::Fallback(FallbackLevel::SlackedStateLimits);
+        let (x, status, solves) = if !slacked {
+            (self.solver.x(), SolveStatus::Solved, 1)
+        } else if hard_empty {
+            // The hard QP's solve is a failed one, as Clarabel's would be.
+            core.stats.failures += 1;
+            (self.solver.x(), fallback, 2)
+        } else {
+            self.slacked_x.copy_from_slice(self.solver.x());
+            for j in 0..N_LON {
+                qp.a[(rows + j, slack_col + j)] = 1.0;
+                qp.b[rows + j] = 0.0;
+            }
+            match self.solver.resume(&qp.p, &qp.q, &qp.a, &qp.b, rows + N_LON) {
+                ActiveSetOutcome::Solved => (self.solver.x(), SolveStatus::Solved, 2),
                 ActiveSetOutcome::Infeasible => {
-                    // The hard QP's solve is a failed one, as Clarabel's would be.
                     core.stats.failures += 1;
-                    (self.soft_solver.x(), SolveStatus::Fallback(FallbackLevel::SlackedStateLimits), 2)
+                    (&self.slacked_x[..], fallback, 2)
                 }
                 ActiveSetOutcome::Failed => return None,
             }
-        } else {
-            (self.soft_solver.x(), SolveStatus::Solved, 1)
         };
+        let iterations = self.solver.iterations;
         core.stats.solves += solves;
         core.stats.active_set += solves;
         Some(core.accept(&x[..nv], status, iterations))

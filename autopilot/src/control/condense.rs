@@ -216,10 +216,15 @@ impl Condensed {
     ) {
         let len = self.len;
         let nv = 2 * len;
-        // States 1..len (dx_0 is fixed).
+        // States 1..len (dx_0 is fixed). Only the columns up to a step's last
+        // nonzero one add (by causality, the inputs before the step): the sum is the same.
+        let last_nonzero = |m: &DMatrix<f64>, rows: std::ops::Range<usize>| {
+            (0..nv).rev().find(|&c| rows.clone().any(|r| m[(r, c)] != 0.0)).map_or(0, |c| c + 1)
+        };
         for i in 1..=len {
             let base = N_LON * i;
-            for a in 0..nv {
+            let cols = last_nonzero(&self.sx, base..base + N_LON);
+            for a in 0..cols {
                 // w_a = W * sx[:, a] (W = Q or the terminal matrix)
                 let mut wa = [0.0; N_LON];
                 for (r, w) in wa.iter_mut().enumerate() {
@@ -229,7 +234,7 @@ impl Condensed {
                         (0..N_LON).map(|j| term[(r, j)] * self.sx[(base + j, a)]).sum()
                     };
                 }
-                for b in a..nv {
+                for b in a..cols {
                     let s: f64 = (0..N_LON).map(|r| wa[r] * self.sx[(base + r, b)]).sum();
                     p_mat[(a, b)] += 2.0 * scale * s;
                 }
@@ -238,12 +243,13 @@ impl Condensed {
         }
         // Inputs 0..len.
         for i in 0..len {
-            for a in 0..nv {
+            let cols = last_nonzero(&self.su, 2 * i..2 * i + 2);
+            for a in 0..cols {
                 let wa = [r_w[0] * self.su[(2 * i, a)], r_w[1] * self.su[(2 * i + 1, a)]];
                 if wa[0] == 0.0 && wa[1] == 0.0 {
                     continue;
                 }
-                for b in a..nv {
+                for b in a..cols {
                     p_mat[(a, b)] += 2.0 * scale * (wa[0] * self.su[(2 * i, b)] + wa[1] * self.su[(2 * i + 1, b)]);
                 }
                 q_vec[a] += 2.0 * scale * (wa[0] * self.su0[2 * i] + wa[1] * self.su0[2 * i + 1]);

@@ -150,8 +150,7 @@ impl Regulator {
             if !condensed {
                 core.cond.condense(&core.pred);
             }
-            if let Some(out) = active.solve(core, nv, nv, false, |core, qp, soft| fill_regulator(core, qp, soft, robust, screen))
-            {
+            if let Some(out) = active.solve(core, nv, nv, false, |core, qp| fill_regulator(core, qp, true, robust, screen)) {
                 return out;
             }
         }
@@ -201,7 +200,7 @@ pub struct Mpc {
 
 /// The slacked condensed regulator QP for the active-set method.
 pub(crate) fn active_set_qp(n: usize, robust: bool) -> Result<ActiveSetQp, ControlError> {
-    ActiveSetQp::new(2 * n + 5, regulator_rows(n, robust, true), 2 * n, regulator_rows(n, robust, false))
+    ActiveSetQp::new(2 * n + 5, regulator_rows(n, robust, true))
 }
 
 impl Mpc {

@@ -143,8 +143,9 @@ impl DenseQp {
 
     /// Zeroes P, q, A, b before a refill.
     pub fn clear(&mut self) {
-        self.p.fill(0.0);
-        self.a.fill(0.0);
+        // Through the slices: a memset, where the matrices' element iterator is not.
+        self.p.as_mut_slice().fill(0.0);
+        self.a.as_mut_slice().fill(0.0);
         self.q.iter_mut().for_each(|v| *v = 0.0);
         self.b.iter_mut().for_each(|v| *v = 0.0);
     }

@@ -212,9 +212,7 @@ impl Rmpc {
                 Problems::Sparse { hard, soft }
             }
         };
-        let active = (1..=n_max)
-            .map(|n| ActiveSetQp::new(vars(n, true), rows(n, true), vars(n, false), rows(n, false)))
-            .collect::<Result<_, _>>()?;
+        let active = (1..=n_max).map(|n| ActiveSetQp::new(vars(n, true), rows(n, true))).collect::<Result<_, _>>()?;
         Ok(Self { core, omega, qps, active, steps: 0 })
     }
 
@@ -277,7 +275,7 @@ impl Rmpc {
             }
             let active = &mut self.active[n - 1];
             let omega = &self.omega;
-            let fill = |core: &Core, qp: &mut DenseQp, soft| fill(core, omega, qp, soft, screen);
+            let fill = |core: &Core, qp: &mut DenseQp| fill(core, omega, qp, true, screen);
             if let Some(out) = active.solve(core, nv, nv + N_LON * n, skip_hard, fill) {
                 return out;
             }
