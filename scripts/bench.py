@@ -35,7 +35,8 @@ ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "bench.md"
 README = ROOT / "README.md"
 README_BEGIN, README_END = "<!-- begin bench/headline -->\n", "<!-- end bench/headline -->"
-CRITERION = ROOT / "target" / "criterion"
+# Where criterion writes its estimates: under the cargo target directory, as cargo bench builds.
+CRITERION = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")).resolve() / "criterion"
 
 # (row, bench id, reference bench id, what the reference is)
 STEPS = [

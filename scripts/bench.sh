@@ -6,5 +6,6 @@
 # (a 5 s bench-load: checks the script without making the file's numbers).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# CARGO_TARGET_DIR, if set, holds the build (and criterion's estimates, which bench.py reads there).
 cargo build --release --locked --quiet --bin morphsim
-exec python3 scripts/bench.py --bin target/release/morphsim "$@"
+exec python3 scripts/bench.py --bin "${CARGO_TARGET_DIR:-target}/release/morphsim" "$@"
