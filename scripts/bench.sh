@@ -6,6 +6,11 @@
 # (a 5 s bench-load: checks the script without making the file's numbers).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# CARGO_TARGET_DIR, if set, holds the build (and criterion's estimates, which bench.py reads there).
+# CARGO_TARGET_DIR, if set, holds the build (and criterion's estimates, which bench.py reads there);
+# made absolute, as criterion resolves it from the bench's own directory.
+if [ -n "${CARGO_TARGET_DIR:-}" ]; then
+    CARGO_TARGET_DIR="$(realpath -m "$CARGO_TARGET_DIR")"
+    export CARGO_TARGET_DIR
+fi
 cargo build --release --locked --quiet --bin morphsim
 exec python3 scripts/bench.py --bin "${CARGO_TARGET_DIR:-target}/release/morphsim" "$@"
