@@ -3,6 +3,8 @@
 //! control loop; it sees the vehicle only through observations and knows
 //! nothing of MAVLink.
 //!
+//! - [`battery`]: the battery monitor and failsafe (ArduPilot's
+//!   `AP_BattMonitor`): thresholds, timer, texts, the action to take.
 //! - [`control`]: the longitudinal controllers (MPC, the paper's RMPC, tube
 //!   MPC, gain-scheduled LQR, open loop) behind one enum, see
 //!   `docs/controllers.md`.
@@ -26,6 +28,7 @@
 //! - [`vehicle`]: the vehicle's boundary as plain data: commands, outcomes,
 //!   telemetry, parameters.
 
+pub mod battery;
 pub mod control;
 pub mod energy;
 pub mod geofence;

@@ -24,6 +24,7 @@ fn pilot_at(airspeed: f64, altitude: f64, builds: Builds) -> (Autopilot, Observa
         throttle_applied: trim.controls.throttle,
         elevator_applied: trim.controls.elevator,
         on_ground: false,
+        battery: sim::propulsion::Battery::full(&sim::propulsion::ElectricPropulsion::default()).reading(),
     };
     (pilot, obs)
 }

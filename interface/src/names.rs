@@ -136,6 +136,33 @@ pub const SIM_GYR_RND_DPS: &str = "SIM_GYR_RND_DPS";
 pub const SIM_BARO_RND: &str = "SIM_BARO_RND";
 /// Capacity of the propulsion battery, mAh (ArduPilot's battery-monitor name).
 pub const BATT_CAPACITY: &str = "BATT_CAPACITY";
+/// Arming checks, bits (ArduPilot's: 1 all, 256 battery; 0 none).
+pub const ARMING_CHECK: &str = "ARMING_CHECK";
+/// What RTL does with the mission's landing sequence: 0 nothing, 1 lands after
+/// reaching home, 2 lands at once.
+pub const RTL_AUTOLAND: &str = "RTL_AUTOLAND";
+/// Battery monitor: 0 none, 3 voltage only, 4 voltage and current (ArduPilot's).
+pub const BATT_MONITOR: &str = "BATT_MONITOR";
+/// Low-battery voltage, V (0: off).
+pub const BATT_LOW_VOLT: &str = "BATT_LOW_VOLT";
+/// Low-battery charge left, mAh (0: off).
+pub const BATT_LOW_MAH: &str = "BATT_LOW_MAH";
+/// Critical-battery voltage, V (0: off).
+pub const BATT_CRT_VOLT: &str = "BATT_CRT_VOLT";
+/// Critical-battery charge left, mAh (0: off).
+pub const BATT_CRT_MAH: &str = "BATT_CRT_MAH";
+/// The low-battery failsafe's action (ArduPlane's Failsafe_Action).
+pub const BATT_FS_LOW_ACT: &str = "BATT_FS_LOW_ACT";
+/// The critical-battery failsafe's action.
+pub const BATT_FS_CRT_ACT: &str = "BATT_FS_CRT_ACT";
+/// Seconds the voltage must stay below a threshold before its failsafe.
+pub const BATT_LOW_TIMER: &str = "BATT_LOW_TIMER";
+/// The voltage the failsafe reads: 0 raw, 1 sag-compensated (resting estimate).
+pub const BATT_FS_VOLTSRC: &str = "BATT_FS_VOLTSRC";
+/// Lowest voltage to arm at, V (0: no check).
+pub const BATT_ARM_VOLT: &str = "BATT_ARM_VOLT";
+/// Lowest charge left to arm with, mAh (0: no check).
+pub const BATT_ARM_MAH: &str = "BATT_ARM_MAH";
 /// Names morphsim used before it took ArduPlane 4.5's (or before its altitude
 /// envelope became the aircraft's), with what replaced them.
 /// There are no aliases: an old name is refused, naming the new one.

@@ -169,6 +169,8 @@ pub struct VehicleTelemetry {
     pub mission_complete: bool,
     /// The propulsion battery's monitor readings.
     pub battery: sim::propulsion::BatteryReading,
+    /// The battery failsafe the monitor has reached (BATTERY_STATUS charge_state).
+    pub battery_failsafe: BatteryFailsafe,
     /// The steady wind: the air's velocity over the ground, north and east, m/s.
     pub wind_ne_mps: (f64, f64),
     /// The geofence.
@@ -237,10 +239,22 @@ impl VehicleTelemetry {
             guided_target: None,
             mission_complete: false,
             battery: sim::propulsion::Battery::full(&sim::propulsion::ElectricPropulsion::default()).reading(),
+            battery_failsafe: BatteryFailsafe::None,
             wind_ne_mps: (0.0, 0.0),
             fence: FenceStatus::default(),
         }
     }
+}
+
+/// The battery monitor's failsafe level, which only rises (ArduPilot's order).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default)]
+pub enum BatteryFailsafe {
+    #[default]
+    None,
+    /// Below a low threshold (BATT_LOW_VOLT, BATT_LOW_MAH).
+    Low,
+    /// Below a critical threshold (BATT_CRT_VOLT, BATT_CRT_MAH).
+    Critical,
 }
 
 /// The vehicle's health as HEARTBEAT reports it (MAV_STATE).

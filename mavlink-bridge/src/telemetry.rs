@@ -11,7 +11,7 @@
 
 use std::time::Duration;
 
-use interface::{FlightMode, LandedState, SystemHealth, VehicleTelemetry};
+use interface::{BatteryFailsafe, FlightMode, LandedState, SystemHealth, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
     EkfStatusFlags, FenceBreach, FenceMitigate, GpsFixType, MavBatteryChargeState, MavBatteryFunction, MavBatteryType,
     MavDataStream, MavFrame, MavLandedState, MavMessage, MavProtocolCapability, MavState, MavSysStatusSensor, MavType,
@@ -255,6 +255,15 @@ fn fence_status(t: &VehicleTelemetry) -> MavMessage {
 }
 
 /// The PREARM_CHECK bit when `set`.
+/// SYS_STATUS's battery bit when `set` (ArduPilot clears its health on a battery failsafe).
+fn battery_bit(set: bool) -> MavSysStatusSensor {
+    if set {
+        MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_BATTERY
+    } else {
+        MavSysStatusSensor::empty()
+    }
+}
+
 fn prearm_bit(set: bool) -> MavSysStatusSensor {
     if set {
         MavSysStatusSensor::MAV_SYS_STATUS_PREARM_CHECK
@@ -340,10 +349,12 @@ pub fn battery_status(t: &VehicleTelemetry) -> MavMessage {
         mavtype: MavBatteryType::MAV_BATTERY_TYPE_LION,
         battery_remaining: remaining_pct(b.remaining),
         time_remaining,
-        charge_state: if b.remaining > 0.0 {
-            MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_OK
-        } else {
-            MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_EMERGENCY
+        // ArduPilot's: the failsafe reached; an empty pack (the motor stopped) is an emergency.
+        charge_state: match (b.remaining > 0.0, t.battery_failsafe) {
+            (false, _) => MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_EMERGENCY,
+            (true, BatteryFailsafe::Critical) => MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_CRITICAL,
+            (true, BatteryFailsafe::Low) => MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_LOW,
+            (true, BatteryFailsafe::None) => MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_OK,
         },
         ..BATTERY_STATUS_DATA::DEFAULT
     })
@@ -440,7 +451,9 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             onboard_control_sensors_enabled: sensors() | geofence_bit(t.fence.acting),
             // As ArduPilot: healthy unless breached, present or not (MAVProxy reads a
             // missing health bit as a breach).
-            onboard_control_sensors_health: (sensors() | geofence_bit(t.fence.breaches == 0)) & !prearm_bit(!ctx.estimator_ready),
+            onboard_control_sensors_health: (sensors() | geofence_bit(t.fence.breaches == 0))
+                & !prearm_bit(!ctx.estimator_ready)
+                & !battery_bit(t.battery_failsafe != BatteryFailsafe::None),
             // Main-loop load in d% (per-mille): the longest control step of the last
             // second over its wall-time budget (1000: the whole sample time).
             load: (finite(t.ctrl_load) * 1000.0).clamp(0.0, f64::from(u16::MAX)) as u16,

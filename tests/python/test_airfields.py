@@ -30,6 +30,8 @@ def test_auto_mission_and_takeoff_mode_from_the_field(start_server, elevation_m,
         (b"LAND_DISARMDELAY", 3.0, mav.MAV_PARAM_TYPE_INT8),
         (b"TKOFF_ALT", TAKEOFF_HEIGHT_M, mav.MAV_PARAM_TYPE_REAL32),
         (b"MORPH_XI", xi, mav.MAV_PARAM_TYPE_REAL32),
+        # ArduPlane arms with a DO_LAND_START only when RTL uses it.
+        (b"RTL_AUTOLAND", 2.0, mav.MAV_PARAM_TYPE_INT8),
     ]:
         m.mav.param_set_send(m.target_system, m.target_component, name, value, kind)
     rel = mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT

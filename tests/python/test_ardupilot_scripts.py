@@ -64,9 +64,9 @@ def masked(text):
 
 # ArduPlane's texts for this flight, in order (../shared/ardupilot-plane-side-by-side.md
 # part c, the same mission shape: upload, arm, AUTO from the runway, NAV_TAKEOFF,
-# waypoints, DO_LAND_START, NAV_LAND, auto disarm), numbers masked. The PreArm and
-# "Arm:" texts for DO_LAND_START without RTL_AUTOLAND are ArduPlane's arming checks,
-# which morphsim does not make.
+# waypoints, DO_LAND_START, NAV_LAND, auto disarm), numbers masked, from the arm
+# that succeeds: the first is refused with ArduPlane's "Arm: DO_LAND_START set and
+# RTL_AUTOLAND disabled" until RTL_AUTOLAND is set, here as there.
 ARDUPLANE = [
     "Flight plan received",
     "Throttle armed",
@@ -127,6 +127,10 @@ def test_takeoff_land_mission_survives_mavproxy_wp_save_load_and_flies_with_ardu
     w = Watch(m)
     try:
         assert w.standing(), w.landed
+        command(m, mav.MAV_CMD_COMPONENT_ARM_DISARM, 1)
+        assert w.until(lambda: w.said("Arm: DO_LAND_START set and RTL_AUTOLAND disabled"), 5), w.texts
+        m.mav.param_set_send(m.target_system, m.target_component, b"RTL_AUTOLAND", 2.0, mav.MAV_PARAM_TYPE_INT8)
+        time.sleep(0.5)
         w.severe.clear()
         # The first text of the flight is the last upload's, which came before it.
         w.severe.append((mav.MAV_SEVERITY_INFO, "Flight plan received"))

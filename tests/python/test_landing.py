@@ -211,6 +211,8 @@ def test_qgc_plane_plan_flies_from_the_ground_to_a_stop_on_the_runway(start_serv
     server = start_server("--scenario", str(plan), "--start", "ground", "--speedup", "25")
     m = connect(server)
     m.mav.param_set_send(m.target_system, m.target_component, b"LAND_DISARMDELAY", 3.0, mav.MAV_PARAM_TYPE_INT8)
+    # The plan has a DO_LAND_START: ArduPlane arms with it only when RTL uses it.
+    m.mav.param_set_send(m.target_system, m.target_component, b"RTL_AUTOLAND", 2.0, mav.MAV_PARAM_TYPE_INT8)
     w = Watch(m)
     try:
         assert w.standing(), w.landed

@@ -75,7 +75,7 @@ fn do_land_start_lands_from_takeoff_mode_through_every_landed_state() {
         home: home(),
         start: Start::Ground,
         xi: 1.0,
-        params: vec![("LAND_DISARMDELAY".into(), 5.0)],
+        params: vec![("LAND_DISARMDELAY".into(), 5.0), ("RTL_AUTOLAND".into(), 2.0)],
         ..VehicleSetup::paper(Aircraft::default_aircraft())
     };
     let mut v = SimVehicle::new(setup).unwrap();

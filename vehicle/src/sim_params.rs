@@ -108,9 +108,9 @@ pub fn markdown_table() -> String {
 }
 
 /// Whether `name` is one of the simulation's own parameters (the SIM_ ones and the
-/// battery's BATT_).
+/// battery's capacity; the rest of BATT_ is the autopilot's monitor).
 pub fn is_sim_param(name: &str) -> bool {
-    name.starts_with("SIM_") || name.starts_with("BATT_")
+    name.starts_with("SIM_") || name == names::BATT_CAPACITY
 }
 
 /// The battery capacity the parameters ask for, mAh.

@@ -46,8 +46,8 @@ use autopilot::control::{ControllerKind, ControllerSettings, ControllerStats, So
 use autopilot::pilot::{Autopilot, AutopilotError, Observation};
 pub use autopilot::rebuild::Builds;
 use autopilot::vehicle::{
-    names, CommandOutcome, FenceStatus, FlightMode, Home, LandedState, MissionEnd, Notice, ParamTable, Severity, SystemHealth,
-    Ticket, TrackedSetpoints, Vehicle, VehicleCommand, VehicleTelemetry,
+    names, BatteryFailsafe, CommandOutcome, FenceStatus, FlightMode, Home, LandedState, MissionEnd, Notice, ParamTable, Severity,
+    SystemHealth, Ticket, TrackedSetpoints, Vehicle, VehicleCommand, VehicleTelemetry,
 };
 use missions::{HomeLocation, Mission, Scenario, Start, Timetable};
 use sim::disturbance::DisturbanceSpec;
@@ -376,6 +376,7 @@ impl SimVehicle {
             throttle_applied: world.plant().controls().throttle,
             elevator_applied: world.plant().controls().elevator,
             on_ground: world.on_ground(),
+            battery: world.battery(),
         };
         let mut vehicle = Self {
             world,
@@ -505,6 +506,7 @@ impl SimVehicle {
             throttle_applied: self.world.plant().controls().throttle,
             elevator_applied: self.world.plant().controls().elevator,
             on_ground: self.world.on_ground(),
+            battery: self.world.battery(),
         }
     }
 
@@ -856,6 +858,7 @@ impl Vehicle for SimVehicle {
             guided_target: ap.and_then(Autopilot::guided_target),
             mission_complete: ap.is_some_and(Autopilot::mission_complete),
             battery: self.world.battery(),
+            battery_failsafe: ap.map_or(BatteryFailsafe::None, Autopilot::battery_failsafe),
             wind_ne_mps: self.world.wind_ne_mps(),
             fence: ap.map_or_else(FenceStatus::default, Autopilot::fence_status),
         }

@@ -144,6 +144,9 @@ impl Autopilot {
                 self.mission.start(&nav_state(&obs.state));
             }
             FlightMode::Rtl => {
+                if let Some(outcome) = self.rtl_autoland_now(false, obs) {
+                    return outcome;
+                }
                 self.rtl_home_reached = false;
                 let cruise = self.params.get(names::AIRSPEED_CRUISE).unwrap_or(40.0);
                 let flown = self.setpoints.target_altitude();

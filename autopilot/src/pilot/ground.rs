@@ -63,6 +63,9 @@ impl Autopilot {
             return CommandOutcome::Accepted;
         }
         if arm {
+            if let Some(why) = self.arming_refusal(force, obs) {
+                return CommandOutcome::failed(format!("Arm: {why}"));
+            }
             self.armed = true;
             self.notify(Severity::Info, "Throttle armed".into());
             return CommandOutcome::Accepted;

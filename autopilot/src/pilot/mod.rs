@@ -130,6 +130,8 @@ use crate::control::{
     SolveStatus, StateLimits,
 };
 use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
+mod arming;
+mod battery;
 mod builds;
 mod commands;
 mod fence;
@@ -147,8 +149,8 @@ use navigation::{nav_state, GuidedCircle};
 use settings::{altitude_range_m, controller_settings, param, setpoint_settings};
 
 use crate::vehicle::{
-    names, CommandOutcome, FlightMode, Home, MissionEnd, Notice, ParamTable, Severity, SystemHealth, Ticket, TrackedSetpoints,
-    VehicleCommand,
+    names, BatteryFailsafe, CommandOutcome, FlightMode, Home, MissionEnd, Notice, ParamTable, Severity, SystemHealth, Ticket,
+    TrackedSetpoints, VehicleCommand,
 };
 
 /// What the autopilot knows of the aircraft at one step.
@@ -166,6 +168,8 @@ pub struct Observation {
     pub elevator_applied: f64,
     /// Weight on the wheels: the aircraft stands or rolls on the runway.
     pub on_ground: bool,
+    /// The battery monitor's reading of the propulsion pack.
+    pub battery: sim::propulsion::BatteryReading,
 }
 
 /// A mission item the autopilot could not carry out as written (an altitude the
@@ -301,6 +305,8 @@ pub struct Autopilot {
     /// The applied throttle against the commands.
     engine: EngineMonitor,
     elevator_watch: crate::servo::ElevatorMonitor,
+    /// The battery monitor and its failsafe.
+    battery: crate::battery::BatteryMonitor,
     builder: Builder,
     /// The controller build under way, if any.
     pending: Option<PendingBuild>,
@@ -402,6 +408,7 @@ impl Autopilot {
             underspeed: false,
             engine: EngineMonitor::new(&aircraft_for_engine, initial.controls.throttle),
             elevator_watch: crate::servo::ElevatorMonitor::new(&aircraft_for_engine, initial.controls.elevator),
+            battery: crate::battery::BatteryMonitor::default(),
             builder: Builder::new(aircraft_for_builder, Builds::Inline),
             pending: None,
             queued: None,
@@ -556,7 +563,8 @@ impl Autopilot {
 
     /// Health as the autopilot sees it.
     pub fn health(&self) -> SystemHealth {
-        if self.emergency || self.morph_jammed || self.underspeed || self.engine.failed() || self.elevator_watch.failed() {
+        let failed = self.engine.failed() || self.elevator_watch.failed() || self.battery.failsafe() != BatteryFailsafe::None;
+        if self.emergency || self.morph_jammed || self.underspeed || failed {
             SystemHealth::Critical
         } else {
             SystemHealth::Nominal
@@ -582,6 +590,7 @@ impl Autopilot {
     /// guidance and, when its sample is due, the controller, and returns the
     /// actuator command to hold.
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
+        self.watch_battery(obs);
         if let Some(out) = self.ground_step(obs) {
             // Watched from the liftoff on, from where the elevator is then.
             self.elevator_watch = crate::servo::ElevatorMonitor::new(&self.aircraft, obs.elevator_applied);

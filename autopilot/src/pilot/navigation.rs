@@ -232,6 +232,7 @@ impl Autopilot {
                         None => "RTL: home reached, loitering".into(),
                     };
                     self.notify(Severity::Info, text);
+                    self.rtl_autoland_at_home(obs);
                 }
                 let rtl_radius = self.params.get(names::RTL_RADIUS).filter(|r| *r != 0.0).unwrap_or(loiter_radius);
                 Some(if self.rtl_home_reached {

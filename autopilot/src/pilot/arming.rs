@@ -1,0 +1,74 @@
+//! ArduPlane's arming checks (`AP_Arming_Plane`), run on an arm that is not forced
+//! (MAVLink's 21196 forces it, as ArduPilot's does) unless `ARMING_CHECK` is 0:
+//!
+//! - the battery (`ARMING_CHECK` bit 1 all, or 256): below `BATT_ARM_VOLT`,
+//!   `BATT_ARM_MAH` or a failsafe threshold, or a failsafe already reached
+//!   ([`crate::battery::BatteryMonitor::arming_check`]);
+//! - the fence: an enabled fence the aircraft is outside of ("Vehicle breaching
+//!   Polygon fence"), or `FENCE_ALT_MAX` below `FENCE_ALT_MIN`;
+//! - the mission: a DO_LAND_START while `RTL_AUTOLAND` is 0 ("DO_LAND_START set
+//!   and RTL_AUTOLAND disabled": an RTL would not use the landing).
+//!
+//! The refusal is ArduPlane's text after "Arm: ".
+//!
+//! `RTL_AUTOLAND` 1 makes RTL fly the landing sequence once it reaches home, 2 at
+//! once (AUTO from the DO_LAND_START).
+
+use super::*;
+
+/// `ARMING_CHECK`'s bits that select the checks here (ArduPilot's `AP_Arming::Check`).
+const CHECK_ALL: i64 = 1;
+const CHECK_BATTERY: i64 = 256;
+
+/// `RTL_AUTOLAND`'s values.
+const RTL_AUTOLAND_AT_HOME: i64 = 1;
+const RTL_AUTOLAND_IMMEDIATE: i64 = 2;
+
+impl Autopilot {
+    /// Why an arm is refused (None: it may arm).
+    pub(super) fn arming_refusal(&mut self, force: bool, obs: &Observation) -> Option<String> {
+        let checks = self.params.get(names::ARMING_CHECK).unwrap_or(CHECK_ALL as f64) as i64;
+        if force || checks == 0 {
+            return None;
+        }
+        if checks & (CHECK_ALL | CHECK_BATTERY) != 0 {
+            if let Some(why) = self.battery_arming_check(obs) {
+                return Some(why.to_owned());
+            }
+        }
+        let get = |name| self.params.get(name).unwrap_or(0.0);
+        if get(names::FENCE_ENABLE) != 0.0 && get(names::FENCE_ALT_MAX) < get(names::FENCE_ALT_MIN) {
+            return Some("FENCE_ALT_MAX < FENCE_ALT_MIN".into());
+        }
+        let here = Ne::new(obs.state.north, obs.state.east);
+        if let Some(fences) = self.fly_to_outside_fence(here, Some(obs.state.altitude)) {
+            return Some(format!("Vehicle breaching {fences}"));
+        }
+        if self.rtl_autoland() == 0 && self.mission.landing_sequence().is_some() {
+            return Some("DO_LAND_START set and RTL_AUTOLAND disabled".into());
+        }
+        None
+    }
+
+    fn rtl_autoland(&self) -> i64 {
+        self.params.get(names::RTL_AUTOLAND).unwrap_or(0.0).round() as i64
+    }
+
+    /// RTL flies the landing sequence now (`RTL_AUTOLAND`; `at_home`: RTL has reached
+    /// home). Returns the outcome when it does.
+    pub(super) fn rtl_autoland_now(&mut self, at_home: bool, obs: &Observation) -> Option<CommandOutcome> {
+        let wanted = if at_home { RTL_AUTOLAND_AT_HOME } else { RTL_AUTOLAND_IMMEDIATE };
+        if self.rtl_autoland() != wanted || self.mission.landing_sequence().is_none() || obs.on_ground {
+            return None;
+        }
+        Some(self.go_to_landing_sequence(obs))
+    }
+
+    /// RTL has reached home: the landing sequence with `RTL_AUTOLAND` 1.
+    pub(super) fn rtl_autoland_at_home(&mut self, obs: &Observation) {
+        if let Some(why) = self.rtl_autoland_now(true, obs).as_ref().and_then(CommandOutcome::reason) {
+            let text = format!("RTL_AUTOLAND refused: {why}");
+            self.notify(Severity::Warning, text);
+        }
+    }
+}
