@@ -126,3 +126,30 @@ def test_mavsdk_log_files_download_as_its_logfile_download_example(start_server,
     entry, path = asyncio.run(asyncio.wait_for(main(), 60))
     assert path.stat().st_size == entry.size_bytes
     assert {"FMT", "PARM", "ATT", "GPS", "MRPH"} <= set(types_in(path))
+
+
+def test_mavproxy_log_list_and_log_download_latest_read_by_mavlogdump(start_server, tmp_path):
+    """MAVProxy's `log list` and `log download latest` (what MAVExplorer users run to
+    fetch a log), then mavlogdump.py reads the file."""
+    from pathlib import Path
+
+    from test_mavproxy import Console
+
+    server = start_server("--speedup", "5")
+    time.sleep(1.0)
+    mavproxy = Path(sys.executable).parent / "mavproxy.py"
+    console = Console([sys.executable, str(mavproxy), f"--master=udpin:127.0.0.1:{server.out_port}", "--nowait"],
+                      cwd=tmp_path)
+    path = tmp_path / "latest.BIN"
+    try:
+        assert console.wait_for("online system 1", 20), console.output
+        console.send("log list")
+        assert console.wait_for(r"Log 1 +numLogs 1 lastLog 1 size \d+", 20), console.output
+        console.send(f"log download latest {path}")
+        assert console.wait_for(r"Finished downloading", 60), console.output
+    finally:
+        console.close()
+    assert {"FMT", "PARM", "ATT", "GPS", "MRPH"} <= set(types_in(path))
+    dump = subprocess.run([sys.executable, "-m", "pymavlink.tools.mavlogdump", "--types", "PARM", str(path)],
+                          capture_output=True, text=True, timeout=60)
+    assert dump.returncode == 0 and "CTRL_TYPE" in dump.stdout, dump.stdout[-2000:] + dump.stderr
