@@ -91,3 +91,55 @@ def test_battery_and_wind_messages_agree(start_server):
     else:
         raise AssertionError("no BATTERY_STATUS after BATT_CAPACITY changed")
     m.close()
+
+
+def wait_text(m, start, timeout):
+    """The first STATUSTEXT starting with `start` within `timeout` s, or None."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        t = m.recv_match(type="STATUSTEXT", blocking=True, timeout=0.5)
+        if t is not None and t.text.startswith(start):
+            return t
+    return None
+
+
+def latest(m, kind, timeout=3):
+    """The next `kind` message from the vehicle."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        msg = m.recv_match(type=kind, blocking=True, timeout=0.5)
+        if msg is not None and msg.get_srcSystem() == m.target_system:
+            return msg
+    raise AssertionError(f"no {kind}")
+
+
+def test_battery_failsafe_as_arduplane_low_warns_and_critical_returns(start_server):
+    """ArduPlane's battery failsafe seen by a ground station (side-by-side part h):
+    BATT_LOW_VOLT above the loaded voltage gives, BATT_LOW_TIMER (10 s) later, the
+    WARNING "Battery 1 is low N.NNV used N mAh", the mode unchanged, HEARTBEAT
+    CRITICAL, BATTERY_STATUS charge state LOW and SYS_STATUS's battery unhealthy; a
+    charge left below BATT_CRT_MAH with BATT_FS_CRT_ACT 1 gives "critical", RTL and
+    charge state CRITICAL."""
+    server = start_server("--speedup", "20")
+    m = connect(server)
+    volts = pack_voltage(latest(m, "BATTERY_STATUS"))
+    set_param(m, "BATT_LOW_VOLT", volts + 1.0)
+    low = wait_text(m, "Battery 1 is low ", 5)
+    assert low is not None and low.severity == mav.MAV_SEVERITY_WARNING, server.log()
+    assert low.text.endswith(" mAh"), low.text
+    b = latest(m, "BATTERY_STATUS")
+    assert b.charge_state == mav.MAV_BATTERY_CHARGE_STATE_LOW, b
+    hb = latest(m, "HEARTBEAT")
+    assert hb.system_status == mav.MAV_STATE_CRITICAL and hb.custom_mode == 7, hb  # CRUISE stays
+    s = latest(m, "SYS_STATUS")
+    assert not s.onboard_control_sensors_health & mav.MAV_SYS_STATUS_SENSOR_BATTERY, s
+
+    assert set_param(m, "BATT_FS_CRT_ACT", 1.0) == 1.0
+    set_param(m, "BATT_CRT_MAH", 60000.0)
+    critical = wait_text(m, "Battery 1 is critical ", 5)
+    assert critical is not None, server.log()
+    deadline = time.time() + 5
+    while latest(m, "HEARTBEAT").custom_mode != 11:  # RTL
+        assert time.time() < deadline, "no RTL"
+    assert latest(m, "BATTERY_STATUS").charge_state == mav.MAV_BATTERY_CHARGE_STATE_CRITICAL
+    m.close()
