@@ -3,7 +3,7 @@
 //!
 //! - the battery (`ARMING_CHECK` bit 1 all, or 256): below `BATT_ARM_VOLT`,
 //!   `BATT_ARM_MAH` or a failsafe threshold, or a failsafe already reached
-//!   ([`crate::battery::BatteryMonitor::arming_check`]);
+//!   ([`crate::pilot::battery::monitor::BatteryMonitor::arming_check`]);
 //! - the fence: an enabled fence the aircraft is outside of ("Vehicle breaching
 //!   Polygon fence"), or `FENCE_ALT_MAX` below `FENCE_ALT_MIN`;
 //! - the mission: a DO_LAND_START while `RTL_AUTOLAND` is 0 ("DO_LAND_START set
@@ -44,7 +44,7 @@ impl Autopilot {
         if let Some(fences) = self.fly_to_outside_fence(here, Some(obs.state.altitude)) {
             return Some(format!("Vehicle breaching {fences}"));
         }
-        if self.rtl_autoland() == 0 && self.mission.landing_sequence().is_some() {
+        if self.rtl_autoland() == 0 && self.nav.mission.landing_sequence().is_some() {
             return Some("DO_LAND_START set and RTL_AUTOLAND disabled".into());
         }
         None
@@ -56,16 +56,16 @@ impl Autopilot {
 
     /// RTL flies the landing sequence now (`RTL_AUTOLAND`; `at_home`: RTL has reached
     /// home). Returns the outcome when it does.
-    pub(super) fn rtl_autoland_now(&mut self, at_home: bool, obs: &Observation) -> Option<CommandOutcome> {
+    pub(in crate::pilot) fn rtl_autoland_now(&mut self, at_home: bool, obs: &Observation) -> Option<CommandOutcome> {
         let wanted = if at_home { RTL_AUTOLAND_AT_HOME } else { RTL_AUTOLAND_IMMEDIATE };
-        if self.rtl_autoland() != wanted || self.mission.landing_sequence().is_none() || obs.on_ground {
+        if self.rtl_autoland() != wanted || self.nav.mission.landing_sequence().is_none() || obs.on_ground {
             return None;
         }
         Some(self.go_to_landing_sequence(obs))
     }
 
     /// RTL has reached home: the landing sequence with `RTL_AUTOLAND` 1.
-    pub(super) fn rtl_autoland_at_home(&mut self, obs: &Observation) {
+    pub(in crate::pilot) fn rtl_autoland_at_home(&mut self, obs: &Observation) {
         if let Some(why) = self.rtl_autoland_now(true, obs).as_ref().and_then(CommandOutcome::reason) {
             let text = format!("RTL_AUTOLAND refused: {why}");
             self.notify(Severity::Warning, text);

@@ -1,5 +1,5 @@
 //! The battery failsafe's actions, as ArduPlane's `handle_battery_failsafe`
-//! (the monitor itself is [`crate::battery`]):
+//! (the monitor itself is [`monitor`]):
 //!
 //! - RTL: RTL, unless a landing is under way (a committed landing is never stopped);
 //! - land: in AUTO already past the mission's DO_LAND_START, the mission goes on;
@@ -11,8 +11,10 @@
 //! The monitor runs in every mode, in the air and on the ground, while armed; the
 //! arming check refuses to arm below a threshold with ArduPlane's "Arm: ..." text.
 
+pub mod monitor;
+
 use super::*;
-use crate::battery::{BatterySettings, FailsafeAction};
+use monitor::{BatterySettings, FailsafeAction};
 
 impl Autopilot {
     /// Reads the battery and carries out the failsafe's action on a rise.
@@ -45,8 +47,8 @@ impl Autopilot {
         if self.landing.is_some() {
             return CommandOutcome::Accepted;
         }
-        match self.mission.landing_sequence() {
-            Some(seq) if self.mode == FlightMode::Auto && self.mission.current_item() >= seq => CommandOutcome::Accepted,
+        match self.nav.mission.landing_sequence() {
+            Some(seq) if self.mode == FlightMode::Auto && self.nav.mission.current_item() >= seq => CommandOutcome::Accepted,
             Some(_) => self.go_to_landing_sequence(obs),
             None => self.battery_rtl(obs),
         }
