@@ -377,6 +377,7 @@ impl SimVehicle {
             elevator_applied: world.plant().controls().elevator,
             on_ground: world.on_ground(),
             battery: world.battery(),
+            ground_velocity_ne_mps: world.ground_velocity_ne_mps(),
         };
         let mut vehicle = Self {
             world,
@@ -507,6 +508,7 @@ impl SimVehicle {
             elevator_applied: self.world.plant().controls().elevator,
             on_ground: self.world.on_ground(),
             battery: self.world.battery(),
+            ground_velocity_ne_mps: self.world.ground_velocity_ne_mps(),
         }
     }
 

@@ -107,7 +107,7 @@ impl Autopilot {
             if self.nav.mission.mission().items.is_empty() {
                 return CommandOutcome::failed("AUTO refused: no mission loaded");
             }
-            self.nav.mission.start(&nav_state(&obs.state));
+            self.nav.mission.start(&nav_state(obs));
             let outcome = self.auto_on_ground(obs);
             if outcome == CommandOutcome::Accepted {
                 self.mode = FlightMode::Auto;
@@ -141,7 +141,7 @@ impl Autopilot {
                 if self.nav.mission.mission().items.is_empty() {
                     return CommandOutcome::failed("AUTO refused: no mission loaded");
                 }
-                self.nav.mission.start(&nav_state(&obs.state));
+                self.nav.mission.start(&nav_state(obs));
             }
             FlightMode::Rtl => {
                 if let Some(outcome) = self.rtl_autoland_now(false, obs) {
