@@ -67,6 +67,7 @@ use crate::control::{
     SolveStatus, StateLimits,
 };
 use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
+pub mod battery;
 pub mod builds;
 mod commands;
 pub mod fence;
@@ -89,8 +90,8 @@ use settings::{altitude_range_m, controller_settings, param, setpoint_settings};
 pub use takeoff::TAKEOFF_COMPLETE_BAND_M;
 
 use crate::vehicle::{
-    names, CommandOutcome, FlightMode, Home, MissionEnd, Notice, ParamTable, Severity, SystemHealth, Ticket, TrackedSetpoints,
-    VehicleCommand,
+    names, BatteryFailsafe, CommandOutcome, FlightMode, Home, MissionEnd, Notice, ParamTable, Severity, SystemHealth, Ticket,
+    TrackedSetpoints, VehicleCommand,
 };
 
 /// What the autopilot knows of the aircraft at one step.
@@ -108,6 +109,8 @@ pub struct Observation {
     pub elevator_applied: f64,
     /// Weight on the wheels: the aircraft stands or rolls on the runway.
     pub on_ground: bool,
+    /// The battery monitor's reading of the propulsion pack.
+    pub battery: sim::propulsion::BatteryReading,
     /// Ground velocity (GPS), north and east, m/s: the air velocity plus the wind's.
     pub ground_velocity_ne_mps: (f64, f64),
 }
@@ -219,6 +222,8 @@ pub struct Autopilot {
     solver_fault: bool,
     /// The motor is armed (an air start is armed; a ground start is not).
     armed: bool,
+    /// The battery monitor and its failsafe.
+    battery: battery::monitor::BatteryMonitor,
     /// TAKEOFF mode's climb-out, until the controller takes over.
     takeoff: Option<takeoff::TakeoffRun>,
     /// A landing under way, from the approach to the rollout.
@@ -289,6 +294,7 @@ impl Autopilot {
             home: Home::default(),
             solver_fault: false,
             armed: true,
+            battery: battery::monitor::BatteryMonitor::default(),
             takeoff: None,
             landing: None,
             autoland_fix: None,
@@ -433,6 +439,7 @@ impl Autopilot {
     /// guidance and, when its sample is due, the controller, and returns the
     /// actuator command to hold.
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
+        self.watch_battery(obs);
         self.filter_airspeed(obs, dt);
         if let Some(out) = self.ground_step(obs) {
             // Watched from the liftoff on, from where the elevator is then.
