@@ -67,6 +67,7 @@ use crate::control::{
     SolveStatus, StateLimits,
 };
 use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
+pub mod battery;
 pub mod builds;
 mod commands;
 pub mod fence;
@@ -81,15 +82,16 @@ use builds::{BuildQueue, Change};
 use fence::FenceRoom;
 use manual::ManualRoom;
 pub use manual::{fbwa_pitch_rad, MANUAL_ROLL_RATE_RAD_S, RC_FAILSAFE_S, STABILIZE_LEVEL_TIME_S};
+use navigation::over_ground::{nav_state, still_air_nav_state};
+use navigation::GuidedCircle;
 use navigation::Navigation;
-use navigation::{nav_state, GuidedCircle};
 use protection::Protection;
 use settings::{altitude_range_m, controller_settings, param, setpoint_settings};
 pub use takeoff::TAKEOFF_COMPLETE_BAND_M;
 
 use crate::vehicle::{
-    names, CommandOutcome, FlightMode, Home, MissionEnd, Notice, ParamTable, Severity, SystemHealth, Ticket, TrackedSetpoints,
-    VehicleCommand,
+    names, BatteryFailsafe, CommandOutcome, FlightMode, Home, MissionEnd, Notice, ParamTable, Severity, SystemHealth, Ticket,
+    TrackedSetpoints, VehicleCommand,
 };
 
 /// What the autopilot knows of the aircraft at one step.
@@ -107,6 +109,10 @@ pub struct Observation {
     pub elevator_applied: f64,
     /// Weight on the wheels: the aircraft stands or rolls on the runway.
     pub on_ground: bool,
+    /// The battery monitor's reading of the propulsion pack.
+    pub battery: sim::propulsion::BatteryReading,
+    /// Ground velocity (GPS), north and east, m/s: the air velocity plus the wind's.
+    pub ground_velocity_ne_mps: (f64, f64),
 }
 
 /// A mission item the autopilot could not carry out as written (an altitude the
@@ -216,6 +222,8 @@ pub struct Autopilot {
     solver_fault: bool,
     /// The motor is armed (an air start is armed; a ground start is not).
     armed: bool,
+    /// The battery monitor and its failsafe.
+    battery: battery::monitor::BatteryMonitor,
     /// TAKEOFF mode's climb-out, until the controller takes over.
     takeoff: Option<takeoff::TakeoffRun>,
     /// A landing under way, from the approach to the rollout.
@@ -286,6 +294,7 @@ impl Autopilot {
             home: Home::default(),
             solver_fault: false,
             armed: true,
+            battery: battery::monitor::BatteryMonitor::default(),
             takeoff: None,
             landing: None,
             autoland_fix: None,
@@ -296,7 +305,8 @@ impl Autopilot {
                 guided: GuidedCircle::default(),
                 mission_end: MissionEnd::default(),
                 guidance: None,
-                last_nav: nav_state(&initial.state),
+                last_nav: still_air_nav_state(&initial.state),
+                airspeed_filtered_mps: initial.state.airspeed,
                 takeoff_item_altitude_m: None,
                 refused_items: VecDeque::new(),
             },
@@ -429,6 +439,8 @@ impl Autopilot {
     /// guidance and, when its sample is due, the controller, and returns the
     /// actuator command to hold.
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
+        self.watch_battery(obs);
+        self.filter_airspeed(obs, dt);
         if let Some(out) = self.ground_step(obs) {
             // Watched from the liftoff on, from where the elevator is then.
             self.protection.elevator_watch =
@@ -442,11 +454,10 @@ impl Autopilot {
         self.watch_engine(obs, dt);
         self.watch_elevator(obs, dt);
         self.setpoints.step(dt);
-        self.nav.last_nav = nav_state(&obs.state);
+        self.nav.last_nav = nav_state(obs);
         self.watch_fence(obs);
         let settings = self.guidance_settings(obs);
-        self.nav.guidance =
-            self.nav_target(obs, settings.bank_limit_rad).map(|t| l1::guide(&settings, &nav_state(&obs.state), &t));
+        self.nav.guidance = self.nav_target(obs).map(|t| l1::guide(&settings, &nav_state(obs), &t));
         self.held.bank = self.nav.guidance.map_or(0.0, |g| g.bank_command);
         if let Some(out) = self.landing_step(obs) {
             return out;

@@ -177,7 +177,7 @@ impl Autopilot {
         if self.mode != FlightMode::Auto {
             return self.set_mode(FlightMode::Auto, obs);
         }
-        self.nav.mission.start(&nav_state(&obs.state));
+        self.nav.mission.start(&nav_state(obs));
         CommandOutcome::Accepted
     }
 

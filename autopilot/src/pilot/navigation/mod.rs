@@ -2,7 +2,9 @@
 //! guidance target and the bank limit).
 
 pub mod l1;
+pub mod loiter;
 pub mod mission;
+pub(in crate::pilot) mod over_ground;
 
 use missions::mission::RADIUS_MAX_M;
 
@@ -24,6 +26,8 @@ pub(in crate::pilot) struct Navigation {
     pub(in crate::pilot) guidance: Option<GuidanceOutput>,
     /// Position and velocity at the last step.
     pub(in crate::pilot) last_nav: NavState,
+    /// The measured airspeed low-passed ([`over_ground`]), m/s: what the bank limit is judged on.
+    pub(in crate::pilot) airspeed_filtered_mps: f64,
     /// AUTO's NAV_TAKEOFF levelled off: the item completes at this altitude, m AMSL.
     pub(in crate::pilot) takeoff_item_altitude_m: Option<f64>,
     /// Mission items refused while flown, for the driver (bounded like the notices).
@@ -200,12 +204,18 @@ impl Autopilot {
     }
 
     /// Bank limit now, rad: `ROLL_LIMIT_DEG`, the airframe's limit and the stall
-    /// margin's load factor at the reference, for the shortest wing in play.
+    /// margin's load factor at the reference (or the filtered airspeed when slower),
+    /// for the shortest wing in play.
     pub fn bank_limit(&self, obs: &Observation) -> f64 {
+        self.bank_limit_at(obs, self.setpoints.reference().airspeed.min(self.nav.airspeed_filtered_mps))
+    }
+
+    /// [`Self::bank_limit`] at `airspeed`, m/s.
+    pub(in crate::pilot) fn bank_limit_at(&self, obs: &Observation, airspeed: f64) -> f64 {
         let roll_limit = self.params.read(names::ROLL_LIMIT_DEG).to_radians();
         let r = self.setpoints.reference();
         let xi = obs.xi.min(self.xi_command).clamp(0.0, 1.0);
-        let airspeed = r.airspeed.min(obs.state.airspeed).max(1.0);
+        let airspeed = airspeed.max(1.0);
         let margin = self.setpoints.settings().stall_margin;
         let stall_bank = sim::stall::stall_limited_bank_rad(&self.aircraft, airspeed, r.altitude, xi, margin);
         roll_limit.min(self.aircraft.bank_max()).min(stall_bank)
@@ -220,19 +230,18 @@ impl Autopilot {
     }
 
     /// Where the mode wants to fly (None: wings level), applying mission actions.
-    pub(super) fn nav_target(&mut self, obs: &Observation, bank_limit: f64) -> Option<NavTarget> {
-        let loiter_radius = self.params.read(names::WP_LOITER_RAD);
-        // The tightest circle the bank limit allows (5 deg floor: a circle is flown
-        // even where the stall margin leaves almost no bank), with 10 % to spare.
-        let min_radius = 1.1 * l1::min_turn_radius(obs.state.airspeed, bank_limit.max(5f64.to_radians()));
-        let nav = nav_state(&obs.state);
+    pub(super) fn nav_target(&mut self, obs: &Observation) -> Option<NavTarget> {
+        let (scaling, min_radius) = self.loiter_plan(obs);
+        let widen = |r: f64| loiter::signed_loiter_radius(r, &scaling);
+        let loiter_radius = widen(self.params.read(names::WP_LOITER_RAD));
+        let nav = nav_state(obs);
         match self.mode {
             FlightMode::Manual | FlightMode::Stabilize | FlightMode::Fbwa => None,
             // Wings level during the climb-out; then circle where it ended.
             FlightMode::Takeoff if self.takeoff.is_some() => None,
             FlightMode::Takeoff | FlightMode::Loiter => Some(NavTarget::circle(self.nav.mode_anchor, loiter_radius, min_radius)),
             FlightMode::Guided => {
-                let radius = self.nav.guided.loiter_radius_m.unwrap_or(loiter_radius);
+                let radius = self.nav.guided.loiter_radius_m.map_or(loiter_radius, widen);
                 Some(NavTarget::circle(self.nav.guided.center, radius, min_radius))
             }
             FlightMode::Rtl => {
@@ -255,8 +264,9 @@ impl Autopilot {
                         None => "RTL: home reached, loitering".into(),
                     };
                     self.notify(Severity::Info, text);
+                    self.rtl_autoland_at_home(obs);
                 }
-                let rtl_radius = self.params.get(names::RTL_RADIUS).filter(|r| *r != 0.0).unwrap_or(loiter_radius);
+                let rtl_radius = self.params.get(names::RTL_RADIUS).filter(|r| *r != 0.0).map_or(loiter_radius, widen);
                 Some(if self.nav.rtl_home_reached {
                     NavTarget::circle(home, rtl_radius, min_radius)
                 } else {
@@ -268,6 +278,7 @@ impl Autopilot {
                     acceptance_radius_m: self.params.read(names::WP_RADIUS),
                     loiter_radius_m: loiter_radius,
                     min_radius_m: min_radius,
+                    loiter: scaling,
                     ..ExecSettings::default()
                 };
                 let was_complete = self.nav.mission.is_complete();
@@ -341,10 +352,4 @@ impl Autopilot {
             self.refuse_item(format!("Mission action refused: {why}"));
         }
     }
-}
-
-/// Position and ground velocity for the guidance (still air: the air-relative velocity).
-pub(super) fn nav_state(state: &State) -> NavState {
-    let (vn, ve) = state.velocity_ne();
-    NavState { position: Ne::new(state.north, state.east), velocity: Ne::new(vn, ve) }
 }
