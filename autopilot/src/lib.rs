@@ -19,7 +19,9 @@
 //!   - [`pilot::builds`]: controller builds (kind, settings, LPV refit) inline or
 //!     on a worker thread, swapped into the loop when done;
 //!   - [`pilot::fence`]: the geofence and rally points;
-//!   - [`pilot::manual`]: MANUAL, STABILIZE, FBWA from the RC sticks.
+//!   - [`pilot::manual`]: MANUAL, STABILIZE, FBWA from the RC sticks;
+//!   - [`pilot::battery`]: the battery monitor and failsafe (ArduPilot's
+//!     `AP_BattMonitor`, [`pilot::battery::monitor`]) and its actions.
 //! - [`vehicle`]: the vehicle's boundary as plain data (the `interface` crate):
 //!   commands, outcomes, telemetry, parameters.
 

@@ -144,6 +144,9 @@ impl Autopilot {
                 self.nav.mission.start(&nav_state(obs));
             }
             FlightMode::Rtl => {
+                if let Some(outcome) = self.rtl_autoland_now(false, obs) {
+                    return outcome;
+                }
                 self.nav.rtl_home_reached = false;
                 let cruise = self.params.read(names::AIRSPEED_CRUISE);
                 let flown = self.setpoints.target_altitude();

@@ -264,6 +264,7 @@ impl Autopilot {
                         None => "RTL: home reached, loitering".into(),
                     };
                     self.notify(Severity::Info, text);
+                    self.rtl_autoland_at_home(obs);
                 }
                 let rtl_radius = self.params.get(names::RTL_RADIUS).filter(|r| *r != 0.0).map_or(loiter_radius, widen);
                 Some(if self.nav.rtl_home_reached {

@@ -318,6 +318,7 @@ impl Autopilot {
             || self.protection.underspeed
             || self.protection.engine.failed()
             || self.protection.elevator_watch.failed()
+            || self.battery.failsafe() != BatteryFailsafe::None
         {
             SystemHealth::Critical
         } else {

@@ -4,6 +4,7 @@
 //! reference's altitude, then the level-off at the takeoff altitude, where TAKEOFF
 //! mode circles and AUTO goes on.
 
+mod arming;
 pub mod law;
 
 use super::*;
@@ -65,6 +66,9 @@ impl Autopilot {
             return CommandOutcome::Accepted;
         }
         if arm {
+            if let Some(why) = self.arming_refusal(force, obs) {
+                return CommandOutcome::failed(format!("Arm: {why}"));
+            }
             self.armed = true;
             self.notify(Severity::Info, "Throttle armed".into());
             return CommandOutcome::Accepted;
