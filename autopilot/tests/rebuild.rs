@@ -108,8 +108,8 @@ fn a_write_during_a_build_lets_it_land_and_joins_the_next() {
     // trips the engine monitor, whose glide asks for a refit.)
 }
 
-/// At 3000 m, 38 m/s the tube's terminal set cannot be built (`docs/controllers.md`).
-const NO_TUBE: (f64, f64) = (38.0, 3000.0);
+/// At 2000 m, 40 m/s the tube's terminal set cannot be built (`docs/controllers.md`).
+const NO_TUBE: (f64, f64) = (40.0, 2000.0);
 
 #[test]
 fn a_failed_build_keeps_the_controller_and_says_why() {
@@ -172,7 +172,9 @@ fn a_refit_is_built_while_the_old_model_flies() {
             saw_build = true;
             assert_eq!(pilot.lpv().airspeed, 40.0, "the model fitted at 40 m/s flies during the refit");
         }
-        pilot.step(&obs, DT);
+        // The engine delivers what is commanded (ESC telemetry), so the held
+        // observation does not read as an engine failure and a glide.
+        obs.throttle_applied = pilot.step(&obs, DT).command.throttle;
         obs.time_s += DT;
         std::thread::sleep(Duration::from_micros(200));
     }
