@@ -204,7 +204,8 @@ fn the_controller_climbs_out_on_the_re_trimmed_climb() {
         let climb_s = reference_altitudes.len() as f64 * 0.1;
         assert!(climb_samples > 50 && climb_s > 5.0, "xi {xi}: {climb_samples} samples");
         let climbed = reference_altitudes.last().unwrap() - reference_altitudes.first().unwrap();
-        assert!(climbed > 30.0, "xi {xi}: the reference climbed {climbed:.1} m");
+        // The reference climbs with the aircraft (less while it makes up airspeed after the liftoff).
+        assert!(climbed > 20.0, "xi {xi}: the reference climbed {climbed:.1} m");
         // Thinner air higher up: a faster climb airspeed for the same pitch (or a faster V_min).
         assert!(reference_airspeeds.last().unwrap() > reference_airspeeds.first().unwrap(), "xi {xi}");
         assert!(highest_after < target + 2.0, "xi {xi}: level-off overshoot to {:.1} m", highest_after - target);

@@ -67,8 +67,8 @@ async fn a_controller_switch_is_echoed_once_it_flies() {
 
 #[tokio::test]
 async fn a_failed_build_is_echoed_with_the_old_value_and_the_reason() {
-    // At 3000 m, 38 m/s the tube has no terminal set (docs/controllers.md).
-    let mut h = Harness::start_vehicle(served(3000.0, 38.0), 1.0, |_| {}).await;
+    // At 2000 m, 40 m/s the tube has no terminal set (docs/controllers.md).
+    let mut h = Harness::start_vehicle(served(2000.0, 40.0), 1.0, |_| {}).await;
     h.heartbeat().await;
     h.send_v2(&ctrl_type(2.0)).await;
     let (value, texts) = ctrl_type_echo(&h, Duration::from_secs(30)).await;
