@@ -70,7 +70,7 @@ pub fn isa_offset(altitude_m: f64, isa_offset_k: f64) -> Result<Air, AtmosphereE
     if !(FLOOR_M..=CEILING_M).contains(&altitude_m) {
         return Err(AtmosphereError::OutOfRange { altitude_m });
     }
-    if !(isa_offset_k.abs() <= ISA_OFFSET_ABS_MAX_K) {
+    if !(-ISA_OFFSET_ABS_MAX_K..=ISA_OFFSET_ABS_MAX_K).contains(&isa_offset_k) {
         return Err(AtmosphereError::OffsetOutOfRange { isa_offset_k });
     }
     let exponent = G0 / (R_AIR * LAPSE_RATE);

@@ -7,7 +7,7 @@ use mavlink::dialects::ardupilotmega::{MavMissionResult, MavMissionType};
 use missions::item::RawItem;
 use missions::{Fence, GeofenceError, RallyPoint};
 
-use super::invalid_param;
+use super::codes::invalid_param;
 
 /// The geofence's mission types.
 pub(super) const TYPES: [MavMissionType; 2] = [MavMissionType::MAV_MISSION_TYPE_FENCE, MavMissionType::MAV_MISSION_TYPE_RALLY];
