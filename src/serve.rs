@@ -366,6 +366,11 @@ pub fn run(args: ServeArgs) -> anyhow::Result<()> {
     if setup.start == Start::Ground && config.identity == Identity::ArdupilotPlane {
         config.prearm_wait_s = args.prearm_wait;
     }
+    if let Some(path) = &args.params {
+        // The file's start conditions (the day, SIM_ISA_OFFSET) build the vehicle.
+        let start_only = |name: &str| sim::sitl::SimParams::spec(name).is_some_and(|s| s.at_start_only);
+        setup.params.extend(missions::params::read(path)?.into_iter().filter(|e| start_only(&e.name)).map(|e| (e.name, e.value)));
+    }
     let mut vehicle = SimVehicle::new(setup).with_context(|| match &args.scenario {
         // A scenario's [params] are checked here: name the file.
         Some(path) => format!("{}: building the vehicle", path.display()),

@@ -1,6 +1,9 @@
 //! Names of the parameters other code refers to, so a typo is a compile error: the
 //! autopilot's and the simulation's (SIM_), the vocabulary of the vehicle's boundary.
 
+/// The simulation's own (SIM_) names are `sim`'s, which owns those parameters.
+pub use sim::sitl::names::*;
+
 /// Morphing-ratio command (writing it commands xi).
 pub const MORPH_XI: &str = "MORPH_XI";
 /// Morph actuator rate limit, 1/s.
@@ -110,36 +113,6 @@ pub const STALL_PREVENTION: &str = "STALL_PREVENTION";
 pub const STALL_MARGIN: &str = "STALL_MARGIN";
 /// Consecutive samples without any QP solution before the controller emergency.
 pub const CTRL_FB_MAX: &str = "CTRL_FB_MAX";
-/// Accept MAV_CMD_INJECT_FAILURE (PX4's SYS_FAILURE_EN).
-pub const SIM_DIST_ENABLE: &str = "SIM_DIST_ENABLE";
-pub const SIM_DIST_FORCE: &str = "SIM_DIST_FORCE";
-pub const SIM_DIST_MOMENT: &str = "SIM_DIST_MOMENT";
-pub const SIM_DIST_PERIOD: &str = "SIM_DIST_PERIOD";
-pub const SIM_WIND_SPD: &str = "SIM_WIND_SPD";
-pub const SIM_WIND_DIR: &str = "SIM_WIND_DIR";
-pub const SIM_WIND_TURB: &str = "SIM_WIND_TURB";
-pub const SIM_SEED: &str = "SIM_SEED";
-pub const SIM_FAIL_EN: &str = "SIM_FAIL_EN";
-/// Elevator fault: 0 healthy, 1 stuck, 2 limited.
-pub const SIM_FLT_ELEV: &str = "SIM_FLT_ELEV";
-/// Travel fraction of a limited elevator.
-pub const SIM_FLT_ELEV_FR: &str = "SIM_FLT_ELEV_FR";
-/// Largest throttle the engine delivers (0: thrust lost, 1: healthy).
-pub const SIM_FLT_THR_MAX: &str = "SIM_FLT_THR_MAX";
-/// Morph actuator jammed (1).
-pub const SIM_FLT_MORPH: &str = "SIM_FLT_MORPH";
-/// QP solver forced to fail (1).
-pub const SIM_FLT_SOLVER: &str = "SIM_FLT_SOLVER";
-/// Airspeed sensor noise, m/s (1 sigma).
-pub const SIM_ARSPD_RND: &str = "SIM_ARSPD_RND";
-/// Angle-of-attack sensor noise, deg.
-pub const SIM_AOA_RND_DEG: &str = "SIM_AOA_RND_DEG";
-/// Pitch-attitude noise, deg.
-pub const SIM_ATT_RND_DEG: &str = "SIM_ATT_RND_DEG";
-/// Gyro (pitch-rate) noise, deg/s.
-pub const SIM_GYR_RND_DPS: &str = "SIM_GYR_RND_DPS";
-/// Barometric altitude noise, m.
-pub const SIM_BARO_RND: &str = "SIM_BARO_RND";
 /// Capacity of the propulsion battery, mAh (ArduPilot's battery-monitor name).
 pub const BATT_CAPACITY: &str = "BATT_CAPACITY";
 /// Arming checks, bits (ArduPilot's: 1 all, 256 battery; 0 none).
@@ -187,19 +160,6 @@ pub const RENAMED: [(&str, &str); 8] = [
 pub fn renamed(name: &str) -> Option<&'static str> {
     RENAMED.iter().find(|(old, _)| *old == name).map(|(_, now)| *now)
 }
-/// Every injected-fault parameter (SIM_FAIL_EN, the gate, is not a fault).
-pub const FAULTS: [&str; 10] = [
-    SIM_FLT_ELEV,
-    SIM_FLT_ELEV_FR,
-    SIM_FLT_THR_MAX,
-    SIM_FLT_MORPH,
-    SIM_FLT_SOLVER,
-    SIM_ARSPD_RND,
-    SIM_AOA_RND_DEG,
-    SIM_ATT_RND_DEG,
-    SIM_GYR_RND_DPS,
-    SIM_BARO_RND,
-];
 /// Controller sample time.
 pub const CTRL_TS: &str = "CTRL_TS";
 /// Prediction horizon, steps.

@@ -50,6 +50,7 @@ pub mod poly;
 pub mod poststall;
 pub mod propulsion;
 pub mod sensors;
+pub mod sitl;
 pub mod stall;
 pub mod trim;
 pub mod world;

@@ -34,6 +34,7 @@ use crate::lateral::WindDrift;
 use crate::plant::{Plant, PlantError, Validity};
 use crate::propulsion::{self, Battery, BatteryReading};
 use crate::sensors::{SensorError, SensorNoise, Sensors};
+use crate::sitl::{SimParamEffect, SimParamError, SimParams};
 use crate::trim::Trim;
 
 /// Mixed into the scenario's seed for the sensor noise, so that noise and gusts
@@ -54,6 +55,8 @@ pub enum WorldError {
     Events(#[from] EventSettingsError),
     #[error(transparent)]
     Ground(#[from] GroundError),
+    #[error(transparent)]
+    SimParam(SimParamError),
 }
 
 /// Most events one step can bring: the flight monitor's (a stall's, a departure's and
@@ -82,6 +85,11 @@ pub struct World {
     battery: Battery,
     /// The battery is used up: the motor is stopped for the rest of the run.
     battery_exhausted: bool,
+    /// The simulation's SIM_ parameters in force.
+    sim_params: SimParams,
+    /// The scenario's own disturbances and seed, under the ones SIM_ parameters add.
+    scenario_disturbances: Vec<DisturbanceSpec>,
+    scenario_seed: u64,
 }
 
 impl World {
@@ -124,9 +132,14 @@ impl World {
             propulsion::electrical_power_w(plant.aircraft(), plant.state(), plant.controls()),
             0.0,
         );
+        let mut sim_params = SimParams::default();
+        sim_params.set(crate::sitl::names::SIM_ISA_OFFSET, plant.aircraft().isa_offset_k).map_err(WorldError::SimParam)?;
         Ok(Self {
             battery,
             battery_exhausted: false,
+            sim_params,
+            scenario_disturbances: disturbances.to_vec(),
+            scenario_seed: seed,
             ground_velocity_ne_mps: plant.state().velocity_ne(),
             plant,
             field: DisturbanceField::new(disturbances, seed)?,
@@ -306,6 +319,49 @@ impl World {
     /// Changes the sensors' noise; the random stream goes on, so a run replays.
     pub fn set_sensor_noise(&mut self, noise: SensorNoise) -> Result<(), SensorError> {
         self.sensors.set_noise(noise)
+    }
+
+    /// The simulation's SIM_ parameters in force.
+    pub fn sim_params(&self) -> &SimParams {
+        &self.sim_params
+    }
+
+    /// Writes a SIM_ parameter and applies it from the next step: faults to the
+    /// actuators and sensors, the steady wind, or the disturbances (the scenario's
+    /// with the periodic one and the turbulence the parameters ask for, restarted
+    /// from now). A refused write changes nothing.
+    pub fn set_sim_param(&mut self, name: &str, value: f64) -> Result<SimParamEffect, SimParamError> {
+        let spec = SimParams::spec(name).ok_or_else(|| SimParamError::Unknown(name.to_owned()))?;
+        if spec.at_start_only && self.sim_params.get(name) != Some(value) {
+            return Err(SimParamError::AtStartOnly { name: spec.name });
+        }
+        let mut next = self.sim_params.clone();
+        let effect = next.set(name, value)?;
+        match effect {
+            SimParamEffect::Faults => {
+                let faults = next.faults();
+                self.set_sensor_noise(faults.noise).map_err(|source| SimParamError::Sensors { name: spec.name, source })?;
+                self.set_actuator_faults(faults.actuators);
+            }
+            SimParamEffect::Wind => {
+                let (speed_mps, from_rad) = next.wind();
+                self.set_wind(speed_mps, from_rad);
+            }
+            SimParamEffect::Disturbances => {
+                let now_s = self.time_s();
+                let mut specs = self.scenario_disturbances.clone();
+                specs.extend(next.periodic_disturbance(now_s));
+                let sigma_w_mps = next.turbulence_sigma_mps();
+                if sigma_w_mps > 0.0 {
+                    specs.push(self.turbulence(sigma_w_mps, now_s));
+                }
+                self.set_disturbances(&specs, next.seed(self.scenario_seed))
+                    .map_err(|source| SimParamError::Disturbance { name: spec.name, source })?;
+            }
+            SimParamEffect::Stored => {}
+        }
+        self.sim_params = next;
+        Ok(effect)
     }
 
     /// The morph actuator's rate limit, xi per second.

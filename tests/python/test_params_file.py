@@ -104,3 +104,18 @@ def test_params_strict_refuses_what_morphsim_does_not_model(morphsim_bin):
     )
     assert out.returncode == 2, out.stderr
     assert "arduplane-4.5.parm:10: no parameter ACRO_LOCKING, not modelled by morphsim (--params-strict)" in out.stderr
+
+
+def test_the_day_is_a_start_condition_set_by_the_file(start_server, tmp_path):
+    path = tmp_path / "hot-day.parm"
+    path.write_text("SIM_ISA_OFFSET 25\n")
+    server = start_server("--start", "ground", "--params", str(path))
+    m = mavutil.mavlink_connection(server.out_url_pymavlink, source_system=255, source_component=190)
+    assert m.wait_heartbeat(timeout=10) is not None, server.log()
+    assert read_param(m, "SIM_ISA_OFFSET") == 25
+    m.mav.param_set_send(1, 1, b"SIM_ISA_OFFSET", 0.0, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
+    seen = wait_text(m, "start condition")
+    assert any("SIM_ISA_OFFSET" in t for t in seen), seen
+    assert read_param(m, "SIM_ISA_OFFSET") == 25
+    m.close()
+    assert server.stop() == 0

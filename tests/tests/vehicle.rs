@@ -529,3 +529,27 @@ fn guided_orbit_at_5000_m(wind_mps: f64, airspeed_noise_mps: f64) {
         assert!((h - altitude).abs() < 5.0, "wind {wind_mps} m/s: altitude {h:.1} m");
     }
 }
+
+#[test]
+fn the_day_is_served_as_sim_isa_offset_and_set_at_start() {
+    // At 3000 m: the paper's 5000 m and 40 m/s cannot be trimmed on an ISA+20 day.
+    let setup = || VehicleSetup { altitude_m: 3000.0, ..VehicleSetup::paper(Aircraft::default_aircraft()) };
+    let mut hot_setup = setup();
+    hot_setup.params.push((names::SIM_ISA_OFFSET.into(), 20.0));
+    let mut hot = SimVehicle::new(hot_setup).unwrap();
+    let standard = SimVehicle::new(setup()).unwrap();
+    assert_eq!(hot.params().get(names::SIM_ISA_OFFSET), Some(20.0));
+    assert_eq!(standard.params().get(names::SIM_ISA_OFFSET), Some(0.0));
+    assert_eq!(hot.world().aircraft().isa_offset_k, 20.0, "the plant flies the day");
+    // The same true airspeed in thinner air needs more power: the trims differ.
+    let (thr_hot, thr_std) = (hot.telemetry().throttle, standard.telemetry().throttle);
+    assert!(thr_hot > thr_std + 0.005, "trim throttle {thr_std:.4} at ISA, {thr_hot:.4} at ISA+20");
+    let day = param(&hot, names::SIM_ISA_OFFSET);
+    let outcome = hot.command(VehicleCommand::SetParam { index: day, value: 0.0 });
+    assert!(
+        matches!(&outcome, CommandOutcome::Denied { reason } if reason.contains("start condition")),
+        "a change of the day in flight is refused with its reason: {outcome:?}"
+    );
+    assert_eq!(hot.params().get(names::SIM_ISA_OFFSET), Some(20.0));
+    fly(&mut hot, 2.0);
+}

@@ -213,6 +213,8 @@ pub enum VehicleError {
     World(#[from] sim::WorldError),
     #[error(transparent)]
     Disturbance(#[from] sim::disturbance::DisturbanceError),
+    #[error("parameter {0}")]
+    SimParam(#[from] sim::sitl::SimParamError),
     #[error("{0}")]
     Mission(String),
     #[error("parameter {0}")]
@@ -293,7 +295,13 @@ impl std::fmt::Display for LandingReport {
 }
 
 impl SimVehicle {
-    pub fn new(setup: VehicleSetup) -> Result<Self, VehicleError> {
+    pub fn new(mut setup: VehicleSetup) -> Result<Self, VehicleError> {
+        // The day's temperature is a start condition of the aircraft and its models.
+        if let Some((_, offset_c)) = setup.params.iter().rev().find(|(n, _)| n == names::SIM_ISA_OFFSET) {
+            let mut day = sim::sitl::SimParams::default();
+            day.set(names::SIM_ISA_OFFSET, *offset_c).map_err(|e| VehicleError::Param(e.to_string()))?;
+            setup.aircraft.isa_offset_k = day.isa_offset_k();
+        }
         let ground_start = setup.start == Start::Ground;
         let bare = matches!(setup.pilot, PilotSetup::Bare { .. });
         if bare && ground_start {
@@ -318,6 +326,9 @@ impl SimVehicle {
         params
             .set_by_name(names::BATT_CAPACITY, setup.aircraft.propulsion.capacity_mah.round())
             .map_err(|e| VehicleError::Param(format!("{}: aircraft file's capacity: {e}", names::BATT_CAPACITY)))?;
+        params
+            .set_by_name(names::SIM_ISA_OFFSET, setup.aircraft.isa_offset_k)
+            .map_err(|e| VehicleError::Param(format!("{}: the day's offset: {e}", names::SIM_ISA_OFFSET)))?;
         for (name, value) in &setup.params {
             let autopilot_param = autopilot_params.index_of(name).is_some();
             if bare && autopilot_param && !BARE_PARAMS.contains(&name.as_str()) {
@@ -583,12 +594,10 @@ impl SimVehicle {
         }
     }
 
-    /// Applies the fault parameters to the world and the autopilot.
+    /// Gives the pilot the solver fault the world's parameters hold, and says which
+    /// faults are in force.
     fn apply_faults(&mut self) {
-        let f = crate::faults::from_params(&self.params);
-        if let Err(e) = f.apply_to(&mut self.world) {
-            self.notify(Severity::Error, format!("Sensor noise refused: {e}"));
-        }
+        let f = self.world.sim_params().faults();
         self.pilot.set_solver_fault(f.solver);
         self.notify(Severity::Warning, format!("SIM faults: {}", f.describe()));
     }
@@ -624,40 +633,49 @@ impl SimVehicle {
         }
     }
 
-    /// Rebuilds the disturbances and the wind from the setup plus the SIM_ parameters.
-    fn apply_sim_params(&mut self) -> Result<(), sim::disturbance::DisturbanceError> {
+    /// Hands the SIM_ parameters of the table that differ from the world's to the
+    /// world (at start: the setup's writes and the scenario's wind), with the morph
+    /// rate and the battery's capacity.
+    fn apply_sim_params(&mut self) -> Result<(), sim::sitl::SimParamError> {
         if let Some(a) = self.autopilot() {
             self.world.set_morph_rate(a.morph_rate());
         }
-        if let Some(capacity_mah) = sim_params::battery_capacity_mah(&self.params) {
+        if let Some(capacity_mah) = self.params.get(names::BATT_CAPACITY) {
             self.world.set_battery_capacity_mah(capacity_mah);
         }
-        let (speed, from) = sim_params::wind(&self.params);
-        self.world.set_wind(speed, from);
-        let specs = sim_params::disturbances(&self.params, &self.setup.disturbances, &self.world, self.world.time_s());
-        self.world.set_disturbances(&specs, sim_params::seed(&self.params, self.setup.seed))
+        for spec in &sim::sitl::SPECS {
+            let value = self.params.get(spec.name);
+            if let Some(value) = value.filter(|v| Some(*v) != self.world.sim_params().get(spec.name)) {
+                self.world.set_sim_param(spec.name, value)?;
+            }
+        }
+        Ok(())
     }
 
-    /// A SIM_ parameter write: checked against its descriptor, then applied to the world.
+    /// A SIM_ parameter write: the world checks and applies it; the table mirrors it.
     fn set_sim_param(&mut self, index: usize, value: f64) -> CommandOutcome {
         let Some(name) = self.params.descriptor(index).map(|d| d.name) else {
             return CommandOutcome::denied(format!("no parameter {index}"));
         };
-        let old = self.params.value(index).unwrap_or(value);
-        if let Err(e) = self.params.set(index, value) {
+        if let Err(e) = self.params.descriptor(index).map_or(Ok(()), |d| d.check(value)) {
             return CommandOutcome::denied(e.to_string());
         }
-        if names::FAULTS.contains(&name) {
-            // Faults do not restart the disturbances.
-            self.apply_faults();
-        } else if name == names::BATT_CAPACITY {
+        if name == names::BATT_CAPACITY {
             self.world.set_battery_capacity_mah(value);
         } else if crate::stored_params::is_stored(name) {
             // Stored only (SYSID_THISMAV applies at the next start).
-        } else if let Err(e) = self.apply_sim_params() {
-            let _ = self.params.set(index, old);
-            return CommandOutcome::denied(format!("{name}: {e}"));
+        } else {
+            match self.world.set_sim_param(name, value) {
+                Ok(sim::sitl::SimParamEffect::Faults) => {
+                    let _ = self.params.set(index, value);
+                    self.apply_faults();
+                    return CommandOutcome::Accepted;
+                }
+                Ok(_) => {}
+                Err(e) => return CommandOutcome::denied(e.to_string()),
+            }
         }
+        let _ = self.params.set(index, value);
         CommandOutcome::Accepted
     }
 
@@ -665,7 +683,7 @@ impl SimVehicle {
     fn write_due_faults(&mut self, time_s: f64) {
         while let Some((i, spec)) = self.schedule.take_due_fault(time_s) {
             let spec = *spec;
-            for (name, value) in crate::faults::param_writes(&spec, &self.params) {
+            for (name, value) in crate::faults::param_writes(&spec) {
                 if let Err(e) = self.set_param_by_name(name, value) {
                     self.notify(Severity::Error, format!("Scenario fault {i} ({:?}) refused: {e}", spec.kind));
                 }

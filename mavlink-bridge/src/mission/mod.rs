@@ -74,6 +74,7 @@ use crate::identity::Identity;
 use crate::wire::RawMissionItem;
 
 mod codes;
+pub use codes::raw_item;
 mod download;
 mod geofence;
 mod upload;
