@@ -2,7 +2,7 @@
 
 use missions::{Fence, Mission, MissionLimits, RallyPoint};
 
-use crate::rc::RcOverride;
+use crate::rc::StickInput;
 use crate::FlightMode;
 
 /// A request from a ground link, already translated from MAVLink into domain units.
@@ -51,8 +51,9 @@ pub enum VehicleCommand {
     SetRally(Vec<RallyPoint>),
     /// MAV_CMD_DO_FENCE_ENABLE (the parameter `FENCE_ENABLE` is not written, as on ArduPilot).
     FenceEnable(FenceEnable),
-    /// RC input from a ground station (RC_CHANNELS_OVERRIDE, MANUAL_CONTROL).
-    RcOverride(RcOverride),
+    /// Stick input from a ground station (the bridge's decoding of
+    /// RC_CHANNELS_OVERRIDE and MANUAL_CONTROL); refused when an axis is out of range.
+    Sticks(StickInput),
 }
 
 /// What MAV_CMD_DO_FENCE_ENABLE asks (its param1).

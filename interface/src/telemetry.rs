@@ -2,7 +2,7 @@
 
 use sim::lateral::LocalTangentPlane;
 
-use crate::rc::RC_CHANNELS;
+use crate::rc::Sticks;
 use crate::{ControllerKind, FlightMode, GuidedPoint, LandedState};
 
 /// The geofence as telemetry reports it (SYS_STATUS geofence bits, FENCE_STATUS).
@@ -125,8 +125,10 @@ pub struct VehicleTelemetry {
     pub throttle: f64,
     /// Bank command the roll loop follows, rad (the aileron channel's output).
     pub bank_command_rad: f64,
-    /// Live RC override per channel 1..8, us (0: none).
-    pub rc_pulse_us: [u16; RC_CHANNELS],
+    /// The sticks flown from (centred and idle without live input).
+    pub sticks: Sticks,
+    /// Some flight axis (roll, pitch, throttle) has live stick input.
+    pub sticks_live: bool,
     /// Current flight mode.
     pub mode: FlightMode,
     /// Motor armed.
@@ -219,7 +221,8 @@ impl VehicleTelemetry {
             elevator_rad: -0.2687,
             throttle: 0.55,
             bank_command_rad: 0.0,
-            rc_pulse_us: [0; RC_CHANNELS],
+            sticks: Sticks::default(),
+            sticks_live: false,
             mode: FlightMode::Cruise,
             armed: true,
             in_air: true,

@@ -124,6 +124,7 @@ pub mod identity;
 pub mod link;
 pub mod logs;
 pub mod mission;
+pub mod rc;
 pub mod server;
 pub mod signing;
 pub mod telemetry;

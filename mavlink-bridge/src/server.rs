@@ -21,7 +21,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use interface::rc::RcOverride;
+use crate::rc::{RcEcho, RcOverride, PULSE_VALID_US};
 use interface::{CommandOutcome, FlightMode, Notice, ParamKind, ParamTable, Severity, Ticket, VehicleCommand, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
     MavMessage, MavModeFlag, MavParamError, MavParamType, MavResult, MavSeverity, MavType, FILE_TRANSFER_PROTOCOL_DATA,
@@ -541,6 +541,10 @@ struct Server<'a> {
     peers_heard: Arc<AtomicUsize>,
     /// Handed to each TCP client's reader.
     tcp_events: mpsc::Sender<tcp::TcpEvent>,
+    /// The RC overrides in force, for RC_CHANNELS.
+    rc: RcEcho,
+    /// An out-of-range override has been announced.
+    rc_range_reported: bool,
 }
 
 impl<'a> Server<'a> {
@@ -570,6 +574,8 @@ impl<'a> Server<'a> {
             tlog_errors_reported: 0,
             peers_heard: Arc::default(),
             tcp_events,
+            rc: RcEcho::default(),
+            rc_range_reported: false,
             missions,
             effects: Vec::with_capacity(8),
             last_mission: (t.mission_seq, t.mission_count),
@@ -612,7 +618,32 @@ impl<'a> Server<'a> {
             rx_drop_rate_cpct: ((self.stats.rx_bad_datagrams * 10_000) / rx).min(10_000) as u16,
             signing_rejects: self.signing.is_some().then(|| self.stats.signing_rejects()),
             estimator_ready: self.estimator_ready(),
+            rc_pulses_us: self.rc_pulses_us(),
         }
+    }
+
+    /// The live overrides per channel, us (0: none), on the vehicle's clock and its
+    /// `RC_OVERRIDE_TIME`.
+    fn rc_pulses_us(&self) -> [u16; crate::rc::RC_CHANNELS] {
+        let now_s = self.vehicle.telemetry.borrow().time_s;
+        let timeout_s = self.vehicle.params.borrow().read(interface::names::RC_OVERRIDE_TIME);
+        self.rc.pulses(now_s, timeout_s)
+    }
+
+    /// An RC override from the ground station: kept for RC_CHANNELS and handed to the
+    /// vehicle as sticks; an out-of-range field is not taken, and said once.
+    fn take_rc_override(&mut self, o: RcOverride, from: SocketAddr) {
+        if let Some((channel, pulse)) = o.out_of_range() {
+            if !self.rc_range_reported {
+                self.rc_range_reported = true;
+                let (lo, hi) = (PULSE_VALID_US.start(), PULSE_VALID_US.end());
+                let text = format!("RC override ignored: ch{channel} {pulse} outside {lo}-{hi} us");
+                self.statustext(MavSeverity::MAV_SEVERITY_WARNING, &text);
+            }
+        }
+        let now_s = self.vehicle.telemetry.borrow().time_s;
+        self.rc.apply(&o, now_s);
+        self.dispatch(Action::Vehicle(VehicleCommand::Sticks(o.stick_input())), Responder::Silent { to: from }, from);
     }
 
     /// Past the start-up wait ([`BridgeConfig::prearm_wait_s`]); an aircraft armed or

@@ -159,6 +159,8 @@ pub struct Context {
     /// Past ArduPlane's start-up wait ([`crate::BridgeConfig::prearm_wait_s`]): the
     /// EKF reports a solution and the pre-arm checks pass.
     pub estimator_ready: bool,
+    /// The RC overrides in force per channel 1..8, us (0: none).
+    pub rc_pulses_us: [u16; crate::rc::RC_CHANNELS],
 }
 
 fn finite(x: f64) -> f64 {
@@ -532,7 +534,7 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
         }
         RC_CHANNELS_ID => {
             // The overrides in force (0: none), as ArduPilot reports its RC input.
-            let c = t.rc_pulse_us;
+            let c = ctx.rc_pulses_us;
             send(&MavMessage::RC_CHANNELS(RC_CHANNELS_DATA {
                 time_boot_ms: time_boot_ms(t),
                 chan1_raw: c[0],
@@ -690,6 +692,7 @@ mod tests {
             rx_drop_rate_cpct: 0,
             signing_rejects: Some(2),
             estimator_ready: true,
+            rc_pulses_us: [0; crate::rc::RC_CHANNELS],
         };
         // In GUIDED, so that POSITION_TARGET_GLOBAL_INT has a point to report.
         t.guided_target = Some(interface::GuidedPoint { lat_deg: 47.4, lon_deg: 8.5, altitude_amsl_m: 5000.0 });
@@ -758,6 +761,7 @@ mod tests {
             rx_drop_rate_cpct: 0,
             signing_rejects: None,
             estimator_ready: true,
+            rc_pulses_us: [0; crate::rc::RC_CHANNELS],
         };
         let MavMessage::HEARTBEAT(hb) = heartbeat(&t, &ctx) else { unreachable!() };
         assert_eq!(hb.custom_mode, 7);
@@ -783,6 +787,7 @@ mod tests {
             rx_drop_rate_cpct: 0,
             signing_rejects: None,
             estimator_ready: true,
+            rc_pulses_us: [0; crate::rc::RC_CHANNELS],
         };
         let (mut misses, mut load) = (None, None);
         for id in [NAMED_VALUE_FLOAT_ID, SYS_STATUS_ID] {

@@ -75,7 +75,7 @@ async fn sticks_from_another_system_id_fly_nothing() {
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
     tokio::time::sleep(Duration::from_millis(200)).await;
-    assert_ne!(h.telemetry.borrow().rc_pulse_us[0], 1900, "sysid 77's RC override was taken");
+    assert_ne!(h.telemetry.borrow().sticks.roll, 1.0, "sysid 77's RC override was taken");
     // In FBWA (accepted without RC, as ArduPlane) sysid 77's full-right stick banks nothing.
     let fbwa = command(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0], 0);
     h.send_v2(&fbwa).await;
@@ -90,7 +90,7 @@ async fn sticks_from_another_system_id_fly_nothing() {
     // The ground station's own (255, SYSID_MYGCS's default) are flown.
     h.send_v2(&rc_roll(1900)).await;
     tokio::time::sleep(Duration::from_millis(200)).await;
-    assert_eq!(h.telemetry.borrow().rc_pulse_us[0], 1900, "the ground station's RC override was not taken");
+    assert_eq!(h.telemetry.borrow().sticks.roll, 1.0, "the ground station's RC override was not taken");
     figure(2, "sysid 77's RC_CHANNELS_OVERRIDE and MANUAL_CONTROL not taken (FBWA holds the wings level); sysid 255's taken");
     h.stop().await;
 }

@@ -842,7 +842,7 @@ async fn out_of_range_overrides_are_refused_and_a_manual_mode_needs_no_rc() {
         })
         .await;
     assert_eq!(said, 1, "said once");
-    assert_eq!(h.telemetry.borrow().rc_pulse_us, [0; 8], "nothing taken");
+    assert!(!h.telemetry.borrow().sticks_live, "nothing taken");
     assert_eq!(h.state().await, before);
     let extreme = MavMessage::MANUAL_CONTROL(MANUAL_CONTROL_DATA {
         target: 1,
@@ -855,8 +855,9 @@ async fn out_of_range_overrides_are_refused_and_a_manual_mode_needs_no_rc() {
     h.send_v2(&extreme).await;
     h.settle().await;
     h.settle().await;
-    let pulses = h.telemetry.borrow().rc_pulse_us;
-    assert_eq!(pulses[..4], [1100, 1900, 1100, 1900], "clamped to RCn_MIN..RCn_MAX");
+    // Pulses clamped to RCn_MIN..RCn_MAX: full left roll, full back pitch, idle, full right yaw.
+    let sticks = h.telemetry.borrow().sticks;
+    assert_eq!((sticks.roll, sticks.pitch, sticks.throttle, sticks.yaw), (-1.0, 1.0, 0.0, 1.0), "clamped to the stick range");
     assert_eq!(h.state().await, before, "RC input alone changes no mode or target");
     let (result, texts) = h.command(&long(MavCmd::MAV_CMD_DO_SET_MODE, [1.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0]), 176).await;
     assert_eq!(result, Some(ACCEPTED), "FBWA without RC input: {texts:?}");

@@ -3,8 +3,11 @@
 //! aircraft's own longitudinal dynamics; without RC input the manual modes are
 //! refused in the air, and losing it there ends in the RC failsafe's LOITER.
 
-use autopilot::pilot::manual::rc::{stick_from_pulse, RcOverride, DEAD_ZONE_US, PULSE_MAX_US, PULSE_MIN_US, PULSE_TRIM_US};
+use autopilot::pilot::manual::rc::{StickAxis, StickInput, Sticks};
 use autopilot::vehicle::{CommandOutcome, FlightMode, Notice, Vehicle, VehicleCommand};
+use mavlink_bridge::rc::{
+    stick_from_pulse, throttle_from_pulse, RcOverride, DEAD_ZONE_US, PULSE_MAX_US, PULSE_MIN_US, PULSE_TRIM_US,
+};
 use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
 use sim::events::FlightEvent;
 use sim::Aircraft;
@@ -26,7 +29,7 @@ fn fly(v: &mut SimVehicle, rc: Option<[u16; 8]>, seconds: f64, notices: &mut Vec
     let per_second = (1.0 / STEP_S).round() as usize;
     for i in 0..steps {
         if let (Some(raw), 0) = (rc, i % per_second) {
-            assert_eq!(v.command(VehicleCommand::RcOverride(RcOverride::from_raw(raw))), CommandOutcome::Accepted);
+            assert_eq!(v.command(VehicleCommand::Sticks(RcOverride::from_raw(raw).stick_input())), CommandOutcome::Accepted);
         }
         v.step();
         while let Some(n) = v.poll_notice() {
@@ -56,7 +59,7 @@ fn fbwa_banks_and_pitches_to_the_stick_angles() {
     let pitch = pulse_for(0.25);
     let throttle = 1900 - (0.2f64 * (1900.0 - 1130.0)).round() as u16;
     let rc = [roll, pitch, throttle, 1500, 0, 0, 0, 0];
-    assert_eq!(v.command(VehicleCommand::RcOverride(RcOverride::from_raw(rc))), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::Sticks(RcOverride::from_raw(rc).stick_input())), CommandOutcome::Accepted);
     assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Fbwa)), CommandOutcome::Accepted);
     let (bank, theta) = fly(&mut v, Some(rc), 15.0, &mut notices);
     let want_bank = stick_from_pulse(f64::from(roll)) * 45f64.to_radians();
@@ -74,27 +77,33 @@ fn fbwa_banks_and_pitches_to_the_stick_angles() {
     let centred = [1500, pitch, throttle, 1500, 0, 0, 0, 0];
     let (bank, _) = fly(&mut v, Some(centred), 8.0, &mut notices);
     assert!(bank.abs() < 0.5f64.to_radians(), "bank {} deg", bank.to_degrees());
-    assert_eq!(v.telemetry().rc_pulse_us[..4], centred[..4]);
+    let want = Sticks {
+        roll: 0.0,
+        pitch: stick_from_pulse(f64::from(pitch)),
+        throttle: throttle_from_pulse(f64::from(throttle)),
+        yaw: 0.0,
+    };
+    assert_eq!((v.telemetry().sticks, v.telemetry().sticks_live), (want, true));
     // The RC stops: after RC_OVERRIDE_TIME (3 s) and the 1.5 s failsafe, LOITER.
     fly(&mut v, None, 6.0, &mut notices);
     assert_eq!(v.telemetry().mode, FlightMode::Loiter);
     assert!(notices.iter().any(|n| n.text.starts_with("RC failsafe")), "{notices:?}");
-    assert_eq!(v.telemetry().rc_pulse_us, [0; 8]);
+    assert_eq!((v.telemetry().sticks, v.telemetry().sticks_live), (Sticks::default(), false));
 }
 
 #[test]
-fn an_out_of_range_override_is_not_taken_and_said_once() {
+fn a_stick_out_of_range_is_refused_whole() {
     let mut v = in_air(1.0);
-    let mut notices = Vec::new();
-    let bad = [1500, 3000, 1500, 1500, 0, 0, 0, 0];
-    for _ in 0..3 {
-        assert_eq!(v.command(VehicleCommand::RcOverride(RcOverride::from_raw(bad))), CommandOutcome::Accepted);
+    for bad in [StickAxis::Set(1.5), StickAxis::Set(f64::NAN), StickAxis::Set(-1.01)] {
+        let input = StickInput { roll: StickAxis::Set(0.5), pitch: bad, throttle: StickAxis::Keep, yaw: StickAxis::Keep };
+        let outcome = v.command(VehicleCommand::Sticks(input));
+        assert!(matches!(&outcome, CommandOutcome::Denied { reason } if reason.contains("pitch stick")), "{outcome:?}");
     }
-    fly(&mut v, None, 0.1, &mut notices);
-    let said: Vec<_> = notices.iter().filter(|n| n.text.starts_with("RC override ignored")).collect();
-    assert_eq!(said.len(), 1, "{notices:?}");
-    assert!(said[0].text.contains("ch2 3000"), "{}", said[0].text);
-    assert_eq!(v.telemetry().rc_pulse_us[..3], [1500, 0, 1500], "channel 2 not taken");
+    let throttle =
+        StickInput { roll: StickAxis::Keep, pitch: StickAxis::Keep, throttle: StickAxis::Set(-0.1), yaw: StickAxis::Keep };
+    assert!(matches!(v.command(VehicleCommand::Sticks(throttle)), CommandOutcome::Denied { .. }));
+    v.step();
+    assert_eq!((v.telemetry().sticks, v.telemetry().sticks_live), (Sticks::default(), false), "nothing taken");
 }
 
 /// MANUAL: the roll stick rolls at its rate and the bank stays when it is centred;
@@ -106,7 +115,7 @@ fn manual_holds_the_bank_and_stabilize_levels_it() {
     let throttle = 1900 - (0.2f64 * (1900.0 - 1130.0)).round() as u16;
     let trim_pitch = 1500;
     let right = [pulse_for(0.2), trim_pitch, throttle, 1500, 0, 0, 0, 0];
-    assert_eq!(v.command(VehicleCommand::RcOverride(RcOverride::from_raw(right))), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::Sticks(RcOverride::from_raw(right).stick_input())), CommandOutcome::Accepted);
     assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Manual)), CommandOutcome::Accepted);
     // 0.2 of full stick at 90 deg/s for 1 s: 18 deg of bank commanded, then held.
     fly(&mut v, Some(right), 1.0, &mut notices);
@@ -139,7 +148,7 @@ fn fbwa_centred_sticks_fly_level_at_the_pitch_trim() {
         let mut v = in_air(0.0);
         let index = v.params().index_of("PTCH_TRIM_DEG").expect("PTCH_TRIM_DEG");
         assert_eq!(v.command(VehicleCommand::SetParam { index, value: pitch_trim_deg }), CommandOutcome::Accepted);
-        assert_eq!(v.command(VehicleCommand::RcOverride(RcOverride::from_raw(rc))), CommandOutcome::Accepted);
+        assert_eq!(v.command(VehicleCommand::Sticks(RcOverride::from_raw(rc).stick_input())), CommandOutcome::Accepted);
         assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Fbwa)), CommandOutcome::Accepted);
         let start_m = v.telemetry().altitude_amsl_m;
         let mut notices = Vec::new();

@@ -849,7 +849,8 @@ impl Vehicle for SimVehicle {
             elevator_rad: c.elevator,
             throttle: c.throttle,
             bank_command_rad: self.world.plant().bank_command(),
-            rc_pulse_us: ap.map_or([0; autopilot::pilot::manual::rc::RC_CHANNELS], |a| a.rc_pulses(self.world.time_s())),
+            sticks: ap.map_or_else(Default::default, |a| a.sticks(self.world.time_s())),
+            sticks_live: ap.is_some_and(|a| a.rc_live(self.world.time_s())),
             // A bare controller holds wings level at its operating point, as CRUISE does.
             mode: ap.map_or(FlightMode::Cruise, Autopilot::mode),
             armed: ap.is_none_or(Autopilot::armed),

@@ -39,7 +39,7 @@ impl Autopilot {
             VehicleCommand::SetFence(fence) => self.set_fence(fence),
             VehicleCommand::SetRally(points) => self.set_rally(points),
             VehicleCommand::FenceEnable(what) => self.fence_enable(what),
-            VehicleCommand::RcOverride(o) => self.rc_override(&o, obs),
+            VehicleCommand::Sticks(input) => self.stick_input(&input, obs),
         }
     }
 

@@ -333,8 +333,7 @@ impl Autopilot {
             },
             fence: FenceRoom { geofence: fence::GeofenceState::default(), rtl: fence::RtlTarget::default() },
             manual: ManualRoom {
-                rc: crate::pilot::manual::rc::RcInput::default(),
-                rc_range_reported: false,
+                rc: crate::pilot::manual::rc::StickState::default(),
                 rc_lost_s: 0.0,
                 elevator_trim_rad: initial.controls.elevator,
             },

@@ -175,12 +175,10 @@ impl Server<'_> {
             MavMessage::RC_CHANNELS_OVERRIDE(m) if self.for_us(m.target_system, m.target_component) && self.is_my_gcs(sysid) => {
                 let raw =
                     [m.chan1_raw, m.chan2_raw, m.chan3_raw, m.chan4_raw, m.chan5_raw, m.chan6_raw, m.chan7_raw, m.chan8_raw];
-                let command = VehicleCommand::RcOverride(RcOverride::from_raw(raw));
-                self.dispatch(Action::Vehicle(command), Responder::Silent { to: from }, from);
+                self.take_rc_override(RcOverride::from_raw(raw), from);
             }
             MavMessage::MANUAL_CONTROL(m) if m.target == self.config.system_id && self.is_my_gcs(sysid) => {
-                let command = VehicleCommand::RcOverride(RcOverride::from_manual_control(m.x, m.y, m.z, m.r));
-                self.dispatch(Action::Vehicle(command), Responder::Silent { to: from }, from);
+                self.take_rc_override(RcOverride::from_manual_control(m.x, m.y, m.z, m.r), from);
             }
             MavMessage::PARAM_REQUEST_LIST(m) if self.for_us(m.target_system, m.target_component) => {
                 self.request_param_list(from);

@@ -30,14 +30,12 @@
 pub mod rc;
 
 use super::*;
-use crate::pilot::manual::rc::{RcOverride, Sticks};
+use crate::pilot::manual::rc::{StickInput, Sticks};
 
 /// The RC overrides and what the manual modes keep between steps.
 pub(in crate::pilot) struct ManualRoom {
-    /// RC overrides from the ground stations.
-    pub(in crate::pilot) rc: crate::pilot::manual::rc::RcInput,
-    /// An out-of-range override has been announced.
-    pub(in crate::pilot) rc_range_reported: bool,
+    /// Stick inputs from the ground stations.
+    pub(in crate::pilot) rc: crate::pilot::manual::rc::StickState,
     /// Time in a manual mode in the air without RC input, s.
     pub(in crate::pilot) rc_lost_s: f64,
     /// The elevator at centred stick in MANUAL, rad: the start trim's.
@@ -65,26 +63,17 @@ impl Autopilot {
         self.manual.rc.sticks(now_s, self.rc_timeout_s())
     }
 
-    /// The live RC overrides per channel, us (0: none).
-    pub fn rc_pulses(&self, now_s: f64) -> [u16; crate::pilot::manual::rc::RC_CHANNELS] {
-        self.manual.rc.pulses(now_s, self.rc_timeout_s())
-    }
-
-    /// Whether a flight channel has a live override.
+    /// Whether a flight axis has live stick input.
     pub fn rc_live(&self, now_s: f64) -> bool {
         self.manual.rc.live(now_s, self.rc_timeout_s())
     }
 
-    /// Takes an RC override; an out-of-range field is not taken, and said once.
-    pub(super) fn rc_override(&mut self, o: &RcOverride, obs: &Observation) -> CommandOutcome {
-        if let Some((channel, pulse)) = o.out_of_range() {
-            if !self.manual.rc_range_reported {
-                self.manual.rc_range_reported = true;
-                let [lo, hi] = [crate::pilot::manual::rc::PULSE_VALID_US.start(), crate::pilot::manual::rc::PULSE_VALID_US.end()];
-                self.notify(Severity::Warning, format!("RC override ignored: ch{channel} {pulse} outside {lo}-{hi} us"));
-            }
+    /// Takes a stick input; one with an axis out of range is refused whole.
+    pub(super) fn stick_input(&mut self, input: &StickInput, obs: &Observation) -> CommandOutcome {
+        if let Err(e) = input.check() {
+            return CommandOutcome::denied(e.to_string());
         }
-        self.manual.rc.apply(o, obs.time_s);
+        self.manual.rc.apply(input, obs.time_s);
         CommandOutcome::Accepted
     }
 
