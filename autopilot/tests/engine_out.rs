@@ -1,8 +1,10 @@
 //! The autopilot (CRUISE, MPC) on the nonlinear plant when the engine quits and
-//! comes back: the failure is announced, the reference becomes the zero-thrust
-//! glide at the best-glide airspeed and keeps moving down with the aircraft,
-//! and the targets come back with the engine.
+//! comes back: the failure is announced, the morph goes to the long wing, the
+//! reference becomes the zero-thrust glide (at the minimum-sink airspeed: home is
+//! in reach) and keeps moving down with the aircraft, and the targets come back
+//! with the engine.
 
+use autopilot::pilot::protection::glide::GlideSpeed;
 use autopilot::pilot::Autopilot;
 use autopilot::vehicle::{names, Severity, Vehicle};
 use sim::Aircraft;
@@ -66,8 +68,12 @@ fn engine_failure_glides_and_recovers() {
     let reference = *r.pilot().reference();
     assert!(reference.controls.throttle < 1e-3, "the reference flies on the thrust there is");
     assert!(reference.flight_path_angle < -0.05);
-    let best = sim::stall::best_glide_airspeed(&a, r.state().altitude, 0.0);
-    assert!((reference.state.airspeed - best).abs() < 0.5, "{} vs {best}", reference.state.airspeed);
+    // Home is under it, in reach: the minimum-sink airspeed of the shape it has (morphing to the long wing).
+    assert_eq!(r.pilot().xi_command(), 1.0);
+    let (h, xi) = (r.state().altitude, r.vehicle.plant().xi());
+    let margin = r.pilot().params().read(names::STALL_MARGIN);
+    let slow = autopilot::pilot::protection::glide::airspeed_for(&a, h, xi, margin, GlideSpeed::MinSink);
+    assert!((reference.state.airspeed - slow).abs() < 0.5, "{} vs {slow}", reference.state.airspeed);
     // The reference moves down with the aircraft, never far from it.
     let mut last_ref = reference.state.altitude;
     for _ in 0..30 {
@@ -75,7 +81,7 @@ fn engine_failure_glides_and_recovers() {
         let h_ref = r.pilot().reference().state.altitude;
         assert!(h_ref < last_ref - 1.0, "reference moving: {h_ref} after {last_ref}");
         assert!((h_ref - r.state().altitude).abs() <= autopilot::pilot::protection::energy::GLIDE_ALTITUDE_BAND_M + 1e-6);
-        assert!(r.state().alpha < sim::stall::stall_alpha(&a, 0.0));
+        assert!(r.state().alpha < sim::stall::stall_alpha(&a, r.vehicle.plant().xi()));
         last_ref = h_ref;
     }
     let h_restart = r.state().altitude;

@@ -93,15 +93,42 @@ pub struct BestGlide {
 /// and the stall) of maximum trimmed C_L / C_D, and the airspeed where lift carries
 /// m g cos(gamma) there. Elevator travel is not checked (the trim's question).
 pub fn best_glide(aircraft: &Aircraft, altitude_m: f64, xi: f64) -> BestGlide {
+    glide_at_peak(aircraft, altitude_m, xi, |c| c.lift / c.drag)
+}
+
+/// Minimum-sink glide at `altitude_m` and shape xi: the angle of attack of maximum
+/// trimmed C_L^3 / C_D^2 (the sink rate V sin(-gamma) goes as C_D / C_L^1.5), slower
+/// and flatter-sinking than [`best_glide`], which flies farther.
+pub fn min_sink_glide(aircraft: &Aircraft, altitude_m: f64, xi: f64) -> BestGlide {
+    glide_at_peak(aircraft, altitude_m, xi, |c| c.lift.max(0.0).powi(3) / (c.drag * c.drag))
+}
+
+/// The shape of best glide at `altitude_m`: the xi in 0..1 of the largest trimmed
+/// L / D, with its glide ([`best_glide`]); the scan's step is [`GLIDE_SHAPE_STEP`].
+pub fn best_glide_shape(aircraft: &Aircraft, altitude_m: f64) -> (f64, BestGlide) {
+    let n = (1.0 / GLIDE_SHAPE_STEP).round() as usize;
+    (0..=n).map(|i| i as f64 / n as f64).fold((0.0, best_glide(aircraft, altitude_m, 0.0)), |best, xi| {
+        let g = best_glide(aircraft, altitude_m, xi);
+        if g.lift_to_drag > best.1.lift_to_drag {
+            (xi, g)
+        } else {
+            best
+        }
+    })
+}
+
+/// Step of the morphing ratio in [`best_glide_shape`]'s scan.
+pub const GLIDE_SHAPE_STEP: f64 = 0.05;
+
+/// The steady zero-thrust glide at the angle of attack (between zero lift and the
+/// stall) that maximises `merit` of the trimmed coefficients.
+fn glide_at_peak(aircraft: &Aircraft, altitude_m: f64, xi: f64, merit: impl Fn(&Coefficients) -> f64) -> BestGlide {
     let xi = xi.clamp(0.0, 1.0);
-    let ratio = |alpha: f64| {
-        let c = trimmed_coefficients(aircraft, xi, alpha);
-        c.lift / c.drag
-    };
+    let ratio = |alpha: f64| merit(&trimmed_coefficients(aircraft, xi, alpha));
     let top = stall_alpha(aircraft, xi);
     let bottom = top - 20f64.to_radians();
-    // L/D is unimodal between zero lift and the stall: a coarse scan brackets the
-    // peak, a golden-section search narrows it to 1e-9 rad.
+    // The merit is unimodal between zero lift and the stall: a coarse scan brackets
+    // the peak, a golden-section search narrows it to 1e-9 rad.
     let n = 200;
     let step = (top - bottom) / n as f64;
     let best = (0..=n).map(|i| bottom + step * i as f64).fold(bottom, |b, a| if ratio(a) > ratio(b) { a } else { b });
@@ -183,5 +210,33 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The minimum-sink glide sinks slower than the best glide, flies slower and
+    /// glides less far; faster glides sink more (this polar's peak is at or near the
+    /// stall, where slower is no glide at all).
+    #[test]
+    fn min_sink_sinks_slowest() {
+        let a = Aircraft::default_aircraft();
+        for xi in [0.0, 1.0] {
+            let (best, slow) = (best_glide(&a, 1000.0, xi), min_sink_glide(&a, 1000.0, xi));
+            assert!(slow.sink_rate_mps < best.sink_rate_mps && slow.airspeed_mps < best.airspeed_mps, "{slow:?} {best:?}");
+            assert!(slow.lift_to_drag < best.lift_to_drag && slow.alpha_rad <= stall_alpha(&a, xi));
+            for dv in [0.1, 1.0] {
+                let g = crate::glide::glide(&a, slow.airspeed_mps + dv, 1000.0, xi).unwrap();
+                assert!(g.sink_rate_mps > slow.sink_rate_mps - 1e-6, "xi {xi}: {dv}: {g:?} {slow:?}");
+            }
+        }
+    }
+
+    /// The shape of best glide beats every other shape of the scan's grid and both ends.
+    #[test]
+    fn best_glide_shape_has_the_largest_lift_to_drag() {
+        let a = Aircraft::default_aircraft();
+        let (xi, g) = best_glide_shape(&a, 1500.0);
+        for other in [0.0, 0.3, 0.6, 1.0] {
+            assert!(g.lift_to_drag >= best_glide(&a, 1500.0, other).lift_to_drag, "xi {xi} against {other}");
+        }
+        assert!(g.lift_to_drag > 1.5 * best_glide(&a, 1500.0, 0.0).lift_to_drag, "{xi}: {g:?}");
     }
 }

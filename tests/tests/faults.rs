@@ -5,6 +5,7 @@
 //! through the bridge's translation; headless flights schedule `[[fault]]`s.
 
 use autopilot::control::ControllerKind;
+use autopilot::pilot::protection::glide::GlideSpeed;
 use autopilot::vehicle::{names, CommandOutcome, Notice, Severity, SystemHealth, Vehicle, VehicleCommand, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::MavResult;
 use mavlink_bridge::translate::{translate, Action};
@@ -98,8 +99,9 @@ fn elevator_limited_flies_on() {
 }
 
 /// Thrust lost at cruise: the autopilot sees the applied throttle fall short of
-/// its command, announces the engine failure (CRITICAL, health Critical) and
-/// glides at the best-glide airspeed, giving up the altitude; the underspeed
+/// its command, announces the engine failure (CRITICAL, health Critical), morphs
+/// to the best-glide shape (the long wing) and glides (home in reach: at the
+/// minimum-sink airspeed of the shape it has), giving up the altitude; the underspeed
 /// protection stands aside. The flight goes on (no reset) while it sinks, alpha
 /// below the stall angle. The engine back: announced, and the reference returns to
 /// the targets (5000 m, 40 m/s), climbing at the climb-rate limit.
@@ -118,15 +120,21 @@ fn throttle_loss_glides_and_recovers() {
         v.autopilot().expect("the autopilot flies").engine_failed() && !v.autopilot().expect("the autopilot flies").underspeed()
     );
     assert_eq!(v.resets(), 0);
-    assert!(t.altitude.0 < 4400.0, "it sinks: {t:?}");
-    assert!(t.airspeed.0 > 38.0, "{t:?}");
-    assert!(v.plant().state().alpha < sim::stall::stall_alpha(&a, 0.0));
-    let best = sim::stall::best_glide_airspeed(&a, v.plant().state().altitude, 0.0);
-    assert!((v.plant().state().airspeed - best).abs() < 3.0, "near best glide {best}: {t:?}");
+    assert!(t.altitude.0 < 4850.0, "it sinks: {t:?}");
+    let xi = v.plant().xi();
+    assert!(xi > 0.99, "morphed to the long wing: xi {xi}");
+    let h = v.plant().state().altitude;
+    assert!(t.airspeed.0 > sim::stall::stall_speed_1g(&a, h, 1.0), "{t:?}");
+    assert!(v.plant().state().alpha < sim::stall::stall_alpha(&a, xi));
+    // Home is under it, in reach: the minimum-sink airspeed.
+    let margin = v.autopilot().expect("the autopilot flies").params().read(names::STALL_MARGIN);
+    let slow = autopilot::pilot::protection::glide::airspeed_for(&a, h, xi, margin, GlideSpeed::MinSink);
+    assert!((v.plant().state().airspeed - slow).abs() < 3.0, "near min sink {slow}: {t:?}");
     assert_eq!(set(&mut v, names::SIM_FLT_THR_MAX, 1.0), CommandOutcome::Accepted);
     let low = v.plant().state().altitude;
     let t = fly(&mut v, 120.0);
     assert!(t.says(Severity::Notice, "Engine restored"), "{:?}", t.notices);
+    assert!(t.says(Severity::Notice, "Morphing back to xi 0.00"), "{:?}", t.notices);
     assert_eq!(v.telemetry().health, SystemHealth::Nominal);
     let tel = v.telemetry();
     assert_eq!(tel.setpoints.altitude_amsl_m, 5000.0);

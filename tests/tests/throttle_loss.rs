@@ -10,9 +10,9 @@
 //!   altitude from the fault on, bare controllers (whose reference stays the
 //!   scenario's level trim at 40 m/s) and AUTO alike: the limiter protects the
 //!   airspeed it will have ([`autopilot::pilot::protection::energy::AIRSPEED_LEAD_S`] ahead);
-//! - in AUTO, energy height h + V^2 / (2 g) lost over 20..90 s at the sink rate
-//!   of the zero-thrust glide at the mean airspeed flown, within 15 % (the
-//!   waypoint turn at about 50 s is in the window), and the reference altitude
+//! - in AUTO, energy height h + V^2 / (2 g) lost over 20..90 s at the mean sink
+//!   rate of the zero-thrust glide at the airspeed, altitude, shape and bank flown
+//!   (the autopilot morphs to the long wing and turns home), within 15 %, and the reference altitude
 //!   never frozen for more than 2 s while the aircraft sinks;
 //! - with `STALL_PREVENTION = 0` the same bare flight takes alpha above the stall
 //!   angle (the LQR and the tube MPC: to about 48 deg).
@@ -71,7 +71,7 @@ fn measure(rec: &FlightRecord) -> Measured {
     let (mut run, mut last_ref, mut last_h) = (0.0, f64::NAN, f64::NAN);
     let dt = rec.samples[1].time_s - rec.samples[0].time_s;
     let energy = |s: &morphsim::flight::Sample| s.state.altitude + s.state.airspeed.powi(2) / (2.0 * G0);
-    let (mut e0, mut e1, mut v_sum, mut h_sum, mut n) = (None, None, 0.0, 0.0, 0.0);
+    let (mut e0, mut e1, mut sink_sum, mut n) = (None, None, 0.0, 0.0);
     for s in rec.samples.iter().filter(|s| s.time_s >= FAULT_S) {
         let x = &s.state;
         m.alpha_over_stall_deg = m.alpha_over_stall_deg.max((x.alpha - sim::stall::stall_alpha(&a, s.xi)).to_degrees());
@@ -86,8 +86,9 @@ fn measure(rec: &FlightRecord) -> Measured {
         if (20.0..=90.0).contains(&s.time_s) {
             e0.get_or_insert((s.time_s, energy(s)));
             e1 = Some((s.time_s, energy(s)));
-            v_sum += x.airspeed;
-            h_sum += x.altitude;
+            // The zero-thrust glide at the airspeed, altitude, shape and bank flown (NaN below its stall speed).
+            let glide = sim::glide::trim_at_throttle(&a, x.airspeed, x.altitude, s.xi, x.bank, 0.0);
+            sink_sum += glide.map_or(f64::NAN, |t| -x.airspeed * t.flight_path_angle.sin());
             n += 1.0;
         }
         let ref_h = s.reference[sim::dynamics::idx::ALTITUDE];
@@ -99,7 +100,7 @@ fn measure(rec: &FlightRecord) -> Measured {
     let ((t0, e0), (t1, e1)) = (e0.unwrap(), e1.unwrap());
     m.sink_mps = (e0 - e1) / (t1 - t0);
     // No glide below the stall speed (the unprotected flights): NaN.
-    m.glide_sink_mps = sim::glide::glide(&a, v_sum / n, h_sum / n, 0.0).map_or(f64::NAN, |g| g.sink_rate_mps);
+    m.glide_sink_mps = sink_sum / n;
     m
 }
 

@@ -322,6 +322,7 @@ impl Autopilot {
                     &aircraft_for_engine,
                     initial.controls.elevator,
                 ),
+                glide: Default::default(),
             },
             build_queue: BuildQueue {
                 builder: Builder::new(aircraft_for_builder, Builds::Inline),
@@ -457,10 +458,15 @@ impl Autopilot {
         self.nav.last_nav = nav_state(obs);
         self.watch_fence(obs);
         let settings = self.guidance_settings(obs);
-        self.nav.guidance = self.nav_target(obs).map(|t| l1::guide(&settings, &nav_state(obs), &t));
+        let target = match self.glide_nav_target(obs) {
+            Some(t) => Some(t),
+            None => self.nav_target(obs),
+        };
+        self.nav.guidance = target.map(|t| l1::guide(&settings, &nav_state(obs), &t));
         self.held.bank = self.nav.guidance.map_or(0.0, |g| g.bank_command);
+        self.unplanned_touchdown(obs);
         if let Some(out) = self.landing_step(obs) {
-            return out;
+            return self.forced_rollout(obs, out);
         }
         self.ticks_per_sample = ((self.controller.sample_time_s() / dt).round() as u64).max(1);
         let due = self.tick % self.ticks_per_sample == 0;

@@ -35,7 +35,7 @@ impl Autopilot {
     }
 
     /// How loiter radii widen now, and the tightest circle, m.
-    pub(super) fn loiter_plan(&self, obs: &Observation) -> (LoiterScaling, f64) {
+    pub(in crate::pilot) fn loiter_plan(&self, obs: &Observation) -> (LoiterScaling, f64) {
         let airspeed = self.setpoints.reference().airspeed;
         let bank = self.bank_limit_at(obs, airspeed).max(LOITER_BANK_MIN_RAD);
         let min_radius_m = TURN_RADIUS_MARGIN * l1::min_turn_radius(airspeed, bank);

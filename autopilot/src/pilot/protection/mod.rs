@@ -33,9 +33,11 @@
 //!   [`crate::pilot::protection::energy::ENGINE_GAP`] below what the commands should have produced
 //!   for [`crate::pilot::protection::energy::ENGINE_DWELL_S`]. CRITICAL notice "Engine failure:
 //!   ...", health Critical; the reference becomes the steady flight on the thrust
-//!   still delivered (zero: a glide) at the best-glide airspeed (at least
+//!   still delivered (zero: a glide) at the glide's airspeed (at least
 //!   `STALL_MARGIN` x stall), sinking at that path's rate, and the altitude target
-//!   is not held (WARNING "Altitude not held: ..."); lateral navigation carries on. The
+//!   is not held (WARNING "Altitude not held: ..."). Where the glide goes and how
+//!   it ends (the morph to the best-glide shape, the speed, the turn to home or a
+//!   rally point in reach, the forced landing) is [`glide`]'s. The
 //!   throttle is commanded full, so a restart shows; when the engine delivers
 //!   again for the same dwell the reference returns to the targets (NOTICE).
 //!   The underspeed protection stands aside while the engine is failed.
@@ -52,6 +54,7 @@
 //!
 
 pub mod energy;
+pub mod glide;
 pub mod servo;
 
 use super::*;
@@ -71,6 +74,8 @@ pub(in crate::pilot) struct Protection {
     /// The applied throttle against the commands.
     pub(in crate::pilot) engine: EngineMonitor,
     pub(in crate::pilot) elevator_watch: crate::pilot::protection::servo::ElevatorMonitor,
+    /// The engine-out glide's plan ([`glide`]).
+    pub(in crate::pilot) glide: glide::GlideState,
 }
 
 impl Autopilot {
@@ -123,17 +128,12 @@ impl Autopilot {
                     format!("Engine failure: thr {:.0}% of {:.0}%, {plan}", 100.0 * applied, 100.0 * expected),
                 );
                 if self.stall_prevention() {
-                    let v = crate::pilot::protection::energy::glide_airspeed(
-                        &self.aircraft,
-                        obs.state.altitude,
-                        obs.xi,
-                        self.setpoints.settings().stall_margin,
-                    );
-                    self.notify(Severity::Warning, format!("Altitude not held: gliding at {v:.0} m/s"));
+                    self.begin_glide(obs);
                 }
             }
             Some(EngineEvent::Restored { applied }) => {
                 self.notify(Severity::Notice, format!("Engine restored: thr {:.0}%, resuming targets", 100.0 * applied));
+                self.end_glide();
             }
             None => {}
         }
@@ -176,8 +176,7 @@ impl Autopilot {
     /// trim and the path the setpoints follow.
     pub(super) fn plan_glide(&mut self, obs: &Observation) {
         let h = obs.state.altitude;
-        let margin = self.setpoints.settings().stall_margin;
-        let airspeed = crate::pilot::protection::energy::glide_airspeed(&self.aircraft, h, obs.xi, margin);
+        let Some(airspeed) = self.glide_sample(obs) else { return };
         let altitude = self.setpoints.reference().altitude;
         let available = self.protection.engine.available();
         match crate::pilot::protection::energy::reference_on_thrust(
