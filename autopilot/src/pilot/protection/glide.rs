@@ -163,10 +163,14 @@ fn wing_name(xi: f64) -> &'static str {
 }
 
 impl GlidePlan {
+    /// The target's name: "home" or "rally 2".
+    fn target_name(&self) -> String {
+        self.rally.map_or_else(|| "home".to_owned(), |i| format!("rally {i}"))
+    }
+
     /// The target's name and distance, e.g. "home 4.1 km" (fits a STATUSTEXT with the rest).
     fn target_text(&self) -> String {
-        let name = self.rally.map_or_else(|| "home".to_owned(), |i| format!("rally {i}"));
-        format!("{name} {:.1} km", self.distance_m / 1000.0)
+        format!("{} {:.1} km", self.target_name(), self.distance_m / 1000.0)
     }
 }
 
@@ -286,7 +290,7 @@ impl Autopilot {
         let aim = Ne::new(here.north + ahead_m * dn, here.east + ahead_m * de);
         let ground = self.home.altitude_amsl_m;
         if let Some(why) = self.start_landing(here, aim, ground, obs).reason() {
-            self.notify(Severity::Critical, format!("Forced landing refused: {why}"));
+            self.notify(Severity::Critical, why.to_owned());
             return;
         }
         self.protection.glide.forced_landing = true;
@@ -312,10 +316,7 @@ impl Autopilot {
         let here = Ne::new(obs.state.north, obs.state.east);
         if !self.protection.glide.arrived && here.distance(p.target) <= ARRIVAL_RADII * radius.abs() {
             self.protection.glide.arrived = true;
-            self.notify(
-                Severity::Info,
-                format!("Glide: over {}, circling down", p.target_text().split(' ').next().unwrap_or("")),
-            );
+            self.notify(Severity::Info, format!("Glide: over {}, circling down", p.target_name()));
         }
         if self.protection.glide.arrived {
             let (_, min_radius) = self.loiter_plan(obs);
