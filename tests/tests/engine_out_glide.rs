@@ -6,7 +6,8 @@
 //!   brakes with the elevator neutral and disarmed;
 //! - at 1500 m, 10 km from home: the short wing's best glide does not reach home,
 //!   the long wing's does; the autopilot morphs to it, glides home, circles down
-//!   and lands within a kilometre of home, below the limit sink rate.
+//!   and lands within a kilometre of home, below the limit sink rate;
+//! - in CRUISE with a rally point nearer than home: the glide goes to it and circles it.
 
 use autopilot::control::ControllerKind;
 use missions::Scenario;
@@ -98,4 +99,52 @@ fn engine_failure_far_from_home_glides_home_on_the_long_wing() {
     assert!(sink < GroundSettings::default().hard_touchdown_sink_mps && from_home_m < 1000.0, "{sink} {from_home_m}");
     assert!(rec.samples.iter().filter(|s| s.time_s > fault_s + 60.0 && s.time_s < t).all(|s| s.xi > 0.99));
     rolls_out_on_the_brakes(&rec, t);
+}
+
+/// In CRUISE at the paper's point, 4 km north of home, a rally point 1.5 km
+/// ahead: the engine lost, the glide goes to the rally point (nearer than home),
+/// announces it, and circles over it.
+#[test]
+fn the_glide_turns_to_the_nearer_rally_point_and_circles_it() {
+    use autopilot::vehicle::{names, CommandOutcome, Home, Vehicle, VehicleCommand};
+    use missions::{GeoPoint, RallyPoint};
+    use morphsim::vehicle::{SimVehicle, VehicleSetup, STEP_S};
+    let home = Home { lat_deg: 47.397742, lon_deg: 8.545594, altitude_amsl_m: 488.0, heading_rad: 0.0 };
+    let setup = VehicleSetup { home, ..VehicleSetup::paper(Aircraft::default_aircraft()) };
+    let mut v = SimVehicle::new(setup).unwrap();
+    let mut texts = Vec::new();
+    let mut fly = |v: &mut SimVehicle, seconds: f64, texts: &mut Vec<String>| {
+        for _ in 0..(seconds / STEP_S).round() as usize {
+            v.step();
+            while let Some(n) = v.poll_notice() {
+                texts.push(n.text);
+            }
+        }
+    };
+    fly(&mut v, 100.0, &mut texts);
+    let s = v.world().truth();
+    assert!(s.north > 3500.0 && s.east.abs() < 100.0, "{s:?}");
+    let rally = Ne { north: s.north + 1500.0, east: 0.0 };
+    let (lat_deg, lon_deg) = home.position_ne(rally.north, rally.east);
+    let point = RallyPoint { position: GeoPoint { lat_deg, lon_deg }, altitude_rel_m: 300.0 };
+    assert_eq!(v.command(VehicleCommand::SetRally(vec![point])), CommandOutcome::Accepted);
+    let index = v.params().index_of(names::SIM_FLT_THR_MAX).unwrap();
+    assert_eq!(v.command(VehicleCommand::SetParam { index, value: 0.0 }), CommandOutcome::Accepted);
+    fly(&mut v, 150.0, &mut texts);
+    assert!(texts.iter().any(|t| t.starts_with("Glide L/D") && t.contains("rally 0") && t.ends_with("reachable")), "{texts:?}");
+    assert!(texts.iter().any(|t| t == "Glide: over rally 0, circling down"), "{texts:?}");
+    // Circling over it from then on.
+    let radius = v.params().read(names::WP_LOITER_RAD).abs();
+    for _ in 0..60 {
+        fly(&mut v, 1.0, &mut texts);
+        let s = v.world().truth();
+        let d = (s.north - rally.north).hypot(s.east - rally.east);
+        assert!(d < 3.0 * radius, "{d:.0} m from the rally point: {texts:?}");
+    }
+}
+
+/// North and east of home, m.
+struct Ne {
+    north: f64,
+    east: f64,
 }
