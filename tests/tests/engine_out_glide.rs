@@ -26,14 +26,13 @@ fn fly(name: &str) -> (Scenario, FlightRecord) {
     (sc, rec)
 }
 
-/// The one touchdown: time, sink rate.
+/// The one touchdown (a hard one is also a touchdown event): time, sink rate.
 fn touchdown(rec: &FlightRecord) -> (f64, f64) {
     let downs: Vec<_> = rec
         .events
         .iter()
         .filter_map(|e| match *e {
             FlightEvent::Touchdown { time_s, sink_rate_mps, .. } => Some((time_s, sink_rate_mps)),
-            FlightEvent::HardTouchdown { time_s, sink_rate_mps, .. } => Some((time_s, sink_rate_mps)),
             _ => None,
         })
         .collect();
@@ -147,4 +146,20 @@ fn the_glide_turns_to_the_nearer_rally_point_and_circles_it() {
 struct Ne {
     north: f64,
     east: f64,
+}
+
+/// With `STALL_PREVENTION = 0` there is no glide planner and no forced landing,
+/// but a touchdown with the engine failed still ends in the rollout: brakes on,
+/// elevator neutral, disarmed (no controller regulating to a reference under the ground).
+#[test]
+fn an_unplanned_touchdown_with_the_engine_failed_rolls_out_on_the_brakes() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/faults/engine-out-climb-out.toml");
+    let mut sc = Scenario::from_file(&path).unwrap();
+    sc.params.insert("STALL_PREVENTION".into(), 0.0);
+    let rec = FlightSetup::new(&sc, &Aircraft::default_aircraft(), 1, Preset::Default).unwrap().fly(ControllerKind::Mpc).unwrap();
+    assert!(matches!(rec.ending, Ending::Completed), "{:?}", rec.ending);
+    let (t, sink) = touchdown(&rec);
+    println!("unprotected: touchdown at {t:.1} s sinking {sink:.2} m/s");
+    assert!(said(&rec, "Touchdown off the field") && !said(&rec, "Forced landing"), "{:?}", rec.notices);
+    rolls_out_on_the_brakes(&rec, t);
 }
