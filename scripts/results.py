@@ -40,7 +40,18 @@ GROUPS = [
     ("Example missions", "missions/examples"),
 ]
 ALL = {"paper/controller-check", "paper/robustness-check"}
-ALWAYS_ON = ("no_stall", "no_departure", "no_overspeed", "no_hard_landing", "stays_valid", "no_refused_item")
+ALWAYS_ON = (
+    "no_stall",
+    "no_departure",
+    "no_overspeed",
+    "no_hard_landing",
+    "stays_valid",
+    "no_refused_item",
+    "lifts_off_within_runway",
+    "no_runway_excursion",
+    "touchdown_on_runway",
+    "touchdown_aligned",
+)
 NAMES = {"mpc": "MPC", "rmpc": "paper RMPC", "tube": "tube MPC", "lqr": "LQR", "open-loop": "open loop"}
 ORDER = ["mpc", "rmpc", "tube", "lqr", "open-loop"]
 STATES = [

@@ -399,6 +399,10 @@ fn always_on(rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
         FlightEvent::DepartureStarted { .. } => Some("departure"),
         FlightEvent::OverspeedStarted { .. } => Some("overspeed"),
         FlightEvent::HardTouchdown { .. } => Some("hard touchdown"),
+        FlightEvent::TakeoffPastRunwayEnd { .. } => Some("takeoff beyond the runway's end"),
+        FlightEvent::RunwayExcursion { .. } => Some("runway excursion"),
+        FlightEvent::TouchdownOffRunway { .. } => Some("touchdown off the runway"),
+        FlightEvent::TouchdownMisaligned { .. } => Some("misaligned touchdown"),
         _ => None,
     };
     let failure = |name: &str| {
@@ -426,6 +430,14 @@ fn always_on(rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
             }),
             "every mission item flown as written",
         ),
+        (
+            "lifts_off_within_runway",
+            failure("takeoff beyond the runway's end"),
+            "every takeoff lifted off before the runway's end",
+        ),
+        ("no_runway_excursion", failure("runway excursion"), "on the wheels only on the runway"),
+        ("touchdown_on_runway", failure("touchdown off the runway"), "every touchdown on the runway"),
+        ("touchdown_aligned", failure("misaligned touchdown"), "every touchdown aligned with the runway"),
     ];
     verdicts
         .into_iter()

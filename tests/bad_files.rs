@@ -55,6 +55,8 @@ fn cases() -> Vec<(&'static str, String, &'static [&'static str], &'static [&'st
             SERVE_SCENARIO,
             &["home", "longitude 500"],
         ),
+        ("runway.toml", format!("{GOOD_SCENARIO}\n[runway]\nwidth_m = -30.0\n"), FLY, &["runway.width_m", "must be in"]),
+        ("runway-key.toml", format!("{GOOD_SCENARIO}\n[runway]\nlenght_m = 500.0\n"), FLY, &["lenght_m", "unknown field"]),
         ("empty.toml", String::new(), FLY, &["missing field"]),
         ("plane.toml", aircraft.replace("span_max_m = 12.0", "span_max_m = 5.0"), TRIM, &["span_max_m"]),
         ("plane-nan.toml", aircraft.replace("span_max_m = 12.0", "span_max_m = nan"), TRIM, &["span_max_m"]),

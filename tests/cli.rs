@@ -132,7 +132,11 @@ fn model_check_flight_writes_csv_and_summary_and_passes() {
             "no_overspeed",
             "no_hard_landing",
             "stays_valid",
-            "no_refused_item"
+            "no_refused_item",
+            "lifts_off_within_runway",
+            "no_runway_excursion",
+            "touchdown_on_runway",
+            "touchdown_aligned"
         ]
     );
     assert!(cases.iter().all(|c| c.classname == "model-check.open-loop" && c.failure.is_none()), "{cases:?}");

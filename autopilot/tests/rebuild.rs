@@ -26,6 +26,7 @@ fn pilot_at(airspeed: f64, altitude: f64, builds: Builds) -> (Autopilot, Observa
         on_ground: false,
         battery: sim::propulsion::Battery::full(&sim::propulsion::ElectricPropulsion::default()).reading(),
         ground_velocity_ne_mps: trim.state.velocity_ne(),
+        air_density_kgpm3: sim::atmosphere::isa(altitude).unwrap().density,
     };
     (pilot, obs)
 }

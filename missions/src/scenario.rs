@@ -176,6 +176,10 @@ pub struct Scenario {
     /// `air` (the initial condition, armed) or `ground` (on the runway at home, disarmed).
     #[serde(default)]
     pub start: Start,
+    /// The runway (`[runway] length_m`, `width_m`, `alignment_limit_deg`): from home
+    /// along its heading; the runway criteria judge the wheels against it.
+    #[serde(default)]
+    pub runway: sim::runway::RunwaySize,
 }
 
 /// Where the vehicle starts.
@@ -267,10 +271,22 @@ impl From<HomeLocation> for String {
 
 /// The criteria every flight is judged by, whatever its `[[pass]]` tables ask:
 /// the aircraft never stalled, never departed (lost pitch control), never flew
-/// past its never-exceed speed, never touched down hard, and the plant never left
-/// the model's validity. A scenario may waive one only with a reason.
-pub const ALWAYS_ON_CRITERIA: [&str; 6] =
-    ["no_stall", "no_departure", "no_overspeed", "no_hard_landing", "stays_valid", "no_refused_item"];
+/// past its never-exceed speed, never touched down hard, the plant never left
+/// the model's validity, no item was refused, it lifted off before the runway's end,
+/// its wheels never left the runway, and every touchdown was on the runway and
+/// aligned with it ([`sim::runway`]). A scenario may waive one only with a reason.
+pub const ALWAYS_ON_CRITERIA: [&str; 10] = [
+    "no_stall",
+    "no_departure",
+    "no_overspeed",
+    "no_hard_landing",
+    "stays_valid",
+    "no_refused_item",
+    "lifts_off_within_runway",
+    "no_runway_excursion",
+    "touchdown_on_runway",
+    "touchdown_aligned",
+];
 
 /// The envelope inline missions are checked against as they are read: the
 /// atmosphere model's altitudes and the default AIRSPEED_MIN, AIRSPEED_MAX. The vehicle
@@ -609,6 +625,7 @@ impl Scenario {
             waive: Default::default(),
             home: None,
             start: Start::Air,
+            runway: Default::default(),
         }
     }
 
@@ -646,6 +663,9 @@ impl Scenario {
             if !w.from_deg.is_finite() {
                 return bad("wind.from_deg", "must be a finite direction");
             }
+        }
+        if let Err(sim::runway::RunwayError::Invalid { field, reason }) = self.runway.validate() {
+            return bad(&format!("runway.{field}"), &reason);
         }
         let offset = self.atmosphere.isa_offset_c;
         if !(offset.is_finite() && offset.abs() <= sim::atmosphere::ISA_OFFSET_ABS_MAX_K) {

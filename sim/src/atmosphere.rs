@@ -104,7 +104,13 @@ pub fn sea_level_density() -> f64 {
 /// with the same dynamic pressure, V_E = V sqrt(rho / rho_0). Structural speed
 /// limits are stated in it. NaN outside the atmosphere's range.
 pub fn equivalent_airspeed(true_airspeed_mps: f64, altitude_m: f64) -> f64 {
-    isa(altitude_m).map_or(f64::NAN, |air| true_airspeed_mps * (air.density / sea_level_density()).sqrt())
+    isa(altitude_m).map_or(f64::NAN, |air| equivalent_airspeed_in(true_airspeed_mps, air.density))
+}
+
+/// Equivalent airspeed in air of `density_kgpm3` (the day's, whatever its
+/// temperature), m/s: V_E = V sqrt(rho / rho_0).
+pub fn equivalent_airspeed_in(true_airspeed_mps: f64, density_kgpm3: f64) -> f64 {
+    true_airspeed_mps * (density_kgpm3 / sea_level_density()).sqrt()
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 //! ```text
 //! let mut monitor = FlightEventMonitor::new(&aircraft, EventSettings::default())?;
 //! // each tick, after the plant's step:
-//! for event in monitor.observe(plant.state(), plant.xi(), dt) { ... }
+//! for event in monitor.observe(plant.state(), plant.xi(), density_kgpm3, dt) { ... }
 //! ```
 //! [`FlightEventMonitor::observe`] returns at most one event of each kind per
 //! call ([`MAX_EVENTS_PER_STEP`] in all), each once, when it starts or ends:
@@ -23,8 +23,8 @@
 //!   both the structure and the lift the wing has (about 1 g at 40 m/s for the
 //!   short wing), so a sustained 60 deg/s is rotation the path does not follow:
 //!   tumbling. It ends when both are back inside their bounds.
-//! - Overspeed: the equivalent airspeed above the aircraft's never-exceed speed
-//!   ([`Aircraft::never_exceed_eas_mps`]) at once (a structural limit has no
+//! - Overspeed: the equivalent airspeed, in the day's density, above the
+//!   aircraft's never-exceed speed ([`Aircraft::never_exceed_eas_mps`]) at once (a structural limit has no
 //!   dwell); it ends when back below.
 //!
 //! Ground contact (liftoff, touchdown, a hard touchdown) is found by the plant
@@ -165,6 +165,32 @@ pub enum FlightEvent {
         consumed_mah: f64,
         time_s: f64,
     },
+    /// Still on the wheels past the runway's far end on the takeoff roll
+    /// ([`crate::runway`]).
+    TakeoffPastRunwayEnd {
+        runway_length_m: f64,
+        airspeed_mps: f64,
+        time_s: f64,
+    },
+    /// On the wheels outside the runway: `along_m` from its takeoff end,
+    /// `cross_m` right of its centreline.
+    RunwayExcursion {
+        along_m: f64,
+        cross_m: f64,
+        time_s: f64,
+    },
+    /// The wheels met the ground outside the runway.
+    TouchdownOffRunway {
+        along_m: f64,
+        cross_m: f64,
+        time_s: f64,
+    },
+    /// The wheels met the runway with the heading `heading_error_rad` off its axis.
+    TouchdownMisaligned {
+        heading_error_rad: f64,
+        limit_rad: f64,
+        time_s: f64,
+    },
 }
 
 impl FlightEvent {
@@ -180,7 +206,11 @@ impl FlightEvent {
             | FlightEvent::Liftoff { time_s, .. }
             | FlightEvent::Touchdown { time_s, .. }
             | FlightEvent::HardTouchdown { time_s, .. }
-            | FlightEvent::BatteryExhausted { time_s, .. } => *time_s,
+            | FlightEvent::BatteryExhausted { time_s, .. }
+            | FlightEvent::TakeoffPastRunwayEnd { time_s, .. }
+            | FlightEvent::RunwayExcursion { time_s, .. }
+            | FlightEvent::TouchdownOffRunway { time_s, .. }
+            | FlightEvent::TouchdownMisaligned { time_s, .. } => *time_s,
         }
     }
 
@@ -193,6 +223,10 @@ impl FlightEvent {
                 | FlightEvent::OverspeedStarted { .. }
                 | FlightEvent::HardTouchdown { .. }
                 | FlightEvent::BatteryExhausted { .. }
+                | FlightEvent::TakeoffPastRunwayEnd { .. }
+                | FlightEvent::RunwayExcursion { .. }
+                | FlightEvent::TouchdownOffRunway { .. }
+                | FlightEvent::TouchdownMisaligned { .. }
         )
     }
 }
@@ -253,18 +287,19 @@ impl FlightEventMonitor {
         self.overspeed_at.is_some()
     }
 
-    /// Observes the state after a step of `dt` s at shape xi; yields the events
-    /// that start or end now (at most one of each kind).
-    pub fn observe(&mut self, state: &State, xi: f64, dt: f64) -> impl Iterator<Item = FlightEvent> {
+    /// Observes the state after a step of `dt` s at shape xi in air of
+    /// `density_kgpm3` (the day's); yields the events that start or end now (at most
+    /// one of each kind).
+    pub fn observe(&mut self, state: &State, xi: f64, density_kgpm3: f64, dt: f64) -> impl Iterator<Item = FlightEvent> {
         let dt = if dt.is_finite() { dt.max(0.0) } else { 0.0 };
         self.time_s += dt;
         let events: [Option<FlightEvent>; MAX_EVENTS_PER_STEP] =
-            [self.observe_stall(state, xi, dt), self.observe_departure(state, dt), self.observe_overspeed(state)];
+            [self.observe_stall(state, xi, dt), self.observe_departure(state, dt), self.observe_overspeed(state, density_kgpm3)];
         events.into_iter().flatten()
     }
 
-    fn observe_overspeed(&mut self, state: &State) -> Option<FlightEvent> {
-        let eas = crate::atmosphere::equivalent_airspeed(state.airspeed, state.altitude.max(0.0));
+    fn observe_overspeed(&mut self, state: &State, density_kgpm3: f64) -> Option<FlightEvent> {
+        let eas = crate::atmosphere::equivalent_airspeed_in(state.airspeed, density_kgpm3);
         match (self.overspeed_at, eas > self.never_exceed_eas_mps) {
             (None, true) => {
                 self.overspeed_at = Some(self.time_s);
@@ -394,6 +429,21 @@ impl std::fmt::Display for FlightEvent {
             FlightEvent::BatteryExhausted { consumed_mah, .. } => {
                 write!(f, "BATTERY EMPTY: {consumed_mah:.0} mAh used, motor stopped")
             }
+            FlightEvent::TakeoffPastRunwayEnd { runway_length_m, airspeed_mps, .. } => {
+                write!(f, "RUNWAY END: no liftoff in {runway_length_m:.0} m, {airspeed_mps:.1} m/s")
+            }
+            FlightEvent::RunwayExcursion { along_m, cross_m, .. } => {
+                write!(f, "RUNWAY EXCURSION: {along_m:.0} m along, {cross_m:.1} m across")
+            }
+            FlightEvent::TouchdownOffRunway { along_m, cross_m, .. } => {
+                write!(f, "TOUCHDOWN OFF RUNWAY: {along_m:.0} m along, {cross_m:.1} across")
+            }
+            FlightEvent::TouchdownMisaligned { heading_error_rad, limit_rad, .. } => write!(
+                f,
+                "TOUCHDOWN MISALIGNED: {:.1} deg off, limit {:.1}",
+                heading_error_rad.to_degrees(),
+                limit_rad.to_degrees()
+            ),
         }
     }
 }
@@ -408,7 +458,8 @@ mod tests {
     }
 
     fn run(monitor: &mut FlightEventMonitor, states: impl Iterator<Item = State>, dt: f64) -> Vec<FlightEvent> {
-        states.flat_map(|s| monitor.observe(&s, 0.0, dt).collect::<Vec<_>>()).collect()
+        let isa_density = |s: &State| crate::atmosphere::isa(s.altitude).unwrap().density;
+        states.flat_map(|s| monitor.observe(&s, 0.0, isa_density(&s), dt).collect::<Vec<_>>()).collect()
     }
 
     /// Past V_NE (equivalent airspeed) is an overspeed at once, reported once, and

@@ -20,6 +20,7 @@
 //! - [`stall`]: stall angle, 1 g stall speed, level-flight lift coefficient.
 //! - [`events`]: typed flight events (stall, departure) from the truth state, with dwell.
 //! - [`envelope`]: the airspeed range of steady flight against xi and altitude.
+//! - [`runway`]: the runway's rectangle (length, width, heading from home) and the wheels judged against it.
 //! - [`ground`]: wheels on a level runway: normal force, rolling and braking friction, tail strike, touchdown.
 //! - [`glide`]: steady flight at a fixed throttle (a dead engine: 0), best-glide airspeed.
 //! - [`trim`]: steady flight at any airspeed, altitude, xi and flight-path angle.
@@ -49,6 +50,7 @@ pub mod plant;
 pub mod poly;
 pub mod poststall;
 pub mod propulsion;
+pub mod runway;
 pub mod sensors;
 pub mod stall;
 pub mod trim;

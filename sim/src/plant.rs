@@ -400,7 +400,9 @@ mod tests {
         for _ in 0..300 {
             p.step(&cmd, &pull, 0.01).unwrap();
             highest = highest.max(p.state().alpha);
-            stalls.extend(monitor.observe(p.state(), p.xi(), 0.01).filter(|e| matches!(e, FlightEvent::StallStarted { .. })));
+            let rho = crate::dynamics::density(&a, p.state().altitude);
+            stalls
+                .extend(monitor.observe(p.state(), p.xi(), rho, 0.01).filter(|e| matches!(e, FlightEvent::StallStarted { .. })));
         }
         let stall = crate::stall::stall_alpha(&a, 0.0);
         assert!(highest > stall + 1f64.to_radians(), "{}", highest.to_degrees());

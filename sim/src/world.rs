@@ -33,6 +33,7 @@ use crate::ground::{ContactEvent, GroundError, GroundSettings};
 use crate::lateral::WindDrift;
 use crate::plant::{Plant, PlantError, Validity};
 use crate::propulsion::{self, Battery, BatteryReading};
+use crate::runway::{RunwayGeometry, RunwayMonitor, WheelsAt, MAX_RUNWAY_EVENTS_PER_STEP};
 use crate::sensors::{SensorError, SensorNoise, Sensors};
 use crate::trim::Trim;
 
@@ -58,8 +59,8 @@ pub enum WorldError {
 
 /// Most events one step can bring: the flight monitor's (a stall's, a departure's and
 /// an overspeed's start or end), a liftoff or touchdown, a hard touchdown, the
-/// battery's exhaustion.
-pub const EVENTS_PER_STEP: usize = MAX_EVENTS_PER_STEP + 3;
+/// battery's exhaustion, the runway's.
+pub const EVENTS_PER_STEP: usize = MAX_EVENTS_PER_STEP + 3 + MAX_RUNWAY_EVENTS_PER_STEP;
 
 /// The world around the autopilot: plant, disturbances, wind and sensors.
 #[derive(Clone, Debug)]
@@ -82,6 +83,8 @@ pub struct World {
     battery: Battery,
     /// The battery is used up: the motor is stopped for the rest of the run.
     battery_exhausted: bool,
+    /// The runway's edges and the wheels judged against them (none: a ground without edges).
+    runway: Option<RunwayMonitor>,
 }
 
 impl World {
@@ -138,7 +141,19 @@ impl World {
             ground_distance_m: 0.0,
             monitor,
             events: [None; EVENTS_PER_STEP],
+            runway: None,
         })
+    }
+
+    /// The runway's edges from now on ([`crate::runway`]); `on_the_runway`: the
+    /// aircraft stands at its takeoff end, about to roll.
+    pub fn set_runway_geometry(&mut self, geometry: RunwayGeometry, on_the_runway: bool) {
+        self.runway = Some(RunwayMonitor::new(geometry, on_the_runway));
+    }
+
+    /// The runway's edges, if set.
+    pub fn runway_geometry(&self) -> Option<&RunwayGeometry> {
+        self.runway.as_ref().map(RunwayMonitor::geometry)
     }
 
     /// The runway under a world in flight (its elevation, gear and friction).
@@ -185,9 +200,25 @@ impl World {
             FlightEvent::BatteryExhausted { consumed_mah: self.battery.reading().consumed_mah, time_s }
         });
         let (state, xi) = (*self.plant.state(), self.plant.xi());
-        let flight = (!on_ground).then(|| self.monitor.observe(&state, xi, self.step_s)).into_iter().flatten();
-        let contact = self.plant.contact().into_iter().flat_map(|c| contact_events(c, &self.plant, time_s)).flatten();
-        for (slot, event) in self.events.iter_mut().zip(flight.chain(contact).chain(exhausted)) {
+        let density_kgpm3 = density(self.plant.aircraft(), state.altitude);
+        let flight = (!on_ground).then(|| self.monitor.observe(&state, xi, density_kgpm3, self.step_s)).into_iter().flatten();
+        let contact = self.plant.contact();
+        let runway = self.runway.as_mut().map(|m| {
+            let (north_m, east_m) = self.wind.ground_position(state.north, state.east);
+            let wheels = WheelsAt {
+                north_m,
+                east_m,
+                heading_rad: state.heading,
+                on_ground,
+                touched_down: matches!(contact, Some(ContactEvent::Touchdown { .. })),
+                lifted_off: matches!(contact, Some(ContactEvent::Liftoff { .. })),
+                airspeed_mps: state.airspeed,
+            };
+            m.observe(&wheels, time_s)
+        });
+        let contact = contact.into_iter().flat_map(|c| contact_events(c, &self.plant, time_s)).flatten();
+        let runway = runway.into_iter().flatten().flatten();
+        for (slot, event) in self.events.iter_mut().zip(flight.chain(contact).chain(exhausted).chain(runway)) {
             *slot = Some(event);
         }
         Ok(validity)
@@ -211,6 +242,13 @@ impl World {
     /// Past the never-exceed speed now.
     pub fn overspeed(&self) -> bool {
         self.monitor.overspeed()
+    }
+
+    /// The air's density at the aircraft now, kg/m^3: the day's (its temperature
+    /// offset from ISA), what an air-data computer finds from static pressure and
+    /// outside air temperature.
+    pub fn air_density_kgpm3(&self) -> f64 {
+        density(self.plant.aircraft(), self.plant.state().altitude)
     }
 
     /// What the sensors read now: the truth at its ground position, with noise.

@@ -53,3 +53,24 @@ fn a_hot_day_at_a_high_field_lengthens_the_roll_as_the_density_predicts() {
     println!("ISA: {v_std:.2} m/s after {roll_std:.1} m; ISA+{HOT_C}: {v_hot:.2} m/s after {roll_hot:.1} m; sigma {sigma:.4}");
     assert!(roll_ratio > 1.0 / sigma && roll_ratio < sigma.powf(-2.0), "roll {roll_std:.0} -> {roll_hot:.0} m, sigma {sigma:.4}");
 }
+
+/// V_NE is an equivalent airspeed. A true airspeed 3 % past it, 100 m up, is an
+/// overspeed on a standard day; on an ISA+30 day the air there is thinner
+/// (sigma = T_isa / (T_isa + 30)) and the same true airspeed is below V_NE in
+/// equivalent airspeed: the overspeed check reads the day's density.
+#[test]
+fn the_overspeed_check_judges_the_days_equivalent_airspeed() {
+    for (isa_offset_c, overspeed) in [(0.0, true), (HOT_C, false)] {
+        let aircraft = Aircraft { isa_offset_k: isa_offset_c, ..Aircraft::default_aircraft() };
+        let vne = aircraft.never_exceed_eas_mps();
+        let trim = sim::trim(&aircraft, 40.0, 100.0, 0.0, 0.0).unwrap();
+        let mut world = sim::World::at_trim(aircraft, &trim, 0.01, &[], 1).unwrap();
+        let fast = sim::State { airspeed: 1.03 * vne, ..trim.state };
+        world.put_at(fast, sim::Actuators { controls: trim.controls, xi: trim.xi, bank_command: 0.0 });
+        let hold =
+            sim::ActuatorCommand { elevator: trim.controls.elevator, throttle: trim.controls.throttle, xi: trim.xi, bank: 0.0 };
+        world.step(&hold).unwrap();
+        let said = world.events().any(|e| matches!(e, sim::events::FlightEvent::OverspeedStarted { .. }));
+        assert_eq!((world.overspeed(), said), (overspeed, overspeed), "ISA{isa_offset_c:+}: V_NE {vne:.1} m/s EAS");
+    }
+}

@@ -110,6 +110,9 @@ pub struct VehicleSetup {
     pub disturbances: Vec<DisturbanceSpec>,
     pub seed: u64,
     pub home: Home,
+    /// The runway's length and width from home along its heading, and the
+    /// touchdown's alignment limit ([`sim::runway`]).
+    pub runway: sim::runway::RunwaySize,
     /// In the air at the initial condition, armed; or on the runway at home, disarmed.
     pub start: Start,
     /// Mission loaded at start (a scenario's `mission_file`), checked like an upload.
@@ -142,6 +145,7 @@ impl VehicleSetup {
             disturbances: Vec::new(),
             seed: 0,
             home: Home::default(),
+            runway: sim::runway::RunwaySize::default(),
             start: Start::Air,
             mission: None,
             wind: None,
@@ -166,6 +170,7 @@ impl VehicleSetup {
             disturbances: scenario.disturbance.clone(),
             seed: scenario.seed,
             home: scenario_home(scenario),
+            runway: scenario.runway,
             start: scenario.start,
             mission: scenario.mission(),
             wind: scenario.wind,
@@ -361,7 +366,7 @@ impl SimVehicle {
             }
         };
         let ground = GroundSettings::default();
-        let world = if ground_start {
+        let mut world = if ground_start {
             let runway = Runway { elevation_m: setup.home.altitude_amsl_m, heading_rad: setup.home.heading_rad, ground };
             World::on_runway(setup.aircraft.clone(), &runway, setup.xi, setup.step_s, &setup.disturbances, setup.seed)?
         } else {
@@ -369,6 +374,9 @@ impl SimVehicle {
             world.set_runway(ground, setup.home.altitude_amsl_m).map_err(sim::WorldError::from)?;
             world
         };
+        let geometry = sim::runway::RunwayGeometry::new(setup.runway, setup.home.heading_rad)
+            .map_err(|e| VehicleError::Setup(e.to_string()))?;
+        world.set_runway_geometry(geometry, ground_start);
         let last_obs = Observation {
             time_s: 0.0,
             state: world.truth(),
@@ -378,6 +386,7 @@ impl SimVehicle {
             on_ground: world.on_ground(),
             battery: world.battery(),
             ground_velocity_ne_mps: world.ground_velocity_ne_mps(),
+            air_density_kgpm3: world.air_density_kgpm3(),
         };
         let mut vehicle = Self {
             world,
@@ -509,6 +518,7 @@ impl SimVehicle {
             on_ground: self.world.on_ground(),
             battery: self.world.battery(),
             ground_velocity_ne_mps: self.world.ground_velocity_ne_mps(),
+            air_density_kgpm3: self.world.air_density_kgpm3(),
         }
     }
 

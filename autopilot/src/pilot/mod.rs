@@ -113,6 +113,9 @@ pub struct Observation {
     pub battery: sim::propulsion::BatteryReading,
     /// Ground velocity (GPS), north and east, m/s: the air velocity plus the wind's.
     pub ground_velocity_ne_mps: (f64, f64),
+    /// Air density, kg/m^3, as the air data measure it (static pressure and outside
+    /// air temperature): the day's, not the standard day's.
+    pub air_density_kgpm3: f64,
 }
 
 /// A mission item the autopilot could not carry out as written (an altitude the

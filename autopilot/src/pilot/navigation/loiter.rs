@@ -59,9 +59,9 @@ pub fn signed_loiter_radius(radius_m: f64, scaling: &LoiterScaling) -> f64 {
     loiter_radius(radius_m.abs(), scaling).copysign(radius_m)
 }
 
-/// True over equivalent airspeed at `altitude_m` in the ISA (1 outside its range).
-pub fn eas2tas(altitude_m: f64) -> f64 {
-    let ratio = sim::atmosphere::equivalent_airspeed(1.0, altitude_m);
+/// True over equivalent airspeed in air of `density_kgpm3` (1 for a density that is none).
+pub fn eas2tas(density_kgpm3: f64) -> f64 {
+    let ratio = sim::atmosphere::equivalent_airspeed_in(1.0, density_kgpm3);
     if ratio.is_finite() && ratio > 0.0 {
         1.0 / ratio
     } else {
@@ -77,9 +77,10 @@ mod tests {
     #[test]
     fn scales_with_density_at_altitude() {
         let n = 1.2250 / 0.7361;
-        assert!((eas2tas(5000.0).powi(2) - n).abs() < 1e-3, "{}", eas2tas(5000.0));
-        assert!((eas2tas(0.0) - 1.0).abs() < 1e-12);
-        let scaling = LoiterScaling { eas2tas: eas2tas(5000.0), ..LoiterScaling::default() };
+        assert!((eas2tas(0.7361).powi(2) - n).abs() < 1e-3, "{}", eas2tas(0.7361));
+        assert!((eas2tas(sim::atmosphere::sea_level_density()) - 1.0).abs() < 1e-12);
+        assert_eq!(eas2tas(f64::NAN), 1.0);
+        let scaling = LoiterScaling { eas2tas: eas2tas(0.7361), ..LoiterScaling::default() };
         assert!((loiter_radius(400.0, &scaling) - 400.0 * n).abs() < 0.5);
         assert_eq!(loiter_radius(400.0, &LoiterScaling::default()), 400.0);
         assert!((signed_loiter_radius(-400.0, &scaling) + 400.0 * n).abs() < 0.5, "counter-clockwise stays so");

@@ -43,7 +43,7 @@ impl Autopilot {
         let stall_bank = (bank.tan() / TURN_RADIUS_MARGIN).atan();
         let lim_bank = self.params.get(names::NAVL1_LIM_BANK).unwrap_or(0.0).to_radians();
         let bank_limit_rad = if lim_bank > 0.0 { lim_bank.min(stall_bank) } else { stall_bank };
-        let eas2tas = loiter::eas2tas(obs.state.altitude);
+        let eas2tas = loiter::eas2tas(obs.air_density_kgpm3);
         (LoiterScaling { eas2tas, target_airspeed_eas_mps: airspeed / eas2tas, bank_limit_rad }, min_radius_m)
     }
 }
