@@ -191,8 +191,23 @@ impl EnergySummary {
 #[derive(Clone, Debug, Serialize, PartialEq)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum GroundContact {
-    Liftoff { time_s: f64, airspeed_mps: f64, ground_roll_m: f64, xi: f64 },
-    Touchdown { time_s: f64, sink_rate_mps: f64, airspeed_mps: f64, hard: bool },
+    Liftoff {
+        time_s: f64,
+        airspeed_mps: f64,
+        ground_roll_m: f64,
+        xi: f64,
+    },
+    Touchdown {
+        time_s: f64,
+        sink_rate_mps: f64,
+        airspeed_mps: f64,
+        hard: bool,
+        /// Where on the runway: along it from its takeoff end, right of its centreline,
+        /// m, and the heading's angle from its axis, deg (none without a runway).
+        runway_along_m: Option<f64>,
+        runway_cross_m: Option<f64>,
+        heading_error_deg: Option<f64>,
+    },
 }
 
 /// The flight's liftoffs and touchdowns.
@@ -204,9 +219,15 @@ pub fn ground_contacts(events: &[FlightEvent]) -> Vec<GroundContact> {
             FlightEvent::Liftoff { airspeed_mps, ground_roll_m, xi, time_s } => {
                 Some(GroundContact::Liftoff { time_s, airspeed_mps, ground_roll_m, xi })
             }
-            FlightEvent::Touchdown { sink_rate_mps, airspeed_mps, time_s, .. } => {
-                Some(GroundContact::Touchdown { time_s, sink_rate_mps, airspeed_mps, hard: hard_at(time_s) })
-            }
+            FlightEvent::Touchdown { sink_rate_mps, airspeed_mps, time_s, runway, .. } => Some(GroundContact::Touchdown {
+                time_s,
+                sink_rate_mps,
+                airspeed_mps,
+                hard: hard_at(time_s),
+                runway_along_m: runway.map(|r| r.along_m),
+                runway_cross_m: runway.map(|r| r.cross_m),
+                heading_error_deg: runway.map(|r| r.heading_error_rad.to_degrees()),
+            }),
             _ => None,
         })
         .collect()
@@ -410,6 +431,7 @@ fn always_on(rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
         let first = started.next()?;
         Some(format!("{} {name}(s), the first at {:.2} s: {first}", 1 + started.count(), first.time_s()))
     };
+    let (on_runway, aligned) = touchdowns_on_the_runway(&rec.events, &scenario.runway);
     let verdicts = [
         ("no_stall", failure("stall"), "never past the stall angle for longer than the dwell"),
         ("no_departure", failure("departure"), "pitch attitude and rate inside their bounds"),
@@ -436,8 +458,8 @@ fn always_on(rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
             "every takeoff lifted off before the runway's end",
         ),
         ("no_runway_excursion", failure("runway excursion"), "on the wheels only on the runway"),
-        ("touchdown_on_runway", failure("touchdown off the runway"), "every touchdown on the runway"),
-        ("touchdown_aligned", failure("misaligned touchdown"), "every touchdown aligned with the runway"),
+        ("touchdown_on_runway", failure("touchdown off the runway"), on_runway.as_str()),
+        ("touchdown_aligned", failure("misaligned touchdown"), aligned.as_str()),
     ];
     verdicts
         .into_iter()
@@ -451,6 +473,34 @@ fn always_on(rec: &FlightRecord, scenario: &Scenario) -> Vec<CriterionResult> {
             }
         })
         .collect()
+}
+
+/// What the runway's touchdown criteria measured when they pass: the touchdowns'
+/// widest offset from the centreline and span along the runway, their largest
+/// heading error, against the runway's size and alignment limit.
+fn touchdowns_on_the_runway(events: &[FlightEvent], size: &sim::runway::RunwaySize) -> (String, String) {
+    let at: Vec<_> = events
+        .iter()
+        .filter_map(|e| match e {
+            FlightEvent::Touchdown { runway: Some(r), .. } => Some(*r),
+            _ => None,
+        })
+        .collect();
+    if at.is_empty() {
+        return ("no touchdown".into(), "no touchdown".into());
+    }
+    let widest = at.iter().map(|r| r.cross_m.abs()).fold(0.0, f64::max);
+    let (first, last) = at.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| (a.min(r.along_m), b.max(r.along_m)));
+    let worst = at.iter().map(|r| r.heading_error_rad.to_degrees()).fold(0.0, f64::max);
+    (
+        format!(
+            "{} touchdown(s), at most {widest:.1} m from the centreline (half-width {:.1} m), {first:.0} to {last:.0} m along (0..{:.0} m)",
+            at.len(),
+            0.5 * size.width_m,
+            size.length_m
+        ),
+        format!("{} touchdown(s), at most {worst:.1} deg off the runway's heading (<= {:.1} deg)", at.len(), size.alignment_limit_deg),
+    )
 }
 
 /// Summarises one flight against its scenario.

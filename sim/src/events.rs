@@ -145,11 +145,13 @@ pub enum FlightEvent {
         xi: f64,
         time_s: f64,
     },
-    /// The wheels met the runway, sinking at `sink_rate_mps`.
+    /// The wheels met the runway, sinking at `sink_rate_mps`, at `runway` (where on
+    /// the runway's rectangle, when the world has one: [`crate::runway`]).
     Touchdown {
         sink_rate_mps: f64,
         airspeed_mps: f64,
         pitch_rad: f64,
+        runway: Option<crate::runway::RunwayPosition>,
         time_s: f64,
     },
     /// A touchdown sinking faster than the gear's limit descent velocity

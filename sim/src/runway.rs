@@ -118,6 +118,22 @@ impl RunwayGeometry {
         let d = wrap_pi(heading_rad - self.heading_rad).abs();
         d.min(std::f64::consts::PI - d)
     }
+
+    /// Where a point `north_m`, `east_m` of home, heading `heading_rad`, is on the runway.
+    pub fn position_of(&self, north_m: f64, east_m: f64, heading_rad: f64) -> RunwayPosition {
+        let (along_m, cross_m) = self.along_cross_m(north_m, east_m);
+        RunwayPosition { along_m, cross_m, heading_error_rad: self.alignment_error_rad(heading_rad) }
+    }
+}
+
+/// A position on the runway: along it from its takeoff end, right of its centreline,
+/// and the heading's angle from its axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RunwayPosition {
+    pub along_m: f64,
+    pub cross_m: f64,
+    /// rad, 0..pi/2.
+    pub heading_error_rad: f64,
 }
 
 /// Where the wheels are, as the world hands it to the monitor each step.

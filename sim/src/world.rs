@@ -33,7 +33,7 @@ use crate::ground::{ContactEvent, GroundError, GroundSettings};
 use crate::lateral::WindDrift;
 use crate::plant::{Plant, PlantError, Validity};
 use crate::propulsion::{self, Battery, BatteryReading};
-use crate::runway::{RunwayGeometry, RunwayMonitor, WheelsAt, MAX_RUNWAY_EVENTS_PER_STEP};
+use crate::runway::{RunwayGeometry, RunwayMonitor, RunwayPosition, WheelsAt, MAX_RUNWAY_EVENTS_PER_STEP};
 use crate::sensors::{SensorError, SensorNoise, Sensors};
 use crate::trim::Trim;
 
@@ -216,7 +216,11 @@ impl World {
             };
             m.observe(&wheels, time_s)
         });
-        let contact = contact.into_iter().flat_map(|c| contact_events(c, &self.plant, time_s)).flatten();
+        let at = self.runway.as_ref().map(|m| {
+            let (north_m, east_m) = self.wind.ground_position(state.north, state.east);
+            m.geometry().position_of(north_m, east_m, state.heading)
+        });
+        let contact = contact.into_iter().flat_map(|c| contact_events(c, &self.plant, at, time_s)).flatten();
         let runway = runway.into_iter().flatten().flatten();
         for (slot, event) in self.events.iter_mut().zip(flight.chain(contact).chain(exhausted).chain(runway)) {
             *slot = Some(event);
@@ -391,13 +395,13 @@ pub struct Runway {
 }
 
 /// A contact change as flight events: liftoff, touchdown, and a hard touchdown too.
-fn contact_events(contact: ContactEvent, plant: &Plant, time_s: f64) -> [Option<FlightEvent>; 2] {
+fn contact_events(contact: ContactEvent, plant: &Plant, runway: Option<RunwayPosition>, time_s: f64) -> [Option<FlightEvent>; 2] {
     match contact {
         ContactEvent::Liftoff { airspeed_mps, ground_roll_m } => {
             [Some(FlightEvent::Liftoff { airspeed_mps, ground_roll_m, xi: plant.xi(), time_s }), None]
         }
         ContactEvent::Touchdown { sink_rate_mps, airspeed_mps, pitch_rad, hard } => {
-            let touchdown = FlightEvent::Touchdown { sink_rate_mps, airspeed_mps, pitch_rad, time_s };
+            let touchdown = FlightEvent::Touchdown { sink_rate_mps, airspeed_mps, pitch_rad, runway, time_s };
             let limit_mps = plant.ground().settings().hard_touchdown_sink_mps;
             [Some(touchdown), hard.then_some(FlightEvent::HardTouchdown { sink_rate_mps, limit_mps, time_s })]
         }

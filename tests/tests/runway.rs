@@ -90,6 +90,23 @@ fn a_takeoff_and_landing_on_the_runway_passes_the_runway_criteria() {
     for name in RUNWAY_CRITERIA {
         assert!(verdict(&c, name).passed, "{name}: {}", verdict(&c, name).detail);
     }
+    let Some(GroundContact::Touchdown {
+        runway_along_m: Some(along),
+        runway_cross_m: Some(cross),
+        heading_error_deg: Some(error),
+        ..
+    }) = c.ground_contacts.last().cloned()
+    else {
+        panic!("a touchdown placed on the runway: {:?}", c.ground_contacts)
+    };
+    println!("{}; {}", verdict(&c, "touchdown_on_runway").detail, verdict(&c, "touchdown_aligned").detail);
+    // The landing aims 300 m along the runway, on its centreline, flying its heading.
+    assert!((0.0..1000.0).contains(&along) && cross.abs() < 5.0 && error < 2.0, "{along} {cross} {error}");
+    assert!(
+        verdict(&c, "touchdown_on_runway").detail.starts_with("1 touchdown(s), at most"),
+        "{}",
+        verdict(&c, "touchdown_on_runway").detail
+    );
 }
 
 /// The circuit's final approach and touchdown point moved 60 m east, parallel to the
