@@ -22,9 +22,10 @@ TAKEOFF, LAND_START, LAND = mav.MAV_CMD_NAV_TAKEOFF, mav.MAV_CMD_DO_LAND_START, 
 
 def write_mission(path):
     """QGC WPL 110: home, NAV_TAKEOFF to 50 m, a waypoint 2.5 km north at 50 m,
-    DO_LAND_START, NAV_LAND 3.8 km north (altitudes above home)."""
+    DO_LAND_START, NAV_LAND back on the runway, 700 m north of home, landing south
+    (altitudes above home)."""
     wp_lat, wp_lon = north_of_home(2500.0)
-    land_lat, land_lon = north_of_home(3800.0)
+    land_lat, land_lon = north_of_home(700.0)
     rows = [
         (0, 1, 0, 16, 0, 0, 0, 0, HOME[0], HOME[1], HOME[2]),
         (1, 0, 3, TAKEOFF, 0, 0, 0, 0, 0, 0, 50),
