@@ -112,7 +112,7 @@ fn the_glide_turns_to_the_nearer_rally_point_and_circles_it() {
     let setup = VehicleSetup { home, ..VehicleSetup::paper(Aircraft::default_aircraft()) };
     let mut v = SimVehicle::new(setup).unwrap();
     let mut texts = Vec::new();
-    let mut fly = |v: &mut SimVehicle, seconds: f64, texts: &mut Vec<String>| {
+    let fly = |v: &mut SimVehicle, seconds: f64, texts: &mut Vec<String>| {
         for _ in 0..(seconds / STEP_S).round() as usize {
             v.step();
             while let Some(n) = v.poll_notice() {
