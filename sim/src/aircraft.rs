@@ -365,15 +365,22 @@ impl Aircraft {
     /// The motor's shaft power limit, W: what `max_thrust_n` costs at the paper's
     /// trim point ([`crate::propulsion`]).
     pub fn motor_shaft_power_max_w(&self) -> f64 {
-        // The paper's point is a standard day, whatever day is flown.
-        let rho = crate::atmosphere::isa(crate::paper::TRIM_ALTITUDE_M).map_or(f64::NAN, |air| air.density);
+        // The paper's point is a standard day, whatever day is flown: one density,
+        // computed once (every thrust of every step asks for it).
+        static PAPER_POINT_DENSITY: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+        let rho = *PAPER_POINT_DENSITY
+            .get_or_init(|| crate::atmosphere::isa(crate::paper::TRIM_ALTITUDE_M).map_or(f64::NAN, |air| air.density));
         self.propulsion.shaft_power_w(self.max_thrust_n, crate::paper::TRIM_AIRSPEED_MPS, rho)
     }
 
     /// Thrust at full throttle at `airspeed` (m/s, true) and `altitude` (m), N:
     /// the motor's full power through the propeller.
     pub fn available_thrust_n(&self, airspeed: f64, altitude: f64) -> f64 {
-        let rho = crate::dynamics::density(self, altitude);
+        self.available_thrust_at_density_n(airspeed, crate::dynamics::density(self, altitude))
+    }
+
+    /// [`Self::available_thrust_n`] in air of density `rho` (kg/m^3) already known.
+    pub fn available_thrust_at_density_n(&self, airspeed: f64, rho: f64) -> f64 {
         self.propulsion.thrust_at_shaft_power_n(self.motor_shaft_power_max_w(), airspeed, rho)
     }
 

@@ -237,13 +237,15 @@ pub fn thrust(aircraft: &Aircraft, throttle: f64, airspeed: f64, altitude: f64) 
 /// Aerodynamic forces plus disturbance, and thrust.
 pub fn forces(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w: &DisturbanceVector) -> Forces {
     let (v, alpha, q) = (x[idx::AIRSPEED], x[idx::ALPHA], x[idx::PITCH_RATE]);
-    let qbar_s = 0.5 * density(aircraft, x[idx::ALTITUDE]) * v * v * aircraft.wing_area(xi);
+    let rho = density(aircraft, x[idx::ALTITUDE]);
+    let qbar_s = 0.5 * rho * v * v * aircraft.wing_area(xi);
     let c = coefficients(aircraft, xi, v, alpha, q, u[idx::ELEVATOR]);
     Forces {
         lift: qbar_s * c.lift + w[0],
         drag: qbar_s * c.drag + w[1],
         pitch_moment: qbar_s * aircraft.mean_chord_m * c.pitch_moment + w[2],
-        thrust: thrust(aircraft, u[idx::THROTTLE], v, x[idx::ALTITUDE]),
+        // `thrust` at the density already computed.
+        thrust: aircraft.available_thrust_at_density_n(v, rho) * u[idx::THROTTLE],
     }
 }
 

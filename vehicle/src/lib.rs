@@ -13,6 +13,7 @@
 //! - [`sim_params`]: the simulation's SIM_ parameters, which the vehicle applies to the world.
 //! - [`stored_params`]: ArduPlane's hardware parameters, stored with no effect.
 //! - [`faults`]: the fault parameters (and scenario faults) to what each layer applies.
+//! - [`trim_memo`]: the bare pilot's trims, remembered across a process's flights.
 //! - [`deadline`]: the deadline monitor: control-step wall time against its budget.
 
 pub mod deadline;
@@ -22,6 +23,7 @@ pub mod schedule;
 pub mod sim_params;
 pub mod sim_vehicle;
 pub mod stored_params;
+pub mod trim_memo;
 
 pub use pilot::{BarePilot, Pilot};
 pub use sim_vehicle::*;

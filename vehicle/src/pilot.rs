@@ -8,7 +8,8 @@
 //!
 //! The bare pilot regulates to the trim at the scenario's airspeed, altitude and
 //! flight-path angle at the xi the airframe has (re-trimmed only when xi moves: the
-//! trim is a pure function of them), previews the scenario's morph ramp to its
+//! trim is a pure function of them, remembered across the process's flights by
+//! [`crate::trim_memo`]), previews the scenario's morph ramp to its
 //! controller, and keeps the autopilot's angle-of-attack limiter
 //! ([`autopilot::pilot::protection::energy::limit_elevator`]) for when its engine monitor sees the
 //! engine failed (`STALL_PREVENTION`, `STALL_MARGIN`). It has no emergency switch to
@@ -25,6 +26,7 @@ use sim::lpv::LpvModel;
 use sim::{ActuatorCommand, Aircraft, Trim};
 
 use crate::schedule::ScheduleNow;
+use crate::trim_memo::TrimMemo;
 
 /// The operating point a bare controller holds: its reference is the trim there
 /// at the current xi.
@@ -43,6 +45,8 @@ pub struct BarePilot {
     /// The trim at [`Self::reference_xi`].
     reference: Trim,
     reference_xi: f64,
+    /// The trims at this aircraft and point, shared with the process's other flights there.
+    trims: std::sync::Arc<TrimMemo>,
     tick: u64,
     held: ActuatorCommand,
     status: SolveStatus,
@@ -73,6 +77,7 @@ impl BarePilot {
             point,
             reference: *initial,
             reference_xi: initial.xi,
+            trims: TrimMemo::shared(aircraft, &point),
             tick: 0,
             held: ActuatorCommand {
                 elevator: initial.controls.elevator,
@@ -140,9 +145,8 @@ impl BarePilot {
     fn after_step(&mut self, obs: &Observation, sent: &ActuatorCommand, dt: f64) {
         self.engine.step(sent.throttle, obs.throttle_applied, dt);
         if obs.xi != self.reference_xi {
-            let p = self.point;
             // Where no trim exists at this xi the last one is kept.
-            if let Ok(t) = sim::trim(&self.aircraft, p.airspeed_mps, p.altitude_m, obs.xi, p.flight_path_rad) {
+            if let Some(t) = self.trims.trim(&self.aircraft, &self.point, obs.xi) {
                 self.reference = t;
             }
             self.reference_xi = obs.xi;
