@@ -25,37 +25,52 @@ use super::ControlError;
 /// Entries kept per cache: operating points a process flies at once.
 pub const ENTRIES: usize = 16;
 
-type Entries<T> = Mutex<Vec<(String, Arc<T>)>>;
+/// A key's value once built; its lock is held while it is built.
+type Slot<T> = Arc<Mutex<Option<Arc<T>>>>;
+type Entries<T> = Mutex<Vec<(String, Slot<T>)>>;
 
 static SCHEDULES: Entries<Schedule> = Mutex::new(Vec::new());
 static TERMINAL_TABLES: Entries<TerminalTable> = Mutex::new(Vec::new());
 
-/// The cached value of `key`, or `build()`'s (then cached).
+/// The cached value of `key`, or `build()`'s (then cached). A key is built once:
+/// the flights of a sweep start together, and one asking while another builds
+/// waits for that build instead of making its own (a terminal table is a quarter
+/// of a second).
 fn get_or_build<T>(
     cache: &Entries<T>,
     key: &str,
     build: impl FnOnce() -> Result<T, ControlError>,
 ) -> Result<Arc<T>, ControlError> {
     // A poisoned lock (a panic elsewhere while it was held) only turns the cache off.
-    if let Ok(mut entries) = cache.lock() {
-        if let Some(pos) = entries.iter().position(|(k, _)| k == key) {
-            let entry = entries.remove(pos);
-            let value = Arc::clone(&entry.1);
-            entries.push(entry);
-            return Ok(value);
-        }
-    }
-    // Built outside the lock: other keys stay available meanwhile.
-    let value = Arc::new(build()?);
-    if let Ok(mut entries) = cache.lock() {
-        if !entries.iter().any(|(k, _)| k == key) {
-            if entries.len() >= ENTRIES {
-                entries.remove(0);
+    let slot = match cache.lock() {
+        Ok(mut entries) => match entries.iter().position(|(k, _)| k == key) {
+            Some(pos) => {
+                let entry = entries.remove(pos);
+                let slot = Arc::clone(&entry.1);
+                entries.push(entry);
+                slot
             }
-            entries.push((key.to_owned(), Arc::clone(&value)));
-        }
+            None => {
+                if entries.len() >= ENTRIES {
+                    entries.remove(0);
+                }
+                let slot: Slot<T> = Arc::default();
+                entries.push((key.to_owned(), Arc::clone(&slot)));
+                slot
+            }
+        },
+        Err(_) => return build().map(Arc::new),
+    };
+    // Only this key waits on its build; other keys stay available meanwhile.
+    let Ok(mut value) = slot.lock() else {
+        return build().map(Arc::new);
+    };
+    if let Some(v) = value.as_ref() {
+        return Ok(Arc::clone(v));
     }
-    Ok(value)
+    let built = Arc::new(build()?);
+    *value = Some(Arc::clone(&built));
+    Ok(built)
 }
 
 /// The key of a schedule: every input of [`Schedule::new`].
@@ -116,6 +131,32 @@ mod tests {
         assert_eq!(builds.get(), ENTRIES + 2, "\"0\" was the least recently used, and went");
         assert!(get_or_build(&cache, "bad", || Err(ControlError::Solver("no".into()))).is_err());
         assert_eq!(*get("bad"), ENTRIES + 3, "the error was not cached");
+    }
+
+    /// Flights asking for one key at once get one build: the later ones wait
+    /// for the first's instead of building it again.
+    #[test]
+    fn a_key_asked_for_at_once_is_built_once() {
+        let cache: Entries<usize> = Mutex::new(Vec::new());
+        let builds = std::sync::atomic::AtomicUsize::new(0);
+        let start = std::sync::Barrier::new(4);
+        let values: Vec<Arc<usize>> = std::thread::scope(|s| {
+            let handles: Vec<_> = (0..4)
+                .map(|_| {
+                    s.spawn(|| {
+                        start.wait();
+                        get_or_build(&cache, "table", || {
+                            std::thread::sleep(std::time::Duration::from_millis(50));
+                            Ok(builds.fetch_add(1, std::sync::atomic::Ordering::SeqCst))
+                        })
+                        .unwrap()
+                    })
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        assert_eq!(builds.load(std::sync::atomic::Ordering::SeqCst), 1);
+        assert!(values.iter().all(|v| Arc::ptr_eq(v, &values[0])));
     }
 
     /// The keys tell apart what the builds do: the same inputs give one key (and
