@@ -26,6 +26,7 @@ import datetime
 import json
 import os
 import platform
+import resource
 import subprocess
 import sys
 import tempfile
@@ -57,7 +58,11 @@ LOAD_SECONDS = 60.0
 LOAD_SECONDS_QUICK = 5.0
 # Flights of each scenario whose least disturbed p99 is reported (1 with --quick).
 STEP_REPEATS = 3
-SWEEP_SET = "disturbance[0].moment_nm=50..140:10"
+# 100 flights: enough that the rate measures flying, not the sweep's fixed costs (one
+# schedule, one terminal table, the first flight's trims along the morph).
+SWEEP_SET = "disturbance[0].moment_nm=50..149:1"
+# Flights per second on 2 jobs the sweeps are to reach: (controller key, target).
+SWEEP_TARGETS = [("mpc", 100.0), ("tube", 40.0)]
 # Scenarios where the constraints bind: (row, scenario file, what is changed in it).
 CEILING_M, PULL_UP_DEG, PULL_UP_S = 5004.6, -8.0, (20.0, 22.0)
 BINDING_SCENARIOS = [
@@ -171,10 +176,17 @@ def bench_load(server, seconds, client):
 
 
 def sweep_rate(binary, scenario, out_dir, jobs, controller="mpc"):
+    """(flights, flights per second of wall time, sweep.csv, flights per CPU second): the
+    CPU time is the sweep process's (user and system, its setup and files included), which
+    other processes on the machine do not inflate as they do the wall time."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     run([binary, "sweep", scenario, "--controller", controller, "--set", SWEEP_SET, "--jobs", str(jobs), "--out",
          out_dir], stdout=subprocess.DEVNULL)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu_s = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     timing = json.loads((Path(out_dir) / "sweep-timing.json").read_text())
-    return timing["flights"], timing["flights_per_s"], (Path(out_dir) / "sweep.csv").read_bytes()
+    flights = timing["flights"]
+    return flights, timing["flights_per_s"], (Path(out_dir) / "sweep.csv").read_bytes(), flights / max(cpu_s, 1e-9)
 
 
 def shard_balance(binary, tmp):
@@ -234,10 +246,11 @@ def main():
         steps = step_percentiles(binary, tmp, repeats)
         binding = binding_percentiles(binary, tmp, repeats)
         slow = without_fast_path(SWEEP_SCENARIO, Path(tmp) / "controller-check-solver-alone.toml")
-        n_fast, fast, csv_fast = sweep_rate(binary, str(SWEEP_SCENARIO), f"{tmp}/fast", args.jobs)
-        n_slow, slow_rate, csv_slow = sweep_rate(binary, slow, f"{tmp}/slow", args.jobs)
-        rates = {key: sweep_rate(binary, str(SWEEP_SCENARIO), f"{tmp}/rate-{key}", args.jobs, key)[1]
-                 for _, key in SWEEP_CONTROLLERS}
+        n_fast, fast, csv_fast, fast_cpu = sweep_rate(binary, str(SWEEP_SCENARIO), f"{tmp}/fast", args.jobs)
+        n_slow, slow_rate, csv_slow, slow_cpu = sweep_rate(binary, slow, f"{tmp}/slow", args.jobs)
+        rates, cpu_rates = {}, {}
+        for _, key in SWEEP_CONTROLLERS:
+            _, rates[key], _, cpu_rates[key] = sweep_rate(binary, str(SWEEP_SCENARIO), f"{tmp}/rate-{key}", args.jobs, key)
         balance = shard_balance(binary, tmp)
     load = bench_load(binary, load_seconds, binary)
     # The reference is driven by its own bench-load client: an older build lacks the
@@ -286,21 +299,31 @@ def main():
         f"`morphsim sweep missions/paper/controller-check.toml --controller mpc --set '{SWEEP_SET}' --jobs {args.jobs}`"
         f" ({n_fast} flights of 70 s), then the same with `[controller] unconstrained_fast_path = false`:",
         "",
-        "| MPC | flights/s |",
-        "|---|---|",
-        f"| exact fast path | {fast:.2f} |",
-        f"| Clarabel alone | {slow_rate:.2f} |",
-        f"| ratio | {fast / slow_rate:.1f} |",
+        "| MPC | flights/s | flights per CPU second |",
+        "|---|---|---|",
+        f"| exact fast path | {fast:.2f} | {fast_cpu:.2f} |",
+        f"| Clarabel alone | {slow_rate:.2f} | {slow_cpu:.2f} |",
+        f"| ratio | {fast / slow_rate:.1f} | {fast_cpu / slow_cpu:.1f} |",
         "",
         f"Both sweeps wrote {same} `sweep.csv` ({n_slow} flights without the fast path).",
         "",
-        f"The same grid with each QP controller alone (`--controller KEY`, {args.jobs} jobs), at its defaults:",
+        f"The same grid with each QP controller alone (`--controller KEY`, {args.jobs} jobs), at its defaults. The "
+        "wall-time rate is what the cores left by the rest of the machine gave; flights per CPU second (the sweep "
+        f"process's user and system time) times the {args.jobs} jobs is the rate on {args.jobs} free cores:",
         "",
-        "| controller | flights/s | / MPC's |",
-        "|---|---|---|",
+        f"| controller | flights/s | / MPC's | flights per CPU second | x {args.jobs} jobs |",
+        "|---|---|---|---|---|",
     ]
     for label, key in SWEEP_CONTROLLERS:
-        lines.append(f"| {label} | {rates[key]:.2f} | {rates[key] / rates['mpc']:.2f} |")
+        lines.append(f"| {label} | {rates[key]:.2f} | {rates[key] / rates['mpc']:.2f} | {cpu_rates[key]:.2f} | "
+                     f"{cpu_rates[key] * args.jobs:.1f} |")
+    names = dict((key, label) for label, key in SWEEP_CONTROLLERS)
+    def under(rate):
+        return [f"{names[k]} ({rate[k]:.1f} < {t:g})" for k, t in SWEEP_TARGETS if rate[k] < t]
+    on_cores = {k: v * args.jobs for k, v in cpu_rates.items()}
+    lines += ["", "Target on 2 jobs: " + ", ".join(f"{names[k]} >= {t:g} flights/s" for k, t in SWEEP_TARGETS) + ". "
+              + (f"On {args.jobs} free cores (CPU time): " + ("; ".join(under(on_cores)) or "met") + ". ")
+              + ("In this run's wall time: " + ("; ".join(under(rates)) or "met") + ".")]
     lines += shard_table(*balance)
     label = args.reference_label or (Path(args.reference_bin).name if args.reference_bin else None)
     lines += load_table(load, load_ref, load_seconds, label)
