@@ -110,6 +110,9 @@ pub struct VehicleSetup {
     pub disturbances: Vec<DisturbanceSpec>,
     pub seed: u64,
     pub home: Home,
+    /// The runway's length and width from home along its heading, and the
+    /// touchdown's alignment limit ([`sim::runway`]).
+    pub runway: sim::runway::RunwaySize,
     /// In the air at the initial condition, armed; or on the runway at home, disarmed.
     pub start: Start,
     /// Mission loaded at start (a scenario's `mission_file`), checked like an upload.
@@ -142,6 +145,7 @@ impl VehicleSetup {
             disturbances: Vec::new(),
             seed: 0,
             home: Home::default(),
+            runway: sim::runway::RunwaySize::default(),
             start: Start::Air,
             mission: None,
             wind: None,
@@ -166,6 +170,7 @@ impl VehicleSetup {
             disturbances: scenario.disturbance.clone(),
             seed: scenario.seed,
             home: scenario_home(scenario),
+            runway: scenario.runway,
             start: scenario.start,
             mission: scenario.mission(),
             wind: scenario.wind,
@@ -372,7 +377,7 @@ impl SimVehicle {
             }
         };
         let ground = GroundSettings::default();
-        let world = if ground_start {
+        let mut world = if ground_start {
             let runway = Runway { elevation_m: setup.home.altitude_amsl_m, heading_rad: setup.home.heading_rad, ground };
             World::on_runway(setup.aircraft.clone(), &runway, setup.xi, setup.step_s, &setup.disturbances, setup.seed)?
         } else {
@@ -380,6 +385,9 @@ impl SimVehicle {
             world.set_runway(ground, setup.home.altitude_amsl_m).map_err(sim::WorldError::from)?;
             world
         };
+        let geometry = sim::runway::RunwayGeometry::new(setup.runway, setup.home.heading_rad)
+            .map_err(|e| VehicleError::Setup(e.to_string()))?;
+        world.set_runway_geometry(geometry, ground_start);
         let last_obs = Observation {
             time_s: 0.0,
             state: world.truth(),
@@ -389,6 +397,7 @@ impl SimVehicle {
             on_ground: world.on_ground(),
             battery: world.battery(),
             ground_velocity_ne_mps: world.ground_velocity_ne_mps(),
+            air_density_kgpm3: world.air_density_kgpm3(),
         };
         let mut vehicle = Self {
             world,
@@ -520,6 +529,7 @@ impl SimVehicle {
             on_ground: self.world.on_ground(),
             battery: self.world.battery(),
             ground_velocity_ne_mps: self.world.ground_velocity_ne_mps(),
+            air_density_kgpm3: self.world.air_density_kgpm3(),
         }
     }
 
@@ -849,7 +859,8 @@ impl Vehicle for SimVehicle {
             elevator_rad: c.elevator,
             throttle: c.throttle,
             bank_command_rad: self.world.plant().bank_command(),
-            rc_pulse_us: ap.map_or([0; autopilot::pilot::manual::rc::RC_CHANNELS], |a| a.rc_pulses(self.world.time_s())),
+            sticks: ap.map_or_else(Default::default, |a| a.sticks(self.world.time_s())),
+            sticks_live: ap.is_some_and(|a| a.rc_live(self.world.time_s())),
             // A bare controller holds wings level at its operating point, as CRUISE does.
             mode: ap.map_or(FlightMode::Cruise, Autopilot::mode),
             armed: ap.is_none_or(Autopilot::armed),
