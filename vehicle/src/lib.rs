@@ -20,6 +20,7 @@ pub mod deadline;
 pub mod faults;
 pub mod pilot;
 pub mod schedule;
+pub mod setup;
 pub mod sim_params;
 pub mod sim_vehicle;
 pub mod stored_params;
