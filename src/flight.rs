@@ -47,6 +47,10 @@ pub struct Sample {
     pub elevator: f64,
     pub throttle: f64,
     pub disturbance: Disturbance,
+    /// The wing's angle of attack including the gust, rad.
+    pub wing_alpha: f64,
+    /// Airspeed in the local (gusting) air, m/s.
+    pub aero_airspeed_mps: f64,
     /// Wall time of the controller step that produced the held command, us.
     pub solve_us: f64,
     pub solver_status: &'static str,
@@ -319,6 +323,8 @@ impl<'a> FlightSetup<'a> {
             elevator: v.world().plant().controls().elevator,
             throttle: v.world().plant().controls().throttle,
             disturbance: v.world().disturbance(),
+            wing_alpha: v.world().wing_alpha_rad(),
+            aero_airspeed_mps: v.world().aero_velocity().airspeed_mps,
             solve_us,
             solver_status: status,
             lpv: open_loop.then(|| v.reference().state.lon() + lpv_dx),

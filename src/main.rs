@@ -542,7 +542,9 @@ fn sweep_cmd(path: &Path, sets: &[String], o: &SweepOpts, aircraft: &Aircraft) -
     let axes = sets.iter().map(|s| Axis::parse(s)).collect::<Result<Vec<_>, _>>()?;
     let mut sweep = Sweep::new(&base, axes, o.seeds, &kinds, aircraft, o.lpv_degree, o.preset)
         .with_context(|| format!("scenario {}", path.display()))?;
-    let has_gust = base.disturbance.iter().any(|d| matches!(d, sim::disturbance::DisturbanceSpec::Gust { .. }));
+    let has_gust = base.disturbance.iter().any(|d| {
+        matches!(d, sim::disturbance::DisturbanceSpec::Gust { .. } | sim::disturbance::DisturbanceSpec::Turbulence { .. })
+    });
     if o.seeds > 1 && !has_gust {
         morphsim::logging::eprint_line(&format!(
             "note: {} has no gust disturbance, so its {} seeds fly alike",

@@ -170,7 +170,7 @@ pub const CSV_HEADER: &str =
     "controller,time_s,xi,xi_cmd,airspeed_mps,alpha_deg,theta_deg,pitch_rate_dps,altitude_m,downrange_m,\
 north_m,east_m,lat_deg,lon_deg,heading_deg,bank_deg,\
 ref_airspeed_mps,ref_alpha_deg,ref_theta_deg,ref_pitch_rate_dps,ref_altitude_m,elevator_deg,throttle_pct,\
-dist_lift_n,dist_drag_n,dist_moment_nm,solve_us,solver_status,\
+dist_lift_n,dist_drag_n,dist_moment_nm,wing_alpha_deg,aero_airspeed_mps,solve_us,solver_status,\
 lpv_airspeed_mps,lpv_alpha_deg,lpv_theta_deg,lpv_pitch_rate_dps,lpv_altitude_m";
 
 /// One row of timeseries.csv (long format: a `controller` column; units in the
@@ -188,7 +188,7 @@ fn write_row(
     write!(
         out,
         // 1e-7 deg of latitude is 1 cm, MAVLink's own resolution.
-        "{},{:.3},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.4},{:.2},{:.2},{:.2},{:.7},{:.7},{:.3},{:.3},{:.6},{:.6},{:.6},{:.6},{:.4},{:.5},{:.4},{:.3},{:.3},{:.3},{:.1},{}",
+        "{},{:.3},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.4},{:.2},{:.2},{:.2},{:.7},{:.7},{:.3},{:.3},{:.6},{:.6},{:.6},{:.6},{:.4},{:.5},{:.4},{:.3},{:.3},{:.3},{:.6},{:.6},{:.1},{}",
         controller,
         s.time_s,
         s.xi,
@@ -215,6 +215,8 @@ fn write_row(
         s.disturbance.lift,
         s.disturbance.drag,
         s.disturbance.pitch_moment,
+        s.wing_alpha.to_degrees(),
+        s.aero_airspeed_mps,
         s.solve_us,
         s.solver_status,
     )?;

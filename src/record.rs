@@ -302,6 +302,8 @@ mod tests {
             elevator: 0.0,
             throttle: 0.0,
             disturbance: sim::Disturbance::default(),
+            wing_alpha: 0.0,
+            aero_airspeed_mps: 0.0,
             solve_us: 0.0,
             solver_status: "solved",
             lpv: None,

@@ -13,6 +13,11 @@
 //!   bit from its seed. Stationary standard deviation `sigma`, correlation
 //!   time `tau`.
 //!
+//! - `turbulence`: not a force but moving air: Dryden turbulence of a
+//!   MIL-F-8785C severity at the aircraft's height ([`crate::air`]), its
+//!   intensities times `scale`, seeded like the gusts; it enters the
+//!   aerodynamic velocity ([`DisturbanceField::sample_air`]).
+//!
 //! Disturbances are sampled once per integration step and held over it.
 
 use rand::{Rng, SeedableRng};
@@ -20,10 +25,15 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::air::{AirMotion, Dryden, DrydenScales, Severity};
 use crate::dynamics::Disturbance;
 
 fn forever() -> f64 {
     f64::INFINITY
+}
+
+fn one() -> f64 {
+    1.0
 }
 
 /// One disturbance source as written in a scenario file.
@@ -70,6 +80,17 @@ pub enum DisturbanceSpec {
         #[serde(default = "forever")]
         end_s: f64,
     },
+    Turbulence {
+        #[serde(default)]
+        severity: Severity,
+        /// Multiplies the severity's intensities (1: as MIL-F-8785C gives them).
+        #[serde(default = "one")]
+        scale: f64,
+        #[serde(default)]
+        start_s: f64,
+        #[serde(default = "forever")]
+        end_s: f64,
+    },
 }
 
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -87,14 +108,16 @@ impl DisturbanceSpec {
             Self::Periodic { .. } => "periodic",
             Self::Step { .. } => "step",
             Self::Gust { .. } => "gust",
+            Self::Turbulence { .. } => "turbulence",
         }
     }
 
     fn window(&self) -> (f64, f64) {
         match *self {
-            Self::Periodic { start_s, end_s, .. } | Self::Step { start_s, end_s, .. } | Self::Gust { start_s, end_s, .. } => {
-                (start_s, end_s)
-            }
+            Self::Periodic { start_s, end_s, .. }
+            | Self::Step { start_s, end_s, .. }
+            | Self::Gust { start_s, end_s, .. }
+            | Self::Turbulence { start_s, end_s, .. } => (start_s, end_s),
         }
     }
 
@@ -142,11 +165,18 @@ impl DisturbanceSpec {
                 }
                 Ok(())
             }
+            Self::Turbulence { scale, .. } => {
+                if scale.is_finite() && scale >= 0.0 {
+                    Ok(())
+                } else {
+                    Err(err("scale", "must be finite and >= 0"))
+                }
+            }
         }
     }
 
     /// Peak absolute force on (lift, drag, moment) this source can produce;
-    /// for gusts, 3 sigma.
+    /// for gusts, 3 sigma; turbulence is no force.
     pub fn peak(&self) -> Disturbance {
         match *self {
             Self::Periodic { lift_n, drag_n, moment_nm, .. } | Self::Step { lift_n, drag_n, moment_nm, .. } => {
@@ -155,6 +185,7 @@ impl DisturbanceSpec {
             Self::Gust { lift_sigma_n, drag_sigma_n, moment_sigma_nm, .. } => {
                 Disturbance { lift: 3.0 * lift_sigma_n, drag: 3.0 * drag_sigma_n, pitch_moment: 3.0 * moment_sigma_nm }
             }
+            Self::Turbulence { .. } => Disturbance::default(),
         }
     }
 }
@@ -172,11 +203,17 @@ struct GustState {
     value: [f64; 3],
 }
 
+#[derive(Clone, Debug)]
+enum Random {
+    Gust(GustState),
+    Turbulence(Dryden),
+}
+
 /// All of a scenario's disturbance sources, sampled on the integration grid.
 #[derive(Clone, Debug)]
 pub struct DisturbanceField {
     specs: Vec<DisturbanceSpec>,
-    gusts: Vec<Option<GustState>>,
+    gusts: Vec<Option<Random>>,
 }
 
 impl DisturbanceField {
@@ -192,8 +229,9 @@ impl DisturbanceField {
                 DisturbanceSpec::Gust { .. } => {
                     let mut rng = ChaCha8Rng::seed_from_u64(seed);
                     rng.set_stream(i as u64);
-                    Some(GustState { rng, value: [0.0; 3] })
+                    Some(Random::Gust(GustState { rng, value: [0.0; 3] }))
                 }
+                DisturbanceSpec::Turbulence { .. } => Some(Random::Turbulence(Dryden::new(seed, i as u64))),
                 _ => None,
             })
             .collect();
@@ -223,7 +261,10 @@ impl DisturbanceField {
                     w.drag += drag_n;
                     w.pitch_moment += moment_nm;
                 }
-                (DisturbanceSpec::Gust { lift_sigma_n, drag_sigma_n, moment_sigma_nm, correlation_time_s, .. }, Some(g)) => {
+                (
+                    DisturbanceSpec::Gust { lift_sigma_n, drag_sigma_n, moment_sigma_nm, correlation_time_s, .. },
+                    Some(Random::Gust(g)),
+                ) => {
                     // The process runs at all times so that its value at `start` is stationary.
                     let phi = (-dt / correlation_time_s).exp();
                     let gain = (1.0 - phi * phi).sqrt();
@@ -240,6 +281,26 @@ impl DisturbanceField {
             }
         }
         w
+    }
+
+    /// The turbulence to hold over the step starting at `t` (s), of length `dt`
+    /// (s), at `airspeed_mps` and `height_agl_m`. Call once per step, in order,
+    /// beside [`DisturbanceField::sample`].
+    pub fn sample_air(&mut self, t: f64, dt: f64, airspeed_mps: f64, height_agl_m: f64) -> AirMotion {
+        let mut air = AirMotion::default();
+        for (spec, state) in self.specs.iter().zip(self.gusts.iter_mut()) {
+            if let (DisturbanceSpec::Turbulence { severity, scale, start_s, end_s }, Some(Random::Turbulence(d))) = (*spec, state)
+            {
+                // The filters run at all times so that their output at `start` is stationary.
+                let a = d.step(&DrydenScales::at(height_agl_m, severity).scaled(scale), airspeed_mps, dt);
+                if t >= start_s && t < end_s {
+                    air.along_mps += a.along_mps;
+                    air.side_mps += a.side_mps;
+                    air.up_mps += a.up_mps;
+                }
+            }
+        }
+        air
     }
 }
 

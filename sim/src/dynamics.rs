@@ -20,11 +20,13 @@
 //! exactly the paper's eq. (5). The bank angle itself follows its command
 //! through the roll loop the plant adds ([`crate::lateral::bank_rate`]); here
 //! phi' = 0, the airframe's response at a given bank.
-//! Flat earth, still air, constant g and mass, thrust along the body axis
+//! Moving air enters through [`forces_in_air`] ([`crate::air`]).
+//! Flat earth, constant g and mass, thrust along the body axis
 //! through the c.g. SI units and radians throughout.
 
 use nalgebra::SVector;
 
+use crate::air::{self, AirMotion};
 use crate::aircraft::Aircraft;
 use crate::atmosphere::{self, G0};
 use crate::lateral;
@@ -234,7 +236,7 @@ pub fn thrust(aircraft: &Aircraft, throttle: f64, airspeed: f64, altitude: f64) 
     aircraft.available_thrust_n(airspeed, altitude) * throttle
 }
 
-/// Aerodynamic forces plus disturbance, and thrust.
+/// Aerodynamic forces plus disturbance, and thrust, in still air.
 pub fn forces(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w: &DisturbanceVector) -> Forces {
     let (v, alpha, q) = (x[idx::AIRSPEED], x[idx::ALPHA], x[idx::PITCH_RATE]);
     let qbar_s = 0.5 * density(aircraft, x[idx::ALTITUDE]) * v * v * aircraft.wing_area(xi);
@@ -247,13 +249,57 @@ pub fn forces(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w:
     }
 }
 
+/// Forces in moving air ([`crate::air`]): the coefficients at the wing's angle
+/// (alpha plus the flow's tilt, through the post-stall curve, so lift is capped
+/// at the gust's angle), the dynamic pressure at the aerodynamic airspeed and
+/// the wing's current area; lift and drag, normal and along the local flow,
+/// turned back by the flow's tilt into the air-mass path's axes the state
+/// equations use. Thrust at the aerodynamic airspeed.
+pub fn forces_in_air(
+    aircraft: &Aircraft,
+    xi: f64,
+    x: &StateVector,
+    u: &InputVector,
+    w: &DisturbanceVector,
+    air: &AirMotion,
+) -> Forces {
+    if air.is_still() {
+        return forces(aircraft, xi, x, u, w);
+    }
+    let aero = air::aero_velocity(x[idx::AIRSPEED], air);
+    let v = aero.airspeed_mps;
+    let qbar_s = 0.5 * density(aircraft, x[idx::ALTITUDE]) * v * v * aircraft.wing_area(xi);
+    let c = coefficients(aircraft, xi, v, x[idx::ALPHA] + aero.flow_angle_rad, x[idx::PITCH_RATE], u[idx::ELEVATOR]);
+    let (lift, drag) = (qbar_s * c.lift, qbar_s * c.drag);
+    let (s, cs) = aero.flow_angle_rad.sin_cos();
+    Forces {
+        lift: lift * cs + drag * s + w[0],
+        drag: drag * cs - lift * s + w[1],
+        pitch_moment: qbar_s * aircraft.mean_chord_m * c.pitch_moment + w[2],
+        thrust: thrust(aircraft, u[idx::THROTTLE], v, x[idx::ALTITUDE]),
+    }
+}
+
 /// x_dot = f(x, u, xi, w), paper eq. (5) in a banked plane, plus the horizontal
 /// kinematics; the bank's own rate is zero here (the plant's roll loop adds it).
 pub fn derivative(aircraft: &Aircraft, xi: f64, x: &StateVector, u: &InputVector, w: &DisturbanceVector) -> StateVector {
+    derivative_in_air(aircraft, xi, x, u, w, &AirMotion::default())
+}
+
+/// [`derivative`] in moving air: the forces of [`forces_in_air`]; V, alpha and the
+/// path stay relative to the steady wind's air mass.
+pub fn derivative_in_air(
+    aircraft: &Aircraft,
+    xi: f64,
+    x: &StateVector,
+    u: &InputVector,
+    w: &DisturbanceVector,
+    air: &AirMotion,
+) -> StateVector {
     let (v, alpha, theta, q) = (x[idx::AIRSPEED], x[idx::ALPHA], x[idx::THETA], x[idx::PITCH_RATE]);
     let (heading, bank) = (x[idx::HEADING], x[idx::BANK]);
     let m = aircraft.mass_kg;
-    let f = forces(aircraft, xi, x, u, w);
+    let f = forces_in_air(aircraft, xi, x, u, w, air);
     let gamma = theta - alpha;
     let (sa, ca) = alpha.sin_cos();
     let (sg, cg) = gamma.sin_cos();
@@ -323,5 +369,41 @@ mod tests {
         assert!((base[0] - drag[0] - 100.0 / a.mass_kg).abs() < 1e-12);
         let nose_up = derivative(&a, 0.0, &x, &u, &DisturbanceVector::new(0.0, 0.0, 100.0));
         assert!((nose_up[3] - base[3] - 100.0 / a.pitch_inertia_kg_m2).abs() < 1e-12);
+    }
+
+    /// Moving air: an updraft tilts the flow by atan(w / V) and the coefficients
+    /// follow at the wing's angle; past the stall the post-stall curve caps the
+    /// lift (a linear lift would keep growing), and the force scales with the
+    /// wing's current area (the morph doubles it).
+    #[test]
+    fn an_updraft_acts_at_the_wings_angle_on_the_current_area() {
+        let a = Aircraft::default_aircraft();
+        let x = level(0.0);
+        let u = InputVector::new(-0.25, 0.55);
+        let w = DisturbanceVector::zeros();
+        let still = forces_in_air(&a, 0.0, &x, &u, &w, &AirMotion::default());
+        assert_eq!(still, forces(&a, 0.0, &x, &u, &w), "still air is the paper's model");
+        let lift_at = |xi: f64, up_mps: f64| {
+            let air = AirMotion { up_mps, ..AirMotion::default() };
+            let f = forces_in_air(&a, xi, &x, &u, &w, &air);
+            let aero = air::aero_velocity(40.0, &air);
+            let qbar_s = 0.5 * density(&a, 5000.0) * aero.airspeed_mps.powi(2) * a.wing_area(xi);
+            let c = coefficients(&a, xi, aero.airspeed_mps, 0.1 + aero.flow_angle_rad, 0.0, -0.25);
+            let (s, cs) = aero.flow_angle_rad.sin_cos();
+            assert!((f.lift - qbar_s * (c.lift * cs + c.drag * s)).abs() < 1e-9 * f.lift.abs());
+            (f.lift, c.lift)
+        };
+        let (small, _) = lift_at(0.0, 1.0);
+        assert!(small > still.lift, "an updraft lifts");
+        let stall = crate::stall::stall_alpha(&a, 0.0);
+        let deep = 40.0 * (stall + 0.35 - 0.1).tan(); // 20 deg past the stall
+        let (_, cl_deep) = lift_at(0.0, deep);
+        let linear = a.aero_at(0.0).cl_alpha * (stall + 0.35);
+        assert!(cl_deep < a.aero.cl_max && cl_deep < 0.7 * linear, "capped past the stall: {cl_deep} vs linear {linear}");
+        let (gust0, _) = lift_at(0.0, 2.0);
+        let (gust1, _) = lift_at(1.0, 2.0);
+        let (base0, base1) = (still.lift, forces(&a, 1.0, &x, &u, &w).lift);
+        let ratio = (gust1 - base1) / (gust0 - base0);
+        assert!(ratio > 1.5, "the long wing feels the gust more: {ratio}");
     }
 }

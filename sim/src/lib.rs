@@ -11,7 +11,8 @@
 //! - [`dynamics`]: forces and x_dot = f(x, u, xi, w), eq. (5) in a banked plane, plus position and heading.
 //! - [`lateral`]: bank response, coordinated turns, local tangent plane and WGS-84 positions.
 //! - [`actuators`]: elevator rate and travel, throttle lag, morph actuator rate.
-//! - [`disturbance`]: periodic, step and seeded random gust forces.
+//! - [`disturbance`]: periodic, step and seeded random gust forces; turbulence in the air.
+//! - [`air`]: moving air: wind shear, Dryden turbulence (MIL-F-8785C), the aerodynamic velocity.
 //! - [`integrator`]: fixed-step RK4, allocation-free.
 //! - [`propulsion`]: electric propulsion: thrust at the motor's power limit and its cost (momentum theory), the battery.
 //! - [`plant`]: actuators (with injected faults), disturbance and dynamics stepped together.
@@ -31,6 +32,7 @@
 //! This crate knows nothing of controllers, MAVLink or async.
 
 pub mod actuators;
+pub mod air;
 pub mod aircraft;
 pub mod atmosphere;
 pub mod calibration;

@@ -6,6 +6,7 @@
 use thiserror::Error;
 
 use crate::actuators::{ActuatorCommand, ActuatorFaults, Actuators};
+use crate::air::AirMotion;
 use crate::aircraft::Aircraft;
 use crate::atmosphere::{CEILING_M, FLOOR_M};
 use crate::dynamics::{self, idx, Controls, Disturbance, State, StateVector};
@@ -182,6 +183,18 @@ impl Plant {
     /// the step), then RK4 integrates eq. (5) with the disturbance held, or the
     /// ground roll ([`crate::ground`]) while the wheels are on the runway.
     pub fn step(&mut self, cmd: &ActuatorCommand, disturbance: &Disturbance, dt: f64) -> Result<Validity, PlantError> {
+        self.step_in_air(cmd, disturbance, &AirMotion::default(), dt)
+    }
+
+    /// [`Plant::step`] with the local air's motion `air` held over the step
+    /// ([`dynamics::forces_in_air`]).
+    pub fn step_in_air(
+        &mut self,
+        cmd: &ActuatorCommand,
+        disturbance: &Disturbance,
+        air: &AirMotion,
+        dt: f64,
+    ) -> Result<Validity, PlantError> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(PlantError::InvalidStep(dt));
         }
@@ -198,7 +211,7 @@ impl Plant {
             x
         } else {
             let f = |x: &StateVector| {
-                let mut xd = dynamics::derivative(aircraft, xi, x, &u, &w);
+                let mut xd = dynamics::derivative_in_air(aircraft, xi, x, &u, &w, air);
                 xd[idx::BANK] = lateral::bank_rate(x[idx::BANK], bank_command, tau);
                 xd
             };

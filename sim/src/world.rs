@@ -2,12 +2,14 @@
 //! whoever drives it (`morphsim serve`, `morphsim fly`, the tests).
 //!
 //! One step of [`World::step`] is, in order:
-//! 1. the disturbance field sampled at the step's start ([`DisturbanceField`]),
+//! 1. the disturbance field sampled at the step's start ([`DisturbanceField`]):
+//!    forces, and the local air's motion, turbulence and the wind shear's
+//!    departure from the steady wind ([`crate::air`]),
 //! 2. the plant (actuators with their injected faults, then the airframe, RK4),
 //! 3. the steady wind carrying the air mass on ([`WindDrift`]),
 //! 4. the ground track (ground velocity, distance flown over the ground),
 //! 5. stall and departure judged on the truth ([`FlightEventMonitor`]) in the
-//!    air; liftoff, touchdown and a hard touchdown from the plant's ground contact
+//!    air, the stall and overspeed at the wing's angle and airspeed in the local flow; liftoff, touchdown and a hard touchdown from the plant's ground contact
 //!    ([`crate::ground`]),
 //! 6. the battery, drawn by the propulsion's electrical power at the applied
 //!    throttle and the airspeed ([`crate::propulsion`]).
@@ -25,9 +27,10 @@
 use thiserror::Error;
 
 use crate::actuators::{ActuatorCommand, ActuatorFaults, Actuators};
+use crate::air::{self, AeroVelocity, AirMotion, DrydenScales, Severity};
 use crate::aircraft::Aircraft;
 use crate::disturbance::{DisturbanceError, DisturbanceField, DisturbanceSpec};
-use crate::dynamics::{density, Disturbance, State};
+use crate::dynamics::{Disturbance, State};
 use crate::events::{EventSettings, EventSettingsError, FlightEvent, FlightEventMonitor, MAX_EVENTS_PER_STEP};
 use crate::ground::{ContactEvent, GroundError, GroundSettings};
 use crate::lateral::WindDrift;
@@ -39,8 +42,6 @@ use crate::trim::Trim;
 /// Mixed into the scenario's seed for the sensor noise, so that noise and gusts
 /// draw from different streams.
 const SENSOR_SEED: u64 = 0x5345_4e53;
-/// Dryden length scale of the turbulence, m (MIL-F-8785C, low altitude, vertical).
-pub const TURBULENCE_LENGTH_M: f64 = 200.0;
 
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum WorldError {
@@ -72,6 +73,8 @@ pub struct World {
     tick: u64,
     /// The disturbance held over the last step.
     disturbance: Disturbance,
+    /// The local air's motion held over the last step: turbulence and shear.
+    air: AirMotion,
     ground_velocity_ne_mps: (f64, f64),
     ground_distance_m: f64,
     /// Stall and departure, judged on the truth after every step.
@@ -135,6 +138,7 @@ impl World {
             step_s,
             tick: 0,
             disturbance: Disturbance::default(),
+            air: AirMotion::default(),
             ground_distance_m: 0.0,
             monitor,
             events: [None; EVENTS_PER_STEP],
@@ -161,8 +165,11 @@ impl World {
     /// streams have moved on: the caller ends the flight or resets the airframe).
     pub fn step(&mut self, cmd: &ActuatorCommand) -> Result<Validity, PlantError> {
         let w = self.field.sample(self.time_s(), self.step_s);
-        let validity = self.plant.step(cmd, &w, self.step_s)?;
+        // On the wheels the plant's velocity is over the ground, not in the air mass.
+        let air = if self.on_ground() { AirMotion::default() } else { self.air_at(&self.plant.state().clone()) };
+        let validity = self.plant.step_in_air(cmd, &w, &air, self.step_s)?;
         self.disturbance = w;
+        self.air = air;
         let on_ground = self.on_ground();
         let air_ne = self.plant.state().velocity_ne();
         if on_ground {
@@ -184,7 +191,10 @@ impl World {
             self.plant.set_faults(with_battery(*self.plant.faults(), true));
             FlightEvent::BatteryExhausted { consumed_mah: self.battery.reading().consumed_mah, time_s }
         });
-        let (state, xi) = (*self.plant.state(), self.plant.xi());
+        let (mut state, xi) = (*self.plant.state(), self.plant.xi());
+        // The wing's angle and the airspeed of the local flow are what stall and overspeed.
+        let aero = air::aero_velocity(state.airspeed, &self.air);
+        (state.alpha, state.airspeed) = (state.alpha + aero.flow_angle_rad, aero.airspeed_mps);
         let flight = (!on_ground).then(|| self.monitor.observe(&state, xi, self.step_s)).into_iter().flatten();
         let contact = self.plant.contact().into_iter().flat_map(|c| contact_events(c, &self.plant, time_s)).flatten();
         for (slot, event) in self.events.iter_mut().zip(flight.chain(contact).chain(exhausted)) {
@@ -320,25 +330,54 @@ impl World {
         self.plant.put_at(state, actuators);
     }
 
-    /// Turbulence of vertical-gust intensity `sigma_w_mps` at the current flight
-    /// condition, as lift, drag and moment gusts: a vertical gust w changes alpha
-    /// by w / V, so the forces follow the slopes; first order with the Dryden
-    /// length scale ([`TURBULENCE_LENGTH_M`]) over the airspeed as correlation time.
+    /// Turbulence in the air of vertical-gust intensity `sigma_w_mps` at the
+    /// current height: MIL-F-8785C moderate turbulence, its intensities scaled so
+    /// that sigma_w is `sigma_w_mps` here (the scale holds as the height changes;
+    /// none where the handbook has no moderate turbulence).
     pub fn turbulence(&self, sigma_w_mps: f64, start_s: f64) -> DisturbanceSpec {
-        let s = self.plant.state();
-        let ac = self.plant.aircraft();
-        let xi = self.plant.xi();
-        let qbar_s = 0.5 * density(ac, s.altitude) * s.airspeed * s.airspeed * ac.wing_area(xi);
-        let c = ac.aero_at(xi);
-        let d_alpha = sigma_w_mps / s.airspeed;
-        DisturbanceSpec::Gust {
-            lift_sigma_n: qbar_s * c.cl_alpha * d_alpha,
-            drag_sigma_n: qbar_s * c.cd_alpha.abs() * d_alpha,
-            moment_sigma_nm: qbar_s * ac.mean_chord_m * c.cm_alpha.abs() * d_alpha,
-            correlation_time_s: TURBULENCE_LENGTH_M / s.airspeed,
-            start_s,
-            end_s: f64::INFINITY,
+        let table = DrydenScales::at(self.height_agl_m(), Severity::Moderate).sigma_w_mps;
+        let scale = if table > 0.0 { sigma_w_mps / table } else { 0.0 };
+        DisturbanceSpec::Turbulence { severity: Severity::Moderate, scale, start_s, end_s: f64::INFINITY }
+    }
+
+    /// Height above the runway, m.
+    pub fn height_agl_m(&self) -> f64 {
+        self.plant.state().altitude - self.plant.ground().elevation_m()
+    }
+
+    /// The local air's motion for the step from `state`: the field's turbulence
+    /// (advanced by a step) and the shear's departure from the steady wind, in
+    /// the path's frame.
+    fn air_at(&mut self, state: &State) -> AirMotion {
+        let height = state.altitude - self.plant.ground().elevation_m();
+        let mut air = self.field.sample_air(self.time_s(), self.step_s, state.airspeed, height);
+        let (wn, we) = self.wind.velocity_ne_mps;
+        let deficit = air::shear_factor(height) - 1.0;
+        if deficit != 0.0 && (wn != 0.0 || we != 0.0) {
+            let (dn, de) = (deficit * wn, deficit * we);
+            let (sp, cp) = state.heading.sin_cos();
+            let (sg, cg) = state.flight_path_angle().sin_cos();
+            let horizontal = dn * cp + de * sp;
+            air.along_mps += horizontal * cg;
+            air.up_mps -= horizontal * sg;
+            air.side_mps += -dn * sp + de * cp;
         }
+        air
+    }
+
+    /// The local air's motion held over the last step (turbulence and shear).
+    pub fn air(&self) -> AirMotion {
+        self.air
+    }
+
+    /// The velocity the wing meets now ([`crate::air::aero_velocity`]).
+    pub fn aero_velocity(&self) -> AeroVelocity {
+        air::aero_velocity(self.plant.state().airspeed, &self.air)
+    }
+
+    /// The wing's angle of attack including the gust now, rad.
+    pub fn wing_alpha_rad(&self) -> f64 {
+        self.plant.state().alpha + self.aero_velocity().flow_angle_rad
     }
 }
 

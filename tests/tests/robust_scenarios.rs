@@ -33,7 +33,7 @@ struct Row {
     max_alpha_deg: f64,
     /// Largest alpha less the controllers' bound at the same xi, deg (> 0: above it).
     over_bound_deg: f64,
-    /// Largest alpha less the stall angle at the same xi, deg (> 0: past it).
+    /// Largest wing angle (alpha with the gust) less the stall angle at the same xi, deg (> 0: past it).
     over_stall_deg: f64,
     stalls: usize,
     fallbacks: u64,
@@ -52,7 +52,8 @@ fn measure(setup: &FlightSetup, rec: &FlightRecord) -> Row {
         let x = s.state.lon();
         max_alpha = max_alpha.max(x[1]);
         over_bound = over_bound.max(x[1] - limits.alpha_max_at(s.xi));
-        over_stall = over_stall.max(x[1] - sim::stall::stall_alpha(aircraft, s.xi));
+        // The stall is the wing's: its angle including the gust.
+        over_stall = over_stall.max(s.wing_alpha - sim::stall::stall_alpha(aircraft, s.xi));
         dv = dv.max((x[0] - s.reference[0]).abs());
         dh = dh.max((x[4] - s.reference[4]).abs());
     }
@@ -116,7 +117,7 @@ fn at_the_paper_point_with_the_aircraft_limits() {
         // Sample time 0.1 s: every solve well inside it.
         check(r.median_us < 100_000.0, format!("{name} {kind}: median solve {:.0} us inside Ts", r.median_us));
     }
-    for name in ["paper-point-periodic-100", "paper-point-periodic-120", "paper-point-gust-light"] {
+    for name in ["paper-point-periodic-100", "paper-point-periodic-120"] {
         // MPC, tube and LQR keep alpha under the bound; MPC and tube never fall back.
         for kind in [Mpc, Tube, Lqr] {
             let r = get(name, kind);
@@ -132,46 +133,47 @@ fn at_the_paper_point_with_the_aircraft_limits() {
             format!("{name} rmpc: {r:?}"),
         );
     }
-    // Moderate turbulence: nobody keeps alpha under the bound; the LQR stalls, the QP controllers do not.
+    // Light turbulence in the air: the gusts take the wing's angle past the stall
+    // angle for less than the monitor's dwell, so nobody stalls; MPC and tube keep
+    // the body's alpha under the bound without a fallback, the RMPC falls back.
+    let name = "paper-point-gust-light";
+    for kind in [Mpc, Tube, Rmpc, Lqr] {
+        let r = get(name, kind);
+        check(r.over_stall_deg > 0.0 && r.stalls == 0, format!("{name} {kind}: brief excursions, no stall: {r:?}"));
+    }
+    for kind in [Mpc, Tube] {
+        let r = get(name, kind);
+        check(r.over_bound_deg < 0.0 && r.fallbacks == 0, format!("{name} {kind}: under the bound, no fallback: {r:?}"));
+    }
+    check(get(name, Rmpc).fallbacks > 0, format!("{name} rmpc: falls back"));
+    // Moderate turbulence in the air at 1.036 x the stall speed: the gusts hold the
+    // wing's angle past the stall angle beyond the dwell for every controller.
     let name = "paper-point-gust-moderate";
     for kind in [Mpc, Tube, Rmpc, Lqr] {
-        check(get(name, kind).over_bound_deg > 0.0, format!("{name} {kind}: above the bound"));
+        let r = get(name, kind);
+        check(r.over_bound_deg > 0.0 && r.over_stall_deg > 0.0 && r.stalls > 0, format!("{name} {kind}: stalls: {r:?}"));
     }
     for kind in [Mpc, Tube, Rmpc] {
-        let r = get(name, kind);
-        check(r.stalls == 0 && r.fallbacks > 0, format!("{name} {kind}: no stall, falls back: {r:?}"));
+        check(get(name, kind).fallbacks > 0, format!("{name} {kind}: falls back"));
     }
-    check(get(name, Lqr).stalls > 0, format!("{name} lqr: stalls"));
-    // The tube's alpha peak is lower than the MPC's (0.52 against 1.69 deg above the bound).
-    check(get(name, Tube).over_bound_deg < get(name, Mpc).over_bound_deg, format!("{name}: tube peaks below the MPC"));
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
 
-/// The gust files are the simulator's turbulence model at the intensities their
-/// comments give (MIL-HDBK-1797: light 1.32 m/s, moderate 2.38 m/s at 5000 m).
+/// The turbulence files are MIL-F-8785C turbulence in the air at the severities
+/// and intensities their comments give (MIL-HDBK-1797: light 1.32 m/s, moderate
+/// 2.38 m/s at 5000 m).
 #[test]
 fn gust_files_are_the_turbulence_model_at_the_stated_intensity() {
-    let aircraft = Aircraft::default_aircraft();
-    for (name, sigma_w) in [("paper-point-gust-light", 1.32), ("paper-point-gust-moderate", 2.38)] {
+    use sim::air::{DrydenScales, Severity};
+    for (name, severity, sigma_w) in
+        [("paper-point-gust-light", Severity::Light, 1.32), ("paper-point-gust-moderate", Severity::Moderate, 2.38)]
+    {
         let sc = scenario(name);
-        let setup = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap();
-        let world = sim::world::World::at_trim(aircraft.clone(), &setup.initial, 0.01, &[], 0).unwrap();
-        let DisturbanceSpec::Gust { lift_sigma_n: l0, drag_sigma_n: d0, moment_sigma_nm: m0, correlation_time_s: t0, .. } =
-            world.turbulence(sigma_w, 0.0)
-        else {
-            panic!("turbulence is a gust");
+        let [DisturbanceSpec::Turbulence { severity: file, scale, .. }] = sc.disturbance[..] else {
+            panic!("{name}: one turbulence");
         };
-        let [DisturbanceSpec::Gust { lift_sigma_n, drag_sigma_n, moment_sigma_nm, correlation_time_s, .. }] = sc.disturbance[..]
-        else {
-            panic!("{name}: one gust");
-        };
-        for (what, file, model) in [
-            ("lift", lift_sigma_n, l0),
-            ("drag", drag_sigma_n, d0),
-            ("moment", moment_sigma_nm, m0),
-            ("tau", correlation_time_s, t0),
-        ] {
-            assert!((file / model - 1.0).abs() < 0.005, "{name} {what}: file {file}, model {model}");
-        }
+        assert_eq!((file, scale), (severity, 1.0), "{name}");
+        let at = DrydenScales::at(sc.initial.altitude_m, severity).sigma_w_mps;
+        assert!((at - sigma_w).abs() < 0.005, "{name}: sigma_w {at} at the start");
     }
 }
