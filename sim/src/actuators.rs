@@ -25,6 +25,10 @@ pub struct ActuatorCommand {
     pub xi: f64,
     /// Bank-angle command, rad (positive right wing down).
     pub bank: f64,
+    /// Slip command, rad: the nose's heading less the air-mass track the rudder
+    /// holds (positive: nose right of the track), saturated at the rudder's
+    /// authority; 0 flies coordinated. In the air only.
+    pub slip: f64,
 }
 
 /// Actuator positions.
@@ -118,7 +122,7 @@ mod tests {
     fn limits_hold() {
         let a = Aircraft::default_aircraft();
         let mut act = Actuators::default();
-        let cmd = ActuatorCommand { elevator: 1.0, throttle: 2.0, xi: 5.0, bank: 2.0 };
+        let cmd = ActuatorCommand { elevator: 1.0, throttle: 2.0, xi: 5.0, bank: 2.0, slip: 0.0 };
         act.step(&a, &cmd, &ActuatorFaults::default(), 0.01);
         assert!((act.controls.elevator - 0.6f64.to_radians()).abs() < 1e-12, "60 deg/s for 10 ms");
         assert!((act.xi - 0.01 / 30.0).abs() < 1e-12);
@@ -130,7 +134,7 @@ mod tests {
         assert_eq!(act.xi, 1.0);
         assert_eq!(act.bank_command, a.bank_max(), "the bank command saturates at the limit");
         let before = act;
-        let nan = ActuatorCommand { elevator: f64::NAN, throttle: f64::INFINITY, xi: f64::NAN, bank: f64::NAN };
+        let nan = ActuatorCommand { elevator: f64::NAN, throttle: f64::INFINITY, xi: f64::NAN, bank: f64::NAN, slip: 0.0 };
         act.step(&a, &nan, &ActuatorFaults::default(), 0.01);
         assert_eq!(act, before);
     }
@@ -151,7 +155,7 @@ mod tests {
     #[test]
     fn faults_act_between_command_and_surface() {
         let a = Aircraft::default_aircraft();
-        let cmd = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi: 1.0, bank: 0.0 };
+        let cmd = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi: 1.0, bank: 0.0, slip: 0.0 };
         let start = Actuators { controls: Controls { elevator: 0.05, throttle: 0.6 }, xi: 0.3, bank_command: 0.0 };
         let stuck = ActuatorFaults { elevator: ElevatorFault::Stuck, throttle_max: 0.0, morph_jammed: true };
         let mut act = start;

@@ -125,6 +125,13 @@ pub struct ActuatorLimits {
     /// Time constant of the first-order roll loop (bank response to its command), s.
     #[serde(default = "default_bank_time_constant_s")]
     pub bank_time_constant_s: f64,
+    /// Largest steady slip the rudder holds, deg: the nose's angle from the
+    /// air-mass track (a de-crab or a forward slip). It sets the crosswind limit.
+    #[serde(default = "default_slip_max_deg")]
+    pub slip_max_deg: f64,
+    /// Rate the rudder changes the slip at, deg/s.
+    #[serde(default = "default_slip_rate_max_dps")]
+    pub slip_rate_max_dps: f64,
 }
 
 /// Default bank limit, deg: 60 deg is load factor 2, a common light-aircraft and UAV
@@ -175,6 +182,22 @@ fn default_flat_plate_cp_shift_chords() -> f64 {
 
 fn default_bank_max_deg() -> f64 {
     DEFAULT_BANK_MAX_DEG
+}
+
+/// Default rudder slip authority, deg: a light aircraft's rudder holds about
+/// 15 deg of steady sideslip at approach speed (a documented default; the paper
+/// has no lateral data). At the landing approach speed this is the crosswind limit.
+pub const DEFAULT_SLIP_MAX_DEG: f64 = 15.0;
+/// Default slip rate, deg/s: the rudder yaws the nose through the crab in a
+/// second or two of the flare.
+pub const DEFAULT_SLIP_RATE_MAX_DPS: f64 = 10.0;
+
+fn default_slip_max_deg() -> f64 {
+    DEFAULT_SLIP_MAX_DEG
+}
+
+fn default_slip_rate_max_dps() -> f64 {
+    DEFAULT_SLIP_RATE_MAX_DPS
 }
 
 fn default_bank_time_constant_s() -> f64 {
@@ -339,6 +362,10 @@ impl Aircraft {
         positive("actuators.throttle_time_constant_s", act.throttle_time_constant_s)?;
         positive("actuators.morph_rate_max_per_s", act.morph_rate_max_per_s)?;
         positive("actuators.bank_time_constant_s", act.bank_time_constant_s)?;
+        positive("actuators.slip_rate_max_dps", act.slip_rate_max_dps)?;
+        if !(act.slip_max_deg.is_finite() && (0.0..=45.0).contains(&act.slip_max_deg)) {
+            return Err(("actuators.slip_max_deg", format!("must be in [0, 45], got {}", act.slip_max_deg)));
+        }
         self.propulsion.validate()?;
         let bank_abs_max_deg = crate::lateral::BANK_ABS_MAX_RAD.to_degrees();
         if !(act.bank_max_deg.is_finite() && act.bank_max_deg > 0.0 && act.bank_max_deg <= bank_abs_max_deg + 1e-9) {

@@ -92,6 +92,8 @@ impl CalibrationBasis {
                 morph_rate_max_per_s: 1.0 / 30.0,
                 bank_max_deg: crate::aircraft::DEFAULT_BANK_MAX_DEG,
                 bank_time_constant_s: crate::aircraft::DEFAULT_BANK_TIME_CONSTANT_S,
+                slip_max_deg: crate::aircraft::DEFAULT_SLIP_MAX_DEG,
+                slip_rate_max_dps: crate::aircraft::DEFAULT_SLIP_RATE_MAX_DPS,
             },
             fit_degree: 6,
         }

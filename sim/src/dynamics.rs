@@ -267,7 +267,7 @@ pub fn forces_in_air(
         return forces(aircraft, xi, x, u, w);
     }
     let aero = air::aero_velocity(x[idx::AIRSPEED], air);
-    let v = aero.airspeed_mps;
+    let v = aero.airspeed_mps.max(crate::ground::AERO_MIN_AIRSPEED_MPS);
     let qbar_s = 0.5 * density(aircraft, x[idx::ALTITUDE]) * v * v * aircraft.wing_area(xi);
     let c = coefficients(aircraft, xi, v, x[idx::ALPHA] + aero.flow_angle_rad, x[idx::PITCH_RATE], u[idx::ELEVATOR]);
     let (lift, drag) = (qbar_s * c.lift, qbar_s * c.drag);

@@ -8,7 +8,8 @@
 //! F      = mu N                                    rolling (mu_roll) or braking (mu_brake)
 //! V'     = (T cos(theta) - D - F sign(V)) / m      V >= 0; static while |T cos - D| <= F at rest
 //! theta' = q,   q' = M / I_y                       between the rest and tail-strike pitch
-//! h = runway elevation,  bank = 0,  heading held (no steering)
+//! h = runway elevation,  bank = 0,  heading held (nose wheel steering)
+//! in wind: the wing meets the ground velocity less the wind (at WING_HEIGHT_M)
 //! ```
 //!
 //! The main wheels are taken to stand under the centre of gravity, so the
@@ -34,13 +35,19 @@
 
 use thiserror::Error;
 
+use crate::air::AirMotion;
 use crate::aircraft::Aircraft;
 use crate::atmosphere::{CEILING_M, FLOOR_M, G0};
 use crate::dynamics::{self, idx, DisturbanceVector, InputVector, StateVector};
 
 /// Below this airspeed the aerodynamic rate terms (which divide by V) are
 /// evaluated at it; the forces there are below a millinewton, m/s.
-const AERO_MIN_AIRSPEED_MPS: f64 = 1e-3;
+pub(crate) const AERO_MIN_AIRSPEED_MPS: f64 = 1e-3;
+/// Height of the wing above the runway with the aircraft on its wheels, m: where
+/// the wind of the shear profile is taken on the ground roll (and, above it, the
+/// wing's height is the altitude above the runway plus this). An assumption of the
+/// default gear.
+pub const WING_HEIGHT_M: f64 = 1.0;
 /// Slower than this the aircraft is at rest and held by static friction, m/s.
 const AT_REST_MPS: f64 = 0.05;
 /// A contact counts as a landing (a touchdown event) after this long in the air, s;
@@ -172,7 +179,7 @@ impl Ground {
     }
 
     /// x' on the runway (see the module docs); position and pitch kinematics as in
-    /// flight, with the flight path held on the runway.
+    /// flight, with the flight path held on the runway; still air.
     pub fn derivative(
         &self,
         aircraft: &Aircraft,
@@ -181,11 +188,28 @@ impl Ground {
         u: &InputVector,
         w: &DisturbanceVector,
     ) -> StateVector {
+        self.derivative_in_air(aircraft, xi, x, u, w, &AirMotion::default())
+    }
+
+    /// [`Ground::derivative`] in wind: `air` is the air's velocity over the runway
+    /// in the nose's frame (a tailwind along, a crosswind to the right): the wing
+    /// meets the ground velocity less it. The crosswind's side force is the tyres'
+    /// (they hold the roll along the nose), and the nose wheel steering holds the
+    /// heading against the weathercock moment.
+    pub fn derivative_in_air(
+        &self,
+        aircraft: &Aircraft,
+        xi: f64,
+        x: &StateVector,
+        u: &InputVector,
+        w: &DisturbanceVector,
+        air: &AirMotion,
+    ) -> StateVector {
         let (v, theta, q, heading) = (x[idx::AIRSPEED], x[idx::THETA], x[idx::PITCH_RATE], x[idx::HEADING]);
         let mut aero_x = *x;
         aero_x[idx::AIRSPEED] = v.max(AERO_MIN_AIRSPEED_MPS);
         aero_x[idx::ALPHA] = theta;
-        let f = dynamics::forces(aircraft, xi, &aero_x, u, w);
+        let f = dynamics::forces_in_air(aircraft, xi, &aero_x, u, w, air);
         let m = aircraft.mass_kg;
         let normal = normal_force(aircraft, theta, f.lift, f.thrust);
         let drive = (f.thrust * theta.cos() - f.drag) / m;
@@ -235,6 +259,20 @@ impl Ground {
         u: &InputVector,
         w: &DisturbanceVector,
     ) -> Option<ContactEvent> {
+        self.check_liftoff_in_air(aircraft, xi, x, u, w, &AirMotion::default())
+    }
+
+    /// [`Ground::check_liftoff`] in wind (`air` as in [`Ground::derivative_in_air`]);
+    /// the liftoff's airspeed is the wing's.
+    pub fn check_liftoff_in_air(
+        &mut self,
+        aircraft: &Aircraft,
+        xi: f64,
+        x: &StateVector,
+        u: &InputVector,
+        w: &DisturbanceVector,
+        air: &AirMotion,
+    ) -> Option<ContactEvent> {
         let v = x[idx::AIRSPEED];
         if v <= AT_REST_MPS {
             self.roll_start_m = x[idx::DOWNRANGE];
@@ -242,13 +280,14 @@ impl Ground {
         if v < crate::plant::MIN_VALID_AIRSPEED_MPS {
             return None;
         }
-        let f = dynamics::forces(aircraft, xi, x, u, w);
+        let f = dynamics::forces_in_air(aircraft, xi, x, u, w, air);
         if normal_force(aircraft, x[idx::THETA], f.lift, f.thrust) > 0.0 {
             return None;
         }
         self.on_ground = false;
         self.airborne_s = 0.0;
-        Some(ContactEvent::Liftoff { airspeed_mps: v, ground_roll_m: x[idx::DOWNRANGE] - self.roll_start_m })
+        let airspeed_mps = crate::air::aero_velocity(v, air).airspeed_mps;
+        Some(ContactEvent::Liftoff { airspeed_mps, ground_roll_m: x[idx::DOWNRANGE] - self.roll_start_m })
     }
 
     /// After a step in the air ending at `x`: a flight path that reached the runway

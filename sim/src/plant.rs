@@ -63,9 +63,20 @@ pub struct Plant {
     ground: Ground,
     /// Liftoff or touchdown in the last step.
     contact: Option<ContactEvent>,
+    /// The nose's heading less the air-mass track the rudder holds, rad ([`ActuatorCommand::slip`]).
+    slip_rad: f64,
 }
 
 impl Plant {
+    /// The slip after `dt` toward `command` at the rudder's rate, inside its authority.
+    fn next_slip(&self, command: f64, dt: f64) -> f64 {
+        let lim = &self.aircraft.actuators;
+        let max = lim.slip_max_deg.to_radians();
+        let target = if command.is_finite() { command.clamp(-max, max) } else { self.slip_rad };
+        let step = lim.slip_rate_max_dps.to_radians() * dt;
+        self.slip_rad + (target - self.slip_rad).clamp(-step, step)
+    }
+
     /// A plant at a trim point with its actuators at the trim positions.
     pub fn at_trim(aircraft: Aircraft, trim: &Trim) -> Self {
         let actuators = Actuators { controls: trim.controls, xi: trim.xi, bank_command: trim.state.bank };
@@ -75,7 +86,7 @@ impl Plant {
     /// A plant in flight at `state`, over a runway at sea level until [`Plant::set_ground`].
     pub fn new(aircraft: Aircraft, state: State, actuators: Actuators) -> Self {
         let ground = Ground::new(GroundSettings::default(), 0.0).expect("the default runway is valid");
-        Self { aircraft, state, actuators, faults: ActuatorFaults::default(), time_s: 0.0, ground, contact: None }
+        Self { aircraft, state, actuators, faults: ActuatorFaults::default(), time_s: 0.0, ground, contact: None, slip_rad: 0.0 }
     }
 
     /// A plant at rest on a runway at `elevation_m`, pointing along `heading_rad`,
@@ -137,6 +148,54 @@ impl Plant {
         self.actuators = actuators;
         self.ground.set_airborne();
         self.contact = None;
+        self.slip_rad = 0.0;
+    }
+
+    /// The slip held now, rad: the nose's heading less the air-mass track.
+    pub fn slip_rad(&self) -> f64 {
+        self.slip_rad
+    }
+
+    /// Where the nose points, rad clockwise from north: the track through the air
+    /// mass turned by the slip (on the wheels, the heading they roll along).
+    pub fn nose_heading(&self) -> f64 {
+        (self.state.heading + self.slip_rad).rem_euclid(std::f64::consts::TAU)
+    }
+
+    /// The wheels have met the runway: the velocity over the ground (the air-mass
+    /// velocity plus the steady wind `wind_ne_mps`) along the nose rolls on, the
+    /// tyres' side force takes its part across the nose, and the roll is along the nose.
+    pub(crate) fn onto_wheels(&mut self, wind_ne_mps: (f64, f64)) {
+        if wind_ne_mps == (0.0, 0.0) && self.slip_rad == 0.0 {
+            // Still air and no slip: the air-mass velocity is the ground's, along the nose.
+            return;
+        }
+        let nose = self.nose_heading();
+        let (st, ct) = self.state.heading.sin_cos();
+        let (vn, ve) = (self.state.airspeed * ct + wind_ne_mps.0, self.state.airspeed * st + wind_ne_mps.1);
+        let (sn, cn) = nose.sin_cos();
+        self.state.airspeed = (vn * cn + ve * sn).max(0.0);
+        self.state.heading = nose;
+        self.slip_rad = 0.0;
+    }
+
+    /// The wheels have left the runway: the ground velocity along the nose less
+    /// the steady wind is the air-mass velocity; the nose keeps its heading,
+    /// slipping from the new track until the rudder (coordinated: no slip
+    /// commanded) takes the slip out at its rate.
+    pub(crate) fn off_wheels(&mut self, wind_ne_mps: (f64, f64)) {
+        if wind_ne_mps == (0.0, 0.0) {
+            return;
+        }
+        let nose = self.state.heading;
+        let (sn, cn) = nose.sin_cos();
+        let v = self.state.airspeed;
+        let (vn, ve) = (v * cn - wind_ne_mps.0, v * sn - wind_ne_mps.1);
+        let track = ve.atan2(vn);
+        let max = self.aircraft.actuators.slip_max_deg.to_radians();
+        self.state.airspeed = vn.hypot(ve);
+        self.state.heading = track.rem_euclid(std::f64::consts::TAU);
+        self.slip_rad = lateral::wrap_pi(nose - track).clamp(-max, max);
     }
 
     pub fn aircraft(&self) -> &Aircraft {
@@ -206,7 +265,8 @@ impl Plant {
         let on_ground = ground.on_ground();
         let (bank_command, tau) = (actuators.bank_command, aircraft.actuators.bank_time_constant_s);
         let mut x = if on_ground {
-            let mut x = rk4_step(|x: &StateVector| ground.derivative(aircraft, xi, x, &u, &w), &self.state.to_vector(), dt);
+            let f = |x: &StateVector| ground.derivative_in_air(aircraft, xi, x, &u, &w, air);
+            let mut x = rk4_step(f, &self.state.to_vector(), dt);
             ground.constrain(&mut x);
             x
         } else {
@@ -221,7 +281,11 @@ impl Plant {
         if !x.iter().all(|v| v.is_finite()) {
             return Err(PlantError::NonFinite { time_s });
         }
-        let contact = if on_ground { ground.check_liftoff(aircraft, xi, &x, &u, &w) } else { ground.check_touchdown(&mut x, dt) };
+        let contact = if on_ground {
+            ground.check_liftoff_in_air(aircraft, xi, &x, &u, &w, air)
+        } else {
+            ground.check_touchdown(&mut x, dt)
+        };
         let mut next = State::from_vector(&x);
         next.heading = next.heading.rem_euclid(std::f64::consts::TAU);
         if !ground.on_ground() && next.airspeed < MIN_VALID_AIRSPEED_MPS {
@@ -238,6 +302,7 @@ impl Plant {
         self.time_s = time_s;
         self.ground = ground;
         self.contact = contact;
+        self.slip_rad = if on_ground { 0.0 } else { self.next_slip(cmd.slip, dt) };
         if next.alpha < aircraft.alpha_min() || next.alpha > aircraft.alpha_max() {
             Ok(Validity::AlphaOutsideFit { alpha: next.alpha })
         } else {
@@ -258,7 +323,7 @@ mod tests {
         let a = Aircraft::default_aircraft();
         let t = trim(&a, 40.0, 5000.0, 0.0, 0.0).unwrap();
         let mut p = Plant::at_trim(a, &t);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, bank: 0.0 };
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, bank: 0.0, slip: 0.0 };
         for _ in 0..6000 {
             assert_eq!(p.step(&cmd, &Disturbance::default(), 0.01), Ok(Validity::Valid));
         }
@@ -275,7 +340,7 @@ mod tests {
         let phi = 30f64.to_radians();
         let t = crate::trim::trim_in_turn(&a, 40.0, 5000.0, 1.0, 0.0, phi).unwrap();
         let mut p = Plant::at_trim(a, &t);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: phi };
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: phi, slip: 0.0 };
         let radius = 40.0 * 40.0 / (G0 * phi.tan());
         // A right turn from heading north: the centre is `radius` to the east.
         let (mut worst_r, mut worst_rate): (f64, f64) = (0.0, 0.0);
@@ -301,7 +366,8 @@ mod tests {
         let a = Aircraft::default_aircraft();
         let t = trim(&a, 40.0, 5000.0, 1.0, 0.0).unwrap();
         let mut p = Plant::at_trim(a, &t);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: FRAC_PI_6 };
+        let cmd =
+            ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: FRAC_PI_6, slip: 0.0 };
         let mut lowest = f64::INFINITY;
         for _ in 0..3000 {
             p.step(&cmd, &Disturbance::default(), 0.01).unwrap();
@@ -322,7 +388,7 @@ mod tests {
         let tau = a.actuators.bank_time_constant_s;
         let t = trim(&a, 40.0, 5000.0, 1.0, 0.0).unwrap();
         let mut p = Plant::at_trim(a.clone(), &t);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: 0.2 };
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: 0.2, slip: 0.0 };
         for _ in 0..(tau / 0.01).round() as usize {
             p.step(&cmd, &Disturbance::default(), 0.01).unwrap();
         }
@@ -350,7 +416,7 @@ mod tests {
         let start = State { airspeed: 45.0, bank: FRAC_PI_6, ..t.state };
         let actuators = Actuators { controls: Controls { throttle: 0.0, ..t.controls }, xi: 0.5, bank_command: FRAC_PI_6 };
         let mut p = Plant::new(a, start, actuators);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: 0.0, xi: 0.5, bank: FRAC_PI_6 };
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: 0.0, xi: 0.5, bank: FRAC_PI_6, slip: 0.0 };
         let energy = |s: &State| 0.5 * s.airspeed * s.airspeed + G0 * s.altitude;
         let e0 = energy(p.state());
         let (mut worst, mut climb): (f64, f64) = (0.0, 0.0);
@@ -407,7 +473,7 @@ mod tests {
         let t = trim(&a, 40.0, 5000.0, 0.0, 0.0).unwrap();
         let mut p = Plant::at_trim(a.clone(), &t);
         let mut monitor = FlightEventMonitor::new(&a, EventSettings::default()).unwrap();
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, bank: 0.0 };
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, bank: 0.0, slip: 0.0 };
         let pull = Disturbance { lift: 0.0, drag: 0.0, pitch_moment: 300.0 };
         let (mut stalls, mut highest): (Vec<FlightEvent>, f64) = (Vec::new(), 0.0);
         for _ in 0..300 {

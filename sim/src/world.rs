@@ -15,8 +15,11 @@
 //!    throttle and the airspeed ([`crate::propulsion`]).
 //!
 //! On the runway the wheels hold the aircraft to the ground: the air mass does
-//! not carry it, and its ground speed is its airspeed (the ground roll is modelled
-//! in still air; the steady wind acts from liftoff).
+//! not carry it, the plant's speed is over the ground along the nose, and the
+//! wing meets it less the wind at the wing's height (a tailwind landing rolls at
+//! its airspeed plus the tailwind). At touchdown the ground velocity along the
+//! nose rolls on (the tyres take the part across it); at liftoff the ground
+//! velocity less the wind is the air-mass velocity, the nose slipping from it.
 //!
 //! [`World::measure`] is the sensor layer on top: the truth at its ground
 //! position with the sensors' seeded noise. The plant flies in the air mass;
@@ -32,7 +35,7 @@ use crate::aircraft::Aircraft;
 use crate::disturbance::{DisturbanceError, DisturbanceField, DisturbanceSpec};
 use crate::dynamics::{Disturbance, State};
 use crate::events::{EventSettings, EventSettingsError, FlightEvent, FlightEventMonitor, MAX_EVENTS_PER_STEP};
-use crate::ground::{ContactEvent, GroundError, GroundSettings};
+use crate::ground::{ContactEvent, GroundError, GroundSettings, WING_HEIGHT_M};
 use crate::lateral::WindDrift;
 use crate::plant::{Plant, PlantError, Validity};
 use crate::propulsion::{self, Battery, BatteryReading};
@@ -165,12 +168,26 @@ impl World {
     /// streams have moved on: the caller ends the flight or resets the airframe).
     pub fn step(&mut self, cmd: &ActuatorCommand) -> Result<Validity, PlantError> {
         let w = self.field.sample(self.time_s(), self.step_s);
-        // On the wheels the plant's velocity is over the ground, not in the air mass.
-        let air = if self.on_ground() { AirMotion::default() } else { self.air_at(&self.plant.state().clone()) };
+        let was_on_ground = self.on_ground();
+        let air = self.air_at(&self.plant.state().clone(), was_on_ground);
         let validity = self.plant.step_in_air(cmd, &w, &air, self.step_s)?;
         self.disturbance = w;
         self.air = air;
         let on_ground = self.on_ground();
+        // The wheels roll over the ground; in the air the plant flies in the air mass.
+        if was_on_ground != on_ground {
+            if on_ground {
+                self.plant.onto_wheels(self.wind.velocity_ne_mps);
+            } else {
+                self.plant.off_wheels(self.wind.velocity_ne_mps);
+            }
+            // The wind's part of the local air in the new frame (the gust's stays).
+            let state = *self.plant.state();
+            let (old, new) = (self.wind_over(&state, was_on_ground), self.wind_over(&state, on_ground));
+            self.air.along_mps += new.along_mps - old.along_mps;
+            self.air.side_mps += new.side_mps - old.side_mps;
+            self.air.up_mps += new.up_mps - old.up_mps;
+        }
         let air_ne = self.plant.state().velocity_ne();
         if on_ground {
             self.ground_velocity_ne_mps = air_ne;
@@ -225,14 +242,25 @@ impl World {
 
     /// What the sensors read now: the truth at its ground position, with noise.
     pub fn measure(&mut self) -> State {
-        let mut state = self.sensors.measure(self.plant.state());
+        let mut state = self.sensors.measure(&self.aircraft_frame());
         (state.north, state.east) = self.wind.ground_position(state.north, state.east);
+        state
+    }
+
+    /// The plant's state as the aircraft's instruments see it: heading where the
+    /// nose points; on the wheels the airspeed of the wind over the wing.
+    fn aircraft_frame(&self) -> State {
+        let mut state = *self.plant.state();
+        state.heading = self.plant.nose_heading();
+        if self.on_ground() {
+            state.airspeed = self.aero_velocity().airspeed_mps;
+        }
         state
     }
 
     /// The truth at its ground position (what an observer on the ground tracks).
     pub fn truth(&self) -> State {
-        let mut state = *self.plant.state();
+        let mut state = self.aircraft_frame();
         (state.north, state.east) = self.wind.ground_position(state.north, state.east);
         state
     }
@@ -346,23 +374,37 @@ impl World {
     }
 
     /// The local air's motion for the step from `state`: the field's turbulence
-    /// (advanced by a step) and the shear's departure from the steady wind, in
-    /// the path's frame.
-    fn air_at(&mut self, state: &State) -> AirMotion {
-        let height = state.altitude - self.plant.ground().elevation_m();
-        let mut air = self.field.sample_air(self.time_s(), self.step_s, state.airspeed, height);
-        let (wn, we) = self.wind.velocity_ne_mps;
-        let deficit = air::shear_factor(height) - 1.0;
-        if deficit != 0.0 && (wn != 0.0 || we != 0.0) {
-            let (dn, de) = (deficit * wn, deficit * we);
-            let (sp, cp) = state.heading.sin_cos();
-            let (sg, cg) = state.flight_path_angle().sin_cos();
-            let horizontal = dn * cp + de * sp;
-            air.along_mps += horizontal * cg;
-            air.up_mps -= horizontal * sg;
-            air.side_mps += -dn * sp + de * cp;
+    /// (advanced by a step) and the wind ([`World::wind_over`]).
+    fn air_at(&mut self, state: &State, on_ground: bool) -> AirMotion {
+        let height = state.altitude - self.plant.ground().elevation_m() + WING_HEIGHT_M;
+        let gust = self.field.sample_air(self.time_s(), self.step_s, state.airspeed, height);
+        let wind = self.wind_over(state, on_ground);
+        AirMotion {
+            along_mps: gust.along_mps + wind.along_mps,
+            side_mps: gust.side_mps + wind.side_mps,
+            up_mps: gust.up_mps + wind.up_mps,
         }
-        air
+    }
+
+    /// The mean wind's part of the local air at `state`: in the air the shear's
+    /// departure from the steady wind in the path's frame, on the wheels the wind
+    /// at the wing's height over the runway in the nose's frame.
+    fn wind_over(&self, state: &State, on_ground: bool) -> AirMotion {
+        let height = state.altitude - self.plant.ground().elevation_m() + WING_HEIGHT_M;
+        let (wn, we) = self.wind.velocity_ne_mps;
+        let (sp, cp) = state.heading.sin_cos();
+        if on_ground {
+            let (wn, we) = (air::shear_factor(height) * wn, air::shear_factor(height) * we);
+            return AirMotion { along_mps: wn * cp + we * sp, side_mps: -wn * sp + we * cp, up_mps: 0.0 };
+        }
+        let deficit = air::shear_factor(height) - 1.0;
+        if deficit == 0.0 || (wn == 0.0 && we == 0.0) {
+            return AirMotion::default();
+        }
+        let (dn, de) = (deficit * wn, deficit * we);
+        let (sg, cg) = state.flight_path_angle().sin_cos();
+        let horizontal = dn * cp + de * sp;
+        AirMotion { along_mps: horizontal * cg, side_mps: -dn * sp + de * cp, up_mps: -horizontal * sg }
     }
 
     /// The local air's motion held over the last step (turbulence and shear).
@@ -431,7 +473,7 @@ mod tests {
     }
 
     fn hold(t: &Trim) -> ActuatorCommand {
-        ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: t.xi, bank: 0.0 }
+        ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: t.xi, bank: 0.0, slip: 0.0 }
     }
 
     /// A used-up pack stops the motor: one critical event, the throttle actuator
@@ -509,7 +551,7 @@ mod tests {
             }
             assert_eq!(w.truth().north, 0.0, "braked and idle, it stays put in the wind");
             w.set_brakes(false);
-            let go = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi, bank: 0.3 };
+            let go = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi, bank: 0.3, slip: 0.0 };
             for _ in 0..10_000 {
                 w.step(&go).unwrap();
                 let s = w.truth();

@@ -79,6 +79,7 @@ impl BarePilot {
                 throttle: initial.controls.throttle,
                 xi: initial.xi,
                 bank: 0.0,
+                slip: 0.0,
             },
             status: SolveStatus::NotRun,
             engine: EngineMonitor::new(aircraft, initial.controls.throttle),

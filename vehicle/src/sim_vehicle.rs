@@ -400,6 +400,7 @@ impl SimVehicle {
                     throttle: trim.controls.throttle,
                     xi: setup.xi,
                     bank: 0.0,
+                    slip: 0.0,
                 },
             },
             deadline: DeadlineMonitor::default(),

@@ -287,6 +287,7 @@ impl Autopilot {
                 throttle: initial.controls.throttle,
                 xi: initial.xi,
                 bank: initial.state.bank,
+                slip: 0.0,
             },
             status: SolveStatus::NotRun,
             reference: *initial,
@@ -459,7 +460,7 @@ impl Autopilot {
         let settings = self.guidance_settings(obs);
         self.nav.guidance = self.nav_target(obs).map(|t| l1::guide(&settings, &nav_state(obs), &t));
         self.held.bank = self.nav.guidance.map_or(0.0, |g| g.bank_command);
-        if let Some(out) = self.landing_step(obs) {
+        if let Some(out) = self.landing_step(obs, dt) {
             return out;
         }
         self.ticks_per_sample = ((self.controller.sample_time_s() / dt).round() as u64).max(1);

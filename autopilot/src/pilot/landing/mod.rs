@@ -3,13 +3,16 @@
 //! the runway heading behind home, then the glide path to home), and DO_LAND_START
 //! (on to the mission's landing sequence). The landing law ([`crate::pilot::landing::law`])
 //! flies the approach, the flare and the rollout; the lateral guidance keeps the
-//! approach's line until the flare, which is flown wings level. After touchdown
+//! approach's line until the flare, which is flown wings level, the nose yawed
+//! out of the crab onto the runway's heading ([`decrab`]). After touchdown
 //! the brakes are on, and `LAND_DISARMDELAY` s later the motor is disarmed.
 
+pub mod decrab;
 pub mod law;
 
 use super::*;
 
+use crate::pilot::landing::decrab::{self as crab, Decrab};
 use crate::pilot::landing::law::{LandingPhase, LandingPlan};
 use crate::vehicle::LandedState;
 
@@ -23,6 +26,8 @@ pub(super) struct LandingRun {
     pub aim: Ne,
     /// When the wheels met the runway, s.
     pub touchdown_s: Option<f64>,
+    /// The flare's de-crab onto the runway's heading.
+    pub decrab: Decrab,
 }
 
 impl LandingRun {
@@ -36,6 +41,12 @@ impl LandingRun {
         } else {
             (dn / d, de / d)
         }
+    }
+
+    /// The runway's heading: the approach's direction, rad clockwise from north.
+    fn runway_heading(&self, heading: f64) -> f64 {
+        let (un, ue) = self.direction(heading);
+        ue.atan2(un)
     }
 
     /// Distance still to fly along the approach to the aim point, m (negative past it).
@@ -85,8 +96,14 @@ impl Autopilot {
         if !altitude_m.is_finite() {
             return CommandOutcome::denied("Landing refused: touchdown elevation is not a number");
         }
-        let mut run =
-            LandingRun { plan: self.landing_plan(altitude_m), phase: LandingPhase::Approach, from, aim, touchdown_s: None };
+        let mut run = LandingRun {
+            plan: self.landing_plan(altitude_m),
+            phase: LandingPhase::Approach,
+            from,
+            aim,
+            touchdown_s: None,
+            decrab: Decrab::default(),
+        };
         let height = obs.state.altitude - altitude_m;
         let to_go = run.distance_to_go(&obs.state).max(1.0);
         // Down from where the aircraft is: the glide path starts under it, as
@@ -102,7 +119,24 @@ impl Autopilot {
         self.landing = Some(run);
         self.notify(Severity::Info, format!("Landing approach start at {:.1}m", obs.state.altitude - self.home.altitude_amsl_m));
         self.notify(Severity::Info, format!("Landing glide slope {:.1} degrees", run.plan.slope_rad.to_degrees()));
+        self.warn_crosswind(&run, obs);
         CommandOutcome::Accepted
+    }
+
+    /// A crosswind above the aircraft's limit at this approach's airspeed, warned of
+    /// before the approach ([`crab`]): the flare cannot take the crab out.
+    fn warn_crosswind(&mut self, run: &LandingRun, obs: &Observation) {
+        // Coordinated on the approach: the nose is the air-mass track.
+        let wind = crab::wind_estimate_ne(obs.ground_velocity_ne_mps, obs.state.airspeed, obs.state.heading);
+        let cross = crab::crosswind_mps(wind, run.runway_heading(obs.state.heading)).abs();
+        let slip_max = self.aircraft.actuators.slip_max_deg.to_radians();
+        let limit = crab::crosswind_limit_mps(run.plan.approach_airspeed_mps, slip_max);
+        if cross > limit {
+            self.notify(
+                Severity::Warning,
+                format!("Crosswind {cross:.1} m/s above the aircraft's limit {limit:.1} m/s: touchdown will be crabbed"),
+            );
+        }
     }
 
     /// The landing law's settings from the parameters, to a touchdown at `altitude_m`
@@ -125,7 +159,8 @@ impl Autopilot {
     /// brakes on, and the disarm delay counting from the next step.
     pub(super) fn begin_rollout(&mut self, here: Ne, altitude_m: f64) {
         let plan = self.landing_plan(altitude_m);
-        self.landing = Some(LandingRun { plan, phase: LandingPhase::Rollout, from: here, aim: here, touchdown_s: None });
+        let decrab = Decrab::default();
+        self.landing = Some(LandingRun { plan, phase: LandingPhase::Rollout, from: here, aim: here, touchdown_s: None, decrab });
     }
 
     /// AUTOLAND: to the final approach fix behind home on the runway heading, at the
@@ -191,7 +226,7 @@ impl Autopilot {
     }
 
     /// The step's command while a landing is under way (None otherwise).
-    pub(super) fn landing_step(&mut self, obs: &Observation) -> Option<PilotOutput> {
+    pub(super) fn landing_step(&mut self, obs: &Observation, dt: f64) -> Option<PilotOutput> {
         let mut run = self.landing?;
         let before = run.phase;
         run.phase = run.plan.advance(&obs.state, obs.on_ground, run.phase);
@@ -224,11 +259,18 @@ impl Autopilot {
                 self.notify(Severity::Info, format!("Distance from LAND point={:.2}m", p.distance(run.aim)));
             }
         }
+        // Crabbed down the approach, the nose yawed onto the runway in the flare.
+        let slip = if run.phase == LandingPhase::Flare {
+            let slip_max = self.aircraft.actuators.slip_max_deg.to_radians();
+            run.decrab.step(obs.state.heading, run.runway_heading(obs.state.heading), slip_max, dt)
+        } else {
+            0.0
+        };
         self.landing = Some(run);
         let out = run.plan.command(&self.aircraft, obs.xi, &obs.state, to_go, run.phase);
         // Wings level from the flare on.
         let bank = if run.phase == LandingPhase::Approach { self.held.bank } else { 0.0 };
-        self.held = ActuatorCommand { elevator: out.elevator, throttle: out.throttle, xi: self.xi_command, bank };
+        self.held = ActuatorCommand { elevator: out.elevator, throttle: out.throttle, xi: self.xi_command, bank, slip };
         self.tick += 1;
         Some(PilotOutput { command: self.held, ran_controller: false, status: self.status })
     }

@@ -204,7 +204,7 @@ impl Autopilot {
     /// when disarmed, the takeoff law while the takeoff is on the wheels. None
     /// otherwise (the controller flies, the climb-out too).
     pub(super) fn ground_step(&mut self, obs: &Observation) -> Option<PilotOutput> {
-        let idle = ActuatorCommand { elevator: 0.0, throttle: 0.0, xi: self.xi_command, bank: 0.0 };
+        let idle = ActuatorCommand { elevator: 0.0, throttle: 0.0, xi: self.xi_command, bank: 0.0, slip: 0.0 };
         if !self.armed {
             self.held = idle;
             self.nav.guidance = None;
