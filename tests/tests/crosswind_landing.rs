@@ -55,8 +55,11 @@ fn land_in(wind_kt: f64) -> Touchdown {
             }
         } else if airborne && row[alt] <= runway_m + 1e-3 {
             let error = error_deg(&row);
-            let crosswind_warning =
-                rec.notices.notices.iter().any(|n| n.severity == "WARNING" && n.text.starts_with("Crosswind"));
+            let warning = rec.notices.notices.iter().find(|n| n.severity == "WARNING" && n.text.starts_with("Crosswind"));
+            if let Some(n) = warning {
+                eprintln!("{wind_kt} kt at {:.1} s: {}", n.time_s, n.text);
+            }
+            let crosswind_warning = warning.is_some();
             return Touchdown { crab_deg, offset_m: row[east], heading_error_deg: error, crosswind_warning };
         }
     }
