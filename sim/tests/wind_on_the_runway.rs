@@ -22,10 +22,9 @@ fn touch_down(speed: f64, from_rad: f64, slip_rad: f64) -> (World, f64, (f64, f6
     w.set_wind(speed, from_rad);
     let cmd =
         ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: 0.0, slip: slip_rad };
-    let mut before = (0.0, (0.0, 0.0));
     for _ in 0..20_000 {
         let s = w.plant().state();
-        before = (s.airspeed * s.flight_path_angle().cos(), w.ground_velocity_ne_mps());
+        let before = (s.airspeed * s.flight_path_angle().cos(), w.ground_velocity_ne_mps());
         w.step(&cmd).unwrap();
         if w.on_ground() {
             return (w, before.0, before.1);
