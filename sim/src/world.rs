@@ -33,12 +33,13 @@ use crate::actuators::{ActuatorCommand, ActuatorFaults, Actuators};
 use crate::air::{self, AeroVelocity, AirMotion, DrydenScales, Severity};
 use crate::aircraft::Aircraft;
 use crate::disturbance::{DisturbanceError, DisturbanceField, DisturbanceSpec};
-use crate::dynamics::{Disturbance, State};
+use crate::dynamics::{density, Disturbance, State};
 use crate::events::{EventSettings, EventSettingsError, FlightEvent, FlightEventMonitor, MAX_EVENTS_PER_STEP};
 use crate::ground::{ContactEvent, GroundError, GroundSettings, WING_HEIGHT_M};
 use crate::lateral::WindDrift;
 use crate::plant::{Plant, PlantError, Validity};
 use crate::propulsion::{self, Battery, BatteryReading};
+use crate::runway::{RunwayGeometry, RunwayMonitor, RunwayPosition, WheelsAt, MAX_RUNWAY_EVENTS_PER_STEP};
 use crate::sensors::{SensorError, SensorNoise, Sensors};
 use crate::sitl::{SimParamEffect, SimParamError, SimParams};
 use crate::trim::Trim;
@@ -65,8 +66,8 @@ pub enum WorldError {
 
 /// Most events one step can bring: the flight monitor's (a stall's, a departure's and
 /// an overspeed's start or end), a liftoff or touchdown, a hard touchdown, the
-/// battery's exhaustion.
-pub const EVENTS_PER_STEP: usize = MAX_EVENTS_PER_STEP + 3;
+/// battery's exhaustion, the runway's.
+pub const EVENTS_PER_STEP: usize = MAX_EVENTS_PER_STEP + 3 + MAX_RUNWAY_EVENTS_PER_STEP;
 
 /// The world around the autopilot: plant, disturbances, wind and sensors.
 #[derive(Clone, Debug)]
@@ -91,6 +92,8 @@ pub struct World {
     battery: Battery,
     /// The battery is used up: the motor is stopped for the rest of the run.
     battery_exhausted: bool,
+    /// The runway's edges and the wheels judged against them (none: a ground without edges).
+    runway: Option<RunwayMonitor>,
     /// The simulation's SIM_ parameters in force.
     sim_params: SimParams,
     /// The scenario's own disturbances and seed, under the ones SIM_ parameters add.
@@ -158,7 +161,19 @@ impl World {
             ground_distance_m: 0.0,
             monitor,
             events: [None; EVENTS_PER_STEP],
+            runway: None,
         })
+    }
+
+    /// The runway's edges from now on ([`crate::runway`]); `on_the_runway`: the
+    /// aircraft stands at its takeoff end, about to roll.
+    pub fn set_runway_geometry(&mut self, geometry: RunwayGeometry, on_the_runway: bool) {
+        self.runway = Some(RunwayMonitor::new(geometry, on_the_runway));
+    }
+
+    /// The runway's edges, if set.
+    pub fn runway_geometry(&self) -> Option<&RunwayGeometry> {
+        self.runway.as_ref().map(RunwayMonitor::geometry)
     }
 
     /// The runway under a world in flight (its elevation, gear and friction).
@@ -221,13 +236,35 @@ impl World {
             self.plant.set_faults(with_battery(*self.plant.faults(), true));
             FlightEvent::BatteryExhausted { consumed_mah: self.battery.reading().consumed_mah, time_s }
         });
-        let (mut state, xi) = (*self.plant.state(), self.plant.xi());
+        let (state, xi) = (*self.plant.state(), self.plant.xi());
         // The wing's angle and the airspeed of the local flow are what stall and overspeed.
         let aero = air::aero_velocity(state.airspeed, &self.air);
-        (state.alpha, state.airspeed) = (state.alpha + aero.flow_angle_rad, aero.airspeed_mps);
-        let flight = (!on_ground).then(|| self.monitor.observe(&state, xi, self.step_s)).into_iter().flatten();
-        let contact = self.plant.contact().into_iter().flat_map(|c| contact_events(c, &self.plant, time_s)).flatten();
-        for (slot, event) in self.events.iter_mut().zip(flight.chain(contact).chain(exhausted)) {
+        let wing = State { alpha: state.alpha + aero.flow_angle_rad, airspeed: aero.airspeed_mps, ..state };
+        let density_kgpm3 = density(self.plant.aircraft(), state.altitude);
+        let flight = (!on_ground).then(|| self.monitor.observe(&wing, xi, density_kgpm3, self.step_s)).into_iter().flatten();
+        let contact = self.plant.contact();
+        // The runway sees the nose's heading and the airspeed the instruments read.
+        let seen = self.aircraft_frame();
+        let runway = self.runway.as_mut().map(|m| {
+            let (north_m, east_m) = self.wind.ground_position(state.north, state.east);
+            let wheels = WheelsAt {
+                north_m,
+                east_m,
+                heading_rad: seen.heading,
+                on_ground,
+                touched_down: matches!(contact, Some(ContactEvent::Touchdown { .. })),
+                lifted_off: matches!(contact, Some(ContactEvent::Liftoff { .. })),
+                airspeed_mps: seen.airspeed,
+            };
+            m.observe(&wheels, time_s)
+        });
+        let at = self.runway.as_ref().map(|m| {
+            let (north_m, east_m) = self.wind.ground_position(state.north, state.east);
+            m.geometry().position_of(north_m, east_m, seen.heading)
+        });
+        let contact = contact.into_iter().flat_map(|c| contact_events(c, &self.plant, at, time_s)).flatten();
+        let runway = runway.into_iter().flatten().flatten();
+        for (slot, event) in self.events.iter_mut().zip(flight.chain(contact).chain(exhausted).chain(runway)) {
             *slot = Some(event);
         }
         Ok(validity)
@@ -251,6 +288,13 @@ impl World {
     /// Past the never-exceed speed now.
     pub fn overspeed(&self) -> bool {
         self.monitor.overspeed()
+    }
+
+    /// The air's density at the aircraft now, kg/m^3: the day's (its temperature
+    /// offset from ISA), what an air-data computer finds from static pressure and
+    /// outside air temperature.
+    pub fn air_density_kgpm3(&self) -> f64 {
+        density(self.plant.aircraft(), self.plant.state().altitude)
     }
 
     /// What the sensors read now: the truth at its ground position, with noise.
@@ -490,13 +534,13 @@ pub struct Runway {
 }
 
 /// A contact change as flight events: liftoff, touchdown, and a hard touchdown too.
-fn contact_events(contact: ContactEvent, plant: &Plant, time_s: f64) -> [Option<FlightEvent>; 2] {
+fn contact_events(contact: ContactEvent, plant: &Plant, runway: Option<RunwayPosition>, time_s: f64) -> [Option<FlightEvent>; 2] {
     match contact {
         ContactEvent::Liftoff { airspeed_mps, ground_roll_m } => {
             [Some(FlightEvent::Liftoff { airspeed_mps, ground_roll_m, xi: plant.xi(), time_s }), None]
         }
         ContactEvent::Touchdown { sink_rate_mps, airspeed_mps, pitch_rad, hard } => {
-            let touchdown = FlightEvent::Touchdown { sink_rate_mps, airspeed_mps, pitch_rad, time_s };
+            let touchdown = FlightEvent::Touchdown { sink_rate_mps, airspeed_mps, pitch_rad, runway, time_s };
             let limit_mps = plant.ground().settings().hard_touchdown_sink_mps;
             [Some(touchdown), hard.then_some(FlightEvent::HardTouchdown { sink_rate_mps, limit_mps, time_s })]
         }

@@ -113,6 +113,9 @@ pub struct Observation {
     pub battery: sim::propulsion::BatteryReading,
     /// Ground velocity (GPS), north and east, m/s: the air velocity plus the wind's.
     pub ground_velocity_ne_mps: (f64, f64),
+    /// Air density, kg/m^3, as the air data measure it (static pressure and outside
+    /// air temperature): the day's, not the standard day's.
+    pub air_density_kgpm3: f64,
 }
 
 /// A mission item the autopilot could not carry out as written (an altitude the
@@ -323,6 +326,7 @@ impl Autopilot {
                     &aircraft_for_engine,
                     initial.controls.elevator,
                 ),
+                glide: Default::default(),
             },
             build_queue: BuildQueue {
                 builder: Builder::new(aircraft_for_builder, Builds::Inline),
@@ -334,8 +338,7 @@ impl Autopilot {
             },
             fence: FenceRoom { geofence: fence::GeofenceState::default(), rtl: fence::RtlTarget::default() },
             manual: ManualRoom {
-                rc: crate::pilot::manual::rc::RcInput::default(),
-                rc_range_reported: false,
+                rc: crate::pilot::manual::rc::StickState::default(),
                 rc_lost_s: 0.0,
                 elevator_trim_rad: initial.controls.elevator,
             },
@@ -458,10 +461,15 @@ impl Autopilot {
         self.nav.last_nav = nav_state(obs);
         self.watch_fence(obs);
         let settings = self.guidance_settings(obs);
-        self.nav.guidance = self.nav_target(obs).map(|t| l1::guide(&settings, &nav_state(obs), &t));
+        let target = match self.glide_nav_target(obs) {
+            Some(t) => Some(t),
+            None => self.nav_target(obs),
+        };
+        self.nav.guidance = target.map(|t| l1::guide(&settings, &nav_state(obs), &t));
         self.held.bank = self.nav.guidance.map_or(0.0, |g| g.bank_command);
+        self.unplanned_touchdown(obs);
         if let Some(out) = self.landing_step(obs, dt) {
-            return out;
+            return self.forced_rollout(obs, out);
         }
         self.ticks_per_sample = ((self.controller.sample_time_s() / dt).round() as u64).max(1);
         let due = self.tick % self.ticks_per_sample == 0;

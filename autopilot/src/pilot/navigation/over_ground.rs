@@ -35,7 +35,7 @@ impl Autopilot {
     }
 
     /// How loiter radii widen now, and the tightest circle, m.
-    pub(super) fn loiter_plan(&self, obs: &Observation) -> (LoiterScaling, f64) {
+    pub(in crate::pilot) fn loiter_plan(&self, obs: &Observation) -> (LoiterScaling, f64) {
         let airspeed = self.setpoints.reference().airspeed;
         let bank = self.bank_limit_at(obs, airspeed).max(LOITER_BANK_MIN_RAD);
         let min_radius_m = TURN_RADIUS_MARGIN * l1::min_turn_radius(airspeed, bank);
@@ -43,7 +43,7 @@ impl Autopilot {
         let stall_bank = (bank.tan() / TURN_RADIUS_MARGIN).atan();
         let lim_bank = self.params.get(names::NAVL1_LIM_BANK).unwrap_or(0.0).to_radians();
         let bank_limit_rad = if lim_bank > 0.0 { lim_bank.min(stall_bank) } else { stall_bank };
-        let eas2tas = loiter::eas2tas(obs.state.altitude);
+        let eas2tas = loiter::eas2tas(obs.air_density_kgpm3);
         (LoiterScaling { eas2tas, target_airspeed_eas_mps: airspeed / eas2tas, bank_limit_rad }, min_radius_m)
     }
 }
