@@ -2,19 +2,24 @@
 //! whoever drives it (`morphsim serve`, `morphsim fly`, the tests).
 //!
 //! One step of [`World::step`] is, in order:
-//! 1. the disturbance field sampled at the step's start ([`DisturbanceField`]),
+//! 1. the disturbance field sampled at the step's start ([`DisturbanceField`]):
+//!    forces, and the local air's motion, turbulence and the wind shear's
+//!    departure from the steady wind ([`crate::air`]),
 //! 2. the plant (actuators with their injected faults, then the airframe, RK4),
 //! 3. the steady wind carrying the air mass on ([`WindDrift`]),
 //! 4. the ground track (ground velocity, distance flown over the ground),
 //! 5. stall and departure judged on the truth ([`FlightEventMonitor`]) in the
-//!    air; liftoff, touchdown and a hard touchdown from the plant's ground contact
+//!    air, the stall and overspeed at the wing's angle and airspeed in the local flow; liftoff, touchdown and a hard touchdown from the plant's ground contact
 //!    ([`crate::ground`]),
 //! 6. the battery, drawn by the propulsion's electrical power at the applied
 //!    throttle and the airspeed ([`crate::propulsion`]).
 //!
 //! On the runway the wheels hold the aircraft to the ground: the air mass does
-//! not carry it, and its ground speed is its airspeed (the ground roll is modelled
-//! in still air; the steady wind acts from liftoff).
+//! not carry it, the plant's speed is over the ground along the nose, and the
+//! wing meets it less the wind at the wing's height (a tailwind landing rolls at
+//! its airspeed plus the tailwind). At touchdown the ground velocity along the
+//! nose rolls on (the tyres take the part across it); at liftoff the ground
+//! velocity less the wind is the air-mass velocity, the nose slipping from it.
 //!
 //! [`World::measure`] is the sensor layer on top: the truth at its ground
 //! position with the sensors' seeded noise. The plant flies in the air mass;
@@ -25,11 +30,12 @@
 use thiserror::Error;
 
 use crate::actuators::{ActuatorCommand, ActuatorFaults, Actuators};
+use crate::air::{self, AeroVelocity, AirMotion, DrydenScales, Severity};
 use crate::aircraft::Aircraft;
 use crate::disturbance::{DisturbanceError, DisturbanceField, DisturbanceSpec};
 use crate::dynamics::{density, Disturbance, State};
 use crate::events::{EventSettings, EventSettingsError, FlightEvent, FlightEventMonitor, MAX_EVENTS_PER_STEP};
-use crate::ground::{ContactEvent, GroundError, GroundSettings};
+use crate::ground::{ContactEvent, GroundError, GroundSettings, WING_HEIGHT_M};
 use crate::lateral::WindDrift;
 use crate::plant::{Plant, PlantError, Validity};
 use crate::propulsion::{self, Battery, BatteryReading};
@@ -41,8 +47,6 @@ use crate::trim::Trim;
 /// Mixed into the scenario's seed for the sensor noise, so that noise and gusts
 /// draw from different streams.
 const SENSOR_SEED: u64 = 0x5345_4e53;
-/// Dryden length scale of the turbulence, m (MIL-F-8785C, low altitude, vertical).
-pub const TURBULENCE_LENGTH_M: f64 = 200.0;
 
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum WorldError {
@@ -76,6 +80,8 @@ pub struct World {
     tick: u64,
     /// The disturbance held over the last step.
     disturbance: Disturbance,
+    /// The local air's motion held over the last step: turbulence and shear.
+    air: AirMotion,
     ground_velocity_ne_mps: (f64, f64),
     ground_distance_m: f64,
     /// Stall and departure, judged on the truth after every step.
@@ -151,6 +157,7 @@ impl World {
             step_s,
             tick: 0,
             disturbance: Disturbance::default(),
+            air: AirMotion::default(),
             ground_distance_m: 0.0,
             monitor,
             events: [None; EVENTS_PER_STEP],
@@ -189,9 +196,26 @@ impl World {
     /// streams have moved on: the caller ends the flight or resets the airframe).
     pub fn step(&mut self, cmd: &ActuatorCommand) -> Result<Validity, PlantError> {
         let w = self.field.sample(self.time_s(), self.step_s);
-        let validity = self.plant.step(cmd, &w, self.step_s)?;
+        let was_on_ground = self.on_ground();
+        let air = self.air_at(&self.plant.state().clone(), was_on_ground);
+        let validity = self.plant.step_in_air(cmd, &w, &air, self.step_s)?;
         self.disturbance = w;
+        self.air = air;
         let on_ground = self.on_ground();
+        // The wheels roll over the ground; in the air the plant flies in the air mass.
+        if was_on_ground != on_ground {
+            if on_ground {
+                self.plant.onto_wheels(self.wind.velocity_ne_mps);
+            } else {
+                self.plant.off_wheels(self.wind.velocity_ne_mps);
+            }
+            // The wind's part of the local air in the new frame (the gust's stays).
+            let state = *self.plant.state();
+            let (old, new) = (self.wind_over(&state, was_on_ground), self.wind_over(&state, on_ground));
+            self.air.along_mps += new.along_mps - old.along_mps;
+            self.air.side_mps += new.side_mps - old.side_mps;
+            self.air.up_mps += new.up_mps - old.up_mps;
+        }
         let air_ne = self.plant.state().velocity_ne();
         if on_ground {
             self.ground_velocity_ne_mps = air_ne;
@@ -213,25 +237,30 @@ impl World {
             FlightEvent::BatteryExhausted { consumed_mah: self.battery.reading().consumed_mah, time_s }
         });
         let (state, xi) = (*self.plant.state(), self.plant.xi());
+        // The wing's angle and the airspeed of the local flow are what stall and overspeed.
+        let aero = air::aero_velocity(state.airspeed, &self.air);
+        let wing = State { alpha: state.alpha + aero.flow_angle_rad, airspeed: aero.airspeed_mps, ..state };
         let density_kgpm3 = density(self.plant.aircraft(), state.altitude);
-        let flight = (!on_ground).then(|| self.monitor.observe(&state, xi, density_kgpm3, self.step_s)).into_iter().flatten();
+        let flight = (!on_ground).then(|| self.monitor.observe(&wing, xi, density_kgpm3, self.step_s)).into_iter().flatten();
         let contact = self.plant.contact();
+        // The runway sees the nose's heading and the airspeed the instruments read.
+        let seen = self.aircraft_frame();
         let runway = self.runway.as_mut().map(|m| {
             let (north_m, east_m) = self.wind.ground_position(state.north, state.east);
             let wheels = WheelsAt {
                 north_m,
                 east_m,
-                heading_rad: state.heading,
+                heading_rad: seen.heading,
                 on_ground,
                 touched_down: matches!(contact, Some(ContactEvent::Touchdown { .. })),
                 lifted_off: matches!(contact, Some(ContactEvent::Liftoff { .. })),
-                airspeed_mps: state.airspeed,
+                airspeed_mps: seen.airspeed,
             };
             m.observe(&wheels, time_s)
         });
         let at = self.runway.as_ref().map(|m| {
             let (north_m, east_m) = self.wind.ground_position(state.north, state.east);
-            m.geometry().position_of(north_m, east_m, state.heading)
+            m.geometry().position_of(north_m, east_m, seen.heading)
         });
         let contact = contact.into_iter().flat_map(|c| contact_events(c, &self.plant, at, time_s)).flatten();
         let runway = runway.into_iter().flatten().flatten();
@@ -270,14 +299,25 @@ impl World {
 
     /// What the sensors read now: the truth at its ground position, with noise.
     pub fn measure(&mut self) -> State {
-        let mut state = self.sensors.measure(self.plant.state());
+        let mut state = self.sensors.measure(&self.aircraft_frame());
         (state.north, state.east) = self.wind.ground_position(state.north, state.east);
+        state
+    }
+
+    /// The plant's state as the aircraft's instruments see it: heading where the
+    /// nose points; on the wheels the airspeed of the wind over the wing.
+    fn aircraft_frame(&self) -> State {
+        let mut state = *self.plant.state();
+        state.heading = self.plant.nose_heading();
+        if self.on_ground() {
+            state.airspeed = self.aero_velocity().airspeed_mps;
+        }
         state
     }
 
     /// The truth at its ground position (what an observer on the ground tracks).
     pub fn truth(&self) -> State {
-        let mut state = *self.plant.state();
+        let mut state = self.aircraft_frame();
         (state.north, state.east) = self.wind.ground_position(state.north, state.east);
         state
     }
@@ -418,25 +458,68 @@ impl World {
         self.plant.put_at(state, actuators);
     }
 
-    /// Turbulence of vertical-gust intensity `sigma_w_mps` at the current flight
-    /// condition, as lift, drag and moment gusts: a vertical gust w changes alpha
-    /// by w / V, so the forces follow the slopes; first order with the Dryden
-    /// length scale ([`TURBULENCE_LENGTH_M`]) over the airspeed as correlation time.
+    /// Turbulence in the air of vertical-gust intensity `sigma_w_mps` at the
+    /// current height: MIL-F-8785C moderate turbulence, its intensities scaled so
+    /// that sigma_w is `sigma_w_mps` here (the scale holds as the height changes;
+    /// none where the handbook has no moderate turbulence).
     pub fn turbulence(&self, sigma_w_mps: f64, start_s: f64) -> DisturbanceSpec {
-        let s = self.plant.state();
-        let ac = self.plant.aircraft();
-        let xi = self.plant.xi();
-        let qbar_s = 0.5 * density(ac, s.altitude) * s.airspeed * s.airspeed * ac.wing_area(xi);
-        let c = ac.aero_at(xi);
-        let d_alpha = sigma_w_mps / s.airspeed;
-        DisturbanceSpec::Gust {
-            lift_sigma_n: qbar_s * c.cl_alpha * d_alpha,
-            drag_sigma_n: qbar_s * c.cd_alpha.abs() * d_alpha,
-            moment_sigma_nm: qbar_s * ac.mean_chord_m * c.cm_alpha.abs() * d_alpha,
-            correlation_time_s: TURBULENCE_LENGTH_M / s.airspeed,
-            start_s,
-            end_s: f64::INFINITY,
+        let table = DrydenScales::at(self.height_agl_m(), Severity::Moderate).sigma_w_mps;
+        let scale = if table > 0.0 { sigma_w_mps / table } else { 0.0 };
+        DisturbanceSpec::Turbulence { severity: Severity::Moderate, scale, start_s, end_s: f64::INFINITY }
+    }
+
+    /// Height above the runway, m.
+    pub fn height_agl_m(&self) -> f64 {
+        self.plant.state().altitude - self.plant.ground().elevation_m()
+    }
+
+    /// The local air's motion for the step from `state`: the field's turbulence
+    /// (advanced by a step) and the wind ([`World::wind_over`]).
+    fn air_at(&mut self, state: &State, on_ground: bool) -> AirMotion {
+        let height = state.altitude - self.plant.ground().elevation_m() + WING_HEIGHT_M;
+        let gust = self.field.sample_air(self.time_s(), self.step_s, state.airspeed, height);
+        let wind = self.wind_over(state, on_ground);
+        AirMotion {
+            along_mps: gust.along_mps + wind.along_mps,
+            side_mps: gust.side_mps + wind.side_mps,
+            up_mps: gust.up_mps + wind.up_mps,
         }
+    }
+
+    /// The mean wind's part of the local air at `state`: in the air the shear's
+    /// departure from the steady wind in the path's frame, on the wheels the wind
+    /// at the wing's height over the runway in the nose's frame.
+    fn wind_over(&self, state: &State, on_ground: bool) -> AirMotion {
+        let height = state.altitude - self.plant.ground().elevation_m() + WING_HEIGHT_M;
+        let (wn, we) = self.wind.velocity_ne_mps;
+        let (sp, cp) = state.heading.sin_cos();
+        if on_ground {
+            let (wn, we) = (air::shear_factor(height) * wn, air::shear_factor(height) * we);
+            return AirMotion { along_mps: wn * cp + we * sp, side_mps: -wn * sp + we * cp, up_mps: 0.0 };
+        }
+        let deficit = air::shear_factor(height) - 1.0;
+        if deficit == 0.0 || (wn == 0.0 && we == 0.0) {
+            return AirMotion::default();
+        }
+        let (dn, de) = (deficit * wn, deficit * we);
+        let (sg, cg) = state.flight_path_angle().sin_cos();
+        let horizontal = dn * cp + de * sp;
+        AirMotion { along_mps: horizontal * cg, side_mps: -dn * sp + de * cp, up_mps: -horizontal * sg }
+    }
+
+    /// The local air's motion held over the last step (turbulence and shear).
+    pub fn air(&self) -> AirMotion {
+        self.air
+    }
+
+    /// The velocity the wing meets now ([`crate::air::aero_velocity`]).
+    pub fn aero_velocity(&self) -> AeroVelocity {
+        air::aero_velocity(self.plant.state().airspeed, &self.air)
+    }
+
+    /// The wing's angle of attack including the gust now, rad.
+    pub fn wing_alpha_rad(&self) -> f64 {
+        self.plant.state().alpha + self.aero_velocity().flow_angle_rad
     }
 }
 
@@ -490,7 +573,7 @@ mod tests {
     }
 
     fn hold(t: &Trim) -> ActuatorCommand {
-        ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: t.xi, bank: 0.0 }
+        ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: t.xi, bank: 0.0, slip: 0.0 }
     }
 
     /// A used-up pack stops the motor: one critical event, the throttle actuator
@@ -568,7 +651,7 @@ mod tests {
             }
             assert_eq!(w.truth().north, 0.0, "braked and idle, it stays put in the wind");
             w.set_brakes(false);
-            let go = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi, bank: 0.3 };
+            let go = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi, bank: 0.3, slip: 0.0 };
             for _ in 0..10_000 {
                 w.step(&go).unwrap();
                 let s = w.truth();

@@ -67,8 +67,13 @@ fn the_overspeed_check_judges_the_days_equivalent_airspeed() {
         let mut world = sim::World::at_trim(aircraft, &trim, 0.01, &[], 1).unwrap();
         let fast = sim::State { airspeed: 1.03 * vne, ..trim.state };
         world.put_at(fast, sim::Actuators { controls: trim.controls, xi: trim.xi, bank_command: 0.0 });
-        let hold =
-            sim::ActuatorCommand { elevator: trim.controls.elevator, throttle: trim.controls.throttle, xi: trim.xi, bank: 0.0 };
+        let hold = sim::ActuatorCommand {
+            elevator: trim.controls.elevator,
+            throttle: trim.controls.throttle,
+            xi: trim.xi,
+            bank: 0.0,
+            slip: 0.0,
+        };
         world.step(&hold).unwrap();
         let said = world.events().any(|e| matches!(e, sim::events::FlightEvent::OverspeedStarted { .. }));
         assert_eq!((world.overspeed(), said), (overspeed, overspeed), "ISA{isa_offset_c:+}: V_NE {vne:.1} m/s EAS");
