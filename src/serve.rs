@@ -102,10 +102,10 @@ pub struct ServeArgs {
     /// pointing along its heading, disarmed (default: the scenario's, else air).
     #[arg(long, value_name = "air|ground")]
     start: Option<Start>,
-    /// ArduPlane's start-up on the runway (`--start ground`, ArduPlane identity): for
-    /// this many seconds of simulation time the EKF reports no solution and an arm is
-    /// refused ("Arm: AHRS: EKF3 still initialising"), as ArduPlane SITL's first
-    /// seconds; 0 skips the wait (CI flights, the tests).
+    /// ArduPlane's start-up on the runway (`--start ground`, ArduPlane identity): boot
+    /// texts, INITIALISING, the GPS fix, home and the EKF converging over this many
+    /// seconds of simulation time (default ArduPlane SITL's), an arm refused with
+    /// ArduPlane's texts until then; 0 skips it (CI flights, the tests).
     #[arg(long, value_name = "S", default_value_t = PREARM_WAIT_S, value_parser = parse_prearm_wait)]
     prearm_wait: f64,
     /// Write the run summary (JSON) here when serve ends. Default: beside the tlog
@@ -283,9 +283,8 @@ fn summary_path(args: &ServeArgs) -> Option<PathBuf> {
     args.summary.clone().or_else(|| args.tlog.as_ref().map(|t| t.with_extension("summary.json")))
 }
 
-/// The default start-up wait, s of simulation time: when ArduPlane SITL's EKF reports
-/// its full solution (flags 831 at 20.5 s after boot).
-const PREARM_WAIT_S: f64 = 20.0;
+/// The default start-up wait, s of simulation time: ArduPlane SITL's.
+const PREARM_WAIT_S: f64 = mavlink_bridge::startup::ARDUPLANE_WAIT_S;
 
 fn parse_prearm_wait(s: &str) -> Result<f64, String> {
     let x: f64 = s.parse().map_err(|e| format!("{e}"))?;

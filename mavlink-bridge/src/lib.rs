@@ -19,6 +19,8 @@
 //! - [`telemetry`]: messages built from a [`interface::VehicleTelemetry`], the
 //!   stream table and default rates.
 //! - [`identity`]: HEARTBEAT identity and ArduPlane `custom_mode` numbers.
+//! - [`startup`]: ArduPlane's start-up on the runway (boot texts, fix, home, EKF,
+//!   arming refusals) as a function of simulation time.
 //! - [`wire`]: datagram to frames, frame encoding, hand-coded COMMAND_* and
 //!   MISSION_ITEM(_INT) layouts.
 //! - [`tlog`]: MAVProxy-format telemetry log.
@@ -126,6 +128,7 @@ pub mod logs;
 pub mod mission;
 pub mod server;
 pub mod signing;
+pub mod startup;
 pub mod telemetry;
 pub mod tlog;
 pub mod translate;

@@ -49,6 +49,7 @@ mod logs;
 mod params;
 mod peers;
 mod receive;
+mod startup;
 mod streams;
 mod tcp;
 
@@ -152,9 +153,9 @@ pub struct BridgeConfig {
     /// The directory of DataFlash logs the log protocol serves (None: no logs, an
     /// empty list).
     pub log_dir: Option<PathBuf>,
-    /// ArduPlane's start-up on the runway: for this long (s of simulation time, while
-    /// disarmed on the ground) the EKF reports no solution, the pre-arm check fails
-    /// and an arm is refused with ArduPlane's text. 0: ready at once.
+    /// ArduPlane's start-up on the runway ([`crate::startup`]): its milestones
+    /// stretched to this wait (s of simulation time, while disarmed on the ground),
+    /// after which the arming checks pass. 0: ready at once, no boot texts.
     pub prearm_wait_s: f64,
 }
 
@@ -541,6 +542,8 @@ struct Server<'a> {
     peers_heard: Arc<AtomicUsize>,
     /// Handed to each TCP client's reader.
     tcp_events: mpsc::Sender<tcp::TcpEvent>,
+    /// ArduPlane's start-up and what of it has been sent.
+    startup: startup::StartupProgress,
 }
 
 impl<'a> Server<'a> {
@@ -561,7 +564,9 @@ impl<'a> Server<'a> {
         let t = *vehicle.telemetry.borrow();
         let unix_now_us = SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_micros() as u64).unwrap_or(0);
         let missions = MissionService::new(config.identity);
+        let startup = startup::StartupProgress::new(config.prearm_wait_s);
         Server {
+            startup,
             signing,
             next_link_id,
             rejects_reported: 0,
@@ -611,15 +616,8 @@ impl<'a> Server<'a> {
             rx_errors: self.stats.rx_bad_datagrams + self.stats.rx_parse_errors,
             rx_drop_rate_cpct: ((self.stats.rx_bad_datagrams * 10_000) / rx).min(10_000) as u16,
             signing_rejects: self.signing.is_some().then(|| self.stats.signing_rejects()),
-            estimator_ready: self.estimator_ready(),
+            startup: self.startup_state(),
         }
-    }
-
-    /// Past the start-up wait ([`BridgeConfig::prearm_wait_s`]); an aircraft armed or
-    /// in the air is always past it.
-    fn estimator_ready(&self) -> bool {
-        let t = self.vehicle.telemetry.borrow();
-        t.time_s >= self.config.prearm_wait_s || t.armed || t.in_air
     }
 
     // ---- mission protocol ------------------------------------------------------------

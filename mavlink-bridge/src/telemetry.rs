@@ -21,8 +21,10 @@ use mavlink::dialects::ardupilotmega::{
     MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, RC_CHANNELS_DATA,
     SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA, VFR_HUD_DATA, WIND_DATA,
 };
+use mavlink::dialects::ardupilotmega::{MavModeFlag, PlaneMode};
 
 use crate::identity::{base_mode, custom_mode, Identity};
+use crate::startup::StartupState;
 
 /// Message ids used by name elsewhere.
 pub const HEARTBEAT_ID: u32 = 0;
@@ -156,9 +158,8 @@ pub struct Context {
     /// With a signing key, frames ignored by the signing checks so far
     /// (NAMED_VALUE_FLOAT `SIG_REJ`); `None` without a key.
     pub signing_rejects: Option<u64>,
-    /// Past ArduPlane's start-up wait ([`crate::BridgeConfig::prearm_wait_s`]): the
-    /// EKF reports a solution and the pre-arm checks pass.
-    pub estimator_ready: bool,
+    /// Where ArduPlane's start-up is ([`crate::startup`]; READY without one).
+    pub startup: StartupState,
 }
 
 fn finite(x: f64) -> f64 {
@@ -362,6 +363,17 @@ pub fn battery_status(t: &VehicleTelemetry) -> MavMessage {
 
 /// HEARTBEAT for the snapshot.
 pub fn heartbeat(t: &VehicleTelemetry, ctx: &Context) -> MavMessage {
+    if ctx.startup.initialising {
+        // ArduPlane's INITIALISING: custom_mode 16, base_mode 17, system_status 2.
+        return MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            custom_mode: PlaneMode::PLANE_MODE_INITIALIZING as u32,
+            mavtype: MavType::MAV_TYPE_FIXED_WING,
+            autopilot: ctx.identity.autopilot(),
+            base_mode: MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED,
+            system_status: MavState::MAV_STATE_CALIBRATING,
+            mavlink_version: 3,
+        });
+    }
     MavMessage::HEARTBEAT(HEARTBEAT_DATA {
         custom_mode: custom_mode(t.mode),
         mavtype: MavType::MAV_TYPE_FIXED_WING,
@@ -452,7 +464,7 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             // As ArduPilot: healthy unless breached, present or not (MAVProxy reads a
             // missing health bit as a breach).
             onboard_control_sensors_health: (sensors() | geofence_bit(t.fence.breaches == 0))
-                & !prearm_bit(!ctx.estimator_ready)
+                & !prearm_bit(!ctx.startup.armable)
                 & !battery_bit(t.battery_failsafe != BatteryFailsafe::None),
             // Main-loop load in d% (per-mille): the longest control step of the last
             // second over its wall-time budget (1000: the whole sample time).
@@ -477,8 +489,9 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             epv: 120,
             vel: (gs * 100.0).clamp(0.0, 65534.0) as u16,
             cog: heading_cdeg(t),
-            fix_type: GpsFixType::GPS_FIX_TYPE_3D_FIX,
-            satellites_visible: 14,
+            // Before the start-up's fix: no GPS detected yet, as ArduPlane reports it.
+            fix_type: if ctx.startup.gps_fix { GpsFixType::GPS_FIX_TYPE_3D_FIX } else { GpsFixType::GPS_FIX_TYPE_NO_GPS },
+            satellites_visible: if ctx.startup.gps_fix { 14 } else { 0 },
             ..GPS_RAW_INT_DATA::DEFAULT
         })),
         ATTITUDE_ID => send(&MavMessage::ATTITUDE(ATTITUDE_DATA {
@@ -579,7 +592,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             altitude_terrain: f32::NAN,
             bottom_clearance: f32::NAN,
         })),
-        HOME_POSITION_ID => send(&MavMessage::HOME_POSITION(HOME_POSITION_DATA {
+        // As ArduPilot's send_home_position: nothing while home is not set.
+        HOME_POSITION_ID if ctx.startup.home_set => send(&MavMessage::HOME_POSITION(HOME_POSITION_DATA {
             latitude: deg_e7(t.home.lat_deg),
             longitude: deg_e7(t.home.lon_deg),
             altitude: mm(t.home.altitude_amsl_m),
@@ -627,8 +641,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 | E::EKF_POS_VERT_ABS
                 | E::EKF_PRED_POS_HORIZ_REL
                 | E::EKF_PRED_POS_HORIZ_ABS;
-            // During ArduPlane's start-up wait: not initialised yet, as its EKF reports.
-            let flags = if ctx.estimator_ready { flags } else { E::EKF_UNINITIALIZED };
+            // During ArduPlane's start-up: its EKF's flags as it converges.
+            let flags = ctx.startup.ekf_flags.unwrap_or(flags);
             send(&MavMessage::EKF_STATUS_REPORT(EKF_STATUS_REPORT_DATA { flags, ..Default::default() }))
         }
         FENCE_STATUS_ID if t.fence.enabled => send(&fence_status(t)),
@@ -689,7 +703,7 @@ mod tests {
             rx_errors: 3,
             rx_drop_rate_cpct: 0,
             signing_rejects: Some(2),
-            estimator_ready: true,
+            startup: StartupState::READY,
         };
         // In GUIDED, so that POSITION_TARGET_GLOBAL_INT has a point to report.
         t.guided_target = Some(interface::GuidedPoint { lat_deg: 47.4, lon_deg: 8.5, altitude_amsl_m: 5000.0 });
@@ -757,7 +771,7 @@ mod tests {
             rx_errors: 0,
             rx_drop_rate_cpct: 0,
             signing_rejects: None,
-            estimator_ready: true,
+            startup: StartupState::READY,
         };
         let MavMessage::HEARTBEAT(hb) = heartbeat(&t, &ctx) else { unreachable!() };
         assert_eq!(hb.custom_mode, 7);
@@ -782,7 +796,7 @@ mod tests {
             rx_errors: 0,
             rx_drop_rate_cpct: 0,
             signing_rejects: None,
-            estimator_ready: true,
+            startup: StartupState::READY,
         };
         let (mut misses, mut load) = (None, None);
         for id in [NAMED_VALUE_FLOAT_ID, SYS_STATUS_ID] {

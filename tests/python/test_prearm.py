@@ -1,17 +1,43 @@
-"""ArduPlane's start-up on the runway under its identity: for `--prearm-wait` seconds
-of simulation time the EKF reports no solution (EKF_STATUS_REPORT UNINITIALIZED, so
-dronekit's `is_armable` is False), SYS_STATUS's pre-arm check is unhealthy and an arm
-is FAILED with ArduPlane's text; then the solution comes and the same arm is ACCEPTED.
-The fixtures pass `--prearm-wait 0`."""
+"""ArduPlane's start-up on the runway under its identity (`--prearm-wait`, whose
+milestones follow ArduPlane SITL's, scaled to the wait): INITIALISING first, the boot
+texts in ArduPilot's order, GPS_RAW_INT without a GPS until the fix, no HOME_POSITION
+until home is set (and one again at arming), EKF_STATUS_REPORT converging, SYS_STATUS's
+pre-arm check unhealthy and an arm FAILED with ArduPlane's texts; then the same arm is
+ACCEPTED. Scripts that wait for ArduPlane's checks (dronekit's `is_armable`, MAVSDK's
+health) see them false during the wait, then true, and arm. The fixtures pass
+`--prearm-wait 0`."""
 
+import asyncio
 import time
 
 from pymavlink import mavutil
 
+from test_mavsdk import first_value, session
 from test_pymavlink import connect
 
 mav = mavutil.mavlink
 PRED_POS_HORIZ_ABS = 512
+WAIT_S = "10"
+SPEEDUP = "2"
+AHRS_TEXT = "Arm: AHRS: EKF3 still initialising"
+GPS_TEXT = "Arm: GPS 1: Bad fix"
+BOOT_TEXTS = [
+    "Ground start",
+    "ArduPilot Ready",
+    "GPS 1: detected u-blox",
+    "EKF3 IMU0 initialised",
+    "EKF3 IMU0 tilt alignment complete",
+    "EKF3 IMU0 MAG0 initial yaw alignment complete",
+    "AHRS: EKF3 active",
+    "EKF3 IMU0 origin set",
+    "Field Elevation Set: 584m",
+    "EKF3 IMU0 is using GPS",
+]
+HOME = "-35.363261,149.165230,584,353"
+
+
+def start(start_server, *extra):
+    return start_server("--start", "ground", "--home", HOME, "--prearm-wait", WAIT_S, "--speedup", SPEEDUP, *extra)
 
 
 def arm(m):
@@ -23,14 +49,17 @@ def arm(m):
         if msg is None:
             continue
         if msg.get_type() == "STATUSTEXT":
+            if msg.text.startswith("Arm: "):
+                assert msg.severity == mav.MAV_SEVERITY_CRITICAL, msg
             texts.append(msg.text)
         elif msg.command == mav.MAV_CMD_COMPONENT_ARM_DISARM:
             return msg.result, texts
     raise AssertionError(f"no ARM ack: {texts}")
 
 
-def test_arming_waits_for_the_ekf_as_on_arduplane_sitl(start_server):
-    server = start_server("--start", "ground", "--prearm-wait", "6", "--speedup", "2")
+def test_arming_waits_for_the_ekf_as_on_arduplane_sitl(start_server, tmp_path):
+    tlog = tmp_path / "startup.tlog"
+    server = start(start_server, "--tlog", str(tlog))
     m = connect(server)
     ekf = m.recv_match(type="EKF_STATUS_REPORT", blocking=True, timeout=3)
     assert ekf is not None and ekf.flags == mav.EKF_UNINITIALIZED, ekf
@@ -38,8 +67,10 @@ def test_arming_waits_for_the_ekf_as_on_arduplane_sitl(start_server):
     assert status.onboard_control_sensors_present & mav.MAV_SYS_STATUS_PREARM_CHECK
     assert not status.onboard_control_sensors_health & mav.MAV_SYS_STATUS_PREARM_CHECK
     result, texts = arm(m)
-    assert (result, texts) == (mav.MAV_RESULT_FAILED, ["Arm: AHRS: EKF3 still initialising"])
-    deadline = time.time() + 10
+    assert result == mav.MAV_RESULT_FAILED, texts
+    # Every failing check, AP_Arming's order: the GPS one only before the fix.
+    assert texts in ([AHRS_TEXT, GPS_TEXT], [AHRS_TEXT]), texts
+    deadline = time.time() + 15
     while True:
         ekf = m.recv_match(type="EKF_STATUS_REPORT", blocking=True, timeout=3)
         if ekf is not None and ekf.flags & PRED_POS_HORIZ_ABS:
@@ -47,5 +78,97 @@ def test_arming_waits_for_the_ekf_as_on_arduplane_sitl(start_server):
         assert time.time() < deadline, "the EKF never reported a solution"
     status = m.recv_match(type="SYS_STATUS", blocking=True, timeout=3)
     assert status.onboard_control_sensors_health & mav.MAV_SYS_STATUS_PREARM_CHECK
+    m.recv_match(type="HOME_POSITION", blocking=True, timeout=5)
     result, _ = arm(m)
     assert result == mav.MAV_RESULT_ACCEPTED
+    # ArduPlane sets home again at arming and sends it: within a second of the arm,
+    # not at the next 0.5 Hz stream slot.
+    armed_at = time.time()
+    assert m.recv_match(type="HOME_POSITION", blocking=True, timeout=3) is not None
+    assert time.time() - armed_at < 1.5
+    m.close()
+    server.stop()
+
+    # The whole start-up as the first listener got it, in order.
+    log = mavutil.mavlink_connection(str(tlog))
+    beats, fixes, homes, ekf_flags, boot_texts = [], [], [], [], []
+    while (msg := log.recv_match(type=["HEARTBEAT", "GPS_RAW_INT", "HOME_POSITION", "EKF_STATUS_REPORT", "STATUSTEXT"])) is not None:
+        kind = msg.get_type()
+        if kind == "HEARTBEAT":
+            beats.append((msg.custom_mode, msg.base_mode, msg.system_status))
+        elif kind == "GPS_RAW_INT":
+            fixes.append((msg.time_usec / 1e6, msg.fix_type))
+        elif kind == "HOME_POSITION":
+            homes.append(msg.time_usec / 1e6)
+        elif kind == "EKF_STATUS_REPORT":
+            if not ekf_flags or ekf_flags[-1] != msg.flags:
+                ekf_flags.append(msg.flags)
+        elif not msg.text.startswith("Arm: ") and msg.text != "Throttle armed":
+            boot_texts.append(msg.text)
+    assert beats[0] == (16, 17, mav.MAV_STATE_CALIBRATING), beats[:3]
+    assert (0, 81, mav.MAV_STATE_STANDBY) in beats, beats
+    # ArduPlane SITL's milestones (fix at 9.5 s, home at 10 s of its 20.5 s) scaled.
+    scale = float(WAIT_S) / 20.5
+    first_fix_s = next(t for t, fix in fixes if fix == mav.GPS_FIX_TYPE_3D_FIX)
+    assert fixes[0][1] == mav.GPS_FIX_TYPE_NO_GPS and fixes[-1][1] == mav.GPS_FIX_TYPE_3D_FIX, fixes
+    assert all(fix == mav.GPS_FIX_TYPE_NO_GPS for t, fix in fixes if t < first_fix_s), fixes
+    assert 9.5 * scale <= first_fix_s < 9.5 * scale + 0.6, fixes
+    assert homes and 10.0 * scale <= homes[0] < 10.0 * scale + 0.2, homes
+    # The 1 Hz stream may miss the second of flags 0 (half a second at this wait).
+    assert [f for f in ekf_flags if f != 0] == [1024, 167, 831], ekf_flags
+    assert set(ekf_flags) <= {1024, 0, 167, 831}, ekf_flags
+    assert boot_texts[: len(BOOT_TEXTS)] == BOOT_TEXTS, boot_texts
+
+
+def test_dronekit_is_armable_false_during_the_wait_then_true_then_arms(start_server):
+    from dronekit import connect as dk_connect
+
+    server = start(start_server)
+    vehicle = dk_connect(f"udpin:127.0.0.1:{server.out_port}", wait_ready=["mode", "gps_0"], timeout=30, heartbeat_timeout=30)
+    try:
+        boot_ms, fixes = [], [vehicle.gps_0.fix_type]
+        vehicle.add_message_listener("SYSTEM_TIME", lambda _v, _n, msg: boot_ms.append(msg.time_boot_ms))
+        vehicle.add_message_listener("GPS_RAW_INT", lambda _v, _n, msg: fixes.append(msg.fix_type))
+        assert not vehicle.is_armable, (vehicle.mode, vehicle.gps_0, vehicle.ekf_ok)
+        falses = 0
+        deadline = time.time() + 20
+        while not vehicle.is_armable:
+            falses += 1
+            assert time.time() < deadline, "is_armable never True"
+            time.sleep(0.1)
+        assert falses > 10, falses
+        # No GPS at first (ArduPlane's first 9.5 s), a 3D fix by the time it is armable.
+        assert fixes[0] == 0 and fixes[-1] == 3, fixes
+        # Not before ArduPlane's wait (the EKF's full solution) is over.
+        assert boot_ms and boot_ms[-1] >= float(WAIT_S) * 1000 - 1100, boot_ms[-1:]
+        vehicle.armed = True
+        deadline = time.time() + 10
+        while not vehicle.armed:
+            assert time.time() < deadline, "dronekit never saw the vehicle armed"
+            time.sleep(0.1)
+    finally:
+        vehicle.close()
+
+
+def test_mavsdk_health_false_during_the_wait_then_true_then_arms(start_server):
+    from mavsdk.asyncio.plugins.action import ActionAsync
+    from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
+
+    server = start(start_server)
+
+    async def main():
+        mavsdk, system = await session(server)
+        try:
+            telemetry = TelemetryAsync(system)
+            health = await first_value(telemetry.subscribe_health(), 10)
+            assert not health.is_armable and not health.is_home_position_ok, health
+            assert not await first_value(telemetry.subscribe_health_all_ok(), 10)
+            assert await first_value(telemetry.subscribe_health_all_ok(), 30, bool)
+            health = await first_value(telemetry.subscribe_health(), 10)
+            assert health.is_armable and health.is_home_position_ok and health.is_global_position_ok, health
+            await ActionAsync(system).arm()
+            assert await first_value(telemetry.subscribe_armed(), 10, bool)
+        finally:
+            mavsdk.destroy()
+
+    asyncio.run(main())

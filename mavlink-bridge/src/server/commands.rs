@@ -3,9 +3,6 @@
 
 use super::*;
 
-/// ArduPlane's answer to an arm while its EKF initialises (NavEKF3's pre-arm reason).
-const ARM_WAITING_TEXT: &str = "Arm: AHRS: EKF3 still initialising";
-
 impl Server<'_> {
     pub(super) fn on_command(&mut self, cmd: RawCommand, from: SocketAddr, sysid: u8, compid: u8) {
         if !self.for_us(cmd.target_system, cmd.target_component) {
@@ -41,8 +38,8 @@ impl Server<'_> {
         }
         match action {
             Action::Reply(result, reason) => self.finish(responder, result, reason.as_deref()),
-            Action::Vehicle(VehicleCommand::Arm { arm: true, force: false }) if !self.estimator_ready() => {
-                self.finish(responder, MavResult::MAV_RESULT_FAILED, Some(ARM_WAITING_TEXT));
+            Action::Vehicle(VehicleCommand::Arm { arm: true, force: false }) if !self.startup_state().armable => {
+                self.refuse_arm_in_startup(responder);
             }
             Action::Vehicle(command) => match self.vehicle.commands.submit(command) {
                 Ok(rx) => self.await_vehicle(rx, responder),

@@ -64,7 +64,7 @@ impl Server<'_> {
     }
 
     /// Makes stream `id` due now in every schedule (a change worth sending at once).
-    fn due_now(&mut self, id: u32) {
+    pub(super) fn due_now(&mut self, id: u32) {
         let schedules = std::iter::once(&mut self.streams).chain(self.peers.iter_mut().map(|p| &mut p.streams));
         for streams in schedules {
             if let Some(s) = streams.iter_mut().find(|s| s.spec.id == id) {
@@ -102,6 +102,7 @@ impl Server<'_> {
             // Send the new mode at once rather than at the next heartbeat.
             self.due_now(HEARTBEAT_ID);
         }
+        self.service_startup(&t);
         let ctx = self.context();
         let clock_s = self.clock.observe(t.time_s, now);
         if self.peers.is_empty() {
