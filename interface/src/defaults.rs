@@ -57,7 +57,7 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::TECS_SINK_MAX, Float, 2.5, 0.1, 20.0, "m/s", "Highest descent rate demanded (the altitude reference's rate limit)", ArduPlane),
         p(names::ARSPD_RATE_MAX, Float, 0.3, 0.05, 5.0, "m/s/s", "Reference airspeed rate limit", MorphsimOnly),
         // Throttle: the controllers' input box, the takeoff's and FBWA's (MANUAL passes the stick through, as ArduPlane's).
-        p(names::THR_MIN, Int8, 0.0, 0.0, 100.0, "%", "Lowest throttle in every mode but MANUAL (ArduPlane's negative values, reverse thrust, are not modelled)", ArduPlane),
+        p(names::THR_MIN, Int8, 0.0, -100.0, 100.0, "%", "Lowest throttle in every mode but MANUAL; stored as sent in ArduPlane's range, a negative value (ArduPlane's reverse thrust, which the propeller lacks) flies as 0", ArduPlane),
         p(names::THR_MAX, Int8, 100.0, 0.0, 100.0, "%", "Highest throttle in every mode but MANUAL (also caps TKOFF_THR_MAX; its 0 is THR_MAX)", ArduPlane),
         // Lateral guidance and missions.
         p(names::ROLL_LIMIT_DEG, Float, 45.0, 5.0, 75.0, "deg", "Bank limit of the lateral guidance and FBWA (also capped by the stall margin)", ArduPlane),

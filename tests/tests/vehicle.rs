@@ -395,6 +395,29 @@ fn thr_min_and_thr_max_bound_the_throttle_as_on_arduplane() {
     assert_eq!(crossed.reason(), Some(format!("THR_MAX refused: THR_MIN {min_pct}% must be below THR_MAX {min_pct}%").as_str()));
 }
 
+/// ArduPlane's THR_MIN range includes reverse thrust (-100..100): a negative value is
+/// stored as sent (a .parm from a reversing aircraft loads) and flies as 0, so the
+/// flight is THR_MIN 0's to the bit.
+#[test]
+fn a_negative_thr_min_is_stored_as_sent_and_flies_as_zero() {
+    let descent = |thr_min_pct: f64| {
+        let mut v = vehicle();
+        fly(&mut v, 5.0);
+        let set = VehicleCommand::SetParam { index: param(&v, names::THR_MIN), value: thr_min_pct };
+        assert_eq!(v.command(set), CommandOutcome::Accepted);
+        assert_eq!(v.params().get(names::THR_MIN), Some(thr_min_pct));
+        assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Guided)), CommandOutcome::Accepted);
+        assert_eq!(v.command(VehicleCommand::SetAltitudeAmsl { altitude_m: 4700.0 }), CommandOutcome::Accepted);
+        (0..(20.0 / STEP_S) as usize)
+            .map(|_| {
+                v.step();
+                v.telemetry().throttle
+            })
+            .collect::<Vec<f64>>()
+    };
+    assert_eq!(descent(-20.0), descent(0.0));
+}
+
 /// RTL from 300 m above home, 4 km out, descends as ArduPlane's glide slope: on a
 /// straight line from where it began to RTL_ALTITUDE (100 m) over home, not at the
 /// sink limit from the start.

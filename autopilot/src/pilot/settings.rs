@@ -8,6 +8,12 @@ pub(super) fn param(params: &ParamTable, name: &'static str) -> Result<f64, Auto
     params.get(name).ok_or(AutopilotError::MissingParam(name))
 }
 
+/// `THR_MIN` as flown, %: ArduPlane takes -100..100, its negative values asking for
+/// reverse thrust, which the propeller does not give, so they fly as 0.
+pub(super) fn flown_thr_min_pct(stored_pct: f64) -> f64 {
+    stored_pct.max(0.0)
+}
+
 /// Controller settings from the `CTRL_*` parameters on top of the defaults, with the
 /// altitude state limits following the aircraft's altitude envelope (the paper's
 /// 0..5005 m box is for its single trim point, not for a vehicle that climbs from its
@@ -47,7 +53,7 @@ pub(super) fn controller_settings(
     s.limits.altitude_m = altitude_limits_m(envelope);
     s.limits.airspeed_mps[1] = s.limits.airspeed_mps[1].max(param(params, names::AIRSPEED_MAX)? + 5.0);
     // ArduPlane's THR_MIN/THR_MAX bound the throttle of every automatic mode.
-    let (thr_min_pct, thr_max_pct) = (param(params, names::THR_MIN)?, param(params, names::THR_MAX)?);
+    let (thr_min_pct, thr_max_pct) = (flown_thr_min_pct(param(params, names::THR_MIN)?), param(params, names::THR_MAX)?);
     if thr_min_pct >= thr_max_pct {
         return Err(AutopilotError::ThrottleLimits { min_pct: thr_min_pct, max_pct: thr_max_pct });
     }

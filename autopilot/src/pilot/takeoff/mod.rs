@@ -81,10 +81,11 @@ impl Autopilot {
         CommandOutcome::Accepted
     }
 
-    /// `THR_MIN` and `THR_MAX`, fractions: the throttle box of every mode but MANUAL.
+    /// `THR_MIN` (as flown) and `THR_MAX`, fractions: the throttle box of every mode
+    /// but MANUAL.
     pub(super) fn throttle_limits(&self) -> (f64, f64) {
-        let pct = |name| self.params.read(name) / 100.0;
-        (pct(names::THR_MIN), pct(names::THR_MAX))
+        let thr_min_pct = super::settings::flown_thr_min_pct(self.params.read(names::THR_MIN));
+        (thr_min_pct / 100.0, self.params.read(names::THR_MAX) / 100.0)
     }
 
     /// The takeoff's throttle, a fraction: `TKOFF_THR_MAX` (0: `THR_MAX`), at most
