@@ -98,7 +98,7 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::ARMING_CHECK, Int, 1.0, 0.0, 2_147_483_647.0, "", "Arming checks, bits: 1 all, 256 battery (fence and mission are checked unless 0); 0 none", ArduPlane),
         p(names::RTL_AUTOLAND, Int8, 0.0, 0.0, 2.0, "", "RTL with a DO_LAND_START in the mission: 0 home and circle (arming refused), 1 fly the landing sequence from home, 2 at once", ArduPlane),
         // Battery monitor and failsafe (ArduPilot's AP_BattMonitor; the actions are ArduPlane's Failsafe_Action).
-        p(names::BATT_MONITOR, Int8, 4.0, 0.0, 4.0, "", "Battery monitor: 0 none (no failsafe or arming check; BATTERY_STATUS is still sent, unlike ArduPlane), 3 voltage only (no capacity checks), 4 voltage and current; 1 and 2 read as 0", ArduPlane),
+        p(names::BATT_MONITOR, Int8, 4.0, 0.0, 4.0, "", "Battery monitor: 0 none (no failsafe or arming check, no BATTERY_STATUS, SYS_STATUS's battery not enabled, 0 V, current and charge -1, as ArduPlane), 3 voltage only (no capacity checks; current and charge -1), 4 voltage and current; 1 and 2 read as 0", ArduPlane),
         p(names::BATT_LOW_VOLT, Float, 0.0, 0.0, 1000.0, "V", "Low-battery failsafe below this voltage for BATT_LOW_TIMER (0: off)", ArduPlane),
         p(names::BATT_LOW_MAH, Float, 0.0, 0.0, 10_000_000.0, "mAh", "Low-battery failsafe below this charge left (0: off)", ArduPlane),
         p(names::BATT_CRT_VOLT, Float, 0.0, 0.0, 1000.0, "V", "Critical-battery failsafe below this voltage for BATT_LOW_TIMER (0: off)", ArduPlane),

@@ -18,6 +18,7 @@
 //! Neither the controllers nor MAVLink are known here: the autopilot implements this
 //! boundary and re-exports it as `autopilot::vehicle`; the bridge depends on it alone.
 
+pub mod battery;
 pub mod command;
 pub mod controller;
 pub mod defaults;

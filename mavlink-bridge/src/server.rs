@@ -21,6 +21,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
+use interface::battery::MonitorKind;
+use interface::names;
 use interface::rc::RcOverride;
 use interface::{CommandOutcome, FlightMode, Notice, ParamKind, ParamTable, Severity, Ticket, VehicleCommand, VehicleTelemetry};
 use mavlink::dialects::ardupilotmega::{
@@ -617,6 +619,7 @@ impl<'a> Server<'a> {
             rx_drop_rate_cpct: ((self.stats.rx_bad_datagrams * 10_000) / rx).min(10_000) as u16,
             signing_rejects: self.signing.is_some().then(|| self.stats.signing_rejects()),
             startup: self.startup_state(),
+            battery_monitor: MonitorKind::from_param(self.vehicle.params.borrow().read(names::BATT_MONITOR)),
         }
     }
 

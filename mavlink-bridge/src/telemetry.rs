@@ -25,6 +25,7 @@ use mavlink::dialects::ardupilotmega::{MavModeFlag, PlaneMode};
 
 use crate::identity::{base_mode, custom_mode, Identity};
 use crate::startup::StartupState;
+use interface::battery::MonitorKind;
 
 /// Message ids used by name elsewhere.
 pub const HEARTBEAT_ID: u32 = 0;
@@ -160,6 +161,8 @@ pub struct Context {
     pub signing_rejects: Option<u64>,
     /// Where ArduPlane's start-up is ([`crate::startup`]; READY without one).
     pub startup: StartupState,
+    /// What the battery monitor measures (`BATT_MONITOR`).
+    pub battery_monitor: MonitorKind,
 }
 
 fn finite(x: f64) -> f64 {
@@ -333,23 +336,26 @@ pub fn wind(t: &VehicleTelemetry) -> MavMessage {
     })
 }
 
-/// BATTERY_STATUS of the propulsion pack.
-pub fn battery_status(t: &VehicleTelemetry) -> MavMessage {
+/// BATTERY_STATUS of the propulsion pack, as ArduPilot's send_battery_status: a
+/// voltage-only monitor sends -1 for what needs the current (charge and energy used,
+/// current, charge left).
+pub fn battery_status(t: &VehicleTelemetry, kind: MonitorKind) -> MavMessage {
     let b = &t.battery;
+    let measured = |x: i32| if kind.measures_current() { x } else { -1 };
     // Time to empty at the present current (0: not available, as the field defines).
     let time_remaining = b.time_to_empty_s().map_or(0, |s| finite(s).clamp(0.0, f64::from(i32::MAX)).round() as i32);
     MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
-        current_consumed: finite(b.consumed_mah).clamp(0.0, f64::from(i32::MAX)).round() as i32,
+        current_consumed: measured(finite(b.consumed_mah).clamp(0.0, f64::from(i32::MAX)).round() as i32),
         // hJ: 36 per Wh.
-        energy_consumed: (finite(b.consumed_wh) * 36.0).clamp(0.0, f64::from(i32::MAX)).round() as i32,
+        energy_consumed: measured((finite(b.consumed_wh) * 36.0).clamp(0.0, f64::from(i32::MAX)).round() as i32),
         temperature: i16::MAX,
         voltages: pack_voltage_fields_mv(b.voltage_v),
-        current_battery: current_ca(b.current_a),
+        current_battery: if kind.measures_current() { current_ca(b.current_a) } else { -1 },
         id: 0,
         battery_function: MavBatteryFunction::MAV_BATTERY_FUNCTION_PROPULSION,
         mavtype: MavBatteryType::MAV_BATTERY_TYPE_LION,
-        battery_remaining: remaining_pct(b.remaining),
-        time_remaining,
+        battery_remaining: if kind.measures_current() { remaining_pct(b.remaining) } else { -1 },
+        time_remaining: if kind.measures_current() { time_remaining } else { 0 },
         // ArduPilot's: the failsafe reached; an empty pack (the motor stopped) is an emergency.
         charge_state: match (b.remaining > 0.0, t.battery_failsafe) {
             (false, _) => MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_EMERGENCY,
@@ -460,18 +466,22 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
         HEARTBEAT_ID => send(&heartbeat(t, ctx)),
         SYS_STATUS_ID => send(&MavMessage::SYS_STATUS(SYS_STATUS_DATA {
             onboard_control_sensors_present: sensors() | geofence_bit(t.fence.present),
-            onboard_control_sensors_enabled: sensors() | geofence_bit(t.fence.acting),
+            // As ArduPilot's: the battery present always, enabled with a monitor,
+            // healthy with one and no failsafe.
+            onboard_control_sensors_enabled: (sensors() | geofence_bit(t.fence.acting))
+                & !battery_bit(ctx.battery_monitor == MonitorKind::Off),
             // As ArduPilot: healthy unless breached, present or not (MAVProxy reads a
             // missing health bit as a breach).
             onboard_control_sensors_health: (sensors() | geofence_bit(t.fence.breaches == 0))
                 & !prearm_bit(!ctx.startup.armable)
-                & !battery_bit(t.battery_failsafe != BatteryFailsafe::None),
+                & !battery_bit(t.battery_failsafe != BatteryFailsafe::None || ctx.battery_monitor == MonitorKind::Off),
             // Main-loop load in d% (per-mille): the longest control step of the last
             // second over its wall-time budget (1000: the whole sample time).
             load: (finite(t.ctrl_load) * 1000.0).clamp(0.0, f64::from(u16::MAX)) as u16,
-            voltage_battery: sys_status_voltage_mv(t.battery.voltage_v),
-            current_battery: current_ca(t.battery.current_a),
-            battery_remaining: remaining_pct(t.battery.remaining),
+            // Without a monitor 0 mV; what needs the current -1 without its sensor.
+            voltage_battery: if ctx.battery_monitor == MonitorKind::Off { 0 } else { sys_status_voltage_mv(t.battery.voltage_v) },
+            current_battery: if ctx.battery_monitor.measures_current() { current_ca(t.battery.current_a) } else { -1 },
+            battery_remaining: if ctx.battery_monitor.measures_current() { remaining_pct(t.battery.remaining) } else { -1 },
             drop_rate_comm: ctx.rx_drop_rate_cpct,
             errors_comm: ctx.rx_errors.min(u64::from(u16::MAX)) as u16,
             ..SYS_STATUS_DATA::DEFAULT
@@ -683,7 +693,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             }))
         }
         AUTOPILOT_VERSION_ID => send(&autopilot_version(system_id)),
-        BATTERY_STATUS_ID => send(&battery_status(t)),
+        // ArduPilot sends BATTERY_STATUS for the monitors it has, none with BATT_MONITOR 0.
+        BATTERY_STATUS_ID if ctx.battery_monitor != MonitorKind::Off => send(&battery_status(t, ctx.battery_monitor)),
         WIND_ID => send(&wind(t)),
         _ => {}
     }
@@ -704,6 +715,7 @@ mod tests {
             rx_drop_rate_cpct: 0,
             signing_rejects: Some(2),
             startup: StartupState::READY,
+            battery_monitor: MonitorKind::VoltageAndCurrent,
         };
         // In GUIDED, so that POSITION_TARGET_GLOBAL_INT has a point to report.
         t.guided_target = Some(interface::GuidedPoint { lat_deg: 47.4, lon_deg: 8.5, altitude_amsl_m: 5000.0 });
@@ -738,7 +750,7 @@ mod tests {
         t.battery.voltage_v = 380.123;
         t.battery.current_a = 80.0;
         t.wind_ne_mps = (0.0, -8.0); // blowing west: from the east
-        let MavMessage::BATTERY_STATUS(b) = battery_status(&t) else { unreachable!() };
+        let MavMessage::BATTERY_STATUS(b) = battery_status(&t, MonitorKind::VoltageAndCurrent) else { unreachable!() };
         let fields: Vec<u16> = b.voltages.iter().copied().filter(|v| *v != u16::MAX).collect();
         assert_eq!(fields.iter().map(|v| u32::from(*v)).sum::<u32>(), 380_123, "{fields:?}");
         assert!(fields.iter().all(|v| *v <= 65534) && fields.len() == 6);
@@ -772,6 +784,7 @@ mod tests {
             rx_drop_rate_cpct: 0,
             signing_rejects: None,
             startup: StartupState::READY,
+            battery_monitor: MonitorKind::VoltageAndCurrent,
         };
         let MavMessage::HEARTBEAT(hb) = heartbeat(&t, &ctx) else { unreachable!() };
         assert_eq!(hb.custom_mode, 7);
@@ -797,6 +810,7 @@ mod tests {
             rx_drop_rate_cpct: 0,
             signing_rejects: None,
             startup: StartupState::READY,
+            battery_monitor: MonitorKind::VoltageAndCurrent,
         };
         let (mut misses, mut load) = (None, None);
         for id in [NAMED_VALUE_FLOAT_ID, SYS_STATUS_ID] {

@@ -143,3 +143,28 @@ def test_battery_failsafe_as_arduplane_low_warns_and_critical_returns(start_serv
         assert time.time() < deadline, "no RTL"
     assert latest(m, "BATTERY_STATUS").charge_state == mav.MAV_BATTERY_CHARGE_STATE_CRITICAL
     m.close()
+
+
+def test_batt_monitor_off_and_voltage_only_as_arduplane_sends_them(start_server):
+    """ArduPilot's GCS_MAVLINK with BATT_MONITOR 0: no BATTERY_STATUS, SYS_STATUS's
+    battery present but neither enabled nor healthy, 0 mV, current and charge left -1;
+    with 3 (voltage only) BATTERY_STATUS carries the voltage and -1 for what needs the
+    current, and SYS_STATUS the voltage with current and charge -1."""
+    server = start_server("--speedup", "10")
+    m = connect(server)
+    battery = mav.MAV_SYS_STATUS_SENSOR_BATTERY
+    assert set_param(m, "BATT_MONITOR", 0) == 0
+    latest(m, "SYS_STATUS")  # one sent before the change may be in flight
+    status = latest(m, "SYS_STATUS")
+    assert status.onboard_control_sensors_present & battery
+    assert not status.onboard_control_sensors_enabled & battery
+    assert not status.onboard_control_sensors_health & battery
+    assert (status.voltage_battery, status.current_battery, status.battery_remaining) == (0, -1, -1), status
+    assert m.recv_match(type="BATTERY_STATUS", blocking=True, timeout=2.5) is None
+    assert set_param(m, "BATT_MONITOR", 3) == 3
+    b = latest(m, "BATTERY_STATUS")
+    assert pack_voltage(b) > 0 and (b.current_battery, b.current_consumed, b.energy_consumed, b.battery_remaining) == (-1, -1, -1, -1), b
+    latest(m, "SYS_STATUS")
+    status = latest(m, "SYS_STATUS")
+    assert status.onboard_control_sensors_enabled & battery and status.onboard_control_sensors_health & battery
+    assert status.voltage_battery > 0 and (status.current_battery, status.battery_remaining) == (-1, -1), status

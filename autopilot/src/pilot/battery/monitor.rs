@@ -67,16 +67,7 @@ impl FailsafeAction {
     }
 }
 
-/// What kind of voltage sensing the monitor has (`BATT_MONITOR`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MonitorKind {
-    /// No monitor: nothing read, no failsafe.
-    Off,
-    /// Voltage only: the capacity checks need the current.
-    Voltage,
-    /// Voltage and current.
-    VoltageAndCurrent,
-}
+pub use interface::battery::MonitorKind;
 
 /// The monitor's parameters, read from the table.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -97,13 +88,8 @@ pub struct BatterySettings {
 impl BatterySettings {
     pub fn from_params(params: &ParamTable) -> Self {
         let get = |name| params.get(name).unwrap_or(0.0);
-        let kind = match get(names::BATT_MONITOR).round() as i64 {
-            3 => MonitorKind::Voltage,
-            4 => MonitorKind::VoltageAndCurrent,
-            _ => MonitorKind::Off,
-        };
         Self {
-            kind,
+            kind: MonitorKind::from_param(get(names::BATT_MONITOR)),
             low_voltage_v: get(names::BATT_LOW_VOLT),
             low_mah: get(names::BATT_LOW_MAH),
             critical_voltage_v: get(names::BATT_CRT_VOLT),
