@@ -367,6 +367,15 @@ pub fn battery_status(t: &VehicleTelemetry, kind: MonitorKind) -> MavMessage {
     })
 }
 
+/// HEARTBEAT's ACTIVE: flying (taking off, in the air, landing) under ArduPlane's
+/// identity, armed under the generic one.
+fn active(t: &VehicleTelemetry, identity: Identity) -> bool {
+    match identity {
+        Identity::ArdupilotPlane => t.landed_state != LandedState::OnGround,
+        Identity::Generic => t.armed,
+    }
+}
+
 /// HEARTBEAT for the snapshot.
 pub fn heartbeat(t: &VehicleTelemetry, ctx: &Context) -> MavMessage {
     if ctx.startup.initialising {
@@ -385,7 +394,9 @@ pub fn heartbeat(t: &VehicleTelemetry, ctx: &Context) -> MavMessage {
         mavtype: MavType::MAV_TYPE_FIXED_WING,
         autopilot: ctx.identity.autopilot(),
         base_mode: base_mode(t.mode, t.armed),
-        system_status: match (t.health, t.armed) {
+        // ArduPlane (GCS_MAVLINK_Plane::vehicle_system_status) is ACTIVE while it
+        // flies, armed on the runway STANDBY; PX4 is ACTIVE while armed.
+        system_status: match (t.health, active(t, ctx.identity)) {
             (SystemHealth::Emergency, _) => MavState::MAV_STATE_EMERGENCY,
             (SystemHealth::Critical, _) => MavState::MAV_STATE_CRITICAL,
             (SystemHealth::Nominal, true) => MavState::MAV_STATE_ACTIVE,
@@ -790,6 +801,16 @@ mod tests {
         assert_eq!(hb.custom_mode, 7);
         assert_eq!(hb.mavtype, MavType::MAV_TYPE_FIXED_WING);
         assert!(hb.base_mode.contains(mavlink::dialects::ardupilotmega::MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED));
+        assert_eq!(hb.system_status, MavState::MAV_STATE_ACTIVE);
+        // Armed on the runway: STANDBY until the takeoff starts, as ArduPlane.
+        let runway = VehicleTelemetry { in_air: false, landed_state: LandedState::OnGround, ..t };
+        let MavMessage::HEARTBEAT(hb) = heartbeat(&runway, &ctx) else { unreachable!() };
+        assert!(runway.armed && hb.system_status == MavState::MAV_STATE_STANDBY, "{hb:?}");
+        let rolling = VehicleTelemetry { landed_state: LandedState::Takeoff, ..runway };
+        let MavMessage::HEARTBEAT(hb) = heartbeat(&rolling, &ctx) else { unreachable!() };
+        assert_eq!(hb.system_status, MavState::MAV_STATE_ACTIVE);
+        let generic = Context { identity: Identity::Generic, ..ctx };
+        let MavMessage::HEARTBEAT(hb) = heartbeat(&runway, &generic) else { unreachable!() };
         assert_eq!(hb.system_status, MavState::MAV_STATE_ACTIVE);
         let critical = VehicleTelemetry { health: SystemHealth::Critical, ..t };
         let MavMessage::HEARTBEAT(hb) = heartbeat(&critical, &ctx) else { unreachable!() };

@@ -37,11 +37,15 @@ def test_ground_start_arm_takeoff_mode_climbs(start_server):
     command(m, mav.MAV_CMD_COMPONENT_ARM_DISARM, 1)
     a = ack_for(m, mav.MAV_CMD_COMPONENT_ARM_DISARM)
     assert a is not None and a.result == mav.MAV_RESULT_ACCEPTED
+    # ArduPlane armed on the runway: STANDBY until it flies (vehicle_system_status).
+    hb = wait_for(m, "HEARTBEAT", lambda h: h.get_srcSystem() == m.target_system and h.base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED, 5)
+    assert hb.system_status == mav.MAV_STATE_STANDBY, hb
     set_mode(m, "TAKEOFF")
     climbed = wait_for(m, "GLOBAL_POSITION_INT", lambda p: p.relative_alt > 40_000, 30)
     assert climbed is not None, server.log()
     hb = wait_for(m, "HEARTBEAT", lambda h: h.get_srcSystem() == m.target_system, 5)
     assert hb.custom_mode == 13 and hb.base_mode & mav.MAV_MODE_FLAG_SAFETY_ARMED
+    assert hb.system_status == mav.MAV_STATE_ACTIVE, hb
 
     command(m, mav.MAV_CMD_COMPONENT_ARM_DISARM, 0)
     a = ack_for(m, mav.MAV_CMD_COMPONENT_ARM_DISARM)
