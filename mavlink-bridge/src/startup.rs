@@ -83,7 +83,8 @@ const ARM_GPS_TEXT: &str = "Arm: GPS 1: Bad fix";
 pub struct StartupState {
     /// HEARTBEAT INITIALISING (custom_mode 16, system_status CALIBRATING).
     pub initialising: bool,
-    /// GPS_RAW_INT has its 3D fix (before: fix_type NO_GPS, no satellites).
+    /// GPS_RAW_INT has its 3D fix (before: fix_type NO_GPS, no satellites, and no GPS
+    /// in SYS_STATUS).
     pub gps_fix: bool,
     /// Home is set: HOME_POSITION is sent.
     pub home_set: bool,

@@ -292,6 +292,16 @@ fn sensors() -> MavSysStatusSensor {
         | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_BATTERY
 }
 
+/// The sensors present: as ArduPilot's, the GPS only once detected (in the start-up,
+/// with its fix).
+fn present_sensors(ctx: &Context) -> MavSysStatusSensor {
+    if ctx.startup.gps_fix {
+        sensors()
+    } else {
+        sensors() & !MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_GPS
+    }
+}
+
 /// SYS_STATUS's pack voltage in mV, clamped into the field as ArduPilot does: a pack
 /// above 65.534 V reads UINT16_MAX, the field's "not sent" (BATTERY_STATUS carries it).
 fn sys_status_voltage_mv(volts: f64) -> u16 {
@@ -476,14 +486,14 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
     match id {
         HEARTBEAT_ID => send(&heartbeat(t, ctx)),
         SYS_STATUS_ID => send(&MavMessage::SYS_STATUS(SYS_STATUS_DATA {
-            onboard_control_sensors_present: sensors() | geofence_bit(t.fence.present),
+            onboard_control_sensors_present: present_sensors(ctx) | geofence_bit(t.fence.present),
             // As ArduPilot's: the battery present always, enabled with a monitor,
             // healthy with one and no failsafe.
-            onboard_control_sensors_enabled: (sensors() | geofence_bit(t.fence.acting))
+            onboard_control_sensors_enabled: (present_sensors(ctx) | geofence_bit(t.fence.acting))
                 & !battery_bit(ctx.battery_monitor == MonitorKind::Off),
             // As ArduPilot: healthy unless breached, present or not (MAVProxy reads a
             // missing health bit as a breach).
-            onboard_control_sensors_health: (sensors() | geofence_bit(t.fence.breaches == 0))
+            onboard_control_sensors_health: (present_sensors(ctx) | geofence_bit(t.fence.breaches == 0))
                 & !prearm_bit(!ctx.startup.armable)
                 & !battery_bit(t.battery_failsafe != BatteryFailsafe::None || ctx.battery_monitor == MonitorKind::Off),
             // Main-loop load in d% (per-mille): the longest control step of the last

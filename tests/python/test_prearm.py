@@ -66,6 +66,8 @@ def test_arming_waits_for_the_ekf_as_on_arduplane_sitl(start_server, tmp_path):
     status = m.recv_match(type="SYS_STATUS", blocking=True, timeout=3)
     assert status.onboard_control_sensors_present & mav.MAV_SYS_STATUS_PREARM_CHECK
     assert not status.onboard_control_sensors_health & mav.MAV_SYS_STATUS_PREARM_CHECK
+    # No GPS detected yet: its bit is not present, as ArduPilot's.
+    assert not status.onboard_control_sensors_present & mav.MAV_SYS_STATUS_SENSOR_GPS, status
     result, texts = arm(m)
     assert result == mav.MAV_RESULT_FAILED, texts
     # Every failing check, AP_Arming's order: the GPS one only before the fix.
@@ -78,6 +80,8 @@ def test_arming_waits_for_the_ekf_as_on_arduplane_sitl(start_server, tmp_path):
         assert time.time() < deadline, "the EKF never reported a solution"
     status = m.recv_match(type="SYS_STATUS", blocking=True, timeout=3)
     assert status.onboard_control_sensors_health & mav.MAV_SYS_STATUS_PREARM_CHECK
+    gps = mav.MAV_SYS_STATUS_SENSOR_GPS
+    assert status.onboard_control_sensors_present & status.onboard_control_sensors_health & gps, status
     m.recv_match(type="HOME_POSITION", blocking=True, timeout=5)
     result, _ = arm(m)
     assert result == mav.MAV_RESULT_ACCEPTED
