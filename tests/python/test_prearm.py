@@ -36,8 +36,8 @@ BOOT_TEXTS = [
 HOME = "-35.363261,149.165230,584,353"
 
 
-def start(start_server, *extra):
-    return start_server("--start", "ground", "--home", HOME, "--prearm-wait", WAIT_S, "--speedup", SPEEDUP, *extra)
+def start(start_server, *extra, speedup=SPEEDUP):
+    return start_server("--start", "ground", "--home", HOME, "--prearm-wait", WAIT_S, "--speedup", speedup, *extra)
 
 
 def arm(m):
@@ -127,7 +127,8 @@ def test_arming_waits_for_the_ekf_as_on_arduplane_sitl(start_server, tmp_path):
 def test_dronekit_is_armable_false_during_the_wait_then_true_then_arms(start_server):
     from dronekit import connect as dk_connect
 
-    server = start(start_server)
+    # In real time: the client's connection must come well before the GPS fix.
+    server = start(start_server, speedup="1")
     vehicle = dk_connect(f"udpin:127.0.0.1:{server.out_port}", wait_ready=["mode", "gps_0"], timeout=30, heartbeat_timeout=30)
     try:
         boot_ms, fixes = [], [vehicle.gps_0.fix_type]
@@ -135,7 +136,7 @@ def test_dronekit_is_armable_false_during_the_wait_then_true_then_arms(start_ser
         vehicle.add_message_listener("GPS_RAW_INT", lambda _v, _n, msg: fixes.append(msg.fix_type))
         assert not vehicle.is_armable, (vehicle.mode, vehicle.gps_0, vehicle.ekf_ok)
         falses = 0
-        deadline = time.time() + 20
+        deadline = time.time() + 30
         while not vehicle.is_armable:
             falses += 1
             assert time.time() < deadline, "is_armable never True"
@@ -158,7 +159,8 @@ def test_mavsdk_health_false_during_the_wait_then_true_then_arms(start_server):
     from mavsdk.asyncio.plugins.action import ActionAsync
     from mavsdk.asyncio.plugins.telemetry import TelemetryAsync
 
-    server = start(start_server)
+    # In real time: MAVSDK's discovery must come well before home is set.
+    server = start(start_server, speedup="1")
 
     async def main():
         mavsdk, system = await session(server)
