@@ -436,6 +436,14 @@ enum Responder {
 }
 
 impl Responder {
+    /// The command answered, for a COMMAND_ACK.
+    fn command(&self) -> Option<u16> {
+        match *self {
+            Responder::Ack { command, .. } => Some(command),
+            _ => None,
+        }
+    }
+
     /// Who asked: the reason of a refusal goes to it alone, as ArduPilot sends a
     /// command's replies on the channel it came from (one client's refused commands
     /// must not flood every operator's console).

@@ -57,6 +57,13 @@ def arm(m):
     raise AssertionError(f"no ARM ack: {texts}")
 
 
+def get_home(m):
+    m.mav.command_long_send(m.target_system, m.target_component, mav.MAV_CMD_GET_HOME_POSITION, 0, 0, 0, 0, 0, 0, 0, 0)
+    ack = m.recv_match(type="COMMAND_ACK", condition=f"COMMAND_ACK.command=={mav.MAV_CMD_GET_HOME_POSITION}", blocking=True, timeout=3)
+    assert ack is not None, "no GET_HOME_POSITION ack"
+    return ack.result
+
+
 def test_arming_waits_for_the_ekf_as_on_arduplane_sitl(start_server, tmp_path):
     tlog = tmp_path / "startup.tlog"
     server = start(start_server, "--tlog", str(tlog))
@@ -68,6 +75,8 @@ def test_arming_waits_for_the_ekf_as_on_arduplane_sitl(start_server, tmp_path):
     assert not status.onboard_control_sensors_health & mav.MAV_SYS_STATUS_PREARM_CHECK
     # No GPS detected yet: its bit is not present, as ArduPilot's.
     assert not status.onboard_control_sensors_present & mav.MAV_SYS_STATUS_SENSOR_GPS, status
+    # ArduPilot's GET_HOME_POSITION fails while home is not set.
+    assert get_home(m) == mav.MAV_RESULT_FAILED
     result, texts = arm(m)
     assert result == mav.MAV_RESULT_FAILED, texts
     # Every failing check, AP_Arming's order: the GPS one only before the fix.
@@ -83,6 +92,7 @@ def test_arming_waits_for_the_ekf_as_on_arduplane_sitl(start_server, tmp_path):
     gps = mav.MAV_SYS_STATUS_SENSOR_GPS
     assert status.onboard_control_sensors_present & status.onboard_control_sensors_health & gps, status
     m.recv_match(type="HOME_POSITION", blocking=True, timeout=5)
+    assert get_home(m) == mav.MAV_RESULT_ACCEPTED
     result, _ = arm(m)
     assert result == mav.MAV_RESULT_ACCEPTED
     # ArduPlane sets home again at arming and sends it: within a second of the arm,

@@ -81,6 +81,13 @@ impl Server<'_> {
                 };
                 self.dispatch(action, responder, from);
             }
+            // ArduPilot's handle_command_get_home_position: FAILED while home is not set.
+            Action::RequestMessage { message_id: telemetry::HOME_POSITION_ID }
+                if responder.command() == Some(mavlink::dialects::ardupilotmega::MavCmd::MAV_CMD_GET_HOME_POSITION as u16)
+                    && !self.startup_state().home_set =>
+            {
+                self.finish(responder, MavResult::MAV_RESULT_FAILED, None);
+            }
             Action::RequestMessage { message_id } => {
                 if telemetry::stream_slot(message_id).is_some() {
                     self.finish(responder, MavResult::MAV_RESULT_ACCEPTED, None);
