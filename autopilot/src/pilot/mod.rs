@@ -290,6 +290,7 @@ impl Autopilot {
                 throttle: initial.controls.throttle,
                 xi: initial.xi,
                 bank: initial.state.bank,
+                slip: 0.0,
             },
             status: SolveStatus::NotRun,
             reference: *initial,
@@ -467,7 +468,7 @@ impl Autopilot {
         self.nav.guidance = target.map(|t| l1::guide(&settings, &nav_state(obs), &t));
         self.held.bank = self.nav.guidance.map_or(0.0, |g| g.bank_command);
         self.unplanned_touchdown(obs);
-        if let Some(out) = self.landing_step(obs) {
+        if let Some(out) = self.landing_step(obs, dt) {
             return self.forced_rollout(obs, out);
         }
         self.ticks_per_sample = ((self.controller.sample_time_s() / dt).round() as u64).max(1);
