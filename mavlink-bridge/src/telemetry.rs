@@ -21,8 +21,11 @@ use mavlink::dialects::ardupilotmega::{
     MISSION_CURRENT_DATA, NAMED_VALUE_FLOAT_DATA, NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, RC_CHANNELS_DATA,
     SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA, VFR_HUD_DATA, WIND_DATA,
 };
+use mavlink::dialects::ardupilotmega::{MavModeFlag, PlaneMode};
 
 use crate::identity::{base_mode, custom_mode, Identity};
+use crate::startup::StartupState;
+use interface::battery::MonitorKind;
 
 /// Message ids used by name elsewhere.
 pub const HEARTBEAT_ID: u32 = 0;
@@ -156,9 +159,10 @@ pub struct Context {
     /// With a signing key, frames ignored by the signing checks so far
     /// (NAMED_VALUE_FLOAT `SIG_REJ`); `None` without a key.
     pub signing_rejects: Option<u64>,
-    /// Past ArduPlane's start-up wait ([`crate::BridgeConfig::prearm_wait_s`]): the
-    /// EKF reports a solution and the pre-arm checks pass.
-    pub estimator_ready: bool,
+    /// Where ArduPlane's start-up is ([`crate::startup`]; READY without one).
+    pub startup: StartupState,
+    /// What the battery monitor measures (`BATT_MONITOR`).
+    pub battery_monitor: MonitorKind,
     /// The RC overrides in force per channel 1..8, us (0: none).
     pub rc_pulses_us: [u16; crate::rc::RC_CHANNELS],
 }
@@ -290,6 +294,16 @@ fn sensors() -> MavSysStatusSensor {
         | MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_BATTERY
 }
 
+/// The sensors present: as ArduPilot's, the GPS only once detected (in the start-up,
+/// with its fix).
+fn present_sensors(ctx: &Context) -> MavSysStatusSensor {
+    if ctx.startup.gps_fix {
+        sensors()
+    } else {
+        sensors() & !MavSysStatusSensor::MAV_SYS_STATUS_SENSOR_GPS
+    }
+}
+
 /// SYS_STATUS's pack voltage in mV, clamped into the field as ArduPilot does: a pack
 /// above 65.534 V reads UINT16_MAX, the field's "not sent" (BATTERY_STATUS carries it).
 fn sys_status_voltage_mv(volts: f64) -> u16 {
@@ -334,23 +348,26 @@ pub fn wind(t: &VehicleTelemetry) -> MavMessage {
     })
 }
 
-/// BATTERY_STATUS of the propulsion pack.
-pub fn battery_status(t: &VehicleTelemetry) -> MavMessage {
+/// BATTERY_STATUS of the propulsion pack, as ArduPilot's send_battery_status: a
+/// voltage-only monitor sends -1 for what needs the current (charge and energy used,
+/// current, charge left).
+pub fn battery_status(t: &VehicleTelemetry, kind: MonitorKind) -> MavMessage {
     let b = &t.battery;
+    let measured = |x: i32| if kind.measures_current() { x } else { -1 };
     // Time to empty at the present current (0: not available, as the field defines).
     let time_remaining = b.time_to_empty_s().map_or(0, |s| finite(s).clamp(0.0, f64::from(i32::MAX)).round() as i32);
     MavMessage::BATTERY_STATUS(BATTERY_STATUS_DATA {
-        current_consumed: finite(b.consumed_mah).clamp(0.0, f64::from(i32::MAX)).round() as i32,
+        current_consumed: measured(finite(b.consumed_mah).clamp(0.0, f64::from(i32::MAX)).round() as i32),
         // hJ: 36 per Wh.
-        energy_consumed: (finite(b.consumed_wh) * 36.0).clamp(0.0, f64::from(i32::MAX)).round() as i32,
+        energy_consumed: measured((finite(b.consumed_wh) * 36.0).clamp(0.0, f64::from(i32::MAX)).round() as i32),
         temperature: i16::MAX,
         voltages: pack_voltage_fields_mv(b.voltage_v),
-        current_battery: current_ca(b.current_a),
+        current_battery: if kind.measures_current() { current_ca(b.current_a) } else { -1 },
         id: 0,
         battery_function: MavBatteryFunction::MAV_BATTERY_FUNCTION_PROPULSION,
         mavtype: MavBatteryType::MAV_BATTERY_TYPE_LION,
-        battery_remaining: remaining_pct(b.remaining),
-        time_remaining,
+        battery_remaining: if kind.measures_current() { remaining_pct(b.remaining) } else { -1 },
+        time_remaining: if kind.measures_current() { time_remaining } else { 0 },
         // ArduPilot's: the failsafe reached; an empty pack (the motor stopped) is an emergency.
         charge_state: match (b.remaining > 0.0, t.battery_failsafe) {
             (false, _) => MavBatteryChargeState::MAV_BATTERY_CHARGE_STATE_EMERGENCY,
@@ -362,14 +379,36 @@ pub fn battery_status(t: &VehicleTelemetry) -> MavMessage {
     })
 }
 
+/// HEARTBEAT's ACTIVE: flying (taking off, in the air, landing) under ArduPlane's
+/// identity, armed under the generic one.
+fn active(t: &VehicleTelemetry, identity: Identity) -> bool {
+    match identity {
+        Identity::ArdupilotPlane => t.landed_state != LandedState::OnGround,
+        Identity::Generic => t.armed,
+    }
+}
+
 /// HEARTBEAT for the snapshot.
 pub fn heartbeat(t: &VehicleTelemetry, ctx: &Context) -> MavMessage {
+    if ctx.startup.initialising {
+        // ArduPlane's INITIALISING: custom_mode 16, base_mode 17, system_status 2.
+        return MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+            custom_mode: PlaneMode::PLANE_MODE_INITIALIZING as u32,
+            mavtype: MavType::MAV_TYPE_FIXED_WING,
+            autopilot: ctx.identity.autopilot(),
+            base_mode: MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED,
+            system_status: MavState::MAV_STATE_CALIBRATING,
+            mavlink_version: 3,
+        });
+    }
     MavMessage::HEARTBEAT(HEARTBEAT_DATA {
         custom_mode: custom_mode(t.mode),
         mavtype: MavType::MAV_TYPE_FIXED_WING,
         autopilot: ctx.identity.autopilot(),
         base_mode: base_mode(t.mode, t.armed),
-        system_status: match (t.health, t.armed) {
+        // ArduPlane (GCS_MAVLINK_Plane::vehicle_system_status) is ACTIVE while it
+        // flies, armed on the runway STANDBY; PX4 is ACTIVE while armed.
+        system_status: match (t.health, active(t, ctx.identity)) {
             (SystemHealth::Emergency, _) => MavState::MAV_STATE_EMERGENCY,
             (SystemHealth::Critical, _) => MavState::MAV_STATE_CRITICAL,
             (SystemHealth::Nominal, true) => MavState::MAV_STATE_ACTIVE,
@@ -449,19 +488,23 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
     match id {
         HEARTBEAT_ID => send(&heartbeat(t, ctx)),
         SYS_STATUS_ID => send(&MavMessage::SYS_STATUS(SYS_STATUS_DATA {
-            onboard_control_sensors_present: sensors() | geofence_bit(t.fence.present),
-            onboard_control_sensors_enabled: sensors() | geofence_bit(t.fence.acting),
+            onboard_control_sensors_present: present_sensors(ctx) | geofence_bit(t.fence.present),
+            // As ArduPilot's: the battery present always, enabled with a monitor,
+            // healthy with one and no failsafe.
+            onboard_control_sensors_enabled: (present_sensors(ctx) | geofence_bit(t.fence.acting))
+                & !battery_bit(ctx.battery_monitor == MonitorKind::Off),
             // As ArduPilot: healthy unless breached, present or not (MAVProxy reads a
             // missing health bit as a breach).
-            onboard_control_sensors_health: (sensors() | geofence_bit(t.fence.breaches == 0))
-                & !prearm_bit(!ctx.estimator_ready)
-                & !battery_bit(t.battery_failsafe != BatteryFailsafe::None),
+            onboard_control_sensors_health: (present_sensors(ctx) | geofence_bit(t.fence.breaches == 0))
+                & !prearm_bit(!ctx.startup.armable)
+                & !battery_bit(t.battery_failsafe != BatteryFailsafe::None || ctx.battery_monitor == MonitorKind::Off),
             // Main-loop load in d% (per-mille): the longest control step of the last
             // second over its wall-time budget (1000: the whole sample time).
             load: (finite(t.ctrl_load) * 1000.0).clamp(0.0, f64::from(u16::MAX)) as u16,
-            voltage_battery: sys_status_voltage_mv(t.battery.voltage_v),
-            current_battery: current_ca(t.battery.current_a),
-            battery_remaining: remaining_pct(t.battery.remaining),
+            // Without a monitor 0 mV; what needs the current -1 without its sensor.
+            voltage_battery: if ctx.battery_monitor == MonitorKind::Off { 0 } else { sys_status_voltage_mv(t.battery.voltage_v) },
+            current_battery: if ctx.battery_monitor.measures_current() { current_ca(t.battery.current_a) } else { -1 },
+            battery_remaining: if ctx.battery_monitor.measures_current() { remaining_pct(t.battery.remaining) } else { -1 },
             drop_rate_comm: ctx.rx_drop_rate_cpct,
             errors_comm: ctx.rx_errors.min(u64::from(u16::MAX)) as u16,
             ..SYS_STATUS_DATA::DEFAULT
@@ -479,8 +522,9 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             epv: 120,
             vel: (gs * 100.0).clamp(0.0, 65534.0) as u16,
             cog: heading_cdeg(t),
-            fix_type: GpsFixType::GPS_FIX_TYPE_3D_FIX,
-            satellites_visible: 14,
+            // Before the start-up's fix: no GPS detected yet, as ArduPlane reports it.
+            fix_type: if ctx.startup.gps_fix { GpsFixType::GPS_FIX_TYPE_3D_FIX } else { GpsFixType::GPS_FIX_TYPE_NO_GPS },
+            satellites_visible: if ctx.startup.gps_fix { 14 } else { 0 },
             ..GPS_RAW_INT_DATA::DEFAULT
         })),
         ATTITUDE_ID => send(&MavMessage::ATTITUDE(ATTITUDE_DATA {
@@ -581,7 +625,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             altitude_terrain: f32::NAN,
             bottom_clearance: f32::NAN,
         })),
-        HOME_POSITION_ID => send(&MavMessage::HOME_POSITION(HOME_POSITION_DATA {
+        // As ArduPilot's send_home_position: nothing while home is not set.
+        HOME_POSITION_ID if ctx.startup.home_set => send(&MavMessage::HOME_POSITION(HOME_POSITION_DATA {
             latitude: deg_e7(t.home.lat_deg),
             longitude: deg_e7(t.home.lon_deg),
             altitude: mm(t.home.altitude_amsl_m),
@@ -629,8 +674,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
                 | E::EKF_POS_VERT_ABS
                 | E::EKF_PRED_POS_HORIZ_REL
                 | E::EKF_PRED_POS_HORIZ_ABS;
-            // During ArduPlane's start-up wait: not initialised yet, as its EKF reports.
-            let flags = if ctx.estimator_ready { flags } else { E::EKF_UNINITIALIZED };
+            // During ArduPlane's start-up: its EKF's flags as it converges.
+            let flags = ctx.startup.ekf_flags.unwrap_or(flags);
             send(&MavMessage::EKF_STATUS_REPORT(EKF_STATUS_REPORT_DATA { flags, ..Default::default() }))
         }
         FENCE_STATUS_ID if t.fence.enabled => send(&fence_status(t)),
@@ -671,7 +716,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             }))
         }
         AUTOPILOT_VERSION_ID => send(&autopilot_version(system_id)),
-        BATTERY_STATUS_ID => send(&battery_status(t)),
+        // ArduPilot sends BATTERY_STATUS for the monitors it has, none with BATT_MONITOR 0.
+        BATTERY_STATUS_ID if ctx.battery_monitor != MonitorKind::Off => send(&battery_status(t, ctx.battery_monitor)),
         WIND_ID => send(&wind(t)),
         _ => {}
     }
@@ -691,7 +737,8 @@ mod tests {
             rx_errors: 3,
             rx_drop_rate_cpct: 0,
             signing_rejects: Some(2),
-            estimator_ready: true,
+            startup: StartupState::READY,
+            battery_monitor: MonitorKind::VoltageAndCurrent,
             rc_pulses_us: [0; crate::rc::RC_CHANNELS],
         };
         // In GUIDED, so that POSITION_TARGET_GLOBAL_INT has a point to report.
@@ -727,7 +774,7 @@ mod tests {
         t.battery.voltage_v = 380.123;
         t.battery.current_a = 80.0;
         t.wind_ne_mps = (0.0, -8.0); // blowing west: from the east
-        let MavMessage::BATTERY_STATUS(b) = battery_status(&t) else { unreachable!() };
+        let MavMessage::BATTERY_STATUS(b) = battery_status(&t, MonitorKind::VoltageAndCurrent) else { unreachable!() };
         let fields: Vec<u16> = b.voltages.iter().copied().filter(|v| *v != u16::MAX).collect();
         assert_eq!(fields.iter().map(|v| u32::from(*v)).sum::<u32>(), 380_123, "{fields:?}");
         assert!(fields.iter().all(|v| *v <= 65534) && fields.len() == 6);
@@ -760,13 +807,24 @@ mod tests {
             rx_errors: 0,
             rx_drop_rate_cpct: 0,
             signing_rejects: None,
-            estimator_ready: true,
+            startup: StartupState::READY,
+            battery_monitor: MonitorKind::VoltageAndCurrent,
             rc_pulses_us: [0; crate::rc::RC_CHANNELS],
         };
         let MavMessage::HEARTBEAT(hb) = heartbeat(&t, &ctx) else { unreachable!() };
         assert_eq!(hb.custom_mode, 7);
         assert_eq!(hb.mavtype, MavType::MAV_TYPE_FIXED_WING);
         assert!(hb.base_mode.contains(mavlink::dialects::ardupilotmega::MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED));
+        assert_eq!(hb.system_status, MavState::MAV_STATE_ACTIVE);
+        // Armed on the runway: STANDBY until the takeoff starts, as ArduPlane.
+        let runway = VehicleTelemetry { in_air: false, landed_state: LandedState::OnGround, ..t };
+        let MavMessage::HEARTBEAT(hb) = heartbeat(&runway, &ctx) else { unreachable!() };
+        assert!(runway.armed && hb.system_status == MavState::MAV_STATE_STANDBY, "{hb:?}");
+        let rolling = VehicleTelemetry { landed_state: LandedState::Takeoff, ..runway };
+        let MavMessage::HEARTBEAT(hb) = heartbeat(&rolling, &ctx) else { unreachable!() };
+        assert_eq!(hb.system_status, MavState::MAV_STATE_ACTIVE);
+        let generic = Context { identity: Identity::Generic, ..ctx };
+        let MavMessage::HEARTBEAT(hb) = heartbeat(&runway, &generic) else { unreachable!() };
         assert_eq!(hb.system_status, MavState::MAV_STATE_ACTIVE);
         let critical = VehicleTelemetry { health: SystemHealth::Critical, ..t };
         let MavMessage::HEARTBEAT(hb) = heartbeat(&critical, &ctx) else { unreachable!() };
@@ -786,7 +844,8 @@ mod tests {
             rx_errors: 0,
             rx_drop_rate_cpct: 0,
             signing_rejects: None,
-            estimator_ready: true,
+            startup: StartupState::READY,
+            battery_monitor: MonitorKind::VoltageAndCurrent,
             rc_pulses_us: [0; crate::rc::RC_CHANNELS],
         };
         let (mut misses, mut load) = (None, None);
