@@ -236,6 +236,12 @@ impl ParamTable {
         self.get(name).or_else(|| builtin().get(name)).unwrap_or(f64::NAN)
     }
 
+    /// The built-in default of `name` ([`default_params`]; NaN for a name without a
+    /// descriptor), for settings structs whose defaults are parameters'.
+    pub fn default_of(name: &str) -> f64 {
+        builtin().get(name).unwrap_or(f64::NAN)
+    }
+
     /// Descriptors and values in index order.
     pub fn iter(&self) -> impl Iterator<Item = (&ParamDescriptor, f64)> {
         self.descriptors.iter().zip(self.values.iter().copied())

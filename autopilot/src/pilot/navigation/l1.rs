@@ -83,8 +83,14 @@ pub struct GuidanceSettings {
 }
 
 impl Default for GuidanceSettings {
+    /// The parameters' defaults (NAVL1_PERIOD, NAVL1_DAMPING, ROLL_LIMIT_DEG).
     fn default() -> Self {
-        Self { period_s: 20.0, damping: 0.75, bank_limit_rad: 45f64.to_radians() }
+        use interface::{names, ParamTable};
+        Self {
+            period_s: ParamTable::default_of(names::NAVL1_PERIOD),
+            damping: ParamTable::default_of(names::NAVL1_DAMPING),
+            bank_limit_rad: ParamTable::default_of(names::ROLL_LIMIT_DEG).to_radians(),
+        }
     }
 }
 

@@ -59,13 +59,18 @@ pub struct ExecSettings {
     pub capture_margin_m: f64,
 }
 
+/// A loiter counts time and turns once the aircraft is this close to its circle, m.
+pub const LOITER_CAPTURE_MARGIN_M: f64 = 30.0;
+
 impl Default for ExecSettings {
+    /// The parameters' defaults (WP_RADIUS, WP_LOITER_RAD), no radius limit.
     fn default() -> Self {
+        use interface::{names, ParamTable};
         Self {
-            acceptance_radius_m: 90.0,
-            loiter_radius_m: 400.0,
+            acceptance_radius_m: ParamTable::default_of(names::WP_RADIUS),
+            loiter_radius_m: ParamTable::default_of(names::WP_LOITER_RAD),
             min_radius_m: 0.0,
-            capture_margin_m: 30.0,
+            capture_margin_m: LOITER_CAPTURE_MARGIN_M,
             loiter: LoiterScaling::default(),
         }
     }

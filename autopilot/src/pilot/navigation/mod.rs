@@ -279,7 +279,7 @@ impl Autopilot {
                     loiter_radius_m: loiter_radius,
                     min_radius_m: min_radius,
                     loiter: scaling,
-                    ..ExecSettings::default()
+                    capture_margin_m: crate::pilot::navigation::mission::LOITER_CAPTURE_MARGIN_M,
                 };
                 let was_complete = self.nav.mission.is_complete();
                 self.watch_takeoff_item(obs);
