@@ -1,7 +1,6 @@
 use super::*;
 
-#[cfg(test)]
-mod home_tests {
+mod home {
     use super::*;
 
     #[test]
@@ -15,8 +14,7 @@ mod home_tests {
     }
 }
 
-#[cfg(test)]
-mod tests {
+mod files {
     use super::*;
 
     const MIN: &str = "name = \"t\"\nduration_s = 10.0\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\n";
