@@ -27,7 +27,7 @@ const RTL_AUTOLAND_IMMEDIATE: i64 = 2;
 impl Autopilot {
     /// Why an arm is refused (None: it may arm).
     pub(super) fn arming_refusal(&mut self, force: bool, obs: &Observation) -> Option<String> {
-        let checks = self.params.get(names::ARMING_CHECK).unwrap_or(CHECK_ALL as f64) as i64;
+        let checks = self.params.read(names::ARMING_CHECK) as i64;
         if force || checks == 0 {
             return None;
         }
@@ -51,7 +51,7 @@ impl Autopilot {
     }
 
     fn rtl_autoland(&self) -> i64 {
-        self.params.get(names::RTL_AUTOLAND).unwrap_or(0.0).round() as i64
+        self.params.read(names::RTL_AUTOLAND).round() as i64
     }
 
     /// RTL flies the landing sequence now (`RTL_AUTOLAND`; `at_home`: RTL has reached
