@@ -587,6 +587,8 @@ fn sweep_shards_merge_into_the_unsharded_csv() {
 #[test]
 fn log_format_json_writes_one_json_object_a_line_and_the_summary_as_fields() {
     let (mut child, mut stderr, mut logged) = serve_started(&["--log-format", "json"]);
+    // Serving starts before the first step: give it simulated time to count.
+    std::thread::sleep(std::time::Duration::from_secs(1));
     signal(&child, "TERM");
     std::io::Read::read_to_string(&mut stderr, &mut logged).unwrap();
     let status = wait_within(&mut child, std::time::Duration::from_secs(20)).expect("serve stops");
