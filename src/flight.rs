@@ -21,7 +21,9 @@ use std::time::Instant;
 use autopilot::control::{ControlError, ControllerKind, ControllerSettings, FallbackLevel, SolveStatus, StateLimits};
 use autopilot::pilot::param_for_controller;
 use autopilot::pilot::takeoff::law::TakeoffPhase;
-use autopilot::vehicle::{names, CommandOutcome, FlightMode, Home, Notice, ParamTable, Severity, Vehicle, VehicleCommand};
+use autopilot::vehicle::{
+    names, CommandOutcome, FlightMode, Home, MorphStatus, Notice, ParamTable, Severity, Vehicle, VehicleCommand,
+};
 use missions::{Mission, MissionCommand, Scenario};
 use serde::{Deserialize, Serialize};
 use sim::dynamics::{DisturbanceVector, InputVector, LonVector};
@@ -54,6 +56,8 @@ pub struct Sample {
     /// Wall time of the controller step that produced the held command, us.
     pub solve_us: f64,
     pub solver_status: &'static str,
+    /// The morph's mode, the automatic schedule's target and its reason.
+    pub morph: MorphStatus,
     /// The LPV model's state flown alongside (open loop only).
     pub lpv: Option<LonVector>,
 }
@@ -231,6 +235,11 @@ impl<'a> FlightSetup<'a> {
         for (name, value) in &scenario.params {
             params.set_by_name(name, *value).map_err(|e| FlightError::Params(format!("params.{name}: {e}")))?;
         }
+        if automatic_morph(&params) && !scenario.morph.is_empty() {
+            return Err(FlightError::Params(
+                "params.MORPH_MODE 1 has the autopilot choose the span, which the [[morph]] ramps command: keep one".into(),
+            ));
+        }
         // The stall protection off takes the stall-derived alpha bound with it.
         if params.get(names::STALL_PREVENTION) == Some(0.0) && settings.state_limits == StateLimits::Aircraft {
             settings.state_limits = StateLimits::Unprotected;
@@ -239,13 +248,14 @@ impl<'a> FlightSetup<'a> {
     }
 
     /// The vehicle that flies the scenario with controller `kind`: the autopilot in
-    /// AUTO when the scenario has a mission (`CTRL_TYPE` selects `kind`), else `kind`
-    /// bare at the scenario's operating point with the scenario's settings.
+    /// AUTO when the scenario has a mission (`CTRL_TYPE` selects `kind`), in CRUISE at
+    /// the initial condition when `MORPH_MODE` is 1 (the schedule is the autopilot's),
+    /// else `kind` bare at the scenario's operating point with the scenario's settings.
     pub fn vehicle_setup(&self, kind: ControllerKind) -> Result<VehicleSetup, FlightError> {
         let mut setup = VehicleSetup::from_scenario(self.aircraft.clone(), self.scenario);
-        if self.scenario.mission().is_some() {
+        if self.scenario.mission().is_some() || automatic_morph(&self.params) {
             let ctrl = param_for_controller(kind)
-                .ok_or_else(|| FlightError::Mission(format!("controller {kind} cannot fly a mission (no CTRL_TYPE)")))?;
+                .ok_or_else(|| FlightError::Mission(format!("controller {kind} cannot fly the autopilot (no CTRL_TYPE)")))?;
             setup.params.push((names::CTRL_TYPE.to_owned(), ctrl));
         } else {
             setup.pilot = PilotSetup::Bare { kind, settings: Box::new(self.settings.clone()), lpv: Box::new(self.lpv.clone()) };
@@ -327,6 +337,9 @@ impl<'a> FlightSetup<'a> {
             aero_airspeed_mps: v.world().aero_velocity().airspeed_mps,
             solve_us,
             solver_status: status,
+            morph: v
+                .autopilot()
+                .map_or(MorphStatus { target_xi: v.xi_command(), ..MorphStatus::default() }, |a| a.morph_status()),
             lpv: open_loop.then(|| v.reference().state.lon() + lpv_dx),
         };
         recorder.add(record(&vehicle, &lpv_dx, 0.0, status_of(SolveStatus::NotRun)));
@@ -444,6 +457,13 @@ impl<'a> FlightSetup<'a> {
             ended_parked,
         })
     }
+}
+
+/// The scenario's parameters set the automatic span schedule (`MORPH_MODE` 1).
+fn automatic_morph(params: &ParamTable) -> bool {
+    params
+        .get(names::MORPH_MODE)
+        .is_some_and(|v| autopilot::vehicle::MorphMode::from_param(v) == autopilot::vehicle::MorphMode::Automatic)
 }
 
 /// The vehicle `morphsim serve --scenario` flies: the autopilot flying the scenario's

@@ -171,7 +171,7 @@ pub const CSV_HEADER: &str =
 north_m,east_m,lat_deg,lon_deg,heading_deg,bank_deg,\
 ref_airspeed_mps,ref_alpha_deg,ref_theta_deg,ref_pitch_rate_dps,ref_altitude_m,elevator_deg,throttle_pct,\
 dist_lift_n,dist_drag_n,dist_moment_nm,wing_alpha_deg,aero_airspeed_mps,solve_us,solver_status,\
-lpv_airspeed_mps,lpv_alpha_deg,lpv_theta_deg,lpv_pitch_rate_dps,lpv_altitude_m";
+lpv_airspeed_mps,lpv_alpha_deg,lpv_theta_deg,lpv_pitch_rate_dps,lpv_altitude_m,morph_tgt,morph_reason";
 
 /// One row of timeseries.csv (long format: a `controller` column; units in the
 /// column names).
@@ -222,10 +222,12 @@ fn write_row(
     )?;
     match s.lpv {
         Some(l) => {
-            writeln!(out, ",{:.6},{:.6},{:.6},{:.6},{:.4}", l[0], l[1].to_degrees(), l[2].to_degrees(), l[3].to_degrees(), l[4])
+            write!(out, ",{:.6},{:.6},{:.6},{:.6},{:.4}", l[0], l[1].to_degrees(), l[2].to_degrees(), l[3].to_degrees(), l[4])?
         }
-        None => writeln!(out, ",,,,,"),
+        None => write!(out, ",,,,,")?,
     }
+    // The reason's code ([`autopilot::vehicle::MorphReason::ALL`]'s order).
+    writeln!(out, ",{:.6},{}", s.morph.target_xi, s.morph.reason.code())
 }
 
 #[cfg(test)]

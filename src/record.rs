@@ -306,6 +306,7 @@ mod tests {
             aero_airspeed_mps: 0.0,
             solve_us: 0.0,
             solver_status: "solved",
+            morph: Default::default(),
             lpv: None,
         }
     }

@@ -89,6 +89,7 @@ pub fn default_params() -> Vec<ParamDescriptor> {
         p(names::MORPH_XI, Float, 0.0, 0.0, 1.0, "", "Morphing-ratio command xi", MorphsimOnly),
         p(names::MORPH_RATE, Float, 1.0 / 30.0, 0.001, 1.0, "1/s", "Morph actuator rate limit", MorphsimOnly),
         p(names::MORPH_SERVO_CH, Int, 9.0, 1.0, 16.0, "", "DO_SET_SERVO channel of the morph actuator", MorphsimOnly),
+        p(names::MORPH_MODE, Int8, 0.0, 0.0, 1.0, "", "Changes the flight: 0 commanded (MORPH_XI, DO_SET_ACTUATOR, DO_SET_SERVO), 1 automatic (the autopilot's span schedule; morph commands are refused)", MorphsimOnly),
         // Failsafes (ArduPlane's GCS failsafe is a long failsafe: FS_LONG_TIMEOUT, FS_LONG_ACTN).
         p(names::FS_GCS_ENABL, Int8, 0.0, 0.0, 1.0, "", "GCS failsafe: 0 off, 1 on when the GCS heartbeat stops (ArduPlane's 2 RSSI and 3 AUTO-only are not modelled)", ArduPlane),
         p(names::FS_LONG_ACTN, Int8, 0.0, 0.0, 1.0, "", "Long failsafe action: 0 continue (every morphsim mode is an automatic one), 1 RTL (ArduPlane's 2 glide and 3 parachute are not modelled)", ArduPlane),

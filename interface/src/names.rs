@@ -10,6 +10,8 @@ pub const MORPH_XI: &str = "MORPH_XI";
 pub const MORPH_RATE: &str = "MORPH_RATE";
 /// Servo channel whose DO_SET_SERVO PWM commands xi.
 pub const MORPH_SERVO_CH: &str = "MORPH_SERVO_CH";
+/// Who chooses xi: 0 the operator (commanded), 1 the autopilot's schedule (automatic).
+pub const MORPH_MODE: &str = "MORPH_MODE";
 /// Controller choice (0 MPC, 1 RMPC, 2 tube, 3 LQR).
 pub const CTRL_TYPE: &str = "CTRL_TYPE";
 /// Where the controllers' state limits come from: 0 the aircraft, 1 the paper's box.

@@ -3,7 +3,7 @@
 use sim::lateral::LocalTangentPlane;
 
 use crate::rc::Sticks;
-use crate::{ControllerKind, FlightMode, GuidedPoint, LandedState};
+use crate::{ControllerKind, FlightMode, GuidedPoint, LandedState, MorphStatus};
 
 /// The geofence as telemetry reports it (SYS_STATUS geofence bits, FENCE_STATUS).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -119,6 +119,8 @@ pub struct VehicleTelemetry {
     pub xi: f64,
     /// Morphing-ratio command in [0, 1].
     pub xi_cmd: f64,
+    /// Who chooses xi, the schedule's target and why (NAMED_VALUE_FLOAT `MORPH_TGT`).
+    pub morph: MorphStatus,
     /// Elevator deflection, rad.
     pub elevator_rad: f64,
     /// Throttle in [0, 1].
@@ -218,6 +220,7 @@ impl VehicleTelemetry {
             xtrack_error_m: 0.0,
             xi: 0.0,
             xi_cmd: 0.0,
+            morph: MorphStatus::default(),
             elevator_rad: -0.2687,
             throttle: 0.55,
             bank_command_rad: 0.0,

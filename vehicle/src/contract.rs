@@ -135,6 +135,10 @@ impl Vehicle for SimVehicle {
             xtrack_error_m: guidance.map_or(0.0, |g| g.cross_track_m),
             xi: self.world.plant().xi(),
             xi_cmd: self.xi_command(),
+            morph: ap.map_or_else(
+                || autopilot::vehicle::MorphStatus { target_xi: self.xi_command(), ..Default::default() },
+                Autopilot::morph_status,
+            ),
             elevator_rad: c.elevator,
             throttle: c.throttle,
             bank_command_rad: self.world.plant().bank_command(),

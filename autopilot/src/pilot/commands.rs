@@ -83,6 +83,11 @@ impl Autopilot {
         if !(xi.is_finite() && (0.0..=1.0).contains(&xi)) {
             return CommandOutcome::denied(format!("Morph refused: xi {xi} outside [0, 1]"));
         }
+        if self.morph_automatic() {
+            return CommandOutcome::denied(
+                "Morph refused: MORPH_MODE 1, the autopilot chooses the span (MORPH_MODE 0 to command it)",
+            );
+        }
         if self.protection.elevator_watch.failed() && xi != self.xi_command {
             return CommandOutcome::denied("Morph refused: the morph trims the stuck elevator");
         }

@@ -73,6 +73,7 @@ mod commands;
 pub mod fence;
 pub mod landing;
 pub mod manual;
+pub mod morph;
 pub mod navigation;
 pub mod protection;
 mod settings;
@@ -243,6 +244,8 @@ pub struct Autopilot {
     fence: FenceRoom,
     /// The RC overrides and what the manual modes keep between steps.
     manual: ManualRoom,
+    /// The automatic span schedule (`MORPH_MODE` 1).
+    morph: morph::MorphRoom,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -272,6 +275,7 @@ impl Autopilot {
         let ticks_per_sample = 1;
         let aircraft_for_engine = aircraft.clone();
         let aircraft_for_builder = aircraft.clone();
+        let morph = morph::MorphRoom::new(&aircraft, &envelope, initial.xi);
         let mut pilot = Self {
             aircraft,
             envelope,
@@ -342,6 +346,7 @@ impl Autopilot {
                 rc_lost_s: 0.0,
                 elevator_trim_rad: initial.controls.elevator,
             },
+            morph,
         };
         pilot.sync_xi_param();
         if let Some(why) = fell_back {
@@ -445,6 +450,9 @@ impl Autopilot {
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
         self.watch_battery(obs);
         self.filter_airspeed(obs, dt);
+        if self.tick % self.ticks_per_sample.max(1) == 0 {
+            self.schedule_morph(obs);
+        }
         if let Some(out) = self.ground_step(obs) {
             // Watched from the liftoff on, from where the elevator is then.
             self.protection.elevator_watch =

@@ -340,6 +340,8 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             let values = [
                 ("XI", t.xi),
                 ("XI_CMD", t.xi_cmd),
+                // The automatic schedule's target (the command in MORPH_MODE 0).
+                ("MORPH_TGT", t.morph.target_xi),
                 ("CTRL_US", t.ctrl_solve_time_s * 1e6),
                 ("CTRL_FAIL", t.ctrl_fail_count as f64),
                 ("CTRL_FAST", t.ctrl_fast_path_share),
