@@ -88,3 +88,91 @@ fn morph_commands_are_refused_in_automatic_mode_and_taken_back_in_commanded() {
     assert_eq!(v.telemetry().xi_cmd, 0.5);
     assert_eq!(v.telemetry().morph.target_xi, 0.5);
 }
+
+fn mission_scenario() -> Scenario {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/examples/morph-mission.toml");
+    Scenario::from_file(&path).unwrap()
+}
+
+/// Flies `sc` with the MPC and judges it; the record and whether every criterion passed.
+fn fly_judged(sc: &Scenario) -> (FlightRecord, morphsim::summary::Summary) {
+    let rec = FlightSetup::new(sc, &Aircraft::default_aircraft(), 1, Preset::Default).unwrap().fly(ControllerKind::Mpc).unwrap();
+    let verdict = morphsim::summary::summary(sc, std::slice::from_ref(&rec));
+    (rec, verdict)
+}
+
+/// missions/examples/morph-mission.toml (takeoff, climb, legs at 35 and 55 m/s, a
+/// loiter, a landing) in automatic mode, from the short wing, draws less battery
+/// energy than the mission flown at the best of xi 0, 0.5 and 1, every flight passing.
+#[test]
+fn the_mission_in_automatic_mode_uses_less_energy_than_the_best_fixed_span() {
+    let mut fixed = Vec::new();
+    for xi in [0.0, 0.5, 1.0] {
+        let mut sc = mission_scenario();
+        sc.initial.xi = xi;
+        let (rec, verdict) = fly_judged(&sc);
+        assert!(verdict.passed, "xi {xi}: {:?}", verdict.controllers["mpc"].criteria);
+        fixed.push((xi, rec.battery.consumed_wh));
+    }
+    let mut sc = mission_scenario();
+    sc.initial.xi = 0.0;
+    sc.params.insert(names::MORPH_MODE.into(), 1.0);
+    let (rec, verdict) = fly_judged(&sc);
+    assert!(verdict.passed, "automatic: {:?}", verdict.controllers["mpc"].criteria);
+    let auto_wh = rec.battery.consumed_wh;
+    let (best_xi, best_wh) = fixed.iter().copied().min_by(|a, b| a.1.total_cmp(&b.1)).unwrap();
+    println!("mission energy: automatic {auto_wh:.0} Wh; fixed {fixed:?}; best fixed xi {best_xi} {best_wh:.0} Wh");
+    assert!(auto_wh < best_wh, "automatic {auto_wh} Wh against xi {best_xi}'s {best_wh} Wh");
+    // It flew more than one span, each for its phase.
+    let reasons: std::collections::BTreeSet<u8> = rec.samples.iter().map(|s| s.morph.reason.code()).collect();
+    for r in [MorphReason::SlowFlight, MorphReason::ClimbOut, MorphReason::Climb, MorphReason::MinPower] {
+        assert!(reasons.contains(&r.code()), "{r:?} never chosen: {reasons:?}");
+    }
+}
+
+/// The engine lost at 1500 m AMSL, 32 km from home (out of every shape's reach, so
+/// the glide goes straight on along the leg to a forced landing ahead): in automatic
+/// mode against the short wing held by a jammed actuator. Ground distance from the
+/// failure to the touchdown.
+fn glide_distance_m(automatic: bool) -> f64 {
+    let mode = if automatic { "[params]\nMORPH_MODE = 1\n" } else { "" };
+    let jam = if automatic { "" } else { "[[fault]]\nat_s = 800.0\nkind = \"morph_jam\"\n" };
+    let text = format!(
+        "name = \"glide\"\nduration_s = 1600.0\ncontrollers = [\"mpc\"]\nhome = \"47.397742,8.545594,488,0\"\n\
+         [initial]\naltitude_m = 1500.0\nairspeed_mps = 40.0\nxi = 0.0\n{mode}\
+         [[mission_item]]\nkind = \"waypoint\"\nlat_deg = 48.117\nlon_deg = 8.545594\naltitude_m = 1500.0\nacceptance_radius_m = 100.0\n\
+         [[fault]]\nat_s = 800.0\nkind = \"throttle_loss\"\n{jam}"
+    );
+    let sc = Scenario::from_toml_str(&text, "glide.toml").unwrap();
+    let (rec, verdict) = fly_judged(&sc);
+    assert!(matches!(rec.ending, Ending::Completed), "{:?}", rec.ending);
+    for name in ["no_stall", "stays_valid", "no_hard_landing"] {
+        let c = verdict.controllers["mpc"].criteria.iter().find(|c| c.name == name).unwrap();
+        assert!(c.passed, "automatic {automatic}: {c:?}");
+    }
+    let at_fault = rec.samples.iter().find(|s| s.time_s >= 800.0).unwrap();
+    let down_s = rec
+        .events
+        .iter()
+        .find_map(|e| match *e {
+            sim::events::FlightEvent::Touchdown { time_s, .. } => Some(time_s),
+            _ => None,
+        })
+        .expect("a touchdown");
+    let down = rec.samples.iter().find(|s| s.time_s >= down_s).unwrap();
+    let out_km = at_fault.state.north.hypot(at_fault.state.east) / 1000.0;
+    let distance_m = (down.state.north - at_fault.state.north).hypot(down.state.east - at_fault.state.east);
+    println!(
+        "glide, automatic {automatic}: {out_km:.1} km out at xi {:.2}, {distance_m:.0} m to the touchdown at {down_s:.0} s, xi {:.2}",
+        at_fault.xi, down.xi
+    );
+    distance_m
+}
+
+#[test]
+fn the_engine_out_glide_in_automatic_mode_goes_at_least_1_8_times_the_short_wings() {
+    let short = glide_distance_m(false);
+    let auto = glide_distance_m(true);
+    println!("glide from 1500 m: automatic {auto:.0} m, short wing {short:.0} m, ratio {:.2}", auto / short);
+    assert!(auto >= 1.8 * short, "{auto} against {short}");
+}
