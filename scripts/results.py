@@ -10,8 +10,8 @@
 and the timing section, which depend on the machine) are rendered from a fresh
 run and compared with docs/results.md; exit 1 and a diff when they differ. The
 plant's tables and the morph's (takeoff roll, energy per km against xi, the takeoff from
-airfields at sea level, 1500 m and 2500 m; also in the
-README) are always rendered and compared, whatever `--only` flies.
+airfields at sea level, 1500 m and 2500 m, the span schedule's cruise throttle and mission
+energy; also in the README) are always rendered and compared, whatever `--only` flies.
 Standard library only.
 """
 
@@ -297,6 +297,12 @@ def readme_block(text):
     return head, block, tail
 
 
+def energy_cells(e):
+    """A summary's energy as table cells: used (Wh), ground distance (km), per km (Wh/km), left (%)."""
+    per_km = f"{e['per_km_wh']:.1f}" if e.get("per_km_wh") is not None else "-"
+    return f"{e['used_wh']:.0f} | {e['ground_distance_km']:.2f} | {per_km} | {e['remaining_pct']:.1f}"
+
+
 def morph_sections(runs):
     """The takeoff roll and the energy per km against xi, on the same mission."""
     lines = ["<!-- begin morph/takeoff -->", "### The morph as a takeoff aid", "",
@@ -326,10 +332,113 @@ def morph_sections(runs):
              "| xi | energy used (Wh) | ground distance (km) | energy per km (Wh/km) | battery left (%) |",
              "| --- | --- | --- | --- | --- |"]
     for xi, c in runs:
-        e = c["energy"]
-        per_km = f"{e['per_km_wh']:.1f}" if e.get("per_km_wh") is not None else "-"
-        lines.append(f"| {xi:g} | {e['used_wh']:.0f} | {e['ground_distance_km']:.2f} | {per_km} | {e['remaining_pct']:.1f} |")
+        lines.append(f"| {xi:g} | {energy_cells(c['energy'])} |")
     lines += ["<!-- end morph/energy -->", ""]
+    out.append("\n".join(lines))
+    return out
+
+
+# The span schedule (MORPH_MODE 1, autopilot::pilot::morph): level flight's throttle
+# against airspeed at these altitudes for fixed spans and for the schedule, and a
+# mission (takeoff, climb, legs at 35 and 55 m/s, a loiter, a landing) flown at each
+# fixed span and with the schedule.
+SCHEDULE_ALTITUDES_M = (600.0, 3000.0)
+SCHEDULE_AIRSPEEDS_MPS = (25.0, 30.0, 35.0, 40.0, 45.0, 50.0, 55.0, 60.0)
+SCHEDULE_MISSION = "examples/morph-mission"
+# Seconds a cruise is flown (the schedule's from a middle span: the morph and the
+# settling), and the closing window its throttle is the mean of.
+CRUISE_FIXED_S, CRUISE_AUTO_S, CRUISE_WINDOW_S = 30.0, 120.0, 10.0
+# The schedule's cruise starts from the first of these spans that trims there.
+CRUISE_AUTO_START_XI = (0.5, 1.0, 0.0)
+
+
+def fly_text(binary, text, name, tmp):
+    """A scenario given as text, flown by the MPC: (summary, rows of timeseries.csv),
+    or None where the flight cannot start (no trim at its initial condition)."""
+    import csv
+    path = Path(tmp) / f"{name}.toml"
+    path.write_text(text)
+    out = Path(tmp) / name
+    p = subprocess.run([str(binary), "fly", str(path), "--out", str(out)], cwd=ROOT,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if p.returncode not in (0, 1):
+        return None
+    with open(out / "timeseries.csv") as f:
+        rows = list(csv.DictReader(f))
+    return json.loads((out / "summary.json").read_text())["controllers"]["mpc"], rows
+
+
+def cruise(binary, tmp, altitude_m, airspeed_mps, xi, automatic):
+    """Level cruise: (mean throttle % over the closing window, xi at the end, passed), or None."""
+    duration = CRUISE_AUTO_S if automatic else CRUISE_FIXED_S
+    params = "[params]\nMORPH_MODE = 1\n" if automatic else ""
+    text = (f'name = "cruise"\nduration_s = {duration:g}\ncontrollers = ["mpc"]\n[initial]\n'
+            f"altitude_m = {altitude_m:g}\nairspeed_mps = {airspeed_mps:g}\nxi = {xi:g}\n{params}")
+    name = f"cruise-{altitude_m:g}m-{airspeed_mps:g}mps-xi{xi:g}{'-auto' if automatic else ''}"
+    flown = fly_text(binary, text, name, tmp)
+    if flown is None:
+        return None
+    c, rows = flown
+    tail = [r for r in rows if float(r["time_s"]) >= duration - CRUISE_WINDOW_S]
+    throttle = sum(float(r["throttle_pct"]) for r in tail) / len(tail)
+    return throttle, float(rows[-1]["xi"]), c["passed"]
+
+
+def schedule_cruise_runs(binary, tmp):
+    """For each altitude and airspeed: the fixed spans' cruises and the schedule's."""
+    runs = []
+    for h in SCHEDULE_ALTITUDES_M:
+        for v in SCHEDULE_AIRSPEEDS_MPS:
+            fixed = [cruise(binary, tmp, h, v, xi, False) for xi in MORPH_XI]
+            auto = next((r for r in (cruise(binary, tmp, h, v, xi, True) for xi in CRUISE_AUTO_START_XI) if r), None)
+            runs.append((h, v, fixed, auto))
+    return runs
+
+
+def schedule_mission_runs(binary, tmp):
+    """`SCHEDULE_MISSION` at each fixed span, then with the schedule (from the short wing)."""
+    runs = [(f"xi {xi:g}", fly_at_xi(binary, SCHEDULE_MISSION, xi, tmp)) for xi in MORPH_XI]
+    text = (ROOT / "missions" / f"{SCHEDULE_MISSION}.toml").read_text()
+    text, n = re.subn(r"(?m)^xi = [0-9.]+", "xi = 0", text, count=1)
+    text, m = re.subn(r"(?m)^\[params\].*$", lambda p: p[0] + "\nMORPH_MODE = 1", text, count=1)
+    if n != 1 or m != 1:
+        sys.exit(f"{SCHEDULE_MISSION}: needs an `xi = ` line in [initial] and a [params] table")
+    flown = fly_text(binary, text, f"{SCHEDULE_MISSION.replace('/', '-')}-auto", tmp)
+    if flown is None:
+        sys.exit(f"{SCHEDULE_MISSION} with MORPH_MODE 1 did not fly")
+    runs.append(("automatic (MORPH_MODE 1)", flown[0]))
+    return runs
+
+
+def schedule_sections(cruise_runs, mission_runs):
+    """The throttle of level flight against airspeed, and the mission's energy, per span policy."""
+    lines = ["<!-- begin morph/schedule-cruise -->", "### The span schedule: throttle of level flight", "",
+             "Level cruise flown at each altitude and airspeed: by the MPC holding the span (xi 0, 0.5, 1;",
+             f"{CRUISE_FIXED_S:g} s) and by the autopilot in CRUISE with `MORPH_MODE` 1 ({CRUISE_AUTO_S:g} s from xi",
+             f"{CRUISE_AUTO_START_XI[0]:g}, else the first of {', '.join(f'{x:g}' for x in CRUISE_AUTO_START_XI[1:])} that trims), the schedule choosing the span of",
+             f"least power from the aircraft's trims. Mean throttle (%) over the last {CRUISE_WINDOW_S:g} s (power grows with",
+             "it at one airspeed and altitude); \"-\": no trim at that span; a failed flight is marked.", ""]
+    cell = lambda r: "-" if r is None else f"{r[0]:.1f}" + ("" if r[2] else " (**failed**)")
+    for h in SCHEDULE_ALTITUDES_M:
+        lines += [f"At {h:g} m:", "", "| airspeed (m/s) | xi 0 | xi 0.5 | xi 1 | automatic | automatic's xi |",
+                  "| --- | --- | --- | --- | --- | --- |"]
+        for hh, v, fixed, auto in cruise_runs:
+            if hh != h:
+                continue
+            lines.append(f"| {v:g} | " + " | ".join(cell(r) for r in fixed) + f" | {cell(auto)} | "
+                         + ("-" if auto is None else f"{auto[1]:.2f}") + " |")
+        lines.append("")
+    lines += ["<!-- end morph/schedule-cruise -->", ""]
+    out = ["\n".join(lines)]
+    lines = ["<!-- begin morph/schedule-mission -->", "### The span schedule: a mission's energy", "",
+             f"`missions/{SCHEDULE_MISSION}.toml` (NAV_TAKEOFF, a climb at 35 m/s, a 35 m/s leg, a 55 m/s",
+             "leg, a loiter at 35 m/s, NAV_LAND) flown at each fixed span and with `MORPH_MODE` 1 from the",
+             "short wing: electrical energy drawn from the battery.", "",
+             "| span | energy used (Wh) | ground distance (km) | energy per km (Wh/km) | battery left (%) | passed |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for label, c in mission_runs:
+        lines.append(f"| {label} | {energy_cells(c['energy'])} | {'yes' if c['passed'] else '**no**'} |")
+    lines += ["<!-- end morph/schedule-mission -->", ""]
     out.append("\n".join(lines))
     return out
 
@@ -456,6 +565,7 @@ def main():
         plant = plant_sections(args.bin)
         runs = morph_runs(args.bin, tmp)
         morph = morph_sections(runs) + [airfield_section(airfield_runs(args.bin, tmp))]
+        morph += schedule_sections(schedule_cruise_runs(args.bin, tmp), schedule_mission_runs(args.bin, tmp))
         readme = readme_morph(runs)
         sweep_rows = None if (args.check or args.only) else sweep(args.bin, Path(tmp) / "sweep")
     if args.check:
