@@ -84,9 +84,8 @@ impl Autopilot {
             return CommandOutcome::denied(format!("Morph refused: xi {xi} outside [0, 1]"));
         }
         if self.morph_automatic() {
-            return CommandOutcome::denied(
-                "Morph refused: MORPH_MODE 1, the autopilot chooses the span (MORPH_MODE 0 to command it)",
-            );
+            // One STATUSTEXT (50 characters); MORPH_MODE 0 gives the span back.
+            return CommandOutcome::denied("Morph refused: MORPH_MODE 1 chooses the span");
         }
         if self.protection.elevator_watch.failed() && xi != self.xi_command {
             return CommandOutcome::denied("Morph refused: the morph trims the stuck elevator");
