@@ -20,3 +20,27 @@ pub mod fence_action {
     /// Every value accepted.
     pub const VALUES: [u8; 3] = [REPORT_ONLY, RTL, GUIDED];
 }
+
+/// The fences of some `FENCE_TYPE` bits named as ArduPilot's `get_fence_names` words
+/// them: "Polygon fence", "Max Alt and Polygon fences" (nothing for none).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FenceNames(pub u8);
+
+impl std::fmt::Display for FenceNames {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        const NAMES: [&str; 4] = ["Max Alt", "Circle", "Polygon", "Min Alt"];
+        let count = (0..4).filter(|i| self.0 & (1 << i) != 0).count();
+        if count == 0 {
+            return Ok(());
+        }
+        for (k, i) in (0..4).filter(|i| self.0 & (1 << i) != 0).enumerate() {
+            let sep = match (k, count - k) {
+                (0, _) => "",
+                (_, 1) => " and ",
+                _ => ", ",
+            };
+            write!(f, "{sep}{}", NAMES[i])?;
+        }
+        write!(f, " fence{}", if count > 1 { "s" } else { "" })
+    }
+}

@@ -18,6 +18,7 @@
 //! Neither the controllers nor MAVLink are known here: the autopilot implements this
 //! boundary and re-exports it as `autopilot::vehicle`; the bridge depends on it alone.
 
+pub mod arming;
 pub mod battery;
 pub mod command;
 pub mod controller;
@@ -30,6 +31,7 @@ pub mod params;
 pub mod rc;
 pub mod telemetry;
 
+pub use arming::ArmingCheck;
 pub use command::*;
 pub use controller::{ControllerKind, UnknownControllerKind};
 pub use defaults::default_params;

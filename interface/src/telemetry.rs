@@ -177,6 +177,8 @@ pub struct VehicleTelemetry {
     pub wind_ne_mps: (f64, f64),
     /// The geofence.
     pub fence: FenceStatus,
+    /// The vehicle's arming check that failed at its last run (None: armable, or armed).
+    pub arming_check: Option<crate::ArmingCheck>,
 }
 
 impl VehicleTelemetry {
@@ -245,6 +247,7 @@ impl VehicleTelemetry {
             battery_failsafe: BatteryFailsafe::None,
             wind_ne_mps: (0.0, 0.0),
             fence: FenceStatus::default(),
+            arming_check: None,
         }
     }
 }

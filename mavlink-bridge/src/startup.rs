@@ -19,11 +19,16 @@
 //! simulated hardware. The version banner is sent with AUTOPILOT_VERSION, not at boot.
 //!
 //! Arming refusals are AP_Arming's `Arm: ` texts (CRITICAL), every failing check in
-//! its order (INS/AHRS before GPS). AP_Arming shows its periodic `PreArm: ` texts
-//! first 30 s after boot (PREARM_DISPLAY_PERIOD), after ArduPlane's wait has ended, so
-//! none are sent here. The arm SITL refused at 14 s said "Arm: Gyros inconsistent", a
-//! check of SITL's two simulated IMUs this vehicle does not have; the AHRS reason is
-//! given instead.
+//! its order (INS/AHRS before GPS). The arm SITL refused at 14 s said "Arm: Gyros
+//! inconsistent", a check of SITL's two simulated IMUs this vehicle does not have; the
+//! AHRS reason is given instead.
+//!
+//! The periodic `PreArm: ` texts are [`PrearmReport`]'s: AP_Arming runs its checks at
+//! 1 Hz while disarmed and shows every failing one (CRITICAL) every 30 s
+//! (PREARM_DISPLAY_PERIOD) from boot, and at once (at least 4 s after the last display)
+//! when they go from passing to failing, as on a mission upload with a DO_LAND_START
+//! while RTL_AUTOLAND is 0. With ArduPlane's wait the start-up's checks pass at 20.5 s,
+//! before the first display at 30 s, so only the vehicle's own checks are shown then.
 
 use mavlink::dialects::ardupilotmega::EkfStatusFlags;
 
@@ -73,10 +78,17 @@ const BOOT_TEXTS: [(f64, BootText); 10] = [
     (EKF_USING_GPS_S, BootText::Fixed("EKF3 IMU0 is using GPS")),
 ];
 
-/// AP_Arming's refusal while the EKF has no solution (NavEKF3's reason via AP_AHRS).
-const ARM_AHRS_TEXT: &str = "Arm: AHRS: EKF3 still initialising";
+/// AP_Arming's reason while the EKF has no solution (NavEKF3's via AP_AHRS).
+const AHRS_REASON: &str = "AHRS: EKF3 still initialising";
 /// AP_Arming's GPS check before a 3D fix.
-const ARM_GPS_TEXT: &str = "Arm: GPS 1: Bad fix";
+const GPS_REASON: &str = "GPS 1: Bad fix";
+
+/// AP_Arming's periodic display of failing checks, s (PREARM_DISPLAY_PERIOD).
+const PREARM_DISPLAY_PERIOD_S: f64 = 30.0;
+/// The shortest gap before a display on checks that have just started failing, s.
+const PREARM_IMMEDIATE_GAP_S: f64 = 4.0;
+/// AP_Arming::update's rate: once a second.
+const PREARM_UPDATE_PERIOD_S: f64 = 1.0;
 
 /// What the start-up shows at one moment.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -146,14 +158,51 @@ impl Startup {
         BOOT_TEXTS[..n].iter().map(|&(s, text)| (self.at(s), text))
     }
 
-    /// The `Arm: ` texts of an arm refused at `time_s` (empty: the checks pass).
-    pub fn arm_refusals(&self, time_s: f64, armed_or_flying: bool) -> &'static [&'static str] {
+    /// The start-up's failing checks at `time_s`, in AP_Arming's order, as the reasons
+    /// after "Arm: " or "PreArm: " (empty: they pass).
+    pub fn failing_checks(&self, time_s: f64, armed_or_flying: bool) -> &'static [&'static str] {
         let state = self.state(time_s, armed_or_flying);
         match (state.armable, state.gps_fix) {
             (true, _) => &[],
-            (false, true) => &[ARM_AHRS_TEXT],
-            (false, false) => &[ARM_AHRS_TEXT, ARM_GPS_TEXT],
+            (false, true) => &[AHRS_REASON],
+            (false, false) => &[AHRS_REASON, GPS_REASON],
         }
+    }
+}
+
+/// When AP_Arming shows its failing checks as `PreArm: ` texts (module docs). Fed the
+/// checks' result at every telemetry snapshot; it runs them once a second as ArduPilot.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PrearmReport {
+    /// The last update and display, s of simulation time (None: not yet; a display
+    /// counts from boot, as `last_prearm_display_ms` starts at 0).
+    updated_s: Option<f64>,
+    displayed_s: f64,
+    passing: bool,
+    report_immediately: bool,
+}
+
+impl PrearmReport {
+    /// One update at `time_s` with the checks `passing` now: whether to show the
+    /// failing checks now.
+    pub fn update(&mut self, time_s: f64, passing: bool) -> bool {
+        if self.updated_s.is_some_and(|t| time_s - t < PREARM_UPDATE_PERIOD_S && time_s >= t) {
+            return false;
+        }
+        self.updated_s = Some(time_s);
+        // As AP_Arming::update: the display is decided before this run's checks, from
+        // what the last run changed.
+        let since_s = time_s - self.displayed_s;
+        let display = (self.report_immediately && since_s > PREARM_IMMEDIATE_GAP_S) || since_s > PREARM_DISPLAY_PERIOD_S;
+        if display {
+            self.report_immediately = false;
+            self.displayed_s = time_s;
+        }
+        if self.passing && !passing {
+            self.report_immediately = true;
+        }
+        self.passing = passing;
+        display && !passing
     }
 }
 
@@ -173,9 +222,9 @@ mod tests {
         assert_eq!(s.state(11.6, false).ekf_flags.map(|f| f.bits()), Some(0));
         assert_eq!(s.state(12.6, false).ekf_flags.map(|f| f.bits()), Some(167));
         assert_eq!(s.state(20.5, false), StartupState::READY);
-        assert_eq!(s.arm_refusals(5.0, false), [ARM_AHRS_TEXT, ARM_GPS_TEXT]);
-        assert_eq!(s.arm_refusals(15.0, false), [ARM_AHRS_TEXT]);
-        assert!(s.arm_refusals(21.0, false).is_empty());
+        assert_eq!(s.failing_checks(5.0, false), [AHRS_REASON, GPS_REASON]);
+        assert_eq!(s.failing_checks(15.0, false), [AHRS_REASON]);
+        assert!(s.failing_checks(21.0, false).is_empty());
         let texts: Vec<String> = s.texts().map(|(_, t)| t.render(584.09)).collect();
         assert_eq!(texts.first().map(String::as_str), Some("Ground start"));
         assert!(texts.contains(&"Field Elevation Set: 584m".to_owned()));
@@ -187,7 +236,7 @@ mod tests {
         let s = Startup::new(0.0);
         assert_eq!(s.state(0.0, false), StartupState::READY);
         assert_eq!(s.texts().count(), 0);
-        assert!(s.arm_refusals(0.0, false).is_empty());
+        assert!(s.failing_checks(0.0, false).is_empty());
         assert_eq!(Startup::new(f64::NAN).state(0.0, false), StartupState::READY);
     }
 
@@ -197,5 +246,49 @@ mod tests {
         assert!(!s.state(4.6, false).gps_fix && s.state(4.8, false).gps_fix);
         assert_eq!(s.state(ARDUPLANE_WAIT_S / 2.0, false), StartupState::READY);
         assert_eq!(s.state(1.0, true), StartupState::READY);
+    }
+
+    /// Snapshots every 0.1 s of `passing(t)` from `from_s` to `to_s`: the times shown.
+    fn displays(report: &mut PrearmReport, from_s: f64, to_s: f64, passing: impl Fn(f64) -> bool) -> Vec<f64> {
+        let mut shown = Vec::new();
+        let mut t = from_s;
+        while t <= to_s {
+            if report.update(t, passing(t)) {
+                shown.push(t);
+            }
+            t += 0.1;
+        }
+        shown
+    }
+
+    #[test]
+    fn failing_checks_are_shown_every_30_s_from_boot() {
+        let mut r = PrearmReport::default();
+        let shown = displays(&mut r, 0.0, 95.0, |_| false);
+        assert_eq!(shown.len(), 3, "{shown:?}");
+        assert!((shown[0] - 30.0).abs() < 1.2 && (shown[1] - shown[0] - 30.0).abs() < 1.2, "{shown:?}");
+        // Passing checks are never shown, nor the period's turn that finds them passing.
+        let mut r = PrearmReport::default();
+        assert!(displays(&mut r, 0.0, 95.0, |_| true).is_empty());
+    }
+
+    #[test]
+    fn checks_that_start_failing_are_shown_at_once_then_every_30_s() {
+        // ArduPlane's wait passes at 20.5 s; a landing mission arrives at 50 s.
+        let mut r = PrearmReport::default();
+        let shown = displays(&mut r, 0.0, 120.0, |t| (20.5..50.0).contains(&t));
+        // None at 30 s (passing then); within about a second of 50 s; then 30 s on.
+        assert_eq!(shown.len(), 3, "{shown:?}");
+        assert!(shown[0] > 50.0 && shown[0] < 52.1, "{shown:?}");
+        assert!((shown[1] - shown[0] - 30.0).abs() < 1.2, "{shown:?}");
+    }
+
+    #[test]
+    fn a_failure_soon_after_a_display_waits_4_s() {
+        let mut r = PrearmReport::default();
+        // Failing to 31 s (shown at 30 s), passing to 32 s, failing again.
+        let shown = displays(&mut r, 0.0, 40.0, |t| (31.0..32.0).contains(&t));
+        assert_eq!(shown.len(), 2, "{shown:?}");
+        assert!(shown[1] - shown[0] > 4.0 && shown[1] - shown[0] < 5.5, "{shown:?}");
     }
 }

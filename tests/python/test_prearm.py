@@ -188,3 +188,63 @@ def test_mavsdk_health_false_during_the_wait_then_true_then_arms(start_server):
             mavsdk.destroy()
 
     asyncio.run(main())
+
+
+def landing_mission(m):
+    """Home, NAV_TAKEOFF, a waypoint, DO_LAND_START, NAV_LAND at home (part c's shape)."""
+    from test_missions import item_int
+
+    lat, lon, alt = (float(v) for v in HOME.split(",")[:3])
+    rel = mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT
+    return [
+        item_int(m, 0, mav.MAV_CMD_NAV_WAYPOINT, mav.MAV_FRAME_GLOBAL, lat=lat, lon=lon, alt=alt),
+        item_int(m, 1, mav.MAV_CMD_NAV_TAKEOFF, rel, p1=12.0, lat=lat, lon=lon, alt=80.0),
+        item_int(m, 2, mav.MAV_CMD_NAV_WAYPOINT, rel, lat=lat + 0.0135, lon=lon, alt=80.0),
+        item_int(m, 3, mav.MAV_CMD_DO_LAND_START, rel, lat=lat + 0.0135, lon=lon, alt=80.0),
+        item_int(m, 4, mav.MAV_CMD_NAV_LAND, rel, lat=lat, lon=lon, alt=0.0),
+    ]
+
+
+def prearm_healthy(m):
+    status = m.recv_match(type="SYS_STATUS", blocking=True, timeout=3)
+    assert status is not None and status.onboard_control_sensors_present & mav.MAV_SYS_STATUS_PREARM_CHECK
+    return bool(status.onboard_control_sensors_health & mav.MAV_SYS_STATUS_PREARM_CHECK)
+
+
+def test_a_landing_mission_without_rtl_autoland_fails_prearm_as_on_arduplane(start_server):
+    """ArduPlane SITL (side-by-side part c): a DO_LAND_START uploaded while RTL_AUTOLAND
+    is 0 gives "PreArm: DO_LAND_START set and RTL_AUTOLAND disable" (CRITICAL) at once,
+    again every 30 s, and SYS_STATUS's pre-arm check unhealthy (MAVSDK's is_armable
+    false) until RTL_AUTOLAND is set; then it arms."""
+    from test_missions import upload
+
+    speedup = 10.0
+    server = start_server("--start", "ground", "--home", HOME, "--prearm-wait", "0", "--speedup", str(speedup))
+    m = connect(server)
+    assert prearm_healthy(m)
+    result, _, _ = upload(m, landing_mission(m))
+    assert result == mav.MAV_MISSION_ACCEPTED, result
+    shown = []
+    deadline = time.time() + 75 / speedup
+    while time.time() < deadline:
+        msg = m.recv_match(type="STATUSTEXT", blocking=True, timeout=0.5)
+        if msg is not None and msg.text.startswith("PreArm: "):
+            assert msg.severity == mav.MAV_SEVERITY_CRITICAL, msg
+            shown.append((m.messages["SYSTEM_TIME"].time_boot_ms / 1000.0, msg.text))
+    # The reason's first 50 characters are ArduPlane's text (it cuts there; the rest
+    # follows in a second chunk here).
+    texts = [t for _, t in shown]
+    assert texts and all(t == "PreArm: DO_LAND_START set and RTL_AUTOLAND disable" for t in texts), shown
+    # At once, then every 30 s of simulation time: twice or three times in 75 s.
+    assert len(texts) in (2, 3), shown
+    assert 28.0 < shown[1][0] - shown[0][0] < 32.5, shown
+    assert not prearm_healthy(m)
+    result, texts = arm(m)
+    assert result == mav.MAV_RESULT_FAILED and "Arm: DO_LAND_START set and RTL_AUTOLAND disabled" in texts, texts
+    m.mav.param_set_send(m.target_system, m.target_component, b"RTL_AUTOLAND", 2.0, mav.MAV_PARAM_TYPE_INT8)
+    deadline = time.time() + 5
+    while not prearm_healthy(m):
+        assert time.time() < deadline, "the pre-arm check never became healthy"
+    result, texts = arm(m)
+    assert result == mav.MAV_RESULT_ACCEPTED, texts
+    m.close()

@@ -243,6 +243,8 @@ pub struct Autopilot {
     fence: FenceRoom,
     /// The RC overrides and what the manual modes keep between steps.
     manual: ManualRoom,
+    /// The arming checks' periodic result while disarmed.
+    prearm: takeoff::PrearmState,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -342,6 +344,7 @@ impl Autopilot {
                 rc_lost_s: 0.0,
                 elevator_trim_rad: initial.controls.elevator,
             },
+            prearm: takeoff::PrearmState::default(),
         };
         pilot.sync_xi_param();
         if let Some(why) = fell_back {
@@ -444,6 +447,7 @@ impl Autopilot {
     /// actuator command to hold.
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
         self.watch_battery(obs);
+        self.update_prearm(obs);
         self.filter_airspeed(obs, dt);
         if let Some(out) = self.ground_step(obs) {
             // Watched from the liftoff on, from where the elevator is then.

@@ -173,8 +173,13 @@ impl Server<'_> {
     /// ACK finds the reason already queued) and the responder.
     pub(super) fn finish(&mut self, responder: Responder, result: MavResult, reason: Option<&str>) {
         if let Some(reason) = reason {
+            let arming = responder.command()
+                == Some(mavlink::dialects::ardupilotmega::MavCmd::MAV_CMD_COMPONENT_ARM_DISARM as u16)
+                && reason.starts_with("Arm: ");
             let severity = match result {
                 MavResult::MAV_RESULT_ACCEPTED => MavSeverity::MAV_SEVERITY_INFO,
+                // AP_Arming's refusals ("Arm: ...") are CRITICAL.
+                _ if arming => MavSeverity::MAV_SEVERITY_CRITICAL,
                 _ => MavSeverity::MAV_SEVERITY_WARNING,
             };
             self.statustext_to(Some(responder.requester()), severity, reason);

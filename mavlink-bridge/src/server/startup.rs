@@ -3,7 +3,7 @@
 //! home again when it arms), the arming refusals.
 
 use super::*;
-use crate::startup::{Startup, StartupState};
+use crate::startup::{PrearmReport, Startup, StartupState};
 
 /// The start-up and what of it the server has sent.
 #[derive(Debug)]
@@ -15,12 +15,20 @@ pub(super) struct StartupProgress {
     started: bool,
     last: StartupState,
     was_armed: bool,
+    prearm: PrearmReport,
 }
 
 impl StartupProgress {
     pub(super) fn new(wait_s: f64) -> Self {
         let startup = Startup::new(wait_s);
-        Self { startup, texts_sent: 0, started: false, last: startup.state(0.0, false), was_armed: false }
+        Self {
+            startup,
+            texts_sent: 0,
+            started: false,
+            last: startup.state(0.0, false),
+            was_armed: false,
+            prearm: PrearmReport::default(),
+        }
     }
 }
 
@@ -56,6 +64,25 @@ impl Server<'_> {
         if (state.home_set && !last.home_set) || armed_now {
             self.due_now(telemetry::HOME_POSITION_ID);
         }
+        self.report_prearm(t);
+    }
+
+    /// AP_Arming's periodic `PreArm: ` texts (CRITICAL, to every peer) under the
+    /// ArduPlane identity: the start-up's failing checks, then the vehicle's.
+    fn report_prearm(&mut self, t: &VehicleTelemetry) {
+        let started = self.startup.started;
+        let startup_failing = self.startup.startup.failing_checks(t.time_s, started);
+        let vehicle_failing = if t.armed { None } else { t.arming_check };
+        let passing = t.armed || (startup_failing.is_empty() && vehicle_failing.is_none());
+        if !self.startup.prearm.update(t.time_s, passing) || self.config.identity != Identity::ArdupilotPlane {
+            return;
+        }
+        for why in startup_failing {
+            self.statustext(MavSeverity::MAV_SEVERITY_CRITICAL, &format!("PreArm: {why}"));
+        }
+        if let Some(why) = vehicle_failing {
+            self.statustext(MavSeverity::MAV_SEVERITY_CRITICAL, &format!("PreArm: {why}"));
+        }
     }
 
     /// Refuses an arm during the start-up with AP_Arming's texts, CRITICAL as it sends
@@ -63,8 +90,8 @@ impl Server<'_> {
     pub(super) fn refuse_arm_in_startup(&mut self, responder: Responder) {
         let time_s = self.vehicle.telemetry.borrow().time_s;
         let to = responder.requester();
-        for text in self.startup.startup.arm_refusals(time_s, false) {
-            self.statustext_to(Some(to), MavSeverity::MAV_SEVERITY_CRITICAL, text);
+        for why in self.startup.startup.failing_checks(time_s, false) {
+            self.statustext_to(Some(to), MavSeverity::MAV_SEVERITY_CRITICAL, &format!("Arm: {why}"));
         }
         self.finish(responder, MavResult::MAV_RESULT_FAILED, None);
     }

@@ -189,7 +189,7 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             // As ArduPilot: healthy unless breached, present or not (MAVProxy reads a
             // missing health bit as a breach).
             onboard_control_sensors_health: (present_sensors(ctx) | geofence_bit(t.fence.breaches == 0))
-                & !prearm_bit(!ctx.startup.armable)
+                & !prearm_bit(!(ctx.startup.armable && (t.armed || t.arming_check.is_none())))
                 & !battery_bit(t.battery_failsafe != BatteryFailsafe::None || ctx.battery_monitor == MonitorKind::Off),
             // Main-loop load in d% (per-mille): the longest control step of the last
             // second over its wall-time budget (1000: the whole sample time).

@@ -17,19 +17,11 @@ use sim::lateral::LocalTangentPlane;
 
 use crate::pilot::navigation::l1::Ne;
 
-pub use interface::fence::{fence_action, fence_type};
+pub use interface::fence::{fence_action, fence_type, FenceNames};
 
-/// The fences named as ArduPilot's `get_fence_names` words them: "Polygon fence",
-/// "Max Alt and Polygon fences".
+/// The fences named as ArduPilot's `get_fence_names` words them ([`FenceNames`]).
 pub fn fence_names(fences: u8) -> String {
-    const NAMES: [&str; 4] = ["Max Alt", "Circle", "Polygon", "Min Alt"];
-    let names: Vec<&str> = (0..4).filter(|i| fences & (1 << i) != 0).map(|i| NAMES[i]).collect();
-    let list = match names.split_last() {
-        None => return String::new(),
-        Some((last, [])) => (*last).to_string(),
-        Some((last, rest)) => format!("{} and {last}", rest.join(", ")),
-    };
-    format!("{list} fence{}", if names.len() > 1 { "s" } else { "" })
+    FenceNames(fences).to_string()
 }
 
 /// Whether `p` is inside the polygon `vertices` (crossing number; a point on an edge

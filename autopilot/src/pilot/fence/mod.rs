@@ -206,11 +206,17 @@ impl Autopilot {
     /// The enabled fences a fly-to point at `point`, `altitude_amsl_m` (None: the
     /// altitude flown is kept), lies outside of, named (None: inside them all).
     pub(super) fn fly_to_outside_fence(&mut self, point: Ne, altitude_amsl_m: Option<f64>) -> Option<String> {
+        let outside = self.outside_fences(point, altitude_amsl_m);
+        (outside != 0).then(|| fence_names(outside))
+    }
+
+    /// The `FENCE_TYPE` bits of the enabled fences `point`, `altitude_amsl_m` lies
+    /// outside of (0: inside them all).
+    pub(super) fn outside_fences(&mut self, point: Ne, altitude_amsl_m: Option<f64>) -> u8 {
         let settings = self.fence_settings();
         self.follow_fence_enable(&settings);
         let alt_rel_m = altitude_amsl_m.map(|a| a - self.home.altitude_amsl_m);
-        let outside = self.fence.geofence.monitor.outside(&settings, &self.fence.geofence.local, point, alt_rel_m);
-        (outside != 0).then(|| fence_names(outside))
+        self.fence.geofence.monitor.outside(&settings, &self.fence.geofence.local, point, alt_rel_m)
     }
 
     /// FENCE_ACTION 6: GUIDED to the fence's return point (home without one), at the

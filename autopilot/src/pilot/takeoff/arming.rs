@@ -15,6 +15,7 @@
 //! once (AUTO from the DO_LAND_START).
 
 use super::*;
+use interface::ArmingCheck;
 
 /// `ARMING_CHECK`'s bits that select the checks here (ArduPilot's `AP_Arming::Check`).
 const CHECK_ALL: i64 = 1;
@@ -24,30 +25,60 @@ const CHECK_BATTERY: i64 = 256;
 const RTL_AUTOLAND_AT_HOME: i64 = 1;
 const RTL_AUTOLAND_IMMEDIATE: i64 = 2;
 
+/// How often the checks run while disarmed, s (ArduPlane's 1 Hz task).
+const PREARM_PERIOD_S: f64 = 1.0;
+
+/// The periodic checks' last result.
+#[derive(Debug, Clone, Copy, Default)]
+pub(in crate::pilot) struct PrearmState {
+    checked_at_s: Option<f64>,
+    pub(super) failing: Option<ArmingCheck>,
+}
+
 impl Autopilot {
     /// Why an arm is refused (None: it may arm).
-    pub(super) fn arming_refusal(&mut self, force: bool, obs: &Observation) -> Option<String> {
+    pub(super) fn arming_refusal(&mut self, force: bool, obs: &Observation) -> Option<ArmingCheck> {
         let checks = self.params.read(names::ARMING_CHECK) as i64;
         if force || checks == 0 {
             return None;
         }
         if checks & (CHECK_ALL | CHECK_BATTERY) != 0 {
             if let Some(why) = self.battery_arming_check(obs) {
-                return Some(why.to_owned());
+                return Some(ArmingCheck::Battery(why));
             }
         }
         let get = |name| self.params.get(name).unwrap_or(0.0);
         if get(names::FENCE_ENABLE) != 0.0 && get(names::FENCE_ALT_MAX) < get(names::FENCE_ALT_MIN) {
-            return Some("FENCE_ALT_MAX < FENCE_ALT_MIN".into());
+            return Some(ArmingCheck::FenceAltitudes);
         }
         let here = Ne::new(obs.state.north, obs.state.east);
-        if let Some(fences) = self.fly_to_outside_fence(here, Some(obs.state.altitude)) {
-            return Some(format!("Vehicle breaching {fences}"));
+        let fences = self.outside_fences(here, Some(obs.state.altitude));
+        if fences != 0 {
+            return Some(ArmingCheck::FenceBreach { fences });
         }
         if self.rtl_autoland() == 0 && self.nav.mission.landing_sequence().is_some() {
-            return Some("DO_LAND_START set and RTL_AUTOLAND disabled".into());
+            return Some(ArmingCheck::LandStartWithoutAutoland);
         }
         None
+    }
+
+    /// Runs the arming checks once a second of simulation time while disarmed, as
+    /// ArduPilot's `AP_Arming::update` does (armed: they pass).
+    pub(in crate::pilot) fn update_prearm(&mut self, obs: &Observation) {
+        if self.armed {
+            self.prearm.failing = None;
+            return;
+        }
+        if self.prearm.checked_at_s.is_some_and(|t| obs.time_s - t < PREARM_PERIOD_S && obs.time_s >= t) {
+            return;
+        }
+        self.prearm.checked_at_s = Some(obs.time_s);
+        self.prearm.failing = self.arming_refusal(false, obs);
+    }
+
+    /// The arming check failing at the last check (None: armable, or armed).
+    pub fn prearm_failure(&self) -> Option<ArmingCheck> {
+        self.prearm.failing
     }
 
     fn rtl_autoland(&self) -> i64 {

@@ -5,6 +5,7 @@
 //! mode circles and AUTO goes on.
 
 mod arming;
+pub(super) use arming::PrearmState;
 pub mod law;
 
 use super::*;
@@ -67,6 +68,7 @@ impl Autopilot {
         }
         if arm {
             if let Some(why) = self.arming_refusal(force, obs) {
+                self.prearm.failing = Some(why);
                 return CommandOutcome::failed(format!("Arm: {why}"));
             }
             self.armed = true;
