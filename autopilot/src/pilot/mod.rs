@@ -244,6 +244,8 @@ pub struct Autopilot {
     fence: FenceRoom,
     /// The RC overrides and what the manual modes keep between steps.
     manual: ManualRoom,
+    /// The arming checks' periodic result while disarmed.
+    prearm: takeoff::PrearmState,
     /// The automatic span schedule (`MORPH_MODE` 1).
     morph: morph::MorphRoom,
 }
@@ -346,6 +348,7 @@ impl Autopilot {
                 rc_lost_s: 0.0,
                 elevator_trim_rad: initial.controls.elevator,
             },
+            prearm: takeoff::PrearmState::default(),
             morph,
         };
         pilot.sync_xi_param();
@@ -449,6 +452,7 @@ impl Autopilot {
     /// actuator command to hold.
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
         self.watch_battery(obs);
+        self.update_prearm(obs);
         self.filter_airspeed(obs, dt);
         if self.tick % self.ticks_per_sample.max(1) == 0 {
             self.schedule_morph(obs);
