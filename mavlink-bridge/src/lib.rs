@@ -50,7 +50,7 @@
 //! GLOBAL_POSITION_INT (5), SERVO_OUTPUT_RAW (2), MISSION_CURRENT (1),
 //! NAV_CONTROLLER_OUTPUT (2; `alt_error`/`aspd_error` show the tracked setpoints), VFR_HUD (5),
 //! ALTITUDE (2), HOME_POSITION (0.5), EXTENDED_SYS_STATE (1), NAMED_VALUE_FLOAT `XI`,
-//! `XI_CMD`, `CTRL_US`, `CTRL_FAIL`, `CTRL_FAST` (2), ACTUATOR_OUTPUT_STATUS (2), BATTERY_STATUS (1),
+//! `XI_CMD`, `MORPH_TGT`, `CTRL_US`, `CTRL_FAIL`, `CTRL_FAST` (2), ACTUATOR_OUTPUT_STATUS (2), BATTERY_STATUS (1),
 //! WIND (1; ArduPilot's: from-direction in -180..180 deg). Rates change with
 //! MAV_CMD_SET_MESSAGE_INTERVAL and REQUEST_DATA_STREAM (ArduPilot's groups); any of
 //! them and AUTOPILOT_VERSION once with MAV_CMD_REQUEST_MESSAGE. STATUSTEXT on mode

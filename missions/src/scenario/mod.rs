@@ -52,6 +52,10 @@
 //! STALL_PREVENTION = 0
 //! ```
 //!
+//! `MORPH_MODE = 1` there has the autopilot choose the span (its automatic schedule):
+//! a scenario without a mission is then flown by the autopilot in CRUISE at the
+//! initial condition, and `[[morph]]` ramps are refused.
+//!
 //! `mission_file = "circuit.plan"` (a top-level key, relative to the scenario's
 //! directory) loads a QGroundControl `.plan` or `QGC WPL 110` mission into
 //! [`Scenario::mission`]. [`Scenario::from_file`] also takes a mission file
