@@ -176,3 +176,47 @@ fn the_engine_out_glide_in_automatic_mode_goes_at_least_1_8_times_the_short_wing
     println!("glide from 1500 m: automatic {auto:.0} m, short wing {short:.0} m, ratio {:.2}", auto / short);
     assert!(auto >= 1.8 * short, "{auto} against {short}");
 }
+
+/// A loiter at 1000 m and 55 m/s with `STALL_MARGIN` 1.9, its 350 m radius needing
+/// 41 deg of bank: on the span of least power (near xi 0.5) that bank is beyond the
+/// margin's, so the circle flown there is widened; in automatic mode the schedule
+/// lengthens the wing for the turn and the asked radius is flown. Mean distance from
+/// the centre over the last minute, from each.
+const RADIUS_M: f64 = 350.0;
+
+fn loiter_radius_m(automatic: bool) -> (f64, FlightRecord) {
+    let mode = if automatic { "MORPH_MODE = 1\n" } else { "" };
+    let text = format!(
+        "name = \"loiter\"\nduration_s = 300.0\ncontrollers = [\"mpc\"]\nhome = \"47.397742,8.545594,488,0\"\n\
+         [initial]\naltitude_m = 1000.0\nairspeed_mps = 55.0\nxi = 0.5\n\
+         [params]\nSTALL_MARGIN = 1.9\n{mode}\
+         [[mission_item]]\nkind = \"loiter_unlimited\"\nlat_deg = 47.415731\nlon_deg = 8.545594\naltitude_m = 1000.0\nradius_m = {RADIUS_M}\n"
+    );
+    let sc = Scenario::from_toml_str(&text, "loiter.toml").unwrap();
+    let (rec, verdict) = fly_judged(&sc);
+    for name in ["no_stall", "stays_valid"] {
+        let c = verdict.controllers["mpc"].criteria.iter().find(|c| c.name == name).unwrap();
+        assert!(c.passed, "automatic {automatic}: {c:?}");
+    }
+    let center_north_m = 2000.0;
+    let last: Vec<f64> =
+        rec.samples.iter().filter(|s| s.time_s > 240.0).map(|s| (s.state.north - center_north_m).hypot(s.state.east)).collect();
+    (last.iter().sum::<f64>() / last.len() as f64, rec)
+}
+
+#[test]
+fn a_loiter_tighter_than_the_least_power_span_banks_is_flown_on_a_longer_span() {
+    let (commanded_m, commanded) = loiter_radius_m(false);
+    let (auto_m, auto) = loiter_radius_m(true);
+    let end = |r: &FlightRecord| *r.samples.last().unwrap();
+    println!(
+        "loiter of {RADIUS_M} m at 55 m/s, STALL_MARGIN 1.9: commanded xi {:.2} circles at {commanded_m:.0} m; automatic xi {:.2} ({:?}) at {auto_m:.0} m",
+        end(&commanded).xi,
+        end(&auto).xi,
+        end(&auto).morph.reason
+    );
+    // Widened by the circles' radius margin at least.
+    assert!(commanded_m > 1.1 * RADIUS_M, "the short span's circle is widened: {commanded_m}");
+    assert!((auto_m - RADIUS_M).abs() < 0.05 * RADIUS_M, "the asked radius: {auto_m}");
+    assert!(end(&auto).xi > end(&commanded).xi + 0.05 && end(&auto).morph.reason == MorphReason::Turn, "{:?}", end(&auto).morph);
+}

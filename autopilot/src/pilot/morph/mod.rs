@@ -18,9 +18,9 @@
 //!   actuator are the protections', which the schedule leaves alone.
 //!
 //! **Safe**: every target is inside the controller's model (the shapes that trim at
-//! its operating point, clamped to them) and keeps the stall margin at the airspeed
-//! flown and the current targets for every xi between the measured one and the
-//! target (the stall speed falls with xi, so the shorter end decides). A target
+//! its operating point) and, when it shortens the wing, keeps the stall margin at the
+//! airspeed and load factor flown and at the current targets (the stall speed falls
+//! with xi, so the target decides; a longer span only lowers it). A target
 //! that would cross a limit is not flown: xi holds where it is commanded, with one
 //! WARNING per hold. Targets closer than [`DEADBAND`] to the command are not
 //! flown either, so the actuator rests in steady flight.
@@ -35,6 +35,7 @@
 pub mod table;
 
 use super::*;
+use crate::pilot::navigation::over_ground::TURN_RADIUS_MARGIN;
 use crate::vehicle::{MorphMode, MorphReason, MorphStatus};
 use sim::atmosphere::G0;
 use table::MinPowerTable;
@@ -168,10 +169,26 @@ impl Autopilot {
         Some(if turn > best { (turn, MorphReason::Turn) } else { (best, reason) })
     }
 
+    /// The span loiter circles are planned for: in automatic mode the one of the
+    /// steepest stall-margin bank where the schedule may fly it (the schedule then
+    /// morphs to the span the circle needs, [`Self::turn_xi`]), else the shorter of
+    /// the measured and the commanded span.
+    pub(in crate::pilot) fn circle_planning_xi(&self, obs: &Observation) -> f64 {
+        let flown = obs.xi.min(self.xi_command);
+        let schedule_free =
+            !(self.protection.engine.failed() || self.protection.elevator_watch.failed() || self.protection.morph_jammed);
+        if self.morph_automatic() && schedule_free && self.lpv.covers(self.morph.slow_xi) {
+            self.morph.slow_xi.max(flown)
+        } else {
+            flown
+        }
+    }
+
     /// The shortest span whose stall-margin bank allows the bank the guidance asks
-    /// for (or the bank flown, if steeper), within the roll limits; 0 wings level.
+    /// for (or the bank flown, if steeper), within the roll limits, with the circles'
+    /// radius margin; 0 wings level.
     fn turn_xi(&self, obs: &Observation) -> f64 {
-        let asked = self.nav.guidance.map_or(0.0, |g| (g.lateral_acceleration.abs() / G0).atan());
+        let asked = self.nav.guidance.map_or(0.0, |g| (TURN_RADIUS_MARGIN * g.lateral_acceleration.abs() / G0).atan());
         let roll_limit = self.params.read(names::ROLL_LIMIT_DEG).to_radians().min(self.aircraft.bank_max());
         let bank = asked.min(roll_limit).max(obs.state.bank.abs());
         if bank <= 0.0 {
@@ -191,7 +208,11 @@ impl Autopilot {
             let [lo, hi] = self.lpv.xi_range;
             return Some(format!("outside {lo:.2}..{hi:.2}, the shapes the controller's model covers"));
         }
-        let shortest = obs.xi.min(target);
+        // A longer span only lowers the stall speed: the margin is a shortening's question.
+        if target >= obs.xi {
+            return None;
+        }
+        let shortest = target;
         let margin = self.setpoints.settings().stall_margin;
         let load = 1.0 / obs.state.bank.cos().max(0.1);
         let stall_mps = sim::stall::stall_speed_1g(&self.aircraft, obs.state.altitude, shortest) * load.sqrt();

@@ -212,9 +212,14 @@ impl Autopilot {
 
     /// [`Self::bank_limit`] at `airspeed`, m/s.
     pub(in crate::pilot) fn bank_limit_at(&self, obs: &Observation, airspeed: f64) -> f64 {
+        self.bank_limit_for_xi(airspeed, obs.xi.min(self.xi_command))
+    }
+
+    /// [`Self::bank_limit`] at `airspeed`, m/s, on the span `xi`.
+    pub(in crate::pilot) fn bank_limit_for_xi(&self, airspeed: f64, xi: f64) -> f64 {
         let roll_limit = self.params.read(names::ROLL_LIMIT_DEG).to_radians();
         let r = self.setpoints.reference();
-        let xi = obs.xi.min(self.xi_command).clamp(0.0, 1.0);
+        let xi = xi.clamp(0.0, 1.0);
         let airspeed = airspeed.max(1.0);
         let margin = self.setpoints.settings().stall_margin;
         let stall_bank = sim::stall::stall_limited_bank_rad(&self.aircraft, airspeed, r.altitude, xi, margin);

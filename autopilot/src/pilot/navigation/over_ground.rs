@@ -13,7 +13,7 @@ use super::*;
 
 /// A circle is never tighter than this many times the turn at the bank limit:
 /// the bank command keeps room to correct.
-const TURN_RADIUS_MARGIN: f64 = 1.1;
+pub(in crate::pilot) const TURN_RADIUS_MARGIN: f64 = 1.1;
 /// Least bank a circle is planned with, rad: a circle is flown even where the
 /// stall margin leaves almost no bank.
 const LOITER_BANK_MIN_RAD: f64 = 5.0 * std::f64::consts::PI / 180.0;
@@ -37,7 +37,8 @@ impl Autopilot {
     /// How loiter radii widen now, and the tightest circle, m.
     pub(in crate::pilot) fn loiter_plan(&self, obs: &Observation) -> (LoiterScaling, f64) {
         let airspeed = self.setpoints.reference().airspeed;
-        let bank = self.bank_limit_at(obs, airspeed).max(LOITER_BANK_MIN_RAD);
+        // The span schedule morphs to the span a circle needs: circles are planned for it.
+        let bank = self.bank_limit_for_xi(airspeed, self.circle_planning_xi(obs)).max(LOITER_BANK_MIN_RAD);
         let min_radius_m = TURN_RADIUS_MARGIN * l1::min_turn_radius(airspeed, bank);
         // The bank whose turn is the margin's wider one.
         let stall_bank = (bank.tan() / TURN_RADIUS_MARGIN).atan();
