@@ -220,3 +220,15 @@ fn a_loiter_tighter_than_the_least_power_span_banks_is_flown_on_a_longer_span() 
     assert!((auto_m - RADIUS_M).abs() < 0.05 * RADIUS_M, "the asked radius: {auto_m}");
     assert!(end(&auto).xi > end(&commanded).xi + 0.05 && end(&auto).morph.reason == MorphReason::Turn, "{:?}", end(&auto).morph);
 }
+
+/// A scenario that both ramps the morph and asks the schedule to choose it is refused
+/// with the reason, before anything flies.
+#[test]
+fn morph_ramps_and_the_automatic_schedule_exclude_each_other() {
+    let text = "name = \"both\"\nduration_s = 10.0\n[initial]\naltitude_m = 5000.0\nairspeed_mps = 40.0\nxi = 0.0\n\
+                [[morph]]\nstart_s = 1.0\nend_s = 5.0\nxi = 0.5\n[params]\nMORPH_MODE = 1\n";
+    let sc = Scenario::from_toml_str(text, "both.toml").unwrap();
+    let Err(e) = FlightSetup::new(&sc, &Aircraft::default_aircraft(), 1, Preset::Default) else { panic!("accepted") };
+    let e = e.to_string();
+    assert!(e.contains("MORPH_MODE") && e.contains("[[morph]]"), "{e}");
+}
