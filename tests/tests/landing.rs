@@ -144,3 +144,80 @@ fn autoland_flies_to_the_final_approach_fix_and_lands_at_home() {
     assert!(!l.hard && l.distance_from_aim_m < 150.0 && l.right_m.abs() < 10.0, "{l:?}");
     assert!(matches!(v.command(VehicleCommand::Land), CommandOutcome::Denied { .. }), "on the ground");
 }
+
+/// AUTOLAND entered off the runway's line, as MAVSDK's `action.land()` after a climb-out
+/// (ahead of home, flying away) or from abeam: the base leg lines the aircraft up, so
+/// it touches down on the runway (half-width 15 m of the default 30 m) within 5 deg of
+/// its heading; flown straight to the fix it passed the fix crossing the line.
+#[test]
+fn autoland_from_off_the_line_touches_down_lined_up_on_the_runway() {
+    let cases = [
+        (100.0, 2000.0, 0.0, 0.0),
+        (100.0, 0.0, 1500.0, 90.0),
+        (100.0, -3000.0, -1200.0, 200.0),
+        (50.0, 800.0, 0.0, 0.0),
+        (50.0, 300.0, 200.0, 30.0),
+    ];
+    for (height_m, north_m, east_m, heading_deg) in cases {
+        let setup = VehicleSetup {
+            home: home(),
+            altitude_m: 488.0 + height_m,
+            airspeed_mps: 35.0,
+            xi: 1.0,
+            params: vec![("LAND_DISARMDELAY".into(), 3.0)],
+            ..VehicleSetup::paper(Aircraft::default_aircraft())
+        };
+        let mut v = SimVehicle::new(setup).unwrap();
+        let mut s = v.world().truth();
+        (s.north, s.east, s.heading) = (north_m, east_m, f64::to_radians(heading_deg));
+        v.put_at(s);
+        assert_eq!(v.command(VehicleCommand::Land), CommandOutcome::Accepted);
+        let (mut notices, mut states) = (Vec::new(), Vec::new());
+        fly_until(&mut v, 600.0, &mut notices, &mut states, |v| !v.telemetry().in_air);
+        let t = v.telemetry();
+        assert!(!t.in_air, "from ({north_m}, {east_m}): never landed: {notices:?}");
+        let s = v.world().truth();
+        // The runway runs north from home: across it is east.
+        let heading_error_deg = sim::lateral::wrap_pi(s.heading).to_degrees();
+        println!("AUTOLAND from ({north_m}, {east_m}, {heading_deg} deg): {:.1} m right, {heading_error_deg:.1} deg", s.east);
+        assert!(s.east.abs() < 15.0 && heading_error_deg.abs() < 5.0, "from ({north_m}, {east_m}): {s:?} {notices:?}");
+        let [l] = v.landings() else { panic!("{:?}", v.landings()) };
+        assert!(!l.hard && l.distance_from_aim_m < 300.0, "{l:?}");
+    }
+}
+
+/// MAVSDK's takeoff_and_land.py: TAKEOFF from the runway, and a land command soon after
+/// the liftoff, low and climbing out ahead of home. The landing comes round and touches
+/// down lined up on the runway.
+#[test]
+fn a_land_command_in_the_climb_out_touches_down_lined_up_on_the_runway() {
+    for after_liftoff_s in [5.0, 20.0, 40.0] {
+        let setup = VehicleSetup {
+            home: home(),
+            start: Start::Ground,
+            xi: 1.0,
+            params: vec![("LAND_DISARMDELAY".into(), 3.0)],
+            ..VehicleSetup::paper(Aircraft::default_aircraft())
+        };
+        let mut v = SimVehicle::new(setup).unwrap();
+        assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
+        assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Takeoff)), CommandOutcome::Accepted);
+        let (mut notices, mut states) = (Vec::new(), Vec::new());
+        fly_until(&mut v, 120.0, &mut notices, &mut states, |v| v.telemetry().in_air);
+        fly_until(&mut v, after_liftoff_s, &mut notices, &mut states, |_| false);
+        let h = v.telemetry().relative_altitude_m();
+        assert_eq!(v.command(VehicleCommand::Land), CommandOutcome::Accepted, "{notices:?}");
+        fly_until(&mut v, 900.0, &mut notices, &mut states, |v| !v.telemetry().in_air);
+        let first: Vec<_> = notices.iter().take(12).collect();
+        assert!(!v.telemetry().in_air, "{after_liftoff_s} s after liftoff: never landed: {first:?}");
+        let s = v.world().truth();
+        let heading_error_deg = sim::lateral::wrap_pi(s.heading).to_degrees();
+        println!(
+            "land {after_liftoff_s} s after liftoff at {h:.0} m: {:.1} m right, {heading_error_deg:.1} deg, {:.0} m north",
+            s.east, s.north
+        );
+        assert!(s.east.abs() < 15.0 && heading_error_deg.abs() < 5.0, "{after_liftoff_s} s: {s:?} {notices:?}");
+        let [l] = v.landings() else { panic!("{:?}", v.landings()) };
+        assert!(!l.hard && l.distance_from_aim_m < 300.0, "{l:?}");
+    }
+}

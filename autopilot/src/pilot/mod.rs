@@ -231,8 +231,8 @@ pub struct Autopilot {
     takeoff: Option<takeoff::TakeoffRun>,
     /// A landing under way, from the approach to the rollout.
     landing: Option<landing::LandingRun>,
-    /// AUTOLAND's final approach fix (north, east of home, m).
-    autoland_fix: Option<Ne>,
+    /// AUTOLAND's final approach fix and base leg.
+    autoland: Option<landing::autoland::AutolandPlan>,
     /// Where the modes that fly somewhere are going: the mission, the mode anchors, GUIDED's point, the last guidance step.
     nav: Navigation,
     /// The watches on the controller, the engine, the elevator, the morph actuator and the airspeed.
@@ -303,7 +303,7 @@ impl Autopilot {
             battery: battery::monitor::BatteryMonitor::default(),
             takeoff: None,
             landing: None,
-            autoland_fix: None,
+            autoland: None,
             nav: Navigation {
                 mission: MissionExecutor::new(Home::default().tangent_plane()),
                 mode_anchor: Ne::default(),

@@ -1,12 +1,14 @@
 //! Landing, as ArduPlane does it: AUTO's NAV_LAND (the glide path from the
-//! previous waypoint to the item's point), AUTOLAND (to a final approach fix on
-//! the runway heading behind home, then the glide path to home), and DO_LAND_START
+//! previous waypoint to the item's point), AUTOLAND (through a base leg to a final
+//! approach fix on the runway heading behind home, then the glide path to home:
+//! [`autoland`]), and DO_LAND_START
 //! (on to the mission's landing sequence). The landing law ([`crate::pilot::landing::law`])
 //! flies the approach, the flare and the rollout; the lateral guidance keeps the
 //! approach's line until the flare, which is flown wings level, the nose yawed
 //! out of the crab onto the runway's heading ([`decrab`]). After touchdown
 //! the brakes are on, and `LAND_DISARMDELAY` s later the motor is disarmed.
 
+pub(in crate::pilot) mod autoland;
 pub mod decrab;
 pub mod law;
 
@@ -161,42 +163,6 @@ impl Autopilot {
         let plan = self.landing_plan(altitude_m);
         let decrab = Decrab::default();
         self.landing = Some(LandingRun { plan, phase: LandingPhase::Rollout, from: here, aim: here, touchdown_s: None, decrab });
-    }
-
-    /// AUTOLAND: to the final approach fix behind home on the runway heading, at the
-    /// altitude flown now; from there the glide path to home (see [`Autopilot::autoland_target`]).
-    pub(super) fn enter_land(&mut self, obs: &Observation) -> CommandOutcome {
-        if obs.on_ground {
-            return CommandOutcome::denied("AUTOLAND refused: on the ground");
-        }
-        let height = (obs.state.altitude - self.home.altitude_amsl_m).max(0.0);
-        let distance = height / crate::pilot::landing::law::AUTOLAND_SLOPE_RAD.tan();
-        let (sh, ch) = self.home.heading_rad.sin_cos();
-        self.autoland_fix = Some(Ne::new(-distance * ch, -distance * sh));
-        // Hold the altitude flown now on the way to the fix, where it is a legal target.
-        let _ = self.setpoints.set_altitude(&self.aircraft, obs.state.altitude, obs.xi, self.xi_command);
-        self.mode = FlightMode::Land;
-        self.notify(Severity::Info, format!("AUTOLAND: final approach from {:.0}m before home", distance));
-        CommandOutcome::Accepted
-    }
-
-    /// AUTOLAND's course: the leg to the final approach fix, then (the fix passed)
-    /// the landing on the line from the fix to home.
-    pub(super) fn autoland_target(&mut self, obs: &Observation) -> NavTarget {
-        if let Some(l) = self.landing {
-            return NavTarget::Leg { from: l.from, to: l.aim };
-        }
-        let fix = self.autoland_fix.unwrap_or_default();
-        let radius = self.params.read(names::WP_RADIUS);
-        let here = Ne::new(obs.state.north, obs.state.east);
-        if crate::pilot::navigation::mission::passed(self.nav.mode_anchor, fix, here, radius) {
-            let outcome = self.start_landing(fix, Ne::default(), self.home.altitude_amsl_m, obs);
-            if let Some(why) = outcome.reason() {
-                self.notify(Severity::Warning, why.to_owned());
-            }
-            return NavTarget::Leg { from: fix, to: Ne::default() };
-        }
-        NavTarget::Leg { from: self.nav.mode_anchor, to: fix }
     }
 
     /// DO_LAND_START: AUTO from the mission's first DO_LAND_START item.
