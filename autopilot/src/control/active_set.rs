@@ -28,6 +28,10 @@
 
 use nalgebra::DMatrix;
 
+mod warm;
+
+pub(crate) use warm::Kept;
+
 /// A row holds when `a_i z <= b_i + FEAS_TOL (1 + |b_i|)` (row units, SI).
 pub(crate) const FEAS_TOL: f64 = 1e-9;
 /// Relative stationarity residual a checked solution stays under.
@@ -68,10 +72,12 @@ pub(crate) struct DualActiveSet {
     ar: Vec<f64>,
     /// b - A x per row, each row's length, and the columns of its first and
     /// last nonzero (causality makes the condensed rows short: a row of step i
-    /// holds the inputs before i only).
+    /// holds the inputs before i only) but for a last one set apart by zeros
+    /// (a slack variable's column after the inputs), held as (column, value).
     s: Vec<f64>,
     norm: Vec<f64>,
     span: Vec<(usize, usize)>,
+    tail: Vec<(usize, f64)>,
     /// Rows that are not void (a nonzero coefficient), among the first `rows`.
     live: Vec<usize>,
     rows: usize,
@@ -80,6 +86,8 @@ pub(crate) struct DualActiveSet {
     p_factored: DMatrix<f64>,
     j0: DMatrix<f64>,
     factored: bool,
+    /// Counts the factorisations: a kept factorisation ([`warm::Kept`]) is of this P while it is unchanged.
+    generation: u64,
     grad: Vec<f64>,
     max_iter: u32,
     /// Rows added and dropped in the last solve.
@@ -107,11 +115,13 @@ impl DualActiveSet {
             s: vec![0.0; m],
             norm: vec![0.0; m],
             span: vec![(0, 0); m],
+            tail: vec![(0, 0.0); m],
             live: Vec::with_capacity(m),
             rows: 0,
             p_factored: DMatrix::zeros(n, n),
             j0: DMatrix::zeros(n, n),
             factored: false,
+            generation: 0,
             grad: vec![0.0; n],
             // Each row enters at most a few times on these problems; the cap bounds a cycling solve.
             max_iter: (3 * (n + m)) as u32,
@@ -136,20 +146,23 @@ impl DualActiveSet {
     /// Solves the QP whose P is read from its upper triangle (`p` is n x n or
     /// larger: the leading block is used) over the first `rows` rows of `a`
     /// (m x n or more columns, ignored) and `b`.
+    #[cfg(test)]
     pub fn solve(&mut self, p: &DMatrix<f64>, q: &[f64], a: &DMatrix<f64>, b: &[f64], rows: usize) -> ActiveSetOutcome {
+        self.solve_warm(p, q, a, b, rows, &[])
+    }
+
+    /// Whether the factor of `p` is usable and `q` finite; then x is the
+    /// unconstrained optimum `-P^{-1} q = -J J' q` and no row is taken in.
+    fn start(&mut self, p: &DMatrix<f64>, q: &[f64]) -> bool {
         self.iterations = 0;
         self.q = 0;
         self.rows = 0;
         self.live.clear();
         self.is_active.iter_mut().for_each(|v| *v = false);
-        if !self.factor_unless_known(p) {
-            return ActiveSetOutcome::Failed;
-        }
         let n = self.n;
-        if q[..n].iter().any(|v| !v.is_finite()) {
-            return ActiveSetOutcome::Failed;
+        if !self.factor_unless_known(p) || q[..n].iter().any(|v| !v.is_finite()) {
+            return false;
         }
-        // x = -P^{-1} q = -J J' q.
         for k in 0..n {
             self.d[k] = (0..n).map(|i| self.j[(i, k)] * q[i]).sum();
         }
@@ -158,7 +171,7 @@ impl DualActiveSet {
             let (col, dk) = (&self.j.as_slice()[k * n..(k + 1) * n], self.d[k]);
             self.x.iter_mut().zip(col).for_each(|(x, j)| *x -= j * dk);
         }
-        self.extend(p, q, a, b, rows)
+        true
     }
 
     /// After a `Solved` solve of the same P, q and first rows, adds rows up to
@@ -170,6 +183,14 @@ impl DualActiveSet {
 
     /// Takes rows `self.rows..rows` in and iterates to the optimum over all of them.
     fn extend(&mut self, p: &DMatrix<f64>, q: &[f64], a: &DMatrix<f64>, b: &[f64], rows: usize) -> ActiveSetOutcome {
+        if let Err(out) = self.take_rows(a, b, rows) {
+            return out;
+        }
+        self.iterate(p, q, a, b)
+    }
+
+    /// Copies rows `self.rows..rows` in.
+    fn take_rows(&mut self, a: &DMatrix<f64>, b: &[f64], rows: usize) -> Result<(), ActiveSetOutcome> {
         let n = self.n;
         debug_assert!(self.rows <= rows && rows <= self.m);
         for i in self.rows..rows {
@@ -179,19 +200,28 @@ impl DualActiveSet {
             }
             let norm = row.iter().map(|v| v * v).sum::<f64>().sqrt();
             if !(norm.is_finite() && b[i].is_finite()) {
-                return ActiveSetOutcome::Failed;
+                return Err(ActiveSetOutcome::Failed);
             }
             self.norm[i] = norm;
             let first = row.iter().position(|&v| v != 0.0).unwrap_or(0);
             let last = row.iter().rposition(|&v| v != 0.0).unwrap_or(0);
-            self.span[i] = (first, last);
+            let before = row[first..last].iter().rposition(|&v| v != 0.0).map(|k| first + k);
+            (self.span[i], self.tail[i]) = match before {
+                Some(k) if k + 1 < last => ((first, k), (last, row[last])),
+                _ => ((first, last), (0, 0.0)),
+            };
             if norm > 0.0 {
                 self.live.push(i);
             } else if b[i] < -FEAS_TOL {
-                return ActiveSetOutcome::Infeasible;
+                return Err(ActiveSetOutcome::Infeasible);
             }
         }
         self.rows = rows;
+        Ok(())
+    }
+
+    /// Adds the most violated row until none is, then checks the optimum.
+    fn iterate(&mut self, p: &DMatrix<f64>, q: &[f64], a: &DMatrix<f64>, b: &[f64]) -> ActiveSetOutcome {
         loop {
             self.slacks(b);
             let Some(p_row) = self.most_violated(b) else {
@@ -214,6 +244,7 @@ impl DualActiveSet {
             return true;
         }
         self.factored = self.factor(p);
+        self.generation += 1;
         if self.factored {
             self.j0.copy_from(&self.j);
             for c in 0..n {
@@ -263,11 +294,17 @@ impl DualActiveSet {
 
     /// s = b - A x over the live rows.
     fn slacks(&mut self, b: &[f64]) {
-        let n = self.n;
         for &i in &self.live {
-            let (first, last) = self.span[i];
-            self.s[i] = b[i] - dot(&self.ar[i * n + first..=i * n + last], &self.x[first..=last]);
+            self.s[i] = b[i] - self.row_dot(i, &self.x, 0);
         }
+    }
+
+    /// a_i . v[at..at + n] (a vector: at 0; column k of the column-major J: at k n).
+    fn row_dot(&self, i: usize, v: &[f64], at: usize) -> f64 {
+        let n = self.n;
+        let (first, last) = self.span[i];
+        let (tc, tv) = self.tail[i];
+        dot(&self.ar[i * n + first..=i * n + last], &v[at + first..=at + last]) + tv * v[at + tc]
     }
 
     /// The inactive live row violated by the largest distance, if any is violated.
@@ -298,14 +335,12 @@ impl DualActiveSet {
                 return Err(ActiveSetOutcome::Failed);
             }
             let q = self.q;
-            let (first, last) = self.span[p];
-            let a_p = &self.ar[p * n + first..=p * n + last];
-            let j = self.j.as_slice();
             // Normal of the row in >= form: -a_p. d = J' n, z = J_2 d_2 (J column-major).
             for k in 0..n {
-                self.d[k] = -dot(&j[k * n + first..=k * n + last], a_p);
+                self.d[k] = -self.row_dot(p, self.j.as_slice(), k * n);
             }
-            self.z.iter_mut().for_each(|v| *v = 0.0);
+            let j = self.j.as_slice();
+            self.z.fill(0.0);
             for k in q..n {
                 let dk = self.d[k];
                 self.z.iter_mut().zip(&j[k * n..(k + 1) * n]).for_each(|(z, j)| *z += j * dk);
@@ -326,10 +361,10 @@ impl DualActiveSet {
             }
             let outside: f64 = (q..n).map(|k| self.d[k] * self.d[k]).sum();
             let whole: f64 = self.d.iter().map(|v| v * v).sum();
-            let zn = -dot(&self.z[first..=last], a_p);
+            let zn = -self.row_dot(p, &self.z, 0);
             let dependent = !(outside > DEPENDENT_TOL * whole && zn > 0.0);
             // The row's value in >= form, n'x - c = b_p - a_p x.
-            let sp = b[p] - dot(a_p, &self.x[first..=last]);
+            let sp = b[p] - self.row_dot(p, &self.x, 0);
             let t2 = if dependent { f64::INFINITY } else { (-sp / zn).max(0.0) };
             if !(t1.is_finite() || t2.is_finite()) {
                 return Err(ActiveSetOutcome::Infeasible);

@@ -8,7 +8,7 @@ use sim::dynamics::{DisturbanceVector, InputVector, LonVector, N_LON};
 use sim::linearise::MatrixA;
 use sim::lpv::LpvModel;
 
-use super::active_set::{ActiveSetOutcome, DualActiveSet, FEAS_TOL};
+use super::active_set::{ActiveSetOutcome, DualActiveSet, Kept, FEAS_TOL};
 use super::cache;
 use super::condense::Condensed;
 use super::fast::Unconstrained;
@@ -246,6 +246,13 @@ pub(crate) struct ActiveSetQp {
     rows: usize,
     /// The slacked optimum, kept while the hard QP is solved from it.
     slacked_x: Vec<f64>,
+    /// The rows active at the last slacked optimum (but the slack bounds), and
+    /// the step ([`ControllerStats::steps`]) it was solved at; the warm start.
+    last_active: Vec<usize>,
+    last_step: u64,
+    guess: Vec<usize>,
+    /// The factorisation at the last step's slacked optimum.
+    kept: Kept,
 }
 
 impl ActiveSetQp {
@@ -256,6 +263,10 @@ impl ActiveSetQp {
             solver: DualActiveSet::new(vars, rows + N_LON),
             rows,
             slacked_x: vec![0.0; vars],
+            last_active: Vec::with_capacity(vars),
+            last_step: 0,
+            guess: Vec::with_capacity(vars + N_LON),
+            kept: Kept::new(vars),
         })
     }
 
@@ -270,6 +281,16 @@ impl ActiveSetQp {
     /// fallback's status; `hard_empty` says it has none without a solve (an empty
     /// box, see the RMPC's `hard_qp_empty`). None if an answer is not checked (the
     /// caller then runs Clarabel).
+    ///
+    /// The solve is warm-started: from the factorisation kept at the last
+    /// step's optimum while P and those rows are unchanged (the morph at rest,
+    /// [`DualActiveSet::solve_kept`]), else ([`DualActiveSet::solve_warm`]) the slack
+    /// bounds `s >= 0` (the fill's last N_LON rows, as [`slack_rows_and_cost`]
+    /// writes them) enter first, which puts the iterate at the fast path's
+    /// optimum with every slack zero, then the rows active at the previous
+    /// step's optimum, `shift` mapping each to the same bound one stage
+    /// earlier in this step's horizon (None: no counterpart).
+    #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
         core: &mut Core,
@@ -277,13 +298,27 @@ impl ActiveSetQp {
         slack_col: usize,
         hard_empty: bool,
         fill: impl Fn(&Core, &mut DenseQp),
+        shift: impl Fn(usize) -> Option<usize>,
     ) -> Option<ControlOutput> {
         let rows = self.rows;
+        self.guess.clear();
+        self.guess.extend(rows - N_LON..rows);
+        if self.last_step + 1 == core.stats.steps {
+            self.guess.extend(self.last_active.iter().filter_map(|&r| shift(r)));
+        } else {
+            self.kept.clear();
+        }
+        self.last_active.clear();
+        self.last_step = core.stats.steps;
         let qp = &mut self.soft;
         fill(core, qp);
-        if self.solver.solve(&qp.p, &qp.q, &qp.a, &qp.b, rows) != ActiveSetOutcome::Solved {
+        let o = self.solver.solve_kept(&qp.p, &qp.q, &qp.a, &qp.b, rows, &self.kept, &self.guess);
+        if o != ActiveSetOutcome::Solved {
+            self.kept.clear();
             return None;
         }
+        self.solver.keep(&mut self.kept);
+        self.last_active.extend(self.solver.active_rows().iter().filter(|&&r| r < rows - N_LON));
         let slacked = self.solver.x()[slack_col..slack_col + N_LON].iter().any(|&s| s > FEAS_TOL);
         let fallback = SolveStatus::Fallback(FallbackLevel::SlackedStateLimits);
         let (x, status, solves) = if !slacked {
@@ -378,6 +413,19 @@ pub fn implied_sides(cond: &Condensed, i: usize, j: usize, lo: f64, hi: f64, scr
     }
     let margin = |b: f64| 1e-9 * (1.0 + b.abs());
     (cond.reach_hi[i][j] <= hi - margin(hi), cond.reach_lo[i][j] >= lo + margin(lo))
+}
+
+/// Whether no input sequence in the input box of [`Condensed::reach`] puts
+/// dx_i inside `lo <= dx_i <= hi`: on some component the reachable interval
+/// misses the box by a margin (1e-4 relative, as the RMPC's empty boxes) far
+/// beyond the solvers' feasibility tolerance. Then a QP with these input and
+/// state rows hard has no solution; false without a valid reach.
+pub fn box_unreachable(cond: &Condensed, i: usize, lo: &LonVector, hi: &LonVector) -> bool {
+    cond.reach_valid
+        && (0..N_LON).any(|j| {
+            let margin = 1e-4 * (1.0 + lo[j].abs() + hi[j].abs());
+            cond.reach_hi[i][j] < lo[j] - margin || cond.reach_lo[i][j] > hi[j] + margin || lo[j] - hi[j] > margin
+        })
 }
 
 /// `lo <= dx_i <= hi` (with the slack of component j if soft); sides that

@@ -5,7 +5,7 @@
 //! the same optimum. The terminal weight is the DARE solution by default, the
 //! paper's S = 5 I with the paper preset.
 
-use super::common::{input_rows, le_box, slack_rows_and_cost, ActiveSetQp, Core, Rows};
+use super::common::{box_unreachable, input_rows, le_box, slack_rows_and_cost, ActiveSetQp, Core, Rows};
 use super::disturbance::DisturbanceObserver;
 use super::qp::{DenseQp, QpOutcome, SparseQp};
 use super::sparse;
@@ -26,6 +26,21 @@ pub(crate) struct Robust {
 /// Rows of the regulator QP (horizon `n`): inputs 4n, states 10n, terminal 10 if robust, slack 5 if soft.
 pub(crate) fn regulator_rows(n: usize, robust: bool, soft: bool) -> usize {
     14 * n + if robust { 10 } else { 0 } + if soft { 5 } else { 0 }
+}
+
+/// The row of the regulator QP (horizon `n`, as [`fill_regulator`] lays it
+/// out) that holds, one step later, the bound of `row` one stage earlier in
+/// the horizon: stage i's input and state rows become stage i - 1's; the
+/// terminal and slack rows stay. None for the first stage's rows (gone).
+pub(crate) fn shifted_row(n: usize, row: usize) -> Option<usize> {
+    // Per stage: 4 input rows (stages 0..n), 10 state rows (stages 1..=n).
+    let (inputs, states) = (4 * n, 4 * n + 10 * n);
+    match row {
+        r if r < 4 || (inputs..inputs + 10).contains(&r) => None,
+        r if r < inputs => Some(r - 4),
+        r if r < states => Some(r - 10),
+        r => Some(r),
+    }
 }
 
 /// Fills the condensed regulator QP for the current prediction; `screen` voids the implied state rows.
@@ -54,6 +69,23 @@ pub(crate) fn fill_regulator(core: &Core, qp: &mut DenseQp, soft: bool, robust: 
         slack_rows_and_cost(&mut rows, nv, core.settings.slack_weight);
     }
     debug_assert!(rows.row <= rows.qp.m);
+}
+
+/// Whether the hard regulator QP certainly has no solution: the state box of
+/// some stage or the terminal box, as [`fill_regulator`] writes them, lies
+/// outside what the (tightened) input box can reach ([`box_unreachable`];
+/// `core.cond.reach` filled for this prediction). What the hard solve would
+/// prove, without it.
+fn hard_regulator_empty(core: &Core, robust: Option<&Robust>) -> bool {
+    let (cond, pred) = (&core.cond, &core.pred);
+    let len = cond.len;
+    let tube = |i: usize| if robust.is_some() { cond.tube_x[i] } else { LonVector::zeros() };
+    let stage = (1..=len).any(|i| box_unreachable(cond, i, &(pred.x_lo[i] + tube(i)), &(pred.x_hi[i] - tube(i))));
+    stage
+        || robust.is_some_and(|r| {
+            let half = r.terminal.radius - cond.tube_x[len] * r.terminal_tube_scale;
+            box_unreachable(cond, len, &(r.terminal.centre - half), &(r.terminal.centre + half))
+        })
 }
 
 /// Builds hard and soft condensed regulator QPs from the nominal context at xi = 0.
@@ -151,7 +183,10 @@ impl Regulator {
             if !condensed {
                 core.cond.condense(&core.pred);
             }
-            if let Some(out) = active.solve(core, nv, nv, false, |core, qp| fill_regulator(core, qp, true, robust, screen)) {
+            let n = core.cond.len;
+            let fill = |core: &Core, qp: &mut DenseQp| fill_regulator(core, qp, true, robust, screen);
+            let hard_empty = screen && hard_regulator_empty(core, robust);
+            if let Some(out) = active.solve(core, nv, nv, hard_empty, fill, |row| shifted_row(n, row)) {
                 return out;
             }
         }

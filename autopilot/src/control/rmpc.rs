@@ -276,7 +276,8 @@ impl Rmpc {
             let active = &mut self.active[n - 1];
             let omega = &self.omega;
             let fill = |core: &Core, qp: &mut DenseQp| fill(core, omega, qp, true, screen);
-            if let Some(out) = active.solve(core, nv, nv + N_LON * n, skip_hard, fill) {
+            // The shrinking horizon has a QP of its own per step: no previous rows to shift.
+            if let Some(out) = active.solve(core, nv, nv + N_LON * n, skip_hard, fill, |_| None) {
                 return out;
             }
         }
