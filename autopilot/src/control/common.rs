@@ -270,6 +270,12 @@ impl ActiveSetQp {
         })
     }
 
+    /// Forgets the last step's optimum: the next solve starts cold.
+    pub fn forget(&mut self) {
+        self.last_active.clear();
+        self.kept.clear();
+    }
+
     /// Solves the slacked QP that `fill(core, qp)` writes, whose first `nv`
     /// variables are the condensed v and `slack_col..slack_col + 5` the state
     /// slacks. With every slack zero the point is the hard QP's optimum (the slack

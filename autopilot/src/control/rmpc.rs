@@ -229,9 +229,10 @@ impl Rmpc {
         self.core.stats
     }
 
-    /// Restarts the shrinking horizon.
+    /// Restarts the shrinking horizon, from cold solves.
     pub fn reset(&mut self) {
         self.steps = 0;
+        self.active.iter_mut().for_each(ActiveSetQp::forget);
     }
 
     /// The horizon the next step will use.
