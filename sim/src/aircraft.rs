@@ -9,6 +9,7 @@ use std::f64::consts::FRAC_PI_2;
 use std::path::Path;
 use thiserror::Error;
 
+use crate::lateral_derivatives::LateralGeometry;
 use crate::poly::Poly;
 use crate::propulsion::ElectricPropulsion;
 
@@ -45,6 +46,10 @@ pub struct Aircraft {
     /// Electric propulsion and battery: what the thrust costs ([`crate::propulsion`]).
     #[serde(default)]
     pub propulsion: ElectricPropulsion,
+    /// Fin, dihedral, ailerons and the wing's mass distribution: the lateral-directional
+    /// derivatives and inertias ([`crate::lateral_derivatives`]).
+    #[serde(default)]
+    pub lateral: LateralGeometry,
     /// The day it flies on: ISA temperature offset, K (the scenario's `[atmosphere]
     /// isa_offset_c`; not a key of the aircraft file). Every density it meets is the
     /// day's ([`crate::atmosphere::isa_offset`]).
@@ -367,6 +372,7 @@ impl Aircraft {
             return Err(("actuators.slip_max_deg", format!("must be in [0, 45], got {}", act.slip_max_deg)));
         }
         self.propulsion.validate()?;
+        self.lateral.validate(self)?;
         let bank_abs_max_deg = crate::lateral::BANK_ABS_MAX_RAD.to_degrees();
         if !(act.bank_max_deg.is_finite() && act.bank_max_deg > 0.0 && act.bank_max_deg <= bank_abs_max_deg + 1e-9) {
             return Err((

@@ -105,14 +105,27 @@ impl CalibrationBasis {
 
     /// Helmbold's lifting-line lift-curve slope at shape xi, per rad.
     pub fn lift_slope(&self, xi: f64) -> f64 {
-        let pi_ar = std::f64::consts::PI * self.aspect_ratio(xi);
-        pi_ar / (1.0 + (1.0 + (pi_ar / self.section_lift_slope_per_rad).powi(2)).sqrt())
+        helmbold_lift_slope(self.aspect_ratio(xi), self.section_lift_slope_per_rad)
     }
 
     /// Induced-drag factor k = 1 / (pi e AR).
     pub fn induced_drag_factor(&self, xi: f64) -> f64 {
         1.0 / (std::f64::consts::PI * self.oswald_efficiency * self.aspect_ratio(xi))
     }
+}
+
+/// Helmbold's lifting-line lift-curve slope of an unswept wing of aspect ratio
+/// `aspect_ratio` with section slope `section_slope_per_rad`, per rad.
+pub fn helmbold_lift_slope(aspect_ratio: f64, section_slope_per_rad: f64) -> f64 {
+    let pi_ar = std::f64::consts::PI * aspect_ratio;
+    pi_ar / (1.0 + (1.0 + (pi_ar / section_slope_per_rad).powi(2)).sqrt())
+}
+
+/// The section slope a0 whose Helmbold slope at `aspect_ratio` is `lift_slope_per_rad`
+/// (the inverse of [`helmbold_lift_slope`]), per rad.
+pub fn helmbold_section_slope(aspect_ratio: f64, lift_slope_per_rad: f64) -> f64 {
+    let pi_ar = std::f64::consts::PI * aspect_ratio;
+    pi_ar / ((pi_ar / lift_slope_per_rad - 1.0).powi(2) - 1.0).sqrt()
 }
 
 /// One xi's worth of calibrated coefficients.
@@ -198,6 +211,7 @@ pub fn calibrate(basis: &CalibrationBasis) -> Aircraft {
         },
         actuators: basis.actuators.clone(),
         propulsion: crate::propulsion::ElectricPropulsion::default(),
+        lateral: crate::lateral_derivatives::LateralGeometry::default(),
     };
     aircraft.never_exceed_eas_mps = crate::envelope::cs23_never_exceed_eas_mps(&aircraft);
     aircraft

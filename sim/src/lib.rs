@@ -10,6 +10,7 @@
 //! - [`poststall`]: the wing's C_L, C_D, C_m over |alpha| <= 90 deg: linear fits, stall, flat plate.
 //! - [`dynamics`]: forces and x_dot = f(x, u, xi, w), eq. (5) in a banked plane, plus position and heading.
 //! - [`lateral`]: bank response, coordinated turns, local tangent plane and WGS-84 positions.
+//! - [`lateral_derivatives`]: lateral-directional derivatives (strip theory, fin, fuselage) and inertias against xi.
 //! - [`actuators`]: elevator rate and travel, throttle lag, morph actuator rate.
 //! - [`disturbance`]: periodic, step and seeded random gust forces; turbulence in the air.
 //! - [`air`]: moving air: wind shear, Dryden turbulence (MIL-F-8785C), the aerodynamic velocity.
@@ -45,6 +46,7 @@ pub mod glide;
 pub mod ground;
 pub mod integrator;
 pub mod lateral;
+pub mod lateral_derivatives;
 pub mod linearise;
 pub mod lpv;
 pub mod paper;
