@@ -137,6 +137,18 @@ pub struct ActuatorLimits {
     /// Rate the rudder changes the slip at, deg/s.
     #[serde(default = "default_slip_rate_max_dps")]
     pub slip_rate_max_dps: f64,
+    /// Aileron travel either side of neutral, deg ([`crate::rigid_body`]).
+    #[serde(default = "default_aileron_max_deg")]
+    pub aileron_max_deg: f64,
+    /// Aileron slew rate limit, deg/s.
+    #[serde(default = "default_surface_rate_max_dps")]
+    pub aileron_rate_max_dps: f64,
+    /// Rudder travel either side of neutral, deg.
+    #[serde(default = "default_rudder_max_deg")]
+    pub rudder_max_deg: f64,
+    /// Rudder slew rate limit, deg/s.
+    #[serde(default = "default_surface_rate_max_dps")]
+    pub rudder_rate_max_dps: f64,
 }
 
 /// Default bank limit, deg: 60 deg is load factor 2, a common light-aircraft and UAV
@@ -196,6 +208,26 @@ pub const DEFAULT_SLIP_MAX_DEG: f64 = 15.0;
 /// Default slip rate, deg/s: the rudder yaws the nose through the crab in a
 /// second or two of the flare.
 pub const DEFAULT_SLIP_RATE_MAX_DPS: f64 = 10.0;
+
+/// Default aileron travel, deg: +-20 deg, a light aircraft's usual aileron throw.
+pub const DEFAULT_AILERON_MAX_DEG: f64 = 20.0;
+/// Default rudder travel, deg: +-25 deg.
+pub const DEFAULT_RUDDER_MAX_DEG: f64 = 25.0;
+/// Default aileron and rudder slew rate, deg/s: a hobby-grade UAV servo's 60 deg in
+/// about 0.15 s, derated for the load on the surface.
+pub const DEFAULT_SURFACE_RATE_MAX_DPS: f64 = 200.0;
+
+fn default_aileron_max_deg() -> f64 {
+    DEFAULT_AILERON_MAX_DEG
+}
+
+fn default_rudder_max_deg() -> f64 {
+    DEFAULT_RUDDER_MAX_DEG
+}
+
+fn default_surface_rate_max_dps() -> f64 {
+    DEFAULT_SURFACE_RATE_MAX_DPS
+}
 
 fn default_slip_max_deg() -> f64 {
     DEFAULT_SLIP_MAX_DEG
@@ -368,6 +400,13 @@ impl Aircraft {
         positive("actuators.morph_rate_max_per_s", act.morph_rate_max_per_s)?;
         positive("actuators.bank_time_constant_s", act.bank_time_constant_s)?;
         positive("actuators.slip_rate_max_dps", act.slip_rate_max_dps)?;
+        positive("actuators.aileron_rate_max_dps", act.aileron_rate_max_dps)?;
+        positive("actuators.rudder_rate_max_dps", act.rudder_rate_max_dps)?;
+        for (field, v) in [("actuators.aileron_max_deg", act.aileron_max_deg), ("actuators.rudder_max_deg", act.rudder_max_deg)] {
+            if !(v.is_finite() && v > 0.0 && v <= 45.0) {
+                return Err((field, format!("must be in (0, 45] deg, got {v}")));
+            }
+        }
         if !(act.slip_max_deg.is_finite() && (0.0..=45.0).contains(&act.slip_max_deg)) {
             return Err(("actuators.slip_max_deg", format!("must be in [0, 45], got {}", act.slip_max_deg)));
         }

@@ -94,6 +94,10 @@ impl CalibrationBasis {
                 bank_time_constant_s: crate::aircraft::DEFAULT_BANK_TIME_CONSTANT_S,
                 slip_max_deg: crate::aircraft::DEFAULT_SLIP_MAX_DEG,
                 slip_rate_max_dps: crate::aircraft::DEFAULT_SLIP_RATE_MAX_DPS,
+                aileron_max_deg: crate::aircraft::DEFAULT_AILERON_MAX_DEG,
+                aileron_rate_max_dps: crate::aircraft::DEFAULT_SURFACE_RATE_MAX_DPS,
+                rudder_max_deg: crate::aircraft::DEFAULT_RUDDER_MAX_DEG,
+                rudder_rate_max_dps: crate::aircraft::DEFAULT_SURFACE_RATE_MAX_DPS,
             },
             fit_degree: 6,
         }

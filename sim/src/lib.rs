@@ -11,6 +11,7 @@
 //! - [`dynamics`]: forces and x_dot = f(x, u, xi, w), eq. (5) in a banked plane, plus position and heading.
 //! - [`lateral`]: bank response, coordinated turns, local tangent plane and WGS-84 positions.
 //! - [`lateral_derivatives`]: lateral-directional derivatives (strip theory, fin, fuselage) and inertias against xi.
+//! - [`rigid_body`]: the six-degree-of-freedom rigid body (Stevens & Lewis): sideslip, roll and yaw rates, ailerons and rudder.
 //! - [`actuators`]: elevator rate and travel, throttle lag, morph actuator rate.
 //! - [`disturbance`]: periodic, step and seeded random gust forces; turbulence in the air.
 //! - [`air`]: moving air: wind shear, Dryden turbulence (MIL-F-8785C), the aerodynamic velocity.
@@ -54,6 +55,7 @@ pub mod plant;
 pub mod poly;
 pub mod poststall;
 pub mod propulsion;
+pub mod rigid_body;
 pub mod runway;
 pub mod sensors;
 pub mod sitl;
