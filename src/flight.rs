@@ -51,6 +51,10 @@ pub struct Sample {
     pub wing_alpha: f64,
     /// Airspeed in the local (gusting) air, m/s.
     pub aero_airspeed_mps: f64,
+    /// The inertial sensors' body rates and specific force over the step.
+    pub imu: sim::imu::ImuReading,
+    /// Sideslip, rad (positive: the air from the right).
+    pub sideslip: f64,
     /// Wall time of the controller step that produced the held command, us.
     pub solve_us: f64,
     pub solver_status: &'static str,
@@ -325,6 +329,8 @@ impl<'a> FlightSetup<'a> {
             disturbance: v.world().disturbance(),
             wing_alpha: v.world().wing_alpha_rad(),
             aero_airspeed_mps: v.world().aero_velocity().airspeed_mps,
+            imu: v.world().imu(),
+            sideslip: v.world().sideslip_rad(),
             solve_us,
             solver_status: status,
             lpv: open_loop.then(|| v.reference().state.lon() + lpv_dx),

@@ -171,7 +171,8 @@ pub const CSV_HEADER: &str =
 north_m,east_m,lat_deg,lon_deg,heading_deg,bank_deg,\
 ref_airspeed_mps,ref_alpha_deg,ref_theta_deg,ref_pitch_rate_dps,ref_altitude_m,elevator_deg,throttle_pct,\
 dist_lift_n,dist_drag_n,dist_moment_nm,wing_alpha_deg,aero_airspeed_mps,solve_us,solver_status,\
-lpv_airspeed_mps,lpv_alpha_deg,lpv_theta_deg,lpv_pitch_rate_dps,lpv_altitude_m";
+lpv_airspeed_mps,lpv_alpha_deg,lpv_theta_deg,lpv_pitch_rate_dps,lpv_altitude_m,\
+gyro_x_dps,gyro_y_dps,gyro_z_dps,accel_x_mps2,accel_y_mps2,accel_z_mps2,sideslip_deg";
 
 /// One row of timeseries.csv (long format: a `controller` column; units in the
 /// column names).
@@ -222,10 +223,22 @@ fn write_row(
     )?;
     match s.lpv {
         Some(l) => {
-            writeln!(out, ",{:.6},{:.6},{:.6},{:.6},{:.4}", l[0], l[1].to_degrees(), l[2].to_degrees(), l[3].to_degrees(), l[4])
+            write!(out, ",{:.6},{:.6},{:.6},{:.6},{:.4}", l[0], l[1].to_degrees(), l[2].to_degrees(), l[3].to_degrees(), l[4])?
         }
-        None => writeln!(out, ",,,,,"),
+        None => write!(out, ",,,,,")?,
     }
+    let (g, a) = (s.imu.gyro_radps, s.imu.accel_mps2);
+    writeln!(
+        out,
+        ",{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
+        g[0].to_degrees(),
+        g[1].to_degrees(),
+        g[2].to_degrees(),
+        a[0],
+        a[1],
+        a[2],
+        s.sideslip.to_degrees()
+    )
 }
 
 #[cfg(test)]

@@ -304,6 +304,8 @@ mod tests {
             disturbance: sim::Disturbance::default(),
             wing_alpha: 0.0,
             aero_airspeed_mps: 0.0,
+            imu: sim::imu::ImuReading::default(),
+            sideslip: 0.0,
             solve_us: 0.0,
             solver_status: "solved",
             lpv: None,

@@ -140,7 +140,21 @@ fn model_check_flight_writes_csv_and_summary_and_passes() {
         ]
     );
     assert!(cases.iter().all(|c| c.classname == "model-check.open-loop" && c.failure.is_none()), "{cases:?}");
-    for col in ["north_m", "east_m", "lat_deg", "lon_deg", "heading_deg", "bank_deg"] {
+    for col in [
+        "north_m",
+        "east_m",
+        "lat_deg",
+        "lon_deg",
+        "heading_deg",
+        "bank_deg",
+        "gyro_x_dps",
+        "gyro_y_dps",
+        "gyro_z_dps",
+        "accel_x_mps2",
+        "accel_y_mps2",
+        "accel_z_mps2",
+        "sideslip_deg",
+    ] {
         assert!(header.split(',').any(|c| c == col), "missing column {col}");
     }
     for png in ["morph.png", "inputs.png", "states.png", "track.png", "altitude.png"] {

@@ -177,6 +177,10 @@ pub struct VehicleTelemetry {
     pub wind_ne_mps: (f64, f64),
     /// The geofence.
     pub fence: FenceStatus,
+    /// The inertial sensors: body rates p, q, r and specific force (RAW_IMU, SCALED_IMU).
+    pub imu: sim::imu::ImuReading,
+    /// Sideslip, rad (positive: the air from the right).
+    pub sideslip_rad: f64,
 }
 
 impl VehicleTelemetry {
@@ -195,7 +199,7 @@ impl VehicleTelemetry {
     pub fn level_at(altitude_amsl_m: f64, airspeed_mps: f64, home: Home) -> Self {
         // The paper's trim at xi = 0: alpha = theta = 0.1655 rad (eq. 9), elevator
         // -0.2687 rad and throttle 55 % (eq. 10).
-        VehicleTelemetry {
+        let level = VehicleTelemetry {
             tick: 0,
             time_s: 0.0,
             airspeed_mps,
@@ -245,7 +249,11 @@ impl VehicleTelemetry {
             battery_failsafe: BatteryFailsafe::None,
             wind_ne_mps: (0.0, 0.0),
             fence: FenceStatus::default(),
-        }
+            imu: sim::imu::ImuReading::default(),
+            sideslip_rad: 0.0,
+        };
+        // Steady straight flight: the accelerometer reads gravity's reaction.
+        VehicleTelemetry { imu: sim::imu::ImuReading::unaccelerated(level.roll_rad, level.theta_rad), ..level }
     }
 }
 

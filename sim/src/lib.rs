@@ -19,6 +19,7 @@
 //! - [`propulsion`]: electric propulsion: thrust at the motor's power limit and its cost (momentum theory), the battery.
 //! - [`plant`]: actuators (with injected faults), disturbance and dynamics stepped together.
 //! - [`world`]: the world step: disturbances, plant, wind, ground track, and the sensors on top.
+//! - [`imu`]: body rates and specific force from the motion flown (RAW_IMU, SCALED_IMU).
 //! - [`sensors`]: what is measured of the truth: seeded Gaussian noise per sensor.
 //! - [`stall`]: stall angle, 1 g stall speed, level-flight lift coefficient.
 //! - [`events`]: typed flight events (stall, departure) from the truth state, with dwell.
@@ -44,6 +45,7 @@ pub mod dynamics;
 pub mod envelope;
 pub mod events;
 pub mod glide;
+pub mod imu;
 pub mod ground;
 pub mod integrator;
 pub mod lateral;

@@ -171,6 +171,8 @@ impl Vehicle for SimVehicle {
             battery_failsafe: ap.map_or(BatteryFailsafe::None, Autopilot::battery_failsafe),
             wind_ne_mps: self.world.wind_ne_mps(),
             fence: ap.map_or_else(FenceStatus::default, Autopilot::fence_status),
+            imu: self.world.imu(),
+            sideslip_rad: self.world.sideslip_rad(),
         }
     }
 

@@ -16,8 +16,8 @@ use mavlink::dialects::ardupilotmega::{
     EkfStatusFlags, GpsFixType, MavDataStream, MavFrame, MavLandedState, MavMessage, MavVtolState, PositionTargetTypemask,
     ACTUATOR_OUTPUT_STATUS_DATA, ALTITUDE_DATA, ATTITUDE_DATA, EKF_STATUS_REPORT_DATA, EXTENDED_SYS_STATE_DATA,
     GLOBAL_POSITION_INT_DATA, GPS_RAW_INT_DATA, HOME_POSITION_DATA, LOCAL_POSITION_NED_DATA, NAMED_VALUE_FLOAT_DATA,
-    NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, RC_CHANNELS_DATA, SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA,
-    SYS_STATUS_DATA, VFR_HUD_DATA,
+    NAV_CONTROLLER_OUTPUT_DATA, POSITION_TARGET_GLOBAL_INT_DATA, RAW_IMU_DATA, RC_CHANNELS_DATA, SCALED_IMU_DATA,
+    SERVO_OUTPUT_RAW_DATA, SYSTEM_TIME_DATA, SYS_STATUS_DATA, VFR_HUD_DATA,
 };
 
 use crate::identity::{base_mode, custom_mode, Identity};
@@ -80,6 +80,10 @@ pub const BATTERY_STATUS_ID: u32 = 147;
 pub const WIND_ID: u32 = 168;
 /// FENCE_STATUS (sent while the fence is enabled, at once on a breach).
 pub const FENCE_STATUS_ID: u32 = 162;
+/// RAW_IMU (on ArduPilot the first IMU, scaled: mG and mrad/s).
+pub const RAW_IMU_ID: u32 = 27;
+/// SCALED_IMU (ArduPilot's are RAW_IMU's values; on request).
+pub const SCALED_IMU_ID: u32 = 26;
 
 /// A streamed message: id, default rate, and the legacy REQUEST_DATA_STREAM group it
 /// belongs to (ArduPilot's grouping, so MAVProxy's "all streams at 4 Hz" covers it).
@@ -98,7 +102,7 @@ const fn spec(id: u32, default_hz: f64, group: MavDataStream) -> StreamSpec {
 }
 
 /// Every streamed message, in a fixed order (the index is the stream's slot).
-pub const STREAMS: [StreamSpec; 23] = [
+pub const STREAMS: [StreamSpec; 25] = [
     spec(HEARTBEAT_ID, 1.0, MavDataStream::MAV_DATA_STREAM_ALL),
     spec(SYS_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
     spec(SYSTEM_TIME_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
@@ -124,6 +128,9 @@ pub const STREAMS: [StreamSpec; 23] = [
     spec(WIND_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTRA3),
     // Sent while the fence is enabled, in ArduPlane's group.
     spec(FENCE_STATUS_ID, 1.0, MavDataStream::MAV_DATA_STREAM_EXTENDED_STATUS),
+    // The inertial sensors, in ArduPlane's group; SCALED_IMU on request, as ArduPilot's.
+    spec(RAW_IMU_ID, 2.0, MavDataStream::MAV_DATA_STREAM_RAW_SENSORS),
+    spec(SCALED_IMU_ID, 0.0, MavDataStream::MAV_DATA_STREAM_RAW_SENSORS),
     // AUTOPILOT_VERSION is on request only: rate 0 means off by default.
     spec(AUTOPILOT_VERSION_ID, 0.0, MavDataStream::MAV_DATA_STREAM_ALL),
 ];
@@ -225,10 +232,38 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             roll: f32_of(t.roll_rad),
             pitch: f32_of(t.theta_rad),
             yaw: f32_of(heading),
-            rollspeed: 0.0,
-            pitchspeed: f32_of(t.pitch_rate_radps),
-            yawspeed: 0.0,
+            // Body rates, as ArduPilot's (the gyros').
+            rollspeed: f32_of(t.imu.gyro_radps[0]),
+            pitchspeed: f32_of(t.imu.gyro_radps[1]),
+            yawspeed: f32_of(t.imu.gyro_radps[2]),
         })),
+        RAW_IMU_ID => {
+            let (acc, gyro) = imu_fields(t);
+            send(&MavMessage::RAW_IMU(RAW_IMU_DATA {
+                time_usec: time_usec(t),
+                xacc: acc[0],
+                yacc: acc[1],
+                zacc: acc[2],
+                xgyro: gyro[0],
+                ygyro: gyro[1],
+                zgyro: gyro[2],
+                // No magnetometer or IMU temperature is modelled: 0 is "not provided".
+                ..RAW_IMU_DATA::DEFAULT
+            }))
+        }
+        SCALED_IMU_ID => {
+            let (acc, gyro) = imu_fields(t);
+            send(&MavMessage::SCALED_IMU(SCALED_IMU_DATA {
+                time_boot_ms: time_boot_ms(t),
+                xacc: acc[0],
+                yacc: acc[1],
+                zacc: acc[2],
+                xgyro: gyro[0],
+                ygyro: gyro[1],
+                zgyro: gyro[2],
+                ..SCALED_IMU_DATA::DEFAULT
+            }))
+        }
         GLOBAL_POSITION_INT_ID => {
             send(&MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
                 time_boot_ms: time_boot_ms(t),

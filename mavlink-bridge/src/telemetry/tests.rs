@@ -133,3 +133,35 @@ fn deadline_misses_and_load_are_reported() {
     }
     assert_eq!((misses, load), (Some(7.0), Some(1250)));
 }
+
+/// RAW_IMU and SCALED_IMU carry the IMU as ArduPilot scales it (mG, mrad/s), and
+/// ATTITUDE the body rates: in steady straight flight 1 g up the aircraft's vertical.
+#[test]
+fn the_imu_goes_out_in_milli_g_and_milliradians() {
+    let mut t = VehicleTelemetry::level_at(5000.0, 40.0, Home::default());
+    let ctx = Context {
+        identity: Identity::ArdupilotPlane,
+        unix_epoch_us: 0,
+        rx_errors: 0,
+        rx_drop_rate_cpct: 0,
+        signing_rejects: None,
+        startup: StartupState::READY,
+        battery_monitor: MonitorKind::VoltageAndCurrent,
+        rc_pulses_us: [0; crate::rc::RC_CHANNELS],
+    };
+    let mut raw = None;
+    for_each(RAW_IMU_ID, &t, &ctx, 1, |m| raw = Some(m.clone()));
+    let Some(MavMessage::RAW_IMU(r)) = raw else { panic!("no RAW_IMU: {raw:?}") };
+    let theta = t.theta_rad;
+    assert_eq!((r.xacc, r.yacc, r.zacc), ((1000.0 * theta.sin()).round() as i16, 0, (-1000.0 * theta.cos()).round() as i16));
+    t.imu.gyro_radps = [0.1, -0.02, 0.3];
+    t.imu.accel_mps2 = [0.0, 1e9, f64::NAN];
+    let (mut scaled, mut attitude) = (None, None);
+    for_each(SCALED_IMU_ID, &t, &ctx, 1, |m| scaled = Some(m.clone()));
+    for_each(ATTITUDE_ID, &t, &ctx, 1, |m| attitude = Some(m.clone()));
+    let Some(MavMessage::SCALED_IMU(s)) = scaled else { panic!("no SCALED_IMU") };
+    assert_eq!((s.xgyro, s.ygyro, s.zgyro), (100, -20, 300));
+    assert_eq!((s.yacc, s.zacc), (32767, 0), "saturated, and NaN sent as 0");
+    let Some(MavMessage::ATTITUDE(a)) = attitude else { panic!("no ATTITUDE") };
+    assert_eq!((a.rollspeed, a.pitchspeed, a.yawspeed), (0.1, -0.02, 0.3));
+}

@@ -60,3 +60,12 @@ pub(super) const BANK_FULL_RAD: f64 = 75.0 * std::f64::consts::PI / 180.0;
 
 /// Elevator travel that maps to full PWM deflection, rad (the paper's +-40 deg box).
 pub(super) const ELEVATOR_FULL_RAD: f64 = 40.0 * std::f64::consts::PI / 180.0;
+
+/// The IMU's specific force in mG and body rates in mrad/s, as ArduPilot scales
+/// RAW_IMU and SCALED_IMU (accel x 1000 / g, gyro x 1000), saturated into i16.
+pub(super) fn imu_fields(t: &VehicleTelemetry) -> ([i16; 3], [i16; 3]) {
+    let sat = |x: f64| (finite(x)).round().clamp(-32767.0, 32767.0) as i16;
+    let acc = t.imu.accel_g().map(|a| sat(a * 1000.0));
+    let gyro = t.imu.gyro_radps.map(|w| sat(w * 1000.0));
+    (acc, gyro)
+}

@@ -36,6 +36,7 @@ use crate::disturbance::{DisturbanceError, DisturbanceField, DisturbanceSpec};
 use crate::dynamics::{density, Disturbance, State};
 use crate::events::{EventSettings, EventSettingsError, FlightEvent, FlightEventMonitor, MAX_EVENTS_PER_STEP};
 use crate::ground::{ContactEvent, GroundError, GroundSettings, WING_HEIGHT_M};
+use crate::imu::{Imu, ImuReading, Motion};
 use crate::lateral::WindDrift;
 use crate::plant::{Plant, PlantError, Validity};
 use crate::propulsion::{self, Battery, BatteryReading};
@@ -99,6 +100,8 @@ pub struct World {
     /// The scenario's own disturbances and seed, under the ones SIM_ parameters add.
     scenario_disturbances: Vec<DisturbanceSpec>,
     scenario_seed: u64,
+    /// Body rates and specific force of the last step ([`crate::imu`]).
+    imu: Imu,
 }
 
 impl World {
@@ -149,6 +152,7 @@ impl World {
             sim_params,
             scenario_disturbances: disturbances.to_vec(),
             scenario_seed: seed,
+            imu: Imu::default(),
             ground_velocity_ne_mps: plant.state().velocity_ne(),
             plant,
             field: DisturbanceField::new(disturbances, seed)?,
@@ -225,6 +229,7 @@ impl World {
         }
         let (vn, ve) = self.ground_velocity_ne_mps;
         self.ground_distance_m += vn.hypot(ve) * self.step_s;
+        self.imu.update(self.motion(), self.step_s);
         let aircraft = self.plant.aircraft();
         let power_w = propulsion::electrical_power_w(aircraft, self.plant.state(), self.plant.controls());
         self.battery.draw(&aircraft.propulsion, power_w, self.step_s);
@@ -315,6 +320,24 @@ impl World {
         state
     }
 
+    /// The attitude (the nose's heading) and the velocity over the ground now.
+    fn motion(&self) -> Motion {
+        let s = self.plant.state();
+        let (vn, ve) = self.ground_velocity_ne_mps;
+        Motion { attitude_rad: [s.bank, s.theta, self.plant.nose_heading()], velocity_ned_mps: [vn, ve, -s.climb_rate_mps()] }
+    }
+
+    /// What the inertial sensors read over the last step: body rates and specific force.
+    pub fn imu(&self) -> ImuReading {
+        self.imu.reading()
+    }
+
+    /// Sideslip, rad (positive: the air from the right): the slip the rudder holds
+    /// the nose at, seen from the air's side.
+    pub fn sideslip_rad(&self) -> f64 {
+        -self.plant.slip_rad()
+    }
+
     /// The truth at its ground position (what an observer on the ground tracks).
     pub fn truth(&self) -> State {
         let mut state = self.aircraft_frame();
@@ -363,7 +386,13 @@ impl World {
 
     /// A steady wind of `speed_mps` blowing from `from_rad` (clockwise from north).
     pub fn set_wind(&mut self, speed_mps: f64, from_rad: f64) {
+        let before = self.wind.velocity_ne_mps;
         self.wind.set_from(speed_mps, from_rad);
+        if !self.on_ground() {
+            // The aircraft flies in the air mass: a new wind carries it, it does not accelerate it.
+            let after = self.wind.velocity_ne_mps;
+            self.imu.carry([after.0 - before.0, after.1 - before.1, 0.0]);
+        }
     }
 
     /// The steady wind: the air's velocity over the ground (north, east), m/s.
@@ -456,6 +485,7 @@ impl World {
     /// the track stay.
     pub fn put_at(&mut self, state: State, actuators: Actuators) {
         self.plant.put_at(state, actuators);
+        self.imu.reset();
     }
 
     /// Turbulence in the air of vertical-gust intensity `sigma_w_mps` at the

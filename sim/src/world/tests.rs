@@ -1,4 +1,5 @@
 use super::*;
+use crate::atmosphere::G0;
 use crate::trim::trim;
 
 fn world(disturbances: &[DisturbanceSpec]) -> (World, Trim) {
@@ -163,4 +164,30 @@ fn same_seed_same_world() {
         assert_eq!(a.measure(), b.measure());
     }
     assert_ne!(a.truth().altitude, 5000.0, "the gusts moved it");
+}
+
+/// The IMU on the world: at rest on the runway it reads 1 g up the aircraft's
+/// vertical and no rotation; a wind set in flight carries the aircraft with the air
+/// mass and is felt as no acceleration.
+#[test]
+fn the_imu_reads_gravity_at_rest_and_no_jolt_from_a_new_wind() {
+    let mut w = runway_world(0.0);
+    let idle = ActuatorCommand::default();
+    for _ in 0..10 {
+        w.step(&idle).unwrap();
+    }
+    let theta = w.plant().state().theta;
+    let at_rest = w.imu();
+    assert!(at_rest.gyro_radps.iter().all(|r| r.abs() < 1e-9), "{at_rest:?}");
+    assert!((at_rest.accel_mps2[2] + G0 * theta.cos()).abs() < 1e-6 && (at_rest.accel_mps2[0] - G0 * theta.sin()).abs() < 1e-6);
+    let (mut flying, t) = world(&[]);
+    flying.step(&hold(&t)).unwrap();
+    let level = flying.imu();
+    flying.set_wind(15.0, 1.0);
+    flying.step(&hold(&t)).unwrap();
+    let after = flying.imu();
+    for i in 0..3 {
+        assert!((after.accel_mps2[i] - level.accel_mps2[i]).abs() < 1e-6, "{level:?} then {after:?}");
+    }
+    assert!((level.accel_mps2[2] + G0 * t.state.theta.cos()).abs() < 1e-6, "trimmed flight reads 1 g: {level:?}");
 }
