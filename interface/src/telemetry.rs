@@ -177,6 +177,8 @@ pub struct VehicleTelemetry {
     pub wind_ne_mps: (f64, f64),
     /// The geofence.
     pub fence: FenceStatus,
+    /// The vehicle's arming check that failed at its last run (None: armable, or armed).
+    pub arming_check: Option<crate::ArmingCheck>,
     /// The inertial sensors: body rates p, q, r and specific force (RAW_IMU, SCALED_IMU).
     pub imu: sim::imu::ImuReading,
     /// Sideslip, rad (positive: the air from the right).
@@ -249,6 +251,7 @@ impl VehicleTelemetry {
             battery_failsafe: BatteryFailsafe::None,
             wind_ne_mps: (0.0, 0.0),
             fence: FenceStatus::default(),
+            arming_check: None,
             imu: sim::imu::ImuReading::default(),
             sideslip_rad: 0.0,
         };
