@@ -332,10 +332,13 @@ impl World {
         self.imu.reading()
     }
 
-    /// Sideslip, rad (positive: the air from the right): the slip the rudder holds
-    /// the nose at, seen from the air's side.
+    /// Sideslip of the local flow, rad (positive: the air from the right), as a vane
+    /// reads it: the slip the rudder holds the nose at, seen from the air's side, and
+    /// the flow's tilt by the local air moving across the path (a side gust; on the
+    /// wheels the wind).
     pub fn sideslip_rad(&self) -> f64 {
-        -self.plant.slip_rad()
+        let along = self.plant.state().airspeed - self.air.along_mps;
+        -self.plant.slip_rad() - self.air.side_mps.atan2(along)
     }
 
     /// The truth at its ground position (what an observer on the ground tracks).

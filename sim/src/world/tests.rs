@@ -191,3 +191,16 @@ fn the_imu_reads_gravity_at_rest_and_no_jolt_from_a_new_wind() {
     }
     assert!((level.accel_mps2[2] + G0 * t.state.theta.cos()).abs() < 1e-6, "trimmed flight reads 1 g: {level:?}");
 }
+
+/// The sideslip a vane reads: none in still air, and at rest on the runway in a
+/// wind from 90 deg left of the nose the air comes from the left, -90 deg.
+#[test]
+fn the_sideslip_is_the_local_flows() {
+    let mut w = runway_world(0.0);
+    w.step(&ActuatorCommand::default()).unwrap();
+    assert_eq!(w.sideslip_rad(), 0.0);
+    let left = w.plant().state().heading - std::f64::consts::FRAC_PI_2;
+    w.set_wind(10.0, left);
+    w.step(&ActuatorCommand::default()).unwrap();
+    assert!((w.sideslip_rad() + std::f64::consts::FRAC_PI_2).abs() < 1e-6, "{}", w.sideslip_rad().to_degrees());
+}
