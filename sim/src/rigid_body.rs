@@ -41,11 +41,16 @@
 
 use nalgebra::SVector;
 
+use crate::actuators::{ActuatorCommand, ActuatorFaults, Actuators};
 use crate::air::{self, AirMotion};
 use crate::aircraft::Aircraft;
-use crate::atmosphere::G0;
-use crate::dynamics::{self, idx, DisturbanceVector, InputVector, StateVector};
+use crate::atmosphere::{CEILING_M, FLOOR_M, G0};
+use crate::dynamics::{self, idx, Disturbance, DisturbanceVector, InputVector, StateVector};
+use crate::integrator::rk4_step;
 use crate::lateral_derivatives::{self, LateralInertia};
+use crate::plant::{PlantError, MIN_VALID_AIRSPEED_MPS};
+use crate::poststall::ALPHA_LIMIT_RAD;
+use crate::trim::Trim;
 
 /// The rigid body's state: [`StateVector`]'s ten, then sideslip beta (rad), roll
 /// rate p and yaw rate r (rad/s, body axes).
@@ -192,6 +197,99 @@ pub fn derivative(
     xd[lat_idx::ROLL_RATE] = (c[1] * r + c[2] * p) * q + c[3] * lat.roll_moment + c[4] * lat.yaw_moment;
     xd[lat_idx::YAW_RATE] = (c[8] * p - c[2] * r) * q + c[4] * lat.roll_moment + c[9] * lat.yaw_moment;
     xd
+}
+
+/// The rigid body stepped as [`crate::plant::Plant`] steps the coordinated-turn
+/// model: actuators first (their positions held over the step, the faults acting
+/// between command and surface), then RK4 in the air (no ground contact).
+#[derive(Clone, Debug)]
+pub struct RigidBodyPlant {
+    aircraft: Aircraft,
+    x: RigidBodyVector,
+    actuators: Actuators,
+    surfaces: SurfaceActuators,
+    faults: ActuatorFaults,
+    time_s: f64,
+}
+
+impl RigidBodyPlant {
+    /// In symmetric flight at a trim point, the surfaces neutral.
+    pub fn at_trim(aircraft: Aircraft, trim: &Trim) -> Self {
+        let actuators = Actuators { controls: trim.controls, xi: trim.xi, bank_command: 0.0 };
+        Self {
+            aircraft,
+            x: symmetric(&trim.state.to_vector()),
+            actuators,
+            surfaces: SurfaceActuators::default(),
+            faults: ActuatorFaults::default(),
+            time_s: 0.0,
+        }
+    }
+
+    /// Advances by `dt` s under `cmd` (elevator, throttle, xi; its bank and slip are
+    /// the coordinated-turn model's and unused here) and the surface command `surfaces`.
+    /// A step the model cannot take leaves the state as it was and says why.
+    pub fn step(
+        &mut self,
+        cmd: &ActuatorCommand,
+        surfaces: &Surfaces,
+        disturbance: &Disturbance,
+        air: &AirMotion,
+        dt: f64,
+    ) -> Result<(), PlantError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(PlantError::InvalidStep(dt));
+        }
+        let (mut actuators, mut servos) = (self.actuators, self.surfaces);
+        actuators.step(&self.aircraft, cmd, &self.faults, dt);
+        servos.step(&self.aircraft, surfaces, dt);
+        let (u, w, xi, s) = (actuators.controls.to_vector(), disturbance.to_vector(), actuators.xi, servos.position);
+        let a = &self.aircraft;
+        let x = rk4_step(|x: &RigidBodyVector| derivative(a, xi, x, &u, &s, &w, air), &self.x, dt);
+        let time_s = self.time_s + dt;
+        if !x.iter().all(|v| v.is_finite()) {
+            return Err(PlantError::NonFinite { time_s });
+        }
+        if x[idx::AIRSPEED] < MIN_VALID_AIRSPEED_MPS {
+            return Err(PlantError::AirspeedTooLow { airspeed_mps: x[idx::AIRSPEED], time_s });
+        }
+        if !(FLOOR_M..=CEILING_M).contains(&x[idx::ALTITUDE]) {
+            return Err(PlantError::AltitudeOutOfRange { altitude_m: x[idx::ALTITUDE], time_s });
+        }
+        if x[idx::ALPHA].abs() > ALPHA_LIMIT_RAD || x[lat_idx::SIDESLIP].abs() > ALPHA_LIMIT_RAD {
+            return Err(PlantError::AlphaBeyondModel { alpha_deg: x[idx::ALPHA].to_degrees(), time_s });
+        }
+        (self.x, self.actuators, self.surfaces, self.time_s) = (x, actuators, servos, time_s);
+        Ok(())
+    }
+
+    /// The thirteen states ([`idx`], [`lat_idx`]).
+    pub fn state(&self) -> &RigidBodyVector {
+        &self.x
+    }
+
+    pub fn aircraft(&self) -> &Aircraft {
+        &self.aircraft
+    }
+
+    /// Elevator, throttle and xi as the actuators hold them.
+    pub fn actuators(&self) -> &Actuators {
+        &self.actuators
+    }
+
+    /// Aileron and rudder as the servos hold them.
+    pub fn surfaces(&self) -> Surfaces {
+        self.surfaces.position
+    }
+
+    /// Injects (or clears) elevator, throttle and morph faults from the next step on.
+    pub fn set_faults(&mut self, faults: ActuatorFaults) {
+        self.faults = faults;
+    }
+
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
 }
 
 /// The ten states of [`StateVector`] with zero sideslip and body rates p = r = 0.

@@ -1,7 +1,5 @@
 use super::*;
-use crate::actuators::{ActuatorCommand, ActuatorFaults, Actuators};
-use crate::dynamics::{Controls, Disturbance, State};
-use crate::integrator::rk4_step;
+use crate::dynamics::{Controls, State};
 use crate::plant::Plant;
 use crate::trim::trim;
 
@@ -9,35 +7,9 @@ const DT_S: f64 = 0.01;
 /// Rudder per yaw rate of the test's yaw damper, s.
 const YAW_DAMPER_S: f64 = 3.0;
 
-/// The rigid body stepped as [`Plant::step_in_air`] steps the kinematic model:
-/// actuators first (held over the step), then RK4.
-struct Flight {
-    aircraft: Aircraft,
-    x: RigidBodyVector,
-    actuators: Actuators,
-    surfaces: SurfaceActuators,
-}
-
-impl Flight {
-    fn at_trim(aircraft: &Aircraft, airspeed: f64, xi: f64) -> (Self, crate::trim::Trim) {
-        let t = trim(aircraft, airspeed, 5000.0, xi, 0.0).unwrap();
-        let actuators = Actuators { controls: t.controls, xi, bank_command: 0.0 };
-        let f = Self {
-            aircraft: aircraft.clone(),
-            x: symmetric(&t.state.to_vector()),
-            actuators,
-            surfaces: SurfaceActuators::default(),
-        };
-        (f, t)
-    }
-
-    fn step(&mut self, cmd: &ActuatorCommand, surfaces: &Surfaces, w: &Disturbance, air: &AirMotion) {
-        self.actuators.step(&self.aircraft, cmd, &ActuatorFaults::default(), DT_S);
-        self.surfaces.step(&self.aircraft, surfaces, DT_S);
-        let (u, w, xi, s) = (self.actuators.controls.to_vector(), w.to_vector(), self.actuators.xi, self.surfaces.position);
-        let a = &self.aircraft;
-        self.x = rk4_step(|x: &RigidBodyVector| derivative(a, xi, x, &u, &s, &w, air), &self.x, DT_S);
-    }
+fn flight(aircraft: &Aircraft, airspeed: f64, xi: f64) -> (RigidBodyPlant, crate::trim::Trim) {
+    let t = trim(aircraft, airspeed, 5000.0, xi, 0.0).unwrap();
+    (RigidBodyPlant::at_trim(aircraft.clone(), &t), t)
 }
 
 /// In symmetric flight every lateral derivative is exactly zero and the ten
@@ -72,7 +44,7 @@ fn symmetric_flight_is_the_papers_model() {
 #[test]
 fn the_papers_model_check_flies_the_same_on_both_models() {
     let a = Aircraft::default_aircraft();
-    let (mut rigid, t) = Flight::at_trim(&a, 40.0, 0.0);
+    let (mut rigid, t) = flight(&a, 40.0, 0.0);
     let mut old = Plant::at_trim(a.clone(), &t);
     let mut worst = [0.0f64; 5];
     for k in 0..7000 {
@@ -90,7 +62,7 @@ fn the_papers_model_check_flies_the_same_on_both_models() {
         let f = if time >= 30.0 { 50.0 * time.sin() } else { 0.0 };
         let w = Disturbance { lift: f, drag: f, pitch_moment: f };
         old.step(&cmd, &w, DT_S).unwrap();
-        rigid.step(&cmd, &Surfaces::default(), &w, &AirMotion::default());
+        rigid.step(&cmd, &Surfaces::default(), &w, &AirMotion::default(), DT_S).unwrap();
         let s = old.state().lon();
         for (i, worst) in worst.iter_mut().enumerate() {
             *worst = worst.max((rigid.x[i] - s[i]).abs() / (1.0 + s[i].abs()));
@@ -111,7 +83,7 @@ fn the_papers_model_check_flies_the_same_on_both_models() {
 #[test]
 fn lift_and_side_force_do_no_work_in_a_manoeuvre() {
     let mut a = Aircraft::default_aircraft();
-    let (mut f, t) = Flight::at_trim(&a, 40.0, 0.5);
+    let (mut f, t) = flight(&a, 40.0, 0.5);
     a.aero.cd0 = crate::poly::Poly::constant(0.0);
     a.aero.cd_alpha_per_rad = crate::poly::Poly::constant(0.0);
     a.aero.cd_alpha2_per_rad2 = crate::poly::Poly::constant(0.0);
@@ -123,7 +95,7 @@ fn lift_and_side_force_do_no_work_in_a_manoeuvre() {
     let (mut worst, mut deepest_bank, mut widest_slip): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for k in 0..3000 {
         let s = if k < 300 { Surfaces { aileron: 0.05, rudder: -0.1 } } else { Surfaces::default() };
-        f.step(&cmd, &s, &Disturbance::default(), &AirMotion::default());
+        f.step(&cmd, &s, &Disturbance::default(), &AirMotion::default(), DT_S).unwrap();
         worst = worst.max((energy(&f.x) - e0).abs());
         deepest_bank = deepest_bank.max(f.x[idx::BANK].abs());
         widest_slip = widest_slip.max(f.x[lat_idx::SIDESLIP].abs());
@@ -138,12 +110,12 @@ fn lift_and_side_force_do_no_work_in_a_manoeuvre() {
 #[test]
 fn ailerons_and_rudder_act_with_their_signs() {
     let a = Aircraft::default_aircraft();
-    let (start, t) = Flight::at_trim(&a, 40.0, 0.0);
+    let (start, t) = flight(&a, 40.0, 0.0);
     let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, bank: 0.0, slip: 0.0 };
     let run = |s: Surfaces, steps: usize| {
-        let mut f = Flight { aircraft: start.aircraft.clone(), x: start.x, actuators: start.actuators, surfaces: start.surfaces };
+        let mut f = start.clone();
         for _ in 0..steps {
-            f.step(&cmd, &s, &Disturbance::default(), &AirMotion::default());
+            f.step(&cmd, &s, &Disturbance::default(), &AirMotion::default(), DT_S).unwrap();
         }
         f.x
     };
@@ -208,7 +180,7 @@ fn the_roll_mode_time_constant_follows_the_span() {
     let rho = dynamics::density(&a, 5000.0);
     let mut measured = Vec::new();
     for xi in [0.0, 1.0] {
-        let (mut f, t) = Flight::at_trim(&a, 40.0, xi);
+        let (mut f, t) = flight(&a, 40.0, xi);
         let predicted = lateral_derivatives::roll_time_constant_s(&a, xi, 40.0, rho, t.state.alpha);
         let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi, bank: 0.0, slip: 0.0 };
         // A step well inside the servo's rate: the surface is there within one step.
@@ -219,7 +191,7 @@ fn the_roll_mode_time_constant_follows_the_span() {
             let (sa, ca) = f.x[idx::ALPHA].sin_cos();
             let stability_yaw_rate = f.x[lat_idx::YAW_RATE] * ca - f.x[lat_idx::ROLL_RATE] * sa;
             let damped = Surfaces { rudder: YAW_DAMPER_S * stability_yaw_rate, ..step };
-            f.step(&cmd, &damped, &Disturbance::default(), &AirMotion::default());
+            f.step(&cmd, &damped, &Disturbance::default(), &AirMotion::default(), DT_S).unwrap();
             samples.push((k as f64 * DT_S, f.x[lat_idx::ROLL_RATE]));
         }
         let fitted = fit_first_order(&samples);
@@ -287,4 +259,30 @@ fn the_rigid_bodys_roll_mode_is_the_formulas() {
         let tau = lateral_derivatives::roll_time_constant_s(&a, xi, 40.0, rho, t.state.alpha);
         assert!(roll < 0.0 && (-1.0 / roll / tau - 1.0).abs() < 0.1, "xi {xi}: eigenvalue {roll}, tau {tau}");
     }
+}
+
+/// Leaving the model is a typed outcome, never a panic, and leaves the state as it
+/// was: a bad step length, and a full-up elevator held with the engine off and full
+/// aileron, which stalls, rolls and falls out of the model's range.
+#[test]
+fn leaving_the_model_is_an_outcome_not_a_panic() {
+    let a = Aircraft::default_aircraft();
+    let (mut f, t) = flight(&a, 40.0, 0.0);
+    let before = *f.state();
+    let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, ..ActuatorCommand::default() };
+    let none = (Surfaces::default(), Disturbance::default(), AirMotion::default());
+    assert!(matches!(f.step(&cmd, &none.0, &none.1, &none.2, f64::NAN), Err(PlantError::InvalidStep(_))));
+    assert_eq!(*f.state(), before);
+    let pull = ActuatorCommand { elevator: a.elevator_max(), throttle: 0.0, ..ActuatorCommand::default() };
+    let roll = Surfaces { aileron: 1.0, rudder: 1.0 };
+    let mut error = None;
+    for _ in 0..200_000 {
+        let last = *f.state();
+        if let Err(e) = f.step(&pull, &roll, &Disturbance::default(), &AirMotion::default(), DT_S) {
+            assert_eq!(*f.state(), last);
+            error = Some(e);
+            break;
+        }
+    }
+    assert!(error.is_some(), "the flight left the model: {:?}", f.state());
 }
