@@ -62,7 +62,8 @@
 //!
 //! Inertia: the fuselage, tail and systems have fixed body-axis inertias; the
 //! wing is a fixed inner box, uniform over b_min, and two sliding panels of
-//! length `sliding_panel_length_m`, each uniform from b/2 - L to b/2, so
+//! length L (`sliding_panel_length_m`, by default b_min / 2), each uniform from
+//! b/2 - L to b/2, the masses fractions of the aircraft's, so
 //! I_wing = m_fixed b_min^2 / 12 + m_sliding (y1^2 + y1 y2 + y2^2) / 3 enters
 //! I_xx and I_zz alike (the wing is flat in x-y); I_xz is the body's. Morphing
 //! moves no mass along x or z, so I_y is unchanged (as the paper assumes).
@@ -104,13 +105,16 @@ pub struct LateralGeometry {
     pub rudder_effectiveness: f64,
     /// Fuselage volume, m^3 (Munk's destabilising moment).
     pub fuselage_volume_m3: f64,
-    /// Mass of the fixed inner wing box, spread uniformly over span_min_m, kg.
-    pub wing_fixed_mass_kg: f64,
-    /// Mass of both sliding panels together, kg.
-    pub wing_sliding_mass_kg: f64,
+    /// Mass of the fixed inner wing box, spread uniformly over span_min_m, as a
+    /// fraction of the aircraft's mass.
+    pub wing_fixed_mass_fraction: f64,
+    /// Mass of both sliding panels together, as a fraction of the aircraft's mass.
+    pub wing_sliding_mass_fraction: f64,
     /// Length of each sliding panel, m: it must reach from the tip into the fixed
-    /// box at full span, (span_max - span_min) / 2 <= L <= span_min / 2.
-    pub sliding_panel_length_m: f64,
+    /// box at full span, (span_max - span_min) / 2 <= L <= span_min / 2. Absent: the
+    /// longest that nests in the fixed box, span_min / 2.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sliding_panel_length_m: Option<f64>,
     /// Roll inertia of everything but the wing, kg m^2.
     pub body_roll_inertia_kg_m2: f64,
     /// Yaw inertia of everything but the wing, kg m^2.
@@ -133,9 +137,11 @@ impl Default for LateralGeometry {
             fin_aspect_ratio: 1.6,
             rudder_effectiveness: 0.5,
             fuselage_volume_m3: 1.2,
-            wing_fixed_mass_kg: 50.0,
-            wing_sliding_mass_kg: 40.0,
-            sliding_panel_length_m: 3.0,
+            // 50 kg and 40 kg of the 450 kg aircraft: a fifth of it is wing, the
+            // sliding panels heavy with their tracks and actuators.
+            wing_fixed_mass_fraction: 1.0 / 9.0,
+            wing_sliding_mass_fraction: 4.0 / 45.0,
+            sliding_panel_length_m: None,
             body_roll_inertia_kg_m2: 40.0,
             body_yaw_inertia_kg_m2: 420.0,
             body_product_xz_kg_m2: 10.0,
@@ -145,6 +151,11 @@ impl Default for LateralGeometry {
 
 impl LateralGeometry {
     /// Checks every field against the aircraft it belongs to; returns the field and why.
+    /// Length of each sliding panel, m (the file's, else span_min / 2).
+    pub fn sliding_panel_length(&self, aircraft: &Aircraft) -> f64 {
+        self.sliding_panel_length_m.unwrap_or(0.5 * aircraft.span_min_m)
+    }
+
     pub fn validate(&self, aircraft: &Aircraft) -> Result<(), (&'static str, String)> {
         for (field, v) in [
             ("lateral.aileron_length_m", self.aileron_length_m),
@@ -163,8 +174,8 @@ impl LateralGeometry {
         for (field, v) in [
             ("lateral.fin_height_m", self.fin_height_m),
             ("lateral.fuselage_volume_m3", self.fuselage_volume_m3),
-            ("lateral.wing_fixed_mass_kg", self.wing_fixed_mass_kg),
-            ("lateral.wing_sliding_mass_kg", self.wing_sliding_mass_kg),
+            ("lateral.wing_fixed_mass_fraction", self.wing_fixed_mass_fraction),
+            ("lateral.wing_sliding_mass_fraction", self.wing_sliding_mass_fraction),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err((field, format!("must be a finite number >= 0, got {v}")));
@@ -177,15 +188,15 @@ impl LateralGeometry {
             return Err(("lateral.aileron_effectiveness", "control effectiveness must be at most 1".into()));
         }
         let (lo, hi) = (0.5 * (aircraft.span_max_m - aircraft.span_min_m), 0.5 * aircraft.span_min_m);
-        let l = self.sliding_panel_length_m;
+        let l = self.sliding_panel_length(aircraft);
         if !(l.is_finite() && l >= lo - 1e-9 && l <= hi + 1e-9) {
             return Err(("lateral.sliding_panel_length_m", format!("must be in [{lo}, {hi}] m, got {l}")));
         }
         if self.aileron_length_m > l {
             return Err(("lateral.aileron_length_m", format!("must fit on the {l} m sliding panel")));
         }
-        if self.wing_fixed_mass_kg + self.wing_sliding_mass_kg >= aircraft.mass_kg {
-            return Err(("lateral.wing_sliding_mass_kg", "the wing must weigh less than the aircraft".into()));
+        if self.wing_fixed_mass_fraction + self.wing_sliding_mass_fraction >= 1.0 {
+            return Err(("lateral.wing_sliding_mass_fraction", "the wing must weigh less than the aircraft".into()));
         }
         if self.body_product_xz_kg_m2.abs() >= (self.body_roll_inertia_kg_m2 * self.body_yaw_inertia_kg_m2).sqrt() {
             return Err(("lateral.body_product_xz_kg_m2", "|I_xz| must be below sqrt(I_xx I_zz)".into()));
@@ -218,8 +229,9 @@ impl LateralInertia {
 fn wing_inertia(aircraft: &Aircraft, xi: f64) -> f64 {
     let g = &aircraft.lateral;
     let y2 = 0.5 * aircraft.span(xi);
-    let y1 = y2 - g.sliding_panel_length_m;
-    g.wing_fixed_mass_kg * aircraft.span_min_m.powi(2) / 12.0 + g.wing_sliding_mass_kg * (y1 * y1 + y1 * y2 + y2 * y2) / 3.0
+    let y1 = y2 - g.sliding_panel_length(aircraft);
+    let (fixed_kg, sliding_kg) = (g.wing_fixed_mass_fraction * aircraft.mass_kg, g.wing_sliding_mass_fraction * aircraft.mass_kg);
+    fixed_kg * aircraft.span_min_m.powi(2) / 12.0 + sliding_kg * (y1 * y1 + y1 * y2 + y2 * y2) / 3.0
 }
 
 /// I_xx, I_zz, I_xz in body axes at shape xi.
@@ -431,10 +443,10 @@ mod tests {
         }
         // I_xx: body + fixed box + sliding panels from b/2 - L to b/2.
         let expected = |b: f64| {
-            let (y2, y1) = (b / 2.0, b / 2.0 - g.sliding_panel_length_m);
+            let (y2, y1) = (b / 2.0, b / 2.0 - g.sliding_panel_length(&a));
             g.body_roll_inertia_kg_m2
-                + g.wing_fixed_mass_kg * 36.0 / 12.0
-                + g.wing_sliding_mass_kg * (y1 * y1 + y1 * y2 + y2 * y2) / 3.0
+                + g.wing_fixed_mass_fraction * a.mass_kg * 36.0 / 12.0
+                + g.wing_sliding_mass_fraction * a.mass_kg * (y1 * y1 + y1 * y2 + y2 * y2) / 3.0
         };
         let (i0, i1) = (inertia(&a, 0.0), inertia(&a, 1.0));
         assert!((i0.ixx - expected(6.0)).abs() < 1e-9 && (i1.ixx - expected(12.0)).abs() < 1e-9);
@@ -481,9 +493,14 @@ mod tests {
     #[test]
     fn bad_geometry_is_named() {
         let mut a = Aircraft::default_aircraft();
-        a.lateral.sliding_panel_length_m = 1.0;
+        a.lateral.sliding_panel_length_m = Some(1.0);
         assert_eq!(a.lateral.validate(&a).unwrap_err().0, "lateral.sliding_panel_length_m");
         a.lateral = LateralGeometry { fin_area_m2: f64::NAN, ..LateralGeometry::default() };
         assert_eq!(a.lateral.validate(&a).unwrap_err().0, "lateral.fin_area_m2");
+        // Another aircraft's file without a [lateral] table gets defaults that fit it:
+        // a 40 kg wing of 3 to 5 m.
+        let small = Aircraft { mass_kg: 40.0, span_min_m: 3.0, span_max_m: 5.0, lateral: LateralGeometry::default(), ..a };
+        assert_eq!(small.lateral.validate(&small), Ok(()));
+        assert!((small.lateral.sliding_panel_length(&small) - 1.5).abs() < 1e-12);
     }
 }
