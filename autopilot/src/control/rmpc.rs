@@ -229,9 +229,10 @@ impl Rmpc {
         self.core.stats
     }
 
-    /// Restarts the shrinking horizon.
+    /// Restarts the shrinking horizon, from cold solves.
     pub fn reset(&mut self) {
         self.steps = 0;
+        self.active.iter_mut().for_each(ActiveSetQp::forget);
     }
 
     /// The horizon the next step will use.
@@ -276,7 +277,8 @@ impl Rmpc {
             let active = &mut self.active[n - 1];
             let omega = &self.omega;
             let fill = |core: &Core, qp: &mut DenseQp| fill(core, omega, qp, true, screen);
-            if let Some(out) = active.solve(core, nv, nv + N_LON * n, skip_hard, fill) {
+            // The shrinking horizon has a QP of its own per step: no previous rows to shift.
+            if let Some(out) = active.solve(core, nv, nv + N_LON * n, skip_hard, fill, |_| None) {
                 return out;
             }
         }
