@@ -94,6 +94,10 @@ impl CalibrationBasis {
                 bank_time_constant_s: crate::aircraft::DEFAULT_BANK_TIME_CONSTANT_S,
                 slip_max_deg: crate::aircraft::DEFAULT_SLIP_MAX_DEG,
                 slip_rate_max_dps: crate::aircraft::DEFAULT_SLIP_RATE_MAX_DPS,
+                aileron_max_deg: crate::aircraft::DEFAULT_AILERON_MAX_DEG,
+                aileron_rate_max_dps: crate::aircraft::DEFAULT_SURFACE_RATE_MAX_DPS,
+                rudder_max_deg: crate::aircraft::DEFAULT_RUDDER_MAX_DEG,
+                rudder_rate_max_dps: crate::aircraft::DEFAULT_SURFACE_RATE_MAX_DPS,
             },
             fit_degree: 6,
         }
@@ -105,14 +109,27 @@ impl CalibrationBasis {
 
     /// Helmbold's lifting-line lift-curve slope at shape xi, per rad.
     pub fn lift_slope(&self, xi: f64) -> f64 {
-        let pi_ar = std::f64::consts::PI * self.aspect_ratio(xi);
-        pi_ar / (1.0 + (1.0 + (pi_ar / self.section_lift_slope_per_rad).powi(2)).sqrt())
+        helmbold_lift_slope(self.aspect_ratio(xi), self.section_lift_slope_per_rad)
     }
 
     /// Induced-drag factor k = 1 / (pi e AR).
     pub fn induced_drag_factor(&self, xi: f64) -> f64 {
         1.0 / (std::f64::consts::PI * self.oswald_efficiency * self.aspect_ratio(xi))
     }
+}
+
+/// Helmbold's lifting-line lift-curve slope of an unswept wing of aspect ratio
+/// `aspect_ratio` with section slope `section_slope_per_rad`, per rad.
+pub fn helmbold_lift_slope(aspect_ratio: f64, section_slope_per_rad: f64) -> f64 {
+    let pi_ar = std::f64::consts::PI * aspect_ratio;
+    pi_ar / (1.0 + (1.0 + (pi_ar / section_slope_per_rad).powi(2)).sqrt())
+}
+
+/// The section slope a0 whose Helmbold slope at `aspect_ratio` is `lift_slope_per_rad`
+/// (the inverse of [`helmbold_lift_slope`]), per rad.
+pub fn helmbold_section_slope(aspect_ratio: f64, lift_slope_per_rad: f64) -> f64 {
+    let pi_ar = std::f64::consts::PI * aspect_ratio;
+    pi_ar / ((pi_ar / lift_slope_per_rad - 1.0).powi(2) - 1.0).sqrt()
 }
 
 /// One xi's worth of calibrated coefficients.
@@ -198,6 +215,7 @@ pub fn calibrate(basis: &CalibrationBasis) -> Aircraft {
         },
         actuators: basis.actuators.clone(),
         propulsion: crate::propulsion::ElectricPropulsion::default(),
+        lateral: crate::lateral_derivatives::LateralGeometry::default(),
     };
     aircraft.never_exceed_eas_mps = crate::envelope::cs23_never_exceed_eas_mps(&aircraft);
     aircraft

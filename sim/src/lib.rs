@@ -10,6 +10,8 @@
 //! - [`poststall`]: the wing's C_L, C_D, C_m over |alpha| <= 90 deg: linear fits, stall, flat plate.
 //! - [`dynamics`]: forces and x_dot = f(x, u, xi, w), eq. (5) in a banked plane, plus position and heading.
 //! - [`lateral`]: bank response, coordinated turns, local tangent plane and WGS-84 positions.
+//! - [`lateral_derivatives`]: lateral-directional derivatives (strip theory, fin, fuselage) and inertias against xi.
+//! - [`rigid_body`]: the six-degree-of-freedom rigid body (Stevens & Lewis): sideslip, roll and yaw rates, ailerons and rudder.
 //! - [`actuators`]: elevator rate and travel, throttle lag, morph actuator rate.
 //! - [`disturbance`]: periodic, step and seeded random gust forces; turbulence in the air.
 //! - [`air`]: moving air: wind shear, Dryden turbulence (MIL-F-8785C), the aerodynamic velocity.
@@ -17,6 +19,7 @@
 //! - [`propulsion`]: electric propulsion: thrust at the motor's power limit and its cost (momentum theory), the battery.
 //! - [`plant`]: actuators (with injected faults), disturbance and dynamics stepped together.
 //! - [`world`]: the world step: disturbances, plant, wind, ground track, and the sensors on top.
+//! - [`imu`]: body rates and specific force from the motion flown (RAW_IMU, SCALED_IMU).
 //! - [`sensors`]: what is measured of the truth: seeded Gaussian noise per sensor.
 //! - [`stall`]: stall angle, 1 g stall speed, level-flight lift coefficient.
 //! - [`events`]: typed flight events (stall, departure) from the truth state, with dwell.
@@ -42,9 +45,11 @@ pub mod dynamics;
 pub mod envelope;
 pub mod events;
 pub mod glide;
+pub mod imu;
 pub mod ground;
 pub mod integrator;
 pub mod lateral;
+pub mod lateral_derivatives;
 pub mod linearise;
 pub mod lpv;
 pub mod paper;
@@ -52,6 +57,7 @@ pub mod plant;
 pub mod poly;
 pub mod poststall;
 pub mod propulsion;
+pub mod rigid_body;
 pub mod runway;
 pub mod sensors;
 pub mod sitl;

@@ -176,6 +176,8 @@ impl Vehicle for SimVehicle {
             wind_ne_mps: self.world.wind_ne_mps(),
             fence: ap.map_or_else(FenceStatus::default, Autopilot::fence_status),
             arming_check: ap.and_then(Autopilot::prearm_failure),
+            imu: self.world.imu(),
+            sideslip_rad: self.world.sideslip_rad(),
         }
     }
 
