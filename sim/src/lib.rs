@@ -24,6 +24,7 @@
 //! - [`runway`]: the runway's rectangle (length, width, heading from home) and the wheels judged against it.
 //! - [`ground`]: wheels on a level runway: normal force, rolling and braking friction, tail strike, touchdown.
 //! - [`glide`]: steady flight at a fixed throttle (a dead engine: 0), best-glide airspeed.
+//! - [`gust_margin`]: the turbulence penetration airspeed for a measured gust intensity.
 //! - [`trim`]: steady flight at any airspeed, altitude, xi and flight-path angle.
 //! - [`linearise`]: Jacobians A, B, E by central differences.
 //! - [`lpv`]: the LPV model A(xi) = A0 + A1 xi (eq. 7, 11, 12), fit residual, ZOH.
@@ -42,6 +43,7 @@ pub mod dynamics;
 pub mod envelope;
 pub mod events;
 pub mod glide;
+pub mod gust_margin;
 pub mod ground;
 pub mod integrator;
 pub mod lateral;

@@ -327,6 +327,7 @@ impl Autopilot {
                     initial.controls.elevator,
                 ),
                 glide: Default::default(),
+                gust: Default::default(),
             },
             build_queue: BuildQueue {
                 builder: Builder::new(aircraft_for_builder, Builds::Inline),
@@ -485,6 +486,9 @@ impl Autopilot {
                 self.plan_climb_out(obs);
             } else if self.setpoints.on_path() {
                 self.setpoints.end_path();
+            }
+            if !gliding && !climbing {
+                self.watch_turbulence(obs);
             }
             if !self.protection.engine.failed() && !climbing {
                 self.watch_airspeed(obs);

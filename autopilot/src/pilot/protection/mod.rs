@@ -47,14 +47,19 @@
 //!   nose-down side of the law that holds alpha at the stall angle less
 //!   [`crate::pilot::protection::energy::ALPHA_MARGIN_RAD`].
 //!
+//! - **Turbulence** ([`gust`]): sensed from the measured angle of attack's
+//!   variance; the airspeed target gets a gust margin, the turbulence
+//!   penetration speed of the gust measured.
+//!
 //! `STALL_PREVENTION` (ArduPlane's name, default 1) set to 0 turns off the
-//! underspeed descent, the glide reference and the angle-of-attack limiter; the
+//! underspeed descent, the glide reference, the gust margin and the angle-of-attack limiter; the
 //! engine failure is still detected and announced, and the reference then keeps
 //! to the targets, holding the last trim where none exists.
 //!
 
 pub mod energy;
 pub mod glide;
+pub mod gust;
 pub mod servo;
 
 use super::*;
@@ -76,6 +81,8 @@ pub(in crate::pilot) struct Protection {
     pub(in crate::pilot) elevator_watch: crate::pilot::protection::servo::ElevatorMonitor,
     /// The engine-out glide's plan ([`glide`]).
     pub(in crate::pilot) glide: glide::GlideState,
+    /// Turbulence sensed and the gust margin ([`gust`]).
+    pub(in crate::pilot) gust: gust::GustWatch,
 }
 
 impl Autopilot {
