@@ -384,6 +384,104 @@ def sweep_section(rows):
     return "\n".join(lines)
 
 
+# The candidates for the served default (issue: a robust default that wins): the MPC
+# family with and without the offset-free estimator and the retuned Q, each flown on
+# the paper's checks and the binding cases. A bare scenario gets the candidate as a
+# [controller] table, a mission scenario as the CTRL_ parameters a ground station sets.
+CANDIDATE_SCENARIOS = [
+    "paper/controller-check",
+    "paper/robustness-check",
+    "robust/paper-point-periodic-120",
+    "robust/paper-point-gust-light",
+    "robust/paper-point-gust-moderate",
+    "robust/paper-point-turbulence-auto",
+    "envelope/quiet-morph-1000m",
+    "envelope/quiet-morph-8000m",
+    "faults/throttle-loss-auto",
+    "examples/rectangle-morph",
+]
+# (label, controller, offset-free, Q_V = Q_h = 1000)
+CANDIDATES = [
+    (f"{NAMES[kind]}{', offset-free' if of else ''}{', Q_V = Q_h = 1000' if q else ''}", kind, of, q)
+    for kind in ("mpc", "tube") for of in (False, True) for q in (False, True)
+]
+RETUNED_Q = 1000.0
+# The issue's done-when on the paper's checks: max |dV| m/s, max |dh| m.
+DONE_DV_MPS, DONE_DH_M = 0.3, 0.5
+
+
+def candidate_text(text, offset_free, retuned):
+    """The scenario file with the candidate's settings added."""
+    if "[[mission_item]]" in text or "mission_file" in text:
+        keys = (["CTRL_OFFSETFREE = 1"] if offset_free else []) + (
+            [f"CTRL_Q_V = {RETUNED_Q}", f"CTRL_Q_H = {RETUNED_Q}"] if retuned else [])
+        header = "[params]"
+    else:
+        keys = [f"state_weight = [{RETUNED_Q}, 10.0, 10.0, 10.0, {RETUNED_Q}]"] if retuned else []
+        header = "[controller]"
+        if offset_free and "[controller.offset_free]" not in text:
+            text += "\n[controller.offset_free]\nenabled = true\ntime_constant_s = 0.5\n"
+    if not keys:
+        return text
+    pattern = r"^" + re.escape(header) + r"\s*$"
+    if re.search(pattern, text, flags=re.M):
+        return re.sub(pattern, header + "\n" + "\n".join(keys), text, count=1, flags=re.M)
+    return text + f"\n{header}\n" + "\n".join(keys) + "\n"
+
+
+def candidate_runs(binary, tmp):
+    """{(label, scenario): that controller's summary} over CANDIDATES x CANDIDATE_SCENARIOS."""
+    runs = {}
+    for key in CANDIDATE_SCENARIOS:
+        text = (ROOT / "missions" / f"{key}.toml").read_text()
+        for i, (label, kind, of, q) in enumerate(CANDIDATES):
+            path = Path(tmp) / f"candidate-{i}-{key.replace('/', '-')}.toml"
+            path.write_text(candidate_text(text, of, q))
+            out = Path(tmp) / f"candidate-{i}-{key.replace('/', '-')}"
+            p = subprocess.run([str(binary), "fly", str(path), "--controller", kind, "--out", str(out)],
+                               cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            if p.returncode not in (0, 1):
+                sys.exit(f"morphsim fly {key} ({label}) exited {p.returncode}:\n{p.stderr}")
+            runs[(label, key)] = json.loads((out / "summary.json").read_text())["controllers"][kind]
+    return runs
+
+
+def candidate_cell(c):
+    dev = c["max_abs_dev"]
+    notes = []
+    if c["solver"]["fallbacks"]:
+        notes.append(f"{c['solver']['fallbacks']} fb")
+    if any(r["name"] == "no_stall" and not r["passed"] for r in c["criteria"]):
+        notes.append("stall")
+    return f"{f2(dev['airspeed_mps'])} / {f2(dev['altitude_m'])}" + (f" ({', '.join(notes)})" if notes else "")
+
+
+def candidates_section(runs):
+    lines = [
+        "<!-- begin candidates/default -->",
+        "### Candidates for the served default",
+        "",
+        "Each candidate flies each scenario (`scripts/results.py`: the scenario file with the",
+        "candidate's `[controller]` table, or for a mission the `CTRL_OFFSETFREE`, `CTRL_Q_V` and",
+        "`CTRL_Q_H` parameters). Cells: max |dV| (m/s) / max |dh| (m) from the trim over the",
+        "flight, with the fallbacks (fb) and a failed `no_stall`. \"Meets\" is the issue's",
+        f"done-when: both paper checks within |dV| <= {DONE_DV_MPS} m/s and |dh| <= {DONE_DH_M} m, and",
+        "`robust/paper-point-gust-moderate` without a stall or a fallback.",
+        "",
+        "| candidate | " + " | ".join(f"`{k}`" for k in CANDIDATE_SCENARIOS) + " | meets |",
+        "| --- " * (len(CANDIDATE_SCENARIOS) + 2) + "|",
+    ]
+    for label, _, _, _ in CANDIDATES:
+        cells = [candidate_cell(runs[(label, k)]) for k in CANDIDATE_SCENARIOS]
+        checks = [runs[(label, k)]["max_abs_dev"] for k in ("paper/controller-check", "paper/robustness-check")]
+        gust = runs[(label, "robust/paper-point-gust-moderate")]
+        meets = all(d["airspeed_mps"] <= DONE_DV_MPS and d["altitude_m"] <= DONE_DH_M for d in checks) and (
+            gust["solver"]["fallbacks"] == 0 and all(r["passed"] for r in gust["criteria"] if r["name"] == "no_stall"))
+        lines.append(f"| {label} | " + " | ".join(cells) + f" | {'yes' if meets else 'no'} |")
+    lines += ["<!-- end candidates/default -->", ""]
+    return "\n".join(lines)
+
+
 def timing_section(results):
     """Wall time of each controller's flight as a ratio to the MPC's in the same run."""
     lines = [
@@ -458,17 +556,18 @@ def main():
         morph = morph_sections(runs) + [airfield_section(airfield_runs(args.bin, tmp))]
         readme = readme_morph(runs)
         sweep_rows = None if (args.check or args.only) else sweep(args.bin, Path(tmp) / "sweep")
+        candidates = None if args.only else candidates_section(candidate_runs(args.bin, tmp))
     if args.check:
         documented = sections(DOC.read_text()) if DOC.exists() else {}
         stale = False
-        fresh_plant = sections("\n".join(plant + morph))
+        fresh_plant = sections("\n".join(plant + morph + ([candidates] if candidates else [])))
         for key, text in fresh_plant.items():
             if documented.get(key) != text:
                 stale = True
                 sys.stdout.writelines(difflib.unified_diff(
                     (documented.get(key, "") + "\n").splitlines(True), (text + "\n").splitlines(True),
                     f"docs/results.md ({key})", f"fresh run ({key})"))
-        if sorted(k for k in documented if k.split("/")[0] not in ("sweep", "plant", "morph")) != sorted(all_keys):
+        if sorted(k for k in documented if k.split("/")[0] not in ("sweep", "plant", "morph", "candidates")) != sorted(all_keys):
             stale = True
             print(f"documented scenarios {sorted(documented)} are not the scenario files {sorted(all_keys)}")
         for key in keys:
@@ -497,6 +596,8 @@ def main():
             body += [scenario_section(k, results[k]) for k in group]
             if sweep_rows and group[0].startswith("paper/"):
                 body.append(sweep_section(sweep_rows))
+            if candidates and group[0].startswith("robust/"):
+                body.append(candidates)
             if group[0].startswith("examples/"):
                 body += morph
 
