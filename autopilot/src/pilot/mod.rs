@@ -231,8 +231,8 @@ pub struct Autopilot {
     takeoff: Option<takeoff::TakeoffRun>,
     /// A landing under way, from the approach to the rollout.
     landing: Option<landing::LandingRun>,
-    /// AUTOLAND's final approach fix (north, east of home, m).
-    autoland_fix: Option<Ne>,
+    /// AUTOLAND's final approach fix and base leg.
+    autoland: Option<landing::autoland::AutolandPlan>,
     /// Where the modes that fly somewhere are going: the mission, the mode anchors, GUIDED's point, the last guidance step.
     nav: Navigation,
     /// The watches on the controller, the engine, the elevator, the morph actuator and the airspeed.
@@ -243,6 +243,8 @@ pub struct Autopilot {
     fence: FenceRoom,
     /// The RC overrides and what the manual modes keep between steps.
     manual: ManualRoom,
+    /// The arming checks' periodic result while disarmed.
+    prearm: takeoff::PrearmState,
 }
 
 impl std::fmt::Debug for Autopilot {
@@ -301,7 +303,7 @@ impl Autopilot {
             battery: battery::monitor::BatteryMonitor::default(),
             takeoff: None,
             landing: None,
-            autoland_fix: None,
+            autoland: None,
             nav: Navigation {
                 mission: MissionExecutor::new(Home::default().tangent_plane()),
                 mode_anchor: Ne::default(),
@@ -343,6 +345,7 @@ impl Autopilot {
                 rc_lost_s: 0.0,
                 elevator_trim_rad: initial.controls.elevator,
             },
+            prearm: takeoff::PrearmState::default(),
         };
         pilot.sync_xi_param();
         if let Some(why) = fell_back {
@@ -445,6 +448,7 @@ impl Autopilot {
     /// actuator command to hold.
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
         self.watch_battery(obs);
+        self.update_prearm(obs);
         self.filter_airspeed(obs, dt);
         if let Some(out) = self.ground_step(obs) {
             // Watched from the liftoff on, from where the elevator is then.
