@@ -161,13 +161,17 @@ impl ElectricPropulsion {
         let half_v = 0.5 * v_mps.max(0.0);
         let k = 1.0 / (2.0 * rho * self.disc_area_m2());
         let target = k * e;
-        // f(s0) >= target at s0 = V/2 + target^(1/3): right of the root.
-        let mut s = half_v + target.cbrt();
+        // Both V/2 + target^(1/3) and (V > 0) V/2 + target / V^2 have
+        // f(s0) >= target, so are right of the root; the nearer one is taken
+        // (the second whenever target < V^3, as in cruise) and saves the cube
+        // root and Newton steps in every thrust of every step.
+        let mut s = half_v + if target < 8.0 * half_v * half_v * half_v { target / (4.0 * half_v * half_v) } else { target.cbrt() };
         for _ in 0..NEWTON_ITERATIONS_MAX {
             let f = (s - half_v) * (s + half_v) * (s + half_v) - target;
             let step = f / ((s + half_v) * (3.0 * s - half_v));
             s -= step;
-            if step.abs() <= 1e-12 * s {
+            // Quadratic convergence: the error left after a step is of the order of its square.
+            if step.abs() <= 1e-8 * s {
                 break;
             }
         }

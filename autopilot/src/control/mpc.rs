@@ -170,9 +170,9 @@ impl Regulator {
                     fill_regulator(core, hard, false, robust, screen);
                     hard.holds(core.fast.fill_condensed(&core.pred))
                 }
-                Self::Sparse { hard, .. } => {
-                    sparse::fill(core, hard, false, robust, screen);
-                    hard.holds_inequalities(core.fast.fill_sparse(core.pred.len, sparse::STRIDE))
+                Self::Sparse { .. } => {
+                    core.fast.fill_sparse(core.pred.len, sparse::STRIDE);
+                    sparse::holds(core, &core.fast.z, robust, screen)
                 }
             };
             if holds {

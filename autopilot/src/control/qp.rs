@@ -270,8 +270,6 @@ pub struct SparseQp {
     /// Right-hand side of a void row `0 <= b`: 1 after Clarabel's row equilibration.
     pub void_b: Vec<f64>,
     pub iterations: u32,
-    /// Row values `A z` of [`SparseQp::holds_inequalities`].
-    row_acc: Vec<f64>,
 }
 
 impl std::fmt::Debug for SparseQp {
@@ -297,7 +295,6 @@ impl SparseQp {
             solver: placeholder_solver()?,
             void_b: vec![1.0; m],
             iterations: 0,
-            row_acc: vec![0.0; m],
         })
     }
 
@@ -342,22 +339,6 @@ impl SparseQp {
     fn complete(&self) -> bool {
         let complete = |t: &Triplets| !t.recording && !t.broken && t.next == t.vals.len();
         complete(&self.p) && complete(&self.a)
-    }
-
-    /// Whether `z` (the first `z.len()` variables, the rest zero) satisfies
-    /// every inequality row `A z <= b` of the current fill (rows m_eq..m; the
-    /// equalities are the caller's to satisfy). Void rows `0 <= 1` always hold.
-    pub fn holds_inequalities(&mut self, z: &[f64]) -> bool {
-        if !self.complete() {
-            return false;
-        }
-        self.row_acc.iter_mut().for_each(|v| *v = 0.0);
-        for ((&row, &col), &v) in self.a.rows.iter().zip(&self.a.cols).zip(&self.a.vals) {
-            if let Some(&zc) = z.get(col) {
-                self.row_acc[row] += v * zc;
-            }
-        }
-        self.row_acc.iter().zip(&self.b).skip(self.m_eq).all(|(az, b)| az <= b)
     }
 
     /// Pushes the current fill into the solver and solves.

@@ -42,14 +42,34 @@ fn new_qp(n: usize, robust: bool, soft: bool) -> Result<SparseQp, ControlError> 
 /// for the tube `core.cond`'s tubes); `screen` voids the implied state rows.
 pub(crate) fn fill(core: &Core, qp: &mut SparseQp, soft: bool, robust: Option<&Robust>, screen: bool) {
     qp.begin();
-    let pred = &core.pred;
-    let cond = &core.cond;
-    let n = pred.len;
+    let n = core.pred.len;
     let slack_at = soft.then_some(STRIDE * n);
     regulation_cost(core, qp, n, 1.0);
     dynamics(core, qp);
+    let mut row = inequalities(core, qp, robust, screen, slack_at);
+    if let Some(c) = slack_at {
+        slack_rows_and_cost(core, qp, &mut row, c);
+    }
+    debug_assert_eq!(row, qp.m);
+}
+
+/// Whether `z` (the variables of the hard QP) satisfies every inequality row
+/// [`fill`] writes, without writing them: the fast path's check, which needs
+/// neither the cost nor the dynamics (`z` satisfies those by construction).
+pub(crate) fn holds(core: &Core, z: &[f64], robust: Option<&Robust>, screen: bool) -> bool {
+    let mut check = Holds { z, holds: true };
+    inequalities(core, &mut check, robust, screen, None);
+    check.holds
+}
+
+/// The input box, the state boxes and the tube's terminal rows, from the row
+/// after the dynamics on; the row after them.
+fn inequalities(core: &Core, rows: &mut impl BoxRows, robust: Option<&Robust>, screen: bool, slack_at: Option<usize>) -> usize {
+    let pred = &core.pred;
+    let cond = &core.cond;
+    let n = pred.len;
     let mut row = N_LON * n;
-    input_box(core, qp, &mut row, robust.is_some());
+    input_box(core, rows, &mut row, robust.is_some());
     let tight = |i: usize| {
         let t = if robust.is_some() { cond.tube_x[i] } else { LonVector::zeros() };
         (pred.x_lo[i] + t, pred.x_hi[i] - t)
@@ -61,19 +81,51 @@ pub(crate) fn fill(core: &Core, qp: &mut SparseQp, soft: bool, robust: Option<&R
         // constrains, so the terminal rows carry both and the state rows at N
         // are void. Two parallel rows would make the KKT system nearly singular
         // when both are active, and cost iterative-refinement steps.
-        state_box(qp, cond, &mut row, i, &lo, &hi, !(i == n && robust.is_some()), slack_at, screen);
+        state_box(rows, cond, &mut row, i, &lo, &hi, !(i == n && robust.is_some()), slack_at, screen);
     }
     if let Some(r) = robust {
         // dx_N + f tube_N inside Omega (and the state box).
         let half = r.terminal.radius - cond.tube_x[n] * r.terminal_tube_scale;
         let (lo, hi) = tight(n);
         let (lo, hi) = ((r.terminal.centre - half).sup(&lo), (r.terminal.centre + half).inf(&hi));
-        state_box(qp, cond, &mut row, n, &lo, &hi, true, slack_at, screen);
+        state_box(rows, cond, &mut row, n, &lo, &hi, true, slack_at, screen);
     }
-    if let Some(c) = slack_at {
-        slack_rows_and_cost(core, qp, &mut row, c);
+    row
+}
+
+/// Where the single-entry rows of the boxes go: the QP's data, or a check of
+/// a point against them.
+pub(crate) trait BoxRows {
+    /// `sign z_col - coef s <= bound` at `row` (slack `s` at column `slack.0`,
+    /// `coef` `slack.1`); a void row (`bound` None) constrains nothing.
+    fn single(&mut self, row: usize, col: usize, sign: f64, bound: Option<f64>, slack: Option<(usize, f64)>);
+}
+
+impl BoxRows for SparseQp {
+    fn single(&mut self, row: usize, col: usize, sign: f64, bound: Option<f64>, slack: Option<(usize, f64)>) {
+        // A void row keeps its entries in the pattern, at zero: `0 <= 1` after scaling.
+        let on = if bound.is_some() { 1.0 } else { 0.0 };
+        self.a(row, col, on * sign);
+        if let Some((c, coef)) = slack {
+            self.a(row, c, -on * coef);
+        }
+        self.b[row] = bound.unwrap_or(self.void_b[row]);
     }
-    debug_assert_eq!(row, qp.m);
+}
+
+/// The rows a point with every slack zero satisfies.
+struct Holds<'a> {
+    z: &'a [f64],
+    holds: bool,
+}
+
+impl BoxRows for Holds<'_> {
+    fn single(&mut self, _row: usize, col: usize, sign: f64, bound: Option<f64>, _slack: Option<(usize, f64)>) {
+        if let Some(b) = bound {
+            // False for a NaN, as for a violated row.
+            self.holds &= sign * self.z[col] <= b;
+        }
+    }
 }
 
 /// Slack variables s >= 0 at columns `col0..col0 + 5`, cost `w (sum s + 1/2 sum s^2)`.
@@ -133,15 +185,13 @@ pub(crate) fn dynamics(core: &Core, qp: &mut SparseQp) {
 }
 
 /// The input box from `*row` on, tightened by the input tube if `tight`.
-pub(crate) fn input_box(core: &Core, qp: &mut SparseQp, row: &mut usize, tight: bool) {
+pub(crate) fn input_box(core: &Core, rows: &mut impl BoxRows, row: &mut usize, tight: bool) {
     let (pred, cond) = (&core.pred, &core.cond);
     for i in 0..pred.len {
         for r in 0..2 {
             let t = if tight { cond.tube_u[i][r] } else { 0.0 };
-            qp.a(*row, du(i) + r, 1.0);
-            qp.b[*row] = pred.u_hi[i][r] - t;
-            qp.a(*row + 1, du(i) + r, -1.0);
-            qp.b[*row + 1] = -(pred.u_lo[i][r] + t);
+            rows.single(*row, du(i) + r, 1.0, Some(pred.u_hi[i][r] - t), None);
+            rows.single(*row + 1, du(i) + r, -1.0, Some(-(pred.u_lo[i][r] + t)), None);
             *row += 2;
         }
     }
@@ -149,11 +199,10 @@ pub(crate) fn input_box(core: &Core, qp: &mut SparseQp, row: &mut usize, tight: 
 
 /// `lo <= dx_i <= hi` as single-entry rows from `*row` on, with the slack of
 /// component j at column `slack_col0 + j` if given; sides [`implied_sides`]
-/// finds redundant, or every side if not `keep`, are void rows (their entries
-/// stay in the pattern at zero: `0 <= 1` after scaling).
+/// finds redundant, or every side if not `keep`, are void rows.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn state_box(
-    qp: &mut SparseQp,
+    rows: &mut impl BoxRows,
     cond: &Condensed,
     row: &mut usize,
     i: usize,
@@ -166,13 +215,8 @@ pub(crate) fn state_box(
     for j in 0..N_LON {
         let (upper_implied, lower_implied) = implied_sides(cond, i, j, lo[j], hi[j], screen);
         for (sign, bound, implied) in [(1.0, hi[j], upper_implied), (-1.0, -lo[j], lower_implied)] {
-            let void = implied || !keep;
-            let on = if void { 0.0 } else { 1.0 };
-            qp.a(*row, dx(i) + j, on * sign);
-            if let Some(c) = slack_col0 {
-                qp.a(*row, c + j, -on * slack_coef(j));
-            }
-            qp.b[*row] = if void { qp.void_b[*row] } else { bound };
+            let bound = (!implied && keep).then_some(bound);
+            rows.single(*row, dx(i) + j, sign, bound, slack_col0.map(|c| (c + j, slack_coef(j))));
             *row += 1;
         }
     }
