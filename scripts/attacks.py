@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Reruns round 3 of the attacks on `morphsim` (tests/attacks.rs and the bridge's
-tests/tests/attacks_bridge.rs, rebuild_acks.rs) and writes what each measured into
+tests/tests/cross/attacks_bridge.rs, rebuild_acks.rs) and writes what each measured into
 docs/hardening.md, between `<!-- begin attacks -->` and `<!-- end attacks -->`.
 
     python3 scripts/attacks.py            # run the attacks, write the table

@@ -13,7 +13,7 @@ use tokio::time::timeout;
 
 const PASSPHRASE: &str = "morphsim signing test";
 
-mod common;
+use crate::common;
 use common::*;
 
 /// Bridge (with `key`) + the real vehicle at speed-up 10.

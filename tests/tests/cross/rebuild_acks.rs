@@ -11,7 +11,7 @@ use mavlink::dialects::ardupilotmega::{MavCmd, MavMessage, MavParamType, PARAM_S
 use mavlink_bridge::wire;
 use morphsim::vehicle::{Builds, SimVehicle, VehicleSetup};
 
-mod common;
+use crate::common;
 use common::*;
 
 const IN_PROGRESS: u8 = 5;

@@ -30,7 +30,7 @@ use missions::Mission;
 use morphsim::vehicle::{SimVehicle, VehicleSetup};
 use proptest::prelude::*;
 
-mod common;
+use crate::common;
 use sim::Aircraft;
 
 const GCS: MavHeader = MavHeader { system_id: 255, component_id: 190, sequence: 7 };

@@ -31,7 +31,7 @@ use mavlink::MAVLinkV2MessageRaw;
 use mavlink_bridge::wire;
 use tokio::time::{timeout, Instant};
 
-mod common;
+use crate::common;
 use common::*;
 
 /// The real vehicle at speed-up 4 behind a bridge.

@@ -24,7 +24,7 @@ use mavlink::{MAVLinkV2MessageRaw, MavHeader};
 use mavlink_bridge::wire;
 use tokio::time::Instant;
 
-mod common;
+use crate::common;
 use common::*;
 
 fn frame(sysid: u8, seq: u8, msg: &MavMessage) -> Vec<u8> {

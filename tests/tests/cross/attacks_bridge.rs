@@ -26,7 +26,7 @@ use mavlink_bridge::wire;
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::time::{timeout, Instant};
 
-mod common;
+use crate::common;
 use common::*;
 
 /// A measured figure for docs/hardening.md (`scripts/attacks.py` collects them).

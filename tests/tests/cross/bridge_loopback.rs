@@ -13,7 +13,7 @@ use mavlink_bridge::{server, wire, BridgeConfig};
 use tokio::net::UdpSocket;
 use tokio::time::{timeout, Instant};
 
-mod common;
+use crate::common;
 use common::*;
 
 async fn start(tlog: Option<std::path::PathBuf>) -> Harness {
