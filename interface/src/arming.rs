@@ -15,6 +15,10 @@ pub enum ArmingCheck {
     FenceBreach { fences: u8 },
     /// A DO_LAND_START in the mission while `RTL_AUTOLAND` is 0: an RTL would not fly it.
     LandStartWithoutAutoland,
+    /// The mission is in its landing sequence (a NAV_LAND or DO_LAND_START started
+    /// and no takeoff since) and its current item is not a takeoff: arming would
+    /// go on landing.
+    InLandingSequence,
 }
 
 impl std::fmt::Display for ArmingCheck {
@@ -24,6 +28,7 @@ impl std::fmt::Display for ArmingCheck {
             ArmingCheck::FenceAltitudes => f.write_str("FENCE_ALT_MAX < FENCE_ALT_MIN"),
             ArmingCheck::FenceBreach { fences } => write!(f, "Vehicle breaching {}", FenceNames(*fences)),
             ArmingCheck::LandStartWithoutAutoland => f.write_str("DO_LAND_START set and RTL_AUTOLAND disabled"),
+            ArmingCheck::InLandingSequence => f.write_str("In landing sequence"),
         }
     }
 }
@@ -36,6 +41,7 @@ mod tests {
     #[test]
     fn reasons_are_arduplanes() {
         assert_eq!(ArmingCheck::LandStartWithoutAutoland.to_string(), "DO_LAND_START set and RTL_AUTOLAND disabled");
+        assert_eq!(ArmingCheck::InLandingSequence.to_string(), "In landing sequence");
         assert_eq!(ArmingCheck::FenceBreach { fences: fence_type::POLYGON }.to_string(), "Vehicle breaching Polygon fence");
         assert_eq!(
             ArmingCheck::Battery("Battery 1 below minimum arming voltage").to_string(),

@@ -115,6 +115,23 @@ fn do_land_start_lands_from_takeoff_mode_through_every_landed_state() {
     assert_eq!(v.telemetry().airspeed_mps, 0.0, "at rest");
     let [l] = v.landings() else { panic!("{:?}", v.landings()) };
     assert!(!l.hard && l.distance_from_aim_m < 150.0, "{l:?}");
+    // As on ArduPlane: in the landing sequence and no takeoff next, it does not
+    // arm again, and says so once a second, until a mission starting with
+    // NAV_TAKEOFF is current.
+    match v.command(VehicleCommand::Arm { arm: true, force: false }) {
+        CommandOutcome::Failed { reason } => assert_eq!(reason, "Arm: In landing sequence"),
+        other => panic!("armed in the landing sequence: {other:?}"),
+    }
+    fly_until(&mut v, 1.5, &mut notices, &mut states, |_| false);
+    assert_eq!(v.autopilot().expect("the autopilot").prearm_failure(), Some(autopilot::vehicle::ArmingCheck::InLandingSequence));
+    let again = Mission {
+        items: vec![
+            MissionCommand::Takeoff { pitch_deg: 0.0, altitude_m: 600.0 },
+            MissionCommand::LoiterUnlimited { lat_deg: lat_wp, lon_deg: lon_wp, altitude_m: 600.0, radius_m: 0.0 },
+        ],
+    };
+    assert_eq!(v.command(VehicleCommand::SetMission(again)), CommandOutcome::Accepted);
+    assert_eq!(v.command(VehicleCommand::Arm { arm: true, force: false }), CommandOutcome::Accepted);
 }
 
 /// In the air over home heading north, MAV_CMD_NAV_LAND (the generic identity's):

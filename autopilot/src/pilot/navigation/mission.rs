@@ -169,6 +169,9 @@ pub struct MissionExecutor {
     /// The item whose start was told (not told again when it restarts its step).
     announced: Option<usize>,
     last_position: Ne,
+    /// A NAV_LAND or DO_LAND_START has started and no NAV_TAKEOFF since
+    /// (ArduPilot's `AP_Mission` in_landing_sequence flag).
+    in_landing_sequence: bool,
 }
 
 impl MissionExecutor {
@@ -187,6 +190,7 @@ impl MissionExecutor {
             news: VecDeque::with_capacity(REACHED_QUEUE),
             announced: None,
             last_position: Ne::default(),
+            in_landing_sequence: false,
         }
     }
 
@@ -241,6 +245,7 @@ impl MissionExecutor {
             self.current = 0;
             self.complete = false;
             self.jumps_done.iter_mut().for_each(|n| *n = 0);
+            self.in_landing_sequence = false;
         }
         self.item = None;
         self.announced = None;
@@ -286,6 +291,33 @@ impl MissionExecutor {
         }
     }
 
+    /// Arming would go on landing (ArduPlane's "In landing sequence" check): the
+    /// mission is in its landing sequence and the next navigation item from the
+    /// current one is not a NAV_TAKEOFF (DO and CONDITION items passed over, jumps
+    /// followed, at most 16 items looked at as `AP_Mission::is_takeoff_next` does).
+    pub fn in_landing_sequence_without_takeoff(&self) -> bool {
+        if !self.in_landing_sequence {
+            return false;
+        }
+        let mut at = self.current;
+        for _ in 0..16 {
+            match self.mission.items.get(at) {
+                Some(MissionCommand::Takeoff { .. }) => return false,
+                Some(MissionCommand::Jump { target, .. }) => at = usize::from(*target),
+                Some(
+                    MissionCommand::LandStart
+                    | MissionCommand::ChangeSpeed { .. }
+                    | MissionCommand::ChangeAltitude { .. }
+                    | MissionCommand::SetMorph { .. }
+                    | MissionCommand::Delay { .. }
+                    | MissionCommand::Payload { .. },
+                ) => at += 1,
+                _ => return true,
+            }
+        }
+        true
+    }
+
     /// The first DO_LAND_START item, where the landing sequence begins.
     pub fn landing_sequence(&self) -> Option<u16> {
         self.mission.items.iter().position(|c| matches!(c, MissionCommand::LandStart)).map(|i| i as u16)
@@ -324,6 +356,13 @@ impl MissionExecutor {
             };
             let heading = nav.velocity.east.atan2(nav.velocity.north);
             let starting = self.item.is_none();
+            if starting {
+                match cmd {
+                    MissionCommand::Land { .. } | MissionCommand::LandStart => self.in_landing_sequence = true,
+                    MissionCommand::Takeoff { .. } => self.in_landing_sequence = false,
+                    _ => {}
+                }
+            }
             if starting && self.announced != Some(self.current) {
                 self.announced = Some(self.current);
                 if let Some(name) = ardupilot_name(&cmd) {
@@ -522,6 +561,27 @@ mod tests {
 
     fn drain(x: &mut MissionExecutor) -> Vec<u16> {
         std::iter::from_fn(|| x.poll_reached()).collect()
+    }
+
+    /// ArduPilot's in_landing_sequence: set when DO_LAND_START (or NAV_LAND) starts,
+    /// kept when another mission is uploaded; what blocks arming is that flag with
+    /// no NAV_TAKEOFF next from the current item (DO items and jumps passed over).
+    #[test]
+    fn the_landing_sequence_blocks_arming_until_a_takeoff_is_next() {
+        let mut x = MissionExecutor::new(ltp());
+        x.set_mission(Mission { items: vec![MissionCommand::LandStart, wp(1000.0, 0.0)] });
+        let s = ExecSettings::default();
+        assert!(!x.in_landing_sequence_without_takeoff(), "nothing flown yet");
+        x.start(&at(0.0, 0.0, 40.0, 0.0));
+        x.step(&at(0.0, 0.0, 40.0, 0.0), 0.0, &s);
+        assert!(x.in_landing_sequence_without_takeoff());
+        let takeoff = MissionCommand::Takeoff { pitch_deg: 0.0, altitude_m: 100.0 };
+        x.set_mission(Mission { items: vec![MissionCommand::ChangeSpeed { airspeed_mps: 30.0 }, takeoff, wp(0.0, 1000.0)] });
+        assert!(!x.in_landing_sequence_without_takeoff(), "a takeoff after a DO item is next");
+        assert!(x.set_current_item(2));
+        assert!(x.in_landing_sequence_without_takeoff(), "the flag outlives the upload");
+        x.set_mission(Mission { items: vec![wp(0.0, 1000.0), MissionCommand::Jump { target: 0, repeat: 1 }] });
+        assert!(x.in_landing_sequence_without_takeoff());
     }
 
     #[test]

@@ -7,7 +7,9 @@
 //! - the fence: an enabled fence the aircraft is outside of ("Vehicle breaching
 //!   Polygon fence"), or `FENCE_ALT_MAX` below `FENCE_ALT_MIN`;
 //! - the mission: a DO_LAND_START while `RTL_AUTOLAND` is 0 ("DO_LAND_START set
-//!   and RTL_AUTOLAND disabled": an RTL would not use the landing).
+//!   and RTL_AUTOLAND disabled": an RTL would not use the landing); in its landing
+//!   sequence with no takeoff next ("In landing sequence": after a landing, upload a
+//!   mission that starts with NAV_TAKEOFF or make a NAV_TAKEOFF the current item).
 //!
 //! The refusal is ArduPlane's text after "Arm: ".
 //!
@@ -58,6 +60,9 @@ impl Autopilot {
         }
         if self.rtl_autoland() == 0 && self.nav.mission.landing_sequence().is_some() {
             return Some(ArmingCheck::LandStartWithoutAutoland);
+        }
+        if self.nav.mission.in_landing_sequence_without_takeoff() {
+            return Some(ArmingCheck::InLandingSequence);
         }
         None
     }
