@@ -165,7 +165,8 @@ impl ElectricPropulsion {
         // f(s0) >= target, so are right of the root; the nearer one is taken
         // (the second whenever target < V^3, as in cruise) and saves the cube
         // root and Newton steps in every thrust of every step.
-        let mut s = half_v + if target < 8.0 * half_v * half_v * half_v { target / (4.0 * half_v * half_v) } else { target.cbrt() };
+        let mut s =
+            half_v + if target < 8.0 * half_v * half_v * half_v { target / (4.0 * half_v * half_v) } else { target.cbrt() };
         for _ in 0..NEWTON_ITERATIONS_MAX {
             let f = (s - half_v) * (s + half_v) * (s + half_v) - target;
             let step = f / ((s + half_v) * (3.0 * s - half_v));
