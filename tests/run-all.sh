@@ -8,8 +8,10 @@ cd "$(dirname "$0")/.."
 cargo build --workspace --all-targets --locked
 # Two halves of the Rust suite at once: most test binaries hold a few long tests and
 # would leave a core idle. The cross-crate tests' output is printed when both are done.
+# `--workspace --test cross` rather than `-p morphsim-tests`: the same package set as
+# the build, so the same features and nothing rebuilt.
 cross_log="$(mktemp)"
-cargo test -p morphsim-tests --locked -- --test-threads 2 >"$cross_log" 2>&1 &
+cargo test --workspace --test cross --locked -- --test-threads 2 >"$cross_log" 2>&1 &
 cross_pid=$!
 status=0
 cargo test --workspace --exclude morphsim-tests --locked -- --test-threads 2 || status=$?

@@ -1,7 +1,8 @@
 """From the user's airfield, below sea level to a high field, with either span: by
 pymavlink under the ArduPlane identity, an AUTO mission from the ground (NAV_TAKEOFF,
-waypoints 100 m above home, DO_LAND_START, NAV_LAND) lands and disarms, then TAKEOFF
-mode climbs to TKOFF_ALT. Nothing is refused for the field's elevation.
+waypoints 100 m above home, DO_LAND_START, NAV_LAND) lands and disarms, then (its
+NAV_TAKEOFF made current, as on ArduPlane, which will not arm in the landing sequence)
+TAKEOFF mode climbs to TKOFF_ALT. Nothing is refused for the field's elevation.
 """
 import math
 
@@ -57,6 +58,10 @@ def test_auto_mission_and_takeoff_mode_from_the_field(start_server, elevation_m,
         assert w.said("Landed ") and w.said("Auto disarmed"), w.texts
         assert not any("HARD LANDING" in t or "STALL" in t or "refused" in t for t in w.texts), w.texts
 
+        # As ArduPlane SITL, landed in the landing sequence it does not arm again
+        # until a NAV_TAKEOFF is next: what ArduPlane scripts do, item 1 current.
+        assert w.until(lambda: w.said("PreArm: In landing sequence"), 5), w.texts
+        command(m, mav.MAV_CMD_DO_SET_MISSION_CURRENT, 1)
         # TAKEOFF mode from the same runway climbs to TKOFF_ALT above it.
         command(m, mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 0)  # MANUAL
         command(m, mav.MAV_CMD_COMPONENT_ARM_DISARM, 1)
