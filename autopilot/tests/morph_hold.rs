@@ -8,6 +8,8 @@ use autopilot::pilot::{Autopilot, Observation};
 use autopilot::vehicle::{names, CommandOutcome, MorphReason, ParamTable, VehicleCommand};
 use sim::Aircraft;
 
+mod common;
+
 const DT: f64 = 0.01;
 
 fn step_for(pilot: &mut Autopilot, obs: &mut Observation, seconds: f64, texts: &mut Vec<String>) {
@@ -29,17 +31,7 @@ fn a_morph_into_the_stall_margin_holds_and_says_so_once() {
     let (altitude, airspeed) = (5000.0, 60.0);
     let trim = sim::trim(&aircraft, airspeed, altitude, 1.0, 0.0).expect("trim");
     let mut pilot = Autopilot::new(aircraft.clone(), ParamTable::with_defaults(), &trim).expect("autopilot");
-    let mut obs = Observation {
-        time_s: 0.0,
-        state: trim.state,
-        xi: 1.0,
-        throttle_applied: trim.controls.throttle,
-        elevator_applied: trim.controls.elevator,
-        on_ground: false,
-        battery: sim::propulsion::Battery::full(&sim::propulsion::ElectricPropulsion::default()).reading(),
-        ground_velocity_ne_mps: trim.state.velocity_ne(),
-        air_density_kgpm3: sim::atmosphere::isa(altitude).unwrap().density,
-    };
+    let mut obs = common::observation_at_trim(&trim, altitude);
     let index = pilot.params().index_of(names::MORPH_MODE).unwrap();
     assert_eq!(pilot.command(VehicleCommand::SetParam { index, value: 1.0 }, &obs), CommandOutcome::Accepted);
     // The airspeed measured is far below the reference: too slow for a shorter span.

@@ -10,6 +10,8 @@ use autopilot::pilot::{Autopilot, Observation};
 use autopilot::vehicle::{names, CommandOutcome, ParamTable, Ticket, VehicleCommand};
 use sim::Aircraft;
 
+mod common;
+
 const DT: f64 = 0.01;
 
 fn pilot_at(airspeed: f64, altitude: f64, builds: Builds) -> (Autopilot, Observation) {
@@ -17,17 +19,7 @@ fn pilot_at(airspeed: f64, altitude: f64, builds: Builds) -> (Autopilot, Observa
     let trim = sim::trim(&aircraft, airspeed, altitude, 0.0, 0.0).expect("trim");
     let mut pilot = Autopilot::new(aircraft, ParamTable::with_defaults(), &trim).expect("autopilot");
     pilot.set_builds(builds);
-    let obs = Observation {
-        time_s: 0.0,
-        state: trim.state,
-        xi: 0.0,
-        throttle_applied: trim.controls.throttle,
-        elevator_applied: trim.controls.elevator,
-        on_ground: false,
-        battery: sim::propulsion::Battery::full(&sim::propulsion::ElectricPropulsion::default()).reading(),
-        ground_velocity_ne_mps: trim.state.velocity_ne(),
-        air_density_kgpm3: sim::atmosphere::isa(altitude).unwrap().density,
-    };
+    let obs = common::observation_at_trim(&trim, altitude);
     (pilot, obs)
 }
 

@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 
 use autopilot::control::{ControllerKind, ControllerSettings, SolveStatus};
+use autopilot::pilot::Observation;
 use missions::scenario::MorphRamp;
 use sim::disturbance::DisturbanceSpec;
 use sim::dynamics::LonVector;
@@ -176,4 +177,20 @@ pub fn describe(r: &RunResult) -> String {
         "completed {} err {:?}\n  max dev: {}\n  late dev: {}\n  min: {}\n  max: {}\n  steps {} fallback steps {} stats {:?} input viol {} settled after {:.2} s",
         r.completed, r.error, d(r.max_dev), d(r.max_dev_late), d(r.min_state), d(r.max_state), r.steps, r.fallback_steps, r.stats, r.input_violations, r.last_unsettled_s
     )
+}
+
+/// What the autopilot measures in steady flight at `trim` (its xi), `altitude` m
+/// up: the actuators where the trim holds them, a full battery, still air.
+pub fn observation_at_trim(trim: &sim::Trim, altitude: f64) -> Observation {
+    Observation {
+        time_s: 0.0,
+        state: trim.state,
+        xi: trim.xi,
+        throttle_applied: trim.controls.throttle,
+        elevator_applied: trim.controls.elevator,
+        on_ground: false,
+        battery: sim::propulsion::Battery::full(&sim::propulsion::ElectricPropulsion::default()).reading(),
+        ground_velocity_ne_mps: trim.state.velocity_ne(),
+        air_density_kgpm3: sim::atmosphere::isa(altitude).unwrap().density,
+    }
 }
