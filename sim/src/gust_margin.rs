@@ -45,19 +45,18 @@ pub fn level_trim_alpha(aircraft: &Aircraft, airspeed_mps: f64, altitude_m: f64,
     Some(hi)
 }
 
-/// Lowest airspeed in `[v_min_mps, v_max_mps]` at which the level trim's angle plus
+/// Lowest airspeed in `airspeeds_mps` at which the level trim's angle plus
 /// `sigmas` x `sigma_w_mps` / V stays at or below `alpha_bound_rad` (see the module
-/// docs); `v_min_mps` when it already does, `None` when not even `v_max_mps` does.
+/// docs); the range's start when it already does, `None` when not even its end does.
 pub fn gust_penetration_airspeed(
     aircraft: &Aircraft,
     altitude_m: f64,
     xi: f64,
     alpha_bound_rad: f64,
-    sigma_w_mps: f64,
-    sigmas: f64,
-    v_min_mps: f64,
-    v_max_mps: f64,
+    (sigma_w_mps, sigmas): (f64, f64),
+    airspeeds_mps: std::ops::RangeInclusive<f64>,
 ) -> Option<f64> {
+    let (v_min_mps, v_max_mps) = (*airspeeds_mps.start(), *airspeeds_mps.end());
     let clear =
         |v: f64| level_trim_alpha(aircraft, v, altitude_m, xi).is_some_and(|a| a + sigmas * sigma_w_mps / v <= alpha_bound_rad);
     if !(v_min_mps.is_finite() && v_max_mps.is_finite() && v_min_mps > 0.0 && v_max_mps >= v_min_mps) {
@@ -101,16 +100,16 @@ mod tests {
     fn a_stronger_gust_asks_for_more_airspeed_and_none_asks_for_nothing() {
         let ac = Aircraft::default_aircraft();
         let bound = stall_alpha(&ac, 0.0) - 0.5f64.to_radians();
-        let calm = gust_penetration_airspeed(&ac, 5000.0, 0.0, bound, 0.0, 1.0, 40.0, 70.0).unwrap();
+        let calm = gust_penetration_airspeed(&ac, 5000.0, 0.0, bound, (0.0, 1.0), 40.0..=70.0).unwrap();
         assert_eq!(calm, 40.0);
-        let light = gust_penetration_airspeed(&ac, 5000.0, 0.0, bound, 1.3, 1.0, 40.0, 70.0).unwrap();
-        let moderate = gust_penetration_airspeed(&ac, 5000.0, 0.0, bound, 2.4, 1.0, 40.0, 70.0).unwrap();
+        let light = gust_penetration_airspeed(&ac, 5000.0, 0.0, bound, (1.3, 1.0), 40.0..=70.0).unwrap();
+        let moderate = gust_penetration_airspeed(&ac, 5000.0, 0.0, bound, (2.4, 1.0), 40.0..=70.0).unwrap();
         assert!(40.0 < light && light < moderate && moderate < 70.0, "{light} {moderate}");
         let a = level_trim_alpha(&ac, moderate, 5000.0, 0.0).unwrap();
         assert!((a + 2.4 / moderate - bound).abs() < 1e-6);
         // The long wing trims far below its stall: no margin needed at 40 m/s.
         let long = stall_alpha(&ac, 1.0) - 0.5f64.to_radians();
-        assert_eq!(gust_penetration_airspeed(&ac, 5000.0, 1.0, long, 2.4, 1.0, 40.0, 70.0), Some(40.0));
-        assert_eq!(gust_penetration_airspeed(&ac, 5000.0, 0.0, bound, 50.0, 1.0, 40.0, 70.0), None);
+        assert_eq!(gust_penetration_airspeed(&ac, 5000.0, 1.0, long, (2.4, 1.0), 40.0..=70.0), Some(40.0));
+        assert_eq!(gust_penetration_airspeed(&ac, 5000.0, 0.0, bound, (50.0, 1.0), 40.0..=70.0), None);
     }
 }

@@ -130,10 +130,8 @@ impl Autopilot {
             altitude,
             xi,
             bound,
-            sigma_w,
-            GUST_SIGMAS,
-            v_lo.min(v_max),
-            v_max,
+            (sigma_w, GUST_SIGMAS),
+            v_lo.min(v_max)..=v_max,
         )
         .unwrap_or(v_max);
         let current = self.setpoints.target_airspeed();
