@@ -76,8 +76,6 @@ pub struct AeroVelocity {
     /// The flow's tilt from the air-mass path, rad: the wing's angle of attack is
     /// alpha plus this.
     pub flow_angle_rad: f64,
-    /// Sideslip of the local flow, rad (positive: air from the right).
-    pub sideslip_rad: f64,
 }
 
 /// The aerodynamic velocity at airspeed `v` (relative to the air mass) in `air`.
@@ -87,7 +85,6 @@ pub fn aero_velocity(airspeed_mps: f64, air: &AirMotion) -> AeroVelocity {
     AeroVelocity {
         airspeed_mps: airspeed,
         flow_angle_rad: air.up_mps.atan2(along),
-        sideslip_rad: if airspeed > 0.0 { (air.side_mps / airspeed).asin() } else { 0.0 },
     }
 }
 
