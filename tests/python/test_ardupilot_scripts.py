@@ -65,7 +65,7 @@ def masked(text):
 
 # ArduPlane's texts for this flight, in order (../shared/ardupilot-plane-side-by-side.md
 # part c, the same mission shape: upload, arm, AUTO from the runway, NAV_TAKEOFF,
-# waypoints, DO_LAND_START, NAV_LAND, auto disarm), numbers masked, from the arm
+# waypoints, DO_LAND_START, NAV_LAND, auto disarm, the pre-arm text), numbers masked, from the arm
 # that succeeds: the first is refused with ArduPlane's "Arm: DO_LAND_START set and
 # RTL_AUTOLAND disabled" until RTL_AUTOLAND is set, here as there.
 ARDUPLANE = [
@@ -82,6 +82,8 @@ ARDUPLANE = [
     "Flare Nm sink=N speed=N dist=N",
     "Auto disarmed",
     "Distance from LAND point=Nm",
+    # Landed in the landing sequence with no takeoff next: no re-arm.
+    "PreArm: In landing sequence",
 ]
 # What morphsim says besides, each INFO: the takeoff's plan (ArduPlane says it in
 # TAKEOFF mode), the liftoff and its level-off, and the touchdown (ArduPlane SITL
@@ -140,11 +142,15 @@ def test_takeoff_land_mission_survives_mavproxy_wp_save_load_and_flies_with_ardu
         command(m, mav.MAV_CMD_DO_SET_MODE, mav.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, 10)  # AUTO
         assert w.until(lambda: w.said("Distance from LAND point="), 60), (w.texts, server.log())
         assert w.until(lambda: parked(w), 10), (w.texts, w.landed, w.heartbeat)
+        assert w.until(lambda: w.said("PreArm: In landing sequence"), 10), w.texts
     finally:
         w.close()
     texts = [masked(t) for _, t in w.severe]
     assert [t for t in texts if t not in MORPHSIM_ALSO] == ARDUPLANE, w.severe
-    alarms = [(s, t) for s, t in w.severe if s <= mav.MAV_SEVERITY_WARNING]
+    # From the arm to the disarm nothing is a warning; after it, the pre-arm text is
+    # CRITICAL, as ArduPlane's check_failed sends it (and its SITL does here).
+    flight = w.severe[: next(i for i, (_, t) in enumerate(w.severe) if t.startswith("PreArm: "))]
+    alarms = [(s, t) for s, t in flight if s <= mav.MAV_SEVERITY_WARNING]
     assert not alarms, alarms
 
 
