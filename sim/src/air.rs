@@ -82,10 +82,7 @@ pub struct AeroVelocity {
 pub fn aero_velocity(airspeed_mps: f64, air: &AirMotion) -> AeroVelocity {
     let along = airspeed_mps - air.along_mps;
     let airspeed = (along * along + air.up_mps * air.up_mps + air.side_mps * air.side_mps).sqrt();
-    AeroVelocity {
-        airspeed_mps: airspeed,
-        flow_angle_rad: air.up_mps.atan2(along),
-    }
+    AeroVelocity { airspeed_mps: airspeed, flow_angle_rad: air.up_mps.atan2(along) }
 }
 
 /// W(h) / W20 of the logarithmic shear profile, 0 at and below the roughness
