@@ -57,6 +57,10 @@ pub struct Sample {
     pub imu: sim::imu::ImuReading,
     /// Sideslip, rad (positive: the air from the right).
     pub sideslip: f64,
+    /// Aileron and rudder as the servos hold them, rad.
+    pub surfaces: sim::rigid_body::Surfaces,
+    /// The bank the roll loop flies to, rad (a bare controller's: wings level).
+    pub bank_demand: f64,
     /// Wall time of the controller step that produced the held command, us.
     pub solve_us: f64,
     pub solver_status: &'static str,
@@ -341,6 +345,8 @@ impl<'a> FlightSetup<'a> {
             aero_airspeed_mps: v.world().aero_velocity().airspeed_mps,
             imu: v.world().imu(),
             sideslip: v.world().sideslip_rad(),
+            surfaces: v.world().plant().surfaces(),
+            bank_demand: v.autopilot().map_or(0.0, |a| a.bank_demand_rad()),
             solve_us,
             solver_status: status,
             morph: v

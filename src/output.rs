@@ -172,7 +172,7 @@ north_m,east_m,lat_deg,lon_deg,heading_deg,bank_deg,\
 ref_airspeed_mps,ref_alpha_deg,ref_theta_deg,ref_pitch_rate_dps,ref_altitude_m,elevator_deg,throttle_pct,\
 dist_lift_n,dist_drag_n,dist_moment_nm,wing_alpha_deg,aero_airspeed_mps,solve_us,solver_status,\
 lpv_airspeed_mps,lpv_alpha_deg,lpv_theta_deg,lpv_pitch_rate_dps,lpv_altitude_m,\
-gyro_x_dps,gyro_y_dps,gyro_z_dps,accel_x_mps2,accel_y_mps2,accel_z_mps2,sideslip_deg,morph_tgt,morph_reason";
+gyro_x_dps,gyro_y_dps,gyro_z_dps,accel_x_mps2,accel_y_mps2,accel_z_mps2,sideslip_deg,morph_tgt,morph_reason,aileron_deg,rudder_deg,bank_demand_deg";
 
 /// One row of timeseries.csv (long format: a `controller` column; units in the
 /// column names).
@@ -240,7 +240,14 @@ fn write_row(
         s.sideslip.to_degrees()
     )?;
     // The reason's code ([`autopilot::vehicle::MorphReason::ALL`]'s order).
-    writeln!(out, ",{:.6},{}", s.morph.target_xi, s.morph.reason.code())
+    write!(out, ",{:.6},{}", s.morph.target_xi, s.morph.reason.code())?;
+    writeln!(
+        out,
+        ",{:.4},{:.4},{:.4}",
+        s.surfaces.aileron.to_degrees(),
+        s.surfaces.rudder.to_degrees(),
+        s.bank_demand.to_degrees()
+    )
 }
 
 #[cfg(test)]

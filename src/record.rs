@@ -306,6 +306,8 @@ mod tests {
             aero_airspeed_mps: 0.0,
             imu: sim::imu::ImuReading::default(),
             sideslip: 0.0,
+            surfaces: Default::default(),
+            bank_demand: 0.0,
             solve_us: 0.0,
             solver_status: "solved",
             morph: Default::default(),

@@ -66,6 +66,27 @@ pub const PTCH_LIM_MAX_DEG: &str = "PTCH_LIM_MAX_DEG";
 pub const PTCH_LIM_MIN_DEG: &str = "PTCH_LIM_MIN_DEG";
 /// Pitch of level flight, deg: added to the pitch target of FBWA and STABILIZE.
 pub const PTCH_TRIM_DEG: &str = "PTCH_TRIM_DEG";
+/// The roll attitude controller (ArduPlane's AP_RollController): time constant,
+/// s, and rate limit, deg/s, of the bank-to-rate loop; the roll-rate PID.
+pub const RLL2SRV_TCONST: &str = "RLL2SRV_TCONST";
+pub const RLL2SRV_RMAX: &str = "RLL2SRV_RMAX";
+pub const RLL_RATE_P: &str = "RLL_RATE_P";
+pub const RLL_RATE_I: &str = "RLL_RATE_I";
+pub const RLL_RATE_D: &str = "RLL_RATE_D";
+pub const RLL_RATE_FF: &str = "RLL_RATE_FF";
+pub const RLL_RATE_IMAX: &str = "RLL_RATE_IMAX";
+pub const RLL_RATE_FLTT: &str = "RLL_RATE_FLTT";
+pub const RLL_RATE_FLTD: &str = "RLL_RATE_FLTD";
+/// The yaw damper and turn coordinator (ArduPlane's AP_YawController).
+pub const YAW2SRV_SLIP: &str = "YAW2SRV_SLIP";
+pub const YAW2SRV_INT: &str = "YAW2SRV_INT";
+pub const YAW2SRV_DAMP: &str = "YAW2SRV_DAMP";
+pub const YAW2SRV_RLL: &str = "YAW2SRV_RLL";
+pub const YAW2SRV_IMAX: &str = "YAW2SRV_IMAX";
+/// Rudder per aileron, the adverse-yaw mix.
+pub const KFF_RDDRMIX: &str = "KFF_RDDRMIX";
+/// Airspeed the inner loops' gains are written for, m/s (EAS).
+pub const SCALING_SPEED: &str = "SCALING_SPEED";
 /// Throttle limits of every mode but MANUAL, % (ArduPlane's).
 pub const THR_MIN: &str = "THR_MIN";
 pub const THR_MAX: &str = "THR_MAX";

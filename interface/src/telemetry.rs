@@ -125,8 +125,10 @@ pub struct VehicleTelemetry {
     pub elevator_rad: f64,
     /// Throttle in [0, 1].
     pub throttle: f64,
-    /// Bank command the roll loop follows, rad (the aileron channel's output).
-    pub bank_command_rad: f64,
+    /// Aileron and rudder as fractions of their travel, -1..1 (positive: roll
+    /// right; the rudder positive nose right, as ArduPlane's servo outputs).
+    pub aileron: f64,
+    pub rudder: f64,
     /// The sticks flown from (centred and idle without live input).
     pub sticks: Sticks,
     /// Some flight axis (roll, pitch, throttle) has live stick input.
@@ -229,7 +231,8 @@ impl VehicleTelemetry {
             morph: MorphStatus::default(),
             elevator_rad: -0.2687,
             throttle: 0.55,
-            bank_command_rad: 0.0,
+            aileron: 0.0,
+            rudder: 0.0,
             sticks: Sticks::default(),
             sticks_live: false,
             mode: FlightMode::Cruise,

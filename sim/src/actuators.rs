@@ -1,8 +1,7 @@
 //! Actuators: elevator with travel and slew-rate limits, throttle with a
 //! first-order lag and 0..100 % travel, the morph actuator that slews xi
-//! toward its command at a bounded rate, and the bank command, saturated at
-//! the bank limit (the bank angle follows it through the roll loop, a state
-//! of the plant: [`crate::lateral::bank_rate`]).
+//! toward its command at a bounded rate. Ailerons and rudder are servos of their
+//! own ([`crate::rigid_body::SurfaceActuators`]), moved by the same command.
 //!
 //! Injected faults ([`ActuatorFaults`]) act here, where a real failure would:
 //! between the command and the surface. A stuck elevator keeps the deflection it
@@ -23,12 +22,10 @@ pub struct ActuatorCommand {
     pub throttle: f64,
     /// Morphing-ratio command, 0..1.
     pub xi: f64,
-    /// Bank-angle command, rad (positive right wing down).
-    pub bank: f64,
-    /// Slip command, rad: the nose's heading less the air-mass track the rudder
-    /// holds (positive: nose right of the track), saturated at the rudder's
-    /// authority; 0 flies coordinated. In the air only.
-    pub slip: f64,
+    /// Aileron, rad (positive rolls right: right aileron up).
+    pub aileron: f64,
+    /// Rudder, rad (positive yaws the nose left: trailing edge left).
+    pub rudder: f64,
 }
 
 /// Actuator positions.
@@ -37,8 +34,6 @@ pub struct Actuators {
     pub controls: Controls,
     /// Current morphing ratio.
     pub xi: f64,
-    /// Bank command the roll loop follows, rad, inside the bank limit.
-    pub bank_command: f64,
 }
 
 /// How the elevator is failing.
@@ -107,10 +102,6 @@ impl Actuators {
         if cmd.xi.is_finite() && !faults.morph_jammed {
             self.xi = slew(self.xi, cmd.xi.clamp(0.0, 1.0), lim.morph_rate_max_per_s * dt);
         }
-        if cmd.bank.is_finite() {
-            let max = aircraft.bank_max();
-            self.bank_command = cmd.bank.clamp(-max, max);
-        }
     }
 }
 
@@ -122,7 +113,7 @@ mod tests {
     fn limits_hold() {
         let a = Aircraft::default_aircraft();
         let mut act = Actuators::default();
-        let cmd = ActuatorCommand { elevator: 1.0, throttle: 2.0, xi: 5.0, bank: 2.0, slip: 0.0 };
+        let cmd = ActuatorCommand { elevator: 1.0, throttle: 2.0, xi: 5.0, ..Default::default() };
         act.step(&a, &cmd, &ActuatorFaults::default(), 0.01);
         assert!((act.controls.elevator - 0.6f64.to_radians()).abs() < 1e-12, "60 deg/s for 10 ms");
         assert!((act.xi - 0.01 / 30.0).abs() < 1e-12);
@@ -132,9 +123,8 @@ mod tests {
         assert!((act.controls.elevator - 40f64.to_radians()).abs() < 1e-12);
         assert!((act.controls.throttle - 1.0).abs() < 1e-9 && act.controls.throttle <= 1.0);
         assert_eq!(act.xi, 1.0);
-        assert_eq!(act.bank_command, a.bank_max(), "the bank command saturates at the limit");
         let before = act;
-        let nan = ActuatorCommand { elevator: f64::NAN, throttle: f64::INFINITY, xi: f64::NAN, bank: f64::NAN, slip: 0.0 };
+        let nan = ActuatorCommand { elevator: f64::NAN, throttle: f64::INFINITY, xi: f64::NAN, ..Default::default() };
         act.step(&a, &nan, &ActuatorFaults::default(), 0.01);
         assert_eq!(act, before);
     }
@@ -155,8 +145,8 @@ mod tests {
     #[test]
     fn faults_act_between_command_and_surface() {
         let a = Aircraft::default_aircraft();
-        let cmd = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi: 1.0, bank: 0.0, slip: 0.0 };
-        let start = Actuators { controls: Controls { elevator: 0.05, throttle: 0.6 }, xi: 0.3, bank_command: 0.0 };
+        let cmd = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi: 1.0, ..Default::default() };
+        let start = Actuators { controls: Controls { elevator: 0.05, throttle: 0.6 }, xi: 0.3 };
         let stuck = ActuatorFaults { elevator: ElevatorFault::Stuck, throttle_max: 0.0, morph_jammed: true };
         let mut act = start;
         for _ in 0..1000 {

@@ -127,16 +127,10 @@ pub struct ActuatorLimits {
     /// Structural bank limit: bank commands saturate here, deg (at most 75).
     #[serde(default = "default_bank_max_deg")]
     pub bank_max_deg: f64,
-    /// Time constant of the first-order roll loop (bank response to its command), s.
-    #[serde(default = "default_bank_time_constant_s")]
-    pub bank_time_constant_s: f64,
-    /// Largest steady slip the rudder holds, deg: the nose's angle from the
-    /// air-mass track (a de-crab or a forward slip). It sets the crosswind limit.
+    /// Largest steady sideslip the rudder holds, deg (a de-crab or a forward slip):
+    /// it sets the crosswind limit and how far the de-crab yaws the nose.
     #[serde(default = "default_slip_max_deg")]
     pub slip_max_deg: f64,
-    /// Rate the rudder changes the slip at, deg/s.
-    #[serde(default = "default_slip_rate_max_dps")]
-    pub slip_rate_max_dps: f64,
     /// Aileron travel either side of neutral, deg ([`crate::rigid_body`]).
     #[serde(default = "default_aileron_max_deg")]
     pub aileron_max_deg: f64,
@@ -154,9 +148,6 @@ pub struct ActuatorLimits {
 /// Default bank limit, deg: 60 deg is load factor 2, a common light-aircraft and UAV
 /// structural limit.
 pub const DEFAULT_BANK_MAX_DEG: f64 = 60.0;
-/// Default roll-loop time constant, s: a small aircraft's roll subsidence with its roll
-/// autopilot closed (the paper gives no lateral data; a documented default).
-pub const DEFAULT_BANK_TIME_CONSTANT_S: f64 = 1.0;
 
 /// Default C_Lmin: about two thirds of C_Lmax in magnitude, as for moderately cambered
 /// sections (the wing's zero-lift angle is near -8 deg), and beyond the flat plate's
@@ -205,9 +196,6 @@ fn default_bank_max_deg() -> f64 {
 /// 15 deg of steady sideslip at approach speed (a documented default; the paper
 /// has no lateral data). At the landing approach speed this is the crosswind limit.
 pub const DEFAULT_SLIP_MAX_DEG: f64 = 15.0;
-/// Default slip rate, deg/s: the rudder yaws the nose through the crab in a
-/// second or two of the flare.
-pub const DEFAULT_SLIP_RATE_MAX_DPS: f64 = 10.0;
 
 /// Default aileron travel, deg: +-20 deg, a light aircraft's usual aileron throw.
 pub const DEFAULT_AILERON_MAX_DEG: f64 = 20.0;
@@ -231,14 +219,6 @@ fn default_surface_rate_max_dps() -> f64 {
 
 fn default_slip_max_deg() -> f64 {
     DEFAULT_SLIP_MAX_DEG
-}
-
-fn default_slip_rate_max_dps() -> f64 {
-    DEFAULT_SLIP_RATE_MAX_DPS
-}
-
-fn default_bank_time_constant_s() -> f64 {
-    DEFAULT_BANK_TIME_CONSTANT_S
 }
 
 /// The aerodynamic coefficients evaluated at one xi (SI, rad).
@@ -398,8 +378,6 @@ impl Aircraft {
         positive("actuators.elevator_rate_max_dps", act.elevator_rate_max_dps)?;
         positive("actuators.throttle_time_constant_s", act.throttle_time_constant_s)?;
         positive("actuators.morph_rate_max_per_s", act.morph_rate_max_per_s)?;
-        positive("actuators.bank_time_constant_s", act.bank_time_constant_s)?;
-        positive("actuators.slip_rate_max_dps", act.slip_rate_max_dps)?;
         positive("actuators.aileron_rate_max_dps", act.aileron_rate_max_dps)?;
         positive("actuators.rudder_rate_max_dps", act.rudder_rate_max_dps)?;
         for (field, v) in [("actuators.aileron_max_deg", act.aileron_max_deg), ("actuators.rudder_max_deg", act.rudder_max_deg)] {

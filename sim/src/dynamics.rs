@@ -17,9 +17,9 @@
 //! With bank phi the lift (and the thrust's normal part) act in the banked
 //! symmetric plane: only their cos(phi) share curves the flight path in the
 //! vertical plane, the rest turns the aircraft. Wings level (phi = 0) this is
-//! exactly the paper's eq. (5). The bank angle itself follows its command
-//! through the roll loop the plant adds ([`crate::lateral::bank_rate`]); here
-//! phi' = 0, the airframe's response at a given bank.
+//! exactly the paper's eq. (5). Here phi' = 0: this is the point-mass model the
+//! trims, the LPV models and the ground roll use; in the air the plant flies the
+//! rigid body ([`crate::rigid_body`]), which reduces to it wings level.
 //! Moving air enters through [`forces_in_air`] ([`crate::air`]).
 //! Flat earth, constant g and mass, thrust along the body axis
 //! through the c.g. SI units and radians throughout.
@@ -133,9 +133,16 @@ impl State {
         (horizontal * c, horizontal * s)
     }
 
-    /// Flight-path angle gamma = theta - alpha, rad.
+    /// Flight-path angle through the air mass, rad: gamma = theta - alpha wings
+    /// level; banked, sin(gamma) = cos(a) sin(theta) - cos(phi) cos(theta) sin(a)
+    /// (Euler pitch theta and bank phi, no sideslip: Stevens & Lewis eq. 2.4-?).
     pub fn flight_path_angle(&self) -> f64 {
-        self.theta - self.alpha
+        if self.bank == 0.0 {
+            return self.theta - self.alpha;
+        }
+        let (sa, ca) = self.alpha.sin_cos();
+        let (st, ct) = self.theta.sin_cos();
+        (ca * st - self.bank.cos() * ct * sa).clamp(-1.0, 1.0).asin()
     }
 
     /// Vertical speed V sin(gamma), m/s (positive up; still air).

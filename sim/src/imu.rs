@@ -165,29 +165,32 @@ mod tests {
         let phi = 30f64.to_radians();
         let t = crate::trim_in_turn(&a, 40.0, 5000.0, 1.0, 0.0, phi).unwrap();
         let mut p = Plant::at_trim(a, &t);
-        let cmd = ActuatorCommand {
-            elevator: t.controls.elevator,
-            throttle: t.controls.throttle,
-            xi: 1.0,
-            bank: phi,
-            ..ActuatorCommand::default()
-        };
         let mut imu = Imu::default();
         imu.update(motion_of(&p), 0.01);
-        for _ in 0..1000 {
+        for _ in 0..3000 {
+            // The test's own bank hold and yaw damper keep the turn steady and coordinated.
+            let (st, l) = (*p.state(), p.lateral());
+            let cmd = ActuatorCommand {
+                elevator: t.controls.elevator,
+                throttle: t.controls.throttle,
+                xi: 1.0,
+                aileron: 2.0 * (phi - st.bank) - 0.5 * l.roll_rate_radps,
+                rudder: 3.0 * (l.yaw_rate_radps - G0 * st.bank.sin() / st.airspeed),
+            };
             p.step(&cmd, &Disturbance::default(), 0.01).unwrap();
             imu.update(motion_of(&p), 0.01);
         }
         let r = imu.reading();
-        let psi_dot = G0 * phi.tan() / 40.0;
-        let theta = p.state().theta;
-        assert!((r.gyro_radps[0] + psi_dot * theta.sin()).abs() < 1e-6, "{r:?}");
-        assert!((r.gyro_radps[1] - psi_dot * phi.sin() * theta.cos()).abs() < 1e-6, "{r:?}");
-        assert!((r.gyro_radps[2] - psi_dot * phi.cos() * theta.cos()).abs() < 1e-6, "{r:?}");
+        let truth = p.body_rates_radps();
+        for axis in 0..3 {
+            assert!((r.gyro_radps[axis] - truth[axis]).abs() < 2e-3, "axis {axis}: {r:?} vs {truth:?}");
+        }
+        let psi_dot = G0 * p.state().bank.tan() / p.state().airspeed;
+        assert!((r.gyro_radps[2] / (psi_dot * p.state().bank.cos() * p.state().theta.cos()) - 1.0).abs() < 0.05, "{r:?}");
         let f = r.accel_mps2;
         let n = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt() / G0;
-        assert!((n - 1.0 / phi.cos()).abs() < 1e-4, "load factor {n}");
-        assert!(f[1].abs() < 0.003 * G0, "a coordinated turn has next to no side force: {f:?}");
+        assert!((n * phi.cos() - 1.0).abs() < 0.03, "load factor {n}");
+        assert!(f[1].abs() < 0.05 * G0, "a coordinated turn has next to no side force: {f:?}");
     }
 
     /// Across north (heading 359 -> 1 deg) the rates do not jump by 2 pi / dt; after a

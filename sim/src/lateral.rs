@@ -1,34 +1,21 @@
-//! Lateral-directional model the longitudinal plant carries: bank angle with a
-//! first-order response to a bank command, coordinated turns, and position on
-//! the flight's plane around home reported as WGS-84 latitude and longitude.
+//! Turn geometry and the flight's plane: the formulas of a coordinated turn the
+//! guidance and the trims use, and position on the plane around home reported as
+//! WGS-84 latitude and longitude.
 //!
 //! ```text
-//! phi'   = (sat(phi_cmd, phi_max) - phi) / tau_phi   first-order roll loop
 //! psi'   = g tan(phi) / V                           coordinated turn (no sideslip)
-//! north' = V cos(gamma) cos(psi),  east' = V cos(gamma) sin(psi)
-//! n      = 1 / cos(phi)                             load factor of a level turn
+//! R      = V^2 / (g tan(phi)),  n = 1 / cos(phi)    level turn
 //! ```
 //!
-//! The roll loop is lumped: aileron, roll damping and the inner roll
-//! controller of a real autopilot become one lag, as in the kinematic models
-//! guidance laws are designed on (Beard and McLain, *Small Unmanned Aircraft*,
-//! 2012, ch. 9). In the longitudinal equations lift acts in the banked
-//! symmetric plane, so only (L + T sin a) cos(phi) holds the flight path up
-//! (see [`crate::dynamics`]): a turn at fixed controls sinks or slows, and
-//! the longitudinal loop must produce the load factor n.
-//!
+//! The aircraft itself turns as the rigid body does ([`crate::rigid_body`]):
+//! these are what a coordinated turn at bank phi comes to, not a model of it.
 //! Heading psi is radians clockwise from true north; bank phi is positive
-//! right wing down (a right turn). No wind: the plane's velocity is the air's.
+//! right wing down (a right turn).
 
 use crate::atmosphere::G0;
 
 /// Largest bank the model accepts anywhere (tan(phi) and 1/cos(phi) stay tame), rad.
 pub const BANK_ABS_MAX_RAD: f64 = 75.0 * std::f64::consts::PI / 180.0;
-
-/// Rate of the first-order roll loop toward the (saturated) command, rad/s.
-pub fn bank_rate(bank: f64, bank_command: f64, time_constant_s: f64) -> f64 {
-    (bank_command - bank) / time_constant_s
-}
 
 /// Heading rate of a coordinated turn, psi' = g tan(phi) / V, rad/s.
 pub fn turn_rate(airspeed: f64, bank: f64) -> f64 {

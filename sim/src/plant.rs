@@ -1,7 +1,9 @@
 //! The plant: actuators, disturbance and dynamics stepped together with RK4.
 //! Plain data in (actuator command, disturbance, step), truth state out.
-//! The roll loop (bank following its command, [`crate::lateral::bank_rate`])
-//! is integrated with the airframe, so bank varies smoothly within a step.
+//! In the air the airframe is the six-degree-of-freedom rigid body
+//! ([`crate::rigid_body`]: the paper's longitudinal equations with sideslip, roll
+//! and yaw, moved by ailerons and rudder); on the wheels it is the ground roll
+//! ([`crate::ground`]), which rolls along the nose with the wings level.
 
 use thiserror::Error;
 
@@ -9,11 +11,11 @@ use crate::actuators::{ActuatorCommand, ActuatorFaults, Actuators};
 use crate::air::AirMotion;
 use crate::aircraft::Aircraft;
 use crate::atmosphere::{CEILING_M, FLOOR_M};
-use crate::dynamics::{self, idx, Controls, Disturbance, State, StateVector};
+use crate::dynamics::{Controls, Disturbance, State, StateVector};
 use crate::ground::{ContactEvent, Ground, GroundError, GroundSettings};
 use crate::integrator::rk4_step;
-use crate::lateral;
 use crate::poststall::ALPHA_LIMIT_RAD;
+use crate::rigid_body::{self, LateralState, SurfaceActuators, Surfaces};
 use crate::trim::Trim;
 
 /// Below this airspeed the model (and the a' equation's 1/V) is meaningless, m/s.
@@ -34,8 +36,8 @@ pub enum Validity {
 
 /// A step that could not be taken: the state is left as it was before the step.
 /// These are the model's limits: a non-finite state, airspeed below
-/// [`MIN_VALID_AIRSPEED_MPS`], altitude outside the atmosphere, or |alpha| beyond
-/// [`ALPHA_LIMIT_RAD`] (flow from behind the wing, which no part of the model covers).
+/// [`MIN_VALID_AIRSPEED_MPS`], altitude outside the atmosphere, or |alpha| or
+/// |beta| beyond [`ALPHA_LIMIT_RAD`] (flow from behind, which no part of the model covers).
 #[derive(Debug, Error, Clone, Copy, PartialEq)]
 pub enum PlantError {
     #[error("state became non-finite at t = {time_s:.3} s")]
@@ -46,6 +48,8 @@ pub enum PlantError {
     AltitudeOutOfRange { altitude_m: f64, time_s: f64 },
     #[error("angle of attack {alpha_deg:.1} deg beyond the model's +-90 deg at t = {time_s:.3} s")]
     AlphaBeyondModel { alpha_deg: f64, time_s: f64 },
+    #[error("sideslip {beta_deg:.1} deg beyond the model's +-90 deg at t = {time_s:.3} s")]
+    SideslipBeyondModel { beta_deg: f64, time_s: f64 },
     #[error("invalid step length {0} s")]
     InvalidStep(f64),
 }
@@ -53,8 +57,14 @@ pub enum PlantError {
 #[derive(Clone, Debug)]
 pub struct Plant {
     aircraft: Aircraft,
+    /// The longitudinal states, the position, the nose's heading psi and the bank
+    /// phi (Euler angles; theta the Euler pitch, q the body pitch rate).
     state: State,
+    /// Sideslip and the body roll and yaw rates (zero on the wheels).
+    lateral: LateralState,
     actuators: Actuators,
+    /// Aileron and rudder servos.
+    surfaces: SurfaceActuators,
     /// Injected actuator faults (healthy by default).
     faults: ActuatorFaults,
     /// Simulation time, s (the driver owns the tick; this is for messages).
@@ -63,30 +73,35 @@ pub struct Plant {
     ground: Ground,
     /// Liftoff or touchdown in the last step.
     contact: Option<ContactEvent>,
-    /// The nose's heading less the air-mass track the rudder holds, rad ([`ActuatorCommand::slip`]).
-    slip_rad: f64,
+    /// The velocity through the air mass (north, east) as the wheels met the runway.
+    touchdown_air_ne_mps: (f64, f64),
 }
 
 impl Plant {
-    /// The slip after `dt` toward `command` at the rudder's rate, inside its authority.
-    fn next_slip(&self, command: f64, dt: f64) -> f64 {
-        let lim = &self.aircraft.actuators;
-        let max = lim.slip_max_deg.to_radians();
-        let target = if command.is_finite() { command.clamp(-max, max) } else { self.slip_rad };
-        let step = lim.slip_rate_max_dps.to_radians() * dt;
-        self.slip_rad + (target - self.slip_rad).clamp(-step, step)
-    }
-
-    /// A plant at a trim point with its actuators at the trim positions.
+    /// A plant at a trim point with its actuators at the trim positions; a turn's
+    /// trim starts with the body rates of its steady coordinated turn.
     pub fn at_trim(aircraft: Aircraft, trim: &Trim) -> Self {
-        let actuators = Actuators { controls: trim.controls, xi: trim.xi, bank_command: trim.state.bank };
-        Self::new(aircraft, trim.state, actuators)
+        let actuators = Actuators { controls: trim.controls, xi: trim.xi };
+        let (state, lateral) = LateralState::coordinated_turn(&trim.state);
+        Self { lateral, ..Self::new(aircraft, state, actuators) }
     }
 
-    /// A plant in flight at `state`, over a runway at sea level until [`Plant::set_ground`].
+    /// A plant in flight at `state` (no sideslip, no roll or yaw rate), over a
+    /// runway at sea level until [`Plant::set_ground`].
     pub fn new(aircraft: Aircraft, state: State, actuators: Actuators) -> Self {
         let ground = Ground::new(GroundSettings::default(), 0.0).expect("the default runway is valid");
-        Self { aircraft, state, actuators, faults: ActuatorFaults::default(), time_s: 0.0, ground, contact: None, slip_rad: 0.0 }
+        Self {
+            aircraft,
+            state,
+            lateral: LateralState::default(),
+            actuators,
+            surfaces: SurfaceActuators::default(),
+            faults: ActuatorFaults::default(),
+            time_s: 0.0,
+            ground,
+            contact: None,
+            touchdown_air_ne_mps: (0.0, 0.0),
+        }
     }
 
     /// A plant at rest on a runway at `elevation_m`, pointing along `heading_rad`,
@@ -108,7 +123,7 @@ impl Plant {
             heading: heading_rad.rem_euclid(std::f64::consts::TAU),
             ..State::default()
         };
-        let actuators = Actuators { controls: Controls::default(), xi: xi.clamp(0.0, 1.0), bank_command: 0.0 };
+        let actuators = Actuators { controls: Controls::default(), xi: xi.clamp(0.0, 1.0) };
         Ok(Self { ground, ..Self::new(aircraft, state, actuators) })
     }
 
@@ -141,61 +156,66 @@ impl Plant {
         self.contact
     }
 
-    /// The airframe put at `state` (in the air) with its actuators at `actuators`;
-    /// runway, faults and time stay.
+    /// The airframe put at `state` (in the air, no sideslip or roll and yaw rate)
+    /// with its actuators at `actuators`; surfaces, runway, faults and time stay.
     pub(crate) fn put_at(&mut self, state: State, actuators: Actuators) {
         self.state = state;
+        self.lateral = LateralState::default();
         self.actuators = actuators;
         self.ground.set_airborne();
         self.contact = None;
-        self.slip_rad = 0.0;
     }
 
-    /// The slip held now, rad: the nose's heading less the air-mass track.
-    pub fn slip_rad(&self) -> f64 {
-        self.slip_rad
+    /// Sideslip and the body roll and yaw rates.
+    pub fn lateral(&self) -> LateralState {
+        self.lateral
     }
 
-    /// Where the nose points, rad clockwise from north: the track through the air
-    /// mass turned by the slip (on the wheels, the heading they roll along).
-    pub fn nose_heading(&self) -> f64 {
-        (self.state.heading + self.slip_rad).rem_euclid(std::f64::consts::TAU)
+    /// Aileron and rudder as the servos hold them.
+    pub fn surfaces(&self) -> Surfaces {
+        self.surfaces.position
+    }
+
+    /// Body rates p, q, r, rad/s.
+    pub fn body_rates_radps(&self) -> [f64; 3] {
+        [self.lateral.roll_rate_radps, self.state.pitch_rate, self.lateral.yaw_rate_radps]
+    }
+
+    /// Velocity through the air mass, north, east, down, m/s (on the wheels: the
+    /// roll along the nose).
+    pub fn air_velocity_ned_mps(&self) -> [f64; 3] {
+        if self.ground.on_ground() {
+            let (s, c) = self.state.heading.sin_cos();
+            return [self.state.airspeed * c, self.state.airspeed * s, 0.0];
+        }
+        rigid_body::air_velocity_ned(&self.state, &self.lateral)
     }
 
     /// The wheels have met the runway: the velocity over the ground (the air-mass
     /// velocity plus the steady wind `wind_ne_mps`) along the nose rolls on, the
-    /// tyres' side force takes its part across the nose, and the roll is along the nose.
+    /// tyres' side force takes its part across the nose.
     pub(crate) fn onto_wheels(&mut self, wind_ne_mps: (f64, f64)) {
-        if wind_ne_mps == (0.0, 0.0) && self.slip_rad == 0.0 {
-            // Still air and no slip: the air-mass velocity is the ground's, along the nose.
-            return;
-        }
-        let nose = self.nose_heading();
-        let (st, ct) = self.state.heading.sin_cos();
-        let (vn, ve) = (self.state.airspeed * ct + wind_ne_mps.0, self.state.airspeed * st + wind_ne_mps.1);
-        let (sn, cn) = nose.sin_cos();
+        let (vn, ve) = self.touchdown_air_ne_mps;
+        let (vn, ve) = (vn + wind_ne_mps.0, ve + wind_ne_mps.1);
+        let (sn, cn) = self.state.heading.sin_cos();
         self.state.airspeed = (vn * cn + ve * sn).max(0.0);
-        self.state.heading = nose;
-        self.slip_rad = 0.0;
+        self.lateral = LateralState::default();
     }
 
     /// The wheels have left the runway: the ground velocity along the nose less
-    /// the steady wind is the air-mass velocity; the nose keeps its heading,
-    /// slipping from the new track until the rudder (coordinated: no slip
-    /// commanded) takes the slip out at its rate.
+    /// the steady wind is the air-mass velocity; the nose keeps its heading, the
+    /// air meeting it from the side as a sideslip.
     pub(crate) fn off_wheels(&mut self, wind_ne_mps: (f64, f64)) {
         if wind_ne_mps == (0.0, 0.0) {
             return;
         }
-        let nose = self.state.heading;
-        let (sn, cn) = nose.sin_cos();
+        let (sn, cn) = self.state.heading.sin_cos();
         let v = self.state.airspeed;
         let (vn, ve) = (v * cn - wind_ne_mps.0, v * sn - wind_ne_mps.1);
-        let track = ve.atan2(vn);
-        let max = self.aircraft.actuators.slip_max_deg.to_radians();
-        self.state.airspeed = vn.hypot(ve);
-        self.state.heading = track.rem_euclid(std::f64::consts::TAU);
-        self.slip_rad = lateral::wrap_pi(nose - track).clamp(-max, max);
+        let airspeed = vn.hypot(ve);
+        self.state.airspeed = airspeed;
+        let across = -vn * sn + ve * cn;
+        self.lateral.sideslip_rad = if airspeed > 0.0 { (across / airspeed).clamp(-1.0, 1.0).asin() } else { 0.0 };
     }
 
     pub fn aircraft(&self) -> &Aircraft {
@@ -229,24 +249,19 @@ impl Plant {
         self.actuators.xi
     }
 
-    /// The bank command the roll loop follows, rad.
-    pub fn bank_command(&self) -> f64 {
-        self.actuators.bank_command
-    }
-
     pub fn time_s(&self) -> f64 {
         self.time_s
     }
 
-    /// Advances by `dt` s: actuators move first (their positions are held over
-    /// the step), then RK4 integrates eq. (5) with the disturbance held, or the
-    /// ground roll ([`crate::ground`]) while the wheels are on the runway.
+    /// Advances by `dt` s in still air ([`Plant::step_in_air`]).
     pub fn step(&mut self, cmd: &ActuatorCommand, disturbance: &Disturbance, dt: f64) -> Result<Validity, PlantError> {
         self.step_in_air(cmd, disturbance, &AirMotion::default(), dt)
     }
 
-    /// [`Plant::step`] with the local air's motion `air` held over the step
-    /// ([`dynamics::forces_in_air`]).
+    /// Advances by `dt` s with the local air's motion `air` held over the step:
+    /// actuators move first (their positions are held over the step), then RK4
+    /// integrates the rigid body with the disturbance held, or the ground roll
+    /// while the wheels are on the runway.
     pub fn step_in_air(
         &mut self,
         cmd: &ActuatorCommand,
@@ -257,35 +272,37 @@ impl Plant {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(PlantError::InvalidStep(dt));
         }
-        let mut actuators = self.actuators;
+        let (mut actuators, mut servos) = (self.actuators, self.surfaces);
         actuators.step(&self.aircraft, cmd, &self.faults, dt);
-        let (u, w, xi) = (actuators.controls.to_vector(), disturbance.to_vector(), actuators.xi);
+        servos.step(&self.aircraft, &Surfaces { aileron: cmd.aileron, rudder: cmd.rudder }, dt);
+        let (u, w, xi, s) = (actuators.controls.to_vector(), disturbance.to_vector(), actuators.xi, servos.position);
         let aircraft = &self.aircraft;
         let mut ground = self.ground;
         let on_ground = ground.on_ground();
-        let (bank_command, tau) = (actuators.bank_command, aircraft.actuators.bank_time_constant_s);
-        let mut x = if on_ground {
+        let (mut x, mut lateral) = if on_ground {
             let f = |x: &StateVector| ground.derivative_in_air(aircraft, xi, x, &u, &w, air);
             let mut x = rk4_step(f, &self.state.to_vector(), dt);
             ground.constrain(&mut x);
-            x
+            (x, LateralState::default())
         } else {
-            let f = |x: &StateVector| {
-                let mut xd = dynamics::derivative_in_air(aircraft, xi, x, &u, &w, air);
-                xd[idx::BANK] = lateral::bank_rate(x[idx::BANK], bank_command, tau);
-                xd
-            };
-            rk4_step(f, &self.state.to_vector(), dt)
+            let f = |x: &rigid_body::RigidBodyVector| rigid_body::derivative(aircraft, xi, x, &u, &s, &w, air);
+            let x = rk4_step(f, &rigid_body::joined(&self.state.to_vector(), &self.lateral), dt);
+            rigid_body::split(&x)
         };
         let time_s = self.time_s + dt;
-        if !x.iter().all(|v| v.is_finite()) {
+        if !(x.iter().all(|v| v.is_finite()) && lateral.is_finite()) {
             return Err(PlantError::NonFinite { time_s });
         }
+        // The air velocity before the wheels constrain the attitude: what rolls on at a touchdown.
+        let [air_n, air_e, _] = rigid_body::air_velocity_ned(&State::from_vector(&x), &lateral);
         let contact = if on_ground {
             ground.check_liftoff_in_air(aircraft, xi, &x, &u, &w, air)
         } else {
             ground.check_touchdown(&mut x, dt)
         };
+        if ground.on_ground() {
+            lateral = LateralState::default();
+        }
         let mut next = State::from_vector(&x);
         next.heading = next.heading.rem_euclid(std::f64::consts::TAU);
         if !ground.on_ground() && next.airspeed < MIN_VALID_AIRSPEED_MPS {
@@ -297,12 +314,17 @@ impl Plant {
         if next.alpha.abs() > ALPHA_LIMIT_RAD {
             return Err(PlantError::AlphaBeyondModel { alpha_deg: next.alpha.to_degrees(), time_s });
         }
+        if lateral.sideslip_rad.abs() > ALPHA_LIMIT_RAD {
+            return Err(PlantError::SideslipBeyondModel { beta_deg: lateral.sideslip_rad.to_degrees(), time_s });
+        }
         self.state = next;
+        self.lateral = lateral;
         self.actuators = actuators;
+        self.surfaces = servos;
         self.time_s = time_s;
         self.ground = ground;
         self.contact = contact;
-        self.slip_rad = if on_ground { 0.0 } else { self.next_slip(cmd.slip, dt) };
+        self.touchdown_air_ne_mps = (air_n, air_e);
         if next.alpha < aircraft.alpha_min() || next.alpha > aircraft.alpha_max() {
             Ok(Validity::AlphaOutsideFit { alpha: next.alpha })
         } else {
@@ -323,7 +345,8 @@ mod tests {
         let a = Aircraft::default_aircraft();
         let t = trim(&a, 40.0, 5000.0, 0.0, 0.0).unwrap();
         let mut p = Plant::at_trim(a, &t);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, bank: 0.0, slip: 0.0 };
+        let cmd =
+            ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, aileron: 0.0, rudder: 0.0 };
         for _ in 0..6000 {
             assert_eq!(p.step(&cmd, &Disturbance::default(), 0.01), Ok(Validity::Valid));
         }
@@ -332,74 +355,33 @@ mod tests {
         assert!((p.state().north - 2400.0).abs() < 1e-3 && p.state().east.abs() < 1e-9, "north, wings level");
     }
 
-    /// At the turn's trim the aircraft holds a steady coordinated turn: heading rate
-    /// g tan(phi) / V, a circle of radius V^2 / (g tan(phi)), altitude and airspeed held.
+    /// At the turn's trim, with a bank hold on the ailerons and a yaw damper on the
+    /// rudder (the test's own, not the autopilot's), the rigid body holds the
+    /// coordinated turn: heading rate g tan(phi) / V, little sideslip, altitude and
+    /// airspeed near the trim's.
     #[test]
-    fn steady_coordinated_turn() {
+    fn a_turn_trim_holds_a_coordinated_turn() {
         let a = Aircraft::default_aircraft();
         let phi = 30f64.to_radians();
         let t = crate::trim::trim_in_turn(&a, 40.0, 5000.0, 1.0, 0.0, phi).unwrap();
         let mut p = Plant::at_trim(a, &t);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: phi, slip: 0.0 };
-        let radius = 40.0 * 40.0 / (G0 * phi.tan());
-        // A right turn from heading north: the centre is `radius` to the east.
-        let (mut worst_r, mut worst_rate): (f64, f64) = (0.0, 0.0);
-        for _ in 0..6000 {
-            let before = p.state().heading;
+        let (mut worst_rate, mut widest_slip): (f64, f64) = (0.0, 0.0);
+        for k in 0..6000 {
+            let (s, l) = (*p.state(), p.lateral());
+            let aileron = 2.0 * (phi - s.bank) - 0.5 * l.roll_rate_radps;
+            let rudder = 3.0 * (l.yaw_rate_radps - G0 * s.bank.sin() / s.airspeed);
+            let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, aileron, rudder };
+            let before = s.heading;
             p.step(&cmd, &Disturbance::default(), 0.01).unwrap();
-            let s = p.state();
-            let rate = crate::lateral::wrap_pi(s.heading - before) / 0.01;
-            worst_rate = worst_rate.max((rate - G0 * phi.tan() / 40.0).abs());
-            worst_r = worst_r.max((s.north.hypot(s.east - radius) - radius).abs());
+            if k > 1000 {
+                let rate = crate::lateral::wrap_pi(p.state().heading - before) / 0.01;
+                worst_rate = worst_rate.max((rate / (G0 * phi.tan() / 40.0) - 1.0).abs());
+                widest_slip = widest_slip.max(p.lateral().sideslip_rad.abs());
+            }
         }
-        assert!((radius - 282.59).abs() < 0.01);
-        assert!(worst_r < 0.01, "stays on the {radius:.1} m circle within {worst_r} m");
-        assert!(worst_rate < 1e-9, "heading rate error {worst_rate} rad/s");
-        assert!((p.state().altitude - 5000.0).abs() < 1e-4 && (p.state().airspeed - 40.0).abs() < 1e-6);
-    }
-
-    /// Banking 30 deg with the wings-level trim's controls: the lift's vertical share
-    /// falls by 13 %, so the aircraft sinks (and the phugoid trades height for speed);
-    /// total energy cannot rise, so it loses height or airspeed for good.
-    #[test]
-    fn bank_at_fixed_controls_costs_altitude() {
-        let a = Aircraft::default_aircraft();
-        let t = trim(&a, 40.0, 5000.0, 1.0, 0.0).unwrap();
-        let mut p = Plant::at_trim(a, &t);
-        let cmd =
-            ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: FRAC_PI_6, slip: 0.0 };
-        let mut lowest = f64::INFINITY;
-        for _ in 0..3000 {
-            p.step(&cmd, &Disturbance::default(), 0.01).unwrap();
-            lowest = lowest.min(p.state().altitude);
-        }
-        let s = p.state();
-        let energy = |v: f64, h: f64| 0.5 * v * v + G0 * h;
-        assert!(lowest < 5000.0 - 20.0, "sinks: lowest {lowest} m");
-        assert!(energy(s.airspeed, s.altitude) < energy(40.0, 5000.0) - 100.0, "loses energy: {s:?}");
-        assert!((s.bank - FRAC_PI_6).abs() < 1e-6, "the bank settled on its command");
-    }
-
-    /// The roll loop is first order: 63 % of a step after one time constant, and the
-    /// command saturates at the bank limit.
-    #[test]
-    fn bank_follows_its_command_first_order() {
-        let a = Aircraft::default_aircraft();
-        let tau = a.actuators.bank_time_constant_s;
-        let t = trim(&a, 40.0, 5000.0, 1.0, 0.0).unwrap();
-        let mut p = Plant::at_trim(a.clone(), &t);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: 0.2, slip: 0.0 };
-        for _ in 0..(tau / 0.01).round() as usize {
-            p.step(&cmd, &Disturbance::default(), 0.01).unwrap();
-        }
-        assert!((p.state().bank - 0.2 * (1.0 - (-1.0f64).exp())).abs() < 1e-6, "{}", p.state().bank);
-        let hard = ActuatorCommand { bank: -3.0, ..cmd };
-        let mut deepest: f64 = 0.0;
-        for _ in 0..1000 {
-            p.step(&hard, &Disturbance::default(), 0.01).unwrap();
-            deepest = deepest.min(p.state().bank);
-        }
-        assert!(deepest >= -a.bank_max() - 1e-12 && deepest < -a.bank_max() + 1e-3, "{deepest}");
+        assert!(worst_rate < 0.05, "heading rate within {worst_rate} of g tan(phi) / V");
+        assert!(widest_slip < 1f64.to_radians(), "coordinated: sideslip {} deg", widest_slip.to_degrees());
+        assert!((p.state().altitude - 5000.0).abs() < 30.0 && (p.state().airspeed - 40.0).abs() < 2.0, "{:?}", p.state());
     }
 
     /// With thrust and drag removed (zero throttle, drag polynomials zeroed),
@@ -411,23 +393,23 @@ mod tests {
         a.aero.cd_alpha_per_rad = crate::poly::Poly::constant(0.0);
         a.aero.cd_alpha2_per_rad2 = crate::poly::Poly::constant(0.0);
         let t = trim(&Aircraft::default_aircraft(), 40.0, 5000.0, 0.5, 0.0).unwrap();
-        // Start 5 m/s fast (the phugoid trades speed for height) and banked 30 deg:
-        // lift does no work in a turn either.
+        // Start 5 m/s fast (the phugoid trades speed for height) and banked 30 deg
+        // with the surfaces neutral: lift does no work in the spiral that follows either.
         let start = State { airspeed: 45.0, bank: FRAC_PI_6, ..t.state };
-        let actuators = Actuators { controls: Controls { throttle: 0.0, ..t.controls }, xi: 0.5, bank_command: FRAC_PI_6 };
+        let actuators = Actuators { controls: Controls { throttle: 0.0, ..t.controls }, xi: 0.5 };
         let mut p = Plant::new(a, start, actuators);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: 0.0, xi: 0.5, bank: FRAC_PI_6, slip: 0.0 };
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: 0.0, xi: 0.5, aileron: 0.0, rudder: 0.0 };
         let energy = |s: &State| 0.5 * s.airspeed * s.airspeed + G0 * s.altitude;
         let e0 = energy(p.state());
-        let (mut worst, mut climb): (f64, f64) = (0.0, 0.0);
+        let (mut worst, mut moved): (f64, f64) = (0.0, 0.0);
         for _ in 0..6000 {
             p.step(&cmd, &Disturbance::default(), 0.01).unwrap();
             worst = worst.max((energy(p.state()) - e0).abs());
-            climb = climb.max(p.state().altitude - 5000.0);
+            moved = moved.max((p.state().altitude - 5000.0).abs());
         }
         // The specific energy is ~4.98e4 J/kg; the stated tolerance is 1e-6 J/kg.
         assert!(worst < 1e-6, "energy drift {worst} J/kg over 60 s");
-        assert!(climb > 5.0, "the aircraft did manoeuvre (phugoid exchange)");
+        assert!(moved > 5.0, "the aircraft did manoeuvre (the phugoid and the spiral)");
     }
 
     #[test]
@@ -473,7 +455,8 @@ mod tests {
         let t = trim(&a, 40.0, 5000.0, 0.0, 0.0).unwrap();
         let mut p = Plant::at_trim(a.clone(), &t);
         let mut monitor = FlightEventMonitor::new(&a, EventSettings::default()).unwrap();
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, bank: 0.0, slip: 0.0 };
+        let cmd =
+            ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, aileron: 0.0, rudder: 0.0 };
         let pull = Disturbance { lift: 0.0, drag: 0.0, pitch_moment: 300.0 };
         let (mut stalls, mut highest): (Vec<FlightEvent>, f64) = (Vec::new(), 0.0);
         for _ in 0..300 {
@@ -486,7 +469,7 @@ mod tests {
         let stall = crate::stall::stall_alpha(&a, 0.0);
         assert!(highest > stall + 1f64.to_radians(), "{}", highest.to_degrees());
         assert_eq!(stalls.len(), 1, "{stalls:?}");
-        let lift = dynamics::coefficients(&a, 0.0, 40.0, highest, 0.0, 0.0).lift;
+        let lift = crate::dynamics::coefficients(&a, 0.0, 40.0, highest, 0.0, 0.0).lift;
         assert!(lift < a.aero.cl_max - 0.05, "past the stall the lift has broken: {lift} at {} deg", highest.to_degrees());
     }
 }

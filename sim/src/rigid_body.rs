@@ -41,16 +41,11 @@
 
 use nalgebra::SVector;
 
-use crate::actuators::{ActuatorCommand, ActuatorFaults, Actuators};
 use crate::air::{self, AirMotion};
 use crate::aircraft::Aircraft;
-use crate::atmosphere::{CEILING_M, FLOOR_M, G0};
-use crate::dynamics::{self, idx, Disturbance, DisturbanceVector, InputVector, StateVector};
-use crate::integrator::rk4_step;
+use crate::atmosphere::G0;
+use crate::dynamics::{self, idx, DisturbanceVector, InputVector, StateVector};
 use crate::lateral_derivatives::{self, LateralInertia};
-use crate::plant::{PlantError, MIN_VALID_AIRSPEED_MPS};
-use crate::poststall::ALPHA_LIMIT_RAD;
-use crate::trim::Trim;
 
 /// The rigid body's state: [`StateVector`]'s ten, then sideslip beta (rad), roll
 /// rate p and yaw rate r (rad/s, body axes).
@@ -162,26 +157,28 @@ pub fn derivative(
 ) -> RigidBodyVector {
     let lon = StateVector::from_fn(|i, _| x[i]);
     let f = dynamics::forces_in_air(aircraft, xi, &lon, u, w, air);
-    let lat = lateral_loads(aircraft, xi, x, s, air);
+    let (beta, p, r) = (x[lat_idx::SIDESLIP], x[lat_idx::ROLL_RATE], x[lat_idx::YAW_RATE]);
+    // Symmetric flight in symmetric air: every lateral load and coupling is zero (the
+    // paper's sweeps fly here; the derivatives and inertias are not needed).
+    let symmetric = beta == 0.0 && p == 0.0 && r == 0.0 && s.aileron == 0.0 && s.rudder == 0.0 && air.side_mps == 0.0;
+    let (lat, c) = if symmetric {
+        (LateralLoads { side_force: 0.0, roll_moment: 0.0, yaw_moment: 0.0 }, [0.0; 10])
+    } else {
+        let inertia = lateral_derivatives::inertia(aircraft, xi);
+        (lateral_loads(aircraft, xi, x, s, air), InertiaCoefficients::new(&inertia, aircraft.pitch_inertia_kg_m2).c)
+    };
     let (v, alpha, theta, q) = (x[idx::AIRSPEED], x[idx::ALPHA], x[idx::THETA], x[idx::PITCH_RATE]);
     let (psi, phi) = (x[idx::HEADING], x[idx::BANK]);
-    let (beta, p, r) = (x[lat_idx::SIDESLIP], x[lat_idx::ROLL_RATE], x[lat_idx::YAW_RATE]);
     let m = aircraft.mass_kg;
     let (sa, ca) = alpha.sin_cos();
     let (sb, cb) = beta.sin_cos();
     let (st, ct) = theta.sin_cos();
     let (sp, cp) = phi.sin_cos();
-    let (sy, cy) = psi.sin_cos();
     let g1 = G0 * (-ca * cb * st + sb * sp * ct + sa * cb * cp * ct);
     let g2 = G0 * (cb * sp * ct + sb * (ca * st - sa * cp * ct));
     let g3 = G0 * (ca * cp * ct + sa * st);
-    let inertia = lateral_derivatives::inertia(aircraft, xi);
-    let c = InertiaCoefficients::new(&inertia, aircraft.pitch_inertia_kg_m2).c;
     // Body velocity relative to the air mass, turned into north, east, down.
-    let (u_b, v_b, w_b) = (v * ca * cb, v * sb, v * sa * cb);
-    let vn = ct * cy * u_b + (sp * st * cy - cp * sy) * v_b + (cp * st * cy + sp * sy) * w_b;
-    let ve = ct * sy * u_b + (sp * st * sy + cp * cy) * v_b + (cp * st * sy - sp * cy) * w_b;
-    let vd = -st * u_b + sp * ct * v_b + cp * ct * w_b;
+    let [vn, ve, vd] = ned_from_body(phi, theta, psi, [v * ca * cb, v * sb, v * sa * cb]);
     let mut xd = RigidBodyVector::zeros();
     xd[idx::AIRSPEED] = (f.thrust * ca * cb - f.drag) / m + g1;
     xd[idx::ALPHA] = q - (p * ca + r * sa) * sb / cb - (f.thrust * sa + f.lift) / (m * v * cb) + g3 / (v * cb);
@@ -199,97 +196,81 @@ pub fn derivative(
     xd
 }
 
-/// The rigid body stepped as [`crate::plant::Plant`] steps the coordinated-turn
-/// model: actuators first (their positions held over the step, the faults acting
-/// between command and surface), then RK4 in the air (no ground contact).
-#[derive(Clone, Debug)]
-pub struct RigidBodyPlant {
-    aircraft: Aircraft,
-    x: RigidBodyVector,
-    actuators: Actuators,
-    surfaces: SurfaceActuators,
-    faults: ActuatorFaults,
-    time_s: f64,
+/// The rigid body's lateral states beside [`StateVector`]'s ten.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct LateralState {
+    /// Sideslip beta of the air-mass velocity, rad (positive: the air from the right).
+    pub sideslip_rad: f64,
+    /// Body roll rate p, rad/s.
+    pub roll_rate_radps: f64,
+    /// Body yaw rate r, rad/s.
+    pub yaw_rate_radps: f64,
 }
 
-impl RigidBodyPlant {
-    /// In symmetric flight at a trim point, the surfaces neutral.
-    pub fn at_trim(aircraft: Aircraft, trim: &Trim) -> Self {
-        let actuators = Actuators { controls: trim.controls, xi: trim.xi, bank_command: 0.0 };
-        Self {
-            aircraft,
-            x: symmetric(&trim.state.to_vector()),
-            actuators,
-            surfaces: SurfaceActuators::default(),
-            faults: ActuatorFaults::default(),
-            time_s: 0.0,
+impl LateralState {
+    /// The rigid body in the steady coordinated turn of a point-mass state
+    /// ([`crate::dynamics`]: theta = alpha + gamma, q = 0 in the banked plane): the
+    /// Euler pitch theta with cos(a) sin(theta) - cos(phi) cos(theta) sin(a) =
+    /// sin(gamma), and the body rates of the heading rate psi' = g tan(phi) / V,
+    /// p = -psi' sin(theta), q = psi' sin(phi) cos(theta), r = psi' cos(phi) cos(theta).
+    pub fn coordinated_turn(state: &dynamics::State) -> (dynamics::State, Self) {
+        if state.bank == 0.0 {
+            return (*state, Self::default());
         }
+        let gamma = state.theta - state.alpha;
+        let (a, b) = (state.alpha.cos(), state.bank.cos() * state.alpha.sin());
+        let theta = b.atan2(a) + (gamma.sin() / a.hypot(b)).clamp(-1.0, 1.0).asin();
+        let heading_rate = crate::lateral::turn_rate(state.airspeed, state.bank);
+        let (st, ct) = theta.sin_cos();
+        let rigid = dynamics::State { theta, pitch_rate: heading_rate * state.bank.sin() * ct, ..*state };
+        let lateral =
+            Self { sideslip_rad: 0.0, roll_rate_radps: -heading_rate * st, yaw_rate_radps: heading_rate * state.bank.cos() * ct };
+        (rigid, lateral)
     }
 
-    /// Advances by `dt` s under `cmd` (elevator, throttle, xi; its bank and slip are
-    /// the coordinated-turn model's and unused here) and the surface command `surfaces`.
-    /// A step the model cannot take leaves the state as it was and says why.
-    pub fn step(
-        &mut self,
-        cmd: &ActuatorCommand,
-        surfaces: &Surfaces,
-        disturbance: &Disturbance,
-        air: &AirMotion,
-        dt: f64,
-    ) -> Result<(), PlantError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(PlantError::InvalidStep(dt));
-        }
-        let (mut actuators, mut servos) = (self.actuators, self.surfaces);
-        actuators.step(&self.aircraft, cmd, &self.faults, dt);
-        servos.step(&self.aircraft, surfaces, dt);
-        let (u, w, xi, s) = (actuators.controls.to_vector(), disturbance.to_vector(), actuators.xi, servos.position);
-        let a = &self.aircraft;
-        let x = rk4_step(|x: &RigidBodyVector| derivative(a, xi, x, &u, &s, &w, air), &self.x, dt);
-        let time_s = self.time_s + dt;
-        if !x.iter().all(|v| v.is_finite()) {
-            return Err(PlantError::NonFinite { time_s });
-        }
-        if x[idx::AIRSPEED] < MIN_VALID_AIRSPEED_MPS {
-            return Err(PlantError::AirspeedTooLow { airspeed_mps: x[idx::AIRSPEED], time_s });
-        }
-        if !(FLOOR_M..=CEILING_M).contains(&x[idx::ALTITUDE]) {
-            return Err(PlantError::AltitudeOutOfRange { altitude_m: x[idx::ALTITUDE], time_s });
-        }
-        if x[idx::ALPHA].abs() > ALPHA_LIMIT_RAD || x[lat_idx::SIDESLIP].abs() > ALPHA_LIMIT_RAD {
-            return Err(PlantError::AlphaBeyondModel { alpha_deg: x[idx::ALPHA].to_degrees(), time_s });
-        }
-        (self.x, self.actuators, self.surfaces, self.time_s) = (x, actuators, servos, time_s);
-        Ok(())
+    pub fn is_finite(&self) -> bool {
+        self.sideslip_rad.is_finite() && self.roll_rate_radps.is_finite() && self.yaw_rate_radps.is_finite()
     }
+}
 
-    /// The thirteen states ([`idx`], [`lat_idx`]).
-    pub fn state(&self) -> &RigidBodyVector {
-        &self.x
-    }
+/// The thirteen states from the ten and the lateral three.
+pub fn joined(x: &StateVector, lateral: &LateralState) -> RigidBodyVector {
+    let mut full = symmetric(x);
+    full[lat_idx::SIDESLIP] = lateral.sideslip_rad;
+    full[lat_idx::ROLL_RATE] = lateral.roll_rate_radps;
+    full[lat_idx::YAW_RATE] = lateral.yaw_rate_radps;
+    full
+}
 
-    pub fn aircraft(&self) -> &Aircraft {
-        &self.aircraft
-    }
+/// The ten states and the lateral three of the thirteen.
+pub fn split(x: &RigidBodyVector) -> (StateVector, LateralState) {
+    let lateral = LateralState {
+        sideslip_rad: x[lat_idx::SIDESLIP],
+        roll_rate_radps: x[lat_idx::ROLL_RATE],
+        yaw_rate_radps: x[lat_idx::YAW_RATE],
+    };
+    (StateVector::from_fn(|i, _| x[i]), lateral)
+}
 
-    /// Elevator, throttle and xi as the actuators hold them.
-    pub fn actuators(&self) -> &Actuators {
-        &self.actuators
-    }
+/// Velocity through the air mass, north, east, down, m/s: the body velocity
+/// V (cos a cos b, sin b, sin a cos b) turned by the attitude (phi, theta, psi).
+pub fn air_velocity_ned(state: &dynamics::State, lateral: &LateralState) -> [f64; 3] {
+    let (sa, ca) = state.alpha.sin_cos();
+    let (sb, cb) = lateral.sideslip_rad.sin_cos();
+    let v = state.airspeed;
+    ned_from_body(state.bank, state.theta, state.heading, [v * ca * cb, v * sb, v * sa * cb])
+}
 
-    /// Aileron and rudder as the servos hold them.
-    pub fn surfaces(&self) -> Surfaces {
-        self.surfaces.position
-    }
-
-    /// Injects (or clears) elevator, throttle and morph faults from the next step on.
-    pub fn set_faults(&mut self, faults: ActuatorFaults) {
-        self.faults = faults;
-    }
-
-    pub fn time_s(&self) -> f64 {
-        self.time_s
-    }
+/// A body-axis vector in north, east, down at Euler angles (phi, theta, psi).
+fn ned_from_body(phi: f64, theta: f64, psi: f64, b: [f64; 3]) -> [f64; 3] {
+    let (sp, cp) = phi.sin_cos();
+    let (st, ct) = theta.sin_cos();
+    let (sy, cy) = psi.sin_cos();
+    [
+        ct * cy * b[0] + (sp * st * cy - cp * sy) * b[1] + (cp * st * cy + sp * sy) * b[2],
+        ct * sy * b[0] + (sp * st * sy + cp * cy) * b[1] + (cp * st * sy - sp * cy) * b[2],
+        -st * b[0] + sp * ct * b[1] + cp * ct * b[2],
+    ]
 }
 
 /// The ten states of [`StateVector`] with zero sideslip and body rates p = r = 0.

@@ -76,6 +76,23 @@ pub fn stall_limited_bank_rad(aircraft: &Aircraft, airspeed_mps: f64, altitude_m
     }
 }
 
+/// The steepest bank of a level turn flown at an angle of attack at or below
+/// `alpha_max_rad`, rad: the lift coefficient trimmed there (the elevator's own lift
+/// in it) over the level turn's need, phi <= acos(C_L,level / C_L(alpha_max));
+/// zero where level flight needs more.
+pub fn alpha_limited_bank_rad(aircraft: &Aircraft, airspeed_mps: f64, altitude_m: f64, xi: f64, alpha_max_rad: f64) -> f64 {
+    let xi = xi.clamp(0.0, 1.0);
+    let c = aircraft.aero_at(xi);
+    let elevator = -(c.cm0 + c.cm_alpha * alpha_max_rad) / c.cm_elevator;
+    let cl_limit = crate::dynamics::coefficients(aircraft, xi, airspeed_mps, alpha_max_rad, 0.0, elevator).lift;
+    let ratio = level_lift_coefficient(aircraft, airspeed_mps, altitude_m, xi) / cl_limit;
+    if ratio > 0.0 && ratio < 1.0 {
+        ratio.acos()
+    } else {
+        0.0
+    }
+}
+
 /// The steady zero-thrust glide of best lift-to-drag ratio.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BestGlide {

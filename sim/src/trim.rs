@@ -62,7 +62,15 @@ fn residual(aircraft: &Aircraft, c: &Condition, z: &Vector3<f64>) -> Vector3<f64
     let x = State { airspeed, alpha: z[0], theta: z[0] + gamma, altitude, bank, ..State::default() }.to_vector();
     let u = InputVector::new(z[1], z[2]);
     let xd = dynamics::derivative(aircraft, xi, &x, &u, &DisturbanceVector::zeros());
-    Vector3::new(xd[idx::AIRSPEED], xd[idx::ALPHA], xd[idx::PITCH_RATE])
+    if bank == 0.0 {
+        return Vector3::new(xd[idx::AIRSPEED], xd[idx::ALPHA], xd[idx::PITCH_RATE]);
+    }
+    // Banked, the body pitches at the turn's rate, psi' sin(phi): its pitch damping
+    // is in the moment the elevator holds (the point-mass state's q is the banked plane's, 0).
+    let mut turning = x;
+    turning[idx::PITCH_RATE] = crate::lateral::turn_rate(airspeed, bank) * bank.sin() * (z[0] + gamma).cos();
+    let moment = dynamics::derivative(aircraft, xi, &turning, &u, &DisturbanceVector::zeros())[idx::PITCH_RATE];
+    Vector3::new(xd[idx::AIRSPEED], xd[idx::ALPHA], moment)
 }
 
 /// Newton's method on the residuals from `z`, to 1e-12; an error if it does not converge.

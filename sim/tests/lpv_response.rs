@@ -13,8 +13,9 @@ fn compare(xi: f64, dx0: LonVector, degree: usize) -> (LonVector, LonVector) {
     let fit = LpvModel::fit(&aircraft, 40.0, 5000.0, degree).unwrap();
     let trim = sim::trim(&aircraft, 40.0, 5000.0, xi, 0.0).unwrap();
     let start = State { downrange: 0.0, ..trim.state.with_lon(&(trim.state.lon() + dx0)) };
-    let mut plant = Plant::new(aircraft, start, sim::Actuators { controls: trim.controls, xi, bank_command: 0.0 });
-    let cmd = ActuatorCommand { elevator: trim.controls.elevator, throttle: trim.controls.throttle, xi, bank: 0.0, slip: 0.0 };
+    let mut plant = Plant::new(aircraft, start, sim::Actuators { controls: trim.controls, xi });
+    let cmd =
+        ActuatorCommand { elevator: trim.controls.elevator, throttle: trim.controls.throttle, xi, aileron: 0.0, rudder: 0.0 };
     let mut dx = dx0;
     let (mut peak, mut err) = (LonVector::zeros(), LonVector::zeros());
     for _ in 0..2000 {

@@ -23,7 +23,8 @@ fn fly(seed: u64, airspeed_mps: f64) -> Seen {
     let t = sim::trim(&a, airspeed_mps, 5000.0, 0.0, 0.0).unwrap();
     let turbulence = DisturbanceSpec::Turbulence { severity: Severity::Moderate, scale: 1.0, start_s: 0.0, end_s: f64::INFINITY };
     let mut w = World::at_trim(a.clone(), &t, 0.01, &[turbulence], seed).unwrap();
-    let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, bank: 0.0, slip: 0.0 };
+    let cmd =
+        ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, aileron: 0.0, rudder: 0.0 };
     let (hi, lo) = (stall_alpha(&a, 0.0), stall_alpha_negative(&a, 0.0));
     let dwell = EventSettings::default().stall_dwell_s;
     let mut seen = Seen::default();

@@ -1,30 +1,38 @@
 //! Wind reaches the runway: the ground roll feels the wind over the wing, a
 //! touchdown keeps the ground velocity along the nose (a tailwind landing rolls
 //! at its airspeed plus the tailwind; the tyres take a crosswind's drift), and
-//! a slipped (de-crabbed) nose is the heading the wheels roll along.
+//! a yawed (de-crabbed) nose is the heading the wheels roll along.
 
 use sim::air::shear_factor;
 use sim::events::FlightEvent;
 use sim::ground::{GroundSettings, WING_HEIGHT_M};
+use sim::lateral::wrap_pi as lateral_wrap;
 use sim::{ActuatorCommand, Actuators, Aircraft, Runway, World};
 
 const RUNWAY_M: f64 = 400.0;
 
 /// A 3 deg glide onto the runway heading north in a wind of `speed` from `from_rad`,
-/// the rudder holding `slip_rad`; returns the world the step after touchdown and
+/// the rudder holding the nose at `slip_rad` and the ailerons the wings level (the
+/// test's own loops); returns the world the step after touchdown and
 /// the air-mass airspeed (horizontal) and ground velocity the step before.
 fn touch_down(speed: f64, from_rad: f64, slip_rad: f64) -> (World, f64, (f64, f64)) {
     let a = Aircraft::default_aircraft();
     let t = sim::trim(&a, 40.0, 430.0, 1.0, -3f64.to_radians()).unwrap();
     let mut w = World::at_trim(a, &t, 0.01, &[], 7).unwrap();
-    w.put_at(t.state, Actuators { controls: t.controls, xi: 1.0, bank_command: 0.0 });
+    w.put_at(t.state, Actuators { controls: t.controls, xi: 1.0 });
     w.set_runway(GroundSettings::default(), RUNWAY_M).unwrap();
     w.set_wind(speed, from_rad);
-    let cmd =
-        ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 1.0, bank: 0.0, slip: slip_rad };
     for _ in 0..20_000 {
-        let s = w.plant().state();
-        let before = (s.airspeed * s.flight_path_angle().cos(), w.ground_velocity_ne_mps());
+        let (s, l) = (w.plant().state(), w.plant().lateral());
+        let cmd = ActuatorCommand {
+            elevator: t.controls.elevator,
+            throttle: t.controls.throttle,
+            xi: 1.0,
+            aileron: -2.0 * s.bank - 0.5 * l.roll_rate_radps,
+            rudder: -3.0 * lateral_wrap(slip_rad - s.heading) + 1.5 * l.yaw_rate_radps,
+        };
+        let [air_n, air_e, _] = w.plant().air_velocity_ned_mps();
+        let before = (air_n.hypot(air_e), w.ground_velocity_ne_mps());
         w.step(&cmd).unwrap();
         if w.on_ground() {
             return (w, before.0, before.1);
@@ -48,16 +56,22 @@ fn a_tailwind_landing_rolls_at_airspeed_plus_tailwind() {
 fn the_tyres_take_the_crosswind_drift_and_roll_along_the_nose() {
     // From the west: the air moves east at 6 m/s, the aircraft with it.
     let (w, air_h, before) = touch_down(6.0, 1.5 * std::f64::consts::PI, 0.0);
-    assert!((before.1 - 6.0).abs() < 0.05, "drifting east before: {before:?}");
+    // Drifting east with the air; near the runway the shear's lighter wind holds it back a little.
+    assert!(before.1 > 6.0 * shear_factor(WING_HEIGHT_M) && before.1 < 6.0, "drifting east before: {before:?}");
     let (vn, ve) = w.ground_velocity_ne_mps();
-    assert!(ve.abs() < 1e-9 && (vn - air_h).abs() < 0.2, "rolls north: {vn:.2} {ve:.2}");
-    assert!(w.truth().heading.abs() < 1e-9);
+    let nose = w.truth().heading;
+    assert!(
+        lateral_wrap(ve.atan2(vn) - nose).abs() < 1e-9 && (vn.hypot(ve) - air_h).abs() < 0.2,
+        "rolls along the nose: {vn:.2} {ve:.2}"
+    );
+    assert!(lateral_wrap(nose).abs() < 1f64.to_radians(), "the nose held north: {}", nose.to_degrees());
     // The nose slipped 10 deg right of the track: the wheels roll along it.
     let slip = 10f64.to_radians();
     let (w, _, _) = touch_down(6.0, 1.5 * std::f64::consts::PI, slip);
     let (vn, ve) = w.ground_velocity_ne_mps();
-    assert!((w.truth().heading - slip).abs() < 1e-6, "{}", w.truth().heading.to_degrees());
-    assert!((ve.atan2(vn) - slip).abs() < 1e-6, "along the nose");
+    let nose = w.truth().heading;
+    assert!((nose - slip).abs() < 1f64.to_radians(), "{}", nose.to_degrees());
+    assert!((ve.atan2(vn) - nose).abs() < 1e-6, "along the nose");
 }
 
 /// A headwind on the ground roll: the wing carries the aircraft sooner over the
@@ -69,7 +83,7 @@ fn a_headwind_shortens_the_takeoff_roll() {
         let mut w = World::on_runway(Aircraft::default_aircraft(), &runway, 1.0, 0.01, &[], 7).unwrap();
         w.set_wind(headwind, 0.0);
         w.set_brakes(false);
-        let go = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi: 1.0, bank: 0.0, slip: 0.0 };
+        let go = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi: 1.0, aileron: 0.0, rudder: 0.0 };
         for _ in 0..10_000 {
             w.step(&go).unwrap();
             if let Some(FlightEvent::Liftoff { airspeed_mps, ground_roll_m, .. }) = w.events().next() {

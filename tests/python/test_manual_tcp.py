@@ -100,7 +100,9 @@ def test_rc_override_in_fbwa_banks_to_the_commanded_angle(start_server):
     rc = m.recv_match(type="RC_CHANNELS", blocking=True, timeout=3)
     assert rc is not None and rc.chan1_raw == PULSE_MAX and rc.chancount == 8, rc
     servo = m.recv_match(type="SERVO_OUTPUT_RAW", blocking=True, timeout=3)
-    assert servo is not None and servo.servo1_raw > 1500, servo
+    # Servo 1 is the aileron: once the bank is held it is near neutral (the roll loop
+    # has stopped the roll; a bank command would read 1500 + 500 x 30/75 here).
+    assert servo is not None and abs(servo.servo1_raw - 1500) < 100, servo.servo1_raw
     # An out-of-range value is not taken, and said once.
     for _ in range(3):
         m.mav.rc_channels_override_send(1, 1, 3000, 65535, 65535, 65535, 0, 0, 0, 0)

@@ -106,6 +106,7 @@ impl Vehicle for SimVehicle {
     fn telemetry(&self) -> VehicleTelemetry {
         let s = self.world.truth();
         let c = self.world.plant().controls();
+        let surfaces = self.world.plant().surfaces();
         let (lat_deg, lon_deg) = self.setup.home.position_ne(s.north, s.east);
         let (velocity_north_mps, velocity_east_mps) = self.world.ground_velocity_ne_mps();
         let ap = self.autopilot();
@@ -141,7 +142,8 @@ impl Vehicle for SimVehicle {
             ),
             elevator_rad: c.elevator,
             throttle: c.throttle,
-            bank_command_rad: self.world.plant().bank_command(),
+            aileron: surfaces.aileron / self.world.aircraft().actuators.aileron_max_deg.to_radians(),
+            rudder: -surfaces.rudder / self.world.aircraft().actuators.rudder_max_deg.to_radians(),
             sticks: ap.map_or_else(Default::default, |a| a.sticks(self.world.time_s())),
             sticks_live: ap.is_some_and(|a| a.rc_live(self.world.time_s())),
             // A bare controller holds wings level at its operating point, as CRUISE does.

@@ -19,6 +19,7 @@
 use autopilot::control::{
     ControlContext, Controller, ControllerKind, ControllerSettings, ControllerStats, Reference, SolveStatus,
 };
+use autopilot::pilot::attitude::{AttitudeLoops, LateralDemand};
 use autopilot::pilot::protection::energy::EngineMonitor;
 use autopilot::pilot::{Autopilot, Observation, PilotOutput};
 use autopilot::vehicle::{names, CommandOutcome, ParamTable, SystemHealth, VehicleCommand};
@@ -54,9 +55,11 @@ pub struct BarePilot {
     /// `STALL_PREVENTION` on and a controller that has an output to limit.
     alpha_limiter: bool,
     stall_margin: f64,
+    /// The roll and yaw loops holding the wings level.
+    attitude: AttitudeLoops,
 }
 
-/// Autopilot parameters a bare pilot reads; it stores no other.
+/// Autopilot parameters a bare pilot takes from a scenario (its inner loops fly their defaults).
 pub const BARE_PARAMS: [&str; 2] = [names::STALL_PREVENTION, names::STALL_MARGIN];
 
 impl BarePilot {
@@ -83,9 +86,10 @@ impl BarePilot {
                 elevator: initial.controls.elevator,
                 throttle: initial.controls.throttle,
                 xi: initial.xi,
-                bank: 0.0,
-                slip: 0.0,
+                aileron: 0.0,
+                rudder: 0.0,
             },
+            attitude: AttitudeLoops::new(params),
             status: SolveStatus::NotRun,
             engine: EngineMonitor::new(aircraft, initial.controls.throttle),
             alpha_limiter: false,
@@ -97,6 +101,7 @@ impl BarePilot {
 
     /// Takes `STALL_PREVENTION` and `STALL_MARGIN` from the vehicle's table.
     pub fn read_params(&mut self, params: &ParamTable) {
+        self.attitude.read_params(params);
         let open_loop = self.controller.kind() == ControllerKind::OpenLoop;
         self.alpha_limiter = !open_loop && params.get(names::STALL_PREVENTION).is_some_and(|v| v != 0.0);
         if let Some(m) = params.get(names::STALL_MARGIN) {
@@ -115,7 +120,7 @@ impl BarePilot {
         if due {
             let ctx = ControlContext {
                 time_s: obs.time_s,
-                state: obs.state.lon(),
+                state: obs.lon(),
                 xi: obs.xi,
                 xi_command: schedule.xi_target,
                 xi_rate_max_per_s: schedule.xi_rate_per_s.min(self.aircraft.actuators.morph_rate_max_per_s),
@@ -138,6 +143,7 @@ impl BarePilot {
             self.status = out.status;
         }
         self.held.xi = schedule.xi_command;
+        (self.held.aileron, self.held.rudder) = LateralDemand::bank(0.0).fly(&mut self.attitude, &self.aircraft, obs, dt);
         PilotOutput { command: self.held, ran_controller: due, status: self.status }
     }
 

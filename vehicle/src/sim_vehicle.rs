@@ -265,6 +265,7 @@ impl SimVehicle {
             battery: world.battery(),
             ground_velocity_ne_mps: world.ground_velocity_ne_mps(),
             air_density_kgpm3: world.air_density_kgpm3(),
+            imu: world.imu(),
         };
         let mut vehicle = Self {
             world,
@@ -286,8 +287,8 @@ impl SimVehicle {
                     elevator: trim.controls.elevator,
                     throttle: trim.controls.throttle,
                     xi: setup.xi,
-                    bank: 0.0,
-                    slip: 0.0,
+                    aileron: 0.0,
+                    rudder: 0.0,
                 },
             },
             deadline: DeadlineMonitor::default(),
@@ -398,6 +399,7 @@ impl SimVehicle {
             battery: self.world.battery(),
             ground_velocity_ne_mps: self.world.ground_velocity_ne_mps(),
             air_density_kgpm3: self.world.air_density_kgpm3(),
+            imu: self.world.imu(),
         }
     }
 
@@ -443,11 +445,7 @@ impl SimVehicle {
     /// Puts the aircraft at `state` with the actuators where they are, as a gust or
     /// an upset would leave it: the next step flies from there.
     pub fn put_at(&mut self, state: State) {
-        let actuators = Actuators {
-            controls: *self.world.plant().controls(),
-            xi: self.world.plant().xi(),
-            bank_command: self.world.plant().bank_command(),
-        };
+        let actuators = Actuators { controls: *self.world.plant().controls(), xi: self.world.plant().xi() };
         self.world.put_at(state, actuators);
         self.last_obs = self.observe();
     }
@@ -585,7 +583,7 @@ impl SimVehicle {
         // Where it was, heading as it was, wings level at the reference's trim.
         let s = self.world.plant().state();
         let state = State { downrange: s.downrange, north: s.north, east: s.east, heading: s.heading, bank: 0.0, ..r.state };
-        let actuators = Actuators { controls: r.controls, xi: self.world.plant().xi(), bank_command: 0.0 };
+        let actuators = Actuators { controls: r.controls, xi: self.world.plant().xi() };
         self.world.put_at(state, actuators);
         self.notify(Severity::Critical, format!("Model limit: {why}; reset to trim"));
     }

@@ -270,6 +270,7 @@ impl Autopilot {
             Err(e) => return CommandOutcome::denied(format!("{name} refused: {e}")),
         }
         self.params = committed;
+        self.attitude.read_params(&self.params);
         CommandOutcome::Accepted
     }
 

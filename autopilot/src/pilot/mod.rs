@@ -67,6 +67,7 @@ use crate::control::{
     SolveStatus, StateLimits,
 };
 use crate::setpoint::{SetpointError, SetpointSettings, Setpoints};
+pub mod attitude;
 pub mod battery;
 pub mod builds;
 mod commands;
@@ -117,6 +118,30 @@ pub struct Observation {
     /// Air density, kg/m^3, as the air data measure it (static pressure and outside
     /// air temperature): the day's, not the standard day's.
     pub air_density_kgpm3: f64,
+    /// The inertial sensors over the last step: body rates and specific force.
+    pub imu: sim::imu::ImuReading,
+}
+
+impl Observation {
+    /// The state as the longitudinal laws' symmetric-flight models are written: in a
+    /// banked turn the pitch is the flight path plus alpha and the pitch rate the
+    /// body's less a steady coordinated turn's, q - (g / V) tan(phi) sin(phi)
+    /// cos(theta), both as [`sim::trim_in_turn`]'s point-mass trim has them (the
+    /// Euler pitch of a level banked turn is below alpha, and the turn's own pitch
+    /// rate is not the symmetric model's q); wings level, the measured state.
+    pub fn symmetric_state(&self) -> State {
+        let (s, bank) = (self.state, self.state.bank);
+        if bank == 0.0 || s.airspeed <= 0.0 {
+            return s;
+        }
+        let turn_q = sim::atmosphere::G0 / s.airspeed * bank.tan() * bank.sin() * s.theta.cos();
+        State { theta: s.alpha + s.flight_path_angle(), pitch_rate: s.pitch_rate - turn_q, ..s }
+    }
+
+    /// [`Self::symmetric_state`]'s longitudinal states: what the controllers are given.
+    pub fn lon(&self) -> LonVector {
+        self.symmetric_state().lon()
+    }
 }
 
 /// A mission item the autopilot could not carry out as written (an altitude the
@@ -218,6 +243,9 @@ pub struct Autopilot {
     tick: u64,
     ticks_per_sample: u64,
     held: ActuatorCommand,
+    /// What the inner loops fly the roll and yaw axes to ([`attitude`]).
+    lateral: attitude::LateralDemand,
+    attitude: attitude::AttitudeLoops,
     status: SolveStatus,
     reference: Trim,
     notices: VecDeque<Notice>,
@@ -278,6 +306,7 @@ impl Autopilot {
         let aircraft_for_engine = aircraft.clone();
         let aircraft_for_builder = aircraft.clone();
         let morph = morph::MorphRoom::new(&aircraft, &envelope, initial.xi);
+        let params_for_loops = params.clone();
         let mut pilot = Self {
             aircraft,
             envelope,
@@ -295,9 +324,11 @@ impl Autopilot {
                 elevator: initial.controls.elevator,
                 throttle: initial.controls.throttle,
                 xi: initial.xi,
-                bank: initial.state.bank,
-                slip: 0.0,
+                aileron: 0.0,
+                rudder: 0.0,
             },
+            lateral: attitude::LateralDemand::bank(initial.state.bank),
+            attitude: attitude::AttitudeLoops::new(&params_for_loops),
             status: SolveStatus::NotRun,
             reference: *initial,
             notices: VecDeque::new(),
@@ -390,6 +421,11 @@ impl Autopilot {
         self.params.read(names::MORPH_RATE)
     }
 
+    /// The bank the roll loop flies to now, rad (MANUAL's sticks: 0).
+    pub fn bank_demand_rad(&self) -> f64 {
+        self.lateral.bank_rad()
+    }
+
     /// The trim the controller currently regulates to.
     pub fn reference(&self) -> &Trim {
         &self.reference
@@ -449,9 +485,24 @@ impl Autopilot {
     }
 
     /// One integration step of `dt` s: moves the reference, runs the lateral
-    /// guidance and, when its sample is due, the controller, and returns the
-    /// actuator command to hold.
+    /// guidance and, when its sample is due, the controller, then the roll and
+    /// yaw inner loops, and returns the actuator command to hold.
     pub fn step(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
+        let mut out = self.step_outer(obs, dt);
+        let (aileron, rudder) = if obs.on_ground {
+            self.attitude.reset();
+            (0.0, 0.0)
+        } else {
+            self.lateral.fly(&mut self.attitude, &self.aircraft, obs, dt)
+        };
+        (self.held.aileron, self.held.rudder) = (aileron, rudder);
+        (out.command.aileron, out.command.rudder) = (aileron, rudder);
+        out
+    }
+
+    /// [`Autopilot::step`] up to the inner loops: the elevator, throttle and
+    /// morph commands, and the lateral demand in [`Self::lateral`].
+    fn step_outer(&mut self, obs: &Observation, dt: f64) -> PilotOutput {
         self.watch_battery(obs);
         self.update_prearm(obs);
         self.filter_airspeed(obs, dt);
@@ -479,7 +530,7 @@ impl Autopilot {
             None => self.nav_target(obs),
         };
         self.nav.guidance = target.map(|t| l1::guide(&settings, &nav_state(obs), &t));
-        self.held.bank = self.nav.guidance.map_or(0.0, |g| g.bank_command);
+        self.lateral = attitude::LateralDemand::bank(self.nav.guidance.map_or(0.0, |g| g.bank_command));
         self.unplanned_touchdown(obs);
         if let Some(out) = self.landing_step(obs, dt) {
             return self.forced_rollout(obs, out);
@@ -507,7 +558,9 @@ impl Autopilot {
             }
             self.collect_builds();
             self.reschedule();
-            match self.setpoints.trim(&self.aircraft, obs.xi, obs.state.bank) {
+            // The turn's trim at the bank the roll loop is on its way to (half way from
+            // the bank flown to the demand): the pull comes with the roll, not after it.
+            match self.setpoints.trim(&self.aircraft, obs.xi, 0.5 * (obs.state.bank + self.lateral.bank_rad())) {
                 _ if gliding || climbing => {}
                 Ok(t) => self.reference = t,
                 // Where the thrust cannot fly the reference's path, fly the path it
@@ -521,7 +574,7 @@ impl Autopilot {
                 if self.protection.morph_jammed { (obs.xi, 0.0) } else { (self.xi_command, self.morph_rate()) };
             let ctx = ControlContext {
                 time_s: obs.time_s,
-                state: obs.state.lon(),
+                state: obs.lon(),
                 xi: obs.xi,
                 xi_command,
                 xi_rate_max_per_s: morph_rate,
@@ -533,7 +586,7 @@ impl Autopilot {
                 crate::pilot::protection::energy::limit_elevator(
                     &self.aircraft,
                     obs.xi,
-                    &obs.state.lon(),
+                    &obs.lon(),
                     obs.throttle_applied,
                     out.elevator,
                     margin,
@@ -557,6 +610,6 @@ impl Autopilot {
     /// Deviation of the observed state from the reference, for tests and displays
     /// (the reference is the trim in the turn being flown).
     pub fn deviation(&self, obs: &Observation) -> LonVector {
-        obs.state.lon() - self.reference.state.lon()
+        obs.lon() - self.reference.state.lon()
     }
 }

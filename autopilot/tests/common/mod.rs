@@ -192,5 +192,6 @@ pub fn observation_at_trim(trim: &sim::Trim, altitude: f64) -> Observation {
         battery: sim::propulsion::Battery::full(&sim::propulsion::ElectricPropulsion::default()).reading(),
         ground_velocity_ne_mps: trim.state.velocity_ne(),
         air_density_kgpm3: sim::atmosphere::isa(altitude).unwrap().density,
+        imu: sim::imu::ImuReading::unaccelerated(trim.state.bank, trim.state.theta),
     }
 }

@@ -291,15 +291,14 @@ pub fn for_each(id: u32, t: &VehicleTelemetry, ctx: &Context, system_id: u8, mut
             }))
         }
         SERVO_OUTPUT_RAW_ID => {
-            // ArduPlane's default outputs: 2 elevator, 3 throttle; the morph actuator on
-            // MORPH_SERVO_CH (9 by default).
+            // ArduPlane's default outputs: 1 aileron, 2 elevator, 3 throttle, 4 rudder;
+            // the morph actuator on MORPH_SERVO_CH (9 by default).
             send(&MavMessage::SERVO_OUTPUT_RAW(SERVO_OUTPUT_RAW_DATA {
                 time_usec: time_usec(t) as u32,
-                // The aileron channel carries the bank command (the plant's roll loop).
-                servo1_raw: pwm_signed(t.bank_command_rad / BANK_FULL_RAD),
+                servo1_raw: pwm_signed(t.aileron),
                 servo2_raw: pwm_signed(t.elevator_rad / ELEVATOR_FULL_RAD),
                 servo3_raw: pwm_unit(t.throttle),
-                servo4_raw: 1500,
+                servo4_raw: pwm_signed(t.rudder),
                 servo9_raw: pwm_unit(t.xi),
                 ..SERVO_OUTPUT_RAW_DATA::DEFAULT
             }))

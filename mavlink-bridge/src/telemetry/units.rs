@@ -55,9 +55,6 @@ pub(super) fn pwm_unit(x: f64) -> u16 {
     (1000.0 + 1000.0 * finite(x).clamp(0.0, 1.0)).round() as u16
 }
 
-/// Bank command that maps to full aileron PWM deflection, rad (the airframe's largest).
-pub(super) const BANK_FULL_RAD: f64 = 75.0 * std::f64::consts::PI / 180.0;
-
 /// Elevator travel that maps to full PWM deflection, rad (the paper's +-40 deg box).
 pub(super) const ELEVATOR_FULL_RAD: f64 = 40.0 * std::f64::consts::PI / 180.0;
 

@@ -1,15 +1,26 @@
 use super::*;
-use crate::dynamics::{Controls, State};
-use crate::plant::Plant;
+use crate::actuators::{ActuatorCommand, Actuators};
+use crate::dynamics::{Controls, Disturbance, State};
+use crate::plant::{Plant, PlantError};
 use crate::trim::trim;
 
 const DT_S: f64 = 0.01;
 /// Rudder per yaw rate of the test's yaw damper, s.
 const YAW_DAMPER_S: f64 = 3.0;
 
-fn flight(aircraft: &Aircraft, airspeed: f64, xi: f64) -> (RigidBodyPlant, crate::trim::Trim) {
+fn flight(aircraft: &Aircraft, airspeed: f64, xi: f64) -> (Plant, crate::trim::Trim) {
     let t = trim(aircraft, airspeed, 5000.0, xi, 0.0).unwrap();
-    (RigidBodyPlant::at_trim(aircraft.clone(), &t), t)
+    (Plant::at_trim(aircraft.clone(), &t), t)
+}
+
+/// The plant's thirteen states.
+fn x(p: &Plant) -> RigidBodyVector {
+    joined(&p.state().to_vector(), &p.lateral())
+}
+
+/// One step with the surfaces commanded `s` (servos slew to them).
+fn step(p: &mut Plant, cmd: &ActuatorCommand, s: &Surfaces, w: &Disturbance, air: &AirMotion) -> Result<(), PlantError> {
+    p.step_in_air(&ActuatorCommand { aileron: s.aileron, rudder: s.rudder, ..*cmd }, w, air, DT_S).map(|_| ())
 }
 
 /// In symmetric flight every lateral derivative is exactly zero and the ten
@@ -45,7 +56,8 @@ fn symmetric_flight_is_the_papers_model() {
 fn the_papers_model_check_flies_the_same_on_both_models() {
     let a = Aircraft::default_aircraft();
     let (mut rigid, t) = flight(&a, 40.0, 0.0);
-    let mut old = Plant::at_trim(a.clone(), &t);
+    let mut old = t.state.to_vector();
+    let mut old_controls = Actuators { controls: t.controls, xi: 0.0 };
     let mut worst = [0.0f64; 5];
     for k in 0..7000 {
         let time = f64::from(k) * DT_S;
@@ -57,23 +69,28 @@ fn the_papers_model_check_flies_the_same_on_both_models() {
         } else {
             0.0
         };
-        let cmd =
-            ActuatorCommand { elevator: t.controls.elevator + nudge, throttle: t.controls.throttle, xi, bank: 0.0, slip: 0.0 };
+        let cmd = ActuatorCommand {
+            elevator: t.controls.elevator + nudge,
+            throttle: t.controls.throttle,
+            xi,
+            aileron: 0.0,
+            rudder: 0.0,
+        };
         let f = if time >= 30.0 { 50.0 * time.sin() } else { 0.0 };
         let w = Disturbance { lift: f, drag: f, pitch_moment: f };
-        old.step(&cmd, &w, DT_S).unwrap();
-        rigid.step(&cmd, &Surfaces::default(), &w, &AirMotion::default(), DT_S).unwrap();
-        let s = old.state().lon();
+        // The paper's model, integrated as the plant integrates: actuators first, then RK4.
+        old_controls.step(&a, &cmd, &crate::actuators::ActuatorFaults::default(), DT_S);
+        let (u, xi_now) = (old_controls.controls.to_vector(), old_controls.xi);
+        old = crate::integrator::rk4_step(|x: &StateVector| dynamics::derivative(&a, xi_now, x, &u, &w.to_vector()), &old, DT_S);
+        step(&mut rigid, &cmd, &Surfaces::default(), &w, &AirMotion::default()).unwrap();
+        let r = x(&rigid);
         for (i, worst) in worst.iter_mut().enumerate() {
-            *worst = worst.max((rigid.x[i] - s[i]).abs() / (1.0 + s[i].abs()));
+            *worst = worst.max((r[i] - old[i]).abs() / (1.0 + old[i].abs()));
         }
-        assert_eq!(
-            (rigid.x[lat_idx::SIDESLIP], rigid.x[lat_idx::ROLL_RATE], rigid.x[lat_idx::YAW_RATE], rigid.x[idx::BANK]),
-            (0.0, 0.0, 0.0, 0.0)
-        );
+        assert_eq!((r[lat_idx::SIDESLIP], r[lat_idx::ROLL_RATE], r[lat_idx::YAW_RATE], r[idx::BANK]), (0.0, 0.0, 0.0, 0.0));
     }
     assert!(worst.iter().all(|w| *w < 1e-9), "largest relative difference per state: {worst:?}");
-    let drifted = (old.state().altitude - 5000.0).abs();
+    let drifted = (old[idx::ALTITUDE] - 5000.0).abs();
     assert!(drifted > 10.0, "the open-loop flight did move ({drifted} m): the comparison is not of two trims");
 }
 
@@ -83,22 +100,22 @@ fn the_papers_model_check_flies_the_same_on_both_models() {
 #[test]
 fn lift_and_side_force_do_no_work_in_a_manoeuvre() {
     let mut a = Aircraft::default_aircraft();
-    let (mut f, t) = flight(&a, 40.0, 0.5);
+    let t = trim(&a, 40.0, 5000.0, 0.5, 0.0).unwrap();
     a.aero.cd0 = crate::poly::Poly::constant(0.0);
     a.aero.cd_alpha_per_rad = crate::poly::Poly::constant(0.0);
     a.aero.cd_alpha2_per_rad2 = crate::poly::Poly::constant(0.0);
-    f.aircraft = a;
-    let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: 0.0, xi: 0.5, bank: 0.0, slip: 0.0 };
-    f.actuators.controls = Controls { throttle: 0.0, ..t.controls };
+    let mut f = Plant::new(a, t.state, Actuators { controls: Controls { throttle: 0.0, ..t.controls }, xi: 0.5 });
+    let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: 0.0, xi: 0.5, aileron: 0.0, rudder: 0.0 };
     let energy = |x: &RigidBodyVector| 0.5 * x[idx::AIRSPEED].powi(2) + G0 * x[idx::ALTITUDE];
-    let e0 = energy(&f.x);
+    let e0 = energy(&x(&f));
     let (mut worst, mut deepest_bank, mut widest_slip): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for k in 0..3000 {
         let s = if k < 300 { Surfaces { aileron: 0.05, rudder: -0.1 } } else { Surfaces::default() };
-        f.step(&cmd, &s, &Disturbance::default(), &AirMotion::default(), DT_S).unwrap();
-        worst = worst.max((energy(&f.x) - e0).abs());
-        deepest_bank = deepest_bank.max(f.x[idx::BANK].abs());
-        widest_slip = widest_slip.max(f.x[lat_idx::SIDESLIP].abs());
+        step(&mut f, &cmd, &s, &Disturbance::default(), &AirMotion::default()).unwrap();
+        let now = x(&f);
+        worst = worst.max((energy(&now) - e0).abs());
+        deepest_bank = deepest_bank.max(now[idx::BANK].abs());
+        widest_slip = widest_slip.max(now[lat_idx::SIDESLIP].abs());
     }
     assert!(deepest_bank > 0.3 && widest_slip > 0.01, "it did manoeuvre: bank {deepest_bank}, slip {widest_slip}");
     assert!(worst < 1e-6, "energy drift {worst} J/kg");
@@ -111,13 +128,14 @@ fn lift_and_side_force_do_no_work_in_a_manoeuvre() {
 fn ailerons_and_rudder_act_with_their_signs() {
     let a = Aircraft::default_aircraft();
     let (start, t) = flight(&a, 40.0, 0.0);
-    let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, bank: 0.0, slip: 0.0 };
+    let cmd =
+        ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, aileron: 0.0, rudder: 0.0 };
     let run = |s: Surfaces, steps: usize| {
         let mut f = start.clone();
         for _ in 0..steps {
-            f.step(&cmd, &s, &Disturbance::default(), &AirMotion::default(), DT_S).unwrap();
+            step(&mut f, &cmd, &s, &Disturbance::default(), &AirMotion::default()).unwrap();
         }
-        f.x
+        x(&f)
     };
     let rolled = run(Surfaces { aileron: 0.05, rudder: 0.0 }, 20);
     assert!(rolled[lat_idx::ROLL_RATE] > 0.0 && rolled[idx::BANK] > 0.0 && rolled[lat_idx::YAW_RATE] < 0.0, "{rolled:?}");
@@ -182,17 +200,18 @@ fn the_roll_mode_time_constant_follows_the_span() {
     for xi in [0.0, 1.0] {
         let (mut f, t) = flight(&a, 40.0, xi);
         let predicted = lateral_derivatives::roll_time_constant_s(&a, xi, 40.0, rho, t.state.alpha);
-        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi, bank: 0.0, slip: 0.0 };
+        let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi, aileron: 0.0, rudder: 0.0 };
         // A step well inside the servo's rate: the surface is there within one step.
-        let step = Surfaces { aileron: 1f64.to_radians(), rudder: 0.0 };
+        let surfaces = Surfaces { aileron: 1f64.to_radians(), rudder: 0.0 };
         let mut samples = Vec::new();
         let n = (2.0 * predicted / DT_S).ceil() as usize;
         for k in 1..=n {
-            let (sa, ca) = f.x[idx::ALPHA].sin_cos();
-            let stability_yaw_rate = f.x[lat_idx::YAW_RATE] * ca - f.x[lat_idx::ROLL_RATE] * sa;
-            let damped = Surfaces { rudder: YAW_DAMPER_S * stability_yaw_rate, ..step };
-            f.step(&cmd, &damped, &Disturbance::default(), &AirMotion::default(), DT_S).unwrap();
-            samples.push((k as f64 * DT_S, f.x[lat_idx::ROLL_RATE]));
+            let now = x(&f);
+            let (sa, ca) = now[idx::ALPHA].sin_cos();
+            let stability_yaw_rate = now[lat_idx::YAW_RATE] * ca - now[lat_idx::ROLL_RATE] * sa;
+            let damped = Surfaces { rudder: YAW_DAMPER_S * stability_yaw_rate, ..surfaces };
+            step(&mut f, &cmd, &damped, &Disturbance::default(), &AirMotion::default()).unwrap();
+            samples.push((k as f64 * DT_S, x(&f)[lat_idx::ROLL_RATE]));
         }
         let fitted = fit_first_order(&samples);
         let error = fitted / predicted - 1.0;
@@ -270,15 +289,14 @@ fn leaving_the_model_is_an_outcome_not_a_panic() {
     let (mut f, t) = flight(&a, 40.0, 0.0);
     let before = *f.state();
     let cmd = ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, ..ActuatorCommand::default() };
-    let none = (Surfaces::default(), Disturbance::default(), AirMotion::default());
-    assert!(matches!(f.step(&cmd, &none.0, &none.1, &none.2, f64::NAN), Err(PlantError::InvalidStep(_))));
+    assert!(matches!(f.step(&cmd, &Disturbance::default(), f64::NAN), Err(PlantError::InvalidStep(_))));
     assert_eq!(*f.state(), before);
     let pull = ActuatorCommand { elevator: a.elevator_max(), throttle: 0.0, ..ActuatorCommand::default() };
     let roll = Surfaces { aileron: 1.0, rudder: 1.0 };
     let mut error = None;
     for _ in 0..200_000 {
         let last = *f.state();
-        if let Err(e) = f.step(&pull, &roll, &Disturbance::default(), &AirMotion::default(), DT_S) {
+        if let Err(e) = step(&mut f, &pull, &roll, &Disturbance::default(), &AirMotion::default()) {
             assert_eq!(*f.state(), last);
             error = Some(e);
             break;

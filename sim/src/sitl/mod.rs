@@ -302,7 +302,7 @@ mod world_tests {
         assert_eq!(w.set_sim_param(SIM_FLT_THR_MAX, 0.0), Ok(SimParamEffect::Faults));
         assert_eq!(w.plant().faults().throttle_max, 0.0);
         assert_eq!(w.set_sim_param(SIM_DIST_ENABLE, 1.0), Ok(SimParamEffect::Disturbances));
-        let cmd = crate::ActuatorCommand { elevator: 0.0, throttle: 0.5, xi: 0.0, bank: 0.0, slip: 0.0 };
+        let cmd = crate::ActuatorCommand { elevator: 0.0, throttle: 0.5, xi: 0.0, aileron: 0.0, rudder: 0.0 };
         for _ in 0..200 {
             w.step(&cmd).unwrap();
         }

@@ -220,7 +220,8 @@ impl World {
             self.air.side_mps += new.side_mps - old.side_mps;
             self.air.up_mps += new.up_mps - old.up_mps;
         }
-        let air_ne = self.plant.state().velocity_ne();
+        let [air_n, air_e, _] = self.plant.air_velocity_ned_mps();
+        let air_ne = (air_n, air_e);
         if on_ground {
             self.ground_velocity_ne_mps = air_ne;
         } else {
@@ -309,11 +310,10 @@ impl World {
         state
     }
 
-    /// The plant's state as the aircraft's instruments see it: heading where the
-    /// nose points; on the wheels the airspeed of the wind over the wing.
+    /// The plant's state as the aircraft's instruments see it (the heading is
+    /// where the nose points); on the wheels the airspeed of the wind over the wing.
     fn aircraft_frame(&self) -> State {
         let mut state = *self.plant.state();
-        state.heading = self.plant.nose_heading();
         if self.on_ground() {
             state.airspeed = self.aero_velocity().airspeed_mps;
         }
@@ -324,7 +324,8 @@ impl World {
     fn motion(&self) -> Motion {
         let s = self.plant.state();
         let (vn, ve) = self.ground_velocity_ne_mps;
-        Motion { attitude_rad: [s.bank, s.theta, self.plant.nose_heading()], velocity_ned_mps: [vn, ve, -s.climb_rate_mps()] }
+        let down = self.plant.air_velocity_ned_mps()[2];
+        Motion { attitude_rad: [s.bank, s.theta, s.heading], velocity_ned_mps: [vn, ve, down] }
     }
 
     /// What the inertial sensors read over the last step: body rates and specific force.
@@ -333,12 +334,11 @@ impl World {
     }
 
     /// Sideslip of the local flow, rad (positive: the air from the right), as a vane
-    /// reads it: the slip the rudder holds the nose at, seen from the air's side, and
-    /// the flow's tilt by the local air moving across the path (a side gust; on the
-    /// wheels the wind).
+    /// reads it: the rigid body's sideslip through the air mass and the flow's tilt
+    /// by the local air moving across the path (a side gust; on the wheels the wind).
     pub fn sideslip_rad(&self) -> f64 {
         let along = self.plant.state().airspeed - self.air.along_mps;
-        -self.plant.slip_rad() - self.air.side_mps.atan2(along)
+        self.plant.lateral().sideslip_rad - self.air.side_mps.atan2(along)
     }
 
     /// The truth at its ground position (what an observer on the ground tracks).
@@ -525,7 +525,10 @@ impl World {
     fn wind_over(&self, state: &State, on_ground: bool) -> AirMotion {
         let height = state.altitude - self.plant.ground().elevation_m() + WING_HEIGHT_M;
         let (wn, we) = self.wind.velocity_ne_mps;
-        let (sp, cp) = state.heading.sin_cos();
+        // The path's direction through the air mass (on the wheels, the nose's).
+        let [an, ae, _] = self.plant.air_velocity_ned_mps();
+        let track = if on_ground || an.hypot(ae) == 0.0 { state.heading } else { ae.atan2(an) };
+        let (sp, cp) = track.sin_cos();
         if on_ground {
             let (wn, we) = (air::shear_factor(height) * wn, air::shear_factor(height) * we);
             return AirMotion { along_mps: wn * cp + we * sp, side_mps: -wn * sp + we * cp, up_mps: 0.0 };

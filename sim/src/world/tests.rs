@@ -13,7 +13,7 @@ fn sim_controls(t: &Trim) -> crate::dynamics::Controls {
 }
 
 fn hold(t: &Trim) -> ActuatorCommand {
-    ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: t.xi, bank: 0.0, slip: 0.0 }
+    ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: t.xi, aileron: 0.0, rudder: 0.0 }
 }
 
 /// A used-up pack stops the motor: one critical event, the throttle actuator
@@ -63,7 +63,7 @@ fn a_step_the_plant_refuses_keeps_airframe_and_time() {
     // the model's lowest airspeed.
     let slow = State { airspeed: 5.001, theta: t.state.alpha + 0.5, ..t.state };
     let idle = sim_controls(&t);
-    w.put_at(slow, Actuators { controls: idle, xi: 0.0, bank_command: 0.0 });
+    w.put_at(slow, Actuators { controls: idle, xi: 0.0 });
     let before = w.clone();
     let cmd = ActuatorCommand { throttle: 0.0, ..hold(&t) };
     assert!(matches!(w.step(&cmd), Err(PlantError::AirspeedTooLow { .. })));
@@ -91,7 +91,7 @@ fn a_takeoff_roll_ends_in_a_liftoff() {
         }
         assert_eq!(w.truth().north, 0.0, "braked and idle, it stays put in the wind");
         w.set_brakes(false);
-        let go = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi, bank: 0.3, slip: 0.0 };
+        let go = ActuatorCommand { elevator: -0.5, throttle: 1.0, xi, aileron: 0.3, rudder: 0.0 };
         for _ in 0..10_000 {
             w.step(&go).unwrap();
             let s = w.truth();
@@ -123,7 +123,7 @@ fn touchdowns_report_their_sink_rate() {
     let steep = State { altitude: 410.0, theta: t.state.alpha - 12f64.to_radians(), ..t.state };
     for (start, hard) in [(t.state, false), (steep, true)] {
         let mut w = World::at_trim(a.clone(), &t, 0.01, &[], 7).unwrap();
-        w.put_at(start, Actuators { controls: t.controls, xi: 1.0, bank_command: 0.0 });
+        w.put_at(start, Actuators { controls: t.controls, xi: 1.0 });
         w.set_runway(GroundSettings::default(), 400.0).unwrap();
         let mut events = Vec::new();
         let mut sink = 0.0;

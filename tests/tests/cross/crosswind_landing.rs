@@ -80,7 +80,8 @@ fn a_12_kt_crosswind_landing_touches_down_aligned_on_the_centreline() {
 
 /// 25 kt across, above the limit: the warning comes before the approach, the
 /// touchdown is still over the runway (the guidance flies the track), and the
-/// nose cannot be taken out of the crab beyond the rudder's slip.
+/// nose cannot be taken out of the crab beyond the sideslip the rudder holds: the
+/// flight fails `touchdown_aligned` by name.
 #[test]
 fn a_25_kt_crosswind_is_warned_of_and_lands_crabbed() {
     let t = land_in(25.0);

@@ -66,13 +66,12 @@ fn the_overspeed_check_judges_the_days_equivalent_airspeed() {
         let trim = sim::trim(&aircraft, 40.0, 100.0, 0.0, 0.0).unwrap();
         let mut world = sim::World::at_trim(aircraft, &trim, 0.01, &[], 1).unwrap();
         let fast = sim::State { airspeed: 1.03 * vne, ..trim.state };
-        world.put_at(fast, sim::Actuators { controls: trim.controls, xi: trim.xi, bank_command: 0.0 });
+        world.put_at(fast, sim::Actuators { controls: trim.controls, xi: trim.xi });
         let hold = sim::ActuatorCommand {
             elevator: trim.controls.elevator,
             throttle: trim.controls.throttle,
             xi: trim.xi,
-            bank: 0.0,
-            slip: 0.0,
+            ..Default::default()
         };
         world.step(&hold).unwrap();
         let said = world.events().any(|e| matches!(e, sim::events::FlightEvent::OverspeedStarted { .. }));

@@ -106,24 +106,29 @@ fn a_stick_out_of_range_is_refused_whole() {
     assert_eq!((v.telemetry().sticks, v.telemetry().sticks_live), (Sticks::default(), false), "nothing taken");
 }
 
-/// MANUAL: the roll stick rolls at its rate and the bank stays when it is centred;
-/// STABILIZE: centred sticks level the wings.
+/// MANUAL: the roll stick moves the ailerons (ArduPlane's MANUAL: the sticks drive
+/// the surfaces), the aircraft rolls, and centred it keeps its bank but for the
+/// spiral mode; STABILIZE: centred sticks level the wings.
 #[test]
 fn manual_holds_the_bank_and_stabilize_levels_it() {
-    let mut v = in_air(1.0);
+    let mut v = in_air(0.0);
     let mut notices = Vec::new();
     let throttle = 1900 - (0.2f64 * (1900.0 - 1130.0)).round() as u16;
     let trim_pitch = 1500;
-    let right = [pulse_for(0.2), trim_pitch, throttle, 1500, 0, 0, 0, 0];
+    let right = [pulse_for(0.3), trim_pitch, throttle, 1500, 0, 0, 0, 0];
     assert_eq!(v.command(VehicleCommand::Sticks(RcOverride::from_raw(right).stick_input())), CommandOutcome::Accepted);
     assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Manual)), CommandOutcome::Accepted);
-    // 0.2 of full stick at 90 deg/s for 1 s: 18 deg of bank commanded, then held.
+    // 0.3 of full stick for 1 s: 0.3 of the aileron's travel.
     fly(&mut v, Some(right), 1.0, &mut notices);
+    let aileron = v.telemetry().aileron;
+    assert!((aileron - 0.3).abs() < 0.01, "the aileron follows the stick: {aileron}");
     let centred = [1500, trim_pitch, throttle, 1500, 0, 0, 0, 0];
     let (held, _) = fly(&mut v, Some(centred), 1.0, &mut notices);
     let (later, _) = fly(&mut v, Some(centred), 1.0, &mut notices);
     assert!(held.to_degrees() > 10.0, "banked {} deg", held.to_degrees());
-    assert!((later - held).abs() < 3f64.to_radians(), "{} then {} deg", held.to_degrees(), later.to_degrees());
+    // The short wing at the paper's point (C_L 1.4) is spirally unstable: centred, the
+    // bank creeps on (measured: 20 then 27 deg a second later), it does not snap back.
+    assert!(later > held && later - held < 10f64.to_radians(), "{} then {} deg", held.to_degrees(), later.to_degrees());
     assert_eq!(v.command(VehicleCommand::SetMode(FlightMode::Stabilize)), CommandOutcome::Accepted);
     let (level, _) = fly(&mut v, Some(centred), 4.0, &mut notices);
     assert!(level.abs() < 1f64.to_radians(), "bank {} deg", level.to_degrees());

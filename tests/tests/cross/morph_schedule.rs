@@ -218,7 +218,15 @@ fn a_loiter_tighter_than_the_least_power_span_banks_is_flown_on_a_longer_span() 
     // Widened by the circles' radius margin at least.
     assert!(commanded_m > 1.1 * RADIUS_M, "the short span's circle is widened: {commanded_m}");
     assert!((auto_m - RADIUS_M).abs() < 0.05 * RADIUS_M, "the asked radius: {auto_m}");
-    assert!(end(&auto).xi > end(&commanded).xi + 0.05 && end(&auto).morph.reason == MorphReason::Turn, "{:?}", end(&auto).morph);
+    // Lengthened for the turn; the roll-in's overshoot can take the span a step past
+    // what the steady turn needs, and the schedule then holds it rather than shorten
+    // the wing at the bank flown (reason Held).
+    let reason = end(&auto).morph.reason;
+    assert!(
+        end(&auto).xi > end(&commanded).xi + 0.05 && matches!(reason, MorphReason::Turn | MorphReason::Held),
+        "{:?}",
+        end(&auto).morph
+    );
 }
 
 /// A scenario that both ramps the morph and asks the schedule to choose it is refused

@@ -1,41 +1,66 @@
 //! Crosswind on final: the approach is flown crabbed (the lateral guidance holds
 //! the track over the ground, so the nose points into the wind by the crab angle
 //! asin(W_cross / V)); from the flare on the rudder yaws the nose onto the
-//! runway's heading (a slip, [`sim::ActuatorCommand::slip`]) so that the wheels
-//! meet the runway aligned with it.
+//! runway's heading, the wings held level by the roll loop, so that the wheels
+//! meet the runway aligned with it. The sideslip this holds is the crab angle.
 //!
-//! The aircraft's crosswind limit is what the rudder can take out: the slip it
-//! holds ([`sim::aircraft::ActuatorLimits::slip_max_deg`]) at the approach
-//! airspeed, `W_cross,max = V_app sin(slip_max)`. Above it the touchdown stays
-//! crabbed by the rest, and the autopilot warns before the approach.
+//! The aircraft's crosswind limit is the sideslip its rudder holds
+//! ([`sim::aircraft::ActuatorLimits::slip_max_deg`]) at the approach airspeed,
+//! `W_cross,max = V_app sin(slip_max)`. Above it the touchdown stays crabbed by
+//! the rest, and the autopilot warns before the approach.
+//!
+//! ```text
+//! rudder = sat(K_P e + K_I int e dt - K_D r, 45)    e = runway heading - nose heading (deg), r (deg/s)
+//! ```
+//! in ArduPlane's units (45 full travel, positive nose right). The gains are set for
+//! this airframe's rudder power: the nose settles on the runway in about a second.
 
 use sim::lateral::wrap_pi;
 
-/// How fast the de-crab turns the nose's error to the runway into slip, 1/s: the
-/// slip command integrates the error, so the nose settles on the runway's heading
-/// in about 1 / this, well inside a flare of a few seconds.
-const DECRAB_GAIN_PER_S: f64 = 2.0;
+/// Rudder per degree of heading error (ArduPlane units per deg).
+const DECRAB_P: f64 = 4.0;
+/// Rudder per degree-second of heading error.
+const DECRAB_I: f64 = 0.5;
+/// Rudder per degree per second of yaw rate.
+const DECRAB_D: f64 = 4.0;
+/// Full rudder, ArduPlane units.
+const FULL_RUDDER: f64 = 45.0;
 
-/// The de-crab's slip command, integrated over the flare.
+/// The de-crab's heading hold through the flare.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Decrab {
-    slip_rad: f64,
+    integral_deg_s: f64,
+    /// The nose's heading when the flare began, rad.
+    start_heading_rad: Option<f64>,
 }
 
 impl Decrab {
-    /// The slip to command this step, rad: the nose's heading error to the
-    /// runway's, integrated, held inside the rudder's authority `slip_max_rad`.
-    pub fn step(&mut self, nose_heading_rad: f64, runway_heading_rad: f64, slip_max_rad: f64, dt: f64) -> f64 {
-        let error = wrap_pi(runway_heading_rad - nose_heading_rad);
-        let next = self.slip_rad + DECRAB_GAIN_PER_S * error * dt;
-        if next.is_finite() {
-            self.slip_rad = next.clamp(-slip_max_rad, slip_max_rad);
+    /// The rudder to command this step (ArduPlane units): the nose yawed from where the
+    /// flare found it toward the runway's heading, by at most the sideslip the rudder
+    /// holds (`slip_max_rad`: a larger crab stays by the rest).
+    pub fn step(
+        &mut self,
+        nose_heading_rad: f64,
+        runway_heading_rad: f64,
+        slip_max_rad: f64,
+        yaw_rate_radps: f64,
+        dt: f64,
+    ) -> f64 {
+        let start = *self.start_heading_rad.get_or_insert(nose_heading_rad);
+        let target = start + wrap_pi(runway_heading_rad - start).clamp(-slip_max_rad, slip_max_rad);
+        let error_deg = wrap_pi(target - nose_heading_rad).to_degrees();
+        let unwound = DECRAB_P * error_deg - DECRAB_D * yaw_rate_radps.to_degrees();
+        let next = self.integral_deg_s + error_deg * dt;
+        // The integral winds only while the rudder has travel left.
+        if next.is_finite() && (unwound + DECRAB_I * next).abs() < FULL_RUDDER {
+            self.integral_deg_s = next;
         }
-        self.slip_rad
-    }
-
-    pub fn slip_rad(&self) -> f64 {
-        self.slip_rad
+        let rudder = unwound + DECRAB_I * self.integral_deg_s;
+        if rudder.is_finite() {
+            rudder.clamp(-FULL_RUDDER, FULL_RUDDER)
+        } else {
+            0.0
+        }
     }
 }
 
@@ -62,23 +87,30 @@ pub fn crosswind_limit_mps(approach_airspeed_mps: f64, slip_max_rad: f64) -> f64
 mod tests {
     use super::*;
 
-    /// The nose 10 deg right of the runway settles on it, and the slip stops at the
-    /// rudder's authority where the crab is larger.
+    /// The nose right of the runway gets left rudder (negative in ArduPlane's units),
+    /// more as the error lasts, never beyond full travel; a yaw toward the runway
+    /// takes some off; a non-finite heading commands nothing.
+    const MAX: f64 = 15.0 * std::f64::consts::PI / 180.0;
+
     #[test]
-    fn the_nose_settles_on_the_runway_within_the_authority() {
-        let (track, max) = (10f64.to_radians(), 15f64.to_radians());
+    fn the_rudder_yaws_the_nose_toward_the_runway_inside_its_travel() {
         let mut d = Decrab::default();
-        for _ in 0..300 {
-            let nose = track + d.slip_rad();
-            d.step(nose, 0.0, max, 0.01);
+        let first = d.step(10f64.to_radians(), 0.0, MAX, 0.0, 0.01);
+        assert!(first < 0.0, "{first}");
+        let mut later = first;
+        for _ in 0..100 {
+            later = d.step(10f64.to_radians(), 0.0, MAX, 0.0, 0.01);
         }
-        assert!((track + d.slip_rad()).abs() < 0.1f64.to_radians(), "{}", d.slip_rad().to_degrees());
+        assert!(later < first && later >= -FULL_RUDDER, "{first} then {later}");
+        let mut yawing = d;
+        assert!(yawing.step(10f64.to_radians(), 0.0, MAX, -5f64.to_radians(), 0.01) > later, "damped by the yaw rate");
         let mut wide = Decrab::default();
-        for _ in 0..300 {
-            let nose = 25f64.to_radians() + wide.slip_rad();
-            wide.step(nose, 0.0, max, 0.01);
-        }
-        assert_eq!(wide.slip_rad(), -max);
+        assert_eq!(wide.step(40f64.to_radians(), 0.0, MAX, 0.0, 0.01), -FULL_RUDDER);
+        // A 40 deg crab is yawed by 15 deg at most: at 25 deg the nose is held.
+        let mut held = Decrab::default();
+        held.step(40f64.to_radians(), 0.0, MAX, 0.0, 0.01);
+        assert!(held.step(25f64.to_radians(), 0.0, MAX, 0.0, 0.01).abs() < 1.0, "held at the slip limit");
+        assert_eq!(Decrab::default().step(f64::NAN, 0.0, MAX, 0.0, 0.01), 0.0);
     }
 
     #[test]

@@ -225,18 +225,21 @@ impl Autopilot {
                 self.notify(Severity::Info, format!("Distance from LAND point={:.2}m", p.distance(run.aim)));
             }
         }
-        // Crabbed down the approach, the nose yawed onto the runway in the flare.
-        let slip = if run.phase == LandingPhase::Flare {
-            let slip_max = self.aircraft.actuators.slip_max_deg.to_radians();
-            run.decrab.step(obs.state.heading, run.runway_heading(obs.state.heading), slip_max, dt)
-        } else {
-            0.0
+        // Crabbed down the approach, the nose yawed onto the runway in the flare,
+        // wings level from the flare on.
+        self.lateral = match run.phase {
+            LandingPhase::Approach => attitude::LateralDemand::bank(self.lateral.bank_rad()),
+            LandingPhase::Flare => {
+                let slip_max = self.aircraft.actuators.slip_max_deg.to_radians();
+                let runway = run.runway_heading(obs.state.heading);
+                let rudder = run.decrab.step(obs.state.heading, runway, slip_max, obs.imu.gyro_radps[2], dt);
+                attitude::LateralDemand::Bank { bank_rad: 0.0, rudder: Some(rudder) }
+            }
+            _ => attitude::LateralDemand::bank(0.0),
         };
         self.landing = Some(run);
-        let out = run.plan.command(&self.aircraft, obs.xi, &obs.state, to_go, run.phase);
-        // Wings level from the flare on.
-        let bank = if run.phase == LandingPhase::Approach { self.held.bank } else { 0.0 };
-        self.held = ActuatorCommand { elevator: out.elevator, throttle: out.throttle, xi: self.xi_command, bank, slip };
+        let out = run.plan.command(&self.aircraft, obs.xi, &obs.symmetric_state(), to_go, run.phase);
+        self.held = ActuatorCommand { elevator: out.elevator, throttle: out.throttle, xi: self.xi_command, ..self.held };
         self.tick += 1;
         Some(PilotOutput { command: self.held, ran_controller: false, status: self.status })
     }

@@ -1,13 +1,12 @@
 //! Manual flying from the RC sticks ([`crate::pilot::manual::rc`]), as ArduPlane's MANUAL,
-//! STABILIZE and FBWA. The plant's roll axis is a bank loop
-//! ([`sim::lateral::bank_rate`]), so the aileron channel is a bank command:
+//! STABILIZE and FBWA. The roll axis is flown by the inner loops ([`crate::pilot::attitude`]):
 //!
 //! ```text
-//! MANUAL     phi_cmd' = s_roll w_roll                 (centred: the bank stays)
+//! MANUAL     aileron = s_roll full travel, rudder = s_yaw full travel
 //!            de = de_trim + s_pitch (de_up or de_down - de_trim)
-//! STABILIZE  phi_cmd' = s_roll w_roll - phi_cmd / tau_level
+//! STABILIZE  phi_dem' = s_roll w_roll - phi_dem / tau_level  (the roll loop flies phi_dem)
 //!            de = pitch_hold(theta_cmd = PTCH_TRIM_DEG) + the MANUAL stick term
-//! FBWA       phi_cmd = s_roll phi_lim,  theta_cmd = PTCH_TRIM_DEG + s_pitch PTCH_LIM_MAX_DEG (back)
+//! FBWA       phi_dem = s_roll phi_lim,  theta_cmd = PTCH_TRIM_DEG + s_pitch PTCH_LIM_MAX_DEG (back)
 //!                                                 or -s_pitch PTCH_LIM_MIN_DEG (forward)
 //!            de = pitch_hold(theta_cmd)
 //! MANUAL     throttle = s_throttle
@@ -85,7 +84,7 @@ impl Autopilot {
         }
         if !self.mode.is_manual() {
             // The sticks take the aircraft from the bank it flies.
-            self.held.bank = obs.state.bank;
+            self.lateral = attitude::LateralDemand::bank(obs.state.bank);
         }
         // The RC failsafe counts from a loss of overrides, not from their absence.
         self.manual.rc_lost_s = if self.rc_live(obs.time_s) { 0.0 } else { f64::NEG_INFINITY };
@@ -123,7 +122,7 @@ impl Autopilot {
         let elevator = match self.mode {
             FlightMode::Fbwa => {
                 let limit = self.fbwa_bank_limit(obs);
-                self.held.bank = sticks.roll * limit;
+                self.lateral = attitude::LateralDemand::bank(sticks.roll * limit);
                 let pitch = fbwa_pitch_rad(
                     sticks.pitch,
                     self.params.read(names::PTCH_LIM_MAX_DEG).to_radians(),
@@ -132,12 +131,14 @@ impl Autopilot {
                 crate::pilot::takeoff::law::pitch_hold_elevator(&self.aircraft, obs.xi, s, pitch + pitch_trim)
             }
             FlightMode::Stabilize => {
-                let rate = sticks.roll * MANUAL_ROLL_RATE_RAD_S - self.held.bank / STABILIZE_LEVEL_TIME_S;
-                self.held.bank = (self.held.bank + rate * dt).clamp(-bank_max, bank_max);
+                let held = self.lateral.bank_rad();
+                let rate = sticks.roll * MANUAL_ROLL_RATE_RAD_S - held / STABILIZE_LEVEL_TIME_S;
+                self.lateral = attitude::LateralDemand::bank((held + rate * dt).clamp(-bank_max, bank_max));
                 crate::pilot::takeoff::law::pitch_hold_elevator(&self.aircraft, obs.xi, s, pitch_trim) + stick_elevator
             }
             _ => {
-                self.held.bank = (self.held.bank + sticks.roll * MANUAL_ROLL_RATE_RAD_S * dt).clamp(-bank_max, bank_max);
+                // ArduPlane's MANUAL: the sticks move the surfaces.
+                self.lateral = attitude::LateralDemand::Direct { aileron: 45.0 * sticks.roll, rudder: 45.0 * sticks.yaw };
                 trim + stick_elevator
             }
         };

@@ -190,7 +190,11 @@ impl Autopilot {
     fn turn_xi(&self, obs: &Observation) -> f64 {
         let asked = self.nav.guidance.map_or(0.0, |g| (TURN_RADIUS_MARGIN * g.lateral_acceleration.abs() / G0).atan());
         let roll_limit = self.params.read(names::ROLL_LIMIT_DEG).to_radians().min(self.aircraft.bank_max());
-        let bank = asked.min(roll_limit).max(obs.state.bank.abs());
+        // The bank the roll loop will hold for the demand: past it by its overbank.
+        let tconst = self.params.read(names::RLL2SRV_TCONST);
+        let demand = asked.min(roll_limit);
+        let held = demand + crate::pilot::navigation::overbank_rad(tconst, obs.state.airspeed, demand, obs.state.alpha);
+        let bank = held.max(obs.state.bank.abs());
         if bank <= 0.0 {
             return 0.0;
         }

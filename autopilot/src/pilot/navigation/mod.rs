@@ -52,6 +52,13 @@ impl GuidedCircle {
     }
 }
 
+/// How far past its demand the roll loop holds a steady turn at `bank_rad`, rad:
+/// `tconst_s` x the turn's body roll rate g tan(phi) sin(theta) / V (theta taken as
+/// alpha, a level turn's pitch; 1 to 2 deg at 45 deg of bank).
+pub fn overbank_rad(tconst_s: f64, airspeed_mps: f64, bank_rad: f64, alpha_rad: f64) -> f64 {
+    tconst_s * sim::atmosphere::G0 * bank_rad.tan() * alpha_rad.sin().abs() / airspeed_mps.max(1.0)
+}
+
 impl Autopilot {
     /// Flies to `target` in GUIDED (see the module docs): checked whole first, so a
     /// refusal changes nothing.
@@ -223,7 +230,21 @@ impl Autopilot {
         let airspeed = airspeed.max(1.0);
         let margin = self.setpoints.settings().stall_margin;
         let stall_bank = sim::stall::stall_limited_bank_rad(&self.aircraft, airspeed, r.altitude, xi, margin);
-        roll_limit.min(self.aircraft.bank_max()).min(stall_bank)
+        roll_limit.min(self.aircraft.bank_max()).min(stall_bank).min(self.controller_bank_limit(airspeed, r.altitude, xi))
+    }
+
+    /// The bank whose level turn the controller can fly inside its own angle-of-attack
+    /// bound (the stall angle less `CTRL_STALL_MRG`, with the aircraft's limits), less
+    /// the roll loop's overbank: its rate loop sees the steady turn's body roll rate
+    /// -psi' sin(theta) as a roll and holds the bank `RLL2SRV_TCONST` times it past
+    /// the demand, as ArduPlane's does ([`overbank_rad`]).
+    fn controller_bank_limit(&self, airspeed: f64, altitude: f64, xi: f64) -> f64 {
+        if self.params.read(names::CTRL_LIMITS) != 0.0 {
+            return f64::INFINITY;
+        }
+        let alpha_max = sim::stall::stall_alpha(&self.aircraft, xi) - self.params.read(names::CTRL_STALL_MRG).to_radians();
+        let bank = sim::stall::alpha_limited_bank_rad(&self.aircraft, airspeed, altitude, xi, alpha_max);
+        (bank - overbank_rad(self.params.read(names::RLL2SRV_TCONST), airspeed, bank, alpha_max)).max(0.0)
     }
 
     pub(super) fn guidance_settings(&self, obs: &Observation) -> GuidanceSettings {

@@ -235,7 +235,7 @@ mod tests {
         let dt = 0.01;
         let mut events = Vec::new();
         let mut cmd =
-            ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, bank: 0.0, slip: 0.0 };
+            ActuatorCommand { elevator: t.controls.elevator, throttle: t.controls.throttle, xi: 0.0, aileron: 0.0, rudder: 0.0 };
         for k in 0..2000 {
             let time = k as f64 * dt;
             // Throttle steps 0.55 -> 1 -> 0 -> 0.55 while healthy: never a failure.

@@ -260,7 +260,7 @@ mod tests {
                 return (v, roll);
             }
             let out = p.command(&a, xi, &s, phase);
-            w.step(&ActuatorCommand { elevator: out.elevator, throttle: out.throttle, xi, bank: 0.0, slip: 0.0 }).unwrap();
+            w.step(&ActuatorCommand { elevator: out.elevator, throttle: out.throttle, xi, aileron: 0.0, rudder: 0.0 }).unwrap();
             for e in w.events() {
                 match e {
                     FlightEvent::Liftoff { airspeed_mps, ground_roll_m, .. } => liftoff = Some((airspeed_mps, ground_roll_m)),

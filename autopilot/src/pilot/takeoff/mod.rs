@@ -207,7 +207,7 @@ impl Autopilot {
     /// when disarmed, the takeoff law while the takeoff is on the wheels. None
     /// otherwise (the controller flies, the climb-out too).
     pub(super) fn ground_step(&mut self, obs: &Observation) -> Option<PilotOutput> {
-        let idle = ActuatorCommand { elevator: 0.0, throttle: 0.0, xi: self.xi_command, bank: 0.0, slip: 0.0 };
+        let idle = ActuatorCommand { elevator: 0.0, throttle: 0.0, xi: self.xi_command, aileron: 0.0, rudder: 0.0 };
         if !self.armed {
             self.held = idle;
             self.nav.guidance = None;
@@ -238,7 +238,7 @@ impl Autopilot {
                 None
             }
             TakeoffPhase::Roll | TakeoffPhase::Rotate => {
-                let out = run.plan.command(&self.aircraft, obs.xi, &obs.state, run.phase);
+                let out = run.plan.command(&self.aircraft, obs.xi, &obs.symmetric_state(), run.phase);
                 self.held = ActuatorCommand { elevator: out.elevator, throttle: out.throttle, ..idle };
                 self.nav.guidance = None;
                 Some(PilotOutput { command: self.held, ran_controller: false, status: self.status })

@@ -1,0 +1,76 @@
+//! The roll and yaw inner loops with their default parameters fly the rigid body
+//! through bank reversals at both ends of the morph: the bank follows its demand,
+//! the turn is coordinated (small sideslip), nothing diverges.
+
+use autopilot::pilot::attitude::{AttitudeInput, AttitudeLoops, GainSchedule};
+use autopilot::vehicle::params::ParamTable;
+use sim::{ActuatorCommand, Aircraft, World};
+
+const DT_S: f64 = 0.01;
+
+struct Flown {
+    /// Largest |sideslip|, deg, and largest bank beyond the demand, deg.
+    sideslip_max_deg: f64,
+    overshoot_deg: f64,
+    /// Largest |bank - demand| from 7 s after each step on, deg (the long wing rolls at a
+    /// quarter of the short wing's rate: a 90 deg reversal takes it about 5 s).
+    settled_error_deg: f64,
+}
+
+fn reversals(xi: f64, airspeed: f64, altitude: f64) -> Flown {
+    let aircraft = Aircraft::default_aircraft();
+    let trim = sim::trim(&aircraft, airspeed, altitude, xi, 0.0).unwrap();
+    let mut world = World::at_trim(aircraft.clone(), &trim, DT_S, &[], 1).unwrap();
+    let params = ParamTable::new(autopilot::vehicle::defaults::default_params()).unwrap();
+    let mut loops = AttitudeLoops::new(&params);
+    let (mut sideslip_max_deg, mut overshoot_deg, mut settled_error_deg): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    for k in 0..4000 {
+        let t = k as f64 * DT_S;
+        let demand = match (t / 10.0) as u32 {
+            0 => 0.0,
+            1 | 3 => 45f64.to_radians(),
+            _ => -45f64.to_radians(),
+        };
+        let s = *world.plant().state();
+        let rho = world.air_density_kgpm3();
+        let imu = world.imu();
+        let input = AttitudeInput {
+            bank_rad: s.bank,
+            roll_rate_radps: imu.gyro_radps[0],
+            yaw_rate_radps: imu.gyro_radps[2],
+            lateral_accel_mps2: imu.accel_mps2[1],
+            eas_mps: s.airspeed * (rho / 1.225).sqrt(),
+            tas_mps: s.airspeed,
+            schedule: GainSchedule::at(&aircraft, xi, s.alpha),
+        };
+        let out = loops.step(demand, None, &input, DT_S);
+        let (aileron, rudder) = out.to_radians(aircraft.actuators.aileron_max_deg, aircraft.actuators.rudder_max_deg);
+        // The longitudinal axis held at the banked trim's elevator and throttle.
+        let turn = sim::trim_in_turn(&aircraft, airspeed, altitude, xi, 0.0, s.bank.clamp(-1.2, 1.2)).unwrap_or(trim);
+        let cmd = ActuatorCommand { elevator: turn.controls.elevator, throttle: turn.controls.throttle, xi, aileron, rudder };
+        world.step(&cmd).unwrap();
+        let s = world.plant().state();
+        sideslip_max_deg = sideslip_max_deg.max(world.plant().lateral().sideslip_rad.abs().to_degrees());
+        if demand != 0.0 {
+            overshoot_deg = overshoot_deg.max((s.bank.abs() - demand.abs()).to_degrees());
+        }
+        if t % 10.0 >= 7.0 {
+            settled_error_deg = settled_error_deg.max((s.bank - demand).abs().to_degrees());
+        }
+    }
+    Flown { sideslip_max_deg, overshoot_deg, settled_error_deg }
+}
+
+#[test]
+fn bank_reversals_are_coordinated_and_settle_at_both_spans() {
+    for (xi, airspeed, altitude) in
+        [(0.0, 40.0, 5000.0), (1.0, 40.0, 5000.0), (0.5, 45.0, 5000.0), (1.0, 35.0, 300.0), (0.0, 35.0, 300.0)]
+    {
+        let f = reversals(xi, airspeed, altitude);
+        println!(
+            "xi {xi} {airspeed} m/s {altitude} m: sideslip max {:.2} deg, overshoot {:.2} deg, settled error {:.2} deg",
+            f.sideslip_max_deg, f.overshoot_deg, f.settled_error_deg
+        );
+        assert!(f.sideslip_max_deg < 15.0 && f.overshoot_deg < 6.0 && f.settled_error_deg < 3.0, "xi {xi} {airspeed} m/s");
+    }
+}
