@@ -74,3 +74,46 @@ fn bank_reversals_are_coordinated_and_settle_at_both_spans() {
         assert!(f.sideslip_max_deg < 15.0 && f.overshoot_deg < 6.0 && f.settled_error_deg < 3.0, "xi {xi} {airspeed} m/s");
     }
 }
+
+/// The pitch attitude controller (FBWA's and STABILIZE's) with its defaults: a 5 deg
+/// pitch-up step from the trim's pitch settles within 0.5 deg by 5 s at both ends of
+/// the morph, wings level and at 30 deg of bank (the turn's own pitch rate fed forward).
+#[test]
+fn pitch_steps_settle_at_both_spans_level_and_banked() {
+    use autopilot::pilot::attitude::pitch::PitchController;
+    let params = ParamTable::new(autopilot::vehicle::defaults::default_params()).unwrap();
+    for xi in [0.0, 1.0] {
+        for bank_deg in [0.0f64, 30.0] {
+            let aircraft = Aircraft::default_aircraft();
+            let trim = sim::trim(&aircraft, 45.0, 3000.0, xi, 0.0).unwrap();
+            let mut world = World::at_trim(aircraft.clone(), &trim, DT_S, &[], 1).unwrap();
+            let (mut pitch, mut roll) = (PitchController::new(&params), AttitudeLoops::new(&params));
+            let demand = trim.state.theta + 5f64.to_radians();
+            let mut worst_late: f64 = 0.0;
+            for k in 0..800 {
+                let s = *world.plant().state();
+                let rho = world.air_density_kgpm3();
+                let imu = world.imu();
+                let input = AttitudeInput {
+                    bank_rad: s.bank,
+                    roll_rate_radps: imu.gyro_radps[0],
+                    yaw_rate_radps: imu.gyro_radps[2],
+                    lateral_accel_mps2: imu.accel_mps2[1],
+                    eas_mps: s.airspeed * (rho / 1.225).sqrt(),
+                    tas_mps: s.airspeed,
+                    schedule: GainSchedule::at(&aircraft, xi, s.alpha),
+                };
+                let (aileron, rudder) = roll
+                    .step(bank_deg.to_radians(), None, &input, DT_S)
+                    .to_radians(aircraft.actuators.aileron_max_deg, aircraft.actuators.rudder_max_deg);
+                let elevator = pitch.step(&aircraft, xi, &s, rho, demand, DT_S);
+                world.step(&ActuatorCommand { elevator, throttle: 1.0, xi, aileron, rudder }).unwrap();
+                if k >= 500 {
+                    worst_late = worst_late.max((world.plant().state().theta - demand).abs().to_degrees());
+                }
+            }
+            println!("pitch step xi {xi}, bank {bank_deg} deg: error after 5 s within {worst_late:.2} deg");
+            assert!(worst_late < 0.5, "xi {xi} bank {bank_deg}: {worst_late:.2} deg");
+        }
+    }
+}

@@ -77,6 +77,20 @@ pub const RLL_RATE_FF: &str = "RLL_RATE_FF";
 pub const RLL_RATE_IMAX: &str = "RLL_RATE_IMAX";
 pub const RLL_RATE_FLTT: &str = "RLL_RATE_FLTT";
 pub const RLL_RATE_FLTD: &str = "RLL_RATE_FLTD";
+/// The pitch attitude controller (ArduPlane's AP_PitchController) of FBWA and
+/// STABILIZE: time constant, s, rate limits up and down, deg/s, the turn's pitch-rate
+/// feed-forward; the pitch-rate PID.
+pub const PTCH2SRV_TCONST: &str = "PTCH2SRV_TCONST";
+pub const PTCH2SRV_RMAX_UP: &str = "PTCH2SRV_RMAX_UP";
+pub const PTCH2SRV_RMAX_DN: &str = "PTCH2SRV_RMAX_DN";
+pub const PTCH2SRV_RLL: &str = "PTCH2SRV_RLL";
+pub const PTCH_RATE_P: &str = "PTCH_RATE_P";
+pub const PTCH_RATE_I: &str = "PTCH_RATE_I";
+pub const PTCH_RATE_D: &str = "PTCH_RATE_D";
+pub const PTCH_RATE_FF: &str = "PTCH_RATE_FF";
+pub const PTCH_RATE_IMAX: &str = "PTCH_RATE_IMAX";
+pub const PTCH_RATE_FLTT: &str = "PTCH_RATE_FLTT";
+pub const PTCH_RATE_FLTD: &str = "PTCH_RATE_FLTD";
 /// The yaw damper and turn coordinator (ArduPlane's AP_YawController).
 pub const YAW2SRV_SLIP: &str = "YAW2SRV_SLIP";
 pub const YAW2SRV_INT: &str = "YAW2SRV_INT";

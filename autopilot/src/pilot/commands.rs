@@ -271,6 +271,7 @@ impl Autopilot {
         }
         self.params = committed;
         self.attitude.read_params(&self.params);
+        self.pitch.read_params(&self.params);
         CommandOutcome::Accepted
     }
 

@@ -246,6 +246,8 @@ pub struct Autopilot {
     /// What the inner loops fly the roll and yaw axes to ([`attitude`]).
     lateral: attitude::LateralDemand,
     attitude: attitude::AttitudeLoops,
+    /// FBWA's and STABILIZE's pitch loop.
+    pitch: attitude::pitch::PitchController,
     status: SolveStatus,
     reference: Trim,
     notices: VecDeque<Notice>,
@@ -329,6 +331,7 @@ impl Autopilot {
             },
             lateral: attitude::LateralDemand::bank(initial.state.bank),
             attitude: attitude::AttitudeLoops::new(&params_for_loops),
+            pitch: attitude::pitch::PitchController::new(&params_for_loops),
             status: SolveStatus::NotRun,
             reference: *initial,
             notices: VecDeque::new(),

@@ -14,7 +14,7 @@
 //! ```
 //! `w_roll` is [`MANUAL_ROLL_RATE_RAD_S`], `tau_level` [`STABILIZE_LEVEL_TIME_S`],
 //! `de_trim` the elevator of the start trim (where a rigger sets `SERVO2_TRIM`),
-//! `pitch_hold` the takeoff law's pitch hold ([`crate::pilot::takeoff::law::pitch_hold_elevator`])
+//! `pitch_hold` ArduPlane's pitch attitude controller ([`crate::pilot::attitude::pitch`])
 //! and `phi_lim` the guidance's bank limit: `ROLL_LIMIT_DEG`, the airframe's limit
 //! and, with `STALL_PREVENTION`, the stall margin's load factor. With
 //! `STALL_PREVENTION` STABILIZE and FBWA also keep the angle-of-attack limiter
@@ -86,6 +86,7 @@ impl Autopilot {
             // The sticks take the aircraft from the bank it flies.
             self.lateral = attitude::LateralDemand::bank(obs.state.bank);
         }
+        self.pitch.reset();
         // The RC failsafe counts from a loss of overrides, not from their absence.
         self.manual.rc_lost_s = if self.rc_live(obs.time_s) { 0.0 } else { f64::NEG_INFINITY };
         Ok(())
@@ -128,13 +129,13 @@ impl Autopilot {
                     self.params.read(names::PTCH_LIM_MAX_DEG).to_radians(),
                     self.params.read(names::PTCH_LIM_MIN_DEG).to_radians(),
                 );
-                crate::pilot::takeoff::law::pitch_hold_elevator(&self.aircraft, obs.xi, s, pitch + pitch_trim)
+                self.pitch.step(&self.aircraft, obs.xi, s, obs.air_density_kgpm3, pitch + pitch_trim, dt)
             }
             FlightMode::Stabilize => {
                 let held = self.lateral.bank_rad();
                 let rate = sticks.roll * MANUAL_ROLL_RATE_RAD_S - held / STABILIZE_LEVEL_TIME_S;
                 self.lateral = attitude::LateralDemand::bank((held + rate * dt).clamp(-bank_max, bank_max));
-                crate::pilot::takeoff::law::pitch_hold_elevator(&self.aircraft, obs.xi, s, pitch_trim) + stick_elevator
+                self.pitch.step(&self.aircraft, obs.xi, s, obs.air_density_kgpm3, pitch_trim, dt) + stick_elevator
             }
             _ => {
                 // ArduPlane's MANUAL: the sticks move the surfaces.

@@ -1,7 +1,8 @@
 //! The inner loops under the guidance and the manual modes: ArduPlane's roll
 //! attitude controller (AP_RollController) turns a bank demand into aileron, its
 //! yaw damper and turn coordinator (AP_YawController) and the rudder mix
-//! (`KFF_RDDRMIX`) into rudder. The pitch axis has no inner loop here: the
+//! (`KFF_RDDRMIX`) into rudder; its pitch attitude controller (AP_PitchController,
+//! [`pitch`]) flies FBWA's and STABILIZE's pitch. In the automatic modes the
 //! longitudinal controllers (the paper's MPC family, the takeoff and landing laws)
 //! command the elevator themselves.
 //!
@@ -18,12 +19,14 @@
 //! AP_YawController::get_servo_out, ArduPlane 4.5). The roll rate PID's target
 //! and derivative filters are `RLL_RATE_FLTT` and `RLL_RATE_FLTD`.
 
+pub mod pitch;
+pub mod rate_pid;
+
 use interface::names;
 use interface::params::ParamTable;
 use sim::atmosphere::G0;
 
-/// ArduPlane's full deflection in its servo units.
-const FULL_TRAVEL: f64 = 45.0;
+use self::rate_pid::{RateGains, RatePid, FULL_TRAVEL};
 /// The yaw damper's washout, rad/s (AP_YawController's 0.2 rad/s high-pass).
 const YAW_WASHOUT_RADPS: f64 = 0.2;
 
@@ -83,13 +86,7 @@ impl GainSchedule {
 struct Gains {
     tconst_s: f64,
     rmax_dps: f64,
-    p: f64,
-    i: f64,
-    d: f64,
-    ff: f64,
-    imax: f64,
-    fltt_hz: f64,
-    fltd_hz: f64,
+    rate: RateGains,
     yaw_slip: f64,
     yaw_int: f64,
     yaw_damp: f64,
@@ -107,13 +104,15 @@ impl Gains {
         Self {
             tconst_s: r(names::RLL2SRV_TCONST).max(0.05),
             rmax_dps: r(names::RLL2SRV_RMAX),
-            p: r(names::RLL_RATE_P),
-            i: r(names::RLL_RATE_I),
-            d: r(names::RLL_RATE_D),
-            ff: r(names::RLL_RATE_FF),
-            imax: r(names::RLL_RATE_IMAX),
-            fltt_hz: r(names::RLL_RATE_FLTT),
-            fltd_hz: r(names::RLL_RATE_FLTD),
+            rate: RateGains {
+                p: r(names::RLL_RATE_P),
+                i: r(names::RLL_RATE_I),
+                d: r(names::RLL_RATE_D),
+                ff: r(names::RLL_RATE_FF),
+                imax: r(names::RLL_RATE_IMAX),
+                fltt_hz: r(names::RLL_RATE_FLTT),
+                fltd_hz: r(names::RLL_RATE_FLTD),
+            },
             yaw_slip: r(names::YAW2SRV_SLIP),
             yaw_int: r(names::YAW2SRV_INT),
             yaw_damp: r(names::YAW2SRV_DAMP),
@@ -127,13 +126,22 @@ impl Gains {
     }
 }
 
-/// First-order low-pass of cut-off `hz` over `dt` (0 Hz: no filter).
-fn low_pass(last: f64, input: f64, hz: f64, dt: f64) -> f64 {
-    if hz <= 0.0 {
-        return input;
+/// ArduPlane's speed scaler (Plane::calc_speed_scaler): `SCALING_SPEED / EAS` inside
+/// its limits, from the airspeed limits.
+pub fn speed_scaler(scaling_speed_mps: f64, airspeed_min_mps: f64, airspeed_max_mps: f64, eas_mps: f64) -> f64 {
+    let lo = (0.5f64).min(scaling_speed_mps / (2.0 * airspeed_max_mps));
+    let hi = (2.0f64).max(scaling_speed_mps / (0.7 * airspeed_min_mps));
+    if eas_mps > 0.0001 {
+        (scaling_speed_mps / eas_mps).clamp(lo, hi)
+    } else {
+        hi
     }
-    let rc = 1.0 / (std::f64::consts::TAU * hz);
-    last + (input - last) * dt / (dt + rc)
+}
+
+/// The equivalent airspeed of true airspeed `tas_mps` in air of `density_kgpm3`, m/s.
+pub fn eas_mps(tas_mps: f64, density_kgpm3: f64) -> f64 {
+    let sea_level = sim::atmosphere::P0 / (sim::atmosphere::R_AIR * sim::atmosphere::T0);
+    tas_mps * (density_kgpm3 / sea_level).max(0.0).sqrt()
 }
 
 /// The schedule is evaluated again when xi or alpha has moved this much since.
@@ -146,11 +154,7 @@ pub struct AttitudeLoops {
     gains: Gains,
     /// The gain schedule and the xi and alpha it was evaluated at.
     schedule: Option<(GainSchedule, f64, f64)>,
-    roll_target_dps: f64,
-    roll_error_dps: f64,
-    roll_derivative: f64,
-    roll_integrator: f64,
-    roll_out: f64,
+    roll: RatePid,
     yaw_integrator: f64,
     rate_hp_in_dps: f64,
     rate_hp_out_dps: f64,
@@ -208,11 +212,7 @@ impl AttitudeLoops {
         Self {
             gains,
             schedule: None,
-            roll_target_dps: 0.0,
-            roll_error_dps: 0.0,
-            roll_derivative: 0.0,
-            roll_integrator: 0.0,
-            roll_out: 0.0,
+            roll: RatePid::default(),
             yaw_integrator: 0.0,
             rate_hp_in_dps: 0.0,
             rate_hp_out_dps: 0.0,
@@ -220,16 +220,8 @@ impl AttitudeLoops {
         }
     }
 
-    /// ArduPlane's speed scaler: `SCALING_SPEED / EAS` inside its limits.
     fn speed_scaler(&self, eas_mps: f64) -> f64 {
-        let g = &self.gains;
-        let lo = (0.5f64).min(g.scaling_speed_mps / (2.0 * g.airspeed_max_mps));
-        let hi = (2.0f64).max(g.scaling_speed_mps / (0.7 * g.airspeed_min_mps));
-        if eas_mps > 0.0001 {
-            (g.scaling_speed_mps / eas_mps).clamp(lo, hi)
-        } else {
-            hi
-        }
+        speed_scaler(self.gains.scaling_speed_mps, self.gains.airspeed_min_mps, self.gains.airspeed_max_mps, eas_mps)
     }
 
     /// One step of `dt` s toward `bank_demand_rad` with the rudder coordinating
@@ -245,22 +237,10 @@ impl AttitudeLoops {
             let rmax_dps = g.rmax_dps / x.schedule.roll.max(1.0);
             desired_dps = desired_dps.clamp(-rmax_dps, rmax_dps);
         }
-        let target = if self.fresh { desired_dps } else { low_pass(self.roll_target_dps, desired_dps, g.fltt_hz, dt) };
-        let error_dps = target - x.roll_rate_radps.to_degrees();
-        let raw_derivative = if self.fresh { 0.0 } else { (error_dps - self.roll_error_dps) / dt };
-        self.roll_derivative = low_pass(self.roll_derivative, raw_derivative, g.fltd_hz, dt);
-        // ArduPlane runs the PID in radians with the error scaled by s^2, reporting it in degrees.
+        let hold_i = x.eas_mps <= g.airspeed_min_mps;
+        let scaling = (scaler, eas2tas, x.schedule.roll);
+        let aileron = self.roll.step(&g.rate, desired_dps, x.roll_rate_radps.to_degrees(), scaling, hold_i, dt);
         let s2 = scaler * scaler;
-        let limit_i = self.roll_out.abs() >= FULL_TRAVEL || x.eas_mps <= g.airspeed_min_mps;
-        let imax_deg = g.imax.to_degrees();
-        if !limit_i || (self.roll_integrator * error_dps < 0.0) {
-            self.roll_integrator = (self.roll_integrator + g.i * error_dps * s2 * dt).clamp(-imax_deg, imax_deg);
-        }
-        let k = x.schedule.roll;
-        let ff = g.ff * k * target * scaler / eas2tas;
-        let out = ff + k * (g.p * error_dps * s2 + self.roll_integrator + g.d * self.roll_derivative * s2);
-        (self.roll_target_dps, self.roll_error_dps, self.roll_out) = (target, error_dps, out);
-        let aileron = out.clamp(-FULL_TRAVEL, FULL_TRAVEL);
         // Yaw: the yaw rate less the coordinated turn's, washed out, damped.
         let rudder = match rudder_override {
             Some(r) => r,
@@ -322,13 +302,12 @@ impl LateralDemand {
             }
             Self::Bank { bank_rad, rudder } => {
                 let tas_mps = obs.state.airspeed;
-                let sigma = obs.air_density_kgpm3 / (sim::atmosphere::P0 / (sim::atmosphere::R_AIR * sim::atmosphere::T0));
                 let input = AttitudeInput {
                     bank_rad: obs.state.bank,
                     roll_rate_radps: obs.imu.gyro_radps[0],
                     yaw_rate_radps: obs.imu.gyro_radps[2],
                     lateral_accel_mps2: obs.imu.accel_mps2[1],
-                    eas_mps: tas_mps * sigma.max(0.0).sqrt(),
+                    eas_mps: eas_mps(tas_mps, obs.air_density_kgpm3),
                     tas_mps,
                     schedule: loops.schedule_at(aircraft, obs.xi, obs.state.alpha),
                 };
