@@ -85,12 +85,13 @@ def test_an_arduplane_4_5_parm_file_loads(start_server, tmp_path):
             # with a quarter of the roll feed-forward its own defaults have).
             "RLL_RATE_FF": 0.237212,
             "KFF_RDDRMIX": 0.5,
+            "PTCH_RATE_FF": 0.595723,
         }
         for name, value in expected.items():
             assert abs(read_param(m, name) - value) < 1e-4, name
         log = server.log()
-        assert f"{path}: 48 parameters loaded" in log, log
-        assert f"{path}: 33 parameters morphsim does not model, skipped: ACRO_LOCKING, ARSPD_USE," in log, log
+        assert f"{path}: 56 parameters loaded" in log, log
+        assert f"{path}: 25 parameters morphsim does not model, skipped: ACRO_LOCKING, ARSPD_USE," in log, log
         if path == ARDUPLANE_PARM:
             # A script still using morphsim's old name is told the new one.
             m.mav.param_set_send(1, 1, b"ARSPD_CRUISE", 45.0, mavutil.mavlink.MAV_PARAM_TYPE_REAL32)
