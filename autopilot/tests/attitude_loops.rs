@@ -8,6 +8,21 @@ use sim::{ActuatorCommand, Aircraft, World};
 
 const DT_S: f64 = 0.01;
 
+/// What the inner loops read of `world`: the truth, the IMU's rates and accelerations.
+fn measured(world: &World, aircraft: &Aircraft, xi: f64) -> AttitudeInput {
+    let s = world.plant().state();
+    let imu = world.imu();
+    AttitudeInput {
+        bank_rad: s.bank,
+        roll_rate_radps: imu.gyro_radps[0],
+        yaw_rate_radps: imu.gyro_radps[2],
+        lateral_accel_mps2: imu.accel_mps2[1],
+        eas_mps: autopilot::pilot::attitude::eas_mps(s.airspeed, world.air_density_kgpm3()),
+        tas_mps: s.airspeed,
+        schedule: GainSchedule::at(aircraft, xi, s.alpha),
+    }
+}
+
 struct Flown {
     /// Largest |sideslip|, deg, and largest bank beyond the demand, deg.
     sideslip_max_deg: f64,
@@ -32,18 +47,7 @@ fn reversals(xi: f64, airspeed: f64, altitude: f64) -> Flown {
             _ => -45f64.to_radians(),
         };
         let s = *world.plant().state();
-        let rho = world.air_density_kgpm3();
-        let imu = world.imu();
-        let input = AttitudeInput {
-            bank_rad: s.bank,
-            roll_rate_radps: imu.gyro_radps[0],
-            yaw_rate_radps: imu.gyro_radps[2],
-            lateral_accel_mps2: imu.accel_mps2[1],
-            eas_mps: s.airspeed * (rho / 1.225).sqrt(),
-            tas_mps: s.airspeed,
-            schedule: GainSchedule::at(&aircraft, xi, s.alpha),
-        };
-        let out = loops.step(demand, None, &input, DT_S);
+        let out = loops.step(demand, None, &measured(&world, &aircraft, xi), DT_S);
         let (aileron, rudder) = out.to_radians(aircraft.actuators.aileron_max_deg, aircraft.actuators.rudder_max_deg);
         // The longitudinal axis held at the banked trim's elevator and throttle.
         let turn = sim::trim_in_turn(&aircraft, airspeed, altitude, xi, 0.0, s.bank.clamp(-1.2, 1.2)).unwrap_or(trim);
@@ -91,20 +95,9 @@ fn pitch_steps_settle_at_both_spans_level_and_banked() {
             let demand = trim.state.theta + 5f64.to_radians();
             let mut worst_late: f64 = 0.0;
             for k in 0..800 {
-                let s = *world.plant().state();
-                let rho = world.air_density_kgpm3();
-                let imu = world.imu();
-                let input = AttitudeInput {
-                    bank_rad: s.bank,
-                    roll_rate_radps: imu.gyro_radps[0],
-                    yaw_rate_radps: imu.gyro_radps[2],
-                    lateral_accel_mps2: imu.accel_mps2[1],
-                    eas_mps: s.airspeed * (rho / 1.225).sqrt(),
-                    tas_mps: s.airspeed,
-                    schedule: GainSchedule::at(&aircraft, xi, s.alpha),
-                };
+                let (s, rho) = (*world.plant().state(), world.air_density_kgpm3());
                 let (aileron, rudder) = roll
-                    .step(bank_deg.to_radians(), None, &input, DT_S)
+                    .step(bank_deg.to_radians(), None, &measured(&world, &aircraft, xi), DT_S)
                     .to_radians(aircraft.actuators.aileron_max_deg, aircraft.actuators.rudder_max_deg);
                 let elevator = pitch.step(&aircraft, xi, &s, rho, demand, DT_S);
                 world.step(&ActuatorCommand { elevator, throttle: 1.0, xi, aileron, rudder }).unwrap();

@@ -104,15 +104,18 @@ impl Gains {
         Self {
             tconst_s: r(names::RLL2SRV_TCONST).max(0.05),
             rmax_dps: r(names::RLL2SRV_RMAX),
-            rate: RateGains {
-                p: r(names::RLL_RATE_P),
-                i: r(names::RLL_RATE_I),
-                d: r(names::RLL_RATE_D),
-                ff: r(names::RLL_RATE_FF),
-                imax: r(names::RLL_RATE_IMAX),
-                fltt_hz: r(names::RLL_RATE_FLTT),
-                fltd_hz: r(names::RLL_RATE_FLTD),
-            },
+            rate: RateGains::read(
+                params,
+                [
+                    names::RLL_RATE_P,
+                    names::RLL_RATE_I,
+                    names::RLL_RATE_D,
+                    names::RLL_RATE_FF,
+                    names::RLL_RATE_IMAX,
+                    names::RLL_RATE_FLTT,
+                    names::RLL_RATE_FLTD,
+                ],
+            ),
             yaw_slip: r(names::YAW2SRV_SLIP),
             yaw_int: r(names::YAW2SRV_INT),
             yaw_damp: r(names::YAW2SRV_DAMP),

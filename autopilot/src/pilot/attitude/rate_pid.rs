@@ -17,6 +17,15 @@ pub struct RateGains {
     pub fltd_hz: f64,
 }
 
+impl RateGains {
+    /// The gains from `params` under the names `[P, I, D, FF, IMAX, FLTT, FLTD]`.
+    pub fn read(params: &interface::params::ParamTable, names: [&str; 7]) -> Self {
+        let r = |n: &str| params.get(n).unwrap_or_else(|| interface::params::ParamTable::default_of(n));
+        let [p, i, d, ff, imax, fltt, fltd] = names.map(r);
+        Self { p, i, d, ff, imax, fltt_hz: fltt, fltd_hz: fltd }
+    }
+}
+
 /// Full travel in ArduPlane's units.
 pub const FULL_TRAVEL: f64 = 45.0;
 
