@@ -72,7 +72,7 @@ def main():
         sys.exit("morph command refused")
     worst = 0.0
     xi = 0.0
-    while xi < 0.999:
+    while xi < 1.0 - 1e-6:  # the actuator ends exactly at full span
         msg = m.recv_match(type=["NAMED_VALUE_FLOAT", "GLOBAL_POSITION_INT"], blocking=True, timeout=5)
         if time.time() > deadline:
             sys.exit("timed out morphing")
