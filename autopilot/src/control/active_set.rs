@@ -92,6 +92,8 @@ pub(crate) struct DualActiveSet {
     max_iter: u32,
     /// Rows added and dropped in the last solve.
     pub iterations: u32,
+    /// The last `Infeasible` outcome's certificate ([`DualActiveSet::proof`]).
+    proof: Vec<(usize, f64)>,
 }
 
 impl DualActiveSet {
@@ -126,12 +128,25 @@ impl DualActiveSet {
             // Each row enters at most a few times on these problems; the cap bounds a cycling solve.
             max_iter: (3 * (n + m)) as u32,
             iterations: 0,
+            proof: Vec::with_capacity(n + 1),
         }
     }
 
     /// The solution of the last `Solved` solve.
     pub fn x(&self) -> &[f64] {
         &self.x
+    }
+
+    /// The Farkas certificate of the last `Infeasible` outcome (empty after
+    /// any other): rows and weights y >= 0 whose combination y'A z <= y'b
+    /// has y'A = 0 and y'b < 0, so no z satisfies those rows.
+    pub fn proof(&self) -> &[(usize, f64)] {
+        &self.proof
+    }
+
+    /// Row i as taken in (its n coefficients; i below the rows taken in).
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.ar[i * self.n..(i + 1) * self.n]
     }
 
     /// The multiplier of every row in the last solve (zero for inactive rows), into `out`.
@@ -155,6 +170,7 @@ impl DualActiveSet {
     /// unconstrained optimum `-P^{-1} q = -J J' q` and no row is taken in.
     fn start(&mut self, p: &DMatrix<f64>, q: &[f64]) -> bool {
         self.iterations = 0;
+        self.proof.clear();
         self.q = 0;
         self.rows = 0;
         self.live.clear();
@@ -213,6 +229,8 @@ impl DualActiveSet {
             if norm > 0.0 {
                 self.live.push(i);
             } else if b[i] < -FEAS_TOL {
+                self.proof.clear();
+                self.proof.push((i, 1.0));
                 return Err(ActiveSetOutcome::Infeasible);
             }
         }
@@ -367,6 +385,12 @@ impl DualActiveSet {
             let sp = b[p] - self.row_dot(p, &self.x, 0);
             let t2 = if dependent { f64::INFINITY } else { (-sp / zn).max(0.0) };
             if !(t1.is_finite() || t2.is_finite()) {
+                // The row's normal is a combination of the active ones with no
+                // positive weight, a_p = sum rv_k a_k: y = (1, -rv) >= 0 has
+                // y'A = 0 and y'b = b_p - rv'b_A < 0 (p violated, the others tight).
+                self.proof.clear();
+                self.proof.push((p, 1.0));
+                self.proof.extend((0..q).map(|k| (self.active[k], (-self.rv[k]).max(0.0))));
                 return Err(ActiveSetOutcome::Infeasible);
             }
             let t = t1.min(t2);
@@ -535,8 +559,12 @@ mod tests {
         // z1 + z2 <= -1 and -z1 - z2 <= -1: no common point.
         let a3 = DMatrix::from_row_slice(3, 2, &[1.0, 1.0, -1.0, -1.0, 0.0, 0.0]);
         assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a3, &[-1.0, -1.0, 1.0], 3), ActiveSetOutcome::Infeasible);
+        assert_certificate(&qp, &a3, &[-1.0, -1.0, 1.0]);
         // A void row 0 <= -1.
         assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a, &[5.0, 5.0, -1.0], 3), ActiveSetOutcome::Infeasible);
+        assert_eq!(qp.proof(), &[(2, 1.0)]);
+        assert_eq!(qp.solve(&p, &[-1.0, -1.0], &a, &[1.0, 5.0, 1.0], 3), ActiveSetOutcome::Solved);
+        assert!(qp.proof().is_empty());
         // Not positive definite.
         assert_eq!(qp.solve(&DMatrix::zeros(2, 2), &[-1.0, -1.0], &a, &[1.0, 5.0, 1.0], 3), ActiveSetOutcome::Failed);
     }
@@ -583,6 +611,19 @@ mod tests {
         assert_eq!(soft.solve(&p, &q, &a, &b, 3), ActiveSetOutcome::Solved);
         assert!(soft.x()[1] > 0.1, "{:?}", soft.x());
         assert_eq!(soft.resume(&p, &q, &a, &b, 4), ActiveSetOutcome::Infeasible);
+        assert_certificate(&soft, &a, &b);
+    }
+
+    /// The proof of an `Infeasible` outcome: weights >= 0, y'A = 0, y'b < 0.
+    fn assert_certificate(qp: &DualActiveSet, a: &DMatrix<f64>, b: &[f64]) {
+        let proof = qp.proof();
+        assert!(!proof.is_empty() && proof.iter().all(|&(_, y)| y >= 0.0), "{proof:?}");
+        for c in 0..a.ncols() {
+            let ya: f64 = proof.iter().map(|&(i, y)| y * a[(i, c)]).sum();
+            assert!(ya.abs() < 1e-12, "{proof:?}: column {c} sums to {ya}");
+        }
+        let yb: f64 = proof.iter().map(|&(i, y)| y * b[i]).sum();
+        assert!(yb < -1e-9, "{proof:?}: y'b = {yb}");
     }
 
     /// The interleaved dot product is the plain one for every length and split.

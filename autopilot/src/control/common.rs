@@ -253,6 +253,12 @@ pub(crate) struct ActiveSetQp {
     guess: Vec<usize>,
     /// The factorisation at the last step's slacked optimum.
     kept: Kept,
+    /// The rows and weights of the last proof that the hard QP has no
+    /// solution, and scratch for trying it again: its combination over the inputs
+    /// (`refute_c`), and in the input box's coordinates (`refute_g`).
+    refutation: Vec<(usize, f64)>,
+    refute_c: Vec<f64>,
+    refute_g: Vec<f64>,
 }
 
 impl ActiveSetQp {
@@ -267,6 +273,9 @@ impl ActiveSetQp {
             last_step: 0,
             guess: Vec::with_capacity(vars + N_LON),
             kept: Kept::new(vars),
+            refutation: Vec::with_capacity(vars + 1),
+            refute_c: vec![0.0; vars],
+            refute_g: vec![0.0; vars],
         })
     }
 
@@ -305,6 +314,7 @@ impl ActiveSetQp {
         hard_empty: bool,
         fill: impl Fn(&Core, &mut DenseQp),
         shift: impl Fn(usize) -> Option<usize>,
+        input_min: impl Fn(&Core, &[f64], &mut [f64]) -> Option<(f64, f64)>,
     ) -> Option<ControlOutput> {
         let rows = self.rows;
         self.guess.clear();
@@ -333,6 +343,23 @@ impl ActiveSetQp {
             // The hard QP's solve is a failed one, as Clarabel's would be.
             core.stats.failures += 1;
             (self.solver.x(), fallback, 2)
+        } else if refutes(&self.solver, &qp.b, (nv, rows), &self.refutation, (&mut self.refute_c, &mut self.refute_g), |c, g| {
+            input_min(core, c, g)
+        }) {
+            core.stats.failures += 1;
+            core.stats.refuted += 1;
+            self.slacked_x.copy_from_slice(self.solver.x());
+            #[cfg(debug_assertions)]
+            {
+                // Every proof taken again is checked against the hard solve it replaces.
+                for j in 0..N_LON {
+                    qp.a[(rows + j, slack_col + j)] = 1.0;
+                    qp.b[rows + j] = 0.0;
+                }
+                let hard = self.solver.resume(&qp.p, &qp.q, &qp.a, &qp.b, rows + N_LON);
+                debug_assert_ne!(hard, ActiveSetOutcome::Solved, "a refuted hard QP has a solution");
+            }
+            (&self.slacked_x[..], fallback, 2)
         } else {
             self.slacked_x.copy_from_slice(self.solver.x());
             for j in 0..N_LON {
@@ -343,6 +370,8 @@ impl ActiveSetQp {
                 ActiveSetOutcome::Solved => (self.solver.x(), SolveStatus::Solved, 2),
                 ActiveSetOutcome::Infeasible => {
                     core.stats.failures += 1;
+                    self.refutation.clear();
+                    self.refutation.extend_from_slice(self.solver.proof());
                     (&self.slacked_x[..], fallback, 2)
                 }
                 ActiveSetOutcome::Failed => return None,
@@ -353,6 +382,95 @@ impl ActiveSetQp {
         core.stats.active_set += solves;
         Some(core.accept(&x[..nv], status, iterations))
     }
+}
+
+/// Whether `proof` (rows of the hard QP and weights y >= 0, the rows at and
+/// after `rows` those holding the slacks at zero) shows on this step's rows
+/// that the hard QP has no solution. A hard-feasible point has its slacks at
+/// zero and its inputs in their box, so c'v = y'A z <= y'b + tol (c: the
+/// combination over the first `nv` variables), while c'v is at least its
+/// least over the input box (`input_min`): a least value above y'b + tol, with
+/// a margin for rounding, leaves no point. The weights are those of the last
+/// step's proof (the Farkas certificate of the dual method's infeasible row):
+/// in a gust the same rows stay infeasible from step to step, and trying them
+/// is a pass over about 26 rows where the hard solve from the slacked optimum
+/// takes the method 7-19 steps.
+fn refutes(
+    solver: &DualActiveSet,
+    b: &[f64],
+    (nv, rows): (usize, usize),
+    proof: &[(usize, f64)],
+    (c, g): (&mut [f64], &mut [f64]),
+    input_min: impl Fn(&[f64], &mut [f64]) -> Option<(f64, f64)>,
+) -> bool {
+    if proof.is_empty() {
+        return false;
+    }
+    let c = &mut c[..nv];
+    c.fill(0.0);
+    let (mut yb, mut tol, mut scale) = (0.0, 0.0, 0.0);
+    for &(i, y) in proof {
+        if i >= rows {
+            // s_j <= 0, held to the feasibility tolerance.
+            tol += y * FEAS_TOL;
+            continue;
+        }
+        for (ck, a) in c.iter_mut().zip(solver.row(i)) {
+            *ck += y * a;
+        }
+        yb += y * b[i];
+        tol += y * FEAS_TOL * (1.0 + b[i].abs());
+        scale += (y * b[i]).abs();
+    }
+    match input_min(c, &mut g[..nv]) {
+        Some((least, least_scale)) => least > yb + tol + 1e-9 * (1.0 + scale + least_scale),
+        None => false,
+    }
+}
+
+/// The least c'v over the v whose inputs lie in the box [`input_rows`] writes
+/// (`lo_i + t_i <= du_i = su_i v + su0_i <= hi_i - t_i`), with the scale of its
+/// terms; None where that is not a box in other coordinates (Su not lower
+/// triangular with a nonzero diagonal, a side empty or not finite). Input i
+/// depends on v_0..v_i, so du = Su v + su0 is a bijection and c'v = g'(du - su0)
+/// with Su' g = c, least at one corner per component.
+pub fn input_box_min(
+    cond: &Condensed,
+    (lo, hi): (&[InputVector], &[InputVector]),
+    tight: Option<&[InputVector]>,
+    c: &[f64],
+    g: &mut [f64],
+) -> Option<(f64, f64)> {
+    let n = 2 * cond.len;
+    let ld = cond.su.nrows();
+    if ld < n || cond.su.ncols() < n || c.len() < n || g.len() < n || lo.len() < cond.len || hi.len() < cond.len {
+        return None;
+    }
+    let su = cond.su.as_slice();
+    for k in (0..n).rev() {
+        let col = &su[k * ld..k * ld + n];
+        let d = col[k];
+        if !(d != 0.0 && d.is_finite()) || col[..k].iter().any(|&v| v != 0.0) {
+            return None;
+        }
+        let s: f64 = col[k + 1..].iter().zip(&g[k + 1..n]).map(|(a, gj)| a * gj).sum();
+        g[k] = (c[k] - s) / d;
+    }
+    let (mut least, mut scale) = (0.0, 0.0);
+    for i in 0..cond.len {
+        for r in 0..2 {
+            let k = 2 * i + r;
+            let t = tight.map(|t| t[i][r]).unwrap_or(0.0);
+            let (l, h) = (lo[i][r] + t, hi[i][r] - t);
+            if !(l <= h && l.is_finite() && h.is_finite()) {
+                return None;
+            }
+            let corner = if g[k] > 0.0 { l } else { h };
+            least += g[k] * (corner - cond.su0[k]);
+            scale += (g[k] * corner).abs() + (g[k] * cond.su0[k]).abs();
+        }
+    }
+    least.is_finite().then_some((least, scale))
 }
 
 /// Writes rows `sign * (M[row] v + m0[row]) - slack <= rhs` into the QP.

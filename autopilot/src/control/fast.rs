@@ -286,4 +286,49 @@ mod tests {
             }
         }
     }
+
+    /// Runs of binding states one control step apart (the state and xi moving
+    /// a little, as in a gust): where the last step's proof that the hard QP
+    /// has no solution holds again it replaces the hard solve, and the status
+    /// and first input stay Clarabel's chain's (every proof taken again is
+    /// also checked against the hard solve in debug builds). Measured: 30 of
+    /// 186 slacked MPC steps and 65 of 390 tube steps refuted so here (these
+    /// states lie far outside the box; in the moderate gust 240 of 250).
+    #[test]
+    fn a_proof_taken_again_refutes_only_hard_qps_without_a_solution() {
+        let ac = Aircraft::default_aircraft();
+        let m = LpvModel::fit(&ac, 40.0, 5000.0, 1).unwrap().model;
+        let us = input_scale();
+        let base = ControllerSettings::paper_box();
+        for kind in [ControllerKind::Mpc, ControllerKind::Tube] {
+            let clarabel = ControllerSettings { qp_form: QpForm::Condensed, unconstrained_fast_path: false, ..base.clone() };
+            let mut reference = Controller::new(kind, &clarabel, &m, &ac).unwrap();
+            let mut c = Controller::new(kind, &base, &m, &ac).unwrap();
+            let mut g = Uniform(0x2545_f491_4f6c_dd1d);
+            let (mut refuted, mut slacked) = (0, 0);
+            for _ in 0..150 {
+                let mut ctx = random_context(&m, &mut g);
+                let drift = LonVector::new(0.05 * g.next(), 0.002 * g.next(), 0.002 * g.next(), 0.005 * g.next(), 0.1 * g.next());
+                for _ in 0..5 {
+                    let before = c.stats();
+                    let a = c.step(&ctx);
+                    let r = reference.step(&ctx);
+                    let expected = match r.status {
+                        SolveStatus::Solved | SolveStatus::AlmostSolved => SolveStatus::Solved,
+                        other => other,
+                    };
+                    assert_eq!(a.status, expected, "{kind} at {ctx:?}");
+                    if a.status != SolveStatus::Solved {
+                        slacked += 1;
+                        let (de, dt) = (((a.elevator - r.elevator) * us[0]).abs(), ((a.throttle - r.throttle) * us[1]).abs());
+                        assert!(de <= 0.1 && dt <= 1.0, "{kind}: {de} deg, {dt} % off Clarabel's slacked optimum");
+                    }
+                    refuted += c.stats().refuted - before.refuted;
+                    ctx.state += drift;
+                    ctx.xi = (ctx.xi + 0.003).min(1.0);
+                }
+            }
+            assert!(slacked > 100 && refuted > 10, "{kind}: {refuted} refuted of {slacked} slacked steps");
+        }
+    }
 }

@@ -176,6 +176,10 @@ pub struct ControllerStats {
     /// interior-point solver.
     #[serde(default)]
     pub active_set: u64,
+    /// Hard QPs of the active-set method (counted in `failures`) shown to have
+    /// no solution by the last step's proof, without their solve.
+    #[serde(default)]
+    pub refuted: u64,
     /// Control steps of the QP controllers (MPC, tube MPC, RMPC).
     pub steps: u64,
 }

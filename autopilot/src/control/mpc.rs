@@ -5,7 +5,7 @@
 //! the same optimum. The terminal weight is the DARE solution by default, the
 //! paper's S = 5 I with the paper preset.
 
-use super::common::{box_unreachable, input_rows, le_box, slack_rows_and_cost, ActiveSetQp, Core, Rows};
+use super::common::{box_unreachable, input_box_min, input_rows, le_box, slack_rows_and_cost, ActiveSetQp, Core, Rows};
 use super::disturbance::DisturbanceObserver;
 use super::qp::{DenseQp, QpOutcome, SparseQp};
 use super::sparse;
@@ -186,7 +186,11 @@ impl Regulator {
             let n = core.cond.len;
             let fill = |core: &Core, qp: &mut DenseQp| fill_regulator(core, qp, true, robust, screen);
             let hard_empty = screen && hard_regulator_empty(core, robust);
-            if let Some(out) = active.solve(core, nv, nv, hard_empty, fill, |row| shifted_row(n, row)) {
+            let input_min = |core: &Core, c: &[f64], g: &mut [f64]| {
+                let tight = robust.map(|_| &core.cond.tube_u[..]);
+                input_box_min(&core.cond, (&core.pred.u_lo, &core.pred.u_hi), tight, c, g)
+            };
+            if let Some(out) = active.solve(core, nv, nv, hard_empty, fill, |row| shifted_row(n, row), input_min) {
                 return out;
             }
         }

@@ -278,7 +278,7 @@ impl Rmpc {
             let omega = &self.omega;
             let fill = |core: &Core, qp: &mut DenseQp| fill(core, omega, qp, true, screen);
             // The shrinking horizon has a QP of its own per step: no previous rows to shift.
-            if let Some(out) = active.solve(core, nv, nv + N_LON * n, skip_hard, fill, |_| None) {
+            if let Some(out) = active.solve(core, nv, nv + N_LON * n, skip_hard, fill, |_| None, |_, _, _| None) {
                 return out;
             }
         }

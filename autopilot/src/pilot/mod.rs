@@ -451,6 +451,7 @@ impl Autopilot {
             fallbacks: self.retired_stats.fallbacks + s.fallbacks,
             fast_path: self.retired_stats.fast_path + s.fast_path,
             active_set: self.retired_stats.active_set + s.active_set,
+            refuted: self.retired_stats.refuted + s.refuted,
             steps: self.retired_stats.steps + s.steps,
         }
     }

@@ -291,6 +291,10 @@ impl Autopilot {
         self.retired_stats.failures += old.failures;
         self.retired_stats.fallbacks += old.fallbacks;
         self.retired_stats.solves += old.solves;
+        self.retired_stats.fast_path += old.fast_path;
+        self.retired_stats.active_set += old.active_set;
+        self.retired_stats.refuted += old.refuted;
+        self.retired_stats.steps += old.steps;
         self.controller = controller;
         self.controller.set_solver_fault(self.solver_fault);
         self.protection.unsolved_run = 0;
