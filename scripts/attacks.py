@@ -40,7 +40,8 @@ ATTACKS = [
 
 RUNS = [
     ["cargo", "test", "-p", "morphsim", "--test", "attacks", "--", "--nocapture", "--test-threads", "1"],
-    ["cargo", "test", "-p", "morphsim-tests", "--test", "attacks_bridge", "--test", "rebuild_acks", "--", "--nocapture", "--test-threads", "1"],
+    # The cross-crate tests are one binary; its modules are the filters.
+    ["cargo", "test", "-p", "morphsim-tests", "--test", "cross", "--", "--nocapture", "--test-threads", "1", "attacks_bridge::", "rebuild_acks::"],
 ]
 
 
