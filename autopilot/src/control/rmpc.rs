@@ -17,7 +17,8 @@
 //! weight `rmpc_regulation_weight`: inside Omega the paper's cost is zero, and
 //! this picks the input that brings the state closest to trim, as the paper's
 //! one-step phase asks. Shrinking horizon: at step k the horizon is N - k,
-//! and from k = N on it is 1 (keep the one-step set in Omega).
+//! and from k = N - floor on it is the floor ([`horizon_floor`]: 1 at the
+//! paper's Ts = 1 s, 3 at 0.1 s, where one step is too short to act on the altitude).
 
 use std::sync::Arc;
 
@@ -143,7 +144,7 @@ fn fill_sparse(core: &Core, omega: &TerminalTable, qp: &mut SparseQp, soft: bool
 /// tightened state box or the terminal box shrunk by the open-loop radii is
 /// empty, by a margin (1e-4 relative) far beyond the solver's feasibility
 /// tolerance, so the interior-point solve would only prove what this shows.
-/// From N = 4 on the radii outgrow Omega, so the first steps of the shrinking
+/// From N = 5 on the radii outgrow Omega at trim, so the first steps of the shrinking
 /// horizon always go to the slacked QP.
 fn hard_qp_empty(core: &Core, omega: &TerminalTable) -> bool {
     let (pred, cond) = (&core.pred, &core.cond);
@@ -153,6 +154,37 @@ fn hard_qp_empty(core: &Core, omega: &TerminalTable) -> bool {
     let half: LonVector = om.radius - cond.open_x[n];
     empty(&(om.centre - half), &(om.centre + half))
         || (1..=n).any(|i| empty(&(pred.x_lo[i] + cond.open_x[i]), &(pred.x_hi[i] - cond.open_x[i])))
+}
+
+/// Where the shrinking horizon stops: one step short of the longest horizon
+/// (at most N) whose hard QP at trim is not empty on the whole xi grid
+/// ([`hard_qp_empty`]: the open-loop radii still fit in the state box and
+/// Omega), and at least 1. The paper's one-step phase (horizon 1) was made for
+/// its Ts = 1 s, a second over which the inputs move the altitude; at Ts = 0.1 s
+/// one step is too short for them to (the altitude answers the elevator through
+/// the pitch dynamics over several samples), so with horizon 1 nothing regulates
+/// the altitude once a disturbance has pushed the one-step set out of the state
+/// box: started 0.4 m under the 5005 m ceiling the controller check's RMPC fell
+/// back at 590 of 700 steps and climbed 58.6 m. A short horizon whose hard QP has
+/// solutions keeps the phase's intent and gives the inputs time to act. The
+/// longest one feasible at trim (4 here) leaves no room off trim: the rectangle
+/// example's turns fell back at 136 steps and it failed; one step shorter (3)
+/// 11 steps, and under the ceiling 54 fallbacks and 1.6 m (measured). At the
+/// paper's Ts = 1 s the floor is the paper's 1.
+fn horizon_floor(core: &mut Core, omega: &TerminalTable) -> usize {
+    let mut longest = 1;
+    for n in 2..=core.settings.horizon {
+        let feasible = (0..TerminalTable::POINTS).all(|g| {
+            let ctx = core.nominal_context(g as f64 / (TerminalTable::POINTS - 1) as f64);
+            core.predict_sparse(&ctx, n, true);
+            !hard_qp_empty(core, omega)
+        });
+        if !feasible {
+            break;
+        }
+        longest = n;
+    }
+    (longest - 1).max(1)
 }
 
 /// The hard and soft QPs of every horizon 1..=N (index n - 1: horizon n).
@@ -170,6 +202,8 @@ pub struct Rmpc {
     /// The slacked condensed QP of every horizon for the active-set method.
     active: Vec<ActiveSetQp>,
     steps: usize,
+    /// The horizon the shrinking horizon stops at ([`horizon_floor`]).
+    horizon_floor: usize,
 }
 
 impl Rmpc {
@@ -213,13 +247,15 @@ impl Rmpc {
             }
         };
         let active = (1..=n_max).map(|n| ActiveSetQp::new(vars(n, true), rows(n, true))).collect::<Result<_, _>>()?;
-        Ok(Self { core, omega, qps, active, steps: 0 })
+        let horizon_floor = horizon_floor(&mut core, &omega);
+        Ok(Self { core, omega, qps, active, steps: 0, horizon_floor })
     }
 
     pub fn set_model(&mut self, model: &LpvModel) -> Result<(), ControlError> {
         let mut core = self.core.clone();
         core.set_model(model)?;
         let omega = super::cache::terminal_table(&core)?;
+        self.horizon_floor = horizon_floor(&mut core, &omega);
         self.core = core;
         self.omega = omega;
         Ok(())
@@ -237,7 +273,7 @@ impl Rmpc {
 
     /// The horizon the next step will use.
     pub fn current_horizon(&self) -> usize {
-        self.core.settings.horizon.saturating_sub(self.steps).max(1)
+        self.core.settings.horizon.saturating_sub(self.steps).max(self.horizon_floor)
     }
 
     pub fn terminal_table(&self) -> &TerminalTable {
@@ -317,5 +353,30 @@ impl Rmpc {
             };
         }
         core.fall_back(ctx, iterations)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shrinking horizon stops at 3 at the default Ts = 0.1 s (from N = 5 on
+    /// the radii outgrow Omega at trim) and at the paper's 1 with its Ts = 1 s.
+    #[test]
+    fn the_shrinking_horizon_stops_at_the_longest_feasible_one() {
+        let ac = Aircraft::default_aircraft();
+        let model = LpvModel::fit(&ac, 40.0, 5000.0, 1).unwrap().model;
+        let mut r = Rmpc::new(&ControllerSettings::paper_box(), &model, &ac).unwrap();
+        assert_eq!(r.horizon_floor, 3);
+        assert_eq!(r.current_horizon(), 10);
+        let ctx = r.core.nominal_context(0.0);
+        for _ in 0..20 {
+            r.step(&ctx);
+        }
+        assert_eq!(r.current_horizon(), 3);
+        r.reset();
+        assert_eq!(r.current_horizon(), 10);
+        let paper = Rmpc::new(&ControllerSettings::paper_preset(), &model, &ac).unwrap();
+        assert_eq!(paper.horizon_floor, 1);
     }
 }

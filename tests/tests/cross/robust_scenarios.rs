@@ -177,3 +177,23 @@ fn gust_files_are_the_turbulence_model_at_the_stated_intensity() {
         assert!((at - sigma_w).abs() < 0.005, "{name}: sigma_w {at} at the start");
     }
 }
+
+/// The paper RMPC flying the controller check 0.4 m under the paper box's
+/// 5005 m ceiling (the reference there, as docs/bench.md's binding case): with
+/// the shrinking horizon stopped at 1 it fell back at 590 of 700 steps and
+/// climbed 58.6 m, nothing regulating the altitude once the one-step set had
+/// left the box; stopped at 3 (`rmpc::horizon_floor`) 54 fallbacks and 1.6 m
+/// (measured).
+#[test]
+fn the_paper_rmpc_under_its_ceiling_holds_its_altitude() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/paper/controller-check.toml");
+    let mut sc = Scenario::from_file(&path).unwrap();
+    sc.initial.altitude_m = 5004.6;
+    let aircraft = Aircraft::default_aircraft();
+    let setup = FlightSetup::new(&sc, &aircraft, 1, Preset::Default).unwrap();
+    let rec = setup.fly(ControllerKind::Rmpc).unwrap();
+    let r = measure(&setup, &rec);
+    eprintln!("rmpc under the ceiling: {} fallbacks, max |dh| {:.2} m", r.fallbacks, r.dh_m);
+    assert!(r.completed && r.stalls == 0, "{r:?}");
+    assert!(r.fallbacks < 100 && r.dh_m < 3.0, "{r:?}");
+}
