@@ -43,7 +43,7 @@ CRITERION = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")).resolve() 
 STEPS = [
     ("MPC", "step/mpc", "step/mpc-solver-alone", "Clarabel alone (no fast path)"),
     ("tube MPC", "step/tube", "step/tube-solver-alone", "Clarabel alone (no fast path)"),
-    ("paper RMPC, one-step phase", "step/rmpc", "step/rmpc-condensed", "condensed QP, no skip"),
+    ("paper RMPC, shrinking horizon at its floor (3)", "step/rmpc", "step/rmpc-condensed", "condensed QP, no skip"),
     ("paper RMPC, full horizon N = 10", "step/rmpc-full-horizon", "step/rmpc-full-horizon-condensed", "condensed QP, no skip"),
     ("LQR (a load gauge: no solver)", "step/lqr", None, ""),
 ]
