@@ -159,10 +159,13 @@ async fn a_flood_of_refused_param_sets_reaches_no_bystander() {
         param_type: MavParamType::MAV_PARAM_TYPE_REAL32,
     });
     let writes = 300u16;
-    // The bystander's rate is a wall-clock ratio, judged beside the other tests on two
-    // cores: a neighbour's burst in the one-second window can take a share of it. A flood
-    // that starved the bystander would do so in every attempt; one attempt within 10 % of
-    // the window before it passes. No PARAM_VALUE may reach the bystander in any attempt.
+    // The bystander's rate is a wall-clock count, judged beside the other tests on two
+    // cores: there a frame can be read late (the flood and both readers share this test's
+    // thread, the server shares the cores), so the count runs over the flood and a second
+    // after it, against twice the second before: a frame delayed by the load still counts,
+    // one the flood cost does not. A neighbour's burst can still take a window's share, so
+    // up to three attempts; a flood that starved the bystander would fail all three. No
+    // PARAM_VALUE may reach the bystander in any attempt.
     let mut rates = Vec::new();
     let mut answered_min = usize::MAX;
     for attempt in 0u8..3 {
@@ -178,20 +181,24 @@ async fn a_flood_of_refused_param_sets_reaches_no_bystander() {
         };
         // The flooder reads its answers meanwhile, as a client does (unread, its socket
         // buffer would drop them).
-        let (_, during, answers) = tokio::join!(flood, frames_on(&h.client, window), frames_on(&flooder, Duration::from_secs(3)));
+        let (_, during, answers) =
+            tokio::join!(flood, frames_on(&h.client, 2 * window), frames_on(&flooder, Duration::from_secs(3)));
         let param_values = during.iter().filter(|f| matches!(f.parse(), Ok(MavMessage::PARAM_VALUE(_)))).count();
         assert_eq!(param_values, 0, "another peer's refused writes were broadcast to the bystander");
         // The flooder was answered, one PARAM_VALUE per write.
         let answered = answers.iter().filter(|f| matches!(f.parse(), Ok(MavMessage::PARAM_VALUE(_)))).count();
         assert!(answered >= usize::from(writes) * 9 / 10, "{answered} of {writes} writes answered");
         answered_min = answered_min.min(answered);
-        rates.push((during.len(), before));
-        if during.len() as f64 > 0.9 * before as f64 {
+        rates.push((during.len(), 2 * before));
+        if during.len() as f64 > 0.9 * (2 * before) as f64 {
             break;
         }
     }
     let best = rates.iter().map(|&(d, b)| d as f64 / b as f64).fold(0.0, f64::max);
-    assert!(best > 0.9, "bystander telemetry during the flood against the second before, each attempt: {rates:?} frames");
+    assert!(
+        best > 0.9,
+        "bystander frames over the flood and a second after it, against the two seconds before, each attempt: {rates:?}"
+    );
     figure(
         5,
         &format!(
