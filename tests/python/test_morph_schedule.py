@@ -8,19 +8,25 @@ import math
 from test_pymavlink import ack_for, command, connect, mav, named_value, statustexts
 
 
-def set_param(m, name, value):
+def set_param(m, name, value, texts=None):
+    """The value answered; the STATUSTEXTs read meanwhile go to `texts` (the server may
+    say what the write did before its PARAM_VALUE arrives)."""
     m.mav.param_set_send(1, 1, name.encode(), value, mav.MAV_PARAM_TYPE_REAL32)
     while True:
-        p = m.recv_match(type="PARAM_VALUE", blocking=True, timeout=3)
+        p = m.recv_match(type=["PARAM_VALUE", "STATUSTEXT"], blocking=True, timeout=3)
         assert p is not None, f"no PARAM_VALUE for {name}"
-        if p.param_id == name:
+        if p.get_type() == "STATUSTEXT":
+            if texts is not None:
+                texts.append(p.text)
+        elif p.param_id == name:
             return p.param_value
 
 
 def test_the_schedule_chooses_the_span_and_refuses_morph_commands(start_server):
     m = connect(start_server("--speedup", "10"))
-    assert set_param(m, "MORPH_MODE", 1) == 1
-    texts = statustexts(m, 2)
+    texts = []
+    assert set_param(m, "MORPH_MODE", 1, texts) == 1
+    texts += statustexts(m, 2)
     assert any(t.startswith("Morph auto: xi") for t in texts), texts
     # At the start (5000 m, 40 m/s) the long wing costs least.
     target = named_value(m, "MORPH_TGT")
